@@ -1,0 +1,227 @@
+//! The scene model: what a scene file (docs/scene-format.md) says, validated.
+//!
+//! Every value here has been checked by the parser: numbers are finite and in range, paths are
+//! resolved against the scene file's folder. Later stages never re-validate.
+
+mod default;
+mod parse;
+
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+
+pub use parse::{SceneError, parse_scene_str};
+
+/// Which terms of the lecture's model are evaluated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Terms {
+    pub ambient: bool,
+    pub diffuse: bool,
+    pub specular: bool,
+}
+
+impl Terms {
+    pub const ALL: Terms = Terms {
+        ambient: true,
+        diffuse: true,
+        specular: true,
+    };
+
+    /// Whether any term depends on the lights (and so on normals).
+    pub fn uses_lights(self) -> bool {
+        self.diffuse || self.specular
+    }
+
+    /// The names of the enabled terms, in the scene file's spelling.
+    pub fn names(self) -> Vec<&'static str> {
+        let mut out = Vec::new();
+        if self.ambient {
+            out.push("ambient");
+        }
+        if self.diffuse {
+            out.push("diffuse");
+        }
+        if self.specular {
+            out.push("specular");
+        }
+        out
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ShadingMode {
+    /// One colour per triangle: the colour lit at its LAST vertex (OpenGL's provoking vertex).
+    Flat,
+    /// Gouraud: the vertex colours interpolated perspective-correctly.
+    Smooth,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum NormalSource {
+    /// Every corner of a triangle gets the triangle's own normal.
+    Face,
+    /// Generated: angle-weighted average of the incident face normals, welded by position.
+    Vertex,
+    /// The mesh's own normals (OBJ `vn`, or a shape's exact normals); `Vertex` where absent.
+    File,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Cull {
+    Back,
+    None,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shading {
+    pub mode: ShadingMode,
+    pub normals: NormalSource,
+    /// Degrees, in [0, 180]. 180 shares every normal at a welded position.
+    pub crease_angle_deg: f64,
+    pub cull: Cull,
+    pub terms: Terms,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// Vertical field of view in degrees, in (0, 180).
+    Perspective { fovy_deg: f64 },
+    /// Height of the view volume; its width is height * aspect.
+    Orthographic { height: f64 },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Camera {
+    pub eye: DVec3,
+    pub target: DVec3,
+    pub up: DVec3,
+    pub projection: Projection,
+    pub near: f64,
+    pub far: f64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Output {
+    pub width: u32,
+    pub height: u32,
+    pub background: DVec3,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LightSpace {
+    /// The position is in world coordinates.
+    World,
+    /// The position is in eye space: the light moves with the camera.
+    Camera,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Light {
+    pub position: DVec3,
+    pub space: LightSpace,
+    /// I_f, linear RGB, each >= 0.
+    pub color: DVec3,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Geometry {
+    /// An OBJ file (absolute or relative to the working directory; already resolved against the
+    /// scene file's folder).
+    Mesh(PathBuf),
+    /// Radius 1, centred; `stacks` >= 2 bands from +y to -y, `slices` >= 3 around y.
+    Sphere { stacks: u32, slices: u32 },
+    /// Edge 2, centred, faces parallel to the coordinate planes.
+    Cube,
+    /// 2 x 2 in the xz plane at y = 0, facing +y.
+    Plane,
+}
+
+/// The lecture's material constants.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    pub ka: DVec3,
+    pub kd: DVec3,
+    pub ks: DVec3,
+    /// The Phong exponent n, >= 0 (n = 0 means cos^0 = 1).
+    pub shininess: f64,
+}
+
+impl Default for Material {
+    /// OpenGL's fixed-function defaults.
+    fn default() -> Self {
+        Material {
+            ka: DVec3::splat(0.2),
+            kd: DVec3::splat(0.8),
+            ks: DVec3::ZERO,
+            shininess: 0.0,
+        }
+    }
+}
+
+/// A scene object's `material` table: each key given replaces that constant in every material
+/// of the mesh (the MTL's, or the defaults); keys not given keep them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MaterialOverride {
+    pub ka: Option<DVec3>,
+    pub kd: Option<DVec3>,
+    pub ks: Option<DVec3>,
+    pub shininess: Option<f64>,
+}
+
+impl MaterialOverride {
+    pub fn apply(&self, base: Material) -> Material {
+        Material {
+            ka: self.ka.unwrap_or(base.ka),
+            kd: self.kd.unwrap_or(base.kd),
+            ks: self.ks.unwrap_or(base.ks),
+            shininess: self.shininess.unwrap_or(base.shininess),
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Object {
+    pub geometry: Geometry,
+    pub translate: DVec3,
+    /// Degrees about x, then y, then z.
+    pub rotate_deg: DVec3,
+    pub scale: DVec3,
+    pub material: MaterialOverride,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// The file the scene came from (None for the built-in default scene); errors name it.
+    pub source: Option<PathBuf>,
+    /// I_a.
+    pub ambient: DVec3,
+    pub output: Output,
+    pub camera: Camera,
+    pub shading: Shading,
+    pub lights: Vec<Light>,
+    pub objects: Vec<Object>,
+}
+
+impl Scene {
+    /// Reads and validates a scene file. Relative mesh paths resolve against its folder.
+    pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
+            file: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        parse_scene_str(&text, path)
+    }
+
+    /// The built-in scene rendered when no file is given: the lecture's Exercise 1.
+    pub fn builtin_default() -> Scene {
+        default::exercise_1()
+    }
+
+    /// A name for messages: the file, or "<built-in scene>".
+    pub fn display_name(&self) -> String {
+        match &self.source {
+            Some(p) => p.display().to_string(),
+            None => "<built-in scene>".to_string(),
+        }
+    }
+}
