@@ -1,4 +1,16 @@
 //! gouraud: an explicit Vulkan renderer for the classic empirical lighting models.
+//!
+//! Data flow (docs/ARCHITECTURE.md): `scene` (TOML) -> `mesh` (OBJ/shapes, normals) ->
+//! `lighting` (plan, f64 matrices, uniform blocks) -> `render` (upload, draw) on `vk` (ash) ->
+//! `output` (PNG).
 
+mod error;
+pub mod lighting;
 pub mod mesh;
+pub mod output;
+pub mod render;
 pub mod scene;
+pub mod shaders;
+pub mod vk;
+
+pub use error::Error;

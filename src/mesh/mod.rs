@@ -61,21 +61,28 @@ pub enum MeshError {
     Shape { what: String, message: String },
 }
 
-/// Loads or generates an object's geometry.
-///
-/// `normals` None: positions only (an ambient-only scene never needs normals, and they are
-/// neither computed nor uploaded). The object's `material` override is applied to every group.
-pub fn build_mesh(
-    geometry: &Geometry,
-    material: &MaterialOverride,
-    normals: Option<NormalOptions>,
-) -> Result<Mesh, MeshError> {
-    let raw = match geometry {
+/// Loads or generates an object's geometry, with its `material` override applied to every
+/// material, before any normal is computed: the caller decides from the materials whether
+/// normals are needed at all.
+pub fn load_raw(geometry: &Geometry, material: &MaterialOverride) -> Result<RawMesh, MeshError> {
+    let mut raw = match geometry {
         Geometry::Mesh(path) => obj::load_obj(path)?,
         Geometry::Sphere { stacks, slices } => shapes::sphere(*stacks, *slices)?,
         Geometry::Cube => shapes::cube(),
         Geometry::Plane => shapes::plane(),
     };
-    let materials: Vec<Material> = raw.materials.iter().map(|m| material.apply(*m)).collect();
-    finish_mesh(RawMesh { materials, ..raw }, normals)
+    for m in &mut raw.materials {
+        *m = material.apply(*m);
+    }
+    Ok(raw)
+}
+
+/// `load_raw` then `finish_mesh`. `normals` None: positions only (an ambient-only scene never
+/// needs normals, and they are neither computed nor uploaded).
+pub fn build_mesh(
+    geometry: &Geometry,
+    material: &MaterialOverride,
+    normals: Option<NormalOptions>,
+) -> Result<Mesh, MeshError> {
+    finish_mesh(load_raw(geometry, material)?, normals)
 }

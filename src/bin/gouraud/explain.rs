@@ -1,0 +1,81 @@
+//! `gouraud render --explain`: what the scene uses, and what was left out.
+
+use gouraud::render::{FlatMethod, PreparedScene, Renderer};
+use gouraud::scene::Scene;
+
+pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
+    let plan = &prepared.plan;
+    let gpu = renderer.gpu();
+    let gpu_scene = &renderer.scene;
+    let mut out = String::new();
+    let mut line = |s: String| {
+        out.push_str(&s);
+        out.push('\n');
+    };
+    line(format!("scene: {}", scene.display_name()));
+    line(format!("device: {} ({})", gpu.info.name, gpu.info.kind_name()));
+    line(format!(
+        "terms requested: [{}]; evaluated: [{}]",
+        plan.requested.names().join(", "),
+        plan.used.names().join(", ")
+    ));
+    line(format!(
+        "lights: {} of {} in the light loop",
+        plan.lights.len(),
+        scene.lights.len()
+    ));
+    line(format!(
+        "pipeline: 1 ({} vertex shader, {} fragment shader)",
+        plan.variant_name(),
+        if plan.variant.flat { "flat" } else { "smooth" }
+    ));
+    if let Some(method) = gpu_scene.flat_method {
+        line(format!(
+            "flat shading: {}",
+            match method {
+                FlatMethod::ProvokingVertexExt =>
+                    "last vertex through VK_EXT_provoking_vertex (LAST_VERTEX)",
+                FlatMethod::RotatedIndices =>
+                    "last vertex by rotating each triangle's indices (no VK_EXT_provoking_vertex)",
+            }
+        ));
+    }
+    match plan.normals {
+        Some(n) => line(format!(
+            "normals: {:?}, crease angle {} degrees",
+            n.source, n.crease_angle_deg
+        )),
+        None => line("normals: none".to_string()),
+    }
+    line(format!(
+        "geometry: {} objects, {} draws, {} triangles",
+        prepared.objects.len(),
+        gpu_scene.draws.len(),
+        prepared.triangle_count()
+    ));
+    line(format!(
+        "buffers: positions {} B, normals {}, indices {} B, frame block {} B, object blocks {} B",
+        gpu_scene.positions.size,
+        gpu_scene
+            .normals
+            .as_ref()
+            .map(|b| format!("{} B", b.size))
+            .unwrap_or_else(|| "not allocated".to_string()),
+        gpu_scene.indices.size,
+        gpu_scene.frame_uniforms.size,
+        gpu_scene.object_uniforms.size
+    ));
+    line(format!(
+        "target: {}x{} R8G8B8A8_UNORM + {:?} depth",
+        prepared.width, prepared.height, gpu.info.depth_format
+    ));
+    if plan.left_out.is_empty() {
+        line("left out: nothing".to_string());
+    } else {
+        line("left out:".to_string());
+        for s in &plan.left_out {
+            line(format!("  - {s}"));
+        }
+    }
+    print!("{out}");
+}

@@ -1,0 +1,34 @@
+//! The library's error: each variant says whether the user's input or the machine is at fault.
+
+use crate::mesh::MeshError;
+use crate::scene::SceneError;
+use crate::vk::VkError;
+
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    #[error(transparent)]
+    Mesh(#[from] MeshError),
+    /// Valid input that this renderer cannot draw correctly, refused rather than drawn wrong.
+    #[error("{scene}: cannot draw: {message}")]
+    Unsupported { scene: String, message: String },
+    #[error(transparent)]
+    Vulkan(#[from] VkError),
+    #[error("{path}: cannot write: {message}")]
+    Output { path: String, message: String },
+    #[error("the validation layer reported {} message(s):\n{}", .0.len(), .0.join("\n"))]
+    Validation(Vec<String>),
+}
+
+impl Error {
+    /// Bad input (exit status 2), as opposed to a failure of the machine (exit status 1).
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            Error::Scene(SceneError::Io { .. }) => true,
+            Error::Scene(_) | Error::Mesh(_) | Error::Unsupported { .. } => true,
+            Error::Vulkan(v) => v.is_bad_input(),
+            Error::Output { .. } | Error::Validation(_) => false,
+        }
+    }
+}

@@ -1,0 +1,163 @@
+//! What a scene needs: which terms of the model can change a pixel, which lights matter, and
+//! so which shader variant, which vertex attributes and which buffers. Everything not chosen
+//! here is neither computed, uploaded, allocated nor compiled. `gouraud render --explain`
+//! prints the result.
+
+use glam::DVec3;
+
+use crate::mesh::NormalOptions;
+use crate::scene::{Material, Scene, ShadingMode, Terms};
+use crate::shaders::{LightLoop, MAX_BAKED_LIGHTS, MAX_LIGHTS, VertexVariant};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    /// The terms the scene asked for.
+    pub requested: Terms,
+    /// The terms that can change a pixel, and so are evaluated.
+    pub used: Terms,
+    /// Indices (into `scene.lights`) of the lights the shader loops over.
+    pub lights: Vec<usize>,
+    /// The vertex-shader variant (the fragment variant follows `variant.flat`).
+    pub variant: VertexVariant,
+    /// The normals the meshes carry; None: none computed, none uploaded.
+    pub normals: Option<NormalOptions>,
+    /// What was left out, and why, one line each.
+    pub left_out: Vec<String>,
+}
+
+/// The plan cannot be made: more lights than a shader variant holds.
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "{count} lights contribute to the scene, more than the {MAX_LIGHTS} one pipeline can hold \
+     (its light block must fit the 16 KiB every Vulkan device guarantees)"
+)]
+pub struct TooManyLights {
+    pub count: usize,
+}
+
+fn nonzero(v: DVec3) -> bool {
+    v.x != 0.0 || v.y != 0.0 || v.z != 0.0
+}
+
+/// Decides the plan from the scene and the materials of all its meshes (after overrides).
+pub fn make_plan(scene: &Scene, materials: &[Material]) -> Result<Plan, TooManyLights> {
+    let requested = scene.shading.terms;
+    let mut left_out = Vec::new();
+
+    let ambient = requested.ambient && {
+        let any_ka = materials.iter().any(|m| nonzero(m.ka * scene.ambient));
+        if !any_ka {
+            left_out.push("term ambient: Ia*ka is zero for every material".to_string());
+        }
+        any_ka
+    };
+
+    // A light matters for a term if its colour times that term's coefficient is non-zero
+    // for some material: a green light on a red-only material adds nothing.
+    let lights_for = |coef: fn(&Material) -> DVec3| -> Vec<usize> {
+        scene
+            .lights
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| materials.iter().any(|m| nonzero(l.color * coef(m))))
+            .map(|(i, _)| i)
+            .collect()
+    };
+    let diffuse_lights = if requested.diffuse { lights_for(|m| m.kd) } else { vec![] };
+    let specular_lights = if requested.specular { lights_for(|m| m.ks) } else { vec![] };
+    let diffuse = !diffuse_lights.is_empty();
+    let specular = !specular_lights.is_empty();
+    for (on, name, coef) in [
+        (requested.diffuse && !diffuse, "diffuse", "kd"),
+        (requested.specular && !specular, "specular", "ks"),
+    ] {
+        if on {
+            left_out.push(if scene.lights.is_empty() {
+                format!("term {name}: the scene has no light")
+            } else {
+                format!("term {name}: If*{coef} is zero for every light and material")
+            });
+        }
+    }
+    if !requested.ambient {
+        left_out.push("term ambient: not in shading.terms".to_string());
+    }
+    if !requested.diffuse {
+        left_out.push("term diffuse: not in shading.terms".to_string());
+    }
+    if !requested.specular {
+        left_out.push("term specular: not in shading.terms".to_string());
+    }
+
+    let mut lights: Vec<usize> = diffuse_lights;
+    lights.extend(specular_lights);
+    lights.sort_unstable();
+    lights.dedup();
+    for i in 0..scene.lights.len() {
+        if !lights.contains(&i) {
+            left_out.push(format!("light[{i}]: adds nothing to any evaluated term"));
+        }
+    }
+    if lights.len() > MAX_LIGHTS as usize {
+        return Err(TooManyLights {
+            count: lights.len(),
+        });
+    }
+
+    let lit = diffuse || specular;
+    let light_loop = if !lit {
+        LightLoop::Baked(0)
+    } else if lights.len() as u32 <= MAX_BAKED_LIGHTS {
+        LightLoop::Baked(lights.len() as u32)
+    } else {
+        LightLoop::Many
+    };
+    let normals = if lit {
+        Some(NormalOptions {
+            source: scene.shading.normals,
+            crease_angle_deg: scene.shading.crease_angle_deg,
+        })
+    } else {
+        left_out.push(
+            "normals: no lit term, so none are computed, uploaded or read (positions only)"
+                .to_string(),
+        );
+        None
+    };
+    Ok(Plan {
+        requested,
+        used: Terms {
+            ambient,
+            diffuse,
+            specular,
+        },
+        lights,
+        variant: VertexVariant {
+            ambient,
+            diffuse,
+            specular,
+            lights: light_loop,
+            flat: scene.shading.mode == ShadingMode::Flat,
+        },
+        normals,
+        left_out,
+    })
+}
+
+impl Plan {
+    /// The build-time name of the chosen vertex module.
+    pub fn variant_name(&self) -> String {
+        let v = &self.variant;
+        format!(
+            "lit_{}{}{}_{}_{}",
+            if v.ambient { "a" } else { "-" },
+            if v.diffuse { "d" } else { "-" },
+            if v.specular { "s" } else { "-" },
+            match v.lights {
+                LightLoop::Baked(n) => n.to_string(),
+                LightLoop::Many => "many".to_string(),
+            },
+            if v.flat { "flat" } else { "smooth" }
+        )
+    }
+}

@@ -1,0 +1,359 @@
+//! A prepared scene on the device: one position buffer, one normal buffer (only when lit), one
+//! index buffer for all objects, the uniform blocks, and the one pipeline the plan chose.
+
+use std::sync::Arc;
+
+use ash::vk;
+use gpu_allocator::MemoryLocation;
+
+use super::prepare::PreparedScene;
+use crate::lighting::blocks;
+use crate::vk::{
+    Buffer, CommandContext, DescriptorSet, Gpu, Pipeline, PipelineLayout, RasterState, RenderPass,
+    VkError,
+};
+
+/// One indexed draw: a material group of one object.
+#[derive(Clone, Copy, Debug)]
+pub struct Draw {
+    pub first_index: u32,
+    pub index_count: u32,
+    pub vertex_offset: i32,
+    /// Dynamic offset of the draw's object block.
+    pub object_offset: u32,
+}
+
+/// How flat shading gets OpenGL's last-vertex colour on this device.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FlatMethod {
+    /// VK_EXT_provoking_vertex, LAST_VERTEX mode.
+    ProvokingVertexExt,
+    /// Each triangle's indices rotated (a, b, c) -> (c, a, b): same winding, and Vulkan's
+    /// first (provoking) vertex is OpenGL's last.
+    RotatedIndices,
+}
+
+// Field order is drop order: the pipeline and set before their layout, buffers after.
+pub struct SceneGpu {
+    pub pipeline: Pipeline,
+    pub descriptors: DescriptorSet,
+    pub layout: PipelineLayout,
+    pub positions: Buffer,
+    pub normals: Option<Buffer>,
+    pub indices: Buffer,
+    pub frame_uniforms: Buffer,
+    pub object_uniforms: Buffer,
+    pub draws: Vec<Draw>,
+    pub flat_method: Option<FlatMethod>,
+    object_stride: usize,
+    gpu: Arc<Gpu>,
+}
+
+fn as_bytes(v: &[[f32; 3]]) -> &[u8] {
+    // SAFETY: [f32; 3] is plain old data with no padding.
+    unsafe { std::slice::from_raw_parts(v.as_ptr() as *const u8, std::mem::size_of_val(v)) }
+}
+
+fn index_bytes(v: &[u32]) -> &[u8] {
+    // SAFETY: u32 is plain old data.
+    unsafe { std::slice::from_raw_parts(v.as_ptr() as *const u8, std::mem::size_of_val(v)) }
+}
+
+impl SceneGpu {
+    pub fn new(
+        gpu: &Arc<Gpu>,
+        scene: &PreparedScene,
+        render_pass: &RenderPass,
+        commands: &mut CommandContext,
+    ) -> Result<SceneGpu, VkError> {
+        let plan = &scene.plan;
+        let flat = plan.variant.flat;
+        let flat_method = flat.then_some(if gpu.provoking_vertex_enabled {
+            FlatMethod::ProvokingVertexExt
+        } else {
+            FlatMethod::RotatedIndices
+        });
+
+        // Concatenate every object into one vertex and one index stream.
+        let vertex_total: usize = scene.objects.iter().map(|o| o.mesh.positions.len()).sum();
+        let index_total: usize = scene.objects.iter().map(|o| o.mesh.indices.len()).sum();
+        let mut positions: Vec<[f32; 3]> = Vec::with_capacity(vertex_total);
+        let mut normals: Vec<[f32; 3]> = if plan.variant.lit() {
+            Vec::with_capacity(vertex_total)
+        } else {
+            Vec::new()
+        };
+        let mut indices: Vec<u32> = Vec::with_capacity(index_total);
+
+        let align = gpu.info.limits.min_uniform_buffer_offset_alignment.max(16) as usize;
+        let block_size = blocks::object_block_size(&plan.variant);
+        let object_stride = block_size.div_ceil(align) * align;
+        let mut object_data: Vec<u8> = Vec::new();
+        let mut draws = Vec::new();
+        for object in &scene.objects {
+            let mesh = &object.mesh;
+            let vertex_offset = i32::try_from(positions.len()).map_err(|_| too_many("vertices"))?;
+            positions.extend_from_slice(&mesh.positions);
+            if let (true, Some(n)) = (plan.variant.lit(), &mesh.normals) {
+                normals.extend_from_slice(n);
+            }
+            for group in &mesh.groups {
+                let first_index = u32::try_from(indices.len()).map_err(|_| too_many("indices"))?;
+                let range = group.first_index as usize..(group.first_index + group.index_count) as usize;
+                for tri in mesh.indices[range].chunks_exact(3) {
+                    let (mut a, mut b, c) = (tri[0], tri[1], tri[2]);
+                    if object.mirrored {
+                        // A mirror flips the winding: swap the first two, keeping the last
+                        // vertex (flat shading's) last.
+                        std::mem::swap(&mut a, &mut b);
+                    }
+                    if flat_method == Some(FlatMethod::RotatedIndices) {
+                        indices.extend_from_slice(&[c, a, b]);
+                    } else {
+                        indices.extend_from_slice(&[a, b, c]);
+                    }
+                }
+                let object_offset = object_data.len() as u32;
+                let mut block = blocks::object_block(
+                    &plan.variant,
+                    &object.model_view,
+                    object.normal_matrix.as_ref(),
+                    &group.material,
+                    scene.ambient,
+                );
+                block.resize(object_stride, 0);
+                object_data.extend_from_slice(&block);
+                draws.push(Draw {
+                    first_index,
+                    index_count: group.index_count,
+                    vertex_offset,
+                    object_offset,
+                });
+            }
+        }
+        if object_data.is_empty() {
+            object_data.resize(object_stride, 0);
+        }
+
+        let mut uploads = Uploads::default();
+        let positions_buf = uploads.buffer(
+            gpu,
+            "positions",
+            as_bytes(&positions),
+            vk::BufferUsageFlags::VERTEX_BUFFER,
+        )?;
+        let normals_buf = if plan.variant.lit() {
+            Some(uploads.buffer(
+                gpu,
+                "normals",
+                as_bytes(&normals),
+                vk::BufferUsageFlags::VERTEX_BUFFER,
+            )?)
+        } else {
+            None
+        };
+        let indices_buf = uploads.buffer(
+            gpu,
+            "indices",
+            index_bytes(&indices),
+            vk::BufferUsageFlags::INDEX_BUFFER,
+        )?;
+        uploads.submit(gpu, commands)?;
+
+        let frame_data = blocks::frame_block(&plan.variant, &scene.projection, &scene.lights);
+        let frame_uniforms = host_buffer(gpu, "frame block", &frame_data)?;
+        let object_uniforms = host_buffer(gpu, "object blocks", &object_data)?;
+
+        let layout = PipelineLayout::new(gpu)?;
+        let descriptors = DescriptorSet::new(
+            gpu,
+            &layout,
+            (frame_uniforms.raw, frame_data.len() as u64),
+            (object_uniforms.raw, block_size as u64),
+        )?;
+        let pipeline = Pipeline::new(
+            gpu,
+            &layout,
+            render_pass,
+            &plan.variant,
+            RasterState {
+                cull_back: scene.cull_back,
+                provoking_last: flat_method == Some(FlatMethod::ProvokingVertexExt),
+            },
+        )?;
+        Ok(SceneGpu {
+            pipeline,
+            descriptors,
+            layout,
+            positions: positions_buf,
+            normals: normals_buf,
+            indices: indices_buf,
+            frame_uniforms,
+            object_uniforms,
+            draws,
+            flat_method,
+            object_stride,
+            gpu: gpu.clone(),
+        })
+    }
+
+    /// Rewrites the frame block (a new camera: projection and eye-space lights). The caller
+    /// guarantees no frame reading it is in flight.
+    pub fn write_frame_block(&mut self, data: &[u8]) -> Result<(), VkError> {
+        write_host(&mut self.frame_uniforms, data)
+    }
+
+    /// Rewrites the object blocks (a new view matrix).
+    pub fn write_object_blocks(&mut self, data: &[u8]) -> Result<(), VkError> {
+        write_host(&mut self.object_uniforms, data)
+    }
+
+    pub fn object_stride(&self) -> usize {
+        self.object_stride
+    }
+
+    /// Records the draws into a render pass that has begun (viewport and scissor set).
+    pub fn record_draws(&self, cmd: vk::CommandBuffer) {
+        let device = &self.gpu.device;
+        let mut vertex_buffers = vec![self.positions.raw];
+        if let Some(n) = &self.normals {
+            vertex_buffers.push(n.raw);
+        }
+        let offsets = vec![0u64; vertex_buffers.len()];
+        // SAFETY: recording inside a render pass compatible with the pipeline's; every bound
+        // object outlives the command buffer's execution (the owner waits before dropping).
+        unsafe {
+            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
+            device.cmd_bind_vertex_buffers(cmd, 0, &vertex_buffers, &offsets);
+            device.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
+            for draw in self.draws.iter().filter(|d| d.index_count > 0) {
+                device.cmd_bind_descriptor_sets(
+                    cmd,
+                    vk::PipelineBindPoint::GRAPHICS,
+                    self.layout.raw,
+                    0,
+                    &[self.descriptors.raw],
+                    &[draw.object_offset],
+                );
+                device.cmd_draw_indexed(
+                    cmd,
+                    draw.index_count,
+                    1,
+                    draw.first_index,
+                    draw.vertex_offset,
+                    0,
+                );
+            }
+        }
+    }
+}
+
+fn too_many(what: &str) -> VkError {
+    VkError::Internal(format!("the scene has more {what} than a 32-bit index can address"))
+}
+
+/// A host-visible buffer holding `data` (uniform blocks, rewritten by the host between frames).
+fn host_buffer(gpu: &Arc<Gpu>, name: &str, data: &[u8]) -> Result<Buffer, VkError> {
+    let mut buffer = Buffer::new(
+        gpu,
+        name,
+        data.len() as u64,
+        vk::BufferUsageFlags::UNIFORM_BUFFER,
+        MemoryLocation::CpuToGpu,
+    )?;
+    write_host(&mut buffer, data)?;
+    Ok(buffer)
+}
+
+fn write_host(buffer: &mut Buffer, data: &[u8]) -> Result<(), VkError> {
+    let mapped = buffer
+        .mapped_mut()
+        .ok_or_else(|| VkError::Internal("uniform buffer is not host-visible".to_string()))?;
+    if data.len() > mapped.len() {
+        return Err(VkError::Internal("uniform data larger than its buffer".to_string()));
+    }
+    mapped[..data.len()].copy_from_slice(data);
+    Ok(())
+}
+
+/// Device-local buffers filled either directly (where the memory is host-visible, as on
+/// lavapipe and unified-memory GPUs) or through staging buffers copied in one submission.
+#[derive(Default)]
+struct Uploads {
+    staging: Vec<(Buffer, vk::Buffer, u64)>,
+}
+
+impl Uploads {
+    fn buffer(
+        &mut self,
+        gpu: &Arc<Gpu>,
+        name: &str,
+        data: &[u8],
+        usage: vk::BufferUsageFlags,
+    ) -> Result<Buffer, VkError> {
+        let size = data.len() as u64;
+        let mut buffer = Buffer::new(
+            gpu,
+            name,
+            size,
+            usage | vk::BufferUsageFlags::TRANSFER_DST,
+            MemoryLocation::GpuOnly,
+        )?;
+        if let Some(mapped) = buffer.mapped_mut() {
+            mapped[..data.len()].copy_from_slice(data);
+            return Ok(buffer);
+        }
+        let mut staging = Buffer::new(
+            gpu,
+            &format!("{name} (staging)"),
+            size,
+            vk::BufferUsageFlags::TRANSFER_SRC,
+            MemoryLocation::CpuToGpu,
+        )?;
+        staging
+            .mapped_mut()
+            .ok_or_else(|| VkError::Internal("staging buffer is not host-visible".to_string()))?
+            [..data.len()]
+            .copy_from_slice(data);
+        self.staging.push((staging, buffer.raw, size));
+        Ok(buffer)
+    }
+
+    /// Copies every staged buffer, then makes the copies visible to vertex input (attribute
+    /// and index reads) of every later submission, and waits.
+    fn submit(self, gpu: &Arc<Gpu>, commands: &mut CommandContext) -> Result<(), VkError> {
+        if self.staging.is_empty() {
+            return Ok(());
+        }
+        let cmd = commands.begin()?;
+        // SAFETY: recording into a fresh command buffer; the buffers outlive the wait below.
+        unsafe {
+            for (src, dst, size) in &self.staging {
+                if *size > 0 {
+                    let region = vk::BufferCopy {
+                        src_offset: 0,
+                        dst_offset: 0,
+                        size: *size,
+                    };
+                    gpu.device.cmd_copy_buffer(cmd, src.raw, *dst, &[region]);
+                }
+            }
+            let barrier = vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+                .dst_access_mask(
+                    vk::AccessFlags::VERTEX_ATTRIBUTE_READ | vk::AccessFlags::INDEX_READ,
+                );
+            gpu.device.cmd_pipeline_barrier(
+                cmd,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::VERTEX_INPUT,
+                vk::DependencyFlags::empty(),
+                &[barrier],
+                &[],
+                &[],
+            );
+        }
+        commands.submit(&[], &[])?;
+        commands.wait()
+    }
+}

@@ -1,0 +1,60 @@
+//! From a scene to pixels: prepare on the CPU, upload, draw, read back.
+
+mod gpu_scene;
+mod prepare;
+mod renderer;
+
+use std::sync::Arc;
+
+pub use gpu_scene::{Draw, FlatMethod, SceneGpu};
+pub use prepare::{PreparedObject, PreparedScene, prepare};
+pub use renderer::Renderer;
+
+use crate::Error;
+use crate::scene::Scene;
+use crate::vk::{ColorFormat, Gpu, GpuOptions};
+
+/// An 8-bit RGB image, row 0 at the top.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RgbImage {
+    pub width: u32,
+    pub height: u32,
+    pub pixels: Vec<u8>,
+}
+
+impl RgbImage {
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
+        let i = 3 * (y as usize * self.width as usize + x as usize);
+        [self.pixels[i], self.pixels[i + 1], self.pixels[i + 2]]
+    }
+}
+
+/// Renders a scene once on a new device: the whole headless path in one call.
+pub fn render_scene(scene: &Scene, options: &GpuOptions) -> Result<(RgbImage, PreparedScene), Error> {
+    let prepared = prepare(scene)?;
+    let gpu = Gpu::new(options)?;
+    let image = render_prepared(&gpu, &prepared)?;
+    check_validation(&gpu)?;
+    Ok((image, prepared))
+}
+
+/// Renders a prepared scene on an existing device.
+pub fn render_prepared(gpu: &Arc<Gpu>, prepared: &PreparedScene) -> Result<RgbImage, Error> {
+    let mut renderer = Renderer::new(gpu, prepared, ColorFormat::Unorm8)?;
+    renderer.render_frame()?;
+    Ok(RgbImage {
+        width: prepared.width,
+        height: prepared.height,
+        pixels: renderer.read_rgb8()?,
+    })
+}
+
+/// With validation on, any warning or error the layer reported is a failure.
+pub fn check_validation(gpu: &Gpu) -> Result<(), Error> {
+    let messages = gpu.validation_messages();
+    if messages.is_empty() {
+        Ok(())
+    } else {
+        Err(Error::Validation(messages))
+    }
+}

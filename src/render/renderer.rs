@@ -1,0 +1,131 @@
+//! The headless renderer: a prepared scene drawn into an offscreen target and read back.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::gpu_scene::SceneGpu;
+use super::prepare::PreparedScene;
+use crate::vk::{ColorFormat, CommandContext, Gpu, OffscreenTarget, VkError};
+
+// Field order is drop order: the scene's pipeline and buffers, then the target, then the
+// command buffer (waited on in its Drop), then the last reference to the device.
+pub struct Renderer {
+    pub scene: SceneGpu,
+    pub target: OffscreenTarget,
+    commands: CommandContext,
+    background: [f32; 4],
+    gpu: Arc<Gpu>,
+}
+
+impl Renderer {
+    pub fn new(
+        gpu: &Arc<Gpu>,
+        prepared: &PreparedScene,
+        format: ColorFormat,
+    ) -> Result<Renderer, VkError> {
+        let mut commands = CommandContext::new(gpu)?;
+        let target = OffscreenTarget::new(gpu, prepared.width, prepared.height, format)?;
+        let scene = SceneGpu::new(gpu, prepared, &target.render_pass, &mut commands)?;
+        let b = prepared.background;
+        Ok(Renderer {
+            scene,
+            target,
+            commands,
+            background: [b.x as f32, b.y as f32, b.z as f32, 1.0],
+            gpu: gpu.clone(),
+        })
+    }
+
+    pub fn gpu(&self) -> &Arc<Gpu> {
+        &self.gpu
+    }
+
+    /// Records and submits one frame (clear, draw, copy to the readback buffer) and waits for
+    /// it. Synchronisation, in order: the render pass's incoming dependency orders this
+    /// frame's clears after the previous frame's copy and depth writes; its outgoing one makes
+    /// the colour writes visible to the copy; a buffer barrier makes the copy visible to the
+    /// host; the fence wait orders the host read after all of it.
+    pub fn render_frame(&mut self) -> Result<(), VkError> {
+        let device = &self.gpu.device;
+        let cmd = self.commands.begin()?;
+        let extent = self.target.extent;
+        let clear = [
+            vk::ClearValue {
+                color: vk::ClearColorValue {
+                    float32: self.background,
+                },
+            },
+            vk::ClearValue {
+                // Cleared to the far plane, tested LESS: OpenGL's defaults.
+                depth_stencil: vk::ClearDepthStencilValue {
+                    depth: 1.0,
+                    stencil: 0,
+                },
+            },
+        ];
+        let begin = vk::RenderPassBeginInfo::default()
+            .render_pass(self.target.render_pass.raw)
+            .framebuffer(self.target.framebuffer.raw)
+            .render_area(vk::Rect2D {
+                offset: vk::Offset2D::default(),
+                extent,
+            })
+            .clear_values(&clear);
+        let viewport = vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: extent.width as f32,
+            height: extent.height as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        // SAFETY: recording into the command context's buffer, which `begin` made ready.
+        unsafe {
+            device.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
+            device.cmd_set_viewport(cmd, 0, &[viewport]);
+            device.cmd_set_scissor(
+                cmd,
+                0,
+                &[vk::Rect2D {
+                    offset: vk::Offset2D::default(),
+                    extent,
+                }],
+            );
+        }
+        self.scene.record_draws(cmd);
+        // SAFETY: as above.
+        unsafe { device.cmd_end_render_pass(cmd) };
+        self.target.record_readback(device, cmd);
+        self.commands.submit(&[], &[])?;
+        self.commands.wait()
+    }
+
+    /// The last frame as 8-bit RGB, row 0 at the top (drops alpha).
+    pub fn read_rgb8(&self) -> Result<Vec<u8>, VkError> {
+        if self.target.format != ColorFormat::Unorm8 {
+            return Err(VkError::Internal("read_rgb8 on a float target".to_string()));
+        }
+        let px = self.target.pixels()?;
+        let mut out = Vec::with_capacity(px.len() / 4 * 3);
+        for texel in px.chunks_exact(4) {
+            out.extend_from_slice(&texel[..3]);
+        }
+        Ok(out)
+    }
+
+    /// The last frame of a Float32 target: unclamped RGBA per pixel, row 0 at the top.
+    pub fn read_rgba_f32(&self) -> Result<Vec<[f32; 4]>, VkError> {
+        if self.target.format != ColorFormat::Float32 {
+            return Err(VkError::Internal("read_rgba_f32 on an 8-bit target".to_string()));
+        }
+        let px = self.target.pixels()?;
+        Ok(px
+            .chunks_exact(16)
+            .map(|t| {
+                let f = |i: usize| f32::from_le_bytes([t[i], t[i + 1], t[i + 2], t[i + 3]]);
+                [f(0), f(4), f(8), f(12)]
+            })
+            .collect())
+    }
+}

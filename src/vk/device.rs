@@ -1,0 +1,335 @@
+//! Physical-device choice, the logical device, its queue and the memory allocator: `Gpu`, the
+//! context every other Vulkan owner holds (through an `Arc`) so that it is destroyed last.
+
+use std::ffi::CStr;
+use std::mem::ManuallyDrop;
+use std::sync::{Arc, Mutex};
+
+use ash::{ext, vk};
+use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
+
+use super::VkError;
+use super::instance::{Instance, ValidationLog};
+
+/// What gouraud knows and reports about a physical device.
+#[derive(Clone, Debug)]
+pub struct DeviceInfo {
+    pub name: String,
+    pub kind: vk::PhysicalDeviceType,
+    pub api_version: u32,
+    pub driver_version: u32,
+    pub driver_name: String,
+    pub driver_info: String,
+    /// VK_EXT_provoking_vertex with provokingVertexLast: OpenGL's flat convention in hardware.
+    pub provoking_vertex_last: bool,
+    pub limits: vk::PhysicalDeviceLimits,
+    pub depth_format: vk::Format,
+    pub graphics_queue_family: Option<u32>,
+    /// maxMemoryAllocationSize (Vulkan 1.1), never more than the largest heap.
+    pub max_allocation_size: vk::DeviceSize,
+}
+
+impl DeviceInfo {
+    pub fn kind_name(&self) -> &'static str {
+        match self.kind {
+            vk::PhysicalDeviceType::DISCRETE_GPU => "discrete GPU",
+            vk::PhysicalDeviceType::INTEGRATED_GPU => "integrated GPU",
+            vk::PhysicalDeviceType::VIRTUAL_GPU => "virtual GPU",
+            vk::PhysicalDeviceType::CPU => "CPU",
+            _ => "other",
+        }
+    }
+
+    pub fn api_version_string(&self) -> String {
+        let v = self.api_version;
+        format!(
+            "{}.{}.{}",
+            vk::api_version_major(v),
+            vk::api_version_minor(v),
+            vk::api_version_patch(v)
+        )
+    }
+
+    /// Preference: discrete > integrated > virtual > CPU.
+    fn rank(&self) -> u32 {
+        match self.kind {
+            vk::PhysicalDeviceType::DISCRETE_GPU => 4,
+            vk::PhysicalDeviceType::INTEGRATED_GPU => 3,
+            vk::PhysicalDeviceType::VIRTUAL_GPU => 2,
+            vk::PhysicalDeviceType::CPU => 1,
+            _ => 0,
+        }
+    }
+
+    /// Whether gouraud can render with it at all.
+    pub fn usable(&self) -> bool {
+        self.graphics_queue_family.is_some()
+            && self.depth_format != vk::Format::UNDEFINED
+            && self.api_version >= vk::API_VERSION_1_1
+    }
+}
+
+/// Choices made when the device is created.
+#[derive(Clone, Debug, Default)]
+pub struct GpuOptions {
+    /// Enable the validation layer (with synchronization validation).
+    pub validate: bool,
+    /// Pick the device whose name contains this (case-insensitive), or with this index.
+    pub device: Option<String>,
+    /// Ignore VK_EXT_provoking_vertex even where present (tests the portable flat path).
+    pub no_provoking_vertex_ext: bool,
+    /// Extra instance extensions (window surfaces).
+    pub instance_extensions: Vec<&'static CStr>,
+    /// Extra device extensions (the swapchain).
+    pub device_extensions: Vec<&'static CStr>,
+}
+
+/// The device, its graphics queue and the allocator. Drop order: allocator, device, instance.
+pub struct Gpu {
+    allocator: ManuallyDrop<Mutex<Allocator>>,
+    pub device: ash::Device,
+    pub queue: vk::Queue,
+    pub queue_family: u32,
+    pub physical: vk::PhysicalDevice,
+    pub info: DeviceInfo,
+    /// The device was created with VK_EXT_provoking_vertex (LAST_VERTEX available).
+    pub provoking_vertex_enabled: bool,
+    pub instance: Instance,
+}
+
+const PROVOKING_VERTEX_EXT: &CStr = ext::provoking_vertex::NAME;
+
+/// Lists every physical device with what gouraud needs to know of it.
+pub fn enumerate_devices(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, DeviceInfo)>, VkError> {
+    // SAFETY: queries on a live instance.
+    let physicals = unsafe { instance.raw.enumerate_physical_devices() }
+        .map_err(|r| VkError::call("vkEnumeratePhysicalDevices", r))?;
+    physicals
+        .into_iter()
+        .map(|p| Ok((p, describe(instance, p)?)))
+        .collect()
+}
+
+fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Result<DeviceInfo, VkError> {
+    let raw = &instance.raw;
+    // SAFETY: queries on a live instance and one of its physical devices.
+    unsafe {
+        let props = raw.get_physical_device_properties(physical);
+        let extensions = raw
+            .enumerate_device_extension_properties(physical)
+            .map_err(|r| VkError::call("vkEnumerateDeviceExtensionProperties", r))?;
+        let has_ext = |name: &CStr| {
+            extensions
+                .iter()
+                .any(|e| e.extension_name_as_c_str().ok() == Some(name))
+        };
+        let mut driver = vk::PhysicalDeviceDriverProperties::default();
+        let mut maint3 = vk::PhysicalDeviceMaintenance3Properties::default();
+        let mut props2 = vk::PhysicalDeviceProperties2::default()
+            .push_next(&mut driver)
+            .push_next(&mut maint3);
+        raw.get_physical_device_properties2(physical, &mut props2);
+        let heaps = raw.get_physical_device_memory_properties(physical);
+        let largest_heap = heaps.memory_heaps[..heaps.memory_heap_count as usize]
+            .iter()
+            .map(|h| h.size)
+            .max()
+            .unwrap_or(0);
+        let max_allocation_size = maint3.max_memory_allocation_size.min(largest_heap);
+        let driver_name = driver
+            .driver_name_as_c_str()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let driver_info = driver
+            .driver_info_as_c_str()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+
+        let provoking_vertex_last = has_ext(PROVOKING_VERTEX_EXT) && {
+            let mut pv = vk::PhysicalDeviceProvokingVertexFeaturesEXT::default();
+            let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut pv);
+            raw.get_physical_device_features2(physical, &mut f2);
+            pv.provoking_vertex_last == vk::TRUE
+        };
+
+        let graphics_queue_family = raw
+            .get_physical_device_queue_family_properties(physical)
+            .iter()
+            .position(|q| q.queue_flags.contains(vk::QueueFlags::GRAPHICS))
+            .map(|i| i as u32);
+
+        let depth_format = [
+            vk::Format::D32_SFLOAT,
+            vk::Format::X8_D24_UNORM_PACK32,
+            vk::Format::D16_UNORM,
+        ]
+        .into_iter()
+        .find(|f| {
+            raw.get_physical_device_format_properties(physical, *f)
+                .optimal_tiling_features
+                .contains(vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT)
+        })
+        .unwrap_or(vk::Format::UNDEFINED);
+
+        Ok(DeviceInfo {
+            name: props
+                .device_name_as_c_str()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default(),
+            kind: props.device_type,
+            api_version: props.api_version,
+            driver_version: props.driver_version,
+            driver_name,
+            driver_info,
+            provoking_vertex_last,
+            limits: props.limits,
+            depth_format,
+            graphics_queue_family,
+            max_allocation_size,
+        })
+    }
+}
+
+/// The device to use: the one named by `wanted` (a name substring or an index), or the
+/// best-ranked usable one.
+fn choose(
+    devices: Vec<(vk::PhysicalDevice, DeviceInfo)>,
+    wanted: Option<&str>,
+) -> Result<(vk::PhysicalDevice, DeviceInfo), VkError> {
+    let names = || {
+        devices
+            .iter()
+            .enumerate()
+            .map(|(i, (_, d))| format!("{i}: {} ({})", d.name, d.kind_name()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if devices.is_empty() {
+        return Err(VkError::NoDevice(
+            "the Vulkan loader lists no physical device".to_string(),
+        ));
+    }
+    if let Some(wanted) = wanted {
+        let by_index = wanted.parse::<usize>().ok().filter(|i| *i < devices.len());
+        let lower = wanted.to_lowercase();
+        let found = match by_index {
+            Some(i) => Some(i),
+            None => devices
+                .iter()
+                .position(|(_, d)| d.name.to_lowercase().contains(&lower)),
+        };
+        let Some(i) = found else {
+            return Err(VkError::DeviceNotFound {
+                wanted: wanted.to_string(),
+                available: names(),
+            });
+        };
+        if !devices[i].1.usable() {
+            return Err(VkError::NoDevice(format!(
+                "device '{}' cannot render (needs Vulkan 1.1, a graphics queue and a depth format)",
+                devices[i].1.name
+            )));
+        }
+        return Ok(devices.into_iter().nth(i).expect("index checked"));
+    }
+    let available = names();
+    devices
+        .into_iter()
+        .filter(|(_, d)| d.usable())
+        .max_by_key(|(_, d)| d.rank())
+        .ok_or(VkError::NoDevice(format!(
+            "no device can render (needs Vulkan 1.1, a graphics queue and a depth format): {available}"
+        )))
+}
+
+impl Gpu {
+    pub fn new(options: &GpuOptions) -> Result<Arc<Gpu>, VkError> {
+        let instance = Instance::new(options.validate, &options.instance_extensions)?;
+        let (physical, info) = choose(enumerate_devices(&instance)?, options.device.as_deref())?;
+        let queue_family = info.graphics_queue_family.expect("usable() checked it");
+
+        let use_provoking = info.provoking_vertex_last && !options.no_provoking_vertex_ext;
+        let mut device_exts: Vec<*const std::ffi::c_char> =
+            options.device_extensions.iter().map(|e| e.as_ptr()).collect();
+        if use_provoking {
+            device_exts.push(PROVOKING_VERTEX_EXT.as_ptr());
+        }
+        let priorities = [1.0f32];
+        let queue_infos = [vk::DeviceQueueCreateInfo::default()
+            .queue_family_index(queue_family)
+            .queue_priorities(&priorities)];
+        let mut pv_features =
+            vk::PhysicalDeviceProvokingVertexFeaturesEXT::default().provoking_vertex_last(true);
+        let mut create_info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queue_infos)
+            .enabled_extension_names(&device_exts);
+        if use_provoking {
+            create_info = create_info.push_next(&mut pv_features);
+        }
+        // SAFETY: pointers in create_info outlive the call; the physical device is live.
+        let device = unsafe { instance.raw.create_device(physical, &create_info, None) }
+            .map_err(|r| VkError::call("vkCreateDevice", r))?;
+        // SAFETY: the queue family and index exist (requested above).
+        let queue = unsafe { device.get_device_queue(queue_family, 0) };
+
+        let allocator = Allocator::new(&AllocatorCreateDesc {
+            instance: instance.raw.clone(),
+            device: device.clone(),
+            physical_device: physical,
+            debug_settings: Default::default(),
+            buffer_device_address: false,
+            allocation_sizes: Default::default(),
+        });
+        let allocator = match allocator {
+            Ok(a) => a,
+            Err(e) => {
+                // SAFETY: nothing was created from the device yet.
+                unsafe { device.destroy_device(None) };
+                return Err(VkError::Allocation(e.to_string()));
+            }
+        };
+        Ok(Arc::new(Gpu {
+            allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            device,
+            queue,
+            queue_family,
+            physical,
+            info,
+            provoking_vertex_enabled: use_provoking,
+            instance,
+        }))
+    }
+
+    pub fn allocator(&self) -> std::sync::MutexGuard<'_, Allocator> {
+        // A panic while allocating poisons the lock; the allocator itself is still sound.
+        self.allocator.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    pub fn validation_log(&self) -> &Arc<ValidationLog> {
+        self.instance.validation_log()
+    }
+
+    /// The validation layer's warnings and errors so far (empty without validation).
+    pub fn validation_messages(&self) -> Vec<String> {
+        self.instance.validation_log().messages()
+    }
+
+    pub fn wait_idle(&self) {
+        // SAFETY: the device is live; the result only matters on device loss, which the next
+        // submission reports.
+        let _ = unsafe { self.device.device_wait_idle() };
+    }
+}
+
+impl Drop for Gpu {
+    fn drop(&mut self) {
+        self.wait_idle();
+        // SAFETY: every buffer and image holds an Arc<Gpu>, so all allocations have been freed
+        // by now; the allocator's blocks go first, then the device. The instance field is
+        // dropped after this body.
+        unsafe {
+            ManuallyDrop::drop(&mut self.allocator);
+            self.device.destroy_device(None);
+        }
+    }
+}

@@ -1,0 +1,184 @@
+//! The Vulkan loader, the instance, and the validation layer's messenger.
+
+use std::ffi::{CStr, CString, c_void};
+use std::sync::{Arc, Mutex};
+
+use ash::{ext, vk};
+
+use super::VkError;
+
+const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
+
+/// The validation layer's WARNING and ERROR messages, collected so that a caller (a test) can
+/// fail on any. INFO and VERBOSE are loader chatter and are not requested.
+#[derive(Debug, Default)]
+pub struct ValidationLog {
+    messages: Mutex<Vec<String>>,
+}
+
+impl ValidationLog {
+    pub fn messages(&self) -> Vec<String> {
+        self.messages.lock().map(|m| m.clone()).unwrap_or_default()
+    }
+
+    fn push(&self, message: String) {
+        if let Ok(mut m) = self.messages.lock() {
+            m.push(message);
+        }
+    }
+}
+
+/// Owns the loader, the instance and (with validation) the debug messenger. Dropped last of
+/// all Vulkan objects: every other owner keeps it alive through `Gpu`.
+pub struct Instance {
+    // Declared first so that it is dropped... last: see `Drop`, which destroys the handles
+    // explicitly; the loader library itself (`entry`) is unloaded after.
+    pub(crate) raw: ash::Instance,
+    messenger: Option<(ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    log: Arc<ValidationLog>,
+    pub(crate) entry: ash::Entry,
+}
+
+impl Instance {
+    /// Loads the Vulkan loader and creates an instance. With `validate`, enables the Khronos
+    /// validation layer with synchronization validation and a messenger that records every
+    /// warning and error into the returned log. `extensions` are extra instance extensions
+    /// (surfaces, for the viewer).
+    pub fn new(validate: bool, extensions: &[&CStr]) -> Result<Instance, VkError> {
+        // SAFETY: loading the system's Vulkan loader; it is kept alive in `entry`.
+        let entry = unsafe { ash::Entry::load() }.map_err(|e| VkError::NoLoader(e.to_string()))?;
+
+        let mut layers: Vec<*const std::ffi::c_char> = Vec::new();
+        let mut ext_names: Vec<*const std::ffi::c_char> =
+            extensions.iter().map(|e| e.as_ptr()).collect();
+        if validate {
+            // SAFETY: plain enumeration calls on a loaded entry.
+            let available = unsafe { entry.enumerate_instance_layer_properties() }
+                .map_err(|r| VkError::call("vkEnumerateInstanceLayerProperties", r))?;
+            let has_layer = available
+                .iter()
+                .any(|l| l.layer_name_as_c_str().ok() == Some(VALIDATION_LAYER));
+            if !has_layer {
+                return Err(VkError::NoValidationLayer);
+            }
+            layers.push(VALIDATION_LAYER.as_ptr());
+            ext_names.push(ext::debug_utils::NAME.as_ptr());
+        }
+
+        let app_name = CString::new("gouraud").expect("no NUL");
+        let app_info = vk::ApplicationInfo::default()
+            .application_name(&app_name)
+            .application_version(1)
+            .engine_name(&app_name)
+            .api_version(vk::API_VERSION_1_1);
+
+        let log = Arc::new(ValidationLog::default());
+        let severity = vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
+            | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR;
+        let types = vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
+            | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+            | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE;
+        let user_data = Arc::as_ptr(&log) as *mut c_void;
+        let messenger_info = || {
+            vk::DebugUtilsMessengerCreateInfoEXT::default()
+                .message_severity(severity)
+                .message_type(types)
+                .pfn_user_callback(Some(debug_callback))
+                .user_data(user_data)
+        };
+        // One copy chained into the instance create info, so that instance creation and
+        // destruction are checked too; a fresh one (pNext must be null) for the messenger.
+        let mut chained_messenger_info = messenger_info();
+        let enabled_features = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+        let mut features =
+            vk::ValidationFeaturesEXT::default().enabled_validation_features(&enabled_features);
+
+        let mut create_info = vk::InstanceCreateInfo::default()
+            .application_info(&app_info)
+            .enabled_layer_names(&layers)
+            .enabled_extension_names(&ext_names);
+        if validate {
+            create_info = create_info
+                .push_next(&mut features)
+                .push_next(&mut chained_messenger_info);
+        }
+        // SAFETY: every pointer in create_info outlives the call.
+        let raw = unsafe { entry.create_instance(&create_info, None) }.map_err(|r| match r {
+            vk::Result::ERROR_INCOMPATIBLE_DRIVER => VkError::NoDevice(
+                "the Vulkan loader found no driver (ICD)".to_string(),
+            ),
+            other => VkError::call("vkCreateInstance", other),
+        })?;
+
+        let messenger = if validate {
+            let loader = ext::debug_utils::Instance::new(&entry, &raw);
+            // SAFETY: the callback's user data (the log) is kept alive by `self.log`, which
+            // outlives the messenger (destroyed first in Drop).
+            match unsafe { loader.create_debug_utils_messenger(&messenger_info(), None) } {
+                Ok(m) => Some((loader, m)),
+                Err(r) => {
+                    // SAFETY: nothing else was created from this instance yet.
+                    unsafe { raw.destroy_instance(None) };
+                    return Err(VkError::call("vkCreateDebugUtilsMessengerEXT", r));
+                }
+            }
+        } else {
+            None
+        };
+        Ok(Instance {
+            raw,
+            messenger,
+            log,
+            entry,
+        })
+    }
+
+    pub fn validation_enabled(&self) -> bool {
+        self.messenger.is_some()
+    }
+
+    pub fn validation_log(&self) -> &Arc<ValidationLog> {
+        &self.log
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        // SAFETY: every object created from this instance has been destroyed by its owner,
+        // which all hold the instance alive (through Gpu) until they are gone.
+        unsafe {
+            if let Some((loader, messenger)) = self.messenger.take() {
+                loader.destroy_debug_utils_messenger(messenger, None);
+            }
+            self.raw.destroy_instance(None);
+        }
+    }
+}
+
+unsafe extern "system" fn debug_callback(
+    severity: vk::DebugUtilsMessageSeverityFlagsEXT,
+    _types: vk::DebugUtilsMessageTypeFlagsEXT,
+    data: *const vk::DebugUtilsMessengerCallbackDataEXT<'_>,
+    user_data: *mut c_void,
+) -> vk::Bool32 {
+    // SAFETY: the layer passes valid callback data for the duration of the call; user_data is
+    // the Arc<ValidationLog> pointer given at creation, alive while the messenger exists.
+    unsafe {
+        let message = if data.is_null() || (*data).p_message.is_null() {
+            "(no message)".to_string()
+        } else {
+            CStr::from_ptr((*data).p_message).to_string_lossy().into_owned()
+        };
+        let level = if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
+            "error"
+        } else {
+            "warning"
+        };
+        let line = format!("validation {level}: {message}");
+        eprintln!("{line}");
+        if !user_data.is_null() {
+            (*(user_data as *const ValidationLog)).push(line);
+        }
+    }
+    vk::FALSE
+}
