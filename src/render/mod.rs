@@ -12,7 +12,7 @@ pub use renderer::Renderer;
 
 use crate::Error;
 use crate::scene::Scene;
-use crate::vk::{ColorFormat, Gpu, GpuOptions};
+use crate::vk::{ColorFormat, Gpu, GpuOptions, ValidationLog};
 
 /// An 8-bit RGB image, row 0 at the top.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,13 +29,17 @@ impl RgbImage {
     }
 }
 
-/// Renders a scene once on a new device: the whole headless path in one call.
+/// Renders a scene once on a new device: the whole headless path in one call. With
+/// validation on, any message (including those at device and instance destruction, such as
+/// leaked objects) is an error.
 pub fn render_scene(scene: &Scene, options: &GpuOptions) -> Result<(RgbImage, PreparedScene), Error> {
     let prepared = prepare(scene)?;
     let gpu = Gpu::new(options)?;
-    let image = render_prepared(&gpu, &prepared)?;
-    check_validation(&gpu)?;
-    Ok((image, prepared))
+    let log = gpu.validation_log().clone();
+    let image = render_prepared(&gpu, &prepared);
+    drop(gpu);
+    check_log(&log)?;
+    Ok((image?, prepared))
 }
 
 /// Renders a prepared scene on an existing device.
@@ -51,7 +55,12 @@ pub fn render_prepared(gpu: &Arc<Gpu>, prepared: &PreparedScene) -> Result<RgbIm
 
 /// With validation on, any warning or error the layer reported is a failure.
 pub fn check_validation(gpu: &Gpu) -> Result<(), Error> {
-    let messages = gpu.validation_messages();
+    check_log(gpu.validation_log())
+}
+
+/// As `check_validation`, from a log kept past the device's destruction.
+pub fn check_log(log: &ValidationLog) -> Result<(), Error> {
+    let messages = log.messages();
     if messages.is_empty() {
         Ok(())
     } else {

@@ -470,16 +470,6 @@ impl Field<'_> {
             .ok_or_else(|| self.fail(format!("must be one of {}", quoted(options))))
     }
 
-    /// A zero factor would make the normal matrix (the inverse transpose) singular.
-    fn scale(&self) -> Result<DVec3, SceneError> {
-        let s = self.vec3()?;
-        if s.cmpne(DVec3::ZERO).all() {
-            Ok(s)
-        } else {
-            Err(self.fail("must not have a zero component (the normals would be undefined)"))
-        }
-    }
-
     /// Distinct names of terms; an empty list is allowed (the image is black).
     fn terms(&self) -> Result<Terms, SceneError> {
         let expected = "expected an array of \"ambient\", \"diffuse\", \"specular\"";
@@ -777,7 +767,7 @@ impl Doc<'_> {
             geometry: self.geometry(table, line, object)?,
             translate: or(&f("translate", &object.translate), Field::vec3, DVec3::ZERO)?,
             rotate_deg: or(&f("rotate", &object.rotate), Field::vec3, DVec3::ZERO)?,
-            scale: or(&f("scale", &object.scale), Field::scale, DVec3::ONE)?,
+            scale: or(&f("scale", &object.scale), Field::vec3, DVec3::ONE)?,
             material: match &object.material {
                 Some(Table(m)) => self.material(&join(table, "material"), m)?,
                 None => MaterialOverride::default(),
@@ -1421,11 +1411,6 @@ material = { kd = [0.5, 0.5, 0.0] }
                 format!("{CUBE}material.shininess = -1"),
                 "object[0].material.shininess",
                 "must be >= 0",
-            ),
-            (
-                format!("{CUBE}scale = [1, 0, 1]"),
-                "object[0].scale",
-                "must not have a zero component",
             ),
         ];
         for (text, key, message) in &cases {

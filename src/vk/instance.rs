@@ -31,11 +31,13 @@ impl ValidationLog {
 /// Owns the loader, the instance and (with validation) the debug messenger. Dropped last of
 /// all Vulkan objects: every other owner keeps it alive through `Gpu`.
 pub struct Instance {
-    // Declared first so that it is dropped... last: see `Drop`, which destroys the handles
-    // explicitly; the loader library itself (`entry`) is unloaded after.
+    // `Drop` destroys the messenger and the instance; the loader library (`entry`) is
+    // unloaded after, when the fields drop.
     pub(crate) raw: ash::Instance,
     messenger: Option<(ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
     log: Arc<ValidationLog>,
+    /// Holds the loader library loaded: it must outlive every handle above.
+    #[allow(dead_code)]
     pub(crate) entry: ash::Entry,
 }
 

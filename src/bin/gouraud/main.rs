@@ -218,8 +218,12 @@ fn run(cli: Cli) -> Result<(), Failure> {
             if explain {
                 explain::print(&scene, &prepared, &renderer);
             }
+            // Dropped before the check, so that leaks reported at device and instance
+            // destruction count too.
+            let log = gpu.validation_log().clone();
             drop(renderer);
-            render::check_validation(&gpu)?;
+            drop(gpu);
+            render::check_log(&log)?;
             gouraud::output::write_png(&image, &output)
                 .with_context(|| format!("rendering {}", scene.display_name()))?;
             eprintln!(
