@@ -1,12 +1,269 @@
-//! STUB (being written): generated shapes.
-use super::{MeshError, RawMesh};
+//! Generated shapes: a UV sphere, a cube and a plane, counter-clockwise seen from outside, with
+//! their exact normals as the corner normals.
+use std::f64::consts::PI;
 
-pub fn sphere(_stacks: u32, _slices: u32) -> Result<RawMesh, MeshError> {
-    todo!()
+use glam::DVec3;
+
+use super::{MeshError, RawMesh};
+use crate::scene::Material;
+
+/// Radius 1, centred; `stacks` bands from +y to -y, `slices` around y. One vertex per pole and
+/// `slices` per inner ring (no seam duplicate: nothing here needs texture coordinates).
+pub fn sphere(stacks: u32, slices: u32) -> Result<RawMesh, MeshError> {
+    check_sphere(stacks, slices)?;
+    let (stacks, slices) = (stacks as usize, slices as usize);
+    let rings = stacks - 1;
+    let north = 0;
+    let south = 1 + rings * slices;
+    // Vertex j of inner ring r (ring r lies at polar angle pi * (r + 1) / stacks).
+    let ring = |r: usize, j: usize| (1 + r * slices + j % slices) as u32;
+
+    let mut positions = Vec::with_capacity(south + 1);
+    positions.push([0.0, 1.0, 0.0]);
+    for i in 1..stacks {
+        let phi = PI * i as f64 / stacks as f64;
+        for j in 0..slices {
+            let theta = 2.0 * PI * j as f64 / slices as f64;
+            let p = DVec3::new(phi.sin() * theta.cos(), phi.cos(), -phi.sin() * theta.sin());
+            positions.push(p.as_vec3().to_array());
+        }
+    }
+    positions.push([0.0, -1.0, 0.0]);
+
+    let mut triangles = Vec::with_capacity(2 * slices * rings);
+    for j in 0..slices {
+        triangles.push([north, ring(0, j), ring(0, j + 1)]);
+    }
+    for r in 0..rings - 1 {
+        for j in 0..slices {
+            let (a, b) = (ring(r, j), ring(r + 1, j));
+            let (c, d) = (ring(r + 1, j + 1), ring(r, j + 1));
+            triangles.push([a, b, c]);
+            triangles.push([a, c, d]);
+        }
+    }
+    for j in 0..slices {
+        triangles.push([ring(rings - 1, j), south as u32, ring(rings - 1, j + 1)]);
+    }
+
+    // On the unit sphere the exact normal is the position itself.
+    let corner_normals = triangles
+        .iter()
+        .flatten()
+        .map(|&v| positions[v as usize])
+        .collect();
+    Ok(single_material(positions, triangles, corner_normals))
 }
+
+/// Edge 2, centred: 6 faces of 4 vertices each, so every corner carries its face's normal.
 pub fn cube() -> RawMesh {
-    todo!()
+    let (x, y, z) = (DVec3::X, DVec3::Y, DVec3::Z);
+    // (normal, u, v) with u x v = normal, so the quad below is counter-clockwise from outside.
+    let faces = [
+        (x, y, z),
+        (-x, z, y),
+        (y, z, x),
+        (-y, x, z),
+        (z, x, y),
+        (-z, y, x),
+    ];
+    let mut quads = Quads::default();
+    for (n, u, v) in faces {
+        quads.push(n, u, v, n);
+    }
+    quads.into_raw()
 }
+
+/// 2 x 2 in the xz plane at y = 0, facing +y (counter-clockwise seen from above).
 pub fn plane() -> RawMesh {
-    todo!()
+    let mut quads = Quads::default();
+    quads.push(DVec3::ZERO, DVec3::Z, DVec3::X, DVec3::Y);
+    quads.into_raw()
+}
+
+fn check_sphere(stacks: u32, slices: u32) -> Result<(), MeshError> {
+    let error = |message: String| {
+        Err(MeshError::Shape {
+            what: "sphere".to_string(),
+            message,
+        })
+    };
+    if stacks < 2 {
+        return error(format!("stacks must be at least 2, got {stacks}"));
+    }
+    if slices < 3 {
+        return error(format!("slices must be at least 3, got {slices}"));
+    }
+    // The index buffer holds 3 * 2 * slices * (stacks - 1) u32 indices.
+    let indices = 6 * u128::from(slices) * u128::from(stacks - 1);
+    if indices > u128::from(u32::MAX) {
+        return error(format!(
+            "{stacks} stacks x {slices} slices needs {indices} indices, more than a 32-bit index buffer holds"
+        ));
+    }
+    Ok(())
+}
+
+/// Axis-aligned unit quads: centre +- u +- v, as two triangles sharing the first corner.
+#[derive(Default)]
+struct Quads {
+    positions: Vec<[f32; 3]>,
+    triangles: Vec<[u32; 3]>,
+    corner_normals: Vec<[f32; 3]>,
+}
+
+impl Quads {
+    fn push(&mut self, centre: DVec3, u: DVec3, v: DVec3, normal: DVec3) {
+        let first = self.positions.len() as u32;
+        for corner in [-u - v, u - v, u + v, -u + v] {
+            self.positions.push((centre + corner).as_vec3().to_array());
+        }
+        for tri in [[0, 1, 2], [0, 2, 3]] {
+            self.triangles.push(tri.map(|k| first + k));
+            self.corner_normals.extend([normal.as_vec3().to_array(); 3]);
+        }
+    }
+
+    fn into_raw(self) -> RawMesh {
+        single_material(self.positions, self.triangles, self.corner_normals)
+    }
+}
+
+/// The scene's `material` override is applied later, in `build_mesh`.
+fn single_material(
+    positions: Vec<[f32; 3]>,
+    triangles: Vec<[u32; 3]>,
+    corner_normals: Vec<[f32; 3]>,
+) -> RawMesh {
+    RawMesh {
+        triangle_materials: vec![0; triangles.len()],
+        positions,
+        triangles,
+        corner_normals: Some(corner_normals),
+        materials: vec![Material::default()],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pos(raw: &RawMesh, v: u32) -> DVec3 {
+        DVec3::from_array(raw.positions[v as usize].map(f64::from))
+    }
+
+    fn face_normal(raw: &RawMesh, t: usize) -> DVec3 {
+        let [a, b, c] = raw.triangles[t].map(|v| pos(raw, v));
+        (b - a).cross(c - a)
+    }
+
+    /// Every triangle's geometric normal points away from `inside` (a point inside a convex
+    /// shape), and every corner normal is unit length and on the outer side.
+    fn assert_outward(raw: &RawMesh, inside: DVec3) {
+        let normals = raw.corner_normals.as_ref().expect("shapes carry normals");
+        assert_eq!(normals.len(), 3 * raw.triangles.len());
+        for (t, tri) in raw.triangles.iter().enumerate() {
+            let centroid = tri.iter().map(|&v| pos(raw, v)).sum::<DVec3>() / 3.0;
+            let outward = centroid - inside;
+            let n = face_normal(raw, t);
+            assert!(n.length() > 0.0, "triangle {t} has zero area");
+            assert!(n.dot(outward) > 0.0, "triangle {t} {tri:?} is clockwise");
+            for k in 0..3 {
+                let cn = DVec3::from_array(normals[3 * t + k].map(f64::from));
+                assert!(
+                    (cn.length() - 1.0).abs() < 1e-6,
+                    "corner normal {cn} not unit"
+                );
+                assert!(cn.dot(outward) > 0.0);
+            }
+        }
+        assert_eq!(raw.triangle_materials, vec![0; raw.triangles.len()]);
+        assert_eq!(raw.materials, vec![Material::default()]);
+    }
+
+    #[test]
+    fn sphere_counts_winding_and_normals() {
+        for (stacks, slices) in [(2, 3), (3, 4), (8, 16), (32, 64)] {
+            let raw = sphere(stacks, slices).unwrap();
+            let (st, sl) = (stacks as usize, slices as usize);
+            assert_eq!(raw.positions.len(), 2 + (st - 1) * sl);
+            assert_eq!(raw.triangles.len(), 2 * sl * (st - 1));
+            assert_outward(&raw, DVec3::ZERO);
+            for p in &raw.positions {
+                let len = DVec3::from_array(p.map(f64::from)).length();
+                assert!((len - 1.0).abs() < 1e-6);
+            }
+        }
+    }
+
+    #[test]
+    fn sphere_vertex_layout() {
+        let raw = sphere(4, 4).unwrap();
+        assert_eq!(raw.positions[0], [0.0, 1.0, 0.0]);
+        assert_eq!(*raw.positions.last().unwrap(), [0.0, -1.0, 0.0]);
+        // Ring i = 1 (phi = 45 deg), slice 1 (theta = 90 deg): x = 0, y = cos 45, z = -sin 45.
+        let h = std::f32::consts::FRAC_1_SQRT_2;
+        let p = raw.positions[1 + 1];
+        for (got, want) in p.iter().zip([0.0, h, -h]) {
+            assert!((got - want).abs() < 1e-6, "{p:?}");
+        }
+        // North cap first, then bands, south cap last; the cap wraps around to slice 0.
+        assert_eq!(raw.triangles[0], [0, 1, 2]);
+        assert_eq!(raw.triangles[3], [0, 4, 1]);
+        assert_eq!(raw.triangles[4], [1, 5, 6]);
+        assert_eq!(raw.triangles[5], [1, 6, 2]);
+        assert_eq!(*raw.triangles.last().unwrap(), [12, 13, 9]);
+    }
+
+    #[test]
+    fn sphere_rejects_too_few_stacks_or_slices() {
+        for (stacks, slices) in [(1, 8), (0, 8), (8, 2), (8, 0)] {
+            assert!(matches!(
+                sphere(stacks, slices),
+                Err(MeshError::Shape { .. })
+            ));
+        }
+        let err = sphere(1, 8).unwrap_err().to_string();
+        assert!(err.contains("sphere") && err.contains("stacks"), "{err}");
+        assert!(sphere(u32::MAX, u32::MAX).is_err());
+    }
+
+    #[test]
+    fn cube_counts_winding_and_normals() {
+        let raw = cube();
+        assert_eq!(raw.positions.len(), 24);
+        assert_eq!(raw.triangles.len(), 12);
+        assert_outward(&raw, DVec3::ZERO);
+        for p in &raw.positions {
+            assert!(p.iter().all(|c| c.abs() == 1.0), "{p:?}");
+        }
+        // Each face's corners carry its axis normal: exactly one component is +-1.
+        let normals = raw.corner_normals.as_ref().unwrap();
+        for (t, n) in normals.chunks(3).enumerate() {
+            let axis = face_normal(&raw, t).normalize().as_vec3().to_array();
+            assert!(
+                n.iter().all(|c| *c == axis),
+                "triangle {t}: {n:?} vs {axis:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn plane_faces_up() {
+        let raw = plane();
+        assert_eq!(raw.positions.len(), 4);
+        assert_eq!(raw.triangles.len(), 2);
+        assert_outward(&raw, DVec3::new(0.0, -1.0, 0.0));
+        assert!(raw.positions.iter().all(|p| p[1] == 0.0));
+        assert!(
+            raw.positions
+                .iter()
+                .all(|p| p[0].abs() == 1.0 && p[2].abs() == 1.0)
+        );
+        let normals = raw.corner_normals.as_ref().unwrap();
+        assert!(normals.iter().all(|n| *n == [0.0, 1.0, 0.0]));
+        for t in 0..2 {
+            assert_eq!(face_normal(&raw, t).normalize(), DVec3::Y);
+        }
+    }
 }
