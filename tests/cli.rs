@@ -23,13 +23,29 @@ fn stderr(o: &Output) -> String {
 #[test]
 fn render_with_no_scene_writes_the_default_scene_png() {
     let dir = tempfile::tempdir().unwrap();
-    let out = gouraud(&["render", "-o", "default.png", "--width", "96", "--height", "64"], dir.path());
+    let out = gouraud(
+        &[
+            "render",
+            "-o",
+            "default.png",
+            "--width",
+            "96",
+            "--height",
+            "64",
+        ],
+        dir.path(),
+    );
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(!stderr(&out).contains("validation"), "{}", stderr(&out));
-    let img = image::open(dir.path().join("default.png")).unwrap().to_rgb8();
+    let img = image::open(dir.path().join("default.png"))
+        .unwrap()
+        .to_rgb8();
     assert_eq!(img.dimensions(), (96, 64));
     // Only the final file is left: no temporary beside it.
-    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    let names: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
     assert_eq!(names.len(), 1, "{names:?}");
 }
 
@@ -38,13 +54,34 @@ fn assert_bad_input(scene: &str, files: &[(&str, &str)], must_name: &str) {
     let existing = dir.dir.path().join("out.png");
     std::fs::write(&existing, b"previous contents").unwrap();
     let out = gouraud(&["render", "scene.toml", "-o", "out.png"], dir.dir.path());
-    assert_eq!(out.status.code(), Some(2), "exit status for bad input; stderr: {}", stderr(&out));
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "exit status for bad input; stderr: {}",
+        stderr(&out)
+    );
     let msg = stderr(&out);
-    assert!(msg.contains(must_name), "message names '{must_name}': {msg}");
-    assert!(msg.contains("scene.toml") || msg.contains(".obj"), "message names the file: {msg}");
-    assert_eq!(std::fs::read(&existing).unwrap(), b"previous contents", "existing output untouched");
-    let names: Vec<_> = std::fs::read_dir(dir.dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
-    assert!(names.iter().all(|n| !n.to_string_lossy().contains(".tmp")), "no temporary left: {names:?}");
+    assert!(
+        msg.contains(must_name),
+        "message names '{must_name}': {msg}"
+    );
+    assert!(
+        msg.contains("scene.toml") || msg.contains(".obj"),
+        "message names the file: {msg}"
+    );
+    assert_eq!(
+        std::fs::read(&existing).unwrap(),
+        b"previous contents",
+        "existing output untouched"
+    );
+    let names: Vec<_> = std::fs::read_dir(dir.dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert!(
+        names.iter().all(|n| !n.to_string_lossy().contains(".tmp")),
+        "no temporary left: {names:?}"
+    );
 }
 
 const OBJECT: &str = "[[object]]\nshape = \"cube\"\n";
@@ -56,12 +93,20 @@ fn an_unknown_key_is_bad_input_that_names_the_key() {
 
 #[test]
 fn a_non_finite_number_is_bad_input() {
-    assert_bad_input(&format!("[camera]\nfovy = nan\n{OBJECT}"), &[], "camera.fovy");
+    assert_bad_input(
+        &format!("[camera]\nfovy = nan\n{OBJECT}"),
+        &[],
+        "camera.fovy",
+    );
 }
 
 #[test]
 fn an_out_of_range_number_is_bad_input() {
-    assert_bad_input(&format!("[output]\nwidth = 0\n{OBJECT}"), &[], "output.width");
+    assert_bad_input(
+        &format!("[output]\nwidth = 0\n{OBJECT}"),
+        &[],
+        "output.width",
+    );
 }
 
 #[test]
@@ -104,7 +149,18 @@ fn bad_overrides_are_bad_input() {
 #[test]
 fn an_unwritable_output_is_a_runtime_failure() {
     let dir = tempfile::tempdir().unwrap();
-    let out = gouraud(&["render", "-o", "no/such/dir/out.png", "--width", "8", "--height", "8"], dir.path());
+    let out = gouraud(
+        &[
+            "render",
+            "-o",
+            "no/such/dir/out.png",
+            "--width",
+            "8",
+            "--height",
+            "8",
+        ],
+        dir.path(),
+    );
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     assert!(stderr(&out).contains("out.png"));
 }
@@ -113,15 +169,32 @@ fn an_unwritable_output_is_a_runtime_failure() {
 fn explain_says_what_an_ambient_only_scene_leaves_out() {
     let dir = tempfile::tempdir().unwrap();
     let out = gouraud(
-        &["render", "--terms", "ambient", "--explain", "-o", "a.png", "--width", "16", "--height", "16"],
+        &[
+            "render",
+            "--terms",
+            "ambient",
+            "--explain",
+            "-o",
+            "a.png",
+            "--width",
+            "16",
+            "--height",
+            "16",
+        ],
         dir.path(),
     );
     assert!(out.status.success(), "{}", stderr(&out));
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("evaluated: [ambient]"), "{text}");
-    assert!(text.contains("normals not allocated") || text.contains("normals: none"), "{text}");
+    assert!(
+        text.contains("normals not allocated") || text.contains("normals: none"),
+        "{text}"
+    );
     assert!(text.contains("lit_a--_0_smooth"), "{text}");
-    assert!(text.contains("light[0]"), "the unused light is named: {text}");
+    assert!(
+        text.contains("light[0]"),
+        "the unused light is named: {text}"
+    );
 }
 
 #[test]
@@ -130,13 +203,19 @@ fn info_lists_lavapipe() {
     let out = gouraud(&["info"], dir.path());
     assert!(out.status.success(), "{}", stderr(&out));
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(text.contains("llvmpipe") || text.contains("device 0"), "{text}");
+    assert!(
+        text.contains("llvmpipe") || text.contains("device 0"),
+        "{text}"
+    );
 }
 
 #[test]
 fn an_unknown_device_name_is_bad_input() {
     let dir = tempfile::tempdir().unwrap();
-    let out = gouraud(&["render", "--device", "no-such-gpu", "-o", "x.png"], dir.path());
+    let out = gouraud(
+        &["render", "--device", "no-such-gpu", "-o", "x.png"],
+        dir.path(),
+    );
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("no-such-gpu"));
 }

@@ -28,7 +28,11 @@ fn peer_available(dir: &Path) -> Result<(), String> {
         .status()
         .map(|s| s.success())
         .unwrap_or(false);
-    if ok { Ok(()) } else { Err("python3 lacks moderngl/numpy/pillow".to_string()) }
+    if ok {
+        Ok(())
+    } else {
+        Err("python3 lacks moderngl/numpy/pillow".to_string())
+    }
 }
 
 const BASE: &str = r#"
@@ -72,7 +76,11 @@ material = { ka = [0.3, 0.3, 0.1], kd = [0.2, 0.6, 0.8], ks = [0.5, 0.5, 0.5], s
 fn compare(ours: &gouraud::render::RgbImage, theirs: &image::RgbImage) -> (usize, usize, u8) {
     let mut off = 0;
     let mut max = 0;
-    for (a, b) in ours.pixels.chunks_exact(3).zip(theirs.as_raw().chunks_exact(3)) {
+    for (a, b) in ours
+        .pixels
+        .chunks_exact(3)
+        .zip(theirs.as_raw().chunks_exact(3))
+    {
         let d = (0..3).map(|c| a[c].abs_diff(b[c])).max().unwrap();
         max = max.max(d);
         if d > 1 {
@@ -95,7 +103,11 @@ fn renders_agree_with_opengl_33_on_the_same_mesa() {
     let work = tempfile::tempdir().unwrap();
     let make_mesh = peer.join("make_mesh.py");
     for (kind, file, extra) in [
-        ("sphere", "sphere.obj", &["--stacks", "16", "--slices", "32"][..]),
+        (
+            "sphere",
+            "sphere.obj",
+            &["--stacks", "16", "--slices", "32"][..],
+        ),
         ("cube", "cube.obj", &[][..]),
     ] {
         let ok = Command::new("python3")
@@ -131,14 +143,50 @@ fn renders_agree_with_opengl_33_on_the_same_mesa() {
             .arg(&theirs_path)
             .output()
             .unwrap();
-        assert!(out.status.success(), "gl33.py: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "gl33.py: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let theirs = image::open(&theirs_path).unwrap().to_rgb8();
         let ours = render_file(&scene_path, &validating());
         let (off, total, max) = compare(&ours, &theirs);
-        report.push(format!("{name}: {off} of {total} pixels off by > 1/255 (max {max})"));
+        report.push(format!(
+            "{name}: {off} of {total} pixels off by > 1/255 (max {max})"
+        ));
         // A handful: silhouette pixels whose coverage differs between the two fill rules
         // and depth formats (24-bit fixed point there, 32-bit float here).
-        assert!(off <= total / 1000, "{}", report.join("\n"));
+        assert!(off <= 20, "{}", report.join("\n"));
     }
+    // And the peer's own scene file, as it is.
+    let meshes = work.path().join("meshes");
+    std::fs::create_dir_all(&meshes).unwrap();
+    let ok = Command::new("python3")
+        .arg(&make_mesh)
+        .args(["sphere"])
+        .arg(meshes.join("sphere_16x32.obj"))
+        .args(["--stacks", "16", "--slices", "32"])
+        .status()
+        .unwrap()
+        .success();
+    assert!(ok);
+    let scene_path = work.path().join("c_full_smooth.toml");
+    std::fs::copy(peer.join("scenes/c_full_smooth.toml"), &scene_path).unwrap();
+    let theirs_path = work.path().join("c-gl33.png");
+    let status = Command::new("python3")
+        .arg(peer.join("gl33.py"))
+        .arg("render")
+        .arg(&scene_path)
+        .arg(&theirs_path)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let theirs = image::open(&theirs_path).unwrap().to_rgb8();
+    let ours = render_file(&scene_path, &validating());
+    let (off, total, max) = compare(&ours, &theirs);
+    report.push(format!(
+        "c_full_smooth.toml: {off} of {total} pixels off by > 1/255 (max {max})"
+    ));
+    assert!(off <= 20, "{}", report.join("\n"));
     eprintln!("{}", report.join("\n"));
 }

@@ -41,7 +41,10 @@ material = { ka = [0.5, 0.8, 0.2], kd = [0.9, 0.9, 0.9], ks = [1.0, 1.0, 1.0], s
             assert_close([p[0], p[1], p[2]], expected, 1, "every object pixel");
         }
     }
-    assert!(object > 500, "the cube covers the centre of the view ({object} pixels)");
+    assert!(
+        object > 500,
+        "the cube covers the centre of the view ({object} pixels)"
+    );
 }
 
 #[test]
@@ -111,8 +114,14 @@ material = { ka = [0.2, 0.2, 0.2], kd = [0.3, 0.2, 0.1], ks = [0.5, 0.5, 0.5], s
     // It is the brightest pixel: the highlight falls off around it.
     let max_r = img.pixels.chunks_exact(3).map(|p| p[0]).max().unwrap();
     assert!(max_r <= img.pixel(32, 32)[0], "peak is the maximum");
-    assert!(img.pixel(32, 22)[0] + 10 < img.pixel(32, 32)[0], "falls off above");
-    assert!(img.pixel(42, 32)[0] + 10 < img.pixel(32, 32)[0], "falls off to the right");
+    assert!(
+        img.pixel(32, 22)[0] + 10 < img.pixel(32, 32)[0],
+        "falls off above"
+    );
+    assert!(
+        img.pixel(42, 32)[0] + 10 < img.pixel(32, 32)[0],
+        "falls off to the right"
+    );
 }
 
 const TRIANGLE_OBJ: &str = "\
@@ -168,13 +177,26 @@ fn triangle_vertex_colours() -> [DVec3; 3] {
         DVec3::new(0.5, -0.2, 1.0),
         DVec3::new(0.0, 0.7, 1.0),
     ];
-    std::array::from_fn(|i| phong(DVec3::new(v[i].0, v[i].1, -3.0), n[i], DVec3::ZERO, m, &light))
+    std::array::from_fn(|i| {
+        phong(
+            DVec3::new(v[i].0, v[i].1, -3.0),
+            n[i],
+            DVec3::ZERO,
+            m,
+            &light,
+        )
+    })
 }
 
 fn inside_triangle_pixels() -> Vec<(u32, u32)> {
     // Pixel centres well inside the triangle (ortho height 2.5 over 64 px: 25.6 px per unit).
     let to_px = |x: f64, y: f64| (((x + 1.25) * 25.6) as u32, ((1.25 - y) * 25.6) as u32);
-    vec![to_px(0.0, 0.0), to_px(-0.5, -0.7), to_px(0.5, -0.7), to_px(0.0, 0.6)]
+    vec![
+        to_px(0.0, 0.0),
+        to_px(-0.5, -0.7),
+        to_px(0.5, -0.7),
+        to_px(0.0, 0.6),
+    ]
 }
 
 #[test]
@@ -188,7 +210,12 @@ fn flat_takes_the_colour_of_the_last_vertex() {
         };
         let img = render_file(&dir.scene, &options);
         for (x, y) in inside_triangle_pixels() {
-            assert_close(img.pixel(x, y), expected, 1, &format!("flat pixel ({x},{y}), no_ext={no_ext}"));
+            assert_close(
+                img.pixel(x, y),
+                expected,
+                1,
+                &format!("flat pixel ({x},{y}), no_ext={no_ext}"),
+            );
         }
     }
 }
@@ -251,7 +278,10 @@ material = { ka = [0.0, 5.0, 0.0] }
     let (rx, ry) = centroid([255, 0, 0]);
     let (gx, gy) = centroid([0, 255, 0]);
     assert!(rx < 24.0 && ry < 24.0, "red cube up-left: ({rx}, {ry})");
-    assert!(gx > 40.0 && gy > 40.0, "green cube down-right: ({gx}, {gy})");
+    assert!(
+        gx > 40.0 && gy > 40.0,
+        "green cube down-right: ({gx}, {gy})"
+    );
 }
 
 fn two_planes(red_first: bool) -> String {
@@ -269,7 +299,11 @@ translate = [0.0, 0.0, 0.5]
 scale = [0.5, 0.5, 0.5]
 material = { ka = [0.0, 5.0, 0.0] }
 "#;
-    let (a, b) = if red_first { (red, green) } else { (green, red) };
+    let (a, b) = if red_first {
+        (red, green)
+    } else {
+        (green, red)
+    };
     format!(
         "[output]\nwidth = 48\nheight = 48\n[shading]\nterms = [\"ambient\"]\ncull = \"none\"\n{a}{b}"
     )
@@ -279,8 +313,16 @@ material = { ka = [0.0, 5.0, 0.0] }
 fn the_nearer_surface_wins_whatever_the_draw_order() {
     for red_first in [true, false] {
         let img = render_toml(&two_planes(red_first), &[]);
-        assert_eq!(img.pixel(24, 24), [0, 255, 0], "the near green plane in the centre");
-        assert_eq!(img.pixel(24, 12), [255, 0, 0], "the far red plane around it");
+        assert_eq!(
+            img.pixel(24, 24),
+            [0, 255, 0],
+            "the near green plane in the centre"
+        );
+        assert_eq!(
+            img.pixel(24, 12),
+            [255, 0, 0],
+            "the far red plane around it"
+        );
     }
 }
 
@@ -309,8 +351,16 @@ fn back_faces_are_culled_only_with_cull_back() {
     let below_back = render_toml(&plane_seen_from(-3.0, "back"), &[]);
     let below_none = render_toml(&plane_seen_from(-3.0, "none"), &[]);
     assert_eq!(above_back.pixel(16, 16), [255, 255, 255], "front face seen");
-    assert_eq!(count_non_background(&below_back, [0, 0, 0]), 0, "back face culled");
-    assert_eq!(below_none.pixel(16, 16), [255, 255, 255], "back face drawn with cull none");
+    assert_eq!(
+        count_non_background(&below_back, [0, 0, 0]),
+        0,
+        "back face culled"
+    );
+    assert_eq!(
+        below_none.pixel(16, 16),
+        [255, 255, 255],
+        "back face drawn with cull none"
+    );
 }
 
 fn lit_sphere(eye: &str, light: &str) -> String {
@@ -346,11 +396,17 @@ fn camera_space_lights_move_with_the_camera_world_lights_do_not() {
     // Camera at (0,0,3) looking at the origin: eye space is world space shifted by -3 in z,
     // so the camera-space point (0,2,0) is the world point (0,2,3).
     let camera = render_toml(
-        &lit_sphere("[0.0, 0.0, 3.0]", "position = [0.0, 2.0, 0.0]\nspace = \"camera\""),
+        &lit_sphere(
+            "[0.0, 0.0, 3.0]",
+            "position = [0.0, 2.0, 0.0]\nspace = \"camera\"",
+        ),
         &[],
     );
     let world = render_toml(
-        &lit_sphere("[0.0, 0.0, 3.0]", "position = [0.0, 2.0, 3.0]\nspace = \"world\""),
+        &lit_sphere(
+            "[0.0, 0.0, 3.0]",
+            "position = [0.0, 2.0, 3.0]\nspace = \"world\"",
+        ),
         &[],
     );
     assert!(max_diff(&camera, &world) <= 1, "same light, two spaces");
@@ -359,29 +415,44 @@ fn camera_space_lights_move_with_the_camera_world_lights_do_not() {
     // (a sphere is symmetric about its axis, and the camera-space light keeps its place
     // relative to the view).
     let camera_moved = render_toml(
-        &lit_sphere("[3.0, 0.0, 0.0]", "position = [0.0, 2.0, 0.0]\nspace = \"camera\""),
+        &lit_sphere(
+            "[3.0, 0.0, 0.0]",
+            "position = [0.0, 2.0, 0.0]\nspace = \"camera\"",
+        ),
         &[],
     );
     let world_moved = render_toml(
-        &lit_sphere("[3.0, 0.0, 0.0]", "position = [0.0, 2.0, 3.0]\nspace = \"world\""),
+        &lit_sphere(
+            "[3.0, 0.0, 0.0]",
+            "position = [0.0, 2.0, 3.0]\nspace = \"world\"",
+        ),
         &[],
     );
-    assert!(max_diff(&camera_moved, &world_moved) > 40, "they differ once the camera moves");
+    assert!(
+        max_diff(&camera_moved, &world_moved) > 40,
+        "they differ once the camera moves"
+    );
     // The sphere's tessellation is not symmetric under the 90-degree turn, so allow a few
     // levels of difference from the facets.
-    assert!(max_diff(&camera_moved, &camera) <= 12, "a camera light keeps its place in view");
+    assert!(
+        max_diff(&camera_moved, &camera) <= 12,
+        "a camera light keeps its place in view"
+    );
 }
 
 #[test]
 fn builtin_scene_renders_with_no_blue_and_a_dark_yellow_unlit_zone() {
     let scene = Scene::builtin_default();
     let img = render_scene(&scene, &validating());
-    assert!(img.pixels.chunks_exact(3).all(|p| p[2] == 0), "no blue anywhere");
-    // The bottom of the sphere, away from the green light above the camera: ambient only,
-    // 0.5 * (0.8, 0.8, 0) = (0.4, 0.4, 0) -> (102, 102, 0).
+    assert!(
+        img.pixels.chunks_exact(3).all(|p| p[2] == 0),
+        "no blue anywhere"
+    );
+    // The bottom of the sphere, turned away from the green light above the camera: ambient
+    // only, 0.5 * (0.5, 0.5, 0) = (0.25, 0.25, 0) -> (63.75, 63.75, 0).
     let (w, h) = (scene.output.width, scene.output.height);
-    let bottom = img.pixel(w / 2, h / 2 + h / 4);
-    assert_close(bottom, [102, 102, 0], 1, "unlit zone is dark yellow");
+    let bottom = img.pixel(w / 2, h * 86 / 100);
+    assert_close(bottom, [64, 64, 0], 1, "unlit zone is dark yellow");
     // The top is lit green on top of it: more green than red.
     let top = img.pixel(w / 2, h / 2 - h / 5);
     assert!(top[1] > top[0] + 50, "lit zone is green-yellow: {top:?}");

@@ -3,7 +3,11 @@
 #[test]
 fn every_embedded_module_passes_spirv_val() {
     let modules = gouraud::shaders::all_modules();
-    assert!(modules.len() > 100, "every variant is baked ({} modules)", modules.len());
+    assert!(
+        modules.len() > 100,
+        "every variant is baked ({} modules)",
+        modules.len()
+    );
     let dir = tempfile::tempdir().unwrap();
     for (name, words) in modules {
         let path = dir.path().join("module.spv");

@@ -63,8 +63,16 @@ pub fn make_plan(scene: &Scene, materials: &[Material]) -> Result<Plan, TooManyL
             .map(|(i, _)| i)
             .collect()
     };
-    let diffuse_lights = if requested.diffuse { lights_for(|m| m.kd) } else { vec![] };
-    let specular_lights = if requested.specular { lights_for(|m| m.ks) } else { vec![] };
+    let diffuse_lights = if requested.diffuse {
+        lights_for(|m| m.kd)
+    } else {
+        vec![]
+    };
+    let specular_lights = if requested.specular {
+        lights_for(|m| m.ks)
+    } else {
+        vec![]
+    };
     let diffuse = !diffuse_lights.is_empty();
     let specular = !specular_lights.is_empty();
     for (on, name, coef) in [

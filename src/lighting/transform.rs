@@ -96,7 +96,7 @@ pub fn normal_matrix(model_view: &DMat4) -> Option<DMat3> {
     // Scale-invariant singularity test: det relative to the product of column lengths.
     let lengths = m.x_axis.length() * m.y_axis.length() * m.z_axis.length();
     let det = m.determinant();
-    if !(lengths > 0.0) || !det.is_finite() || det.abs() <= lengths * 1e-12 {
+    if lengths.is_nan() || lengths <= 0.0 || !det.is_finite() || det.abs() <= lengths * 1e-12 {
         return None;
     }
     let n = m.inverse().transpose();
@@ -104,7 +104,7 @@ pub fn normal_matrix(model_view: &DMat4) -> Option<DMat3> {
         .to_cols_array()
         .iter()
         .fold(0.0f64, |acc, v| acc.max(v.abs()));
-    if !(largest.is_finite() && largest > 0.0) {
+    if !largest.is_finite() || largest <= 0.0 {
         return None;
     }
     Some(n * (1.0 / largest))
@@ -120,7 +120,11 @@ mod tests {
 
     #[test]
     fn look_at_maps_eye_to_origin_and_target_down_minus_z() {
-        let v = look_at(DVec3::new(1.0, 2.0, 3.0), DVec3::new(1.0, 2.0, 0.0), DVec3::Y);
+        let v = look_at(
+            DVec3::new(1.0, 2.0, 3.0),
+            DVec3::new(1.0, 2.0, 0.0),
+            DVec3::Y,
+        );
         let e = v * DVec4::new(1.0, 2.0, 3.0, 1.0);
         assert!(e.truncate().length() < 1e-12);
         let t = v * DVec4::new(1.0, 2.0, 0.0, 1.0);

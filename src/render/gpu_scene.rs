@@ -99,7 +99,8 @@ impl SceneGpu {
             }
             for group in &mesh.groups {
                 let first_index = u32::try_from(indices.len()).map_err(|_| too_many("indices"))?;
-                let range = group.first_index as usize..(group.first_index + group.index_count) as usize;
+                let range =
+                    group.first_index as usize..(group.first_index + group.index_count) as usize;
                 for tri in mesh.indices[range].chunks_exact(3) {
                     let (mut a, mut b, c) = (tri[0], tri[1], tri[2]);
                     if object.mirrored {
@@ -249,7 +250,9 @@ impl SceneGpu {
 }
 
 fn too_many(what: &str) -> VkError {
-    VkError::Internal(format!("the scene has more {what} than a 32-bit index can address"))
+    VkError::Internal(format!(
+        "the scene has more {what} than a 32-bit index can address"
+    ))
 }
 
 /// A host-visible buffer holding `data` (uniform blocks, rewritten by the host between frames).
@@ -270,7 +273,9 @@ fn write_host(buffer: &mut Buffer, data: &[u8]) -> Result<(), VkError> {
         .mapped_mut()
         .ok_or_else(|| VkError::Internal("uniform buffer is not host-visible".to_string()))?;
     if data.len() > mapped.len() {
-        return Err(VkError::Internal("uniform data larger than its buffer".to_string()));
+        return Err(VkError::Internal(
+            "uniform data larger than its buffer".to_string(),
+        ));
     }
     mapped[..data.len()].copy_from_slice(data);
     Ok(())

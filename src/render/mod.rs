@@ -32,7 +32,10 @@ impl RgbImage {
 /// Renders a scene once on a new device: the whole headless path in one call. With
 /// validation on, any message (including those at device and instance destruction, such as
 /// leaked objects) is an error.
-pub fn render_scene(scene: &Scene, options: &GpuOptions) -> Result<(RgbImage, PreparedScene), Error> {
+pub fn render_scene(
+    scene: &Scene,
+    options: &GpuOptions,
+) -> Result<(RgbImage, PreparedScene), Error> {
     let prepared = prepare(scene)?;
     let gpu = Gpu::new(options)?;
     let log = gpu.validation_log().clone();

@@ -58,7 +58,10 @@ pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
         .iter()
         .map(|o| mesh::load_raw(&o.geometry, &o.material))
         .collect::<Result<_, _>>()?;
-    let materials: Vec<_> = raws.iter().flat_map(|r| r.materials.iter().copied()).collect();
+    let materials: Vec<_> = raws
+        .iter()
+        .flat_map(|r| r.materials.iter().copied())
+        .collect();
     let plan = make_plan(scene, &materials).map_err(|e| Error::Unsupported {
         scene: name.clone(),
         message: e.to_string(),
@@ -70,8 +73,9 @@ pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
     if !finite_f32(&projection) {
         return Err(Error::Unsupported {
             scene: name,
-            message: "camera: the projection matrix overflows float32 (near, far or fovy too extreme)"
-                .to_string(),
+            message:
+                "camera: the projection matrix overflows float32 (near, far or fovy too extreme)"
+                    .to_string(),
         });
     }
 

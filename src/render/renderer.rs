@@ -117,7 +117,9 @@ impl Renderer {
     /// The last frame of a Float32 target: unclamped RGBA per pixel, row 0 at the top.
     pub fn read_rgba_f32(&self) -> Result<Vec<[f32; 4]>, VkError> {
         if self.target.format != ColorFormat::Float32 {
-            return Err(VkError::Internal("read_rgba_f32 on an 8-bit target".to_string()));
+            return Err(VkError::Internal(
+                "read_rgba_f32 on an 8-bit target".to_string(),
+            ));
         }
         let px = self.target.pixels()?;
         Ok(px

@@ -8,8 +8,11 @@ use super::{Scene, parse_scene_str};
 const EXERCISE_1: &str = include_str!("../../examples/exercise-1-yellow-metal.toml");
 
 pub fn exercise_1() -> Scene {
-    let mut scene = parse_scene_str(EXERCISE_1, Path::new("examples/exercise-1-yellow-metal.toml"))
-        .expect("the built-in scene is valid (checked by a unit test)");
+    let mut scene = parse_scene_str(
+        EXERCISE_1,
+        Path::new("examples/exercise-1-yellow-metal.toml"),
+    )
+    .expect("the built-in scene is valid (checked by a unit test)");
     scene.source = None;
     scene
 }

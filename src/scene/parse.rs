@@ -1635,12 +1635,15 @@ material = { kd = [0.5, 0.5, 0.0] }
             Projection::Perspective { fovy_deg: 50.0 }
         );
         assert_eq!(s.lights[0].space, LightSpace::Camera);
-        assert_eq!(s.objects[0].material.shininess, Some(64.0));
+        assert_eq!(s.objects[0].material.shininess, Some(40.0));
     }
 
     #[test]
     fn the_peers_scenes_parse_if_present() {
-        let Ok(dir) = std::fs::read_dir("/work/shared/peers/scenes") else {
+        let Ok(dir) = std::fs::read_dir(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../shared/peers/scenes"
+        )) else {
             return;
         };
         for entry in dir.flatten() {

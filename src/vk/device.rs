@@ -100,7 +100,9 @@ pub struct Gpu {
 const PROVOKING_VERTEX_EXT: &CStr = ext::provoking_vertex::NAME;
 
 /// Lists every physical device with what gouraud needs to know of it.
-pub fn enumerate_devices(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, DeviceInfo)>, VkError> {
+pub fn enumerate_devices(
+    instance: &Instance,
+) -> Result<Vec<(vk::PhysicalDevice, DeviceInfo)>, VkError> {
     // SAFETY: queries on a live instance.
     let physicals = unsafe { instance.raw.enumerate_physical_devices() }
         .map_err(|r| VkError::call("vkEnumeratePhysicalDevices", r))?;
@@ -249,8 +251,11 @@ impl Gpu {
         let queue_family = info.graphics_queue_family.expect("usable() checked it");
 
         let use_provoking = info.provoking_vertex_last && !options.no_provoking_vertex_ext;
-        let mut device_exts: Vec<*const std::ffi::c_char> =
-            options.device_extensions.iter().map(|e| e.as_ptr()).collect();
+        let mut device_exts: Vec<*const std::ffi::c_char> = options
+            .device_extensions
+            .iter()
+            .map(|e| e.as_ptr())
+            .collect();
         if use_provoking {
             device_exts.push(PROVOKING_VERTEX_EXT.as_ptr());
         }

@@ -106,9 +106,9 @@ impl Instance {
         }
         // SAFETY: every pointer in create_info outlives the call.
         let raw = unsafe { entry.create_instance(&create_info, None) }.map_err(|r| match r {
-            vk::Result::ERROR_INCOMPATIBLE_DRIVER => VkError::NoDevice(
-                "the Vulkan loader found no driver (ICD)".to_string(),
-            ),
+            vk::Result::ERROR_INCOMPATIBLE_DRIVER => {
+                VkError::NoDevice("the Vulkan loader found no driver (ICD)".to_string())
+            }
             other => VkError::call("vkCreateInstance", other),
         })?;
 
@@ -169,7 +169,9 @@ unsafe extern "system" fn debug_callback(
         let message = if data.is_null() || (*data).p_message.is_null() {
             "(no message)".to_string()
         } else {
-            CStr::from_ptr((*data).p_message).to_string_lossy().into_owned()
+            CStr::from_ptr((*data).p_message)
+                .to_string_lossy()
+                .into_owned()
         };
         let level = if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
             "error"

@@ -14,7 +14,9 @@ pub use commands::CommandContext;
 pub use device::{DeviceInfo, Gpu, GpuOptions, enumerate_devices};
 pub use instance::{Instance, ValidationLog};
 pub use memory::{Buffer, Image, subresource_range};
-pub use pipeline::{ColorUse, DescriptorSet, Framebuffer, Pipeline, PipelineLayout, RasterState, RenderPass};
+pub use pipeline::{
+    ColorUse, DescriptorSet, Framebuffer, Pipeline, PipelineLayout, RasterState, RenderPass,
+};
 pub use target::{ColorFormat, OffscreenTarget};
 
 /// What can go wrong in the backend.
@@ -37,7 +39,10 @@ pub enum VkError {
     )]
     NoValidationLayer,
     #[error("{what} failed: {result}")]
-    Call { what: &'static str, result: vk::Result },
+    Call {
+        what: &'static str,
+        result: vk::Result,
+    },
     #[error("the Vulkan device was lost during {what}")]
     DeviceLost { what: &'static str },
     #[error("memory allocation failed: {0}")]

@@ -13,7 +13,11 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
         out.push('\n');
     };
     line(format!("scene: {}", scene.display_name()));
-    line(format!("device: {} ({})", gpu.info.name, gpu.info.kind_name()));
+    line(format!(
+        "device: {} ({})",
+        gpu.info.name,
+        gpu.info.kind_name()
+    ));
     line(format!(
         "terms requested: [{}]; evaluated: [{}]",
         plan.requested.names().join(", "),

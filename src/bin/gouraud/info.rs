@@ -10,7 +10,13 @@ pub fn print(options: &GpuOptions) -> Result<(), VkError> {
     }
     for (i, (_, d)) in devices.iter().enumerate() {
         println!("device {i}: {} ({})", d.name, d.kind_name());
-        println!("  Vulkan {}; driver {} {} (version {:#x})", d.api_version_string(), d.driver_name, d.driver_info, d.driver_version);
+        println!(
+            "  Vulkan {}; driver {} {} (version {:#x})",
+            d.api_version_string(),
+            d.driver_name,
+            d.driver_info,
+            d.driver_version
+        );
         println!(
             "  flat shading: {}",
             if d.provoking_vertex_last {
@@ -26,8 +32,18 @@ pub fn print(options: &GpuOptions) -> Result<(), VkError> {
             d.max_allocation_size >> 20,
             d.limits.max_uniform_buffer_range
         );
-        println!("  usable by gouraud: {}", if d.usable() { "yes" } else { "no" });
+        println!(
+            "  usable by gouraud: {}",
+            if d.usable() { "yes" } else { "no" }
+        );
     }
-    println!("validation layer: {}", if instance.validation_enabled() { "on" } else { "off (--validate)" });
+    println!(
+        "validation layer: {}",
+        if instance.validation_enabled() {
+            "on"
+        } else {
+            "off (--validate)"
+        }
+    );
     Ok(())
 }

@@ -17,7 +17,11 @@ use gouraud::scene::{NormalSource, Scene, ShadingMode, Terms};
 use gouraud::vk::{ColorFormat, Gpu, GpuOptions};
 
 #[derive(Parser)]
-#[command(name = "gouraud", version, about = "Per-vertex lighting (ambient, Lambert, Phong) with flat and Gouraud shading, on Vulkan")]
+#[command(
+    name = "gouraud",
+    version,
+    about = "Per-vertex lighting (ambient, Lambert, Phong) with flat and Gouraud shading, on Vulkan"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -99,7 +103,16 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
         let bad_input = error
             .downcast_ref::<gouraud::Error>()
             .map(|e| e.is_bad_input())
-            .or_else(|| error.downcast_ref::<gouraud::scene::SceneError>().map(|_| true))
+            .or_else(|| {
+                error
+                    .downcast_ref::<gouraud::vk::VkError>()
+                    .map(|e| e.is_bad_input())
+            })
+            .or_else(|| {
+                error
+                    .downcast_ref::<gouraud::scene::SceneError>()
+                    .map(|_| true)
+            })
             .unwrap_or(false);
         Failure { error, bad_input }
     }
@@ -128,7 +141,8 @@ fn gpu_options(args: &DeviceArgs) -> GpuOptions {
     GpuOptions {
         validate: args.validate || env_validate,
         device: args.device.clone(),
-        no_provoking_vertex_ext: std::env::var("GOURAUD_NO_PROVOKING_VERTEX").is_ok_and(|v| v == "1"),
+        no_provoking_vertex_ext: std::env::var("GOURAUD_NO_PROVOKING_VERTEX")
+            .is_ok_and(|v| v == "1"),
         ..Default::default()
     }
 }
