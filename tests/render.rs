@@ -457,3 +457,46 @@ fn builtin_scene_renders_with_no_blue_and_a_dark_yellow_unlit_zone() {
     let top = img.pixel(w / 2, h / 2 - h / 5);
     assert!(top[1] > top[0] + 50, "lit zone is green-yellow: {top:?}");
 }
+
+#[test]
+fn moving_the_camera_on_a_live_renderer_equals_a_fresh_render() {
+    use gouraud::render::{Renderer, prepare};
+    use gouraud::vk::{ColorFormat, Gpu};
+    let first = lit_sphere("[0.0, 0.0, 3.0]", "position = [2.0, 2.0, 2.0]");
+    let second = lit_sphere("[2.0, 1.0, 2.0]", "position = [2.0, 2.0, 2.0]");
+    let dir_a = write_scene(&first, &[]);
+    let dir_b = write_scene(&second, &[]);
+    let scene_a = Scene::from_file(&dir_a.scene).unwrap();
+    let scene_b = Scene::from_file(&dir_b.scene).unwrap();
+    let expected = render_scene(&scene_b, &validating());
+
+    let gpu = Gpu::new(&validating()).unwrap();
+    let mut prepared = prepare(&scene_a).unwrap();
+    let mut renderer = Renderer::new(&gpu, &prepared, ColorFormat::Unorm8).unwrap();
+    renderer.render_frame().unwrap();
+    prepared.set_camera(&scene_b.camera, 48, 48).unwrap();
+    renderer.update_camera(&prepared).unwrap();
+    renderer.render_frame().unwrap();
+    assert_eq!(renderer.read_rgb8().unwrap(), expected.pixels);
+    drop(renderer);
+    assert!(gpu.validation_messages().is_empty());
+}
+
+#[test]
+fn a_buffer_beyond_the_allocation_limit_is_refused_with_the_limit_named() {
+    use gouraud::vk::{Buffer, Gpu, VkError};
+    let gpu = Gpu::new(&validating()).unwrap();
+    let limit = gpu.max_allocation_size();
+    let err = Buffer::new(
+        &gpu,
+        "positions",
+        limit + 1,
+        ash::vk::BufferUsageFlags::VERTEX_BUFFER,
+        gpu_allocator::MemoryLocation::GpuOnly,
+    )
+    .err()
+    .expect("refused");
+    assert!(matches!(err, VkError::TooLarge { .. }), "{err}");
+    assert!(err.to_string().contains("maxMemoryAllocationSize"), "{err}");
+    assert!(gpu.validation_messages().is_empty());
+}

@@ -33,16 +33,23 @@ pub enum FlatMethod {
     RotatedIndices,
 }
 
-// Field order is drop order: the pipeline and set before their layout, buffers after.
+/// One copy of the uniform blocks with the descriptor set that points at it. A renderer with
+/// several frames in flight keeps one copy per frame, so that the host rewrites a copy only
+/// once the frame that read it has finished (its fence waited on).
+pub struct UniformSet {
+    pub descriptors: DescriptorSet,
+    pub frame: Buffer,
+    pub objects: Buffer,
+}
+
+// Field order is drop order: the pipeline and sets before their layout, buffers after.
 pub struct SceneGpu {
     pub pipeline: Pipeline,
-    pub descriptors: DescriptorSet,
+    pub uniforms: Vec<UniformSet>,
     pub layout: PipelineLayout,
     pub positions: Buffer,
     pub normals: Option<Buffer>,
     pub indices: Buffer,
-    pub frame_uniforms: Buffer,
-    pub object_uniforms: Buffer,
     pub draws: Vec<Draw>,
     pub flat_method: Option<FlatMethod>,
     object_stride: usize,
@@ -60,11 +67,14 @@ fn index_bytes(v: &[u32]) -> &[u8] {
 }
 
 impl SceneGpu {
+    /// Uploads the scene and builds its pipeline for `render_pass`, with `uniform_copies`
+    /// (at least 1) copies of the uniform blocks, one per frame in flight.
     pub fn new(
         gpu: &Arc<Gpu>,
         scene: &PreparedScene,
         render_pass: &RenderPass,
         commands: &mut CommandContext,
+        uniform_copies: usize,
     ) -> Result<SceneGpu, VkError> {
         let plan = &scene.plan;
         let flat = plan.variant.flat;
@@ -88,7 +98,6 @@ impl SceneGpu {
         let align = gpu.info.limits.min_uniform_buffer_offset_alignment.max(16) as usize;
         let block_size = blocks::object_block_size(&plan.variant);
         let object_stride = block_size.div_ceil(align) * align;
-        let mut object_data: Vec<u8> = Vec::new();
         let mut draws = Vec::new();
         for object in &scene.objects {
             let mesh = &object.mesh;
@@ -114,16 +123,7 @@ impl SceneGpu {
                         indices.extend_from_slice(&[a, b, c]);
                     }
                 }
-                let object_offset = object_data.len() as u32;
-                let mut block = blocks::object_block(
-                    &plan.variant,
-                    &object.model_view,
-                    object.normal_matrix.as_ref(),
-                    &group.material,
-                    scene.ambient,
-                );
-                block.resize(object_stride, 0);
-                object_data.extend_from_slice(&block);
+                let object_offset = (draws.len() * object_stride) as u32;
                 draws.push(Draw {
                     first_index,
                     index_count: group.index_count,
@@ -132,10 +132,6 @@ impl SceneGpu {
                 });
             }
         }
-        if object_data.is_empty() {
-            object_data.resize(object_stride, 0);
-        }
-
         let mut uploads = Uploads::default();
         let positions_buf = uploads.buffer(
             gpu,
@@ -162,16 +158,24 @@ impl SceneGpu {
         uploads.submit(gpu, commands)?;
 
         let frame_data = blocks::frame_block(&plan.variant, &scene.projection, &scene.lights);
-        let frame_uniforms = host_buffer(gpu, "frame block", &frame_data)?;
-        let object_uniforms = host_buffer(gpu, "object blocks", &object_data)?;
-
+        let object_data = object_blocks(scene, object_stride);
         let layout = PipelineLayout::new(gpu)?;
-        let descriptors = DescriptorSet::new(
-            gpu,
-            &layout,
-            (frame_uniforms.raw, frame_data.len() as u64),
-            (object_uniforms.raw, block_size as u64),
-        )?;
+        let mut uniforms = Vec::with_capacity(uniform_copies.max(1));
+        for _ in 0..uniform_copies.max(1) {
+            let frame = host_buffer(gpu, "frame block", &frame_data)?;
+            let objects = host_buffer(gpu, "object blocks", &object_data)?;
+            let descriptors = DescriptorSet::new(
+                gpu,
+                &layout,
+                (frame.raw, frame_data.len() as u64),
+                (objects.raw, block_size as u64),
+            )?;
+            uniforms.push(UniformSet {
+                descriptors,
+                frame,
+                objects,
+            });
+        }
         let pipeline = Pipeline::new(
             gpu,
             &layout,
@@ -184,13 +188,11 @@ impl SceneGpu {
         )?;
         Ok(SceneGpu {
             pipeline,
-            descriptors,
+            uniforms,
             layout,
             positions: positions_buf,
             normals: normals_buf,
             indices: indices_buf,
-            frame_uniforms,
-            object_uniforms,
             draws,
             flat_method,
             object_stride,
@@ -198,23 +200,26 @@ impl SceneGpu {
         })
     }
 
-    /// Rewrites the frame block (a new camera: projection and eye-space lights). The caller
-    /// guarantees no frame reading it is in flight.
-    pub fn write_frame_block(&mut self, data: &[u8]) -> Result<(), VkError> {
-        write_host(&mut self.frame_uniforms, data)
+    /// Rewrites uniform copy `copy` from the scene's camera-dependent state (after
+    /// `PreparedScene::set_camera`). The caller guarantees no frame reading that copy is in
+    /// flight. The scene must be the one this was built from.
+    pub fn update_uniforms(&mut self, copy: usize, scene: &PreparedScene) -> Result<(), VkError> {
+        let frame = blocks::frame_block(&scene.plan.variant, &scene.projection, &scene.lights);
+        let objects = object_blocks(scene, self.object_stride);
+        let set = self
+            .uniforms
+            .get_mut(copy)
+            .ok_or_else(|| VkError::Internal(format!("no uniform copy {copy}")))?;
+        write_host(&mut set.frame, &frame)?;
+        write_host(&mut set.objects, &objects)
     }
 
-    /// Rewrites the object blocks (a new view matrix).
-    pub fn write_object_blocks(&mut self, data: &[u8]) -> Result<(), VkError> {
-        write_host(&mut self.object_uniforms, data)
-    }
-
-    pub fn object_stride(&self) -> usize {
-        self.object_stride
-    }
-
-    /// Records the draws into a render pass that has begun (viewport and scissor set).
-    pub fn record_draws(&self, cmd: vk::CommandBuffer) {
+    /// Records the draws into a render pass that has begun (viewport and scissor set),
+    /// reading uniform copy `copy`.
+    pub fn record_draws(&self, cmd: vk::CommandBuffer, copy: usize) {
+        let set = self.uniforms[copy.min(self.uniforms.len() - 1)]
+            .descriptors
+            .raw;
         let device = &self.gpu.device;
         let mut vertex_buffers = vec![self.positions.raw];
         if let Some(n) = &self.normals {
@@ -233,7 +238,7 @@ impl SceneGpu {
                     vk::PipelineBindPoint::GRAPHICS,
                     self.layout.raw,
                     0,
-                    &[self.descriptors.raw],
+                    &[set],
                     &[draw.object_offset],
                 );
                 device.cmd_draw_indexed(
@@ -247,6 +252,28 @@ impl SceneGpu {
             }
         }
     }
+}
+
+/// Every draw's object block, in draw order, each padded to `stride`.
+fn object_blocks(scene: &PreparedScene, stride: usize) -> Vec<u8> {
+    let mut data = Vec::new();
+    for object in &scene.objects {
+        for group in &object.mesh.groups {
+            let mut block = blocks::object_block(
+                &scene.plan.variant,
+                &object.model_view,
+                object.normal_matrix.as_ref(),
+                &group.material,
+                scene.ambient,
+            );
+            block.resize(stride, 0);
+            data.extend_from_slice(&block);
+        }
+    }
+    if data.is_empty() {
+        data.resize(stride, 0);
+    }
+    data
 }
 
 fn too_many(what: &str) -> VkError {

@@ -8,7 +8,7 @@ use crate::Error;
 use crate::lighting::transform::{self, gl_to_vulkan_clip};
 use crate::lighting::{EyeLight, Plan, make_plan};
 use crate::mesh::{self, Mesh, RawMesh};
-use crate::scene::{Cull, LightSpace, Scene};
+use crate::scene::{Camera, Cull, Light, LightSpace, Scene};
 
 /// Lights further than this from the eye are moved in along their direction: only the
 /// direction matters at that range, and f32 (max ~3.4e38) could not hold the position.
@@ -16,18 +16,26 @@ const FAR_LIGHT: f64 = 1e30;
 
 pub struct PreparedObject {
     pub mesh: Mesh,
+    /// M = T Rz Ry Rx S.
+    pub model: DMat4,
+    /// view * model (camera-dependent: `PreparedScene::set_camera`).
     pub model_view: DMat4,
     /// Present when the plan lights the scene.
     pub normal_matrix: Option<DMat3>,
     /// det(M) < 0: a mirror image, whose triangles wind the other way.
     pub mirrored: bool,
+    /// The object's index in the scene, for messages.
+    pub index: usize,
 }
 
 pub struct PreparedScene {
     pub plan: Plan,
     pub objects: Vec<PreparedObject>,
-    /// OpenGL's projection mapped to Vulkan's clip space.
+    /// The lights of the plan, as the scene gives them (world or camera space).
+    pub scene_lights: Vec<Light>,
+    /// OpenGL's projection mapped to Vulkan's clip space (camera-dependent).
     pub projection: DMat4,
+    /// The plan's lights in eye space (camera-dependent).
     pub lights: Vec<EyeLight>,
     /// I_a.
     pub ambient: DVec3,
@@ -42,6 +50,78 @@ pub struct PreparedScene {
 impl PreparedScene {
     pub fn triangle_count(&self) -> usize {
         self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
+    }
+
+    fn unsupported(&self, message: String) -> Error {
+        Error::Unsupported {
+            scene: self.name.clone(),
+            message,
+        }
+    }
+
+    /// Recomputes what depends on the camera and the image size: the projection, every
+    /// object's view * model and normal matrix (in f64), and the eye-space lights. The
+    /// meshes stay as they are, so a viewer or a turntable moves the camera at no upload cost.
+    pub fn set_camera(&mut self, camera: &Camera, width: u32, height: u32) -> Result<(), Error> {
+        let view = transform::view_matrix(camera);
+        let aspect = width as f64 / height as f64;
+        let projection = gl_to_vulkan_clip() * transform::gl_projection(camera, aspect);
+        if !finite_f32(&projection) {
+            return Err(self.unsupported(
+                "camera: the projection matrix overflows float32 (near, far or fovy too extreme)"
+                    .to_string(),
+            ));
+        }
+        let lit = self.plan.normals.is_some();
+        let mut updated = Vec::with_capacity(self.objects.len());
+        for object in &self.objects {
+            let model_view = view * object.model;
+            if !finite_f32(&model_view) {
+                return Err(self.unsupported(format!(
+                    "object[{}]: view * model overflows float32 (translate or scale too large)",
+                    object.index
+                )));
+            }
+            let normal_matrix = if lit {
+                Some(transform::normal_matrix(&model_view).ok_or_else(|| {
+                    self.unsupported(format!(
+                        "object[{}]: its transform is singular (a zero scale), so its surface \
+                         has no normal to light; make every scale component non-zero, or use \
+                         terms = [\"ambient\"]",
+                        object.index
+                    ))
+                })?)
+            } else {
+                None
+            };
+            updated.push((model_view, normal_matrix));
+        }
+        for (object, (model_view, normal_matrix)) in self.objects.iter_mut().zip(updated) {
+            object.model_view = model_view;
+            object.normal_matrix = normal_matrix;
+        }
+        self.lights = self
+            .scene_lights
+            .iter()
+            .map(|l| {
+                let mut position = match l.space {
+                    LightSpace::World => (view * DVec4::from((l.position, 1.0))).truncate(),
+                    LightSpace::Camera => l.position,
+                };
+                let distance = position.length();
+                if distance > FAR_LIGHT {
+                    position *= FAR_LIGHT / distance;
+                }
+                EyeLight {
+                    position,
+                    color: l.color,
+                }
+            })
+            .collect();
+        self.projection = projection;
+        self.width = width;
+        self.height = height;
+        Ok(())
     }
 }
 
@@ -67,83 +147,36 @@ pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
         message: e.to_string(),
     })?;
 
-    let view = transform::view_matrix(&scene.camera);
-    let aspect = scene.output.width as f64 / scene.output.height as f64;
-    let projection = gl_to_vulkan_clip() * transform::gl_projection(&scene.camera, aspect);
-    if !finite_f32(&projection) {
-        return Err(Error::Unsupported {
-            scene: name,
-            message:
-                "camera: the projection matrix overflows float32 (near, far or fovy too extreme)"
-                    .to_string(),
-        });
-    }
-
     let mut objects = Vec::with_capacity(raws.len());
-    for (i, (object, raw)) in scene.objects.iter().zip(raws).enumerate() {
+    for (index, (object, raw)) in scene.objects.iter().zip(raws).enumerate() {
         let model = transform::model_matrix(object);
-        let model_view = view * model;
-        if !finite_f32(&model_view) {
-            return Err(Error::Unsupported {
-                scene: name,
-                message: format!(
-                    "object[{i}]: view * model overflows float32 (translate or scale too large)"
-                ),
-            });
-        }
-        let normal_matrix = match plan.normals {
-            None => None,
-            Some(_) => Some(transform::normal_matrix(&model_view).ok_or_else(|| {
-                Error::Unsupported {
-                    scene: name.clone(),
-                    message: format!(
-                        "object[{i}]: scale {:?} is singular, so its surface has no normal to light \
-                         (make every scale component non-zero, or use terms = [\"ambient\"])",
-                        object.scale.to_array()
-                    ),
-                }
-            })?),
-        };
-        let mirrored = glam::DMat3::from_mat4(model).determinant() < 0.0;
-        let mesh = mesh::finish_mesh(raw, plan.normals)?;
         objects.push(PreparedObject {
-            mesh,
-            model_view,
-            normal_matrix,
-            mirrored,
+            mesh: mesh::finish_mesh(raw, plan.normals)?,
+            model,
+            model_view: DMat4::IDENTITY,
+            normal_matrix: None,
+            mirrored: DMat3::from_mat4(model).determinant() < 0.0,
+            index,
         });
     }
-
-    let lights = plan
+    let scene_lights = plan
         .lights
         .iter()
-        .map(|&i| {
-            let l = &scene.lights[i];
-            let mut position = match l.space {
-                LightSpace::World => (view * DVec4::from((l.position, 1.0))).truncate(),
-                LightSpace::Camera => l.position,
-            };
-            let distance = position.length();
-            if distance > FAR_LIGHT {
-                position *= FAR_LIGHT / distance;
-            }
-            EyeLight {
-                position,
-                color: l.color,
-            }
-        })
+        .map(|&i| scene.lights[i].clone())
         .collect();
-
-    Ok(PreparedScene {
+    let mut prepared = PreparedScene {
         plan,
         objects,
-        projection,
-        lights,
+        scene_lights,
+        projection: DMat4::IDENTITY,
+        lights: Vec::new(),
         ambient: scene.ambient,
         width: scene.output.width,
         height: scene.output.height,
         background: scene.output.background,
         cull_back: scene.shading.cull == Cull::Back,
         name,
-    })
+    };
+    prepared.set_camera(&scene.camera, scene.output.width, scene.output.height)?;
+    Ok(prepared)
 }

@@ -26,7 +26,7 @@ impl Renderer {
     ) -> Result<Renderer, VkError> {
         let mut commands = CommandContext::new(gpu)?;
         let target = OffscreenTarget::new(gpu, prepared.width, prepared.height, format)?;
-        let scene = SceneGpu::new(gpu, prepared, &target.render_pass, &mut commands)?;
+        let scene = SceneGpu::new(gpu, prepared, &target.render_pass, &mut commands, 1)?;
         let b = prepared.background;
         Ok(Renderer {
             scene,
@@ -35,6 +35,12 @@ impl Renderer {
             background: [b.x as f32, b.y as f32, b.z as f32, 1.0],
             gpu: gpu.clone(),
         })
+    }
+
+    /// Moves the camera (after `prepared.set_camera`): rewrites the uniform blocks. Frames
+    /// are waited on as they are rendered, so none is in flight here.
+    pub fn update_camera(&mut self, prepared: &PreparedScene) -> Result<(), VkError> {
+        self.scene.update_uniforms(0, prepared)
     }
 
     pub fn gpu(&self) -> &Arc<Gpu> {
@@ -93,7 +99,7 @@ impl Renderer {
                 }],
             );
         }
-        self.scene.record_draws(cmd);
+        self.scene.record_draws(cmd, 0);
         // SAFETY: as above.
         unsafe { device.cmd_end_render_pass(cmd) };
         self.target.record_readback(device, cmd);

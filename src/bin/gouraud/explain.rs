@@ -66,8 +66,8 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
             .map(|b| format!("{} B", b.size))
             .unwrap_or_else(|| "not allocated".to_string()),
         gpu_scene.indices.size,
-        gpu_scene.frame_uniforms.size,
-        gpu_scene.object_uniforms.size
+        gpu_scene.uniforms[0].frame.size,
+        gpu_scene.uniforms[0].objects.size
     ));
     line(format!(
         "target: {}x{} R8G8B8A8_UNORM + {:?} depth",
