@@ -14,6 +14,8 @@ const MAX_BAKED_LIGHTS: u32 = 8;
 /// Lights the MANY_LIGHTS variant holds: its frame block (80 + 32 * n bytes) stays within the
 /// 16 KiB maxUniformBufferRange that every Vulkan device guarantees.
 const MAX_LIGHTS: u32 = 500;
+/// The same for the EXTENDED variant, whose lights take 64 bytes each (96 + 64 * n).
+const MAX_LIGHTS_EXTENDED: u32 = 250;
 
 struct Variant {
     ambient: bool,
@@ -22,6 +24,8 @@ struct Variant {
     /// 0: no light loop; 1..=MAX_BAKED_LIGHTS: baked; MAX_BAKED_LIGHTS+1: MANY_LIGHTS.
     lights: u32,
     flat: bool,
+    /// Directional and spot lights, attenuation, Blinn, two-sided (run-time options).
+    extended: bool,
 }
 
 impl Variant {
@@ -33,7 +37,7 @@ impl Variant {
     }
     fn file_name(&self) -> String {
         format!(
-            "lit_{}{}{}_{}_{}.vert.spv",
+            "lit_{}{}{}_{}_{}{}.vert.spv",
             if self.ambient { "a" } else { "-" },
             if self.diffuse { "d" } else { "-" },
             if self.specular { "s" } else { "-" },
@@ -43,6 +47,7 @@ impl Variant {
                 self.lights.to_string()
             },
             if self.flat { "flat" } else { "smooth" },
+            if self.extended { "_ext" } else { "" },
         )
     }
     fn defines(&self) -> Vec<(&'static str, String)> {
@@ -55,13 +60,16 @@ impl Variant {
             ("MANY_LIGHTS", b(self.many())),
             ("LIGHT_COUNT", self.lights.min(MAX_BAKED_LIGHTS).to_string()),
             ("MAX_LIGHTS", MAX_LIGHTS.to_string()),
+            ("MAX_LIGHTS_EXTENDED", MAX_LIGHTS_EXTENDED.to_string()),
             ("FLAT", b(self.flat)),
+            ("EXTENDED", b(self.extended)),
         ]
     }
 }
 
 /// Every vertex-shader variant a scene can select. A light-dependent term with no light is
-/// the ambient-only variant (the planner folds it), so those are not generated.
+/// the ambient-only variant (the planner folds it), so those are not generated; the
+/// extended options only exist where there are lights.
 fn vertex_variants() -> Vec<Variant> {
     let mut out = Vec::new();
     for flat in [false, true] {
@@ -73,13 +81,19 @@ fn vertex_variants() -> Vec<Variant> {
                 vec![0]
             };
             for lights in light_counts {
-                out.push(Variant {
-                    ambient,
-                    diffuse,
-                    specular,
-                    lights,
-                    flat,
-                });
+                for extended in [false, true] {
+                    if extended && lights == 0 {
+                        continue;
+                    }
+                    out.push(Variant {
+                        ambient,
+                        diffuse,
+                        specular,
+                        lights,
+                        flat,
+                        extended,
+                    });
+                }
             }
         }
     }
@@ -180,6 +194,11 @@ fn main() {
     writeln!(table, "pub const MAX_LIGHTS: u32 = {MAX_LIGHTS};").unwrap();
     writeln!(
         table,
+        "pub const MAX_LIGHTS_EXTENDED: u32 = {MAX_LIGHTS_EXTENDED};"
+    )
+    .unwrap();
+    writeln!(
+        table,
         "pub static VERTEX_MODULES: &[(VertexVariant, &[u8])] = &["
     )
     .unwrap();
@@ -200,8 +219,8 @@ fn main() {
                 };
                 writeln!(
                     table,
-                    "    (VertexVariant {{ ambient: {}, diffuse: {}, specular: {}, lights: {lights}, flat: {} }}, include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{name}\"))),",
-                    v.ambient, v.diffuse, v.specular, v.flat
+                    "    (VertexVariant {{ ambient: {}, diffuse: {}, specular: {}, lights: {lights}, flat: {}, extended: {} }}, include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{name}\"))),",
+                    v.ambient, v.diffuse, v.specular, v.flat, v.extended
                 )
                 .unwrap();
             }
@@ -209,20 +228,32 @@ fn main() {
         }
     }
     writeln!(table, "];").unwrap();
-    writeln!(table, "pub static FRAGMENT_MODULES: &[(bool, &[u8])] = &[").unwrap();
+    writeln!(table, "/// (flat, extended) -> module.").unwrap();
+    writeln!(
+        table,
+        "pub static FRAGMENT_MODULES: &[((bool, bool), &[u8])] = &["
+    )
+    .unwrap();
     for flat in [false, true] {
-        let defines = [("FLAT", if flat { "1" } else { "0" }.to_string())];
-        match compile(&frag_path, &frag_src, naga::ShaderStage::Fragment, &defines) {
-            Ok(words) => {
-                let name = format!("color_{}.frag.spv", if flat { "flat" } else { "smooth" });
-                write_words(&out_dir.join(&name), &words);
-                writeln!(
-                    table,
-                    "    ({flat}, include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{name}\"))),"
-                )
-                .unwrap();
+        for extended in [false, true] {
+            let b = |v: bool| if v { "1" } else { "0" }.to_string();
+            let defines = [("FLAT", b(flat)), ("EXTENDED", b(extended))];
+            match compile(&frag_path, &frag_src, naga::ShaderStage::Fragment, &defines) {
+                Ok(words) => {
+                    let name = format!(
+                        "color_{}{}.frag.spv",
+                        if flat { "flat" } else { "smooth" },
+                        if extended { "_ext" } else { "" }
+                    );
+                    write_words(&out_dir.join(&name), &words);
+                    writeln!(
+                        table,
+                        "    (({flat}, {extended}), include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{name}\"))),"
+                    )
+                    .unwrap();
+                }
+                Err(e) => errors.push(e),
             }
-            Err(e) => errors.push(e),
         }
     }
     writeln!(table, "];").unwrap();

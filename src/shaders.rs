@@ -18,6 +18,9 @@ pub struct VertexVariant {
     pub specular: bool,
     pub lights: LightLoop,
     pub flat: bool,
+    /// The run-time options beyond the lecture: directional and spot lights, attenuation,
+    /// Blinn, two-sided lighting. Only where there are lights.
+    pub extended: bool,
 }
 
 impl VertexVariant {
@@ -37,12 +40,12 @@ pub fn vertex_module(variant: &VertexVariant) -> Option<Vec<u32>> {
         .map(|(_, bytes)| words(bytes))
 }
 
-/// The fragment module (flat or smooth input), as SPIR-V words.
-pub fn fragment_module(flat: bool) -> Vec<u32> {
+/// The fragment module (flat or smooth input; with the back colour when extended).
+pub fn fragment_module(flat: bool, extended: bool) -> Vec<u32> {
     let (_, bytes) = FRAGMENT_MODULES
         .iter()
-        .find(|(f, _)| *f == flat)
-        .expect("build.rs bakes both fragment variants");
+        .find(|(k, _)| *k == (flat, extended))
+        .expect("build.rs bakes every fragment variant");
     words(bytes)
 }
 
@@ -55,7 +58,7 @@ pub fn all_modules() -> Vec<(String, Vec<u32>)> {
     out.extend(
         FRAGMENT_MODULES
             .iter()
-            .map(|(flat, b)| (format!("fragment flat={flat}"), words(b))),
+            .map(|(k, b)| (format!("fragment (flat, extended)={k:?}"), words(b))),
     );
     out
 }

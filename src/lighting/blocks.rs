@@ -4,7 +4,7 @@
 use glam::{DMat3, DMat4, DVec3};
 
 use crate::scene::Material;
-use crate::shaders::{LightLoop, MAX_LIGHTS, VertexVariant};
+use crate::shaders::{LightLoop, MAX_LIGHTS, MAX_LIGHTS_EXTENDED, VertexVariant};
 
 /// Appends std140 values: vec4 and mat4 are 16-byte aligned, which every field here is.
 #[derive(Default)]
@@ -33,32 +33,84 @@ impl Std140 {
     }
 }
 
-/// An eye-space point light as the shader sees it.
+/// What kind of light the extended shader evaluates (the `position.w` code).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EyeLight {
-    pub position: DVec3,
-    pub color: DVec3,
+pub enum EyeLightKind {
+    Point,
+    /// `EyeLight::direction` points the way the light travels.
+    Directional,
+    Spot {
+        cos_cutoff: f64,
+        exponent: f64,
+    },
 }
 
-/// FrameBlock: projection, [light count], lights.
-pub fn frame_block(variant: &VertexVariant, projection: &DMat4, lights: &[EyeLight]) -> Vec<u8> {
+/// A light in eye space as the shader sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EyeLight {
+    pub kind: EyeLightKind,
+    pub position: DVec3,
+    /// Unit, eye space: the way the light travels (directional and spot lights).
+    pub direction: DVec3,
+    pub color: DVec3,
+    pub attenuation: DVec3,
+}
+
+/// Options of the extended variant that apply to the whole frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameOptions {
+    pub blinn: bool,
+    pub two_sided: bool,
+}
+
+/// FrameBlock: projection, [light count], [options], lights.
+pub fn frame_block(
+    variant: &VertexVariant,
+    projection: &DMat4,
+    lights: &[EyeLight],
+    options: FrameOptions,
+) -> Vec<u8> {
     let mut w = Std140::default();
     w.mat4(projection);
     if variant.lights == LightLoop::Many {
         w.uvec4([lights.len() as u32, 0, 0, 0]);
     }
+    if variant.extended {
+        w.uvec4([options.blinn as u32, options.two_sided as u32, 0, 0]);
+    }
     if variant.lit() {
         let slots = match variant.lights {
             LightLoop::Baked(n) => n as usize,
+            LightLoop::Many if variant.extended => MAX_LIGHTS_EXTENDED as usize,
             LightLoop::Many => MAX_LIGHTS as usize,
         };
         for i in 0..slots {
-            let l = lights.get(i).copied().unwrap_or(EyeLight {
-                position: DVec3::ZERO,
-                color: DVec3::ZERO,
-            });
-            w.rgb(l.position, 1.0);
+            let Some(l) = lights.get(i) else {
+                // Unused slots of the MANY variant: never read (the loop stops at the count).
+                let words = if variant.extended { 4 } else { 2 };
+                for _ in 0..words {
+                    w.vec4([0.0; 4]);
+                }
+                continue;
+            };
+            if !variant.extended {
+                w.rgb(l.position, 1.0);
+                w.rgb(l.color, 0.0);
+                continue;
+            }
+            let (position, code, cos_cutoff, exponent) = match l.kind {
+                EyeLightKind::Point => (l.position, 0.0, -1.0, 0.0),
+                // The shader's L for a directional light: towards the light.
+                EyeLightKind::Directional => (-l.direction, 1.0, -1.0, 0.0),
+                EyeLightKind::Spot {
+                    cos_cutoff,
+                    exponent,
+                } => (l.position, 2.0, cos_cutoff, exponent),
+            };
+            w.rgb(position, code);
             w.rgb(l.color, 0.0);
+            w.rgb(l.direction, cos_cutoff);
+            w.rgb(l.attenuation, exponent);
         }
     }
     w.bytes
@@ -81,7 +133,8 @@ pub fn object_block(
         w.rgb(material.ks, material.shininess);
     }
     if variant.ambient {
-        w.rgb(ambient_light * material.ka, 0.0);
+        // ambient_light is zero when the ambient term is off; the emission is always added.
+        w.rgb(ambient_light * material.ka + material.ke, 0.0);
     }
     w.bytes
 }

@@ -5,5 +5,5 @@ pub mod blocks;
 pub mod plan;
 pub mod transform;
 
-pub use blocks::EyeLight;
+pub use blocks::{EyeLight, EyeLightKind, FrameOptions};
 pub use plan::{Plan, TooManyLights, make_plan};

@@ -6,8 +6,8 @@
 use glam::DVec3;
 
 use crate::mesh::NormalOptions;
-use crate::scene::{Material, Scene, ShadingMode, Terms};
-use crate::shaders::{LightLoop, MAX_BAKED_LIGHTS, MAX_LIGHTS, VertexVariant};
+use crate::scene::{Cull, Material, Scene, ShadingMode, SpecularModel, Terms};
+use crate::shaders::{LightLoop, MAX_BAKED_LIGHTS, MAX_LIGHTS, MAX_LIGHTS_EXTENDED, VertexVariant};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
@@ -15,6 +15,11 @@ pub struct Plan {
     pub requested: Terms,
     /// The terms that can change a pixel, and so are evaluated.
     pub used: Terms,
+    /// Some material emits (ke != 0): added with the ambient term's constant.
+    pub emission: bool,
+    /// The run-time options beyond the lecture that the scene uses (directional or spot
+    /// lights, attenuation, Blinn, two-sided), by name; empty: the lecture's model only.
+    pub extended: Vec<&'static str>,
     /// Indices (into `scene.lights`) of the lights the shader loops over.
     pub lights: Vec<usize>,
     /// The vertex-shader variant (the fragment variant follows `variant.flat`).
@@ -28,11 +33,12 @@ pub struct Plan {
 /// The plan cannot be made: more lights than a shader variant holds.
 #[derive(Debug, thiserror::Error)]
 #[error(
-    "{count} lights contribute to the scene, more than the {MAX_LIGHTS} one pipeline can hold \
+    "{count} lights contribute to the scene, more than the {max} one pipeline can hold \
      (its light block must fit the 16 KiB every Vulkan device guarantees)"
 )]
 pub struct TooManyLights {
     pub count: usize,
+    pub max: u32,
 }
 
 fn nonzero(v: DVec3) -> bool {
@@ -106,13 +112,48 @@ pub fn make_plan(scene: &Scene, materials: &[Material]) -> Result<Plan, TooManyL
             left_out.push(format!("light[{i}]: adds nothing to any evaluated term"));
         }
     }
-    if lights.len() > MAX_LIGHTS as usize {
+    let lit = diffuse || specular;
+    let emission = materials.iter().any(|m| nonzero(m.ke));
+    let mut extended = Vec::new();
+    if lit {
+        let used =
+            |f: fn(&crate::scene::Light) -> bool| lights.iter().any(|&i| f(&scene.lights[i]));
+        if used(|l| l.kind == crate::scene::LightKind::Directional) {
+            extended.push("directional lights");
+        }
+        if used(|l| matches!(l.kind, crate::scene::LightKind::Spot { .. })) {
+            extended.push("spot lights");
+        }
+        if used(|l| l.attenuation != DVec3::X) {
+            extended.push("attenuation");
+        }
+        if specular && scene.shading.specular == SpecularModel::Blinn {
+            extended.push("Blinn half vector");
+        }
+        if scene.shading.two_sided {
+            if scene.shading.cull == Cull::None {
+                extended.push("two-sided lighting");
+            } else {
+                left_out.push(
+                    "two-sided lighting: back faces are culled (cull = \"back\"), so it has no effect"
+                        .to_string(),
+                );
+            }
+        }
+    } else if scene.shading.two_sided || scene.shading.specular == SpecularModel::Blinn {
+        left_out.push("specular model and two-sided lighting: no lit term".to_string());
+    }
+    let max = if extended.is_empty() {
+        MAX_LIGHTS
+    } else {
+        MAX_LIGHTS_EXTENDED
+    };
+    if lights.len() > max as usize {
         return Err(TooManyLights {
             count: lights.len(),
+            max,
         });
     }
-
-    let lit = diffuse || specular;
     let light_loop = if !lit {
         LightLoop::Baked(0)
     } else if lights.len() as u32 <= MAX_BAKED_LIGHTS {
@@ -139,13 +180,17 @@ pub fn make_plan(scene: &Scene, materials: &[Material]) -> Result<Plan, TooManyL
             diffuse,
             specular,
         },
+        emission,
+        extended: extended.clone(),
         lights,
         variant: VertexVariant {
-            ambient,
+            // The per-material constant: Ia*ka and the emission.
+            ambient: ambient || emission,
             diffuse,
             specular,
             lights: light_loop,
             flat: scene.shading.mode == ShadingMode::Flat,
+            extended: !extended.is_empty(),
         },
         normals,
         left_out,
@@ -165,7 +210,7 @@ impl Plan {
                 LightLoop::Baked(n) => n.to_string(),
                 LightLoop::Many => "many".to_string(),
             },
-            if v.flat { "flat" } else { "smooth" }
-        )
+            if v.flat { "flat" } else { "smooth" },
+        ) + if v.extended { "_ext" } else { "" }
     }
 }

@@ -104,16 +104,15 @@ fn read_mtl(obj: &Path, line: Option<usize>, name: &Path) -> Result<(PathBuf, St
     Ok((mtl, text))
 }
 
-/// The MTL statements tobj reads, checked the way tobj needs them (and Ka, Kd, Ks, Ns finite
+/// The MTL statements tobj reads, checked the way tobj needs them (and Ka, Kd, Ks, Ke, Ns finite
 /// and >= 0, as the lighting model needs them). Err: (line, message).
 fn check_mtl(text: &str) -> Result<(), (usize, String)> {
     for (i, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
         let Some(key) = words.next() else { continue };
         let result = match key {
-            "Ka" | "Kd" | "Ks" => floats::<3>(&mut words).and_then(|v| non_negative(&v)),
+            "Ka" | "Kd" | "Ks" | "Ke" => floats::<3>(&mut words).and_then(|v| non_negative(&v)),
             "Ns" => floats::<1>(&mut words).and_then(|v| non_negative(&v)),
-            "Ke" => floats::<3>(&mut words).map(drop),
             "Ni" | "d" => floats::<1>(&mut words).map(drop),
             "illum" => match words.next().map(str::parse::<u8>) {
                 Some(Ok(_)) => Ok(()),
@@ -415,6 +414,7 @@ fn material(m: &tobj::Material) -> Material {
         kd: rgb(m.diffuse, base.kd),
         ks: rgb(m.specular, base.ks),
         shininess: m.shininess.map_or(base.shininess, widen),
+        ke: rgb(m.emissive, base.ke),
     }
 }
 
@@ -495,6 +495,7 @@ mod tests {
             kd: rgb(0.9, 0.1, 0.1),
             ks: rgb(0.5, 0.5, 0.5),
             shininess: 32.0,
+            ke: DVec3::ZERO,
         };
         // Keys the MTL leaves out keep OpenGL's defaults.
         let blue = Material {

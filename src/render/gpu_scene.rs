@@ -157,7 +157,12 @@ impl SceneGpu {
         )?;
         uploads.submit(gpu, commands)?;
 
-        let frame_data = blocks::frame_block(&plan.variant, &scene.projection, &scene.lights);
+        let frame_data = blocks::frame_block(
+            &plan.variant,
+            &scene.projection,
+            &scene.lights,
+            scene.options,
+        );
         let object_data = object_blocks(scene, object_stride);
         let layout = PipelineLayout::new(gpu)?;
         let mut uniforms = Vec::with_capacity(uniform_copies.max(1));
@@ -204,7 +209,12 @@ impl SceneGpu {
     /// `PreparedScene::set_camera`). The caller guarantees no frame reading that copy is in
     /// flight. The scene must be the one this was built from.
     pub fn update_uniforms(&mut self, copy: usize, scene: &PreparedScene) -> Result<(), VkError> {
-        let frame = blocks::frame_block(&scene.plan.variant, &scene.projection, &scene.lights);
+        let frame = blocks::frame_block(
+            &scene.plan.variant,
+            &scene.projection,
+            &scene.lights,
+            scene.options,
+        );
         let objects = object_blocks(scene, self.object_stride);
         let set = self
             .uniforms

@@ -6,9 +6,9 @@ use glam::{DMat3, DMat4, DVec3, DVec4};
 
 use crate::Error;
 use crate::lighting::transform::{self, gl_to_vulkan_clip};
-use crate::lighting::{EyeLight, Plan, make_plan};
+use crate::lighting::{EyeLight, EyeLightKind, FrameOptions, Plan, make_plan};
 use crate::mesh::{self, Mesh, RawMesh};
-use crate::scene::{Camera, Cull, Light, LightSpace, Scene};
+use crate::scene::{Camera, Cull, Light, LightKind, LightSpace, Scene, SpecularModel};
 
 /// Lights further than this from the eye are moved in along their direction: only the
 /// direction matters at that range, and f32 (max ~3.4e38) could not hold the position.
@@ -37,8 +37,11 @@ pub struct PreparedScene {
     pub projection: DMat4,
     /// The plan's lights in eye space (camera-dependent).
     pub lights: Vec<EyeLight>,
-    /// I_a.
+    /// I_a where the ambient term is evaluated; zero where it is not (the per-material
+    /// constant then holds the emission alone).
     pub ambient: DVec3,
+    /// Blinn and two-sided, for the extended variant.
+    pub options: FrameOptions,
     pub width: u32,
     pub height: u32,
     pub background: DVec3,
@@ -104,17 +107,37 @@ impl PreparedScene {
             .scene_lights
             .iter()
             .map(|l| {
-                let mut position = match l.space {
-                    LightSpace::World => (view * DVec4::from((l.position, 1.0))).truncate(),
-                    LightSpace::Camera => l.position,
+                let (mut position, direction) = match l.space {
+                    LightSpace::World => (
+                        (view * DVec4::from((l.position, 1.0))).truncate(),
+                        DMat3::from_mat4(view) * l.direction,
+                    ),
+                    LightSpace::Camera => (l.position, l.direction),
                 };
                 let distance = position.length();
                 if distance > FAR_LIGHT {
                     position *= FAR_LIGHT / distance;
                 }
                 EyeLight {
+                    kind: match l.kind {
+                        LightKind::Point => EyeLightKind::Point,
+                        LightKind::Directional => EyeLightKind::Directional,
+                        // OpenGL: a cutoff of 180 is no cone at all, a point light.
+                        LightKind::Spot { cutoff_deg, .. } if cutoff_deg == 180.0 => {
+                            EyeLightKind::Point
+                        }
+                        LightKind::Spot {
+                            cutoff_deg,
+                            exponent,
+                        } => EyeLightKind::Spot {
+                            cos_cutoff: cutoff_deg.to_radians().cos(),
+                            exponent,
+                        },
+                    },
                     position,
+                    direction: direction.normalize_or(DVec3::NEG_Z),
                     color: l.color,
+                    attenuation: l.attenuation,
                 }
             })
             .collect();
@@ -164,13 +187,22 @@ pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
         .iter()
         .map(|&i| scene.lights[i].clone())
         .collect();
+    let ambient = if plan.used.ambient {
+        scene.ambient
+    } else {
+        DVec3::ZERO
+    };
     let mut prepared = PreparedScene {
         plan,
         objects,
         scene_lights,
         projection: DMat4::IDENTITY,
         lights: Vec::new(),
-        ambient: scene.ambient,
+        ambient,
+        options: FrameOptions {
+            blinn: scene.shading.specular == SpecularModel::Blinn,
+            two_sided: scene.shading.two_sided && scene.shading.cull == Cull::None,
+        },
         width: scene.output.width,
         height: scene.output.height,
         background: scene.output.background,

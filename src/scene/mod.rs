@@ -72,6 +72,15 @@ pub enum Cull {
     None,
 }
 
+/// How the specular term measures the angle to the highlight.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SpecularModel {
+    /// The lecture's: cos(alpha) = R.V with R = 2N(N.L) - L.
+    Phong,
+    /// Blinn's half vector: cos(alpha) = N.H with H = normalize(L + V).
+    Blinn,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Shading {
     pub mode: ShadingMode,
@@ -80,6 +89,9 @@ pub struct Shading {
     pub crease_angle_deg: f64,
     pub cull: Cull,
     pub terms: Terms,
+    pub specular: SpecularModel,
+    /// Light the back of a surface with the opposite normal (seen only with cull = "none").
+    pub two_sided: bool,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -115,12 +127,51 @@ pub enum LightSpace {
     Camera,
 }
 
+/// The kinds of light of OpenGL's fixed-function model. The lecture's is `Point`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightKind {
+    /// At `position`, shining every way.
+    Point,
+    /// Infinitely far, shining along `direction` (L = -direction everywhere).
+    Directional,
+    /// At `position`, shining along `direction` within `cutoff_deg` of it, with intensity
+    /// cos(angle to the axis)^exponent.
+    Spot { cutoff_deg: f64, exponent: f64 },
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Light {
+    pub kind: LightKind,
+    /// Point and spot lights (unused by directional ones).
     pub position: DVec3,
+    /// Directional and spot lights: the way the light travels, unit length (unused by point
+    /// lights).
+    pub direction: DVec3,
     pub space: LightSpace,
     /// I_f, linear RGB, each >= 0.
     pub color: DVec3,
+    /// Constant, linear and quadratic attenuation: I_f / (kc + kl d + kq d^2). (1, 0, 0) is
+    /// the lecture's (none).
+    pub attenuation: DVec3,
+}
+
+impl Light {
+    /// A plain point light: what the lecture's model has.
+    pub fn point(position: DVec3, space: LightSpace, color: DVec3) -> Light {
+        Light {
+            kind: LightKind::Point,
+            position,
+            direction: DVec3::NEG_Z,
+            space,
+            color,
+            attenuation: DVec3::X,
+        }
+    }
+
+    /// Whether it uses anything beyond the lecture's point light.
+    pub fn is_extended(&self) -> bool {
+        self.kind != LightKind::Point || self.attenuation != DVec3::X
+    }
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -144,6 +195,8 @@ pub struct Material {
     pub ks: DVec3,
     /// The Phong exponent n, >= 0 (n = 0 means cos^0 = 1).
     pub shininess: f64,
+    /// Emission (MTL Ke): added to the colour whatever the lights and terms. Zero by default.
+    pub ke: DVec3,
 }
 
 impl Default for Material {
@@ -154,6 +207,7 @@ impl Default for Material {
             kd: DVec3::splat(0.8),
             ks: DVec3::ZERO,
             shininess: 0.0,
+            ke: DVec3::ZERO,
         }
     }
 }
@@ -166,6 +220,7 @@ pub struct MaterialOverride {
     pub kd: Option<DVec3>,
     pub ks: Option<DVec3>,
     pub shininess: Option<f64>,
+    pub ke: Option<DVec3>,
 }
 
 impl MaterialOverride {
@@ -175,6 +230,7 @@ impl MaterialOverride {
             kd: self.kd.unwrap_or(base.kd),
             ks: self.ks.unwrap_or(base.ks),
             shininess: self.shininess.unwrap_or(base.shininess),
+            ke: self.ke.unwrap_or(base.ke),
         }
     }
 }

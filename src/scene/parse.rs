@@ -17,8 +17,8 @@ use toml::de::{DeTable, DeValue};
 use toml::{Spanned, Value};
 
 use super::{
-    Camera, Cull, Geometry, Light, LightSpace, MaterialOverride, NormalSource, Object, Output,
-    Projection, Scene, Shading, ShadingMode, Terms,
+    Camera, Cull, Geometry, Light, LightKind, LightSpace, MaterialOverride, NormalSource, Object,
+    Output, Projection, Scene, Shading, ShadingMode, SpecularModel, Terms,
 };
 
 #[derive(Debug, thiserror::Error)]
@@ -159,14 +159,22 @@ struct RawShading {
     crease_angle: Raw,
     cull: Raw,
     terms: Raw,
+    specular: Raw,
+    two_sided: Raw,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawLight {
+    #[serde(rename = "type")]
+    kind: Raw,
     position: Raw,
+    direction: Raw,
     space: Raw,
     color: Raw,
+    attenuation: Raw,
+    cutoff: Raw,
+    exponent: Raw,
 }
 
 #[derive(Deserialize)]
@@ -189,6 +197,7 @@ struct RawMaterial {
     kd: Raw,
     ks: Raw,
     shininess: Raw,
+    ke: Raw,
 }
 
 /// A struct read only from a TOML table: serde's derive would also fill it from an array, by
@@ -451,6 +460,30 @@ impl Field<'_> {
             Ok(c)
         } else {
             Err(self.fail("must be >= 0 in each component"))
+        }
+    }
+
+    fn boolean(&self) -> Result<bool, SceneError> {
+        match self.value {
+            Value::Boolean(b) => Ok(*b),
+            _ => Err(self.fail("expected true or false")),
+        }
+    }
+
+    /// A direction: three finite numbers, not all zero; returned unit length.
+    fn direction(&self) -> Result<DVec3, SceneError> {
+        direction(self.vec3()?).ok_or_else(|| self.fail("must not be zero"))
+    }
+
+    /// Constant, linear, quadratic: each >= 0, not all zero (the light would be infinite).
+    fn attenuation(&self) -> Result<DVec3, SceneError> {
+        let k = self.vec3()?;
+        if k.min_element() < 0.0 {
+            Err(self.fail("must be >= 0 in each component"))
+        } else if k == DVec3::ZERO {
+            Err(self.fail("must not be all zero (the light would be infinitely bright)"))
+        } else {
+            Ok(k)
         }
     }
 
@@ -717,6 +750,17 @@ impl Doc<'_> {
                 Cull::Back,
             )?,
             terms: or(&f("terms", &raw.terms), Field::terms, Terms::ALL)?,
+            specular: or(
+                &f("specular", &raw.specular),
+                |f| {
+                    f.choice(&[
+                        ("phong", SpecularModel::Phong),
+                        ("blinn", SpecularModel::Blinn),
+                    ])
+                },
+                SpecularModel::Phong,
+            )?,
+            two_sided: or(&f("two_sided", &raw.two_sided), Field::boolean, false)?,
         })
     }
 
@@ -731,21 +775,95 @@ impl Doc<'_> {
         let line = self.line(raw.span());
         let light = &raw.get_ref().0;
         let f = |name, raw| self.field(table, name, raw);
-        let position = match f("position", &light.position) {
-            Some(p) => p.vec3()?,
-            None => {
-                let key = Some(join(table, "position"));
-                return Err(self.invalid(Some(line), key, None, "is required"));
+        let required = |name: &str| {
+            let key = Some(join(table, name));
+            self.invalid(Some(line), key, None, "is required")
+        };
+        // Keys that only some kinds of light have: an error naming the key elsewhere.
+        let only = |field: &Option<Field>, kinds: &str| match field {
+            Some(f) => Err(f.fail(format!("only applies to {kinds}"))),
+            None => Ok(()),
+        };
+        let kind_f = f("type", &light.kind);
+        let kind = or(
+            &kind_f,
+            |f| f.choice(&[("point", 0u8), ("directional", 1), ("spot", 2)]),
+            0,
+        )?;
+        let (position_f, direction_f) = (
+            f("position", &light.position),
+            f("direction", &light.direction),
+        );
+        let (cutoff_f, exponent_f) = (f("cutoff", &light.cutoff), f("exponent", &light.exponent));
+        let attenuation_f = f("attenuation", &light.attenuation);
+        let mut position = DVec3::ZERO;
+        let mut direction = DVec3::NEG_Z;
+        let kind = match kind {
+            0 | 2 => {
+                position = position_f
+                    .as_ref()
+                    .ok_or_else(|| required("position"))?
+                    .vec3()?;
+                if kind == 0 {
+                    only(&direction_f, "type = \"directional\" or \"spot\" lights")?;
+                    only(&cutoff_f, "type = \"spot\" lights")?;
+                    only(&exponent_f, "type = \"spot\" lights")?;
+                    LightKind::Point
+                } else {
+                    direction = direction_f
+                        .as_ref()
+                        .ok_or_else(|| required("direction"))?
+                        .direction()?;
+                    let cutoff_deg = or(
+                        &cutoff_f,
+                        |f| {
+                            f.number_where(
+                                |x| (0.0..=90.0).contains(&x) || x == 180.0,
+                                "must be in [0, 90], or 180 (no cone)",
+                            )
+                        },
+                        45.0,
+                    )?;
+                    let exponent = or(
+                        &exponent_f,
+                        |f| f.number_where(|x| x >= 0.0, "must be >= 0"),
+                        0.0,
+                    )?;
+                    LightKind::Spot {
+                        cutoff_deg,
+                        exponent,
+                    }
+                }
+            }
+            _ => {
+                only(
+                    &position_f,
+                    "point and spot lights (a directional light has a direction)",
+                )?;
+                only(&cutoff_f, "type = \"spot\" lights")?;
+                only(&exponent_f, "type = \"spot\" lights")?;
+                only(
+                    &attenuation_f,
+                    "point and spot lights (a directional light is infinitely far)",
+                )?;
+                direction = direction_f
+                    .as_ref()
+                    .ok_or_else(|| required("direction"))?
+                    .direction()?;
+                LightKind::Directional
             }
         };
         Ok(Light {
+            kind,
             position,
+            direction,
             space: or(
                 &f("space", &light.space),
                 |f| f.choice(&[("world", LightSpace::World), ("camera", LightSpace::Camera)]),
                 LightSpace::World,
             )?,
             color: or(&f("color", &light.color), Field::color, DVec3::ONE)?,
+            attenuation: or(&attenuation_f, Field::attenuation, DVec3::X)?,
         })
     }
 
@@ -842,6 +960,7 @@ impl Doc<'_> {
                 .as_ref()
                 .map(|f| f.number_where(|x| x >= 0.0, "must be >= 0"))
                 .transpose()?,
+            ke: color("ke", &raw.ke)?,
         })
     }
 }
@@ -983,21 +1102,19 @@ material = { kd = [0.5, 0.5, 0.0] }
                     diffuse: false,
                     specular: true,
                 },
+                specular: SpecularModel::Phong,
+                two_sided: false,
             }
         );
         assert_eq!(
             s.lights,
             vec![
-                Light {
-                    position: DVec3::new(0.0, 2.0, 0.0),
-                    space: LightSpace::Camera,
-                    color: DVec3::new(0.0, 1.5, 0.0),
-                },
-                Light {
-                    position: DVec3::new(-1.0, -2.0, -3.0),
-                    space: LightSpace::World,
-                    color: DVec3::ONE,
-                },
+                Light::point(
+                    DVec3::new(0.0, 2.0, 0.0),
+                    LightSpace::Camera,
+                    DVec3::new(0.0, 1.5, 0.0),
+                ),
+                Light::point(DVec3::new(-1.0, -2.0, -3.0), LightSpace::World, DVec3::ONE),
             ]
         );
         assert_eq!(
@@ -1013,6 +1130,7 @@ material = { kd = [0.5, 0.5, 0.0] }
                         kd: Some(DVec3::new(0.8, 0.7, 0.6)),
                         ks: Some(DVec3::ONE),
                         shininess: Some(32.0),
+                        ke: None,
                     },
                 },
                 Object {
@@ -1075,6 +1193,8 @@ material = { kd = [0.5, 0.5, 0.0] }
                 crease_angle_deg: 180.0,
                 cull: Cull::Back,
                 terms: Terms::ALL,
+                specular: SpecularModel::Phong,
+                two_sided: false,
             }
         );
         assert!(s.lights.is_empty());

@@ -263,7 +263,10 @@ impl Pipeline {
             VkError::Internal(format!("no baked vertex shader for variant {variant:?}"))
         })?;
         let vertex = ShaderModule::new(gpu, &vertex_words)?;
-        let fragment = ShaderModule::new(gpu, &shaders::fragment_module(variant.flat))?;
+        let fragment = ShaderModule::new(
+            gpu,
+            &shaders::fragment_module(variant.flat, variant.extended),
+        )?;
         let stages = [
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::VERTEX)
