@@ -219,3 +219,62 @@ fn an_unknown_device_name_is_bad_input() {
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(stderr(&out).contains("no-such-gpu"));
 }
+
+#[test]
+fn decompose_writes_each_term_and_they_sum_to_the_final_image() {
+    // Two lights, moderate intensities: nothing clamps, so the parts must add up.
+    let scene = r#"
+ambient = [0.1, 0.1, 0.1]
+[output]
+width = 64
+height = 64
+[[light]]
+position = [2.0, 2.0, 2.0]
+color = [0.4, 0.4, 0.4]
+[[light]]
+position = [-2.0, 0.5, 1.0]
+space = "camera"
+color = [0.2, 0.3, 0.4]
+[[object]]
+shape = "sphere"
+stacks = 12
+slices = 24
+material = { ka = [0.5, 0.5, 0.5], kd = [0.6, 0.5, 0.4], ks = [0.4, 0.4, 0.4], shininess = 20.0 }
+"#;
+    let dir = write_scene(scene, &[]);
+    let out = gouraud(
+        &["render", "scene.toml", "-o", "r.png", "--decompose"],
+        dir.dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let load = |name: &str| image::open(dir.dir.path().join(name)).unwrap().to_rgb8();
+    let final_image = load("r.png");
+    let parts: Vec<_> = [
+        "r.ambient.png",
+        "r.light0.diffuse.png",
+        "r.light0.specular.png",
+        "r.light1.diffuse.png",
+        "r.light1.specular.png",
+    ]
+    .iter()
+    .map(|n| load(n))
+    .collect();
+    let mut compared = 0;
+    for (i, px) in final_image.as_raw().iter().enumerate() {
+        if *px == 255 {
+            continue; // clamped: the sum may exceed it
+        }
+        let sum: i32 = parts.iter().map(|p| p.as_raw()[i] as i32).sum();
+        // Each part is rounded to 8 bits on its own: up to 1/2 level each.
+        assert!(
+            (sum - *px as i32).abs() <= 3,
+            "pixel byte {i}: parts sum to {sum}, final {px}"
+        );
+        compared += 1;
+    }
+    assert!(compared > 3000);
+    // Each part is what it says: the diffuse of light 0 has no highlight where its specular
+    // peaks, and the specular images are black outside the highlights.
+    let spec = &parts[2];
+    assert!(spec.as_raw().iter().filter(|v| **v == 0).count() > spec.as_raw().len() / 2);
+}

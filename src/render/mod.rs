@@ -1,5 +1,6 @@
 //! From a scene to pixels: prepare on the CPU, upload, draw, read back.
 
+pub mod decompose;
 mod gpu_scene;
 mod prepare;
 mod renderer;

@@ -123,9 +123,9 @@ impl PreparedScene {
                         LightKind::Point => EyeLightKind::Point,
                         LightKind::Directional => EyeLightKind::Directional,
                         // OpenGL: a cutoff of 180 is no cone at all, a point light.
-                        LightKind::Spot { cutoff_deg, .. } if cutoff_deg == 180.0 => {
-                            EyeLightKind::Point
-                        }
+                        LightKind::Spot {
+                            cutoff_deg: 180.0, ..
+                        } => EyeLightKind::Point,
                         LightKind::Spot {
                             cutoff_deg,
                             exponent,

@@ -33,6 +33,17 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
         plan.variant_name(),
         if plan.variant.flat { "flat" } else { "smooth" }
     ));
+    line(format!(
+        "beyond the lecture: {}",
+        if plan.extended.is_empty() {
+            "nothing (the lecture's model only)".to_string()
+        } else {
+            plan.extended.join(", ")
+        }
+    ));
+    if plan.emission {
+        line("emission: added with the per-material constant".to_string());
+    }
     if let Some(method) = gpu_scene.flat_method {
         line(format!(
             "flat shading: {}",

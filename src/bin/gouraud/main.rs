@@ -68,6 +68,11 @@ enum Command {
         /// buffers, the pipeline variant).
         #[arg(long)]
         explain: bool,
+        /// Also write each term apart, beside OUT: OUT-stem.ambient.png (with any emission),
+        /// and OUT-stem.lightI.diffuse.png / .specular.png for each light. They sum to the
+        /// final image wherever nothing clamps.
+        #[arg(long)]
+        decompose: bool,
         #[command(flatten)]
         device: DeviceArgs,
     },
@@ -183,6 +188,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             normals,
             terms,
             explain,
+            decompose,
             device,
         } => {
             let started = Instant::now();
@@ -232,14 +238,28 @@ fn run(cli: Cli) -> Result<(), Failure> {
             if explain {
                 explain::print(&scene, &prepared, &renderer);
             }
+            drop(renderer);
+            // Every image is made before any is written: a failure writes nothing.
+            let mut images = vec![(output.clone(), image)];
+            if decompose {
+                for part in render::decompose::parts(&scene) {
+                    let prepared = render::prepare(&part.scene)?;
+                    let image = render::render_prepared(&gpu, &prepared)?;
+                    images.push((render::decompose::part_path(&output, &part.name), image));
+                }
+            }
             // Dropped before the check, so that leaks reported at device and instance
             // destruction count too.
             let log = gpu.validation_log().clone();
-            drop(renderer);
             drop(gpu);
             render::check_log(&log)?;
-            gouraud::output::write_png(&image, &output)
-                .with_context(|| format!("rendering {}", scene.display_name()))?;
+            for (path, image) in &images {
+                gouraud::output::write_png(image, path)
+                    .with_context(|| format!("rendering {}", scene.display_name()))?;
+            }
+            for (path, _) in &images[1..] {
+                eprintln!("gouraud: wrote {}", path.display());
+            }
             eprintln!(
                 "gouraud: {} -> {} ({}x{}, {} triangles, {:.0} ms)",
                 scene.display_name(),
