@@ -101,26 +101,28 @@ fn renders_agree_with_opengl_33_on_the_same_mesa() {
         return;
     }
     let work = tempfile::tempdir().unwrap();
-    let make_mesh = peer.join("make_mesh.py");
-    for (kind, file, extra) in [
-        (
-            "sphere",
-            "sphere.obj",
-            &["--stacks", "16", "--slices", "32"][..],
-        ),
-        ("cube", "cube.obj", &[][..]),
-    ] {
+    let make_mesh = |kind: &str, path: &Path, extra: &[&str]| {
         let ok = Command::new("python3")
-            .arg(&make_mesh)
+            .arg(peer.join("make_mesh.py"))
             .arg(kind)
-            .arg(work.path().join(file))
+            .arg(path)
             .args(extra)
             .status()
             .unwrap()
             .success();
         assert!(ok, "make_mesh.py {kind}");
-    }
-    let mut report = Vec::new();
+    };
+    let sphere_16x32 = ["--stacks", "16", "--slices", "32"];
+    make_mesh("sphere", &work.path().join("sphere.obj"), &sphere_16x32);
+    make_mesh("cube", &work.path().join("cube.obj"), &[]);
+    std::fs::create_dir_all(work.path().join("meshes")).unwrap();
+    make_mesh(
+        "sphere",
+        &work.path().join("meshes/sphere_16x32.obj"),
+        &sphere_16x32,
+    );
+
+    let mut scenes = Vec::new();
     for (mode, normals, projection) in [
         ("smooth", "file", "perspective"),
         ("flat", "file", "perspective"),
@@ -132,14 +134,24 @@ fn renders_agree_with_opengl_33_on_the_same_mesa() {
             .replace("MODE", mode)
             .replace("NORMALS", normals)
             .replace("PROJECTION", &format!("projection = \"{projection}\""));
-        let name = format!("{mode}-{normals}-{projection}");
-        let scene_path = work.path().join(format!("{name}.toml"));
-        std::fs::write(&scene_path, &text).unwrap();
-        let theirs_path = work.path().join(format!("{name}-gl33.png"));
+        let path = work
+            .path()
+            .join(format!("{mode}-{normals}-{projection}.toml"));
+        std::fs::write(&path, &text).unwrap();
+        scenes.push(path);
+    }
+    // And the peer's own scene file, as it is.
+    let own = work.path().join("c_full_smooth.toml");
+    std::fs::copy(peer.join("scenes/c_full_smooth.toml"), &own).unwrap();
+    scenes.push(own);
+
+    let mut report = Vec::new();
+    for scene_path in &scenes {
+        let theirs_path = scene_path.with_extension("gl33.png");
         let out = Command::new("python3")
             .arg(peer.join("gl33.py"))
             .arg("render")
-            .arg(&scene_path)
+            .arg(scene_path)
             .arg(&theirs_path)
             .output()
             .unwrap();
@@ -149,8 +161,9 @@ fn renders_agree_with_opengl_33_on_the_same_mesa() {
             String::from_utf8_lossy(&out.stderr)
         );
         let theirs = image::open(&theirs_path).unwrap().to_rgb8();
-        let ours = render_file(&scene_path, &validating());
+        let ours = render_file(scene_path, &validating());
         let (off, total, max) = compare(&ours, &theirs);
+        let name = scene_path.file_name().unwrap().to_string_lossy();
         report.push(format!(
             "{name}: {off} of {total} pixels off by > 1/255 (max {max})"
         ));
@@ -158,35 +171,5 @@ fn renders_agree_with_opengl_33_on_the_same_mesa() {
         // and depth formats (24-bit fixed point there, 32-bit float here).
         assert!(off <= 20, "{}", report.join("\n"));
     }
-    // And the peer's own scene file, as it is.
-    let meshes = work.path().join("meshes");
-    std::fs::create_dir_all(&meshes).unwrap();
-    let ok = Command::new("python3")
-        .arg(&make_mesh)
-        .args(["sphere"])
-        .arg(meshes.join("sphere_16x32.obj"))
-        .args(["--stacks", "16", "--slices", "32"])
-        .status()
-        .unwrap()
-        .success();
-    assert!(ok);
-    let scene_path = work.path().join("c_full_smooth.toml");
-    std::fs::copy(peer.join("scenes/c_full_smooth.toml"), &scene_path).unwrap();
-    let theirs_path = work.path().join("c-gl33.png");
-    let status = Command::new("python3")
-        .arg(peer.join("gl33.py"))
-        .arg("render")
-        .arg(&scene_path)
-        .arg(&theirs_path)
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let theirs = image::open(&theirs_path).unwrap().to_rgb8();
-    let ours = render_file(&scene_path, &validating());
-    let (off, total, max) = compare(&ours, &theirs);
-    report.push(format!(
-        "c_full_smooth.toml: {off} of {total} pixels off by > 1/255 (max {max})"
-    ));
-    assert!(off <= 20, "{}", report.join("\n"));
     eprintln!("{}", report.join("\n"));
 }
