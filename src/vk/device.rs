@@ -10,6 +10,7 @@ use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 
 use super::VkError;
 use super::instance::{Instance, ValidationLog};
+use super::swapchain::Surface;
 
 /// What gouraud knows and reports about a physical device.
 #[derive(Clone, Debug)]
@@ -84,7 +85,8 @@ pub struct GpuOptions {
     pub device_extensions: Vec<&'static CStr>,
 }
 
-/// The device, its graphics queue and the allocator. Drop order: allocator, device, instance.
+/// The device, its graphics queue and the allocator. Drop order: allocator, device, surface
+/// (if any), instance.
 pub struct Gpu {
     allocator: ManuallyDrop<Mutex<Allocator>>,
     pub device: ash::Device,
@@ -94,6 +96,8 @@ pub struct Gpu {
     pub info: DeviceInfo,
     /// The device was created with VK_EXT_provoking_vertex (LAST_VERTEX available).
     pub provoking_vertex_enabled: bool,
+    /// The window surface of a viewer's Gpu (`Gpu::with_surface`); dropped before the instance.
+    pub surface: Option<Surface>,
     pub instance: Instance,
 }
 
@@ -247,8 +251,37 @@ fn choose(
 impl Gpu {
     pub fn new(options: &GpuOptions) -> Result<Arc<Gpu>, VkError> {
         let instance = Instance::new(options.validate, &options.instance_extensions)?;
+        Gpu::create(instance, None, options)
+    }
+
+    /// The device for a window: `instance` was made with the surface extensions the window
+    /// system needs (`options.instance_extensions` is not used again), `surface` was created
+    /// from it, and the queue family chosen can both draw and present to that surface. The
+    /// Gpu owns the surface from this call on, on error too: it is destroyed after the
+    /// device and before the instance, so every swapchain (which holds the Gpu) goes first.
+    pub fn with_surface(
+        instance: Instance,
+        surface: vk::SurfaceKHR,
+        options: &GpuOptions,
+    ) -> Result<Arc<Gpu>, VkError> {
+        let surface = Surface::adopt(&instance, surface);
+        Gpu::create(instance, Some(surface), options)
+    }
+
+    fn create(
+        instance: Instance,
+        surface: Option<Surface>,
+        options: &GpuOptions,
+    ) -> Result<Arc<Gpu>, VkError> {
+        // Locals drop in reverse order: on an error below, the surface goes before the
+        // instance.
+        let instance = instance;
+        let surface = surface;
         let (physical, info) = choose(enumerate_devices(&instance)?, options.device.as_deref())?;
-        let queue_family = info.graphics_queue_family.expect("usable() checked it");
+        let queue_family = match &surface {
+            None => info.graphics_queue_family.expect("usable() checked it"),
+            Some(surface) => surface.graphics_present_family(&instance, physical, &info.name)?,
+        };
 
         let use_provoking = info.provoking_vertex_last && !options.no_provoking_vertex_ext;
         let mut device_exts: Vec<*const std::ffi::c_char> = options
@@ -301,6 +334,7 @@ impl Gpu {
             physical,
             info,
             provoking_vertex_enabled: use_provoking,
+            surface,
             instance,
         }))
     }
@@ -330,8 +364,8 @@ impl Drop for Gpu {
     fn drop(&mut self) {
         self.wait_idle();
         // SAFETY: every buffer and image holds an Arc<Gpu>, so all allocations have been freed
-        // by now; the allocator's blocks go first, then the device. The instance field is
-        // dropped after this body.
+        // by now; the allocator's blocks go first, then the device. The surface and instance
+        // fields are dropped after this body, in that order.
         unsafe {
             ManuallyDrop::drop(&mut self.allocator);
             self.device.destroy_device(None);

@@ -37,7 +37,6 @@ pub struct Instance {
     messenger: Option<(ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
     log: Arc<ValidationLog>,
     /// Holds the loader library loaded: it must outlive every handle above.
-    #[allow(dead_code)]
     pub(crate) entry: ash::Entry,
 }
 
@@ -133,6 +132,16 @@ impl Instance {
             log,
             entry,
         })
+    }
+
+    /// The loader, for window-system calls that need it (surface creation through ash-window).
+    pub fn entry(&self) -> &ash::Entry {
+        &self.entry
+    }
+
+    /// The raw instance, for window-system calls that need it (surface creation).
+    pub fn raw(&self) -> &ash::Instance {
+        &self.raw
     }
 
     pub fn validation_enabled(&self) -> bool {

@@ -6,6 +6,7 @@ mod device;
 mod instance;
 mod memory;
 mod pipeline;
+mod swapchain;
 mod target;
 
 use ash::vk;
@@ -17,6 +18,7 @@ pub use memory::{Buffer, Image, subresource_range};
 pub use pipeline::{
     ColorUse, DescriptorSet, Framebuffer, Pipeline, PipelineLayout, RasterState, RenderPass,
 };
+pub use swapchain::{Acquired, FRAMES_IN_FLIGHT, Semaphore, Surface, Swapchain};
 pub use target::{ColorFormat, OffscreenTarget};
 
 /// What can go wrong in the backend.

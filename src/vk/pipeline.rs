@@ -14,7 +14,8 @@ use crate::shaders::{self, VertexVariant};
 pub enum ColorUse {
     /// Copied to a buffer: final layout TRANSFER_SRC_OPTIMAL.
     Readback,
-    /// Presented to a window: final layout PRESENT_SRC_KHR.
+    /// Presented to a window: final layout PRESENT_SRC_KHR. A viewer may copy the image out
+    /// (a screenshot) before presenting it, so transfers wait for the pass too.
     Present,
 }
 
@@ -36,10 +37,13 @@ impl RenderPass {
                 vk::PipelineStageFlags::TRANSFER,
                 vk::AccessFlags::TRANSFER_READ,
             ),
+            // Presentation itself waits on a semaphore, which needs no stage here; the
+            // transfer stage is named so that a screenshot's barrier (PRESENT_SRC ->
+            // TRANSFER_SRC, src stage TRANSFER) chains after the writes and the transition.
             ColorUse::Present => (
                 vk::ImageLayout::PRESENT_SRC_KHR,
-                vk::PipelineStageFlags::BOTTOM_OF_PIPE,
-                vk::AccessFlags::empty(),
+                vk::PipelineStageFlags::TRANSFER,
+                vk::AccessFlags::TRANSFER_READ,
             ),
         };
         let attachments = [

@@ -1,0 +1,475 @@
+//! Drawing to a window: the surface, the swapchain with its images, views, depth image,
+//! framebuffers and per-image semaphores, and the per-frame synchronisation objects.
+//!
+//! Synchronisation of a frame (the viewer, `src/bin/gouraud-view/`, follows it):
+//! 1. Frame slot `f` (one of `FRAMES_IN_FLIGHT`) waits on its own fence: the commands it
+//!    submitted last time (two frames ago) are done, so its command buffer, its uniform copy
+//!    and its `image_available` semaphore (whose wait that submission consumed) may be reused.
+//! 2. `acquire` signals the slot's `image_available` semaphore when the presentation engine
+//!    has let go of image `i`. The submission waits on it at COLOR_ATTACHMENT_OUTPUT, the stage
+//!    at which the render pass's incoming dependency makes the layout transition and the clear
+//!    wait (`vk/pipeline.rs`).
+//! 3. The submission signals `render_finished(i)`, a semaphore of the image, not of the frame:
+//!    the presentation engine waits on it, and there is no way to know when that wait is done
+//!    except that the image is acquired again, which is when the semaphore is next signalled.
+//! 4. `present(i)` queues the image. OUT_OF_DATE or SUBOPTIMAL, from either call, asks for a
+//!    new swapchain; the caller waits for the device to be idle first, so that no semaphore,
+//!    image or framebuffer of the old one is in use when it is destroyed.
+
+use std::sync::Arc;
+
+use ash::{khr, vk};
+
+use super::instance::Instance;
+use super::memory::{Buffer, Image, subresource_range};
+use super::pipeline::{Framebuffer, RenderPass};
+use super::{Gpu, VkError};
+
+/// Frames recorded ahead of the presentation engine: the CPU records frame n+1 while the
+/// device draws frame n.
+pub const FRAMES_IN_FLIGHT: usize = 2;
+
+/// A window surface. Owned by the `Gpu` made for it (`Gpu::with_surface`), which destroys it
+/// after the device and before the instance.
+pub struct Surface {
+    pub raw: vk::SurfaceKHR,
+    loader: khr::surface::Instance,
+}
+
+impl Surface {
+    /// Takes ownership of a surface created from `instance`.
+    pub(crate) fn adopt(instance: &Instance, raw: vk::SurfaceKHR) -> Surface {
+        Surface {
+            raw,
+            loader: khr::surface::Instance::new(instance.entry(), instance.raw()),
+        }
+    }
+
+    /// The first queue family of `physical` that draws and can present to this surface.
+    pub(crate) fn graphics_present_family(
+        &self,
+        instance: &Instance,
+        physical: vk::PhysicalDevice,
+        device_name: &str,
+    ) -> Result<u32, VkError> {
+        // SAFETY: queries on a live instance, one of its physical devices and this surface.
+        let families = unsafe {
+            instance
+                .raw()
+                .get_physical_device_queue_family_properties(physical)
+        };
+        for (i, family) in families.iter().enumerate() {
+            if !family.queue_flags.contains(vk::QueueFlags::GRAPHICS) {
+                continue;
+            }
+            let presents = unsafe {
+                self.loader
+                    .get_physical_device_surface_support(physical, i as u32, self.raw)
+            }
+            .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfaceSupportKHR", r))?;
+            if presents {
+                return Ok(i as u32);
+            }
+        }
+        Err(VkError::NoDevice(format!(
+            "device '{device_name}' has no queue family that can both draw and present to the \
+             window; choose another with --device"
+        )))
+    }
+}
+
+impl Drop for Surface {
+    fn drop(&mut self) {
+        // SAFETY: the Gpu that owns the surface drops it after the device, and every swapchain
+        // made on it holds that Gpu, so none is left.
+        unsafe { self.loader.destroy_surface(self.raw, None) };
+    }
+}
+
+/// A binary semaphore.
+pub struct Semaphore {
+    pub raw: vk::Semaphore,
+    gpu: Arc<Gpu>,
+}
+
+impl Semaphore {
+    pub fn new(gpu: &Arc<Gpu>) -> Result<Semaphore, VkError> {
+        // SAFETY: valid create info on a live device.
+        let raw = unsafe {
+            gpu.device
+                .create_semaphore(&vk::SemaphoreCreateInfo::default(), None)
+        }
+        .map_err(|r| VkError::call("vkCreateSemaphore", r))?;
+        Ok(Semaphore {
+            raw,
+            gpu: gpu.clone(),
+        })
+    }
+}
+
+impl Drop for Semaphore {
+    fn drop(&mut self) {
+        // SAFETY: owners wait for the device to be idle before dropping semaphores a
+        // submission or a presentation may still wait on.
+        unsafe { self.gpu.device.destroy_semaphore(self.raw, None) };
+    }
+}
+
+/// The result of `Swapchain::acquire`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Acquired {
+    /// Image `index` is ours once the semaphore given to `acquire` is signalled. `suboptimal`:
+    /// it can still be drawn and presented, but the swapchain should be recreated after.
+    Image { index: u32, suboptimal: bool },
+    /// The swapchain no longer matches the surface (a resize): nothing was acquired and the
+    /// semaphore is not signalled; recreate and try again.
+    OutOfDate,
+}
+
+// Field order is drop order: framebuffers before the views and the depth image they use.
+// `Drop` destroys the views, then the swapchain (which owns its images).
+pub struct Swapchain {
+    framebuffers: Vec<Framebuffer>,
+    depth: Image,
+    views: Vec<vk::ImageView>,
+    images: Vec<vk::Image>,
+    render_finished: Vec<Semaphore>,
+    raw: vk::SwapchainKHR,
+    loader: khr::swapchain::Device,
+    pub format: vk::Format,
+    pub extent: vk::Extent2D,
+    /// The images allow TRANSFER_SRC, so `record_copy` may be used.
+    pub copyable: bool,
+    gpu: Arc<Gpu>,
+}
+
+impl Swapchain {
+    /// The colour format the viewer draws in: UNORM, as the offscreen target, so that a
+    /// window shows the bytes a headless render writes to its PNG (an _SRGB format would
+    /// encode them again and brighten the image). BGRA is what X11 and most surfaces offer.
+    pub fn choose_format(gpu: &Gpu) -> Result<vk::Format, VkError> {
+        let surface = window_surface(gpu)?;
+        // SAFETY: queries on the Gpu's physical device and its surface.
+        let formats = unsafe {
+            surface
+                .loader
+                .get_physical_device_surface_formats(gpu.physical, surface.raw)
+        }
+        .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfaceFormatsKHR", r))?;
+        let unorm = [vk::Format::B8G8R8A8_UNORM, vk::Format::R8G8B8A8_UNORM];
+        unorm
+            .into_iter()
+            .find(|want| {
+                formats.iter().any(|f| {
+                    f.format == *want && f.color_space == vk::ColorSpaceKHR::SRGB_NONLINEAR
+                })
+            })
+            .ok_or_else(|| {
+                VkError::NoDevice(format!(
+                    "the window surface offers no 8-bit UNORM colour format (it offers {:?})",
+                    formats.iter().map(|f| f.format).collect::<Vec<_>>()
+                ))
+            })
+    }
+
+    /// Creates a swapchain of `format` images (from `choose_format`) for the Gpu's surface,
+    /// with a depth image and one framebuffer of `render_pass` per image. `wanted` is the
+    /// window's size, used where the surface leaves the extent to the swapchain (Wayland);
+    /// elsewhere the surface's current extent wins, so `extent` may differ from it. Returns
+    /// None when the surface has no area (a minimised window): draw nothing until a resize.
+    /// `old` is the swapchain being replaced; the caller has waited for the device to be idle
+    /// and drops `old` after this returns.
+    pub fn new(
+        gpu: &Arc<Gpu>,
+        render_pass: &RenderPass,
+        format: vk::Format,
+        wanted: vk::Extent2D,
+        old: Option<&Swapchain>,
+    ) -> Result<Option<Swapchain>, VkError> {
+        let surface = window_surface(gpu)?;
+        // SAFETY: queries on the Gpu's physical device and its surface, just before creation
+        // so that the extent matches the window as it is now.
+        let caps = unsafe {
+            surface
+                .loader
+                .get_physical_device_surface_capabilities(gpu.physical, surface.raw)
+        }
+        .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfaceCapabilitiesKHR", r))?;
+        // FIFO is the one mode every device has; it is not throttled on Xvfb.
+        let modes = unsafe {
+            surface
+                .loader
+                .get_physical_device_surface_present_modes(gpu.physical, surface.raw)
+        }
+        .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfacePresentModesKHR", r))?;
+        let present_mode = if modes.contains(&vk::PresentModeKHR::FIFO) {
+            vk::PresentModeKHR::FIFO
+        } else {
+            *modes.first().ok_or_else(|| {
+                VkError::NoDevice("the window surface has no present mode".to_string())
+            })?
+        };
+        let extent = if caps.current_extent.width == u32::MAX {
+            vk::Extent2D {
+                width: wanted
+                    .width
+                    .clamp(caps.min_image_extent.width, caps.max_image_extent.width),
+                height: wanted
+                    .height
+                    .clamp(caps.min_image_extent.height, caps.max_image_extent.height),
+            }
+        } else {
+            caps.current_extent
+        };
+        if extent.width == 0 || extent.height == 0 {
+            return Ok(None);
+        }
+        let mut image_count = caps.min_image_count + 1;
+        if caps.max_image_count > 0 {
+            image_count = image_count.min(caps.max_image_count);
+        }
+        let copyable = caps
+            .supported_usage_flags
+            .contains(vk::ImageUsageFlags::TRANSFER_SRC);
+        let mut usage = vk::ImageUsageFlags::COLOR_ATTACHMENT;
+        if copyable {
+            usage |= vk::ImageUsageFlags::TRANSFER_SRC;
+        }
+        let composite_alpha = [
+            vk::CompositeAlphaFlagsKHR::OPAQUE,
+            vk::CompositeAlphaFlagsKHR::INHERIT,
+            vk::CompositeAlphaFlagsKHR::PRE_MULTIPLIED,
+            vk::CompositeAlphaFlagsKHR::POST_MULTIPLIED,
+        ]
+        .into_iter()
+        .find(|a| caps.supported_composite_alpha.contains(*a))
+        .unwrap_or(vk::CompositeAlphaFlagsKHR::OPAQUE);
+
+        let info = vk::SwapchainCreateInfoKHR::default()
+            .surface(surface.raw)
+            .min_image_count(image_count)
+            .image_format(format)
+            .image_color_space(vk::ColorSpaceKHR::SRGB_NONLINEAR)
+            .image_extent(extent)
+            .image_array_layers(1)
+            .image_usage(usage)
+            .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .pre_transform(caps.current_transform)
+            .composite_alpha(composite_alpha)
+            .present_mode(present_mode)
+            .clipped(true)
+            .old_swapchain(old.map_or(vk::SwapchainKHR::null(), |o| o.raw));
+        let loader = khr::swapchain::Device::new(&gpu.instance.raw, &gpu.device);
+        // SAFETY: the surface was checked to be presentable from the Gpu's queue family
+        // (Gpu::with_surface); the old swapchain, if any, is idle.
+        let raw = unsafe { loader.create_swapchain(&info, None) }
+            .map_err(|r| VkError::call("vkCreateSwapchainKHR", r))?;
+        let depth = match Image::new(
+            gpu,
+            "swapchain depth",
+            extent,
+            gpu.info.depth_format,
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            vk::ImageAspectFlags::DEPTH,
+        ) {
+            Ok(d) => d,
+            Err(e) => {
+                // SAFETY: nothing uses the swapchain yet.
+                unsafe { loader.destroy_swapchain(raw, None) };
+                return Err(e);
+            }
+        };
+        // From here on `swapchain` owns every handle, so an error destroys what was made.
+        let mut swapchain = Swapchain {
+            framebuffers: Vec::new(),
+            depth,
+            views: Vec::new(),
+            images: Vec::new(),
+            render_finished: Vec::new(),
+            raw,
+            loader,
+            format,
+            extent,
+            copyable,
+            gpu: gpu.clone(),
+        };
+        // SAFETY: a live swapchain.
+        let images = unsafe { swapchain.loader.get_swapchain_images(raw) }
+            .map_err(|r| VkError::call("vkGetSwapchainImagesKHR", r))?;
+        for &image in &images {
+            let view_info = vk::ImageViewCreateInfo::default()
+                .image(image)
+                .view_type(vk::ImageViewType::TYPE_2D)
+                .format(format)
+                .subresource_range(subresource_range(vk::ImageAspectFlags::COLOR));
+            // SAFETY: the image belongs to the live swapchain.
+            let view = unsafe { gpu.device.create_image_view(&view_info, None) }
+                .map_err(|r| VkError::call("vkCreateImageView", r))?;
+            swapchain.views.push(view);
+            swapchain.framebuffers.push(Framebuffer::new(
+                gpu,
+                render_pass,
+                &[view, swapchain.depth.view],
+                extent,
+            )?);
+            swapchain.render_finished.push(Semaphore::new(gpu)?);
+        }
+        swapchain.images = images;
+        Ok(Some(swapchain))
+    }
+
+    /// Asks for the next image; `signal` is signalled when it may be drawn into. Never blocks
+    /// for long with FIFO and `image_count` > frames in flight.
+    pub fn acquire(&self, signal: vk::Semaphore) -> Result<Acquired, VkError> {
+        // SAFETY: `signal` is unsignalled with no pending operation: the caller waited for
+        // the fence of the submission that last waited on it.
+        match unsafe {
+            self.loader
+                .acquire_next_image(self.raw, u64::MAX, signal, vk::Fence::null())
+        } {
+            Ok((index, suboptimal)) => Ok(Acquired::Image { index, suboptimal }),
+            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(Acquired::OutOfDate),
+            Err(r) => Err(VkError::call("vkAcquireNextImageKHR", r)),
+        }
+    }
+
+    /// Queues image `index` for presentation once its `render_finished` semaphore is
+    /// signalled. Returns true when the swapchain should be recreated (out of date or
+    /// suboptimal).
+    pub fn present(&self, index: u32) -> Result<bool, VkError> {
+        let wait = [self.render_finished(index)];
+        let swapchains = [self.raw];
+        let indices = [index];
+        let info = vk::PresentInfoKHR::default()
+            .wait_semaphores(&wait)
+            .swapchains(&swapchains)
+            .image_indices(&indices);
+        // SAFETY: the image was acquired and a submission that signals `wait` was queued.
+        match unsafe { self.loader.queue_present(self.gpu.queue, &info) } {
+            Ok(suboptimal) => Ok(suboptimal),
+            Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(true),
+            Err(r) => Err(VkError::call("vkQueuePresentKHR", r)),
+        }
+    }
+
+    /// The semaphore the frame drawing image `index` signals and its presentation waits on.
+    pub fn render_finished(&self, index: u32) -> vk::Semaphore {
+        self.render_finished[index as usize].raw
+    }
+
+    pub fn framebuffer(&self, index: u32) -> &Framebuffer {
+        &self.framebuffers[index as usize]
+    }
+
+    /// Bytes of a copy of one image made by `record_copy`: tightly packed 4-byte texels in
+    /// `format`'s channel order, row 0 at the top.
+    pub fn copy_size(&self) -> u64 {
+        self.extent.width as u64 * self.extent.height as u64 * 4
+    }
+
+    /// Records, after a render pass of `ColorUse::Present` on image `index`: copy the image
+    /// into `buffer` (at least `copy_size` bytes, TRANSFER_DST), then give the image back to
+    /// presentation. Synchronisation: the pass's outgoing dependency names TRANSFER, so the
+    /// first barrier (PRESENT_SRC -> TRANSFER_SRC) waits for the colour writes and the final
+    /// layout transition; the second (back to PRESENT_SRC) is ordered after the copy's read,
+    /// and the present semaphore signalled at the end of the submission covers it; a buffer
+    /// barrier makes the copy visible to the host after the frame's fence.
+    pub fn record_copy(&self, cmd: vk::CommandBuffer, index: u32, buffer: &Buffer) {
+        let device = &self.gpu.device;
+        let image = self.images[index as usize];
+        let range = subresource_range(vk::ImageAspectFlags::COLOR);
+        let to_transfer = vk::ImageMemoryBarrier::default()
+            .src_access_mask(vk::AccessFlags::empty())
+            .dst_access_mask(vk::AccessFlags::TRANSFER_READ)
+            .old_layout(vk::ImageLayout::PRESENT_SRC_KHR)
+            .new_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .image(image)
+            .subresource_range(range);
+        let to_present = vk::ImageMemoryBarrier::default()
+            .src_access_mask(vk::AccessFlags::empty())
+            .dst_access_mask(vk::AccessFlags::empty())
+            .old_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
+            .new_layout(vk::ImageLayout::PRESENT_SRC_KHR)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .image(image)
+            .subresource_range(range);
+        let to_host = vk::BufferMemoryBarrier::default()
+            .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+            .dst_access_mask(vk::AccessFlags::HOST_READ)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .buffer(buffer.raw)
+            .offset(0)
+            .size(vk::WHOLE_SIZE);
+        let region = vk::BufferImageCopy {
+            buffer_offset: 0,
+            buffer_row_length: 0,
+            buffer_image_height: 0,
+            image_subresource: vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: 1,
+            },
+            image_offset: vk::Offset3D::default(),
+            image_extent: vk::Extent3D {
+                width: self.extent.width,
+                height: self.extent.height,
+                depth: 1,
+            },
+        };
+        // SAFETY: recording outside a render pass into a command buffer in the recording
+        // state; the image is the one the pass just drew, in PRESENT_SRC_KHR.
+        unsafe {
+            device.cmd_pipeline_barrier(
+                cmd,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::DependencyFlags::empty(),
+                &[],
+                &[],
+                &[to_transfer],
+            );
+            device.cmd_copy_image_to_buffer(
+                cmd,
+                image,
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                buffer.raw,
+                &[region],
+            );
+            device.cmd_pipeline_barrier(
+                cmd,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::HOST | vk::PipelineStageFlags::BOTTOM_OF_PIPE,
+                vk::DependencyFlags::empty(),
+                &[],
+                &[to_host],
+                &[to_present],
+            );
+        }
+    }
+}
+
+impl Drop for Swapchain {
+    fn drop(&mut self) {
+        // SAFETY: the owner waited for the device to be idle (no frame, no presentation wait
+        // uses these); framebuffers go before the views they name, the views before the
+        // swapchain that owns their images.
+        self.framebuffers.clear();
+        unsafe {
+            for view in self.views.drain(..) {
+                self.gpu.device.destroy_image_view(view, None);
+            }
+            self.loader.destroy_swapchain(self.raw, None);
+        }
+    }
+}
+
+fn window_surface(gpu: &Gpu) -> Result<&Surface, VkError> {
+    gpu.surface.as_ref().ok_or_else(|| {
+        VkError::Internal("a swapchain needs a Gpu made with Gpu::with_surface".to_string())
+    })
+}
