@@ -192,8 +192,7 @@ fn run(mut args: Args) -> Result<(), Failure> {
         ..Default::default()
     };
     let source = Source::from_arg(args.scene.clone());
-    let scene = source.load()?;
-    let prepared = render::prepare(&scene)?;
+    let (scene, prepared) = source.load()?;
     let watch = Watch::new(&source, Some(&scene));
 
     let event_loop = EventLoop::<UserEvent>::with_user_event()
@@ -482,13 +481,9 @@ impl App {
         if !self.watch.changed() {
             return Ok(());
         }
-        let loaded = self
-            .source
-            .load()
-            .and_then(|scene| Ok((render::prepare(&scene)?, scene)));
-        match loaded {
+        match self.source.load() {
             Err(e) => eprintln!("gouraud-view: reload failed, keeping the last good scene: {e}"),
-            Ok((prepared, scene)) => {
+            Ok((scene, prepared)) => {
                 if let Some(gfx) = self.gfx.as_mut() {
                     gfx.rebuild_scene(&prepared)?;
                 }

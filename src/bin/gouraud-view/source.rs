@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
 use glam::DVec3;
-use gouraud::mesh;
+use gouraud::render::{self, PreparedScene};
 use gouraud::scene::{
     Camera, Cull, Geometry, Light, LightSpace, MaterialOverride, NormalSource, Object, Output,
     Projection, Scene, Shading, ShadingMode, Terms,
@@ -29,12 +29,14 @@ impl Source {
         }
     }
 
-    pub fn load(&self) -> Result<Scene, gouraud::Error> {
-        match self {
-            Source::Builtin => Ok(Scene::builtin_default()),
-            Source::SceneFile(path) => Ok(Scene::from_file(path)?),
-            Source::Obj(path) => scene_around_obj(path),
-        }
+    /// The scene and its preparation (meshes loaded once, normals made, plan chosen).
+    pub fn load(&self) -> Result<(Scene, PreparedScene), gouraud::Error> {
+        let scene = match self {
+            Source::Builtin => Scene::builtin_default(),
+            Source::SceneFile(path) => Scene::from_file(path)?,
+            Source::Obj(path) => return scene_around_obj(path),
+        };
+        Ok((scene.clone(), render::prepare(&scene)?))
     }
 }
 
@@ -42,28 +44,11 @@ impl Source {
 /// (+z) and a little above, far enough for the bounding sphere to fill 90% of a 45° view; one
 /// white light above and to the right of the camera, moving with it; the MTL's materials (or
 /// OpenGL's defaults); smooth shading with the file's normals (generated where it has none).
-pub fn scene_around_obj(path: &Path) -> Result<Scene, gouraud::Error> {
-    let geometry = Geometry::Mesh(path.to_path_buf());
-    let raw = mesh::load_raw(&geometry, &MaterialOverride::default())?;
-    let mut lo = DVec3::splat(f64::INFINITY);
-    let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    for p in &raw.positions {
-        let p = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
-        lo = lo.min(p);
-        hi = hi.max(p);
-    }
-    if raw.triangles.is_empty() || !lo.is_finite() || !hi.is_finite() {
-        return Err(gouraud::Error::Unsupported {
-            scene: path.display().to_string(),
-            message: "the OBJ has no triangle to show".to_string(),
-        });
-    }
-    let centre = (lo + hi) / 2.0;
-    let radius = ((hi - lo).length() / 2.0).max(1e-6);
+/// The mesh is loaded once: prepared with a provisional camera, which is then replaced by the
+/// one framing the prepared mesh (its model matrix is the identity).
+pub fn scene_around_obj(path: &Path) -> Result<(Scene, PreparedScene), gouraud::Error> {
     let fovy_deg: f64 = 45.0;
-    let distance = radius / (0.9 * (fovy_deg.to_radians() / 2.0).sin());
-    let eye = centre + DVec3::new(0.0, 0.25, 1.0).normalize() * distance;
-    Ok(Scene {
+    let mut scene = Scene {
         source: Some(path.to_path_buf()),
         ambient: DVec3::splat(0.2),
         output: Output {
@@ -72,12 +57,12 @@ pub fn scene_around_obj(path: &Path) -> Result<Scene, gouraud::Error> {
             background: DVec3::ZERO,
         },
         camera: Camera {
-            eye,
-            target: centre,
+            eye: DVec3::Z,
+            target: DVec3::ZERO,
             up: DVec3::Y,
             projection: Projection::Perspective { fovy_deg },
-            near: (distance - 2.0 * radius).max(distance * 1e-3),
-            far: distance + 2.0 * radius,
+            near: 0.1,
+            far: 10.0,
         },
         shading: Shading {
             mode: ShadingMode::Smooth,
@@ -87,18 +72,48 @@ pub fn scene_around_obj(path: &Path) -> Result<Scene, gouraud::Error> {
             terms: Terms::ALL,
         },
         lights: vec![Light {
-            position: DVec3::new(distance, distance, 0.0),
+            position: DVec3::ZERO,
             space: LightSpace::Camera,
             color: DVec3::ONE,
         }],
         objects: vec![Object {
-            geometry,
+            geometry: Geometry::Mesh(path.to_path_buf()),
             translate: DVec3::ZERO,
             rotate_deg: DVec3::ZERO,
             scale: DVec3::ONE,
             material: MaterialOverride::default(),
         }],
-    })
+    };
+    let mut prepared = render::prepare(&scene)?;
+    let mut lo = DVec3::splat(f64::INFINITY);
+    let mut hi = DVec3::splat(f64::NEG_INFINITY);
+    for p in prepared.objects.iter().flat_map(|o| &o.mesh.positions) {
+        let p = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    if prepared.triangle_count() == 0 || !lo.is_finite() || !hi.is_finite() {
+        return Err(gouraud::Error::Unsupported {
+            scene: path.display().to_string(),
+            message: "the OBJ has no triangle to show".to_string(),
+        });
+    }
+    let centre = (lo + hi) / 2.0;
+    let radius = ((hi - lo).length() / 2.0).max(1e-6);
+    let distance = radius / (0.9 * (fovy_deg.to_radians() / 2.0).sin());
+    scene.camera = Camera {
+        eye: centre + DVec3::new(0.0, 0.25, 1.0).normalize() * distance,
+        target: centre,
+        up: DVec3::Y,
+        projection: Projection::Perspective { fovy_deg },
+        near: (distance - 2.0 * radius).max(distance * 1e-3),
+        far: distance + 2.0 * radius,
+    };
+    // The light sits relative to the camera, so it scales with the model too.
+    scene.lights[0].position = DVec3::new(distance, distance, 0.0);
+    crate::view::copy_lights(&scene, &mut prepared);
+    prepared.set_camera(&scene.camera, scene.output.width, scene.output.height)?;
+    Ok((scene, prepared))
 }
 
 /// The files a scene is made of, and the state (modification time, length) each had when

@@ -177,12 +177,9 @@ impl View {
         true
     }
 
-    /// Copies the working lights into the prepared scene (positions and spaces only change
-    /// the camera-dependent state, not the plan).
+    /// Copies the working lights into the prepared scene.
     pub fn sync_lights(&self, prepared: &mut PreparedScene) {
-        for (slot, &i) in prepared.scene_lights.iter_mut().zip(&prepared.plan.lights) {
-            *slot = self.scene.lights[i].clone();
-        }
+        copy_lights(&self.scene, prepared);
     }
 
     /// The window title: what is shown and how long a frame takes.
@@ -221,6 +218,14 @@ impl View {
             "gouraud-view: {} | {mode}, {normals}, {terms} | {material} | {light}{time}",
             self.scene.display_name()
         )
+    }
+}
+
+/// Copies `scene`'s lights into `prepared`, which holds those its plan uses: positions and
+/// spaces only change the camera-dependent state (`set_camera`), not the plan.
+pub fn copy_lights(scene: &Scene, prepared: &mut PreparedScene) {
+    for (slot, &i) in prepared.scene_lights.iter_mut().zip(&prepared.plan.lights) {
+        *slot = scene.lights[i].clone();
     }
 }
 
