@@ -23,6 +23,7 @@ use ash::{khr, vk};
 use super::instance::Instance;
 use super::memory::{Buffer, Image, subresource_range};
 use super::pipeline::{Framebuffer, RenderPass};
+use super::target::record_copy_to_host;
 use super::{Gpu, VkError};
 
 /// Frames recorded ahead of the presentation engine: the CPU records frame n+1 while the
@@ -377,50 +378,26 @@ impl Swapchain {
     pub fn record_copy(&self, cmd: vk::CommandBuffer, index: u32, buffer: &Buffer) {
         let device = &self.gpu.device;
         let image = self.images[index as usize];
-        let range = subresource_range(vk::ImageAspectFlags::COLOR);
-        let to_transfer = vk::ImageMemoryBarrier::default()
-            .src_access_mask(vk::AccessFlags::empty())
-            .dst_access_mask(vk::AccessFlags::TRANSFER_READ)
-            .old_layout(vk::ImageLayout::PRESENT_SRC_KHR)
-            .new_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .image(image)
-            .subresource_range(range);
-        let to_present = vk::ImageMemoryBarrier::default()
-            .src_access_mask(vk::AccessFlags::empty())
-            .dst_access_mask(vk::AccessFlags::empty())
-            .old_layout(vk::ImageLayout::TRANSFER_SRC_OPTIMAL)
-            .new_layout(vk::ImageLayout::PRESENT_SRC_KHR)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .image(image)
-            .subresource_range(range);
-        let to_host = vk::BufferMemoryBarrier::default()
-            .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-            .dst_access_mask(vk::AccessFlags::HOST_READ)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .buffer(buffer.raw)
-            .offset(0)
-            .size(vk::WHOLE_SIZE);
-        let region = vk::BufferImageCopy {
-            buffer_offset: 0,
-            buffer_row_length: 0,
-            buffer_image_height: 0,
-            image_subresource: vk::ImageSubresourceLayers {
-                aspect_mask: vk::ImageAspectFlags::COLOR,
-                mip_level: 0,
-                base_array_layer: 0,
-                layer_count: 1,
-            },
-            image_offset: vk::Offset3D::default(),
-            image_extent: vk::Extent3D {
-                width: self.extent.width,
-                height: self.extent.height,
-                depth: 1,
-            },
+        let barrier = |from, to| {
+            vk::ImageMemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::empty())
+                .dst_access_mask(vk::AccessFlags::empty())
+                .old_layout(from)
+                .new_layout(to)
+                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .image(image)
+                .subresource_range(subresource_range(vk::ImageAspectFlags::COLOR))
         };
+        let to_transfer = barrier(
+            vk::ImageLayout::PRESENT_SRC_KHR,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+        )
+        .dst_access_mask(vk::AccessFlags::TRANSFER_READ);
+        let to_present = barrier(
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            vk::ImageLayout::PRESENT_SRC_KHR,
+        );
         // SAFETY: recording outside a render pass into a command buffer in the recording
         // state; the image is the one the pass just drew, in PRESENT_SRC_KHR.
         unsafe {
@@ -433,20 +410,17 @@ impl Swapchain {
                 &[],
                 &[to_transfer],
             );
-            device.cmd_copy_image_to_buffer(
-                cmd,
-                image,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                buffer.raw,
-                &[region],
-            );
+        }
+        record_copy_to_host(device, cmd, image, self.extent, buffer.raw);
+        // SAFETY: as above; the copy's read happens-before this transition (TRANSFER stage).
+        unsafe {
             device.cmd_pipeline_barrier(
                 cmd,
                 vk::PipelineStageFlags::TRANSFER,
-                vk::PipelineStageFlags::HOST | vk::PipelineStageFlags::BOTTOM_OF_PIPE,
+                vk::PipelineStageFlags::BOTTOM_OF_PIPE,
                 vk::DependencyFlags::empty(),
                 &[],
-                &[to_host],
+                &[],
                 &[to_present],
             );
         }

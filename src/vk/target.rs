@@ -98,51 +98,7 @@ impl OffscreenTarget {
     /// TRANSFER_SRC_OPTIMAL, made visible to transfers by the pass's outgoing dependency) into
     /// the readback buffer, then make the copy's writes visible to the host.
     pub fn record_readback(&self, device: &ash::Device, cmd: vk::CommandBuffer) {
-        let region = vk::BufferImageCopy {
-            buffer_offset: 0,
-            buffer_row_length: 0,
-            buffer_image_height: 0,
-            image_subresource: vk::ImageSubresourceLayers {
-                aspect_mask: vk::ImageAspectFlags::COLOR,
-                mip_level: 0,
-                base_array_layer: 0,
-                layer_count: 1,
-            },
-            image_offset: vk::Offset3D::default(),
-            image_extent: vk::Extent3D {
-                width: self.extent.width,
-                height: self.extent.height,
-                depth: 1,
-            },
-        };
-        let to_host = vk::BufferMemoryBarrier::default()
-            .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-            .dst_access_mask(vk::AccessFlags::HOST_READ)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .buffer(self.readback.raw)
-            .offset(0)
-            .size(vk::WHOLE_SIZE);
-        // SAFETY: recording into a command buffer in the recording state; the image is in
-        // the layout the render pass left it in.
-        unsafe {
-            device.cmd_copy_image_to_buffer(
-                cmd,
-                self.color.raw,
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                self.readback.raw,
-                &[region],
-            );
-            device.cmd_pipeline_barrier(
-                cmd,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::PipelineStageFlags::HOST,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[to_host],
-                &[],
-            );
-        }
+        record_copy_to_host(device, cmd, self.color.raw, self.extent, self.readback.raw);
     }
 
     /// The pixels of the last frame, row 0 at the top, as tightly packed texels of the
@@ -155,5 +111,62 @@ impl OffscreenTarget {
 
     pub fn subresource_range() -> vk::ImageSubresourceRange {
         subresource_range(vk::ImageAspectFlags::COLOR)
+    }
+}
+
+/// Records: copy the whole of `image` (one colour layer of `extent`, in TRANSFER_SRC_OPTIMAL
+/// and made visible to transfers by the caller) into `buffer`, tightly packed, row 0 at the
+/// top; then make the copy's writes visible to host reads after the submission's fence.
+pub(crate) fn record_copy_to_host(
+    device: &ash::Device,
+    cmd: vk::CommandBuffer,
+    image: vk::Image,
+    extent: vk::Extent2D,
+    buffer: vk::Buffer,
+) {
+    let region = vk::BufferImageCopy {
+        buffer_offset: 0,
+        buffer_row_length: 0,
+        buffer_image_height: 0,
+        image_subresource: vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: 1,
+        },
+        image_offset: vk::Offset3D::default(),
+        image_extent: vk::Extent3D {
+            width: extent.width,
+            height: extent.height,
+            depth: 1,
+        },
+    };
+    let to_host = vk::BufferMemoryBarrier::default()
+        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+        .dst_access_mask(vk::AccessFlags::HOST_READ)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(buffer)
+        .offset(0)
+        .size(vk::WHOLE_SIZE);
+    // SAFETY: recording into a command buffer in the recording state; the caller guarantees
+    // the image's layout and that the buffer holds the whole image.
+    unsafe {
+        device.cmd_copy_image_to_buffer(
+            cmd,
+            image,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+            buffer,
+            &[region],
+        );
+        device.cmd_pipeline_barrier(
+            cmd,
+            vk::PipelineStageFlags::TRANSFER,
+            vk::PipelineStageFlags::HOST,
+            vk::DependencyFlags::empty(),
+            &[],
+            &[to_host],
+            &[],
+        );
     }
 }
