@@ -8,7 +8,7 @@ use glam::DVec3;
 use gouraud::render::{self, PreparedScene};
 use gouraud::scene::{
     Camera, Cull, Geometry, Light, LightSpace, MaterialOverride, NormalSource, Object, Output,
-    Projection, Scene, Shading, ShadingMode, Terms,
+    Projection, Scene, Shading, ShadingMode, SpecularModel, Terms,
 };
 
 pub enum Source {
@@ -70,12 +70,10 @@ pub fn scene_around_obj(path: &Path) -> Result<(Scene, PreparedScene), gouraud::
             crease_angle_deg: 180.0,
             cull: Cull::Back,
             terms: Terms::ALL,
+            specular: SpecularModel::Phong,
+            two_sided: false,
         },
-        lights: vec![Light {
-            position: DVec3::ZERO,
-            space: LightSpace::Camera,
-            color: DVec3::ONE,
-        }],
+        lights: vec![Light::point(DVec3::ZERO, LightSpace::Camera, DVec3::ONE)],
         objects: vec![Object {
             geometry: Geometry::Mesh(path.to_path_buf()),
             translate: DVec3::ZERO,

@@ -18,6 +18,7 @@ pub const PRESETS: [(&str, Material); 4] = [
             kd: DVec3::new(0.8, 0.8, 0.8),
             ks: DVec3::ZERO,
             shininess: 0.0,
+            ke: DVec3::ZERO,
         },
     ),
     // Exercise 48, polished red plastic: red ka and kd, a white highlight (plastic reflects
@@ -29,6 +30,7 @@ pub const PRESETS: [(&str, Material); 4] = [
             kd: DVec3::new(0.8, 0.0, 0.0),
             ks: DVec3::new(0.8, 0.8, 0.8),
             shininess: 80.0,
+            ke: DVec3::ZERO,
         },
     ),
     // Exercise 1, yellow metal: a metal's highlight takes its own colour, so ks is yellow
@@ -40,6 +42,7 @@ pub const PRESETS: [(&str, Material); 4] = [
             kd: DVec3::new(0.5, 0.5, 0.0),
             ks: DVec3::new(0.7, 0.7, 0.0),
             shininess: 40.0,
+            ke: DVec3::ZERO,
         },
     ),
     // Exercise 6, grey metal: grey everywhere, a strong grey highlight.
@@ -50,6 +53,7 @@ pub const PRESETS: [(&str, Material); 4] = [
             kd: DVec3::new(0.4, 0.4, 0.4),
             ks: DVec3::new(0.8, 0.8, 0.8),
             shininess: 60.0,
+            ke: DVec3::ZERO,
         },
     ),
 ];
@@ -134,6 +138,7 @@ impl View {
                         kd: Some(m.kd),
                         ks: Some(m.ks),
                         shininess: Some(m.shininess),
+                        ke: Some(m.ke),
                     }
                 }
             };
