@@ -905,7 +905,7 @@ fn full_model_adds_each_light_and_casts_no_shadows() {
                     if b < 0.0 && hf.point.length_squared() - b * b < 1.0 {
                         in_shadow += 1;
                     }
-                    // Flat: every vertex normal is the face's, (0, 1, 0).
+                    // The floor is planar: its vertex normals are its face normal, (0, 1, 0).
                     let c =
                         corner_colours(&lighting, m_floor, &floor.polys, Normals::Face, hf.polygon);
                     smooth_candidates(&floor.polys[hf.polygon], &c, hf.point)
@@ -1337,6 +1337,49 @@ fn a_light_close_to_a_large_polygon_is_lost_without_finer_tessellation() {
     assert!(coarse.pixel(x, y)[0] + 150 < fine.pixel(x, y)[0]);
 }
 
+/// Counts the steps in colour along the rows of the pixels `include` accepts: a difference
+/// between two neighbours well above the differences on either side of it (a smooth ramp
+/// changes by about as much at each pixel; an edge with a jump in colour stands out).
+fn steps(img: &RgbImage, include: impl Fn(u32, u32) -> bool) -> usize {
+    let mut steps = 0;
+    for y in 0..img.height {
+        for x in 0..img.width.saturating_sub(3) {
+            if !(x..x + 4).all(|k| include(k, y)) {
+                continue;
+            }
+            let w: Vec<[u8; 3]> = (x..x + 4).map(|k| img.pixel(k, y)).collect();
+            let d = |i: usize| (0..3).map(|c| w[i][c].abs_diff(w[i + 1][c])).max().unwrap();
+            if d(1) >= d(0).max(d(2)) + 8 {
+                steps += 1;
+            }
+        }
+    }
+    steps
+}
+
+/// The pixels whose ray meets the side of object `object`'s cylinder.
+fn side_pixels(
+    scene: &Scene,
+    polys: &[Polygon],
+    objects: &[usize],
+    object: usize,
+) -> std::collections::HashSet<(u32, u32)> {
+    let view = View::of(scene);
+    let meshes = Objects::new(polys, objects);
+    let mut out = std::collections::HashSet::new();
+    for y in 0..scene.output.height {
+        for x in 0..scene.output.width {
+            if let Some(hit) = meshes.cast(&view, x, y, CONTINUOUS)
+                && objects[hit.polygon] == object
+                && is_side(&polys[hit.polygon])
+            {
+                out.insert((x, y));
+            }
+        }
+    }
+    out
+}
+
 /// Checks every pixel of the example against the reference for its polygons and normals; the
 /// pixels of each polygon, by polygon.
 fn check_polygons(
@@ -1433,23 +1476,8 @@ fn sphere_edges_show_with_face_normals_vanish_with_vertex_normals_but_not_the_ou
     }
     // Edges: a step in a row of pixels, a difference between two neighbours well above the
     // differences on either side of it (a smooth ramp changes by about as much at each pixel).
-    let steps = |img: &RgbImage| {
-        let mut steps = 0;
-        for y in 0..128 {
-            let row: Vec<[u8; 3]> = (0..128).map(|x| img.pixel(x, y)).collect();
-            for w in row.windows(4) {
-                if w.contains(&[0, 0, 0]) {
-                    continue;
-                }
-                let d = |i: usize| (0..3).map(|c| w[i][c].abs_diff(w[i + 1][c])).max().unwrap();
-                if d(1) >= d(0).max(d(2)) + 8 {
-                    steps += 1;
-                }
-            }
-        }
-        steps
-    };
-    let (face_steps, vertex_steps) = (steps(&face_img), steps(&vertex_img));
+    let face_steps = steps(&face_img, |x, y| face_img.pixel(x, y) != [0, 0, 0]);
+    let vertex_steps = steps(&vertex_img, |x, y| vertex_img.pixel(x, y) != [0, 0, 0]);
     assert!(face_steps > 100, "{face_steps} steps with face normals");
     assert_eq!(vertex_steps, 0, "no step with vertex normals");
     // The outline is the mesh's polygon, the same with either normals: some pixels inside
@@ -1535,6 +1563,9 @@ fn cylinder_face_normals_show_facets_and_shared_vertex_normals_blur_the_rims() {
     side_colours.sort();
     side_colours.dedup();
     assert!(side_colours.len() >= 6, "{side_colours:?}");
+    let side = side_pixels(&face_scene, &tris, &objects, 0);
+    let facet_steps = steps(&face_img, |x, y| side.contains(&(x, y)));
+    assert!(facet_steps > 100, "{facet_steps} steps between facets");
 
     // Shared vertex normals (crease 180): a rim vertex averages the side and the cap.
     let shared = vertex_normals(&tris, vertex_scene.shading.crease_angle_deg);
@@ -1607,6 +1638,14 @@ fn a_crease_angle_keeps_the_cube_sharp_and_the_cylinder_side_smooth() {
         }
     }
     assert!(by_polygon.keys().filter(|&&i| i < 6).count() >= 2);
+    // Around the side, no step from one facet to the next (cylinder-face-normals has them).
+    let side = side_pixels(&scene, &polys, &objects, 1);
+    assert!(side.len() > 1000);
+    assert_eq!(
+        steps(&img, |x, y| side.contains(&(x, y))),
+        0,
+        "a smooth side"
+    );
     // Up the side, at a given azimuth, the colour is the same from bottom to top.
     let by_azimuth = side_colours_by_azimuth(&scene, &img, &polys, &objects, 1);
     assert!(by_azimuth.len() > 30, "{} azimuths", by_azimuth.len());
