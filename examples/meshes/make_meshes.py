@@ -16,6 +16,7 @@ renderer's front faces), so back-face culling keeps the side the examples look a
                   quads (two triangles each), each cap a fan of S triangles around its centre
                   vertex. No `vn`: the scene chooses face or generated vertex normals.
 """
+import math
 import os
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -85,7 +86,6 @@ def grid(n):
 
 
 def cylinder(slices):
-    import math
 
     ring = []
     for j in range(slices):
