@@ -86,7 +86,6 @@ def grid(n):
 
 
 def cylinder(slices):
-
     ring = []
     for j in range(slices):
         t = 2 * math.pi * j / slices
