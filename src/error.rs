@@ -32,3 +32,23 @@ impl Error {
         }
     }
 }
+
+/// Whether the first gouraud error in a chain of errors (an anyhow chain, say) is bad input
+/// (exit status 2) rather than a failure of the machine (exit status 1). The binaries call
+/// this, so that the rule lives in one place.
+pub fn is_bad_input_chain<'a>(
+    chain: impl IntoIterator<Item = &'a (dyn std::error::Error + 'static)>,
+) -> bool {
+    for e in chain {
+        if let Some(e) = e.downcast_ref::<Error>() {
+            return e.is_bad_input();
+        }
+        if let Some(e) = e.downcast_ref::<VkError>() {
+            return e.is_bad_input();
+        }
+        if e.is::<SceneError>() || e.is::<MeshError>() {
+            return true;
+        }
+    }
+    false
+}

@@ -13,4 +13,4 @@ pub mod scene;
 pub mod shaders;
 pub mod vk;
 
-pub use error::Error;
+pub use error::{Error, is_bad_input_chain};

@@ -105,20 +105,7 @@ struct Failure {
 impl<E: Into<anyhow::Error>> From<E> for Failure {
     fn from(e: E) -> Self {
         let error = e.into();
-        let bad_input = error
-            .downcast_ref::<gouraud::Error>()
-            .map(|e| e.is_bad_input())
-            .or_else(|| {
-                error
-                    .downcast_ref::<gouraud::vk::VkError>()
-                    .map(|e| e.is_bad_input())
-            })
-            .or_else(|| {
-                error
-                    .downcast_ref::<gouraud::scene::SceneError>()
-                    .map(|_| true)
-            })
-            .unwrap_or(false);
+        let bad_input = gouraud::is_bad_input_chain(error.chain());
         Failure { error, bad_input }
     }
 }
