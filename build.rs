@@ -5,6 +5,11 @@
 //! at build time, through the GLSL preprocessor: each module contains only the terms, the light
 //! loop and the interpolation its scenes use. A shader error fails the build with
 //! `shaders/FILE:LINE:COL: message`.
+//!
+//! naga has no `#include`: a line `#include "NAME"` is replaced here by the text of
+//! `shaders/NAME` (recursively), and every line of the spliced source remembers the file and
+//! line it came from, so that an error in the shared lighting code (`shaders/lighting.glsl`)
+//! is reported there, not at a line of the combined text.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -26,6 +31,8 @@ struct Variant {
     flat: bool,
     /// Directional and spot lights, attenuation, Blinn, two-sided (run-time options).
     extended: bool,
+    /// The model evaluated per fragment (lit.frag after eye.vert) instead of per vertex.
+    per_fragment: bool,
 }
 
 impl Variant {
@@ -37,7 +44,7 @@ impl Variant {
     }
     fn file_name(&self) -> String {
         format!(
-            "lit_{}{}{}_{}_{}{}.vert.spv",
+            "lit_{}{}{}_{}_{}{}.{}.spv",
             if self.ambient { "a" } else { "-" },
             if self.diffuse { "d" } else { "-" },
             if self.specular { "s" } else { "-" },
@@ -46,8 +53,27 @@ impl Variant {
             } else {
                 self.lights.to_string()
             },
-            if self.flat { "flat" } else { "smooth" },
+            if self.per_fragment {
+                "fragment"
+            } else if self.flat {
+                "flat"
+            } else {
+                "smooth"
+            },
             if self.extended { "_ext" } else { "" },
+            if self.per_fragment { "frag" } else { "vert" },
+        )
+    }
+    /// The table entry's key, as Rust source.
+    fn key(&self) -> String {
+        let lights = if self.many() {
+            "LightLoop::Many".to_string()
+        } else {
+            format!("LightLoop::Baked({})", self.lights)
+        };
+        format!(
+            "VertexVariant {{ ambient: {}, diffuse: {}, specular: {}, lights: {lights}, flat: {}, extended: {}, per_fragment: {} }}",
+            self.ambient, self.diffuse, self.specular, self.flat, self.extended, self.per_fragment
         )
     }
     fn defines(&self) -> Vec<(&'static str, String)> {
@@ -67,12 +93,13 @@ impl Variant {
     }
 }
 
-/// Every vertex-shader variant a scene can select. A light-dependent term with no light is
-/// the ambient-only variant (the planner folds it), so those are not generated; the
-/// extended options only exist where there are lights.
-fn vertex_variants() -> Vec<Variant> {
+/// Every per-vertex variant a scene can select (lit.vert), then every per-fragment one
+/// (lit.frag). A light-dependent term with no light is the ambient-only variant (the planner
+/// folds it), so those are not generated; the extended options only exist where there are
+/// lights; per-fragment shading without a lit term is smooth shading (folded too).
+fn variants() -> Vec<Variant> {
     let mut out = Vec::new();
-    for flat in [false, true] {
+    for (flat, per_fragment) in [(false, false), (true, false), (false, true)] {
         for mask in 0u32..8 {
             let (ambient, diffuse, specular) = (mask & 1 != 0, mask & 2 != 0, mask & 4 != 0);
             let light_counts: Vec<u32> = if diffuse || specular {
@@ -82,7 +109,7 @@ fn vertex_variants() -> Vec<Variant> {
             };
             for lights in light_counts {
                 for extended in [false, true] {
-                    if extended && lights == 0 {
+                    if (extended || per_fragment) && lights == 0 {
                         continue;
                     }
                     out.push(Variant {
@@ -92,6 +119,7 @@ fn vertex_variants() -> Vec<Variant> {
                         lights,
                         flat,
                         extended,
+                        per_fragment,
                     });
                 }
             }
@@ -100,38 +128,99 @@ fn vertex_variants() -> Vec<Variant> {
     out
 }
 
+/// A shader source with its `#include`s spliced in: each line of `text` knows the file and
+/// line it came from.
+struct Source {
+    text: String,
+    origins: Vec<(String, usize)>,
+}
+
+impl Source {
+    /// `shaders/NAME`, with every `#include "FILE"` line replaced by `shaders/FILE` (spliced
+    /// the same way; an include cycle or a missing file is an error naming the include line).
+    fn load(dir: &Path, name: &str) -> Result<Source, String> {
+        let mut source = Source {
+            text: String::new(),
+            origins: Vec::new(),
+        };
+        source.splice(dir, name, &mut Vec::new())?;
+        Ok(source)
+    }
+
+    fn splice(&mut self, dir: &Path, name: &str, stack: &mut Vec<String>) -> Result<(), String> {
+        let shown = format!("shaders/{name}");
+        let text = std::fs::read_to_string(dir.join(name))
+            .map_err(|e| format!("{shown}: cannot read: {e}"))?;
+        stack.push(name.to_string());
+        for (i, line) in text.lines().enumerate() {
+            let included = line
+                .trim()
+                .strip_prefix("#include")
+                .map(|rest| rest.trim().trim_matches('"').to_string());
+            match included {
+                Some(file) => {
+                    let at = format!("{shown}:{}:1", i + 1);
+                    if file.is_empty() || file.contains('/') || file.contains('\\') {
+                        return Err(format!(
+                            "{at}: #include takes a file name in shaders/, in quotes"
+                        ));
+                    }
+                    if stack.contains(&file) {
+                        return Err(format!("{at}: #include \"{file}\" includes itself"));
+                    }
+                    self.splice(dir, &file, stack)
+                        .map_err(|e| format!("{e}\n  (included from {at})"))?;
+                }
+                None => {
+                    self.text.push_str(line);
+                    self.text.push('\n');
+                    self.origins.push((shown.clone(), i + 1));
+                }
+            }
+        }
+        stack.pop();
+        Ok(())
+    }
+
+    /// `shaders/FILE:LINE:COL` of a location in the spliced text.
+    fn locate(&self, loc: Option<naga::SourceLocation>, fallback: &str) -> String {
+        match loc {
+            Some(l) => match self.origins.get((l.line_number as usize).wrapping_sub(1)) {
+                Some((file, line)) => format!("{file}:{line}:{}", l.line_position),
+                None => format!("{fallback}:{}:{}", l.line_number, l.line_position),
+            },
+            None => fallback.to_string(),
+        }
+    }
+}
+
 fn compile(
-    source_path: &Path,
-    source: &str,
+    name: &str,
+    source: &Source,
     stage: naga::ShaderStage,
     defines: &[(&str, String)],
 ) -> Result<Vec<u32>, String> {
-    let shown = format!(
-        "shaders/{}",
-        source_path.file_name().unwrap().to_string_lossy()
-    );
+    let shown = format!("shaders/{name}");
     let mut options = naga::front::glsl::Options::from(stage);
     for (k, v) in defines {
         options.defines.insert((*k).to_string(), v.clone());
     }
-    let where_ = |loc: Option<naga::SourceLocation>| match loc {
-        Some(l) => format!("{shown}:{}:{}", l.line_number, l.line_position),
-        None => shown.clone(),
-    };
+    let text = &source.text;
+    let where_ = |loc: Option<naga::SourceLocation>| source.locate(loc, &shown);
     let variant = defines
         .iter()
         .map(|(k, v)| format!("{k}={v}"))
         .collect::<Vec<_>>()
         .join(" ");
     let module = naga::front::glsl::Frontend::default()
-        .parse(&options, source)
+        .parse(&options, text)
         .map_err(|errs| {
             errs.errors
                 .iter()
                 .map(|e| {
                     format!(
                         "{}: {} (variant {variant})",
-                        where_(e.location(source)),
+                        where_(e.location(text)),
                         e.kind
                     )
                 })
@@ -146,7 +235,7 @@ fn compile(
     .map_err(|e| {
         format!(
             "{}: {} (variant {variant})",
-            where_(e.location(source)),
+            where_(e.location(text)),
             e.as_inner()
         )
     })?;
@@ -170,16 +259,24 @@ fn main() {
     println!("cargo:rerun-if-changed=shaders");
     println!("cargo:rerun-if-changed=build.rs");
 
-    let read = |name: &str| -> (PathBuf, String) {
-        let path = shader_dir.join(name);
-        let text = std::fs::read_to_string(&path)
-            .unwrap_or_else(|e| panic!("shaders/{name}: cannot read: {e}"));
-        (path, text)
-    };
-    let (vert_path, vert_src) = read("lit.vert");
-    let (frag_path, frag_src) = read("color.frag");
-
     let mut errors = Vec::new();
+    let mut load = |name: &str| match Source::load(shader_dir, name) {
+        Ok(s) => Some(s),
+        Err(e) => {
+            errors.push(e);
+            None
+        }
+    };
+    let sources = (
+        load("lit.vert"),
+        load("color.frag"),
+        load("lit.frag"),
+        load("eye.vert"),
+    );
+    let (Some(vert_src), Some(frag_src), Some(lit_frag_src), Some(eye_src)) = sources else {
+        fail(errors);
+    };
+
     let mut table = String::new();
     writeln!(
         table,
@@ -197,37 +294,65 @@ fn main() {
         "pub const MAX_LIGHTS_EXTENDED: u32 = {MAX_LIGHTS_EXTENDED};"
     )
     .unwrap();
-    writeln!(
-        table,
-        "pub static VERTEX_MODULES: &[(VertexVariant, &[u8])] = &["
-    )
-    .unwrap();
-    for v in vertex_variants() {
-        match compile(
-            &vert_path,
-            &vert_src,
-            naga::ShaderStage::Vertex,
-            &v.defines(),
-        ) {
+    let mut vertex_rows = String::new();
+    let mut fragment_rows = String::new();
+    for v in variants() {
+        let (name, source, stage, rows) = if v.per_fragment {
+            (
+                "lit.frag",
+                &lit_frag_src,
+                naga::ShaderStage::Fragment,
+                &mut fragment_rows,
+            )
+        } else {
+            (
+                "lit.vert",
+                &vert_src,
+                naga::ShaderStage::Vertex,
+                &mut vertex_rows,
+            )
+        };
+        match compile(name, source, stage, &v.defines()) {
             Ok(words) => {
-                let name = v.file_name();
-                write_words(&out_dir.join(&name), &words);
-                let lights = if v.many() {
-                    "LightLoop::Many".to_string()
-                } else {
-                    format!("LightLoop::Baked({})", v.lights)
-                };
+                let file = v.file_name();
+                write_words(&out_dir.join(&file), &words);
                 writeln!(
-                    table,
-                    "    (VertexVariant {{ ambient: {}, diffuse: {}, specular: {}, lights: {lights}, flat: {}, extended: {} }}, include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{name}\"))),",
-                    v.ambient, v.diffuse, v.specular, v.flat, v.extended
+                    rows,
+                    "    ({}, include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{file}\"))),",
+                    v.key()
                 )
                 .unwrap();
             }
             Err(e) => errors.push(e),
         }
     }
-    writeln!(table, "];").unwrap();
+    writeln!(
+        table,
+        "pub static VERTEX_MODULES: &[(VertexVariant, &[u8])] = &[\n{vertex_rows}];"
+    )
+    .unwrap();
+    writeln!(
+        table,
+        "/// Per-fragment lighting (lit.frag), keyed by the variant with per_fragment = true."
+    )
+    .unwrap();
+    writeln!(
+        table,
+        "pub static LIT_FRAGMENT_MODULES: &[(VertexVariant, &[u8])] = &[\n{fragment_rows}];"
+    )
+    .unwrap();
+    match compile("eye.vert", &eye_src, naga::ShaderStage::Vertex, &[]) {
+        Ok(words) => {
+            write_words(&out_dir.join("eye.vert.spv"), &words);
+            writeln!(
+                table,
+                "/// The vertex shader of every per-fragment variant (eye.vert).\n\
+                 pub static EYE_VERTEX_MODULE: &[u8] = include_bytes!(concat!(env!(\"OUT_DIR\"), \"/eye.vert.spv\"));"
+            )
+            .unwrap();
+        }
+        Err(e) => errors.push(e),
+    }
     writeln!(table, "/// (flat, extended) -> module.").unwrap();
     writeln!(
         table,
@@ -238,7 +363,12 @@ fn main() {
         for extended in [false, true] {
             let b = |v: bool| if v { "1" } else { "0" }.to_string();
             let defines = [("FLAT", b(flat)), ("EXTENDED", b(extended))];
-            match compile(&frag_path, &frag_src, naga::ShaderStage::Fragment, &defines) {
+            match compile(
+                "color.frag",
+                &frag_src,
+                naga::ShaderStage::Fragment,
+                &defines,
+            ) {
                 Ok(words) => {
                     let name = format!(
                         "color_{}{}.frag.spv",
@@ -259,15 +389,21 @@ fn main() {
     writeln!(table, "];").unwrap();
 
     if !errors.is_empty() {
-        // Only the first few: one mistake repeats in every variant.
-        errors.dedup_by(|a, b| a.split(" (variant").next() == b.split(" (variant").next());
-        for e in errors.iter().take(5) {
-            println!("cargo:warning={e}");
-            eprintln!("{e}");
-        }
-        std::process::exit(1);
+        fail(errors);
     }
     std::fs::write(out_dir.join("shader_table.rs"), table).expect("write shader_table.rs");
+}
+
+/// Prints the first few errors (one mistake repeats in every variant) and fails the build.
+fn fail(mut errors: Vec<String>) -> ! {
+    errors.dedup_by(|a, b| a.split(" (variant").next() == b.split(" (variant").next());
+    for e in errors.iter().take(5) {
+        for line in e.lines() {
+            println!("cargo:warning={line}");
+        }
+        eprintln!("{e}");
+    }
+    std::process::exit(1);
 }
 
 fn write_words(path: &Path, words: &[u32]) {

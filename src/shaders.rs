@@ -1,4 +1,6 @@
-//! The SPIR-V modules build.rs baked from `shaders/`, one per pipeline variant.
+//! The SPIR-V modules build.rs baked from `shaders/`, one per pipeline variant: per-vertex
+//! lighting (`lit.vert` + `color.frag`) or per-fragment lighting (`eye.vert` + `lit.frag`),
+//! both from the model in `lighting.glsl`.
 
 /// How the vertex shader loops over the lights.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -9,8 +11,8 @@ pub enum LightLoop {
     Many,
 }
 
-/// Selects one vertex-shader module: the terms it evaluates, its light loop, its output
-/// interpolation.
+/// Selects one pipeline's shaders: the terms evaluated, the light loop, the interpolation,
+/// and whether the model runs per vertex or per fragment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct VertexVariant {
     pub ambient: bool,
@@ -21,6 +23,9 @@ pub struct VertexVariant {
     /// The run-time options beyond the lecture: directional and spot lights, attenuation,
     /// Blinn, two-sided lighting. Only where there are lights.
     pub extended: bool,
+    /// The model evaluated per fragment (Phong shading: eye-space position and normal
+    /// interpolated, the normal renormalised). Only where there are lights, never with `flat`.
+    pub per_fragment: bool,
 }
 
 impl VertexVariant {
@@ -34,10 +39,26 @@ include!(concat!(env!("OUT_DIR"), "/shader_table.rs"));
 
 /// The vertex module for a variant, as SPIR-V words.
 pub fn vertex_module(variant: &VertexVariant) -> Option<Vec<u32>> {
+    if variant.per_fragment {
+        // One module for every per-fragment variant; only lit ones exist.
+        return (variant.lit() && !variant.flat).then(|| words(EYE_VERTEX_MODULE));
+    }
     VERTEX_MODULES
         .iter()
         .find(|(v, _)| v == variant)
         .map(|(_, bytes)| words(bytes))
+}
+
+/// The fragment module for a variant: the per-fragment lighting of its terms and lights, or
+/// the colour pass-through (flat or smooth input).
+pub fn fragment_module_for(variant: &VertexVariant) -> Option<Vec<u32>> {
+    if variant.per_fragment {
+        return LIT_FRAGMENT_MODULES
+            .iter()
+            .find(|(v, _)| v == variant)
+            .map(|(_, bytes)| words(bytes));
+    }
+    Some(fragment_module(variant.flat, variant.extended))
 }
 
 /// The fragment module (flat or smooth input; with the back colour when extended).
@@ -55,6 +76,12 @@ pub fn all_modules() -> Vec<(String, Vec<u32>)> {
         .iter()
         .map(|(v, b)| (format!("{v:?}"), words(b)))
         .collect();
+    out.extend(
+        LIT_FRAGMENT_MODULES
+            .iter()
+            .map(|(v, b)| (format!("{v:?}"), words(b))),
+    );
+    out.push(("eye.vert".to_string(), words(EYE_VERTEX_MODULE)));
     out.extend(
         FRAGMENT_MODULES
             .iter()

@@ -22,7 +22,8 @@ pub struct Plan {
     pub extended: Vec<&'static str>,
     /// Indices (into `scene.lights`) of the lights the shader loops over.
     pub lights: Vec<usize>,
-    /// The vertex-shader variant (the fragment variant follows `variant.flat`).
+    /// The shader variant: per vertex (the fragment shader follows `variant.flat`) or per
+    /// fragment (`variant.per_fragment`).
     pub variant: VertexVariant,
     /// The normals the meshes carry; None: none computed, none uploaded.
     pub normals: Option<NormalOptions>,
@@ -161,6 +162,14 @@ pub fn make_plan(scene: &Scene, materials: &[Material]) -> Result<Plan, TooManyL
     } else {
         LightLoop::Many
     };
+    let per_fragment = scene.shading.mode == ShadingMode::Fragment && lit;
+    if scene.shading.mode == ShadingMode::Fragment && !lit {
+        left_out.push(
+            "per-fragment shading: no lit term, so the colour is constant per material and \
+             smooth shading draws the same picture"
+                .to_string(),
+        );
+    }
     let normals = if lit {
         Some(NormalOptions {
             source: scene.shading.normals,
@@ -191,6 +200,7 @@ pub fn make_plan(scene: &Scene, materials: &[Material]) -> Result<Plan, TooManyL
             lights: light_loop,
             flat: scene.shading.mode == ShadingMode::Flat,
             extended: !extended.is_empty(),
+            per_fragment,
         },
         normals,
         left_out,
@@ -198,7 +208,8 @@ pub fn make_plan(scene: &Scene, materials: &[Material]) -> Result<Plan, TooManyL
 }
 
 impl Plan {
-    /// The build-time name of the chosen vertex module.
+    /// The build-time name of the chosen module (the vertex module, or with per-fragment
+    /// lighting the fragment module).
     pub fn variant_name(&self) -> String {
         let v = &self.variant;
         format!(
@@ -210,7 +221,13 @@ impl Plan {
                 LightLoop::Baked(n) => n.to_string(),
                 LightLoop::Many => "many".to_string(),
             },
-            if v.flat { "flat" } else { "smooth" },
+            if v.per_fragment {
+                "fragment"
+            } else if v.flat {
+                "flat"
+            } else {
+                "smooth"
+            },
         ) + if v.extended { "_ext" } else { "" }
     }
 }

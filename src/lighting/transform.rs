@@ -49,15 +49,46 @@ pub fn ortho(left: f64, right: f64, bottom: f64, top: f64, near: f64, far: f64) 
 }
 
 /// OpenGL clip space to Vulkan's: y negated (Vulkan's framebuffer y points down; this keeps
-/// PNG row 0 the top of the view) and z from [-w, w] to [0, w]. Clipping against Vulkan's
-/// 0 <= z <= w is then exactly OpenGL's -w <= z <= w, so near and far clip as in OpenGL.
+/// PNG row 0 the top of the view) and z from [-w, w] to reverse-Z [w, 0]: the near plane at
+/// depth 1, the far plane at 0 (see `vk::DEPTH_CLEAR` and `vk::DEPTH_COMPARE`, which go with
+/// it). Clipping against Vulkan's 0 <= z <= w is then exactly OpenGL's -w <= z <= w, so near
+/// and far clip as in OpenGL. `vulkan_projection` builds the same product directly.
 pub fn gl_to_vulkan_clip() -> DMat4 {
     DMat4::from_cols(
         DVec4::new(1.0, 0.0, 0.0, 0.0),
         DVec4::new(0.0, -1.0, 0.0, 0.0),
-        DVec4::new(0.0, 0.0, 0.5, 0.0),
+        DVec4::new(0.0, 0.0, -0.5, 0.0),
         DVec4::new(0.0, 0.0, 0.5, 1.0),
     )
+}
+
+/// `gl_to_vulkan_clip() * gl_projection(camera, aspect)`, written out so that the depth
+/// row has no cancellation: for a perspective camera z_clip = n (z + f) / (f - n) and
+/// w = -z, so depth = z_clip / w is n / |z| to within n / f, carried with full relative
+/// precision by w (f32 keeps it, where 1 - n / |z| would round to 1 at |z| ~ 1e-5 * 2^24 n).
+pub fn vulkan_projection(camera: &Camera, aspect: f64) -> DMat4 {
+    let (n, f) = (camera.near, camera.far);
+    match camera.projection {
+        Projection::Perspective { fovy_deg } => {
+            let half = fovy_deg.to_radians() / 2.0;
+            let cot = half.cos() / half.sin();
+            DMat4::from_cols(
+                DVec4::new(cot / aspect, 0.0, 0.0, 0.0),
+                DVec4::new(0.0, -cot, 0.0, 0.0),
+                DVec4::new(0.0, 0.0, n / (f - n), -1.0),
+                DVec4::new(0.0, 0.0, f * n / (f - n), 0.0),
+            )
+        }
+        Projection::Orthographic { height } => {
+            let (h, w) = (height / 2.0, height * aspect / 2.0);
+            DMat4::from_cols(
+                DVec4::new(1.0 / w, 0.0, 0.0, 0.0),
+                DVec4::new(0.0, -1.0 / h, 0.0, 0.0),
+                DVec4::new(0.0, 0.0, 1.0 / (f - n), 0.0),
+                DVec4::new(0.0, 0.0, f / (f - n), 1.0),
+            )
+        }
+    }
 }
 
 pub fn view_matrix(camera: &Camera) -> DMat4 {
@@ -132,15 +163,59 @@ mod tests {
     }
 
     #[test]
-    fn perspective_maps_near_and_far_to_vulkan_depth_0_and_1() {
+    fn perspective_maps_near_and_far_to_reverse_depth_1_and_0() {
         let p = gl_to_vulkan_clip() * perspective(90.0, 1.0, 0.5, 10.0);
         let near = p * DVec4::new(0.0, 0.0, -0.5, 1.0);
         let far = p * DVec4::new(0.0, 0.0, -10.0, 1.0);
-        assert!((near.z / near.w).abs() < 1e-12);
-        assert!((far.z / far.w - 1.0).abs() < 1e-12);
+        assert!((near.z / near.w - 1.0).abs() < 1e-12);
+        assert!((far.z / far.w).abs() < 1e-12);
         // A point up in view is up in the image: negative Vulkan y.
         let up = p * DVec4::new(0.0, 0.25, -1.0, 1.0);
         assert!(up.y / up.w < 0.0);
+    }
+
+    #[test]
+    fn vulkan_projection_is_the_mapped_gl_projection() {
+        let mut camera = Camera {
+            eye: DVec3::ZERO,
+            target: DVec3::NEG_Z,
+            up: DVec3::Y,
+            projection: Projection::Perspective { fovy_deg: 50.0 },
+            near: 0.1,
+            far: 100.0,
+        };
+        for projection in [
+            Projection::Perspective { fovy_deg: 50.0 },
+            Projection::Orthographic { height: 3.0 },
+        ] {
+            camera.projection = projection;
+            let direct = vulkan_projection(&camera, 1.5);
+            let composed = gl_to_vulkan_clip() * gl_projection(&camera, 1.5);
+            assert!(approx(direct, composed), "{direct:?} vs {composed:?}");
+        }
+    }
+
+    #[test]
+    fn reverse_z_keeps_depth_precision_with_near_1e_5_and_far_1e5() {
+        // Two points 0.1% apart at distance 1000 get different f32 depths (in f32 arithmetic,
+        // as the GPU computes them); with standard depth both would round to 1.0.
+        let camera = Camera {
+            eye: DVec3::ZERO,
+            target: DVec3::NEG_Z,
+            up: DVec3::Y,
+            projection: Projection::Perspective { fovy_deg: 60.0 },
+            near: 1e-5,
+            far: 1e5,
+        };
+        let p = vulkan_projection(&camera, 1.0).as_mat4();
+        let depth = |z: f32| {
+            let c = p * glam::Vec4::new(0.0, 0.0, z, 1.0);
+            c.z / c.w
+        };
+        let (a, b) = (depth(-1000.0), depth(-1001.0));
+        assert!(a > b && b > 0.0, "{a} {b}");
+        // n (f + z) / ((f - n) |z|) = 9.9e-9.
+        assert!((a as f64 / 9.9e-9 - 1.0).abs() < 1e-5, "{a}");
     }
 
     #[test]

@@ -5,7 +5,7 @@
 use glam::{DMat3, DMat4, DVec3, DVec4};
 
 use crate::Error;
-use crate::lighting::transform::{self, gl_to_vulkan_clip};
+use crate::lighting::transform;
 use crate::lighting::{EyeLight, EyeLightKind, FrameOptions, Plan, make_plan};
 use crate::mesh::{self, Mesh, RawMesh};
 use crate::scene::{Camera, Cull, Light, LightKind, LightSpace, Scene, SpecularModel};
@@ -68,7 +68,7 @@ impl PreparedScene {
     pub fn set_camera(&mut self, camera: &Camera, width: u32, height: u32) -> Result<(), Error> {
         let view = transform::view_matrix(camera);
         let aspect = width as f64 / height as f64;
-        let projection = gl_to_vulkan_clip() * transform::gl_projection(camera, aspect);
+        let projection = transform::vulkan_projection(camera, aspect);
         if !finite_f32(&projection) {
             return Err(self.unsupported(
                 "camera: the projection matrix overflows float32 (near, far or fovy too extreme)"

@@ -63,9 +63,9 @@ impl Renderer {
                 },
             },
             vk::ClearValue {
-                // Cleared to the far plane, tested LESS: OpenGL's defaults.
+                // Cleared to the far plane (reverse-Z: 0), see vk::DEPTH_CLEAR.
                 depth_stencil: vk::ClearDepthStencilValue {
-                    depth: 1.0,
+                    depth: crate::vk::DEPTH_CLEAR,
                     stencil: 0,
                 },
             },

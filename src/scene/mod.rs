@@ -54,6 +54,10 @@ pub enum ShadingMode {
     Flat,
     /// Gouraud: the vertex colours interpolated perspective-correctly.
     Smooth,
+    /// Per fragment (Phong shading): the same model evaluated at every fragment, with the
+    /// eye-space position and normal interpolated perspective-correctly and the normal
+    /// renormalised. Without a lit term it is the same picture as `Smooth`.
+    Fragment,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -725,7 +725,13 @@ impl Doc<'_> {
         Ok(Shading {
             mode: or(
                 &f("mode", &raw.mode),
-                |f| f.choice(&[("flat", ShadingMode::Flat), ("smooth", ShadingMode::Smooth)]),
+                |f| {
+                    f.choice(&[
+                        ("flat", ShadingMode::Flat),
+                        ("smooth", ShadingMode::Smooth),
+                        ("fragment", ShadingMode::Fragment),
+                    ])
+                },
                 ShadingMode::Smooth,
             )?,
             normals: or(
@@ -1611,7 +1617,7 @@ material = { kd = [0.5, 0.5, 0.0] }
         let e = error(&with("shading", "mode = \"gouraud\""));
         assert_eq!(
             e.to_string(),
-            "scenes/a.toml:2: shading.mode = \"gouraud\": must be one of \"flat\", \"smooth\""
+            "scenes/a.toml:2: shading.mode = \"gouraud\": must be one of \"flat\", \"smooth\", \"fragment\""
         );
     }
 

@@ -15,7 +15,8 @@ pub use device::{DeviceInfo, Gpu, GpuOptions, enumerate_devices};
 pub use instance::{Instance, ValidationLog};
 pub use memory::{Buffer, Image, subresource_range};
 pub use pipeline::{
-    ColorUse, DescriptorSet, Framebuffer, Pipeline, PipelineLayout, RasterState, RenderPass,
+    ColorUse, DEPTH_CLEAR, DEPTH_COMPARE, DescriptorSet, Framebuffer, Pipeline, PipelineLayout,
+    RasterState, RenderPass,
 };
 pub use target::{ColorFormat, OffscreenTarget};
 

@@ -9,6 +9,16 @@ use ash::vk;
 use super::{Gpu, VkError};
 use crate::shaders::{self, VertexVariant};
 
+/// The depth convention, shared by every render loop that uses these pipelines: reverse-Z.
+/// The projection (`lighting::transform::gl_to_vulkan_clip`) maps the near plane to depth 1
+/// and the far plane to 0, the depth buffer is cleared to `DEPTH_CLEAR` (the far plane) and a
+/// fragment passes if it is `DEPTH_COMPARE` (nearer than) what is stored: OpenGL's LESS
+/// against a far-plane clear, with float depth's precision spread evenly over distance (a
+/// near of 1e-5 with a far of 1e5 keeps ~7 significant digits of depth at every distance).
+pub const DEPTH_CLEAR: f32 = 0.0;
+/// See `DEPTH_CLEAR`.
+pub const DEPTH_COMPARE: vk::CompareOp = vk::CompareOp::GREATER;
+
 /// What happens to the colour attachment after the pass.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ColorUse {
@@ -166,7 +176,8 @@ impl Drop for Framebuffer {
 }
 
 /// Set 0: binding 0 the frame block (projection, lights), binding 1 the object block with a
-/// dynamic offset (one region per draw). Both read by the vertex shader only.
+/// dynamic offset (one region per draw). Both read by the vertex shader, and by the fragment
+/// shader of per-fragment lighting.
 pub struct PipelineLayout {
     pub raw: vk::PipelineLayout,
     pub set_layout: vk::DescriptorSetLayout,
@@ -180,12 +191,12 @@ impl PipelineLayout {
                 .binding(0)
                 .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
                 .descriptor_count(1)
-                .stage_flags(vk::ShaderStageFlags::VERTEX),
+                .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT),
             vk::DescriptorSetLayoutBinding::default()
                 .binding(1)
                 .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER_DYNAMIC)
                 .descriptor_count(1)
-                .stage_flags(vk::ShaderStageFlags::VERTEX),
+                .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT),
         ];
         let set_info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
         // SAFETY: valid create infos; handles are owned by `layout` as soon as they exist.
@@ -262,11 +273,11 @@ impl Pipeline {
         let vertex_words = shaders::vertex_module(variant).ok_or_else(|| {
             VkError::Internal(format!("no baked vertex shader for variant {variant:?}"))
         })?;
+        let fragment_words = shaders::fragment_module_for(variant).ok_or_else(|| {
+            VkError::Internal(format!("no baked fragment shader for variant {variant:?}"))
+        })?;
         let vertex = ShaderModule::new(gpu, &vertex_words)?;
-        let fragment = ShaderModule::new(
-            gpu,
-            &shaders::fragment_module(variant.flat, variant.extended),
-        )?;
+        let fragment = ShaderModule::new(gpu, &fragment_words)?;
         let stages = [
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::VERTEX)
@@ -334,7 +345,7 @@ impl Pipeline {
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(true)
             .depth_write_enable(true)
-            .depth_compare_op(vk::CompareOp::LESS);
+            .depth_compare_op(DEPTH_COMPARE);
         let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
             .blend_enable(false)
             .color_write_mask(vk::ColorComponentFlags::RGBA)];

@@ -28,11 +28,18 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
         plan.lights.len(),
         scene.lights.len()
     ));
-    line(format!(
-        "pipeline: 1 ({} vertex shader, {} fragment shader)",
-        plan.variant_name(),
-        if plan.variant.flat { "flat" } else { "smooth" }
-    ));
+    line(if plan.variant.per_fragment {
+        format!(
+            "pipeline: 1 (eye.vert vertex shader, {} fragment shader: per-fragment lighting)",
+            plan.variant_name()
+        )
+    } else {
+        format!(
+            "pipeline: 1 ({} vertex shader, {} fragment shader)",
+            plan.variant_name(),
+            if plan.variant.flat { "flat" } else { "smooth" }
+        )
+    });
     line(format!(
         "beyond the lecture: {}",
         if plan.extended.is_empty() {

@@ -87,6 +87,8 @@ enum Command {
 enum ModeArg {
     Flat,
     Smooth,
+    /// Per fragment (Phong shading): the model evaluated at every pixel.
+    Fragment,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -213,6 +215,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 scene.shading.mode = match m {
                     ModeArg::Flat => ShadingMode::Flat,
                     ModeArg::Smooth => ShadingMode::Smooth,
+                    ModeArg::Fragment => ShadingMode::Fragment,
                 };
             }
             if let Some(n) = normals {
