@@ -8,6 +8,7 @@ mod error;
 pub mod lighting;
 pub mod mesh;
 pub mod output;
+pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod shaders;

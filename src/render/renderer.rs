@@ -6,7 +6,7 @@ use ash::vk;
 
 use super::gpu_scene::SceneGpu;
 use super::prepare::PreparedScene;
-use crate::vk::{ColorFormat, CommandContext, Gpu, OffscreenTarget, VkError};
+use crate::vk::{ColorFormat, CommandContext, Gpu, OffscreenTarget, TimestampQueries, VkError};
 
 // Field order is drop order: the scene's pipeline and buffers, then the target, then the
 // command buffer (waited on in its Drop), then the last reference to the device.
@@ -53,8 +53,23 @@ impl Renderer {
     /// the colour writes visible to the copy; a buffer barrier makes the copy visible to the
     /// host; the fence wait orders the host read after all of it.
     pub fn render_frame(&mut self) -> Result<(), VkError> {
+        self.frame(None)
+    }
+
+    /// `render_frame`, with timestamp 0 written before the render pass begins and timestamp 1
+    /// once its every command has finished (before the readback copy): `queries.elapsed_s(0,
+    /// 1)` is then the GPU time of the clear and the draws. `queries` holds at least 2.
+    pub fn render_frame_timed(&mut self, queries: &TimestampQueries) -> Result<(), VkError> {
+        self.frame(Some(queries))
+    }
+
+    fn frame(&mut self, queries: Option<&TimestampQueries>) -> Result<(), VkError> {
         let device = &self.gpu.device;
         let cmd = self.commands.begin()?;
+        if let Some(q) = queries {
+            q.record_reset(cmd);
+            q.record_write(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, 0);
+        }
         let extent = self.target.extent;
         let clear = [
             vk::ClearValue {
@@ -102,6 +117,9 @@ impl Renderer {
         self.scene.record_draws(cmd, 0);
         // SAFETY: as above.
         unsafe { device.cmd_end_render_pass(cmd) };
+        if let Some(q) = queries {
+            q.record_write(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, 1);
+        }
         self.target.record_readback(device, cmd);
         self.commands.submit(&[], &[])?;
         self.commands.wait()

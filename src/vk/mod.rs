@@ -7,6 +7,7 @@ mod instance;
 mod memory;
 mod pipeline;
 mod target;
+mod timestamps;
 
 use ash::vk;
 
@@ -19,6 +20,7 @@ pub use pipeline::{
     RasterState, RenderPass,
 };
 pub use target::{ColorFormat, OffscreenTarget};
+pub use timestamps::TimestampQueries;
 
 /// What can go wrong in the backend.
 #[derive(Debug, thiserror::Error)]

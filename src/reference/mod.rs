@@ -1,0 +1,85 @@
+//! References for gouraud's pictures, computed on the CPU in f64 (docs/accuracy.md):
+//!
+//! - `exact`: the true surface, ray-cast through each pixel centre and lit with its exact
+//!   normal: what every shading mode approximates (spheres and planes only).
+//! - `raster`: the renderer's own pipeline (same triangles, same per-vertex or per-fragment
+//!   lighting, same rasterisation rules) in f64: the renderer minus its float32 rounding.
+//!
+//! So the renderer's error against `exact` splits into discretisation (`raster` against
+//! `exact`) and float32 (the renderer against `raster`). `metrics` measures the differences.
+
+pub mod exact;
+pub mod grid;
+pub mod metrics;
+pub mod model;
+pub mod raster;
+
+use glam::DVec3;
+
+pub use exact::{AnalyticObject, Surface, analytic_objects, render_exact};
+pub use metrics::{ErrorStats, compare, heat_map};
+pub use raster::{RasterOptions, render_f64};
+
+use crate::render::RgbImage;
+
+/// The reference cannot be made for this scene.
+#[derive(Debug, thiserror::Error)]
+pub enum ReferenceError {
+    #[error("no exact reference: {0}")]
+    NotAnalytic(String),
+}
+
+/// A reference picture: unclamped linear colours (the background where nothing is drawn).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reference {
+    pub width: u32,
+    pub height: u32,
+    pub color: Vec<DVec3>,
+    /// A surface was drawn at the pixel.
+    pub covered: Vec<bool>,
+    /// The largest channel of the specular term at the pixel (the exact reference only).
+    pub specular: Vec<f64>,
+}
+
+impl Reference {
+    pub fn new(width: u32, height: u32, background: DVec3) -> Reference {
+        let n = width as usize * height as usize;
+        Reference {
+            width,
+            height,
+            color: vec![background; n],
+            covered: vec![false; n],
+            specular: vec![0.0; n],
+        }
+    }
+
+    pub fn set(&mut self, x: usize, y: usize, color: DVec3, specular: f64) {
+        let i = y * self.width as usize + x;
+        self.color[i] = color;
+        self.covered[i] = true;
+        self.specular[i] = specular;
+    }
+
+    /// As the renderer stores it: each channel clamped to [0, 1] and rounded to 8 bits.
+    pub fn to_rgb8(&self) -> RgbImage {
+        RgbImage {
+            width: self.width,
+            height: self.height,
+            pixels: self
+                .color
+                .iter()
+                .flat_map(|c| [c.x, c.y, c.z].map(model::unorm8))
+                .collect(),
+        }
+    }
+
+    /// The pixel where the specular term is largest: the highlight's peak (None without one).
+    pub fn highlight_peak(&self) -> Option<(u32, u32)> {
+        let (i, s) = self
+            .specular
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1))?;
+        (*s > 0.0).then(|| (i as u32 % self.width, i as u32 / self.width))
+    }
+}

@@ -1,0 +1,400 @@
+//! The renderer's own pipeline in f64: the same triangles (the prepared meshes, f32 positions
+//! and normals as uploaded), the same per-vertex (or per-fragment) lighting, clipping at the
+//! near and far planes, vertex positions snapped to the device's sub-pixel grid, pixel
+//! centres at half integers, Vulkan's top-left fill rule, perspective-correct interpolation,
+//! flat = the last vertex's colour, back faces culled by their winding in the image, and the
+//! reverse-Z depth test (GREATER against 0, which orders fragments as OpenGL's LESS against
+//! 1 does). Against this, the renderer's difference is its float32 arithmetic (and its
+//! rasteriser's rounding); against the exact ray cast, this one's difference is the
+//! discretisation alone.
+
+use glam::{DMat3, DVec3, DVec4};
+
+use super::Reference;
+use super::model::{Lighting, safe_normalize};
+use crate::render::PreparedScene;
+use crate::scene::Material;
+
+/// How the reference rasterises.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RasterOptions {
+    /// Vertex positions are rounded to 1/2^bits of a pixel, as the device's rasteriser does
+    /// (VkPhysicalDeviceLimits::subPixelPrecisionBits; 8 on lavapipe). None: not rounded.
+    pub subpixel_bits: Option<u32>,
+}
+
+impl Default for RasterOptions {
+    fn default() -> Self {
+        RasterOptions {
+            subpixel_bits: Some(8),
+        }
+    }
+}
+
+/// What a vertex carries to the rasteriser: clip position and attributes.
+#[derive(Clone, Copy, Debug)]
+struct ClipVertex {
+    clip: DVec4,
+    /// Per vertex: front colour, back colour. Per fragment: eye position, unit normal.
+    a: DVec3,
+    b: DVec3,
+}
+
+impl ClipVertex {
+    fn lerp(&self, other: &ClipVertex, t: f64) -> ClipVertex {
+        ClipVertex {
+            clip: self.clip + (other.clip - self.clip) * t,
+            a: self.a + (other.a - self.a) * t,
+            b: self.b + (other.b - self.b) * t,
+        }
+    }
+}
+
+/// Per-vertex lighting of one draw (one material group), evaluated on demand.
+struct VertexShader<'a> {
+    prepared: &'a PreparedScene,
+    lighting: &'a Lighting,
+    model_view: glam::DMat4,
+    normal_matrix: DMat3,
+    material: Material,
+    constant: DVec3,
+}
+
+impl VertexShader<'_> {
+    fn run(&self, position: [f32; 3], normal: Option<[f32; 3]>) -> ClipVertex {
+        let v = &self.prepared.plan.variant;
+        let p4 = self.model_view * DVec4::from((DVec3::from(position.map(f64::from)), 1.0));
+        let p = p4.truncate();
+        let clip = self.prepared.projection * p4;
+        let n = normal
+            .map(|n| {
+                safe_normalize(
+                    self.normal_matrix * DVec3::from(n.map(f64::from)),
+                    DVec3::Z,
+                )
+            })
+            .unwrap_or(DVec3::Z);
+        if v.per_fragment {
+            return ClipVertex { clip, a: p, b: n };
+        }
+        let mut front = self.constant;
+        let mut back = self.constant;
+        if v.lit() {
+            let view = safe_normalize(-p, n);
+            let f = self.lighting.shade(p, n, view, &self.material).color;
+            front += f;
+            back += if self.prepared.options.two_sided {
+                self.lighting.shade(p, -n, view, &self.material).color
+            } else {
+                f
+            };
+        }
+        ClipVertex {
+            clip,
+            a: front,
+            b: back,
+        }
+    }
+}
+
+/// Renders `prepared` in f64 (see the module's description).
+pub fn render_f64(prepared: &PreparedScene, options: RasterOptions) -> Reference {
+    let (w, h) = (prepared.width, prepared.height);
+    let mut out = Reference::new(w, h, prepared.background);
+    let mut depth = vec![0.0f64; w as usize * h as usize];
+    let variant = prepared.plan.variant;
+    let lighting = Lighting {
+        diffuse: variant.diffuse,
+        specular: variant.specular,
+        lights: prepared.lights.clone(),
+        options: prepared.options,
+    };
+    let raster = Raster {
+        width: w,
+        height: h,
+        snap: options.subpixel_bits.map(|b| (1u64 << b) as f64),
+        cull_back: prepared.cull_back,
+    };
+    for object in &prepared.objects {
+        let mesh = &object.mesh;
+        let mut cache: Vec<Option<ClipVertex>> = vec![None; mesh.positions.len()];
+        for group in &mesh.groups {
+            cache.iter_mut().for_each(|c| *c = None);
+            let material = group.material;
+            let shader = VertexShader {
+                prepared,
+                lighting: &lighting,
+                model_view: object.model_view,
+                normal_matrix: object.normal_matrix.unwrap_or(DMat3::IDENTITY),
+                material,
+                constant: if variant.ambient {
+                    prepared.ambient * material.ka + material.ke
+                } else {
+                    DVec3::ZERO
+                },
+            };
+            let range = group.first_index as usize..(group.first_index + group.index_count) as usize;
+            for tri in mesh.indices[range].chunks_exact(3) {
+                let (mut a, mut b, c) = (tri[0], tri[1], tri[2]);
+                if object.mirrored {
+                    std::mem::swap(&mut a, &mut b);
+                }
+                let mut corner = |i: u32| {
+                    let i = i as usize;
+                    *cache[i].get_or_insert_with(|| {
+                        shader.run(
+                            mesh.positions[i],
+                            mesh.normals.as_ref().map(|n| n[i]),
+                        )
+                    })
+                };
+                let vertices = [corner(a), corner(b), corner(c)];
+                // Flat: the last vertex's colour over the whole triangle, whatever clipping
+                // does to it.
+                let provoking = vertices[2];
+                for piece in clip_near_far(&vertices) {
+                    raster.triangle(&piece, |x, y, front, z, attr| {
+                        let i = (y * w + x) as usize;
+                        // Reverse-Z: GREATER passes, against a clear of 0.
+                        if !(z > depth[i]) {
+                            return;
+                        }
+                        depth[i] = z;
+                        let color = if variant.per_fragment {
+                            let p = attr.a;
+                            let mut n = safe_normalize(attr.b, DVec3::Z);
+                            let view = safe_normalize(-p, n);
+                            if !front && prepared.options.two_sided {
+                                n = -n;
+                            }
+                            shader.constant + lighting.shade(p, n, view, &material).color
+                        } else {
+                            let chosen = if variant.flat { provoking } else { attr };
+                            if front { chosen.a } else { chosen.b }
+                        };
+                        out.set(x as usize, y as usize, color, 0.0);
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Sutherland-Hodgman against Vulkan's 0 <= z <= w (reverse-Z: far and near), fanned back
+/// into triangles that keep the original winding.
+fn clip_near_far(tri: &[ClipVertex; 3]) -> Vec<[ClipVertex; 3]> {
+    let inside_all = tri.iter().all(|v| v.clip.z >= 0.0 && v.clip.z <= v.clip.w);
+    if inside_all {
+        return vec![*tri];
+    }
+    let mut poly: Vec<ClipVertex> = tri.to_vec();
+    let planes: [fn(&DVec4) -> f64; 2] = [|c| c.z, |c| c.w - c.z];
+    for plane in planes {
+        let mut next = Vec::with_capacity(poly.len() + 1);
+        for i in 0..poly.len() {
+            let (cur, nxt) = (poly[i], poly[(i + 1) % poly.len()]);
+            let (dc, dn) = (plane(&cur.clip), plane(&nxt.clip));
+            if dc >= 0.0 {
+                next.push(cur);
+            }
+            if (dc >= 0.0) != (dn >= 0.0) {
+                next.push(cur.lerp(&nxt, dc / (dc - dn)));
+            }
+        }
+        poly = next;
+        if poly.len() < 3 {
+            return Vec::new();
+        }
+    }
+    (1..poly.len() - 1)
+        .map(|i| [poly[0], poly[i], poly[i + 1]])
+        .collect()
+}
+
+struct Raster {
+    width: u32,
+    height: u32,
+    /// Sub-pixel steps per pixel, or None for exact positions.
+    snap: Option<f64>,
+    cull_back: bool,
+}
+
+impl Raster {
+    /// Calls `fragment(x, y, front_facing, depth, attributes)` for every covered pixel centre.
+    fn triangle(
+        &self,
+        tri: &[ClipVertex; 3],
+        mut fragment: impl FnMut(u32, u32, bool, f64, ClipVertex),
+    ) {
+        let (w, h) = (self.width as f64, self.height as f64);
+        let mut screen = [[0.0f64; 3]; 3];
+        for (s, v) in screen.iter_mut().zip(tri) {
+            let c = v.clip;
+            if !(c.w > 0.0) {
+                return;
+            }
+            let mut x = (c.x / c.w + 1.0) * 0.5 * w;
+            let mut y = (c.y / c.w + 1.0) * 0.5 * h;
+            if let Some(steps) = self.snap {
+                x = (x * steps).round() / steps;
+                y = (y * steps).round() / steps;
+            }
+            *s = [x, y, c.z / c.w];
+        }
+        if screen.iter().flatten().any(|v| !v.is_finite()) {
+            return;
+        }
+        // Twice the signed area in framebuffer coordinates (y down). Negative: counter-
+        // clockwise as seen in the image, Vulkan's front face with COUNTER_CLOCKWISE.
+        let area = |p: &[[f64; 3]; 3]| {
+            (0..3)
+                .map(|i| {
+                    let (a, b) = (p[i], p[(i + 1) % 3]);
+                    a[0] * b[1] - b[0] * a[1]
+                })
+                .sum::<f64>()
+        };
+        let s = area(&screen);
+        if s == 0.0 {
+            return;
+        }
+        let front = s < 0.0;
+        if self.cull_back && !front {
+            return;
+        }
+        // Orient so that s > 0: then inside means every edge function > 0, and (walking the
+        // edges clockwise in the image) a top edge has dy = 0, dx > 0 and a left edge dy < 0.
+        let order = if s > 0.0 { [0, 1, 2] } else { [0, 2, 1] };
+        let p = order.map(|i| screen[i]);
+        let v = order.map(|i| tri[i]);
+        let s = s.abs();
+        let top_left = |i: usize| {
+            let (a, b) = (p[i], p[(i + 1) % 3]);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            (dy == 0.0 && dx > 0.0) || dy < 0.0
+        };
+        let tl = [top_left(0), top_left(1), top_left(2)];
+        let min_x = p.iter().map(|q| q[0]).fold(f64::INFINITY, f64::min);
+        let max_x = p.iter().map(|q| q[0]).fold(f64::NEG_INFINITY, f64::max);
+        let min_y = p.iter().map(|q| q[1]).fold(f64::INFINITY, f64::min);
+        let max_y = p.iter().map(|q| q[1]).fold(f64::NEG_INFINITY, f64::max);
+        // Pixel x covers centre x + 0.5.
+        let x0 = (min_x - 0.5).ceil().max(0.0) as i64;
+        let x1 = ((max_x - 0.5).floor()).min(w - 1.0) as i64;
+        let y0 = (min_y - 0.5).ceil().max(0.0) as i64;
+        let y1 = ((max_y - 0.5).floor()).min(h - 1.0) as i64;
+        let inv_w = v.map(|q| 1.0 / q.clip.w);
+        for py in y0..=y1 {
+            let cy = py as f64 + 0.5;
+            for px in x0..=x1 {
+                let cx = px as f64 + 0.5;
+                let mut e = [0.0; 3];
+                let mut inside = true;
+                for i in 0..3 {
+                    let (a, b) = (p[i], p[(i + 1) % 3]);
+                    e[i] = (b[0] - a[0]) * (cy - a[1]) - (b[1] - a[1]) * (cx - a[0]);
+                    if !(e[i] > 0.0 || (e[i] == 0.0 && tl[i])) {
+                        inside = false;
+                        break;
+                    }
+                }
+                if !inside {
+                    continue;
+                }
+                // Edge i is opposite vertex i + 2.
+                let l = [e[1] / s, e[2] / s, e[0] / s];
+                let z = l[0] * p[0][2] + l[1] * p[1][2] + l[2] * p[2][2];
+                if !(0.0..=1.0).contains(&z) {
+                    continue;
+                }
+                let q = [l[0] * inv_w[0], l[1] * inv_w[1], l[2] * inv_w[2]];
+                let sum = q[0] + q[1] + q[2];
+                let mix = |f: fn(&ClipVertex) -> DVec3| {
+                    (f(&v[0]) * q[0] + f(&v[1]) * q[1] + f(&v[2]) * q[2]) / sum
+                };
+                let attr = ClipVertex {
+                    clip: DVec4::ZERO,
+                    a: mix(|c| c.a),
+                    b: mix(|c| c.b),
+                };
+                fragment(px as u32, py as u32, front, z, attr);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn vertex(x: f64, y: f64) -> ClipVertex {
+        ClipVertex {
+            clip: DVec4::new(x, y, 0.5, 1.0),
+            a: DVec3::new(x, y, 0.0),
+            b: DVec3::ZERO,
+        }
+    }
+
+    fn covered(tri: [ClipVertex; 3], size: u32) -> Vec<(u32, u32)> {
+        let raster = Raster {
+            width: size,
+            height: size,
+            snap: None,
+            cull_back: false,
+        };
+        let mut out = Vec::new();
+        raster.triangle(&tri, |x, y, _, _, _| out.push((x, y)));
+        out
+    }
+
+    #[test]
+    fn two_triangles_of_a_square_cover_each_pixel_once() {
+        // The square [-1, 1]^2 fills a 4x4 image; its diagonal runs through pixel centres,
+        // which the top-left rule gives to exactly one of the two triangles.
+        let (a, b, c, d) = (
+            vertex(-1.0, -1.0),
+            vertex(1.0, -1.0),
+            vertex(1.0, 1.0),
+            vertex(-1.0, 1.0),
+        );
+        let mut all = covered([a, b, c], 4);
+        all.extend(covered([a, c, d], 4));
+        all.sort_unstable();
+        let expect: Vec<(u32, u32)> = (0..4).flat_map(|x| (0..4).map(move |y| (x, y))).collect();
+        assert_eq!(all, expect);
+    }
+
+    #[test]
+    fn culling_follows_the_winding_in_the_image() {
+        // Counter-clockwise in the image (y down): (0,0) top-left, (0,1) bottom-left,
+        // (1,1) bottom-right in NDC of a y-down framebuffer.
+        let tri = [vertex(-1.0, -1.0), vertex(-1.0, 1.0), vertex(1.0, 1.0)];
+        let raster = Raster {
+            width: 8,
+            height: 8,
+            snap: None,
+            cull_back: true,
+        };
+        let mut fronts = Vec::new();
+        raster.triangle(&tri, |_, _, front, _, _| fronts.push(front));
+        assert!(!fronts.is_empty() && fronts.iter().all(|f| *f));
+        let mut back = 0;
+        raster.triangle(&[tri[0], tri[2], tri[1]], |_, _, _, _, _| back += 1);
+        assert_eq!(back, 0);
+    }
+
+    #[test]
+    fn clipping_at_the_near_plane_keeps_the_visible_part() {
+        // One vertex beyond the near plane (z > w): a quad is left, as two triangles.
+        let mut tri = [vertex(-1.0, -1.0), vertex(1.0, -1.0), vertex(0.0, 1.0)];
+        tri[2].clip.z = 2.0;
+        let pieces = clip_near_far(&tri);
+        assert_eq!(pieces.len(), 2);
+        for piece in &pieces {
+            for v in piece {
+                assert!(v.clip.z <= v.clip.w + 1e-12);
+            }
+        }
+    }
+}
