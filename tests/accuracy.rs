@@ -52,24 +52,209 @@ fn gpu_images(prepared: &[&PreparedScene]) -> (Vec<RgbImage>, u32) {
     (images, bits)
 }
 
+
+const PLANE: &str = r#"
+[output]
+width = 80
+height = 64
+[camera]
+eye = [0.3, 2.0, 2.5]
+target = [0.0, 0.0, 0.0]
+fovy = 55.0
+[shading]
+mode = "smooth"
+normals = "vertex"
+[[light]]
+position = [0.2, 0.6, 0.3]
+color = [1.0, 0.9, 0.8]
+[[object]]
+shape = "plane"
+rotate = [0.0, 20.0, 0.0]
+scale = [1.3, 1.0, 0.9]
+material = { ka = [0.1, 0.1, 0.1], kd = [0.4, 0.5, 0.6], ks = [0.8, 0.8, 0.8], shininess = 30.0 }
+"#;
+
+fn prepare_modes(s: &Scene) -> Vec<PreparedScene> {
+    [ShadingMode::Flat, ShadingMode::Smooth, ShadingMode::Fragment]
+        .into_iter()
+        .map(|mode| {
+            let mut s = s.clone();
+            s.shading.mode = mode;
+            render::prepare(&s).unwrap()
+        })
+        .collect()
+}
+
+/// The worst error allowed between the renderer and its own pipeline in f64: float32
+/// rounding moves a colour by at most one 8-bit level, and never moves a triangle edge
+/// across a pixel centre (the f64 pipeline snaps to the device's sub-pixel grid).
+#[track_caller]
+fn assert_float32_only(gpu: &RgbImage, f64_pipeline: &RgbImage, what: &str) {
+    let s = reference::compare(gpu, f64_pipeline, None);
+    assert!(
+        s.max_err <= 1.0 / 255.0 && s.over_1 == 0.0,
+        "{what}: the renderer is off its f64 pipeline by more than one level: {s:?}"
+    );
+}
+
 #[test]
-fn probe() {
-    let mut s = scene(SPHERE);
-    let mut prepared = Vec::new();
-    for mode in [ShadingMode::Flat, ShadingMode::Smooth, ShadingMode::Fragment] {
-        s.shading.mode = mode;
-        prepared.push(render::prepare(&s).unwrap());
-    }
-    let refs: Vec<&PreparedScene> = prepared.iter().collect();
-    let (images, bits) = gpu_images(&refs);
-    let exact_objects = reference::analytic_objects(&s, &prepared[0]).unwrap();
-    let exact = reference::render_exact(&prepared[0], &exact_objects);
-    let peak = exact.highlight_peak();
+fn the_gpu_is_its_f64_pipeline_within_one_level_in_every_mode() {
+    let sphere = scene(SPHERE);
+    let mut plane = scene(PLANE);
+    // Mirrored, seen from both sides, with the extras: the winding flip, two-sided lighting
+    // and a spot light with attenuation go through the f64 model too.
+    plane.objects[0].scale.x = -1.3;
+    plane.shading.cull = gouraud::scene::Cull::None;
+    plane.shading.two_sided = true;
+    plane.camera.eye.y = -2.0;
+    plane.lights.push(gouraud::scene::Light {
+        kind: gouraud::scene::LightKind::Spot {
+            cutoff_deg: 40.0,
+            exponent: 2.0,
+        },
+        position: glam::DVec3::new(0.0, -1.5, 0.5),
+        direction: glam::DVec3::NEG_Y,
+        space: gouraud::scene::LightSpace::World,
+        color: glam::DVec3::new(0.3, 0.6, 0.9),
+        attenuation: glam::DVec3::new(1.0, 0.2, 0.1),
+    });
+    let mut prepared = prepare_modes(&sphere);
+    prepared.extend(prepare_modes(&plane));
+    assert!(prepared[5].plan.variant.extended && prepared[5].plan.variant.per_fragment);
+    let (images, bits) = gpu_images(&prepared.iter().collect::<Vec<_>>());
     for (p, img) in prepared.iter().zip(&images) {
-        let f64img = reference::render_f64(p, RasterOptions { subpixel_bits: Some(bits) });
-        let s32 = reference::compare(img, &f64img.to_rgb8(), peak);
-        let disc = reference::compare(&f64img.to_rgb8(), &exact.to_rgb8(), peak);
-        let total = reference::compare(img, &exact.to_rgb8(), peak);
-        eprintln!("{:?}\n  f32 {s32:?}\n  disc {disc:?}\n  total {total:?}", p.plan.variant);
+        let f64_image = reference::render_f64(
+            p,
+            RasterOptions {
+                subpixel_bits: Some(bits),
+            },
+        );
+        assert_float32_only(img, &f64_image.to_rgb8(), &p.plan.variant_name());
+        // Not an empty picture compared with an empty picture.
+        let covered = f64_image.covered.iter().filter(|c| **c).count();
+        assert!(covered > 1000, "{}: {covered} pixels", p.plan.variant_name());
     }
+}
+
+#[test]
+fn the_exact_sphere_is_the_formula_worked_at_each_pixel() {
+    // Orthographic camera straight down -z at the unit sphere, Lambert only, the light
+    // 1e6 away on the axis: at a pixel whose centre is (u, v) in the view, the sphere is hit
+    // at z = sqrt(1 - u^2 - v^2), N = (u, v, z), and the colour is kd * z (L = +z to 1e-12).
+    let s = scene(
+        r#"
+[output]
+width = 40
+height = 40
+[camera]
+eye = [0.0, 0.0, 5.0]
+target = [0.0, 0.0, 0.0]
+projection = "orthographic"
+ortho_height = 2.5
+[shading]
+terms = ["diffuse"]
+[[light]]
+position = [0.0, 0.0, 1e6]
+[[object]]
+shape = "sphere"
+material = { kd = [0.9, 0.6, 0.3] }
+"#,
+    );
+    let p = render::prepare(&s).unwrap();
+    let exact = reference::render_exact(&p, &reference::analytic_objects(&s, &p).unwrap());
+    let image = exact.to_rgb8();
+    let mut inside = 0;
+    for y in 0..40u32 {
+        for x in 0..40u32 {
+            let u = (x as f64 + 0.5) / 40.0 * 2.5 - 1.25;
+            let v = 1.25 - (y as f64 + 0.5) / 40.0 * 2.5;
+            let r2 = u * u + v * v;
+            if r2 > 1.0 {
+                assert_eq!(image.pixel(x, y), [0, 0, 0], "background at ({x}, {y})");
+                continue;
+            }
+            inside += 1;
+            let z = (1.0 - r2).sqrt();
+            let expect = unorm8(glam::DVec3::new(0.9, 0.6, 0.3) * z);
+            assert_close(image.pixel(x, y), expect, 1, &format!("({x}, {y})"));
+        }
+    }
+    // pi r^2 pixels: r = 1 / 2.5 * 40 = 16 pixels.
+    assert!((inside as f64 - std::f64::consts::PI * 256.0).abs() < 30.0, "{inside}");
+}
+
+/// RMSE (full scale) of each mode against the exact sphere at each tessellation.
+fn sphere_errors(levels: &[(u32, u32)]) -> Vec<[reference::ErrorStats; 3]> {
+    let mut base = scene(SPHERE);
+    let mut prepared = Vec::new();
+    for &(stacks, slices) in levels {
+        base.objects[0].geometry = gouraud::scene::Geometry::Sphere { stacks, slices };
+        prepared.extend(prepare_modes(&base));
+    }
+    let (images, _) = gpu_images(&prepared.iter().collect::<Vec<_>>());
+    let objects = reference::analytic_objects(&base, &prepared[0]).unwrap();
+    let exact = reference::render_exact(&prepared[0], &objects);
+    let peak = exact.highlight_peak();
+    assert!(peak.is_some(), "the scene has a highlight");
+    let exact = exact.to_rgb8();
+    images
+        .chunks_exact(3)
+        .map(|modes| std::array::from_fn(|m| reference::compare(&modes[m], &exact, peak)))
+        .collect()
+}
+
+#[test]
+fn error_falls_with_tessellation_and_per_fragment_catches_the_highlight() {
+    let levels = [(8, 16), (32, 64), (128, 256)];
+    let errors = sphere_errors(&levels);
+    for (m, name) in ["flat", "smooth", "fragment"].iter().enumerate() {
+        for k in 1..levels.len() {
+            assert!(
+                errors[k][m].rmse < errors[k - 1][m].rmse,
+                "{name}: RMSE at {:?} ({}) not below {:?} ({})",
+                levels[k],
+                errors[k][m].rmse,
+                levels[k - 1],
+                errors[k - 1][m].rmse
+            );
+        }
+    }
+    for (k, e) in errors.iter().enumerate() {
+        let [flat, smooth, fragment] = e;
+        assert!(
+            fragment.rmse <= smooth.rmse && smooth.rmse < flat.rmse,
+            "at {:?}: flat {} smooth {} fragment {}",
+            levels[k],
+            flat.rmse,
+            smooth.rmse,
+            fragment.rmse
+        );
+    }
+    // Gouraud at 8x16 misses the highlight's peak by far; per fragment it is within 2
+    // levels from 32x64 on.
+    assert!(errors[0][1].peak_err.unwrap() > 16.0 / 255.0, "{:?}", errors[0][1]);
+    assert!(errors[0][2].peak_err.unwrap() < errors[0][1].peak_err.unwrap());
+    assert!(errors[1][2].peak_err.unwrap() <= 2.0 / 255.0, "{:?}", errors[1][2]);
+}
+
+#[test]
+fn per_fragment_shading_of_a_plane_is_exact() {
+    // A plane's geometry and normal are exact at any tessellation, and the perspective-
+    // correct eye position is too, so per-fragment shading is the exact picture up to float32
+    // and the coverage of the plane's own edges; Gouraud on the one-cell plane loses the
+    // highlight, which lies inside a triangle.
+    let s = scene(PLANE);
+    let prepared = prepare_modes(&s);
+    let (images, _) = gpu_images(&prepared.iter().collect::<Vec<_>>());
+    let exact = reference::render_exact(
+        &prepared[0],
+        &reference::analytic_objects(&s, &prepared[0]).unwrap(),
+    );
+    let peak = exact.highlight_peak();
+    let exact = exact.to_rgb8();
+    let fragment = reference::compare(&images[2], &exact, peak);
+    let smooth = reference::compare(&images[1], &exact, peak);
+    assert!(fragment.peak_err.unwrap() <= 1.0 / 255.0, "{fragment:?}");
+    assert!(fragment.max_err <= 1.0 / 255.0, "{fragment:?}");
+    assert!(smooth.peak_err.unwrap() > 32.0 / 255.0, "{smooth:?}");
 }
