@@ -21,6 +21,17 @@ pub struct ErrorStats {
 
 /// `a` against `b` (same size), with the error at pixel `peak` reported apart.
 pub fn compare(a: &RgbImage, b: &RgbImage, peak: Option<(u32, u32)>) -> ErrorStats {
+    compare_where(a, b, peak, None)
+}
+
+/// `compare` over the pixels where `mask` is true only (all of them for None): e.g. those
+/// both pictures cover, which leaves out the silhouette and measures the shading alone.
+pub fn compare_where(
+    a: &RgbImage,
+    b: &RgbImage,
+    peak: Option<(u32, u32)>,
+    mask: Option<&[bool]>,
+) -> ErrorStats {
     assert_eq!(
         (a.width, a.height),
         (b.width, b.height),
@@ -29,7 +40,12 @@ pub fn compare(a: &RgbImage, b: &RgbImage, peak: Option<(u32, u32)>) -> ErrorSta
     let mut sum_sq = 0u64;
     let mut max = 0u8;
     let (mut over_1, mut over_8) = (0usize, 0usize);
-    for (pa, pb) in a.pixels.chunks_exact(3).zip(b.pixels.chunks_exact(3)) {
+    let mut counted = 0usize;
+    for (i, (pa, pb)) in a.pixels.chunks_exact(3).zip(b.pixels.chunks_exact(3)).enumerate() {
+        if mask.is_some_and(|m| !m[i]) {
+            continue;
+        }
+        counted += 1;
         let mut worst = 0u8;
         for c in 0..3 {
             let d = pa[c].abs_diff(pb[c]);
@@ -40,7 +56,7 @@ pub fn compare(a: &RgbImage, b: &RgbImage, peak: Option<(u32, u32)>) -> ErrorSta
         over_1 += usize::from(worst > 1);
         over_8 += usize::from(worst > 8);
     }
-    let pixels = (a.width as usize * a.height as usize).max(1);
+    let pixels = counted.max(1);
     let rmse = (sum_sq as f64 / (3 * pixels) as f64).sqrt() / 255.0;
     let peak_err = peak.map(|(x, y)| {
         let (pa, pb) = (a.pixel(x, y), b.pixel(x, y));
@@ -121,6 +137,10 @@ mod tests {
         assert_eq!(s.peak_err, Some(12.0 / 255.0));
         let same = compare(&a, &a, None);
         assert_eq!((same.rmse, same.psnr), (0.0, f64::INFINITY));
+        // Only the second pixel: off by 12 in one channel of three.
+        let masked = compare_where(&a, &b, None, Some(&[false, true]));
+        assert!((masked.rmse - (144.0 / 3.0f64).sqrt() / 255.0).abs() < 1e-15);
+        assert_eq!((masked.over_1, masked.over_8), (1.0, 1.0));
     }
 
     #[test]

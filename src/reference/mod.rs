@@ -17,7 +17,7 @@ pub mod raster;
 use glam::DVec3;
 
 pub use exact::{AnalyticObject, Surface, analytic_objects, render_exact};
-pub use metrics::{ErrorStats, compare, heat_map};
+pub use metrics::{ErrorStats, compare, compare_where, heat_map};
 pub use raster::{RasterOptions, render_f64};
 
 use crate::render::RgbImage;

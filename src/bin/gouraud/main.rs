@@ -5,6 +5,7 @@
 
 mod explain;
 mod info;
+mod report;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -76,6 +77,10 @@ enum Command {
         #[command(flatten)]
         device: DeviceArgs,
     },
+    /// Error against run time: sweep the tessellation of the scene's spheres and planes
+    /// across flat, smooth and per-fragment shading, and measure each run's time and its
+    /// error against the exact picture (report.md, report.json, plots, heat maps in DIR).
+    Report(report::ReportArgs),
     /// List the Vulkan devices, their drivers, and the features gouraud uses.
     Info {
         #[command(flatten)]
@@ -181,6 +186,7 @@ fn parse_terms(list: &str) -> Result<Terms, Failure> {
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Info { device } => info::print(&gpu_options(&device)).map_err(Failure::from),
+        Command::Report(args) => report::run(args),
         Command::Render {
             scene,
             output,

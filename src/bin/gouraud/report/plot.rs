@@ -1,0 +1,179 @@
+//! The log-log plot of error (RMSE against the exact picture) against run time, one line per
+//! shading mode, one point per tessellation. Text needs a font: plotters' ab_glyph backend
+//! takes one found at run time (GOURAUD_FONT, or a usual system path); without one the plot
+//! is drawn without text and report.md says so.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use super::{MODES, Run};
+use crate::Failure;
+
+const FONT_PATHS: [&str; 5] = [
+    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/TTF/DejaVuSans.ttf",
+    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
+    "/usr/share/fonts/truetype/noto/NotoSans-Regular.ttf",
+];
+
+/// Registers a TrueType font as plotters' "sans-serif"; false when none is found.
+fn register_font() -> bool {
+    let candidates = std::env::var("GOURAUD_FONT")
+        .ok()
+        .into_iter()
+        .chain(FONT_PATHS.iter().map(|s| s.to_string()));
+    for path in candidates {
+        if let Ok(bytes) = std::fs::read(&path) {
+            // plotters keeps the font for the life of the process.
+            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+            if plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok() {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+const COLORS: [RGBColor; 3] = [
+    RGBColor(214, 96, 39),
+    RGBColor(44, 123, 182),
+    RGBColor(26, 152, 80),
+];
+
+fn decade_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
+    if !lo.is_finite() {
+        return (1e-3, 1.0);
+    }
+    (
+        10f64.powf(lo.log10().floor()),
+        10f64.powf(hi.log10().ceil().max(lo.log10().floor() + 1.0)),
+    )
+}
+
+type Panel<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+/// One log-log chart of `metric` against time on `area`.
+fn panel(
+    area: &Panel,
+    runs: &[Run],
+    metric: fn(&Run) -> f64,
+    caption: &str,
+    y_desc: &str,
+    with_text: bool,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let (x0, x1) = decade_range(runs.iter().map(|r| r.time_s));
+    // An error-free run has RMSE 0, which a log axis cannot show: it sits on the floor.
+    let (y0, y1) = decade_range(runs.iter().map(metric));
+    let mut builder = ChartBuilder::on(area);
+    builder.margin(20);
+    if with_text {
+        builder
+            .caption(caption, ("sans-serif", 20))
+            .x_label_area_size(45)
+            .y_label_area_size(70);
+    }
+    let mut chart = builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+    if with_text {
+        chart
+            .configure_mesh()
+            .x_desc("time per frame (s)")
+            .y_desc(y_desc)
+            .label_style(("sans-serif", 15))
+            .draw()?;
+    } else {
+        // Decade grid lines only.
+        let mut x = x0;
+        while x <= x1 * 1.0001 {
+            chart.draw_series(LineSeries::new([(x, y0), (x, y1)], BLACK.mix(0.2)))?;
+            x *= 10.0;
+        }
+        let mut y = y0;
+        while y <= y1 * 1.0001 {
+            chart.draw_series(LineSeries::new([(x0, y), (x1, y)], BLACK.mix(0.2)))?;
+            y *= 10.0;
+        }
+    }
+    for ((_, mode), color) in MODES.iter().zip(COLORS) {
+        let points: Vec<(f64, f64)> = runs
+            .iter()
+            .filter(|r| r.mode == *mode)
+            .map(|r| (r.time_s, metric(r).max(y0)))
+            .collect();
+        let series = chart.draw_series(LineSeries::new(
+            points.clone(),
+            ShapeStyle::from(color).stroke_width(2),
+        ))?;
+        if with_text {
+            series.label(*mode).legend(move |(x, y)| {
+                PathElement::new([(x, y), (x + 20, y)], color.stroke_width(3))
+            });
+        }
+        chart.draw_series(
+            points
+                .iter()
+                .map(|p| Circle::new(*p, 4, ShapeStyle::from(color).filled())),
+        )?;
+    }
+    if with_text {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 16))
+            .draw()?;
+    }
+    Ok(())
+}
+
+/// Draws the plot to `path`: RMSE over the whole picture (left) and over the pixels both
+/// pictures cover (right); Some(note) when it had to leave the text out.
+pub fn error_vs_time(runs: &[Run], path: &Path) -> Result<Option<String>, Failure> {
+    let with_text = register_font();
+    let (w, h) = (1400u32, 600u32);
+    let mut buffer = vec![255u8; (w * h * 3) as usize];
+    let draw = |buffer: &mut [u8]| -> Result<(), Box<dyn std::error::Error>> {
+        let root = BitMapBackend::with_buffer(buffer, (w, h)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let (left, right) = root.split_horizontally(w / 2);
+        panel(
+            &left,
+            runs,
+            |r| r.total.rmse,
+            "whole picture (silhouette included)",
+            "RMSE against the exact picture",
+            with_text,
+        )?;
+        panel(
+            &right,
+            runs,
+            |r| r.interior.rmse,
+            "interior (pixels both pictures cover)",
+            "RMSE of the shading",
+            with_text,
+        )?;
+        root.present()?;
+        Ok(())
+    };
+    draw(&mut buffer).map_err(|e| Failure {
+        error: anyhow::anyhow!("{}: cannot draw the plot: {e}", path.display()),
+        bad_input: false,
+    })?;
+    let image = gouraud::render::RgbImage {
+        width: w,
+        height: h,
+        pixels: buffer,
+    };
+    gouraud::output::write_png(&image, path)?;
+    Ok((!with_text).then(|| {
+        "no font was found, so the plot has no text: left the whole picture, right the \
+         interior; x is time per frame, y is RMSE, both log10 with grid lines at each \
+         decade; orange flat, blue smooth, green fragment; set GOURAUD_FONT to a .ttf file \
+         for labels"
+            .to_string()
+    }))
+}
