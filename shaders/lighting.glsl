@@ -59,6 +59,26 @@ layout(std140, set = 0, binding = 1) uniform ObjectBlock {
 #if LIT
 #include "normalize.glsl"
 
+// A light closer to the point than float32 resolves at their magnitude (2^-21 of the larger
+// coordinate: a few ulps, the rounding of P and of the light's eye position) has a direction
+// that rounding made up: it counts as at the point, straight above the surface (L = N).
+#define AT_POINT 4.76837158203125e-7
+// N.L at most this (2^-20) is grazing: the specular gate [N.L > 0] stays shut, so that the
+// rounding of unit vectors (~1e-7) cannot switch a highlight on and off across a surface
+// that holds the light (the lecture's model jumps there, from ks*(R.V)^n to 0).
+#define GRAZING 9.5367431640625e-7
+
+float max_abs(vec3 v) {
+    return max(max(abs(v.x), abs(v.y)), abs(v.z));
+}
+
+// The unit vector from P towards a light at `light_position`.
+vec3 light_direction(vec3 P, vec3 light_position, vec3 N) {
+    vec3 d = light_position - P;
+    float scale = max(max_abs(light_position), max_abs(P));
+    return (max_abs(d) <= scale * AT_POINT) ? N : safe_normalize(d, N);
+}
+
 // cos^n with cos^0 = 1: pow(0, y) is undefined for y <= 0 in GLSL and is never reached.
 float phong_power(float c, float n) {
     return (n == 0.0) ? 1.0 : ((c > 0.0) ? pow(c, n) : 0.0);
@@ -72,7 +92,7 @@ vec3 light_contribution(vec3 P, vec3 N, vec3 V, Light light) {
         L = light.position.xyz;
     } else {
         vec3 d = light.position.xyz - P;
-        L = safe_normalize(d, N);
+        L = light_direction(P, light.position.xyz, N);
         // |d| without overflow: the largest component times the length of d scaled by it.
         float m = max(max(abs(d.x), abs(d.y)), abs(d.z));
         float dist = (m > 0.0) ? m * length(d / m) : 0.0;
@@ -84,8 +104,8 @@ vec3 light_contribution(vec3 P, vec3 N, vec3 V, Light light) {
         }
     }
 #else
-    // A light exactly at the point has no direction: treat it as straight above the surface.
-    vec3 L = safe_normalize(light.position.xyz - P, N);
+    // A light at the point has no direction: treat it as straight above the surface.
+    vec3 L = light_direction(P, light.position.xyz, N);
 #endif
     float ndl = dot(N, L);
     vec3 c = vec3(0.0);
@@ -93,7 +113,7 @@ vec3 light_contribution(vec3 P, vec3 N, vec3 V, Light light) {
     c += light.color.rgb * object.kd.rgb * max(ndl, 0.0);
 #endif
 #if TERM_SPECULAR
-    if (ndl > 0.0) {
+    if (ndl > GRAZING) {
         float n = object.ks_shininess.w;
 #if EXTENDED
         float cos_alpha;

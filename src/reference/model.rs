@@ -1,7 +1,8 @@
 //! The lecture's model (and gouraud's fixed-function extras) in f64, written from the spec
 //! (docs/scene-format.md, "What a pixel must be") with the same guards as
-//! `shaders/lighting.glsl`: a light exactly at the point lies "straight above" it, R.V is
-//! clamped to [0, 1], and cos^0 = 1.
+//! `shaders/lighting.glsl`: a light at the point (within `AT_POINT` of the coordinates'
+//! magnitude) lies "straight above" it, N.L up to `GRAZING` is grazing (no highlight), R.V
+//! is clamped to [0, 1], and cos^0 = 1.
 
 use glam::DVec3;
 
@@ -22,6 +23,23 @@ pub struct Lighting {
 pub struct Shade {
     pub color: DVec3,
     pub specular: DVec3,
+}
+
+/// A light within this fraction (2^-21) of the larger coordinate magnitude of the point and
+/// the light is at the point: float32 cannot give it a direction (lighting.glsl's AT_POINT).
+pub const AT_POINT: f64 = 4.76837158203125e-7;
+/// N.L at most this (2^-20) keeps the specular gate shut (lighting.glsl's GRAZING).
+pub const GRAZING: f64 = 9.5367431640625e-7;
+
+/// The unit vector from `p` towards a light at `light`; `n` when the light is at the point.
+pub fn light_direction(p: DVec3, light: DVec3, n: DVec3) -> DVec3 {
+    let d = light - p;
+    let scale = light.abs().max_element().max(p.abs().max_element());
+    if d.abs().max_element() <= scale * AT_POINT {
+        n
+    } else {
+        safe_normalize(d, n)
+    }
 }
 
 /// `d / |d|` without overflow or division by zero; `fallback` for a zero or NaN `d`.
@@ -62,7 +80,7 @@ impl Lighting {
                     let k = light.attenuation;
                     let dist = d.length();
                     strength = 1.0 / (k.x + k.y * dist + k.z * dist * dist).max(1e-30);
-                    let l = safe_normalize(d, n);
+                    let l = light_direction(p, light.position, n);
                     if let EyeLightKind::Spot {
                         cos_cutoff,
                         exponent,
@@ -82,7 +100,7 @@ impl Lighting {
             if self.diffuse {
                 out.color += strength * light.color * material.kd * ndl.max(0.0);
             }
-            if self.specular && ndl > 0.0 {
+            if self.specular && ndl > GRAZING {
                 let cos_alpha = if self.options.blinn {
                     n.dot(safe_normalize(l + v, n))
                 } else {
@@ -164,6 +182,10 @@ mod tests {
         assert_eq!(safe_normalize(DVec3::splat(f64::NAN), DVec3::Y), DVec3::Y);
         let big = safe_normalize(DVec3::new(1e300, 1e300, 0.0), DVec3::Y);
         assert!((big.length() - 1.0).abs() < 1e-15);
+        // 1e-7 from a point 3 away: closer than float32 resolves, so at the point.
+        let p = DVec3::new(3.0, 0.0, 0.0);
+        assert_eq!(light_direction(p, p + DVec3::X * 1e-7, DVec3::Y), DVec3::Y);
+        assert_eq!(light_direction(p, p + DVec3::X * 1e-5, DVec3::Y), DVec3::X);
         assert_eq!(unorm8(f64::NAN), 0);
         assert_eq!(unorm8(2.0), 255);
         assert_eq!(unorm8(0.5), 128);
