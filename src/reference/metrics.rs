@@ -96,8 +96,8 @@ pub fn heat_map(a: &RgbImage, b: &RgbImage) -> RgbImage {
             if d == 0 {
                 return [0, 0, 0];
             }
-            // log2(1) = 0 .. log2(255) ~ 8, spread over the ramp's 5 segments.
-            let t = (d as f64).log2() / 8.0 * (ramp.len() - 1) as f64;
+            // log2(1) = 0 .. log2(255), spread over the ramp's 5 segments.
+            let t = (d as f64).log2() / 255f64.log2() * (ramp.len() - 1) as f64;
             let i = (t.floor() as usize).min(ramp.len() - 2);
             let f = (t - i as f64).clamp(0.0, 1.0);
             let c: [f64; 3] = std::array::from_fn(|k| ramp[i][k] + (ramp[i + 1][k] - ramp[i][k]) * f);
