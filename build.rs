@@ -207,9 +207,9 @@ fn compile(
     }
     let text = &source.text;
     let where_ = |loc: Option<naga::SourceLocation>| source.locate(loc, &shown);
-    let variant = defines
-        .iter()
-        .map(|(k, v)| format!("{k}={v}"))
+    // The compiled file too: an error in an included file names the shader it broke.
+    let variant = std::iter::once(format!("of {name}:"))
+        .chain(defines.iter().map(|(k, v)| format!("{k}={v}")))
         .collect::<Vec<_>>()
         .join(" ");
     let module = naga::front::glsl::Frontend::default()

@@ -84,6 +84,30 @@ float phong_power(float c, float n) {
     return (n == 0.0) ? 1.0 : ((c > 0.0) ? pow(c, n) : 0.0);
 }
 
+// The specular cos^n given x = 1 - cos rather than cos: a high exponent lives where cos is
+// within 1e-5 of 1, which float32 resolves only in steps of 6e-8 (so cos^1e6 would be off by
+// ~6%); x itself keeps full precision. cos^0 = 1; cos <= 0 (x >= 1) gives 0, as R.V clamped
+// to [0, 1] does; log(1 - x) by its series where x is small, so that 1 - x is never formed.
+float specular_power(float x, float n) {
+    if (n == 0.0) {
+        return 1.0;
+    }
+    if (!(x < 1.0)) {
+        return 0.0;
+    }
+    x = max(x, 0.0);
+    float log_c = (x < 0.015625) ? -x * (1.0 + x * (0.5 + x * (0.33333334 + x * 0.25)))
+                                 : log(1.0 - x);
+    return exp(n * log_c);
+}
+
+// 1 - a.b for unit a and b, as |a - b|^2 / 2: no cancellation where they nearly agree, and
+// to first order the angle's own 1 - cos even where rounding left a or b off unit length.
+float one_minus_cos(vec3 a, vec3 b) {
+    vec3 d = a - b;
+    return 0.5 * dot(d, d);
+}
+
 vec3 light_contribution(vec3 P, vec3 N, vec3 V, Light light) {
     float strength = 1.0;
 #if EXTENDED
@@ -115,19 +139,20 @@ vec3 light_contribution(vec3 P, vec3 N, vec3 V, Light light) {
 #if TERM_SPECULAR
     if (ndl > GRAZING) {
         float n = object.ks_shininess.w;
+        // 1 - cos(alpha), alpha the angle of R to V (Phong: R = 2N(N.L) - L, the lecture's)
+        // or of N to H (Blinn: H = normalize(L + V)); clamped as R.V to [0, 1] is.
 #if EXTENDED
-        float cos_alpha;
+        float x;
         if (frame.options.x != 0u) {
-            cos_alpha = clamp(dot(N, safe_normalize(L + V, N)), 0.0, 1.0);
+            x = one_minus_cos(N, safe_normalize(L + V, N));
         } else {
-            cos_alpha = clamp(dot(2.0 * N * ndl - L, V), 0.0, 1.0);
+            x = one_minus_cos(2.0 * N * ndl - L, V);
         }
 #else
         vec3 R = 2.0 * N * ndl - L;
-        // R.V <= 1 exactly; rounding may overshoot, and x^1e6 would magnify it.
-        float cos_alpha = clamp(dot(R, V), 0.0, 1.0);
+        float x = one_minus_cos(R, V);
 #endif
-        c += light.color.rgb * object.ks_shininess.rgb * phong_power(cos_alpha, n);
+        c += light.color.rgb * object.ks_shininess.rgb * specular_power(x, n);
     }
 #endif
     return c * strength;

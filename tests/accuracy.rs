@@ -258,3 +258,106 @@ fn per_fragment_shading_of_a_plane_is_exact() {
     assert!(fragment.max_err <= 1.0 / 255.0, "{fragment:?}");
     assert!(smooth.peak_err.unwrap() > 32.0 / 255.0, "{smooth:?}");
 }
+
+/// The value after `"key": ` in a line of report.json (its first occurrence).
+fn json_field<'a>(line: &'a str, key: &str) -> &'a str {
+    let start = line
+        .find(&format!("\"{key}\": "))
+        .unwrap_or_else(|| panic!("no {key} in {line}"))
+        + key.len()
+        + 4;
+    let rest = &line[start..];
+    let end = rest.find([',', '}']).unwrap_or(rest.len());
+    rest[..end].trim().trim_matches('"')
+}
+
+#[test]
+fn the_report_sweeps_every_mode_and_writes_its_files() {
+    let dir = write_scene(
+        r#"
+[output]
+width = 512
+height = 512
+[camera]
+eye = [0.0, 1.5, 3.0]
+target = [0.0, 0.0, 0.0]
+[[light]]
+position = [1.0, 2.0, 2.0]
+[[object]]
+shape = "sphere"
+translate = [0.0, 0.5, 0.0]
+material = { ks = [0.5, 0.5, 0.5], shininess = 20.0 }
+[[object]]
+shape = "plane"
+scale = [2.0, 1.0, 2.0]
+material = { ks = [0.5, 0.5, 0.5], shininess = 20.0 }
+"#,
+        &[],
+    );
+    let out = dir.dir.path().join("report");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_gouraud"))
+        .args(["report", "--quick", "--width", "48", "--height", "40", "--frames", "2"])
+        .arg(&dir.scene)
+        .arg("--out")
+        .arg(&out)
+        .env("GOURAUD_VALIDATION", "1")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+
+    let json = std::fs::read_to_string(out.join("report.json")).unwrap();
+    let records: Vec<&str> = json
+        .lines()
+        .filter(|l| l.trim_start().starts_with("{\"mode\""))
+        .collect();
+    // --quick: 5 levels (spheres 4x8 .. 64x128, planes 1x1 .. 16x16) x 3 modes.
+    assert_eq!(records.len(), 15, "{json}");
+    for mode in ["flat", "smooth", "fragment"] {
+        let rmse: Vec<f64> = records
+            .iter()
+            .filter(|r| json_field(r, "mode") == mode)
+            .map(|r| json_field(r, "rmse").parse().unwrap())
+            .collect();
+        assert_eq!(rmse.len(), 5);
+        assert!(
+            rmse[4] < rmse[0],
+            "{mode}: the finest tessellation is no better: {rmse:?}"
+        );
+    }
+    for r in &records {
+        let time: f64 = json_field(r, "time_s").parse().unwrap();
+        assert!(time > 0.0 && time < 10.0, "{r}");
+        for key in ["heat_map", "image"] {
+            let png = out.join(json_field(r, key));
+            let img = image::open(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
+            assert_eq!((img.width(), img.height()), (48, 40));
+        }
+    }
+    assert!(records[14].contains("\"tessellation\": \"sphere 64x128, plane 16x16\""));
+    let plot = image::open(out.join("error_vs_time.png")).unwrap();
+    assert!(plot.width() > 500);
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    for part in ["## flat", "## smooth", "## fragment", "## The better buy", "| sphere 4x8, plane 1x1 |"] {
+        assert!(md.contains(part), "report.md lacks {part}");
+    }
+}
+
+#[test]
+fn the_report_refuses_a_scene_without_an_exact_reference() {
+    let dir = write_scene("[[object]]\nshape = \"cube\"\n", &[]);
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_gouraud"))
+        .args(["report", "--quick"])
+        .arg(&dir.scene)
+        .arg("--out")
+        .arg(dir.dir.path().join("out"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("scene.toml") && stderr.contains("object[0] is a cube"),
+        "{stderr}"
+    );
+    assert!(!dir.dir.path().join("out").exists(), "nothing written on bad input");
+}

@@ -158,6 +158,7 @@ fn shininess_from_0_to_1e6() {
         ("shininess-1", EXACT),
         ("shininess-1e4", EXACT),
         ("shininess-1e6", EXACT),
+        ("shininess-1e6-closeup", EXACT),
     ]);
 }
 

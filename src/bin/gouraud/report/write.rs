@@ -257,9 +257,10 @@ pub fn markdown(
     }
     let _ = writeln!(
         out,
-        "\nThe error floor of every mode is the silhouette: a tessellated sphere is inscribed in \
-         the true one, so a ring of pixels is background in one picture and surface in the \
-         other; it shrinks with the tessellation, whatever the shading."
+        "\nThe error floor of every mode on a sphere is its silhouette: the tessellated sphere \
+         is inscribed in the true one, so a ring of pixels is background in one picture and \
+         surface in the other; it shrinks with the tessellation, whatever the shading (the \
+         interior columns leave it out). A plane's outline is exact at any tessellation."
     );
     write_atomic(path, out.as_bytes())
 }
