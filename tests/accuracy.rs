@@ -52,7 +52,6 @@ fn gpu_images(prepared: &[&PreparedScene]) -> (Vec<RgbImage>, u32) {
     (images, bits)
 }
 
-
 const PLANE: &str = r#"
 [output]
 width = 80
@@ -75,14 +74,18 @@ material = { ka = [0.1, 0.1, 0.1], kd = [0.4, 0.5, 0.6], ks = [0.8, 0.8, 0.8], s
 "#;
 
 fn prepare_modes(s: &Scene) -> Vec<PreparedScene> {
-    [ShadingMode::Flat, ShadingMode::Smooth, ShadingMode::Fragment]
-        .into_iter()
-        .map(|mode| {
-            let mut s = s.clone();
-            s.shading.mode = mode;
-            render::prepare(&s).unwrap()
-        })
-        .collect()
+    [
+        ShadingMode::Flat,
+        ShadingMode::Smooth,
+        ShadingMode::Fragment,
+    ]
+    .into_iter()
+    .map(|mode| {
+        let mut s = s.clone();
+        s.shading.mode = mode;
+        render::prepare(&s).unwrap()
+    })
+    .collect()
 }
 
 /// The worst error allowed between the renderer and its own pipeline in f64: float32
@@ -132,7 +135,11 @@ fn the_gpu_is_its_f64_pipeline_within_one_level_in_every_mode() {
         assert_float32_only(img, &f64_image.to_rgb8(), &p.plan.variant_name());
         // Not an empty picture compared with an empty picture.
         let covered = f64_image.covered.iter().filter(|c| **c).count();
-        assert!(covered > 1000, "{}: {covered} pixels", p.plan.variant_name());
+        assert!(
+            covered > 1000,
+            "{}: {covered} pixels",
+            p.plan.variant_name()
+        );
     }
 }
 
@@ -180,7 +187,10 @@ material = { kd = [0.9, 0.6, 0.3] }
         }
     }
     // pi r^2 pixels: r = 1 / 2.5 * 40 = 16 pixels.
-    assert!((inside as f64 - std::f64::consts::PI * 256.0).abs() < 30.0, "{inside}");
+    assert!(
+        (inside as f64 - std::f64::consts::PI * 256.0).abs() < 30.0,
+        "{inside}"
+    );
 }
 
 /// RMSE (full scale) of each mode against the exact sphere at each tessellation.
@@ -232,9 +242,17 @@ fn error_falls_with_tessellation_and_per_fragment_catches_the_highlight() {
     }
     // Gouraud at 8x16 misses the highlight's peak by far; per fragment it is within 2
     // levels from 32x64 on.
-    assert!(errors[0][1].peak_err.unwrap() > 16.0 / 255.0, "{:?}", errors[0][1]);
+    assert!(
+        errors[0][1].peak_err.unwrap() > 16.0 / 255.0,
+        "{:?}",
+        errors[0][1]
+    );
     assert!(errors[0][2].peak_err.unwrap() < errors[0][1].peak_err.unwrap());
-    assert!(errors[1][2].peak_err.unwrap() <= 2.0 / 255.0, "{:?}", errors[1][2]);
+    assert!(
+        errors[1][2].peak_err.unwrap() <= 2.0 / 255.0,
+        "{:?}",
+        errors[1][2]
+    );
 }
 
 #[test]
@@ -296,7 +314,9 @@ material = { ks = [0.5, 0.5, 0.5], shininess = 20.0 }
     );
     let out = dir.dir.path().join("report");
     let run = std::process::Command::new(env!("CARGO_BIN_EXE_gouraud"))
-        .args(["report", "--quick", "--width", "48", "--height", "40", "--frames", "2"])
+        .args([
+            "report", "--quick", "--width", "48", "--height", "40", "--frames", "2",
+        ])
         .arg(&dir.scene)
         .arg("--out")
         .arg(&out)
@@ -338,7 +358,13 @@ material = { ks = [0.5, 0.5, 0.5], shininess = 20.0 }
     let plot = image::open(out.join("error_vs_time.png")).unwrap();
     assert!(plot.width() > 500);
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    for part in ["## flat", "## smooth", "## fragment", "## The better buy", "| sphere 4x8, plane 1x1 |"] {
+    for part in [
+        "## flat",
+        "## smooth",
+        "## fragment",
+        "## The better buy",
+        "| sphere 4x8, plane 1x1 |",
+    ] {
         assert!(md.contains(part), "report.md lacks {part}");
     }
 }
@@ -359,5 +385,8 @@ fn the_report_refuses_a_scene_without_an_exact_reference() {
         stderr.contains("scene.toml") && stderr.contains("object[0] is a cube"),
         "{stderr}"
     );
-    assert!(!dir.dir.path().join("out").exists(), "nothing written on bad input");
+    assert!(
+        !dir.dir.path().join("out").exists(),
+        "nothing written on bad input"
+    );
 }

@@ -62,7 +62,10 @@ fn render_float(gpu: &Arc<Gpu>, prepared: &PreparedScene, what: &str) -> RgbImag
         .unwrap_or_else(|e| panic!("{what}: {e}"));
     renderer.render_frame().unwrap();
     let texels = renderer.read_rgba_f32().unwrap();
-    let bad = texels.iter().filter(|t| t.iter().any(|c| !c.is_finite())).count();
+    let bad = texels
+        .iter()
+        .filter(|t| t.iter().any(|c| !c.is_finite()))
+        .count();
     assert_eq!(bad, 0, "{what}: {bad} pixels are NaN or infinite");
     RgbImage {
         width: prepared.width,
@@ -115,7 +118,11 @@ fn check_cases(cases: &[(&str, Bound)]) {
     let mut failures = Vec::new();
     for &(name, bound) in cases {
         let scene = Scene::from_file(&file(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
-        for mode in [ShadingMode::Flat, ShadingMode::Smooth, ShadingMode::Fragment] {
+        for mode in [
+            ShadingMode::Flat,
+            ShadingMode::Smooth,
+            ShadingMode::Fragment,
+        ] {
             let mut s = scene.clone();
             s.shading.mode = mode;
             let what = format!("{name} ({mode:?})");
@@ -239,14 +246,32 @@ fn hand_worked_pixels_of_the_extreme_scenes() {
     let mut scene = Scene::from_file(&file("depth-near-1e-5-far-1e5")).unwrap();
     scene.shading.mode = ShadingMode::Fragment;
     let depth = render_unorm(&scene);
-    assert_close(depth.pixel(32, 32), [219, 0, 0], 1, "the nearer plane at the centre");
+    assert_close(
+        depth.pixel(32, 32),
+        [219, 0, 0],
+        1,
+        "the nearer plane at the centre",
+    );
     // Beyond the red plane's right edge (x > 150 at 1000 away: 0.15 of the 0.577 half
     // width, pixel 32 + 32 * 0.26 = 40.3), the green plane shows.
     let g = depth.pixel(50, 32);
-    assert!(g[1] > 100 && g[0] == 0, "the farther plane beside it: {g:?}");
+    assert!(
+        g[1] > 100 && g[0] == 0,
+        "the farther plane beside it: {g:?}"
+    );
     // The tiny sphere (1e-3 away) and the far one (5e4 away) are drawn too.
-    assert!(depth.pixels.chunks_exact(3).any(|p| p[2] > 100 && p[0] == 0));
-    assert!(depth.pixels.chunks_exact(3).any(|p| p[0] > 100 && p[1] > 100));
+    assert!(
+        depth
+            .pixels
+            .chunks_exact(3)
+            .any(|p| p[2] > 100 && p[0] == 0)
+    );
+    assert!(
+        depth
+            .pixels
+            .chunks_exact(3)
+            .any(|p| p[0] > 100 && p[1] > 100)
+    );
 
     // A light inside the sphere: every visible face turns away from it, so ambient only:
     // 0.3 * (0.5, 0.6, 0.7) = (0.15, 0.18, 0.21) -> (38, 46, 54).
@@ -314,6 +339,9 @@ fn zero_and_nan_normals_in_a_file_become_finite_unit_normals() {
     assert!(!normals.is_empty());
     for n in normals {
         let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-        assert!(n.iter().all(|c| c.is_finite()) && (len - 1.0).abs() < 1e-5, "{n:?}");
+        assert!(
+            n.iter().all(|c| c.is_finite()) && (len - 1.0).abs() < 1e-5,
+            "{n:?}"
+        );
     }
 }

@@ -54,7 +54,7 @@ pub fn analytic_objects(
                 }
             };
             let det = DMat3::from_mat4(object.model_view).determinant();
-            if !(det.abs() > 0.0) || !det.is_finite() {
+            if det == 0.0 || !det.is_finite() {
                 return Err(ReferenceError::NotAnalytic(format!(
                     "object[{index}]: its transform is singular (a zero scale)"
                 )));
@@ -85,7 +85,7 @@ struct Hit {
 /// Roots of a t^2 + 2 b t + c = 0 in increasing order, computed without cancellation.
 fn quadratic(a: f64, b: f64, c: f64) -> Option<(f64, f64)> {
     let disc = b * b - a * c;
-    if !(disc >= 0.0) || a == 0.0 {
+    if disc.is_nan() || disc < 0.0 || a == 0.0 {
         return None;
     }
     let q = -(b + b.signum() * disc.sqrt());

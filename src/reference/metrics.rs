@@ -41,7 +41,12 @@ pub fn compare_where(
     let mut max = 0u8;
     let (mut over_1, mut over_8) = (0usize, 0usize);
     let mut counted = 0usize;
-    for (i, (pa, pb)) in a.pixels.chunks_exact(3).zip(b.pixels.chunks_exact(3)).enumerate() {
+    for (i, (pa, pb)) in a
+        .pixels
+        .chunks_exact(3)
+        .zip(b.pixels.chunks_exact(3))
+        .enumerate()
+    {
         if mask.is_some_and(|m| !m[i]) {
             continue;
         }
@@ -100,7 +105,8 @@ pub fn heat_map(a: &RgbImage, b: &RgbImage) -> RgbImage {
             let t = (d as f64).log2() / 255f64.log2() * (ramp.len() - 1) as f64;
             let i = (t.floor() as usize).min(ramp.len() - 2);
             let f = (t - i as f64).clamp(0.0, 1.0);
-            let c: [f64; 3] = std::array::from_fn(|k| ramp[i][k] + (ramp[i + 1][k] - ramp[i][k]) * f);
+            let c: [f64; 3] =
+                std::array::from_fn(|k| ramp[i][k] + (ramp[i + 1][k] - ramp[i][k]) * f);
             c.map(|x| (x * 255.0).round() as u8)
         })
         .collect();

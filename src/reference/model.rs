@@ -45,7 +45,7 @@ pub fn light_direction(p: DVec3, light: DVec3, n: DVec3) -> DVec3 {
 /// `d / |d|` without overflow or division by zero; `fallback` for a zero or NaN `d`.
 pub fn safe_normalize(d: DVec3, fallback: DVec3) -> DVec3 {
     let m = d.abs().max_element();
-    if !(m > 0.0) || !m.is_finite() {
+    if m.is_nan() || m <= 0.0 || !m.is_finite() {
         return fallback;
     }
     let s = d / m;

@@ -67,12 +67,7 @@ impl VertexShader<'_> {
         let p = p4.truncate();
         let clip = self.prepared.projection * p4;
         let n = normal
-            .map(|n| {
-                safe_normalize(
-                    self.normal_matrix * DVec3::from(n.map(f64::from)),
-                    DVec3::Z,
-                )
-            })
+            .map(|n| safe_normalize(self.normal_matrix * DVec3::from(n.map(f64::from)), DVec3::Z))
             .unwrap_or(DVec3::Z);
         if v.per_fragment {
             return ClipVertex { clip, a: p, b: n };
@@ -133,7 +128,8 @@ pub fn render_f64(prepared: &PreparedScene, options: RasterOptions) -> Reference
                     DVec3::ZERO
                 },
             };
-            let range = group.first_index as usize..(group.first_index + group.index_count) as usize;
+            let range =
+                group.first_index as usize..(group.first_index + group.index_count) as usize;
             for tri in mesh.indices[range].chunks_exact(3) {
                 let (mut a, mut b, c) = (tri[0], tri[1], tri[2]);
                 if object.mirrored {
@@ -142,10 +138,7 @@ pub fn render_f64(prepared: &PreparedScene, options: RasterOptions) -> Reference
                 let mut corner = |i: u32| {
                     let i = i as usize;
                     *cache[i].get_or_insert_with(|| {
-                        shader.run(
-                            mesh.positions[i],
-                            mesh.normals.as_ref().map(|n| n[i]),
-                        )
+                        shader.run(mesh.positions[i], mesh.normals.as_ref().map(|n| n[i]))
                     })
                 };
                 let vertices = [corner(a), corner(b), corner(c)];
@@ -156,7 +149,7 @@ pub fn render_f64(prepared: &PreparedScene, options: RasterOptions) -> Reference
                     raster.triangle(&piece, |x, y, front, z, attr| {
                         let i = (y * w + x) as usize;
                         // Reverse-Z: GREATER passes, against a clear of 0.
-                        if !(z > depth[i]) {
+                        if z.is_nan() || z <= depth[i] {
                             return;
                         }
                         depth[i] = z;
@@ -231,7 +224,7 @@ impl Raster {
         let mut screen = [[0.0f64; 3]; 3];
         for (s, v) in screen.iter_mut().zip(tri) {
             let c = v.clip;
-            if !(c.w > 0.0) {
+            if c.w.is_nan() || c.w <= 0.0 {
                 return;
             }
             let mut x = (c.x / c.w + 1.0) * 0.5 * w;

@@ -123,7 +123,9 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
     }
     let frames = args.frames.unwrap_or(if args.quick { 5 } else { 15 });
     if frames == 0 {
-        return Err(bad_input("--frames 0: at least one frame is timed".to_string()));
+        return Err(bad_input(
+            "--frames 0: at least one frame is timed".to_string(),
+        ));
     }
     scene.output.width = width;
     scene.output.height = height;
@@ -192,8 +194,11 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
     let mut runs = Vec::new();
     let mut images = vec![(args.out.join("exact.png"), exact_rgb.clone())];
     for level in 0..levels {
-        let (tessellated, tessellation) =
-            tessellate(&scene, level.min(sphere_levels - 1), level.min(plane_levels - 1));
+        let (tessellated, tessellation) = tessellate(
+            &scene,
+            level.min(sphere_levels - 1),
+            level.min(plane_levels - 1),
+        );
         for (mode, name) in MODES {
             progress.set_message(format!("{name}, {tessellation}"));
             let mut s = tessellated.clone();
@@ -219,7 +224,11 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
                 level,
                 tessellation: tessellation.clone(),
                 triangles: prepared.triangle_count(),
-                vertices: prepared.objects.iter().map(|o| o.mesh.positions.len()).sum(),
+                vertices: prepared
+                    .objects
+                    .iter()
+                    .map(|o| o.mesh.positions.len())
+                    .sum(),
                 time_s: times.gpu.unwrap_or(times.wall),
                 gpu_time_s: times.gpu,
                 wall_time_s: times.wall,
@@ -250,7 +259,12 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
 
     let plot_note = plot::error_vs_time(&runs, &args.out.join("error_vs_time.png"))?;
     write::json(&setup, &runs, &args.out.join("report.json"))?;
-    write::markdown(&setup, &runs, plot_note.as_deref(), &args.out.join("report.md"))?;
+    write::markdown(
+        &setup,
+        &runs,
+        plot_note.as_deref(),
+        &args.out.join("report.md"),
+    )?;
     eprintln!(
         "gouraud: report of {} ({} runs, {}x{}) in {} ({:.0} s)",
         setup.scene,
@@ -353,7 +367,6 @@ fn render_timed(
         },
     ))
 }
-
 
 /// Writes `bytes` to `path` through a temporary file renamed over it.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {

@@ -92,7 +92,10 @@ pub fn json(setup: &Setup, runs: &[Run], path: &Path) -> Result<(), Failure> {
             num(r.total.psnr),
             num(r.total.over_1),
             num(r.total.over_8),
-            r.total.peak_err.map(num).unwrap_or_else(|| "null".to_string()),
+            r.total
+                .peak_err
+                .map(num)
+                .unwrap_or_else(|| "null".to_string()),
             stats_json(&r.interior),
             stats_json(&r.discretisation),
             stats_json(&r.float32),
@@ -122,8 +125,16 @@ fn pct(x: f64) -> String {
     format!("{:.2}", x * 100.0)
 }
 
+/// An error target: its name, the measure, the bound.
+type Target = (&'static str, fn(&Run) -> f64, f64);
+
 /// The cheapest run of `mode` (by time) whose `metric` is at most `target`.
-fn cheapest<'a>(runs: &'a [Run], mode: &str, metric: fn(&Run) -> f64, target: f64) -> Option<&'a Run> {
+fn cheapest<'a>(
+    runs: &'a [Run],
+    mode: &str,
+    metric: fn(&Run) -> f64,
+    target: f64,
+) -> Option<&'a Run> {
     runs.iter()
         .filter(|r| r.mode == mode && metric(r) <= target)
         .min_by(|a, b| a.time_s.total_cmp(&b.time_s))
@@ -201,7 +212,10 @@ pub fn markdown(
                 psnr(r.total.psnr),
                 pct(r.total.over_1),
                 pct(r.total.over_8),
-                r.total.peak_err.map(levels).unwrap_or_else(|| "-".to_string()),
+                r.total
+                    .peak_err
+                    .map(levels)
+                    .unwrap_or_else(|| "-".to_string()),
                 r.interior.rmse,
                 levels(r.interior.max_err),
                 r.discretisation.rmse,
@@ -221,7 +235,7 @@ pub fn markdown(
     );
     let _ = writeln!(out, "| target | flat | smooth | fragment | best |");
     let _ = writeln!(out, "|---|---|---|---|---|");
-    let targets: [(&str, fn(&Run) -> f64, f64); 9] = [
+    let targets: [Target; 9] = [
         ("RMSE <= 0.02", |r| r.total.rmse, 0.02),
         ("RMSE <= 0.01", |r| r.total.rmse, 0.01),
         ("RMSE <= 0.005", |r| r.total.rmse, 0.005),
@@ -229,8 +243,16 @@ pub fn markdown(
         ("RMSE <= 0.001", |r| r.total.rmse, 0.001),
         ("interior RMSE <= 0.005", |r| r.interior.rmse, 0.005),
         ("interior RMSE <= 0.001", |r| r.interior.rmse, 0.001),
-        ("peak <= 8 levels", |r| r.total.peak_err.unwrap_or(0.0), 8.0 / 255.0),
-        ("peak <= 1 level", |r| r.total.peak_err.unwrap_or(0.0), 1.0 / 255.0),
+        (
+            "peak <= 8 levels",
+            |r| r.total.peak_err.unwrap_or(0.0),
+            8.0 / 255.0,
+        ),
+        (
+            "peak <= 1 level",
+            |r| r.total.peak_err.unwrap_or(0.0),
+            1.0 / 255.0,
+        ),
     ];
     for (name, metric, target) in targets {
         let cells: Vec<Option<&Run>> = MODES
