@@ -65,7 +65,8 @@ pub fn gl_to_vulkan_clip() -> DMat4 {
 /// `gl_to_vulkan_clip() * gl_projection(camera, aspect)`, written out so that the depth
 /// row has no cancellation: for a perspective camera z_clip = n (z + f) / (f - n) and
 /// w = -z, so depth = z_clip / w is n / |z| to within n / f, carried with full relative
-/// precision by w (f32 keeps it, where 1 - n / |z| would round to 1 at |z| ~ 1e-5 * 2^24 n).
+/// precision by w (f32 keeps it, where standard depth, 1 - n / |z|, rounds to 1 beyond
+/// |z| = 2^25 n).
 pub fn vulkan_projection(camera: &Camera, aspect: f64) -> DMat4 {
     let (n, f) = (camera.near, camera.far);
     match camera.projection {
