@@ -104,11 +104,12 @@ fn assert_float32_only(gpu: &RgbImage, f64_pipeline: &RgbImage, what: &str) {
 fn the_gpu_is_its_f64_pipeline_within_one_level_in_every_mode() {
     let sphere = scene(SPHERE);
     let mut plane = scene(PLANE);
-    // Mirrored, seen from both sides, with the extras: the winding flip, two-sided lighting
-    // and a spot light with attenuation go through the f64 model too.
+    // Mirrored, seen from both sides, with the extras: the winding flip, two-sided lighting,
+    // Blinn's half vector and a spot light with attenuation go through the f64 model too.
     plane.objects[0].scale.x = -1.3;
     plane.shading.cull = gouraud::scene::Cull::None;
     plane.shading.two_sided = true;
+    plane.shading.specular = gouraud::scene::SpecularModel::Blinn;
     plane.camera.eye.y = -2.0;
     plane.lights.push(gouraud::scene::Light {
         kind: gouraud::scene::LightKind::Spot {
