@@ -8,6 +8,7 @@ mod memory;
 mod pipeline;
 mod swapchain;
 mod target;
+mod timestamps;
 
 use ash::vk;
 
@@ -16,10 +17,12 @@ pub use device::{DeviceInfo, Gpu, GpuOptions, enumerate_devices};
 pub use instance::{Instance, ValidationLog};
 pub use memory::{Buffer, Image, subresource_range};
 pub use pipeline::{
-    ColorUse, DescriptorSet, Framebuffer, Pipeline, PipelineLayout, RasterState, RenderPass,
+    ColorUse, DEPTH_CLEAR, DEPTH_COMPARE, DescriptorSet, Framebuffer, Pipeline, PipelineLayout,
+    RasterState, RenderPass,
 };
 pub use swapchain::{Acquired, FRAMES_IN_FLIGHT, Semaphore, Surface, Swapchain};
 pub use target::{ColorFormat, OffscreenTarget};
+pub use timestamps::TimestampQueries;
 
 /// What can go wrong in the backend.
 #[derive(Debug, thiserror::Error)]
