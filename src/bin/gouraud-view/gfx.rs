@@ -310,8 +310,9 @@ fn record_pass(
             },
         },
         vk::ClearValue {
+            // The depth convention (reverse-Z) is the pipelines': one definition in vk.
             depth_stencil: vk::ClearDepthStencilValue {
-                depth: 1.0,
+                depth: gouraud::vk::DEPTH_CLEAR,
                 stencil: 0,
             },
         },

@@ -29,7 +29,11 @@ pub const MOUSE: &[(&str, &str)] = &[
 
 /// (keys as printed, description, action).
 pub const KEYS: &[(&str, &str, Action)] = &[
-    ("f", "flat / smooth (Gouraud) shading", Action::ToggleMode),
+    (
+        "f",
+        "shading: smooth (Gouraud) -> flat -> per-fragment",
+        Action::ToggleMode,
+    ),
     ("n", "normals: face -> vertex -> file", Action::CycleNormals),
     ("1", "ambient term on/off", Action::ToggleTerm(0)),
     ("2", "diffuse (Lambert) term on/off", Action::ToggleTerm(1)),

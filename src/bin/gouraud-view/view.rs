@@ -96,9 +96,11 @@ impl View {
 
     pub fn toggle_mode(&mut self) {
         let s = &mut self.scene.shading;
+        // smooth -> flat -> per-fragment -> smooth: one key walks the lecture's comparison.
         s.mode = match s.mode {
-            ShadingMode::Flat => ShadingMode::Smooth,
             ShadingMode::Smooth => ShadingMode::Flat,
+            ShadingMode::Flat => ShadingMode::Fragment,
+            ShadingMode::Fragment => ShadingMode::Smooth,
         };
     }
 
@@ -193,6 +195,7 @@ impl View {
         let mode = match s.mode {
             ShadingMode::Flat => "flat",
             ShadingMode::Smooth => "smooth",
+            ShadingMode::Fragment => "per-fragment",
         };
         let normals = match s.normals {
             NormalSource::Face => "face normals",
