@@ -70,50 +70,12 @@ impl Renderer {
             q.record_reset(cmd);
             q.record_write(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, 0);
         }
-        let extent = self.target.extent;
-        let clear = [
-            vk::ClearValue {
-                color: vk::ClearColorValue {
-                    float32: self.background,
-                },
-            },
-            vk::ClearValue {
-                // Cleared to the far plane (reverse-Z: 0), see vk::DEPTH_CLEAR.
-                depth_stencil: vk::ClearDepthStencilValue {
-                    depth: crate::vk::DEPTH_CLEAR,
-                    stencil: 0,
-                },
-            },
-        ];
-        let begin = vk::RenderPassBeginInfo::default()
-            .render_pass(self.target.render_pass.raw)
-            .framebuffer(self.target.framebuffer.raw)
-            .render_area(vk::Rect2D {
-                offset: vk::Offset2D::default(),
-                extent,
-            })
-            .clear_values(&clear);
-        let viewport = vk::Viewport {
-            x: 0.0,
-            y: 0.0,
-            width: extent.width as f32,
-            height: extent.height as f32,
-            min_depth: 0.0,
-            max_depth: 1.0,
-        };
-        // SAFETY: recording into the command context's buffer, which `begin` made ready.
-        unsafe {
-            device.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
-            device.cmd_set_viewport(cmd, 0, &[viewport]);
-            device.cmd_set_scissor(
-                cmd,
-                0,
-                &[vk::Rect2D {
-                    offset: vk::Offset2D::default(),
-                    extent,
-                }],
-            );
-        }
+        self.target.render_pass.record_begin(
+            device,
+            cmd,
+            &self.target.framebuffer,
+            self.background,
+        );
         self.scene.record_draws(cmd, 0);
         // SAFETY: as above.
         unsafe { device.cmd_end_render_pass(cmd) };

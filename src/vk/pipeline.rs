@@ -135,6 +135,58 @@ impl RenderPass {
     }
 }
 
+impl RenderPass {
+    /// Records the start of this pass on `framebuffer`: colour cleared to `background`, depth
+    /// to the far plane (`DEPTH_CLEAR`), and the viewport and scissor set to the whole
+    /// framebuffer (they are dynamic state of every pipeline).
+    pub fn record_begin(
+        &self,
+        device: &ash::Device,
+        cmd: vk::CommandBuffer,
+        framebuffer: &Framebuffer,
+        background: [f32; 4],
+    ) {
+        let extent = framebuffer.extent;
+        let clear = [
+            vk::ClearValue {
+                color: vk::ClearColorValue {
+                    float32: background,
+                },
+            },
+            vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue {
+                    depth: DEPTH_CLEAR,
+                    stencil: 0,
+                },
+            },
+        ];
+        let area = vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent,
+        };
+        let begin = vk::RenderPassBeginInfo::default()
+            .render_pass(self.raw)
+            .framebuffer(framebuffer.raw)
+            .render_area(area)
+            .clear_values(&clear);
+        let viewport = vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: extent.width as f32,
+            height: extent.height as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        // SAFETY: the caller records into a command buffer in the recording state, outside
+        // any render pass; the framebuffer was made for this pass.
+        unsafe {
+            device.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
+            device.cmd_set_viewport(cmd, 0, &[viewport]);
+            device.cmd_set_scissor(cmd, 0, &[area]);
+        }
+    }
+}
+
 impl Drop for RenderPass {
     fn drop(&mut self) {
         // SAFETY: framebuffers and pipelines made with it are owned by values dropped first.

@@ -292,7 +292,7 @@ impl Gfx {
 }
 
 /// Begins the render pass on image `index` (clear to the background, depth to the far
-/// plane) and sets the viewport and scissor to the whole image.
+/// plane) with the viewport and scissor on the whole image.
 fn record_pass(
     device: &ash::Device,
     cmd: vk::CommandBuffer,
@@ -301,45 +301,9 @@ fn record_pass(
     index: u32,
     prepared: &PreparedScene,
 ) {
-    let extent = swapchain.extent;
     let b = prepared.background;
-    let clear = [
-        vk::ClearValue {
-            color: vk::ClearColorValue {
-                float32: [b.x as f32, b.y as f32, b.z as f32, 1.0],
-            },
-        },
-        vk::ClearValue {
-            // The depth convention (reverse-Z) is the pipelines': one definition in vk.
-            depth_stencil: vk::ClearDepthStencilValue {
-                depth: gouraud::vk::DEPTH_CLEAR,
-                stencil: 0,
-            },
-        },
-    ];
-    let area = vk::Rect2D {
-        offset: vk::Offset2D::default(),
-        extent,
-    };
-    let begin = vk::RenderPassBeginInfo::default()
-        .render_pass(render_pass.raw)
-        .framebuffer(swapchain.framebuffer(index).raw)
-        .render_area(area)
-        .clear_values(&clear);
-    let viewport = vk::Viewport {
-        x: 0.0,
-        y: 0.0,
-        width: extent.width as f32,
-        height: extent.height as f32,
-        min_depth: 0.0,
-        max_depth: 1.0,
-    };
-    // SAFETY: recording into a command buffer that `begin` made ready.
-    unsafe {
-        device.cmd_begin_render_pass(cmd, &begin, vk::SubpassContents::INLINE);
-        device.cmd_set_viewport(cmd, 0, &[viewport]);
-        device.cmd_set_scissor(cmd, 0, &[area]);
-    }
+    let background = [b.x as f32, b.y as f32, b.z as f32, 1.0];
+    render_pass.record_begin(device, cmd, swapchain.framebuffer(index), background);
 }
 
 /// Swapchain texels (4 bytes, `format`'s channel order) to RGB8.
