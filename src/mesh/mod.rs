@@ -1,6 +1,7 @@
 //! Meshes: triangles ready for upload, from an OBJ (+MTL) or a generated shape, with the normals
 //! the scene asked for (or none at all when no lit term needs them).
 
+pub mod cache_order;
 mod normals;
 mod obj;
 mod shapes;

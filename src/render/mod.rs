@@ -1,11 +1,13 @@
 //! From a scene to pixels: prepare on the CPU, upload, draw, read back.
 
+pub mod batch;
 mod gpu_scene;
 mod prepare;
 mod renderer;
 
 use std::sync::Arc;
 
+pub use batch::{BatchOptions, BatchRenderer};
 pub use gpu_scene::{Draw, FlatMethod, SceneGpu};
 pub use prepare::{PreparedObject, PreparedScene, prepare};
 pub use renderer::Renderer;

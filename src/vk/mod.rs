@@ -6,6 +6,7 @@ mod device;
 mod instance;
 mod memory;
 mod pipeline;
+mod query;
 mod target;
 
 use ash::vk;
@@ -17,6 +18,7 @@ pub use memory::{Buffer, Image, subresource_range};
 pub use pipeline::{
     ColorUse, DescriptorSet, Framebuffer, Pipeline, PipelineLayout, RasterState, RenderPass,
 };
+pub use query::TimestampQueries;
 pub use target::{ColorFormat, OffscreenTarget};
 
 /// What can go wrong in the backend.

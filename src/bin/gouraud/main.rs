@@ -3,8 +3,10 @@
 //! Exit status: 0 success, 1 a failure of the machine (no device, device lost, cannot write),
 //! 2 bad input (the scene, a mesh, an option).
 
+mod bench;
 mod explain;
 mod info;
+mod turntable;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -46,8 +48,21 @@ enum Command {
         /// The scene file (TOML, docs/scene-format.md).
         scene: Option<PathBuf>,
         /// Output PNG; written atomically (a failed render leaves any existing file as it was).
+        /// With --turntable, a pattern with one frame number: %d or %0Nd (e.g.
+        /// 'frames/%04d.png').
         #[arg(short, long, default_value = "gouraud.png")]
         output: PathBuf,
+        /// Render N frames with the camera orbiting the target about the up axis, frame i at
+        /// i * 360 / N degrees; frames in flight, PNG encoding on other threads.
+        #[arg(long, value_name = "N", conflicts_with = "explain")]
+        turntable: Option<u32>,
+        /// With --turntable: render only frames I, I+N, I+2N, ... (one shard of N).
+        #[arg(long, value_name = "I/N", requires = "turntable")]
+        shard: Option<String>,
+        /// With --turntable: the plain loop (one frame at a time, all triangles, encoding on
+        /// the main thread): the baseline the batch path is measured against.
+        #[arg(long, requires = "turntable")]
+        serial: bool,
         /// Override [output] width.
         #[arg(long)]
         width: Option<u32>,
@@ -68,6 +83,20 @@ enum Command {
         /// buffers, the pipeline variant).
         #[arg(long)]
         explain: bool,
+        #[command(flatten)]
+        device: DeviceArgs,
+    },
+    /// Measure load, setup, first frame, steady frames (wall and GPU time), the driver's floor
+    /// for the same geometry, PNG encoding and peak memory of a scene.
+    Bench {
+        /// The scene file (TOML); the built-in scene when absent.
+        scene: Option<PathBuf>,
+        /// Steady frames to measure (after the first).
+        #[arg(long, default_value_t = 20)]
+        frames: usize,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
         #[command(flatten)]
         device: DeviceArgs,
     },
@@ -174,9 +203,29 @@ fn parse_terms(list: &str) -> Result<Terms, Failure> {
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Info { device } => info::print(&gpu_options(&device)).map_err(Failure::from),
+        Command::Bench {
+            scene,
+            frames,
+            json,
+            device,
+        } => {
+            if frames == 0 {
+                return Err(bad_input("--frames 0: must be at least 1".to_string()));
+            }
+            let report = bench::run(scene.as_deref(), frames, &gpu_options(&device))?;
+            if json {
+                println!("{}", report.json());
+            } else {
+                print!("{}", report.text());
+            }
+            Ok(())
+        }
         Command::Render {
             scene,
             output,
+            turntable,
+            shard,
+            serial,
             width,
             height,
             mode,
@@ -186,6 +235,20 @@ fn run(cli: Cli) -> Result<(), Failure> {
             device,
         } => {
             let started = Instant::now();
+            // A turntable's pattern and shard are checked before anything is read or written.
+            let turntable = match turntable {
+                Some(0) => return Err(bad_input("--turntable 0: needs at least 1 frame".into())),
+                Some(n) => {
+                    let text = output.to_string_lossy().into_owned();
+                    let pattern = turntable::Pattern::parse(&text).map_err(bad_input)?;
+                    let shard = match &shard {
+                        Some(s) => turntable::parse_shard(s).map_err(bad_input)?,
+                        None => (0, 1),
+                    };
+                    Some((n as usize, pattern, text, shard))
+                }
+                None => None,
+            };
             let mut scene = match &scene {
                 Some(path) => Scene::from_file(path)?,
                 None => Scene::builtin_default(),
@@ -220,6 +283,18 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 scene.shading.terms = parse_terms(&t)?;
             }
 
+            if let Some((frames, pattern, text, shard)) = turntable {
+                return turntable::run(turntable::TurntableArgs {
+                    scene: &scene,
+                    frames,
+                    shard,
+                    pattern: &pattern,
+                    pattern_text: &text,
+                    serial,
+                    gpu: gpu_options(&device),
+                })
+                .map_err(Failure::from);
+            }
             let prepared = render::prepare(&scene)?;
             let gpu = Gpu::new(&gpu_options(&device))?;
             let mut renderer = Renderer::new(&gpu, &prepared, ColorFormat::Unorm8)?;

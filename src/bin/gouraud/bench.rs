@@ -1,0 +1,339 @@
+//! `gouraud bench SCENE [--frames N] [--json]`: where the time of one scene goes, measured the
+//! way the OpenGL 3.3 peer (`gl33.py bench`) measures it, plus the driver's floor for the
+//! same geometry.
+//!
+//! - load_s: scene file, meshes, normals (everything before the device).
+//! - setup_s: instance, device, pipeline, cluster order, upload.
+//! - first_frame_s: the first frame (lavapipe compiles the shaders at the first draw).
+//! - frame_median_s / frame_min_s: steady frames: record, render, wait, read back (to RGB8
+//!   in host memory; no PNG), over N frames.
+//! - gpu_median_s: the device time of those frames, from timestamp queries.
+//! - floor_median_s: the same geometry with `shading.terms = []` (the pass-through variant
+//!   that only transforms positions, no normals): what the driver needs for the triangles
+//!   alone. Lit and floor frames alternate, so that the noise of a shared machine hits both.
+//! - encode_s: PNG encoding of the last frame (median of 3, in memory).
+//! - peak_rss_bytes: VmHWM of /proc/self/status before the floor scene is loaded.
+
+use std::path::Path;
+use std::time::Instant;
+
+use gouraud::render::{self, BatchOptions, BatchRenderer, PreparedScene};
+use gouraud::scene::{Scene, Terms};
+use gouraud::vk::{Gpu, GpuOptions};
+
+pub struct Report {
+    pub scene: String,
+    pub device: String,
+    pub variant: String,
+    pub floor_variant: String,
+    pub frames: usize,
+    pub load_s: f64,
+    pub setup_s: f64,
+    pub first_frame_s: f64,
+    pub frame_median_s: f64,
+    pub frame_min_s: f64,
+    pub gpu_median_s: Option<f64>,
+    pub floor_median_s: f64,
+    pub floor_min_s: f64,
+    pub encode_s: f64,
+    pub peak_rss_bytes: Option<u64>,
+    pub triangles: usize,
+    pub drawn_triangles: usize,
+    pub vertices: usize,
+    pub width: u32,
+    pub height: u32,
+}
+
+fn cull_clusters() -> bool {
+    !std::env::var("GOURAUD_NO_CULL").is_ok_and(|v| v == "1")
+}
+
+fn batch(gpu: &std::sync::Arc<Gpu>, prepared: &mut PreparedScene) -> anyhow::Result<BatchRenderer> {
+    Ok(BatchRenderer::new(
+        gpu,
+        prepared,
+        BatchOptions {
+            frames_in_flight: 1,
+            cull_clusters: cull_clusters(),
+            timestamps: true,
+        },
+    )?)
+}
+
+pub fn run(
+    scene_path: Option<&Path>,
+    frames: usize,
+    options: &GpuOptions,
+) -> anyhow::Result<Report> {
+    let frames = frames.max(1);
+    let t = Instant::now();
+    let scene = match scene_path {
+        Some(p) => Scene::from_file(p)?,
+        None => Scene::builtin_default(),
+    };
+    let mut prepared = render::prepare(&scene)?;
+    let load_s = t.elapsed().as_secs_f64();
+    let triangles = prepared.triangle_count();
+
+    let t = Instant::now();
+    let gpu = Gpu::new(options)?;
+    let log = gpu.validation_log().clone();
+    let device = gpu.info.name.clone();
+    let mut lit = batch(&gpu, &mut prepared)?;
+    let setup_s = t.elapsed().as_secs_f64();
+    let vertices = prepared
+        .objects
+        .iter()
+        .map(|o| o.mesh.positions.len())
+        .sum();
+
+    let t = Instant::now();
+    lit.submit(0, &prepared)?;
+    let mut image = lit.finish(0)?;
+    let first_frame_s = t.elapsed().as_secs_f64();
+    let peak_rss_bytes = peak_rss();
+
+    let mut floor_scene = scene.clone();
+    floor_scene.shading.terms = Terms {
+        ambient: false,
+        diffuse: false,
+        specular: false,
+    };
+    let mut floor_prepared = render::prepare(&floor_scene)?;
+    let mut floor = batch(&gpu, &mut floor_prepared)?;
+    // The floor's own first frame compiles its shaders; not measured.
+    floor.submit(0, &floor_prepared)?;
+    floor.finish(0)?;
+
+    let (mut lit_times, mut gpu_times, mut floor_times) = (vec![], vec![], vec![]);
+    for _ in 0..frames {
+        let t = Instant::now();
+        lit.submit(0, &prepared)?;
+        image = lit.finish(0)?;
+        lit_times.push(t.elapsed().as_secs_f64());
+        if let Some(g) = lit.gpu_time_s(0)? {
+            gpu_times.push(g);
+        }
+        let t = Instant::now();
+        floor.submit(0, &floor_prepared)?;
+        floor.finish(0)?;
+        floor_times.push(t.elapsed().as_secs_f64());
+    }
+    let drawn_triangles = lit.drawn_triangles(0);
+
+    let mut encode_times = Vec::new();
+    for _ in 0..3 {
+        let t = Instant::now();
+        let mut png = Vec::with_capacity(image.pixels.len() / 4);
+        gouraud::output::encode_png(&image, &mut png)?;
+        encode_times.push(t.elapsed().as_secs_f64());
+    }
+
+    drop(floor);
+    drop(lit);
+    drop(gpu);
+    render::check_log(&log)?;
+    Ok(Report {
+        scene: scene.display_name(),
+        device,
+        variant: prepared.plan.variant_name(),
+        floor_variant: floor_prepared.plan.variant_name(),
+        frames,
+        load_s,
+        setup_s,
+        first_frame_s,
+        frame_median_s: median(&lit_times),
+        frame_min_s: lit_times.iter().copied().fold(f64::INFINITY, f64::min),
+        gpu_median_s: (!gpu_times.is_empty()).then(|| median(&gpu_times)),
+        floor_median_s: median(&floor_times),
+        floor_min_s: floor_times.iter().copied().fold(f64::INFINITY, f64::min),
+        encode_s: median(&encode_times),
+        peak_rss_bytes,
+        triangles,
+        drawn_triangles,
+        vertices,
+        width: prepared.width,
+        height: prepared.height,
+    })
+}
+
+fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+/// The process's peak resident set (VmHWM), in bytes; None where /proc is not there.
+fn peak_rss() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+impl Report {
+    pub fn json(&self) -> String {
+        let mut j = JsonObject::default();
+        j.string("scene", &self.scene);
+        j.string("device", &self.device);
+        j.string("variant", &self.variant);
+        j.string("floor_variant", &self.floor_variant);
+        j.int("frames", self.frames as u64);
+        j.number("load_s", Some(self.load_s));
+        j.number("setup_s", Some(self.setup_s));
+        j.number("first_frame_s", Some(self.first_frame_s));
+        j.number("frame_median_s", Some(self.frame_median_s));
+        j.number("frame_min_s", Some(self.frame_min_s));
+        j.number("gpu_median_s", self.gpu_median_s);
+        j.number("floor_median_s", Some(self.floor_median_s));
+        j.number("floor_min_s", Some(self.floor_min_s));
+        j.number("encode_s", Some(self.encode_s));
+        match self.peak_rss_bytes {
+            Some(b) => j.int("peak_rss_bytes", b),
+            None => j.number("peak_rss_bytes", None),
+        }
+        j.int("triangles", self.triangles as u64);
+        j.int("drawn_triangles", self.drawn_triangles as u64);
+        j.int("vertices", self.vertices as u64);
+        j.int("width", self.width as u64);
+        j.int("height", self.height as u64);
+        j.finish()
+    }
+
+    pub fn text(&self) -> String {
+        let ms = |s: f64| format!("{:10.3} ms", s * 1e3);
+        let mut out = String::new();
+        let mut line = |k: &str, v: String| {
+            out.push_str(&format!("{k:<16}{v}\n"));
+        };
+        line("scene", self.scene.clone());
+        line("device", self.device.clone());
+        line(
+            "size",
+            format!(
+                "{}x{}, {} triangles ({} submitted after culling), {} vertices",
+                self.width, self.height, self.triangles, self.drawn_triangles, self.vertices
+            ),
+        );
+        line(
+            "variant",
+            format!("{} (floor {})", self.variant, self.floor_variant),
+        );
+        line("load", ms(self.load_s));
+        line("setup", ms(self.setup_s));
+        line("first frame", ms(self.first_frame_s));
+        line(
+            "frame",
+            format!(
+                "{} median, {} min over {} frames",
+                ms(self.frame_median_s).trim(),
+                ms(self.frame_min_s).trim(),
+                self.frames
+            ),
+        );
+        if let Some(g) = self.gpu_median_s {
+            line("gpu", format!("{} median (timestamps)", ms(g).trim()));
+        }
+        line(
+            "floor",
+            format!(
+                "{} median (pass-through shader; lit/floor = {:.2})",
+                ms(self.floor_median_s).trim(),
+                self.frame_median_s / self.floor_median_s
+            ),
+        );
+        line("png encode", ms(self.encode_s));
+        if let Some(b) = self.peak_rss_bytes {
+            line(
+                "peak memory",
+                format!("{:.1} MiB", b as f64 / (1024.0 * 1024.0)),
+            );
+        }
+        out
+    }
+}
+
+/// A flat JSON object written by hand: string, integer and number fields (non-finite numbers
+/// and absent values are null). Enough for one report; not worth a serde_json dependency.
+#[derive(Default)]
+struct JsonObject {
+    out: String,
+}
+
+impl JsonObject {
+    fn key(&mut self, key: &str) {
+        self.out.push(if self.out.is_empty() { '{' } else { ',' });
+        push_string(&mut self.out, key);
+        self.out.push(':');
+    }
+
+    fn string(&mut self, key: &str, value: &str) {
+        self.key(key);
+        push_string(&mut self.out, value);
+    }
+
+    fn int(&mut self, key: &str, value: u64) {
+        self.key(key);
+        self.out.push_str(&value.to_string());
+    }
+
+    fn number(&mut self, key: &str, value: Option<f64>) {
+        self.key(key);
+        match value.filter(|v| v.is_finite()) {
+            // Rust's shortest round-trip form: digits, '.', '-' and 'e' only, valid JSON.
+            Some(v) => self.out.push_str(&format!("{v:?}")),
+            None => self.out.push_str("null"),
+        }
+    }
+
+    fn finish(mut self) -> String {
+        if self.out.is_empty() {
+            self.out.push('{');
+        }
+        self.out.push('}');
+        self.out
+    }
+}
+
+fn push_string(out: &mut String, s: &str) {
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn json_escapes_and_nulls() {
+        let mut j = JsonObject::default();
+        j.string("a\"b", "c\\d\n\u{1}");
+        j.number("x", Some(0.25));
+        j.number("y", Some(f64::NAN));
+        j.number("z", Some(1e-7));
+        j.int("n", 3);
+        assert_eq!(
+            j.finish(),
+            r#"{"a\"b":"c\\d\n\u0001","x":0.25,"y":null,"z":1e-7,"n":3}"#
+        );
+        assert_eq!(JsonObject::default().finish(), "{}");
+    }
+}

@@ -1,0 +1,433 @@
+//! `gouraud render SCENE --turntable N -o 'frames/%04d.png' [--shard I/N]`: the camera orbits
+//! the target about the up axis (through the target) in N steps; frame i is seen from the eye
+//! rotated by i * 360 / N degrees, counter-clockwise looking down the up axis (right-handed).
+//!
+//! Rendering, readback and PNG encoding overlap: several frames are in flight on the device
+//! (`BatchRenderer`), and encoder threads turn finished frames into PNG files (each written
+//! atomically) while the next ones render. `--shard I/N` renders frames I, I+N, I+2N, ... so
+//! that a batch scheduler can spread one turntable over machines.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::sync::{Arc, Mutex};
+use std::thread;
+use std::time::Instant;
+
+use anyhow::{Context as _, anyhow};
+use glam::DVec3;
+use gouraud::render::{self, BatchOptions, BatchRenderer, Renderer, RgbImage, batch};
+use gouraud::scene::{Camera, Scene};
+use gouraud::vk::{ColorFormat, Gpu, GpuOptions};
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// An output pattern with one printf-style frame number: `%d` or `%0Nd` (`%%` is a literal
+/// percent sign).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pattern {
+    prefix: String,
+    width: usize,
+    suffix: String,
+}
+
+impl Pattern {
+    pub fn parse(text: &str) -> Result<Pattern, String> {
+        let mut parts: Vec<String> = vec![String::new()];
+        let mut width = None;
+        let mut chars = text.chars().peekable();
+        while let Some(c) = chars.next() {
+            if c != '%' {
+                parts.last_mut().expect("never empty").push(c);
+                continue;
+            }
+            if chars.peek() == Some(&'%') {
+                chars.next();
+                parts.last_mut().expect("never empty").push('%');
+                continue;
+            }
+            let mut digits = String::new();
+            while let Some(d) = chars.peek().copied().filter(char::is_ascii_digit) {
+                digits.push(d);
+                chars.next();
+            }
+            if chars.next() != Some('d') {
+                return Err(format!(
+                    "output pattern '{text}': '%' must be followed by d, 0Nd or % \
+                     (e.g. frames/%04d.png)"
+                ));
+            }
+            if width.is_some() {
+                return Err(format!(
+                    "output pattern '{text}' has more than one frame number (%d)"
+                ));
+            }
+            if !digits.is_empty() && !digits.starts_with('0') {
+                // %4d pads with spaces in printf; file names want zeros: refuse rather than
+                // guess.
+                return Err(format!(
+                    "output pattern '{text}': use %0{digits}d (zero padding), not %{digits}d"
+                ));
+            }
+            let n: usize = if digits.is_empty() {
+                0
+            } else {
+                digits
+                    .parse()
+                    .map_err(|_| format!("output pattern '{text}': bad width '{digits}'"))?
+            };
+            if n > 32 {
+                return Err(format!(
+                    "output pattern '{text}': frame number width {n} is more than 32"
+                ));
+            }
+            width = Some(n);
+            parts.push(String::new());
+        }
+        let Some(width) = width else {
+            return Err(format!(
+                "output pattern '{text}' has no frame number: with --turntable, -o needs %d or \
+                 %0Nd, e.g. -o 'frames/%04d.png'"
+            ));
+        };
+        let suffix = parts.pop().expect("two parts");
+        let prefix = parts.pop().expect("two parts");
+        if prefix.is_empty() && suffix.is_empty() {
+            return Err(format!("output pattern '{text}' names no file"));
+        }
+        Ok(Pattern {
+            prefix,
+            width,
+            suffix,
+        })
+    }
+
+    pub fn path(&self, frame: usize) -> PathBuf {
+        PathBuf::from(format!(
+            "{}{:0width$}{}",
+            self.prefix,
+            frame,
+            self.suffix,
+            width = self.width
+        ))
+    }
+}
+
+/// `I/N` with 0 <= I < N.
+pub fn parse_shard(text: &str) -> Result<(usize, usize), String> {
+    let bad = || format!("--shard '{text}': expected I/N with 0 <= I < N, e.g. --shard 0/4");
+    let (i, n) = text.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if n == 0 || i >= n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+/// sin and cos of an angle in degrees, exact at multiples of 90 degrees (where the radian
+/// route leaves 6e-17 instead of 0), so that quarter turns give exactly the eye one would
+/// write by hand.
+fn sin_cos_deg(deg: f64) -> (f64, f64) {
+    let quarter = deg / 90.0;
+    if quarter == quarter.round() {
+        match quarter.rem_euclid(4.0) as u32 {
+            0 => (0.0, 1.0),
+            1 => (1.0, 0.0),
+            2 => (0.0, -1.0),
+            _ => (-1.0, 0.0),
+        }
+    } else {
+        deg.to_radians().sin_cos()
+    }
+}
+
+/// The camera of frame `i` of `n`: the eye rotated about the axis through the target along
+/// `up` by i * 360 / n degrees (Rodrigues' formula, in f64).
+pub fn orbit(camera: &Camera, i: usize, n: usize) -> Camera {
+    let k = camera.up.normalize();
+    let v: DVec3 = camera.eye - camera.target;
+    let (s, c) = sin_cos_deg(i as f64 * 360.0 / n as f64);
+    let rotated = v * c + k.cross(v) * s + k * k.dot(v) * (1.0 - c);
+    Camera {
+        eye: camera.target + rotated,
+        ..camera.clone()
+    }
+}
+
+pub struct TurntableArgs<'a> {
+    pub scene: &'a Scene,
+    pub frames: usize,
+    pub shard: (usize, usize),
+    pub pattern: &'a Pattern,
+    pub pattern_text: &'a str,
+    /// A plain loop: one frame at a time, encoded on this thread, all triangles drawn (the
+    /// baseline the batch path is measured against).
+    pub serial: bool,
+    pub gpu: GpuOptions,
+}
+
+/// Frames in flight on the device (GOURAUD_FRAMES_IN_FLIGHT overrides, for measurements).
+fn frames_in_flight() -> usize {
+    std::env::var("GOURAUD_FRAMES_IN_FLIGHT")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .filter(|&n| n >= 1)
+        .unwrap_or(3)
+}
+
+fn cull_clusters() -> bool {
+    !std::env::var("GOURAUD_NO_CULL").is_ok_and(|v| v == "1")
+}
+
+/// A finished frame on its way to an encoder: RGBA8 as read back.
+struct Job {
+    frame: usize,
+    rgba: Vec<u8>,
+}
+
+pub fn run(args: TurntableArgs) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let scene = args.scene;
+    let frames: Vec<usize> = (args.shard.0..args.frames).step_by(args.shard.1).collect();
+    if let Some(dir) = args
+        .pattern
+        .path(0)
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+    {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
+    }
+    let mut prepared = render::prepare(scene)?;
+    let triangles = prepared.triangle_count();
+    let (width, height) = (prepared.width, prepared.height);
+    let gpu = Gpu::new(&args.gpu)?;
+    let log = gpu.validation_log().clone();
+
+    let progress = ProgressBar::new(frames.len() as u64);
+    progress.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {per_sec}, eta {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let result = if args.serial {
+        serial(&gpu, scene, &mut prepared, &frames, &args, &progress)
+    } else {
+        pipelined(&gpu, scene, &mut prepared, &frames, &args, &progress)
+    };
+    progress.finish_and_clear();
+    drop(gpu);
+    result?;
+    render::check_log(&log)?;
+    let seconds = started.elapsed().as_secs_f64();
+    eprintln!(
+        "gouraud: {} -> {} ({} of {} turntable frames{}, {}x{}, {} triangles, {:.2} s, {:.2} \
+         frames/s{})",
+        scene.display_name(),
+        args.pattern_text,
+        frames.len(),
+        args.frames,
+        if args.shard.1 > 1 {
+            format!(", shard {}/{}", args.shard.0, args.shard.1)
+        } else {
+            String::new()
+        },
+        width,
+        height,
+        triangles,
+        seconds,
+        frames.len() as f64 / seconds,
+        if args.serial { ", serial" } else { "" }
+    );
+    Ok(())
+}
+
+/// The plain loop: set the camera, render, wait, read back, encode and write; next frame.
+fn serial(
+    gpu: &Arc<Gpu>,
+    scene: &Scene,
+    prepared: &mut render::PreparedScene,
+    frames: &[usize],
+    args: &TurntableArgs,
+    progress: &ProgressBar,
+) -> anyhow::Result<()> {
+    let mut renderer = Renderer::new(gpu, prepared, ColorFormat::Unorm8)?;
+    for &i in frames {
+        prepared.set_camera(
+            &orbit(&scene.camera, i, args.frames),
+            prepared.width,
+            prepared.height,
+        )?;
+        renderer.update_camera(prepared)?;
+        renderer.render_frame()?;
+        let image = RgbImage {
+            width: prepared.width,
+            height: prepared.height,
+            pixels: renderer.read_rgb8()?,
+        };
+        gouraud::output::write_png(&image, &args.pattern.path(i))?;
+        progress.inc(1);
+    }
+    Ok(())
+}
+
+/// Frames in flight on the device, encoder threads behind them.
+fn pipelined(
+    gpu: &Arc<Gpu>,
+    scene: &Scene,
+    prepared: &mut render::PreparedScene,
+    frames: &[usize],
+    args: &TurntableArgs,
+    progress: &ProgressBar,
+) -> anyhow::Result<()> {
+    let mut batch = BatchRenderer::new(
+        gpu,
+        prepared,
+        BatchOptions {
+            frames_in_flight: frames_in_flight(),
+            cull_clusters: cull_clusters(),
+            timestamps: false,
+        },
+    )?;
+    let (width, height) = (prepared.width, prepared.height);
+    let encoders = thread::available_parallelism()
+        .map_or(2, |n| n.get())
+        .max(1);
+    // Bounded: at most this many finished frames wait for an encoder, which bounds memory.
+    let (jobs, queue) = mpsc::sync_channel::<Job>(encoders);
+    let queue = Arc::new(Mutex::new(queue));
+    let failed = Arc::new(AtomicBool::new(false));
+    let errors: Arc<Mutex<Vec<anyhow::Error>>> = Arc::default();
+    let pattern = args.pattern.clone();
+    let workers: Vec<_> = (0..encoders)
+        .map(|_| {
+            let queue = queue.clone();
+            let failed = failed.clone();
+            let errors = errors.clone();
+            let progress = progress.clone();
+            let pattern = pattern.clone();
+            thread::spawn(move || {
+                loop {
+                    // The lock is held only to take one job.
+                    let job = match queue.lock() {
+                        Ok(q) => q.recv(),
+                        Err(_) => return,
+                    };
+                    let Ok(job) = job else { return };
+                    if failed.load(Ordering::Relaxed) {
+                        continue;
+                    }
+                    let image = RgbImage {
+                        width,
+                        height,
+                        pixels: batch::rgba_to_rgb(&job.rgba),
+                    };
+                    drop(job.rgba);
+                    let path = pattern.path(job.frame);
+                    match gouraud::output::write_png(&image, &path) {
+                        Ok(()) => progress.inc(1),
+                        Err(e) => {
+                            failed.store(true, Ordering::Relaxed);
+                            if let Ok(mut errors) = errors.lock() {
+                                errors.push(e.into());
+                            }
+                        }
+                    }
+                }
+            })
+        })
+        .collect();
+
+    let render = (|| -> anyhow::Result<()> {
+        let slots = batch.slot_count();
+        let mut in_slot: Vec<Option<usize>> = vec![None; slots];
+        let hand_over = |batch: &mut BatchRenderer, slot: usize, frame: usize| {
+            let rgba = batch.finish_rgba(slot)?;
+            jobs.send(Job { frame, rgba })
+                .map_err(|_| anyhow!("the PNG encoders stopped"))
+        };
+        for (k, &i) in frames.iter().enumerate() {
+            if failed.load(Ordering::Relaxed) {
+                break;
+            }
+            let slot = k % slots;
+            if let Some(frame) = in_slot[slot].take() {
+                hand_over(&mut batch, slot, frame)?;
+            }
+            prepared.set_camera(&orbit(&scene.camera, i, args.frames), width, height)?;
+            batch.submit(slot, prepared)?;
+            in_slot[slot] = Some(i);
+        }
+        // The frames still in flight, oldest first.
+        let start = frames.len() % slots;
+        for s in (0..slots).map(|s| (start + s) % slots) {
+            if let Some(frame) = in_slot[s].take() {
+                hand_over(&mut batch, s, frame)?;
+            }
+        }
+        Ok(())
+    })();
+    drop(jobs);
+    for w in workers {
+        let _ = w.join();
+    }
+    drop(batch);
+    render?;
+    let mut errors = errors
+        .lock()
+        .map(|mut e| std::mem::take(&mut *e))
+        .unwrap_or_default();
+    if let Some(e) = errors.drain(..).next() {
+        return Err(e);
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn patterns() {
+        let p = Pattern::parse("frames/%04d.png").unwrap();
+        assert_eq!(p.path(7), PathBuf::from("frames/0007.png"));
+        assert_eq!(p.path(12345), PathBuf::from("frames/12345.png"));
+        assert_eq!(
+            Pattern::parse("f%d.png").unwrap().path(3),
+            PathBuf::from("f3.png")
+        );
+        assert_eq!(
+            Pattern::parse("100%%_%02d.png").unwrap().path(3),
+            PathBuf::from("100%_03.png")
+        );
+        for bad in ["out.png", "a%s.png", "%d_%d.png", "%4d.png", "x%", "%%.png"] {
+            assert!(Pattern::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn shards() {
+        assert_eq!(parse_shard("1/2"), Ok((1, 2)));
+        for bad in ["2/2", "0/0", "1", "a/b", "-1/2"] {
+            assert!(parse_shard(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn quarter_turns_are_exact() {
+        let camera = Camera {
+            eye: DVec3::new(0.3, 0.8, 3.0),
+            target: DVec3::ZERO,
+            up: DVec3::Y,
+            projection: gouraud::scene::Projection::Perspective { fovy_deg: 50.0 },
+            near: 0.1,
+            far: 100.0,
+        };
+        assert_eq!(orbit(&camera, 1, 4).eye, DVec3::new(3.0, 0.8, -0.3));
+        assert_eq!(orbit(&camera, 2, 4).eye, DVec3::new(-0.3, 0.8, -3.0));
+        let e = orbit(&camera, 1, 8).eye;
+        assert!((e.length() - camera.eye.length()).abs() < 1e-12);
+        assert!((e.y - 0.8).abs() < 1e-15);
+    }
+}

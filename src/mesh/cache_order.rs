@@ -1,0 +1,490 @@
+//! Vertex-cache order and clusters for Mesa's draw module (lavapipe, llvmpipe, softpipe).
+//!
+//! The draw module splits an indexed triangle list into segments of 1023 indices (its
+//! `SEGMENT_SIZE` of 1024 elements rounded down to whole triangles) and, per segment, shades
+//! each index that misses a 256-entry direct-mapped cache keyed by `index % 256`. Shading is
+//! cheapest when each segment is a compact patch whose vertices are distinct modulo 256: then
+//! every vertex of the patch is shaded exactly once. So the triangles of each material group
+//! are gathered here into clusters of exactly `CLUSTER_TRIANGLES` triangles (the group's last
+//! cluster may be shorter; one that runs out of room for vertices first is padded with
+//! degenerate triangles that repeat one of its vertices and draw nothing), each cluster's
+//! vertices are copied into one contiguous run of at most `CLUSTER_VERTICES` (vertices on a
+//! cluster border are duplicated), and each cluster gets the object-space bounds that let a
+//! renderer skip it when it is wholly back-facing or outside the view (`Cluster`).
+//!
+//! Only whole triangles move: the corners of a triangle keep their order, so its last vertex,
+//! the one whose colour flat shading shows (OpenGL's provoking vertex), stays last.
+
+use std::collections::VecDeque;
+
+use glam::DVec3;
+
+use super::{MaterialGroup, Mesh};
+
+/// Triangles per cluster: one draw-module segment.
+pub const CLUSTER_TRIANGLES: usize = 341;
+/// Vertices per cluster: the draw module's direct-mapped vertex cache.
+pub const CLUSTER_VERTICES: usize = 256;
+/// Indices per segment of the draw module's splitter (1024 rounded down to whole triangles).
+pub const SEGMENT_INDICES: usize = 3 * CLUSTER_TRIANGLES;
+
+/// The cone holding every face normal of a cluster.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NormalCone {
+    /// Unit axis.
+    pub axis: DVec3,
+    /// Half-angle in radians, below pi/2: the normals lie in an open hemisphere.
+    pub half_angle: f64,
+}
+
+/// A run of a mesh's index buffer, with object-space bounds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cluster {
+    /// Into the mesh's index buffer; a multiple of 3, inside one material group.
+    pub first_index: u32,
+    pub index_count: u32,
+    /// A sphere holding every vertex of the cluster.
+    pub center: DVec3,
+    pub radius: f64,
+    /// None when some triangle's facing is not well defined (degenerate or nearly so) or the
+    /// normals spread over a hemisphere: the cluster is then never culled for facing.
+    pub cone: Option<NormalCone>,
+    /// The smallest 2 * area / perimeter of its triangles: how far a triangle is from
+    /// degenerate, which sizes the safety margin of the facing test.
+    pub thickness: f64,
+}
+
+/// Triangles whose |cross| is below this fraction of the product of their two edges have no
+/// reliable facing (an angle under ~0.006 degrees).
+const SLIVER: f64 = 1e-4;
+
+/// Reorders the triangles of each material group into clusters (see the module comment) and
+/// returns the new mesh with its clusters in index-buffer order. The groups keep their
+/// materials and order; their ranges grow by the padding triangles, if any.
+pub fn cluster_mesh(mesh: &Mesh) -> (Mesh, Vec<Cluster>) {
+    let extra = mesh.positions.len() / 2 + CLUSTER_VERTICES;
+    let mut out = Mesh {
+        positions: Vec::with_capacity(mesh.positions.len() + extra),
+        normals: mesh
+            .normals
+            .as_ref()
+            .map(|n| Vec::with_capacity(n.len() + extra)),
+        indices: Vec::with_capacity(mesh.indices.len() + SEGMENT_INDICES),
+        groups: Vec::with_capacity(mesh.groups.len()),
+    };
+    let mut clusters = Vec::with_capacity(mesh.indices.len() / SEGMENT_INDICES + 1);
+    let mut builder = Builder::new(mesh.positions.len());
+    for group in &mesh.groups {
+        let first = group.first_index as usize;
+        let tris = &mesh.indices[first..first + group.index_count as usize];
+        let group_first = out.indices.len() as u32;
+        let members = builder.clusters(tris);
+        let last = members.len().saturating_sub(1);
+        for (i, m) in members.iter().enumerate() {
+            clusters.push(builder.emit(mesh, tris, m, i < last, &mut out));
+        }
+        out.groups.push(MaterialGroup {
+            first_index: group_first,
+            index_count: out.indices.len() as u32 - group_first,
+            material: group.material,
+        });
+    }
+    (out, clusters)
+}
+
+/// One cluster: its triangles (numbers within the group) and vertices (mesh vertex numbers,
+/// in first-use order).
+struct Members {
+    triangles: Vec<u32>,
+    vertices: Vec<u32>,
+}
+
+/// Greedy cluster growth over the vertex-triangle adjacency of one group at a time: from a
+/// seed, first the triangles whose vertices are all in the cluster already, then neighbours
+/// in breadth-first order, which keeps clusters compact and round. The next seed comes from
+/// the border of the last cluster, so consecutive clusters are neighbours on the surface and
+/// the visible ones form few runs.
+struct Builder {
+    /// Per mesh vertex: the number of the cluster that last took it (u32::MAX: none); the
+    /// numbers keep growing across groups, so it is never cleared.
+    mark: Vec<u32>,
+    /// Per mesh vertex: its place in the current cluster's vertex run.
+    slot: Vec<u32>,
+    next_id: u32,
+    /// Per mesh vertex: where its incident triangles start in `incident` (CSR).
+    starts: Vec<u32>,
+    incident: Vec<u32>,
+}
+
+impl Builder {
+    fn new(vertex_count: usize) -> Builder {
+        Builder {
+            mark: vec![u32::MAX; vertex_count],
+            slot: vec![0; vertex_count],
+            next_id: 0,
+            starts: vec![0; vertex_count + 1],
+            incident: Vec::new(),
+        }
+    }
+
+    fn adjacency(&mut self, tris: &[u32]) {
+        self.starts.iter_mut().for_each(|s| *s = 0);
+        for &v in tris {
+            self.starts[v as usize + 1] += 1;
+        }
+        for v in 0..self.starts.len() - 1 {
+            self.starts[v + 1] += self.starts[v];
+        }
+        let mut next = self.starts.clone();
+        self.incident.clear();
+        self.incident.resize(tris.len(), 0);
+        for (corner, &v) in tris.iter().enumerate() {
+            let slot = &mut next[v as usize];
+            self.incident[*slot as usize] = (corner / 3) as u32;
+            *slot += 1;
+        }
+    }
+
+    fn clusters(&mut self, tris: &[u32]) -> Vec<Members> {
+        self.adjacency(tris);
+        let count = tris.len() / 3;
+        let mut assigned = vec![false; count];
+        let mut out: Vec<Members> = Vec::with_capacity(count / CLUSTER_TRIANGLES + 1);
+        let mut scan = 0usize;
+        let mut frontier: VecDeque<u32> = VecDeque::new();
+        let mut complete: Vec<u32> = Vec::new();
+        loop {
+            let id = self.next_id;
+            self.next_id += 1;
+            // Seed: a border triangle of the previous cluster, else the next in file order.
+            let seed = frontier
+                .iter()
+                .copied()
+                .find(|&t| !assigned[t as usize])
+                .or_else(|| {
+                    while scan < count && assigned[scan] {
+                        scan += 1;
+                    }
+                    (scan < count).then_some(scan as u32)
+                });
+            let Some(seed) = seed else { break };
+            frontier.clear();
+            complete.clear();
+            let mut members = Members {
+                triangles: Vec::with_capacity(CLUSTER_TRIANGLES),
+                vertices: Vec::with_capacity(CLUSTER_VERTICES),
+            };
+            let mut grow = Growth {
+                tris,
+                id,
+                assigned: &mut assigned,
+                members: &mut members,
+                frontier: &mut frontier,
+                complete: &mut complete,
+            };
+            grow.add(self, seed);
+            while grow.members.triangles.len() < CLUSTER_TRIANGLES {
+                let t = match grow.next(self) {
+                    Some(t) => t,
+                    None => {
+                        // A pocket with no room to grow: go on elsewhere rather than pad.
+                        while scan < count && grow.assigned[scan] {
+                            scan += 1;
+                        }
+                        if scan >= count || grow.members.vertices.len() + 3 > CLUSTER_VERTICES {
+                            break;
+                        }
+                        scan as u32
+                    }
+                };
+                grow.add(self, t);
+            }
+            out.push(members);
+        }
+        out
+    }
+
+    /// Appends one cluster to `out`: its vertices as one new contiguous run, its triangles
+    /// (corner order kept), padding up to a whole segment when `pad`, and its bounds.
+    fn emit(
+        &mut self,
+        mesh: &Mesh,
+        tris: &[u32],
+        members: &Members,
+        pad: bool,
+        out: &mut Mesh,
+    ) -> Cluster {
+        let base = out.positions.len() as u32;
+        let first_index = out.indices.len() as u32;
+        for (i, &v) in members.vertices.iter().enumerate() {
+            self.slot[v as usize] = base + i as u32;
+            out.positions.push(mesh.positions[v as usize]);
+            if let (Some(dst), Some(src)) = (out.normals.as_mut(), mesh.normals.as_ref()) {
+                dst.push(src[v as usize]);
+            }
+        }
+        for &t in &members.triangles {
+            for &v in &tris[3 * t as usize..3 * t as usize + 3] {
+                out.indices.push(self.slot[v as usize]);
+            }
+        }
+        let cluster = bounds(out, first_index, members.triangles.len());
+        if pad {
+            // Zero-area triangles on a vertex already shaded: culled at setup, they only keep
+            // the next cluster on a segment boundary.
+            let filler = base;
+            for _ in members.triangles.len()..CLUSTER_TRIANGLES {
+                out.indices.extend_from_slice(&[filler; 3]);
+            }
+        }
+        Cluster {
+            index_count: out.indices.len() as u32 - first_index,
+            ..cluster
+        }
+    }
+}
+
+/// The state of one cluster while it grows.
+struct Growth<'a> {
+    tris: &'a [u32],
+    id: u32,
+    assigned: &'a mut [bool],
+    members: &'a mut Members,
+    frontier: &'a mut VecDeque<u32>,
+    complete: &'a mut Vec<u32>,
+}
+
+impl Growth<'_> {
+    fn corners(&self, t: u32) -> &[u32] {
+        &self.tris[3 * t as usize..3 * t as usize + 3]
+    }
+
+    /// The next triangle to take: one that adds no vertex, else the oldest border triangle
+    /// whose new vertices still fit.
+    fn next(&mut self, b: &Builder) -> Option<u32> {
+        while let Some(t) = self.complete.pop() {
+            if !self.assigned[t as usize] {
+                return Some(t);
+            }
+        }
+        while let Some(t) = self.frontier.pop_front() {
+            if self.assigned[t as usize] {
+                continue;
+            }
+            let new = self
+                .corners(t)
+                .iter()
+                .filter(|&&v| b.mark[v as usize] != self.id)
+                .count();
+            if self.members.vertices.len() + new <= CLUSTER_VERTICES {
+                return Some(t);
+            }
+        }
+        None
+    }
+
+    fn add(&mut self, b: &mut Builder, t: u32) {
+        self.assigned[t as usize] = true;
+        self.members.triangles.push(t);
+        for k in 0..3 {
+            let v = self.tris[3 * t as usize + k];
+            if b.mark[v as usize] == self.id {
+                continue;
+            }
+            b.mark[v as usize] = self.id;
+            self.members.vertices.push(v);
+            let range = b.starts[v as usize] as usize..b.starts[v as usize + 1] as usize;
+            for &u in &b.incident[range] {
+                if self.assigned[u as usize] {
+                    continue;
+                }
+                let inside = self
+                    .corners(u)
+                    .iter()
+                    .all(|&w| b.mark[w as usize] == self.id);
+                if inside {
+                    self.complete.push(u);
+                } else {
+                    self.frontier.push_back(u);
+                }
+            }
+        }
+    }
+}
+
+/// The bounds of `count` triangles of `mesh` from `first_index`.
+fn bounds(mesh: &Mesh, first_index: u32, count: usize) -> Cluster {
+    let tris = &mesh.indices[first_index as usize..first_index as usize + 3 * count];
+    let p = |v: u32| DVec3::from_array(mesh.positions[v as usize].map(f64::from));
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for &v in tris {
+        lo = lo.min(p(v));
+        hi = hi.max(p(v));
+    }
+    let center = (lo + hi) / 2.0;
+    let radius = tris
+        .iter()
+        .map(|&v| (p(v) - center).length())
+        .fold(0.0, f64::max);
+
+    let mut sum = DVec3::ZERO;
+    let mut thickness = f64::INFINITY;
+    let mut reliable = true;
+    let mut normals = Vec::with_capacity(count);
+    for t in tris.chunks_exact(3) {
+        let (a, b, c) = (p(t[0]), p(t[1]), p(t[2]));
+        let (e1, e2, e3) = (b - a, c - a, c - b);
+        let cross = e1.cross(e2);
+        let twice_area = cross.length();
+        let perimeter = e1.length() + e2.length() + e3.length();
+        if !(twice_area > SLIVER * e1.length() * e2.length()) || !twice_area.is_finite() {
+            reliable = false;
+            thickness = 0.0;
+            continue;
+        }
+        thickness = thickness.min(twice_area / perimeter);
+        let n = cross / twice_area;
+        normals.push(n);
+        sum += cross;
+    }
+    let cone = (reliable && !normals.is_empty())
+        .then(|| sum.try_normalize())
+        .flatten()
+        .and_then(|axis| {
+            let min_cos = normals.iter().map(|n| axis.dot(*n)).fold(1.0, f64::min);
+            (min_cos > 0.0).then(|| NormalCone {
+                axis,
+                half_angle: min_cos.clamp(-1.0, 1.0).acos(),
+            })
+        });
+    Cluster {
+        first_index,
+        index_count: (3 * count) as u32,
+        center,
+        radius,
+        cone,
+        thickness: if thickness.is_finite() {
+            thickness
+        } else {
+            0.0
+        },
+    }
+}
+
+/// How many vertex-shader invocations the draw module's splitter spends on `indices` drawn
+/// as one triangle list (segments of `SEGMENT_INDICES`, a 256-entry direct-mapped cache keyed
+/// by index modulo 256, cleared per segment): a model of the driver, to compare orders.
+pub fn draw_module_invocations(indices: &[u32]) -> usize {
+    let mut shaded = 0;
+    let mut cache = [u32::MAX; CLUSTER_VERTICES];
+    for segment in indices.chunks(SEGMENT_INDICES) {
+        cache.fill(u32::MAX);
+        for &v in segment {
+            let slot = &mut cache[v as usize % CLUSTER_VERTICES];
+            if *slot != v {
+                *slot = v;
+                shaded += 1;
+            }
+        }
+    }
+    shaded
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::{NormalOptions, finish_mesh, shapes};
+    use crate::scene::NormalSource;
+
+    fn sphere(stacks: u32, slices: u32) -> Mesh {
+        let raw = shapes::sphere(stacks, slices).unwrap();
+        finish_mesh(
+            raw,
+            Some(NormalOptions {
+                source: NormalSource::File,
+                crease_angle_deg: 180.0,
+            }),
+        )
+        .unwrap()
+    }
+
+    /// The triangles as sets of (position, normal) corners in order, sorted: what is drawn.
+    fn triangles(mesh: &Mesh) -> Vec<[[u32; 6]; 3]> {
+        let key = |v: u32| {
+            let p = mesh.positions[v as usize].map(f32::to_bits);
+            let n = mesh.normals.as_ref().unwrap()[v as usize].map(f32::to_bits);
+            [p[0], p[1], p[2], n[0], n[1], n[2]]
+        };
+        let mut out: Vec<_> = mesh
+            .indices
+            .chunks_exact(3)
+            .filter(|t| !(t[0] == t[1] && t[1] == t[2]))
+            .map(|t| [key(t[0]), key(t[1]), key(t[2])])
+            .collect();
+        out.sort();
+        out
+    }
+
+    #[test]
+    fn clusters_keep_every_triangle_with_its_corner_order() {
+        let mesh = sphere(40, 60);
+        let (out, clusters) = cluster_mesh(&mesh);
+        assert_eq!(triangles(&out), triangles(&mesh));
+        // Clusters tile the index buffer, each a whole segment except the last.
+        let mut next = 0;
+        for (i, c) in clusters.iter().enumerate() {
+            assert_eq!(c.first_index, next);
+            if i + 1 < clusters.len() {
+                assert_eq!(c.index_count as usize, SEGMENT_INDICES);
+            }
+            next += c.index_count;
+        }
+        assert_eq!(next as usize, out.indices.len());
+    }
+
+    #[test]
+    fn each_cluster_uses_one_contiguous_run_of_at_most_256_vertices() {
+        let (out, clusters) = cluster_mesh(&sphere(40, 60));
+        for c in &clusters {
+            let range =
+                &out.indices[c.first_index as usize..(c.first_index + c.index_count) as usize];
+            let (lo, hi) = (range.iter().min().unwrap(), range.iter().max().unwrap());
+            assert!(hi - lo < CLUSTER_VERTICES as u32, "{lo}..{hi}");
+        }
+    }
+
+    #[test]
+    fn clustered_order_shades_fewer_vertices_in_the_draw_module() {
+        let mesh = sphere(200, 100);
+        let (out, _) = cluster_mesh(&mesh);
+        let before = draw_module_invocations(&mesh.indices);
+        let after = draw_module_invocations(&out.indices);
+        // Each cluster's vertices shaded once: at most 256 per 341 triangles.
+        let triangles = mesh.triangle_count();
+        assert!(after < before, "{after} >= {before}");
+        assert!(
+            (after as f64) < 0.75 * triangles as f64,
+            "{after} invocations for {triangles} triangles"
+        );
+    }
+
+    #[test]
+    fn bounds_hold_every_vertex_and_every_normal() {
+        let (out, clusters) = cluster_mesh(&sphere(30, 40));
+        for c in &clusters {
+            let range =
+                &out.indices[c.first_index as usize..(c.first_index + c.index_count) as usize];
+            for &v in range {
+                let p = DVec3::from_array(out.positions[v as usize].map(f64::from));
+                assert!((p - c.center).length() <= c.radius + 1e-12);
+            }
+            if let Some(cone) = c.cone {
+                for t in range.chunks_exact(3).filter(|t| t[0] != t[1]) {
+                    let p = |v: u32| DVec3::from_array(out.positions[v as usize].map(f64::from));
+                    let n = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0])).normalize();
+                    assert!(n.dot(cone.axis) >= cone.half_angle.cos() - 1e-12);
+                }
+            }
+        }
+    }
+}
