@@ -4,6 +4,7 @@
 pub mod cache_order;
 mod normals;
 mod obj;
+mod obj_fast;
 mod shapes;
 
 use std::path::PathBuf;

@@ -141,6 +141,12 @@ fn material_groups(raw: &RawMesh, order: &[usize]) -> Vec<MaterialGroup> {
 
 /// The unit normal at every corner, 3 per triangle in the raw triangle order.
 fn corner_normals(raw: &RawMesh, options: NormalOptions) -> Vec<[f32; 3]> {
+    // Large files usually give every normal: then no face normal and no f64 copy is needed.
+    if options.source == NormalSource::File
+        && let Some(given) = all_file_normals(raw)
+    {
+        return given;
+    }
     let faces = face_normals(raw);
     let crease = options.crease_angle_deg;
     let normals: Vec<DVec3> = match options.source {
@@ -152,6 +158,21 @@ fn corner_normals(raw: &RawMesh, options: NormalOptions) -> Vec<[f32; 3]> {
         NormalSource::File => file_corners(raw, &faces, crease),
     };
     normals.iter().map(|n| n.as_vec3().to_array()).collect()
+}
+
+/// The file's normals normalized, when every corner has a usable one: what `file_corners`
+/// gives then, without its intermediate copies.
+fn all_file_normals(raw: &RawMesh) -> Option<Vec<[f32; 3]>> {
+    raw.corner_normals
+        .as_ref()?
+        .iter()
+        .map(|&n| {
+            Vec3::from_array(n)
+                .as_dvec3()
+                .try_normalize()
+                .map(|d| d.as_vec3().to_array())
+        })
+        .collect()
 }
 
 /// normalize(cross(p1 - p0, p2 - p0)) per triangle; None for a degenerate one (zero area or
@@ -299,7 +320,8 @@ impl<'a> Smoother<'a> {
 
 /// Welds positions by value: the welded vertex of each corner, and how many there are.
 fn weld(raw: &RawMesh) -> (Vec<u32>, usize) {
-    let mut ids: HashMap<[u32; 3], u32> = HashMap::with_capacity(raw.positions.len());
+    let mut ids: HashMap<[u32; 3], u32, FastHash> =
+        HashMap::with_capacity_and_hasher(raw.positions.len(), FastHash::default());
     let position_ids: Vec<u32> = raw
         .positions
         .iter()
@@ -394,7 +416,8 @@ impl Sum {
 /// buffer in `order`.
 fn index_vertices(raw: &RawMesh, order: &[usize], corners: &[[f32; 3]]) -> Mesh {
     let capacity = raw.positions.len();
-    let mut ids: HashMap<([u32; 3], [u32; 3]), u32> = HashMap::with_capacity(capacity);
+    let mut ids: HashMap<([u32; 3], [u32; 3]), u32, FastHash> =
+        HashMap::with_capacity_and_hasher(capacity, FastHash::default());
     let mut positions = Vec::with_capacity(capacity);
     let mut normals = Vec::with_capacity(capacity);
     let mut indices = Vec::with_capacity(3 * order.len());
@@ -414,6 +437,41 @@ fn index_vertices(raw: &RawMesh, order: &[usize], corners: &[[f32; 3]]) -> Mesh 
         normals: Some(normals),
         indices,
         groups: Vec::new(),
+    }
+}
+
+/// A multiply-rotate hash (as rustc's FxHash) for the vertex maps: keys are bit patterns of
+/// the mesh's own floats, not input an attacker picks to collide, and SipHash took a fifth
+/// of a large mesh's load time. The maps' output order does not depend on the hasher.
+type FastHash = std::hash::BuildHasherDefault<MultiplyRotate>;
+
+#[derive(Default)]
+struct MultiplyRotate(u64);
+
+impl std::hash::Hasher for MultiplyRotate {
+    fn write(&mut self, bytes: &[u8]) {
+        let mut chunks = bytes.chunks_exact(8);
+        for c in &mut chunks {
+            self.write_u64(u64::from_le_bytes(c.try_into().expect("8 bytes")));
+        }
+        let rest = chunks.remainder();
+        if !rest.is_empty() {
+            let mut last = [0u8; 8];
+            last[..rest.len()].copy_from_slice(rest);
+            self.write_u64(u64::from_le_bytes(last));
+        }
+    }
+
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+
+    fn write_u32(&mut self, v: u32) {
+        self.write_u64(v as u64);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
     }
 }
 

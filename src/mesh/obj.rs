@@ -23,8 +23,17 @@ pub fn load_obj(path: &Path) -> Result<RawMesh, MeshError> {
         file: path.to_path_buf(),
         message: e.to_string(),
     })?;
+    // Plain v/vn/vt/f files (most large meshes) are parsed in parallel; the same mesh.
+    match super::obj_fast::parse(bytes) {
+        Ok(raw) => Ok(raw),
+        Err(bytes) => load_obj_bytes(path, &bytes),
+    }
+}
+
+/// The general path: the scan below, then tobj.
+pub(super) fn load_obj_bytes(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshError> {
     // Only comments and names can hold non-ASCII text; a stray Latin-1 byte there is harmless.
-    let text = String::from_utf8_lossy(&bytes);
+    let text = String::from_utf8_lossy(bytes);
     let scan = scan_obj(&text).map_err(|(line, message)| invalid(path, Some(line), message))?;
     let (models, materials) = run_tobj(path, &text, &scan)?;
     assemble(&models, &materials, &scan).map_err(|message| invalid(path, None, message))

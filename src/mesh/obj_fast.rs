@@ -1,0 +1,477 @@
+//! A parallel parser for the plain OBJ files that large meshes nearly always are: `v x y z`,
+//! `vn`, `vt`, `f` with `v`, `v/vt`, `v//vn` or `v/vt/vn` corners (negative indices too),
+//! `o`, `g`, `s` and comment lines. The text is cut at line ends into one piece per core;
+//! each piece is parsed on its own thread, then the pieces are joined in order.
+//!
+//! It gives exactly the mesh that the general path (`obj.rs`: its own checks, then tobj)
+//! gives for such a file: the same positions in the same order (tobj's: each model's
+//! vertices in the order its faces first use them), the same fanned triangles, the same
+//! corner normals. Anything else (materials, polylines, `v` with w or colours, a number or
+//! index that does not parse or is out of range, any byte outside printable ASCII on a line
+//! that is not a comment) sends the whole file to the general path, which also writes the
+//! error messages with their line numbers. `tests` checks the two agree.
+
+use std::thread;
+
+use super::RawMesh;
+use crate::scene::Material;
+
+/// "No index" for a corner's normal.
+const NONE: u32 = u32::MAX;
+
+/// Below this size the file is parsed on one thread: a thread costs more than it saves.
+const PARALLEL_BYTES: usize = 1 << 20;
+
+/// Parses `bytes` as a plain OBJ file, or gives them back for the general path.
+pub fn parse(bytes: Vec<u8>) -> Result<RawMesh, Vec<u8>> {
+    let threads = if bytes.len() < PARALLEL_BYTES {
+        1
+    } else {
+        thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .min(16)
+    };
+    let pieces = split_at_lines(&bytes, threads);
+    let parsed: Vec<Option<Piece>> = if pieces.len() == 1 {
+        vec![parse_piece(pieces[0])]
+    } else {
+        thread::scope(|s| {
+            let handles: Vec<_> = pieces
+                .iter()
+                .map(|&p| s.spawn(move || parse_piece(p)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| h.join().ok().flatten())
+                .collect()
+        })
+    };
+    let Some(parsed) = parsed.into_iter().collect::<Option<Vec<Piece>>>() else {
+        return Err(bytes);
+    };
+    if !indices_in_range(&parsed) || parsed.iter().all(|p| p.face_ends.is_empty()) {
+        return Err(bytes);
+    }
+    drop(bytes);
+    Ok(assemble(parsed))
+}
+
+/// Up to `n` pieces of about equal size, each ending just after a '\n' (the last at the end).
+fn split_at_lines(bytes: &[u8], n: usize) -> Vec<&[u8]> {
+    let mut pieces = Vec::with_capacity(n);
+    let mut start = 0;
+    for k in 1..n {
+        let target = (bytes.len() * k / n).max(start);
+        let end = match bytes[target..].iter().position(|&b| b == b'\n') {
+            Some(i) => target + i + 1,
+            None => bytes.len(),
+        };
+        if end > start {
+            pieces.push(&bytes[start..end]);
+            start = end;
+        }
+    }
+    pieces.push(&bytes[start..]);
+    pieces
+}
+
+/// What one piece holds, with indices still relative where the file made them so.
+#[derive(Default)]
+struct Piece {
+    positions: Vec<[f32; 3]>,
+    normals: Vec<[f32; 3]>,
+    texcoords: usize,
+    /// Per face corner: the position and normal index, 0-based; a negative (relative) index is
+    /// stored as count-in-this-piece + index and fixed up once the counts before are known.
+    corners: Vec<[u32; 2]>,
+    /// Corners whose position (0) or normal (1) index is relative: (corner, which, value).
+    relative: Vec<(u32, u8, i64)>,
+    /// The end (into `corners`) of each face.
+    face_ends: Vec<u32>,
+    /// Faces parsed before each `o` or `g` line of the piece.
+    model_breaks: Vec<u32>,
+    /// For the range check once the counts of the earlier pieces are known, per kind
+    /// (v, vt, vn): the largest positive index minus the count defined so far in this piece
+    /// (must be <= the count before the piece), and the smallest count-so-far + negative
+    /// index (must be >= -the count before the piece).
+    forward: [i64; 3],
+    backward: [i64; 3],
+}
+
+/// Printable ASCII, or a tab: what the fast path accepts on a line it reads.
+fn plain(line: &[u8]) -> bool {
+    line.iter()
+        .all(|&b| (0x20..0x7f).contains(&b) || b == b'\t')
+}
+
+fn words(line: &[u8]) -> impl Iterator<Item = &[u8]> {
+    line.split(|&b| b == b' ' || b == b'\t')
+        .filter(|w| !w.is_empty())
+}
+
+fn float(word: &[u8]) -> Option<f32> {
+    // Printable ASCII (checked), so valid UTF-8.
+    std::str::from_utf8(word).ok()?.parse().ok()
+}
+
+/// An index as tobj reads it (isize::from_str: an optional sign, then digits).
+fn integer(word: &[u8]) -> Option<i64> {
+    let (negative, digits) = match word.first()? {
+        b'-' => (true, &word[1..]),
+        b'+' => (false, &word[1..]),
+        _ => (false, word),
+    };
+    if digits.is_empty() || digits.len() > 18 {
+        return None;
+    }
+    let mut value: i64 = 0;
+    for &d in digits {
+        if !d.is_ascii_digit() {
+            return None;
+        }
+        value = value * 10 + (d - b'0') as i64;
+    }
+    Some(if negative { -value } else { value })
+}
+
+fn parse_piece(text: &[u8]) -> Option<Piece> {
+    let mut p = Piece {
+        forward: [i64::MIN; 3],
+        backward: [i64::MAX; 3],
+        ..Piece::default()
+    };
+    for raw in text.split(|&b| b == b'\n') {
+        let line = raw.strip_suffix(b"\r").unwrap_or(raw);
+        let mut w = words(line);
+        let Some(key) = w.next() else {
+            // Blank, or only other whitespace, which the general path may read otherwise.
+            if !plain(line) {
+                return None;
+            }
+            continue;
+        };
+        if key.first() == Some(&b'#') {
+            continue;
+        }
+        if !plain(line) {
+            return None;
+        }
+        match key {
+            b"v" => {
+                let xyz = [float(w.next()?)?, float(w.next()?)?, float(w.next()?)?];
+                if w.next().is_some() || !xyz.iter().all(|c| c.is_finite()) {
+                    return None;
+                }
+                p.positions.push(xyz);
+            }
+            b"vn" => {
+                p.normals
+                    .push([float(w.next()?)?, float(w.next()?)?, float(w.next()?)?]);
+            }
+            b"vt" => {
+                float(w.next()?)?;
+                float(w.next()?)?;
+                p.texcoords += 1;
+            }
+            b"f" => face(&mut p, w)?,
+            b"o" | b"g" => p.model_breaks.push(p.face_ends.len() as u32),
+            b"s" => {}
+            _ => return None,
+        }
+    }
+    Some(p)
+}
+
+fn face<'a>(p: &mut Piece, words: impl Iterator<Item = &'a [u8]>) -> Option<()> {
+    let start = p.corners.len();
+    for word in words {
+        let mut parts = word.split(|&b| b == b'/');
+        let v = parts.next()?;
+        let vt = parts.next().filter(|s| !s.is_empty());
+        let vn = parts.next().filter(|s| !s.is_empty());
+        if parts.next().is_some() || v.is_empty() {
+            return None;
+        }
+        let corner = p.corners.len() as u32;
+        let counts = [p.positions.len(), p.texcoords, p.normals.len()];
+        let mut resolve = |which: usize, word: &[u8]| -> Option<u32> {
+            let x = integer(word)?;
+            let here = counts[which] as i64;
+            if x > 0 {
+                p.forward[which] = p.forward[which].max(x - here);
+                u32::try_from(x - 1).ok()
+            } else if x < 0 {
+                let local = here + x;
+                p.backward[which] = p.backward[which].min(local);
+                if which != 1 {
+                    p.relative.push((corner, (which / 2) as u8, local));
+                }
+                Some(0)
+            } else {
+                None
+            }
+        };
+        let position = resolve(0, v)?;
+        if let Some(vt) = vt {
+            resolve(1, vt)?;
+        }
+        let normal = match vn {
+            Some(vn) => resolve(2, vn)?,
+            None => NONE,
+        };
+        p.corners.push([position, normal]);
+    }
+    if p.corners.len() - start < 3 {
+        return None;
+    }
+    p.face_ends.push(p.corners.len() as u32);
+    Some(())
+}
+
+/// Every index names an element defined before it (counting the earlier pieces), and the
+/// relative ones are resolved.
+fn indices_in_range(pieces: &[Piece]) -> bool {
+    let mut before = [0i64; 3];
+    for p in pieces {
+        for k in 0..3 {
+            if p.forward[k] > before[k] || p.backward[k] < -before[k] {
+                return false;
+            }
+        }
+        before[0] += p.positions.len() as i64;
+        before[1] += p.texcoords as i64;
+        before[2] += p.normals.len() as i64;
+    }
+    before[0] <= u32::MAX as i64 && before[2] < u32::MAX as i64
+}
+
+fn assemble(mut pieces: Vec<Piece>) -> RawMesh {
+    // Absolute indices everywhere: add the counts of the earlier pieces.
+    let mut before = [0u32; 2];
+    for p in &mut pieces {
+        for (corner, which, local) in std::mem::take(&mut p.relative) {
+            let offset = before[which as usize] as i64;
+            p.corners[corner as usize][which as usize] = (offset + local) as u32;
+        }
+        before[0] += p.positions.len() as u32;
+        before[1] += p.normals.len() as u32;
+    }
+    let positions: Vec<[f32; 3]> = pieces
+        .iter()
+        .flat_map(|p| p.positions.iter().copied())
+        .collect();
+    let normals: Vec<[f32; 3]> = pieces
+        .iter()
+        .flat_map(|p| p.normals.iter().copied())
+        .collect();
+
+    let triangle_count: usize = pieces
+        .iter()
+        .map(|p| {
+            let mut start = 0;
+            p.face_ends
+                .iter()
+                .map(|&e| {
+                    let n = (e - start) as usize;
+                    start = e;
+                    n - 2
+                })
+                .sum::<usize>()
+        })
+        .sum();
+    let mut raw = RawMesh {
+        positions: Vec::new(),
+        triangles: Vec::with_capacity(triangle_count),
+        corner_normals: None,
+        triangle_materials: vec![0; triangle_count],
+        materials: vec![Material::default()],
+    };
+    let mut corner_normals: Vec<[f32; 3]> = Vec::with_capacity(3 * triangle_count);
+    // tobj gives each model its own vertex list, in the order its faces first use them.
+    let mut local = vec![u32::MAX; positions.len()];
+    let mut touched: Vec<u32> = Vec::new();
+    let mut faces_in_model = 0usize;
+    let normal_of = |i: u32| -> [f32; 3] {
+        match normals.get(i as usize) {
+            Some(&n) if n.iter().all(|c| c.is_finite()) && n != [0.0; 3] => n,
+            _ => [f32::NAN; 3],
+        }
+    };
+    for p in &pieces {
+        let mut breaks = p.model_breaks.iter().peekable();
+        let mut start = 0usize;
+        for (f, &end) in p.face_ends.iter().enumerate() {
+            // An `o` or `g` line before this face ends the model, if it has faces.
+            while breaks.next_if(|&&b| b as usize <= f).is_some() {
+                if faces_in_model > 0 {
+                    faces_in_model = 0;
+                    for v in touched.drain(..) {
+                        local[v as usize] = u32::MAX;
+                    }
+                }
+            }
+            let face = &p.corners[start..end as usize];
+            start = end as usize;
+            faces_in_model += 1;
+            let mut id = |v: u32| -> u32 {
+                let slot = &mut local[v as usize];
+                if *slot == u32::MAX {
+                    *slot = raw.positions.len() as u32;
+                    raw.positions.push(positions[v as usize]);
+                    touched.push(v);
+                }
+                *slot
+            };
+            let first = id(face[0][0]);
+            let mut previous = id(face[1][0]);
+            for k in 2..face.len() {
+                let current = id(face[k][0]);
+                raw.triangles.push([first, previous, current]);
+                previous = current;
+                for c in [face[0], face[k - 1], face[k]] {
+                    corner_normals.push(if c[1] == NONE {
+                        [f32::NAN; 3]
+                    } else {
+                        normal_of(c[1])
+                    });
+                }
+            }
+        }
+    }
+    raw.corner_normals = corner_normals
+        .iter()
+        .any(|n| !n[0].is_nan())
+        .then_some(corner_normals);
+    raw
+}
+
+#[cfg(test)]
+mod tests {
+    use std::fmt::Write as _;
+    use std::path::Path;
+
+    use super::*;
+    use crate::mesh::obj::load_obj_bytes;
+
+    /// The fast path takes `text` and gives what the general path gives.
+    #[track_caller]
+    fn same(text: &str) {
+        let general = load_obj_bytes(Path::new("test.obj"), text.as_bytes())
+            .unwrap_or_else(|e| panic!("general path: {e}"));
+        match parse(text.as_bytes().to_vec()) {
+            Ok(fast) => {
+                // NaN != NaN: compare the corner normals by bits.
+                let bits = |r: &RawMesh| {
+                    r.corner_normals
+                        .as_ref()
+                        .map(|n| n.iter().map(|c| c.map(f32::to_bits)).collect::<Vec<_>>())
+                };
+                assert_eq!(fast.positions, general.positions);
+                assert_eq!(fast.triangles, general.triangles);
+                assert_eq!(fast.triangle_materials, general.triangle_materials);
+                assert_eq!(fast.materials, general.materials);
+                assert_eq!(bits(&fast), bits(&general));
+            }
+            Err(_) => panic!("the fast path refused:\n{text}"),
+        }
+    }
+
+    /// The fast path hands `text` to the general path.
+    #[track_caller]
+    fn refused(text: &str) {
+        assert!(parse(text.as_bytes().to_vec()).is_err(), "{text}");
+    }
+
+    #[test]
+    fn plain_files_give_the_general_paths_mesh() {
+        same("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+        // Unused and out-of-order vertices: tobj keeps them in first-use order.
+        same("v 9 9 9\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 5 3 4\nf 2 3 4\n");
+        // A quad and a pentagon, fanned from their first corner.
+        same("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv -1 0.5 0\nf 1 2 3 4\nf 1 2 3 4 5\n");
+        // Normals (one zero, one missing on a corner), texture coordinates, relative indices.
+        same(
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvn 0 0 1\nvn 0 0 0\n\
+             f 1/1/1 2/2/1 3//2\nf -3//-2 -1 4/-1/1\n",
+        );
+        // Models (o, g) that share vertices: each gets its own copy, in its own order.
+        same(
+            "o a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\ng b\ns 1\nf 4 3 2\nf 3 2 1\n\
+             o c\no d\nf 2 4 3\n",
+        );
+        // Comments (non-ASCII in them), CRLF, blank lines, tabs, a missing final newline.
+        same("# caf\u{e9}\r\n#x\n\n   \nv\t0 0 0\r\nv 1 0 0\nv 0  1 0\n\tf 1 2 3\r\nf 3 2 1");
+        // Exponents, signs, a normal with no file normal used.
+        same("v 1e-3 +2.5 -0\nv 1E2 0 0\nv 0 1 0\nvn 1 0 0\nf 1 2 3\n");
+    }
+
+    #[test]
+    fn anything_else_goes_to_the_general_path() {
+        for text in [
+            "mtllib a.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl m\nf 1 2 3\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2 3\n",
+            "v 0 0 0 2\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1 2 3\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1//1 2 3\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 x\n",
+            "v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3/1/1/1\n",
+            "v 0 0 0\nv 1 0 0\nv 0 \u{a0}1 0\nf 1 2 3\n",
+            "v 0 0 0\n",
+        ] {
+            refused(text);
+        }
+    }
+
+    /// A large file cut into pieces: relative indices and models across piece boundaries.
+    #[test]
+    fn pieces_join_into_the_general_paths_mesh() {
+        let mut text = String::new();
+        let (rows, cols) = (120, 200);
+        let mut state = 12345u64;
+        let mut noise = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1);
+            (state >> 40) as f64 / (1u64 << 24) as f64
+        };
+        for r in 0..rows {
+            for c in 0..cols {
+                let (x, y) = (c as f64 / 7.0, r as f64 / 5.0);
+                writeln!(text, "v {x} {y} {:.7}", noise()).unwrap();
+                writeln!(text, "vn {:.6} {:.6} 1", noise() - 0.5, noise() - 0.5).unwrap();
+            }
+        }
+        let at = |r: usize, c: usize| r * cols + c + 1;
+        for r in 0..rows - 1 {
+            if r % 17 == 0 {
+                writeln!(text, "g band{r}").unwrap();
+            }
+            for c in 0..cols - 1 {
+                let (a, b, d) = (at(r, c), at(r, c + 1), at(r + 1, c));
+                if (r + c) % 3 == 0 {
+                    // Relative indices, counted back from the last vertex.
+                    let n = (rows * cols) as i64;
+                    let rel = |i: usize| i as i64 - n - 1;
+                    writeln!(
+                        text,
+                        "f {}//{} {} {}//{}",
+                        rel(a),
+                        rel(a),
+                        rel(b),
+                        rel(d),
+                        rel(d)
+                    )
+                    .unwrap();
+                } else {
+                    writeln!(text, "f {a}//{a} {b}//{b} {d}//{d} {}", at(r + 1, c + 1)).unwrap();
+                }
+            }
+        }
+        assert!(text.len() > 2 * PARALLEL_BYTES);
+        same(&text);
+    }
+}
