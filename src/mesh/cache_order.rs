@@ -46,6 +46,11 @@ pub struct Cluster {
     /// A sphere holding every vertex of the cluster.
     pub center: DVec3,
     pub radius: f64,
+    /// The largest signed distance of `center` in front of a triangle's plane:
+    /// max over triangles of dot(n, center - p) with n its unit normal and p a corner. At
+    /// most `radius`, and much less for a nearly flat patch: what the facing test adds to
+    /// the normal cone for the spread of the positions.
+    pub plane_offset: f64,
     /// None when some triangle's facing is not well defined (degenerate or nearly so) or the
     /// normals spread over a hemisphere: the cluster is then never culled for facing.
     pub cone: Option<NormalCone>,
@@ -329,6 +334,7 @@ fn bounds(mesh: &Mesh, first_index: u32, count: usize) -> Cluster {
 
     let mut sum = DVec3::ZERO;
     let mut thickness = f64::INFINITY;
+    let mut plane_offset = f64::NEG_INFINITY;
     let mut reliable = true;
     let mut normals = Vec::with_capacity(count);
     for t in tris.chunks_exact(3) {
@@ -337,13 +343,15 @@ fn bounds(mesh: &Mesh, first_index: u32, count: usize) -> Cluster {
         let cross = e1.cross(e2);
         let twice_area = cross.length();
         let perimeter = e1.length() + e2.length() + e3.length();
-        if !(twice_area > SLIVER * e1.length() * e2.length()) || !twice_area.is_finite() {
+        let well_shaped = twice_area > SLIVER * e1.length() * e2.length();
+        if !well_shaped || !twice_area.is_finite() {
             reliable = false;
             thickness = 0.0;
             continue;
         }
         thickness = thickness.min(twice_area / perimeter);
         let n = cross / twice_area;
+        plane_offset = plane_offset.max(n.dot(center - a));
         normals.push(n);
         sum += cross;
     }
@@ -362,6 +370,7 @@ fn bounds(mesh: &Mesh, first_index: u32, count: usize) -> Cluster {
         index_count: (3 * count) as u32,
         center,
         radius,
+        plane_offset: plane_offset.min(radius),
         cone,
         thickness: if thickness.is_finite() {
             thickness
@@ -483,7 +492,17 @@ mod tests {
                     let p = |v: u32| DVec3::from_array(out.positions[v as usize].map(f64::from));
                     let n = (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0])).normalize();
                     assert!(n.dot(cone.axis) >= cone.half_angle.cos() - 1e-12);
+                    // Every corner lies behind (or on) the plane offset from the centre.
+                    for &v in t {
+                        assert!(n.dot(c.center - p(v)) <= c.plane_offset + 1e-12);
+                    }
                 }
+                assert!(
+                    c.plane_offset < 0.5 * c.radius,
+                    "{} {}",
+                    c.plane_offset,
+                    c.radius
+                );
             }
         }
     }

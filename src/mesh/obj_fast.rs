@@ -233,10 +233,9 @@ fn face<'a>(p: &mut Piece, words: impl Iterator<Item = &'a [u8]>) -> Option<()> 
 fn indices_in_range(pieces: &[Piece]) -> bool {
     let mut before = [0i64; 3];
     for p in pieces {
-        for k in 0..3 {
-            if p.forward[k] > before[k] || p.backward[k] < -before[k] {
-                return false;
-            }
+        let outside = (0..3).any(|k| p.forward[k] > before[k] || p.backward[k] < -before[k]);
+        if outside {
+            return false;
         }
         before[0] += p.positions.len() as i64;
         before[1] += p.texcoords as i64;

@@ -63,6 +63,9 @@ struct DrawClusters {
 
 pub struct BatchRenderer {
     scene: SceneGpu,
+    /// Vertices and triangles uploaded (border copies and padding included).
+    vertices: usize,
+    triangles: usize,
     slots: Vec<FrameSlot>,
     /// Per draw of `scene.draws`, its clusters (relative to the draw's first index); empty
     /// when not culling.
@@ -80,8 +83,10 @@ const TIMESTAMP_END: u32 = 1;
 
 impl BatchRenderer {
     /// Uploads `prepared` and makes `options.frames_in_flight` slots. With `cull_clusters`,
-    /// the prepared meshes are first reordered into clusters (in place: the same triangles,
-    /// in another order, with border vertices duplicated).
+    /// the prepared meshes are first reordered into clusters (the same triangles, in another
+    /// order, with border vertices duplicated). Once uploaded, the prepared meshes' vertex
+    /// and index data are freed (only their material groups stay): the batch renderer needs
+    /// only the camera-dependent state of `prepared` from then on.
     pub fn new(
         gpu: &Arc<Gpu>,
         prepared: &mut PreparedScene,
@@ -153,9 +158,25 @@ impl BatchRenderer {
                 ));
             }
         }
+        // The device has its copy now: free the host's vertex and index data (the groups stay,
+        // for the uniform blocks). Counted first, for reports.
+        let vertices = prepared
+            .objects
+            .iter()
+            .map(|o| o.mesh.positions.len())
+            .sum();
+        let triangles = prepared.triangle_count();
+        for object in &mut prepared.objects {
+            object.mesh.positions = Vec::new();
+            object.mesh.normals = None;
+            object.mesh.indices = Vec::new();
+        }
+        return_freed_memory();
         let b = prepared.background;
         Ok(BatchRenderer {
             scene,
+            vertices,
+            triangles,
             slots,
             draw_clusters,
             cull_back: prepared.cull_back,
@@ -164,6 +185,16 @@ impl BatchRenderer {
             height: prepared.height,
             gpu: gpu.clone(),
         })
+    }
+
+    /// Vertices uploaded (with cluster order, the border vertices' copies included).
+    pub fn uploaded_vertices(&self) -> usize {
+        self.vertices
+    }
+
+    /// Triangles uploaded (with cluster order, the padding included).
+    pub fn uploaded_triangles(&self) -> usize {
+        self.triangles
     }
 
     pub fn slot_count(&self) -> usize {
@@ -395,6 +426,22 @@ fn record_runs(
     triangles
 }
 
+/// Hands the heap memory freed by the upload (the host meshes, the staging copies, the
+/// original order of a clustered mesh: tens of MB for a large mesh) back to the system.
+/// glibc keeps freed blocks below its mmap threshold for reuse by the same thread's arena,
+/// which the driver's threads do not use; without this they would stay resident.
+fn return_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        unsafe extern "C" {
+            fn malloc_trim(pad: usize) -> std::ffi::c_int;
+        }
+        // SAFETY: glibc's malloc_trim takes any pad, is thread-safe and only returns free
+        // memory to the system.
+        unsafe { malloc_trim(0) };
+    }
+}
+
 /// Tightly packed RGBA8 to RGB8 (alpha dropped).
 pub fn rgba_to_rgb(px: &[u8]) -> Vec<u8> {
     let mut out = vec![0u8; px.len() / 4 * 3];
@@ -511,16 +558,19 @@ impl ObjectView {
             let angle = cone.axis.dot(d).clamp(-1.0, 1.0).acos();
             return angle > std::f64::consts::FRAC_PI_2 + cone.half_angle + margin;
         }
-        // Perspective: for p within radius r of the centre and n within the cone,
-        // dot(n, eye - p) <= |v| cos(angle(axis, v) - half_angle) + r with v = eye - centre,
-        // which is negative when that angle exceeds 90 degrees + asin(r / |v|).
+        // Perspective: for a triangle with unit normal n (within the cone) through p,
+        // dot(n, eye - p) = dot(n, v) + dot(n, centre - p) <= |v| cos(angle(axis, v) -
+        // half_angle) + plane_offset, with v = eye - centre; negative when that angle exceeds
+        // 90 degrees + asin(plane_offset / |v|).
         let v = eye.truncate() / eye.w - c.center;
         let len = v.length();
-        if !(len > c.radius) || !len.is_finite() {
+        let outside = len > c.plane_offset.max(0.0);
+        if !outside || !len.is_finite() {
             return false;
         }
         let angle = (cone.axis.dot(v) / len).clamp(-1.0, 1.0).acos();
-        angle > std::f64::consts::FRAC_PI_2 + cone.half_angle + (c.radius / len).asin() + margin
+        let spread = (c.plane_offset / len).clamp(-1.0, 1.0).asin();
+        angle > std::f64::consts::FRAC_PI_2 + cone.half_angle + spread + margin
     }
 }
 
@@ -557,7 +607,8 @@ fn singular_values(m: &DMat3) -> (f64, f64) {
 /// margin takes 20 times that, times how much the model's non-uniform scale may bend angles,
 /// and never less than 1e-3 radians.
 fn facing_margin(distance: f64, thickness: f64, condition: f64) -> f64 {
-    if !(thickness > 0.0) {
+    let proper = thickness > 0.0;
+    if !proper {
         return f64::INFINITY;
     }
     let s = 2e-5 * condition * distance / thickness;

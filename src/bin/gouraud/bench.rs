@@ -73,25 +73,26 @@ pub fn run(
     };
     let mut prepared = render::prepare(&scene)?;
     let load_s = t.elapsed().as_secs_f64();
+    trace_memory("loaded");
     let triangles = prepared.triangle_count();
 
     let t = Instant::now();
     let gpu = Gpu::new(options)?;
     let log = gpu.validation_log().clone();
+    trace_memory("device");
     let device = gpu.info.name.clone();
     let mut lit = batch(&gpu, &mut prepared)?;
     let setup_s = t.elapsed().as_secs_f64();
-    let vertices = prepared
-        .objects
-        .iter()
-        .map(|o| o.mesh.positions.len())
-        .sum();
+    trace_memory("uploaded");
+
+    let vertices = lit.uploaded_vertices();
 
     let t = Instant::now();
     lit.submit(0, &prepared)?;
     let mut image = lit.finish(0)?;
     let first_frame_s = t.elapsed().as_secs_f64();
     let peak_rss_bytes = peak_rss();
+    trace_memory("first frame");
 
     let mut floor_scene = scene.clone();
     floor_scene.shading.terms = Terms {
@@ -167,6 +168,26 @@ fn median(values: &[f64]) -> f64 {
         v[n / 2]
     } else {
         (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+/// With GOURAUD_TRACE_MEMORY=1, prints the resident set now and at its peak so far.
+fn trace_memory(stage: &str) {
+    if std::env::var("GOURAUD_TRACE_MEMORY").is_ok_and(|v| v == "1") {
+        let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+        let get = |key: &str| {
+            status
+                .lines()
+                .find(|l| l.starts_with(key))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|v| v.parse::<u64>().ok())
+                .map_or(0.0, |kb| kb as f64 / 1024.0)
+        };
+        eprintln!(
+            "memory after {stage}: {:.1} MiB resident, {:.1} MiB peak",
+            get("VmRSS:"),
+            get("VmHWM:")
+        );
     }
 }
 

@@ -1,0 +1,207 @@
+//! The CPU parts of getting a frame out: OBJ loading (the parallel plain-file parser and the
+//! general tobj path on the same mesh), normal generation, cluster (vertex-cache) order and
+//! PNG encoding. `cargo bench --bench cpu`; the GPU side is `gouraud bench SCENE`.
+
+use std::fmt::Write as _;
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use gouraud::mesh::cache_order::{cluster_mesh, draw_module_invocations};
+use gouraud::mesh::{NormalOptions, finish_mesh, load_raw};
+use gouraud::render::RgbImage;
+use gouraud::scene::{Geometry, MaterialOverride, NormalSource};
+
+/// A UV sphere as an OBJ file with `v`, `vn` and `f v//vn` lines, as exporters write them.
+fn sphere_obj(stacks: usize, slices: usize, header: &str) -> String {
+    let mut text = String::from(header);
+    let vertex = |x: f64, y: f64, z: f64, text: &mut String| {
+        writeln!(text, "v {x:.9} {y:.9} {z:.9}\nvn {x:.9} {y:.9} {z:.9}").unwrap();
+    };
+    vertex(0.0, 1.0, 0.0, &mut text);
+    for i in 1..stacks {
+        let phi = std::f64::consts::PI * i as f64 / stacks as f64;
+        for j in 0..slices {
+            let theta = 2.0 * std::f64::consts::PI * j as f64 / slices as f64;
+            vertex(
+                phi.sin() * theta.cos(),
+                phi.cos(),
+                -phi.sin() * theta.sin(),
+                &mut text,
+            );
+        }
+    }
+    vertex(0.0, -1.0, 0.0, &mut text);
+    let ring = |r: usize, j: usize| 2 + r * slices + j % slices;
+    let south = 2 + (stacks - 1) * slices;
+    for j in 0..slices {
+        let (a, b) = (ring(0, j), ring(0, j + 1));
+        writeln!(text, "f 1//1 {a}//{a} {b}//{b}").unwrap();
+    }
+    for r in 0..stacks - 2 {
+        for j in 0..slices {
+            let (a, b, c, d) = (
+                ring(r, j),
+                ring(r + 1, j),
+                ring(r + 1, j + 1),
+                ring(r, j + 1),
+            );
+            writeln!(
+                text,
+                "f {a}//{a} {b}//{b} {c}//{c}\nf {a}//{a} {c}//{c} {d}//{d}"
+            )
+            .unwrap();
+        }
+    }
+    for j in 0..slices {
+        let (a, b) = (ring(stacks - 2, j), ring(stacks - 2, j + 1));
+        writeln!(text, "f {a}//{a} {south}//{south} {b}//{b}").unwrap();
+    }
+    text
+}
+
+struct Files {
+    dir: PathBuf,
+}
+
+impl Files {
+    fn new() -> Files {
+        let dir = std::env::temp_dir().join(format!("gouraud-bench-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        Files { dir }
+    }
+    fn write(&self, name: &str, text: &str) -> PathBuf {
+        let path = self.dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+}
+
+impl Drop for Files {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}
+
+fn load(path: &Path) -> gouraud::mesh::RawMesh {
+    load_raw(
+        &Geometry::Mesh(path.to_path_buf()),
+        &MaterialOverride::default(),
+    )
+    .unwrap()
+}
+
+fn file_normals() -> Option<NormalOptions> {
+    Some(NormalOptions {
+        source: NormalSource::File,
+        crease_angle_deg: 180.0,
+    })
+}
+
+fn obj_load(c: &mut Criterion) {
+    let files = Files::new();
+    // 200 x 300: 119,400 triangles, about 10 MB of text.
+    let plain = files.write("plain.obj", &sphere_obj(200, 300, ""));
+    // The same mesh with a `usemtl` line, which sends it to the general (tobj) path.
+    let general = files.write("general.obj", &sphere_obj(200, 300, "usemtl none\n"));
+    assert_eq!(load(&plain).triangles, load(&general).triangles);
+    let mut g = c.benchmark_group("obj_load_120k_triangles");
+    g.sample_size(10);
+    g.bench_function("parallel_plain_parser", |b| {
+        b.iter(|| black_box(load(&plain)))
+    });
+    g.bench_function("general_tobj_path", |b| {
+        b.iter(|| black_box(load(&general)))
+    });
+    g.finish();
+}
+
+fn normals(c: &mut Criterion) {
+    let raw = load_raw(
+        &Geometry::Sphere {
+            stacks: 200,
+            slices: 300,
+        },
+        &MaterialOverride::default(),
+    )
+    .unwrap();
+    let mut g = c.benchmark_group("normals_120k_triangles");
+    g.sample_size(10);
+    for (name, source, crease) in [
+        ("vertex_smooth", NormalSource::Vertex, 180.0),
+        ("vertex_crease_60", NormalSource::Vertex, 60.0),
+        ("face", NormalSource::Face, 180.0),
+        ("file", NormalSource::File, 180.0),
+    ] {
+        let options = Some(NormalOptions {
+            source,
+            crease_angle_deg: crease,
+        });
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(finish_mesh(raw.clone(), options).unwrap()))
+        });
+    }
+    g.finish();
+}
+
+fn cache_order(c: &mut Criterion) {
+    let raw = load_raw(
+        &Geometry::Sphere {
+            stacks: 200,
+            slices: 300,
+        },
+        &MaterialOverride::default(),
+    )
+    .unwrap();
+    let mesh = finish_mesh(raw, file_normals()).unwrap();
+    let (clustered, _) = cluster_mesh(&mesh);
+    println!(
+        "draw-module vertex shader invocations for {} triangles: {} in file order, {} in \
+         cluster order",
+        mesh.triangle_count(),
+        draw_module_invocations(&mesh.indices),
+        draw_module_invocations(&clustered.indices)
+    );
+    let mut g = c.benchmark_group("cache_order_120k_triangles");
+    g.sample_size(10);
+    g.bench_function("cluster_mesh", |b| {
+        b.iter(|| black_box(cluster_mesh(&mesh)))
+    });
+    g.finish();
+}
+
+fn png_encode(c: &mut Criterion) {
+    let (width, height) = (1920u32, 1080u32);
+    // A shaded disc on a flat background, like a rendered frame.
+    let mut pixels = Vec::with_capacity((width * height * 3) as usize);
+    for y in 0..height {
+        for x in 0..width {
+            let (dx, dy) = (x as f64 - 960.0, y as f64 - 540.0);
+            let r = (dx * dx + dy * dy).sqrt() / 480.0;
+            let v = if r < 1.0 {
+                (255.0 * (1.0 - r * r)) as u8
+            } else {
+                13
+            };
+            pixels.extend_from_slice(&[v, v / 2, 13]);
+        }
+    }
+    let image = RgbImage {
+        width,
+        height,
+        pixels,
+    };
+    let mut g = c.benchmark_group("png_encode");
+    g.sample_size(10);
+    g.bench_function("rgb8_1920x1080", |b| {
+        b.iter(|| {
+            let mut out = Vec::with_capacity(1 << 20);
+            gouraud::output::encode_png(&image, &mut out).unwrap();
+            black_box(out)
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(cpu, obj_load, normals, cache_order, png_encode);
+criterion_main!(cpu);
