@@ -319,6 +319,18 @@ impl BatchRenderer {
         })
     }
 
+    /// As `finish`, into `image` (reused: no allocation, no page faults, which at small sizes
+    /// cost as much as the conversion).
+    pub fn finish_into(&mut self, slot: usize, image: &mut RgbImage) -> Result<(), VkError> {
+        self.wait(slot)?;
+        let px = self.slots[slot].target.pixels()?;
+        image.width = self.width;
+        image.height = self.height;
+        image.pixels.resize(px.len() / 4 * 3, 0);
+        rgba_to_rgb_into(px, &mut image.pixels);
+        Ok(())
+    }
+
     /// Device time of the slot's last frame, from its timestamps (None without them). Call
     /// after `wait` or `finish`.
     pub fn gpu_time_s(&self, slot: usize) -> Result<Option<f64>, VkError> {
@@ -442,13 +454,39 @@ fn return_freed_memory() {
     }
 }
 
-/// Tightly packed RGBA8 to RGB8 (alpha dropped).
+/// Tightly packed RGBA8 to RGB8 (alpha dropped). Four pixels at a time as three 32-bit
+/// words: several times faster than a pixel-by-pixel copy, which matters at small sizes
+/// where the conversion is a tenth of a frame.
 pub fn rgba_to_rgb(px: &[u8]) -> Vec<u8> {
     let mut out = vec![0u8; px.len() / 4 * 3];
-    for (dst, src) in out.chunks_exact_mut(3).zip(px.chunks_exact(4)) {
-        dst.copy_from_slice(&src[..3]);
-    }
+    rgba_to_rgb_into(px, &mut out);
     out
+}
+
+/// `rgba_to_rgb` into `out`, which must hold 3 bytes per pixel.
+pub fn rgba_to_rgb_into(px: &[u8], out: &mut [u8]) {
+    assert_eq!(out.len(), px.len() / 4 * 3, "3 bytes per pixel");
+    let word = |b: &[u8]| u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+    let mut src = px.chunks_exact(16);
+    let mut dst = out.chunks_exact_mut(12);
+    for (s, d) in (&mut src).zip(&mut dst) {
+        let (p0, p1, p2, p3) = (
+            word(&s[0..4]),
+            word(&s[4..8]),
+            word(&s[8..12]),
+            word(&s[12..16]),
+        );
+        d[0..4].copy_from_slice(&((p0 & 0x00ff_ffff) | (p1 << 24)).to_le_bytes());
+        d[4..8].copy_from_slice(&(((p1 >> 8) & 0xffff) | (p2 << 16)).to_le_bytes());
+        d[8..12].copy_from_slice(&(((p2 >> 16) & 0xff) | (p3 << 8)).to_le_bytes());
+    }
+    for (s, d) in src
+        .remainder()
+        .chunks_exact(4)
+        .zip(dst.into_remainder().chunks_exact_mut(3))
+    {
+        d.copy_from_slice(&s[..3]);
+    }
 }
 
 /// What one object's clusters are tested against in one frame, in object space.
@@ -625,6 +663,18 @@ mod tests {
     use crate::lighting::transform::{gl_to_vulkan_clip, look_at, ortho, perspective};
     use crate::mesh::{NormalOptions, finish_mesh, load_raw};
     use crate::scene::{Geometry, MaterialOverride, NormalSource};
+
+    #[test]
+    fn rgba_to_rgb_drops_alpha_at_any_length() {
+        for n in [0usize, 1, 3, 4, 5, 17] {
+            let rgba: Vec<u8> = (0..4 * n as u32).map(|i| (i * 37 % 251) as u8).collect();
+            let expected: Vec<u8> = rgba
+                .chunks(4)
+                .flat_map(|p| p[..3].iter().copied())
+                .collect();
+            assert_eq!(rgba_to_rgb(&rgba), expected, "{n} pixels");
+        }
+    }
 
     #[test]
     fn singular_values_of_a_rotated_scale() {

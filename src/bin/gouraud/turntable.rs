@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use anyhow::{Context as _, anyhow};
 use glam::DVec3;
-use gouraud::render::{self, BatchOptions, BatchRenderer, Renderer, RgbImage, batch};
+use gouraud::render::{self, BatchOptions, BatchRenderer, Renderer, RgbImage};
 use gouraud::scene::{Camera, Scene};
 use gouraud::vk::{ColorFormat, Gpu, GpuOptions};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -181,10 +181,10 @@ fn cull_clusters() -> bool {
     !std::env::var("GOURAUD_NO_CULL").is_ok_and(|v| v == "1")
 }
 
-/// A finished frame on its way to an encoder: RGBA8 as read back.
+/// A finished frame on its way to an encoder.
 struct Job {
     frame: usize,
-    rgba: Vec<u8>,
+    image: RgbImage,
 }
 
 pub fn run(args: TurntableArgs) -> anyhow::Result<()> {
@@ -218,12 +218,12 @@ pub fn run(args: TurntableArgs) -> anyhow::Result<()> {
     };
     progress.finish_and_clear();
     drop(gpu);
-    result?;
+    let frames_s = result?;
     render::check_log(&log)?;
     let seconds = started.elapsed().as_secs_f64();
     eprintln!(
         "gouraud: {} -> {} ({} of {} turntable frames{}, {}x{}, {} triangles, {:.2} s, {:.2} \
-         frames/s{})",
+         frames/s; after setup {:.2} s, {:.2} frames/s{})",
         scene.display_name(),
         args.pattern_text,
         frames.len(),
@@ -238,12 +238,15 @@ pub fn run(args: TurntableArgs) -> anyhow::Result<()> {
         triangles,
         seconds,
         frames.len() as f64 / seconds,
+        frames_s,
+        frames.len() as f64 / frames_s,
         if args.serial { ", serial" } else { "" }
     );
     Ok(())
 }
 
 /// The plain loop: set the camera, render, wait, read back, encode and write; next frame.
+/// Returns the seconds from the first frame to the last file.
 fn serial(
     gpu: &Arc<Gpu>,
     scene: &Scene,
@@ -251,8 +254,9 @@ fn serial(
     frames: &[usize],
     args: &TurntableArgs,
     progress: &ProgressBar,
-) -> anyhow::Result<()> {
+) -> anyhow::Result<f64> {
     let mut renderer = Renderer::new(gpu, prepared, ColorFormat::Unorm8)?;
+    let started = Instant::now();
     for &i in frames {
         prepared.set_camera(
             &orbit(&scene.camera, i, args.frames),
@@ -269,10 +273,11 @@ fn serial(
         gouraud::output::write_png(&image, &args.pattern.path(i))?;
         progress.inc(1);
     }
-    Ok(())
+    Ok(started.elapsed().as_secs_f64())
 }
 
-/// Frames in flight on the device, encoder threads behind them.
+/// Frames in flight on the device, encoder threads behind them. Returns the seconds from
+/// the first frame to the last file.
 fn pipelined(
     gpu: &Arc<Gpu>,
     scene: &Scene,
@@ -280,7 +285,7 @@ fn pipelined(
     frames: &[usize],
     args: &TurntableArgs,
     progress: &ProgressBar,
-) -> anyhow::Result<()> {
+) -> anyhow::Result<f64> {
     let mut batch = BatchRenderer::new(
         gpu,
         prepared,
@@ -296,6 +301,9 @@ fn pipelined(
         .max(1);
     // Bounded: at most this many finished frames wait for an encoder, which bounds memory.
     let (jobs, queue) = mpsc::sync_channel::<Job>(encoders);
+    // Pixel buffers come back from the encoders to be filled again: no allocation and no
+    // page faults per frame.
+    let (recycle, recycled) = mpsc::channel::<Vec<u8>>();
     let queue = Arc::new(Mutex::new(queue));
     let failed = Arc::new(AtomicBool::new(false));
     let errors: Arc<Mutex<Vec<anyhow::Error>>> = Arc::default();
@@ -307,6 +315,7 @@ fn pipelined(
             let errors = errors.clone();
             let progress = progress.clone();
             let pattern = pattern.clone();
+            let recycle = recycle.clone();
             thread::spawn(move || {
                 loop {
                     // The lock is held only to take one job.
@@ -318,14 +327,8 @@ fn pipelined(
                     if failed.load(Ordering::Relaxed) {
                         continue;
                     }
-                    let image = RgbImage {
-                        width,
-                        height,
-                        pixels: batch::rgba_to_rgb(&job.rgba),
-                    };
-                    drop(job.rgba);
                     let path = pattern.path(job.frame);
-                    match gouraud::output::write_png(&image, &path) {
+                    match gouraud::output::write_png(&job.image, &path) {
                         Ok(()) => progress.inc(1),
                         Err(e) => {
                             failed.store(true, Ordering::Relaxed);
@@ -334,17 +337,26 @@ fn pipelined(
                             }
                         }
                     }
+                    let _ = recycle.send(job.image.pixels);
                 }
             })
         })
         .collect();
 
+    let started = Instant::now();
     let render = (|| -> anyhow::Result<()> {
         let slots = batch.slot_count();
         let mut in_slot: Vec<Option<usize>> = vec![None; slots];
+        // The slot's frame, converted to RGB here (the slot is then free to start the next
+        // frame at once), goes to an encoder.
         let hand_over = |batch: &mut BatchRenderer, slot: usize, frame: usize| {
-            let rgba = batch.finish_rgba(slot)?;
-            jobs.send(Job { frame, rgba })
+            let mut image = RgbImage {
+                width,
+                height,
+                pixels: recycled.try_recv().unwrap_or_default(),
+            };
+            batch.finish_into(slot, &mut image)?;
+            jobs.send(Job { frame, image })
                 .map_err(|_| anyhow!("the PNG encoders stopped"))
         };
         for (k, &i) in frames.iter().enumerate() {
@@ -381,7 +393,7 @@ fn pipelined(
     if let Some(e) = errors.drain(..).next() {
         return Err(e);
     }
-    Ok(())
+    Ok(started.elapsed().as_secs_f64())
 }
 
 #[cfg(test)]
