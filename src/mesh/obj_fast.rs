@@ -98,20 +98,87 @@ struct Piece {
     backward: [i64; 3],
 }
 
-/// Printable ASCII, or a tab: what the fast path accepts on a line it reads.
-fn plain(line: &[u8]) -> bool {
-    line.iter()
-        .all(|&b| (0x20..0x7f).contains(&b) || b == b'\t')
+/// A cursor over a piece of the text that yields the words of the current line (split at
+/// spaces and tabs; a `\r` is a separator only just before the line end, as the general
+/// path's `lines()` strips it there). Every byte of a word must be printable ASCII (what the
+/// fast path accepts; the general path reads anything else): `plain` turns false at the
+/// first that is not. One pass over the bytes, with no separate search for line ends.
+struct Words<'a> {
+    text: &'a [u8],
+    at: usize,
+    plain: bool,
 }
 
-fn words(line: &[u8]) -> impl Iterator<Item = &[u8]> {
-    line.split(|&b| b == b' ' || b == b'\t')
-        .filter(|w| !w.is_empty())
+impl<'a> Words<'a> {
+    fn new(text: &'a [u8]) -> Words<'a> {
+        Words {
+            text,
+            at: 0,
+            plain: true,
+        }
+    }
+
+    fn at_end(&self) -> bool {
+        self.at >= self.text.len()
+    }
+
+    /// The next word of the current line; None at its end (the cursor stays on the `\n`).
+    fn next(&mut self) -> Option<&'a [u8]> {
+        let b = self.text;
+        while self.at < b.len() {
+            match b[self.at] {
+                b' ' | b'\t' => self.at += 1,
+                b'\r' => {
+                    self.plain &= matches!(b.get(self.at + 1), None | Some(b'\n'));
+                    self.at += 1;
+                }
+                _ => break,
+            }
+        }
+        if self.at >= b.len() || b[self.at] == b'\n' {
+            return None;
+        }
+        let start = self.at;
+        while self.at < b.len() {
+            let c = b[self.at];
+            if c == b' ' || c == b'\t' || c == b'\n' || c == b'\r' {
+                break;
+            }
+            self.plain &= (0x21..0x7f).contains(&c);
+            self.at += 1;
+        }
+        Some(&b[start..self.at])
+    }
+
+    /// Moves past the current line's end, ignoring what is left on it.
+    fn skip_line(&mut self) {
+        let b = self.text;
+        while self.at < b.len() && b[self.at] != b'\n' {
+            self.at += 1;
+        }
+        self.at += 1;
+    }
+
+    /// The current line has no more words: move past its end. False if it has more.
+    fn end_line(&mut self) -> bool {
+        let done = self.next().is_none();
+        self.at += 1;
+        done
+    }
+
+    /// Reads the rest of the line's words (they must still be plain) and moves past its end.
+    fn rest_of_line(&mut self) {
+        while self.next().is_some() {}
+        self.at += 1;
+    }
 }
 
 fn float(word: &[u8]) -> Option<f32> {
-    // Printable ASCII (checked), so valid UTF-8.
-    std::str::from_utf8(word).ok()?.parse().ok()
+    if !word.is_ascii() {
+        return None;
+    }
+    // SAFETY: ASCII (checked just above) is valid UTF-8.
+    unsafe { std::str::from_utf8_unchecked(word) }.parse().ok()
 }
 
 /// An index as tobj reads it (isize::from_str: an optional sign, then digits).
@@ -138,28 +205,31 @@ fn parse_piece(text: &[u8]) -> Option<Piece> {
     let mut p = Piece {
         forward: [i64::MIN; 3],
         backward: [i64::MAX; 3],
+        // About 25 bytes per line in exported files: enough not to regrow in most cases.
+        positions: Vec::with_capacity(text.len() / 80),
+        normals: Vec::with_capacity(text.len() / 80),
+        corners: Vec::with_capacity(text.len() / 12),
+        face_ends: Vec::with_capacity(text.len() / 40),
         ..Piece::default()
     };
-    for raw in text.split(|&b| b == b'\n') {
-        let line = raw.strip_suffix(b"\r").unwrap_or(raw);
-        let mut w = words(line);
+    let mut w = Words::new(text);
+    while !w.at_end() {
+        let plain_so_far = w.plain;
         let Some(key) = w.next() else {
-            // Blank, or only other whitespace, which the general path may read otherwise.
-            if !plain(line) {
-                return None;
-            }
+            // Blank, or spaces and tabs only.
+            w.at += 1;
             continue;
         };
-        if key.first() == Some(&b'#') {
+        if key[0] == b'#' {
+            // A comment may hold any text.
+            w.plain = plain_so_far;
+            w.skip_line();
             continue;
-        }
-        if !plain(line) {
-            return None;
         }
         match key {
             b"v" => {
                 let xyz = [float(w.next()?)?, float(w.next()?)?, float(w.next()?)?];
-                if w.next().is_some() || !xyz.iter().all(|c| c.is_finite()) {
+                if !w.end_line() || !xyz.iter().all(|c| c.is_finite()) {
                     return None;
                 }
                 p.positions.push(xyz);
@@ -167,24 +237,40 @@ fn parse_piece(text: &[u8]) -> Option<Piece> {
             b"vn" => {
                 p.normals
                     .push([float(w.next()?)?, float(w.next()?)?, float(w.next()?)?]);
+                w.rest_of_line();
             }
             b"vt" => {
                 float(w.next()?)?;
                 float(w.next()?)?;
+                w.rest_of_line();
                 p.texcoords += 1;
             }
-            b"f" => face(&mut p, w)?,
-            b"o" | b"g" => p.model_breaks.push(p.face_ends.len() as u32),
-            b"s" => {}
+            b"f" => {
+                face(&mut p, &mut w)?;
+                w.at += 1;
+            }
+            b"o" | b"g" => {
+                p.model_breaks.push(p.face_ends.len() as u32);
+                w.rest_of_line();
+            }
+            b"s" => w.rest_of_line(),
             _ => return None,
         }
+        if !w.plain {
+            return None;
+        }
     }
+    if !w.plain {
+        return None;
+    }
+    p.positions.shrink_to_fit();
+    p.normals.shrink_to_fit();
     Some(p)
 }
 
-fn face<'a>(p: &mut Piece, words: impl Iterator<Item = &'a [u8]>) -> Option<()> {
+fn face(p: &mut Piece, words: &mut Words) -> Option<()> {
     let start = p.corners.len();
-    for word in words {
+    while let Some(word) = words.next() {
         let mut parts = word.split(|&b| b == b'/');
         let v = parts.next()?;
         let vt = parts.next().filter(|s| !s.is_empty());
@@ -399,7 +485,7 @@ mod tests {
              o c\no d\nf 2 4 3\n",
         );
         // Comments (non-ASCII in them), CRLF, blank lines, tabs, a missing final newline.
-        same("# caf\u{e9}\r\n#x\n\n   \nv\t0 0 0\r\nv 1 0 0\nv 0  1 0\n\tf 1 2 3\r\nf 3 2 1");
+        same("# caf\u{e9}\r\n#x\u{e9}\n\n   \nv\t0 0 0\r\nv 1 0 0\nv 0  1 0\n\tf 1 2 3\r\nf 3 2 1");
         // Exponents, signs, a normal with no file normal used.
         same("v 1e-3 +2.5 -0\nv 1E2 0 0\nv 0 1 0\nvn 1 0 0\nf 1 2 3\n");
     }
@@ -422,6 +508,8 @@ mod tests {
             "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3/1/1/1\n",
             "v 0 0 0\nv 1 0 0\nv 0 \u{a0}1 0\nf 1 2 3\n",
             "v 0 0 0\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\r3\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n\x0b\n",
         ] {
             refused(text);
         }
