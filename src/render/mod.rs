@@ -1,5 +1,6 @@
 //! From a scene to pixels: prepare on the CPU, upload, draw, read back.
 
+pub mod batch;
 pub mod decompose;
 mod gpu_scene;
 mod prepare;
@@ -7,6 +8,7 @@ mod renderer;
 
 use std::sync::Arc;
 
+pub use batch::{BatchOptions, BatchRenderer};
 pub use gpu_scene::{Draw, FlatMethod, SceneGpu};
 pub use prepare::{PreparedObject, PreparedScene, prepare};
 pub use renderer::Renderer;
