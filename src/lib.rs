@@ -5,6 +5,7 @@
 //! `output` (PNG).
 
 mod error;
+pub mod input;
 pub mod lighting;
 pub mod mesh;
 pub mod output;

@@ -221,25 +221,50 @@ enum Sharing {
     /// Crease >= 180: per welded position, the sum over all its faces.
     All(Vec<Sum>),
     /// Per corner, the sum over the faces within the crease angle of the corner's own face.
-    Crease { min_dot: f64, incident: Incidence },
+    /// `totals` holds the sum over all faces per welded position (for degenerate corners);
+    /// `trees` the positions shared by more than `CapTree::MIN_FACES` faces.
+    Crease {
+        min_dot: f64,
+        incident: Incidence,
+        totals: Vec<Sum>,
+        trees: HashMap<u32, CapTree>,
+    },
 }
 
 impl<'a> Smoother<'a> {
     fn new(raw: &RawMesh, faces: &'a [Option<DVec3>], crease_deg: f64) -> Self {
         let (corner_vertex, welded) = weld(raw);
         let angles = corner_angles(raw, faces);
-        let sharing = if crease_deg >= 180.0 {
-            let mut sums = vec![Sum::default(); welded];
-            for (c, &v) in corner_vertex.iter().enumerate() {
-                if let Some(n) = faces[c / 3] {
-                    sums[v as usize].add(n, angles[c]);
-                }
+        let mut sums = vec![Sum::default(); welded];
+        for (c, &v) in corner_vertex.iter().enumerate() {
+            if let Some(n) = faces[c / 3] {
+                sums[v as usize].add(n, angles[c]);
             }
+        }
+        let sharing = if crease_deg >= 180.0 {
             Sharing::All(sums)
         } else {
+            let incident = Incidence::new(&corner_vertex, welded, faces);
+            // Comparing each corner with every face at its position is quadratic in the
+            // faces there: a fan of 20,000 triangles took 44 s. Crowded positions get a tree.
+            let trees = (0..welded as u32)
+                .filter(|&v| incident.at(v).len() > CapTree::MIN_FACES)
+                .map(|v| {
+                    let items = incident.at(v).iter().map(|&c| {
+                        let c = c as usize;
+                        (
+                            faces[c / 3].expect("incidence lists only proper faces"),
+                            angles[c],
+                        )
+                    });
+                    (v, CapTree::new(items.collect()))
+                })
+                .collect();
             Sharing::Crease {
                 min_dot: crease_deg.to_radians().cos() - CREASE_TOLERANCE,
-                incident: Incidence::new(&corner_vertex, welded, faces),
+                incident,
+                totals: sums,
+                trees,
             }
         };
         Smoother {
@@ -256,9 +281,18 @@ impl<'a> Smoother<'a> {
         let own = self.faces[c / 3];
         let v = self.corner_vertex[c];
         let sum = match (&self.sharing, own) {
-            (Sharing::Crease { min_dot, incident }, Some(o)) => {
-                self.sum_at(v, incident, |n| o.dot(n) >= *min_dot)
-            }
+            (
+                Sharing::Crease {
+                    min_dot,
+                    incident,
+                    trees,
+                    ..
+                },
+                Some(o),
+            ) => match trees.get(&v) {
+                Some(tree) => tree.within(o, *min_dot),
+                None => self.sum_at(v, incident, |n| o.dot(n) >= *min_dot),
+            },
             // A degenerate triangle has no normal to compare against: it takes all faces.
             _ => self.all_at(v),
         };
@@ -279,8 +313,7 @@ impl<'a> Smoother<'a> {
     /// The weighted sum over all the faces at welded position `v`.
     fn all_at(&self, v: u32) -> Sum {
         match &self.sharing {
-            Sharing::All(sums) => sums[v as usize],
-            Sharing::Crease { incident, .. } => self.sum_at(v, incident, |_| true),
+            Sharing::All(sums) | Sharing::Crease { totals: sums, .. } => sums[v as usize],
         }
     }
 
@@ -295,6 +328,147 @@ impl<'a> Smoother<'a> {
         }
         sum
     }
+}
+
+/// The unit normals of the faces at one crowded position, with their weights, in a tree of
+/// nested cones, so that "the weighted sum of the normals within the crease angle of o"
+/// visits whole subtrees instead of every face: O(log n) cones for a fan, not n faces.
+///
+/// The faces it sums are exactly those the one-by-one test `o.dot(n) >= min_dot` takes: a
+/// cone is taken or left whole only when its bounds clear `min_dot` by `SLACK`, far more than
+/// the rounding in the bounds; nearer than that, its faces are tested one by one. Only the
+/// order of the additions differs.
+struct CapTree {
+    /// The faces, reordered so that each node's are contiguous.
+    items: Vec<(DVec3, f64)>,
+    /// nodes[0] is the root.
+    nodes: Vec<CapNode>,
+}
+
+struct CapNode {
+    /// items[start..end].
+    start: usize,
+    end: usize,
+    /// The indices of the two halves; None for a leaf.
+    children: Option<(usize, usize)>,
+    /// The cone's axis (unit) and the cosine and sine of its half-angle: every normal below
+    /// is within that angle of the axis.
+    axis: DVec3,
+    cos_radius: f64,
+    sin_radius: f64,
+    sum: Sum,
+}
+
+impl CapTree {
+    /// Positions shared by at most this many faces are summed one by one (every ordinary
+    /// mesh: even a UV sphere's poles of 64 slices), as before the tree existed.
+    const MIN_FACES: usize = 64;
+    const LEAF: usize = 8;
+    /// In dot-product units; the bounds' rounding is below 1e-14.
+    const SLACK: f64 = 1e-9;
+
+    fn new(items: Vec<(DVec3, f64)>) -> Self {
+        let mut tree = CapTree {
+            items,
+            nodes: Vec::new(),
+        };
+        let n = tree.items.len();
+        tree.build(0, n);
+        tree
+    }
+
+    /// Builds the node for items[start..end] (and below); returns its index.
+    fn build(&mut self, start: usize, end: usize) -> usize {
+        let items = &mut self.items[start..end];
+        let mut sum = Sum::default();
+        let mut mean = DVec3::ZERO;
+        let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
+        for &(n, w) in items.iter() {
+            sum.add(n, w);
+            mean += n;
+            lo = lo.min(n);
+            hi = hi.max(n);
+        }
+        let axis = mean.try_normalize().unwrap_or(items[0].0);
+        // The angle from atan2, accurate even when tiny (a cosine near 1 is not); padded
+        // for the rounding of the unit vectors.
+        let radius = items
+            .iter()
+            .map(|&(n, _)| angle_between(axis, n))
+            .fold(0.0, f64::max)
+            + 1e-12;
+        let index = self.nodes.len();
+        self.nodes.push(CapNode {
+            start,
+            end,
+            children: None,
+            axis,
+            cos_radius: radius.cos(),
+            sin_radius: radius.sin(),
+            sum,
+        });
+        if end - start > Self::LEAF {
+            // Split at the median along the widest coordinate.
+            let extent = hi - lo;
+            let k = if extent.x >= extent.y && extent.x >= extent.z {
+                0
+            } else if extent.y >= extent.z {
+                1
+            } else {
+                2
+            };
+            let mid = items.len() / 2;
+            items.select_nth_unstable_by(mid, |a, b| a.0[k].total_cmp(&b.0[k]));
+            let left = self.build(start, start + mid);
+            let right = self.build(start + mid, end);
+            self.nodes[index].children = Some((left, right));
+        }
+        index
+    }
+
+    /// The weighted sum of the normals n with `o.dot(n) >= min_dot`.
+    fn within(&self, o: DVec3, min_dot: f64) -> Sum {
+        let mut sum = Sum::default();
+        let mut stack = vec![0];
+        while let Some(i) = stack.pop() {
+            let node = &self.nodes[i];
+            // With alpha the angle from o to the axis and r the cone's half-angle, the dots
+            // below lie in [cos(min(alpha + r, pi)), cos(max(alpha - r, 0))].
+            let (cos_a, sin_a) = (o.dot(node.axis), o.cross(node.axis).length());
+            let (cos_r, sin_r) = (node.cos_radius, node.sin_radius);
+            let lowest = if cos_a <= -cos_r {
+                -1.0 // alpha + r >= pi
+            } else {
+                cos_a * cos_r - sin_a * sin_r
+            };
+            let highest = if cos_a >= cos_r {
+                1.0 // alpha <= r
+            } else {
+                cos_a * cos_r + sin_a * sin_r
+            };
+            if lowest >= min_dot + Self::SLACK {
+                sum.vector += node.sum.vector;
+                sum.weight += node.sum.weight;
+            } else if highest < min_dot - Self::SLACK {
+                // No normal here is within the angle.
+            } else if let Some((left, right)) = node.children {
+                stack.push(right);
+                stack.push(left);
+            } else {
+                for &(n, w) in &self.items[node.start..node.end] {
+                    if o.dot(n) >= min_dot {
+                        sum.add(n, w);
+                    }
+                }
+            }
+        }
+        sum
+    }
+}
+
+/// The angle between two unit vectors, accurate near 0 and 180 degrees (unlike acos).
+fn angle_between(a: DVec3, b: DVec3) -> f64 {
+    a.cross(b).length().atan2(a.dot(b))
 }
 
 /// Welds positions by value: the welded vertex of each corner, and how many there are.
@@ -865,6 +1039,119 @@ mod tests {
                 start.elapsed()
             );
             assert_well_formed(&mesh);
+        }
+    }
+
+    /// A deterministic generator for the tree tests (SplitMix64).
+    fn unit_random(state: &mut u64) -> f64 {
+        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = *state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// The sum `CapTree::within` stands for, one face at a time.
+    fn brute_within(items: &[(DVec3, f64)], o: DVec3, min_dot: f64) -> Sum {
+        let mut sum = Sum::default();
+        for &(n, w) in items {
+            if o.dot(n) >= min_dot {
+                sum.add(n, w);
+            }
+        }
+        sum
+    }
+
+    #[test]
+    fn the_cap_tree_sums_the_same_faces_as_one_by_one() {
+        let mut state = 7;
+        let mut rnd = || unit_random(&mut state);
+        // Normals spread over the sphere, clustered in a cone, repeated exactly, opposite,
+        // and on a circle (a fan), each with a distinct weight, so that a face taken or left
+        // wrongly changes the summed weight by at least 0.1.
+        let mut sets: Vec<Vec<DVec3>> = Vec::new();
+        let sphere = |r: &mut dyn FnMut() -> f64| {
+            let z = 2.0 * r() - 1.0;
+            let a = std::f64::consts::TAU * r();
+            let s = (1.0 - z * z).sqrt();
+            DVec3::new(s * a.cos(), s * a.sin(), z)
+        };
+        sets.push((0..500).map(|_| sphere(&mut rnd)).collect());
+        sets.push(
+            (0..300)
+                .map(|_| (DVec3::Z + 0.05 * sphere(&mut rnd)).normalize())
+                .collect(),
+        );
+        sets.push(vec![DVec3::X; 200]);
+        sets.push(
+            (0..200)
+                .map(|i| if i % 2 == 0 { DVec3::Y } else { -DVec3::Y })
+                .collect(),
+        );
+        sets.push(
+            (0..400)
+                .map(|i| {
+                    let a = std::f64::consts::TAU * i as f64 / 400.0;
+                    DVec3::new(a.cos(), a.sin(), 1.0).normalize()
+                })
+                .collect(),
+        );
+        for normals in sets {
+            let items: Vec<(DVec3, f64)> = normals.iter().map(|&n| (n, 0.1 + rnd())).collect();
+            let tree = CapTree::new(items.clone());
+            for crease in [0.0, 1e-6, 0.5, 10.0, 30.0, 60.0, 89.0, 90.0, 135.0, 179.9] {
+                let min_dot = f64::cos(crease * std::f64::consts::PI / 180.0) - CREASE_TOLERANCE;
+                // Queries from the faces' own normals (as the smoother asks) and elsewhere.
+                let queries = normals
+                    .iter()
+                    .copied()
+                    .step_by(7)
+                    .chain([DVec3::Z, -DVec3::X]);
+                for o in queries {
+                    let (got, want) = (tree.within(o, min_dot), brute_within(&items, o, min_dot));
+                    assert!(
+                        (got.weight - want.weight).abs() < 1e-9,
+                        "crease {crease}: weight {} vs {}",
+                        got.weight,
+                        want.weight
+                    );
+                    assert!((got.vector - want.vector).length() < 1e-9 * (1.0 + want.weight));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_fan_of_30000_triangles_gets_its_crease_normals() {
+        // Regression: every corner at the apex was compared with every face there, so a
+        // 20,000-triangle fan took 44 s (this one, 30,000, would take about 100 s). With the
+        // cap tree it takes well under a second; the result is checked against the
+        // definition, summed here face by face.
+        let n = 30_000u32;
+        let mut positions = vec![[0.0, 0.0, 1.0]];
+        for i in 0..n {
+            let a = std::f64::consts::TAU * i as f64 / n as f64;
+            positions.push([a.cos() as f32, a.sin() as f32, 0.0]);
+        }
+        let triangles: Vec<[u32; 3]> = (0..n).map(|i| [0, i + 1, (i + 1) % n + 1]).collect();
+        let raw = raw(&positions, &triangles);
+        let mesh = finish_mesh(raw.clone(), vertex(30.0)).unwrap();
+        assert_well_formed(&mesh);
+        let faces = face_normals(&raw);
+        let angles = corner_angles(&raw, &faces);
+        let min_dot = 30f64.to_radians().cos() - CREASE_TOLERANCE;
+        for t in (0..n as usize).step_by(997) {
+            let own = faces[t].unwrap();
+            let mut sum = DVec3::ZERO;
+            for (u, face) in faces.iter().enumerate() {
+                let f = face.unwrap();
+                if own.dot(f) >= min_dot {
+                    sum += angles[3 * u] * f;
+                }
+            }
+            let want = sum.normalize().as_vec3().to_array();
+            let got = mesh.normals.as_ref().unwrap()[mesh.indices[3 * t] as usize];
+            assert_close(got, want);
         }
     }
 }

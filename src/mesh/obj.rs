@@ -7,22 +7,23 @@
 //! it panics on an MTL colour of fewer than 3 numbers. The scan records which corners name a normal and which
 //! triangles come from polylines, and rejects the rest with the line.
 use std::cell::{Cell, RefCell};
-use std::fs;
 use std::path::{Path, PathBuf};
 use std::str::SplitWhitespace;
 
 use glam::DVec3;
 
 use super::{MeshError, RawMesh};
+use crate::input::{MAX_MTL_BYTES, MAX_OBJ_BYTES, read_limited};
 use crate::scene::Material;
 
 /// Loads every model and material group of an OBJ file into one mesh, with the materials of
 /// its MTL files (relative to the OBJ's folder).
 pub fn load_obj(path: &Path) -> Result<RawMesh, MeshError> {
-    let bytes = fs::read(path).map_err(|e| MeshError::Io {
-        file: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
+    let bytes =
+        read_limited(path, MAX_OBJ_BYTES, "an OBJ file").map_err(|message| MeshError::Io {
+            file: path.to_path_buf(),
+            message,
+        })?;
     // Only comments and names can hold non-ASCII text; a stray Latin-1 byte there is harmless.
     let text = String::from_utf8_lossy(&bytes);
     let scan = scan_obj(&text).map_err(|(line, message)| invalid(path, Some(line), message))?;
@@ -89,10 +90,11 @@ fn read_mtl(obj: &Path, line: Option<usize>, name: &Path) -> Result<(PathBuf, St
         Some(line) => format!("{}:{line}", obj.display()),
         None => obj.display().to_string(),
     };
-    let bytes = fs::read(&mtl).map_err(|e| MeshError::Io {
-        file: mtl.clone(),
-        message: format!("{e} (the material library named at {named_at})"),
-    })?;
+    let bytes =
+        read_limited(&mtl, MAX_MTL_BYTES, "a material library").map_err(|e| MeshError::Io {
+            file: mtl.clone(),
+            message: format!("{e} (the material library named at {named_at})"),
+        })?;
     let text = String::from_utf8_lossy(&bytes).into_owned();
     check_mtl(&text).map_err(|(line, message)| {
         invalid(
@@ -426,6 +428,8 @@ fn widen(x: f32) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    use std::fs;
+
     use super::*;
 
     /// A scratch folder, removed when dropped.

@@ -205,9 +205,17 @@ pub struct Scene {
 impl Scene {
     /// Reads and validates a scene file. Relative mesh paths resolve against its folder.
     pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
+        let io = |message: String| SceneError::Io {
             file: path.to_path_buf(),
-            message: e.to_string(),
+            message,
+        };
+        let bytes = crate::input::read_limited(path, crate::input::MAX_SCENE_BYTES, "a scene file")
+            .map_err(io)?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            io(format!(
+                "is not UTF-8 text (invalid at byte offset {})",
+                e.utf8_error().valid_up_to()
+            ))
         })?;
         parse_scene_str(&text, path)
     }

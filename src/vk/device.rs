@@ -138,6 +138,10 @@ fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Result<DeviceI
             .max()
             .unwrap_or(0);
         let max_allocation_size = maint3.max_memory_allocation_size.min(largest_heap);
+        let max_allocation_size = match allocation_cap()? {
+            Some(cap) => max_allocation_size.min(cap),
+            None => max_allocation_size,
+        };
         let driver_name = driver
             .driver_name_as_c_str()
             .map(|s| s.to_string_lossy().into_owned())
@@ -189,6 +193,26 @@ fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Result<DeviceI
             graphics_queue_family,
             max_allocation_size,
         })
+    }
+}
+
+/// Lowers the largest single allocation below the device's, to see how gouraud meets a
+/// smaller device (a mesh or image too large is refused with a message naming the limit).
+pub const ALLOCATION_CAP_ENV: &str = "GOURAUD_MAX_ALLOCATION";
+
+/// `GOURAUD_MAX_ALLOCATION` in bytes, if set.
+fn allocation_cap() -> Result<Option<vk::DeviceSize>, VkError> {
+    let Some(value) = std::env::var_os(ALLOCATION_CAP_ENV) else {
+        return Ok(None);
+    };
+    let value = value.to_string_lossy().into_owned();
+    match value.trim().parse::<vk::DeviceSize>() {
+        Ok(bytes) if bytes > 0 => Ok(Some(bytes)),
+        _ => Err(VkError::Environment {
+            name: ALLOCATION_CAP_ENV,
+            value,
+            message: "must be a number of bytes > 0".to_string(),
+        }),
     }
 }
 

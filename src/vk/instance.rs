@@ -47,8 +47,7 @@ impl Instance {
     /// warning and error into the returned log. `extensions` are extra instance extensions
     /// (surfaces, for the viewer).
     pub fn new(validate: bool, extensions: &[&CStr]) -> Result<Instance, VkError> {
-        // SAFETY: loading the system's Vulkan loader; it is kept alive in `entry`.
-        let entry = unsafe { ash::Entry::load() }.map_err(|e| VkError::NoLoader(e.to_string()))?;
+        let entry = load_entry()?;
 
         let mut layers: Vec<*const std::ffi::c_char> = Vec::new();
         let mut ext_names: Vec<*const std::ffi::c_char> =
@@ -141,6 +140,25 @@ impl Instance {
 
     pub fn validation_log(&self) -> &Arc<ValidationLog> {
         &self.log
+    }
+}
+
+/// The environment variable naming the Vulkan loader library to use instead of the system's
+/// (`libvulkan.so.1` on the library path).
+pub const LOADER_ENV: &str = "GOURAUD_VULKAN_LIBRARY";
+
+/// Loads the Vulkan loader: the library named by `GOURAUD_VULKAN_LIBRARY`, or the system's.
+fn load_entry() -> Result<ash::Entry, VkError> {
+    match std::env::var_os(LOADER_ENV).filter(|p| !p.is_empty()) {
+        // SAFETY: loading a Vulkan loader library the user named; it is kept alive in `entry`.
+        Some(path) => unsafe { ash::Entry::load_from(&path) }.map_err(|e| {
+            VkError::NoLoader(format!(
+                "{LOADER_ENV}={}: {e}",
+                std::path::Path::new(&path).display()
+            ))
+        }),
+        // SAFETY: loading the system's Vulkan loader; it is kept alive in `entry`.
+        None => unsafe { ash::Entry::load() }.map_err(|e| VkError::NoLoader(e.to_string())),
     }
 }
 

@@ -11,8 +11,8 @@ mod target;
 use ash::vk;
 
 pub use commands::CommandContext;
-pub use device::{DeviceInfo, Gpu, GpuOptions, enumerate_devices};
-pub use instance::{Instance, ValidationLog};
+pub use device::{ALLOCATION_CAP_ENV, DeviceInfo, Gpu, GpuOptions, enumerate_devices};
+pub use instance::{Instance, LOADER_ENV, ValidationLog};
 pub use memory::{Buffer, Image, subresource_range};
 pub use pipeline::{
     ColorUse, DescriptorSet, Framebuffer, Pipeline, PipelineLayout, RasterState, RenderPass,
@@ -48,8 +48,9 @@ pub enum VkError {
     #[error("memory allocation failed: {0}")]
     Allocation(String),
     #[error(
-        "{what} needs {bytes} bytes in one allocation, beyond the device's limit of {limit} bytes \
-         (maxMemoryAllocationSize)"
+        "{what} needs {bytes} bytes in one allocation, beyond the limit of {limit} bytes (the \
+         device's maxMemoryAllocationSize, or GOURAUD_MAX_ALLOCATION where lower): draw fewer \
+         triangles or a smaller image"
     )]
     TooLarge {
         what: String,
@@ -61,6 +62,13 @@ pub enum VkError {
          (the device's maxImageDimension2D)"
     )]
     ImageSize { width: u32, height: u32, max: u32 },
+    /// An environment variable gouraud reads holds a value it cannot use.
+    #[error("{name}={value}: {message}")]
+    Environment {
+        name: &'static str,
+        value: String,
+        message: String,
+    },
     #[error("internal error: {0}")]
     Internal(String),
 }
@@ -78,7 +86,42 @@ impl VkError {
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            VkError::DeviceNotFound { .. } | VkError::ImageSize { .. } | VkError::TooLarge { .. }
+            VkError::DeviceNotFound { .. }
+                | VkError::ImageSize { .. }
+                | VkError::TooLarge { .. }
+                | VkError::Environment { .. }
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_lost_device_is_named_and_is_a_machine_failure() {
+        let e = VkError::call("vkWaitForFences", vk::Result::ERROR_DEVICE_LOST);
+        assert!(
+            matches!(
+                e,
+                VkError::DeviceLost {
+                    what: "vkWaitForFences"
+                }
+            ),
+            "{e:?}"
+        );
+        assert_eq!(
+            e.to_string(),
+            "the Vulkan device was lost during vkWaitForFences"
+        );
+        assert!(!e.is_bad_input());
+        assert!(!crate::Error::from(e).is_bad_input());
+        // Other failures keep their result code.
+        let e = VkError::call("vkQueueSubmit", vk::Result::ERROR_OUT_OF_DEVICE_MEMORY);
+        assert_eq!(
+            e.to_string(),
+            "vkQueueSubmit failed: ERROR_OUT_OF_DEVICE_MEMORY"
+        );
+        assert!(!e.is_bad_input());
     }
 }

@@ -222,8 +222,18 @@ fn run(cli: Cli) -> Result<(), Failure> {
 
             let prepared = render::prepare(&scene)?;
             let gpu = Gpu::new(&gpu_options(&device))?;
-            let mut renderer = Renderer::new(&gpu, &prepared, ColorFormat::Unorm8)?;
-            renderer.render_frame()?;
+            let drawing = || {
+                format!(
+                    "drawing {} ({}x{}, {} triangles)",
+                    scene.display_name(),
+                    prepared.width,
+                    prepared.height,
+                    prepared.triangle_count()
+                )
+            };
+            let mut renderer =
+                Renderer::new(&gpu, &prepared, ColorFormat::Unorm8).with_context(drawing)?;
+            renderer.render_frame().with_context(drawing)?;
             let image = render::RgbImage {
                 width: prepared.width,
                 height: prepared.height,
