@@ -663,6 +663,112 @@ fn a_full_disk_is_a_machine_failure_that_leaves_the_existing_file_untouched() {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Regressions found by fuzzing (fuzz/regressions/, docs/reliability.md).
+
+/// A sphere lit from +x: its left half faces away from the light.
+fn side_lit_sphere(light: &str, material: &str) -> String {
+    format!(
+        "ambient = [0.5, 0.5, 0.5]\n[output]\nwidth = 64\nheight = 64\n\
+         [[light]]\nposition = [100.0, 0.0, 0.0]\ncolor = {light}\n\
+         [[object]]\nshape = \"sphere\"\nmaterial = {{ ka = [0.4, 0.4, 0.4], {material} }}\n"
+    )
+}
+
+#[test]
+fn a_colour_beyond_float32_is_refused_naming_the_key() {
+    // Found by scene_parse: light[0].color = [1.1e93, 1, 0] parsed (finite in f64), became
+    // infinity in the float32 frame block, and inf * 0 = NaN drew the whole sphere black.
+    for (light, material, key) in [
+        (
+            "[1.1e93, 1.0, 0.0]",
+            "kd = [1.0, 1.0, 1.0]",
+            "light[0].color",
+        ),
+        (
+            "[1.0, 1.0, 1.0]",
+            "kd = [1.0, 1e16, 1.0]",
+            "object[0].material.kd",
+        ),
+        (
+            "[1.0, 1.0, 1.0]",
+            "shininess = 1e300",
+            "object[0].material.shininess",
+        ),
+    ] {
+        let (dir, existing) = scene_with_existing_output(&side_lit_sphere(light, material), &[]);
+        let out = gouraud(&["render", "scene.toml", "-o", "out.png"], dir.dir.path());
+        assert_fails(&out, 2, &["scene.toml:", key, "must be <= 1e15", "float32"]);
+        assert_untouched(&existing);
+    }
+    // The same bound holds for an MTL's constants.
+    let obj = format!("mtllib m.mtl\n{TRIANGLE}usemtl hot\nf 1 2 3\n");
+    let (dir, existing) = scene_with_existing_output(
+        MESH,
+        &[("m.obj", &obj), ("m.mtl", "newmtl hot\nKd 1e20 1 1\n")],
+    );
+    let out = gouraud(&["render", "scene.toml", "-o", "out.png"], dir.dir.path());
+    assert_fails(&out, 2, &["m.mtl:2", "Kd needs values in 0..=1e15"]);
+    assert_untouched(&existing);
+}
+
+#[test]
+fn vertices_that_overflow_float32_once_transformed_are_refused() {
+    // Found by the harness's shader-arithmetic check: view * model was checked entry by
+    // entry, but a cube scaled by 2e38 and rotated has vertices at 2e38 * (1 + sqrt 2) in eye
+    // space, beyond float32: the GPU drew whatever infinity gave.
+    let (dir, existing) = scene_with_existing_output(
+        "[[object]]\nshape = \"cube\"\nscale = [2e38, 2e38, 2e38]\nrotate = [45.0, 45.0, 0.0]\n",
+        &[],
+    );
+    let out = gouraud(&["render", "scene.toml", "-o", "out.png"], dir.dir.path());
+    assert_fails(
+        &out,
+        2,
+        &[
+            "scene.toml: cannot draw: object[0]",
+            "overflow float32 once transformed",
+        ],
+    );
+    assert_untouched(&existing);
+    // At 1e38, unrotated, every term stays below float32's 3.4e38: drawn.
+    let dir = write_scene(
+        "[[object]]\nshape = \"cube\"\nscale = [1e38, 1e38, 1e38]\n",
+        &[],
+    );
+    let out = gouraud(
+        &[
+            "render",
+            "scene.toml",
+            "-o",
+            "out.png",
+            "--width",
+            "8",
+            "--height",
+            "8",
+        ],
+        dir.dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+}
+
+#[test]
+fn the_brightest_colours_allowed_still_draw_the_unlit_side_at_ambient() {
+    // At the bound every product stays finite: the lit half saturates to white and the half
+    // facing away keeps exactly I_a * ka = 0.5 * 0.4 = 0.2 -> 51 (no NaN anywhere).
+    let scene = side_lit_sphere(
+        "[1e15, 1e15, 1e15]",
+        "kd = [1e15, 1e15, 1e15], ks = [1e15, 1e15, 1e15], shininess = 1e15",
+    );
+    let dir = write_scene(&scene, &[]);
+    let out = gouraud(&["render", "scene.toml", "-o", "out.png"], dir.dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let img = png(&dir.dir.path().join("out.png"));
+    assert_eq!(img.get_pixel(16, 32).0, [51, 51, 51], "unlit half");
+    assert_eq!(img.get_pixel(48, 32).0, [255, 255, 255], "lit half");
+    assert_eq!(img.get_pixel(1, 1).0, [0, 0, 0], "background");
+}
+
+// ---------------------------------------------------------------------------------------------
 // The fuzz targets' harness, in the ordinary test suite.
 
 fn fuzz_dir() -> PathBuf {

@@ -83,6 +83,7 @@ pub fn scene(data: &[u8]) {
             for o in &prepared.objects {
                 assert!(finite(&o.model_view), "model-view overflows f32");
                 check_mesh(&o.mesh, prepared.plan.normals);
+                check_transformed(&o.mesh, &o.model_view, &prepared.projection, o.index);
             }
             check_blocks(&prepared);
         }
@@ -125,6 +126,28 @@ fn check_blocks(prepared: &render::PreparedScene) {
             let x = f32::from_le_bytes([word[0], word[1], word[2], word[3]]);
             assert!(x.is_finite(), "{name}: float {i} is {x}");
         }
+    }
+}
+
+/// The vertex shader's f32 arithmetic (eye = MV * p, clip = P * eye) stays finite for every
+/// vertex: each product term, bounded in f64 by |matrix| * |vector|, is below f32::MAX.
+fn check_transformed(
+    mesh: &mesh::Mesh,
+    model_view: &glam::DMat4,
+    projection: &glam::DMat4,
+    index: usize,
+) {
+    let abs = |m: &glam::DMat4| glam::DMat4::from_cols_array(&m.to_cols_array().map(f64::abs));
+    let (mv, p) = (abs(model_view), abs(projection));
+    let limit = f32::MAX as f64;
+    for v in &mesh.positions {
+        let v = glam::DVec4::new(v[0].into(), v[1].into(), v[2].into(), 1.0).abs();
+        let eye = mv * v;
+        let clip = p * eye;
+        assert!(
+            eye.max_element() < limit && clip.max_element() < limit,
+            "object[{index}]: vertex {v:?} overflows float32 in the shader (eye {eye:?}, clip {clip:?})"
+        );
     }
 }
 

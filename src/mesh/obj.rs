@@ -14,7 +14,7 @@ use glam::DVec3;
 
 use super::{MeshError, RawMesh};
 use crate::input::{MAX_MTL_BYTES, MAX_OBJ_BYTES, read_limited};
-use crate::scene::Material;
+use crate::scene::{MAX_LIGHTING_VALUE, Material};
 
 /// Loads every model and material group of an OBJ file into one mesh, with the materials of
 /// its MTL files (relative to the OBJ's folder).
@@ -135,10 +135,14 @@ fn check_mtl(text: &str) -> Result<(), (usize, String)> {
 }
 
 fn non_negative(values: &[f32]) -> Result<(), String> {
-    if values.iter().all(|v| v.is_finite() && *v >= 0.0) {
+    let max = MAX_LIGHTING_VALUE as f32;
+    if values
+        .iter()
+        .all(|v| v.is_finite() && (0.0..=max).contains(v))
+    {
         Ok(())
     } else {
-        Err(format!("finite values >= 0, not {values:?}"))
+        Err(format!("values in 0..={max:e}, not {values:?}"))
     }
 }
 

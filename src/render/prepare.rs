@@ -2,7 +2,7 @@
 //! f64 transforms rounded once to f32, lights in eye space, and the checks that refuse what
 //! cannot be drawn.
 
-use glam::{DMat3, DMat4, DVec3, DVec4};
+use glam::{DMat3, DMat4, DVec3, DVec4, Vec3};
 
 use crate::Error;
 use crate::lighting::transform::{self, gl_to_vulkan_clip};
@@ -24,6 +24,8 @@ pub struct PreparedObject {
     pub normal_matrix: Option<DMat3>,
     /// det(M) < 0: a mirror image, whose triangles wind the other way.
     pub mirrored: bool,
+    /// The largest |x|, |y|, |z| of the drawn positions: bounds what the shader computes.
+    pub extent: DVec3,
     /// The object's index in the scene, for messages.
     pub index: usize,
 }
@@ -82,6 +84,13 @@ impl PreparedScene {
                     object.index
                 )));
             }
+            if !transform_fits_f32(&model_view, &projection, object.extent) {
+                return Err(self.unsupported(format!(
+                    "object[{}]: its vertices overflow float32 once transformed (translate, \
+                     scale or the camera too extreme for a mesh of this size)",
+                    object.index
+                )));
+            }
             let normal_matrix = if lit {
                 Some(transform::normal_matrix(&model_view).ok_or_else(|| {
                     self.unsupported(format!(
@@ -131,6 +140,17 @@ fn finite_f32(m: &DMat4) -> bool {
         .all(|v| v.is_finite() && v.abs() < f32::MAX as f64)
 }
 
+/// Whether every term of the vertex shader's f32 products, eye = MV * p and clip = P * eye,
+/// stays below f32::MAX for every vertex within `extent`: |MV| |p| bounds each term of eye,
+/// and |P| |MV| |p| each term of clip.
+fn transform_fits_f32(model_view: &DMat4, projection: &DMat4, extent: DVec3) -> bool {
+    let abs = |m: &DMat4| DMat4::from_cols_array(&m.to_cols_array().map(f64::abs));
+    let eye = abs(model_view) * DVec4::from((extent, 1.0));
+    let clip = abs(projection) * eye;
+    let limit = f32::MAX as f64;
+    eye.max_element() < limit && clip.max_element() < limit
+}
+
 pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
     let name = scene.display_name();
     let raws: Vec<RawMesh> = scene
@@ -150,7 +170,12 @@ pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
     let mut objects = Vec::with_capacity(raws.len());
     for (index, (object, raw)) in scene.objects.iter().zip(raws).enumerate() {
         let model = transform::model_matrix(object);
+        // Over the vertices drawn: an OBJ may define positions no face uses.
+        let extent = raw.triangles.iter().flatten().fold(DVec3::ZERO, |e, &v| {
+            e.max(Vec3::from_array(raw.positions[v as usize]).as_dvec3().abs())
+        });
         objects.push(PreparedObject {
+            extent,
             mesh: mesh::finish_mesh(raw, plan.normals)?,
             model,
             model_view: DMat4::IDENTITY,

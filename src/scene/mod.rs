@@ -12,6 +12,12 @@ use glam::DVec3;
 
 pub use parse::{SceneError, parse_scene_str};
 
+/// The largest colour component (I_a, I_f, ka, kd, ks, background) and Phong exponent a scene
+/// or MTL may give. The shader works in float32 (max ~3.4e38): with every factor at most 1e15,
+/// I_f*kd summed over 500 lights and I_a*ka stay finite, where a light of 1e93 would become
+/// infinity there and turn `inf * max(N.L, 0) = inf * 0` into a NaN colour.
+pub const MAX_LIGHTING_VALUE: f64 = 1e15;
+
 /// Which terms of the lecture's model are evaluated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Terms {

@@ -17,8 +17,8 @@ use toml::de::{DeTable, DeValue};
 use toml::{Spanned, Value};
 
 use super::{
-    Camera, Cull, Geometry, Light, LightSpace, MaterialOverride, NormalSource, Object, Output,
-    Projection, Scene, Shading, ShadingMode, Terms,
+    Camera, Cull, Geometry, Light, LightSpace, MAX_LIGHTING_VALUE, MaterialOverride, NormalSource,
+    Object, Output, Projection, Scene, Shading, ShadingMode, Terms,
 };
 
 #[derive(Debug, thiserror::Error)]
@@ -444,13 +444,15 @@ impl Field<'_> {
         }
     }
 
-    /// Linear RGB: unbounded above (lights may be brighter than 1), but never negative.
+    /// Linear RGB: brighter than 1 is allowed (up to MAX_LIGHTING_VALUE), negative is not.
     fn color(&self) -> Result<DVec3, SceneError> {
         let c = self.vec3()?;
-        if c.min_element() >= 0.0 {
-            Ok(c)
-        } else {
+        if c.min_element() < 0.0 {
             Err(self.fail("must be >= 0 in each component"))
+        } else if c.max_element() > MAX_LIGHTING_VALUE {
+            Err(self.fail(too_bright()))
+        } else {
+            Ok(c)
         }
     }
 
@@ -547,6 +549,13 @@ fn show_float(x: f64) -> String {
 const MAX_SIZE: i64 = 16384;
 const MAX_BANDS: i64 = 65536;
 const MAX_SPHERE_QUADS: u64 = 1 << 26;
+
+fn too_bright() -> String {
+    format!(
+        "must be <= {MAX_LIGHTING_VALUE:e}: beyond it the shader's products (I_f*kd over all \
+         lights, I_a*ka) overflow float32 into infinity, and infinity * 0 is NaN"
+    )
+}
 
 /// `|a x b| <= PARALLEL * |a| |b|`: the sine of the angle is too small for a usable basis.
 const PARALLEL: f64 = 1e-6;
@@ -840,7 +849,14 @@ impl Doc<'_> {
             ks: color("ks", &raw.ks)?,
             shininess: f("shininess", &raw.shininess)
                 .as_ref()
-                .map(|f| f.number_where(|x| x >= 0.0, "must be >= 0"))
+                .map(|f| {
+                    let n = f.number_where(|x| x >= 0.0, "must be >= 0")?;
+                    if n > MAX_LIGHTING_VALUE {
+                        Err(f.fail(too_bright()))
+                    } else {
+                        Ok(n)
+                    }
+                })
                 .transpose()?,
         })
     }

@@ -118,9 +118,10 @@ mod tests {
         assert!(!crate::Error::from(e).is_bad_input());
         // Other failures keep their result code.
         let e = VkError::call("vkQueueSubmit", vk::Result::ERROR_OUT_OF_DEVICE_MEMORY);
+        assert!(matches!(e, VkError::Call { .. }), "{e:?}");
         assert_eq!(
             e.to_string(),
-            "vkQueueSubmit failed: ERROR_OUT_OF_DEVICE_MEMORY"
+            "vkQueueSubmit failed: A device memory allocation has failed"
         );
         assert!(!e.is_bad_input());
     }
