@@ -12,6 +12,12 @@ use glam::DVec3;
 
 pub use parse::{SceneError, parse_scene_str};
 
+/// The largest colour component (I_a, I_f, ka, kd, ks, background) and Phong exponent a scene
+/// or MTL may give. The shader works in float32 (max ~3.4e38): with every factor at most 1e15,
+/// I_f*kd summed over 500 lights and I_a*ka stay finite, where a light of 1e93 would become
+/// infinity there and turn `inf * max(N.L, 0) = inf * 0` into a NaN colour.
+pub const MAX_LIGHTING_VALUE: f64 = 1e15;
+
 /// Which terms of the lecture's model are evaluated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Terms {
@@ -265,9 +271,17 @@ pub struct Scene {
 impl Scene {
     /// Reads and validates a scene file. Relative mesh paths resolve against its folder.
     pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Io {
+        let io = |message: String| SceneError::Io {
             file: path.to_path_buf(),
-            message: e.to_string(),
+            message,
+        };
+        let bytes = crate::input::read_limited(path, crate::input::MAX_SCENE_BYTES, "a scene file")
+            .map_err(io)?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            io(format!(
+                "is not UTF-8 text (invalid at byte offset {})",
+                e.utf8_error().valid_up_to()
+            ))
         })?;
         parse_scene_str(&text, path)
     }

@@ -13,8 +13,8 @@ mod timestamps;
 use ash::vk;
 
 pub use commands::CommandContext;
-pub use device::{DeviceInfo, Gpu, GpuOptions, enumerate_devices};
-pub use instance::{Instance, ValidationLog};
+pub use device::{ALLOCATION_CAP_ENV, DeviceInfo, Gpu, GpuOptions, enumerate_devices};
+pub use instance::{Instance, LOADER_ENV, ValidationLog};
 pub use memory::{Buffer, Image, subresource_range};
 pub use pipeline::{
     ColorUse, DEPTH_CLEAR, DEPTH_COMPARE, DescriptorSet, Framebuffer, Pipeline, PipelineLayout,
@@ -53,8 +53,9 @@ pub enum VkError {
     #[error("memory allocation failed: {0}")]
     Allocation(String),
     #[error(
-        "{what} needs {bytes} bytes in one allocation, beyond the device's limit of {limit} bytes \
-         (maxMemoryAllocationSize)"
+        "{what} needs {bytes} bytes in one allocation, beyond the limit of {limit} bytes (the \
+         device's maxMemoryAllocationSize, or GOURAUD_MAX_ALLOCATION where lower): draw fewer \
+         triangles or a smaller image"
     )]
     TooLarge {
         what: String,
@@ -66,6 +67,13 @@ pub enum VkError {
          (the device's maxImageDimension2D)"
     )]
     ImageSize { width: u32, height: u32, max: u32 },
+    /// An environment variable gouraud reads holds a value it cannot use.
+    #[error("{name}={value}: {message}")]
+    Environment {
+        name: &'static str,
+        value: String,
+        message: String,
+    },
     #[error("internal error: {0}")]
     Internal(String),
 }
@@ -83,7 +91,43 @@ impl VkError {
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            VkError::DeviceNotFound { .. } | VkError::ImageSize { .. } | VkError::TooLarge { .. }
+            VkError::DeviceNotFound { .. }
+                | VkError::ImageSize { .. }
+                | VkError::TooLarge { .. }
+                | VkError::Environment { .. }
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_lost_device_is_named_and_is_a_machine_failure() {
+        let e = VkError::call("vkWaitForFences", vk::Result::ERROR_DEVICE_LOST);
+        assert!(
+            matches!(
+                e,
+                VkError::DeviceLost {
+                    what: "vkWaitForFences"
+                }
+            ),
+            "{e:?}"
+        );
+        assert_eq!(
+            e.to_string(),
+            "the Vulkan device was lost during vkWaitForFences"
+        );
+        assert!(!e.is_bad_input());
+        assert!(!crate::Error::from(e).is_bad_input());
+        // Other failures keep their result code.
+        let e = VkError::call("vkQueueSubmit", vk::Result::ERROR_OUT_OF_DEVICE_MEMORY);
+        assert!(matches!(e, VkError::Call { .. }), "{e:?}");
+        assert_eq!(
+            e.to_string(),
+            "vkQueueSubmit failed: A device memory allocation has failed"
+        );
+        assert!(!e.is_bad_input());
     }
 }
