@@ -88,6 +88,9 @@ float phong_power(float c, float n) {
 // within 1e-5 of 1, which float32 resolves only in steps of 6e-8 (so cos^1e6 would be off by
 // ~6%); x itself keeps full precision. cos^0 = 1; cos <= 0 (x >= 1) gives 0, as R.V clamped
 // to [0, 1] does; log(1 - x) by its series where x is small, so that 1 - x is never formed.
+#ifndef PRECISE_LOG
+#define PRECISE_LOG 0
+#endif
 float specular_power(float x, float n) {
     if (n == 0.0) {
         return 1.0;
@@ -96,9 +99,19 @@ float specular_power(float x, float n) {
         return 0.0;
     }
     x = max(x, 0.0);
-    float log_c = (x < 0.015625) ? -x * (1.0 + x * (0.5 + x * (0.33333334 + x * 0.25)))
-                                 : log(1.0 - x);
-    return exp(n * log_c);
+#if PRECISE_LOG
+    // log2(1 - x) by its series where x is small, so that 1 - x is never formed.
+    float log2_c = (x < 0.015625)
+        ? -x * (1.0 + x * (0.5 + x * (0.33333334 + x * 0.25))) * 1.44269504
+        : log2(1.0 - x);
+#else
+    // Per vertex, plainly log2(1 - x): the precise form above, in a vertex shader, makes
+    // llvmpipe (Mesa 22.3) grow host memory by ~0.5 MB on every draw (found by
+    // tests/endurance.rs). The cost is cos^n up to a few percent off at n = 1e6 where 1 - x
+    // rounds (docs/accuracy.md); per-fragment shading keeps the precise form.
+    float log2_c = log2(1.0 - x);
+#endif
+    return exp2(n * log2_c);
 }
 
 // 1 - a.b for unit a and b, as |a - b|^2 / 2: no cancellation where they nearly agree, and

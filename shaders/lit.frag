@@ -7,6 +7,8 @@
 // Baked per variant with the defines of lit.vert (LIT is always 1: an unlit scene in this
 // mode is drawn smooth, which is the same picture). GLSL 330 features only.
 
+// The specular power to full float precision (see specular_power in lighting.glsl).
+#define PRECISE_LOG 1
 #include "lighting.glsl"
 
 layout(location = 0) smooth in vec3 v_position;
