@@ -401,11 +401,17 @@ fn a_bad_pattern_or_shard_is_bad_input_and_writes_nothing() {
     assert_eq!(sorted_names(root), ["scene.toml"], "nothing written");
 }
 
-/// The batch renderer (cluster order, culling, frames in flight) gives exactly the pixels of
-/// the plain renderer, from many directions, in perspective and orthographic projection.
+/// The batch renderer (cluster order, culling, frames in flight, frames read straight from
+/// linear images or through a copy) gives exactly the pixels of the plain renderer, from
+/// many directions, in perspective and orthographic projection.
 #[test]
 fn culled_batch_frames_equal_plain_frames_from_many_directions() {
-    for projection in ["perspective", "orthographic"] {
+    for (projection, host_read) in [
+        ("perspective", true),
+        ("orthographic", true),
+        ("perspective", false),
+        ("orthographic", false),
+    ] {
         let text = turntable_scene("smooth", EYE).replace(
             "fovy = 50.0",
             &format!("projection = \"{projection}\"\nfovy = 50.0\northo_height = 3.0"),
@@ -422,6 +428,7 @@ fn culled_batch_frames_equal_plain_frames_from_many_directions() {
                 frames_in_flight: 3,
                 cull_clusters: true,
                 timestamps: true,
+                host_read,
             },
         )
         .unwrap();
@@ -475,6 +482,8 @@ fn culled_batch_frames_equal_plain_frames_from_many_directions() {
             assert_eq!(differing, 0, "{projection}, eye {:?}", camera.eye);
         }
         assert!(batch.gpu_time_s(0).unwrap().is_some_and(|t| t > 0.0));
+        // lavapipe has unified memory: the direct path is the one taken when asked for.
+        assert_eq!(batch.reads_directly(), host_read);
         assert!(fewer > steps / 2, "{projection}: culling left out nothing");
         drop(plain);
         drop(batch);

@@ -21,7 +21,10 @@ use super::RgbImage;
 use super::gpu_scene::SceneGpu;
 use super::prepare::PreparedScene;
 use crate::mesh::cache_order::{Cluster, cluster_mesh};
-use crate::vk::{ColorFormat, CommandContext, Gpu, OffscreenTarget, TimestampQueries, VkError};
+use crate::vk::{
+    ColorFormat, CommandContext, Gpu, HostReadTarget, OffscreenTarget, RenderPass,
+    TimestampQueries, VkError,
+};
 
 /// Choices for a batch renderer.
 #[derive(Clone, Copy, Debug)]
@@ -32,6 +35,9 @@ pub struct BatchOptions {
     pub cull_clusters: bool,
     /// Write timestamps around each frame (`gpu_time_s`).
     pub timestamps: bool,
+    /// Where memory is unified, render into host-readable linear images and read them
+    /// without a copy.
+    pub host_read: bool,
 }
 
 impl Default for BatchOptions {
@@ -40,7 +46,72 @@ impl Default for BatchOptions {
             frames_in_flight: 2,
             cull_clusters: true,
             timestamps: false,
+            host_read: true,
         }
+    }
+}
+
+/// Where a slot's frame lands for the host: straight in a host-readable linear image where
+/// memory is unified (no copy), else copied into a readback buffer.
+enum Target {
+    Host(HostReadTarget),
+    Copy(OffscreenTarget),
+}
+
+impl Target {
+    fn new(gpu: &Arc<Gpu>, width: u32, height: u32, host_read: bool) -> Result<Target, VkError> {
+        Ok(if host_read && HostReadTarget::supported(gpu) {
+            Target::Host(HostReadTarget::new(gpu, width, height)?)
+        } else {
+            Target::Copy(OffscreenTarget::new(
+                gpu,
+                width,
+                height,
+                ColorFormat::Unorm8,
+            )?)
+        })
+    }
+
+    fn render_pass(&self) -> &RenderPass {
+        match self {
+            Target::Host(t) => &t.render_pass,
+            Target::Copy(t) => &t.render_pass,
+        }
+    }
+
+    fn framebuffer(&self) -> vk::Framebuffer {
+        match self {
+            Target::Host(t) => t.framebuffer.raw,
+            Target::Copy(t) => t.framebuffer.raw,
+        }
+    }
+
+    fn extent(&self) -> vk::Extent2D {
+        match self {
+            Target::Host(t) => t.extent,
+            Target::Copy(t) => t.extent,
+        }
+    }
+
+    /// After the render pass: the copy to the readback buffer, if this target needs one.
+    fn record_after_pass(&self, device: &ash::Device, cmd: vk::CommandBuffer) {
+        if let Target::Copy(t) = self {
+            t.record_readback(device, cmd);
+        }
+    }
+
+    /// The last frame as RGB8 into `out` (3 bytes per pixel). After the fence.
+    fn read_rgb(&self, out: &mut [u8]) -> Result<(), VkError> {
+        match self {
+            Target::Copy(t) => rgba_to_rgb_into(t.pixels()?, out),
+            Target::Host(t) => {
+                let row = 3 * t.extent.width as usize;
+                for (y, dst) in out.chunks_exact_mut(row).enumerate() {
+                    rgba_to_rgb_into(t.row(y as u32), dst);
+                }
+            }
+        }
+        Ok(())
     }
 }
 
@@ -49,7 +120,7 @@ impl Default for BatchOptions {
 struct FrameSlot {
     commands: CommandContext,
     timestamps: Option<TimestampQueries>,
-    target: OffscreenTarget,
+    target: Target,
     /// The triangles drawn by this slot's last frame.
     drawn_triangles: usize,
 }
@@ -111,12 +182,7 @@ impl BatchRenderer {
             slots.push(FrameSlot {
                 commands: CommandContext::new(gpu)?,
                 timestamps,
-                target: OffscreenTarget::new(
-                    gpu,
-                    prepared.width,
-                    prepared.height,
-                    ColorFormat::Unorm8,
-                )?,
+                target: Target::new(gpu, prepared.width, prepared.height, options.host_read)?,
                 drawn_triangles: 0,
             });
         }
@@ -127,7 +193,7 @@ impl BatchRenderer {
             SceneGpu::new(
                 gpu,
                 prepared,
-                &first.target.render_pass,
+                first.target.render_pass(),
                 &mut first.commands,
                 count,
             )?
@@ -237,7 +303,7 @@ impl BatchRenderer {
             t.record_reset(cmd);
             t.record_write(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, TIMESTAMP_BEGIN);
         }
-        let extent = s.target.extent;
+        let extent = s.target.extent();
         let clear = [
             vk::ClearValue {
                 color: vk::ClearColorValue {
@@ -257,8 +323,8 @@ impl BatchRenderer {
             extent,
         };
         let begin = vk::RenderPassBeginInfo::default()
-            .render_pass(s.target.render_pass.raw)
-            .framebuffer(s.target.framebuffer.raw)
+            .render_pass(s.target.render_pass().raw)
+            .framebuffer(s.target.framebuffer())
             .render_area(area)
             .clear_values(&clear);
         let viewport = vk::Viewport {
@@ -289,7 +355,7 @@ impl BatchRenderer {
         };
         // SAFETY: as above.
         unsafe { device.cmd_end_render_pass(cmd) };
-        s.target.record_readback(device, cmd);
+        s.target.record_after_pass(device, cmd);
         if let Some(t) = &s.timestamps {
             t.record_write(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, TIMESTAMP_END);
         }
@@ -301,34 +367,33 @@ impl BatchRenderer {
         self.slots[slot].commands.wait()
     }
 
-    /// Waits for the slot's frame and returns its pixels as tightly packed RGBA8, row 0 at
-    /// the top (a copy: the slot may start its next frame at once).
-    pub fn finish_rgba(&mut self, slot: usize) -> Result<Vec<u8>, VkError> {
-        self.wait(slot)?;
-        Ok(self.slots[slot].target.pixels()?.to_vec())
-    }
-
-    /// Waits for the slot's frame and returns it as 8-bit RGB.
+    /// Waits for the slot's frame and returns it as 8-bit RGB, row 0 at the top (a copy: the
+    /// slot may start its next frame at once).
     pub fn finish(&mut self, slot: usize) -> Result<RgbImage, VkError> {
-        self.wait(slot)?;
-        let px = self.slots[slot].target.pixels()?;
-        Ok(RgbImage {
+        let mut image = RgbImage {
             width: self.width,
             height: self.height,
-            pixels: rgba_to_rgb(px),
-        })
+            pixels: Vec::new(),
+        };
+        self.finish_into(slot, &mut image)?;
+        Ok(image)
     }
 
     /// As `finish`, into `image` (reused: no allocation, no page faults, which at small sizes
     /// cost as much as the conversion).
     pub fn finish_into(&mut self, slot: usize, image: &mut RgbImage) -> Result<(), VkError> {
         self.wait(slot)?;
-        let px = self.slots[slot].target.pixels()?;
         image.width = self.width;
         image.height = self.height;
-        image.pixels.resize(px.len() / 4 * 3, 0);
-        rgba_to_rgb_into(px, &mut image.pixels);
-        Ok(())
+        image
+            .pixels
+            .resize(3 * self.width as usize * self.height as usize, 0);
+        self.slots[slot].target.read_rgb(&mut image.pixels)
+    }
+
+    /// Whether the slots' frames are read straight from linear images (no copy).
+    pub fn reads_directly(&self) -> bool {
+        matches!(self.slots[0].target, Target::Host(_))
     }
 
     /// Device time of the slot's last frame, from its timestamps (None without them). Call
@@ -454,39 +519,52 @@ fn return_freed_memory() {
     }
 }
 
-/// Tightly packed RGBA8 to RGB8 (alpha dropped). Four pixels at a time as three 32-bit
-/// words: several times faster than a pixel-by-pixel copy, which matters at small sizes
-/// where the conversion is a tenth of a frame.
+/// Tightly packed RGBA8 to RGB8 (alpha dropped).
 pub fn rgba_to_rgb(px: &[u8]) -> Vec<u8> {
     let mut out = vec![0u8; px.len() / 4 * 3];
     rgba_to_rgb_into(px, &mut out);
     out
 }
 
-/// `rgba_to_rgb` into `out`, which must hold 3 bytes per pixel.
+/// `rgba_to_rgb` into `out`, which must hold 3 bytes per pixel. With SSSE3, four pixels per
+/// byte shuffle: about 3 times faster than a copy per pixel, which matters at small sizes,
+/// where the conversion was an eighth of a frame.
 pub fn rgba_to_rgb_into(px: &[u8], out: &mut [u8]) {
     assert_eq!(out.len(), px.len() / 4 * 3, "3 bytes per pixel");
-    let word = |b: &[u8]| u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-    let mut src = px.chunks_exact(16);
-    let mut dst = out.chunks_exact_mut(12);
-    for (s, d) in (&mut src).zip(&mut dst) {
-        let (p0, p1, p2, p3) = (
-            word(&s[0..4]),
-            word(&s[4..8]),
-            word(&s[8..12]),
-            word(&s[12..16]),
-        );
-        d[0..4].copy_from_slice(&((p0 & 0x00ff_ffff) | (p1 << 24)).to_le_bytes());
-        d[4..8].copy_from_slice(&(((p1 >> 8) & 0xffff) | (p2 << 16)).to_le_bytes());
-        d[8..12].copy_from_slice(&(((p2 >> 16) & 0xff) | (p3 << 8)).to_le_bytes());
+    let mut done = 0;
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("ssse3") {
+        // SAFETY: the CPU has SSSE3 (checked just above).
+        done = unsafe { rgba_to_rgb_ssse3(px, out) };
     }
-    for (s, d) in src
-        .remainder()
+    for (s, d) in px[4 * done..]
         .chunks_exact(4)
-        .zip(dst.into_remainder().chunks_exact_mut(3))
+        .zip(out[3 * done..].chunks_exact_mut(3))
     {
         d.copy_from_slice(&s[..3]);
     }
+}
+
+/// Converts groups of 4 pixels while a 16-byte store stays inside `out` (each store writes 4
+/// bytes past its 12, which the next group overwrites). Returns the pixels converted.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "ssse3")]
+unsafe fn rgba_to_rgb_ssse3(px: &[u8], out: &mut [u8]) -> usize {
+    use std::arch::x86_64::_mm_storeu_si128;
+    use std::arch::x86_64::{__m128i, _mm_loadu_si128, _mm_setr_epi8, _mm_shuffle_epi8};
+    let keep_rgb = _mm_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1);
+    let mut group = 0;
+    while 16 * group + 16 <= px.len() && 12 * group + 16 <= out.len() {
+        // SAFETY: both ranges were just checked to lie inside their slices; unaligned loads
+        // and stores are what loadu and storeu are for.
+        unsafe {
+            let v = _mm_loadu_si128(px.as_ptr().add(16 * group) as *const __m128i);
+            let rgb = _mm_shuffle_epi8(v, keep_rgb);
+            _mm_storeu_si128(out.as_mut_ptr().add(12 * group) as *mut __m128i, rgb);
+        }
+        group += 1;
+    }
+    4 * group
 }
 
 /// What one object's clusters are tested against in one frame, in object space.
@@ -666,7 +744,7 @@ mod tests {
 
     #[test]
     fn rgba_to_rgb_drops_alpha_at_any_length() {
-        for n in [0usize, 1, 3, 4, 5, 17] {
+        for n in [0usize, 1, 3, 4, 5, 7, 8, 17, 1000, 1001] {
             let rgba: Vec<u8> = (0..4 * n as u32).map(|i| (i * 37 % 251) as u8).collect();
             let expected: Vec<u8> = rgba
                 .chunks(4)

@@ -115,6 +115,66 @@ impl Image {
         usage: vk::ImageUsageFlags,
         aspect: vk::ImageAspectFlags,
     ) -> Result<Image, VkError> {
+        Image::with_tiling(
+            gpu,
+            name,
+            extent,
+            format,
+            usage,
+            aspect,
+            vk::ImageTiling::OPTIMAL,
+            MemoryLocation::GpuOnly,
+        )
+    }
+
+    /// A LINEAR image in host-visible memory, which the host may read (in layout GENERAL)
+    /// through `mapped` and `subresource_layout`.
+    pub fn new_host_linear(
+        gpu: &Arc<Gpu>,
+        name: &str,
+        extent: vk::Extent2D,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+    ) -> Result<Image, VkError> {
+        Image::with_tiling(
+            gpu,
+            name,
+            extent,
+            format,
+            usage,
+            vk::ImageAspectFlags::COLOR,
+            vk::ImageTiling::LINEAR,
+            MemoryLocation::GpuToCpu,
+        )
+    }
+
+    /// The memory of a host-visible image (None otherwise), from its start.
+    pub fn mapped(&self) -> Option<&[u8]> {
+        self.allocation.as_ref()?.mapped_slice()
+    }
+
+    /// Where the colour texels of a LINEAR image lie in its memory.
+    pub fn subresource_layout(&self) -> vk::SubresourceLayout {
+        let sub = vk::ImageSubresource {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            array_layer: 0,
+        };
+        // SAFETY: a query on a live image.
+        unsafe { self.gpu.device.get_image_subresource_layout(self.raw, sub) }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn with_tiling(
+        gpu: &Arc<Gpu>,
+        name: &str,
+        extent: vk::Extent2D,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+        tiling: vk::ImageTiling,
+        location: MemoryLocation,
+    ) -> Result<Image, VkError> {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)
@@ -126,7 +186,7 @@ impl Image {
             .mip_levels(1)
             .array_layers(1)
             .samples(vk::SampleCountFlags::TYPE_1)
-            .tiling(vk::ImageTiling::OPTIMAL)
+            .tiling(tiling)
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
@@ -155,8 +215,8 @@ impl Image {
             .allocate(&AllocationCreateDesc {
                 name,
                 requirements,
-                location: MemoryLocation::GpuOnly,
-                linear: false,
+                location,
+                linear: tiling == vk::ImageTiling::LINEAR,
                 allocation_scheme: AllocationScheme::GpuAllocatorManaged,
             })
             .map_err(|e| VkError::Allocation(format!("{name}: {e}")))?;

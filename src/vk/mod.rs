@@ -19,7 +19,7 @@ pub use pipeline::{
     ColorUse, DescriptorSet, Framebuffer, Pipeline, PipelineLayout, RasterState, RenderPass,
 };
 pub use query::TimestampQueries;
-pub use target::{ColorFormat, OffscreenTarget};
+pub use target::{ColorFormat, HostReadTarget, OffscreenTarget};
 
 /// What can go wrong in the backend.
 #[derive(Debug, thiserror::Error)]

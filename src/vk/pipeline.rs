@@ -16,6 +16,9 @@ pub enum ColorUse {
     Readback,
     /// Presented to a window: final layout PRESENT_SRC_KHR.
     Present,
+    /// Read by the host straight from a linear image (unified memory): final layout GENERAL,
+    /// the colour writes made visible to host reads by the pass's outgoing dependency.
+    HostRead,
 }
 
 pub struct RenderPass {
@@ -40,6 +43,11 @@ impl RenderPass {
                 vk::ImageLayout::PRESENT_SRC_KHR,
                 vk::PipelineStageFlags::BOTTOM_OF_PIPE,
                 vk::AccessFlags::empty(),
+            ),
+            ColorUse::HostRead => (
+                vk::ImageLayout::GENERAL,
+                vk::PipelineStageFlags::HOST,
+                vk::AccessFlags::HOST_READ,
             ),
         };
         let attachments = [

@@ -157,3 +157,97 @@ impl OffscreenTarget {
         subresource_range(vk::ImageAspectFlags::COLOR)
     }
 }
+
+/// An offscreen target whose colour image the host reads directly: a LINEAR image in
+/// host-visible memory, left in layout GENERAL by the render pass, whose outgoing
+/// dependency makes the colour writes visible to host reads; no copy to a buffer. Only
+/// where that memory is also device-local (unified memory: lavapipe, integrated GPUs), so
+/// that rendering into it is no slower than into an optimal image.
+// Field order is drop order: framebuffer before the views it uses and the render pass.
+pub struct HostReadTarget {
+    pub framebuffer: Framebuffer,
+    pub render_pass: RenderPass,
+    pub color: Image,
+    pub depth: Image,
+    pub extent: vk::Extent2D,
+    layout: vk::SubresourceLayout,
+}
+
+impl HostReadTarget {
+    /// Whether the device can render R8G8B8A8_UNORM into a LINEAR image and has memory that
+    /// is device-local and host-visible at once.
+    pub fn supported(gpu: &Gpu) -> bool {
+        // SAFETY: queries on a live physical device.
+        let (format, memory) = unsafe {
+            (
+                gpu.instance
+                    .raw
+                    .get_physical_device_format_properties(gpu.physical, ColorFormat::Unorm8.vk()),
+                gpu.instance
+                    .raw
+                    .get_physical_device_memory_properties(gpu.physical),
+            )
+        };
+        let unified = vk::MemoryPropertyFlags::DEVICE_LOCAL
+            | vk::MemoryPropertyFlags::HOST_VISIBLE
+            | vk::MemoryPropertyFlags::HOST_COHERENT;
+        format
+            .linear_tiling_features
+            .contains(vk::FormatFeatureFlags::COLOR_ATTACHMENT)
+            && memory.memory_types[..memory.memory_type_count as usize]
+                .iter()
+                .any(|t| t.property_flags.contains(unified))
+    }
+
+    pub fn new(gpu: &Arc<Gpu>, width: u32, height: u32) -> Result<HostReadTarget, VkError> {
+        let max = gpu.info.limits.max_image_dimension2_d;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(VkError::ImageSize { width, height, max });
+        }
+        let extent = vk::Extent2D { width, height };
+        let format = ColorFormat::Unorm8.vk();
+        let color = Image::new_host_linear(
+            gpu,
+            "colour target (host-read)",
+            extent,
+            format,
+            vk::ImageUsageFlags::COLOR_ATTACHMENT,
+        )?;
+        let layout = color.subresource_layout();
+        if color.mapped().is_none()
+            || layout.row_pitch < width as u64 * 4
+            || (layout.offset + layout.row_pitch * (height as u64 - 1) + width as u64 * 4)
+                > color.mapped().map_or(0, |m| m.len() as u64)
+        {
+            return Err(VkError::Internal(
+                "the host-read colour image is not mapped as expected".to_string(),
+            ));
+        }
+        let depth = Image::new(
+            gpu,
+            "depth target",
+            extent,
+            gpu.info.depth_format,
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            vk::ImageAspectFlags::DEPTH,
+        )?;
+        let render_pass = RenderPass::new(gpu, format, gpu.info.depth_format, ColorUse::HostRead)?;
+        let framebuffer = Framebuffer::new(gpu, &render_pass, &[color.view, depth.view], extent)?;
+        Ok(HostReadTarget {
+            framebuffer,
+            render_pass,
+            color,
+            depth,
+            extent,
+            layout,
+        })
+    }
+
+    /// Row `y` of the last frame (RGBA8, row 0 at the top). Call only after the frame's
+    /// fence has been waited on.
+    pub fn row(&self, y: u32) -> &[u8] {
+        let memory = self.color.mapped().expect("checked in new");
+        let start = (self.layout.offset + self.layout.row_pitch * y as u64) as usize;
+        &memory[start..start + self.extent.width as usize * 4]
+    }
+}

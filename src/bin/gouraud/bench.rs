@@ -48,6 +48,11 @@ fn cull_clusters() -> bool {
     !std::env::var("GOURAUD_NO_CULL").is_ok_and(|v| v == "1")
 }
 
+/// GOURAUD_NO_HOST_READ=1 reads frames back through a copy even on unified memory.
+fn host_read() -> bool {
+    !std::env::var("GOURAUD_NO_HOST_READ").is_ok_and(|v| v == "1")
+}
+
 fn batch(gpu: &std::sync::Arc<Gpu>, prepared: &mut PreparedScene) -> anyhow::Result<BatchRenderer> {
     Ok(BatchRenderer::new(
         gpu,
@@ -56,6 +61,7 @@ fn batch(gpu: &std::sync::Arc<Gpu>, prepared: &mut PreparedScene) -> anyhow::Res
             frames_in_flight: 1,
             cull_clusters: cull_clusters(),
             timestamps: true,
+            host_read: host_read(),
         },
     )?)
 }

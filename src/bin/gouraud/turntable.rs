@@ -181,6 +181,11 @@ fn cull_clusters() -> bool {
     !std::env::var("GOURAUD_NO_CULL").is_ok_and(|v| v == "1")
 }
 
+/// GOURAUD_NO_HOST_READ=1 reads frames back through a copy even on unified memory.
+fn host_read() -> bool {
+    !std::env::var("GOURAUD_NO_HOST_READ").is_ok_and(|v| v == "1")
+}
+
 /// A finished frame on its way to an encoder.
 struct Job {
     frame: usize,
@@ -293,6 +298,7 @@ fn pipelined(
             frames_in_flight: frames_in_flight(),
             cull_clusters: cull_clusters(),
             timestamps: false,
+            host_read: host_read(),
         },
     )?;
     let (width, height) = (prepared.width, prepared.height);
