@@ -11,9 +11,10 @@ use crate::Error;
 use crate::render::RgbImage;
 
 /// Encodes an RGB8 PNG to `writer` (fast compression: lossless, and ~15x cheaper than the
-/// default level on 1080p frames).
+/// default level on 1080p frames; the Paeth filter on every row: on rendered frames 20-30%
+/// faster than adaptive filtering and the files no larger, docs/performance.md).
 pub fn encode_png<W: Write>(image: &RgbImage, writer: W) -> Result<(), image::ImageError> {
-    PngEncoder::new_with_quality(writer, CompressionType::Fast, FilterType::Adaptive).write_image(
+    PngEncoder::new_with_quality(writer, CompressionType::Fast, FilterType::Paeth).write_image(
         &image.pixels,
         image.width,
         image.height,
