@@ -205,11 +205,6 @@ fn parse_piece(text: &[u8]) -> Option<Piece> {
     let mut p = Piece {
         forward: [i64::MIN; 3],
         backward: [i64::MAX; 3],
-        // About 25 bytes per line in exported files: enough not to regrow in most cases.
-        positions: Vec::with_capacity(text.len() / 80),
-        normals: Vec::with_capacity(text.len() / 80),
-        corners: Vec::with_capacity(text.len() / 12),
-        face_ends: Vec::with_capacity(text.len() / 40),
         ..Piece::default()
     };
     let mut w = Words::new(text);
@@ -263,8 +258,6 @@ fn parse_piece(text: &[u8]) -> Option<Piece> {
     if !w.plain {
         return None;
     }
-    p.positions.shrink_to_fit();
-    p.normals.shrink_to_fit();
     Some(p)
 }
 
