@@ -21,7 +21,7 @@ pub use pipeline::{
     RasterState, RenderPass,
 };
 pub use swapchain::{Acquired, FRAMES_IN_FLIGHT, Semaphore, Surface, Swapchain};
-pub use target::{ColorFormat, OffscreenTarget};
+pub use target::{ColorFormat, HostReadTarget, OffscreenTarget};
 pub use timestamps::TimestampQueries;
 
 /// What can go wrong in the backend.

@@ -27,6 +27,9 @@ pub enum ColorUse {
     /// Presented to a window: final layout PRESENT_SRC_KHR. A viewer may copy the image out
     /// (a screenshot) before presenting it, so transfers wait for the pass too.
     Present,
+    /// Read by the host straight from a linear image (unified memory): final layout GENERAL,
+    /// the colour writes made visible to host reads by the pass's outgoing dependency.
+    HostRead,
 }
 
 pub struct RenderPass {
@@ -54,6 +57,11 @@ impl RenderPass {
                 vk::ImageLayout::PRESENT_SRC_KHR,
                 vk::PipelineStageFlags::TRANSFER,
                 vk::AccessFlags::TRANSFER_READ,
+            ),
+            ColorUse::HostRead => (
+                vk::ImageLayout::GENERAL,
+                vk::PipelineStageFlags::HOST,
+                vk::AccessFlags::HOST_READ,
             ),
         };
         let attachments = [
