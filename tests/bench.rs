@@ -491,3 +491,25 @@ fn culled_batch_frames_equal_plain_frames_from_many_directions() {
         render::check_log(&log).unwrap();
     }
 }
+
+#[test]
+fn an_unwritable_turntable_output_is_a_runtime_failure() {
+    let dir = write_scene(&turntable_scene("smooth", EYE), &[]);
+    let root = dir.dir.path();
+    // A file where the frames' folder would have to be.
+    std::fs::write(root.join("blocker"), b"not a folder").unwrap();
+    let out = gouraud(
+        &[
+            "render",
+            "scene.toml",
+            "--turntable",
+            "2",
+            "-o",
+            "blocker/%d.png",
+        ],
+        root,
+    );
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("blocker"), "{}", stderr(&out));
+    assert_eq!(sorted_names(root), ["blocker", "scene.toml"]);
+}

@@ -14,7 +14,7 @@ use std::sync::{Arc, Mutex};
 use std::thread;
 use std::time::Instant;
 
-use anyhow::{Context as _, anyhow};
+use anyhow::anyhow;
 use glam::DVec3;
 use gouraud::render::{self, BatchOptions, BatchRenderer, Renderer, RgbImage};
 use gouraud::scene::{Camera, Scene};
@@ -112,6 +112,21 @@ impl Pattern {
     }
 }
 
+/// Writes one frame atomically, making its folder first if needed (a pattern may put the
+/// frame number in a folder name).
+fn write_frame(image: &RgbImage, path: &std::path::Path) -> Result<(), gouraud::Error> {
+    if let Some(dir) = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty() && !d.exists())
+    {
+        std::fs::create_dir_all(dir).map_err(|e| gouraud::Error::Output {
+            path: dir.display().to_string(),
+            message: e.to_string(),
+        })?;
+    }
+    gouraud::output::write_png(image, path)
+}
+
 /// `I/N` with 0 <= I < N.
 pub fn parse_shard(text: &str) -> Result<(usize, usize), String> {
     let bad = || format!("--shard '{text}': expected I/N with 0 <= I < N, e.g. --shard 0/4");
@@ -196,15 +211,6 @@ pub fn run(args: TurntableArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let scene = args.scene;
     let frames: Vec<usize> = (args.shard.0..args.frames).step_by(args.shard.1).collect();
-    if let Some(dir) = args
-        .pattern
-        .path(0)
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-    {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
-    }
     let mut prepared = render::prepare(scene)?;
     let triangles = prepared.triangle_count();
     let (width, height) = (prepared.width, prepared.height);
@@ -275,7 +281,7 @@ fn serial(
             height: prepared.height,
             pixels: renderer.read_rgb8()?,
         };
-        gouraud::output::write_png(&image, &args.pattern.path(i))?;
+        write_frame(&image, &args.pattern.path(i))?;
         progress.inc(1);
     }
     Ok(started.elapsed().as_secs_f64())
@@ -334,7 +340,7 @@ fn pipelined(
                         continue;
                     }
                     let path = pattern.path(job.frame);
-                    match gouraud::output::write_png(&job.image, &path) {
+                    match write_frame(&job.image, &path) {
                         Ok(()) => progress.inc(1),
                         Err(e) => {
                             failed.store(true, Ordering::Relaxed);
