@@ -142,6 +142,9 @@ pub struct BatchRenderer {
     /// when not culling.
     draw_clusters: Vec<DrawClusters>,
     cull_back: bool,
+    /// The device's subPixelPrecisionBits: how finely it snaps vertices before deciding
+    /// facing, for the culling margin.
+    subpixel_bits: u32,
     background: [f32; 4],
     width: u32,
     height: u32,
@@ -246,6 +249,7 @@ impl BatchRenderer {
             slots,
             draw_clusters,
             cull_back: prepared.cull_back,
+            subpixel_bits: gpu.info.limits.sub_pixel_precision_bits,
             background: [b.x as f32, b.y as f32, b.z as f32, 1.0],
             width: prepared.width,
             height: prepared.height,
@@ -414,7 +418,14 @@ impl BatchRenderer {
         let views: Vec<ObjectView> = prepared
             .objects
             .iter()
-            .map(|o| ObjectView::new(&o.model_view, &prepared.projection))
+            .map(|o| {
+                ObjectView::new(
+                    &o.model_view,
+                    &prepared.projection,
+                    (self.width, self.height),
+                    self.subpixel_bits,
+                )
+            })
             .collect();
         Some(
             self.draw_clusters
@@ -582,13 +593,24 @@ struct ObjectView {
     condition: f64,
     /// Largest stretch of the model-view's linear part, to bound a sphere in eye space.
     max_scale: f64,
+    /// Pixels per eye-space unit at depth 1 (perspective) or at any depth (orthographic),
+    /// the smaller of the two axes.
+    pixels_per_unit: f64,
+    orthographic: bool,
+    /// The device's vertex snapping step, in pixels.
+    snap_px: f64,
     model_view: DMat4,
     /// The six planes of the view volume in eye space, normalised (inside: >= 0).
     planes: [DVec4; 6],
 }
 
 impl ObjectView {
-    fn new(model_view: &DMat4, projection: &DMat4) -> ObjectView {
+    fn new(
+        model_view: &DMat4,
+        projection: &DMat4,
+        (width, height): (u32, u32),
+        subpixel_bits: u32,
+    ) -> ObjectView {
         let linear = DMat3::from_mat4(*model_view);
         let det = linear.determinant();
         let inverse = model_view.inverse();
@@ -629,6 +651,10 @@ impl ObjectView {
             eye_point,
             condition,
             max_scale: largest,
+            pixels_per_unit: (projection.x_axis.x.abs() * width as f64 / 2.0)
+                .min(projection.y_axis.y.abs() * height as f64 / 2.0),
+            orthographic,
+            snap_px: 0.5f64.powi(subpixel_bits.min(16) as i32),
             model_view: *model_view,
             planes,
         }
@@ -659,7 +685,17 @@ impl ObjectView {
             return false;
         };
         let distance = (self.eye_point - c.center).length() + c.radius;
-        let margin = facing_margin(distance, c.thickness, self.condition);
+        // The thinnest triangle's thickness in pixels, at most: in eye space at least
+        // thickness / condition of the distance's share (the scales cancel but for the
+        // condition), seen at depth at most that distance.
+        let depth = if self.orthographic { 1.0 } else { distance };
+        let thickness_px = c.thickness * self.pixels_per_unit / (self.condition * depth);
+        let margin = facing_margin(
+            distance,
+            c.thickness,
+            self.condition,
+            self.snap_px / thickness_px,
+        );
         if !margin.is_finite() {
             return false;
         }
@@ -716,18 +752,21 @@ fn singular_values(m: &DMat3) -> (f64, f64) {
 }
 
 /// The angle (radians) by which a cluster must face away for its triangles' facing on the
-/// device to be certain. The device decides facing from f32 window coordinates, each off by
-/// a few units in the last place of the coordinates (relative ~1e-7 of the distance to the
-/// eye); a triangle of thickness t (2 * area / perimeter) at distance D seen at angle a from
-/// edge-on has a projected area that outweighs those errors when sin(a) > ~1e-6 * D / t. The
-/// margin takes 20 times that, times how much the model's non-uniform scale may bend angles,
+/// device to be certain. Two errors move the device's window coordinates:
+/// - f32 rounding, a few units in the last place (relative ~1e-7 of the distance to the
+///   eye): a triangle of thickness t (2 * area / perimeter) at distance D seen at angle a
+///   from edge-on has a projected area that outweighs it when sin(a) > ~1e-6 * D / t; the
+///   margin takes 20 times that, times how much a non-uniform scale may bend angles;
+/// - snapping to the device's subpixel grid (lavapipe decides facing before it, most GPUs
+///   after), half a step per coordinate: outweighed when sin(a) > step / thickness in
+///   pixels (`snap_ratio`); the margin takes 4 times that;
 /// and never less than 1e-3 radians.
-fn facing_margin(distance: f64, thickness: f64, condition: f64) -> f64 {
-    let proper = thickness > 0.0;
+fn facing_margin(distance: f64, thickness: f64, condition: f64, snap_ratio: f64) -> f64 {
+    let proper = thickness > 0.0 && snap_ratio.is_finite();
     if !proper {
         return f64::INFINITY;
     }
-    let s = 2e-5 * condition * distance / thickness;
+    let s = (2e-5 * condition * distance / thickness).max(4.0 * snap_ratio);
     if s >= 1.0 {
         f64::INFINITY
     } else {
@@ -837,7 +876,7 @@ mod tests {
                     ortho(-2.0, 2.0, -1.5, 1.5, 0.1, 100.0)
                 };
             let model_view = view * model;
-            let object = ObjectView::new(&model_view, &projection);
+            let object = ObjectView::new(&model_view, &projection, (640, 480), 8);
             // The upload swaps the first two corners of a mirrored object's triangles.
             let mirrored = DMat3::from_mat4(model).determinant() < 0.0;
             let world = |v: u32| {
