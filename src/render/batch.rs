@@ -759,8 +759,9 @@ fn singular_values(m: &DMat3) -> (f64, f64) {
 ///   margin takes 20 times that, times how much a non-uniform scale may bend angles;
 /// - snapping to the device's subpixel grid (lavapipe decides facing before it, most GPUs
 ///   after), half a step per coordinate: outweighed when sin(a) > step / thickness in
-///   pixels (`snap_ratio`); the margin takes 4 times that;
-/// and never less than 1e-3 radians.
+///   pixels (`snap_ratio`); the margin takes 4 times that.
+///
+/// It is never less than 1e-3 radians.
 fn facing_margin(distance: f64, thickness: f64, condition: f64, snap_ratio: f64) -> f64 {
     let proper = thickness > 0.0 && snap_ratio.is_finite();
     if !proper {
