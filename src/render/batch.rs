@@ -1,10 +1,13 @@
 //! Many frames of one scene, as fast as the driver allows: several frames in flight, and per
 //! frame only the clusters of triangles that can reach a pixel.
 //!
-//! - Frames in flight: each `FrameSlot` has its own offscreen target (colour, depth, readback
-//!   buffer), command buffer and fence, and uses its own copy of the uniform blocks, so the
-//!   host prepares frame i+1 (camera, uniforms, recording) while the device still draws
-//!   frame i, and reads frame i back while i+1 renders.
+//! - Frames in flight: each `FrameSlot` has its own target (colour and depth), command
+//!   buffer and fence, and uses its own copy of the uniform blocks, so the host prepares
+//!   frame i+1 (camera, uniforms, recording) while the device still draws frame i, and reads
+//!   frame i back while i+1 renders.
+//! - No copy where memory is unified (lavapipe): the colour image is a host-readable linear
+//!   image (`vk::HostReadTarget`), read straight after the fence; elsewhere a copy into a
+//!   readback buffer (`vk::OffscreenTarget`).
 //! - Less work per frame (`mesh::cache_order`): the meshes are reordered into clusters of one
 //!   draw-module segment each, so that the driver shades each vertex of a cluster once, and a
 //!   cluster is not drawn at all when it is wholly back-facing (its normal cone faces away
