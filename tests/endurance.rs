@@ -2,7 +2,7 @@
 //! rebuilt now and then, must keep memory flat, every frame right, and the validation layer
 //! silent. `cargo test` runs a short form; the long one (docs/reliability.md):
 //!
-//!     GOURAUD_ENDURANCE_FRAMES=10000 cargo test --release --test endurance -- --nocapture
+//!     GOURAUD_ENDURANCE_FRAMES=10000 cargo test --test endurance -- --nocapture
 
 mod common;
 

@@ -395,8 +395,8 @@ impl CapTree {
         let radius = items
             .iter()
             .map(|&(n, _)| angle_between(axis, n))
-            .fold(0.0, f64::max)
-            + 1e-12;
+            .fold(0.0, f64::max);
+        let radius = (radius + 1e-12).min(std::f64::consts::PI);
         let index = self.nodes.len();
         self.nodes.push(CapNode {
             start,
