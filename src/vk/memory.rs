@@ -50,16 +50,7 @@ impl Buffer {
         };
         // SAFETY: raw is a live buffer.
         let requirements = unsafe { gpu.device.get_buffer_memory_requirements(raw) };
-        let allocation = gpu
-            .allocator()
-            .allocate(&AllocationCreateDesc {
-                name,
-                requirements,
-                location,
-                linear: true,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            })
-            .map_err(|e| VkError::Allocation(format!("{name} ({size} bytes): {e}")))?;
+        let allocation = allocate(gpu, name, requirements, location, true)?;
         // SAFETY: the allocation satisfies the buffer's requirements and is not bound elsewhere.
         unsafe {
             gpu.device
@@ -210,16 +201,8 @@ impl Image {
                 limit: gpu.max_allocation_size(),
             });
         }
-        let allocation = gpu
-            .allocator()
-            .allocate(&AllocationCreateDesc {
-                name,
-                requirements,
-                location,
-                linear: tiling == vk::ImageTiling::LINEAR,
-                allocation_scheme: AllocationScheme::GpuAllocatorManaged,
-            })
-            .map_err(|e| VkError::Allocation(format!("{name}: {e}")))?;
+        let linear = tiling == vk::ImageTiling::LINEAR;
+        let allocation = allocate(gpu, name, requirements, location, linear)?;
         // SAFETY: the allocation satisfies the image's requirements.
         unsafe {
             gpu.device
@@ -270,4 +253,23 @@ impl Gpu {
     pub fn max_allocation_size(&self) -> vk::DeviceSize {
         self.info.max_allocation_size
     }
+}
+
+/// Memory for a buffer or image from the allocator, which picks the memory type.
+fn allocate(
+    gpu: &Gpu,
+    name: &str,
+    requirements: vk::MemoryRequirements,
+    location: MemoryLocation,
+    linear: bool,
+) -> Result<Allocation, VkError> {
+    gpu.allocator()
+        .allocate(&AllocationCreateDesc {
+            name,
+            requirements,
+            location,
+            linear,
+            allocation_scheme: AllocationScheme::GpuAllocatorManaged,
+        })
+        .map_err(|e| VkError::Allocation(format!("{name} ({} bytes): {e}", requirements.size)))
 }
