@@ -5,26 +5,12 @@ mod common;
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::process::{Command, Output};
 
-use common::{validating, write_scene};
+use common::{gouraud, stderr, validating, write_scene};
 use glam::DVec3;
 use gouraud::render::{self, BatchOptions, BatchRenderer, Renderer};
 use gouraud::scene::{Camera, Scene};
 use gouraud::vk::{ColorFormat, Gpu};
-
-fn gouraud(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gouraud"))
-        .args(args)
-        .current_dir(cwd)
-        .env("GOURAUD_VALIDATION", "1")
-        .output()
-        .expect("run gouraud")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// A value of a flat JSON object.
 #[derive(Debug, PartialEq)]

@@ -2,23 +2,7 @@
 
 mod common;
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-use common::write_scene;
-
-fn gouraud(args: &[&str], cwd: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_gouraud"))
-        .args(args)
-        .current_dir(cwd)
-        .env("GOURAUD_VALIDATION", "1")
-        .output()
-        .expect("run gouraud")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{gouraud, stderr, write_scene};
 
 #[test]
 fn render_with_no_scene_writes_the_default_scene_png() {

@@ -111,3 +111,17 @@ pub fn phong(p: DVec3, n: DVec3, ia: DVec3, m: RefMaterial, lights: &[RefLight])
 pub fn is_background(img: &RgbImage, x: u32, y: u32, bg: [u8; 3]) -> bool {
     img.pixel(x, y) == bg
 }
+
+/// Runs the `gouraud` binary in `cwd` with the validation layer on.
+pub fn gouraud(args: &[&str], cwd: &Path) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_gouraud"))
+        .args(args)
+        .current_dir(cwd)
+        .env("GOURAUD_VALIDATION", "1")
+        .output()
+        .expect("run gouraud")
+}
+
+pub fn stderr(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
