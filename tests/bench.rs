@@ -8,7 +8,7 @@ use std::path::Path;
 
 use common::{gouraud, stderr, validating, write_scene};
 use glam::DVec3;
-use gouraud::render::{self, BatchOptions, BatchRenderer, Renderer};
+use gouraud::render::{self, BatchOptions, BatchRenderer, PassSplit, Renderer};
 use gouraud::scene::{Camera, Scene};
 use gouraud::vk::{ColorFormat, Gpu};
 
@@ -388,16 +388,21 @@ fn a_bad_pattern_or_shard_is_bad_input_and_writes_nothing() {
 }
 
 /// The batch renderer (cluster order, culling, frames in flight, frames read straight from
-/// linear images or through a copy) gives exactly the pixels of the plain renderer, from
-/// many directions, in perspective and orthographic projection.
+/// linear images or through a copy, frames cut into render passes of one cluster each or
+/// drawn in one) gives exactly the pixels of the plain renderer, from many directions, in
+/// perspective and orthographic projection.
 #[test]
 fn culled_batch_frames_equal_plain_frames_from_many_directions() {
-    for (projection, host_read) in [
-        ("perspective", true),
-        ("orthographic", true),
-        ("perspective", false),
-        ("orthographic", false),
-    ] {
+    let configurations = ["perspective", "orthographic"]
+        .into_iter()
+        .flat_map(|projection| {
+            [true, false].into_iter().flat_map(move |host_read| {
+                [PassSplit::Never, PassSplit::Triangles(341)]
+                    .into_iter()
+                    .map(move |split| (projection, host_read, split))
+            })
+        });
+    for (projection, host_read, pass_split) in configurations {
         let text = turntable_scene("smooth", EYE).replace(
             "fovy = 50.0",
             &format!("projection = \"{projection}\"\nfovy = 50.0\northo_height = 3.0"),
@@ -415,6 +420,7 @@ fn culled_batch_frames_equal_plain_frames_from_many_directions() {
                 cull_clusters: true,
                 timestamps: true,
                 host_read,
+                pass_split,
             },
         )
         .unwrap();
@@ -448,6 +454,17 @@ fn culled_batch_frames_equal_plain_frames_from_many_directions() {
             if batch.drawn_triangles(slot) < total {
                 fewer += 1;
             }
+            let passes = batch.render_passes(slot);
+            match pass_split {
+                // At most n triangles per pass; a draw's last, partial cluster may leave a
+                // pass short.
+                PassSplit::Triangles(n) => assert!(
+                    passes >= batch.drawn_triangles(slot).div_ceil(n).max(2),
+                    "{passes} passes for {} triangles, {n} per pass",
+                    batch.drawn_triangles(slot)
+                ),
+                _ => assert_eq!(passes, 1),
+            }
         }
         for i in steps..steps + batch.slot_count() {
             images.push(batch.finish(i % batch.slot_count()).unwrap());
@@ -465,7 +482,11 @@ fn culled_batch_frames_equal_plain_frames_from_many_directions() {
                 .zip(expected.chunks(3))
                 .filter(|(a, b)| a != b)
                 .count();
-            assert_eq!(differing, 0, "{projection}, eye {:?}", camera.eye);
+            assert_eq!(
+                differing, 0,
+                "{projection}, host read {host_read}, {pass_split:?}, eye {:?}",
+                camera.eye
+            );
         }
         assert!(batch.gpu_time_s(0).unwrap().is_some_and(|t| t > 0.0));
         // lavapipe has unified memory: the direct path is the one taken when asked for.

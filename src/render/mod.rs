@@ -8,7 +8,7 @@ mod renderer;
 
 use std::sync::Arc;
 
-pub use batch::{BatchOptions, BatchRenderer};
+pub use batch::{BatchOptions, BatchRenderer, CPU_PASS_TRIANGLES, PassSplit};
 pub use gpu_scene::{Draw, FlatMethod, SceneGpu};
 pub use prepare::{PreparedObject, PreparedScene, prepare};
 pub use renderer::Renderer;

@@ -17,8 +17,8 @@ pub use device::{ALLOCATION_CAP_ENV, DeviceInfo, Gpu, GpuOptions, enumerate_devi
 pub use instance::{Instance, LOADER_ENV, ValidationLog};
 pub use memory::{Buffer, Image, subresource_range};
 pub use pipeline::{
-    ColorUse, DEPTH_CLEAR, DEPTH_COMPARE, DescriptorSet, Framebuffer, Pipeline, PipelineLayout,
-    RasterState, RenderPass,
+    ColorUse, DEPTH_CLEAR, DEPTH_COMPARE, DescriptorSet, Framebuffer, PassPart, Pipeline,
+    PipelineLayout, RasterState, RenderPass,
 };
 pub use swapchain::{Acquired, FRAMES_IN_FLIGHT, Semaphore, Surface, Swapchain};
 pub use target::{ColorFormat, HostReadTarget, OffscreenTarget};

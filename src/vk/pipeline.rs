@@ -32,19 +32,49 @@ pub enum ColorUse {
     HostRead,
 }
 
+/// Which part of a frame a render pass draws. A frame is one `Whole` pass, or, where the
+/// driver's memory for the triangles of one pass grows with their count (a CPU device bins
+/// every triangle of a pass before it rasterises any), an `Opening` pass, any number of
+/// `Middle` passes and a `Closing` one, each continuing from the attachments the last left.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PassPart {
+    /// Clears, draws, hands the colour to its use; depth is not kept.
+    Whole,
+    /// Clears and keeps colour and depth for the next part.
+    Opening,
+    /// Loads and keeps colour and depth.
+    Middle,
+    /// Loads, draws, hands the colour to its use; depth is not kept.
+    Closing,
+}
+
 pub struct RenderPass {
     pub raw: vk::RenderPass,
     gpu: Arc<Gpu>,
 }
 
 impl RenderPass {
+    /// The whole frame in one pass.
     pub fn new(
         gpu: &Arc<Gpu>,
         color_format: vk::Format,
         depth_format: vk::Format,
         color_use: ColorUse,
     ) -> Result<RenderPass, VkError> {
-        let (final_layout, after_stage, after_access) = match color_use {
+        Self::new_part(gpu, color_format, depth_format, color_use, PassPart::Whole)
+    }
+
+    /// One part of a frame (see `PassPart`). Every part is compatible with every other for the
+    /// same formats (they differ only in load/store operations, layouts and dependencies), so
+    /// one pipeline and one framebuffer serve all of them.
+    pub fn new_part(
+        gpu: &Arc<Gpu>,
+        color_format: vk::Format,
+        depth_format: vk::Format,
+        color_use: ColorUse,
+        part: PassPart,
+    ) -> Result<RenderPass, VkError> {
+        let (use_layout, after_stage, after_access) = match color_use {
             ColorUse::Readback => (
                 vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
                 vk::PipelineStageFlags::TRANSFER,
@@ -64,24 +94,47 @@ impl RenderPass {
                 vk::AccessFlags::HOST_READ,
             ),
         };
+        let opens = matches!(part, PassPart::Whole | PassPart::Opening);
+        let closes = matches!(part, PassPart::Whole | PassPart::Closing);
+        let (load, initial_color, initial_depth) = if opens {
+            (
+                vk::AttachmentLoadOp::CLEAR,
+                vk::ImageLayout::UNDEFINED,
+                vk::ImageLayout::UNDEFINED,
+            )
+        } else {
+            (
+                vk::AttachmentLoadOp::LOAD,
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+            )
+        };
+        let (final_color, depth_store) = if closes {
+            (use_layout, vk::AttachmentStoreOp::DONT_CARE)
+        } else {
+            (
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                vk::AttachmentStoreOp::STORE,
+            )
+        };
         let attachments = [
             vk::AttachmentDescription::default()
                 .format(color_format)
                 .samples(vk::SampleCountFlags::TYPE_1)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .load_op(load)
                 .store_op(vk::AttachmentStoreOp::STORE)
                 .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
                 .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-                .initial_layout(vk::ImageLayout::UNDEFINED)
-                .final_layout(final_layout),
+                .initial_layout(initial_color)
+                .final_layout(final_color),
             vk::AttachmentDescription::default()
                 .format(depth_format)
                 .samples(vk::SampleCountFlags::TYPE_1)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                .load_op(load)
+                .store_op(depth_store)
                 .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
                 .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-                .initial_layout(vk::ImageLayout::UNDEFINED)
+                .initial_layout(initial_depth)
                 .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL),
         ];
         let color_ref = [vk::AttachmentReference {
@@ -96,39 +149,40 @@ impl RenderPass {
             .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
             .color_attachments(&color_ref)
             .depth_stencil_attachment(&depth_ref)];
-        let dependencies = [
-            // Before: the previous use of the colour image (a copy out, or the presentation
-            // engine's read, signalled by the acquire semaphore at COLOR_ATTACHMENT_OUTPUT)
-            // must finish before this pass's layout transition and clear write it (WAR), and the
-            // previous frame's depth writes before this frame's depth clear (WAW).
-            vk::SubpassDependency::default()
-                .src_subpass(vk::SUBPASS_EXTERNAL)
-                .dst_subpass(0)
-                .src_stage_mask(
-                    after_stage
-                        | vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
-                        | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS,
-                )
-                .src_access_mask(vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE)
-                .dst_stage_mask(
-                    vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
-                        | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS,
-                )
-                .dst_access_mask(
-                    vk::AccessFlags::COLOR_ATTACHMENT_WRITE
-                        | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_READ
-                        | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE,
-                ),
-            // After: colour writes (and the transition to the final layout) complete before
-            // the copy reads the image, or before presentation.
-            vk::SubpassDependency::default()
-                .src_subpass(0)
-                .dst_subpass(vk::SUBPASS_EXTERNAL)
-                .src_stage_mask(vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT)
-                .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
-                .dst_stage_mask(after_stage)
-                .dst_access_mask(after_access),
-        ];
+        let attachment_writes = vk::AccessFlags::COLOR_ATTACHMENT_WRITE
+            | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE;
+        let attachment_stages = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
+            | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
+            | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS;
+        let attachment_access = attachment_writes
+            | vk::AccessFlags::COLOR_ATTACHMENT_READ
+            | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_READ;
+        // One set of dependencies serves every part: render passes are compatible (one
+        // pipeline, one framebuffer) only if their dependencies are identical.
+        //
+        // Before: the previous use of the colour image (a copy out, the presentation engine's
+        // read, signalled by the acquire semaphore at COLOR_ATTACHMENT_OUTPUT, or the host's
+        // read) must finish before this pass's layout transition and clear write it (WAR);
+        // the previous frame's or part's colour and depth writes are complete and visible
+        // before this pass clears, or loads, tests and blends over them (WAW, RAW).
+        let before = vk::SubpassDependency::default()
+            .src_subpass(vk::SUBPASS_EXTERNAL)
+            .dst_subpass(0)
+            .src_stage_mask(after_stage | attachment_stages)
+            .src_access_mask(attachment_writes)
+            .dst_stage_mask(attachment_stages)
+            .dst_access_mask(attachment_access);
+        // After: colour writes (and the transition to the final layout) complete before the
+        // copy reads the image, before presentation, before the host reads it, or before the
+        // next part loads colour and depth.
+        let after = vk::SubpassDependency::default()
+            .src_subpass(0)
+            .dst_subpass(vk::SUBPASS_EXTERNAL)
+            .src_stage_mask(attachment_stages)
+            .src_access_mask(attachment_writes)
+            .dst_stage_mask(after_stage | attachment_stages)
+            .dst_access_mask(after_access | attachment_access);
+        let dependencies = [before, after];
         let info = vk::RenderPassCreateInfo::default()
             .attachments(&attachments)
             .subpasses(&subpasses)

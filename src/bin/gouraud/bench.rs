@@ -12,12 +12,13 @@
 //!   that only transforms positions, no normals): what the driver needs for the triangles
 //!   alone. Lit and floor frames alternate, so that the noise of a shared machine hits both.
 //! - encode_s: PNG encoding of the last frame (median of 3, in memory).
-//! - peak_rss_bytes: VmHWM of /proc/self/status before the floor scene is loaded.
+//! - peak_rss_bytes: VmHWM of /proc/self/status after the first frame and `PEAK_FRAMES` more,
+//!   before the floor scene is loaded (which would count a second copy of the meshes).
 
 use std::path::Path;
 use std::time::Instant;
 
-use gouraud::render::{self, BatchOptions, BatchRenderer, PreparedScene};
+use gouraud::render::{self, BatchOptions, BatchRenderer, PassSplit, PreparedScene};
 use gouraud::scene::{Scene, Terms};
 use gouraud::vk::{Gpu, GpuOptions};
 
@@ -44,6 +45,9 @@ pub struct Report {
     pub height: u32,
 }
 
+/// Lit frames drawn after the first before the peak memory is read.
+const PEAK_FRAMES: usize = 3;
+
 fn cull_clusters() -> bool {
     !std::env::var("GOURAUD_NO_CULL").is_ok_and(|v| v == "1")
 }
@@ -51,6 +55,18 @@ fn cull_clusters() -> bool {
 /// GOURAUD_NO_HOST_READ=1 reads frames back through a copy even on unified memory.
 fn host_read() -> bool {
     !std::env::var("GOURAUD_NO_HOST_READ").is_ok_and(|v| v == "1")
+}
+
+/// GOURAUD_PASS_TRIANGLES=N cuts frames into render passes of at most N triangles (0: never).
+fn pass_split() -> PassSplit {
+    match std::env::var("GOURAUD_PASS_TRIANGLES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        Some(0) => PassSplit::Never,
+        Some(n) => PassSplit::Triangles(n),
+        None => PassSplit::Auto,
+    }
 }
 
 fn batch(gpu: &std::sync::Arc<Gpu>, prepared: &mut PreparedScene) -> anyhow::Result<BatchRenderer> {
@@ -62,6 +78,7 @@ fn batch(gpu: &std::sync::Arc<Gpu>, prepared: &mut PreparedScene) -> anyhow::Res
             cull_clusters: cull_clusters(),
             timestamps: true,
             host_read: host_read(),
+            pass_split: pass_split(),
         },
     )?)
 }
@@ -97,8 +114,14 @@ pub fn run(
     lit.submit(0, &prepared)?;
     let mut image = lit.finish(0)?;
     let first_frame_s = t.elapsed().as_secs_f64();
-    let peak_rss_bytes = peak_rss();
     trace_memory("first frame");
+    // The peak of steady frames too, which may hold more driver memory than the first.
+    for _ in 0..PEAK_FRAMES {
+        lit.submit(0, &prepared)?;
+        lit.finish_into(0, &mut image)?;
+    }
+    let peak_rss_bytes = peak_rss();
+    trace_memory("steady frames");
 
     let mut floor_scene = scene.clone();
     floor_scene.shading.terms = Terms {
@@ -110,20 +133,20 @@ pub fn run(
     let mut floor = batch(&gpu, &mut floor_prepared)?;
     // The floor's own first frame compiles its shaders; not measured.
     floor.submit(0, &floor_prepared)?;
-    floor.finish(0)?;
+    let mut floor_image = floor.finish(0)?;
 
     let (mut lit_times, mut gpu_times, mut floor_times) = (vec![], vec![], vec![]);
     for _ in 0..frames {
         let t = Instant::now();
         lit.submit(0, &prepared)?;
-        image = lit.finish(0)?;
+        lit.finish_into(0, &mut image)?;
         lit_times.push(t.elapsed().as_secs_f64());
         if let Some(g) = lit.gpu_time_s(0)? {
             gpu_times.push(g);
         }
         let t = Instant::now();
         floor.submit(0, &floor_prepared)?;
-        floor.finish(0)?;
+        floor.finish_into(0, &mut floor_image)?;
         floor_times.push(t.elapsed().as_secs_f64());
     }
     let drawn_triangles = lit.drawn_triangles(0);
@@ -177,23 +200,58 @@ fn median(values: &[f64]) -> f64 {
     }
 }
 
-/// With GOURAUD_TRACE_MEMORY=1, prints the resident set now and at its peak so far.
+/// With GOURAUD_TRACE_MEMORY=1, prints the resident set now and at its peak so far; with 2,
+/// also the largest mappings and glibc's arenas (driver threads allocate from their own).
 fn trace_memory(stage: &str) {
-    if std::env::var("GOURAUD_TRACE_MEMORY").is_ok_and(|v| v == "1") {
-        let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
-        let get = |key: &str| {
-            status
-                .lines()
-                .find(|l| l.starts_with(key))
-                .and_then(|l| l.split_whitespace().nth(1))
-                .and_then(|v| v.parse::<u64>().ok())
-                .map_or(0.0, |kb| kb as f64 / 1024.0)
-        };
-        eprintln!(
-            "memory after {stage}: {:.1} MiB resident, {:.1} MiB peak",
-            get("VmRSS:"),
-            get("VmHWM:")
-        );
+    let level = std::env::var("GOURAUD_TRACE_MEMORY").unwrap_or_default();
+    if level != "1" && level != "2" {
+        return;
+    }
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let get = |key: &str| {
+        status
+            .lines()
+            .find(|l| l.starts_with(key))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|v| v.parse::<u64>().ok())
+            .map_or(0.0, |kb| kb as f64 / 1024.0)
+    };
+    eprintln!(
+        "memory after {stage}: {:.1} MiB resident, {:.1} MiB peak",
+        get("VmRSS:"),
+        get("VmHWM:")
+    );
+    if level == "2" {
+        let smaps = std::fs::read_to_string("/proc/self/smaps").unwrap_or_default();
+        let mut mapping = "";
+        let mut rows = Vec::new();
+        for line in smaps.lines() {
+            let first = line.split_whitespace().next().unwrap_or("");
+            if first.contains('-') && !first.ends_with(':') {
+                mapping = line;
+            } else if let Some(rss) = line.strip_prefix("Rss:") {
+                let kb: u64 = rss
+                    .trim()
+                    .trim_end_matches("kB")
+                    .trim()
+                    .parse()
+                    .unwrap_or(0);
+                rows.push((kb, mapping));
+            }
+        }
+        rows.sort_by(|a, b| b.0.cmp(&a.0));
+        for (kb, mapping) in rows.iter().take(8) {
+            eprintln!("  {kb:>8} kB  {mapping}");
+        }
+        #[cfg(target_env = "gnu")]
+        {
+            unsafe extern "C" {
+                fn malloc_stats();
+            }
+            // SAFETY: glibc's malloc_stats only reads the allocator's state and prints it to
+            // stderr.
+            unsafe { malloc_stats() };
+        }
     }
 }
 

@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use anyhow::anyhow;
 use glam::DVec3;
-use gouraud::render::{self, BatchOptions, BatchRenderer, Renderer, RgbImage};
+use gouraud::render::{self, BatchOptions, BatchRenderer, PassSplit, Renderer, RgbImage};
 use gouraud::scene::{Camera, Scene};
 use gouraud::vk::{ColorFormat, Gpu, GpuOptions};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -201,6 +201,18 @@ fn host_read() -> bool {
     !std::env::var("GOURAUD_NO_HOST_READ").is_ok_and(|v| v == "1")
 }
 
+/// GOURAUD_PASS_TRIANGLES=N cuts frames into render passes of at most N triangles (0: never).
+fn pass_split() -> PassSplit {
+    match std::env::var("GOURAUD_PASS_TRIANGLES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+    {
+        Some(0) => PassSplit::Never,
+        Some(n) => PassSplit::Triangles(n),
+        None => PassSplit::Auto,
+    }
+}
+
 /// A finished frame on its way to an encoder.
 struct Job {
     frame: usize,
@@ -305,6 +317,7 @@ fn pipelined(
             cull_clusters: cull_clusters(),
             timestamps: false,
             host_read: host_read(),
+            pass_split: pass_split(),
         },
     )?;
     let (width, height) = (prepared.width, prepared.height);
