@@ -122,8 +122,9 @@ impl<'a> Words<'a> {
         self.at >= self.text.len()
     }
 
-    /// The next word of the current line; None at its end (the cursor stays on the `\n`).
-    fn next(&mut self) -> Option<&'a [u8]> {
+    /// Moves past the spaces and tabs (and a `\r`, plain only just before the line end)
+    /// before the next word or the line end.
+    fn skip_separators(&mut self) {
         let b = self.text;
         while self.at < b.len() {
             match b[self.at] {
@@ -135,6 +136,25 @@ impl<'a> Words<'a> {
                 _ => break,
             }
         }
+    }
+
+    /// The next word as a number: read in place when it is a plain decimal (`decimal`), else
+    /// through `float`. None at the line's end or if it does not parse.
+    fn float(&mut self) -> Option<f32> {
+        self.skip_separators();
+        if let Some((value, end)) = decimal(self.text, self.at)
+            && ends_word(self.text, end)
+        {
+            self.at = end;
+            return Some(value);
+        }
+        float(self.next()?)
+    }
+
+    /// The next word of the current line; None at its end (the cursor stays on the `\n`).
+    fn next(&mut self) -> Option<&'a [u8]> {
+        let b = self.text;
+        self.skip_separators();
         if self.at >= b.len() || b[self.at] == b'\n' {
             return None;
         }
@@ -171,6 +191,126 @@ impl<'a> Words<'a> {
         while self.next().is_some() {}
         self.at += 1;
     }
+}
+
+/// Whether a word may end at `at`: the text's end or a separator.
+fn ends_word(text: &[u8], at: usize) -> bool {
+    matches!(text.get(at), None | Some(b' ' | b'\t' | b'\r' | b'\n'))
+}
+
+/// Powers of ten exact in f64.
+const EXACT_POWERS_OF_TEN: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// A number `[+-]digits[.digits][(e|E)[+-]digits]` at `text[start..]`, and where it ends,
+/// when it can be read exactly here: at most 19 significant digits forming a mantissa below
+/// 2^53, a decimal exponent within +-22, and a value in f32's normal range. Then the mantissa
+/// and the power of ten are exact in f64 and one multiplication or division rounds correctly
+/// (Clinger's fast path); rounding that f64 to f32 is the correct rounding of the decimal
+/// unless the f64 falls exactly halfway between two f32 (then the decimal may lie on either
+/// side), which is refused. Everything refused goes to the standard parser: the same value
+/// either way, bit for bit (tested against it).
+fn decimal(text: &[u8], start: usize) -> Option<(f32, usize)> {
+    let mut i = start;
+    let negative = match text.get(i) {
+        Some(b'-') => {
+            i += 1;
+            true
+        }
+        Some(b'+') => {
+            i += 1;
+            false
+        }
+        _ => false,
+    };
+    let mut mantissa: u64 = 0;
+    let mut significant = 0u32;
+    let mut exponent: i32 = 0;
+    let mut digits = 0u32;
+    let mut fraction = false;
+    while let Some(&c) = text.get(i) {
+        if c.is_ascii_digit() {
+            mantissa = mantissa * 10 + (c - b'0') as u64;
+            if mantissa != 0 {
+                significant += 1;
+                if significant > 19 {
+                    return None;
+                }
+            }
+            if fraction {
+                exponent -= 1;
+            }
+            digits += 1;
+        } else if c == b'.' && !fraction {
+            fraction = true;
+        } else {
+            break;
+        }
+        i += 1;
+    }
+    if digits == 0 {
+        return None;
+    }
+    if let Some(b'e' | b'E') = text.get(i) {
+        i += 1;
+        let sign = match text.get(i) {
+            Some(b'-') => {
+                i += 1;
+                -1
+            }
+            Some(b'+') => {
+                i += 1;
+                1
+            }
+            _ => 1,
+        };
+        let mut e: i32 = 0;
+        let mut e_digits = 0;
+        while let Some(&c) = text.get(i).filter(|c| c.is_ascii_digit()) {
+            e = e * 10 + (c - b'0') as i32;
+            e_digits += 1;
+            if e_digits > 4 {
+                return None;
+            }
+            i += 1;
+        }
+        if e_digits == 0 {
+            return None;
+        }
+        exponent += sign * e;
+    }
+    if mantissa == 0 {
+        return Some((if negative { -0.0 } else { 0.0 }, i));
+    }
+    if mantissa >= 1 << 53 || !(-22..=22).contains(&exponent) {
+        return None;
+    }
+    let m = mantissa as f64;
+    let power = EXACT_POWERS_OF_TEN[exponent.unsigned_abs() as usize];
+    let value = if exponent < 0 { m / power } else { m * power };
+    // The 29 bits an f32 drops, exactly half: a tie the f64 rounding may have made.
+    let halfway = value.to_bits() & ((1 << 29) - 1) == 1 << 28;
+    if halfway || !(f32::MIN_POSITIVE as f64..=f32::MAX as f64).contains(&value) {
+        return None;
+    }
+    let value = value as f32;
+    Some((if negative { -value } else { value }, i))
+}
+
+/// A positive index (1 to 18 digits) at `text[start..]`, and where it ends.
+fn positive_index(text: &[u8], start: usize) -> Option<(i64, usize)> {
+    let mut i = start;
+    let mut value: i64 = 0;
+    while let Some(&c) = text.get(i).filter(|c| c.is_ascii_digit()) {
+        value = value * 10 + (c - b'0') as i64;
+        i += 1;
+        if i - start > 18 {
+            return None;
+        }
+    }
+    (value > 0).then_some((value, i))
 }
 
 fn float(word: &[u8]) -> Option<f32> {
@@ -223,25 +363,26 @@ fn parse_piece(text: &[u8]) -> Option<Piece> {
         }
         match key {
             b"v" => {
-                let xyz = [float(w.next()?)?, float(w.next()?)?, float(w.next()?)?];
+                let xyz = [w.float()?, w.float()?, w.float()?];
                 if !w.end_line() || !xyz.iter().all(|c| c.is_finite()) {
                     return None;
                 }
                 p.positions.push(xyz);
             }
             b"vn" => {
-                p.normals
-                    .push([float(w.next()?)?, float(w.next()?)?, float(w.next()?)?]);
+                p.normals.push([w.float()?, w.float()?, w.float()?]);
                 w.rest_of_line();
             }
             b"vt" => {
-                float(w.next()?)?;
-                float(w.next()?)?;
+                w.float()?;
+                w.float()?;
                 w.rest_of_line();
                 p.texcoords += 1;
             }
             b"f" => {
-                face(&mut p, &mut w)?;
+                if !plain_face(&mut p, &mut w) {
+                    face(&mut p, &mut w)?;
+                }
                 w.at += 1;
             }
             b"o" | b"g" => {
@@ -259,6 +400,68 @@ fn parse_piece(text: &[u8]) -> Option<Piece> {
         return None;
     }
     Some(p)
+}
+
+/// Most faces: up to `PLAIN_CORNERS` corners `v`, `v//vn`, `v/vt/vn` or `v/vt` with positive
+/// indices, read in place. Anything else (or a face that `face` would refuse) leaves the
+/// piece and the cursor as they were and returns false, for `face` to read.
+fn plain_face(p: &mut Piece, w: &mut Words) -> bool {
+    const PLAIN_CORNERS: usize = 8;
+    let (start_at, start_plain) = (w.at, w.plain);
+    let mut corners = [[0i64; 3]; PLAIN_CORNERS];
+    let mut n = 0;
+    let text = w.text;
+    let read =
+        |w: &mut Words, corners: &mut [[i64; 3]; PLAIN_CORNERS], n: &mut usize| -> Option<()> {
+            loop {
+                w.skip_separators();
+                if matches!(text.get(w.at), None | Some(b'\n')) {
+                    return Some(());
+                }
+                if *n == PLAIN_CORNERS {
+                    return None;
+                }
+                let (v, mut i) = positive_index(text, w.at)?;
+                let (mut vt, mut vn) = (0, 0);
+                if text.get(i) == Some(&b'/') {
+                    i += 1;
+                    if text.get(i) == Some(&b'/') {
+                        (vn, i) = positive_index(text, i + 1)?;
+                    } else {
+                        (vt, i) = positive_index(text, i)?;
+                        if text.get(i) == Some(&b'/') {
+                            (vn, i) = positive_index(text, i + 1)?;
+                        }
+                    }
+                }
+                if !ends_word(text, i) {
+                    return None;
+                }
+                corners[*n] = [v, vt, vn];
+                *n += 1;
+                w.at = i;
+            }
+        };
+    let counts = [p.positions.len(), p.texcoords, p.normals.len()].map(|c| c as i64);
+    let indices_fit = |c: &[i64; 3]| c.iter().all(|&x| x - 1 <= u32::MAX as i64);
+    if read(w, &mut corners, &mut n).is_none() || n < 3 || !corners[..n].iter().all(indices_fit) {
+        w.at = start_at;
+        w.plain = start_plain;
+        return false;
+    }
+    for c in &corners[..n] {
+        for (which, &x) in c.iter().enumerate() {
+            if x > 0 {
+                p.forward[which] = p.forward[which].max(x - counts[which]);
+            }
+        }
+        p.corners.push([
+            (c[0] - 1) as u32,
+            if c[2] > 0 { (c[2] - 1) as u32 } else { NONE },
+        ]);
+    }
+    p.face_ends.push(p.corners.len() as u32);
+    true
 }
 
 fn face(p: &mut Piece, words: &mut Words) -> Option<()> {
@@ -506,6 +709,126 @@ mod tests {
         ] {
             refused(text);
         }
+    }
+
+    /// `decimal` gives the standard parser's f32, bit for bit, wherever it accepts a number.
+    #[test]
+    fn in_place_decimals_equal_the_standard_parser() {
+        let accepted = std::cell::Cell::new(0usize);
+        let check = |text: &str| {
+            let std = text.parse::<f32>().ok();
+            // Refused or stopped early: the word goes to the standard parser.
+            if let Some((value, end)) = decimal(text.as_bytes(), 0)
+                && end == text.len()
+            {
+                assert_eq!(Some(value.to_bits()), std.map(f32::to_bits), "{text}");
+                accepted.set(accepted.get() + 1);
+            }
+        };
+        for text in [
+            "0",
+            "-0",
+            "+0",
+            "0.0",
+            "-0.000",
+            "1",
+            "-1",
+            "00012",
+            "1.",
+            ".5",
+            "-.5",
+            "+.5e-3",
+            "1e5",
+            "1E+5",
+            "1e-5",
+            "2.5e0",
+            "0.00314158749",
+            "0.999995065",
+            "-3.94773136e-05",
+            "3.4028235e38",
+            "3.4028236e38",
+            "1e38",
+            "1.17549435e-38",
+            "1e-38",
+            "1e-45",
+            "16777217",
+            "16777219",
+            "9007199254740993",
+            "1234567890123456789",
+            "12345678901234567890",
+            "0.1",
+            "0.2",
+            "0.3",
+            "1e22",
+            "1e23",
+            "1e-22",
+            "1e-23",
+            // f32 ties between neighbours: 2^24 + 1 and (2^24 + 1) * 2^k.
+            "33554434",
+            "33554435",
+            "0.50000002980232238769531",
+            "1.00000005960464477539",
+        ] {
+            check(text);
+        }
+        let mut state = 0x9e3779b97f4a7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for _ in 0..200_000 {
+            let r = next();
+            let digits = 1 + (r % 19) as usize;
+            let mantissa = next() % 10u64.pow(digits as u32);
+            let mut text = format!("{mantissa:0digits$}");
+            let point = (next() % (digits as u64 + 1)) as usize;
+            if point < digits {
+                text.insert(point, '.');
+            }
+            if r & (1 << 40) != 0 {
+                text.insert(0, '-');
+            }
+            if r & (1 << 41) != 0 {
+                let e = (next() % 61) as i32 - 30;
+                text.push_str(&format!("e{e}"));
+            }
+            check(&text);
+        }
+        // The in-place path takes most of them (not all: long mantissas, far exponents).
+        assert!(accepted.get() > 100_000, "{}", accepted.get());
+        for typical in ["0.00314158749", "-3.94773136e-05", "0.999995065", "-0", "1"] {
+            assert!(decimal(typical.as_bytes(), 0).is_some(), "{typical}");
+        }
+        // Midpoints between neighbouring f32, written exactly and a hair to either side.
+        for _ in 0..20_000 {
+            let bits = (next() % 0x7f00_0000) as u32 + 0x0080_0000;
+            let a = f32::from_bits(bits) as f64;
+            let b = f32::from_bits(bits + 1) as f64;
+            let mid = (a + b) / 2.0;
+            for v in [mid, mid * (1.0 + 1e-16), mid * (1.0 - 1e-16)] {
+                check(&format!("{v:e}"));
+                check(&format!("{v}"));
+            }
+        }
+    }
+
+    /// Faces read in place and faces read by `face` give the same mesh.
+    #[test]
+    fn plain_and_general_faces_agree() {
+        same(
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1/1 4/1/1\nf 1/1 2/1 3/1\nf 4//1 3//1 2//1\n",
+        );
+        // Nine corners: more than the in-place path holds.
+        same(
+            "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv -1 1 0\nv -1 0 0\nv -1 -1 0\nv 0 -1 0\nv 1 -1 0\nf 1 2 3 4 5 6 7 8 9\n",
+        );
+        // Mixed relative and absolute, a trailing slash, CR before the line end.
+        same("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 -2 3/\r\nf 3 2 1//\n");
+        refused("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 4\n");
+        refused("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99999999999999999999\n");
+        refused("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3x\n");
     }
 
     /// A large file cut into pieces: relative indices and models across piece boundaries.
