@@ -499,6 +499,83 @@ fn culled_batch_frames_equal_plain_frames_from_many_directions() {
     }
 }
 
+/// A frame of more triangles than a CPU device's render pass takes (`CPU_PASS_TRIANGLES`) is
+/// cut into passes by both renderers, and gives exactly the pixels of the same frame in one
+/// pass: depth and colour carry over from part to part, an object in front drawn in a later
+/// part than the one behind it included.
+#[test]
+fn a_frame_cut_into_render_passes_equals_the_frame_in_one() {
+    let text = r#"
+ambient = [0.2, 0.2, 0.2]
+[output]
+width = 96
+height = 72
+background = [0.1, 0.1, 0.2]
+[camera]
+eye = [0.4, 0.9, 3.2]
+target = [0.0, 0.0, 0.0]
+fovy = 45.0
+[shading]
+mode = "smooth"
+normals = "vertex"
+[[light]]
+position = [2.0, 3.0, 2.0]
+[[light]]
+position = [-2.0, 0.5, 1.0]
+color = [0.4, 0.5, 0.9]
+[[object]]
+shape = "sphere"
+stacks = 320
+slices = 330
+material = { kd = [0.7, 0.5, 0.3], ks = [0.8, 0.8, 0.8], shininess = 30.0 }
+[[object]]
+shape = "cube"
+translate = [0.3, 0.1, 0.9]
+scale = [0.35, 0.35, 0.35]
+rotate = [20.0, 30.0, 0.0]
+"#;
+    let dir = write_scene(text, &[]);
+    let scene = Scene::from_file(&dir.scene).unwrap();
+    let gpu = Gpu::new(&validating()).unwrap();
+    let log = gpu.validation_log().clone();
+    let prepared = render::prepare(&scene).unwrap();
+    assert!(prepared.triangle_count() > 2 * gouraud::render::CPU_PASS_TRIANGLES);
+    let mut cut = Renderer::new(&gpu, &prepared, ColorFormat::Unorm8).unwrap();
+    cut.render_frame().unwrap();
+    // lavapipe is a CPU device: the plain renderer cuts the frame by itself.
+    assert_eq!(cut.render_passes(), 3);
+    let cut_pixels = cut.read_rgb8().unwrap();
+    let mut whole_prepared = render::prepare(&scene).unwrap();
+    let mut whole = BatchRenderer::new(
+        &gpu,
+        &mut whole_prepared,
+        BatchOptions {
+            frames_in_flight: 1,
+            cull_clusters: false,
+            timestamps: false,
+            host_read: false,
+            pass_split: PassSplit::Never,
+        },
+    )
+    .unwrap();
+    whole.submit(0, &whole_prepared).unwrap();
+    let whole_pixels = whole.finish(0).unwrap().pixels;
+    assert_eq!(whole.render_passes(0), 1);
+    let differing = cut_pixels
+        .chunks(3)
+        .zip(whole_pixels.chunks(3))
+        .filter(|(a, b)| a != b)
+        .count();
+    assert_eq!(differing, 0);
+    // Not a blank frame: the sphere and the cube are both there.
+    let distinct: std::collections::BTreeSet<&[u8]> = cut_pixels.chunks(3).collect();
+    assert!(distinct.len() > 200, "{}", distinct.len());
+    drop(whole);
+    drop(cut);
+    drop(gpu);
+    render::check_log(&log).unwrap();
+}
+
 #[test]
 fn an_unwritable_turntable_output_is_a_runtime_failure() {
     let dir = write_scene(&turntable_scene("smooth", EYE), &[]);

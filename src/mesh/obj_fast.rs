@@ -232,13 +232,14 @@ fn decimal(text: &[u8], start: usize) -> Option<(f32, usize)> {
     let mut fraction = false;
     while let Some(&c) = text.get(i) {
         if c.is_ascii_digit() {
-            mantissa = mantissa * 10 + (c - b'0') as u64;
-            if mantissa != 0 {
+            if mantissa != 0 || c != b'0' {
                 significant += 1;
+                // 19 digits stay below 2^64.
                 if significant > 19 {
                     return None;
                 }
             }
+            mantissa = mantissa * 10 + (c - b'0') as u64;
             if fraction {
                 exponent -= 1;
             }
@@ -304,11 +305,11 @@ fn positive_index(text: &[u8], start: usize) -> Option<(i64, usize)> {
     let mut i = start;
     let mut value: i64 = 0;
     while let Some(&c) = text.get(i).filter(|c| c.is_ascii_digit()) {
-        value = value * 10 + (c - b'0') as i64;
-        i += 1;
-        if i - start > 18 {
+        if i - start == 18 {
             return None;
         }
+        value = value * 10 + (c - b'0') as i64;
+        i += 1;
     }
     (value > 0).then_some((value, i))
 }

@@ -22,11 +22,12 @@ use glam::{DMat3, DMat4, DVec3, DVec4};
 
 use super::RgbImage;
 use super::gpu_scene::SceneGpu;
+use super::passes::{FramePasses, PassSplit};
 use super::prepare::PreparedScene;
-use crate::mesh::cache_order::{CLUSTER_TRIANGLES, Cluster, SEGMENT_INDICES, cluster_mesh};
+use crate::mesh::cache_order::{Cluster, cluster_mesh};
 use crate::vk::{
     ColorFormat, ColorUse, CommandContext, Framebuffer, Gpu, HostReadTarget, OffscreenTarget,
-    PassPart, RenderPass, TimestampQueries, VkError,
+    RenderPass, TimestampQueries, VkError,
 };
 
 /// Choices for a batch renderer.
@@ -44,25 +45,6 @@ pub struct BatchOptions {
     /// When to cut a frame into several render passes (see `PassSplit`).
     pub pass_split: PassSplit,
 }
-
-/// Cutting a frame into render passes of at most so many triangles each. A CPU device
-/// (lavapipe) bins every triangle of a render pass before it rasterises the pass, holding
-/// about 140 bytes per submitted triangle: a million-triangle frame in one pass keeps
-/// ~55 MB of that at once. Passes of `CPU_PASS_TRIANGLES` bound it, for the cost of loading
-/// the attachments once more per pass (in place, on a CPU device). A GPU pipelines its
-/// triangles and would only pay the loads, so it is never cut there.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PassSplit {
-    /// `CPU_PASS_TRIANGLES` on a CPU device, one pass elsewhere.
-    Auto,
-    /// Always one pass.
-    Never,
-    /// At most this many triangles per pass (at least one cluster's worth).
-    Triangles(usize),
-}
-
-/// Triangles per render pass on a CPU device with `PassSplit::Auto`.
-pub const CPU_PASS_TRIANGLES: usize = 100_000;
 
 impl Default for BatchOptions {
     fn default() -> Self {
@@ -173,39 +155,12 @@ pub struct BatchRenderer {
     /// The device's subPixelPrecisionBits: how finely it snaps vertices before deciding
     /// facing, for the culling margin.
     subpixel_bits: u32,
-    /// The parts of a frame cut into several passes, and the triangles per pass; None when
-    /// frames are drawn in one pass. Dropped before the slots' targets would not matter:
-    /// render passes are only referenced while recording.
-    split: Option<SplitPasses>,
+    /// The render passes of a frame (one, or parts: `PassSplit`).
+    passes: FramePasses,
     background: [f32; 4],
     width: u32,
     height: u32,
     gpu: Arc<Gpu>,
-}
-
-/// The render passes of a frame cut into parts (`PassPart`), compatible with every slot's
-/// framebuffer.
-struct SplitPasses {
-    opening: RenderPass,
-    middle: RenderPass,
-    closing: RenderPass,
-    /// At most this many indices per pass, a whole number of clusters.
-    pass_indices: u32,
-}
-
-impl SplitPasses {
-    fn new(gpu: &Arc<Gpu>, color_use: ColorUse, triangles: usize) -> Result<SplitPasses, VkError> {
-        let color = ColorFormat::Unorm8.vk();
-        let depth = gpu.info.depth_format;
-        let part = |p| RenderPass::new_part(gpu, color, depth, color_use, p);
-        let clusters = (triangles / CLUSTER_TRIANGLES).max(1);
-        Ok(SplitPasses {
-            opening: part(PassPart::Opening)?,
-            middle: part(PassPart::Middle)?,
-            closing: part(PassPart::Closing)?,
-            pass_indices: u32::try_from(clusters * CLUSTER_TRIANGLES * 3).unwrap_or(u32::MAX),
-        })
-    }
 }
 
 /// Timestamps written per frame: before the render pass and after the readback copy.
@@ -299,20 +254,13 @@ impl BatchRenderer {
             object.mesh.indices = Vec::new();
         }
         return_freed_memory();
-        let pass_triangles = match options.pass_split {
-            PassSplit::Never => None,
-            PassSplit::Triangles(n) => Some(n),
-            PassSplit::Auto => {
-                (gpu.info.kind == vk::PhysicalDeviceType::CPU).then_some(CPU_PASS_TRIANGLES)
-            }
-        };
-        // Cut only where a frame can exceed one pass: what the scene does not need is not made.
-        let split = match pass_triangles {
-            Some(n) if triangles > n => {
-                Some(SplitPasses::new(gpu, slots[0].target.color_use(), n)?)
-            }
-            _ => None,
-        };
+        let passes = FramePasses::new(
+            gpu,
+            options.pass_split,
+            triangles,
+            ColorFormat::Unorm8.vk(),
+            slots[0].target.color_use(),
+        )?;
         let b = prepared.background;
         Ok(BatchRenderer {
             scene,
@@ -322,7 +270,7 @@ impl BatchRenderer {
             draw_clusters,
             cull_back: prepared.cull_back,
             subpixel_bits: gpu.info.limits.sub_pixel_precision_bits,
-            split,
+            passes,
             background: [b.x as f32, b.y as f32, b.z as f32, 1.0],
             width: prepared.width,
             height: prepared.height,
@@ -385,27 +333,16 @@ impl BatchRenderer {
             t.record_reset(cmd);
             t.record_write(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, TIMESTAMP_BEGIN);
         }
-        let framebuffer = s.target.framebuffer();
-        s.drawn_triangles = 0;
-        let passes = match &self.split {
-            Some(split) => split_runs(&runs, split.pass_indices, SEGMENT_INDICES as u32),
-            None => vec![runs],
-        };
-        let count = passes.len();
-        s.render_passes = count;
-        for (i, pass) in passes.iter().enumerate() {
-            let render_pass = match &self.split {
-                Some(_) if count == 1 => s.target.render_pass(),
-                Some(split) if i == 0 => &split.opening,
-                Some(split) if i + 1 == count => &split.closing,
-                Some(split) => &split.middle,
-                None => s.target.render_pass(),
-            };
-            render_pass.record_begin(device, cmd, framebuffer, self.background);
-            s.drawn_triangles += record_runs(device, &self.scene, cmd, slot, pass);
-            // SAFETY: as above.
-            unsafe { device.cmd_end_render_pass(cmd) };
-        }
+        (s.drawn_triangles, s.render_passes) = self.passes.record(
+            device,
+            cmd,
+            s.target.render_pass(),
+            s.target.framebuffer(),
+            self.background,
+            &self.scene,
+            slot,
+            runs,
+        );
         s.target.record_after_pass(device, cmd);
         if let Some(t) = &s.timestamps {
             t.record_write(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, TIMESTAMP_END);
@@ -460,18 +397,7 @@ impl BatchRenderer {
     /// may be visible; the whole draw when not culling.
     fn visible_runs(&self, prepared: &PreparedScene) -> Vec<Vec<(u32, u32)>> {
         if self.draw_clusters.is_empty() {
-            return self
-                .scene
-                .draws
-                .iter()
-                .map(|d| {
-                    if d.index_count > 0 {
-                        vec![(0, d.index_count)]
-                    } else {
-                        vec![]
-                    }
-                })
-                .collect();
+            return self.scene.whole_draws();
         }
         let views: Vec<ObjectView> = prepared
             .objects
@@ -507,39 +433,6 @@ impl BatchRenderer {
     }
 }
 
-/// Cuts a frame's runs (per draw, as `visible_runs` gives them) into passes of at most
-/// `max_indices` indices each, in the same order: the runs of one pass, per draw. A run is cut
-/// only `step` indices (one cluster, one draw-module segment) at a time from its start, so
-/// that its pieces keep the segments, and the vertex-cache order, of the whole run.
-fn split_runs(runs: &[Vec<(u32, u32)>], max_indices: u32, step: u32) -> Vec<Vec<Vec<(u32, u32)>>> {
-    let step = step.max(3);
-    let max_indices = max_indices.max(step);
-    let empty = || vec![Vec::new(); runs.len()];
-    let mut passes = vec![empty()];
-    let mut room = max_indices;
-    for (draw, draw_runs) in runs.iter().enumerate() {
-        for &(mut first, mut count) in draw_runs {
-            while count > 0 {
-                let take = if count <= room {
-                    count
-                } else {
-                    room / step * step
-                };
-                if take == 0 {
-                    passes.push(empty());
-                    room = max_indices;
-                    continue;
-                }
-                passes.last_mut().expect("one pass at least")[draw].push((first, take));
-                first += take;
-                count -= take;
-                room -= take;
-            }
-        }
-    }
-    passes
-}
-
 impl Drop for BatchRenderer {
     fn drop(&mut self) {
         // Every frame in flight finishes before the scene's buffers and pipeline go.
@@ -549,58 +442,6 @@ impl Drop for BatchRenderer {
             }
         }
     }
-}
-
-/// Records, per draw, one indexed draw per run of visible clusters. Returns the triangles
-/// submitted.
-fn record_runs(
-    device: &ash::Device,
-    scene: &SceneGpu,
-    cmd: vk::CommandBuffer,
-    copy: usize,
-    runs: &[Vec<(u32, u32)>],
-) -> usize {
-    let set = scene.uniforms[copy.min(scene.uniforms.len() - 1)]
-        .descriptors
-        .raw;
-    let mut vertex_buffers = vec![scene.positions.raw];
-    if let Some(n) = &scene.normals {
-        vertex_buffers.push(n.raw);
-    }
-    let offsets = vec![0u64; vertex_buffers.len()];
-    let mut triangles = 0;
-    // SAFETY: recording inside a render pass compatible with the pipeline's; the buffers
-    // outlive the frame.
-    unsafe {
-        device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, scene.pipeline.raw);
-        device.cmd_bind_vertex_buffers(cmd, 0, &vertex_buffers, &offsets);
-        device.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
-        for (draw, runs) in scene.draws.iter().zip(runs) {
-            if runs.is_empty() {
-                continue;
-            }
-            device.cmd_bind_descriptor_sets(
-                cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                scene.layout.raw,
-                0,
-                &[set],
-                &[draw.object_offset],
-            );
-            for &(first, count) in runs {
-                device.cmd_draw_indexed(
-                    cmd,
-                    count,
-                    1,
-                    draw.first_index + first,
-                    draw.vertex_offset,
-                    0,
-                );
-                triangles += count as usize / 3;
-            }
-        }
-    }
-    triangles
 }
 
 /// Hands the heap memory freed by the upload (the host meshes, the staging copies, the
@@ -870,55 +711,6 @@ mod tests {
     use crate::lighting::transform::{gl_to_vulkan_clip, look_at, ortho, perspective};
     use crate::mesh::{NormalOptions, finish_mesh, load_raw};
     use crate::scene::{Geometry, MaterialOverride, NormalSource};
-
-    #[test]
-    fn split_runs_keeps_every_index_in_order_within_the_pass_size() {
-        // Whole clusters of 1023 indices, and draws ending in a partial one (300, 600).
-        let runs = vec![
-            vec![(0, 3069), (4092, 1023 + 300)],
-            vec![],
-            vec![(1023, 2046 + 600)],
-        ];
-        let max = 2046;
-        let passes = split_runs(&runs, max, 1023);
-        for pass in &passes {
-            assert_eq!(pass.len(), runs.len());
-            let n: u32 = pass.iter().flatten().map(|r| r.1).sum();
-            assert!(n > 0 && n <= max, "{n}");
-        }
-        // Every piece of a run starts a whole number of clusters into the run.
-        for (draw, draw_runs) in runs.iter().enumerate() {
-            for &(first, count) in draw_runs {
-                for pass in &passes {
-                    for &(f, _) in &pass[draw] {
-                        if (first..first + count).contains(&f) {
-                            assert_eq!((f - first) % 1023, 0, "cut inside a cluster");
-                        }
-                    }
-                }
-            }
-        }
-        // Concatenated per draw, the passes give back every run's indices, in order.
-        for (draw, draw_runs) in runs.iter().enumerate() {
-            let want: Vec<u32> = draw_runs.iter().flat_map(|&(f, c)| f..f + c).collect();
-            let got: Vec<u32> = passes
-                .iter()
-                .flat_map(|p| p[draw].iter().flat_map(|&(f, c)| f..f + c))
-                .collect();
-            assert_eq!(got, want, "draw {draw}");
-        }
-        assert_eq!(
-            split_runs(&[vec![]], 3, 3),
-            vec![vec![vec![]]],
-            "nothing: one empty pass"
-        );
-        assert_eq!(
-            split_runs(&[vec![(0, 6)]], 6, 3).len(),
-            1,
-            "exactly full: no empty pass"
-        );
-        assert_eq!(split_runs(&[vec![(0, 7)]], 6, 3).len(), 2);
-    }
 
     #[test]
     fn rgba_to_rgb_drops_alpha_at_any_length() {

@@ -224,25 +224,53 @@ impl SceneGpu {
         write_host(&mut set.objects, &objects)
     }
 
-    /// Records the draws into a render pass that has begun (viewport and scissor set),
-    /// reading uniform copy `copy`.
+    /// Records every draw whole (the viewer's frames, and `Renderer`'s in one pass).
     pub fn record_draws(&self, cmd: vk::CommandBuffer, copy: usize) {
+        self.record_runs(cmd, copy, &self.whole_draws());
+    }
+
+    /// Per draw, one run of all its indices (none for an empty draw), as `record_runs` takes.
+    pub fn whole_draws(&self) -> Vec<Vec<(u32, u32)>> {
+        self.draws
+            .iter()
+            .map(|d| {
+                if d.index_count > 0 {
+                    vec![(0, d.index_count)]
+                } else {
+                    vec![]
+                }
+            })
+            .collect()
+    }
+
+    /// Records, per draw, one indexed draw per run (first index relative to the draw, index
+    /// count) with uniform copy `copy`. Returns the triangles submitted.
+    pub fn record_runs(
+        &self,
+        cmd: vk::CommandBuffer,
+        copy: usize,
+        runs: &[Vec<(u32, u32)>],
+    ) -> usize {
+        let device = &self.gpu.device;
         let set = self.uniforms[copy.min(self.uniforms.len() - 1)]
             .descriptors
             .raw;
-        let device = &self.gpu.device;
         let mut vertex_buffers = vec![self.positions.raw];
         if let Some(n) = &self.normals {
             vertex_buffers.push(n.raw);
         }
         let offsets = vec![0u64; vertex_buffers.len()];
+        let mut triangles = 0;
         // SAFETY: recording inside a render pass compatible with the pipeline's; every bound
         // object outlives the command buffer's execution (the owner waits before dropping).
         unsafe {
             device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
             device.cmd_bind_vertex_buffers(cmd, 0, &vertex_buffers, &offsets);
             device.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
-            for draw in self.draws.iter().filter(|d| d.index_count > 0) {
+            for (draw, runs) in self.draws.iter().zip(runs) {
+                if runs.is_empty() {
+                    continue;
+                }
                 device.cmd_bind_descriptor_sets(
                     cmd,
                     vk::PipelineBindPoint::GRAPHICS,
@@ -251,16 +279,20 @@ impl SceneGpu {
                     &[set],
                     &[draw.object_offset],
                 );
-                device.cmd_draw_indexed(
-                    cmd,
-                    draw.index_count,
-                    1,
-                    draw.first_index,
-                    draw.vertex_offset,
-                    0,
-                );
+                for &(first, count) in runs {
+                    device.cmd_draw_indexed(
+                        cmd,
+                        count,
+                        1,
+                        draw.first_index + first,
+                        draw.vertex_offset,
+                        0,
+                    );
+                    triangles += count as usize / 3;
+                }
             }
         }
+        triangles
     }
 }
 

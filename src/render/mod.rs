@@ -3,13 +3,15 @@
 pub mod batch;
 pub mod decompose;
 mod gpu_scene;
+mod passes;
 mod prepare;
 mod renderer;
 
 use std::sync::Arc;
 
-pub use batch::{BatchOptions, BatchRenderer, CPU_PASS_TRIANGLES, PassSplit};
+pub use batch::{BatchOptions, BatchRenderer};
 pub use gpu_scene::{Draw, FlatMethod, SceneGpu};
+pub use passes::{CPU_PASS_TRIANGLES, PassSplit};
 pub use prepare::{PreparedObject, PreparedScene, prepare};
 pub use renderer::Renderer;
 

@@ -5,13 +5,20 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::gpu_scene::SceneGpu;
+use super::passes::{FramePasses, PassSplit};
 use super::prepare::PreparedScene;
-use crate::vk::{ColorFormat, CommandContext, Gpu, OffscreenTarget, TimestampQueries, VkError};
+use crate::vk::{
+    ColorFormat, ColorUse, CommandContext, Gpu, OffscreenTarget, TimestampQueries, VkError,
+};
 
 // Field order is drop order: the scene's pipeline and buffers, then the target, then the
 // command buffer (waited on in its Drop), then the last reference to the device.
 pub struct Renderer {
     pub scene: SceneGpu,
+    /// One render pass per frame, or parts of one on a CPU device (`PassSplit::Auto`).
+    passes: FramePasses,
+    /// The render passes of the last frame.
+    last_passes: usize,
     pub target: OffscreenTarget,
     commands: CommandContext,
     background: [f32; 4],
@@ -27,9 +34,18 @@ impl Renderer {
         let mut commands = CommandContext::new(gpu)?;
         let target = OffscreenTarget::new(gpu, prepared.width, prepared.height, format)?;
         let scene = SceneGpu::new(gpu, prepared, &target.render_pass, &mut commands, 1)?;
+        let passes = FramePasses::new(
+            gpu,
+            PassSplit::Auto,
+            prepared.triangle_count(),
+            format.vk(),
+            ColorUse::Readback,
+        )?;
         let b = prepared.background;
         Ok(Renderer {
             scene,
+            passes,
+            last_passes: 0,
             target,
             commands,
             background: [b.x as f32, b.y as f32, b.z as f32, 1.0],
@@ -41,6 +57,12 @@ impl Renderer {
     /// are waited on as they are rendered, so none is in flight here.
     pub fn update_camera(&mut self, prepared: &PreparedScene) -> Result<(), VkError> {
         self.scene.update_uniforms(0, prepared)
+    }
+
+    /// The render passes the last frame was cut into (`PassSplit::Auto`: more than one only
+    /// on a CPU device, for more than `CPU_PASS_TRIANGLES` triangles).
+    pub fn render_passes(&self) -> usize {
+        self.last_passes
     }
 
     pub fn gpu(&self) -> &Arc<Gpu> {
@@ -70,15 +92,16 @@ impl Renderer {
             q.record_reset(cmd);
             q.record_write(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, 0);
         }
-        self.target.render_pass.record_begin(
+        (_, self.last_passes) = self.passes.record(
             device,
             cmd,
+            &self.target.render_pass,
             &self.target.framebuffer,
             self.background,
+            &self.scene,
+            0,
+            self.scene.whole_draws(),
         );
-        self.scene.record_draws(cmd, 0);
-        // SAFETY: as above.
-        unsafe { device.cmd_end_render_pass(cmd) };
         if let Some(q) = queries {
             q.record_write(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, 1);
         }

@@ -239,7 +239,7 @@ fn trace_memory(stage: &str) {
                 rows.push((kb, mapping));
             }
         }
-        rows.sort_by(|a, b| b.0.cmp(&a.0));
+        rows.sort_by_key(|r| std::cmp::Reverse(r.0));
         for (kb, mapping) in rows.iter().take(8) {
             eprintln!("  {kb:>8} kB  {mapping}");
         }
