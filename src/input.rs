@@ -15,40 +15,68 @@ pub const MAX_OBJ_BYTES: u64 = 1 << 30;
 /// A material library.
 pub const MAX_MTL_BYTES: u64 = 64 << 20;
 
+/// A file read in chunks, refused as `read_limited` refuses it: a regular file's size is
+/// checked at `open`, anything else (a pipe, a device) once it has given more than `limit`.
+pub struct LimitedReader {
+    file: std::io::Take<File>,
+    limit: u64,
+    what: String,
+    /// The file's size where it is a regular file (for the first buffer's capacity).
+    pub size: Option<u64>,
+    total: u64,
+}
+
+impl LimitedReader {
+    pub fn open(path: &Path, limit: u64, what: &str) -> Result<LimitedReader, String> {
+        let file = File::open(path).map_err(|e| e.to_string())?;
+        let metadata = file.metadata().map_err(|e| e.to_string())?;
+        if metadata.is_dir() {
+            return Err("is a directory".to_string());
+        }
+        if metadata.is_file() && metadata.len() > limit {
+            return Err(format!(
+                "is {}, over gouraud's limit of {} for {what}",
+                exact(metadata.len()),
+                exact(limit)
+            ));
+        }
+        Ok(LimitedReader {
+            file: file.take(limit + 1),
+            limit,
+            what: what.to_string(),
+            size: metadata.is_file().then_some(metadata.len()),
+            total: 0,
+        })
+    }
+
+    /// Appends up to `max` bytes to `buffer` (fewer only at the end of the file); Ok(0) at
+    /// the end. Err: the message for the caller to put after the file's name.
+    pub fn read_into(&mut self, buffer: &mut Vec<u8>, max: usize) -> Result<usize, String> {
+        let start = buffer.len();
+        (&mut self.file)
+            .take(max as u64)
+            .read_to_end(buffer)
+            .map_err(|e| e.to_string())?;
+        let n = buffer.len() - start;
+        self.total += n as u64;
+        if self.total > self.limit {
+            return Err(format!(
+                "holds more than {}, gouraud's limit for {}",
+                exact(self.limit),
+                self.what
+            ));
+        }
+        Ok(n)
+    }
+}
+
 /// The whole file, if it holds at most `limit` bytes. A regular file's size is checked before
 /// anything is read; a pipe or device is read up to `limit + 1` bytes. Err: the message for
 /// the caller to put after the file's name.
 pub fn read_limited(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>, String> {
-    let too_large = |size: u64| {
-        format!(
-            "is {}, over gouraud's limit of {} for {what}",
-            exact(size),
-            exact(limit)
-        )
-    };
-    let file = File::open(path).map_err(|e| e.to_string())?;
-    let metadata = file.metadata().map_err(|e| e.to_string())?;
-    if metadata.is_dir() {
-        return Err("is a directory".to_string());
-    }
-    if metadata.is_file() && metadata.len() > limit {
-        return Err(too_large(metadata.len()));
-    }
-    let capacity = if metadata.is_file() {
-        metadata.len()
-    } else {
-        0
-    };
-    let mut bytes = Vec::with_capacity(capacity as usize);
-    file.take(limit + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| e.to_string())?;
-    if bytes.len() as u64 > limit {
-        return Err(format!(
-            "holds more than {}, gouraud's limit for {what}",
-            exact(limit)
-        ));
-    }
+    let mut reader = LimitedReader::open(path, limit, what)?;
+    let mut bytes = Vec::with_capacity(reader.size.unwrap_or(0) as usize);
+    reader.read_into(&mut bytes, usize::MAX)?;
     Ok(bytes)
 }
 

@@ -55,7 +55,8 @@ pub fn finish_mesh(raw: RawMesh, normals: Option<NormalOptions>) -> Result<Mesh,
             groups,
         });
     };
-    let corners = corner_normals(&raw, options);
+    let mut raw = raw;
+    let corners = corner_normals(&mut raw, options);
     let mut mesh = index_vertices(&raw, &order, &corners);
     mesh.groups = groups;
     Ok(mesh)
@@ -139,14 +140,17 @@ fn material_groups(raw: &RawMesh, order: &[usize]) -> Vec<MaterialGroup> {
         .collect()
 }
 
-/// The unit normal at every corner, 3 per triangle in the raw triangle order.
-fn corner_normals(raw: &RawMesh, options: NormalOptions) -> Vec<[f32; 3]> {
+/// The unit normal at every corner, 3 per triangle in the raw triangle order. Takes the
+/// file's corner normals out of `raw` when it uses them all (normalised in place: a large
+/// mesh's corner normals are its largest array).
+fn corner_normals(raw: &mut RawMesh, options: NormalOptions) -> Vec<[f32; 3]> {
     // Large files usually give every normal: then no face normal and no f64 copy is needed.
     if options.source == NormalSource::File
         && let Some(given) = all_file_normals(raw)
     {
         return given;
     }
+    let raw = &*raw;
     let faces = face_normals(raw);
     let crease = options.crease_angle_deg;
     let normals: Vec<DVec3> = match options.source {
@@ -160,19 +164,21 @@ fn corner_normals(raw: &RawMesh, options: NormalOptions) -> Vec<[f32; 3]> {
     normals.iter().map(|n| n.as_vec3().to_array()).collect()
 }
 
-/// The file's normals normalized, when every corner has a usable one: what `file_corners`
-/// gives then, without its intermediate copies.
-fn all_file_normals(raw: &RawMesh) -> Option<Vec<[f32; 3]>> {
-    raw.corner_normals
-        .as_ref()?
-        .iter()
-        .map(|&n| {
-            Vec3::from_array(n)
-                .as_dvec3()
-                .try_normalize()
-                .map(|d| d.as_vec3().to_array())
-        })
-        .collect()
+/// The file's normals normalized, taken out of `raw`, when every corner has a usable one
+/// (finite, not zero: what `try_normalize` takes): what `file_corners` gives then, without
+/// its intermediate copies.
+fn all_file_normals(raw: &mut RawMesh) -> Option<Vec<[f32; 3]>> {
+    let usable = |n: &[f32; 3]| n.iter().all(|c| c.is_finite()) && n.iter().any(|&c| c != 0.0);
+    if !raw.corner_normals.as_ref()?.iter().all(usable) {
+        return None;
+    }
+    let mut normals = raw.corner_normals.take()?;
+    for n in &mut normals {
+        // try_normalize's own arithmetic (self * length_recip), which cannot fail here.
+        let v = Vec3::from_array(*n).as_dvec3();
+        *n = (v * v.length_recip()).as_vec3().to_array();
+    }
+    Some(normals)
 }
 
 /// normalize(cross(p1 - p0, p2 - p0)) per triangle; None for a degenerate one (zero area or

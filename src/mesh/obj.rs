@@ -13,22 +13,25 @@ use std::str::SplitWhitespace;
 use glam::DVec3;
 
 use super::{MeshError, RawMesh};
-use crate::input::{MAX_MTL_BYTES, MAX_OBJ_BYTES, read_limited};
+use crate::input::{LimitedReader, MAX_MTL_BYTES, MAX_OBJ_BYTES, read_limited};
 use crate::scene::{MAX_LIGHTING_VALUE, Material};
 
 /// Loads every model and material group of an OBJ file into one mesh, with the materials of
 /// its MTL files (relative to the OBJ's folder).
 pub fn load_obj(path: &Path) -> Result<RawMesh, MeshError> {
-    let bytes =
-        read_limited(path, MAX_OBJ_BYTES, "an OBJ file").map_err(|message| MeshError::Io {
-            file: path.to_path_buf(),
-            message,
-        })?;
-    // Plain v/vn/vt/f files (most large meshes) are parsed in parallel; the same mesh.
-    match super::obj_fast::parse(bytes) {
-        Ok(raw) => Ok(raw),
-        Err(bytes) => load_obj_bytes(path, &bytes),
+    let io = |message| MeshError::Io {
+        file: path.to_path_buf(),
+        message,
+    };
+    // Plain v/vn/vt/f files (most large meshes) are parsed in parallel as they are read; the
+    // same mesh. Anything else is read whole for the general path.
+    let mut reader = LimitedReader::open(path, MAX_OBJ_BYTES, "an OBJ file").map_err(io)?;
+    if let Some(raw) = super::obj_fast::parse_file(&mut reader).map_err(io)? {
+        return Ok(raw);
     }
+    drop(reader);
+    let bytes = read_limited(path, MAX_OBJ_BYTES, "an OBJ file").map_err(io)?;
+    load_obj_bytes(path, &bytes)
 }
 
 /// The general path: the scan below, then tobj.

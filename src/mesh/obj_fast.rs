@@ -1,7 +1,9 @@
 //! A parallel parser for the plain OBJ files that large meshes nearly always are: `v x y z`,
 //! `vn`, `vt`, `f` with `v`, `v/vt`, `v//vn` or `v/vt/vn` corners (negative indices too),
-//! `o`, `g`, `s` and comment lines. The text is cut at line ends into one piece per core;
-//! each piece is parsed on its own thread, then the pieces are joined in order.
+//! `o`, `g`, `s` and comment lines. The file is read in chunks of `CHUNK_BYTES`, each cut
+//! at line ends into one piece per core; each piece is parsed on its own thread, then the
+//! pieces are joined in order. Only one chunk of the text is held at a time: the file's
+//! bytes never sit in memory beside the mesh parsed from them.
 //!
 //! It gives exactly the mesh that the general path (`obj.rs`: its own checks, then tobj)
 //! gives for such a file: the same positions in the same order (tobj's: each model's
@@ -14,6 +16,7 @@
 use std::thread;
 
 use super::RawMesh;
+use crate::input::LimitedReader;
 use crate::scene::Material;
 
 /// "No index" for a corner's normal.
@@ -22,16 +25,66 @@ const NONE: u32 = u32::MAX;
 /// Below this size the file is parsed on one thread: a thread costs more than it saves.
 const PARALLEL_BYTES: usize = 1 << 20;
 
+/// The text read and parsed at a time (plus the partial line carried over).
+const CHUNK_BYTES: usize = 16 << 20;
+
+/// Parses the file `reader` reads as a plain OBJ file. Ok(None): it is not one (the caller
+/// reads it whole for the general path). Err: it could not be read, or is over its limit.
+pub fn parse_file(reader: &mut LimitedReader) -> Result<Option<RawMesh>, String> {
+    parse_chunks(reader, CHUNK_BYTES)
+}
+
+/// `parse_file` with chunks of `chunk` bytes.
+fn parse_chunks(reader: &mut LimitedReader, chunk: usize) -> Result<Option<RawMesh>, String> {
+    let threads = thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(16);
+    let first = reader.size.map_or(chunk, |s| (s as usize).min(chunk));
+    let mut buffer: Vec<u8> = Vec::with_capacity(first + 1);
+    let mut pieces = Vec::new();
+    loop {
+        let at_end = reader.read_into(&mut buffer, chunk)? == 0;
+        // Whole lines only, but for the file's last.
+        let Some(cut) = (if at_end {
+            Some(buffer.len())
+        } else {
+            buffer.iter().rposition(|&b| b == b'\n').map(|i| i + 1)
+        }) else {
+            continue;
+        };
+        match parse_text(&buffer[..cut], threads) {
+            Some(parsed) => pieces.extend(parsed),
+            None => return Ok(None),
+        }
+        buffer.drain(..cut);
+        if at_end {
+            break;
+        }
+    }
+    Ok(join(pieces))
+}
+
 /// Parses `bytes` as a plain OBJ file, or gives them back for the general path.
+#[cfg(test)]
 pub fn parse(bytes: Vec<u8>) -> Result<RawMesh, Vec<u8>> {
-    let threads = if bytes.len() < PARALLEL_BYTES {
+    let threads = thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(16);
+    match parse_text(&bytes, threads).and_then(join) {
+        Some(raw) => Ok(raw),
+        None => Err(bytes),
+    }
+}
+
+/// The pieces of `text` (whole lines), parsed on up to `threads` threads; None if any is not
+/// plain.
+fn parse_text(text: &[u8], threads: usize) -> Option<Vec<Piece>> {
+    let threads = if text.len() < PARALLEL_BYTES {
         1
     } else {
-        thread::available_parallelism()
-            .map_or(1, |n| n.get())
-            .min(16)
+        threads
     };
-    let pieces = split_at_lines(&bytes, threads);
+    let pieces = split_at_lines(text, threads);
     let parsed: Vec<Option<Piece>> = if pieces.len() == 1 {
         vec![parse_piece(pieces[0])]
     } else {
@@ -46,14 +99,16 @@ pub fn parse(bytes: Vec<u8>) -> Result<RawMesh, Vec<u8>> {
                 .collect()
         })
     };
-    let Some(parsed) = parsed.into_iter().collect::<Option<Vec<Piece>>>() else {
-        return Err(bytes);
-    };
-    if !indices_in_range(&parsed) || parsed.iter().all(|p| p.face_ends.is_empty()) {
-        return Err(bytes);
+    parsed.into_iter().collect()
+}
+
+/// The mesh of all the pieces, in order; None if an index is out of range or no piece has a
+/// face (the general path writes the error).
+fn join(pieces: Vec<Piece>) -> Option<RawMesh> {
+    if !indices_in_range(&pieces) || pieces.iter().all(|p| p.face_ends.is_empty()) {
+        return None;
     }
-    drop(bytes);
-    Ok(assemble(parsed))
+    Some(assemble(pieces))
 }
 
 /// Up to `n` pieces of about equal size, each ending just after a '\n' (the last at the end).
@@ -835,6 +890,46 @@ mod tests {
     /// A large file cut into pieces: relative indices and models across piece boundaries.
     #[test]
     fn pieces_join_into_the_general_paths_mesh() {
+        same(&large_text());
+    }
+
+    /// Read from a file in chunks of any size (a line cut by a chunk's end, lines longer
+    /// than a chunk, no final newline, a comment last): the general path's mesh.
+    #[test]
+    fn chunks_of_any_size_give_the_general_paths_mesh() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.obj");
+        let large = large_text();
+        let small = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 4 3 2";
+        for (text, chunks) in [
+            (large.as_str(), &[PARALLEL_BYTES / 3, 4096, 1 << 30][..]),
+            (small, &[1, 2, 5, 7, 100][..]),
+            (&format!("{small}\n# the end"), &[3, 64][..]),
+        ] {
+            std::fs::write(&path, text).unwrap();
+            let general = load_obj_bytes(&path, text.as_bytes()).unwrap();
+            for &chunk in chunks {
+                let mut reader = LimitedReader::open(&path, 1 << 30, "a test").unwrap();
+                let fast = parse_chunks(&mut reader, chunk)
+                    .unwrap()
+                    .unwrap_or_else(|| panic!("refused in chunks of {chunk}"));
+                assert_eq!(fast.positions, general.positions, "chunks of {chunk}");
+                assert_eq!(fast.triangles, general.triangles, "chunks of {chunk}");
+                let bits = |r: &RawMesh| {
+                    r.corner_normals
+                        .as_ref()
+                        .map(|n| n.iter().map(|c| c.map(f32::to_bits)).collect::<Vec<_>>())
+                };
+                assert_eq!(bits(&fast), bits(&general), "chunks of {chunk}");
+            }
+        }
+        // Not plain in a later chunk: refused, for the general path.
+        std::fs::write(&path, format!("{small}\nusemtl m\n")).unwrap();
+        let mut reader = LimitedReader::open(&path, 1 << 30, "a test").unwrap();
+        assert!(parse_chunks(&mut reader, 8).unwrap().is_none());
+    }
+
+    fn large_text() -> String {
         let mut text = String::new();
         let (rows, cols) = (120, 200);
         let mut state = 12345u64;
@@ -876,6 +971,6 @@ mod tests {
             }
         }
         assert!(text.len() > 2 * PARALLEL_BYTES);
-        same(&text);
+        text
     }
 }

@@ -186,6 +186,9 @@ impl BatchRenderer {
                 object.mesh = mesh;
                 object_clusters.push(clusters);
             }
+            // The meshes in file order are gone: hand their memory back before the upload
+            // adds the device's copy (the peak of a large scene's setup).
+            return_freed_memory();
         }
         let mut slots = Vec::with_capacity(count);
         for _ in 0..count {
