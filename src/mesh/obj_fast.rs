@@ -870,6 +870,77 @@ mod tests {
         }
     }
 
+    /// Mutated plain files (bytes changed, inserted, removed, lines doubled): whenever the
+    /// fast path takes one, the general path takes it too and gives the same mesh.
+    #[test]
+    fn mutated_files_the_fast_path_takes_give_the_general_paths_mesh() {
+        let seeds = [
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 1\nvn 0.6 0 0.8\nf 1//1 2//1 3//2\nf 4//2 3//1 2//1\n",
+            "v 0.5 -1.25e-3 3\nv 1E2 +0.0 -0\nv .5 5. 7\nvt 0 1\nf 1/1 2/1 3/1\ng x\nf -1 -2 -3\n",
+            "o a\nv 1 2 3\nv 4 5 6\nv 7 8 10\nv 1 1 1\ns off\nf 1 2 3 4\n# done\n",
+        ];
+        let alphabet = b"0123456789.-+eE/ \t\r\n#vfntgos x\x00\xc3\xa9";
+        let mut state = 0x2545f4914f6cdd1du64;
+        let mut next = |n: usize| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state % n as u64) as usize
+        };
+        let (mut taken, mut compared) = (0, 0);
+        for round in 0..30_000 {
+            let mut text = seeds[round % seeds.len()].as_bytes().to_vec();
+            for _ in 0..1 + next(3) {
+                let at = next(text.len());
+                match next(4) {
+                    0 => text[at] = alphabet[next(alphabet.len())],
+                    1 => text.insert(at, alphabet[next(alphabet.len())]),
+                    2 => {
+                        text.remove(at);
+                    }
+                    _ => {
+                        let start = text[..at]
+                            .iter()
+                            .rposition(|&b| b == b'\n')
+                            .map_or(0, |i| i + 1);
+                        let end = text[at..]
+                            .iter()
+                            .position(|&b| b == b'\n')
+                            .map_or(text.len(), |i| at + i + 1);
+                        let line = text[start..end].to_vec();
+                        text.splice(end..end, line);
+                    }
+                }
+                if text.is_empty() {
+                    text.push(b'\n');
+                }
+            }
+            let general = load_obj_bytes(Path::new("m.obj"), &text);
+            if let Ok(fast) = parse(text.clone()) {
+                taken += 1;
+                let general = general.unwrap_or_else(|e| {
+                    panic!(
+                        "fast took what general refuses ({e}):\n{}",
+                        String::from_utf8_lossy(&text)
+                    )
+                });
+                let bits = |r: &RawMesh| {
+                    r.corner_normals
+                        .as_ref()
+                        .map(|n| n.iter().map(|c| c.map(f32::to_bits)).collect::<Vec<_>>())
+                };
+                let shown = String::from_utf8_lossy(&text).into_owned();
+                assert_eq!(fast.positions, general.positions, "{shown}");
+                assert_eq!(fast.triangles, general.triangles, "{shown}");
+                assert_eq!(bits(&fast), bits(&general), "{shown}");
+                assert_eq!(fast.materials, general.materials, "{shown}");
+                compared += 1;
+            }
+        }
+        // The mutations leave many files plain: the comparison is not empty.
+        assert!(taken > 3_000 && compared == taken, "{taken} taken");
+    }
+
     /// Faces read in place and faces read by `face` give the same mesh.
     #[test]
     fn plain_and_general_faces_agree() {
