@@ -17,7 +17,8 @@ use crate::vk::{ColorUse, Framebuffer, Gpu, PassPart, RenderPass, VkError};
 /// triangles and would only pay the loads, so it is never cut there.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PassSplit {
-    /// `CPU_PASS_TRIANGLES` on a CPU device, one pass elsewhere.
+    /// `CPU_PASS_TRIANGLES` on a CPU device, one pass elsewhere; the environment variable
+    /// `PASS_TRIANGLES_ENV` overrides both (for measurements; 0: one pass).
     Auto,
     /// Always one pass.
     Never,
@@ -27,6 +28,9 @@ pub enum PassSplit {
 
 /// Triangles per render pass on a CPU device with `PassSplit::Auto`.
 pub const CPU_PASS_TRIANGLES: usize = 100_000;
+
+/// Triangles per render pass with `PassSplit::Auto` on any device (0: one pass).
+pub const PASS_TRIANGLES_ENV: &str = "GOURAUD_PASS_TRIANGLES";
 
 /// The render passes a renderer records its frames with: the target's own for a frame in
 /// one pass, and the parts (`PassPart`) where frames are cut, each compatible with the
@@ -56,9 +60,16 @@ impl FramePasses {
         let per_pass = match split {
             PassSplit::Never => None,
             PassSplit::Triangles(n) => Some(n),
-            PassSplit::Auto => {
-                (gpu.info.kind == vk::PhysicalDeviceType::CPU).then_some(CPU_PASS_TRIANGLES)
-            }
+            PassSplit::Auto => match std::env::var(PASS_TRIANGLES_ENV)
+                .ok()
+                .and_then(|v| v.trim().parse::<usize>().ok())
+            {
+                Some(0) => None,
+                Some(n) => Some(n),
+                None => {
+                    (gpu.info.kind == vk::PhysicalDeviceType::CPU).then_some(CPU_PASS_TRIANGLES)
+                }
+            },
         };
         let parts = match per_pass {
             Some(n) if triangles > n => {

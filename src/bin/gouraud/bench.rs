@@ -57,18 +57,6 @@ fn host_read() -> bool {
     !std::env::var("GOURAUD_NO_HOST_READ").is_ok_and(|v| v == "1")
 }
 
-/// GOURAUD_PASS_TRIANGLES=N cuts frames into render passes of at most N triangles (0: never).
-fn pass_split() -> PassSplit {
-    match std::env::var("GOURAUD_PASS_TRIANGLES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-    {
-        Some(0) => PassSplit::Never,
-        Some(n) => PassSplit::Triangles(n),
-        None => PassSplit::Auto,
-    }
-}
-
 fn batch(gpu: &std::sync::Arc<Gpu>, prepared: &mut PreparedScene) -> anyhow::Result<BatchRenderer> {
     Ok(BatchRenderer::new(
         gpu,
@@ -78,7 +66,7 @@ fn batch(gpu: &std::sync::Arc<Gpu>, prepared: &mut PreparedScene) -> anyhow::Res
             cull_clusters: cull_clusters(),
             timestamps: true,
             host_read: host_read(),
-            pass_split: pass_split(),
+            pass_split: PassSplit::Auto,
         },
     )?)
 }
