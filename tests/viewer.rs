@@ -429,6 +429,19 @@ fn screenshot_and_window_equal_gouraud_render_of_the_orbited_view() {
     assert_window_shows(&x, path, &expected, bg);
     viewer.finish();
 
+    // The same frames cut into render passes of one cluster (341 triangles) each, as
+    // lavapipe's large frames are: the same image.
+    let cut_shot = path.join("cut.png");
+    let mut cmd = x.viewer();
+    cmd.env(gouraud::render::PASS_TRIANGLES_ENV, "341")
+        .arg(&dir.scene)
+        .args(["--frames", "8", "--orbit", "60", "--size", "320x240"])
+        .args(["--position", "0,0", "--screenshot"])
+        .arg(&cut_shot);
+    let out = run_to_end(cmd);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_matches(&load(&cut_shot), &expected, bg, "frames cut into render passes");
+
     // The orbit changed the image: the unturned view is far from it.
     let unturned = reference(&dir.scene, w, h, &[], &path.join("unturned.png"));
     let (inner, _) = mismatches(&screenshot, &unturned, bg);

@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 pub use batch::{BatchOptions, BatchRenderer};
 pub use gpu_scene::{Draw, FlatMethod, SceneGpu};
-pub use passes::{CPU_PASS_TRIANGLES, PASS_TRIANGLES_ENV, PassSplit};
+pub use passes::{CPU_PASS_TRIANGLES, FramePasses, PASS_TRIANGLES_ENV, PassSplit};
 pub use prepare::{PreparedObject, PreparedScene, prepare};
 pub use renderer::Renderer;
 

@@ -32,10 +32,11 @@ pub const CPU_PASS_TRIANGLES: usize = 100_000;
 /// Triangles per render pass with `PassSplit::Auto` on any device (0: one pass).
 pub const PASS_TRIANGLES_ENV: &str = "GOURAUD_PASS_TRIANGLES";
 
-/// The render passes a renderer records its frames with: the target's own for a frame in
-/// one pass, and the parts (`PassPart`) where frames are cut, each compatible with the
-/// target's framebuffer and pipeline. Only made where some frame can need them.
-pub(super) struct FramePasses {
+/// The render passes a renderer (the batch and plain renderers, the viewer) records its
+/// frames with: the target's own for a frame in one pass, and the parts (`PassPart`) where
+/// frames are cut, each compatible with the target's framebuffer and pipeline. Only made
+/// where some frame can need them.
+pub struct FramePasses {
     parts: Option<Parts>,
 }
 
@@ -50,7 +51,7 @@ struct Parts {
 impl FramePasses {
     /// For frames of at most `triangles` triangles into a target of `color_format` whose
     /// colour goes to `color_use`.
-    pub(super) fn new(
+    pub fn new(
         gpu: &Arc<Gpu>,
         split: PassSplit,
         triangles: usize,
@@ -94,7 +95,7 @@ impl FramePasses {
     /// clearing, the last handing the colour to its use, each part's incoming dependency
     /// ordering it after the last's writes. Returns the triangles drawn and the passes.
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn record(
+    pub fn record(
         &self,
         device: &ash::Device,
         cmd: vk::CommandBuffer,

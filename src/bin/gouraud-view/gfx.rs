@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use anyhow::Context as _;
 use ash::{khr, vk};
-use gouraud::render::{PreparedScene, RgbImage, SceneGpu};
+use gouraud::render::{FramePasses, PassSplit, PreparedScene, RgbImage, SceneGpu};
 use gouraud::vk::{
     Acquired, Buffer, ColorUse, CommandContext, FRAMES_IN_FLIGHT, Gpu, GpuOptions, Instance,
     RenderPass, Semaphore, Swapchain, ValidationLog, VkError,
@@ -37,9 +37,11 @@ pub enum Drawn {
 
 // Field order is drop order, after `Drop::drop` has waited for the device: the scene's
 // pipeline and buffers, the swapchain (framebuffers of the render pass), the frame slots, the
-// render pass, and last the Gpu (device, surface, instance).
+// render passes, and last the Gpu (device, surface, instance).
 pub struct Gfx {
     scene: SceneGpu,
+    /// A frame in `render_pass`, or cut into parts on a CPU device (`PassSplit::Auto`).
+    passes: FramePasses,
     swapchain: Option<Swapchain>,
     frames: Vec<FrameSlot>,
     render_pass: RenderPass,
@@ -120,9 +122,11 @@ impl Gfx {
             &mut frames[0].commands,
             FRAMES_IN_FLIGHT,
         )?;
+        let passes = scene_passes(&gpu, prepared, format)?;
         let size = window.inner_size();
         Ok(Gfx {
             scene,
+            passes,
             swapchain: None,
             frames,
             render_pass,
@@ -154,6 +158,7 @@ impl Gfx {
             FRAMES_IN_FLIGHT,
         )?;
         self.scene = scene;
+        self.passes = scene_passes(&self.gpu, prepared, self.format)?;
         Ok(())
     }
 
@@ -250,17 +255,17 @@ impl Gfx {
         // 4. Record: the render pass (its incoming dependency waits, at
         //    COLOR_ATTACHMENT_OUTPUT, for the acquire semaphore below), then the copy.
         let cmd = slot.commands.begin()?;
-        record_pass(
+        let b = prepared.background;
+        self.passes.record(
             &self.gpu.device,
             cmd,
             &self.render_pass,
-            swapchain,
-            index,
-            prepared,
+            swapchain.framebuffer(index),
+            [b.x as f32, b.y as f32, b.z as f32, 1.0],
+            &self.scene,
+            slot_index,
+            self.scene.whole_draws(),
         );
-        self.scene.record_draws(cmd, slot_index);
-        // SAFETY: the render pass begun in record_pass.
-        unsafe { self.gpu.device.cmd_end_render_pass(cmd) };
         if let Some(buffer) = &readback {
             swapchain.record_copy(cmd, index, buffer);
         }
@@ -293,17 +298,19 @@ impl Gfx {
 
 /// Begins the render pass on image `index` (clear to the background, depth to the far
 /// plane) with the viewport and scissor on the whole image.
-fn record_pass(
-    device: &ash::Device,
-    cmd: vk::CommandBuffer,
-    render_pass: &RenderPass,
-    swapchain: &Swapchain,
-    index: u32,
+/// The render passes for `prepared`'s frames in swapchain images of `format`.
+fn scene_passes(
+    gpu: &Arc<Gpu>,
     prepared: &PreparedScene,
-) {
-    let b = prepared.background;
-    let background = [b.x as f32, b.y as f32, b.z as f32, 1.0];
-    render_pass.record_begin(device, cmd, swapchain.framebuffer(index), background);
+    format: vk::Format,
+) -> Result<FramePasses, VkError> {
+    FramePasses::new(
+        gpu,
+        PassSplit::Auto,
+        prepared.triangle_count(),
+        format,
+        ColorUse::Present,
+    )
 }
 
 /// Swapchain texels (4 bytes, `format`'s channel order) to RGB8.
