@@ -698,19 +698,28 @@ mod tests {
         match parse(text.as_bytes().to_vec()) {
             Ok(fast) => {
                 // NaN != NaN: compare the corner normals by bits.
-                let bits = |r: &RawMesh| {
-                    r.corner_normals
-                        .as_ref()
-                        .map(|n| n.iter().map(|c| c.map(f32::to_bits)).collect::<Vec<_>>())
-                };
-                assert_eq!(fast.positions, general.positions);
-                assert_eq!(fast.triangles, general.triangles);
-                assert_eq!(fast.triangle_materials, general.triangle_materials);
-                assert_eq!(fast.materials, general.materials);
-                assert_eq!(bits(&fast), bits(&general));
+                assert_same_mesh(&fast, &general, text);
             }
             Err(_) => panic!("the fast path refused:\n{text}"),
         }
+    }
+
+    /// The two paths' meshes are the same (the corner normals by bits: NaN != NaN).
+    #[track_caller]
+    fn assert_same_mesh(fast: &RawMesh, general: &RawMesh, what: &str) {
+        let bits = |r: &RawMesh| {
+            r.corner_normals
+                .as_ref()
+                .map(|n| n.iter().map(|c| c.map(f32::to_bits)).collect::<Vec<_>>())
+        };
+        assert_eq!(fast.positions, general.positions, "{what}");
+        assert_eq!(fast.triangles, general.triangles, "{what}");
+        assert_eq!(
+            fast.triangle_materials, general.triangle_materials,
+            "{what}"
+        );
+        assert_eq!(fast.materials, general.materials, "{what}");
+        assert_eq!(bits(fast), bits(general), "{what}");
     }
 
     /// The fast path hands `text` to the general path.
@@ -924,16 +933,7 @@ mod tests {
                         String::from_utf8_lossy(&text)
                     )
                 });
-                let bits = |r: &RawMesh| {
-                    r.corner_normals
-                        .as_ref()
-                        .map(|n| n.iter().map(|c| c.map(f32::to_bits)).collect::<Vec<_>>())
-                };
-                let shown = String::from_utf8_lossy(&text).into_owned();
-                assert_eq!(fast.positions, general.positions, "{shown}");
-                assert_eq!(fast.triangles, general.triangles, "{shown}");
-                assert_eq!(bits(&fast), bits(&general), "{shown}");
-                assert_eq!(fast.materials, general.materials, "{shown}");
+                assert_same_mesh(&fast, &general, &String::from_utf8_lossy(&text));
                 compared += 1;
             }
         }
@@ -984,14 +984,7 @@ mod tests {
                 let fast = parse_chunks(&mut reader, chunk)
                     .unwrap()
                     .unwrap_or_else(|| panic!("refused in chunks of {chunk}"));
-                assert_eq!(fast.positions, general.positions, "chunks of {chunk}");
-                assert_eq!(fast.triangles, general.triangles, "chunks of {chunk}");
-                let bits = |r: &RawMesh| {
-                    r.corner_normals
-                        .as_ref()
-                        .map(|n| n.iter().map(|c| c.map(f32::to_bits)).collect::<Vec<_>>())
-                };
-                assert_eq!(bits(&fast), bits(&general), "chunks of {chunk}");
+                assert_same_mesh(&fast, &general, &format!("chunks of {chunk}"));
             }
         }
         // Not plain in a later chunk: refused, for the general path.
