@@ -26,6 +26,15 @@ pub fn load_obj(path: &Path) -> Result<RawMesh, MeshError> {
     // Plain v/vn/vt/f files (most large meshes) are parsed in parallel as they are read; the
     // same mesh. Anything else is read whole for the general path.
     let mut reader = LimitedReader::open(path, MAX_OBJ_BYTES, "an OBJ file").map_err(io)?;
+    if reader.size.is_none() {
+        // A pipe or device: read once, whole, then either path.
+        let mut bytes = Vec::new();
+        reader.read_into(&mut bytes, usize::MAX).map_err(io)?;
+        return match super::obj_fast::parse(bytes) {
+            Ok(raw) => Ok(raw),
+            Err(bytes) => load_obj_bytes(path, &bytes),
+        };
+    }
     if let Some(raw) = super::obj_fast::parse_file(&mut reader).map_err(io)? {
         return Ok(raw);
     }
@@ -476,6 +485,38 @@ mod tests {
     fn load(name: &str, obj: &str) -> Result<RawMesh, MeshError> {
         let dir = TempDir::new(name);
         load_obj(&dir.write("mesh.obj", obj))
+    }
+
+    /// An OBJ read from a named pipe, which can be read only once: plain or not, the mesh a
+    /// regular file of the same text gives.
+    #[test]
+    fn an_obj_from_a_pipe_is_read_once_by_either_path() {
+        for (name, text) in [
+            ("pipe-plain", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"),
+            // A polyline: not plain, tobj skips it.
+            (
+                "pipe-general",
+                "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nf 1 2 3\n",
+            ),
+        ] {
+            let dir = TempDir::new(name);
+            let fifo = dir.0.join("mesh.obj");
+            let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+            if !made.is_ok_and(|s| s.success()) {
+                eprintln!("no mkfifo here: skipped");
+                return;
+            }
+            let writer = {
+                let (fifo, text) = (fifo.clone(), text.to_string());
+                std::thread::spawn(move || fs::write(fifo, text).unwrap())
+            };
+            let from_pipe = load_obj(&fifo).unwrap_or_else(|e| panic!("{name}: {e}"));
+            writer.join().unwrap();
+            let from_file = load(&format!("{name}-file"), text).unwrap();
+            assert_eq!(from_pipe.positions, from_file.positions, "{name}");
+            assert_eq!(from_pipe.triangles, from_file.triangles, "{name}");
+            assert_eq!(from_pipe.triangles.len(), 1, "{name}");
+        }
     }
 
     /// The error's (line, message), for an OBJ that must be invalid.

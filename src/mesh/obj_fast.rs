@@ -64,8 +64,8 @@ fn parse_chunks(reader: &mut LimitedReader, chunk: usize) -> Result<Option<RawMe
     Ok(join(pieces))
 }
 
-/// Parses `bytes` as a plain OBJ file, or gives them back for the general path.
-#[cfg(test)]
+/// Parses `bytes` as a plain OBJ file, or gives them back for the general path (for input
+/// that cannot be read twice: a pipe).
 pub fn parse(bytes: Vec<u8>) -> Result<RawMesh, Vec<u8>> {
     let threads = thread::available_parallelism()
         .map_or(1, |n| n.get())
