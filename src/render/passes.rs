@@ -1,5 +1,6 @@
 //! Cutting a frame into several render passes where the driver holds every triangle of a
-//! pass at once (`PassSplit`), and recording a frame's passes for both renderers.
+//! pass at once (`PassSplit`), and recording a frame's passes for the renderers and the
+//! viewer.
 
 use std::sync::Arc;
 
@@ -11,8 +12,8 @@ use crate::vk::{ColorUse, Framebuffer, Gpu, PassPart, RenderPass, VkError};
 
 /// Cutting a frame into render passes of at most so many triangles each. A CPU device
 /// (lavapipe) bins every triangle of a render pass before it rasterises the pass, holding
-/// about 140 bytes per submitted triangle: a million-triangle frame in one pass keeps
-/// ~55 MB of that at once. Passes of `CPU_PASS_TRIANGLES` bound it, for the cost of loading
+/// about 140 bytes per submitted triangle: the 400,000 triangles the benchmark sphere
+/// submits in one pass keep ~55 MB of that at once. Passes of `CPU_PASS_TRIANGLES` bound it, for the cost of loading
 /// the attachments once more per pass (in place, on a CPU device). A GPU pipelines its
 /// triangles and would only pay the loads, so it is never cut there.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
