@@ -439,8 +439,17 @@ fn screenshot_and_window_equal_gouraud_render_of_the_orbited_view() {
         .args(["--position", "0,0", "--screenshot"])
         .arg(&cut_shot);
     let out = run_to_end(cmd);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert_matches(&load(&cut_shot), &expected, bg, "frames cut into render passes");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_matches(
+        &load(&cut_shot),
+        &expected,
+        bg,
+        "frames cut into render passes",
+    );
 
     // The orbit changed the image: the unturned view is far from it.
     let unturned = reference(&dir.scene, w, h, &[], &path.join("unturned.png"));
