@@ -603,19 +603,22 @@ fn a_full_disk_is_a_machine_failure_that_leaves_the_existing_file_untouched() {
     disk.fill();
     let dir = write_scene(CUBE, &[]);
     let target = out_path.display().to_string();
-    let out = gouraud(
-        &[
-            "render",
-            "scene.toml",
-            "-o",
-            &target,
-            "--width",
-            "64",
-            "--height",
-            "64",
-        ],
-        dir.dir.path(),
-    );
+    let render = || {
+        gouraud(
+            &[
+                "render",
+                "scene.toml",
+                "-o",
+                &target,
+                "--width",
+                "64",
+                "--height",
+                "64",
+            ],
+            dir.dir.path(),
+        )
+    };
+    let out = render();
     assert_fails(
         &out,
         1,
@@ -627,37 +630,13 @@ fn a_full_disk_is_a_machine_failure_that_leaves_the_existing_file_untouched() {
     // With no existing file, nothing at all is left behind.
     std::fs::remove_file(&out_path).unwrap();
     disk.fill();
-    let out = gouraud(
-        &[
-            "render",
-            "scene.toml",
-            "-o",
-            &target,
-            "--width",
-            "64",
-            "--height",
-            "64",
-        ],
-        dir.dir.path(),
-    );
+    let out = render();
     assert_fails(&out, 1, &["No space left"]);
     assert_eq!(names_in(disk.path()), ["filler"]);
 
     // Once there is room, the same command succeeds: the failure was the disk's.
     std::fs::remove_file(disk.path().join("filler")).unwrap();
-    let out = gouraud(
-        &[
-            "render",
-            "scene.toml",
-            "-o",
-            &target,
-            "--width",
-            "64",
-            "--height",
-            "64",
-        ],
-        dir.dir.path(),
-    );
+    let out = render();
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(png(&out_path).dimensions(), (64, 64));
 }
