@@ -224,12 +224,8 @@ impl SceneGpu {
         write_host(&mut set.objects, &objects)
     }
 
-    /// Records every draw whole (the viewer's frames, and `Renderer`'s in one pass).
-    pub fn record_draws(&self, cmd: vk::CommandBuffer, copy: usize) {
-        self.record_runs(cmd, copy, &self.whole_draws());
-    }
-
-    /// Per draw, one run of all its indices (none for an empty draw), as `record_runs` takes.
+    /// Per draw, one run of all its indices (none for an empty draw), as `record_runs` takes:
+    /// a frame with nothing culled.
     pub fn whole_draws(&self) -> Vec<Vec<(u32, u32)>> {
         self.draws
             .iter()
