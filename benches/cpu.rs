@@ -186,11 +186,7 @@ fn png_encode(c: &mut Criterion) {
             pixels.extend_from_slice(&[v, v / 2, 13]);
         }
     }
-    let image = RgbImage {
-        width,
-        height,
-        pixels,
-    };
+    let image = RgbImage::from_raw(width, height, pixels).expect("3 bytes per pixel");
     let mut g = c.benchmark_group("png_encode");
     g.sample_size(10);
     g.bench_function("rgb8_1920x1080", |b| {

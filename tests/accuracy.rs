@@ -178,13 +178,17 @@ material = { kd = [0.9, 0.6, 0.3] }
             let v = 1.25 - (y as f64 + 0.5) / 40.0 * 2.5;
             let r2 = u * u + v * v;
             if r2 > 1.0 {
-                assert_eq!(image.pixel(x, y), [0, 0, 0], "background at ({x}, {y})");
+                assert_eq!(
+                    image.get_pixel(x, y).0,
+                    [0, 0, 0],
+                    "background at ({x}, {y})"
+                );
                 continue;
             }
             inside += 1;
             let z = (1.0 - r2).sqrt();
             let expect = unorm8(glam::DVec3::new(0.9, 0.6, 0.3) * z);
-            assert_close(image.pixel(x, y), expect, 1, &format!("({x}, {y})"));
+            assert_close(image.get_pixel(x, y).0, expect, 1, &format!("({x}, {y})"));
         }
     }
     // pi r^2 pixels: r = 1 / 2.5 * 40 = 16 pixels.

@@ -477,7 +477,7 @@ fn culled_batch_frames_equal_plain_frames_from_many_directions() {
             plain.render_frame().unwrap();
             let expected = plain.read_rgb8().unwrap();
             let differing = image
-                .pixels
+                .as_raw()
                 .chunks(3)
                 .zip(expected.chunks(3))
                 .filter(|(a, b)| a != b)
@@ -559,7 +559,7 @@ rotate = [20.0, 30.0, 0.0]
     )
     .unwrap();
     whole.submit(0, &whole_prepared).unwrap();
-    let whole_pixels = whole.finish(0).unwrap().pixels;
+    let whole_pixels = whole.finish(0).unwrap().into_raw();
     assert_eq!(whole.render_passes(0), 1);
     let differing = cut_pixels
         .chunks(3)

@@ -50,7 +50,7 @@ fn frame(
     renderer: &mut Renderer,
     prepared: &mut render::PreparedScene,
     cameras: &[Scene; 2],
-    expected: &[Vec<u8>],
+    expected: &[gouraud::render::RgbImage],
 ) {
     let view = i % 2;
     prepared
@@ -74,9 +74,9 @@ fn many_frames_keep_memory_flat_every_frame_right_and_validation_silent() {
     // Two camera positions, each with its image from a fresh device: frame i must equal
     // the image of its camera exactly.
     let cameras = [scene("[0.0, 0.5, 3.0]"), scene("[2.5, 1.0, 1.5]")];
-    let expected: Vec<Vec<u8>> = cameras
+    let expected: Vec<_> = cameras
         .iter()
-        .map(|s| common::render_scene(s, &validating()).pixels)
+        .map(|s| common::render_scene(s, &validating()))
         .collect();
     assert_ne!(expected[0], expected[1], "the two views must differ");
 

@@ -67,14 +67,15 @@ fn render_float(gpu: &Arc<Gpu>, prepared: &PreparedScene, what: &str) -> RgbImag
         .filter(|t| t.iter().any(|c| !c.is_finite()))
         .count();
     assert_eq!(bad, 0, "{what}: {bad} pixels are NaN or infinite");
-    RgbImage {
-        width: prepared.width,
-        height: prepared.height,
-        pixels: texels
+    RgbImage::from_raw(
+        prepared.width,
+        prepared.height,
+        texels
             .iter()
             .flat_map(|t| [t[0], t[1], t[2]].map(|c| reference::model::unorm8(c as f64)))
             .collect(),
-    }
+    )
+    .expect("3 bytes per pixel")
 }
 
 fn measure(gpu: &Arc<Gpu>, prepared: &PreparedScene, bound: Bound, what: &str) -> Measured {
@@ -90,14 +91,14 @@ fn measure(gpu: &Arc<Gpu>, prepared: &PreparedScene, bound: Bound, what: &str) -
     let mut worst_at = (0, 0, [0; 3], [0; 3]);
     let mut over = 0usize;
     for (i, (a, b)) in image
-        .pixels
+        .as_raw()
         .chunks_exact(3)
-        .zip(expect.pixels.chunks_exact(3))
+        .zip(expect.as_raw().chunks_exact(3))
         .enumerate()
     {
         let d = (0..3).map(|c| a[c].abs_diff(b[c])).max().unwrap();
         if d > worst {
-            let (x, y) = (i as u32 % image.width, i as u32 / image.width);
+            let (x, y) = (i as u32 % image.width(), i as u32 / image.width());
             worst_at = (x, y, [a[0], a[1], a[2]], [b[0], b[1], b[2]]);
             worst = d;
         }
@@ -106,7 +107,7 @@ fn measure(gpu: &Arc<Gpu>, prepared: &PreparedScene, bound: Bound, what: &str) -
     Measured {
         worst,
         worst_at,
-        over: over as f64 / (image.width as f64 * image.height as f64),
+        over: over as f64 / (image.width() as f64 * image.height() as f64),
         covered: f64_pipeline.covered.iter().filter(|c| **c).count(),
     }
 }
@@ -247,14 +248,14 @@ fn hand_worked_pixels_of_the_extreme_scenes() {
     scene.shading.mode = ShadingMode::Fragment;
     let depth = render_unorm(&scene);
     assert_close(
-        depth.pixel(32, 32),
+        depth.get_pixel(32, 32).0,
         [219, 0, 0],
         1,
         "the nearer plane at the centre",
     );
     // Beyond the red plane's right edge (x > 150 at 1000 away: 0.15 of the 0.577 half
     // width, pixel 32 + 32 * 0.26 = 40.3), the green plane shows.
-    let g = depth.pixel(50, 32);
+    let g = depth.get_pixel(50, 32).0;
     assert!(
         g[1] > 100 && g[0] == 0,
         "the farther plane beside it: {g:?}"
@@ -262,13 +263,13 @@ fn hand_worked_pixels_of_the_extreme_scenes() {
     // The tiny sphere (1e-3 away) and the far one (5e4 away) are drawn too.
     assert!(
         depth
-            .pixels
+            .as_raw()
             .chunks_exact(3)
             .any(|p| p[2] > 100 && p[0] == 0)
     );
     assert!(
         depth
-            .pixels
+            .as_raw()
             .chunks_exact(3)
             .any(|p| p[0] > 100 && p[1] > 100)
     );
@@ -277,7 +278,7 @@ fn hand_worked_pixels_of_the_extreme_scenes() {
     // 0.3 * (0.5, 0.6, 0.7) = (0.15, 0.18, 0.21) -> (38, 46, 54).
     let inside = render_unorm(&Scene::from_file(&file("light-inside-object")).unwrap());
     let mut object = 0;
-    for p in inside.pixels.chunks_exact(3).filter(|p| *p != [0, 0, 0]) {
+    for p in inside.as_raw().chunks_exact(3).filter(|p| *p != [0, 0, 0]) {
         assert_close([p[0], p[1], p[2]], [38, 46, 54], 1, "ambient only");
         object += 1;
     }
@@ -298,7 +299,7 @@ fn far_from_the_origin_is_the_same_picture_as_at_the_origin() {
     let (a, b) = (render_unorm(&far), render_unorm(&near));
     let s = reference::compare(&a, &b, None);
     assert!(s.max_err <= 1.0 / 255.0, "{s:?}");
-    assert!(a.pixels.iter().any(|v| *v > 100), "the sphere is drawn");
+    assert!(a.as_raw().iter().any(|v| *v > 100), "the sphere is drawn");
 }
 
 #[test]

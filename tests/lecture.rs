@@ -57,9 +57,9 @@ fn background(scene: &Scene) -> [u8; 3] {
 
 fn object_pixels(img: &RgbImage, bg: [u8; 3]) -> Vec<(u32, u32, [u8; 3])> {
     let mut out = Vec::new();
-    for y in 0..img.height {
-        for x in 0..img.width {
-            let p = img.pixel(x, y);
+    for y in 0..img.height() {
+        for x in 0..img.width() {
+            let p = img.get_pixel(x, y).0;
             if p != bg {
                 out.push((x, y, p));
             }
@@ -71,9 +71,9 @@ fn object_pixels(img: &RgbImage, bg: [u8; 3]) -> Vec<(u32, u32, [u8; 3])> {
 fn brightest(img: &RgbImage) -> (u32, u32, [u8; 3]) {
     let mut best = (0, 0, [0, 0, 0]);
     let sum = |p: [u8; 3]| p.iter().map(|&c| u32::from(c)).sum::<u32>();
-    for y in 0..img.height {
-        for x in 0..img.width {
-            let p = img.pixel(x, y);
+    for y in 0..img.height() {
+        for x in 0..img.width() {
+            let p = img.get_pixel(x, y).0;
             if sum(p) > sum(best.2) {
                 best = (x, y, p);
             }
@@ -695,16 +695,16 @@ fn ambient_alone_gives_one_colour_over_the_whole_object_from_either_eye() {
         let view = View::of(&scene);
         let bg = background(&scene);
         let mut inside = 0;
-        for y in 0..img.height {
-            for x in 0..img.width {
+        for y in 0..img.height() {
+            for x in 0..img.width() {
                 // Distance from the sphere's centre (the origin) to the pixel's ray.
                 let d = view.ray(x, y);
                 let miss = (view.eye - d * view.eye.dot(d)).length();
                 if miss < 0.97 {
-                    assert_eq!(img.pixel(x, y), expected, "{name}: pixel ({x}, {y})");
+                    assert_eq!(img.get_pixel(x, y).0, expected, "{name}: pixel ({x}, {y})");
                     inside += 1;
                 } else if miss > 1.0 {
-                    assert_eq!(img.pixel(x, y), bg, "{name}: outside, ({x}, {y})");
+                    assert_eq!(img.get_pixel(x, y).0, bg, "{name}: outside, ({x}, {y})");
                 }
             }
         }
@@ -767,17 +767,17 @@ fn lambert_a_surface_point_keeps_its_colour_whichever_eye_looks_at_it() {
                 hit.polygon,
             );
             let expected = smooth_candidates(&sphere.cells[hit.polygon], &colours, hit.point);
-            assert_one_of(img.pixel(x, y), &expected, 1, &format!("point {p}"));
+            assert_one_of(img.get_pixel(x, y).0, &expected, 1, &format!("point {p}"));
             // The same model without the eye: Lambert at the exact surface point.
             let q = hit.point.normalize();
             let lambert = m.kd * q.dot((light - q).normalize()).max(0.0);
             assert_close(
-                img.pixel(x, y),
+                img.get_pixel(x, y).0,
                 unorm8(lambert),
                 2,
                 &format!("Lambert at {q}"),
             );
-            seen_colours.push(img.pixel(x, y));
+            seen_colours.push(img.get_pixel(x, y).0);
         }
         if let [a, b] = seen_colours[..] {
             // The two pixels lie within a pixel of p, so they may differ by the change of
@@ -793,7 +793,7 @@ fn lambert_a_surface_point_keeps_its_colour_whichever_eye_looks_at_it() {
     assert!((light.normalize() - top).length() < 1e-12);
     for (scene, img) in &pair {
         let (x, y) = View::of(scene).pixel(top);
-        assert_close(img.pixel(x, y), [230, 128, 77], 1, "facing the light");
+        assert_close(img.get_pixel(x, y).0, [230, 128, 77], 1, "facing the light");
     }
 }
 
@@ -816,8 +816,8 @@ fn phong_the_highlight_moves_on_the_surface_when_the_eye_moves() {
         let lighting = Lighting::of(scene);
         // Every pixel the reference can place matches it (specular only: the rest is black).
         let mut checked = 0;
-        for y in 0..img.height {
-            for x in 0..img.width {
+        for y in 0..img.height() {
+            for x in 0..img.width() {
                 if let Some(hit) = sphere.cast(&view, x, y, CONTINUOUS) {
                     let colours = corner_colours(
                         &lighting,
@@ -828,7 +828,7 @@ fn phong_the_highlight_moves_on_the_surface_when_the_eye_moves() {
                     );
                     let expected =
                         smooth_candidates(&sphere.cells[hit.polygon], &colours, hit.point);
-                    assert_one_of(img.pixel(x, y), &expected, 1, &format!("({x}, {y})"));
+                    assert_one_of(img.get_pixel(x, y).0, &expected, 1, &format!("({x}, {y})"));
                     checked += 1;
                 }
             }
@@ -850,7 +850,7 @@ fn phong_the_highlight_moves_on_the_surface_when_the_eye_moves() {
         assert!((160..=179).contains(&peak[0]), "{peak:?}");
         // The other eye's highlight point is dark from here: the highlight has moved.
         let (ox, oy) = view.pixel(mirror[1 - k]);
-        let there = img.pixel(ox, oy);
+        let there = img.get_pixel(ox, oy).0;
         assert!(
             there[0] < 10,
             "eye {k}: the other eye's highlight point reads {there:?}"
@@ -873,9 +873,9 @@ fn full_model_adds_each_light_and_casts_no_shadows() {
     let (m_sphere, m_floor) = (material(&scene, 0), material(&scene, 1));
     let green = scene.lights[1].position;
     let (mut on_sphere, mut on_floor, mut in_shadow) = (0, 0, 0);
-    for y in (0..img.height).step_by(2) {
-        for x in (0..img.width).step_by(2) {
-            let pixel = img.pixel(x, y);
+    for y in (0..img.height()).step_by(2) {
+        for x in (0..img.width()).step_by(2) {
+            let pixel = img.get_pixel(x, y).0;
             let s = sphere.cast(&view, x, y, CONTINUOUS);
             let f = floor.cast(&view, x, y, CONTINUOUS);
             let dist = |h: &Hit| (h.point - view.eye).length();
@@ -925,7 +925,7 @@ fn full_model_adds_each_light_and_casts_no_shadows() {
         let l = scene.lights[i].position;
         let h = mirror_point(l, view.eye);
         let (x, y) = view.pixel(h);
-        let p = img.pixel(x, y);
+        let p = img.get_pixel(x, y).0;
         let others = (0..3).filter(|&c| c != dominant);
         assert!(
             others.clone().all(|c| p[dominant] > p[c] + 60),
@@ -1074,13 +1074,13 @@ fn exercise_6_the_face_x_3_is_lit_through_cube_2_and_the_rest_is_ambient() {
         // Ia·ka = 0.3·0.5 = 0.15 -> 38.25.
         let ambient = [38, 38, 38];
         let mut counts = HashMap::new();
-        for y in 0..img.height {
-            for x in 0..img.width {
+        for y in 0..img.height() {
+            for x in 0..img.width() {
                 let Some(hit) = cubes.cast(&view, x, y, WELL_INSIDE) else {
                     continue;
                 };
                 let face = &faces[hit.polygon];
-                let pixel = img.pixel(x, y);
+                let pixel = img.get_pixel(x, y).0;
                 let c = corner_colours(&lighting, m, &faces, Normals::Face, hit.polygon);
                 assert_one_of(
                     pixel,
@@ -1145,11 +1145,11 @@ fn flat_gives_each_triangle_one_vertex_colour_and_gouraud_interpolates() {
             };
             // Flat, face normals: the colour lit at one corner of the triangle (its last).
             let c = corner_colours(&lighting, m, &sphere.cells, Normals::Face, hit.polygon);
-            assert_one_of(flat.pixel(x, y), &c, 1, &format!("flat ({x}, {y})"));
+            assert_one_of(flat.get_pixel(x, y).0, &c, 1, &format!("flat ({x}, {y})"));
             per_cell
                 .entry(hit.polygon)
                 .or_default()
-                .push(flat.pixel(x, y));
+                .push(flat.get_pixel(x, y).0);
             // Smooth, vertex normals: the corner colours interpolated.
             let c = corner_colours(
                 &lighting,
@@ -1160,7 +1160,7 @@ fn flat_gives_each_triangle_one_vertex_colour_and_gouraud_interpolates() {
             );
             let expected = smooth_candidates(&sphere.cells[hit.polygon], &c, hit.point);
             assert_one_of(
-                smooth.pixel(x, y),
+                smooth.get_pixel(x, y).0,
                 &expected,
                 1,
                 &format!("smooth ({x}, {y})"),
@@ -1168,7 +1168,7 @@ fn flat_gives_each_triangle_one_vertex_colour_and_gouraud_interpolates() {
             smooth_per_cell
                 .entry(hit.polygon)
                 .or_default()
-                .push(smooth.pixel(x, y));
+                .push(smooth.get_pixel(x, y).0);
         }
     }
     let distinct = |v: &[[u8; 3]]| {
@@ -1234,7 +1234,7 @@ fn a_highlight_in_the_middle_of_a_large_face_needs_finer_tessellation() {
         assert_close(p, unorm8(corner), 1, &format!("coarse ({x}, {y})"));
     }
     // The fine grid has a vertex at the centre: the highlight is back, its peak there.
-    assert_close(fine.pixel(64, 64), unorm8(peak), 1, "fine, centre");
+    assert_close(fine.get_pixel(64, 64).0, unorm8(peak), 1, "fine, centre");
     let (_, _, max) = brightest(&fine);
     assert_close(max, unorm8(peak), 1, "the brightest pixel is the peak");
     // And every pixel of the fine grid is the interpolation of its own vertices' colours.
@@ -1245,7 +1245,7 @@ fn a_highlight_in_the_middle_of_a_large_face_needs_finer_tessellation() {
             if let Some(hit) = grid.cast(&view, x, y, CONTINUOUS) {
                 let c = corner_colours(&lighting, m, &grid.polys, Normals::Face, hit.polygon);
                 let e = smooth_candidates(&grid.polys[hit.polygon], &c, hit.point);
-                assert_one_of(fine.pixel(x, y), &e, 1, &format!("fine ({x}, {y})"));
+                assert_one_of(fine.get_pixel(x, y).0, &e, 1, &format!("fine ({x}, {y})"));
             }
         }
     }
@@ -1280,7 +1280,7 @@ fn a_highlight_at_a_vertex_spreads_over_every_triangle_sharing_it() {
         assert_eq!(hit.polygon, t);
         let c = corner_colours(&lighting, m, &grid, Normals::Face, t);
         let e = smooth_candidates(tri, &c, hit.point);
-        assert_one_of(img.pixel(x, y), &e, 1, &format!("triangle {t}"));
+        assert_one_of(img.get_pixel(x, y).0, &e, 1, &format!("triangle {t}"));
         // The specular share the interpolation brings to the centroid, against the true
         // specular term at that point.
         let s = corner_colours(&lighting, specular_only, &grid, Normals::Face, t);
@@ -1300,7 +1300,7 @@ fn a_highlight_at_a_vertex_spreads_over_every_triangle_sharing_it() {
         }
     }
     // The peak is the centre vertex: Ia·ka + If·kd + If·ks = (0.62, 0.74, 0.98).
-    assert_close(img.pixel(64, 64), [158, 189, 250], 1, "centre vertex");
+    assert_close(img.get_pixel(64, 64).0, [158, 189, 250], 1, "centre vertex");
 }
 
 #[test]
@@ -1328,13 +1328,18 @@ fn a_light_close_to_a_large_polygon_is_lost_without_finer_tessellation() {
     let hit = grid.cast(&view, x, y, 0.0).unwrap();
     let c = corner_colours(&lighting, m, &grid.polys, Normals::Face, hit.polygon);
     assert_one_of(
-        fine.pixel(x, y),
+        fine.get_pixel(x, y).0,
         &smooth_candidates(&grid.polys[hit.polygon], &c, hit.point),
         1,
         "fine, under the light",
     );
-    assert_close(fine.pixel(x, y), unorm8(under), 3, "fine, under the light");
-    assert!(coarse.pixel(x, y)[0] + 150 < fine.pixel(x, y)[0]);
+    assert_close(
+        fine.get_pixel(x, y).0,
+        unorm8(under),
+        3,
+        "fine, under the light",
+    );
+    assert!(coarse.get_pixel(x, y).0[0] + 150 < fine.get_pixel(x, y).0[0]);
 }
 
 /// Counts the steps in colour along the rows of the pixels `include` accepts: a difference
@@ -1342,12 +1347,12 @@ fn a_light_close_to_a_large_polygon_is_lost_without_finer_tessellation() {
 /// changes by about as much at each pixel; an edge with a jump in colour stands out).
 fn steps(img: &RgbImage, include: impl Fn(u32, u32) -> bool) -> usize {
     let mut steps = 0;
-    for y in 0..img.height {
-        for x in 0..img.width.saturating_sub(3) {
+    for y in 0..img.height() {
+        for x in 0..img.width().saturating_sub(3) {
             if !(x..x + 4).all(|k| include(k, y)) {
                 continue;
             }
-            let w: Vec<[u8; 3]> = (x..x + 4).map(|k| img.pixel(k, y)).collect();
+            let w: Vec<[u8; 3]> = (x..x + 4).map(|k| img.get_pixel(k, y).0).collect();
             let d = |i: usize| (0..3).map(|c| w[i][c].abs_diff(w[i + 1][c])).max().unwrap();
             if d(1) >= d(0).max(d(2)) + 8 {
                 steps += 1;
@@ -1393,17 +1398,17 @@ fn check_polygons(
     let lighting = Lighting::of(scene);
     let meshes = Objects::new(polys, objects);
     let mut by_polygon: HashMap<usize, Vec<[u8; 3]>> = HashMap::new();
-    for y in 0..img.height {
-        for x in 0..img.width {
+    for y in 0..img.height() {
+        for x in 0..img.width() {
             if let Some(hit) = meshes.cast(&view, x, y, WELL_INSIDE) {
                 let m = material(scene, objects[hit.polygon]);
                 let c = corner_colours(&lighting, m, polys, normals, hit.polygon);
                 let e = smooth_candidates(&polys[hit.polygon], &c, hit.point);
-                assert_one_of(img.pixel(x, y), &e, 1, &format!("({x}, {y})"));
+                assert_one_of(img.get_pixel(x, y).0, &e, 1, &format!("({x}, {y})"));
                 by_polygon
                     .entry(hit.polygon)
                     .or_default()
-                    .push(img.pixel(x, y));
+                    .push(img.get_pixel(x, y).0);
             }
         }
     }
@@ -1469,15 +1474,17 @@ fn sphere_edges_show_with_face_normals_vanish_with_vertex_normals_but_not_the_ou
                 ] {
                     let c = corner_colours(&lighting, m, &sphere.cells, normals, hit.polygon);
                     let e = smooth_candidates(cell, &c, hit.point);
-                    assert_one_of(img.pixel(x, y), &e, 1, &format!("{what} ({x}, {y})"));
+                    assert_one_of(img.get_pixel(x, y).0, &e, 1, &format!("{what} ({x}, {y})"));
                 }
             }
         }
     }
     // Edges: a step in a row of pixels, a difference between two neighbours well above the
     // differences on either side of it (a smooth ramp changes by about as much at each pixel).
-    let face_steps = steps(&face_img, |x, y| face_img.pixel(x, y) != [0, 0, 0]);
-    let vertex_steps = steps(&vertex_img, |x, y| vertex_img.pixel(x, y) != [0, 0, 0]);
+    let face_steps = steps(&face_img, |x, y| face_img.get_pixel(x, y).0 != [0, 0, 0]);
+    let vertex_steps = steps(&vertex_img, |x, y| {
+        vertex_img.get_pixel(x, y).0 != [0, 0, 0]
+    });
     assert!(face_steps > 100, "{face_steps} steps with face normals");
     assert_eq!(vertex_steps, 0, "no step with vertex normals");
     // The outline is the mesh's polygon, the same with either normals: some pixels inside
@@ -1498,7 +1505,7 @@ fn sphere_edges_show_with_face_normals_vanish_with_vertex_normals_but_not_the_ou
         for x in 0..128 {
             let d = view.ray(x, y);
             let miss = (view.eye - d * view.eye.dot(d)).length();
-            if miss < 0.98 && vertex_img.pixel(x, y) == [0, 0, 0] {
+            if miss < 0.98 && vertex_img.get_pixel(x, y).0 == [0, 0, 0] {
                 gaps += 1;
             }
         }
@@ -1527,8 +1534,8 @@ fn side_colours_by_azimuth(
     let meshes = Objects::new(polys, objects);
     let centre = scene.objects[object].translate;
     let mut bins: HashMap<i64, Vec<(f64, [u8; 3])>> = HashMap::new();
-    for y in 0..img.height {
-        for x in 0..img.width {
+    for y in 0..img.height() {
+        for x in 0..img.width() {
             if let Some(hit) = meshes.cast(&view, x, y, WELL_INSIDE) {
                 let on_side = objects[hit.polygon] == object && is_side(&polys[hit.polygon]);
                 if on_side && (hit.point - centre).y.abs() < 0.9 {
@@ -1536,7 +1543,7 @@ fn side_colours_by_azimuth(
                     let azimuth = (-d.z).atan2(d.x).to_degrees();
                     bins.entry(azimuth.round() as i64)
                         .or_default()
-                        .push((azimuth.to_radians(), img.pixel(x, y)));
+                        .push((azimuth.to_radians(), img.get_pixel(x, y).0));
                 }
             }
         }

@@ -39,9 +39,14 @@ material = {material}
 #[track_caller]
 fn assert_uniform(img: &RgbImage, expected: DVec3, what: &str) {
     let want = unorm8(expected);
-    for y in 0..img.height {
-        for x in 0..img.width {
-            assert_close(img.pixel(x, y), want, 1, &format!("{what} at ({x},{y})"));
+    for y in 0..img.height() {
+        for x in 0..img.width() {
+            assert_close(
+                img.get_pixel(x, y).0,
+                want,
+                1,
+                &format!("{what} at ({x},{y})"),
+            );
         }
     }
 }

@@ -77,7 +77,7 @@ fn compare(ours: &gouraud::render::RgbImage, theirs: &image::RgbImage) -> (usize
     let mut off = 0;
     let mut max = 0;
     for (a, b) in ours
-        .pixels
+        .as_raw()
         .chunks_exact(3)
         .zip(theirs.as_raw().chunks_exact(3))
     {
@@ -87,7 +87,7 @@ fn compare(ours: &gouraud::render::RgbImage, theirs: &image::RgbImage) -> (usize
             off += 1;
         }
     }
-    (off, ours.pixels.len() / 3, max)
+    (off, ours.as_raw().len() / 3, max)
 }
 
 #[test]

@@ -9,7 +9,7 @@ use gouraud::scene::Scene;
 use gouraud::vk::GpuOptions;
 
 fn count_non_background(img: &gouraud::render::RgbImage, bg: [u8; 3]) -> usize {
-    img.pixels.chunks_exact(3).filter(|p| *p != bg).count()
+    img.as_raw().chunks_exact(3).filter(|p| *p != bg).count()
 }
 
 #[test]
@@ -33,9 +33,9 @@ material = { ka = [0.5, 0.8, 0.2], kd = [0.9, 0.9, 0.9], ks = [1.0, 1.0, 1.0], s
     );
     // Ia*ka = (0.15, 0.40, 0.14) -> (38.25, 102, 35.7) -> (38, 102, 36).
     let expected = [38, 102, 36];
-    assert_close(img.pixel(32, 32), expected, 1, "centre");
+    assert_close(img.get_pixel(32, 32).0, expected, 1, "centre");
     let mut object = 0;
-    for p in img.pixels.chunks_exact(3) {
+    for p in img.as_raw().chunks_exact(3) {
         if p != [0, 0, 0] {
             object += 1;
             assert_close([p[0], p[1], p[2]], expected, 1, "every object pixel");
@@ -76,7 +76,7 @@ material = { kd = [0.9, 0.5, 0.3] }
     );
     // kd * cos(60) = (0.45, 0.25, 0.15) -> (114.75, 63.75, 38.25) -> (115, 64, 38).
     for (x, y) in [(16, 16), (0, 0), (31, 31), (5, 27)] {
-        assert_close(img.pixel(x, y), [115, 64, 38], 1, "Lambert pixel");
+        assert_close(img.get_pixel(x, y).0, [115, 64, 38], 1, "Lambert pixel");
     }
 }
 
@@ -110,16 +110,16 @@ material = { ka = [0.2, 0.2, 0.2], kd = [0.3, 0.2, 0.1], ks = [0.5, 0.5, 0.5], s
         &[],
     );
     // 0.02 + (0.3, 0.2, 0.1) + 0.5 = (0.82, 0.72, 0.62) -> (209.1, 183.6, 158.1).
-    assert_close(img.pixel(32, 32), [209, 184, 158], 1, "peak");
+    assert_close(img.get_pixel(32, 32).0, [209, 184, 158], 1, "peak");
     // It is the brightest pixel: the highlight falls off around it.
-    let max_r = img.pixels.chunks_exact(3).map(|p| p[0]).max().unwrap();
-    assert!(max_r <= img.pixel(32, 32)[0], "peak is the maximum");
+    let max_r = img.as_raw().chunks_exact(3).map(|p| p[0]).max().unwrap();
+    assert!(max_r <= img.get_pixel(32, 32).0[0], "peak is the maximum");
     assert!(
-        img.pixel(32, 22)[0] + 10 < img.pixel(32, 32)[0],
+        img.get_pixel(32, 22).0[0] + 10 < img.get_pixel(32, 32).0[0],
         "falls off above"
     );
     assert!(
-        img.pixel(42, 32)[0] + 10 < img.pixel(32, 32)[0],
+        img.get_pixel(42, 32).0[0] + 10 < img.get_pixel(32, 32).0[0],
         "falls off to the right"
     );
 }
@@ -211,7 +211,7 @@ fn flat_takes_the_colour_of_the_last_vertex() {
         let img = render_file(&dir.scene, &options);
         for (x, y) in inside_triangle_pixels() {
             assert_close(
-                img.pixel(x, y),
+                img.get_pixel(x, y).0,
                 expected,
                 1,
                 &format!("flat pixel ({x},{y}), no_ext={no_ext}"),
@@ -232,7 +232,7 @@ fn smooth_interpolates_the_vertex_colours() {
     let w1 = (x + 1.0 - w2) / 2.0;
     let w0 = 1.0 - w1 - w2;
     let expected = c[0] * w0 + c[1] * w1 + c[2] * w2;
-    assert_close(img.pixel(32, 32), unorm8(expected), 1, "centre");
+    assert_close(img.get_pixel(32, 32).0, unorm8(expected), 1, "centre");
     // And the corners differ from each other: it is not flat.
     assert_ne!(unorm8(c[0]), unorm8(c[2]));
 }
@@ -265,7 +265,7 @@ material = { ka = [0.0, 5.0, 0.0] }
         let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
         for y in 0..64 {
             for x in 0..64 {
-                if img.pixel(x, y) == want {
+                if img.get_pixel(x, y).0 == want {
                     sx += x as f64;
                     sy += y as f64;
                     n += 1.0;
@@ -314,12 +314,12 @@ fn the_nearer_surface_wins_whatever_the_draw_order() {
     for red_first in [true, false] {
         let img = render_toml(&two_planes(red_first), &[]);
         assert_eq!(
-            img.pixel(24, 24),
+            img.get_pixel(24, 24).0,
             [0, 255, 0],
             "the near green plane in the centre"
         );
         assert_eq!(
-            img.pixel(24, 12),
+            img.get_pixel(24, 12).0,
             [255, 0, 0],
             "the far red plane around it"
         );
@@ -350,14 +350,18 @@ fn back_faces_are_culled_only_with_cull_back() {
     let above_back = render_toml(&plane_seen_from(3.0, "back"), &[]);
     let below_back = render_toml(&plane_seen_from(-3.0, "back"), &[]);
     let below_none = render_toml(&plane_seen_from(-3.0, "none"), &[]);
-    assert_eq!(above_back.pixel(16, 16), [255, 255, 255], "front face seen");
+    assert_eq!(
+        above_back.get_pixel(16, 16).0,
+        [255, 255, 255],
+        "front face seen"
+    );
     assert_eq!(
         count_non_background(&below_back, [0, 0, 0]),
         0,
         "back face culled"
     );
     assert_eq!(
-        below_none.pixel(16, 16),
+        below_none.get_pixel(16, 16).0,
         [255, 255, 255],
         "back face drawn with cull none"
     );
@@ -383,9 +387,9 @@ material = {{ kd = [0.7, 0.6, 0.5], ks = [0.5, 0.5, 0.5], shininess = 30.0 }}
 }
 
 fn max_diff(a: &gouraud::render::RgbImage, b: &gouraud::render::RgbImage) -> u8 {
-    a.pixels
+    a.as_raw()
         .iter()
-        .zip(&b.pixels)
+        .zip(b.as_raw())
         .map(|(x, y)| x.abs_diff(*y))
         .max()
         .unwrap()
@@ -445,16 +449,16 @@ fn builtin_scene_renders_with_no_blue_and_a_dark_yellow_unlit_zone() {
     let scene = Scene::builtin_default();
     let img = render_scene(&scene, &validating());
     assert!(
-        img.pixels.chunks_exact(3).all(|p| p[2] == 0),
+        img.as_raw().chunks_exact(3).all(|p| p[2] == 0),
         "no blue anywhere"
     );
     // The bottom of the sphere, turned away from the green light above the camera: ambient
     // only, 0.5 * (0.5, 0.5, 0) = (0.25, 0.25, 0) -> (63.75, 63.75, 0).
     let (w, h) = (scene.output.width, scene.output.height);
-    let bottom = img.pixel(w / 2, h * 86 / 100);
+    let bottom = img.get_pixel(w / 2, h * 86 / 100).0;
     assert_close(bottom, [64, 64, 0], 1, "unlit zone is dark yellow");
     // The top is lit green on top of it: more green than red.
-    let top = img.pixel(w / 2, h / 2 - h / 5);
+    let top = img.get_pixel(w / 2, h / 2 - h / 5).0;
     assert!(top[1] > top[0] + 50, "lit zone is green-yellow: {top:?}");
 }
 
@@ -477,7 +481,7 @@ fn moving_the_camera_on_a_live_renderer_equals_a_fresh_render() {
     prepared.set_camera(&scene_b.camera, 48, 48).unwrap();
     renderer.update_camera(&prepared).unwrap();
     renderer.render_frame().unwrap();
-    assert_eq!(renderer.read_rgb8().unwrap(), expected.pixels);
+    assert_eq!(renderer.read_rgb8().unwrap(), expected);
     drop(renderer);
     assert!(gpu.validation_messages().is_empty());
 }

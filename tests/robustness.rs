@@ -288,10 +288,10 @@ fn a_scene_built_in_code_without_objects_renders_the_background() {
     scene.output.background = glam::DVec3::new(1.0, 0.6, 0.0);
     let (image, prepared) = render::render_scene(&scene, &validating()).unwrap();
     assert_eq!(prepared.triangle_count(), 0);
-    assert_eq!((image.width, image.height), (16, 8));
+    assert_eq!((image.width(), image.height()), (16, 8));
     for y in 0..8 {
         for x in 0..16 {
-            assert_eq!(image.pixel(x, y), [255, 153, 0]);
+            assert_eq!(image.get_pixel(x, y).0, [255, 153, 0]);
         }
     }
 }

@@ -33,8 +33,8 @@ pub fn compare_where(
     mask: Option<&[bool]>,
 ) -> ErrorStats {
     assert_eq!(
-        (a.width, a.height),
-        (b.width, b.height),
+        (a.width(), a.height()),
+        (b.width(), b.height()),
         "compared images must have the same size"
     );
     let mut sum_sq = 0u64;
@@ -42,9 +42,9 @@ pub fn compare_where(
     let (mut over_1, mut over_8) = (0usize, 0usize);
     let mut counted = 0usize;
     for (i, (pa, pb)) in a
-        .pixels
+        .as_raw()
         .chunks_exact(3)
-        .zip(b.pixels.chunks_exact(3))
+        .zip(b.as_raw().chunks_exact(3))
         .enumerate()
     {
         if mask.is_some_and(|m| !m[i]) {
@@ -64,7 +64,7 @@ pub fn compare_where(
     let pixels = counted.max(1);
     let rmse = (sum_sq as f64 / (3 * pixels) as f64).sqrt() / 255.0;
     let peak_err = peak.map(|(x, y)| {
-        let (pa, pb) = (a.pixel(x, y), b.pixel(x, y));
+        let (pa, pb) = (a.get_pixel(x, y).0, b.get_pixel(x, y).0);
         (0..3).map(|c| pa[c].abs_diff(pb[c])).max().unwrap_or(0) as f64 / 255.0
     });
     ErrorStats {
@@ -93,9 +93,9 @@ pub fn heat_map(a: &RgbImage, b: &RgbImage) -> RgbImage {
         [1.0, 1.0, 1.0],
     ];
     let pixels = a
-        .pixels
+        .as_raw()
         .chunks_exact(3)
-        .zip(b.pixels.chunks_exact(3))
+        .zip(b.as_raw().chunks_exact(3))
         .flat_map(|(pa, pb)| {
             let d = (0..3).map(|c| pa[c].abs_diff(pb[c])).max().unwrap_or(0);
             if d == 0 {
@@ -110,11 +110,7 @@ pub fn heat_map(a: &RgbImage, b: &RgbImage) -> RgbImage {
             c.map(|x| (x * 255.0).round() as u8)
         })
         .collect();
-    RgbImage {
-        width: a.width,
-        height: a.height,
-        pixels,
-    }
+    RgbImage::from_raw(a.width(), a.height(), pixels).expect("3 bytes per pixel")
 }
 
 #[cfg(test)]
@@ -122,11 +118,7 @@ mod tests {
     use super::*;
 
     fn image(pixels: Vec<u8>) -> RgbImage {
-        RgbImage {
-            width: pixels.len() as u32 / 3,
-            height: 1,
-            pixels,
-        }
+        RgbImage::from_raw(pixels.len() as u32 / 3, 1, pixels).expect("3 bytes per pixel")
     }
 
     #[test]
@@ -153,6 +145,6 @@ mod tests {
     fn heat_map_is_black_where_equal_and_white_at_full_scale() {
         let a = image(vec![0, 0, 0, 0, 0, 0]);
         let b = image(vec![0, 0, 0, 255, 0, 0]);
-        assert_eq!(heat_map(&a, &b).pixels, vec![0, 0, 0, 255, 255, 255]);
+        assert_eq!(heat_map(&a, &b).into_raw(), vec![0, 0, 0, 255, 255, 255]);
     }
 }

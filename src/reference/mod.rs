@@ -62,15 +62,15 @@ impl Reference {
 
     /// As the renderer stores it: each channel clamped to [0, 1] and rounded to 8 bits.
     pub fn to_rgb8(&self) -> RgbImage {
-        RgbImage {
-            width: self.width,
-            height: self.height,
-            pixels: self
-                .color
+        RgbImage::from_raw(
+            self.width,
+            self.height,
+            self.color
                 .iter()
                 .flat_map(|c| [c.x, c.y, c.z].map(model::unorm8))
                 .collect(),
-        }
+        )
+        .expect("3 bytes per pixel")
     }
 
     /// The pixel where the specular term is largest: the highlight's peak (None without one).

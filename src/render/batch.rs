@@ -23,6 +23,7 @@ use glam::{DMat3, DMat4, DVec3, DVec4};
 use super::RgbImage;
 use super::gpu_scene::SceneGpu;
 use super::passes::{FramePasses, PassSplit};
+use super::pixels::{TexelOrder, texels_to_rgb_into};
 use super::prepare::PreparedScene;
 use crate::mesh::cache_order::{Cluster, cluster_mesh};
 use crate::vk::{
@@ -111,11 +112,11 @@ impl Target {
     /// The last frame as RGB8 into `out` (3 bytes per pixel). After the fence.
     fn read_rgb(&self, out: &mut [u8]) -> Result<(), VkError> {
         match self {
-            Target::Copy(t) => rgba_to_rgb_into(t.pixels()?, out),
+            Target::Copy(t) => texels_to_rgb_into(t.pixels()?, TexelOrder::Rgba, out),
             Target::Host(t) => {
                 let row = 3 * t.extent.width as usize;
                 for (y, dst) in out.chunks_exact_mut(row).enumerate() {
-                    rgba_to_rgb_into(t.row(y as u32), dst);
+                    texels_to_rgb_into(t.row(y as u32), TexelOrder::Rgba, dst);
                 }
             }
         }
@@ -361,25 +362,20 @@ impl BatchRenderer {
     /// Waits for the slot's frame and returns it as 8-bit RGB, row 0 at the top (a copy: the
     /// slot may start its next frame at once).
     pub fn finish(&mut self, slot: usize) -> Result<RgbImage, VkError> {
-        let mut image = RgbImage {
-            width: self.width,
-            height: self.height,
-            pixels: Vec::new(),
-        };
+        let mut image = RgbImage::new(0, 0);
         self.finish_into(slot, &mut image)?;
         Ok(image)
     }
 
-    /// As `finish`, into `image` (reused: no allocation, no page faults, which at small sizes
-    /// cost as much as the conversion).
+    /// As `finish`, into `image` (its buffer reused: no allocation, no page faults, which at
+    /// small sizes cost as much as the conversion).
     pub fn finish_into(&mut self, slot: usize, image: &mut RgbImage) -> Result<(), VkError> {
         self.wait(slot)?;
-        image.width = self.width;
-        image.height = self.height;
-        image
-            .pixels
-            .resize(3 * self.width as usize * self.height as usize, 0);
-        self.slots[slot].target.read_rgb(&mut image.pixels)
+        let mut pixels = std::mem::replace(image, RgbImage::new(0, 0)).into_raw();
+        pixels.resize(3 * self.width as usize * self.height as usize, 0);
+        self.slots[slot].target.read_rgb(&mut pixels)?;
+        *image = RgbImage::from_raw(self.width, self.height, pixels).expect("3 bytes per pixel");
+        Ok(())
     }
 
     /// Whether the slots' frames are read straight from linear images (no copy).
@@ -461,54 +457,6 @@ fn return_freed_memory() {
         // memory to the system.
         unsafe { malloc_trim(0) };
     }
-}
-
-/// Tightly packed RGBA8 to RGB8 (alpha dropped).
-pub fn rgba_to_rgb(px: &[u8]) -> Vec<u8> {
-    let mut out = vec![0u8; px.len() / 4 * 3];
-    rgba_to_rgb_into(px, &mut out);
-    out
-}
-
-/// `rgba_to_rgb` into `out`, which must hold 3 bytes per pixel. With SSSE3, four pixels per
-/// byte shuffle: about 3 times faster than a copy per pixel, which matters at small sizes,
-/// where the conversion was an eighth of a frame.
-pub fn rgba_to_rgb_into(px: &[u8], out: &mut [u8]) {
-    assert_eq!(out.len(), px.len() / 4 * 3, "3 bytes per pixel");
-    let mut done = 0;
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("ssse3") {
-        // SAFETY: the CPU has SSSE3 (checked just above).
-        done = unsafe { rgba_to_rgb_ssse3(px, out) };
-    }
-    for (s, d) in px[4 * done..]
-        .chunks_exact(4)
-        .zip(out[3 * done..].chunks_exact_mut(3))
-    {
-        d.copy_from_slice(&s[..3]);
-    }
-}
-
-/// Converts groups of 4 pixels while a 16-byte store stays inside `out` (each store writes 4
-/// bytes past its 12, which the next group overwrites). Returns the pixels converted.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "ssse3")]
-unsafe fn rgba_to_rgb_ssse3(px: &[u8], out: &mut [u8]) -> usize {
-    use std::arch::x86_64::_mm_storeu_si128;
-    use std::arch::x86_64::{__m128i, _mm_loadu_si128, _mm_setr_epi8, _mm_shuffle_epi8};
-    let keep_rgb = _mm_setr_epi8(0, 1, 2, 4, 5, 6, 8, 9, 10, 12, 13, 14, -1, -1, -1, -1);
-    let mut group = 0;
-    while 16 * group + 16 <= px.len() && 12 * group + 16 <= out.len() {
-        // SAFETY: both ranges were just checked to lie inside their slices; unaligned loads
-        // and stores are what loadu and storeu are for.
-        unsafe {
-            let v = _mm_loadu_si128(px.as_ptr().add(16 * group) as *const __m128i);
-            let rgb = _mm_shuffle_epi8(v, keep_rgb);
-            _mm_storeu_si128(out.as_mut_ptr().add(12 * group) as *mut __m128i, rgb);
-        }
-        group += 1;
-    }
-    4 * group
 }
 
 /// What one object's clusters are tested against in one frame, in object space.
@@ -714,18 +662,6 @@ mod tests {
     use crate::lighting::transform::{gl_to_vulkan_clip, look_at, ortho, perspective};
     use crate::mesh::{NormalOptions, finish_mesh, load_raw};
     use crate::scene::{Geometry, MaterialOverride, NormalSource};
-
-    #[test]
-    fn rgba_to_rgb_drops_alpha_at_any_length() {
-        for n in [0usize, 1, 3, 4, 5, 7, 8, 17, 1000, 1001] {
-            let rgba: Vec<u8> = (0..4 * n as u32).map(|i| (i * 37 % 251) as u8).collect();
-            let expected: Vec<u8> = rgba
-                .chunks(4)
-                .flat_map(|p| p[..3].iter().copied())
-                .collect();
-            assert_eq!(rgba_to_rgb(&rgba), expected, "{n} pixels");
-        }
-    }
 
     #[test]
     fn singular_values_of_a_rotated_scale() {

@@ -56,16 +56,6 @@ pub struct SceneGpu {
     gpu: Arc<Gpu>,
 }
 
-fn as_bytes(v: &[[f32; 3]]) -> &[u8] {
-    // SAFETY: [f32; 3] is plain old data with no padding.
-    unsafe { std::slice::from_raw_parts(v.as_ptr() as *const u8, std::mem::size_of_val(v)) }
-}
-
-fn index_bytes(v: &[u32]) -> &[u8] {
-    // SAFETY: u32 is plain old data.
-    unsafe { std::slice::from_raw_parts(v.as_ptr() as *const u8, std::mem::size_of_val(v)) }
-}
-
 impl SceneGpu {
     /// Uploads the scene and builds its pipeline for `render_pass`, with `uniform_copies`
     /// (at least 1) copies of the uniform blocks, one per frame in flight.
@@ -136,14 +126,14 @@ impl SceneGpu {
         let positions_buf = uploads.buffer(
             gpu,
             "positions",
-            as_bytes(&positions),
+            bytemuck::cast_slice(&positions),
             vk::BufferUsageFlags::VERTEX_BUFFER,
         )?;
         let normals_buf = if plan.variant.lit() {
             Some(uploads.buffer(
                 gpu,
                 "normals",
-                as_bytes(&normals),
+                bytemuck::cast_slice(&normals),
                 vk::BufferUsageFlags::VERTEX_BUFFER,
             )?)
         } else {
@@ -152,7 +142,7 @@ impl SceneGpu {
         let indices_buf = uploads.buffer(
             gpu,
             "indices",
-            index_bytes(&indices),
+            bytemuck::cast_slice(&indices),
             vk::BufferUsageFlags::INDEX_BUFFER,
         )?;
         uploads.submit(gpu, commands)?;

@@ -4,6 +4,7 @@ pub mod batch;
 pub mod decompose;
 mod gpu_scene;
 mod passes;
+pub mod pixels;
 mod prepare;
 mod renderer;
 
@@ -19,20 +20,9 @@ use crate::Error;
 use crate::scene::Scene;
 use crate::vk::{ColorFormat, Gpu, GpuOptions, ValidationLog};
 
-/// An 8-bit RGB image, row 0 at the top.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RgbImage {
-    pub width: u32,
-    pub height: u32,
-    pub pixels: Vec<u8>,
-}
-
-impl RgbImage {
-    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
-        let i = 3 * (y as usize * self.width as usize + x as usize);
-        [self.pixels[i], self.pixels[i + 1], self.pixels[i + 2]]
-    }
-}
+/// An 8-bit RGB image, row 0 at the top: the `image` crate's own type, so that pixels go
+/// to PNG encoding, metrics and callers without a conversion.
+pub use image::RgbImage;
 
 /// Renders a scene once on a new device: the whole headless path in one call. With
 /// validation on, any message (including those at device and instance destruction, such as
@@ -54,11 +44,7 @@ pub fn render_scene(
 pub fn render_prepared(gpu: &Arc<Gpu>, prepared: &PreparedScene) -> Result<RgbImage, Error> {
     let mut renderer = Renderer::new(gpu, prepared, ColorFormat::Unorm8)?;
     renderer.render_frame()?;
-    Ok(RgbImage {
-        width: prepared.width,
-        height: prepared.height,
-        pixels: renderer.read_rgb8()?,
-    })
+    Ok(renderer.read_rgb8()?)
 }
 
 /// With validation on, any warning or error the layer reported is a failure.

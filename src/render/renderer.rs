@@ -4,8 +4,10 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::RgbImage;
 use super::gpu_scene::SceneGpu;
 use super::passes::{FramePasses, PassSplit};
+use super::pixels::{TexelOrder, texels_to_image};
 use super::prepare::PreparedScene;
 use crate::vk::{
     ColorFormat, ColorUse, CommandContext, Gpu, OffscreenTarget, TimestampQueries, VkError,
@@ -111,16 +113,17 @@ impl Renderer {
     }
 
     /// The last frame as 8-bit RGB, row 0 at the top (drops alpha).
-    pub fn read_rgb8(&self) -> Result<Vec<u8>, VkError> {
+    pub fn read_rgb8(&self) -> Result<RgbImage, VkError> {
         if self.target.format != ColorFormat::Unorm8 {
             return Err(VkError::Internal("read_rgb8 on a float target".to_string()));
         }
-        let px = self.target.pixels()?;
-        let mut out = Vec::with_capacity(px.len() / 4 * 3);
-        for texel in px.chunks_exact(4) {
-            out.extend_from_slice(&texel[..3]);
-        }
-        Ok(out)
+        let extent = self.target.extent;
+        Ok(texels_to_image(
+            self.target.pixels()?,
+            TexelOrder::Rgba,
+            extent.width,
+            extent.height,
+        ))
     }
 
     /// The last frame of a Float32 target: unclamped RGBA per pixel, row 0 at the top.

@@ -109,7 +109,7 @@ pub fn phong(p: DVec3, n: DVec3, ia: DVec3, m: RefMaterial, lights: &[RefLight])
 
 /// Pixel is the background colour.
 pub fn is_background(img: &RgbImage, x: u32, y: u32, bg: [u8; 3]) -> bool {
-    img.pixel(x, y) == bg
+    img.get_pixel(x, y).0 == bg
 }
 
 /// Runs the `gouraud` binary in `cwd` with the validation layer on.

@@ -10,6 +10,7 @@ use std::sync::Arc;
 
 use anyhow::Context as _;
 use ash::{khr, vk};
+use gouraud::render::pixels::{TexelOrder, texels_to_image};
 use gouraud::render::{FramePasses, PassSplit, PreparedScene, RgbImage, SceneGpu};
 use gouraud::vk::{
     Acquired, Buffer, ColorUse, CommandContext, FRAMES_IN_FLIGHT, Gpu, GpuOptions, Instance,
@@ -315,19 +316,10 @@ fn scene_passes(
 
 /// Swapchain texels (4 bytes, `format`'s channel order) to RGB8.
 fn to_rgb(texels: &[u8], extent: vk::Extent2D, format: vk::Format) -> RgbImage {
-    let bgra = format == vk::Format::B8G8R8A8_UNORM;
-    let count = extent.width as usize * extent.height as usize;
-    let mut pixels = Vec::with_capacity(count * 3);
-    for t in texels[..count * 4].chunks_exact(4) {
-        if bgra {
-            pixels.extend_from_slice(&[t[2], t[1], t[0]]);
-        } else {
-            pixels.extend_from_slice(&t[..3]);
-        }
-    }
-    RgbImage {
-        width: extent.width,
-        height: extent.height,
-        pixels,
-    }
+    let order = if format == vk::Format::B8G8R8A8_UNORM {
+        TexelOrder::Bgra
+    } else {
+        TexelOrder::Rgba
+    };
+    texels_to_image(texels, order, extent.width, extent.height)
 }

@@ -422,8 +422,8 @@ impl App {
         eprintln!(
             "gouraud-view: screenshot {} ({}x{})",
             path.display(),
-            image.width,
-            image.height
+            image.width(),
+            image.height()
         );
         Ok(())
     }

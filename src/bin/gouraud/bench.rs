@@ -22,6 +22,7 @@ use gouraud::render::{self, BatchOptions, BatchRenderer, PassSplit, PreparedScen
 use gouraud::scene::{Scene, Terms};
 use gouraud::vk::{Gpu, GpuOptions};
 
+#[derive(serde::Serialize)]
 pub struct Report {
     pub scene: String,
     pub device: String,
@@ -142,7 +143,7 @@ pub fn run(
     let mut encode_times = Vec::new();
     for _ in 0..3 {
         let t = Instant::now();
-        let mut png = Vec::with_capacity(image.pixels.len() / 4);
+        let mut png = Vec::with_capacity(image.as_raw().len() / 4);
         gouraud::output::encode_png(&image, &mut png)?;
         encode_times.push(t.elapsed().as_secs_f64());
     }
@@ -252,32 +253,10 @@ fn peak_rss() -> Option<u64> {
 }
 
 impl Report {
+    /// One flat JSON object, the fields in declaration order; absent or non-finite numbers
+    /// are null.
     pub fn json(&self) -> String {
-        let mut j = JsonObject::default();
-        j.string("scene", &self.scene);
-        j.string("device", &self.device);
-        j.string("variant", &self.variant);
-        j.string("floor_variant", &self.floor_variant);
-        j.int("frames", self.frames as u64);
-        j.number("load_s", Some(self.load_s));
-        j.number("setup_s", Some(self.setup_s));
-        j.number("first_frame_s", Some(self.first_frame_s));
-        j.number("frame_median_s", Some(self.frame_median_s));
-        j.number("frame_min_s", Some(self.frame_min_s));
-        j.number("gpu_median_s", self.gpu_median_s);
-        j.number("floor_median_s", Some(self.floor_median_s));
-        j.number("floor_min_s", Some(self.floor_min_s));
-        j.number("encode_s", Some(self.encode_s));
-        match self.peak_rss_bytes {
-            Some(b) => j.int("peak_rss_bytes", b),
-            None => j.number("peak_rss_bytes", None),
-        }
-        j.int("triangles", self.triangles as u64);
-        j.int("drawn_triangles", self.drawn_triangles as u64);
-        j.int("vertices", self.vertices as u64);
-        j.int("width", self.width as u64);
-        j.int("height", self.height as u64);
-        j.finish()
+        serde_json::to_string(self).expect("a flat struct of numbers and strings serialises")
     }
 
     pub fn text(&self) -> String {
@@ -330,83 +309,5 @@ impl Report {
             );
         }
         out
-    }
-}
-
-/// A flat JSON object written by hand: string, integer and number fields (non-finite numbers
-/// and absent values are null). Enough for one report; not worth a serde_json dependency.
-#[derive(Default)]
-struct JsonObject {
-    out: String,
-}
-
-impl JsonObject {
-    fn key(&mut self, key: &str) {
-        self.out.push(if self.out.is_empty() { '{' } else { ',' });
-        push_string(&mut self.out, key);
-        self.out.push(':');
-    }
-
-    fn string(&mut self, key: &str, value: &str) {
-        self.key(key);
-        push_string(&mut self.out, value);
-    }
-
-    fn int(&mut self, key: &str, value: u64) {
-        self.key(key);
-        self.out.push_str(&value.to_string());
-    }
-
-    fn number(&mut self, key: &str, value: Option<f64>) {
-        self.key(key);
-        match value.filter(|v| v.is_finite()) {
-            // Rust's shortest round-trip form: digits, '.', '-' and 'e' only, valid JSON.
-            Some(v) => self.out.push_str(&format!("{v:?}")),
-            None => self.out.push_str("null"),
-        }
-    }
-
-    fn finish(mut self) -> String {
-        if self.out.is_empty() {
-            self.out.push('{');
-        }
-        self.out.push('}');
-        self.out
-    }
-}
-
-fn push_string(out: &mut String, s: &str) {
-    out.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\r' => out.push_str("\\r"),
-            '\t' => out.push_str("\\t"),
-            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn json_escapes_and_nulls() {
-        let mut j = JsonObject::default();
-        j.string("a\"b", "c\\d\n\u{1}");
-        j.number("x", Some(0.25));
-        j.number("y", Some(f64::NAN));
-        j.number("z", Some(1e-7));
-        j.int("n", 3);
-        assert_eq!(
-            j.finish(),
-            r#"{"a\"b":"c\\d\n\u0001","x":0.25,"y":null,"z":1e-7,"n":3}"#
-        );
-        assert_eq!(JsonObject::default().finish(), "{}");
     }
 }

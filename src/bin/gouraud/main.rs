@@ -311,11 +311,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let mut renderer =
                 Renderer::new(&gpu, &prepared, ColorFormat::Unorm8).with_context(drawing)?;
             renderer.render_frame().with_context(drawing)?;
-            let image = render::RgbImage {
-                width: prepared.width,
-                height: prepared.height,
-                pixels: renderer.read_rgb8()?,
-            };
+            let image = renderer.read_rgb8()?;
             if explain {
                 explain::print(&scene, &prepared, &renderer);
             }

@@ -354,11 +354,6 @@ fn render_timed(
         }
     }
     let image = renderer.read_rgb8()?;
-    let image = RgbImage {
-        width: prepared.width,
-        height: prepared.height,
-        pixels: image,
-    };
     Ok((
         image,
         Times {
@@ -368,17 +363,10 @@ fn render_timed(
     ))
 }
 
-/// Writes `bytes` to `path` through a temporary file renamed over it.
+/// Writes `bytes` to `path` atomically (a machine failure when it cannot).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
-    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
-    let result = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
-        .with_context(|| format!("{}: cannot write", path.display()))
-        .map_err(|e| Failure {
-            error: e,
-            bad_input: false,
-        })
+    gouraud::output::write_atomic(path, bytes).map_err(|e| Failure {
+        error: e.into(),
+        bad_input: false,
+    })
 }

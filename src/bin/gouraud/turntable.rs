@@ -276,11 +276,7 @@ fn serial(
         )?;
         renderer.update_camera(prepared)?;
         renderer.render_frame()?;
-        let image = RgbImage {
-            width: prepared.width,
-            height: prepared.height,
-            pixels: renderer.read_rgb8()?,
-        };
+        let image = renderer.read_rgb8()?;
         write_frame(&image, &args.pattern.path(i))?;
         progress.inc(1);
     }
@@ -350,7 +346,7 @@ fn pipelined(
                             }
                         }
                     }
-                    let _ = recycle.send(job.image.pixels);
+                    let _ = recycle.send(job.image.into_raw());
                 }
             })
         })
@@ -363,11 +359,9 @@ fn pipelined(
         // The slot's frame, converted to RGB here (the slot is then free to start the next
         // frame at once), goes to an encoder.
         let hand_over = |batch: &mut BatchRenderer, slot: usize, frame: usize| {
-            let mut image = RgbImage {
-                width,
-                height,
-                pixels: recycled.try_recv().unwrap_or_default(),
-            };
+            // Any size: finish_into sizes the buffer.
+            let mut image = RgbImage::from_raw(0, 0, recycled.try_recv().unwrap_or_default())
+                .expect("an empty image takes any buffer");
             batch.finish_into(slot, &mut image)?;
             jobs.send(Job { frame, image })
                 .map_err(|_| anyhow!("the PNG encoders stopped"))

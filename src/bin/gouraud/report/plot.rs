@@ -165,11 +165,7 @@ pub fn error_vs_time(runs: &[Run], path: &Path) -> Result<Option<String>, Failur
         error: anyhow::anyhow!("{}: cannot draw the plot: {e}", path.display()),
         bad_input: false,
     })?;
-    let image = gouraud::render::RgbImage {
-        width: w,
-        height: h,
-        pixels: buffer,
-    };
+    let image = gouraud::render::RgbImage::from_raw(w, h, buffer).expect("3 bytes per pixel");
     gouraud::output::write_png(&image, path)?;
     Ok((!with_text).then(|| {
         "no font was found, so the plot has no text: left the whole picture, right the \
