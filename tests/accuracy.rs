@@ -41,7 +41,7 @@ fn scene(toml: &str) -> Scene {
 /// Renders each prepared scene on one validating device; fails on any validation message.
 fn gpu_images(prepared: &[&PreparedScene]) -> (Vec<RgbImage>, u32) {
     let gpu = Gpu::new(&validating()).unwrap();
-    let bits = gpu.info.limits.sub_pixel_precision_bits;
+    let bits = gpu.info().limits.sub_pixel_precision_bits;
     let images = prepared
         .iter()
         .map(|p| render::render_prepared(&gpu, p).unwrap())

@@ -473,8 +473,7 @@ fn culled_batch_frames_equal_plain_frames_from_many_directions() {
             plain_prepared
                 .set_camera(camera, plain_prepared.width, plain_prepared.height)
                 .unwrap();
-            plain.update_camera(&plain_prepared).unwrap();
-            plain.render_frame().unwrap();
+            plain.render_frame(&plain_prepared).unwrap();
             let expected = plain.read_rgb8().unwrap();
             let differing = image
                 .as_raw()
@@ -541,7 +540,7 @@ rotate = [20.0, 30.0, 0.0]
     let prepared = render::prepare(&scene).unwrap();
     assert!(prepared.triangle_count() > 2 * gouraud::render::CPU_PASS_TRIANGLES);
     let mut cut = Renderer::new(&gpu, &prepared, ColorFormat::Unorm8).unwrap();
-    cut.render_frame().unwrap();
+    cut.render_frame(&prepared).unwrap();
     // lavapipe is a CPU device: the plain renderer cuts the frame by itself.
     assert_eq!(cut.render_passes(), 3);
     let cut_pixels = cut.read_rgb8().unwrap();

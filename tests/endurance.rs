@@ -56,8 +56,7 @@ fn frame(
     prepared
         .set_camera(&cameras[view].camera, SIZE, SIZE)
         .unwrap();
-    renderer.update_camera(prepared).unwrap();
-    renderer.render_frame().unwrap();
+    renderer.render_frame(prepared).unwrap();
     let pixels = renderer.read_rgb8().unwrap();
     assert!(
         pixels == expected[view],

@@ -60,7 +60,7 @@ struct Measured {
 fn render_float(gpu: &Arc<Gpu>, prepared: &PreparedScene, what: &str) -> RgbImage {
     let mut renderer = Renderer::new(gpu, prepared, ColorFormat::Float32)
         .unwrap_or_else(|e| panic!("{what}: {e}"));
-    renderer.render_frame().unwrap();
+    renderer.render_frame(prepared).unwrap();
     let texels = renderer.read_rgba_f32().unwrap();
     let bad = texels
         .iter()
@@ -83,7 +83,7 @@ fn measure(gpu: &Arc<Gpu>, prepared: &PreparedScene, bound: Bound, what: &str) -
     let f64_pipeline = reference::render_f64(
         prepared,
         RasterOptions {
-            subpixel_bits: Some(gpu.info.limits.sub_pixel_precision_bits),
+            subpixel_bits: Some(gpu.info().limits.sub_pixel_precision_bits),
         },
     );
     let expect = f64_pipeline.to_rgb8();
@@ -228,7 +228,7 @@ fn a_zero_scale_that_is_lit_is_refused_with_a_clear_error() {
 #[test]
 fn images_beyond_the_device_limit_are_refused() {
     let gpu = Gpu::new(&validating()).unwrap();
-    let max = gpu.info.limits.max_image_dimension2_d;
+    let max = gpu.info().limits.max_image_dimension2_d;
     let mut prepared = render::prepare(&Scene::from_file(&file("size-1x1")).unwrap()).unwrap();
     prepared.width = max + 1;
     let Err(e) = Renderer::new(&gpu, &prepared, ColorFormat::Float32) else {

@@ -477,10 +477,9 @@ fn moving_the_camera_on_a_live_renderer_equals_a_fresh_render() {
     let gpu = Gpu::new(&validating()).unwrap();
     let mut prepared = prepare(&scene_a).unwrap();
     let mut renderer = Renderer::new(&gpu, &prepared, ColorFormat::Unorm8).unwrap();
-    renderer.render_frame().unwrap();
+    renderer.render_frame(&prepared).unwrap();
     prepared.set_camera(&scene_b.camera, 48, 48).unwrap();
-    renderer.update_camera(&prepared).unwrap();
-    renderer.render_frame().unwrap();
+    renderer.render_frame(&prepared).unwrap();
     assert_eq!(renderer.read_rgb8().unwrap(), expected);
     drop(renderer);
     assert!(gpu.validation_messages().is_empty());

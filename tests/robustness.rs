@@ -152,7 +152,7 @@ fn an_image_beyond_the_devices_max_image_dimension_is_refused_naming_the_limit()
     // The scene format stops at 16384, lavapipe's limit too; a scene built in code can ask for
     // more, and the device's own limit refuses it.
     let gpu = Gpu::new(&validating()).unwrap();
-    let max = gpu.info.limits.max_image_dimension2_d;
+    let max = gpu.info().limits.max_image_dimension2_d;
     let mut prepared = render::prepare(&Scene::builtin_default()).unwrap();
     prepared.width = max + 1;
     prepared.height = 1;

@@ -1,16 +1,18 @@
 //! A prepared scene on the device: one position buffer, one normal buffer (only when lit), one
-//! index buffer for all objects, the uniform blocks, and the one pipeline the plan chose.
+//! index buffer for all objects, and the one pipeline the plan chose; and the per-frame copy
+//! of its uniform blocks (`UniformSet`), which each frame slot of a `FrameRing` owns.
 
 use std::sync::Arc;
 
-use ash::vk;
+use ash::vk::{BufferUsageFlags, DeviceSize};
 use gpu_allocator::MemoryLocation;
 
+use super::pipelines::{SCENE_BINDINGS, scene_pipeline};
 use super::prepare::PreparedScene;
+use super::upload::Uploads;
 use crate::lighting::blocks;
 use crate::vk::{
-    Buffer, CommandContext, DescriptorSet, Gpu, Pipeline, PipelineLayout, RasterState, RenderPass,
-    VkError,
+    Buffer, DescriptorSet, Gpu, Pipeline, PipelineLayout, Recorder, RenderPass, VkError,
 };
 
 /// One indexed draw: a material group of one object.
@@ -33,42 +35,55 @@ pub enum FlatMethod {
     RotatedIndices,
 }
 
-/// One copy of the uniform blocks with the descriptor set that points at it. A renderer with
-/// several frames in flight keeps one copy per frame, so that the host rewrites a copy only
-/// once the frame that read it has finished (its fence waited on).
-pub struct UniformSet {
-    pub descriptors: DescriptorSet,
-    pub frame: Buffer,
-    pub objects: Buffer,
+/// Bytes a scene holds on the device: its vertex and index buffers (normals only when lit),
+/// and one copy of its uniform blocks (each frame slot has its own).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SceneSizes {
+    pub positions: u64,
+    pub normals: Option<u64>,
+    pub indices: u64,
+    pub frame_block: u64,
+    pub object_blocks: u64,
 }
 
-// Field order is drop order: the pipeline and sets before their layout, buffers after.
+/// One copy of a scene's uniform blocks with the descriptor set that points at it. A frame
+/// slot owns one, so that the host rewrites a copy only once the frame that read it has
+/// finished (its fence waited on). Field order is drop order: the set before its buffers.
+pub struct UniformSet {
+    descriptors: DescriptorSet,
+    frame: Buffer,
+    objects: Buffer,
+    /// The layout of the scene it was made for (a rebuilt scene has another).
+    layout: Arc<PipelineLayout>,
+}
+
+// Field order is drop order: the pipeline before its layout, buffers after.
 pub struct SceneGpu {
-    pub pipeline: Pipeline,
-    pub uniforms: Vec<UniformSet>,
-    pub layout: PipelineLayout,
-    pub positions: Buffer,
-    pub normals: Option<Buffer>,
-    pub indices: Buffer,
-    pub draws: Vec<Draw>,
-    pub flat_method: Option<FlatMethod>,
+    pipeline: Pipeline,
+    layout: Arc<PipelineLayout>,
+    positions: Buffer,
+    normals: Option<Buffer>,
+    indices: Buffer,
+    draws: Vec<Draw>,
+    flat_method: Option<FlatMethod>,
     object_stride: usize,
+    /// Bytes of one object block and of the frame block, as the plan's variant lays them out.
+    object_block_size: usize,
+    frame_block_size: usize,
     gpu: Arc<Gpu>,
 }
 
 impl SceneGpu {
-    /// Uploads the scene and builds its pipeline for `render_pass`, with `uniform_copies`
-    /// (at least 1) copies of the uniform blocks, one per frame in flight.
+    /// Uploads the scene and builds its pipeline for frames of `render_pass` (and every pass
+    /// compatible with it).
     pub fn new(
         gpu: &Arc<Gpu>,
         scene: &PreparedScene,
         render_pass: &RenderPass,
-        commands: &mut CommandContext,
-        uniform_copies: usize,
     ) -> Result<SceneGpu, VkError> {
         let plan = &scene.plan;
         let flat = plan.variant.flat;
-        let flat_method = flat.then_some(if gpu.provoking_vertex_enabled {
+        let flat_method = flat.then_some(if gpu.provoking_vertex_enabled() {
             FlatMethod::ProvokingVertexExt
         } else {
             FlatMethod::RotatedIndices
@@ -77,23 +92,25 @@ impl SceneGpu {
         // Concatenate every object into one vertex and one index stream.
         let vertex_total: usize = scene.objects.iter().map(|o| o.mesh.positions.len()).sum();
         let index_total: usize = scene.objects.iter().map(|o| o.mesh.indices.len()).sum();
+        let lit = plan.variant.lit();
         let mut positions: Vec<[f32; 3]> = Vec::with_capacity(vertex_total);
-        let mut normals: Vec<[f32; 3]> = if plan.variant.lit() {
-            Vec::with_capacity(vertex_total)
-        } else {
-            Vec::new()
-        };
+        let mut normals: Vec<[f32; 3]> = Vec::with_capacity(if lit { vertex_total } else { 0 });
         let mut indices: Vec<u32> = Vec::with_capacity(index_total);
 
-        let align = gpu.info.limits.min_uniform_buffer_offset_alignment.max(16) as usize;
-        let block_size = blocks::object_block_size(&plan.variant);
-        let object_stride = block_size.div_ceil(align) * align;
+        let align = gpu
+            .info()
+            .limits
+            .min_uniform_buffer_offset_alignment
+            .max(16) as usize;
+        let object_block_size = blocks::object_block_size(&plan.variant);
+        let object_stride = object_block_size.div_ceil(align) * align;
         let mut draws = Vec::new();
         for object in &scene.objects {
             let mesh = &object.mesh;
+            // prepare() refuses scenes beyond these limits with a message naming the object.
             let vertex_offset = i32::try_from(positions.len()).map_err(|_| too_many("vertices"))?;
             positions.extend_from_slice(&mesh.positions);
-            if let (true, Some(n)) = (plan.variant.lit(), &mesh.normals) {
+            if let (true, Some(n)) = (lit, &mesh.normals) {
                 normals.extend_from_slice(n);
             }
             for group in &mesh.groups {
@@ -123,67 +140,37 @@ impl SceneGpu {
             }
         }
         let mut uploads = Uploads::default();
-        let positions_buf = uploads.buffer(
-            gpu,
-            "positions",
-            bytemuck::cast_slice(&positions),
-            vk::BufferUsageFlags::VERTEX_BUFFER,
-        )?;
-        let normals_buf = if plan.variant.lit() {
-            Some(uploads.buffer(
-                gpu,
-                "normals",
-                bytemuck::cast_slice(&normals),
-                vk::BufferUsageFlags::VERTEX_BUFFER,
-            )?)
-        } else {
-            None
-        };
-        let indices_buf = uploads.buffer(
-            gpu,
-            "indices",
-            bytemuck::cast_slice(&indices),
-            vk::BufferUsageFlags::INDEX_BUFFER,
-        )?;
-        uploads.submit(gpu, commands)?;
-
-        let frame_data = blocks::frame_block(
-            &plan.variant,
-            &scene.projection,
-            &scene.lights,
-            scene.options,
-        );
-        let object_data = object_blocks(scene, object_stride);
-        let layout = PipelineLayout::new(gpu)?;
-        let mut uniforms = Vec::with_capacity(uniform_copies.max(1));
-        for _ in 0..uniform_copies.max(1) {
-            let frame = host_buffer(gpu, "frame block", &frame_data)?;
-            let objects = host_buffer(gpu, "object blocks", &object_data)?;
-            let descriptors = DescriptorSet::new(
-                gpu,
-                &layout,
-                (frame.raw, frame_data.len() as u64),
-                (objects.raw, block_size as u64),
-            )?;
-            uniforms.push(UniformSet {
-                descriptors,
-                frame,
-                objects,
-            });
+        let vertex = BufferUsageFlags::VERTEX_BUFFER;
+        uploads.buffer(gpu, "positions", bytemuck::cast_slice(&positions), vertex)?;
+        if lit {
+            uploads.buffer(gpu, "normals", bytemuck::cast_slice(&normals), vertex)?;
         }
-        let pipeline = Pipeline::new(
+        let index = BufferUsageFlags::INDEX_BUFFER;
+        uploads.buffer(gpu, "indices", bytemuck::cast_slice(&indices), index)?;
+        let mut made = uploads.finish(gpu)?.into_iter();
+        let mut next = || made.next().expect("one buffer per upload");
+        let positions_buf = next();
+        let normals_buf = lit.then(&mut next);
+        let indices_buf = next();
+
+        let layout = Arc::new(PipelineLayout::new(gpu, &SCENE_BINDINGS)?);
+        let pipeline = scene_pipeline(
             gpu,
             &layout,
             render_pass,
             &plan.variant,
-            RasterState {
-                cull_back: scene.cull_back,
-                provoking_last: flat_method == Some(FlatMethod::ProvokingVertexExt),
-            },
+            scene.cull_back,
+            flat_method == Some(FlatMethod::ProvokingVertexExt),
         )?;
+        let frame_block_size = blocks::frame_block(
+            &plan.variant,
+            &scene.projection,
+            &scene.lights,
+            scene.options,
+        )
+        .len();
         Ok(SceneGpu {
             pipeline,
-            uniforms,
             layout,
             positions: positions_buf,
             normals: normals_buf,
@@ -191,27 +178,83 @@ impl SceneGpu {
             draws,
             flat_method,
             object_stride,
+            object_block_size,
+            frame_block_size,
             gpu: gpu.clone(),
         })
     }
 
-    /// Rewrites uniform copy `copy` from the scene's camera-dependent state (after
-    /// `PreparedScene::set_camera`). The caller guarantees no frame reading that copy is in
-    /// flight. The scene must be the one this was built from.
-    pub fn update_uniforms(&mut self, copy: usize, scene: &PreparedScene) -> Result<(), VkError> {
+    /// The draws, in object and material-group order.
+    pub fn draws(&self) -> &[Draw] {
+        &self.draws
+    }
+
+    /// How flat shading takes the last vertex here (None when the scene is smooth).
+    pub fn flat_method(&self) -> Option<FlatMethod> {
+        self.flat_method
+    }
+
+    /// What the scene allocated on the device, in bytes (for `--explain`).
+    pub fn sizes(&self) -> SceneSizes {
+        SceneSizes {
+            positions: self.positions.size(),
+            normals: self.normals.as_ref().map(Buffer::size),
+            indices: self.indices.size(),
+            frame_block: self.frame_block_size as u64,
+            object_blocks: (self.draws.len() * self.object_stride).max(self.object_stride) as u64,
+        }
+    }
+
+    /// A new copy of the uniform blocks (written by `write_uniforms` before each use).
+    pub fn new_uniform_set(&self) -> Result<UniformSet, VkError> {
+        let frame = host_buffer(&self.gpu, "frame block", self.frame_block_size)?;
+        let objects = host_buffer(
+            &self.gpu,
+            "object blocks",
+            (self.draws.len() * self.object_stride).max(self.object_stride),
+        )?;
+        let descriptors = DescriptorSet::new(
+            &self.gpu,
+            &self.layout,
+            &[
+                (&frame, self.frame_block_size as DeviceSize),
+                (&objects, self.object_block_size as DeviceSize),
+            ],
+        )?;
+        Ok(UniformSet {
+            descriptors,
+            frame,
+            objects,
+            layout: self.layout.clone(),
+        })
+    }
+
+    /// Whether `set` was made by this scene (and so fits its pipeline and draws).
+    pub fn owns(&self, set: &UniformSet) -> bool {
+        Arc::ptr_eq(&self.layout, &set.layout)
+    }
+
+    /// Rewrites `set` from the scene's camera-dependent state (after
+    /// `PreparedScene::set_camera`). The caller guarantees no frame reading `set` is in
+    /// flight; `scene` is the one this was built from.
+    pub fn write_uniforms(
+        &self,
+        set: &mut UniformSet,
+        scene: &PreparedScene,
+    ) -> Result<(), VkError> {
+        if !self.owns(set) {
+            return Err(VkError::Internal(
+                "uniform blocks of another scene".to_string(),
+            ));
+        }
         let frame = blocks::frame_block(
             &scene.plan.variant,
             &scene.projection,
             &scene.lights,
             scene.options,
         );
-        let objects = object_blocks(scene, self.object_stride);
-        let set = self
-            .uniforms
-            .get_mut(copy)
-            .ok_or_else(|| VkError::Internal(format!("no uniform copy {copy}")))?;
         write_host(&mut set.frame, &frame)?;
-        write_host(&mut set.objects, &objects)
+        write_host(&mut set.objects, &object_blocks(scene, self.object_stride))
     }
 
     /// Per draw, one run of all its indices (none for an empty draw), as `record_runs` takes:
@@ -229,53 +272,30 @@ impl SceneGpu {
             .collect()
     }
 
-    /// Records, per draw, one indexed draw per run (first index relative to the draw, index
-    /// count) with uniform copy `copy`. Returns the triangles submitted.
+    /// Records, inside a render pass compatible with the pipeline's, per draw one indexed
+    /// draw per run (first index relative to the draw, index count), reading `uniforms`.
+    /// Returns the triangles submitted.
     pub fn record_runs(
         &self,
-        cmd: vk::CommandBuffer,
-        copy: usize,
+        rec: &mut Recorder,
+        uniforms: &UniformSet,
         runs: &[Vec<(u32, u32)>],
     ) -> usize {
-        let device = &self.gpu.device;
-        let set = self.uniforms[copy.min(self.uniforms.len() - 1)]
-            .descriptors
-            .raw;
-        let mut vertex_buffers = vec![self.positions.raw];
-        if let Some(n) = &self.normals {
-            vertex_buffers.push(n.raw);
+        rec.bind_pipeline(&self.pipeline);
+        match &self.normals {
+            Some(n) => rec.bind_vertex_buffers(&[&self.positions, n]),
+            None => rec.bind_vertex_buffers(&[&self.positions]),
         }
-        let offsets = vec![0u64; vertex_buffers.len()];
+        rec.bind_index_buffer(&self.indices);
         let mut triangles = 0;
-        // SAFETY: recording inside a render pass compatible with the pipeline's; every bound
-        // object outlives the command buffer's execution (the owner waits before dropping).
-        unsafe {
-            device.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, self.pipeline.raw);
-            device.cmd_bind_vertex_buffers(cmd, 0, &vertex_buffers, &offsets);
-            device.cmd_bind_index_buffer(cmd, self.indices.raw, 0, vk::IndexType::UINT32);
-            for (draw, runs) in self.draws.iter().zip(runs) {
-                if runs.is_empty() {
-                    continue;
-                }
-                device.cmd_bind_descriptor_sets(
-                    cmd,
-                    vk::PipelineBindPoint::GRAPHICS,
-                    self.layout.raw,
-                    0,
-                    &[set],
-                    &[draw.object_offset],
-                );
-                for &(first, count) in runs {
-                    device.cmd_draw_indexed(
-                        cmd,
-                        count,
-                        1,
-                        draw.first_index + first,
-                        draw.vertex_offset,
-                        0,
-                    );
-                    triangles += count as usize / 3;
-                }
+        for (draw, runs) in self.draws.iter().zip(runs) {
+            if runs.is_empty() {
+                continue;
+            }
+            rec.bind_descriptor_set(&self.layout, &uniforms.descriptors, &[draw.object_offset]);
+            for &(first, count) in runs {
+                rec.draw_indexed(count, draw.first_index + first, draw.vertex_offset);
+                triangles += count as usize / 3;
             }
         }
         triangles
@@ -306,21 +326,19 @@ fn object_blocks(scene: &PreparedScene, stride: usize) -> Vec<u8> {
 
 fn too_many(what: &str) -> VkError {
     VkError::Internal(format!(
-        "the scene has more {what} than a 32-bit index can address"
+        "the scene has more {what} than one draw can address (prepare should have refused it)"
     ))
 }
 
-/// A host-visible buffer holding `data` (uniform blocks, rewritten by the host between frames).
-fn host_buffer(gpu: &Arc<Gpu>, name: &str, data: &[u8]) -> Result<Buffer, VkError> {
-    let mut buffer = Buffer::new(
+/// A host-visible uniform buffer of `size` bytes, rewritten by the host between frames.
+fn host_buffer(gpu: &Arc<Gpu>, name: &str, size: usize) -> Result<Buffer, VkError> {
+    Buffer::new(
         gpu,
         name,
-        data.len() as u64,
-        vk::BufferUsageFlags::UNIFORM_BUFFER,
+        size as u64,
+        BufferUsageFlags::UNIFORM_BUFFER,
         MemoryLocation::CpuToGpu,
-    )?;
-    write_host(&mut buffer, data)?;
-    Ok(buffer)
+    )
 }
 
 fn write_host(buffer: &mut Buffer, data: &[u8]) -> Result<(), VkError> {
@@ -334,86 +352,4 @@ fn write_host(buffer: &mut Buffer, data: &[u8]) -> Result<(), VkError> {
     }
     mapped[..data.len()].copy_from_slice(data);
     Ok(())
-}
-
-/// Device-local buffers filled either directly (where the memory is host-visible, as on
-/// lavapipe and unified-memory GPUs) or through staging buffers copied in one submission.
-#[derive(Default)]
-struct Uploads {
-    staging: Vec<(Buffer, vk::Buffer, u64)>,
-}
-
-impl Uploads {
-    fn buffer(
-        &mut self,
-        gpu: &Arc<Gpu>,
-        name: &str,
-        data: &[u8],
-        usage: vk::BufferUsageFlags,
-    ) -> Result<Buffer, VkError> {
-        let size = data.len() as u64;
-        let mut buffer = Buffer::new(
-            gpu,
-            name,
-            size,
-            usage | vk::BufferUsageFlags::TRANSFER_DST,
-            MemoryLocation::GpuOnly,
-        )?;
-        if let Some(mapped) = buffer.mapped_mut() {
-            mapped[..data.len()].copy_from_slice(data);
-            return Ok(buffer);
-        }
-        let mut staging = Buffer::new(
-            gpu,
-            &format!("{name} (staging)"),
-            size,
-            vk::BufferUsageFlags::TRANSFER_SRC,
-            MemoryLocation::CpuToGpu,
-        )?;
-        staging
-            .mapped_mut()
-            .ok_or_else(|| VkError::Internal("staging buffer is not host-visible".to_string()))?
-            [..data.len()]
-            .copy_from_slice(data);
-        self.staging.push((staging, buffer.raw, size));
-        Ok(buffer)
-    }
-
-    /// Copies every staged buffer, then makes the copies visible to vertex input (attribute
-    /// and index reads) of every later submission, and waits.
-    fn submit(self, gpu: &Arc<Gpu>, commands: &mut CommandContext) -> Result<(), VkError> {
-        if self.staging.is_empty() {
-            return Ok(());
-        }
-        let cmd = commands.begin()?;
-        // SAFETY: recording into a fresh command buffer; the buffers outlive the wait below.
-        unsafe {
-            for (src, dst, size) in &self.staging {
-                if *size > 0 {
-                    let region = vk::BufferCopy {
-                        src_offset: 0,
-                        dst_offset: 0,
-                        size: *size,
-                    };
-                    gpu.device.cmd_copy_buffer(cmd, src.raw, *dst, &[region]);
-                }
-            }
-            let barrier = vk::MemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-                .dst_access_mask(
-                    vk::AccessFlags::VERTEX_ATTRIBUTE_READ | vk::AccessFlags::INDEX_READ,
-                );
-            gpu.device.cmd_pipeline_barrier(
-                cmd,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::PipelineStageFlags::VERTEX_INPUT,
-                vk::DependencyFlags::empty(),
-                &[barrier],
-                &[],
-                &[],
-            );
-        }
-        commands.submit(&[], &[])?;
-        commands.wait()
-    }
 }

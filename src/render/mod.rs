@@ -1,19 +1,28 @@
 //! From a scene to pixels: prepare on the CPU, upload, draw, read back.
 
 pub mod batch;
+mod culling;
 pub mod decompose;
+mod frame_ring;
 mod gpu_scene;
+mod offscreen;
 mod passes;
+mod pipelines;
 pub mod pixels;
 mod prepare;
+mod present;
 mod renderer;
+mod upload;
 
 use std::sync::Arc;
 
 pub use batch::{BatchOptions, BatchRenderer};
-pub use gpu_scene::{Draw, FlatMethod, SceneGpu};
-pub use passes::{CPU_PASS_TRIANGLES, FramePasses, PASS_TRIANGLES_ENV, PassSplit};
+pub use frame_ring::{FrameJob, FrameRing, FrameSink, FrameStats};
+pub use gpu_scene::{Draw, FlatMethod, SceneGpu, SceneSizes, UniformSet};
+pub use offscreen::OffscreenSink;
+pub use passes::{CPU_PASS_TRIANGLES, FramePasses, PASS_TRIANGLES_ENV, PassSplit, PassTarget};
 pub use prepare::{PreparedObject, PreparedScene, prepare};
+pub use present::{PresentSlot, SwapchainSink};
 pub use renderer::Renderer;
 
 use crate::Error;
@@ -43,7 +52,7 @@ pub fn render_scene(
 /// Renders a prepared scene on an existing device.
 pub fn render_prepared(gpu: &Arc<Gpu>, prepared: &PreparedScene) -> Result<RgbImage, Error> {
     let mut renderer = Renderer::new(gpu, prepared, ColorFormat::Unorm8)?;
-    renderer.render_frame()?;
+    renderer.render_frame(prepared)?;
     Ok(renderer.read_rgb8()?)
 }
 

@@ -6,9 +6,9 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::gpu_scene::SceneGpu;
+use super::gpu_scene::{SceneGpu, UniformSet};
 use crate::mesh::cache_order::{CLUSTER_TRIANGLES, SEGMENT_INDICES};
-use crate::vk::{ColorUse, Framebuffer, Gpu, PassPart, RenderPass, VkError};
+use crate::vk::{ColorUse, Framebuffer, Gpu, PassPart, Recorder, RenderPass, VkError};
 
 /// Cutting a frame into render passes of at most so many triangles each. A CPU device
 /// (lavapipe) bins every triangle of a render pass before it rasterises the pass, holding
@@ -69,13 +69,13 @@ impl FramePasses {
                 Some(0) => None,
                 Some(n) => Some(n),
                 None => {
-                    (gpu.info.kind == vk::PhysicalDeviceType::CPU).then_some(CPU_PASS_TRIANGLES)
+                    (gpu.info().kind == vk::PhysicalDeviceType::CPU).then_some(CPU_PASS_TRIANGLES)
                 }
             },
         };
         let parts = match per_pass {
             Some(n) if triangles > n => {
-                let depth = gpu.info.depth_format;
+                let depth = gpu.info().depth_format;
                 let part = |p| RenderPass::new_part(gpu, color_format, depth, color_use, p);
                 let clusters = (n / CLUSTER_TRIANGLES).max(1);
                 Some(Parts {
@@ -92,21 +92,22 @@ impl FramePasses {
     }
 
     /// Records a frame of `runs` (per draw of `scene`, as `split_runs` takes them) on
-    /// `framebuffer`: in `whole`, the target's own pass, or cut into parts, the first
+    /// `target`, reading `uniforms`: in the target's own pass, or cut into parts, the first
     /// clearing, the last handing the colour to its use, each part's incoming dependency
     /// ordering it after the last's writes. Returns the triangles drawn and the passes.
-    #[allow(clippy::too_many_arguments)]
     pub fn record(
         &self,
-        device: &ash::Device,
-        cmd: vk::CommandBuffer,
-        whole: &RenderPass,
-        framebuffer: &Framebuffer,
-        background: [f32; 4],
+        rec: &mut Recorder,
+        target: PassTarget,
         scene: &SceneGpu,
-        copy: usize,
+        uniforms: &UniformSet,
         runs: Vec<Vec<(u32, u32)>>,
     ) -> (usize, usize) {
+        let PassTarget {
+            whole,
+            framebuffer,
+            background,
+        } = target;
         let passes = match &self.parts {
             Some(parts) => split_runs(&runs, parts.pass_indices, SEGMENT_INDICES as u32),
             None => vec![runs],
@@ -120,13 +121,21 @@ impl FramePasses {
                 Some(parts) if count > 1 => &parts.middle,
                 _ => whole,
             };
-            render_pass.record_begin(device, cmd, framebuffer, background);
-            triangles += scene.record_runs(cmd, copy, pass);
-            // SAFETY: recording, inside the pass begun just above.
-            unsafe { device.cmd_end_render_pass(cmd) };
+            rec.begin_render_pass(render_pass, framebuffer, background);
+            triangles += scene.record_runs(rec, uniforms, pass);
+            rec.end_render_pass();
         }
         (triangles, count)
     }
+}
+
+/// Where a frame is drawn: the render pass of a whole frame (the parts are compatible with
+/// it), the framebuffer, and the colour the first pass clears to.
+#[derive(Clone, Copy)]
+pub struct PassTarget<'a> {
+    pub whole: &'a RenderPass,
+    pub framebuffer: &'a Framebuffer,
+    pub background: [f32; 4],
 }
 
 /// Cuts a frame's runs (per draw: first index relative to the draw, index count) into passes of at most

@@ -8,7 +8,51 @@ use crate::Error;
 use crate::lighting::transform;
 use crate::lighting::{EyeLight, EyeLightKind, FrameOptions, Plan, make_plan};
 use crate::mesh::{self, Mesh, RawMesh};
-use crate::scene::{Camera, Cull, Light, LightKind, LightSpace, Scene, SpecularModel};
+use crate::scene::{Camera, Cull, Geometry, Light, LightKind, LightSpace, Scene, SpecularModel};
+
+/// Indices one index buffer can address (32-bit indices), and the largest vertex offset a
+/// draw can start from (a signed 32-bit value): all objects share one vertex and one index
+/// buffer.
+pub const MAX_SCENE_INDICES: u64 = u32::MAX as u64;
+pub const MAX_VERTEX_OFFSET: u64 = i32::MAX as u64;
+
+/// Refuses, naming object `index`, a scene whose objects up to it hold more than
+/// `MAX_SCENE_INDICES` indices or start it beyond `MAX_VERTEX_OFFSET` vertices.
+fn check_addressable(
+    name: &str,
+    index: usize,
+    indices: u64,
+    first_vertex: u64,
+) -> Result<(), Error> {
+    let message = if indices > MAX_SCENE_INDICES {
+        format!(
+            "object[{index}]: the objects up to it hold {indices} indices, beyond the \
+             {MAX_SCENE_INDICES} one index buffer can address (32-bit indices); draw fewer or \
+             smaller objects"
+        )
+    } else if first_vertex > MAX_VERTEX_OFFSET {
+        format!(
+            "object[{index}]: it starts at vertex {first_vertex}, beyond the {MAX_VERTEX_OFFSET} \
+             a draw can start from (a signed 32-bit vertex offset); draw fewer or smaller objects"
+        )
+    } else {
+        return Ok(());
+    };
+    Err(Error::Unsupported {
+        scene: name.to_string(),
+        message,
+    })
+}
+
+/// The triangles a shape will have (0 for a mesh file, unknown until read).
+fn shape_triangles(geometry: &Geometry) -> u64 {
+    match geometry {
+        Geometry::Sphere { stacks, slices } => 2 * u64::from(*slices) * (u64::from(*stacks) - 1),
+        Geometry::Cube => 12,
+        Geometry::Plane => 2,
+        Geometry::Mesh(_) => 0,
+    }
+}
 
 /// Lights further than this from the eye are moved in along their direction: only the
 /// direction matters at that range, and f32 (max ~3.4e38) could not hold the position.
@@ -176,6 +220,13 @@ fn transform_fits_f32(model_view: &DMat4, projection: &DMat4, extent: DVec3) -> 
 
 pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
     let name = scene.display_name();
+    // Shapes know their size before they are made: a scene too large to address is refused
+    // before anything is generated.
+    let mut shape_indices = 0u64;
+    for (index, object) in scene.objects.iter().enumerate() {
+        shape_indices += 3 * shape_triangles(&object.geometry);
+        check_addressable(&name, index, shape_indices, 0)?;
+    }
     let raws: Vec<RawMesh> = scene
         .objects
         .iter()
@@ -191,15 +242,25 @@ pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
     })?;
 
     let mut objects = Vec::with_capacity(raws.len());
+    let (mut indices, mut vertices) = (0u64, 0u64);
     for (index, (object, raw)) in scene.objects.iter().zip(raws).enumerate() {
         let model = transform::model_matrix(object);
         // Over the vertices drawn: an OBJ may define positions no face uses.
         let extent = raw.triangles.iter().flatten().fold(DVec3::ZERO, |e, &v| {
             e.max(Vec3::from_array(raw.positions[v as usize]).as_dvec3().abs())
         });
+        let mesh = mesh::finish_mesh(raw, plan.normals)?;
+        indices += mesh.indices.len() as u64;
+        vertices += mesh.positions.len() as u64;
+        check_addressable(
+            &name,
+            index,
+            indices,
+            vertices - mesh.positions.len() as u64,
+        )?;
         objects.push(PreparedObject {
             extent,
-            mesh: mesh::finish_mesh(raw, plan.normals)?,
+            mesh,
             model,
             model_view: DMat4::IDENTITY,
             normal_matrix: None,

@@ -1,16 +1,23 @@
-//! Command pool, command buffer and fence: record, submit, wait.
+//! Command pool, command buffer and fence (`CommandContext`: record, submit, wait), and the
+//! commands the renderers record (`Recorder`), each taking the owners of what it uses so that
+//! no raw handle leaves the backend.
 
 use std::sync::Arc;
 
 use ash::vk;
 
+use super::memory::Buffer;
+use super::pipeline::{DescriptorSet, Pipeline, PipelineLayout};
+use super::render_pass::{DEPTH_CLEAR, Framebuffer, RenderPass};
+use super::swapchain::Semaphore;
+use super::timestamps::TimestampQueries;
 use super::{Gpu, VkError};
 
 /// One primary command buffer from its own pool, with the fence its submissions signal.
 /// Single-threaded use: recording and submission happen on the thread that owns it.
 pub struct CommandContext {
     pool: vk::CommandPool,
-    pub cmd: vk::CommandBuffer,
+    cmd: vk::CommandBuffer,
     fence: vk::Fence,
     /// A submission is in flight and has not been waited on.
     pending: bool,
@@ -37,8 +44,10 @@ impl CommandContext {
             .command_pool(pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
+        // SAFETY: the pool is live and owned by `ctx`; the buffer is freed with it.
         ctx.cmd = unsafe { gpu.device.allocate_command_buffers(&alloc_info) }
             .map_err(|r| VkError::call("vkAllocateCommandBuffers", r))?[0];
+        // SAFETY: valid create info on a live device; owned by `ctx` from here.
         ctx.fence = unsafe {
             gpu.device
                 .create_fence(&vk::FenceCreateInfo::default(), None)
@@ -47,8 +56,9 @@ impl CommandContext {
         Ok(ctx)
     }
 
-    /// Waits for any earlier submission, then begins recording a one-time submission.
-    pub fn begin(&mut self) -> Result<vk::CommandBuffer, VkError> {
+    /// Waits for any earlier submission, then begins recording a one-time submission. The
+    /// recording ends with `submit` (or is reset by the next `begin`).
+    pub fn begin(&mut self) -> Result<Recorder<'_>, VkError> {
         self.wait()?;
         let info = vk::CommandBufferBeginInfo::default()
             .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
@@ -63,25 +73,30 @@ impl CommandContext {
                 .begin_command_buffer(self.cmd, &info)
                 .map_err(|r| VkError::call("vkBeginCommandBuffer", r))?;
         }
-        Ok(self.cmd)
+        Ok(Recorder {
+            gpu: &self.gpu,
+            cmd: self.cmd,
+        })
     }
 
-    /// Ends recording and submits, signalling the fence. Optional semaphores for presentation.
+    /// Ends recording and submits, signalling the fence; the submission waits on `wait`
+    /// (each at its stage) and signals `signal` (for presentation).
     pub fn submit(
         &mut self,
-        wait: &[(vk::Semaphore, vk::PipelineStageFlags)],
-        signal: &[vk::Semaphore],
+        wait: &[(&Semaphore, vk::PipelineStageFlags)],
+        signal: &[&Semaphore],
     ) -> Result<(), VkError> {
-        let wait_semaphores: Vec<vk::Semaphore> = wait.iter().map(|w| w.0).collect();
+        let wait_semaphores: Vec<vk::Semaphore> = wait.iter().map(|w| w.0.raw()).collect();
         let wait_stages: Vec<vk::PipelineStageFlags> = wait.iter().map(|w| w.1).collect();
+        let signal_semaphores: Vec<vk::Semaphore> = signal.iter().map(|s| s.raw()).collect();
         let cmds = [self.cmd];
         let submit = vk::SubmitInfo::default()
             .command_buffers(&cmds)
             .wait_semaphores(&wait_semaphores)
             .wait_dst_stage_mask(&wait_stages)
-            .signal_semaphores(signal);
-        // SAFETY: the command buffer is fully recorded; the fence is unsignalled (reset after
-        // each wait).
+            .signal_semaphores(&signal_semaphores);
+        // SAFETY: the command buffer is in the recording state (begun by `begin`, which
+        // hands out the only recorder); the fence is unsignalled (reset after each wait).
         unsafe {
             self.gpu
                 .device
@@ -97,8 +112,9 @@ impl CommandContext {
     }
 
     /// Blocks until the last submission has finished on the device. Its fence signal makes
-    /// every device write of that submission available; host reads after this see them
-    /// (the memory is HOST_COHERENT and the command buffer ends with a HOST_READ barrier).
+    /// every device write of that submission, and of every earlier submission to the queue,
+    /// available; host reads after this see them (the memory is HOST_COHERENT and readbacks
+    /// end with a HOST_READ barrier).
     pub fn wait(&mut self) -> Result<(), VkError> {
         if !self.pending {
             return Ok(());
@@ -139,5 +155,217 @@ impl Drop for CommandContext {
             }
             self.gpu.device.destroy_command_pool(self.pool, None);
         }
+    }
+}
+
+/// A command buffer in the recording state. Every command takes the owners of the objects it
+/// uses; the caller keeps them alive until the submission's fence has signalled (the frame
+/// ring, `render::FrameRing`, does).
+pub struct Recorder<'a> {
+    pub(super) gpu: &'a Gpu,
+    pub(super) cmd: vk::CommandBuffer,
+}
+
+impl Recorder<'_> {
+    /// Begins `pass` on `framebuffer` (made for a compatible pass): colour cleared to
+    /// `background` (where the pass clears), depth to the far plane (`DEPTH_CLEAR`), the
+    /// viewport and scissor on the whole framebuffer (they are dynamic state of every
+    /// pipeline).
+    pub fn begin_render_pass(
+        &mut self,
+        pass: &RenderPass,
+        framebuffer: &Framebuffer,
+        background: [f32; 4],
+    ) {
+        let extent = framebuffer.extent();
+        let clear = [
+            vk::ClearValue {
+                color: vk::ClearColorValue {
+                    float32: background,
+                },
+            },
+            vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue {
+                    depth: DEPTH_CLEAR,
+                    stencil: 0,
+                },
+            },
+        ];
+        let area = vk::Rect2D {
+            offset: vk::Offset2D::default(),
+            extent,
+        };
+        let begin = vk::RenderPassBeginInfo::default()
+            .render_pass(pass.raw())
+            .framebuffer(framebuffer.raw())
+            .render_area(area)
+            .clear_values(&clear);
+        let viewport = vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: extent.width as f32,
+            height: extent.height as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        // SAFETY: recording, outside any render pass (passes are begun and ended in pairs by
+        // the one recorder); the framebuffer was made for a compatible pass.
+        unsafe {
+            let device = &self.gpu.device;
+            device.cmd_begin_render_pass(self.cmd, &begin, vk::SubpassContents::INLINE);
+            device.cmd_set_viewport(self.cmd, 0, &[viewport]);
+            device.cmd_set_scissor(self.cmd, 0, &[area]);
+        }
+    }
+
+    /// Ends the render pass begun last.
+    pub fn end_render_pass(&mut self) {
+        // SAFETY: recording, inside the pass `begin_render_pass` began.
+        unsafe { self.gpu.device.cmd_end_render_pass(self.cmd) };
+    }
+
+    pub fn bind_pipeline(&mut self, pipeline: &Pipeline) {
+        // SAFETY: recording; the pipeline is live and owned by the caller past the fence.
+        unsafe {
+            self.gpu.device.cmd_bind_pipeline(
+                self.cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                pipeline.raw(),
+            )
+        };
+    }
+
+    /// Binds `buffers` to the bindings from 0 on, each from its start.
+    pub fn bind_vertex_buffers(&mut self, buffers: &[&Buffer]) {
+        let raw: Vec<vk::Buffer> = buffers.iter().map(|b| b.raw()).collect();
+        let offsets = vec![0u64; raw.len()];
+        // SAFETY: recording; the buffers are live and owned by the caller past the fence.
+        unsafe {
+            self.gpu
+                .device
+                .cmd_bind_vertex_buffers(self.cmd, 0, &raw, &offsets)
+        };
+    }
+
+    /// Binds a buffer of 32-bit indices from its start.
+    pub fn bind_index_buffer(&mut self, buffer: &Buffer) {
+        // SAFETY: recording; the buffer is live and owned by the caller past the fence.
+        unsafe {
+            self.gpu
+                .device
+                .cmd_bind_index_buffer(self.cmd, buffer.raw(), 0, vk::IndexType::UINT32)
+        };
+    }
+
+    /// Binds `set` as set 0 of `layout`, with one offset per dynamic binding.
+    pub fn bind_descriptor_set(
+        &mut self,
+        layout: &PipelineLayout,
+        set: &DescriptorSet,
+        dynamic_offsets: &[u32],
+    ) {
+        // SAFETY: recording; the set was allocated for a layout compatible with `layout`, and
+        // both outlive the submission (owned by the caller past the fence).
+        unsafe {
+            self.gpu.device.cmd_bind_descriptor_sets(
+                self.cmd,
+                vk::PipelineBindPoint::GRAPHICS,
+                layout.raw(),
+                0,
+                &[set.raw()],
+                dynamic_offsets,
+            )
+        };
+    }
+
+    /// One instance of `index_count` indices from `first_index`, `vertex_offset` added to each.
+    pub fn draw_indexed(&mut self, index_count: u32, first_index: u32, vertex_offset: i32) {
+        // SAFETY: recording inside a render pass with a pipeline and the buffers it reads
+        // bound; the ranges lie in the bound buffers (the caller built them together).
+        unsafe {
+            self.gpu.device.cmd_draw_indexed(
+                self.cmd,
+                index_count,
+                1,
+                first_index,
+                vertex_offset,
+                0,
+            )
+        };
+    }
+
+    /// One instance of `vertex_count` vertices from `first_vertex` (non-indexed).
+    pub fn draw(&mut self, vertex_count: u32, first_vertex: u32) {
+        // SAFETY: as `draw_indexed`, without an index buffer.
+        unsafe {
+            self.gpu
+                .device
+                .cmd_draw(self.cmd, vertex_count, 1, first_vertex, 0)
+        };
+    }
+
+    /// Copies the first `size` bytes of `src` into `dst`.
+    pub fn copy_buffer(&mut self, src: &Buffer, dst: &Buffer, size: u64) {
+        if size == 0 {
+            return;
+        }
+        let region = vk::BufferCopy {
+            src_offset: 0,
+            dst_offset: 0,
+            size,
+        };
+        // SAFETY: recording outside a render pass; both buffers hold `size` bytes (checked
+        // by the caller's construction) and outlive the submission.
+        unsafe {
+            self.gpu
+                .device
+                .cmd_copy_buffer(self.cmd, src.raw(), dst.raw(), &[region])
+        };
+    }
+
+    /// Makes every earlier transfer write visible to vertex input (attribute and index
+    /// reads) of every later command: after staging copies into vertex and index buffers.
+    pub fn transfers_to_vertex_input(&mut self) {
+        let barrier = vk::MemoryBarrier::default()
+            .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+            .dst_access_mask(vk::AccessFlags::VERTEX_ATTRIBUTE_READ | vk::AccessFlags::INDEX_READ);
+        // SAFETY: recording outside a render pass.
+        unsafe {
+            self.gpu.device.cmd_pipeline_barrier(
+                self.cmd,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::VERTEX_INPUT,
+                vk::DependencyFlags::empty(),
+                &[barrier],
+                &[],
+                &[],
+            )
+        };
+    }
+
+    /// Resets every query of `queries` (outside a render pass, before the writes).
+    pub fn reset_timestamps(&mut self, queries: &TimestampQueries) {
+        // SAFETY: recording outside a render pass; the pool outlives the submission.
+        unsafe {
+            self.gpu
+                .device
+                .cmd_reset_query_pool(self.cmd, queries.raw(), 0, queries.count())
+        };
+    }
+
+    /// Writes timestamp `index` once every earlier command has reached `stage`.
+    pub fn write_timestamp(
+        &mut self,
+        queries: &TimestampQueries,
+        stage: vk::PipelineStageFlags,
+        index: u32,
+    ) {
+        debug_assert!(index < queries.count());
+        // SAFETY: recording; the query was reset earlier in the same command buffer.
+        unsafe {
+            self.gpu
+                .device
+                .cmd_write_timestamp(self.cmd, stage, queries.raw(), index)
+        };
     }
 }

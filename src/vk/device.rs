@@ -9,7 +9,7 @@ use ash::{ext, vk};
 use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 
 use super::VkError;
-use super::instance::{Instance, ValidationLog};
+use super::instance::{Instance, ValidationListener, ValidationLog};
 use super::swapchain::Surface;
 
 /// What gouraud knows and reports about a physical device.
@@ -79,34 +79,39 @@ pub struct GpuOptions {
     pub device: Option<String>,
     /// Ignore VK_EXT_provoking_vertex even where present (tests the portable flat path).
     pub no_provoking_vertex_ext: bool,
-    /// Extra instance extensions (window surfaces).
-    pub instance_extensions: Vec<&'static CStr>,
-    /// Extra device extensions (the swapchain).
-    pub device_extensions: Vec<&'static CStr>,
+    /// Fill device-local buffers through staging buffers and a copy even where the memory
+    /// is host-visible (lavapipe), so that the path a discrete GPU takes runs here too.
+    pub force_staging: bool,
+    /// Receives each validation message as it arrives (besides the log).
+    pub validation_listener: ValidationListener,
 }
 
 /// The device, its graphics queue and the allocator. Drop order: allocator, device, surface
-/// (if any), instance.
+/// (if any), instance. Its handles are the backend's: other modules reach the device only
+/// through the owners in `vk`, which destroy what they make.
 pub struct Gpu {
     allocator: ManuallyDrop<Mutex<Allocator>>,
-    pub device: ash::Device,
-    pub queue: vk::Queue,
-    pub queue_family: u32,
-    pub physical: vk::PhysicalDevice,
-    pub info: DeviceInfo,
+    pub(super) device: ash::Device,
+    pub(super) queue: vk::Queue,
+    pub(super) queue_family: u32,
+    pub(super) physical: vk::PhysicalDevice,
+    info: DeviceInfo,
     /// The device was created with VK_EXT_provoking_vertex (LAST_VERTEX available).
-    pub provoking_vertex_enabled: bool,
-    /// The window surface of a viewer's Gpu (`Gpu::with_surface`); dropped before the instance.
-    pub surface: Option<Surface>,
-    pub instance: Instance,
+    provoking_vertex_enabled: bool,
+    force_staging: bool,
+    /// The window surface of a viewer's Gpu (`Gpu::for_window`); dropped before the instance.
+    pub(super) surface: Option<Surface>,
+    pub(super) instance: Instance,
 }
 
 const PROVOKING_VERTEX_EXT: &CStr = ext::provoking_vertex::NAME;
 
-/// Lists every physical device with what gouraud needs to know of it.
-pub fn enumerate_devices(
-    instance: &Instance,
-) -> Result<Vec<(vk::PhysicalDevice, DeviceInfo)>, VkError> {
+/// Lists every physical device the loader sees, with what gouraud knows of it.
+pub fn enumerate_devices(instance: &Instance) -> Result<Vec<DeviceInfo>, VkError> {
+    Ok(enumerate(instance)?.into_iter().map(|(_, d)| d).collect())
+}
+
+fn enumerate(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, DeviceInfo)>, VkError> {
     // SAFETY: queries on a live instance.
     let physicals = unsafe { instance.raw.enumerate_physical_devices() }
         .map_err(|r| VkError::call("vkEnumeratePhysicalDevices", r))?;
@@ -274,45 +279,65 @@ fn choose(
 
 impl Gpu {
     pub fn new(options: &GpuOptions) -> Result<Arc<Gpu>, VkError> {
-        let instance = Instance::new(options.validate, &options.instance_extensions)?;
-        Gpu::create(instance, None, options)
+        let instance = Instance::new(options.validate, &[], options.validation_listener.clone())?;
+        Gpu::create(instance, None, options, &[])
     }
 
-    /// The device for a window: `instance` was made with the surface extensions the window
-    /// system needs (`options.instance_extensions` is not used again), `surface` was created
-    /// from it, and the queue family chosen can both draw and present to that surface. The
-    /// Gpu owns the surface from this call on, on error too: it is destroyed after the
+    /// The device for a window: an instance with the surface extensions the window system
+    /// needs, the window's surface, and a queue family that can both draw and present to it,
+    /// with the swapchain extension. The Gpu owns the surface: it is destroyed after the
     /// device and before the instance, so every swapchain (which holds the Gpu) goes first.
-    pub fn with_surface(
-        instance: Instance,
-        surface: vk::SurfaceKHR,
+    /// The window must outlive the Gpu.
+    pub fn for_window(
+        display: raw_window_handle::RawDisplayHandle,
+        window: raw_window_handle::RawWindowHandle,
         options: &GpuOptions,
     ) -> Result<Arc<Gpu>, VkError> {
+        let extensions: Vec<&'static CStr> = ash_window::enumerate_required_extensions(display)
+            .map_err(|r| VkError::call("ash_window::enumerate_required_extensions", r))?
+            .iter()
+            // SAFETY: ash-window returns pointers to its static, NUL-terminated names.
+            .map(|&p| unsafe { CStr::from_ptr(p) })
+            .collect();
+        let instance = Instance::new(
+            options.validate,
+            &extensions,
+            options.validation_listener.clone(),
+        )?;
+        // SAFETY: the handles are the caller's live window, which outlives the Gpu (and so
+        // the surface it owns); the instance has the extensions ash-window asked for.
+        let surface = unsafe {
+            ash_window::create_surface(&instance.entry, &instance.raw, display, window, None)
+        }
+        .map_err(|r| VkError::call("vkCreate*SurfaceKHR", r))?;
         let surface = Surface::adopt(&instance, surface);
-        Gpu::create(instance, Some(surface), options)
+        Gpu::create(
+            instance,
+            Some(surface),
+            options,
+            &[ash::khr::swapchain::NAME],
+        )
     }
 
     fn create(
         instance: Instance,
         surface: Option<Surface>,
         options: &GpuOptions,
+        device_extensions: &[&CStr],
     ) -> Result<Arc<Gpu>, VkError> {
         // Locals drop in reverse order: on an error below, the surface goes before the
         // instance.
         let instance = instance;
         let surface = surface;
-        let (physical, info) = choose(enumerate_devices(&instance)?, options.device.as_deref())?;
+        let (physical, info) = choose(enumerate(&instance)?, options.device.as_deref())?;
         let queue_family = match &surface {
             None => info.graphics_queue_family.expect("usable() checked it"),
             Some(surface) => surface.graphics_present_family(&instance, physical, &info.name)?,
         };
 
         let use_provoking = info.provoking_vertex_last && !options.no_provoking_vertex_ext;
-        let mut device_exts: Vec<*const std::ffi::c_char> = options
-            .device_extensions
-            .iter()
-            .map(|e| e.as_ptr())
-            .collect();
+        let mut device_exts: Vec<*const std::ffi::c_char> =
+            device_extensions.iter().map(|e| e.as_ptr()).collect();
         if use_provoking {
             device_exts.push(PROVOKING_VERTEX_EXT.as_ptr());
         }
@@ -344,10 +369,14 @@ impl Gpu {
         });
         let allocator = match allocator {
             Ok(a) => a,
-            Err(e) => {
+            Err(source) => {
                 // SAFETY: nothing was created from the device yet.
                 unsafe { device.destroy_device(None) };
-                return Err(VkError::Allocation(e.to_string()));
+                return Err(VkError::Allocation {
+                    what: "the memory allocator".to_string(),
+                    bytes: 0,
+                    source,
+                });
             }
         };
         Ok(Arc::new(Gpu {
@@ -358,12 +387,28 @@ impl Gpu {
             physical,
             info,
             provoking_vertex_enabled: use_provoking,
+            force_staging: options.force_staging,
             surface,
             instance,
         }))
     }
 
-    pub fn allocator(&self) -> std::sync::MutexGuard<'_, Allocator> {
+    /// What the device is and can do.
+    pub fn info(&self) -> &DeviceInfo {
+        &self.info
+    }
+
+    /// VK_EXT_provoking_vertex is enabled: flat shading can take the last vertex in hardware.
+    pub fn provoking_vertex_enabled(&self) -> bool {
+        self.provoking_vertex_enabled
+    }
+
+    /// Device-local buffers are filled through staging copies even where host-visible.
+    pub fn force_staging(&self) -> bool {
+        self.force_staging
+    }
+
+    pub(super) fn allocator(&self) -> std::sync::MutexGuard<'_, Allocator> {
         // A panic while allocating poisons the lock; the allocator itself is still sound.
         self.allocator.lock().unwrap_or_else(|p| p.into_inner())
     }

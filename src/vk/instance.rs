@@ -9,11 +9,42 @@ use super::VkError;
 
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
+/// Called with each validation message as it arrives, on whatever thread the layer reports
+/// from: the binaries print it to stderr, a library caller may log it. The library itself
+/// prints nothing.
+#[derive(Clone, Default)]
+pub struct ValidationListener(Option<Arc<ListenerFn>>);
+
+type ListenerFn = dyn Fn(&str) + Send + Sync;
+
+impl ValidationListener {
+    pub fn new(f: impl Fn(&str) + Send + Sync + 'static) -> ValidationListener {
+        ValidationListener(Some(Arc::new(f)))
+    }
+
+    /// Prints each message to standard error (what the binaries do).
+    pub fn stderr() -> ValidationListener {
+        ValidationListener::new(|m| eprintln!("{m}"))
+    }
+}
+
+impl std::fmt::Debug for ValidationListener {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0.is_some() {
+            "ValidationListener(set)"
+        } else {
+            "ValidationListener(none)"
+        })
+    }
+}
+
 /// The validation layer's WARNING and ERROR messages, collected so that a caller (a test) can
-/// fail on any. INFO and VERBOSE are loader chatter and are not requested.
+/// fail on any, and handed to the listener as they arrive. INFO and VERBOSE are loader
+/// chatter and are not requested.
 #[derive(Debug, Default)]
 pub struct ValidationLog {
     messages: Mutex<Vec<String>>,
+    listener: ValidationListener,
 }
 
 impl ValidationLog {
@@ -22,6 +53,9 @@ impl ValidationLog {
     }
 
     fn push(&self, message: String) {
+        if let Some(listener) = &self.listener.0 {
+            listener(&message);
+        }
         if let Ok(mut m) = self.messages.lock() {
             m.push(message);
         }
@@ -43,9 +77,13 @@ pub struct Instance {
 impl Instance {
     /// Loads the Vulkan loader and creates an instance. With `validate`, enables the Khronos
     /// validation layer with synchronization validation and a messenger that records every
-    /// warning and error into the returned log. `extensions` are extra instance extensions
-    /// (surfaces, for the viewer).
-    pub fn new(validate: bool, extensions: &[&CStr]) -> Result<Instance, VkError> {
+    /// warning and error into the instance's log and hands it to `listener`. `extensions` are
+    /// extra instance extensions (surfaces, for the viewer).
+    pub fn new(
+        validate: bool,
+        extensions: &[&CStr],
+        listener: ValidationListener,
+    ) -> Result<Instance, VkError> {
         let entry = load_entry()?;
 
         let mut layers: Vec<*const std::ffi::c_char> = Vec::new();
@@ -72,7 +110,10 @@ impl Instance {
             .engine_name(&app_name)
             .api_version(vk::API_VERSION_1_1);
 
-        let log = Arc::new(ValidationLog::default());
+        let log = Arc::new(ValidationLog {
+            messages: Mutex::default(),
+            listener,
+        });
         let severity = vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
             | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR;
         let types = vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
@@ -131,16 +172,6 @@ impl Instance {
             log,
             entry,
         })
-    }
-
-    /// The loader, for window-system calls that need it (surface creation through ash-window).
-    pub fn entry(&self) -> &ash::Entry {
-        &self.entry
-    }
-
-    /// The raw instance, for window-system calls that need it (surface creation).
-    pub fn raw(&self) -> &ash::Instance {
-        &self.raw
     }
 
     pub fn validation_enabled(&self) -> bool {
@@ -206,7 +237,6 @@ unsafe extern "system" fn debug_callback(
             "warning"
         };
         let line = format!("validation {level}: {message}");
-        eprintln!("{line}");
         if !user_data.is_null() {
             (*(user_data as *const ValidationLog)).push(line);
         }

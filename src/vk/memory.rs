@@ -11,8 +11,8 @@ use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 use super::{Gpu, VkError};
 
 pub struct Buffer {
-    pub raw: vk::Buffer,
-    pub size: vk::DeviceSize,
+    raw: vk::Buffer,
+    size: vk::DeviceSize,
     allocation: Option<Allocation>,
     gpu: Arc<Gpu>,
 }
@@ -61,6 +61,15 @@ impl Buffer {
         Ok(buffer)
     }
 
+    pub(super) fn raw(&self) -> vk::Buffer {
+        self.raw
+    }
+
+    /// Its size in bytes.
+    pub fn size(&self) -> vk::DeviceSize {
+        self.size
+    }
+
     /// The buffer's memory as a byte slice, where the memory is host-visible (always for
     /// CpuToGpu and GpuToCpu; on unified-memory devices for GpuOnly too). gpu-allocator only
     /// maps HOST_COHERENT memory for those locations, so no flush or invalidate is needed.
@@ -89,10 +98,10 @@ impl Drop for Buffer {
 
 /// A 2D, single-mip image with one view.
 pub struct Image {
-    pub raw: vk::Image,
-    pub view: vk::ImageView,
-    pub format: vk::Format,
-    pub extent: vk::Extent2D,
+    raw: vk::Image,
+    view: vk::ImageView,
+    format: vk::Format,
+    extent: vk::Extent2D,
     allocation: Option<Allocation>,
     gpu: Arc<Gpu>,
 }
@@ -137,6 +146,22 @@ impl Image {
             vk::ImageTiling::LINEAR,
             MemoryLocation::GpuToCpu,
         )
+    }
+
+    pub(super) fn raw(&self) -> vk::Image {
+        self.raw
+    }
+
+    pub(super) fn view(&self) -> vk::ImageView {
+        self.view
+    }
+
+    pub fn format(&self) -> vk::Format {
+        self.format
+    }
+
+    pub fn extent(&self) -> vk::Extent2D {
+        self.extent
     }
 
     /// The memory of a host-visible image (None otherwise), from its start.
@@ -237,7 +262,7 @@ impl Drop for Image {
     }
 }
 
-pub fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+pub(super) fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
     vk::ImageSubresourceRange {
         aspect_mask: aspect,
         base_mip_level: 0,
@@ -251,7 +276,7 @@ impl Gpu {
     /// The largest single allocation (maxMemoryAllocationSize, never more than the largest
     /// heap).
     pub fn max_allocation_size(&self) -> vk::DeviceSize {
-        self.info.max_allocation_size
+        self.info().max_allocation_size
     }
 }
 
@@ -271,5 +296,9 @@ fn allocate(
             linear,
             allocation_scheme: AllocationScheme::GpuAllocatorManaged,
         })
-        .map_err(|e| VkError::Allocation(format!("{name} ({} bytes): {e}", requirements.size)))
+        .map_err(|source| VkError::Allocation {
+            what: name.to_string(),
+            bytes: requirements.size,
+            source,
+        })
 }

@@ -2,7 +2,7 @@
 //! framebuffers and per-image semaphores, and the per-frame synchronisation objects.
 //!
 //! Synchronisation of a frame (the viewer, `src/bin/gouraud-view/`, follows it):
-//! 1. Frame slot `f` (one of `FRAMES_IN_FLIGHT`) waits on its own fence: the commands it
+//! 1. Frame slot `f` (of the frame ring, `render::FrameRing`) waits on its own fence: the commands it
 //!    submitted last time (two frames ago) are done, so its command buffer, its uniform copy
 //!    and its `image_available` semaphore (whose wait that submission consumed) may be reused.
 //! 2. `acquire` signals the slot's `image_available` semaphore when the presentation engine
@@ -20,20 +20,17 @@ use std::sync::Arc;
 
 use ash::{khr, vk};
 
+use super::commands::Recorder;
 use super::instance::Instance;
 use super::memory::{Buffer, Image, subresource_range};
-use super::pipeline::{Framebuffer, RenderPass};
+use super::render_pass::{Framebuffer, RenderPass};
 use super::target::record_copy_to_host;
 use super::{Gpu, VkError};
 
-/// Frames recorded ahead of the presentation engine: the CPU records frame n+1 while the
-/// device draws frame n.
-pub const FRAMES_IN_FLIGHT: usize = 2;
-
-/// A window surface. Owned by the `Gpu` made for it (`Gpu::with_surface`), which destroys it
+/// A window surface. Owned by the `Gpu` made for it (`Gpu::for_window`), which destroys it
 /// after the device and before the instance.
 pub struct Surface {
-    pub raw: vk::SurfaceKHR,
+    raw: vk::SurfaceKHR,
     loader: khr::surface::Instance,
 }
 
@@ -42,7 +39,7 @@ impl Surface {
     pub(crate) fn adopt(instance: &Instance, raw: vk::SurfaceKHR) -> Surface {
         Surface {
             raw,
-            loader: khr::surface::Instance::new(instance.entry(), instance.raw()),
+            loader: khr::surface::Instance::new(&instance.entry, &instance.raw),
         }
     }
 
@@ -56,7 +53,7 @@ impl Surface {
         // SAFETY: queries on a live instance, one of its physical devices and this surface.
         let families = unsafe {
             instance
-                .raw()
+                .raw
                 .get_physical_device_queue_family_properties(physical)
         };
         for (i, family) in families.iter().enumerate() {
@@ -89,7 +86,7 @@ impl Drop for Surface {
 
 /// A binary semaphore.
 pub struct Semaphore {
-    pub raw: vk::Semaphore,
+    raw: vk::Semaphore,
     gpu: Arc<Gpu>,
 }
 
@@ -105,6 +102,12 @@ impl Semaphore {
             raw,
             gpu: gpu.clone(),
         })
+    }
+}
+
+impl Semaphore {
+    pub(super) fn raw(&self) -> vk::Semaphore {
+        self.raw
     }
 }
 
@@ -262,14 +265,14 @@ impl Swapchain {
             .old_swapchain(old.map_or(vk::SwapchainKHR::null(), |o| o.raw));
         let loader = khr::swapchain::Device::new(&gpu.instance.raw, &gpu.device);
         // SAFETY: the surface was checked to be presentable from the Gpu's queue family
-        // (Gpu::with_surface); the old swapchain, if any, is idle.
+        // (Gpu::for_window); the old swapchain, if any, is idle.
         let raw = unsafe { loader.create_swapchain(&info, None) }
             .map_err(|r| VkError::call("vkCreateSwapchainKHR", r))?;
         let depth = match Image::new(
             gpu,
             "swapchain depth",
             extent,
-            gpu.info.depth_format,
+            gpu.info().depth_format,
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             vk::ImageAspectFlags::DEPTH,
         ) {
@@ -310,7 +313,7 @@ impl Swapchain {
             swapchain.framebuffers.push(Framebuffer::new(
                 gpu,
                 render_pass,
-                &[view, swapchain.depth.view],
+                &[view, swapchain.depth.view()],
                 extent,
             )?);
             swapchain.render_finished.push(Semaphore::new(gpu)?);
@@ -321,12 +324,12 @@ impl Swapchain {
 
     /// Asks for the next image; `signal` is signalled when it may be drawn into. Never blocks
     /// for long with FIFO and `image_count` > frames in flight.
-    pub fn acquire(&self, signal: vk::Semaphore) -> Result<Acquired, VkError> {
+    pub fn acquire(&self, signal: &Semaphore) -> Result<Acquired, VkError> {
         // SAFETY: `signal` is unsignalled with no pending operation: the caller waited for
         // the fence of the submission that last waited on it.
         match unsafe {
             self.loader
-                .acquire_next_image(self.raw, u64::MAX, signal, vk::Fence::null())
+                .acquire_next_image(self.raw, u64::MAX, signal.raw, vk::Fence::null())
         } {
             Ok((index, suboptimal)) => Ok(Acquired::Image { index, suboptimal }),
             Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(Acquired::OutOfDate),
@@ -338,7 +341,7 @@ impl Swapchain {
     /// signalled. Returns true when the swapchain should be recreated (out of date or
     /// suboptimal).
     pub fn present(&self, index: u32) -> Result<bool, VkError> {
-        let wait = [self.render_finished(index)];
+        let wait = [self.render_finished(index).raw];
         let swapchains = [self.raw];
         let indices = [index];
         let info = vk::PresentInfoKHR::default()
@@ -354,8 +357,8 @@ impl Swapchain {
     }
 
     /// The semaphore the frame drawing image `index` signals and its presentation waits on.
-    pub fn render_finished(&self, index: u32) -> vk::Semaphore {
-        self.render_finished[index as usize].raw
+    pub fn render_finished(&self, index: u32) -> &Semaphore {
+        &self.render_finished[index as usize]
     }
 
     pub fn framebuffer(&self, index: u32) -> &Framebuffer {
@@ -375,8 +378,7 @@ impl Swapchain {
     /// layout transition; the second (back to PRESENT_SRC) is ordered after the copy's read,
     /// and the present semaphore signalled at the end of the submission covers it; a buffer
     /// barrier makes the copy visible to the host after the frame's fence.
-    pub fn record_copy(&self, cmd: vk::CommandBuffer, index: u32, buffer: &Buffer) {
-        let device = &self.gpu.device;
+    pub fn record_copy(&self, rec: &mut Recorder, index: u32, buffer: &Buffer) {
         let image = self.images[index as usize];
         let barrier = |from, to| {
             vk::ImageMemoryBarrier::default()
@@ -401,8 +403,8 @@ impl Swapchain {
         // SAFETY: recording outside a render pass into a command buffer in the recording
         // state; the image is the one the pass just drew, in PRESENT_SRC_KHR.
         unsafe {
-            device.cmd_pipeline_barrier(
-                cmd,
+            rec.gpu.device.cmd_pipeline_barrier(
+                rec.cmd,
                 vk::PipelineStageFlags::TRANSFER,
                 vk::PipelineStageFlags::TRANSFER,
                 vk::DependencyFlags::empty(),
@@ -411,11 +413,11 @@ impl Swapchain {
                 &[to_transfer],
             );
         }
-        record_copy_to_host(device, cmd, image, self.extent, buffer.raw);
+        record_copy_to_host(rec, image, self.extent, buffer);
         // SAFETY: as above; the copy's read happens-before this transition (TRANSFER stage).
         unsafe {
-            device.cmd_pipeline_barrier(
-                cmd,
+            rec.gpu.device.cmd_pipeline_barrier(
+                rec.cmd,
                 vk::PipelineStageFlags::TRANSFER,
                 vk::PipelineStageFlags::BOTTOM_OF_PIPE,
                 vk::DependencyFlags::empty(),
@@ -444,6 +446,6 @@ impl Drop for Swapchain {
 
 fn window_surface(gpu: &Gpu) -> Result<&Surface, VkError> {
     gpu.surface.as_ref().ok_or_else(|| {
-        VkError::Internal("a swapchain needs a Gpu made with Gpu::with_surface".to_string())
+        VkError::Internal("a swapchain needs a Gpu made with Gpu::for_window".to_string())
     })
 }

@@ -1,13 +1,15 @@
-//! The offscreen target: a colour and a depth attachment, the render pass and framebuffer that
-//! draw into them, and the host-visible buffer the colour image is copied to.
+//! Offscreen targets: a colour and a depth attachment with their framebuffer, and the way the
+//! host reads the colour back: a copy into a host-visible buffer, or, where memory is unified
+//! (lavapipe, integrated GPUs), straight from a host-visible LINEAR colour image.
 
 use std::sync::Arc;
 
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 
-use super::memory::{Buffer, Image, subresource_range};
-use super::pipeline::{ColorUse, Framebuffer, RenderPass};
+use super::commands::Recorder;
+use super::memory::{Buffer, Image};
+use super::render_pass::{ColorUse, Framebuffer, RenderPass};
 use super::{Gpu, VkError};
 
 /// The colour formats an offscreen target can have.
@@ -34,95 +36,237 @@ impl ColorFormat {
     }
 }
 
-// Field order is drop order: framebuffer before the views it uses and the render pass.
+/// How the host gets a target's colour.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ReadPath {
+    /// The colour image (optimal tiling, device-local) is copied into a host-visible buffer
+    /// after the render pass: any device.
+    Copy,
+    /// The colour image is LINEAR in host-visible memory and read in place (layout GENERAL):
+    /// no copy, where `OffscreenTarget::host_read_supported`.
+    HostRead,
+}
+
+impl ReadPath {
+    /// How the colour attachment leaves the frame's last render pass.
+    pub fn color_use(self) -> ColorUse {
+        match self {
+            ReadPath::Copy => ColorUse::Readback,
+            ReadPath::HostRead => ColorUse::HostRead,
+        }
+    }
+}
+
+/// The rows of a frame's colour, as the host sees them after the frame's fence: `height`
+/// rows of `row_bytes` bytes (tightly packed texels), `row_pitch` bytes apart, row 0 at the
+/// top.
+pub struct Texels<'a> {
+    data: &'a [u8],
+    row_pitch: usize,
+    row_bytes: usize,
+    height: usize,
+}
+
+impl<'a> Texels<'a> {
+    pub fn row(&self, y: usize) -> &'a [u8] {
+        &self.data[y * self.row_pitch..y * self.row_pitch + self.row_bytes]
+    }
+
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// Every texel, tightly packed, where the rows are (the copy path); None otherwise.
+    pub fn packed(&self) -> Option<&'a [u8]> {
+        (self.row_pitch == self.row_bytes).then(|| &self.data[..self.row_bytes * self.height])
+    }
+}
+
+enum Reader {
+    Buffer(Buffer),
+    /// Where the texels of the LINEAR colour image lie in its memory.
+    Linear(vk::SubresourceLayout),
+}
+
+// Field order is drop order: the framebuffer before the images its views belong to.
 pub struct OffscreenTarget {
-    pub framebuffer: Framebuffer,
-    pub render_pass: RenderPass,
-    pub color: Image,
-    pub depth: Image,
-    pub readback: Buffer,
-    pub format: ColorFormat,
-    pub extent: vk::Extent2D,
+    framebuffer: Framebuffer,
+    color: Image,
+    _depth: Image,
+    reader: Reader,
+    format: ColorFormat,
+    extent: vk::Extent2D,
 }
 
 impl OffscreenTarget {
+    /// Whether the device can render R8G8B8A8_UNORM into a LINEAR image and has memory that
+    /// is device-local and host-visible at once (so rendering into it is no slower than into
+    /// an optimal image).
+    pub fn host_read_supported(gpu: &Gpu) -> bool {
+        // SAFETY: queries on a live physical device.
+        let (format, memory) = unsafe {
+            (
+                gpu.instance
+                    .raw
+                    .get_physical_device_format_properties(gpu.physical, ColorFormat::Unorm8.vk()),
+                gpu.instance
+                    .raw
+                    .get_physical_device_memory_properties(gpu.physical),
+            )
+        };
+        let unified = vk::MemoryPropertyFlags::DEVICE_LOCAL
+            | vk::MemoryPropertyFlags::HOST_VISIBLE
+            | vk::MemoryPropertyFlags::HOST_COHERENT;
+        format
+            .linear_tiling_features
+            .contains(vk::FormatFeatureFlags::COLOR_ATTACHMENT)
+            && memory.memory_types[..memory.memory_type_count as usize]
+                .iter()
+                .any(|t| t.property_flags.contains(unified))
+    }
+
+    /// A target of `width` x `height` in `format` for frames of `render_pass` (whose colour
+    /// use must be `read.color_use()`), read back through `read` (`HostRead` only for
+    /// `Unorm8` and where supported).
     pub fn new(
         gpu: &Arc<Gpu>,
+        render_pass: &RenderPass,
         width: u32,
         height: u32,
         format: ColorFormat,
+        read: ReadPath,
     ) -> Result<OffscreenTarget, VkError> {
-        let max = gpu.info.limits.max_image_dimension2_d;
+        let max = gpu.info().limits.max_image_dimension2_d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(VkError::ImageSize { width, height, max });
         }
         let extent = vk::Extent2D { width, height };
-        let color = Image::new(
-            gpu,
-            "colour target",
-            extent,
-            format.vk(),
-            vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
-            vk::ImageAspectFlags::COLOR,
-        )?;
+        let color = match read {
+            ReadPath::Copy => Image::new(
+                gpu,
+                "colour target",
+                extent,
+                format.vk(),
+                vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
+                vk::ImageAspectFlags::COLOR,
+            )?,
+            ReadPath::HostRead => {
+                if format != ColorFormat::Unorm8 || !Self::host_read_supported(gpu) {
+                    return Err(VkError::Internal(
+                        "a host-read target on a device or format without it".to_string(),
+                    ));
+                }
+                Image::new_host_linear(
+                    gpu,
+                    "colour target (host-read)",
+                    extent,
+                    format.vk(),
+                    vk::ImageUsageFlags::COLOR_ATTACHMENT,
+                )?
+            }
+        };
         let depth = Image::new(
             gpu,
             "depth target",
             extent,
-            gpu.info.depth_format,
+            gpu.info().depth_format,
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             vk::ImageAspectFlags::DEPTH,
         )?;
-        let render_pass =
-            RenderPass::new(gpu, format.vk(), gpu.info.depth_format, ColorUse::Readback)?;
-        let framebuffer = Framebuffer::new(gpu, &render_pass, &[color.view, depth.view], extent)?;
-        let readback = Buffer::new(
-            gpu,
-            "readback",
-            width as u64 * height as u64 * format.bytes_per_pixel(),
-            vk::BufferUsageFlags::TRANSFER_DST,
-            MemoryLocation::GpuToCpu,
-        )?;
+        let reader = match read {
+            ReadPath::Copy => Reader::Buffer(Buffer::new(
+                gpu,
+                "readback",
+                width as u64 * height as u64 * format.bytes_per_pixel(),
+                vk::BufferUsageFlags::TRANSFER_DST,
+                MemoryLocation::GpuToCpu,
+            )?),
+            ReadPath::HostRead => {
+                let layout = color.subresource_layout();
+                let row = width as u64 * format.bytes_per_pixel();
+                if color.mapped().is_none()
+                    || layout.row_pitch < row
+                    || (layout.offset + layout.row_pitch * (height as u64 - 1) + row)
+                        > color.mapped().map_or(0, |m| m.len() as u64)
+                {
+                    return Err(VkError::Internal(
+                        "the host-read colour image is not mapped as expected".to_string(),
+                    ));
+                }
+                Reader::Linear(layout)
+            }
+        };
+        let framebuffer =
+            Framebuffer::new(gpu, render_pass, &[color.view(), depth.view()], extent)?;
         Ok(OffscreenTarget {
             framebuffer,
-            render_pass,
             color,
-            depth,
-            readback,
+            _depth: depth,
+            reader,
             format,
             extent,
         })
     }
 
-    /// Records, after the render pass: copy the colour image (already in
-    /// TRANSFER_SRC_OPTIMAL, made visible to transfers by the pass's outgoing dependency) into
-    /// the readback buffer, then make the copy's writes visible to the host.
-    pub fn record_readback(&self, device: &ash::Device, cmd: vk::CommandBuffer) {
-        record_copy_to_host(device, cmd, self.color.raw, self.extent, self.readback.raw);
+    pub fn framebuffer(&self) -> &Framebuffer {
+        &self.framebuffer
     }
 
-    /// The pixels of the last frame, row 0 at the top, as tightly packed texels of the
-    /// target's format. Call only after the frame's fence has been waited on.
-    pub fn pixels(&self) -> Result<&[u8], VkError> {
-        self.readback
-            .mapped()
-            .ok_or_else(|| VkError::Internal("readback buffer is not host-visible".to_string()))
+    pub fn format(&self) -> ColorFormat {
+        self.format
     }
 
-    pub fn subresource_range() -> vk::ImageSubresourceRange {
-        subresource_range(vk::ImageAspectFlags::COLOR)
+    pub fn extent(&self) -> vk::Extent2D {
+        self.extent
+    }
+
+    /// Records, after the frame's last render pass: on the copy path, copy the colour image
+    /// (already in TRANSFER_SRC_OPTIMAL, made visible to transfers by the pass's outgoing
+    /// dependency) into the readback buffer and make the copy visible to the host; on the
+    /// host-read path nothing (the pass's outgoing dependency made the writes visible to host
+    /// reads).
+    pub fn record_readback(&self, rec: &mut Recorder) {
+        if let Reader::Buffer(buffer) = &self.reader {
+            record_copy_to_host(rec, self.color.raw(), self.extent, buffer);
+        }
+    }
+
+    /// The last frame's texels. Call only after the frame's fence has been waited on.
+    pub fn texels(&self) -> Result<Texels<'_>, VkError> {
+        let row_bytes = self.extent.width as usize * self.format.bytes_per_pixel() as usize;
+        let height = self.extent.height as usize;
+        match &self.reader {
+            Reader::Buffer(buffer) => Ok(Texels {
+                data: buffer.mapped().ok_or_else(|| {
+                    VkError::Internal("readback buffer is not host-visible".to_string())
+                })?,
+                row_pitch: row_bytes,
+                row_bytes,
+                height,
+            }),
+            Reader::Linear(layout) => {
+                let memory = self.color.mapped().ok_or_else(|| {
+                    VkError::Internal("host-read image is not mapped".to_string())
+                })?;
+                Ok(Texels {
+                    data: &memory[layout.offset as usize..],
+                    row_pitch: layout.row_pitch as usize,
+                    row_bytes,
+                    height,
+                })
+            }
+        }
     }
 }
 
 /// Records: copy the whole of `image` (one colour layer of `extent`, in TRANSFER_SRC_OPTIMAL
 /// and made visible to transfers by the caller) into `buffer`, tightly packed, row 0 at the
 /// top; then make the copy's writes visible to host reads after the submission's fence.
-pub(crate) fn record_copy_to_host(
-    device: &ash::Device,
-    cmd: vk::CommandBuffer,
+pub(super) fn record_copy_to_host(
+    rec: &mut Recorder,
     image: vk::Image,
     extent: vk::Extent2D,
-    buffer: vk::Buffer,
+    buffer: &Buffer,
 ) {
     let region = vk::BufferImageCopy {
         buffer_offset: 0,
@@ -146,21 +290,22 @@ pub(crate) fn record_copy_to_host(
         .dst_access_mask(vk::AccessFlags::HOST_READ)
         .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
         .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .buffer(buffer)
+        .buffer(buffer.raw())
         .offset(0)
         .size(vk::WHOLE_SIZE);
-    // SAFETY: recording into a command buffer in the recording state; the caller guarantees
-    // the image's layout and that the buffer holds the whole image.
+    // SAFETY: recording outside a render pass; the caller guarantees the image's layout and
+    // that the buffer holds the whole image; both outlive the submission.
     unsafe {
+        let device = &rec.gpu.device;
         device.cmd_copy_image_to_buffer(
-            cmd,
+            rec.cmd,
             image,
             vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-            buffer,
+            buffer.raw(),
             &[region],
         );
         device.cmd_pipeline_barrier(
-            cmd,
+            rec.cmd,
             vk::PipelineStageFlags::TRANSFER,
             vk::PipelineStageFlags::HOST,
             vk::DependencyFlags::empty(),
@@ -168,99 +313,5 @@ pub(crate) fn record_copy_to_host(
             &[to_host],
             &[],
         );
-    }
-}
-
-/// An offscreen target whose colour image the host reads directly: a LINEAR image in
-/// host-visible memory, left in layout GENERAL by the render pass, whose outgoing
-/// dependency makes the colour writes visible to host reads; no copy to a buffer. Only
-/// where that memory is also device-local (unified memory: lavapipe, integrated GPUs), so
-/// that rendering into it is no slower than into an optimal image.
-// Field order is drop order: framebuffer before the views it uses and the render pass.
-pub struct HostReadTarget {
-    pub framebuffer: Framebuffer,
-    pub render_pass: RenderPass,
-    pub color: Image,
-    pub depth: Image,
-    pub extent: vk::Extent2D,
-    layout: vk::SubresourceLayout,
-}
-
-impl HostReadTarget {
-    /// Whether the device can render R8G8B8A8_UNORM into a LINEAR image and has memory that
-    /// is device-local and host-visible at once.
-    pub fn supported(gpu: &Gpu) -> bool {
-        // SAFETY: queries on a live physical device.
-        let (format, memory) = unsafe {
-            (
-                gpu.instance
-                    .raw
-                    .get_physical_device_format_properties(gpu.physical, ColorFormat::Unorm8.vk()),
-                gpu.instance
-                    .raw
-                    .get_physical_device_memory_properties(gpu.physical),
-            )
-        };
-        let unified = vk::MemoryPropertyFlags::DEVICE_LOCAL
-            | vk::MemoryPropertyFlags::HOST_VISIBLE
-            | vk::MemoryPropertyFlags::HOST_COHERENT;
-        format
-            .linear_tiling_features
-            .contains(vk::FormatFeatureFlags::COLOR_ATTACHMENT)
-            && memory.memory_types[..memory.memory_type_count as usize]
-                .iter()
-                .any(|t| t.property_flags.contains(unified))
-    }
-
-    pub fn new(gpu: &Arc<Gpu>, width: u32, height: u32) -> Result<HostReadTarget, VkError> {
-        let max = gpu.info.limits.max_image_dimension2_d;
-        if width == 0 || height == 0 || width > max || height > max {
-            return Err(VkError::ImageSize { width, height, max });
-        }
-        let extent = vk::Extent2D { width, height };
-        let format = ColorFormat::Unorm8.vk();
-        let color = Image::new_host_linear(
-            gpu,
-            "colour target (host-read)",
-            extent,
-            format,
-            vk::ImageUsageFlags::COLOR_ATTACHMENT,
-        )?;
-        let layout = color.subresource_layout();
-        if color.mapped().is_none()
-            || layout.row_pitch < width as u64 * 4
-            || (layout.offset + layout.row_pitch * (height as u64 - 1) + width as u64 * 4)
-                > color.mapped().map_or(0, |m| m.len() as u64)
-        {
-            return Err(VkError::Internal(
-                "the host-read colour image is not mapped as expected".to_string(),
-            ));
-        }
-        let depth = Image::new(
-            gpu,
-            "depth target",
-            extent,
-            gpu.info.depth_format,
-            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-            vk::ImageAspectFlags::DEPTH,
-        )?;
-        let render_pass = RenderPass::new(gpu, format, gpu.info.depth_format, ColorUse::HostRead)?;
-        let framebuffer = Framebuffer::new(gpu, &render_pass, &[color.view, depth.view], extent)?;
-        Ok(HostReadTarget {
-            framebuffer,
-            render_pass,
-            color,
-            depth,
-            extent,
-            layout,
-        })
-    }
-
-    /// Row `y` of the last frame (RGBA8, row 0 at the top). Call only after the frame's
-    /// fence has been waited on.
-    pub fn row(&self, y: u32) -> &[u8] {
-        let memory = self.color.mapped().expect("checked in new");
-        let start = (self.layout.offset + self.layout.row_pitch * y as u64) as usize;
-        &memory[start..start + self.extent.width as usize * 4]
     }
 }

@@ -43,31 +43,18 @@ impl TimestampQueries {
         Ok(Some(TimestampQueries {
             pool,
             count,
-            period_ns: f64::from(gpu.info.limits.timestamp_period),
+            period_ns: f64::from(gpu.info().limits.timestamp_period),
             valid_bits,
             gpu: gpu.clone(),
         }))
     }
 
-    /// Records the reset of every query (outside a render pass, before the writes).
-    pub fn record_reset(&self, cmd: vk::CommandBuffer) {
-        // SAFETY: recording into a command buffer in the recording state.
-        unsafe {
-            self.gpu
-                .device
-                .cmd_reset_query_pool(cmd, self.pool, 0, self.count)
-        };
+    pub(super) fn raw(&self) -> vk::QueryPool {
+        self.pool
     }
 
-    /// Records timestamp `index`, written once every earlier command has reached `stage`.
-    pub fn record_write(&self, cmd: vk::CommandBuffer, stage: vk::PipelineStageFlags, index: u32) {
-        debug_assert!(index < self.count);
-        // SAFETY: as above; the query was reset earlier in the same command buffer.
-        unsafe {
-            self.gpu
-                .device
-                .cmd_write_timestamp(cmd, stage, self.pool, index)
-        };
+    pub fn count(&self) -> u32 {
+        self.count
     }
 
     /// Seconds between timestamps `from` and `to` of the last submission, which the caller

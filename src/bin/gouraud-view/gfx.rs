@@ -1,31 +1,23 @@
-//! The viewer's Vulkan side: the device made for the window, the render pass, the frames in
-//! flight, the swapchain and the scene on the GPU, and drawing one frame.
-//!
-//! Synchronisation per frame is described in `gouraud::vk::swapchain` (module docs); in short:
-//! wait on the frame slot's fence, rewrite that slot's uniform copy, acquire (signals the
-//! slot's `image_available`), submit waiting on it at COLOR_ATTACHMENT_OUTPUT and signalling
-//! the image's `render_finished`, present waiting on that.
+//! The viewer's Vulkan side: the device made for the window, the scene on the GPU, and the
+//! frame ring (`gouraud::render::FrameRing`, two frames in flight) drawing into the window's
+//! swapchain (`SwapchainSink`). Synchronisation is the ring's and the sink's (their module
+//! docs); this file adds none of its own.
 
 use std::sync::Arc;
 
 use anyhow::Context as _;
-use ash::{khr, vk};
-use gouraud::render::pixels::{TexelOrder, texels_to_image};
-use gouraud::render::{FramePasses, PassSplit, PreparedScene, RgbImage, SceneGpu};
-use gouraud::vk::{
-    Acquired, Buffer, ColorUse, CommandContext, FRAMES_IN_FLIGHT, Gpu, GpuOptions, Instance,
-    RenderPass, Semaphore, Swapchain, ValidationLog, VkError,
+use ash::vk::Extent2D;
+use gouraud::render::{
+    FrameJob, FramePasses, FrameRing, FrameSink, PassSplit, PreparedScene, RgbImage, SceneGpu,
+    SwapchainSink,
 };
-use gpu_allocator::MemoryLocation;
+use gouraud::vk::{Gpu, GpuOptions, ValidationLog, VkError};
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use winit::window::Window;
 
-/// What one frame slot owns: its command buffer with its fence, and the semaphore the
-/// acquire of its image signals.
-struct FrameSlot {
-    commands: CommandContext,
-    image_available: Semaphore,
-}
+/// Frames recorded ahead of the presentation engine: the CPU records frame n+1 while the
+/// device draws frame n.
+pub const FRAMES_IN_FLIGHT: usize = 2;
 
 /// What `draw` did.
 pub enum Drawn {
@@ -36,41 +28,20 @@ pub enum Drawn {
     Skipped,
 }
 
-// Field order is drop order, after `Drop::drop` has waited for the device: the scene's
-// pipeline and buffers, the swapchain (framebuffers of the render pass), the frame slots, the
-// render passes, and last the Gpu (device, surface, instance).
+// Field order is drop order: the ring (each slot waiting for its frame, then the swapchain)
+// before the scene and passes its frames used, and last the Gpu (device, surface, instance).
 pub struct Gfx {
+    ring: FrameRing<SwapchainSink>,
     scene: SceneGpu,
-    /// A frame in `render_pass`, or cut into parts on a CPU device (`PassSplit::Auto`).
+    /// A frame in one render pass, or cut into parts on a CPU device (`PassSplit::Auto`).
     passes: FramePasses,
-    swapchain: Option<Swapchain>,
-    frames: Vec<FrameSlot>,
-    render_pass: RenderPass,
-    format: vk::Format,
-    /// The slot the next frame uses.
-    next_slot: usize,
-    /// The swapchain must be recreated before the next frame (resize, out of date,
-    /// suboptimal).
-    stale: bool,
-    window_size: vk::Extent2D,
     gpu: Arc<Gpu>,
 }
 
-impl Drop for Gfx {
-    fn drop(&mut self) {
-        // Nothing may be destroyed while a frame or a presentation still uses it.
-        self.gpu.wait_idle();
-    }
-}
-
-fn static_cstr(p: &'static *const std::ffi::c_char) -> &'static std::ffi::CStr {
-    // SAFETY: ash-window returns pointers to its static, NUL-terminated extension names.
-    unsafe { std::ffi::CStr::from_ptr(*p) }
-}
-
 impl Gfx {
-    /// Makes the device for `window` (a queue that can present to it), the render pass and
-    /// the frame slots, and uploads `prepared`.
+    /// Makes the device for `window` (a queue that can present to it), the swapchain sink
+    /// and the frame ring, and uploads `prepared`. The window outlives the Gfx (the viewer
+    /// drops the Gfx first).
     pub fn new(
         window: &Window,
         prepared: &PreparedScene,
@@ -84,60 +55,22 @@ impl Gfx {
             .window_handle()
             .context("the window has no window handle")?
             .as_raw();
-        let extensions: Vec<&'static std::ffi::CStr> =
-            ash_window::enumerate_required_extensions(display)
-                .map_err(|result| VkError::Call {
-                    what: "ash_window::enumerate_required_extensions",
-                    result,
-                })?
-                .iter()
-                .map(static_cstr)
-                .collect();
-        let instance = Instance::new(options.validate, &extensions)?;
-        // SAFETY: the window outlives the surface: the viewer drops Gfx (and with it the last
-        // Arc<Gpu>, which owns the surface) before the window.
-        let surface = unsafe {
-            ash_window::create_surface(instance.entry(), instance.raw(), display, handle, None)
-        }
-        .map_err(|result| VkError::Call {
-            what: "vkCreate*SurfaceKHR",
-            result,
-        })?;
-        let mut options = options.clone();
-        options.device_extensions.push(khr::swapchain::NAME);
-        let gpu = Gpu::with_surface(instance, surface, &options)?;
-
-        let format = Swapchain::choose_format(&gpu)?;
-        let render_pass = RenderPass::new(&gpu, format, gpu.info.depth_format, ColorUse::Present)?;
-        let mut frames = Vec::with_capacity(FRAMES_IN_FLIGHT);
-        for _ in 0..FRAMES_IN_FLIGHT {
-            frames.push(FrameSlot {
-                commands: CommandContext::new(&gpu)?,
-                image_available: Semaphore::new(&gpu)?,
-            });
-        }
-        let scene = SceneGpu::new(
-            &gpu,
-            prepared,
-            &render_pass,
-            &mut frames[0].commands,
-            FRAMES_IN_FLIGHT,
-        )?;
-        let passes = scene_passes(&gpu, prepared, format)?;
+        let gpu = Gpu::for_window(display, handle, options)?;
         let size = window.inner_size();
-        Ok(Gfx {
-            scene,
-            passes,
-            swapchain: None,
-            frames,
-            render_pass,
-            format,
-            next_slot: 0,
-            stale: true,
-            window_size: vk::Extent2D {
+        let sink = SwapchainSink::new(
+            &gpu,
+            Extent2D {
                 width: size.width,
                 height: size.height,
             },
+        )?;
+        let ring = FrameRing::new(&gpu, sink, FRAMES_IN_FLIGHT, false)?;
+        let scene = SceneGpu::new(&gpu, prepared, ring.sink().render_pass())?;
+        let passes = scene_passes(&ring, prepared)?;
+        Ok(Gfx {
+            ring,
+            scene,
+            passes,
             gpu,
         })
     }
@@ -147,65 +80,32 @@ impl Gfx {
     }
 
     /// Replaces the scene on the GPU (a new plan: mode, normals, terms, materials, or a
-    /// reloaded file). Waits for the device first: the old pipeline and buffers may be in use
-    /// by both frames in flight.
+    /// reloaded file). The old scene and passes are retired into the ring, which frees them
+    /// once the frames in flight that use them have finished.
     pub fn rebuild_scene(&mut self, prepared: &PreparedScene) -> Result<(), VkError> {
-        self.gpu.wait_idle();
-        let scene = SceneGpu::new(
-            &self.gpu,
-            prepared,
-            &self.render_pass,
-            &mut self.frames[0].commands,
-            FRAMES_IN_FLIGHT,
-        )?;
-        self.scene = scene;
-        self.passes = scene_passes(&self.gpu, prepared, self.format)?;
+        let scene = SceneGpu::new(&self.gpu, prepared, self.ring.sink().render_pass())?;
+        let passes = scene_passes(&self.ring, prepared)?;
+        self.ring.retire(std::mem::replace(&mut self.scene, scene));
+        self.ring
+            .retire(std::mem::replace(&mut self.passes, passes));
         Ok(())
     }
 
     /// The window's new size: the swapchain is recreated before the next frame (none while
     /// the size is zero).
     pub fn resized(&mut self, width: u32, height: u32) {
-        self.window_size = vk::Extent2D { width, height };
-        self.stale = true;
+        self.ring.sink_mut().resized(Extent2D { width, height });
     }
 
     /// Blocks until every submitted frame has finished (for the frame time of the last one).
     pub fn wait_frames(&mut self) -> Result<(), VkError> {
-        for frame in &mut self.frames {
-            frame.commands.wait()?;
-        }
-        Ok(())
+        self.ring.wait_all()
     }
 
     /// The size frames are drawn at: the swapchain's extent, which the surface decides and
     /// which may differ from the window size asked for. None while nothing can be drawn.
-    pub fn extent(&mut self) -> Result<Option<vk::Extent2D>, VkError> {
-        self.ensure_swapchain()?;
-        Ok(self.swapchain.as_ref().map(|s| s.extent))
-    }
-
-    fn ensure_swapchain(&mut self) -> Result<(), VkError> {
-        if !self.stale && self.swapchain.is_some() {
-            return Ok(());
-        }
-        if self.window_size.width == 0 || self.window_size.height == 0 {
-            // Minimised: keep the old swapchain (if any) unused until a real size arrives.
-            return Ok(());
-        }
-        // The old swapchain's images, framebuffers and semaphores may be in use by frames in
-        // flight and by presentation: wait, then replace it.
-        self.gpu.wait_idle();
-        let new = Swapchain::new(
-            &self.gpu,
-            &self.render_pass,
-            self.format,
-            self.window_size,
-            self.swapchain.as_ref(),
-        )?;
-        self.swapchain = new;
-        self.stale = false;
-        Ok(())
+    pub fn extent(&mut self) -> Result<Option<Extent2D>, VkError> {
+        self.ring.sink_mut().extent()
     }
 
     /// Draws and presents one frame of `prepared`, whose camera the caller has set for
@@ -222,104 +122,37 @@ impl Gfx {
             ))
             .into());
         }
-        let swapchain = self.swapchain.as_ref().expect("extent() made it");
-        if capture && !swapchain.copyable {
-            anyhow::bail!("this window surface does not allow copying its images (screenshots)");
+        if capture {
+            self.ring.sink_mut().capture_next_frame();
         }
-        let slot_index = self.next_slot;
-        let slot = &mut self.frames[slot_index];
-        // 1. The slot's previous frame is done: its command buffer, uniform copy and
-        //    semaphore are free.
-        slot.commands.wait()?;
-        // 2. Camera-dependent state into this slot's uniform copy, before acquiring: a failure
-        //    here leaves no image acquired and no semaphore signalled.
-        self.scene.update_uniforms(slot_index, prepared)?;
-        // 3. Acquire: the semaphore is signalled when the image may be written.
-        let (index, suboptimal) = match swapchain.acquire(slot.image_available.raw)? {
-            Acquired::Image { index, suboptimal } => (index, suboptimal),
-            Acquired::OutOfDate => {
-                self.stale = true;
-                return Ok(Drawn::Skipped);
-            }
+        let Some(slot) = self.ring.submit(FrameJob {
+            scene: &self.scene,
+            prepared,
+            passes: &self.passes,
+            runs: self.scene.whole_draws(),
+        })?
+        else {
+            return Ok(Drawn::Skipped);
         };
-        let readback = if capture {
-            Some(Buffer::new(
-                &self.gpu,
-                "screenshot",
-                swapchain.copy_size(),
-                vk::BufferUsageFlags::TRANSFER_DST,
-                MemoryLocation::GpuToCpu,
-            )?)
-        } else {
-            None
-        };
-        // 4. Record: the render pass (its incoming dependency waits, at
-        //    COLOR_ATTACHMENT_OUTPUT, for the acquire semaphore below), then the copy.
-        let cmd = slot.commands.begin()?;
-        let b = prepared.background;
-        self.passes.record(
-            &self.gpu.device,
-            cmd,
-            &self.render_pass,
-            swapchain.framebuffer(index),
-            [b.x as f32, b.y as f32, b.z as f32, 1.0],
-            &self.scene,
-            slot_index,
-            self.scene.whole_draws(),
-        );
-        if let Some(buffer) = &readback {
-            swapchain.record_copy(cmd, index, buffer);
-        }
-        // 5. Submit: wait for the image at the stage that first writes it; signal the image's
-        //    present semaphore and the slot's fence.
-        slot.commands.submit(
-            &[(
-                slot.image_available.raw,
-                vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT,
-            )],
-            &[swapchain.render_finished(index)],
-        )?;
-        // 6. Present, waiting on the present semaphore.
-        let recreate = swapchain.present(index)?;
-        self.stale |= recreate || suboptimal;
-        self.next_slot = (slot_index + 1) % FRAMES_IN_FLIGHT;
-
-        let Some(buffer) = readback else {
+        if !capture {
             return Ok(Drawn::Presented(None));
-        };
-        // The copy is read once its frame is done (the fence; the buffer barrier made the
-        // copy visible to the host).
-        self.frames[slot_index].commands.wait()?;
-        let texels = buffer
-            .mapped()
-            .ok_or_else(|| VkError::Internal("screenshot buffer is not host-visible".into()))?;
-        Ok(Drawn::Presented(Some(to_rgb(texels, extent, self.format))))
+        }
+        let format = self.ring.sink().format();
+        let image = self.ring.finish(slot)?.take_capture(format)?;
+        Ok(Drawn::Presented(image))
     }
 }
 
-/// Begins the render pass on image `index` (clear to the background, depth to the far
-/// plane) with the viewport and scissor on the whole image.
-/// The render passes for `prepared`'s frames in swapchain images of `format`.
+/// The render passes for `prepared`'s frames in the ring's swapchain images.
 fn scene_passes(
-    gpu: &Arc<Gpu>,
+    ring: &FrameRing<SwapchainSink>,
     prepared: &PreparedScene,
-    format: vk::Format,
 ) -> Result<FramePasses, VkError> {
     FramePasses::new(
-        gpu,
+        ring.gpu(),
         PassSplit::Auto,
         prepared.triangle_count(),
-        format,
-        ColorUse::Present,
+        ring.sink().format(),
+        ring.sink().color_use(),
     )
-}
-
-/// Swapchain texels (4 bytes, `format`'s channel order) to RGB8.
-fn to_rgb(texels: &[u8], extent: vk::Extent2D, format: vk::Format) -> RgbImage {
-    let order = if format == vk::Format::B8G8R8A8_UNORM {
-        TexelOrder::Bgra
-    } else {
-        TexelOrder::Rgba
-    };
-    texels_to_image(texels, order, extent.width, extent.height)
 }

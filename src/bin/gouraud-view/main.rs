@@ -21,7 +21,7 @@ use anyhow::Context as _;
 use clap::{CommandFactory, FromArgMatches, Parser};
 use gouraud::render::{self, PreparedScene, RgbImage};
 use gouraud::scene::Camera;
-use gouraud::vk::{GpuOptions, ValidationLog};
+use gouraud::vk::{GpuOptions, ValidationListener, ValidationLog};
 use winit::application::ApplicationHandler;
 use winit::dpi::{PhysicalPosition, PhysicalSize};
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
@@ -176,7 +176,8 @@ fn run(mut args: Args) -> Result<(), Failure> {
         device: args.device.clone(),
         no_provoking_vertex_ext: std::env::var("GOURAUD_NO_PROVOKING_VERTEX")
             .is_ok_and(|v| v == "1"),
-        ..Default::default()
+        force_staging: std::env::var("GOURAUD_FORCE_STAGING").is_ok_and(|v| v == "1"),
+        validation_listener: ValidationListener::stderr(),
     };
     let source = Source::from_arg(args.scene.clone());
     let (scene, prepared) = source.load()?;

@@ -92,7 +92,7 @@ pub fn run(
     let gpu = Gpu::new(options)?;
     let log = gpu.validation_log().clone();
     trace_memory("device");
-    let device = gpu.info.name.clone();
+    let device = gpu.info().name.clone();
     let mut lit = batch(&gpu, &mut prepared)?;
     let setup_s = t.elapsed().as_secs_f64();
     trace_memory("uploaded");

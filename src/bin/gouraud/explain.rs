@@ -6,7 +6,8 @@ use gouraud::scene::Scene;
 pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
     let plan = &prepared.plan;
     let gpu = renderer.gpu();
-    let gpu_scene = &renderer.scene;
+    let gpu_scene = renderer.scene();
+    let sizes = gpu_scene.sizes();
     let mut out = String::new();
     let mut line = |s: String| {
         out.push_str(&s);
@@ -15,8 +16,8 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
     line(format!("scene: {}", scene.display_name()));
     line(format!(
         "device: {} ({})",
-        gpu.info.name,
-        gpu.info.kind_name()
+        gpu.info().name,
+        gpu.info().kind_name()
     ));
     line(format!(
         "terms requested: [{}]; evaluated: [{}]",
@@ -51,7 +52,7 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
     if plan.emission {
         line("emission: added with the per-material constant".to_string());
     }
-    if let Some(method) = gpu_scene.flat_method {
+    if let Some(method) = gpu_scene.flat_method() {
         line(format!(
             "flat shading: {}",
             match method {
@@ -72,24 +73,25 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
     line(format!(
         "geometry: {} objects, {} draws, {} triangles",
         prepared.objects.len(),
-        gpu_scene.draws.len(),
+        gpu_scene.draws().len(),
         prepared.triangle_count()
     ));
     line(format!(
         "buffers: positions {} B, normals {}, indices {} B, frame block {} B, object blocks {} B",
-        gpu_scene.positions.size,
-        gpu_scene
+        sizes.positions,
+        sizes
             .normals
-            .as_ref()
-            .map(|b| format!("{} B", b.size))
+            .map(|b| format!("{b} B"))
             .unwrap_or_else(|| "not allocated".to_string()),
-        gpu_scene.indices.size,
-        gpu_scene.uniforms[0].frame.size,
-        gpu_scene.uniforms[0].objects.size
+        sizes.indices,
+        sizes.frame_block,
+        sizes.object_blocks
     ));
     line(format!(
         "target: {}x{} R8G8B8A8_UNORM + {:?} depth",
-        prepared.width, prepared.height, gpu.info.depth_format
+        prepared.width,
+        prepared.height,
+        gpu.info().depth_format
     ));
     if plan.left_out.is_empty() {
         line("left out: nothing".to_string());

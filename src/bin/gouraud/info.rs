@@ -3,12 +3,12 @@
 use gouraud::vk::{GpuOptions, Instance, VkError, enumerate_devices};
 
 pub fn print(options: &GpuOptions) -> Result<(), VkError> {
-    let instance = Instance::new(options.validate, &[])?;
+    let instance = Instance::new(options.validate, &[], options.validation_listener.clone())?;
     let devices = enumerate_devices(&instance)?;
     if devices.is_empty() {
         println!("no Vulkan devices (install mesa-vulkan-drivers for lavapipe, the CPU driver)");
     }
-    for (i, (_, d)) in devices.iter().enumerate() {
+    for (i, d) in devices.iter().enumerate() {
         println!("device {i}: {} ({})", d.name, d.kind_name());
         println!(
             "  Vulkan {}; driver {} {} (version {:#x})",

@@ -17,7 +17,7 @@ use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
 use gouraud::render::{self, Renderer};
 use gouraud::scene::{NormalSource, Scene, ShadingMode, Terms};
-use gouraud::vk::{ColorFormat, Gpu, GpuOptions};
+use gouraud::vk::{ColorFormat, Gpu, GpuOptions, ValidationListener};
 
 #[derive(Parser)]
 #[command(
@@ -171,7 +171,8 @@ fn gpu_options(args: &DeviceArgs) -> GpuOptions {
         device: args.device.clone(),
         no_provoking_vertex_ext: std::env::var("GOURAUD_NO_PROVOKING_VERTEX")
             .is_ok_and(|v| v == "1"),
-        ..Default::default()
+        force_staging: std::env::var("GOURAUD_FORCE_STAGING").is_ok_and(|v| v == "1"),
+        validation_listener: ValidationListener::stderr(),
     }
 }
 
@@ -310,7 +311,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             };
             let mut renderer =
                 Renderer::new(&gpu, &prepared, ColorFormat::Unorm8).with_context(drawing)?;
-            renderer.render_frame().with_context(drawing)?;
+            renderer.render_frame(&prepared).with_context(drawing)?;
             let image = renderer.read_rgb8()?;
             if explain {
                 explain::print(&scene, &prepared, &renderer);

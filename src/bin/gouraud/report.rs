@@ -172,15 +172,15 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
 
     let gpu = Gpu::new(&gpu_options(&args.device))?;
     let log = gpu.validation_log().clone();
-    let queries = TimestampQueries::new(&gpu, 2)?;
-    let subpixel_bits = gpu.info.limits.sub_pixel_precision_bits;
+    let timestamps = TimestampQueries::new(&gpu, 2)?.is_some();
+    let subpixel_bits = gpu.info().limits.sub_pixel_precision_bits;
     let setup = Setup {
         scene: scene.display_name(),
-        device: format!("{} ({})", gpu.info.name, gpu.info.driver_info),
+        device: format!("{} ({})", gpu.info().name, gpu.info().driver_info),
         width,
         height,
         frames,
-        timestamps: queries.is_some(),
+        timestamps,
         quick: args.quick,
         peak,
         subpixel_bits,
@@ -204,7 +204,7 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
             let mut s = tessellated.clone();
             s.shading.mode = mode;
             let prepared = prepare_tessellated(&s, level.min(plane_levels - 1))?;
-            let (image, times) = render_timed(&gpu, &prepared, queries.as_ref(), frames)?;
+            let (image, times) = render_timed(&gpu, &prepared, frames)?;
             let f64_reference = reference::render_f64(
                 &prepared,
                 RasterOptions {
@@ -253,7 +253,6 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
         }
     }
     progress.finish_and_clear();
-    drop(queries);
     drop(gpu);
     render::check_log(&log)?;
 
@@ -329,28 +328,22 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-/// One warm-up frame (lavapipe compiles shaders at the first draw), then `frames` timed ones.
+/// One warm-up frame (lavapipe compiles shaders at the first draw), then `frames` timed ones
+/// (wall clock, and GPU timestamps where the device has them).
 fn render_timed(
     gpu: &std::sync::Arc<Gpu>,
     prepared: &PreparedScene,
-    queries: Option<&TimestampQueries>,
     frames: u32,
 ) -> Result<(RgbImage, Times), Failure> {
-    let mut renderer = Renderer::new(gpu, prepared, ColorFormat::Unorm8)?;
-    renderer.render_frame()?;
+    let mut renderer = Renderer::with_timestamps(gpu, prepared, ColorFormat::Unorm8)?;
+    renderer.render_frame(prepared)?;
     let (mut gpu_times, mut wall_times) = (Vec::new(), Vec::new());
     for _ in 0..frames {
         let t = Instant::now();
-        match queries {
-            Some(q) => {
-                renderer.render_frame_timed(q)?;
-                wall_times.push(t.elapsed().as_secs_f64());
-                gpu_times.push(q.elapsed_s(0, 1)?);
-            }
-            None => {
-                renderer.render_frame()?;
-                wall_times.push(t.elapsed().as_secs_f64());
-            }
+        renderer.render_frame(prepared)?;
+        wall_times.push(t.elapsed().as_secs_f64());
+        if let Some(g) = renderer.gpu_time_s()? {
+            gpu_times.push(g);
         }
     }
     let image = renderer.read_rgb8()?;

@@ -16,9 +16,9 @@ use std::time::Instant;
 
 use anyhow::anyhow;
 use glam::DVec3;
-use gouraud::render::{self, BatchOptions, BatchRenderer, PassSplit, Renderer, RgbImage};
+use gouraud::render::{self, BatchOptions, BatchRenderer, PassSplit, RgbImage};
 use gouraud::scene::{Camera, Scene};
-use gouraud::vk::{ColorFormat, Gpu, GpuOptions};
+use gouraud::vk::{Gpu, GpuOptions};
 use indicatif::{ProgressBar, ProgressStyle};
 
 /// An output pattern with one printf-style frame number: `%d` or `%0Nd` (`%%` is a literal
@@ -256,7 +256,8 @@ pub fn run(args: TurntableArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The plain loop: set the camera, render, wait, read back, encode and write; next frame.
+/// The plain loop: the batch renderer with one frame in flight, nothing culled, read back
+/// through a copy, and each frame encoded and written on this thread before the next starts.
 /// Returns the seconds from the first frame to the last file.
 fn serial(
     gpu: &Arc<Gpu>,
@@ -266,17 +267,24 @@ fn serial(
     args: &TurntableArgs,
     progress: &ProgressBar,
 ) -> anyhow::Result<f64> {
-    let mut renderer = Renderer::new(gpu, prepared, ColorFormat::Unorm8)?;
+    let mut batch = BatchRenderer::new(
+        gpu,
+        prepared,
+        BatchOptions {
+            frames_in_flight: 1,
+            cull_clusters: false,
+            timestamps: false,
+            host_read: false,
+            pass_split: PassSplit::Auto,
+        },
+    )?;
+    let (width, height) = (prepared.width, prepared.height);
     let started = Instant::now();
+    let mut image = RgbImage::new(0, 0);
     for &i in frames {
-        prepared.set_camera(
-            &orbit(&scene.camera, i, args.frames),
-            prepared.width,
-            prepared.height,
-        )?;
-        renderer.update_camera(prepared)?;
-        renderer.render_frame()?;
-        let image = renderer.read_rgb8()?;
+        prepared.set_camera(&orbit(&scene.camera, i, args.frames), width, height)?;
+        batch.submit(0, prepared)?;
+        batch.finish_into(0, &mut image)?;
         write_frame(&image, &args.pattern.path(i))?;
         progress.inc(1);
     }

@@ -1,0 +1,312 @@
+//! The one frame loop every renderer runs: a ring of N frame slots (the headless renderer N =
+//! 1, the batch renderer 3, the viewer 2), generic over where a frame goes (`FrameSink`: an
+//! offscreen target read back by copy or in place, or a swapchain image).
+//!
+//! A slot owns everything one frame in flight uses besides the scene's static data: its
+//! command buffer and fence, its copy of the uniform blocks, its timestamp queries, the
+//! sink's per-slot state (its target, or its acquire semaphore and screenshot buffer), and the
+//! resources retired while it was the last frame submitted. A frame, in order:
+//!
+//! 1. wait for the slot's fence: its previous frame, and (a fence signal covers every earlier
+//!    submission to the queue) every frame before it, has finished; free what was retired
+//!    into the slot;
+//! 2. write the slot's uniform copy (host-coherent memory; vkQueueSubmit makes earlier host
+//!    writes visible to the submission);
+//! 3. ask the sink where to draw (`acquire`: a swapchain image, waited on at
+//!    COLOR_ATTACHMENT_OUTPUT by the submission);
+//! 4. record: timestamps, the frame's render passes (`FramePasses`; their dependencies are in
+//!    `vk::RenderPass`), the sink's readback commands;
+//! 5. submit, signalling the slot's fence (and the sink's semaphores);
+//! 6. hand the frame to the sink (`after_submit`: present).
+//!
+//! Lifetimes are kept by ownership, not by comments: whatever a submitted frame's commands
+//! use is either owned by its slot (freed only after its fence, even when step 6 fails) or
+//! retired into the ring (`retire`), which keeps it until the fence of the last frame
+//! submitted before it was retired.
+
+use std::any::Any;
+use std::sync::Arc;
+
+use ash::vk::PipelineStageFlags;
+
+use super::gpu_scene::{SceneGpu, UniformSet};
+use super::passes::{FramePasses, PassTarget};
+use super::prepare::PreparedScene;
+use crate::vk::{
+    ColorUse, CommandContext, Framebuffer, Gpu, Recorder, RenderPass, Semaphore, TimestampQueries,
+    VkError,
+};
+
+/// Where a frame goes. The ring calls these in the order of the module docs.
+pub trait FrameSink {
+    /// What each slot owns for its frames.
+    type Slot;
+
+    /// The render pass a whole frame is drawn with (pipelines are made for it).
+    fn render_pass(&self) -> &RenderPass;
+
+    /// How the colour leaves the frame's last render pass.
+    fn color_use(&self) -> ColorUse;
+
+    fn new_slot(&mut self, gpu: &Arc<Gpu>) -> Result<Self::Slot, VkError>;
+
+    /// Called once the slot's previous frame has finished: where this frame draws (an image
+    /// index, 0 for a sink with one image per slot), or None when nothing can be drawn now
+    /// (a swapchain out of date, a minimised window).
+    fn acquire(&mut self, slot: &mut Self::Slot) -> Result<Option<u32>, VkError>;
+
+    fn framebuffer<'a>(&'a self, slot: &'a Self::Slot, image: u32) -> &'a Framebuffer;
+
+    /// Records what follows the render passes (a copy for the host).
+    fn record_after_passes(&self, slot: &Self::Slot, image: u32, rec: &mut Recorder);
+
+    /// The semaphores the submission waits on (each at its stage) and signals.
+    #[allow(clippy::type_complexity)]
+    fn semaphores<'a>(
+        &'a self,
+        slot: &'a Self::Slot,
+        image: u32,
+    ) -> (Vec<(&'a Semaphore, PipelineStageFlags)>, Vec<&'a Semaphore>);
+
+    /// Called after the submission (presentation). An error here leaves the frame's
+    /// resources with its slot until its fence has signalled.
+    fn after_submit(&mut self, slot: &mut Self::Slot, image: u32) -> Result<(), VkError>;
+}
+
+/// What to draw in one frame: a scene on the device, the prepared scene whose camera the
+/// uniform blocks take, the frame's render passes and its runs of indices per draw.
+pub struct FrameJob<'a> {
+    pub scene: &'a SceneGpu,
+    pub prepared: &'a PreparedScene,
+    pub passes: &'a FramePasses,
+    pub runs: Vec<Vec<(u32, u32)>>,
+}
+
+/// The state of a slot's last frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Frame {
+    /// Nothing submitted since the slot was last read (or ever).
+    None,
+    /// Submitted; its results are readable once its fence has signalled.
+    Submitted,
+    /// Submitted, but handing it to the sink failed: nothing of it may be read.
+    Failed,
+}
+
+/// Timestamps written per frame: before the first render pass and after the last.
+const TIMESTAMP_BEGIN: u32 = 0;
+const TIMESTAMP_END: u32 = 1;
+
+/// One frame in flight. Field order is drop order: the command context first (its Drop
+/// waits for the fence), then what the frame's commands used.
+struct FrameSlot<T> {
+    commands: CommandContext,
+    retired: Vec<Box<dyn Any>>,
+    uniforms: Option<UniformSet>,
+    timestamps: Option<TimestampQueries>,
+    state: T,
+    frame: Frame,
+    drawn_triangles: usize,
+    render_passes: usize,
+}
+
+/// What the ring tells of a slot's last frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FrameStats {
+    /// Triangles submitted to the driver (after culling, padding included).
+    pub drawn_triangles: usize,
+    /// Render passes the frame was cut into.
+    pub render_passes: usize,
+}
+
+// Field order is drop order: every slot (each waiting for its fence) before the sink, whose
+// render pass and images the slots' frames used.
+pub struct FrameRing<S: FrameSink> {
+    slots: Vec<FrameSlot<S::Slot>>,
+    /// The slot the next frame uses.
+    next: usize,
+    /// The slot of the last frame submitted, which retired resources wait for.
+    last_submitted: Option<usize>,
+    sink: S,
+    gpu: Arc<Gpu>,
+}
+
+impl<S: FrameSink> FrameRing<S> {
+    /// `slot_count` (at least 1) slots for `sink`, each with two timestamp queries where
+    /// `timestamps` asks for them and the device has them.
+    pub fn new(
+        gpu: &Arc<Gpu>,
+        mut sink: S,
+        slot_count: usize,
+        timestamps: bool,
+    ) -> Result<FrameRing<S>, VkError> {
+        let mut slots = Vec::with_capacity(slot_count.max(1));
+        for _ in 0..slot_count.max(1) {
+            slots.push(FrameSlot {
+                commands: CommandContext::new(gpu)?,
+                retired: Vec::new(),
+                uniforms: None,
+                timestamps: if timestamps {
+                    TimestampQueries::new(gpu, 2)?
+                } else {
+                    None
+                },
+                state: sink.new_slot(gpu)?,
+                frame: Frame::None,
+                drawn_triangles: 0,
+                render_passes: 0,
+            });
+        }
+        Ok(FrameRing {
+            slots,
+            next: 0,
+            last_submitted: None,
+            sink,
+            gpu: gpu.clone(),
+        })
+    }
+
+    pub fn slot_count(&self) -> usize {
+        self.slots.len()
+    }
+
+    /// The slot the next `submit` uses.
+    pub fn next_slot(&self) -> usize {
+        self.next
+    }
+
+    pub fn sink(&self) -> &S {
+        &self.sink
+    }
+
+    /// The sink, to change it between frames (a swapchain to recreate waits for the device
+    /// itself; nothing else a sink changes is used by frames in flight).
+    pub fn sink_mut(&mut self) -> &mut S {
+        &mut self.sink
+    }
+
+    pub fn gpu(&self) -> &Arc<Gpu> {
+        &self.gpu
+    }
+
+    /// Draws `job` in the next slot and submits it: waits for the slot's previous frame
+    /// (whose results are then lost: `finish` it first to keep them), then the steps of the
+    /// module docs. Returns the slot, or None when the sink could draw nothing now.
+    pub fn submit(&mut self, job: FrameJob) -> Result<Option<usize>, VkError> {
+        let index = self.next;
+        let count = self.slots.len();
+        let slot = &mut self.slots[index];
+        // 1. The slot's previous frame (and every earlier one) has finished.
+        slot.commands.wait()?;
+        slot.retired.clear();
+        slot.frame = Frame::None;
+        // 2. Its uniform copy, made anew when the scene is not the one it was made for.
+        if !slot.uniforms.as_ref().is_some_and(|u| job.scene.owns(u)) {
+            slot.uniforms = Some(job.scene.new_uniform_set()?);
+        }
+        let uniforms = slot.uniforms.as_mut().expect("made above");
+        job.scene.write_uniforms(uniforms, job.prepared)?;
+        // 3. Where to draw.
+        let Some(image) = self.sink.acquire(&mut slot.state)? else {
+            return Ok(None);
+        };
+        // 4. Record.
+        let b = job.prepared.background;
+        let background = [b.x as f32, b.y as f32, b.z as f32, 1.0];
+        {
+            let mut rec = slot.commands.begin()?;
+            if let Some(t) = &slot.timestamps {
+                rec.reset_timestamps(t);
+                rec.write_timestamp(t, PipelineStageFlags::TOP_OF_PIPE, TIMESTAMP_BEGIN);
+            }
+            let target = PassTarget {
+                whole: self.sink.render_pass(),
+                framebuffer: self.sink.framebuffer(&slot.state, image),
+                background,
+            };
+            let uniforms = slot.uniforms.as_ref().expect("made above");
+            (slot.drawn_triangles, slot.render_passes) = job
+                .passes
+                .record(&mut rec, target, job.scene, uniforms, job.runs);
+            if let Some(t) = &slot.timestamps {
+                rec.write_timestamp(t, PipelineStageFlags::BOTTOM_OF_PIPE, TIMESTAMP_END);
+            }
+            self.sink.record_after_passes(&slot.state, image, &mut rec);
+        }
+        // 5. Submit.
+        let (wait, signal) = self.sink.semaphores(&slot.state, image);
+        slot.commands.submit(&wait, &signal)?;
+        self.last_submitted = Some(index);
+        self.next = (index + 1) % count;
+        // 6. Hand it on; on failure the slot keeps what the frame uses until its fence.
+        if let Err(e) = self.sink.after_submit(&mut slot.state, image) {
+            slot.frame = Frame::Failed;
+            return Err(e);
+        }
+        slot.frame = Frame::Submitted;
+        Ok(Some(index))
+    }
+
+    /// Waits for `slot`'s frame and gives its sink state to read the results from. Fails
+    /// when the slot has no frame to read (none submitted, or its hand-over failed).
+    pub fn finish(&mut self, slot: usize) -> Result<&mut S::Slot, VkError> {
+        let s = &mut self.slots[slot];
+        s.commands.wait()?;
+        match s.frame {
+            Frame::Submitted => Ok(&mut s.state),
+            Frame::None => Err(VkError::Internal(format!(
+                "frame slot {slot} holds no frame to read"
+            ))),
+            Frame::Failed => Err(VkError::Internal(format!(
+                "the frame of slot {slot} failed after its submission; it is not read"
+            ))),
+        }
+    }
+
+    /// Blocks until `slot`'s frame has finished.
+    pub fn wait(&mut self, slot: usize) -> Result<(), VkError> {
+        self.slots[slot].commands.wait()
+    }
+
+    /// Blocks until every frame in flight has finished, and frees everything retired.
+    pub fn wait_all(&mut self) -> Result<(), VkError> {
+        for s in &mut self.slots {
+            s.commands.wait()?;
+            s.retired.clear();
+        }
+        Ok(())
+    }
+
+    pub fn is_pending(&self, slot: usize) -> bool {
+        self.slots[slot].commands.is_pending()
+    }
+
+    /// Keeps `resource` (an old scene, old render passes) until every frame submitted so far
+    /// has finished, then frees it: nothing submitted later may use it.
+    pub fn retire<T: 'static>(&mut self, resource: T) {
+        match self.last_submitted {
+            Some(i) if self.slots[i].commands.is_pending() => {
+                self.slots[i].retired.push(Box::new(resource))
+            }
+            // Nothing in flight: nothing can use it.
+            _ => drop(resource),
+        }
+    }
+
+    /// What `slot`'s last frame drew.
+    pub fn stats(&self, slot: usize) -> FrameStats {
+        FrameStats {
+            drawn_triangles: self.slots[slot].drawn_triangles,
+            render_passes: self.slots[slot].render_passes,
+        }
+    }
+
+    /// Device time of the slot's last frame's render passes, from its timestamps (None
+    /// without them). Call after `wait` or `finish`.
+    pub fn gpu_time_s(&self, slot: usize) -> Result<Option<f64>, VkError> {
+        match &self.slots[slot].timestamps {
+            Some(t) => Ok(Some(t.elapsed_s(TIMESTAMP_BEGIN, TIMESTAMP_END)?)),
+            None => Ok(None),
+        }
+    }
+}

@@ -1,0 +1,159 @@
+//! Frames into offscreen targets, one per frame slot, read back by the host after the slot's
+//! fence: copied into a readback buffer (any device), or read in place from a host-visible
+//! linear image where memory is unified (no copy).
+
+use std::sync::Arc;
+
+use ash::vk::PipelineStageFlags;
+
+use super::RgbImage;
+use super::frame_ring::FrameSink;
+use super::pixels::{TexelOrder, texels_to_rgb_into};
+use crate::vk::{
+    ColorFormat, ColorUse, Framebuffer, Gpu, OffscreenTarget, ReadPath, Recorder, RenderPass,
+    Semaphore, Texels, VkError,
+};
+
+/// Offscreen targets of one size and format, read through one path.
+pub struct OffscreenSink {
+    render_pass: RenderPass,
+    width: u32,
+    height: u32,
+    format: ColorFormat,
+    read: ReadPath,
+}
+
+impl OffscreenSink {
+    /// `host_read`: read in place where the device allows it (8-bit targets only); else, or
+    /// without it, through a copy.
+    pub fn new(
+        gpu: &Arc<Gpu>,
+        width: u32,
+        height: u32,
+        format: ColorFormat,
+        host_read: bool,
+    ) -> Result<OffscreenSink, VkError> {
+        let read = if host_read
+            && format == ColorFormat::Unorm8
+            && OffscreenTarget::host_read_supported(gpu)
+        {
+            ReadPath::HostRead
+        } else {
+            ReadPath::Copy
+        };
+        Ok(OffscreenSink {
+            render_pass: RenderPass::new(
+                gpu,
+                format.vk(),
+                gpu.info().depth_format,
+                read.color_use(),
+            )?,
+            width,
+            height,
+            format,
+            read,
+        })
+    }
+
+    pub fn read_path(&self) -> ReadPath {
+        self.read
+    }
+
+    pub fn format(&self) -> ColorFormat {
+        self.format
+    }
+}
+
+impl FrameSink for OffscreenSink {
+    type Slot = OffscreenTarget;
+
+    fn render_pass(&self) -> &RenderPass {
+        &self.render_pass
+    }
+
+    fn color_use(&self) -> ColorUse {
+        self.read.color_use()
+    }
+
+    fn new_slot(&mut self, gpu: &Arc<Gpu>) -> Result<OffscreenTarget, VkError> {
+        OffscreenTarget::new(
+            gpu,
+            &self.render_pass,
+            self.width,
+            self.height,
+            self.format,
+            self.read,
+        )
+    }
+
+    fn acquire(&mut self, _slot: &mut OffscreenTarget) -> Result<Option<u32>, VkError> {
+        Ok(Some(0))
+    }
+
+    fn framebuffer<'a>(&'a self, slot: &'a OffscreenTarget, _image: u32) -> &'a Framebuffer {
+        slot.framebuffer()
+    }
+
+    fn record_after_passes(&self, slot: &OffscreenTarget, _image: u32, rec: &mut Recorder) {
+        slot.record_readback(rec);
+    }
+
+    fn semaphores<'a>(
+        &'a self,
+        _slot: &'a OffscreenTarget,
+        _image: u32,
+    ) -> (Vec<(&'a Semaphore, PipelineStageFlags)>, Vec<&'a Semaphore>) {
+        (Vec::new(), Vec::new())
+    }
+
+    fn after_submit(&mut self, _slot: &mut OffscreenTarget, _image: u32) -> Result<(), VkError> {
+        Ok(())
+    }
+}
+
+/// An 8-bit target's frame as RGB into `image` (its buffer reused: no allocation, no page
+/// faults, which at small sizes cost as much as the conversion).
+pub(super) fn read_rgb_into(target: &OffscreenTarget, image: &mut RgbImage) -> Result<(), VkError> {
+    if target.format() != ColorFormat::Unorm8 {
+        return Err(VkError::Internal(
+            "an 8-bit read of a float target".to_string(),
+        ));
+    }
+    let texels = target.texels()?;
+    let extent = target.extent();
+    let row = 3 * extent.width as usize;
+    let mut pixels = std::mem::replace(image, RgbImage::new(0, 0)).into_raw();
+    pixels.resize(row * extent.height as usize, 0);
+    convert_rows(&texels, &mut pixels, row);
+    *image = RgbImage::from_raw(extent.width, extent.height, pixels).expect("3 bytes per pixel");
+    Ok(())
+}
+
+fn convert_rows(texels: &Texels, out: &mut [u8], row: usize) {
+    match texels.packed() {
+        Some(all) => texels_to_rgb_into(all, TexelOrder::Rgba, out),
+        None => {
+            for (y, dst) in out.chunks_exact_mut(row).enumerate() {
+                texels_to_rgb_into(texels.row(y), TexelOrder::Rgba, dst);
+            }
+        }
+    }
+}
+
+/// A float target's frame: unclamped RGBA per pixel, row 0 at the top.
+pub(super) fn read_rgba_f32(target: &OffscreenTarget) -> Result<Vec<[f32; 4]>, VkError> {
+    if target.format() != ColorFormat::Float32 {
+        return Err(VkError::Internal(
+            "a float read of an 8-bit target".to_string(),
+        ));
+    }
+    let texels = target.texels()?;
+    let mut out = Vec::with_capacity(target.extent().width as usize * texels.height());
+    for y in 0..texels.height() {
+        out.extend(texels.row(y).chunks_exact(16).map(|t| {
+            let f = |i: usize| f32::from_le_bytes([t[i], t[i + 1], t[i + 2], t[i + 3]]);
+            [f(0), f(4), f(8), f(12)]
+        }));
+    }
+    Ok(out)
+}

@@ -1,0 +1,171 @@
+//! What can go wrong in the backend, typed the way wgpu-hal maps Vulkan's results: running out
+//! of host memory, out of device memory and losing the device are kept apart (a caller may
+//! retry smaller after the first two, never after the third), allocator errors keep their
+//! type, and what the user asked for (a size, a device name) is told apart from the machine.
+
+use ash::vk;
+
+#[derive(Debug, thiserror::Error)]
+pub enum VkError {
+    #[error(
+        "no Vulkan loader found ({0}); install one with a driver, e.g. on Debian or Ubuntu: \
+         apt-get install libvulkan1 mesa-vulkan-drivers"
+    )]
+    NoLoader(String),
+    #[error(
+        "no usable Vulkan device: {0}; for a CPU renderer install mesa-vulkan-drivers (lavapipe)"
+    )]
+    NoDevice(String),
+    #[error("no Vulkan device matches '{wanted}'; available: {available}")]
+    DeviceNotFound { wanted: String, available: String },
+    #[error(
+        "validation requested but VK_LAYER_KHRONOS_validation is not installed; \
+         apt-get install vulkan-validationlayers"
+    )]
+    NoValidationLayer,
+    /// Any other failing call, with its result code.
+    #[error("{what} failed: {result}")]
+    Call {
+        what: &'static str,
+        result: vk::Result,
+    },
+    #[error("the Vulkan device was lost during {what}")]
+    DeviceLost { what: &'static str },
+    #[error("{what} ran out of host memory")]
+    OutOfHostMemory { what: &'static str },
+    #[error("{what} ran out of device memory")]
+    OutOfDeviceMemory { what: &'static str },
+    /// The memory allocator could not place `what` (`bytes` bytes).
+    #[error("memory allocation failed: {what} ({bytes} bytes): {source}")]
+    Allocation {
+        what: String,
+        bytes: u64,
+        #[source]
+        source: gpu_allocator::AllocationError,
+    },
+    #[error(
+        "{what} needs {bytes} bytes in one allocation, beyond the limit of {limit} bytes (the \
+         device's maxMemoryAllocationSize, or GOURAUD_MAX_ALLOCATION where lower): draw fewer \
+         triangles or a smaller image"
+    )]
+    TooLarge {
+        what: String,
+        bytes: u64,
+        limit: u64,
+    },
+    #[error(
+        "image size {width}x{height} is not drawable: each side must be 1..={max} \
+         (the device's maxImageDimension2D)"
+    )]
+    ImageSize { width: u32, height: u32, max: u32 },
+    /// An environment variable gouraud reads holds a value it cannot use.
+    #[error("{name}={value}: {message}")]
+    Environment {
+        name: &'static str,
+        value: String,
+        message: String,
+    },
+    #[error("internal error: {0}")]
+    Internal(String),
+}
+
+impl VkError {
+    /// The error for a failed call: device loss and the two out-of-memory results get their
+    /// own variants, anything else keeps its result code.
+    pub(crate) fn call(what: &'static str, result: vk::Result) -> VkError {
+        match result {
+            vk::Result::ERROR_DEVICE_LOST => VkError::DeviceLost { what },
+            vk::Result::ERROR_OUT_OF_HOST_MEMORY => VkError::OutOfHostMemory { what },
+            vk::Result::ERROR_OUT_OF_DEVICE_MEMORY => VkError::OutOfDeviceMemory { what },
+            _ => VkError::Call { what, result },
+        }
+    }
+
+    /// Errors caused by what the user asked for (a size, a device name), not by the machine.
+    pub fn is_bad_input(&self) -> bool {
+        matches!(
+            self,
+            VkError::DeviceNotFound { .. }
+                | VkError::ImageSize { .. }
+                | VkError::TooLarge { .. }
+                | VkError::Environment { .. }
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_lost_device_is_named_and_is_a_machine_failure() {
+        let e = VkError::call("vkWaitForFences", vk::Result::ERROR_DEVICE_LOST);
+        assert!(
+            matches!(
+                e,
+                VkError::DeviceLost {
+                    what: "vkWaitForFences"
+                }
+            ),
+            "{e:?}"
+        );
+        assert_eq!(
+            e.to_string(),
+            "the Vulkan device was lost during vkWaitForFences"
+        );
+        assert!(!e.is_bad_input());
+        assert!(!crate::Error::from(e).is_bad_input());
+    }
+
+    #[test]
+    fn out_of_memory_results_are_told_apart_and_other_results_keep_their_code() {
+        let e = VkError::call("vkQueueSubmit", vk::Result::ERROR_OUT_OF_DEVICE_MEMORY);
+        assert!(
+            matches!(
+                e,
+                VkError::OutOfDeviceMemory {
+                    what: "vkQueueSubmit"
+                }
+            ),
+            "{e:?}"
+        );
+        assert_eq!(e.to_string(), "vkQueueSubmit ran out of device memory");
+        let e = VkError::call("vkCreateBuffer", vk::Result::ERROR_OUT_OF_HOST_MEMORY);
+        assert!(matches!(e, VkError::OutOfHostMemory { .. }), "{e:?}");
+        assert!(!e.is_bad_input());
+        let e = VkError::call("vkCreateFence", vk::Result::ERROR_INITIALIZATION_FAILED);
+        assert!(
+            matches!(
+                e,
+                VkError::Call {
+                    result: vk::Result::ERROR_INITIALIZATION_FAILED,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        assert_eq!(
+            e.to_string(),
+            "vkCreateFence failed: Initialization of an object has failed"
+        );
+    }
+
+    #[test]
+    fn allocator_errors_keep_their_type() {
+        let e = VkError::Allocation {
+            what: "positions".to_string(),
+            bytes: 12,
+            source: gpu_allocator::AllocationError::OutOfMemory,
+        };
+        let source = std::error::Error::source(&e).expect("the allocator's error");
+        assert!(matches!(
+            source.downcast_ref::<gpu_allocator::AllocationError>(),
+            Some(gpu_allocator::AllocationError::OutOfMemory)
+        ));
+        assert!(
+            e.to_string()
+                .starts_with("memory allocation failed: positions (12 bytes): ")
+        );
+        assert!(!e.is_bad_input());
+    }
+}

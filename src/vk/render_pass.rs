@@ -1,0 +1,260 @@
+//! Render passes and framebuffers. A classic render pass (not dynamic rendering) so that the
+//! validation layer's synchronization checks see the attachments
+//! (shared/notes/vulkan-here.md).
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::{Gpu, VkError};
+
+/// The depth convention, shared by every render loop that uses these pipelines: reverse-Z.
+/// The projection (`lighting::transform::gl_to_vulkan_clip`) maps the near plane to depth 1
+/// and the far plane to 0, the depth buffer is cleared to `DEPTH_CLEAR` (the far plane) and a
+/// fragment passes if it is `DEPTH_COMPARE` (nearer than) what is stored: OpenGL's LESS
+/// against a far-plane clear, with float depth's precision spread evenly over distance (a
+/// near of 1e-5 with a far of 1e5 keeps ~7 significant digits of depth at every distance).
+pub const DEPTH_CLEAR: f32 = 0.0;
+/// See `DEPTH_CLEAR`.
+pub const DEPTH_COMPARE: vk::CompareOp = vk::CompareOp::GREATER;
+
+/// What happens to the colour attachment after the pass.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ColorUse {
+    /// Copied to a buffer: final layout TRANSFER_SRC_OPTIMAL.
+    Readback,
+    /// Presented to a window: final layout PRESENT_SRC_KHR. A viewer may copy the image out
+    /// (a screenshot) before presenting it, so transfers wait for the pass too.
+    Present,
+    /// Read by the host straight from a linear image (unified memory): final layout GENERAL,
+    /// the colour writes made visible to host reads by the pass's outgoing dependency.
+    HostRead,
+}
+
+/// Which part of a frame a render pass draws. A frame is one `Whole` pass, or, where the
+/// driver's memory for the triangles of one pass grows with their count (a CPU device bins
+/// every triangle of a pass before it rasterises any), an `Opening` pass, any number of
+/// `Middle` passes and a `Closing` one, each continuing from the attachments the last left.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PassPart {
+    /// Clears, draws, hands the colour to its use; depth is not kept.
+    Whole,
+    /// Clears and keeps colour and depth for the next part.
+    Opening,
+    /// Loads and keeps colour and depth.
+    Middle,
+    /// Loads, draws, hands the colour to its use; depth is not kept.
+    Closing,
+}
+
+pub struct RenderPass {
+    raw: vk::RenderPass,
+    gpu: Arc<Gpu>,
+}
+
+impl RenderPass {
+    /// The whole frame in one pass.
+    pub fn new(
+        gpu: &Arc<Gpu>,
+        color_format: vk::Format,
+        depth_format: vk::Format,
+        color_use: ColorUse,
+    ) -> Result<RenderPass, VkError> {
+        Self::new_part(gpu, color_format, depth_format, color_use, PassPart::Whole)
+    }
+
+    /// One part of a frame (see `PassPart`). Every part is compatible with every other for the
+    /// same formats (they differ only in load/store operations, layouts and dependencies), so
+    /// one pipeline and one framebuffer serve all of them.
+    pub fn new_part(
+        gpu: &Arc<Gpu>,
+        color_format: vk::Format,
+        depth_format: vk::Format,
+        color_use: ColorUse,
+        part: PassPart,
+    ) -> Result<RenderPass, VkError> {
+        let (use_layout, after_stage, after_access) = match color_use {
+            ColorUse::Readback => (
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::AccessFlags::TRANSFER_READ,
+            ),
+            // Presentation itself waits on a semaphore, which needs no stage here; the
+            // transfer stage is named so that a screenshot's barrier (PRESENT_SRC ->
+            // TRANSFER_SRC, src stage TRANSFER) chains after the writes and the transition.
+            ColorUse::Present => (
+                vk::ImageLayout::PRESENT_SRC_KHR,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::AccessFlags::TRANSFER_READ,
+            ),
+            ColorUse::HostRead => (
+                vk::ImageLayout::GENERAL,
+                vk::PipelineStageFlags::HOST,
+                vk::AccessFlags::HOST_READ,
+            ),
+        };
+        let opens = matches!(part, PassPart::Whole | PassPart::Opening);
+        let closes = matches!(part, PassPart::Whole | PassPart::Closing);
+        let (load, initial_color, initial_depth) = if opens {
+            (
+                vk::AttachmentLoadOp::CLEAR,
+                vk::ImageLayout::UNDEFINED,
+                vk::ImageLayout::UNDEFINED,
+            )
+        } else {
+            (
+                vk::AttachmentLoadOp::LOAD,
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+            )
+        };
+        let (final_color, depth_store) = if closes {
+            (use_layout, vk::AttachmentStoreOp::DONT_CARE)
+        } else {
+            (
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                vk::AttachmentStoreOp::STORE,
+            )
+        };
+        let attachments = [
+            vk::AttachmentDescription::default()
+                .format(color_format)
+                .samples(vk::SampleCountFlags::TYPE_1)
+                .load_op(load)
+                .store_op(vk::AttachmentStoreOp::STORE)
+                .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+                .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+                .initial_layout(initial_color)
+                .final_layout(final_color),
+            vk::AttachmentDescription::default()
+                .format(depth_format)
+                .samples(vk::SampleCountFlags::TYPE_1)
+                .load_op(load)
+                .store_op(depth_store)
+                .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+                .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+                .initial_layout(initial_depth)
+                .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL),
+        ];
+        let color_ref = [vk::AttachmentReference {
+            attachment: 0,
+            layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        }];
+        let depth_ref = vk::AttachmentReference {
+            attachment: 1,
+            layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+        };
+        let subpasses = [vk::SubpassDescription::default()
+            .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
+            .color_attachments(&color_ref)
+            .depth_stencil_attachment(&depth_ref)];
+        let attachment_writes = vk::AccessFlags::COLOR_ATTACHMENT_WRITE
+            | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE;
+        let attachment_stages = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
+            | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
+            | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS;
+        let attachment_access = attachment_writes
+            | vk::AccessFlags::COLOR_ATTACHMENT_READ
+            | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_READ;
+        // One set of dependencies serves every part: render passes are compatible (one
+        // pipeline, one framebuffer) only if their dependencies are identical.
+        //
+        // Before: the previous use of the colour image (a copy out, the presentation engine's
+        // read, signalled by the acquire semaphore at COLOR_ATTACHMENT_OUTPUT, or the host's
+        // read) must finish before this pass's layout transition and clear write it (WAR);
+        // the previous frame's or part's colour and depth writes are complete and visible
+        // before this pass clears, or loads, tests and blends over them (WAW, RAW).
+        let before = vk::SubpassDependency::default()
+            .src_subpass(vk::SUBPASS_EXTERNAL)
+            .dst_subpass(0)
+            .src_stage_mask(after_stage | attachment_stages)
+            .src_access_mask(attachment_writes)
+            .dst_stage_mask(attachment_stages)
+            .dst_access_mask(attachment_access);
+        // After: colour writes (and the transition to the final layout) complete before the
+        // copy reads the image, before presentation, before the host reads it, or before the
+        // next part loads colour and depth.
+        let after = vk::SubpassDependency::default()
+            .src_subpass(0)
+            .dst_subpass(vk::SUBPASS_EXTERNAL)
+            .src_stage_mask(attachment_stages)
+            .src_access_mask(attachment_writes)
+            .dst_stage_mask(after_stage | attachment_stages)
+            .dst_access_mask(after_access | attachment_access);
+        let dependencies = [before, after];
+        let info = vk::RenderPassCreateInfo::default()
+            .attachments(&attachments)
+            .subpasses(&subpasses)
+            .dependencies(&dependencies);
+        // SAFETY: valid create info on a live device.
+        let raw = unsafe { gpu.device.create_render_pass(&info, None) }
+            .map_err(|r| VkError::call("vkCreateRenderPass", r))?;
+        Ok(RenderPass {
+            raw,
+            gpu: gpu.clone(),
+        })
+    }
+}
+
+impl RenderPass {
+    pub(super) fn raw(&self) -> vk::RenderPass {
+        self.raw
+    }
+}
+
+impl Drop for RenderPass {
+    fn drop(&mut self) {
+        // SAFETY: framebuffers and pipelines made with it are owned by values dropped first.
+        unsafe { self.gpu.device.destroy_render_pass(self.raw, None) };
+    }
+}
+
+pub struct Framebuffer {
+    raw: vk::Framebuffer,
+    extent: vk::Extent2D,
+    gpu: Arc<Gpu>,
+}
+
+impl Framebuffer {
+    /// A framebuffer of `views` (colour, depth) for `render_pass` and every pass compatible
+    /// with it; the images behind the views outlive it (their owners hold it).
+    pub(super) fn new(
+        gpu: &Arc<Gpu>,
+        render_pass: &RenderPass,
+        views: &[vk::ImageView],
+        extent: vk::Extent2D,
+    ) -> Result<Framebuffer, VkError> {
+        let info = vk::FramebufferCreateInfo::default()
+            .render_pass(render_pass.raw)
+            .attachments(views)
+            .width(extent.width)
+            .height(extent.height)
+            .layers(1);
+        // SAFETY: the views are live and match the render pass's attachments in format and
+        // extent.
+        let raw = unsafe { gpu.device.create_framebuffer(&info, None) }
+            .map_err(|r| VkError::call("vkCreateFramebuffer", r))?;
+        Ok(Framebuffer {
+            raw,
+            extent,
+            gpu: gpu.clone(),
+        })
+    }
+}
+
+impl Framebuffer {
+    pub(super) fn raw(&self) -> vk::Framebuffer {
+        self.raw
+    }
+
+    pub fn extent(&self) -> vk::Extent2D {
+        self.extent
+    }
+}
+
+impl Drop for Framebuffer {
+    fn drop(&mut self) {
+        // SAFETY: no command buffer using it is in flight (owners wait first).
+        unsafe { self.gpu.device.destroy_framebuffer(self.raw, None) };
+    }
+}
