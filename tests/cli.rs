@@ -262,3 +262,25 @@ material = { ka = [0.5, 0.5, 0.5], kd = [0.6, 0.5, 0.4], ks = [0.4, 0.4, 0.4], s
     let spec = &parts[2];
     assert!(spec.as_raw().iter().filter(|v| **v == 0).count() > spec.as_raw().len() / 2);
 }
+
+/// A scene whose objects together hold more indices than one 32-bit index buffer can address
+/// is bad input, refused before any mesh is generated: 11 spheres of 2^26 quads are 11 x 2^27
+/// triangles, 4.4e9 indices, past 2^32 - 1 at the eleventh.
+#[test]
+fn a_scene_beyond_32_bit_indices_is_bad_input_naming_the_object_and_the_limit() {
+    let sphere = "[[object]]\nshape = \"sphere\"\nstacks = 8192\nslices = 8192\n";
+    let scene = format!(
+        "[camera]\neye = [0.0, 0.0, 5.0]\ntarget = [0.0, 0.0, 0.0]\nup = [0.0, 1.0, 0.0]\n\
+         fovy = 40.0\n\n{}",
+        sphere.repeat(11)
+    );
+    let started = std::time::Instant::now();
+    assert_bad_input(&scene, &[], "object[10]");
+    let dir = write_scene(&scene, &[]);
+    let out = gouraud(&["render", "scene.toml", "-o", "out.png"], dir.dir.path());
+    let msg = stderr(&out);
+    assert!(msg.contains("4294967295"), "names the limit: {msg}");
+    assert!(msg.contains("32-bit indices"), "says why: {msg}");
+    // Refused from the shapes' sizes, before generating 1.4 billion triangles.
+    assert!(started.elapsed().as_secs() < 30, "{:?}", started.elapsed());
+}

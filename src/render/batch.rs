@@ -238,6 +238,7 @@ impl BatchRenderer {
 fn return_freed_memory() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     {
+        // SAFETY: the declaration matches glibc's `int malloc_trim(size_t pad)`.
         unsafe extern "C" {
             fn malloc_trim(pad: usize) -> std::ffi::c_int;
         }

@@ -45,6 +45,9 @@ pub fn texels_to_image(texels: &[u8], order: TexelOrder, width: u32, height: u32
 
 /// Converts groups of 4 texels while a 16-byte store stays inside `out` (each store writes 4
 /// bytes past its 12, which the next group overwrites). Returns the texels converted.
+///
+/// # Safety
+/// The CPU must have SSSE3 (the caller checks `is_x86_feature_detected!("ssse3")`).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "ssse3")]
 unsafe fn texels_to_rgb_ssse3(texels: &[u8], order: TexelOrder, out: &mut [u8]) -> usize {

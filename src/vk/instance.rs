@@ -215,6 +215,12 @@ impl Drop for Instance {
     }
 }
 
+/// The messenger's callback.
+///
+/// # Safety
+/// Called by the validation layer with valid callback data for the duration of the call, and
+/// the `user_data` the messenger was created with: the instance's `Arc<ValidationLog>`, alive
+/// while the messenger exists.
 unsafe extern "system" fn debug_callback(
     severity: vk::DebugUtilsMessageSeverityFlagsEXT,
     _types: vk::DebugUtilsMessageTypeFlagsEXT,

@@ -60,6 +60,7 @@ impl Surface {
             if !family.queue_flags.contains(vk::QueueFlags::GRAPHICS) {
                 continue;
             }
+            // SAFETY: as above; `i` is one of the device's queue families.
             let presents = unsafe {
                 self.loader
                     .get_physical_device_surface_support(physical, i as u32, self.raw)
@@ -200,6 +201,7 @@ impl Swapchain {
         }
         .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfaceCapabilitiesKHR", r))?;
         // FIFO is the one mode every device has; it is not throttled on Xvfb.
+        // SAFETY: as above.
         let modes = unsafe {
             surface
                 .loader
@@ -435,6 +437,7 @@ impl Drop for Swapchain {
         // uses these); framebuffers go before the views they name, the views before the
         // swapchain that owns their images.
         self.framebuffers.clear();
+        // SAFETY: as above; the views were made from this swapchain's images by this device.
         unsafe {
             for view in self.views.drain(..) {
                 self.gpu.device.destroy_image_view(view, None);

@@ -234,6 +234,7 @@ fn trace_memory(stage: &str) {
         }
         #[cfg(target_env = "gnu")]
         {
+            // SAFETY: the declaration matches glibc's `void malloc_stats(void)`.
             unsafe extern "C" {
                 fn malloc_stats();
             }
