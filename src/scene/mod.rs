@@ -3,14 +3,21 @@
 //! Every value here has been checked by the parser: numbers are finite and in range, paths are
 //! resolved against the scene file's folder. Later stages never re-validate.
 
+mod check;
 mod default;
+mod error;
 mod parse;
+mod raw;
+#[cfg(test)]
+mod tests;
 
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
+use serde::Deserialize;
 
-pub use parse::{SceneError, parse_scene_str};
+pub use error::SceneError;
+pub use parse::parse_scene_str;
 
 /// The largest colour component (I_a, I_f, ka, kd, ks, background) and Phong exponent a scene
 /// or MTL may give. The shader works in float32 (max ~3.4e38): with every factor at most 1e15,
@@ -54,7 +61,8 @@ impl Terms {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum ShadingMode {
     /// One colour per triangle: the colour lit at its LAST vertex (OpenGL's provoking vertex).
     Flat,
@@ -66,7 +74,8 @@ pub enum ShadingMode {
     Fragment,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum NormalSource {
     /// Every corner of a triangle gets the triangle's own normal.
     Face,
@@ -76,14 +85,16 @@ pub enum NormalSource {
     File,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Cull {
     Back,
     None,
 }
 
 /// How the specular term measures the angle to the highlight.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum SpecularModel {
     /// The lecture's: cos(alpha) = R.V with R = 2N(N.L) - L.
     Phong,
@@ -129,7 +140,8 @@ pub struct Output {
     pub background: DVec3,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum LightSpace {
     /// The position is in world coordinates.
     World,
