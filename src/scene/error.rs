@@ -137,7 +137,7 @@ impl<'a> Source<'a> {
 
     /// The value written at `span`, as TOML writes it (abbreviated), for messages.
     pub fn written(&self, span: &Range<usize>) -> Option<String> {
-        find_in_table(self.root.get_ref(), span).and_then(|hit| hit.value.map(show))
+        find_in_table(self.root.get_ref(), span, Match::Values).and_then(|hit| hit.value.map(show))
     }
 
     pub fn invalid(
@@ -161,7 +161,7 @@ impl<'a> Source<'a> {
         let line = e.span().map(|s| self.line(&s));
         let hit = e
             .span()
-            .and_then(|span| find_in_table(self.root.get_ref(), &span));
+            .and_then(|span| find_in_table(self.root.get_ref(), &span, Match::KeysAndValues));
         match hit {
             // Serde only reports a key's own span for a key the struct does not have.
             Some(Hit { path, value: None }) => {
@@ -226,27 +226,38 @@ struct Hit<'t> {
     value: Option<&'t DeValue<'t>>,
 }
 
+/// What a span is looked for among.
+#[derive(Clone, Copy, PartialEq)]
+enum Match {
+    KeysAndValues,
+    /// Values only: an implicit table (`far.x = 1`) can share the span of a key inside it.
+    Values,
+}
+
 /// The key or value whose span is exactly `span` (the innermost one).
-fn find_in_table<'t>(table: &'t DeTable<'t>, span: &Range<usize>) -> Option<Hit<'t>> {
+fn find_in_table<'t>(table: &'t DeTable<'t>, span: &Range<usize>, m: Match) -> Option<Hit<'t>> {
     table.iter().find_map(|(key, value)| {
         let here = Segment::Key(key.get_ref().as_ref());
-        if key.span() == *span {
+        if m == Match::KeysAndValues && key.span() == *span {
             return Some(Hit {
                 path: vec![here],
                 value: None,
             });
         }
-        find_in_value(value, span).map(|hit| prepend(here, hit))
+        find_in_value(value, span, m).map(|hit| prepend(here, hit))
     })
 }
 
-fn find_in_value<'t>(value: &'t Spanned<DeValue<'t>>, span: &Range<usize>) -> Option<Hit<'t>> {
+fn find_in_value<'t>(
+    value: &'t Spanned<DeValue<'t>>,
+    span: &Range<usize>,
+    m: Match,
+) -> Option<Hit<'t>> {
     let inside = match value.get_ref() {
-        DeValue::Table(t) => find_in_table(t, span),
-        DeValue::Array(a) => a
-            .iter()
-            .enumerate()
-            .find_map(|(i, v)| find_in_value(v, span).map(|hit| prepend(Segment::Index(i), hit))),
+        DeValue::Table(t) => find_in_table(t, span, m),
+        DeValue::Array(a) => a.iter().enumerate().find_map(|(i, v)| {
+            find_in_value(v, span, m).map(|hit| prepend(Segment::Index(i), hit))
+        }),
         _ => None,
     };
     inside.or_else(|| {

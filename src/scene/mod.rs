@@ -2,6 +2,9 @@
 //!
 //! Every value here has been checked by the parser: numbers are finite and in range, paths are
 //! resolved against the scene file's folder. Later stages never re-validate.
+//!
+//! The enums a scene file names by string derive `Deserialize`: their variants, lowercased,
+//! are the file's names, and an error lists them in the order declared here.
 
 mod check;
 mod default;

@@ -5,7 +5,8 @@
 //! checked and built here, key by key in a fixed order (`check.rs` for one key's value), so that
 //! a file with several faults is always refused for the same one.
 
-use std::path::PathBuf;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 use toml::Spanned;
@@ -23,7 +24,7 @@ use super::{
 
 /// Parses and validates a scene. `file` is only named in errors and used to resolve relative
 /// mesh paths (against its folder); the text is not read from it.
-pub fn parse_scene_str(text: &str, file: &std::path::Path) -> Result<Scene, SceneError> {
+pub fn parse_scene_str(text: &str, file: &Path) -> Result<Scene, SceneError> {
     let source = Source::parse(text, file)?;
     let raw: RawDoc = source.deserialize()?;
     scene(&source, &raw)
@@ -238,11 +239,10 @@ fn only<T>(field: &Option<Field<T>>, kinds: &str) -> Result<(), SceneError> {
 }
 
 fn light(src: &Source, table: &str, raw: &Spanned<Table<RawLight>>) -> Result<Light, SceneError> {
-    let line = src.line(&raw.span());
     let light = &raw.get_ref().0;
     let required = |name: &str| {
         let key = Some(join(table, name));
-        src.invalid(Some(line), key, None, "is required")
+        src.invalid(Some(src.line(&raw.span())), key, None, "is required")
     };
     let kind = or(
         &Field::new(src, table, "type", &light.kind),
@@ -344,11 +344,10 @@ fn object(
     table: &str,
     raw: &Spanned<Table<RawObject>>,
 ) -> Result<Object, SceneError> {
-    let line = src.line(&raw.span());
     let object = &raw.get_ref().0;
     let vector = |name, raw| Field::new(src, table, name, raw);
     Ok(Object {
-        geometry: geometry(src, table, line, object)?,
+        geometry: geometry(src, table, &raw.span(), object)?,
         translate: or(
             &vector("translate", &object.translate),
             Field::vec3,
@@ -366,7 +365,7 @@ fn object(
 fn geometry(
     src: &Source,
     table: &str,
-    line: usize,
+    span: &Range<usize>,
     raw: &RawObject,
 ) -> Result<Geometry, SceneError> {
     let bands = [
@@ -380,7 +379,8 @@ fn geometry(
         (Some(_), Some(s)) => return Err(s.fail("give either mesh or shape, not both")),
         (None, None) => {
             let key = Some(table.to_string());
-            return Err(src.invalid(Some(line), key, None, "needs a mesh or a shape"));
+            let line = Some(src.line(span));
+            return Err(src.invalid(line, key, None, "needs a mesh or a shape"));
         }
         (Some(mesh), None) => {
             only_for_spheres(&bands)?;
@@ -389,7 +389,7 @@ fn geometry(
         (None, Some(s)) => s.choice()?,
     };
     match shape {
-        Shape::Sphere => sphere(src, table, line, &bands),
+        Shape::Sphere => sphere(src, table, span, &bands),
         Shape::Cube => only_for_spheres(&bands).map(|()| Geometry::Cube),
         Shape::Plane => only_for_spheres(&bands).map(|()| Geometry::Plane),
     }
@@ -405,7 +405,7 @@ fn only_for_spheres(bands: &[Option<Field<i64>>; 2]) -> Result<(), SceneError> {
 fn sphere(
     src: &Source,
     table: &str,
-    line: usize,
+    span: &Range<usize>,
     [stacks_f, slices_f]: &[Option<Field<i64>>; 2],
 ) -> Result<Geometry, SceneError> {
     let stacks = or(stacks_f, |f| f.integer_in(2..=MAX_BANDS), 32)?;
@@ -414,7 +414,8 @@ fn sphere(
     if quads > MAX_SPHERE_QUADS {
         let message =
             format!("stacks * slices = {quads} is over the limit of 2^26 = {MAX_SPHERE_QUADS}");
-        return Err(src.invalid(Some(line), Some(table.to_string()), None, message));
+        let line = Some(src.line(span));
+        return Err(src.invalid(line, Some(table.to_string()), None, message));
     }
     Ok(Geometry::Sphere { stacks, slices })
 }

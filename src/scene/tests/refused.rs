@@ -486,3 +486,71 @@ fn no_input_panics() {
         assert!(parse(text).is_err());
     }
 }
+
+#[test]
+fn values_serde_could_read_otherwise_keep_the_checks_words() {
+    let cases = [
+        // serde's enums would take an inline table naming the variant.
+        (
+            with("shading", "mode = { flat = {} }"),
+            "scenes/a.toml:2: shading.mode = {...}: expected a string",
+        ),
+        // A date-time is not a string, nor a number, nor a term.
+        (
+            "[[object]]\nmesh = 1979-05-27".to_string(),
+            "scenes/a.toml:2: object[0].mesh = 1979-05-27: expected a string",
+        ),
+        (
+            with("camera", "near = 07:32:00"),
+            "scenes/a.toml:2: camera.near = 07:32:00: expected a number",
+        ),
+        (
+            with("shading", "terms = [1979-05-27]"),
+            "scenes/a.toml:2: shading.terms = [1979-05-27]: expected an array of \"ambient\", \
+             \"diffuse\", \"specular\"",
+        ),
+        // Dotted keys make a table, whose span is also its first key's.
+        (
+            with("camera", "far.x = 100.0"),
+            "scenes/a.toml:2: camera.far = {...}: expected a number",
+        ),
+        // Serde would read [f64; 3] from the first three of four.
+        (
+            with("camera", "eye = [0, 0, 3, 4]"),
+            "scenes/a.toml:2: camera.eye = [0, 0, 3, 4]: expected an array of 3 numbers",
+        ),
+        // A value of the wrong type is still read to its end: what TOML cannot hold fails.
+        (
+            with("camera", "eye = [[0, 1e400], 0, 0]"),
+            "scenes/a.toml:2: camera.eye[0][1]: floating-point number overflowed",
+        ),
+        (
+            with("camera", "fovy = { a = 9223372036854775808 }"),
+            "scenes/a.toml:2: camera.fovy.a: u64 value was too large",
+        ),
+    ];
+    for (text, expected) in &cases {
+        assert_eq!(error(text).to_string(), *expected, "{text}");
+    }
+    // A long value is cut after 60 characters.
+    let deep = format!("{}1{}", "[".repeat(40), "]".repeat(40));
+    let e = error(&with("camera", &format!("eye = {deep}")));
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "scenes/a.toml:2: camera.eye = {}1{}...: expected an array of 3 numbers",
+            "[".repeat(40),
+            "]".repeat(19)
+        )
+    );
+    let long = format!("[\"{}\"]", "é".repeat(5000));
+    let e = error(&with("shading", &format!("terms = {long}")));
+    assert!(
+        e.to_string().starts_with(&format!(
+            "scenes/a.toml:2: shading.terms = [\"{}...: unknown term \"{}\"",
+            "é".repeat(58),
+            "é".repeat(5000)
+        )),
+        "{e}"
+    );
+}
