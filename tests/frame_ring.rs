@@ -112,12 +112,7 @@ fn job<'a>(
     prepared: &'a PreparedScene,
     passes: &'a FramePasses,
 ) -> FrameJob<'a> {
-    FrameJob {
-        scene,
-        prepared,
-        passes,
-        runs: scene.whole_draws(),
-    }
+    FrameJob::single(scene, prepared, passes, scene.whole_draws())
 }
 
 /// A ring of `slots` over a faulty sink, the scene on the device and its passes.

@@ -191,12 +191,8 @@ impl BatchRenderer {
         } else {
             visible_runs(&self.draw_clusters, prepared, self.cull)
         };
-        self.ring.submit(FrameJob {
-            scene: &self.scene,
-            prepared,
-            passes: &self.passes,
-            runs,
-        })?;
+        self.ring
+            .submit(FrameJob::single(&self.scene, prepared, &self.passes, runs))?;
         Ok(())
     }
 

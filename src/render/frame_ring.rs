@@ -27,10 +27,10 @@
 use std::any::Any;
 use std::sync::Arc;
 
-use ash::vk::PipelineStageFlags;
+use ash::vk::{PipelineStageFlags, Rect2D};
 
 use super::gpu_scene::{SceneGpu, UniformSet};
-use super::passes::{FramePasses, PassTarget};
+use super::passes::{FramePasses, PaneDraw, PassTarget};
 use super::prepare::PreparedScene;
 use crate::vk::{
     ColorUse, CommandContext, Framebuffer, Gpu, Recorder, RenderPass, Semaphore, TimestampQueries,
@@ -73,13 +73,41 @@ pub trait FrameSink {
     fn after_submit(&mut self, slot: &mut Self::Slot, image: u32) -> Result<(), VkError>;
 }
 
-/// What to draw in one frame: a scene on the device, the prepared scene whose camera the
-/// uniform blocks take, the frame's render passes and its runs of indices per draw.
+/// What to draw in one frame: one or more panes (a split view has several, side by side)
+/// and the frame's render passes (made for the panes' triangles together). The first pane's
+/// background clears the frame.
 pub struct FrameJob<'a> {
+    pub panes: Vec<PaneJob<'a>>,
+    pub passes: &'a FramePasses,
+}
+
+/// One scene in a frame: on the device, the prepared scene whose camera its uniform blocks
+/// take, its runs of indices per draw, and where it is drawn (None: the whole frame).
+pub struct PaneJob<'a> {
     pub scene: &'a SceneGpu,
     pub prepared: &'a PreparedScene,
-    pub passes: &'a FramePasses,
     pub runs: Vec<Vec<(u32, u32)>>,
+    pub viewport: Option<Rect2D>,
+}
+
+impl<'a> FrameJob<'a> {
+    /// One scene over the whole frame.
+    pub fn single(
+        scene: &'a SceneGpu,
+        prepared: &'a PreparedScene,
+        passes: &'a FramePasses,
+        runs: Vec<Vec<(u32, u32)>>,
+    ) -> FrameJob<'a> {
+        FrameJob {
+            panes: vec![PaneJob {
+                scene,
+                prepared,
+                runs,
+                viewport: None,
+            }],
+            passes,
+        }
+    }
 }
 
 /// The state of a slot's last frame.
@@ -102,7 +130,8 @@ const TIMESTAMP_END: u32 = 1;
 struct FrameSlot<T> {
     commands: CommandContext,
     retired: Vec<Box<dyn Any>>,
-    uniforms: Option<UniformSet>,
+    /// One uniform copy per pane of its last frame.
+    uniforms: Vec<UniformSet>,
     timestamps: Option<TimestampQueries>,
     state: T,
     frame: Frame,
@@ -145,7 +174,7 @@ impl<S: FrameSink> FrameRing<S> {
             slots.push(FrameSlot {
                 commands: CommandContext::new(gpu)?,
                 retired: Vec::new(),
-                uniforms: None,
+                uniforms: Vec::new(),
                 timestamps: if timestamps {
                     TimestampQueries::new(gpu, 2)?
                 } else {
@@ -200,18 +229,31 @@ impl<S: FrameSink> FrameRing<S> {
         slot.commands.wait()?;
         slot.retired.clear();
         slot.frame = Frame::None;
-        // 2. Its uniform copy, made anew when the scene is not the one it was made for.
-        if !slot.uniforms.as_ref().is_some_and(|u| job.scene.owns(u)) {
-            slot.uniforms = Some(job.scene.new_uniform_set()?);
+        // 2. Its uniform copies, one per pane, each made anew when its scene is not the one
+        //    it was made for.
+        slot.uniforms.truncate(job.panes.len());
+        for (i, pane) in job.panes.iter().enumerate() {
+            if slot.uniforms.get(i).is_some_and(|u| pane.scene.owns(u)) {
+                continue;
+            }
+            let set = pane.scene.new_uniform_set()?;
+            match slot.uniforms.get_mut(i) {
+                Some(old) => *old = set,
+                None => slot.uniforms.push(set),
+            }
         }
-        let uniforms = slot.uniforms.as_mut().expect("made above");
-        job.scene.write_uniforms(uniforms, job.prepared)?;
+        for (pane, set) in job.panes.iter().zip(&mut slot.uniforms) {
+            pane.scene.write_uniforms(set, pane.prepared)?;
+        }
         // 3. Where to draw.
         let Some(image) = self.sink.acquire(&mut slot.state)? else {
             return Ok(None);
         };
         // 4. Record.
-        let b = job.prepared.background;
+        let Some(first) = job.panes.first() else {
+            return Err(VkError::Internal("a frame without a pane".to_string()));
+        };
+        let b = first.prepared.background;
         let background = [b.x as f32, b.y as f32, b.z as f32, 1.0];
         {
             let mut rec = slot.commands.begin()?;
@@ -224,10 +266,19 @@ impl<S: FrameSink> FrameRing<S> {
                 framebuffer: self.sink.framebuffer(&slot.state, image),
                 background,
             };
-            let uniforms = slot.uniforms.as_ref().expect("made above");
-            (slot.drawn_triangles, slot.render_passes) = job
-                .passes
-                .record(&mut rec, target, job.scene, uniforms, job.runs);
+            let passes = job.passes;
+            let panes: Vec<PaneDraw> = job
+                .panes
+                .into_iter()
+                .zip(&slot.uniforms)
+                .map(|(pane, uniforms)| PaneDraw {
+                    scene: pane.scene,
+                    uniforms,
+                    runs: pane.runs,
+                    viewport: pane.viewport,
+                })
+                .collect();
+            (slot.drawn_triangles, slot.render_passes) = passes.record(&mut rec, target, &panes);
             if let Some(t) = &slot.timestamps {
                 rec.write_timestamp(t, PipelineStageFlags::BOTTOM_OF_PIPE, TIMESTAMP_END);
             }

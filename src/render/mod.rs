@@ -17,10 +17,12 @@ mod upload;
 use std::sync::Arc;
 
 pub use batch::{BatchOptions, BatchRenderer};
-pub use frame_ring::{FrameJob, FrameRing, FrameSink, FrameStats};
+pub use frame_ring::{FrameJob, FrameRing, FrameSink, FrameStats, PaneJob};
 pub use gpu_scene::{Draw, FlatMethod, SceneGpu, SceneSizes, UniformSet};
 pub use offscreen::OffscreenSink;
-pub use passes::{CPU_PASS_TRIANGLES, FramePasses, PASS_TRIANGLES_ENV, PassSplit, PassTarget};
+pub use passes::{
+    CPU_PASS_TRIANGLES, FramePasses, PASS_TRIANGLES_ENV, PaneDraw, PassSplit, PassTarget,
+};
 pub use prepare::{PreparedObject, PreparedScene, prepare};
 pub use present::{PresentSlot, SwapchainSink};
 pub use renderer::Renderer;

@@ -9,6 +9,7 @@ use ash::vk;
 use super::gpu_scene::{SceneGpu, UniformSet};
 use crate::mesh::cache_order::{CLUSTER_TRIANGLES, SEGMENT_INDICES};
 use crate::vk::{ColorUse, Framebuffer, Gpu, PassPart, Recorder, RenderPass, VkError};
+use ash::vk::Rect2D;
 
 /// Cutting a frame into render passes of at most so many triangles each. A CPU device
 /// (lavapipe) bins every triangle of a render pass before it rasterises the pass, holding
@@ -91,26 +92,32 @@ impl FramePasses {
         Ok(FramePasses { parts })
     }
 
-    /// Records a frame of `runs` (per draw of `scene`, as `split_runs` takes them) on
-    /// `target`, reading `uniforms`: in the target's own pass, or cut into parts, the first
-    /// clearing, the last handing the colour to its use, each part's incoming dependency
-    /// ordering it after the last's writes. Returns the triangles drawn and the passes.
+    /// Records a frame of `panes` on `target`: in the target's own pass, or cut into parts,
+    /// the first clearing, the last handing the colour to its use, each part's incoming
+    /// dependency ordering it after the last's writes. The panes' runs are taken in order
+    /// (pane by pane, draw by draw) and cut only between clusters. Returns the triangles
+    /// drawn and the passes.
     pub fn record(
         &self,
         rec: &mut Recorder,
         target: PassTarget,
-        scene: &SceneGpu,
-        uniforms: &UniformSet,
-        runs: Vec<Vec<(u32, u32)>>,
+        panes: &[PaneDraw],
     ) -> (usize, usize) {
         let PassTarget {
             whole,
             framebuffer,
             background,
         } = target;
+        // Every pane's draws in one list, so that one cut serves them all.
+        let mut all: Vec<Vec<(u32, u32)>> = Vec::new();
+        let mut first_draw = Vec::with_capacity(panes.len());
+        for pane in panes {
+            first_draw.push(all.len());
+            all.extend(pane.runs.iter().cloned());
+        }
         let passes = match &self.parts {
-            Some(parts) => split_runs(&runs, parts.pass_indices, SEGMENT_INDICES as u32),
-            None => vec![runs],
+            Some(parts) => split_runs(&all, parts.pass_indices, SEGMENT_INDICES as u32),
+            None => vec![all],
         };
         let count = passes.len();
         let mut triangles = 0;
@@ -122,11 +129,30 @@ impl FramePasses {
                 _ => whole,
             };
             rec.begin_render_pass(render_pass, framebuffer, background);
-            triangles += scene.record_runs(rec, uniforms, pass);
+            for (pane, &first) in panes.iter().zip(&first_draw) {
+                let runs = &pass[first..first + pane.runs.len()];
+                if runs.iter().all(|r| r.is_empty()) {
+                    continue;
+                }
+                if let Some(area) = pane.viewport {
+                    rec.set_viewport(area);
+                }
+                triangles += pane.scene.record_runs(rec, pane.uniforms, runs);
+            }
             rec.end_render_pass();
         }
         (triangles, count)
     }
+}
+
+/// One scene drawn in a frame: its runs of indices per draw (as `SceneGpu::whole_draws`
+/// gives them, or fewer after culling), the uniform copy it reads, and where in the
+/// framebuffer (None: all of it).
+pub struct PaneDraw<'a> {
+    pub scene: &'a SceneGpu,
+    pub uniforms: &'a UniformSet,
+    pub runs: Vec<Vec<(u32, u32)>>,
+    pub viewport: Option<Rect2D>,
 }
 
 /// Where a frame is drawn: the render pass of a whole frame (the parts are compatible with

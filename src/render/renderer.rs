@@ -82,12 +82,12 @@ impl Renderer {
     /// visible to the readback copy, a buffer barrier makes the copy visible to the host,
     /// and the fence orders the host's read after all of it.
     pub fn render_frame(&mut self, prepared: &PreparedScene) -> Result<(), VkError> {
-        self.ring.submit(FrameJob {
-            scene: &self.scene,
+        self.ring.submit(FrameJob::single(
+            &self.scene,
             prepared,
-            passes: &self.passes,
-            runs: self.scene.whole_draws(),
-        })?;
+            &self.passes,
+            self.scene.whole_draws(),
+        ))?;
         self.ring.wait(0)
     }
 

@@ -218,6 +218,25 @@ impl Recorder<'_> {
         }
     }
 
+    /// Draws what follows into `area` of the framebuffer only: the viewport and the scissor
+    /// (a split view's pane).
+    pub fn set_viewport(&mut self, area: vk::Rect2D) {
+        let viewport = vk::Viewport {
+            x: area.offset.x as f32,
+            y: area.offset.y as f32,
+            width: area.extent.width as f32,
+            height: area.extent.height as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        // SAFETY: recording; viewport and scissor are dynamic state of every pipeline.
+        unsafe {
+            let device = &self.gpu.device;
+            device.cmd_set_viewport(self.cmd, 0, &[viewport]);
+            device.cmd_set_scissor(self.cmd, 0, &[area]);
+        }
+    }
+
     /// Ends the render pass begun last.
     pub fn end_render_pass(&mut self) {
         // SAFETY: recording, inside the pass `begin_render_pass` began.

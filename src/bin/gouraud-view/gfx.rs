@@ -125,12 +125,12 @@ impl Gfx {
         if capture {
             self.ring.sink_mut().capture_next_frame();
         }
-        let Some(slot) = self.ring.submit(FrameJob {
-            scene: &self.scene,
+        let Some(slot) = self.ring.submit(FrameJob::single(
+            &self.scene,
             prepared,
-            passes: &self.passes,
-            runs: self.scene.whole_draws(),
-        })?
+            &self.passes,
+            self.scene.whole_draws(),
+        ))?
         else {
             return Ok(Drawn::Skipped);
         };
