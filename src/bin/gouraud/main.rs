@@ -3,10 +3,12 @@
 //! Exit status: 0 success, 1 a failure of the machine (no device, device lost, cannot write),
 //! 2 bad input (the scene, a mesh, an option).
 
+mod assemble;
 mod bench;
 mod explain;
 mod info;
 mod report;
+mod shard;
 mod turntable;
 
 use std::path::PathBuf;
@@ -57,9 +59,14 @@ enum Command {
         /// i * 360 / N degrees; frames in flight, PNG encoding on other threads.
         #[arg(long, value_name = "N", conflicts_with = "explain")]
         turntable: Option<u32>,
-        /// With --turntable: render only frames I, I+N, I+2N, ... (one shard of N).
-        #[arg(long, value_name = "I/N", requires = "turntable")]
+        /// With --turntable: render only frames I, I+N, I+2N, ... (one shard of N). "auto":
+        /// I and N from a Slurm job array task or a Kubernetes Indexed Job (docs/cluster.md).
+        #[arg(long, value_name = "I/N|auto", requires = "turntable")]
         shard: Option<String>,
+        /// With --shard auto: N shards, the array or completion index being the shard index
+        /// (needed for Kubernetes, and to re-run chosen shards of a Slurm array).
+        #[arg(long, value_name = "N", requires = "shard")]
+        shard_count: Option<usize>,
         /// With --turntable: the plain loop (one frame at a time, all triangles, encoding on
         /// the main thread): the baseline the batch path is measured against.
         #[arg(long, requires = "turntable")]
@@ -96,6 +103,9 @@ enum Command {
     /// across flat, smooth and per-fragment shading, and measure each run's time and its
     /// error against the exact picture (report.md, report.json, plots, heat maps in DIR).
     Report(report::ReportArgs),
+    /// Assemble numbered frames (as `render --turntable` writes them) into one animation: an
+    /// animated PNG (lossless) or a GIF (256 colours), by the extension of -o.
+    Assemble(assemble::AssembleArgs),
     /// Measure load, setup, first frame, steady frames (wall and GPU time), the driver's floor
     /// for the same geometry, PNG encoding and peak memory of a scene.
     Bench {
@@ -203,6 +213,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Info { device } => info::print(&gpu_options(&device)).map_err(Failure::from),
         Command::Report(args) => report::run(args),
+        Command::Assemble(args) => assemble::run(args),
         Command::Bench {
             scene,
             frames,
@@ -225,6 +236,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             output,
             turntable,
             shard,
+            shard_count,
             serial,
             width,
             height,
@@ -243,7 +255,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     let text = output.to_string_lossy().into_owned();
                     let pattern = turntable::Pattern::parse(&text).map_err(bad_input)?;
                     let shard = match &shard {
-                        Some(s) => turntable::parse_shard(s).map_err(bad_input)?,
+                        Some(s) => shard::resolve(s, shard_count)
+                            .and_then(|s| shard::check_fits(s, n as usize, "frames"))
+                            .map_err(bad_input)?,
                         None => (0, 1),
                     };
                     Some((n as usize, pattern, text, shard))

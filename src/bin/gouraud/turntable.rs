@@ -101,6 +101,18 @@ impl Pattern {
         })
     }
 
+    /// The frame number of `path` when this pattern writes exactly that path for it.
+    pub fn frame_of(&self, path: &str) -> Option<usize> {
+        let digits = path
+            .strip_prefix(&self.prefix)?
+            .strip_suffix(&self.suffix)?;
+        if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+            return None;
+        }
+        let frame = digits.parse().ok()?;
+        (self.path(frame).to_str() == Some(path)).then_some(frame)
+    }
+
     pub fn path(&self, frame: usize) -> PathBuf {
         PathBuf::from(format!(
             "{}{:0width$}{}",
@@ -125,20 +137,6 @@ fn write_frame(image: &RgbImage, path: &std::path::Path) -> Result<(), gouraud::
         })?;
     }
     gouraud::output::write_png(image, path)
-}
-
-/// `I/N` with 0 <= I < N.
-pub fn parse_shard(text: &str) -> Result<(usize, usize), String> {
-    let bad = || format!("--shard '{text}': expected I/N with 0 <= I < N, e.g. --shard 0/4");
-    let (i, n) = text.split_once('/').ok_or_else(bad)?;
-    let (i, n): (usize, usize) = (
-        i.trim().parse().map_err(|_| bad())?,
-        n.trim().parse().map_err(|_| bad())?,
-    );
-    if n == 0 || i >= n {
-        return Err(bad());
-    }
-    Ok((i, n))
 }
 
 /// sin and cos of an angle in degrees, exact at multiples of 90 degrees (where the radian
@@ -422,14 +420,6 @@ mod tests {
         );
         for bad in ["out.png", "a%s.png", "%d_%d.png", "%4d.png", "x%", "%%.png"] {
             assert!(Pattern::parse(bad).is_err(), "{bad}");
-        }
-    }
-
-    #[test]
-    fn shards() {
-        assert_eq!(parse_shard("1/2"), Ok((1, 2)));
-        for bad in ["2/2", "0/0", "1", "a/b", "-1/2"] {
-            assert!(parse_shard(bad).is_err(), "{bad}");
         }
     }
 
