@@ -394,7 +394,9 @@ fn shard_auto_renders_the_array_tasks_share() {
 fn shard_auto_refuses_what_would_leave_frames_out_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let root = dir.path();
-    let cases: [(&[&str], &[(&str, &str)], &str); 6] = [
+    // (arguments, the child's environment, what the error says)
+    type Case<'a> = (&'a [&'a str], &'a [(&'a str, &'a str)], &'a str);
+    let cases: [Case; 6] = [
         // No scheduler at all.
         (
             &["--shard", "auto"],
