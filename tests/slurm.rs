@@ -628,6 +628,15 @@ fn failed_and_killed_tasks_are_rerun(
         &array,
         &[(1, "COMPLETED"), (2, "COMPLETED")],
     );
+    // Array indices 1 and 2 are shards 1 and 2 of 4 still, not shards of a 2-task array.
+    for t in [1, 2] {
+        let log = std::fs::read_to_string(out.join("logs").join(format!("{array}_{t}.out")))
+            .unwrap_or_default();
+        assert!(
+            log.contains(&format!("3 of 12 turntable frames, shard {t}/4")),
+            "task {t}: {log}"
+        );
+    }
     assert_eq!(
         cluster.wait_for(&gather),
         [(gather.clone(), "COMPLETED".to_string())]
