@@ -49,6 +49,25 @@ translate = [-1.2, -0.3, -0.4]
 scale = [0.3, 0.3, 0.3]
 "#;
 
+/// The report's scene: a sphere and a plane, whose tessellation the report sweeps.
+const REPORT_SCENE: &str = r#"
+ambient = [0.2, 0.2, 0.2]
+[camera]
+eye = [0.0, 1.0, 3.0]
+target = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]
+fovy = 50.0
+[[light]]
+position = [2.0, 3.0, 2.0]
+[[object]]
+shape = "sphere"
+material = { kd = [0.7, 0.5, 0.3], ks = [0.8, 0.8, 0.8], shininess = 30.0 }
+[[object]]
+shape = "plane"
+translate = [0.0, -1.0, 0.0]
+scale = [3.0, 1.0, 3.0]
+"#;
+
 const FRAMES: usize = 12;
 const TASKS: usize = 4;
 
@@ -659,9 +678,14 @@ fn report_in_four_shards(cluster: &Cluster, gouraud: &Path, root: &Path) {
         );
         return;
     }
+    // submit.sh hands the tasks the scene's absolute path, which the report names.
+    let scene = root.join("report.toml");
+    std::fs::write(&scene, REPORT_SCENE).unwrap();
     let quick = ["--quick", "--width", "64", "--height", "64"];
     let single = Command::new(gouraud)
-        .args(["report", "scene.toml", "--out", "report-single"])
+        .arg("report")
+        .arg(&scene)
+        .args(["--out", "report-single"])
         .args(quick)
         .current_dir(root)
         .env("GOURAUD_VALIDATION", "1")
@@ -669,7 +693,7 @@ fn report_in_four_shards(cluster: &Cluster, gouraud: &Path, root: &Path) {
         .unwrap();
     assert!(single.status.success(), "{}", stderr(&single));
     let mut args = vec![
-        "scene.toml",
+        "report.toml",
         "--out",
         "report-run",
         "--report",
@@ -693,7 +717,8 @@ fn report_in_four_shards(cluster: &Cluster, gouraud: &Path, root: &Path) {
         std::fs::read_to_string(merged.join("logs").join(format!("gather_{gather}.out")))
             .unwrap_or_default()
     );
-    let shards = names(&merged.join("shards"));
+    let mut shards = names(&merged.join("shards"));
+    shards.retain(|n| n.ends_with(".json"));
     assert_eq!(
         shards,
         (0..TASKS)
