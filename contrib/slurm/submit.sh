@@ -22,8 +22,8 @@ set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 usage() {
-    sed -n '5,8p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2
-    exit 2
+    sed -n '5,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//' >&2
+    exit "${1:-2}"
 }
 fail() {
     echo "submit.sh: $*" >&2
@@ -42,7 +42,7 @@ while [ $# -gt 0 ]; do
     --only) only=${2:?--only needs a list of indices}; shift 2 ;;
     --sbatch) sbatch_options+=("${2:?--sbatch needs an option}"); shift 2 ;;
     --) shift; break ;;
-    -h | --help) usage ;;
+    -h | --help) usage 0 ;;
     -*) fail "unknown option '$1' (see --help)" ;;
     *) [ -z "$scene" ] || fail "more than one scene: '$scene' and '$1'"; scene=$1; shift ;;
     esac
@@ -62,6 +62,7 @@ else
     tasks=${tasks:-4}
     is_count "$tasks" || fail "--tasks '$tasks': expected a count of at least 1"
 fi
+[[ $fps =~ ^[1-9][0-9]{0,2}$|^1000$ ]] || fail "--fps '$fps': expected a whole number from 1 to 1000"
 array=${only:-0-$((tasks - 1))}
 [[ $array =~ ^[0-9,-]+$ ]] || fail "--only '$only': expected indices such as 3,7 or 2-5"
 
