@@ -107,8 +107,9 @@ struct Cluster {
 
 impl Cluster {
     fn start() -> Result<Cluster, String> {
-        let uid = run(Command::new("id").arg("-u"))?;
-        if text(&uid.stdout).trim() != "0" {
+        let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+        let uid = status.lines().find_map(|l| l.strip_prefix("Uid:"));
+        if uid.and_then(|u| u.split_whitespace().next()) != Some("0") {
             return Err("not root (the Slurm and munge daemons must start as root)".into());
         }
         for program in [
