@@ -328,21 +328,27 @@ impl Cluster {
 }
 
 impl Drop for Cluster {
-    /// Stops the daemons started, by the ids in their pid files, last started first.
+    /// Stops the daemons started, by the ids in their pid files: the Slurm daemons together,
+    /// then munged (which they use until they exit).
     fn drop(&mut self) {
-        for pid_file in self.pid_files.iter().rev() {
-            let Some(pid) = std::fs::read_to_string(pid_file)
+        let pid = |file: &PathBuf| {
+            std::fs::read_to_string(file)
                 .ok()
                 .and_then(|t| t.trim().parse::<u32>().ok())
-            else {
-                continue;
-            };
-            let alive = || Path::new(&format!("/proc/{pid}")).exists();
-            let _ = Command::new("kill").arg(pid.to_string()).status();
-            if wait_until(Duration::from_secs(15), || !alive()).is_err() {
-                let _ = Command::new("kill")
-                    .args(["-KILL", &pid.to_string()])
-                    .status();
+        };
+        let (munge, slurm) = self.pid_files.split_at(self.pid_files.len().min(1));
+        for stage in [slurm, munge] {
+            let pids: Vec<u32> = stage.iter().filter_map(pid).collect();
+            for p in &pids {
+                let _ = Command::new("kill").arg(p.to_string()).status();
+            }
+            let alive = |p: &u32| Path::new(&format!("/proc/{p}")).exists();
+            if wait_until(Duration::from_secs(15), || !pids.iter().any(alive)).is_err() {
+                for p in pids.iter().filter(|p| alive(p)) {
+                    let _ = Command::new("kill")
+                        .args(["-KILL", &p.to_string()])
+                        .status();
+                }
             }
         }
     }
