@@ -37,16 +37,24 @@ pub fn centiseconds(delay: Delay) -> Result<u16, String> {
     Ok(centis.min(u16::MAX as f64) as u16)
 }
 
-/// The frame's pixels as RGB: 8-bit grey or RGB (a GIF has no partial transparency).
-fn rgb_pixels(kind: FrameKind, pixels: &[u8]) -> Result<Vec<[u8; 3]>, String> {
+/// Refuses frames with alpha: a GIF has no partial transparency.
+fn check_opaque(kind: FrameKind) -> Result<(), String> {
     match kind.color {
-        png::ColorType::Rgb => Ok(pixels.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect()),
-        png::ColorType::Grayscale => Ok(pixels.iter().map(|&g| [g, g, g]).collect()),
+        png::ColorType::Rgb | png::ColorType::Grayscale => Ok(()),
         _ => Err(
             "a GIF takes opaque frames (grey or RGB); these have alpha: write an animated PNG \
              (-o NAME.png) instead"
                 .to_string(),
         ),
+    }
+}
+
+/// The frame's pixels as RGB, from 8-bit grey or RGB (`check_opaque` refused the rest).
+fn rgb_pixels(kind: FrameKind, pixels: &[u8]) -> Vec<[u8; 3]> {
+    if kind.color == png::ColorType::Grayscale {
+        pixels.iter().map(|&g| [g, g, g]).collect()
+    } else {
+        pixels.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect()
     }
 }
 
@@ -59,7 +67,7 @@ pub fn palette(frames: &[(usize, PathBuf)], kind: FrameKind) -> Result<NeuQuant,
             kind.width, kind.height
         ));
     }
-    rgb_pixels(kind, &[])?;
+    check_opaque(kind)?;
     let total = kind.width as usize * kind.height as usize * frames.len();
     let stride = total.div_ceil(TRAINING_PIXELS) | 1;
     let mut training: Vec<u8> = Vec::with_capacity(4 * total.min(TRAINING_PIXELS + 1));
@@ -67,7 +75,7 @@ pub fn palette(frames: &[(usize, PathBuf)], kind: FrameKind) -> Result<NeuQuant,
     let mut next = 0usize;
     for (_, path) in frames {
         decode_frame(path, kind, &mut pixels)?;
-        let rgb = rgb_pixels(kind, &pixels)?;
+        let rgb = rgb_pixels(kind, &pixels);
         while next < rgb.len() {
             let [r, g, b] = rgb[next];
             training.extend_from_slice(&[r, g, b, 255]);
@@ -97,14 +105,11 @@ pub fn write(
     let mut pixels = Vec::new();
     let mut indices = Vec::new();
     for (_, path) in frames {
-        let rgb =
-            match decode_frame(path, kind, &mut pixels).and_then(|()| rgb_pixels(kind, &pixels)) {
-                Ok(rgb) => rgb,
-                Err(e) => {
-                    *bad_frame = Some(e.clone());
-                    return Err(e);
-                }
-            };
+        if let Err(e) = decode_frame(path, kind, &mut pixels) {
+            *bad_frame = Some(e.clone());
+            return Err(e);
+        }
+        let rgb = rgb_pixels(kind, &pixels);
         indices.clear();
         // Runs of one colour (the background) are common: look each run up once.
         let mut last: Option<([u8; 3], u8)> = None;
