@@ -596,3 +596,50 @@ fn an_unwritable_turntable_output_is_a_runtime_failure() {
     assert!(stderr(&out).contains("blocker"), "{}", stderr(&out));
     assert_eq!(sorted_names(root), ["blocker", "scene.toml"]);
 }
+
+/// `bench --sweep` at tiny sizes: every size x normals x mode benchmarked, the table with its
+/// slopes printed, scaling.md/json/png written; a malformed size is bad input.
+#[test]
+fn bench_sweep_writes_the_scaling_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = gouraud(
+        &[
+            "bench",
+            "--sweep",
+            "--sizes",
+            "3x8,5x16,9x32",
+            "--size",
+            "32x24",
+            "--frames",
+            "2",
+            "--out",
+            "sweep",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let table = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(table.contains("Slopes on a log-log scale"), "{table}");
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("sweep/scaling.json")).unwrap())
+            .unwrap();
+    let rows = json["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 3 * 3 * 2);
+    // 2 * slices * (stacks - 1) triangles, worked by hand: 32, 128, 512.
+    let mut triangles: Vec<u64> = rows
+        .iter()
+        .map(|r| r["triangles"].as_u64().unwrap())
+        .collect();
+    triangles.dedup();
+    assert_eq!(triangles, [32, 128, 512]);
+    for r in rows {
+        assert!(r["frame_median_s"].as_f64().unwrap() > 0.0);
+        assert!(r["uploaded_bytes"].as_u64().unwrap() > 0);
+    }
+    assert!(dir.path().join("sweep/scaling.png").exists());
+    assert!(dir.path().join("sweep/scaling.md").exists());
+
+    let bad = gouraud(&["bench", "--sweep", "--sizes", "8"], dir.path());
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+    assert!(stderr(&bad).contains("--sizes"), "{}", stderr(&bad));
+}

@@ -16,7 +16,7 @@ use std::sync::Arc;
 use super::RgbImage;
 use super::culling::{CullTarget, DrawClusters, cluster_scene, visible_runs};
 use super::frame_ring::{FrameJob, FrameRing, FrameSink, FrameStats};
-use super::gpu_scene::SceneGpu;
+use super::gpu_scene::{SceneGpu, SceneSizes};
 use super::offscreen::{OffscreenSink, read_rgb_into};
 use super::passes::{FramePasses, PassSplit};
 use super::prepare::PreparedScene;
@@ -145,6 +145,11 @@ impl BatchRenderer {
     /// Triangles uploaded (with cluster order, the padding included).
     pub fn uploaded_triangles(&self) -> usize {
         self.triangles
+    }
+
+    /// What the scene holds on the device.
+    pub fn scene_sizes(&self) -> SceneSizes {
+        self.scene.sizes()
     }
 
     pub fn slot_count(&self) -> usize {

@@ -8,7 +8,7 @@
 //! - frame_median_s / frame_min_s: steady frames: record, render, wait, read back (to RGB8
 //!   in host memory; no PNG), over N frames.
 //! - gpu_median_s: the device time of those frames, from timestamp queries.
-//! - floor_median_s: the same geometry with `shading.terms = []` (the pass-through variant
+//! - floor_median_s (not with `--no-floor`): the same geometry with `shading.terms = []` (the pass-through variant
 //!   that only transforms positions, no normals): what the driver needs for the triangles
 //!   alone. Lit and floor frames alternate, so that the noise of a shared machine hits both.
 //! - encode_s: PNG encoding of the last frame (median of 3, in memory).
@@ -27,7 +27,8 @@ pub struct Report {
     pub scene: String,
     pub device: String,
     pub variant: String,
-    pub floor_variant: String,
+    /// None with `--no-floor`.
+    pub floor_variant: Option<String>,
     pub frames: usize,
     pub load_s: f64,
     pub setup_s: f64,
@@ -35,13 +36,15 @@ pub struct Report {
     pub frame_median_s: f64,
     pub frame_min_s: f64,
     pub gpu_median_s: Option<f64>,
-    pub floor_median_s: f64,
-    pub floor_min_s: f64,
+    pub floor_median_s: Option<f64>,
+    pub floor_min_s: Option<f64>,
     pub encode_s: f64,
     pub peak_rss_bytes: Option<u64>,
     pub triangles: usize,
     pub drawn_triangles: usize,
     pub vertices: usize,
+    /// Bytes of the scene's vertex and index buffers on the device.
+    pub uploaded_bytes: u64,
     pub width: u32,
     pub height: u32,
 }
@@ -72,12 +75,21 @@ fn batch(gpu: &std::sync::Arc<Gpu>, prepared: &mut PreparedScene) -> anyhow::Res
     )?)
 }
 
+/// What `gouraud bench` measures besides the scene's own frames.
+#[derive(Clone, Copy, Debug)]
+pub struct BenchOptions {
+    /// Steady frames (at least 1).
+    pub frames: usize,
+    /// Also the pass-through floor (a second load and upload of the scene).
+    pub floor: bool,
+}
+
 pub fn run(
     scene_path: Option<&Path>,
-    frames: usize,
+    bench: BenchOptions,
     options: &GpuOptions,
 ) -> anyhow::Result<Report> {
-    let frames = frames.max(1);
+    let frames = bench.frames.max(1);
     let t = Instant::now();
     let scene = match scene_path {
         Some(p) => Scene::from_file(p)?,
@@ -98,6 +110,8 @@ pub fn run(
     trace_memory("uploaded");
 
     let vertices = lit.uploaded_vertices();
+    let sizes = lit.scene_sizes();
+    let uploaded_bytes = sizes.positions + sizes.normals.unwrap_or(0) + sizes.indices;
 
     let t = Instant::now();
     lit.submit(0, &prepared)?;
@@ -112,17 +126,22 @@ pub fn run(
     let peak_rss_bytes = peak_rss();
     trace_memory("steady frames");
 
-    let mut floor_scene = scene.clone();
-    floor_scene.shading.terms = Terms {
-        ambient: false,
-        diffuse: false,
-        specular: false,
+    let mut floor = if bench.floor {
+        let mut floor_scene = scene.clone();
+        floor_scene.shading.terms = Terms {
+            ambient: false,
+            diffuse: false,
+            specular: false,
+        };
+        let mut floor_prepared = render::prepare(&floor_scene)?;
+        let mut renderer = batch(&gpu, &mut floor_prepared)?;
+        // The floor's own first frame compiles its shaders; not measured.
+        renderer.submit(0, &floor_prepared)?;
+        let image = renderer.finish(0)?;
+        Some((renderer, floor_prepared, image))
+    } else {
+        None
     };
-    let mut floor_prepared = render::prepare(&floor_scene)?;
-    let mut floor = batch(&gpu, &mut floor_prepared)?;
-    // The floor's own first frame compiles its shaders; not measured.
-    floor.submit(0, &floor_prepared)?;
-    let mut floor_image = floor.finish(0)?;
 
     let (mut lit_times, mut gpu_times, mut floor_times) = (vec![], vec![], vec![]);
     for _ in 0..frames {
@@ -133,10 +152,12 @@ pub fn run(
         if let Some(g) = lit.gpu_time_s(0)? {
             gpu_times.push(g);
         }
-        let t = Instant::now();
-        floor.submit(0, &floor_prepared)?;
-        floor.finish_into(0, &mut floor_image)?;
-        floor_times.push(t.elapsed().as_secs_f64());
+        if let Some((renderer, floor_prepared, floor_image)) = &mut floor {
+            let t = Instant::now();
+            renderer.submit(0, floor_prepared)?;
+            renderer.finish_into(0, floor_image)?;
+            floor_times.push(t.elapsed().as_secs_f64());
+        }
     }
     let drawn_triangles = lit.drawn_triangles(0);
 
@@ -148,7 +169,9 @@ pub fn run(
         encode_times.push(t.elapsed().as_secs_f64());
     }
 
-    drop(floor);
+    let floor_variant = floor
+        .take()
+        .map(|(_, floor_prepared, _)| floor_prepared.plan.variant_name());
     drop(lit);
     drop(gpu);
     render::check_log(&log)?;
@@ -156,7 +179,7 @@ pub fn run(
         scene: scene.display_name(),
         device,
         variant: prepared.plan.variant_name(),
-        floor_variant: floor_prepared.plan.variant_name(),
+        floor_variant,
         frames,
         load_s,
         setup_s,
@@ -164,13 +187,15 @@ pub fn run(
         frame_median_s: median(&lit_times),
         frame_min_s: lit_times.iter().copied().fold(f64::INFINITY, f64::min),
         gpu_median_s: (!gpu_times.is_empty()).then(|| median(&gpu_times)),
-        floor_median_s: median(&floor_times),
-        floor_min_s: floor_times.iter().copied().fold(f64::INFINITY, f64::min),
+        floor_median_s: (!floor_times.is_empty()).then(|| median(&floor_times)),
+        floor_min_s: (!floor_times.is_empty())
+            .then(|| floor_times.iter().copied().fold(f64::INFINITY, f64::min)),
         encode_s: median(&encode_times),
         peak_rss_bytes,
         triangles,
         drawn_triangles,
         vertices,
+        uploaded_bytes,
         width: prepared.width,
         height: prepared.height,
     })
@@ -271,13 +296,22 @@ impl Report {
         line(
             "size",
             format!(
-                "{}x{}, {} triangles ({} submitted after culling), {} vertices",
-                self.width, self.height, self.triangles, self.drawn_triangles, self.vertices
+                "{}x{}, {} triangles ({} submitted after culling), {} vertices, {:.1} MiB \
+                 uploaded",
+                self.width,
+                self.height,
+                self.triangles,
+                self.drawn_triangles,
+                self.vertices,
+                self.uploaded_bytes as f64 / (1024.0 * 1024.0)
             ),
         );
         line(
             "variant",
-            format!("{} (floor {})", self.variant, self.floor_variant),
+            match &self.floor_variant {
+                Some(f) => format!("{} (floor {f})", self.variant),
+                None => self.variant.clone(),
+            },
         );
         line("load", ms(self.load_s));
         line("setup", ms(self.setup_s));
@@ -294,14 +328,16 @@ impl Report {
         if let Some(g) = self.gpu_median_s {
             line("gpu", format!("{} median (timestamps)", ms(g).trim()));
         }
-        line(
-            "floor",
-            format!(
-                "{} median (pass-through shader; lit/floor = {:.2})",
-                ms(self.floor_median_s).trim(),
-                self.frame_median_s / self.floor_median_s
-            ),
-        );
+        if let Some(floor) = self.floor_median_s {
+            line(
+                "floor",
+                format!(
+                    "{} median (pass-through shader; lit/floor = {:.2})",
+                    ms(floor).trim(),
+                    self.frame_median_s / floor
+                ),
+            );
+        }
         line("png encode", ms(self.encode_s));
         if let Some(b) = self.peak_rss_bytes {
             line(

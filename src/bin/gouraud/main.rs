@@ -6,9 +6,11 @@
 mod assemble;
 mod bench;
 mod explain;
+mod font;
 mod info;
 mod report;
 mod shard;
+mod sweep;
 mod turntable;
 
 use std::path::PathBuf;
@@ -117,6 +119,24 @@ enum Command {
         /// Print one JSON object instead of a table.
         #[arg(long)]
         json: bool,
+        /// Leave out the pass-through floor (a second load and upload of the scene).
+        #[arg(long)]
+        no_floor: bool,
+        /// How each cost grows with the triangles: the sphere shape at several sizes (see
+        /// --sizes) x vertex, file and face normals x smooth and flat, each benchmarked in a
+        /// process of its own; prints the table with log-log slopes.
+        #[arg(long, conflicts_with = "scene")]
+        sweep: bool,
+        /// With --sweep: the sphere sizes, STACKSxSLICES,... (default
+        /// 64x128,256x512,1024x2048,2048x4096: 16k to 16.8M triangles).
+        #[arg(long, requires = "sweep", value_parser = sweep::parse_sizes)]
+        sizes: Option<sweep::Sizes>,
+        /// With --sweep: the image size (default 1920x1080).
+        #[arg(long, requires = "sweep", value_name = "WxH", value_parser = parse_image_size)]
+        size: Option<(u32, u32)>,
+        /// With --sweep: write scaling.md, scaling.json and scaling.png into DIR.
+        #[arg(long, requires = "sweep", value_name = "DIR")]
+        out: Option<PathBuf>,
         #[command(flatten)]
         device: DeviceArgs,
     },
@@ -174,6 +194,49 @@ fn main() -> ExitCode {
     }
 }
 
+/// `--size WxH`, each side 1..=16384.
+fn parse_image_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("--size '{s}': expected WIDTHxHEIGHT, each 1..=16384, e.g. 1920x1080");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let side = |v: &str| match v.trim().parse::<u32>() {
+        Ok(n) if (1..=16384).contains(&n) => Ok(n),
+        _ => Err(bad()),
+    };
+    Ok((side(w)?, side(h)?))
+}
+
+/// `gouraud bench --sweep`: the scaling table, printed (or its JSON), and written to `out`.
+fn run_sweep(
+    sizes: Option<sweep::Sizes>,
+    size: Option<(u32, u32)>,
+    frames: usize,
+    out: Option<&std::path::Path>,
+    json: bool,
+) -> Result<(), Failure> {
+    let sizes = sizes.map_or_else(|| sweep::DEFAULT_SIZES.to_vec(), |s| s.0);
+    let work = tempfile::tempdir().context("cannot make a folder for the sweep's scenes")?;
+    let result = sweep::run(
+        &sizes,
+        size.unwrap_or((1920, 1080)),
+        frames.min(5),
+        work.path(),
+    )?;
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string(&result).context("the sweep as JSON")?
+        );
+    } else {
+        print!("{}", sweep::markdown(&result));
+    }
+    if let Some(dir) = out {
+        for path in sweep::write(&result, dir)? {
+            eprintln!("gouraud: wrote {}", path.display());
+        }
+    }
+    Ok(())
+}
+
 fn gpu_options(args: &DeviceArgs) -> GpuOptions {
     let env_validate = std::env::var("GOURAUD_VALIDATION").is_ok_and(|v| v == "1");
     GpuOptions {
@@ -219,12 +282,24 @@ fn run(cli: Cli) -> Result<(), Failure> {
             scene,
             frames,
             json,
+            no_floor,
+            sweep,
+            sizes,
+            size,
+            out,
             device,
         } => {
             if frames == 0 {
                 return Err(bad_input("--frames 0: must be at least 1".to_string()));
             }
-            let report = bench::run(scene.as_deref(), frames, &gpu_options(&device))?;
+            if sweep {
+                return run_sweep(sizes, size, frames, out.as_deref(), json);
+            }
+            let options = bench::BenchOptions {
+                frames,
+                floor: !no_floor,
+            };
+            let report = bench::run(scene.as_deref(), options, &gpu_options(&device))?;
             if json {
                 println!("{}", report.json());
             } else {
