@@ -216,8 +216,11 @@ pub fn log_log_slope(points: &[(f64, f64)]) -> Option<f64> {
     (sxx > 0.0).then(|| sxy / sxx)
 }
 
+/// One column of the table: its name and its value in a row.
+type Column = (&'static str, fn(&Row) -> Option<f64>);
+
 /// The columns the slopes are given for.
-const COLUMNS: [(&str, fn(&Row) -> Option<f64>); 5] = [
+const COLUMNS: [Column; 5] = [
     ("load", |r| Some(r.load_s)),
     ("setup", |r| Some(r.setup_s)),
     ("load+setup", |r| Some(r.load_s + r.setup_s)),
@@ -334,7 +337,7 @@ fn plot(sweep: &Sweep, path: &Path) -> anyhow::Result<()> {
         let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
         root.fill(&WHITE)?;
         let panels = root.split_evenly((1, 4));
-        let columns: [(&str, fn(&Row) -> Option<f64>); 4] = [
+        let columns: [Column; 4] = [
             ("load + setup (s)", |r| Some(r.load_s + r.setup_s)),
             ("frame (s)", |r| Some(r.frame_median_s)),
             ("peak memory (MiB)", |r| {
@@ -452,7 +455,10 @@ mod tests {
     fn slopes_of_power_laws() {
         let linear: Vec<(f64, f64)> = [1e3, 1e4, 1e5].iter().map(|&x| (x, 3.0 * x)).collect();
         assert!((log_log_slope(&linear).unwrap() - 1.0).abs() < 1e-12);
-        let nlogn: Vec<(f64, f64)> = [1e5, 1e6, 1e7].iter().map(|&x| (x, x * x.ln())).collect();
+        let nlogn: Vec<(f64, f64)> = [1e5f64, 1e6, 1e7]
+            .iter()
+            .map(|&x| (x, x * x.ln()))
+            .collect();
         let s = log_log_slope(&nlogn).unwrap();
         assert!(s > 1.0 && s < 1.1, "{s}");
         let square: Vec<(f64, f64)> = [2.0, 4.0, 8.0].iter().map(|&x| (x, x * x)).collect();
