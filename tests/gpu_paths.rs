@@ -90,3 +90,78 @@ fn rotated_indices_give_the_same_bytes_as_the_provoking_vertex_extension() {
     }
     assert!(flat_scenes > 30, "only {flat_scenes} scenes drawn flat");
 }
+
+/// Every example with the largest allocation lowered to 3,100 bytes (258 vertices or 774
+/// indices a buffer, so that blocks and the batch renderer's clusters of 1,023 indices do not
+/// line up), at 24x24 so that its image still fits: meshes are cut into blocks of buffers,
+/// and each picture is the one a single buffer gives, byte for byte, flat or smooth, with
+/// the provoking-vertex extension or rotated indices; and the batch renderer (cluster order,
+/// culling, frames cut into passes) cuts the same way.
+#[test]
+fn meshes_beyond_the_allocation_limit_draw_the_same_bytes_from_several_buffers() {
+    use gouraud::render::{BatchOptions, BatchRenderer, PassSplit, Renderer};
+    use gouraud::vk::{ColorFormat, Gpu};
+    let limited = |no_ext| GpuOptions {
+        max_allocation: Some(3100),
+        no_provoking_vertex_ext: no_ext,
+        ..validating()
+    };
+    let (gpu_whole, gpu_cut, gpu_cut_rotated) = (
+        Gpu::new(&validating()).unwrap(),
+        Gpu::new(&limited(false)).unwrap(),
+        Gpu::new(&limited(true)).unwrap(),
+    );
+    let mut cut_scenes = 0;
+    for (path, mut scene) in examples() {
+        scene.output.width = 24;
+        scene.output.height = 24;
+        for mode in [ShadingMode::Smooth, ShadingMode::Flat] {
+            scene.shading.mode = mode;
+            let Ok(prepared) = gouraud::render::prepare(&scene) else {
+                continue;
+            };
+            let render = |gpu| {
+                let mut r = Renderer::new(gpu, &prepared, ColorFormat::Unorm8).unwrap();
+                r.render_frame(&prepared).unwrap();
+                (r.read_rgb8().unwrap(), r.scene().sizes().blocks)
+            };
+            let (whole, one) = render(&gpu_whole);
+            assert_eq!(one, 1);
+            let (cut, blocks) = render(&gpu_cut);
+            let (cut_rotated, _) = render(&gpu_cut_rotated);
+            if blocks > 1 {
+                cut_scenes += 1;
+            }
+            let what = format!("{} ({mode:?}, {blocks} blocks)", path.display());
+            assert!(whole == cut, "{what}: cutting changed the picture");
+            assert!(whole == cut_rotated, "{what}: cutting with rotated indices");
+            // The batch renderer: cluster order (padding, border copies), culling and
+            // frames cut into passes of one cluster, on top of the blocks.
+            let mut batch_prepared = gouraud::render::prepare(&scene).unwrap();
+            let mut batch = BatchRenderer::new(
+                &gpu_cut,
+                &mut batch_prepared,
+                BatchOptions {
+                    frames_in_flight: 2,
+                    cull_clusters: true,
+                    timestamps: false,
+                    host_read: true,
+                    pass_split: PassSplit::Triangles(341),
+                },
+            )
+            .unwrap();
+            batch.submit(0, &batch_prepared).unwrap();
+            assert!(
+                batch.finish(0).unwrap() == whole,
+                "{what}: the batch renderer"
+            );
+        }
+    }
+    assert!(
+        cut_scenes > 10,
+        "only {cut_scenes} scenes were cut into blocks"
+    );
+    for gpu in [gpu_whole, gpu_cut, gpu_cut_rotated] {
+        assert_eq!(gpu.validation_messages(), Vec::<String>::new());
+    }
+}

@@ -174,52 +174,49 @@ fn an_image_beyond_the_devices_max_image_dimension_is_refused_naming_the_limit()
 /// A 64 x 32 sphere: 65 * 33 vertices at least, each 12 bytes of position: over 16 KiB.
 const SPHERE: &str = "[[object]]\nshape = \"sphere\"\nstacks = 32\nslices = 64\n";
 
+/// A mesh beyond the largest allocation is packed into several buffers and drawn as it is
+/// without the limit, byte for byte; a limit that is not a number is refused, not ignored.
+/// (A limit below the image is `an_image_over_the_allocation_limit_...`; one below a
+/// triangle's 36 bytes of vertices is always below the image first.)
 #[test]
-fn a_mesh_over_the_allocation_limit_is_refused_with_the_limit_named() {
+fn a_mesh_over_the_allocation_limit_is_drawn_in_several_buffers() {
     let (dir, existing) = scene_with_existing_output(SPHERE, &[]);
-    let args = [
-        "render",
-        "scene.toml",
-        "-o",
-        "out.png",
-        "--width",
-        "8",
-        "--height",
-        "8",
-    ];
-    let out = gouraud_env(
-        &args,
+    let args = |out: &'static str| {
+        [
+            "render",
+            "scene.toml",
+            "-o",
+            out,
+            "--width",
+            "24",
+            "--height",
+            "24",
+        ]
+    };
+    let unlimited = gouraud_env(&args("whole.png"), dir.dir.path(), &[]);
+    assert!(unlimited.status.success(), "{}", stderr(&unlimited));
+    let limited = gouraud_env(
+        &args("cut.png"),
         dir.dir.path(),
         &[("GOURAUD_MAX_ALLOCATION", Some("16384"))],
     );
-    assert_fails(
-        &out,
-        2,
-        &[
-            "scene.toml",
-            "positions needs",
-            "beyond the limit of 16384 bytes",
-            "maxMemoryAllocationSize",
-        ],
+    assert!(limited.status.success(), "{}", stderr(&limited));
+    let (whole, cut) = (
+        png(&dir.dir.path().join("whole.png")),
+        png(&dir.dir.path().join("cut.png")),
     );
-    assert_untouched(&existing);
-
-    // The same scene under a limit it fits renders: the refusal above was the limit's.
-    let out = gouraud_env(
-        &args,
-        dir.dir.path(),
-        &[("GOURAUD_MAX_ALLOCATION", Some("1073741824"))],
+    assert!(
+        whole == cut,
+        "the mesh cut into buffers of 16 KiB draws another picture"
     );
-    assert!(out.status.success(), "{}", stderr(&out));
-    assert_eq!(png(&dir.dir.path().join("out.png")).dimensions(), (8, 8));
 
-    // A limit that is not a number is refused, not ignored.
     let out = gouraud_env(
-        &args,
+        &args("out.png"),
         dir.dir.path(),
         &[("GOURAUD_MAX_ALLOCATION", Some("lots"))],
     );
     assert_fails(&out, 2, &["GOURAUD_MAX_ALLOCATION=lots", "number of bytes"]);
+    assert_untouched(&existing);
 }
 
 #[test]

@@ -1,12 +1,15 @@
-//! A prepared scene on the device: one position buffer, one normal buffer (only when lit), one
-//! index buffer for all objects, and the one pipeline the plan chose; and the per-frame copy
-//! of its uniform blocks (`UniformSet`), which each frame slot of a `FrameRing` owns.
+//! A prepared scene on the device: its vertex and index buffers (positions, normals only when
+//! lit, indices; one set for all objects, or several where they would exceed the device's
+//! largest allocation: `render::packing`), and the one pipeline the plan chose; and the
+//! per-frame copy of its uniform blocks (`UniformSet`), which each frame slot of a
+//! `FrameRing` owns.
 
 use std::sync::Arc;
 
 use ash::vk::{BufferUsageFlags, DeviceSize};
 use gpu_allocator::MemoryLocation;
 
+use super::packing::{self, BlockLimits, BlockTarget, ObjectData, Piece, run_pieces};
 use super::pipelines::{SCENE_BINDINGS, scene_pipeline};
 use super::prepare::PreparedScene;
 use super::upload::Uploads;
@@ -15,14 +18,21 @@ use crate::vk::{
     Buffer, DescriptorSet, Gpu, Pipeline, PipelineLayout, Recorder, RenderPass, VkError,
 };
 
-/// One indexed draw: a material group of one object.
-#[derive(Clone, Copy, Debug)]
+/// One draw: a material group of one object, with its own object block; its indices lie in
+/// one block of buffers, or (a cut object) in several, in order.
+#[derive(Clone, Debug)]
 pub struct Draw {
-    pub first_index: u32,
     pub index_count: u32,
-    pub vertex_offset: i32,
     /// Dynamic offset of the draw's object block.
     pub object_offset: u32,
+    pieces: Vec<Piece>,
+}
+
+/// One set of vertex and index buffers, each within the device's largest allocation.
+struct GpuBlock {
+    positions: Buffer,
+    normals: Option<Buffer>,
+    indices: Buffer,
 }
 
 /// How flat shading gets OpenGL's last-vertex colour on this device.
@@ -39,6 +49,8 @@ pub enum FlatMethod {
 /// and one copy of its uniform blocks (each frame slot has its own).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SceneSizes {
+    /// Sets of vertex and index buffers (more than one only past the allocation limit).
+    pub blocks: usize,
     pub positions: u64,
     pub normals: Option<u64>,
     pub indices: u64,
@@ -61,9 +73,7 @@ pub struct UniformSet {
 pub struct SceneGpu {
     pipeline: Pipeline,
     layout: Arc<PipelineLayout>,
-    positions: Buffer,
-    normals: Option<Buffer>,
-    indices: Buffer,
+    blocks: Vec<GpuBlock>,
     draws: Vec<Draw>,
     flat_method: Option<FlatMethod>,
     object_stride: usize,
@@ -89,14 +99,8 @@ impl SceneGpu {
             FlatMethod::RotatedIndices
         });
 
-        // Concatenate every object into one vertex and one index stream.
-        let vertex_total: usize = scene.objects.iter().map(|o| o.mesh.positions.len()).sum();
-        let index_total: usize = scene.objects.iter().map(|o| o.mesh.indices.len()).sum();
         let lit = plan.variant.lit();
-        let mut positions: Vec<[f32; 3]> = Vec::with_capacity(vertex_total);
-        let mut normals: Vec<[f32; 3]> = Vec::with_capacity(if lit { vertex_total } else { 0 });
-        let mut indices: Vec<u32> = Vec::with_capacity(index_total);
-
+        let rotate = flat_method == Some(FlatMethod::RotatedIndices);
         let align = gpu
             .info()
             .limits
@@ -104,54 +108,41 @@ impl SceneGpu {
             .max(16) as usize;
         let object_block_size = blocks::object_block_size(&plan.variant);
         let object_stride = object_block_size.div_ceil(align) * align;
-        let mut draws = Vec::new();
+        let mut objects = Vec::with_capacity(scene.objects.len());
         for object in &scene.objects {
             let mesh = &object.mesh;
-            // prepare() refuses scenes beyond these limits with a message naming the object.
-            let vertex_offset = i32::try_from(positions.len()).map_err(|_| too_many("vertices"))?;
-            positions.extend_from_slice(&mesh.positions);
-            if let (true, Some(n)) = (lit, &mesh.normals) {
-                normals.extend_from_slice(n);
-            }
-            for group in &mesh.groups {
-                let first_index = u32::try_from(indices.len()).map_err(|_| too_many("indices"))?;
-                let range =
-                    group.first_index as usize..(group.first_index + group.index_count) as usize;
-                for tri in mesh.indices[range].chunks_exact(3) {
-                    let (mut a, mut b, c) = (tri[0], tri[1], tri[2]);
-                    if object.mirrored {
-                        // A mirror flips the winding: swap the first two, keeping the last
-                        // vertex (flat shading's) last.
-                        std::mem::swap(&mut a, &mut b);
-                    }
-                    if flat_method == Some(FlatMethod::RotatedIndices) {
-                        indices.extend_from_slice(&[c, a, b]);
-                    } else {
-                        indices.extend_from_slice(&[a, b, c]);
-                    }
+            let normals = match (lit, &mesh.normals) {
+                (false, _) => None,
+                (true, Some(n)) => Some(&n[..]),
+                (true, None) => {
+                    return Err(VkError::Internal(
+                        "a lit scene's mesh has no normals".to_string(),
+                    ));
                 }
-                let object_offset = (draws.len() * object_stride) as u32;
+            };
+            objects.push(ObjectData {
+                positions: &mesh.positions,
+                normals,
+                indices: &mesh.indices,
+                draws: mesh
+                    .groups
+                    .iter()
+                    .map(|g| g.first_index as usize..(g.first_index + g.index_count) as usize)
+                    .collect(),
+                turn: turn(object.mirrored, rotate),
+            });
+        }
+        let (blocks, layout) = upload_blocks(gpu, &objects, lit)?;
+        let mut draws = Vec::new();
+        for (object, object_draws) in scene.objects.iter().zip(layout) {
+            for (group, pieces) in object.mesh.groups.iter().zip(object_draws) {
                 draws.push(Draw {
-                    first_index,
                     index_count: group.index_count,
-                    vertex_offset,
-                    object_offset,
+                    object_offset: (draws.len() * object_stride) as u32,
+                    pieces: pieces.pieces,
                 });
             }
         }
-        let mut uploads = Uploads::default();
-        let vertex = BufferUsageFlags::VERTEX_BUFFER;
-        uploads.buffer(gpu, "positions", bytemuck::cast_slice(&positions), vertex)?;
-        if lit {
-            uploads.buffer(gpu, "normals", bytemuck::cast_slice(&normals), vertex)?;
-        }
-        let index = BufferUsageFlags::INDEX_BUFFER;
-        uploads.buffer(gpu, "indices", bytemuck::cast_slice(&indices), index)?;
-        let mut made = uploads.finish(gpu)?.into_iter();
-        let mut next = || made.next().expect("one buffer per upload");
-        let positions_buf = next();
-        let normals_buf = lit.then(&mut next);
-        let indices_buf = next();
 
         let layout = Arc::new(PipelineLayout::new(gpu, &SCENE_BINDINGS)?);
         let pipeline = scene_pipeline(
@@ -172,9 +163,7 @@ impl SceneGpu {
         Ok(SceneGpu {
             pipeline,
             layout,
-            positions: positions_buf,
-            normals: normals_buf,
-            indices: indices_buf,
+            blocks,
             draws,
             flat_method,
             object_stride,
@@ -196,10 +185,13 @@ impl SceneGpu {
 
     /// What the scene allocated on the device, in bytes (for `--explain`).
     pub fn sizes(&self) -> SceneSizes {
+        let sum =
+            |f: fn(&GpuBlock) -> Option<u64>| -> Option<u64> { self.blocks.iter().map(f).sum() };
         SceneSizes {
-            positions: self.positions.size(),
-            normals: self.normals.as_ref().map(Buffer::size),
-            indices: self.indices.size(),
+            blocks: self.blocks.len(),
+            positions: sum(|b| Some(b.positions.size())).unwrap_or(0),
+            normals: sum(|b| b.normals.as_ref().map(Buffer::size)),
+            indices: sum(|b| Some(b.indices.size())).unwrap_or(0),
             frame_block: self.frame_block_size as u64,
             object_blocks: (self.draws.len() * self.object_stride).max(self.object_stride) as u64,
         }
@@ -282,11 +274,7 @@ impl SceneGpu {
         runs: &[Vec<(u32, u32)>],
     ) -> usize {
         rec.bind_pipeline(&self.pipeline);
-        match &self.normals {
-            Some(n) => rec.bind_vertex_buffers(&[&self.positions, n]),
-            None => rec.bind_vertex_buffers(&[&self.positions]),
-        }
-        rec.bind_index_buffer(&self.indices);
+        let mut bound = None;
         let mut triangles = 0;
         for (draw, runs) in self.draws.iter().zip(runs) {
             if runs.is_empty() {
@@ -294,8 +282,21 @@ impl SceneGpu {
             }
             rec.bind_descriptor_set(&self.layout, &uniforms.descriptors, &[draw.object_offset]);
             for &(first, count) in runs {
-                rec.draw_indexed(count, draw.first_index + first, draw.vertex_offset);
-                triangles += count as usize / 3;
+                for (block, first_index, count, vertex_offset) in
+                    run_pieces(&draw.pieces, first, count)
+                {
+                    if bound != Some(block) {
+                        let b = &self.blocks[block];
+                        match &b.normals {
+                            Some(n) => rec.bind_vertex_buffers(&[&b.positions, n]),
+                            None => rec.bind_vertex_buffers(&[&b.positions]),
+                        }
+                        rec.bind_index_buffer(&b.indices);
+                        bound = Some(block);
+                    }
+                    rec.draw_indexed(count, first_index, vertex_offset);
+                    triangles += count as usize / 3;
+                }
             }
         }
         triangles
@@ -324,10 +325,97 @@ fn object_blocks(scene: &PreparedScene, stride: usize) -> Vec<u8> {
     data
 }
 
-fn too_many(what: &str) -> VkError {
-    VkError::Internal(format!(
-        "the scene has more {what} than one draw can address (prepare should have refused it)"
-    ))
+/// How a triangle's corners are ordered for drawing: a mirror image swaps the first two (its
+/// winding flips, and the last vertex, flat shading's, stays last); without the
+/// provoking-vertex extension, (a, b, c) becomes (c, a, b), the same winding with OpenGL's
+/// last vertex first, where Vulkan takes it.
+fn turn(mirrored: bool, rotate: bool) -> fn([u32; 3]) -> [u32; 3] {
+    match (mirrored, rotate) {
+        (false, false) => |t| t,
+        (true, false) => |[a, b, c]| [b, a, c],
+        (false, true) => |[a, b, c]| [c, a, b],
+        (true, true) => |[a, b, c]| [c, b, a],
+    }
+}
+
+/// The scene's vertex and index buffers, packed into blocks within the largest allocation
+/// (`render::packing`), each buffer made at its final size and written in place.
+fn upload_blocks(
+    gpu: &Arc<Gpu>,
+    objects: &[ObjectData],
+    lit: bool,
+) -> Result<(Vec<GpuBlock>, Vec<Vec<packing::DrawPieces>>), VkError> {
+    let vec3 = std::mem::size_of::<[f32; 3]>() as u64;
+    let limit = gpu.max_allocation_size();
+    let limits = BlockLimits::new(limit, vec3).ok_or_else(|| VkError::TooLarge {
+        what: "one triangle's vertices".to_string(),
+        bytes: 3 * vec3,
+        limit,
+    })?;
+    let layout = packing::plan(objects, limits);
+    let several = layout.blocks.len() > 1;
+    let mut uploads = Uploads::default();
+    for (i, b) in layout.blocks.iter().enumerate() {
+        let name = |what: &str| {
+            if several {
+                format!("{what} (block {i})")
+            } else {
+                what.to_string()
+            }
+        };
+        let vertex = BufferUsageFlags::VERTEX_BUFFER;
+        uploads.reserve(gpu, &name("positions"), b.vertices as u64 * vec3, vertex)?;
+        if lit {
+            uploads.reserve(gpu, &name("normals"), b.vertices as u64 * vec3, vertex)?;
+        }
+        let index = BufferUsageFlags::INDEX_BUFFER;
+        uploads.reserve(gpu, &name("indices"), b.indices as u64 * 4, index)?;
+    }
+    {
+        let mut bytes = uploads.bytes_mut()?.into_iter();
+        let mut targets = Vec::with_capacity(layout.blocks.len());
+        for b in &layout.blocks {
+            let positions = cast(bytes.next(), b.vertices)?;
+            let normals = if lit {
+                Some(cast(bytes.next(), b.vertices)?)
+            } else {
+                None
+            };
+            let indices = cast(bytes.next(), b.indices)?;
+            targets.push(BlockTarget {
+                positions,
+                normals,
+                indices,
+            });
+        }
+        if packing::fill(objects, limits, &mut targets) != layout {
+            return Err(VkError::Internal(
+                "the blocks were filled otherwise than planned".to_string(),
+            ));
+        }
+    }
+    let mut made = uploads.finish(gpu)?.into_iter();
+    let mut gpu_blocks = Vec::with_capacity(layout.blocks.len());
+    for _ in &layout.blocks {
+        let mut next = || made.next().expect("one buffer per reservation");
+        let positions = next();
+        let normals = lit.then(&mut next);
+        let indices = next();
+        gpu_blocks.push(GpuBlock {
+            positions,
+            normals,
+            indices,
+        });
+    }
+    Ok((gpu_blocks, layout.draws))
+}
+
+/// `count` values of `T` at the start of a buffer's mapped bytes.
+fn cast<T: bytemuck::Pod>(bytes: Option<&mut [u8]>, count: usize) -> Result<&mut [T], VkError> {
+    let bytes = bytes.ok_or_else(|| VkError::Internal("an upload buffer is missing".into()))?;
+    let len = count * std::mem::size_of::<T>();
+    bytemuck::try_cast_slice_mut(&mut bytes[..len])
+        .map_err(|e| VkError::Internal(format!("upload memory cannot hold the data: {e}")))
 }
 
 /// A host-visible uniform buffer of `size` bytes, rewritten by the host between frames.

@@ -6,6 +6,7 @@ pub mod decompose;
 mod frame_ring;
 mod gpu_scene;
 mod offscreen;
+mod packing;
 mod passes;
 mod pipelines;
 pub mod pixels;

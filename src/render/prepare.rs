@@ -10,37 +10,24 @@ use crate::lighting::{EyeLight, EyeLightKind, FrameOptions, Plan, make_plan};
 use crate::mesh::{self, Mesh, RawMesh};
 use crate::scene::{Camera, Cull, Geometry, Light, LightKind, LightSpace, Scene, SpecularModel};
 
-/// Indices one index buffer can address (32-bit indices), and the largest vertex offset a
-/// draw can start from (a signed 32-bit value): all objects share one vertex and one index
-/// buffer.
+/// The indices a scene may hold in all: what 32-bit indices address. Vertex and index
+/// buffers are packed into as many blocks as the device needs (`render::packing`), so this is
+/// gouraud's cap on a scene's size (as the file-size caps are), not a buffer's.
 pub const MAX_SCENE_INDICES: u64 = u32::MAX as u64;
-pub const MAX_VERTEX_OFFSET: u64 = i32::MAX as u64;
 
 /// Refuses, naming object `index`, a scene whose objects up to it hold more than
-/// `MAX_SCENE_INDICES` indices or start it beyond `MAX_VERTEX_OFFSET` vertices.
-fn check_addressable(
-    name: &str,
-    index: usize,
-    indices: u64,
-    first_vertex: u64,
-) -> Result<(), Error> {
-    let message = if indices > MAX_SCENE_INDICES {
-        format!(
-            "object[{index}]: the objects up to it hold {indices} indices, beyond the \
-             {MAX_SCENE_INDICES} one index buffer can address (32-bit indices); draw fewer or \
-             smaller objects"
-        )
-    } else if first_vertex > MAX_VERTEX_OFFSET {
-        format!(
-            "object[{index}]: it starts at vertex {first_vertex}, beyond the {MAX_VERTEX_OFFSET} \
-             a draw can start from (a signed 32-bit vertex offset); draw fewer or smaller objects"
-        )
-    } else {
+/// `MAX_SCENE_INDICES` indices.
+fn check_addressable(name: &str, index: usize, indices: u64) -> Result<(), Error> {
+    if indices <= MAX_SCENE_INDICES {
         return Ok(());
-    };
+    }
     Err(Error::Unsupported {
         scene: name.to_string(),
-        message,
+        message: format!(
+            "object[{index}]: the objects up to it hold {indices} indices, beyond gouraud's \
+             limit of {MAX_SCENE_INDICES} for a scene (32-bit indices); draw fewer or smaller \
+             objects"
+        ),
     })
 }
 
@@ -225,7 +212,7 @@ pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
     let mut shape_indices = 0u64;
     for (index, object) in scene.objects.iter().enumerate() {
         shape_indices += 3 * shape_triangles(&object.geometry);
-        check_addressable(&name, index, shape_indices, 0)?;
+        check_addressable(&name, index, shape_indices)?;
     }
     let raws: Vec<RawMesh> = scene
         .objects
@@ -242,7 +229,7 @@ pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
     })?;
 
     let mut objects = Vec::with_capacity(raws.len());
-    let (mut indices, mut vertices) = (0u64, 0u64);
+    let mut indices = 0u64;
     for (index, (object, raw)) in scene.objects.iter().zip(raws).enumerate() {
         let model = transform::model_matrix(object);
         // Over the vertices drawn: an OBJ may define positions no face uses.
@@ -251,13 +238,7 @@ pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
         });
         let mesh = mesh::finish_mesh(raw, plan.normals)?;
         indices += mesh.indices.len() as u64;
-        vertices += mesh.positions.len() as u64;
-        check_addressable(
-            &name,
-            index,
-            indices,
-            vertices - mesh.positions.len() as u64,
-        )?;
+        check_addressable(&name, index, indices)?;
         objects.push(PreparedObject {
             extent,
             mesh,

@@ -1,6 +1,8 @@
-//! Filling device-local buffers: directly where their memory is host-visible (lavapipe,
+//! Filling device-local buffers: in place where their memory is host-visible (lavapipe,
 //! unified-memory GPUs), else through staging buffers copied in one submission (discrete
 //! GPUs; forced everywhere with `GpuOptions::force_staging`, so that path is tested here).
+//! The buffers are made at their final size first and written in place, so the data is never
+//! gathered into a host copy of its own.
 
 use std::sync::Arc;
 
@@ -9,73 +11,85 @@ use gpu_allocator::MemoryLocation;
 
 use crate::vk::{Buffer, CommandContext, Gpu, VkError};
 
-/// The buffers of one upload, and the staging copies still to make.
+/// A buffer of an upload, and the staging buffer its bytes are written into where the
+/// device's memory is not host-visible.
+struct Pending {
+    buffer: Buffer,
+    staging: Option<Buffer>,
+}
+
+/// The buffers of one upload.
 #[derive(Default)]
 pub(super) struct Uploads {
-    /// (staging source, destination): the destinations are handed to the caller at once, the
-    /// sources kept until the copies have finished.
-    staging: Vec<(Buffer, usize)>,
-    made: Vec<Buffer>,
+    pending: Vec<Pending>,
 }
 
 impl Uploads {
-    /// A device-local buffer of `usage` holding `data`. Returns its index in `finish`'s list.
-    pub(super) fn buffer(
+    /// A device-local buffer of `size` bytes and `usage`, to be written through `bytes_mut`.
+    pub(super) fn reserve(
         &mut self,
         gpu: &Arc<Gpu>,
         name: &str,
-        data: &[u8],
+        size: u64,
         usage: BufferUsageFlags,
-    ) -> Result<usize, VkError> {
+    ) -> Result<(), VkError> {
         let mut buffer = Buffer::new(
             gpu,
             name,
-            data.len() as u64,
+            size,
             usage | BufferUsageFlags::TRANSFER_DST,
             MemoryLocation::GpuOnly,
         )?;
-        let index = self.made.len();
-        if !gpu.force_staging()
-            && let Some(mapped) = buffer.mapped_mut()
-        {
-            mapped[..data.len()].copy_from_slice(data);
-            self.made.push(buffer);
-            return Ok(index);
-        }
-        let mut staging = Buffer::new(
-            gpu,
-            &format!("{name} (staging)"),
-            data.len() as u64,
-            BufferUsageFlags::TRANSFER_SRC,
-            MemoryLocation::CpuToGpu,
-        )?;
-        staging
-            .mapped_mut()
-            .ok_or_else(|| VkError::Internal("staging buffer is not host-visible".to_string()))?
-            [..data.len()]
-            .copy_from_slice(data);
-        self.staging.push((staging, index));
-        self.made.push(buffer);
-        Ok(index)
+        let staging = if !gpu.force_staging() && buffer.mapped_mut().is_some() {
+            None
+        } else {
+            Some(Buffer::new(
+                gpu,
+                &format!("{name} (staging)"),
+                size,
+                BufferUsageFlags::TRANSFER_SRC,
+                MemoryLocation::CpuToGpu,
+            )?)
+        };
+        self.pending.push(Pending { buffer, staging });
+        Ok(())
     }
 
-    /// Makes every staged copy, then makes the copies visible to vertex input (attribute and
-    /// index reads) of every later submission, and waits for them: the staging buffers are
-    /// freed only after. Returns the buffers in the order they were asked for.
+    /// The bytes of every reserved buffer, in the order reserved: the buffer's own mapped
+    /// memory, or its staging buffer's.
+    pub(super) fn bytes_mut(&mut self) -> Result<Vec<&mut [u8]>, VkError> {
+        self.pending
+            .iter_mut()
+            .map(|p| {
+                let target = match &mut p.staging {
+                    Some(s) => s,
+                    None => &mut p.buffer,
+                };
+                target
+                    .mapped_mut()
+                    .ok_or_else(|| VkError::Internal("upload memory is not host-visible".into()))
+            })
+            .collect()
+    }
+
+    /// Makes every staged copy, makes the copies visible to vertex input (attribute and index
+    /// reads) of every later submission, and waits for them; the staging buffers are freed
+    /// only after. Returns the buffers in the order they were reserved.
     pub(super) fn finish(self, gpu: &Arc<Gpu>) -> Result<Vec<Buffer>, VkError> {
-        if self.staging.is_empty() {
-            return Ok(self.made);
-        }
-        let mut commands = CommandContext::new(gpu)?;
-        {
-            let mut rec = commands.begin()?;
-            for (src, dst) in &self.staging {
-                rec.copy_buffer(src, &self.made[*dst], src.size());
+        if self.pending.iter().any(|p| p.staging.is_some()) {
+            let mut commands = CommandContext::new(gpu)?;
+            {
+                let mut rec = commands.begin()?;
+                for p in &self.pending {
+                    if let Some(s) = &p.staging {
+                        rec.copy_buffer(s, &p.buffer, s.size());
+                    }
+                }
+                rec.transfers_to_vertex_input();
             }
-            rec.transfers_to_vertex_input();
+            commands.submit(&[], &[])?;
+            commands.wait()?;
         }
-        commands.submit(&[], &[])?;
-        commands.wait()?;
-        Ok(self.made)
+        Ok(self.pending.into_iter().map(|p| p.buffer).collect())
     }
 }

@@ -84,6 +84,9 @@ pub struct GpuOptions {
     pub force_staging: bool,
     /// Receives each validation message as it arrives (besides the log).
     pub validation_listener: ValidationListener,
+    /// Lowers the largest single allocation below the device's (as `GOURAUD_MAX_ALLOCATION`
+    /// does, which also applies): meshes are then packed into more, smaller buffers.
+    pub max_allocation: Option<u64>,
 }
 
 /// The device, its graphics queue and the allocator. Drop order: allocator, device, surface
@@ -329,7 +332,10 @@ impl Gpu {
         // instance.
         let instance = instance;
         let surface = surface;
-        let (physical, info) = choose(enumerate(&instance)?, options.device.as_deref())?;
+        let (physical, mut info) = choose(enumerate(&instance)?, options.device.as_deref())?;
+        if let Some(cap) = options.max_allocation {
+            info.max_allocation_size = info.max_allocation_size.min(cap.max(1));
+        }
         let queue_family = match &surface {
             None => info.graphics_queue_family.expect("usable() checked it"),
             Some(surface) => surface.graphics_present_family(&instance, physical, &info.name)?,

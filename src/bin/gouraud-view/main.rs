@@ -178,6 +178,7 @@ fn run(mut args: Args) -> Result<(), Failure> {
             .is_ok_and(|v| v == "1"),
         force_staging: std::env::var("GOURAUD_FORCE_STAGING").is_ok_and(|v| v == "1"),
         validation_listener: ValidationListener::stderr(),
+        max_allocation: None,
     };
     let source = Source::from_arg(args.scene.clone());
     let (scene, prepared) = source.load()?;

@@ -246,6 +246,7 @@ fn gpu_options(args: &DeviceArgs) -> GpuOptions {
             .is_ok_and(|v| v == "1"),
         force_staging: std::env::var("GOURAUD_FORCE_STAGING").is_ok_and(|v| v == "1"),
         validation_listener: ValidationListener::stderr(),
+        max_allocation: None,
     }
 }
 
