@@ -274,6 +274,8 @@ pub fn run_pieces(
 }
 
 #[cfg(test)]
+// A draw list of one range is what these tests mean, not the range's values.
+#[allow(clippy::single_range_in_vec_init)]
 mod tests {
     use super::*;
 
