@@ -4,6 +4,7 @@
 //! `lighting` (plan, f64 matrices, uniform blocks) -> `render` (upload, draw) on `vk` (ash) ->
 //! `output` (PNG).
 
+pub mod compare;
 mod error;
 pub mod input;
 pub mod lighting;

@@ -5,11 +5,13 @@
 use crate::render::RgbImage;
 
 /// Errors in units of full scale (1 = 255 levels), over every channel of every pixel.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// In JSON an infinite PSNR (identical pictures) is `null`, as JSON has no infinity.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ErrorStats {
     pub rmse: f64,
     pub max_err: f64,
     /// 20 log10(1 / rmse) in dB; infinite for identical pictures.
+    #[serde(with = "infinite_as_null")]
     pub psnr: f64,
     /// Share of pixels whose largest channel error is more than 1/255.
     pub over_1: f64,
@@ -17,6 +19,23 @@ pub struct ErrorStats {
     pub over_8: f64,
     /// The largest channel error at `peak` (None when no peak was given).
     pub peak_err: Option<f64>,
+}
+
+/// An f64 that is `null` in JSON when it is not finite (and infinite when read back).
+mod infinite_as_null {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if x.is_finite() {
+            s.serialize_f64(*x)
+        } else {
+            s.serialize_none()
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::INFINITY))
+    }
 }
 
 /// `a` against `b` (same size), with the error at pixel `peak` reported apart.

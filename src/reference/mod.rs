@@ -6,10 +6,16 @@
 //!   lighting, same rasterisation rules) in f64: the renderer minus its float32 rounding.
 //!
 //! So the renderer's error against `exact` splits into discretisation (`raster` against
-//! `exact`) and float32 (the renderer against `raster`). `metrics` measures the differences.
+//! `exact`) and float32 (the renderer against `raster`). `metrics` measures the differences
+//! per channel, `flip` perceptually (NVIDIA's FLIP).
+//!
+//! A mesh has no exact surface: its reference is `raster` of the full-resolution mesh shaded
+//! per fragment, and `lod` makes the coarser levels the report measures against it.
 
 pub mod exact;
+pub mod flip;
 pub mod grid;
+pub mod lod;
 pub mod metrics;
 pub mod model;
 pub mod raster;
@@ -17,6 +23,7 @@ pub mod raster;
 use glam::DVec3;
 
 pub use exact::{AnalyticObject, Surface, analytic_objects, render_exact};
+pub use flip::{FlipMap, flip};
 pub use metrics::{ErrorStats, compare, compare_where, heat_map};
 pub use raster::{RasterOptions, render_f64};
 
