@@ -4,6 +4,7 @@
 //! 2 bad input (the scene, a mesh, an option).
 
 mod bench;
+mod compare;
 mod explain;
 mod info;
 mod report;
@@ -92,10 +93,14 @@ enum Command {
         #[command(flatten)]
         device: DeviceArgs,
     },
-    /// Error against run time: sweep the tessellation of the scene's spheres and planes
-    /// across flat, smooth and per-fragment shading, and measure each run's time and its
-    /// error against the exact picture (report.md, report.json, plots, heat maps in DIR).
+    /// Error against run time: sweep the tessellation of the scene's spheres and planes (or a
+    /// level-of-detail ladder of its meshes) across flat, smooth and per-fragment shading, and
+    /// measure each run's time and its error (RMSE, FLIP) against the exact picture (or the
+    /// full mesh shaded per fragment): report.md, report.json, plots, heat maps in DIR.
     Report(report::ReportArgs),
+    /// A golden-image check: B against the reference A by FLIP, RMSE or max error; exit 0
+    /// within the threshold, 1 not, 2 bad input (unreadable, sizes differ).
+    Compare(compare::CompareArgs),
     /// Measure load, setup, first frame, steady frames (wall and GPU time), the driver's floor
     /// for the same geometry, PNG encoding and peak memory of a scene.
     Bench {
@@ -203,6 +208,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         Command::Info { device } => info::print(&gpu_options(&device)).map_err(Failure::from),
         Command::Report(args) => report::run(args),
+        Command::Compare(args) => compare::run(args),
         Command::Bench {
             scene,
             frames,

@@ -1,5 +1,7 @@
-//! The log-log plot of error (RMSE against the exact picture) against run time, one line per
-//! shading mode, one point per tessellation. Text needs a font: plotters' ab_glyph backend
+//! The log-log plot of error against run time, one line per shading mode, one point per
+//! tessellation or level of the ladder (labelled on the points): RMSE against the reference,
+//! RMSE of the interior (shapes) or of the shading alone (meshes), and the FLIP mean. Text
+//! needs a font: plotters' ab_glyph backend
 //! takes one found at run time (GOURAUD_FONT, or a usual system path); without one the plot
 //! is drawn without text and report.md says so.
 
@@ -7,7 +9,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{MODES, Run};
+use super::{MODES, ReferenceKind, Run, Setup};
 use crate::Failure;
 
 const FONT_PATHS: [&str; 5] = [
@@ -67,6 +69,7 @@ fn panel(
     caption: &str,
     y_desc: &str,
     with_text: bool,
+    labels: bool,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let (x0, x1) = decade_range(runs.iter().map(|r| r.time_s));
     // An error-free run has RMSE 0, which a log axis cannot show: it sits on the floor.
@@ -120,6 +123,14 @@ fn panel(
                 .iter()
                 .map(|p| Circle::new(*p, 4, ShapeStyle::from(color).filled())),
         )?;
+        if with_text && labels {
+            // The level beside each point, a little above and to the right.
+            let names = runs.iter().filter(|r| r.mode == *mode).map(|r| &r.tessellation);
+            chart.draw_series(points.iter().zip(names).map(|(p, name)| {
+                EmptyElement::at(*p)
+                    + Text::new(name.clone(), (6, -14), ("sans-serif", 12).into_font().color(&color))
+            }))?;
+        }
     }
     if with_text {
         chart
@@ -132,31 +143,55 @@ fn panel(
     Ok(())
 }
 
-/// Draws the plot to `path`: RMSE over the whole picture (left) and over the pixels both
-/// pictures cover (right); Some(note) when it had to leave the text out.
-pub fn error_vs_time(runs: &[Run], path: &Path) -> Result<Option<String>, Failure> {
+/// Draws the plot to `path`: RMSE over the whole picture (left), over the interior (shapes)
+/// or of the shading alone (meshes) (middle), and the FLIP mean (right); Some(note) when it
+/// had to leave the text out.
+pub fn error_vs_time(setup: &Setup, runs: &[Run], path: &Path) -> Result<Option<String>, Failure> {
     let with_text = register_font();
-    let (w, h) = (1400u32, 600u32);
+    let (w, h) = (1800u32, 600u32);
+    let mesh = setup.reference == ReferenceKind::FullMeshPerFragment;
+    // Ladder levels are few and short ("1/16"); a sphere sweep's labels would crowd.
+    let labels = mesh;
     let mut buffer = vec![255u8; (w * h * 3) as usize];
     let draw = |buffer: &mut [u8]| -> Result<(), Box<dyn std::error::Error>> {
         let root = BitMapBackend::with_buffer(buffer, (w, h)).into_drawing_area();
         root.fill(&WHITE)?;
-        let (left, right) = root.split_horizontally(w / 2);
+        let panels = root.split_evenly((1, 3));
+        let (reference, whole) = if mesh {
+            ("RMSE against the full mesh per fragment", "whole picture (outline included)")
+        } else {
+            ("RMSE against the exact picture", "whole picture (silhouette included)")
+        };
+        panel(&panels[0], runs, |r| r.total.rmse, whole, reference, with_text, labels)?;
+        if mesh {
+            panel(
+                &panels[1],
+                runs,
+                |r| r.shading.map_or(r.total.rmse, |s| s.rmse),
+                "shading alone (against its own level per fragment)",
+                "RMSE of the shading",
+                with_text,
+                labels,
+            )?;
+        } else {
+            panel(
+                &panels[1],
+                runs,
+                |r| r.interior.rmse,
+                "interior (pixels both pictures cover)",
+                "RMSE of the shading",
+                with_text,
+                labels,
+            )?;
+        }
         panel(
-            &left,
+            &panels[2],
             runs,
-            |r| r.total.rmse,
-            "whole picture (silhouette included)",
-            "RMSE against the exact picture",
+            |r| r.flip_mean,
+            "perceptual: FLIP mean",
+            "mean FLIP against the reference",
             with_text,
-        )?;
-        panel(
-            &right,
-            runs,
-            |r| r.interior.rmse,
-            "interior (pixels both pictures cover)",
-            "RMSE of the shading",
-            with_text,
+            labels,
         )?;
         root.present()?;
         Ok(())
@@ -168,10 +203,12 @@ pub fn error_vs_time(runs: &[Run], path: &Path) -> Result<Option<String>, Failur
     let image = gouraud::render::RgbImage::from_raw(w, h, buffer).expect("3 bytes per pixel");
     gouraud::output::write_png(&image, path)?;
     Ok((!with_text).then(|| {
-        "no font was found, so the plot has no text: left the whole picture, right the \
-         interior; x is time per frame, y is RMSE, both log10 with grid lines at each \
-         decade; orange flat, blue smooth, green fragment; set GOURAUD_FONT to a .ttf file \
-         for labels"
-            .to_string()
+        format!(
+            "no font was found, so the plot has no text: left RMSE of the whole picture, middle \
+             RMSE of the {}, right the FLIP mean; x is time per frame, y the error, both log10 \
+             with grid lines at each decade; orange flat, blue smooth, green fragment; set \
+             GOURAUD_FONT to a .ttf file for labels",
+            if mesh { "shading alone" } else { "interior" }
+        )
     }))
 }

@@ -1,113 +1,10 @@
-//! report.json (one record per run) and report.md (the tables and what they say).
+//! report.md: the tables and what they say.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
-use gouraud::reference::ErrorStats;
-
-use super::{MODES, Run, Setup, write_atomic};
+use super::{MODES, ReferenceKind, Run, Setup, write_atomic};
 use crate::Failure;
-
-/// A finite number, or null (JSON has no infinity: an error-free run's PSNR).
-fn num(x: f64) -> String {
-    if x.is_finite() {
-        format!("{x:e}")
-    } else {
-        "null".to_string()
-    }
-}
-
-fn text(s: &str) -> String {
-    let mut out = String::from("\"");
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            c if (c as u32) < 0x20 => {
-                let _ = write!(out, "\\u{:04x}", c as u32);
-            }
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
-}
-
-fn stats_json(s: &ErrorStats) -> String {
-    format!(
-        "{{\"rmse\": {}, \"max_err\": {}, \"psnr\": {}, \"over_1\": {}, \"over_8\": {}, \"peak_err\": {}}}",
-        num(s.rmse),
-        num(s.max_err),
-        num(s.psnr),
-        num(s.over_1),
-        num(s.over_8),
-        s.peak_err.map(num).unwrap_or_else(|| "null".to_string())
-    )
-}
-
-pub fn json(setup: &Setup, runs: &[Run], path: &Path) -> Result<(), Failure> {
-    let mut out = String::new();
-    let _ = writeln!(out, "{{");
-    let _ = writeln!(out, "  \"scene\": {},", text(&setup.scene));
-    let _ = writeln!(out, "  \"device\": {},", text(&setup.device));
-    let _ = writeln!(out, "  \"width\": {},", setup.width);
-    let _ = writeln!(out, "  \"height\": {},", setup.height);
-    let _ = writeln!(out, "  \"frames\": {},", setup.frames);
-    let _ = writeln!(
-        out,
-        "  \"time_source\": {},",
-        text(if setup.timestamps {
-            "gpu timestamps"
-        } else {
-            "wall clock"
-        })
-    );
-    let _ = writeln!(
-        out,
-        "  \"highlight_peak\": {},",
-        setup
-            .peak
-            .map(|(x, y)| format!("[{x}, {y}]"))
-            .unwrap_or_else(|| "null".to_string())
-    );
-    let _ = writeln!(out, "  \"runs\": [");
-    for (i, r) in runs.iter().enumerate() {
-        let _ = write!(
-            out,
-            "    {{\"mode\": {}, \"level\": {}, \"tessellation\": {}, \"triangles\": {}, \
-             \"vertices\": {}, \"time_s\": {}, \"gpu_time_s\": {}, \"wall_time_s\": {}, \
-             \"rmse\": {}, \"max_err\": {}, \"psnr\": {}, \"over_1\": {}, \"over_8\": {}, \
-             \"peak_err\": {}, \"interior\": {}, \"discretisation\": {}, \"float32\": {}, \
-             \"heat_map\": {}, \"image\": {}}}",
-            text(r.mode),
-            r.level,
-            text(&r.tessellation),
-            r.triangles,
-            r.vertices,
-            num(r.time_s),
-            r.gpu_time_s.map(num).unwrap_or_else(|| "null".to_string()),
-            num(r.wall_time_s),
-            num(r.total.rmse),
-            num(r.total.max_err),
-            num(r.total.psnr),
-            num(r.total.over_1),
-            num(r.total.over_8),
-            r.total
-                .peak_err
-                .map(num)
-                .unwrap_or_else(|| "null".to_string()),
-            stats_json(&r.interior),
-            stats_json(&r.discretisation),
-            stats_json(&r.float32),
-            text(&r.heat_map),
-            text(&r.image),
-        );
-        let _ = writeln!(out, "{}", if i + 1 < runs.len() { "," } else { "" });
-    }
-    let _ = writeln!(out, "  ]");
-    let _ = writeln!(out, "}}");
-    write_atomic(path, out.as_bytes())
-}
 
 fn levels(x: f64) -> String {
     format!("{:.1}", x * 255.0)
@@ -140,13 +37,12 @@ fn cheapest<'a>(
         .min_by(|a, b| a.time_s.total_cmp(&b.time_s))
 }
 
-pub fn markdown(
-    setup: &Setup,
-    runs: &[Run],
-    plot_note: Option<&str>,
-    path: &Path,
-) -> Result<(), Failure> {
-    let mut out = String::new();
+/// Runs timed on more than one device (a merge of shards with --allow-devices).
+fn several_devices(runs: &[Run]) -> bool {
+    runs.iter().any(|r| r.device != runs[0].device)
+}
+
+fn header(out: &mut String, setup: &Setup, runs: &[Run], plot_note: Option<&str>) {
     let time_source = if setup.timestamps {
         "GPU timestamps around the render pass (clear and draws), median"
     } else {
@@ -154,7 +50,16 @@ pub fn markdown(
     };
     let _ = writeln!(out, "# gouraud report: error against run time\n");
     let _ = writeln!(out, "- scene: `{}`", setup.scene);
-    let _ = writeln!(out, "- device: {}", setup.device);
+    if several_devices(runs) {
+        let _ = writeln!(
+            out,
+            "- devices: {} (merged shards; each time is labelled with the device that \
+             measured it, and times from different devices are not comparable)",
+            setup.device
+        );
+    } else {
+        let _ = writeln!(out, "- device: {}", setup.device);
+    }
     let _ = writeln!(
         out,
         "- image: {}x{}; {} timed frames per run after one warm-up{}",
@@ -164,22 +69,47 @@ pub fn markdown(
         if setup.quick { " (--quick)" } else { "" }
     );
     let _ = writeln!(out, "- time: {time_source}");
+    match setup.reference {
+        ReferenceKind::Exact => {
+            let _ = writeln!(
+                out,
+                "- reference: the exact picture (each pixel centre ray-cast to the true \
+                 surface, exact normal, same model, clamp and 8-bit rounding); interior: only \
+                 the pixels that both the exact surface and the tessellation cover (the \
+                 shading without the silhouette){}",
+                setup
+                    .peak
+                    .map(|(x, y)| format!("; peak: at the highlight's peak (pixel {x}, {y})"))
+                    .unwrap_or_else(|| " (the scene has no highlight)".to_string())
+            );
+        }
+        ReferenceKind::FullMeshPerFragment => {
+            let _ = writeln!(
+                out,
+                "- reference: a mesh has no exact surface, so the reference is the \
+                 full-resolution scene shaded per fragment by the f64 pipeline (computed \
+                 once). The ladder simplifies each mesh (meshoptimizer, attribute-aware) to \
+                 1/64, 1/16, 1/4 and 1/2 of its triangles. `shading`: the run against its own \
+                 level's geometry shaded per fragment in f64, the error of the shading mode \
+                 alone; `geometry`: that per-fragment picture against the reference, what the \
+                 ladder removed (the same for every mode); interior: only the pixels that both \
+                 the reference and the level cover"
+            );
+        }
+    }
+    for note in &setup.notes {
+        let _ = writeln!(out, "- {note}");
+    }
     let _ = writeln!(
         out,
-        "- error: against the exact picture (each pixel centre ray-cast to the true surface, \
-         exact normal, same model, clamp and 8-bit rounding), in 8-bit levels (of 255) for \
-         max and peak, full scale for RMSE; `>1`, `>8`: share of pixels (%) off by more than \
-         1 and 8 levels; peak: at the highlight's peak; interior: only the pixels that both \
-         the exact surface and the tessellation cover (the shading without the silhouette){}",
-        setup
-            .peak
-            .map(|(x, y)| format!(" (pixel {x}, {y})"))
-            .unwrap_or_else(|| " (the scene has no highlight)".to_string())
+        "- error: in 8-bit levels (of 255) for max and peak, full scale for RMSE; `>1`, `>8`: \
+         share of pixels (%) off by more than 1 and 8 levels; FLIP: the mean of NVIDIA's FLIP \
+         (a perceptual difference: 0 none, 1 black against white; 67 pixels per degree)"
     );
     let _ = writeln!(
         out,
         "- split: `discr.` is the f64 pipeline (same triangles, same rules, sub-pixel grid of \
-         {} bits) against the exact picture; `f32` the renderer against the f64 pipeline\n",
+         {} bits) against the reference; `f32` the renderer against the f64 pipeline\n",
         setup.subpixel_bits
     );
     match plot_note {
@@ -190,52 +120,99 @@ pub fn markdown(
             let _ = writeln!(out, "![error against time](error_vs_time.png) ({note})\n");
         }
     }
+}
+
+fn mode_tables(out: &mut String, setup: &Setup, runs: &[Run]) {
+    let devices = several_devices(runs);
+    let mesh = setup.reference == ReferenceKind::FullMeshPerFragment;
     for (_, mode) in MODES {
         let _ = writeln!(out, "## {mode}\n");
+        let (first, middle) = if mesh {
+            (
+                "level",
+                "interior RMSE | shading RMSE | shading max | geometry RMSE",
+            )
+        } else {
+            (
+                "tessellation",
+                "peak | interior RMSE | interior max | discr. RMSE",
+            )
+        };
+        let device = if devices { " device |" } else { "" };
         let _ = writeln!(
             out,
-            "| tessellation | triangles | time (ms) | RMSE | max | PSNR (dB) | >1 (%) | >8 (%) | peak | interior RMSE | interior max | discr. RMSE | f32 RMSE | f32 max | heat map |"
+            "| {first} | triangles | time (ms) |{device} RMSE | FLIP | max | PSNR (dB) | >1 (%) | >8 (%) | {middle} | f32 RMSE | f32 max | heat maps |"
         );
         let _ = writeln!(
             out,
-            "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"
+            "|---|---:|---:|{}---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|",
+            if devices { "---|" } else { "" }
         );
         for r in runs.iter().filter(|r| r.mode == mode) {
+            let middle = if mesh {
+                let shading = r.shading.unwrap_or(r.total);
+                let geometry = r.geometry.unwrap_or(r.total);
+                format!(
+                    "{:.5} | {:.5} | {} | {:.5}",
+                    r.interior.rmse,
+                    shading.rmse,
+                    levels(shading.max_err),
+                    geometry.rmse
+                )
+            } else {
+                format!(
+                    "{} | {:.5} | {} | {:.5}",
+                    r.total
+                        .peak_err
+                        .map(levels)
+                        .unwrap_or_else(|| "-".to_string()),
+                    r.interior.rmse,
+                    levels(r.interior.max_err),
+                    r.discretisation.rmse
+                )
+            };
+            let device = if devices {
+                format!(" {} |", r.device)
+            } else {
+                String::new()
+            };
             let _ = writeln!(
                 out,
-                "| {} | {} | {:.3} | {:.5} | {} | {} | {} | {} | {} | {:.5} | {} | {:.5} | {:.6} | {} | [png]({}) |",
+                "| {} | {} | {:.3} |{device} {:.5} | {:.4} | {} | {} | {} | {} | {middle} | {:.6} | {} | [levels]({}) [FLIP]({}) |",
                 r.tessellation,
                 r.triangles,
                 r.time_s * 1e3,
                 r.total.rmse,
+                r.flip_mean,
                 levels(r.total.max_err),
                 psnr(r.total.psnr),
                 pct(r.total.over_1),
                 pct(r.total.over_8),
-                r.total
-                    .peak_err
-                    .map(levels)
-                    .unwrap_or_else(|| "-".to_string()),
-                r.interior.rmse,
-                levels(r.interior.max_err),
-                r.discretisation.rmse,
                 r.float32.rmse,
                 levels(r.float32.max_err),
-                r.heat_map
+                r.heat_map,
+                r.flip_map
             );
         }
         let _ = writeln!(out);
     }
+}
 
+fn better_buy(out: &mut String, setup: &Setup, runs: &[Run]) {
     let _ = writeln!(out, "## The better buy\n");
     let _ = writeln!(
         out,
         "The cheapest run of each mode that reaches an error target (time in ms, with its \
-         tessellation); `-`: no run of the sweep reaches it.\n"
+         {}); `-`: no run of the sweep reaches it.\n",
+        if setup.reference == ReferenceKind::Exact {
+            "tessellation"
+        } else {
+            "level"
+        }
     );
     let _ = writeln!(out, "| target | flat | smooth | fragment | best |");
     let _ = writeln!(out, "|---|---|---|---|---|");
-    let targets: [Target; 9] = [
+    let mut targets: Vec<Target> = vec![
         ("RMSE <= 0.02", |r| r.total.rmse, 0.02),
         ("RMSE <= 0.01", |r| r.total.rmse, 0.01),
         ("RMSE <= 0.005", |r| r.total.rmse, 0.005),
@@ -243,17 +220,39 @@ pub fn markdown(
         ("RMSE <= 0.001", |r| r.total.rmse, 0.001),
         ("interior RMSE <= 0.005", |r| r.interior.rmse, 0.005),
         ("interior RMSE <= 0.001", |r| r.interior.rmse, 0.001),
-        (
-            "peak <= 8 levels",
-            |r| r.total.peak_err.unwrap_or(0.0),
-            8.0 / 255.0,
-        ),
-        (
-            "peak <= 1 level",
-            |r| r.total.peak_err.unwrap_or(0.0),
-            1.0 / 255.0,
-        ),
+        ("FLIP <= 0.1", |r| r.flip_mean, 0.1),
+        ("FLIP <= 0.05", |r| r.flip_mean, 0.05),
+        ("FLIP <= 0.02", |r| r.flip_mean, 0.02),
+        ("FLIP <= 0.01", |r| r.flip_mean, 0.01),
     ];
+    if setup.reference == ReferenceKind::FullMeshPerFragment {
+        targets.extend::<[Target; 2]>([
+            (
+                "shading RMSE <= 0.005",
+                |r| r.shading.map_or(f64::INFINITY, |s| s.rmse),
+                0.005,
+            ),
+            (
+                "shading RMSE <= 0.001",
+                |r| r.shading.map_or(f64::INFINITY, |s| s.rmse),
+                0.001,
+            ),
+        ]);
+    }
+    if setup.peak.is_some() {
+        targets.extend::<[Target; 2]>([
+            (
+                "peak <= 8 levels",
+                |r| r.total.peak_err.unwrap_or(f64::INFINITY),
+                8.0 / 255.0,
+            ),
+            (
+                "peak <= 1 level",
+                |r| r.total.peak_err.unwrap_or(f64::INFINITY),
+                1.0 / 255.0,
+            ),
+        ]);
+    }
     for (name, metric, target) in targets {
         let cells: Vec<Option<&Run>> = MODES
             .iter()
@@ -263,7 +262,7 @@ pub fn markdown(
             .iter()
             .flatten()
             .min_by(|a, b| a.time_s.total_cmp(&b.time_s))
-            .map(|r| r.mode)
+            .map(|r| r.mode.as_str())
             .unwrap_or("-");
         let cell = |r: &Option<&Run>| match r {
             Some(r) => format!("{:.3} ({})", r.time_s * 1e3, r.tessellation),
@@ -277,12 +276,35 @@ pub fn markdown(
             cell(&cells[2])
         );
     }
-    let _ = writeln!(
-        out,
-        "\nThe error floor of every mode on a sphere is its silhouette: the tessellated sphere \
-         is inscribed in the true one, so a ring of pixels is background in one picture and \
-         surface in the other; it shrinks with the tessellation, whatever the shading (the \
-         interior columns leave it out). A plane's outline is exact at any tessellation."
-    );
+    let _ = writeln!(out);
+}
+
+pub fn markdown(
+    setup: &Setup,
+    runs: &[Run],
+    plot_note: Option<&str>,
+    path: &Path,
+) -> Result<(), Failure> {
+    let mut out = String::new();
+    header(&mut out, setup, runs, plot_note);
+    mode_tables(&mut out, setup, runs);
+    better_buy(&mut out, setup, runs);
+    let closing = match setup.reference {
+        ReferenceKind::Exact => {
+            "The error floor of every mode on a sphere is its silhouette: the tessellated \
+             sphere is inscribed in the true one, so a ring of pixels is background in one \
+             picture and surface in the other; it shrinks with the tessellation, whatever the \
+             shading (the interior columns leave it out). A plane's outline is exact at any \
+             tessellation."
+        }
+        ReferenceKind::FullMeshPerFragment => {
+            "The geometry column is a floor that no shading mode lowers: it is what \
+             simplification removed (the outline and the shape of the surface), and only \
+             more triangles restore it; the shading columns measure what each mode does \
+             with the triangles it has. At the full level the geometry is the reference's, \
+             so fragment's error there is float32 alone."
+        }
+    };
+    let _ = writeln!(out, "{closing}");
     write_atomic(path, out.as_bytes())
 }

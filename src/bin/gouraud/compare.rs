@@ -1,0 +1,197 @@
+//! `gouraud compare A.png B.png`: a golden-image check for CI (`gouraud::compare`). Exit 0
+//! when B is within the thresholds of A, 1 when not, 2 on bad input (an unreadable file,
+//! pictures of different sizes, a malformed threshold).
+
+use std::path::PathBuf;
+
+use gouraud::compare::{self, Check, CheckResult, Metric, Outcome};
+
+use super::{Failure, bad_input};
+
+#[derive(clap::Args)]
+pub struct CompareArgs {
+    /// The reference (golden) picture.
+    reference: PathBuf,
+    /// The picture to check against it.
+    test: PathBuf,
+    /// flip: FLIP's mean (perceptual, 0 to 1); rmse: root mean square error, full scale (0 to
+    /// 1); max: the largest channel error in 8-bit levels (0 to 255).
+    #[arg(long, value_enum, default_value = "flip")]
+    metric: MetricArg,
+    /// The largest value of the metric that passes (default 0: identical by the metric).
+    #[arg(long, value_name = "T")]
+    threshold: Option<f64>,
+    /// With --metric flip: FLIP's weighted percentile P (0 to 1) must be at most T, as wgpu's
+    /// image tests state it (e.g. --percentile 0.99:0.35). May be repeated.
+    #[arg(long, value_name = "P:T")]
+    percentile: Vec<String>,
+    /// Write where the pictures differ: FLIP's magma map for flip, the per-channel error map
+    /// otherwise.
+    #[arg(long, value_name = "OUT.png")]
+    heat: Option<PathBuf>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum MetricArg {
+    Flip,
+    Rmse,
+    Max,
+}
+
+fn parse_percentile(text: &str) -> Result<Check, Failure> {
+    let bad = || {
+        bad_input(format!(
+            "--percentile '{text}': expected P:T with P in [0, 1] and T >= 0, e.g. 0.99:0.35"
+        ))
+    };
+    let (p, t) = text.split_once(':').ok_or_else(bad)?;
+    let (percentile, threshold): (f64, f64) = (
+        p.trim().parse().map_err(|_| bad())?,
+        t.trim().parse().map_err(|_| bad())?,
+    );
+    if !(0.0..=1.0).contains(&percentile) || !(threshold >= 0.0) {
+        return Err(bad());
+    }
+    Ok(Check::Percentile {
+        percentile,
+        threshold,
+    })
+}
+
+#[derive(serde::Serialize)]
+struct JsonCheck {
+    kind: &'static str,
+    percentile: Option<f64>,
+    threshold: f64,
+    value: f64,
+    passed: bool,
+}
+
+#[derive(serde::Serialize)]
+struct JsonOutcome<'a> {
+    reference: String,
+    test: String,
+    width: u32,
+    height: u32,
+    metric: &'a str,
+    value: f64,
+    flip_mean: f64,
+    rmse: f64,
+    max_levels: f64,
+    checks: Vec<JsonCheck>,
+    passed: bool,
+}
+
+fn describe(c: &CheckResult, metric: Metric) -> String {
+    let verdict = if c.passed { "pass" } else { "FAIL" };
+    match c.check {
+        Check::Mean(t) => format!(
+            "{} {:.6} <= {t}: {verdict}",
+            if metric == Metric::Flip {
+                "FLIP mean"
+            } else {
+                metric.name()
+            },
+            c.value
+        ),
+        Check::Percentile {
+            percentile,
+            threshold,
+        } => format!(
+            "FLIP weighted p{} {:.6} <= {threshold}: {verdict}",
+            percentile * 100.0,
+            c.value
+        ),
+    }
+}
+
+pub fn run(args: CompareArgs) -> Result<(), Failure> {
+    let metric = match args.metric {
+        MetricArg::Flip => Metric::Flip,
+        MetricArg::Rmse => Metric::Rmse,
+        MetricArg::Max => Metric::Max,
+    };
+    let mut checks = Vec::new();
+    if let Some(t) = args.threshold {
+        checks.push(Check::Mean(t));
+    }
+    for p in &args.percentile {
+        checks.push(parse_percentile(p)?);
+    }
+    let outcome: Outcome = compare::compare_files(&args.reference, &args.test, metric, &checks)
+        .map_err(|e| bad_input(e.to_string()))?;
+    if let Some(heat) = &args.heat {
+        gouraud::output::write_png(&outcome.heat_map, heat)?;
+    }
+    let names = format!("{} against {}", args.test.display(), args.reference.display());
+    if args.json {
+        let json = JsonOutcome {
+            reference: args.reference.display().to_string(),
+            test: args.test.display().to_string(),
+            width: outcome.width,
+            height: outcome.height,
+            metric: metric.name(),
+            value: outcome.value,
+            flip_mean: outcome.flip_mean,
+            rmse: outcome.stats.rmse,
+            max_levels: (outcome.stats.max_err * 255.0).round(),
+            checks: outcome
+                .checks
+                .iter()
+                .map(|c| match c.check {
+                    Check::Mean(t) => JsonCheck {
+                        kind: "mean",
+                        percentile: None,
+                        threshold: t,
+                        value: c.value,
+                        passed: c.passed,
+                    },
+                    Check::Percentile {
+                        percentile,
+                        threshold,
+                    } => JsonCheck {
+                        kind: "percentile",
+                        percentile: Some(percentile),
+                        threshold,
+                        value: c.value,
+                        passed: c.passed,
+                    },
+                })
+                .collect(),
+            passed: outcome.passed,
+        };
+        println!(
+            "{}",
+            serde_json::to_string(&json).expect("numbers and strings serialise")
+        );
+    } else {
+        println!(
+            "{names} ({}x{}): FLIP mean {:.6}, RMSE {:.6}, max {} levels",
+            outcome.width,
+            outcome.height,
+            outcome.flip_mean,
+            outcome.stats.rmse,
+            (outcome.stats.max_err * 255.0).round()
+        );
+        for c in &outcome.checks {
+            println!("  {}", describe(c, metric));
+        }
+    }
+    if outcome.passed {
+        Ok(())
+    } else {
+        let failed: Vec<String> = outcome
+            .checks
+            .iter()
+            .filter(|c| !c.passed)
+            .map(|c| describe(c, metric))
+            .collect();
+        Err(Failure {
+            error: anyhow::anyhow!("{names}: not within the threshold: {}", failed.join("; ")),
+            bad_input: false,
+        })
+    }
+}

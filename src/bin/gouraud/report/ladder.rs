@@ -1,0 +1,288 @@
+//! The sweep of a scene with meshes: a level-of-detail ladder of each mesh (1/64, 1/16, 1/4,
+//! 1/2 of its triangles and the full mesh; `reference::lod`), against the full-resolution
+//! scene shaded per fragment by the f64 pipeline. A mesh has no exact surface, so this
+//! reference is the best picture of the model there is; each run's error against it splits
+//! into its shading (the run against the same level's geometry shaded per fragment in f64)
+//! and its geometry (that per-fragment picture against the reference: what the ladder
+//! removed). Spheres and planes beside a mesh keep the scene's own tessellation.
+
+use gouraud::mesh::{self, Mesh, RawMesh};
+use gouraud::reference::{self, RasterOptions, Reference, lod};
+use gouraud::render::{self, PreparedScene, RgbImage};
+use gouraud::scene::{Geometry, Scene};
+
+use super::{
+    Bench, MODES, Options, ReferenceKind, Run, RunImages, RunSpec, Setup, picture_paths,
+    timing::render_timed,
+};
+use crate::Failure;
+
+/// The levels of `--quick`: a 16th, a quarter and the full mesh.
+const QUICK_LADDER: [usize; 3] = [1, 2, 4];
+const FRAGMENT: usize = 2;
+
+/// One rung of the ladder.
+struct Level {
+    label: String,
+    /// Per scene object: its simplified mesh, or None for the object as prepared (the full
+    /// mesh, or a shape).
+    raws: Vec<Option<RawMesh>>,
+}
+
+pub struct Ladder {
+    /// One prepared scene per mode (MODES' order), whose meshes are swapped per level.
+    prepared: Vec<PreparedScene>,
+    /// Which level each prepared scene holds now.
+    holds: Vec<usize>,
+    /// Per mode, per object: the mesh as prepared (full resolution).
+    full: Vec<Vec<Mesh>>,
+    levels: Vec<Level>,
+    notes: Vec<String>,
+    reference: Option<Reference>,
+    reference_rgb: Option<RgbImage>,
+    /// The current level's geometry shaded per fragment in f64.
+    level_fragment: Option<(usize, Reference, RgbImage)>,
+}
+
+impl Ladder {
+    pub fn new(scene: &Scene, options: &Options) -> Result<Ladder, Failure> {
+        let mut prepared = Vec::new();
+        for (mode, _) in MODES {
+            let mut s = scene.clone();
+            s.shading.mode = mode;
+            prepared.push(render::prepare(&s)?);
+        }
+        let full: Vec<Vec<Mesh>> = prepared
+            .iter()
+            .map(|p| p.objects.iter().map(|o| o.mesh.clone()).collect())
+            .collect();
+        // The meshes as loaded, with the scene's material overrides, before normals.
+        let mut raws: Vec<Option<(String, RawMesh)>> = Vec::new();
+        for (index, object) in scene.objects.iter().enumerate() {
+            raws.push(match &object.geometry {
+                Geometry::Mesh(path) => Some((
+                    path.display().to_string(),
+                    mesh::load_raw(&object.geometry, &object.material)?,
+                )),
+                Geometry::Cube => Some((
+                    format!("object[{index}] (cube)"),
+                    mesh::load_raw(&object.geometry, &object.material)?,
+                )),
+                _ => None,
+            });
+        }
+        let rungs: Vec<usize> = if options.quick {
+            QUICK_LADDER.to_vec()
+        } else {
+            (0..lod::LADDER.len()).collect()
+        };
+        let (levels, notes) = build_levels(&raws, &rungs);
+        Ok(Ladder {
+            holds: vec![usize::MAX; MODES.len()],
+            prepared,
+            full,
+            levels,
+            notes,
+            reference: None,
+            reference_rgb: None,
+            level_fragment: None,
+        })
+    }
+
+    pub fn levels(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// Shades the full scene per fragment in f64; the setup and the picture to write.
+    pub fn prepare_reference(
+        &mut self,
+        scene: &Scene,
+        bench: &Bench,
+        options: &Options,
+    ) -> (Setup, RgbImage) {
+        // The fragment scene holds the full meshes until a level is set.
+        let reference = reference::render_f64(&self.prepared[FRAGMENT], raster(bench));
+        let rgb = reference.to_rgb8();
+        self.reference = Some(reference);
+        self.reference_rgb = Some(rgb.clone());
+        let setup = Setup {
+            scene: scene.display_name(),
+            device: bench.device.clone(),
+            width: options.width,
+            height: options.height,
+            frames: options.frames,
+            timestamps: bench.queries.is_some(),
+            quick: options.quick,
+            reference: ReferenceKind::FullMeshPerFragment,
+            peak: None,
+            subpixel_bits: bench.subpixel_bits,
+            notes: self.notes.clone(),
+        };
+        (setup, rgb)
+    }
+
+    /// Puts level `level`'s meshes into the scene of mode `mode`.
+    fn hold(&mut self, mode: usize, level: usize) -> Result<(), Failure> {
+        if self.holds[mode] == level {
+            return Ok(());
+        }
+        let prepared = &mut self.prepared[mode];
+        let normals = prepared.plan.normals;
+        for (j, object) in prepared.objects.iter_mut().enumerate() {
+            object.mesh = match &self.levels[level].raws[object.index] {
+                Some(raw) => mesh::finish_mesh(raw.clone(), normals)?,
+                None => self.full[mode][j].clone(),
+            };
+        }
+        self.holds[mode] = level;
+        Ok(())
+    }
+
+    pub fn run(&mut self, spec: RunSpec, bench: &Bench) -> Result<(Run, RunImages), Failure> {
+        let reference = self.reference.as_ref().expect("prepare_reference first");
+        let reference_rgb = self.reference_rgb.clone().expect("prepare_reference first");
+        let full_level = self.levels[spec.level].raws.iter().all(Option::is_none);
+        if self.level_fragment.as_ref().map(|l| l.0) != Some(spec.level) {
+            let picture = if full_level {
+                reference.clone()
+            } else {
+                self.hold(FRAGMENT, spec.level)?;
+                reference::render_f64(&self.prepared[FRAGMENT], raster(bench))
+            };
+            let rgb = picture.to_rgb8();
+            self.level_fragment = Some((spec.level, picture, rgb));
+        }
+        self.hold(spec.mode, spec.level)?;
+        let reference = self.reference.as_ref().expect("prepare_reference first");
+        let (_, level_fragment, level_rgb) = self.level_fragment.as_ref().expect("set above");
+        let prepared = &self.prepared[spec.mode];
+        let (image, times) = render_timed(bench, prepared)?;
+        let same_mode = if spec.mode == FRAGMENT {
+            level_rgb.clone()
+        } else {
+            reference::render_f64(prepared, raster(bench)).to_rgb8()
+        };
+        let both: Vec<bool> = reference
+            .covered
+            .iter()
+            .zip(&level_fragment.covered)
+            .map(|(a, b)| *a && *b)
+            .collect();
+        let flip = reference::flip(&reference_rgb, &image);
+        let (heat_map, flip_map, image_path) = picture_paths(spec);
+        let run = Run {
+            mode: MODES[spec.mode].1.to_string(),
+            level: spec.level,
+            tessellation: self.levels[spec.level].label.clone(),
+            triangles: prepared.triangle_count(),
+            vertices: prepared
+                .objects
+                .iter()
+                .map(|o| o.mesh.positions.len())
+                .sum(),
+            time_s: times.best(),
+            gpu_time_s: times.gpu,
+            wall_time_s: times.wall,
+            device: bench.device.clone(),
+            total: reference::compare(&image, &reference_rgb, None),
+            flip_mean: flip.mean(),
+            interior: reference::compare_where(&image, &reference_rgb, None, Some(&both)),
+            discretisation: reference::compare(&same_mode, &reference_rgb, None),
+            float32: reference::compare(&image, &same_mode, None),
+            shading: Some(reference::compare(&image, level_rgb, None)),
+            geometry: Some(reference::compare(level_rgb, &reference_rgb, None)),
+            heat_map,
+            flip_map,
+            image: image_path,
+        };
+        let images = RunImages {
+            heat_map: reference::heat_map(&image, &reference_rgb),
+            flip_map: flip.heat_map(),
+            image,
+        };
+        Ok((run, images))
+    }
+}
+
+fn raster(bench: &Bench) -> RasterOptions {
+    RasterOptions {
+        subpixel_bits: Some(bench.subpixel_bits),
+    }
+}
+
+/// The ladder's levels (coarse to full) from `rungs` (indices into `lod::LADDER`), and a note
+/// for each level left out: one no mesh is large enough for (a mesh of fewer than 64
+/// triangles has no 64th), or one the simplifier could not bring below the next finer level.
+fn build_levels(
+    raws: &[Option<(String, RawMesh)>],
+    rungs: &[usize],
+) -> (Vec<Level>, Vec<String>) {
+    let count = |level: &[Option<RawMesh>]| -> usize {
+        level
+            .iter()
+            .zip(raws)
+            .map(|(l, r)| match (l, r) {
+                (Some(l), _) => l.triangles.len(),
+                (None, Some((_, r))) => r.triangles.len(),
+                (None, None) => 0,
+            })
+            .sum()
+    };
+    let mut notes = Vec::new();
+    // From the full mesh down, so that each level can be checked against the finer one.
+    let mut kept: Vec<(Level, usize)> = Vec::new();
+    for &rung in rungs.iter().rev() {
+        let (denominator, label) = lod::LADDER[rung];
+        let denominator = denominator as usize;
+        if denominator == 1 {
+            let level = vec![None; raws.len()];
+            let n = count(&level);
+            kept.push((
+                Level {
+                    label: label.to_string(),
+                    raws: level,
+                },
+                n,
+            ));
+            continue;
+        }
+        let meshes: Vec<&(String, RawMesh)> = raws.iter().flatten().collect();
+        if meshes.iter().all(|(_, r)| r.triangles.len() < denominator) {
+            let (name, largest) = meshes
+                .iter()
+                .map(|(n, r)| (n, r.triangles.len()))
+                .max_by_key(|(_, t)| *t)
+                .expect("a ladder has a mesh");
+            notes.push(format!(
+                "{label} left out: {name} has {largest} triangles, too few to keep {label} of \
+                 them (that needs at least {denominator})"
+            ));
+            continue;
+        }
+        let level: Vec<Option<RawMesh>> = raws
+            .iter()
+            .map(|r| {
+                r.as_ref()
+                    .map(|(_, raw)| lod::simplify(raw, (raw.triangles.len() / denominator).max(1)))
+            })
+            .collect();
+        let n = count(&level);
+        let finer = kept.last().map(|(_, n)| *n).unwrap_or(usize::MAX);
+        if n >= finer {
+            notes.push(format!(
+                "{label} left out: the simplifier stopped at {n} triangles, no fewer than the \
+                 next finer level ({finer}; the mesh's topology allows no more collapses)"
+            ));
+            continue;
+        }
+        kept.push((
+            Level {
+                label: label.to_string(),
+                raws: level,
+            },
+            n,
+        ));
+    }
+    kept.reverse();
+    (kept.into_iter().map(|(l, _)| l).collect(), notes)
+}

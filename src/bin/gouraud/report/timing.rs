@@ -1,0 +1,73 @@
+//! One run rendered and timed: a warm-up frame, then the median of the timed ones.
+
+use std::time::Instant;
+
+use gouraud::render::{PreparedScene, Renderer, RgbImage};
+use gouraud::vk::ColorFormat;
+
+use super::Bench;
+use crate::Failure;
+
+pub struct Times {
+    pub gpu: Option<f64>,
+    pub wall: f64,
+}
+
+impl Times {
+    /// What the report plots: GPU time where the device has timestamps, else wall time.
+    pub fn best(&self) -> f64 {
+        self.gpu.unwrap_or(self.wall)
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+/// One warm-up frame (lavapipe compiles shaders at the first draw), then `bench.frames` timed
+/// ones; the picture of the last.
+pub fn render_timed(
+    bench: &Bench,
+    prepared: &PreparedScene,
+) -> Result<(RgbImage, Times), Failure> {
+    let mut renderer = Renderer::new(bench.gpu, prepared, ColorFormat::Unorm8)?;
+    renderer.render_frame()?;
+    let (mut gpu_times, mut wall_times) = (Vec::new(), Vec::new());
+    for _ in 0..bench.frames {
+        let t = Instant::now();
+        match bench.queries {
+            Some(q) => {
+                renderer.render_frame_timed(q)?;
+                wall_times.push(t.elapsed().as_secs_f64());
+                gpu_times.push(q.elapsed_s(0, 1)?);
+            }
+            None => {
+                renderer.render_frame()?;
+                wall_times.push(t.elapsed().as_secs_f64());
+            }
+        }
+    }
+    let image = renderer.read_rgb8()?;
+    Ok((
+        image,
+        Times {
+            gpu: (!gpu_times.is_empty()).then(|| median(gpu_times)),
+            wall: median(wall_times),
+        },
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn median_of_odd_and_even_counts() {
+        assert_eq!(super::median(vec![3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(super::median(vec![4.0, 1.0, 3.0, 2.0]), 2.5);
+    }
+}
