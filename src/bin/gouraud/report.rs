@@ -46,7 +46,7 @@ pub struct ReportArgs {
     /// merged report (default: the merged folder).
     #[arg(long, value_name = "DIR", required_unless_present = "merge")]
     out: Option<PathBuf>,
-    /// A short sweep (spheres to 64x128, planes to 16x16, meshes 1/16, 1/4 and full; 128x128
+    /// A short sweep (spheres to 64x128, planes to 16x16, a mesh's whole ladder; 128x128
     /// pixels, 5 frames).
     #[arg(long, conflicts_with = "merge")]
     quick: bool,
@@ -205,7 +205,7 @@ impl Sweep {
             .iter()
             .any(|o| matches!(o.geometry, Geometry::Mesh(_) | Geometry::Cube));
         if meshes {
-            Ok(Sweep::Ladder(Box::new(ladder::Ladder::new(scene, options)?)))
+            Ok(Sweep::Ladder(Box::new(ladder::Ladder::new(scene)?)))
         } else {
             Ok(Sweep::Shapes(shapes::Shapes::new(scene, options)?))
         }

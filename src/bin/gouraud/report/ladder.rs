@@ -17,8 +17,6 @@ use super::{
 };
 use crate::Failure;
 
-/// The levels of `--quick`: a 16th, a quarter and the full mesh.
-const QUICK_LADDER: [usize; 3] = [1, 2, 4];
 const FRAGMENT: usize = 2;
 
 /// One rung of the ladder.
@@ -45,7 +43,7 @@ pub struct Ladder {
 }
 
 impl Ladder {
-    pub fn new(scene: &Scene, options: &Options) -> Result<Ladder, Failure> {
+    pub fn new(scene: &Scene) -> Result<Ladder, Failure> {
         let mut prepared = Vec::new();
         for (mode, _) in MODES {
             let mut s = scene.clone();
@@ -71,12 +69,9 @@ impl Ladder {
                 _ => None,
             });
         }
-        let rungs: Vec<usize> = if options.quick {
-            QUICK_LADDER.to_vec()
-        } else {
-            (0..lod::LADDER.len()).collect()
-        };
-        let (levels, notes) = build_levels(&raws, &rungs);
+        // The whole ladder even with --quick: on lavapipe it costs little next to the
+        // smaller picture's saving (docs/performance.md).
+        let (levels, notes) = build_levels(&raws);
         Ok(Ladder {
             holds: vec![usize::MAX; MODES.len()],
             prepared,
@@ -210,13 +205,9 @@ fn raster(bench: &Bench) -> RasterOptions {
     }
 }
 
-/// The ladder's levels (coarse to full) from `rungs` (indices into `lod::LADDER`), and a note
-/// for each level left out: one no mesh is large enough for (a mesh of fewer than 64
+/// The ladder's levels (coarse to full), and a note for each level left out: one no mesh is large enough for (a mesh of fewer than 64
 /// triangles has no 64th), or one the simplifier could not bring below the next finer level.
-fn build_levels(
-    raws: &[Option<(String, RawMesh)>],
-    rungs: &[usize],
-) -> (Vec<Level>, Vec<String>) {
+fn build_levels(raws: &[Option<(String, RawMesh)>]) -> (Vec<Level>, Vec<String>) {
     let count = |level: &[Option<RawMesh>]| -> usize {
         level
             .iter()
@@ -231,8 +222,7 @@ fn build_levels(
     let mut notes = Vec::new();
     // From the full mesh down, so that each level can be checked against the finer one.
     let mut kept: Vec<(Level, usize)> = Vec::new();
-    for &rung in rungs.iter().rev() {
-        let (denominator, label) = lod::LADDER[rung];
+    for &(denominator, label) in lod::LADDER.iter().rev() {
         let denominator = denominator as usize;
         if denominator == 1 {
             let level = vec![None; raws.len()];
