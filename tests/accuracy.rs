@@ -282,18 +282,6 @@ fn per_fragment_shading_of_a_plane_is_exact() {
     assert!(smooth.peak_err.unwrap() > 32.0 / 255.0, "{smooth:?}");
 }
 
-/// The value after `"key": ` in a line of report.json (its first occurrence).
-fn json_field<'a>(line: &'a str, key: &str) -> &'a str {
-    let start = line
-        .find(&format!("\"{key}\": "))
-        .unwrap_or_else(|| panic!("no {key} in {line}"))
-        + key.len()
-        + 4;
-    let rest = &line[start..];
-    let end = rest.find([',', '}']).unwrap_or(rest.len());
-    rest[..end].trim().trim_matches('"')
-}
-
 #[test]
 fn the_report_sweeps_every_mode_and_writes_its_files() {
     let dir = write_scene(
@@ -331,35 +319,42 @@ material = { ks = [0.5, 0.5, 0.5], shininess = 20.0 }
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(run.status.success(), "{stderr}");
 
-    let json = std::fs::read_to_string(out.join("report.json")).unwrap();
-    let records: Vec<&str> = json
-        .lines()
-        .filter(|l| l.trim_start().starts_with("{\"mode\""))
-        .collect();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(json["reference"], "exact");
+    let records = json["runs"].as_array().unwrap();
     // --quick: 5 levels (spheres 4x8 .. 64x128, planes 1x1 .. 16x16) x 3 modes.
     assert_eq!(records.len(), 15, "{json}");
+    let number = |r: &serde_json::Value, key: &str| {
+        r[key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("no number {key} in {r}"))
+    };
     for mode in ["flat", "smooth", "fragment"] {
-        let rmse: Vec<f64> = records
-            .iter()
-            .filter(|r| json_field(r, "mode") == mode)
-            .map(|r| json_field(r, "rmse").parse().unwrap())
-            .collect();
-        assert_eq!(rmse.len(), 5);
-        assert!(
-            rmse[4] < rmse[0],
-            "{mode}: the finest tessellation is no better: {rmse:?}"
-        );
+        let of_mode: Vec<&serde_json::Value> =
+            records.iter().filter(|r| r["mode"] == mode).collect();
+        assert_eq!(of_mode.len(), 5);
+        for key in ["rmse", "flip_mean"] {
+            let first = number(of_mode[0], key);
+            let last = number(of_mode[4], key);
+            assert!(
+                last < first,
+                "{mode}: the finest tessellation is no better by {key}: {first} -> {last}"
+            );
+        }
     }
-    for r in &records {
-        let time: f64 = json_field(r, "time_s").parse().unwrap();
+    for r in records {
+        let time = number(r, "time_s");
         assert!(time > 0.0 && time < 10.0, "{r}");
-        for key in ["heat_map", "image"] {
-            let png = out.join(json_field(r, key));
+        let flip = number(r, "flip_mean");
+        assert!(flip > 0.0 && flip < 1.0, "{r}");
+        for key in ["heat_map", "flip_map", "image"] {
+            let png = out.join(r[key].as_str().unwrap());
             let img = image::open(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
             assert_eq!((img.width(), img.height()), (48, 40));
         }
     }
-    assert!(records[14].contains("\"tessellation\": \"sphere 64x128, plane 16x16\""));
+    assert_eq!(records[14]["tessellation"], "sphere 64x128, plane 16x16");
     let plot = image::open(out.join("error_vs_time.png")).unwrap();
     assert!(plot.width() > 500);
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
@@ -369,14 +364,16 @@ material = { ks = [0.5, 0.5, 0.5], shininess = 20.0 }
         "## fragment",
         "## The better buy",
         "| sphere 4x8, plane 1x1 |",
+        "| FLIP <= 0.05 |",
     ] {
         assert!(md.contains(part), "report.md lacks {part}");
     }
 }
 
 #[test]
-fn the_report_refuses_a_scene_without_an_exact_reference() {
-    let dir = write_scene("[[object]]\nshape = \"cube\"\n", &[]);
+fn the_report_refuses_a_scene_with_nothing_to_report_on() {
+    // No mesh and no shape: nothing to sweep (the scene parser refuses it already).
+    let dir = write_scene("[camera]\neye = [0.0, 0.0, 3.0]\n", &[]);
     let run = std::process::Command::new(env!("CARGO_BIN_EXE_gouraud"))
         .args(["report", "--quick"])
         .arg(&dir.scene)
@@ -387,11 +384,35 @@ fn the_report_refuses_a_scene_without_an_exact_reference() {
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(2), "{stderr}");
     assert!(
-        stderr.contains("scene.toml") && stderr.contains("object[0] is a cube"),
+        stderr.contains("scene.toml") && stderr.contains("no [[object]]"),
         "{stderr}"
     );
     assert!(
         !dir.dir.path().join("out").exists(),
         "nothing written on bad input"
     );
+}
+
+#[test]
+fn the_report_refuses_a_sphere_it_cannot_cast() {
+    // A zero scale has no inverse to cast the exact picture with (ambient only, so the
+    // renderer itself would draw it).
+    let dir = write_scene(
+        "[shading]\nterms = [\"ambient\"]\n[[object]]\nshape = \"sphere\"\nscale = [1.0, 0.0, 1.0]\n",
+        &[],
+    );
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_gouraud"))
+        .args(["report", "--quick"])
+        .arg(&dir.scene)
+        .arg("--out")
+        .arg(dir.dir.path().join("out"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("scene.toml") && stderr.contains("object[0]: its transform is singular"),
+        "{stderr}"
+    );
+    assert!(!dir.dir.path().join("out").exists());
 }

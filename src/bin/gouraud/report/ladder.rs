@@ -274,5 +274,6 @@ fn build_levels(raws: &[Option<(String, RawMesh)>]) -> (Vec<Level>, Vec<String>)
         ));
     }
     kept.reverse();
+    notes.reverse();
     (kept.into_iter().map(|(l, _)| l).collect(), notes)
 }
