@@ -172,10 +172,18 @@ pub fn merge(dir: &Path, out: &Path, allow_devices: bool) -> Result<(), Failure>
     }
     let first = &shards[0].1;
     let refuse = |what: String| Err(bad_input(format!("{shown}: cannot merge: {what}")));
-    if let Some(odd) = odd_ones(&shards, |s| s.count) {
+    if odd_ones(&shards, |s| s.count).is_some() {
+        let mut splits: BTreeMap<usize, Vec<&str>> = BTreeMap::new();
+        for (name, s) in &shards {
+            splits.entry(s.count).or_default().push(name);
+        }
+        let list: Vec<String> = splits
+            .iter()
+            .map(|(n, names)| format!("of {n}: {}", names.join(", ")))
+            .collect();
         return refuse(format!(
-            "{odd} belong to another split than {} (of {})",
-            shards[0].0, first.count
+            "the folder holds shards of different splits ({})",
+            list.join("; ")
         ));
     }
     let present: Vec<usize> = shards.iter().map(|(_, s)| s.index).collect();
