@@ -102,7 +102,9 @@ pub fn compare_images(
     for check in checks {
         let bad = |m: String| Err(CompareError::BadCheck(m));
         match *check {
-            Check::Mean(t) if !(t >= 0.0) => return bad(format!("threshold {t}: must be >= 0")),
+            Check::Mean(t) if t.is_nan() || t < 0.0 => {
+                return bad(format!("threshold {t}: must be >= 0"));
+            }
             Check::Percentile { .. } if metric != Metric::Flip => {
                 return bad(format!(
                     "a percentile threshold needs --metric flip (not {})",
@@ -112,7 +114,7 @@ pub fn compare_images(
             Check::Percentile {
                 percentile,
                 threshold,
-            } if !(0.0..=1.0).contains(&percentile) || !(threshold >= 0.0) => {
+            } if !(0.0..=1.0).contains(&percentile) || threshold.is_nan() || threshold < 0.0 => {
                 return bad(format!(
                     "percentile {percentile}:{threshold}: the percentile must be in [0, 1] and \
                      the threshold >= 0"
@@ -130,23 +132,27 @@ pub fn compare_images(
         Metric::Max => (stats.max_err * 255.0).round(),
     };
     let default = [Check::Mean(0.0)];
-    let checks: Vec<CheckResult> = if checks.is_empty() { &default[..] } else { checks }
-        .iter()
-        .map(|&check| {
-            let (measured, limit) = match check {
-                Check::Mean(t) => (value, t),
-                Check::Percentile {
-                    percentile,
-                    threshold,
-                } => (flip.weighted_percentile(percentile), threshold),
-            };
-            CheckResult {
-                check,
-                value: measured,
-                passed: measured <= limit,
-            }
-        })
-        .collect();
+    let checks: Vec<CheckResult> = if checks.is_empty() {
+        &default[..]
+    } else {
+        checks
+    }
+    .iter()
+    .map(|&check| {
+        let (measured, limit) = match check {
+            Check::Mean(t) => (value, t),
+            Check::Percentile {
+                percentile,
+                threshold,
+            } => (flip.weighted_percentile(percentile), threshold),
+        };
+        CheckResult {
+            check,
+            value: measured,
+            passed: measured <= limit,
+        }
+    })
+    .collect();
     let heat_map = match metric {
         Metric::Flip => flip.heat_map(),
         Metric::Rmse | Metric::Max => reference::heat_map(test, reference),
@@ -175,7 +181,10 @@ pub fn read_rgb(path: &Path) -> Result<RgbImage, CompareError> {
         .map_err(|e| fail(e.to_string()))?
         .with_guessed_format()
         .map_err(|e| fail(e.to_string()))?;
-    Ok(reader.decode().map_err(|e| fail(e.to_string()))?.into_rgb8())
+    Ok(reader
+        .decode()
+        .map_err(|e| fail(e.to_string()))?
+        .into_rgb8())
 }
 
 /// `compare_images` on two files: `reference` (the golden picture) and `test`.
@@ -218,10 +227,20 @@ mod tests {
     fn thresholds_gate_by_the_metric() {
         // One pixel of 64 off by 12 levels in red: max 12, RMSE sqrt(144 / 192) / 255.
         let a = image(8, 8, |_, _| [100, 100, 100]);
-        let b = image(8, 8, |x, y| if (x, y) == (3, 4) { [112, 100, 100] } else { [100; 3] });
+        let b = image(8, 8, |x, y| {
+            if (x, y) == (3, 4) {
+                [112, 100, 100]
+            } else {
+                [100; 3]
+            }
+        });
         let max = compare_images(&a, &b, Metric::Max, &[Check::Mean(12.0)]).unwrap();
         assert!(max.passed && max.value == 12.0);
-        assert!(!compare_images(&a, &b, Metric::Max, &[Check::Mean(11.0)]).unwrap().passed);
+        assert!(
+            !compare_images(&a, &b, Metric::Max, &[Check::Mean(11.0)])
+                .unwrap()
+                .passed
+        );
         let rmse = compare_images(&a, &b, Metric::Rmse, &[Check::Mean(1.0)]).unwrap();
         assert!((rmse.value - (144.0f64 / 192.0).sqrt() / 255.0).abs() < 1e-15);
         let flip = compare_images(
@@ -247,7 +266,10 @@ mod tests {
         let a = image(4, 3, |_, _| [0; 3]);
         let b = image(3, 4, |_, _| [0; 3]);
         let e = compare_images(&a, &b, Metric::Flip, &[]).unwrap_err();
-        assert!(e.to_string().contains("4x3") && e.to_string().contains("3x4"), "{e}");
+        assert!(
+            e.to_string().contains("4x3") && e.to_string().contains("3x4"),
+            "{e}"
+        );
         let pct = Check::Percentile {
             percentile: 0.5,
             threshold: 0.1,

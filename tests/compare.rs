@@ -54,7 +54,12 @@ fn identical_pictures_pass_and_different_ones_fail_without_a_threshold() {
     assert_eq!(same.status.code(), Some(0), "{}", stderr(&same));
     for metric in ["flip", "rmse", "max"] {
         let differ = compare(d, &["a.png", "b.png", "--metric", metric]);
-        assert_eq!(differ.status.code(), Some(1), "{metric}: {}", stderr(&differ));
+        assert_eq!(
+            differ.status.code(),
+            Some(1),
+            "{metric}: {}",
+            stderr(&differ)
+        );
         assert!(
             stderr(&differ).contains("b.png against a.png: not within the threshold"),
             "{}",
@@ -69,9 +74,15 @@ fn thresholds_gate_by_mean_percentile_and_max() {
     let d = dir.path();
     // 64 of 6144 pixels off by 40 levels in one channel: max 40, RMSE 40 sqrt(64 / 18432)
     // / 255.
-    let max = compare(d, &["a.png", "b.png", "--metric", "max", "--threshold", "40"]);
+    let max = compare(
+        d,
+        &["a.png", "b.png", "--metric", "max", "--threshold", "40"],
+    );
     assert_eq!(max.status.code(), Some(0), "{}", stderr(&max));
-    let max = compare(d, &["a.png", "b.png", "--metric", "max", "--threshold", "39"]);
+    let max = compare(
+        d,
+        &["a.png", "b.png", "--metric", "max", "--threshold", "39"],
+    );
     assert_eq!(max.status.code(), Some(1));
     let rmse = compare(d, &["a.png", "b.png", "--metric", "rmse", "--json"]);
     let expected = 40.0 * (64.0f64 / 18432.0).sqrt() / 255.0;
@@ -83,7 +94,13 @@ fn thresholds_gate_by_mean_percentile_and_max() {
     let flip = compare(
         d,
         &[
-            "a.png", "b.png", "--threshold", "0.05", "--percentile", "0.99:0.01", "--json",
+            "a.png",
+            "b.png",
+            "--threshold",
+            "0.05",
+            "--percentile",
+            "0.99:0.01",
+            "--json",
         ],
     );
     assert_eq!(flip.status.code(), Some(1), "{}", stderr(&flip));
@@ -97,7 +114,14 @@ fn thresholds_gate_by_mean_percentile_and_max() {
     assert!(mean > 0.0 && mean < 0.05, "{mean}");
     let loose = compare(
         d,
-        &["a.png", "b.png", "--threshold", "0.05", "--percentile", "0.99:1"],
+        &[
+            "a.png",
+            "b.png",
+            "--threshold",
+            "0.05",
+            "--percentile",
+            "0.99:1",
+        ],
     );
     assert_eq!(loose.status.code(), Some(0), "{}", stderr(&loose));
 }
@@ -107,7 +131,10 @@ fn black_against_white_is_flip_evaluator_s_figure() {
     // flip-evaluator 1.7 (tests/flip.rs has the provenance): 0.967325 for a 96x64 black
     // reference and white test.
     let dir = pictures();
-    let o = compare(dir.path(), &["black.png", "white.png", "--threshold", "1", "--json"]);
+    let o = compare(
+        dir.path(),
+        &["black.png", "white.png", "--threshold", "1", "--json"],
+    );
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let mean = json(&o)["value"].as_f64().unwrap();
     assert!((mean - 0.967325).abs() < 1e-3, "{mean}");
@@ -120,7 +147,16 @@ fn the_heat_map_is_written() {
     for (metric, name) in [("flip", "flip.png"), ("max", "levels.png")] {
         let o = compare(
             d,
-            &["a.png", "b.png", "--metric", metric, "--threshold", "255", "--heat", name],
+            &[
+                "a.png",
+                "b.png",
+                "--metric",
+                metric,
+                "--threshold",
+                "255",
+                "--heat",
+                name,
+            ],
         );
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         let heat = image::open(d.join(name)).unwrap().into_rgb8();
@@ -128,7 +164,10 @@ fn the_heat_map_is_written() {
         // Where the pictures agree the two maps are dark; inside the block they are not.
         let (inside, outside) = (heat.get_pixel(44, 24).0, heat.get_pixel(5, 5).0);
         let sum = |p: [u8; 3]| p.iter().map(|&c| c as u32).sum::<u32>();
-        assert!(sum(inside) > sum(outside) + 60, "{metric}: {inside:?} vs {outside:?}");
+        assert!(
+            sum(inside) > sum(outside) + 60,
+            "{metric}: {inside:?} vs {outside:?}"
+        );
     }
 }
 
@@ -147,10 +186,21 @@ fn bad_input_exits_2_and_says_why() {
     for missing in ["nowhere.png", "broken.png"] {
         let o = compare(d, &["a.png", missing]);
         assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-        assert!(stderr(&o).contains(&format!("{missing}: cannot read the picture")), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains(&format!("{missing}: cannot read the picture")),
+            "{}",
+            stderr(&o)
+        );
     }
     for bad in [
-        &["a.png", "b.png", "--metric", "rmse", "--percentile", "0.5:0.1"][..],
+        &[
+            "a.png",
+            "b.png",
+            "--metric",
+            "rmse",
+            "--percentile",
+            "0.5:0.1",
+        ][..],
         &["a.png", "b.png", "--percentile", "1.5:0.1"][..],
         &["a.png", "b.png", "--percentile", "0.5"][..],
         &["a.png", "b.png", "--threshold", "-1"][..],

@@ -40,7 +40,10 @@ fn picture(w: u32, h: u32, mut f: impl FnMut(u32, u32) -> [u8; 3]) -> RgbImage {
 
 fn disc(w: u32, h: u32, r: f64, colour: [u8; 3]) -> RgbImage {
     picture(w, h, |x, y| {
-        let (dx, dy) = (x as f64 + 0.5 - w as f64 / 2.0, y as f64 + 0.5 - h as f64 / 2.0);
+        let (dx, dy) = (
+            x as f64 + 0.5 - w as f64 / 2.0,
+            y as f64 + 0.5 - h as f64 / 2.0,
+        );
         if dx * dx + dy * dy <= r * r {
             colour
         } else {
@@ -60,7 +63,7 @@ fn pairs() -> Vec<(&'static str, RgbImage, RgbImage)> {
     };
     let checker = |shift: u32| {
         picture(w, h, move |x, y| {
-            if ((x + shift) / 8 + y / 8) % 2 == 0 {
+            if ((x + shift) / 8 + y / 8).is_multiple_of(2) {
                 [230, 230, 230]
             } else {
                 [25, 25, 25]
@@ -160,8 +163,8 @@ fn the_pairs_span_small_to_large_differences() {
         .iter()
         .map(|(_, a, b)| reference::flip(a, b).mean())
         .collect();
-    let (lo, hi) = means
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), &m| (lo.min(m), hi.max(m)));
+    let (lo, hi) = means.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &m| {
+        (lo.min(m), hi.max(m))
+    });
     assert!(lo > 0.0 && hi / lo > 100.0, "{means:?}");
 }

@@ -52,7 +52,9 @@ fn the_ladder_of_a_model_in_every_mode_with_rmse_and_flip() {
     let run = report(
         &dir.scene,
         &out,
-        &["--quick", "--width", "64", "--height", "64", "--frames", "2"],
+        &[
+            "--quick", "--width", "64", "--height", "64", "--frames", "2",
+        ],
     );
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(run.status.success(), "{stderr}");
@@ -93,7 +95,10 @@ fn the_ladder_of_a_model_in_every_mode_with_rmse_and_flip() {
         // other way (a coarse level of a tube may cut through itself). Flat's shading is
         // worse than Gouraud's on a curved model.
         assert_eq!(fragment["shading"], fragment["float32"], "{label}");
-        assert!(num(fragment, &["shading", "over_8"]) <= 2.0 / 4096.0, "{label}: {fragment}");
+        assert!(
+            num(fragment, &["shading", "over_8"]) <= 2.0 / 4096.0,
+            "{label}: {fragment}"
+        );
         assert!(
             num(flat, &["shading", "rmse"]) > num(smooth, &["shading", "rmse"]),
             "{label}: flat {flat} smooth {smooth}"
@@ -149,7 +154,9 @@ fn a_mesh_too_small_to_simplify_reports_the_levels_it_can() {
     let run = report(
         &dir.scene,
         &out,
-        &["--quick", "--width", "32", "--height", "32", "--frames", "1"],
+        &[
+            "--quick", "--width", "32", "--height", "32", "--frames", "1",
+        ],
     );
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(run.status.success(), "{stderr}");
@@ -162,8 +169,10 @@ fn a_mesh_too_small_to_simplify_reports_the_levels_it_can() {
         .collect();
     for level in ["1/64", "1/16"] {
         assert!(
-            notes.iter().any(|n| n.starts_with(&format!("{level} left out"))
-                && n.contains("has 12 triangles")),
+            notes
+                .iter()
+                .any(|n| n.starts_with(&format!("{level} left out"))
+                    && n.contains("has 12 triangles")),
             "{notes:?}"
         );
     }
@@ -174,9 +183,15 @@ fn a_mesh_too_small_to_simplify_reports_the_levels_it_can() {
         .collect();
     assert_eq!(labels.len() % 3, 0);
     assert_eq!(labels.last(), Some(&"full"));
-    assert!(!labels.contains(&"1/64") && !labels.contains(&"1/16"), "{labels:?}");
+    assert!(
+        !labels.contains(&"1/64") && !labels.contains(&"1/16"),
+        "{labels:?}"
+    );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("- 1/64 left out: object[0] (cube) has 12 triangles"), "{md}");
+    assert!(
+        md.contains("- 1/64 left out: object[0] (cube) has 12 triangles"),
+        "{md}"
+    );
 }
 
 /// The speed target: the 70,000-triangle model's full sweep at 256x256 in under two
@@ -186,7 +201,9 @@ fn a_mesh_too_small_to_simplify_reports_the_levels_it_can() {
 #[ignore]
 fn benchmark_the_sweep_of_a_70k_triangle_model() {
     let dir = write_scene(
-        &knot::KNOT_SCENE.replace("width = 64", "width = 256").replace("height = 64", "height = 256"),
+        &knot::KNOT_SCENE
+            .replace("width = 64", "width = 256")
+            .replace("height = 64", "height = 256"),
         &[("knot.obj", &knot::torus_knot_obj(700, 50))],
     );
     for (name, extra) in [("quick", &["--quick"][..]), ("full", &[][..])] {
@@ -201,7 +218,11 @@ fn benchmark_the_sweep_of_a_70k_triangle_model() {
             .output()
             .unwrap();
         let seconds = started.elapsed().as_secs_f64();
-        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
         println!("{name}: {seconds:.1} s");
         if let Ok(docs) = std::env::var("GOURAUD_DOCS_IMG")
             && name == "full"
@@ -211,8 +232,11 @@ fn benchmark_the_sweep_of_a_70k_triangle_model() {
                 Path::new(&docs).join("accuracy-knot.png"),
             )
             .unwrap();
-            std::fs::copy(out.join("report.md"), Path::new(&docs).join("accuracy-knot.md"))
-                .unwrap();
+            std::fs::copy(
+                out.join("report.md"),
+                Path::new(&docs).join("accuracy-knot.md"),
+            )
+            .unwrap();
         }
     }
 }

@@ -41,7 +41,10 @@ fn sharded() -> SceneDir {
         assert!(run.status.success(), "{shard}: {}", stderr(&run));
         assert!(cwd.join(format!("shards/shard-{i}-of-4.json")).exists());
     }
-    assert!(!cwd.join("shards/report.md").exists(), "a shard writes no report");
+    assert!(
+        !cwd.join("shards/report.md").exists(),
+        "a shard writes no report"
+    );
     dir
 }
 
@@ -65,7 +68,9 @@ fn untimed_json(path: &Path) -> Value {
 /// (which picks runs by time).
 fn untimed_markdown(path: &Path) -> String {
     let md = std::fs::read_to_string(path).unwrap();
-    let (before, after) = md.split_once("## The better buy").expect("a better-buy table");
+    let (before, after) = md
+        .split_once("## The better buy")
+        .expect("a better-buy table");
     let closing = after.lines().last().unwrap();
     let mut out = String::new();
     let mut time_column = None;
@@ -163,7 +168,12 @@ fn edit_json(path: &Path, edit: impl FnOnce(&mut Value)) {
 }
 
 /// Merges a copy of the shards changed by `change`; returns the exit status and stderr.
-fn merge_changed(cwd: &Path, name: &str, change: impl FnOnce(&Path), extra: &[&str]) -> (i32, String) {
+fn merge_changed(
+    cwd: &Path,
+    name: &str,
+    change: impl FnOnce(&Path),
+    extra: &[&str],
+) -> (i32, String) {
     let copy = cwd.join(name);
     copy_dir(&cwd.join("shards"), &copy);
     change(&copy);
@@ -173,16 +183,22 @@ fn merge_changed(cwd: &Path, name: &str, change: impl FnOnce(&Path), extra: &[&s
     let run = report(cwd, &args);
     let code = run.status.code().unwrap();
     if code != 0 {
-        assert!(!cwd.join(&out).exists(), "{name}: nothing written on a refused merge");
+        assert!(
+            !cwd.join(&out).exists(),
+            "{name}: nothing written on a refused merge"
+        );
     }
     (code, stderr(&run))
 }
+
+/// What a case does to its copy of the shards.
+type Change = Box<dyn FnOnce(&Path)>;
 
 #[test]
 fn a_merge_refuses_shards_that_do_not_make_one_sweep() {
     let dir = sharded();
     let cwd = dir.dir.path();
-    let cases: Vec<(&str, Box<dyn FnOnce(&Path)>, &str)> = vec![
+    let cases: Vec<(&str, Change, &str)> = vec![
         (
             "missing",
             Box::new(|d: &Path| std::fs::remove_file(d.join("shard-2-of-4.json")).unwrap()),
@@ -224,7 +240,9 @@ fn a_merge_refuses_shards_that_do_not_make_one_sweep() {
         (
             "options",
             Box::new(|d: &Path| {
-                edit_json(&d.join("shard-3-of-4.json"), |j| j["setup"]["frames"] = 9.into());
+                edit_json(&d.join("shard-3-of-4.json"), |j| {
+                    j["setup"]["frames"] = 9.into()
+                });
             }),
             "shard-3-of-4.json were made with other report options",
         ),
@@ -283,6 +301,12 @@ fn shards_from_several_devices_merge_with_their_devices_named() {
         assert_eq!(other, k % 4 == 1, "run {k}: {r}");
     }
     let md = std::fs::read_to_string(cwd.join("devices-out/report.md")).unwrap();
-    assert!(md.contains("- devices: ") && md.contains("; Other GPU"), "{md}");
-    assert!(md.contains("| time (ms) | device |") && md.contains("| Other GPU |"), "{md}");
+    assert!(
+        md.contains("- devices: ") && md.contains("; Other GPU"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| time (ms) | device |") && md.contains("| Other GPU |"),
+        "{md}"
+    );
 }

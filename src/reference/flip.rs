@@ -87,7 +87,11 @@ mod tests {
         assert_eq!(m.values.len(), 128);
         assert_eq!(m.mean(), 0.0);
         assert_eq!(m.weighted_percentile(0.99), 0.0);
-        assert!(m.heat_map().pixels().all(|p| p.0 == m.heat_map().get_pixel(0, 0).0));
+        assert!(
+            m.heat_map()
+                .pixels()
+                .all(|p| p.0 == m.heat_map().get_pixel(0, 0).0)
+        );
     }
 
     #[test]
@@ -96,8 +100,15 @@ mod tests {
         // against white.
         let m = flip(&uniform(8, 8, [0, 0, 0]), &uniform(8, 8, [255, 255, 255]));
         assert!(m.mean() > 0.9, "{}", m.mean());
-        let small = flip(&uniform(8, 8, [100, 100, 100]), &uniform(8, 8, [102, 100, 100]));
-        assert!(small.mean() < 0.05 && small.mean() > 0.0, "{}", small.mean());
+        let small = flip(
+            &uniform(8, 8, [100, 100, 100]),
+            &uniform(8, 8, [102, 100, 100]),
+        );
+        assert!(
+            small.mean() < 0.05 && small.mean() > 0.0,
+            "{}",
+            small.mean()
+        );
     }
 
     #[test]

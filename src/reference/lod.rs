@@ -54,7 +54,9 @@ pub fn simplify(raw: &RawMesh, target: usize) -> RawMesh {
         }
         let indices: Vec<u32> = group.iter().flat_map(|&t| raw.triangles[t]).collect();
         // The group's share of the target, rounded, at least one triangle.
-        let share = ((group.len() * target) as f64 / total as f64).round().max(1.0) as usize;
+        let share = ((group.len() * target) as f64 / total as f64)
+            .round()
+            .max(1.0) as usize;
         let kept = meshopt::simplify_with_attributes_and_locks(
             &indices,
             &adapter,
@@ -213,7 +215,11 @@ mod tests {
         }
         // No position is left unused.
         let mut used = vec![false; level.positions.len()];
-        level.triangles.iter().flatten().for_each(|&v| used[v as usize] = true);
+        level
+            .triangles
+            .iter()
+            .flatten()
+            .for_each(|&v| used[v as usize] = true);
         assert!(used.iter().all(|u| *u));
         assert_eq!(level.triangle_materials.len(), n);
     }
@@ -234,7 +240,13 @@ mod tests {
             p[1] = 0.0;
         }
         let normals: Vec<[f32; 3]> = (0..3 * raw.triangles.len())
-            .map(|c| if c % 6 == 3 { [0.0, -1.0, 0.0] } else { [0.0, 1.0, 0.0] })
+            .map(|c| {
+                if c % 6 == 3 {
+                    [0.0, -1.0, 0.0]
+                } else {
+                    [0.0, 1.0, 0.0]
+                }
+            })
             .collect();
         raw.corner_normals = Some(normals);
         let level = simplify(&raw, 32);

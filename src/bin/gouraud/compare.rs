@@ -52,7 +52,7 @@ fn parse_percentile(text: &str) -> Result<Check, Failure> {
         p.trim().parse().map_err(|_| bad())?,
         t.trim().parse().map_err(|_| bad())?,
     );
-    if !(0.0..=1.0).contains(&percentile) || !(threshold >= 0.0) {
+    if !(0.0..=1.0).contains(&percentile) || threshold.is_nan() || threshold < 0.0 {
         return Err(bad());
     }
     Ok(Check::Percentile {
@@ -85,27 +85,27 @@ struct JsonOutcome<'a> {
     passed: bool,
 }
 
+/// "FLIP mean 0.012345 <= 0.05" or "max 40 > 39".
 fn describe(c: &CheckResult, metric: Metric) -> String {
-    let verdict = if c.passed { "pass" } else { "FAIL" };
-    match c.check {
-        Check::Mean(t) => format!(
-            "{} {:.6} <= {t}: {verdict}",
-            if metric == Metric::Flip {
-                "FLIP mean"
-            } else {
-                metric.name()
+    let relation = if c.passed { "<=" } else { ">" };
+    let (what, limit) = match c.check {
+        Check::Mean(t) => (
+            match metric {
+                Metric::Flip => format!("FLIP mean {:.6}", c.value),
+                Metric::Rmse => format!("RMSE {:.6}", c.value),
+                Metric::Max => format!("max {} levels", c.value),
             },
-            c.value
+            t,
         ),
         Check::Percentile {
             percentile,
             threshold,
-        } => format!(
-            "FLIP weighted p{} {:.6} <= {threshold}: {verdict}",
-            percentile * 100.0,
-            c.value
+        } => (
+            format!("FLIP weighted p{} {:.6}", percentile * 100.0, c.value),
+            threshold,
         ),
-    }
+    };
+    format!("{what} {relation} {limit}")
 }
 
 pub fn run(args: CompareArgs) -> Result<(), Failure> {
@@ -126,7 +126,11 @@ pub fn run(args: CompareArgs) -> Result<(), Failure> {
     if let Some(heat) = &args.heat {
         gouraud::output::write_png(&outcome.heat_map, heat)?;
     }
-    let names = format!("{} against {}", args.test.display(), args.reference.display());
+    let names = format!(
+        "{} against {}",
+        args.test.display(),
+        args.reference.display()
+    );
     if args.json {
         let json = JsonOutcome {
             reference: args.reference.display().to_string(),
@@ -177,7 +181,8 @@ pub fn run(args: CompareArgs) -> Result<(), Failure> {
             (outcome.stats.max_err * 255.0).round()
         );
         for c in &outcome.checks {
-            println!("  {}", describe(c, metric));
+            let verdict = if c.passed { "pass" } else { "FAIL" };
+            println!("  {verdict}: {}", describe(c, metric));
         }
     }
     if outcome.passed {

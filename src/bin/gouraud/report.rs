@@ -194,7 +194,7 @@ pub struct Bench<'a> {
 
 /// The sweep of one scene: its planned runs in order, and how to make each.
 enum Sweep {
-    Shapes(shapes::Shapes),
+    Shapes(Box<shapes::Shapes>),
     Ladder(Box<ladder::Ladder>),
 }
 
@@ -207,7 +207,9 @@ impl Sweep {
         if meshes {
             Ok(Sweep::Ladder(Box::new(ladder::Ladder::new(scene)?)))
         } else {
-            Ok(Sweep::Shapes(shapes::Shapes::new(scene, options)?))
+            Ok(Sweep::Shapes(Box::new(shapes::Shapes::new(
+                scene, options,
+            )?)))
         }
     }
 
@@ -231,7 +233,10 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
         return merge::merge(dir, &out, args.allow_devices);
     }
     let started = Instant::now();
-    let out = args.out.clone().expect("clap requires --out without --merge");
+    let out = args
+        .out
+        .clone()
+        .expect("clap requires --out without --merge");
     // The shard is checked before anything is read or written.
     let shard = match &args.shard {
         Some(s) => Some(super::turntable::parse_shard(s).map_err(bad_input)?),
@@ -298,7 +303,10 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
         Sweep::Shapes(s) => s.prepare_reference(&scene, &bench, &options),
         Sweep::Ladder(l) => l.prepare_reference(&scene, &bench, &options),
     };
-    gouraud::output::write_png(&reference_picture, &out.join(reference_name(setup.reference)))?;
+    gouraud::output::write_png(
+        &reference_picture,
+        &out.join(reference_name(setup.reference)),
+    )?;
     drop(reference_picture);
 
     let progress = ProgressBar::new(mine.len() as u64);

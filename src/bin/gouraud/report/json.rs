@@ -102,9 +102,8 @@ impl SceneIdentity {
 
 /// SHA-256 of a file, read in blocks (an OBJ may be large). An unreadable file is bad input.
 fn hash_file(path: &Path) -> Result<FileHash, Failure> {
-    let fail = |e: std::io::Error| {
-        crate::bad_input(format!("{}: cannot read: {e}", path.display()))
-    };
+    let fail =
+        |e: std::io::Error| crate::bad_input(format!("{}: cannot read: {e}", path.display()));
     let mut file = std::fs::File::open(path).map_err(fail)?;
     let mut hasher = sha2::Sha256::new();
     let mut buffer = vec![0u8; 1 << 16];

@@ -102,8 +102,7 @@ fn read_shards(dir: &Path) -> Result<Vec<(String, ShardFile)>, Failure> {
         .map_err(|e| bad_input(format!("{}: cannot read the folder: {e}", dir.display())))?;
     let mut shards = Vec::new();
     for entry in entries {
-        let entry =
-            entry.map_err(|e| bad_input(format!("{}: cannot read: {e}", dir.display())))?;
+        let entry = entry.map_err(|e| bad_input(format!("{}: cannot read: {e}", dir.display())))?;
         let name = entry.file_name().to_string_lossy().into_owned();
         let Some((index, count)) = parse_name(&name) else {
             continue;
@@ -218,7 +217,11 @@ pub fn merge(dir: &Path, out: &Path, allow_devices: bool) -> Result<(), Failure>
             shards[0].0, first.identity.scene.path, first.identity.scene.sha256
         ));
     }
-    debug_assert!(shards.iter().all(|(_, s)| s.identity.same_content(&first.identity)));
+    debug_assert!(
+        shards
+            .iter()
+            .all(|(_, s)| s.identity.same_content(&first.identity))
+    );
     if let Some(odd) = odd_ones(&shards, |s| Setup {
         device: String::new(),
         scene: String::new(),
@@ -332,7 +335,12 @@ mod tests {
     fn shard_names() {
         assert_eq!(super::parse_name("shard-2-of-4.json"), Some((2, 4)));
         assert_eq!(super::shard_name(2, 4), "shard-2-of-4.json");
-        for bad in ["shard-2-of-4.png", "shard-x-of-4.json", "report.json", "shard-2.json"] {
+        for bad in [
+            "shard-2-of-4.png",
+            "shard-x-of-4.json",
+            "report.json",
+            "shard-2.json",
+        ] {
             assert_eq!(super::parse_name(bad), None, "{bad}");
         }
     }

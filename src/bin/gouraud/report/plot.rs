@@ -125,10 +125,17 @@ fn panel(
         )?;
         if with_text && labels {
             // The level beside each point, a little above and to the right.
-            let names = runs.iter().filter(|r| r.mode == *mode).map(|r| &r.tessellation);
+            let names = runs
+                .iter()
+                .filter(|r| r.mode == *mode)
+                .map(|r| &r.tessellation);
             chart.draw_series(points.iter().zip(names).map(|(p, name)| {
                 EmptyElement::at(*p)
-                    + Text::new(name.clone(), (6, -14), ("sans-serif", 12).into_font().color(&color))
+                    + Text::new(
+                        name.clone(),
+                        (6, -14),
+                        ("sans-serif", 12).into_font().color(&color),
+                    )
             }))?;
         }
     }
@@ -159,11 +166,25 @@ pub fn error_vs_time(setup: &Setup, runs: &[Run], path: &Path) -> Result<Option<
         root.fill(&WHITE)?;
         let panels = root.split_evenly((1, 3));
         let (reference, whole) = if mesh {
-            ("RMSE against the full mesh per fragment", "whole picture (outline included)")
+            (
+                "RMSE against the full mesh per fragment",
+                "whole picture (outline included)",
+            )
         } else {
-            ("RMSE against the exact picture", "whole picture (silhouette included)")
+            (
+                "RMSE against the exact picture",
+                "whole picture (silhouette included)",
+            )
         };
-        panel(&panels[0], runs, |r| r.total.rmse, whole, reference, with_text, labels)?;
+        panel(
+            &panels[0],
+            runs,
+            |r| r.total.rmse,
+            whole,
+            reference,
+            with_text,
+            labels,
+        )?;
         if mesh {
             panel(
                 &panels[1],

@@ -53,7 +53,13 @@ impl Shapes {
         let has = |f: fn(&Geometry) -> bool| scene.objects.iter().any(|o| f(&o.geometry));
         let spheres = has(|g| matches!(g, Geometry::Sphere { .. }));
         let planes = has(|g| *g == Geometry::Plane);
-        let cap = |n: usize| if options.quick { n.min(QUICK_LEVELS) } else { n };
+        let cap = |n: usize| {
+            if options.quick {
+                n.min(QUICK_LEVELS)
+            } else {
+                n
+            }
+        };
         let sphere_levels = cap(SPHERE_LEVELS.len());
         let plane_levels = cap(PLANE_LEVELS.len());
         let levels = match (spheres, planes) {

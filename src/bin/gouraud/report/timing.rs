@@ -32,10 +32,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 /// One warm-up frame (lavapipe compiles shaders at the first draw), then `bench.frames` timed
 /// ones; the picture of the last.
-pub fn render_timed(
-    bench: &Bench,
-    prepared: &PreparedScene,
-) -> Result<(RgbImage, Times), Failure> {
+pub fn render_timed(bench: &Bench, prepared: &PreparedScene) -> Result<(RgbImage, Times), Failure> {
     let mut renderer = Renderer::new(bench.gpu, prepared, ColorFormat::Unorm8)?;
     renderer.render_frame()?;
     let (mut gpu_times, mut wall_times) = (Vec::new(), Vec::new());
