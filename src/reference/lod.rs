@@ -225,6 +225,51 @@ mod tests {
     }
 
     #[test]
+    fn each_material_keeps_its_own_triangles() {
+        // The grid's left half in material 0, its right half in material 1.
+        let mut raw = bumpy_grid(32);
+        raw.materials.push(Material::default());
+        for (t, tri) in raw.triangles.iter().enumerate() {
+            let left = tri.iter().all(|&v| raw.positions[v as usize][0] <= 0.5);
+            raw.triangle_materials[t] = u32::from(!left);
+        }
+        let level = simplify(&raw, raw.triangles.len() / 8);
+        assert!(level.triangles.len() < raw.triangles.len() / 4);
+        // No crack between them: the edges on the border x = 0.5 are the same on both sides.
+        let border = |material: u32| {
+            let mut edges = Vec::new();
+            for (tri, &m) in level.triangles.iter().zip(&level.triangle_materials) {
+                for k in 0..3 {
+                    let (a, b) = (
+                        level.positions[tri[k] as usize],
+                        level.positions[tri[(k + 1) % 3] as usize],
+                    );
+                    if m == material && a[0] == 0.5 && b[0] == 0.5 {
+                        edges.push(if a[2] < b[2] {
+                            (a[2], b[2])
+                        } else {
+                            (b[2], a[2])
+                        });
+                    }
+                }
+            }
+            edges.sort_by(|x, y| x.partial_cmp(y).unwrap());
+            edges
+        };
+        // Every one of the 32 segments of the original border is an edge on both sides (the
+        // border's vertices are locked; collapses inside may add slivers along it).
+        let segments: Vec<(f32, f32)> = (0..32)
+            .map(|i| (i as f32 / 32.0, (i + 1) as f32 / 32.0))
+            .collect();
+        for side in [border(0), border(1)] {
+            for s in &segments {
+                assert!(side.contains(s), "{s:?} missing from {side:?}");
+            }
+        }
+        assert!(level.triangle_materials.contains(&0) && level.triangle_materials.contains(&1));
+    }
+
+    #[test]
     fn the_full_level_is_the_mesh() {
         let raw = bumpy_grid(4);
         assert_eq!(simplify(&raw, raw.triangles.len()), raw);
