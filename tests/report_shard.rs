@@ -247,6 +247,15 @@ fn a_merge_refuses_shards_that_do_not_make_one_sweep() {
             "shard-3-of-4.json were made with other report options",
         ),
         (
+            "reference",
+            Box::new(|d: &Path| {
+                edit_json(&d.join("shard-2-of-4.json"), |j| {
+                    j["reference"]["sha256"] = "f".repeat(64).into();
+                });
+            }),
+            "shard-2-of-4.json made another reference picture",
+        ),
+        (
             "device",
             Box::new(|d: &Path| {
                 edit_json(&d.join("shard-1-of-4.json"), |j| {

@@ -228,8 +228,14 @@ pub fn merge(dir: &Path, out: &Path, allow_devices: bool) -> Result<(), Failure>
         ..s.setup.clone()
     }) {
         return refuse(format!(
-            "{odd} were made with other report options (size, frames, --quick) or another \
-             sub-pixel precision than {}",
+            "{odd} were made with other report options (size, frames, --quick), another time \
+             source or another sub-pixel precision than {}",
+            shards[0].0
+        ));
+    }
+    if let Some(odd) = odd_ones(&shards, |s| s.reference.clone()) {
+        return refuse(format!(
+            "{odd} made another reference picture than {}",
             shards[0].0
         ));
     }
