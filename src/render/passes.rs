@@ -6,9 +6,10 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::gpu_scene::SceneGpu;
+use super::gpu_scene::{SceneGpu, UniformSet};
 use crate::mesh::cache_order::{CLUSTER_TRIANGLES, SEGMENT_INDICES};
-use crate::vk::{ColorUse, Framebuffer, Gpu, PassPart, RenderPass, VkError};
+use crate::vk::{ColorUse, Framebuffer, Gpu, PassPart, Recorder, RenderPass, VkError};
+use ash::vk::Rect2D;
 
 /// Cutting a frame into render passes of at most so many triangles each. A CPU device
 /// (lavapipe) bins every triangle of a render pass before it rasterises the pass, holding
@@ -69,13 +70,13 @@ impl FramePasses {
                 Some(0) => None,
                 Some(n) => Some(n),
                 None => {
-                    (gpu.info.kind == vk::PhysicalDeviceType::CPU).then_some(CPU_PASS_TRIANGLES)
+                    (gpu.info().kind == vk::PhysicalDeviceType::CPU).then_some(CPU_PASS_TRIANGLES)
                 }
             },
         };
         let parts = match per_pass {
             Some(n) if triangles > n => {
-                let depth = gpu.info.depth_format;
+                let depth = gpu.info().depth_format;
                 let part = |p| RenderPass::new_part(gpu, color_format, depth, color_use, p);
                 let clusters = (n / CLUSTER_TRIANGLES).max(1);
                 Some(Parts {
@@ -91,25 +92,32 @@ impl FramePasses {
         Ok(FramePasses { parts })
     }
 
-    /// Records a frame of `runs` (per draw of `scene`, as `split_runs` takes them) on
-    /// `framebuffer`: in `whole`, the target's own pass, or cut into parts, the first
-    /// clearing, the last handing the colour to its use, each part's incoming dependency
-    /// ordering it after the last's writes. Returns the triangles drawn and the passes.
-    #[allow(clippy::too_many_arguments)]
+    /// Records a frame of `panes` on `target`: in the target's own pass, or cut into parts,
+    /// the first clearing, the last handing the colour to its use, each part's incoming
+    /// dependency ordering it after the last's writes. The panes' runs are taken in order
+    /// (pane by pane, draw by draw) and cut only between clusters. Returns the triangles
+    /// drawn and the passes.
     pub fn record(
         &self,
-        device: &ash::Device,
-        cmd: vk::CommandBuffer,
-        whole: &RenderPass,
-        framebuffer: &Framebuffer,
-        background: [f32; 4],
-        scene: &SceneGpu,
-        copy: usize,
-        runs: Vec<Vec<(u32, u32)>>,
+        rec: &mut Recorder,
+        target: PassTarget,
+        panes: &[PaneDraw],
     ) -> (usize, usize) {
+        let PassTarget {
+            whole,
+            framebuffer,
+            background,
+        } = target;
+        // Every pane's draws in one list, so that one cut serves them all.
+        let mut all: Vec<Vec<(u32, u32)>> = Vec::new();
+        let mut first_draw = Vec::with_capacity(panes.len());
+        for pane in panes {
+            first_draw.push(all.len());
+            all.extend(pane.runs.iter().cloned());
+        }
         let passes = match &self.parts {
-            Some(parts) => split_runs(&runs, parts.pass_indices, SEGMENT_INDICES as u32),
-            None => vec![runs],
+            Some(parts) => split_runs(&all, parts.pass_indices, SEGMENT_INDICES as u32),
+            None => vec![all],
         };
         let count = passes.len();
         let mut triangles = 0;
@@ -120,13 +128,40 @@ impl FramePasses {
                 Some(parts) if count > 1 => &parts.middle,
                 _ => whole,
             };
-            render_pass.record_begin(device, cmd, framebuffer, background);
-            triangles += scene.record_runs(cmd, copy, pass);
-            // SAFETY: recording, inside the pass begun just above.
-            unsafe { device.cmd_end_render_pass(cmd) };
+            rec.begin_render_pass(render_pass, framebuffer, background);
+            for (pane, &first) in panes.iter().zip(&first_draw) {
+                let runs = &pass[first..first + pane.runs.len()];
+                if runs.iter().all(|r| r.is_empty()) {
+                    continue;
+                }
+                if let Some(area) = pane.viewport {
+                    rec.set_viewport(area);
+                }
+                triangles += pane.scene.record_runs(rec, pane.uniforms, runs);
+            }
+            rec.end_render_pass();
         }
         (triangles, count)
     }
+}
+
+/// One scene drawn in a frame: its runs of indices per draw (as `SceneGpu::whole_draws`
+/// gives them, or fewer after culling), the uniform copy it reads, and where in the
+/// framebuffer (None: all of it).
+pub struct PaneDraw<'a> {
+    pub scene: &'a SceneGpu,
+    pub uniforms: &'a UniformSet,
+    pub runs: Vec<Vec<(u32, u32)>>,
+    pub viewport: Option<Rect2D>,
+}
+
+/// Where a frame is drawn: the render pass of a whole frame (the parts are compatible with
+/// it), the framebuffer, and the colour the first pass clears to.
+#[derive(Clone, Copy)]
+pub struct PassTarget<'a> {
+    pub whole: &'a RenderPass,
+    pub framebuffer: &'a Framebuffer,
+    pub background: [f32; 4],
 }
 
 /// Cuts a frame's runs (per draw: first index relative to the draw, index count) into passes of at most

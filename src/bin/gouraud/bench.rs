@@ -92,7 +92,7 @@ pub fn run(
     let gpu = Gpu::new(options)?;
     let log = gpu.validation_log().clone();
     trace_memory("device");
-    let device = gpu.info.name.clone();
+    let device = gpu.info().name.clone();
     let mut lit = batch(&gpu, &mut prepared)?;
     let setup_s = t.elapsed().as_secs_f64();
     trace_memory("uploaded");
@@ -234,6 +234,7 @@ fn trace_memory(stage: &str) {
         }
         #[cfg(target_env = "gnu")]
         {
+            // SAFETY: the declaration matches glibc's `void malloc_stats(void)`.
             unsafe extern "C" {
                 fn malloc_stats();
             }

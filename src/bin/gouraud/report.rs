@@ -186,7 +186,8 @@ pub struct Options {
 /// What every run is rendered and timed with.
 pub struct Bench<'a> {
     pub gpu: &'a std::sync::Arc<Gpu>,
-    pub queries: Option<&'a TimestampQueries>,
+    /// The device has timestamps (the renderer times each frame's passes with them).
+    pub timestamps: bool,
     pub frames: u32,
     pub subpixel_bits: u32,
     pub device: String,
@@ -275,13 +276,12 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
     let mut sweep = Sweep::new(&scene, &options)?;
     let gpu = Gpu::new(&gpu_options(&args.device))?;
     let log = gpu.validation_log().clone();
-    let queries = TimestampQueries::new(&gpu, 2)?;
     let bench = Bench {
         gpu: &gpu,
-        queries: queries.as_ref(),
+        timestamps: TimestampQueries::new(&gpu, 2)?.is_some(),
         frames: options.frames,
-        subpixel_bits: gpu.info.limits.sub_pixel_precision_bits,
-        device: format!("{} ({})", gpu.info.name, gpu.info.driver_info),
+        subpixel_bits: gpu.info().limits.sub_pixel_precision_bits,
+        device: format!("{} ({})", gpu.info().name, gpu.info().driver_info),
     };
     let plan = sweep.plan();
     let (index, count) = shard.unwrap_or((0, 1));
@@ -334,7 +334,6 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
     }
     progress.finish_and_clear();
     drop(sweep);
-    drop(queries);
     drop(gpu);
     render::check_log(&log)?;
 

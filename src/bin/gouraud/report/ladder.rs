@@ -106,7 +106,7 @@ impl Ladder {
             width: options.width,
             height: options.height,
             frames: options.frames,
-            timestamps: bench.queries.is_some(),
+            timestamps: bench.timestamps,
             quick: options.quick,
             reference: ReferenceKind::FullMeshPerFragment,
             peak: None,

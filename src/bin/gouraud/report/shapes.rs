@@ -108,7 +108,7 @@ impl Shapes {
             width: options.width,
             height: options.height,
             frames: options.frames,
-            timestamps: bench.queries.is_some(),
+            timestamps: bench.timestamps,
             quick: options.quick,
             reference: ReferenceKind::Exact,
             peak,

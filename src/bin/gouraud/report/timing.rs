@@ -31,23 +31,17 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 /// One warm-up frame (lavapipe compiles shaders at the first draw), then `bench.frames` timed
-/// ones; the picture of the last.
+/// ones (wall clock, and GPU timestamps where the device has them); the picture of the last.
 pub fn render_timed(bench: &Bench, prepared: &PreparedScene) -> Result<(RgbImage, Times), Failure> {
-    let mut renderer = Renderer::new(bench.gpu, prepared, ColorFormat::Unorm8)?;
-    renderer.render_frame()?;
+    let mut renderer = Renderer::with_timestamps(bench.gpu, prepared, ColorFormat::Unorm8)?;
+    renderer.render_frame(prepared)?;
     let (mut gpu_times, mut wall_times) = (Vec::new(), Vec::new());
     for _ in 0..bench.frames {
         let t = Instant::now();
-        match bench.queries {
-            Some(q) => {
-                renderer.render_frame_timed(q)?;
-                wall_times.push(t.elapsed().as_secs_f64());
-                gpu_times.push(q.elapsed_s(0, 1)?);
-            }
-            None => {
-                renderer.render_frame()?;
-                wall_times.push(t.elapsed().as_secs_f64());
-            }
+        renderer.render_frame(prepared)?;
+        wall_times.push(t.elapsed().as_secs_f64());
+        if let Some(g) = renderer.gpu_time_s()? {
+            gpu_times.push(g);
         }
     }
     let image = renderer.read_rgb8()?;
