@@ -60,9 +60,13 @@ pub struct ReportArgs {
     #[arg(long, conflicts_with = "merge")]
     frames: Option<u32>,
     /// Run only runs I, I+N, I+2N, ... of the sweep and write DIR/shard-I-of-N.json (and
-    /// their pictures) for `--merge`.
-    #[arg(long, value_name = "I/N", conflicts_with = "merge")]
+    /// their pictures) for `--merge`. "auto": I and N from a Slurm job array task or a
+    /// Kubernetes Indexed Job (docs/cluster.md).
+    #[arg(long, value_name = "I/N|auto", conflicts_with = "merge")]
     shard: Option<String>,
+    /// With --shard auto: N shards, the array or completion index being the shard index.
+    #[arg(long, value_name = "N", requires = "shard")]
+    shard_count: Option<usize>,
     /// Gather the shard files in DIR (every one of a sweep, from one scene, gouraud version
     /// and device) into report.md, report.json, the plot and the heat maps.
     #[arg(long, value_name = "DIR")]
@@ -240,7 +244,7 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
         .expect("clap requires --out without --merge");
     // The shard is checked before anything is read or written.
     let shard = match &args.shard {
-        Some(s) => Some(super::turntable::parse_shard(s).map_err(bad_input)?),
+        Some(s) => Some(super::shard::resolve(s, args.shard_count).map_err(bad_input)?),
         None => None,
     };
     let mut scene = match &args.scene {
@@ -274,6 +278,10 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
 
     // Bad input is found before the device starts or anything is written.
     let mut sweep = Sweep::new(&scene, &options)?;
+    let plan = sweep.plan();
+    if let Some(shard) = shard {
+        super::shard::check_fits(shard, plan.len(), "runs").map_err(bad_input)?;
+    }
     let gpu = Gpu::new(&gpu_options(&args.device))?;
     let log = gpu.validation_log().clone();
     let bench = Bench {
@@ -283,7 +291,6 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
         subpixel_bits: gpu.info().limits.sub_pixel_precision_bits,
         device: format!("{} ({})", gpu.info().name, gpu.info().driver_info),
     };
-    let plan = sweep.plan();
     let (index, count) = shard.unwrap_or((0, 1));
     let mine: Vec<(usize, RunSpec)> = plan
         .iter()
