@@ -319,3 +319,46 @@ fn shards_from_several_devices_merge_with_their_devices_named() {
         "{md}"
     );
 }
+
+#[test]
+fn a_shard_from_a_slurm_array_and_too_many_shards() {
+    let dir = write_scene(
+        "[[object]]\nshape = \"sphere\"\n[[light]]\nposition = [1.0, 2.0, 3.0]\n",
+        &[],
+    );
+    let cwd = dir.dir.path();
+    // Task 5 of `--array=4-7`: shard 1 of 4.
+    let mut args = vec!["report", "scene.toml", "--out", "auto", "--shard", "auto"];
+    args.extend(OPTIONS);
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_gouraud"))
+        .args(&args)
+        .current_dir(cwd)
+        .env("SLURM_ARRAY_TASK_ID", "5")
+        .env("SLURM_ARRAY_TASK_MIN", "4")
+        .env("SLURM_ARRAY_TASK_MAX", "7")
+        .env("SLURM_ARRAY_TASK_COUNT", "4")
+        .env_remove("JOB_COMPLETION_INDEX")
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", stderr(&run));
+    let shard = read_json(&cwd.join("auto/shard-1-of-4.json"));
+    let positions: Vec<u64> = shard["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["position"].as_u64().unwrap())
+        .collect();
+    // --quick on a sphere: 5 tessellations x 3 modes = 15 runs; shard 1 of 4 has 1, 5, 9, 13.
+    assert_eq!(positions, [1, 5, 9, 13]);
+    // 16 shards for 15 runs would leave one with nothing: refused before anything is written.
+    let mut args = vec!["scene.toml", "--out", "many", "--shard", "0/16"];
+    args.extend(OPTIONS);
+    let run = report(cwd, &args);
+    assert_eq!(run.status.code(), Some(2), "{}", stderr(&run));
+    assert!(
+        stderr(&run).contains("16 shards for 15 runs"),
+        "{}",
+        stderr(&run)
+    );
+    assert!(!cwd.join("many").exists());
+}
