@@ -1,8 +1,7 @@
 //! The log-log plot of error against run time, one line per shading mode, one point per
 //! tessellation or level of the ladder (labelled on the points): RMSE against the reference,
 //! RMSE of the interior (shapes) or of the shading alone (meshes), and the FLIP mean. Text
-//! needs a font: plotters' ab_glyph backend
-//! takes one found at run time (GOURAUD_FONT, or a usual system path); without one the plot
+//! needs a font (`crate::font`: GOURAUD_FONT, or a usual system path); without one the plot
 //! is drawn without text and report.md says so.
 
 use std::path::Path;
@@ -11,32 +10,6 @@ use plotters::prelude::*;
 
 use super::{MODES, ReferenceKind, Run, Setup};
 use crate::Failure;
-
-const FONT_PATHS: [&str; 5] = [
-    "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/TTF/DejaVuSans.ttf",
-    "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-    "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
-    "/usr/share/fonts/truetype/noto/NotoSans-Regular.ttf",
-];
-
-/// Registers a TrueType font as plotters' "sans-serif"; false when none is found.
-fn register_font() -> bool {
-    let candidates = std::env::var("GOURAUD_FONT")
-        .ok()
-        .into_iter()
-        .chain(FONT_PATHS.iter().map(|s| s.to_string()));
-    for path in candidates {
-        if let Ok(bytes) = std::fs::read(&path) {
-            // plotters keeps the font for the life of the process.
-            let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-            if plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok() {
-                return true;
-            }
-        }
-    }
-    false
-}
 
 const COLORS: [RGBColor; 3] = [
     RGBColor(214, 96, 39),
@@ -155,7 +128,7 @@ fn panel(
 /// or of the shading alone (meshes) (middle), and the FLIP mean (right); Some(note) when it
 /// had to leave the text out.
 pub fn error_vs_time(setup: &Setup, runs: &[Run], path: &Path) -> Result<Option<String>, Failure> {
-    let with_text = register_font();
+    let with_text = crate::font::register();
     let (w, h) = (1800u32, 600u32);
     let mesh = setup.reference == ReferenceKind::FullMeshPerFragment;
     // Ladder levels are few and short ("1/16"); a sphere sweep's labels would crowd.
