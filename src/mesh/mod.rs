@@ -2,16 +2,44 @@
 //! the scene asked for (or none at all when no lit term needs them).
 
 pub mod cache_order;
+mod finish;
+mod index;
 mod normals;
 mod obj;
 mod obj_fast;
 mod shapes;
+#[cfg(test)]
+mod test_support;
+mod weld;
 
 use std::path::PathBuf;
 
 use crate::scene::{Geometry, Material, MaterialOverride, NormalSource};
 
-pub use normals::{RawMesh, finish_mesh};
+pub use finish::finish_mesh;
+
+/// Triangles as loaded or generated, before normals are chosen and vertices are indexed.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RawMesh {
+    /// Object-space positions.
+    pub positions: Vec<[f32; 3]>,
+    /// Counter-clockwise triangles, indices into `positions`.
+    pub triangles: Vec<[u32; 3]>,
+    /// The file's (or shape's exact) normal at each corner, 3 per triangle, in triangle order;
+    /// a corner the file gives no normal for holds `[f32::NAN; 3]`. None: no normals at all.
+    pub corner_normals: Option<Vec<[f32; 3]>>,
+    /// Per triangle, an index into `materials`.
+    pub triangle_materials: Vec<u32>,
+    /// At least one.
+    pub materials: Vec<Material>,
+    /// Per triangle, the OBJ smoothing group its face was in (`s 3`: 3; `s off` and `s 0`:
+    /// 0; faces before the first `s`: 0). None when the file has no `s` statement. Read, not
+    /// yet used.
+    pub smoothing_groups: Option<Vec<u32>>,
+    /// Per position, the OBJ vertex colour (`v x y z r g b`); `[f32::NAN; 3]` for a vertex
+    /// written without one. None when no vertex has one. Read, not yet used.
+    pub vertex_colors: Option<Vec<[f32; 3]>>,
+}
 
 /// A run of the index buffer drawn with one material.
 #[derive(Clone, Debug, PartialEq)]

@@ -622,6 +622,7 @@ fn assemble(mut pieces: Vec<Piece>) -> RawMesh {
         corner_normals: None,
         triangle_materials: vec![0; triangle_count],
         materials: vec![Material::default()],
+        ..RawMesh::default()
     };
     let mut corner_normals: Vec<[f32; 3]> = Vec::with_capacity(3 * triangle_count);
     // tobj gives each model its own vertex list, in the order its faces first use them.

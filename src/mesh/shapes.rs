@@ -141,6 +141,8 @@ fn single_material(
         triangles,
         corner_normals: Some(corner_normals),
         materials: vec![Material::default()],
+        smoothing_groups: None,
+        vertex_colors: None,
     }
 }
 

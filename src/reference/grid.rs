@@ -40,6 +40,7 @@ pub fn plane_grid(n: u32, materials: Vec<Material>) -> RawMesh {
         triangles,
         corner_normals: Some(corner_normals),
         materials,
+        ..RawMesh::default()
     }
 }
 

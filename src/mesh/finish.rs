@@ -1,0 +1,236 @@
+//! From a raw mesh to the mesh the renderer uploads: checked, grouped by material, with the
+//! normals asked for, and indexed.
+
+use super::index::index_vertices;
+use super::normals::corner_normals;
+use super::{MaterialGroup, Mesh, MeshError, NormalOptions, RawMesh};
+
+/// Chooses each corner's normal (see `NormalSource`), groups the triangles by material and
+/// indexes the vertices: one output vertex per distinct (position, normal) pair.
+///
+/// The order of the corners within each triangle is kept, so the last one stays the vertex
+/// whose colour flat shading shows.
+pub fn finish_mesh(raw: RawMesh, normals: Option<NormalOptions>) -> Result<Mesh, MeshError> {
+    check_raw(&raw)?;
+    let order = triangles_by_material(&raw.triangle_materials);
+    let groups = material_groups(&raw, &order);
+    let Some(options) = normals else {
+        // Ambient only: the raw positions and triangles, nothing to weld or compute.
+        let indices = order.iter().flat_map(|&t| raw.triangles[t]).collect();
+        return Ok(Mesh {
+            positions: raw.positions,
+            normals: None,
+            indices,
+            groups,
+        });
+    };
+    let mut raw = raw;
+    let corners = corner_normals(&mut raw, options);
+    let mut mesh = index_vertices(&raw, &order, &corners);
+    mesh.groups = groups;
+    Ok(mesh)
+}
+
+/// The raw mesh must be consistent, and its index buffer must fit 32-bit indices.
+fn check_raw(raw: &RawMesh) -> Result<(), MeshError> {
+    let fail = |message: String| {
+        Err(MeshError::Shape {
+            what: "mesh".to_string(),
+            message,
+        })
+    };
+    let triangles = raw.triangles.len();
+    if triangles.saturating_mul(3) > u32::MAX as usize {
+        return fail(format!(
+            "{triangles} triangles need more indices than a 32-bit index buffer holds"
+        ));
+    }
+    if raw.materials.is_empty() {
+        return fail("no materials".to_string());
+    }
+    if raw.triangle_materials.len() != triangles {
+        return fail(format!(
+            "{} triangle materials for {triangles} triangles",
+            raw.triangle_materials.len()
+        ));
+    }
+    if let Some(m) = raw
+        .triangle_materials
+        .iter()
+        .find(|&&m| m as usize >= raw.materials.len())
+    {
+        return fail(format!(
+            "material {m} of {} does not exist",
+            raw.materials.len()
+        ));
+    }
+    if let Some(v) = raw
+        .triangles
+        .iter()
+        .flatten()
+        .find(|&&v| v as usize >= raw.positions.len())
+    {
+        return fail(format!(
+            "vertex {v} out of range ({} positions)",
+            raw.positions.len()
+        ));
+    }
+    if let Some(n) = &raw.corner_normals
+        && n.len() != 3 * triangles
+    {
+        return fail(format!(
+            "{} corner normals for {triangles} triangles",
+            n.len()
+        ));
+    }
+    if let Some(s) = &raw.smoothing_groups
+        && s.len() != triangles
+    {
+        return fail(format!(
+            "{} smoothing groups for {triangles} triangles",
+            s.len()
+        ));
+    }
+    match &raw.vertex_colors {
+        Some(c) if c.len() != raw.positions.len() => fail(format!(
+            "{} vertex colours for {} positions",
+            c.len(),
+            raw.positions.len()
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Triangle numbers, stably sorted by material.
+fn triangles_by_material(triangle_materials: &[u32]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..triangle_materials.len()).collect();
+    order.sort_by_key(|&t| triangle_materials[t]);
+    order
+}
+
+/// One group per run of a material in `order` (materials without triangles get none).
+fn material_groups(raw: &RawMesh, order: &[usize]) -> Vec<MaterialGroup> {
+    let material = |t: usize| raw.triangle_materials[t];
+    let mut first = 0;
+    order
+        .chunk_by(|&a, &b| material(a) == material(b))
+        .map(|run| {
+            let group = MaterialGroup {
+                first_index: 3 * first as u32,
+                index_count: 3 * run.len() as u32,
+                material: raw.materials[material(run[0]) as usize],
+            };
+            first += run.len();
+            group
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::DVec3;
+
+    use super::*;
+    use crate::mesh::shapes;
+    use crate::mesh::test_support::*;
+    use crate::scene::Material;
+
+    #[test]
+    fn triangles_are_grouped_by_material_in_order() {
+        let red = Material {
+            kd: DVec3::new(1.0, 0.0, 0.0),
+            ..Material::default()
+        };
+        let unused = Material {
+            shininess: 7.0,
+            ..Material::default()
+        };
+        let blue = Material {
+            kd: DVec3::new(0.0, 0.0, 1.0),
+            ..Material::default()
+        };
+        // Triangle t: (2t, 0, 0), (2t + 1, 0, 0), (2t, 1, 0).
+        let positions: Vec<[f32; 3]> = (0..12)
+            .map(|i| {
+                let (t, k) = (i / 3, i % 3);
+                [(2 * t + u32::from(k == 1)) as f32, f32::from(k == 2), 0.0]
+            })
+            .collect();
+        let triangles: Vec<[u32; 3]> = (0..4).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
+        let raw = RawMesh {
+            positions,
+            triangles,
+            corner_normals: None,
+            triangle_materials: vec![2, 0, 2, 0],
+            materials: vec![red, unused, blue],
+            ..RawMesh::default()
+        };
+        let want_groups = vec![
+            MaterialGroup {
+                first_index: 0,
+                index_count: 6,
+                material: red,
+            },
+            MaterialGroup {
+                first_index: 6,
+                index_count: 6,
+                material: blue,
+            },
+        ];
+        let mesh = finish_mesh(raw.clone(), None).unwrap();
+        assert_eq!(mesh.normals, None);
+        assert_eq!(mesh.positions, raw.positions);
+        assert_eq!(mesh.indices, vec![3, 4, 5, 9, 10, 11, 0, 1, 2, 6, 7, 8]);
+        assert_eq!(mesh.groups, want_groups);
+        for opts in all_modes() {
+            let mesh = finish_mesh(raw.clone(), opts).unwrap();
+            assert_well_formed(&mesh);
+            assert_same_triangles(&raw, &mesh, &[1, 3, 0, 2]);
+            assert_eq!(mesh.groups, want_groups);
+        }
+    }
+
+    #[test]
+    fn corner_order_is_kept_in_every_mode() {
+        let sphere = shapes::sphere(5, 7).unwrap();
+        let order: Vec<usize> = (0..sphere.triangles.len()).collect();
+        for opts in all_modes().into_iter().chain([None]) {
+            let mesh = finish_mesh(sphere.clone(), opts).unwrap();
+            assert_same_triangles(&sphere, &mesh, &order);
+            if opts.is_some() {
+                assert_well_formed(&mesh);
+            }
+        }
+    }
+
+    #[test]
+    fn inconsistent_raw_meshes_are_errors() {
+        let good = raw(
+            &[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+            &[[0, 1, 2]],
+        );
+        let mut bad_index = good.clone();
+        bad_index.triangles[0][2] = 3;
+        let mut bad_material = good.clone();
+        bad_material.triangle_materials[0] = 1;
+        let mut no_materials = good.clone();
+        no_materials.materials.clear();
+        let mut short_normals = good.clone();
+        short_normals.corner_normals = Some(vec![[0.0, 0.0, 1.0]; 2]);
+        let mut short_groups = good.clone();
+        short_groups.smoothing_groups = Some(vec![]);
+        let mut short_colours = good.clone();
+        short_colours.vertex_colors = Some(vec![[1.0; 3]; 2]);
+        for raw in [
+            bad_index,
+            bad_material,
+            no_materials,
+            short_normals,
+            short_groups,
+            short_colours,
+        ] {
+            let err = finish_mesh(raw, vertex(180.0)).unwrap_err();
+            assert!(matches!(err, MeshError::Shape { .. }), "{err}");
+        }
+    }
+}

@@ -1,0 +1,116 @@
+//! The normal at every corner, as the scene asked for it: the face's, a generated vertex
+//! normal, or the file's (generated where it has none).
+//!
+//! All normal arithmetic is in f64 on the f32 input; only the final unit normals are rounded to
+//! f32.
+
+mod cap_tree;
+mod smooth;
+#[cfg(test)]
+mod tests;
+
+use glam::{DVec3, Vec3};
+
+use self::smooth::Smoother;
+use super::{NormalOptions, RawMesh};
+use crate::scene::NormalSource;
+
+/// The normal of last resort, where no face gives a direction (every face degenerate).
+const FALLBACK_NORMAL: DVec3 = DVec3::Z;
+
+/// Faces exactly at the crease angle still count as within it, despite rounding in the dot.
+const CREASE_TOLERANCE: f64 = 1e-9;
+
+/// The unit normal at every corner, 3 per triangle in the raw triangle order. Takes the
+/// file's corner normals out of `raw` when it uses them all (normalised in place: a large
+/// mesh's corner normals are its largest array).
+pub(super) fn corner_normals(raw: &mut RawMesh, options: NormalOptions) -> Vec<[f32; 3]> {
+    // Large files usually give every normal: then no face normal and no f64 copy is needed.
+    if options.source == NormalSource::File
+        && let Some(given) = all_file_normals(raw)
+    {
+        return given;
+    }
+    let raw = &*raw;
+    let faces = face_normals(raw);
+    let crease = options.crease_angle_deg;
+    let normals: Vec<DVec3> = match options.source {
+        NormalSource::Face => face_corners(raw, &faces),
+        NormalSource::Vertex => {
+            let smoother = Smoother::new(raw, &faces, crease);
+            (0..3 * faces.len()).map(|c| smoother.corner(c)).collect()
+        }
+        NormalSource::File => file_corners(raw, &faces, crease),
+    };
+    normals.iter().map(|n| n.as_vec3().to_array()).collect()
+}
+
+/// The file's normals normalized, taken out of `raw`, when every corner has a usable one
+/// (finite, not zero: what `try_normalize` takes): what `file_corners` gives then, without
+/// its intermediate copies.
+fn all_file_normals(raw: &mut RawMesh) -> Option<Vec<[f32; 3]>> {
+    let usable = |n: &[f32; 3]| n.iter().all(|c| c.is_finite()) && n.iter().any(|&c| c != 0.0);
+    if !raw.corner_normals.as_ref()?.iter().all(usable) {
+        return None;
+    }
+    let mut normals = raw.corner_normals.take()?;
+    for n in &mut normals {
+        // try_normalize's own arithmetic (self * length_recip), which cannot fail here.
+        let v = Vec3::from_array(*n).as_dvec3();
+        *n = (v * v.length_recip()).as_vec3().to_array();
+    }
+    Some(normals)
+}
+
+/// normalize(cross(p1 - p0, p2 - p0)) per triangle; None for a degenerate one (zero area or
+/// non-finite).
+fn face_normals(raw: &RawMesh) -> Vec<Option<DVec3>> {
+    raw.triangles
+        .iter()
+        .map(|&tri| {
+            let [a, b, c] = corners(raw, tri);
+            (b - a).cross(c - a).try_normalize()
+        })
+        .collect()
+}
+
+fn corners(raw: &RawMesh, tri: [u32; 3]) -> [DVec3; 3] {
+    tri.map(|v| Vec3::from_array(raw.positions[v as usize]).as_dvec3())
+}
+
+/// Every corner takes its triangle's normal. A degenerate triangle has none of its own, so it
+/// takes the smooth normal of the faces around its corners.
+fn face_corners(raw: &RawMesh, faces: &[Option<DVec3>]) -> Vec<DVec3> {
+    let smoother = faces
+        .iter()
+        .any(Option::is_none)
+        .then(|| Smoother::new(raw, faces, 180.0));
+    let mut out = Vec::with_capacity(3 * faces.len());
+    for (t, face) in faces.iter().enumerate() {
+        let n = face.unwrap_or_else(|| smoother.as_ref().map_or(FALLBACK_NORMAL, |s| s.around(t)));
+        out.extend([n; 3]);
+    }
+    out
+}
+
+/// The mesh's own normals, normalized; generated ones where a corner has none usable.
+fn file_corners(raw: &RawMesh, faces: &[Option<DVec3>], crease: f64) -> Vec<DVec3> {
+    let given: Vec<Option<DVec3>> = match &raw.corner_normals {
+        Some(normals) => normals
+            .iter()
+            .map(|&n| Vec3::from_array(n).as_dvec3().try_normalize())
+            .collect(),
+        None => vec![None; 3 * faces.len()],
+    };
+    // Most files give every normal: only build the smoother when some corner needs it.
+    let smoother = given
+        .iter()
+        .any(Option::is_none)
+        .then(|| Smoother::new(raw, faces, crease));
+    let generated = |c| smoother.as_ref().map_or(FALLBACK_NORMAL, |s| s.corner(c));
+    given
+        .iter()
+        .enumerate()
+        .map(|(c, n)| n.unwrap_or_else(|| generated(c)))
+        .collect()
+}

@@ -1,0 +1,37 @@
+//! Welding positions by value: corners whose positions are bit-equal f32 (with -0.0 = 0.0)
+//! share a vertex, so meshes whose faces do not share vertex indices (UV seams, OBJ exports
+//! with per-face vertices) still shade smoothly.
+//!
+//! The maps hash with FxHash (`rustc-hash`): keys are bit patterns of the mesh's own floats,
+//! not input an attacker picks to collide, and SipHash took a fifth of a large mesh's load
+//! time. The maps' output order does not depend on the hasher.
+
+use rustc_hash::FxHashMap;
+
+use super::RawMesh;
+
+/// Welds positions by value: the welded vertex of each corner, and how many there are.
+pub(super) fn weld(raw: &RawMesh) -> (Vec<u32>, usize) {
+    let mut ids: FxHashMap<[u32; 3], u32> =
+        FxHashMap::with_capacity_and_hasher(raw.positions.len(), Default::default());
+    let position_ids: Vec<u32> = raw
+        .positions
+        .iter()
+        .map(|&p| {
+            let next = ids.len() as u32;
+            *ids.entry(bits(p)).or_insert(next)
+        })
+        .collect();
+    let corner_vertex = raw
+        .triangles
+        .iter()
+        .flatten()
+        .map(|&v| position_ids[v as usize])
+        .collect();
+    (corner_vertex, ids.len())
+}
+
+/// A hashable key for a vector: its bit pattern, with -0.0 the same as 0.0.
+pub(super) fn bits(v: [f32; 3]) -> [u32; 3] {
+    v.map(|x| if x == 0.0 { 0 } else { x.to_bits() })
+}
