@@ -2,9 +2,11 @@
 //! share a vertex, so meshes whose faces do not share vertex indices (UV seams, OBJ exports
 //! with per-face vertices) still shade smoothly.
 //!
-//! The maps hash with FxHash (`rustc-hash`): keys are bit patterns of the mesh's own floats,
-//! not input an attacker picks to collide, and SipHash took a fifth of a large mesh's load
-//! time. The maps' output order does not depend on the hasher.
+//! The maps hash with FxHash (`rustc-hash` 1.x): keys are bit patterns of the mesh's own
+//! floats, not input an attacker picks to collide, and SipHash took a fifth of a large mesh's
+//! load time. rustc-hash 2.x hashes these keys worse (docs/performance.md: welding 20 %
+//! slower, indexing the benchmark sphere, whose normals equal its positions, 3 to 6 times
+//! slower). The maps' output order does not depend on the hasher.
 
 use rustc_hash::FxHashMap;
 
