@@ -1,6 +1,7 @@
-//! The CPU parts of getting a frame out: OBJ loading (the parallel plain-file parser and the
-//! general tobj path on the same mesh), normal generation, cluster (vertex-cache) order and
-//! PNG encoding. `cargo bench --bench cpu`; the GPU side is `gouraud bench SCENE`.
+//! The CPU parts of getting a frame out: OBJ loading, normal generation, cluster (vertex-cache)
+//! order and PNG encoding. `cargo bench --bench cpu`; the GPU side is `gouraud bench SCENE`.
+//! `GOURAUD_BENCH_OBJ=FILE` adds the loading of that file (docs/performance.md: the benchmark
+//! sphere of 1M triangles).
 
 use std::fmt::Write as _;
 use std::hint::black_box;
@@ -102,18 +103,23 @@ fn obj_load(c: &mut Criterion) {
     let files = Files::new();
     // 200 x 300: 119,400 triangles, about 10 MB of text.
     let plain = files.write("plain.obj", &sphere_obj(200, 300, ""));
-    // The same mesh with a `usemtl` line, which sends it to the general (tobj) path.
-    let general = files.write("general.obj", &sphere_obj(200, 300, "usemtl none\n"));
-    assert_eq!(load(&plain).triangles, load(&general).triangles);
+    // The same mesh as an exporter writes it: a comment, an object, a smoothing group and a
+    // material (none defined: the default).
+    let header = "# exported\no sphere\ns 1\nusemtl none\n";
+    let exported = files.write("exported.obj", &sphere_obj(200, 300, header));
+    assert_eq!(load(&plain).triangles, load(&exported).triangles);
     let mut g = c.benchmark_group("obj_load_120k_triangles");
     g.sample_size(10);
-    g.bench_function("parallel_plain_parser", |b| {
-        b.iter(|| black_box(load(&plain)))
-    });
-    g.bench_function("general_tobj_path", |b| {
-        b.iter(|| black_box(load(&general)))
-    });
+    g.bench_function("plain", |b| b.iter(|| black_box(load(&plain))));
+    g.bench_function("exported", |b| b.iter(|| black_box(load(&exported))));
     g.finish();
+    if let Some(path) = std::env::var_os("GOURAUD_BENCH_OBJ") {
+        let path = PathBuf::from(path);
+        let mut g = c.benchmark_group("obj_load_file");
+        g.sample_size(10);
+        g.bench_function("load_raw", |b| b.iter(|| black_box(load(&path))));
+        g.finish();
+    }
 }
 
 fn normals(c: &mut Criterion) {

@@ -293,19 +293,34 @@ pub fn obj(data: &[u8]) {
     }
 }
 
-/// Whether an `mtllib` line (as tobj reads it: everything after the first space) names a file
-/// outside the OBJ's folder: an absolute path or one through `..`. Such a file belongs to this
-/// machine, not to the input (and `/dev/stdin` would block), so the input is skipped.
+/// Whether an `mtllib` statement might name a file outside the OBJ's folder: an absolute path
+/// or one through `..`. Such a file belongs to this machine, not to the input (and `/dev/stdin`
+/// would block), so the input is skipped. Looser than the reader on purpose: any `/` or `..`
+/// after an `mtllib`, up to the end of its line and the lines a trailing `\` joins to it.
 fn names_files_elsewhere(obj: &[u8]) -> bool {
-    String::from_utf8_lossy(obj).lines().any(|line| {
-        line.split_whitespace().next() == Some("mtllib") && {
-            let name = Path::new(line.split_once(' ').unwrap_or_default().1.trim());
-            name.is_absolute()
-                || name
-                    .components()
-                    .any(|c| c == std::path::Component::ParentDir)
+    let continued = |line: &[u8]| {
+        let blank = |b: &u8| matches!(b, b' ' | b'\t' | b'\r' | 0x0b | 0x0c);
+        let end = line.iter().rposition(|b| !blank(b)).map_or(0, |i| i + 1);
+        line[..end].ends_with(b"\\")
+    };
+    let mut rest = obj;
+    while let Some(at) = rest.windows(6).position(|w| w == b"mtllib") {
+        rest = &rest[at + 6..];
+        let (mut from, mut end) = (0, rest.len());
+        while let Some(newline) = rest[from..].iter().position(|&b| b == b'\n') {
+            let line_end = from + newline;
+            if !continued(&rest[..line_end]) {
+                end = line_end;
+                break;
+            }
+            from = line_end + 1;
         }
-    })
+        let statement = &rest[..end];
+        if statement.contains(&b'/') || statement.windows(2).any(|w| w == b"..") {
+            return true;
+        }
+    }
+    false
 }
 
 /// What a finished mesh promises: indices in range, groups covering the index buffer, finite

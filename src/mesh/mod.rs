@@ -6,7 +6,6 @@ mod finish;
 mod index;
 mod normals;
 mod obj;
-mod obj_fast;
 mod shapes;
 #[cfg(test)]
 mod test_support;
@@ -37,7 +36,8 @@ pub struct RawMesh {
     /// yet used.
     pub smoothing_groups: Option<Vec<u32>>,
     /// Per position, the OBJ vertex colour (`v x y z r g b`); `[f32::NAN; 3]` for a vertex
-    /// written without one. None when no vertex has one. Read, not yet used.
+    /// written without one. None when the file has no vertex with a colour. Read, not yet
+    /// used.
     pub vertex_colors: Option<Vec<[f32; 3]>>,
 }
 

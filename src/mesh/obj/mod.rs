@@ -1,0 +1,192 @@
+//! The OBJ reader: one set of rules (`statements`) for every file, a regular file or a pipe.
+//!
+//! The file is read in chunks of `CHUNK_BYTES`, each cut where a statement ends into one piece
+//! per core; the pieces are read in parallel (numbers in place), then checked and joined in
+//! order. Only one chunk of the text is held at a time: the file's bytes never sit in memory
+//! beside the mesh read from them. A piece that has an error, or an index that the pieces
+//! before it do not define, is read again with their counts known, which finds the file's
+//! first error with its line. Material libraries are read once the whole OBJ has been read
+//! (through tobj, `mtl`).
+
+mod assemble;
+mod cursor;
+mod mtl;
+mod number;
+mod statements;
+#[cfg(test)]
+mod tests;
+#[cfg(test)]
+mod tests_generated;
+
+use std::path::Path;
+use std::thread;
+
+use self::statements::{Event, Piece, in_range, read_piece};
+use super::{MeshError, RawMesh};
+use crate::input::{LimitedReader, MAX_OBJ_BYTES};
+
+/// How the file is cut for reading.
+#[derive(Clone, Copy, Debug)]
+struct Cuts {
+    /// The text read at a time (plus the part of a statement carried over).
+    chunk: usize,
+    /// Pieces per chunk.
+    threads: usize,
+    /// Below this size a chunk is one piece: a thread costs more than it saves.
+    parallel_bytes: usize,
+}
+
+impl Cuts {
+    fn for_this_machine() -> Cuts {
+        Cuts {
+            chunk: 16 << 20,
+            threads: thread::available_parallelism().map_or(1, |n| n.get().min(16)),
+            parallel_bytes: 1 << 20,
+        }
+    }
+}
+
+/// Loads every model and material group of an OBJ file into one mesh, with the materials of
+/// its MTL files (relative to the OBJ's folder).
+pub fn load_obj(path: &Path) -> Result<RawMesh, MeshError> {
+    load_with(path, Cuts::for_this_machine())
+}
+
+fn load_with(path: &Path, cuts: Cuts) -> Result<RawMesh, MeshError> {
+    let io = |message| MeshError::Io {
+        file: path.to_path_buf(),
+        message,
+    };
+    let mut reader = LimitedReader::open(path, MAX_OBJ_BYTES, "an OBJ file").map_err(io)?;
+    let pieces = read_pieces(&mut reader, cuts).map_err(|e| match e {
+        ReadError::Io(message) => io(message),
+        ReadError::Invalid { line, message } => invalid(path, Some(line as usize), message),
+    })?;
+    assemble::assemble(path, pieces)
+}
+
+pub(super) fn invalid(file: &Path, line: Option<usize>, message: impl Into<String>) -> MeshError {
+    MeshError::Invalid {
+        file: file.to_path_buf(),
+        line,
+        message: message.into(),
+    }
+}
+
+enum ReadError {
+    Io(String),
+    Invalid { line: u32, message: String },
+}
+
+/// What the pieces joined so far define.
+#[derive(Default)]
+struct Joined {
+    /// v, vt, vn.
+    counts: [i64; 3],
+    /// Line breaks.
+    lines: u32,
+}
+
+/// Every piece of the file, read, checked and with absolute indices.
+fn read_pieces(reader: &mut LimitedReader, cuts: Cuts) -> Result<Vec<Piece>, ReadError> {
+    let chunk = cuts.chunk;
+    let first = reader.size.map_or(chunk, |s| (s as usize).min(chunk));
+    let mut buffer: Vec<u8> = Vec::with_capacity(first + 1);
+    let mut pieces = Vec::new();
+    let mut joined = Joined::default();
+    loop {
+        let at_end = reader
+            .read_into(&mut buffer, chunk)
+            .map_err(ReadError::Io)?
+            == 0;
+        // Whole statements only, but for the file's last.
+        let cut = if at_end {
+            buffer.len()
+        } else {
+            match cursor::last_statement_boundary(&buffer) {
+                Some(cut) => cut,
+                None => continue,
+            }
+        };
+        let text = &buffer[..cut];
+        let n = if cut < cuts.parallel_bytes {
+            1
+        } else {
+            cuts.threads
+        };
+        let texts = split_at_statements(text, n);
+        let mut read = read_in_parallel(&texts);
+        for (p, text) in read.iter_mut().zip(&texts) {
+            join(p, text, &mut joined)?;
+        }
+        pieces.extend(read);
+        buffer.drain(..cut);
+        if at_end {
+            return Ok(pieces);
+        }
+    }
+}
+
+/// Up to `n` pieces of about equal size, each of whole statements.
+fn split_at_statements(text: &[u8], n: usize) -> Vec<&[u8]> {
+    let mut pieces = Vec::with_capacity(n);
+    let mut start = 0;
+    for k in 1..n {
+        let target = (text.len() * k / n).max(start);
+        let end = cursor::statement_boundary_after(text, target).unwrap_or(text.len());
+        if end > start {
+            pieces.push(&text[start..end]);
+            start = end;
+        }
+    }
+    pieces.push(&text[start..]);
+    pieces
+}
+
+fn read_in_parallel(texts: &[&[u8]]) -> Vec<Piece> {
+    if let [text] = texts {
+        return vec![read_piece(text, None)];
+    }
+    thread::scope(|s| {
+        let handles: Vec<_> = texts
+            .iter()
+            .map(|&text| s.spawn(move || read_piece(text, None)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    })
+}
+
+/// Checks piece `p` (read from `text`) against what the pieces before it define, and makes its
+/// indices absolute. Err: the file's first error, if it is in this piece.
+fn join(p: &mut Piece, text: &[u8], joined: &mut Joined) -> Result<(), ReadError> {
+    if p.error.is_some() || !in_range(p, joined.counts) {
+        let again = read_piece(text, Some(joined.counts));
+        let (line, message) = again.error.unwrap_or_else(|| {
+            (
+                0,
+                "internal error: an index out of range that a second reading did not find".into(),
+            )
+        });
+        return Err(ReadError::Invalid {
+            line: joined.lines + line + 1,
+            message,
+        });
+    }
+    let before = [joined.counts[0], joined.counts[2]];
+    for (corner, which, local) in std::mem::take(&mut p.relative) {
+        p.corners[corner as usize][which as usize] = (before[which as usize] + local) as u32;
+    }
+    for (_, event) in &mut p.events {
+        if let Event::Library { line, .. } = event {
+            *line += joined.lines + 1;
+        }
+    }
+    joined.counts[0] += p.positions.len() as i64;
+    joined.counts[1] += i64::from(p.texcoords);
+    joined.counts[2] += p.normals.len() as i64;
+    joined.lines += p.newlines;
+    Ok(())
+}

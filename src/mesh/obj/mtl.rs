@@ -1,0 +1,178 @@
+//! Material libraries (MTL) through tobj, checked first so that every error names the file,
+//! the line and the key (tobj's carry neither, and it panics on a colour of fewer than 3
+//! numbers).
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::str::SplitWhitespace;
+
+use glam::DVec3;
+
+use super::invalid;
+use crate::input::{MAX_MTL_BYTES, read_limited};
+use crate::mesh::MeshError;
+use crate::scene::{MAX_LIGHTING_VALUE, Material};
+
+/// The materials of an OBJ's libraries, in the order they were read.
+#[derive(Default)]
+pub(super) struct Libraries {
+    materials: Vec<Material>,
+    /// A name defined twice names the later one (as in tobj).
+    by_name: HashMap<String, usize>,
+}
+
+impl Libraries {
+    /// Reads the library `name` (relative to the OBJ's folder), named at `line` of `obj`.
+    pub(super) fn read(&mut self, obj: &Path, line: u32, name: &str) -> Result<(), MeshError> {
+        let (mtl, text) = read_mtl(obj, line, Path::new(name))?;
+        let (materials, by_name) = tobj::load_mtl_buf(&mut text.as_bytes())
+            .map_err(|e| invalid(&mtl, None, format!("cannot parse: {e}")))?;
+        let first = self.materials.len();
+        self.materials.extend(materials.iter().map(material));
+        for (name, i) in by_name {
+            self.by_name.insert(name, first + i);
+        }
+        Ok(())
+    }
+
+    /// The index of the material called `name`, if a library read so far defines it.
+    pub(super) fn find(&self, name: &str) -> Option<usize> {
+        self.by_name.get(name).copied()
+    }
+
+    pub(super) fn into_materials(self) -> Vec<Material> {
+        self.materials
+    }
+}
+
+/// The text of a material library named at `line` of `obj`, checked.
+fn read_mtl(obj: &Path, line: u32, name: &Path) -> Result<(PathBuf, String), MeshError> {
+    let mtl = obj
+        .parent()
+        .map_or_else(|| name.to_path_buf(), |dir| dir.join(name));
+    let bytes =
+        read_limited(&mtl, MAX_MTL_BYTES, "a material library").map_err(|e| MeshError::Io {
+            file: mtl.clone(),
+            message: format!(
+                "{e} (the material library named at {}:{line})",
+                obj.display()
+            ),
+        })?;
+    let text = String::from_utf8_lossy(&bytes).into_owned();
+    check_mtl(&text).map_err(|(line, message)| {
+        invalid(
+            &mtl,
+            Some(line),
+            format!("{message} (a material library of {})", obj.display()),
+        )
+    })?;
+    Ok((mtl, text))
+}
+
+/// The MTL statements tobj reads, checked the way tobj needs them (and Ka, Kd, Ks, Ke, Ns finite
+/// and >= 0, as the lighting model needs them). Err: (line, message).
+fn check_mtl(text: &str) -> Result<(), (usize, String)> {
+    for (i, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        let Some(key) = words.next() else { continue };
+        let result = match key {
+            "Ka" | "Kd" | "Ks" | "Ke" => floats::<3>(&mut words).and_then(|v| non_negative(&v)),
+            "Ns" => floats::<1>(&mut words).and_then(|v| non_negative(&v)),
+            "Ni" | "d" => floats::<1>(&mut words).map(drop),
+            "illum" => match words.next().map(str::parse::<u8>) {
+                Some(Ok(_)) => Ok(()),
+                _ => Err("an illumination model number 0 to 255".to_string()),
+            },
+            "newmtl" | "map_Ka" | "map_Kd" | "map_Ks" | "map_Bump" | "map_bump" | "map_Ns"
+            | "map_ns" | "map_NS" | "bump" | "map_d"
+                if words.next().is_none() =>
+            {
+                Err("a name".to_string())
+            }
+            _ => Ok(()),
+        };
+        result.map_err(|needs| (i + 1, format!("{key} needs {needs}")))?;
+    }
+    Ok(())
+}
+
+fn non_negative(values: &[f32]) -> Result<(), String> {
+    let max = MAX_LIGHTING_VALUE as f32;
+    if values
+        .iter()
+        .all(|v| v.is_finite() && (0.0..=max).contains(v))
+    {
+        Ok(())
+    } else {
+        Err(format!("values in 0..={max:e}, not {values:?}"))
+    }
+}
+
+/// The first N words as numbers (f32, as tobj reads them); more are ignored, as tobj does.
+fn floats<const N: usize>(words: &mut SplitWhitespace) -> Result<[f32; N], String> {
+    let mut out = [0.0; N];
+    for (i, slot) in out.iter_mut().enumerate() {
+        let word = words
+            .next()
+            .ok_or_else(|| format!("{N} numbers, found {i}"))?;
+        *slot = word
+            .parse()
+            .map_err(|_| format!("{N} numbers; '{word}' is not a number"))?;
+    }
+    Ok(out)
+}
+
+/// An MTL material; constants it does not give keep OpenGL's defaults.
+fn material(m: &tobj::Material) -> Material {
+    let base = Material::default();
+    let rgb = |c: Option<[f32; 3]>, default| c.map_or(default, |c| DVec3::from_array(c.map(widen)));
+    Material {
+        ka: rgb(m.ambient, base.ka),
+        kd: rgb(m.diffuse, base.kd),
+        ks: rgb(m.specular, base.ks),
+        shininess: m.shininess.map_or(base.shininess, widen),
+        ke: rgb(m.emissive, base.ke),
+    }
+}
+
+/// tobj reads MTL numbers as f32; the f32's shortest decimal form is the number as written in
+/// the file (0.8, not 0.800000011920929).
+fn widen(x: f32) -> f64 {
+    x.to_string().parse().unwrap_or(f64::from(x))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mtl_numbers_keep_their_decimal_value() {
+        assert_eq!(widen(0.8), 0.8);
+        assert_eq!(widen(0.1), 0.1);
+        assert_eq!(widen(32.0), 32.0);
+    }
+
+    #[test]
+    fn mtl_keys_are_checked_with_their_line() {
+        assert_eq!(
+            check_mtl("newmtl a\nKd 0.5 0.5 0.5\nNs 10\nillum 2\n"),
+            Ok(())
+        );
+        let fails = |text: &str| check_mtl(text).unwrap_err();
+        assert_eq!(fails("newmtl a\n\nKd 1 1\n").0, 3);
+        assert!(
+            fails("Kd 1 1\n")
+                .1
+                .starts_with("Kd needs 3 numbers, found 2")
+        );
+        assert!(fails("Ks 1 x 1\n").1.contains("'x' is not a number"));
+        assert!(
+            fails("Ka 1 -1 1\n")
+                .1
+                .starts_with("Ka needs values in 0..=1e15")
+        );
+        assert!(fails("Ns nan\n").1.starts_with("Ns needs values"));
+        assert!(fails("illum 256\n").1.starts_with("illum needs"));
+        assert!(fails("newmtl\n").1.starts_with("newmtl needs a name"));
+    }
+}
