@@ -1,13 +1,14 @@
 //! The CPU parts of getting a frame out: OBJ loading, normal generation, cluster (vertex-cache)
 //! order and PNG encoding. `cargo bench --bench cpu`; the GPU side is `gouraud bench SCENE`.
 //! `GOURAUD_BENCH_OBJ=FILE` adds the loading of that file (docs/performance.md: the benchmark
-//! sphere of 1M triangles).
+//! sphere of 1M triangles); with `GOURAUD_BENCH_OBJ_LOADS=N` as well, the bench only loads it
+//! N times and prints each load's wall time, for interleaved A/B runs of two builds.
 
 use std::fmt::Write as _;
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group};
 use gouraud::mesh::cache_order::{cluster_mesh, draw_module_invocations};
 use gouraud::mesh::{NormalOptions, finish_mesh, load_raw};
 use gouraud::render::RgbImage;
@@ -210,4 +211,21 @@ fn png_encode(c: &mut Criterion) {
 }
 
 criterion_group!(cpu, obj_load, normals, cache_order, png_encode);
-criterion_main!(cpu);
+
+fn main() {
+    let file = std::env::var_os("GOURAUD_BENCH_OBJ");
+    let loads = std::env::var("GOURAUD_BENCH_OBJ_LOADS").ok();
+    if let (Some(file), Some(loads)) = (file, loads) {
+        let path = PathBuf::from(file);
+        for _ in 0..loads.parse::<usize>().expect("GOURAUD_BENCH_OBJ_LOADS: a count") {
+            let start = std::time::Instant::now();
+            let raw = black_box(load(&path));
+            let took = start.elapsed();
+            drop(raw);
+            println!("load_raw {:.1} ms", took.as_secs_f64() * 1e3);
+        }
+        return;
+    }
+    cpu();
+    Criterion::default().configure_from_args().final_summary();
+}

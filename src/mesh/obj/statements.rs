@@ -251,25 +251,23 @@ const KINDS: [&str; 3] = ["vertex", "texture coordinate", "normal"];
 /// `v`, `v/vt`, `v//vn` or `v/vt/vn`, checked; with `keep`, its position and normal index
 /// are added to the piece's corners.
 fn corner(p: &mut Piece, word: &[u8], before: Option<[i64; 3]>, keep: bool) -> Result<(), String> {
-    let mut parts = word.split(|&b| b == b'/');
-    let mut indices: [Option<&[u8]>; 3] = [None; 3];
-    for slot in &mut indices {
-        *slot = parts.next().filter(|part| !part.is_empty());
-    }
-    if parts.next().is_some() {
-        return Err(format!("'{}' is not a face vertex (v/vt/vn)", lossy(word)));
-    }
-    if indices[0].is_none() {
-        return Err(format!(
-            "face vertex '{}' has no position index",
-            lossy(word)
-        ));
-    }
+    let plain = plain_indices(word);
+    let parts = match plain {
+        Some(_) => [None; 3],
+        None => parts(word)?,
+    };
     let this = p.corners.len() as u32;
     let mut corner = [0, NONE];
-    for (kind, part) in indices.iter().enumerate() {
-        let Some(part) = part else { continue };
-        let index = resolve(p, kind, part, before)?;
+    for kind in 0..3 {
+        let i = match (plain, parts[kind]) {
+            (Some(plain), _) => plain[kind],
+            (None, Some(part)) => Some(index(part).ok_or_else(|| {
+                format!("{} index '{}' is not an integer", KINDS[kind], lossy(part))
+            })?),
+            (None, None) => None,
+        };
+        let Some(i) = i else { continue };
+        let index = resolve(p, kind, i, before)?;
         // Texture coordinates are checked, not kept.
         let slot = match kind {
             0 => 0,
@@ -292,6 +290,55 @@ fn corner(p: &mut Piece, word: &[u8], before: Option<[i64; 3]>, keep: bool) -> R
     Ok(())
 }
 
+/// The indices of a corner written the usual way (each part empty or `-`, then 1 to 18
+/// digits), read in one pass; None for anything else, which `parts` reads.
+fn plain_indices(word: &[u8]) -> Option<[Option<i64>; 3]> {
+    let mut out = [None; 3];
+    let (mut part, mut value, mut digits, mut negative) = (0, 0i64, 0, false);
+    for &b in word {
+        match b {
+            b'0'..=b'9' if digits < 18 => {
+                value = value * 10 + i64::from(b - b'0');
+                digits += 1;
+            }
+            b'/' if part < 2 && !(negative && digits == 0) => {
+                if digits > 0 {
+                    out[part] = Some(if negative { -value } else { value });
+                }
+                (part, value, digits, negative) = (part + 1, 0, 0, false);
+            }
+            b'-' if digits == 0 && !negative => negative = true,
+            _ => return None,
+        }
+    }
+    if digits == 0 {
+        return None;
+    }
+    out[part] = Some(if negative { -value } else { value });
+    // A position index is needed.
+    out[0].map(|_| out)
+}
+
+/// The parts of a corner (`v/vt/vn`, empty ones None), with the message for a word that is not
+/// a face vertex.
+fn parts(word: &[u8]) -> Result<[Option<&[u8]>; 3], String> {
+    let mut split = word.split(|&b| b == b'/');
+    let mut parts = [None; 3];
+    for slot in &mut parts {
+        *slot = split.next().filter(|part| !part.is_empty());
+    }
+    if split.next().is_some() {
+        return Err(format!("'{}' is not a face vertex (v/vt/vn)", lossy(word)));
+    }
+    if parts[0].is_none() {
+        return Err(format!(
+            "face vertex '{}' has no position index",
+            lossy(word)
+        ));
+    }
+    Ok(parts)
+}
+
 enum Index {
     /// 0-based.
     Absolute(u32),
@@ -299,24 +346,17 @@ enum Index {
     Relative(i64),
 }
 
-/// One index of a corner, of `kind` (0: v, 1: vt, 2: vn).
-fn resolve(
-    p: &mut Piece,
-    kind: usize,
-    part: &[u8],
-    before: Option<[i64; 3]>,
-) -> Result<Index, String> {
+/// Index `i` of a corner, of `kind` (0: v, 1: vt, 2: vn).
+fn resolve(p: &mut Piece, kind: usize, i: i64, before: Option<[i64; 3]>) -> Result<Index, String> {
     let what = KINDS[kind];
-    let i =
-        index(part).ok_or_else(|| format!("{what} index '{}' is not an integer", lossy(part)))?;
     if i == 0 {
         return Err(format!("{what} index 0: OBJ indices start at 1"));
     }
-    let here = [
-        p.positions.len() as i64,
-        i64::from(p.texcoords),
-        p.normals.len() as i64,
-    ][kind];
+    let here = match kind {
+        0 => p.positions.len() as i64,
+        1 => i64::from(p.texcoords),
+        _ => p.normals.len() as i64,
+    };
     if let Some(before) = before {
         // i > 0 names the i-th defined so far, i < 0 the |i|-th from the last: either way |i|.
         let defined = before[kind] + here;
