@@ -217,7 +217,10 @@ fn main() {
     let loads = std::env::var("GOURAUD_BENCH_OBJ_LOADS").ok();
     if let (Some(file), Some(loads)) = (file, loads) {
         let path = PathBuf::from(file);
-        for _ in 0..loads.parse::<usize>().expect("GOURAUD_BENCH_OBJ_LOADS: a count") {
+        for _ in 0..loads
+            .parse::<usize>()
+            .expect("GOURAUD_BENCH_OBJ_LOADS: a count")
+        {
             let start = std::time::Instant::now();
             let raw = black_box(load(&path));
             let took = start.elapsed();

@@ -500,3 +500,92 @@ fn a_buffer_beyond_the_allocation_limit_is_refused_with_the_limit_named() {
     assert!(err.to_string().contains("maxMemoryAllocationSize"), "{err}");
     assert!(gpu.validation_messages().is_empty());
 }
+
+/// An octahedron (radius 1) with its vertex normals: `plain` as a minimal file, `exported` as
+/// exporters write it (comments ending lines, continued lines, objects, groups, smoothing
+/// groups, texture coordinates, colours, relative indices, CRLF).
+fn octahedron_objs() -> (String, String) {
+    let vertices = [
+        [1.0, 0.0, 0.0],
+        [-1.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0],
+        [0.0, -1.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.0, 0.0, -1.0],
+    ];
+    // Counter-clockwise seen from outside.
+    let faces = [
+        [1, 3, 5],
+        [3, 2, 5],
+        [2, 4, 5],
+        [4, 1, 5],
+        [3, 1, 6],
+        [2, 3, 6],
+        [4, 2, 6],
+        [1, 4, 6],
+    ];
+    let mut plain = String::new();
+    for [x, y, z] in vertices {
+        plain += &format!("v {x} {y} {z}\nvn {x} {y} {z}\n");
+    }
+    for [a, b, c] in faces {
+        plain += &format!("f {a}//{a} {b}//{b} {c}//{c}\n");
+    }
+    let mut exported = String::from("# Exported\r\n\r\no octahedron\r\n");
+    for (i, [x, y, z]) in vertices.into_iter().enumerate() {
+        let colour = if i % 2 == 0 { " 0.5 0.25 1" } else { "" };
+        exported += &format!("v {x:.6} {y:.6} \\\r\n  {z:.6}{colour} # vertex {i}\r\n");
+        exported += &format!("vn {x} {y} {z}\r\nvt 0.5 0.5\r\n");
+    }
+    exported += "s 1\r\ng top\r\n";
+    for (k, [a, b, c]) in faces.into_iter().enumerate() {
+        if k == 4 {
+            exported += "s off\r\ng bottom # the lower half\r\n";
+        }
+        let corner = |v: i32| {
+            if k < 4 {
+                format!("{v}/{v}/{v}")
+            } else {
+                let r = v - 7;
+                format!("{r}/{r}/{r}")
+            }
+        };
+        exported += &format!(
+            "f {} {} \\\r\n{} # face {k}\r\n",
+            corner(a),
+            corner(b),
+            corner(c)
+        );
+    }
+    (plain, exported)
+}
+
+#[test]
+fn an_obj_as_exporters_write_it_renders_as_the_plain_file() {
+    let (plain, exported) = octahedron_objs();
+    for (mode, normals) in [
+        ("smooth", "file"),
+        ("smooth", "vertex"),
+        ("flat", "face"),
+        ("fragment", "file"),
+    ] {
+        let scene = |mesh: &str| {
+            format!(
+                "[output]\nwidth = 64\nheight = 64\n[shading]\nmode = \"{mode}\"\nnormals = \"{normals}\"\n\
+                 [[light]]\nposition = [2.0, 3.0, 4.0]\n\
+                 [[object]]\nmesh = \"{mesh}\"\nrotate = [20.0, 30.0, 0.0]\n\
+                 material = {{ kd = [0.8, 0.6, 0.4], ks = [0.5, 0.5, 0.5], shininess = 20.0 }}\n"
+            )
+        };
+        let a = render_toml(&scene("plain.obj"), &[("plain.obj", &plain)]);
+        let b = render_toml(&scene("exported.obj"), &[("exported.obj", &exported)]);
+        assert!(
+            count_non_background(&a, [0, 0, 0]) > 500,
+            "{mode} {normals}"
+        );
+        assert!(
+            a == b,
+            "{mode} {normals}: the exported file renders differently"
+        );
+    }
+}

@@ -16,6 +16,8 @@ mod statements;
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
+mod tests_errors;
+#[cfg(test)]
 mod tests_generated;
 
 use std::path::Path;
