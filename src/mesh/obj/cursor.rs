@@ -102,6 +102,45 @@ impl<'a> Cursor<'a> {
         Err(self.word())
     }
 
+    /// The next word, if it is a face corner written the usual way (`v`, `v/vt`, `v//vn`,
+    /// `v/vt/vn`, each index non-zero with at most 18 digits and an optional `-`): its indices,
+    /// 0 where a part is empty, read in place, and the cursor moves past it. None for anything
+    /// else (the statement's end included); the cursor stays before the word.
+    pub(super) fn plain_corner(&mut self) -> Option<[i64; 3]> {
+        self.skip_separators();
+        let text = self.text;
+        let mut at = self.at;
+        let mut indices = [0i64; 3];
+        for (part, slot) in indices.iter_mut().enumerate() {
+            let negative = text.get(at) == Some(&b'-');
+            at += usize::from(negative);
+            let start = at;
+            let mut value = 0i64;
+            while let Some(&b) = text.get(at).filter(|b| b.is_ascii_digit()) {
+                if at - start == 18 {
+                    return None;
+                }
+                value = value * 10 + i64::from(b - b'0');
+                at += 1;
+            }
+            match (at - start, value) {
+                (0, _) if negative => return None,
+                (0, _) => {}
+                (_, 0) => return None,
+                _ => *slot = if negative { -value } else { value },
+            }
+            if part == 2 || text.get(at) != Some(&b'/') {
+                break;
+            }
+            at += 1;
+        }
+        if indices[0] == 0 || !self.word_ends_at(at) {
+            return None;
+        }
+        self.at = at;
+        Some(indices)
+    }
+
     /// The rest of the statement as one name (`usemtl`, `mtllib`: names may hold spaces): its
     /// words and the whitespace between them as written, a line continuation read as one
     /// space. Empty if there are no more words.
@@ -336,6 +375,40 @@ mod tests {
         assert_eq!(c.float(), Ok(0.25));
         assert_eq!(c.float(), Err(Some(&b"1.5x"[..])));
         assert_eq!(c.float(), Err(None));
+    }
+
+    #[test]
+    fn plain_corners_are_read_in_place_and_the_rest_left_as_words() {
+        let mut c =
+            Cursor::new(b"f 1 -2/3 4//5 6/7/-8 9/ 1// 0 1/0 /1 -/1 1/2/3/4 2x 1\\\n\\ 3#\n");
+        c.next_statement();
+        for want in [
+            [1, 0, 0],
+            [-2, 3, 0],
+            [4, 0, 5],
+            [6, 7, -8],
+            [9, 0, 0],
+            [1, 0, 0],
+        ] {
+            assert_eq!(c.plain_corner(), Some(want));
+        }
+        // Zero, no position, a lone sign, four parts, a letter: words, for the messages.
+        for word in ["0", "1/0", "/1", "-/1", "1/2/3/4", "2x"] {
+            assert_eq!(c.plain_corner(), None);
+            assert_eq!(c.word(), Some(word.as_bytes()));
+        }
+        // A continuation ends a corner, a `#` inside a word does not.
+        assert_eq!(c.plain_corner(), Some([1, 0, 0]));
+        assert_eq!(c.plain_corner(), None);
+        assert_eq!(c.word(), Some(&b"\\"[..]));
+        assert_eq!(c.plain_corner(), None);
+        assert_eq!(c.word(), Some(&b"3#"[..]));
+        assert_eq!(c.plain_corner(), None);
+        assert_eq!(c.word(), None);
+        // 18 digits at most, in place.
+        let mut c = Cursor::new(b"999999999999999999 1000000000000000000");
+        assert_eq!(c.plain_corner(), Some([999_999_999_999_999_999, 0, 0]));
+        assert_eq!(c.plain_corner(), None);
     }
 
     #[test]

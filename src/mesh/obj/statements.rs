@@ -170,7 +170,7 @@ fn vertex(p: &mut Piece, c: &mut Cursor) -> Result<(), String> {
             ));
         }
     };
-    let position = xyz.map(|x| x / w);
+    let position = if extra == 1 { xyz.map(|x| x / w) } else { xyz };
     if !position.iter().all(|x| x.is_finite()) {
         return Err(format!("vertex position {xyz:?} / {w} is not finite"));
     }
@@ -232,8 +232,14 @@ fn face(
     polyline: bool,
 ) -> Result<(), String> {
     let mut count = 0;
-    while let Some(word) = c.word() {
-        corner(p, word, before, !polyline)?;
+    loop {
+        if let Some(indices) = c.plain_corner() {
+            add_corner(p, indices.map(|i| (i != 0).then_some(i)), before, !polyline)?;
+        } else if let Some(word) = c.word() {
+            corner(p, word, before, !polyline)?;
+        } else {
+            break;
+        }
         count += 1;
     }
     if !polyline {
@@ -248,24 +254,32 @@ fn face(
 /// What each part of a corner (`v`, `vt`, `vn`) is called in messages.
 const KINDS: [&str; 3] = ["vertex", "texture coordinate", "normal"];
 
-/// `v`, `v/vt`, `v//vn` or `v/vt/vn`, checked; with `keep`, its position and normal index
-/// are added to the piece's corners.
+/// A corner as written, `v`, `v/vt`, `v//vn` or `v/vt/vn`: read and checked part by part, so
+/// that its first fault is the one reported.
 fn corner(p: &mut Piece, word: &[u8], before: Option<[i64; 3]>, keep: bool) -> Result<(), String> {
-    let plain = plain_indices(word);
-    let parts = match plain {
-        Some(_) => [None; 3],
-        None => parts(word)?,
-    };
+    let parts = parts(word)?;
+    let mut indices = [None; 3];
+    for (kind, part) in parts.into_iter().enumerate() {
+        let Some(part) = part else { continue };
+        let i = index(part)
+            .ok_or_else(|| format!("{} index '{}' is not an integer", KINDS[kind], lossy(part)))?;
+        check(p, kind, i, before)?;
+        indices[kind] = Some(i);
+    }
+    add_corner(p, indices, before, keep)
+}
+
+/// A corner's indices (v, vt, vn), checked; with `keep`, its position and normal index are
+/// added to the piece's corners.
+fn add_corner(
+    p: &mut Piece,
+    indices: [Option<i64>; 3],
+    before: Option<[i64; 3]>,
+    keep: bool,
+) -> Result<(), String> {
     let this = p.corners.len() as u32;
     let mut corner = [0, NONE];
-    for kind in 0..3 {
-        let i = match (plain, parts[kind]) {
-            (Some(plain), _) => plain[kind],
-            (None, Some(part)) => Some(index(part).ok_or_else(|| {
-                format!("{} index '{}' is not an integer", KINDS[kind], lossy(part))
-            })?),
-            (None, None) => None,
-        };
+    for (kind, i) in indices.into_iter().enumerate() {
         let Some(i) = i else { continue };
         let index = resolve(p, kind, i, before)?;
         // Texture coordinates are checked, not kept.
@@ -288,35 +302,6 @@ fn corner(p: &mut Piece, word: &[u8], before: Option<[i64; 3]>, keep: bool) -> R
         p.corners.push(corner);
     }
     Ok(())
-}
-
-/// The indices of a corner written the usual way (each part empty or `-`, then 1 to 18
-/// digits), read in one pass; None for anything else, which `parts` reads.
-fn plain_indices(word: &[u8]) -> Option<[Option<i64>; 3]> {
-    let mut out = [None; 3];
-    let (mut part, mut value, mut digits, mut negative) = (0, 0i64, 0, false);
-    for &b in word {
-        match b {
-            b'0'..=b'9' if digits < 18 => {
-                value = value * 10 + i64::from(b - b'0');
-                digits += 1;
-            }
-            b'/' if part < 2 && !(negative && digits == 0) => {
-                if digits > 0 {
-                    out[part] = Some(if negative { -value } else { value });
-                }
-                (part, value, digits, negative) = (part + 1, 0, 0, false);
-            }
-            b'-' if digits == 0 && !negative => negative = true,
-            _ => return None,
-        }
-    }
-    if digits == 0 {
-        return None;
-    }
-    out[part] = Some(if negative { -value } else { value });
-    // A position index is needed.
-    out[0].map(|_| out)
 }
 
 /// The parts of a corner (`v/vt/vn`, empty ones None), with the message for a word that is not
@@ -346,26 +331,40 @@ enum Index {
     Relative(i64),
 }
 
-/// Index `i` of a corner, of `kind` (0: v, 1: vt, 2: vn).
-fn resolve(p: &mut Piece, kind: usize, i: i64, before: Option<[i64; 3]>) -> Result<Index, String> {
+/// How many elements of `kind` (0: v, 1: vt, 2: vn) the piece has defined so far.
+fn defined_here(p: &Piece, kind: usize) -> i64 {
+    match kind {
+        0 => p.positions.len() as i64,
+        1 => i64::from(p.texcoords),
+        _ => p.normals.len() as i64,
+    }
+}
+
+/// Index `i` of `kind` must not be 0 and, where the counts before the piece are known, must
+/// name an element defined so far.
+fn check(p: &Piece, kind: usize, i: i64, before: Option<[i64; 3]>) -> Result<(), String> {
     let what = KINDS[kind];
     if i == 0 {
         return Err(format!("{what} index 0: OBJ indices start at 1"));
     }
-    let here = match kind {
-        0 => p.positions.len() as i64,
-        1 => i64::from(p.texcoords),
-        _ => p.normals.len() as i64,
-    };
     if let Some(before) = before {
         // i > 0 names the i-th defined so far, i < 0 the |i|-th from the last: either way |i|.
-        let defined = before[kind] + here;
+        let defined = before[kind] + defined_here(p, kind);
         if i.unsigned_abs() > defined as u64 {
             return Err(format!(
                 "{what} index {i} out of range ({defined} defined so far)"
             ));
         }
     }
+    Ok(())
+}
+
+/// Index `i` of `kind`, checked, as the piece holds it until it is joined.
+fn resolve(p: &mut Piece, kind: usize, i: i64, before: Option<[i64; 3]>) -> Result<Index, String> {
+    if i == 0 || before.is_some() {
+        check(p, kind, i, before)?;
+    }
+    let here = defined_here(p, kind);
     Ok(if i > 0 {
         p.forward[kind] = p.forward[kind].max(i - here);
         // Out of u32 range only if out of range: then the file is refused.
