@@ -9,8 +9,8 @@ use std::path::Path;
 
 /// A scene file (TOML): a scene with 500 lights and 1000 objects is under 200 KB.
 pub const MAX_SCENE_BYTES: u64 = 16 << 20;
-/// An OBJ file: about 12 million triangles in the usual `v`/`f` formatting. tobj and the
-/// normal generation need several times the file's size in memory.
+/// An OBJ file: about 12 million triangles in the usual `v`/`f` formatting. The mesh read
+/// from it and the normal generation need several times the file's size in memory.
 pub const MAX_OBJ_BYTES: u64 = 1 << 30;
 /// A material library.
 pub const MAX_MTL_BYTES: u64 = 64 << 20;

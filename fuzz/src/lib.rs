@@ -275,6 +275,20 @@ pub fn obj(data: &[u8]) {
         }
     };
     assert!(!raw.triangles.is_empty(), "a loaded mesh has faces");
+    if let Some(groups) = &raw.smoothing_groups {
+        assert_eq!(
+            groups.len(),
+            raw.triangles.len(),
+            "one smoothing group per triangle"
+        );
+    }
+    if let Some(colors) = &raw.vertex_colors {
+        assert_eq!(colors.len(), raw.positions.len(), "one colour per position");
+        for c in colors {
+            let given = c.iter().all(|x| x.is_finite());
+            assert!(given || c.iter().all(|x| x.is_nan()), "vertex colour {c:?}");
+        }
+    }
     assert!(!raw.materials.is_empty(), "a loaded mesh has a material");
     for m in &raw.materials {
         for c in [m.ka, m.kd, m.ks] {
