@@ -234,7 +234,7 @@ fn face(
     let mut count = 0;
     loop {
         if let Some(indices) = c.plain_corner() {
-            add_corner(p, indices.map(|i| (i != 0).then_some(i)), before, !polyline)?;
+            add_corner(p, indices, before, !polyline)?;
         } else if let Some(word) = c.word() {
             corner(p, word, before, !polyline)?;
         } else {
@@ -258,44 +258,60 @@ const KINDS: [&str; 3] = ["vertex", "texture coordinate", "normal"];
 /// that its first fault is the one reported.
 fn corner(p: &mut Piece, word: &[u8], before: Option<[i64; 3]>, keep: bool) -> Result<(), String> {
     let parts = parts(word)?;
-    let mut indices = [None; 3];
+    let mut indices = [0; 3];
     for (kind, part) in parts.into_iter().enumerate() {
         let Some(part) = part else { continue };
         let i = index(part)
             .ok_or_else(|| format!("{} index '{}' is not an integer", KINDS[kind], lossy(part)))?;
-        check(p, kind, i, before)?;
-        indices[kind] = Some(i);
+        if i == 0 {
+            return Err(format!("{} index 0: OBJ indices start at 1", KINDS[kind]));
+        }
+        if let Some(before) = before {
+            check_range(kind, i, before[kind] + defined_here(p)[kind])?;
+        }
+        indices[kind] = i;
     }
-    add_corner(p, indices, before, keep)
+    // Checked above, part by part.
+    add_corner(p, indices, None, keep)
 }
 
-/// A corner's indices (v, vt, vn), checked; with `keep`, its position and normal index are
-/// added to the piece's corners.
+/// A corner's indices (v, vt, vn; 0: none), checked; with `keep`, its position and normal
+/// index are added to the piece's corners.
 fn add_corner(
     p: &mut Piece,
-    indices: [Option<i64>; 3],
+    indices: [i64; 3],
     before: Option<[i64; 3]>,
     keep: bool,
 ) -> Result<(), String> {
     let this = p.corners.len() as u32;
+    let here = defined_here(p);
     let mut corner = [0, NONE];
-    for (kind, i) in indices.into_iter().enumerate() {
-        let Some(i) = i else { continue };
-        let index = resolve(p, kind, i, before)?;
-        // Texture coordinates are checked, not kept.
-        let slot = match kind {
-            0 => 0,
-            2 => 1,
-            _ => continue,
-        };
-        match index {
-            Index::Absolute(i) => corner[slot] = i,
-            Index::Relative(local) => {
-                corner[slot] = 0;
-                if keep {
-                    p.relative.push((this, slot as u8, local));
-                }
+    for kind in 0..3 {
+        let i = indices[kind];
+        if i == 0 {
+            continue;
+        }
+        if let Some(before) = before {
+            check_range(kind, i, before[kind] + here[kind])?;
+        }
+        let index = if i > 0 {
+            p.forward[kind] = p.forward[kind].max(i - here[kind]);
+            // Out of u32 range only if out of range: then the file is refused.
+            (i - 1) as u32
+        } else {
+            // Relative: count-in-this-piece + i until the piece is joined.
+            let local = here[kind] + i;
+            p.backward[kind] = p.backward[kind].min(local);
+            if keep && kind != 1 {
+                p.relative.push((this, (kind / 2) as u8, local));
             }
+            0
+        };
+        // Texture coordinates are checked, not kept.
+        match kind {
+            0 => corner[0] = index,
+            2 => corner[1] = index,
+            _ => {}
         }
     }
     if keep {
@@ -324,54 +340,23 @@ fn parts(word: &[u8]) -> Result<[Option<&[u8]>; 3], String> {
     Ok(parts)
 }
 
-enum Index {
-    /// 0-based.
-    Absolute(u32),
-    /// count-in-this-piece + the (negative) index.
-    Relative(i64),
+/// How many of each element (v, vt, vn) the piece has defined so far.
+fn defined_here(p: &Piece) -> [i64; 3] {
+    [
+        p.positions.len() as i64,
+        i64::from(p.texcoords),
+        p.normals.len() as i64,
+    ]
 }
 
-/// How many elements of `kind` (0: v, 1: vt, 2: vn) the piece has defined so far.
-fn defined_here(p: &Piece, kind: usize) -> i64 {
-    match kind {
-        0 => p.positions.len() as i64,
-        1 => i64::from(p.texcoords),
-        _ => p.normals.len() as i64,
-    }
-}
-
-/// Index `i` of `kind` must not be 0 and, where the counts before the piece are known, must
-/// name an element defined so far.
-fn check(p: &Piece, kind: usize, i: i64, before: Option<[i64; 3]>) -> Result<(), String> {
-    let what = KINDS[kind];
-    if i == 0 {
-        return Err(format!("{what} index 0: OBJ indices start at 1"));
-    }
-    if let Some(before) = before {
-        // i > 0 names the i-th defined so far, i < 0 the |i|-th from the last: either way |i|.
-        let defined = before[kind] + defined_here(p, kind);
-        if i.unsigned_abs() > defined as u64 {
-            return Err(format!(
-                "{what} index {i} out of range ({defined} defined so far)"
-            ));
-        }
+/// Index `i` of `kind` must name one of the `defined` elements defined so far.
+fn check_range(kind: usize, i: i64, defined: i64) -> Result<(), String> {
+    // i > 0 names the i-th defined so far, i < 0 the |i|-th from the last: either way |i|.
+    if i.unsigned_abs() > defined as u64 {
+        return Err(format!(
+            "{} index {i} out of range ({defined} defined so far)",
+            KINDS[kind]
+        ));
     }
     Ok(())
-}
-
-/// Index `i` of `kind`, checked, as the piece holds it until it is joined.
-fn resolve(p: &mut Piece, kind: usize, i: i64, before: Option<[i64; 3]>) -> Result<Index, String> {
-    if i == 0 || before.is_some() {
-        check(p, kind, i, before)?;
-    }
-    let here = defined_here(p, kind);
-    Ok(if i > 0 {
-        p.forward[kind] = p.forward[kind].max(i - here);
-        // Out of u32 range only if out of range: then the file is refused.
-        Index::Absolute((i - 1) as u32)
-    } else {
-        let local = here + i;
-        p.backward[kind] = p.backward[kind].min(local);
-        Index::Relative(local)
-    })
 }
