@@ -1,12 +1,14 @@
-//! The CPU parts of getting a frame out: OBJ loading (the parallel plain-file parser and the
-//! general tobj path on the same mesh), normal generation, cluster (vertex-cache) order and
-//! PNG encoding. `cargo bench --bench cpu`; the GPU side is `gouraud bench SCENE`.
+//! The CPU parts of getting a frame out: OBJ loading, normal generation, cluster (vertex-cache)
+//! order and PNG encoding. `cargo bench --bench cpu`; the GPU side is `gouraud bench SCENE`.
+//! `GOURAUD_BENCH_OBJ=FILE` adds the loading of that file (docs/performance.md: the benchmark
+//! sphere of 1M triangles); with `GOURAUD_BENCH_OBJ_LOADS=N` as well, the bench only loads it
+//! N times and prints each load's wall time, for interleaved A/B runs of two builds.
 
 use std::fmt::Write as _;
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group};
 use gouraud::mesh::cache_order::{cluster_mesh, draw_module_invocations};
 use gouraud::mesh::{NormalOptions, finish_mesh, load_raw};
 use gouraud::render::RgbImage;
@@ -102,18 +104,23 @@ fn obj_load(c: &mut Criterion) {
     let files = Files::new();
     // 200 x 300: 119,400 triangles, about 10 MB of text.
     let plain = files.write("plain.obj", &sphere_obj(200, 300, ""));
-    // The same mesh with a `usemtl` line, which sends it to the general (tobj) path.
-    let general = files.write("general.obj", &sphere_obj(200, 300, "usemtl none\n"));
-    assert_eq!(load(&plain).triangles, load(&general).triangles);
+    // The same mesh as an exporter writes it: a comment, an object, a smoothing group and a
+    // material (none defined: the default).
+    let header = "# exported\no sphere\ns 1\nusemtl none\n";
+    let exported = files.write("exported.obj", &sphere_obj(200, 300, header));
+    assert_eq!(load(&plain).triangles, load(&exported).triangles);
     let mut g = c.benchmark_group("obj_load_120k_triangles");
     g.sample_size(10);
-    g.bench_function("parallel_plain_parser", |b| {
-        b.iter(|| black_box(load(&plain)))
-    });
-    g.bench_function("general_tobj_path", |b| {
-        b.iter(|| black_box(load(&general)))
-    });
+    g.bench_function("plain", |b| b.iter(|| black_box(load(&plain))));
+    g.bench_function("exported", |b| b.iter(|| black_box(load(&exported))));
     g.finish();
+    if let Some(path) = std::env::var_os("GOURAUD_BENCH_OBJ") {
+        let path = PathBuf::from(path);
+        let mut g = c.benchmark_group("obj_load_file");
+        g.sample_size(10);
+        g.bench_function("load_raw", |b| b.iter(|| black_box(load(&path))));
+        g.finish();
+    }
 }
 
 fn normals(c: &mut Criterion) {
@@ -200,4 +207,24 @@ fn png_encode(c: &mut Criterion) {
 }
 
 criterion_group!(cpu, obj_load, normals, cache_order, png_encode);
-criterion_main!(cpu);
+
+fn main() {
+    let file = std::env::var_os("GOURAUD_BENCH_OBJ");
+    let loads = std::env::var("GOURAUD_BENCH_OBJ_LOADS").ok();
+    if let (Some(file), Some(loads)) = (file, loads) {
+        let path = PathBuf::from(file);
+        for _ in 0..loads
+            .parse::<usize>()
+            .expect("GOURAUD_BENCH_OBJ_LOADS: a count")
+        {
+            let start = std::time::Instant::now();
+            let raw = black_box(load(&path));
+            let took = start.elapsed();
+            drop(raw);
+            println!("load_raw {:.1} ms", took.as_secs_f64() * 1e3);
+        }
+        return;
+    }
+    cpu();
+    Criterion::default().configure_from_args().final_summary();
+}

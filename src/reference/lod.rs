@@ -78,12 +78,16 @@ pub fn simplify(raw: &RawMesh, target: usize) -> RawMesh {
         .corner_normals
         .as_ref()
         .map(|normals| choose_corner_normals(raw, normals, &triangles));
+    // A level's triangles are new: the file's smoothing groups (per triangle) and vertex
+    // colours (per position, compacted away) are not carried over.
     compact(RawMesh {
         positions: raw.positions.clone(),
         triangles,
         corner_normals,
         triangle_materials,
         materials: raw.materials.clone(),
+        smoothing_groups: None,
+        vertex_colors: None,
     })
 }
 
