@@ -200,6 +200,23 @@ fn compile(
     stage: naga::ShaderStage,
     defines: &[(&str, String)],
 ) -> Result<Vec<u32>, String> {
+    compile_with(
+        name,
+        source,
+        stage,
+        defines,
+        naga::valid::Capabilities::empty(),
+    )
+}
+
+/// As `compile`, validated with `capabilities` (the overlays' push constants: IMMEDIATES).
+fn compile_with(
+    name: &str,
+    source: &Source,
+    stage: naga::ShaderStage,
+    defines: &[(&str, String)],
+    capabilities: naga::valid::Capabilities,
+) -> Result<Vec<u32>, String> {
     let shown = format!("shaders/{name}");
     let mut options = naga::front::glsl::Options::from(stage);
     for (k, v) in defines {
@@ -227,18 +244,15 @@ fn compile(
                 .collect::<Vec<_>>()
                 .join("\n")
         })?;
-    let info = naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::empty(),
-    )
-    .validate(&module)
-    .map_err(|e| {
-        format!(
-            "{}: {} (variant {variant})",
-            where_(e.location(text)),
-            e.as_inner()
-        )
-    })?;
+    let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities)
+        .validate(&module)
+        .map_err(|e| {
+            format!(
+                "{}: {} (variant {variant})",
+                where_(e.location(text)),
+                e.as_inner()
+            )
+        })?;
     // No ADJUST_COORDINATE_SPACE: the projection matrix maps OpenGL's clip space to Vulkan's
     // explicitly (src/lighting/transform.rs). No DEBUG: release and debug builds embed the same
     // bytes. No forced loop bounding: every loop here is bounded by a constant or a clamp.
@@ -387,11 +401,159 @@ fn main() {
         }
     }
     writeln!(table, "];").unwrap();
+    overlay_modules(shader_dir, &out_dir, &mut table, &mut errors);
 
     if !errors.is_empty() {
         fail(errors);
     }
     std::fs::write(out_dir.join("shader_table.rs"), table).expect("write shader_table.rs");
+}
+
+/// The overlays' modules (src/render/overlay_gpu.rs), made into pipelines only when a scene
+/// asks for its overlay: the dots of `vertices` per smooth per-vertex variant (the scene's
+/// own lighting, whatever its mode), the markers of `lights` per light loop and extended
+/// layout (they read the scene's frame block), and one module each for the rest.
+fn overlay_modules(
+    shader_dir: &Path,
+    out_dir: &Path,
+    table: &mut String,
+    errors: &mut Vec<String>,
+) {
+    let mut load = |name: &str| match Source::load(shader_dir, name) {
+        Ok(s) => Some(s),
+        Err(e) => {
+            errors.push(e);
+            None
+        }
+    };
+    let sources = (
+        load("overlay_dots.vert"),
+        load("overlay_lights.vert"),
+        load("overlay_lines.vert"),
+        load("overlay_normals.vert"),
+        load("overlay_marks.vert"),
+        load("overlay_line.frag"),
+        load("overlay_disc.frag"),
+    );
+    let (
+        Some(dots),
+        Some(light_markers),
+        Some(lines),
+        Some(normals),
+        Some(marks),
+        Some(line),
+        Some(disc),
+    ) = sources
+    else {
+        return;
+    };
+    let mut emit = |name: &str, source: &Source, stage, defines: &[(&str, String)], file: &str| {
+        let push_constants = naga::valid::Capabilities::IMMEDIATES;
+        match compile_with(name, source, stage, defines, push_constants) {
+            Ok(words) => {
+                write_words(&out_dir.join(file), &words);
+                Some(format!(
+                    "include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{file}\"))"
+                ))
+            }
+            Err(e) => {
+                errors.push(e);
+                None
+            }
+        }
+    };
+    let vertex = naga::ShaderStage::Vertex;
+    let mut rows = String::new();
+    for v in variants()
+        .into_iter()
+        .filter(|v| !v.flat && !v.per_fragment)
+    {
+        let file = format!("overlay_dots_{}", v.file_name());
+        if let Some(bytes) = emit("overlay_dots.vert", &dots, vertex, &v.defines(), &file) {
+            writeln!(rows, "    ({}, {bytes}),", v.key()).unwrap();
+        }
+    }
+    writeln!(
+        table,
+        "/// overlay_dots.vert, keyed by the scene's variant with flat and per_fragment false.\n\
+         pub static OVERLAY_DOT_MODULES: &[(VertexVariant, &[u8])] = &[\n{rows}];"
+    )
+    .unwrap();
+    let mut rows = String::new();
+    for lights in 1..=MAX_BAKED_LIGHTS + 1 {
+        for extended in [false, true] {
+            // The frame block's layout is all a marker reads: no term is compiled in.
+            let v = Variant {
+                ambient: false,
+                diffuse: false,
+                specular: false,
+                lights,
+                flat: false,
+                extended,
+                per_fragment: false,
+            };
+            let loop_key = if v.many() {
+                "LightLoop::Many".to_string()
+            } else {
+                format!("LightLoop::Baked({lights})")
+            };
+            let file = format!(
+                "overlay_lights_{}{}.vert.spv",
+                if v.many() {
+                    "many".to_string()
+                } else {
+                    lights.to_string()
+                },
+                if extended { "_ext" } else { "" }
+            );
+            if let Some(bytes) = emit(
+                "overlay_lights.vert",
+                &light_markers,
+                vertex,
+                &v.defines(),
+                &file,
+            ) {
+                writeln!(rows, "    (({loop_key}, {extended}), {bytes}),").unwrap();
+            }
+        }
+    }
+    writeln!(
+        table,
+        "/// overlay_lights.vert, keyed by (light loop, extended).\n\
+         pub static OVERLAY_LIGHT_MODULES: &[((LightLoop, bool), &[u8])] = &[\n{rows}];"
+    )
+    .unwrap();
+    let fragment = naga::ShaderStage::Fragment;
+    for (name, source, stage, constant) in [
+        ("overlay_lines.vert", &lines, vertex, "OVERLAY_LINES_VERTEX"),
+        (
+            "overlay_normals.vert",
+            &normals,
+            vertex,
+            "OVERLAY_NORMALS_VERTEX",
+        ),
+        ("overlay_marks.vert", &marks, vertex, "OVERLAY_MARKS_VERTEX"),
+        (
+            "overlay_line.frag",
+            &line,
+            fragment,
+            "OVERLAY_LINE_FRAGMENT",
+        ),
+        (
+            "overlay_disc.frag",
+            &disc,
+            fragment,
+            "OVERLAY_DISC_FRAGMENT",
+        ),
+    ] {
+        if let Some(bytes) = emit(name, source, stage, &[], &format!("{name}.spv")) {
+            writeln!(
+                table,
+                "/// shaders/{name}.\npub static {constant}: &[u8] = {bytes};"
+            )
+            .unwrap();
+        }
+    }
 }
 
 /// Prints the first few errors (one mistake repeats in every variant) and fails the build.

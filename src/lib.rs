@@ -2,13 +2,15 @@
 //!
 //! Data flow (docs/ARCHITECTURE.md): `scene` (TOML) -> `mesh` (OBJ/shapes, normals) ->
 //! `lighting` (plan, f64 matrices, uniform blocks) -> `render` (upload, draw) on `vk` (ash) ->
-//! `output` (PNG).
+//! `output` (PNG);
+//! `probe` explains a pixel's colour in the lecture's terms.
 
 mod error;
 pub mod input;
 pub mod lighting;
 pub mod mesh;
 pub mod output;
+pub mod probe;
 pub mod reference;
 pub mod render;
 pub mod scene;

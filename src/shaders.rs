@@ -70,6 +70,48 @@ pub fn fragment_module(flat: bool, extended: bool) -> Vec<u32> {
     words(bytes)
 }
 
+/// The overlay `vertices` module for a scene of `variant` (`src/render/overlay_gpu.rs`): the
+/// scene's own per-vertex lighting, whatever its mode.
+pub fn overlay_dot_module(variant: &VertexVariant) -> Option<Vec<u32>> {
+    let key = VertexVariant {
+        flat: false,
+        per_fragment: false,
+        ..*variant
+    };
+    OVERLAY_DOT_MODULES
+        .iter()
+        .find(|(v, _)| *v == key)
+        .map(|(_, bytes)| words(bytes))
+}
+
+/// The overlay `lights` module for a frame block of this light loop and layout.
+pub fn overlay_light_module(lights: LightLoop, extended: bool) -> Option<Vec<u32>> {
+    OVERLAY_LIGHT_MODULES
+        .iter()
+        .find(|(k, _)| *k == (lights, extended))
+        .map(|(_, bytes)| words(bytes))
+}
+
+/// The overlay modules with one variant each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OverlayModule {
+    LinesVertex,
+    NormalsVertex,
+    MarksVertex,
+    LineFragment,
+    DiscFragment,
+}
+
+pub fn overlay_module(module: OverlayModule) -> Vec<u32> {
+    words(match module {
+        OverlayModule::LinesVertex => OVERLAY_LINES_VERTEX,
+        OverlayModule::NormalsVertex => OVERLAY_NORMALS_VERTEX,
+        OverlayModule::MarksVertex => OVERLAY_MARKS_VERTEX,
+        OverlayModule::LineFragment => OVERLAY_LINE_FRAGMENT,
+        OverlayModule::DiscFragment => OVERLAY_DISC_FRAGMENT,
+    })
+}
+
 /// Every embedded module with a name, for validation by spirv-val in the tests.
 pub fn all_modules() -> Vec<(String, Vec<u32>)> {
     let mut out: Vec<(String, Vec<u32>)> = VERTEX_MODULES
@@ -87,6 +129,25 @@ pub fn all_modules() -> Vec<(String, Vec<u32>)> {
             .iter()
             .map(|(k, b)| (format!("fragment (flat, extended)={k:?}"), words(b))),
     );
+    out.extend(
+        OVERLAY_DOT_MODULES
+            .iter()
+            .map(|(v, b)| (format!("overlay_dots {v:?}"), words(b))),
+    );
+    out.extend(
+        OVERLAY_LIGHT_MODULES
+            .iter()
+            .map(|(k, b)| (format!("overlay_lights {k:?}"), words(b))),
+    );
+    for (name, bytes) in [
+        ("overlay_lines.vert", OVERLAY_LINES_VERTEX),
+        ("overlay_normals.vert", OVERLAY_NORMALS_VERTEX),
+        ("overlay_marks.vert", OVERLAY_MARKS_VERTEX),
+        ("overlay_line.frag", OVERLAY_LINE_FRAGMENT),
+        ("overlay_disc.frag", OVERLAY_DISC_FRAGMENT),
+    ] {
+        out.push((name.to_string(), words(bytes)));
+    }
     out
 }
 

@@ -18,7 +18,7 @@ use glam::DVec3;
 
 pub use exact::{AnalyticObject, Surface, analytic_objects, render_exact};
 pub use metrics::{ErrorStats, compare, compare_where, heat_map};
-pub use raster::{RasterOptions, render_f64};
+pub use raster::{Fragment, RasterOptions, render_f64, visible_fragments};
 
 use crate::render::RgbImage;
 

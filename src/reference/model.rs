@@ -63,6 +63,28 @@ pub fn phong_power(c: f64, n: f64) -> f64 {
     }
 }
 
+/// One light's part of the colour at a point, in the lecture's terms: the vectors and
+/// cosines of the model and the two terms the light adds (zero for a term not evaluated).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LightTerms {
+    /// L: the unit vector from the point towards the light (a directional light's reverse
+    /// direction).
+    pub l: DVec3,
+    /// R = 2N(N·L) − L, the reflection of L about N (Phong); with Blinn's model, the half
+    /// vector H = normalize(L + V) instead.
+    pub r: DVec3,
+    pub n_dot_l: f64,
+    /// R·V (Phong) or N·H (Blinn), not clamped: the specular term takes max(·, 0), clamped
+    /// to 1, and only where N·L > `GRAZING`.
+    pub r_dot_v: f64,
+    /// Attenuation times the spot factor: 1 for the lecture's point lights.
+    pub strength: f64,
+    /// strength · If · kd · max(N·L, 0).
+    pub diffuse: DVec3,
+    /// strength · If · ks · max(R·V, 0)^n where N·L > `GRAZING`, else 0.
+    pub specular: DVec3,
+}
+
 impl Lighting {
     /// The light-dependent part of the colour at eye-space `p` with unit normal `n`, seen
     /// along `v` (unit, towards the eye).
@@ -72,50 +94,73 @@ impl Lighting {
             return out;
         }
         for light in &self.lights {
-            let mut strength = 1.0;
-            let l = match light.kind {
-                EyeLightKind::Directional => -light.direction,
-                EyeLightKind::Point | EyeLightKind::Spot { .. } => {
-                    let d = light.position - p;
-                    let k = light.attenuation;
-                    let dist = d.length();
-                    strength = 1.0 / (k.x + k.y * dist + k.z * dist * dist).max(1e-30);
-                    let l = light_direction(p, light.position, n);
-                    if let EyeLightKind::Spot {
-                        cos_cutoff,
-                        exponent,
-                    } = light.kind
-                    {
-                        let c = (-l).dot(light.direction);
-                        strength *= if c >= cos_cutoff {
-                            phong_power(c.max(0.0), exponent)
-                        } else {
-                            0.0
-                        };
-                    }
-                    l
-                }
-            };
-            let ndl = n.dot(l);
-            if self.diffuse {
-                out.color += strength * light.color * material.kd * ndl.max(0.0);
-            }
-            if self.specular && ndl > GRAZING {
-                let cos_alpha = if self.options.blinn {
-                    n.dot(safe_normalize(l + v, n))
-                } else {
-                    (2.0 * n * ndl - l).dot(v)
-                }
-                .clamp(0.0, 1.0);
-                let s = strength
-                    * light.color
-                    * material.ks
-                    * phong_power(cos_alpha, material.shininess);
-                out.color += s;
-                out.specular += s;
-            }
+            let t = self.light_terms(light, p, n, v, material);
+            out.color += t.diffuse;
+            out.color += t.specular;
+            out.specular += t.specular;
         }
         out
+    }
+
+    /// What `light` adds at eye-space `p` with unit normal `n`, seen along `v`: the terms
+    /// `shade` sums, with the vectors and cosines they come from.
+    pub fn light_terms(
+        &self,
+        light: &EyeLight,
+        p: DVec3,
+        n: DVec3,
+        v: DVec3,
+        material: &Material,
+    ) -> LightTerms {
+        let mut strength = 1.0;
+        let l = match light.kind {
+            EyeLightKind::Directional => -light.direction,
+            EyeLightKind::Point | EyeLightKind::Spot { .. } => {
+                let d = light.position - p;
+                let k = light.attenuation;
+                let dist = d.length();
+                strength = 1.0 / (k.x + k.y * dist + k.z * dist * dist).max(1e-30);
+                let l = light_direction(p, light.position, n);
+                if let EyeLightKind::Spot {
+                    cos_cutoff,
+                    exponent,
+                } = light.kind
+                {
+                    let c = (-l).dot(light.direction);
+                    strength *= if c >= cos_cutoff {
+                        phong_power(c.max(0.0), exponent)
+                    } else {
+                        0.0
+                    };
+                }
+                l
+            }
+        };
+        let ndl = n.dot(l);
+        let (r, r_dot_v) = if self.options.blinn {
+            let h = safe_normalize(l + v, n);
+            (h, n.dot(h))
+        } else {
+            let r = 2.0 * n * ndl - l;
+            (r, r.dot(v))
+        };
+        let mut terms = LightTerms {
+            l,
+            r,
+            n_dot_l: ndl,
+            r_dot_v,
+            strength,
+            ..LightTerms::default()
+        };
+        if self.diffuse {
+            terms.diffuse = strength * light.color * material.kd * ndl.max(0.0);
+        }
+        if self.specular && ndl > GRAZING {
+            let cos_alpha = r_dot_v.clamp(0.0, 1.0);
+            terms.specular =
+                strength * light.color * material.ks * phong_power(cos_alpha, material.shininess);
+        }
+        terms
     }
 }
 

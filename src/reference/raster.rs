@@ -109,6 +109,7 @@ pub fn render_f64(prepared: &PreparedScene, options: RasterOptions) -> Reference
         height: h,
         snap: options.subpixel_bits.map(|b| (1u64 << b) as f64),
         cull_back: prepared.cull_back,
+        window: None,
     };
     for object in &prepared.objects {
         let mesh = &object.mesh;
@@ -174,6 +175,114 @@ pub fn render_f64(prepared: &PreparedScene, options: RasterOptions) -> Reference
     out
 }
 
+/// The surface a pixel centre shows, as `render_f64` rasterises the scene: the fragment that
+/// wins the depth test there.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fragment {
+    /// Index into `PreparedScene::objects`.
+    pub object: usize,
+    /// Triangle `t` of the object's mesh: `mesh.indices[3t..3t + 3]`, whose last vertex is
+    /// the one flat shading takes.
+    pub triangle: usize,
+    pub front_facing: bool,
+    /// Depth (reverse-Z: 1 at the near plane, 0 at the far plane).
+    pub depth: f64,
+    /// The perspective-correct weights of the triangle's three vertices (in the mesh's
+    /// order) at the pixel centre: the weights smooth shading gives their colours.
+    pub barycentric: [f64; 3],
+}
+
+/// For each of `pixels` (x, y; row 0 at the top; each inside the image), the fragment that
+/// `render_f64` keeps there (None: the background), by the same rules: clipping, sub-pixel
+/// snapping, the top-left rule, back-face culling and the depth test, in the same order.
+/// Only triangles that reach the pixels' bounding box are rasterised.
+pub fn visible_fragments(
+    prepared: &PreparedScene,
+    options: RasterOptions,
+    pixels: &[(u32, u32)],
+) -> Vec<Option<Fragment>> {
+    let (w, h) = (prepared.width, prepared.height);
+    let inside: Vec<(u32, u32)> = pixels
+        .iter()
+        .copied()
+        .filter(|&(x, y)| x < w && y < h)
+        .collect();
+    let Some(window) = inside.iter().fold(None, |b: Option<[u32; 4]>, &(x, y)| {
+        Some(match b {
+            None => [x, y, x, y],
+            Some([x0, y0, x1, y1]) => [x0.min(x), y0.min(y), x1.max(x), y1.max(y)],
+        })
+    }) else {
+        return vec![None; pixels.len()];
+    };
+    let ww = (window[2] - window[0] + 1) as usize;
+    let slot = |x: u32, y: u32| (y - window[1]) as usize * ww + (x - window[0]) as usize;
+    let cells = ww * (window[3] - window[1] + 1) as usize;
+    let mut depth = vec![0.0f64; cells];
+    let mut found: Vec<Option<Fragment>> = vec![None; cells];
+    let raster = Raster {
+        width: w,
+        height: h,
+        snap: options.subpixel_bits.map(|b| (1u64 << b) as f64),
+        cull_back: prepared.cull_back,
+        window: Some(window),
+    };
+    for (index, object) in prepared.objects.iter().enumerate() {
+        let mesh = &object.mesh;
+        let clip = |i: u32, unit: DVec3| {
+            let p = DVec3::from(mesh.positions[i as usize].map(f64::from));
+            ClipVertex {
+                clip: prepared.projection * (object.model_view * DVec4::from((p, 1.0))),
+                a: unit,
+                b: DVec3::ZERO,
+            }
+        };
+        for group in &mesh.groups {
+            let first = group.first_index as usize / 3;
+            let range =
+                group.first_index as usize..(group.first_index + group.index_count) as usize;
+            for (k, tri) in mesh.indices[range].chunks_exact(3).enumerate() {
+                // Attribute a carries the weights: interpolated, they are the barycentric
+                // coordinates of the pixel centre, perspective-correct.
+                let mut vertices = [
+                    clip(tri[0], DVec3::X),
+                    clip(tri[1], DVec3::Y),
+                    clip(tri[2], DVec3::Z),
+                ];
+                if object.mirrored {
+                    vertices.swap(0, 1);
+                }
+                for piece in clip_near_far(&vertices) {
+                    raster.triangle(&piece, |x, y, front, z, attr| {
+                        let i = slot(x, y);
+                        if z.is_nan() || z <= depth[i] {
+                            return;
+                        }
+                        depth[i] = z;
+                        found[i] = Some(Fragment {
+                            object: index,
+                            triangle: first + k,
+                            front_facing: front,
+                            depth: z,
+                            barycentric: attr.a.to_array(),
+                        });
+                    });
+                }
+            }
+        }
+    }
+    pixels
+        .iter()
+        .map(|&(x, y)| {
+            if x < w && y < h {
+                found[slot(x, y)]
+            } else {
+                None
+            }
+        })
+        .collect()
+}
+
 /// Sutherland-Hodgman against Vulkan's 0 <= z <= w (reverse-Z: far and near), fanned back
 /// into triangles that keep the original winding.
 fn clip_near_far(tri: &[ClipVertex; 3]) -> Vec<[ClipVertex; 3]> {
@@ -211,6 +320,8 @@ struct Raster {
     /// Sub-pixel steps per pixel, or None for exact positions.
     snap: Option<f64>,
     cull_back: bool,
+    /// Only pixels in [x0, x1] x [y0, y1] (None: all of them).
+    window: Option<[u32; 4]>,
 }
 
 impl Raster {
@@ -273,10 +384,16 @@ impl Raster {
         let min_y = p.iter().map(|q| q[1]).fold(f64::INFINITY, f64::min);
         let max_y = p.iter().map(|q| q[1]).fold(f64::NEG_INFINITY, f64::max);
         // Pixel x covers centre x + 0.5.
-        let x0 = (min_x - 0.5).ceil().max(0.0) as i64;
-        let x1 = ((max_x - 0.5).floor()).min(w - 1.0) as i64;
-        let y0 = (min_y - 0.5).ceil().max(0.0) as i64;
-        let y1 = ((max_y - 0.5).floor()).min(h - 1.0) as i64;
+        let mut x0 = (min_x - 0.5).ceil().max(0.0) as i64;
+        let mut x1 = ((max_x - 0.5).floor()).min(w - 1.0) as i64;
+        let mut y0 = (min_y - 0.5).ceil().max(0.0) as i64;
+        let mut y1 = ((max_y - 0.5).floor()).min(h - 1.0) as i64;
+        if let Some([wx0, wy0, wx1, wy1]) = self.window {
+            x0 = x0.max(wx0 as i64);
+            y0 = y0.max(wy0 as i64);
+            x1 = x1.min(wx1 as i64);
+            y1 = y1.min(wy1 as i64);
+        }
         let inv_w = v.map(|q| 1.0 / q.clip.w);
         for py in y0..=y1 {
             let cy = py as f64 + 0.5;
@@ -335,6 +452,7 @@ mod tests {
             height: size,
             snap: None,
             cull_back: false,
+            window: None,
         };
         let mut out = Vec::new();
         raster.triangle(&tri, |x, y, _, _, _| out.push((x, y)));
@@ -368,6 +486,7 @@ mod tests {
             height: 8,
             snap: None,
             cull_back: true,
+            window: None,
         };
         let mut fronts = Vec::new();
         raster.triangle(&tri, |_, _, front, _, _| fronts.push(front));

@@ -30,6 +30,7 @@ use std::sync::Arc;
 use ash::vk::{PipelineStageFlags, Rect2D};
 
 use super::gpu_scene::{SceneGpu, UniformSet};
+use super::overlay_gpu::OverlayGpu;
 use super::passes::{FramePasses, PaneDraw, PassTarget};
 use super::prepare::PreparedScene;
 use crate::vk::{
@@ -82,12 +83,14 @@ pub struct FrameJob<'a> {
 }
 
 /// One scene in a frame: on the device, the prepared scene whose camera its uniform blocks
-/// take, its runs of indices per draw, and where it is drawn (None: the whole frame).
+/// take, its runs of indices per draw, where it is drawn (None: the whole frame), and the
+/// overlays drawn over it (made for `scene`; None: none).
 pub struct PaneJob<'a> {
     pub scene: &'a SceneGpu,
     pub prepared: &'a PreparedScene,
     pub runs: Vec<Vec<(u32, u32)>>,
     pub viewport: Option<Rect2D>,
+    pub overlays: Option<&'a OverlayGpu>,
 }
 
 impl<'a> FrameJob<'a> {
@@ -104,9 +107,18 @@ impl<'a> FrameJob<'a> {
                 prepared,
                 runs,
                 viewport: None,
+                overlays: None,
             }],
             passes,
         }
+    }
+
+    /// The same frame with `overlays` over its first pane.
+    pub fn with_overlays(mut self, overlays: Option<&'a OverlayGpu>) -> FrameJob<'a> {
+        if let Some(pane) = self.panes.first_mut() {
+            pane.overlays = overlays;
+        }
+        self
     }
 }
 
@@ -222,6 +234,15 @@ impl<S: FrameSink> FrameRing<S> {
     /// (whose results are then lost: `finish` it first to keep them), then the steps of the
     /// module docs. Returns the slot, or None when the sink could draw nothing now.
     pub fn submit(&mut self, job: FrameJob) -> Result<Option<usize>, VkError> {
+        if let Some(i) = job
+            .panes
+            .iter()
+            .position(|p| p.overlays.is_some_and(|o| !o.is_for(p.scene)))
+        {
+            return Err(VkError::Internal(format!(
+                "pane {i}: overlays made for another scene"
+            )));
+        }
         let index = self.next;
         let count = self.slots.len();
         let slot = &mut self.slots[index];
@@ -276,6 +297,7 @@ impl<S: FrameSink> FrameRing<S> {
                     uniforms,
                     runs: pane.runs,
                     viewport: pane.viewport,
+                    overlays: pane.overlays,
                 })
                 .collect();
             (slot.drawn_triangles, slot.render_passes) = passes.record(&mut rec, target, &panes);

@@ -57,6 +57,13 @@ pub struct UniformSet {
     layout: Arc<PipelineLayout>,
 }
 
+impl UniformSet {
+    /// The descriptor set pointing at this copy (the overlays bind it too).
+    pub(super) fn descriptors(&self) -> &DescriptorSet {
+        &self.descriptors
+    }
+}
+
 // Field order is drop order: the pipeline before its layout, buffers after.
 pub struct SceneGpu {
     pipeline: Pipeline,
@@ -227,6 +234,21 @@ impl SceneGpu {
             objects,
             layout: self.layout.clone(),
         })
+    }
+
+    /// The position buffer (all objects, one [f32; 3] per vertex): the overlays read it.
+    pub(super) fn positions_buffer(&self) -> &Buffer {
+        &self.positions
+    }
+
+    /// The normal buffer, where the scene is lit.
+    pub(super) fn normals_buffer(&self) -> Option<&Buffer> {
+        self.normals.as_ref()
+    }
+
+    /// The layout of the scene's uniform blocks (its identity for `owns` and the overlays).
+    pub(super) fn layout(&self) -> &Arc<PipelineLayout> {
+        &self.layout
     }
 
     /// Whether `set` was made by this scene (and so fits its pipeline and draws).

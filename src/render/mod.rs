@@ -6,6 +6,9 @@ pub mod decompose;
 mod frame_ring;
 mod gpu_scene;
 mod offscreen;
+pub mod overlay;
+mod overlay_geometry;
+mod overlay_gpu;
 mod passes;
 mod pipelines;
 pub mod pixels;
@@ -20,6 +23,8 @@ pub use batch::{BatchOptions, BatchRenderer};
 pub use frame_ring::{FrameJob, FrameRing, FrameSink, FrameStats, PaneJob};
 pub use gpu_scene::{Draw, FlatMethod, SceneGpu, SceneSizes, UniformSet};
 pub use offscreen::OffscreenSink;
+pub use overlay::{Overlay, OverlayListError, OverlaySet};
+pub use overlay_gpu::OverlayGpu;
 pub use passes::{
     CPU_PASS_TRIANGLES, FramePasses, PASS_TRIANGLES_ENV, PaneDraw, PassSplit, PassTarget,
 };

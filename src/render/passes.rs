@@ -7,6 +7,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::gpu_scene::{SceneGpu, UniformSet};
+use super::overlay_gpu::OverlayGpu;
 use crate::mesh::cache_order::{CLUSTER_TRIANGLES, SEGMENT_INDICES};
 use crate::vk::{ColorUse, Framebuffer, Gpu, PassPart, Recorder, RenderPass, VkError};
 use ash::vk::Rect2D;
@@ -95,8 +96,9 @@ impl FramePasses {
     /// Records a frame of `panes` on `target`: in the target's own pass, or cut into parts,
     /// the first clearing, the last handing the colour to its use, each part's incoming
     /// dependency ordering it after the last's writes. The panes' runs are taken in order
-    /// (pane by pane, draw by draw) and cut only between clusters. Returns the triangles
-    /// drawn and the passes.
+    /// (pane by pane, draw by draw) and cut only between clusters. The panes' overlays are
+    /// drawn in the last pass, after every pane's triangles (they read the finished depth).
+    /// Returns the triangles drawn and the passes.
     pub fn record(
         &self,
         rec: &mut Recorder,
@@ -139,20 +141,39 @@ impl FramePasses {
                 }
                 triangles += pane.scene.record_runs(rec, pane.uniforms, runs);
             }
+            if i + 1 == count {
+                record_overlays(rec, framebuffer, panes);
+            }
             rec.end_render_pass();
         }
         (triangles, count)
     }
 }
 
+/// Each pane's overlays, in its viewport (the whole framebuffer where it has none).
+fn record_overlays(rec: &mut Recorder, framebuffer: &Framebuffer, panes: &[PaneDraw]) {
+    for pane in panes {
+        let Some(overlays) = pane.overlays else {
+            continue;
+        };
+        let area = pane.viewport.unwrap_or(Rect2D {
+            offset: vk::Offset2D::default(),
+            extent: framebuffer.extent(),
+        });
+        rec.set_viewport(area);
+        overlays.record(rec, pane.scene, pane.uniforms, area.extent);
+    }
+}
+
 /// One scene drawn in a frame: its runs of indices per draw (as `SceneGpu::whole_draws`
-/// gives them, or fewer after culling), the uniform copy it reads, and where in the
-/// framebuffer (None: all of it).
+/// gives them, or fewer after culling), the uniform copy it reads, where in the framebuffer
+/// (None: all of it), and its overlays (made for its scene), if any.
 pub struct PaneDraw<'a> {
     pub scene: &'a SceneGpu,
     pub uniforms: &'a UniformSet,
     pub runs: Vec<Vec<(u32, u32)>>,
     pub viewport: Option<Rect2D>,
+    pub overlays: Option<&'a OverlayGpu>,
 }
 
 /// Where a frame is drawn: the render pass of a whole frame (the parts are compatible with

@@ -7,14 +7,18 @@ use super::RgbImage;
 use super::frame_ring::{FrameJob, FrameRing, FrameSink};
 use super::gpu_scene::SceneGpu;
 use super::offscreen::{OffscreenSink, read_rgb_into, read_rgba_f32};
+use super::overlay::OverlaySet;
+use super::overlay_gpu::OverlayGpu;
 use super::passes::{FramePasses, PassSplit};
 use super::prepare::PreparedScene;
 use crate::vk::{ColorFormat, Gpu, VkError};
 
-// Field order is drop order: the ring (waiting for its frame) before the scene and passes
-// its frame used.
+// Field order is drop order: the ring (waiting for its frame) before the overlays, scene and
+// passes its frame used.
 pub struct Renderer {
     ring: FrameRing<OffscreenSink>,
+    /// Only when some overlay was asked for.
+    overlays: Option<OverlayGpu>,
     scene: SceneGpu,
     /// One render pass per frame, or parts of one on a CPU device (`PassSplit::Auto`).
     passes: FramePasses,
@@ -26,7 +30,18 @@ impl Renderer {
         prepared: &PreparedScene,
         format: ColorFormat,
     ) -> Result<Renderer, VkError> {
-        Self::make(gpu, prepared, format, false)
+        Self::make(gpu, prepared, format, false, OverlaySet::NONE)
+    }
+
+    /// As `new`, with `overlays` drawn over the scene (`render --overlay`); with none, the
+    /// same renderer as `new` (no overlay pipeline or buffer is made).
+    pub fn with_overlays(
+        gpu: &Arc<Gpu>,
+        prepared: &PreparedScene,
+        format: ColorFormat,
+        overlays: OverlaySet,
+    ) -> Result<Renderer, VkError> {
+        Self::make(gpu, prepared, format, false, overlays)
     }
 
     /// As `new`, with timestamps around each frame's render passes (`gpu_time_s`).
@@ -35,7 +50,7 @@ impl Renderer {
         prepared: &PreparedScene,
         format: ColorFormat,
     ) -> Result<Renderer, VkError> {
-        Self::make(gpu, prepared, format, true)
+        Self::make(gpu, prepared, format, true, OverlaySet::NONE)
     }
 
     fn make(
@@ -43,10 +58,22 @@ impl Renderer {
         prepared: &PreparedScene,
         format: ColorFormat,
         timestamps: bool,
+        overlays: OverlaySet,
     ) -> Result<Renderer, VkError> {
         let sink = OffscreenSink::new(gpu, prepared.width, prepared.height, format, false)?;
         let ring = FrameRing::new(gpu, sink, 1, timestamps)?;
         let scene = SceneGpu::new(gpu, prepared, ring.sink().render_pass())?;
+        let overlays = if overlays.is_empty() {
+            None
+        } else {
+            Some(OverlayGpu::new(
+                gpu,
+                prepared,
+                &scene,
+                ring.sink().render_pass(),
+                overlays,
+            )?)
+        };
         let passes = FramePasses::new(
             gpu,
             PassSplit::Auto,
@@ -56,6 +83,7 @@ impl Renderer {
         )?;
         Ok(Renderer {
             ring,
+            overlays,
             scene,
             passes,
         })
@@ -76,18 +104,26 @@ impl Renderer {
         &self.scene
     }
 
+    /// The overlays drawn over it, if any were asked for.
+    pub fn overlays(&self) -> Option<&OverlayGpu> {
+        self.overlays.as_ref()
+    }
+
     /// Renders one frame of `prepared` (the scene this renderer was made for, with its
     /// current camera) and waits for it. Synchronisation: the frame ring's steps
     /// (`render::frame_ring`); the render pass's outgoing dependency makes the colour writes
     /// visible to the readback copy, a buffer barrier makes the copy visible to the host,
     /// and the fence orders the host's read after all of it.
     pub fn render_frame(&mut self, prepared: &PreparedScene) -> Result<(), VkError> {
-        self.ring.submit(FrameJob::single(
-            &self.scene,
-            prepared,
-            &self.passes,
-            self.scene.whole_draws(),
-        ))?;
+        self.ring.submit(
+            FrameJob::single(
+                &self.scene,
+                prepared,
+                &self.passes,
+                self.scene.whole_draws(),
+            )
+            .with_overlays(self.overlays.as_ref()),
+        )?;
         self.ring.wait(0)
     }
 

@@ -323,6 +323,36 @@ impl Recorder<'_> {
         };
     }
 
+    /// `instance_count` instances of `vertex_count` vertices (non-indexed), instance numbers
+    /// from `first_instance`: per-instance attributes are read from that element on.
+    pub fn draw_instanced(&mut self, vertex_count: u32, instance_count: u32, first_instance: u32) {
+        // SAFETY: as `draw`; the instance range lies in the bound per-instance buffers (the
+        // caller built them together).
+        unsafe {
+            self.gpu
+                .device
+                .cmd_draw(self.cmd, vertex_count, instance_count, 0, first_instance)
+        };
+    }
+
+    /// Writes `bytes` into the push constants of `layout` from offset 0, for every stage of
+    /// its range. Pushed values are recorded into the command buffer: each draw sees the
+    /// last values pushed before it, and nothing outlives the recording.
+    pub fn push_constants(&mut self, layout: &PipelineLayout, bytes: &[u8]) {
+        let Some(range) = layout.push_constants() else {
+            debug_assert!(false, "push constants for a layout without a range");
+            return;
+        };
+        debug_assert!(bytes.len() as u32 <= range.size && bytes.len() % 4 == 0);
+        // SAFETY: recording; the layout is live and its range covers [0, bytes.len()) for
+        // `range.stages` (checked above in debug builds, by construction in the callers).
+        unsafe {
+            self.gpu
+                .device
+                .cmd_push_constants(self.cmd, layout.raw(), range.stages, 0, bytes)
+        };
+    }
+
     /// Copies the first `size` bytes of `src` into `dst`.
     pub fn copy_buffer(&mut self, src: &Buffer, dst: &Buffer, size: u64) {
         if size == 0 {

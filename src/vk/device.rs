@@ -23,6 +23,8 @@ pub struct DeviceInfo {
     pub driver_info: String,
     /// VK_EXT_provoking_vertex with provokingVertexLast: OpenGL's flat convention in hardware.
     pub provoking_vertex_last: bool,
+    /// The largePoints feature: points wider than one pixel (the overlays' dots and marks).
+    pub large_points: bool,
     pub limits: vk::PhysicalDeviceLimits,
     pub depth_format: vk::Format,
     pub graphics_queue_family: Option<u32>,
@@ -98,6 +100,8 @@ pub struct Gpu {
     info: DeviceInfo,
     /// The device was created with VK_EXT_provoking_vertex (LAST_VERTEX available).
     provoking_vertex_enabled: bool,
+    /// The device was created with largePoints (points of any size in `pointSizeRange`).
+    large_points_enabled: bool,
     force_staging: bool,
     /// The window surface of a viewer's Gpu (`Gpu::for_window`); dropped before the instance.
     pub(super) surface: Option<Surface>,
@@ -167,6 +171,8 @@ fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Result<DeviceI
             pv.provoking_vertex_last == vk::TRUE
         };
 
+        let large_points = raw.get_physical_device_features(physical).large_points == vk::TRUE;
+
         let graphics_queue_family = raw
             .get_physical_device_queue_family_properties(physical)
             .iter()
@@ -197,6 +203,7 @@ fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Result<DeviceI
             driver_name,
             driver_info,
             provoking_vertex_last,
+            large_points,
             limits: props.limits,
             depth_format,
             graphics_queue_family,
@@ -347,9 +354,14 @@ impl Gpu {
             .queue_priorities(&priorities)];
         let mut pv_features =
             vk::PhysicalDeviceProvokingVertexFeaturesEXT::default().provoking_vertex_last(true);
+        // largePoints where the device has it: the overlays' dots are points several pixels
+        // wide (without it they are one pixel). It changes nothing else that is drawn.
+        let large_points_enabled = info.large_points;
+        let features = vk::PhysicalDeviceFeatures::default().large_points(large_points_enabled);
         let mut create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_infos)
-            .enabled_extension_names(&device_exts);
+            .enabled_extension_names(&device_exts)
+            .enabled_features(&features);
         if use_provoking {
             create_info = create_info.push_next(&mut pv_features);
         }
@@ -387,6 +399,7 @@ impl Gpu {
             physical,
             info,
             provoking_vertex_enabled: use_provoking,
+            large_points_enabled,
             force_staging: options.force_staging,
             surface,
             instance,
@@ -401,6 +414,12 @@ impl Gpu {
     /// VK_EXT_provoking_vertex is enabled: flat shading can take the last vertex in hardware.
     pub fn provoking_vertex_enabled(&self) -> bool {
         self.provoking_vertex_enabled
+    }
+
+    /// The device was created with largePoints: a point may be wider than one pixel, up to
+    /// `limits.point_size_range[1]`.
+    pub fn large_points_enabled(&self) -> bool {
+        self.large_points_enabled
     }
 
     /// Device-local buffers are filled through staging copies even where host-visible.

@@ -20,8 +20,8 @@ pub use error::VkError;
 pub use instance::{Instance, LOADER_ENV, ValidationListener, ValidationLog};
 pub use memory::{Buffer, Image};
 pub use pipeline::{
-    DepthMode, DescriptorSet, Pipeline, PipelineDesc, PipelineLayout, UniformBinding,
-    VertexAttribute, VertexBufferLayout,
+    DepthMode, DescriptorSet, Pipeline, PipelineDesc, PipelineLayout, PushConstants,
+    UniformBinding, VertexAttribute, VertexBufferLayout, VertexRate,
 };
 pub use render_pass::{ColorUse, DEPTH_CLEAR, DEPTH_COMPARE, Framebuffer, PassPart, RenderPass};
 pub use swapchain::{Acquired, Semaphore, Surface, Swapchain};

@@ -20,11 +20,21 @@ pub struct UniformBinding {
     pub stages: vk::ShaderStageFlags,
 }
 
-/// Descriptor set 0 of uniform buffers, and the pipeline layout made of it.
+/// A push-constant range of a pipeline layout: `size` bytes from offset 0, seen by
+/// `stages` (a multiple of 4, at most the device's maxPushConstantsSize; 128 is guaranteed).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PushConstants {
+    pub size: u32,
+    pub stages: vk::ShaderStageFlags,
+}
+
+/// Descriptor set 0 of uniform buffers, and the pipeline layout made of it (with a push-
+/// constant range where asked for).
 pub struct PipelineLayout {
     raw: vk::PipelineLayout,
     set_layout: vk::DescriptorSetLayout,
     bindings: Vec<UniformBinding>,
+    push: Option<PushConstants>,
     gpu: Arc<Gpu>,
 }
 
@@ -38,6 +48,35 @@ fn descriptor_type(b: &UniformBinding) -> vk::DescriptorType {
 
 impl PipelineLayout {
     pub fn new(gpu: &Arc<Gpu>, bindings: &[UniformBinding]) -> Result<PipelineLayout, VkError> {
+        Self::make(gpu, bindings, None)
+    }
+
+    /// As `new`, with a push-constant range. Its set 0 is defined as `new`'s with the same
+    /// bindings, so a descriptor set allocated for one binds with the other (Vulkan accepts
+    /// identically defined set layouts): an overlay reads a scene's uniform blocks this way.
+    pub fn with_push_constants(
+        gpu: &Arc<Gpu>,
+        bindings: &[UniformBinding],
+        push: PushConstants,
+    ) -> Result<PipelineLayout, VkError> {
+        if push.size == 0
+            || push.size % 4 != 0
+            || push.size > gpu.info().limits.max_push_constants_size
+        {
+            return Err(VkError::Internal(format!(
+                "a push-constant range of {} bytes (a multiple of 4, at most {})",
+                push.size,
+                gpu.info().limits.max_push_constants_size
+            )));
+        }
+        Self::make(gpu, bindings, Some(push))
+    }
+
+    fn make(
+        gpu: &Arc<Gpu>,
+        bindings: &[UniformBinding],
+        push: Option<PushConstants>,
+    ) -> Result<PipelineLayout, VkError> {
         let vk_bindings: Vec<vk::DescriptorSetLayoutBinding> = bindings
             .iter()
             .map(|b| {
@@ -57,10 +96,21 @@ impl PipelineLayout {
             raw: vk::PipelineLayout::null(),
             set_layout,
             bindings: bindings.to_vec(),
+            push,
             gpu: gpu.clone(),
         };
         let set_layouts = [set_layout];
-        let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts);
+        let ranges: Vec<vk::PushConstantRange> = push
+            .iter()
+            .map(|p| vk::PushConstantRange {
+                stage_flags: p.stages,
+                offset: 0,
+                size: p.size,
+            })
+            .collect();
+        let info = vk::PipelineLayoutCreateInfo::default()
+            .set_layouts(&set_layouts)
+            .push_constant_ranges(&ranges);
         // SAFETY: as above; the set layout is live.
         layout.raw = unsafe { gpu.device.create_pipeline_layout(&info, None) }
             .map_err(|r| VkError::call("vkCreatePipelineLayout", r))?;
@@ -69,6 +119,11 @@ impl PipelineLayout {
 
     pub(super) fn raw(&self) -> vk::PipelineLayout {
         self.raw
+    }
+
+    /// The push-constant range, if the layout has one.
+    pub fn push_constants(&self) -> Option<PushConstants> {
+        self.push
     }
 }
 
@@ -187,10 +242,21 @@ pub struct VertexAttribute {
     pub offset: u32,
 }
 
+/// How a vertex buffer is stepped through.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum VertexRate {
+    /// One element per vertex (the usual).
+    Vertex,
+    /// One element per instance: every vertex of an instance reads the same one (an
+    /// overlay's segment per vertex normal reads the scene's own buffers this way).
+    Instance,
+}
+
 /// One vertex buffer binding (binding = its index in `PipelineDesc::vertex_buffers`).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct VertexBufferLayout {
     pub stride: u32,
+    pub rate: VertexRate,
     pub attributes: Vec<VertexAttribute>,
 }
 
@@ -280,7 +346,10 @@ impl Pipeline {
             .map(|(i, b)| vk::VertexInputBindingDescription {
                 binding: i as u32,
                 stride: b.stride,
-                input_rate: vk::VertexInputRate::VERTEX,
+                input_rate: match b.rate {
+                    VertexRate::Vertex => vk::VertexInputRate::VERTEX,
+                    VertexRate::Instance => vk::VertexInputRate::INSTANCE,
+                },
             })
             .collect();
         let attributes: Vec<vk::VertexInputAttributeDescription> = desc

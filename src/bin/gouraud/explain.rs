@@ -93,6 +93,19 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
         prepared.height,
         gpu.info().depth_format
     ));
+    match renderer.overlays() {
+        None => line("overlays: none (no overlay pipeline or buffer made)".to_string()),
+        Some(overlays) => {
+            line(format!(
+                "overlays: {} ({} pipelines, drawn after the scene, no depth written)",
+                overlays.requested(),
+                overlays.drawn().iter().count()
+            ));
+            for note in overlays.notes() {
+                line(format!("  - {note}"));
+            }
+        }
+    }
     if plan.left_out.is_empty() {
         line("left out: nothing".to_string());
     } else {

@@ -7,6 +7,7 @@ mod assemble;
 mod bench;
 mod explain;
 mod info;
+mod probe;
 mod report;
 mod shard;
 mod turntable;
@@ -96,9 +97,19 @@ enum Command {
         /// final image wherever nothing clamps.
         #[arg(long)]
         decompose: bool,
+        /// Draw overlays into the PNG, a comma-separated list of wireframe, normals, vertices
+        /// (each vertex a dot in its lit colour), provoking (flat mode: the vertex whose colour
+        /// a triangle takes) and lights (docs/teaching.md). Only where they draw do pixels
+        /// change.
+        #[arg(long, value_name = "LIST", conflicts_with_all = ["turntable", "decompose"])]
+        overlay: Option<String>,
         #[command(flatten)]
         device: DeviceArgs,
     },
+    /// Explain pixels: for each --pixel, the triangle hit, its three vertices with every
+    /// light's terms, the barycentric weights and the flat, smooth and per-fragment colours,
+    /// and the byte the PNG holds there (docs/teaching.md).
+    Probe(probe::ProbeArgs),
     /// Error against run time: sweep the tessellation of the scene's spheres and planes
     /// across flat, smooth and per-fragment shading, and measure each run's time and its
     /// error against the exact picture (report.md, report.json, plots, heat maps in DIR).
@@ -215,6 +226,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Info { device } => info::print(&gpu_options(&device)).map_err(Failure::from),
         Command::Report(args) => report::run(args),
         Command::Assemble(args) => assemble::run(args),
+        Command::Probe(args) => probe::run(args),
         Command::Bench {
             scene,
             frames,
@@ -246,9 +258,15 @@ fn run(cli: Cli) -> Result<(), Failure> {
             terms,
             explain,
             decompose,
+            overlay,
             device,
         } => {
             let started = Instant::now();
+            let overlays = match &overlay {
+                Some(list) => render::OverlaySet::parse(list)
+                    .map_err(|e| bad_input(format!("--overlay {list:?}: {e}")))?,
+                None => render::OverlaySet::NONE,
+            };
             // A turntable's pattern and shard are checked before anything is read or written.
             let turntable = match turntable {
                 Some(0) => return Err(bad_input("--turntable 0: needs at least 1 frame".into())),
@@ -324,7 +342,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 )
             };
             let mut renderer =
-                Renderer::new(&gpu, &prepared, ColorFormat::Unorm8).with_context(drawing)?;
+                Renderer::with_overlays(&gpu, &prepared, ColorFormat::Unorm8, overlays)
+                    .with_context(drawing)?;
             renderer.render_frame(&prepared).with_context(drawing)?;
             let image = renderer.read_rgb8()?;
             if explain {

@@ -1,0 +1,69 @@
+//! `gouraud probe SCENE --pixel X,Y [--pixel X,Y ...] [--json]`: why each pixel has its
+//! colour (`gouraud::probe`), from a render of the scene as `gouraud render` draws it. It
+//! writes no file.
+
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use gouraud::probe;
+use gouraud::render;
+use gouraud::scene::Scene;
+use gouraud::vk::Gpu;
+
+use crate::{DeviceArgs, Failure, bad_input, gpu_options};
+
+#[derive(clap::Args)]
+pub struct ProbeArgs {
+    /// The scene file (TOML); the built-in Exercise 1 scene when absent.
+    scene: Option<PathBuf>,
+    /// A pixel to explain, X,Y in PNG coordinates (row 0 at the top); give it again for more.
+    #[arg(long = "pixel", value_name = "X,Y", required = true)]
+    pixels: Vec<String>,
+    /// One JSON object per pixel, one per line, instead of text.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
+pub fn run(args: ProbeArgs) -> Result<(), Failure> {
+    // Malformed pixels are refused before anything is read or drawn.
+    let pixels: Vec<(u32, u32)> = args
+        .pixels
+        .iter()
+        .map(|p| probe::parse_pixel(p).map_err(|e| bad_input(format!("--pixel: {e}"))))
+        .collect::<Result<_, _>>()?;
+    let scene = match &args.scene {
+        Some(path) => Scene::from_file(path)?,
+        None => Scene::builtin_default(),
+    };
+    let (width, height) = (scene.output.width, scene.output.height);
+    for &p in &pixels {
+        probe::check_pixel(p, width, height).map_err(|e| {
+            bad_input(format!(
+                "--pixel: {e} of {} ([output] width and height)",
+                scene.display_name()
+            ))
+        })?;
+    }
+    let prepared = render::prepare(&scene)?;
+    let gpu = Gpu::new(&gpu_options(&args.device))?;
+    let image = render::render_prepared(&gpu, &prepared)
+        .with_context(|| format!("drawing {}", scene.display_name()))?;
+    let log = gpu.validation_log().clone();
+    drop(gpu);
+    render::check_log(&log)?;
+    let probes = probe::probe_pixels(&prepared, &image, &pixels)
+        .map_err(|e| bad_input(format!("--pixel: {e}")))?;
+    let mut out = String::new();
+    for p in &probes {
+        if args.json {
+            out.push_str(&p.to_json().to_string());
+            out.push('\n');
+        } else {
+            out.push_str(&p.to_text());
+        }
+    }
+    print!("{out}");
+    Ok(())
+}

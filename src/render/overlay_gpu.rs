@@ -1,0 +1,604 @@
+//! The overlays of one scene on the device (`OverlayGpu`): made once from the prepared scene
+//! for the scene's `SceneGpu` and render pass, recorded after the scene's draws in the
+//! frame's last render pass (`FramePasses::record`, for each pane whose `PaneJob` has them).
+//!
+//! They add no per-frame state: every overlay reads the scene's own uniform copy of the frame
+//! (its descriptor set, bound with the overlay's layout, whose set 0 is defined identically:
+//! the projection, the lights, each draw's model-view and normal matrix and material), the
+//! scene's own vertex buffers where they serve, and push constants recorded with the draws
+//! (colours, sizes in pixels and the viewport's height). What they need of their own is made
+//! only for the overlays asked for: an edge index buffer (wireframe), each material group's
+//! vertex list (vertices), the faces' centres (normals with face normals) and the marks
+//! (provoking). Nothing is written to depth, so the shaded pixels stay as they are except
+//! where an overlay draws.
+
+use std::sync::Arc;
+
+use ash::vk::{BufferUsageFlags, Extent2D};
+
+use super::gpu_scene::{SceneGpu, UniformSet};
+use super::overlay::{Overlay, OverlaySet, style};
+use super::overlay_geometry as geometry;
+use super::pipelines::{OVERLAY_PUSH, OverlayPipeline, SCENE_BINDINGS, overlay_pipeline};
+use super::prepare::PreparedScene;
+use super::upload::Uploads;
+use crate::scene::NormalSource;
+use crate::vk::{Buffer, Gpu, Pipeline, PipelineLayout, Recorder, RenderPass, VkError};
+
+/// An indexed draw of one object (or material group) reading its object block.
+#[derive(Clone, Copy, Debug)]
+struct IndexedDraw {
+    first_index: u32,
+    index_count: u32,
+    vertex_offset: i32,
+    object_offset: u32,
+}
+
+/// A non-indexed draw of one object: its range of vertices (points) or instances
+/// (segments), its object block, and (segments) its length in eye units.
+#[derive(Clone, Copy, Debug)]
+struct RangeDraw {
+    first: u32,
+    count: u32,
+    object_offset: u32,
+    length: f32,
+}
+
+/// Where an overlay's vertex data comes from.
+enum Source {
+    /// The scene's own position (and normal) buffers.
+    Scene,
+    /// Buffers of its own, bound from binding 0 on.
+    Own(Vec<Buffer>),
+}
+
+/// One overlay's pipeline and what it draws. Field order is drop order: the pipeline first.
+struct Part {
+    overlay: Overlay,
+    pipeline: Pipeline,
+    source: Source,
+    indices: Option<Buffer>,
+    indexed: Vec<IndexedDraw>,
+    ranges: Vec<RangeDraw>,
+    /// Segments (normals) draw 2 vertices per instance; points one vertex each.
+    segments: bool,
+    /// Lights: one draw of this many points, no vertex buffer and no object block.
+    lights: u32,
+    push: [f32; 12],
+}
+
+/// The overlays of one scene on the device. Made for the `SceneGpu` it is given (recording
+/// it with another is refused by the frame ring); the caller keeps it, like the scene, until
+/// the frames that use it have finished (retire it through the ring when replacing it).
+// Field order is drop order: the pipelines (in `parts`) before their layout.
+pub struct OverlayGpu {
+    parts: Vec<Part>,
+    /// Only when some overlay has something to draw.
+    layout: Option<Arc<PipelineLayout>>,
+    /// The scene's own layout: which scene these overlays belong to.
+    scene_layout: Arc<PipelineLayout>,
+    requested: OverlaySet,
+    notes: Vec<String>,
+}
+
+impl OverlayGpu {
+    /// The overlays of `requested` that `prepared` has something for (provoking marks only
+    /// in flat mode, normals only where the scene is lit, lights only where some light is in
+    /// its light loop), for frames of `render_pass` (and every pass compatible with it);
+    /// `scene` is the scene on the device made from `prepared`.
+    pub fn new(
+        gpu: &Arc<Gpu>,
+        prepared: &PreparedScene,
+        scene: &SceneGpu,
+        render_pass: &RenderPass,
+        requested: OverlaySet,
+    ) -> Result<OverlayGpu, VkError> {
+        let mut builder = Builder {
+            gpu,
+            prepared,
+            scene,
+            largest_dot: largest_dot(gpu),
+            notes: Vec::new(),
+            uploads: Uploads::default(),
+            wanted: Vec::new(),
+        };
+        for overlay in requested.iter() {
+            builder.plan(overlay)?;
+        }
+        let Builder {
+            notes,
+            uploads,
+            wanted,
+            ..
+        } = builder;
+        let mut made = uploads.finish(gpu)?.into_iter();
+        let layout = if wanted.is_empty() {
+            None
+        } else {
+            Some(Arc::new(PipelineLayout::with_push_constants(
+                gpu,
+                &SCENE_BINDINGS,
+                OVERLAY_PUSH,
+            )?))
+        };
+        let mut parts = Vec::with_capacity(wanted.len());
+        for w in wanted {
+            let layout = layout.as_ref().expect("made when something is wanted");
+            let mut take = |n: usize| (0..n).map(|_| made.next()).collect::<Option<Vec<_>>>();
+            let missing = || VkError::Internal("an overlay buffer was not made".to_string());
+            let own = take(w.own_buffers).ok_or_else(missing)?;
+            let indices = if w.index_buffer {
+                Some(take(1).ok_or_else(missing)?.remove(0))
+            } else {
+                None
+            };
+            parts.push(Part {
+                overlay: w.overlay,
+                pipeline: overlay_pipeline(gpu, layout, render_pass, w.pipeline)?,
+                source: if w.own_buffers > 0 {
+                    Source::Own(own)
+                } else {
+                    Source::Scene
+                },
+                indices,
+                indexed: w.indexed,
+                ranges: w.ranges,
+                segments: w.segments,
+                lights: w.lights,
+                push: w.push,
+            });
+        }
+        Ok(OverlayGpu {
+            parts,
+            layout,
+            scene_layout: scene.layout().clone(),
+            requested,
+            notes,
+        })
+    }
+
+    /// The overlays asked for.
+    pub fn requested(&self) -> OverlaySet {
+        self.requested
+    }
+
+    /// The overlays that draw something (a pipeline each).
+    pub fn drawn(&self) -> OverlaySet {
+        let overlays: Vec<Overlay> = self.parts.iter().map(|p| p.overlay).collect();
+        OverlaySet::of(&overlays)
+    }
+
+    /// One line per overlay asked for: what it draws and what it made, or why it draws
+    /// nothing (for `--explain` and the viewer's panel).
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
+
+    /// Whether these overlays were made for `scene` (and so read its buffers and blocks).
+    pub fn is_for(&self, scene: &SceneGpu) -> bool {
+        Arc::ptr_eq(&self.scene_layout, scene.layout())
+    }
+
+    /// Records the overlays inside a render pass, after `scene`'s draws, reading `uniforms`
+    /// (the copy the scene's draws in this frame read) and the depth the scene wrote.
+    /// `viewport` is the size of the viewport they are drawn in (a pane's), which their
+    /// sizes in pixels are measured in.
+    pub fn record(
+        &self,
+        rec: &mut Recorder,
+        scene: &SceneGpu,
+        uniforms: &UniformSet,
+        viewport: Extent2D,
+    ) {
+        let Some(layout) = &self.layout else {
+            return;
+        };
+        debug_assert!(self.is_for(scene) && scene.owns(uniforms));
+        let height = viewport.height.max(1) as f32;
+        for part in &self.parts {
+            rec.bind_pipeline(&part.pipeline);
+            let mut push = part.push;
+            push[11] = height;
+            match &part.source {
+                Source::Own(buffers) => {
+                    let buffers: Vec<&Buffer> = buffers.iter().collect();
+                    rec.bind_vertex_buffers(&buffers);
+                }
+                Source::Scene if part.lights > 0 => {}
+                Source::Scene => match scene.normals_buffer() {
+                    Some(n) => rec.bind_vertex_buffers(&[scene.positions_buffer(), n]),
+                    None => rec.bind_vertex_buffers(&[scene.positions_buffer()]),
+                },
+            }
+            if let Some(indices) = &part.indices {
+                rec.bind_index_buffer(indices);
+            }
+            if part.lights > 0 {
+                rec.push_constants(layout, bytemuck::cast_slice(&push));
+                // Any object block: the light markers read only the frame block.
+                rec.bind_descriptor_set(layout, uniforms.descriptors(), &[0]);
+                rec.draw(part.lights, 0);
+            }
+            for d in &part.indexed {
+                rec.push_constants(layout, bytemuck::cast_slice(&push));
+                rec.bind_descriptor_set(layout, uniforms.descriptors(), &[d.object_offset]);
+                rec.draw_indexed(d.index_count, d.first_index, d.vertex_offset);
+            }
+            for d in &part.ranges {
+                push[10] = d.length;
+                rec.push_constants(layout, bytemuck::cast_slice(&push));
+                rec.bind_descriptor_set(layout, uniforms.descriptors(), &[d.object_offset]);
+                if part.segments {
+                    rec.draw_instanced(2, d.count, d.first);
+                } else {
+                    rec.draw(d.count, d.first);
+                }
+            }
+        }
+    }
+}
+
+/// The largest point the device draws: 1 pixel without largePoints.
+fn largest_dot(gpu: &Gpu) -> f32 {
+    if gpu.large_points_enabled() {
+        gpu.info().limits.point_size_range[1].max(1.0)
+    } else {
+        1.0
+    }
+}
+
+/// What one overlay will be made of, before its buffers exist.
+struct Wanted {
+    overlay: Overlay,
+    pipeline: OverlayPipeline,
+    /// Buffers of its own to take from the upload, in binding order, then its index buffer.
+    own_buffers: usize,
+    index_buffer: bool,
+    indexed: Vec<IndexedDraw>,
+    ranges: Vec<RangeDraw>,
+    segments: bool,
+    lights: u32,
+    push: [f32; 12],
+}
+
+impl Wanted {
+    fn new(overlay: Overlay, pipeline: OverlayPipeline, push: [f32; 12]) -> Wanted {
+        Wanted {
+            overlay,
+            pipeline,
+            own_buffers: 0,
+            index_buffer: false,
+            indexed: Vec::new(),
+            ranges: Vec::new(),
+            segments: false,
+            lights: 0,
+            push,
+        }
+    }
+}
+
+/// The push constants of `shaders/overlay.glsl`: colour, outline + fill fraction, sizes
+/// (dot size, depth bias, segment length, viewport height: the last two set per draw).
+fn push(color: [f32; 3], outline: [f32; 3], fill: f32, dot: f32, bias: f32) -> [f32; 12] {
+    [
+        color[0], color[1], color[2], 0.0, outline[0], outline[1], outline[2], fill, dot, bias,
+        0.0, 0.0,
+    ]
+}
+
+struct Builder<'a> {
+    gpu: &'a Arc<Gpu>,
+    prepared: &'a PreparedScene,
+    scene: &'a SceneGpu,
+    largest_dot: f32,
+    notes: Vec<String>,
+    uploads: Uploads,
+    wanted: Vec<Wanted>,
+}
+
+/// An object with something to draw: its index and its first draw in the scene (whose
+/// object block and vertex offset every draw of the object shares).
+struct ObjectDraws {
+    index: usize,
+    first_draw: usize,
+}
+
+impl Builder<'_> {
+    /// A dot of `size` pixels as the device can draw it.
+    fn dot(&self, size: f32) -> f32 {
+        size.min(self.largest_dot)
+    }
+
+    /// Objects with at least one draw, and the scene draw each starts at.
+    fn objects(&self) -> Vec<ObjectDraws> {
+        let mut out = Vec::new();
+        let mut draw = 0;
+        for (index, object) in self.prepared.objects.iter().enumerate() {
+            let groups = object.mesh.groups.len();
+            if groups > 0 {
+                out.push(ObjectDraws {
+                    index,
+                    first_draw: draw,
+                });
+            }
+            draw += groups;
+        }
+        out
+    }
+
+    fn upload(&mut self, name: &str, data: &[u8], usage: BufferUsageFlags) -> Result<(), VkError> {
+        self.uploads.buffer(self.gpu, name, data, usage).map(|_| ())
+    }
+
+    fn skip(&mut self, overlay: Overlay, why: &str) {
+        self.notes.push(format!(
+            "{overlay}: not drawn: {why} (no pipeline or buffer made)"
+        ));
+    }
+
+    fn plan(&mut self, overlay: Overlay) -> Result<(), VkError> {
+        match overlay {
+            Overlay::Wireframe => self.wireframe(),
+            Overlay::Normals => self.normals(),
+            Overlay::Vertices => self.vertices(),
+            Overlay::Provoking => self.provoking(),
+            Overlay::Lights => {
+                self.lights();
+                Ok(())
+            }
+        }
+    }
+
+    fn wireframe(&mut self) -> Result<(), VkError> {
+        let mut indices: Vec<u32> = Vec::new();
+        let mut indexed = Vec::new();
+        for o in self.objects() {
+            let edges = geometry::edges(&self.prepared.objects[o.index].mesh);
+            let draw = self.scene.draws()[o.first_draw];
+            indexed.push(IndexedDraw {
+                first_index: count_u32(indices.len())?,
+                index_count: count_u32(edges.len())?,
+                vertex_offset: draw.vertex_offset,
+                object_offset: draw.object_offset,
+            });
+            indices.extend(edges);
+        }
+        indexed.retain(|d| d.index_count > 0);
+        if indexed.is_empty() {
+            self.skip(Overlay::Wireframe, "no triangle");
+            return Ok(());
+        }
+        let bytes = bytemuck::cast_slice(&indices);
+        self.upload("wireframe edges", bytes, BufferUsageFlags::INDEX_BUFFER)?;
+        self.notes.push(format!(
+            "wireframe: {} edges as lines (edge indices {} B; positions: the scene's)",
+            indices.len() / 2,
+            bytes.len()
+        ));
+        let mut w = Wanted::new(
+            Overlay::Wireframe,
+            OverlayPipeline::Wireframe,
+            push(style::WIREFRAME, [0.0; 3], 0.0, 0.0, style::LINE_BIAS),
+        );
+        w.index_buffer = true;
+        w.indexed = indexed;
+        self.wanted.push(w);
+        Ok(())
+    }
+
+    fn normals(&mut self) -> Result<(), VkError> {
+        let Some(options) = self.prepared.plan.normals else {
+            self.skip(Overlay::Normals, "no lit term, so the scene has no normals");
+            return Ok(());
+        };
+        let face = options.source == NormalSource::Face;
+        let mut ranges = Vec::new();
+        let (mut centres, mut face_normals) = (Vec::new(), Vec::new());
+        for o in self.objects() {
+            let object = &self.prepared.objects[o.index];
+            let Some(normals) = &object.mesh.normals else {
+                continue;
+            };
+            let draw = self.scene.draws()[o.first_draw];
+            let length = geometry::normal_length(object, &geometry::edges(&object.mesh)) as f32;
+            let (first, count) = if face {
+                let (c, n) = geometry::face_centres(&object.mesh, normals);
+                let first = count_u32(centres.len())?;
+                centres.extend(c);
+                face_normals.extend(n);
+                (first, count_u32(centres.len())? - first)
+            } else {
+                let first = u32::try_from(draw.vertex_offset)
+                    .map_err(|_| VkError::Internal("a negative vertex offset".to_string()))?;
+                (first, count_u32(object.mesh.positions.len())?)
+            };
+            ranges.push(RangeDraw {
+                first,
+                count,
+                object_offset: draw.object_offset,
+                length,
+            });
+        }
+        ranges.retain(|r| r.count > 0);
+        if ranges.is_empty() {
+            self.skip(Overlay::Normals, "no vertex");
+            return Ok(());
+        }
+        let count: u32 = ranges.iter().map(|r| r.count).sum();
+        let mut w = Wanted::new(
+            Overlay::Normals,
+            OverlayPipeline::Normals,
+            push(style::NORMALS, [0.0; 3], 0.0, 0.0, style::LINE_BIAS),
+        );
+        if face {
+            let vertex = BufferUsageFlags::VERTEX_BUFFER;
+            self.upload("face centres", bytemuck::cast_slice(&centres), vertex)?;
+            self.upload("face normals", bytemuck::cast_slice(&face_normals), vertex)?;
+            w.own_buffers = 2;
+            self.notes.push(format!(
+                "normals: {count} face normals from the faces' centres (centres and normals {} B)",
+                2 * 12 * centres.len()
+            ));
+        } else {
+            self.notes.push(format!(
+                "normals: {count} vertex normals as segments (the scene's vertex buffers; no \
+                 buffer made)"
+            ));
+        }
+        w.ranges = ranges;
+        w.segments = true;
+        self.wanted.push(w);
+        Ok(())
+    }
+
+    fn vertices(&mut self) -> Result<(), VkError> {
+        let variant = self.prepared.plan.variant;
+        let mut indices: Vec<u32> = Vec::new();
+        let mut indexed = Vec::new();
+        let mut draw_index = 0;
+        for object in &self.prepared.objects {
+            for group in &object.mesh.groups {
+                let draw = self.scene.draws()[draw_index];
+                draw_index += 1;
+                let vertices = geometry::group_vertices(&object.mesh, group);
+                indexed.push(IndexedDraw {
+                    first_index: count_u32(indices.len())?,
+                    index_count: count_u32(vertices.len())?,
+                    vertex_offset: draw.vertex_offset,
+                    object_offset: draw.object_offset,
+                });
+                indices.extend(vertices);
+            }
+        }
+        indexed.retain(|d| d.index_count > 0);
+        if indexed.is_empty() {
+            self.skip(Overlay::Vertices, "no vertex");
+            return Ok(());
+        }
+        let bytes = bytemuck::cast_slice(&indices);
+        self.upload("vertex dots", bytes, BufferUsageFlags::INDEX_BUFFER)?;
+        let size = self.dot(style::VERTEX_DOT);
+        self.notes.push(format!(
+            "vertices: {} vertices as {size}-pixel dots lit per vertex by the scene's model \
+             (indices per material {} B; positions and normals: the scene's)",
+            indices.len(),
+            bytes.len()
+        ));
+        let mut w = Wanted::new(
+            Overlay::Vertices,
+            OverlayPipeline::Vertices(variant),
+            push(
+                [0.0; 3],
+                style::DOT_OUTLINE,
+                style::VERTEX_FILL / style::VERTEX_DOT,
+                size,
+                size / 2.0 + style::DOT_BIAS,
+            ),
+        );
+        w.index_buffer = true;
+        w.indexed = indexed;
+        self.wanted.push(w);
+        Ok(())
+    }
+
+    fn provoking(&mut self) -> Result<(), VkError> {
+        if !self.prepared.plan.variant.flat {
+            self.skip(
+                Overlay::Provoking,
+                "the shading mode is not flat, so no vertex gives a triangle its colour",
+            );
+            return Ok(());
+        }
+        let mut marks: Vec<[f32; 3]> = Vec::new();
+        let mut ranges = Vec::new();
+        for o in self.objects() {
+            let draw = self.scene.draws()[o.first_draw];
+            let first = count_u32(marks.len())?;
+            marks.extend(geometry::provoking_marks(
+                &self.prepared.objects[o.index].mesh,
+            ));
+            ranges.push(RangeDraw {
+                first,
+                count: count_u32(marks.len())? - first,
+                object_offset: draw.object_offset,
+                length: 0.0,
+            });
+        }
+        ranges.retain(|r| r.count > 0);
+        if ranges.is_empty() {
+            self.skip(Overlay::Provoking, "no triangle");
+            return Ok(());
+        }
+        let bytes = bytemuck::cast_slice(&marks);
+        self.upload("provoking marks", bytes, BufferUsageFlags::VERTEX_BUFFER)?;
+        let size = self.dot(style::PROVOKING_DOT);
+        self.notes.push(format!(
+            "provoking: {} marks, one inside each triangle next to its last vertex (positions {} B)",
+            marks.len(),
+            bytes.len()
+        ));
+        let mut w = Wanted::new(
+            Overlay::Provoking,
+            OverlayPipeline::Provoking,
+            push(
+                style::PROVOKING,
+                style::DOT_OUTLINE,
+                style::PROVOKING_FILL / style::PROVOKING_DOT,
+                size,
+                size / 2.0 + style::DOT_BIAS,
+            ),
+        );
+        w.own_buffers = 1;
+        w.ranges = ranges;
+        self.wanted.push(w);
+        Ok(())
+    }
+
+    fn lights(&mut self) {
+        let variant = self.prepared.plan.variant;
+        let count = self.prepared.lights.len();
+        if !variant.lit() || count == 0 {
+            self.skip(
+                Overlay::Lights,
+                "no light is in the light loop (no lit term, or no light adds anything)",
+            );
+            return;
+        }
+        let directional = self
+            .prepared
+            .lights
+            .iter()
+            .filter(|l| l.kind == crate::lighting::EyeLightKind::Directional)
+            .count();
+        let size = self.dot(style::LIGHT_DOT);
+        self.notes.push(format!(
+            "lights: {} as {size}-pixel markers in their colours, read from the frame block \
+             (no buffer made){}",
+            count - directional,
+            if directional > 0 {
+                format!("; {directional} directional, which have no position, not drawn")
+            } else {
+                String::new()
+            }
+        ));
+        let mut w = Wanted::new(
+            Overlay::Lights,
+            OverlayPipeline::Lights(variant.lights, variant.extended),
+            push(
+                [0.0; 3],
+                style::LIGHT_OUTLINE,
+                style::LIGHT_FILL / style::LIGHT_DOT,
+                size,
+                0.0,
+            ),
+        );
+        w.lights = count as u32;
+        self.wanted.push(w);
+    }
+}
+
+fn count_u32(n: usize) -> Result<u32, VkError> {
+    u32::try_from(n).map_err(|_| {
+        VkError::Internal("an overlay larger than 32-bit indices can address".to_string())
+    })
+}
