@@ -343,7 +343,7 @@ impl Recorder<'_> {
             debug_assert!(false, "push constants for a layout without a range");
             return;
         };
-        debug_assert!(bytes.len() as u32 <= range.size && bytes.len() % 4 == 0);
+        debug_assert!(bytes.len() as u32 <= range.size && bytes.len().is_multiple_of(4));
         // SAFETY: recording; the layout is live and its range covers [0, bytes.len()) for
         // `range.stages` (checked above in debug builds, by construction in the callers).
         unsafe {

@@ -60,7 +60,7 @@ impl PipelineLayout {
         push: PushConstants,
     ) -> Result<PipelineLayout, VkError> {
         if push.size == 0
-            || push.size % 4 != 0
+            || !push.size.is_multiple_of(4)
             || push.size > gpu.info().limits.max_push_constants_size
         {
             return Err(VkError::Internal(format!(
