@@ -4,7 +4,9 @@
 // besides the push-constant block.
 
 layout(push_constant) uniform OverlayPush {
-    vec4 color;     // rgb: the colour of lines and of marks that have one colour
+    vec4 color;     // rgb: the colour of lines and of marks that have one colour; w: 0 draw
+                    // everything, +1 (or -1 for a mirrored object) only what belongs to
+                    // triangles facing the eye (the scene culls back faces)
     vec4 outline;   // rgb: the outline of a dot; w: the fill's radius as a fraction of the dot's
     vec4 sizes;     // x: dot size (pixels); y: depth bias (pixels); z: segment length (eye
                     // units); w: the viewport's height (pixels)
@@ -33,3 +35,22 @@ vec3 towards_eye(vec3 P, mat4 projection, float pixels) {
     vec3 towards = perspective ? overlay_unit(-P, vec3(0.0, 0.0, 1.0)) : vec3(0.0, 0.0, 1.0);
     return P + towards * (pixels * pixel);
 }
+
+// Whether the triangle (p, q, r), clip-space corners in the order it is drawn with its
+// winding `sign` (+1, or -1 for a mirrored object, whose first two corners the renderer
+// swaps), faces the eye by the rasteriser's own test: counter-clockwise in the image (y
+// down), a negative signed area. True where it cannot be told (a corner at or behind the
+// eye): the depth test decides there.
+bool faces_eye(vec4 p, vec4 q, vec4 r, float sign) {
+    if (!(p.w > 0.0 && q.w > 0.0 && r.w > 0.0)) {
+        return true;
+    }
+    vec2 a = p.xy / p.w;
+    vec2 b = q.xy / q.w;
+    vec2 c = r.xy / r.w;
+    float area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+    return sign * area < 0.0;
+}
+
+// Outside Vulkan's clip volume (z < 0): the primitive is dropped before it is rasterised.
+#define OVERLAY_DROPPED vec4(0.0, 0.0, -2.0, 1.0)

@@ -9,6 +9,9 @@
 layout(location = 0) in vec3 in_position;
 #if LIT
 layout(location = 1) in vec3 in_normal;
+// sin of the largest angle between the normal and the vertex's triangles' normals (2: any):
+// seen from beyond it, every triangle of the vertex faces away (overlay_geometry.rs).
+layout(location = 2) in float in_cone;
 #endif
 
 layout(location = 0) flat out vec3 v_fill;
@@ -21,14 +24,21 @@ void main() {
 #if TERM_AMBIENT
     color += object.ambient.rgb;
 #endif
+    bool seen = true;
 #if LIT
     vec3 P = eye_position.xyz;
     vec3 N = safe_normalize(mat3(object.normal_matrix) * in_normal, vec3(0.0, 0.0, 1.0));
     vec3 V = safe_normalize(-P, N);
     color += lit_color(P, N, V);
+    if (overlay.color.w != 0.0) {
+        // The way to the eye: along -P (perspective) or +z (orthographic).
+        vec3 d = (frame.projection[2][3] != 0.0) ? V : vec3(0.0, 0.0, 1.0);
+        seen = dot(N, d) >= -in_cone;
+    }
 #endif
     v_fill = color;   // unclamped: the UNORM target clamps, as it does the surface's colour
     gl_PointSize = overlay.sizes.x;
-    gl_Position = frame.projection
-        * vec4(towards_eye(eye_position.xyz, frame.projection, overlay.sizes.y), 1.0);
+    gl_Position = seen
+        ? frame.projection * vec4(towards_eye(eye_position.xyz, frame.projection, overlay.sizes.y), 1.0)
+        : OVERLAY_DROPPED;
 }

@@ -25,5 +25,5 @@ void main() {
     gl_PointSize = overlay.sizes.x;
     // Outside Vulkan's clip volume (z < 0): the point is dropped.
     gl_Position = present ? frame.projection * vec4(light.position.xyz, 1.0)
-                          : vec4(0.0, 0.0, -2.0, 1.0);
+                          : OVERLAY_DROPPED;
 }

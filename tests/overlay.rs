@@ -199,6 +199,61 @@ fn wireframe_lines_lie_on_the_projected_edges_and_change_nothing_else() {
 }
 
 #[test]
+fn the_wireframe_and_marks_are_those_of_the_triangles_drawn() {
+    let plane = PLANE.replace("NORMALS", "vertex");
+    let v = plane_view();
+    // A mirrored plane (scale x by -1) is the same square, still facing up: its winding is
+    // kept outside-front by the renderer, and the overlays follow it.
+    let mirrored = plane.replace(
+        "shape = \"plane\"",
+        "shape = \"plane\"\nscale = [-1.0, 1.0, 1.0]",
+    );
+    let (scene, _dir) = load(&mirrored, &[]);
+    let (base, over, _) = renders(&scene, "wireframe");
+    let m = plane_corners().map(|p| v.to_pixel(p * DVec3::new(-1.0, 1.0, 1.0)));
+    let mirrored_edges = [
+        (m[0], m[1]),
+        (m[1], m[2]),
+        (m[2], m[3]),
+        (m[3], m[0]),
+        (m[0], m[2]),
+    ];
+    assert_lines(&base, &over, &mirrored_edges, rgb(style::WIREFRAME), 1.0);
+    // From below, with back faces culled, no triangle is drawn, and neither are its edges
+    // or its marks.
+    let below = plane.replace("eye = [0.6, 2.5, 2.2]", "eye = [0.6, -2.5, 2.2]");
+    let flat_below = below.replace("mode = \"smooth\"", "mode = \"flat\"");
+    let (scene, _dir) = load(&flat_below, &[]);
+    let (base, over, notes) = renders(&scene, "wireframe,provoking,vertices");
+    assert_eq!(base, over, "{notes:?}");
+    // With both sides drawn, they are.
+    let both = flat_below.replace("[shading]", "[shading]\ncull = \"none\"");
+    let (scene, _dir) = load(&both, &[]);
+    let (base, over, _) = renders(&scene, "wireframe");
+    let v = View {
+        view: look_at(DVec3::new(0.6, -2.5, 2.2), DVec3::ZERO, DVec3::Y),
+        ..plane_view()
+    };
+    let c = plane_corners().map(|p| v.to_pixel(p));
+    let edges = [
+        (c[0], c[1]),
+        (c[1], c[2]),
+        (c[2], c[3]),
+        (c[3], c[0]),
+        (c[0], c[2]),
+    ];
+    assert_lines(&base, &over, &edges, rgb(style::WIREFRAME), 1.0);
+    for overlay in ["provoking", "vertices"] {
+        let (base, over, _) = renders(&scene, overlay);
+        assert!(changed(&base, &over).len() > 10, "{overlay}");
+    }
+    // The mirrored plane from above keeps its dots (its normals turn with it).
+    let (scene, _dir) = load(&mirrored, &[]);
+    let (base, over, _) = renders(&scene, "vertices");
+    assert!(changed(&base, &over).len() > 10);
+}
+
+#[test]
 fn vertex_normals_start_at_the_vertices_and_face_normals_at_the_faces_centres() {
     // The plane: size |(1, 0, 1)| = 1.414, edges 2 (four) and 2.83: the segment is the
     // smaller of 0.15 * 1.414 and the median edge, 2: 0.212 long, straight up.
@@ -669,4 +724,88 @@ material = { kd = [0.6, 0.5, 0.4], ks = [0.3, 0.3, 0.3], shininess = 10.0 }
         pictures.push(image::open(root.join("out.png")).unwrap().to_rgb8());
     }
     assert_eq!(pictures[0], pictures[1]);
+}
+
+/// The overlays' cost (a benchmark, not a timed test): a 69,732-triangle sphere at 1280x720,
+/// frames of the plain renderer and of one with overlays interleaved on one device, medians
+/// of the wall time of a frame (record, draw, read back). Run with
+/// `cargo test --release --test overlay -- --ignored --nocapture overlay_frame_times`.
+#[test]
+#[ignore]
+fn overlay_frame_times() {
+    let frames: usize = std::env::var("OVERLAY_FRAMES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(30);
+    let options = gouraud::vk::GpuOptions::default();
+    let gpu = Gpu::new(&options).unwrap();
+    for mode in ["smooth", "flat"] {
+        let (scene, _dir) = load(
+            &format!(
+                r#"
+[output]
+width = 1280
+height = 720
+[camera]
+eye = [0.0, 0.3, 2.6]
+target = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]
+[shading]
+mode = "{mode}"
+[[light]]
+position = [1.0, 2.0, 3.0]
+[[object]]
+shape = "sphere"
+stacks = 150
+slices = 234
+material = {{ kd = [0.6, 0.5, 0.4], ks = [0.3, 0.3, 0.3], shininess = 10.0 }}
+"#
+            ),
+            &[],
+        );
+        let prepared = render::prepare(&scene).unwrap();
+        let lists: &[&str] = if mode == "flat" {
+            &["provoking", "wireframe,normals,vertices,provoking,lights"]
+        } else {
+            &[
+                "wireframe",
+                "normals",
+                "vertices",
+                "lights",
+                "wireframe,normals,vertices,lights",
+            ]
+        };
+        for list in lists {
+            let set = OverlaySet::parse(list).unwrap();
+            let mut plain = Renderer::new(&gpu, &prepared, ColorFormat::Unorm8).unwrap();
+            let mut with =
+                Renderer::with_overlays(&gpu, &prepared, ColorFormat::Unorm8, set).unwrap();
+            // The first frames compile the shaders (lavapipe JIT at the first draw).
+            for _ in 0..2 {
+                plain.render_frame(&prepared).unwrap();
+                with.render_frame(&prepared).unwrap();
+            }
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            for _ in 0..frames {
+                let t = std::time::Instant::now();
+                plain.render_frame(&prepared).unwrap();
+                a.push(t.elapsed().as_secs_f64());
+                let t = std::time::Instant::now();
+                with.render_frame(&prepared).unwrap();
+                b.push(t.elapsed().as_secs_f64());
+            }
+            let median = |v: &mut Vec<f64>| {
+                v.sort_by(f64::total_cmp);
+                v[v.len() / 2]
+            };
+            let (a, b) = (median(&mut a), median(&mut b));
+            println!(
+                "{} triangles, {mode}, --overlay {list}: without {:.1} ms, with {:.1} ms, ratio {:.2}",
+                prepared.triangle_count(),
+                a * 1e3,
+                b * 1e3,
+                b / a
+            );
+        }
+    }
 }

@@ -25,31 +25,46 @@ use super::upload::Uploads;
 use crate::scene::NormalSource;
 use crate::vk::{Buffer, Gpu, Pipeline, PipelineLayout, Recorder, RenderPass, VkError};
 
-/// An indexed draw of one object (or material group) reading its object block.
+/// An indexed draw of one object (or material group) reading its object block, and whether
+/// to drop what belongs to no triangle facing the eye (as `RangeDraw::cull`).
 #[derive(Clone, Copy, Debug)]
 struct IndexedDraw {
     first_index: u32,
     index_count: u32,
     vertex_offset: i32,
     object_offset: u32,
+    cull: f32,
 }
 
 /// A non-indexed draw of one object: its range of vertices (points) or instances
-/// (segments), its object block, and (segments) its length in eye units.
+/// (segments), its object block, (normals) its segments' length in eye units, and whether
+/// to draw only what belongs to triangles facing the eye (+1, -1 for a mirrored object; 0:
+/// everything).
 #[derive(Clone, Copy, Debug)]
 struct RangeDraw {
     first: u32,
     count: u32,
     object_offset: u32,
     length: f32,
+    cull: f32,
 }
 
 /// Where an overlay's vertex data comes from.
 enum Source {
-    /// The scene's own position (and normal) buffers.
-    Scene,
+    /// The scene's own position (and normal) buffers, then these of its own.
+    Scene(Vec<Buffer>),
     /// Buffers of its own, bound from binding 0 on.
     Own(Vec<Buffer>),
+    /// No vertex buffer (the lights, read from the frame block).
+    Nothing,
+}
+
+/// Which of `Source` an overlay will have.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum SourceKind {
+    Scene,
+    Own,
+    Nothing,
 }
 
 /// One overlay's pipeline and what it draws. Field order is drop order: the pipeline first.
@@ -60,8 +75,6 @@ struct Part {
     indices: Option<Buffer>,
     indexed: Vec<IndexedDraw>,
     ranges: Vec<RangeDraw>,
-    /// Segments (normals) draw 2 vertices per instance; points one vertex each.
-    segments: bool,
     /// Lights: one draw of this many points, no vertex buffer and no object block.
     lights: u32,
     push: [f32; 12],
@@ -135,15 +148,14 @@ impl OverlayGpu {
             parts.push(Part {
                 overlay: w.overlay,
                 pipeline: overlay_pipeline(gpu, layout, render_pass, w.pipeline)?,
-                source: if w.own_buffers > 0 {
-                    Source::Own(own)
-                } else {
-                    Source::Scene
+                source: match w.source {
+                    SourceKind::Scene => Source::Scene(own),
+                    SourceKind::Own => Source::Own(own),
+                    SourceKind::Nothing => Source::Nothing,
                 },
                 indices,
                 indexed: w.indexed,
                 ranges: w.ranges,
-                segments: w.segments,
                 lights: w.lights,
                 push: w.push,
             });
@@ -204,11 +216,13 @@ impl OverlayGpu {
                     let buffers: Vec<&Buffer> = buffers.iter().collect();
                     rec.bind_vertex_buffers(&buffers);
                 }
-                Source::Scene if part.lights > 0 => {}
-                Source::Scene => match scene.normals_buffer() {
-                    Some(n) => rec.bind_vertex_buffers(&[scene.positions_buffer(), n]),
-                    None => rec.bind_vertex_buffers(&[scene.positions_buffer()]),
-                },
+                Source::Scene(own) => {
+                    let mut buffers = vec![scene.positions_buffer()];
+                    buffers.extend(scene.normals_buffer());
+                    buffers.extend(own);
+                    rec.bind_vertex_buffers(&buffers);
+                }
+                Source::Nothing => {}
             }
             if let Some(indices) = &part.indices {
                 rec.bind_index_buffer(indices);
@@ -220,19 +234,19 @@ impl OverlayGpu {
                 rec.draw(part.lights, 0);
             }
             for d in &part.indexed {
+                push[3] = d.cull;
                 rec.push_constants(layout, bytemuck::cast_slice(&push));
                 rec.bind_descriptor_set(layout, uniforms.descriptors(), &[d.object_offset]);
                 rec.draw_indexed(d.index_count, d.first_index, d.vertex_offset);
             }
             for d in &part.ranges {
-                push[10] = d.length;
+                push[3] = d.cull;
+                if part.overlay == Overlay::Normals {
+                    push[10] = d.length;
+                }
                 rec.push_constants(layout, bytemuck::cast_slice(&push));
                 rec.bind_descriptor_set(layout, uniforms.descriptors(), &[d.object_offset]);
-                if part.segments {
-                    rec.draw_instanced(2, d.count, d.first);
-                } else {
-                    rec.draw(d.count, d.first);
-                }
+                rec.draw(d.count, d.first);
             }
         }
     }
@@ -251,12 +265,12 @@ fn largest_dot(gpu: &Gpu) -> f32 {
 struct Wanted {
     overlay: Overlay,
     pipeline: OverlayPipeline,
+    source: SourceKind,
     /// Buffers of its own to take from the upload, in binding order, then its index buffer.
     own_buffers: usize,
     index_buffer: bool,
     indexed: Vec<IndexedDraw>,
     ranges: Vec<RangeDraw>,
-    segments: bool,
     lights: u32,
     push: [f32; 12],
 }
@@ -266,11 +280,11 @@ impl Wanted {
         Wanted {
             overlay,
             pipeline,
+            source: SourceKind::Own,
             own_buffers: 0,
             index_buffer: false,
             indexed: Vec::new(),
             ranges: Vec::new(),
-            segments: false,
             lights: 0,
             push,
         }
@@ -349,30 +363,54 @@ impl Builder<'_> {
         }
     }
 
+    /// +1 or -1 (mirrored) where the scene culls back faces: draw only what belongs to
+    /// triangles facing the eye; 0 where it draws both sides.
+    fn cull(&self, object: usize) -> f32 {
+        match (
+            self.prepared.cull_back,
+            self.prepared.objects[object].mirrored,
+        ) {
+            (false, _) => 0.0,
+            (true, false) => 1.0,
+            (true, true) => -1.0,
+        }
+    }
+
     fn wireframe(&mut self) -> Result<(), VkError> {
-        let mut indices: Vec<u32> = Vec::new();
-        let mut indexed = Vec::new();
+        let mut instances: Vec<f32> = Vec::new();
+        let mut ranges = Vec::new();
         for o in self.objects() {
             let edges = geometry::edges(&self.prepared.objects[o.index].mesh);
             let draw = self.scene.draws()[o.first_draw];
-            indexed.push(IndexedDraw {
-                first_index: count_u32(indices.len())?,
-                index_count: count_u32(edges.len())?,
-                vertex_offset: draw.vertex_offset,
+            // Two vertices per edge, each with the whole edge (the shader takes its end by
+            // the vertex's parity): lavapipe draws a line list far faster than instances.
+            ranges.push(RangeDraw {
+                first: count_u32(instances.len() / geometry::EDGE_FLOATS)?,
+                count: count_u32(2 * edges.len())?,
                 object_offset: draw.object_offset,
+                length: 0.0,
+                cull: self.cull(o.index),
             });
-            indices.extend(edges);
+            instances.extend(edges.iter().flat_map(|e| {
+                let f = e.floats();
+                f.into_iter().chain(f)
+            }));
         }
-        indexed.retain(|d| d.index_count > 0);
-        if indexed.is_empty() {
+        ranges.retain(|r| r.count > 0);
+        if ranges.is_empty() {
             self.skip(Overlay::Wireframe, "no triangle");
             return Ok(());
         }
-        let bytes = bytemuck::cast_slice(&indices);
-        self.upload("wireframe edges", bytes, BufferUsageFlags::INDEX_BUFFER)?;
+        let bytes = bytemuck::cast_slice(&instances);
+        self.upload("wireframe edges", bytes, BufferUsageFlags::VERTEX_BUFFER)?;
         self.notes.push(format!(
-            "wireframe: {} edges as lines (edge indices {} B; positions: the scene's)",
-            indices.len() / 2,
+            "wireframe: {} edges as lines{} (edges and the corners beside them {} B)",
+            instances.len() / geometry::EDGE_FLOATS / 2,
+            if self.prepared.cull_back {
+                ", those of triangles facing the eye"
+            } else {
+                ""
+            },
             bytes.len()
         ));
         let mut w = Wanted::new(
@@ -380,8 +418,8 @@ impl Builder<'_> {
             OverlayPipeline::Wireframe,
             push(style::WIREFRAME, [0.0; 3], 0.0, 0.0, style::LINE_BIAS),
         );
-        w.index_buffer = true;
-        w.indexed = indexed;
+        w.own_buffers = 1;
+        w.ranges = ranges;
         self.wanted.push(w);
         Ok(())
     }
@@ -393,7 +431,10 @@ impl Builder<'_> {
         };
         let face = options.source == NormalSource::Face;
         let mut ranges = Vec::new();
-        let (mut centres, mut face_normals) = (Vec::new(), Vec::new());
+        // Two vertices per segment, each with its base and normal (the shader takes the
+        // base or the tip by the vertex's parity): a line list, which lavapipe draws far
+        // faster than instances.
+        let mut segments: Vec<[f32; 6]> = Vec::new();
         for o in self.objects() {
             let object = &self.prepared.objects[o.index];
             let Some(normals) = &object.mesh.normals else {
@@ -401,22 +442,22 @@ impl Builder<'_> {
             };
             let draw = self.scene.draws()[o.first_draw];
             let length = geometry::normal_length(object, &geometry::edges(&object.mesh)) as f32;
-            let (first, count) = if face {
-                let (c, n) = geometry::face_centres(&object.mesh, normals);
-                let first = count_u32(centres.len())?;
-                centres.extend(c);
-                face_normals.extend(n);
-                (first, count_u32(centres.len())? - first)
+            let (bases, directions) = if face {
+                geometry::face_centres(&object.mesh, normals)
             } else {
-                let first = u32::try_from(draw.vertex_offset)
-                    .map_err(|_| VkError::Internal("a negative vertex offset".to_string()))?;
-                (first, count_u32(object.mesh.positions.len())?)
+                (object.mesh.positions.clone(), normals.clone())
             };
+            let first = count_u32(segments.len())?;
+            for (p, n) in bases.iter().zip(&directions) {
+                let vertex = [p[0], p[1], p[2], n[0], n[1], n[2]];
+                segments.extend([vertex, vertex]);
+            }
             ranges.push(RangeDraw {
                 first,
-                count,
+                count: count_u32(segments.len())? - first,
                 object_offset: draw.object_offset,
                 length,
+                cull: 0.0,
             });
         }
         ranges.retain(|r| r.count > 0);
@@ -424,29 +465,25 @@ impl Builder<'_> {
             self.skip(Overlay::Normals, "no vertex");
             return Ok(());
         }
-        let count: u32 = ranges.iter().map(|r| r.count).sum();
+        let bytes = bytemuck::cast_slice(&segments);
+        self.upload("normal segments", bytes, BufferUsageFlags::VERTEX_BUFFER)?;
+        self.notes.push(format!(
+            "normals: {} {} as segments (bases and normals {} B)",
+            segments.len() / 2,
+            if face {
+                "face normals from the faces' centres"
+            } else {
+                "vertex normals"
+            },
+            bytes.len()
+        ));
         let mut w = Wanted::new(
             Overlay::Normals,
             OverlayPipeline::Normals,
             push(style::NORMALS, [0.0; 3], 0.0, 0.0, style::LINE_BIAS),
         );
-        if face {
-            let vertex = BufferUsageFlags::VERTEX_BUFFER;
-            self.upload("face centres", bytemuck::cast_slice(&centres), vertex)?;
-            self.upload("face normals", bytemuck::cast_slice(&face_normals), vertex)?;
-            w.own_buffers = 2;
-            self.notes.push(format!(
-                "normals: {count} face normals from the faces' centres (centres and normals {} B)",
-                2 * 12 * centres.len()
-            ));
-        } else {
-            self.notes.push(format!(
-                "normals: {count} vertex normals as segments (the scene's vertex buffers; no \
-                 buffer made)"
-            ));
-        }
+        w.own_buffers = 1;
         w.ranges = ranges;
-        w.segments = true;
         self.wanted.push(w);
         Ok(())
     }
@@ -455,8 +492,27 @@ impl Builder<'_> {
         let variant = self.prepared.plan.variant;
         let mut indices: Vec<u32> = Vec::new();
         let mut indexed = Vec::new();
+        // Where back faces are culled and the scene is lit, each vertex's cone
+        // (`vertex_cones`) lets the shader drop the dots of vertices no drawn triangle uses.
+        // A lit scene's dots always read a cone (the shader's input); it never culls where
+        // the scene draws both sides or an object changes angles.
+        let lit = variant.lit();
+        let culling = lit && self.prepared.cull_back;
+        let mut cones: Vec<f32> = Vec::new();
+        let mut culled_objects = 0;
         let mut draw_index = 0;
         for object in &self.prepared.objects {
+            let cull = culling && geometry::keeps_angles(&object.model);
+            if lit {
+                let never = vec![geometry::NEVER_CULLED; object.mesh.positions.len()];
+                match (&object.mesh.normals, cull) {
+                    (Some(normals), true) => {
+                        cones.extend(geometry::vertex_cones(&object.mesh, normals));
+                        culled_objects += 1;
+                    }
+                    _ => cones.extend(never),
+                }
+            }
             for group in &object.mesh.groups {
                 let draw = self.scene.draws()[draw_index];
                 draw_index += 1;
@@ -466,6 +522,7 @@ impl Builder<'_> {
                     index_count: count_u32(vertices.len())?,
                     vertex_offset: draw.vertex_offset,
                     object_offset: draw.object_offset,
+                    cull: if cull { 1.0 } else { 0.0 },
                 });
                 indices.extend(vertices);
             }
@@ -475,25 +532,43 @@ impl Builder<'_> {
             self.skip(Overlay::Vertices, "no vertex");
             return Ok(());
         }
+        let mut w = Wanted::new(
+            Overlay::Vertices,
+            OverlayPipeline::Vertices(variant),
+            [0.0; 12],
+        );
+        w.source = SourceKind::Scene;
+        if lit {
+            // Read at binding 2, after the scene's positions and normals.
+            let vertex = BufferUsageFlags::VERTEX_BUFFER;
+            self.upload("vertex cones", bytemuck::cast_slice(&cones), vertex)?;
+            w.own_buffers = 1;
+        }
         let bytes = bytemuck::cast_slice(&indices);
         self.upload("vertex dots", bytes, BufferUsageFlags::INDEX_BUFFER)?;
         let size = self.dot(style::VERTEX_DOT);
         self.notes.push(format!(
-            "vertices: {} vertices as {size}-pixel dots lit per vertex by the scene's model \
-             (indices per material {} B; positions and normals: the scene's)",
+            "vertices: {} vertices as {size}-pixel dots lit per vertex by the scene's model{} \
+             (indices per material {} B{}; positions and normals: the scene's)",
             indices.len(),
-            bytes.len()
+            if culled_objects > 0 {
+                ", those of triangles facing the eye"
+            } else {
+                ""
+            },
+            bytes.len(),
+            if lit {
+                format!(", cones {} B", 4 * cones.len())
+            } else {
+                String::new()
+            }
         ));
-        let mut w = Wanted::new(
-            Overlay::Vertices,
-            OverlayPipeline::Vertices(variant),
-            push(
-                [0.0; 3],
-                style::DOT_OUTLINE,
-                style::VERTEX_FILL / style::VERTEX_DOT,
-                size,
-                size / 2.0 + style::DOT_BIAS,
-            ),
+        w.push = push(
+            [0.0; 3],
+            style::DOT_OUTLINE,
+            style::VERTEX_FILL / style::VERTEX_DOT,
+            size,
+            size / 2.0 + style::DOT_BIAS,
         );
         w.index_buffer = true;
         w.indexed = indexed;
@@ -509,19 +584,20 @@ impl Builder<'_> {
             );
             return Ok(());
         }
-        let mut marks: Vec<[f32; 3]> = Vec::new();
+        let mut corners: Vec<[[f32; 3]; 3]> = Vec::new();
         let mut ranges = Vec::new();
         for o in self.objects() {
             let draw = self.scene.draws()[o.first_draw];
-            let first = count_u32(marks.len())?;
-            marks.extend(geometry::provoking_marks(
+            let first = count_u32(corners.len())?;
+            corners.extend(geometry::triangle_corners(
                 &self.prepared.objects[o.index].mesh,
             ));
             ranges.push(RangeDraw {
                 first,
-                count: count_u32(marks.len())? - first,
+                count: count_u32(corners.len())? - first,
                 object_offset: draw.object_offset,
                 length: 0.0,
+                cull: self.cull(o.index),
             });
         }
         ranges.retain(|r| r.count > 0);
@@ -529,25 +605,29 @@ impl Builder<'_> {
             self.skip(Overlay::Provoking, "no triangle");
             return Ok(());
         }
-        let bytes = bytemuck::cast_slice(&marks);
+        let bytes = bytemuck::cast_slice(&corners);
         self.upload("provoking marks", bytes, BufferUsageFlags::VERTEX_BUFFER)?;
         let size = self.dot(style::PROVOKING_DOT);
         self.notes.push(format!(
-            "provoking: {} marks, one inside each triangle next to its last vertex (positions {} B)",
-            marks.len(),
+            "provoking: {} marks, one inside each triangle next to its last vertex{} (the \
+             triangles' corners {} B)",
+            corners.len(),
+            if self.prepared.cull_back {
+                ", those facing the eye"
+            } else {
+                ""
+            },
             bytes.len()
         ));
-        let mut w = Wanted::new(
-            Overlay::Provoking,
-            OverlayPipeline::Provoking,
-            push(
-                style::PROVOKING,
-                style::DOT_OUTLINE,
-                style::PROVOKING_FILL / style::PROVOKING_DOT,
-                size,
-                size / 2.0 + style::DOT_BIAS,
-            ),
+        let mut marks = push(
+            style::PROVOKING,
+            style::DOT_OUTLINE,
+            style::PROVOKING_FILL / style::PROVOKING_DOT,
+            size,
+            size / 2.0 + style::DOT_BIAS,
         );
+        marks[10] = style::PROVOKING_TOWARDS_CENTRE;
+        let mut w = Wanted::new(Overlay::Provoking, OverlayPipeline::Provoking, marks);
         w.own_buffers = 1;
         w.ranges = ranges;
         self.wanted.push(w);
@@ -593,6 +673,7 @@ impl Builder<'_> {
             ),
         );
         w.lights = count as u32;
+        w.source = SourceKind::Nothing;
         self.wanted.push(w);
     }
 }

@@ -86,6 +86,32 @@ pub(super) fn scene_pipeline(
     )
 }
 
+/// One buffer of tightly packed float attributes at locations 0, 1, ... in this order.
+fn packed(rate: VertexRate, formats: &[Format]) -> VertexBufferLayout {
+    let floats = |f: &Format| {
+        if *f == Format::R32G32B32A32_SFLOAT {
+            4
+        } else {
+            3
+        }
+    };
+    let mut offset = 0;
+    let mut attributes = Vec::new();
+    for (location, format) in formats.iter().enumerate() {
+        attributes.push(VertexAttribute {
+            location: location as u32,
+            format: *format,
+            offset,
+        });
+        offset += 4 * floats(format);
+    }
+    VertexBufferLayout {
+        stride: offset,
+        rate,
+        attributes,
+    }
+}
+
 /// The push constants of every overlay stage (`shaders/overlay.glsl`): three vec4.
 pub(super) const OVERLAY_PUSH: PushConstants = PushConstants {
     size: 48,
@@ -97,14 +123,15 @@ pub(super) const OVERLAY_PUSH: PushConstants = PushConstants {
 /// The pipeline of one overlay.
 #[derive(Clone, Copy, Debug)]
 pub(super) enum OverlayPipeline {
-    /// Lines between the scene's positions (binding 0), by an edge index buffer.
+    /// Lines, two vertices per edge, each with the edge and the third corners of the faces
+    /// beside it (binding 0, `overlay_geometry::EdgeInstance`).
     Wireframe,
-    /// Per instance a segment of two vertices: base (binding 0) and normal (binding 1).
+    /// Lines, two vertices per segment, each with its base and normal (binding 0).
     Normals,
     /// Points at the scene's vertices (positions, and normals when lit), lit by the
     /// scene's own per-vertex model (`variant`).
     Vertices(VertexVariant),
-    /// Points at positions of their own (binding 0).
+    /// Per triangle a point, from its three corners (binding 0).
     Provoking,
     /// Points at the lights of a frame block of this loop and layout; no vertex buffer.
     Lights(LightLoop, bool),
@@ -126,28 +153,44 @@ pub(super) fn overlay_pipeline(
         OverlayPipeline::Wireframe => (
             shaders::overlay_module(LinesVertex),
             LineFragment,
-            vec![vec3(0, per_vertex)],
+            vec![packed(
+                per_vertex,
+                &[
+                    Format::R32G32B32_SFLOAT,
+                    Format::R32G32B32_SFLOAT,
+                    Format::R32G32B32A32_SFLOAT,
+                    Format::R32G32B32A32_SFLOAT,
+                ],
+            )],
             PrimitiveTopology::LINE_LIST,
             DepthMode::TestOnly,
         ),
         OverlayPipeline::Normals => (
             shaders::overlay_module(NormalsVertex),
             LineFragment,
-            vec![vec3(0, VertexRate::Instance), vec3(1, VertexRate::Instance)],
+            vec![packed(per_vertex, &[Format::R32G32B32_SFLOAT; 2])],
             PrimitiveTopology::LINE_LIST,
             DepthMode::TestOnly,
         ),
         OverlayPipeline::Vertices(variant) => (
             shaders::overlay_dot_module(&variant).ok_or_else(missing)?,
             DiscFragment,
-            vertex_layout(variant.lit()),
+            // Lit: the scene's positions and normals, then each vertex's cone (binding 2).
+            {
+                let mut buffers = vertex_layout(variant.lit());
+                if variant.lit() {
+                    buffers.push(packed(per_vertex, &[Format::R32_SFLOAT]));
+                    buffers[2].attributes[0].location = 2;
+                }
+                buffers
+            },
             PrimitiveTopology::POINT_LIST,
             DepthMode::TestOnly,
         ),
         OverlayPipeline::Provoking => (
             shaders::overlay_module(MarksVertex),
             DiscFragment,
-            vec![vec3(0, per_vertex)],
+            vec![packed(per_vertex, &[Format::R32G32B32_SFLOAT; 3])],
             PrimitiveTopology::POINT_LIST,
             DepthMode::TestOnly,
         ),
