@@ -524,29 +524,68 @@ fn overlay_modules(
     )
     .unwrap();
     let fragment = naga::ShaderStage::Fragment;
-    for (name, source, stage, constant) in [
-        ("overlay_lines.vert", &lines, vertex, "OVERLAY_LINES_VERTEX"),
+    // LIT: the scene's object blocks hold the normal matrix (lines and marks then cull).
+    let (unlit, lit) = (Some("0"), Some("1"));
+    for (name, source, stage, lit_define, constant) in [
+        (
+            "overlay_lines.vert",
+            &lines,
+            vertex,
+            unlit,
+            "OVERLAY_LINES_VERTEX",
+        ),
+        (
+            "overlay_lines.vert",
+            &lines,
+            vertex,
+            lit,
+            "OVERLAY_LINES_LIT_VERTEX",
+        ),
         (
             "overlay_normals.vert",
             &normals,
             vertex,
+            None,
             "OVERLAY_NORMALS_VERTEX",
         ),
-        ("overlay_marks.vert", &marks, vertex, "OVERLAY_MARKS_VERTEX"),
+        (
+            "overlay_marks.vert",
+            &marks,
+            vertex,
+            unlit,
+            "OVERLAY_MARKS_VERTEX",
+        ),
+        (
+            "overlay_marks.vert",
+            &marks,
+            vertex,
+            lit,
+            "OVERLAY_MARKS_LIT_VERTEX",
+        ),
         (
             "overlay_line.frag",
             &line,
             fragment,
+            None,
             "OVERLAY_LINE_FRAGMENT",
         ),
         (
             "overlay_disc.frag",
             &disc,
             fragment,
+            None,
             "OVERLAY_DISC_FRAGMENT",
         ),
     ] {
-        if let Some(bytes) = emit(name, source, stage, &[], &format!("{name}.spv")) {
+        let defines: Vec<(&str, String)> = lit_define
+            .map(|v| ("LIT", v.to_string()))
+            .into_iter()
+            .collect();
+        let file = match lit_define {
+            Some("1") => format!("lit_{name}.spv"),
+            _ => format!("{name}.spv"),
+        };
+        if let Some(bytes) = emit(name, source, stage, &defines, &file) {
             writeln!(
                 table,
                 "/// shaders/{name}.\npub static {constant}: &[u8] = {bytes};"

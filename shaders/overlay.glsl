@@ -5,8 +5,8 @@
 
 layout(push_constant) uniform OverlayPush {
     vec4 color;     // rgb: the colour of lines and of marks that have one colour; w: 0 draw
-                    // everything, +1 (or -1 for a mirrored object) only what belongs to
-                    // triangles facing the eye (the scene culls back faces)
+                    // everything, 1 only what belongs to triangles facing the eye (the
+                    // scene culls back faces)
     vec4 outline;   // rgb: the outline of a dot; w: the fill's radius as a fraction of the dot's
     vec4 sizes;     // x: dot size (pixels); y: depth bias (pixels); z: segment length (eye
                     // units); w: the viewport's height (pixels)
@@ -26,30 +26,18 @@ vec3 overlay_unit(vec3 v, vec3 fallback) {
 // towards the eye, which projects it to the same place: a mark lying on a surface then
 // passes the depth test against it (GREATER, reverse-Z) however the surface is tilted, up
 // to a slope of `pixels` over the mark's half-size.
-vec3 towards_eye(vec3 P, mat4 projection, float pixels) {
-    // A perspective projection has w = -z (its third column's w is -1); an orthographic one
-    // has w = 1. One pixel at P spans 2 w / (|P[1][1]| H) eye units.
-    bool perspective = projection[2][3] != 0.0;
-    float w = perspective ? abs(P.z) : 1.0;
-    float pixel = 2.0 * w / (abs(projection[1][1]) * overlay.sizes.w);
-    vec3 towards = perspective ? overlay_unit(-P, vec3(0.0, 0.0, 1.0)) : vec3(0.0, 0.0, 1.0);
-    return P + towards * (pixels * pixel);
+// The unit direction from the eye-space point P towards the eye along its ray: -P / |P|
+// for a perspective projection (w = -z: its third column's w is -1), +z for an orthographic
+// one (w = 1).
+vec3 towards_eye_direction(vec3 P, mat4 projection) {
+    return (projection[2][3] != 0.0) ? overlay_unit(-P, vec3(0.0, 0.0, 1.0)) : vec3(0.0, 0.0, 1.0);
 }
 
-// Whether the triangle (p, q, r), clip-space corners in the order it is drawn with its
-// winding `sign` (+1, or -1 for a mirrored object, whose first two corners the renderer
-// swaps), faces the eye by the rasteriser's own test: counter-clockwise in the image (y
-// down), a negative signed area. True where it cannot be told (a corner at or behind the
-// eye): the depth test decides there.
-bool faces_eye(vec4 p, vec4 q, vec4 r, float sign) {
-    if (!(p.w > 0.0 && q.w > 0.0 && r.w > 0.0)) {
-        return true;
-    }
-    vec2 a = p.xy / p.w;
-    vec2 b = q.xy / q.w;
-    vec2 c = r.xy / r.w;
-    float area = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
-    return sign * area < 0.0;
+vec3 towards_eye(vec3 P, mat4 projection, float pixels) {
+    // One pixel at P spans 2 w / (|P[1][1]| H) eye units.
+    float w = (projection[2][3] != 0.0) ? abs(P.z) : 1.0;
+    float pixel = 2.0 * w / (abs(projection[1][1]) * overlay.sizes.w);
+    return P + towards_eye_direction(P, projection) * (pixels * pixel);
 }
 
 // Outside Vulkan's clip volume (z < 0): the primitive is dropped before it is rasterised.

@@ -31,9 +31,7 @@ void main() {
     vec3 V = safe_normalize(-P, N);
     color += lit_color(P, N, V);
     if (overlay.color.w != 0.0) {
-        // The way to the eye: along -P (perspective) or +z (orthographic).
-        vec3 d = (frame.projection[2][3] != 0.0) ? V : vec3(0.0, 0.0, 1.0);
-        seen = dot(N, d) >= -in_cone;
+        seen = dot(N, towards_eye_direction(P, frame.projection)) >= -in_cone;
     }
 #endif
     v_fill = color;   // unclamped: the UNORM target clamps, as it does the surface's colour

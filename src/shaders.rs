@@ -95,9 +95,13 @@ pub fn overlay_light_module(lights: LightLoop, extended: bool) -> Option<Vec<u32
 /// The overlay modules with one variant each.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OverlayModule {
+    /// The wireframe and the provoking marks, for unlit scenes (no normal matrix: no culling)
+    /// and for lit ones.
     LinesVertex,
+    LitLinesVertex,
     NormalsVertex,
     MarksVertex,
+    LitMarksVertex,
     LineFragment,
     DiscFragment,
 }
@@ -105,8 +109,10 @@ pub enum OverlayModule {
 pub fn overlay_module(module: OverlayModule) -> Vec<u32> {
     words(match module {
         OverlayModule::LinesVertex => OVERLAY_LINES_VERTEX,
+        OverlayModule::LitLinesVertex => OVERLAY_LINES_LIT_VERTEX,
         OverlayModule::NormalsVertex => OVERLAY_NORMALS_VERTEX,
         OverlayModule::MarksVertex => OVERLAY_MARKS_VERTEX,
+        OverlayModule::LitMarksVertex => OVERLAY_MARKS_LIT_VERTEX,
         OverlayModule::LineFragment => OVERLAY_LINE_FRAGMENT,
         OverlayModule::DiscFragment => OVERLAY_DISC_FRAGMENT,
     })
@@ -141,8 +147,10 @@ pub fn all_modules() -> Vec<(String, Vec<u32>)> {
     );
     for (name, bytes) in [
         ("overlay_lines.vert", OVERLAY_LINES_VERTEX),
+        ("overlay_lines.vert LIT", OVERLAY_LINES_LIT_VERTEX),
         ("overlay_normals.vert", OVERLAY_NORMALS_VERTEX),
         ("overlay_marks.vert", OVERLAY_MARKS_VERTEX),
+        ("overlay_marks.vert LIT", OVERLAY_MARKS_LIT_VERTEX),
         ("overlay_line.frag", OVERLAY_LINE_FRAGMENT),
         ("overlay_disc.frag", OVERLAY_DISC_FRAGMENT),
     ] {

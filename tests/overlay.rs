@@ -506,6 +506,29 @@ fn unlit_scenes_draw_no_normals_and_no_lights() {
     for &(x, y, c) in &drawn {
         assert!(c == fill || c == [0, 0, 0], "pixel {x},{y}: {c:?}");
     }
+    // The wireframe of an unlit scene (no normal matrix: every edge drawn, depth-tested).
+    let v = plane_view();
+    let c = plane_corners().map(|p| v.to_pixel(p));
+    let edges = [
+        (c[0], c[1]),
+        (c[1], c[2]),
+        (c[2], c[3]),
+        (c[3], c[0]),
+        (c[0], c[2]),
+    ];
+    let (base, over, _) = renders(&scene, "wireframe");
+    assert_lines(&base, &over, &edges, rgb(style::WIREFRAME), 1.0);
+    // And its provoking marks, in flat mode.
+    let text = PLANE
+        .replace("NORMALS", "vertex")
+        .replace("[shading]", "[shading]\nterms = [\"ambient\"]")
+        .replace("mode = \"smooth\"", "mode = \"flat\"");
+    let (scene, _dir) = load(&text, &[]);
+    let (base, over, _) = renders(&scene, "provoking");
+    let drawn = changed(&base, &over);
+    assert!(drawn.len() > 10);
+    let (fill, ring) = (rgb(style::PROVOKING), rgb(style::DOT_OUTLINE));
+    assert!(drawn.iter().all(|p| p.2 == fill || p.2 == ring));
 }
 
 /// Reads an 8-bit offscreen target as RGB.
@@ -726,9 +749,10 @@ material = { kd = [0.6, 0.5, 0.4], ks = [0.3, 0.3, 0.3], shininess = 10.0 }
     assert_eq!(pictures[0], pictures[1]);
 }
 
-/// The overlays' cost (a benchmark, not a timed test): a 69,732-triangle sphere at 1280x720,
-/// frames of the plain renderer and of one with overlays interleaved on one device, medians
-/// of the wall time of a frame (record, draw, read back). Run with
+/// The overlays' cost (a benchmark, not a timed test): frames of the plain renderer and of
+/// one with overlays interleaved on one device, medians of the wall time of a frame (record,
+/// draw, read back): a 69,732-triangle sphere at 1280x720, and the lecture's 48x96 sphere
+/// (9,024 triangles) at 320x320. Run with
 /// `cargo test --release --test overlay -- --ignored --nocapture overlay_frame_times`.
 #[test]
 #[ignore]
@@ -739,13 +763,15 @@ fn overlay_frame_times() {
         .unwrap_or(30);
     let options = gouraud::vk::GpuOptions::default();
     let gpu = Gpu::new(&options).unwrap();
-    for mode in ["smooth", "flat"] {
-        let (scene, _dir) = load(
-            &format!(
-                r#"
+    let cases = [(1280, 720, 150, 234), (320, 320, 48, 96)];
+    for (width, height, stacks, slices) in cases {
+        for mode in ["smooth", "flat"] {
+            let (scene, _dir) = load(
+                &format!(
+                    r#"
 [output]
-width = 1280
-height = 720
+width = {width}
+height = {height}
 [camera]
 eye = [0.0, 0.3, 2.6]
 target = [0.0, 0.0, 0.0]
@@ -756,56 +782,58 @@ mode = "{mode}"
 position = [1.0, 2.0, 3.0]
 [[object]]
 shape = "sphere"
-stacks = 150
-slices = 234
+stacks = {stacks}
+slices = {slices}
 material = {{ kd = [0.6, 0.5, 0.4], ks = [0.3, 0.3, 0.3], shininess = 10.0 }}
 "#
-            ),
-            &[],
-        );
-        let prepared = render::prepare(&scene).unwrap();
-        let lists: &[&str] = if mode == "flat" {
-            &["provoking", "wireframe,normals,vertices,provoking,lights"]
-        } else {
-            &[
-                "wireframe",
-                "normals",
-                "vertices",
-                "lights",
-                "wireframe,normals,vertices,lights",
-            ]
-        };
-        for list in lists {
-            let set = OverlaySet::parse(list).unwrap();
-            let mut plain = Renderer::new(&gpu, &prepared, ColorFormat::Unorm8).unwrap();
-            let mut with =
-                Renderer::with_overlays(&gpu, &prepared, ColorFormat::Unorm8, set).unwrap();
-            // The first frames compile the shaders (lavapipe JIT at the first draw).
-            for _ in 0..2 {
-                plain.render_frame(&prepared).unwrap();
-                with.render_frame(&prepared).unwrap();
-            }
-            let (mut a, mut b) = (Vec::new(), Vec::new());
-            for _ in 0..frames {
-                let t = std::time::Instant::now();
-                plain.render_frame(&prepared).unwrap();
-                a.push(t.elapsed().as_secs_f64());
-                let t = std::time::Instant::now();
-                with.render_frame(&prepared).unwrap();
-                b.push(t.elapsed().as_secs_f64());
-            }
-            let median = |v: &mut Vec<f64>| {
-                v.sort_by(f64::total_cmp);
-                v[v.len() / 2]
-            };
-            let (a, b) = (median(&mut a), median(&mut b));
-            println!(
-                "{} triangles, {mode}, --overlay {list}: without {:.1} ms, with {:.1} ms, ratio {:.2}",
-                prepared.triangle_count(),
-                a * 1e3,
-                b * 1e3,
-                b / a
+                ),
+                &[],
             );
+            let prepared = render::prepare(&scene).unwrap();
+            let lists: &[&str] = if mode == "flat" {
+                &["provoking", "wireframe,normals,vertices,provoking,lights"]
+            } else {
+                &[
+                    "wireframe",
+                    "normals",
+                    "vertices",
+                    "lights",
+                    "wireframe,normals,vertices,lights",
+                ]
+            };
+            for list in lists {
+                let set = OverlaySet::parse(list).unwrap();
+                let mut plain = Renderer::new(&gpu, &prepared, ColorFormat::Unorm8).unwrap();
+                let mut with =
+                    Renderer::with_overlays(&gpu, &prepared, ColorFormat::Unorm8, set).unwrap();
+                // The first frames compile the shaders (lavapipe JIT at the first draw).
+                for _ in 0..2 {
+                    plain.render_frame(&prepared).unwrap();
+                    with.render_frame(&prepared).unwrap();
+                }
+                let (mut a, mut b) = (Vec::new(), Vec::new());
+                for _ in 0..frames {
+                    let t = std::time::Instant::now();
+                    plain.render_frame(&prepared).unwrap();
+                    a.push(t.elapsed().as_secs_f64());
+                    let t = std::time::Instant::now();
+                    with.render_frame(&prepared).unwrap();
+                    b.push(t.elapsed().as_secs_f64());
+                }
+                let median = |v: &mut Vec<f64>| {
+                    v.sort_by(f64::total_cmp);
+                    v[v.len() / 2]
+                };
+                let (a, b) = (median(&mut a), median(&mut b));
+                println!(
+                    "{} triangles, {width}x{height}, {mode}, --overlay {list}: without {:.2} ms, \
+                     with {:.2} ms, ratio {:.2}",
+                    prepared.triangle_count(),
+                    a * 1e3,
+                    b * 1e3,
+                    b / a
+                );
+            }
         }
     }
 }

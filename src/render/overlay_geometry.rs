@@ -10,37 +10,40 @@ use super::overlay::style;
 use super::prepare::PreparedObject;
 use crate::mesh::{MaterialGroup, Mesh};
 
-/// One edge to draw, with what decides whether it is seen: the third corner of each face
-/// beside it (`c1`, and `c2` where a second face shares it) and how the face winds about it
-/// (`+1`: the face's vertex order runs a -> b, `-1`: b -> a; a second face's `0`: none).
-/// With back faces culled, the shader draws an edge only when a face beside it faces the
-/// eye, by the rasteriser's own test (the winding in the image).
+/// One edge to draw, with the normals of the faces beside it (object space, each
+/// cross(b - a, c - a) of its triangle in the mesh's order: the side it is drawn from; `f2`
+/// zero where only one face has the edge). With back faces culled, the shader draws an edge
+/// only when a face beside it faces the eye.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct EdgeInstance {
+pub(super) struct Edge {
     pub a: [f32; 3],
     pub b: [f32; 3],
-    pub c1: [f32; 4],
-    pub c2: [f32; 4],
+    pub f1: [f32; 3],
+    pub f2: [f32; 3],
 }
 
-impl EdgeInstance {
-    /// As the vertex buffer holds it: a, b, c1, c2 (`EDGE_FLOATS` floats).
-    pub(super) fn floats(&self) -> [f32; EDGE_FLOATS] {
-        let mut out = [0.0; EDGE_FLOATS];
-        out[0..3].copy_from_slice(&self.a);
-        out[3..6].copy_from_slice(&self.b);
-        out[6..10].copy_from_slice(&self.c1);
-        out[10..14].copy_from_slice(&self.c2);
-        out
+impl Edge {
+    /// As the line list holds it: two vertices, each its end and the two face normals
+    /// (`EDGE_VERTEX_FLOATS` floats each).
+    pub(super) fn vertices(&self) -> [[f32; EDGE_VERTEX_FLOATS]; 2] {
+        let vertex = |end: [f32; 3]| {
+            let mut v = [0.0; EDGE_VERTEX_FLOATS];
+            v[0..3].copy_from_slice(&end);
+            v[3..6].copy_from_slice(&self.f1);
+            v[6..9].copy_from_slice(&self.f2);
+            v
+        };
+        [vertex(self.a), vertex(self.b)]
     }
 }
 
-/// Floats per edge in the wireframe's instance buffer.
-pub(super) const EDGE_FLOATS: usize = 14;
+/// Floats per vertex of the wireframe's line list.
+pub(super) const EDGE_VERTEX_FLOATS: usize = 9;
 
 /// Every edge of the mesh once: two vertices at the same position count as one, so an edge
 /// between faces that do not share vertices (face normals, creases) is still drawn once.
-pub(super) fn edges(mesh: &Mesh) -> Vec<EdgeInstance> {
+/// Degenerate triangles (two corners at one position) add no edge.
+pub(super) fn edges(mesh: &Mesh) -> Vec<Edge> {
     // The first vertex at each position stands for all of them.
     let mut first_at: HashMap<[u32; 3], u32> = HashMap::new();
     let canonical: Vec<u32> = mesh
@@ -49,39 +52,35 @@ pub(super) fn edges(mesh: &Mesh) -> Vec<EdgeInstance> {
         .enumerate()
         .map(|(i, p)| *first_at.entry(p.map(f32::to_bits)).or_insert(i as u32))
         .collect();
-    // Per edge (lower index first), in order of first use: the first two faces beside it,
-    // as (third corner, winding).
-    let mut faces: HashMap<(u32, u32), usize> = HashMap::new();
-    let mut edges: Vec<((u32, u32), Vec<(u32, f32)>)> = Vec::new();
+    let at = |i: u32| Vec3::from_array(mesh.positions[i as usize]);
+    // Per edge (lower index first), in order of first use: the first two faces beside it.
+    let mut slots: HashMap<(u32, u32), usize> = HashMap::new();
+    let mut edges: Vec<((u32, u32), Vec<Vec3>)> = Vec::new();
     for t in mesh.indices.chunks_exact(3) {
         let [a, b, c] = [t[0], t[1], t[2]].map(|v| canonical[v as usize]);
         if a == b || b == c || c == a {
             continue;
         }
-        for (p, q, r) in [(a, b, c), (b, c, a), (c, a, b)] {
-            let (key, winding) = if p < q { ((p, q), 1.0) } else { ((q, p), -1.0) };
-            let slot = *faces.entry(key).or_insert_with(|| {
+        let face = (at(t[1]) - at(t[0])).cross(at(t[2]) - at(t[0]));
+        for (p, q) in [(a, b), (b, c), (c, a)] {
+            let key = (p.min(q), p.max(q));
+            let slot = *slots.entry(key).or_insert_with(|| {
                 edges.push((key, Vec::new()));
                 edges.len() - 1
             });
             let beside = &mut edges[slot].1;
             if beside.len() < 2 {
-                beside.push((r, winding));
+                beside.push(face);
             }
         }
     }
-    let at = |i: u32| mesh.positions[i as usize];
-    let corner = |(r, winding): (u32, f32)| {
-        let [x, y, z] = at(r);
-        [x, y, z, winding]
-    };
     edges
         .into_iter()
-        .map(|((a, b), beside)| EdgeInstance {
-            a: at(a),
-            b: at(b),
-            c1: corner(beside[0]),
-            c2: beside.get(1).map_or([0.0; 4], |&f| corner(f)),
+        .map(|((a, b), beside)| Edge {
+            a: at(a).to_array(),
+            b: at(b).to_array(),
+            f1: beside[0].to_array(),
+            f2: beside.get(1).map_or([0.0; 3], |f| f.to_array()),
         })
         .collect()
 }
@@ -172,7 +171,7 @@ pub(super) fn keeps_angles(model: &glam::DMat4) -> bool {
 /// How long the object's normal segments are, in eye units (the view is rigid, so world
 /// units too): `NORMAL_LENGTH` of the object's size (its largest half-extent times its
 /// largest scale), or one median edge where that is shorter. `edges` as `edges` gives them.
-pub(super) fn normal_length(object: &PreparedObject, edges: &[EdgeInstance]) -> f64 {
+pub(super) fn normal_length(object: &PreparedObject, edges: &[Edge]) -> f64 {
     let m = object.model;
     let scale = [m.x_axis, m.y_axis, m.z_axis]
         .iter()
@@ -258,16 +257,16 @@ mod tests {
                     [z(1, 0), z(1, 1)],
                 ]
             );
-            // The diagonal has a face on each side, winding opposite ways about it; the
-            // sides have one.
+            // The diagonal has a face on each side, both facing +z (counter-clockwise seen
+            // from +z); the sides have one.
             let diagonal = e
                 .iter()
                 .find(|e| e.a[0] != e.b[0] && e.a[1] != e.b[1])
                 .unwrap();
-            assert_eq!(diagonal.c1[3] * diagonal.c2[3], -1.0, "{diagonal:?}");
-            assert_ne!(diagonal.c1[..3], diagonal.c2[..3]);
-            let sides = e.iter().filter(|e| e.c2[3] == 0.0).count();
+            assert!(diagonal.f1[2] > 0.0 && diagonal.f2[2] > 0.0, "{diagonal:?}");
+            let sides = e.iter().filter(|e| e.f2 == [0.0; 3]).count();
             assert_eq!(sides, 4);
+            assert!(e.iter().all(|e| e.f1[2] > 0.0));
         }
     }
 
@@ -284,9 +283,12 @@ mod tests {
         // A normal against its faces: never culled.
         normals[2] = [0.0, 0.0, -1.0];
         assert_eq!(vertex_cones(&mesh, &normals)[2], NEVER_CULLED);
-        let turn = glam::DMat4::from_rotation_y(0.3) * glam::DMat4::from_scale(glam::DVec3::splat(-2.0));
+        let turn =
+            glam::DMat4::from_rotation_y(0.3) * glam::DMat4::from_scale(glam::DVec3::splat(-2.0));
         assert!(keeps_angles(&turn));
-        assert!(!keeps_angles(&glam::DMat4::from_scale(glam::DVec3::new(1.0, 2.0, 1.0))));
+        assert!(!keeps_angles(&glam::DMat4::from_scale(glam::DVec3::new(
+            1.0, 2.0, 1.0
+        ))));
     }
 
     #[test]

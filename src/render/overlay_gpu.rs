@@ -363,59 +363,54 @@ impl Builder<'_> {
         }
     }
 
-    /// +1 or -1 (mirrored) where the scene culls back faces: draw only what belongs to
-    /// triangles facing the eye; 0 where it draws both sides.
-    fn cull(&self, object: usize) -> f32 {
-        match (
-            self.prepared.cull_back,
-            self.prepared.objects[object].mirrored,
-        ) {
-            (false, _) => 0.0,
-            (true, false) => 1.0,
-            (true, true) => -1.0,
+    /// 1 where the scene culls back faces and is lit (its object blocks hold the normal
+    /// matrix the test needs): draw only what belongs to triangles facing the eye; 0 else.
+    fn cull(&self) -> f32 {
+        if self.prepared.cull_back && self.prepared.plan.variant.lit() {
+            1.0
+        } else {
+            0.0
         }
     }
 
     fn wireframe(&mut self) -> Result<(), VkError> {
-        let mut instances: Vec<f32> = Vec::new();
+        // A line list, two vertices per edge (lavapipe draws instances one by one, far
+        // slower).
+        let mut vertices: Vec<[f32; geometry::EDGE_VERTEX_FLOATS]> = Vec::new();
         let mut ranges = Vec::new();
         for o in self.objects() {
             let edges = geometry::edges(&self.prepared.objects[o.index].mesh);
             let draw = self.scene.draws()[o.first_draw];
-            // Two vertices per edge, each with the whole edge (the shader takes its end by
-            // the vertex's parity): lavapipe draws a line list far faster than instances.
             ranges.push(RangeDraw {
-                first: count_u32(instances.len() / geometry::EDGE_FLOATS)?,
+                first: count_u32(vertices.len())?,
                 count: count_u32(2 * edges.len())?,
                 object_offset: draw.object_offset,
                 length: 0.0,
-                cull: self.cull(o.index),
+                cull: self.cull(),
             });
-            instances.extend(edges.iter().flat_map(|e| {
-                let f = e.floats();
-                f.into_iter().chain(f)
-            }));
+            vertices.extend(edges.iter().flat_map(|e| e.vertices()));
         }
         ranges.retain(|r| r.count > 0);
         if ranges.is_empty() {
             self.skip(Overlay::Wireframe, "no triangle");
             return Ok(());
         }
-        let bytes = bytemuck::cast_slice(&instances);
+        let bytes = bytemuck::cast_slice(&vertices);
         self.upload("wireframe edges", bytes, BufferUsageFlags::VERTEX_BUFFER)?;
         self.notes.push(format!(
-            "wireframe: {} edges as lines{} (edges and the corners beside them {} B)",
-            instances.len() / geometry::EDGE_FLOATS / 2,
-            if self.prepared.cull_back {
+            "wireframe: {} edges as lines{} (ends and the normals of the faces beside them {} B)",
+            vertices.len() / 2,
+            if self.cull() != 0.0 {
                 ", those of triangles facing the eye"
             } else {
                 ""
             },
             bytes.len()
         ));
+        let lit = self.prepared.plan.variant.lit();
         let mut w = Wanted::new(
             Overlay::Wireframe,
-            OverlayPipeline::Wireframe,
+            OverlayPipeline::Wireframe { lit },
             push(style::WIREFRAME, [0.0; 3], 0.0, 0.0, style::LINE_BIAS),
         );
         w.own_buffers = 1;
@@ -597,7 +592,7 @@ impl Builder<'_> {
                 count: count_u32(corners.len())? - first,
                 object_offset: draw.object_offset,
                 length: 0.0,
-                cull: self.cull(o.index),
+                cull: self.cull(),
             });
         }
         ranges.retain(|r| r.count > 0);
@@ -612,7 +607,7 @@ impl Builder<'_> {
             "provoking: {} marks, one inside each triangle next to its last vertex{} (the \
              triangles' corners {} B)",
             corners.len(),
-            if self.prepared.cull_back {
+            if self.cull() != 0.0 {
                 ", those facing the eye"
             } else {
                 ""
@@ -627,7 +622,12 @@ impl Builder<'_> {
             size / 2.0 + style::DOT_BIAS,
         );
         marks[10] = style::PROVOKING_TOWARDS_CENTRE;
-        let mut w = Wanted::new(Overlay::Provoking, OverlayPipeline::Provoking, marks);
+        let lit = self.prepared.plan.variant.lit();
+        let mut w = Wanted::new(
+            Overlay::Provoking,
+            OverlayPipeline::Provoking { lit },
+            marks,
+        );
         w.own_buffers = 1;
         w.ranges = ranges;
         self.wanted.push(w);

@@ -9,7 +9,7 @@ use ash::vk::{Format, PrimitiveTopology, ShaderStageFlags};
 use crate::shaders::{self, LightLoop, OverlayModule, VertexVariant};
 use crate::vk::{
     DepthMode, Gpu, Pipeline, PipelineDesc, PipelineLayout, PushConstants, RenderPass,
-    UniformBinding, VertexAttribute, VertexBufferLayout, VertexRate, VkError,
+    UniformBinding, VertexAttribute, VertexBufferLayout, VkError,
 };
 
 /// Binding 0: the frame block (projection, lights); binding 1: the object block, one region
@@ -35,18 +35,17 @@ pub(super) const SCENE_BINDINGS: [UniformBinding; 2] = [
 /// Positions in binding 0 and normals in binding 1, each a tightly packed [f32; 3], so that
 /// an unlit variant binds no normals at all.
 fn vertex_layout(lit: bool) -> Vec<VertexBufferLayout> {
-    let mut buffers = vec![vec3(0, VertexRate::Vertex)];
+    let mut buffers = vec![vec3(0)];
     if lit {
-        buffers.push(vec3(1, VertexRate::Vertex));
+        buffers.push(vec3(1));
     }
     buffers
 }
 
 /// A buffer of tightly packed [f32; 3] read at `location`.
-fn vec3(location: u32, rate: VertexRate) -> VertexBufferLayout {
+fn vec3(location: u32) -> VertexBufferLayout {
     VertexBufferLayout {
         stride: std::mem::size_of::<[f32; 3]>() as u32,
-        rate,
         attributes: vec![VertexAttribute {
             location,
             format: Format::R32G32B32_SFLOAT,
@@ -87,7 +86,7 @@ pub(super) fn scene_pipeline(
 }
 
 /// One buffer of tightly packed float attributes at locations 0, 1, ... in this order.
-fn packed(rate: VertexRate, formats: &[Format]) -> VertexBufferLayout {
+fn packed(formats: &[Format]) -> VertexBufferLayout {
     let floats = |f: &Format| {
         if *f == Format::R32G32B32A32_SFLOAT {
             4
@@ -107,7 +106,6 @@ fn packed(rate: VertexRate, formats: &[Format]) -> VertexBufferLayout {
     }
     VertexBufferLayout {
         stride: offset,
-        rate,
         attributes,
     }
 }
@@ -123,16 +121,17 @@ pub(super) const OVERLAY_PUSH: PushConstants = PushConstants {
 /// The pipeline of one overlay.
 #[derive(Clone, Copy, Debug)]
 pub(super) enum OverlayPipeline {
-    /// Lines, two vertices per edge, each with the edge and the third corners of the faces
-    /// beside it (binding 0, `overlay_geometry::EdgeInstance`).
-    Wireframe,
+    /// Lines, two vertices per edge, each its end and the normals of the faces beside it
+    /// (binding 0, `overlay_geometry::Edge`); `lit`: the object blocks hold the normal
+    /// matrix, and back-facing edges can be dropped.
+    Wireframe { lit: bool },
     /// Lines, two vertices per segment, each with its base and normal (binding 0).
     Normals,
     /// Points at the scene's vertices (positions, and normals when lit), lit by the
     /// scene's own per-vertex model (`variant`).
     Vertices(VertexVariant),
-    /// Per triangle a point, from its three corners (binding 0).
-    Provoking,
+    /// Per triangle a point, from its three corners (binding 0); `lit` as for the wireframe.
+    Provoking { lit: bool },
     /// Points at the lights of a frame block of this loop and layout; no vertex buffer.
     Lights(LightLoop, bool),
 }
@@ -148,27 +147,18 @@ pub(super) fn overlay_pipeline(
 ) -> Result<Pipeline, VkError> {
     use OverlayModule::*;
     let missing = || VkError::Internal(format!("no baked overlay shader for {which:?}"));
-    let per_vertex = VertexRate::Vertex;
     let (vertex, fragment, buffers, topology, depth) = match which {
-        OverlayPipeline::Wireframe => (
-            shaders::overlay_module(LinesVertex),
+        OverlayPipeline::Wireframe { lit } => (
+            shaders::overlay_module(if lit { LitLinesVertex } else { LinesVertex }),
             LineFragment,
-            vec![packed(
-                per_vertex,
-                &[
-                    Format::R32G32B32_SFLOAT,
-                    Format::R32G32B32_SFLOAT,
-                    Format::R32G32B32A32_SFLOAT,
-                    Format::R32G32B32A32_SFLOAT,
-                ],
-            )],
+            vec![packed(&[Format::R32G32B32_SFLOAT; 3])],
             PrimitiveTopology::LINE_LIST,
             DepthMode::TestOnly,
         ),
         OverlayPipeline::Normals => (
             shaders::overlay_module(NormalsVertex),
             LineFragment,
-            vec![packed(per_vertex, &[Format::R32G32B32_SFLOAT; 2])],
+            vec![packed(&[Format::R32G32B32_SFLOAT; 2])],
             PrimitiveTopology::LINE_LIST,
             DepthMode::TestOnly,
         ),
@@ -179,7 +169,7 @@ pub(super) fn overlay_pipeline(
             {
                 let mut buffers = vertex_layout(variant.lit());
                 if variant.lit() {
-                    buffers.push(packed(per_vertex, &[Format::R32_SFLOAT]));
+                    buffers.push(packed(&[Format::R32_SFLOAT]));
                     buffers[2].attributes[0].location = 2;
                 }
                 buffers
@@ -187,10 +177,10 @@ pub(super) fn overlay_pipeline(
             PrimitiveTopology::POINT_LIST,
             DepthMode::TestOnly,
         ),
-        OverlayPipeline::Provoking => (
-            shaders::overlay_module(MarksVertex),
+        OverlayPipeline::Provoking { lit } => (
+            shaders::overlay_module(if lit { LitMarksVertex } else { MarksVertex }),
             DiscFragment,
-            vec![packed(per_vertex, &[Format::R32G32B32_SFLOAT; 3])],
+            vec![packed(&[Format::R32G32B32_SFLOAT; 3])],
             PrimitiveTopology::POINT_LIST,
             DepthMode::TestOnly,
         ),

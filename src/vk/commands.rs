@@ -323,18 +323,6 @@ impl Recorder<'_> {
         };
     }
 
-    /// `instance_count` instances of `vertex_count` vertices (non-indexed), instance numbers
-    /// from `first_instance`: per-instance attributes are read from that element on.
-    pub fn draw_instanced(&mut self, vertex_count: u32, instance_count: u32, first_instance: u32) {
-        // SAFETY: as `draw`; the instance range lies in the bound per-instance buffers (the
-        // caller built them together).
-        unsafe {
-            self.gpu
-                .device
-                .cmd_draw(self.cmd, vertex_count, instance_count, 0, first_instance)
-        };
-    }
-
     /// Writes `bytes` into the push constants of `layout` from offset 0, for every stage of
     /// its range. Pushed values are recorded into the command buffer: each draw sees the
     /// last values pushed before it, and nothing outlives the recording.

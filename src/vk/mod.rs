@@ -21,7 +21,7 @@ pub use instance::{Instance, LOADER_ENV, ValidationListener, ValidationLog};
 pub use memory::{Buffer, Image};
 pub use pipeline::{
     DepthMode, DescriptorSet, Pipeline, PipelineDesc, PipelineLayout, PushConstants,
-    UniformBinding, VertexAttribute, VertexBufferLayout, VertexRate,
+    UniformBinding, VertexAttribute, VertexBufferLayout,
 };
 pub use render_pass::{ColorUse, DEPTH_CLEAR, DEPTH_COMPARE, Framebuffer, PassPart, RenderPass};
 pub use swapchain::{Acquired, Semaphore, Surface, Swapchain};

@@ -242,21 +242,10 @@ pub struct VertexAttribute {
     pub offset: u32,
 }
 
-/// How a vertex buffer is stepped through.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum VertexRate {
-    /// One element per vertex (the usual).
-    Vertex,
-    /// One element per instance: every vertex of an instance reads the same one (an
-    /// overlay's segment per vertex normal reads the scene's own buffers this way).
-    Instance,
-}
-
 /// One vertex buffer binding (binding = its index in `PipelineDesc::vertex_buffers`).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct VertexBufferLayout {
     pub stride: u32,
-    pub rate: VertexRate,
     pub attributes: Vec<VertexAttribute>,
 }
 
@@ -346,10 +335,7 @@ impl Pipeline {
             .map(|(i, b)| vk::VertexInputBindingDescription {
                 binding: i as u32,
                 stride: b.stride,
-                input_rate: match b.rate {
-                    VertexRate::Vertex => vk::VertexInputRate::VERTEX,
-                    VertexRate::Instance => vk::VertexInputRate::INSTANCE,
-                },
+                input_rate: vk::VertexInputRate::VERTEX,
             })
             .collect();
         let attributes: Vec<vk::VertexInputAttributeDescription> = desc
