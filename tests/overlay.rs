@@ -368,7 +368,10 @@ fn vertex_dots_have_each_vertexs_lit_colour_where_it_projects() {
     let (scene, _dir) = load(&GRID.replace("MODE", "smooth"), &[("grid.obj", &obj)]);
     let (base, over, notes) = renders(&scene, "vertices");
     assert!(
-        notes[0].starts_with("vertices: 9 vertices as 7-pixel dots"),
+        notes[0].starts_with(&format!(
+            "vertices: 9 vertices as {}-pixel dots",
+            style::VERTEX_DOT
+        )),
         "{notes:?}"
     );
     // The lecture's model at each vertex, in f64 (tests/common), relative to the eye (the

@@ -156,8 +156,8 @@ pub mod style {
     pub const LIGHT_OUTLINE: [f32; 3] = [1.0, 1.0, 1.0];
     /// Diameters of the dots, in pixels (1 on a device without largePoints), and of their
     /// fill inside the ring.
-    pub const VERTEX_DOT: f32 = 7.0;
-    pub const VERTEX_FILL: f32 = 4.0;
+    pub const VERTEX_DOT: f32 = 9.0;
+    pub const VERTEX_FILL: f32 = 6.0;
     pub const PROVOKING_DOT: f32 = 7.0;
     pub const PROVOKING_FILL: f32 = 4.0;
     pub const LIGHT_DOT: f32 = 13.0;
