@@ -9,6 +9,7 @@ mod offscreen;
 pub mod overlay;
 mod overlay_geometry;
 mod overlay_gpu;
+mod overlay_plan;
 mod passes;
 mod pipelines;
 pub mod pixels;

@@ -1,0 +1,503 @@
+//! What each overlay will draw and make, worked out from the prepared scene and the scene on
+//! the device before anything is made (`Builder`): its pipeline, the buffers of its own (put
+//! in one upload), its draws and push constants, and a note for `--explain`; or, where the
+//! scene has nothing for it, only the note saying why.
+
+use std::sync::Arc;
+
+use ash::vk::BufferUsageFlags;
+
+use super::gpu_scene::SceneGpu;
+use super::overlay::{Overlay, style};
+use super::overlay_geometry as geometry;
+use super::pipelines::OverlayPipeline;
+use super::prepare::PreparedScene;
+use super::upload::Uploads;
+use crate::scene::NormalSource;
+use crate::vk::{Gpu, VkError};
+
+/// An indexed draw of one object (or material group) reading its object block, and whether
+/// to drop what belongs to no triangle facing the eye (as `RangeDraw::cull`).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct IndexedDraw {
+    pub(super) first_index: u32,
+    pub(super) index_count: u32,
+    pub(super) vertex_offset: i32,
+    pub(super) object_offset: u32,
+    pub(super) cull: f32,
+}
+
+/// A non-indexed draw of one object: its range of vertices (a point or half a line each),
+/// its object block, (normals) its segments' length in eye units, and whether to draw only
+/// what belongs to triangles facing the eye (1) or everything (0).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct RangeDraw {
+    pub(super) first: u32,
+    pub(super) count: u32,
+    pub(super) object_offset: u32,
+    pub(super) length: f32,
+    pub(super) cull: f32,
+}
+
+/// Where an overlay's vertex data will come from (`overlay_gpu::Source`): the scene's
+/// position (and normal) buffers then its own, its own only, or none.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum SourceKind {
+    Scene,
+    Own,
+    Nothing,
+}
+
+/// The largest point the device draws: 1 pixel without largePoints.
+fn largest_dot(gpu: &Gpu) -> f32 {
+    if gpu.large_points_enabled() {
+        gpu.info().limits.point_size_range[1].max(1.0)
+    } else {
+        1.0
+    }
+}
+
+/// What one overlay will be made of, before its buffers exist.
+pub(super) struct Wanted {
+    pub(super) overlay: Overlay,
+    pub(super) pipeline: OverlayPipeline,
+    pub(super) source: SourceKind,
+    /// Buffers of its own to take from the upload, in binding order, then its index buffer.
+    pub(super) own_buffers: usize,
+    pub(super) index_buffer: bool,
+    pub(super) indexed: Vec<IndexedDraw>,
+    pub(super) ranges: Vec<RangeDraw>,
+    pub(super) lights: u32,
+    pub(super) push: [f32; 12],
+}
+
+impl Wanted {
+    fn new(overlay: Overlay, pipeline: OverlayPipeline, push: [f32; 12]) -> Wanted {
+        Wanted {
+            overlay,
+            pipeline,
+            source: SourceKind::Own,
+            own_buffers: 0,
+            index_buffer: false,
+            indexed: Vec::new(),
+            ranges: Vec::new(),
+            lights: 0,
+            push,
+        }
+    }
+}
+
+/// The push constants of `shaders/overlay.glsl`: colour, outline + fill fraction, sizes
+/// (dot size, depth bias, segment length, viewport height: the last two set per draw).
+fn push(color: [f32; 3], outline: [f32; 3], fill: f32, dot: f32, bias: f32) -> [f32; 12] {
+    [
+        color[0], color[1], color[2], 0.0, outline[0], outline[1], outline[2], fill, dot, bias,
+        0.0, 0.0,
+    ]
+}
+
+/// Plans the overlays one by one (`plan`), then hands over the notes, the upload of their
+/// buffers (in the order `Wanted::own_buffers` and `index_buffer` take them) and the plans.
+pub(super) struct Builder<'a> {
+    gpu: &'a Arc<Gpu>,
+    prepared: &'a PreparedScene,
+    scene: &'a SceneGpu,
+    largest_dot: f32,
+    notes: Vec<String>,
+    uploads: Uploads,
+    wanted: Vec<Wanted>,
+}
+
+/// An object with something to draw: its index and its first draw in the scene (whose
+/// object block and vertex offset every draw of the object shares).
+struct ObjectDraws {
+    index: usize,
+    first_draw: usize,
+}
+
+impl<'a> Builder<'a> {
+    pub(super) fn new(
+        gpu: &'a Arc<Gpu>,
+        prepared: &'a PreparedScene,
+        scene: &'a SceneGpu,
+    ) -> Builder<'a> {
+        Builder {
+            gpu,
+            prepared,
+            scene,
+            largest_dot: largest_dot(gpu),
+            notes: Vec::new(),
+            uploads: Uploads::default(),
+            wanted: Vec::new(),
+        }
+    }
+
+    pub(super) fn finish(self) -> (Vec<String>, Uploads, Vec<Wanted>) {
+        (self.notes, self.uploads, self.wanted)
+    }
+
+    /// A dot of `size` pixels as the device can draw it.
+    fn dot(&self, size: f32) -> f32 {
+        size.min(self.largest_dot)
+    }
+
+    /// Objects with at least one draw, and the scene draw each starts at.
+    fn objects(&self) -> Vec<ObjectDraws> {
+        let mut out = Vec::new();
+        let mut draw = 0;
+        for (index, object) in self.prepared.objects.iter().enumerate() {
+            let groups = object.mesh.groups.len();
+            if groups > 0 {
+                out.push(ObjectDraws {
+                    index,
+                    first_draw: draw,
+                });
+            }
+            draw += groups;
+        }
+        out
+    }
+
+    fn upload(&mut self, name: &str, data: &[u8], usage: BufferUsageFlags) -> Result<(), VkError> {
+        self.uploads.buffer(self.gpu, name, data, usage).map(|_| ())
+    }
+
+    fn skip(&mut self, overlay: Overlay, why: &str) {
+        self.notes.push(format!(
+            "{overlay}: not drawn: {why} (no pipeline or buffer made)"
+        ));
+    }
+
+    pub(super) fn plan(&mut self, overlay: Overlay) -> Result<(), VkError> {
+        match overlay {
+            Overlay::Wireframe => self.wireframe(),
+            Overlay::Normals => self.normals(),
+            Overlay::Vertices => self.vertices(),
+            Overlay::Provoking => self.provoking(),
+            Overlay::Lights => {
+                self.lights();
+                Ok(())
+            }
+        }
+    }
+
+    /// 1 where the scene culls back faces and is lit (its object blocks hold the normal
+    /// matrix the test needs): draw only what belongs to triangles facing the eye; 0 else.
+    fn cull(&self) -> f32 {
+        if self.prepared.cull_back && self.prepared.plan.variant.lit() {
+            1.0
+        } else {
+            0.0
+        }
+    }
+
+    fn wireframe(&mut self) -> Result<(), VkError> {
+        // A line list, two vertices per edge (lavapipe draws instances one by one, far
+        // slower).
+        let mut vertices: Vec<[f32; geometry::EDGE_VERTEX_FLOATS]> = Vec::new();
+        let mut ranges = Vec::new();
+        for o in self.objects() {
+            let edges = geometry::edges(&self.prepared.objects[o.index].mesh);
+            let draw = self.scene.draws()[o.first_draw];
+            ranges.push(RangeDraw {
+                first: count_u32(vertices.len())?,
+                count: count_u32(2 * edges.len())?,
+                object_offset: draw.object_offset,
+                length: 0.0,
+                cull: self.cull(),
+            });
+            vertices.extend(edges.iter().flat_map(|e| e.vertices()));
+        }
+        ranges.retain(|r| r.count > 0);
+        if ranges.is_empty() {
+            self.skip(Overlay::Wireframe, "no triangle");
+            return Ok(());
+        }
+        let bytes = bytemuck::cast_slice(&vertices);
+        self.upload("wireframe edges", bytes, BufferUsageFlags::VERTEX_BUFFER)?;
+        self.notes.push(format!(
+            "wireframe: {} edges as lines{} (ends and the normals of the faces beside them {} B)",
+            vertices.len() / 2,
+            if self.cull() != 0.0 {
+                ", those of triangles facing the eye"
+            } else {
+                ""
+            },
+            bytes.len()
+        ));
+        let lit = self.prepared.plan.variant.lit();
+        let mut w = Wanted::new(
+            Overlay::Wireframe,
+            OverlayPipeline::Wireframe { lit },
+            push(style::WIREFRAME, [0.0; 3], 0.0, 0.0, style::LINE_BIAS),
+        );
+        w.own_buffers = 1;
+        w.ranges = ranges;
+        self.wanted.push(w);
+        Ok(())
+    }
+
+    fn normals(&mut self) -> Result<(), VkError> {
+        let Some(options) = self.prepared.plan.normals else {
+            self.skip(Overlay::Normals, "no lit term, so the scene has no normals");
+            return Ok(());
+        };
+        let face = options.source == NormalSource::Face;
+        let mut ranges = Vec::new();
+        // Two vertices per segment, each with its base and normal (the shader takes the
+        // base or the tip by the vertex's parity): a line list, which lavapipe draws far
+        // faster than instances.
+        let mut segments: Vec<[f32; 6]> = Vec::new();
+        for o in self.objects() {
+            let object = &self.prepared.objects[o.index];
+            let Some(normals) = &object.mesh.normals else {
+                continue;
+            };
+            let draw = self.scene.draws()[o.first_draw];
+            let length = geometry::normal_length(object, &geometry::edges(&object.mesh)) as f32;
+            let (bases, directions) = if face {
+                geometry::face_centres(&object.mesh, normals)
+            } else {
+                (object.mesh.positions.clone(), normals.clone())
+            };
+            let first = count_u32(segments.len())?;
+            for (p, n) in bases.iter().zip(&directions) {
+                let vertex = [p[0], p[1], p[2], n[0], n[1], n[2]];
+                segments.extend([vertex, vertex]);
+            }
+            ranges.push(RangeDraw {
+                first,
+                count: count_u32(segments.len())? - first,
+                object_offset: draw.object_offset,
+                length,
+                cull: 0.0,
+            });
+        }
+        ranges.retain(|r| r.count > 0);
+        if ranges.is_empty() {
+            self.skip(Overlay::Normals, "no vertex");
+            return Ok(());
+        }
+        let bytes = bytemuck::cast_slice(&segments);
+        self.upload("normal segments", bytes, BufferUsageFlags::VERTEX_BUFFER)?;
+        self.notes.push(format!(
+            "normals: {} {} as segments (bases and normals {} B)",
+            segments.len() / 2,
+            if face {
+                "face normals from the faces' centres"
+            } else {
+                "vertex normals"
+            },
+            bytes.len()
+        ));
+        let mut w = Wanted::new(
+            Overlay::Normals,
+            OverlayPipeline::Normals,
+            push(style::NORMALS, [0.0; 3], 0.0, 0.0, style::LINE_BIAS),
+        );
+        w.own_buffers = 1;
+        w.ranges = ranges;
+        self.wanted.push(w);
+        Ok(())
+    }
+
+    fn vertices(&mut self) -> Result<(), VkError> {
+        let variant = self.prepared.plan.variant;
+        let mut indices: Vec<u32> = Vec::new();
+        let mut indexed = Vec::new();
+        // Where back faces are culled and the scene is lit, each vertex's cone
+        // (`vertex_cones`) lets the shader drop the dots of vertices no drawn triangle uses.
+        // A lit scene's dots always read a cone (the shader's input); it never culls where
+        // the scene draws both sides or an object changes angles.
+        let lit = variant.lit();
+        let culling = lit && self.prepared.cull_back;
+        let mut cones: Vec<f32> = Vec::new();
+        let mut culled_objects = 0;
+        let mut draw_index = 0;
+        for object in &self.prepared.objects {
+            let cull = culling && geometry::keeps_angles(&object.model);
+            if lit {
+                let never = vec![geometry::NEVER_CULLED; object.mesh.positions.len()];
+                match (&object.mesh.normals, cull) {
+                    (Some(normals), true) => {
+                        cones.extend(geometry::vertex_cones(&object.mesh, normals));
+                        culled_objects += 1;
+                    }
+                    _ => cones.extend(never),
+                }
+            }
+            for group in &object.mesh.groups {
+                let draw = self.scene.draws()[draw_index];
+                draw_index += 1;
+                let vertices = geometry::group_vertices(&object.mesh, group);
+                indexed.push(IndexedDraw {
+                    first_index: count_u32(indices.len())?,
+                    index_count: count_u32(vertices.len())?,
+                    vertex_offset: draw.vertex_offset,
+                    object_offset: draw.object_offset,
+                    cull: if cull { 1.0 } else { 0.0 },
+                });
+                indices.extend(vertices);
+            }
+        }
+        indexed.retain(|d| d.index_count > 0);
+        if indexed.is_empty() {
+            self.skip(Overlay::Vertices, "no vertex");
+            return Ok(());
+        }
+        let mut w = Wanted::new(
+            Overlay::Vertices,
+            OverlayPipeline::Vertices(variant),
+            [0.0; 12],
+        );
+        w.source = SourceKind::Scene;
+        if lit {
+            // Read at binding 2, after the scene's positions and normals.
+            let vertex = BufferUsageFlags::VERTEX_BUFFER;
+            self.upload("vertex cones", bytemuck::cast_slice(&cones), vertex)?;
+            w.own_buffers = 1;
+        }
+        let bytes = bytemuck::cast_slice(&indices);
+        self.upload("vertex dots", bytes, BufferUsageFlags::INDEX_BUFFER)?;
+        let size = self.dot(style::VERTEX_DOT);
+        self.notes.push(format!(
+            "vertices: {} vertices as {size}-pixel dots lit per vertex by the scene's model{} \
+             (indices per material {} B{}; positions and normals: the scene's)",
+            indices.len(),
+            if culled_objects > 0 {
+                ", those of triangles facing the eye"
+            } else {
+                ""
+            },
+            bytes.len(),
+            if lit {
+                format!(", cones {} B", 4 * cones.len())
+            } else {
+                String::new()
+            }
+        ));
+        w.push = push(
+            [0.0; 3],
+            style::DOT_OUTLINE,
+            style::VERTEX_FILL / style::VERTEX_DOT,
+            size,
+            size / 2.0 + style::DOT_BIAS,
+        );
+        w.index_buffer = true;
+        w.indexed = indexed;
+        self.wanted.push(w);
+        Ok(())
+    }
+
+    fn provoking(&mut self) -> Result<(), VkError> {
+        if !self.prepared.plan.variant.flat {
+            self.skip(
+                Overlay::Provoking,
+                "the shading mode is not flat, so no vertex gives a triangle its colour",
+            );
+            return Ok(());
+        }
+        let mut corners: Vec<[[f32; 3]; 3]> = Vec::new();
+        let mut ranges = Vec::new();
+        for o in self.objects() {
+            let draw = self.scene.draws()[o.first_draw];
+            let first = count_u32(corners.len())?;
+            corners.extend(geometry::triangle_corners(
+                &self.prepared.objects[o.index].mesh,
+            ));
+            ranges.push(RangeDraw {
+                first,
+                count: count_u32(corners.len())? - first,
+                object_offset: draw.object_offset,
+                length: 0.0,
+                cull: self.cull(),
+            });
+        }
+        ranges.retain(|r| r.count > 0);
+        if ranges.is_empty() {
+            self.skip(Overlay::Provoking, "no triangle");
+            return Ok(());
+        }
+        let bytes = bytemuck::cast_slice(&corners);
+        self.upload("provoking marks", bytes, BufferUsageFlags::VERTEX_BUFFER)?;
+        let size = self.dot(style::PROVOKING_DOT);
+        self.notes.push(format!(
+            "provoking: {} marks, one inside each triangle next to its last vertex{} (the \
+             triangles' corners {} B)",
+            corners.len(),
+            if self.cull() != 0.0 {
+                ", those facing the eye"
+            } else {
+                ""
+            },
+            bytes.len()
+        ));
+        let mut marks = push(
+            style::PROVOKING,
+            style::DOT_OUTLINE,
+            style::PROVOKING_FILL / style::PROVOKING_DOT,
+            size,
+            size / 2.0 + style::DOT_BIAS,
+        );
+        marks[10] = style::PROVOKING_TOWARDS_CENTRE;
+        let lit = self.prepared.plan.variant.lit();
+        let mut w = Wanted::new(
+            Overlay::Provoking,
+            OverlayPipeline::Provoking { lit },
+            marks,
+        );
+        w.own_buffers = 1;
+        w.ranges = ranges;
+        self.wanted.push(w);
+        Ok(())
+    }
+
+    fn lights(&mut self) {
+        let variant = self.prepared.plan.variant;
+        let count = self.prepared.lights.len();
+        if !variant.lit() || count == 0 {
+            self.skip(
+                Overlay::Lights,
+                "no light is in the light loop (no lit term, or no light adds anything)",
+            );
+            return;
+        }
+        let directional = self
+            .prepared
+            .lights
+            .iter()
+            .filter(|l| l.kind == crate::lighting::EyeLightKind::Directional)
+            .count();
+        let size = self.dot(style::LIGHT_DOT);
+        self.notes.push(format!(
+            "lights: {} as {size}-pixel markers in their colours, read from the frame block \
+             (no buffer made){}",
+            count - directional,
+            if directional > 0 {
+                format!("; {directional} directional, which have no position, not drawn")
+            } else {
+                String::new()
+            }
+        ));
+        let mut w = Wanted::new(
+            Overlay::Lights,
+            OverlayPipeline::Lights(variant.lights, variant.extended),
+            push(
+                [0.0; 3],
+                style::LIGHT_OUTLINE,
+                style::LIGHT_FILL / style::LIGHT_DOT,
+                size,
+                0.0,
+            ),
+        );
+        w.lights = count as u32;
+        w.source = SourceKind::Nothing;
+        self.wanted.push(w);
+    }
+}
+
+fn count_u32(n: usize) -> Result<u32, VkError> {
+    u32::try_from(n).map_err(|_| {
+        VkError::Internal("an overlay larger than 32-bit indices can address".to_string())
+    })
+}
