@@ -305,6 +305,56 @@ fn a_light_marker_has_the_lights_colour_where_the_light_projects() {
     assert_eq!(over.get_pixel(x, y).0, fill);
 }
 
+#[test]
+fn light_markers_read_every_frame_block_layout() {
+    // Ten lights (the light count read from the frame block), then a spot and a directional
+    // light (the extended layout): each point light's marker at its projection, in its
+    // colour; the directional one has no position and no marker.
+    let v = plane_view();
+    let mut lights = String::new();
+    let mut at = Vec::new();
+    for i in 0..10 {
+        let p = DVec3::new(-0.9 + 0.2 * i as f64, 0.3, 0.4 * (i % 3) as f64 - 0.4);
+        let c = [0.1 * (i + 1) as f64, 1.0 - 0.1 * i as f64, 0.5];
+        lights += &format!(
+            "[[light]]\nposition = [{}, {}, {}]\ncolor = [{}, {}, {}]\n",
+            p.x, p.y, p.z, c[0], c[1], c[2]
+        );
+        at.push((v.to_pixel(p), unorm8(DVec3::from(c))));
+    }
+    let many = PLANE.replace("NORMALS", "vertex").replace(
+        "[[light]]\nposition = [0.3, 0.8, 0.2]\ncolor = [1.0, 0.4, 0.0]\n",
+        &lights,
+    );
+    let (scene, _dir) = load(&many, &[]);
+    let (_, over, notes) = renders(&scene, "lights");
+    assert!(notes[0].starts_with("lights: 10 as"), "{notes:?}");
+    for (p, colour) in &at {
+        let got = over.get_pixel(p.x as u32, p.y as u32).0;
+        assert_close(got, *colour, 1, &format!("light at {p:?}"));
+    }
+    let extended = PLANE.replace("NORMALS", "vertex").replace(
+        "[[light]]\nposition = [0.3, 0.8, 0.2]",
+        "[[light]]\ntype = \"directional\"\ndirection = [0.0, -1.0, 0.0]\ncolor = [0.2, 0.2, 0.2]\n\
+         [[light]]\ntype = \"spot\"\ndirection = [0.0, -1.0, 0.0]\ncutoff = 60.0\n\
+         position = [0.3, 0.8, 0.2]",
+    );
+    let (scene, _dir) = load(&extended, &[]);
+    let (base, over, notes) = renders(&scene, "lights");
+    assert!(
+        notes[0].starts_with("lights: 1 as") && notes[0].contains("1 directional"),
+        "{notes:?}"
+    );
+    let p = v.to_pixel(DVec3::new(0.3, 0.8, 0.2));
+    assert_eq!(over.get_pixel(p.x as u32, p.y as u32).0, [255, 102, 0]);
+    let drawn = changed(&base, &over);
+    assert!(
+        drawn
+            .iter()
+            .all(|&(x, y, _)| centre(x, y).distance(p) <= 7.25)
+    );
+}
+
 /// A 2 x 2 grid of cells on the square [-1, 1]^2 in xz, facing up: nine vertices, the
 /// centre one shared by four cells, each cell split as the built-in plane is.
 fn grid_obj() -> (String, Vec<DVec3>, Vec<[usize; 3]>) {
@@ -364,8 +414,16 @@ fn grid_pixel(p: DVec3) -> DVec2 {
 
 #[test]
 fn vertex_dots_have_each_vertexs_lit_colour_where_it_projects() {
+    // In every mode the dots are the per-vertex model: what Gouraud interpolates, flat takes
+    // at the last vertex, and per-fragment shading does not use.
+    for mode in ["smooth", "flat", "fragment"] {
+        vertex_dots_in(mode);
+    }
+}
+
+fn vertex_dots_in(mode: &str) {
     let (obj, vertices, _) = grid_obj();
-    let (scene, _dir) = load(&GRID.replace("MODE", "smooth"), &[("grid.obj", &obj)]);
+    let (scene, _dir) = load(&GRID.replace("MODE", mode), &[("grid.obj", &obj)]);
     let (base, over, notes) = renders(&scene, "vertices");
     assert!(
         notes[0].starts_with(&format!(

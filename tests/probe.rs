@@ -440,27 +440,54 @@ fn bad_pixels_are_bad_input_naming_the_option_and_what_is_allowed() {
 
 #[test]
 fn the_probes_triangles_are_the_f64_rasterisers_pixel_for_pixel() {
-    // The library: `visible_fragments` covers exactly the pixels `render_f64` draws, and
-    // its weights give render_f64's own colours.
-    let text = SPHERE.replace("MODE", "smooth");
-    let scene = gouraud::scene::parse_scene_str(&text, std::path::Path::new("sphere.toml"))
-        .unwrap_or_else(|e| panic!("{e}"));
-    let prepared = gouraud::render::prepare(&scene).unwrap();
-    let options = gouraud::reference::RasterOptions::default();
-    let reference = gouraud::reference::render_f64(&prepared, options);
-    let pixels: Vec<(u32, u32)> = (0..20).flat_map(|y| (0..24).map(move |x| (x, y))).collect();
-    let fragments = gouraud::reference::visible_fragments(&prepared, options, &pixels);
-    let image = reference.to_rgb8();
-    let probes = gouraud::probe::probe_pixels(&prepared, &image, &pixels).unwrap();
-    for ((f, p), i) in fragments.iter().zip(&probes).zip(0..) {
-        assert_eq!(f.is_some(), reference.covered[i], "pixel {:?}", pixels[i]);
-        let w = f.map(|f| f.barycentric.iter().sum::<f64>()).unwrap_or(1.0);
-        assert!((w - 1.0).abs() < 1e-12, "weights sum to 1: {w}");
-        close(
-            p.drawn(),
-            reference.color[i],
-            1e-12,
-            "the reference's colour",
+    // The library: `visible_fragments` covers exactly the pixels `render_f64` draws, and the
+    // probe's colour of the scene's mode is render_f64's own, in every mode and with the
+    // extras (a spot light with attenuation, Blinn, two-sided lighting of back faces).
+    let extras = SPHERE
+        .replace(
+            "[shading]\n",
+            "[shading]\ncull = \"none\"\ntwo_sided = true\nspecular = \"blinn\"\n",
+        )
+        .replace(
+            "position = [2.0, 2.0, 3.0]",
+            "position = [2.0, 2.0, 3.0]\ntype = \"spot\"\ndirection = [-2.0, -2.0, -3.0]\n\
+             cutoff = 30.0\nexponent = 2.0\nattenuation = [1.0, 0.1, 0.0]",
+        )
+        // A plane turned away from the eye: its back faces show, lit from behind.
+        .replace(
+            "shape = \"sphere\"\nstacks = 6\nslices = 8",
+            "shape = \"plane\"\nrotate = [-100.0, 20.0, 0.0]",
         );
+    assert!(extras.contains("plane") && extras.contains("blinn"));
+    for mode in ["smooth", "flat", "fragment"] {
+        for text in [SPHERE, &extras] {
+            let text = text.replace("MODE", mode);
+            let scene = gouraud::scene::parse_scene_str(&text, std::path::Path::new("sphere.toml"))
+                .unwrap_or_else(|e| panic!("{e}"));
+            let prepared = gouraud::render::prepare(&scene).unwrap();
+            let options = gouraud::reference::RasterOptions::default();
+            let reference = gouraud::reference::render_f64(&prepared, options);
+            let pixels: Vec<(u32, u32)> =
+                (0..20).flat_map(|y| (0..24).map(move |x| (x, y))).collect();
+            let fragments = gouraud::reference::visible_fragments(&prepared, options, &pixels);
+            let image = reference.to_rgb8();
+            let probes = gouraud::probe::probe_pixels(&prepared, &image, &pixels).unwrap();
+            let mut backs = 0;
+            for ((f, p), i) in fragments.iter().zip(&probes).zip(0..) {
+                assert_eq!(f.is_some(), reference.covered[i], "pixel {:?}", pixels[i]);
+                let w = f.map(|f| f.barycentric.iter().sum::<f64>()).unwrap_or(1.0);
+                assert!((w - 1.0).abs() < 1e-12, "weights sum to 1: {w}");
+                close(
+                    p.drawn(),
+                    reference.color[i],
+                    1e-12,
+                    "the reference's colour",
+                );
+                backs += p.surface.as_ref().is_some_and(|s| !s.front_facing) as usize;
+            }
+            if text.contains("two_sided") {
+                assert!(backs > 0, "{mode}: some back face is probed");
+            }
+        }
     }
 }
