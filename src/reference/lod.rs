@@ -204,6 +204,7 @@ mod tests {
             triangles,
             corner_normals: None,
             materials: vec![Material::default()],
+            ..RawMesh::default()
         }
     }
 

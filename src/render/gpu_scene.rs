@@ -69,6 +69,13 @@ pub struct UniformSet {
     layout: Arc<PipelineLayout>,
 }
 
+impl UniformSet {
+    /// The descriptor set pointing at this copy (the overlays bind it too).
+    pub(super) fn descriptors(&self) -> &DescriptorSet {
+        &self.descriptors
+    }
+}
+
 // Field order is drop order: the pipeline before its layout, buffers after.
 pub struct SceneGpu {
     pipeline: Pipeline,
@@ -219,6 +226,11 @@ impl SceneGpu {
             objects,
             layout: self.layout.clone(),
         })
+    }
+
+    /// The layout of the scene's uniform blocks (its identity for `owns` and the overlays).
+    pub(super) fn layout(&self) -> &Arc<PipelineLayout> {
+        &self.layout
     }
 
     /// Whether `set` was made by this scene (and so fits its pipeline and draws).

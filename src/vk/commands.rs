@@ -323,6 +323,24 @@ impl Recorder<'_> {
         };
     }
 
+    /// Writes `bytes` into the push constants of `layout` from offset 0, for every stage of
+    /// its range. Pushed values are recorded into the command buffer: each draw sees the
+    /// last values pushed before it, and nothing outlives the recording.
+    pub fn push_constants(&mut self, layout: &PipelineLayout, bytes: &[u8]) {
+        let Some(range) = layout.push_constants() else {
+            debug_assert!(false, "push constants for a layout without a range");
+            return;
+        };
+        debug_assert!(bytes.len() as u32 <= range.size && bytes.len().is_multiple_of(4));
+        // SAFETY: recording; the layout is live and its range covers [0, bytes.len()) for
+        // `range.stages` (checked above in debug builds, by construction in the callers).
+        unsafe {
+            self.gpu
+                .device
+                .cmd_push_constants(self.cmd, layout.raw(), range.stages, 0, bytes)
+        };
+    }
+
     /// Copies the first `size` bytes of `src` into `dst`.
     pub fn copy_buffer(&mut self, src: &Buffer, dst: &Buffer, size: u64) {
         if size == 0 {
