@@ -14,6 +14,10 @@ pub const MAX_SCENE_BYTES: u64 = 16 << 20;
 pub const MAX_OBJ_BYTES: u64 = 1 << 30;
 /// A material library.
 pub const MAX_MTL_BYTES: u64 = 64 << 20;
+/// A PLY, STL or glTF file (and each external glTF buffer): read whole, so the cap is what
+/// one file may hold in memory; binary files hold about three times the triangles per byte
+/// that OBJ text does (a binary STL of 1 GiB is 21 million triangles).
+pub const MAX_MODEL_BYTES: u64 = 1 << 30;
 
 /// A file read in chunks, refused as `read_limited` refuses it: a regular file's size is
 /// checked at `open`, anything else (a pipe, a device) once it has given more than `limit`.

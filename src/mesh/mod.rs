@@ -1,12 +1,16 @@
-//! Meshes: triangles ready for upload, from an OBJ (+MTL) or a generated shape, with the normals
-//! the scene asked for (or none at all when no lit term needs them).
+//! Meshes: triangles ready for upload, from a model file (OBJ + MTL, PLY, STL, glTF 2.0) or a
+//! generated shape, with the normals the scene asked for (or none at all when no lit term needs
+//! them).
 
 pub mod cache_order;
 mod finish;
+mod gltf;
 mod index;
 mod normals;
 mod obj;
+mod ply;
 mod shapes;
+mod stl;
 #[cfg(test)]
 mod test_support;
 mod weld;
@@ -32,13 +36,80 @@ pub struct RawMesh {
     /// At least one.
     pub materials: Vec<Material>,
     /// Per triangle, the OBJ smoothing group its face was in (`s 3`: 3; `s off` and `s 0`:
-    /// 0; faces before the first `s`: 0). None when the file has no `s` statement. Read, not
-    /// yet used.
+    /// 0; faces before the first `s`: 0). None when the file has no `s` statement. Generated
+    /// vertex normals are shared only within a group; group 0 takes face normals.
     pub smoothing_groups: Option<Vec<u32>>,
-    /// Per position, the OBJ vertex colour (`v x y z r g b`); `[f32::NAN; 3]` for a vertex
-    /// written without one. None when the file has no vertex with a colour. Read, not yet
-    /// used.
+    /// Per position, the file's vertex colour (OBJ `v x y z r g b`, PLY red/green/blue, glTF
+    /// COLOR_0), linear RGB; `[f32::NAN; 3]` for a vertex written without one. None when the
+    /// file has no vertex with a colour. Used as kd and ka per vertex where the scene does not
+    /// override them (`render::prepare`).
     pub vertex_colors: Option<Vec<[f32; 3]>>,
+    /// What the loader noticed without refusing the file (a missing material library, a
+    /// texture not read), in the order found.
+    pub notes: Vec<LoadNote>,
+}
+
+/// Something a loader noticed that does not stop it. A warning means the model is drawn
+/// otherwise than its file intends (a missing MTL: default materials), and `strict = true`
+/// (or `--strict`) makes it an error; a note only says what gouraud leaves out by design
+/// (glTF textures).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LoadNote {
+    pub warning: bool,
+    /// Starts with the file's name (and line, where there is one).
+    pub message: String,
+}
+
+impl LoadNote {
+    pub fn warning(message: String) -> LoadNote {
+        LoadNote {
+            warning: true,
+            message,
+        }
+    }
+
+    pub fn note(message: String) -> LoadNote {
+        LoadNote {
+            warning: false,
+            message,
+        }
+    }
+}
+
+/// The model file formats gouraud reads, told apart by the file's extension (any case); a
+/// file with another extension, or none, is read as OBJ (as it always was).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModelFormat {
+    Obj,
+    Ply,
+    Stl,
+    /// `.gltf` (JSON, buffers external or embedded) and `.glb` (binary).
+    Gltf,
+}
+
+impl ModelFormat {
+    pub fn of(path: &std::path::Path) -> ModelFormat {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("ply") => ModelFormat::Ply,
+            Some("stl") => ModelFormat::Stl,
+            Some("gltf" | "glb") => ModelFormat::Gltf,
+            _ => ModelFormat::Obj,
+        }
+    }
+
+    /// Whether the path names a model file (rather than a scene file) by its extension: what
+    /// the binaries take as a bare model.
+    pub fn is_model_path(path: &std::path::Path) -> bool {
+        path.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+            ["obj", "ply", "stl", "gltf", "glb"]
+                .iter()
+                .any(|m| e.eq_ignore_ascii_case(m))
+        })
+    }
 }
 
 /// A run of the index buffer drawn with one material.
@@ -96,7 +167,12 @@ pub enum MeshError {
 /// normals are needed at all.
 pub fn load_raw(geometry: &Geometry, material: &MaterialOverride) -> Result<RawMesh, MeshError> {
     let mut raw = match geometry {
-        Geometry::Mesh(path) => obj::load_obj(path)?,
+        Geometry::Mesh(path) => match ModelFormat::of(path) {
+            ModelFormat::Obj => obj::load_obj(path)?,
+            ModelFormat::Ply => ply::load_ply(path)?,
+            ModelFormat::Stl => stl::load_stl(path)?,
+            ModelFormat::Gltf => gltf::load_gltf(path)?,
+        },
         Geometry::Sphere { stacks, slices } => shapes::sphere(*stacks, *slices)?,
         Geometry::Cube => shapes::cube(),
         Geometry::Plane => shapes::plane(),

@@ -143,6 +143,7 @@ fn single_material(
         materials: vec![Material::default()],
         smoothing_groups: None,
         vertex_colors: None,
+        notes: Vec::new(),
     }
 }
 

@@ -88,6 +88,7 @@ pub fn simplify(raw: &RawMesh, target: usize) -> RawMesh {
         materials: raw.materials.clone(),
         smoothing_groups: None,
         vertex_colors: None,
+        notes: Vec::new(),
     })
 }
 

@@ -9,24 +9,42 @@ use std::path::Path;
 use super::invalid;
 use super::mtl::Libraries;
 use super::statements::{Event, NONE, Piece};
-use crate::mesh::{MeshError, RawMesh};
+use crate::mesh::{LoadNote, MeshError, RawMesh};
 use crate::scene::Material;
 
 /// The mesh of the pieces, in order, with their indices absolute (`super::join` made them so):
 /// the material libraries read, the materials and smoothing groups given to the faces.
 pub(super) fn assemble(obj: &Path, pieces: Vec<Piece>) -> Result<RawMesh, MeshError> {
     let mut libraries = Libraries::default();
+    let mut notes = Vec::new();
     // The material of each `usemtl`, in order: a library counts from its `mtllib` on.
     let mut chosen: Vec<Option<usize>> = Vec::new();
+    let mut unknown: Vec<&str> = Vec::new();
     for (_, event) in pieces.iter().flat_map(|p| &p.events) {
         match event {
-            Event::Library { name, line } => libraries.read(obj, *line, name)?,
-            Event::Material(name) => chosen.push(libraries.find(name)),
+            Event::Library { name, line } => {
+                if let Some(note) = libraries.read(obj, *line, name)? {
+                    notes.push(note);
+                }
+            }
+            Event::Material { name, line } => {
+                let found = libraries.find(name);
+                if found.is_none() && !unknown.contains(&name.as_str()) {
+                    unknown.push(name);
+                    notes.push(LoadNote::warning(format!(
+                        "{}:{line}: usemtl {name}: no material library read so far defines it; \
+                         its faces get the default material",
+                        obj.display()
+                    )));
+                }
+                chosen.push(found);
+            }
             _ => {}
         }
     }
     let mut raw = RawMesh {
         materials: libraries.into_materials(),
+        notes,
         ..RawMesh::default()
     };
     // Appended below if some face has no material.
@@ -132,7 +150,7 @@ impl<'a> Faces<'a> {
     fn apply(&mut self, event: &Event, chosen: &mut impl Iterator<Item = Option<usize>>) {
         match event {
             Event::NewModel => self.new_model(),
-            Event::Material(_) => {
+            Event::Material { .. } => {
                 let material = chosen.next().flatten();
                 if material != self.material {
                     self.new_model();

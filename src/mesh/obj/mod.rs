@@ -182,7 +182,7 @@ fn join(p: &mut Piece, text: &[u8], joined: &mut Joined) -> Result<(), ReadError
         p.corners[corner as usize][which as usize] = (before[which as usize] + local) as u32;
     }
     for (_, event) in &mut p.events {
-        if let Event::Library { line, .. } = event {
+        if let Event::Library { line, .. } | Event::Material { line, .. } = event {
             *line += joined.lines + 1;
         }
     }

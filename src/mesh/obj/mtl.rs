@@ -10,7 +10,7 @@ use glam::DVec3;
 
 use super::invalid;
 use crate::input::{MAX_MTL_BYTES, read_limited};
-use crate::mesh::MeshError;
+use crate::mesh::{LoadNote, MeshError};
 use crate::scene::{MAX_LIGHTING_VALUE, Material};
 
 /// The materials of an OBJ's libraries, in the order they were read.
@@ -22,9 +22,27 @@ pub(super) struct Libraries {
 }
 
 impl Libraries {
-    /// Reads the library `name` (relative to the OBJ's folder), named at `line` of `obj`.
-    pub(super) fn read(&mut self, obj: &Path, line: u32, name: &str) -> Result<(), MeshError> {
-        let (mtl, text) = read_mtl(obj, line, Path::new(name))?;
+    /// Reads the library `name` (relative to the OBJ's folder), named at `line` of `obj`. A
+    /// library that does not exist is a warning (what Blender, three.js and tobj do): its
+    /// materials' faces get the default material.
+    pub(super) fn read(
+        &mut self,
+        obj: &Path,
+        line: u32,
+        name: &str,
+    ) -> Result<Option<LoadNote>, MeshError> {
+        let mtl = library_path(obj, Path::new(name));
+        if let Err(e) = std::fs::metadata(&mtl)
+            && e.kind() == std::io::ErrorKind::NotFound
+        {
+            return Ok(Some(LoadNote::warning(format!(
+                "{}: cannot read: {e} (the material library named at {}:{line}); its \
+                 materials are left out",
+                mtl.display(),
+                obj.display()
+            ))));
+        }
+        let text = read_mtl(&mtl, obj, line)?;
         let (materials, by_name) = tobj::load_mtl_buf(&mut text.as_bytes())
             .map_err(|e| invalid(&mtl, None, format!("cannot parse: {e}")))?;
         let first = self.materials.len();
@@ -32,7 +50,7 @@ impl Libraries {
         for (name, i) in by_name {
             self.by_name.insert(name, first + i);
         }
-        Ok(())
+        Ok(None)
     }
 
     /// The index of the material called `name`, if a library read so far defines it.
@@ -45,14 +63,17 @@ impl Libraries {
     }
 }
 
-/// The text of a material library named at `line` of `obj`, checked.
-fn read_mtl(obj: &Path, line: u32, name: &Path) -> Result<(PathBuf, String), MeshError> {
-    let mtl = obj
-        .parent()
-        .map_or_else(|| name.to_path_buf(), |dir| dir.join(name));
+/// A library's path: relative to the OBJ's folder.
+fn library_path(obj: &Path, name: &Path) -> PathBuf {
+    obj.parent()
+        .map_or_else(|| name.to_path_buf(), |dir| dir.join(name))
+}
+
+/// The text of the material library `mtl` named at `line` of `obj`, checked.
+fn read_mtl(mtl: &Path, obj: &Path, line: u32) -> Result<String, MeshError> {
     let bytes =
-        read_limited(&mtl, MAX_MTL_BYTES, "a material library").map_err(|e| MeshError::Io {
-            file: mtl.clone(),
+        read_limited(mtl, MAX_MTL_BYTES, "a material library").map_err(|e| MeshError::Io {
+            file: mtl.to_path_buf(),
             message: format!(
                 "{e} (the material library named at {}:{line})",
                 obj.display()
@@ -61,12 +82,12 @@ fn read_mtl(obj: &Path, line: u32, name: &Path) -> Result<(PathBuf, String), Mes
     let text = String::from_utf8_lossy(&bytes).into_owned();
     check_mtl(&text).map_err(|(line, message)| {
         invalid(
-            &mtl,
+            mtl,
             Some(line),
             format!("{message} (a material library of {})", obj.display()),
         )
     })?;
-    Ok((mtl, text))
+    Ok(text)
 }
 
 /// The MTL statements tobj reads, checked the way tobj needs them (and Ka, Kd, Ks, Ke, Ns finite

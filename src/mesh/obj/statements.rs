@@ -26,8 +26,8 @@ pub(super) const NONE: u32 = u32::MAX;
 pub(super) enum Event {
     /// `o` or `g`.
     NewModel,
-    /// `usemtl`.
-    Material(String),
+    /// `usemtl`, with its line (in the piece until joined, then in the file).
+    Material { name: String, line: u32 },
     /// `mtllib`, with its line (in the piece until joined, then in the file).
     Library { name: String, line: u32 },
     /// `s`: 0 for `off`.
@@ -94,7 +94,7 @@ pub(super) fn read_piece(text: &[u8], before: Option<[i64; 3]>) -> Piece {
                 name if name.is_empty() => Err("usemtl needs a material name".to_string()),
                 name => {
                     p.events
-                        .push((p.face_ends.len() as u32, Event::Material(name)));
+                        .push((p.face_ends.len() as u32, Event::Material { name, line }));
                     Ok(())
                 }
             },

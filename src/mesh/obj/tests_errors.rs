@@ -4,6 +4,7 @@ use std::fs;
 
 use super::tests::{SQUARE, TempDir, invalid_at, load};
 use super::*;
+use crate::scene::Material;
 
 #[test]
 fn bad_index_names_the_line() {
@@ -137,8 +138,11 @@ fn the_first_error_is_reported() {
         (Some(3), "vertex index 2 out of range (1 defined so far)")
     );
     let dir = TempDir::new("mtl-first");
-    match load_obj(&dir.write("mesh.obj", "mtllib gone.mtl\nv 0 0 0\n")) {
-        Err(MeshError::Io { file, .. }) => assert_eq!(file, dir.0.join("gone.mtl")),
+    dir.write("bad.mtl", "newmtl m\nKd 1 1\n");
+    match load_obj(&dir.write("mesh.obj", "mtllib bad.mtl\nv 0 0 0\n")) {
+        Err(MeshError::Invalid { file, line, .. }) => {
+            assert_eq!((file, line), (dir.0.join("bad.mtl"), Some(2)))
+        }
         other => panic!("{other:?}"),
     }
 }
@@ -162,20 +166,36 @@ fn a_missing_obj_is_an_io_error() {
 }
 
 #[test]
-fn a_missing_mtl_names_it_and_the_obj_line() {
+fn a_missing_mtl_is_a_warning_naming_it_and_the_obj_line() {
     let dir = TempDir::new("missing-mtl");
     let obj = dir.write(
         "mesh.obj",
-        format!("# x\nmtllib gone.mtl\n{SQUARE}f 1 2 3\n"),
+        format!("# x\nmtllib gone.mtl\n{SQUARE}usemtl red\nf 1 2 3\nusemtl red\nf 1 3 4\n"),
     );
-    match load_obj(&obj) {
-        Err(MeshError::Io { file, message }) => {
-            assert_eq!(file, dir.0.join("gone.mtl"));
-            let named_at = format!("(the material library named at {}:2)", obj.display());
-            assert!(message.ends_with(&named_at), "{message}");
-        }
-        other => panic!("{other:?}"),
-    }
+    let raw = load_obj(&obj).unwrap();
+    assert_eq!(raw.materials, vec![Material::default()]);
+    assert_eq!(raw.triangle_materials, vec![0, 0]);
+    let [missing, unknown] = &raw.notes[..] else {
+        panic!("{:?}", raw.notes);
+    };
+    assert!(missing.warning && unknown.warning);
+    let gone = dir.0.join("gone.mtl").display().to_string();
+    assert!(
+        missing
+            .message
+            .starts_with(&format!("{gone}: cannot read: ")),
+        "{missing:?}"
+    );
+    let named_at = format!("(the material library named at {}:2)", obj.display());
+    assert!(missing.message.contains(&named_at), "{missing:?}");
+    // One warning per name, at its first usemtl.
+    assert!(
+        unknown.message.starts_with(&format!(
+            "{}:7: usemtl red: no material library",
+            obj.display()
+        )),
+        "{unknown:?}"
+    );
 }
 
 #[test]

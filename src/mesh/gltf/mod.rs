@@ -1,0 +1,473 @@
+//! glTF 2.0: `.gltf` (JSON, its buffers in files beside it or embedded as `data:` URIs) and
+//! `.glb` (binary). The gltf crate parses and validates the document and splits the GLB; the
+//! container's sizes are checked here first (a message with the byte offset), buffers are read
+//! with the size caps, and accessors with checked arithmetic (`accessor.rs`).
+//!
+//! The default scene (else the first, else every root node) is walked from its roots with each
+//! node's transform composed in f64; every mesh primitive in a triangle mode (triangles,
+//! strips, fans; points and lines are left out with a note) becomes triangles with its
+//! node's transform applied to POSITION and NORMAL (by the inverse transpose), a mirroring
+//! transform's triangles turned so their front stays front. COLOR_0 (times the material's
+//! diffuse colour, as the spec's base colour is) gives vertex colours. Materials map to the
+//! lecture's constants (`material.rs`). Sparse accessors and morph targets are refused;
+//! textures are not read (a note).
+
+mod accessor;
+mod material;
+#[cfg(test)]
+mod tests;
+
+use std::path::Path;
+
+use base64::Engine as _;
+use glam::{DMat3, DMat4, Vec3};
+use gltf::mesh::Mode;
+use gltf::{Document, Semantic};
+
+use self::accessor::Buffers;
+use super::{LoadNote, MeshError, RawMesh};
+use crate::input::{MAX_MODEL_BYTES, read_limited};
+use crate::scene::Material;
+
+pub(super) fn load_gltf(path: &Path) -> Result<RawMesh, MeshError> {
+    let bytes =
+        read_limited(path, MAX_MODEL_BYTES, "a glTF file").map_err(|message| MeshError::Io {
+            file: path.to_path_buf(),
+            message,
+        })?;
+    parse_gltf(path, &bytes, &|uri| read_buffer_file(path, uri))
+}
+
+fn invalid(path: &Path, message: String) -> MeshError {
+    MeshError::Invalid {
+        file: path.to_path_buf(),
+        line: None,
+        message,
+    }
+}
+
+/// An external buffer: a path relative to the glTF file's folder, percent-decoded.
+fn read_buffer_file(gltf: &Path, uri: &str) -> Result<Vec<u8>, String> {
+    let relative = percent_decode(uri)?;
+    let file = gltf
+        .parent()
+        .map_or_else(|| Path::new(&relative).to_path_buf(), |d| d.join(&relative));
+    read_limited(&file, MAX_MODEL_BYTES, "a glTF buffer")
+        .map_err(|e| format!("{}: cannot read: {e}", file.display()))
+}
+
+/// `%20` and the like as bytes, the result UTF-8.
+fn percent_decode(uri: &str) -> Result<String, String> {
+    let bytes = uri.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = bytes
+                .get(i + 1..i + 3)
+                .and_then(|h| std::str::from_utf8(h).ok())
+                .and_then(|h| u8::from_str_radix(h, 16).ok())
+                .ok_or_else(|| {
+                    format!("buffer uri {uri:?}: '%' is not followed by two hex digits")
+                })?;
+            out.push(hex);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).map_err(|_| format!("buffer uri {uri:?} is not UTF-8 once decoded"))
+}
+
+/// Checks a GLB container's sizes against the file (the crate's own errors carry no offset):
+/// the bytes the file declares, without the trailing rest.
+fn check_glb(bytes: &[u8]) -> Result<&[u8], String> {
+    let u32_at = |at: usize| -> Result<u32, String> {
+        bytes
+            .get(at..at + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+            .ok_or_else(|| {
+                format!(
+                    "at byte {at}: truncated: the GLB ends ({} bytes) inside its headers",
+                    bytes.len()
+                )
+            })
+    };
+    let version = u32_at(4)?;
+    if version != 2 {
+        return Err(format!(
+            "GLB version {version}: gouraud reads glTF 2.0 (version 2) only"
+        ));
+    }
+    let length = u32_at(8)? as usize;
+    if length > bytes.len() {
+        return Err(format!(
+            "at byte {}: truncated: the GLB header says {length} bytes, the file has {}",
+            bytes.len(),
+            bytes.len()
+        ));
+    }
+    let mut at = 12;
+    while at < length {
+        let chunk = u32_at(at)? as usize;
+        let end = at.checked_add(8).and_then(|a| a.checked_add(chunk));
+        if end.is_none_or(|end| end > length) {
+            return Err(format!(
+                "at byte {at}: truncated: a chunk of {chunk} bytes runs past the GLB's end \
+                 ({length} bytes)"
+            ));
+        }
+        at = end.unwrap_or(length);
+        at += (4 - at % 4) % 4;
+    }
+    Ok(&bytes[..length])
+}
+
+/// A message for a gltf crate error: validation errors one per path (the first few).
+fn describe(e: gltf::Error) -> String {
+    match e {
+        gltf::Error::Validation(errors) => {
+            let shown: Vec<String> = errors
+                .iter()
+                .take(5)
+                .map(|(path, error)| format!("{}: {error}", path.as_str()))
+                .collect();
+            let more = errors.len().saturating_sub(shown.len());
+            let tail = if more > 0 {
+                format!(" (and {more} more)")
+            } else {
+                String::new()
+            };
+            format!("is not valid glTF 2.0: {}{tail}", shown.join("; "))
+        }
+        other => format!("cannot parse as glTF 2.0: {other}"),
+    }
+}
+
+/// The mesh of a glTF or GLB file held in `bytes`; `external` reads a buffer named by a
+/// relative URI.
+pub(super) fn parse_gltf(
+    path: &Path,
+    bytes: &[u8],
+    external: &dyn Fn(&str) -> Result<Vec<u8>, String>,
+) -> Result<RawMesh, MeshError> {
+    let fail = |m: String| invalid(path, m);
+    let bytes = if bytes.starts_with(b"glTF") {
+        check_glb(bytes).map_err(fail)?
+    } else {
+        bytes
+    };
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| fail(describe(e)))?;
+    let buffers = read_buffers(&gltf.document, gltf.blob.as_deref(), external).map_err(fail)?;
+    let mut out = Builder::default();
+    if gltf.document.textures().len() > 0 {
+        out.notes.push(LoadNote::note(format!(
+            "{}: its {} textures are not read (gouraud lights with the materials' factors and \
+             the vertex colours)",
+            path.display(),
+            gltf.document.textures().len()
+        )));
+    }
+    for (node, transform) in instances(&gltf.document).map_err(fail)? {
+        let Some(mesh) = node.mesh() else { continue };
+        for primitive in mesh.primitives() {
+            let what = format!("mesh {} primitive {}", mesh.index(), primitive.index());
+            out.primitive(&primitive, &transform, &buffers)
+                .map_err(|m| fail(format!("{what}: {m}")))?;
+        }
+    }
+    out.finish(path)
+}
+
+/// Each buffer's bytes: the GLB's BIN chunk, a `data:` URI, or a file.
+fn read_buffers(
+    document: &Document,
+    blob: Option<&[u8]>,
+    external: &dyn Fn(&str) -> Result<Vec<u8>, String>,
+) -> Result<Buffers, String> {
+    let mut out = Vec::new();
+    for buffer in document.buffers() {
+        let data = match buffer.source() {
+            gltf::buffer::Source::Bin => blob
+                .ok_or_else(|| {
+                    format!(
+                        "buffer {} is the GLB's BIN chunk, which it has not",
+                        buffer.index()
+                    )
+                })?
+                .to_vec(),
+            gltf::buffer::Source::Uri(uri) => {
+                if let Some(rest) = uri.strip_prefix("data:") {
+                    let (_, data) = rest.split_once(";base64,").ok_or_else(|| {
+                        format!("buffer {}: a data: URI that is not base64", buffer.index())
+                    })?;
+                    base64::engine::general_purpose::STANDARD
+                        .decode(data)
+                        .map_err(|e| format!("buffer {}: its base64 data: {e}", buffer.index()))?
+                } else if uri.contains(':') || uri.starts_with('/') || uri.starts_with('\\') {
+                    return Err(format!(
+                        "buffer {} uri {uri:?}: only paths relative to the glTF file and data: \
+                         URIs are read",
+                        buffer.index()
+                    ));
+                } else {
+                    external(uri)?
+                }
+            }
+        };
+        if data.len() < buffer.length() {
+            return Err(format!(
+                "buffer {} holds {} bytes, its byteLength says {}",
+                buffer.index(),
+                data.len(),
+                buffer.length()
+            ));
+        }
+        out.push(data);
+    }
+    Ok(out)
+}
+
+/// The nodes to draw with their world transforms: the default scene's (else the first
+/// scene's, else every node no other names as a child), depth first. A node reached twice (a
+/// cycle or two parents, which glTF forbids) is an error.
+fn instances(document: &Document) -> Result<Vec<(gltf::Node<'_>, DMat4)>, String> {
+    let roots: Vec<gltf::Node> = match document
+        .default_scene()
+        .or_else(|| document.scenes().next())
+    {
+        Some(scene) => scene.nodes().collect(),
+        None => {
+            let mut child = vec![false; document.nodes().len()];
+            for n in document.nodes() {
+                for c in n.children() {
+                    child[c.index()] = true;
+                }
+            }
+            document.nodes().filter(|n| !child[n.index()]).collect()
+        }
+    };
+    let mut seen = vec![false; document.nodes().len()];
+    let mut stack: Vec<(gltf::Node, DMat4)> = roots
+        .into_iter()
+        .rev()
+        .map(|n| (n, DMat4::IDENTITY))
+        .collect();
+    let mut out = Vec::new();
+    while let Some((node, parent)) = stack.pop() {
+        if std::mem::replace(&mut seen[node.index()], true) {
+            return Err(format!(
+                "node {} is reached twice from the scene's roots (a node has one parent at most)",
+                node.index()
+            ));
+        }
+        let m = node.transform().matrix();
+        let local = DMat4::from_cols_array_2d(&m.map(|c| c.map(f64::from)));
+        let world = parent * local;
+        let children: Vec<gltf::Node> = node.children().collect();
+        for c in children.into_iter().rev() {
+            stack.push((c, world));
+        }
+        out.push((node, world));
+    }
+    Ok(out)
+}
+
+/// The mesh being put together from the primitives.
+#[derive(Default)]
+struct Builder {
+    positions: Vec<[f32; 3]>,
+    triangles: Vec<[u32; 3]>,
+    /// Per vertex while building (NaN where a primitive has none).
+    normals: Vec<[f32; 3]>,
+    any_normal: bool,
+    colors: Vec<[f32; 3]>,
+    any_color: bool,
+    triangle_materials: Vec<u32>,
+    materials: Vec<Material>,
+    /// glTF material index (None: no material) -> index into `materials`.
+    material_ids: Vec<(Option<usize>, u32)>,
+    notes: Vec<LoadNote>,
+    /// Primitives left out for their mode, counted for one note.
+    skipped_modes: usize,
+}
+
+impl Builder {
+    fn material(&mut self, m: &gltf::Material) -> Result<u32, String> {
+        if let Some(&(_, id)) = self.material_ids.iter().find(|(i, _)| *i == m.index()) {
+            return Ok(id);
+        }
+        let material = match m.index() {
+            // No material: the scene format's default, as for an OBJ face without usemtl.
+            None => Material::default(),
+            Some(_) => material::lecture_material(m)?,
+        };
+        let id = self.materials.len() as u32;
+        self.materials.push(material);
+        self.material_ids.push((m.index(), id));
+        Ok(id)
+    }
+
+    fn primitive(
+        &mut self,
+        primitive: &gltf::Primitive,
+        transform: &DMat4,
+        buffers: &Buffers,
+    ) -> Result<(), String> {
+        let mode = primitive.mode();
+        if !matches!(
+            mode,
+            Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+        ) {
+            self.skipped_modes += 1;
+            return Ok(());
+        }
+        if primitive.morph_targets().len() > 0 {
+            return Err("has morph targets, which gouraud does not read".to_string());
+        }
+        let Some(position) = primitive.get(&Semantic::Positions) else {
+            // The spec: a primitive without positions is not drawn.
+            return Ok(());
+        };
+        let positions = accessor::vec3(&position, buffers, false)?;
+        let count = positions.len();
+        let read_same = |semantic: Semantic, rgba: bool| -> Result<Option<Vec<[f32; 3]>>, String> {
+            let Some(a) = primitive.get(&semantic) else {
+                return Ok(None);
+            };
+            let values = accessor::vec3(&a, buffers, rgba)?;
+            if values.len() != count {
+                return Err(format!(
+                    "{semantic:?} has {} elements, POSITION {count}",
+                    values.len()
+                ));
+            }
+            Ok(Some(values))
+        };
+        let normals = read_same(Semantic::Normals, false)?;
+        let colors = read_same(Semantic::Colors(0), true)?;
+        if let Some(c) = &colors
+            && let Some(bad) = c.iter().find(|c| !c.iter().all(|x| x.is_finite()))
+        {
+            return Err(format!("COLOR_0 {bad:?} is not finite"));
+        }
+        let material = self.material(&primitive.material())?;
+        let kd = self.materials[material as usize].kd;
+        let corners: Vec<u32> = match primitive.indices() {
+            Some(a) => accessor::indices(&a, buffers)?,
+            None => (0..count as u32).collect(),
+        };
+        if let Some(&bad) = corners.iter().find(|&&i| i as usize >= count) {
+            return Err(format!("index {bad} out of range ({count} vertices)"));
+        }
+        let base = self.positions.len() as u32;
+        let mirrored = DMat3::from_mat4(*transform).determinant() < 0.0;
+        let normal_matrix = DMat3::from_mat4(*transform).inverse().transpose();
+        for p in positions {
+            let world = transform.transform_point3(Vec3::from_array(p).as_dvec3());
+            let p = world.as_vec3().to_array();
+            if !p.iter().all(|c| c.is_finite()) {
+                return Err(format!(
+                    "a position is not finite once its node's transform is applied: {p:?}"
+                ));
+            }
+            self.positions.push(p);
+        }
+        match normals {
+            Some(n) => {
+                self.any_normal = true;
+                self.normals.extend(n.into_iter().map(|n| {
+                    let v = normal_matrix * Vec3::from_array(n).as_dvec3();
+                    v.try_normalize()
+                        .map_or([f32::NAN; 3], |v| v.as_vec3().to_array())
+                }));
+            }
+            None => self.normals.resize(self.positions.len(), [f32::NAN; 3]),
+        }
+        match colors {
+            // COLOR_0 multiplies the base colour; kd is the spec's diffuse part of it.
+            Some(c) => {
+                self.any_color = true;
+                self.colors.extend(c.into_iter().map(|c| {
+                    let c = Vec3::from_array(c).as_dvec3() * kd;
+                    c.as_vec3().to_array()
+                }));
+            }
+            None => self.colors.resize(self.positions.len(), [f32::NAN; 3]),
+        }
+        let before = self.triangles.len();
+        let corner = |i: u32| base + i;
+        match mode {
+            Mode::Triangles => {
+                for t in corners.chunks_exact(3) {
+                    self.triangles
+                        .push([corner(t[0]), corner(t[1]), corner(t[2])]);
+                }
+            }
+            // The spec's orders: strip i is (i, i+1+i%2, i+2-i%2), fan i is (i+1, i+2, 0).
+            Mode::TriangleStrip => {
+                for i in 0..corners.len().saturating_sub(2) {
+                    let (b, c) = if i % 2 == 0 {
+                        (i + 1, i + 2)
+                    } else {
+                        (i + 2, i + 1)
+                    };
+                    self.triangles.push([
+                        corner(corners[i]),
+                        corner(corners[b]),
+                        corner(corners[c]),
+                    ]);
+                }
+            }
+            _ => {
+                for i in 1..corners.len().saturating_sub(1) {
+                    self.triangles.push([
+                        corner(corners[i]),
+                        corner(corners[i + 1]),
+                        corner(corners[0]),
+                    ]);
+                }
+            }
+        }
+        if mirrored {
+            for t in &mut self.triangles[before..] {
+                t.swap(0, 1);
+            }
+        }
+        self.triangle_materials
+            .resize(self.triangles.len(), material);
+        Ok(())
+    }
+
+    fn finish(self, path: &Path) -> Result<RawMesh, MeshError> {
+        let mut notes = self.notes;
+        if self.skipped_modes > 0 {
+            notes.push(LoadNote::note(format!(
+                "{}: {} primitives of points or lines are left out (gouraud draws triangles)",
+                path.display(),
+                self.skipped_modes
+            )));
+        }
+        if self.triangles.is_empty() {
+            return Err(invalid(path, "has no triangles in its scene".to_string()));
+        }
+        let corner_normals = self.any_normal.then(|| {
+            self.triangles
+                .iter()
+                .flatten()
+                .map(|&v| self.normals[v as usize])
+                .collect()
+        });
+        Ok(RawMesh {
+            positions: self.positions,
+            triangles: self.triangles,
+            corner_normals,
+            triangle_materials: self.triangle_materials,
+            materials: self.materials,
+            smoothing_groups: None,
+            vertex_colors: self.any_color.then_some(self.colors),
+            notes,
+        })
+    }
+}

@@ -1,0 +1,521 @@
+//! PLY (Stanford triangle format): ASCII, binary little and big endian. A reader of our own
+//! rather than ply-rs-bw: that crate builds a struct per element and a `Vec` per face and
+//! matches property names per value, where this reads each vertex and face in place with the
+//! roles of its properties worked out once; and its messages carry no byte offset.
+//!
+//! - The header (`header.rs`): `format`, `element NAME COUNT`, `property TYPE NAME`,
+//!   `property list COUNT_TYPE ITEM_TYPE NAME`, comments; every count checked against the
+//!   file's size before anything is allocated.
+//! - `vertex`: `x`, `y`, `z` (any numeric type; finite), optional `nx ny nz` (the file's
+//!   normals, used by `normals = "file"`) and `red green blue` (uchar / 255, ushort / 65535,
+//!   uint / 2^32-1, float and double as they are: linear, like every colour in gouraud).
+//! - `face`: a list `vertex_indices` (or `vertex_index`) of 3 or more indices (from 0),
+//!   fanned from its first corner as an OBJ polygon is. Other elements and properties are
+//!   read past.
+//!
+//! Errors name the file and, in ASCII files, the line; in binary ones the byte offset of the
+//! element: `m.ply: at byte 1234: face 12 of 100 runs past the end of the file (1240 bytes)`.
+
+mod header;
+#[cfg(test)]
+mod tests;
+
+use std::path::Path;
+
+use self::header::{Element, Encoding, Header, Kind, Scalar, parse_header};
+use super::{MeshError, RawMesh};
+use crate::input::{MAX_MODEL_BYTES, read_limited};
+use crate::scene::Material;
+
+pub(super) fn load_ply(path: &Path) -> Result<RawMesh, MeshError> {
+    let bytes =
+        read_limited(path, MAX_MODEL_BYTES, "a PLY file").map_err(|message| MeshError::Io {
+            file: path.to_path_buf(),
+            message,
+        })?;
+    parse_ply(path, &bytes)
+}
+
+/// Where an error lies: a line (ASCII) or the byte offset of an element (binary).
+enum At {
+    Line(usize),
+    Byte(usize),
+    File,
+}
+
+fn error(path: &Path, at: At, message: String) -> MeshError {
+    let (line, message) = match at {
+        At::Line(l) => (Some(l), message),
+        At::Byte(b) => (None, format!("at byte {b}: {message}")),
+        At::File => (None, message),
+    };
+    MeshError::Invalid {
+        file: path.to_path_buf(),
+        line,
+        message,
+    }
+}
+
+/// The mesh of a PLY file held in `bytes`, named `path` in messages.
+pub(super) fn parse_ply(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshError> {
+    let header = parse_header(bytes)
+        .map_err(|(line, message)| error(path, line.map_or(At::File, At::Line), message))?;
+    let roles = Roles::of(&header).map_err(|(line, m)| error(path, At::Line(line), m))?;
+    let mut values = Values {
+        bytes,
+        at: header.body,
+        line: header.lines + 1,
+        encoding: header.encoding,
+    };
+    let mut mesh = Read {
+        positions: Vec::new(),
+        normals: Vec::new(),
+        colors: Vec::new(),
+        triangles: Vec::new(),
+        vertex_count: roles.vertex_count,
+    };
+    for (e, element) in header.elements.iter().enumerate() {
+        let result = if Some(e) == roles.vertex {
+            mesh.read_vertices(&mut values, element, &roles)
+        } else if Some(e) == roles.face.map(|(f, _)| f) {
+            mesh.read_faces(&mut values, element, roles.face.map_or(0, |(_, p)| p))
+        } else {
+            skip(&mut values, element)
+        };
+        result.map_err(|(i, start, message)| {
+            let at = match header.encoding {
+                Encoding::Ascii => At::Line(values.line),
+                _ => At::Byte(start),
+            };
+            error(
+                path,
+                at,
+                format!("{} {i} of {}: {message}", element.name, element.count),
+            )
+        })?;
+    }
+    if mesh.triangles.is_empty() {
+        return Err(error(path, At::File, "has no faces".to_string()));
+    }
+    let triangles = mesh.triangles.len();
+    // Each corner takes its vertex's normal (a zero or non-finite one: none, generated).
+    let corner_normals = roles.normals.map(|_| {
+        let usable = |n: [f32; 3]| n.iter().all(|c| c.is_finite()) && n != [0.0; 3];
+        mesh.triangles
+            .iter()
+            .flatten()
+            .map(|&v| {
+                Some(mesh.normals[v as usize])
+                    .filter(|&n| usable(n))
+                    .unwrap_or([f32::NAN; 3])
+            })
+            .collect()
+    });
+    Ok(RawMesh {
+        positions: mesh.positions,
+        triangles: mesh.triangles,
+        corner_normals,
+        triangle_materials: vec![0; triangles],
+        materials: vec![Material::default()],
+        smoothing_groups: None,
+        vertex_colors: roles.colors.is_some().then_some(mesh.colors),
+        notes: Vec::new(),
+    })
+}
+
+/// What the vertex and face elements' properties are for, worked out once from the header.
+struct Roles {
+    /// The element index of `vertex`, and the properties of x, y, z.
+    vertex: Option<usize>,
+    vertex_count: usize,
+    position: [usize; 3],
+    normals: Option<[usize; 3]>,
+    /// With the type each colour channel has (its scale).
+    colors: Option<[usize; 3]>,
+    /// The element index of `face`, and its index list's property.
+    face: Option<(usize, usize)>,
+}
+
+impl Roles {
+    fn of(header: &Header) -> Result<Roles, (usize, String)> {
+        let vertex = header.elements.iter().position(|e| e.name == "vertex");
+        let Some(v) = vertex else {
+            return Err((
+                header.lines,
+                "the header declares no vertex element".to_string(),
+            ));
+        };
+        let element = &header.elements[v];
+        let scalar = |name: &str| -> Result<Option<usize>, (usize, String)> {
+            match element.property(name) {
+                None => Ok(None),
+                Some(i) => match element.properties[i].kind {
+                    Kind::Scalar(_) => Ok(Some(i)),
+                    Kind::List { .. } => Err((
+                        element.line,
+                        format!("vertex property {name} is a list; it must be a number"),
+                    )),
+                },
+            }
+        };
+        let three = |names: [&str; 3]| -> Result<Option<[usize; 3]>, (usize, String)> {
+            let found = [scalar(names[0])?, scalar(names[1])?, scalar(names[2])?];
+            match found {
+                [Some(a), Some(b), Some(c)] => Ok(Some([a, b, c])),
+                [None, None, None] => Ok(None),
+                _ => Err((
+                    element.line,
+                    format!(
+                        "the vertex element has some of {} {} {} but not all three",
+                        names[0], names[1], names[2]
+                    ),
+                )),
+            }
+        };
+        let Some(position) = three(["x", "y", "z"])? else {
+            return Err((element.line, "the vertex element has no x y z".to_string()));
+        };
+        let normals = three(["nx", "ny", "nz"])?;
+        let colors = three(["red", "green", "blue"])?;
+        if let Some(c) = colors {
+            for i in c {
+                let p = &element.properties[i];
+                if matches!(p.kind, Kind::Scalar(Scalar::I8 | Scalar::I16 | Scalar::I32)) {
+                    return Err((
+                        element.line,
+                        format!(
+                            "vertex property {}: a colour is uchar, ushort, uint, float or double",
+                            p.name
+                        ),
+                    ));
+                }
+            }
+        }
+        let face = match header.elements.iter().position(|e| e.name == "face") {
+            None => None,
+            Some(f) => {
+                let element = &header.elements[f];
+                let list = element
+                    .property("vertex_indices")
+                    .or_else(|| element.property("vertex_index"));
+                match list.map(|i| (i, element.properties[i].kind)) {
+                    Some((i, Kind::List { item, .. })) if item.is_integer() => Some((f, i)),
+                    Some(_) => {
+                        return Err((
+                            element.line,
+                            "the face's vertex_indices must be a list of integers".to_string(),
+                        ));
+                    }
+                    None => {
+                        return Err((
+                            element.line,
+                            "the face element has no vertex_indices list".to_string(),
+                        ));
+                    }
+                }
+            }
+        };
+        Ok(Roles {
+            vertex,
+            vertex_count: element.count,
+            position,
+            normals,
+            colors,
+            face,
+        })
+    }
+}
+
+/// An element's error: its number, the byte it starts at, and the message.
+type ElementError = (usize, usize, String);
+
+/// The mesh as it is read.
+struct Read {
+    positions: Vec<[f32; 3]>,
+    /// Per vertex, when the file gives normals.
+    normals: Vec<[f32; 3]>,
+    colors: Vec<[f32; 3]>,
+    triangles: Vec<[u32; 3]>,
+    vertex_count: usize,
+}
+
+impl Read {
+    fn read_vertices(
+        &mut self,
+        values: &mut Values,
+        element: &Element,
+        roles: &Roles,
+    ) -> Result<(), ElementError> {
+        self.positions.reserve_exact(element.count);
+        if roles.normals.is_some() {
+            self.normals.reserve_exact(element.count);
+        }
+        if roles.colors.is_some() {
+            self.colors.reserve_exact(element.count);
+        }
+        let mut row = vec![0.0f64; element.properties.len()];
+        for i in 0..element.count {
+            let start = values.at;
+            let fail = |m: String| (i, start, m);
+            for (slot, p) in row.iter_mut().zip(&element.properties) {
+                *slot = match p.kind {
+                    Kind::Scalar(s) => values.number(s).map_err(fail)?,
+                    Kind::List { count, item } => {
+                        values.skip_list(count, item).map_err(fail)?;
+                        0.0
+                    }
+                };
+            }
+            let position = roles.position.map(|k| row[k] as f32);
+            if !position.iter().all(|c| c.is_finite()) {
+                return Err(fail(format!("position {position:?} is not finite")));
+            }
+            self.positions.push(position);
+            if let Some(n) = roles.normals {
+                self.normals.push(n.map(|k| row[k] as f32));
+            }
+            if let Some(c) = roles.colors {
+                let mut rgb = [0.0f32; 3];
+                for (out, k) in rgb.iter_mut().zip(c) {
+                    *out = match element.properties[k].kind {
+                        Kind::Scalar(Scalar::U8) => row[k] as f32 / 255.0,
+                        Kind::Scalar(Scalar::U16) => row[k] as f32 / 65535.0,
+                        Kind::Scalar(Scalar::U32) => (row[k] / 4294967295.0) as f32,
+                        _ => row[k] as f32,
+                    };
+                }
+                if !rgb.iter().all(|c| c.is_finite()) {
+                    return Err(fail(format!("colour {rgb:?} is not finite")));
+                }
+                self.colors.push(rgb);
+            }
+        }
+        Ok(())
+    }
+
+    fn read_faces(
+        &mut self,
+        values: &mut Values,
+        element: &Element,
+        list: usize,
+    ) -> Result<(), ElementError> {
+        self.triangles.reserve(element.count);
+        let mut corners: Vec<u32> = Vec::new();
+        for i in 0..element.count {
+            let start = values.at;
+            let fail = |m: String| (i, start, m);
+            for (k, p) in element.properties.iter().enumerate() {
+                match p.kind {
+                    Kind::Scalar(s) => {
+                        values.number(s).map_err(fail)?;
+                    }
+                    Kind::List { count, item } if k == list => {
+                        let n = values.count(count).map_err(fail)?;
+                        corners.clear();
+                        for _ in 0..n {
+                            let v = values.number(item).map_err(fail)?;
+                            if !(v >= 0.0 && v < self.vertex_count as f64) {
+                                return Err(fail(format!(
+                                    "vertex index {v} out of range ({} vertices)",
+                                    self.vertex_count
+                                )));
+                            }
+                            corners.push(v as u32);
+                        }
+                    }
+                    Kind::List { count, item } => values.skip_list(count, item).map_err(fail)?,
+                }
+            }
+            if corners.len() < 3 {
+                return Err(fail(format!(
+                    "face has {} vertices; at least 3 needed",
+                    corners.len()
+                )));
+            }
+            // Fanned from the first corner, as the OBJ reader fans a polygon.
+            for k in 2..corners.len() {
+                self.triangles
+                    .push([corners[0], corners[k - 1], corners[k]]);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Reads past an element the mesh does not use.
+fn skip(values: &mut Values, element: &Element) -> Result<(), ElementError> {
+    let fixed = element
+        .properties
+        .iter()
+        .map(|p| match p.kind {
+            Kind::Scalar(s) => Some(s.size()),
+            Kind::List { .. } => None,
+        })
+        .sum::<Option<usize>>();
+    if let (Some(size), true) = (fixed, values.encoding != Encoding::Ascii) {
+        // Checked against the file's size by the header.
+        values.at += size * element.count;
+        return Ok(());
+    }
+    for i in 0..element.count {
+        let start = values.at;
+        for p in &element.properties {
+            match p.kind {
+                Kind::Scalar(s) => values.number(s).map(drop),
+                Kind::List { count, item } => values.skip_list(count, item),
+            }
+            .map_err(|m| (i, start, m))?;
+        }
+    }
+    Ok(())
+}
+
+/// The body's numbers, one after another.
+struct Values<'a> {
+    bytes: &'a [u8],
+    at: usize,
+    /// ASCII: the line of `at`.
+    line: usize,
+    encoding: Encoding,
+}
+
+impl Values<'_> {
+    /// The next number of type `s`, as f64 (exact for every type but a huge 64-bit one, which
+    /// PLY has not).
+    fn number(&mut self, s: Scalar) -> Result<f64, String> {
+        match self.encoding {
+            Encoding::Ascii => self.ascii(s),
+            Encoding::BinaryLittleEndian => self.binary(s, false),
+            Encoding::BinaryBigEndian => self.binary(s, true),
+        }
+    }
+
+    /// A list's count: a non-negative integer.
+    fn count(&mut self, s: Scalar) -> Result<usize, String> {
+        let n = self.number(s)?;
+        if n < 0.0 {
+            return Err(format!("a list of {n} items"));
+        }
+        Ok(n as usize)
+    }
+
+    fn skip_list(&mut self, count: Scalar, item: Scalar) -> Result<(), String> {
+        let n = self.count(count)?;
+        if self.encoding != Encoding::Ascii {
+            let end = n
+                .checked_mul(item.size())
+                .and_then(|b| b.checked_add(self.at))
+                .filter(|&end| end <= self.bytes.len());
+            return match end {
+                Some(end) => {
+                    self.at = end;
+                    Ok(())
+                }
+                None => Err(self.past_end()),
+            };
+        }
+        for _ in 0..n {
+            self.number(item)?;
+        }
+        Ok(())
+    }
+
+    fn past_end(&self) -> String {
+        format!("runs past the end of the file ({} bytes)", self.bytes.len())
+    }
+
+    fn binary(&mut self, s: Scalar, big: bool) -> Result<f64, String> {
+        let size = s.size();
+        let Some(b) = self.bytes.get(self.at..self.at + size) else {
+            return Err(self.past_end());
+        };
+        self.at += size;
+        macro_rules! read {
+            ($t:ty) => {{
+                let a = b.try_into().expect("sized slice");
+                if big {
+                    <$t>::from_be_bytes(a)
+                } else {
+                    <$t>::from_le_bytes(a)
+                }
+            }};
+        }
+        Ok(match s {
+            Scalar::I8 => f64::from(b[0] as i8),
+            Scalar::U8 => f64::from(b[0]),
+            Scalar::I16 => f64::from(read!(i16)),
+            Scalar::U16 => f64::from(read!(u16)),
+            Scalar::I32 => f64::from(read!(i32)),
+            Scalar::U32 => f64::from(read!(u32)),
+            Scalar::F32 => f64::from(read!(f32)),
+            Scalar::F64 => read!(f64),
+        })
+    }
+
+    /// The next whitespace-separated word, its number read as type `s` (a float type exactly
+    /// as `str::parse` of that type reads it; an integer type in its range).
+    fn ascii(&mut self, s: Scalar) -> Result<f64, String> {
+        let bytes = self.bytes;
+        while let Some(&b) = bytes.get(self.at) {
+            if b == b'\n' {
+                self.line += 1;
+            } else if !b.is_ascii_whitespace() {
+                break;
+            }
+            self.at += 1;
+        }
+        let start = self.at;
+        while bytes.get(self.at).is_some_and(|b| !b.is_ascii_whitespace()) {
+            self.at += 1;
+        }
+        let word = &bytes[start..self.at];
+        if word.is_empty() {
+            return Err("the file ends before the element does".to_string());
+        }
+        let bad = || {
+            format!(
+                "'{}' is not a {}",
+                String::from_utf8_lossy(word),
+                type_name(s)
+            )
+        };
+        match s {
+            Scalar::F32 => fast_float2::parse::<f32, _>(word)
+                .map(f64::from)
+                .map_err(|_| bad()),
+            Scalar::F64 => fast_float2::parse::<f64, _>(word).map_err(|_| bad()),
+            _ => {
+                let v: i64 = std::str::from_utf8(word)
+                    .ok()
+                    .and_then(|w| w.parse().ok())
+                    .ok_or_else(bad)?;
+                let (lo, hi) = match s {
+                    Scalar::I8 => (i8::MIN.into(), i8::MAX.into()),
+                    Scalar::U8 => (0, u8::MAX.into()),
+                    Scalar::I16 => (i16::MIN.into(), i16::MAX.into()),
+                    Scalar::U16 => (0, u16::MAX.into()),
+                    Scalar::I32 => (i32::MIN.into(), i32::MAX.into()),
+                    _ => (0, u32::MAX.into()),
+                };
+                if (lo..=hi).contains(&v) {
+                    Ok(v as f64)
+                } else {
+                    Err(bad())
+                }
+            }
+        }
+    }
+}
+
+fn type_name(s: Scalar) -> &'static str {
+    match s {
+        Scalar::I8 => "char",
+        Scalar::U8 => "uchar",
+        Scalar::I16 => "short",
+        Scalar::U16 => "ushort",
+        Scalar::I32 => "int",
+        Scalar::U32 => "uint",
+        Scalar::F32 => "float",
+        Scalar::F64 => "double",
+    }
+}
