@@ -12,8 +12,13 @@ use rustc_hash::FxHashMap;
 
 use super::RawMesh;
 
-/// Welds positions by value: the welded vertex of each corner, and how many there are.
+/// Welds positions by value: the welded vertex of each corner, and how many there are. With
+/// smoothing groups, corners weld only within their triangle's group: faces of two groups
+/// never share a vertex normal.
 pub(super) fn weld(raw: &RawMesh) -> (Vec<u32>, usize) {
+    if let Some(groups) = &raw.smoothing_groups {
+        return weld_in_groups(raw, groups);
+    }
     let mut ids: FxHashMap<[u32; 3], u32> =
         FxHashMap::with_capacity_and_hasher(raw.positions.len(), Default::default());
     let position_ids: Vec<u32> = raw
@@ -30,6 +35,19 @@ pub(super) fn weld(raw: &RawMesh) -> (Vec<u32>, usize) {
         .flatten()
         .map(|&v| position_ids[v as usize])
         .collect();
+    (corner_vertex, ids.len())
+}
+
+fn weld_in_groups(raw: &RawMesh, groups: &[u32]) -> (Vec<u32>, usize) {
+    let mut ids: FxHashMap<([u32; 3], u32), u32> =
+        FxHashMap::with_capacity_and_hasher(raw.positions.len(), Default::default());
+    let mut corner_vertex = Vec::with_capacity(3 * raw.triangles.len());
+    for (tri, &group) in raw.triangles.iter().zip(groups) {
+        for &v in tri {
+            let next = ids.len() as u32;
+            corner_vertex.push(*ids.entry((bits(raw.positions[v as usize]), group)).or_insert(next));
+        }
+    }
     (corner_vertex, ids.len())
 }
 

@@ -16,6 +16,9 @@ const CANCELLED: f64 = 1e-10;
 /// Angle-weighted vertex normals (Thürmer & Wüthrich 1998) over positions welded by value.
 pub(super) struct Smoother<'a> {
     faces: &'a [Option<DVec3>],
+    /// Per triangle, its OBJ smoothing group, where the file has them: group 0 (`s off`)
+    /// takes its face normal.
+    groups: Option<&'a [u32]>,
     /// The welded position of each corner (3 per triangle).
     corner_vertex: Vec<u32>,
     /// The interior angle of each corner; 0 on degenerate triangles, which contribute nothing.
@@ -38,7 +41,7 @@ enum Sharing {
 }
 
 impl<'a> Smoother<'a> {
-    pub(super) fn new(raw: &RawMesh, faces: &'a [Option<DVec3>], crease_deg: f64) -> Self {
+    pub(super) fn new(raw: &'a RawMesh, faces: &'a [Option<DVec3>], crease_deg: f64) -> Self {
         let (corner_vertex, welded) = weld(raw);
         let angles = corner_angles(raw, faces);
         let mut sums = vec![Sum::default(); welded];
@@ -75,6 +78,7 @@ impl<'a> Smoother<'a> {
         };
         Smoother {
             faces,
+            groups: raw.smoothing_groups.as_deref(),
             corner_vertex,
             angles,
             sharing,
@@ -85,6 +89,11 @@ impl<'a> Smoother<'a> {
     /// direction, the corner's own face normal, else the fallback.
     pub(super) fn corner(&self, c: usize) -> DVec3 {
         let own = self.faces[c / 3];
+        if let (Some(groups), Some(face)) = (self.groups, own)
+            && groups[c / 3] == 0
+        {
+            return face;
+        }
         let v = self.corner_vertex[c];
         let sum = match (&self.sharing, own) {
             (

@@ -321,3 +321,58 @@ fn a_fan_of_30000_triangles_gets_its_crease_normals() {
         assert_close(got, want);
     }
 }
+
+/// The cube with each face (two triangles, in the shape's order) in the smoothing group
+/// `group(face)`.
+fn grouped_cube(group: impl Fn(usize) -> u32) -> crate::mesh::RawMesh {
+    let mut cube = shapes::cube();
+    cube.corner_normals = None;
+    cube.smoothing_groups = Some((0..12).map(|t| group(t / 2)).collect());
+    cube
+}
+
+#[test]
+fn smoothing_groups_share_normals_only_within_a_group() {
+    let faces = shapes::cube().corner_normals.unwrap();
+    let plain = finish_mesh(shapes::cube(), vertex(180.0)).unwrap();
+    // Six groups, or every face `s off`: face normals, whatever the crease angle.
+    for groups in [|f: usize| f as u32 + 1, |_| 0] {
+        let mesh = finish_mesh(grouped_cube(groups), vertex(180.0)).unwrap();
+        assert_well_formed(&mesh);
+        assert_eq!(mesh.positions.len(), 24);
+        for t in 0..12 {
+            for k in 0..3 {
+                assert_eq!(normal_at(&mesh, t, k), faces[3 * t]);
+            }
+        }
+    }
+    // One group: the mesh of no groups at all, bit for bit.
+    assert_eq!(finish_mesh(grouped_cube(|_| 7), vertex(180.0)).unwrap(), plain);
+    // Two groups (x faces against the rest; the shape's faces are +x, -x, +y, -y, +z, -z):
+    // a corner's normal is the angle-weighted sum of its own group's faces there.
+    let mesh = finish_mesh(grouped_cube(|f| u32::from(f < 2) + 1), vertex(180.0)).unwrap();
+    let s = 1.0 / 2f64.sqrt();
+    for t in 0..12 {
+        for k in 0..3 {
+            let p = mesh.positions[mesh.indices[3 * t + k] as usize];
+            let want = if t < 4 {
+                faces[3 * t]
+            } else {
+                // The y and z faces meeting at the corner: (0, sy, sz) / sqrt 2.
+                [0.0, (f64::from(p[1].signum()) * s) as f32, (f64::from(p[2].signum()) * s) as f32]
+            };
+            assert_close(normal_at(&mesh, t, k), want);
+        }
+    }
+    // The crease angle still applies inside a group: at 60 degrees one group is faces again.
+    let mesh = finish_mesh(grouped_cube(|_| 1), vertex(60.0)).unwrap();
+    assert_eq!(mesh.positions.len(), 24);
+    // With the file's normals, groups do not change them.
+    let mut given = shapes::cube();
+    given.smoothing_groups = Some(vec![0; 12]);
+    let file = options(NormalSource::File, 180.0);
+    assert_eq!(
+        finish_mesh(given, file).unwrap(),
+        finish_mesh(shapes::cube(), file).unwrap()
+    );
+}
