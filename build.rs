@@ -33,6 +33,8 @@ struct Variant {
     extended: bool,
     /// The model evaluated per fragment (lit.frag after eye.vert) instead of per vertex.
     per_fragment: bool,
+    /// Vertex colours as kd and ka (location 2).
+    colors: bool,
 }
 
 impl Variant {
@@ -44,7 +46,7 @@ impl Variant {
     }
     fn file_name(&self) -> String {
         format!(
-            "lit_{}{}{}_{}_{}{}.{}.spv",
+            "lit_{}{}{}_{}_{}{}{}.{}.spv",
             if self.ambient { "a" } else { "-" },
             if self.diffuse { "d" } else { "-" },
             if self.specular { "s" } else { "-" },
@@ -61,6 +63,7 @@ impl Variant {
                 "smooth"
             },
             if self.extended { "_ext" } else { "" },
+            if self.colors { "_col" } else { "" },
             if self.per_fragment { "frag" } else { "vert" },
         )
     }
@@ -72,8 +75,14 @@ impl Variant {
             format!("LightLoop::Baked({})", self.lights)
         };
         format!(
-            "VertexVariant {{ ambient: {}, diffuse: {}, specular: {}, lights: {lights}, flat: {}, extended: {}, per_fragment: {} }}",
-            self.ambient, self.diffuse, self.specular, self.flat, self.extended, self.per_fragment
+            "VertexVariant {{ ambient: {}, diffuse: {}, specular: {}, lights: {lights}, flat: {}, extended: {}, per_fragment: {}, colors: {} }}",
+            self.ambient,
+            self.diffuse,
+            self.specular,
+            self.flat,
+            self.extended,
+            self.per_fragment,
+            self.colors
         )
     }
     fn defines(&self) -> Vec<(&'static str, String)> {
@@ -89,14 +98,24 @@ impl Variant {
             ("MAX_LIGHTS_EXTENDED", MAX_LIGHTS_EXTENDED.to_string()),
             ("FLAT", b(self.flat)),
             ("EXTENDED", b(self.extended)),
+            ("COLORS", b(self.colors)),
         ]
     }
+}
+
+/// Whether a variant with vertex colours is baked: only where a colour can change a pixel (an
+/// ambient or diffuse term), and with lights only for one light or the light count read from
+/// the frame block (the planner gives a scene of 2 to 8 lights with colours the MANY_LIGHTS
+/// loop): 84 modules rather than a colour bit on all 333.
+fn colour_variant(ambient: bool, diffuse: bool, lights: u32) -> bool {
+    (ambient || diffuse) && (lights <= 1 || lights > MAX_BAKED_LIGHTS)
 }
 
 /// Every per-vertex variant a scene can select (lit.vert), then every per-fragment one
 /// (lit.frag). A light-dependent term with no light is the ambient-only variant (the planner
 /// folds it), so those are not generated; the extended options only exist where there are
-/// lights; per-fragment shading without a lit term is smooth shading (folded too).
+/// lights; per-fragment shading without a lit term is smooth shading (folded too). Each is
+/// followed by its vertex-colour variant where `colour_variant` bakes one.
 fn variants() -> Vec<Variant> {
     let mut out = Vec::new();
     for (flat, per_fragment) in [(false, false), (true, false), (false, true)] {
@@ -112,15 +131,21 @@ fn variants() -> Vec<Variant> {
                     if (extended || per_fragment) && lights == 0 {
                         continue;
                     }
-                    out.push(Variant {
-                        ambient,
-                        diffuse,
-                        specular,
-                        lights,
-                        flat,
-                        extended,
-                        per_fragment,
-                    });
+                    for colors in [false, true] {
+                        if colors && !colour_variant(ambient, diffuse, lights) {
+                            continue;
+                        }
+                        out.push(Variant {
+                            ambient,
+                            diffuse,
+                            specular,
+                            lights,
+                            flat,
+                            extended,
+                            per_fragment,
+                            colors,
+                        });
+                    }
                 }
             }
         }
@@ -355,18 +380,29 @@ fn main() {
         "pub static LIT_FRAGMENT_MODULES: &[(VertexVariant, &[u8])] = &[\n{fragment_rows}];"
     )
     .unwrap();
-    match compile("eye.vert", &eye_src, naga::ShaderStage::Vertex, &[]) {
-        Ok(words) => {
-            write_words(&out_dir.join("eye.vert.spv"), &words);
-            writeln!(
-                table,
-                "/// The vertex shader of every per-fragment variant (eye.vert).\n\
-                 pub static EYE_VERTEX_MODULE: &[u8] = include_bytes!(concat!(env!(\"OUT_DIR\"), \"/eye.vert.spv\"));"
-            )
-            .unwrap();
+    writeln!(
+        table,
+        "/// The vertex shader of every per-fragment variant (eye.vert), without and with vertex\n\
+         /// colours.\n\
+         pub static EYE_VERTEX_MODULES: &[(bool, &[u8])] = &["
+    )
+    .unwrap();
+    for colors in [false, true] {
+        let defines = [("COLORS", if colors { "1" } else { "0" }.to_string())];
+        match compile("eye.vert", &eye_src, naga::ShaderStage::Vertex, &defines) {
+            Ok(words) => {
+                let file = if colors { "eye_col.vert.spv" } else { "eye.vert.spv" };
+                write_words(&out_dir.join(file), &words);
+                writeln!(
+                    table,
+                    "    ({colors}, include_bytes!(concat!(env!(\"OUT_DIR\"), \"/{file}\"))),"
+                )
+                .unwrap();
+            }
+            Err(e) => errors.push(e),
         }
-        Err(e) => errors.push(e),
     }
+    writeln!(table, "];").unwrap();
     writeln!(table, "/// (flat, extended) -> module.").unwrap();
     writeln!(
         table,
@@ -491,6 +527,7 @@ fn overlay_modules(
                 flat: false,
                 extended,
                 per_fragment: false,
+                colors: false,
             };
             let loop_key = if v.many() {
                 "LightLoop::Many".to_string()

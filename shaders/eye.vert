@@ -7,6 +7,11 @@
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
+#if COLORS
+// Vertex colours (kd and ka per vertex), passed on for lit.frag to interpolate.
+layout(location = 2) in vec3 in_color;
+layout(location = 2) smooth out vec3 v_vertex_color;
+#endif
 
 layout(std140, set = 0, binding = 0) uniform FrameBlock {
     mat4 projection;
@@ -28,5 +33,8 @@ void main() {
     // Unit per vertex (Phong shading interpolates unit normals; lit.frag renormalises), so a
     // non-uniform scale does not weight the corners by the lengths the normal matrix gives.
     v_normal = safe_normalize(mat3(object.normal_matrix) * in_normal, vec3(0.0, 0.0, 1.0));
+#if COLORS
+    v_vertex_color = in_color;
+#endif
     gl_Position = frame.projection * eye_position;
 }

@@ -9,6 +9,9 @@
 //
 // TERM_AMBIENT covers the per-material constant colour: Ia*ka (when the ambient term is on)
 // plus the emission ke, premultiplied on the CPU.
+//
+// COLORS 0/1: the mesh has vertex colours (location 2), which stand for kd and ka per vertex
+// where the object block says so (src/lighting/blocks.rs).
 
 #if MANY_LIGHTS && EXTENDED
 #define LIGHT_ARRAY MAX_LIGHTS_EXTENDED
@@ -54,7 +57,20 @@ layout(std140, set = 0, binding = 1) uniform ObjectBlock {
 #if TERM_AMBIENT
     vec4 ambient;            // Ia * ka, premultiplied on the CPU
 #endif
+#if COLORS
+    vec4 vertex_color;       // rgb: Ia where ka is the vertex colour (else 0); w: 1 where kd is
+                             // the vertex colour (else 0: the material's kd)
+#endif
 } object;
+
+// The diffuse coefficient: the material's, or with COLORS the vertex's (set per vertex or
+// fragment before lit_color, from the vertex colour or the material as the object block says).
+#if COLORS
+vec3 material_kd;
+#define KD material_kd
+#else
+#define KD object.kd.rgb
+#endif
 
 #if LIT
 #include "normalize.glsl"
@@ -147,7 +163,7 @@ vec3 light_contribution(vec3 P, vec3 N, vec3 V, Light light) {
     float ndl = dot(N, L);
     vec3 c = vec3(0.0);
 #if TERM_DIFFUSE
-    c += light.color.rgb * object.kd.rgb * max(ndl, 0.0);
+    c += light.color.rgb * KD * max(ndl, 0.0);
 #endif
 #if TERM_SPECULAR
     if (ndl > GRAZING) {

@@ -13,12 +13,21 @@
 
 layout(location = 0) smooth in vec3 v_position;
 layout(location = 1) smooth in vec3 v_normal;
+#if COLORS
+layout(location = 2) smooth in vec3 v_vertex_color;
+#endif
 layout(location = 0) out vec4 out_color;
 
 void main() {
     vec3 color = vec3(0.0);
 #if TERM_AMBIENT
     color += object.ambient.rgb;
+#if COLORS
+    color += object.vertex_color.rgb * v_vertex_color;
+#endif
+#endif
+#if COLORS
+    material_kd = (object.vertex_color.w != 0.0) ? v_vertex_color : object.kd.rgb;
 #endif
     vec3 P = v_position;
     vec3 N = safe_normalize(v_normal, vec3(0.0, 0.0, 1.0));

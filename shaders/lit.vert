@@ -17,12 +17,17 @@
 //                scene at run time: directional and spot lights, attenuation, the Blinn half
 //                vector, two-sided lighting. A scene that uses none of them gets EXTENDED=0,
 //                the lecture's model and nothing else.
+//   COLORS       0/1: per-vertex colours as kd and ka (lighting.glsl); only baked where they
+//                can change a pixel
 
 #include "lighting.glsl"
 
 layout(location = 0) in vec3 in_position;
 #if LIT
 layout(location = 1) in vec3 in_normal;
+#endif
+#if COLORS
+layout(location = 2) in vec3 in_color;
 #endif
 
 #if FLAT
@@ -42,11 +47,17 @@ void main() {
     vec3 color = vec3(0.0);
 #if TERM_AMBIENT
     color += object.ambient.rgb;
+#if COLORS
+    color += object.vertex_color.rgb * in_color;
+#endif
 #endif
 #if EXTENDED
     vec3 back_color = color;
 #endif
 #if LIT
+#if COLORS
+    material_kd = (object.vertex_color.w != 0.0) ? in_color : object.kd.rgb;
+#endif
     vec3 P = eye_position.xyz;
     vec3 N = safe_normalize(mat3(object.normal_matrix) * in_normal, vec3(0.0, 0.0, 1.0));
     vec3 V = safe_normalize(-P, N);

@@ -13,6 +13,9 @@ layout(location = 1) in vec3 in_normal;
 // seen from beyond it, every triangle of the vertex faces away (overlay_geometry.rs).
 layout(location = 2) in float in_cone;
 #endif
+#if COLORS
+layout(location = 3) in vec3 in_color;
+#endif
 
 layout(location = 0) flat out vec3 v_fill;
 
@@ -23,9 +26,15 @@ void main() {
     vec3 color = vec3(0.0);
 #if TERM_AMBIENT
     color += object.ambient.rgb;
+#if COLORS
+    color += object.vertex_color.rgb * in_color;
+#endif
 #endif
     bool seen = true;
 #if LIT
+#if COLORS
+    material_kd = (object.vertex_color.w != 0.0) ? in_color : object.kd.rgb;
+#endif
     vec3 P = eye_position.xyz;
     vec3 N = safe_normalize(mat3(object.normal_matrix) * in_normal, vec3(0.0, 0.0, 1.0));
     vec3 V = safe_normalize(-P, N);

@@ -26,6 +26,9 @@ pub struct VertexVariant {
     /// The model evaluated per fragment (Phong shading: eye-space position and normal
     /// interpolated, the normal renormalised). Only where there are lights, never with `flat`.
     pub per_fragment: bool,
+    /// Vertex colours (location 2) as kd and ka where the object block says so. Baked only
+    /// with an ambient or diffuse term and a light loop of 0, 1 or many lights.
+    pub colors: bool,
 }
 
 impl VertexVariant {
@@ -41,7 +44,14 @@ include!(concat!(env!("OUT_DIR"), "/shader_table.rs"));
 pub fn vertex_module(variant: &VertexVariant) -> Option<Vec<u32>> {
     if variant.per_fragment {
         // One module for every per-fragment variant; only lit ones exist.
-        return (variant.lit() && !variant.flat).then(|| words(EYE_VERTEX_MODULE));
+        return (variant.lit() && !variant.flat)
+            .then(|| {
+                EYE_VERTEX_MODULES
+                    .iter()
+                    .find(|(colors, _)| *colors == variant.colors)
+                    .map(|(_, bytes)| words(bytes))
+            })
+            .flatten();
     }
     VERTEX_MODULES
         .iter()
@@ -129,7 +139,11 @@ pub fn all_modules() -> Vec<(String, Vec<u32>)> {
             .iter()
             .map(|(v, b)| (format!("{v:?}"), words(b))),
     );
-    out.push(("eye.vert".to_string(), words(EYE_VERTEX_MODULE)));
+    out.extend(
+        EYE_VERTEX_MODULES
+            .iter()
+            .map(|(colors, b)| (format!("eye.vert colors={colors}"), words(b))),
+    );
     out.extend(
         FRAGMENT_MODULES
             .iter()

@@ -3,6 +3,7 @@
 
 use glam::{DMat3, DMat4, DVec3};
 
+use super::plan::ColorUse;
 use crate::scene::Material;
 use crate::shaders::{LightLoop, MAX_LIGHTS, MAX_LIGHTS_EXTENDED, VertexVariant};
 
@@ -116,13 +117,16 @@ pub fn frame_block(
     w.bytes
 }
 
-/// ObjectBlock for one draw: model-view, [normal matrix, kd, ks + n], [Ia*ka].
+/// ObjectBlock for one draw: model-view, [normal matrix, kd, ks + n], [Ia*ka], [vertex colour
+/// use]. With vertex colours standing for ka, the constant holds the emission alone and the
+/// shader adds Ia times the colour; standing for kd, the shader takes the colour as kd.
 pub fn object_block(
     variant: &VertexVariant,
     model_view: &DMat4,
     normal_matrix: Option<&DMat3>,
     material: &Material,
     ambient_light: DVec3,
+    colors: ColorUse,
 ) -> Vec<u8> {
     let mut w = Std140::default();
     w.mat4(model_view);
@@ -134,12 +138,23 @@ pub fn object_block(
     }
     if variant.ambient {
         // ambient_light is zero when the ambient term is off; the emission is always added.
-        w.rgb(ambient_light * material.ka + material.ke, 0.0);
+        let ka_light = if variant.colors && colors.ka {
+            DVec3::ZERO
+        } else {
+            ambient_light * material.ka
+        };
+        w.rgb(ka_light + material.ke, 0.0);
+    }
+    if variant.colors {
+        let ia = if colors.ka { ambient_light } else { DVec3::ZERO };
+        w.rgb(ia, if colors.kd { 1.0 } else { 0.0 });
     }
     w.bytes
 }
 
 /// The size of a variant's object block (the same for every draw).
 pub fn object_block_size(variant: &VertexVariant) -> usize {
-    64 + if variant.lit() { 64 + 32 } else { 0 } + if variant.ambient { 16 } else { 0 }
+    64 + if variant.lit() { 64 + 32 } else { 0 }
+        + if variant.ambient { 16 } else { 0 }
+        + if variant.colors { 16 } else { 0 }
 }

@@ -6,4 +6,4 @@ pub mod plan;
 pub mod transform;
 
 pub use blocks::{EyeLight, EyeLightKind, FrameOptions};
-pub use plan::{Plan, TooManyLights, make_plan};
+pub use plan::{ColorUse, Plan, TooManyLights, make_plan};

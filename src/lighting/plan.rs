@@ -27,6 +27,8 @@ pub struct Plan {
     pub variant: VertexVariant,
     /// The normals the meshes carry; None: none computed, none uploaded.
     pub normals: Option<NormalOptions>,
+    /// Vertex colours are uploaded and stand for kd and/or ka (`variant.colors`).
+    pub vertex_colors: bool,
     /// What was left out, and why, one line each.
     pub left_out: Vec<String>,
 }
@@ -42,12 +44,33 @@ pub struct TooManyLights {
     pub max: u32,
 }
 
+/// Which of an object's constants its vertex colours stand for: kd and ka, each unless the
+/// scene's `material` table gives it (as OpenGL's glColorMaterial(GL_AMBIENT_AND_DIFFUSE)
+/// makes the current colour both).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ColorUse {
+    pub kd: bool,
+    pub ka: bool,
+}
+
+impl ColorUse {
+    pub fn any(self) -> bool {
+        self.kd || self.ka
+    }
+}
+
 fn nonzero(v: DVec3) -> bool {
     v.x != 0.0 || v.y != 0.0 || v.z != 0.0
 }
 
-/// Decides the plan from the scene and the materials of all its meshes (after overrides).
-pub fn make_plan(scene: &Scene, materials: &[Material]) -> Result<Plan, TooManyLights> {
+/// Decides the plan from the scene and the materials of all its meshes (after overrides; where
+/// vertex colours stand for kd or ka, a material whose kd or ka is nonzero in a channel where
+/// some colour is), and what the objects' vertex colours stand for, over all objects.
+pub fn make_plan(
+    scene: &Scene,
+    materials: &[Material],
+    colors: ColorUse,
+) -> Result<Plan, TooManyLights> {
     let requested = scene.shading.terms;
     let mut left_out = Vec::new();
 
@@ -155,11 +178,20 @@ pub fn make_plan(scene: &Scene, materials: &[Material]) -> Result<Plan, TooManyL
             max,
         });
     }
+    // Vertex colours matter where they stand for a coefficient an evaluated term uses.
+    let vertex_colors = (colors.ka && ambient) || (colors.kd && diffuse);
+    if colors.any() && !vertex_colors {
+        left_out.push(
+            "vertex colours: they stand for kd and ka, which no evaluated term uses".to_string(),
+        );
+    }
     let light_loop = if !lit {
         LightLoop::Baked(0)
-    } else if lights.len() as u32 <= MAX_BAKED_LIGHTS {
+    } else if lights.len() == 1 || (!vertex_colors && lights.len() as u32 <= MAX_BAKED_LIGHTS) {
         LightLoop::Baked(lights.len() as u32)
     } else {
+        // With vertex colours, only one light is baked into a loop (build.rs bakes few
+        // colour variants); more are read from the frame block.
         LightLoop::Many
     };
     let per_fragment = scene.shading.mode == ShadingMode::Fragment && lit;
@@ -201,8 +233,10 @@ pub fn make_plan(scene: &Scene, materials: &[Material]) -> Result<Plan, TooManyL
             flat: scene.shading.mode == ShadingMode::Flat,
             extended: !extended.is_empty(),
             per_fragment,
+            colors: vertex_colors,
         },
         normals,
+        vertex_colors,
         left_out,
     })
 }
@@ -229,5 +263,6 @@ impl Plan {
                 "smooth"
             },
         ) + if v.extended { "_ext" } else { "" }
+            + if v.colors { "_col" } else { "" }
     }
 }

@@ -74,6 +74,10 @@ pub fn cluster_mesh(mesh: &Mesh) -> (Mesh, Vec<Cluster>) {
             .normals
             .as_ref()
             .map(|n| Vec::with_capacity(n.len() + extra)),
+        colors: mesh
+            .colors
+            .as_ref()
+            .map(|c| Vec::with_capacity(c.len() + extra)),
         indices: Vec::with_capacity(mesh.indices.len() + SEGMENT_INDICES),
         groups: Vec::with_capacity(mesh.groups.len()),
     };
@@ -225,6 +229,9 @@ impl Builder {
             self.slot[v as usize] = base + i as u32;
             out.positions.push(mesh.positions[v as usize]);
             if let (Some(dst), Some(src)) = (out.normals.as_mut(), mesh.normals.as_ref()) {
+                dst.push(src[v as usize]);
+            }
+            if let (Some(dst), Some(src)) = (out.colors.as_mut(), mesh.colors.as_ref()) {
                 dst.push(src[v as usize]);
             }
         }

@@ -6,7 +6,9 @@ use super::normals::corner_normals;
 use super::{MaterialGroup, Mesh, MeshError, NormalOptions, RawMesh};
 
 /// Chooses each corner's normal (see `NormalSource`), groups the triangles by material and
-/// indexes the vertices: one output vertex per distinct (position, normal) pair.
+/// indexes the vertices: one output vertex per distinct (position, normal) pair, or (position,
+/// normal, colour) where the raw mesh has vertex colours (which must all be given: a vertex
+/// without one holds NaN, which `render::prepare` fills in first).
 ///
 /// The order of the corners within each triangle is kept, so the last one stays the vertex
 /// whose colour flat shading shows.
@@ -20,6 +22,7 @@ pub fn finish_mesh(raw: RawMesh, normals: Option<NormalOptions>) -> Result<Mesh,
         return Ok(Mesh {
             positions: raw.positions,
             normals: None,
+            colors: raw.vertex_colors,
             indices,
             groups,
         });
@@ -97,6 +100,9 @@ fn check_raw(raw: &RawMesh) -> Result<(), MeshError> {
             c.len(),
             raw.positions.len()
         )),
+        Some(c) if c.iter().flatten().any(|x| x.is_nan()) => {
+            fail("a vertex has no colour (NaN)".to_string())
+        }
         _ => Ok(()),
     }
 }

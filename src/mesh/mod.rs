@@ -128,6 +128,9 @@ pub struct Mesh {
     pub positions: Vec<[f32; 3]>,
     /// Unit-length, finite normals, one per position; None when they were not asked for.
     pub normals: Option<Vec<[f32; 3]>>,
+    /// The vertex colours, one per position, when the raw mesh had them (`render::prepare`
+    /// keeps them only where they stand for kd or ka): finite, in 0..=1e15.
+    pub colors: Option<Vec<[f32; 3]>>,
     pub indices: Vec<u32>,
     pub groups: Vec<MaterialGroup>,
 }
