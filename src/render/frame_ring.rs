@@ -79,6 +79,9 @@ pub trait FrameSink {
 pub struct FrameJob<'a> {
     pub panes: Vec<PaneJob<'a>>,
     pub passes: &'a FramePasses,
+    /// Recorded in the frame's last render pass after every pane (the viewer's UI), with
+    /// the viewport and scissor its own to set.
+    pub last_pass: Option<&'a mut dyn FnMut(&mut Recorder)>,
 }
 
 /// One scene in a frame: on the device, the prepared scene whose camera its uniform blocks
@@ -106,6 +109,7 @@ impl<'a> FrameJob<'a> {
                 viewport: None,
             }],
             passes,
+            last_pass: None,
         }
     }
 }
@@ -267,6 +271,7 @@ impl<S: FrameSink> FrameRing<S> {
                 background,
             };
             let passes = job.passes;
+            let last_pass = job.last_pass;
             let panes: Vec<PaneDraw> = job
                 .panes
                 .into_iter()
@@ -278,7 +283,7 @@ impl<S: FrameSink> FrameRing<S> {
                     viewport: pane.viewport,
                 })
                 .collect();
-            (slot.drawn_triangles, slot.render_passes) = passes.record(&mut rec, target, &panes);
+            (slot.drawn_triangles, slot.render_passes) = passes.record(&mut rec, target, &panes, last_pass);
             if let Some(t) = &slot.timestamps {
                 rec.write_timestamp(t, PipelineStageFlags::BOTTOM_OF_PIPE, TIMESTAMP_END);
             }

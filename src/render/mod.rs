@@ -23,7 +23,7 @@ pub use offscreen::OffscreenSink;
 pub use passes::{
     CPU_PASS_TRIANGLES, FramePasses, PASS_TRIANGLES_ENV, PaneDraw, PassSplit, PassTarget,
 };
-pub use prepare::{PreparedObject, PreparedScene, prepare};
+pub use prepare::{PreparedObject, PreparedScene, check_shape_sizes, prepare, prepare_meshes};
 pub use present::{PresentSlot, SwapchainSink};
 pub use renderer::Renderer;
 

@@ -96,12 +96,13 @@ impl FramePasses {
     /// the first clearing, the last handing the colour to its use, each part's incoming
     /// dependency ordering it after the last's writes. The panes' runs are taken in order
     /// (pane by pane, draw by draw) and cut only between clusters. Returns the triangles
-    /// drawn and the passes.
+    /// drawn and the passes. `last_pass` is recorded in the last pass, after the panes.
     pub fn record(
         &self,
         rec: &mut Recorder,
         target: PassTarget,
         panes: &[PaneDraw],
+        mut last_pass: Option<&mut dyn FnMut(&mut Recorder)>,
     ) -> (usize, usize) {
         let PassTarget {
             whole,
@@ -138,6 +139,11 @@ impl FramePasses {
                     rec.set_viewport(area);
                 }
                 triangles += pane.scene.record_runs(rec, pane.uniforms, runs);
+            }
+            if i + 1 == count
+                && let Some(record) = last_pass.as_mut()
+            {
+                record(rec);
             }
             rec.end_render_pass();
         }

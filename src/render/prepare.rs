@@ -219,19 +219,42 @@ fn transform_fits_f32(model_view: &DMat4, projection: &DMat4, extent: DVec3) -> 
 }
 
 pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
-    let name = scene.display_name();
-    // Shapes know their size before they are made: a scene too large to address is refused
-    // before anything is generated.
-    let mut shape_indices = 0u64;
-    for (index, object) in scene.objects.iter().enumerate() {
-        shape_indices += 3 * shape_triangles(&object.geometry);
-        check_addressable(&name, index, shape_indices, 0)?;
-    }
+    check_shape_sizes(scene)?;
     let raws: Vec<RawMesh> = scene
         .objects
         .iter()
         .map(|o| mesh::load_raw(&o.geometry, &o.material))
         .collect::<Result<_, _>>()?;
+    prepare_meshes(scene, raws)
+}
+
+/// Shapes know their size before they are made: a scene too large to address is refused
+/// before anything is generated.
+pub fn check_shape_sizes(scene: &Scene) -> Result<(), Error> {
+    let name = scene.display_name();
+    let mut shape_indices = 0u64;
+    for (index, object) in scene.objects.iter().enumerate() {
+        shape_indices += 3 * shape_triangles(&object.geometry);
+        check_addressable(&name, index, shape_indices, 0)?;
+    }
+    Ok(())
+}
+
+/// `prepare` from meshes already loaded, one per object in order, each with its object's
+/// material override applied (as `mesh::load_raw` gives them): a viewer re-plans an edited
+/// scene without reading its files again.
+pub fn prepare_meshes(scene: &Scene, raws: Vec<RawMesh>) -> Result<PreparedScene, Error> {
+    let name = scene.display_name();
+    if raws.len() != scene.objects.len() {
+        return Err(Error::Unsupported {
+            scene: name,
+            message: format!(
+                "{} meshes for {} objects",
+                raws.len(),
+                scene.objects.len()
+            ),
+        });
+    }
     let materials: Vec<_> = raws
         .iter()
         .flat_map(|r| r.materials.iter().copied())

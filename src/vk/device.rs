@@ -90,7 +90,8 @@ pub struct GpuOptions {
 /// (if any), instance. Its handles are the backend's: other modules reach the device only
 /// through the owners in `vk`, which destroy what they make.
 pub struct Gpu {
-    allocator: ManuallyDrop<Mutex<Allocator>>,
+    /// Shared (an `Arc`) only with the UI renderer (`vk::ui`), which allocates through it.
+    allocator: ManuallyDrop<Arc<Mutex<Allocator>>>,
     pub(super) device: ash::Device,
     pub(super) queue: vk::Queue,
     pub(super) queue_family: u32,
@@ -380,7 +381,7 @@ impl Gpu {
             }
         };
         Ok(Arc::new(Gpu {
-            allocator: ManuallyDrop::new(Mutex::new(allocator)),
+            allocator: ManuallyDrop::new(Arc::new(Mutex::new(allocator))),
             device,
             queue,
             queue_family,
@@ -413,6 +414,11 @@ impl Gpu {
         self.allocator.lock().unwrap_or_else(|p| p.into_inner())
     }
 
+    /// The allocator itself, for a third-party renderer inside `vk` that takes it shared.
+    pub(super) fn shared_allocator(&self) -> Arc<Mutex<Allocator>> {
+        Arc::clone(&self.allocator)
+    }
+
     pub fn validation_log(&self) -> &Arc<ValidationLog> {
         self.instance.validation_log()
     }
@@ -433,7 +439,8 @@ impl Drop for Gpu {
     fn drop(&mut self) {
         self.wait_idle();
         // SAFETY: every buffer and image holds an Arc<Gpu>, so all allocations have been freed
-        // by now; the allocator's blocks go first, then the device. The surface and instance
+        // by now; the allocator's blocks go first (its other holder, the UI renderer, holds
+        // the Gpu too and so is gone already), then the device. The surface and instance
         // fields are dropped after this body, in that order.
         unsafe {
             ManuallyDrop::drop(&mut self.allocator);

@@ -13,6 +13,7 @@ mod render_pass;
 mod swapchain;
 mod target;
 mod timestamps;
+mod ui;
 
 pub use commands::{CommandContext, Recorder};
 pub use device::{ALLOCATION_CAP_ENV, DeviceInfo, Gpu, GpuOptions, enumerate_devices};
@@ -27,6 +28,7 @@ pub use render_pass::{ColorUse, DEPTH_CLEAR, DEPTH_COMPARE, Framebuffer, PassPar
 pub use swapchain::{Acquired, Semaphore, Surface, Swapchain};
 pub use target::{ColorFormat, OffscreenTarget, ReadPath, Texels};
 pub use timestamps::TimestampQueries;
+pub use ui::{UiRenderer, exact_image_mesh};
 
 /// The plain Vulkan types (formats, flags, stages, extents) the backend's API speaks in.
 /// Handles are never among them.

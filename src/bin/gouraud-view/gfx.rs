@@ -1,19 +1,27 @@
-//! The viewer's Vulkan side: the device made for the window, the scene on the GPU, and the
-//! frame ring (`gouraud::render::FrameRing`, two frames in flight) drawing into the window's
-//! swapchain (`SwapchainSink`). Synchronisation is the ring's and the sink's (their module
-//! docs); this file adds none of its own.
+//! The viewer's Vulkan side: the device made for the window, each pane's scene on the GPU,
+//! the UI renderer, and the frame ring (`gouraud::render::FrameRing`, two frames in flight)
+//! drawing into the window's swapchain (`SwapchainSink`). Synchronisation is the ring's, the
+//! sink's and the UI renderer's (their module docs); this file adds none of its own.
+//!
+//! A split view is one frame of several panes (`PaneJob`s, each its scene, uniform copy and
+//! viewport). A difference pane is not drawn in that frame: its smooth and per-fragment
+//! pictures are rendered offscreen at the pane's size (`render::Renderer`, the same ring with
+//! the offscreen sink, the pixels `gouraud render` gives), subtracted on the CPU, and shown
+//! texel for texel through the UI renderer in the frame's last render pass.
 
 use std::sync::Arc;
 
 use anyhow::Context as _;
-use ash::vk::Extent2D;
+use ash::vk::{Extent2D, Offset2D, Rect2D};
 use gouraud::render::{
-    FrameJob, FramePasses, FrameRing, FrameSink, PassSplit, PreparedScene, RgbImage, SceneGpu,
-    SwapchainSink,
+    FrameJob, FramePasses, FrameRing, FrameSink, PaneJob, PassSplit, PreparedScene, Renderer,
+    RgbImage, SceneGpu, SwapchainSink,
 };
-use gouraud::vk::{Gpu, GpuOptions, ValidationLog, VkError};
+use gouraud::vk::{ColorFormat, Gpu, GpuOptions, Recorder, UiRenderer, ValidationLog, VkError};
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use winit::window::Window;
+
+use crate::panes::{PaneMode, PaneRect, Panes, diff_pixels};
 
 /// Frames recorded ahead of the presentation engine: the CPU records frame n+1 while the
 /// device draws frame n.
@@ -28,25 +36,44 @@ pub enum Drawn {
     Skipped,
 }
 
+/// The UI of one frame, tessellated.
+pub struct UiFrame {
+    pub primitives: Vec<egui::ClippedPrimitive>,
+    pub pixels_per_point: f32,
+    pub textures: egui::TexturesDelta,
+}
+
+/// A pane on the device.
+enum PaneGpu {
+    Scene(SceneGpu),
+    /// The offscreen renderers of a difference pane, made for one size and preparation.
+    Diff(Option<DiffRenderers>),
+}
+
+struct DiffRenderers {
+    smooth: Renderer,
+    fragment: Renderer,
+    size: (u32, u32),
+    generation: u64,
+}
+
 // Field order is drop order: the ring (each slot waiting for its frame, then the swapchain)
-// before the scene and passes its frames used, and last the Gpu (device, surface, instance).
+// before what its frames used (the UI renderer, the panes' scenes, the passes), and last the
+// Gpu (device, surface, instance).
 pub struct Gfx {
     ring: FrameRing<SwapchainSink>,
-    scene: SceneGpu,
+    ui: UiRenderer,
+    panes: Vec<PaneGpu>,
     /// A frame in one render pass, or cut into parts on a CPU device (`PassSplit::Auto`).
     passes: FramePasses,
     gpu: Arc<Gpu>,
 }
 
 impl Gfx {
-    /// Makes the device for `window` (a queue that can present to it), the swapchain sink
-    /// and the frame ring, and uploads `prepared`. The window outlives the Gfx (the viewer
-    /// drops the Gfx first).
-    pub fn new(
-        window: &Window,
-        prepared: &PreparedScene,
-        options: &GpuOptions,
-    ) -> anyhow::Result<Gfx> {
+    /// Makes the device for `window` (a queue that can present to it), the swapchain sink,
+    /// the frame ring and the UI renderer, and uploads `panes`. The window outlives the Gfx
+    /// (the viewer drops the Gfx first).
+    pub fn new(window: &Window, panes: &Panes, options: &GpuOptions) -> anyhow::Result<Gfx> {
         let display = window
             .display_handle()
             .context("the window has no display handle")?
@@ -65,27 +92,51 @@ impl Gfx {
             },
         )?;
         let ring = FrameRing::new(&gpu, sink, FRAMES_IN_FLIGHT, false)?;
-        let scene = SceneGpu::new(&gpu, prepared, ring.sink().render_pass())?;
-        let passes = scene_passes(&ring, prepared)?;
-        Ok(Gfx {
+        let ui = UiRenderer::new(&gpu, ring.sink().render_pass(), FRAMES_IN_FLIGHT)?;
+        let passes = frame_passes(&ring, panes)?;
+        let mut gfx = Gfx {
             ring,
-            scene,
+            ui,
+            panes: Vec::new(),
             passes,
             gpu,
-        })
+        };
+        gfx.panes = gfx.upload(panes)?;
+        Ok(gfx)
     }
 
     pub fn validation_log(&self) -> Arc<ValidationLog> {
         self.gpu.validation_log().clone()
     }
 
-    /// Replaces the scene on the GPU (a new plan: mode, normals, terms, materials, or a
-    /// reloaded file). The old scene and passes are retired into the ring, which frees them
-    /// once the frames in flight that use them have finished.
-    pub fn rebuild_scene(&mut self, prepared: &PreparedScene) -> Result<(), VkError> {
-        let scene = SceneGpu::new(&self.gpu, prepared, self.ring.sink().render_pass())?;
-        let passes = scene_passes(&self.ring, prepared)?;
-        self.ring.retire(std::mem::replace(&mut self.scene, scene));
+    fn upload(&self, panes: &Panes) -> Result<Vec<PaneGpu>, VkError> {
+        panes
+            .panes
+            .iter()
+            .map(|p| match p.mode {
+                PaneMode::Shading(_) => Ok(PaneGpu::Scene(SceneGpu::new(
+                    &self.gpu,
+                    &p.scenes[0],
+                    self.ring.sink().render_pass(),
+                )?)),
+                PaneMode::Diff => Ok(PaneGpu::Diff(None)),
+            })
+            .collect()
+    }
+
+    /// Replaces the panes on the GPU (a new plan: mode, normals, terms, materials, a split
+    /// turned on or off, or a reloaded file). The old scenes and passes are retired into the
+    /// ring, which frees them once the frames in flight that use them have finished.
+    pub fn rebuild(&mut self, panes: &Panes) -> Result<(), VkError> {
+        let new = self.upload(panes)?;
+        let passes = frame_passes(&self.ring, panes)?;
+        for old in std::mem::replace(&mut self.panes, new) {
+            match old {
+                PaneGpu::Scene(scene) => self.ring.retire(scene),
+                // Renderers wait for their own (offscreen) frames when dropped.
+                PaneGpu::Diff(_) => {}
+            }
+        }
         self.ring
             .retire(std::mem::replace(&mut self.passes, passes));
         Ok(())
@@ -108,30 +159,104 @@ impl Gfx {
         self.ring.sink_mut().extent()
     }
 
-    /// Draws and presents one frame of `prepared`, whose camera the caller has set for
-    /// `extent()`. With `capture`, the presented image is copied out and returned (the frame
-    /// is waited on).
-    pub fn draw(&mut self, prepared: &PreparedScene, capture: bool) -> anyhow::Result<Drawn> {
+    /// Renders each difference pane of `panes` (cameras set) offscreen, subtracts, and hands
+    /// the result to the UI renderer: per difference pane, its rectangle and the texture the
+    /// UI shows it with.
+    pub fn difference_images(
+        &mut self,
+        panes: &Panes,
+    ) -> anyhow::Result<Vec<(PaneRect, egui::TextureId)>> {
+        let mut shown = Vec::new();
+        let mut slot = 0;
+        for (pane, gpu_pane) in panes.panes.iter().zip(&mut self.panes) {
+            let PaneGpu::Diff(renderers) = gpu_pane else {
+                continue;
+            };
+            let [smooth, fragment] = &pane.scenes[..] else {
+                anyhow::bail!("a difference pane without its two scenes");
+            };
+            let size = (smooth.width, smooth.height);
+            if !renderers
+                .as_ref()
+                .is_some_and(|r| r.size == size && r.generation == panes.generation)
+            {
+                // Nothing in flight uses the old ones (each waits for its own frame).
+                *renderers = None;
+                *renderers = Some(DiffRenderers {
+                    smooth: Renderer::new(&self.gpu, smooth, ColorFormat::Unorm8)?,
+                    fragment: Renderer::new(&self.gpu, fragment, ColorFormat::Unorm8)?,
+                    size,
+                    generation: panes.generation,
+                });
+            }
+            let r = renderers.as_mut().expect("made above");
+            r.smooth.render_frame(smooth)?;
+            let a = r.smooth.read_rgb8()?;
+            r.fragment.render_frame(fragment)?;
+            let b = r.fragment.read_rgb8()?;
+            let pixels = diff_pixels(a.as_raw(), b.as_raw());
+            let id = self.ui.set_exact_image(slot, size.0, size.1, &pixels)?;
+            shown.push((pane.rect, id));
+            slot += 1;
+        }
+        let keep: Vec<u32> = (0..slot).collect();
+        self.ui.retain_exact_images(&keep);
+        Ok(shown)
+    }
+
+    /// Draws and presents one frame of `panes`, whose cameras the caller has set for
+    /// `extent()`, with `ui` recorded last. With `capture`, the presented image is copied out
+    /// and returned (the frame is waited on).
+    pub fn draw(
+        &mut self,
+        panes: &Panes,
+        ui: Option<UiFrame>,
+        capture: bool,
+    ) -> anyhow::Result<Drawn> {
         let Some(extent) = self.extent()? else {
             return Ok(Drawn::Skipped);
         };
-        if (prepared.width, prepared.height) != (extent.width, extent.height) {
+        let covered: u32 = panes.panes.iter().map(|p| p.rect.width).sum();
+        let height = panes.panes.first().map_or(0, |p| p.rect.height);
+        if (covered, height) != (extent.width, extent.height) {
             return Err(VkError::Internal(format!(
-                "the scene's camera is set for {}x{}, the swapchain is {}x{}",
-                prepared.width, prepared.height, extent.width, extent.height
+                "the panes are laid out for {covered}x{height}, the swapchain is {}x{}",
+                extent.width, extent.height
             ))
             .into());
+        }
+        if let Some(ui) = &ui {
+            self.ui.update_textures(&ui.textures)?;
         }
         if capture {
             self.ring.sink_mut().capture_next_frame();
         }
-        let Some(slot) = self.ring.submit(FrameJob::single(
-            &self.scene,
-            prepared,
-            &self.passes,
-            self.scene.whole_draws(),
-        ))?
-        else {
+        let split = panes.is_split();
+        let mut jobs = Vec::with_capacity(panes.panes.len());
+        for (pane, gpu_pane) in panes.panes.iter().zip(&self.panes) {
+            if let PaneGpu::Scene(scene) = gpu_pane {
+                jobs.push(pane_job(scene, &pane.scenes[0], pane.rect, split));
+            }
+        }
+        let ui_renderer = &mut self.ui;
+        let mut record_ui = |rec: &mut Recorder| {
+            if let Some(ui) = &ui {
+                ui_renderer.record(rec, extent, ui.pixels_per_point, &ui.primitives);
+            }
+        };
+        let submitted = self.ring.submit(FrameJob {
+            panes: jobs,
+            passes: &self.passes,
+            last_pass: if ui.is_some() {
+                Some(&mut record_ui)
+            } else {
+                None
+            },
+        });
+        if let Some(e) = self.ui.take_error() {
+            return Err(e.into());
+        }
+        let Some(slot) = submitted? else {
             return Ok(Drawn::Skipped);
         };
         if !capture {
@@ -143,15 +268,40 @@ impl Gfx {
     }
 }
 
-/// The render passes for `prepared`'s frames in the ring's swapchain images.
-fn scene_passes(
+/// A pane's part of the frame: the whole frame for a single view (exactly as before split
+/// views existed), its columns in a split.
+fn pane_job<'a>(
+    scene: &'a SceneGpu,
+    prepared: &'a PreparedScene,
+    rect: PaneRect,
+    split: bool,
+) -> PaneJob<'a> {
+    PaneJob {
+        scene,
+        prepared,
+        runs: scene.whole_draws(),
+        viewport: split.then_some(Rect2D {
+            offset: Offset2D {
+                x: rect.x as i32,
+                y: 0,
+            },
+            extent: Extent2D {
+                width: rect.width,
+                height: rect.height,
+            },
+        }),
+    }
+}
+
+/// The render passes for frames of `panes` in the ring's swapchain images.
+fn frame_passes(
     ring: &FrameRing<SwapchainSink>,
-    prepared: &PreparedScene,
+    panes: &Panes,
 ) -> Result<FramePasses, VkError> {
     FramePasses::new(
         ring.gpu(),
         PassSplit::Auto,
-        prepared.triangle_count(),
+        panes.frame_triangles(),
         ring.sink().format(),
         ring.sink().color_use(),
     )

@@ -16,6 +16,12 @@ pub enum Action {
     MoveLight(DVec3),
     ResetView,
     Screenshot,
+    /// Write the edited scene to a scene file.
+    SaveScene,
+    /// Show or hide the panel.
+    TogglePanel,
+    /// Between one view and the split view.
+    ToggleSplit,
     Help,
     Quit,
 }
@@ -68,6 +74,17 @@ pub const KEYS: &[(&str, &str, Action)] = &[
         "p",
         "save a screenshot (gouraud-view-NNN.png, current folder)",
         Action::Screenshot,
+    ),
+    (
+        "s",
+        "save the edited scene (gouraud-view-NNN.toml, current folder)",
+        Action::SaveScene,
+    ),
+    ("u", "show / hide the panel", Action::TogglePanel),
+    (
+        "v",
+        "split view (--split, or flat,smooth,fragment) / one view",
+        Action::ToggleSplit,
     ),
     ("h or ?", "print this key map", Action::Help),
     ("q or esc", "quit", Action::Quit),

@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
-use glam::DVec3;
-use gouraud::render::{self, PreparedScene};
+use glam::{DVec3, Vec3};
+use crate::meshes::MeshCache;
 use gouraud::scene::{
     Camera, Cull, Geometry, Light, LightSpace, MaterialOverride, NormalSource, Object, Output,
     Projection, Scene, Shading, ShadingMode, SpecularModel, Terms,
@@ -29,14 +29,17 @@ impl Source {
         }
     }
 
-    /// The scene and its preparation (meshes loaded once, normals made, plan chosen).
-    pub fn load(&self) -> Result<(Scene, PreparedScene), gouraud::Error> {
+    /// The scene, with its meshes read (or generated) into a new cache: everything an edit
+    /// re-plans from.
+    pub fn load(&self) -> Result<(Scene, MeshCache), gouraud::Error> {
+        let mut meshes = MeshCache::default();
         let scene = match self {
             Source::Builtin => Scene::builtin_default(),
             Source::SceneFile(path) => Scene::from_file(path)?,
             Source::Obj(path) => return scene_around_obj(path),
         };
-        Ok((scene.clone(), render::prepare(&scene)?))
+        meshes.raws(&scene)?;
+        Ok((scene, meshes))
     }
 }
 
@@ -44,9 +47,9 @@ impl Source {
 /// (+z) and a little above, far enough for the bounding sphere to fill 90% of a 45° view; one
 /// white light above and to the right of the camera, moving with it; the MTL's materials (or
 /// OpenGL's defaults); smooth shading with the file's normals (generated where it has none).
-/// The mesh is loaded once: prepared with a provisional camera, which is then replaced by the
-/// one framing the prepared mesh (its model matrix is the identity).
-pub fn scene_around_obj(path: &Path) -> Result<(Scene, PreparedScene), gouraud::Error> {
+/// The mesh is loaded once, and framed by the positions its faces use (its model matrix is
+/// the identity).
+pub fn scene_around_obj(path: &Path) -> Result<(Scene, MeshCache), gouraud::Error> {
     let fovy_deg: f64 = 45.0;
     let mut scene = Scene {
         source: Some(path.to_path_buf()),
@@ -82,15 +85,18 @@ pub fn scene_around_obj(path: &Path) -> Result<(Scene, PreparedScene), gouraud::
             material: MaterialOverride::default(),
         }],
     };
-    let mut prepared = render::prepare(&scene)?;
+    let mut meshes = MeshCache::default();
+    let raws = meshes.raws(&scene)?;
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    for p in prepared.objects.iter().flat_map(|o| &o.mesh.positions) {
-        let p = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
-        lo = lo.min(p);
-        hi = hi.max(p);
+    for raw in &raws {
+        for &v in raw.triangles.iter().flatten() {
+            let p = Vec3::from_array(raw.positions[v as usize]).as_dvec3();
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
     }
-    if prepared.triangle_count() == 0 || !lo.is_finite() || !hi.is_finite() {
+    if !lo.is_finite() || !hi.is_finite() {
         return Err(gouraud::Error::Unsupported {
             scene: path.display().to_string(),
             message: "the OBJ has no triangle to show".to_string(),
@@ -109,9 +115,7 @@ pub fn scene_around_obj(path: &Path) -> Result<(Scene, PreparedScene), gouraud::
     };
     // The light sits relative to the camera, so it scales with the model too.
     scene.lights[0].position = DVec3::new(distance, distance, 0.0);
-    crate::view::copy_lights(&scene, &mut prepared);
-    prepared.set_camera(&scene.camera, scene.output.width, scene.output.height)?;
-    Ok((scene, prepared))
+    Ok((scene, meshes))
 }
 
 /// The files a scene is made of, and the state (modification time, length) each had when

@@ -172,21 +172,44 @@ impl View {
     /// Switches the selected light between world and camera space, keeping it where it is
     /// now (so the switch shows only when the camera moves). False when there is no light.
     pub fn toggle_light_space(&mut self) -> bool {
-        let view = transform::view_matrix(&self.camera.camera());
-        let Some(light) = self.scene.lights.get_mut(self.selected_light) else {
+        let Some(light) = self.scene.lights.get(self.selected_light) else {
             return false;
         };
-        let p = DVec4::from((light.position, 1.0));
-        (light.position, light.space) = match light.space {
-            LightSpace::World => ((view * p).truncate(), LightSpace::Camera),
-            LightSpace::Camera => ((view.inverse() * p).truncate(), LightSpace::World),
+        let other = match light.space {
+            LightSpace::World => LightSpace::Camera,
+            LightSpace::Camera => LightSpace::World,
         };
+        self.set_light_space(self.selected_light, other);
         true
     }
 
-    /// Copies the working lights into the prepared scene.
-    pub fn sync_lights(&self, prepared: &mut PreparedScene) {
-        copy_lights(&self.scene, prepared);
+    /// Puts light `index` in `space`, keeping it where it is now.
+    pub fn set_light_space(&mut self, index: usize, space: LightSpace) {
+        let view = transform::view_matrix(&self.camera.camera());
+        let Some(light) = self.scene.lights.get_mut(index) else {
+            return;
+        };
+        let p = DVec4::from((light.position, 1.0));
+        light.position = match (light.space, space) {
+            (LightSpace::World, LightSpace::Camera) => (view * p).truncate(),
+            (LightSpace::Camera, LightSpace::World) => (view.inverse() * p).truncate(),
+            _ => light.position,
+        };
+        light.space = space;
+    }
+
+    /// Whether `other` differs from the working scene only in where its lights are (their
+    /// positions and spaces), which needs no new plan.
+    pub fn differs_in_light_places_only(&self, other: &Scene) -> bool {
+        let mut moved = other.clone();
+        if moved.lights.len() != self.scene.lights.len() {
+            return false;
+        }
+        for (m, l) in moved.lights.iter_mut().zip(&self.scene.lights) {
+            m.position = l.position;
+            m.space = l.space;
+        }
+        moved == self.scene
     }
 
     /// The window title: what is shown and how long a frame takes.

@@ -1,0 +1,72 @@
+//! egui in the window: its context, the winit events it is fed, and one UI frame run and
+//! tessellated for the device (`gfx::UiFrame`).
+
+use winit::event::WindowEvent;
+use winit::window::Window;
+
+use crate::gfx::UiFrame;
+
+pub struct Ui {
+    ctx: egui::Context,
+    state: egui_winit::State,
+    /// egui asked to be run again (an animation, a hover that changes a widget).
+    pub wants_repaint: bool,
+}
+
+impl Ui {
+    pub fn new(window: &Window) -> Ui {
+        let ctx = egui::Context::default();
+        // Text and widgets as in egui's light theme are hard to read over a dark scene.
+        ctx.set_visuals(egui::Visuals::dark());
+        let state = egui_winit::State::new(
+            ctx.clone(),
+            egui::ViewportId::ROOT,
+            window,
+            Some(window.scale_factor() as f32),
+            None,
+            None,
+        );
+        Ui {
+            ctx,
+            state,
+            wants_repaint: true,
+        }
+    }
+
+    /// Feeds `event` to egui; true when egui takes it (a click or drag on the panel, typing
+    /// into one of its fields), so that the view must not act on it too.
+    pub fn on_event(&mut self, window: &Window, event: &WindowEvent) -> bool {
+        let response = self.state.on_window_event(window, event);
+        self.wants_repaint |= response.repaint;
+        response.consumed
+    }
+
+    /// Whether egui has the keyboard (a number being typed into the panel).
+    pub fn wants_keyboard(&self) -> bool {
+        self.ctx.wants_keyboard_input()
+    }
+
+    /// Whether the pointer is over something of egui's (the panel).
+    pub fn pointer_over_ui(&self) -> bool {
+        self.ctx.is_pointer_over_area()
+    }
+
+    /// Runs one UI frame: `build` adds the widgets (and whatever it paints); the result is
+    /// tessellated for `gfx::Gfx::draw`.
+    pub fn run(&mut self, window: &Window, build: impl FnMut(&egui::Context)) -> UiFrame {
+        let input = self.state.take_egui_input(window);
+        let output = self.ctx.run(input, build);
+        self.state
+            .handle_platform_output(window, output.platform_output);
+        self.wants_repaint = output
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .is_some_and(|v| v.repaint_delay.is_zero());
+        let primitives = self.ctx.tessellate(output.shapes, output.pixels_per_point);
+        UiFrame {
+            primitives,
+            pixels_per_point: output.pixels_per_point,
+            textures: output.textures_delta,
+        }
+    }
+}
