@@ -283,7 +283,8 @@ impl<S: FrameSink> FrameRing<S> {
                     viewport: pane.viewport,
                 })
                 .collect();
-            (slot.drawn_triangles, slot.render_passes) = passes.record(&mut rec, target, &panes, last_pass);
+            (slot.drawn_triangles, slot.render_passes) =
+                passes.record(&mut rec, target, &panes, last_pass);
             if let Some(t) = &slot.timestamps {
                 rec.write_timestamp(t, PipelineStageFlags::BOTTOM_OF_PIPE, TIMESTAMP_END);
             }

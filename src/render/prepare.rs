@@ -248,11 +248,7 @@ pub fn prepare_meshes(scene: &Scene, raws: Vec<RawMesh>) -> Result<PreparedScene
     if raws.len() != scene.objects.len() {
         return Err(Error::Unsupported {
             scene: name,
-            message: format!(
-                "{} meshes for {} objects",
-                raws.len(),
-                scene.objects.len()
-            ),
+            message: format!("{} meshes for {} objects", raws.len(), scene.objects.len()),
         });
     }
     let materials: Vec<_> = raws

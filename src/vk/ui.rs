@@ -137,7 +137,14 @@ impl UiRenderer {
 
     /// Applies egui's texture changes of one UI frame (before its primitives are drawn).
     /// Waits for the device to be idle first when there are any (module docs).
-    pub fn update_textures(&mut self, delta: &TexturesDelta) -> Result<(), VkError> {
+    pub fn update_textures(&mut self, mut delta: TexturesDelta) -> Result<(), VkError> {
+        let applied = self.apply_textures(&delta);
+        // Handled either way (egui asks that no change be dropped unseen).
+        delta.clear();
+        applied
+    }
+
+    fn apply_textures(&mut self, delta: &TexturesDelta) -> Result<(), VkError> {
         if delta.is_empty() {
             return Ok(());
         }

@@ -36,11 +36,11 @@ pub enum Drawn {
     Skipped,
 }
 
-/// The UI of one frame, tessellated.
+/// The UI of one frame, tessellated (its texture changes go first, to
+/// `Gfx::update_ui_textures`).
 pub struct UiFrame {
     pub primitives: Vec<egui::ClippedPrimitive>,
     pub pixels_per_point: f32,
-    pub textures: egui::TexturesDelta,
 }
 
 /// A pane on the device.
@@ -159,6 +159,12 @@ impl Gfx {
         self.ring.sink_mut().extent()
     }
 
+    /// Applies a UI frame's texture changes (before the frame that draws it; see
+    /// `vk::UiRenderer::update_textures`).
+    pub fn update_ui_textures(&mut self, delta: egui::TexturesDelta) -> Result<(), VkError> {
+        self.ui.update_textures(delta)
+    }
+
     /// Renders each difference pane of `panes` (cameras set) offscreen, subtracts, and hands
     /// the result to the UI renderer: per difference pane, its rectangle and the texture the
     /// UI shows it with.
@@ -224,9 +230,6 @@ impl Gfx {
                 extent.width, extent.height
             ))
             .into());
-        }
-        if let Some(ui) = &ui {
-            self.ui.update_textures(&ui.textures)?;
         }
         if capture {
             self.ring.sink_mut().capture_next_frame();
@@ -294,10 +297,7 @@ fn pane_job<'a>(
 }
 
 /// The render passes for frames of `panes` in the ring's swapchain images.
-fn frame_passes(
-    ring: &FrameRing<SwapchainSink>,
-    panes: &Panes,
-) -> Result<FramePasses, VkError> {
+fn frame_passes(ring: &FrameRing<SwapchainSink>, panes: &Panes) -> Result<FramePasses, VkError> {
     FramePasses::new(
         ring.gpu(),
         PassSplit::Auto,

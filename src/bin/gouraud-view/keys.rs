@@ -118,6 +118,11 @@ pub fn action_for(key: &Key) -> Option<Action> {
     }
 }
 
+/// The action of a key as `--keys` writes it (one character).
+pub fn script_action(key: char) -> Option<Action> {
+    action_for(&Key::Character(key.to_string().as_str().into()))
+}
+
 pub fn help() -> String {
     let mut out = String::from("gouraud-view: mouse and keys\n");
     for (input, what) in MOUSE {

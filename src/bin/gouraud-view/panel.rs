@@ -4,7 +4,7 @@
 //! the frame time). It edits the working scene in place; the caller tells from the result
 //! whether the plan must be made again.
 
-use egui::{DragValue, RichText, Slider, Ui};
+use egui::{DragValue, RichText, Slider, SliderClamping, Ui};
 use glam::DVec3;
 use gouraud::scene::{
     Geometry, LightKind, LightSpace, MAX_LIGHTING_VALUE, Material, NormalSource, ShadingMode,
@@ -35,12 +35,12 @@ pub struct PanelActions {
     pub toggle_split: bool,
 }
 
-pub fn show(ctx: &egui::Context, view: &mut View, info: &PanelInfo) -> PanelActions {
+pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
     let mut actions = PanelActions::default();
-    egui::SidePanel::right("gouraud-panel")
+    egui::Panel::right("gouraud-panel")
         .resizable(false)
-        .default_width(290.0)
-        .show(ctx, |ui| {
+        .default_size(290.0)
+        .show(root, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 ui.heading(view.scene.display_name());
                 ui.horizontal(|ui| {
@@ -63,16 +63,18 @@ pub fn show(ctx: &egui::Context, view: &mut View, info: &PanelInfo) -> PanelActi
 }
 
 fn drawn(ui: &mut Ui, info: &PanelInfo) {
-    ui.collapsing("drawn", |ui| {
-        for (mode, variants) in &info.variants {
-            ui.label(format!("{}: {}", mode.name(), variants.join(" − ")));
-        }
-        ui.label(format!("{} triangles per frame", info.triangles));
-        match info.frame_ms {
-            Some(ms) => ui.label(format!("{ms:.1} ms per frame")),
-            None => ui.label("frame time: not measured yet"),
-        };
-    });
+    egui::CollapsingHeader::new("drawn")
+        .default_open(true)
+        .show(ui, |ui| {
+            for (mode, variants) in &info.variants {
+                ui.label(format!("{}: {}", mode.name(), variants.join(" − ")));
+            }
+            ui.label(format!("{} triangles per frame", info.triangles));
+            match info.frame_ms {
+                Some(ms) => ui.label(format!("{ms:.1} ms per frame")),
+                None => ui.label("frame time: not measured yet"),
+            };
+        });
 }
 
 fn shading(ui: &mut Ui, view: &mut View, split: bool) {
@@ -106,6 +108,7 @@ fn shading(ui: &mut Ui, view: &mut View, split: bool) {
             ui.add(
                 Slider::new(&mut s.crease_angle_deg, 0.0..=180.0)
                     .text("crease angle °")
+                    .clamping(SliderClamping::Edits)
                     .fixed_decimals(1),
             );
             ui.horizontal(|ui| {
@@ -174,9 +177,10 @@ fn objects(ui: &mut Ui, view: &mut View, meshes: &MeshCache) {
                     );
                 }
                 // A key the override leaves alone shows the mesh's (first) material.
-                let shown = object
-                    .material
-                    .apply(base.and_then(|b| b.first().copied()).unwrap_or(OPENGL_DEFAULT));
+                let shown = object.material.apply(
+                    base.and_then(|b| b.first().copied())
+                        .unwrap_or(OPENGL_DEFAULT),
+                );
                 let m = &mut object.material;
                 let mut ka = shown.ka;
                 if rgb(ui, "ka", &mut ka) {
@@ -195,6 +199,7 @@ fn objects(ui: &mut Ui, view: &mut View, meshes: &MeshCache) {
                     .add(
                         Slider::new(&mut n, 0.0..=MAX_SLIDER_SHININESS)
                             .logarithmic(true)
+                            .clamping(SliderClamping::Edits)
                             .text("n"),
                     )
                     .changed()
@@ -205,11 +210,13 @@ fn objects(ui: &mut Ui, view: &mut View, meshes: &MeshCache) {
                     ui.add(
                         Slider::new(stacks, 2..=1024)
                             .logarithmic(true)
+                            .clamping(SliderClamping::Edits)
                             .text("stacks"),
                     );
                     ui.add(
                         Slider::new(slices, 3..=2048)
                             .logarithmic(true)
+                            .clamping(SliderClamping::Edits)
                             .text("slices"),
                     );
                 }
@@ -237,6 +244,7 @@ fn rgb(ui: &mut Ui, label: &str, v: &mut DVec3) -> bool {
                     DragValue::new(c)
                         .speed(0.005)
                         .range(0.0..=MAX_LIGHTING_VALUE)
+                        .clamp_existing_to_range(false)
                         .max_decimals(4)
                         .prefix(name),
                 )
@@ -257,6 +265,7 @@ fn xyz(ui: &mut Ui, label: &str, v: &mut DVec3) -> bool {
                     DragValue::new(c)
                         .speed(0.02)
                         .range(-1e6..=1e6)
+                        .clamp_existing_to_range(false)
                         .max_decimals(4)
                         .prefix(name),
                 )

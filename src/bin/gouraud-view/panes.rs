@@ -129,7 +129,10 @@ impl Panes {
             for shading in shadings {
                 let mut pane_scene = scene.clone();
                 pane_scene.shading.mode = shading;
-                scenes.push(render::prepare_meshes(&pane_scene, meshes.raws(&pane_scene)?)?);
+                scenes.push(render::prepare_meshes(
+                    &pane_scene,
+                    meshes.raws(&pane_scene)?,
+                )?);
             }
             panes.push(PreparedPane { mode, rect, scenes });
         }
@@ -224,12 +227,21 @@ mod tests {
 
     #[test]
     fn split_lists_are_checked() {
-        assert_eq!(parse_split("flat,smooth,fragment").unwrap(), default_split());
+        assert_eq!(
+            parse_split("flat,smooth,fragment").unwrap(),
+            default_split()
+        );
         assert_eq!(
             parse_split("smooth, diff").unwrap(),
             vec![PaneMode::Shading(ShadingMode::Smooth), PaneMode::Diff]
         );
-        for bad in ["flat", "flat,smooth,fragment,diff", "flat,flat", "flat,gouraud", ""] {
+        for bad in [
+            "flat",
+            "flat,smooth,fragment,diff",
+            "flat,flat",
+            "flat,gouraud",
+            "",
+        ] {
             let e = parse_split(bad).unwrap_err();
             assert!(e.contains("flat, smooth, fragment, diff"), "{bad}: {e}");
         }

@@ -230,7 +230,11 @@ mod tests {
     #[test]
     fn every_key_and_awkward_numbers_round_trip() {
         let dir = tempfile::tempdir().unwrap();
-        std::fs::write(dir.path().join("m.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+        std::fs::write(
+            dir.path().join("m.obj"),
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+        )
+        .unwrap();
         let text = r#"
 ambient = [0.1, 0.30000000000000004, 1e-7]
 [output]

@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
-use glam::{DVec3, Vec3};
 use crate::meshes::MeshCache;
+use glam::{DVec3, Vec3};
 use gouraud::scene::{
     Camera, Cull, Geometry, Light, LightSpace, MaterialOverride, NormalSource, Object, Output,
     Projection, Scene, Shading, ShadingMode, SpecularModel, Terms,

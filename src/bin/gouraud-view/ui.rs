@@ -43,19 +43,23 @@ impl Ui {
 
     /// Whether egui has the keyboard (a number being typed into the panel).
     pub fn wants_keyboard(&self) -> bool {
-        self.ctx.wants_keyboard_input()
+        self.ctx.egui_wants_keyboard_input()
     }
 
     /// Whether the pointer is over something of egui's (the panel).
     pub fn pointer_over_ui(&self) -> bool {
-        self.ctx.is_pointer_over_area()
+        self.ctx.is_pointer_over_egui()
     }
 
     /// Runs one UI frame: `build` adds the widgets (and whatever it paints); the result is
-    /// tessellated for `gfx::Gfx::draw`.
-    pub fn run(&mut self, window: &Window, build: impl FnMut(&egui::Context)) -> UiFrame {
+    /// tessellated for `gfx::Gfx::draw`, with the texture changes it needs first.
+    pub fn run(
+        &mut self,
+        window: &Window,
+        build: impl FnMut(&mut egui::Ui),
+    ) -> (UiFrame, egui::TexturesDelta) {
         let input = self.state.take_egui_input(window);
-        let output = self.ctx.run(input, build);
+        let output = self.ctx.run_ui(input, build);
         self.state
             .handle_platform_output(window, output.platform_output);
         self.wants_repaint = output
@@ -63,10 +67,10 @@ impl Ui {
             .get(&egui::ViewportId::ROOT)
             .is_some_and(|v| v.repaint_delay.is_zero());
         let primitives = self.ctx.tessellate(output.shapes, output.pixels_per_point);
-        UiFrame {
+        let frame = UiFrame {
             primitives,
             pixels_per_point: output.pixels_per_point,
-            textures: output.textures_delta,
-        }
+        };
+        (frame, output.textures_delta)
     }
 }
