@@ -194,6 +194,7 @@ fn run(mut args: Args) -> Result<(), Failure> {
             .is_ok_and(|v| v == "1"),
         force_staging: std::env::var("GOURAUD_FORCE_STAGING").is_ok_and(|v| v == "1"),
         validation_listener: ValidationListener::stderr(),
+        max_allocation: None,
     };
     let source = Source::from_arg(args.scene.clone());
     // A bad scene or mesh is reported before any window opens.
