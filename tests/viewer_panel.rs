@@ -1,0 +1,180 @@
+//! The panel, saving and the benchmark under Xvfb (tests/xvfb has the harness): the panel
+//! covers only its side of the window and `u` hides it; the keys work with it shown; `s`
+//! writes the edited scene, which the scene parser reads and `gouraud render` draws as the
+//! viewer showed it; `--bench` prints the median frame time. (The panel's widgets themselves
+//! are clicked in the viewer's unit tests, src/bin/gouraud-view/panel.rs.)
+
+mod common;
+mod xvfb;
+
+use common::write_scene;
+use gouraud::scene::{LightSpace, Scene, ShadingMode};
+use image::RgbImage;
+use xvfb::*;
+
+const SCENE: &str = r#"
+ambient = [0.2, 0.2, 0.2]
+[output]
+width = 320
+height = 240
+background = [0.3, 0.25, 0.2]
+[camera]
+eye = [0.0, 0.5, 4.0]
+target = [0.0, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]
+fovy = 45.0
+near = 0.5
+far = 50.0
+[shading]
+normals = "vertex"
+[[light]]
+position = [2.0, 3.0, 4.0]
+space = "world"
+color = [1.0, 1.0, 1.0]
+[[object]]
+shape = "sphere"
+stacks = 10
+slices = 14
+translate = [-0.6, 0.0, 0.0]
+material = { ka = [0.3, 0.1, 0.1], kd = [0.7, 0.2, 0.2], ks = [0.8, 0.8, 0.8], shininess = 40.0 }
+"#;
+
+fn columns(image: &RgbImage, x: u32, w: u32) -> RgbImage {
+    image::imageops::crop_imm(image, x, 0, w, image.height()).to_image()
+}
+
+/// The first column that differs from the reference: the panel's left edge.
+fn panel_left_edge(shot: &RgbImage, reference: &RgbImage) -> u32 {
+    let (w, h) = shot.dimensions();
+    (0..w)
+        .find(|&x| (0..h).any(|y| shot.get_pixel(x, y) != reference.get_pixel(x, y)))
+        .unwrap_or(w)
+}
+
+#[test]
+fn the_panel_covers_its_side_only_and_u_hides_it_while_the_keys_still_work() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = write_scene(SCENE, &[]);
+    let path = dir.dir.path();
+    // With the panel: the key 3 (specular off) still acts.
+    let shown = path.join("shown.png");
+    let mut cmd = x.viewer();
+    cmd.arg(&dir.scene)
+        .args(["--panel", "--size", "640x360", "--frames", "3", "--keys", "3"])
+        .arg("--screenshot")
+        .arg(&shown);
+    run_to_end(cmd);
+    let shot = load(&shown);
+    let expected = reference(
+        &dir.scene,
+        640,
+        360,
+        &["--terms", "ambient,diffuse"],
+        &path.join("ref.png"),
+    );
+    let edge = panel_left_edge(&shot, &expected);
+    assert!(
+        (320..620).contains(&edge),
+        "the panel takes the right side, from column {edge}"
+    );
+    // Left of it, the scene exactly as gouraud render draws it (edge is where that stops).
+    let panel = columns(&shot, edge, 640 - edge);
+    let distinct: std::collections::HashSet<[u8; 3]> = panel.pixels().map(|p| p.0).collect();
+    assert!(
+        distinct.len() > 20,
+        "the panel shows text and widgets ({} colours)",
+        distinct.len()
+    );
+    // u hides it: the whole window is the scene again.
+    let hidden = path.join("hidden.png");
+    let mut cmd = x.viewer();
+    cmd.arg(&dir.scene)
+        .args(["--panel", "--size", "640x360", "--frames", "4", "--keys", "3u"])
+        .arg("--screenshot")
+        .arg(&hidden);
+    run_to_end(cmd);
+    assert_eq!(load(&hidden), expected, "u: no panel");
+}
+
+#[test]
+fn s_saves_the_edited_scene_which_gouraud_render_draws_as_the_viewer_did() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = write_scene(SCENE, &[]);
+    let path = dir.dir.path();
+    let shot = path.join("edited.png");
+    // f: flat; 3: specular off; m: the matte preset; c: the light into camera space (kept
+    // in place); an orbit of 30 degrees; then s saves, with the panel shown (it is not part
+    // of the scene).
+    let mut cmd = x.viewer();
+    cmd.arg(&dir.scene)
+        .args(["--panel", "--size", "300x200", "--orbit", "30"])
+        .args(["--frames", "6", "--keys", "f3mcsu", "--screenshot"])
+        .arg(&shot)
+        .current_dir(path);
+    let out = run_to_end(cmd);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let saved = path.join("gouraud-view-001.toml");
+    assert!(
+        stderr.contains("saved the scene to gouraud-view-001.toml"),
+        "{stderr}"
+    );
+    // The scene parser reads it, with the edits in it.
+    let scene = Scene::from_file(&saved).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(scene.shading.mode, ShadingMode::Flat);
+    assert!(!scene.shading.terms.specular && scene.shading.terms.diffuse);
+    assert_eq!(scene.lights[0].space, LightSpace::Camera);
+    assert_eq!(
+        scene.objects[0].material.kd,
+        Some(glam::DVec3::new(0.8, 0.8, 0.8))
+    );
+    assert_eq!((scene.output.width, scene.output.height), (300, 200));
+    // Saved after key 5 (before frame 5), the orbit then was 5/6 of 30 degrees; the
+    // screenshot (frame 6) is turned by 30. Rendering the saved scene turned by the
+    // remaining 5 degrees is the screenshot.
+    let camera = &scene.camera;
+    let (s, c) = 5f64.to_radians().sin_cos();
+    let e = camera.eye - camera.target;
+    let turned = glam::DVec3::new(e.x * c + e.z * s, e.y, -e.x * s + e.z * c) + camera.target;
+    let text = std::fs::read_to_string(&saved).unwrap();
+    let eye_line = text
+        .lines()
+        .find(|l| l.starts_with("eye = "))
+        .expect("an eye line");
+    let turned_text = text.replace(
+        eye_line,
+        &format!("eye = [{:?}, {:?}, {:?}]", turned.x, turned.y, turned.z),
+    );
+    std::fs::write(path.join("turned.toml"), turned_text).unwrap();
+    let expected = reference(&path.join("turned.toml"), 300, 200, &[], &path.join("r.png"));
+    assert_matches(
+        &load(&shot),
+        &expected,
+        background(&expected),
+        "the saved scene",
+    );
+    // And the saved scene itself renders without error as it is.
+    let _ = reference(&saved, 300, 200, &[], &path.join("saved.png"));
+}
+
+#[test]
+fn bench_prints_the_median_frame_time() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = write_scene(SCENE, &[]);
+    let mut cmd = x.viewer();
+    cmd.arg(&dir.scene)
+        .args(["--split", "flat,smooth,fragment", "--panel", "--bench"])
+        .args(["--frames", "6", "--size", "300x200"]);
+    let out = run_to_end(cmd);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let line = stderr
+        .lines()
+        .find(|l| l.contains("bench:"))
+        .unwrap_or_else(|| panic!("no bench line: {stderr}"));
+    assert!(
+        line.contains("5 frames timed")
+            && line.contains("median")
+            && line.contains("panel shown")
+            && line.contains("100x200 flat"),
+        "{line}"
+    );
+}
