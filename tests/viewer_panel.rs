@@ -60,7 +60,9 @@ fn the_panel_covers_its_side_only_and_u_hides_it_while_the_keys_still_work() {
     let shown = path.join("shown.png");
     let mut cmd = x.viewer();
     cmd.arg(&dir.scene)
-        .args(["--panel", "--size", "640x360", "--frames", "3", "--keys", "3"])
+        .args([
+            "--panel", "--size", "640x360", "--frames", "3", "--keys", "3",
+        ])
         .arg("--screenshot")
         .arg(&shown);
     run_to_end(cmd);
@@ -89,7 +91,9 @@ fn the_panel_covers_its_side_only_and_u_hides_it_while_the_keys_still_work() {
     let hidden = path.join("hidden.png");
     let mut cmd = x.viewer();
     cmd.arg(&dir.scene)
-        .args(["--panel", "--size", "640x360", "--frames", "4", "--keys", "3u"])
+        .args([
+            "--panel", "--size", "640x360", "--frames", "4", "--keys", "3u",
+        ])
         .arg("--screenshot")
         .arg(&hidden);
     run_to_end(cmd);
@@ -145,7 +149,13 @@ fn s_saves_the_edited_scene_which_gouraud_render_draws_as_the_viewer_did() {
         &format!("eye = [{:?}, {:?}, {:?}]", turned.x, turned.y, turned.z),
     );
     std::fs::write(path.join("turned.toml"), turned_text).unwrap();
-    let expected = reference(&path.join("turned.toml"), 300, 200, &[], &path.join("r.png"));
+    let expected = reference(
+        &path.join("turned.toml"),
+        300,
+        200,
+        &[],
+        &path.join("r.png"),
+    );
     assert_matches(
         &load(&shot),
         &expected,

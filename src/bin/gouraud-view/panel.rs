@@ -274,3 +274,129 @@ fn xyz(ui: &mut Ui, label: &str, v: &mut DVec3) -> bool {
     });
     changed
 }
+
+#[cfg(test)]
+mod tests {
+    //! The panel's widgets clicked and typed into as a user would (egui_kittest drives egui
+    //! through its accessibility tree), and what the edits do to the plan.
+    use super::*;
+    use crate::panes::Panes;
+    use egui_kittest::Harness;
+    use egui_kittest::kittest::Queryable;
+    use gouraud::scene::Scene;
+
+    /// The built-in scene's sphere (ka = kd = (0.5, 0.5, 0), ks = (0.7, 0.7, 0), n = 40),
+    /// one light (0, 2, 0) in camera space, smooth, all terms.
+    fn harness(meshes: &MeshCache) -> Harness<'_, View> {
+        Harness::builder()
+            .with_size((420.0, 1000.0))
+            .build_ui_state(
+                move |ui, view: &mut View| {
+                    let info = PanelInfo {
+                        variants: vec![],
+                        triangles: 0,
+                        frame_ms: None,
+                        meshes,
+                        probe: None,
+                    };
+                    show(ui, view, &info);
+                },
+                View::new(Scene::builtin_default()),
+            )
+    }
+
+    fn plan_variant(scene: &Scene) -> String {
+        let mut meshes = MeshCache::default();
+        let mode = crate::panes::PaneMode::Shading(scene.shading.mode);
+        let panes = Panes::prepare(scene, &[mode], &mut meshes, 0).unwrap();
+        panes.panes[0].scenes[0].plan.variant_name()
+    }
+
+    /// Clicks the number field showing `value` (the last such: a slider's own field comes
+    /// after the slider, which shows it too), types `text` over it and presses enter.
+    fn retype(harness: &mut Harness<'_, View>, value: &str, text: &str) {
+        harness
+            .get_all_by_value(value)
+            .last()
+            .expect("a field showing that value")
+            .click();
+        harness.run();
+        harness.get_by(|n| n.is_focused()).type_text(text);
+        harness.key_press(egui::Key::Enter);
+        harness.run();
+    }
+
+    #[test]
+    fn unticking_specular_drops_the_term_from_the_plan() {
+        let mut meshes = MeshCache::default();
+        meshes.raws(&Scene::builtin_default()).unwrap();
+        let mut harness = harness(&meshes);
+        harness.run();
+        assert_eq!(plan_variant(&harness.state().scene), "lit_ads_1_smooth");
+        harness.get_by_label("specular").click();
+        harness.run();
+        let scene = &harness.state().scene;
+        assert!(!scene.shading.terms.specular);
+        // As `gouraud render --explain` would say: the specular term is left out of the
+        // shader.
+        assert_eq!(plan_variant(scene), "lit_ad-_1_smooth");
+    }
+
+    #[test]
+    fn mode_normals_and_light_space_follow_their_buttons() {
+        let mut meshes = MeshCache::default();
+        meshes.raws(&Scene::builtin_default()).unwrap();
+        let mut harness = harness(&meshes);
+        harness.run();
+        harness.get_by_label("flat").click();
+        harness.get_by_label("face").click();
+        harness.run();
+        harness.get_by_label("world").click();
+        harness.run();
+        let view = harness.state();
+        assert_eq!(view.scene.shading.mode, ShadingMode::Flat);
+        assert_eq!(view.scene.shading.normals, NormalSource::Face);
+        // The light keeps its place: (0, 2, 0) from the eye at (0, 0, 3) looking at the
+        // origin with up +y is (0, 2, 3) in the world.
+        let light = &view.scene.lights[0];
+        assert_eq!(light.space, LightSpace::World);
+        assert!((light.position - DVec3::new(0.0, 2.0, 3.0)).length() < 1e-12);
+        assert_eq!(plan_variant(&view.scene), "lit_ads_1_flat");
+    }
+
+    #[test]
+    fn typed_exponent_stacks_and_ka_edit_the_scene() {
+        let mut meshes = MeshCache::default();
+        meshes.raws(&Scene::builtin_default()).unwrap();
+        let mut harness = harness(&meshes);
+        harness.run();
+        retype(&mut harness, "40", "80");
+        retype(&mut harness, "32", "48");
+        let object = &harness.state().scene.objects[0];
+        assert_eq!(object.material.shininess, Some(80.0));
+        assert_eq!(
+            object.geometry,
+            Geometry::Sphere {
+                stacks: 48,
+                slices: 64
+            }
+        );
+        // Keys not edited stay as the scene gave them (the builtin sphere's override).
+        assert_eq!(object.material.kd, Some(DVec3::new(0.5, 0.5, 0.0)));
+    }
+
+    #[test]
+    fn the_exponent_slider_is_logarithmic() {
+        let mut meshes = MeshCache::default();
+        meshes.raws(&Scene::builtin_default()).unwrap();
+        let mut harness = harness(&meshes);
+        harness.run();
+        // Halfway along a linear 0..10,000 slider is 5,000; along a logarithmic one far less.
+        harness
+            .get_by_role_and_label(egui::accesskit::Role::Slider, "n")
+            .click();
+        harness.run();
+        let n = harness.state().scene.objects[0].material.shininess.unwrap();
+        assert!(n > 0.0 && n < 1000.0, "n = {n}");
+    }
+}

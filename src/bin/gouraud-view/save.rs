@@ -101,7 +101,6 @@ pub fn scene_to_toml(scene: &Scene) -> Result<String, String> {
     if !scene.lights.is_empty() {
         let lights = scene.lights.iter().map(|l| {
             let mut t = table(vec![
-                ("position", vec3(l.position)),
                 (
                     "space",
                     text(match l.space {
@@ -110,8 +109,12 @@ pub fn scene_to_toml(scene: &Scene) -> Result<String, String> {
                     }),
                 ),
                 ("color", vec3(l.color)),
-                ("attenuation", vec3(l.attenuation)),
             ]);
+            // A directional light has neither a position nor a distance to attenuate by.
+            if l.kind != LightKind::Directional {
+                t.insert("position".into(), vec3(l.position));
+                t.insert("attenuation".into(), vec3(l.attenuation));
+            }
             match l.kind {
                 LightKind::Point => {
                     t.insert("type".into(), text("point"));
