@@ -353,7 +353,10 @@ impl App {
         if edited {
             if self.view.differs_in_light_places_only(&before.scene) {
                 self.panes.sync_lights(&self.view.scene);
-            } else {
+            } else if !self
+                .panes
+                .take_constants(&before.scene, &self.view.scene, &self.meshes)
+            {
                 self.rebuild(before)?;
             }
             self.redraw = true;

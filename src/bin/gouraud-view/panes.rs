@@ -3,8 +3,10 @@
 //! difference of smooth and per-fragment shading. Here: the modes, where each pane lies, and
 //! each pane's prepared scene (CPU side; `gfx` puts them on the device).
 
+use glam::DVec3;
+use gouraud::lighting::make_plan;
 use gouraud::render::{self, PreparedScene};
-use gouraud::scene::{Camera, Scene, ShadingMode};
+use gouraud::scene::{Camera, MaterialOverride, Scene, ShadingMode};
 
 use crate::meshes::MeshCache;
 
@@ -101,6 +103,8 @@ pub struct PreparedPane {
     pub mode: PaneMode,
     pub rect: PaneRect,
     pub scenes: Vec<PreparedScene>,
+    /// The shading mode each of `scenes` was prepared in.
+    pub shadings: Vec<ShadingMode>,
 }
 
 /// Every pane of the window, prepared from one working scene.
@@ -126,7 +130,7 @@ impl Panes {
                 PaneMode::Diff => vec![ShadingMode::Smooth, ShadingMode::Fragment],
             };
             let mut scenes = Vec::with_capacity(shadings.len());
-            for shading in shadings {
+            for &shading in &shadings {
                 let mut pane_scene = scene.clone();
                 pane_scene.shading.mode = shading;
                 scenes.push(render::prepare_meshes(
@@ -134,7 +138,12 @@ impl Panes {
                     meshes.raws(&pane_scene)?,
                 )?);
             }
-            panes.push(PreparedPane { mode, rect, scenes });
+            panes.push(PreparedPane {
+                mode,
+                rect,
+                scenes,
+                shadings,
+            });
         }
         Ok(Panes { panes, generation })
     }
@@ -168,6 +177,67 @@ impl Panes {
         }
     }
 
+    /// Takes an edit of constants only (Ia, light colours, material keys) without preparing
+    /// or uploading anything, where it leaves every pane's plan as it is: those constants live
+    /// in the uniform blocks each frame rewrites. False (nothing changed) where the edit needs
+    /// a new plan: another term, light or variant, any other key, or a material key no longer
+    /// overridden (its mesh value is not kept here).
+    pub fn take_constants(&mut self, old: &Scene, new: &Scene, meshes: &MeshCache) -> bool {
+        let mut same_otherwise = new.clone();
+        same_otherwise.ambient = old.ambient;
+        if same_otherwise.lights.len() != old.lights.len()
+            || same_otherwise.objects.len() != old.objects.len()
+        {
+            return false;
+        }
+        for (l, o) in same_otherwise.lights.iter_mut().zip(&old.lights) {
+            l.color = o.color;
+        }
+        for (object, o) in same_otherwise.objects.iter_mut().zip(&old.objects) {
+            if !keys_kept(&o.material, &object.material) {
+                return false;
+            }
+            object.material = o.material;
+        }
+        if same_otherwise != *old {
+            return false;
+        }
+        let mut materials = Vec::new();
+        for object in &new.objects {
+            let Some(base) = meshes.base_materials(&object.geometry) else {
+                return false;
+            };
+            materials.extend(base.iter().map(|m| object.material.apply(*m)));
+        }
+        for pane in &self.panes {
+            for (prepared, &shading) in pane.scenes.iter().zip(&pane.shadings) {
+                let mut scene = new.clone();
+                scene.shading.mode = shading;
+                if !make_plan(&scene, &materials).is_ok_and(|plan| plan == prepared.plan) {
+                    return false;
+                }
+            }
+        }
+        for prepared in self.panes.iter_mut().flat_map(|p| &mut p.scenes) {
+            prepared.ambient = if prepared.plan.used.ambient {
+                new.ambient
+            } else {
+                DVec3::ZERO
+            };
+            for (slot, &i) in prepared.scene_lights.iter_mut().zip(&prepared.plan.lights) {
+                slot.color = new.lights[i].color;
+            }
+            for (object, scene_object) in prepared.objects.iter_mut().zip(&new.objects) {
+                // Every key the new override leaves alone was left alone before (checked
+                // above), so the group's value of it is the mesh's own.
+                for group in &mut object.mesh.groups {
+                    group.material = scene_object.material.apply(group.material);
+                }
+            }
+        }
+        true
+    }
+
     /// Triangles drawn per frame (the difference pane's are drawn offscreen).
     pub fn frame_triangles(&self) -> usize {
         self.panes
@@ -192,6 +262,15 @@ impl Panes {
     }
 }
 
+/// Whether every key `new` leaves to the mesh, `old` left to it too.
+fn keys_kept(old: &MaterialOverride, new: &MaterialOverride) -> bool {
+    (new.ka.is_some() || old.ka.is_none())
+        && (new.kd.is_some() || old.kd.is_none())
+        && (new.ks.is_some() || old.ks.is_none())
+        && (new.shininess.is_some() || old.shininess.is_none())
+        && (new.ke.is_some() || old.ke.is_none())
+}
+
 /// |a − b| × DIFF_SCALE per channel, clamped: the difference pane from the smooth and the
 /// per-fragment 8-bit pictures (same size).
 pub fn diff_pixels(smooth: &[u8], fragment: &[u8]) -> Vec<u8> {
@@ -205,6 +284,7 @@ pub fn diff_pixels(smooth: &[u8], fragment: &[u8]) -> Vec<u8> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use gouraud::scene::Scene;
 
     #[test]
     fn panes_tile_the_frame_with_widths_one_apart() {
@@ -245,6 +325,50 @@ mod tests {
             let e = parse_split(bad).unwrap_err();
             assert!(e.contains("flat, smooth, fragment, diff"), "{bad}: {e}");
         }
+    }
+
+    /// Every pane's constants as a fresh preparation of `scene` has them.
+    fn assert_as_prepared(panes: &Panes, scene: &Scene) {
+        let mut meshes = MeshCache::default();
+        let modes: Vec<PaneMode> = panes.panes.iter().map(|p| p.mode).collect();
+        let fresh = Panes::prepare(scene, &modes, &mut meshes, 0).unwrap();
+        for (a, b) in panes.panes.iter().zip(&fresh.panes) {
+            for (a, b) in a.scenes.iter().zip(&b.scenes) {
+                assert_eq!(a.plan, b.plan);
+                assert_eq!(a.ambient, b.ambient);
+                assert_eq!(a.scene_lights, b.scene_lights);
+                for (a, b) in a.objects.iter().zip(&b.objects) {
+                    assert_eq!(a.mesh.groups, b.mesh.groups);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn constants_are_taken_in_place_while_the_plan_holds() {
+        let old = Scene::builtin_default();
+        let mut meshes = MeshCache::default();
+        let modes = [PaneMode::Shading(ShadingMode::Flat), PaneMode::Diff];
+        let mut panes = Panes::prepare(&old, &modes, &mut meshes, 0).unwrap();
+        let mut new = old.clone();
+        new.ambient = DVec3::new(0.1, 0.2, 0.3);
+        new.lights[0].color = DVec3::new(0.5, 0.5, 0.5);
+        new.objects[0].material.ks = Some(DVec3::new(0.2, 0.1, 0.0));
+        new.objects[0].material.shininess = Some(7.0);
+        assert!(panes.take_constants(&old, &new, &meshes));
+        assert_as_prepared(&panes, &new);
+        // Specular to zero: the term leaves the plan, which takes a new preparation.
+        let mut unlit = new.clone();
+        unlit.objects[0].material.ks = Some(DVec3::ZERO);
+        assert!(!panes.take_constants(&new, &unlit, &meshes));
+        // As does a key given back to the mesh, or anything but constants.
+        let mut given_back = new.clone();
+        given_back.objects[0].material.ks = None;
+        assert!(!panes.take_constants(&new, &given_back, &meshes));
+        let mut normals = new.clone();
+        normals.shading.crease_angle_deg = 30.0;
+        assert!(!panes.take_constants(&new, &normals, &meshes));
+        assert_as_prepared(&panes, &new);
     }
 
     #[test]
