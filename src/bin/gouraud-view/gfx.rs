@@ -47,7 +47,7 @@ pub struct UiFrame {
 enum PaneGpu {
     Scene(SceneGpu),
     /// The offscreen renderers of a difference pane, made for one size and preparation.
-    Diff(Option<DiffRenderers>),
+    Diff(Option<Box<DiffRenderers>>),
 }
 
 struct DiffRenderers {
@@ -188,12 +188,12 @@ impl Gfx {
             {
                 // Nothing in flight uses the old ones (each waits for its own frame).
                 *renderers = None;
-                *renderers = Some(DiffRenderers {
+                *renderers = Some(Box::new(DiffRenderers {
                     smooth: Renderer::new(&self.gpu, smooth, ColorFormat::Unorm8)?,
                     fragment: Renderer::new(&self.gpu, fragment, ColorFormat::Unorm8)?,
                     size,
                     generation: panes.generation,
-                });
+                }));
             }
             let r = renderers.as_mut().expect("made above");
             r.smooth.render_frame(smooth)?;
