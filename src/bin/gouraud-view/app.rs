@@ -22,7 +22,7 @@ use crate::meshes::MeshCache;
 use crate::panel::{self, PanelActions, PanelInfo};
 use crate::panes::{PaneMode, Panes, default_split};
 use crate::source::{Source, Watch};
-use crate::ui::Ui;
+use crate::ui::{Ui, UiKey};
 use crate::view::View;
 use crate::{Args, Failure};
 
@@ -76,6 +76,8 @@ pub struct App {
     pub unmeasured_frame: Option<Instant>,
     /// Smoothed frame time.
     frame_ms: Option<f64>,
+    /// The frame time the panel shows, refreshed as often as the title's.
+    panel_ms: Option<f64>,
     bench: FrameTimes,
     title_at: Instant,
     pub next_poll: Instant,
@@ -137,6 +139,7 @@ impl App {
             started: Instant::now(),
             unmeasured_frame: None,
             frame_ms: None,
+            panel_ms: None,
             bench: FrameTimes::default(),
             title_at: Instant::now(),
             next_poll: Instant::now() + RELOAD_POLL,
@@ -262,16 +265,12 @@ impl App {
         if !self.set_camera(extent.width, extent.height) {
             return Ok(());
         }
-        let ui = if self.ui_active() {
-            let Some(ui) = self.run_ui(event_loop)? else {
-                // The panel changed what is drawn: draw it all again.
-                self.redraw = true;
-                return Ok(());
-            };
-            Some(ui)
-        } else {
-            None
-        };
+        let with_ui = self.ui_active();
+        if with_ui && !self.run_ui(event_loop)? {
+            // The panel changed what is drawn: draw it all again.
+            self.redraw = true;
+            return Ok(());
+        }
         let last_scripted = self.scripted_frames() == Some(self.presented + 1);
         if last_scripted && let Some(path) = &self.args.screenshot {
             self.capture_to = Some(path.clone());
@@ -282,6 +281,9 @@ impl App {
             self.record_frame_time(now - previous);
         }
         let gfx = self.gfx.as_mut().expect("checked above");
+        let ui = with_ui
+            .then(|| self.ui.as_ref().and_then(|u| u.last_frame()))
+            .flatten();
         match gfx.draw(&self.panes, ui, self.capture_to.is_some())? {
             Drawn::Skipped => self.redraw = true,
             Drawn::Presented(image) => {
@@ -308,29 +310,39 @@ impl App {
         true
     }
 
-    /// Runs the UI: the difference panes' pictures, then the panel, whose edits are applied.
-    /// None when an edit changed the plan or the panes (the frame is drawn again).
-    fn run_ui(
-        &mut self,
-        event_loop: &ActiveEventLoop,
-    ) -> anyhow::Result<Option<crate::gfx::UiFrame>> {
+    /// Runs the UI: the difference panes' pictures, then the panel, whose edits are applied;
+    /// or, where nothing it shows changed, keeps its last frame. False when an edit changed
+    /// the scene or the panes (the frame is drawn again); true: draw `Ui::last_frame`.
+    fn run_ui(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<bool> {
         let gfx = self.gfx.as_mut().expect("started");
         let differences = gfx.difference_images(&self.panes)?;
         let (Some(ui), Some(window)) = (self.ui.as_mut(), self.window.as_ref()) else {
-            return Ok(None);
+            return Ok(false);
         };
-        let before = self.view.clone();
         let info = PanelInfo {
             variants: self.panes.variants(),
             triangles: self.panes.frame_triangles(),
-            frame_ms: self.frame_ms,
+            frame_ms: self.panel_ms,
             meshes: &self.meshes,
             probe: None,
         };
+        let key = UiKey {
+            scene: self.view.scene.clone(),
+            panel_shown: self.panel_shown,
+            text: info.text(),
+            images: differences
+                .iter()
+                .map(|(r, id)| (r.x, r.width, r.height, *id))
+                .collect(),
+        };
+        if ui.reusable(&key).is_some() {
+            return Ok(true);
+        }
+        let before = self.view.clone();
         let shown = self.panel_shown;
         let view = &mut self.view;
         let mut actions = PanelActions::default();
-        let (frame, textures) = ui.run(window, |root| {
+        let textures = ui.run(window, key, |root| {
             let ppp = root.ctx().pixels_per_point();
             let painter = root.ctx().layer_painter(egui::LayerId::background());
             for (rect, id) in &differences {
@@ -372,8 +384,7 @@ impl App {
             self.key(event_loop, Action::ToggleSplit)?;
         }
         // After an edit, the cameras (eye-space lights) or the panes themselves are new.
-        let redo = edited || actions.reset_view || actions.toggle_split;
-        Ok((!redo).then_some(frame))
+        Ok(!(edited || actions.reset_view || actions.toggle_split))
     }
 
     fn after_scripted_frame(&mut self, event_loop: &ActiveEventLoop) {
@@ -447,6 +458,7 @@ impl App {
         if let Some(window) = &self.window {
             window.set_title(&self.view.title(self.frame_ms));
         }
+        self.panel_ms = self.frame_ms;
         self.title_at = Instant::now();
     }
 

@@ -216,7 +216,7 @@ impl Gfx {
     pub fn draw(
         &mut self,
         panes: &Panes,
-        ui: Option<UiFrame>,
+        ui: Option<&UiFrame>,
         capture: bool,
     ) -> anyhow::Result<Drawn> {
         let Some(extent) = self.extent()? else {
@@ -243,7 +243,7 @@ impl Gfx {
         }
         let ui_renderer = &mut self.ui;
         let mut record_ui = |rec: &mut Recorder| {
-            if let Some(ui) = &ui {
+            if let Some(ui) = ui {
                 ui_renderer.record(rec, extent, ui.pixels_per_point, &ui.primitives);
             }
         };

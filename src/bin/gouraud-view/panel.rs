@@ -27,6 +27,25 @@ pub struct PanelInfo<'a> {
     pub probe: Option<String>,
 }
 
+impl PanelInfo<'_> {
+    /// What the panel writes of it, line by line (a UI frame is drawn again while these and
+    /// the scene stay the same).
+    pub fn text(&self) -> Vec<String> {
+        let mut lines: Vec<String> = self
+            .variants
+            .iter()
+            .map(|(mode, variants)| format!("{}: {}", mode.name(), variants.join(" − ")))
+            .collect();
+        lines.push(format!("{} triangles per frame", self.triangles));
+        lines.push(match self.frame_ms {
+            Some(ms) => format!("{ms:.1} ms per frame"),
+            None => "frame time: not measured yet".to_string(),
+        });
+        lines.extend(self.probe.clone());
+        lines
+    }
+}
+
 /// Buttons pressed (the same as their keys).
 #[derive(Default)]
 pub struct PanelActions {
@@ -66,14 +85,13 @@ fn drawn(ui: &mut Ui, info: &PanelInfo) {
     egui::CollapsingHeader::new("drawn")
         .default_open(true)
         .show(ui, |ui| {
-            for (mode, variants) in &info.variants {
-                ui.label(format!("{}: {}", mode.name(), variants.join(" − ")));
+            let mut lines = info.text();
+            if info.probe.is_some() {
+                lines.pop();
             }
-            ui.label(format!("{} triangles per frame", info.triangles));
-            match info.frame_ms {
-                Some(ms) => ui.label(format!("{ms:.1} ms per frame")),
-                None => ui.label("frame time: not measured yet"),
-            };
+            for line in lines {
+                ui.label(line);
+            }
         });
 }
 

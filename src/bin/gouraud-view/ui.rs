@@ -11,6 +11,18 @@ pub struct Ui {
     state: egui_winit::State,
     /// egui asked to be run again (an animation, a hover that changes a widget).
     pub wants_repaint: bool,
+    /// The last UI frame and what it showed: drawn again as it is while nothing it shows
+    /// changed, no input came and egui asked for no new run (a turntable, a benchmark).
+    last: Option<(UiKey, UiFrame)>,
+}
+
+/// Everything a UI frame shows besides egui's own state (compared, not hashed).
+#[derive(Clone, PartialEq)]
+pub struct UiKey {
+    pub scene: gouraud::scene::Scene,
+    pub panel_shown: bool,
+    pub text: Vec<String>,
+    pub images: Vec<(u32, u32, u32, egui::TextureId)>,
 }
 
 impl Ui {
@@ -30,6 +42,7 @@ impl Ui {
             ctx,
             state,
             wants_repaint: true,
+            last: None,
         }
     }
 
@@ -51,13 +64,28 @@ impl Ui {
         self.ctx.is_pointer_over_egui()
     }
 
-    /// Runs one UI frame: `build` adds the widgets (and whatever it paints); the result is
-    /// tessellated for `gfx::Gfx::draw`, with the texture changes it needs first.
+    /// The last UI frame, if it can be drawn again for `key`: the same things shown, no
+    /// input since, and no run asked for by egui.
+    pub fn reusable(&self, key: &UiKey) -> Option<&UiFrame> {
+        let (last_key, frame) = self.last.as_ref()?;
+        let quiet = !self.wants_repaint && self.state.egui_input().events.is_empty();
+        (quiet && last_key == key).then_some(frame)
+    }
+
+    /// The frame `run` made last.
+    pub fn last_frame(&self) -> Option<&UiFrame> {
+        self.last.as_ref().map(|(_, f)| f)
+    }
+
+    /// Runs one UI frame for `key`: `build` adds the widgets (and whatever it paints); the
+    /// result is tessellated for `gfx::Gfx::draw` (`last_frame`), and the texture changes it
+    /// needs first are returned.
     pub fn run(
         &mut self,
         window: &Window,
+        key: UiKey,
         build: impl FnMut(&mut egui::Ui),
-    ) -> (UiFrame, egui::TexturesDelta) {
+    ) -> egui::TexturesDelta {
         let input = self.state.take_egui_input(window);
         let output = self.ctx.run_ui(input, build);
         self.state
@@ -71,6 +99,7 @@ impl Ui {
             primitives,
             pixels_per_point: output.pixels_per_point,
         };
-        (frame, output.textures_delta)
+        self.last = Some((key, frame));
+        output.textures_delta
     }
 }
