@@ -47,9 +47,9 @@ pub struct UiRenderer {
     gpu: Arc<Gpu>,
 }
 
-/// An image shown texel for texel: RGBA32F holding c^2.2 for the 8-bit value wanted, so that
-/// the renderer's fragment shader (linear vertex colour times texel, then ^(1/2.2) for a UNORM
-/// target) writes that value back; sampled NEAREST.
+/// An image shown texel for texel: RGBA32F holding k/255 for the 8-bit value k wanted, which
+/// the renderer's fragment shader (vertex colour, white, times texel) writes back; sampled
+/// NEAREST.
 struct ExactImage {
     image: Image,
     set: vk::DescriptorSet,
@@ -88,7 +88,8 @@ impl UiRenderer {
                 in_flight_frames: frames_in_flight.max(1),
                 enable_depth_test: false,
                 enable_depth_write: false,
-                srgb_framebuffer: false,
+                // No per-pixel gamma: see `prepare_primitives`.
+                srgb_framebuffer: true,
             },
         )
         .map_err(|e| renderer_error("creating the UI renderer", e))?;
@@ -238,11 +239,8 @@ impl UiRenderer {
             let id = self.renderer.add_user_texture(set);
             self.images.insert(slot, ExactImage { image, set, id });
         }
-        // 8-bit value k is shown exactly when the texel holds (k/255)^2.2 (the shader's
-        // gamma); in f32 the round trip is well within half a level.
-        let levels: Vec<f32> = (0..=255u32)
-            .map(|k| (f64::from(k) / 255.0).powf(2.2) as f32)
-            .collect();
+        // The shader writes texel times the (white: 1.0) vertex colour: k/255 is level k.
+        let levels: Vec<f32> = (0..=255u32).map(|k| (k as f32) / 255.0).collect();
         let mut texels = Vec::with_capacity(pixels.len() / 3 * 4);
         for rgb in pixels.chunks_exact(3) {
             texels.extend(rgb.iter().map(|&c| levels[c as usize]));
@@ -303,7 +301,32 @@ impl UiRenderer {
         }
     }
 
-    /// Records egui's `primitives` for a `extent` framebuffer at `pixels_per_point`, inside a
+    /// Makes tessellated `primitives` ready for `record`, once per UI frame. The renderer runs
+    /// in its sRGB-framebuffer mode, whose fragment shader is texel times vertex colour with
+    /// no per-pixel gamma (on lavapipe the three per-pixel powers of the other mode cost more
+    /// than the rest of the panel); its vertex shader still raises the colour to 2.2, so each
+    /// vertex colour (egui's, gamma-encoded, what the UNORM target wants) is raised to 1/2.2
+    /// here, and the target receives egui's colour (within a level of rounding).
+    pub fn prepare_primitives(primitives: &mut [ClippedPrimitive]) {
+        let table: Vec<u8> = (0..=255u32)
+            .map(|c| ((c as f64 / 255.0).powf(1.0 / 2.2) * 255.0).round() as u8)
+            .collect();
+        for p in primitives {
+            if let egui::epaint::Primitive::Mesh(mesh) = &mut p.primitive {
+                for v in &mut mesh.vertices {
+                    let [r, g, b, a] = v.color.to_array();
+                    v.color = Color32::from_rgba_premultiplied(
+                        table[r as usize],
+                        table[g as usize],
+                        table[b as usize],
+                        a,
+                    );
+                }
+            }
+        }
+    }
+
+    /// Records egui's `primitives` (after `prepare_primitives`) for a `extent` framebuffer at `pixels_per_point`, inside a
     /// render pass compatible with the one the renderer was made for. A failure is kept for
     /// `take_error` (nothing is recorded then).
     pub fn record(

@@ -40,7 +40,9 @@ impl App {
 
     /// Whether the UI takes `event` (it sees every event while it runs).
     fn ui_takes(&mut self, event: &WindowEvent) -> bool {
-        if !self.ui_active() {
+        // A redraw is the viewer's own request: egui-winit would take it for a reason to run
+        // egui again, every frame.
+        if !self.ui_active() || matches!(event, WindowEvent::RedrawRequested) {
             return false;
         }
         let (Some(ui), Some(window)) = (self.ui.as_mut(), self.window.as_ref()) else {

@@ -94,7 +94,8 @@ impl Ui {
             .viewport_output
             .get(&egui::ViewportId::ROOT)
             .is_some_and(|v| v.repaint_delay.is_zero());
-        let primitives = self.ctx.tessellate(output.shapes, output.pixels_per_point);
+        let mut primitives = self.ctx.tessellate(output.shapes, output.pixels_per_point);
+        gouraud::vk::UiRenderer::prepare_primitives(&mut primitives);
         let frame = UiFrame {
             primitives,
             pixels_per_point: output.pixels_per_point,
