@@ -91,6 +91,9 @@ pub struct PaneJob<'a> {
     pub prepared: &'a PreparedScene,
     pub runs: Vec<Vec<(u32, u32)>>,
     pub viewport: Option<Rect2D>,
+    /// Where in the viewport anything is drawn, where less than all of it (the rest is
+    /// covered by something opaque drawn later, the viewer's panel).
+    pub scissor: Option<Rect2D>,
 }
 
 impl<'a> FrameJob<'a> {
@@ -107,6 +110,7 @@ impl<'a> FrameJob<'a> {
                 prepared,
                 runs,
                 viewport: None,
+                scissor: None,
             }],
             passes,
             last_pass: None,
@@ -281,6 +285,7 @@ impl<S: FrameSink> FrameRing<S> {
                     uniforms,
                     runs: pane.runs,
                     viewport: pane.viewport,
+                    scissor: pane.scissor,
                 })
                 .collect();
             (slot.drawn_triangles, slot.render_passes) =

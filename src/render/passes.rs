@@ -138,6 +138,9 @@ impl FramePasses {
                 if let Some(area) = pane.viewport {
                     rec.set_viewport(area);
                 }
+                if let Some(area) = pane.scissor {
+                    rec.set_scissor(area);
+                }
                 triangles += pane.scene.record_runs(rec, pane.uniforms, runs);
             }
             if i + 1 == count
@@ -159,6 +162,8 @@ pub struct PaneDraw<'a> {
     pub uniforms: &'a UniformSet,
     pub runs: Vec<Vec<(u32, u32)>>,
     pub viewport: Option<Rect2D>,
+    /// Where in the viewport anything is drawn (None: all of it).
+    pub scissor: Option<Rect2D>,
 }
 
 /// Where a frame is drawn: the render pass of a whole frame (the parts are compatible with

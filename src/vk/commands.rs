@@ -237,6 +237,12 @@ impl Recorder<'_> {
         }
     }
 
+    /// Draws what follows only inside `area` (the viewport stays).
+    pub fn set_scissor(&mut self, area: vk::Rect2D) {
+        // SAFETY: recording; the scissor is dynamic state of every pipeline.
+        unsafe { self.gpu.device.cmd_set_scissor(self.cmd, 0, &[area]) };
+    }
+
     /// Ends the render pass begun last.
     pub fn end_render_pass(&mut self) {
         // SAFETY: recording, inside the pass `begin_render_pass` began.

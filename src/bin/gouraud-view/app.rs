@@ -55,6 +55,8 @@ pub struct App {
     split_modes: Vec<PaneMode>,
     split_on: bool,
     pub panel_shown: bool,
+    /// The panel's left edge in pixels, as last laid out (the scene is not drawn under it).
+    panel_left: Option<u32>,
     // Dropped (explicitly, in `finish`) before the window.
     pub gfx: Option<Gfx>,
     pub ui: Option<Ui>,
@@ -124,6 +126,7 @@ impl App {
             split_modes,
             split_on,
             panel_shown,
+            panel_left: None,
             gfx: None,
             ui: None,
             window: None,
@@ -284,7 +287,8 @@ impl App {
         let ui = with_ui
             .then(|| self.ui.as_ref().and_then(|u| u.last_frame()))
             .flatten();
-        match gfx.draw(&self.panes, ui, self.capture_to.is_some())? {
+        let covered_from = self.panel_left.filter(|_| with_ui && self.panel_shown);
+        match gfx.draw(&self.panes, ui, covered_from, self.capture_to.is_some())? {
             Drawn::Skipped => self.redraw = true,
             Drawn::Presented(image) => {
                 self.presented += 1;
@@ -356,6 +360,11 @@ impl App {
                 actions = panel::show(root, view, &info);
             }
         });
+        // The columns the (opaque) panel covers entirely: from the first pixel boundary at
+        // or right of its left edge.
+        self.panel_left = actions
+            .left_edge
+            .map(|x| (x * window.scale_factor() as f32).ceil().max(0.0) as u32);
         if ui.wants_repaint {
             self.redraw = true;
         }

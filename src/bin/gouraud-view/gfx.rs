@@ -211,12 +211,14 @@ impl Gfx {
     }
 
     /// Draws and presents one frame of `panes`, whose cameras the caller has set for
-    /// `extent()`, with `ui` recorded last. With `capture`, the presented image is copied out
-    /// and returned (the frame is waited on).
+    /// `extent()`, with `ui` recorded last. `covered_from`: the columns from there on are
+    /// covered by the UI (the panel, opaque), so the panes draw nothing there. With
+    /// `capture`, the presented image is copied out and returned (the frame is waited on).
     pub fn draw(
         &mut self,
         panes: &Panes,
         ui: Option<&UiFrame>,
+        covered_from: Option<u32>,
         capture: bool,
     ) -> anyhow::Result<Drawn> {
         let Some(extent) = self.extent()? else {
@@ -236,9 +238,18 @@ impl Gfx {
         }
         let split = panes.is_split();
         let mut jobs = Vec::with_capacity(panes.panes.len());
+        let visible_to = covered_from.unwrap_or(extent.width).max(1);
         for (pane, gpu_pane) in panes.panes.iter().zip(&self.panes) {
-            if let PaneGpu::Scene(scene) = gpu_pane {
-                jobs.push(pane_job(scene, &pane.scenes[0], pane.rect, split));
+            if let PaneGpu::Scene(scene) = gpu_pane
+                && (pane.rect.x < visible_to || jobs.is_empty())
+            {
+                jobs.push(pane_job(
+                    scene,
+                    &pane.scenes[0],
+                    pane.rect,
+                    split,
+                    visible_to,
+                ));
             }
         }
         let ui_renderer = &mut self.ui;
@@ -272,27 +283,29 @@ impl Gfx {
 }
 
 /// A pane's part of the frame: the whole frame for a single view (exactly as before split
-/// views existed), its columns in a split.
+/// views existed), its columns in a split; drawn left of column `visible_to` only.
 fn pane_job<'a>(
     scene: &'a SceneGpu,
     prepared: &'a PreparedScene,
     rect: PaneRect,
     split: bool,
+    visible_to: u32,
 ) -> PaneJob<'a> {
+    let columns = |x: u32, width: u32| Rect2D {
+        offset: Offset2D { x: x as i32, y: 0 },
+        extent: Extent2D {
+            width,
+            height: rect.height,
+        },
+    };
+    let end = rect.x + rect.width;
     PaneJob {
         scene,
         prepared,
         runs: scene.whole_draws(),
-        viewport: split.then_some(Rect2D {
-            offset: Offset2D {
-                x: rect.x as i32,
-                y: 0,
-            },
-            extent: Extent2D {
-                width: rect.width,
-                height: rect.height,
-            },
-        }),
+        viewport: split.then_some(columns(rect.x, rect.width)),
+        scissor: (visible_to < end)
+            .then(|| columns(rect.x, visible_to.saturating_sub(rect.x).max(1))),
     }
 }
 

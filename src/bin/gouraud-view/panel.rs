@@ -52,11 +52,13 @@ pub struct PanelActions {
     pub save: bool,
     pub reset_view: bool,
     pub toggle_split: bool,
+    /// Where the panel begins, in points from the window's left.
+    pub left_edge: Option<f32>,
 }
 
 pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
     let mut actions = PanelActions::default();
-    egui::Panel::right("gouraud-panel")
+    let shown = egui::Panel::right("gouraud-panel")
         .resizable(false)
         .default_size(290.0)
         .show(root, |ui| {
@@ -78,6 +80,7 @@ pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
                 }
             });
         });
+    actions.left_edge = Some(shown.response.rect.left());
     actions
 }
 
