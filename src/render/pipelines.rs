@@ -6,10 +6,10 @@ use std::sync::Arc;
 
 use ash::vk::{Format, PrimitiveTopology, ShaderStageFlags};
 
-use crate::shaders::{self, VertexVariant};
+use crate::shaders::{self, LightLoop, OverlayModule, VertexVariant};
 use crate::vk::{
-    DepthMode, Gpu, Pipeline, PipelineDesc, PipelineLayout, RenderPass, UniformBinding,
-    VertexAttribute, VertexBufferLayout, VkError,
+    DepthMode, Gpu, Pipeline, PipelineDesc, PipelineLayout, PushConstants, RenderPass,
+    UniformBinding, VertexAttribute, VertexBufferLayout, VkError,
 };
 
 /// Binding 0: the frame block (projection, lights); binding 1: the object block, one region
@@ -35,19 +35,23 @@ pub(super) const SCENE_BINDINGS: [UniformBinding; 2] = [
 /// Positions in binding 0 and normals in binding 1, each a tightly packed [f32; 3], so that
 /// an unlit variant binds no normals at all.
 fn vertex_layout(lit: bool) -> Vec<VertexBufferLayout> {
-    let vec3 = |location| VertexBufferLayout {
+    let mut buffers = vec![vec3(0)];
+    if lit {
+        buffers.push(vec3(1));
+    }
+    buffers
+}
+
+/// A buffer of tightly packed [f32; 3] read at `location`.
+fn vec3(location: u32) -> VertexBufferLayout {
+    VertexBufferLayout {
         stride: std::mem::size_of::<[f32; 3]>() as u32,
         attributes: vec![VertexAttribute {
             location,
             format: Format::R32G32B32_SFLOAT,
             offset: 0,
         }],
-    };
-    let mut buffers = vec![vec3(0)];
-    if lit {
-        buffers.push(vec3(1));
     }
-    buffers
 }
 
 /// The pipeline of `variant` for frames of `render_pass`.
@@ -77,6 +81,129 @@ pub(super) fn scene_pipeline(
             cull_back,
             provoking_last,
             depth: DepthMode::TestWrite,
+        },
+    )
+}
+
+/// One buffer of tightly packed float attributes at locations 0, 1, ... in this order.
+fn packed(formats: &[Format]) -> VertexBufferLayout {
+    let floats = |f: &Format| {
+        if *f == Format::R32G32B32A32_SFLOAT {
+            4
+        } else {
+            3
+        }
+    };
+    let mut offset = 0;
+    let mut attributes = Vec::new();
+    for (location, format) in formats.iter().enumerate() {
+        attributes.push(VertexAttribute {
+            location: location as u32,
+            format: *format,
+            offset,
+        });
+        offset += 4 * floats(format);
+    }
+    VertexBufferLayout {
+        stride: offset,
+        attributes,
+    }
+}
+
+/// The push constants of every overlay stage (`shaders/overlay.glsl`): three vec4.
+pub(super) const OVERLAY_PUSH: PushConstants = PushConstants {
+    size: 48,
+    stages: ShaderStageFlags::from_raw(
+        ShaderStageFlags::VERTEX.as_raw() | ShaderStageFlags::FRAGMENT.as_raw(),
+    ),
+};
+
+/// The pipeline of one overlay.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum OverlayPipeline {
+    /// Lines, two vertices per edge, each its end and the normals of the faces beside it
+    /// (binding 0, `overlay_geometry::Edge`); `lit`: the object blocks hold the normal
+    /// matrix, and back-facing edges can be dropped.
+    Wireframe { lit: bool },
+    /// Lines, two vertices per segment, each with its base and normal (binding 0).
+    Normals,
+    /// Points at the scene's vertices (positions, and normals when lit), lit by the
+    /// scene's own per-vertex model (`variant`).
+    Vertices(VertexVariant),
+    /// Per triangle a point, from its three corners (binding 0); `lit` as for the wireframe.
+    Provoking { lit: bool },
+    /// Points at the lights of a frame block of this loop and layout; no vertex buffer.
+    Lights(LightLoop, bool),
+}
+
+/// Overlays read the depth the scene wrote and never write it: lines and dots are tested
+/// against the surface (their depth moved towards the eye by the bias in
+/// `shaders/overlay.glsl`), lights are drawn over everything.
+pub(super) fn overlay_pipeline(
+    gpu: &Arc<Gpu>,
+    layout: &PipelineLayout,
+    render_pass: &RenderPass,
+    which: OverlayPipeline,
+) -> Result<Pipeline, VkError> {
+    use OverlayModule::*;
+    let missing = || VkError::Internal(format!("no baked overlay shader for {which:?}"));
+    let (vertex, fragment, buffers, topology, depth) = match which {
+        OverlayPipeline::Wireframe { lit } => (
+            shaders::overlay_module(if lit { LitLinesVertex } else { LinesVertex }),
+            LineFragment,
+            vec![packed(&[Format::R32G32B32_SFLOAT; 3])],
+            PrimitiveTopology::LINE_LIST,
+            DepthMode::TestOnly,
+        ),
+        OverlayPipeline::Normals => (
+            shaders::overlay_module(NormalsVertex),
+            LineFragment,
+            vec![packed(&[Format::R32G32B32_SFLOAT; 2])],
+            PrimitiveTopology::LINE_LIST,
+            DepthMode::TestOnly,
+        ),
+        OverlayPipeline::Vertices(variant) => (
+            shaders::overlay_dot_module(&variant).ok_or_else(missing)?,
+            DiscFragment,
+            // Lit: the scene's positions and normals, then each vertex's cone (binding 2).
+            {
+                let mut buffers = vertex_layout(variant.lit());
+                if variant.lit() {
+                    buffers.push(packed(&[Format::R32_SFLOAT]));
+                    buffers[2].attributes[0].location = 2;
+                }
+                buffers
+            },
+            PrimitiveTopology::POINT_LIST,
+            DepthMode::TestOnly,
+        ),
+        OverlayPipeline::Provoking { lit } => (
+            shaders::overlay_module(if lit { LitMarksVertex } else { MarksVertex }),
+            DiscFragment,
+            vec![packed(&[Format::R32G32B32_SFLOAT; 3])],
+            PrimitiveTopology::POINT_LIST,
+            DepthMode::TestOnly,
+        ),
+        OverlayPipeline::Lights(lights, extended) => (
+            shaders::overlay_light_module(lights, extended).ok_or_else(missing)?,
+            DiscFragment,
+            Vec::new(),
+            PrimitiveTopology::POINT_LIST,
+            DepthMode::Off,
+        ),
+    };
+    Pipeline::new(
+        gpu,
+        layout,
+        render_pass,
+        &PipelineDesc {
+            vertex_shader: &vertex,
+            fragment_shader: &shaders::overlay_module(fragment),
+            vertex_buffers: buffers,
+            topology,
+            cull_back: false,
+            provoking_last: false,
+            depth,
         },
     )
 }

@@ -55,6 +55,28 @@ impl Uploads {
         Ok(())
     }
 
+    /// A device-local buffer of `usage` holding `data` (reserved and written at once).
+    pub(super) fn buffer(
+        &mut self,
+        gpu: &Arc<Gpu>,
+        name: &str,
+        data: &[u8],
+        usage: BufferUsageFlags,
+    ) -> Result<(), VkError> {
+        self.reserve(gpu, name, data.len() as u64, usage)?;
+        let p = self.pending.last_mut().expect("just reserved");
+        let target = match &mut p.staging {
+            Some(s) => s,
+            None => &mut p.buffer,
+        };
+        target
+            .mapped_mut()
+            .ok_or_else(|| VkError::Internal("upload memory is not host-visible".into()))?
+            [..data.len()]
+            .copy_from_slice(data);
+        Ok(())
+    }
+
     /// The bytes of every reserved buffer, in the order reserved: the buffer's own mapped
     /// memory, or its staging buffer's.
     pub(super) fn bytes_mut(&mut self) -> Result<Vec<&mut [u8]>, VkError> {
