@@ -188,3 +188,99 @@ fn bench_prints_the_median_frame_time() {
         "{line}"
     );
 }
+
+#[test]
+fn overlays_from_the_option_and_the_keys_draw_as_gouraud_render_does() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = write_scene(SCENE, &[]);
+    let path = dir.dir.path();
+    let expected = reference(
+        &dir.scene,
+        320,
+        240,
+        &["--overlay", "wireframe,vertices"],
+        &path.join("ref.png"),
+    );
+    let plain = reference(&dir.scene, 320, 240, &[], &path.join("plain.png"));
+    assert!(
+        expected
+            .pixels()
+            .zip(plain.pixels())
+            .filter(|(a, b)| a != b)
+            .count()
+            > 500,
+        "the overlays draw something"
+    );
+    // --overlay, and the keys 4 (wireframe) and 6 (vertices) after 4 was pressed twice.
+    for (args, what) in [
+        (vec!["--overlay", "wireframe,vertices"], "--overlay"),
+        (vec!["--keys", "4446"], "keys 4 4 4 6"),
+    ] {
+        let shot = path.join("overlay.png");
+        let mut cmd = x.viewer();
+        cmd.arg(&dir.scene)
+            .args(["--size", "320x240", "--frames", "5"])
+            .args(&args)
+            .arg("--screenshot")
+            .arg(&shot);
+        run_to_end(cmd);
+        assert_eq!(load(&shot), expected, "{what}");
+    }
+}
+
+#[test]
+fn a_probe_in_the_viewer_says_what_gouraud_probe_says_and_marks_the_triangle() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = write_scene(SCENE, &[]);
+    let path = dir.dir.path();
+    let shot = path.join("probed.png");
+    // A pixel on the sphere, left of its centre.
+    let (px, py) = (110, 120);
+    let mut cmd = x.viewer();
+    cmd.arg(&dir.scene)
+        .args(["--size", "320x240", "--frames", "3", "--probe", "110,120"])
+        .arg("--screenshot")
+        .arg(&shot);
+    let out = run_to_end(cmd);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let cli = std::process::Command::new(RENDER)
+        .arg("probe")
+        .arg(&dir.scene)
+        .args(["--pixel", &format!("{px},{py}")])
+        .env("GOURAUD_VALIDATION", "1")
+        .output()
+        .unwrap();
+    assert!(
+        cli.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cli.stderr)
+    );
+    let cli_text = String::from_utf8_lossy(&cli.stdout);
+    assert!(cli_text.contains("triangle"), "a surface: {cli_text}");
+    assert!(
+        stderr.contains(cli_text.trim_end()),
+        "the viewer's probe is gouraud probe's:\n{stderr}\n---\n{cli_text}"
+    );
+    // The mark: yellow pixels (the triangle's edges and vertices), only near the pixel.
+    let img = load(&shot);
+    let plain = reference(&dir.scene, 320, 240, &[], &path.join("plain.png"));
+    let mut changed = 0;
+    for (x0, y0, p) in img.enumerate_pixels() {
+        if *p != *plain.get_pixel(x0, y0) {
+            changed += 1;
+            let (dx, dy) = (x0 as i32 - px, y0 as i32 - py);
+            assert!(
+                dx.abs() < 60 && dy.abs() < 60,
+                "a mark far from the probed pixel at ({x0}, {y0})"
+            );
+        }
+    }
+    let yellow = img
+        .pixels()
+        .filter(|p| p[0] > 200 && p[1] > 180 && p[2] < 80)
+        .count();
+    assert!(
+        changed > 20 && yellow > 10,
+        "{changed} pixels changed, {yellow} yellow"
+    );
+}

@@ -7,7 +7,8 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
-use gouraud::render::{self, RgbImage};
+use gouraud::probe::PixelProbe;
+use gouraud::render::{self, OverlaySet, RgbImage};
 use gouraud::scene::{Camera, Scene};
 use gouraud::vk::{GpuOptions, ValidationLog};
 use winit::dpi::{PhysicalPosition, PhysicalSize};
@@ -55,6 +56,9 @@ pub struct App {
     split_modes: Vec<PaneMode>,
     split_on: bool,
     pub panel_shown: bool,
+    overlays: OverlaySet,
+    /// The last pixel probed (a click, `--probe`): its pane and what the probe found.
+    probed: Option<(usize, PixelProbe)>,
     /// The panel's left edge in pixels, as last laid out (the scene is not drawn under it).
     panel_left: Option<u32>,
     // Dropped (explicitly, in `finish`) before the window.
@@ -66,6 +70,8 @@ pub struct App {
     proxy: EventLoopProxy<UserEvent>,
     pub cursor: Option<PhysicalPosition<f64>>,
     pub drag: Option<Drag>,
+    /// Where the left button went down (a release near it is a click: a probe).
+    pub pressed_at: Option<PhysicalPosition<f64>>,
     pub modifiers: ModifiersState,
     /// Something changed: draw a frame.
     pub redraw: bool,
@@ -115,6 +121,7 @@ impl App {
         };
         let panes = Panes::prepare(&scene, &modes, &mut meshes, 0)?;
         let watch = Watch::new(&source, Some(&scene));
+        let overlays = args.overlay.unwrap_or_default();
         Ok(App {
             args,
             options,
@@ -126,6 +133,8 @@ impl App {
             split_modes,
             split_on,
             panel_shown,
+            overlays,
+            probed: None,
             panel_left: None,
             gfx: None,
             ui: None,
@@ -135,6 +144,7 @@ impl App {
             proxy,
             cursor: None,
             drag: None,
+            pressed_at: None,
             modifiers: ModifiersState::empty(),
             redraw: true,
             presented: 0,
@@ -197,7 +207,9 @@ impl App {
 
     /// Whether egui runs this frame: for the panel, and to show a difference pane.
     pub fn ui_active(&self) -> bool {
-        self.panel_shown || self.panes.panes.iter().any(|p| p.mode == PaneMode::Diff)
+        self.panel_shown
+            || self.probed.is_some()
+            || self.panes.panes.iter().any(|p| p.mode == PaneMode::Diff)
     }
 
     /// The camera for the next frame: the orbit camera, plus the scripted orbit.
@@ -224,7 +236,7 @@ impl App {
         let window = event_loop
             .create_window(attributes)
             .context("cannot create the window")?;
-        let gfx = Gfx::new(&window, &self.panes, &self.options)?;
+        let gfx = Gfx::new(&window, &self.panes, self.overlays, &self.options)?;
         self.log = Some(gfx.validation_log());
         self.gfx = Some(gfx);
         self.ui = Some(Ui::new(&window));
@@ -263,6 +275,15 @@ impl App {
             self.keys_pressed += 1;
             if let Some(action) = keys::script_action(key) {
                 self.key(event_loop, action)?;
+            }
+        }
+        if let Some((x, y)) = self.args.probe
+            && self.scripted_frames() == Some(self.presented + 1)
+            && self.probed.is_none()
+        {
+            // As a click there, once the panes are laid out for this frame.
+            if self.set_camera(extent.width, extent.height) {
+                self.probe_at(f64::from(x), f64::from(y))?;
             }
         }
         if !self.set_camera(extent.width, extent.height) {
@@ -320,6 +341,8 @@ impl App {
     fn run_ui(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<bool> {
         let gfx = self.gfx.as_mut().expect("started");
         let differences = gfx.difference_images(&self.panes)?;
+        let gfx_notes = gfx.overlay_notes();
+        let marks = self.probe_marks();
         let (Some(ui), Some(window)) = (self.ui.as_mut(), self.window.as_ref()) else {
             return Ok(false);
         };
@@ -328,12 +351,14 @@ impl App {
             triangles: self.panes.frame_triangles(),
             frame_ms: self.panel_ms,
             meshes: &self.meshes,
-            probe: None,
+            probe: self.probed.as_ref().map(|(_, p)| p.to_text()),
+            overlays: self.overlays,
+            overlay_notes: gfx_notes,
         };
         let key = UiKey {
             scene: self.view.scene.clone(),
             panel_shown: self.panel_shown,
-            text: info.text(),
+            text: [info.text(), vec![format!("{marks:?}")]].concat(),
             images: differences
                 .iter()
                 .map(|(r, id)| (r.x, r.width, r.height, *id))
@@ -355,6 +380,9 @@ impl App {
                     egui::vec2(rect.width as f32 / ppp, rect.height as f32 / ppp),
                 );
                 painter.add(egui::Shape::mesh(gouraud::vk::exact_image_mesh(*id, area)));
+            }
+            if let Some(marks) = &marks {
+                crate::panel::paint_probe(root.ctx(), marks, ppp);
             }
             if shown {
                 actions = panel::show(root, view, &info);
@@ -392,8 +420,41 @@ impl App {
         if actions.toggle_split {
             self.key(event_loop, Action::ToggleSplit)?;
         }
+        if let Some(overlays) = actions.overlays {
+            self.overlays = overlays;
+            self.apply_overlays()?;
+        }
         // After an edit, the cameras (eye-space lights) or the panes themselves are new.
         Ok(!(edited || actions.reset_view || actions.toggle_split))
+    }
+
+    /// Where the probed triangle's vertices and pixel are now, in window pixels (the view
+    /// may have moved since the click): the vertices in the triangle's order (the last is
+    /// flat shading's), then the pixel's centre.
+    fn probe_marks(&self) -> Option<Vec<[f32; 2]>> {
+        let (index, probe) = self.probed.as_ref()?;
+        let pane = self.panes.panes.get(*index)?;
+        let surface = probe.surface.as_ref()?;
+        let prepared = pane.scenes.first()?;
+        let object = prepared.objects.get(surface.object)?;
+        let rect = pane.rect;
+        let mut marks = Vec::with_capacity(4);
+        for vertex in &surface.vertices {
+            let p = object.mesh.positions.get(vertex.index as usize)?;
+            let model = glam::DVec4::new(p[0].into(), p[1].into(), p[2].into(), 1.0);
+            let clip = prepared.projection * (object.model_view * model);
+            if clip.w <= 0.0 {
+                return None;
+            }
+            let ndc = clip.truncate() / clip.w;
+            marks.push([
+                (f64::from(rect.x) + (ndc.x + 1.0) / 2.0 * f64::from(rect.width)) as f32,
+                ((ndc.y + 1.0) / 2.0 * f64::from(rect.height)) as f32,
+            ]);
+        }
+        let (px, py) = probe.pixel;
+        marks.push([(rect.x + px) as f32 + 0.5, py as f32 + 0.5]);
+        Some(marks)
     }
 
     fn after_scripted_frame(&mut self, event_loop: &ActiveEventLoop) {
@@ -489,7 +550,7 @@ impl App {
         match Panes::prepare(&self.view.scene, &modes, &mut self.meshes, generation) {
             Ok(panes) => {
                 if let Some(gfx) = self.gfx.as_mut() {
-                    gfx.rebuild(&panes)?;
+                    gfx.rebuild(&panes, self.overlays)?;
                 }
                 self.panes = panes;
             }
@@ -518,7 +579,7 @@ impl App {
             Err(e) => eprintln!("gouraud-view: reload failed, keeping the last good scene: {e}"),
             Ok((scene, meshes, panes)) => {
                 if let Some(gfx) = self.gfx.as_mut() {
-                    gfx.rebuild(&panes)?;
+                    gfx.rebuild(&panes, self.overlays)?;
                 }
                 self.panes = panes;
                 self.meshes = meshes;
@@ -541,6 +602,10 @@ impl App {
             Action::Screenshot => self.capture_to = Some(next_free_path("png")),
             Action::SaveScene => self.save_scene(),
             Action::TogglePanel => self.panel_shown = !self.panel_shown,
+            Action::ToggleOverlay(overlay) => {
+                self.overlays.toggle(overlay);
+                self.apply_overlays()?;
+            }
             Action::ToggleSplit => {
                 self.split_on = !self.split_on;
                 self.rebuild(before)?;
@@ -577,6 +642,51 @@ impl App {
         }
         self.redraw = true;
         self.update_title();
+        Ok(())
+    }
+
+    fn apply_overlays(&mut self) -> anyhow::Result<()> {
+        if let Some(gfx) = self.gfx.as_mut() {
+            gfx.set_overlays(&self.panes, self.overlays)?;
+        }
+        Ok(())
+    }
+
+    /// Probes the window's pixel (x, y): the pane under it, the pixel within the pane, as
+    /// `gouraud probe` explains it (for a difference pane, its smooth scene). The numbers go
+    /// to the panel and to standard error; the triangle and its vertices are marked.
+    pub fn probe_at(&mut self, x: f64, y: f64) -> anyhow::Result<()> {
+        let Some(gfx) = self.gfx.as_ref() else {
+            return Ok(());
+        };
+        let (Ok(x), Ok(y)) = (
+            u32::try_from(x.floor() as i64),
+            u32::try_from(y.floor() as i64),
+        ) else {
+            return Ok(());
+        };
+        let Some((index, pane)) =
+            self.panes.panes.iter().enumerate().find(|(_, p)| {
+                (p.rect.x..p.rect.x + p.rect.width).contains(&x) && y < p.rect.height
+            })
+        else {
+            return Ok(());
+        };
+        let pixel = (x - pane.rect.x, y);
+        let probe = gouraud::probe::render_and_probe(gfx.gpu(), &pane.scenes[0], &[pixel])?
+            .into_iter()
+            .next()
+            .expect("one pixel probed");
+        eprintln!(
+            "gouraud-view: probe of pane {} ({}) at ({}, {}):\n{}",
+            index + 1,
+            pane.mode.name(),
+            pixel.0,
+            pixel.1,
+            probe.to_text()
+        );
+        self.probed = Some((index, probe));
+        self.redraw = true;
         Ok(())
     }
 

@@ -14,8 +14,8 @@ use std::sync::Arc;
 use anyhow::Context as _;
 use ash::vk::{Extent2D, Offset2D, Rect2D};
 use gouraud::render::{
-    FrameJob, FramePasses, FrameRing, FrameSink, PaneJob, PassSplit, PreparedScene, Renderer,
-    RgbImage, SceneGpu, SwapchainSink,
+    FrameJob, FramePasses, FrameRing, FrameSink, OverlayGpu, OverlaySet, PaneJob, PassSplit,
+    PreparedScene, Renderer, RgbImage, SceneGpu, SwapchainSink,
 };
 use gouraud::vk::{ColorFormat, Gpu, GpuOptions, Recorder, UiRenderer, ValidationLog, VkError};
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
@@ -45,7 +45,8 @@ pub struct UiFrame {
 
 /// A pane on the device.
 enum PaneGpu {
-    Scene(SceneGpu),
+    /// The scene, and the overlays over it (made for it) where any are on.
+    Scene(SceneGpu, Option<OverlayGpu>),
     /// The offscreen renderers of a difference pane, made for one size and preparation.
     Diff(Option<Box<DiffRenderers>>),
 }
@@ -73,7 +74,12 @@ impl Gfx {
     /// Makes the device for `window` (a queue that can present to it), the swapchain sink,
     /// the frame ring and the UI renderer, and uploads `panes`. The window outlives the Gfx
     /// (the viewer drops the Gfx first).
-    pub fn new(window: &Window, panes: &Panes, options: &GpuOptions) -> anyhow::Result<Gfx> {
+    pub fn new(
+        window: &Window,
+        panes: &Panes,
+        overlays: OverlaySet,
+        options: &GpuOptions,
+    ) -> anyhow::Result<Gfx> {
         let display = window
             .display_handle()
             .context("the window has no display handle")?
@@ -101,7 +107,7 @@ impl Gfx {
             passes,
             gpu,
         };
-        gfx.panes = gfx.upload(panes)?;
+        gfx.panes = gfx.upload(panes, overlays)?;
         Ok(gfx)
     }
 
@@ -109,30 +115,92 @@ impl Gfx {
         self.gpu.validation_log().clone()
     }
 
-    fn upload(&self, panes: &Panes) -> Result<Vec<PaneGpu>, VkError> {
+    pub fn gpu(&self) -> &Arc<Gpu> {
+        &self.gpu
+    }
+
+    fn upload(&self, panes: &Panes, overlays: OverlaySet) -> Result<Vec<PaneGpu>, VkError> {
         panes
             .panes
             .iter()
             .map(|p| match p.mode {
-                PaneMode::Shading(_) => Ok(PaneGpu::Scene(SceneGpu::new(
-                    &self.gpu,
-                    &p.scenes[0],
-                    self.ring.sink().render_pass(),
-                )?)),
+                PaneMode::Shading(_) => {
+                    let scene =
+                        SceneGpu::new(&self.gpu, &p.scenes[0], self.ring.sink().render_pass())?;
+                    let over = self.overlays_for(&p.scenes[0], &scene, overlays)?;
+                    Ok(PaneGpu::Scene(scene, over))
+                }
                 PaneMode::Diff => Ok(PaneGpu::Diff(None)),
             })
             .collect()
     }
 
+    /// `overlays` made for a pane's scene (None when none is on: nothing is built).
+    fn overlays_for(
+        &self,
+        prepared: &PreparedScene,
+        scene: &SceneGpu,
+        overlays: OverlaySet,
+    ) -> Result<Option<OverlayGpu>, VkError> {
+        if overlays.is_empty() {
+            return Ok(None);
+        }
+        OverlayGpu::new(
+            &self.gpu,
+            prepared,
+            scene,
+            self.ring.sink().render_pass(),
+            overlays,
+        )
+        .map(Some)
+    }
+
+    /// Replaces the overlays of every scene pane (the old ones are retired into the ring).
+    pub fn set_overlays(&mut self, panes: &Panes, overlays: OverlaySet) -> Result<(), VkError> {
+        for (pane, gpu_pane) in panes.panes.iter().zip(0..self.panes.len()) {
+            let PaneGpu::Scene(scene, _) = &self.panes[gpu_pane] else {
+                continue;
+            };
+            let new = self.overlays_for(&pane.scenes[0], scene, overlays)?;
+            if let PaneGpu::Scene(_, old) = &mut self.panes[gpu_pane]
+                && let Some(old) = std::mem::replace(old, new)
+            {
+                self.ring.retire(old);
+            }
+        }
+        Ok(())
+    }
+
+    /// What each pane's overlays draw, or why not (one line per overlay asked for).
+    pub fn overlay_notes(&self) -> Vec<String> {
+        let mut notes = Vec::new();
+        for pane in &self.panes {
+            if let PaneGpu::Scene(_, Some(overlays)) = pane {
+                for note in overlays.notes() {
+                    if !notes.contains(note) {
+                        notes.push(note.clone());
+                    }
+                }
+            }
+        }
+        notes
+    }
+
     /// Replaces the panes on the GPU (a new plan: mode, normals, terms, materials, a split
     /// turned on or off, or a reloaded file). The old scenes and passes are retired into the
     /// ring, which frees them once the frames in flight that use them have finished.
-    pub fn rebuild(&mut self, panes: &Panes) -> Result<(), VkError> {
-        let new = self.upload(panes)?;
+    pub fn rebuild(&mut self, panes: &Panes, overlays: OverlaySet) -> Result<(), VkError> {
+        let new = self.upload(panes, overlays)?;
         let passes = frame_passes(&self.ring, panes)?;
         for old in std::mem::replace(&mut self.panes, new) {
             match old {
-                PaneGpu::Scene(scene) => self.ring.retire(scene),
+                PaneGpu::Scene(scene, over) => {
+                    // The overlays first: they read the scene's buffers.
+                    if let Some(over) = over {
+                        self.ring.retire(over);
+                    }
+                    self.ring.retire(scene);
+                }
                 // Renderers wait for their own (offscreen) frames when dropped.
                 PaneGpu::Diff(_) => {}
             }
@@ -240,16 +308,12 @@ impl Gfx {
         let mut jobs = Vec::with_capacity(panes.panes.len());
         let visible_to = covered_from.unwrap_or(extent.width).max(1);
         for (pane, gpu_pane) in panes.panes.iter().zip(&self.panes) {
-            if let PaneGpu::Scene(scene) = gpu_pane
+            if let PaneGpu::Scene(scene, overlays) = gpu_pane
                 && (pane.rect.x < visible_to || jobs.is_empty())
             {
-                jobs.push(pane_job(
-                    scene,
-                    &pane.scenes[0],
-                    pane.rect,
-                    split,
-                    visible_to,
-                ));
+                let mut job = pane_job(scene, &pane.scenes[0], pane.rect, split, visible_to);
+                job.overlays = overlays.as_ref();
+                jobs.push(job);
             }
         }
         let ui_renderer = &mut self.ui;
@@ -306,6 +370,7 @@ fn pane_job<'a>(
         viewport: split.then_some(columns(rect.x, rect.width)),
         scissor: (visible_to < end)
             .then(|| columns(rect.x, visible_to.saturating_sub(rect.x).max(1))),
+        overlays: None,
     }
 }
 

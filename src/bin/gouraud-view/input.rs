@@ -15,6 +15,8 @@ use crate::keys;
 
 /// Degrees of orbit per pixel of mouse drag.
 const DEG_PER_PIXEL: f64 = 0.4;
+/// A press and release this close (pixels) is a click, not a drag.
+const CLICK_SLOP: f64 = 3.0;
 
 impl App {
     fn mouse_moved(&mut self, position: PhysicalPosition<f64>) {
@@ -89,6 +91,21 @@ impl App {
                 }
             }
             WindowEvent::MouseInput { state, button, .. } => {
+                // A left click that does not move (a press and release within a few pixels)
+                // probes the pixel under it.
+                match (state, button, self.cursor) {
+                    (ElementState::Pressed, MouseButton::Left, at) => self.pressed_at = at,
+                    (ElementState::Released, MouseButton::Left, Some(now)) => {
+                        if let Some(at) = self.pressed_at.take()
+                            && (now.x - at.x).abs() <= CLICK_SLOP
+                            && (now.y - at.y).abs() <= CLICK_SLOP
+                            && !self.modifiers.shift_key()
+                        {
+                            self.probe_at(now.x, now.y)?;
+                        }
+                    }
+                    _ => {}
+                }
                 self.drag = match (state, button) {
                     (ElementState::Released, _) => None,
                     (ElementState::Pressed, MouseButton::Left) if !self.modifiers.shift_key() => {

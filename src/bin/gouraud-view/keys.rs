@@ -1,6 +1,7 @@
 //! The key map: one table, used both to act on a key and to print the help.
 
 use glam::DVec3;
+use gouraud::render::Overlay;
 use winit::keyboard::{Key, NamedKey};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -22,6 +23,8 @@ pub enum Action {
     TogglePanel,
     /// Between one view and the split view.
     ToggleSplit,
+    /// An overlay on or off.
+    ToggleOverlay(Overlay),
     Help,
     Quit,
 }
@@ -81,6 +84,31 @@ pub const KEYS: &[(&str, &str, Action)] = &[
         Action::SaveScene,
     ),
     ("u", "show / hide the panel", Action::TogglePanel),
+    (
+        "4",
+        "overlay: wireframe (triangle edges) on/off",
+        Action::ToggleOverlay(Overlay::Wireframe),
+    ),
+    (
+        "5",
+        "overlay: normals (vertex normals; face normals from the centres) on/off",
+        Action::ToggleOverlay(Overlay::Normals),
+    ),
+    (
+        "6",
+        "overlay: vertices (each vertex in its lit colour) on/off",
+        Action::ToggleOverlay(Overlay::Vertices),
+    ),
+    (
+        "7",
+        "overlay: provoking (flat: the vertex whose colour a triangle takes) on/off",
+        Action::ToggleOverlay(Overlay::Provoking),
+    ),
+    (
+        "8",
+        "overlay: lights (each light's position, in its colour) on/off",
+        Action::ToggleOverlay(Overlay::Lights),
+    ),
     (
         "v",
         "split view (--split, or flat,smooth,fragment) / one view",

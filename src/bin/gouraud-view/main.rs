@@ -25,6 +25,7 @@ use std::process::ExitCode;
 
 use anyhow::Context as _;
 use clap::{CommandFactory, FromArgMatches, Parser};
+use gouraud::render::OverlaySet;
 use gouraud::vk::{GpuOptions, ValidationListener};
 use winit::event_loop::EventLoop;
 
@@ -81,6 +82,14 @@ pub struct Args {
     /// channel), e.g. flat,smooth,fragment. The v key switches between this and one view.
     #[arg(long, value_name = "MODES", value_parser = split_arg)]
     pub split: Option<SplitModes>,
+    /// Overlays from the start: a comma-separated list of wireframe, normals, vertices,
+    /// provoking, lights (the keys 4 to 8 toggle them).
+    #[arg(long, value_name = "LIST", value_parser = overlay_arg)]
+    pub overlay: Option<OverlaySet>,
+    /// With --frames: before the last frame, probe pixel X,Y of the window (as a click
+    /// there does): its numbers go to the panel and standard error, its triangle is marked.
+    #[arg(long, value_name = "X,Y", value_parser = parse_position, requires = "frames")]
+    pub probe: Option<(i32, i32)>,
     /// Show the panel from the start (the default without --frames; u toggles it).
     #[arg(long, conflicts_with = "no_panel")]
     pub panel: bool,
@@ -133,6 +142,10 @@ pub struct SplitModes(pub Vec<PaneMode>);
 
 fn split_arg(s: &str) -> Result<SplitModes, String> {
     parse_split(s).map(SplitModes)
+}
+
+fn overlay_arg(s: &str) -> Result<OverlaySet, String> {
+    OverlaySet::parse(s).map_err(|e| e.to_string())
 }
 
 /// An error with the exit status it calls for.

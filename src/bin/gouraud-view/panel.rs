@@ -10,6 +10,8 @@ use gouraud::scene::{
     Geometry, LightKind, LightSpace, MAX_LIGHTING_VALUE, Material, NormalSource, ShadingMode,
 };
 
+use gouraud::render::{Overlay, OverlaySet};
+
 use crate::meshes::MeshCache;
 use crate::panes::PaneMode;
 use crate::view::View;
@@ -25,6 +27,9 @@ pub struct PanelInfo<'a> {
     pub meshes: &'a MeshCache,
     /// The last probe, as text (None: nothing probed yet).
     pub probe: Option<String>,
+    pub overlays: OverlaySet,
+    /// What the overlays draw, or why not.
+    pub overlay_notes: Vec<String>,
 }
 
 impl PanelInfo<'_> {
@@ -41,6 +46,8 @@ impl PanelInfo<'_> {
             Some(ms) => format!("{ms:.1} ms per frame"),
             None => "frame time: not measured yet".to_string(),
         });
+        lines.push(format!("{:?}", self.overlays));
+        lines.extend(self.overlay_notes.iter().cloned());
         lines.extend(self.probe.clone());
         lines
     }
@@ -54,6 +61,8 @@ pub struct PanelActions {
     pub toggle_split: bool,
     /// Where the panel begins, in points from the window's left.
     pub left_edge: Option<f32>,
+    /// The overlays after a checkbox changed them.
+    pub overlays: Option<OverlaySet>,
 }
 
 pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
@@ -70,6 +79,7 @@ pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
                     actions.reset_view |= ui.button("reset view (r)").clicked();
                 });
                 drawn(ui, info);
+                actions.overlays = overlays(ui, info);
                 shading(ui, view, info.variants.len() > 1);
                 lights(ui, view);
                 objects(ui, view, info.meshes);
@@ -88,14 +98,55 @@ fn drawn(ui: &mut Ui, info: &PanelInfo) {
     egui::CollapsingHeader::new("drawn")
         .default_open(true)
         .show(ui, |ui| {
-            let mut lines = info.text();
-            if info.probe.is_some() {
-                lines.pop();
-            }
-            for line in lines {
+            for line in info.text().into_iter().take(info.variants.len() + 2) {
                 ui.label(line);
             }
         });
+}
+
+/// A checkbox per overlay (keys 4 to 8), and what they draw; the new set where one changed.
+fn overlays(ui: &mut Ui, info: &PanelInfo) -> Option<OverlaySet> {
+    let mut set = info.overlays;
+    egui::CollapsingHeader::new("overlays")
+        .default_open(true)
+        .show(ui, |ui| {
+            ui.horizontal_wrapped(|ui| {
+                for overlay in Overlay::ALL {
+                    let mut on = set.contains(overlay);
+                    if ui.checkbox(&mut on, overlay.name()).changed() {
+                        set.toggle(overlay);
+                    }
+                }
+            });
+            for note in &info.overlay_notes {
+                ui.label(RichText::new(note).weak());
+            }
+        });
+    (set != info.overlays).then_some(set)
+}
+
+/// Marks the probed triangle (its edges, its vertices, the last one, flat shading's, filled)
+/// and the probed pixel, over the scene: `marks` in window pixels, as `App::probe_marks`.
+pub fn paint_probe(ctx: &egui::Context, marks: &[[f32; 2]], pixels_per_point: f32) {
+    let painter = ctx.layer_painter(egui::LayerId::new(
+        egui::Order::Foreground,
+        egui::Id::new("probe"),
+    ));
+    let at = |m: &[f32; 2]| egui::pos2(m[0] / pixels_per_point, m[1] / pixels_per_point);
+    let yellow = egui::Color32::from_rgb(255, 220, 0);
+    let stroke = egui::Stroke::new(2.0, yellow);
+    if let [a, b, c, pixel] = marks {
+        painter.line_segment([at(a), at(b)], stroke);
+        painter.line_segment([at(b), at(c)], stroke);
+        painter.line_segment([at(c), at(a)], stroke);
+        painter.circle_stroke(at(a), 4.0, stroke);
+        painter.circle_stroke(at(b), 4.0, stroke);
+        painter.circle_filled(at(c), 4.0, yellow);
+        let p = at(pixel);
+        let cross = egui::Stroke::new(1.0, egui::Color32::WHITE);
+        painter.line_segment([p - egui::vec2(6.0, 0.0), p + egui::vec2(6.0, 0.0)], cross);
+        painter.line_segment([p - egui::vec2(0.0, 6.0), p + egui::vec2(0.0, 6.0)], cross);
+    }
 }
 
 fn shading(ui: &mut Ui, view: &mut View, split: bool) {
