@@ -648,8 +648,10 @@ fn overlays_on_one_pane_of_a_split_frame_leave_the_other_pane_alone() {
             runs: left.whole_draws(),
             viewport: Some(pane(0)),
             overlays: Some(&overlays),
+            scissor: None,
         }],
         passes: &passes,
+        last_pass: None,
     };
     assert!(ring.submit(wrong).is_err());
     let job = FrameJob {
@@ -660,6 +662,7 @@ fn overlays_on_one_pane_of_a_split_frame_leave_the_other_pane_alone() {
                 runs: left.whole_draws(),
                 viewport: Some(pane(0)),
                 overlays: None,
+                scissor: None,
             },
             PaneJob {
                 scene: &right,
@@ -667,9 +670,11 @@ fn overlays_on_one_pane_of_a_split_frame_leave_the_other_pane_alone() {
                 runs: right.whole_draws(),
                 viewport: Some(pane(w)),
                 overlays: Some(&overlays),
+                scissor: None,
             },
         ],
         passes: &passes,
+        last_pass: None,
     };
     let slot = ring.submit(job).unwrap().unwrap();
     let frame = read(ring.finish(slot).unwrap());
