@@ -370,6 +370,8 @@ mod tests {
                         frame_ms: None,
                         meshes,
                         probe: None,
+                        overlays: OverlaySet::default(),
+                        overlay_notes: vec![],
                     };
                     show(ui, view, &info);
                 },
