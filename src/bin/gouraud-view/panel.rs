@@ -79,15 +79,19 @@ pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
                     actions.reset_view |= ui.button("reset view (r)").clicked();
                 });
                 drawn(ui, info);
+                if let Some(probe) = &info.probe {
+                    egui::CollapsingHeader::new("probe (a click in the view)")
+                        .default_open(true)
+                        .show(ui, |ui| {
+                            egui::ScrollArea::horizontal().show(ui, |ui| {
+                                ui.label(RichText::new(probe).monospace().size(10.0));
+                            });
+                        });
+                }
                 actions.overlays = overlays(ui, info);
                 shading(ui, view, info.variants.len() > 1);
                 lights(ui, view);
                 objects(ui, view, info.meshes);
-                if let Some(probe) = &info.probe {
-                    ui.collapsing("probe (click in the view)", |ui| {
-                        ui.label(RichText::new(probe).monospace());
-                    });
-                }
             });
         });
     actions.left_edge = Some(shown.response.rect.left());
