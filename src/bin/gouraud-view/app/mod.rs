@@ -1,6 +1,10 @@
 //! The viewer's state and its frames: the working scene and its panes, the window and its
 //! device, the UI, the scripted run (`--frames`, `--keys`, `--orbit`, `--screenshot`), and
-//! what a key does. Window events are read in `input.rs`.
+//! what a key does. Window events are read in `input.rs`; the UI's frame is `ui_frame.rs`,
+//! a probe `probe.rs`.
+
+mod probe;
+mod ui_frame;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -20,10 +24,10 @@ use crate::bench::FrameTimes;
 use crate::gfx::{Drawn, Gfx};
 use crate::keys::{self, Action};
 use crate::meshes::MeshCache;
-use crate::panel::{self, PanelActions, PanelInfo};
+
 use crate::panes::{PaneMode, Panes, default_split};
 use crate::source::{Source, Watch};
-use crate::ui::{Ui, UiKey};
+use crate::ui::Ui;
 use crate::view::View;
 use crate::{Args, Failure};
 
@@ -335,128 +339,6 @@ impl App {
         true
     }
 
-    /// Runs the UI: the difference panes' pictures, then the panel, whose edits are applied;
-    /// or, where nothing it shows changed, keeps its last frame. False when an edit changed
-    /// the scene or the panes (the frame is drawn again); true: draw `Ui::last_frame`.
-    fn run_ui(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<bool> {
-        let gfx = self.gfx.as_mut().expect("started");
-        let differences = gfx.difference_images(&self.panes)?;
-        let gfx_notes = gfx.overlay_notes();
-        let marks = self.probe_marks();
-        let (Some(ui), Some(window)) = (self.ui.as_mut(), self.window.as_ref()) else {
-            return Ok(false);
-        };
-        let info = PanelInfo {
-            variants: self.panes.variants(),
-            triangles: self.panes.frame_triangles(),
-            frame_ms: self.panel_ms,
-            meshes: &self.meshes,
-            probe: self.probed.as_ref().map(|(_, p)| p.to_text()),
-            overlays: self.overlays,
-            overlay_notes: gfx_notes,
-        };
-        let key = UiKey {
-            scene: self.view.scene.clone(),
-            panel_shown: self.panel_shown,
-            text: [info.text(), vec![format!("{marks:?}")]].concat(),
-            images: differences
-                .iter()
-                .map(|(r, id)| (r.x, r.width, r.height, *id))
-                .collect(),
-        };
-        if ui.reusable(&key).is_some() {
-            return Ok(true);
-        }
-        let before = self.view.clone();
-        let shown = self.panel_shown;
-        let view = &mut self.view;
-        let mut actions = PanelActions::default();
-        let textures = ui.run(window, key, |root| {
-            let ppp = root.ctx().pixels_per_point();
-            let painter = root.ctx().layer_painter(egui::LayerId::background());
-            for (rect, id) in &differences {
-                let area = egui::Rect::from_min_size(
-                    egui::pos2(rect.x as f32 / ppp, 0.0),
-                    egui::vec2(rect.width as f32 / ppp, rect.height as f32 / ppp),
-                );
-                painter.add(egui::Shape::mesh(gouraud::vk::exact_image_mesh(*id, area)));
-            }
-            if let Some(marks) = &marks {
-                crate::panel::paint_probe(root.ctx(), marks, ppp);
-            }
-            if shown {
-                actions = panel::show(root, view, &info);
-            }
-        });
-        // The columns the (opaque) panel covers entirely: from the first pixel boundary at
-        // or right of its left edge.
-        self.panel_left = actions
-            .left_edge
-            .map(|x| (x * window.scale_factor() as f32).ceil().max(0.0) as u32);
-        if ui.wants_repaint {
-            self.redraw = true;
-        }
-        let gfx = self.gfx.as_mut().expect("started");
-        gfx.update_ui_textures(textures)?;
-        let edited = self.view.scene != before.scene;
-        if edited {
-            if self.view.differs_in_light_places_only(&before.scene) {
-                self.panes.sync_lights(&self.view.scene);
-            } else if !self
-                .panes
-                .take_constants(&before.scene, &self.view.scene, &self.meshes)
-            {
-                self.rebuild(before)?;
-            }
-            self.redraw = true;
-            self.update_title();
-        }
-        if actions.save {
-            self.key(event_loop, Action::SaveScene)?;
-        }
-        if actions.reset_view {
-            self.key(event_loop, Action::ResetView)?;
-        }
-        if actions.toggle_split {
-            self.key(event_loop, Action::ToggleSplit)?;
-        }
-        if let Some(overlays) = actions.overlays {
-            self.overlays = overlays;
-            self.apply_overlays()?;
-        }
-        // After an edit, the cameras (eye-space lights) or the panes themselves are new.
-        Ok(!(edited || actions.reset_view || actions.toggle_split))
-    }
-
-    /// Where the probed triangle's vertices and pixel are now, in window pixels (the view
-    /// may have moved since the click): the vertices in the triangle's order (the last is
-    /// flat shading's), then the pixel's centre.
-    fn probe_marks(&self) -> Option<Vec<[f32; 2]>> {
-        let (index, probe) = self.probed.as_ref()?;
-        let pane = self.panes.panes.get(*index)?;
-        let surface = probe.surface.as_ref()?;
-        let prepared = pane.scenes.first()?;
-        let object = prepared.objects.get(surface.object)?;
-        let rect = pane.rect;
-        let mut marks = Vec::with_capacity(4);
-        for vertex in &surface.vertices {
-            let p = object.mesh.positions.get(vertex.index as usize)?;
-            let model = glam::DVec4::new(p[0].into(), p[1].into(), p[2].into(), 1.0);
-            let clip = prepared.projection * (object.model_view * model);
-            if clip.w <= 0.0 {
-                return None;
-            }
-            let ndc = clip.truncate() / clip.w;
-            marks.push([
-                (f64::from(rect.x) + (ndc.x + 1.0) / 2.0 * f64::from(rect.width)) as f32,
-                ((ndc.y + 1.0) / 2.0 * f64::from(rect.height)) as f32,
-            ]);
-        }
-        let (px, py) = probe.pixel;
-        marks.push([(rect.x + px) as f32 + 0.5, py as f32 + 0.5]);
-        Some(marks)
-    }
-
     fn after_scripted_frame(&mut self, event_loop: &ActiveEventLoop) {
         let Some(n) = self.scripted_frames() else {
             return;
@@ -649,44 +531,6 @@ impl App {
         if let Some(gfx) = self.gfx.as_mut() {
             gfx.set_overlays(&self.panes, self.overlays)?;
         }
-        Ok(())
-    }
-
-    /// Probes the window's pixel (x, y): the pane under it, the pixel within the pane, as
-    /// `gouraud probe` explains it (for a difference pane, its smooth scene). The numbers go
-    /// to the panel and to standard error; the triangle and its vertices are marked.
-    pub fn probe_at(&mut self, x: f64, y: f64) -> anyhow::Result<()> {
-        let Some(gfx) = self.gfx.as_ref() else {
-            return Ok(());
-        };
-        let (Ok(x), Ok(y)) = (
-            u32::try_from(x.floor() as i64),
-            u32::try_from(y.floor() as i64),
-        ) else {
-            return Ok(());
-        };
-        let Some((index, pane)) =
-            self.panes.panes.iter().enumerate().find(|(_, p)| {
-                (p.rect.x..p.rect.x + p.rect.width).contains(&x) && y < p.rect.height
-            })
-        else {
-            return Ok(());
-        };
-        let pixel = (x - pane.rect.x, y);
-        let probe = gouraud::probe::render_and_probe(gfx.gpu(), &pane.scenes[0], &[pixel])?
-            .into_iter()
-            .next()
-            .expect("one pixel probed");
-        eprintln!(
-            "gouraud-view: probe of pane {} ({}) at ({}, {}):\n{}",
-            index + 1,
-            pane.mode.name(),
-            pixel.0,
-            pixel.1,
-            probe.to_text()
-        );
-        self.probed = Some((index, probe));
-        self.redraw = true;
         Ok(())
     }
 

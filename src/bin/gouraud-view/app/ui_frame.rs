@@ -1,0 +1,104 @@
+//! The UI's part of a frame: the difference panes' pictures, the panel and its edits, the
+//! probe's marks; or the last UI frame again where nothing it shows changed.
+
+use winit::event_loop::ActiveEventLoop;
+
+use super::App;
+use crate::keys::Action;
+use crate::panel::{self, PanelActions, PanelInfo};
+use crate::ui::UiKey;
+
+impl App {
+    /// Runs the UI: the difference panes' pictures, then the panel, whose edits are applied;
+    /// or, where nothing it shows changed, keeps its last frame. False when an edit changed
+    /// the scene or the panes (the frame is drawn again); true: draw `Ui::last_frame`.
+    pub(super) fn run_ui(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<bool> {
+        let gfx = self.gfx.as_mut().expect("started");
+        let differences = gfx.difference_images(&self.panes)?;
+        let gfx_notes = gfx.overlay_notes();
+        let marks = self.probe_marks();
+        let (Some(ui), Some(window)) = (self.ui.as_mut(), self.window.as_ref()) else {
+            return Ok(false);
+        };
+        let info = PanelInfo {
+            variants: self.panes.variants(),
+            triangles: self.panes.frame_triangles(),
+            frame_ms: self.panel_ms,
+            meshes: &self.meshes,
+            probe: self.probed.as_ref().map(|(_, p)| p.to_text()),
+            overlays: self.overlays,
+            overlay_notes: gfx_notes,
+        };
+        let key = UiKey {
+            scene: self.view.scene.clone(),
+            panel_shown: self.panel_shown,
+            text: [info.text(), vec![format!("{marks:?}")]].concat(),
+            images: differences
+                .iter()
+                .map(|(r, id)| (r.x, r.width, r.height, *id))
+                .collect(),
+        };
+        if ui.reusable(&key).is_some() {
+            return Ok(true);
+        }
+        let before = self.view.clone();
+        let shown = self.panel_shown;
+        let view = &mut self.view;
+        let mut actions = PanelActions::default();
+        let textures = ui.run(window, key, |root| {
+            let ppp = root.ctx().pixels_per_point();
+            let painter = root.ctx().layer_painter(egui::LayerId::background());
+            for (rect, id) in &differences {
+                let area = egui::Rect::from_min_size(
+                    egui::pos2(rect.x as f32 / ppp, 0.0),
+                    egui::vec2(rect.width as f32 / ppp, rect.height as f32 / ppp),
+                );
+                painter.add(egui::Shape::mesh(gouraud::vk::exact_image_mesh(*id, area)));
+            }
+            if let Some(marks) = &marks {
+                crate::panel::paint_probe(root.ctx(), marks, ppp);
+            }
+            if shown {
+                actions = panel::show(root, view, &info);
+            }
+        });
+        // The columns the (opaque) panel covers entirely: from the first pixel boundary at
+        // or right of its left edge.
+        self.panel_left = actions
+            .left_edge
+            .map(|x| (x * window.scale_factor() as f32).ceil().max(0.0) as u32);
+        if ui.wants_repaint {
+            self.redraw = true;
+        }
+        let gfx = self.gfx.as_mut().expect("started");
+        gfx.update_ui_textures(textures)?;
+        let edited = self.view.scene != before.scene;
+        if edited {
+            if self.view.differs_in_light_places_only(&before.scene) {
+                self.panes.sync_lights(&self.view.scene);
+            } else if !self
+                .panes
+                .take_constants(&before.scene, &self.view.scene, &self.meshes)
+            {
+                self.rebuild(before)?;
+            }
+            self.redraw = true;
+            self.update_title();
+        }
+        if actions.save {
+            self.key(event_loop, Action::SaveScene)?;
+        }
+        if actions.reset_view {
+            self.key(event_loop, Action::ResetView)?;
+        }
+        if actions.toggle_split {
+            self.key(event_loop, Action::ToggleSplit)?;
+        }
+        if let Some(overlays) = actions.overlays {
+            self.overlays = overlays;
+            self.apply_overlays()?;
+        }
+        // After an edit, the cameras (eye-space lights) or the panes themselves are new.
+        Ok(!(edited || actions.reset_view || actions.toggle_split))
+    }
+}
