@@ -5,9 +5,9 @@
 
 mod assemble;
 mod bench;
+mod chart;
 mod compare;
 mod explain;
-mod font;
 mod info;
 mod probe;
 mod report;

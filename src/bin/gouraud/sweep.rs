@@ -11,7 +11,7 @@ use anyhow::{Context as _, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
-use crate::font;
+use crate::chart::{decade_range, register_font};
 
 /// The default sizes: (stacks, slices), 2 * slices * (stacks - 1) triangles.
 pub const DEFAULT_SIZES: [(u32, u32); 4] = [(64, 128), (256, 512), (1024, 2048), (2048, 4096)];
@@ -330,7 +330,7 @@ pub fn write(sweep: &Sweep, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
 /// Each cost against the triangles, log-log, one line per normals × mode.
 fn plot(sweep: &Sweep, path: &Path) -> anyhow::Result<()> {
     use plotters::prelude::*;
-    let with_text = font::register();
+    let with_text = register_font();
     let (w, h) = (1500u32, 420u32);
     let mut buffer = vec![255u8; (w * h * 3) as usize];
     {
@@ -350,9 +350,9 @@ fn plot(sweep: &Sweep, path: &Path) -> anyhow::Result<()> {
             RGBColor(214, 96, 39),
             RGBColor(26, 152, 80),
         ];
-        let x_range = decades(sweep.rows.iter().map(|r| r.triangles as f64));
+        let x_range = decade_range(sweep.rows.iter().map(|r| r.triangles as f64));
         for (panel, (name, value)) in panels.iter().zip(columns) {
-            let y_range = decades(sweep.rows.iter().filter_map(value));
+            let y_range = decade_range(sweep.rows.iter().filter_map(value));
             let mut chart = ChartBuilder::on(panel)
                 .margin(12)
                 .caption(if with_text { name } else { "" }, ("sans-serif", 16))
@@ -402,20 +402,6 @@ fn plot(sweep: &Sweep, path: &Path) -> anyhow::Result<()> {
     let image = gouraud::render::RgbImage::from_raw(w, h, buffer).expect("3 bytes per pixel");
     gouraud::output::write_png(&image, path)?;
     Ok(())
-}
-
-/// The whole decades around `values` (positive ones).
-fn decades(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite() && *v > 0.0)
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-    if !lo.is_finite() {
-        return (1e-3, 1.0);
-    }
-    let (a, b) = (lo.log10().floor(), hi.log10().ceil());
-    (10f64.powf(a), 10f64.powf(b.max(a + 1.0)))
 }
 
 /// The date and time now, UTC, as `YYYY-MM-DD HH:MM UTC` (from the system clock).

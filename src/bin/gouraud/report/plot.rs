@@ -17,21 +17,6 @@ const COLORS: [RGBColor; 3] = [
     RGBColor(26, 152, 80),
 ];
 
-fn decade_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite() && *v > 0.0)
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
-            (lo.min(v), hi.max(v))
-        });
-    if !lo.is_finite() {
-        return (1e-3, 1.0);
-    }
-    (
-        10f64.powf(lo.log10().floor()),
-        10f64.powf(hi.log10().ceil().max(lo.log10().floor() + 1.0)),
-    )
-}
-
 type Panel<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
 /// One log-log chart of `metric` against time on `area`.
@@ -44,9 +29,9 @@ fn panel(
     with_text: bool,
     labels: bool,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let (x0, x1) = decade_range(runs.iter().map(|r| r.time_s));
+    let (x0, x1) = crate::chart::decade_range(runs.iter().map(|r| r.time_s));
     // An error-free run has RMSE 0, which a log axis cannot show: it sits on the floor.
-    let (y0, y1) = decade_range(runs.iter().map(metric));
+    let (y0, y1) = crate::chart::decade_range(runs.iter().map(metric));
     let mut builder = ChartBuilder::on(area);
     builder.margin(20);
     if with_text {
@@ -128,7 +113,7 @@ fn panel(
 /// or of the shading alone (meshes) (middle), and the FLIP mean (right); Some(note) when it
 /// had to leave the text out.
 pub fn error_vs_time(setup: &Setup, runs: &[Run], path: &Path) -> Result<Option<String>, Failure> {
-    let with_text = crate::font::register();
+    let with_text = crate::chart::register_font();
     let (w, h) = (1800u32, 600u32);
     let mesh = setup.reference == ReferenceKind::FullMeshPerFragment;
     // Ladder levels are few and short ("1/16"); a sphere sweep's labels would crowd.
