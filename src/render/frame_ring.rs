@@ -80,6 +80,9 @@ pub trait FrameSink {
 pub struct FrameJob<'a> {
     pub panes: Vec<PaneJob<'a>>,
     pub passes: &'a FramePasses,
+    /// Recorded in the frame's last render pass after every pane (the viewer's UI), with
+    /// the viewport and scissor its own to set.
+    pub last_pass: Option<&'a mut dyn FnMut(&mut Recorder)>,
 }
 
 /// One scene in a frame: on the device, the prepared scene whose camera its uniform blocks
@@ -90,6 +93,9 @@ pub struct PaneJob<'a> {
     pub prepared: &'a PreparedScene,
     pub runs: Vec<Vec<(u32, u32)>>,
     pub viewport: Option<Rect2D>,
+    /// Where in the viewport anything is drawn, where less than all of it (the rest is
+    /// covered by something opaque drawn later, the viewer's panel).
+    pub scissor: Option<Rect2D>,
     pub overlays: Option<&'a OverlayGpu>,
 }
 
@@ -107,9 +113,11 @@ impl<'a> FrameJob<'a> {
                 prepared,
                 runs,
                 viewport: None,
+                scissor: None,
                 overlays: None,
             }],
             passes,
+            last_pass: None,
         }
     }
 
@@ -288,6 +296,7 @@ impl<S: FrameSink> FrameRing<S> {
                 background,
             };
             let passes = job.passes;
+            let last_pass = job.last_pass;
             let panes: Vec<PaneDraw> = job
                 .panes
                 .into_iter()
@@ -297,10 +306,12 @@ impl<S: FrameSink> FrameRing<S> {
                     uniforms,
                     runs: pane.runs,
                     viewport: pane.viewport,
+                    scissor: pane.scissor,
                     overlays: pane.overlays,
                 })
                 .collect();
-            (slot.drawn_triangles, slot.render_passes) = passes.record(&mut rec, target, &panes);
+            (slot.drawn_triangles, slot.render_passes) =
+                passes.record(&mut rec, target, &panes, last_pass);
             if let Some(t) = &slot.timestamps {
                 rec.write_timestamp(t, PipelineStageFlags::BOTTOM_OF_PIPE, TIMESTAMP_END);
             }

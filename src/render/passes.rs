@@ -97,13 +97,14 @@ impl FramePasses {
     /// the first clearing, the last handing the colour to its use, each part's incoming
     /// dependency ordering it after the last's writes. The panes' runs are taken in order
     /// (pane by pane, draw by draw) and cut only between clusters. The panes' overlays are
-    /// drawn in the last pass, after every pane's triangles (they read the finished depth).
-    /// Returns the triangles drawn and the passes.
+    /// drawn in the last pass, after every pane's triangles (they read the finished depth),
+    /// then `last_pass` (the viewer's UI). Returns the triangles drawn and the passes.
     pub fn record(
         &self,
         rec: &mut Recorder,
         target: PassTarget,
         panes: &[PaneDraw],
+        mut last_pass: Option<&mut dyn FnMut(&mut Recorder)>,
     ) -> (usize, usize) {
         let PassTarget {
             whole,
@@ -139,10 +140,16 @@ impl FramePasses {
                 if let Some(area) = pane.viewport {
                     rec.set_viewport(area);
                 }
+                if let Some(area) = pane.scissor {
+                    rec.set_scissor(area);
+                }
                 triangles += pane.scene.record_runs(rec, pane.uniforms, runs);
             }
             if i + 1 == count {
                 record_overlays(rec, framebuffer, panes);
+                if let Some(record) = last_pass.as_mut() {
+                    record(rec);
+                }
             }
             rec.end_render_pass();
         }
@@ -173,6 +180,8 @@ pub struct PaneDraw<'a> {
     pub uniforms: &'a UniformSet,
     pub runs: Vec<Vec<(u32, u32)>>,
     pub viewport: Option<Rect2D>,
+    /// Where in the viewport anything is drawn (None: all of it).
+    pub scissor: Option<Rect2D>,
     pub overlays: Option<&'a OverlayGpu>,
 }
 

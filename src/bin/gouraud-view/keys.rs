@@ -1,6 +1,7 @@
 //! The key map: one table, used both to act on a key and to print the help.
 
 use glam::DVec3;
+use gouraud::render::Overlay;
 use winit::keyboard::{Key, NamedKey};
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -16,6 +17,14 @@ pub enum Action {
     MoveLight(DVec3),
     ResetView,
     Screenshot,
+    /// Write the edited scene to a scene file.
+    SaveScene,
+    /// Show or hide the panel.
+    TogglePanel,
+    /// Between one view and the split view.
+    ToggleSplit,
+    /// An overlay on or off.
+    ToggleOverlay(Overlay),
     Help,
     Quit,
 }
@@ -69,6 +78,42 @@ pub const KEYS: &[(&str, &str, Action)] = &[
         "save a screenshot (gouraud-view-NNN.png, current folder)",
         Action::Screenshot,
     ),
+    (
+        "s",
+        "save the edited scene (gouraud-view-NNN.toml, current folder)",
+        Action::SaveScene,
+    ),
+    ("u", "show / hide the panel", Action::TogglePanel),
+    (
+        "4",
+        "overlay: wireframe (triangle edges) on/off",
+        Action::ToggleOverlay(Overlay::Wireframe),
+    ),
+    (
+        "5",
+        "overlay: normals (vertex normals; face normals from the centres) on/off",
+        Action::ToggleOverlay(Overlay::Normals),
+    ),
+    (
+        "6",
+        "overlay: vertices (each vertex in its lit colour) on/off",
+        Action::ToggleOverlay(Overlay::Vertices),
+    ),
+    (
+        "7",
+        "overlay: provoking (flat: the vertex whose colour a triangle takes) on/off",
+        Action::ToggleOverlay(Overlay::Provoking),
+    ),
+    (
+        "8",
+        "overlay: lights (each light's position, in its colour) on/off",
+        Action::ToggleOverlay(Overlay::Lights),
+    ),
+    (
+        "v",
+        "split view (--split, or flat,smooth,fragment) / one view",
+        Action::ToggleSplit,
+    ),
     ("h or ?", "print this key map", Action::Help),
     ("q or esc", "quit", Action::Quit),
 ];
@@ -99,6 +144,11 @@ pub fn action_for(key: &Key) -> Option<Action> {
         }
         _ => None,
     }
+}
+
+/// The action of a key as `--keys` writes it (one character).
+pub fn script_action(key: char) -> Option<Action> {
+    action_for(&Key::Character(key.to_string().as_str().into()))
 }
 
 pub fn help() -> String {

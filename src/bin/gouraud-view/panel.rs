@@ -1,0 +1,480 @@
+//! The panel (egui): shows and edits what the lecture varies (shading mode, normals and crease
+//! angle, terms, Ia, each light's colour, position and space, each object's material and a
+//! sphere's tessellation) and shows what is drawn (the variant of each pane, the triangles,
+//! the frame time). It edits the working scene in place; the caller tells from the result
+//! whether the plan must be made again.
+
+use egui::{DragValue, RichText, Slider, SliderClamping, Ui};
+use glam::DVec3;
+use gouraud::scene::{
+    Geometry, LightKind, LightSpace, MAX_LIGHTING_VALUE, Material, NormalSource, ShadingMode,
+};
+
+use gouraud::render::{Overlay, OverlaySet};
+
+use crate::meshes::MeshCache;
+use crate::panes::PaneMode;
+use crate::view::View;
+
+/// The largest exponent the slider reaches (the scene format allows up to 1e15; type one in).
+pub const MAX_SLIDER_SHININESS: f64 = 10_000.0;
+
+/// What the panel shows besides the scene.
+pub struct PanelInfo<'a> {
+    pub variants: Vec<(PaneMode, Vec<String>)>,
+    pub triangles: usize,
+    pub frame_ms: Option<f64>,
+    pub meshes: &'a MeshCache,
+    /// The last probe, as text (None: nothing probed yet).
+    pub probe: Option<String>,
+    pub overlays: OverlaySet,
+    /// What the overlays draw, or why not.
+    pub overlay_notes: Vec<String>,
+}
+
+impl PanelInfo<'_> {
+    /// What the panel writes of it, line by line (a UI frame is drawn again while these and
+    /// the scene stay the same).
+    pub fn text(&self) -> Vec<String> {
+        let mut lines: Vec<String> = self
+            .variants
+            .iter()
+            .map(|(mode, variants)| format!("{}: {}", mode.name(), variants.join(" − ")))
+            .collect();
+        lines.push(format!("{} triangles per frame", self.triangles));
+        lines.push(match self.frame_ms {
+            Some(ms) => format!("{ms:.1} ms per frame"),
+            None => "frame time: not measured yet".to_string(),
+        });
+        lines.push(format!("{:?}", self.overlays));
+        lines.extend(self.overlay_notes.iter().cloned());
+        lines.extend(self.probe.clone());
+        lines
+    }
+}
+
+/// Buttons pressed (the same as their keys).
+#[derive(Default)]
+pub struct PanelActions {
+    pub save: bool,
+    pub reset_view: bool,
+    pub toggle_split: bool,
+    /// Where the panel begins, in points from the window's left.
+    pub left_edge: Option<f32>,
+    /// The overlays after a checkbox changed them.
+    pub overlays: Option<OverlaySet>,
+}
+
+pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
+    let mut actions = PanelActions::default();
+    let shown = egui::Panel::right("gouraud-panel")
+        .resizable(false)
+        .default_size(290.0)
+        .show(root, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                ui.heading(view.scene.display_name());
+                ui.horizontal(|ui| {
+                    actions.save |= ui.button("save scene (s)").clicked();
+                    actions.toggle_split |= ui.button("split (v)").clicked();
+                    actions.reset_view |= ui.button("reset view (r)").clicked();
+                });
+                drawn(ui, info);
+                if let Some(probe) = &info.probe {
+                    egui::CollapsingHeader::new("probe (a click in the view)")
+                        .default_open(true)
+                        .show(ui, |ui| {
+                            egui::ScrollArea::horizontal().show(ui, |ui| {
+                                ui.label(RichText::new(probe).monospace().size(10.0));
+                            });
+                        });
+                }
+                actions.overlays = overlays(ui, info);
+                shading(ui, view, info.variants.len() > 1);
+                lights(ui, view);
+                objects(ui, view, info.meshes);
+            });
+        });
+    actions.left_edge = Some(shown.response.rect.left());
+    actions
+}
+
+fn drawn(ui: &mut Ui, info: &PanelInfo) {
+    egui::CollapsingHeader::new("drawn")
+        .default_open(true)
+        .show(ui, |ui| {
+            for line in info.text().into_iter().take(info.variants.len() + 2) {
+                ui.label(line);
+            }
+        });
+}
+
+/// A checkbox per overlay (keys 4 to 8), and what they draw; the new set where one changed.
+fn overlays(ui: &mut Ui, info: &PanelInfo) -> Option<OverlaySet> {
+    let mut set = info.overlays;
+    egui::CollapsingHeader::new("overlays")
+        .default_open(true)
+        .show(ui, |ui| {
+            ui.horizontal_wrapped(|ui| {
+                for overlay in Overlay::ALL {
+                    let mut on = set.contains(overlay);
+                    if ui.checkbox(&mut on, overlay.name()).changed() {
+                        set.toggle(overlay);
+                    }
+                }
+            });
+            for note in &info.overlay_notes {
+                ui.label(RichText::new(note).weak());
+            }
+        });
+    (set != info.overlays).then_some(set)
+}
+
+/// Marks the probed triangle (its edges, its vertices, the last one, flat shading's, filled)
+/// and the probed pixel, over the scene: `marks` in window pixels, as `App::probe_marks`.
+pub fn paint_probe(ctx: &egui::Context, marks: &[[f32; 2]], pixels_per_point: f32) {
+    let painter = ctx.layer_painter(egui::LayerId::new(
+        egui::Order::Foreground,
+        egui::Id::new("probe"),
+    ));
+    let at = |m: &[f32; 2]| egui::pos2(m[0] / pixels_per_point, m[1] / pixels_per_point);
+    let yellow = egui::Color32::from_rgb(255, 220, 0);
+    let stroke = egui::Stroke::new(2.0, yellow);
+    if let [a, b, c, pixel] = marks {
+        painter.line_segment([at(a), at(b)], stroke);
+        painter.line_segment([at(b), at(c)], stroke);
+        painter.line_segment([at(c), at(a)], stroke);
+        painter.circle_stroke(at(a), 4.0, stroke);
+        painter.circle_stroke(at(b), 4.0, stroke);
+        painter.circle_filled(at(c), 4.0, yellow);
+        let p = at(pixel);
+        let cross = egui::Stroke::new(1.0, egui::Color32::WHITE);
+        painter.line_segment([p - egui::vec2(6.0, 0.0), p + egui::vec2(6.0, 0.0)], cross);
+        painter.line_segment([p - egui::vec2(0.0, 6.0), p + egui::vec2(0.0, 6.0)], cross);
+    }
+}
+
+fn shading(ui: &mut Ui, view: &mut View, split: bool) {
+    egui::CollapsingHeader::new("shading")
+        .default_open(true)
+        .show(ui, |ui| {
+            let s = &mut view.scene.shading;
+            ui.horizontal(|ui| {
+                ui.label("mode");
+                for (mode, name) in [
+                    (ShadingMode::Flat, "flat"),
+                    (ShadingMode::Smooth, "smooth"),
+                    (ShadingMode::Fragment, "fragment"),
+                ] {
+                    ui.radio_value(&mut s.mode, mode, name);
+                }
+            });
+            if split {
+                ui.label(RichText::new("(the split's panes keep their own modes)").weak());
+            }
+            ui.horizontal(|ui| {
+                ui.label("normals");
+                for (source, name) in [
+                    (NormalSource::Face, "face"),
+                    (NormalSource::Vertex, "vertex"),
+                    (NormalSource::File, "file"),
+                ] {
+                    ui.radio_value(&mut s.normals, source, name);
+                }
+            });
+            ui.add(
+                Slider::new(&mut s.crease_angle_deg, 0.0..=180.0)
+                    .text("crease angle °")
+                    .clamping(SliderClamping::Edits)
+                    .fixed_decimals(1),
+            );
+            ui.horizontal(|ui| {
+                ui.label("terms");
+                ui.checkbox(&mut s.terms.ambient, "ambient");
+                ui.checkbox(&mut s.terms.diffuse, "diffuse");
+                ui.checkbox(&mut s.terms.specular, "specular");
+            });
+            rgb(ui, "Ia", &mut view.scene.ambient);
+        });
+}
+
+fn lights(ui: &mut Ui, view: &mut View) {
+    egui::CollapsingHeader::new(format!("lights ({})", view.scene.lights.len()))
+        .default_open(true)
+        .show(ui, |ui| {
+            for i in 0..view.scene.lights.len() {
+                let light = &mut view.scene.lights[i];
+                let kind = match light.kind {
+                    LightKind::Point => "point",
+                    LightKind::Directional => "directional",
+                    LightKind::Spot { .. } => "spot",
+                };
+                ui.label(RichText::new(format!("light {} ({kind})", i + 1)).strong());
+                rgb(ui, "colour", &mut light.color);
+                if light.kind != LightKind::Directional {
+                    xyz(ui, "position", &mut light.position);
+                }
+                let mut space = light.space;
+                ui.horizontal(|ui| {
+                    ui.label("space");
+                    ui.radio_value(&mut space, LightSpace::World, "world");
+                    ui.radio_value(&mut space, LightSpace::Camera, "camera");
+                });
+                if space != view.scene.lights[i].space {
+                    view.set_light_space(i, space);
+                }
+            }
+        });
+}
+
+fn objects(ui: &mut Ui, view: &mut View, meshes: &MeshCache) {
+    egui::CollapsingHeader::new("materials")
+        .default_open(true)
+        .show(ui, |ui| {
+            for (i, object) in view.scene.objects.iter_mut().enumerate() {
+                let what = match &object.geometry {
+                    Geometry::Mesh(path) => path
+                        .file_name()
+                        .map_or("mesh".to_string(), |n| n.to_string_lossy().into_owned()),
+                    Geometry::Sphere { .. } => "sphere".into(),
+                    Geometry::Cube => "cube".into(),
+                    Geometry::Plane => "plane".into(),
+                };
+                let base = meshes.base_materials(&object.geometry);
+                ui.label(RichText::new(format!("object {} ({what})", i + 1)).strong());
+                if let Some(base) = base
+                    && base.len() > 1
+                {
+                    ui.label(
+                        RichText::new(format!(
+                            "sets all {} of the mesh's materials (the scene format's override)",
+                            base.len()
+                        ))
+                        .weak(),
+                    );
+                }
+                // A key the override leaves alone shows the mesh's (first) material.
+                let shown = object.material.apply(
+                    base.and_then(|b| b.first().copied())
+                        .unwrap_or(OPENGL_DEFAULT),
+                );
+                let m = &mut object.material;
+                let mut ka = shown.ka;
+                if rgb(ui, "ka", &mut ka) {
+                    m.ka = Some(ka);
+                }
+                let mut kd = shown.kd;
+                if rgb(ui, "kd", &mut kd) {
+                    m.kd = Some(kd);
+                }
+                let mut ks = shown.ks;
+                if rgb(ui, "ks", &mut ks) {
+                    m.ks = Some(ks);
+                }
+                let mut n = shown.shininess;
+                if ui
+                    .add(
+                        Slider::new(&mut n, 0.0..=MAX_SLIDER_SHININESS)
+                            .logarithmic(true)
+                            .clamping(SliderClamping::Edits)
+                            .text("n"),
+                    )
+                    .changed()
+                {
+                    m.shininess = Some(n);
+                }
+                if let Geometry::Sphere { stacks, slices } = &mut object.geometry {
+                    ui.add(
+                        Slider::new(stacks, 2..=1024)
+                            .logarithmic(true)
+                            .clamping(SliderClamping::Edits)
+                            .text("stacks"),
+                    );
+                    ui.add(
+                        Slider::new(slices, 3..=2048)
+                            .logarithmic(true)
+                            .clamping(SliderClamping::Edits)
+                            .text("slices"),
+                    );
+                }
+            }
+        });
+}
+
+/// OpenGL's default material, what a shape has without an override (docs/scene-format.md).
+const OPENGL_DEFAULT: Material = Material {
+    ka: DVec3::new(0.2, 0.2, 0.2),
+    kd: DVec3::new(0.8, 0.8, 0.8),
+    ks: DVec3::ZERO,
+    shininess: 0.0,
+    ke: DVec3::ZERO,
+};
+
+/// Three colour components, each 0 ..= 1e15 (the scene format's range); true when changed.
+fn rgb(ui: &mut Ui, label: &str, v: &mut DVec3) -> bool {
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        ui.label(format!("{label:<8}"));
+        for (c, name) in [(&mut v.x, "r "), (&mut v.y, "g "), (&mut v.z, "b ")] {
+            changed |= ui
+                .add(
+                    DragValue::new(c)
+                        .speed(0.005)
+                        .range(0.0..=MAX_LIGHTING_VALUE)
+                        .clamp_existing_to_range(false)
+                        .max_decimals(4)
+                        .prefix(name),
+                )
+                .changed();
+        }
+    });
+    changed
+}
+
+/// A position, any finite values.
+fn xyz(ui: &mut Ui, label: &str, v: &mut DVec3) -> bool {
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        ui.label(format!("{label:<8}"));
+        for (c, name) in [(&mut v.x, "x "), (&mut v.y, "y "), (&mut v.z, "z ")] {
+            changed |= ui
+                .add(
+                    DragValue::new(c)
+                        .speed(0.02)
+                        .range(-1e6..=1e6)
+                        .clamp_existing_to_range(false)
+                        .max_decimals(4)
+                        .prefix(name),
+                )
+                .changed();
+        }
+    });
+    changed
+}
+
+#[cfg(test)]
+mod tests {
+    //! The panel's widgets clicked and typed into as a user would (egui_kittest drives egui
+    //! through its accessibility tree), and what the edits do to the plan.
+    use super::*;
+    use crate::panes::Panes;
+    use egui_kittest::Harness;
+    use egui_kittest::kittest::Queryable;
+    use gouraud::scene::Scene;
+
+    /// The built-in scene's sphere (ka = kd = (0.5, 0.5, 0), ks = (0.7, 0.7, 0), n = 40),
+    /// one light (0, 2, 0) in camera space, smooth, all terms.
+    fn harness(meshes: &MeshCache) -> Harness<'_, View> {
+        Harness::builder()
+            .with_size((420.0, 1000.0))
+            .build_ui_state(
+                move |ui, view: &mut View| {
+                    let info = PanelInfo {
+                        variants: vec![],
+                        triangles: 0,
+                        frame_ms: None,
+                        meshes,
+                        probe: None,
+                        overlays: OverlaySet::default(),
+                        overlay_notes: vec![],
+                    };
+                    show(ui, view, &info);
+                },
+                View::new(Scene::builtin_default()),
+            )
+    }
+
+    fn plan_variant(scene: &Scene) -> String {
+        let mut meshes = MeshCache::default();
+        let mode = crate::panes::PaneMode::Shading(scene.shading.mode);
+        let panes = Panes::prepare(scene, &[mode], &mut meshes, 0).unwrap();
+        panes.panes[0].scenes[0].plan.variant_name()
+    }
+
+    /// Clicks the number field showing `value` (the last such: a slider's own field comes
+    /// after the slider, which shows it too), types `text` over it and presses enter.
+    fn retype(harness: &mut Harness<'_, View>, value: &str, text: &str) {
+        harness
+            .get_all_by_value(value)
+            .last()
+            .expect("a field showing that value")
+            .click();
+        harness.run();
+        harness.get_by(|n| n.is_focused()).type_text(text);
+        harness.key_press(egui::Key::Enter);
+        harness.run();
+    }
+
+    #[test]
+    fn unticking_specular_drops_the_term_from_the_plan() {
+        let mut meshes = MeshCache::default();
+        meshes.raws(&Scene::builtin_default()).unwrap();
+        let mut harness = harness(&meshes);
+        harness.run();
+        assert_eq!(plan_variant(&harness.state().scene), "lit_ads_1_smooth");
+        harness.get_by_label("specular").click();
+        harness.run();
+        let scene = &harness.state().scene;
+        assert!(!scene.shading.terms.specular);
+        // As `gouraud render --explain` would say: the specular term is left out of the
+        // shader.
+        assert_eq!(plan_variant(scene), "lit_ad-_1_smooth");
+    }
+
+    #[test]
+    fn mode_normals_and_light_space_follow_their_buttons() {
+        let mut meshes = MeshCache::default();
+        meshes.raws(&Scene::builtin_default()).unwrap();
+        let mut harness = harness(&meshes);
+        harness.run();
+        harness.get_by_label("flat").click();
+        harness.get_by_label("face").click();
+        harness.run();
+        harness.get_by_label("world").click();
+        harness.run();
+        let view = harness.state();
+        assert_eq!(view.scene.shading.mode, ShadingMode::Flat);
+        assert_eq!(view.scene.shading.normals, NormalSource::Face);
+        // The light keeps its place: (0, 2, 0) from the eye at (0, 0, 3) looking at the
+        // origin with up +y is (0, 2, 3) in the world.
+        let light = &view.scene.lights[0];
+        assert_eq!(light.space, LightSpace::World);
+        assert!((light.position - DVec3::new(0.0, 2.0, 3.0)).length() < 1e-12);
+        assert_eq!(plan_variant(&view.scene), "lit_ads_1_flat");
+    }
+
+    #[test]
+    fn typed_exponent_stacks_and_ka_edit_the_scene() {
+        let mut meshes = MeshCache::default();
+        meshes.raws(&Scene::builtin_default()).unwrap();
+        let mut harness = harness(&meshes);
+        harness.run();
+        retype(&mut harness, "40", "80");
+        retype(&mut harness, "32", "48");
+        let object = &harness.state().scene.objects[0];
+        assert_eq!(object.material.shininess, Some(80.0));
+        assert_eq!(
+            object.geometry,
+            Geometry::Sphere {
+                stacks: 48,
+                slices: 64
+            }
+        );
+        // Keys not edited stay as the scene gave them (the builtin sphere's override).
+        assert_eq!(object.material.kd, Some(DVec3::new(0.5, 0.5, 0.0)));
+    }
+
+    #[test]
+    fn the_exponent_slider_is_logarithmic() {
+        let mut meshes = MeshCache::default();
+        meshes.raws(&Scene::builtin_default()).unwrap();
+        let mut harness = harness(&meshes);
+        harness.run();
+        // Halfway along a linear 0..10,000 slider is 5,000; along a logarithmic one far less.
+        harness
+            .get_by_role_and_label(egui::accesskit::Role::Slider, "n")
+            .click();
+        harness.run();
+        let n = harness.state().scene.objects[0].material.shininess.unwrap();
+        assert!(n > 0.0 && n < 1000.0, "n = {n}");
+    }
+}

@@ -1,0 +1,381 @@
+//! What the window shows: one view of the scene, or a split view of two or three panes side by
+//! side (`--split`), each the same scene, camera and lights in its own shading mode, or the
+//! difference of smooth and per-fragment shading. Here: the modes, where each pane lies, and
+//! each pane's prepared scene (CPU side; `gfx` puts them on the device).
+
+use glam::DVec3;
+use gouraud::lighting::make_plan;
+use gouraud::render::{self, PreparedScene};
+use gouraud::scene::{Camera, MaterialOverride, Scene, ShadingMode};
+
+use crate::meshes::MeshCache;
+
+/// The difference pane shows |smooth − fragment| of the two 8-bit pictures, times this, per
+/// channel, clamped to 255: a difference of one level shows as 16, eight levels as 128.
+pub const DIFF_SCALE: u16 = 16;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PaneMode {
+    Shading(ShadingMode),
+    /// |smooth − fragment| × DIFF_SCALE.
+    Diff,
+}
+
+impl PaneMode {
+    pub fn name(self) -> &'static str {
+        match self {
+            PaneMode::Shading(m) => crate::save::mode_name(m),
+            PaneMode::Diff => "diff",
+        }
+    }
+}
+
+const SPLIT_NAMES: &str = "flat, smooth, fragment, diff";
+
+/// The split a user asked for: two or three of the modes, each at most once, comma-separated.
+pub fn parse_split(s: &str) -> Result<Vec<PaneMode>, String> {
+    let usage = || {
+        format!(
+            "'{s}': expected two or three of {SPLIT_NAMES}, separated by commas, each at most \
+             once (e.g. flat,smooth,fragment)"
+        )
+    };
+    let mut modes = Vec::new();
+    for name in s.split(',') {
+        let mode = match name.trim() {
+            "flat" => PaneMode::Shading(ShadingMode::Flat),
+            "smooth" => PaneMode::Shading(ShadingMode::Smooth),
+            "fragment" => PaneMode::Shading(ShadingMode::Fragment),
+            "diff" => PaneMode::Diff,
+            _ => return Err(usage()),
+        };
+        if modes.contains(&mode) {
+            return Err(usage());
+        }
+        modes.push(mode);
+    }
+    if !(2..=3).contains(&modes.len()) {
+        return Err(usage());
+    }
+    Ok(modes)
+}
+
+/// The split `v` turns on when `--split` gave none.
+pub fn default_split() -> Vec<PaneMode> {
+    vec![
+        PaneMode::Shading(ShadingMode::Flat),
+        PaneMode::Shading(ShadingMode::Smooth),
+        PaneMode::Shading(ShadingMode::Fragment),
+    ]
+}
+
+/// Where a pane lies in the frame: columns `x .. x + width`, every row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PaneRect {
+    pub x: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+/// `count` panes side by side in a `width` x `height` frame: pane i spans the columns from
+/// floor(i·W/n) to floor((i+1)·W/n), so widths differ by at most one (1280 in three: 426,
+/// 427, 427) and every column belongs to exactly one pane. A pane is at least one column wide
+/// (a window narrower than its panes shows the first ones).
+pub fn layout(width: u32, height: u32, count: usize) -> Vec<PaneRect> {
+    let n = count.max(1) as u64;
+    let w = u64::from(width);
+    (0..n)
+        .map(|i| {
+            let x0 = (i * w / n) as u32;
+            let x1 = ((i + 1) * w / n) as u32;
+            PaneRect {
+                x: x0.min(width.saturating_sub(1)),
+                width: (x1 - x0).max(1),
+                height,
+            }
+        })
+        .collect()
+}
+
+/// One pane's prepared scene: its mode's, or for the difference the smooth and the
+/// per-fragment one.
+pub struct PreparedPane {
+    pub mode: PaneMode,
+    pub rect: PaneRect,
+    pub scenes: Vec<PreparedScene>,
+    /// The shading mode each of `scenes` was prepared in.
+    pub shadings: Vec<ShadingMode>,
+}
+
+/// Every pane of the window, prepared from one working scene.
+pub struct Panes {
+    pub panes: Vec<PreparedPane>,
+    /// Counts preparations, so that the device side knows when its copies are stale.
+    pub generation: u64,
+}
+
+impl Panes {
+    /// `modes` of `scene`, from the meshes in `meshes` (loaded there once).
+    pub fn prepare(
+        scene: &Scene,
+        modes: &[PaneMode],
+        meshes: &mut MeshCache,
+        generation: u64,
+    ) -> Result<Panes, gouraud::Error> {
+        let mut panes = Vec::with_capacity(modes.len());
+        let rects = layout(scene.output.width, scene.output.height, modes.len());
+        for (&mode, rect) in modes.iter().zip(rects) {
+            let shadings = match mode {
+                PaneMode::Shading(m) => vec![m],
+                PaneMode::Diff => vec![ShadingMode::Smooth, ShadingMode::Fragment],
+            };
+            let mut scenes = Vec::with_capacity(shadings.len());
+            for &shading in &shadings {
+                let mut pane_scene = scene.clone();
+                pane_scene.shading.mode = shading;
+                scenes.push(render::prepare_meshes(
+                    &pane_scene,
+                    meshes.raws(&pane_scene)?,
+                )?);
+            }
+            panes.push(PreparedPane {
+                mode,
+                rect,
+                scenes,
+                shadings,
+            });
+        }
+        Ok(Panes { panes, generation })
+    }
+
+    pub fn is_split(&self) -> bool {
+        self.panes.len() > 1
+    }
+
+    /// Lays the panes out in a `width` x `height` frame and sets every pane's camera for its
+    /// own size (the same camera, each pane's aspect).
+    pub fn set_camera(
+        &mut self,
+        camera: &Camera,
+        width: u32,
+        height: u32,
+    ) -> Result<(), gouraud::Error> {
+        let rects = layout(width, height, self.panes.len());
+        for (pane, rect) in self.panes.iter_mut().zip(rects) {
+            pane.rect = rect;
+            for prepared in &mut pane.scenes {
+                prepared.set_camera(camera, rect.width, rect.height)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Copies the working scene's lights (positions, spaces) into every pane.
+    pub fn sync_lights(&mut self, scene: &Scene) {
+        for prepared in self.panes.iter_mut().flat_map(|p| &mut p.scenes) {
+            crate::view::copy_lights(scene, prepared);
+        }
+    }
+
+    /// Takes an edit of constants only (Ia, light colours, material keys) without preparing
+    /// or uploading anything, where it leaves every pane's plan as it is: those constants live
+    /// in the uniform blocks each frame rewrites. False (nothing changed) where the edit needs
+    /// a new plan: another term, light or variant, any other key, or a material key no longer
+    /// overridden (its mesh value is not kept here).
+    pub fn take_constants(&mut self, old: &Scene, new: &Scene, meshes: &MeshCache) -> bool {
+        let mut same_otherwise = new.clone();
+        same_otherwise.ambient = old.ambient;
+        if same_otherwise.lights.len() != old.lights.len()
+            || same_otherwise.objects.len() != old.objects.len()
+        {
+            return false;
+        }
+        for (l, o) in same_otherwise.lights.iter_mut().zip(&old.lights) {
+            l.color = o.color;
+        }
+        for (object, o) in same_otherwise.objects.iter_mut().zip(&old.objects) {
+            if !keys_kept(&o.material, &object.material) {
+                return false;
+            }
+            object.material = o.material;
+        }
+        if same_otherwise != *old {
+            return false;
+        }
+        let mut materials = Vec::new();
+        for object in &new.objects {
+            let Some(base) = meshes.base_materials(&object.geometry) else {
+                return false;
+            };
+            materials.extend(base.iter().map(|m| object.material.apply(*m)));
+        }
+        for pane in &self.panes {
+            for (prepared, &shading) in pane.scenes.iter().zip(&pane.shadings) {
+                let mut scene = new.clone();
+                scene.shading.mode = shading;
+                if !make_plan(&scene, &materials).is_ok_and(|plan| plan == prepared.plan) {
+                    return false;
+                }
+            }
+        }
+        for prepared in self.panes.iter_mut().flat_map(|p| &mut p.scenes) {
+            prepared.ambient = if prepared.plan.used.ambient {
+                new.ambient
+            } else {
+                DVec3::ZERO
+            };
+            for (slot, &i) in prepared.scene_lights.iter_mut().zip(&prepared.plan.lights) {
+                slot.color = new.lights[i].color;
+            }
+            for (object, scene_object) in prepared.objects.iter_mut().zip(&new.objects) {
+                // Every key the new override leaves alone was left alone before (checked
+                // above), so the group's value of it is the mesh's own.
+                for group in &mut object.mesh.groups {
+                    group.material = scene_object.material.apply(group.material);
+                }
+            }
+        }
+        true
+    }
+
+    /// Triangles drawn per frame (the difference pane's are drawn offscreen).
+    pub fn frame_triangles(&self) -> usize {
+        self.panes
+            .iter()
+            .filter(|p| p.mode != PaneMode::Diff)
+            .flat_map(|p| &p.scenes)
+            .map(PreparedScene::triangle_count)
+            .sum()
+    }
+
+    /// The variant (shader module) each pane draws with, by pane.
+    pub fn variants(&self) -> Vec<(PaneMode, Vec<String>)> {
+        self.panes
+            .iter()
+            .map(|p| {
+                (
+                    p.mode,
+                    p.scenes.iter().map(|s| s.plan.variant_name()).collect(),
+                )
+            })
+            .collect()
+    }
+}
+
+/// Whether every key `new` leaves to the mesh, `old` left to it too.
+fn keys_kept(old: &MaterialOverride, new: &MaterialOverride) -> bool {
+    (new.ka.is_some() || old.ka.is_none())
+        && (new.kd.is_some() || old.kd.is_none())
+        && (new.ks.is_some() || old.ks.is_none())
+        && (new.shininess.is_some() || old.shininess.is_none())
+        && (new.ke.is_some() || old.ke.is_none())
+}
+
+/// |a − b| × DIFF_SCALE per channel, clamped: the difference pane from the smooth and the
+/// per-fragment 8-bit pictures (same size).
+pub fn diff_pixels(smooth: &[u8], fragment: &[u8]) -> Vec<u8> {
+    smooth
+        .iter()
+        .zip(fragment)
+        .map(|(&a, &b)| (u16::from(a.abs_diff(b)) * DIFF_SCALE).min(255) as u8)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use gouraud::scene::Scene;
+
+    #[test]
+    fn panes_tile_the_frame_with_widths_one_apart() {
+        for (w, n, widths) in [
+            (1280, 3, vec![426, 427, 427]),
+            (641, 2, vec![320, 321]),
+            (640, 2, vec![320, 320]),
+            (7, 3, vec![2, 2, 3]),
+        ] {
+            let rects = layout(w, 10, n);
+            assert_eq!(rects.iter().map(|r| r.width).collect::<Vec<_>>(), widths);
+            let mut x = 0;
+            for r in &rects {
+                assert_eq!(r.x, x);
+                x += r.width;
+            }
+            assert_eq!(x, w);
+        }
+    }
+
+    #[test]
+    fn split_lists_are_checked() {
+        assert_eq!(
+            parse_split("flat,smooth,fragment").unwrap(),
+            default_split()
+        );
+        assert_eq!(
+            parse_split("smooth, diff").unwrap(),
+            vec![PaneMode::Shading(ShadingMode::Smooth), PaneMode::Diff]
+        );
+        for bad in [
+            "flat",
+            "flat,smooth,fragment,diff",
+            "flat,flat",
+            "flat,gouraud",
+            "",
+        ] {
+            let e = parse_split(bad).unwrap_err();
+            assert!(e.contains("flat, smooth, fragment, diff"), "{bad}: {e}");
+        }
+    }
+
+    /// Every pane's constants as a fresh preparation of `scene` has them.
+    fn assert_as_prepared(panes: &Panes, scene: &Scene) {
+        let mut meshes = MeshCache::default();
+        let modes: Vec<PaneMode> = panes.panes.iter().map(|p| p.mode).collect();
+        let fresh = Panes::prepare(scene, &modes, &mut meshes, 0).unwrap();
+        for (a, b) in panes.panes.iter().zip(&fresh.panes) {
+            for (a, b) in a.scenes.iter().zip(&b.scenes) {
+                assert_eq!(a.plan, b.plan);
+                assert_eq!(a.ambient, b.ambient);
+                assert_eq!(a.scene_lights, b.scene_lights);
+                for (a, b) in a.objects.iter().zip(&b.objects) {
+                    assert_eq!(a.mesh.groups, b.mesh.groups);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn constants_are_taken_in_place_while_the_plan_holds() {
+        let old = Scene::builtin_default();
+        let mut meshes = MeshCache::default();
+        let modes = [PaneMode::Shading(ShadingMode::Flat), PaneMode::Diff];
+        let mut panes = Panes::prepare(&old, &modes, &mut meshes, 0).unwrap();
+        let mut new = old.clone();
+        new.ambient = DVec3::new(0.1, 0.2, 0.3);
+        new.lights[0].color = DVec3::new(0.5, 0.5, 0.5);
+        new.objects[0].material.ks = Some(DVec3::new(0.2, 0.1, 0.0));
+        new.objects[0].material.shininess = Some(7.0);
+        assert!(panes.take_constants(&old, &new, &meshes));
+        assert_as_prepared(&panes, &new);
+        // Specular to zero: the term leaves the plan, which takes a new preparation.
+        let mut unlit = new.clone();
+        unlit.objects[0].material.ks = Some(DVec3::ZERO);
+        assert!(!panes.take_constants(&new, &unlit, &meshes));
+        // As does a key given back to the mesh, or anything but constants.
+        let mut given_back = new.clone();
+        given_back.objects[0].material.ks = None;
+        assert!(!panes.take_constants(&new, &given_back, &meshes));
+        let mut normals = new.clone();
+        normals.shading.crease_angle_deg = 30.0;
+        assert!(!panes.take_constants(&new, &normals, &meshes));
+        assert_as_prepared(&panes, &new);
+    }
+
+    #[test]
+    fn diff_scales_one_level_to_sixteen() {
+        assert_eq!(
+            diff_pixels(&[0, 10, 200, 255], &[0, 11, 190, 0]),
+            vec![0, 16, 160, 255]
+        );
+    }
+}

@@ -1,0 +1,106 @@
+//! egui in the window: its context, the winit events it is fed, and one UI frame run and
+//! tessellated for the device (`gfx::UiFrame`).
+
+use winit::event::WindowEvent;
+use winit::window::Window;
+
+use crate::gfx::UiFrame;
+
+pub struct Ui {
+    ctx: egui::Context,
+    state: egui_winit::State,
+    /// egui asked to be run again (an animation, a hover that changes a widget).
+    pub wants_repaint: bool,
+    /// The last UI frame and what it showed: drawn again as it is while nothing it shows
+    /// changed, no input came and egui asked for no new run (a turntable, a benchmark).
+    last: Option<(UiKey, UiFrame)>,
+}
+
+/// Everything a UI frame shows besides egui's own state (compared, not hashed).
+#[derive(Clone, PartialEq)]
+pub struct UiKey {
+    pub scene: gouraud::scene::Scene,
+    pub panel_shown: bool,
+    pub text: Vec<String>,
+    pub images: Vec<(u32, u32, u32, egui::TextureId)>,
+}
+
+impl Ui {
+    pub fn new(window: &Window) -> Ui {
+        let ctx = egui::Context::default();
+        // Text and widgets as in egui's light theme are hard to read over a dark scene.
+        ctx.set_visuals(egui::Visuals::dark());
+        let state = egui_winit::State::new(
+            ctx.clone(),
+            egui::ViewportId::ROOT,
+            window,
+            Some(window.scale_factor() as f32),
+            None,
+            None,
+        );
+        Ui {
+            ctx,
+            state,
+            wants_repaint: true,
+            last: None,
+        }
+    }
+
+    /// Feeds `event` to egui; true when egui takes it (a click or drag on the panel, typing
+    /// into one of its fields), so that the view must not act on it too.
+    pub fn on_event(&mut self, window: &Window, event: &WindowEvent) -> bool {
+        let response = self.state.on_window_event(window, event);
+        self.wants_repaint |= response.repaint;
+        response.consumed
+    }
+
+    /// Whether egui has the keyboard (a number being typed into the panel).
+    pub fn wants_keyboard(&self) -> bool {
+        self.ctx.egui_wants_keyboard_input()
+    }
+
+    /// Whether the pointer is over something of egui's (the panel).
+    pub fn pointer_over_ui(&self) -> bool {
+        self.ctx.is_pointer_over_egui()
+    }
+
+    /// The last UI frame, if it can be drawn again for `key`: the same things shown, no
+    /// input since, and no run asked for by egui.
+    pub fn reusable(&self, key: &UiKey) -> Option<&UiFrame> {
+        let (last_key, frame) = self.last.as_ref()?;
+        let quiet = !self.wants_repaint && self.state.egui_input().events.is_empty();
+        (quiet && last_key == key).then_some(frame)
+    }
+
+    /// The frame `run` made last.
+    pub fn last_frame(&self) -> Option<&UiFrame> {
+        self.last.as_ref().map(|(_, f)| f)
+    }
+
+    /// Runs one UI frame for `key`: `build` adds the widgets (and whatever it paints); the
+    /// result is tessellated for `gfx::Gfx::draw` (`last_frame`), and the texture changes it
+    /// needs first are returned.
+    pub fn run(
+        &mut self,
+        window: &Window,
+        key: UiKey,
+        build: impl FnMut(&mut egui::Ui),
+    ) -> egui::TexturesDelta {
+        let input = self.state.take_egui_input(window);
+        let output = self.ctx.run_ui(input, build);
+        self.state
+            .handle_platform_output(window, output.platform_output);
+        self.wants_repaint = output
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .is_some_and(|v| v.repaint_delay.is_zero());
+        let mut primitives = self.ctx.tessellate(output.shapes, output.pixels_per_point);
+        gouraud::vk::UiRenderer::prepare_primitives(&mut primitives);
+        let frame = UiFrame {
+            primitives,
+            pixels_per_point: output.pixels_per_point,
+        };
+        self.last = Some((key, frame));
+        output.textures_delta
+    }
+}
