@@ -112,6 +112,21 @@ impl ModelFormat {
     }
 }
 
+impl RawMesh {
+    /// The box of the positions its triangles use (an OBJ may define others); None without
+    /// triangles.
+    pub fn drawn_bounds(&self) -> Option<(glam::DVec3, glam::DVec3)> {
+        let mut lo = glam::DVec3::splat(f64::INFINITY);
+        let mut hi = glam::DVec3::splat(f64::NEG_INFINITY);
+        for &v in self.triangles.iter().flatten() {
+            let p = glam::Vec3::from_array(self.positions[v as usize]).as_dvec3();
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+        (lo.is_finite() && hi.is_finite()).then_some((lo, hi))
+    }
+}
+
 /// A run of the index buffer drawn with one material.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MaterialGroup {
@@ -163,6 +178,9 @@ pub enum MeshError {
     Io { file: PathBuf, message: String },
     #[error("{what}: {message}")]
     Shape { what: String, message: String },
+    /// A load warning (`LoadNote`) under `strict = true` or `--strict`.
+    #[error("{message} (an error with strict = true or --strict)")]
+    Strict { message: String },
 }
 
 /// Loads or generates an object's geometry, with its `material` override applied to every

@@ -32,6 +32,7 @@ pub struct Draw {
 struct GpuBlock {
     positions: Buffer,
     normals: Option<Buffer>,
+    colors: Option<Buffer>,
     indices: Buffer,
 }
 
@@ -53,6 +54,8 @@ pub struct SceneSizes {
     pub blocks: usize,
     pub positions: u64,
     pub normals: Option<u64>,
+    /// Vertex colours, only where the plan uses them.
+    pub colors: Option<u64>,
     pub indices: u64,
     pub frame_block: u64,
     pub object_blocks: u64,
@@ -107,6 +110,7 @@ impl SceneGpu {
         });
 
         let lit = plan.variant.lit();
+        let colors = plan.variant.colors;
         let rotate = flat_method == Some(FlatMethod::RotatedIndices);
         let align = gpu
             .info()
@@ -130,6 +134,7 @@ impl SceneGpu {
             objects.push(ObjectData {
                 positions: &mesh.positions,
                 normals,
+                colors: mesh.colors.as_deref(),
                 indices: &mesh.indices,
                 draws: mesh
                     .groups
@@ -139,7 +144,7 @@ impl SceneGpu {
                 turn: turn(object.mirrored, rotate),
             });
         }
-        let (blocks, layout) = upload_blocks(gpu, &objects, lit)?;
+        let (blocks, layout) = upload_blocks(gpu, &objects, lit, colors)?;
         let mut draws = Vec::new();
         for (object, object_draws) in scene.objects.iter().zip(layout) {
             for (group, pieces) in object.mesh.groups.iter().zip(object_draws) {
@@ -198,6 +203,7 @@ impl SceneGpu {
             blocks: self.blocks.len(),
             positions: sum(|b| Some(b.positions.size())).unwrap_or(0),
             normals: sum(|b| b.normals.as_ref().map(Buffer::size)),
+            colors: sum(|b| b.colors.as_ref().map(Buffer::size)),
             indices: sum(|b| Some(b.indices.size())).unwrap_or(0),
             frame_block: self.frame_block_size as u64,
             object_blocks: (self.draws.len() * self.object_stride).max(self.object_stride) as u64,
@@ -299,10 +305,11 @@ impl SceneGpu {
                 {
                     if bound != Some(block) {
                         let b = &self.blocks[block];
-                        match &b.normals {
-                            Some(n) => rec.bind_vertex_buffers(&[&b.positions, n]),
-                            None => rec.bind_vertex_buffers(&[&b.positions]),
-                        }
+                        let buffers: Vec<&Buffer> = std::iter::once(&b.positions)
+                            .chain(&b.normals)
+                            .chain(&b.colors)
+                            .collect();
+                        rec.bind_vertex_buffers(&buffers);
                         rec.bind_index_buffer(&b.indices);
                         bound = Some(block);
                     }
@@ -326,6 +333,7 @@ fn object_blocks(scene: &PreparedScene, stride: usize) -> Vec<u8> {
                 object.normal_matrix.as_ref(),
                 &group.material,
                 scene.ambient,
+                object.colors,
             );
             block.resize(stride, 0);
             data.extend_from_slice(&block);
@@ -356,6 +364,7 @@ fn upload_blocks(
     gpu: &Arc<Gpu>,
     objects: &[ObjectData],
     lit: bool,
+    colors: bool,
 ) -> Result<(Vec<GpuBlock>, Vec<Vec<packing::DrawPieces>>), VkError> {
     let vec3 = std::mem::size_of::<[f32; 3]>() as u64;
     let limit = gpu.max_allocation_size();
@@ -380,6 +389,9 @@ fn upload_blocks(
         if lit {
             uploads.reserve(gpu, &name("normals"), b.vertices as u64 * vec3, vertex)?;
         }
+        if colors {
+            uploads.reserve(gpu, &name("colours"), b.vertices as u64 * vec3, vertex)?;
+        }
         let index = BufferUsageFlags::INDEX_BUFFER;
         uploads.reserve(gpu, &name("indices"), b.indices as u64 * 4, index)?;
     }
@@ -393,10 +405,16 @@ fn upload_blocks(
             } else {
                 None
             };
+            let vertex_colors = if colors {
+                Some(cast(bytes.next(), b.vertices)?)
+            } else {
+                None
+            };
             let indices = cast(bytes.next(), b.indices)?;
             targets.push(BlockTarget {
                 positions,
                 normals,
+                colors: vertex_colors,
                 indices,
             });
         }
@@ -412,10 +430,12 @@ fn upload_blocks(
         let mut next = || made.next().expect("one buffer per reservation");
         let positions = next();
         let normals = lit.then(&mut next);
+        let vertex_colors = colors.then(&mut next);
         let indices = next();
         gpu_blocks.push(GpuBlock {
             positions,
             normals,
+            colors: vertex_colors,
             indices,
         });
     }

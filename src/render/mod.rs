@@ -18,6 +18,7 @@ mod prepare;
 mod present;
 mod renderer;
 mod upload;
+pub mod vertex_colors;
 
 use std::sync::Arc;
 
@@ -30,7 +31,9 @@ pub use overlay_gpu::OverlayGpu;
 pub use passes::{
     CPU_PASS_TRIANGLES, FramePasses, PASS_TRIANGLES_ENV, PaneDraw, PassSplit, PassTarget,
 };
-pub use prepare::{PreparedObject, PreparedScene, check_shape_sizes, prepare, prepare_meshes};
+pub use prepare::{
+    PreparedObject, PreparedScene, check_shape_sizes, model_scene, prepare, prepare_meshes,
+};
 pub use present::{PresentSlot, SwapchainSink};
 pub use renderer::Renderer;
 

@@ -39,6 +39,9 @@ pub struct Piece {
 pub struct ObjectData<'a> {
     pub positions: &'a [[f32; 3]],
     pub normals: Option<&'a [[f32; 3]]>,
+    /// Vertex colours; an object without them in a scene with them gets zeros (its draws
+    /// read none).
+    pub colors: Option<&'a [[f32; 3]]>,
     pub indices: &'a [u32],
     pub draws: Vec<Range<usize>>,
     pub turn: fn([u32; 3]) -> [u32; 3],
@@ -81,11 +84,12 @@ pub struct Layout {
     pub draws: Vec<Vec<DrawPieces>>,
 }
 
-/// The memory of one block, to fill: one [f32; 3] per vertex (normals only when lit) and the
-/// indices.
+/// The memory of one block, to fill: one [f32; 3] per vertex (normals only when lit, colours
+/// only when the scene has vertex colours) and the indices.
 pub struct BlockTarget<'a> {
     pub positions: &'a mut [[f32; 3]],
     pub normals: Option<&'a mut [[f32; 3]]>,
+    pub colors: Option<&'a mut [[f32; 3]]>,
     pub indices: &'a mut [u32],
 }
 
@@ -112,6 +116,9 @@ impl Sink for Write<'_, '_> {
         t.positions[at] = object.positions[v];
         if let (Some(dst), Some(src)) = (t.normals.as_deref_mut(), object.normals) {
             dst[at] = src[v];
+        }
+        if let Some(dst) = t.colors.as_deref_mut() {
+            dst[at] = object.colors.map_or([0.0; 3], |src| src[v]);
         }
     }
     fn index(&mut self, block: usize, at: usize, value: u32) {
@@ -319,6 +326,7 @@ mod tests {
             .map(|(p, n, i)| BlockTarget {
                 positions: p,
                 normals: lit.then_some(&mut n[..]),
+                colors: None,
                 indices: i,
             })
             .collect();
@@ -354,6 +362,7 @@ mod tests {
             ObjectData {
                 positions: &p1,
                 normals: None,
+                colors: None,
                 indices: &i1,
                 draws: vec![0..6, 6..12],
                 turn: same,
@@ -361,6 +370,7 @@ mod tests {
             ObjectData {
                 positions: &p2,
                 normals: None,
+                colors: None,
                 indices: &i2,
                 draws: vec![0..6],
                 turn: rotated,
@@ -398,6 +408,7 @@ mod tests {
             ObjectData {
                 positions: &small_p,
                 normals: Some(&small_p),
+                colors: None,
                 indices: &small_i,
                 draws: vec![0..3],
                 turn: same,
@@ -405,6 +416,7 @@ mod tests {
             ObjectData {
                 positions: &positions,
                 normals: Some(&normals),
+                colors: None,
                 indices: &indices,
                 draws: vec![0..60, 60..150],
                 turn: same,

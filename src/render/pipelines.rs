@@ -32,12 +32,15 @@ pub(super) const SCENE_BINDINGS: [UniformBinding; 2] = [
     },
 ];
 
-/// Positions in binding 0 and normals in binding 1, each a tightly packed [f32; 3], so that
-/// an unlit variant binds no normals at all.
-fn vertex_layout(lit: bool) -> Vec<VertexBufferLayout> {
+/// Positions in binding 0, then normals (location 1) and vertex colours (location 2), each a
+/// tightly packed [f32; 3] in a buffer of its own, so that a variant binds only what it reads.
+fn vertex_layout(lit: bool, colors: bool) -> Vec<VertexBufferLayout> {
     let mut buffers = vec![vec3(0)];
     if lit {
         buffers.push(vec3(1));
+    }
+    if colors {
+        buffers.push(vec3(2));
     }
     buffers
 }
@@ -76,7 +79,7 @@ pub(super) fn scene_pipeline(
         &PipelineDesc {
             vertex_shader: &vertex,
             fragment_shader: &fragment,
-            vertex_buffers: vertex_layout(variant.lit()),
+            vertex_buffers: vertex_layout(variant.lit(), variant.colors),
             topology: PrimitiveTopology::TRIANGLE_LIST,
             cull_back,
             provoking_last,
@@ -165,12 +168,16 @@ pub(super) fn overlay_pipeline(
         OverlayPipeline::Vertices(variant) => (
             shaders::overlay_dot_module(&variant).ok_or_else(missing)?,
             DiscFragment,
-            // Lit: the scene's positions and normals, then each vertex's cone (binding 2).
+            // Lit: the scene's positions and normals, then each vertex's cone (location 2);
+            // with vertex colours, the colours (location 3).
             {
-                let mut buffers = vertex_layout(variant.lit());
+                let mut buffers = vertex_layout(variant.lit(), false);
                 if variant.lit() {
                     buffers.push(packed(&[Format::R32_SFLOAT]));
                     buffers[2].attributes[0].location = 2;
+                }
+                if variant.colors {
+                    buffers.push(vec3(3));
                 }
                 buffers
             },

@@ -6,8 +6,9 @@ use glam::{DMat3, DMat4, DVec3, DVec4, Vec3};
 
 use crate::Error;
 use crate::lighting::transform;
-use crate::lighting::{EyeLight, EyeLightKind, FrameOptions, Plan, make_plan};
-use crate::mesh::{self, Mesh, RawMesh};
+use super::vertex_colors;
+use crate::lighting::{ColorUse, EyeLight, EyeLightKind, FrameOptions, Plan, make_plan};
+use crate::mesh::{self, LoadNote, Mesh, MeshError, RawMesh};
 use crate::scene::{Camera, Cull, Geometry, Light, LightKind, LightSpace, Scene, SpecularModel};
 
 /// The indices a scene may hold in all: what 32-bit indices address. Vertex and index
@@ -55,6 +56,8 @@ pub struct PreparedObject {
     pub normal_matrix: Option<DMat3>,
     /// det(M) < 0: a mirror image, whose triangles wind the other way.
     pub mirrored: bool,
+    /// What the mesh's vertex colours stand for (nothing when the plan uploads none).
+    pub colors: ColorUse,
     /// The largest |x|, |y|, |z| of the drawn positions: bounds what the shader computes.
     pub extent: DVec3,
     /// The object's index in the scene, for messages.
@@ -81,6 +84,9 @@ pub struct PreparedScene {
     pub cull_back: bool,
     /// The scene's name for messages.
     pub name: String,
+    /// What the loaders noticed (a missing MTL, textures not read), for the user: the
+    /// binaries print them. With `scene.strict`, a warning is an error instead.
+    pub notes: Vec<LoadNote>,
 }
 
 impl PreparedScene {
@@ -215,6 +221,20 @@ pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
     prepare_meshes(scene, raws)
 }
 
+/// A bare model file's default scene (`scene::model_scene`), framed around what the file
+/// draws, and its mesh as loaded (for `prepare_meshes`, so the file is read once).
+pub fn model_scene(path: &std::path::Path) -> Result<(Scene, RawMesh), Error> {
+    let raw = mesh::load_raw(
+        &crate::scene::Geometry::Mesh(path.to_path_buf()),
+        &crate::scene::MaterialOverride::default(),
+    )?;
+    let (lo, hi) = raw.drawn_bounds().ok_or_else(|| Error::Unsupported {
+        scene: path.display().to_string(),
+        message: "the model has no triangle to show".to_string(),
+    })?;
+    Ok((crate::scene::model_scene(path, lo, hi), raw))
+}
+
 /// Shapes know their size before they are made: a scene too large to address is refused
 /// before anything is generated.
 pub fn check_shape_sizes(scene: &Scene) -> Result<(), Error> {
@@ -230,7 +250,7 @@ pub fn check_shape_sizes(scene: &Scene) -> Result<(), Error> {
 /// `prepare` from meshes already loaded, one per object in order, each with its object's
 /// material override applied (as `mesh::load_raw` gives them): a viewer re-plans an edited
 /// scene without reading its files again.
-pub fn prepare_meshes(scene: &Scene, raws: Vec<RawMesh>) -> Result<PreparedScene, Error> {
+pub fn prepare_meshes(scene: &Scene, mut raws: Vec<RawMesh>) -> Result<PreparedScene, Error> {
     let name = scene.display_name();
     if raws.len() != scene.objects.len() {
         return Err(Error::Unsupported {
@@ -238,18 +258,43 @@ pub fn prepare_meshes(scene: &Scene, raws: Vec<RawMesh>) -> Result<PreparedScene
             message: format!("{} meshes for {} objects", raws.len(), scene.objects.len()),
         });
     }
+    let notes: Vec<LoadNote> = raws.iter_mut().flat_map(|r| r.notes.drain(..)).collect();
+    if scene.strict
+        && let Some(warning) = notes.iter().find(|n| n.warning)
+    {
+        return Err(MeshError::Strict {
+            message: warning.message.clone(),
+        }
+        .into());
+    }
+    let uses: Vec<ColorUse> = scene
+        .objects
+        .iter()
+        .zip(&mut raws)
+        .map(|(o, r)| vertex_colors::object_colors(o, r))
+        .collect();
     let materials: Vec<_> = raws
         .iter()
-        .flat_map(|r| r.materials.iter().copied())
+        .zip(&uses)
+        .flat_map(|(r, &u)| vertex_colors::plan_materials(r, u))
         .collect();
-    let plan = make_plan(scene, &materials).map_err(|e| Error::Unsupported {
+    let any_use = uses.iter().fold(ColorUse::default(), |a, u| ColorUse {
+        kd: a.kd || u.kd,
+        ka: a.ka || u.ka,
+    });
+    let plan = make_plan(scene, &materials, any_use).map_err(|e| Error::Unsupported {
         scene: name.clone(),
         message: e.to_string(),
     })?;
 
     let mut objects = Vec::with_capacity(raws.len());
     let mut indices = 0u64;
-    for (index, (object, raw)) in scene.objects.iter().zip(raws).enumerate() {
+    for (index, ((object, mut raw), use_)) in scene.objects.iter().zip(raws).zip(uses).enumerate()
+    {
+        let colors = if plan.vertex_colors { use_ } else { ColorUse::default() };
+        if !colors.any() {
+            raw.vertex_colors = None;
+        }
         let model = transform::model_matrix(object);
         // Over the vertices drawn: an OBJ may define positions no face uses.
         let extent = raw.triangles.iter().flatten().fold(DVec3::ZERO, |e, &v| {
@@ -265,6 +310,7 @@ pub fn prepare_meshes(scene: &Scene, raws: Vec<RawMesh>) -> Result<PreparedScene
             model_view: DMat4::IDENTITY,
             normal_matrix: None,
             mirrored: DMat3::from_mat4(model).determinant() < 0.0,
+            colors,
             index,
         });
     }
@@ -294,6 +340,7 @@ pub fn prepare_meshes(scene: &Scene, raws: Vec<RawMesh>) -> Result<PreparedScene
         background: scene.output.background,
         cull_back: scene.shading.cull == Cull::Back,
         name,
+        notes,
     };
     prepared.set_camera(&scene.camera, scene.output.width, scene.output.height)?;
     Ok(prepared)

@@ -10,7 +10,9 @@ mod check;
 mod default;
 mod error;
 mod parse;
+mod model;
 mod raw;
+mod write;
 #[cfg(test)]
 mod tests;
 
@@ -20,7 +22,9 @@ use glam::DVec3;
 use serde::Deserialize;
 
 pub use error::SceneError;
+pub use model::model_scene;
 pub use parse::parse_scene_str;
+pub use write::{mode_name, scene_to_toml};
 
 /// The largest colour component (I_a, I_f, ka, kd, ks, background) and Phong exponent a scene
 /// or MTL may give. The shader works in float32 (max ~3.4e38): with every factor at most 1e15,
@@ -281,6 +285,9 @@ pub struct Scene {
     pub shading: Shading,
     pub lights: Vec<Light>,
     pub objects: Vec<Object>,
+    /// Load warnings (a missing MTL, a material no MTL defines) are errors (the top-level
+    /// key `strict = true`, or `--strict`).
+    pub strict: bool,
 }
 
 impl Scene {

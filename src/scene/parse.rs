@@ -47,6 +47,11 @@ fn scene(src: &Source, raw: &RawDoc) -> Result<Scene, SceneError> {
         shading: shading_of(src, shading)?,
         lights: lights(src, raw.light.as_deref().unwrap_or_default())?,
         objects: objects(src, raw.object.as_deref().unwrap_or_default())?,
+        strict: or(
+            &Field::new(src, "", "strict", &raw.strict),
+            Field::boolean,
+            false,
+        )?,
     })
 }
 

@@ -27,6 +27,7 @@ pub(super) type TermList = Vec<Leaf<Name<Term>>>;
 #[serde(deny_unknown_fields)]
 pub(super) struct RawDoc {
     pub ambient: Option<Leaf<Numbers>>,
+    pub strict: Option<Leaf<bool>>,
     pub output: Option<Table<RawOutput>>,
     pub camera: Option<Table<RawCamera>>,
     pub shading: Option<Table<RawShading>>,

@@ -213,7 +213,11 @@ impl Panes {
             for (prepared, &shading) in pane.scenes.iter().zip(&pane.shadings) {
                 let mut scene = new.clone();
                 scene.shading.mode = shading;
-                if !make_plan(&scene, &materials).is_ok_and(|plan| plan == prepared.plan) {
+                // Without vertex colours: a scene whose colours count (or are left out) plans
+                // otherwise, and is prepared again.
+                let no_colors = gouraud::lighting::ColorUse::default();
+                if !make_plan(&scene, &materials, no_colors).is_ok_and(|plan| plan == prepared.plan)
+                {
                     return false;
                 }
             }

@@ -1,0 +1,79 @@
+//! Vertex colours (OBJ `v x y z r g b`, PLY red/green/blue, glTF COLOR_0) as the lecture's
+//! material per vertex: each object's colours stand for kd and ka, each unless its scene
+//! `material` table gives that constant (docs/scene-format.md, "Vertex colours"). Decided here,
+//! before the plan, for every object.
+
+use glam::DVec3;
+
+use crate::lighting::ColorUse;
+use crate::mesh::RawMesh;
+use crate::scene::{Material, Object};
+
+/// What `object`'s colours stand for. A mesh whose colours stand for nothing loses them; a
+/// vertex the file gives no colour takes its material's kd (the colour it would have had),
+/// and one no face uses black.
+pub(super) fn object_colors(object: &Object, raw: &mut RawMesh) -> ColorUse {
+    let use_ = ColorUse {
+        kd: object.material.kd.is_none(),
+        ka: object.material.ka.is_none(),
+    };
+    let Some(colors) = &mut raw.vertex_colors else {
+        return ColorUse::default();
+    };
+    if !use_.any() {
+        raw.vertex_colors = None;
+        return ColorUse::default();
+    }
+    if colors.iter().flatten().any(|c| c.is_nan()) {
+        for (tri, &m) in raw.triangles.iter().zip(&raw.triangle_materials) {
+            let kd = raw.materials[m as usize].kd.as_vec3().to_array();
+            for &v in tri {
+                let c = &mut colors[v as usize];
+                if c[0].is_nan() {
+                    *c = kd;
+                }
+            }
+        }
+        for c in colors.iter_mut().filter(|c| c[0].is_nan()) {
+            *c = [0.0; 3];
+        }
+    }
+    use_
+}
+
+/// The object's materials as the plan must see them: where the colours stand for kd or ka,
+/// that constant is 1 in each channel some colour is nonzero in, else 0 (the plan asks only
+/// whether a product can be nonzero).
+pub(super) fn plan_materials(raw: &RawMesh, use_: ColorUse) -> Vec<Material> {
+    let Some(colors) = raw.vertex_colors.as_ref().filter(|_| use_.any()) else {
+        return raw.materials.clone();
+    };
+    let mut any = [false; 3];
+    for c in colors {
+        for (a, &x) in any.iter_mut().zip(c) {
+            *a |= x != 0.0;
+        }
+    }
+    let channels = DVec3::from_array(any.map(|a| if a { 1.0 } else { 0.0 }));
+    raw.materials
+        .iter()
+        .map(|&m| Material {
+            kd: if use_.kd { channels } else { m.kd },
+            ka: if use_.ka { channels } else { m.ka },
+            ..m
+        })
+        .collect()
+}
+
+/// The material a vertex of colour `color` is lit with, in a draw of `material`.
+pub fn vertex_material(material: &Material, use_: ColorUse, color: Option<[f32; 3]>) -> Material {
+    let Some(c) = color else {
+        return *material;
+    };
+    let c = DVec3::from_array(c.map(f64::from));
+    Material {
+        kd: if use_.kd { c } else { material.kd },
+        ka: if use_.ka { c } else { material.ka },
+        ..*material
+    }
+}
