@@ -122,6 +122,7 @@ fn check_blocks(prepared: &render::PreparedScene) {
                 o.normal_matrix.as_ref(),
                 &g.material,
                 prepared.ambient,
+                o.colors,
             );
             blocks.push((format!("object[{}] block", o.index), block));
         }

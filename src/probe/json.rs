@@ -73,14 +73,22 @@ fn surface(out: &mut Value, s: &SurfaceProbe) {
 }
 
 fn vertex(v: &VertexProbe) -> Value {
-    json!({
+    let mut out = json!({
         "index": v.index,
         "position": v3(v.position),
         "normal": v.normal.map_or(Value::Null, v3),
         "view": v3(v.view),
         "colour": v3(v.color),
         "lights": v.lights.iter().map(light).collect::<Vec<_>>(),
-    })
+    });
+    // Only where vertex colours stand for kd or ka: the vertex's own material.
+    if let Some(c) = v.vertex_color {
+        out["vertex_colour"] = v3(c);
+        out["kd"] = v3(v.material.kd);
+        out["ka"] = v3(v.material.ka);
+        out["constant"] = v3(v.constant);
+    }
+    out
 }
 
 fn light(l: &LightAtVertex) -> Value {

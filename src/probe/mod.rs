@@ -15,6 +15,7 @@ use std::sync::Arc;
 use glam::{DMat3, DVec3, DVec4};
 
 use crate::Error;
+use crate::render::vertex_colors::vertex_material;
 use crate::reference::model::{LightTerms, Lighting, safe_normalize};
 use crate::reference::{Fragment, RasterOptions, visible_fragments};
 use crate::render::{PreparedScene, RgbImage, render_prepared};
@@ -83,6 +84,14 @@ pub struct VertexProbe {
     pub normal: Option<DVec3>,
     /// V: the unit vector from the vertex towards the eye.
     pub view: DVec3,
+    /// The vertex colour, where the mesh's colours stand for kd and/or ka (then `material`
+    /// and `constant` are this vertex's: docs/scene-format.md, "Vertex colours").
+    pub vertex_color: Option<DVec3>,
+    /// The material the vertex is lit with: the surface's, with the vertex colour as kd or
+    /// ka where it stands for them.
+    pub material: Material,
+    /// Its constant part: Ia·ka + ke.
+    pub constant: DVec3,
     /// Ia·ka + ke + Σ (diffuse + specular): unclamped.
     pub color: DVec3,
     /// One per light in the light loop (lights that add nothing are left out of the scene's
@@ -246,11 +255,18 @@ fn surface(prepared: &PreparedScene, lighting: &Lighting, f: &Fragment) -> Surfa
         .find(|g| (g.first_index..g.first_index + g.index_count).contains(&first))
         .map(|g| g.material)
         .unwrap_or_default();
-    let constant = if variant.ambient {
-        prepared.ambient * material.ka + material.ke
-    } else {
-        DVec3::ZERO
+    // The vertex colours, where they stand for kd or ka.
+    let colors = mesh.colors.as_ref().filter(|_| object.colors.any());
+    let material_at = |color: Option<DVec3>| {
+        let m = vertex_material(&material, object.colors, color);
+        let constant = if variant.ambient {
+            prepared.ambient * m.ka + m.ke
+        } else {
+            DVec3::ZERO
+        };
+        (m, constant)
     };
+    let (_, constant) = material_at(None);
     // A back face of a two-sided scene is lit with the opposite normal (lit.vert, lit.frag).
     let flip = !f.front_facing && prepared.options.two_sided;
     let normal_matrix = object.normal_matrix.unwrap_or(DMat3::IDENTITY);
@@ -270,6 +286,8 @@ fn surface(prepared: &PreparedScene, lighting: &Lighting, f: &Fragment) -> Surfa
         let surface_n = n.unwrap_or(DVec3::Z);
         let view = safe_normalize(-position, surface_n);
         let used_n = if flip { -surface_n } else { surface_n };
+        let vertex_color = colors.map(|c| DVec3::from(c[i].map(f64::from)));
+        let (material, constant) = material_at(vertex_color);
         let lights: Vec<LightAtVertex> = if lit {
             lighting
                 .lights
@@ -289,6 +307,9 @@ fn surface(prepared: &PreparedScene, lighting: &Lighting, f: &Fragment) -> Surfa
             position,
             normal: n.map(|_| used_n),
             view,
+            vertex_color,
+            material,
+            constant,
             color,
             lights,
         }
@@ -310,6 +331,8 @@ fn surface(prepared: &PreparedScene, lighting: &Lighting, f: &Fragment) -> Surfa
         let n = safe_normalize(mix(&unflipped), DVec3::Z);
         let view = safe_normalize(-fragment_position, n);
         let used = if flip { -n } else { n };
+        let color = colors.map(|_| mix(&|v| v.vertex_color.unwrap_or_default()));
+        let (material, constant) = material_at(color);
         let c = constant
             + lighting
                 .shade(fragment_position, used, view, &material)

@@ -86,6 +86,17 @@ fn vertex(out: &mut String, k: usize, v: &VertexProbe) {
         v3(v.view)
     )
     .unwrap();
+    if let Some(c) = v.vertex_color {
+        writeln!(
+            out,
+            "    vertex colour {}: kd = {}, ka = {}, Ia*ka + ke = {}",
+            v3(c),
+            v3(v.material.kd),
+            v3(v.material.ka),
+            v3(v.constant)
+        )
+        .unwrap();
+    }
     for l in &v.lights {
         let t = &l.terms;
         writeln!(

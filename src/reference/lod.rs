@@ -78,8 +78,8 @@ pub fn simplify(raw: &RawMesh, target: usize) -> RawMesh {
         .corner_normals
         .as_ref()
         .map(|normals| choose_corner_normals(raw, normals, &triangles));
-    // A level's triangles are new: the file's smoothing groups (per triangle) and vertex
-    // colours (per position, compacted away) are not carried over.
+    // A level's triangles are new: the file's smoothing groups (per triangle) are not carried
+    // over. Its vertices are the mesh's own, so they keep their colours.
     compact(RawMesh {
         positions: raw.positions.clone(),
         triangles,
@@ -87,7 +87,7 @@ pub fn simplify(raw: &RawMesh, target: usize) -> RawMesh {
         triangle_materials,
         materials: raw.materials.clone(),
         smoothing_groups: None,
-        vertex_colors: None,
+        vertex_colors: raw.vertex_colors.clone(),
         notes: Vec::new(),
     })
 }
@@ -165,15 +165,22 @@ fn choose_corner_normals(
 fn compact(mut raw: RawMesh) -> RawMesh {
     let mut remap = vec![u32::MAX; raw.positions.len()];
     let mut positions = Vec::new();
+    let mut colors = Vec::new();
     for v in raw.triangles.iter_mut().flatten() {
         let slot = &mut remap[*v as usize];
         if *slot == u32::MAX {
             *slot = positions.len() as u32;
             positions.push(raw.positions[*v as usize]);
+            if let Some(c) = &raw.vertex_colors {
+                colors.push(c[*v as usize]);
+            }
         }
         *v = *slot;
     }
     raw.positions = positions;
+    if raw.vertex_colors.is_some() {
+        raw.vertex_colors = Some(colors);
+    }
     raw
 }
 

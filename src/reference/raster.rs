@@ -12,7 +12,9 @@ use glam::{DMat3, DVec3, DVec4};
 
 use super::Reference;
 use super::model::{Lighting, safe_normalize};
+use crate::lighting::ColorUse;
 use crate::render::PreparedScene;
+use crate::render::vertex_colors::vertex_material;
 use crate::scene::Material;
 
 /// How the reference rasterises.
@@ -38,6 +40,8 @@ struct ClipVertex {
     /// Per vertex: front colour, back colour. Per fragment: eye position, unit normal.
     a: DVec3,
     b: DVec3,
+    /// Per fragment with vertex colours: the vertex colour (else zero).
+    c: DVec3,
 }
 
 impl ClipVertex {
@@ -46,6 +50,7 @@ impl ClipVertex {
             clip: self.clip + (other.clip - self.clip) * t,
             a: self.a + (other.a - self.a) * t,
             b: self.b + (other.b - self.b) * t,
+            c: self.c + (other.c - self.c) * t,
         }
     }
 }
@@ -57,11 +62,24 @@ struct VertexShader<'a> {
     model_view: glam::DMat4,
     normal_matrix: DMat3,
     material: Material,
-    constant: DVec3,
+    /// What the object's vertex colours stand for.
+    colors: ColorUse,
 }
 
 impl VertexShader<'_> {
-    fn run(&self, position: [f32; 3], normal: Option<[f32; 3]>) -> ClipVertex {
+    /// The material at a vertex of colour `color` (or a fragment of interpolated colour),
+    /// and its constant colour: Ia*ka (where the ambient term is evaluated) plus ke.
+    fn material_at(&self, color: Option<DVec3>) -> (Material, DVec3) {
+        let m = vertex_material(&self.material, self.colors, color);
+        let constant = if self.prepared.plan.variant.ambient {
+            self.prepared.ambient * m.ka + m.ke
+        } else {
+            DVec3::ZERO
+        };
+        (m, constant)
+    }
+
+    fn run(&self, position: [f32; 3], normal: Option<[f32; 3]>, color: Option<[f32; 3]>) -> ClipVertex {
         let v = &self.prepared.plan.variant;
         let p4 = self.model_view * DVec4::from((DVec3::from(position.map(f64::from)), 1.0));
         let p = p4.truncate();
@@ -69,17 +87,19 @@ impl VertexShader<'_> {
         let n = normal
             .map(|n| safe_normalize(self.normal_matrix * DVec3::from(n.map(f64::from)), DVec3::Z))
             .unwrap_or(DVec3::Z);
+        let c = color.map_or(DVec3::ZERO, |c| DVec3::from(c.map(f64::from)));
         if v.per_fragment {
-            return ClipVertex { clip, a: p, b: n };
+            return ClipVertex { clip, a: p, b: n, c };
         }
-        let mut front = self.constant;
-        let mut back = self.constant;
+        let (material, constant) = self.material_at(color.map(|_| c));
+        let mut front = constant;
+        let mut back = constant;
         if v.lit() {
             let view = safe_normalize(-p, n);
-            let f = self.lighting.shade(p, n, view, &self.material).color;
+            let f = self.lighting.shade(p, n, view, &material).color;
             front += f;
             back += if self.prepared.options.two_sided {
-                self.lighting.shade(p, -n, view, &self.material).color
+                self.lighting.shade(p, -n, view, &material).color
             } else {
                 f
             };
@@ -88,6 +108,7 @@ impl VertexShader<'_> {
             clip,
             a: front,
             b: back,
+            c: DVec3::ZERO,
         }
     }
 }
@@ -123,12 +144,9 @@ pub fn render_f64(prepared: &PreparedScene, options: RasterOptions) -> Reference
                 model_view: object.model_view,
                 normal_matrix: object.normal_matrix.unwrap_or(DMat3::IDENTITY),
                 material,
-                constant: if variant.ambient {
-                    prepared.ambient * material.ka + material.ke
-                } else {
-                    DVec3::ZERO
-                },
+                colors: object.colors,
             };
+            let colored = object.colors.any() && mesh.colors.is_some();
             let range =
                 group.first_index as usize..(group.first_index + group.index_count) as usize;
             for tri in mesh.indices[range].chunks_exact(3) {
@@ -139,7 +157,11 @@ pub fn render_f64(prepared: &PreparedScene, options: RasterOptions) -> Reference
                 let mut corner = |i: u32| {
                     let i = i as usize;
                     *cache[i].get_or_insert_with(|| {
-                        shader.run(mesh.positions[i], mesh.normals.as_ref().map(|n| n[i]))
+                        shader.run(
+                            mesh.positions[i],
+                            mesh.normals.as_ref().map(|n| n[i]),
+                            mesh.colors.as_ref().map(|c| c[i]),
+                        )
                     })
                 };
                 let vertices = [corner(a), corner(b), corner(c)];
@@ -161,7 +183,9 @@ pub fn render_f64(prepared: &PreparedScene, options: RasterOptions) -> Reference
                             if !front && prepared.options.two_sided {
                                 n = -n;
                             }
-                            shader.constant + lighting.shade(p, n, view, &material).color
+                            let (material, constant) =
+                                shader.material_at(colored.then_some(attr.c));
+                            constant + lighting.shade(p, n, view, &material).color
                         } else {
                             let chosen = if variant.flat { provoking } else { attr };
                             if front { chosen.a } else { chosen.b }
@@ -235,6 +259,7 @@ pub fn visible_fragments(
                 clip: prepared.projection * (object.model_view * DVec4::from((p, 1.0))),
                 a: unit,
                 b: DVec3::ZERO,
+                c: DVec3::ZERO,
             }
         };
         for group in &mesh.groups {
@@ -427,6 +452,7 @@ impl Raster {
                     clip: DVec4::ZERO,
                     a: mix(|c| c.a),
                     b: mix(|c| c.b),
+                    c: mix(|c| c.c),
                 };
                 fragment(px as u32, py as u32, front, z, attr);
             }
@@ -443,6 +469,7 @@ mod tests {
             clip: DVec4::new(x, y, 0.5, 1.0),
             a: DVec3::new(x, y, 0.0),
             b: DVec3::ZERO,
+            c: DVec3::ZERO,
         }
     }
 

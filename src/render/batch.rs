@@ -110,6 +110,7 @@ impl BatchRenderer {
         for object in &mut prepared.objects {
             object.mesh.positions = Vec::new();
             object.mesh.normals = None;
+            object.mesh.colors = None;
             object.mesh.indices = Vec::new();
         }
         return_freed_memory();

@@ -317,10 +317,18 @@ impl<'a> Builder<'a> {
         // are packed into blocks (`render::packing`) that the dots need not follow.
         let mut positions: Vec<[f32; 3]> = Vec::new();
         let mut normals: Vec<[f32; 3]> = Vec::new();
+        // And of the vertex colours, where the scene uses them (zeros for an object without).
+        let mut colors: Vec<[f32; 3]> = Vec::new();
         for object in &self.prepared.objects {
             let vertex_offset = i32::try_from(positions.len())
                 .map_err(|_| VkError::Internal("too many vertices for the dots".to_string()))?;
             positions.extend_from_slice(&object.mesh.positions);
+            if variant.colors {
+                match &object.mesh.colors {
+                    Some(c) => colors.extend_from_slice(c),
+                    None => colors.resize(positions.len(), [0.0; 3]),
+                }
+            }
             if lit {
                 let Some(n) = &object.mesh.normals else {
                     return Err(VkError::Internal("a lit mesh without normals".to_string()));
@@ -371,12 +379,17 @@ impl<'a> Builder<'a> {
             self.upload("vertex cones", bytemuck::cast_slice(&cones), vertex)?;
             w.own_buffers = 3;
         }
+        if variant.colors {
+            // The last binding (location 3).
+            self.upload("vertex colours", bytemuck::cast_slice(&colors), vertex)?;
+            w.own_buffers += 1;
+        }
         let bytes = bytemuck::cast_slice(&indices);
         self.upload("vertex dots", bytes, BufferUsageFlags::INDEX_BUFFER)?;
         let size = self.dot(style::VERTEX_DOT);
         self.notes.push(format!(
             "vertices: {} vertices as {size}-pixel dots lit per vertex by the scene's model{} \
-             (indices per material {} B{}; positions and normals copied, {} B)",
+             (indices per material {} B{}; positions and normals{} copied, {} B)",
             indices.len(),
             if culled_objects > 0 {
                 ", those of triangles facing the eye"
@@ -389,7 +402,8 @@ impl<'a> Builder<'a> {
             } else {
                 String::new()
             },
-            12 * (positions.len() + normals.len())
+            if colors.is_empty() { "" } else { " and colours" },
+            12 * (positions.len() + normals.len() + colors.len())
         ));
         w.push = push(
             [0.0; 3],

@@ -12,7 +12,7 @@ use crate::scene::{Material, Object};
 /// What `object`'s colours stand for. A mesh whose colours stand for nothing loses them; a
 /// vertex the file gives no colour takes its material's kd (the colour it would have had),
 /// and one no face uses black.
-pub(super) fn object_colors(object: &Object, raw: &mut RawMesh) -> ColorUse {
+pub fn object_colors(object: &Object, raw: &mut RawMesh) -> ColorUse {
     let use_ = ColorUse {
         kd: object.material.kd.is_none(),
         ka: object.material.ka.is_none(),
@@ -66,11 +66,10 @@ pub(super) fn plan_materials(raw: &RawMesh, use_: ColorUse) -> Vec<Material> {
 }
 
 /// The material a vertex of colour `color` is lit with, in a draw of `material`.
-pub fn vertex_material(material: &Material, use_: ColorUse, color: Option<[f32; 3]>) -> Material {
+pub fn vertex_material(material: &Material, use_: ColorUse, color: Option<DVec3>) -> Material {
     let Some(c) = color else {
         return *material;
     };
-    let c = DVec3::from_array(c.map(f64::from));
     Material {
         kd: if use_.kd { c } else { material.kd },
         ka: if use_.ka { c } else { material.ka },

@@ -19,7 +19,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use gouraud::render::{self, BatchOptions, BatchRenderer, PassSplit, PreparedScene};
-use gouraud::scene::{Scene, Terms};
+use gouraud::scene::Terms;
 use gouraud::vk::{Gpu, GpuOptions};
 
 #[derive(serde::Serialize)]
@@ -80,6 +80,8 @@ fn batch(gpu: &std::sync::Arc<Gpu>, prepared: &mut PreparedScene) -> anyhow::Res
 pub struct BenchOptions {
     /// Steady frames (at least 1).
     pub frames: usize,
+    /// Load warnings are errors.
+    pub strict: bool,
     /// Also the pass-through floor (a second load and upload of the scene).
     pub floor: bool,
 }
@@ -91,11 +93,10 @@ pub fn run(
 ) -> anyhow::Result<Report> {
     let frames = bench.frames.max(1);
     let t = Instant::now();
-    let scene = match scene_path {
-        Some(p) => Scene::from_file(p)?,
-        None => Scene::builtin_default(),
-    };
-    let mut prepared = render::prepare(&scene)?;
+    let mut loaded = crate::source::Loaded::read(scene_path)?;
+    loaded.scene.strict |= bench.strict;
+    let scene = loaded.scene.clone();
+    let mut prepared = loaded.prepare()?;
     let load_s = t.elapsed().as_secs_f64();
     trace_memory("loaded");
     let triangles = prepared.triangle_count();
@@ -111,7 +112,10 @@ pub fn run(
 
     let vertices = lit.uploaded_vertices();
     let sizes = lit.scene_sizes();
-    let uploaded_bytes = sizes.positions + sizes.normals.unwrap_or(0) + sizes.indices;
+    let uploaded_bytes = sizes.positions
+        + sizes.normals.unwrap_or(0)
+        + sizes.colors.unwrap_or(0)
+        + sizes.indices;
 
     let t = Instant::now();
     lit.submit(0, &prepared)?;

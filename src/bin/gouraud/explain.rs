@@ -70,6 +70,21 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
         )),
         None => line("normals: none".to_string()),
     }
+    if plan.vertex_colors {
+        let stand_for = |o: &gouraud::render::PreparedObject| match (o.colors.kd, o.colors.ka) {
+            (true, true) => "kd and ka",
+            (true, false) => "kd",
+            (false, true) => "ka",
+            (false, false) => "nothing",
+        };
+        for o in prepared.objects.iter().filter(|o| o.mesh.colors.is_some()) {
+            line(format!(
+                "vertex colours: object[{}]'s stand for {}",
+                o.index,
+                stand_for(o)
+            ));
+        }
+    }
     line(format!(
         "geometry: {} objects, {} draws, {} triangles",
         prepared.objects.len(),
@@ -87,6 +102,9 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
         sizes.frame_block,
         sizes.object_blocks
     ));
+    if let Some(b) = sizes.colors {
+        line(format!("buffers: vertex colours {b} B"));
+    }
     line(format!(
         "target: {}x{} R8G8B8A8_UNORM + {:?} depth",
         prepared.width,

@@ -12,6 +12,7 @@ mod info;
 mod probe;
 mod report;
 mod shard;
+mod source;
 mod sweep;
 mod turntable;
 
@@ -22,7 +23,7 @@ use std::time::Instant;
 use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
 use gouraud::render::{self, Renderer};
-use gouraud::scene::{NormalSource, Scene, ShadingMode, Terms};
+use gouraud::scene::{NormalSource, ShadingMode, Terms};
 use gouraud::vk::{ColorFormat, Gpu, GpuOptions, ValidationListener};
 
 #[derive(Parser)]
@@ -50,10 +51,19 @@ struct DeviceArgs {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a scene file (or, with none, the built-in Exercise 1 scene) to a PNG.
+    /// Render a scene file, or a model (.obj, .ply, .stl, .gltf, .glb) framed and lit in a
+    /// default scene, or with neither the built-in Exercise 1 scene, to a PNG.
     Render {
-        /// The scene file (TOML, docs/scene-format.md).
+        /// The scene file (TOML, docs/scene-format.md) or model file.
         scene: Option<PathBuf>,
+        /// Also write the scene drawn (with the options applied) as a scene file, which
+        /// `gouraud render` draws the same: a bare model's default scene, to edit.
+        #[arg(long, value_name = "OUT.toml")]
+        save_scene: Option<PathBuf>,
+        /// Load warnings (a missing MTL, a material no MTL defines) are errors (as
+        /// `strict = true` in the scene file).
+        #[arg(long)]
+        strict: bool,
         /// Output PNG; written atomically (a failed render leaves any existing file as it was).
         /// With --turntable, a pattern with one frame number: %d or %0Nd (e.g.
         /// 'frames/%04d.png').
@@ -127,8 +137,11 @@ enum Command {
     /// Measure load, setup, first frame, steady frames (wall and GPU time), the driver's floor
     /// for the same geometry, PNG encoding and peak memory of a scene.
     Bench {
-        /// The scene file (TOML); the built-in scene when absent.
+        /// The scene file (TOML) or a model file; the built-in scene when absent.
         scene: Option<PathBuf>,
+        /// Load warnings are errors.
+        #[arg(long)]
+        strict: bool,
         /// Steady frames to measure (after the first).
         #[arg(long, default_value_t = 20)]
         frames: usize,
@@ -299,6 +312,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Command::Probe(args) => probe::run(args),
         Command::Bench {
             scene,
+            strict,
             frames,
             json,
             no_floor,
@@ -316,6 +330,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             let options = bench::BenchOptions {
                 frames,
+                strict,
                 floor: !no_floor,
             };
             let report = bench::run(scene.as_deref(), options, &gpu_options(&device))?;
@@ -328,6 +343,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Command::Render {
             scene,
+            save_scene,
+            strict,
             output,
             turntable,
             shard,
@@ -365,10 +382,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 }
                 None => None,
             };
-            let mut scene = match &scene {
-                Some(path) => Scene::from_file(path)?,
-                None => Scene::builtin_default(),
-            };
+            let mut loaded = source::Loaded::read(scene.as_deref())?;
+            let scene = &mut loaded.scene;
+            scene.strict |= strict;
             for (flag, value) in [("--width", width), ("--height", height)] {
                 if let Some(v) = value
                     && !(1..=16384).contains(&v)
@@ -400,7 +416,20 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 scene.shading.terms = parse_terms(&t)?;
             }
 
+            let scene = scene.clone();
+            let saved_scene = match &save_scene {
+                Some(path) => Some((
+                    path,
+                    gouraud::scene::scene_to_toml(&scene, "gouraud render").map_err(|e| {
+                        bad_input(format!("--save-scene {}: {e}", path.display()))
+                    })?,
+                )),
+                None => None,
+            };
             if let Some((frames, pattern, text, shard)) = turntable {
+                if let Some((path, text)) = &saved_scene {
+                    gouraud::output::write_atomic(path, text.as_bytes())?;
+                }
                 return turntable::run(turntable::TurntableArgs {
                     scene: &scene,
                     frames,
@@ -412,7 +441,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 })
                 .map_err(Failure::from);
             }
-            let prepared = render::prepare(&scene)?;
+            let prepared = loaded.prepare()?;
             let gpu = Gpu::new(&gpu_options(&device))?;
             let drawing = || {
                 format!(
@@ -449,6 +478,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
             for (path, image) in &images {
                 gouraud::output::write_png(image, path)
                     .with_context(|| format!("rendering {}", scene.display_name()))?;
+            }
+            if let Some((path, text)) = &saved_scene {
+                gouraud::output::write_atomic(path, text.as_bytes())?;
+                eprintln!("gouraud: wrote {}", path.display());
             }
             for (path, _) in &images[1..] {
                 eprintln!("gouraud: wrote {}", path.display());

@@ -7,15 +7,18 @@ use std::path::PathBuf;
 use anyhow::Context as _;
 use gouraud::probe;
 use gouraud::render;
-use gouraud::scene::Scene;
 use gouraud::vk::Gpu;
 
 use crate::{DeviceArgs, Failure, bad_input, gpu_options};
 
 #[derive(clap::Args)]
 pub struct ProbeArgs {
-    /// The scene file (TOML); the built-in Exercise 1 scene when absent.
+    /// The scene file (TOML), or a model (.obj, .ply, .stl, .gltf, .glb) in its default scene;
+    /// the built-in Exercise 1 scene when absent.
     scene: Option<PathBuf>,
+    /// Load warnings (a missing MTL, an unknown material) are errors.
+    #[arg(long)]
+    strict: bool,
     /// A pixel to explain, X,Y in PNG coordinates (row 0 at the top); give it again for more.
     #[arg(long = "pixel", value_name = "X,Y", required = true)]
     pixels: Vec<String>,
@@ -33,10 +36,9 @@ pub fn run(args: ProbeArgs) -> Result<(), Failure> {
         .iter()
         .map(|p| probe::parse_pixel(p).map_err(|e| bad_input(format!("--pixel: {e}"))))
         .collect::<Result<_, _>>()?;
-    let scene = match &args.scene {
-        Some(path) => Scene::from_file(path)?,
-        None => Scene::builtin_default(),
-    };
+    let mut loaded = crate::source::Loaded::read(args.scene.as_deref())?;
+    loaded.scene.strict |= args.strict;
+    let scene = loaded.scene.clone();
     let (width, height) = (scene.output.width, scene.output.height);
     for &p in &pixels {
         probe::check_pixel(p, width, height).map_err(|e| {
@@ -46,7 +48,7 @@ pub fn run(args: ProbeArgs) -> Result<(), Failure> {
             ))
         })?;
     }
-    let prepared = render::prepare(&scene)?;
+    let prepared = loaded.prepare()?;
     let gpu = Gpu::new(&gpu_options(&args.device))?;
     let image = render::render_prepared(&gpu, &prepared)
         .with_context(|| format!("drawing {}", scene.display_name()))?;

@@ -36,11 +36,14 @@ use super::{DeviceArgs, Failure, bad_input, gpu_options};
 
 #[derive(clap::Args)]
 pub struct ReportArgs {
-    /// The scene file (TOML). Spheres and planes only: their tessellation is swept; with a
-    /// mesh (OBJ or cube): a level-of-detail ladder of each mesh. Default: the built-in
-    /// Exercise 1 scene.
+    /// The scene file (TOML), or a model (.obj, .ply, .stl, .gltf, .glb) in its default scene.
+    /// Spheres and planes only: their tessellation is swept; with a mesh (a model or a cube):
+    /// a level-of-detail ladder of each mesh. Default: the built-in Exercise 1 scene.
     #[arg(conflicts_with = "merge")]
     scene: Option<PathBuf>,
+    /// Load warnings (a missing MTL, an unknown material) are errors.
+    #[arg(long, conflicts_with = "merge")]
+    strict: bool,
     /// The folder to write report.md, report.json, error_vs_time.png and the heat maps to
     /// (created if missing); with --shard, the shard file and its pictures; with --merge, the
     /// merged report (default: the merged folder).
@@ -247,10 +250,8 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
         Some(s) => Some(super::shard::resolve(s, args.shard_count).map_err(bad_input)?),
         None => None,
     };
-    let mut scene = match &args.scene {
-        Some(path) => Scene::from_file(path)?,
-        None => Scene::builtin_default(),
-    };
+    let mut scene = crate::source::Loaded::read(args.scene.as_deref())?.scene;
+    scene.strict |= args.strict;
     let side = if args.quick { 128 } else { 256 };
     let options = Options {
         width: args.width.unwrap_or(side),

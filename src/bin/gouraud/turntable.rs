@@ -210,6 +210,7 @@ pub fn run(args: TurntableArgs) -> anyhow::Result<()> {
     let scene = args.scene;
     let frames: Vec<usize> = (args.shard.0..args.frames).step_by(args.shard.1).collect();
     let mut prepared = render::prepare(scene)?;
+    crate::source::print_notes(&prepared);
     let triangles = prepared.triangle_count();
     let (width, height) = (prepared.width, prepared.height);
     let gpu = Gpu::new(&args.gpu)?;

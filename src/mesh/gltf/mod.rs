@@ -347,10 +347,11 @@ impl Builder {
         };
         let normals = read_same(Semantic::Normals, false)?;
         let colors = read_same(Semantic::Colors(0), true)?;
+        // COLOR_0 is 0..1 by the spec; a float one is checked (it multiplies the kd).
         if let Some(c) = &colors
-            && let Some(bad) = c.iter().find(|c| !c.iter().all(|x| x.is_finite()))
+            && let Some(bad) = c.iter().find(|c| !c.iter().all(|x| (0.0..=1.0).contains(x)))
         {
-            return Err(format!("COLOR_0 {bad:?} is not finite"));
+            return Err(format!("COLOR_0 {bad:?} is outside 0..1"));
         }
         let material = self.material(&primitive.material())?;
         let kd = self.materials[material as usize].kd;

@@ -196,12 +196,17 @@ fn vertex_color(words: &[&[u8]; 3]) -> Result<[f32; 3], String> {
             )
         })?;
     }
-    if rgb.iter().all(|x| x.is_finite()) {
-        Ok(rgb)
-    } else {
+    if !rgb.iter().all(|x| x.is_finite()) {
         Err(format!("v colour {rgb:?} is not finite"))
+    } else if !rgb.iter().all(|&x| (0.0..=MAX_COLOR).contains(&x)) {
+        // As kd and ka, under the same bound as an MTL's colours.
+        Err(format!("v colour {rgb:?} must be in 0..={MAX_COLOR:e}"))
+    } else {
+        Ok(rgb)
     }
 }
+
+const MAX_COLOR: f32 = crate::scene::MAX_LIGHTING_VALUE as f32;
 
 /// A word that is a number, whole.
 fn number(word: &[u8]) -> Option<f32> {

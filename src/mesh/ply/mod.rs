@@ -284,8 +284,9 @@ impl Read {
                         _ => row[k] as f32,
                     };
                 }
-                if !rgb.iter().all(|c| c.is_finite()) {
-                    return Err(fail(format!("colour {rgb:?} is not finite")));
+                let max = crate::scene::MAX_LIGHTING_VALUE as f32;
+                if !rgb.iter().all(|c| (0.0..=max).contains(c)) {
+                    return Err(fail(format!("colour {rgb:?} must be in 0..={max:e}")));
                 }
                 self.colors.push(rgb);
             }

@@ -58,10 +58,12 @@ impl Ladder {
         let mut raws: Vec<Option<(String, RawMesh)>> = Vec::new();
         for (index, object) in scene.objects.iter().enumerate() {
             raws.push(match &object.geometry {
-                Geometry::Mesh(path) => Some((
-                    path.display().to_string(),
-                    mesh::load_raw(&object.geometry, &object.material)?,
-                )),
+                Geometry::Mesh(path) => Some((path.display().to_string(), {
+                    let mut raw = mesh::load_raw(&object.geometry, &object.material)?;
+                    // Every vertex given a colour, as `render::prepare` gives them.
+                    render::vertex_colors::object_colors(object, &mut raw);
+                    raw
+                })),
                 Geometry::Cube => Some((
                     format!("object[{index}] (cube)"),
                     mesh::load_raw(&object.geometry, &object.material)?,
@@ -125,7 +127,13 @@ impl Ladder {
         let normals = prepared.plan.normals;
         for (j, object) in prepared.objects.iter_mut().enumerate() {
             object.mesh = match &self.levels[level].raws[object.index] {
-                Some(raw) => mesh::finish_mesh(raw.clone(), normals)?,
+                Some(raw) => {
+                    let mut raw = raw.clone();
+                    if !object.colors.any() {
+                        raw.vertex_colors = None;
+                    }
+                    mesh::finish_mesh(raw, normals)?
+                }
                 None => self.full[mode][j].clone(),
             };
         }
