@@ -391,7 +391,11 @@ fn main() {
         let defines = [("COLORS", if colors { "1" } else { "0" }.to_string())];
         match compile("eye.vert", &eye_src, naga::ShaderStage::Vertex, &defines) {
             Ok(words) => {
-                let file = if colors { "eye_col.vert.spv" } else { "eye.vert.spv" };
+                let file = if colors {
+                    "eye_col.vert.spv"
+                } else {
+                    "eye.vert.spv"
+                };
                 write_words(&out_dir.join(file), &words);
                 writeln!(
                     table,

@@ -506,7 +506,8 @@ fn a_buffer_beyond_the_allocation_limit_is_refused_with_the_limit_named() {
 
 /// An octahedron (radius 1) with its vertex normals: `plain` as a minimal file, `exported` as
 /// exporters write it (comments ending lines, continued lines, objects, groups, smoothing
-/// groups, texture coordinates, colours, relative indices, CRLF).
+/// groups, texture coordinates, colours, relative indices, CRLF). The scene's material gives
+/// ka and kd, so the colours stand for neither (tests/formats.rs draws them).
 fn octahedron_objs() -> (String, String) {
     let vertices = [
         [1.0, 0.0, 0.0],
@@ -540,10 +541,12 @@ fn octahedron_objs() -> (String, String) {
         exported += &format!("v {x:.6} {y:.6} \\\r\n  {z:.6}{colour} # vertex {i}\r\n");
         exported += &format!("vn {x} {y} {z}\r\nvt 0.5 0.5\r\n");
     }
-    exported += "s 1\r\ng top\r\n";
+    // One smoothing group for every face (`s off` then `s 1`): groups that split the faces
+    // would change the vertex normals (tests/formats.rs checks that they do).
+    exported += "s off\r\ns 1\r\ng top\r\n";
     for (k, [a, b, c]) in faces.into_iter().enumerate() {
         if k == 4 {
-            exported += "s off\r\ng bottom # the lower half\r\n";
+            exported += "s 1\r\ng bottom # the lower half\r\n";
         }
         let corner = |v: i32| {
             if k < 4 {
@@ -577,7 +580,7 @@ fn an_obj_as_exporters_write_it_renders_as_the_plain_file() {
                 "[output]\nwidth = 64\nheight = 64\n[shading]\nmode = \"{mode}\"\nnormals = \"{normals}\"\n\
                  [[light]]\nposition = [2.0, 3.0, 4.0]\n\
                  [[object]]\nmesh = \"{mesh}\"\nrotate = [20.0, 30.0, 0.0]\n\
-                 material = {{ kd = [0.8, 0.6, 0.4], ks = [0.5, 0.5, 0.5], shininess = 20.0 }}\n"
+                 material = {{ ka = [0.2, 0.2, 0.2], kd = [0.8, 0.6, 0.4], ks = [0.5, 0.5, 0.5], shininess = 20.0 }}\n"
             )
         };
         let a = render_toml(&scene("plain.obj"), &[("plain.obj", &plain)]);

@@ -328,11 +328,53 @@ fn an_obj_face_indexing_past_its_vertices_is_bad_input() {
 }
 
 #[test]
-fn a_missing_mtl_is_bad_input_naming_it_and_the_obj_line() {
+fn a_missing_mtl_warns_naming_it_and_the_obj_line_and_strict_refuses_it() {
     let obj = format!("# a mesh\nmtllib gone.mtl\n{TRIANGLE}usemtl red\nf 1 2 3\n");
+    // A warning, the default material, exit 0 (as Blender, three.js and tobj go on).
+    let (dir, _) = scene_with_existing_output(MESH, &[("m.obj", &obj)]);
+    let out = gouraud(&["render", "scene.toml", "-o", "out.png"], dir.dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let msg = stderr(&out);
+    assert!(
+        msg.contains("gouraud: warning: ") && msg.contains("gone.mtl: cannot read"),
+        "{msg}"
+    );
+    assert!(msg.contains("m.obj:2"), "{msg}");
+    assert!(
+        msg.contains("m.obj:6: usemtl red: no material library"),
+        "{msg}"
+    );
+    let img = png(&dir.dir.path().join("out.png"));
+    // No light: Ia * ka = 0.2 * 0.2 (the default material) = 10.2 / 255.
+    assert_eq!(
+        img.get_pixel(280, 230).0,
+        [10, 10, 10],
+        "drawn with the defaults"
+    );
+    assert_eq!(img.get_pixel(100, 100).0, [0, 0, 0], "background");
+    // --strict, or strict = true in the scene: bad input, and nothing written.
     let (dir, existing) = scene_with_existing_output(MESH, &[("m.obj", &obj)]);
+    let out = gouraud(
+        &["render", "scene.toml", "-o", "out.png", "--strict"],
+        dir.dir.path(),
+    );
+    assert_fails(&out, 2, &["gone.mtl: cannot read", "m.obj:2", "strict"]);
+    assert_untouched(&existing);
+    let strict = format!("strict = true\n{MESH}");
+    let (dir, existing) = scene_with_existing_output(&strict, &[("m.obj", &obj)]);
     let out = gouraud(&["render", "scene.toml", "-o", "out.png"], dir.dir.path());
     assert_fails(&out, 2, &["gone.mtl: cannot read", "m.obj:2"]);
+    assert_untouched(&existing);
+    // Only the missing library is a warning; one that is there but wrong stays an error.
+    let (dir, existing) = scene_with_existing_output(
+        MESH,
+        &[
+            ("m.obj", &obj.replace("gone", "bad")),
+            ("bad.mtl", "Kd 1 1\n"),
+        ],
+    );
+    let out = gouraud(&["render", "scene.toml", "-o", "out.png"], dir.dir.path());
+    assert_fails(&out, 2, &["bad.mtl:1", "Kd needs 3 numbers"]);
     assert_untouched(&existing);
 }
 

@@ -146,7 +146,11 @@ pub fn object_block(
         w.rgb(ka_light + material.ke, 0.0);
     }
     if variant.colors {
-        let ia = if colors.ka { ambient_light } else { DVec3::ZERO };
+        let ia = if colors.ka {
+            ambient_light
+        } else {
+            DVec3::ZERO
+        };
         w.rgb(ia, if colors.kd { 1.0 } else { 0.0 });
     }
     w.bytes

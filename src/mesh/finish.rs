@@ -100,10 +100,31 @@ fn check_raw(raw: &RawMesh) -> Result<(), MeshError> {
             c.len(),
             raw.positions.len()
         )),
-        Some(c) if c.iter().flatten().any(|x| x.is_nan()) => {
-            fail("a vertex has no colour (NaN)".to_string())
-        }
         _ => Ok(()),
+    }
+}
+
+/// Gives every vertex of a mesh with vertex colours a colour: one the file gives none (NaN)
+/// takes the kd of the material of a triangle that uses it (the colour it would have had),
+/// one no triangle uses black.
+pub fn fill_missing_colors(raw: &mut RawMesh) {
+    let Some(colors) = &mut raw.vertex_colors else {
+        return;
+    };
+    if !colors.iter().flatten().any(|c| c.is_nan()) {
+        return;
+    }
+    for (tri, &m) in raw.triangles.iter().zip(&raw.triangle_materials) {
+        let kd = raw.materials[m as usize].kd.as_vec3().to_array();
+        for &v in tri {
+            let c = &mut colors[v as usize];
+            if c[0].is_nan() {
+                *c = kd;
+            }
+        }
+    }
+    for c in colors.iter_mut().filter(|c| c[0].is_nan()) {
+        *c = [0.0; 3];
     }
 }
 

@@ -54,11 +54,13 @@ fn index_by<K: Hash + Eq>(
             let id = if seen.1 != u32::MAX && seen.0 == key {
                 seen.1
             } else {
-                let id = *ids.entry(key_of(bits(p), key, v as usize)).or_insert_with(|| {
-                    positions.push(p);
-                    normals.push(n);
-                    positions.len() as u32 - 1
-                });
+                let id = *ids
+                    .entry(key_of(bits(p), key, v as usize))
+                    .or_insert_with(|| {
+                        positions.push(p);
+                        normals.push(n);
+                        positions.len() as u32 - 1
+                    });
                 *seen = (key, id);
                 id
             };

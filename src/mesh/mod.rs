@@ -19,7 +19,7 @@ use std::path::PathBuf;
 
 use crate::scene::{Geometry, Material, MaterialOverride, NormalSource};
 
-pub use finish::finish_mesh;
+pub use finish::{fill_missing_colors, finish_mesh};
 
 /// Triangles as loaded or generated, before normals are chosen and vertices are indexed.
 #[derive(Clone, Debug, Default, PartialEq)]

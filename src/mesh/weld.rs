@@ -45,7 +45,10 @@ fn weld_in_groups(raw: &RawMesh, groups: &[u32]) -> (Vec<u32>, usize) {
     for (tri, &group) in raw.triangles.iter().zip(groups) {
         for &v in tri {
             let next = ids.len() as u32;
-            corner_vertex.push(*ids.entry((bits(raw.positions[v as usize]), group)).or_insert(next));
+            corner_vertex.push(
+                *ids.entry((bits(raw.positions[v as usize]), group))
+                    .or_insert(next),
+            );
         }
     }
     (corner_vertex, ids.len())

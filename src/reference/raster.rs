@@ -79,7 +79,12 @@ impl VertexShader<'_> {
         (m, constant)
     }
 
-    fn run(&self, position: [f32; 3], normal: Option<[f32; 3]>, color: Option<[f32; 3]>) -> ClipVertex {
+    fn run(
+        &self,
+        position: [f32; 3],
+        normal: Option<[f32; 3]>,
+        color: Option<[f32; 3]>,
+    ) -> ClipVertex {
         let v = &self.prepared.plan.variant;
         let p4 = self.model_view * DVec4::from((DVec3::from(position.map(f64::from)), 1.0));
         let p = p4.truncate();
@@ -89,7 +94,12 @@ impl VertexShader<'_> {
             .unwrap_or(DVec3::Z);
         let c = color.map_or(DVec3::ZERO, |c| DVec3::from(c.map(f64::from)));
         if v.per_fragment {
-            return ClipVertex { clip, a: p, b: n, c };
+            return ClipVertex {
+                clip,
+                a: p,
+                b: n,
+                c,
+            };
         }
         let (material, constant) = self.material_at(color.map(|_| c));
         let mut front = constant;

@@ -222,6 +222,7 @@ mod tests {
         Mesh {
             positions,
             normals: None,
+            colors: None,
             indices,
             groups: vec![MaterialGroup {
                 first_index: 0,

@@ -402,7 +402,11 @@ impl<'a> Builder<'a> {
             } else {
                 String::new()
             },
-            if colors.is_empty() { "" } else { " and colours" },
+            if colors.is_empty() {
+                ""
+            } else {
+                " and colours"
+            },
             12 * (positions.len() + normals.len() + colors.len())
         ));
         w.push = push(

@@ -4,9 +4,9 @@
 
 use glam::{DMat3, DMat4, DVec3, DVec4, Vec3};
 
+use super::vertex_colors;
 use crate::Error;
 use crate::lighting::transform;
-use super::vertex_colors;
 use crate::lighting::{ColorUse, EyeLight, EyeLightKind, FrameOptions, Plan, make_plan};
 use crate::mesh::{self, LoadNote, Mesh, MeshError, RawMesh};
 use crate::scene::{Camera, Cull, Geometry, Light, LightKind, LightSpace, Scene, SpecularModel};
@@ -289,9 +289,12 @@ pub fn prepare_meshes(scene: &Scene, mut raws: Vec<RawMesh>) -> Result<PreparedS
 
     let mut objects = Vec::with_capacity(raws.len());
     let mut indices = 0u64;
-    for (index, ((object, mut raw), use_)) in scene.objects.iter().zip(raws).zip(uses).enumerate()
-    {
-        let colors = if plan.vertex_colors { use_ } else { ColorUse::default() };
+    for (index, ((object, mut raw), use_)) in scene.objects.iter().zip(raws).zip(uses).enumerate() {
+        let colors = if plan.vertex_colors {
+            use_
+        } else {
+            ColorUse::default()
+        };
         if !colors.any() {
             raw.vertex_colors = None;
         }

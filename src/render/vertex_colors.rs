@@ -17,27 +17,14 @@ pub fn object_colors(object: &Object, raw: &mut RawMesh) -> ColorUse {
         kd: object.material.kd.is_none(),
         ka: object.material.ka.is_none(),
     };
-    let Some(colors) = &mut raw.vertex_colors else {
+    if raw.vertex_colors.is_none() {
         return ColorUse::default();
-    };
+    }
     if !use_.any() {
         raw.vertex_colors = None;
         return ColorUse::default();
     }
-    if colors.iter().flatten().any(|c| c.is_nan()) {
-        for (tri, &m) in raw.triangles.iter().zip(&raw.triangle_materials) {
-            let kd = raw.materials[m as usize].kd.as_vec3().to_array();
-            for &v in tri {
-                let c = &mut colors[v as usize];
-                if c[0].is_nan() {
-                    *c = kd;
-                }
-            }
-        }
-        for c in colors.iter_mut().filter(|c| c[0].is_nan()) {
-            *c = [0.0; 3];
-        }
-    }
+    crate::mesh::fill_missing_colors(raw);
     use_
 }
 

@@ -9,12 +9,12 @@
 mod check;
 mod default;
 mod error;
-mod parse;
 mod model;
+mod parse;
 mod raw;
-mod write;
 #[cfg(test)]
 mod tests;
+mod write;
 
 use std::path::{Path, PathBuf};
 

@@ -112,10 +112,8 @@ pub fn run(
 
     let vertices = lit.uploaded_vertices();
     let sizes = lit.scene_sizes();
-    let uploaded_bytes = sizes.positions
-        + sizes.normals.unwrap_or(0)
-        + sizes.colors.unwrap_or(0)
-        + sizes.indices;
+    let uploaded_bytes =
+        sizes.positions + sizes.normals.unwrap_or(0) + sizes.colors.unwrap_or(0) + sizes.indices;
 
     let t = Instant::now();
     lit.submit(0, &prepared)?;

@@ -420,9 +420,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let saved_scene = match &save_scene {
                 Some(path) => Some((
                     path,
-                    gouraud::scene::scene_to_toml(&scene, "gouraud render").map_err(|e| {
-                        bad_input(format!("--save-scene {}: {e}", path.display()))
-                    })?,
+                    gouraud::scene::scene_to_toml(&scene, "gouraud render")
+                        .map_err(|e| bad_input(format!("--save-scene {}: {e}", path.display())))?,
                 )),
                 None => None,
             };

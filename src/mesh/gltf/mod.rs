@@ -349,7 +349,9 @@ impl Builder {
         let colors = read_same(Semantic::Colors(0), true)?;
         // COLOR_0 is 0..1 by the spec; a float one is checked (it multiplies the kd).
         if let Some(c) = &colors
-            && let Some(bad) = c.iter().find(|c| !c.iter().all(|x| (0.0..=1.0).contains(x)))
+            && let Some(bad) = c
+                .iter()
+                .find(|c| !c.iter().all(|x| (0.0..=1.0).contains(x)))
         {
             return Err(format!("COLOR_0 {bad:?} is outside 0..1"));
         }

@@ -347,7 +347,10 @@ fn smoothing_groups_share_normals_only_within_a_group() {
         }
     }
     // One group: the mesh of no groups at all, bit for bit.
-    assert_eq!(finish_mesh(grouped_cube(|_| 7), vertex(180.0)).unwrap(), plain);
+    assert_eq!(
+        finish_mesh(grouped_cube(|_| 7), vertex(180.0)).unwrap(),
+        plain
+    );
     // Two groups (x faces against the rest; the shape's faces are +x, -x, +y, -y, +z, -z):
     // a corner's normal is the angle-weighted sum of its own group's faces there.
     let mesh = finish_mesh(grouped_cube(|f| u32::from(f < 2) + 1), vertex(180.0)).unwrap();
@@ -359,7 +362,11 @@ fn smoothing_groups_share_normals_only_within_a_group() {
                 faces[3 * t]
             } else {
                 // The y and z faces meeting at the corner: (0, sy, sz) / sqrt 2.
-                [0.0, (f64::from(p[1].signum()) * s) as f32, (f64::from(p[2].signum()) * s) as f32]
+                [
+                    0.0,
+                    (f64::from(p[1].signum()) * s) as f32,
+                    (f64::from(p[2].signum()) * s) as f32,
+                ]
             };
             assert_close(normal_at(&mesh, t, k), want);
         }
