@@ -421,9 +421,41 @@ fn vertex_dots_have_each_vertexs_lit_colour_where_it_projects() {
     }
 }
 
+#[test]
+fn vertex_dots_take_the_vertex_colours_as_kd_and_ka() {
+    for mode in ["smooth", "flat", "fragment"] {
+        vertex_dots_with(mode, true);
+    }
+}
+
+/// The grid vertex `i`'s colour in the coloured test.
+fn grid_colour(i: usize) -> DVec3 {
+    DVec3::new(i as f64 / 8.0, 1.0 - i as f64 / 8.0, 0.5)
+}
+
 fn vertex_dots_in(mode: &str) {
-    let (obj, vertices, _) = grid_obj();
-    let (scene, _dir) = load(&GRID.replace("MODE", mode), &[("grid.obj", &obj)]);
+    vertex_dots_with(mode, false)
+}
+
+/// With `colored`, each vertex has a colour (`v x y z r g b`) and the scene's material gives
+/// neither ka nor kd, so the colours stand for both.
+fn vertex_dots_with(mode: &str, colored: bool) {
+    let (mut obj, vertices, _) = grid_obj();
+    let mut toml = GRID.replace("MODE", mode);
+    if colored {
+        let mut text = String::new();
+        for (i, line) in obj.lines().enumerate() {
+            if i < vertices.len() {
+                let c = grid_colour(i);
+                text += &format!("{line} {} {} {}\n", c.x, c.y, c.z);
+            } else {
+                text += &format!("{line}\n");
+            }
+        }
+        obj = text;
+        toml = toml.replace("ka = [0.2, 0.2, 0.2], kd = [0.5, 0.4, 0.3], ", "");
+    }
+    let (scene, _dir) = load(&toml, &[("grid.obj", &obj)]);
     let (base, over, notes) = renders(&scene, "vertices");
     assert!(
         notes[0].starts_with(&format!(
@@ -447,7 +479,19 @@ fn vertex_dots_in(mode: &str) {
     };
     let colours: Vec<[u8; 3]> = vertices
         .iter()
-        .map(|&p| unorm8(phong(p - eye, DVec3::Y, DVec3::splat(0.2), m, &[light])))
+        .enumerate()
+        .map(|(i, &p)| {
+            let m = if colored {
+                RefMaterial {
+                    ka: grid_colour(i),
+                    kd: grid_colour(i),
+                    ..m
+                }
+            } else {
+                m
+            };
+            unorm8(phong(p - eye, DVec3::Y, DVec3::splat(0.2), m, &[light]))
+        })
         .collect();
     assert!(colours.windows(2).any(|w| w[0] != w[1]), "{colours:?}");
     let outline = rgb(style::DOT_OUTLINE);

@@ -60,8 +60,13 @@ pub(super) fn parse_stl(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshError>
     let mut mesh = Welder::default();
     if !exact_binary && starts_with_solid(bytes) {
         if let Err(ascii) = read_ascii(path, bytes, &mut mesh) {
-            // A binary file with a "solid" header and bytes after its triangles.
-            if !fits_binary || read_binary(path, bytes, &mut mesh).is_err() {
+            // A binary file with a "solid" header: bytes after its triangles, or too few for
+            // them (ASCII STL has no NUL byte; a binary one's numbers nearly always do).
+            if fits_binary {
+                read_binary(path, bytes, &mut mesh).map_err(|_| ascii)?;
+            } else if bytes.contains(&0) {
+                read_binary(path, bytes, &mut mesh)?;
+            } else {
                 return Err(ascii);
             }
         }
