@@ -828,7 +828,13 @@ fn run_input(target: &str, name: &str, input: &[u8], check: Check) {
 /// A fuzz target's check of one input.
 type Check = fn(&[u8]);
 
-const TARGETS: [(&str, Check); 2] = [("scene_parse", harness::scene), ("obj_load", harness::obj)];
+const TARGETS: [(&str, Check); 5] = [
+    ("scene_parse", harness::scene),
+    ("obj_load", harness::obj),
+    ("ply_load", harness::ply),
+    ("stl_load", harness::stl),
+    ("gltf_load", harness::gltf),
+];
 
 #[test]
 fn the_fuzz_corpus_and_regressions_pass_the_harness() {
@@ -907,6 +913,26 @@ const TOKENS: &[&str] = &[
     "\u{a0}",
     "\u{feff}",
     "é",
+    // PLY, STL, glTF.
+    "element vertex 4294967295\n",
+    "element face 3\n",
+    "property double nx\n",
+    "property list uint uint vertex_indices\n",
+    "property uchar red\n",
+    "end_header\n",
+    "format binary_big_endian 1.0\n",
+    "facet normal 0 0 0\n",
+    "outer loop\n",
+    "vertex 1e38 1e38 1e38\n",
+    "endloop\nendfacet\n",
+    "endsolid\n",
+    "\"count\": 4294967295",
+    "\"byteStride\": 252",
+    "\"byteOffset\": 9007199254740993",
+    "\"mode\": 5",
+    "\"children\": [0]",
+    "\"sparse\": {}",
+    "\u{ff}\u{ff}\u{ff}\u{7f}",
 ];
 
 fn mutate(rng: &mut Rng, seed: &[u8]) -> Vec<u8> {

@@ -308,6 +308,117 @@ pub fn obj(data: &[u8]) {
     }
 }
 
+/// PLY loading through the CLI's path (`mesh.ply`), in every normal mode.
+pub fn ply(data: &[u8]) {
+    model(data, "mesh.ply");
+}
+
+/// STL loading through the CLI's path (`mesh.stl`), in every normal mode.
+pub fn stl(data: &[u8]) {
+    model(data, "mesh.stl");
+}
+
+/// glTF loading through the CLI's path: `mesh.glb` when the input starts with the GLB magic,
+/// else `mesh.gltf` (its buffers embedded, or files beside it in the scratch folder).
+pub fn gltf(data: &[u8]) {
+    // A buffer path through `..` (or percent-encoded) names a file of this machine, not the
+    // input's: skipped, as the OBJ target skips such libraries.
+    if data.windows(2).any(|w| w == b"..") || data.contains(&b'%') {
+        return;
+    }
+    let name = if data.starts_with(b"glTF") {
+        "mesh.glb"
+    } else {
+        "mesh.gltf"
+    };
+    model(data, name);
+}
+
+/// A model file `name` holding `data`, loaded with `mesh::load_raw` and finished in every
+/// normal mode: an error names the file and is bad input; a mesh keeps the raw mesh's
+/// promises.
+fn model(data: &[u8], name: &str) {
+    let dir = scratch();
+    let path = dir.join(name);
+    std::fs::write(&path, data).expect("write the model");
+    let geometry = Geometry::Mesh(path.clone());
+    let raw = match mesh::load_raw(&geometry, &MaterialOverride::default()) {
+        Ok(raw) => raw,
+        Err(e) => {
+            let message = e.to_string();
+            assert!(
+                message.starts_with(&path.display().to_string()),
+                "a model error must start with the file's name: {message}"
+            );
+            assert!(gouraud::Error::from(e).is_bad_input());
+            return;
+        }
+    };
+    check_raw(&raw);
+    for options in NORMAL_MODES {
+        let mesh = mesh::finish_mesh(raw.clone(), options)
+            .unwrap_or_else(|e| panic!("finish_mesh refused a loaded mesh ({options:?}): {e}"));
+        assert_eq!(mesh.triangle_count(), raw.triangles.len(), "{options:?}");
+        check_mesh(&mesh, options);
+    }
+}
+
+/// What every loader promises of the raw mesh it returns.
+fn check_raw(raw: &mesh::RawMesh) {
+    assert!(!raw.triangles.is_empty(), "a loaded mesh has faces");
+    assert!(
+        raw.positions.iter().flatten().all(|c| c.is_finite()),
+        "non-finite position"
+    );
+    let n = raw.positions.len();
+    assert!(
+        raw.triangles.iter().flatten().all(|&v| (v as usize) < n),
+        "a triangle past the {n} positions"
+    );
+    assert_eq!(raw.triangle_materials.len(), raw.triangles.len());
+    assert!(
+        raw.triangle_materials
+            .iter()
+            .all(|&m| (m as usize) < raw.materials.len())
+    );
+    if let Some(normals) = &raw.corner_normals {
+        assert_eq!(
+            normals.len(),
+            3 * raw.triangles.len(),
+            "3 normals per triangle"
+        );
+    }
+    if let Some(groups) = &raw.smoothing_groups {
+        assert_eq!(groups.len(), raw.triangles.len(), "one group per triangle");
+    }
+    if let Some(colors) = &raw.vertex_colors {
+        assert_eq!(colors.len(), n, "one colour per position");
+        for c in colors {
+            let given = c.iter().all(|x| x.is_finite() && (0.0..=1e15).contains(x));
+            assert!(given || c.iter().all(|x| x.is_nan()), "vertex colour {c:?}");
+        }
+    }
+    assert!(!raw.materials.is_empty(), "a loaded mesh has a material");
+    for m in &raw.materials {
+        for c in [m.ka, m.kd, m.ks, m.ke] {
+            assert!(
+                c.is_finite() && c.min_element() >= 0.0 && c.max_element() <= 1e15,
+                "material {m:?}"
+            );
+        }
+        assert!(
+            m.shininess.is_finite() && (0.0..=1e15).contains(&m.shininess),
+            "material {m:?}"
+        );
+    }
+    for note in &raw.notes {
+        assert!(
+            note.message.contains("mesh."),
+            "a note names the file: {note:?}"
+        );
+    }
+}
+
 /// Whether an `mtllib` statement might name a file outside the OBJ's folder: an absolute path
 /// or one through `..`. Such a file belongs to this machine, not to the input (and `/dev/stdin`
 /// would block), so the input is skipped. Looser than the reader on purpose: any `/` or `..`

@@ -158,7 +158,15 @@ pub(super) fn parse_gltf(
     } else {
         bytes
     };
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| fail(describe(e)))?;
+    let unchecked =
+        gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| fail(describe(e)))?;
+    let root = unchecked.document.into_json();
+    check_before_validation(&root).map_err(fail)?;
+    let document = gltf::Document::from_json(root).map_err(|e| fail(describe(e)))?;
+    let gltf = gltf::Gltf {
+        document,
+        blob: unchecked.blob,
+    };
     let buffers = read_buffers(&gltf.document, gltf.blob.as_deref(), external).map_err(fail)?;
     let mut out = Builder::default();
     if gltf.document.textures().len() > 0 {
@@ -178,6 +186,30 @@ pub(super) fn parse_gltf(
         }
     }
     out.finish(path)
+}
+
+/// What gltf-json's validation takes for granted: it indexes each primitive's POSITION
+/// accessor before checking the index (and panics on one past the accessors; found by the
+/// fuzz target).
+fn check_before_validation(root: &gltf::json::Root) -> Result<(), String> {
+    use gltf::json::validation::Checked;
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let position = primitive
+                .attributes
+                .get(&Checked::Valid(Semantic::Positions));
+            if let Some(index) = position
+                && index.value() >= root.accessors.len()
+            {
+                return Err(format!(
+                    "mesh {m} primitive {p}: POSITION names accessor {}, of {} accessors",
+                    index.value(),
+                    root.accessors.len()
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Each buffer's bytes: the GLB's BIN chunk, a `data:` URI, or a file.
