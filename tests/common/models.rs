@@ -7,6 +7,9 @@ use base64::Engine as _;
 use glam::DVec3;
 use serde_json::json;
 
+/// Files to write: name and bytes.
+pub type Files = Vec<(String, Vec<u8>)>;
+
 /// Polygons over shared vertices, with optional per-vertex normals and colours.
 #[derive(Clone, Debug)]
 pub struct Model {
@@ -335,10 +338,10 @@ impl Model {
     pub fn glb(&self) -> Vec<u8> {
         let (doc, mut bin) = self.gltf_parts(None);
         let mut json = serde_json::to_vec(&doc).unwrap();
-        while json.len() % 4 != 0 {
+        while !json.len().is_multiple_of(4) {
             json.push(b' ');
         }
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let total = 12 + 8 + json.len() + 8 + bin.len();
@@ -355,7 +358,7 @@ impl Model {
     }
 
     /// Every format, as (file name, files to write: name and bytes).
-    pub fn all_formats(&self) -> Vec<(String, Vec<(String, Vec<u8>)>)> {
+    pub fn all_formats(&self) -> Vec<(String, Files)> {
         let one = |name: &str, bytes: Vec<u8>| (name.to_string(), vec![(name.to_string(), bytes)]);
         let (gltf, bin) = self.gltf_external("the buffer.bin");
         vec![

@@ -33,8 +33,16 @@ impl Source {
             Source::SceneFile(path) => Scene::from_file(path)?,
             Source::Obj(path) => return scene_around_obj(path),
         };
-        meshes.raws(&scene)?;
+        print_notes(&meshes.raws(&scene)?);
         Ok((scene, meshes))
+    }
+}
+
+/// The loaders' warnings and notes (a missing MTL, textures not read), once per load.
+fn print_notes(raws: &[gouraud::mesh::RawMesh]) {
+    for n in raws.iter().flat_map(|r| &r.notes) {
+        let kind = if n.warning { "warning" } else { "note" };
+        eprintln!("gouraud-view: {kind}: {}", n.message);
     }
 }
 
@@ -45,6 +53,7 @@ pub fn scene_around_obj(path: &Path) -> Result<(Scene, MeshCache), gouraud::Erro
     let scene = gouraud::scene::model_scene(path, DVec3::ZERO, DVec3::ONE);
     let mut meshes = MeshCache::default();
     let raws = meshes.raws(&scene)?;
+    print_notes(&raws);
     let Some((lo, hi)) = raws.first().and_then(|r| r.drawn_bounds()) else {
         return Err(gouraud::Error::Unsupported {
             scene: path.display().to_string(),
