@@ -47,11 +47,7 @@ fn scene(src: &Source, raw: &RawDoc) -> Result<Scene, SceneError> {
         shading: shading_of(src, shading)?,
         lights: lights(src, raw.light.as_deref().unwrap_or_default())?,
         objects: objects(src, raw.object.as_deref().unwrap_or_default())?,
-        strict: or(
-            &Field::new(src, "", "strict", &raw.strict),
-            Field::boolean,
-            false,
-        )?,
+        strict: strict(src, &raw.strict, shading)?,
     })
 }
 
@@ -66,6 +62,22 @@ fn ambient(
         (Some(_), Some(s)) => Err(s.fail("ambient is also given at the top level; give it once")),
         (Some(f), None) | (None, Some(f)) => f.color(),
         (None, None) => Ok(DVec3::splat(0.2)),
+    }
+}
+
+/// `strict`: a top-level key, or in `[shading]` (where TOML puts it when written after that
+/// header), as `ambient`.
+fn strict(
+    src: &Source,
+    top: &Option<Leaf<bool>>,
+    shading: Option<&RawShading>,
+) -> Result<bool, SceneError> {
+    let top = Field::new(src, "", "strict", top);
+    let in_shading = shading.and_then(|s| Field::new(src, "shading", "strict", &s.strict));
+    match (top, in_shading) {
+        (Some(_), Some(s)) => Err(s.fail("strict is also given at the top level; give it once")),
+        (Some(f), None) | (None, Some(f)) => f.boolean(),
+        (None, None) => Ok(false),
     }
 }
 

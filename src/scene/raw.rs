@@ -61,6 +61,8 @@ pub(super) struct RawCamera {
 pub(super) struct RawShading {
     /// Accepted here too: a top-level `ambient` written after `[shading]` lands in this table.
     pub ambient: Option<Leaf<Numbers>>,
+    /// The same for `strict`.
+    pub strict: Option<Leaf<bool>>,
     pub mode: Option<Leaf<Name<ShadingMode>>>,
     pub normals: Option<Leaf<Name<NormalSource>>>,
     pub crease_angle: Option<Leaf<f64>>,

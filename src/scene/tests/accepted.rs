@@ -184,6 +184,20 @@ fn ambient_may_stand_in_shading() {
 }
 
 #[test]
+fn strict_is_a_top_level_key_or_stands_in_shading() {
+    assert!(!parse(CUBE).unwrap().strict);
+    assert!(parse(&format!("strict = true\n{CUBE}")).unwrap().strict);
+    assert!(parse(&with("shading", "strict = true")).unwrap().strict);
+    let e = error(&format!(
+        "strict = false\n{}",
+        with("shading", "strict = true")
+    ));
+    assert_names(&e, "shading.strict", Some(3));
+    let e = error(&format!("strict = 1\n{CUBE}"));
+    assert_names(&e, "strict", Some(1));
+}
+
+#[test]
 fn mesh_paths_resolve_against_the_scene_folder() {
     let text = "[[object]]\nmesh = \"m/x.obj\"";
     let at = |file: &str| match parse_scene_str(text, Path::new(file)).unwrap().objects[0]
