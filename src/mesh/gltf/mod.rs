@@ -29,6 +29,11 @@ use super::{LoadNote, MeshError, RawMesh};
 use crate::input::{MAX_MODEL_BYTES, read_limited};
 use crate::scene::Material;
 
+/// The most triangles (and vertices) the instances of a glTF scene may add up to: about what a
+/// file at the size cap holds without instancing.
+const MAX_TRIANGLES: usize = 100_000_000;
+const MAX_VERTICES: usize = 100_000_000;
+
 pub(super) fn load_gltf(path: &Path) -> Result<RawMesh, MeshError> {
     let bytes =
         read_limited(path, MAX_MODEL_BYTES, "a glTF file").map_err(|message| MeshError::Io {
@@ -395,6 +400,20 @@ impl Builder {
         };
         if let Some(&bad) = corners.iter().find(|&&i| i as usize >= count) {
             return Err(format!("index {bad} out of range ({count} vertices)"));
+        }
+        // Instances multiply a mesh: a small file could name millions of them. What a 1 GiB file
+        // could hold plainly is the cap, checked before anything is added.
+        let new_triangles = match mode {
+            Mode::Triangles => corners.len() / 3,
+            _ => corners.len().saturating_sub(2),
+        };
+        if self.positions.len() + count > MAX_VERTICES
+            || self.triangles.len() + new_triangles > MAX_TRIANGLES
+        {
+            return Err(format!(
+                "the scene's instances hold more than {MAX_TRIANGLES} triangles or \
+                 {MAX_VERTICES} vertices, gouraud's limit for a glTF file"
+            ));
         }
         let base = self.positions.len() as u32;
         let mirrored = DMat3::from_mat4(*transform).determinant() < 0.0;
