@@ -652,6 +652,7 @@ fn overlays_on_one_pane_of_a_split_frame_leave_the_other_pane_alone() {
         }],
         passes: &passes,
         last_pass: None,
+        composite: None,
     };
     assert!(ring.submit(wrong).is_err());
     let job = FrameJob {
@@ -675,6 +676,7 @@ fn overlays_on_one_pane_of_a_split_frame_leave_the_other_pane_alone() {
         ],
         passes: &passes,
         last_pass: None,
+        composite: None,
     };
     let slot = ring.submit(job).unwrap().unwrap();
     let frame = read(ring.finish(slot).unwrap());

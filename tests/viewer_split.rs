@@ -1,6 +1,6 @@
 //! The split view under Xvfb (tests/xvfb has the harness): each pane is the headless
-//! `gouraud render` of its mode at the pane's size (byte for byte at column 0; elsewhere but
-//! for rare one-level roundings, `assert_same_but_rounding`), with the one camera (orbited)
+//! `gouraud render` of its mode at the pane's size, byte for byte (each pane is drawn at the
+//! origin of a target of its own and copied into place), with the one camera (orbited)
 //! and the edits (keys) applied to every pane; the difference pane is |smooth − fragment| × 16
 //! of those renders, worked out here; `v` switches split and single view; a bad `--split`
 //! exits 2 naming the modes.
@@ -84,23 +84,6 @@ fn assert_same(actual: &RgbImage, expected: &RgbImage, what: &str) {
     );
 }
 
-/// A pane drawn at a column offset: lavapipe evaluates the rasteriser's interpolation at
-/// framebuffer x, so a colour within float rounding of a level boundary may round the other
-/// way than at x = 0 (docs/viewer.md, "Split view"). Measured here: 0 to 5 pixels of a pane
-/// of 30,000 to 80,000, each by one level. Allowed: one level, on at most 0.05% of the pane.
-#[track_caller]
-fn assert_same_but_rounding(actual: &RgbImage, expected: &RgbImage, what: &str) {
-    let (count, largest) = differences(actual, expected);
-    let (w, h) = expected.dimensions();
-    let allowed = (w * h) as usize / 2000;
-    assert!(
-        largest <= 1 && count <= allowed,
-        "{what}: {count} pixels differ (by up to {largest} levels; at most {allowed} by one \
-         level allowed)"
-    );
-    eprintln!("{what}: {count} pixels one level apart");
-}
-
 /// The pane widths of the viewer's layout, worked out again: pane i spans the columns
 /// floor(i W / n) .. floor((i + 1) W / n).
 fn pane_columns(width: u32, n: u32) -> Vec<(u32, u32)> {
@@ -155,11 +138,7 @@ fn three_panes_equal_the_headless_renders_of_each_mode_side_by_side() {
             coverage(&pane, bg) > (pw * h) as usize / 10,
             "{mode}: in view"
         );
-        if x0 == 0 {
-            assert_same(&columns(&screenshot, x0, pw), &pane, mode);
-        } else {
-            assert_same_but_rounding(&columns(&screenshot, x0, pw), &pane, mode);
-        }
+        assert_same(&columns(&screenshot, x0, pw), &pane, mode);
         image::imageops::replace(&mut expected, &pane, x0.into(), 0);
     }
     // The modes do differ (the test would not notice a pane drawn in the wrong mode
@@ -183,7 +162,7 @@ fn three_panes_equal_the_headless_renders_of_each_mode_side_by_side() {
         );
         std::thread::sleep(std::time::Duration::from_millis(250));
     }
-    assert_same_but_rounding(&screenshot, &expected, "the panes side by side");
+    assert_same(&screenshot, &expected, "the panes side by side");
     viewer.finish();
 }
 
@@ -279,7 +258,7 @@ fn v_switches_between_the_split_and_one_view() {
             &["--mode", mode],
             &path.join(format!("v-{mode}.png")),
         );
-        assert_same_but_rounding(&columns(&shot, x0, pw), &pane, mode);
+        assert_same(&columns(&shot, x0, pw), &pane, mode);
     }
 }
 

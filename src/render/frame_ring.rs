@@ -27,15 +27,15 @@
 use std::any::Any;
 use std::sync::Arc;
 
-use ash::vk::{PipelineStageFlags, Rect2D};
+use ash::vk::{Offset2D, PipelineStageFlags, Rect2D};
 
 use super::gpu_scene::{SceneGpu, UniformSet};
 use super::overlay_gpu::OverlayGpu;
 use super::passes::{FramePasses, PaneDraw, PassTarget};
 use super::prepare::PreparedScene;
 use crate::vk::{
-    ColorUse, CommandContext, Framebuffer, Gpu, Recorder, RenderPass, Semaphore, TimestampQueries,
-    VkError,
+    ColorFormat, ColorUse, CommandContext, Framebuffer, Gpu, OffscreenTarget, ReadPath, Recorder,
+    RenderPass, Semaphore, TimestampQueries, VkError,
 };
 
 /// Where a frame goes. The ring calls these in the order of the module docs.
@@ -72,6 +72,27 @@ pub trait FrameSink {
     /// Called after the submission (presentation). An error here leaves the frame's
     /// resources with its slot until its fence has signalled.
     fn after_submit(&mut self, slot: &mut Self::Slot, image: u32) -> Result<(), VkError>;
+
+    /// For a composed frame (`FrameJob::composite`): records the copies of `panes` (drawn
+    /// offscreen, each to its offset) into the frame's image, leaving it for
+    /// `closing_pass`. Sinks that cannot compose refuse.
+    fn record_composite(
+        &self,
+        _slot: &Self::Slot,
+        _image: u32,
+        _rec: &mut Recorder,
+        _panes: &[(&OffscreenTarget, Offset2D)],
+    ) -> Result<(), VkError> {
+        Err(VkError::Internal(
+            "this frame sink does not compose panes".to_string(),
+        ))
+    }
+
+    /// The pass that finishes a composed frame: it loads the copied panes and hands the
+    /// image on (compatible with `render_pass`, so the same pipelines draw in it).
+    fn closing_pass(&self) -> Option<&RenderPass> {
+        None
+    }
 }
 
 /// What to draw in one frame: one or more panes (a split view has several, side by side)
@@ -83,6 +104,23 @@ pub struct FrameJob<'a> {
     /// Recorded in the frame's last render pass after every pane (the viewer's UI), with
     /// the viewport and scissor its own to set.
     pub last_pass: Option<&'a mut dyn FnMut(&mut Recorder)>,
+    /// Draw each pane at the origin of a target of its own, then copy it to its viewport's
+    /// offset (None: every pane straight into the frame's image).
+    pub composite: Option<Composite<'a>>,
+}
+
+/// How a composed frame draws its panes (a split view whose panes must be exactly the
+/// pixels a headless render of each gives: a rasteriser may round interpolated values by
+/// their framebuffer position, lavapipe does, so a pane drawn at an offset can differ by a
+/// level here and there). Each pane is drawn into a target of its viewport's size, its own
+/// per frame slot, with `passes` (made for `render_pass`'s colour use, `ColorUse::Readback`,
+/// and format, and compatible with the scenes' pipelines); the sink copies the targets into
+/// the frame's image and the frame ends with the sink's closing pass (`last_pass` in it).
+#[derive(Clone, Copy)]
+pub struct Composite<'a> {
+    pub passes: &'a FramePasses,
+    pub render_pass: &'a RenderPass,
+    pub format: ColorFormat,
 }
 
 /// One scene in a frame: on the device, the prepared scene whose camera its uniform blocks
@@ -118,6 +156,7 @@ impl<'a> FrameJob<'a> {
             }],
             passes,
             last_pass: None,
+            composite: None,
         }
     }
 
@@ -141,6 +180,50 @@ enum Frame {
     Failed,
 }
 
+/// A prepared scene's background as the clear colour of its frame.
+fn background_of(prepared: &PreparedScene) -> [f32; 4] {
+    let b = prepared.background;
+    [b.x as f32, b.y as f32, b.z as f32, 1.0]
+}
+
+/// Makes `targets` one per pane of `panes`, each of its viewport's size in `c`'s format
+/// (kept where they already are; the slot's previous frame has finished).
+fn pane_targets(
+    gpu: &Arc<Gpu>,
+    targets: &mut Vec<OffscreenTarget>,
+    panes: &[PaneJob],
+    c: &Composite,
+) -> Result<(), VkError> {
+    targets.truncate(panes.len());
+    for (i, pane) in panes.iter().enumerate() {
+        let Some(viewport) = pane.viewport else {
+            return Err(VkError::Internal(format!(
+                "pane {i} of a composed frame has no viewport"
+            )));
+        };
+        let extent = viewport.extent;
+        if targets
+            .get(i)
+            .is_some_and(|t| t.extent() == extent && t.format() == c.format)
+        {
+            continue;
+        }
+        let target = OffscreenTarget::new(
+            gpu,
+            c.render_pass,
+            extent.width,
+            extent.height,
+            c.format,
+            ReadPath::Transfer,
+        )?;
+        match targets.get_mut(i) {
+            Some(old) => *old = target,
+            None => targets.push(target),
+        }
+    }
+    Ok(())
+}
+
 /// Timestamps written per frame: before the first render pass and after the last.
 const TIMESTAMP_BEGIN: u32 = 0;
 const TIMESTAMP_END: u32 = 1;
@@ -152,6 +235,8 @@ struct FrameSlot<T> {
     retired: Vec<Box<dyn Any>>,
     /// One uniform copy per pane of its last frame.
     uniforms: Vec<UniformSet>,
+    /// One target per pane of its last composed frame (`FrameJob::composite`).
+    pane_targets: Vec<OffscreenTarget>,
     timestamps: Option<TimestampQueries>,
     state: T,
     frame: Frame,
@@ -195,6 +280,7 @@ impl<S: FrameSink> FrameRing<S> {
                 commands: CommandContext::new(gpu)?,
                 retired: Vec::new(),
                 uniforms: Vec::new(),
+                pane_targets: Vec::new(),
                 timestamps: if timestamps {
                     TimestampQueries::new(gpu, 2)?
                 } else {
@@ -282,8 +368,10 @@ impl<S: FrameSink> FrameRing<S> {
         let Some(first) = job.panes.first() else {
             return Err(VkError::Internal("a frame without a pane".to_string()));
         };
-        let b = first.prepared.background;
-        let background = [b.x as f32, b.y as f32, b.z as f32, 1.0];
+        let background = background_of(first.prepared);
+        if let Some(c) = &job.composite {
+            pane_targets(&self.gpu, &mut slot.pane_targets, &job.panes, c)?;
+        }
         {
             let mut rec = slot.commands.begin()?;
             if let Some(t) = &slot.timestamps {
@@ -296,7 +384,13 @@ impl<S: FrameSink> FrameRing<S> {
                 background,
             };
             let passes = job.passes;
-            let last_pass = job.last_pass;
+            let mut last_pass = job.last_pass;
+            let composite = job.composite;
+            let backgrounds: Vec<[f32; 4]> = job
+                .panes
+                .iter()
+                .map(|p| background_of(p.prepared))
+                .collect();
             let panes: Vec<PaneDraw> = job
                 .panes
                 .into_iter()
@@ -310,8 +404,54 @@ impl<S: FrameSink> FrameRing<S> {
                     overlays: pane.overlays,
                 })
                 .collect();
-            (slot.drawn_triangles, slot.render_passes) =
-                passes.record(&mut rec, target, &panes, last_pass);
+            match composite {
+                None => {
+                    (slot.drawn_triangles, slot.render_passes) =
+                        passes.record(&mut rec, target, &panes, last_pass);
+                }
+                Some(c) => {
+                    let (mut triangles, mut count) = (0, 0);
+                    let mut regions = Vec::with_capacity(panes.len());
+                    for ((pane, pane_target), bg) in
+                        panes.into_iter().zip(&slot.pane_targets).zip(&backgrounds)
+                    {
+                        // At the target's origin: the viewport is the whole target, the
+                        // scissor moved by the pane's offset.
+                        let offset = pane.viewport.map_or(Offset2D::default(), |v| v.offset);
+                        let alone = PaneDraw {
+                            viewport: None,
+                            scissor: pane.scissor.map(|s| Rect2D {
+                                offset: Offset2D {
+                                    x: s.offset.x - offset.x,
+                                    y: s.offset.y - offset.y,
+                                },
+                                extent: s.extent,
+                            }),
+                            ..pane
+                        };
+                        let at = PassTarget {
+                            whole: c.render_pass,
+                            framebuffer: pane_target.framebuffer(),
+                            background: *bg,
+                        };
+                        let (t, n) = c.passes.record(&mut rec, at, &[alone], None);
+                        triangles += t;
+                        count += n;
+                        regions.push((pane_target, offset));
+                    }
+                    self.sink
+                        .record_composite(&slot.state, image, &mut rec, &regions)?;
+                    let closing = self.sink.closing_pass().ok_or_else(|| {
+                        VkError::Internal("this frame sink has no closing pass".to_string())
+                    })?;
+                    rec.begin_render_pass(closing, target.framebuffer, background);
+                    if let Some(record) = last_pass.as_mut() {
+                        record(&mut rec);
+                    }
+                    rec.end_render_pass();
+                    (slot.drawn_triangles, slot.render_passes) = (triangles, count + 1);
+                }
+            }
             if let Some(t) = &slot.timestamps {
                 rec.write_timestamp(t, PipelineStageFlags::BOTTOM_OF_PIPE, TIMESTAMP_END);
             }

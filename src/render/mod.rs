@@ -22,7 +22,7 @@ mod upload;
 use std::sync::Arc;
 
 pub use batch::{BatchOptions, BatchRenderer};
-pub use frame_ring::{FrameJob, FrameRing, FrameSink, FrameStats, PaneJob};
+pub use frame_ring::{Composite, FrameJob, FrameRing, FrameSink, FrameStats, PaneJob};
 pub use gpu_scene::{Draw, FlatMethod, SceneGpu, SceneSizes, UniformSet};
 pub use offscreen::OffscreenSink;
 pub use overlay::{Overlay, OverlayListError, OverlaySet};

@@ -8,15 +8,15 @@
 
 use std::sync::Arc;
 
-use ash::vk::{BufferUsageFlags, Extent2D, Format, PipelineStageFlags};
+use ash::vk::{BufferUsageFlags, Extent2D, Format, Offset2D, PipelineStageFlags};
 use gpu_allocator::MemoryLocation;
 
 use super::RgbImage;
 use super::frame_ring::FrameSink;
 use super::pixels::{TexelOrder, texels_to_image};
 use crate::vk::{
-    Acquired, Buffer, ColorUse, Framebuffer, Gpu, Recorder, RenderPass, Semaphore, Swapchain,
-    VkError,
+    Acquired, Buffer, ColorUse, Framebuffer, Gpu, OffscreenTarget, PassPart, Recorder, RenderPass,
+    Semaphore, Swapchain, VkError,
 };
 
 /// What one frame slot owns for presentation.
@@ -32,6 +32,8 @@ pub struct PresentSlot {
 pub struct SwapchainSink {
     swapchain: Option<Swapchain>,
     render_pass: RenderPass,
+    /// Finishes a frame composed of panes drawn offscreen (loads their copies, presents).
+    closing_pass: RenderPass,
     format: Format,
     /// The swapchain must be recreated before the next frame (resize, out of date,
     /// suboptimal).
@@ -46,10 +48,14 @@ impl SwapchainSink {
     /// For `gpu`'s window surface (`Gpu::for_window`), whose window is `window_size` now.
     pub fn new(gpu: &Arc<Gpu>, window_size: Extent2D) -> Result<SwapchainSink, VkError> {
         let format = Swapchain::choose_format(gpu)?;
-        let render_pass = RenderPass::new(gpu, format, gpu.info().depth_format, ColorUse::Present)?;
+        let depth = gpu.info().depth_format;
+        let render_pass = RenderPass::new(gpu, format, depth, ColorUse::Present)?;
+        let closing_pass =
+            RenderPass::new_part(gpu, format, depth, ColorUse::Present, PassPart::Closing)?;
         Ok(SwapchainSink {
             swapchain: None,
             render_pass,
+            closing_pass,
             format,
             stale: true,
             window_size,
@@ -61,6 +67,11 @@ impl SwapchainSink {
     /// The swapchain images' format.
     pub fn format(&self) -> Format {
         self.format
+    }
+
+    /// Whether frames can be composed of panes drawn offscreen (the images take copies).
+    pub fn composable(&self) -> bool {
+        self.swapchain.as_ref().is_some_and(|s| s.composable)
     }
 
     /// The window's new size: the swapchain is recreated before the next frame (none while
@@ -204,12 +215,31 @@ impl FrameSink for SwapchainSink {
             .as_ref()
             .expect("acquire gave an image of it");
         (
+            // The render pass writes the image at COLOR_ATTACHMENT_OUTPUT; a composed
+            // frame's copies write it at TRANSFER first.
             vec![(
                 &slot.image_available,
-                PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT,
+                PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT | PipelineStageFlags::TRANSFER,
             )],
             vec![swapchain.render_finished(image)],
         )
+    }
+
+    fn record_composite(
+        &self,
+        _slot: &PresentSlot,
+        image: u32,
+        rec: &mut Recorder,
+        panes: &[(&OffscreenTarget, Offset2D)],
+    ) -> Result<(), VkError> {
+        self.swapchain
+            .as_ref()
+            .expect("acquire gave an image of it")
+            .record_copy_in(rec, image, panes)
+    }
+
+    fn closing_pass(&self) -> Option<&RenderPass> {
+        Some(&self.closing_pass)
     }
 
     fn after_submit(&mut self, _slot: &mut PresentSlot, image: u32) -> Result<(), VkError> {

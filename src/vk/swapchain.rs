@@ -24,7 +24,7 @@ use super::commands::Recorder;
 use super::instance::Instance;
 use super::memory::{Buffer, Image, subresource_range};
 use super::render_pass::{Framebuffer, RenderPass};
-use super::target::record_copy_to_host;
+use super::target::{OffscreenTarget, record_copy_to_host};
 use super::{Gpu, VkError};
 
 /// A window surface. Owned by the `Gpu` made for it (`Gpu::for_window`), which destroys it
@@ -145,6 +145,8 @@ pub struct Swapchain {
     pub extent: vk::Extent2D,
     /// The images allow TRANSFER_SRC, so `record_copy` may be used.
     pub copyable: bool,
+    /// The images allow TRANSFER_DST, so `record_copy_in` may be used.
+    pub composable: bool,
     gpu: Arc<Gpu>,
 }
 
@@ -241,6 +243,13 @@ impl Swapchain {
         if copyable {
             usage |= vk::ImageUsageFlags::TRANSFER_SRC;
         }
+        // Panes drawn offscreen are copied in (a split view), where the surface allows it.
+        let composable = caps
+            .supported_usage_flags
+            .contains(vk::ImageUsageFlags::TRANSFER_DST);
+        if composable {
+            usage |= vk::ImageUsageFlags::TRANSFER_DST;
+        }
         let composite_alpha = [
             vk::CompositeAlphaFlagsKHR::OPAQUE,
             vk::CompositeAlphaFlagsKHR::INHERIT,
@@ -297,6 +306,7 @@ impl Swapchain {
             format,
             extent,
             copyable,
+            composable,
             gpu: gpu.clone(),
         };
         // SAFETY: a live swapchain.
@@ -428,6 +438,136 @@ impl Swapchain {
                 &[to_present],
             );
         }
+    }
+}
+
+impl Swapchain {
+    /// Records, outside any render pass, the composition of image `index` from offscreen
+    /// `panes` (each in TRANSFER_SRC_OPTIMAL, its colour writes made visible to transfers by
+    /// its render pass's outgoing dependency), each copied whole to its offset; then leaves
+    /// the image in COLOR_ATTACHMENT_OPTIMAL and the depth image in
+    /// DEPTH_STENCIL_ATTACHMENT_OPTIMAL for a `PassPart::Closing` pass that loads both (the
+    /// viewer's UI). Synchronisation: the submission waits for the image's acquire at
+    /// TRANSFER (and COLOR_ATTACHMENT_OUTPUT); the first barrier orders the copies' writes
+    /// after it and after every earlier use of the depth image; the last makes the copies
+    /// visible to the closing pass's loads.
+    pub fn record_copy_in(
+        &self,
+        rec: &mut Recorder,
+        index: u32,
+        panes: &[(&OffscreenTarget, vk::Offset2D)],
+    ) -> Result<(), VkError> {
+        if !self.composable {
+            return Err(VkError::Internal(
+                "the window surface does not allow copies into its images".to_string(),
+            ));
+        }
+        let image = self.images[index as usize];
+        let color = |from, to, src: vk::AccessFlags, dst: vk::AccessFlags| {
+            vk::ImageMemoryBarrier::default()
+                .src_access_mask(src)
+                .dst_access_mask(dst)
+                .old_layout(from)
+                .new_layout(to)
+                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .image(image)
+                .subresource_range(subresource_range(vk::ImageAspectFlags::COLOR))
+        };
+        let to_transfer = color(
+            vk::ImageLayout::UNDEFINED,
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            vk::AccessFlags::empty(),
+            vk::AccessFlags::TRANSFER_WRITE,
+        );
+        let depth_writes = vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE;
+        let depth_stages = vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
+            | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS;
+        let depth = vk::ImageMemoryBarrier::default()
+            .src_access_mask(depth_writes)
+            .dst_access_mask(depth_writes | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_READ)
+            .old_layout(vk::ImageLayout::UNDEFINED)
+            .new_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .image(self.depth.raw())
+            .subresource_range(subresource_range(vk::ImageAspectFlags::DEPTH));
+        let to_attachment = color(
+            vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            vk::AccessFlags::TRANSFER_WRITE,
+            vk::AccessFlags::COLOR_ATTACHMENT_READ | vk::AccessFlags::COLOR_ATTACHMENT_WRITE,
+        );
+        let regions: Vec<(vk::Image, vk::ImageCopy)> = panes
+            .iter()
+            .map(|(target, offset)| {
+                let layers = vk::ImageSubresourceLayers {
+                    aspect_mask: vk::ImageAspectFlags::COLOR,
+                    mip_level: 0,
+                    base_array_layer: 0,
+                    layer_count: 1,
+                };
+                let extent = target.extent();
+                (
+                    target.color_image(),
+                    vk::ImageCopy {
+                        src_subresource: layers,
+                        src_offset: vk::Offset3D::default(),
+                        dst_subresource: layers,
+                        dst_offset: vk::Offset3D {
+                            x: offset.x,
+                            y: offset.y,
+                            z: 0,
+                        },
+                        extent: vk::Extent3D {
+                            width: extent.width,
+                            height: extent.height,
+                            depth: 1,
+                        },
+                    },
+                )
+            })
+            .collect();
+        // SAFETY: recording outside a render pass; the image was acquired for this frame and
+        // the submission waits for it at TRANSFER; each pane's image is in
+        // TRANSFER_SRC_OPTIMAL and lies, at its offset, inside this image (the caller lays
+        // the panes out within the extent); every image outlives the submission.
+        unsafe {
+            let device = &rec.gpu.device;
+            // From the acquire semaphore's wait stages (the image) and the depth tests (the
+            // depth image's earlier frames).
+            device.cmd_pipeline_barrier(
+                rec.cmd,
+                vk::PipelineStageFlags::TRANSFER
+                    | vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
+                    | depth_stages,
+                vk::PipelineStageFlags::TRANSFER | depth_stages,
+                vk::DependencyFlags::empty(),
+                &[],
+                &[],
+                &[to_transfer, depth],
+            );
+            for (source, region) in &regions {
+                device.cmd_copy_image(
+                    rec.cmd,
+                    *source,
+                    vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                    image,
+                    vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+                    &[*region],
+                );
+            }
+            device.cmd_pipeline_barrier(
+                rec.cmd,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT,
+                vk::DependencyFlags::empty(),
+                &[],
+                &[],
+                &[to_attachment],
+            );
+        }
+        Ok(())
     }
 }
 

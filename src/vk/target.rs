@@ -19,6 +19,9 @@ pub enum ColorFormat {
     Unorm8,
     /// R32G32B32A32_SFLOAT: the unclamped colours, to check that no NaN or Inf is produced.
     Float32,
+    /// B8G8R8A8_UNORM: the byte order of most window surfaces (a split view's panes, drawn
+    /// offscreen and copied into the swapchain image).
+    Bgra8,
 }
 
 impl ColorFormat {
@@ -26,11 +29,21 @@ impl ColorFormat {
         match self {
             ColorFormat::Unorm8 => vk::Format::R8G8B8A8_UNORM,
             ColorFormat::Float32 => vk::Format::R32G32B32A32_SFLOAT,
+            ColorFormat::Bgra8 => vk::Format::B8G8R8A8_UNORM,
+        }
+    }
+
+    /// The 8-bit format of `format` (a swapchain's), if it is one of these.
+    pub fn of_8bit(format: vk::Format) -> Option<ColorFormat> {
+        match format {
+            vk::Format::R8G8B8A8_UNORM => Some(ColorFormat::Unorm8),
+            vk::Format::B8G8R8A8_UNORM => Some(ColorFormat::Bgra8),
+            _ => None,
         }
     }
     pub fn bytes_per_pixel(self) -> u64 {
         match self {
-            ColorFormat::Unorm8 => 4,
+            ColorFormat::Unorm8 | ColorFormat::Bgra8 => 4,
             ColorFormat::Float32 => 16,
         }
     }
@@ -45,13 +58,16 @@ pub enum ReadPath {
     /// The colour image is LINEAR in host-visible memory and read in place (layout GENERAL):
     /// no copy, where `OffscreenTarget::host_read_supported`.
     HostRead,
+    /// The colour is copied on the device (into a swapchain image: a split view's pane);
+    /// the host reads nothing, so there is no readback buffer.
+    Transfer,
 }
 
 impl ReadPath {
     /// How the colour attachment leaves the frame's last render pass.
     pub fn color_use(self) -> ColorUse {
         match self {
-            ReadPath::Copy => ColorUse::Readback,
+            ReadPath::Copy | ReadPath::Transfer => ColorUse::Readback,
             ReadPath::HostRead => ColorUse::HostRead,
         }
     }
@@ -83,6 +99,8 @@ impl<'a> Texels<'a> {
 }
 
 enum Reader {
+    /// Nothing for the host (`ReadPath::Transfer`).
+    None,
     Buffer(Buffer),
     /// Where the texels of the LINEAR colour image lie in its memory.
     Linear(vk::SubresourceLayout),
@@ -142,7 +160,7 @@ impl OffscreenTarget {
         }
         let extent = vk::Extent2D { width, height };
         let color = match read {
-            ReadPath::Copy => Image::new(
+            ReadPath::Copy | ReadPath::Transfer => Image::new(
                 gpu,
                 "colour target",
                 extent,
@@ -174,6 +192,7 @@ impl OffscreenTarget {
             vk::ImageAspectFlags::DEPTH,
         )?;
         let reader = match read {
+            ReadPath::Transfer => Reader::None,
             ReadPath::Copy => Reader::Buffer(Buffer::new(
                 gpu,
                 "readback",
@@ -212,6 +231,10 @@ impl OffscreenTarget {
         &self.framebuffer
     }
 
+    pub(super) fn color_image(&self) -> vk::Image {
+        self.color.raw()
+    }
+
     pub fn format(&self) -> ColorFormat {
         self.format
     }
@@ -236,6 +259,9 @@ impl OffscreenTarget {
         let row_bytes = self.extent.width as usize * self.format.bytes_per_pixel() as usize;
         let height = self.extent.height as usize;
         match &self.reader {
+            Reader::None => Err(VkError::Internal(
+                "a target copied on the device has nothing for the host".to_string(),
+            )),
             Reader::Buffer(buffer) => Ok(Texels {
                 data: buffer.mapped().ok_or_else(|| {
                     VkError::Internal("readback buffer is not host-visible".to_string())

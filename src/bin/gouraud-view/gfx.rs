@@ -14,10 +14,13 @@ use std::sync::Arc;
 use anyhow::Context as _;
 use ash::vk::{Extent2D, Offset2D, Rect2D};
 use gouraud::render::{
-    FrameJob, FramePasses, FrameRing, FrameSink, OverlayGpu, OverlaySet, PaneJob, PassSplit,
-    PreparedScene, Renderer, RgbImage, SceneGpu, SwapchainSink,
+    Composite, FrameJob, FramePasses, FrameRing, FrameSink, OverlayGpu, OverlaySet, PaneJob,
+    PassSplit, PreparedScene, Renderer, RgbImage, SceneGpu, SwapchainSink,
 };
-use gouraud::vk::{ColorFormat, Gpu, GpuOptions, Recorder, UiRenderer, ValidationLog, VkError};
+use gouraud::vk::{
+    ColorFormat, ColorUse, Gpu, GpuOptions, Recorder, RenderPass, UiRenderer, ValidationLog,
+    VkError,
+};
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use winit::window::Window;
 
@@ -67,6 +70,11 @@ pub struct Gfx {
     panes: Vec<PaneGpu>,
     /// A frame in one render pass, or cut into parts on a CPU device (`PassSplit::Auto`).
     passes: FramePasses,
+    /// A split view's panes: each drawn at the origin of a target of its own (the render
+    /// pass and passes for those targets), then copied into place, so that each is exactly
+    /// the headless picture (`render::Composite`).
+    pane_passes: FramePasses,
+    pane_pass: RenderPass,
     gpu: Arc<Gpu>,
 }
 
@@ -100,11 +108,20 @@ impl Gfx {
         let ring = FrameRing::new(&gpu, sink, FRAMES_IN_FLIGHT, false)?;
         let ui = UiRenderer::new(&gpu, ring.sink().render_pass(), FRAMES_IN_FLIGHT)?;
         let passes = frame_passes(&ring, panes)?;
+        let pane_pass = RenderPass::new(
+            &gpu,
+            ring.sink().format(),
+            gpu.info().depth_format,
+            ColorUse::Readback,
+        )?;
+        let pane_passes = pane_frame_passes(&ring, panes)?;
         let mut gfx = Gfx {
             ring,
             ui,
             panes: Vec::new(),
             passes,
+            pane_passes,
+            pane_pass,
             gpu,
         };
         gfx.panes = gfx.upload(panes, overlays)?;
@@ -192,6 +209,7 @@ impl Gfx {
     pub fn rebuild(&mut self, panes: &Panes, overlays: OverlaySet) -> Result<(), VkError> {
         let new = self.upload(panes, overlays)?;
         let passes = frame_passes(&self.ring, panes)?;
+        let pane_passes = pane_frame_passes(&self.ring, panes)?;
         for old in std::mem::replace(&mut self.panes, new) {
             match old {
                 PaneGpu::Scene(scene, over) => {
@@ -207,6 +225,8 @@ impl Gfx {
         }
         self.ring
             .retire(std::mem::replace(&mut self.passes, passes));
+        self.ring
+            .retire(std::mem::replace(&mut self.pane_passes, pane_passes));
         Ok(())
     }
 
@@ -322,9 +342,20 @@ impl Gfx {
                 ui_renderer.record(rec, extent, ui.pixels_per_point, &ui.primitives);
             }
         };
+        // A split view is composed of panes drawn offscreen where the window allows copies
+        // into its images (else drawn in place, each within a level of the headless one).
+        let composite = match (split, ColorFormat::of_8bit(self.ring.sink().format())) {
+            (true, Some(format)) if self.ring.sink().composable() => Some(Composite {
+                passes: &self.pane_passes,
+                render_pass: &self.pane_pass,
+                format,
+            }),
+            _ => None,
+        };
         let submitted = self.ring.submit(FrameJob {
             panes: jobs,
             passes: &self.passes,
+            composite,
             last_pass: if ui.is_some() {
                 Some(&mut record_ui)
             } else {
@@ -372,6 +403,21 @@ fn pane_job<'a>(
             .then(|| columns(rect.x, visible_to.saturating_sub(rect.x).max(1))),
         overlays: None,
     }
+}
+
+/// The render passes for a split view's panes, each in a target of its own (the swapchain's
+/// format, copied out).
+fn pane_frame_passes(
+    ring: &FrameRing<SwapchainSink>,
+    panes: &Panes,
+) -> Result<FramePasses, VkError> {
+    FramePasses::new(
+        ring.gpu(),
+        PassSplit::Auto,
+        panes.largest_pane_triangles(),
+        ring.sink().format(),
+        ColorUse::Readback,
+    )
 }
 
 /// The render passes for frames of `panes` in the ring's swapchain images.

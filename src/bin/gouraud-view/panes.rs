@@ -239,6 +239,17 @@ impl Panes {
     }
 
     /// Triangles drawn per frame (the difference pane's are drawn offscreen).
+    /// The most triangles one pane draws (a split view's panes are drawn one by one).
+    pub fn largest_pane_triangles(&self) -> usize {
+        self.panes
+            .iter()
+            .filter(|p| p.mode != PaneMode::Diff)
+            .flat_map(|p| &p.scenes)
+            .map(PreparedScene::triangle_count)
+            .max()
+            .unwrap_or(0)
+    }
+
     pub fn frame_triangles(&self) -> usize {
         self.panes
             .iter()
