@@ -1,7 +1,7 @@
 //! The CPU parts of getting a frame out: OBJ loading, normal generation, cluster (vertex-cache)
 //! order and PNG encoding. `cargo bench --bench cpu`; the GPU side is `gouraud bench SCENE`.
-//! `GOURAUD_BENCH_OBJ=FILE` adds the loading of that file (docs/performance.md: the benchmark
-//! sphere of 1M triangles); with `GOURAUD_BENCH_OBJ_LOADS=N` as well, the bench only loads it
+//! `GOURAUD_BENCH_OBJ=FILE` adds the loading of that file, any model format by its extension
+//! (docs/performance.md: the benchmark sphere of 1M triangles as OBJ, PLY, GLB, STL); with `GOURAUD_BENCH_OBJ_LOADS=N` as well, the bench only loads it
 //! N times and prints each load's wall time, for interleaved A/B runs of two builds.
 
 use std::fmt::Write as _;
