@@ -393,15 +393,12 @@ impl Swapchain {
     pub fn record_copy(&self, rec: &mut Recorder, index: u32, buffer: &Buffer) {
         let image = self.images[index as usize];
         let barrier = |from, to| {
-            vk::ImageMemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::empty())
-                .dst_access_mask(vk::AccessFlags::empty())
-                .old_layout(from)
-                .new_layout(to)
-                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .image(image)
-                .subresource_range(subresource_range(vk::ImageAspectFlags::COLOR))
+            color_barrier(
+                image,
+                (from, to),
+                vk::AccessFlags::empty(),
+                vk::AccessFlags::empty(),
+            )
         };
         let to_transfer = barrier(
             vk::ImageLayout::PRESENT_SRC_KHR,
@@ -463,17 +460,7 @@ impl Swapchain {
             ));
         }
         let image = self.images[index as usize];
-        let color = |from, to, src: vk::AccessFlags, dst: vk::AccessFlags| {
-            vk::ImageMemoryBarrier::default()
-                .src_access_mask(src)
-                .dst_access_mask(dst)
-                .old_layout(from)
-                .new_layout(to)
-                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .image(image)
-                .subresource_range(subresource_range(vk::ImageAspectFlags::COLOR))
-        };
+        let color = |from, to, src, dst| color_barrier(image, (from, to), src, dst);
         let to_transfer = color(
             vk::ImageLayout::UNDEFINED,
             vk::ImageLayout::TRANSFER_DST_OPTIMAL,
@@ -585,6 +572,24 @@ impl Drop for Swapchain {
             self.loader.destroy_swapchain(self.raw, None);
         }
     }
+}
+
+/// A layout transition of a swapchain image's colour, with the accesses it orders.
+fn color_barrier(
+    image: vk::Image,
+    (from, to): (vk::ImageLayout, vk::ImageLayout),
+    src: vk::AccessFlags,
+    dst: vk::AccessFlags,
+) -> vk::ImageMemoryBarrier<'static> {
+    vk::ImageMemoryBarrier::default()
+        .src_access_mask(src)
+        .dst_access_mask(dst)
+        .old_layout(from)
+        .new_layout(to)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(image)
+        .subresource_range(subresource_range(vk::ImageAspectFlags::COLOR))
 }
 
 fn window_surface(gpu: &Gpu) -> Result<&Surface, VkError> {
