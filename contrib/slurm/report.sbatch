@@ -5,8 +5,9 @@
 #
 #   sbatch --array=0-$((SHARDS-1)) report.sbatch SCENE DIR SHARDS [REPORT_OPTIONS...]
 #
-# The array index is the shard index, so that re-running chosen indices (--array=3,7) runs
-# exactly those shards.
+# The array index is the shard index (`--shard auto --shard-count SHARDS` reads it from
+# SLURM_ARRAY_TASK_ID and refuses an array that does not fit), so that re-running chosen
+# indices (--array=3,7) runs exactly those shards.
 #SBATCH --ntasks=1
 set -euo pipefail
 [ $# -ge 3 ] || { echo "usage: report.sbatch SCENE DIR SHARDS [REPORT_OPTIONS...]" >&2; exit 2; }
@@ -15,4 +16,4 @@ shift 3
 : "${SLURM_ARRAY_TASK_ID:?not an array task: submit with sbatch --array (submit.sh does)}"
 echo "gouraud report: task $SLURM_ARRAY_TASK_ID of job ${SLURM_ARRAY_JOB_ID:-?} on $(hostname)"
 exec "${GOURAUD:-gouraud}" report "$scene" --out "$out/shards" \
-    --shard "$SLURM_ARRAY_TASK_ID/$shards" "$@"
+    --shard auto --shard-count "$shards" "$@"
