@@ -3,7 +3,8 @@
 
 use super::index::index_vertices;
 use super::normals::corner_normals;
-use super::{MaterialGroup, Mesh, MeshError, NormalOptions, RawMesh};
+use super::provoking::{index_provoking, is_faceted};
+use super::{MaterialGroup, Mesh, MeshError, NormalOptions, RawMesh, VertexLayout};
 
 /// Chooses each corner's normal (see `NormalSource`), groups the triangles by material and
 /// indexes the vertices: one output vertex per distinct (position, normal) pair, or (position,
@@ -13,25 +14,42 @@ use super::{MaterialGroup, Mesh, MeshError, NormalOptions, RawMesh};
 /// The order of the corners within each triangle is kept, so the last one stays the vertex
 /// whose colour flat shading shows.
 pub fn finish_mesh(raw: RawMesh, normals: Option<NormalOptions>) -> Result<Mesh, MeshError> {
+    finish_mesh_laid_out(raw, normals, VertexLayout::PerCorner).map(|(mesh, _)| mesh)
+}
+
+/// `finish_mesh`, with the vertices laid out as `wanted` where the mesh allows it: the
+/// provoking layout only where every triangle's corners carry one normal (`mesh::provoking`);
+/// otherwise, and without normals, per corner. Returns the layout it used.
+pub fn finish_mesh_laid_out(
+    raw: RawMesh,
+    normals: Option<NormalOptions>,
+    wanted: VertexLayout,
+) -> Result<(Mesh, VertexLayout), MeshError> {
     check_raw(&raw)?;
     let order = triangles_by_material(&raw.triangle_materials);
     let groups = material_groups(&raw, &order);
     let Some(options) = normals else {
         // Ambient only: the raw positions and triangles, nothing to weld or compute.
         let indices = order.iter().flat_map(|&t| raw.triangles[t]).collect();
-        return Ok(Mesh {
+        let mesh = Mesh {
             positions: raw.positions,
             normals: None,
             colors: raw.vertex_colors,
             indices,
             groups,
-        });
+        };
+        return Ok((mesh, VertexLayout::PerCorner));
     };
     let mut raw = raw;
     let corners = corner_normals(&mut raw, options);
-    let mut mesh = index_vertices(&raw, &order, &corners);
+    let (mut mesh, layout) = if wanted == VertexLayout::Provoking && is_faceted(&corners) {
+        let mesh = index_provoking(&raw, &order, &corners);
+        (mesh, VertexLayout::Provoking)
+    } else {
+        (index_vertices(&raw, &order, &corners), VertexLayout::PerCorner)
+    };
     mesh.groups = groups;
-    Ok(mesh)
+    Ok((mesh, layout))
 }
 
 /// The raw mesh must be consistent, and its index buffer must fit 32-bit indices.

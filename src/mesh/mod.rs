@@ -9,6 +9,7 @@ mod index;
 mod normals;
 mod obj;
 mod ply;
+mod provoking;
 mod shapes;
 mod stl;
 #[cfg(test)]
@@ -19,7 +20,7 @@ use std::path::PathBuf;
 
 use crate::scene::{Geometry, Material, MaterialOverride, NormalSource};
 
-pub use finish::{fill_missing_colors, finish_mesh};
+pub use finish::{fill_missing_colors, finish_mesh, finish_mesh_laid_out};
 
 /// Triangles as loaded or generated, before normals are chosen and vertices are indexed.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -154,6 +155,20 @@ impl Mesh {
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }
+}
+
+/// How the vertices of a lit mesh are shared between its triangles' corners.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum VertexLayout {
+    /// One vertex per distinct (position, normal) over all the corners (and colour, with
+    /// vertex colours): every corner's vertex has the corner's own normal.
+    #[default]
+    PerCorner,
+    /// For flat shading, which reads one vertex per triangle, its last: every triangle's
+    /// normal is the one of its last corner's vertex; its other corners' vertices have their
+    /// position and colour, but maybe another triangle's normal. About one vertex per
+    /// triangle on a closed mesh with face normals, where the per-corner layout has three.
+    Provoking,
 }
 
 /// What normals the mesh must carry.

@@ -19,6 +19,7 @@ use crate::reference::model::{LightTerms, Lighting, safe_normalize};
 use crate::reference::{Fragment, RasterOptions, visible_fragments};
 use crate::render::vertex_colors::vertex_material;
 use crate::render::{PreparedScene, RgbImage, render_prepared};
+use crate::mesh::VertexLayout;
 use crate::scene::Material;
 use crate::vk::Gpu;
 
@@ -271,14 +272,21 @@ fn surface(prepared: &PreparedScene, lighting: &Lighting, f: &Fragment) -> Surfa
     let flip = !f.front_facing && prepared.options.two_sided;
     let normal_matrix = object.normal_matrix.unwrap_or(DMat3::IDENTITY);
     let lit = variant.lit();
+    // In the provoking layout, only the last corner's vertex carries the triangle's normal,
+    // which every corner had (mesh::provoking).
+    let last = mesh.indices[f.triangle * 3 + 2] as usize;
     let corner = |k: usize| {
         let index = mesh.indices[f.triangle * 3 + k];
         let i = index as usize;
         let p = DVec3::from(mesh.positions[i].map(f64::from));
         let position = (object.model_view * DVec4::from((p, 1.0))).truncate();
+        let normal_of = match object.layout {
+            VertexLayout::PerCorner => i,
+            VertexLayout::Provoking => last,
+        };
         let n = match (&mesh.normals, lit) {
             (Some(normals), true) => Some(safe_normalize(
-                normal_matrix * DVec3::from(normals[i].map(f64::from)),
+                normal_matrix * DVec3::from(normals[normal_of].map(f64::from)),
                 DVec3::Z,
             )),
             _ => None,

@@ -94,15 +94,15 @@ pub(super) fn group_vertices(mesh: &Mesh, group: &MaterialGroup) -> Vec<u32> {
     vertices
 }
 
-/// Per triangle, its centre and its normal (the first corner's: with face normals every
-/// corner carries the face's).
+/// Per triangle, its centre and its normal (the last corner's: with face normals every
+/// corner carries the face's, and in the provoking layout the last one does).
 pub(super) fn face_centres(mesh: &Mesh, normals: &[[f32; 3]]) -> (Vec<[f32; 3]>, Vec<[f32; 3]>) {
     mesh.indices
         .chunks_exact(3)
         .map(|t| {
             let p = |i: u32| Vec3::from_array(mesh.positions[i as usize]);
             let centre = (p(t[0]) + p(t[1]) + p(t[2])) / 3.0;
-            (centre.to_array(), normals[t[0] as usize])
+            (centre.to_array(), normals[t[2] as usize])
         })
         .unzip()
 }

@@ -8,7 +8,7 @@ use super::vertex_colors;
 use crate::Error;
 use crate::lighting::transform;
 use crate::lighting::{ColorUse, EyeLight, EyeLightKind, FrameOptions, Plan, make_plan};
-use crate::mesh::{self, LoadNote, Mesh, MeshError, RawMesh};
+use crate::mesh::{self, LoadNote, Mesh, MeshError, RawMesh, VertexLayout};
 use crate::scene::{Camera, Cull, Geometry, Light, LightKind, LightSpace, Scene, SpecularModel};
 
 /// The indices a scene may hold in all: what 32-bit indices address. Vertex and index
@@ -60,6 +60,9 @@ pub struct PreparedObject {
     pub colors: ColorUse,
     /// The largest |x|, |y|, |z| of the drawn positions: bounds what the shader computes.
     pub extent: DVec3,
+    /// How the mesh's vertices are shared: `Provoking` in flat shading where its triangles'
+    /// normals allow it (then a triangle's normal is its last vertex's).
+    pub layout: VertexLayout,
     /// The object's index in the scene, for messages.
     pub index: usize,
 }
@@ -235,6 +238,16 @@ pub fn model_scene(path: &std::path::Path) -> Result<(Scene, RawMesh), Error> {
     Ok((crate::scene::model_scene(path, lo, hi), raw))
 }
 
+/// The layout flat shading uploads: the provoking one (about one vertex per triangle), or,
+/// with `GOURAUD_FLAT_LAYOUT=per-corner`, the per-corner one gouraud uploaded before, which
+/// draws the same image (tests/flat_layout.rs compares them byte for byte).
+fn flat_layout() -> VertexLayout {
+    match std::env::var("GOURAUD_FLAT_LAYOUT").as_deref() {
+        Ok("per-corner") => VertexLayout::PerCorner,
+        _ => VertexLayout::Provoking,
+    }
+}
+
 /// Shapes know their size before they are made: a scene too large to address is refused
 /// before anything is generated.
 pub fn check_shape_sizes(scene: &Scene) -> Result<(), Error> {
@@ -287,6 +300,11 @@ pub fn prepare_meshes(scene: &Scene, mut raws: Vec<RawMesh>) -> Result<PreparedS
         message: e.to_string(),
     })?;
 
+    let layout = if plan.variant.flat {
+        flat_layout()
+    } else {
+        VertexLayout::PerCorner
+    };
     let mut objects = Vec::with_capacity(raws.len());
     let mut indices = 0u64;
     for (index, ((object, mut raw), use_)) in scene.objects.iter().zip(raws).zip(uses).enumerate() {
@@ -303,7 +321,7 @@ pub fn prepare_meshes(scene: &Scene, mut raws: Vec<RawMesh>) -> Result<PreparedS
         let extent = raw.triangles.iter().flatten().fold(DVec3::ZERO, |e, &v| {
             e.max(Vec3::from_array(raw.positions[v as usize]).as_dvec3().abs())
         });
-        let mesh = mesh::finish_mesh(raw, plan.normals)?;
+        let (mesh, layout) = mesh::finish_mesh_laid_out(raw, plan.normals, layout)?;
         indices += mesh.indices.len() as u64;
         check_addressable(&name, index, indices)?;
         objects.push(PreparedObject {
@@ -314,6 +332,7 @@ pub fn prepare_meshes(scene: &Scene, mut raws: Vec<RawMesh>) -> Result<PreparedS
             normal_matrix: None,
             mirrored: DMat3::from_mat4(model).determinant() < 0.0,
             colors,
+            layout,
             index,
         });
     }

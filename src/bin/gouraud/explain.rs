@@ -1,5 +1,6 @@
 //! `gouraud render --explain`: what the scene uses, and what was left out.
 
+use gouraud::mesh::VertexLayout;
 use gouraud::render::{FlatMethod, PreparedScene, Renderer};
 use gouraud::scene::Scene;
 
@@ -91,6 +92,7 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
         gpu_scene.draws().len(),
         prepared.triangle_count()
     ));
+    line(vertices_line(prepared));
     line(format!(
         "buffers: positions {} B, normals {}, indices {} B, frame block {} B, object blocks {} B",
         sizes.positions,
@@ -133,4 +135,42 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
         }
     }
     print!("{out}");
+}
+
+/// How many vertices the scene uploads, and why that many: with normals, one per distinct
+/// (position, normal) over the corners, or in flat shading about one per triangle.
+fn vertices_line(prepared: &PreparedScene) -> String {
+    let vertices: usize = prepared.objects.iter().map(|o| o.mesh.positions.len()).sum();
+    let triangles = prepared.triangle_count();
+    let provoking = prepared
+        .objects
+        .iter()
+        .filter(|o| o.layout == VertexLayout::Provoking)
+        .count();
+    let why = if prepared.plan.normals.is_none() {
+        "positions only, as the files give them".to_string()
+    } else if provoking == prepared.objects.len() {
+        "flat shading reads each triangle's last vertex only: it carries the face's normal, \
+         the other corners share any vertex at their position"
+            .to_string()
+    } else if provoking > 0 {
+        format!(
+            "{provoking} of {} objects laid out for flat shading (each triangle's last vertex \
+             carries its normal); the others' corners differ in normal (not faceted), one \
+             vertex per distinct position and normal",
+            prepared.objects.len()
+        )
+    } else if prepared.plan.variant.flat {
+        "one per distinct position and normal over the corners: a triangle's corners differ \
+         in normal (not faceted), or GOURAUD_FLAT_LAYOUT=per-corner asked for it"
+            .to_string()
+    } else {
+        "one per distinct position and normal over the corners".to_string()
+    };
+    let per_triangle = if triangles == 0 {
+        0.0
+    } else {
+        vertices as f64 / triangles as f64
+    };
+    format!("vertices: {vertices} uploaded ({per_triangle:.2} per triangle): {why}")
 }
