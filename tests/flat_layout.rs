@@ -82,7 +82,10 @@ fn triangles(explain: &str) -> u64 {
         .find(|l| l.starts_with("geometry: "))
         .unwrap();
     let words: Vec<&str> = line.split_whitespace().collect();
-    let at = words.iter().position(|w| w.starts_with("triangles")).unwrap();
+    let at = words
+        .iter()
+        .position(|w| w.starts_with("triangles"))
+        .unwrap();
     words[at - 1].parse().unwrap()
 }
 
@@ -126,7 +129,10 @@ fn every_example_in_flat_shading_draws_the_same_png_in_both_layouts() {
         }
     }
     // Every example with face normals, at least, is laid out anew.
-    assert!(compacted >= 20, "{compacted} renders uploaded fewer vertices");
+    assert!(
+        compacted >= 20,
+        "{compacted} renders uploaded fewer vertices"
+    );
 }
 
 #[test]
@@ -226,7 +232,14 @@ fn files_without_shared_vertices_and_with_vertex_colours_share_by_position() {
     ] {
         let path = dir.path().join(file);
         let extra = [
-            "--mode", "flat", "--normals", normals, "--width", "200", "--height", "150",
+            "--mode",
+            "flat",
+            "--normals",
+            normals,
+            "--width",
+            "200",
+            "--height",
+            "150",
         ];
         let [(new, new_explain), (old, old_explain)] = both_layouts(&path, &extra, dir.path());
         assert!(new == old, "{file} {normals}: the PNGs differ");

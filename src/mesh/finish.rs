@@ -46,7 +46,10 @@ pub fn finish_mesh_laid_out(
         let mesh = index_provoking(&raw, &order, &corners);
         (mesh, VertexLayout::Provoking)
     } else {
-        (index_vertices(&raw, &order, &corners), VertexLayout::PerCorner)
+        (
+            index_vertices(&raw, &order, &corners),
+            VertexLayout::PerCorner,
+        )
     };
     mesh.groups = groups;
     Ok((mesh, layout))

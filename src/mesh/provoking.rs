@@ -137,7 +137,12 @@ mod tests {
         assert_eq!(per_corner.indices.len(), provoking.indices.len());
         assert_eq!(per_corner.groups, provoking.groups);
         assert_well_formed(provoking);
-        for (c, (&a, &b)) in per_corner.indices.iter().zip(&provoking.indices).enumerate() {
+        for (c, (&a, &b)) in per_corner
+            .indices
+            .iter()
+            .zip(&provoking.indices)
+            .enumerate()
+        {
             let (a, b) = (a as usize, b as usize);
             assert_eq!(
                 bits(per_corner.positions[a]),
@@ -188,8 +193,7 @@ mod tests {
             .collect();
         painted.vertex_colors = Some(colors);
         let per_corner = finish_mesh(painted.clone(), face).unwrap();
-        let (provoking, _) =
-            finish_mesh_laid_out(painted, face, VertexLayout::Provoking).unwrap();
+        let (provoking, _) = finish_mesh_laid_out(painted, face, VertexLayout::Provoking).unwrap();
         assert_same_flat_mesh(&per_corner, &provoking);
     }
 

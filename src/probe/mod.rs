@@ -15,11 +15,11 @@ use std::sync::Arc;
 use glam::{DMat3, DVec3, DVec4};
 
 use crate::Error;
+use crate::mesh::VertexLayout;
 use crate::reference::model::{LightTerms, Lighting, safe_normalize};
 use crate::reference::{Fragment, RasterOptions, visible_fragments};
 use crate::render::vertex_colors::vertex_material;
 use crate::render::{PreparedScene, RgbImage, render_prepared};
-use crate::mesh::VertexLayout;
 use crate::scene::Material;
 use crate::vk::Gpu;
 

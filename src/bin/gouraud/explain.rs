@@ -140,7 +140,11 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
 /// How many vertices the scene uploads, and why that many: with normals, one per distinct
 /// (position, normal) over the corners, or in flat shading about one per triangle.
 fn vertices_line(prepared: &PreparedScene) -> String {
-    let vertices: usize = prepared.objects.iter().map(|o| o.mesh.positions.len()).sum();
+    let vertices: usize = prepared
+        .objects
+        .iter()
+        .map(|o| o.mesh.positions.len())
+        .sum();
     let triangles = prepared.triangle_count();
     let provoking = prepared
         .objects
