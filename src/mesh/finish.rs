@@ -5,6 +5,7 @@ use super::index::index_vertices;
 use super::normals::corner_normals;
 use super::provoking::{index_provoking, is_faceted};
 use super::{MaterialGroup, Mesh, MeshError, NormalOptions, RawMesh, VertexLayout};
+use crate::scene::NormalSource;
 
 /// Chooses each corner's normal (see `NormalSource`), groups the triangles by material and
 /// indexes the vertices: one output vertex per distinct (position, normal) pair, or (position,
@@ -30,7 +31,10 @@ pub fn finish_mesh_laid_out(
     let groups = material_groups(&raw, &order);
     let Some(options) = normals else {
         // Ambient only: the raw positions and triangles, nothing to weld or compute.
-        let indices = order.iter().flat_map(|&t| raw.triangles[t]).collect();
+        let indices = order
+            .iter()
+            .flat_map(|&t| raw.triangles[t as usize])
+            .collect();
         let mesh = Mesh {
             positions: raw.positions,
             normals: None,
@@ -41,6 +45,11 @@ pub fn finish_mesh_laid_out(
         return Ok((mesh, VertexLayout::PerCorner));
     };
     let mut raw = raw;
+    // Only the file mode reads the file's (or shape's exact) normals: free them before the
+    // normals are made, at their peak (36 bytes a triangle).
+    if options.source != NormalSource::File {
+        raw.corner_normals = None;
+    }
     let corners = corner_normals(&mut raw, options);
     let (mut mesh, layout) = if wanted == VertexLayout::Provoking && is_faceted(&corners) {
         let mesh = index_provoking(&raw, &order, &corners);
@@ -149,16 +158,19 @@ pub fn fill_missing_colors(raw: &mut RawMesh) {
     }
 }
 
-/// Triangle numbers, stably sorted by material.
-fn triangles_by_material(triangle_materials: &[u32]) -> Vec<usize> {
-    let mut order: Vec<usize> = (0..triangle_materials.len()).collect();
-    order.sort_by_key(|&t| triangle_materials[t]);
+/// Triangle numbers, stably sorted by material (u32: `check_raw` keeps them below 2^32 / 3).
+fn triangles_by_material(triangle_materials: &[u32]) -> Vec<u32> {
+    let mut order: Vec<u32> = (0..triangle_materials.len() as u32).collect();
+    // One material (most meshes): already in order.
+    if triangle_materials.windows(2).any(|w| w[0] > w[1]) {
+        order.sort_by_key(|&t| triangle_materials[t as usize]);
+    }
     order
 }
 
 /// One group per run of a material in `order` (materials without triangles get none).
-fn material_groups(raw: &RawMesh, order: &[usize]) -> Vec<MaterialGroup> {
-    let material = |t: usize| raw.triangle_materials[t];
+fn material_groups(raw: &RawMesh, order: &[u32]) -> Vec<MaterialGroup> {
+    let material = |t: u32| raw.triangle_materials[t as usize];
     let mut first = 0;
     order
         .chunk_by(|&a, &b| material(a) == material(b))

@@ -10,7 +10,7 @@ use super::{Mesh, RawMesh};
 
 /// Emits one output vertex per distinct (position, normal), in first-use order, and the index
 /// buffer in `order`; with vertex colours, per distinct (position, normal, colour).
-pub(super) fn index_vertices(raw: &RawMesh, order: &[usize], corners: &[[f32; 3]]) -> Mesh {
+pub(super) fn index_vertices(raw: &RawMesh, order: &[u32], corners: &[[f32; 3]]) -> Mesh {
     match &raw.vertex_colors {
         None => index_by(raw, order, corners, |p, n, _| (p, n)),
         Some(colors) => {
@@ -22,9 +22,9 @@ pub(super) fn index_vertices(raw: &RawMesh, order: &[usize], corners: &[[f32; 3]
 }
 
 /// The colour of each output vertex: the colour of a raw vertex it came from (they share it).
-fn mesh_colors(raw: &RawMesh, order: &[usize], mesh: &Mesh, colors: &[[f32; 3]]) -> Vec<[f32; 3]> {
+fn mesh_colors(raw: &RawMesh, order: &[u32], mesh: &Mesh, colors: &[[f32; 3]]) -> Vec<[f32; 3]> {
     let mut out = vec![[0.0; 3]; mesh.positions.len()];
-    let corners = order.iter().flat_map(|&t| raw.triangles[t]);
+    let corners = order.iter().flat_map(|&t| raw.triangles[t as usize]);
     for (&id, v) in mesh.indices.iter().zip(corners) {
         out[id as usize] = colors[v as usize];
     }
@@ -33,7 +33,7 @@ fn mesh_colors(raw: &RawMesh, order: &[usize], mesh: &Mesh, colors: &[[f32; 3]])
 
 fn index_by<K: Hash + Eq>(
     raw: &RawMesh,
-    order: &[usize],
+    order: &[u32],
     corners: &[[f32; 3]],
     key_of: impl Fn([u32; 3], [u32; 3], usize) -> K,
 ) -> Mesh {
@@ -47,6 +47,7 @@ fn index_by<K: Hash + Eq>(
     // corners repeat it, and this skips the map (the same id: it came from the map).
     let mut last: Vec<([u32; 3], u32)> = vec![([u32::MAX; 3], u32::MAX); raw.positions.len()];
     for &t in order {
+        let t = t as usize;
         for (k, &v) in raw.triangles[t].iter().enumerate() {
             let (p, n) = (raw.positions[v as usize], corners[3 * t + k]);
             let key = bits(n);

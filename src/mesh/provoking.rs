@@ -32,7 +32,7 @@ pub(super) fn is_faceted(corners: &[[f32; 3]]) -> bool {
 /// laid out for flat shading: a vertex per distinct (position, normal, colour) at the last
 /// corners, where consecutive uses share one; each other corner takes the first vertex made at
 /// its position (and colour), or a new one with its triangle's normal.
-pub(super) fn index_provoking(raw: &RawMesh, order: &[usize], corners: &[[f32; 3]]) -> Mesh {
+pub(super) fn index_provoking(raw: &RawMesh, order: &[u32], corners: &[[f32; 3]]) -> Mesh {
     let colors = raw.vertex_colors.as_deref();
     let (place, places) = places(raw);
     let mut out = Builder {
@@ -47,6 +47,7 @@ pub(super) fn index_provoking(raw: &RawMesh, order: &[usize], corners: &[[f32; 3
     let mut last: Vec<([u32; 3], u32)> = vec![([0; 3], NONE); places];
     let mut indices = vec![0u32; 3 * order.len()];
     for (i, &t) in order.iter().enumerate() {
+        let t = t as usize;
         let v = raw.triangles[t][2];
         let n = corners[3 * t + 2];
         let at = place[v as usize] as usize;
@@ -65,6 +66,7 @@ pub(super) fn index_provoking(raw: &RawMesh, order: &[usize], corners: &[[f32; 3
     }
     drop(last);
     for (i, &t) in order.iter().enumerate() {
+        let t = t as usize;
         for k in 0..2 {
             let v = raw.triangles[t][k];
             let at = place[v as usize] as usize;
