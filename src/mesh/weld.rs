@@ -19,6 +19,57 @@ pub(super) fn weld(raw: &RawMesh) -> (Vec<u32>, usize) {
     if let Some(groups) = &raw.smoothing_groups {
         return weld_in_groups(raw, groups);
     }
+    let (position_ids, count) = weld_positions(raw);
+    let corner_vertex = raw
+        .triangles
+        .iter()
+        .flatten()
+        .map(|&v| position_ids[v as usize])
+        .collect();
+    (corner_vertex, count)
+}
+
+/// The welded vertex of each corner, held per position where there are no smoothing groups
+/// (a third of the size of one per corner), else per corner.
+pub(super) enum Welded {
+    Positions(Vec<u32>, usize),
+    Corners(Vec<u32>, usize),
+}
+
+impl Welded {
+    pub(super) fn new(raw: &RawMesh) -> Welded {
+        match &raw.smoothing_groups {
+            None => {
+                let (ids, count) = weld_positions(raw);
+                Welded::Positions(ids, count)
+            }
+            Some(groups) => {
+                let (ids, count) = weld_in_groups(raw, groups);
+                Welded::Corners(ids, count)
+            }
+        }
+    }
+
+    /// How many welded vertices there are.
+    pub(super) fn count(&self) -> usize {
+        match self {
+            Welded::Positions(_, count) | Welded::Corners(_, count) => *count,
+        }
+    }
+
+    /// The welded vertex of corner `c` (3 * triangle + k): what `weld` gives for it.
+    #[inline]
+    pub(super) fn of(&self, raw: &RawMesh, c: usize) -> u32 {
+        match self {
+            Welded::Positions(ids, _) => ids[raw.triangles[c / 3][c % 3] as usize],
+            Welded::Corners(ids, _) => ids[c],
+        }
+    }
+}
+
+/// Per position, its welded vertex (numbered in first-use order over the positions), and how
+/// many there are.
+fn weld_positions(raw: &RawMesh) -> (Vec<u32>, usize) {
     let mut ids: FxHashMap<[u32; 3], u32> =
         FxHashMap::with_capacity_and_hasher(raw.positions.len(), Default::default());
     let position_ids: Vec<u32> = raw
@@ -29,13 +80,7 @@ pub(super) fn weld(raw: &RawMesh) -> (Vec<u32>, usize) {
             *ids.entry(bits(p)).or_insert(next)
         })
         .collect();
-    let corner_vertex = raw
-        .triangles
-        .iter()
-        .flatten()
-        .map(|&v| position_ids[v as usize])
-        .collect();
-    (corner_vertex, ids.len())
+    (position_ids, ids.len())
 }
 
 fn weld_in_groups(raw: &RawMesh, groups: &[u32]) -> (Vec<u32>, usize) {

@@ -5,6 +5,8 @@
 //! f32.
 
 mod cap_tree;
+pub(super) mod par;
+mod shared;
 mod smooth;
 #[cfg(test)]
 mod tests;
@@ -31,9 +33,22 @@ pub(super) fn corner_normals(raw: &mut RawMesh, options: NormalOptions) -> Vec<[
     {
         return given;
     }
+    if options.source != NormalSource::File {
+        // Only the file mode reads them: free the largest array of the raw mesh now.
+        raw.corner_normals = None;
+    }
     let raw = &*raw;
-    let faces = face_normals(raw);
     let crease = options.crease_angle_deg;
+    match options.source {
+        NormalSource::Vertex if crease >= 180.0 => return shared::vertex_normals(raw),
+        NormalSource::Face => {
+            if let Some(normals) = shared::face_normals_if_proper(raw) {
+                return normals;
+            }
+        }
+        _ => {}
+    }
+    let faces = face_normals(raw);
     let normals: Vec<DVec3> = match options.source {
         NormalSource::Face => face_corners(raw, &faces),
         NormalSource::Vertex => {
@@ -54,11 +69,13 @@ fn all_file_normals(raw: &mut RawMesh) -> Option<Vec<[f32; 3]>> {
         return None;
     }
     let mut normals = raw.corner_normals.take()?;
-    for n in &mut normals {
-        // try_normalize's own arithmetic (self * length_recip), which cannot fail here.
-        let v = Vec3::from_array(*n).as_dvec3();
-        *n = (v * v.length_recip()).as_vec3().to_array();
-    }
+    par::for_chunks(&mut normals, |_, chunk| {
+        for n in chunk {
+            // try_normalize's own arithmetic (self * length_recip), which cannot fail here.
+            let v = Vec3::from_array(*n).as_dvec3();
+            *n = (v * v.length_recip()).as_vec3().to_array();
+        }
+    });
     Some(normals)
 }
 
@@ -67,11 +84,25 @@ fn all_file_normals(raw: &mut RawMesh) -> Option<Vec<[f32; 3]>> {
 fn face_normals(raw: &RawMesh) -> Vec<Option<DVec3>> {
     raw.triangles
         .iter()
-        .map(|&tri| {
-            let [a, b, c] = corners(raw, tri);
-            (b - a).cross(c - a).try_normalize()
-        })
+        .map(|&tri| face_normal(raw, tri))
         .collect()
+}
+
+/// normalize(cross(p1 - p0, p2 - p0)); None for a degenerate triangle. The one definition
+/// every path uses, so that they agree bit for bit.
+fn face_normal(raw: &RawMesh, tri: [u32; 3]) -> Option<DVec3> {
+    let [a, b, c] = corners(raw, tri);
+    (b - a).cross(c - a).try_normalize()
+}
+
+/// The interior angle at each corner of a triangle: the one definition every path uses.
+fn triangle_angles(raw: &RawMesh, tri: [u32; 3]) -> [f64; 3] {
+    let p = corners(raw, tri);
+    std::array::from_fn(|k| {
+        let (e1, e2) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+        // atan2 stays accurate for angles near 0 and 180 degrees, unlike acos of the dot.
+        e1.cross(e2).length().atan2(e1.dot(e2))
+    })
 }
 
 fn corners(raw: &RawMesh, tri: [u32; 3]) -> [DVec3; 3] {

@@ -5,7 +5,7 @@ use std::collections::HashMap;
 use glam::DVec3;
 
 use super::cap_tree::CapTree;
-use super::{CREASE_TOLERANCE, FALLBACK_NORMAL, corners};
+use super::{CREASE_TOLERANCE, FALLBACK_NORMAL, triangle_angles};
 use crate::mesh::RawMesh;
 use crate::mesh::weld::weld;
 
@@ -149,13 +149,8 @@ impl<'a> Smoother<'a> {
 pub(super) fn corner_angles(raw: &RawMesh, faces: &[Option<DVec3>]) -> Vec<f64> {
     let mut angles = Vec::with_capacity(3 * faces.len());
     for (&tri, face) in raw.triangles.iter().zip(faces) {
-        let p = corners(raw, tri);
-        for k in 0..3 {
-            let (e1, e2) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
-            // atan2 stays accurate for angles near 0 and 180 degrees, unlike acos of the dot.
-            let angle = e1.cross(e2).length().atan2(e1.dot(e2));
-            angles.push(if face.is_some() { angle } else { 0.0 });
-        }
+        let tri_angles = triangle_angles(raw, tri);
+        angles.extend(tri_angles.map(|angle| if face.is_some() { angle } else { 0.0 }));
     }
     angles
 }

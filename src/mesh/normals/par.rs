@@ -1,0 +1,114 @@
+//! Splitting independent work over the machine's cores with `std::thread::scope`, so that the
+//! result never depends on how the work was split: each thread writes its own disjoint run of
+//! the output, computed exactly as one thread would compute it.
+
+/// At most this many threads: the work split here is memory-bound beyond a few cores, and a
+/// shared machine's other work needs the rest.
+const MAX_THREADS: usize = 8;
+
+/// Below this many items per thread, a thread costs more than it saves.
+pub(in crate::mesh) const MIN_PER_THREAD: usize = 1 << 15;
+
+/// The threads to split `items` items over: 1 for small work.
+pub(in crate::mesh) fn threads_for(items: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    cores.min(MAX_THREADS).min(items / MIN_PER_THREAD).max(1)
+}
+
+/// Calls `f(first, chunk)` on consecutive chunks of `out` (`first`: the index of the chunk's
+/// first item in `out`), one chunk per thread, and returns once all are done.
+pub(in crate::mesh) fn for_chunks<T: Send>(out: &mut [T], f: impl Fn(usize, &mut [T]) + Sync) {
+    for_chunks_of(out, 1, f);
+}
+
+/// As `for_chunks`, with every chunk's length a multiple of `unit` (but the last's, when
+/// `out`'s is not).
+fn for_chunks_of<T: Send>(out: &mut [T], unit: usize, f: impl Fn(usize, &mut [T]) + Sync) {
+    let threads = threads_for(out.len() / unit);
+    if threads == 1 {
+        f(0, out);
+        return;
+    }
+    let per = (out.len() / unit).div_ceil(threads) * unit;
+    std::thread::scope(|s| {
+        let f = &f;
+        let mut chunks = out.chunks_mut(per).enumerate();
+        // The first chunk runs on this thread.
+        let (_, first) = chunks.next().expect("at least one chunk");
+        for (i, chunk) in chunks {
+            s.spawn(move || f(i * per, chunk));
+        }
+        f(0, first);
+    });
+}
+
+/// A vector of `len` items, each `f(i)`, filled in parallel (no zeroing pass first: each item
+/// is written once, by the thread that computes it).
+pub(in crate::mesh) fn collect<T: Send>(len: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    let mut out: Vec<T> = Vec::with_capacity(len);
+    for_chunks(&mut out.spare_capacity_mut()[..len], |first, chunk| {
+        for (i, slot) in chunk.iter_mut().enumerate() {
+            slot.write(f(first + i));
+        }
+    });
+    // SAFETY: `for_chunks` returned, so every one of the first `len` slots was written above
+    // (the chunks cover the slice exactly; a panicking thread propagates out of the scope
+    // before this line).
+    unsafe { out.set_len(len) };
+    out
+}
+
+/// `collect` with three items per call: `f(t)` gives items 3t, 3t + 1 and 3t + 2 (a
+/// triangle's corners), for t in 0..triangles.
+pub(in crate::mesh) fn collect_triples<T: Send>(
+    triangles: usize,
+    f: impl Fn(usize) -> [T; 3] + Sync,
+) -> Vec<T> {
+    let len = 3 * triangles;
+    let mut out: Vec<T> = Vec::with_capacity(len);
+    for_chunks_of(&mut out.spare_capacity_mut()[..len], 3, |first, chunk| {
+        for (i, slots) in chunk.chunks_exact_mut(3).enumerate() {
+            for (slot, item) in slots.iter_mut().zip(f(first / 3 + i)) {
+                slot.write(item);
+            }
+        }
+    });
+    // SAFETY: as in `collect`: the chunks, each a multiple of 3 long, cover the first `len`
+    // slots, and each slot was written above.
+    unsafe { out.set_len(len) };
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn collect_fills_every_item_in_order() {
+        for len in [0, 1, 5, MIN_PER_THREAD - 1, 3 * MIN_PER_THREAD + 7] {
+            let v = collect(len, |i| 3 * i as u64 + 1);
+            assert_eq!(v.len(), len);
+            assert!(v.iter().enumerate().all(|(i, &x)| x == 3 * i as u64 + 1));
+        }
+    }
+
+    #[test]
+    fn collect_triples_fills_every_item_in_order() {
+        for triangles in [0, 1, MIN_PER_THREAD + 1, 2 * MIN_PER_THREAD + 5] {
+            let v = collect_triples(triangles, |t| [3 * t, 3 * t + 1, 3 * t + 2]);
+            assert_eq!(v.len(), 3 * triangles);
+            assert!(v.iter().enumerate().all(|(i, &x)| x == i));
+        }
+    }
+
+    #[test]
+    fn for_chunks_covers_the_slice_once() {
+        let mut v = vec![0u32; 4 * MIN_PER_THREAD + 3];
+        for_chunks(&mut v, |first, chunk| {
+            for (i, x) in chunk.iter_mut().enumerate() {
+                *x += (first + i) as u32;
+            }
+        });
+        assert!(v.iter().enumerate().all(|(i, &x)| x == i as u32));
+    }
+}
