@@ -19,7 +19,11 @@ use std::collections::VecDeque;
 
 use glam::DVec3;
 
-use super::{MaterialGroup, Mesh};
+use super::Mesh;
+
+mod emit;
+#[cfg(test)]
+mod old_tests;
 
 /// Triangles per cluster: one draw-module segment.
 pub const CLUSTER_TRIANGLES: usize = 341;
@@ -67,45 +71,27 @@ const SLIVER: f64 = 1e-4;
 /// returns the new mesh with its clusters in index-buffer order. The groups keep their
 /// materials and order; their ranges grow by the padding triangles, if any.
 pub fn cluster_mesh(mesh: &Mesh) -> (Mesh, Vec<Cluster>) {
-    let extra = mesh.positions.len() / 2 + CLUSTER_VERTICES;
-    let mut out = Mesh {
-        positions: Vec::with_capacity(mesh.positions.len() + extra),
-        normals: mesh
-            .normals
-            .as_ref()
-            .map(|n| Vec::with_capacity(n.len() + extra)),
-        colors: mesh
-            .colors
-            .as_ref()
-            .map(|c| Vec::with_capacity(c.len() + extra)),
-        indices: Vec::with_capacity(mesh.indices.len() + SEGMENT_INDICES),
-        groups: Vec::with_capacity(mesh.groups.len()),
-    };
-    let mut clusters = Vec::with_capacity(mesh.indices.len() / SEGMENT_INDICES + 1);
+    // Growing is sequential (each cluster seeds from the border of the last); writing the
+    // clusters out and bounding them is not (`emit`).
     let mut builder = Builder::new(mesh.positions.len());
-    for group in &mesh.groups {
-        let first = group.first_index as usize;
-        let tris = &mesh.indices[first..first + group.index_count as usize];
-        let group_first = out.indices.len() as u32;
-        let members = builder.clusters(tris);
-        let last = members.len().saturating_sub(1);
-        for (i, m) in members.iter().enumerate() {
-            clusters.push(builder.emit(mesh, tris, m, i < last, &mut out));
-        }
-        out.groups.push(MaterialGroup {
-            first_index: group_first,
-            index_count: out.indices.len() as u32 - group_first,
-            material: group.material,
-        });
-    }
-    (out, clusters)
+    let grown: Vec<Vec<Members>> = mesh
+        .groups
+        .iter()
+        .map(|group| {
+            let first = group.first_index as usize;
+            builder.clusters(&mesh.indices[first..first + group.index_count as usize])
+        })
+        .collect();
+    // The adjacency (4 bytes per corner) is not needed to write the clusters out.
+    drop(builder);
+    emit::emit(mesh, &grown)
 }
 
-/// One cluster: its triangles (numbers within the group) and vertices (mesh vertex numbers,
-/// in first-use order).
+/// One cluster: its vertices (mesh vertex numbers, in first-use order) and its triangles in
+/// the order taken, each as the places of its corners in `vertices` (corner order kept).
 struct Members {
-    triangles: Vec<u32>,
     vertices: Vec<u32>,
+    corners: Vec<[u8; 3]>,
 }
 
 /// Greedy cluster growth over the vertex-triangle adjacency of one group at a time: from a
@@ -117,8 +103,8 @@ struct Builder {
     /// Per mesh vertex: the number of the cluster that last took it (u32::MAX: none); the
     /// numbers keep growing across groups, so it is never cleared.
     mark: Vec<u32>,
-    /// Per mesh vertex: its place in the current cluster's vertex run.
-    slot: Vec<u32>,
+    /// Per mesh vertex: its place in the vertex run of the cluster that last took it.
+    slot: Vec<u8>,
     next_id: u32,
     /// Per mesh vertex: where its incident triangles start in `incident` (CSR).
     starts: Vec<u32>,
@@ -180,8 +166,8 @@ impl Builder {
             frontier.clear();
             complete.clear();
             let mut members = Members {
-                triangles: Vec::with_capacity(CLUSTER_TRIANGLES),
                 vertices: Vec::with_capacity(CLUSTER_VERTICES),
+                corners: Vec::with_capacity(CLUSTER_TRIANGLES),
             };
             let mut grow = Growth {
                 tris,
@@ -192,7 +178,7 @@ impl Builder {
                 complete: &mut complete,
             };
             grow.add(self, seed);
-            while grow.members.triangles.len() < CLUSTER_TRIANGLES {
+            while grow.members.corners.len() < CLUSTER_TRIANGLES {
                 let t = match grow.next(self) {
                     Some(t) => t,
                     None => {
@@ -211,48 +197,6 @@ impl Builder {
             out.push(members);
         }
         out
-    }
-
-    /// Appends one cluster to `out`: its vertices as one new contiguous run, its triangles
-    /// (corner order kept), padding up to a whole segment when `pad`, and its bounds.
-    fn emit(
-        &mut self,
-        mesh: &Mesh,
-        tris: &[u32],
-        members: &Members,
-        pad: bool,
-        out: &mut Mesh,
-    ) -> Cluster {
-        let base = out.positions.len() as u32;
-        let first_index = out.indices.len() as u32;
-        for (i, &v) in members.vertices.iter().enumerate() {
-            self.slot[v as usize] = base + i as u32;
-            out.positions.push(mesh.positions[v as usize]);
-            if let (Some(dst), Some(src)) = (out.normals.as_mut(), mesh.normals.as_ref()) {
-                dst.push(src[v as usize]);
-            }
-            if let (Some(dst), Some(src)) = (out.colors.as_mut(), mesh.colors.as_ref()) {
-                dst.push(src[v as usize]);
-            }
-        }
-        for &t in &members.triangles {
-            for &v in &tris[3 * t as usize..3 * t as usize + 3] {
-                out.indices.push(self.slot[v as usize]);
-            }
-        }
-        let cluster = bounds(out, first_index, members.triangles.len());
-        if pad {
-            // Zero-area triangles on a vertex already shaded: culled at setup, they only keep
-            // the next cluster on a segment boundary.
-            let filler = base;
-            for _ in members.triangles.len()..CLUSTER_TRIANGLES {
-                out.indices.extend_from_slice(&[filler; 3]);
-            }
-        }
-        Cluster {
-            index_count: out.indices.len() as u32 - first_index,
-            ..cluster
-        }
     }
 }
 
@@ -297,13 +241,18 @@ impl Growth<'_> {
 
     fn add(&mut self, b: &mut Builder, t: u32) {
         self.assigned[t as usize] = true;
-        self.members.triangles.push(t);
-        for k in 0..3 {
+        let mut corners = [0u8; 3];
+        for (k, corner) in corners.iter_mut().enumerate() {
             let v = self.tris[3 * t as usize + k];
             if b.mark[v as usize] == self.id {
+                *corner = b.slot[v as usize];
                 continue;
             }
             b.mark[v as usize] = self.id;
+            // Below CLUSTER_VERTICES (256): `next` admits no triangle past it.
+            let slot = self.members.vertices.len() as u8;
+            b.slot[v as usize] = slot;
+            *corner = slot;
             self.members.vertices.push(v);
             let range = b.starts[v as usize] as usize..b.starts[v as usize + 1] as usize;
             for &u in &b.incident[range] {
@@ -321,69 +270,7 @@ impl Growth<'_> {
                 }
             }
         }
-    }
-}
-
-/// The bounds of `count` triangles of `mesh` from `first_index`.
-fn bounds(mesh: &Mesh, first_index: u32, count: usize) -> Cluster {
-    let tris = &mesh.indices[first_index as usize..first_index as usize + 3 * count];
-    let p = |v: u32| DVec3::from_array(mesh.positions[v as usize].map(f64::from));
-    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    for &v in tris {
-        lo = lo.min(p(v));
-        hi = hi.max(p(v));
-    }
-    let center = (lo + hi) / 2.0;
-    let radius = tris
-        .iter()
-        .map(|&v| (p(v) - center).length())
-        .fold(0.0, f64::max);
-
-    let mut sum = DVec3::ZERO;
-    let mut thickness = f64::INFINITY;
-    let mut plane_offset = f64::NEG_INFINITY;
-    let mut reliable = true;
-    let mut normals = Vec::with_capacity(count);
-    for t in tris.chunks_exact(3) {
-        let (a, b, c) = (p(t[0]), p(t[1]), p(t[2]));
-        let (e1, e2, e3) = (b - a, c - a, c - b);
-        let cross = e1.cross(e2);
-        let twice_area = cross.length();
-        let perimeter = e1.length() + e2.length() + e3.length();
-        let well_shaped = twice_area > SLIVER * e1.length() * e2.length();
-        if !well_shaped || !twice_area.is_finite() {
-            reliable = false;
-            thickness = 0.0;
-            continue;
-        }
-        thickness = thickness.min(twice_area / perimeter);
-        let n = cross / twice_area;
-        plane_offset = plane_offset.max(n.dot(center - a));
-        normals.push(n);
-        sum += cross;
-    }
-    let cone = (reliable && !normals.is_empty())
-        .then(|| sum.try_normalize())
-        .flatten()
-        .and_then(|axis| {
-            let min_cos = normals.iter().map(|n| axis.dot(*n)).fold(1.0, f64::min);
-            (min_cos > 0.0).then(|| NormalCone {
-                axis,
-                half_angle: min_cos.clamp(-1.0, 1.0).acos(),
-            })
-        });
-    Cluster {
-        first_index,
-        index_count: (3 * count) as u32,
-        center,
-        radius,
-        plane_offset: plane_offset.min(radius),
-        cone,
-        thickness: if thickness.is_finite() {
-            thickness
-        } else {
-            0.0
-        },
+        self.members.corners.push(corners);
     }
 }
 
