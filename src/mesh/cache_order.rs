@@ -73,6 +73,7 @@ const SLIVER: f64 = 1e-4;
 pub fn cluster_mesh(mesh: &Mesh) -> (Mesh, Vec<Cluster>) {
     // Growing is sequential (each cluster seeds from the border of the last); writing the
     // clusters out and bounding them is not (`emit`).
+    let start = std::time::Instant::now();
     let mut builder = Builder::new(mesh.positions.len());
     let grown: Vec<Vec<Members>> = mesh
         .groups
@@ -84,7 +85,11 @@ pub fn cluster_mesh(mesh: &Mesh) -> (Mesh, Vec<Cluster>) {
         .collect();
     // The adjacency (4 bytes per corner) is not needed to write the clusters out.
     drop(builder);
-    emit::emit(mesh, &grown)
+    crate::mesh::normals::par::trace_stage("cluster growth", start);
+    let start = std::time::Instant::now();
+    let out = emit::emit(mesh, &grown);
+    crate::mesh::normals::par::trace_stage("cluster emission", start);
+    out
 }
 
 /// One cluster: its vertices (mesh vertex numbers, in first-use order) and its triangles in

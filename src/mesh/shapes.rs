@@ -4,6 +4,7 @@ use std::f64::consts::PI;
 
 use glam::DVec3;
 
+use super::normals::par;
 use super::{MeshError, RawMesh};
 use crate::scene::Material;
 
@@ -11,6 +12,13 @@ use crate::scene::Material;
 /// `slices` per inner ring (no seam duplicate: nothing here needs texture coordinates).
 pub fn sphere(stacks: u32, slices: u32) -> Result<RawMesh, MeshError> {
     check_sphere(stacks, slices)?;
+    let start = std::time::Instant::now();
+    let raw = make_sphere(stacks, slices);
+    super::normals::par::trace_stage("sphere", start);
+    Ok(raw)
+}
+
+fn make_sphere(stacks: u32, slices: u32) -> RawMesh {
     let (stacks, slices) = (stacks as usize, slices as usize);
     let rings = stacks - 1;
     let north = 0;
@@ -18,41 +26,50 @@ pub fn sphere(stacks: u32, slices: u32) -> Result<RawMesh, MeshError> {
     // Vertex j of inner ring r (ring r lies at polar angle pi * (r + 1) / stacks).
     let ring = |r: usize, j: usize| (1 + r * slices + j % slices) as u32;
 
+    // theta depends on the slice only: its sine and cosine once per slice (the same values).
+    let around: Vec<(f64, f64)> = (0..slices)
+        .map(|j| {
+            let theta = 2.0 * PI * j as f64 / slices as f64;
+            (theta.sin(), theta.cos())
+        })
+        .collect();
     let mut positions = Vec::with_capacity(south + 1);
+    par::huge_pages(positions.spare_capacity_mut());
     positions.push([0.0, 1.0, 0.0]);
     for i in 1..stacks {
         let phi = PI * i as f64 / stacks as f64;
-        for j in 0..slices {
-            let theta = 2.0 * PI * j as f64 / slices as f64;
-            let p = DVec3::new(phi.sin() * theta.cos(), phi.cos(), -phi.sin() * theta.sin());
+        for &(sin_theta, cos_theta) in &around {
+            let p = DVec3::new(phi.sin() * cos_theta, phi.cos(), -phi.sin() * sin_theta);
             positions.push(p.as_vec3().to_array());
         }
     }
     positions.push([0.0, -1.0, 0.0]);
 
-    let mut triangles = Vec::with_capacity(2 * slices * rings);
-    for j in 0..slices {
-        triangles.push([north, ring(0, j), ring(0, j + 1)]);
-    }
-    for r in 0..rings - 1 {
-        for j in 0..slices {
-            let (a, b) = (ring(r, j), ring(r + 1, j));
-            let (c, d) = (ring(r + 1, j + 1), ring(r, j + 1));
-            triangles.push([a, b, c]);
-            triangles.push([a, c, d]);
+    // Triangle t: the north cap (t < slices), band r (two per slice), the south cap.
+    let bands = rings - 1;
+    let triangles = par::collect(2 * slices * rings, |t| {
+        if t < slices {
+            return [north, ring(0, t), ring(0, t + 1)];
         }
-    }
-    for j in 0..slices {
-        triangles.push([ring(rings - 1, j), south as u32, ring(rings - 1, j + 1)]);
-    }
+        let u = t - slices;
+        if u < 2 * slices * bands {
+            let (r, j) = (u / (2 * slices), u % (2 * slices) / 2);
+            let (a, c) = (ring(r, j), ring(r + 1, j + 1));
+            return if u % 2 == 0 {
+                [a, ring(r + 1, j), c]
+            } else {
+                [a, c, ring(r, j + 1)]
+            };
+        }
+        let j = u - 2 * slices * bands;
+        [ring(rings - 1, j), south as u32, ring(rings - 1, j + 1)]
+    });
 
     // On the unit sphere the exact normal is the position itself.
-    let corner_normals = triangles
-        .iter()
-        .flatten()
-        .map(|&v| positions[v as usize])
-        .collect();
-    Ok(single_material(positions, triangles, corner_normals))
+    let corner_normals = par::collect_triples(triangles.len(), |t| {
+        triangles[t].map(|v| positions[v as usize])
+    });
+    single_material(positions, triangles, corner_normals)
 }
 
 /// Edge 2, centred: 6 faces of 4 vertices each, so every corner carries its face's normal.

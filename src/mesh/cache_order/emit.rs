@@ -73,6 +73,10 @@ pub(super) fn emit(mesh: &Mesh, grown: &[Vec<Members>]) -> (Mesh, Vec<Cluster>) 
         indices: vec![0; indices],
         groups,
     };
+    par::huge_pages(&mut out.positions);
+    out.normals.as_deref_mut().map(par::huge_pages);
+    out.colors.as_deref_mut().map(par::huge_pages);
+    par::huge_pages(&mut out.indices);
     let parts = split(&places, &mut out);
     let clusters = if parts.len() == 1 {
         parts.into_iter().flat_map(|p| write(mesh, p)).collect()

@@ -27,6 +27,13 @@ const CREASE_TOLERANCE: f64 = 1e-9;
 /// file's corner normals out of `raw` when it uses them all (normalised in place: a large
 /// mesh's corner normals are its largest array).
 pub(super) fn corner_normals(raw: &mut RawMesh, options: NormalOptions) -> Vec<[f32; 3]> {
+    let start = std::time::Instant::now();
+    let normals = choose(raw, options);
+    par::trace_stage("normals", start);
+    normals
+}
+
+fn choose(raw: &mut RawMesh, options: NormalOptions) -> Vec<[f32; 3]> {
     // Large files usually give every normal: then no face normal and no f64 copy is needed.
     if options.source == NormalSource::File
         && let Some(given) = all_file_normals(raw)

@@ -46,6 +46,7 @@ fn for_chunks_of<T: Send>(out: &mut [T], unit: usize, f: impl Fn(usize, &mut [T]
 /// is written once, by the thread that computes it).
 pub(in crate::mesh) fn collect<T: Send>(len: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
     let mut out: Vec<T> = Vec::with_capacity(len);
+    huge_pages(out.spare_capacity_mut());
     for_chunks(&mut out.spare_capacity_mut()[..len], |first, chunk| {
         for (i, slot) in chunk.iter_mut().enumerate() {
             slot.write(f(first + i));
@@ -66,6 +67,7 @@ pub(in crate::mesh) fn collect_triples<T: Send>(
 ) -> Vec<T> {
     let len = 3 * triangles;
     let mut out: Vec<T> = Vec::with_capacity(len);
+    huge_pages(out.spare_capacity_mut());
     for_chunks_of(&mut out.spare_capacity_mut()[..len], 3, |first, chunk| {
         for (i, slots) in chunk.chunks_exact_mut(3).enumerate() {
             for (slot, item) in slots.iter_mut().zip(f(first / 3 + i)) {
@@ -77,6 +79,45 @@ pub(in crate::mesh) fn collect_triples<T: Send>(
     // slots, and each slot was written above.
     unsafe { out.set_len(len) };
     out
+}
+
+/// Asks the kernel to back `data` with transparent huge pages where it is configured to do so
+/// on request (`madvise` mode, the usual default): a large mesh's arrays are written once,
+/// and faulting them in 4 KiB at a time cost a tenth of its load. Call it before the first
+/// write. Only advice: the contents and the result are the same either way.
+pub(in crate::mesh) fn huge_pages<T>(data: &mut [T]) {
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let bytes = std::mem::size_of_val(data);
+        if bytes < 4 * HUGE {
+            return;
+        }
+        let start = (data.as_mut_ptr() as usize).next_multiple_of(HUGE);
+        let end = (data.as_mut_ptr() as usize + bytes) / HUGE * HUGE;
+        if end <= start {
+            return;
+        }
+        // SAFETY: the declaration matches glibc's `int madvise(void *addr, size_t len, int
+        // advice)`.
+        unsafe extern "C" {
+            fn madvise(addr: *mut std::ffi::c_void, len: usize, advice: std::ffi::c_int)
+            -> std::ffi::c_int;
+        }
+        const MADV_HUGEPAGE: std::ffi::c_int = 14;
+        // SAFETY: [start, end) lies within `data`, memory this process owns and maps;
+        // MADV_HUGEPAGE changes only how the kernel backs it, never its contents. A failure
+        // (a kernel without THP) is harmless and ignored.
+        unsafe { madvise(start as *mut std::ffi::c_void, end - start, MADV_HUGEPAGE) };
+    }
+}
+
+/// With GOURAUD_TRACE_STAGES=1, prints how long `stage` took since `start` (to stderr): where
+/// a large mesh's load goes, for docs/scale-notes.md.
+pub(crate) fn trace_stage(stage: &str, start: std::time::Instant) {
+    if std::env::var_os("GOURAUD_TRACE_STAGES").is_some_and(|v| v == "1") {
+        eprintln!("stage {stage}: {:.3} s", start.elapsed().as_secs_f64());
+    }
 }
 
 #[cfg(test)]

@@ -14,9 +14,9 @@ use super::{FALLBACK_NORMAL, face_normal, triangle_angles};
 use crate::mesh::RawMesh;
 use crate::mesh::weld::Welded;
 
-/// Triangles whose face normal and angles are computed (in parallel) before being summed (in
-/// corner order, on one thread): 56 bytes each, a few MB that stay in cache.
-const CHUNK_TRIANGLES: usize = 1 << 16;
+/// Triangles whose face normals and angles are computed together (on one thread) before
+/// being summed (in corner order, on one thread): 56 bytes each, a chunk stays in cache.
+const CHUNK_TRIANGLES: usize = 1 << 14;
 
 /// A direction not yet known (no face gives one): not a possible unit normal.
 const NONE: [f32; 3] = [f32::NAN; 3];
@@ -26,8 +26,13 @@ const NONE: [f32; 3] = [f32::NAN; 3];
 /// cancels, the corner's own face normal, else the fallback); a face of smoothing group 0
 /// keeps its own normal.
 pub(super) fn vertex_normals(raw: &RawMesh) -> Vec<[f32; 3]> {
+    let start = std::time::Instant::now();
     let welded = Welded::new(raw);
+    par::trace_stage("normals: weld", start);
+    let start = std::time::Instant::now();
     let sums = weighted_sums(raw, &welded);
+    par::trace_stage("normals: sums", start);
+    let start = std::time::Instant::now();
     // Per welded position, its direction, rounded as the corner's normal will be.
     let directions = par::collect(sums.len(), |v| {
         sums[v]
@@ -35,8 +40,10 @@ pub(super) fn vertex_normals(raw: &RawMesh) -> Vec<[f32; 3]> {
             .map_or(NONE, |d| d.as_vec3().to_array())
     });
     drop(sums);
+    par::trace_stage("normals: directions", start);
     let groups = raw.smoothing_groups.as_deref();
-    par::collect_triples(raw.triangles.len(), |t| {
+    let start = std::time::Instant::now();
+    let out = par::collect_triples(raw.triangles.len(), |t| {
         let face = || face_normal(raw, raw.triangles[t]);
         if let Some(groups) = groups
             && groups[t] == 0
@@ -55,39 +62,97 @@ pub(super) fn vertex_normals(raw: &RawMesh) -> Vec<[f32; 3]> {
                 .as_vec3()
                 .to_array()
         })
-    })
+    });
+    par::trace_stage("normals: corners", start);
+    out
 }
+
+/// A chunk's face normals and corner angles, computed before they are summed.
+type Faces = Vec<(Option<DVec3>, [f64; 3])>;
 
 /// Per welded position, the angle-weighted sum of the proper faces there, added in corner
 /// order (triangle by triangle, corner by corner), as `Smoother::new` adds them.
+///
+/// The face normals and angles (most of the work: three atan2 per triangle) are computed
+/// chunk by chunk, chunk k by thread k mod n; this thread computes its own chunks and adds
+/// every chunk in order, taking the others' from channels as they come (each worker may run
+/// a few chunks ahead), so no thread waits for a barrier.
 fn weighted_sums(raw: &RawMesh, welded: &Welded) -> Vec<Sum> {
     let mut sums = vec![Sum::default(); welded.count()];
-    let mut faces: Vec<(Option<DVec3>, [f64; 3])> =
-        vec![(None, [0.0; 3]); CHUNK_TRIANGLES.min(raw.triangles.len())];
-    for first in (0..raw.triangles.len()).step_by(CHUNK_TRIANGLES) {
-        let chunk = &mut faces[..CHUNK_TRIANGLES.min(raw.triangles.len() - first)];
-        par::for_chunks(chunk, |start, part| {
-            for (i, out) in part.iter_mut().enumerate() {
-                let tri = raw.triangles[first + start + i];
-                let face = face_normal(raw, tri);
-                // Degenerate faces add nothing (their angles are never read).
-                let angles = if face.is_some() {
-                    triangle_angles(raw, tri)
-                } else {
-                    [0.0; 3]
-                };
-                *out = (face, angles);
-            }
-        });
-        for (i, &(face, angles)) in chunk.iter().enumerate() {
+    let triangles = raw.triangles.len();
+    let chunks = triangles.div_ceil(CHUNK_TRIANGLES);
+    let range = |k: usize| k * CHUNK_TRIANGLES..((k + 1) * CHUNK_TRIANGLES).min(triangles);
+    let mut add = |k: usize, faces: &Faces| {
+        for (t, &(face, angles)) in range(k).zip(faces) {
             let Some(n) = face else { continue };
-            let t = first + i;
             for (k, angle) in angles.into_iter().enumerate() {
                 sums[welded.of(raw, 3 * t + k) as usize].add(n, angle);
             }
         }
+    };
+    let threads = par::threads_for(triangles).min(chunks.max(1));
+    let mut own = Faces::with_capacity(CHUNK_TRIANGLES);
+    if threads == 1 {
+        for k in 0..chunks {
+            compute_faces(raw, range(k), &mut own);
+            add(k, &own);
+        }
+        return sums;
     }
+    std::thread::scope(|s| {
+        let workers: Vec<_> = (1..threads)
+            .map(|w| {
+                let (done_tx, done_rx) = std::sync::mpsc::sync_channel::<Faces>(AHEAD);
+                let (free_tx, free_rx) = std::sync::mpsc::channel::<Faces>();
+                s.spawn(move || {
+                    for k in (w..chunks).step_by(threads) {
+                        let mut faces = free_rx
+                            .try_recv()
+                            .unwrap_or_else(|_| Faces::with_capacity(CHUNK_TRIANGLES));
+                        compute_faces(raw, range(k), &mut faces);
+                        if done_tx.send(faces).is_err() {
+                            return; // The summing thread panicked.
+                        }
+                    }
+                });
+                (done_rx, free_tx)
+            })
+            .collect();
+        for k in 0..chunks {
+            match k % threads {
+                0 => {
+                    compute_faces(raw, range(k), &mut own);
+                    add(k, &own);
+                }
+                w => {
+                    let (done, free) = &workers[w - 1];
+                    // A worker that panicked has dropped its sender: the scope re-raises it.
+                    let Ok(faces) = done.recv() else { return };
+                    add(k, &faces);
+                    let _ = free.send(faces);
+                }
+            }
+        }
+    });
     sums
+}
+
+/// Chunks a worker may compute before the summing thread has taken them.
+const AHEAD: usize = 4;
+
+/// The face normal and corner angles of each triangle of `range`, into `out`.
+fn compute_faces(raw: &RawMesh, range: std::ops::Range<usize>, out: &mut Faces) {
+    out.clear();
+    out.extend(raw.triangles[range].iter().map(|&tri| {
+        let face = face_normal(raw, tri);
+        // Degenerate faces add nothing (their angles are never read).
+        let angles = if face.is_some() {
+            triangle_angles(raw, tri)
+        } else {
+            [0.0; 3]
+        };
+        (face, angles)
+    }));
 }
 
 /// `face_corners` where every face is proper (the usual case): each corner its face's normal.
