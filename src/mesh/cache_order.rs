@@ -20,6 +20,7 @@ use std::collections::VecDeque;
 use glam::DVec3;
 
 use super::Mesh;
+use super::normals::par;
 
 mod emit;
 #[cfg(test)]
@@ -71,25 +72,48 @@ const SLIVER: f64 = 1e-4;
 /// returns the new mesh with its clusters in index-buffer order. The groups keep their
 /// materials and order; their ranges grow by the padding triangles, if any.
 pub fn cluster_mesh(mesh: &Mesh) -> (Mesh, Vec<Cluster>) {
-    // Growing is sequential (each cluster seeds from the border of the last); writing the
-    // clusters out and bounding them is not (`emit`).
     let start = std::time::Instant::now();
-    let mut builder = Builder::new(mesh.positions.len());
-    let grown: Vec<Vec<Members>> = mesh
-        .groups
-        .iter()
-        .map(|group| {
+    let grow = |emit: &mut dyn FnMut(Grown)| {
+        let mut builder = Builder::new(mesh.positions.len());
+        for group in &mesh.groups {
             let first = group.first_index as usize;
-            builder.clusters(&mesh.indices[first..first + group.index_count as usize])
+            let tris = &mesh.indices[first..first + group.index_count as usize];
+            builder.clusters(tris, &mut |m| emit(Grown::Cluster(m)));
+            emit(Grown::GroupEnd);
+        }
+    };
+    // Growing is sequential (each cluster seeds from the border of the last); writing each
+    // cluster out and bounding it goes on on another thread as the clusters come.
+    let out = if par::threads_for(mesh.indices.len() / 3) == 1 {
+        let mut grown = Vec::new();
+        grow(&mut |g| grown.push(g));
+        emit::emit(mesh, grown)
+    } else {
+        std::thread::scope(|s| {
+            let (tx, rx) = std::sync::mpsc::sync_channel(GROWN_AHEAD);
+            let writer = s.spawn(move || emit::emit(mesh, rx));
+            // A writer that panicked drops its receiver; the join below re-raises it.
+            grow(&mut |g| {
+                let _ = tx.send(g);
+            });
+            drop(tx);
+            writer
+                .join()
+                .unwrap_or_else(|e| std::panic::resume_unwind(e))
         })
-        .collect();
-    // The adjacency (4 bytes per corner) is not needed to write the clusters out.
-    drop(builder);
-    crate::mesh::normals::par::trace_stage("cluster growth", start);
-    let start = std::time::Instant::now();
-    let out = emit::emit(mesh, &grown);
-    crate::mesh::normals::par::trace_stage("cluster emission", start);
+    };
+    par::trace_stage("cluster order", start);
     out
+}
+
+/// Clusters grown before the writer has taken them (about 2 KB each).
+const GROWN_AHEAD: usize = 256;
+
+/// What the growth hands the writer, in order.
+enum Grown {
+    Cluster(Members),
+    /// The material group's last cluster came before: it is not padded.
+    GroupEnd,
 }
 
 /// One cluster: its vertices (mesh vertex numbers, in first-use order) and its triangles in
@@ -145,11 +169,11 @@ impl Builder {
         }
     }
 
-    fn clusters(&mut self, tris: &[u32]) -> Vec<Members> {
+    /// Grows the clusters of one group's triangles, handing each to `out` in order.
+    fn clusters(&mut self, tris: &[u32], out: &mut dyn FnMut(Members)) {
         self.adjacency(tris);
         let count = tris.len() / 3;
         let mut assigned = vec![false; count];
-        let mut out: Vec<Members> = Vec::with_capacity(count / CLUSTER_TRIANGLES + 1);
         let mut scan = 0usize;
         let mut frontier: VecDeque<u32> = VecDeque::new();
         let mut complete: Vec<u32> = Vec::new();
@@ -199,9 +223,8 @@ impl Builder {
                 };
                 grow.add(self, t);
             }
-            out.push(members);
+            out(members);
         }
-        out
     }
 }
 

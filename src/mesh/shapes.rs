@@ -235,6 +235,62 @@ mod tests {
         assert_eq!(*raw.triangles.last().unwrap(), [12, 13, 9]);
     }
 
+    /// The sphere as it was generated before the parallel version, verbatim.
+    fn old_sphere(stacks: u32, slices: u32) -> Result<RawMesh, MeshError> {
+        let (stacks, slices) = (stacks as usize, slices as usize);
+        let rings = stacks - 1;
+        let north = 0;
+        let south = 1 + rings * slices;
+        // Vertex j of inner ring r (ring r lies at polar angle pi * (r + 1) / stacks).
+        let ring = |r: usize, j: usize| (1 + r * slices + j % slices) as u32;
+
+        let mut positions = Vec::with_capacity(south + 1);
+        positions.push([0.0, 1.0, 0.0]);
+        for i in 1..stacks {
+            let phi = PI * i as f64 / stacks as f64;
+            for j in 0..slices {
+                let theta = 2.0 * PI * j as f64 / slices as f64;
+                let p = DVec3::new(phi.sin() * theta.cos(), phi.cos(), -phi.sin() * theta.sin());
+                positions.push(p.as_vec3().to_array());
+            }
+        }
+        positions.push([0.0, -1.0, 0.0]);
+
+        let mut triangles = Vec::with_capacity(2 * slices * rings);
+        for j in 0..slices {
+            triangles.push([north, ring(0, j), ring(0, j + 1)]);
+        }
+        for r in 0..rings - 1 {
+            for j in 0..slices {
+                let (a, b) = (ring(r, j), ring(r + 1, j));
+                let (c, d) = (ring(r + 1, j + 1), ring(r, j + 1));
+                triangles.push([a, b, c]);
+                triangles.push([a, c, d]);
+            }
+        }
+        for j in 0..slices {
+            triangles.push([ring(rings - 1, j), south as u32, ring(rings - 1, j + 1)]);
+        }
+
+        // On the unit sphere the exact normal is the position itself.
+        let corner_normals = triangles
+            .iter()
+            .flatten()
+            .map(|&v| positions[v as usize])
+            .collect();
+        Ok(single_material(positions, triangles, corner_normals))
+    }
+
+    #[test]
+    fn the_sphere_is_the_one_generated_before() {
+        for (stacks, slices) in [(2, 3), (3, 4), (5, 7), (64, 48), (300, 500)] {
+            assert_eq!(
+                sphere(stacks, slices).unwrap(),
+                old_sphere(stacks, slices).unwrap()
+            );
+        }
+    }
+
     #[test]
     fn sphere_rejects_too_few_stacks_or_slices() {
         for (stacks, slices) in [(1, 8), (0, 8), (8, 2), (8, 0)] {

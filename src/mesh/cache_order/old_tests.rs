@@ -7,7 +7,9 @@ use std::collections::VecDeque;
 
 use glam::DVec3;
 
-use crate::mesh::cache_order::{CLUSTER_TRIANGLES, CLUSTER_VERTICES, Cluster, NormalCone, SEGMENT_INDICES, SLIVER};
+use crate::mesh::cache_order::{
+    CLUSTER_TRIANGLES, CLUSTER_VERTICES, Cluster, NormalCone, SEGMENT_INDICES, SLIVER,
+};
 use crate::mesh::{MaterialGroup, Mesh};
 
 /// Reorders the triangles of each material group into clusters (see the module comment) and
@@ -333,7 +335,6 @@ fn bounds(mesh: &Mesh, first_index: u32, count: usize) -> Cluster {
         },
     }
 }
-
 
 #[cfg(test)]
 mod tests {

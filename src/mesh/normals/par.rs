@@ -101,8 +101,11 @@ pub(in crate::mesh) fn huge_pages<T>(data: &mut [T]) {
         // SAFETY: the declaration matches glibc's `int madvise(void *addr, size_t len, int
         // advice)`.
         unsafe extern "C" {
-            fn madvise(addr: *mut std::ffi::c_void, len: usize, advice: std::ffi::c_int)
-            -> std::ffi::c_int;
+            fn madvise(
+                addr: *mut std::ffi::c_void,
+                len: usize,
+                advice: std::ffi::c_int,
+            ) -> std::ffi::c_int;
         }
         const MADV_HUGEPAGE: std::ffi::c_int = 14;
         // SAFETY: [start, end) lies within `data`, memory this process owns and maps;

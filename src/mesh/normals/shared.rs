@@ -35,9 +35,7 @@ pub(super) fn vertex_normals(raw: &RawMesh) -> Vec<[f32; 3]> {
     let start = std::time::Instant::now();
     // Per welded position, its direction, rounded as the corner's normal will be.
     let directions = par::collect(sums.len(), |v| {
-        sums[v]
-            .direction()
-            .map_or(NONE, |d| d.as_vec3().to_array())
+        sums[v].direction().map_or(NONE, |d| d.as_vec3().to_array())
     });
     drop(sums);
     par::trace_stage("normals: directions", start);
