@@ -1,0 +1,168 @@
+//! The fast paths of `corner_normals` for the two modes where a corner's normal depends only
+//! on its welded position and its own face: vertex normals shared by every face at a position
+//! (crease angle 180, the default) and face normals. They give exactly what `Smoother` and
+//! `face_corners` give, bit for bit: the same f64 arithmetic on the same values, the faces at
+//! each position summed in the same order (corner order), without their whole-mesh arrays (a
+//! face normal per triangle, an angle per corner, an f64 normal per corner: 80 bytes per
+//! triangle) and with the per-triangle work split over the cores.
+
+use glam::DVec3;
+
+use super::par;
+use super::smooth::Sum;
+use super::{FALLBACK_NORMAL, face_normal, triangle_angles};
+use crate::mesh::RawMesh;
+use crate::mesh::weld::Welded;
+
+/// Triangles whose face normals and angles are computed together (on one thread) before
+/// being summed (in corner order, on one thread): 56 bytes each, a chunk stays in cache.
+const CHUNK_TRIANGLES: usize = 1 << 14;
+
+/// A direction not yet known (no face gives one): not a possible unit normal.
+const NONE: [f32; 3] = [f32::NAN; 3];
+
+/// `Smoother::corner` for every corner with a crease angle of at least 180 degrees: the
+/// angle-weighted sum of the faces at the corner's welded position, normalised (where it
+/// cancels, the corner's own face normal, else the fallback); a face of smoothing group 0
+/// keeps its own normal.
+pub(super) fn vertex_normals(raw: &RawMesh) -> Vec<[f32; 3]> {
+    let start = std::time::Instant::now();
+    let welded = Welded::new(raw);
+    par::trace_stage("normals: weld", start);
+    let start = std::time::Instant::now();
+    let sums = weighted_sums(raw, &welded);
+    par::trace_stage("normals: sums", start);
+    let start = std::time::Instant::now();
+    // Per welded position, its direction, rounded as the corner's normal will be.
+    let directions = par::collect(sums.len(), |v| {
+        sums[v].direction().map_or(NONE, |d| d.as_vec3().to_array())
+    });
+    drop(sums);
+    par::trace_stage("normals: directions", start);
+    let groups = raw.smoothing_groups.as_deref();
+    let start = std::time::Instant::now();
+    let out = par::collect_triples(raw.triangles.len(), |t| {
+        let face = || face_normal(raw, raw.triangles[t]);
+        if let Some(groups) = groups
+            && groups[t] == 0
+            && let Some(face) = face()
+        {
+            return [face.as_vec3().to_array(); 3];
+        }
+        let mut own = None;
+        std::array::from_fn(|k| {
+            let d = directions[welded.of(raw, 3 * t + k) as usize];
+            if !d[0].is_nan() {
+                return d;
+            }
+            own.get_or_insert_with(face)
+                .unwrap_or(FALLBACK_NORMAL)
+                .as_vec3()
+                .to_array()
+        })
+    });
+    par::trace_stage("normals: corners", start);
+    out
+}
+
+/// A chunk's face normals and corner angles, computed before they are summed.
+type Faces = Vec<(Option<DVec3>, [f64; 3])>;
+
+/// Per welded position, the angle-weighted sum of the proper faces there, added in corner
+/// order (triangle by triangle, corner by corner), as `Smoother::new` adds them.
+///
+/// The face normals and angles (most of the work: three atan2 per triangle) are computed
+/// chunk by chunk, chunk k by thread k mod n; this thread computes its own chunks and adds
+/// every chunk in order, taking the others' from channels as they come (each worker may run
+/// a few chunks ahead), so no thread waits for a barrier.
+fn weighted_sums(raw: &RawMesh, welded: &Welded) -> Vec<Sum> {
+    let mut sums = vec![Sum::default(); welded.count()];
+    let triangles = raw.triangles.len();
+    let chunks = triangles.div_ceil(CHUNK_TRIANGLES);
+    let range = |k: usize| k * CHUNK_TRIANGLES..((k + 1) * CHUNK_TRIANGLES).min(triangles);
+    let mut add = |k: usize, faces: &Faces| {
+        for (t, &(face, angles)) in range(k).zip(faces) {
+            let Some(n) = face else { continue };
+            for (k, angle) in angles.into_iter().enumerate() {
+                sums[welded.of(raw, 3 * t + k) as usize].add(n, angle);
+            }
+        }
+    };
+    let threads = par::threads_for(triangles).min(chunks.max(1));
+    let mut own = Faces::with_capacity(CHUNK_TRIANGLES);
+    if threads == 1 {
+        for k in 0..chunks {
+            compute_faces(raw, range(k), &mut own);
+            add(k, &own);
+        }
+        return sums;
+    }
+    std::thread::scope(|s| {
+        let workers: Vec<_> = (1..threads)
+            .map(|w| {
+                let (done_tx, done_rx) = std::sync::mpsc::sync_channel::<Faces>(AHEAD);
+                let (free_tx, free_rx) = std::sync::mpsc::channel::<Faces>();
+                s.spawn(move || {
+                    for k in (w..chunks).step_by(threads) {
+                        let mut faces = free_rx
+                            .try_recv()
+                            .unwrap_or_else(|_| Faces::with_capacity(CHUNK_TRIANGLES));
+                        compute_faces(raw, range(k), &mut faces);
+                        if done_tx.send(faces).is_err() {
+                            return; // The summing thread panicked.
+                        }
+                    }
+                });
+                (done_rx, free_tx)
+            })
+            .collect();
+        for k in 0..chunks {
+            match k % threads {
+                0 => {
+                    compute_faces(raw, range(k), &mut own);
+                    add(k, &own);
+                }
+                w => {
+                    let (done, free) = &workers[w - 1];
+                    // A worker that panicked has dropped its sender: the scope re-raises it.
+                    let Ok(faces) = done.recv() else { return };
+                    add(k, &faces);
+                    let _ = free.send(faces);
+                }
+            }
+        }
+    });
+    sums
+}
+
+/// Chunks a worker may compute before the summing thread has taken them.
+const AHEAD: usize = 4;
+
+/// The face normal and corner angles of each triangle of `range`, into `out`.
+fn compute_faces(raw: &RawMesh, range: std::ops::Range<usize>, out: &mut Faces) {
+    out.clear();
+    out.extend(raw.triangles[range].iter().map(|&tri| {
+        let face = face_normal(raw, tri);
+        // Degenerate faces add nothing (their angles are never read).
+        let angles = if face.is_some() {
+            triangle_angles(raw, tri)
+        } else {
+            [0.0; 3]
+        };
+        (face, angles)
+    }));
+}
+
+/// `face_corners` where every face is proper (the usual case): each corner its face's normal.
+/// None when some triangle is degenerate (its normal comes from the faces around it: the
+/// general path).
+pub(super) fn face_normals_if_proper(raw: &RawMesh) -> Option<Vec<[f32; 3]>> {
+    let out = par::collect_triples(raw.triangles.len(), |t| {
+        face_normal(raw, raw.triangles[t]).map_or([NONE; 3], |n| [n.as_vec3().to_array(); 3])
+    });
+    (!out.iter().any(|n| n[0].is_nan())).then_some(out)
+}
+
+#[cfg(test)]
+#[path = "shared_tests.rs"]
+mod tests;
