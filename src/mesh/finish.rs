@@ -2,7 +2,7 @@
 //! normals asked for, and indexed.
 
 use super::index::index_vertices;
-use super::normals::corner_normals;
+use super::normals::{CornerNormals, corner_normals};
 use super::provoking::{index_provoking, is_faceted};
 use super::{MaterialGroup, Mesh, MeshError, NormalOptions, RawMesh, VertexLayout};
 use crate::scene::NormalSource;
@@ -50,15 +50,28 @@ pub fn finish_mesh_laid_out(
     if options.source != NormalSource::File {
         raw.corner_normals = None;
     }
-    let corners = corner_normals(&mut raw, options);
-    let (mut mesh, layout) = if wanted == VertexLayout::Provoking && is_faceted(&corners) {
-        let mesh = index_provoking(&raw, &order, &corners);
-        (mesh, VertexLayout::Provoking)
-    } else {
-        (
-            index_vertices(&raw, &order, &corners),
+    let normals = corner_normals(&mut raw, options);
+    let (mut mesh, layout) = match wanted {
+        VertexLayout::Provoking => {
+            let corners = normals.into_per_corner(&raw);
+            if is_faceted(&corners) {
+                let mesh = index_provoking(&raw, &order, &corners);
+                (mesh, VertexLayout::Provoking)
+            } else {
+                let normals = CornerNormals::PerCorner {
+                    normals: corners,
+                    welded: None,
+                };
+                (
+                    index_vertices(&raw, &order, normals),
+                    VertexLayout::PerCorner,
+                )
+            }
+        }
+        VertexLayout::PerCorner => (
+            index_vertices(&raw, &order, normals),
             VertexLayout::PerCorner,
-        )
+        ),
     };
     mesh.groups = groups;
     Ok((mesh, layout))

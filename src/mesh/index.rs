@@ -5,12 +5,29 @@ use std::hash::Hash;
 
 use rustc_hash::FxHashMap;
 
+use super::normals::CornerNormals;
 use super::weld::bits;
 use super::{Mesh, RawMesh};
 
 /// Emits one output vertex per distinct (position, normal), in first-use order, and the index
 /// buffer in `order`; with vertex colours, per distinct (position, normal, colour).
-pub(super) fn index_vertices(raw: &RawMesh, order: &[u32], corners: &[[f32; 3]]) -> Mesh {
+/// `welded_positions`: the weld of the positions by value, where the normals made one.
+pub(super) fn index_vertices(raw: &RawMesh, order: &[u32], normals: CornerNormals) -> Mesh {
+    let normals = match (&raw.vertex_colors, normals) {
+        (
+            None,
+            CornerNormals::PerCorner {
+                normals,
+                welded: Some((ids, count)),
+            },
+        ) => return index_welded(raw, order, &ids, count, |c, _| normals[c]),
+        (None, CornerNormals::PerPosition { welded, normals }) => {
+            let count = normals.len();
+            return index_welded(raw, order, &welded, count, |_, w| normals[w as usize]);
+        }
+        (_, normals) => normals.into_per_corner(raw),
+    };
+    let corners = &normals[..];
     match &raw.vertex_colors {
         None => index_by(raw, order, corners, |p, n, _| (p, n)),
         Some(colors) => {
@@ -74,5 +91,117 @@ fn index_by<K: Hash + Eq>(
         colors: None,
         indices,
         groups: Vec::new(),
+    }
+}
+
+/// No vertex yet.
+const NONE: u32 = u32::MAX;
+
+/// `index_by` where the positions are welded already (`position_ids`: per raw position, its
+/// welded vertex; bit-equal positions with -0.0 = 0.0 share one, as `bits` keys them), with
+/// `normal_of(corner, welded vertex)` the corner's normal: a
+/// (position, normal) key is then a (welded vertex, normal) one, and the first normal used at
+/// each welded vertex needs no hash map, only the other normals there (face normals at a
+/// vertex normal's cancelled sum, creases) do. The same vertices, in the same first-use order,
+/// as `index_by`: 4 bytes per welded vertex instead of a map entry (~30 bytes) and a `last`
+/// slot (16 bytes) per position.
+fn index_welded(
+    raw: &RawMesh,
+    order: &[u32],
+    position_ids: &[u32],
+    welded: usize,
+    normal_of: impl Fn(usize, u32) -> [f32; 3],
+) -> Mesh {
+    let mut first = vec![NONE; welded];
+    let mut others: FxHashMap<(u32, [u32; 3]), u32> = FxHashMap::default();
+    let mut positions: Vec<[f32; 3]> = Vec::with_capacity(welded);
+    let mut normals: Vec<[f32; 3]> = Vec::with_capacity(welded);
+    let mut indices = Vec::with_capacity(3 * order.len());
+    for &t in order {
+        let t = t as usize;
+        for (k, &v) in raw.triangles[t].iter().enumerate() {
+            let w = position_ids[v as usize];
+            let (p, n) = (raw.positions[v as usize], normal_of(3 * t + k, w));
+            let f = first[w as usize];
+            let id = if f != NONE && bits(normals[f as usize]) == bits(n) {
+                f
+            } else {
+                let next = positions.len() as u32;
+                let id = if f == NONE {
+                    first[w as usize] = next;
+                    next
+                } else {
+                    *others.entry((w, bits(n))).or_insert(next)
+                };
+                if id == next {
+                    positions.push(p);
+                    normals.push(n);
+                }
+                id
+            };
+            indices.push(id);
+        }
+    }
+    Mesh {
+        positions,
+        normals: Some(normals),
+        colors: None,
+        indices,
+        groups: Vec::new(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::test_support::raw;
+    use crate::mesh::weld::Welded;
+
+    /// A small generator of the tests' own (xorshift), so that the meshes are the same each run.
+    fn next(state: &mut u64) -> u64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        *state
+    }
+
+    #[test]
+    fn the_welded_index_gives_the_map_index_vertex_for_vertex() {
+        let mut state = 0x9e37_79b9_7f4a_7c15;
+        for round in 0..40 {
+            // Few distinct values, so that positions repeat under other indices (welded),
+            // with -0.0 beside 0.0, and normals repeat or differ at one position.
+            let values = [0.0f32, -0.0, 1.0, 2.5];
+            let positions: Vec<[f32; 3]> = (0..30)
+                .map(|_| std::array::from_fn(|_| values[(next(&mut state) % 4) as usize]))
+                .collect();
+            let triangles: Vec<[u32; 3]> = (0..60)
+                .map(|_| std::array::from_fn(|_| (next(&mut state) % 30) as u32))
+                .collect();
+            let mesh = raw(&positions, &triangles);
+            let normals = [[0.0f32, 0.0, 1.0], [0.0, -0.0, 1.0], [1.0, 0.0, 0.0]];
+            let corners: Vec<[f32; 3]> = (0..3 * triangles.len())
+                .map(|_| normals[(next(&mut state) % 3) as usize])
+                .collect();
+            let mut order: Vec<u32> = (0..triangles.len() as u32).collect();
+            if round % 2 == 1 {
+                order.reverse();
+            }
+            let (ids, count) = Welded::new(&mesh).into_positions().unwrap();
+            let welded = index_welded(&mesh, &order, &ids, count, |c, _| corners[c]);
+            let mapped = index_by(&mesh, &order, &corners, |p, n, _| (p, n));
+            assert_eq!(welded.indices, mapped.indices, "round {round}");
+            let bit = |v: &[[f32; 3]]| v.iter().map(|a| a.map(f32::to_bits)).collect::<Vec<_>>();
+            assert_eq!(
+                bit(&welded.positions),
+                bit(&mapped.positions),
+                "round {round}"
+            );
+            assert_eq!(
+                bit(welded.normals.as_ref().unwrap()),
+                bit(mapped.normals.as_ref().unwrap()),
+                "round {round}"
+            );
+        }
     }
 }

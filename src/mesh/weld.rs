@@ -50,6 +50,15 @@ impl Welded {
         }
     }
 
+    /// The welded vertex of each position and how many there are, where the weld is by
+    /// position alone (no smoothing groups).
+    pub(super) fn into_positions(self) -> Option<(Vec<u32>, usize)> {
+        match self {
+            Welded::Positions(ids, count) => Some((ids, count)),
+            Welded::Corners(..) => None,
+        }
+    }
+
     /// How many welded vertices there are.
     pub(super) fn count(&self) -> usize {
         match self {

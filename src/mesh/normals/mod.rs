@@ -26,19 +26,59 @@ const CREASE_TOLERANCE: f64 = 1e-9;
 /// The unit normal at every corner, 3 per triangle in the raw triangle order. Takes the
 /// file's corner normals out of `raw` when it uses them all (normalised in place: a large
 /// mesh's corner normals are its largest array).
-pub(super) fn corner_normals(raw: &mut RawMesh, options: NormalOptions) -> Vec<[f32; 3]> {
+pub(super) fn corner_normals(raw: &mut RawMesh, options: NormalOptions) -> CornerNormals {
     let start = std::time::Instant::now();
     let normals = choose(raw, options);
     par::trace_stage("normals", start);
     normals
 }
 
-fn choose(raw: &mut RawMesh, options: NormalOptions) -> Vec<[f32; 3]> {
+/// What `corner_normals` gives: the normal of every corner, and the weld of the positions
+/// where it made one (`index` reuses it instead of hashing every position again).
+pub(super) enum CornerNormals {
+    /// 3 per triangle, in the raw triangle order.
+    PerCorner {
+        normals: Vec<[f32; 3]>,
+        /// Per raw position, its welded vertex (bit-equal positions, -0.0 = 0.0, share one),
+        /// and how many there are.
+        welded: Option<(Vec<u32>, usize)>,
+    },
+    /// Every corner takes the normal of its welded position (vertex normals at a crease
+    /// angle of 180 without smoothing groups, where every position has a direction): one
+    /// normal per welded vertex rather than three per triangle.
+    PerPosition {
+        /// Per raw position, its welded vertex.
+        welded: Vec<u32>,
+        /// Per welded vertex.
+        normals: Vec<[f32; 3]>,
+    },
+}
+
+impl CornerNormals {
+    /// The normals 3 per triangle in the raw order, whichever way they are held.
+    pub(super) fn into_per_corner(self, raw: &RawMesh) -> Vec<[f32; 3]> {
+        match self {
+            CornerNormals::PerCorner { normals, .. } => normals,
+            CornerNormals::PerPosition { welded, normals } => raw
+                .triangles
+                .iter()
+                .flatten()
+                .map(|&v| normals[welded[v as usize] as usize])
+                .collect(),
+        }
+    }
+}
+
+fn choose(raw: &mut RawMesh, options: NormalOptions) -> CornerNormals {
+    let per_corner = |normals| CornerNormals::PerCorner {
+        normals,
+        welded: None,
+    };
     // Large files usually give every normal: then no face normal and no f64 copy is needed.
     if options.source == NormalSource::File
         && let Some(given) = all_file_normals(raw)
     {
-        return given;
+        return per_corner(given);
     }
     if options.source != NormalSource::File {
         // Only the file mode reads them: free the largest array of the raw mesh now.
@@ -50,7 +90,7 @@ fn choose(raw: &mut RawMesh, options: NormalOptions) -> Vec<[f32; 3]> {
         NormalSource::Vertex if crease >= 180.0 => return shared::vertex_normals(raw),
         NormalSource::Face => {
             if let Some(normals) = shared::face_normals_if_proper(raw) {
-                return normals;
+                return per_corner(normals);
             }
         }
         _ => {}
@@ -64,7 +104,7 @@ fn choose(raw: &mut RawMesh, options: NormalOptions) -> Vec<[f32; 3]> {
         }
         NormalSource::File => file_corners(raw, &faces, crease),
     };
-    normals.iter().map(|n| n.as_vec3().to_array()).collect()
+    per_corner(normals.iter().map(|n| n.as_vec3().to_array()).collect())
 }
 
 /// The file's normals normalized, taken out of `raw`, when every corner has a usable one

@@ -10,7 +10,7 @@ use glam::DVec3;
 
 use super::par;
 use super::smooth::Sum;
-use super::{FALLBACK_NORMAL, face_normal, triangle_angles};
+use super::{CornerNormals, FALLBACK_NORMAL, face_normal, triangle_angles};
 use crate::mesh::RawMesh;
 use crate::mesh::weld::Welded;
 
@@ -25,7 +25,9 @@ const NONE: [f32; 3] = [f32::NAN; 3];
 /// angle-weighted sum of the faces at the corner's welded position, normalised (where it
 /// cancels, the corner's own face normal, else the fallback); a face of smoothing group 0
 /// keeps its own normal.
-pub(super) fn vertex_normals(raw: &RawMesh) -> Vec<[f32; 3]> {
+/// Where every welded position has a direction and there are no smoothing groups, they are
+/// given per position (`CornerNormals::PerPosition`), else per corner with the weld.
+pub(super) fn vertex_normals(raw: &RawMesh) -> CornerNormals {
     let start = std::time::Instant::now();
     let welded = Welded::new(raw);
     par::trace_stage("normals: weld", start);
@@ -40,6 +42,15 @@ pub(super) fn vertex_normals(raw: &RawMesh) -> Vec<[f32; 3]> {
     drop(sums);
     par::trace_stage("normals: directions", start);
     let groups = raw.smoothing_groups.as_deref();
+    if groups.is_none()
+        && !directions.iter().any(|d| d[0].is_nan())
+        && let Welded::Positions(welded, _) = welded
+    {
+        return CornerNormals::PerPosition {
+            welded,
+            normals: directions,
+        };
+    }
     let start = std::time::Instant::now();
     let out = par::collect_triples(raw.triangles.len(), |t| {
         let face = || face_normal(raw, raw.triangles[t]);
@@ -62,7 +73,10 @@ pub(super) fn vertex_normals(raw: &RawMesh) -> Vec<[f32; 3]> {
         })
     });
     par::trace_stage("normals: corners", start);
-    out
+    CornerNormals::PerCorner {
+        normals: out,
+        welded: welded.into_positions(),
+    }
 }
 
 /// A chunk's face normals and corner angles, computed before they are summed.

@@ -65,7 +65,10 @@ fn meshes() -> Vec<RawMesh> {
 #[test]
 fn shared_vertex_normals_are_the_smoothers() {
     for raw in meshes() {
-        assert_eq!(bits(&vertex_normals(&raw)), general_vertex(&raw));
+        assert_eq!(
+            bits(&vertex_normals(&raw).into_per_corner(&raw)),
+            general_vertex(&raw)
+        );
     }
 }
 
