@@ -2,8 +2,8 @@
 //! normals asked for, and indexed.
 
 use super::index::index_vertices;
-use super::normals::{CornerNormals, corner_normals};
-use super::provoking::{index_provoking, is_faceted};
+use super::normals::corner_normals;
+use super::provoking::index_provoking;
 use super::{MaterialGroup, Mesh, MeshError, NormalOptions, RawMesh, VertexLayout};
 use crate::scene::NormalSource;
 
@@ -51,27 +51,15 @@ pub fn finish_mesh_laid_out(
         raw.corner_normals = None;
     }
     let normals = corner_normals(&mut raw, options);
-    let (mut mesh, layout) = match wanted {
-        VertexLayout::Provoking => {
-            let corners = normals.into_per_corner(&raw);
-            if is_faceted(&corners) {
-                let mesh = index_provoking(&raw, &order, &corners);
-                (mesh, VertexLayout::Provoking)
-            } else {
-                let normals = CornerNormals::PerCorner {
-                    normals: corners,
-                    welded: None,
-                };
-                (
-                    index_vertices(&raw, &order, normals),
-                    VertexLayout::PerCorner,
-                )
-            }
-        }
-        VertexLayout::PerCorner => (
+    let (mut mesh, layout) = if wanted == VertexLayout::Provoking && normals.is_faceted(&raw) {
+        let corners = normals.into_per_corner(&raw);
+        let mesh = index_provoking(&raw, &order, &corners);
+        (mesh, VertexLayout::Provoking)
+    } else {
+        (
             index_vertices(&raw, &order, normals),
             VertexLayout::PerCorner,
-        ),
+        )
     };
     mesh.groups = groups;
     Ok((mesh, layout))

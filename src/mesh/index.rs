@@ -6,7 +6,7 @@ use std::hash::Hash;
 use rustc_hash::FxHashMap;
 
 use super::normals::CornerNormals;
-use super::weld::bits;
+use super::weld::{bits, weld_positions};
 use super::{Mesh, RawMesh};
 
 /// Emits one output vertex per distinct (position, normal), in first-use order, and the index
@@ -24,6 +24,18 @@ pub(super) fn index_vertices(raw: &RawMesh, order: &[u32], normals: CornerNormal
         (None, CornerNormals::PerPosition { welded, normals }) => {
             let count = normals.len();
             return index_welded(raw, order, &welded, count, |_, w| normals[w as usize]);
+        }
+        (
+            None,
+            CornerNormals::PerCorner {
+                normals,
+                welded: None,
+            },
+        ) => {
+            // A weld of the positions (12-byte keys, freed before indexing) is smaller and
+            // faster than a map keyed by position and normal over every vertex.
+            let (ids, count) = weld_positions(raw);
+            return index_welded(raw, order, &ids, count, |c, _| normals[c]);
         }
         (_, normals) => normals.into_per_corner(raw),
     };

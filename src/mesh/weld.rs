@@ -78,7 +78,7 @@ impl Welded {
 
 /// Per position, its welded vertex (numbered in first-use order over the positions), and how
 /// many there are.
-fn weld_positions(raw: &RawMesh) -> (Vec<u32>, usize) {
+pub(super) fn weld_positions(raw: &RawMesh) -> (Vec<u32>, usize) {
     let mut ids: FxHashMap<[u32; 3], u32> =
         FxHashMap::with_capacity_and_hasher(raw.positions.len(), Default::default());
     let position_ids: Vec<u32> = raw

@@ -14,6 +14,8 @@ mod tests;
 use glam::{DVec3, Vec3};
 
 use self::smooth::Smoother;
+use super::provoking::is_faceted;
+use super::weld::bits;
 use super::{NormalOptions, RawMesh};
 use crate::scene::NormalSource;
 
@@ -55,6 +57,18 @@ pub(super) enum CornerNormals {
 }
 
 impl CornerNormals {
+    /// Whether each triangle's three corner normals are one (bit for bit, -0.0 = 0.0): then
+    /// the last corner's normal is the triangle's (`mesh::provoking`).
+    pub(super) fn is_faceted(&self, raw: &RawMesh) -> bool {
+        match self {
+            CornerNormals::PerCorner { normals, .. } => is_faceted(normals),
+            CornerNormals::PerPosition { welded, normals } => raw.triangles.iter().all(|tri| {
+                let [a, b, c] = tri.map(|v| bits(normals[welded[v as usize] as usize]));
+                a == c && b == c
+            }),
+        }
+    }
+
     /// The normals 3 per triangle in the raw order, whichever way they are held.
     pub(super) fn into_per_corner(self, raw: &RawMesh) -> Vec<[f32; 3]> {
         match self {
