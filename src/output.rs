@@ -55,11 +55,27 @@ pub fn write_atomic_with(
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "output".to_string());
-    let temp = tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".tmp")
+    let prefix = format!(".{name}.");
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".tmp");
+    // The file gets the mode a plain `File::create` would give it, not tempfile's private
+    // 0600: a new file 0666 less the umask (which open applies), a replaced one its own.
+    #[cfg(unix)]
+    let existing = std::fs::metadata(path).ok().map(|m| m.permissions());
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt as _;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let temp = builder
         .tempfile_in(folder)
         .map_err(|e| fail(e.to_string()))?;
+    #[cfg(unix)]
+    if let Some(permissions) = existing {
+        temp.as_file()
+            .set_permissions(permissions)
+            .map_err(|e| fail(e.to_string()))?;
+    }
     let mut writer = BufWriter::new(temp);
     fill(&mut writer).map_err(fail)?;
     let temp = writer
@@ -68,4 +84,44 @@ pub fn write_atomic_with(
     temp.as_file().sync_all().map_err(|e| fail(e.to_string()))?;
     temp.persist(path).map_err(|e| fail(e.error.to_string()))?;
     Ok(())
+}
+
+#[cfg(all(test, unix))]
+mod permission_tests {
+    use std::os::unix::fs::PermissionsExt as _;
+
+    use super::write_atomic;
+
+    /// This process's umask, from /proc (Linux).
+    fn umask() -> Option<u32> {
+        let status = std::fs::read_to_string("/proc/self/status").ok()?;
+        let line = status.lines().find(|l| l.starts_with("Umask:"))?;
+        u32::from_str_radix(line["Umask:".len()..].trim(), 8).ok()
+    }
+
+    fn mode(path: &std::path::Path) -> u32 {
+        std::fs::metadata(path).unwrap().permissions().mode() & 0o777
+    }
+
+    #[test]
+    fn a_new_file_has_the_modes_of_file_create_and_a_replaced_one_keeps_its_own() {
+        let Some(umask) = umask() else {
+            eprintln!("no Umask in /proc/self/status: skipped");
+            return;
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let new = dir.path().join("new.png");
+        write_atomic(&new, b"bytes").unwrap();
+        let plain = dir.path().join("plain");
+        std::fs::File::create(&plain).unwrap();
+        assert_eq!(mode(&new), 0o666 & !umask);
+        assert_eq!(mode(&new), mode(&plain));
+
+        let kept = dir.path().join("kept.png");
+        std::fs::write(&kept, b"old").unwrap();
+        std::fs::set_permissions(&kept, std::fs::Permissions::from_mode(0o640)).unwrap();
+        write_atomic(&kept, b"new").unwrap();
+        assert_eq!(mode(&kept), 0o640);
+        assert_eq!(std::fs::read(&kept).unwrap(), b"new");
+    }
 }
