@@ -13,10 +13,21 @@
 mod common;
 
 use std::path::PathBuf;
+use std::sync::Mutex;
 
 use common::{render_scene, validating};
 use gouraud::scene::{Scene, ShadingMode};
 use gouraud::vk::GpuOptions;
+
+/// The tests of this file make their devices one test at a time: once (2026-12-21), with all
+/// three at once on three threads, the process died with SIGSEGV inside no test's assertion;
+/// it did not come back in later runs, alone or in the suite, and was not diagnosed.
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
+
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    // A failed test poisons the lock; the next still runs.
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
 
 /// Every scene of `examples/` (the lecture's) and `examples/extreme/`, with each a smaller
 /// output where it is large, so the suite stays quick.
@@ -47,6 +58,7 @@ fn examples() -> Vec<(PathBuf, Scene)> {
 
 #[test]
 fn staging_uploads_give_the_same_bytes_as_direct_writes() {
+    let _serial = one_at_a_time();
     let staged = GpuOptions {
         force_staging: true,
         ..validating()
@@ -68,6 +80,7 @@ fn staging_uploads_give_the_same_bytes_as_direct_writes() {
 
 #[test]
 fn rotated_indices_give_the_same_bytes_as_the_provoking_vertex_extension() {
+    let _serial = one_at_a_time();
     let rotated = GpuOptions {
         no_provoking_vertex_ext: true,
         ..validating()
@@ -99,6 +112,7 @@ fn rotated_indices_give_the_same_bytes_as_the_provoking_vertex_extension() {
 /// culling, frames cut into passes) cuts the same way.
 #[test]
 fn meshes_beyond_the_allocation_limit_draw_the_same_bytes_from_several_buffers() {
+    let _serial = one_at_a_time();
     use gouraud::render::{BatchOptions, BatchRenderer, PassSplit, Renderer};
     use gouraud::vk::{ColorFormat, Gpu};
     let limited = |no_ext| GpuOptions {
