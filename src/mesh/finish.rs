@@ -5,7 +5,6 @@ use super::index::index_vertices;
 use super::normals::corner_normals;
 use super::provoking::index_provoking;
 use super::{MaterialGroup, Mesh, MeshError, NormalOptions, RawMesh, VertexLayout};
-use crate::scene::NormalSource;
 
 /// Chooses each corner's normal (see `NormalSource`), groups the triangles by material and
 /// indexes the vertices: one output vertex per distinct (position, normal) pair, or (position,
@@ -45,11 +44,6 @@ pub fn finish_mesh_laid_out(
         return Ok((mesh, VertexLayout::PerCorner));
     };
     let mut raw = raw;
-    // Only the file mode reads the file's (or shape's exact) normals: free them before the
-    // normals are made, at their peak (36 bytes a triangle).
-    if options.source != NormalSource::File {
-        raw.corner_normals = None;
-    }
     let normals = corner_normals(&mut raw, options);
     let (mut mesh, layout) = if wanted == VertexLayout::Provoking && normals.is_faceted(&raw) {
         let corners = normals.into_per_corner(&raw);

@@ -10,44 +10,28 @@ use super::weld::{bits, weld_positions};
 use super::{Mesh, RawMesh};
 
 /// Emits one output vertex per distinct (position, normal), in first-use order, and the index
-/// buffer in `order`; with vertex colours, per distinct (position, normal, colour).
-/// `welded_positions`: the weld of the positions by value, where the normals made one.
+/// buffer in `order`; with vertex colours, per distinct (position, normal, colour). Without
+/// colours the key is the welded position the normals made (or a weld of its own) and the
+/// normal (`index_welded`).
 pub(super) fn index_vertices(raw: &RawMesh, order: &[u32], normals: CornerNormals) -> Mesh {
-    let normals = match (&raw.vertex_colors, normals) {
-        (
-            None,
-            CornerNormals::PerCorner {
-                normals,
-                welded: Some((ids, count)),
-            },
-        ) => return index_welded(raw, order, &ids, count, |c, _| normals[c]),
-        (None, CornerNormals::PerPosition { welded, normals }) => {
-            let count = normals.len();
-            return index_welded(raw, order, &welded, count, |_, w| normals[w as usize]);
-        }
-        (
-            None,
-            CornerNormals::PerCorner {
-                normals,
-                welded: None,
-            },
-        ) => {
-            // A weld of the positions (12-byte keys, freed before indexing) is smaller and
-            // faster than a map keyed by position and normal over every vertex.
-            let (ids, count) = weld_positions(raw);
-            return index_welded(raw, order, &ids, count, |c, _| normals[c]);
-        }
-        (_, normals) => normals.into_per_corner(raw),
+    let Some(colors) = &raw.vertex_colors else {
+        return match normals {
+            CornerNormals::PerCorner { normals, welded } => {
+                // A weld of the positions (12-byte keys, freed before indexing) is smaller and
+                // faster than a map keyed by position and normal over every vertex.
+                let (ids, count) = welded.unwrap_or_else(|| weld_positions(raw));
+                index_welded(raw, order, &ids, count, |c, _| normals[c])
+            }
+            CornerNormals::PerPosition { welded, normals } => {
+                let count = normals.len();
+                index_welded(raw, order, &welded, count, |_, w| normals[w as usize])
+            }
+        };
     };
-    let corners = &normals[..];
-    match &raw.vertex_colors {
-        None => index_by(raw, order, corners, |p, n, _| (p, n)),
-        Some(colors) => {
-            let mut mesh = index_by(raw, order, corners, |p, n, v| (p, n, bits(colors[v])));
-            mesh.colors = Some(mesh_colors(raw, order, &mesh, colors));
-            mesh
-        }
-    }
+    let corners = normals.into_per_corner(raw);
+    let mut mesh = index_by(raw, order, &corners, |p, n, v| (p, n, bits(colors[v])));
+    mesh.colors = Some(mesh_colors(raw, order, &mesh, colors));
+    mesh
 }
 
 /// The colour of each output vertex: the colour of a raw vertex it came from (they share it).
