@@ -20,7 +20,7 @@ use std::collections::VecDeque;
 use glam::DVec3;
 
 use super::Mesh;
-use super::normals::par;
+use super::par;
 
 mod emit;
 #[cfg(test)]
@@ -102,7 +102,7 @@ pub fn cluster_mesh(mesh: &Mesh) -> (Mesh, Vec<Cluster>) {
                 .unwrap_or_else(|e| std::panic::resume_unwind(e))
         })
     };
-    par::trace_stage("cluster order", start);
+    crate::trace::trace_stage("cluster order", start);
     out
 }
 

@@ -4,7 +4,7 @@ use std::f64::consts::PI;
 
 use glam::DVec3;
 
-use super::normals::par;
+use super::par;
 use super::{MeshError, RawMesh};
 use crate::scene::Material;
 
@@ -14,7 +14,7 @@ pub fn sphere(stacks: u32, slices: u32) -> Result<RawMesh, MeshError> {
     check_sphere(stacks, slices)?;
     let start = std::time::Instant::now();
     let raw = make_sphere(stacks, slices);
-    super::normals::par::trace_stage("sphere", start);
+    crate::trace::trace_stage("sphere", start);
     Ok(raw)
 }
 

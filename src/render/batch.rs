@@ -79,7 +79,7 @@ impl BatchRenderer {
         let start = std::time::Instant::now();
         let draw_clusters = if options.cull_clusters {
             let draws = cluster_scene(prepared);
-            trace_stage("cluster order", start);
+            crate::trace::trace_stage("cluster order (every object)", start);
             // The meshes in file order are gone: hand their memory back before the upload
             // adds the device's copy (the peak of a large scene's setup).
             return_freed_memory();
@@ -97,7 +97,7 @@ impl BatchRenderer {
         let ring = FrameRing::new(gpu, sink, options.frames_in_flight, options.timestamps)?;
         let start = std::time::Instant::now();
         let scene = SceneGpu::new(gpu, prepared, ring.sink().render_pass())?;
-        trace_stage("upload and pipeline", start);
+        crate::trace::trace_stage("upload and pipeline", start);
         if options.cull_clusters && draw_clusters.len() != scene.draws().len() {
             return Err(VkError::Internal(
                 "clusters do not match the scene's draws".to_string(),
@@ -234,13 +234,6 @@ impl BatchRenderer {
     /// without them). Call after `wait` or `finish`.
     pub fn gpu_time_s(&self, slot: usize) -> Result<Option<f64>, VkError> {
         self.ring.gpu_time_s(slot)
-    }
-}
-
-/// With GOURAUD_TRACE_STAGES=1, prints how long `stage` took since `start` (to stderr).
-fn trace_stage(stage: &str, start: std::time::Instant) {
-    if std::env::var_os("GOURAUD_TRACE_STAGES").is_some_and(|v| v == "1") {
-        eprintln!("stage {stage}: {:.3} s", start.elapsed().as_secs_f64());
     }
 }
 

@@ -8,7 +8,7 @@ use super::{
     CLUSTER_TRIANGLES, CLUSTER_VERTICES, Cluster, Grown, Members, NormalCone, SEGMENT_INDICES,
     SLIVER,
 };
-use crate::mesh::normals::par;
+use crate::mesh::par;
 use crate::mesh::{MaterialGroup, Mesh};
 
 /// The clustered mesh and its clusters in index-buffer order, from the clusters of every group

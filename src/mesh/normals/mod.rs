@@ -5,7 +5,6 @@
 //! f32.
 
 mod cap_tree;
-pub(super) mod par;
 mod shared;
 mod smooth;
 #[cfg(test)]
@@ -14,6 +13,7 @@ mod tests;
 use glam::{DVec3, Vec3};
 
 use self::smooth::Smoother;
+use super::par;
 use super::provoking::is_faceted;
 use super::weld::bits;
 use super::{NormalOptions, RawMesh};
@@ -31,7 +31,7 @@ const CREASE_TOLERANCE: f64 = 1e-9;
 pub(super) fn corner_normals(raw: &mut RawMesh, options: NormalOptions) -> CornerNormals {
     let start = std::time::Instant::now();
     let normals = choose(raw, options);
-    par::trace_stage("normals", start);
+    crate::trace::trace_stage("normals", start);
     normals
 }
 

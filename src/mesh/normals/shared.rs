@@ -8,10 +8,10 @@
 
 use glam::DVec3;
 
-use super::par;
 use super::smooth::Sum;
 use super::{CornerNormals, FALLBACK_NORMAL, face_normal, triangle_angles};
 use crate::mesh::RawMesh;
+use crate::mesh::par;
 use crate::mesh::weld::Welded;
 
 /// Triangles whose face normals and angles are computed together (on one thread) before
@@ -30,17 +30,17 @@ const NONE: [f32; 3] = [f32::NAN; 3];
 pub(super) fn vertex_normals(raw: &RawMesh) -> CornerNormals {
     let start = std::time::Instant::now();
     let welded = Welded::new(raw);
-    par::trace_stage("normals: weld", start);
+    crate::trace::trace_stage("normals: weld", start);
     let start = std::time::Instant::now();
     let sums = weighted_sums(raw, &welded);
-    par::trace_stage("normals: sums", start);
+    crate::trace::trace_stage("normals: sums", start);
     let start = std::time::Instant::now();
     // Per welded position, its direction, rounded as the corner's normal will be.
     let directions = par::collect(sums.len(), |v| {
         sums[v].direction().map_or(NONE, |d| d.as_vec3().to_array())
     });
     drop(sums);
-    par::trace_stage("normals: directions", start);
+    crate::trace::trace_stage("normals: directions", start);
     let groups = raw.smoothing_groups.as_deref();
     if groups.is_none()
         && !directions.iter().any(|d| d[0].is_nan())
@@ -72,7 +72,7 @@ pub(super) fn vertex_normals(raw: &RawMesh) -> CornerNormals {
                 .to_array()
         })
     });
-    par::trace_stage("normals: corners", start);
+    crate::trace::trace_stage("normals: corners", start);
     CornerNormals::PerCorner {
         normals: out,
         welded: welded.into_positions(),

@@ -115,14 +115,6 @@ pub(in crate::mesh) fn huge_pages<T>(data: &mut [T]) {
     }
 }
 
-/// With GOURAUD_TRACE_STAGES=1, prints how long `stage` took since `start` (to stderr): where
-/// a large mesh's load goes (docs/performance.md, "Cost that grows with the work").
-pub(crate) fn trace_stage(stage: &str, start: std::time::Instant) {
-    if std::env::var_os("GOURAUD_TRACE_STAGES").is_some_and(|v| v == "1") {
-        eprintln!("stage {stage}: {:.3} s", start.elapsed().as_secs_f64());
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
