@@ -161,7 +161,7 @@ fn cache_order(c: &mut Criterion) {
     )
     .unwrap();
     let mesh = finish_mesh(raw, file_normals()).unwrap();
-    let (clustered, _) = cluster_mesh(&mesh);
+    let (clustered, _) = cluster_mesh(mesh.clone());
     println!(
         "draw-module vertex shader invocations for {} triangles: {} in file order, {} in \
          cluster order",
@@ -172,7 +172,11 @@ fn cache_order(c: &mut Criterion) {
     let mut g = c.benchmark_group("cache_order_120k_triangles");
     g.sample_size(10);
     g.bench_function("cluster_mesh", |b| {
-        b.iter(|| black_box(cluster_mesh(&mesh)))
+        b.iter_batched(
+            || mesh.clone(),
+            |mesh| black_box(cluster_mesh(mesh)),
+            criterion::BatchSize::LargeInput,
+        )
     });
     g.finish();
 }

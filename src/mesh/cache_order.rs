@@ -20,7 +20,6 @@ use std::collections::VecDeque;
 use glam::DVec3;
 
 use super::Mesh;
-use super::par;
 
 mod emit;
 #[cfg(test)]
@@ -71,45 +70,36 @@ const SLIVER: f64 = 1e-4;
 /// Reorders the triangles of each material group into clusters (see the module comment) and
 /// returns the new mesh with its clusters in index-buffer order. The groups keep their
 /// materials and order; their ranges grow by the padding triangles, if any.
-pub fn cluster_mesh(mesh: &Mesh) -> (Mesh, Vec<Cluster>) {
+///
+/// Two phases, so that the largest arrays never coexist: the growth (sequential: each cluster
+/// seeds from the border of the last) holds the input's index buffer and its adjacency and
+/// records each cluster compactly (`Members`, about 5 bytes per triangle); both are freed
+/// before the output is written, on every core (`emit`).
+pub fn cluster_mesh(mut mesh: Mesh) -> (Mesh, Vec<Cluster>) {
     let start = std::time::Instant::now();
-    let grow = |emit: &mut dyn FnMut(Grown)| {
-        let mut builder = Builder::new(mesh.positions.len());
-        for group in &mesh.groups {
-            let first = group.first_index as usize;
-            let tris = &mesh.indices[first..first + group.index_count as usize];
-            builder.clusters(tris, &mut |m| emit(Grown::Cluster(m)));
-            emit(Grown::GroupEnd);
-        }
-    };
-    // Growing is sequential (each cluster seeds from the border of the last); writing each
-    // cluster out and bounding it goes on on another thread as the clusters come.
-    let out = if par::threads_for(mesh.indices.len() / 3) == 1 {
-        let mut grown = Vec::new();
-        grow(&mut |g| grown.push(g));
-        emit::emit(mesh, grown)
-    } else {
-        std::thread::scope(|s| {
-            let (tx, rx) = std::sync::mpsc::sync_channel(GROWN_AHEAD);
-            let writer = s.spawn(move || emit::emit(mesh, rx));
-            // A writer that panicked drops its receiver; the join below re-raises it.
-            grow(&mut |g| {
-                let _ = tx.send(g);
-            });
-            drop(tx);
-            writer
-                .join()
-                .unwrap_or_else(|e| std::panic::resume_unwind(e))
-        })
-    };
+    let grown = grow(&mesh);
+    crate::trace::trace_stage("cluster order: growth", start);
+    mesh.indices = Vec::new();
+    let out = emit::emit(&mesh, &grown);
     crate::trace::trace_stage("cluster order", start);
     out
 }
 
-/// Clusters grown before the writer has taken them (about 2 KB each).
-const GROWN_AHEAD: usize = 256;
+/// The clusters of every group in order, each group's followed by `Grown::GroupEnd`.
+fn grow(mesh: &Mesh) -> Vec<Grown> {
+    let mut grown =
+        Vec::with_capacity(mesh.indices.len() / SEGMENT_INDICES + 2 * mesh.groups.len());
+    let mut builder = Builder::new(mesh.positions.len());
+    for group in &mesh.groups {
+        let first = group.first_index as usize;
+        let tris = &mesh.indices[first..first + group.index_count as usize];
+        builder.clusters(tris, &mut |m| grown.push(Grown::Cluster(m)));
+        grown.push(Grown::GroupEnd);
+    }
+    grown
+}
 
-/// What the growth hands the writer, in order.
+/// What the growth records, in order.
 enum Grown {
     Cluster(Members),
     /// The material group's last cluster came before: it is not padded.
@@ -359,7 +349,7 @@ mod tests {
     #[test]
     fn clusters_keep_every_triangle_with_its_corner_order() {
         let mesh = sphere(40, 60);
-        let (out, clusters) = cluster_mesh(&mesh);
+        let (out, clusters) = cluster_mesh(mesh.clone());
         assert_eq!(triangles(&out), triangles(&mesh));
         // Clusters tile the index buffer, each a whole segment except the last.
         let mut next = 0;
@@ -375,7 +365,7 @@ mod tests {
 
     #[test]
     fn each_cluster_uses_one_contiguous_run_of_at_most_256_vertices() {
-        let (out, clusters) = cluster_mesh(&sphere(40, 60));
+        let (out, clusters) = cluster_mesh(sphere(40, 60));
         for c in &clusters {
             let range =
                 &out.indices[c.first_index as usize..(c.first_index + c.index_count) as usize];
@@ -387,7 +377,7 @@ mod tests {
     #[test]
     fn clustered_order_shades_fewer_vertices_in_the_draw_module() {
         let mesh = sphere(200, 100);
-        let (out, _) = cluster_mesh(&mesh);
+        let (out, _) = cluster_mesh(mesh.clone());
         let before = draw_module_invocations(&mesh.indices);
         let after = draw_module_invocations(&out.indices);
         // Each cluster's vertices shaded once: at most 256 per 341 triangles.
@@ -401,7 +391,7 @@ mod tests {
 
     #[test]
     fn bounds_hold_every_vertex_and_every_normal() {
-        let (out, clusters) = cluster_mesh(&sphere(30, 40));
+        let (out, clusters) = cluster_mesh(sphere(30, 40));
         for c in &clusters {
             let range =
                 &out.indices[c.first_index as usize..(c.first_index + c.index_count) as usize];

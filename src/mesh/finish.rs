@@ -46,12 +46,11 @@ pub fn finish_mesh_laid_out(
     let mut raw = raw;
     let normals = corner_normals(&mut raw, options);
     let (mut mesh, layout) = if wanted == VertexLayout::Provoking && normals.is_faceted(&raw) {
-        let corners = normals.into_per_corner(&raw);
-        let mesh = index_provoking(&raw, &order, &corners);
+        let mesh = index_provoking(&raw, &order, |c| normals.corner(&raw, c));
         (mesh, VertexLayout::Provoking)
     } else {
         (
-            index_vertices(&raw, &order, normals),
+            index_vertices(&mut raw, &order, normals),
             VertexLayout::PerCorner,
         )
     };
@@ -110,6 +109,18 @@ fn check_raw(raw: &RawMesh) -> Result<(), MeshError> {
             "{} corner normals for {triangles} triangles",
             n.len()
         ));
+    }
+    if let Some(n) = &raw.position_normals {
+        if raw.corner_normals.is_some() {
+            return fail("normals both per corner and per position".to_string());
+        }
+        if n.len() != raw.positions.len() {
+            return fail(format!(
+                "{} position normals for {} positions",
+                n.len(),
+                raw.positions.len()
+            ));
+        }
     }
     if let Some(s) = &raw.smoothing_groups
         && s.len() != triangles
@@ -287,5 +298,98 @@ mod tests {
             let err = finish_mesh(raw, vertex(180.0)).unwrap_err();
             assert!(matches!(err, MeshError::Shape { .. }), "{err}");
         }
+    }
+}
+
+/// Normals given per position and the same normals given per corner make the same mesh, bit
+/// for bit, in every layout and with every source (the per-position paths of `normals` and
+/// `index` against the per-corner ones).
+#[cfg(test)]
+mod position_normal_tests {
+    use super::*;
+    use crate::mesh::shapes;
+    use crate::scene::{Material, NormalSource};
+
+    fn per_corner(mut raw: RawMesh) -> RawMesh {
+        let given = raw.position_normals.take().expect("per position");
+        raw.corner_normals = Some(
+            raw.triangles
+                .iter()
+                .flatten()
+                .map(|&v| given[v as usize])
+                .collect(),
+        );
+        raw
+    }
+
+    /// Raw meshes with normals per position: a shape (unique positions in first-use order),
+    /// one with bit-equal positions under other indices (-0.0 beside 0.0) and different
+    /// normals there, one with a normal that is not usable, one with two materials.
+    fn meshes() -> Vec<RawMesh> {
+        let sphere = shapes::sphere(12, 16).unwrap();
+        let mut welded = sphere.clone();
+        let n = welded.positions.len() as u32;
+        welded
+            .positions
+            .extend([[0.0, 1.0, 0.0], [-0.0, -1.0, 0.0]]);
+        welded.triangles[0][0] = n;
+        welded.triangles.last_mut().unwrap()[1] = n + 1;
+        let normals = welded.position_normals.as_mut().unwrap();
+        normals.extend([[0.0, 2.0, 0.5], [0.0, -1.0, 0.0]]);
+        let mut unusable = sphere.clone();
+        unusable.position_normals.as_mut().unwrap()[7] = [0.0; 3];
+        let mut materials = sphere.clone();
+        materials.materials = vec![Material::default(); 2];
+        materials.triangle_materials = (0..materials.triangles.len() as u32)
+            .map(|t| (t / 5) % 2)
+            .collect();
+        vec![sphere, welded, unusable, materials]
+    }
+
+    #[test]
+    fn normals_per_position_give_the_per_corner_mesh() {
+        for (i, raw) in meshes().into_iter().enumerate() {
+            for source in [NormalSource::File, NormalSource::Vertex, NormalSource::Face] {
+                for layout in [VertexLayout::PerCorner, VertexLayout::Provoking] {
+                    let options = Some(NormalOptions {
+                        source,
+                        crease_angle_deg: 180.0,
+                    });
+                    let want = finish_mesh_laid_out(per_corner(raw.clone()), options, layout);
+                    let got = finish_mesh_laid_out(raw.clone(), options, layout);
+                    let bits = |m: &Mesh| {
+                        let v = |a: &[[f32; 3]]| -> Vec<[u32; 3]> {
+                            a.iter().map(|x| x.map(f32::to_bits)).collect()
+                        };
+                        (
+                            v(&m.positions),
+                            v(m.normals.as_ref().unwrap()),
+                            m.indices.clone(),
+                        )
+                    };
+                    let (want, got) = (want.unwrap(), got.unwrap());
+                    assert_eq!(want.1, got.1, "mesh {i} {source:?} {layout:?}");
+                    assert_eq!(
+                        bits(&want.0),
+                        bits(&got.0),
+                        "mesh {i} {source:?} {layout:?}"
+                    );
+                    assert_eq!(want.0.groups, got.0.groups);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn normals_both_per_corner_and_per_position_are_refused() {
+        let mut raw = shapes::sphere(4, 5).unwrap();
+        let both = per_corner(raw.clone()).corner_normals;
+        raw.corner_normals = both;
+        let err = finish_mesh(raw, None).unwrap_err().to_string();
+        assert!(err.contains("both per corner and per position"), "{err}");
+        let mut short = shapes::sphere(4, 5).unwrap();
+        short.position_normals.as_mut().unwrap().pop();
+        let err = finish_mesh(short, None).unwrap_err().to_string();
+        assert!(err.contains("position normals for"), "{err}");
     }
 }

@@ -12,26 +12,128 @@ use super::{Mesh, RawMesh};
 /// Emits one output vertex per distinct (position, normal), in first-use order, and the index
 /// buffer in `order`; with vertex colours, per distinct (position, normal, colour). Without
 /// colours the key is the welded position the normals made (or a weld of its own) and the
-/// normal (`index_welded`).
-pub(super) fn index_vertices(raw: &RawMesh, order: &[u32], normals: CornerNormals) -> Mesh {
+/// normal (`index_welded`), or, where each welded position has one normal, the welded
+/// position alone (`index_per_position`, which may take `raw`'s positions and triangles
+/// over as the mesh's own: `raw` is not drawn from afterwards).
+pub(super) fn index_vertices(raw: &mut RawMesh, order: &[u32], normals: CornerNormals) -> Mesh {
     let Some(colors) = &raw.vertex_colors else {
+        let raw_positions = raw.positions.len();
         return match normals {
-            CornerNormals::PerCorner { normals, welded } => {
-                // A weld of the positions (12-byte keys, freed before indexing) is smaller and
-                // faster than a map keyed by position and normal over every vertex.
-                let (ids, count) = welded.unwrap_or_else(|| weld_positions(raw));
-                index_welded(raw, order, &ids, count, |c, _| normals[c])
+            CornerNormals::WeldedPositions { welded, normals } => {
+                index_per_position(raw, order, &welded, normals)
             }
-            CornerNormals::PerPosition { welded, normals } => {
-                let count = normals.len();
-                index_welded(raw, order, &welded, count, |_, w| normals[w as usize])
-            }
+            // Every position its own welded vertex (no two bit-equal): one normal each.
+            CornerNormals::RawPositions { normals } => match weld_positions(raw) {
+                (ids, count) if count == raw_positions => {
+                    index_per_position(raw, order, &ids, normals)
+                }
+                (ids, count) => index_welded(raw, order, &ids, count, |c, _| {
+                    normals[raw.triangles[c / 3][c % 3] as usize]
+                }),
+            },
+            normals => index_welded_corners(raw, order, normals),
         };
     };
+    let raw = &*raw;
     let corners = normals.into_per_corner(raw);
     let mut mesh = index_by(raw, order, &corners, |p, n, v| (p, n, bits(colors[v])));
     mesh.colors = Some(mesh_colors(raw, order, &mesh, colors));
     mesh
+}
+
+/// `index_welded` for normals held per corner or per triangle.
+fn index_welded_corners(raw: &RawMesh, order: &[u32], normals: CornerNormals) -> Mesh {
+    match normals {
+        CornerNormals::Corners { normals, welded } => {
+            // A weld of the positions (12-byte keys, freed before indexing) is smaller and
+            // faster than a map keyed by position and normal over every vertex.
+            let (ids, count) = welded.unwrap_or_else(|| weld_positions(raw));
+            index_welded(raw, order, &ids, count, |c, _| normals[c])
+        }
+        CornerNormals::Triangles { normals } => {
+            let (ids, count) = weld_positions(raw);
+            index_welded(raw, order, &ids, count, |c, _| normals[c / 3])
+        }
+        normals => {
+            let corners = normals.into_per_corner(raw);
+            let (ids, count) = weld_positions(raw);
+            index_welded(raw, order, &ids, count, |c, _| corners[c])
+        }
+    }
+}
+
+/// `index_welded` where every corner takes the one normal of its welded vertex (`welded`: per
+/// raw position; `normals`: per welded vertex): one output vertex per welded vertex used, in
+/// first-use order, so no normal is compared. Where that order is the raw one (a shape, a
+/// file written in first-use order without duplicates), the raw positions and the normals
+/// are the mesh's own, not copied; with the triangles in their raw order (one material), the
+/// index buffer is written over them.
+fn index_per_position(
+    raw: &mut RawMesh,
+    order: &[u32],
+    welded: &[u32],
+    normals: Vec<[f32; 3]>,
+) -> Mesh {
+    let mut id_of = vec![NONE; normals.len()];
+    // Per output vertex, the raw vertex of its first use.
+    let mut first_use: Vec<u32> = Vec::with_capacity(normals.len());
+    let mut number = |v: u32| {
+        let w = welded[v as usize] as usize;
+        if id_of[w] == NONE {
+            id_of[w] = first_use.len() as u32;
+            first_use.push(v);
+        }
+        id_of[w]
+    };
+    let in_raw_order = order.iter().enumerate().all(|(i, &t)| i == t as usize);
+    let indices = if in_raw_order {
+        let mut indices = flatten(std::mem::take(&mut raw.triangles));
+        for v in &mut indices {
+            *v = number(*v);
+        }
+        indices
+    } else {
+        let mut indices = Vec::with_capacity(3 * order.len());
+        for &t in order {
+            indices.extend(raw.triangles[t as usize].map(&mut number));
+        }
+        indices
+    };
+    let identity = |ids: &[u32], len: usize| {
+        ids.len() == len && ids.iter().enumerate().all(|(i, &v)| i == v as usize)
+    };
+    let (positions, normals) =
+        if identity(&first_use, raw.positions.len()) && identity(welded, normals.len()) {
+            (std::mem::take(&mut raw.positions), normals)
+        } else {
+            let positions =
+                super::par::collect(first_use.len(), |k| raw.positions[first_use[k] as usize]);
+            let normals = super::par::collect(first_use.len(), |k| {
+                normals[welded[first_use[k] as usize] as usize]
+            });
+            (positions, normals)
+        };
+    Mesh {
+        positions,
+        normals: Some(normals),
+        colors: None,
+        indices,
+        groups: Vec::new(),
+    }
+}
+
+/// The triangles' corners as one index list, in the same allocation.
+fn flatten(triangles: Vec<[u32; 3]>) -> Vec<u32> {
+    let mut triangles = std::mem::ManuallyDrop::new(triangles);
+    let (ptr, len, capacity) = (
+        triangles.as_mut_ptr(),
+        triangles.len(),
+        triangles.capacity(),
+    );
+    // SAFETY: the allocation came from a Vec<[u32; 3]> of `capacity` items, which is the
+    // layout of a Vec<u32> of 3 * `capacity` items (same alignment, same bytes); its first
+    // 3 * `len` u32 are initialised; ManuallyDrop keeps the old Vec from freeing it.
+    unsafe { Vec::from_raw_parts(ptr.cast::<u32>(), 3 * len, 3 * capacity) }
 }
 
 /// The colour of each output vertex: the colour of a raw vertex it came from (they share it).
@@ -93,14 +195,19 @@ fn index_by<K: Hash + Eq>(
 /// No vertex yet.
 const NONE: u32 = u32::MAX;
 
+/// The vertices of one welded position searched one by one before a map: a smooth mesh has
+/// one, a faceted one as many as faces meet there (about 6).
+const CHAIN: u8 = 16;
+
 /// `index_by` where the positions are welded already (`position_ids`: per raw position, its
 /// welded vertex; bit-equal positions with -0.0 = 0.0 share one, as `bits` keys them), with
-/// `normal_of(corner, welded vertex)` the corner's normal: a
-/// (position, normal) key is then a (welded vertex, normal) one, and the first normal used at
-/// each welded vertex needs no hash map, only the other normals there (face normals at a
-/// vertex normal's cancelled sum, creases) do. The same vertices, in the same first-use order,
-/// as `index_by`: 4 bytes per welded vertex instead of a map entry (~30 bytes) and a `last`
-/// slot (16 bytes) per position.
+/// `normal_of(corner, welded vertex)` the corner's normal: a (position, normal) key is then a
+/// (welded vertex, normal) one. The vertices made at each welded vertex form a chain (the
+/// last made, and per vertex the one made before it there), searched for the corner's
+/// normal; only past `CHAIN` vertices at one position (a fan of many faces with face
+/// normals) does a hash map hold the rest. The same vertices, in the same first-use order, as
+/// `index_by`, with 9 bytes per welded vertex and 4 per output vertex instead of a map entry
+/// (~30 bytes) per output vertex and a `last` slot (16 bytes) per position.
 fn index_welded(
     raw: &RawMesh,
     order: &[u32],
@@ -108,7 +215,9 @@ fn index_welded(
     welded: usize,
     normal_of: impl Fn(usize, u32) -> [f32; 3],
 ) -> Mesh {
-    let mut first = vec![NONE; welded];
+    let mut last = vec![NONE; welded];
+    let mut chained = vec![0u8; welded];
+    let mut before: Vec<u32> = Vec::with_capacity(welded);
     let mut others: FxHashMap<(u32, [u32; 3]), u32> = FxHashMap::default();
     let mut positions: Vec<[f32; 3]> = Vec::with_capacity(welded);
     let mut normals: Vec<[f32; 3]> = Vec::with_capacity(welded);
@@ -116,25 +225,29 @@ fn index_welded(
     for &t in order {
         let t = t as usize;
         for (k, &v) in raw.triangles[t].iter().enumerate() {
-            let w = position_ids[v as usize];
-            let (p, n) = (raw.positions[v as usize], normal_of(3 * t + k, w));
-            let f = first[w as usize];
-            let id = if f != NONE && bits(normals[f as usize]) == bits(n) {
-                f
-            } else {
-                let next = positions.len() as u32;
-                let id = if f == NONE {
-                    first[w as usize] = next;
-                    next
+            let w = position_ids[v as usize] as usize;
+            let n = normal_of(3 * t + k, w as u32);
+            let key = bits(n);
+            let mut id = last[w];
+            while id != NONE && bits(normals[id as usize]) != key {
+                id = before[id as usize];
+            }
+            if id == NONE && chained[w] == CHAIN {
+                id = others.get(&(w as u32, key)).copied().unwrap_or(NONE);
+            }
+            if id == NONE {
+                id = positions.len() as u32;
+                positions.push(raw.positions[v as usize]);
+                normals.push(n);
+                if chained[w] < CHAIN {
+                    before.push(last[w]);
+                    last[w] = id;
+                    chained[w] += 1;
                 } else {
-                    *others.entry((w, bits(n))).or_insert(next)
-                };
-                if id == next {
-                    positions.push(p);
-                    normals.push(n);
+                    before.push(NONE);
+                    others.insert((w as u32, key), id);
                 }
-                id
-            };
+            }
             indices.push(id);
         }
     }
@@ -164,20 +277,27 @@ mod tests {
     #[test]
     fn the_welded_index_gives_the_map_index_vertex_for_vertex() {
         let mut state = 0x9e37_79b9_7f4a_7c15;
-        for round in 0..40 {
+        for round in 0..60 {
             // Few distinct values, so that positions repeat under other indices (welded),
-            // with -0.0 beside 0.0, and normals repeat or differ at one position.
+            // with -0.0 beside 0.0, and normals repeat or differ at one position: from the
+            // 40th round on, a few positions with many normals each (past `CHAIN`).
             let values = [0.0f32, -0.0, 1.0, 2.5];
+            let (used, palette) = if round < 40 {
+                (4, 3)
+            } else {
+                (2, 3 * CHAIN as u64)
+            };
             let positions: Vec<[f32; 3]> = (0..30)
-                .map(|_| std::array::from_fn(|_| values[(next(&mut state) % 4) as usize]))
+                .map(|_| std::array::from_fn(|_| values[(next(&mut state) % used) as usize]))
                 .collect();
-            let triangles: Vec<[u32; 3]> = (0..60)
+            let triangles: Vec<[u32; 3]> = (0..200)
                 .map(|_| std::array::from_fn(|_| (next(&mut state) % 30) as u32))
                 .collect();
             let mesh = raw(&positions, &triangles);
-            let normals = [[0.0f32, 0.0, 1.0], [0.0, -0.0, 1.0], [1.0, 0.0, 0.0]];
+            let mut normals = vec![[0.0f32, 0.0, 1.0], [0.0, -0.0, 1.0], [1.0, 0.0, 0.0]];
+            normals.extend((3..palette).map(|i| [i as f32, 1.0, 0.0]));
             let corners: Vec<[f32; 3]> = (0..3 * triangles.len())
-                .map(|_| normals[(next(&mut state) % 3) as usize])
+                .map(|_| normals[(next(&mut state) % palette) as usize])
                 .collect();
             let mut order: Vec<u32> = (0..triangles.len() as u32).collect();
             if round % 2 == 1 {
@@ -196,6 +316,44 @@ mod tests {
             assert_eq!(
                 bit(welded.normals.as_ref().unwrap()),
                 bit(mapped.normals.as_ref().unwrap()),
+                "round {round}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_per_position_index_is_the_welded_index() {
+        let mut state = 0x2545_f491_4f6c_dd1d;
+        let sphere = crate::mesh::shapes::sphere(9, 13).unwrap();
+        for round in 0..30 {
+            // Rounds 0 and 1: a shape, unique positions in first-use order (its own arrays
+            // reused); then random meshes with welded positions and unused ones.
+            let mesh = if round < 2 {
+                sphere.clone()
+            } else {
+                let values = [0.0f32, -0.0, 1.0, 2.5];
+                let positions: Vec<[f32; 3]> = (0..40)
+                    .map(|_| std::array::from_fn(|_| values[(next(&mut state) % 4) as usize]))
+                    .collect();
+                let triangles: Vec<[u32; 3]> = (0..50)
+                    .map(|_| std::array::from_fn(|_| (next(&mut state) % 40) as u32))
+                    .collect();
+                raw(&positions, &triangles)
+            };
+            let (ids, count) = Welded::new(&mesh).into_positions().unwrap();
+            let normals: Vec<[f32; 3]> = (0..count).map(|w| [w as f32, 1.0, -0.0]).collect();
+            let mut order: Vec<u32> = (0..mesh.triangles.len() as u32).collect();
+            if round % 2 == 1 {
+                order.reverse();
+            }
+            let want = index_welded(&mesh, &order, &ids, count, |_, w| normals[w as usize]);
+            let got = index_per_position(&mut mesh.clone(), &order, &ids, normals.clone());
+            assert_eq!(got.indices, want.indices, "round {round}");
+            let bit = |v: &[[f32; 3]]| v.iter().map(|a| a.map(f32::to_bits)).collect::<Vec<_>>();
+            assert_eq!(bit(&got.positions), bit(&want.positions), "round {round}");
+            assert_eq!(
+                bit(got.normals.as_ref().unwrap()),
+                bit(want.normals.as_ref().unwrap()),
                 "round {round}"
             );
         }

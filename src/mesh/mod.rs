@@ -33,6 +33,10 @@ pub struct RawMesh {
     /// The file's (or shape's exact) normal at each corner, 3 per triangle, in triangle order;
     /// a corner the file gives no normal for holds `[f32::NAN; 3]`. None: no normals at all.
     pub corner_normals: Option<Vec<[f32; 3]>>,
+    /// The file's (or shape's exact) normal per position, where it gives one per vertex
+    /// rather than per corner: every corner takes its position's (a third of the size of
+    /// `corner_normals` on a closed mesh). At most one of the two is Some.
+    pub position_normals: Option<Vec<[f32; 3]>>,
     /// Per triangle, an index into `materials`.
     pub triangle_materials: Vec<u32>,
     /// At least one.
@@ -199,10 +203,32 @@ pub enum MeshError {
     Strict { message: String },
 }
 
+/// Whether a raw mesh keeps the normals its file (or shape) gives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FileNormals {
+    /// Kept: the scene reads them (`normals = "file"`), or may come to (a viewer that
+    /// re-plans an edited scene from the meshes it loaded).
+    Keep,
+    /// Left out: the scene generates its normals (`vertex`, `face`) or needs none. A shape
+    /// never makes them, a file's are freed as soon as it is read: on the built-in sphere
+    /// they are the largest array, three per triangle.
+    Skip,
+}
+
 /// Loads or generates an object's geometry, with its `material` override applied to every
 /// material, before any normal is computed: the caller decides from the materials whether
 /// normals are needed at all.
 pub fn load_raw(geometry: &Geometry, material: &MaterialOverride) -> Result<RawMesh, MeshError> {
+    load_raw_for(geometry, material, FileNormals::Keep)
+}
+
+/// `load_raw`, with or without the file's normals.
+pub fn load_raw_for(
+    geometry: &Geometry,
+    material: &MaterialOverride,
+    file_normals: FileNormals,
+) -> Result<RawMesh, MeshError> {
+    let with_normals = file_normals == FileNormals::Keep;
     let mut raw = match geometry {
         Geometry::Mesh(path) => match ModelFormat::of(path) {
             ModelFormat::Obj => obj::load_obj(path)?,
@@ -210,10 +236,14 @@ pub fn load_raw(geometry: &Geometry, material: &MaterialOverride) -> Result<RawM
             ModelFormat::Stl => stl::load_stl(path)?,
             ModelFormat::Gltf => gltf::load_gltf(path)?,
         },
-        Geometry::Sphere { stacks, slices } => shapes::sphere(*stacks, *slices)?,
+        Geometry::Sphere { stacks, slices } => shapes::sphere_with(*stacks, *slices, with_normals)?,
         Geometry::Cube => shapes::cube(),
         Geometry::Plane => shapes::plane(),
     };
+    if !with_normals {
+        raw.corner_normals = None;
+        raw.position_normals = None;
+    }
     for m in &mut raw.materials {
         *m = material.apply(*m);
     }

@@ -28,11 +28,16 @@ pub(super) fn is_faceted(corners: &[[f32; 3]]) -> bool {
     })
 }
 
-/// The mesh of `raw` with `order`'s triangles and the faceted `corners` (3 per raw triangle),
+/// The mesh of `raw` with `order`'s triangles and the faceted normals `normal_of(corner)`
+/// (corner: 3 * raw triangle + k),
 /// laid out for flat shading: a vertex per distinct (position, normal, colour) at the last
 /// corners, where consecutive uses share one; each other corner takes the first vertex made at
 /// its position (and colour), or a new one with its triangle's normal.
-pub(super) fn index_provoking(raw: &RawMesh, order: &[u32], corners: &[[f32; 3]]) -> Mesh {
+pub(super) fn index_provoking(
+    raw: &RawMesh,
+    order: &[u32],
+    normal_of: impl Fn(usize) -> [f32; 3],
+) -> Mesh {
     let colors = raw.vertex_colors.as_deref();
     let (place, places) = places(raw);
     let mut out = Builder {
@@ -49,7 +54,7 @@ pub(super) fn index_provoking(raw: &RawMesh, order: &[u32], corners: &[[f32; 3]]
     for (i, &t) in order.iter().enumerate() {
         let t = t as usize;
         let v = raw.triangles[t][2];
-        let n = corners[3 * t + 2];
+        let n = normal_of(3 * t + 2);
         let at = place[v as usize] as usize;
         let id = match last[at] {
             (key, id) if id != NONE && key == bits(n) => id,
@@ -71,7 +76,7 @@ pub(super) fn index_provoking(raw: &RawMesh, order: &[u32], corners: &[[f32; 3]]
             let v = raw.triangles[t][k];
             let at = place[v as usize] as usize;
             if first[at] == NONE {
-                first[at] = out.push(v, corners[3 * t + k]);
+                first[at] = out.push(v, normal_of(3 * t + k));
             }
             indices[3 * i + k] = first[at];
         }

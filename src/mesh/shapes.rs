@@ -10,15 +10,21 @@ use crate::scene::Material;
 
 /// Radius 1, centred; `stacks` bands from +y to -y, `slices` around y. One vertex per pole and
 /// `slices` per inner ring (no seam duplicate: nothing here needs texture coordinates).
+#[cfg(test)]
 pub fn sphere(stacks: u32, slices: u32) -> Result<RawMesh, MeshError> {
+    sphere_with(stacks, slices, true)
+}
+
+/// `sphere`, with its exact normals at the corners or (`corner_normals` false) none.
+pub fn sphere_with(stacks: u32, slices: u32, corner_normals: bool) -> Result<RawMesh, MeshError> {
     check_sphere(stacks, slices)?;
     let start = std::time::Instant::now();
-    let raw = make_sphere(stacks, slices);
+    let raw = make_sphere(stacks, slices, corner_normals);
     crate::trace::trace_stage("sphere", start);
     Ok(raw)
 }
 
-fn make_sphere(stacks: u32, slices: u32) -> RawMesh {
+fn make_sphere(stacks: u32, slices: u32, with_normals: bool) -> RawMesh {
     let (stacks, slices) = (stacks as usize, slices as usize);
     let rings = stacks - 1;
     let north = 0;
@@ -65,11 +71,12 @@ fn make_sphere(stacks: u32, slices: u32) -> RawMesh {
         [ring(rings - 1, j), south as u32, ring(rings - 1, j + 1)]
     });
 
-    // On the unit sphere the exact normal is the position itself.
-    let corner_normals = par::collect_triples(triangles.len(), |t| {
-        triangles[t].map(|v| positions[v as usize])
-    });
-    single_material(positions, triangles, corner_normals)
+    // On the unit sphere the exact normal is the position itself: one per position.
+    let normals = with_normals.then(|| par::collect(positions.len(), |v| positions[v]));
+    let mut raw = single_material(positions, triangles, Vec::new());
+    raw.corner_normals = None;
+    raw.position_normals = normals;
+    raw
 }
 
 /// Edge 2, centred: 6 faces of 4 vertices each, so every corner carries its face's normal.
@@ -157,6 +164,7 @@ fn single_material(
         positions,
         triangles,
         corner_normals: Some(corner_normals),
+        position_normals: None,
         materials: vec![Material::default()],
         smoothing_groups: None,
         vertex_colors: None,
@@ -177,10 +185,24 @@ mod tests {
         (b - a).cross(c - a)
     }
 
+    /// The shape's normal at every corner, whether it gives them per corner or per position.
+    fn corner_normals(raw: &RawMesh) -> Vec<[f32; 3]> {
+        match (&raw.corner_normals, &raw.position_normals) {
+            (Some(corners), None) => corners.clone(),
+            (None, Some(positions)) => raw
+                .triangles
+                .iter()
+                .flatten()
+                .map(|&v| positions[v as usize])
+                .collect(),
+            _ => panic!("shapes carry normals, one way"),
+        }
+    }
+
     /// Every triangle's geometric normal points away from `inside` (a point inside a convex
     /// shape), and every corner normal is unit length and on the outer side.
     fn assert_outward(raw: &RawMesh, inside: DVec3) {
-        let normals = raw.corner_normals.as_ref().expect("shapes carry normals");
+        let normals = corner_normals(raw);
         assert_eq!(normals.len(), 3 * raw.triangles.len());
         for (t, tri) in raw.triangles.iter().enumerate() {
             let centroid = tri.iter().map(|&v| pos(raw, v)).sum::<DVec3>() / 3.0;
@@ -284,10 +306,14 @@ mod tests {
     #[test]
     fn the_sphere_is_the_one_generated_before() {
         for (stacks, slices) in [(2, 3), (3, 4), (5, 7), (64, 48), (300, 500)] {
-            assert_eq!(
-                sphere(stacks, slices).unwrap(),
-                old_sphere(stacks, slices).unwrap()
-            );
+            // Its normals now one per position: the old ones were the same, per corner.
+            let mut new = sphere(stacks, slices).unwrap();
+            new.corner_normals = Some(corner_normals(&new));
+            new.position_normals = None;
+            assert_eq!(new, old_sphere(stacks, slices).unwrap());
+            let bare = sphere_with(stacks, slices, false).unwrap();
+            assert_eq!((bare.corner_normals, bare.position_normals), (None, None));
+            assert_eq!(bare.positions, new.positions);
         }
     }
 

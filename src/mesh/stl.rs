@@ -82,6 +82,7 @@ pub(super) fn parse_stl(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshError>
         positions: mesh.positions,
         triangles: mesh.triangles,
         corner_normals: any_normal.then_some(mesh.corner_normals),
+        position_normals: None,
         triangle_materials: vec![0; triangles],
         materials: vec![Material::default()],
         smoothing_groups: None,

@@ -39,6 +39,7 @@ pub fn plane_grid(n: u32, materials: Vec<Material>) -> RawMesh {
         positions,
         triangles,
         corner_normals: Some(corner_normals),
+        position_normals: None,
         materials,
         ..RawMesh::default()
     }

@@ -84,6 +84,7 @@ pub fn simplify(raw: &RawMesh, target: usize) -> RawMesh {
         positions: raw.positions.clone(),
         triangles,
         corner_normals,
+        position_normals: None,
         triangle_materials,
         materials: raw.materials.clone(),
         smoothing_groups: None,
@@ -211,6 +212,7 @@ mod tests {
             positions,
             triangles,
             corner_normals: None,
+            position_normals: None,
             materials: vec![Material::default()],
             ..RawMesh::default()
         }

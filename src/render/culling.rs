@@ -23,7 +23,7 @@ pub(super) struct DrawClusters {
 pub(super) fn cluster_scene(prepared: &mut PreparedScene) -> Vec<DrawClusters> {
     let mut draws = Vec::new();
     for (index, object) in prepared.objects.iter_mut().enumerate() {
-        let (mesh, clusters) = cluster_mesh(&object.mesh);
+        let (mesh, clusters) = cluster_mesh(std::mem::take(&mut object.mesh));
         object.mesh = mesh;
         for group in &object.mesh.groups {
             let range = group.first_index..group.first_index + group.index_count;
@@ -353,7 +353,7 @@ mod tests {
             }),
         )
         .unwrap();
-        let (mesh, clusters) = cluster_mesh(&mesh);
+        let (mesh, clusters) = cluster_mesh(mesh);
         let mut rng = Lcg(7);
         let (mut skipped, mut outside) = (0, 0);
         for case in 0..200 {

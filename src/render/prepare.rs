@@ -8,8 +8,10 @@ use super::vertex_colors;
 use crate::Error;
 use crate::lighting::transform;
 use crate::lighting::{ColorUse, EyeLight, EyeLightKind, FrameOptions, Plan, make_plan};
-use crate::mesh::{self, LoadNote, Mesh, MeshError, RawMesh, VertexLayout};
-use crate::scene::{Camera, Cull, Geometry, Light, LightKind, LightSpace, Scene, SpecularModel};
+use crate::mesh::{self, FileNormals, LoadNote, Mesh, MeshError, RawMesh, VertexLayout};
+use crate::scene::{
+    Camera, Cull, Geometry, Light, LightKind, LightSpace, NormalSource, Scene, SpecularModel,
+};
 
 /// The indices a scene may hold in all: what 32-bit indices address. Vertex and index
 /// buffers are packed into as many blocks as the device needs (`render::packing`), so this is
@@ -216,10 +218,16 @@ fn transform_fits_f32(model_view: &DMat4, projection: &DMat4, extent: DVec3) -> 
 
 pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
     check_shape_sizes(scene)?;
+    // Only `normals = "file"` reads the file's normals: the others never hold them.
+    let file_normals = if scene.shading.normals == NormalSource::File {
+        FileNormals::Keep
+    } else {
+        FileNormals::Skip
+    };
     let raws: Vec<RawMesh> = scene
         .objects
         .iter()
-        .map(|o| mesh::load_raw(&o.geometry, &o.material))
+        .map(|o| mesh::load_raw_for(&o.geometry, &o.material, file_normals))
         .collect::<Result<_, _>>()?;
     prepare_meshes(scene, raws)
 }

@@ -1,105 +1,214 @@
-//! Writing grown clusters out, as they come from the growth: each cluster's vertices as one
-//! new contiguous run, its triangles (corner order kept), padding up to a whole segment (but
-//! after a group's last cluster), and its bounds.
+//! Writing grown clusters out: each cluster's vertices as one new contiguous run, its
+//! triangles (corner order kept), padding up to a whole segment (but after a group's last
+//! cluster), and its bounds. Where each cluster goes is known from the growth alone, so the
+//! clusters are written and bounded on every core, each thread its own runs of the output.
 
 use glam::DVec3;
 
-use super::{
-    CLUSTER_TRIANGLES, CLUSTER_VERTICES, Cluster, Grown, Members, NormalCone, SEGMENT_INDICES,
-    SLIVER,
-};
+use super::{CLUSTER_TRIANGLES, Cluster, Grown, Members, NormalCone, SEGMENT_INDICES, SLIVER};
 use crate::mesh::par;
 use crate::mesh::{MaterialGroup, Mesh};
 
+/// Where one cluster goes in the output.
+struct Place<'a> {
+    members: &'a Members,
+    /// Its first vertex and first index in the output.
+    vertex: usize,
+    index: usize,
+    /// Followed by another cluster of its group: padded up to a whole segment.
+    padded: bool,
+}
+
+impl Place<'_> {
+    fn index_count(&self) -> usize {
+        if self.padded {
+            SEGMENT_INDICES
+        } else {
+            3 * self.members.corners.len()
+        }
+    }
+}
+
+/// The output's runs one thread writes: the vertices and indices of consecutive clusters.
+struct Runs<'o> {
+    positions: &'o mut [[f32; 3]],
+    normals: Option<&'o mut [[f32; 3]]>,
+    colors: Option<&'o mut [[f32; 3]]>,
+    indices: &'o mut [u32],
+}
+
 /// The clustered mesh and its clusters in index-buffer order, from the clusters of every group
-/// in order, each group's followed by `Grown::GroupEnd`.
-pub(super) fn emit(mesh: &Mesh, grown: impl IntoIterator<Item = Grown>) -> (Mesh, Vec<Cluster>) {
-    // Border vertices are copied into each cluster that uses them: room for half again as
-    // many, reserved once (pages not written are never resident).
-    let extra = mesh.positions.len() / 2 + CLUSTER_VERTICES;
-    let reserve = |n: usize| {
-        let mut v = Vec::with_capacity(n + extra);
-        par::huge_pages(v.spare_capacity_mut());
+/// in order, each group's followed by `Grown::GroupEnd`. `mesh` gives the vertices (its index
+/// buffer is not read: the growth holds every triangle) and the groups' materials.
+pub(super) fn emit(mesh: &Mesh, grown: &[Grown]) -> (Mesh, Vec<Cluster>) {
+    let mut places = Vec::with_capacity(grown.len());
+    let mut groups = Vec::with_capacity(mesh.groups.len());
+    let (mut vertices, mut indices, mut group_first) = (0, 0, 0);
+    let mut materials = mesh.groups.iter().map(|g| g.material);
+    for (i, g) in grown.iter().enumerate() {
+        match g {
+            Grown::Cluster(members) => {
+                let place = Place {
+                    members,
+                    vertex: vertices,
+                    index: indices,
+                    padded: matches!(grown.get(i + 1), Some(Grown::Cluster(_))),
+                };
+                vertices += members.vertices.len();
+                indices += place.index_count();
+                places.push(place);
+            }
+            Grown::GroupEnd => {
+                groups.push(MaterialGroup {
+                    first_index: group_first as u32,
+                    index_count: (indices - group_first) as u32,
+                    material: materials.next().expect("one end per group"),
+                });
+                group_first = indices;
+            }
+        }
+    }
+    // Zeroed allocations are fresh pages, not a pass: each item is written once below.
+    let zeroed = |n: usize| {
+        let mut v = vec![[0.0f32; 3]; n];
+        par::huge_pages(&mut v);
         v
     };
     let mut out = Mesh {
-        positions: reserve(mesh.positions.len()),
-        normals: mesh.normals.as_ref().map(|n| reserve(n.len())),
-        colors: mesh.colors.as_ref().map(|c| reserve(c.len())),
-        indices: Vec::with_capacity(mesh.indices.len() + SEGMENT_INDICES),
-        groups: Vec::with_capacity(mesh.groups.len()),
+        positions: zeroed(vertices),
+        normals: mesh.normals.as_ref().map(|_| zeroed(vertices)),
+        colors: mesh.colors.as_ref().map(|_| zeroed(vertices)),
+        indices: vec![0; indices],
+        groups,
     };
-    par::huge_pages(out.indices.spare_capacity_mut());
-    let mut clusters = Vec::with_capacity(mesh.indices.len() / SEGMENT_INDICES + 1);
-    let mut groups = mesh.groups.iter();
-    let mut group_first = 0;
-    // The last cluster written, padded once the next one shows it was not its group's last.
-    let mut unpadded: Option<u32> = None;
-    for g in grown {
-        match g {
-            Grown::Cluster(members) => {
-                if let Some(base) = unpadded.take() {
-                    pad(&mut out, clusters.last_mut().expect("written"), base);
-                }
-                let base = out.positions.len() as u32;
-                clusters.push(write(mesh, &members, &mut out));
-                unpadded = Some(base);
-            }
-            Grown::GroupEnd => {
-                unpadded = None;
-                let group = groups.next().expect("one end per group");
-                out.groups.push(MaterialGroup {
-                    first_index: group_first,
-                    index_count: out.indices.len() as u32 - group_first,
-                    material: group.material,
-                });
-                group_first = out.indices.len() as u32;
-            }
-        }
-    }
+    par::huge_pages(&mut out.indices);
+    let runs = Runs {
+        positions: &mut out.positions,
+        normals: out.normals.as_deref_mut(),
+        colors: out.colors.as_deref_mut(),
+        indices: &mut out.indices,
+    };
+    let threads = par::threads_for(indices / 3).min(places.len().max(1));
+    let clusters = if threads == 1 {
+        write_all(mesh, &places, runs)
+    } else {
+        write_parallel(mesh, &places, runs, threads)
+    };
     (out, clusters)
 }
 
-/// Appends one cluster to `out`: its vertices as one new contiguous run, its triangles, and
-/// its bounds.
-fn write(mesh: &Mesh, members: &Members, out: &mut Mesh) -> Cluster {
-    let base = out.positions.len() as u32;
-    let first_index = out.indices.len() as u32;
-    for &v in &members.vertices {
-        out.positions.push(mesh.positions[v as usize]);
-        if let (Some(dst), Some(src)) = (out.normals.as_mut(), mesh.normals.as_ref()) {
-            dst.push(src[v as usize]);
+/// `write_all` on `threads` threads, each over a run of consecutive clusters.
+fn write_parallel(mesh: &Mesh, places: &[Place], runs: Runs, threads: usize) -> Vec<Cluster> {
+    let per = places.len().div_ceil(threads);
+    std::thread::scope(|s| {
+        let mut rest = runs;
+        let mut handles = Vec::with_capacity(threads);
+        for chunk in places.chunks(per) {
+            let (vertices, indices) = span(chunk);
+            let (mine, others) = rest.split_at(vertices, indices);
+            rest = others;
+            handles.push(s.spawn(move || write_all(mesh, chunk, mine)));
         }
-        if let (Some(dst), Some(src)) = (out.colors.as_mut(), mesh.colors.as_ref()) {
-            dst.push(src[v as usize]);
-        }
-    }
-    for corners in &members.corners {
-        out.indices
-            .extend(corners.map(|corner| base + u32::from(corner)));
-    }
-    bounds(
-        &out.positions,
-        &out.indices[first_index as usize..],
-        first_index,
-    )
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect()
+    })
 }
 
-/// Pads the cluster just written (whose vertices start at `base`) up to a whole segment.
-fn pad(out: &mut Mesh, cluster: &mut Cluster, base: u32) {
-    // Zero-area triangles on a vertex already shaded: culled at setup, they only keep the next
-    // cluster on a segment boundary.
-    debug_assert!(cluster.index_count as usize <= 3 * CLUSTER_TRIANGLES);
-    let missing = SEGMENT_INDICES - cluster.index_count as usize;
-    out.indices.extend(std::iter::repeat_n(base, missing));
-    cluster.index_count = SEGMENT_INDICES as u32;
+/// How many vertices and indices the clusters of `places` write.
+fn span(places: &[Place]) -> (usize, usize) {
+    places.iter().fold((0, 0), |(v, i), p| {
+        (v + p.members.vertices.len(), i + p.index_count())
+    })
+}
+
+impl<'o> Runs<'o> {
+    /// The first `vertices` vertices and `indices` indices, and the rest.
+    fn split_at(self, vertices: usize, indices: usize) -> (Runs<'o>, Runs<'o>) {
+        let (p0, p1) = self.positions.split_at_mut(vertices);
+        let (i0, i1) = self.indices.split_at_mut(indices);
+        let split = |v: Option<&'o mut [[f32; 3]]>| match v {
+            Some(v) => {
+                let (a, b) = v.split_at_mut(vertices);
+                (Some(a), Some(b))
+            }
+            None => (None, None),
+        };
+        let (n0, n1) = split(self.normals);
+        let (c0, c1) = split(self.colors);
+        (
+            Runs {
+                positions: p0,
+                normals: n0,
+                colors: c0,
+                indices: i0,
+            },
+            Runs {
+                positions: p1,
+                normals: n1,
+                colors: c1,
+                indices: i1,
+            },
+        )
+    }
+}
+
+/// Writes the clusters of `places`, consecutive in the output, into `runs` (which start at the
+/// first one's vertex and index) and returns their bounds.
+fn write_all(mesh: &Mesh, places: &[Place], runs: Runs) -> Vec<Cluster> {
+    let Some(first) = places.first() else {
+        return Vec::new();
+    };
+    let (vertex0, index0) = (first.vertex, first.index);
+    let mut clusters = Vec::with_capacity(places.len());
+    let Runs {
+        positions,
+        mut normals,
+        mut colors,
+        indices,
+    } = runs;
+    for place in places {
+        let members = place.members;
+        let local = place.vertex - vertex0;
+        for (k, &v) in members.vertices.iter().enumerate() {
+            positions[local + k] = mesh.positions[v as usize];
+            if let (Some(dst), Some(src)) = (normals.as_deref_mut(), mesh.normals.as_ref()) {
+                dst[local + k] = src[v as usize];
+            }
+            if let (Some(dst), Some(src)) = (colors.as_deref_mut(), mesh.colors.as_ref()) {
+                dst[local + k] = src[v as usize];
+            }
+        }
+        let base = place.vertex as u32;
+        let at = place.index - index0;
+        let written = 3 * members.corners.len();
+        let run = &mut indices[at..at + place.index_count()];
+        for (slot, corners) in run.chunks_exact_mut(3).zip(&members.corners) {
+            slot.copy_from_slice(&corners.map(|corner| base + u32::from(corner)));
+        }
+        // Zero-area triangles on a vertex already shaded: culled at setup, they only keep the
+        // next cluster on a segment boundary.
+        debug_assert!(members.corners.len() <= CLUSTER_TRIANGLES);
+        run[written..].fill(base);
+        let mut cluster = bounds(
+            &positions[..local + members.vertices.len()],
+            vertex0 as u32,
+            &run[..written],
+            place.index as u32,
+        );
+        cluster.index_count = place.index_count() as u32;
+        clusters.push(cluster);
+    }
+    clusters
 }
 
 /// The bounds of the triangles `tris` (the cluster's, padding left out), which start at
-/// `first_index` in the mesh's index buffer.
-fn bounds(positions: &[[f32; 3]], tris: &[u32], first_index: u32) -> Cluster {
+/// `first_index` in the mesh's index buffer; `positions` holds the output's vertices from
+/// `first_vertex` on.
+fn bounds(positions: &[[f32; 3]], first_vertex: u32, tris: &[u32], first_index: u32) -> Cluster {
     let count = tris.len() / 3;
-    let p = |v: u32| DVec3::from_array(positions[v as usize].map(f64::from));
+    let p = |v: u32| DVec3::from_array(positions[(v - first_vertex) as usize].map(f64::from));
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
     for &v in tris {
         lo = lo.min(p(v));

@@ -371,7 +371,7 @@ mod tests {
         no_normals.normals = None;
         meshes.push(no_normals);
         for mesh in meshes {
-            let (new_mesh, new_clusters) = cluster_mesh(&mesh);
+            let (new_mesh, new_clusters) = cluster_mesh(mesh.clone());
             let (old_mesh, old_clusters) = super::cluster_mesh(&mesh);
             assert_eq!(new_mesh, old_mesh);
             assert_eq!(new_clusters, old_clusters);

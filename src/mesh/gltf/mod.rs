@@ -517,6 +517,7 @@ impl Builder {
             positions: self.positions,
             triangles: self.triangles,
             corner_normals,
+            position_normals: None,
             triangle_materials: self.triangle_materials,
             materials: self.materials,
             smoothing_groups: None,

@@ -39,16 +39,21 @@ pub(super) fn corner_normals(raw: &mut RawMesh, options: NormalOptions) -> Corne
 /// where it made one (`index` reuses it instead of hashing every position again).
 pub(super) enum CornerNormals {
     /// 3 per triangle, in the raw triangle order.
-    PerCorner {
+    Corners {
         normals: Vec<[f32; 3]>,
         /// Per raw position, its welded vertex (bit-equal positions, -0.0 = 0.0, share one),
         /// and how many there are.
         welded: Option<(Vec<u32>, usize)>,
     },
+    /// Every corner takes its triangle's normal (face normals where every face is proper).
+    Triangles { normals: Vec<[f32; 3]> },
+    /// Every corner takes the normal of its raw position: the file's per-position normals
+    /// (`RawMesh::position_normals`), every one usable, normalised.
+    RawPositions { normals: Vec<[f32; 3]> },
     /// Every corner takes the normal of its welded position (vertex normals at a crease
     /// angle of 180 without smoothing groups, where every position has a direction): one
     /// normal per welded vertex rather than three per triangle.
-    PerPosition {
+    WeldedPositions {
         /// Per raw position, its welded vertex.
         welded: Vec<u32>,
         /// Per welded vertex.
@@ -61,19 +66,45 @@ impl CornerNormals {
     /// the last corner's normal is the triangle's (`mesh::provoking`).
     pub(super) fn is_faceted(&self, raw: &RawMesh) -> bool {
         match self {
-            CornerNormals::PerCorner { normals, .. } => is_faceted(normals),
-            CornerNormals::PerPosition { welded, normals } => raw.triangles.iter().all(|tri| {
+            CornerNormals::Corners { normals, .. } => is_faceted(normals),
+            CornerNormals::Triangles { .. } => true,
+            CornerNormals::RawPositions { normals } => raw.triangles.iter().all(|tri| {
+                let [a, b, c] = tri.map(|v| bits(normals[v as usize]));
+                a == c && b == c
+            }),
+            CornerNormals::WeldedPositions { welded, normals } => raw.triangles.iter().all(|tri| {
                 let [a, b, c] = tri.map(|v| bits(normals[welded[v as usize] as usize]));
                 a == c && b == c
             }),
         }
     }
 
+    /// The normal of corner `c` (3 * triangle + k, in the raw order).
+    #[inline]
+    pub(super) fn corner(&self, raw: &RawMesh, c: usize) -> [f32; 3] {
+        let vertex = || raw.triangles[c / 3][c % 3] as usize;
+        match self {
+            CornerNormals::Corners { normals, .. } => normals[c],
+            CornerNormals::Triangles { normals } => normals[c / 3],
+            CornerNormals::RawPositions { normals } => normals[vertex()],
+            CornerNormals::WeldedPositions { welded, normals } => {
+                normals[welded[vertex()] as usize]
+            }
+        }
+    }
+
     /// The normals 3 per triangle in the raw order, whichever way they are held.
     pub(super) fn into_per_corner(self, raw: &RawMesh) -> Vec<[f32; 3]> {
         match self {
-            CornerNormals::PerCorner { normals, .. } => normals,
-            CornerNormals::PerPosition { welded, normals } => raw
+            CornerNormals::Corners { normals, .. } => normals,
+            CornerNormals::Triangles { normals } => normals.iter().flat_map(|&n| [n; 3]).collect(),
+            CornerNormals::RawPositions { normals } => raw
+                .triangles
+                .iter()
+                .flatten()
+                .map(|&v| normals[v as usize])
+                .collect(),
+            CornerNormals::WeldedPositions { welded, normals } => raw
                 .triangles
                 .iter()
                 .flatten()
@@ -84,19 +115,35 @@ impl CornerNormals {
 }
 
 fn choose(raw: &mut RawMesh, options: NormalOptions) -> CornerNormals {
-    let per_corner = |normals| CornerNormals::PerCorner {
+    let per_corner = |normals| CornerNormals::Corners {
         normals,
         welded: None,
     };
+    if options.source != NormalSource::File {
+        // Only the file mode reads them: free the largest array of the raw mesh now.
+        raw.corner_normals = None;
+        raw.position_normals = None;
+    } else if let Some(normals) = raw.position_normals.take() {
+        // One per position, each corner its position's: normalised once per position where
+        // all are usable (the same arithmetic per value as per corner), else per corner.
+        if normals.iter().all(usable) {
+            return CornerNormals::RawPositions {
+                normals: normalized(normals),
+            };
+        }
+        raw.corner_normals = Some(
+            raw.triangles
+                .iter()
+                .flatten()
+                .map(|&v| normals[v as usize])
+                .collect(),
+        );
+    }
     // Large files usually give every normal: then no face normal and no f64 copy is needed.
     if options.source == NormalSource::File
         && let Some(given) = all_file_normals(raw)
     {
         return per_corner(given);
-    }
-    if options.source != NormalSource::File {
-        // Only the file mode reads them: free the largest array of the raw mesh now.
-        raw.corner_normals = None;
     }
     let raw = &*raw;
     let crease = options.crease_angle_deg;
@@ -104,7 +151,7 @@ fn choose(raw: &mut RawMesh, options: NormalOptions) -> CornerNormals {
         NormalSource::Vertex if crease >= 180.0 => return shared::vertex_normals(raw),
         NormalSource::Face => {
             if let Some(normals) = shared::face_normals_if_proper(raw) {
-                return per_corner(normals);
+                return CornerNormals::Triangles { normals };
             }
         }
         _ => {}
@@ -125,11 +172,19 @@ fn choose(raw: &mut RawMesh, options: NormalOptions) -> CornerNormals {
 /// (finite, not zero: what `try_normalize` takes): what `file_corners` gives then, without
 /// its intermediate copies.
 fn all_file_normals(raw: &mut RawMesh) -> Option<Vec<[f32; 3]>> {
-    let usable = |n: &[f32; 3]| n.iter().all(|c| c.is_finite()) && n.iter().any(|&c| c != 0.0);
     if !raw.corner_normals.as_ref()?.iter().all(usable) {
         return None;
     }
-    let mut normals = raw.corner_normals.take()?;
+    Some(normalized(raw.corner_normals.take()?))
+}
+
+/// What `try_normalize` takes: finite, not zero.
+fn usable(n: &[f32; 3]) -> bool {
+    n.iter().all(|c| c.is_finite()) && n.iter().any(|&c| c != 0.0)
+}
+
+/// Usable normals normalised in place, as `file_corners` normalises each.
+fn normalized(mut normals: Vec<[f32; 3]>) -> Vec<[f32; 3]> {
     par::for_chunks(&mut normals, |_, chunk| {
         for n in chunk {
             // try_normalize's own arithmetic (self * length_recip), which cannot fail here.
@@ -137,7 +192,7 @@ fn all_file_normals(raw: &mut RawMesh) -> Option<Vec<[f32; 3]>> {
             *n = (v * v.length_recip()).as_vec3().to_array();
         }
     });
-    Some(normals)
+    normals
 }
 
 /// normalize(cross(p1 - p0, p2 - p0)) per triangle; None for a degenerate one (zero area or

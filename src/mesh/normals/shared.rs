@@ -26,7 +26,7 @@ const NONE: [f32; 3] = [f32::NAN; 3];
 /// cancels, the corner's own face normal, else the fallback); a face of smoothing group 0
 /// keeps its own normal.
 /// Where every welded position has a direction and there are no smoothing groups, they are
-/// given per position (`CornerNormals::PerPosition`), else per corner with the weld.
+/// given per position (`CornerNormals::WeldedPositions`), else per corner with the weld.
 pub(super) fn vertex_normals(raw: &RawMesh) -> CornerNormals {
     let start = std::time::Instant::now();
     let welded = Welded::new(raw);
@@ -46,7 +46,7 @@ pub(super) fn vertex_normals(raw: &RawMesh) -> CornerNormals {
         && !directions.iter().any(|d| d[0].is_nan())
         && let Welded::Positions(welded, _) = welded
     {
-        return CornerNormals::PerPosition {
+        return CornerNormals::WeldedPositions {
             welded,
             normals: directions,
         };
@@ -73,7 +73,7 @@ pub(super) fn vertex_normals(raw: &RawMesh) -> CornerNormals {
         })
     });
     crate::trace::trace_stage("normals: corners", start);
-    CornerNormals::PerCorner {
+    CornerNormals::Corners {
         normals: out,
         welded: welded.into_positions(),
     }
@@ -167,12 +167,12 @@ fn compute_faces(raw: &RawMesh, range: std::ops::Range<usize>, out: &mut Faces) 
     }));
 }
 
-/// `face_corners` where every face is proper (the usual case): each corner its face's normal.
-/// None when some triangle is degenerate (its normal comes from the faces around it: the
-/// general path).
+/// `face_corners` where every face is proper (the usual case), one normal per triangle (each
+/// corner takes its face's). None when some triangle is degenerate (its normal comes from the
+/// faces around it: the general path).
 pub(super) fn face_normals_if_proper(raw: &RawMesh) -> Option<Vec<[f32; 3]>> {
-    let out = par::collect_triples(raw.triangles.len(), |t| {
-        face_normal(raw, raw.triangles[t]).map_or([NONE; 3], |n| [n.as_vec3().to_array(); 3])
+    let out = par::collect(raw.triangles.len(), |t| {
+        face_normal(raw, raw.triangles[t]).map_or(NONE, |n| n.as_vec3().to_array())
     });
     (!out.iter().any(|n| n[0].is_nan())).then_some(out)
 }

@@ -81,7 +81,10 @@ fn face_normals_are_the_general_paths_where_every_face_is_proper() {
             .map(|n| n.as_vec3().to_array())
             .collect();
         match face_normals_if_proper(&raw) {
-            Some(fast) => assert_eq!(bits(&fast), bits(&general)),
+            Some(fast) => {
+                let corners: Vec<[f32; 3]> = fast.iter().flat_map(|&n| [n; 3]).collect();
+                assert_eq!(bits(&corners), bits(&general));
+            }
             None => assert!(faces.iter().any(Option::is_none)),
         }
     }

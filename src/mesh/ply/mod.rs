@@ -115,6 +115,7 @@ pub(super) fn parse_ply(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshError>
         positions: mesh.positions,
         triangles: mesh.triangles,
         corner_normals,
+        position_normals: None,
         triangle_materials: vec![0; triangles],
         materials: vec![Material::default()],
         smoothing_groups: None,
