@@ -45,6 +45,7 @@ pub fn finish_mesh_laid_out(
     };
     let mut raw = raw;
     let normals = corner_normals(&mut raw, options);
+    let start = std::time::Instant::now();
     let (mut mesh, layout) = if wanted == VertexLayout::Provoking && normals.is_faceted(&raw) {
         let mesh = index_provoking(&raw, &order, |c| normals.corner(&raw, c));
         (mesh, VertexLayout::Provoking)
@@ -54,6 +55,7 @@ pub fn finish_mesh_laid_out(
             VertexLayout::PerCorner,
         )
     };
+    crate::trace::trace_stage("index", start);
     mesh.groups = groups;
     Ok((mesh, layout))
 }

@@ -119,6 +119,20 @@ impl ModelFormat {
 }
 
 impl RawMesh {
+    /// The file's normals per corner where they were per position: for code that reads them
+    /// per corner only.
+    pub fn expand_position_normals(&mut self) {
+        if let Some(normals) = self.position_normals.take() {
+            self.corner_normals = Some(
+                self.triangles
+                    .iter()
+                    .flatten()
+                    .map(|&v| normals[v as usize])
+                    .collect(),
+            );
+        }
+    }
+
     /// The box of the positions its triangles use (an OBJ may define others); None without
     /// triangles.
     pub fn drawn_bounds(&self) -> Option<(glam::DVec3, glam::DVec3)> {

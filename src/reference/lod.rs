@@ -29,6 +29,12 @@ const NORMAL_WEIGHT: f32 = 0.5;
 /// where the topology does not allow more collapses). Each material keeps its own triangles;
 /// with several materials the borders between them are locked, so that no crack opens there.
 pub fn simplify(raw: &RawMesh, target: usize) -> RawMesh {
+    if raw.position_normals.is_some() {
+        // The levels choose their normals per corner.
+        let mut expanded = raw.clone();
+        expanded.expand_position_normals();
+        return simplify(&expanded, target);
+    }
     let total = raw.triangles.len();
     if target >= total || total == 0 {
         return raw.clone();

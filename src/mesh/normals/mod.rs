@@ -123,21 +123,16 @@ fn choose(raw: &mut RawMesh, options: NormalOptions) -> CornerNormals {
         // Only the file mode reads them: free the largest array of the raw mesh now.
         raw.corner_normals = None;
         raw.position_normals = None;
-    } else if let Some(normals) = raw.position_normals.take() {
+    } else if let Some(normals) = &raw.position_normals {
         // One per position, each corner its position's: normalised once per position where
         // all are usable (the same arithmetic per value as per corner), else per corner.
         if normals.iter().all(usable) {
+            let normals = raw.position_normals.take().unwrap_or_default();
             return CornerNormals::RawPositions {
                 normals: normalized(normals),
             };
         }
-        raw.corner_normals = Some(
-            raw.triangles
-                .iter()
-                .flatten()
-                .map(|&v| normals[v as usize])
-                .collect(),
-        );
+        raw.expand_position_normals();
     }
     // Large files usually give every normal: then no face normal and no f64 copy is needed.
     if options.source == NormalSource::File

@@ -8,7 +8,7 @@ use std::path::Path;
 
 use super::invalid;
 use super::mtl::Libraries;
-use super::statements::{Event, NONE, Piece};
+use super::statements::{Event, Piece};
 use crate::mesh::{LoadNote, MeshError, RawMesh};
 use crate::scene::Material;
 
@@ -76,6 +76,9 @@ pub(super) fn assemble(obj: &Path, pieces: Vec<Piece>) -> Result<RawMesh, MeshEr
     Ok(raw)
 }
 
+/// A mesh vertex no corner has used yet (`vertex_normals`).
+const UNSEEN: u32 = u32::MAX - 1;
+
 /// The faces being added to the mesh, and the state the statements between them set.
 struct Faces<'a> {
     raw: &'a mut RawMesh,
@@ -83,7 +86,12 @@ struct Faces<'a> {
     /// Empty unless some vertex has a colour.
     colors: Vec<[f32; 3]>,
     normals: Vec<[f32; 3]>,
-    corner_normals: Vec<[f32; 3]>,
+    /// The `vn` of each corner (`NONE`: none), 3 per triangle.
+    corner_normals: Vec<u32>,
+    /// Per mesh vertex, the `vn` of its first corner (`NONE`: none), while every corner of
+    /// each vertex has the same one (`f 1//1 2//2 3//3`, the usual export): the normals are
+    /// then the mesh's per position, a third of the size of per corner.
+    vertex_normals: Option<Vec<u32>>,
     smoothing: Option<Vec<u32>>,
     /// The current model's index of each file vertex it uses (u32::MAX: not used yet).
     local: Vec<u32>,
@@ -132,13 +140,15 @@ impl<'a> Faces<'a> {
             .sum();
         raw.triangles.reserve_exact(triangles);
         raw.triangle_materials.reserve_exact(triangles);
+        let local_len = positions.len();
         Faces {
             raw,
-            local: vec![u32::MAX; positions.len()],
+            local: vec![u32::MAX; local_len],
             positions,
             colors,
             normals: concat(|p| &p.normals),
             corner_normals: Vec::with_capacity(3 * triangles),
+            vertex_normals: Some(Vec::with_capacity(local_len)),
             smoothing: None,
             used: Vec::new(),
             faces_in_model: 0,
@@ -182,6 +192,9 @@ impl<'a> Faces<'a> {
         if *slot == u32::MAX {
             *slot = self.raw.positions.len() as u32;
             self.raw.positions.push(self.positions[v as usize]);
+            if let Some(normals) = &mut self.vertex_normals {
+                normals.push(UNSEEN);
+            }
             if let Some(&color) = self.colors.get(v as usize) {
                 self.raw
                     .vertex_colors
@@ -193,11 +206,17 @@ impl<'a> Faces<'a> {
         *slot
     }
 
-    /// The file's normal `n` (`NONE`, zero or not finite: none, NaN).
-    fn normal(&self, n: u32) -> [f32; 3] {
-        match self.normals.get(n as usize) {
-            Some(&n) if n.iter().all(|c| c.is_finite()) && n != [0.0; 3] => n,
-            _ => [f32::NAN; 3],
+    /// Notes corner `c` of mesh vertex `vertex`: the per-position normals hold while each
+    /// vertex's corners share one `vn`.
+    fn corner(&mut self, vertex: u32, c: [u32; 2]) {
+        self.corner_normals.push(c[1]);
+        if let Some(normals) = &mut self.vertex_normals {
+            let seen = &mut normals[vertex as usize];
+            if *seen == UNSEEN {
+                *seen = c[1];
+            } else if *seen != c[1] {
+                self.vertex_normals = None;
+            }
         }
     }
 
@@ -214,21 +233,31 @@ impl<'a> Faces<'a> {
             if let Some(groups) = &mut self.smoothing {
                 groups.push(self.group);
             }
-            previous = current;
-            for c in [face[0], face[k - 1], face[k]] {
-                let normal = if c[1] == NONE {
-                    [f32::NAN; 3]
-                } else {
-                    self.normal(c[1])
-                };
-                self.corner_normals.push(normal);
+            for (vertex, c) in [(first, face[0]), (previous, face[k - 1]), (current, face[k])] {
+                self.corner(vertex, c);
             }
+            previous = current;
         }
     }
 
     fn finish(self) {
-        let normals = self.corner_normals;
-        self.raw.corner_normals = normals.iter().any(|n| !n[0].is_nan()).then_some(normals);
+        let file = &self.normals;
+        // The file's normal `n` (`NONE`, zero or not finite: none, NaN).
+        let normal = |n: &u32| match file.get(*n as usize) {
+            Some(&n) if n.iter().all(|c| c.is_finite()) && n != [0.0; 3] => n,
+            _ => [f32::NAN; 3],
+        };
+        let normals: Vec<[f32; 3]> = match &self.vertex_normals {
+            Some(per_vertex) => per_vertex.iter().map(normal).collect(),
+            None => self.corner_normals.iter().map(normal).collect(),
+        };
+        // None at all when no corner has one.
+        let normals = normals.iter().any(|n| !n[0].is_nan()).then_some(normals);
+        if self.vertex_normals.is_some() {
+            self.raw.position_normals = normals;
+        } else {
+            self.raw.corner_normals = normals;
+        }
         self.raw.smoothing_groups = self.smoothing;
     }
 }

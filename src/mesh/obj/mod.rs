@@ -59,12 +59,17 @@ fn load_with(path: &Path, cuts: Cuts) -> Result<RawMesh, MeshError> {
         file: path.to_path_buf(),
         message,
     };
+    let start = std::time::Instant::now();
     let mut reader = LimitedReader::open(path, MAX_OBJ_BYTES, "an OBJ file").map_err(io)?;
     let pieces = read_pieces(&mut reader, cuts).map_err(|e| match e {
         ReadError::Io(message) => io(message),
         ReadError::Invalid { line, message } => invalid(path, Some(line as usize), message),
     })?;
-    assemble::assemble(path, pieces)
+    crate::trace::trace_stage("obj: read", start);
+    let start = std::time::Instant::now();
+    let raw = assemble::assemble(path, pieces);
+    crate::trace::trace_stage("obj: assemble", start);
+    raw
 }
 
 pub(super) fn invalid(file: &Path, line: Option<usize>, message: impl Into<String>) -> MeshError {

@@ -163,6 +163,10 @@ fn file_normals_per_corner_with_gaps() {
     assert_eq!(raw.triangles.len(), 2);
     assert_eq!(raw.positions.len(), 6, "one copy per model");
     assert_eq!(raw.triangles[1], [3, 4, 5]);
+    // Each vertex's corners name one vn: the normals are per position.
+    assert!(raw.corner_normals.is_none());
+    let mut raw = raw;
+    raw.expand_position_normals();
     let normals = raw.corner_normals.unwrap();
     assert_eq!(normals[..2], [[0.0, 0.0, 1.0]; 2]);
     assert!(
@@ -177,6 +181,8 @@ fn corner_forms_and_texture_coordinates() {
                f 1/1/1 2/2/2 3//1\nf 1/1 2/-1 3/\nf -3//-1 2// 3/2/-2\n";
     let raw = load("corners", obj).unwrap();
     assert_eq!(raw.triangles, vec![[0, 1, 2]; 3]);
+    // Vertex 1's corners name vn 1, none and vn 2: the normals stay per corner.
+    assert!(raw.position_normals.is_none());
     let n = raw.corner_normals.unwrap();
     let (z, y, none) = ([0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [f32::NAN; 3]);
     let bits =
@@ -423,4 +429,50 @@ fn an_obj_from_a_pipe_is_read_as_it_comes() {
             (got, want) => panic!("{name}: {got:?}, want {want:?}"),
         }
     }
+}
+
+#[test]
+fn normals_named_like_their_vertices_are_kept_per_position() {
+    // A 40 x 30 grid of quads, `f a//a b//b c//c`, then a second model over the same file
+    // vertices: each model has its own copies, each copy one normal.
+    let (w, h) = (41, 31);
+    let normal = |v: usize| [(v % 7) as f32, 1.0, (v % 5) as f32];
+    let mut obj = String::new();
+    for v in 0..w * h {
+        obj += &format!("v {} {} 0\n", v % w, v / w);
+    }
+    for v in 0..w * h {
+        let [x, y, z] = normal(v);
+        obj += &format!("vn {x} {y} {z}\n");
+    }
+    let mut file_corners = Vec::new();
+    for model in ["o first", "o second"] {
+        obj += model;
+        obj += "\n";
+        for y in 0..h - 1 {
+            for x in 0..w - 1 {
+                let (a, b, c, d) = (y * w + x, y * w + x + 1, (y + 1) * w + x + 1, (y + 1) * w + x);
+                let [a1, b1, c1, d1] = [a, b, c, d].map(|v| v + 1);
+                obj += &format!("f {a1}//{a1} {b1}//{b1} {c1}//{c1} {d1}//{d1}\n");
+                file_corners.extend([a, b, c, a, c, d]);
+            }
+        }
+    }
+    let raw = load("position-normals", &obj).unwrap();
+    assert!(raw.corner_normals.is_none());
+    let per_position = raw.position_normals.clone().expect("per position");
+    assert_eq!(per_position.len(), raw.positions.len());
+    assert_eq!(raw.positions.len(), 2 * w * h, "one copy per model");
+    let mut expanded = raw;
+    expanded.expand_position_normals();
+    let corners = expanded.corner_normals.unwrap();
+    let want: Vec<[f32; 3]> = file_corners.iter().map(|&v| normal(v)).collect();
+    assert_eq!(corners, want);
+    // A shared vertex with another normal at one corner: per corner again, the same values.
+    let changed = obj.replacen("f 1//1 2//2 ", "f 1//1 2//3 ", 1);
+    let raw = load("corner-normals", &changed).unwrap();
+    assert!(raw.position_normals.is_none());
+    let mut want = want;
+    want[1] = normal(2);
+    assert_eq!(raw.corner_normals.unwrap(), want);
 }

@@ -345,6 +345,11 @@ impl Writer {
 
 /// What the reader gave, in the terms of `Expected`.
 fn as_expected(raw: &RawMesh) -> Expected {
+    // Per position or per corner, the same normal at every corner.
+    assert!(raw.corner_normals.is_none() || raw.position_normals.is_none());
+    let mut raw = raw.clone();
+    raw.expand_position_normals();
+    let raw = &raw;
     Expected {
         positions: raw.positions.iter().map(|&p| bits(p)).collect(),
         triangles: raw.triangles.clone(),
