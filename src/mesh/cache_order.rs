@@ -19,7 +19,7 @@ use std::collections::VecDeque;
 
 use glam::DVec3;
 
-use super::Mesh;
+use super::{Mesh, par};
 
 mod emit;
 #[cfg(test)]
@@ -142,6 +142,11 @@ impl Builder {
     }
 
     fn adjacency(&mut self, tris: &[u32]) {
+        let threads = par::threads_for(tris.len() / 3);
+        if threads > 1 {
+            self.adjacency_parallel(tris, threads);
+            return;
+        }
         self.starts.iter_mut().for_each(|s| *s = 0);
         for &v in tris {
             self.starts[v as usize + 1] += 1;
@@ -157,6 +162,56 @@ impl Builder {
             self.incident[*slot as usize] = (corner / 3) as u32;
             *slot += 1;
         }
+    }
+
+    /// `adjacency` on `threads` threads, each counting and then filling the lists of its own
+    /// range of vertices: each scans every corner in order, so each list is in corner order,
+    /// as one thread makes it.
+    fn adjacency_parallel(&mut self, tris: &[u32], threads: usize) {
+        let vertices = self.starts.len() - 1;
+        let bounds: Vec<usize> = (0..=threads).map(|k| k * vertices / threads).collect();
+        let ranges = || bounds.windows(2).map(|w| w[0]..w[1]);
+        // starts[v + 1] = the corners at v, then their running sum.
+        self.starts[0] = 0;
+        std::thread::scope(|s| {
+            let mut rest = &mut self.starts[1..];
+            for range in ranges() {
+                let (counts, others) = rest.split_at_mut(range.len());
+                rest = others;
+                s.spawn(move || {
+                    counts.fill(0);
+                    for &v in tris {
+                        if range.contains(&(v as usize)) {
+                            counts[v as usize - range.start] += 1;
+                        }
+                    }
+                });
+            }
+        });
+        for v in 0..vertices {
+            self.starts[v + 1] += self.starts[v];
+        }
+        self.incident.clear();
+        self.incident.resize(tris.len(), 0);
+        let starts = &self.starts;
+        std::thread::scope(|s| {
+            let mut rest = &mut self.incident[..];
+            for range in ranges() {
+                let first = starts[range.start] as usize;
+                let (lists, others) = rest.split_at_mut(starts[range.end] as usize - first);
+                rest = others;
+                s.spawn(move || {
+                    let mut next: Vec<u32> = starts[range.clone()].to_vec();
+                    for (corner, &v) in tris.iter().enumerate() {
+                        if range.contains(&(v as usize)) {
+                            let slot = &mut next[v as usize - range.start];
+                            lists[*slot as usize - first] = (corner / 3) as u32;
+                            *slot += 1;
+                        }
+                    }
+                });
+            }
+        });
     }
 
     /// Grows the clusters of one group's triangles, handing each to `out` in order.
@@ -344,6 +399,22 @@ mod tests {
             .collect();
         out.sort();
         out
+    }
+
+    #[test]
+    fn the_parallel_adjacency_is_the_one_in_order() {
+        let mesh = sphere(30, 50);
+        let vertices = mesh.positions.len();
+        // Small enough for the single-thread path on any machine.
+        assert_eq!(par::threads_for(mesh.triangle_count()), 1);
+        let mut one = Builder::new(vertices);
+        one.adjacency(&mesh.indices);
+        let serial = (one.starts, one.incident);
+        for threads in [2, 3, 7] {
+            let mut b = Builder::new(vertices);
+            b.adjacency_parallel(&mesh.indices, threads);
+            assert_eq!((b.starts, b.incident), serial, "{threads} threads");
+        }
     }
 
     #[test]

@@ -8,9 +8,11 @@
 //! slower, indexing the benchmark sphere, whose normals equal its positions, 3 to 6 times
 //! slower). The maps' output order does not depend on the hasher.
 
-use rustc_hash::FxHashMap;
+use std::hash::BuildHasherDefault;
 
-use super::RawMesh;
+use rustc_hash::{FxHashMap, FxHasher};
+
+use super::{RawMesh, par};
 
 /// Welds positions by value: the welded vertex of each corner, and how many there are. With
 /// smoothing groups, corners weld only within their triangle's group: faces of two groups
@@ -77,12 +79,19 @@ impl Welded {
 }
 
 /// Per position, its welded vertex (numbered in first-use order over the positions), and how
-/// many there are.
+/// many there are. On several cores each thread welds the positions whose key hashes to it
+/// (`weld_partitioned`); the numbering is the same.
 pub(super) fn weld_positions(raw: &RawMesh) -> (Vec<u32>, usize) {
+    match par::threads_for(raw.positions.len()) {
+        1 => weld_in_order(&raw.positions),
+        threads => weld_partitioned(&raw.positions, threads),
+    }
+}
+
+fn weld_in_order(positions: &[[f32; 3]]) -> (Vec<u32>, usize) {
     let mut ids: FxHashMap<[u32; 3], u32> =
-        FxHashMap::with_capacity_and_hasher(raw.positions.len(), Default::default());
-    let position_ids: Vec<u32> = raw
-        .positions
+        FxHashMap::with_capacity_and_hasher(positions.len(), Default::default());
+    let position_ids: Vec<u32> = positions
         .iter()
         .map(|&p| {
             let next = ids.len() as u32;
@@ -90,6 +99,47 @@ pub(super) fn weld_positions(raw: &RawMesh) -> (Vec<u32>, usize) {
         })
         .collect();
     (position_ids, ids.len())
+}
+
+/// `weld_in_order` on `threads` threads: thread k keeps a map of the keys whose hash is k
+/// modulo `threads` (a bit neither the map's bucket index nor its tag uses) and notes, per
+/// position of its keys, the first position with that key; one pass in order then numbers
+/// the first positions of each key, as the map in order would.
+fn weld_partitioned(positions: &[[f32; 3]], threads: usize) -> (Vec<u32>, usize) {
+    use std::hash::BuildHasher;
+    use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
+    let hasher = BuildHasherDefault::<FxHasher>::default();
+    let part = |key: &[u32; 3]| (hasher.hash_one(key) >> 32) as usize % threads;
+    let first: Vec<AtomicU32> = par::collect(positions.len(), |_| AtomicU32::new(0));
+    std::thread::scope(|s| {
+        for k in 0..threads {
+            let first = &first;
+            s.spawn(move || {
+                let expected = positions.len() / threads + positions.len() / 16;
+                let mut map: FxHashMap<[u32; 3], u32> =
+                    FxHashMap::with_capacity_and_hasher(expected, Default::default());
+                for (i, &p) in positions.iter().enumerate() {
+                    let key = bits(p);
+                    if part(&key) == k {
+                        // Each position is written by the one thread of its key.
+                        first[i].store(*map.entry(key).or_insert(i as u32), Relaxed);
+                    }
+                }
+            });
+        }
+    });
+    let mut ids: Vec<u32> = Vec::with_capacity(positions.len());
+    let mut count = 0u32;
+    for (i, f) in first.iter().enumerate() {
+        let f = f.load(Relaxed) as usize;
+        ids.push(if f == i {
+            count += 1;
+            count - 1
+        } else {
+            ids[f]
+        });
+    }
+    (ids, count as usize)
 }
 
 fn weld_in_groups(raw: &RawMesh, groups: &[u32]) -> (Vec<u32>, usize) {
@@ -111,4 +161,42 @@ fn weld_in_groups(raw: &RawMesh, groups: &[u32]) -> (Vec<u32>, usize) {
 /// A hashable key for a vector: its bit pattern, with -0.0 the same as 0.0.
 pub(super) fn bits(v: [f32; 3]) -> [u32; 3] {
     v.map(|x| if x == 0.0 { 0 } else { x.to_bits() })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_partitioned_weld_numbers_as_the_weld_in_order() {
+        let mut state = 0x853c_49e6_748f_ea9bu64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for distinct in [1, 3, 50, 5_000, 1 << 20] {
+            // Few values (-0.0 beside 0.0): keys repeat under other positions.
+            let values = [0.0f32, -0.0, 1.0, 2.5, -7.0, 1e-30];
+            let positions: Vec<[f32; 3]> = (0..100_000)
+                .map(|_| {
+                    let r = next() % distinct;
+                    [
+                        values[(r % 6) as usize],
+                        (r / 6) as f32,
+                        values[(next() % 2) as usize],
+                    ]
+                })
+                .collect();
+            let want = weld_in_order(&positions);
+            for threads in [2, 3, 5] {
+                assert_eq!(
+                    weld_partitioned(&positions, threads),
+                    want,
+                    "{distinct} {threads}"
+                );
+            }
+        }
+    }
 }

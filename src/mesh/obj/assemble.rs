@@ -233,7 +233,11 @@ impl<'a> Faces<'a> {
             if let Some(groups) = &mut self.smoothing {
                 groups.push(self.group);
             }
-            for (vertex, c) in [(first, face[0]), (previous, face[k - 1]), (current, face[k])] {
+            for (vertex, c) in [
+                (first, face[0]),
+                (previous, face[k - 1]),
+                (current, face[k]),
+            ] {
                 self.corner(vertex, c);
             }
             previous = current;

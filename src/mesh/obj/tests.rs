@@ -451,7 +451,12 @@ fn normals_named_like_their_vertices_are_kept_per_position() {
         obj += "\n";
         for y in 0..h - 1 {
             for x in 0..w - 1 {
-                let (a, b, c, d) = (y * w + x, y * w + x + 1, (y + 1) * w + x + 1, (y + 1) * w + x);
+                let (a, b, c, d) = (
+                    y * w + x,
+                    y * w + x + 1,
+                    (y + 1) * w + x + 1,
+                    (y + 1) * w + x,
+                );
                 let [a1, b1, c1, d1] = [a, b, c, d].map(|v| v + 1);
                 obj += &format!("f {a1}//{a1} {b1}//{b1} {c1}//{c1} {d1}//{d1}\n");
                 file_corners.extend([a, b, c, a, c, d]);
