@@ -73,7 +73,7 @@ const SLIVER: f64 = 1e-4;
 ///
 /// Two phases, so that the largest arrays never coexist: the growth (sequential: each cluster
 /// seeds from the border of the last) holds the input's index buffer and its adjacency and
-/// records each cluster compactly (`Members`, about 5 bytes per triangle); both are freed
+/// records each cluster compactly (`Grown`, about 5 bytes per triangle); both are freed
 /// before the output is written, on every core (`emit`).
 pub fn cluster_mesh(mut mesh: Mesh) -> (Mesh, Vec<Cluster>) {
     let start = std::time::Instant::now();
@@ -85,29 +85,75 @@ pub fn cluster_mesh(mut mesh: Mesh) -> (Mesh, Vec<Cluster>) {
     out
 }
 
-/// The clusters of every group in order, each group's followed by `Grown::GroupEnd`.
-fn grow(mesh: &Mesh) -> Vec<Grown> {
-    let mut grown =
-        Vec::with_capacity(mesh.indices.len() / SEGMENT_INDICES + 2 * mesh.groups.len());
+/// The clusters of every group in order.
+fn grow(mesh: &Mesh) -> Grown {
+    let clusters = mesh.indices.len() / SEGMENT_INDICES + mesh.groups.len();
+    let mut grown = Grown {
+        vertices: Vec::with_capacity(mesh.indices.len() / 4),
+        corners: Vec::with_capacity(mesh.indices.len() / 3),
+        ends: Vec::with_capacity(clusters),
+    };
     let mut builder = Builder::new(mesh.positions.len());
     for group in &mesh.groups {
         let first = group.first_index as usize;
         let tris = &mesh.indices[first..first + group.index_count as usize];
-        builder.clusters(tris, &mut |m| grown.push(Grown::Cluster(m)));
-        grown.push(Grown::GroupEnd);
+        builder.clusters(tris, &mut |m| grown.push(m));
+        if let Some(last) = grown.ends.last_mut() {
+            last.last_in_group = true;
+        }
     }
     grown
 }
 
-/// What the growth records, in order.
-enum Grown {
-    Cluster(Members),
-    /// The material group's last cluster came before: it is not padded.
-    GroupEnd,
+/// Every cluster the growth made, in order, in a few large arrays: freed whole once written
+/// out (an allocation per cluster would stay in the heap after use, resident).
+struct Grown {
+    /// Each cluster's vertices (mesh vertex numbers, in first-use order), one after another.
+    vertices: Vec<u32>,
+    /// Each cluster's triangles in the order taken, each as the places of its corners among
+    /// the cluster's vertices (corner order kept), one after another.
+    corners: Vec<[u8; 3]>,
+    ends: Vec<ClusterEnd>,
 }
 
-/// One cluster: its vertices (mesh vertex numbers, in first-use order) and its triangles in
-/// the order taken, each as the places of its corners in `vertices` (corner order kept).
+/// Where a cluster's vertices and corners end in `Grown`, and whether it is its material
+/// group's last (not padded).
+#[derive(Clone, Copy)]
+struct ClusterEnd {
+    vertices: usize,
+    corners: usize,
+    last_in_group: bool,
+}
+
+impl Grown {
+    fn push(&mut self, members: &Members) {
+        self.vertices.extend_from_slice(&members.vertices);
+        self.corners.extend_from_slice(&members.corners);
+        self.ends.push(ClusterEnd {
+            vertices: self.vertices.len(),
+            corners: self.corners.len(),
+            last_in_group: false,
+        });
+    }
+
+    /// Each cluster's vertices and corners, and whether it is its group's last.
+    fn clusters(&self) -> impl Iterator<Item = (&[u32], &[[u8; 3]], bool)> {
+        let mut start = (0, 0);
+        self.ends.iter().map(move |end| {
+            let cluster = (
+                &self.vertices[start.0..end.vertices],
+                &self.corners[start.1..end.corners],
+                end.last_in_group,
+            );
+            start = (end.vertices, end.corners);
+            cluster
+        })
+    }
+}
+
+/// The cluster growing: its vertices (mesh vertex numbers, in first-use order) and its
+/// triangles in the order taken, each as the places of its corners in `vertices` (corner
+/// order kept).
 struct Members {
     vertices: Vec<u32>,
     corners: Vec<[u8; 3]>,
@@ -194,14 +240,18 @@ impl Builder {
         self.incident.clear();
         self.incident.resize(tris.len(), 0);
         let starts = &self.starts;
+        // Made here, not by the threads: glibc keeps what a thread's arena freed resident.
+        let mut next = starts[..vertices].to_vec();
         std::thread::scope(|s| {
             let mut rest = &mut self.incident[..];
+            let mut next_rest = &mut next[..];
             for range in ranges() {
                 let first = starts[range.start] as usize;
                 let (lists, others) = rest.split_at_mut(starts[range.end] as usize - first);
                 rest = others;
+                let (next, others) = next_rest.split_at_mut(range.len());
+                next_rest = others;
                 s.spawn(move || {
-                    let mut next: Vec<u32> = starts[range.clone()].to_vec();
                     for (corner, &v) in tris.iter().enumerate() {
                         if range.contains(&(v as usize)) {
                             let slot = &mut next[v as usize - range.start];
@@ -215,13 +265,17 @@ impl Builder {
     }
 
     /// Grows the clusters of one group's triangles, handing each to `out` in order.
-    fn clusters(&mut self, tris: &[u32], out: &mut dyn FnMut(Members)) {
+    fn clusters(&mut self, tris: &[u32], out: &mut dyn FnMut(&Members)) {
         self.adjacency(tris);
         let count = tris.len() / 3;
         let mut assigned = vec![false; count];
         let mut scan = 0usize;
         let mut frontier: VecDeque<u32> = VecDeque::new();
         let mut complete: Vec<u32> = Vec::new();
+        let mut members = Members {
+            vertices: Vec::with_capacity(CLUSTER_VERTICES),
+            corners: Vec::with_capacity(CLUSTER_TRIANGLES),
+        };
         loop {
             let id = self.next_id;
             self.next_id += 1;
@@ -239,10 +293,8 @@ impl Builder {
             let Some(seed) = seed else { break };
             frontier.clear();
             complete.clear();
-            let mut members = Members {
-                vertices: Vec::with_capacity(CLUSTER_VERTICES),
-                corners: Vec::with_capacity(CLUSTER_TRIANGLES),
-            };
+            members.vertices.clear();
+            members.corners.clear();
             let mut grow = Growth {
                 tris,
                 id,
@@ -268,7 +320,7 @@ impl Builder {
                 };
                 grow.add(self, t);
             }
-            out(members);
+            out(&members);
         }
     }
 }

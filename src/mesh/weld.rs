@@ -111,13 +111,15 @@ fn weld_partitioned(positions: &[[f32; 3]], threads: usize) -> (Vec<u32>, usize)
     let hasher = BuildHasherDefault::<FxHasher>::default();
     let part = |key: &[u32; 3]| (hasher.hash_one(key) >> 32) as usize % threads;
     let first: Vec<AtomicU32> = par::collect(positions.len(), |_| AtomicU32::new(0));
+    // Made here, not by the threads: glibc keeps what a thread's arena freed resident.
+    let expected = positions.len() / threads + positions.len() / 16;
+    let maps = (0..threads).map(|_| {
+        FxHashMap::<[u32; 3], u32>::with_capacity_and_hasher(expected, Default::default())
+    });
     std::thread::scope(|s| {
-        for k in 0..threads {
+        for (k, mut map) in maps.enumerate() {
             let first = &first;
             s.spawn(move || {
-                let expected = positions.len() / threads + positions.len() / 16;
-                let mut map: FxHashMap<[u32; 3], u32> =
-                    FxHashMap::with_capacity_and_hasher(expected, Default::default());
                 for (i, &p) in positions.iter().enumerate() {
                     let key = bits(p);
                     if part(&key) == k {

@@ -5,13 +5,15 @@
 
 use glam::DVec3;
 
-use super::{CLUSTER_TRIANGLES, Cluster, Grown, Members, NormalCone, SEGMENT_INDICES, SLIVER};
+use super::{CLUSTER_TRIANGLES, Cluster, Grown, NormalCone, SEGMENT_INDICES, SLIVER};
 use crate::mesh::par;
 use crate::mesh::{MaterialGroup, Mesh};
 
 /// Where one cluster goes in the output.
 struct Place<'a> {
-    members: &'a Members,
+    /// Its vertices (mesh vertex numbers) and its triangles (places among them).
+    vertices: &'a [u32],
+    corners: &'a [[u8; 3]],
     /// Its first vertex and first index in the output.
     vertex: usize,
     index: usize,
@@ -24,7 +26,7 @@ impl Place<'_> {
         if self.padded {
             SEGMENT_INDICES
         } else {
-            3 * self.members.corners.len()
+            3 * self.corners.len()
         }
     }
 }
@@ -38,34 +40,31 @@ struct Runs<'o> {
 }
 
 /// The clustered mesh and its clusters in index-buffer order, from the clusters of every group
-/// in order, each group's followed by `Grown::GroupEnd`. `mesh` gives the vertices (its index
-/// buffer is not read: the growth holds every triangle) and the groups' materials.
-pub(super) fn emit(mesh: &Mesh, grown: &[Grown]) -> (Mesh, Vec<Cluster>) {
-    let mut places = Vec::with_capacity(grown.len());
+/// in order. `mesh` gives the vertices (its index buffer is not read: the growth holds every
+/// triangle) and the groups' materials.
+pub(super) fn emit(mesh: &Mesh, grown: &Grown) -> (Mesh, Vec<Cluster>) {
+    let mut places = Vec::with_capacity(grown.ends.len());
     let mut groups = Vec::with_capacity(mesh.groups.len());
     let (mut vertices, mut indices, mut group_first) = (0, 0, 0);
     let mut materials = mesh.groups.iter().map(|g| g.material);
-    for (i, g) in grown.iter().enumerate() {
-        match g {
-            Grown::Cluster(members) => {
-                let place = Place {
-                    members,
-                    vertex: vertices,
-                    index: indices,
-                    padded: matches!(grown.get(i + 1), Some(Grown::Cluster(_))),
-                };
-                vertices += members.vertices.len();
-                indices += place.index_count();
-                places.push(place);
-            }
-            Grown::GroupEnd => {
-                groups.push(MaterialGroup {
-                    first_index: group_first as u32,
-                    index_count: (indices - group_first) as u32,
-                    material: materials.next().expect("one end per group"),
-                });
-                group_first = indices;
-            }
+    for (cluster_vertices, corners, last_in_group) in grown.clusters() {
+        let place = Place {
+            vertices: cluster_vertices,
+            corners,
+            vertex: vertices,
+            index: indices,
+            padded: !last_in_group,
+        };
+        vertices += cluster_vertices.len();
+        indices += place.index_count();
+        places.push(place);
+        if last_in_group {
+            groups.push(MaterialGroup {
+                first_index: group_first as u32,
+                index_count: (indices - group_first) as u32,
+                material: materials.next().expect("one last cluster per group"),
+            });
+            group_first = indices;
         }
     }
     // Zeroed allocations are fresh pages, not a pass: each item is written once below.
@@ -119,7 +118,7 @@ fn write_parallel(mesh: &Mesh, places: &[Place], runs: Runs, threads: usize) -> 
 /// How many vertices and indices the clusters of `places` write.
 fn span(places: &[Place]) -> (usize, usize) {
     places.iter().fold((0, 0), |(v, i), p| {
-        (v + p.members.vertices.len(), i + p.index_count())
+        (v + p.vertices.len(), i + p.index_count())
     })
 }
 
@@ -169,9 +168,8 @@ fn write_all(mesh: &Mesh, places: &[Place], runs: Runs) -> Vec<Cluster> {
         indices,
     } = runs;
     for place in places {
-        let members = place.members;
         let local = place.vertex - vertex0;
-        for (k, &v) in members.vertices.iter().enumerate() {
+        for (k, &v) in place.vertices.iter().enumerate() {
             positions[local + k] = mesh.positions[v as usize];
             if let (Some(dst), Some(src)) = (normals.as_deref_mut(), mesh.normals.as_ref()) {
                 dst[local + k] = src[v as usize];
@@ -182,17 +180,17 @@ fn write_all(mesh: &Mesh, places: &[Place], runs: Runs) -> Vec<Cluster> {
         }
         let base = place.vertex as u32;
         let at = place.index - index0;
-        let written = 3 * members.corners.len();
+        let written = 3 * place.corners.len();
         let run = &mut indices[at..at + place.index_count()];
-        for (slot, corners) in run.chunks_exact_mut(3).zip(&members.corners) {
+        for (slot, corners) in run.chunks_exact_mut(3).zip(place.corners) {
             slot.copy_from_slice(&corners.map(|corner| base + u32::from(corner)));
         }
         // Zero-area triangles on a vertex already shaded: culled at setup, they only keep the
         // next cluster on a segment boundary.
-        debug_assert!(members.corners.len() <= CLUSTER_TRIANGLES);
+        debug_assert!(place.corners.len() <= CLUSTER_TRIANGLES);
         run[written..].fill(base);
         let mut cluster = bounds(
-            &positions[..local + members.vertices.len()],
+            &positions[..local + place.vertices.len()],
             vertex0 as u32,
             &run[..written],
             place.index as u32,
