@@ -89,7 +89,7 @@ pub(super) fn emit(mesh: &Mesh, grown: &Grown) -> (Mesh, Vec<Cluster>) {
     };
     let threads = par::threads_for(indices / 3).min(places.len().max(1));
     let clusters = if threads == 1 {
-        write_all(mesh, &places, runs)
+        write_all(mesh, &places, runs, Vec::with_capacity(places.len()))
     } else {
         write_parallel(mesh, &places, runs, threads)
     };
@@ -106,7 +106,9 @@ fn write_parallel(mesh: &Mesh, places: &[Place], runs: Runs, threads: usize) -> 
             let (vertices, indices) = span(chunk);
             let (mine, others) = rest.split_at(vertices, indices);
             rest = others;
-            handles.push(s.spawn(move || write_all(mesh, chunk, mine)));
+            // Made here, not by the thread: glibc keeps what a thread's arena freed resident.
+            let clusters = Vec::with_capacity(chunk.len());
+            handles.push(s.spawn(move || write_all(mesh, chunk, mine, clusters)));
         }
         handles
             .into_iter()
@@ -154,13 +156,18 @@ impl<'o> Runs<'o> {
 }
 
 /// Writes the clusters of `places`, consecutive in the output, into `runs` (which start at the
-/// first one's vertex and index) and returns their bounds.
-fn write_all(mesh: &Mesh, places: &[Place], runs: Runs) -> Vec<Cluster> {
+/// first one's vertex and index) and returns their bounds, pushed onto `clusters` (with room
+/// for them all).
+fn write_all(
+    mesh: &Mesh,
+    places: &[Place],
+    runs: Runs,
+    mut clusters: Vec<Cluster>,
+) -> Vec<Cluster> {
     let Some(first) = places.first() else {
-        return Vec::new();
+        return clusters;
     };
     let (vertex0, index0) = (first.vertex, first.index);
-    let mut clusters = Vec::with_capacity(places.len());
     let Runs {
         positions,
         mut normals,
