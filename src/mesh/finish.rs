@@ -313,14 +313,8 @@ mod position_normal_tests {
     use crate::scene::{Material, NormalSource};
 
     fn per_corner(mut raw: RawMesh) -> RawMesh {
-        let given = raw.position_normals.take().expect("per position");
-        raw.corner_normals = Some(
-            raw.triangles
-                .iter()
-                .flatten()
-                .map(|&v| given[v as usize])
-                .collect(),
-        );
+        assert!(raw.position_normals.is_some(), "per position");
+        raw.expand_position_normals();
         raw
     }
 

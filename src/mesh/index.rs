@@ -113,6 +113,11 @@ fn index_per_position(
             });
             (positions, normals)
         };
+    indexed(positions, normals, indices)
+}
+
+/// A mesh of lit vertices without colours, its groups still to come.
+fn indexed(positions: Vec<[f32; 3]>, normals: Vec<[f32; 3]>, indices: Vec<u32>) -> Mesh {
     Mesh {
         positions,
         normals: Some(normals),
@@ -183,13 +188,7 @@ fn index_by<K: Hash + Eq>(
             indices.push(id);
         }
     }
-    Mesh {
-        positions,
-        normals: Some(normals),
-        colors: None,
-        indices,
-        groups: Vec::new(),
-    }
+    indexed(positions, normals, indices)
 }
 
 /// No vertex yet.
@@ -251,13 +250,7 @@ fn index_welded(
             indices.push(id);
         }
     }
-    Mesh {
-        positions,
-        normals: Some(normals),
-        colors: None,
-        indices,
-        groups: Vec::new(),
-    }
+    indexed(positions, normals, indices)
 }
 
 #[cfg(test)]
