@@ -506,18 +506,12 @@ impl Builder {
         if self.triangles.is_empty() {
             return Err(invalid(path, "has no triangles in its scene".to_string()));
         }
-        let corner_normals = self.any_normal.then(|| {
-            self.triangles
-                .iter()
-                .flatten()
-                .map(|&v| self.normals[v as usize])
-                .collect()
-        });
+        // One normal per vertex (NaN where a primitive gives none), each corner its vertex's.
         Ok(RawMesh {
             positions: self.positions,
             triangles: self.triangles,
-            corner_normals,
-            position_normals: None,
+            corner_normals: None,
+            position_normals: self.any_normal.then_some(self.normals),
             triangle_materials: self.triangle_materials,
             materials: self.materials,
             smoothing_groups: None,

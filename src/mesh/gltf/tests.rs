@@ -114,7 +114,9 @@ fn embedded_external_and_binary_buffers_read_the_same_mesh() {
         vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]
     );
     assert_eq!(want.triangles, vec![[0, 1, 2]]);
-    assert_eq!(want.corner_normals.as_ref().unwrap()[0], [0.0, 0.0, 1.0]);
+    // One normal per vertex.
+    assert!(want.corner_normals.is_none());
+    assert_eq!(want.position_normals.as_ref().unwrap()[0], [0.0, 0.0, 1.0]);
     // COLOR_0 times the diffuse colour (0.5 base, not metallic).
     assert_eq!(want.vertex_colors.as_ref().unwrap()[0], [0.5, 0.0, 0.0]);
     assert_eq!(want.materials[0].kd, DVec3::splat(0.5));
@@ -148,7 +150,7 @@ fn node_transforms_compose_and_a_mirror_keeps_its_front() {
     // Mirrored, so its first two corners swap: still counter-clockwise seen from +z.
     assert_eq!(raw.triangles, vec![[1, 0, 2]]);
     // The normal by the inverse transpose: (0, 0, 1) stays.
-    assert_eq!(raw.corner_normals.as_ref().unwrap()[0], [0.0, 0.0, 1.0]);
+    assert_eq!(raw.position_normals.as_ref().unwrap()[1], [0.0, 0.0, 1.0]);
 }
 
 #[test]

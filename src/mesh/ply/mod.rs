@@ -98,24 +98,21 @@ pub(super) fn parse_ply(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshError>
         return Err(error(path, At::File, "has no faces".to_string()));
     }
     let triangles = mesh.triangles.len();
-    // Each corner takes its vertex's normal (a zero or non-finite one: none, generated).
-    let corner_normals = roles.normals.map(|_| {
-        let usable = |n: [f32; 3]| n.iter().all(|c| c.is_finite()) && n != [0.0; 3];
-        mesh.triangles
-            .iter()
-            .flatten()
-            .map(|&v| {
-                Some(mesh.normals[v as usize])
-                    .filter(|&n| usable(n))
-                    .unwrap_or([f32::NAN; 3])
-            })
-            .collect()
+    // One normal per vertex, each corner its vertex's (a zero or non-finite one: none,
+    // generated).
+    let position_normals = roles.normals.map(|_| {
+        let usable = |n: &[f32; 3]| n.iter().all(|c| c.is_finite()) && *n != [0.0; 3];
+        let mut normals = mesh.normals;
+        for n in normals.iter_mut().filter(|n| !usable(n)) {
+            *n = [f32::NAN; 3];
+        }
+        normals
     });
     Ok(RawMesh {
         positions: mesh.positions,
         triangles: mesh.triangles,
-        corner_normals,
-        position_normals: None,
+        corner_normals: None,
+        position_normals,
         triangle_materials: vec![0; triangles],
         materials: vec![Material::default()],
         smoothing_groups: None,

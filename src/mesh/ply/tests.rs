@@ -96,7 +96,14 @@ fn every_encoding_reads_the_same_mesh() {
     let colors = want.vertex_colors.as_ref().unwrap();
     assert_eq!(colors[0], [1.0, 0.0, 0.0]);
     assert_eq!(colors[3], [51.0 / 255.0, 102.0 / 255.0, 153.0 / 255.0]);
-    let normals = want.corner_normals.as_ref().unwrap();
+    // One normal per vertex, each corner its vertex's.
+    assert!(want.corner_normals.is_none());
+    let corner_normals = |m: &RawMesh| {
+        let mut m = m.clone();
+        m.expand_position_normals();
+        m.corner_normals.unwrap()
+    };
+    let normals = corner_normals(&want);
     assert_eq!(normals[0], [0.0, 0.0, 1.0]);
     assert!(normals[2][0].is_nan(), "a zero normal is none");
     assert_eq!(normals[5], [0.0, 0.0, 2.0]);
@@ -107,9 +114,7 @@ fn every_encoding_reads_the_same_mesh() {
             assert_eq!(got.triangles, want.triangles, "{encoding}");
             assert_eq!(got.vertex_colors, want.vertex_colors, "{encoding}");
             let bits = |m: &RawMesh| -> Vec<[u32; 3]> {
-                m.corner_normals
-                    .as_ref()
-                    .unwrap()
+                corner_normals(m)
                     .iter()
                     .map(|n| n.map(f32::to_bits))
                     .collect()
