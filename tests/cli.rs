@@ -182,6 +182,36 @@ fn explain_says_what_an_ambient_only_scene_leaves_out() {
 }
 
 #[test]
+fn explain_says_whether_the_files_own_normals_are_read() {
+    let dir = tempfile::tempdir().unwrap();
+    for (normals, read) in [("vertex", false), ("face", false), ("file", true)] {
+        let out = gouraud(
+            &[
+                "render",
+                "--normals",
+                normals,
+                "--explain",
+                "-o",
+                "n.png",
+                "--width",
+                "16",
+                "--height",
+                "16",
+            ],
+            dir.path(),
+        );
+        assert!(out.status.success(), "{}", stderr(&out));
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert!(text.contains("normals: "), "{text}");
+        assert_eq!(
+            !text.contains("own normals are left out"),
+            read,
+            "{normals}: {text}"
+        );
+    }
+}
+
+#[test]
 fn info_lists_lavapipe() {
     let dir = tempfile::tempdir().unwrap();
     let out = gouraud(&["info"], dir.path());

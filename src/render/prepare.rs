@@ -279,6 +279,13 @@ pub fn prepare_meshes(scene: &Scene, mut raws: Vec<RawMesh>) -> Result<PreparedS
             message: format!("{} meshes for {} objects", raws.len(), scene.objects.len()),
         });
     }
+    if scene.shading.normals != NormalSource::File {
+        // Only `normals = "file"` reads them (`prepare` did not load them at all).
+        for raw in &mut raws {
+            raw.corner_normals = None;
+            raw.position_normals = None;
+        }
+    }
     let notes: Vec<LoadNote> = raws.iter_mut().flat_map(|r| r.notes.drain(..)).collect();
     if scene.strict
         && let Some(warning) = notes.iter().find(|n| n.warning)

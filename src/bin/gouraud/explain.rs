@@ -2,7 +2,7 @@
 
 use gouraud::mesh::VertexLayout;
 use gouraud::render::{FlatMethod, PreparedScene, Renderer};
-use gouraud::scene::Scene;
+use gouraud::scene::{NormalSource, Scene};
 
 pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
     let plan = &prepared.plan;
@@ -66,8 +66,15 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
     }
     match plan.normals {
         Some(n) => line(format!(
-            "normals: {:?}, crease angle {} degrees",
-            n.source, n.crease_angle_deg
+            "normals: {:?}, crease angle {} degrees{}",
+            n.source,
+            n.crease_angle_deg,
+            if n.source == NormalSource::File {
+                ""
+            } else {
+                " (the models' own normals are left out: a shape makes none, a file's are \
+                 dropped before anything else is done with its mesh)"
+            }
         )),
         None => line("normals: none".to_string()),
     }
