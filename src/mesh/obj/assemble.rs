@@ -76,7 +76,8 @@ pub(super) fn assemble(obj: &Path, pieces: Vec<Piece>) -> Result<RawMesh, MeshEr
     Ok(raw)
 }
 
-/// A mesh vertex no corner has used yet (`vertex_normals`).
+/// A mesh vertex no corner has used yet (`vertex_normals`); no `vn` has this index (a file
+/// within `MAX_OBJ_BYTES` holds far fewer).
 const UNSEEN: u32 = u32::MAX - 1;
 
 /// The faces being added to the mesh, and the state the statements between them set.
