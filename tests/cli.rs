@@ -149,26 +149,30 @@ fn an_unwritable_output_is_a_runtime_failure() {
     assert!(stderr(&out).contains("out.png"));
 }
 
+/// `gouraud render` of the built-in scene at 16x16 with `option value` and `--explain`: what
+/// it printed.
+fn explain(option: &str, value: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "render",
+        option,
+        value,
+        "--explain",
+        "-o",
+        "e.png",
+        "--width",
+        "16",
+        "--height",
+        "16",
+    ];
+    let out = gouraud(&args, dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
 #[test]
 fn explain_says_what_an_ambient_only_scene_leaves_out() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = gouraud(
-        &[
-            "render",
-            "--terms",
-            "ambient",
-            "--explain",
-            "-o",
-            "a.png",
-            "--width",
-            "16",
-            "--height",
-            "16",
-        ],
-        dir.path(),
-    );
-    assert!(out.status.success(), "{}", stderr(&out));
-    let text = String::from_utf8_lossy(&out.stdout);
+    let text = explain("--terms", "ambient");
     assert!(text.contains("evaluated: [ambient]"), "{text}");
     assert!(
         text.contains("normals not allocated") || text.contains("normals: none"),
@@ -183,25 +187,8 @@ fn explain_says_what_an_ambient_only_scene_leaves_out() {
 
 #[test]
 fn explain_says_whether_the_files_own_normals_are_read() {
-    let dir = tempfile::tempdir().unwrap();
     for (normals, read) in [("vertex", false), ("face", false), ("file", true)] {
-        let out = gouraud(
-            &[
-                "render",
-                "--normals",
-                normals,
-                "--explain",
-                "-o",
-                "n.png",
-                "--width",
-                "16",
-                "--height",
-                "16",
-            ],
-            dir.path(),
-        );
-        assert!(out.status.success(), "{}", stderr(&out));
-        let text = String::from_utf8_lossy(&out.stdout);
+        let text = explain("--normals", normals);
         assert!(text.contains("normals: "), "{text}");
         assert_eq!(
             !text.contains("own normals are left out"),
