@@ -418,7 +418,10 @@ fn upload_blocks(
                 indices,
             });
         }
-        if packing::fill(objects, limits, &mut targets) != layout {
+        let start = std::time::Instant::now();
+        let filled = packing::fill(objects, limits, &mut targets);
+        crate::trace::trace_stage("upload: fill", start);
+        if filled != layout {
             return Err(VkError::Internal(
                 "the blocks were filled otherwise than planned".to_string(),
             ));

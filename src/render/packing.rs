@@ -97,13 +97,34 @@ pub struct BlockTarget<'a> {
 trait Sink {
     fn vertex(&mut self, block: usize, at: usize, object: &ObjectData, v: usize);
     fn index(&mut self, block: usize, at: usize, value: u32);
+
+    /// Every vertex of `object`, from `at` on: `vertex` for each.
+    fn vertices(&mut self, block: usize, at: usize, object: &ObjectData) {
+        for v in 0..object.positions.len() {
+            self.vertex(block, at + v, object, v);
+        }
+    }
+
+    /// The triangles `indices`, each turned by `turn`, from `at` on: `index` for each.
+    fn triangles(&mut self, block: usize, at: usize, indices: &[u32], turn: Turn) {
+        for (i, tri) in indices.chunks_exact(3).enumerate() {
+            for (k, v) in turn([tri[0], tri[1], tri[2]]).into_iter().enumerate() {
+                self.index(block, at + 3 * i + k, v);
+            }
+        }
+    }
 }
+
+/// How a triangle's corners are reordered for the draw (`ObjectData::turn`).
+type Turn = fn([u32; 3]) -> [u32; 3];
 
 struct Count;
 
 impl Sink for Count {
     fn vertex(&mut self, _: usize, _: usize, _: &ObjectData, _: usize) {}
     fn index(&mut self, _: usize, _: usize, _: u32) {}
+    fn vertices(&mut self, _: usize, _: usize, _: &ObjectData) {}
+    fn triangles(&mut self, _: usize, _: usize, _: &[u32], _: Turn) {}
 }
 
 struct Write<'t, 'a> {
@@ -124,6 +145,66 @@ impl Sink for Write<'_, '_> {
     fn index(&mut self, block: usize, at: usize, value: u32) {
         self.targets[block].indices[at] = value;
     }
+
+    // Whole arrays at once, on every core: the copies and the first touch of the mapped
+    // memory (its page faults) are most of a large scene's upload.
+    fn vertices(&mut self, block: usize, at: usize, object: &ObjectData) {
+        let t = &mut self.targets[block];
+        let n = object.positions.len();
+        copy_parallel(&mut t.positions[at..at + n], object.positions);
+        if let (Some(dst), Some(src)) = (t.normals.as_deref_mut(), object.normals) {
+            copy_parallel(&mut dst[at..at + n], src);
+        }
+        if let Some(dst) = t.colors.as_deref_mut() {
+            match object.colors {
+                Some(src) => copy_parallel(&mut dst[at..at + n], src),
+                None => dst[at..at + n].fill([0.0; 3]),
+            }
+        }
+    }
+
+    fn triangles(&mut self, block: usize, at: usize, indices: &[u32], turn: Turn) {
+        let dst = &mut self.targets[block].indices[at..at + indices.len()];
+        for_parallel(dst, indices, 3, |dst, src| {
+            for (d, s) in dst.chunks_exact_mut(3).zip(src.chunks_exact(3)) {
+                d.copy_from_slice(&turn([s[0], s[1], s[2]]));
+            }
+        });
+    }
+}
+
+/// `dst.copy_from_slice(src)` split over the cores.
+fn copy_parallel<T: Copy + Send + Sync>(dst: &mut [T], src: &[T]) {
+    for_parallel(dst, src, 1, |d, s| d.copy_from_slice(s));
+}
+
+/// Below this many items, one thread.
+const PARALLEL_ITEMS: usize = 1 << 20;
+
+/// `f(dst part, src part)` over equal-length parts of `dst` and `src` (a multiple of `unit`
+/// items each), one per core for large arrays.
+fn for_parallel<T: Send + Sync>(
+    dst: &mut [T],
+    src: &[T],
+    unit: usize,
+    f: impl Fn(&mut [T], &[T]) + Sync,
+) {
+    debug_assert_eq!(dst.len(), src.len());
+    let cores = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(8);
+    let threads = cores.min(dst.len() / PARALLEL_ITEMS).max(1);
+    if threads == 1 {
+        f(dst, src);
+        return;
+    }
+    let per = (dst.len() / unit).div_ceil(threads) * unit;
+    std::thread::scope(|s| {
+        let f = &f;
+        for (to, from) in dst.chunks_mut(per).zip(src.chunks(per)) {
+            s.spawn(move || f(to, from));
+        }
+    });
 }
 
 /// Counts where every object goes.
@@ -166,21 +247,18 @@ fn place_whole(
     let b = blocks.len() - 1;
     let block = &mut blocks[b];
     let vertex_offset = block.vertices;
-    for v in 0..object.positions.len() {
-        sink.vertex(b, vertex_offset + v, object, v);
-    }
+    sink.vertices(b, vertex_offset, object);
     block.vertices += object.positions.len();
     object
         .draws
         .iter()
         .map(|range| {
             let first_index = block.indices;
-            for tri in object.indices[range.clone()].chunks_exact(3) {
-                for i in (object.turn)([tri[0], tri[1], tri[2]]) {
-                    sink.index(b, block.indices, i);
-                    block.indices += 1;
-                }
-            }
+            // Whole triangles only.
+            let corners = 3 * (range.len() / 3);
+            let tris = &object.indices[range.start..range.start + corners];
+            sink.triangles(b, first_index, tris, object.turn);
+            block.indices += corners;
             DrawPieces {
                 pieces: if range.is_empty() {
                     Vec::new()
@@ -485,5 +563,76 @@ mod tests {
             BlockLimits::new(24, 12).is_none(),
             "two vertices: no triangle fits"
         );
+    }
+
+    /// `Write` through the one-item-at-a-time defaults of `Sink`.
+    struct OneByOne<'t, 'a>(Write<'t, 'a>);
+
+    impl Sink for OneByOne<'_, '_> {
+        fn vertex(&mut self, block: usize, at: usize, object: &ObjectData, v: usize) {
+            self.0.vertex(block, at, object, v);
+        }
+        fn index(&mut self, block: usize, at: usize, value: u32) {
+            self.0.index(block, at, value);
+        }
+    }
+
+    #[test]
+    fn whole_arrays_are_written_as_one_item_at_a_time() {
+        // Past `PARALLEL_ITEMS`, so that the copies are split over the cores; two objects in
+        // one block (the second at an offset), one with colours and one without.
+        let (positions, indices) = strip(PARALLEL_ITEMS + 7);
+        let normals: Vec<[f32; 3]> = positions.iter().map(|p| [p[1], p[0], 1.0]).collect();
+        let colors: Vec<[f32; 3]> = positions.iter().map(|p| [0.5, p[0], p[1]]).collect();
+        let object = |colors: Option<&'static [[f32; 3]]>, turn: Turn| ObjectData {
+            positions: Box::leak(positions.clone().into_boxed_slice()),
+            normals: Some(Box::leak(normals.clone().into_boxed_slice())),
+            colors,
+            indices: Box::leak(indices.clone().into_boxed_slice()),
+            draws: vec![0..indices.len() - 3, indices.len() - 3..indices.len()],
+            turn,
+        };
+        let colors: &'static [[f32; 3]] = Box::leak(colors.into_boxed_slice());
+        let objects = [object(Some(colors), same), object(None, rotated)];
+        let limits = BlockLimits {
+            vertices: 1 << 30,
+            indices: 1 << 30,
+        };
+        let layout = plan(&objects, limits);
+        assert_eq!(layout.blocks.len(), 1);
+        let b = layout.blocks[0];
+        let write = |one_by_one: bool| {
+            let mut data = (
+                vec![[f32::NAN; 3]; b.vertices],
+                vec![[f32::NAN; 3]; b.vertices],
+                vec![[f32::NAN; 3]; b.vertices],
+                vec![u32::MAX; b.indices],
+            );
+            let mut targets = [BlockTarget {
+                positions: &mut data.0,
+                normals: Some(&mut data.1),
+                colors: Some(&mut data.2),
+                indices: &mut data.3,
+            }];
+            let mut sink = Write {
+                targets: &mut targets,
+            };
+            let filled = if one_by_one {
+                walk(&objects, limits, &mut OneByOne(sink))
+            } else {
+                walk(&objects, limits, &mut sink)
+            };
+            assert_eq!(filled, layout);
+            let bits = |v: &[[f32; 3]]| v.iter().map(|x| x.map(f32::to_bits)).collect::<Vec<_>>();
+            (bits(&data.0), bits(&data.1), bits(&data.2), data.3)
+        };
+        let whole = write(false);
+        assert_eq!(whole, write(true));
+        // Every slot written: the second object's colours are zeros, its triangles rotated
+        // (its indices its own: the draw adds its vertex offset).
+        assert!(!whole.3.contains(&u32::MAX));
+        assert_eq!(whole.2[b.vertices - 1], [0; 3]);
+        let second = indices.len();
+        assert_eq!(whole.3[second..second + 3], [2, 0, 1]);
     }
 }
