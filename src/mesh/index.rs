@@ -31,7 +31,16 @@ pub(super) fn index_vertices(raw: &mut RawMesh, order: &[u32], normals: CornerNo
                     normals[raw.triangles[c / 3][c % 3] as usize]
                 }),
             },
-            normals => index_welded_corners(raw, order, normals),
+            CornerNormals::Corners { normals, welded } => {
+                // A weld of the positions (12-byte keys, freed before indexing) is smaller
+                // and faster than a map keyed by position and normal over every vertex.
+                let (ids, count) = welded.unwrap_or_else(|| weld_positions(raw));
+                index_welded(raw, order, &ids, count, |c, _| normals[c])
+            }
+            CornerNormals::Triangles { normals } => {
+                let (ids, count) = weld_positions(raw);
+                index_welded(raw, order, &ids, count, |c, _| normals[c / 3])
+            }
         };
     };
     let raw = &*raw;
@@ -39,27 +48,6 @@ pub(super) fn index_vertices(raw: &mut RawMesh, order: &[u32], normals: CornerNo
     let mut mesh = index_by(raw, order, &corners, |p, n, v| (p, n, bits(colors[v])));
     mesh.colors = Some(mesh_colors(raw, order, &mesh, colors));
     mesh
-}
-
-/// `index_welded` for normals held per corner or per triangle.
-fn index_welded_corners(raw: &RawMesh, order: &[u32], normals: CornerNormals) -> Mesh {
-    match normals {
-        CornerNormals::Corners { normals, welded } => {
-            // A weld of the positions (12-byte keys, freed before indexing) is smaller and
-            // faster than a map keyed by position and normal over every vertex.
-            let (ids, count) = welded.unwrap_or_else(|| weld_positions(raw));
-            index_welded(raw, order, &ids, count, |c, _| normals[c])
-        }
-        CornerNormals::Triangles { normals } => {
-            let (ids, count) = weld_positions(raw);
-            index_welded(raw, order, &ids, count, |c, _| normals[c / 3])
-        }
-        normals => {
-            let corners = normals.into_per_corner(raw);
-            let (ids, count) = weld_positions(raw);
-            index_welded(raw, order, &ids, count, |c, _| corners[c])
-        }
-    }
 }
 
 /// `index_welded` where every corner takes the one normal of its welded vertex (`welded`: per

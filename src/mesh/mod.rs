@@ -8,7 +8,7 @@ mod gltf;
 mod index;
 mod normals;
 mod obj;
-mod par;
+pub(crate) mod par;
 mod ply;
 mod provoking;
 mod shapes;

@@ -7,23 +7,27 @@
 const MAX_THREADS: usize = 8;
 
 /// Below this many items per thread, a thread costs more than it saves.
-pub(in crate::mesh) const MIN_PER_THREAD: usize = 1 << 15;
+pub(crate) const MIN_PER_THREAD: usize = 1 << 15;
 
 /// The threads to split `items` items over: 1 for small work.
-pub(in crate::mesh) fn threads_for(items: usize) -> usize {
+pub(crate) fn threads_for(items: usize) -> usize {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     cores.min(MAX_THREADS).min(items / MIN_PER_THREAD).max(1)
 }
 
 /// Calls `f(first, chunk)` on consecutive chunks of `out` (`first`: the index of the chunk's
 /// first item in `out`), one chunk per thread, and returns once all are done.
-pub(in crate::mesh) fn for_chunks<T: Send>(out: &mut [T], f: impl Fn(usize, &mut [T]) + Sync) {
+pub(crate) fn for_chunks<T: Send>(out: &mut [T], f: impl Fn(usize, &mut [T]) + Sync) {
     for_chunks_of(out, 1, f);
 }
 
 /// As `for_chunks`, with every chunk's length a multiple of `unit` (but the last's, when
 /// `out`'s is not).
-fn for_chunks_of<T: Send>(out: &mut [T], unit: usize, f: impl Fn(usize, &mut [T]) + Sync) {
+pub(crate) fn for_chunks_of<T: Send>(
+    out: &mut [T],
+    unit: usize,
+    f: impl Fn(usize, &mut [T]) + Sync,
+) {
     let threads = threads_for(out.len() / unit);
     if threads == 1 {
         f(0, out);
@@ -44,7 +48,7 @@ fn for_chunks_of<T: Send>(out: &mut [T], unit: usize, f: impl Fn(usize, &mut [T]
 
 /// A vector of `len` items, each `f(i)`, filled in parallel (no zeroing pass first: each item
 /// is written once, by the thread that computes it).
-pub(in crate::mesh) fn collect<T: Send>(len: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+pub(crate) fn collect<T: Send>(len: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
     let mut out: Vec<T> = Vec::with_capacity(len);
     huge_pages(out.spare_capacity_mut());
     for_chunks(&mut out.spare_capacity_mut()[..len], |first, chunk| {
@@ -61,7 +65,7 @@ pub(in crate::mesh) fn collect<T: Send>(len: usize, f: impl Fn(usize) -> T + Syn
 
 /// `collect` with three items per call: `f(t)` gives items 3t, 3t + 1 and 3t + 2 (a
 /// triangle's corners), for t in 0..triangles.
-pub(in crate::mesh) fn collect_triples<T: Send>(
+pub(crate) fn collect_triples<T: Send>(
     triangles: usize,
     f: impl Fn(usize) -> [T; 3] + Sync,
 ) -> Vec<T> {
@@ -85,7 +89,7 @@ pub(in crate::mesh) fn collect_triples<T: Send>(
 /// on request (`madvise` mode, the usual default): a large mesh's arrays are written once,
 /// and faulting them in 4 KiB at a time cost a tenth of its load. Call it before the first
 /// write. Only advice: the contents and the result are the same either way.
-pub(in crate::mesh) fn huge_pages<T>(data: &mut [T]) {
+pub(crate) fn huge_pages<T>(data: &mut [T]) {
     #[cfg(target_os = "linux")]
     {
         const HUGE: usize = 2 << 20;

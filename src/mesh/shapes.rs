@@ -73,10 +73,10 @@ fn make_sphere(stacks: u32, slices: u32, with_normals: bool) -> RawMesh {
 
     // On the unit sphere the exact normal is the position itself: one per position.
     let normals = with_normals.then(|| par::collect(positions.len(), |v| positions[v]));
-    let mut raw = single_material(positions, triangles, Vec::new());
-    raw.corner_normals = None;
-    raw.position_normals = normals;
-    raw
+    RawMesh {
+        position_normals: normals,
+        ..single_material(positions, triangles)
+    }
 }
 
 /// Edge 2, centred: 6 faces of 4 vertices each, so every corner carries its face's normal.
@@ -149,21 +149,21 @@ impl Quads {
     }
 
     fn into_raw(self) -> RawMesh {
-        single_material(self.positions, self.triangles, self.corner_normals)
+        RawMesh {
+            corner_normals: Some(self.corner_normals),
+            ..single_material(self.positions, self.triangles)
+        }
     }
 }
 
-/// The scene's `material` override is applied later, in `build_mesh`.
-fn single_material(
-    positions: Vec<[f32; 3]>,
-    triangles: Vec<[u32; 3]>,
-    corner_normals: Vec<[f32; 3]>,
-) -> RawMesh {
+/// One default material (the scene's `material` override is applied later, in
+/// `build_mesh`), no normals.
+fn single_material(positions: Vec<[f32; 3]>, triangles: Vec<[u32; 3]>) -> RawMesh {
     RawMesh {
         triangle_materials: vec![0; triangles.len()],
         positions,
         triangles,
-        corner_normals: Some(corner_normals),
+        corner_normals: None,
         position_normals: None,
         materials: vec![Material::default()],
         smoothing_groups: None,
@@ -300,7 +300,10 @@ mod tests {
             .flatten()
             .map(|&v| positions[v as usize])
             .collect();
-        Ok(single_material(positions, triangles, corner_normals))
+        Ok(RawMesh {
+            corner_normals: Some(corner_normals),
+            ..single_material(positions, triangles)
+        })
     }
 
     #[test]

@@ -18,6 +18,18 @@ pub(crate) fn vertex(crease: f64) -> Option<NormalOptions> {
     options(NormalSource::Vertex, crease)
 }
 
+/// The (n + 1) x (n + 1) vertices of a wavy unit grid, vertex (i, j) at i * (n + 1) + j.
+pub(crate) fn wavy_grid(n: u32) -> Vec<[f32; 3]> {
+    let mut positions = Vec::with_capacity(((n + 1) * (n + 1)) as usize);
+    for i in 0..=n {
+        for j in 0..=n {
+            let (x, z) = (i as f32 / n as f32, j as f32 / n as f32);
+            positions.push([x, (x * 9.0).sin() * (z * 7.0).cos() * 0.1, z]);
+        }
+    }
+    positions
+}
+
 /// A single-material mesh.
 pub(crate) fn raw(positions: &[[f32; 3]], triangles: &[[u32; 3]]) -> RawMesh {
     RawMesh {

@@ -4,7 +4,7 @@ use super::*;
 use crate::mesh::normals::smooth::Smoother;
 use crate::mesh::normals::{face_corners, face_normals};
 use crate::mesh::shapes;
-use crate::mesh::test_support::raw;
+use crate::mesh::test_support::{raw, wavy_grid};
 
 /// The general path's vertex normals with a crease angle of 180.
 fn general_vertex(raw: &RawMesh) -> Vec<[u32; 3]> {
@@ -23,13 +23,7 @@ fn bits(normals: &[[f32; 3]]) -> Vec<[u32; 3]> {
 /// triangles and a non-finite position, large enough to be split over threads.
 fn awkward() -> RawMesh {
     let n = 300u32;
-    let mut positions = Vec::new();
-    for i in 0..=n {
-        for j in 0..=n {
-            let (x, z) = (i as f32 / n as f32, j as f32 / n as f32);
-            positions.push([x, (x * 9.0).sin() * (z * 7.0).cos() * 0.1, z]);
-        }
-    }
+    let mut positions = wavy_grid(n);
     let id = |i: u32, j: u32| i * (n + 1) + j;
     let copies = positions.len() as u32;
     positions.extend_from_within(..);

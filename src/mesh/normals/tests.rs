@@ -255,13 +255,7 @@ fn negative_zero_welds_with_zero() {
 #[ignore]
 fn a_million_triangles_is_fast() {
     let n = 708u32;
-    let mut positions = Vec::new();
-    for i in 0..=n {
-        for j in 0..=n {
-            let (x, z) = (i as f32 / n as f32, j as f32 / n as f32);
-            positions.push([x, (x * 9.0).sin() * (z * 7.0).cos() * 0.1, z]);
-        }
-    }
+    let positions = wavy_grid(n);
     let id = |i: u32, j: u32| i * (n + 1) + j;
     let mut triangles = Vec::new();
     for i in 0..n {
