@@ -187,81 +187,79 @@ impl Builder {
         }
     }
 
+    /// The triangles at each vertex, in corner order (CSR: `starts`, `incident`).
+    ///
+    /// Counted into `starts[v + 1]`, which then becomes the start of v's list and, as each
+    /// corner is placed, its cursor: once filled it is the start of v + 1's, so no second
+    /// array of cursors is made. `incident` is backed by huge pages where the system gives
+    /// them: first touching its pages was a third of the adjacency's time.
     fn adjacency(&mut self, tris: &[u32]) {
-        let threads = par::threads_for(tris.len() / 3);
-        if threads > 1 {
-            self.adjacency_parallel(tris, threads);
-            return;
-        }
-        self.starts.iter_mut().for_each(|s| *s = 0);
-        for &v in tris {
-            self.starts[v as usize + 1] += 1;
-        }
-        for v in 0..self.starts.len() - 1 {
-            self.starts[v + 1] += self.starts[v];
-        }
-        let mut next = self.starts.clone();
-        self.incident.clear();
-        self.incident.resize(tris.len(), 0);
-        for (corner, &v) in tris.iter().enumerate() {
-            let slot = &mut next[v as usize];
-            self.incident[*slot as usize] = (corner / 3) as u32;
-            *slot += 1;
-        }
+        self.adjacency_on(tris, par::threads_for(tris.len() / 3));
     }
 
     /// `adjacency` on `threads` threads, each counting and then filling the lists of its own
     /// range of vertices: each scans every corner in order, so each list is in corner order,
     /// as one thread makes it.
-    fn adjacency_parallel(&mut self, tris: &[u32], threads: usize) {
+    fn adjacency_on(&mut self, tris: &[u32], threads: usize) {
         let vertices = self.starts.len() - 1;
         let bounds: Vec<usize> = (0..=threads).map(|k| k * vertices / threads).collect();
-        let ranges = || bounds.windows(2).map(|w| w[0]..w[1]);
-        // starts[v + 1] = the corners at v, then their running sum.
         self.starts[0] = 0;
-        std::thread::scope(|s| {
-            let mut rest = &mut self.starts[1..];
-            for range in ranges() {
-                let (counts, others) = rest.split_at_mut(range.len());
-                rest = others;
-                s.spawn(move || {
-                    counts.fill(0);
-                    for &v in tris {
-                        if range.contains(&(v as usize)) {
-                            counts[v as usize - range.start] += 1;
-                        }
+        // starts[v + 1] = the corners at v.
+        each_vertex_range(
+            &bounds,
+            &mut self.starts[1..],
+            |range, counts| (range, counts),
+            |(range, counts)| {
+                counts.fill(0);
+                for &v in tris {
+                    if range.contains(&(v as usize)) {
+                        counts[v as usize - range.start] += 1;
                     }
-                });
-            }
-        });
-        for v in 0..vertices {
-            self.starts[v + 1] += self.starts[v];
+                }
+            },
+        );
+        // starts[v + 1] = the corners at vertices before v: where v's list starts.
+        let mut before = 0;
+        for count in &mut self.starts[1..] {
+            (*count, before) = (before, before + *count);
+        }
+        if self.incident.capacity() < tris.len() {
+            self.incident = Vec::with_capacity(tris.len());
+            par::huge_pages(self.incident.spare_capacity_mut());
         }
         self.incident.clear();
         self.incident.resize(tris.len(), 0);
-        let starts = &self.starts;
-        // Made here, not by the threads: glibc keeps what a thread's arena freed resident.
-        let mut next = starts[..vertices].to_vec();
-        std::thread::scope(|s| {
-            let mut rest = &mut self.incident[..];
-            let mut next_rest = &mut next[..];
-            for range in ranges() {
-                let first = starts[range.start] as usize;
-                let (lists, others) = rest.split_at_mut(starts[range.end] as usize - first);
-                rest = others;
-                let (next, others) = next_rest.split_at_mut(range.len());
-                next_rest = others;
-                s.spawn(move || {
-                    for (corner, &v) in tris.iter().enumerate() {
-                        if range.contains(&(v as usize)) {
-                            let slot = &mut next[v as usize - range.start];
-                            lists[*slot as usize - first] = (corner / 3) as u32;
-                            *slot += 1;
-                        }
+        // Each range's lists, a run of `incident`, filled by its own thread.
+        let mut runs = Vec::with_capacity(threads);
+        let mut rest = &mut self.incident[..];
+        for w in bounds.windows(2) {
+            let end = match w[1] {
+                v if v == vertices => tris.len(),
+                v => self.starts[v + 1] as usize,
+            };
+            let (run, others) = rest.split_at_mut(end - self.starts[w[0] + 1] as usize);
+            runs.push(run);
+            rest = others;
+        }
+        let mut runs = runs.into_iter();
+        each_vertex_range(
+            &bounds,
+            &mut self.starts[1..],
+            |range, cursors| {
+                let run = runs.next().expect("one run of lists per range");
+                (range, cursors, run)
+            },
+            |(range, cursors, run)| {
+                let first = cursors.first().map_or(0, |&c| c as usize);
+                for (corner, &v) in tris.iter().enumerate() {
+                    if range.contains(&(v as usize)) {
+                        let cursor = &mut cursors[v as usize - range.start];
+                        run[*cursor as usize - first] = (corner / 3) as u32;
+                        *cursor += 1;
                     }
-                });
-            }
-        });
+                }
+            },
+        );
     }
 
     /// Grows the clusters of one group's triangles, handing each to `out` in order.
@@ -399,6 +397,33 @@ impl Growth<'_> {
     }
 }
 
+/// Splits `per_vertex` at `bounds` (vertex numbers, from 0 to its length) and runs `work` on
+/// each range with its part, one thread per range (the first on this one); `part` pairs each
+/// range, in order, with what its work needs.
+fn each_vertex_range<'a, P: Send>(
+    bounds: &[usize],
+    per_vertex: &'a mut [u32],
+    mut part: impl FnMut(std::ops::Range<usize>, &'a mut [u32]) -> P,
+    work: impl Fn(P) + Sync,
+) {
+    let mut parts = Vec::with_capacity(bounds.len());
+    let mut rest = per_vertex;
+    for w in bounds.windows(2) {
+        let (mine, others) = std::mem::take(&mut rest).split_at_mut(w[1] - w[0]);
+        rest = others;
+        parts.push(part(w[0]..w[1], mine));
+    }
+    let mut parts = parts.into_iter();
+    let Some(first) = parts.next() else { return };
+    let work = &work;
+    std::thread::scope(|s| {
+        for p in parts {
+            s.spawn(move || work(p));
+        }
+        work(first);
+    });
+}
+
 /// How many vertex-shader invocations the draw module's splitter spends on `indices` drawn
 /// as one triangle list (segments of `SEGMENT_INDICES`, a 256-entry direct-mapped cache keyed
 /// by index modulo 256, cleared per segment): a model of the driver, to compare orders.
@@ -454,18 +479,22 @@ mod tests {
     }
 
     #[test]
-    fn the_parallel_adjacency_is_the_one_in_order() {
+    fn the_adjacency_lists_each_vertex_triangles_in_corner_order() {
         let mesh = sphere(30, 50);
         let vertices = mesh.positions.len();
-        // Small enough for the single-thread path on any machine.
-        assert_eq!(par::threads_for(mesh.triangle_count()), 1);
-        let mut one = Builder::new(vertices);
-        one.adjacency(&mesh.indices);
-        let serial = (one.starts, one.incident);
-        for threads in [2, 3, 7] {
+        // Each vertex's triangles, one corner at a time.
+        let mut want = vec![Vec::new(); vertices];
+        for (corner, &v) in mesh.indices.iter().enumerate() {
+            want[v as usize].push((corner / 3) as u32);
+        }
+        for threads in [1, 2, 3, 7] {
             let mut b = Builder::new(vertices);
-            b.adjacency_parallel(&mesh.indices, threads);
-            assert_eq!((b.starts, b.incident), serial, "{threads} threads");
+            b.adjacency_on(&mesh.indices, threads);
+            let got: Vec<Vec<u32>> = (0..vertices)
+                .map(|v| b.incident[b.starts[v] as usize..b.starts[v + 1] as usize].to_vec())
+                .collect();
+            assert_eq!(got, want, "{threads} threads");
+            assert_eq!(b.starts[vertices] as usize, mesh.indices.len());
         }
     }
 

@@ -79,12 +79,12 @@ impl Welded {
 }
 
 /// Per position, its welded vertex (numbered in first-use order over the positions), and how
-/// many there are. On several cores each thread welds the positions whose key hashes to it
-/// (`weld_partitioned`); the numbering is the same.
+/// many there are. On several cores the positions are welded in buckets of their key's
+/// hash (`weld_bucketed`); the numbering is the same.
 pub(super) fn weld_positions(raw: &RawMesh) -> (Vec<u32>, usize) {
     match par::threads_for(raw.positions.len()) {
         1 => weld_in_order(&raw.positions),
-        threads => weld_partitioned(&raw.positions, threads),
+        threads => weld_bucketed(&raw.positions, threads),
     }
 }
 
@@ -101,35 +101,120 @@ fn weld_in_order(positions: &[[f32; 3]]) -> (Vec<u32>, usize) {
     (position_ids, ids.len())
 }
 
-/// `weld_in_order` on `threads` threads: thread k keeps a map of the keys whose hash is k
-/// modulo `threads` (a bit neither the map's bucket index nor its tag uses) and notes, per
-/// position of its keys, the first position with that key; one pass in order then numbers
-/// the first positions of each key, as the map in order would.
-fn weld_partitioned(positions: &[[f32; 3]], threads: usize) -> (Vec<u32>, usize) {
+/// Positions per bucket of `weld_bucketed`, about: a bucket's map stays in the core's cache.
+const BUCKET_POSITIONS: usize = 4096;
+
+/// A position's key and its number, as a bucket of `weld_bucketed` holds it.
+type Entry = ([u32; 3], u32);
+
+/// `weld_in_order` on `threads` threads, in cache: each thread sorts its run of the positions
+/// into buckets by the hash of their key (a bucket holds its keys in position order), then
+/// each thread welds its own buckets one at a time with a map small enough to stay in cache,
+/// noting per position the first position with its key (a large map's cache misses were
+/// most of the time). One pass in order then numbers the first positions of each key, as the
+/// map in order would.
+fn weld_bucketed(positions: &[[f32; 3]], threads: usize) -> (Vec<u32>, usize) {
     use std::hash::BuildHasher;
     use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
     let hasher = BuildHasherDefault::<FxHasher>::default();
-    let part = |key: &[u32; 3]| (hasher.hash_one(key) >> 32) as usize % threads;
-    let first: Vec<AtomicU32> = par::collect(positions.len(), |_| AtomicU32::new(0));
-    // Made here, not by the threads: glibc keeps what a thread's arena freed resident.
-    let expected = positions.len() / threads + positions.len() / 16;
-    let maps = (0..threads).map(|_| {
-        FxHashMap::<[u32; 3], u32>::with_capacity_and_hasher(expected, Default::default())
-    });
+    let buckets = (positions.len() / BUCKET_POSITIONS).next_power_of_two();
+    // Bits of the hash that neither a map's bucket index (its low bits) nor its tag (its top
+    // seven) uses: the keys of one bucket still spread over its map.
+    let bucket_of = |key: &[u32; 3]| (hasher.hash_one(key) >> 32) as usize & (buckets - 1);
+    let run_size = positions.len().div_ceil(threads).max(1);
+    let runs: Vec<&[[f32; 3]]> = positions.chunks(run_size).collect();
+    // Per run, per bucket: its keys.
+    let mut counts: Vec<Vec<u32>> = runs.iter().map(|_| vec![0; buckets]).collect();
     std::thread::scope(|s| {
-        for (k, mut map) in maps.enumerate() {
+        for (run, counts) in runs.iter().zip(&mut counts) {
+            s.spawn(move || {
+                for &p in *run {
+                    counts[bucket_of(&bits(p))] += 1;
+                }
+            });
+        }
+    });
+    // Bucket by bucket, each run's part of it: every part its own slice.
+    let mut entries = Vec::with_capacity(positions.len());
+    // Touched once, scattered: huge pages spare most of the page faults.
+    par::huge_pages(entries.spare_capacity_mut());
+    entries.resize(positions.len(), ([0u32; 3], 0u32));
+    let mut parts: Vec<Vec<&mut [Entry]>> =
+        runs.iter().map(|_| Vec::with_capacity(buckets)).collect();
+    let mut bucket_entries: Vec<&[Entry]> = Vec::with_capacity(buckets);
+    {
+        let mut rest = &mut entries[..];
+        let mut spans = Vec::with_capacity(buckets);
+        for b in 0..buckets {
+            let len: usize = counts.iter().map(|c| c[b] as usize).sum();
+            spans.push(len);
+            for (part, counts) in parts.iter_mut().zip(&counts) {
+                let (mine, others) = std::mem::take(&mut rest).split_at_mut(counts[b] as usize);
+                part.push(mine);
+                rest = others;
+            }
+        }
+        std::thread::scope(|s| {
+            for ((run, mut part), k) in runs.iter().zip(parts).zip(0..) {
+                let first_index = k * run_size;
+                s.spawn(move || {
+                    let mut next = vec![0usize; part.len()];
+                    for (i, &p) in run.iter().enumerate() {
+                        let key = bits(p);
+                        let b = bucket_of(&key);
+                        part[b][next[b]] = (key, (first_index + i) as u32);
+                        next[b] += 1;
+                    }
+                });
+            }
+        });
+        let mut rest = &entries[..];
+        for len in spans {
+            let (bucket, others) = rest.split_at(len);
+            bucket_entries.push(bucket);
+            rest = others;
+        }
+    }
+    // Each position its own first until its bucket finds an earlier one with its key.
+    let first: Vec<AtomicU32> = par::collect(positions.len(), |i| AtomicU32::new(i as u32));
+    // Each thread's buckets: consecutive, about as many keys each.
+    let largest = bucket_entries.iter().map(|b| b.len()).max().unwrap_or(0);
+    let mut shares: Vec<&[&[Entry]]> = Vec::with_capacity(threads);
+    let mut rest = &bucket_entries[..];
+    let mut taken = 0;
+    for k in 1..=threads {
+        let target = positions.len() * k / threads;
+        let mut end = 0;
+        while end < rest.len() && taken < target {
+            taken += rest[end].len();
+            end += 1;
+        }
+        let (mine, others) = rest.split_at(if k == threads { rest.len() } else { end });
+        shares.push(mine);
+        rest = others;
+    }
+    // Made here, not by the threads: glibc keeps what a thread's arena freed resident.
+    let maps = (0..threads)
+        .map(|_| FxHashMap::<[u32; 3], u32>::with_capacity_and_hasher(largest, Default::default()));
+    std::thread::scope(|s| {
+        for (share, mut map) in shares.into_iter().zip(maps) {
             let first = &first;
             s.spawn(move || {
-                for (i, &p) in positions.iter().enumerate() {
-                    let key = bits(p);
-                    if part(&key) == k {
-                        // Each position is written by the one thread of its key.
-                        first[i].store(*map.entry(key).or_insert(i as u32), Relaxed);
+                for bucket in share {
+                    map.clear();
+                    for &(key, i) in *bucket {
+                        let f = *map.entry(key).or_insert(i);
+                        if f != i {
+                            // Written by the one thread of its bucket, only where it is not
+                            // its own first: a store per position missed the cache.
+                            first[i as usize].store(f, Relaxed);
+                        }
                     }
                 }
             });
         }
     });
+    drop(entries);
     let mut ids: Vec<u32> = Vec::with_capacity(positions.len());
     let mut count = 0u32;
     for (i, f) in first.iter().enumerate() {
@@ -170,7 +255,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_partitioned_weld_numbers_as_the_weld_in_order() {
+    fn the_bucketed_weld_numbers_as_the_weld_in_order() {
         let mut state = 0x853c_49e6_748f_ea9bu64;
         let mut next = || {
             state ^= state << 13;
@@ -194,7 +279,7 @@ mod tests {
             let want = weld_in_order(&positions);
             for threads in [2, 3, 5] {
                 assert_eq!(
-                    weld_partitioned(&positions, threads),
+                    weld_bucketed(&positions, threads),
                     want,
                     "{distinct} {threads}"
                 );

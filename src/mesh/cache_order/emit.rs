@@ -220,10 +220,13 @@ fn bounds(positions: &[[f32; 3]], first_vertex: u32, tris: &[u32], first_index: 
         hi = hi.max(p(v));
     }
     let center = (lo + hi) / 2.0;
+    // sqrt is correctly rounded, so monotonic: the square root of the largest square is the
+    // largest length, bit for bit, for one root instead of one per corner.
     let radius = tris
         .iter()
-        .map(|&v| (p(v) - center).length())
-        .fold(0.0, f64::max);
+        .map(|&v| (p(v) - center).length_squared())
+        .fold(0.0, f64::max)
+        .sqrt();
 
     let mut sum = DVec3::ZERO;
     let mut thickness = f64::INFINITY;

@@ -202,22 +202,44 @@ fn face_normals(raw: &RawMesh) -> Vec<Option<DVec3>> {
 /// normalize(cross(p1 - p0, p2 - p0)); None for a degenerate triangle. The one definition
 /// every path uses, so that they agree bit for bit.
 fn face_normal(raw: &RawMesh, tri: [u32; 3]) -> Option<DVec3> {
-    let [a, b, c] = corners(raw, tri);
+    face_normal_at(corners(raw, tri))
+}
+
+/// `face_normal` of the triangle with these corners.
+#[inline]
+fn face_normal_at([a, b, c]: [DVec3; 3]) -> Option<DVec3> {
     (b - a).cross(c - a).try_normalize()
 }
 
 /// The interior angle at each corner of a triangle: the one definition every path uses.
 fn triangle_angles(raw: &RawMesh, tri: [u32; 3]) -> [f64; 3] {
-    let p = corners(raw, tri);
-    std::array::from_fn(|k| {
-        let (e1, e2) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
-        // atan2 stays accurate for angles near 0 and 180 degrees, unlike acos of the dot.
-        e1.cross(e2).length().atan2(e1.dot(e2))
-    })
+    angle_arguments(raw, tri).map(|(y, x)| y.atan2(x))
 }
 
+/// At each corner of a triangle, the (y, x) whose atan2 is its interior angle: |e1 x e2| and
+/// e1 . e2 for its two edges (atan2 stays accurate for angles near 0 and 180 degrees, unlike
+/// acos of the dot). Apart, so that a batch's arithmetic and its atan2 calls each run in a
+/// loop of their own.
+fn angle_arguments(raw: &RawMesh, tri: [u32; 3]) -> [(f64, f64); 3] {
+    angle_arguments_at(corners(raw, tri))
+}
+
+/// `angle_arguments` of the triangle with these corners.
+#[inline]
+fn angle_arguments_at(p: [DVec3; 3]) -> [(f64, f64); 3] {
+    let at = |k: usize| {
+        let (e1, e2) = (p[(k + 1) % 3] - p[k], p[(k + 2) % 3] - p[k]);
+        (e1.cross(e2).length(), e1.dot(e2))
+    };
+    [at(0), at(1), at(2)]
+}
+
+/// Written out rather than `tri.map`, which was left a call, its result passed through
+/// memory (a fifth of the face arithmetic's time).
+#[inline]
 fn corners(raw: &RawMesh, tri: [u32; 3]) -> [DVec3; 3] {
-    tri.map(|v| Vec3::from_array(raw.positions[v as usize]).as_dvec3())
+    let p = |v: u32| Vec3::from_array(raw.positions[v as usize]).as_dvec3();
+    [p(tri[0]), p(tri[1]), p(tri[2])]
 }
 
 /// Every corner takes its triangle's normal. A degenerate triangle has none of its own, so it

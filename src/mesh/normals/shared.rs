@@ -9,7 +9,9 @@
 use glam::DVec3;
 
 use super::smooth::Sum;
-use super::{CornerNormals, FALLBACK_NORMAL, face_normal, triangle_angles};
+use super::{
+    CornerNormals, FALLBACK_NORMAL, angle_arguments_at, corners, face_normal, face_normal_at,
+};
 use crate::mesh::RawMesh;
 use crate::mesh::par;
 use crate::mesh::weld::Welded;
@@ -104,9 +106,13 @@ fn weighted_sums(raw: &RawMesh, welded: &Welded) -> Vec<Sum> {
     };
     let threads = par::threads_for(triangles).min(chunks.max(1));
     let mut own = Faces::with_capacity(CHUNK_TRIANGLES);
+    // Each thread's atan2 arguments, made here: glibc keeps what a thread's arena freed
+    // resident.
+    let scratch = || Vec::with_capacity(CHUNK_TRIANGLES);
+    let mut own_arguments = scratch();
     if threads == 1 {
         for k in 0..chunks {
-            compute_faces(raw, range(k), &mut own);
+            compute_faces(raw, range(k), &mut own, &mut own_arguments);
             add(k, &own);
         }
         return sums;
@@ -116,12 +122,13 @@ fn weighted_sums(raw: &RawMesh, welded: &Welded) -> Vec<Sum> {
             .map(|w| {
                 let (done_tx, done_rx) = std::sync::mpsc::sync_channel::<Faces>(AHEAD);
                 let (free_tx, free_rx) = std::sync::mpsc::channel::<Faces>();
+                let mut arguments = scratch();
                 s.spawn(move || {
                     for k in (w..chunks).step_by(threads) {
                         let mut faces = free_rx
                             .try_recv()
                             .unwrap_or_else(|_| Faces::with_capacity(CHUNK_TRIANGLES));
-                        compute_faces(raw, range(k), &mut faces);
+                        compute_faces(raw, range(k), &mut faces, &mut arguments);
                         if done_tx.send(faces).is_err() {
                             return; // The summing thread panicked.
                         }
@@ -133,7 +140,7 @@ fn weighted_sums(raw: &RawMesh, welded: &Welded) -> Vec<Sum> {
         for k in 0..chunks {
             match k % threads {
                 0 => {
-                    compute_faces(raw, range(k), &mut own);
+                    compute_faces(raw, range(k), &mut own, &mut own_arguments);
                     add(k, &own);
                 }
                 w => {
@@ -152,19 +159,31 @@ fn weighted_sums(raw: &RawMesh, welded: &Welded) -> Vec<Sum> {
 /// Chunks a worker may compute before the summing thread has taken them.
 const AHEAD: usize = 4;
 
-/// The face normal and corner angles of each triangle of `range`, into `out`.
-fn compute_faces(raw: &RawMesh, range: std::ops::Range<usize>, out: &mut Faces) {
+/// The face normal and corner angles of each triangle of `range`, into `out`: first the
+/// arithmetic of every triangle (each angle's atan2 arguments in its slot), then the atan2
+/// calls in a loop of their own (in one loop, each call waited on the arithmetic before it).
+fn compute_faces(
+    raw: &RawMesh,
+    range: std::ops::Range<usize>,
+    out: &mut Faces,
+    arguments: &mut Vec<[(f64, f64); 3]>,
+) {
     out.clear();
+    arguments.clear();
     out.extend(raw.triangles[range].iter().map(|&tri| {
-        let face = face_normal(raw, tri);
+        let p = corners(raw, tri);
+        let face = face_normal_at(p);
         // Degenerate faces add nothing (their angles are never read).
-        let angles = if face.is_some() {
-            triangle_angles(raw, tri)
+        arguments.push(if face.is_some() {
+            angle_arguments_at(p)
         } else {
-            [0.0; 3]
-        };
-        (face, angles)
+            [(0.0, 1.0); 3]
+        });
+        (face, [0.0; 3])
     }));
+    for ((_, angles), arguments) in out.iter_mut().zip(arguments.iter()) {
+        *angles = arguments.map(|(y, x)| y.atan2(x));
+    }
 }
 
 /// `face_corners` where every face is proper (the usual case), one normal per triangle (each
