@@ -198,6 +198,7 @@ fn write_all(
         run[written..].fill(base);
         let mut cluster = bounds(
             &positions[..local + place.vertices.len()],
+            local,
             vertex0 as u32,
             &run[..written],
             place.index as u32,
@@ -210,21 +211,34 @@ fn write_all(
 
 /// The bounds of the triangles `tris` (the cluster's, padding left out), which start at
 /// `first_index` in the mesh's index buffer; `positions` holds the output's vertices from
-/// `first_vertex` on.
-fn bounds(positions: &[[f32; 3]], first_vertex: u32, tris: &[u32], first_index: u32) -> Cluster {
+/// `first_vertex` on, the cluster's own from `own` on (to its end; every one a corner).
+fn bounds(
+    positions: &[[f32; 3]],
+    own: usize,
+    first_vertex: u32,
+    tris: &[u32],
+    first_index: u32,
+) -> Cluster {
     let count = tris.len() / 3;
     let p = |v: u32| DVec3::from_array(positions[(v - first_vertex) as usize].map(f64::from));
+    // Over the cluster's vertices rather than its corners (a third as many, or fewer): the
+    // same extremes, as min and max are exact (but for the sign of a zero, which no test of
+    // the bounds tells apart).
+    let own = || {
+        positions[own..]
+            .iter()
+            .map(|p| DVec3::from_array(p.map(f64::from)))
+    };
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    for &v in tris {
-        lo = lo.min(p(v));
-        hi = hi.max(p(v));
+    for p in own() {
+        lo = lo.min(p);
+        hi = hi.max(p);
     }
     let center = (lo + hi) / 2.0;
     // sqrt is correctly rounded, so monotonic: the square root of the largest square is the
-    // largest length, bit for bit, for one root instead of one per corner.
-    let radius = tris
-        .iter()
-        .map(|&v| (p(v) - center).length_squared())
+    // largest length, bit for bit, for one root instead of one per vertex.
+    let radius = own()
+        .map(|p| (p - center).length_squared())
         .fold(0.0, f64::max)
         .sqrt();
 
