@@ -62,6 +62,16 @@ fn index_per_position(
     welded: &[u32],
     normals: Vec<[f32; 3]>,
 ) -> Mesh {
+    let in_raw_order = order.iter().enumerate().all(|(i, &t)| i == t as usize);
+    let identity = |ids: &[u32]| ids.iter().enumerate().all(|(i, &v)| i == v as usize);
+    if in_raw_order && welded.len() == normals.len() && identity(welded) {
+        let indices = flatten(std::mem::take(&mut raw.triangles));
+        if numbered_in_first_use_order(&indices, raw.positions.len()) {
+            // Each vertex is its own number already (a shape's are): nothing to write.
+            return indexed(std::mem::take(&mut raw.positions), normals, indices);
+        }
+        raw.triangles = unflatten(indices);
+    }
     let mut id_of = vec![NONE; normals.len()];
     // Per output vertex, the raw vertex of its first use.
     let mut first_use: Vec<u32> = Vec::with_capacity(normals.len());
@@ -73,7 +83,6 @@ fn index_per_position(
         }
         id_of[w]
     };
-    let in_raw_order = order.iter().enumerate().all(|(i, &t)| i == t as usize);
     let indices = if in_raw_order {
         let mut indices = flatten(std::mem::take(&mut raw.triangles));
         for v in &mut indices {
@@ -104,6 +113,57 @@ fn index_per_position(
     indexed(positions, normals, indices)
 }
 
+/// Whether numbering `corners`' vertices in first-use order gives each its own number and
+/// uses all `vertices`: each corner's vertex at most one past the largest before it (the
+/// first's 0), the largest `vertices - 1`. On every core: each chunk's largest, then each
+/// chunk checked from the largest of those before it (a pass that writes nothing, where
+/// numbering them was a pass on one core).
+fn numbered_in_first_use_order(corners: &[u32], vertices: usize) -> bool {
+    numbered_in_first_use_order_on(corners, vertices, super::par::threads_for(corners.len()))
+}
+
+fn numbered_in_first_use_order_on(corners: &[u32], vertices: usize, threads: usize) -> bool {
+    let chunks: Vec<&[u32]> = corners
+        .chunks(corners.len().div_ceil(threads).max(1))
+        .collect();
+    let on_each = |f: &(dyn Fn(usize) -> i64 + Sync)| -> Vec<i64> {
+        std::thread::scope(|s| {
+            let handles: Vec<_> = (1..chunks.len()).map(|k| s.spawn(move || f(k))).collect();
+            let first = chunks.first().map(|_| f(0));
+            first
+                .into_iter()
+                .chain(
+                    handles
+                        .into_iter()
+                        .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))),
+                )
+                .collect()
+        })
+    };
+    // -1: no vertex yet.
+    let largest = on_each(&|k| chunks[k].iter().max().map_or(-1, |&v| i64::from(v)));
+    let mut before = Vec::with_capacity(chunks.len());
+    let mut so_far = -1i64;
+    for &l in &largest {
+        before.push(so_far);
+        so_far = so_far.max(l);
+    }
+    so_far + 1 == vertices as i64
+        && on_each(&|k| {
+            let mut so_far = before[k];
+            for &v in chunks[k] {
+                let v = i64::from(v);
+                if v > so_far + 1 {
+                    return 0;
+                }
+                so_far = so_far.max(v);
+            }
+            1
+        })
+        .iter()
+        .all(|&ok| ok == 1)
+}
+
 /// A mesh of lit vertices without colours, its groups still to come.
 fn indexed(positions: Vec<[f32; 3]>, normals: Vec<[f32; 3]>, indices: Vec<u32>) -> Mesh {
     Mesh {
@@ -127,6 +187,17 @@ fn flatten(triangles: Vec<[u32; 3]>) -> Vec<u32> {
     // layout of a Vec<u32> of 3 * `capacity` items (same alignment, same bytes); its first
     // 3 * `len` u32 are initialised; ManuallyDrop keeps the old Vec from freeing it.
     unsafe { Vec::from_raw_parts(ptr.cast::<u32>(), 3 * len, 3 * capacity) }
+}
+
+/// `flatten` undone: the index list as triangles, in the same allocation.
+fn unflatten(indices: Vec<u32>) -> Vec<[u32; 3]> {
+    debug_assert!(indices.len() % 3 == 0 && indices.capacity() % 3 == 0);
+    let mut indices = std::mem::ManuallyDrop::new(indices);
+    let (ptr, len, capacity) = (indices.as_mut_ptr(), indices.len(), indices.capacity());
+    // SAFETY: the allocation came from `flatten`, so from a Vec<[u32; 3]> of capacity / 3
+    // items (same alignment, same bytes, capacity a multiple of 3); its first `len` u32,
+    // a multiple of 3, are initialised; ManuallyDrop keeps the old Vec from freeing it.
+    unsafe { Vec::from_raw_parts(ptr.cast::<[u32; 3]>(), len / 3, capacity / 3) }
 }
 
 /// The colour of each output vertex: the colour of a raw vertex it came from (they share it).
@@ -253,6 +324,43 @@ mod tests {
         *state ^= *state >> 7;
         *state ^= *state << 17;
         *state
+    }
+
+    #[test]
+    fn first_use_order_is_told_on_any_number_of_threads() {
+        // What numbering in first-use order says: every vertex its own number, all used.
+        let naive = |corners: &[u32], vertices: usize| {
+            let mut next = 0u32;
+            corners.iter().all(|&v| {
+                next += u32::from(v == next);
+                v < next
+            }) && next as usize == vertices
+        };
+        let mut state = 0x2545_f491_4f6c_dd1d;
+        for round in 0..400 {
+            let len = 1 + (next(&mut state) % 90) as usize;
+            // Mostly in first-use order, with a jump, a gap or an unused vertex now and then.
+            let mut corners = Vec::with_capacity(len);
+            let mut largest = -1i64;
+            for _ in 0..len {
+                let v = match next(&mut state) % 8 {
+                    0 => largest + 1 + (next(&mut state) % 3) as i64,
+                    1..=3 => largest + 1,
+                    _ => (next(&mut state) % (largest + 2) as u64) as i64,
+                };
+                largest = largest.max(v);
+                corners.push(v as u32);
+            }
+            let vertices = (largest + 1 + i64::from(round % 5 == 0)) as usize;
+            let want = naive(&corners, vertices);
+            for threads in [1, 2, 3, 7] {
+                assert_eq!(
+                    numbered_in_first_use_order_on(&corners, vertices, threads),
+                    want,
+                    "{corners:?} {vertices} on {threads}"
+                );
+            }
+        }
     }
 
     #[test]
