@@ -230,14 +230,15 @@ impl Builder {
         self.incident.clear();
         self.incident.resize(tris.len(), 0);
         // Each range's lists, a run of `incident`, filled by its own thread.
+        let starts = &self.starts;
+        let list_start = |v: usize| match v {
+            v if v == vertices => tris.len(),
+            v => starts[v + 1] as usize,
+        };
         let mut runs = Vec::with_capacity(threads);
         let mut rest = &mut self.incident[..];
         for w in bounds.windows(2) {
-            let end = match w[1] {
-                v if v == vertices => tris.len(),
-                v => self.starts[v + 1] as usize,
-            };
-            let (run, others) = rest.split_at_mut(end - self.starts[w[0] + 1] as usize);
+            let (run, others) = rest.split_at_mut(list_start(w[1]) - list_start(w[0]));
             runs.push(run);
             rest = others;
         }
@@ -495,6 +496,19 @@ mod tests {
                 .collect();
             assert_eq!(got, want, "{threads} threads");
             assert_eq!(b.starts[vertices] as usize, mesh.indices.len());
+        }
+        // No vertices, or more threads than vertices, some unused: empty ranges and lists.
+        for (vertices, tris) in [(0, vec![]), (5, vec![0, 1, 2, 2, 1, 0])] {
+            let mut b = Builder::new(vertices);
+            b.adjacency_on(&tris, 7);
+            assert_eq!(b.starts.len(), vertices + 1);
+            assert_eq!(b.starts[vertices] as usize, tris.len());
+            let lists: Vec<&[u32]> = (0..vertices)
+                .map(|v| &b.incident[b.starts[v] as usize..b.starts[v + 1] as usize])
+                .collect();
+            if vertices == 5 {
+                assert_eq!(lists, [&[0, 1][..], &[0, 1], &[0, 1], &[], &[]]);
+            }
         }
     }
 
