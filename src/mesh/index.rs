@@ -191,7 +191,7 @@ fn flatten(triangles: Vec<[u32; 3]>) -> Vec<u32> {
 
 /// `flatten` undone: the index list as triangles, in the same allocation.
 fn unflatten(indices: Vec<u32>) -> Vec<[u32; 3]> {
-    debug_assert!(indices.len() % 3 == 0 && indices.capacity() % 3 == 0);
+    debug_assert!(indices.len().is_multiple_of(3) && indices.capacity().is_multiple_of(3));
     let mut indices = std::mem::ManuallyDrop::new(indices);
     let (ptr, len, capacity) = (indices.as_mut_ptr(), indices.len(), indices.capacity());
     // SAFETY: the allocation came from `flatten`, so from a Vec<[u32; 3]> of capacity / 3
