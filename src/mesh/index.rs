@@ -63,14 +63,17 @@ fn index_per_position(
     normals: Vec<[f32; 3]>,
 ) -> Mesh {
     let in_raw_order = order.iter().enumerate().all(|(i, &t)| i == t as usize);
-    let identity = |ids: &[u32]| ids.iter().enumerate().all(|(i, &v)| i == v as usize);
-    if in_raw_order && welded.len() == normals.len() && identity(welded) {
-        let indices = flatten(std::mem::take(&mut raw.triangles));
-        if numbered_in_first_use_order(&indices, raw.positions.len()) {
-            // Each vertex is its own number already (a shape's are): nothing to write.
-            return indexed(std::mem::take(&mut raw.positions), normals, indices);
-        }
-        raw.triangles = unflatten(indices);
+    let identity = |ids: &[u32], len: usize| {
+        ids.len() == len && ids.iter().enumerate().all(|(i, &v)| i == v as usize)
+    };
+    // With the triangles in their raw order (one material), the index buffer is written over
+    // them.
+    let mut flat = in_raw_order.then(|| flatten(std::mem::take(&mut raw.triangles)));
+    if let Some(indices) = flat.take_if(|indices| {
+        identity(welded, normals.len()) && numbered_in_first_use_order(indices, raw.positions.len())
+    }) {
+        // Each vertex is its own number already (a shape's are): nothing to write.
+        return indexed(std::mem::take(&mut raw.positions), normals, indices);
     }
     let mut id_of = vec![NONE; normals.len()];
     // Per output vertex, the raw vertex of its first use.
@@ -83,21 +86,20 @@ fn index_per_position(
         }
         id_of[w]
     };
-    let indices = if in_raw_order {
-        let mut indices = flatten(std::mem::take(&mut raw.triangles));
-        for v in &mut indices {
-            *v = number(*v);
+    let indices = match flat {
+        Some(mut indices) => {
+            for v in &mut indices {
+                *v = number(*v);
+            }
+            indices
         }
-        indices
-    } else {
-        let mut indices = Vec::with_capacity(3 * order.len());
-        for &t in order {
-            indices.extend(raw.triangles[t as usize].map(&mut number));
+        None => {
+            let mut indices = Vec::with_capacity(3 * order.len());
+            for &t in order {
+                indices.extend(raw.triangles[t as usize].map(&mut number));
+            }
+            indices
         }
-        indices
-    };
-    let identity = |ids: &[u32], len: usize| {
-        ids.len() == len && ids.iter().enumerate().all(|(i, &v)| i == v as usize)
     };
     let (positions, normals) =
         if identity(&first_use, raw.positions.len()) && identity(welded, normals.len()) {
@@ -126,22 +128,10 @@ fn numbered_in_first_use_order_on(corners: &[u32], vertices: usize, threads: usi
     let chunks: Vec<&[u32]> = corners
         .chunks(corners.len().div_ceil(threads).max(1))
         .collect();
-    let on_each = |f: &(dyn Fn(usize) -> i64 + Sync)| -> Vec<i64> {
-        std::thread::scope(|s| {
-            let handles: Vec<_> = (1..chunks.len()).map(|k| s.spawn(move || f(k))).collect();
-            let first = chunks.first().map(|_| f(0));
-            first
-                .into_iter()
-                .chain(
-                    handles
-                        .into_iter()
-                        .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))),
-                )
-                .collect()
-        })
-    };
     // -1: no vertex yet.
-    let largest = on_each(&|k| chunks[k].iter().max().map_or(-1, |&v| i64::from(v)));
+    let largest = super::par::map_each(&chunks, |_, chunk| {
+        chunk.iter().max().map_or(-1, |&v| i64::from(v))
+    });
     let mut before = Vec::with_capacity(chunks.len());
     let mut so_far = -1i64;
     for &l in &largest {
@@ -149,19 +139,17 @@ fn numbered_in_first_use_order_on(corners: &[u32], vertices: usize, threads: usi
         so_far = so_far.max(l);
     }
     so_far + 1 == vertices as i64
-        && on_each(&|k| {
+        && super::par::map_each(&chunks, |k, chunk| {
             let mut so_far = before[k];
-            for &v in chunks[k] {
+            chunk.iter().all(|&v| {
                 let v = i64::from(v);
-                if v > so_far + 1 {
-                    return 0;
-                }
+                let next = v <= so_far + 1;
                 so_far = so_far.max(v);
-            }
-            1
+                next
+            })
         })
-        .iter()
-        .all(|&ok| ok == 1)
+        .into_iter()
+        .all(|ok| ok)
 }
 
 /// A mesh of lit vertices without colours, its groups still to come.
@@ -187,17 +175,6 @@ fn flatten(triangles: Vec<[u32; 3]>) -> Vec<u32> {
     // layout of a Vec<u32> of 3 * `capacity` items (same alignment, same bytes); its first
     // 3 * `len` u32 are initialised; ManuallyDrop keeps the old Vec from freeing it.
     unsafe { Vec::from_raw_parts(ptr.cast::<u32>(), 3 * len, 3 * capacity) }
-}
-
-/// `flatten` undone: the index list as triangles, in the same allocation.
-fn unflatten(indices: Vec<u32>) -> Vec<[u32; 3]> {
-    debug_assert!(indices.len().is_multiple_of(3) && indices.capacity().is_multiple_of(3));
-    let mut indices = std::mem::ManuallyDrop::new(indices);
-    let (ptr, len, capacity) = (indices.as_mut_ptr(), indices.len(), indices.capacity());
-    // SAFETY: the allocation came from `flatten`, so from a Vec<[u32; 3]> of capacity / 3
-    // items (same alignment, same bytes, capacity a multiple of 3); its first `len` u32,
-    // a multiple of 3, are initialised; ManuallyDrop keeps the old Vec from freeing it.
-    unsafe { Vec::from_raw_parts(ptr.cast::<[u32; 3]>(), len / 3, capacity / 3) }
 }
 
 /// The colour of each output vertex: the colour of a raw vertex it came from (they share it).

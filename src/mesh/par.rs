@@ -46,6 +46,26 @@ pub(crate) fn for_chunks_of<T: Send>(
     });
 }
 
+/// `f(k, &items[k])` for each of a few large pieces of work, one thread each (the first on
+/// this thread), in order.
+pub(crate) fn map_each<I: Sync, R: Send>(items: &[I], f: impl Fn(usize, &I) -> R + Sync) -> Vec<R> {
+    let f = &f;
+    std::thread::scope(|s| {
+        let others: Vec<_> = (items.iter().enumerate().skip(1))
+            .map(|(k, item)| s.spawn(move || f(k, item)))
+            .collect();
+        let first = items.first().map(|item| f(0, item));
+        first
+            .into_iter()
+            .chain(
+                others
+                    .into_iter()
+                    .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))),
+            )
+            .collect()
+    })
+}
+
 /// A vector of `len` items, each `f(i)`, filled in parallel (no zeroing pass first: each item
 /// is written once, by the thread that computes it).
 pub(crate) fn collect<T: Send>(len: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {

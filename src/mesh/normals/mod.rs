@@ -213,18 +213,13 @@ fn face_normal_at([a, b, c]: [DVec3; 3]) -> Option<DVec3> {
 
 /// The interior angle at each corner of a triangle: the one definition every path uses.
 fn triangle_angles(raw: &RawMesh, tri: [u32; 3]) -> [f64; 3] {
-    angle_arguments(raw, tri).map(|(y, x)| y.atan2(x))
+    angle_arguments_at(corners(raw, tri)).map(|(y, x)| y.atan2(x))
 }
 
-/// At each corner of a triangle, the (y, x) whose atan2 is its interior angle: |e1 x e2| and
-/// e1 . e2 for its two edges (atan2 stays accurate for angles near 0 and 180 degrees, unlike
-/// acos of the dot). Apart, so that a batch's arithmetic and its atan2 calls each run in a
-/// loop of their own.
-fn angle_arguments(raw: &RawMesh, tri: [u32; 3]) -> [(f64, f64); 3] {
-    angle_arguments_at(corners(raw, tri))
-}
-
-/// `angle_arguments` of the triangle with these corners.
+/// At each corner of the triangle with these corners, the (y, x) whose atan2 is its interior
+/// angle: |e1 x e2| and e1 . e2 for its two edges (atan2 stays accurate for angles near 0 and
+/// 180 degrees, unlike acos of the dot). Apart, so that a batch's arithmetic and its atan2
+/// calls each run in a loop of their own.
 #[inline]
 fn angle_arguments_at(p: [DVec3; 3]) -> [(f64, f64); 3] {
     let at = |k: usize| {
