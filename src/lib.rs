@@ -16,7 +16,7 @@ pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod shaders;
-mod trace;
+pub mod trace;
 pub mod vk;
 
 pub use error::{Error, is_bad_input_chain};

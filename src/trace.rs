@@ -1,13 +1,17 @@
-//! `GOURAUD_TRACE_STAGES=1`: how long each stage of a large scene's load and setup takes, on
-//! stderr (docs/performance.md, "Cost that grows with the work").
+//! `GOURAUD_TRACE_STAGES=1`: how long each stage of a large scene's load and setup takes, with
+//! the process's CPU time, resident set and peak after it, on stderr (docs/performance.md,
+//! "Cost that grows with the work"); and the reading of /proc/self/status's memory fields.
 
-/// With GOURAUD_TRACE_STAGES=1, prints how long `stage` took since `start` (to stderr).
+/// With GOURAUD_TRACE_STAGES=1, prints how long `stage` took since `start`, and the process's
+/// CPU time, resident set and peak so far (to stderr).
 pub(crate) fn trace_stage(stage: &str, start: std::time::Instant) {
     if std::env::var_os("GOURAUD_TRACE_STAGES").is_some_and(|v| v == "1") {
         eprintln!(
-            "stage {stage}: {:.3} s (process cpu so far {:.2} s)",
+            "stage {stage}: {:.3} s (process cpu so far {:.2} s, resident {} MiB, peak {} MiB)",
             start.elapsed().as_secs_f64(),
-            process_cpu_seconds()
+            process_cpu_seconds(),
+            status_mib("VmRSS:"),
+            status_mib("VmHWM:")
         );
     }
 }
@@ -29,4 +33,48 @@ fn process_cpu_seconds() -> f64 {
         .filter_map(|&i| fields.get(i)?.parse::<f64>().ok())
         .sum();
     ticks / 100.0
+}
+
+/// A memory field of /proc/self/status in MiB, rounded down: 0 where it cannot be read.
+fn status_mib(field: &str) -> u64 {
+    process_status_kib(field).map_or(0, |kib| kib / 1024)
+}
+
+/// A field of this process's /proc/self/status given in kB ("VmRSS:", its resident set;
+/// "VmHWM:", the peak of it), in KiB; None where /proc is not there or has no such field.
+pub fn process_status_kib(field: &str) -> Option<u64> {
+    status_kib(&std::fs::read_to_string("/proc/self/status").ok()?, field)
+}
+
+/// The value of `field` in a /proc/<pid>/status text, in KiB.
+fn status_kib(status: &str, field: &str) -> Option<u64> {
+    let line = status.lines().find(|l| l.starts_with(field))?;
+    line[field.len()..]
+        .trim()
+        .strip_suffix("kB")?
+        .trim()
+        .parse()
+        .ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn memory_fields_are_read_from_a_status_text() {
+        let status = "Name:\tgouraud\nVmHWM:\t  937172 kB\nVmRSS:\t  40960 kB\n";
+        assert_eq!(status_kib(status, "VmHWM:"), Some(937_172));
+        assert_eq!(status_kib(status, "VmRSS:"), Some(40_960));
+        assert_eq!(status_kib(status, "VmSwap:"), None);
+        assert_eq!(status_kib("VmRSS:\tlots\n", "VmRSS:"), None);
+    }
+
+    #[test]
+    fn this_process_has_a_resident_size_within_its_peak() {
+        // Linux only, as the trace itself: this test binary holds at least a MiB.
+        let (resident, peak) = (status_mib("VmRSS:"), status_mib("VmHWM:"));
+        assert!(resident >= 1, "{resident} MiB resident");
+        assert!(peak >= resident, "peak {peak} < resident {resident} MiB");
+    }
 }

@@ -223,15 +223,8 @@ fn trace_memory(stage: &str) {
     if level != "1" && level != "2" {
         return;
     }
-    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
-    let get = |key: &str| {
-        status
-            .lines()
-            .find(|l| l.starts_with(key))
-            .and_then(|l| l.split_whitespace().nth(1))
-            .and_then(|v| v.parse::<u64>().ok())
-            .map_or(0.0, |kb| kb as f64 / 1024.0)
-    };
+    let get =
+        |key: &str| gouraud::trace::process_status_kib(key).map_or(0.0, |kib| kib as f64 / 1024.0);
     eprintln!(
         "memory after {stage}: {:.1} MiB resident, {:.1} MiB peak",
         get("VmRSS:"),
@@ -274,10 +267,7 @@ fn trace_memory(stage: &str) {
 
 /// The process's peak resident set (VmHWM), in bytes; None where /proc is not there.
 fn peak_rss() -> Option<u64> {
-    let status = std::fs::read_to_string("/proc/self/status").ok()?;
-    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
-    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
+    gouraud::trace::process_status_kib("VmHWM:").map(|kib| kib * 1024)
 }
 
 impl Report {
