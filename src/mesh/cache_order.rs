@@ -414,15 +414,7 @@ fn each_vertex_range<'a, P: Send>(
         rest = others;
         parts.push(part(w[0]..w[1], mine));
     }
-    let mut parts = parts.into_iter();
-    let Some(first) = parts.next() else { return };
-    let work = &work;
-    std::thread::scope(|s| {
-        for p in parts {
-            s.spawn(move || work(p));
-        }
-        work(first);
-    });
+    par::map_each(parts, |_, p| work(p));
 }
 
 /// How many vertex-shader invocations the draw module's splitter spends on `indices` drawn

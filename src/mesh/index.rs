@@ -129,7 +129,7 @@ fn numbered_in_first_use_order_on(corners: &[u32], vertices: usize, threads: usi
         .chunks(corners.len().div_ceil(threads).max(1))
         .collect();
     // -1: no vertex yet.
-    let largest = super::par::map_each(&chunks, |_, chunk| {
+    let largest = super::par::map_each(chunks.iter().copied(), |_, chunk| {
         chunk.iter().max().map_or(-1, |&v| i64::from(v))
     });
     let mut before = Vec::with_capacity(chunks.len());
@@ -139,7 +139,7 @@ fn numbered_in_first_use_order_on(corners: &[u32], vertices: usize, threads: usi
         so_far = so_far.max(l);
     }
     so_far + 1 == vertices as i64
-        && super::par::map_each(&chunks, |k, chunk| {
+        && super::par::map_each(chunks.iter().copied(), |k, chunk| {
             let mut so_far = before[k];
             chunk.iter().all(|&v| {
                 let v = i64::from(v);

@@ -46,23 +46,27 @@ pub(crate) fn for_chunks_of<T: Send>(
     });
 }
 
-/// `f(k, &items[k])` for each of a few large pieces of work, one thread each (the first on
-/// this thread), in order.
-pub(crate) fn map_each<I: Sync, R: Send>(items: &[I], f: impl Fn(usize, &I) -> R + Sync) -> Vec<R> {
+/// `f(k, item)` for the k-th of a few large pieces of work, one thread each (the first on
+/// this thread), their results in order.
+pub(crate) fn map_each<I: Send, R: Send>(
+    items: impl IntoIterator<Item = I>,
+    f: impl Fn(usize, I) -> R + Sync,
+) -> Vec<R> {
     let f = &f;
+    let mut items = items.into_iter().enumerate();
+    let Some((_, first)) = items.next() else {
+        return Vec::new();
+    };
     std::thread::scope(|s| {
-        let others: Vec<_> = (items.iter().enumerate().skip(1))
-            .map(|(k, item)| s.spawn(move || f(k, item)))
-            .collect();
-        let first = items.first().map(|item| f(0, item));
-        first
-            .into_iter()
-            .chain(
-                others
-                    .into_iter()
-                    .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))),
-            )
-            .collect()
+        let others: Vec<_> = items.map(|(k, item)| s.spawn(move || f(k, item))).collect();
+        let mut out = Vec::with_capacity(others.len() + 1);
+        out.push(f(0, first));
+        out.extend(
+            others
+                .into_iter()
+                .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))),
+        );
+        out
     })
 }
 

@@ -121,59 +121,13 @@ fn weld_bucketed(positions: &[[f32; 3]], threads: usize) -> (Vec<u32>, usize) {
     // Bits of the hash that neither a map's bucket index (its low bits) nor its tag (its top
     // seven) uses: the keys of one bucket still spread over its map.
     let bucket_of = |key: &[u32; 3]| (hasher.hash_one(key) >> 32) as usize & (buckets - 1);
-    let run_size = positions.len().div_ceil(threads).max(1);
-    let runs: Vec<&[[f32; 3]]> = positions.chunks(run_size).collect();
-    // Per run, per bucket: its keys.
-    let mut counts: Vec<Vec<u32>> = runs.iter().map(|_| vec![0; buckets]).collect();
-    std::thread::scope(|s| {
-        for (run, counts) in runs.iter().zip(&mut counts) {
-            s.spawn(move || {
-                for &p in *run {
-                    counts[bucket_of(&bits(p))] += 1;
-                }
-            });
-        }
-    });
-    // Bucket by bucket, each run's part of it: every part its own slice.
-    let mut entries = Vec::with_capacity(positions.len());
-    // Touched once, scattered: huge pages spare most of the page faults.
-    par::huge_pages(entries.spare_capacity_mut());
-    entries.resize(positions.len(), ([0u32; 3], 0u32));
-    let mut parts: Vec<Vec<&mut [Entry]>> =
-        runs.iter().map(|_| Vec::with_capacity(buckets)).collect();
+    let (entries, spans) = into_buckets(positions, threads, buckets, &bucket_of);
     let mut bucket_entries: Vec<&[Entry]> = Vec::with_capacity(buckets);
-    {
-        let mut rest = &mut entries[..];
-        let mut spans = Vec::with_capacity(buckets);
-        for b in 0..buckets {
-            let len: usize = counts.iter().map(|c| c[b] as usize).sum();
-            spans.push(len);
-            for (part, counts) in parts.iter_mut().zip(&counts) {
-                let (mine, others) = std::mem::take(&mut rest).split_at_mut(counts[b] as usize);
-                part.push(mine);
-                rest = others;
-            }
-        }
-        std::thread::scope(|s| {
-            for ((run, mut part), k) in runs.iter().zip(parts).zip(0..) {
-                let first_index = k * run_size;
-                s.spawn(move || {
-                    let mut next = vec![0usize; part.len()];
-                    for (i, &p) in run.iter().enumerate() {
-                        let key = bits(p);
-                        let b = bucket_of(&key);
-                        part[b][next[b]] = (key, (first_index + i) as u32);
-                        next[b] += 1;
-                    }
-                });
-            }
-        });
-        let mut rest = &entries[..];
-        for len in spans {
-            let (bucket, others) = rest.split_at(len);
-            bucket_entries.push(bucket);
-            rest = others;
-        }
+    let mut rest = &entries[..];
+    for len in spans {
+        let (bucket, others) = rest.split_at(len);
+        bucket_entries.push(bucket);
+        rest = others;
     }
     // Each position its own first until its bucket finds an earlier one with its key.
     let first: Vec<AtomicU32> = par::collect(positions.len(), |i| AtomicU32::new(i as u32));
@@ -194,24 +148,20 @@ fn weld_bucketed(positions: &[[f32; 3]], threads: usize) -> (Vec<u32>, usize) {
         rest = others;
     }
     // Made here, not by the threads: glibc keeps what a thread's arena freed resident.
-    let maps = (0..threads)
-        .map(|_| FxHashMap::<[u32; 3], u32>::with_capacity_and_hasher(largest, Default::default()));
-    std::thread::scope(|s| {
-        for (share, mut map) in shares.into_iter().zip(maps) {
-            let first = &first;
-            s.spawn(move || {
-                for bucket in share {
-                    map.clear();
-                    for &(key, i) in *bucket {
-                        let f = *map.entry(key).or_insert(i);
-                        if f != i {
-                            // Written by the one thread of its bucket, only where it is not
-                            // its own first: a store per position missed the cache.
-                            first[i as usize].store(f, Relaxed);
-                        }
-                    }
+    let maps: Vec<_> = (0..threads)
+        .map(|_| FxHashMap::<[u32; 3], u32>::with_capacity_and_hasher(largest, Default::default()))
+        .collect();
+    par::map_each(shares.into_iter().zip(maps), |_, (share, mut map)| {
+        for bucket in share {
+            map.clear();
+            for &(key, i) in *bucket {
+                let f = *map.entry(key).or_insert(i);
+                if f != i {
+                    // Written by the one thread of its bucket, only where it is not its own
+                    // first: a store per position missed the cache.
+                    first[i as usize].store(f, Relaxed);
                 }
-            });
+            }
         }
     });
     drop(entries);
@@ -227,6 +177,54 @@ fn weld_bucketed(positions: &[[f32; 3]], threads: usize) -> (Vec<u32>, usize) {
         });
     }
     (ids, count as usize)
+}
+
+/// The positions' keys and numbers bucket by bucket (each bucket's in position order), and
+/// each bucket's length: each of `threads` runs of the positions, on a thread of its own,
+/// counts its keys per bucket and then places them in its own slice of each bucket.
+fn into_buckets(
+    positions: &[[f32; 3]],
+    threads: usize,
+    buckets: usize,
+    bucket_of: &(impl Fn(&[u32; 3]) -> usize + Sync),
+) -> (Vec<Entry>, Vec<usize>) {
+    let run_size = positions.len().div_ceil(threads).max(1);
+    let runs: Vec<&[[f32; 3]]> = positions.chunks(run_size).collect();
+    // Per run, per bucket: its keys. Made here, not by the threads: glibc keeps what a
+    // thread's arena freed resident.
+    let mut counts: Vec<Vec<u32>> = runs.iter().map(|_| vec![0; buckets]).collect();
+    par::map_each(runs.iter().zip(&mut counts), |_, (run, counts)| {
+        for &p in *run {
+            counts[bucket_of(&bits(p))] += 1;
+        }
+    });
+    let mut entries = Vec::with_capacity(positions.len());
+    // Touched once, scattered: huge pages spare most of the page faults.
+    par::huge_pages(entries.spare_capacity_mut());
+    entries.resize(positions.len(), ([0u32; 3], 0u32));
+    // Bucket by bucket, each run's part of it: every part its own slice.
+    let mut parts: Vec<Vec<&mut [Entry]>> =
+        runs.iter().map(|_| Vec::with_capacity(buckets)).collect();
+    let mut spans = Vec::with_capacity(buckets);
+    let mut rest = &mut entries[..];
+    for b in 0..buckets {
+        spans.push(counts.iter().map(|c| c[b] as usize).sum());
+        for (part, counts) in parts.iter_mut().zip(&counts) {
+            let (mine, others) = std::mem::take(&mut rest).split_at_mut(counts[b] as usize);
+            part.push(mine);
+            rest = others;
+        }
+    }
+    par::map_each(runs.into_iter().zip(parts), |k, (run, mut part)| {
+        let mut next = vec![0usize; part.len()];
+        for (i, &p) in run.iter().enumerate() {
+            let key = bits(p);
+            let b = bucket_of(&key);
+            part[b][next[b]] = (key, (k * run_size + i) as u32);
+            next[b] += 1;
+        }
+    });
+    (entries, spans)
 }
 
 fn weld_in_groups(raw: &RawMesh, groups: &[u32]) -> (Vec<u32>, usize) {

@@ -99,22 +99,21 @@ pub(super) fn emit(mesh: &Mesh, grown: &Grown) -> (Mesh, Vec<Cluster>) {
 /// `write_all` on `threads` threads, each over a run of consecutive clusters.
 fn write_parallel(mesh: &Mesh, places: &[Place], runs: Runs, threads: usize) -> Vec<Cluster> {
     let per = places.len().div_ceil(threads);
-    std::thread::scope(|s| {
-        let mut rest = runs;
-        let mut handles = Vec::with_capacity(threads);
-        for chunk in places.chunks(per) {
-            let (vertices, indices) = span(chunk);
-            let (mine, others) = rest.split_at(vertices, indices);
-            rest = others;
-            // Made here, not by the thread: glibc keeps what a thread's arena freed resident.
-            let clusters = Vec::with_capacity(chunk.len());
-            handles.push(s.spawn(move || write_all(mesh, chunk, mine, clusters)));
-        }
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-            .collect()
+    let mut rest = runs;
+    let mut work = Vec::with_capacity(threads);
+    for chunk in places.chunks(per) {
+        let (vertices, indices) = span(chunk);
+        let (mine, others) = rest.split_at(vertices, indices);
+        rest = others;
+        // Made here, not by the thread: glibc keeps what a thread's arena freed resident.
+        work.push((chunk, mine, Vec::with_capacity(chunk.len())));
+    }
+    par::map_each(work, |_, (chunk, mine, clusters)| {
+        write_all(mesh, chunk, mine, clusters)
     })
+    .into_iter()
+    .flatten()
+    .collect()
 }
 
 /// How many vertices and indices the clusters of `places` write.
@@ -211,10 +210,10 @@ fn write_all(
 
 /// The bounds of the triangles `tris` (the cluster's, padding left out), which start at
 /// `first_index` in the mesh's index buffer; `positions` holds the output's vertices from
-/// `first_vertex` on, the cluster's own from `own` on (to its end; every one a corner).
+/// `first_vertex` on, the cluster's own from `own_start` on (to its end; every one a corner).
 fn bounds(
     positions: &[[f32; 3]],
-    own: usize,
+    own_start: usize,
     first_vertex: u32,
     tris: &[u32],
     first_index: u32,
@@ -224,20 +223,20 @@ fn bounds(
     // Over the cluster's vertices rather than its corners (a third as many, or fewer): the
     // same extremes, as min and max are exact (but for the sign of a zero, which no test of
     // the bounds tells apart).
-    let own = || {
-        positions[own..]
+    let own_vertices = || {
+        positions[own_start..]
             .iter()
             .map(|p| DVec3::from_array(p.map(f64::from)))
     };
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    for p in own() {
+    for p in own_vertices() {
         lo = lo.min(p);
         hi = hi.max(p);
     }
     let center = (lo + hi) / 2.0;
     // sqrt is correctly rounded, so monotonic: the square root of the largest square is the
     // largest length, bit for bit, for one root instead of one per vertex.
-    let radius = own()
+    let radius = own_vertices()
         .map(|p| (p - center).length_squared())
         .fold(0.0, f64::max)
         .sqrt();

@@ -151,19 +151,7 @@ fn split_at_statements(text: &[u8], n: usize) -> Vec<&[u8]> {
 }
 
 fn read_in_parallel(texts: &[&[u8]]) -> Vec<Piece> {
-    if let [text] = texts {
-        return vec![read_piece(text, None)];
-    }
-    thread::scope(|s| {
-        let handles: Vec<_> = texts
-            .iter()
-            .map(|&text| s.spawn(move || read_piece(text, None)))
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
-            .collect()
-    })
+    crate::mesh::par::map_each(texts.iter().copied(), |_, text| read_piece(text, None))
 }
 
 /// Checks piece `p` (read from `text`) against what the pieces before it define, and makes its
