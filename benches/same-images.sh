@@ -20,8 +20,8 @@ run() { # NAME ARGS...
     shift
     "$bin" render "$@" -o "$out/$name.png" >/dev/null 2>"$out/$name.err"
     echo "exit $?" >"$out/$name.status"
-    # Messages may name the temporary output folder; keep only the first word of each line.
-    sed -e "s#$out#OUT#g" "$out/$name.err" >>"$out/$name.status"
+    # Messages name the output folder and the render's time: neither is part of the picture.
+    sed -E -e "s#$out#OUT#g" -e 's/, [0-9.]+ m?s\)/)/' "$out/$name.err" >>"$out/$name.status"
     rm -f "$out/$name.err"
 }
 for scene in examples/*.toml examples/*/*.toml; do
