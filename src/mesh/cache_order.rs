@@ -22,8 +22,6 @@ use glam::DVec3;
 use super::{Mesh, par};
 
 mod emit;
-#[cfg(test)]
-mod old_tests;
 
 /// Triangles per cluster: one draw-module segment.
 pub const CLUSTER_TRIANGLES: usize = 341;
@@ -439,20 +437,57 @@ pub fn draw_module_invocations(indices: &[u32]) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::{NormalOptions, finish_mesh, shapes};
-    use crate::scene::NormalSource;
+    use crate::mesh::test_support::{digest, options};
+    use crate::mesh::{RawMesh, finish_mesh, shapes};
+    use crate::scene::{Material, NormalSource};
+
+    fn finished(raw: RawMesh, source: NormalSource) -> Mesh {
+        finish_mesh(raw, options(source, 180.0)).unwrap()
+    }
 
     fn sphere(stacks: u32, slices: u32) -> Mesh {
-        let raw = shapes::sphere(stacks, slices).unwrap();
-        finish_mesh(
-            raw,
-            Some(NormalOptions {
-                source: NormalSource::File,
-                crease_angle_deg: 180.0,
-            }),
-        )
-        .unwrap()
+        finished(shapes::sphere(stacks, slices).unwrap(), NormalSource::File)
     }
+
+    /// The cluster order is part of every batch-rendered picture: these meshes' output, bit
+    /// for bit, as recorded from the order every image was checked against (digests made by
+    /// this test's own inputs). Each property of the order has a test of its own below; this
+    /// one says that none of its bits moved.
+    #[test]
+    fn the_cluster_order_is_the_recorded_one() {
+        let mut meshes = vec![
+            finished(shapes::sphere(40, 60).unwrap(), NormalSource::File),
+            finished(shapes::sphere(200, 300).unwrap(), NormalSource::Vertex),
+            finished(shapes::sphere(7, 5).unwrap(), NormalSource::Face),
+            finished(shapes::cube(), NormalSource::Face),
+        ];
+        // Three materials in stripes, and vertex colours.
+        let mut striped = shapes::sphere(90, 120).unwrap();
+        striped.materials = vec![Material::default(); 3];
+        striped.triangle_materials = (0..striped.triangles.len() as u32)
+            .map(|t| (t / 1000) % 3)
+            .collect();
+        let mut mesh = finished(striped, NormalSource::Vertex);
+        mesh.colors = Some(mesh.positions.iter().map(|p| p.map(f32::abs)).collect());
+        meshes.push(mesh);
+        let mut no_normals = finished(shapes::sphere(64, 64).unwrap(), NormalSource::Vertex);
+        no_normals.normals = None;
+        meshes.push(no_normals);
+        let got: Vec<String> = meshes
+            .into_iter()
+            .map(|mesh| digest(&cluster_mesh(mesh)))
+            .collect();
+        assert_eq!(got, RECORDED_CLUSTER_ORDERS);
+    }
+
+    const RECORDED_CLUSTER_ORDERS: [&str; 6] = [
+        "f0550eb2a07ccd61",
+        "2985a31890594b59",
+        "86a4b6fec70c31be",
+        "3ddf6a8b815407bd",
+        "847243b0f9f057d3",
+        "c8755e91b2d06e6a",
+    ];
 
     /// The triangles as sets of (position, normal) corners in order, sorted: what is drawn.
     fn triangles(mesh: &Mesh) -> Vec<[[u32; 6]; 3]> {

@@ -175,6 +175,7 @@ fn single_material(positions: Vec<[f32; 3]>, triangles: Vec<[u32; 3]>) -> RawMes
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::mesh::test_support::digest;
 
     fn pos(raw: &RawMesh, v: u32) -> DVec3 {
         DVec3::from_array(raw.positions[v as usize].map(f64::from))
@@ -257,66 +258,53 @@ mod tests {
         assert_eq!(*raw.triangles.last().unwrap(), [12, 13, 9]);
     }
 
-    /// The sphere as it was generated before the parallel version, verbatim.
-    fn old_sphere(stacks: u32, slices: u32) -> Result<RawMesh, MeshError> {
-        let (stacks, slices) = (stacks as usize, slices as usize);
-        let rings = stacks - 1;
-        let north = 0;
-        let south = 1 + rings * slices;
-        // Vertex j of inner ring r (ring r lies at polar angle pi * (r + 1) / stacks).
-        let ring = |r: usize, j: usize| (1 + r * slices + j % slices) as u32;
-
-        let mut positions = Vec::with_capacity(south + 1);
-        positions.push([0.0, 1.0, 0.0]);
-        for i in 1..stacks {
-            let phi = PI * i as f64 / stacks as f64;
-            for j in 0..slices {
-                let theta = 2.0 * PI * j as f64 / slices as f64;
-                let p = DVec3::new(phi.sin() * theta.cos(), phi.cos(), -phi.sin() * theta.sin());
-                positions.push(p.as_vec3().to_array());
-            }
-        }
-        positions.push([0.0, -1.0, 0.0]);
-
-        let mut triangles = Vec::with_capacity(2 * slices * rings);
-        for j in 0..slices {
-            triangles.push([north, ring(0, j), ring(0, j + 1)]);
-        }
-        for r in 0..rings - 1 {
-            for j in 0..slices {
-                let (a, b) = (ring(r, j), ring(r + 1, j));
-                let (c, d) = (ring(r + 1, j + 1), ring(r, j + 1));
-                triangles.push([a, b, c]);
-                triangles.push([a, c, d]);
-            }
-        }
-        for j in 0..slices {
-            triangles.push([ring(rings - 1, j), south as u32, ring(rings - 1, j + 1)]);
-        }
-
-        // On the unit sphere the exact normal is the position itself.
-        let corner_normals = triangles
+    /// Every picture of a sphere starts here: its positions, triangles and normals, bit for
+    /// bit, as recorded from the sphere every image was checked against (digests made by this
+    /// test's own sizes); `sphere_vertex_layout` and the properties below say what they are.
+    #[test]
+    fn the_sphere_is_the_recorded_one() {
+        let sizes = [(2, 3), (3, 4), (5, 7), (64, 48), (300, 500)];
+        let got: Vec<String> = sizes
             .iter()
-            .flatten()
-            .map(|&v| positions[v as usize])
+            .map(|&(stacks, slices)| digest(&sphere(stacks, slices).unwrap()))
             .collect();
-        Ok(RawMesh {
-            corner_normals: Some(corner_normals),
-            ..single_material(positions, triangles)
-        })
+        assert_eq!(got, RECORDED_SPHERES);
     }
 
+    const RECORDED_SPHERES: [&str; 5] = [
+        "80939d73c863a9ca",
+        "447c985c8dd49ca6",
+        "9ba88dda4c5bd628",
+        "4aed25ea1b7916a4",
+        "169e1efab3705e39",
+    ];
+
     #[test]
-    fn the_sphere_is_the_one_generated_before() {
-        for (stacks, slices) in [(2, 3), (3, 4), (5, 7), (64, 48), (300, 500)] {
-            // Its normals now one per position: the old ones were the same, per corner.
-            let mut new = sphere(stacks, slices).unwrap();
-            new.corner_normals = Some(corner_normals(&new));
-            new.position_normals = None;
-            assert_eq!(new, old_sphere(stacks, slices).unwrap());
-            let bare = sphere_with(stacks, slices, false).unwrap();
+    fn the_sphere_is_closed_with_its_positions_as_normals() {
+        for (stacks, slices) in [(2, 3), (5, 7), (64, 48)] {
+            let raw = sphere(stacks, slices).unwrap();
+            let (stacks, slices) = (stacks as usize, slices as usize);
+            assert_eq!(raw.positions.len(), 2 + (stacks - 1) * slices);
+            assert_eq!(raw.triangles.len(), 2 * slices * (stacks - 1));
+            for p in &raw.positions {
+                let r = DVec3::from_array(p.map(f64::from)).length();
+                assert!((r - 1.0).abs() < 1e-6, "{p:?}");
+            }
+            assert_eq!(raw.position_normals.as_ref(), Some(&raw.positions));
+            // Closed: every edge is used once in each direction.
+            let mut edges: Vec<(u32, u32)> = raw
+                .triangles
+                .iter()
+                .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+                .collect();
+            edges.sort_unstable();
+            let before = edges.len();
+            edges.dedup();
+            assert_eq!(edges.len(), before, "an edge used twice the same way");
+            assert!(edges.iter().all(|&(a, b)| edges.binary_search(&(b, a)).is_ok()));
+            let bare = sphere_with(stacks as u32, slices as u32, false).unwrap();
             assert_eq!((bare.corner_normals, bare.position_normals), (None, None));
-            assert_eq!(bare.positions, new.positions);
+            assert_eq!(bare.positions, raw.positions);
         }
     }
 

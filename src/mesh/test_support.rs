@@ -95,3 +95,11 @@ pub(crate) fn all_modes() -> Vec<Option<NormalOptions>> {
     }
     all
 }
+
+/// A short fingerprint of `value`'s every bit: SHA-256 of its `Debug` text, in which each
+/// float is written so that it reads back to the same bits. Golden tests record it.
+pub(crate) fn digest(value: &impl std::fmt::Debug) -> String {
+    use sha2::{Digest, Sha256};
+    let hash = Sha256::digest(format!("{value:?}").as_bytes());
+    hash[..8].iter().map(|b| format!("{b:02x}")).collect()
+}

@@ -246,16 +246,6 @@ pub fn model_scene(path: &std::path::Path) -> Result<(Scene, RawMesh), Error> {
     Ok((crate::scene::model_scene(path, lo, hi), raw))
 }
 
-/// The layout flat shading uploads: the provoking one (about one vertex per triangle), or,
-/// with `GOURAUD_FLAT_LAYOUT=per-corner`, the per-corner one gouraud uploaded before, which
-/// draws the same image (tests/flat_layout.rs compares them byte for byte).
-fn flat_layout() -> VertexLayout {
-    match std::env::var("GOURAUD_FLAT_LAYOUT").as_deref() {
-        Ok("per-corner") => VertexLayout::PerCorner,
-        _ => VertexLayout::Provoking,
-    }
-}
-
 /// Shapes know their size before they are made: a scene too large to address is refused
 /// before anything is generated.
 pub fn check_shape_sizes(scene: &Scene) -> Result<(), Error> {
@@ -315,8 +305,10 @@ pub fn prepare_meshes(scene: &Scene, mut raws: Vec<RawMesh>) -> Result<PreparedS
         message: e.to_string(),
     })?;
 
+    // Flat shading reads a triangle's last vertex only: about one vertex per triangle
+    // (`mesh::provoking`), the same picture as one per distinct position and normal.
     let layout = if plan.variant.flat {
-        flat_layout()
+        VertexLayout::Provoking
     } else {
         VertexLayout::PerCorner
     };

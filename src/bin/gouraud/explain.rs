@@ -173,7 +173,7 @@ fn vertices_line(prepared: &PreparedScene) -> String {
         )
     } else if prepared.plan.variant.flat {
         "one per distinct position and normal over the corners: a triangle's corners differ \
-         in normal (not faceted), or GOURAUD_FLAT_LAYOUT=per-corner asked for it"
+         in normal (not faceted)"
             .to_string()
     } else {
         "one per distinct position and normal over the corners".to_string()
