@@ -19,7 +19,10 @@ use std::collections::VecDeque;
 
 use glam::DVec3;
 
-use super::{Mesh, par};
+use rayon::prelude::*;
+
+use super::Mesh;
+use super::pages::{huge_pages, pieces};
 
 mod emit;
 
@@ -192,7 +195,7 @@ impl Builder {
     /// array of cursors is made. `incident` is backed by huge pages where the system gives
     /// them: first touching its pages was a third of the adjacency's time.
     fn adjacency(&mut self, tris: &[u32]) {
-        self.adjacency_on(tris, par::threads_for(tris.len() / 3));
+        self.adjacency_on(tris, pieces(tris.len() / 3));
     }
 
     /// `adjacency` on `threads` threads, each counting and then filling the lists of its own
@@ -223,7 +226,7 @@ impl Builder {
         }
         if self.incident.capacity() < tris.len() {
             self.incident = Vec::with_capacity(tris.len());
-            par::huge_pages(self.incident.spare_capacity_mut());
+            huge_pages(self.incident.spare_capacity_mut());
         }
         self.incident.clear();
         self.incident.resize(tris.len(), 0);
@@ -397,13 +400,13 @@ impl Growth<'_> {
 }
 
 /// Splits `per_vertex` at `bounds` (vertex numbers, from 0 to its length) and runs `work` on
-/// each range with its part, one thread per range (the first on this one); `part` pairs each
-/// range, in order, with what its work needs.
+/// each range with its part, in parallel; `part` pairs each range, in order, with what its
+/// work needs.
 fn each_vertex_range<'a, P: Send>(
     bounds: &[usize],
     per_vertex: &'a mut [u32],
     mut part: impl FnMut(std::ops::Range<usize>, &'a mut [u32]) -> P,
-    work: impl Fn(P) + Sync,
+    work: impl Fn(P) + Sync + Send,
 ) {
     let mut parts = Vec::with_capacity(bounds.len());
     let mut rest = per_vertex;
@@ -412,7 +415,7 @@ fn each_vertex_range<'a, P: Send>(
         rest = others;
         parts.push(part(w[0]..w[1], mine));
     }
-    par::map_each(parts, |_, p| work(p));
+    parts.into_par_iter().for_each(work);
 }
 
 /// How many vertex-shader invocations the draw module's splitter spends on `indices` drawn

@@ -3,9 +3,11 @@
 
 use std::hash::Hash;
 
+use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
 use super::normals::CornerNormals;
+use super::pages::{huge_vec, pieces};
 use super::weld::{bits, weld_positions};
 use super::{Mesh, RawMesh};
 
@@ -105,12 +107,17 @@ fn index_per_position(
         if identity(&first_use, raw.positions.len()) && identity(welded, normals.len()) {
             (std::mem::take(&mut raw.positions), normals)
         } else {
-            let positions =
-                super::par::collect(first_use.len(), |k| raw.positions[first_use[k] as usize]);
-            let normals = super::par::collect(first_use.len(), |k| {
-                normals[welded[first_use[k] as usize] as usize]
-            });
-            (positions, normals)
+            let mut positions = huge_vec(first_use.len());
+            first_use
+                .par_iter()
+                .map(|&p| raw.positions[p as usize])
+                .collect_into_vec(&mut positions);
+            let mut first_normals = huge_vec(first_use.len());
+            first_use
+                .par_iter()
+                .map(|&p| normals[welded[p as usize] as usize])
+                .collect_into_vec(&mut first_normals);
+            (positions, first_normals)
         };
     indexed(positions, normals, indices)
 }
@@ -121,7 +128,7 @@ fn index_per_position(
 /// chunk checked from the largest of those before it (a pass that writes nothing, where
 /// numbering them was a pass on one core).
 fn numbered_in_first_use_order(corners: &[u32], vertices: usize) -> bool {
-    numbered_in_first_use_order_on(corners, vertices, super::par::threads_for(corners.len()))
+    numbered_in_first_use_order_on(corners, vertices, pieces(corners.len()))
 }
 
 fn numbered_in_first_use_order_on(corners: &[u32], vertices: usize, threads: usize) -> bool {
@@ -129,9 +136,10 @@ fn numbered_in_first_use_order_on(corners: &[u32], vertices: usize, threads: usi
         .chunks(corners.len().div_ceil(threads).max(1))
         .collect();
     // -1: no vertex yet.
-    let largest = super::par::map_each(chunks.iter().copied(), |_, chunk| {
-        chunk.iter().max().map_or(-1, |&v| i64::from(v))
-    });
+    let largest: Vec<i64> = chunks
+        .par_iter()
+        .map(|chunk| chunk.iter().max().map_or(-1, |&v| i64::from(v)))
+        .collect();
     let mut before = Vec::with_capacity(chunks.len());
     let mut so_far = -1i64;
     for &l in &largest {
@@ -139,8 +147,7 @@ fn numbered_in_first_use_order_on(corners: &[u32], vertices: usize, threads: usi
         so_far = so_far.max(l);
     }
     so_far + 1 == vertices as i64
-        && super::par::map_each(chunks.iter().copied(), |k, chunk| {
-            let mut so_far = before[k];
+        && chunks.par_iter().zip(before).all(|(chunk, mut so_far)| {
             chunk.iter().all(|&v| {
                 let v = i64::from(v);
                 let next = v <= so_far + 1;
@@ -148,8 +155,6 @@ fn numbered_in_first_use_order_on(corners: &[u32], vertices: usize, threads: usi
                 next
             })
         })
-        .into_iter()
-        .all(|ok| ok)
 }
 
 /// A mesh of lit vertices without colours, its groups still to come.
@@ -165,16 +170,7 @@ fn indexed(positions: Vec<[f32; 3]>, normals: Vec<[f32; 3]>, indices: Vec<u32>) 
 
 /// The triangles' corners as one index list, in the same allocation.
 fn flatten(triangles: Vec<[u32; 3]>) -> Vec<u32> {
-    let mut triangles = std::mem::ManuallyDrop::new(triangles);
-    let (ptr, len, capacity) = (
-        triangles.as_mut_ptr(),
-        triangles.len(),
-        triangles.capacity(),
-    );
-    // SAFETY: the allocation came from a Vec<[u32; 3]> of `capacity` items, which is the
-    // layout of a Vec<u32> of 3 * `capacity` items (same alignment, same bytes); its first
-    // 3 * `len` u32 are initialised; ManuallyDrop keeps the old Vec from freeing it.
-    unsafe { Vec::from_raw_parts(ptr.cast::<u32>(), 3 * len, 3 * capacity) }
+    bytemuck::cast_vec(triangles)
 }
 
 /// The colour of each output vertex: the colour of a raw vertex it came from (they share it).

@@ -8,7 +8,7 @@ mod gltf;
 mod index;
 mod normals;
 mod obj;
-pub(crate) mod par;
+pub(crate) mod pages;
 mod ply;
 mod provoking;
 mod shapes;

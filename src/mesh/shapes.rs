@@ -4,7 +4,9 @@ use std::f64::consts::PI;
 
 use glam::DVec3;
 
-use super::par;
+use rayon::prelude::*;
+
+use super::pages::huge_pages;
 use super::{MeshError, RawMesh};
 use crate::scene::Material;
 
@@ -40,7 +42,7 @@ fn make_sphere(stacks: u32, slices: u32, with_normals: bool) -> RawMesh {
         })
         .collect();
     let mut positions = Vec::with_capacity(south + 1);
-    par::huge_pages(positions.spare_capacity_mut());
+    huge_pages(positions.spare_capacity_mut());
     positions.push([0.0, 1.0, 0.0]);
     for i in 1..stacks {
         let phi = PI * i as f64 / stacks as f64;
@@ -53,7 +55,8 @@ fn make_sphere(stacks: u32, slices: u32, with_normals: bool) -> RawMesh {
 
     // Triangle t: the north cap (t < slices), band r (two per slice), the south cap.
     let bands = rings - 1;
-    let triangles = par::collect(2 * slices * rings, |t| {
+    let mut triangles = super::pages::huge_vec(2 * slices * rings);
+    (0..2 * slices * rings).into_par_iter().map(|t| {
         if t < slices {
             return [north, ring(0, t), ring(0, t + 1)];
         }
@@ -69,10 +72,14 @@ fn make_sphere(stacks: u32, slices: u32, with_normals: bool) -> RawMesh {
         }
         let j = u - 2 * slices * bands;
         [ring(rings - 1, j), south as u32, ring(rings - 1, j + 1)]
-    });
+    }).collect_into_vec(&mut triangles);
 
     // On the unit sphere the exact normal is the position itself: one per position.
-    let normals = with_normals.then(|| par::collect(positions.len(), |v| positions[v]));
+    let normals = with_normals.then(|| {
+        let mut normals = super::pages::huge_vec(positions.len());
+        positions.par_iter().copied().collect_into_vec(&mut normals);
+        normals
+    });
     RawMesh {
         position_normals: normals,
         ..single_material(positions, triangles)

@@ -12,7 +12,10 @@ use std::hash::BuildHasherDefault;
 
 use rustc_hash::{FxHashMap, FxHasher};
 
-use super::{RawMesh, par};
+use rayon::prelude::*;
+
+use super::RawMesh;
+use super::pages::{huge_pages, huge_vec, pieces};
 
 /// Welds positions by value: the welded vertex of each corner, and how many there are. With
 /// smoothing groups, corners weld only within their triangle's group: faces of two groups
@@ -82,7 +85,7 @@ impl Welded {
 /// many there are. On several cores the positions are welded in buckets of their key's
 /// hash (`weld_bucketed`); the numbering is the same.
 pub(super) fn weld_positions(raw: &RawMesh) -> (Vec<u32>, usize) {
-    match par::threads_for(raw.positions.len()) {
+    match pieces(raw.positions.len()) {
         1 => weld_in_order(&raw.positions),
         threads => weld_bucketed(&raw.positions, threads),
     }
@@ -130,7 +133,11 @@ fn weld_bucketed(positions: &[[f32; 3]], threads: usize) -> (Vec<u32>, usize) {
         rest = others;
     }
     // Each position its own first until its bucket finds an earlier one with its key.
-    let first: Vec<AtomicU32> = par::collect(positions.len(), |i| AtomicU32::new(i as u32));
+    let mut first: Vec<AtomicU32> = huge_vec(positions.len());
+    (0..positions.len() as u32)
+        .into_par_iter()
+        .map(AtomicU32::new)
+        .collect_into_vec(&mut first);
     // Each thread's buckets: consecutive, about as many keys each.
     let largest = bucket_entries.iter().map(|b| b.len()).max().unwrap_or(0);
     let mut shares: Vec<&[&[Entry]]> = Vec::with_capacity(threads);
@@ -151,7 +158,7 @@ fn weld_bucketed(positions: &[[f32; 3]], threads: usize) -> (Vec<u32>, usize) {
     let maps: Vec<_> = (0..threads)
         .map(|_| FxHashMap::<[u32; 3], u32>::with_capacity_and_hasher(largest, Default::default()))
         .collect();
-    par::map_each(shares.into_iter().zip(maps), |_, (share, mut map)| {
+    shares.into_par_iter().zip(maps).for_each(|(share, mut map)| {
         for bucket in share {
             map.clear();
             for &(key, i) in *bucket {
@@ -193,14 +200,14 @@ fn into_buckets(
     // Per run, per bucket: its keys. Made here, not by the threads: glibc keeps what a
     // thread's arena freed resident.
     let mut counts: Vec<Vec<u32>> = runs.iter().map(|_| vec![0; buckets]).collect();
-    par::map_each(runs.iter().zip(&mut counts), |_, (run, counts)| {
+    runs.par_iter().zip(&mut counts).for_each(|(run, counts)| {
         for &p in *run {
             counts[bucket_of(&bits(p))] += 1;
         }
     });
     let mut entries = Vec::with_capacity(positions.len());
     // Touched once, scattered: huge pages spare most of the page faults.
-    par::huge_pages(entries.spare_capacity_mut());
+    huge_pages(entries.spare_capacity_mut());
     entries.resize(positions.len(), ([0u32; 3], 0u32));
     // Bucket by bucket, each run's part of it: every part its own slice.
     let mut parts: Vec<Vec<&mut [Entry]>> =
@@ -215,7 +222,7 @@ fn into_buckets(
             rest = others;
         }
     }
-    par::map_each(runs.into_iter().zip(parts), |k, (run, mut part)| {
+    runs.into_par_iter().zip(parts).enumerate().for_each(|(k, (run, mut part))| {
         let mut next = vec![0usize; part.len()];
         for (i, &p) in run.iter().enumerate() {
             let key = bits(p);

@@ -11,6 +11,7 @@
 //!   into clusters of one draw-module segment each, so that the driver shades each vertex of
 //!   a cluster once, and a cluster is not drawn when it cannot produce a fragment.
 
+use crate::mesh::pages::return_freed_memory;
 use std::sync::Arc;
 
 use super::RgbImage;
@@ -237,19 +238,3 @@ impl BatchRenderer {
     }
 }
 
-/// Hands the heap memory freed by the upload (the host meshes, the staging copies, the
-/// original order of a clustered mesh: tens of MB for a large mesh) back to the system.
-/// glibc keeps freed blocks below its mmap threshold for reuse by the same thread's arena,
-/// which the driver's threads do not use; without this they would stay resident.
-fn return_freed_memory() {
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    {
-        // SAFETY: the declaration matches glibc's `int malloc_trim(size_t pad)`.
-        unsafe extern "C" {
-            fn malloc_trim(pad: usize) -> std::ffi::c_int;
-        }
-        // SAFETY: glibc's malloc_trim takes any pad, is thread-safe and only returns free
-        // memory to the system.
-        unsafe { malloc_trim(0) };
-    }
-}

@@ -13,7 +13,9 @@
 
 use std::ops::Range;
 
-use crate::mesh::par;
+use rayon::prelude::*;
+
+use crate::mesh::pages::MIN_PER_PIECE;
 
 /// Where one draw's indices (a material group of an object) lie: pieces in order, each in
 /// one block.
@@ -167,20 +169,21 @@ impl Sink for Write<'_, '_> {
 
     fn triangles(&mut self, block: usize, at: usize, indices: &[u32], turn: Turn) {
         let dst = &mut self.targets[block].indices[at..at + indices.len()];
-        par::for_chunks_of(dst, 3, |first, part| {
-            let src = &indices[first..first + part.len()];
-            for (d, s) in part.chunks_exact_mut(3).zip(src.chunks_exact(3)) {
-                d.copy_from_slice(&turn([s[0], s[1], s[2]]));
-            }
-        });
+        dst.par_chunks_mut(3 * MIN_PER_PIECE)
+            .zip(indices.par_chunks(3 * MIN_PER_PIECE))
+            .for_each(|(part, src)| {
+                for (d, s) in part.chunks_exact_mut(3).zip(src.chunks_exact(3)) {
+                    d.copy_from_slice(&turn([s[0], s[1], s[2]]));
+                }
+            });
     }
 }
 
 /// `dst.copy_from_slice(src)` split over the cores.
 fn copy_parallel<T: Copy + Send + Sync>(dst: &mut [T], src: &[T]) {
-    par::for_chunks(dst, |first, part| {
-        part.copy_from_slice(&src[first..first + part.len()]);
-    });
+    dst.par_chunks_mut(MIN_PER_PIECE)
+        .zip(src.par_chunks(MIN_PER_PIECE))
+        .for_each(|(part, src)| part.copy_from_slice(src));
 }
 
 /// Counts where every object goes.

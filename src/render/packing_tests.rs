@@ -217,10 +217,10 @@ impl Sink for OneByOne<'_, '_> {
 
 #[test]
 fn whole_arrays_are_written_as_one_item_at_a_time() {
-    // Past `par::MIN_PER_THREAD` a thread, so that the copies are split over the cores;
+    // Past `MIN_PER_PIECE` a piece, so that the copies are split over the cores;
     // two objects in
     // one block (the second at an offset), one with colours and one without.
-    let (positions, indices) = strip(4 * par::MIN_PER_THREAD + 7);
+    let (positions, indices) = strip(4 * crate::mesh::pages::MIN_PER_PIECE + 7);
     let normals: Vec<[f32; 3]> = positions.iter().map(|p| [p[1], p[0], 1.0]).collect();
     let colors: Vec<[f32; 3]> = positions.iter().map(|p| [0.5, p[0], p[1]]).collect();
     let object = |colors: Option<&'static [[f32; 3]]>, turn: Turn| ObjectData {

@@ -11,7 +11,6 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
-use std::thread;
 use std::time::Instant;
 
 use anyhow::anyhow;
@@ -199,12 +198,6 @@ fn host_read() -> bool {
     !std::env::var("GOURAUD_NO_HOST_READ").is_ok_and(|v| v == "1")
 }
 
-/// A finished frame on its way to an encoder.
-struct Job {
-    frame: usize,
-    image: RgbImage,
-}
-
 pub fn run(args: TurntableArgs) -> anyhow::Result<()> {
     let started = Instant::now();
     let scene = args.scene;
@@ -312,66 +305,52 @@ fn pipelined(
         },
     )?;
     let (width, height) = (prepared.width, prepared.height);
-    let encoders = thread::available_parallelism()
-        .map_or(2, |n| n.get())
-        .max(1);
-    // Bounded: at most this many finished frames wait for an encoder, which bounds memory.
-    let (jobs, queue) = mpsc::sync_channel::<Job>(encoders);
-    // Pixel buffers come back from the encoders to be filled again: no allocation and no
-    // page faults per frame.
+    let slots = batch.slot_count();
+    // At most this many pictures exist at once (one per slot, two per encoder of rayon's
+    // pool), which bounds memory; their pixel buffers come back from the encoders to be
+    // filled again: no allocation and no page faults per frame.
+    let pictures = slots + 2 * rayon::current_num_threads();
     let (recycle, recycled) = mpsc::channel::<Vec<u8>>();
-    let queue = Arc::new(Mutex::new(queue));
-    let failed = Arc::new(AtomicBool::new(false));
-    let errors: Arc<Mutex<Vec<anyhow::Error>>> = Arc::default();
-    let pattern = args.pattern.clone();
-    let workers: Vec<_> = (0..encoders)
-        .map(|_| {
-            let queue = queue.clone();
-            let failed = failed.clone();
-            let errors = errors.clone();
-            let progress = progress.clone();
-            let pattern = pattern.clone();
-            let recycle = recycle.clone();
-            thread::spawn(move || {
-                loop {
-                    // The lock is held only to take one job.
-                    let job = match queue.lock() {
-                        Ok(q) => q.recv(),
-                        Err(_) => return,
-                    };
-                    let Ok(job) = job else { return };
-                    if failed.load(Ordering::Relaxed) {
-                        continue;
-                    }
-                    let path = pattern.path(job.frame);
-                    match write_frame(&job.image, &path) {
-                        Ok(()) => progress.inc(1),
-                        Err(e) => {
-                            failed.store(true, Ordering::Relaxed);
-                            if let Ok(mut errors) = errors.lock() {
-                                errors.push(e.into());
-                            }
-                        }
-                    }
-                    let _ = recycle.send(job.image.into_raw());
-                }
-            })
-        })
-        .collect();
-
+    let failed = AtomicBool::new(false);
+    let first_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
     let started = Instant::now();
-    let render = (|| -> anyhow::Result<()> {
-        let slots = batch.slot_count();
+    // Encoding runs on rayon's pool while this thread renders.
+    let render = rayon::in_place_scope(|encoders| -> anyhow::Result<()> {
+        let mut made = 0;
         let mut in_slot: Vec<Option<usize>> = vec![None; slots];
         // The slot's frame, converted to RGB here (the slot is then free to start the next
         // frame at once), goes to an encoder.
-        let hand_over = |batch: &mut BatchRenderer, slot: usize, frame: usize| {
+        let mut hand_over = |batch: &mut BatchRenderer, slot: usize, frame: usize| {
+            let buffer = match recycled.try_recv() {
+                Ok(buffer) => buffer,
+                Err(_) if made < pictures => {
+                    made += 1;
+                    Vec::new()
+                }
+                // Every encoder sends its buffer back, so this waits for one at most.
+                Err(_) => recycled.recv()?,
+            };
             // Any size: finish_into sizes the buffer.
-            let mut image = RgbImage::from_raw(0, 0, recycled.try_recv().unwrap_or_default())
-                .expect("an empty image takes any buffer");
+            let mut image =
+                RgbImage::from_raw(0, 0, buffer).expect("an empty image takes any buffer");
             batch.finish_into(slot, &mut image)?;
-            jobs.send(Job { frame, image })
-                .map_err(|_| anyhow!("the PNG encoders stopped"))
+            let (recycle, failed, first_error) = (recycle.clone(), &failed, &first_error);
+            let path = args.pattern.path(frame);
+            encoders.spawn(move |_| {
+                if !failed.load(Ordering::Relaxed) {
+                    match write_frame(&image, &path) {
+                        Ok(()) => progress.inc(1),
+                        Err(e) => {
+                            failed.store(true, Ordering::Relaxed);
+                            if let Ok(mut first) = first_error.lock() {
+                                first.get_or_insert(e.into());
+                            }
+                        }
+                    }
+                }
+                let _ = recycle.send(image.into_raw());
+            });
+            anyhow::Ok(())
         };
         for (k, &i) in frames.iter().enumerate() {
             if failed.load(Ordering::Relaxed) {
@@ -393,18 +372,10 @@ fn pipelined(
             }
         }
         Ok(())
-    })();
-    drop(jobs);
-    for w in workers {
-        let _ = w.join();
-    }
+    });
     drop(batch);
     render?;
-    let mut errors = errors
-        .lock()
-        .map(|mut e| std::mem::take(&mut *e))
-        .unwrap_or_default();
-    if let Some(e) = errors.drain(..).next() {
+    if let Some(e) = first_error.into_inner().ok().flatten() {
         return Err(e);
     }
     Ok(started.elapsed().as_secs_f64())

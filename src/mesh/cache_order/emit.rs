@@ -4,9 +4,10 @@
 //! clusters are written and bounded on every core, each thread its own runs of the output.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::{CLUSTER_TRIANGLES, Cluster, Grown, NormalCone, SEGMENT_INDICES, SLIVER};
-use crate::mesh::par;
+use crate::mesh::pages::{huge_pages, pieces};
 use crate::mesh::{MaterialGroup, Mesh};
 
 /// Where one cluster goes in the output.
@@ -70,7 +71,7 @@ pub(super) fn emit(mesh: &Mesh, grown: &Grown) -> (Mesh, Vec<Cluster>) {
     // Zeroed allocations are fresh pages, not a pass: each item is written once below.
     let zeroed = |n: usize| {
         let mut v = vec![[0.0f32; 3]; n];
-        par::huge_pages(&mut v);
+        huge_pages(&mut v);
         v
     };
     let mut out = Mesh {
@@ -80,14 +81,14 @@ pub(super) fn emit(mesh: &Mesh, grown: &Grown) -> (Mesh, Vec<Cluster>) {
         indices: vec![0; indices],
         groups,
     };
-    par::huge_pages(&mut out.indices);
+    huge_pages(&mut out.indices);
     let runs = Runs {
         positions: &mut out.positions,
         normals: out.normals.as_deref_mut(),
         colors: out.colors.as_deref_mut(),
         indices: &mut out.indices,
     };
-    let threads = par::threads_for(indices / 3).min(places.len().max(1));
+    let threads = pieces(indices / 3).min(places.len().max(1));
     let clusters = if threads == 1 {
         write_all(mesh, &places, runs, Vec::with_capacity(places.len()))
     } else {
@@ -108,12 +109,11 @@ fn write_parallel(mesh: &Mesh, places: &[Place], runs: Runs, threads: usize) -> 
         // Made here, not by the thread: glibc keeps what a thread's arena freed resident.
         work.push((chunk, mine, Vec::with_capacity(chunk.len())));
     }
-    par::map_each(work, |_, (chunk, mine, clusters)| {
-        write_all(mesh, chunk, mine, clusters)
-    })
-    .into_iter()
-    .flatten()
-    .collect()
+    let written: Vec<Vec<Cluster>> = work
+        .into_par_iter()
+        .map(|(chunk, mine, clusters)| write_all(mesh, chunk, mine, clusters))
+        .collect();
+    written.into_iter().flatten().collect()
 }
 
 /// How many vertices and indices the clusters of `places` write.

@@ -13,7 +13,9 @@ mod tests;
 use glam::{DVec3, Vec3};
 
 use self::smooth::Smoother;
-use super::par;
+use rayon::prelude::*;
+
+use super::pages::MIN_PER_PIECE;
 use super::provoking::is_faceted;
 use super::weld::bits;
 use super::{NormalOptions, RawMesh};
@@ -180,13 +182,14 @@ fn usable(n: &[f32; 3]) -> bool {
 
 /// Usable normals normalised in place, as `file_corners` normalises each.
 fn normalized(mut normals: Vec<[f32; 3]>) -> Vec<[f32; 3]> {
-    par::for_chunks(&mut normals, |_, chunk| {
-        for n in chunk {
+    normals
+        .par_iter_mut()
+        .with_min_len(MIN_PER_PIECE)
+        .for_each(|n| {
             // try_normalize's own arithmetic (self * length_recip), which cannot fail here.
             let v = Vec3::from_array(*n).as_dvec3();
             *n = (v * v.length_recip()).as_vec3().to_array();
-        }
-    });
+        });
     normals
 }
 

@@ -7,13 +7,14 @@
 //! triangle) and with the per-triangle work split over the cores.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::smooth::Sum;
 use super::{
     CornerNormals, FALLBACK_NORMAL, angle_arguments_at, corners, face_normal, face_normal_at,
 };
 use crate::mesh::RawMesh;
-use crate::mesh::par;
+use crate::mesh::pages::huge_vec;
 use crate::mesh::weld::Welded;
 
 /// Triangles whose face normals and angles are computed together (on one thread) before
@@ -38,9 +39,10 @@ pub(super) fn vertex_normals(raw: &RawMesh) -> CornerNormals {
     crate::trace::trace_stage("normals: sums", start);
     let start = std::time::Instant::now();
     // Per welded position, its direction, rounded as the corner's normal will be.
-    let directions = par::collect(sums.len(), |v| {
-        sums[v].direction().map_or(NONE, |d| d.as_vec3().to_array())
-    });
+    let mut directions = huge_vec(sums.len());
+    sums.par_iter()
+        .map(|sum| sum.direction().map_or(NONE, |d| d.as_vec3().to_array()))
+        .collect_into_vec(&mut directions);
     drop(sums);
     crate::trace::trace_stage("normals: directions", start);
     let groups = raw.smoothing_groups.as_deref();
@@ -54,7 +56,8 @@ pub(super) fn vertex_normals(raw: &RawMesh) -> CornerNormals {
         };
     }
     let start = std::time::Instant::now();
-    let out = par::collect_triples(raw.triangles.len(), |t| {
+    let mut out = huge_vec(raw.triangles.len());
+    (0..raw.triangles.len()).into_par_iter().map(|t| {
         let face = || face_normal(raw, raw.triangles[t]);
         if let Some(groups) = groups
             && groups[t] == 0
@@ -73,10 +76,11 @@ pub(super) fn vertex_normals(raw: &RawMesh) -> CornerNormals {
                 .as_vec3()
                 .to_array()
         })
-    });
+    }).collect_into_vec(&mut out);
     crate::trace::trace_stage("normals: corners", start);
     CornerNormals::Corners {
-        normals: out,
+        // Three corners a triangle, in the same allocation.
+        normals: bytemuck::cast_vec::<[[f32; 3]; 3], [f32; 3]>(out),
         welded: welded.into_positions(),
     }
 }
@@ -84,80 +88,69 @@ pub(super) fn vertex_normals(raw: &RawMesh) -> CornerNormals {
 /// A chunk's face normals and corner angles, computed before they are summed.
 type Faces = Vec<(Option<DVec3>, [f64; 3])>;
 
+/// A chunk's atan2 arguments, computed before the atan2 calls.
+type Arguments = Vec<[(f64, f64); 3]>;
+
 /// Per welded position, the angle-weighted sum of the proper faces there, added in corner
 /// order (triangle by triangle, corner by corner), as `Smoother::new` adds them.
 ///
-/// The face normals and angles (most of the work: three atan2 per triangle) are computed
-/// chunk by chunk, chunk k by thread k mod n; this thread computes its own chunks and adds
-/// every chunk in order, taking the others' from channels as they come (each worker may run
-/// a few chunks ahead), so no thread waits for a barrier.
+/// The face normals and angles (most of the work: three atan2 per triangle) are computed in
+/// batches of chunks on rayon's pool; one thread adds a batch's chunks in order while the
+/// pool computes the next batch (`rayon::join`), so the additions, which must keep their
+/// order, overlap the computation.
 fn weighted_sums(raw: &RawMesh, welded: &Welded) -> Vec<Sum> {
     let mut sums = vec![Sum::default(); welded.count()];
     let triangles = raw.triangles.len();
     let chunks = triangles.div_ceil(CHUNK_TRIANGLES);
     let range = |k: usize| k * CHUNK_TRIANGLES..((k + 1) * CHUNK_TRIANGLES).min(triangles);
-    let mut add = |k: usize, faces: &Faces| {
-        for (t, &(face, angles)) in range(k).zip(faces) {
-            let Some(n) = face else { continue };
-            for (k, angle) in angles.into_iter().enumerate() {
-                sums[welded.of(raw, 3 * t + k) as usize].add(n, angle);
+    let add = |sums: &mut [Sum], first: usize, batch: &[Faces]| {
+        for (k, faces) in (first..).zip(batch) {
+            for (t, &(face, angles)) in range(k).zip(faces) {
+                let Some(n) = face else { continue };
+                for (k, angle) in angles.into_iter().enumerate() {
+                    sums[welded.of(raw, 3 * t + k) as usize].add(n, angle);
+                }
             }
         }
     };
-    let threads = par::threads_for(triangles).min(chunks.max(1));
-    let mut own = Faces::with_capacity(CHUNK_TRIANGLES);
-    // Each thread's atan2 arguments, made here: glibc keeps what a thread's arena freed
+    let compute = |first: usize, faces: &mut [Faces], arguments: &mut [Arguments]| {
+        faces
+            .par_iter_mut()
+            .zip(arguments)
+            .enumerate()
+            .for_each(|(i, (faces, arguments))| {
+                compute_faces(raw, range(first + i), faces, arguments)
+            });
+    };
+    let batch = (BATCH_PER_THREAD * rayon::current_num_threads()).min(chunks);
+    // The buffers, made here and reused: glibc keeps what a pool thread's arena freed
     // resident.
-    let scratch = || Vec::with_capacity(CHUNK_TRIANGLES);
-    let mut own_arguments = scratch();
-    if threads == 1 {
-        for k in 0..chunks {
-            compute_faces(raw, range(k), &mut own, &mut own_arguments);
-            add(k, &own);
-        }
-        return sums;
+    let buffers = |n: usize| -> Vec<Faces> {
+        (0..n)
+            .map(|_| Faces::with_capacity(CHUNK_TRIANGLES))
+            .collect()
+    };
+    let (mut ready, mut next) = (buffers(batch), buffers(batch));
+    let mut arguments: Vec<Arguments> = (0..batch)
+        .map(|_| Arguments::with_capacity(CHUNK_TRIANGLES))
+        .collect();
+    compute(0, &mut ready, &mut arguments);
+    let mut first = 0;
+    while first < chunks {
+        let (here, after) = (batch.min(chunks - first), first + batch);
+        let coming = batch.min(chunks.saturating_sub(after));
+        rayon::join(
+            || add(&mut sums, first, &ready[..here]),
+            || compute(after, &mut next[..coming], &mut arguments[..coming]),
+        );
+        std::mem::swap(&mut ready, &mut next);
+        first = after;
     }
-    std::thread::scope(|s| {
-        let workers: Vec<_> = (1..threads)
-            .map(|w| {
-                let (done_tx, done_rx) = std::sync::mpsc::sync_channel::<Faces>(AHEAD);
-                let (free_tx, free_rx) = std::sync::mpsc::channel::<Faces>();
-                let mut arguments = scratch();
-                s.spawn(move || {
-                    for k in (w..chunks).step_by(threads) {
-                        let mut faces = free_rx
-                            .try_recv()
-                            .unwrap_or_else(|_| Faces::with_capacity(CHUNK_TRIANGLES));
-                        compute_faces(raw, range(k), &mut faces, &mut arguments);
-                        if done_tx.send(faces).is_err() {
-                            return; // The summing thread panicked.
-                        }
-                    }
-                });
-                (done_rx, free_tx)
-            })
-            .collect();
-        for k in 0..chunks {
-            match k % threads {
-                0 => {
-                    compute_faces(raw, range(k), &mut own, &mut own_arguments);
-                    add(k, &own);
-                }
-                w => {
-                    let (done, free) = &workers[w - 1];
-                    // A worker that panicked has dropped its sender: the scope re-raises it.
-                    let Ok(faces) = done.recv() else { return };
-                    add(k, &faces);
-                    let _ = free.send(faces);
-                }
-            }
-        }
-    });
     sums
 }
 
-/// Chunks a worker may compute before the summing thread has taken them.
-const AHEAD: usize = 4;
+/// Chunks per thread of the pool in a batch of `weighted_sums`.
+const BATCH_PER_THREAD: usize = 2;
 
 /// The face normal and corner angles of each triangle of `range`, into `out`: first the
 /// arithmetic of every triangle (each angle's atan2 arguments in its slot), then the atan2
@@ -166,7 +159,7 @@ fn compute_faces(
     raw: &RawMesh,
     range: std::ops::Range<usize>,
     out: &mut Faces,
-    arguments: &mut Vec<[(f64, f64); 3]>,
+    arguments: &mut Arguments,
 ) {
     out.clear();
     arguments.clear();
@@ -190,9 +183,11 @@ fn compute_faces(
 /// corner takes its face's). None when some triangle is degenerate (its normal comes from the
 /// faces around it: the general path).
 pub(super) fn face_normals_if_proper(raw: &RawMesh) -> Option<Vec<[f32; 3]>> {
-    let out = par::collect(raw.triangles.len(), |t| {
-        face_normal(raw, raw.triangles[t]).map_or(NONE, |n| n.as_vec3().to_array())
-    });
+    let mut out = huge_vec(raw.triangles.len());
+    raw.triangles
+        .par_iter()
+        .map(|&tri| face_normal(raw, tri).map_or(NONE, |n| n.as_vec3().to_array()))
+        .collect_into_vec(&mut out);
     (!out.iter().any(|n| n[0].is_nan())).then_some(out)
 }
 

@@ -21,7 +21,8 @@ mod tests_errors;
 mod tests_generated;
 
 use std::path::Path;
-use std::thread;
+
+use rayon::prelude::*;
 
 use self::statements::{Event, Piece, in_range, read_piece};
 use super::{MeshError, RawMesh};
@@ -42,7 +43,7 @@ impl Cuts {
     fn for_this_machine() -> Cuts {
         Cuts {
             chunk: 16 << 20,
-            threads: thread::available_parallelism().map_or(1, |n| n.get().min(16)),
+            threads: rayon::current_num_threads().min(16),
             parallel_bytes: 1 << 20,
         }
     }
@@ -151,7 +152,7 @@ fn split_at_statements(text: &[u8], n: usize) -> Vec<&[u8]> {
 }
 
 fn read_in_parallel(texts: &[&[u8]]) -> Vec<Piece> {
-    crate::mesh::par::map_each(texts.iter().copied(), |_, text| read_piece(text, None))
+    texts.par_iter().map(|text| read_piece(text, None)).collect()
 }
 
 /// Checks piece `p` (read from `text`) against what the pieces before it define, and makes its
