@@ -56,23 +56,26 @@ fn make_sphere(stacks: u32, slices: u32, with_normals: bool) -> RawMesh {
     // Triangle t: the north cap (t < slices), band r (two per slice), the south cap.
     let bands = rings - 1;
     let mut triangles = super::pages::huge_vec(2 * slices * rings);
-    (0..2 * slices * rings).into_par_iter().map(|t| {
-        if t < slices {
-            return [north, ring(0, t), ring(0, t + 1)];
-        }
-        let u = t - slices;
-        if u < 2 * slices * bands {
-            let (r, j) = (u / (2 * slices), u % (2 * slices) / 2);
-            let (a, c) = (ring(r, j), ring(r + 1, j + 1));
-            return if u % 2 == 0 {
-                [a, ring(r + 1, j), c]
-            } else {
-                [a, c, ring(r, j + 1)]
-            };
-        }
-        let j = u - 2 * slices * bands;
-        [ring(rings - 1, j), south as u32, ring(rings - 1, j + 1)]
-    }).collect_into_vec(&mut triangles);
+    (0..2 * slices * rings)
+        .into_par_iter()
+        .map(|t| {
+            if t < slices {
+                return [north, ring(0, t), ring(0, t + 1)];
+            }
+            let u = t - slices;
+            if u < 2 * slices * bands {
+                let (r, j) = (u / (2 * slices), u % (2 * slices) / 2);
+                let (a, c) = (ring(r, j), ring(r + 1, j + 1));
+                return if u % 2 == 0 {
+                    [a, ring(r + 1, j), c]
+                } else {
+                    [a, c, ring(r, j + 1)]
+                };
+            }
+            let j = u - 2 * slices * bands;
+            [ring(rings - 1, j), south as u32, ring(rings - 1, j + 1)]
+        })
+        .collect_into_vec(&mut triangles);
 
     // On the unit sphere the exact normal is the position itself: one per position.
     let normals = with_normals.then(|| {
@@ -308,7 +311,11 @@ mod tests {
             let before = edges.len();
             edges.dedup();
             assert_eq!(edges.len(), before, "an edge used twice the same way");
-            assert!(edges.iter().all(|&(a, b)| edges.binary_search(&(b, a)).is_ok()));
+            assert!(
+                edges
+                    .iter()
+                    .all(|&(a, b)| edges.binary_search(&(b, a)).is_ok())
+            );
             let bare = sphere_with(stacks as u32, slices as u32, false).unwrap();
             assert_eq!((bare.corner_normals, bare.position_normals), (None, None));
             assert_eq!(bare.positions, raw.positions);

@@ -158,19 +158,22 @@ fn weld_bucketed(positions: &[[f32; 3]], threads: usize) -> (Vec<u32>, usize) {
     let maps: Vec<_> = (0..threads)
         .map(|_| FxHashMap::<[u32; 3], u32>::with_capacity_and_hasher(largest, Default::default()))
         .collect();
-    shares.into_par_iter().zip(maps).for_each(|(share, mut map)| {
-        for bucket in share {
-            map.clear();
-            for &(key, i) in *bucket {
-                let f = *map.entry(key).or_insert(i);
-                if f != i {
-                    // Written by the one thread of its bucket, only where it is not its own
-                    // first: a store per position missed the cache.
-                    first[i as usize].store(f, Relaxed);
+    shares
+        .into_par_iter()
+        .zip(maps)
+        .for_each(|(share, mut map)| {
+            for bucket in share {
+                map.clear();
+                for &(key, i) in *bucket {
+                    let f = *map.entry(key).or_insert(i);
+                    if f != i {
+                        // Written by the one thread of its bucket, only where it is not its own
+                        // first: a store per position missed the cache.
+                        first[i as usize].store(f, Relaxed);
+                    }
                 }
             }
-        }
-    });
+        });
     drop(entries);
     let mut ids: Vec<u32> = Vec::with_capacity(positions.len());
     let mut count = 0u32;
@@ -222,15 +225,18 @@ fn into_buckets(
             rest = others;
         }
     }
-    runs.into_par_iter().zip(parts).enumerate().for_each(|(k, (run, mut part))| {
-        let mut next = vec![0usize; part.len()];
-        for (i, &p) in run.iter().enumerate() {
-            let key = bits(p);
-            let b = bucket_of(&key);
-            part[b][next[b]] = (key, (k * run_size + i) as u32);
-            next[b] += 1;
-        }
-    });
+    runs.into_par_iter()
+        .zip(parts)
+        .enumerate()
+        .for_each(|(k, (run, mut part))| {
+            let mut next = vec![0usize; part.len()];
+            for (i, &p) in run.iter().enumerate() {
+                let key = bits(p);
+                let b = bucket_of(&key);
+                part[b][next[b]] = (key, (k * run_size + i) as u32);
+                next[b] += 1;
+            }
+        });
     (entries, spans)
 }
 

@@ -237,4 +237,3 @@ impl BatchRenderer {
         self.ring.gpu_time_s(slot)
     }
 }
-

@@ -13,7 +13,6 @@ use std::sync::mpsc;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-use anyhow::anyhow;
 use glam::DVec3;
 use gouraud::render::{self, BatchOptions, BatchRenderer, PassSplit, RgbImage};
 use gouraud::scene::{Camera, Scene};

@@ -57,26 +57,29 @@ pub(super) fn vertex_normals(raw: &RawMesh) -> CornerNormals {
     }
     let start = std::time::Instant::now();
     let mut out = huge_vec(raw.triangles.len());
-    (0..raw.triangles.len()).into_par_iter().map(|t| {
-        let face = || face_normal(raw, raw.triangles[t]);
-        if let Some(groups) = groups
-            && groups[t] == 0
-            && let Some(face) = face()
-        {
-            return [face.as_vec3().to_array(); 3];
-        }
-        let mut own = None;
-        std::array::from_fn(|k| {
-            let d = directions[welded.of(raw, 3 * t + k) as usize];
-            if !d[0].is_nan() {
-                return d;
+    (0..raw.triangles.len())
+        .into_par_iter()
+        .map(|t| {
+            let face = || face_normal(raw, raw.triangles[t]);
+            if let Some(groups) = groups
+                && groups[t] == 0
+                && let Some(face) = face()
+            {
+                return [face.as_vec3().to_array(); 3];
             }
-            own.get_or_insert_with(face)
-                .unwrap_or(FALLBACK_NORMAL)
-                .as_vec3()
-                .to_array()
+            let mut own = None;
+            std::array::from_fn(|k| {
+                let d = directions[welded.of(raw, 3 * t + k) as usize];
+                if !d[0].is_nan() {
+                    return d;
+                }
+                own.get_or_insert_with(face)
+                    .unwrap_or(FALLBACK_NORMAL)
+                    .as_vec3()
+                    .to_array()
+            })
         })
-    }).collect_into_vec(&mut out);
+        .collect_into_vec(&mut out);
     crate::trace::trace_stage("normals: corners", start);
     CornerNormals::Corners {
         // Three corners a triangle, in the same allocation.

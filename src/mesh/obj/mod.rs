@@ -152,7 +152,10 @@ fn split_at_statements(text: &[u8], n: usize) -> Vec<&[u8]> {
 }
 
 fn read_in_parallel(texts: &[&[u8]]) -> Vec<Piece> {
-    texts.par_iter().map(|text| read_piece(text, None)).collect()
+    texts
+        .par_iter()
+        .map(|text| read_piece(text, None))
+        .collect()
 }
 
 /// Checks piece `p` (read from `text`) against what the pieces before it define, and makes its
