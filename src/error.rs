@@ -17,6 +17,13 @@ pub enum Error {
     Vulkan(#[from] VkError),
     #[error("{path}: cannot write: {message}")]
     Output { path: String, message: String },
+    /// A `GOURAUD_*` setting holds a value gouraud cannot use (`Settings::from_vars`).
+    #[error("{name}={value}: {message}")]
+    Setting {
+        name: &'static str,
+        value: String,
+        message: String,
+    },
     #[error("the validation layer reported {} message(s):\n{}", .0.len(), .0.join("\n"))]
     Validation(Vec<String>),
 }
@@ -26,7 +33,10 @@ impl Error {
     pub fn is_bad_input(&self) -> bool {
         match self {
             Error::Scene(SceneError::Io { .. }) => true,
-            Error::Scene(_) | Error::Mesh(_) | Error::Unsupported { .. } => true,
+            Error::Scene(_)
+            | Error::Mesh(_)
+            | Error::Unsupported { .. }
+            | Error::Setting { .. } => true,
             Error::Vulkan(v) => v.is_bad_input(),
             Error::Output { .. } | Error::Validation(_) => false,
         }

@@ -15,8 +15,10 @@ pub mod probe;
 pub mod reference;
 pub mod render;
 pub mod scene;
+pub mod settings;
 pub mod shaders;
 pub mod trace;
 pub mod vk;
 
 pub use error::{Error, is_bad_input_chain};
+pub use settings::Settings;

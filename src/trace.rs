@@ -1,11 +1,23 @@
-//! `GOURAUD_TRACE_STAGES=1`: how long each stage of a large scene's load and setup takes, with
-//! the process's CPU time, resident set and peak after it, on stderr (docs/performance.md,
-//! "Cost that grows with the work"); and the reading of /proc/self/status's memory fields.
+//! The stage trace (`GOURAUD_TRACE_STAGES=1`, `Settings::trace_stages`): how long each stage
+//! of a large scene's load and setup takes, with the process's CPU time, resident set and peak
+//! after it, on stderr (docs/performance.md, "Cost that grows with the work"); and the reading
+//! of /proc/self/status's memory fields.
 
-/// With GOURAUD_TRACE_STAGES=1, prints how long `stage` took since `start`, and the process's
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Whether `trace_stage` prints: one switch for the process, as a logger's level is.
+static STAGES: AtomicBool = AtomicBool::new(false);
+
+/// Turns the stage trace on or off for the whole process (the binaries, from their
+/// `Settings`).
+pub fn trace_stages(on: bool) {
+    STAGES.store(on, Ordering::Relaxed);
+}
+
+/// With the stage trace on, prints how long `stage` took since `start`, and the process's
 /// CPU time, resident set and peak so far (to stderr).
 pub(crate) fn trace_stage(stage: &str, start: std::time::Instant) {
-    if std::env::var_os("GOURAUD_TRACE_STAGES").is_some_and(|v| v == "1") {
+    if STAGES.load(Ordering::Relaxed) {
         eprintln!(
             "stage {stage}: {:.3} s (process cpu so far {:.2} s, resident {} MiB, peak {} MiB)",
             start.elapsed().as_secs_f64(),
@@ -35,6 +47,19 @@ fn process_cpu_seconds() -> f64 {
     ticks / 100.0
 }
 
+/// The median of `values` (the mean of the middle two for an even count; NaN for none): what
+/// every timing figure of the benchmarks reports.
+pub fn median(values: &[f64]) -> f64 {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    match n {
+        0 => f64::NAN,
+        _ if n % 2 == 1 => v[n / 2],
+        _ => (v[n / 2 - 1] + v[n / 2]) / 2.0,
+    }
+}
+
 /// A memory field of /proc/self/status in MiB, rounded down: 0 where it cannot be read.
 fn status_mib(field: &str) -> u64 {
     process_status_kib(field).map_or(0, |kib| kib / 1024)
@@ -59,6 +84,13 @@ fn status_kib(status: &str, field: &str) -> Option<u64> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn median_of_odd_and_even_counts() {
+        assert_eq!(super::median(&[3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(super::median(&[4.0, 1.0, 3.0, 2.0]), 2.5);
+        assert!(super::median(&[]).is_nan());
+    }
+
     use super::*;
 
     #[test]

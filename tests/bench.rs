@@ -3,7 +3,6 @@
 
 mod common;
 
-use std::collections::BTreeMap;
 use std::path::Path;
 
 use common::{gouraud, stderr, validating, write_scene};
@@ -11,108 +10,6 @@ use glam::DVec3;
 use gouraud::render::{self, BatchOptions, BatchRenderer, PassSplit, Renderer};
 use gouraud::scene::{Camera, Scene};
 use gouraud::vk::{ColorFormat, Gpu};
-
-/// A value of a flat JSON object.
-#[derive(Debug, PartialEq)]
-enum Json {
-    Number(f64),
-    Text(String),
-    Null,
-}
-
-/// A strict parser for one flat JSON object (what `bench --json` prints), written here so
-/// that the test does not trust the formatter it checks. Panics on anything else.
-fn parse_flat_json(text: &str) -> BTreeMap<String, Json> {
-    let s: Vec<char> = text.trim().chars().collect();
-    let mut i = 0;
-    let ws = |i: &mut usize| {
-        while *i < s.len() && s[*i].is_whitespace() {
-            *i += 1;
-        }
-    };
-    let string = |i: &mut usize| -> String {
-        assert_eq!(s[*i], '"', "string expected at {i}");
-        *i += 1;
-        let mut out = String::new();
-        loop {
-            let c = s[*i];
-            *i += 1;
-            match c {
-                '"' => return out,
-                '\\' => {
-                    let e = s[*i];
-                    *i += 1;
-                    out.push(match e {
-                        '"' => '"',
-                        '\\' => '\\',
-                        '/' => '/',
-                        'n' => '\n',
-                        'r' => '\r',
-                        't' => '\t',
-                        'u' => {
-                            let hex: String = s[*i..*i + 4].iter().collect();
-                            *i += 4;
-                            char::from_u32(u32::from_str_radix(&hex, 16).unwrap()).unwrap()
-                        }
-                        other => panic!("bad escape \\{other}"),
-                    });
-                }
-                c if (c as u32) < 0x20 => panic!("raw control character in a string"),
-                c => out.push(c),
-            }
-        }
-    };
-    let mut out = BTreeMap::new();
-    ws(&mut i);
-    assert_eq!(s[i], '{', "object expected: {text}");
-    i += 1;
-    loop {
-        ws(&mut i);
-        let key = string(&mut i);
-        ws(&mut i);
-        assert_eq!(s[i], ':');
-        i += 1;
-        ws(&mut i);
-        let value = if s[i] == '"' {
-            Json::Text(string(&mut i))
-        } else if s[i..].starts_with(&['n', 'u', 'l', 'l']) {
-            i += 4;
-            Json::Null
-        } else {
-            let start = i;
-            while i < s.len() && "+-0123456789.eE".contains(s[i]) {
-                i += 1;
-            }
-            let number: String = s[start..i].iter().collect();
-            // JSON numbers: no leading '+', no leading zeros before digits, digits after '.'.
-            assert!(
-                !number.starts_with('+') && !number.ends_with('.'),
-                "{number}"
-            );
-            Json::Number(
-                number
-                    .parse()
-                    .unwrap_or_else(|_| panic!("number '{number}'")),
-            )
-        };
-        assert!(
-            out.insert(key.clone(), value).is_none(),
-            "duplicate key {key}"
-        );
-        ws(&mut i);
-        match s[i] {
-            ',' => i += 1,
-            '}' => {
-                i += 1;
-                break;
-            }
-            c => panic!("unexpected '{c}' in {text}"),
-        }
-    }
-    ws(&mut i);
-    assert_eq!(i, s.len(), "trailing text after the object: {text}");
-    out
-}
 
 /// A sphere of 8 stacks x 12 slices and a cube, lit, smooth, 96 x 64.
 const BENCH_SCENE: &str = r#"
@@ -146,10 +43,12 @@ fn bench_json_has_every_field_with_sane_values() {
     assert!(out.status.success(), "{}", stderr(&out));
     let stdout = String::from_utf8(out.stdout.clone()).unwrap();
     assert_eq!(stdout.lines().count(), 1, "one line: {stdout}");
-    let json = parse_flat_json(&stdout);
-    let number = |k: &str| match json.get(k) {
-        Some(Json::Number(v)) => *v,
-        other => panic!("{k}: {other:?} in {stdout}"),
+    let json: serde_json::Map<String, serde_json::Value> =
+        serde_json::from_str(&stdout).unwrap_or_else(|e| panic!("{e}: {stdout}"));
+    let number = |k: &str| {
+        json.get(k)
+            .and_then(serde_json::Value::as_f64)
+            .unwrap_or_else(|| panic!("{k}: {:?} in {stdout}", json.get(k)))
     };
     for k in [
         "setup_s",
@@ -178,8 +77,9 @@ fn bench_json_has_every_field_with_sane_values() {
         "peak_rss_bytes = {rss}"
     );
     assert_eq!(
-        json.get("floor_variant"),
-        Some(&Json::Text("lit_---_0_smooth".to_string()))
+        json.get("floor_variant")
+            .and_then(serde_json::Value::as_str),
+        Some("lit_---_0_smooth")
     );
     assert!(!stderr(&out).contains("validation"), "{}", stderr(&out));
 }

@@ -219,6 +219,37 @@ fn a_mesh_over_the_allocation_limit_is_drawn_in_several_buffers() {
     assert_untouched(&existing);
 }
 
+/// A setting gouraud cannot use is refused naming it, before anything is drawn or written
+/// (as `GOURAUD_MAX_ALLOCATION=lots` above), never taken as unset.
+#[test]
+fn a_setting_that_cannot_be_used_is_refused_by_name() {
+    for (name, value, says) in [
+        ("GOURAUD_PASS_TRIANGLES", "abc", "number of triangles"),
+        ("GOURAUD_FRAMES_IN_FLIGHT", "0", "frames >= 1"),
+        ("GOURAUD_NO_CULL", "yes", "1 (on) or 0 (off)"),
+        (
+            "GOURAUD_VALIDATION",
+            "abc",
+            "GOURAUD_VALIDATION must be 1 (on) or 0 (off)",
+        ),
+    ] {
+        let (dir, existing) = scene_with_existing_output(CUBE, &[]);
+        let out = quick_render(dir.dir.path(), &[(name, Some(value))]);
+        let setting = format!("{name}={value}");
+        let named = if name == "GOURAUD_VALIDATION" {
+            // clap's message: the flag and the value, then the reason.
+            "--validate"
+        } else {
+            setting.as_str()
+        };
+        assert_eq!(out.status.code(), Some(2), "{name}: {}", stderr(&out));
+        let msg = stderr(&out);
+        assert!(msg.contains(named) && msg.contains(says), "{name}: {msg}");
+        assert!(!msg.contains("panicked"), "{msg}");
+        assert_untouched(&existing);
+    }
+}
+
 #[test]
 fn an_image_over_the_allocation_limit_is_refused_with_the_limit_named() {
     let (dir, existing) = scene_with_existing_output(CUBE, &[]);

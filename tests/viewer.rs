@@ -96,7 +96,7 @@ fn screenshot_and_window_equal_gouraud_render_of_the_orbited_view() {
     // lavapipe's large frames are: the same image.
     let cut_shot = path.join("cut.png");
     let mut cmd = x.viewer();
-    cmd.env(gouraud::render::PASS_TRIANGLES_ENV, "341")
+    cmd.env("GOURAUD_PASS_TRIANGLES", "341")
         .arg(&dir.scene)
         .args(["--frames", "8", "--orbit", "60", "--size", "320x240"])
         .args(["--position", "0,0", "--screenshot"])

@@ -28,9 +28,7 @@ pub use gpu_scene::{Draw, FlatMethod, SceneGpu, SceneSizes, UniformSet};
 pub use offscreen::OffscreenSink;
 pub use overlay::{Overlay, OverlayListError, OverlaySet};
 pub use overlay_gpu::OverlayGpu;
-pub use passes::{
-    CPU_PASS_TRIANGLES, FramePasses, PASS_TRIANGLES_ENV, PaneDraw, PassSplit, PassTarget,
-};
+pub use passes::{CPU_PASS_TRIANGLES, FramePasses, PaneDraw, PassSplit, PassTarget};
 pub use prepare::{
     PreparedObject, PreparedScene, check_shape_sizes, model_scene, prepare, prepare_meshes,
 };

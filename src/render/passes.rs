@@ -20,8 +20,8 @@ use ash::vk::Rect2D;
 /// triangles and would only pay the loads, so it is never cut there.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PassSplit {
-    /// `CPU_PASS_TRIANGLES` on a CPU device, one pass elsewhere; the environment variable
-    /// `PASS_TRIANGLES_ENV` overrides both (for measurements; 0: one pass).
+    /// `CPU_PASS_TRIANGLES` on a CPU device, one pass elsewhere; `Gpu::pass_triangles`
+    /// (GOURAUD_PASS_TRIANGLES) overrides both (for measurements; 0: one pass).
     Auto,
     /// Always one pass.
     Never,
@@ -31,9 +31,6 @@ pub enum PassSplit {
 
 /// Triangles per render pass on a CPU device with `PassSplit::Auto`.
 pub const CPU_PASS_TRIANGLES: usize = 100_000;
-
-/// Triangles per render pass with `PassSplit::Auto` on any device (0: one pass).
-pub const PASS_TRIANGLES_ENV: &str = "GOURAUD_PASS_TRIANGLES";
 
 /// The render passes a renderer (the batch and plain renderers, the viewer) records its
 /// frames with: the target's own for a frame in one pass, and the parts (`PassPart`) where
@@ -64,10 +61,7 @@ impl FramePasses {
         let per_pass = match split {
             PassSplit::Never => None,
             PassSplit::Triangles(n) => Some(n),
-            PassSplit::Auto => match std::env::var(PASS_TRIANGLES_ENV)
-                .ok()
-                .and_then(|v| v.trim().parse::<usize>().ok())
-            {
+            PassSplit::Auto => match gpu.pass_triangles() {
                 Some(0) => None,
                 Some(n) => Some(n),
                 None => {

@@ -86,9 +86,16 @@ pub struct GpuOptions {
     pub force_staging: bool,
     /// Receives each validation message as it arrives (besides the log).
     pub validation_listener: ValidationListener,
-    /// Lowers the largest single allocation below the device's (as `GOURAUD_MAX_ALLOCATION`
-    /// does, which also applies): meshes are then packed into more, smaller buffers.
+    /// Lowers the largest single allocation below the device's, to see how gouraud meets a
+    /// smaller device: meshes are then packed into more, smaller buffers, and a mesh or image
+    /// too large is refused with a message naming the limit.
     pub max_allocation: Option<u64>,
+    /// Frames cut into render passes of at most this many triangles (0: never cut), where
+    /// the renderer leaves it to the device (`render::PassSplit::Auto`); None: the device's
+    /// default.
+    pub pass_triangles: Option<usize>,
+    /// The Vulkan loader library to load instead of the system's.
+    pub vulkan_library: Option<std::path::PathBuf>,
 }
 
 /// The device, its graphics queue and the allocator. Drop order: allocator, device, surface
@@ -107,6 +114,7 @@ pub struct Gpu {
     /// The device was created with largePoints (points of any size in `pointSizeRange`).
     large_points_enabled: bool,
     force_staging: bool,
+    pass_triangles: Option<usize>,
     /// The window surface of a viewer's Gpu (`Gpu::for_window`); dropped before the instance.
     pub(super) surface: Option<Surface>,
     pub(super) instance: Instance,
@@ -155,10 +163,6 @@ fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Result<DeviceI
             .max()
             .unwrap_or(0);
         let max_allocation_size = maint3.max_memory_allocation_size.min(largest_heap);
-        let max_allocation_size = match allocation_cap()? {
-            Some(cap) => max_allocation_size.min(cap),
-            None => max_allocation_size,
-        };
         let driver_name = driver
             .driver_name_as_c_str()
             .map(|s| s.to_string_lossy().into_owned())
@@ -216,26 +220,6 @@ fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Result<DeviceI
     }
 }
 
-/// Lowers the largest single allocation below the device's, to see how gouraud meets a
-/// smaller device (a mesh or image too large is refused with a message naming the limit).
-pub const ALLOCATION_CAP_ENV: &str = "GOURAUD_MAX_ALLOCATION";
-
-/// `GOURAUD_MAX_ALLOCATION` in bytes, if set.
-fn allocation_cap() -> Result<Option<vk::DeviceSize>, VkError> {
-    let Some(value) = std::env::var_os(ALLOCATION_CAP_ENV) else {
-        return Ok(None);
-    };
-    let value = value.to_string_lossy().into_owned();
-    match value.trim().parse::<vk::DeviceSize>() {
-        Ok(bytes) if bytes > 0 => Ok(Some(bytes)),
-        _ => Err(VkError::Environment {
-            name: ALLOCATION_CAP_ENV,
-            value,
-            message: "must be a number of bytes > 0".to_string(),
-        }),
-    }
-}
-
 /// The device to use: the one named by `wanted` (a name substring or an index), or the
 /// best-ranked usable one.
 fn choose(
@@ -290,7 +274,12 @@ fn choose(
 
 impl Gpu {
     pub fn new(options: &GpuOptions) -> Result<Arc<Gpu>, VkError> {
-        let instance = Instance::new(options.validate, &[], options.validation_listener.clone())?;
+        let instance = Instance::new(
+            options.validate,
+            &[],
+            options.validation_listener.clone(),
+            options.vulkan_library.as_deref(),
+        )?;
         Gpu::create(instance, None, options, &[])
     }
 
@@ -314,6 +303,7 @@ impl Gpu {
             options.validate,
             &extensions,
             options.validation_listener.clone(),
+            options.vulkan_library.as_deref(),
         )?;
         // SAFETY: the handles are the caller's live window, which outlives the Gpu (and so
         // the surface it owns); the instance has the extensions ash-window asked for.
@@ -408,6 +398,7 @@ impl Gpu {
             provoking_vertex_enabled: use_provoking,
             large_points_enabled,
             force_staging: options.force_staging,
+            pass_triangles: options.pass_triangles,
             surface,
             instance,
         }))
@@ -432,6 +423,11 @@ impl Gpu {
     /// Device-local buffers are filled through staging copies even where host-visible.
     pub fn force_staging(&self) -> bool {
         self.force_staging
+    }
+
+    /// `GpuOptions::pass_triangles`: what `PassSplit::Auto` cuts frames at, if set.
+    pub fn pass_triangles(&self) -> Option<usize> {
+        self.pass_triangles
     }
 
     pub(super) fn allocator(&self) -> std::sync::MutexGuard<'_, Allocator> {

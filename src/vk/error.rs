@@ -58,13 +58,6 @@ pub enum VkError {
          (the device's maxImageDimension2D)"
     )]
     ImageSize { width: u32, height: u32, max: u32 },
-    /// An environment variable gouraud reads holds a value it cannot use.
-    #[error("{name}={value}: {message}")]
-    Environment {
-        name: &'static str,
-        value: String,
-        message: String,
-    },
     #[error("internal error: {0}")]
     Internal(String),
 }
@@ -85,10 +78,7 @@ impl VkError {
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            VkError::DeviceNotFound { .. }
-                | VkError::ImageSize { .. }
-                | VkError::TooLarge { .. }
-                | VkError::Environment { .. }
+            VkError::DeviceNotFound { .. } | VkError::ImageSize { .. } | VkError::TooLarge { .. }
         )
     }
 }

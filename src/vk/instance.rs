@@ -78,13 +78,15 @@ impl Instance {
     /// Loads the Vulkan loader and creates an instance. With `validate`, enables the Khronos
     /// validation layer with synchronization validation and a messenger that records every
     /// warning and error into the instance's log and hands it to `listener`. `extensions` are
-    /// extra instance extensions (surfaces, for the viewer).
+    /// extra instance extensions (surfaces, for the viewer); `library` the loader to load
+    /// instead of the system's.
     pub fn new(
         validate: bool,
         extensions: &[&CStr],
         listener: ValidationListener,
+        library: Option<&std::path::Path>,
     ) -> Result<Instance, VkError> {
-        let entry = load_entry()?;
+        let entry = load_entry(library)?;
 
         let mut layers: Vec<*const std::ffi::c_char> = Vec::new();
         let mut ext_names: Vec<*const std::ffi::c_char> =
@@ -183,19 +185,13 @@ impl Instance {
     }
 }
 
-/// The environment variable naming the Vulkan loader library to use instead of the system's
+/// Loads the Vulkan loader: `library` (GOURAUD_VULKAN_LIBRARY, `Settings`), or the system's
 /// (`libvulkan.so.1` on the library path).
-pub const LOADER_ENV: &str = "GOURAUD_VULKAN_LIBRARY";
-
-/// Loads the Vulkan loader: the library named by `GOURAUD_VULKAN_LIBRARY`, or the system's.
-fn load_entry() -> Result<ash::Entry, VkError> {
-    match std::env::var_os(LOADER_ENV).filter(|p| !p.is_empty()) {
+fn load_entry(library: Option<&std::path::Path>) -> Result<ash::Entry, VkError> {
+    match library {
         // SAFETY: loading a Vulkan loader library the user named; it is kept alive in `entry`.
-        Some(path) => unsafe { ash::Entry::load_from(&path) }.map_err(|e| {
-            VkError::NoLoader(format!(
-                "{LOADER_ENV}={}: {e}",
-                std::path::Path::new(&path).display()
-            ))
+        Some(path) => unsafe { ash::Entry::load_from(path) }.map_err(|e| {
+            VkError::NoLoader(format!("GOURAUD_VULKAN_LIBRARY={}: {e}", path.display()))
         }),
         // SAFETY: loading the system's Vulkan loader; it is kept alive in `entry`.
         None => unsafe { ash::Entry::load() }.map_err(|e| VkError::NoLoader(e.to_string())),

@@ -16,9 +16,9 @@ mod timestamps;
 mod ui;
 
 pub use commands::{CommandContext, Recorder};
-pub use device::{ALLOCATION_CAP_ENV, DeviceInfo, Gpu, GpuOptions, enumerate_devices};
+pub use device::{DeviceInfo, Gpu, GpuOptions, enumerate_devices};
 pub use error::VkError;
-pub use instance::{Instance, LOADER_ENV, ValidationListener, ValidationLog};
+pub use instance::{Instance, ValidationListener, ValidationLog};
 pub use memory::{Buffer, Image};
 pub use pipeline::{
     DepthMode, DescriptorSet, Pipeline, PipelineDesc, PipelineLayout, PushConstants,

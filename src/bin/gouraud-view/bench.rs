@@ -19,15 +19,11 @@ impl FrameTimes {
         if self.times.is_empty() {
             return None;
         }
-        let mut ms: Vec<f64> = self.times.iter().map(|t| t.as_secs_f64() * 1e3).collect();
-        ms.sort_by(f64::total_cmp);
-        let n = ms.len();
-        let median = if n % 2 == 1 {
-            ms[n / 2]
-        } else {
-            (ms[n / 2 - 1] + ms[n / 2]) / 2.0
-        };
-        Some((median, ms[0], ms[n - 1]))
+        let ms: Vec<f64> = self.times.iter().map(|t| t.as_secs_f64() * 1e3).collect();
+        let (fastest, slowest) = ms.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &t| {
+            (lo.min(t), hi.max(t))
+        });
+        Some((gouraud::trace::median(&ms), fastest, slowest))
     }
 
     pub fn count(&self) -> usize {

@@ -26,7 +26,6 @@ use std::process::ExitCode;
 use anyhow::Context as _;
 use clap::{CommandFactory, FromArgMatches, Parser};
 use gouraud::render::OverlaySet;
-use gouraud::vk::{GpuOptions, ValidationListener};
 use winit::event_loop::EventLoop;
 
 use crate::app::{App, UserEvent};
@@ -101,9 +100,9 @@ pub struct Args {
     /// measurements.
     #[arg(long, requires = "frames")]
     pub bench: bool,
-    /// Enable the Khronos validation layer with synchronization validation (also
-    /// GOURAUD_VALIDATION=1); any message makes the exit status 1.
-    #[arg(long)]
+    /// Enable the Khronos validation layer with synchronization validation; any message
+    /// makes the exit status 1.
+    #[arg(long, env = "GOURAUD_VALIDATION", value_parser = gouraud::settings::validation_switch)]
     pub validate: bool,
     /// Use the device whose name contains NAME (case-insensitive), or device number NAME as
     /// listed by `gouraud info`.
@@ -199,16 +198,9 @@ fn run(mut args: Args) -> Result<(), Failure> {
             bad_input: true,
         });
     }
-    let env_validate = std::env::var("GOURAUD_VALIDATION").is_ok_and(|v| v == "1");
-    let options = GpuOptions {
-        validate: args.validate || env_validate,
-        device: args.device.clone(),
-        no_provoking_vertex_ext: std::env::var("GOURAUD_NO_PROVOKING_VERTEX")
-            .is_ok_and(|v| v == "1"),
-        force_staging: std::env::var("GOURAUD_FORCE_STAGING").is_ok_and(|v| v == "1"),
-        validation_listener: ValidationListener::stderr(),
-        max_allocation: None,
-    };
+    let settings = gouraud::Settings::from_vars(|name| std::env::var_os(name))?;
+    gouraud::trace::trace_stages(settings.trace_stages);
+    let options = settings.gpu_options(args.validate, args.device.clone());
     let source = Source::from_arg(args.scene.clone());
     // A bad scene or mesh is reported before any window opens.
     let (scene, meshes) = source.load()?;

@@ -18,8 +18,10 @@
 use std::path::Path;
 use std::time::Instant;
 
+use gouraud::Settings;
 use gouraud::render::{self, BatchOptions, BatchRenderer, PassSplit, PreparedScene};
 use gouraud::scene::Terms;
+use gouraud::trace::median;
 use gouraud::vk::{Gpu, GpuOptions};
 
 #[derive(serde::Serialize)]
@@ -52,38 +54,34 @@ pub struct Report {
 /// Lit frames drawn after the first before the peak memory is read.
 const PEAK_FRAMES: usize = 3;
 
-fn cull_clusters() -> bool {
-    !std::env::var("GOURAUD_NO_CULL").is_ok_and(|v| v == "1")
-}
-
-/// GOURAUD_NO_HOST_READ=1 reads frames back through a copy even on unified memory.
-fn host_read() -> bool {
-    !std::env::var("GOURAUD_NO_HOST_READ").is_ok_and(|v| v == "1")
-}
-
-fn batch(gpu: &std::sync::Arc<Gpu>, prepared: &mut PreparedScene) -> anyhow::Result<BatchRenderer> {
+fn batch(
+    gpu: &std::sync::Arc<Gpu>,
+    prepared: &mut PreparedScene,
+    settings: &Settings,
+) -> anyhow::Result<BatchRenderer> {
     Ok(BatchRenderer::new(
         gpu,
         prepared,
         BatchOptions {
             frames_in_flight: 1,
-            cull_clusters: cull_clusters(),
+            cull_clusters: !settings.no_cull,
             timestamps: true,
-            host_read: host_read(),
+            host_read: !settings.no_host_read,
             pass_split: PassSplit::Auto,
         },
     )?)
 }
 
 /// What `gouraud bench` measures besides the scene's own frames.
-#[derive(Clone, Copy, Debug)]
-pub struct BenchOptions {
+#[derive(Clone, Debug)]
+pub struct BenchOptions<'a> {
     /// Steady frames (at least 1).
     pub frames: usize,
     /// Load warnings are errors.
     pub strict: bool,
     /// Also the pass-through floor (a second load and upload of the scene).
     pub floor: bool,
+    pub settings: &'a Settings,
 }
 
 pub fn run(
@@ -98,17 +96,17 @@ pub fn run(
     let scene = loaded.scene.clone();
     let mut prepared = loaded.prepare()?;
     let load_s = t.elapsed().as_secs_f64();
-    trace_memory("loaded");
+    trace_memory(bench.settings, "loaded");
     let triangles = prepared.triangle_count();
 
     let t = Instant::now();
     let gpu = Gpu::new(options)?;
     let log = gpu.validation_log().clone();
-    trace_memory("device");
+    trace_memory(bench.settings, "device");
     let device = gpu.info().name.clone();
-    let mut lit = batch(&gpu, &mut prepared)?;
+    let mut lit = batch(&gpu, &mut prepared, bench.settings)?;
     let setup_s = t.elapsed().as_secs_f64();
-    trace_memory("uploaded");
+    trace_memory(bench.settings, "uploaded");
 
     let vertices = lit.uploaded_vertices();
     let sizes = lit.scene_sizes();
@@ -119,14 +117,14 @@ pub fn run(
     lit.submit(0, &prepared)?;
     let mut image = lit.finish(0)?;
     let first_frame_s = t.elapsed().as_secs_f64();
-    trace_memory("first frame");
+    trace_memory(bench.settings, "first frame");
     // The peak of steady frames too, which may hold more driver memory than the first.
     for _ in 0..PEAK_FRAMES {
         lit.submit(0, &prepared)?;
         lit.finish_into(0, &mut image)?;
     }
     let peak_rss_bytes = peak_rss();
-    trace_memory("steady frames");
+    trace_memory(bench.settings, "steady frames");
 
     let mut floor = if bench.floor {
         let mut floor_scene = scene.clone();
@@ -136,7 +134,7 @@ pub fn run(
             specular: false,
         };
         let mut floor_prepared = render::prepare(&floor_scene)?;
-        let mut renderer = batch(&gpu, &mut floor_prepared)?;
+        let mut renderer = batch(&gpu, &mut floor_prepared, bench.settings)?;
         // The floor's own first frame compiles its shaders; not measured.
         renderer.submit(0, &floor_prepared)?;
         let image = renderer.finish(0)?;
@@ -203,24 +201,11 @@ pub fn run(
     })
 }
 
-fn median(values: &[f64]) -> f64 {
-    let mut v = values.to_vec();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n == 0 {
-        f64::NAN
-    } else if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
-    }
-}
-
 /// With GOURAUD_TRACE_MEMORY=1, prints the resident set now and at its peak so far; with 2,
 /// also the largest mappings and glibc's arenas (driver threads allocate from their own).
-fn trace_memory(stage: &str) {
-    let level = std::env::var("GOURAUD_TRACE_MEMORY").unwrap_or_default();
-    if level != "1" && level != "2" {
+fn trace_memory(settings: &Settings, stage: &str) {
+    let level = settings.trace_memory;
+    if level == 0 {
         return;
     }
     let get =
@@ -230,7 +215,7 @@ fn trace_memory(stage: &str) {
         get("VmRSS:"),
         get("VmHWM:")
     );
-    if level == "2" {
+    if level == 2 {
         let smaps = std::fs::read_to_string("/proc/self/smaps").unwrap_or_default();
         let mut mapping = "";
         let mut rows = Vec::new();

@@ -3,7 +3,12 @@
 use gouraud::vk::{GpuOptions, Instance, VkError, enumerate_devices};
 
 pub fn print(options: &GpuOptions) -> Result<(), VkError> {
-    let instance = Instance::new(options.validate, &[], options.validation_listener.clone())?;
+    let instance = Instance::new(
+        options.validate,
+        &[],
+        options.validation_listener.clone(),
+        options.vulkan_library.as_deref(),
+    )?;
     let devices = enumerate_devices(&instance)?;
     if devices.is_empty() {
         println!("no Vulkan devices (install mesa-vulkan-drivers for lavapipe, the CPU driver)");
@@ -29,7 +34,9 @@ pub fn print(options: &GpuOptions) -> Result<(), VkError> {
         println!(
             "  max image: {0}x{0}; max allocation: {1} MiB; max uniform block: {2} B",
             d.limits.max_image_dimension2_d,
-            d.max_allocation_size >> 20,
+            d.max_allocation_size
+                .min(options.max_allocation.unwrap_or(u64::MAX))
+                >> 20,
             d.limits.max_uniform_buffer_range
         );
         println!(

@@ -22,9 +22,10 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use clap::{Parser, Subcommand, ValueEnum};
+use gouraud::Settings;
 use gouraud::render::{self, Renderer};
 use gouraud::scene::{NormalSource, ShadingMode, Terms};
-use gouraud::vk::{ColorFormat, Gpu, GpuOptions, ValidationListener};
+use gouraud::vk::{ColorFormat, Gpu, GpuOptions};
 
 #[derive(Parser)]
 #[command(
@@ -39,9 +40,9 @@ struct Cli {
 
 #[derive(clap::Args, Clone)]
 struct DeviceArgs {
-    /// Enable the Khronos validation layer with synchronization validation (also
-    /// GOURAUD_VALIDATION=1); any message fails the command.
-    #[arg(long)]
+    /// Enable the Khronos validation layer with synchronization validation; any message
+    /// fails the command.
+    #[arg(long, env = "GOURAUD_VALIDATION", value_parser = gouraud::settings::validation_switch)]
     validate: bool,
     /// Use the device whose name contains NAME (case-insensitive), or device number NAME as
     /// listed by `gouraud info`.
@@ -99,8 +100,8 @@ enum Command {
         normals: Option<NormalsArg>,
         /// Override shading.terms: a comma-separated list of ambient, diffuse, specular
         /// (or "none").
-        #[arg(long, value_name = "LIST")]
-        terms: Option<String>,
+        #[arg(long, value_name = "LIST", value_delimiter = ',')]
+        terms: Option<Vec<TermArg>>,
         /// Print what the scene uses and what was left out (terms, lights, attributes,
         /// buffers, the pipeline variant).
         #[arg(long)]
@@ -184,6 +185,15 @@ enum ModeArg {
     Fragment,
 }
 
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
+enum TermArg {
+    Ambient,
+    Diffuse,
+    Specular,
+    /// No term (positions only).
+    None,
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum NormalsArg {
     Face,
@@ -214,7 +224,11 @@ fn bad_input(message: String) -> Failure {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match run(cli) {
+    let settings = gouraud::Settings::from_vars(|name| std::env::var_os(name));
+    match settings.map_err(Failure::from).and_then(|settings| {
+        gouraud::trace::trace_stages(settings.trace_stages);
+        run(cli, &settings)
+    }) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
             eprintln!("gouraud: error: {:#}", f.error);
@@ -266,50 +280,19 @@ fn run_sweep(
     Ok(())
 }
 
-fn gpu_options(args: &DeviceArgs) -> GpuOptions {
-    let env_validate = std::env::var("GOURAUD_VALIDATION").is_ok_and(|v| v == "1");
-    GpuOptions {
-        validate: args.validate || env_validate,
-        device: args.device.clone(),
-        no_provoking_vertex_ext: std::env::var("GOURAUD_NO_PROVOKING_VERTEX")
-            .is_ok_and(|v| v == "1"),
-        force_staging: std::env::var("GOURAUD_FORCE_STAGING").is_ok_and(|v| v == "1"),
-        validation_listener: ValidationListener::stderr(),
-        max_allocation: None,
-    }
+fn gpu_options(args: &DeviceArgs, settings: &Settings) -> GpuOptions {
+    settings.gpu_options(args.validate, args.device.clone())
 }
 
-fn parse_terms(list: &str) -> Result<Terms, Failure> {
-    let mut terms = Terms {
-        ambient: false,
-        diffuse: false,
-        specular: false,
-    };
-    if list.trim() == "none" {
-        return Ok(terms);
-    }
-    for name in list.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        match name {
-            "ambient" => terms.ambient = true,
-            "diffuse" => terms.diffuse = true,
-            "specular" => terms.specular = true,
-            other => {
-                return Err(bad_input(format!(
-                    "--terms: unknown term '{other}' (expected ambient, diffuse, specular or none)"
-                )));
-            }
-        }
-    }
-    Ok(terms)
-}
-
-fn run(cli: Cli) -> Result<(), Failure> {
+fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
     match cli.command {
-        Command::Info { device } => info::print(&gpu_options(&device)).map_err(Failure::from),
-        Command::Report(args) => report::run(args),
+        Command::Info { device } => {
+            info::print(&gpu_options(&device, settings)).map_err(Failure::from)
+        }
+        Command::Report(args) => report::run(args, settings),
         Command::Compare(args) => compare::run(args),
         Command::Assemble(args) => assemble::run(args),
-        Command::Probe(args) => probe::run(args),
+        Command::Probe(args) => probe::run(args, settings),
         Command::Bench {
             scene,
             strict,
@@ -332,8 +315,9 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 frames,
                 strict,
                 floor: !no_floor,
+                settings,
             };
-            let report = bench::run(scene.as_deref(), options, &gpu_options(&device))?;
+            let report = bench::run(scene.as_deref(), options, &gpu_options(&device, settings))?;
             if json {
                 println!("{}", report.json());
             } else {
@@ -413,7 +397,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 };
             }
             if let Some(t) = terms {
-                scene.shading.terms = parse_terms(&t)?;
+                scene.shading.terms = Terms {
+                    ambient: t.contains(&TermArg::Ambient),
+                    diffuse: t.contains(&TermArg::Diffuse),
+                    specular: t.contains(&TermArg::Specular),
+                };
             }
 
             let scene = scene.clone();
@@ -436,12 +424,13 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     pattern: &pattern,
                     pattern_text: &text,
                     serial,
-                    gpu: gpu_options(&device),
+                    gpu: gpu_options(&device, settings),
+                    settings,
                 })
                 .map_err(Failure::from);
             }
             let prepared = loaded.prepare()?;
-            let gpu = Gpu::new(&gpu_options(&device))?;
+            let gpu = Gpu::new(&gpu_options(&device, settings))?;
             let drawing = || {
                 format!(
                     "drawing {} ({}x{}, {} triangles)",

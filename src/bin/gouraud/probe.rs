@@ -29,7 +29,7 @@ pub struct ProbeArgs {
     device: DeviceArgs,
 }
 
-pub fn run(args: ProbeArgs) -> Result<(), Failure> {
+pub fn run(args: ProbeArgs, settings: &gouraud::Settings) -> Result<(), Failure> {
     // Malformed pixels are refused before anything is read or drawn.
     let pixels: Vec<(u32, u32)> = args
         .pixels
@@ -49,7 +49,7 @@ pub fn run(args: ProbeArgs) -> Result<(), Failure> {
         })?;
     }
     let prepared = loaded.prepare()?;
-    let gpu = Gpu::new(&gpu_options(&args.device))?;
+    let gpu = Gpu::new(&gpu_options(&args.device, settings))?;
     let image = render::render_prepared(&gpu, &prepared)
         .with_context(|| format!("drawing {}", scene.display_name()))?;
     let log = gpu.validation_log().clone();

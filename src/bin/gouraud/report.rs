@@ -235,7 +235,7 @@ impl Sweep {
     }
 }
 
-pub fn run(args: ReportArgs) -> Result<(), Failure> {
+pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure> {
     if let Some(dir) = &args.merge {
         let out = args.out.clone().unwrap_or_else(|| dir.clone());
         return merge::merge(dir, &out, args.allow_devices);
@@ -283,7 +283,7 @@ pub fn run(args: ReportArgs) -> Result<(), Failure> {
     if let Some(shard) = shard {
         super::shard::check_fits(shard, plan.len(), "runs").map_err(bad_input)?;
     }
-    let gpu = Gpu::new(&gpu_options(&args.device))?;
+    let gpu = Gpu::new(&gpu_options(&args.device, settings))?;
     let log = gpu.validation_log().clone();
     let bench = Bench {
         gpu: &gpu,

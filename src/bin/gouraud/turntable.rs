@@ -14,6 +14,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use glam::DVec3;
+use gouraud::Settings;
 use gouraud::render::{self, BatchOptions, BatchRenderer, PassSplit, RgbImage};
 use gouraud::scene::{Camera, Scene};
 use gouraud::vk::{Gpu, GpuOptions};
@@ -177,25 +178,11 @@ pub struct TurntableArgs<'a> {
     /// baseline the batch path is measured against).
     pub serial: bool,
     pub gpu: GpuOptions,
+    pub settings: &'a Settings,
 }
 
-/// Frames in flight on the device (GOURAUD_FRAMES_IN_FLIGHT overrides, for measurements).
-fn frames_in_flight() -> usize {
-    std::env::var("GOURAUD_FRAMES_IN_FLIGHT")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .filter(|&n| n >= 1)
-        .unwrap_or(3)
-}
-
-fn cull_clusters() -> bool {
-    !std::env::var("GOURAUD_NO_CULL").is_ok_and(|v| v == "1")
-}
-
-/// GOURAUD_NO_HOST_READ=1 reads frames back through a copy even on unified memory.
-fn host_read() -> bool {
-    !std::env::var("GOURAUD_NO_HOST_READ").is_ok_and(|v| v == "1")
-}
+/// Frames in flight on the device, unless the settings say (for measurements).
+const FRAMES_IN_FLIGHT: usize = 3;
 
 pub fn run(args: TurntableArgs) -> anyhow::Result<()> {
     let started = Instant::now();
@@ -296,10 +283,10 @@ fn pipelined(
         gpu,
         prepared,
         BatchOptions {
-            frames_in_flight: frames_in_flight(),
-            cull_clusters: cull_clusters(),
+            frames_in_flight: args.settings.frames_in_flight.unwrap_or(FRAMES_IN_FLIGHT),
+            cull_clusters: !args.settings.no_cull,
             timestamps: false,
-            host_read: host_read(),
+            host_read: !args.settings.no_host_read,
             pass_split: PassSplit::Auto,
         },
     )?;

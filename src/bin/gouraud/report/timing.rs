@@ -3,6 +3,7 @@
 use std::time::Instant;
 
 use gouraud::render::{PreparedScene, Renderer, RgbImage};
+use gouraud::trace::median;
 use gouraud::vk::ColorFormat;
 
 use super::Bench;
@@ -17,16 +18,6 @@ impl Times {
     /// What the report plots: GPU time where the device has timestamps, else wall time.
     pub fn best(&self) -> f64 {
         self.gpu.unwrap_or(self.wall)
-    }
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
     }
 }
 
@@ -48,17 +39,8 @@ pub fn render_timed(bench: &Bench, prepared: &PreparedScene) -> Result<(RgbImage
     Ok((
         image,
         Times {
-            gpu: (!gpu_times.is_empty()).then(|| median(gpu_times)),
-            wall: median(wall_times),
+            gpu: (!gpu_times.is_empty()).then(|| median(&gpu_times)),
+            wall: median(&wall_times),
         },
     ))
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn median_of_odd_and_even_counts() {
-        assert_eq!(super::median(vec![3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(super::median(vec![4.0, 1.0, 3.0, 2.0]), 2.5);
-    }
 }
