@@ -22,7 +22,7 @@ pub const MAX_MODEL_BYTES: u64 = 1 << 30;
 /// A file read in chunks, refused as `read_limited` refuses it: a regular file's size is
 /// checked at `open`, anything else (a pipe, a device) once it has given more than `limit`.
 pub struct LimitedReader {
-    file: std::io::Take<File>,
+    file: std::io::Take<Box<dyn Read + Send>>,
     limit: u64,
     what: String,
     /// The file's size where it is a regular file (for the first buffer's capacity).
@@ -45,12 +45,24 @@ impl LimitedReader {
             ));
         }
         Ok(LimitedReader {
-            file: file.take(limit + 1),
+            file: (Box::new(file) as Box<dyn Read + Send>).take(limit + 1),
             limit,
             what: what.to_string(),
             size: metadata.is_file().then_some(metadata.len()),
             total: 0,
         })
+    }
+
+    /// A stream of unknown size (standard input), refused once it has given more than
+    /// `limit`.
+    pub fn from_reader(reader: Box<dyn Read + Send>, limit: u64, what: &str) -> LimitedReader {
+        LimitedReader {
+            file: reader.take(limit + 1),
+            limit,
+            what: what.to_string(),
+            size: None,
+            total: 0,
+        }
     }
 
     /// Appends up to `max` bytes to `buffer` (fewer only at the end of the file); Ok(0) at

@@ -10,6 +10,7 @@ use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 
 use crate::Error;
 use crate::render::RgbImage;
+use image::RgbaImage;
 
 /// Encodes an RGB8 PNG to `writer` (fast compression: lossless, and ~15x cheaper than the
 /// default level on 1080p frames; the Paeth filter on every row: on rendered frames 20-30%
@@ -21,6 +22,23 @@ pub fn encode_png<W: Write>(image: &RgbImage, writer: W) -> Result<(), image::Im
         image.height(),
         image::ExtendedColorType::Rgb8,
     )
+}
+
+/// Encodes an RGBA8 PNG (straight alpha) to `writer`, with `encode_png`'s settings.
+pub fn encode_png_rgba<W: Write>(image: &RgbaImage, writer: W) -> Result<(), image::ImageError> {
+    PngEncoder::new_with_quality(writer, CompressionType::Fast, FilterType::Paeth).write_image(
+        image.as_raw(),
+        image.width(),
+        image.height(),
+        image::ExtendedColorType::Rgba8,
+    )
+}
+
+/// Writes `image` as an RGBA PNG at `path`, atomically.
+pub fn write_png_rgba(image: &RgbaImage, path: &Path) -> Result<(), Error> {
+    write_atomic_with(path, |w| {
+        encode_png_rgba(image, w).map_err(|e| e.to_string())
+    })
 }
 
 /// Writes `image` as a PNG at `path`, atomically.

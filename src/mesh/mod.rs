@@ -94,6 +94,17 @@ pub enum ModelFormat {
 }
 
 impl ModelFormat {
+    /// The format a `--format` value names: obj, ply, stl, gltf or glb (any case).
+    pub fn from_name(name: &str) -> Option<ModelFormat> {
+        match name.to_ascii_lowercase().as_str() {
+            "obj" => Some(ModelFormat::Obj),
+            "ply" => Some(ModelFormat::Ply),
+            "stl" => Some(ModelFormat::Stl),
+            "gltf" | "glb" => Some(ModelFormat::Gltf),
+            _ => None,
+        }
+    }
+
     pub fn of(path: &std::path::Path) -> ModelFormat {
         let ext = path
             .extension()
@@ -262,6 +273,43 @@ pub fn load_raw_for(
         *m = material.apply(*m);
     }
     Ok(raw)
+}
+
+/// A model of `format` read from a stream (standard input: `gouraud render - --format ply`),
+/// named `name` in messages, with the same caps as a file of that format. An OBJ's material
+/// libraries are looked for beside `name`; a glTF file cannot name external buffers (there
+/// is no folder to find them in): a GLB, or buffers embedded as data URIs, can be read.
+pub fn load_raw_from(
+    reader: Box<dyn std::io::Read + Send>,
+    format: ModelFormat,
+    name: &std::path::Path,
+) -> Result<RawMesh, MeshError> {
+    use crate::input::{LimitedReader, MAX_MODEL_BYTES};
+    if format == ModelFormat::Obj {
+        return obj::load_obj_from(reader, name);
+    }
+    let what = match format {
+        ModelFormat::Ply => "a PLY file",
+        ModelFormat::Stl => "an STL file",
+        _ => "a glTF file",
+    };
+    let mut bytes = Vec::new();
+    LimitedReader::from_reader(reader, MAX_MODEL_BYTES, what)
+        .read_into(&mut bytes, usize::MAX)
+        .map_err(|message| MeshError::Io {
+            file: name.to_path_buf(),
+            message,
+        })?;
+    match format {
+        ModelFormat::Ply => ply::parse_ply(name, &bytes),
+        ModelFormat::Stl => stl::parse_stl(name, &bytes),
+        _ => gltf::parse_gltf(name, &bytes, &|uri| {
+            Err(format!(
+                "names the external buffer {uri:?}, which a model read from standard input \
+                 cannot (embed it, or write a .glb)"
+            ))
+        }),
+    }
 }
 
 /// `load_raw` then `finish_mesh`. `normals` None: positions only (an ambient-only scene never

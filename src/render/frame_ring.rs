@@ -182,6 +182,9 @@ enum Frame {
 
 /// A prepared scene's background as the clear colour of its frame.
 fn background_of(prepared: &PreparedScene) -> [f32; 4] {
+    if prepared.transparent {
+        return [0.0; 4];
+    }
     let b = prepared.background;
     [b.x as f32, b.y as f32, b.z as f32, 1.0]
 }

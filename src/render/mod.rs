@@ -30,7 +30,8 @@ pub use overlay::{Overlay, OverlayListError, OverlaySet};
 pub use overlay_gpu::OverlayGpu;
 pub use passes::{CPU_PASS_TRIANGLES, FramePasses, PaneDraw, PassSplit, PassTarget};
 pub use prepare::{
-    PreparedObject, PreparedScene, check_shape_sizes, model_scene, prepare, prepare_meshes,
+    PreparedObject, PreparedScene, check_shape_sizes, model_scene, model_scene_from, prepare,
+    prepare_meshes,
 };
 pub use present::{PresentSlot, SwapchainSink};
 pub use renderer::Renderer;

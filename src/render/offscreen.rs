@@ -55,6 +55,31 @@ impl OffscreenSink {
         })
     }
 
+    /// As `new` through a copy, with `samples` samples per pixel (resolved before the copy).
+    pub fn new_multisampled(
+        gpu: &Arc<Gpu>,
+        width: u32,
+        height: u32,
+        format: ColorFormat,
+        samples: ash::vk::SampleCountFlags,
+    ) -> Result<OffscreenSink, VkError> {
+        let read = ReadPath::Copy;
+        Ok(OffscreenSink {
+            render_pass: RenderPass::new_multisampled(
+                gpu,
+                format.vk(),
+                gpu.info().depth_format,
+                read.color_use(),
+                crate::vk::PassPart::Whole,
+                samples,
+            )?,
+            width,
+            height,
+            format,
+            read,
+        })
+    }
+
     pub fn read_path(&self) -> ReadPath {
         self.read
     }
@@ -127,6 +152,25 @@ pub(super) fn read_rgb_into(target: &OffscreenTarget, image: &mut RgbImage) -> R
     convert_rows(&texels, &mut pixels, row);
     *image = RgbImage::from_raw(extent.width, extent.height, pixels).expect("3 bytes per pixel");
     Ok(())
+}
+
+/// An 8-bit target's frame as straight-alpha RGBA, row 0 at the top. A pixel that only part
+/// of its samples cover (multisampling) resolves to premultiplied colour over the
+/// transparent clear, (coverage x colour, coverage): its colour is divided by its alpha.
+pub(super) fn read_rgba8(target: &OffscreenTarget) -> Result<image::RgbaImage, VkError> {
+    if target.format() != ColorFormat::Unorm8 {
+        return Err(VkError::Internal(
+            "an 8-bit read of a float target".to_string(),
+        ));
+    }
+    let texels = target.texels()?;
+    let extent = target.extent();
+    let mut pixels = Vec::with_capacity(4 * extent.width as usize * extent.height as usize);
+    for y in 0..texels.height() {
+        pixels.extend_from_slice(texels.row(y));
+    }
+    super::pixels::unpremultiply(&mut pixels);
+    Ok(image::RgbaImage::from_raw(extent.width, extent.height, pixels).expect("4 bytes per pixel"))
 }
 
 fn convert_rows(texels: &Texels, out: &mut [u8], row: usize) {

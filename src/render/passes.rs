@@ -58,6 +58,25 @@ impl FramePasses {
         color_format: vk::Format,
         color_use: ColorUse,
     ) -> Result<FramePasses, VkError> {
+        Self::new_multisampled(
+            gpu,
+            split,
+            triangles,
+            color_format,
+            color_use,
+            vk::SampleCountFlags::TYPE_1,
+        )
+    }
+
+    /// As `new`, for a target of `samples` samples per pixel.
+    pub fn new_multisampled(
+        gpu: &Arc<Gpu>,
+        split: PassSplit,
+        triangles: usize,
+        color_format: vk::Format,
+        color_use: ColorUse,
+        samples: vk::SampleCountFlags,
+    ) -> Result<FramePasses, VkError> {
         let per_pass = match split {
             PassSplit::Never => None,
             PassSplit::Triangles(n) => Some(n),
@@ -72,7 +91,9 @@ impl FramePasses {
         let parts = match per_pass {
             Some(n) if triangles > n => {
                 let depth = gpu.info().depth_format;
-                let part = |p| RenderPass::new_part(gpu, color_format, depth, color_use, p);
+                let part = |p| {
+                    RenderPass::new_multisampled(gpu, color_format, depth, color_use, p, samples)
+                };
                 let clusters = (n / CLUSTER_TRIANGLES).max(1);
                 Some(Parts {
                     opening: part(PassPart::Opening)?,

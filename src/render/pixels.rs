@@ -34,6 +34,19 @@ pub fn texels_to_rgb_into(texels: &[u8], order: TexelOrder, out: &mut [u8]) {
     }
 }
 
+/// Premultiplied RGBA texels to straight alpha in place: each colour byte divided by its
+/// alpha (rounded, at most 255); alpha 0 and 255 left as they are.
+pub fn unpremultiply(texels: &mut [u8]) {
+    for t in texels.chunks_exact_mut(4) {
+        let a = u32::from(t[3]);
+        if a != 0 && a != 255 {
+            for c in &mut t[..3] {
+                *c = ((u32::from(*c) * 255 + a / 2) / a).min(255) as u8;
+            }
+        }
+    }
+}
+
 /// `texels_to_rgb_into` into a new image of `width` x `height` (the texels tightly packed,
 /// row 0 at the top).
 pub fn texels_to_image(texels: &[u8], order: TexelOrder, width: u32, height: u32) -> RgbImage {
@@ -75,6 +88,17 @@ unsafe fn texels_to_rgb_ssse3(texels: &[u8], order: TexelOrder, out: &mut [u8]) 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn unpremultiply_divides_partial_coverage_by_alpha() {
+        let mut t = [100, 50, 0, 128, 7, 8, 9, 255, 0, 0, 0, 0, 200, 10, 0, 100];
+        unpremultiply(&mut t);
+        // 100 * 255 / 128 = 199.2; 50 * 255 / 128 = 99.6; 200 * 255 / 100 = 510 -> 255.
+        assert_eq!(
+            t,
+            [199, 100, 0, 128, 7, 8, 9, 255, 0, 0, 0, 0, 255, 26, 0, 100]
+        );
+    }
 
     #[test]
     fn texels_to_rgb_drops_alpha_and_orders_channels_at_any_length() {

@@ -86,6 +86,9 @@ pub struct PreparedScene {
     pub width: u32,
     pub height: u32,
     pub background: DVec3,
+    /// The frame is cleared to alpha 0 (and colour 0) instead of the background, for an RGBA
+    /// PNG (`render --transparent`, `Renderer::read_rgba8`); surfaces write alpha 1.
+    pub transparent: bool,
     pub cull_back: bool,
     /// The scene's name for messages.
     pub name: String,
@@ -246,6 +249,22 @@ pub fn model_scene(path: &std::path::Path) -> Result<(Scene, RawMesh), Error> {
     Ok((crate::scene::model_scene(path, lo, hi), raw))
 }
 
+/// As `model_scene`, for a model of `format` read from `reader` (standard input), named
+/// `name` in messages and in the scene (whose object names that path: such a scene cannot be
+/// drawn again from its file).
+pub fn model_scene_from(
+    reader: Box<dyn std::io::Read + Send>,
+    format: mesh::ModelFormat,
+    name: &std::path::Path,
+) -> Result<(Scene, RawMesh), Error> {
+    let raw = mesh::load_raw_from(reader, format, name)?;
+    let (lo, hi) = raw.drawn_bounds().ok_or_else(|| Error::Unsupported {
+        scene: name.display().to_string(),
+        message: "the model has no triangle to show".to_string(),
+    })?;
+    Ok((crate::scene::model_scene(name, lo, hi), raw))
+}
+
 /// Shapes know their size before they are made: a scene too large to address is refused
 /// before anything is generated.
 pub fn check_shape_sizes(scene: &Scene) -> Result<(), Error> {
@@ -367,6 +386,7 @@ pub fn prepare_meshes(scene: &Scene, mut raws: Vec<RawMesh>) -> Result<PreparedS
         width: scene.output.width,
         height: scene.output.height,
         background: scene.output.background,
+        transparent: false,
         cull_back: scene.shading.cull == Cull::Back,
         name,
         notes,

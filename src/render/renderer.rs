@@ -6,12 +6,13 @@ use std::sync::Arc;
 use super::RgbImage;
 use super::frame_ring::{FrameJob, FrameRing, FrameSink};
 use super::gpu_scene::SceneGpu;
-use super::offscreen::{OffscreenSink, read_rgb_into, read_rgba_f32};
+use super::offscreen::{OffscreenSink, read_rgb_into, read_rgba_f32, read_rgba8};
 use super::overlay::OverlaySet;
 use super::overlay_gpu::OverlayGpu;
 use super::passes::{FramePasses, PassSplit};
 use super::prepare::PreparedScene;
-use crate::vk::{ColorFormat, Gpu, VkError};
+use crate::vk::{ColorFormat, Gpu, OffscreenTarget, VkError};
+use ash::vk;
 
 // Field order is drop order: the ring (waiting for its frame) before the overlays, scene and
 // passes its frame used.
@@ -44,6 +45,25 @@ impl Renderer {
         Self::make(gpu, prepared, format, false, overlays)
     }
 
+    /// As `with_overlays`, with `samples` samples per pixel (1: no multisampling, the same
+    /// renderer as `with_overlays`); the count must be one of `OffscreenTarget::sample_counts`.
+    pub fn with_samples(
+        gpu: &Arc<Gpu>,
+        prepared: &PreparedScene,
+        format: ColorFormat,
+        overlays: OverlaySet,
+        samples: u32,
+    ) -> Result<Renderer, VkError> {
+        let flags = vk::SampleCountFlags::from_raw(samples);
+        if samples.count_ones() != 1 || !OffscreenTarget::sample_counts(gpu).contains(flags) {
+            return Err(VkError::Internal(format!(
+                "{samples} samples per pixel: the device has {:?}",
+                OffscreenTarget::sample_counts(gpu)
+            )));
+        }
+        Self::make_sampled(gpu, prepared, format, false, overlays, flags)
+    }
+
     /// As `new`, with timestamps around each frame's render passes (`gpu_time_s`).
     pub fn with_timestamps(
         gpu: &Arc<Gpu>,
@@ -60,7 +80,29 @@ impl Renderer {
         timestamps: bool,
         overlays: OverlaySet,
     ) -> Result<Renderer, VkError> {
-        let sink = OffscreenSink::new(gpu, prepared.width, prepared.height, format, false)?;
+        Self::make_sampled(
+            gpu,
+            prepared,
+            format,
+            timestamps,
+            overlays,
+            vk::SampleCountFlags::TYPE_1,
+        )
+    }
+
+    fn make_sampled(
+        gpu: &Arc<Gpu>,
+        prepared: &PreparedScene,
+        format: ColorFormat,
+        timestamps: bool,
+        overlays: OverlaySet,
+        samples: vk::SampleCountFlags,
+    ) -> Result<Renderer, VkError> {
+        let sink = if samples == vk::SampleCountFlags::TYPE_1 {
+            OffscreenSink::new(gpu, prepared.width, prepared.height, format, false)?
+        } else {
+            OffscreenSink::new_multisampled(gpu, prepared.width, prepared.height, format, samples)?
+        };
         let ring = FrameRing::new(gpu, sink, 1, timestamps)?;
         let scene = SceneGpu::new(gpu, prepared, ring.sink().render_pass())?;
         let overlays = if overlays.is_empty() {
@@ -74,12 +116,13 @@ impl Renderer {
                 overlays,
             )?)
         };
-        let passes = FramePasses::new(
+        let passes = FramePasses::new_multisampled(
             gpu,
             PassSplit::Auto,
             prepared.triangle_count(),
             format.vk(),
             ring.sink().color_use(),
+            samples,
         )?;
         Ok(Renderer {
             ring,
@@ -137,6 +180,12 @@ impl Renderer {
         let mut image = RgbImage::new(0, 0);
         read_rgb_into(self.ring.finish(0)?, &mut image)?;
         Ok(image)
+    }
+
+    /// The last frame as 8-bit straight-alpha RGBA, row 0 at the top: alpha 0 where the
+    /// background of a `transparent` scene shows.
+    pub fn read_rgba8(&mut self) -> Result<image::RgbaImage, VkError> {
+        read_rgba8(self.ring.finish(0)?)
     }
 
     /// The last frame of a Float32 target: unclamped RGBA per pixel, row 0 at the top.

@@ -22,7 +22,7 @@ use glam::DVec3;
 use serde::Deserialize;
 
 pub use error::SceneError;
-pub use model::model_scene;
+pub use model::{DEFAULT_MARGIN, Fit, Framing, UpAxis, frame, model_scene};
 pub use parse::parse_scene_str;
 pub use write::{mode_name, scene_to_toml};
 

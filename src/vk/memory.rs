@@ -124,6 +124,30 @@ impl Image {
             aspect,
             vk::ImageTiling::OPTIMAL,
             MemoryLocation::GpuOnly,
+            vk::SampleCountFlags::TYPE_1,
+        )
+    }
+
+    /// A device-local image of `samples` samples per pixel (a multisampled attachment).
+    pub fn new_multisampled(
+        gpu: &Arc<Gpu>,
+        name: &str,
+        extent: vk::Extent2D,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+        samples: vk::SampleCountFlags,
+    ) -> Result<Image, VkError> {
+        Image::with_tiling(
+            gpu,
+            name,
+            extent,
+            format,
+            usage,
+            aspect,
+            vk::ImageTiling::OPTIMAL,
+            MemoryLocation::GpuOnly,
+            samples,
         )
     }
 
@@ -145,6 +169,7 @@ impl Image {
             vk::ImageAspectFlags::COLOR,
             vk::ImageTiling::LINEAR,
             MemoryLocation::GpuToCpu,
+            vk::SampleCountFlags::TYPE_1,
         )
     }
 
@@ -190,6 +215,7 @@ impl Image {
         aspect: vk::ImageAspectFlags,
         tiling: vk::ImageTiling,
         location: MemoryLocation,
+        samples: vk::SampleCountFlags,
     ) -> Result<Image, VkError> {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
@@ -201,7 +227,7 @@ impl Image {
             })
             .mip_levels(1)
             .array_layers(1)
-            .samples(vk::SampleCountFlags::TYPE_1)
+            .samples(samples)
             .tiling(tiling)
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)

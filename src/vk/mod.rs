@@ -26,7 +26,7 @@ pub use pipeline::{
 };
 pub use render_pass::{ColorUse, DEPTH_CLEAR, DEPTH_COMPARE, Framebuffer, PassPart, RenderPass};
 pub use swapchain::{Acquired, Semaphore, Surface, Swapchain};
-pub use target::{ColorFormat, OffscreenTarget, ReadPath, Texels};
+pub use target::{ColorFormat, OffscreenTarget, ReadPath, Texels, sample_count_list};
 pub use timestamps::TimestampQueries;
 pub use ui::{UiRenderer, exact_image_mesh};
 

@@ -379,7 +379,7 @@ impl Pipeline {
             rasterization = rasterization.push_next(&mut provoking);
         }
         let multisample = vk::PipelineMultisampleStateCreateInfo::default()
-            .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+            .rasterization_samples(render_pass.samples());
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(desc.depth != DepthMode::Off)
             .depth_write_enable(desc.depth == DepthMode::TestWrite)

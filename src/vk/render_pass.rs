@@ -49,6 +49,7 @@ pub enum PassPart {
 
 pub struct RenderPass {
     raw: vk::RenderPass,
+    samples: vk::SampleCountFlags,
     gpu: Arc<Gpu>,
 }
 
@@ -73,6 +74,31 @@ impl RenderPass {
         color_use: ColorUse,
         part: PassPart,
     ) -> Result<RenderPass, VkError> {
+        Self::new_multisampled(
+            gpu,
+            color_format,
+            depth_format,
+            color_use,
+            part,
+            vk::SampleCountFlags::TYPE_1,
+        )
+    }
+
+    /// One part of a frame with `samples` samples per pixel. Above one, the colour and depth
+    /// attachments are multisampled and a third, single-sampled attachment receives the
+    /// colour resolved (the mean of each pixel's samples) at the end of every part: the
+    /// resolve is what goes to `color_use`, the multisampled colour is kept between parts
+    /// and dropped after the last. Every part resolves so that all parts stay compatible
+    /// (the same attachments); only the last part's resolve is read.
+    pub fn new_multisampled(
+        gpu: &Arc<Gpu>,
+        color_format: vk::Format,
+        depth_format: vk::Format,
+        color_use: ColorUse,
+        part: PassPart,
+        samples: vk::SampleCountFlags,
+    ) -> Result<RenderPass, VkError> {
+        let multisampled = samples != vk::SampleCountFlags::TYPE_1;
         let (use_layout, after_stage, after_access) = match color_use {
             ColorUse::Readback => (
                 vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
@@ -116,19 +142,33 @@ impl RenderPass {
                 vk::AttachmentStoreOp::STORE,
             )
         };
-        let attachments = [
+        // Multisampled, the colour attachment is the samples, which stay in the attachment
+        // layout and are not needed after the last part; its resolve takes the final layout.
+        let (sample_store, sample_final) = if multisampled {
+            (
+                if closes {
+                    vk::AttachmentStoreOp::DONT_CARE
+                } else {
+                    vk::AttachmentStoreOp::STORE
+                },
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            )
+        } else {
+            (vk::AttachmentStoreOp::STORE, final_color)
+        };
+        let mut attachments = vec![
             vk::AttachmentDescription::default()
                 .format(color_format)
-                .samples(vk::SampleCountFlags::TYPE_1)
+                .samples(samples)
                 .load_op(load)
-                .store_op(vk::AttachmentStoreOp::STORE)
+                .store_op(sample_store)
                 .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
                 .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
                 .initial_layout(initial_color)
-                .final_layout(final_color),
+                .final_layout(sample_final),
             vk::AttachmentDescription::default()
                 .format(depth_format)
-                .samples(vk::SampleCountFlags::TYPE_1)
+                .samples(samples)
                 .load_op(load)
                 .store_op(depth_store)
                 .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
@@ -136,6 +176,25 @@ impl RenderPass {
                 .initial_layout(initial_depth)
                 .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL),
         ];
+        if multisampled {
+            // Written whole by the resolve: its earlier contents are not needed.
+            let initial_resolve = if opens {
+                vk::ImageLayout::UNDEFINED
+            } else {
+                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL
+            };
+            attachments.push(
+                vk::AttachmentDescription::default()
+                    .format(color_format)
+                    .samples(vk::SampleCountFlags::TYPE_1)
+                    .load_op(vk::AttachmentLoadOp::DONT_CARE)
+                    .store_op(vk::AttachmentStoreOp::STORE)
+                    .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+                    .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+                    .initial_layout(initial_resolve)
+                    .final_layout(final_color),
+            );
+        }
         let color_ref = [vk::AttachmentReference {
             attachment: 0,
             layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
@@ -144,10 +203,18 @@ impl RenderPass {
             attachment: 1,
             layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
         };
-        let subpasses = [vk::SubpassDescription::default()
+        let resolve_ref = [vk::AttachmentReference {
+            attachment: 2,
+            layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        }];
+        let mut subpass = vk::SubpassDescription::default()
             .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
             .color_attachments(&color_ref)
-            .depth_stencil_attachment(&depth_ref)];
+            .depth_stencil_attachment(&depth_ref);
+        if multisampled {
+            subpass = subpass.resolve_attachments(&resolve_ref);
+        }
+        let subpasses = [subpass];
         let attachment_writes = vk::AccessFlags::COLOR_ATTACHMENT_WRITE
             | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE;
         let attachment_stages = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
@@ -191,6 +258,7 @@ impl RenderPass {
             .map_err(|r| VkError::call("vkCreateRenderPass", r))?;
         Ok(RenderPass {
             raw,
+            samples,
             gpu: gpu.clone(),
         })
     }
@@ -199,6 +267,12 @@ impl RenderPass {
 impl RenderPass {
     pub(super) fn raw(&self) -> vk::RenderPass {
         self.raw
+    }
+
+    /// Samples per pixel of its colour and depth attachments (and of every pipeline made
+    /// for it).
+    pub fn samples(&self) -> vk::SampleCountFlags {
+        self.samples
     }
 }
 

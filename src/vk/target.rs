@@ -109,7 +109,10 @@ enum Reader {
 // Field order is drop order: the framebuffer before the images its views belong to.
 pub struct OffscreenTarget {
     framebuffer: Framebuffer,
+    /// The frame's colour, single-sampled: what is read (with multisampling, the resolve).
     color: Image,
+    /// With multisampling, the samples the colour is resolved from.
+    _samples: Option<Image>,
     _depth: Image,
     reader: Reader,
     format: ColorFormat,
@@ -143,9 +146,23 @@ impl OffscreenTarget {
                 .any(|t| t.property_flags.contains(unified))
     }
 
+    /// The sample counts a target can have on this device: those both its colour and its
+    /// depth attachments support (`framebufferColorSampleCounts` and
+    /// `framebufferDepthSampleCounts`).
+    pub fn sample_counts(gpu: &Gpu) -> vk::SampleCountFlags {
+        let limits = &gpu.info().limits;
+        limits.framebuffer_color_sample_counts & limits.framebuffer_depth_sample_counts
+    }
+
+    /// The sample counts of `sample_counts` as numbers, ascending (1, 2, 4, ...).
+    pub fn sample_count_list(gpu: &Gpu) -> Vec<u32> {
+        sample_count_list(&gpu.info().limits)
+    }
+
     /// A target of `width` x `height` in `format` for frames of `render_pass` (whose colour
     /// use must be `read.color_use()`), read back through `read` (`HostRead` only for
-    /// `Unorm8` and where supported).
+    /// `Unorm8` and where supported). With a multisampled render pass, the colour and depth
+    /// are multisampled and the colour read is their resolve.
     pub fn new(
         gpu: &Arc<Gpu>,
         render_pass: &RenderPass,
@@ -183,14 +200,29 @@ impl OffscreenTarget {
                 )?
             }
         };
-        let depth = Image::new(
+        let samples = render_pass.samples();
+        let depth = Image::new_multisampled(
             gpu,
             "depth target",
             extent,
             gpu.info().depth_format,
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             vk::ImageAspectFlags::DEPTH,
+            samples,
         )?;
+        let multisampled = if samples == vk::SampleCountFlags::TYPE_1 {
+            None
+        } else {
+            Some(Image::new_multisampled(
+                gpu,
+                "colour samples",
+                extent,
+                format.vk(),
+                vk::ImageUsageFlags::COLOR_ATTACHMENT,
+                vk::ImageAspectFlags::COLOR,
+                samples,
+            )?)
+        };
         let reader = match read {
             ReadPath::Transfer => Reader::None,
             ReadPath::Copy => Reader::Buffer(Buffer::new(
@@ -215,11 +247,15 @@ impl OffscreenTarget {
                 Reader::Linear(layout)
             }
         };
-        let framebuffer =
-            Framebuffer::new(gpu, render_pass, &[color.view(), depth.view()], extent)?;
+        let views = match &multisampled {
+            None => vec![color.view(), depth.view()],
+            Some(samples) => vec![samples.view(), depth.view(), color.view()],
+        };
+        let framebuffer = Framebuffer::new(gpu, render_pass, &views, extent)?;
         Ok(OffscreenTarget {
             framebuffer,
             color,
+            _samples: multisampled,
             _depth: depth,
             reader,
             format,
@@ -283,6 +319,17 @@ impl OffscreenTarget {
             }
         }
     }
+}
+
+/// The sample counts an offscreen target can have on a device of `limits` (its colour and
+/// depth attachments both), as numbers, ascending (1, 2, 4, ...).
+pub fn sample_count_list(limits: &vk::PhysicalDeviceLimits) -> Vec<u32> {
+    let flags =
+        (limits.framebuffer_color_sample_counts & limits.framebuffer_depth_sample_counts).as_raw();
+    (0..7)
+        .map(|i| 1u32 << i)
+        .filter(|n| flags & n != 0)
+        .collect()
 }
 
 /// Records: copy the whole of `image` (one colour layer of `extent`, in TRANSFER_SRC_OPTIMAL

@@ -8,6 +8,7 @@ mod bench;
 mod chart;
 mod compare;
 mod explain;
+mod formats;
 mod info;
 mod probe;
 mod report;
@@ -15,6 +16,7 @@ mod shard;
 mod source;
 mod sweep;
 mod turntable;
+mod view_flags;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -55,8 +57,13 @@ enum Command {
     /// Render a scene file, or a model (.obj, .ply, .stl, .gltf, .glb) framed and lit in a
     /// default scene, or with neither the built-in Exercise 1 scene, to a PNG.
     Render {
-        /// The scene file (TOML, docs/scene-format.md) or model file.
+        /// The scene file (TOML, docs/scene-format.md) or model file; `-`: a model read from
+        /// standard input, in the format --format names.
         scene: Option<PathBuf>,
+        /// With `-`: the model's format, obj, ply, stl, gltf or glb (standard input has no
+        /// extension to tell it by).
+        #[arg(long, value_name = "obj|ply|stl|glb")]
+        format: Option<String>,
         /// Also write the scene drawn (with the options applied) as a scene file, which
         /// `gouraud render` draws the same: a bare model's default scene, to edit.
         #[arg(long, value_name = "OUT.toml")]
@@ -65,8 +72,8 @@ enum Command {
         /// `strict = true` in the scene file).
         #[arg(long)]
         strict: bool,
-        /// Output PNG; written atomically (a failed render leaves any existing file as it was).
-        /// With --turntable, a pattern with one frame number: %d or %0Nd (e.g.
+        /// Output PNG; written atomically (a failed render leaves any existing file as it was);
+        /// `-`: to standard output. With --turntable, a pattern with one frame number: %d or %0Nd (e.g.
         /// 'frames/%04d.png').
         #[arg(short, long, default_value = "gouraud.png")]
         output: PathBuf,
@@ -117,6 +124,10 @@ enum Command {
         /// change.
         #[arg(long, value_name = "LIST", conflicts_with_all = ["turntable", "decompose"])]
         overlay: Option<String>,
+        #[command(flatten)]
+        camera: view_flags::CameraArgs,
+        #[command(flatten)]
+        picture: view_flags::PictureArgs,
         #[command(flatten)]
         device: DeviceArgs,
     },
@@ -170,6 +181,9 @@ enum Command {
         #[command(flatten)]
         device: DeviceArgs,
     },
+    /// List the model readers: the extensions each takes, what it reads (normals, colours,
+    /// materials) and what it leaves out.
+    Formats,
     /// List the Vulkan devices, their drivers, and the features gouraud uses.
     Info {
         #[command(flatten)]
@@ -280,6 +294,25 @@ fn run_sweep(
     Ok(())
 }
 
+/// `render -o -`: the PNG (RGBA where given) to standard output, encoded whole first, so a
+/// failed encoding writes nothing.
+fn write_png_to_stdout(
+    image: &render::RgbImage,
+    rgba: Option<&image::RgbaImage>,
+) -> anyhow::Result<()> {
+    use std::io::Write as _;
+    let mut bytes = Vec::new();
+    match rgba {
+        Some(rgba) => gouraud::output::encode_png_rgba(rgba, &mut bytes),
+        None => gouraud::output::encode_png(image, &mut bytes),
+    }
+    .context("encoding the PNG")?;
+    let mut out = std::io::stdout().lock();
+    out.write_all(&bytes)
+        .and_then(|()| out.flush())
+        .context("writing the PNG to standard output")
+}
+
 fn gpu_options(args: &DeviceArgs, settings: &Settings) -> GpuOptions {
     settings.gpu_options(args.validate, args.device.clone())
 }
@@ -288,6 +321,10 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
     match cli.command {
         Command::Info { device } => {
             info::print(&gpu_options(&device, settings)).map_err(Failure::from)
+        }
+        Command::Formats => {
+            print!("{}", formats::text());
+            Ok(())
         }
         Command::Report(args) => report::run(args, settings),
         Command::Compare(args) => compare::run(args),
@@ -327,6 +364,7 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
         }
         Command::Render {
             scene,
+            format,
             save_scene,
             strict,
             output,
@@ -342,9 +380,25 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
             explain,
             decompose,
             overlay,
+            camera,
+            picture,
             device,
         } => {
             let started = Instant::now();
+            let to_stdout = output.as_os_str() == "-";
+            if to_stdout {
+                for (given, flag) in [
+                    (turntable.is_some(), "--turntable"),
+                    (decompose, "--decompose"),
+                    (explain, "--explain"),
+                ] {
+                    if given {
+                        return Err(bad_input(format!(
+                            "-o - and {flag}: standard output takes one PNG and nothing else"
+                        )));
+                    }
+                }
+            }
             let overlays = match &overlay {
                 Some(list) => render::OverlaySet::parse(list)
                     .map_err(|e| bad_input(format!("--overlay {list:?}: {e}")))?,
@@ -366,7 +420,22 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
                 }
                 None => None,
             };
-            let mut loaded = source::Loaded::read(scene.as_deref())?;
+            let mut loaded = source::Loaded::open(scene.as_deref(), format.as_deref())?;
+            if loaded.from_stdin {
+                for (given, flag) in [
+                    (turntable.is_some(), "--turntable"),
+                    (decompose, "--decompose"),
+                    (save_scene.is_some(), "--save-scene"),
+                ] {
+                    if given {
+                        return Err(bad_input(format!(
+                            "{flag}: needs the model in a file (it reads it again, or names \
+                             it); it came from standard input"
+                        )));
+                    }
+                }
+            }
+            let bounds = loaded.bounds;
             let scene = &mut loaded.scene;
             scene.strict |= strict;
             for (flag, value) in [("--width", width), ("--height", height)] {
@@ -403,6 +472,8 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
                     specular: t.contains(&TermArg::Specular),
                 };
             }
+            // After the size: a box fit depends on the aspect.
+            camera.apply(scene, bounds)?;
 
             let scene = scene.clone();
             let saved_scene = match &save_scene {
@@ -429,8 +500,10 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
                 })
                 .map_err(Failure::from);
             }
-            let prepared = loaded.prepare()?;
+            let mut prepared = loaded.prepare()?;
+            prepared.transparent = picture.transparent;
             let gpu = Gpu::new(&gpu_options(&device, settings))?;
+            let samples = picture.samples(&gpu)?;
             let drawing = || {
                 format!(
                     "drawing {} ({}x{}, {} triangles)",
@@ -441,10 +514,18 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
                 )
             };
             let mut renderer =
-                Renderer::with_overlays(&gpu, &prepared, ColorFormat::Unorm8, overlays)
+                Renderer::with_samples(&gpu, &prepared, ColorFormat::Unorm8, overlays, samples)
                     .with_context(drawing)?;
             renderer.render_frame(&prepared).with_context(drawing)?;
-            let image = renderer.read_rgb8()?;
+            let rgba = if picture.transparent {
+                Some(renderer.read_rgba8()?)
+            } else {
+                None
+            };
+            let image = match rgba {
+                Some(_) => render::RgbImage::new(0, 0),
+                None => renderer.read_rgb8()?,
+            };
             if explain {
                 explain::print(&scene, &prepared, &renderer);
             }
@@ -463,9 +544,15 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
             let log = gpu.validation_log().clone();
             drop(gpu);
             render::check_log(&log)?;
-            for (path, image) in &images {
-                gouraud::output::write_png(image, path)
-                    .with_context(|| format!("rendering {}", scene.display_name()))?;
+            let rendering = || format!("rendering {}", scene.display_name());
+            if to_stdout {
+                write_png_to_stdout(&images[0].1, rgba.as_ref()).with_context(rendering)?;
+            } else if let Some(rgba) = &rgba {
+                gouraud::output::write_png_rgba(rgba, &output).with_context(rendering)?;
+            } else {
+                for (path, image) in &images {
+                    gouraud::output::write_png(image, path).with_context(rendering)?;
+                }
             }
             if let Some((path, text)) = &saved_scene {
                 gouraud::output::write_atomic(path, text.as_bytes())?;
@@ -477,7 +564,11 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
             eprintln!(
                 "gouraud: {} -> {} ({}x{}, {} triangles, {:.0} ms)",
                 scene.display_name(),
-                output.display(),
+                if to_stdout {
+                    "standard output".into()
+                } else {
+                    output.display().to_string()
+                },
                 prepared.width,
                 prepared.height,
                 prepared.triangle_count(),

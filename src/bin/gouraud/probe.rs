@@ -25,6 +25,9 @@ pub struct ProbeArgs {
     /// One JSON object per pixel, one per line, instead of text.
     #[arg(long)]
     json: bool,
+    /// The camera and background flags of `render`, so that the probe sees its picture.
+    #[command(flatten)]
+    camera: crate::view_flags::CameraArgs,
     #[command(flatten)]
     device: DeviceArgs,
 }
@@ -38,6 +41,7 @@ pub fn run(args: ProbeArgs, settings: &gouraud::Settings) -> Result<(), Failure>
         .collect::<Result<_, _>>()?;
     let mut loaded = crate::source::Loaded::read(args.scene.as_deref())?;
     loaded.scene.strict |= args.strict;
+    args.camera.apply(&mut loaded.scene, loaded.bounds)?;
     let scene = loaded.scene.clone();
     let (width, height) = (scene.output.width, scene.output.height);
     for &p in &pixels {

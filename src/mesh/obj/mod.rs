@@ -56,12 +56,31 @@ pub fn load_obj(path: &Path) -> Result<RawMesh, MeshError> {
 }
 
 fn load_with(path: &Path, cuts: Cuts) -> Result<RawMesh, MeshError> {
+    let reader = LimitedReader::open(path, MAX_OBJ_BYTES, "an OBJ file").map_err(|message| {
+        MeshError::Io {
+            file: path.to_path_buf(),
+            message,
+        }
+    })?;
+    read_from(reader, path, cuts)
+}
+
+/// An OBJ read from a stream (standard input), named `name` in messages; its material
+/// libraries are looked for beside `name` (the current folder for a bare name).
+pub fn load_obj_from(
+    reader: Box<dyn std::io::Read + Send>,
+    name: &Path,
+) -> Result<RawMesh, MeshError> {
+    let reader = LimitedReader::from_reader(reader, MAX_OBJ_BYTES, "an OBJ file");
+    read_from(reader, name, Cuts::for_this_machine())
+}
+
+fn read_from(mut reader: LimitedReader, path: &Path, cuts: Cuts) -> Result<RawMesh, MeshError> {
     let io = |message| MeshError::Io {
         file: path.to_path_buf(),
         message,
     };
     let start = std::time::Instant::now();
-    let mut reader = LimitedReader::open(path, MAX_OBJ_BYTES, "an OBJ file").map_err(io)?;
     let pieces = read_pieces(&mut reader, cuts).map_err(|e| match e {
         ReadError::Io(message) => io(message),
         ReadError::Invalid { line, message } => invalid(path, Some(line as usize), message),
