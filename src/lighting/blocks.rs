@@ -64,7 +64,7 @@ pub struct FrameOptions {
     pub two_sided: bool,
 }
 
-/// FrameBlock: projection, [light count], [options], lights.
+/// FrameBlock: projection, \[light count\], \[options\], lights.
 pub fn frame_block(
     variant: &VertexVariant,
     projection: &DMat4,
@@ -117,7 +117,7 @@ pub fn frame_block(
     w.bytes
 }
 
-/// ObjectBlock for one draw: model-view, [normal matrix, kd, ks + n], [Ia*ka], [vertex colour
+/// ObjectBlock for one draw: model-view, \[normal matrix, kd, ks + n\], \[Ia*ka\], \[vertex colour
 /// use]. With vertex colours standing for ka, the constant holds the emission alone and the
 /// shader adds Ia times the colour; standing for kd, the shader takes the colour as kd.
 pub fn object_block(

@@ -118,13 +118,13 @@ pub struct SurfaceProbe {
     pub vertices: [VertexProbe; 3],
     /// The perspective-correct weights of the three vertices at the pixel centre.
     pub barycentric: [f64; 3],
-    /// Σ barycentric[i] · vertices[i].color: Gouraud's colour.
+    /// `Σ barycentric[i] · vertices[i].color`: Gouraud's colour.
     pub smooth: DVec3,
-    /// vertices[2].color: flat shading's colour.
+    /// `vertices[2].color`: flat shading's colour.
     pub flat: DVec3,
     /// The model at `fragment_position` with `fragment_normal`: per-fragment shading's.
     pub fragment: DVec3,
-    /// Σ barycentric[i] · position: the eye-space point of the surface at the pixel centre.
+    /// `Σ barycentric[i] · position`: the eye-space point of the surface at the pixel centre.
     pub fragment_position: DVec3,
     /// The interpolated unit normals, renormalised (None when unlit).
     pub fragment_normal: Option<DVec3>,

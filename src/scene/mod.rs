@@ -313,7 +313,7 @@ impl Scene {
         default::exercise_1()
     }
 
-    /// A name for messages: the file, or "<built-in scene>".
+    /// A name for messages: the file, or `<built-in scene>`.
     pub fn display_name(&self) -> String {
         match &self.source {
             Some(p) => p.display().to_string(),

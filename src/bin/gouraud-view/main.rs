@@ -57,7 +57,7 @@ pub struct Args {
     /// frame is turned by exactly DEG); without, continuously at DEG per second.
     #[arg(long, value_name = "DEG", allow_negative_numbers = true)]
     pub orbit: Option<f64>,
-    /// Window size in pixels (default: the scene's [output] size). The surface may give the
+    /// Window size in pixels (default: the scene's `[output]` size). The surface may give the
     /// swapchain another size; frames and screenshots have the swapchain's.
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     pub size: Option<(u32, u32)>,
