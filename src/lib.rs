@@ -38,6 +38,7 @@
 
 pub mod compare;
 mod error;
+pub mod figure;
 pub(crate) mod input;
 pub mod lighting;
 pub mod mesh;

@@ -31,6 +31,8 @@ pub(super) fn pixel(p: &PixelProbe) -> Value {
         "fragment": v3(p.background),
         "fragment_position": null,
         "fragment_normal": null,
+        "fragment_view": null,
+        "fragment_lights": [],
         "drawn": v3(p.drawn()),
         "background_colour": v3(p.background),
         "rgb8": p.rgb8,
@@ -66,6 +68,11 @@ fn surface(out: &mut Value, s: &SurfaceProbe) {
         ("fragment", v3(s.fragment)),
         ("fragment_position", v3(s.fragment_position)),
         ("fragment_normal", s.fragment_normal.map_or(Value::Null, v3)),
+        ("fragment_view", v3(s.fragment_view)),
+        (
+            "fragment_lights",
+            s.fragment_lights.iter().map(light).collect(),
+        ),
     ];
     for (key, value) in fields {
         out[key] = value;
@@ -99,6 +106,8 @@ fn light(l: &LightAtVertex) -> Value {
         "r": v3(t.r),
         "n_dot_l": t.n_dot_l,
         "r_dot_v": t.r_dot_v,
+        "phi_deg": l.phi_deg(),
+        "alpha_deg": l.alpha_deg(),
         "strength": t.strength,
         "diffuse": v3(t.diffuse),
         "specular": v3(t.specular),

@@ -65,12 +65,32 @@ pub fn check_pixel((x, y): (u32, u32), width: u32, height: u32) -> Result<(), Pi
     }
 }
 
-/// What one light did at one vertex.
+/// What one light did at one vertex (or at the fragment).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LightAtVertex {
     /// The light's index in the scene's `[[light]]` list.
     pub light: usize,
     pub terms: LightTerms,
+}
+
+impl LightAtVertex {
+    /// Φ, the angle between N and L in degrees: acos of `terms.n_dot_l` (above 90 where the
+    /// light is behind the surface).
+    pub fn phi_deg(&self) -> f64 {
+        acos_deg(self.terms.n_dot_l)
+    }
+
+    /// α in degrees: acos of `terms.r_dot_v`, the angle between R and V (with Blinn's model,
+    /// between N and H).
+    pub fn alpha_deg(&self) -> f64 {
+        acos_deg(self.terms.r_dot_v)
+    }
+}
+
+/// acos in degrees, the cosine clamped to [-1, 1] first (a unit vectors' dot product may
+/// round a little past it).
+fn acos_deg(cos: f64) -> f64 {
+    cos.clamp(-1.0, 1.0).acos().to_degrees()
 }
 
 /// One vertex of the triangle hit, lit as the vertex shader lights it.
@@ -128,6 +148,11 @@ pub struct SurfaceProbe {
     pub fragment_position: DVec3,
     /// The interpolated unit normals, renormalised (None when unlit).
     pub fragment_normal: Option<DVec3>,
+    /// V at the fragment: the unit vector from `fragment_position` towards the eye.
+    pub fragment_view: DVec3,
+    /// What each light did at the fragment, as per-fragment shading works it (empty when
+    /// unlit).
+    pub fragment_lights: Vec<LightAtVertex>,
 }
 
 /// How the scene is drawn, and so which of the three colours its PNG holds.
@@ -329,7 +354,7 @@ fn surface(prepared: &PreparedScene, lighting: &Lighting, f: &Fragment) -> Surfa
     };
     let smooth = mix(&|v| v.color);
     let fragment_position = mix(&|v| v.position);
-    let (fragment, fragment_normal) = if lit {
+    let (fragment, fragment_normal, fragment_view, fragment_lights) = if lit {
         // eye.vert sends the unit normals of the surface (never flipped); lit.frag
         // renormalises their interpolation and flips it on a two-sided back face.
         let unflipped = |v: &VertexProbe| {
@@ -345,9 +370,19 @@ fn surface(prepared: &PreparedScene, lighting: &Lighting, f: &Fragment) -> Surfa
             + lighting
                 .shade(fragment_position, used, view, &material)
                 .color;
-        (c, Some(used))
+        let lights = lighting
+            .lights
+            .iter()
+            .zip(&prepared.plan.lights)
+            .map(|(light, &scene_index)| LightAtVertex {
+                light: scene_index,
+                terms: lighting.light_terms(light, fragment_position, used, view, &material),
+            })
+            .collect();
+        (c, Some(used), view, lights)
     } else {
-        (smooth, None)
+        let view = safe_normalize(-fragment_position, DVec3::Z);
+        (smooth, None, view, Vec::new())
     };
     SurfaceProbe {
         object: object.index,
@@ -363,6 +398,8 @@ fn surface(prepared: &PreparedScene, lighting: &Lighting, f: &Fragment) -> Surfa
         fragment,
         fragment_position,
         fragment_normal,
+        fragment_view,
+        fragment_lights,
     }
 }
 

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 use glam::DVec3;
 
-use super::{PixelProbe, VertexProbe};
+use super::{LightAtVertex, PixelProbe, VertexProbe};
 
 fn v3(v: DVec3) -> String {
     format!("({:.6}, {:.6}, {:.6})", v.x, v.y, v.z)
@@ -71,6 +71,10 @@ pub(super) fn pixel(p: &PixelProbe) -> String {
         v3(s.fragment)
     )
     .unwrap();
+    if !s.fragment_lights.is_empty() {
+        writeln!(out, "    at the fragment: V = {}", v3(s.fragment_view)).unwrap();
+        lights(&mut out, &s.fragment_lights, "    ");
+    }
     writeln!(out, "  PNG ({} mode): rgb8 = {:?}", p.mode.name(), p.rgb8).unwrap();
     out
 }
@@ -97,16 +101,25 @@ fn vertex(out: &mut String, k: usize, v: &VertexProbe) {
         )
         .unwrap();
     }
-    for l in &v.lights {
+    lights(out, &v.lights, "    ");
+    writeln!(out, "    colour = {}", v3(v.color)).unwrap();
+}
+
+/// Each light's L, R, cosines with their angles, and terms, `indent` deep.
+fn lights(out: &mut String, lights: &[LightAtVertex], indent: &str) {
+    for l in lights {
         let t = &l.terms;
         writeln!(
             out,
-            "    light {}: L = {}, R = {}, N.L = {:.6}, R.V = {:.6}{}",
+            "{indent}light {}: L = {}, R = {}, N.L = {:.6} (Φ = {:.3}°), R.V = {:.6} \
+             (α = {:.3}°){}",
             l.light,
             v3(t.l),
             v3(t.r),
             t.n_dot_l,
+            l.phi_deg(),
             t.r_dot_v,
+            l.alpha_deg(),
             if t.strength != 1.0 {
                 format!(", strength {:.6}", t.strength)
             } else {
@@ -116,11 +129,10 @@ fn vertex(out: &mut String, k: usize, v: &VertexProbe) {
         .unwrap();
         writeln!(
             out,
-            "      diffuse If*kd*max(N.L,0) = {}, specular If*ks*max(R.V,0)^n = {}",
+            "{indent}  diffuse If*kd*max(N.L,0) = {}, specular If*ks*max(R.V,0)^n = {}",
             v3(t.diffuse),
             v3(t.specular)
         )
         .unwrap();
     }
-    writeln!(out, "    colour = {}", v3(v.color)).unwrap();
 }

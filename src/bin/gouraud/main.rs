@@ -8,6 +8,7 @@ mod bench;
 mod chart;
 mod compare;
 mod explain;
+mod figure;
 mod formats;
 mod info;
 mod probe;
@@ -121,9 +122,23 @@ enum Command {
         /// Draw overlays into the PNG, a comma-separated list of wireframe, normals, vertices
         /// (each vertex a dot in its lit colour), provoking (flat mode: the vertex whose colour
         /// a triangle takes) and lights (docs/teaching.md). Only where they draw do pixels
-        /// change.
+        /// change. `vectors` (with --pixel): the lecture's N, V, L, R (H with Blinn) as
+        /// arrows at the probed point, with Φ and α.
         #[arg(long, value_name = "LIST", conflicts_with_all = ["turntable", "decompose"])]
         overlay: Option<String>,
+        /// With --overlay vectors: the pixel whose surface point the vectors are drawn at,
+        /// X,Y in PNG coordinates (row 0 at the top).
+        #[arg(long, value_name = "X,Y", requires = "overlay")]
+        pixel: Option<String>,
+        /// With --overlay vectors: draw them at the fragment (the pixel's surface point, the
+        /// interpolated normal) or at vertex 0, 1 or 2 of its triangle.
+        #[arg(
+            long,
+            value_name = "fragment|0|1|2",
+            default_value = "fragment",
+            requires = "pixel"
+        )]
+        at: String,
         #[command(flatten)]
         camera: view_flags::CameraArgs,
         #[command(flatten)]
@@ -380,6 +395,8 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
             explain,
             decompose,
             overlay,
+            pixel,
+            at,
             camera,
             picture,
             device,
@@ -399,11 +416,19 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
                     }
                 }
             }
-            let overlays = match &overlay {
-                Some(list) => render::OverlaySet::parse(list)
+            let (overlays, vectors) = match &overlay {
+                Some(list) => gouraud::figure::parse_overlay_list(list)
                     .map_err(|e| bad_input(format!("--overlay {list:?}: {e}")))?,
-                None => render::OverlaySet::NONE,
+                None => (render::OverlaySet::NONE, false),
             };
+            let vectors = figure::VectorsArgs::check(vectors, pixel.as_deref(), &at)?;
+            if vectors.is_some() && picture.transparent {
+                return Err(bad_input(
+                    "--overlay vectors and --transparent: the figure is drawn on an opaque \
+                     picture"
+                        .into(),
+                ));
+            }
             // A turntable's pattern and shard are checked before anything is read or written.
             let turntable = match turntable {
                 Some(0) => return Err(bad_input("--turntable 0: needs at least 1 frame".into())),
@@ -522,10 +547,13 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
             } else {
                 None
             };
-            let image = match rgba {
+            let mut image = match rgba {
                 Some(_) => render::RgbImage::new(0, 0),
                 None => renderer.read_rgb8()?,
             };
+            if let Some(v) = &vectors {
+                v.draw(&prepared, &mut image)?;
+            }
             if explain {
                 explain::print(&scene, &prepared, &renderer);
             }
