@@ -13,10 +13,22 @@ pub struct VectorsArgs {
     at: At,
 }
 
+/// `--pixel X,Y`.
+pub fn parse_pixel(text: &str) -> Result<(u32, u32), String> {
+    probe::parse_pixel(text).map_err(|e| e.to_string())
+}
+
+/// `--at fragment|0|1|2`.
+pub fn parse_at(text: &str) -> Result<At, String> {
+    At::parse(text).ok_or_else(|| {
+        format!("'{text}': expected fragment, or a vertex of the triangle: 0, 1 or 2")
+    })
+}
+
 impl VectorsArgs {
     /// None where the list names no `vectors`; --pixel is needed with it and refused
     /// without it.
-    pub fn check(wanted: bool, pixel: Option<&str>, at: &str) -> Result<Option<Self>, Failure> {
+    pub fn check(wanted: bool, pixel: Option<(u32, u32)>, at: At) -> Result<Option<Self>, Failure> {
         match (wanted, pixel) {
             (false, None) => Ok(None),
             (false, Some(_)) => Err(bad_input(
@@ -25,16 +37,7 @@ impl VectorsArgs {
             (true, None) => Err(bad_input(
                 "--overlay vectors: needs --pixel X,Y (the point to draw the vectors at)".into(),
             )),
-            (true, Some(p)) => {
-                let pixel =
-                    probe::parse_pixel(p).map_err(|e| bad_input(format!("--pixel: {e}")))?;
-                let at = At::parse(at).ok_or_else(|| {
-                    bad_input(format!(
-                        "--at '{at}': expected fragment, or a vertex of the triangle: 0, 1 or 2"
-                    ))
-                })?;
-                Ok(Some(VectorsArgs { pixel, at }))
-            }
+            (true, Some(pixel)) => Ok(Some(VectorsArgs { pixel, at })),
         }
     }
 

@@ -128,17 +128,18 @@ enum Command {
         overlay: Option<String>,
         /// With --overlay vectors: the pixel whose surface point the vectors are drawn at,
         /// X,Y in PNG coordinates (row 0 at the top).
-        #[arg(long, value_name = "X,Y", requires = "overlay")]
-        pixel: Option<String>,
+        #[arg(long, value_name = "X,Y", requires = "overlay", value_parser = figure::parse_pixel)]
+        pixel: Option<(u32, u32)>,
         /// With --overlay vectors: draw them at the fragment (the pixel's surface point, the
         /// interpolated normal) or at vertex 0, 1 or 2 of its triangle.
         #[arg(
             long,
             value_name = "fragment|0|1|2",
             default_value = "fragment",
-            requires = "pixel"
+            requires = "pixel",
+            value_parser = figure::parse_at
         )]
-        at: String,
+        at: gouraud::figure::vectors::At,
         #[command(flatten)]
         camera: view_flags::CameraArgs,
         #[command(flatten)]
@@ -421,7 +422,7 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
                     .map_err(|e| bad_input(format!("--overlay {list:?}: {e}")))?,
                 None => (render::OverlaySet::NONE, false),
             };
-            let vectors = figure::VectorsArgs::check(vectors, pixel.as_deref(), &at)?;
+            let vectors = figure::VectorsArgs::check(vectors, pixel, at)?;
             if vectors.is_some() && picture.transparent {
                 return Err(bad_input(
                     "--overlay vectors and --transparent: the figure is drawn on an opaque \
