@@ -2,7 +2,9 @@
 //!
 //! Data flow (docs/ARCHITECTURE.md): `scene` (TOML) -> `mesh` (OBJ/shapes, normals) ->
 //! `lighting` (plan, f64 matrices, uniform blocks) -> `render` (upload, draw) on `vk` (ash) ->
-//! `output` (PNG); `probe` explains a pixel's colour in the lecture's terms.
+//! `output` (PNG); `probe` explains a pixel's colour in the lecture's terms; `student` runs a
+//! student's own vertex shader on the same path and compares it with the lecture's
+//! (`gouraud check`).
 //!
 //! # The front door
 //!
@@ -49,6 +51,7 @@ pub mod render;
 pub mod scene;
 pub mod settings;
 pub mod shaders;
+pub mod student;
 pub mod trace;
 pub mod vk;
 

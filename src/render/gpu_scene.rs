@@ -349,7 +349,7 @@ fn object_blocks(scene: &PreparedScene, stride: usize) -> Vec<u8> {
 /// winding flips, and the last vertex, flat shading's, stays last); without the
 /// provoking-vertex extension, (a, b, c) becomes (c, a, b), the same winding with OpenGL's
 /// last vertex first, where Vulkan takes it.
-fn turn(mirrored: bool, rotate: bool) -> fn([u32; 3]) -> [u32; 3] {
+pub(crate) fn turn(mirrored: bool, rotate: bool) -> fn([u32; 3]) -> [u32; 3] {
     match (mirrored, rotate) {
         (false, false) => |t| t,
         (true, false) => |[a, b, c]| [b, a, c],

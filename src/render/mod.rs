@@ -24,6 +24,7 @@ use std::sync::Arc;
 
 pub use batch::{BatchOptions, BatchRenderer};
 pub use frame_ring::{Composite, FrameJob, FrameRing, FrameSink, FrameStats, PaneJob};
+pub(crate) use gpu_scene::turn as triangle_turn;
 pub use gpu_scene::{Draw, FlatMethod, SceneGpu, SceneSizes, UniformSet};
 pub use offscreen::OffscreenSink;
 pub use overlay::{Overlay, OverlayListError, OverlaySet};

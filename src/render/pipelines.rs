@@ -54,6 +54,7 @@ fn vec3(location: u32) -> VertexBufferLayout {
             format: Format::R32G32B32_SFLOAT,
             offset: 0,
         }],
+        per_instance: false,
     }
 }
 
@@ -110,6 +111,7 @@ fn packed(formats: &[Format]) -> VertexBufferLayout {
     VertexBufferLayout {
         stride: offset,
         attributes,
+        per_instance: false,
     }
 }
 

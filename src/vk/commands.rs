@@ -319,6 +319,28 @@ impl Recorder<'_> {
         };
     }
 
+    /// As `draw_indexed`, as instance number `instance` (what a per-instance vertex buffer
+    /// is read at: one constant per draw).
+    pub fn draw_indexed_instance(
+        &mut self,
+        index_count: u32,
+        first_index: u32,
+        vertex_offset: i32,
+        instance: u32,
+    ) {
+        // SAFETY: as `draw_indexed`; a per-instance buffer bound holds entry `instance`.
+        unsafe {
+            self.gpu.device.cmd_draw_indexed(
+                self.cmd,
+                index_count,
+                1,
+                first_index,
+                vertex_offset,
+                instance,
+            )
+        };
+    }
+
     /// One instance of `vertex_count` vertices from `first_vertex` (non-indexed).
     pub fn draw(&mut self, vertex_count: u32, first_vertex: u32) {
         // SAFETY: as `draw_indexed`, without an index buffer.

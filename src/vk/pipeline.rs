@@ -247,6 +247,8 @@ pub struct VertexAttribute {
 pub struct VertexBufferLayout {
     pub stride: u32,
     pub attributes: Vec<VertexAttribute>,
+    /// Read once per instance rather than per vertex (VK_VERTEX_INPUT_RATE_INSTANCE).
+    pub per_instance: bool,
 }
 
 /// Depth testing of a pipeline (the convention is reverse-Z: `DEPTH_COMPARE`).
@@ -335,7 +337,11 @@ impl Pipeline {
             .map(|(i, b)| vk::VertexInputBindingDescription {
                 binding: i as u32,
                 stride: b.stride,
-                input_rate: vk::VertexInputRate::VERTEX,
+                input_rate: if b.per_instance {
+                    vk::VertexInputRate::INSTANCE
+                } else {
+                    vk::VertexInputRate::VERTEX
+                },
             })
             .collect();
         let attributes: Vec<vk::VertexInputAttributeDescription> = desc

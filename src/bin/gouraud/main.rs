@@ -6,6 +6,7 @@
 mod assemble;
 mod bench;
 mod chart;
+mod check;
 mod compare;
 mod explain;
 mod figure;
@@ -156,6 +157,14 @@ enum Command {
     /// measure each run's time and its error (RMSE, FLIP) against the exact picture (or the
     /// full mesh shaded per fragment): report.md, report.json, plots, heat maps in DIR.
     Report(report::ReportArgs),
+    /// Check a student's own GLSL 330 vertex shader against the lecture, term by term: each
+    /// scene (default: a built-in set covering the lecture) drawn with it and with gouraud's
+    /// shader, ambient alone, + diffuse, + specular; exit 0 all within the tolerance, 1 a
+    /// scene differs, 2 bad input (docs/shaders.md).
+    Check(check::CheckArgs),
+    /// The worker process of `check` (draws the student's pictures; not for direct use).
+    #[command(hide = true)]
+    CheckWorker,
     /// A golden-image check: B against the reference A by FLIP, RMSE or max error; exit 0
     /// within the threshold, 1 not, 2 bad input (unreadable, sizes differ).
     Compare(compare::CompareArgs),
@@ -344,6 +353,8 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
         }
         Command::Report(args) => report::run(args, settings),
         Command::Compare(args) => compare::run(args),
+        Command::Check(args) => check::run(args),
+        Command::CheckWorker => check::worker(),
         Command::Assemble(args) => assemble::run(args),
         Command::Probe(args) => probe::run(args, settings),
         Command::Bench {

@@ -1,0 +1,514 @@
+//! `gouraud check STUDENT.vert [SCENE.toml ...]`: a student's own GLSL 330 vertex shader
+//! against the lecture, term by term (`gouraud::student`, docs/shaders.md). Exit 0 when every
+//! scene is within the tolerance, 1 when one differs (or the shader does not finish a frame
+//! within --timeout), 2 on bad input (a compile error at the student's FILE:LINE:COL, a
+//! shader that writes no gl_Position or fcolor, a scene it cannot receive).
+//!
+//! The student's pictures are drawn in a worker process (this binary, `check-worker`), on a
+//! device of its own: a shader that loops forever keeps its queue busy for good, and a device
+//! whose queue never idles cannot be destroyed, so the worker is killed after the timeout
+//! and this process's device, which never ran the student's shader, is dropped cleanly.
+
+use std::io::{BufRead as _, BufReader, Write as _};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use anyhow::Context as _;
+use gouraud::probe;
+use gouraud::render::{self, RgbImage};
+use gouraud::student::{
+    self, CheckScene, Frame, SceneVerdict, ShaderSource, StudentError, StudentShader, scenes,
+};
+use gouraud::vk::Gpu;
+
+use super::{DeviceArgs, Failure, bad_input, gpu_options};
+
+#[derive(clap::Args)]
+pub struct CheckArgs {
+    /// The student's vertex shader (GLSL 330, the course's interface: docs/shaders.md).
+    shader: PathBuf,
+    /// Scene files to check with (default: the built-in set that covers the lecture).
+    scenes: Vec<PathBuf>,
+    /// The student's fragment shader (default: FragColor = vec4(fcolor, 1.0)).
+    #[arg(long, value_name = "STUDENT.frag")]
+    frag: Option<PathBuf>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Write a heat map of each scene (where the pictures differ) into DIR, DIR/SCENE.png.
+    #[arg(long, value_name = "DIR")]
+    heat: Option<PathBuf>,
+    /// Seconds a frame of the student's shader may take before the check gives up on it.
+    #[arg(long, value_name = "S", default_value_t = 10.0)]
+    timeout: f64,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
+/// What the parent hands the worker (as JSON on its standard input).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Job {
+    vertex: (String, String),
+    fragment: Option<(String, String)>,
+    /// Per scene: a built-in scene's name, or a scene file.
+    scenes: Vec<SceneRef>,
+    /// Where the worker writes frame K as `K.rgb` (width * height * 3 bytes).
+    dir: PathBuf,
+    validate: bool,
+    device: Option<String>,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+enum SceneRef {
+    Builtin(String),
+    File(PathBuf),
+}
+
+fn read_shader(path: &Path) -> Result<ShaderSource, Failure> {
+    let bytes = std::fs::read(path)
+        .map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))?;
+    let text = String::from_utf8(bytes)
+        .map_err(|_| bad_input(format!("{}: is not UTF-8 text", path.display())))?;
+    Ok(ShaderSource {
+        name: path.display().to_string(),
+        text,
+    })
+}
+
+fn student_failure(e: StudentError) -> Failure {
+    Failure {
+        bad_input: e.is_bad_input(),
+        error: anyhow::Error::new(e),
+    }
+}
+
+fn load_scenes(refs: &[SceneRef]) -> Result<Vec<CheckScene>, Failure> {
+    refs.iter()
+        .map(|r| match r {
+            SceneRef::Builtin(name) => scenes::builtin_named(name)
+                .ok_or_else(|| bad_input(format!("no built-in check scene `{name}`"))),
+            SceneRef::File(path) => scenes::from_file(path).map_err(Failure::from),
+        })
+        .collect()
+}
+
+pub fn run(args: CheckArgs) -> Result<(), Failure> {
+    if !(args.timeout > 0.0 && args.timeout.is_finite()) {
+        return Err(bad_input(format!(
+            "--timeout {}: must be a number of seconds above 0",
+            args.timeout
+        )));
+    }
+    let vertex = read_shader(&args.shader)?;
+    let fragment = args.frag.as_deref().map(read_shader).transpose()?;
+    let shader = StudentShader::new(vertex.clone(), fragment.clone()).map_err(student_failure)?;
+    for note in &shader.interface().notes {
+        eprintln!("gouraud: note: {note}");
+    }
+    let refs: Vec<SceneRef> = if args.scenes.is_empty() {
+        student::BUILTIN_SCENES
+            .iter()
+            .map(|(name, _, _)| SceneRef::Builtin(name.to_string()))
+            .collect()
+    } else {
+        args.scenes.iter().cloned().map(SceneRef::File).collect()
+    };
+    let scenes = load_scenes(&refs)?;
+    // Every scene the shader cannot receive is named before anything is drawn.
+    let mut refused = Vec::new();
+    for scene in &scenes {
+        let prepared = render::prepare(&scene.scene)?;
+        if let Err(e) = student::check_scene(&shader, scene, &prepared) {
+            refused.push(e.to_string());
+        }
+    }
+    if !refused.is_empty() {
+        return Err(bad_input(refused.join("\n")));
+    }
+
+    let dir = tempfile::tempdir().context("cannot make a folder for the student's pictures")?;
+    let options = gpu_options(&args.device);
+    let job = Job {
+        vertex: (vertex.name, vertex.text),
+        fragment: fragment.map(|f| (f.name, f.text)),
+        scenes: refs,
+        dir: dir.path().to_path_buf(),
+        validate: options.validate,
+        device: args.device.device.clone(),
+    };
+    // The worker draws the student's pictures while this process draws the lecture's.
+    let mut worker = Worker::spawn(&job)?;
+    let gpu = Gpu::new(&options)?;
+    let mut lecture = Vec::with_capacity(scenes.len());
+    for scene in &scenes {
+        lecture.push(student::lecture_pictures(&gpu, scene).map_err(student_failure)?);
+    }
+    let frames = student::frame_count(&scenes);
+    let yours = worker.collect(frames, Duration::from_secs_f64(args.timeout), &job.dir)?;
+
+    let mut verdicts = Vec::new();
+    let mut probes = Vec::new();
+    let mut heat_maps = Vec::new();
+    let mut k = 0;
+    for (scene, pictures) in scenes.iter().zip(&lecture) {
+        let pairs: Vec<(&'static str, &RgbImage, &RgbImage)> = pictures
+            .iter()
+            .map(|p| {
+                k += 1;
+                (p.pass.term, &p.image, &yours[k - 1])
+            })
+            .collect();
+        let verdict = student::scene_verdict(&scene.name, &pairs);
+        let last = pictures.last().expect("a scene has a pass");
+        let probe = probe::probe_pixels(&last.prepared, &last.image, &[verdict.worst.pixel])
+            .ok()
+            .and_then(|mut p| p.pop());
+        if args.heat.is_some() {
+            let (_, l, y) = pairs.last().expect("a scene has a pass");
+            heat_maps.push((
+                scene.name.clone(),
+                gouraud::reference::heat_map(l, y),
+            ));
+        }
+        verdicts.push(verdict);
+        probes.push(probe);
+    }
+    drop(lecture);
+    let log = gpu.validation_log().clone();
+    drop(gpu);
+    render::check_log(&log)?;
+
+    if let Some(dir) = &args.heat {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| anyhow::anyhow!("{}: cannot make the folder: {e}", dir.display()))?;
+        for (name, map) in &heat_maps {
+            let path = dir.join(format!("{name}.png"));
+            gouraud::output::write_png(map, &path)?;
+        }
+    }
+    if args.json {
+        println!("{}", json(&verdicts, &probes));
+    } else {
+        print!("{}", text(&args.shader, &verdicts, &probes));
+    }
+    let differ: Vec<&str> = verdicts
+        .iter()
+        .filter(|v| !v.pass)
+        .map(|v| v.scene.as_str())
+        .collect();
+    if differ.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure {
+            error: anyhow::anyhow!(
+                "{}: {} of {} scenes differ from the lecture: {}",
+                args.shader.display(),
+                differ.len(),
+                verdicts.len(),
+                differ.join(", ")
+            ),
+            bad_input: false,
+        })
+    }
+}
+
+fn terms_json(v: &SceneVerdict) -> serde_json::Value {
+    let mut m = serde_json::Map::new();
+    for (term, status) in v.terms {
+        m.insert(term.to_string(), status.name().into());
+    }
+    m.into()
+}
+
+fn json(verdicts: &[SceneVerdict], probes: &[Option<probe::PixelProbe>]) -> String {
+    let scenes: Vec<serde_json::Value> = verdicts
+        .iter()
+        .zip(probes)
+        .map(|(v, p)| {
+            serde_json::json!({
+                "scene": v.scene,
+                "pass": v.pass,
+                "max_diff": v.max_diff,
+                "flip_mean": v.flip_mean,
+                "terms": terms_json(v),
+                "first_difference": v.first_difference,
+                "worst": {
+                    "pixel": [v.worst.pixel.0, v.worst.pixel.1],
+                    "yours": v.worst.yours,
+                    "lecture": v.worst.lecture,
+                    "probe": p.as_ref().map(|p| p.to_json()),
+                },
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "pass": verdicts.iter().all(|v| v.pass),
+        "tolerance": {
+            "levels": student::TOLERANCE_LEVELS,
+            "share": student::TOLERANCE_SHARE,
+        },
+        "scenes": scenes,
+    })
+    .to_string()
+}
+
+fn text(shader: &Path, verdicts: &[SceneVerdict], probes: &[Option<probe::PixelProbe>]) -> String {
+    let mut out = format!(
+        "{} against the lecture\ntolerance: {}\n",
+        shader.display(),
+        student::tolerance_text()
+    );
+    for (v, p) in verdicts.iter().zip(probes) {
+        let terms: Vec<String> = v
+            .terms
+            .iter()
+            .map(|(t, s)| format!("{t} {}", s.name()))
+            .collect();
+        out.push_str(&format!(
+            "\n{}: {} (max diff {}, FLIP mean {:.4}; {})\n",
+            v.scene,
+            if v.pass { "pass" } else { "DIFFERS" },
+            v.max_diff,
+            v.flip_mean,
+            terms.join(", ")
+        ));
+        if let Some(term) = v.first_difference {
+            let pass = v.passes.iter().find(|p| p.term == term).expect("its pass");
+            out.push_str(&format!(
+                "  the {term} term differs: with {}, {:.2}% of the pixels are more than {} level \
+                 off (up to {})\n",
+                upto(term),
+                100.0 * pass.beyond,
+                student::TOLERANCE_LEVELS,
+                pass.max_diff
+            ));
+            let (x, y) = v.worst.pixel;
+            out.push_str(&format!(
+                "  worst pixel {x},{y}: yours {:?}, the lecture's {:?}\n",
+                v.worst.yours, v.worst.lecture
+            ));
+            if let Some(p) = p {
+                out.push_str("  the lecture's numbers there (gouraud probe):\n");
+                for line in p.to_text().lines() {
+                    out.push_str(&format!("    {line}\n"));
+                }
+            }
+        }
+    }
+    let passed = verdicts.iter().filter(|v| v.pass).count();
+    out.push_str(&format!("\n{passed} of {} scenes pass\n", verdicts.len()));
+    out
+}
+
+/// The terms a pass draws, for a reader.
+fn upto(term: &str) -> &'static str {
+    match term {
+        "ambient" => "the ambient term alone",
+        "diffuse" => "ambient + diffuse",
+        _ => "all three terms",
+    }
+}
+
+/// The worker process and what it reports, line by line, each with when it arrived.
+struct Worker {
+    child: Child,
+    lines: mpsc::Receiver<(Instant, String)>,
+    stderr: Option<std::thread::JoinHandle<String>>,
+}
+
+impl Worker {
+    fn spawn(job: &Job) -> Result<Worker, Failure> {
+        let exe = std::env::current_exe().context("cannot find the gouraud binary")?;
+        let mut child = Command::new(exe)
+            .arg("check-worker")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .context("cannot start the worker process")?;
+        let input = serde_json::to_vec(job).context("the worker's job as JSON")?;
+        let mut stdin = child.stdin.take().expect("piped");
+        stdin
+            .write_all(&input)
+            .context("cannot hand the worker its job")?;
+        drop(stdin);
+        let stdout = child.stdout.take().expect("piped");
+        let (send, lines) = mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stdout).lines() {
+                let Ok(line) = line else { break };
+                if send.send((Instant::now(), line)).is_err() {
+                    break;
+                }
+            }
+        });
+        let mut stderr = child.stderr.take().expect("piped");
+        let stderr = std::thread::spawn(move || {
+            let mut text = String::new();
+            let _ = std::io::Read::read_to_string(&mut stderr, &mut text);
+            text
+        });
+        Ok(Worker {
+            child,
+            lines,
+            stderr: Some(stderr),
+        })
+    }
+
+    /// The worker's `frames` pictures, in order; it is killed when a frame takes longer than
+    /// `timeout` (from the moment it started it to the moment it said it was drawn).
+    fn collect(
+        &mut self,
+        frames: usize,
+        timeout: Duration,
+        dir: &Path,
+    ) -> Result<Vec<RgbImage>, Failure> {
+        let mut out = Vec::with_capacity(frames);
+        // Starting (a device, the pipelines' compilation) has a generous bound of its own.
+        let startup = Duration::from_secs(120).max(timeout);
+        let mut started: Option<(usize, Instant)> = None;
+        let mut last = Instant::now();
+        while out.len() < frames {
+            let deadline = match started {
+                Some((_, at)) => at + timeout,
+                None => last + startup,
+            };
+            let wait = deadline.saturating_duration_since(Instant::now());
+            let message = match self.lines.recv_timeout(wait) {
+                Ok((at, line)) if started.is_some_and(|(_, s)| at > s + timeout) => {
+                    let _ = line;
+                    return Err(self.timed_out(timeout));
+                }
+                Ok(m) => m,
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    return Err(if started.is_some() {
+                        self.timed_out(timeout)
+                    } else {
+                        self.failed("the worker did not start in time")
+                    });
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(self.failed("the worker stopped"));
+                }
+            };
+            let (at, line) = message;
+            last = at;
+            let mut words = line.split_whitespace();
+            match (words.next(), words.next().and_then(|w| w.parse::<usize>().ok())) {
+                (Some("frame"), Some(k)) => started = Some((k, at)),
+                (Some("done"), Some(k)) => {
+                    let mut dims = words.filter_map(|w| w.parse::<u32>().ok());
+                    let (Some(w), Some(h)) = (dims.next(), dims.next()) else {
+                        return Err(self.failed(&format!("a bad report: {line}")));
+                    };
+                    let bytes = std::fs::read(dir.join(format!("{k}.rgb")))
+                        .context("cannot read the worker's picture")?;
+                    let image = RgbImage::from_raw(w, h, bytes)
+                        .ok_or_else(|| anyhow::anyhow!("the worker's picture {k} is cut short"))?;
+                    out.push(image);
+                    started = None;
+                }
+                _ => return Err(self.failed(&format!("a bad report: {line}"))),
+            }
+        }
+        let status = self.child.wait().context("waiting for the worker")?;
+        if !status.success() {
+            return Err(self.failed("the worker failed after its last picture"));
+        }
+        Ok(out)
+    }
+
+    fn stop(&mut self) -> String {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+        self.stderr
+            .take()
+            .and_then(|h| h.join().ok())
+            .unwrap_or_default()
+    }
+
+    fn timed_out(&mut self, timeout: Duration) -> Failure {
+        self.stop();
+        Failure {
+            error: anyhow::anyhow!(
+                "the shader did not finish in {} s (a frame of the student's shader: an endless \
+                 loop?); its process was stopped",
+                timeout.as_secs_f64()
+            ),
+            bad_input: false,
+        }
+    }
+
+    /// The worker's own error (it exits 2 on bad input), or `what`.
+    fn failed(&mut self, what: &str) -> Failure {
+        let _ = self.child.wait();
+        let code = self.child.try_wait().ok().flatten().and_then(|s| s.code());
+        let stderr = self.stop();
+        let message = stderr
+            .lines()
+            .filter_map(|l| l.strip_prefix("gouraud: error: "))
+            .collect::<Vec<_>>()
+            .join("\n");
+        Failure {
+            error: if message.is_empty() {
+                anyhow::anyhow!("drawing the student's pictures: {what}\n{stderr}")
+            } else {
+                anyhow::anyhow!("drawing the student's pictures: {message}")
+            },
+            bad_input: code == Some(2),
+        }
+    }
+}
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        if self.child.try_wait().ok().flatten().is_none() {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
+}
+
+/// `gouraud check-worker`: reads a job on standard input, draws the student's pictures and
+/// reports `frame K` before and `done K W H` after each (the picture in `DIR/K.rgb`).
+pub fn worker() -> Result<(), Failure> {
+    let mut input = Vec::new();
+    std::io::Read::read_to_end(&mut std::io::stdin(), &mut input).context("reading the job")?;
+    let job: Job = serde_json::from_slice(&input).context("the job is not what check sends")?;
+    let vertex = ShaderSource {
+        name: job.vertex.0,
+        text: job.vertex.1,
+    };
+    let fragment = job.fragment.map(|(name, text)| ShaderSource { name, text });
+    let shader = StudentShader::new(vertex, fragment).map_err(student_failure)?;
+    let scenes = load_scenes(&job.scenes)?;
+    let options = gpu_options(&DeviceArgs {
+        validate: job.validate,
+        device: job.device,
+    });
+    let gpu = Gpu::new(&options)?;
+    let mut stdout = std::io::stdout().lock();
+    let mut say = |line: String| -> Result<(), StudentError> {
+        writeln!(stdout, "{line}")
+            .and_then(|_| stdout.flush())
+            .map_err(|e| StudentError::Vulkan(gouraud::vk::VkError::Internal(e.to_string())))
+    };
+    student::student_pictures(&gpu, &shader, &scenes, |frame| match frame {
+        Frame::Started(k) => say(format!("frame {k}")),
+        Frame::Finished(k, image) => {
+            std::fs::write(job.dir.join(format!("{k}.rgb")), image.as_raw()).map_err(|e| {
+                StudentError::Vulkan(gouraud::vk::VkError::Internal(format!(
+                    "cannot write a picture: {e}"
+                )))
+            })?;
+            say(format!("done {k} {} {}", image.width(), image.height()))
+        }
+    })
+    .map_err(student_failure)?;
+    let log = gpu.validation_log().clone();
+    drop(gpu);
+    render::check_log(&log)?;
+    Ok(())
+}

@@ -1,0 +1,219 @@
+//! A student's own GLSL 330 vertex shader (the lecture's OpenGL 3.3 lab), run on the same
+//! device and render path as gouraud's, so that its picture differs from the lecture's only
+//! by the shader (`gouraud check`, docs/shaders.md).
+//!
+//! - `declarations`: the shader's file-scope `in`, `out` and `uniform` declarations;
+//! - `interface`: the course's names and what a shader declares of them;
+//! - `rewrite`: GLSL 330 to the Vulkan GLSL naga takes, with a map back to the student's file;
+//! - `compile`: naga at run time, errors at `FILE:LINE:COL`, the module's reflection;
+//! - `uniforms`: a scene's values packed by name into the shader's own block layout;
+//! - `needs`: what a scene needs of the shader, refused by name when it is not declared;
+//! - `gpu`: the student's pipeline and draws on the device;
+//! - `scenes`: the built-in scenes and each scene's term passes (ambient, + diffuse, + specular);
+//! - `run`: both sides' pictures of every pass;
+//! - `verdict`: the student's pictures against the lecture's, term by term.
+
+mod compile;
+mod declarations;
+mod gpu;
+pub mod interface;
+mod needs;
+mod rewrite;
+mod run;
+pub mod scenes;
+mod uniforms;
+pub mod verdict;
+
+pub use compile::{BlockLayout, CompiledStage};
+pub use gpu::StudentRenderer;
+pub use interface::{Interface, Role};
+pub use needs::check_scene;
+pub use run::{Frame, LecturePicture, frame_count, lecture_pictures, student_pictures};
+pub use scenes::{BUILTIN_SCENES, CheckScene, TermPass};
+pub use verdict::{
+    PassResult, SceneVerdict, TOLERANCE_LEVELS, TOLERANCE_SHARE, TermStatus, Worst, scene_verdict,
+    tolerance_text,
+};
+
+use crate::vk::VkError;
+use rewrite::Stage;
+
+/// A shader file's text and the name its messages give it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShaderSource {
+    pub name: String,
+    pub text: String,
+}
+
+impl ShaderSource {
+    /// `NAME:LINE:COL` of byte `offset` (lines and columns from 1, columns in characters).
+    pub fn at(&self, offset: usize) -> String {
+        let offset = offset.min(self.text.len());
+        let offset = (0..=offset)
+            .rev()
+            .find(|&o| self.text.is_char_boundary(o))
+            .unwrap_or(0);
+        let before = &self.text[..offset];
+        let line = before.matches('\n').count() + 1;
+        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+        let col = before[line_start..].chars().count() + 1;
+        format!("{}:{line}:{col}", self.name)
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum StudentError {
+    /// The shader is refused as written: each message starts `FILE:LINE:COL:` or `FILE:`.
+    #[error("{}", .0.join("\n"))]
+    Shader(Vec<String>),
+    /// A scene the shader cannot receive, or a check cannot be made of.
+    #[error("{scene}: {message}")]
+    Scene { scene: String, message: String },
+    #[error(transparent)]
+    Render(#[from] crate::Error),
+    #[error(transparent)]
+    Vulkan(#[from] VkError),
+}
+
+impl StudentError {
+    /// Bad input (exit status 2), not a failure of the machine.
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            StudentError::Shader(_) | StudentError::Scene { .. } => true,
+            StudentError::Render(e) => e.is_bad_input(),
+            StudentError::Vulkan(v) => v.is_bad_input(),
+        }
+    }
+}
+
+/// A student's shader pair, read and checked: its declarations, its interface, and (once
+/// compiled for a flat and a smooth scene) its SPIR-V.
+pub struct StudentShader {
+    vertex: ShaderSource,
+    fragment: Option<ShaderSource>,
+    vertex_scan: declarations::Scan,
+    fragment_scan: Option<declarations::Scan>,
+    interface: Interface,
+}
+
+/// Both stages of a shader compiled for one interpolation of `fcolor`, with what the
+/// pipeline needs to know of them.
+pub struct CompiledShader {
+    pub vertex: Vec<u32>,
+    pub fragment: Vec<u32>,
+    /// The uniform block as the vertex shader lays it out (None: no uniform at all).
+    pub block: Option<BlockLayout>,
+    /// The attribute locations the vertex shader reads.
+    pub inputs: Vec<u32>,
+    pub flat: bool,
+}
+
+/// The built-ins a vertex shader must write.
+const POSITION_OUTPUT: &str = "gl_Position";
+
+impl StudentShader {
+    /// Reads the interface of `vertex` (and `fragment`, None: the course's default
+    /// `FragColor = vec4(fcolor, 1.0)`) and compiles it once (smooth), so that every
+    /// refusal comes here: errors at the student's `FILE:LINE:COL`, a shader that writes no
+    /// `gl_Position` or no `fcolor`, names of the course's interface with the wrong type.
+    pub fn new(
+        vertex: ShaderSource,
+        fragment: Option<ShaderSource>,
+    ) -> Result<StudentShader, StudentError> {
+        let scan_of = |s: &ShaderSource| {
+            declarations::scan(&s.text).map_err(|e| {
+                StudentError::Shader(vec![format!("{}: {}", s.at(e.at), e.message)])
+            })
+        };
+        let vertex_scan = scan_of(&vertex)?;
+        let fragment_scan = fragment.as_ref().map(scan_of).transpose()?;
+        let interface = interface::read(
+            (&vertex, &vertex_scan),
+            fragment.as_ref().zip(fragment_scan.as_ref()),
+        )?;
+        let shader = StudentShader {
+            vertex,
+            fragment,
+            vertex_scan,
+            fragment_scan,
+            interface,
+        };
+        let compiled = shader.compile_vertex(false)?;
+        let mut missing = Vec::new();
+        for name in [POSITION_OUTPUT, interface::COLOR_OUTPUT] {
+            if !compile::writes_global(&compiled.module, name) {
+                missing.push(format!(
+                    "{}: never writes `{name}`: {}",
+                    shader.vertex.name,
+                    if name == POSITION_OUTPUT {
+                        "a vertex shader must give each vertex its clip-space position \
+                         (gl_Position = proj * view * TG * vec4(vertex, 1.0))"
+                    } else {
+                        "the course's vertex shader computes the vertex's colour into fcolor"
+                    }
+                ));
+            }
+        }
+        if !missing.is_empty() {
+            return Err(StudentError::Shader(missing));
+        }
+        shader.compile_fragment(false)?;
+        Ok(shader)
+    }
+
+    pub fn interface(&self) -> &Interface {
+        &self.interface
+    }
+
+    pub fn vertex_name(&self) -> &str {
+        &self.vertex.name
+    }
+
+    fn compile_vertex(&self, flat: bool) -> Result<CompiledStage, StudentError> {
+        let rewritten = rewrite::rewrite(
+            &self.vertex,
+            &self.vertex_scan,
+            Stage::Vertex,
+            &self.interface,
+            flat,
+        );
+        compile::compile(&self.vertex, &rewritten, Stage::Vertex)
+    }
+
+    fn compile_fragment(&self, flat: bool) -> Result<CompiledStage, StudentError> {
+        match (&self.fragment, &self.fragment_scan) {
+            (Some(source), Some(scan)) => {
+                let rewritten =
+                    rewrite::rewrite(source, scan, Stage::Fragment, &self.interface, flat);
+                compile::compile(source, &rewritten, Stage::Fragment)
+            }
+            _ => {
+                let location = self
+                    .interface
+                    .varyings
+                    .iter()
+                    .find(|v| v.name == interface::COLOR_OUTPUT)
+                    .map_or(0, |v| v.location);
+                let source = ShaderSource {
+                    name: "<the default fragment shader>".to_string(),
+                    text: rewrite::default_fragment(flat, location),
+                };
+                let rewritten = rewrite::identity(&source);
+                compile::compile(&source, &rewritten, Stage::Fragment)
+            }
+        }
+    }
+
+    /// Both stages for a flat (`fcolor` flat in both) or a smooth scene.
+    pub fn compile(&self, flat: bool) -> Result<CompiledShader, StudentError> {
+        let vertex = self.compile_vertex(flat)?;
+        let fragment = self.compile_fragment(flat)?;
+        Ok(CompiledShader {
+            block: compile::block_layout(&vertex.module),
+            inputs: compile::input_locations(&vertex.module),
+            vertex: vertex.spirv,
+            fragment: fragment.spirv,
+            flat,
+        })
+    }
+}
