@@ -15,32 +15,45 @@ pub struct CompiledStage {
     pub module: Module,
 }
 
-/// Compiles `rewritten` (made from `source`); errors are `FILE:LINE:COL: message`.
-pub fn compile(
+/// The `FILE:LINE:COL` in the student's file of a location in the rewritten text.
+fn locate(source: &ShaderSource, rewritten: &Rewritten, loc: Option<naga::SourceLocation>) -> String {
+    match loc {
+        Some(l) => source.at(rewritten.origin(l.offset as usize)),
+        None => source.name.clone(),
+    }
+}
+
+/// Parses `rewritten` (made from `source`); errors are `FILE:LINE:COL: message`.
+pub fn parse(
     source: &ShaderSource,
     rewritten: &Rewritten,
     stage: Stage,
-) -> Result<CompiledStage, StudentError> {
+) -> Result<Module, StudentError> {
     let text = &rewritten.text;
-    let at = |loc: Option<naga::SourceLocation>| match loc {
-        Some(l) => source.at(rewritten.origin(l.offset as usize)),
-        None => source.name.clone(),
-    };
     let naga_stage = match stage {
         Stage::Vertex => naga::ShaderStage::Vertex,
         Stage::Fragment => naga::ShaderStage::Fragment,
     };
     let options = naga::front::glsl::Options::from(naga_stage);
-    let module = naga::front::glsl::Frontend::default()
+    naga::front::glsl::Frontend::default()
         .parse(&options, text)
         .map_err(|errs| {
             StudentError::Shader(
                 errs.errors
                     .iter()
-                    .map(|e| format!("{}: {}", at(e.location(text)), e.kind))
+                    .map(|e| format!("{}: {}", locate(source, rewritten, e.location(text)), e.kind))
                     .collect(),
             )
-        })?;
+        })
+}
+
+/// Validates a parsed module and writes its SPIR-V.
+pub fn finish(
+    source: &ShaderSource,
+    rewritten: &Rewritten,
+    module: Module,
+) -> Result<CompiledStage, StudentError> {
+    let text = &rewritten.text;
     let info = naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::empty(),
@@ -55,11 +68,14 @@ pub fn compile(
             message = format!("{message}: {c}");
             cause = c.source();
         }
-        StudentError::Shader(vec![format!("{}: {message}", at(e.location(text)))])
+        StudentError::Shader(vec![format!(
+            "{}: {message}",
+            locate(source, rewritten, e.location(text))
+        )])
     })?;
     // As build.rs: no ADJUST_COORDINATE_SPACE (the projection given as `proj` maps to
-    // Vulkan's clip space), no debug info. Loops stay as written: an endless one is caught by
-    // the check's timeout (the worker process is killed).
+    // Vulkan's clip space), no debug info. An endless loop is caught by the check's timeout
+    // (the worker process is killed).
     let spv_options = naga::back::spv::Options {
         flags: naga::back::spv::WriterFlags::empty(),
         fake_missing_bindings: true,
@@ -69,6 +85,16 @@ pub fn compile(
         StudentError::Shader(vec![format!("{}: SPIR-V output: {e}", source.name)])
     })?;
     Ok(CompiledStage { spirv, module })
+}
+
+/// `parse` then `finish`.
+pub fn compile(
+    source: &ShaderSource,
+    rewritten: &Rewritten,
+    stage: Stage,
+) -> Result<CompiledStage, StudentError> {
+    let module = parse(source, rewritten, stage)?;
+    finish(source, rewritten, module)
 }
 
 /// Whether some function of `module` stores to the global `name` (through any member or

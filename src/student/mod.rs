@@ -138,26 +138,7 @@ impl StudentShader {
             fragment_scan,
             interface,
         };
-        let compiled = shader.compile_vertex(false)?;
-        let mut missing = Vec::new();
-        for name in [POSITION_OUTPUT, interface::COLOR_OUTPUT] {
-            if !compile::writes_global(&compiled.module, name) {
-                missing.push(format!(
-                    "{}: never writes `{name}`: {}",
-                    shader.vertex.name,
-                    if name == POSITION_OUTPUT {
-                        "a vertex shader must give each vertex its clip-space position \
-                         (gl_Position = proj * view * TG * vec4(vertex, 1.0))"
-                    } else {
-                        "the course's vertex shader computes the vertex's colour into fcolor"
-                    }
-                ));
-            }
-        }
-        if !missing.is_empty() {
-            return Err(StudentError::Shader(missing));
-        }
-        shader.compile_fragment(false)?;
+        shader.compile(false)?;
         Ok(shader)
     }
 
@@ -169,22 +150,11 @@ impl StudentShader {
         &self.vertex.name
     }
 
-    fn compile_vertex(&self, flat: bool) -> Result<CompiledStage, StudentError> {
-        let rewritten = rewrite::rewrite(
-            &self.vertex,
-            &self.vertex_scan,
-            Stage::Vertex,
-            &self.interface,
-            flat,
-        );
-        compile::compile(&self.vertex, &rewritten, Stage::Vertex)
-    }
-
     fn compile_fragment(&self, flat: bool) -> Result<CompiledStage, StudentError> {
         match (&self.fragment, &self.fragment_scan) {
             (Some(source), Some(scan)) => {
                 let rewritten =
-                    rewrite::rewrite(source, scan, Stage::Fragment, &self.interface, flat);
+                    rewrite::rewrite(source, scan, Stage::Fragment, &self.interface, flat, &[]);
                 compile::compile(source, &rewritten, Stage::Fragment)
             }
             _ => {
@@ -204,10 +174,56 @@ impl StudentShader {
         }
     }
 
-    /// Both stages for a flat (`fcolor` flat in both) or a smooth scene.
+    /// Both stages for a flat (`fcolor` flat in both) or a smooth scene: the fragment
+    /// shader first, so that the vertex shader's outputs it does not read are left out.
     pub fn compile(&self, flat: bool) -> Result<CompiledShader, StudentError> {
-        let vertex = self.compile_vertex(flat)?;
         let fragment = self.compile_fragment(flat)?;
+        let consumed = compile::input_locations(&fragment.module);
+        let rewritten = rewrite::rewrite(
+            &self.vertex,
+            &self.vertex_scan,
+            Stage::Vertex,
+            &self.interface,
+            flat,
+            &consumed,
+        );
+        let module = compile::parse(&self.vertex, &rewritten, Stage::Vertex)?;
+        // Before naga's validation, which would say only that no position is returned.
+        let mut missing = Vec::new();
+        for name in [POSITION_OUTPUT, interface::COLOR_OUTPUT] {
+            if !compile::writes_global(&module, name) {
+                missing.push(format!(
+                    "{}: never writes `{name}`: {}",
+                    self.vertex.name,
+                    if name == POSITION_OUTPUT {
+                        "a vertex shader must give each vertex its clip-space position \
+                         (gl_Position = proj * view * TG * vec4(vertex, 1.0))"
+                    } else {
+                        "the course's vertex shader computes the vertex's colour into fcolor"
+                    }
+                ));
+            }
+        }
+        if !missing.is_empty() {
+            return Err(StudentError::Shader(missing));
+        }
+        let vertex = compile::finish(&self.vertex, &rewritten, module)?;
+        let written = compile::output_locations(&vertex.module);
+        let unwritten: Vec<String> = self
+            .interface
+            .varyings
+            .iter()
+            .filter(|v| consumed.contains(&v.location) && !written.contains(&v.location))
+            .map(|v| {
+                format!(
+                    "{}: the fragment shader reads `{}`, which the vertex shader never writes",
+                    self.vertex.name, v.name
+                )
+            })
+            .collect();
+        if !unwritten.is_empty() {
+            return Err(StudentError::Shader(unwritten));
+        }
         Ok(CompiledShader {
             block: compile::block_layout(&vertex.module),
             inputs: compile::input_locations(&vertex.module),

@@ -42,21 +42,14 @@ pub fn check_scene(
         );
     }
     let lights = prepared.lights.len();
-    if lights as u32 > interface.lights {
-        reasons.push(if interface.lights == 0 {
-            format!(
-                "{lights} light(s) light it, and {} declares none (`uniform vec3 posFocus;` and \
-                 `uniform vec3 colorFocus;`)",
-                shader.vertex_name()
-            )
-        } else {
-            format!(
-                "{lights} lights light it, more than the {} {} declares (posFocus[N] and \
-                 colorFocus[N] take N)",
-                interface.lights,
-                shader.vertex_name()
-            )
-        });
+    // No light at all is said by the missing posFocus and colorFocus below.
+    if lights as u32 > interface.lights && interface.lights > 0 {
+        reasons.push(format!(
+            "{lights} lights light it, more than the {} {} declares (posFocus[N] and \
+             colorFocus[N] take N)",
+            interface.lights,
+            shader.vertex_name()
+        ));
     }
     for (role, why) in needed(scene, prepared) {
         if !interface.declares(role) {

@@ -7,7 +7,8 @@
 //!   vertex shader's outputs in declaration order, the fragment shader's inputs at the
 //!   location of the output of the same name (GLSL 330 links them by name);
 //! - `fcolor` becomes `flat` in both stages for a flat scene (as `glShadeModel(GL_FLAT)`),
-//!   `smooth` otherwise;
+//!   `smooth` otherwise; a vertex output the fragment shader does not read becomes a plain
+//!   global (Vulkan reports an output nobody consumes);
 //! - the loose uniforms of both stages are one std140 block at set 0, binding 0, in place of
 //!   the first uniform declaration, with the same members in both stages (so that one buffer
 //!   serves both); their names stay global, so the shader's body is unchanged.
@@ -87,13 +88,15 @@ pub fn uniform_block(interface: &Interface) -> String {
 pub const BLOCK_BINDING: u32 = 0;
 
 /// Rewrites `source` (scanned as `scan`) for `stage`, with the locations and block of
-/// `interface`; `flat`: the scene is flat-shaded.
+/// `interface`; `flat`: the scene is flat-shaded; `consumed`: the locations the fragment
+/// shader reads (a vertex output at another location becomes a plain global).
 pub fn rewrite(
     source: &ShaderSource,
     scan: &Scan,
     stage: Stage,
     interface: &Interface,
     flat: bool,
+    consumed: &[u32],
 ) -> Rewritten {
     let text = &source.text;
     let mut b = Builder {
@@ -152,6 +155,12 @@ pub fn rewrite(
                         d.qualifiers.join(" ")
                     };
                     let array = n.array.map(|a| format!("[{a}]")).unwrap_or_default();
+                    if stage == Stage::Vertex && !consumed.contains(&location) {
+                        // The fragment shader does not read it: a plain global, so that the
+                        // shader's writes still compile and no output goes unconsumed.
+                        out.push_str(&format!("{} {}{array}; ", d.type_name, n.name));
+                        continue;
+                    }
                     out.push_str(&format!(
                         "layout(location = {location}) {qualifiers} {keyword} {} {}{array}; ",
                         d.type_name, n.name

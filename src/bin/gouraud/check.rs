@@ -446,11 +446,11 @@ impl Worker {
         let _ = self.child.wait();
         let code = self.child.try_wait().ok().flatten().and_then(|s| s.code());
         let stderr = self.stop();
+        // Its error and everything after it (a validation report spans lines).
         let message = stderr
-            .lines()
-            .filter_map(|l| l.strip_prefix("gouraud: error: "))
-            .collect::<Vec<_>>()
-            .join("\n");
+            .find("gouraud: error: ")
+            .map(|at| stderr[at + "gouraud: error: ".len()..].trim_end().to_string())
+            .unwrap_or_default();
         Failure {
             error: if message.is_empty() {
                 anyhow::anyhow!("drawing the student's pictures: {what}\n{stderr}")
