@@ -16,7 +16,11 @@ pub struct CompiledStage {
 }
 
 /// The `FILE:LINE:COL` in the student's file of a location in the rewritten text.
-fn locate(source: &ShaderSource, rewritten: &Rewritten, loc: Option<naga::SourceLocation>) -> String {
+fn locate(
+    source: &ShaderSource,
+    rewritten: &Rewritten,
+    loc: Option<naga::SourceLocation>,
+) -> String {
     match loc {
         Some(l) => source.at(rewritten.origin(l.offset as usize)),
         None => source.name.clone(),
@@ -41,7 +45,13 @@ pub fn parse(
             StudentError::Shader(
                 errs.errors
                     .iter()
-                    .map(|e| format!("{}: {}", locate(source, rewritten, e.location(text)), e.kind))
+                    .map(|e| {
+                        format!(
+                            "{}: {}",
+                            locate(source, rewritten, e.location(text)),
+                            e.kind
+                        )
+                    })
                     .collect(),
             )
         })
@@ -81,9 +91,8 @@ pub fn finish(
         fake_missing_bindings: true,
         ..Default::default()
     };
-    let spirv = naga::back::spv::write_vec(&module, &info, &spv_options, None).map_err(|e| {
-        StudentError::Shader(vec![format!("{}: SPIR-V output: {e}", source.name)])
-    })?;
+    let spirv = naga::back::spv::write_vec(&module, &info, &spv_options, None)
+        .map_err(|e| StudentError::Shader(vec![format!("{}: SPIR-V output: {e}", source.name)]))?;
     Ok(CompiledStage { spirv, module })
 }
 
@@ -114,7 +123,11 @@ pub fn writes_global(module: &Module, name: &str) -> bool {
         .any(|(_, f)| block_writes(&f.body, f, global))
 }
 
-fn roots_at(f: &naga::Function, mut e: Handle<Expression>, global: Handle<naga::GlobalVariable>) -> bool {
+fn roots_at(
+    f: &naga::Function,
+    mut e: Handle<Expression>,
+    global: Handle<naga::GlobalVariable>,
+) -> bool {
     loop {
         match f.expressions[e] {
             Expression::GlobalVariable(g) => return g == global,

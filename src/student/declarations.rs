@@ -77,7 +77,8 @@ fn tokens(text: &str) -> Vec<Token> {
                 kind: Kind::Ident(text[start..i].to_string()),
                 span: start..i,
             });
-        } else if c.is_ascii_digit() || (c == b'.' && bytes.get(i + 1).is_some_and(u8::is_ascii_digit))
+        } else if c.is_ascii_digit()
+            || (c == b'.' && bytes.get(i + 1).is_some_and(u8::is_ascii_digit))
         {
             while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'.') {
                 i += 1;
@@ -208,10 +209,8 @@ pub fn scan(text: &str) -> Result<Scan, ScanError> {
         let Some((last, declaration)) = end else {
             break;
         };
-        if declaration {
-            if let Some(d) = declaration_of(&tokens[start..=last])? {
-                scan.declarations.push(d);
-            }
+        if declaration && let Some(d) = declaration_of(&tokens[start..=last])? {
+            scan.declarations.push(d);
         }
         i = last + 1;
     }
@@ -373,7 +372,10 @@ fn declaration_of(statement: &[Token]) -> Result<Option<Declaration>, ScanError>
             match (size.map(|t| &t.kind), close.map(|t| &t.kind)) {
                 (Some(Kind::Number(n)), Some(Kind::Punct(']'))) => {
                     let n: u32 = n.trim_end_matches(['u', 'U']).parse().map_err(|_| {
-                        error(&statement[j + 1], format!("array size `{n}`: a whole number"))
+                        error(
+                            &statement[j + 1],
+                            format!("array size `{n}`: a whole number"),
+                        )
                     })?;
                     declared.array = Some(n);
                     j += 3;
@@ -436,7 +438,13 @@ mod tests {
             void main() { vec3 in_main = vec3(0); if (true) { fcolor = in_main; } }\n";
         let scan = scan(text).unwrap();
         assert_eq!(scan.version, Some(0..17));
-        let summary: Vec<(Storage, &str, Vec<(&str, Option<u32>, bool)>, Vec<String>)> = scan
+        type Summary<'a> = (
+            Storage,
+            &'a str,
+            Vec<(&'a str, Option<u32>, bool)>,
+            Vec<String>,
+        );
+        let summary: Vec<Summary> = scan
             .declarations
             .iter()
             .map(|d| {

@@ -148,21 +148,22 @@ impl StudentRenderer {
             inputs.push(Input::Normals);
             layouts.push(vec3(location));
         }
-        let material: Vec<VertexAttribute> = [Role::MatAmb, Role::MatDiff, Role::MatSpec, Role::MatShin]
-            .into_iter()
-            .filter_map(|role| {
-                let location = reads(role)?;
-                Some(VertexAttribute {
-                    location,
-                    format: if role == Role::MatShin {
-                        Format::R32_SFLOAT
-                    } else {
-                        Format::R32G32B32_SFLOAT
-                    },
-                    offset: uniforms::material_offset(role)?,
+        let material: Vec<VertexAttribute> =
+            [Role::MatAmb, Role::MatDiff, Role::MatSpec, Role::MatShin]
+                .into_iter()
+                .filter_map(|role| {
+                    let location = reads(role)?;
+                    Some(VertexAttribute {
+                        location,
+                        format: if role == Role::MatShin {
+                            Format::R32_SFLOAT
+                        } else {
+                            Format::R32G32B32_SFLOAT
+                        },
+                        offset: uniforms::material_offset(role)?,
+                    })
                 })
-            })
-            .collect();
+                .collect();
         if !material.is_empty() {
             inputs.push(Input::Material);
             layouts.push(VertexBufferLayout {
@@ -246,8 +247,7 @@ impl StudentRenderer {
                 stages,
             }],
         )?);
-        let descriptors =
-            DescriptorSet::new(gpu, &layout, &[(&uniforms, block_size as u64)])?;
+        let descriptors = DescriptorSet::new(gpu, &layout, &[(&uniforms, block_size as u64)])?;
         let pipeline = Pipeline::new(
             gpu,
             &layout,
@@ -308,7 +308,11 @@ impl StudentRenderer {
         write(&mut self.instances, &material_bytes)?;
         {
             let mut rec = self.commands.begin()?;
-            rec.begin_render_pass(&self.render_pass, self.target.framebuffer(), self.background);
+            rec.begin_render_pass(
+                &self.render_pass,
+                self.target.framebuffer(),
+                self.background,
+            );
             rec.bind_pipeline(&self.pipeline);
             let mut bound = None;
             for (i, draw) in self.draws.iter().enumerate() {
@@ -332,7 +336,11 @@ impl StudentRenderer {
                     rec.bind_index_buffer(&o.indices);
                     bound = Some(draw.object);
                 }
-                rec.bind_descriptor_set(&self.layout, &self.descriptors, &[(i * self.stride) as u32]);
+                rec.bind_descriptor_set(
+                    &self.layout,
+                    &self.descriptors,
+                    &[(i * self.stride) as u32],
+                );
                 rec.draw_indexed_instance(draw.index_count, draw.first_index, 0, i as u32);
             }
             rec.end_render_pass();

@@ -276,9 +276,12 @@ pub fn read(
                 ));
             }
             match uniforms.iter().find(|u| u.name == n.name) {
-                Some(u) if u.type_name != d.type_name || u.array != n.array => errors.push(
-                    format!("{at}: uniform `{}` is declared with another type before", n.name),
-                ),
+                Some(u) if u.type_name != d.type_name || u.array != n.array => {
+                    errors.push(format!(
+                        "{at}: uniform `{}` is declared with another type before",
+                        n.name
+                    ))
+                }
                 Some(_) => {}
                 None => uniforms.push(UniformMember {
                     name: n.name.clone(),

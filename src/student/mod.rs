@@ -121,9 +121,8 @@ impl StudentShader {
         fragment: Option<ShaderSource>,
     ) -> Result<StudentShader, StudentError> {
         let scan_of = |s: &ShaderSource| {
-            declarations::scan(&s.text).map_err(|e| {
-                StudentError::Shader(vec![format!("{}: {}", s.at(e.at), e.message)])
-            })
+            declarations::scan(&s.text)
+                .map_err(|e| StudentError::Shader(vec![format!("{}: {}", s.at(e.at), e.message)]))
         };
         let vertex_scan = scan_of(&vertex)?;
         let fragment_scan = fragment.as_ref().map(scan_of).transpose()?;

@@ -91,7 +91,10 @@ fn needed(scene: &CheckScene, prepared: &PreparedScene) -> Vec<(Role, &'static s
         (Role::Proj, "every picture"),
     ];
     if crate::lighting::transform::view_matrix(&scene.scene.camera) != DMat4::IDENTITY {
-        out.push((Role::View, "the camera is not at the origin looking down -z"));
+        out.push((
+            Role::View,
+            "the camera is not at the origin looking down -z",
+        ));
     }
     if prepared.objects.iter().any(|o| o.model != DMat4::IDENTITY) {
         out.push((Role::Model, "an object is moved, turned or scaled"));

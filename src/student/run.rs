@@ -86,7 +86,11 @@ pub fn student_pictures(
 
 /// The course's values of every draw of `meshes` (per object, per material group): the
 /// lights that `as_is` (the scene as it is) lights with, in world space.
-fn draw_values(scene: &CheckScene, as_is: &PreparedScene, meshes: &PreparedScene) -> Vec<DrawValues> {
+fn draw_values(
+    scene: &CheckScene,
+    as_is: &PreparedScene,
+    meshes: &PreparedScene,
+) -> Vec<DrawValues> {
     let view = transform::view_matrix(&scene.scene.camera);
     let to_world = view.inverse();
     let lights: Vec<_> = as_is

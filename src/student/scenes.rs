@@ -50,7 +50,11 @@ pub const BUILTIN_SCENES: [(&str, &str, &str); 9] = [
         include_str!("../../examples/check/non-uniform-scale.toml"),
         "examples/check/non-uniform-scale.toml",
     ),
-    ("flat", include_str!("../../examples/flat.toml"), "examples/flat.toml"),
+    (
+        "flat",
+        include_str!("../../examples/flat.toml"),
+        "examples/flat.toml",
+    ),
     (
         "smooth",
         include_str!("../../examples/smooth.toml"),
@@ -154,7 +158,10 @@ mod tests {
         let mut scene = builtin_named("smooth").unwrap().scene;
         scene.shading.terms.diffuse = false;
         let p = passes(&scene);
-        assert_eq!(p.iter().map(|p| p.term).collect::<Vec<_>>(), ["ambient", "specular"]);
+        assert_eq!(
+            p.iter().map(|p| p.term).collect::<Vec<_>>(),
+            ["ambient", "specular"]
+        );
         assert!(p[1].terms.specular && p[1].terms.ambient && !p[1].terms.diffuse);
     }
 }

@@ -96,8 +96,7 @@ pub fn pack(block: &BlockLayout, interface: &Interface, values: &DrawValues) -> 
             Role::MatShin => floats(&[values.material.shininess as f32], offset, &mut bytes),
             Role::LightPosition | Role::LightColor => {
                 let (count, stride) = member.array.unwrap_or((1, 16));
-                for (i, (position, color)) in
-                    values.lights.iter().take(count as usize).enumerate()
+                for (i, (position, color)) in values.lights.iter().take(count as usize).enumerate()
                 {
                     let v = if role == Role::LightPosition {
                         position

@@ -1,6 +1,7 @@
-//! The student's pictures against the lecture's, pass by pass (ambient, + diffuse,
-//! + specular), within the tolerance gouraud's own shader meets against its f64 reference
-//! (docs/accuracy.md): every pixel within one 8-bit level, except at most 0.25% of them.
+//! The student's pictures against the lecture's, pass by pass (ambient; ambient and diffuse;
+//! all three terms), within the tolerance gouraud's own shader meets against its f64
+//! reference (docs/accuracy.md): every pixel within one 8-bit level, except at most 0.25%
+//! of them.
 
 use crate::reference;
 use crate::render::RgbImage;
@@ -120,7 +121,10 @@ pub struct SceneVerdict {
 
 /// The verdict of a scene from its passes' pictures: `(term, lecture, yours)` in order, the
 /// last the scene itself.
-pub fn scene_verdict(scene: &str, pictures: &[(&'static str, &RgbImage, &RgbImage)]) -> SceneVerdict {
+pub fn scene_verdict(
+    scene: &str,
+    pictures: &[(&'static str, &RgbImage, &RgbImage)],
+) -> SceneVerdict {
     let passes: Vec<PassResult> = pictures
         .iter()
         .map(|(term, lecture, yours)| compare_pass(term, lecture, yours))
@@ -166,7 +170,10 @@ mod tests {
         yours.put_pixel(5, 6, image::Rgb([100, 100, 140]));
         assert!(!compare_pass("ambient", &lecture, &yours).within);
         let w = worst_pixel(&lecture, &yours);
-        assert_eq!((w.pixel, w.yours, w.lecture), ((3, 4), [200, 100, 100], [100, 100, 100]));
+        assert_eq!(
+            (w.pixel, w.yours, w.lecture),
+            ((3, 4), [200, 100, 100], [100, 100, 100])
+        );
     }
 
     #[test]

@@ -167,10 +167,7 @@ pub fn run(args: CheckArgs) -> Result<(), Failure> {
             .and_then(|mut p| p.pop());
         if args.heat.is_some() {
             let (_, l, y) = pairs.last().expect("a scene has a pass");
-            heat_maps.push((
-                scene.name.clone(),
-                gouraud::reference::heat_map(l, y),
-            ));
+            heat_maps.push((scene.name.clone(), gouraud::reference::heat_map(l, y)));
         }
         verdicts.push(verdict);
         probes.push(probe);
@@ -396,7 +393,10 @@ impl Worker {
             let (at, line) = message;
             last = at;
             let mut words = line.split_whitespace();
-            match (words.next(), words.next().and_then(|w| w.parse::<usize>().ok())) {
+            match (
+                words.next(),
+                words.next().and_then(|w| w.parse::<usize>().ok()),
+            ) {
                 (Some("frame"), Some(k)) => started = Some((k, at)),
                 (Some("done"), Some(k)) => {
                     let mut dims = words.filter_map(|w| w.parse::<u32>().ok());
@@ -449,7 +449,11 @@ impl Worker {
         // Its error and everything after it (a validation report spans lines).
         let message = stderr
             .find("gouraud: error: ")
-            .map(|at| stderr[at + "gouraud: error: ".len()..].trim_end().to_string())
+            .map(|at| {
+                stderr[at + "gouraud: error: ".len()..]
+                    .trim_end()
+                    .to_string()
+            })
             .unwrap_or_default();
         Failure {
             error: if message.is_empty() {
