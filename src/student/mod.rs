@@ -101,7 +101,7 @@ pub struct StudentShader {
 pub struct CompiledShader {
     pub vertex: Vec<u32>,
     pub fragment: Vec<u32>,
-    /// The uniform block as the vertex shader lays it out (None: no uniform at all).
+    /// The uniform block as naga lays it out (None: no stage reads a uniform).
     pub block: Option<BlockLayout>,
     /// The attribute locations the vertex shader reads.
     pub inputs: Vec<u32>,
@@ -224,7 +224,9 @@ impl StudentShader {
             return Err(StudentError::Shader(unwritten));
         }
         Ok(CompiledShader {
-            block: compile::block_layout(&vertex.module),
+            // The same block in both stages; a stage that reads none of it may not have it.
+            block: compile::block_layout(&vertex.module)
+                .or_else(|| compile::block_layout(&fragment.module)),
             inputs: compile::input_locations(&vertex.module),
             vertex: vertex.spirv,
             fragment: fragment.spirv,

@@ -142,3 +142,88 @@ pub fn material_attributes(m: &Material) -> [f32; MATERIAL_FLOATS] {
         m.shininess as f32,
     ]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::student::{ShaderSource, StudentShader};
+
+    fn f32_at(bytes: &[u8], offset: usize) -> f32 {
+        f32::from_le_bytes(bytes[offset..offset + 4].try_into().unwrap())
+    }
+
+    #[test]
+    fn values_land_at_the_std140_offsets_worked_by_hand() {
+        let text = "#version 330 core\nin vec3 vertex;\nuniform mat4 TG;\n\
+                    uniform vec3 posFocus[2];\nuniform float matshin;\nuniform vec3 llumAmbient;\n\
+                    uniform vec3 colorFocus[2];\nuniform float unknown;\nout vec3 fcolor;\n\
+                    void main() {\n  fcolor = llumAmbient * matshin + posFocus[1] + colorFocus[0] + unknown;\n\
+                    gl_Position = TG * vec4(vertex, 1.0);\n}\n";
+        let shader = StudentShader::new(
+            ShaderSource {
+                name: "t.vert".into(),
+                text: text.into(),
+            },
+            None,
+        )
+        .unwrap();
+        assert_eq!(shader.interface().lights, 2);
+        let block = shader.compile(false).unwrap().block.unwrap();
+        // std140: mat4 at 0 (64 bytes); vec3[2] at 64, stride 16; float at 96; vec3 aligned
+        // to 16 at 112; vec3[2] at 128; float at 160; the block rounded up to 176.
+        let offsets: Vec<(&str, u32)> = block
+            .members
+            .iter()
+            .map(|m| (m.name.as_str(), m.offset))
+            .collect();
+        assert_eq!(
+            offsets,
+            [
+                ("TG", 0),
+                ("posFocus", 64),
+                ("matshin", 96),
+                ("llumAmbient", 112),
+                ("colorFocus", 128),
+                ("unknown", 160)
+            ]
+        );
+        assert_eq!(block.members[1].array, Some((2, 16)));
+        let values = DrawValues {
+            model: DMat4::from_translation(DVec3::new(5.0, 6.0, 7.0)),
+            view: DMat4::IDENTITY,
+            proj: DMat4::IDENTITY,
+            ambient: DVec3::new(0.1, 0.2, 0.3),
+            lights: vec![
+                (DVec3::new(1.0, 2.0, 3.0), DVec3::new(0.5, 0.6, 0.7)),
+                (DVec3::new(-1.0, -2.0, -3.0), DVec3::ONE),
+            ],
+            material: Material {
+                shininess: 40.0,
+                ..Material::default()
+            },
+        };
+        let bytes = pack(&block, shader.interface(), &values);
+        assert_eq!(bytes.len(), 176);
+        // Column 3 of TG holds the translation.
+        assert_eq!(
+            [f32_at(&bytes, 48), f32_at(&bytes, 52), f32_at(&bytes, 56)],
+            [5.0, 6.0, 7.0]
+        );
+        assert_eq!(f32_at(&bytes, 60), 1.0);
+        assert_eq!(f32_at(&bytes, 64 + 16 + 8), -3.0);
+        assert_eq!(f32_at(&bytes, 96), 40.0);
+        assert_eq!(f32_at(&bytes, 112 + 4), 0.2);
+        assert_eq!(f32_at(&bytes, 128 + 8), 0.7);
+        assert_eq!(f32_at(&bytes, 160), 0.0);
+        // Taken apart: no light-dependent term switches the lights off.
+        let ambient = values.clone().for_terms(Terms {
+            ambient: true,
+            diffuse: false,
+            specular: false,
+        });
+        assert!(ambient.lights.iter().all(|l| l.1 == DVec3::ZERO));
+        assert_eq!(ambient.material.kd, DVec3::ZERO);
+        assert_eq!(ambient.material.ks, DVec3::ZERO);
+        assert_eq!(ambient.ambient, values.ambient);
+    }
+}

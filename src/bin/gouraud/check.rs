@@ -441,10 +441,13 @@ impl Worker {
         }
     }
 
-    /// The worker's own error (it exits 2 on bad input), or `what`.
+    /// The worker's own error (it exits 2 on bad input), or `what`. A worker that has closed
+    /// its output is ending and is waited for; one still running is stopped.
     fn failed(&mut self, what: &str) -> Failure {
-        let _ = self.child.wait();
-        let code = self.child.try_wait().ok().flatten().and_then(|s| s.code());
+        let code = match self.lines.try_recv() {
+            Err(mpsc::TryRecvError::Disconnected) => self.child.wait().ok().and_then(|s| s.code()),
+            _ => None,
+        };
         let stderr = self.stop();
         // Its error and everything after it (a validation report spans lines).
         let message = stderr
