@@ -16,6 +16,7 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
+use gouraud::Settings;
 use gouraud::probe;
 use gouraud::render::{self, RgbImage};
 use gouraud::student::{
@@ -94,7 +95,7 @@ fn load_scenes(refs: &[SceneRef]) -> Result<Vec<CheckScene>, Failure> {
         .collect()
 }
 
-pub fn run(args: CheckArgs) -> Result<(), Failure> {
+pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
     if !(args.timeout > 0.0 && args.timeout.is_finite()) {
         return Err(bad_input(format!(
             "--timeout {}: must be a number of seconds above 0",
@@ -129,7 +130,7 @@ pub fn run(args: CheckArgs) -> Result<(), Failure> {
     }
 
     let dir = tempfile::tempdir().context("cannot make a folder for the student's pictures")?;
-    let options = gpu_options(&args.device);
+    let options = gpu_options(&args.device, settings);
     let job = Job {
         vertex: (vertex.name, vertex.text),
         fragment: fragment.map(|f| (f.name, f.text)),
@@ -480,7 +481,7 @@ impl Drop for Worker {
 
 /// `gouraud check-worker`: reads a job on standard input, draws the student's pictures and
 /// reports `frame K` before and `done K W H` after each (the picture in `DIR/K.rgb`).
-pub fn worker() -> Result<(), Failure> {
+pub fn worker(settings: &Settings) -> Result<(), Failure> {
     let mut input = Vec::new();
     std::io::Read::read_to_end(&mut std::io::stdin(), &mut input).context("reading the job")?;
     let job: Job = serde_json::from_slice(&input).context("the job is not what check sends")?;
@@ -491,10 +492,13 @@ pub fn worker() -> Result<(), Failure> {
     let fragment = job.fragment.map(|(name, text)| ShaderSource { name, text });
     let shader = StudentShader::new(vertex, fragment).map_err(student_failure)?;
     let scenes = load_scenes(&job.scenes)?;
-    let options = gpu_options(&DeviceArgs {
-        validate: job.validate,
-        device: job.device,
-    });
+    let options = gpu_options(
+        &DeviceArgs {
+            validate: job.validate,
+            device: job.device,
+        },
+        settings,
+    );
     let gpu = Gpu::new(&options)?;
     let mut stdout = std::io::stdout().lock();
     let mut say = |line: String| -> Result<(), StudentError> {

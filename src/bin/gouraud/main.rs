@@ -353,8 +353,8 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
         }
         Command::Report(args) => report::run(args, settings),
         Command::Compare(args) => compare::run(args),
-        Command::Check(args) => check::run(args),
-        Command::CheckWorker => check::worker(),
+        Command::Check(args) => check::run(args, settings),
+        Command::CheckWorker => check::worker(settings),
         Command::Assemble(args) => assemble::run(args),
         Command::Probe(args) => probe::run(args, settings),
         Command::Bench {
