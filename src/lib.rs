@@ -45,6 +45,7 @@ pub(crate) mod input;
 pub mod lighting;
 pub mod mesh;
 pub mod output;
+pub mod platform;
 pub mod probe;
 pub mod reference;
 pub mod render;

@@ -104,7 +104,8 @@ pub fn write_atomic_with(
     Ok(())
 }
 
-#[cfg(all(test, unix))]
+// The umask is read from /proc, so these run on Linux.
+#[cfg(all(test, target_os = "linux"))]
 mod permission_tests {
     use std::os::unix::fs::PermissionsExt as _;
 

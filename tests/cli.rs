@@ -210,6 +210,112 @@ fn info_lists_lavapipe() {
     );
 }
 
+/// `gouraud info` lists the extensions it enables: portability enumeration wherever the loader
+/// offers it (so that MoltenVK would be listed), the portability subset on each device that
+/// offers it, provoking-vertex control where the device has provokingVertexLast. What is
+/// offered is asked of the loader here, through ash, not of gouraud.
+#[test]
+fn info_lists_the_extensions_enabled_as_the_loader_offers_them() {
+    use ash::vk;
+    let dir = tempfile::tempdir().unwrap();
+    let out = gouraud(&["info"], dir.path());
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let listed = |prefix: &str, from: &str| -> Vec<String> {
+        let line = from
+            .lines()
+            .map(str::trim)
+            .find_map(|l| l.strip_prefix(prefix))
+            .unwrap_or_else(|| panic!("no '{prefix}' line in: {text}"));
+        line.split(", ").map(|s| s.trim().to_string()).collect()
+    };
+
+    // SAFETY: the system's loader, kept loaded for the test; plain queries.
+    let entry = unsafe { ash::Entry::load() }.expect("a Vulkan loader");
+    let offered = unsafe { entry.enumerate_instance_extension_properties(None) }.unwrap();
+    let enumeration = c"VK_KHR_portability_enumeration";
+    let loader_offers = offered
+        .iter()
+        .any(|e| e.extension_name_as_c_str() == Ok(enumeration));
+    let instance_extensions = listed("instance extensions enabled: ", &text);
+    eprintln!("loader offers portability enumeration: {loader_offers}; {instance_extensions:?}");
+    assert_eq!(
+        instance_extensions.contains(&"VK_KHR_portability_enumeration".to_string()),
+        loader_offers,
+        "{text}"
+    );
+
+    // The devices as the loader lists them to an instance made the same way.
+    let names = [enumeration.as_ptr()];
+    let mut info = vk::InstanceCreateInfo::default();
+    if loader_offers {
+        info = info
+            .enabled_extension_names(&names)
+            .flags(vk::InstanceCreateFlags::ENUMERATE_PORTABILITY_KHR);
+    }
+    let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_1);
+    let info = info.application_info(&app);
+    // SAFETY: a valid create info; the instance is destroyed below.
+    let instance = unsafe { entry.create_instance(&info, None) }.unwrap();
+    let physicals = unsafe { instance.enumerate_physical_devices() }.unwrap();
+    assert!(!physicals.is_empty());
+    for (i, &physical) in physicals.iter().enumerate() {
+        // SAFETY: queries on a live instance and its device.
+        let (name, offers) = unsafe {
+            let props = instance.get_physical_device_properties(physical);
+            let name = props
+                .device_name_as_c_str()
+                .unwrap()
+                .to_string_lossy()
+                .into_owned();
+            let exts = instance
+                .enumerate_device_extension_properties(physical)
+                .unwrap();
+            let offers =
+                |n: &std::ffi::CStr| exts.iter().any(|e| e.extension_name_as_c_str() == Ok(n));
+            let mut pv = vk::PhysicalDeviceProvokingVertexFeaturesEXT::default();
+            let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut pv);
+            if offers(c"VK_EXT_provoking_vertex") {
+                instance.get_physical_device_features2(physical, &mut f2);
+            }
+            (
+                name,
+                [
+                    (
+                        "VK_KHR_portability_subset",
+                        offers(c"VK_KHR_portability_subset"),
+                    ),
+                    (
+                        "VK_EXT_provoking_vertex",
+                        pv.provoking_vertex_last == vk::TRUE,
+                    ),
+                ],
+            )
+        };
+        let block = text
+            .split(&format!("device {i}: "))
+            .nth(1)
+            .unwrap_or_else(|| panic!("no device {i} in: {text}"));
+        assert!(block.starts_with(&name), "device {i} is {name}: {text}");
+        let block = block.split("\ndevice ").next().unwrap();
+        let enabled = listed("device extensions enabled: ", block);
+        for (extension, expected) in offers {
+            assert_eq!(
+                enabled.iter().any(|e| e.starts_with(extension)),
+                expected,
+                "{name}: {extension}: {text}"
+            );
+        }
+        assert_eq!(
+            block.contains("portability subset: yes"),
+            offers[0].1,
+            "{text}"
+        );
+    }
+    // SAFETY: nothing was made from the instance.
+    unsafe { instance.destroy_instance(None) };
+}
+
 #[test]
 fn an_unknown_device_name_is_bad_input() {
     let dir = tempfile::tempdir().unwrap();

@@ -1,7 +1,7 @@
 //! Physical-device choice, the logical device, its queue and the memory allocator: `Gpu`, the
 //! context every other Vulkan owner holds (through an `Arc`) so that it is destroyed last.
 
-use std::ffi::CStr;
+use std::ffi::{CStr, CString};
 use std::mem::ManuallyDrop;
 use std::sync::{Arc, Mutex};
 
@@ -10,6 +10,7 @@ use gpu_allocator::vulkan::{Allocator, AllocatorCreateDesc};
 
 use super::VkError;
 use super::instance::{Instance, ValidationListener, ValidationLog};
+use super::portability::{PORTABILITY_SUBSET, PortabilitySubset, choose_device_extensions};
 use super::swapchain::Surface;
 
 /// What gouraud knows and reports about a physical device.
@@ -30,6 +31,11 @@ pub struct DeviceInfo {
     pub graphics_queue_family: Option<u32>,
     /// maxMemoryAllocationSize (Vulkan 1.1), never more than the largest heap.
     pub max_allocation_size: vk::DeviceSize,
+    /// Every device extension the device offers.
+    pub extensions: Vec<CString>,
+    /// What the device leaves out of core Vulkan, where it offers VK_KHR_portability_subset
+    /// (MoltenVK); None on a conformant implementation.
+    pub portability_subset: Option<PortabilitySubset>,
 }
 
 impl DeviceInfo {
@@ -62,6 +68,19 @@ impl DeviceInfo {
             vk::PhysicalDeviceType::CPU => 1,
             _ => 0,
         }
+    }
+
+    /// The device extensions gouraud enables on it: `required` (the swapchain, for the
+    /// viewer), VK_EXT_provoking_vertex where it has provokingVertexLast (unless `options`
+    /// turn it off), VK_KHR_portability_subset wherever offered.
+    pub fn extensions_to_enable<'a>(
+        &self,
+        options: &GpuOptions,
+        required: &[&'a CStr],
+    ) -> Vec<&'a CStr> {
+        let offered: Vec<&CStr> = self.extensions.iter().map(|e| e.as_c_str()).collect();
+        let provoking = self.provoking_vertex_last && !options.no_provoking_vertex_ext;
+        choose_device_extensions(&offered, required, provoking)
     }
 
     /// Whether gouraud can render with it at all.
@@ -111,6 +130,8 @@ pub struct Gpu {
     info: DeviceInfo,
     /// The device was created with VK_EXT_provoking_vertex (LAST_VERTEX available).
     provoking_vertex_enabled: bool,
+    /// The device extensions it was created with.
+    enabled_extensions: Vec<String>,
     /// The device was created with largePoints (points of any size in `pointSizeRange`).
     large_points_enabled: bool,
     force_staging: bool,
@@ -181,6 +202,16 @@ fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Result<DeviceI
 
         let large_points = raw.get_physical_device_features(physical).large_points == vk::TRUE;
 
+        let portability_subset = has_ext(PORTABILITY_SUBSET).then(|| {
+            let mut features = vk::PhysicalDevicePortabilitySubsetFeaturesKHR::default();
+            let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut features);
+            raw.get_physical_device_features2(physical, &mut f2);
+            let mut properties = vk::PhysicalDevicePortabilitySubsetPropertiesKHR::default();
+            let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut properties);
+            raw.get_physical_device_properties2(physical, &mut p2);
+            PortabilitySubset::new(&features, &properties)
+        });
+
         let graphics_queue_family = raw
             .get_physical_device_queue_family_properties(physical)
             .iter()
@@ -216,6 +247,11 @@ fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Result<DeviceI
             depth_format,
             graphics_queue_family,
             max_allocation_size,
+            extensions: extensions
+                .iter()
+                .filter_map(|e| e.extension_name_as_c_str().ok().map(CStr::to_owned))
+                .collect(),
+            portability_subset,
         })
     }
 }
@@ -339,12 +375,10 @@ impl Gpu {
             Some(surface) => surface.graphics_present_family(&instance, physical, &info.name)?,
         };
 
-        let use_provoking = info.provoking_vertex_last && !options.no_provoking_vertex_ext;
-        let mut device_exts: Vec<*const std::ffi::c_char> =
-            device_extensions.iter().map(|e| e.as_ptr()).collect();
-        if use_provoking {
-            device_exts.push(PROVOKING_VERTEX_EXT.as_ptr());
-        }
+        let enabled = info.extensions_to_enable(options, device_extensions);
+        let use_provoking = enabled.contains(&PROVOKING_VERTEX_EXT);
+        let device_exts: Vec<*const std::ffi::c_char> =
+            enabled.iter().map(|e| e.as_ptr()).collect();
         let priorities = [1.0f32];
         let queue_infos = [vk::DeviceQueueCreateInfo::default()
             .queue_family_index(queue_family)
@@ -361,6 +395,13 @@ impl Gpu {
             .enabled_features(&features);
         if use_provoking {
             create_info = create_info.push_next(&mut pv_features);
+        }
+        // A subset device gets every subset feature it has enabled, so that what
+        // `vk::portability::check_pipeline` lets through is what the device was created with.
+        let mut subset_features = vk::PhysicalDevicePortabilitySubsetFeaturesKHR::default();
+        if let Some(subset) = &info.portability_subset {
+            subset.enable_into(&mut subset_features);
+            create_info = create_info.push_next(&mut subset_features);
         }
         // SAFETY: pointers in create_info outlive the call; the physical device is live.
         let device = unsafe { instance.raw.create_device(physical, &create_info, None) }
@@ -396,6 +437,10 @@ impl Gpu {
             physical,
             info,
             provoking_vertex_enabled: use_provoking,
+            enabled_extensions: enabled
+                .iter()
+                .map(|e| e.to_string_lossy().into_owned())
+                .collect(),
             large_points_enabled,
             force_staging: options.force_staging,
             pass_triangles: options.pass_triangles,
@@ -412,6 +457,11 @@ impl Gpu {
     /// VK_EXT_provoking_vertex is enabled: flat shading can take the last vertex in hardware.
     pub fn provoking_vertex_enabled(&self) -> bool {
         self.provoking_vertex_enabled
+    }
+
+    /// The device extensions it was created with (`DeviceInfo::extensions_to_enable`).
+    pub fn enabled_extensions(&self) -> &[String] {
+        &self.enabled_extensions
     }
 
     /// The device was created with largePoints: a point may be wider than one pixel, up to

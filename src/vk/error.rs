@@ -7,20 +7,17 @@ use ash::vk;
 
 #[derive(Debug, thiserror::Error)]
 pub enum VkError {
-    #[error(
-        "no Vulkan loader found ({0}); install one with a driver, e.g. on Debian or Ubuntu: \
-         apt-get install libvulkan1 mesa-vulkan-drivers"
-    )]
+    /// No loader library could be loaded; the message says how to install one on this system
+    /// (`platform::vulkan`).
+    #[error("no Vulkan loader found ({0}); {hint}", hint = crate::platform::vulkan::INSTALL_LOADER)]
     NoLoader(String),
-    #[error(
-        "no usable Vulkan device: {0}; for a CPU renderer install mesa-vulkan-drivers (lavapipe)"
-    )]
+    #[error("no usable Vulkan device: {0}; {hint}", hint = crate::platform::vulkan::INSTALL_DRIVER)]
     NoDevice(String),
     #[error("no Vulkan device matches '{wanted}'; available: {available}")]
     DeviceNotFound { wanted: String, available: String },
     #[error(
-        "validation requested but VK_LAYER_KHRONOS_validation is not installed; \
-         apt-get install vulkan-validationlayers"
+        "validation requested but VK_LAYER_KHRONOS_validation is not installed; {hint}",
+        hint = crate::platform::vulkan::INSTALL_VALIDATION
     )]
     NoValidationLayer,
     /// Any other failing call, with its result code.
@@ -58,6 +55,13 @@ pub enum VkError {
          (the device's maxImageDimension2D)"
     )]
     ImageSize { width: u32, height: u32, max: u32 },
+    /// A Vulkan portability implementation (MoltenVK) lacks a feature or limit that gouraud
+    /// needs (`vk::portability`): named as in the specification, with what needed it.
+    #[error(
+        "the Vulkan device '{device}' implements the portability subset without {missing}; \
+         gouraud cannot draw with it"
+    )]
+    PortabilitySubset { device: String, missing: String },
     #[error("internal error: {0}")]
     Internal(String),
 }

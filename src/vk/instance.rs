@@ -6,6 +6,7 @@ use std::sync::{Arc, Mutex};
 use ash::{ext, vk};
 
 use super::VkError;
+use super::portability::choose_instance_extensions;
 
 const VALIDATION_LAYER: &CStr = c"VK_LAYER_KHRONOS_validation";
 
@@ -70,6 +71,7 @@ pub struct Instance {
     pub(crate) raw: ash::Instance,
     messenger: Option<(ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
     log: Arc<ValidationLog>,
+    enabled_extensions: Vec<String>,
     /// Holds the loader library loaded: it must outlive every handle above.
     pub(crate) entry: ash::Entry,
 }
@@ -78,7 +80,8 @@ impl Instance {
     /// Loads the Vulkan loader and creates an instance. With `validate`, enables the Khronos
     /// validation layer with synchronization validation and a messenger that records every
     /// warning and error into the instance's log and hands it to `listener`. `extensions` are
-    /// extra instance extensions (surfaces, for the viewer); `library` the loader to load
+    /// extra instance extensions (surfaces, for the viewer); portability enumeration is added
+    /// wherever the loader offers it (`vk::portability`). `library` is the loader to load
     /// instead of the system's.
     pub fn new(
         validate: bool,
@@ -89,8 +92,7 @@ impl Instance {
         let entry = load_entry(library)?;
 
         let mut layers: Vec<*const std::ffi::c_char> = Vec::new();
-        let mut ext_names: Vec<*const std::ffi::c_char> =
-            extensions.iter().map(|e| e.as_ptr()).collect();
+        let mut required: Vec<&CStr> = extensions.to_vec();
         if validate {
             // SAFETY: plain enumeration calls on a loaded entry.
             let available = unsafe { entry.enumerate_instance_layer_properties() }
@@ -102,8 +104,21 @@ impl Instance {
                 return Err(VkError::NoValidationLayer);
             }
             layers.push(VALIDATION_LAYER.as_ptr());
-            ext_names.push(ext::debug_utils::NAME.as_ptr());
+            required.push(ext::debug_utils::NAME);
         }
+        // SAFETY: a plain enumeration call on a loaded entry.
+        let offered = unsafe { entry.enumerate_instance_extension_properties(None) }
+            .map_err(|r| VkError::call("vkEnumerateInstanceExtensionProperties", r))?;
+        let offered: Vec<&CStr> = offered
+            .iter()
+            .filter_map(|e| e.extension_name_as_c_str().ok())
+            .collect();
+        let (enabled, flags) = choose_instance_extensions(&offered, &required);
+        let ext_names: Vec<*const std::ffi::c_char> = enabled.iter().map(|e| e.as_ptr()).collect();
+        let enabled_extensions: Vec<String> = enabled
+            .iter()
+            .map(|e| e.to_string_lossy().into_owned())
+            .collect();
 
         let app_name = CString::new("gouraud").expect("no NUL");
         let app_info = vk::ApplicationInfo::default()
@@ -137,6 +152,7 @@ impl Instance {
             vk::ValidationFeaturesEXT::default().enabled_validation_features(&enabled_features);
 
         let mut create_info = vk::InstanceCreateInfo::default()
+            .flags(flags)
             .application_info(&app_info)
             .enabled_layer_names(&layers)
             .enabled_extension_names(&ext_names);
@@ -172,12 +188,21 @@ impl Instance {
             raw,
             messenger,
             log,
+            enabled_extensions,
             entry,
         })
     }
 
     pub fn validation_enabled(&self) -> bool {
         self.messenger.is_some()
+    }
+
+    /// The instance extensions it was created with, in the order they were enabled:
+    /// `VK_KHR_portability_enumeration` wherever the loader offers it (with
+    /// `ENUMERATE_PORTABILITY_KHR`, so that MoltenVK is listed), the window's surface
+    /// extensions, `VK_EXT_debug_utils` with validation.
+    pub fn enabled_extensions(&self) -> &[String] {
+        &self.enabled_extensions
     }
 
     pub fn validation_log(&self) -> &Arc<ValidationLog> {
@@ -193,9 +218,31 @@ fn load_entry(library: Option<&std::path::Path>) -> Result<ash::Entry, VkError> 
         Some(path) => unsafe { ash::Entry::load_from(path) }.map_err(|e| {
             VkError::NoLoader(format!("GOURAUD_VULKAN_LIBRARY={}: {e}", path.display()))
         }),
-        // SAFETY: loading the system's Vulkan loader; it is kept alive in `entry`.
-        None => unsafe { ash::Entry::load() }.map_err(|e| VkError::NoLoader(e.to_string())),
+        None => load_system_entry(),
     }
+}
+
+/// The system's loader, or else the first of the platform's usual places that loads
+/// (`platform::vulkan::LOADER_FALLBACKS`: Homebrew's on a Mac).
+fn load_system_entry() -> Result<ash::Entry, VkError> {
+    // SAFETY: loading the system's Vulkan loader; it is kept alive in `entry`.
+    let first = match unsafe { ash::Entry::load() } {
+        Ok(entry) => return Ok(entry),
+        Err(e) => e.to_string(),
+    };
+    let fallbacks = crate::platform::vulkan::LOADER_FALLBACKS;
+    for path in fallbacks {
+        // SAFETY: loading a Vulkan loader library from the platform's usual place; it is
+        // kept alive in `entry`.
+        if let Ok(entry) = unsafe { ash::Entry::load_from(path) } {
+            return Ok(entry);
+        }
+    }
+    Err(VkError::NoLoader(if fallbacks.is_empty() {
+        first
+    } else {
+        format!("{first}; nor in {}", fallbacks.join(", "))
+    }))
 }
 
 impl Drop for Instance {

@@ -9,6 +9,7 @@ mod error;
 mod instance;
 mod memory;
 mod pipeline;
+pub mod portability;
 mod render_pass;
 mod swapchain;
 mod target;

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use ash::vk;
 
 use super::memory::Buffer;
+use super::portability::{VertexInput, check_pipeline};
 use super::render_pass::{DEPTH_COMPARE, RenderPass};
 use super::{Gpu, VkError};
 
@@ -318,6 +319,29 @@ impl Pipeline {
                     .to_string(),
             ));
         }
+        let input_attributes: Vec<Vec<(u32, vk::Format)>> = desc
+            .vertex_buffers
+            .iter()
+            .map(|b| b.attributes.iter().map(|a| (a.offset, a.format)).collect())
+            .collect();
+        let inputs: Vec<VertexInput> = desc
+            .vertex_buffers
+            .iter()
+            .zip(&input_attributes)
+            .map(|(b, attributes)| VertexInput {
+                stride: b.stride,
+                attributes,
+            })
+            .collect();
+        check_pipeline(
+            gpu.info().portability_subset.as_ref(),
+            desc.topology,
+            &inputs,
+        )
+        .map_err(|missing| VkError::PortabilitySubset {
+            device: gpu.info().name.clone(),
+            missing,
+        })?;
         let vertex = ShaderModule::new(gpu, desc.vertex_shader)?;
         let fragment = ShaderModule::new(gpu, desc.fragment_shader)?;
         let stages = [

@@ -206,7 +206,7 @@ fn run(mut args: Args) -> Result<(), Failure> {
     let (scene, meshes) = source.load()?;
     let event_loop = EventLoop::<UserEvent>::with_user_event()
         .build()
-        .context("cannot open the display (is DISPLAY or WAYLAND_DISPLAY set?)")?;
+        .context(gouraud::platform::display::NO_DISPLAY)?;
     let mut app = App::new(
         args,
         options,

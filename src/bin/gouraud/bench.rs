@@ -12,8 +12,9 @@
 //!   that only transforms positions, no normals): what the driver needs for the triangles
 //!   alone. Lit and floor frames alternate, so that the noise of a shared machine hits both.
 //! - encode_s: PNG encoding of the last frame (median of 3, in memory).
-//! - peak_rss_bytes: VmHWM of /proc/self/status after the first frame and `PEAK_FRAMES` more,
-//!   before the floor scene is loaded (which would count a second copy of the meshes).
+//! - peak_rss_bytes: the peak resident set (Linux: VmHWM of /proc/self/status) after the first
+//!   frame and `PEAK_FRAMES` more, before the floor scene is loaded (which would count a second
+//!   copy of the meshes); null off Linux, where the text says "not measured on this OS".
 
 use std::path::Path;
 use std::time::Instant;
@@ -208,51 +209,23 @@ fn trace_memory(settings: &Settings, stage: &str) {
     if level == 0 {
         return;
     }
-    let get =
-        |key: &str| gouraud::trace::process_status_kib(key).map_or(0.0, |kib| kib as f64 / 1024.0);
+    use gouraud::platform::memory;
     eprintln!(
-        "memory after {stage}: {:.1} MiB resident, {:.1} MiB peak",
-        get("VmRSS:"),
-        get("VmHWM:")
+        "memory after {stage}: {} resident, {} peak",
+        memory::mib_or_not_measured(memory::resident_kib(), 1),
+        memory::mib_or_not_measured(memory::peak_resident_kib(), 1)
     );
     if level == 2 {
-        let smaps = std::fs::read_to_string("/proc/self/smaps").unwrap_or_default();
-        let mut mapping = "";
-        let mut rows = Vec::new();
-        for line in smaps.lines() {
-            let first = line.split_whitespace().next().unwrap_or("");
-            if first.contains('-') && !first.ends_with(':') {
-                mapping = line;
-            } else if let Some(rss) = line.strip_prefix("Rss:") {
-                let kb: u64 = rss
-                    .trim()
-                    .trim_end_matches("kB")
-                    .trim()
-                    .parse()
-                    .unwrap_or(0);
-                rows.push((kb, mapping));
-            }
+        for (kib, mapping) in memory::largest_mappings(8).unwrap_or_default() {
+            eprintln!("  {kib:>8} kB  {mapping}");
         }
-        rows.sort_by_key(|r| std::cmp::Reverse(r.0));
-        for (kb, mapping) in rows.iter().take(8) {
-            eprintln!("  {kb:>8} kB  {mapping}");
-        }
-        #[cfg(target_env = "gnu")]
-        {
-            // SAFETY: the declaration matches glibc's `void malloc_stats(void)`.
-            unsafe extern "C" {
-                fn malloc_stats();
-            }
-            // SAFETY: glibc's malloc_stats only reads the allocator's state and prints it to
-            // stderr.
-            unsafe { malloc_stats() };
-        }
+        memory::print_allocator_stats();
     }
 }
 
-/// The process's peak resident set (VmHWM), in bytes; None where /proc is not there.
+/// The process's peak resident set, in bytes; None where it is not measured (off Linux).
 fn peak_rss() -> Option<u64> {
-    gouraud::trace::process_status_kib("VmHWM:").map(|kib| kib * 1024)
+    gouraud::platform::memory::peak_resident_kib().map(|kib| kib * 1024)
 }
 
 impl Report {
@@ -316,12 +289,13 @@ impl Report {
             );
         }
         line("png encode", ms(self.encode_s));
-        if let Some(b) = self.peak_rss_bytes {
-            line(
-                "peak memory",
-                format!("{:.1} MiB", b as f64 / (1024.0 * 1024.0)),
-            );
-        }
+        line(
+            "peak memory",
+            gouraud::platform::memory::mib_or_not_measured(
+                self.peak_rss_bytes.map(|b| b / 1024),
+                1,
+            ),
+        );
         out
     }
 }

@@ -11,7 +11,10 @@ pub fn print(options: &GpuOptions) -> Result<(), VkError> {
     )?;
     let devices = enumerate_devices(&instance)?;
     if devices.is_empty() {
-        println!("no Vulkan devices (install mesa-vulkan-drivers for lavapipe, the CPU driver)");
+        println!(
+            "no Vulkan devices ({})",
+            gouraud::platform::vulkan::INSTALL_DRIVER
+        );
     }
     for (i, d) in devices.iter().enumerate() {
         println!("device {i}: {} ({})", d.name, d.kind_name());
@@ -30,6 +33,20 @@ pub fn print(options: &GpuOptions) -> Result<(), VkError> {
                 "rotated indices (no VK_EXT_provoking_vertex)"
             }
         );
+        let extensions = d.extensions_to_enable(options, &[]);
+        println!(
+            "  device extensions enabled: {}",
+            names(extensions.iter().map(|e| e.to_string_lossy()))
+        );
+        match &d.portability_subset {
+            None => println!("  portability subset: no (a conformant implementation)"),
+            Some(subset) => println!(
+                "  portability subset: yes (VK_KHR_portability_subset); lacks {}; vertex \
+                 strides aligned to {} bytes",
+                names(subset.missing().into_iter().map(Into::into)),
+                subset.min_vertex_input_binding_stride_alignment
+            ),
+        }
         println!("  depth format: {:?}", d.depth_format);
         println!(
             "  max image: {0}x{0}; max allocation: {1} MiB; max uniform block: {2} B",
@@ -50,6 +67,10 @@ pub fn print(options: &GpuOptions) -> Result<(), VkError> {
         );
     }
     println!(
+        "instance extensions enabled: {}",
+        names(instance.enabled_extensions().iter().map(|e| e.into()))
+    );
+    println!(
         "validation layer: {}",
         if instance.validation_enabled() {
             "on"
@@ -58,4 +79,14 @@ pub fn print(options: &GpuOptions) -> Result<(), VkError> {
         }
     );
     Ok(())
+}
+
+/// Names joined by commas, or "none".
+fn names<'a>(names: impl Iterator<Item = std::borrow::Cow<'a, str>>) -> String {
+    let joined = names.collect::<Vec<_>>().join(", ");
+    if joined.is_empty() {
+        "none".to_string()
+    } else {
+        joined
+    }
 }

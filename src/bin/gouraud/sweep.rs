@@ -331,6 +331,14 @@ pub fn write(sweep: &Sweep, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
 fn plot(sweep: &Sweep, path: &Path) -> anyhow::Result<()> {
     use plotters::prelude::*;
     let with_text = register_font();
+    if !with_text {
+        eprintln!(
+            "{}: no font was found ({}), so the plot has no text; set GOURAUD_FONT to a .ttf \
+             file for labels",
+            path.display(),
+            gouraud::platform::fonts::searched()
+        );
+    }
     let (w, h) = (1500u32, 420u32);
     let mut buffer = vec![255u8; (w * h * 3) as usize];
     {

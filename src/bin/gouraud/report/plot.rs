@@ -1,7 +1,7 @@
 //! The log-log plot of error against run time, one line per shading mode, one point per
 //! tessellation or level of the ladder (labelled on the points): RMSE against the reference,
 //! RMSE of the interior (shapes) or of the shading alone (meshes), and the FLIP mean. Text
-//! needs a font (`crate::font`: GOURAUD_FONT, or a usual system path); without one the plot
+//! needs a font (`gouraud::platform::fonts`: GOURAUD_FONT, or one of the system's); without one the plot
 //! is drawn without text and report.md says so.
 
 use std::path::Path;
@@ -184,10 +184,11 @@ pub fn error_vs_time(setup: &Setup, runs: &[Run], path: &Path) -> Result<Option<
     gouraud::output::write_png(&image, path)?;
     Ok((!with_text).then(|| {
         format!(
-            "no font was found, so the plot has no text: left RMSE of the whole picture, middle \
+            "no font was found ({}), so the plot has no text: left RMSE of the whole picture, middle \
              RMSE of the {}, right the FLIP mean; x is time per frame, y the error, both log10 \
              with grid lines at each decade; orange flat, blue smooth, green fragment; set \
              GOURAUD_FONT to a .ttf file for labels",
+            gouraud::platform::fonts::searched(),
             if mesh { "shading alone" } else { "interior" }
         )
     }))

@@ -1,0 +1,184 @@
+//! The process's memory and CPU time, for the stage traces (`GOURAUD_TRACE_STAGES`,
+//! `GOURAUD_TRACE_MEMORY`) and `gouraud bench`'s peak memory.
+//!
+//! Linux reads them from /proc/self (status: VmRSS, VmHWM; stat: utime, stime; smaps: the
+//! mappings) and prints glibc's arenas. Other systems are not measured: the readers return
+//! None and the figures say `NOT_MEASURED` (bench --json: null), never a made-up 0.
+
+/// What a figure that cannot be read on this system says instead.
+pub const NOT_MEASURED: &str = "not measured on this OS";
+
+/// The resident set now, in KiB.
+pub fn resident_kib() -> Option<u64> {
+    system::status_field_kib("VmRSS:")
+}
+
+/// The peak of the resident set so far, in KiB.
+pub fn peak_resident_kib() -> Option<u64> {
+    system::status_field_kib("VmHWM:")
+}
+
+/// User + system CPU time of the whole process so far (every thread), in seconds.
+pub fn cpu_seconds() -> Option<f64> {
+    system::cpu_seconds()
+}
+
+/// The `count` mappings with the most resident memory: (KiB, the mapping's line).
+pub fn largest_mappings(count: usize) -> Option<Vec<(u64, String)>> {
+    system::largest_mappings(count)
+}
+
+/// Prints the C allocator's arenas to stderr (glibc's malloc_stats); nothing where the C
+/// library is not glibc.
+pub fn print_allocator_stats() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    linux::print_malloc_stats();
+}
+
+/// `kib` in MiB with `decimals` places, or `NOT_MEASURED`.
+pub fn mib_or_not_measured(kib: Option<u64>, decimals: usize) -> String {
+    match kib {
+        Some(kib) => format!("{:.decimals$} MiB", kib as f64 / 1024.0),
+        None => NOT_MEASURED.to_string(),
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+use elsewhere as system;
+#[cfg(target_os = "linux")]
+use linux as system;
+
+/// No /proc: nothing is measured.
+#[cfg(not(target_os = "linux"))]
+mod elsewhere {
+    pub(super) fn status_field_kib(_field: &str) -> Option<u64> {
+        None
+    }
+
+    pub(super) fn cpu_seconds() -> Option<f64> {
+        None
+    }
+
+    pub(super) fn largest_mappings(_count: usize) -> Option<Vec<(u64, String)>> {
+        None
+    }
+}
+
+/// The value of `field` in a /proc/<pid>/status text ("VmRSS:\t 40960 kB"), in KiB.
+#[cfg_attr(not(target_os = "linux"), allow(dead_code))]
+fn status_kib(status: &str, field: &str) -> Option<u64> {
+    let line = status.lines().find(|l| l.starts_with(field))?;
+    line[field.len()..]
+        .trim()
+        .strip_suffix("kB")?
+        .trim()
+        .parse()
+        .ok()
+}
+
+/// utime + stime in seconds, from a /proc/<pid>/stat line at `ticks_per_second`.
+#[cfg_attr(not(target_os = "linux"), allow(dead_code))]
+fn stat_cpu_seconds(stat: &str, ticks_per_second: f64) -> Option<f64> {
+    // Fields after the command name (which is in parentheses and may hold spaces).
+    let rest = stat.rsplit_once(')')?.1;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    // utime and stime are fields 14 and 15 of the line: 12 and 13 after the name.
+    let ticks = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / ticks_per_second)
+}
+
+/// The mappings of a /proc/<pid>/smaps text with their resident KiB, largest first.
+#[cfg_attr(not(target_os = "linux"), allow(dead_code))]
+fn smaps_largest(smaps: &str, count: usize) -> Vec<(u64, String)> {
+    let mut mapping = "";
+    let mut rows = Vec::new();
+    for line in smaps.lines() {
+        let first = line.split_whitespace().next().unwrap_or("");
+        if first.contains('-') && !first.ends_with(':') {
+            mapping = line;
+        } else if let Some(rss) = line.strip_prefix("Rss:") {
+            let kib = rss
+                .trim()
+                .trim_end_matches("kB")
+                .trim()
+                .parse()
+                .unwrap_or(0);
+            rows.push((kib, mapping.to_string()));
+        }
+    }
+    rows.sort_by_key(|r| std::cmp::Reverse(r.0));
+    rows.truncate(count);
+    rows
+}
+
+#[cfg(target_os = "linux")]
+mod linux {
+    pub(super) fn status_field_kib(field: &str) -> Option<u64> {
+        super::status_kib(&std::fs::read_to_string("/proc/self/status").ok()?, field)
+    }
+
+    pub(super) fn cpu_seconds() -> Option<f64> {
+        // The kernel reports in USER_HZ, 100 on every Linux architecture gouraud runs on.
+        super::stat_cpu_seconds(&std::fs::read_to_string("/proc/self/stat").ok()?, 100.0)
+    }
+
+    pub(super) fn largest_mappings(count: usize) -> Option<Vec<(u64, String)>> {
+        let smaps = std::fs::read_to_string("/proc/self/smaps").ok()?;
+        Some(super::smaps_largest(&smaps, count))
+    }
+
+    #[cfg(target_env = "gnu")]
+    pub(super) fn print_malloc_stats() {
+        // SAFETY: the declaration matches glibc's `void malloc_stats(void)`.
+        unsafe extern "C" {
+            fn malloc_stats();
+        }
+        // SAFETY: glibc's malloc_stats only reads the allocator's state and prints it to
+        // stderr.
+        unsafe { malloc_stats() };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn memory_fields_are_read_from_a_status_text() {
+        let status = "Name:\tgouraud\nVmHWM:\t  937172 kB\nVmRSS:\t  40960 kB\n";
+        assert_eq!(status_kib(status, "VmHWM:"), Some(937_172));
+        assert_eq!(status_kib(status, "VmRSS:"), Some(40_960));
+        assert_eq!(status_kib(status, "VmSwap:"), None);
+        assert_eq!(status_kib("VmRSS:\tlots\n", "VmRSS:"), None);
+    }
+
+    #[test]
+    fn cpu_time_and_mappings_are_read_from_their_texts() {
+        // The name may hold spaces and parentheses; utime 250 and stime 50 ticks.
+        let stat = "4242 (a (b) c) R 1 2 3 4 5 6 7 8 9 10 250 50 0 0 20 0";
+        assert_eq!(stat_cpu_seconds(stat, 100.0), Some(3.0));
+        assert_eq!(stat_cpu_seconds("4242 (x) R 1", 100.0), None);
+        let smaps = "00400000-00500000 r-xp 00000000 08:01 1 /bin/a\nRss:  8 kB\n\
+                     7f00-7f10 rw-p 00000000 00:00 0\nRss:  64 kB\nSize: 3 kB\n";
+        let rows = smaps_largest(smaps, 1);
+        assert_eq!(rows, [(64, "7f00-7f10 rw-p 00000000 00:00 0".to_string())]);
+    }
+
+    #[test]
+    fn this_process_is_measured_on_linux_and_said_not_to_be_elsewhere() {
+        let (resident, peak) = (resident_kib(), peak_resident_kib());
+        if cfg!(target_os = "linux") {
+            // This test binary holds at least a MiB, and the peak is at least what is there.
+            let (resident, peak) = (resident.unwrap(), peak.unwrap());
+            assert!(resident >= 1024, "{resident} KiB resident");
+            assert!(peak >= resident, "peak {peak} < resident {resident} KiB");
+            assert!(cpu_seconds().unwrap() >= 0.0);
+            assert!(!largest_mappings(4).unwrap().is_empty());
+        } else {
+            assert_eq!((resident, peak), (None, None));
+            assert_eq!(mib_or_not_measured(peak, 1), "not measured on this OS");
+        }
+        assert_eq!(mib_or_not_measured(Some(1536), 1), "1.5 MiB");
+        assert_eq!(mib_or_not_measured(None, 0), NOT_MEASURED);
+    }
+}
