@@ -218,13 +218,12 @@ mod tests {
     #[test]
     fn the_systems_folders_are_searched_and_named() {
         let folders = folders();
-        let expected = if cfg!(target_os = "linux") {
-            "/usr/share/fonts"
-        } else if cfg!(target_os = "macos") {
-            "/System/Library/Fonts"
-        } else {
-            "Fonts"
-        };
+        #[cfg(target_os = "linux")]
+        let expected = "/usr/share/fonts";
+        #[cfg(target_os = "macos")]
+        let expected = "/System/Library/Fonts";
+        #[cfg(not(any(target_os = "linux", target_os = "macos")))]
+        let expected = "Fonts";
         assert!(
             folders
                 .iter()
