@@ -1,6 +1,8 @@
 //! No call that only Linux has outside `cfg(target_os = "linux")` code, and nothing Unix- or
-//! Windows-only outside its own `cfg`, anywhere in `src/` or `build.rs`: so that gouraud
-//! builds on macOS and Windows, where this project's machines cannot compile it (no
+//! Windows-only outside its own `cfg`, anywhere in `src/` or `build.rs`; in `tests/` and
+//! `benches/`, nothing that would fail their build on another system (`std::os::unix`,
+//! `libc::`: a test that reads /proc renders on lavapipe, on Linux). So that gouraud builds
+//! and behaves on macOS and Windows, where this project's machines cannot compile it (no
 //! toolchains for those targets here). Needs no Vulkan device.
 //!
 //! The scan reads the source as Rust: comments are left out, a `#[cfg(...)]` gates the item,
@@ -387,12 +389,21 @@ fn scan(source: &str) -> Scanned {
     }
 }
 
+/// Whether a rule's pattern is a module path, which fails the build where it is missing
+/// (rather than a file or call that fails when run).
+fn breaks_the_build(pattern: &str) -> bool {
+    pattern.starts_with("std::os::") || pattern.ends_with("::")
+}
+
 /// Each line of `source` that uses what only one system has outside a gate for it:
-/// (line, the pattern).
-fn offences(source: &str, file_gates: &[&Cfg]) -> Vec<(usize, &'static str)> {
+/// (line, the pattern); with `build_only`, only what fails the build elsewhere.
+fn offences(source: &str, file_gates: &[&Cfg], build_only: bool) -> Vec<(usize, &'static str)> {
     let scanned = scan(source);
     let mut out = Vec::new();
     for &(pattern, system) in RULES {
+        if build_only && !breaks_the_build(pattern) {
+            continue;
+        }
         if file_gates
             .iter()
             .chain(scanned.whole.iter().collect::<Vec<_>>().iter())
@@ -441,6 +452,13 @@ fn nothing_only_one_system_has_is_used_outside_its_cfg() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = vec![root.join("build.rs")];
     rust_files(&root.join("src"), &mut files);
+    // Tests and benches run where they are built: only what would fail their build counts.
+    let mut built_elsewhere = Vec::new();
+    rust_files(&root.join("tests"), &mut built_elsewhere);
+    rust_files(&root.join("benches"), &mut built_elsewhere);
+    // This file names every pattern.
+    built_elsewhere.retain(|f| !f.ends_with("tests/platform_gate.rs"));
+    files.extend(built_elsewhere.iter().cloned());
     files.sort();
     let sources: BTreeMap<PathBuf, String> = files
         .iter()
@@ -463,7 +481,8 @@ fn nothing_only_one_system_has_is_used_outside_its_cfg() {
             .filter(|(path, _)| file.starts_with(path))
             .map(|(_, cfg)| cfg)
             .collect();
-        for (line, pattern) in offences(source, &gates) {
+        let build_only = built_elsewhere.contains(file);
+        for (line, pattern) in offences(source, &gates, build_only) {
             let system = RULES.iter().find(|r| r.0 == pattern).unwrap().1;
             report.push(format!(
                 "{}:{line}: `{pattern}` outside cfg for {system:?}",
@@ -477,13 +496,16 @@ fn nothing_only_one_system_has_is_used_outside_its_cfg() {
          #[cfg(target_os = \"linux\")] or the system's own cfg, with a behaviour for the others):\n{}",
         report.join("\n")
     );
-    assert!(sources.len() > 100, "scanned {} files", sources.len());
+    assert!(sources.len() > 150, "scanned {} files", sources.len());
 }
 
 #[test]
 fn the_scan_finds_what_is_not_gated_and_passes_what_is() {
     let lines = |source: &str| -> Vec<usize> {
-        offences(source, &[]).into_iter().map(|(l, _)| l).collect()
+        offences(source, &[], false)
+            .into_iter()
+            .map(|(l, _)| l)
+            .collect()
     };
     // Not gated, or gated for another system: found.
     assert_eq!(
@@ -540,7 +562,10 @@ fn the_scan_finds_what_is_not_gated_and_passes_what_is() {
     assert_eq!(scanned.gated_modules.len(), 1);
     assert_eq!(scanned.gated_modules[0].0, "linux");
     let gate = Cfg::parse("target_os = \"linux\"").unwrap();
-    assert!(offences("fn f() { madvise(); }", &[&gate]).is_empty());
+    assert!(offences("fn f() { madvise(); }", &[&gate], false).is_empty());
+    // Tests and benches: only what fails the build elsewhere.
+    let test_source = "fn f() { read(\"/proc/self/status\"); use std::os::unix::fs::MetadataExt; }";
+    assert_eq!(offences(test_source, &[], true), [(1, "std::os::unix")]);
 }
 
 #[test]

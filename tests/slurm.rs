@@ -11,7 +11,8 @@
 //!
 //! Needs root and the packages (`apt-get install slurmctld slurmd slurm-client munge`):
 //! without them the test says SKIPPED and passes, unless GOURAUD_REQUIRE_SLURM=1 (as in CI),
-//! where it fails.
+//! where it fails. Slurm runs on Linux, and so the test is built there only.
+#![cfg(target_os = "linux")]
 
 mod common;
 
