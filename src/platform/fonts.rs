@@ -100,7 +100,7 @@ fn is_font_file(path: &Path) -> bool {
 }
 
 /// The user's home folder, where the system keeps per-user fonts.
-#[cfg_attr(windows, allow(dead_code))]
+#[cfg_attr(not(any(target_os = "linux", target_os = "macos")), allow(dead_code))]
 fn home() -> Option<PathBuf> {
     std::env::var_os("HOME")
         .filter(|h| !h.is_empty())
