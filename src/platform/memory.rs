@@ -129,13 +129,9 @@ mod linux {
 
     #[cfg(target_env = "gnu")]
     pub(super) fn print_malloc_stats() {
-        // SAFETY: the declaration matches glibc's `void malloc_stats(void)`.
-        unsafe extern "C" {
-            fn malloc_stats();
-        }
         // SAFETY: glibc's malloc_stats only reads the allocator's state and prints it to
         // stderr.
-        unsafe { malloc_stats() };
+        unsafe { libc::malloc_stats() };
     }
 }
 
