@@ -130,8 +130,6 @@ pub struct Gpu {
     info: DeviceInfo,
     /// The device was created with VK_EXT_provoking_vertex (LAST_VERTEX available).
     provoking_vertex_enabled: bool,
-    /// The device extensions it was created with.
-    enabled_extensions: Vec<String>,
     /// The device was created with largePoints (points of any size in `pointSizeRange`).
     large_points_enabled: bool,
     force_staging: bool,
@@ -437,10 +435,6 @@ impl Gpu {
             physical,
             info,
             provoking_vertex_enabled: use_provoking,
-            enabled_extensions: enabled
-                .iter()
-                .map(|e| e.to_string_lossy().into_owned())
-                .collect(),
             large_points_enabled,
             force_staging: options.force_staging,
             pass_triangles: options.pass_triangles,
@@ -457,11 +451,6 @@ impl Gpu {
     /// VK_EXT_provoking_vertex is enabled: flat shading can take the last vertex in hardware.
     pub fn provoking_vertex_enabled(&self) -> bool {
         self.provoking_vertex_enabled
-    }
-
-    /// The device extensions it was created with (`DeviceInfo::extensions_to_enable`).
-    pub fn enabled_extensions(&self) -> &[String] {
-        &self.enabled_extensions
     }
 
     /// The device was created with largePoints: a point may be wider than one pixel, up to

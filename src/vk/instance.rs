@@ -197,10 +197,9 @@ impl Instance {
         self.messenger.is_some()
     }
 
-    /// The instance extensions it was created with, in the order they were enabled:
-    /// `VK_KHR_portability_enumeration` wherever the loader offers it (with
-    /// `ENUMERATE_PORTABILITY_KHR`, so that MoltenVK is listed), the window's surface
-    /// extensions, `VK_EXT_debug_utils` with validation.
+    /// The instance extensions it was created with: the window's surface extensions,
+    /// `VK_EXT_debug_utils` with validation, and `VK_KHR_portability_enumeration` wherever the
+    /// loader offers it (with `ENUMERATE_PORTABILITY_KHR`, so that MoltenVK is listed).
     pub fn enabled_extensions(&self) -> &[String] {
         &self.enabled_extensions
     }
