@@ -170,21 +170,75 @@ pub fn compare_images(
     })
 }
 
-/// Reads a picture as 8-bit RGB: an alpha channel is dropped (the colour channels alone are
-/// compared, as FLIP does) and 16-bit channels are rounded to 8 bits.
+/// The largest picture `gouraud compare` reads, each side: the largest `gouraud render` writes
+/// (`scene::MAX_SIZE`). Memory grows with the picture: the decoded picture (up to 8 bytes a
+/// pixel for 16-bit RGBA, converted to 3), and FLIP's planes (docs/reliability.md).
+pub const MAX_SIDE: u32 = 16384;
+
+/// What a picture may take to decode: 16-bit RGBA at `MAX_SIDE` square, and a little over.
+const MAX_DECODE_BYTES: u64 = (MAX_SIDE as u64) * (MAX_SIDE as u64) * 8 + (64 << 20);
+
+/// Reads a picture as 8-bit RGB, up to `MAX_SIDE` pixels a side (its size read from its
+/// header before any pixel is decoded). An alpha channel that is opaque everywhere is dropped;
+/// a picture with a transparent pixel is refused, as its colours alone would not say what it
+/// shows. 16-bit channels are rounded to 8 bits.
 pub fn read_rgb(path: &Path) -> Result<RgbImage, CompareError> {
+    use image::ImageDecoder as _;
     let fail = |message: String| CompareError::Unreadable {
         path: path.to_path_buf(),
         message,
     };
-    let reader = image::ImageReader::open(path)
+    let mut reader = image::ImageReader::open(path)
         .map_err(|e| fail(e.to_string()))?
         .with_guessed_format()
         .map_err(|e| fail(e.to_string()))?;
-    Ok(reader
-        .decode()
-        .map_err(|e| fail(e.to_string()))?
-        .into_rgb8())
+    let mut limits = image::Limits::no_limits();
+    limits.max_alloc = Some(MAX_DECODE_BYTES);
+    reader.limits(limits);
+    let decoder = reader.into_decoder().map_err(|e| fail(e.to_string()))?;
+    let (width, height) = decoder.dimensions();
+    if width > MAX_SIDE || height > MAX_SIDE {
+        return Err(fail(format!(
+            "is {width}x{height}: gouraud compare reads pictures of at most {MAX_SIDE}x{MAX_SIDE} \
+             pixels (the largest gouraud render writes)"
+        )));
+    }
+    let picture = image::DynamicImage::from_decoder(decoder).map_err(|e| fail(e.to_string()))?;
+    if let Some((x, y, alpha)) = first_transparent(&picture) {
+        return Err(fail(format!(
+            "has transparent pixels (alpha {alpha} at {x},{y}): gouraud compare compares opaque \
+             pictures (flatten it onto its background first)"
+        )));
+    }
+    Ok(picture.into_rgb8())
+}
+
+/// The first pixel that is not opaque, and its alpha as a fraction of full.
+fn first_transparent(picture: &image::DynamicImage) -> Option<(u32, u32, String)> {
+    use image::DynamicImage as D;
+    match picture {
+        D::ImageLumaA8(i) => i
+            .enumerate_pixels()
+            .find(|(_, _, p)| p[1] != u8::MAX)
+            .map(|(x, y, p)| (x, y, format!("{} of 255", p[1]))),
+        D::ImageRgba8(i) => i
+            .enumerate_pixels()
+            .find(|(_, _, p)| p[3] != u8::MAX)
+            .map(|(x, y, p)| (x, y, format!("{} of 255", p[3]))),
+        D::ImageLumaA16(i) => i
+            .enumerate_pixels()
+            .find(|(_, _, p)| p[1] != u16::MAX)
+            .map(|(x, y, p)| (x, y, format!("{} of 65535", p[1]))),
+        D::ImageRgba16(i) => i
+            .enumerate_pixels()
+            .find(|(_, _, p)| p[3] != u16::MAX)
+            .map(|(x, y, p)| (x, y, format!("{} of 65535", p[3]))),
+        D::ImageRgba32F(i) => i
+            .enumerate_pixels()
+            .find(|(_, _, p)| p[3] != 1.0)
+            .map(|(x, y, p)| (x, y, format!("{} of 1", p[3]))),
+        _ => None,
+    }
 }
 
 /// `compare_images` on two files: `reference` (the golden picture) and `test`.

@@ -33,6 +33,7 @@ impl Error {
     pub fn is_bad_input(&self) -> bool {
         match self {
             Error::Scene(SceneError::Io { .. }) => true,
+            Error::Mesh(MeshError::Memory { .. }) => false,
             Error::Scene(_)
             | Error::Mesh(_)
             | Error::Unsupported { .. }
@@ -56,7 +57,10 @@ pub fn is_bad_input_chain<'a>(
         if let Some(e) = e.downcast_ref::<VkError>() {
             return e.is_bad_input();
         }
-        if e.is::<SceneError>() || e.is::<MeshError>() {
+        if let Some(e) = e.downcast_ref::<MeshError>() {
+            return !matches!(e, MeshError::Memory { .. });
+        }
+        if e.is::<SceneError>() {
             return true;
         }
     }

@@ -5,7 +5,7 @@
 
 use std::fs::File;
 use std::io::Read;
-use std::path::Path;
+use std::path::{Component, Path, PathBuf};
 
 /// A scene file (TOML): a scene with 500 lights and 1000 objects is under 200 KB.
 pub const MAX_SCENE_BYTES: u64 = 16 << 20;
@@ -31,6 +31,14 @@ pub struct LimitedReader {
 }
 
 impl LimitedReader {
+    /// A model file or a file a model names: only a regular file, checked before it is opened
+    /// (`require_regular`).
+    pub fn open_file(path: &Path, limit: u64, what: &str) -> Result<LimitedReader, String> {
+        require_regular(path)?;
+        LimitedReader::open(path, limit, what)
+    }
+
+    /// Any file, a pipe or a device too (a scene file may come from a pipe).
     pub fn open(path: &Path, limit: u64, what: &str) -> Result<LimitedReader, String> {
         let file = File::open(path).map_err(|e| e.to_string())?;
         let metadata = file.metadata().map_err(|e| e.to_string())?;
@@ -96,6 +104,127 @@ pub fn read_limited(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>, Stri
     Ok(bytes)
 }
 
+/// `read_limited` of a regular file only (`require_regular`): models and the files they name.
+pub fn read_file_limited(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>, String> {
+    require_regular(path)?;
+    read_limited(path, limit, what)
+}
+
+/// Refuses, by what it is and before it is opened (opening a FIFO waits for a writer), a path
+/// that is not a regular file: a device (`/dev/zero` would give 1 GiB of zeros to the cap), a
+/// FIFO, a socket or a folder. Symbolic links are followed. Err: the message for the caller to
+/// put after the file's name.
+pub fn require_regular(path: &Path) -> Result<(), String> {
+    let metadata = std::fs::metadata(path).map_err(|e| e.to_string())?;
+    if metadata.is_file() {
+        return Ok(());
+    }
+    if metadata.is_dir() {
+        return Err("is a directory".to_string());
+    }
+    Err(format!(
+        "is {}, not a regular file (models and the files they name are read from files only)",
+        special_kind(&metadata)
+    ))
+}
+
+#[cfg(unix)]
+fn special_kind(metadata: &std::fs::Metadata) -> &'static str {
+    use std::os::unix::fs::FileTypeExt as _;
+    let kind = metadata.file_type();
+    if kind.is_char_device() {
+        "a character device"
+    } else if kind.is_block_device() {
+        "a block device"
+    } else if kind.is_fifo() {
+        "a FIFO (named pipe)"
+    } else {
+        "a socket"
+    }
+}
+
+#[cfg(not(unix))]
+fn special_kind(_: &std::fs::Metadata) -> &'static str {
+    "a device"
+}
+
+/// Where the files a model names (glTF buffers, OBJ `mtllib`) may be.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum References {
+    /// In the model's folder and below, and nowhere else (the default): a model from
+    /// elsewhere cannot make gouraud read `/etc/passwd` or `/dev/zero`.
+    #[default]
+    Confined,
+    /// Anywhere (`--allow-outside`, `allow_outside = true`).
+    Anywhere,
+}
+
+/// The file that `written` (a path as a model file names it: relative to the model's folder,
+/// or absolute) is, if `references` lets the model name it. Confined, it must stay in the
+/// model's folder and below: no absolute path outside it, no `..` above it, and no symbolic
+/// link out of it (checked where the file exists). Err: the message for the caller, after
+/// the reference.
+pub fn resolve_reference(
+    model: &Path,
+    written: &Path,
+    references: References,
+) -> Result<PathBuf, String> {
+    let base = model.parent().unwrap_or(Path::new(""));
+    // Joined to the folder as written (a model in the current folder names `x.bin`, not
+    // `./x.bin`); checked against "." there.
+    let path = base.join(written);
+    let folder = if base.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        base
+    };
+    if references == References::Anywhere {
+        return Ok(path);
+    }
+    let outside = |how: &str| {
+        format!(
+            "is outside the model's folder ({}){how}: a model may name files in its own \
+             folder and below; --allow-outside (or allow_outside = true in the scene) lets it \
+             name others",
+            folder.display()
+        )
+    };
+    if !written.is_absolute() {
+        let mut depth = 0usize;
+        for component in written.components() {
+            match component {
+                Component::Normal(_) => depth += 1,
+                Component::CurDir => {}
+                Component::ParentDir => {
+                    depth = depth.checked_sub(1).ok_or_else(|| outside(""))?;
+                }
+                Component::RootDir | Component::Prefix(_) => return Err(outside("")),
+            }
+        }
+    }
+    // Where it really is, through any link; a file that is not there is for the reader to
+    // report.
+    if let (Ok(real_folder), Ok(real)) =
+        (std::fs::canonicalize(folder), std::fs::canonicalize(&path))
+        && !real.starts_with(&real_folder)
+    {
+        let how = if written.is_absolute() {
+            String::new()
+        } else {
+            format!(" (it leads to {})", real.display())
+        };
+        return Err(outside(&how));
+    }
+    if written.is_absolute() && std::fs::canonicalize(&path).is_err() {
+        // Not there: an absolute path is inside only where it can be shown to be.
+        let real_folder = std::fs::canonicalize(folder).unwrap_or_else(|_| folder.to_path_buf());
+        if !path.starts_with(&real_folder) && !path.starts_with(folder) {
+            return Err(outside(""));
+        }
+    }
+    Ok(path)
+}
+
 /// 1073741824 -> "1073741824 bytes (1 GiB)"; 12 -> "12 bytes".
 fn exact(bytes: u64) -> String {
     if bytes < 1024 {
@@ -144,6 +273,63 @@ mod tests {
             "holds more than 1048576 bytes (1 MiB), gouraud's limit for a test file"
         );
         assert!(started.elapsed().as_secs() < 5);
+    }
+
+    #[test]
+    fn references_stay_in_the_models_folder_unless_allowed() {
+        let dir = tempfile::tempdir().unwrap();
+        let model = dir.path().join("models/m.gltf");
+        std::fs::create_dir(dir.path().join("models")).unwrap();
+        let resolve = |written: &str, r| resolve_reference(&model, Path::new(written), r);
+        let confined = References::Confined;
+        for inside in [
+            "a.bin",
+            "./a.bin",
+            "sub/a.bin",
+            "sub/../a.bin",
+            "sub/./b/../../a.bin",
+        ] {
+            assert_eq!(
+                resolve(inside, confined).unwrap(),
+                dir.path().join("models").join(inside),
+                "{inside}"
+            );
+        }
+        let absolute_inside = dir.path().join("models/a.bin").display().to_string();
+        assert!(resolve(&absolute_inside, confined).is_ok());
+        for outside in [
+            "../a.bin",
+            "sub/../../a.bin",
+            "/etc/passwd",
+            "/dev/zero",
+            "..",
+        ] {
+            let err = resolve(outside, confined).unwrap_err();
+            assert!(
+                err.starts_with("is outside the model's folder"),
+                "{outside}: {err}"
+            );
+            assert!(resolve(outside, References::Anywhere).is_ok(), "{outside}");
+        }
+        // A model in the current folder names its files as written.
+        assert_eq!(
+            resolve_reference(Path::new("m.obj"), Path::new("m.mtl"), confined).unwrap(),
+            Path::new("m.mtl")
+        );
+    }
+
+    #[test]
+    fn only_regular_files_are_models() {
+        assert_eq!(
+            require_regular(Path::new("/")).unwrap_err(),
+            "is a directory"
+        );
+        #[cfg(unix)]
+        assert!(
+            require_regular(Path::new("/dev/null"))
+                .unwrap_err()
+                .starts_with("is a character device, not a regular file")
+        );
     }
 
     #[test]

@@ -424,7 +424,7 @@ fn two_gigabyte_inputs_are_refused_at_once_without_being_read() {
             "m.obj",
             "",
             &[
-                "m.obj: cannot read: is 2147483648 bytes (2 GiB)",
+                "scene.toml: object[0].mesh = \"m.obj\": cannot read: is 2147483648 bytes (2 GiB)",
                 "1 GiB",
                 "OBJ",
             ],
@@ -485,7 +485,7 @@ fn inputs_that_are_not_files_are_bad_input() {
         ("latin1.toml", &["latin1.toml", "not UTF-8", "offset 5"][..]),
         (
             "folder.toml",
-            &["folder.obj: cannot read: is a directory"][..],
+            &["folder.toml: object[0].mesh = \"folder.obj\": cannot read: is a directory"][..],
         ),
         (".", &["is a directory"][..]),
     ] {

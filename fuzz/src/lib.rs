@@ -249,9 +249,6 @@ pub fn obj(data: &[u8]) {
         Some(i) => (&data[..i], Some(&data[i + 1..])),
         None => (data, None),
     };
-    if names_files_elsewhere(obj_bytes) {
-        return;
-    }
     std::fs::write(&obj_path, obj_bytes).expect("write mesh.obj");
     match mtl_bytes {
         Some(m) => std::fs::write(&mtl_path, m).expect("write m.mtl"),
@@ -321,11 +318,9 @@ pub fn stl(data: &[u8]) {
 /// glTF loading through the CLI's path: `mesh.glb` when the input starts with the GLB magic,
 /// else `mesh.gltf` (its buffers embedded, or files beside it in the scratch folder).
 pub fn gltf(data: &[u8]) {
-    // A buffer path through `..` (or percent-encoded) names a file of this machine, not the
-    // input's: skipped, as the OBJ target skips such libraries.
-    if data.windows(2).any(|w| w == b"..") || data.contains(&b'%') {
-        return;
-    }
+    // A buffer path through `..`, absolute or percent-encoded out of the scratch folder is
+    // refused by the reader (references stay in the model's folder), so no input names a file
+    // of this machine.
     let name = if data.starts_with(b"glTF") {
         "mesh.glb"
     } else {
@@ -417,36 +412,6 @@ fn check_raw(raw: &mesh::RawMesh) {
             "a note names the file: {note:?}"
         );
     }
-}
-
-/// Whether an `mtllib` statement might name a file outside the OBJ's folder: an absolute path
-/// or one through `..`. Such a file belongs to this machine, not to the input (and `/dev/stdin`
-/// would block), so the input is skipped. Looser than the reader on purpose: any `/` or `..`
-/// after an `mtllib`, up to the end of its line and the lines a trailing `\` joins to it.
-fn names_files_elsewhere(obj: &[u8]) -> bool {
-    let continued = |line: &[u8]| {
-        let blank = |b: &u8| matches!(b, b' ' | b'\t' | b'\r' | 0x0b | 0x0c);
-        let end = line.iter().rposition(|b| !blank(b)).map_or(0, |i| i + 1);
-        line[..end].ends_with(b"\\")
-    };
-    let mut rest = obj;
-    while let Some(at) = rest.windows(6).position(|w| w == b"mtllib") {
-        rest = &rest[at + 6..];
-        let (mut from, mut end) = (0, rest.len());
-        while let Some(newline) = rest[from..].iter().position(|&b| b == b'\n') {
-            let line_end = from + newline;
-            if !continued(&rest[..line_end]) {
-                end = line_end;
-                break;
-            }
-            from = line_end + 1;
-        }
-        let statement = &rest[..end];
-        if statement.contains(&b'/') || statement.windows(2).any(|w| w == b"..") {
-            return true;
-        }
-    }
-    false
 }
 
 /// What a finished mesh promises: indices in range, groups covering the index buffer, finite

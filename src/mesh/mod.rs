@@ -21,6 +21,7 @@ use std::path::PathBuf;
 
 use crate::scene::{Geometry, Material, MaterialOverride, NormalSource};
 
+pub use crate::input::References;
 pub use finish::{fill_missing_colors, finish_mesh, finish_mesh_laid_out};
 
 /// Triangles as loaded or generated, before normals are chosen and vertices are indexed.
@@ -223,6 +224,16 @@ pub enum MeshError {
     Io { file: PathBuf, message: String },
     #[error("{what}: {message}")]
     Shape { what: String, message: String },
+    /// A file a scene names, with the scene file and key: `s.toml: object[0].mesh = "x.obj"`.
+    #[error("{what}: {message}")]
+    Reference { what: String, message: String },
+    /// Memory the machine would not give: a failure of the machine (exit 1), not bad input.
+    #[error("{what}: cannot allocate {bytes} bytes of memory ({reason})")]
+    Memory {
+        what: String,
+        bytes: u64,
+        reason: String,
+    },
     /// A load warning (`LoadNote`) under `strict = true` or `--strict`.
     #[error("{message} (an error with strict = true or --strict)")]
     Strict { message: String },
@@ -242,24 +253,27 @@ pub enum FileNormals {
 
 /// Loads or generates an object's geometry, with its `material` override applied to every
 /// material, before any normal is computed: the caller decides from the materials whether
-/// normals are needed at all.
+/// normals are needed at all. The files a model names must be in its folder
+/// (`References::Confined`).
 pub fn load_raw(geometry: &Geometry, material: &MaterialOverride) -> Result<RawMesh, MeshError> {
-    load_raw_for(geometry, material, FileNormals::Keep)
+    load_raw_for(geometry, material, FileNormals::Keep, References::Confined)
 }
 
-/// `load_raw`, with or without the file's normals.
+/// `load_raw`, with or without the file's normals, and with the files the model names
+/// confined to its folder or not.
 pub fn load_raw_for(
     geometry: &Geometry,
     material: &MaterialOverride,
     file_normals: FileNormals,
+    references: References,
 ) -> Result<RawMesh, MeshError> {
     let with_normals = file_normals == FileNormals::Keep;
     let mut raw = match geometry {
         Geometry::Mesh(path) => match ModelFormat::of(path) {
-            ModelFormat::Obj => obj::load_obj(path)?,
+            ModelFormat::Obj => obj::load_obj_with(path, references)?,
             ModelFormat::Ply => ply::load_ply(path)?,
             ModelFormat::Stl => stl::load_stl(path)?,
-            ModelFormat::Gltf => gltf::load_gltf(path)?,
+            ModelFormat::Gltf => gltf::load_gltf(path, references)?,
         },
         Geometry::Sphere { stacks, slices } => shapes::sphere_with(*stacks, *slices, with_normals)?,
         Geometry::Cube => shapes::cube(),

@@ -20,6 +20,7 @@ pub fn sphere(stacks: u32, slices: u32) -> Result<RawMesh, MeshError> {
 /// `sphere`, with its exact normals at the corners or (`corner_normals` false) none.
 pub fn sphere_with(stacks: u32, slices: u32, corner_normals: bool) -> Result<RawMesh, MeshError> {
     check_sphere(stacks, slices)?;
+    check_memory(stacks, slices)?;
     let start = std::time::Instant::now();
     let raw = make_sphere(stacks, slices, corner_normals);
     crate::trace::trace_stage("sphere", start);
@@ -136,6 +137,41 @@ fn check_sphere(stacks: u32, slices: u32) -> Result<(), MeshError> {
         ));
     }
     Ok(())
+}
+
+/// What drawing a sphere takes at its peak, per triangle: its arrays (18 bytes a triangle), then
+/// the weld and the generated normals of `finish_mesh` beside them, then the upload's staging.
+/// Measured on the 8192 x 8192 sphere (134M triangles, vertex normals, release build,
+/// GOURAUD_TRACE_STAGES=1): resident 2311 MiB after the sphere, peak 4103 MiB at the weld,
+/// 5894 MiB at the normals, 6211 MiB filling the upload: 48.5 bytes a triangle.
+const PEAK_BYTES_PER_TRIANGLE: u64 = 48;
+
+/// Below this a sphere is not worth asking about.
+const PROBE_FROM_BYTES: u64 = 64 << 20;
+
+/// Asks the allocator, fallibly, for the memory the sphere will need at its peak, and gives it
+/// back at once (it is never touched, so it costs no pages): where the machine (or `ulimit -v`)
+/// cannot give it, the sphere is refused with what was asked, a failure of the machine (exit
+/// 1), before any of it is built, instead of an abort in the middle.
+fn check_memory(stacks: u32, slices: u32) -> Result<(), MeshError> {
+    let triangles = 2 * u64::from(slices) * u64::from(stacks - 1);
+    let bytes = triangles * PEAK_BYTES_PER_TRIANGLE;
+    if bytes < PROBE_FROM_BYTES {
+        return Ok(());
+    }
+    let mut probe: Vec<u8> = Vec::new();
+    let asked = usize::try_from(bytes).map_err(|_| "beyond the address space".to_string());
+    let reserved = asked.and_then(|n| probe.try_reserve_exact(n).map_err(|e| e.to_string()));
+    // Seen, so that the allocation is not optimised away.
+    std::hint::black_box(probe.as_mut_ptr());
+    reserved.map_err(|reason| MeshError::Memory {
+        what: format!(
+            "sphere of {stacks} stacks x {slices} slices ({triangles} triangles, about \
+                 {PEAK_BYTES_PER_TRIANGLE} bytes each to draw)"
+        ),
+        bytes,
+        reason,
+    })
 }
 
 /// Axis-aligned unit quads: centre +- u +- v, as two triangles sharing the first corner.

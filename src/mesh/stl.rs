@@ -22,18 +22,19 @@ use rustc_hash::FxHashMap;
 
 use super::weld::bits;
 use super::{MeshError, RawMesh};
-use crate::input::{MAX_MODEL_BYTES, read_limited};
+use crate::input::{MAX_MODEL_BYTES, read_file_limited};
 use crate::scene::Material;
 
 const HEADER: usize = 84;
 const TRIANGLE: usize = 50;
 
 pub(super) fn load_stl(path: &Path) -> Result<RawMesh, MeshError> {
-    let bytes =
-        read_limited(path, MAX_MODEL_BYTES, "an STL file").map_err(|message| MeshError::Io {
+    let bytes = read_file_limited(path, MAX_MODEL_BYTES, "an STL file").map_err(|message| {
+        MeshError::Io {
             file: path.to_path_buf(),
             message,
-        })?;
+        }
+    })?;
     parse_stl(path, &bytes)
 }
 

@@ -230,23 +230,59 @@ pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
     let raws: Vec<RawMesh> = scene
         .objects
         .iter()
-        .map(|o| mesh::load_raw_for(&o.geometry, &o.material, file_normals))
+        .enumerate()
+        .map(|(i, o)| {
+            mesh::load_raw_for(&o.geometry, &o.material, file_normals, scene.references())
+                .map_err(|e| name_the_key(scene, i, &o.geometry, e))
+        })
         .collect::<Result<_, _>>()?;
     prepare_meshes(scene, raws)
 }
 
+/// A mesh file a scene file names that cannot be read: the scene file and its key in front
+/// (`s.toml: object[0].mesh = "nothere.obj": cannot read: ...`), the path as written where it
+/// is relative to the scene's folder.
+pub fn name_the_key(scene: &Scene, index: usize, geometry: &Geometry, e: MeshError) -> MeshError {
+    let (Some(source), Geometry::Mesh(path)) = (&scene.source, geometry) else {
+        return e;
+    };
+    match e {
+        MeshError::Io { file, message } if file == *path => {
+            let folder = source.parent().unwrap_or(std::path::Path::new(""));
+            let written = path.strip_prefix(folder).unwrap_or(path);
+            MeshError::Reference {
+                what: format!(
+                    "{}: object[{index}].mesh = {:?}",
+                    source.display(),
+                    written.display().to_string()
+                ),
+                message: format!("cannot read: {message}"),
+            }
+        }
+        other => other,
+    }
+}
+
 /// A bare model file's default scene (`scene::model_scene`), framed around what the file
-/// draws, and its mesh as loaded (for `prepare_meshes`, so the file is read once).
-pub fn model_scene(path: &std::path::Path) -> Result<(Scene, RawMesh), Error> {
-    let raw = mesh::load_raw(
+/// draws, and its mesh as loaded (for `prepare_meshes`, so the file is read once). The files
+/// the model names are confined to its folder unless `references` says otherwise.
+pub fn model_scene(
+    path: &std::path::Path,
+    references: mesh::References,
+) -> Result<(Scene, RawMesh), Error> {
+    let raw = mesh::load_raw_for(
         &crate::scene::Geometry::Mesh(path.to_path_buf()),
         &crate::scene::MaterialOverride::default(),
+        FileNormals::Keep,
+        references,
     )?;
     let (lo, hi) = raw.drawn_bounds().ok_or_else(|| Error::Unsupported {
         scene: path.display().to_string(),
         message: "the model has no triangle to show".to_string(),
     })?;
-    Ok((crate::scene::model_scene(path, lo, hi), raw))
+    let mut scene = crate::scene::model_scene(path, lo, hi);
+    scene.allow_outside = references == mesh::References::Anywhere;
+    Ok((scene, raw))
 }
 
 /// As `model_scene`, for a model of `format` read from `reader` (standard input), named

@@ -288,6 +288,21 @@ pub struct Scene {
     /// Load warnings (a missing MTL, a material no MTL defines) are errors (the top-level
     /// key `strict = true`, or `--strict`).
     pub strict: bool,
+    /// The files a model names (glTF buffers, OBJ `mtllib`) may be outside its folder (the
+    /// top-level key `allow_outside = true`, or `--allow-outside`); by default they must be
+    /// in it or below (`mesh::References`).
+    pub allow_outside: bool,
+}
+
+impl Scene {
+    /// Where the files its models name may be.
+    pub fn references(&self) -> crate::mesh::References {
+        if self.allow_outside {
+            crate::mesh::References::Anywhere
+        } else {
+            crate::mesh::References::Confined
+        }
+    }
 }
 
 impl Scene {

@@ -193,6 +193,7 @@ pub fn model_scene(path: &Path, lo: DVec3, hi: DVec3) -> Scene {
             material: MaterialOverride::default(),
         }],
         strict: false,
+        allow_outside: false,
     };
     frame(&mut scene, lo, hi, &Framing::default());
     scene

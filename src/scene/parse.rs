@@ -47,7 +47,13 @@ fn scene(src: &Source, raw: &RawDoc) -> Result<Scene, SceneError> {
         shading: shading_of(src, shading)?,
         lights: lights(src, raw.light.as_deref().unwrap_or_default())?,
         objects: objects(src, raw.object.as_deref().unwrap_or_default())?,
-        strict: strict(src, &raw.strict, shading)?,
+        strict: flag(src, "strict", &raw.strict, shading.map(|s| &s.strict))?,
+        allow_outside: flag(
+            src,
+            "allow_outside",
+            &raw.allow_outside,
+            shading.map(|s| &s.allow_outside),
+        )?,
     })
 }
 
@@ -65,17 +71,20 @@ fn ambient(
     }
 }
 
-/// `strict`: a top-level key, or in `[shading]` (where TOML puts it when written after that
-/// header), as `ambient`.
-fn strict(
+/// `strict` and `allow_outside`: a top-level key, or in `[shading]` (where TOML puts it when
+/// written after that header), as `ambient`.
+fn flag(
     src: &Source,
+    name: &'static str,
     top: &Option<Leaf<bool>>,
-    shading: Option<&RawShading>,
+    in_shading: Option<&Option<Leaf<bool>>>,
 ) -> Result<bool, SceneError> {
-    let top = Field::new(src, "", "strict", top);
-    let in_shading = shading.and_then(|s| Field::new(src, "shading", "strict", &s.strict));
+    let top = Field::new(src, "", name, top);
+    let in_shading = in_shading.and_then(|s| Field::new(src, "shading", name, s));
     match (top, in_shading) {
-        (Some(_), Some(s)) => Err(s.fail("strict is also given at the top level; give it once")),
+        (Some(_), Some(s)) => Err(s.fail(format!(
+            "{name} is also given at the top level; give it once"
+        ))),
         (Some(f), None) | (None, Some(f)) => f.boolean(),
         (None, None) => Ok(false),
     }

@@ -28,6 +28,7 @@ pub(super) type TermList = Vec<Leaf<Name<Term>>>;
 pub(super) struct RawDoc {
     pub ambient: Option<Leaf<Numbers>>,
     pub strict: Option<Leaf<bool>>,
+    pub allow_outside: Option<Leaf<bool>>,
     pub output: Option<Table<RawOutput>>,
     pub camera: Option<Table<RawCamera>>,
     pub shading: Option<Table<RawShading>>,
@@ -61,8 +62,9 @@ pub(super) struct RawCamera {
 pub(super) struct RawShading {
     /// Accepted here too: a top-level `ambient` written after `[shading]` lands in this table.
     pub ambient: Option<Leaf<Numbers>>,
-    /// The same for `strict`.
+    /// The same for `strict` and `allow_outside`.
     pub strict: Option<Leaf<bool>>,
+    pub allow_outside: Option<Leaf<bool>>,
     pub mode: Option<Leaf<Name<ShadingMode>>>,
     pub normals: Option<Leaf<Name<NormalSource>>>,
     pub crease_angle: Option<Leaf<f64>>,

@@ -41,6 +41,9 @@ pub fn scene_to_toml(scene: &Scene, program: &str) -> Result<String, String> {
     if scene.strict {
         doc.insert("strict".into(), Value::Boolean(true));
     }
+    if scene.allow_outside {
+        doc.insert("allow_outside".into(), Value::Boolean(true));
+    }
     let o = &scene.output;
     doc.insert(
         "output".into(),

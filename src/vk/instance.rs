@@ -166,6 +166,16 @@ impl Instance {
             vk::Result::ERROR_INCOMPATIBLE_DRIVER => {
                 VkError::NoDevice("the Vulkan loader found no driver (ICD)".to_string())
             }
+            // The loader answers a driver manifest it cannot parse (VK_ICD_FILENAMES naming a
+            // broken JSON file) with "out of host memory": at this point it is a driver that
+            // could not be loaded far more often than memory.
+            vk::Result::ERROR_OUT_OF_HOST_MEMORY | vk::Result::ERROR_INITIALIZATION_FAILED => {
+                VkError::NoDevice(format!(
+                    "the Vulkan loader could not load a driver (ICD): vkCreateInstance returned \
+                     {r:?}, which the loader also returns for a driver manifest it cannot read \
+                     (the JSON files VK_DRIVER_FILES or VK_ICD_FILENAMES name, or the system's)"
+                ))
+            }
             other => VkError::call("vkCreateInstance", other),
         })?;
 

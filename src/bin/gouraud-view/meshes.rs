@@ -26,7 +26,12 @@ impl MeshCache {
             let index = match self.entries.iter().position(|(g, _)| *g == object.geometry) {
                 Some(i) => i,
                 None => {
-                    let raw = mesh::load_raw(&object.geometry, &MaterialOverride::default())?;
+                    let raw = mesh::load_raw_for(
+                        &object.geometry,
+                        &MaterialOverride::default(),
+                        mesh::FileNormals::Keep,
+                        scene.references(),
+                    )?;
                     if matches!(object.geometry, Geometry::Mesh(_)) {
                         self.files_read += 1;
                     }

@@ -80,6 +80,8 @@ pub struct BenchOptions<'a> {
     pub frames: usize,
     /// Load warnings are errors.
     pub strict: bool,
+    /// `--allow-outside`.
+    pub allow_outside: bool,
     /// Also the pass-through floor (a second load and upload of the scene).
     pub floor: bool,
     pub settings: &'a Settings,
@@ -92,7 +94,7 @@ pub fn run(
 ) -> anyhow::Result<Report> {
     let frames = bench.frames.max(1);
     let t = Instant::now();
-    let mut loaded = crate::source::Loaded::read(scene_path)?;
+    let mut loaded = crate::source::Loaded::read(scene_path, bench.allow_outside)?;
     loaded.scene.strict |= bench.strict;
     let scene = loaded.scene.clone();
     let mut prepared = loaded.prepare()?;

@@ -74,6 +74,10 @@ enum Command {
         /// `strict = true` in the scene file).
         #[arg(long)]
         strict: bool,
+        /// The files a model names (glTF buffers, OBJ mtllib) may be outside its folder (as
+        /// `allow_outside = true` in the scene file); by default only its folder and below.
+        #[arg(long)]
+        allow_outside: bool,
         /// Output PNG; written atomically (a failed render leaves any existing file as it was);
         /// `-`: to standard output. With --turntable, a pattern with one frame number: %d or %0Nd (e.g.
         /// 'frames/%04d.png').
@@ -179,6 +183,10 @@ enum Command {
         /// Load warnings are errors.
         #[arg(long)]
         strict: bool,
+        /// The files a model names (glTF buffers, OBJ mtllib) may be outside its folder (as
+        /// `allow_outside = true` in the scene file); by default only its folder and below.
+        #[arg(long)]
+        allow_outside: bool,
         /// Steady frames to measure (after the first).
         #[arg(long, default_value_t = 20)]
         frames: usize,
@@ -360,6 +368,7 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
         Command::Bench {
             scene,
             strict,
+            allow_outside,
             frames,
             json,
             no_floor,
@@ -378,6 +387,7 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
             let options = bench::BenchOptions {
                 frames,
                 strict,
+                allow_outside,
                 floor: !no_floor,
                 settings,
             };
@@ -394,6 +404,7 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
             format,
             save_scene,
             strict,
+            allow_outside,
             output,
             turntable,
             shard,
@@ -457,7 +468,7 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
                 }
                 None => None,
             };
-            let mut loaded = source::Loaded::open(scene.as_deref(), format.as_deref())?;
+            let mut loaded = source::Loaded::open(scene.as_deref(), format.as_deref(), allow_outside)?;
             if loaded.from_stdin {
                 for (given, flag) in [
                     (turntable.is_some(), "--turntable"),
@@ -590,9 +601,8 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
             } else if let Some(rgba) = &rgba {
                 gouraud::output::write_png_rgba(rgba, &output).with_context(rendering)?;
             } else {
-                for (path, image) in &images {
-                    gouraud::output::write_png(image, path).with_context(rendering)?;
-                }
+                // All or nothing: with --decompose a disk that fills leaves none of the set.
+                gouraud::output::write_pngs(&images).with_context(rendering)?;
             }
             if let Some((path, text)) = &saved_scene {
                 gouraud::output::write_atomic(path, text.as_bytes())?;

@@ -19,6 +19,10 @@ pub struct ProbeArgs {
     /// Load warnings (a missing MTL, an unknown material) are errors.
     #[arg(long)]
     strict: bool,
+    /// The files a model names (glTF buffers, OBJ mtllib) may be outside its folder (as
+    /// `allow_outside = true` in the scene file); by default only its folder and below.
+    #[arg(long)]
+    allow_outside: bool,
     /// A pixel to explain, X,Y in PNG coordinates (row 0 at the top); give it again for more.
     #[arg(long = "pixel", value_name = "X,Y", required = true)]
     pixels: Vec<String>,
@@ -39,7 +43,7 @@ pub fn run(args: ProbeArgs, settings: &gouraud::Settings) -> Result<(), Failure>
         .iter()
         .map(|p| probe::parse_pixel(p).map_err(|e| bad_input(format!("--pixel: {e}"))))
         .collect::<Result<_, _>>()?;
-    let mut loaded = crate::source::Loaded::read(args.scene.as_deref())?;
+    let mut loaded = crate::source::Loaded::read(args.scene.as_deref(), args.allow_outside)?;
     loaded.scene.strict |= args.strict;
     args.camera.apply(&mut loaded.scene, loaded.bounds)?;
     let scene = loaded.scene.clone();

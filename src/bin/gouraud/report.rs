@@ -44,6 +44,11 @@ pub struct ReportArgs {
     /// Load warnings (a missing MTL, an unknown material) are errors.
     #[arg(long, conflicts_with = "merge")]
     strict: bool,
+    /// The files a model names (glTF buffers, OBJ mtllib) may be outside its folder (as
+    /// `allow_outside = true` in the scene file); by default only its folder and below.
+    #[arg(long, conflicts_with = "merge")]
+    allow_outside: bool,
+
     /// The folder to write report.md, report.json, error_vs_time.png and the heat maps to
     /// (created if missing); with --shard, the shard file and its pictures; with --merge, the
     /// merged report (default: the merged folder).
@@ -250,7 +255,7 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
         Some(s) => Some(super::shard::resolve(s, args.shard_count).map_err(bad_input)?),
         None => None,
     };
-    let mut scene = crate::source::Loaded::read(args.scene.as_deref())?.scene;
+    let mut scene = crate::source::Loaded::read(args.scene.as_deref(), args.allow_outside)?.scene;
     scene.strict |= args.strict;
     let side = if args.quick { 128 } else { 256 };
     let options = Options {

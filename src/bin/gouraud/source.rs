@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use glam::DVec3;
-use gouraud::mesh::{ModelFormat, RawMesh};
+use gouraud::mesh::{ModelFormat, RawMesh, References};
 use gouraud::render::{self, PreparedScene};
 use gouraud::scene::Scene;
 
@@ -26,10 +26,16 @@ pub struct Loaded {
 pub const STDIN_NAME: &str = "<stdin>";
 
 impl Loaded {
-    pub fn read(path: Option<&Path>) -> Result<Loaded, gouraud::Error> {
-        Ok(match path {
+    /// `allow_outside`: `--allow-outside`, for a model's files (a scene file may say so too).
+    pub fn read(path: Option<&Path>, allow_outside: bool) -> Result<Loaded, gouraud::Error> {
+        let references = if allow_outside {
+            References::Anywhere
+        } else {
+            References::Confined
+        };
+        let mut loaded = match path {
             Some(p) if ModelFormat::is_model_path(p) => {
-                let (scene, raw) = render::model_scene(p)?;
+                let (scene, raw) = render::model_scene(p, references)?;
                 Self::model(scene, raw, false)
             }
             Some(p) => Loaded {
@@ -44,12 +50,18 @@ impl Loaded {
                 bounds: None,
                 from_stdin: false,
             },
-        })
+        };
+        loaded.scene.allow_outside |= allow_outside;
+        Ok(loaded)
     }
 
     /// As `read`, where `-` is a model read from standard input in `format` (`--format`,
     /// which only `-` takes: a file's extension says its format).
-    pub fn open(path: Option<&Path>, format: Option<&str>) -> Result<Loaded, Failure> {
+    pub fn open(
+        path: Option<&Path>,
+        format: Option<&str>,
+        allow_outside: bool,
+    ) -> Result<Loaded, Failure> {
         let stdin = path.is_some_and(|p| p.as_os_str() == "-");
         match (stdin, format) {
             (true, None) => Err(bad_input(
@@ -75,7 +87,7 @@ impl Loaded {
                  says its format"
                     .to_string(),
             )),
-            (false, None) => Ok(Self::read(path)?),
+            (false, None) => Ok(Self::read(path, allow_outside)?),
         }
     }
 

@@ -26,7 +26,7 @@ use gltf::{Document, Semantic};
 
 use self::accessor::Buffers;
 use super::{LoadNote, MeshError, RawMesh};
-use crate::input::{MAX_MODEL_BYTES, read_limited};
+use crate::input::{MAX_MODEL_BYTES, References, read_file_limited, resolve_reference};
 use crate::scene::Material;
 
 /// The most triangles (and vertices) the instances of a glTF scene may add up to: about what a
@@ -34,13 +34,14 @@ use crate::scene::Material;
 const MAX_TRIANGLES: usize = 100_000_000;
 const MAX_VERTICES: usize = 100_000_000;
 
-pub(super) fn load_gltf(path: &Path) -> Result<RawMesh, MeshError> {
-    let bytes =
-        read_limited(path, MAX_MODEL_BYTES, "a glTF file").map_err(|message| MeshError::Io {
+pub(super) fn load_gltf(path: &Path, references: References) -> Result<RawMesh, MeshError> {
+    let bytes = read_file_limited(path, MAX_MODEL_BYTES, "a glTF file").map_err(|message| {
+        MeshError::Io {
             file: path.to_path_buf(),
             message,
-        })?;
-    parse_gltf(path, &bytes, &|uri| read_buffer_file(path, uri))
+        }
+    })?;
+    parse_gltf(path, &bytes, &|uri| read_buffer_file(path, uri, references))
 }
 
 fn invalid(path: &Path, message: String) -> MeshError {
@@ -51,13 +52,13 @@ fn invalid(path: &Path, message: String) -> MeshError {
     }
 }
 
-/// An external buffer: a path relative to the glTF file's folder, percent-decoded.
-fn read_buffer_file(gltf: &Path, uri: &str) -> Result<Vec<u8>, String> {
-    let relative = percent_decode(uri)?;
-    let file = gltf
-        .parent()
-        .map_or_else(|| Path::new(&relative).to_path_buf(), |d| d.join(&relative));
-    read_limited(&file, MAX_MODEL_BYTES, "a glTF buffer")
+/// An external buffer: a path relative to the glTF file's folder (or absolute),
+/// percent-decoded, in that folder or below unless `references` says anywhere; a regular file.
+fn read_buffer_file(gltf: &Path, uri: &str, references: References) -> Result<Vec<u8>, String> {
+    let decoded = percent_decode(uri)?;
+    let file = resolve_reference(gltf, Path::new(&decoded), references)
+        .map_err(|why| format!("buffer uri {uri:?} {why}"))?;
+    read_file_limited(&file, MAX_MODEL_BYTES, "a glTF buffer")
         .map_err(|e| format!("{}: cannot read: {e}", file.display()))
 }
 
@@ -166,6 +167,7 @@ pub(super) fn parse_gltf(
     let unchecked =
         gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| fail(describe(e)))?;
     let root = unchecked.document.into_json();
+    check_version(&root.asset).map_err(fail)?;
     check_before_validation(&root).map_err(fail)?;
     let document = gltf::Document::from_json(root).map_err(|e| fail(describe(e)))?;
     let gltf = gltf::Gltf {
@@ -182,7 +184,9 @@ pub(super) fn parse_gltf(
             gltf.document.textures().len()
         )));
     }
-    for (node, transform) in instances(&gltf.document).map_err(fail)? {
+    let instances = instances(&gltf.document).map_err(fail)?;
+    check_instance_counts(&instances).map_err(fail)?;
+    for (node, transform) in instances {
         let Some(mesh) = node.mesh() else { continue };
         for primitive in mesh.primitives() {
             let what = format!("mesh {} primitive {}", mesh.index(), primitive.index());
@@ -191,6 +195,54 @@ pub(super) fn parse_gltf(
         }
     }
     out.finish(path)
+}
+
+/// `asset.version` (and `minVersion`) must be 2.x: a glTF 1.0 file (or a 3.0 one) is another
+/// format, which gltf-json would read wrongly or half.
+fn check_version(asset: &gltf::json::Asset) -> Result<(), String> {
+    for (key, version) in [
+        ("version", Some(&asset.version)),
+        ("minVersion", asset.min_version.as_ref()),
+    ] {
+        let Some(version) = version else { continue };
+        let major = version.split('.').next().unwrap_or_default();
+        if major != "2" || !version.contains('.') {
+            return Err(format!(
+                "asset.{key} {version:?}: gouraud reads glTF 2.x only"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The vertices and triangles the instances add up to, from the accessors' counts, before any
+/// accessor is read: a small file naming a large mesh many times is refused at once.
+fn check_instance_counts(instances: &[(gltf::Node<'_>, DMat4)]) -> Result<(), String> {
+    let (mut vertices, mut triangles) = (0u64, 0u64);
+    for (node, _) in instances {
+        let Some(mesh) = node.mesh() else { continue };
+        for primitive in mesh.primitives() {
+            let Some(position) = primitive.get(&Semantic::Positions) else {
+                continue;
+            };
+            let corners = primitive.indices().map_or(position.count(), |a| a.count()) as u64;
+            let new_triangles = match primitive.mode() {
+                Mode::Triangles => corners / 3,
+                Mode::TriangleStrip | Mode::TriangleFan => corners.saturating_sub(2),
+                _ => continue,
+            };
+            vertices += position.count() as u64;
+            triangles += new_triangles;
+        }
+    }
+    if vertices > MAX_VERTICES as u64 || triangles > MAX_TRIANGLES as u64 {
+        return Err(format!(
+            "the scene's instances hold {triangles} triangles and {vertices} vertices, over \
+             gouraud's limit of {MAX_TRIANGLES} triangles or {MAX_VERTICES} vertices for a glTF \
+             file (checked before anything is read)"
+        ));
+    }
+    Ok(())
 }
 
 /// What gltf-json's validation takes for granted: it indexes each primitive's POSITION
@@ -242,7 +294,7 @@ fn read_buffers(
                     base64::engine::general_purpose::STANDARD
                         .decode(data)
                         .map_err(|e| format!("buffer {}: its base64 data: {e}", buffer.index()))?
-                } else if uri.contains(':') || uri.starts_with('/') || uri.starts_with('\\') {
+                } else if uri.contains(':') {
                     return Err(format!(
                         "buffer {} uri {uri:?}: only paths relative to the glTF file and data: \
                          URIs are read",
@@ -253,7 +305,13 @@ fn read_buffers(
                 }
             }
         };
-        if data.len() < buffer.length() {
+        // The GLB's BIN chunk may carry up to 3 bytes of padding past byteLength (the
+        // spec); anything else holds exactly its byteLength.
+        let padding = match buffer.source() {
+            gltf::buffer::Source::Bin => 3,
+            gltf::buffer::Source::Uri(_) => 0,
+        };
+        if data.len() < buffer.length() || data.len() > buffer.length() + padding {
             return Err(format!(
                 "buffer {} holds {} bytes, its byteLength says {}",
                 buffer.index(),

@@ -202,7 +202,7 @@ fn what_gouraud_does_not_read_is_a_clear_error_or_a_note() {
         "{:?}",
         raw.notes
     );
-    let err = with(&|d| d["buffers"][0]["uri"] = json!("/etc/passwd"))
+    let err = with(&|d| d["buffers"][0]["uri"] = json!("file:///etc/passwd"))
         .unwrap_err()
         .to_string();
     assert!(err.contains("only paths relative"), "{err}");
@@ -234,4 +234,79 @@ fn a_truncated_glb_names_the_byte() {
         err.starts_with("t.glb: at byte 12: truncated: a chunk"),
         "{err}"
     );
+}
+
+#[test]
+fn a_buffer_must_hold_its_byte_length_exactly() {
+    let path = Path::new("t.gltf");
+    let (doc, bin) = triangle_doc(Some("t.bin".to_string()), plain_node(), &|_| {});
+    let json = serde_json::to_vec(&doc).unwrap();
+    let exact = |_: &str| Ok(bin.clone());
+    parse_gltf(path, &json, &exact).unwrap();
+    for extra in [1usize, 4] {
+        let longer = |_: &str| Ok([bin.clone(), vec![0; extra]].concat());
+        let err = parse_gltf(path, &json, &longer).unwrap_err().to_string();
+        assert_eq!(
+            err,
+            format!(
+                "t.gltf: buffer 0 holds {} bytes, its byteLength says {}",
+                bin.len() + extra,
+                bin.len()
+            )
+        );
+    }
+    // A GLB's BIN chunk is padded to 4 bytes: up to 3 past byteLength (the spec).
+    let (padded, _) = triangle_doc(None, plain_node(), &|d| {
+        d["buffers"][0]["byteLength"] = json!(bin.len() - 2)
+    });
+    parse_gltf(Path::new("t.glb"), &glb(&padded, &bin), &no_files).unwrap();
+    let (doc, _) = triangle_doc(None, plain_node(), &|_| {});
+    let err = parse_gltf(
+        Path::new("t.glb"),
+        &glb(&doc, &[bin.clone(), vec![0; 4]].concat()),
+        &no_files,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("its byteLength says"), "{err}");
+}
+
+#[test]
+fn extras_may_be_any_json_value_and_the_version_must_be_2() {
+    let path = Path::new("t.gltf");
+    let (_, bin) = triangle_doc(None, plain_node(), &|_| {});
+    let data = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bin)
+    );
+    let with = |f: &dyn Fn(&mut Value)| {
+        let (doc, _) = triangle_doc(Some(data.clone()), plain_node(), f);
+        parse_gltf(path, &serde_json::to_vec(&doc).unwrap(), &no_files)
+    };
+    with(&|d| {
+        d["extras"] = json!(5);
+        d["asset"]["extras"] = json!("a note");
+        d["nodes"][0]["extras"] = json!([1, 2]);
+        d["meshes"][0]["extras"] = json!(null);
+        d["accessors"][0]["extras"] = json!(true);
+        d["materials"][0]["extras"] = json!({ "any": "object" });
+    })
+    .unwrap();
+    for version in ["2.0", "2.1"] {
+        with(&|d| d["asset"]["version"] = json!(version)).unwrap();
+    }
+    for (key, version) in [
+        ("version", "1.0"),
+        ("version", "3.0"),
+        ("version", "2"),
+        ("minVersion", "3.0"),
+    ] {
+        let err = with(&|d| d["asset"][key] = json!(version))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            err,
+            format!("t.gltf: asset.{key} {version:?}: gouraud reads glTF 2.x only")
+        );
+    }
 }

@@ -9,12 +9,17 @@ use std::path::Path;
 use super::invalid;
 use super::mtl::Libraries;
 use super::statements::{Event, Piece};
+use crate::input::References;
 use crate::mesh::{LoadNote, MeshError, RawMesh};
 use crate::scene::Material;
 
 /// The mesh of the pieces, in order, with their indices absolute (`super::join` made them so):
 /// the material libraries read, the materials and smoothing groups given to the faces.
-pub(super) fn assemble(obj: &Path, pieces: Vec<Piece>) -> Result<RawMesh, MeshError> {
+pub(super) fn assemble(
+    obj: &Path,
+    pieces: Vec<Piece>,
+    references: References,
+) -> Result<RawMesh, MeshError> {
     let mut libraries = Libraries::default();
     let mut notes = Vec::new();
     // The material of each `usemtl`, in order: a library counts from its `mtllib` on.
@@ -23,7 +28,7 @@ pub(super) fn assemble(obj: &Path, pieces: Vec<Piece>) -> Result<RawMesh, MeshEr
     for (_, event) in pieces.iter().flat_map(|p| &p.events) {
         match event {
             Event::Library { name, line } => {
-                if let Some(note) = libraries.read(obj, *line, name)? {
+                if let Some(note) = libraries.read(obj, *line, name, references)? {
                     notes.push(note);
                 }
             }

@@ -26,7 +26,7 @@ use rayon::prelude::*;
 
 use self::statements::{Event, Piece, in_range, read_piece};
 use super::{MeshError, RawMesh};
-use crate::input::{LimitedReader, MAX_OBJ_BYTES};
+use crate::input::{LimitedReader, MAX_OBJ_BYTES, References};
 
 /// How the file is cut for reading.
 #[derive(Clone, Copy, Debug)]
@@ -51,31 +51,54 @@ impl Cuts {
 
 /// Loads every model and material group of an OBJ file into one mesh, with the materials of
 /// its MTL files (relative to the OBJ's folder).
+#[cfg(test)]
 pub fn load_obj(path: &Path) -> Result<RawMesh, MeshError> {
-    load_with(path, Cuts::for_this_machine())
+    load_obj_with(path, References::Confined)
 }
 
+/// `load_obj`, its libraries confined to the OBJ's folder or not.
+pub fn load_obj_with(path: &Path, references: References) -> Result<RawMesh, MeshError> {
+    load_cut(path, Cuts::for_this_machine(), references)
+}
+
+#[cfg(test)]
 fn load_with(path: &Path, cuts: Cuts) -> Result<RawMesh, MeshError> {
-    let reader = LimitedReader::open(path, MAX_OBJ_BYTES, "an OBJ file").map_err(|message| {
-        MeshError::Io {
-            file: path.to_path_buf(),
-            message,
-        }
-    })?;
-    read_from(reader, path, cuts)
+    load_cut(path, cuts, References::Confined)
+}
+
+fn load_cut(path: &Path, cuts: Cuts, references: References) -> Result<RawMesh, MeshError> {
+    let reader =
+        LimitedReader::open_file(path, MAX_OBJ_BYTES, "an OBJ file").map_err(|message| {
+            MeshError::Io {
+                file: path.to_path_buf(),
+                message,
+            }
+        })?;
+    read_from(reader, path, cuts, references)
 }
 
 /// An OBJ read from a stream (standard input), named `name` in messages; its material
-/// libraries are looked for beside `name` (the current folder for a bare name).
+/// libraries are looked for beside `name` (the current folder for a bare name), and must be
+/// there or below.
 pub fn load_obj_from(
     reader: Box<dyn std::io::Read + Send>,
     name: &Path,
 ) -> Result<RawMesh, MeshError> {
     let reader = LimitedReader::from_reader(reader, MAX_OBJ_BYTES, "an OBJ file");
-    read_from(reader, name, Cuts::for_this_machine())
+    read_from(
+        reader,
+        name,
+        Cuts::for_this_machine(),
+        References::Confined,
+    )
 }
 
-fn read_from(mut reader: LimitedReader, path: &Path, cuts: Cuts) -> Result<RawMesh, MeshError> {
+fn read_from(
+    mut reader: LimitedReader,
+    path: &Path,
+    cuts: Cuts,
+    references: References,
+) -> Result<RawMesh, MeshError> {
     let io = |message| MeshError::Io {
         file: path.to_path_buf(),
         message,
@@ -87,7 +110,7 @@ fn read_from(mut reader: LimitedReader, path: &Path, cuts: Cuts) -> Result<RawMe
     })?;
     crate::trace::trace_stage("obj: read", start);
     let start = std::time::Instant::now();
-    let raw = assemble::assemble(path, pieces);
+    let raw = assemble::assemble(path, pieces, references);
     crate::trace::trace_stage("obj: assemble", start);
     raw
 }
@@ -112,6 +135,8 @@ struct Joined {
     counts: [i64; 3],
     /// Line breaks.
     lines: u32,
+    /// Bytes of the file before the next piece.
+    bytes: u64,
 }
 
 /// Every piece of the file, read, checked and with absolute indices.
@@ -121,11 +146,18 @@ fn read_pieces(reader: &mut LimitedReader, cuts: Cuts) -> Result<Vec<Piece>, Rea
     let mut buffer: Vec<u8> = Vec::with_capacity(first + 1);
     let mut pieces = Vec::new();
     let mut joined = Joined::default();
+    let mut first_read = true;
     loop {
         let at_end = reader
             .read_into(&mut buffer, chunk)
             .map_err(ReadError::Io)?
             == 0;
+        // A UTF-8 byte-order mark (some Windows editors write one) is not part of the first
+        // statement.
+        if std::mem::take(&mut first_read) && buffer.starts_with(b"\xEF\xBB\xBF") {
+            buffer.drain(..3);
+            joined.bytes = 3;
+        }
         // Whole statements only, but for the file's last.
         let cut = if at_end {
             buffer.len()
@@ -180,6 +212,26 @@ fn read_in_parallel(texts: &[&[u8]]) -> Vec<Piece> {
 /// Checks piece `p` (read from `text`) against what the pieces before it define, and makes its
 /// indices absolute. Err: the file's first error, if it is in this piece.
 fn join(p: &mut Piece, text: &[u8], joined: &mut Joined) -> Result<(), ReadError> {
+    if let Some(at) = p.nul {
+        // The NUL, unless an error of an earlier line comes first.
+        let line = joined.lines + newlines(&text[..at]) + 1;
+        let again = read_piece(text, Some(joined.counts));
+        if let Some((earlier, message)) = again.error
+            && joined.lines + earlier + 1 < line
+        {
+            return Err(ReadError::Invalid {
+                line: joined.lines + earlier + 1,
+                message,
+            });
+        }
+        return Err(ReadError::Invalid {
+            line,
+            message: format!(
+                "a NUL byte (byte {} of the file): an OBJ file is text",
+                joined.bytes + at as u64
+            ),
+        });
+    }
     if p.error.is_some() || !in_range(p, joined.counts) {
         let again = read_piece(text, Some(joined.counts));
         let (line, message) = again.error.unwrap_or_else(|| {
@@ -206,5 +258,10 @@ fn join(p: &mut Piece, text: &[u8], joined: &mut Joined) -> Result<(), ReadError
     joined.counts[1] += i64::from(p.texcoords);
     joined.counts[2] += p.normals.len() as i64;
     joined.lines += p.newlines;
+    joined.bytes += text.len() as u64;
     Ok(())
+}
+
+fn newlines(text: &[u8]) -> u32 {
+    text.iter().filter(|&&b| b == b'\n').count() as u32
 }

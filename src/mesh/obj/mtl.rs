@@ -3,13 +3,13 @@
 //! numbers).
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::str::SplitWhitespace;
 
 use glam::DVec3;
 
 use super::invalid;
-use crate::input::{MAX_MTL_BYTES, read_limited};
+use crate::input::{MAX_MTL_BYTES, References, read_file_limited, resolve_reference};
 use crate::mesh::{LoadNote, MeshError};
 use crate::scene::{MAX_LIGHTING_VALUE, Material};
 
@@ -24,14 +24,24 @@ pub(super) struct Libraries {
 impl Libraries {
     /// Reads the library `name` (relative to the OBJ's folder), named at `line` of `obj`. A
     /// library that does not exist is a warning (what Blender, three.js and tobj do): its
-    /// materials' faces get the default material.
+    /// materials' faces get the default material. So is one outside the OBJ's folder when
+    /// `references` confines them (an exporter's absolute path, often): it is not read.
     pub(super) fn read(
         &mut self,
         obj: &Path,
         line: u32,
         name: &str,
+        references: References,
     ) -> Result<Option<LoadNote>, MeshError> {
-        let mtl = library_path(obj, Path::new(name));
+        let mtl = match resolve_reference(obj, Path::new(name), references) {
+            Ok(mtl) => mtl,
+            Err(why) => {
+                return Ok(Some(LoadNote::warning(format!(
+                    "{}:{line}: mtllib {name}: {why}; it is not read, and its materials are left out",
+                    obj.display()
+                ))));
+            }
+        };
         if let Err(e) = std::fs::metadata(&mtl)
             && e.kind() == std::io::ErrorKind::NotFound
         {
@@ -63,23 +73,19 @@ impl Libraries {
     }
 }
 
-/// A library's path: relative to the OBJ's folder.
-fn library_path(obj: &Path, name: &Path) -> PathBuf {
-    obj.parent()
-        .map_or_else(|| name.to_path_buf(), |dir| dir.join(name))
-}
-
 /// The text of the material library `mtl` named at `line` of `obj`, checked.
 fn read_mtl(mtl: &Path, obj: &Path, line: u32) -> Result<String, MeshError> {
     let bytes =
-        read_limited(mtl, MAX_MTL_BYTES, "a material library").map_err(|e| MeshError::Io {
+        read_file_limited(mtl, MAX_MTL_BYTES, "a material library").map_err(|e| MeshError::Io {
             file: mtl.to_path_buf(),
             message: format!(
                 "{e} (the material library named at {}:{line})",
                 obj.display()
             ),
         })?;
-    let text = String::from_utf8_lossy(&bytes).into_owned();
+    // A byte-order mark (some Windows editors write one) is not part of the first statement.
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
+    let text = String::from_utf8_lossy(bytes).into_owned();
     check_mtl(&text).map_err(|(line, message)| {
         invalid(
             mtl,
@@ -91,7 +97,9 @@ fn read_mtl(mtl: &Path, obj: &Path, line: u32) -> Result<String, MeshError> {
 }
 
 /// The MTL statements tobj reads, checked the way tobj needs them (and Ka, Kd, Ks, Ke, Ns finite
-/// and >= 0, as the lighting model needs them). Err: (line, message).
+/// and >= 0, as the lighting model needs them; `d` and `Tr` in 0..=1 and `Ni` finite and >= 0,
+/// though gouraud does not use them, as a number that is not one is a broken file). Err:
+/// (line, message).
 fn check_mtl(text: &str) -> Result<(), (usize, String)> {
     for (i, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
@@ -99,7 +107,8 @@ fn check_mtl(text: &str) -> Result<(), (usize, String)> {
         let result = match key {
             "Ka" | "Kd" | "Ks" | "Ke" => floats::<3>(&mut words).and_then(|v| non_negative(&v)),
             "Ns" => floats::<1>(&mut words).and_then(|v| non_negative(&v)),
-            "Ni" | "d" => floats::<1>(&mut words).map(drop),
+            "d" | "Tr" => floats::<1>(&mut words).and_then(|v| in_range(&v, 0.0..=1.0)),
+            "Ni" => floats::<1>(&mut words).and_then(|v| in_range(&v, 0.0..=f32::MAX)),
             "illum" => match words.next().map(str::parse::<u8>) {
                 Some(Ok(_)) => Ok(()),
                 _ => Err("an illumination model number 0 to 255".to_string()),
@@ -115,6 +124,20 @@ fn check_mtl(text: &str) -> Result<(), (usize, String)> {
         result.map_err(|needs| (i + 1, format!("{key} needs {needs}")))?;
     }
     Ok(())
+}
+
+fn in_range(values: &[f32], range: std::ops::RangeInclusive<f32>) -> Result<(), String> {
+    if values.iter().all(|v| range.contains(v)) {
+        Ok(())
+    } else if *range.end() == f32::MAX {
+        Err(format!("a finite number >= 0, not {values:?}"))
+    } else {
+        Err(format!(
+            "a number in {}..={}, not {values:?}",
+            range.start(),
+            range.end()
+        ))
+    }
 }
 
 fn non_negative(values: &[f32]) -> Result<(), String> {
@@ -195,5 +218,20 @@ mod tests {
         assert!(fails("Ns nan\n").1.starts_with("Ns needs values"));
         assert!(fails("illum 256\n").1.starts_with("illum needs"));
         assert!(fails("newmtl\n").1.starts_with("newmtl needs a name"));
+        // Not used, but a number that is not one is a broken file (issue 25).
+        assert!(fails("d nan\n").1.starts_with("d needs a number in 0..=1"));
+        assert!(fails("d 1.5\n").1.starts_with("d needs a number in 0..=1"));
+        assert!(fails("Tr x\n").1.contains("'x' is not a number"));
+        assert!(
+            fails("Ni -5\n")
+                .1
+                .starts_with("Ni needs a finite number >= 0")
+        );
+        assert!(
+            fails("Ni inf\n")
+                .1
+                .starts_with("Ni needs a finite number >= 0")
+        );
+        assert_eq!(check_mtl("d 0.5\nTr 0\nNi 1.45\n"), Ok(()));
     }
 }

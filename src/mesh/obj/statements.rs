@@ -62,6 +62,9 @@ pub(super) struct Piece {
     pub newlines: u32,
     /// The first error: the 0-based line in the piece, and the message.
     pub error: Option<(u32, String)>,
+    /// Where its first NUL byte is, if it has one: an OBJ file is text, and a NUL is the
+    /// first sign of a binary file or a device read as one.
+    pub nul: Option<usize>,
 }
 
 /// Reads a piece. `before`: the counts of v, vt and vn defined before it, when known; then
@@ -71,6 +74,7 @@ pub(super) fn read_piece(text: &[u8], before: Option<[i64; 3]>) -> Piece {
     let mut p = Piece {
         forward: [i64::MIN; 3],
         backward: [i64::MAX; 3],
+        nul: text.iter().position(|&b| b == 0),
         ..Piece::default()
     };
     let mut c = Cursor::new(text);

@@ -387,47 +387,25 @@ fn without_materials_there_is_one_default() {
     assert_eq!(raw.materials, vec![Material::default()]);
 }
 
-/// An OBJ read from a named pipe (read once, as it comes): the same mesh and the same errors
-/// as from a file.
+/// An OBJ that is a named pipe is refused by what it is, before it is opened (opening it would
+/// wait for a writer): a mesh is a regular file (docs/reliability.md, "Only regular files").
 #[test]
-fn an_obj_from_a_pipe_is_read_as_it_comes() {
-    let cases = [
-        (
-            "pipe-plain",
-            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
-            Ok(vec![[0, 1, 2]]),
-        ),
-        (
-            "pipe-more",
-            "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nf 1 2 3 # c\nf 3 \\\n 2 1\n",
-            Ok(vec![[0, 1, 2], [2, 1, 0]]),
-        ),
-        ("pipe-bad", "v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 9\n", Err(5)),
-    ];
-    for (name, text, want) in cases {
-        let dir = TempDir::new(name);
-        let fifo = dir.0.join("mesh.obj");
-        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
-        if !made.is_ok_and(|s| s.success()) {
-            eprintln!("no mkfifo here: skipped");
-            return;
+fn an_obj_that_is_a_pipe_is_refused_before_it_is_opened() {
+    let dir = TempDir::new("pipe");
+    let fifo = dir.0.join("mesh.obj");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if !made.is_ok_and(|s| s.success()) {
+        eprintln!("no mkfifo here: skipped");
+        return;
+    }
+    match load_obj(&fifo) {
+        Err(MeshError::Io { message, .. }) => {
+            assert!(
+                message.starts_with("is a FIFO (named pipe), not a regular file"),
+                "{message}"
+            )
         }
-        let writer = {
-            let (fifo, text) = (fifo.clone(), text.to_string());
-            std::thread::spawn(move || fs::write(fifo, text).unwrap())
-        };
-        let loaded = load_obj(&fifo);
-        writer.join().unwrap();
-        match (loaded, want) {
-            (Ok(raw), Ok(triangles)) => {
-                assert_eq!(raw.triangles, triangles, "{name}");
-                assert_eq!(raw.positions, vec![A, B, D], "{name}");
-            }
-            (Err(MeshError::Invalid { line, .. }), Err(want)) => {
-                assert_eq!(line, Some(want), "{name}")
-            }
-            (got, want) => panic!("{name}: {got:?}, want {want:?}"),
-        }
+        other => panic!("{other:?}"),
     }
 }
 

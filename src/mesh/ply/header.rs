@@ -125,7 +125,16 @@ pub(super) fn parse_header(bytes: &[u8]) -> Result<Header, HeaderError> {
     let mut at = 0;
     let mut line = 0;
     loop {
-        if at >= bytes.len() || at > MAX_HEADER_BYTES {
+        if at > MAX_HEADER_BYTES {
+            return Err((
+                None,
+                format!(
+                    "the header runs past {MAX_HEADER_BYTES} bytes (1 MiB), gouraud's limit for a \
+                     PLY header, without an end_header line"
+                ),
+            ));
+        }
+        if at >= bytes.len() {
             return Err((None, "the header has no end_header line".to_string()));
         }
         let end = bytes[at..]
@@ -298,6 +307,17 @@ mod tests {
         assert!(fails("ply\nformat utf8 1.0\n").1.contains("format 'utf8'"));
         assert!(fails("ply\nformat ascii 1.0\n").1.contains("end_header"));
         assert!(fails("ply\nend_header\n").1.contains("no format"));
+        let long = format!(
+            "ply\nformat ascii 1.0\n{}",
+            "comment padding\n".repeat(70_000)
+        );
+        assert!(
+            fails(&long)
+                .1
+                .starts_with("the header runs past 1048576 bytes (1 MiB)"),
+            "{:?}",
+            fails(&long)
+        );
         assert!(
             fails("ply\nformat ascii 1.0\nvertex 1 2 3\n")
                 .1

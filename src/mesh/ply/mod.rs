@@ -24,15 +24,16 @@ use std::path::Path;
 
 use self::header::{Element, Encoding, Header, Kind, Scalar, parse_header};
 use super::{MeshError, RawMesh};
-use crate::input::{MAX_MODEL_BYTES, read_limited};
+use crate::input::{MAX_MODEL_BYTES, read_file_limited};
 use crate::scene::Material;
 
 pub(super) fn load_ply(path: &Path) -> Result<RawMesh, MeshError> {
-    let bytes =
-        read_limited(path, MAX_MODEL_BYTES, "a PLY file").map_err(|message| MeshError::Io {
+    let bytes = read_file_limited(path, MAX_MODEL_BYTES, "a PLY file").map_err(|message| {
+        MeshError::Io {
             file: path.to_path_buf(),
             message,
-        })?;
+        }
+    })?;
     parse_ply(path, &bytes)
 }
 
@@ -253,7 +254,7 @@ impl Read {
         }
         let mut row = vec![0.0f64; element.properties.len()];
         for i in 0..element.count {
-            let start = values.at;
+            let start = values.begin_element();
             let fail = |m: String| (i, start, m);
             for (slot, p) in row.iter_mut().zip(&element.properties) {
                 *slot = match p.kind {
@@ -264,6 +265,7 @@ impl Read {
                     }
                 };
             }
+            values.end_element(element).map_err(fail)?;
             let position = roles.position.map(|k| row[k] as f32);
             if !position.iter().all(|c| c.is_finite()) {
                 return Err(fail(format!("position {position:?} is not finite")));
@@ -301,7 +303,7 @@ impl Read {
         self.triangles.reserve(element.count);
         let mut corners: Vec<u32> = Vec::new();
         for i in 0..element.count {
-            let start = values.at;
+            let start = values.begin_element();
             let fail = |m: String| (i, start, m);
             for (k, p) in element.properties.iter().enumerate() {
                 match p.kind {
@@ -325,6 +327,7 @@ impl Read {
                     Kind::List { count, item } => values.skip_list(count, item).map_err(fail)?,
                 }
             }
+            values.end_element(element).map_err(fail)?;
             if corners.len() < 3 {
                 return Err(fail(format!(
                     "face has {} vertices; at least 3 needed",
@@ -357,7 +360,7 @@ fn skip(values: &mut Values, element: &Element) -> Result<(), ElementError> {
         return Ok(());
     }
     for i in 0..element.count {
-        let start = values.at;
+        let start = values.begin_element();
         for p in &element.properties {
             match p.kind {
                 Kind::Scalar(s) => values.number(s).map(drop),
@@ -365,6 +368,7 @@ fn skip(values: &mut Values, element: &Element) -> Result<(), ElementError> {
             }
             .map_err(|m| (i, start, m))?;
         }
+        values.end_element(element).map_err(|m| (i, start, m))?;
     }
     Ok(())
 }
@@ -379,6 +383,49 @@ struct Values<'a> {
 }
 
 impl Values<'_> {
+    /// Where the next element starts. ASCII: each element is one line (the spec), so blank
+    /// lines before it are passed and its values must all be on the line it starts on.
+    fn begin_element(&mut self) -> usize {
+        if self.encoding == Encoding::Ascii {
+            while let Some(&b) = self.bytes.get(self.at) {
+                if b == b'\n' {
+                    self.line += 1;
+                } else if !b.is_ascii_whitespace() {
+                    break;
+                }
+                self.at += 1;
+            }
+        }
+        self.at
+    }
+
+    /// ASCII: the element's line must end after its values (a value too many is an error at
+    /// that line, not a shift of every element after it).
+    fn end_element(&mut self, element: &Element) -> Result<(), String> {
+        if self.encoding != Encoding::Ascii {
+            return Ok(());
+        }
+        while let Some(&b) = self.bytes.get(self.at) {
+            if b == b'\n' || !b.is_ascii_whitespace() {
+                break;
+            }
+            self.at += 1;
+        }
+        match self.bytes.get(self.at) {
+            None | Some(b'\n') => Ok(()),
+            Some(_) => {
+                let rest = &self.bytes[self.at..];
+                let end = rest.iter().position(|&b| b == b'\n').unwrap_or(rest.len());
+                let extra = String::from_utf8_lossy(&rest[..end]);
+                Err(format!(
+                    "the line has more values than the element's {} properties take: '{}'",
+                    element.properties.len(),
+                    extra.trim_end()
+                ))
+            }
+        }
+    }
+
     /// The next number of type `s`, as f64 (exact for every type but a huge 64-bit one, which
     /// PLY has not).
     fn number(&mut self, s: Scalar) -> Result<f64, String> {
@@ -455,10 +502,9 @@ impl Values<'_> {
     /// as `str::parse` of that type reads it; an integer type in its range).
     fn ascii(&mut self, s: Scalar) -> Result<f64, String> {
         let bytes = self.bytes;
+        // Within the element's line (`begin_element` passed the line breaks before it).
         while let Some(&b) = bytes.get(self.at) {
-            if b == b'\n' {
-                self.line += 1;
-            } else if !b.is_ascii_whitespace() {
+            if b == b'\n' || !b.is_ascii_whitespace() {
                 break;
             }
             self.at += 1;
@@ -469,7 +515,11 @@ impl Values<'_> {
         }
         let word = &bytes[start..self.at];
         if word.is_empty() {
-            return Err("the file ends before the element does".to_string());
+            return Err(if start < bytes.len() {
+                "the line ends before the element does (too few values)".to_string()
+            } else {
+                "the file ends before the element does".to_string()
+            });
         }
         let bad = || {
             format!(

@@ -175,6 +175,28 @@ fn bad_bodies_name_the_element_and_line() {
         "s.ply:13: face 0 of 1: '300' is not a uchar"
     );
     assert!(fails("0 0 0\n1 0 0\n0 1 0\n3 0 1\n").contains("ends before the element"));
+    // One element a line (the spec): a value too many or too few is an error at its line, not
+    // a shift of every element after it.
+    assert_eq!(
+        fails("0 0 0\n1 0 0 5\n0 1 0\n3 0 1 2\n"),
+        "s.ply:11: vertex 1 of 3: the line has more values than the element's 3 properties \
+         take: '5'"
+    );
+    assert_eq!(
+        fails("0 0 0\n1 0\n0 0 1 0\n3 0 1 2\n"),
+        "s.ply:11: vertex 1 of 3: the line ends before the element does (too few values)"
+    );
+    assert_eq!(
+        fails("0 0 0\n1 0 0\n0 1 0\n3 0 1 2 0\n"),
+        "s.ply:13: face 0 of 1: the line has more values than the element's 1 properties take: \
+         '0'"
+    );
+    // Blank lines between elements and CR LF line ends are fine.
+    let ok = format!("{header}0 0 0\r\n\n1 0 0\r\n0 1 0\r\n3 0 1 2\r\n");
+    assert_eq!(
+        parse_ply(path, ok.as_bytes()).unwrap().triangles,
+        vec![[0, 1, 2]]
+    );
     let no_faces = "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n\
         property float z\nend_header\n0 0 0\n";
     let err = parse_ply(path, no_faces.as_bytes())
