@@ -468,7 +468,8 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
                 }
                 None => None,
             };
-            let mut loaded = source::Loaded::open(scene.as_deref(), format.as_deref(), allow_outside)?;
+            let mut loaded =
+                source::Loaded::open(scene.as_deref(), format.as_deref(), allow_outside)?;
             if loaded.from_stdin {
                 for (given, flag) in [
                     (turntable.is_some(), "--turntable"),

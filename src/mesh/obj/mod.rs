@@ -85,12 +85,7 @@ pub fn load_obj_from(
     name: &Path,
 ) -> Result<RawMesh, MeshError> {
     let reader = LimitedReader::from_reader(reader, MAX_OBJ_BYTES, "an OBJ file");
-    read_from(
-        reader,
-        name,
-        Cuts::for_this_machine(),
-        References::Confined,
-    )
+    read_from(reader, name, Cuts::for_this_machine(), References::Confined)
 }
 
 fn read_from(
