@@ -108,7 +108,7 @@ impl Instance {
         }
         // SAFETY: a plain enumeration call on a loaded entry.
         let offered = unsafe { entry.enumerate_instance_extension_properties(None) }
-            .map_err(|r| VkError::call("vkEnumerateInstanceExtensionProperties", r))?;
+            .map_err(|r| loader_error("vkEnumerateInstanceExtensionProperties", r))?;
         let offered: Vec<&CStr> = offered
             .iter()
             .filter_map(|e| e.extension_name_as_c_str().ok())
@@ -162,22 +162,8 @@ impl Instance {
                 .push_next(&mut chained_messenger_info);
         }
         // SAFETY: every pointer in create_info outlives the call.
-        let raw = unsafe { entry.create_instance(&create_info, None) }.map_err(|r| match r {
-            vk::Result::ERROR_INCOMPATIBLE_DRIVER => {
-                VkError::NoDevice("the Vulkan loader found no driver (ICD)".to_string())
-            }
-            // The loader answers a driver manifest it cannot parse (VK_ICD_FILENAMES naming a
-            // broken JSON file) with "out of host memory": at this point it is a driver that
-            // could not be loaded far more often than memory.
-            vk::Result::ERROR_OUT_OF_HOST_MEMORY | vk::Result::ERROR_INITIALIZATION_FAILED => {
-                VkError::NoDevice(format!(
-                    "the Vulkan loader could not load a driver (ICD): vkCreateInstance returned \
-                     {r:?}, which the loader also returns for a driver manifest it cannot read \
-                     (the JSON files VK_DRIVER_FILES or VK_ICD_FILENAMES name, or the system's)"
-                ))
-            }
-            other => VkError::call("vkCreateInstance", other),
-        })?;
+        let raw = unsafe { entry.create_instance(&create_info, None) }
+            .map_err(|r| loader_error("vkCreateInstance", r))?;
 
         let messenger = if validate {
             let loader = ext::debug_utils::Instance::new(&entry, &raw);
@@ -216,6 +202,26 @@ impl Instance {
 
     pub fn validation_log(&self) -> &Arc<ValidationLog> {
         &self.log
+    }
+}
+
+/// The error of a call the loader answers before any instance exists. It answers a driver
+/// manifest it cannot parse (VK_ICD_FILENAMES naming a broken JSON file) with "out of host
+/// memory", from the extension enumeration or from vkCreateInstance: at this point that is a
+/// driver that could not be loaded far more often than memory.
+fn loader_error(what: &'static str, r: vk::Result) -> VkError {
+    match r {
+        vk::Result::ERROR_INCOMPATIBLE_DRIVER => {
+            VkError::NoDevice("the Vulkan loader found no driver (ICD)".to_string())
+        }
+        vk::Result::ERROR_OUT_OF_HOST_MEMORY | vk::Result::ERROR_INITIALIZATION_FAILED => {
+            VkError::NoDevice(format!(
+                "the Vulkan loader could not load a driver (ICD): {what} returned {r:?}, which \
+                 the loader also returns for a driver manifest it cannot read (the JSON files \
+                 VK_DRIVER_FILES or VK_ICD_FILENAMES name, or the system's)"
+            ))
+        }
+        other => VkError::call(what, other),
     }
 }
 
