@@ -2,6 +2,7 @@
 //! probed point (`vectors`), panes side by side with a strip of labels above them (`split`),
 //! and the bitmap text both label with (`text`).
 
+pub mod split;
 pub mod text;
 pub mod vectors;
 

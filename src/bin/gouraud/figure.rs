@@ -1,11 +1,44 @@
 //! `render --overlay vectors --pixel X,Y [--at POINT]`: the options checked before anything
 //! is drawn, and the figure drawn over the render (`gouraud::figure`).
 
+use anyhow::Context as _;
+use gouraud::figure::split::{self, Pane};
 use gouraud::figure::{self, VectorsDrawn, vectors::At};
 use gouraud::probe;
+use gouraud::render::Renderer;
 use gouraud::render::{PreparedScene, RgbImage};
+use gouraud::scene::Scene;
+use gouraud::vk::VkError;
 
 use crate::{Failure, bad_input};
+
+/// The render command's figure options (boxed in its variant: they are many).
+#[derive(clap::Args)]
+pub struct FigureArgs {
+    /// With --overlay vectors: the pixel whose surface point the vectors are drawn at, X,Y in
+    /// PNG coordinates (row 0 at the top).
+    #[arg(long, value_name = "X,Y", requires = "overlay", value_parser = parse_pixel)]
+    pub pixel: Option<(u32, u32)>,
+    /// With --overlay vectors: draw them at the fragment (the pixel's surface point, the
+    /// interpolated normal) or at vertex 0, 1 or 2 of its triangle.
+    #[arg(
+        long,
+        value_name = "fragment|0|1|2",
+        default_value = "fragment",
+        requires = "pixel",
+        value_parser = parse_at
+    )]
+    pub at: At,
+    /// Panes side by side, no gap: one to four of flat, smooth, fragment, diff (|smooth -
+    /// fragment| x 16), each what --mode M draws at --width x --height (a pane's size); with
+    /// --overlay, on each pane.
+    #[arg(long, value_name = "LIST", value_parser = parse_split,
+          conflicts_with_all = ["turntable", "decompose", "mode", "pixel", "explain"])]
+    pub split: Option<Panes>,
+    /// With --split: a strip above the panes naming each (never over them).
+    #[arg(long, requires = "split")]
+    pub labels: bool,
+}
 
 /// The vectors figure asked for: where.
 pub struct VectorsArgs {
@@ -16,6 +49,52 @@ pub struct VectorsArgs {
 /// `--pixel X,Y`.
 pub fn parse_pixel(text: &str) -> Result<(u32, u32), String> {
     probe::parse_pixel(text).map_err(|e| e.to_string())
+}
+
+/// The panes of `--split LIST` (one value: clap would take a bare Vec for many).
+#[derive(Clone, Debug)]
+pub struct Panes(pub Vec<Pane>);
+
+/// `--split LIST`.
+pub fn parse_split(text: &str) -> Result<Panes, String> {
+    split::parse_split(text).map(Panes)
+}
+
+/// The split figure: each pane's mode prepared from `scene` and drawn by a renderer made by
+/// `renderer` (the single render's: the same overlays and samples), read back, and put side
+/// by side, with the labels' strip above where asked for.
+pub fn render_split(
+    scene: &Scene,
+    panes: &[Pane],
+    labels: bool,
+    renderer: impl Fn(&PreparedScene) -> Result<Renderer, VkError>,
+) -> Result<RgbImage, Failure> {
+    let mut pictures = Vec::new();
+    let mut drawn: Vec<(gouraud::scene::ShadingMode, RgbImage)> = Vec::new();
+    for pane in panes {
+        for &mode in pane.modes() {
+            if drawn.iter().any(|(m, _)| *m == mode) {
+                continue;
+            }
+            let mut scene = scene.clone();
+            scene.shading.mode = mode;
+            let prepared = gouraud::render::prepare(&scene)?;
+            let what = || format!("drawing {} ({})", scene.display_name(), pane.name());
+            let mut r = renderer(&prepared).with_context(what)?;
+            r.render_frame(&prepared).with_context(what)?;
+            drawn.push((mode, r.read_rgb8()?));
+        }
+        let picture = |mode| &drawn.iter().find(|(m, _)| *m == mode).expect("drawn").1;
+        pictures.push(match pane {
+            Pane::Shading(mode) => picture(*mode).clone(),
+            Pane::Diff => split::difference(
+                picture(gouraud::scene::ShadingMode::Smooth),
+                picture(gouraud::scene::ShadingMode::Fragment),
+            ),
+        });
+    }
+    let names: Vec<String> = panes.iter().map(|p| p.label().to_string()).collect();
+    Ok(split::side_by_side(&pictures, labels.then_some(&names[..])))
 }
 
 /// `--at fragment|0|1|2`.

@@ -131,20 +131,8 @@ enum Command {
         /// arrows at the probed point, with Φ and α.
         #[arg(long, value_name = "LIST", conflicts_with_all = ["turntable", "decompose"])]
         overlay: Option<String>,
-        /// With --overlay vectors: the pixel whose surface point the vectors are drawn at,
-        /// X,Y in PNG coordinates (row 0 at the top).
-        #[arg(long, value_name = "X,Y", requires = "overlay", value_parser = figure::parse_pixel)]
-        pixel: Option<(u32, u32)>,
-        /// With --overlay vectors: draw them at the fragment (the pixel's surface point, the
-        /// interpolated normal) or at vertex 0, 1 or 2 of its triangle.
-        #[arg(
-            long,
-            value_name = "fragment|0|1|2",
-            default_value = "fragment",
-            requires = "pixel",
-            value_parser = figure::parse_at
-        )]
-        at: gouraud::figure::vectors::At,
+        #[command(flatten)]
+        figure: Box<figure::FigureArgs>,
         #[command(flatten)]
         camera: view_flags::CameraArgs,
         #[command(flatten)]
@@ -418,8 +406,7 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
             explain,
             decompose,
             overlay,
-            pixel,
-            at,
+            figure,
             camera,
             picture,
             device,
@@ -444,7 +431,7 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
                     .map_err(|e| bad_input(format!("--overlay {list:?}: {e}")))?,
                 None => (render::OverlaySet::NONE, false),
             };
-            let vectors = figure::VectorsArgs::check(vectors, pixel, at)?;
+            let vectors = figure::VectorsArgs::check(vectors, figure.pixel, figure.at)?;
             if vectors.is_some() && picture.transparent {
                 return Err(bad_input(
                     "--overlay vectors and --transparent: the figure is drawn on an opaque \
@@ -549,10 +536,41 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
                 })
                 .map_err(Failure::from);
             }
+            if figure.split.is_some() && (picture.transparent || loaded.from_stdin) {
+                return Err(bad_input(
+                    "--split: not with --transparent, nor with a model from standard input \
+                     (each pane reads it)"
+                        .into(),
+                ));
+            }
             let mut prepared = loaded.prepare()?;
             prepared.transparent = picture.transparent;
             let gpu = Gpu::new(&gpu_options(&device, settings))?;
             let samples = picture.samples(&gpu)?;
+            if let Some(figure::Panes(panes)) = &figure.split {
+                let image = figure::render_split(&scene, panes, figure.labels, |p| {
+                    Renderer::with_samples(&gpu, p, ColorFormat::Unorm8, overlays, samples)
+                })?;
+                let log = gpu.validation_log().clone();
+                drop(gpu);
+                render::check_log(&log)?;
+                if to_stdout {
+                    write_png_to_stdout(&image, None)?;
+                } else {
+                    gouraud::output::write_png(&image, &output)?;
+                }
+                eprintln!(
+                    "gouraud: {} -> {} ({} panes of {}x{}, {}x{})",
+                    scene.display_name(),
+                    output.display(),
+                    panes.len(),
+                    prepared.width,
+                    prepared.height,
+                    image.width(),
+                    image.height()
+                );
+                return Ok(());
+            }
             let drawing = || {
                 format!(
                     "drawing {} ({}x{}, {} triangles)",
