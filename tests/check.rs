@@ -404,6 +404,21 @@ fn a_name_the_scene_needs_and_the_shader_does_not_declare_is_reported_by_name() 
         "{}",
         run.stderr
     );
+    // Over the built-in set, the scenes refused for the same reasons are named together.
+    let run = check(&shader, &[]);
+    assert_eq!(run.code, Some(2), "{}", run.stderr);
+    assert_eq!(
+        run.stderr.matches("cannot be checked with").count(),
+        1,
+        "{}",
+        run.stderr
+    );
+    assert!(
+        run.stderr
+            .contains("exercise-1, exercise-48-plastic, exercise-48-metal, exercise-6"),
+        "{}",
+        run.stderr
+    );
     // A scene with two lights, a shader with one.
     let dir = write_scene(
         &std::fs::read_to_string(example("smooth.toml"))

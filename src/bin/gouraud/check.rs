@@ -117,16 +117,28 @@ pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
         args.scenes.iter().cloned().map(SceneRef::File).collect()
     };
     let scenes = load_scenes(&refs)?;
-    // Every scene the shader cannot receive is named before anything is drawn.
-    let mut refused = Vec::new();
+    // Every scene the shader cannot receive is named before anything is drawn, scenes
+    // refused for the same reasons together.
+    let mut refused: Vec<(Vec<String>, String)> = Vec::new();
     for scene in &scenes {
         let prepared = render::prepare(&scene.scene)?;
-        if let Err(e) = student::check_scene(&shader, scene, &prepared) {
-            refused.push(e.to_string());
+        match student::check_scene(&shader, scene, &prepared) {
+            Ok(()) => {}
+            Err(StudentError::Scene { scene, message }) => {
+                match refused.iter_mut().find(|(_, m)| *m == message) {
+                    Some((names, _)) => names.push(scene),
+                    None => refused.push((vec![scene], message)),
+                }
+            }
+            Err(e) => return Err(student_failure(e)),
         }
     }
     if !refused.is_empty() {
-        return Err(bad_input(refused.join("\n")));
+        let lines: Vec<String> = refused
+            .iter()
+            .map(|(names, message)| format!("{}: {message}", names.join(", ")))
+            .collect();
+        return Err(bad_input(lines.join("\n")));
     }
 
     let dir = tempfile::tempdir().context("cannot make a folder for the student's pictures")?;
