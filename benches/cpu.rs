@@ -181,6 +181,90 @@ fn cache_order(c: &mut Criterion) {
     g.finish();
 }
 
+/// One mesh as binary PLY (x y z and faces, no normals: a scan's), binary STL and OBJ (`v`, `f`).
+fn mesh_files(raw: &gouraud::mesh::RawMesh, files: &Files) -> [PathBuf; 3] {
+    let mut ply = format!(
+        "ply\nformat binary_little_endian 1.0\nelement vertex {}\nproperty float x\n\
+         property float y\nproperty float z\nelement face {}\n\
+         property list uchar int vertex_indices\nend_header\n",
+        raw.positions.len(),
+        raw.triangles.len()
+    )
+    .into_bytes();
+    for p in &raw.positions {
+        ply.extend(p.iter().flat_map(|c| c.to_le_bytes()));
+    }
+    for t in &raw.triangles {
+        ply.push(3);
+        ply.extend(t.iter().flat_map(|&v| (v as i32).to_le_bytes()));
+    }
+    let mut stl = vec![0u8; 80];
+    stl.extend((raw.triangles.len() as u32).to_le_bytes());
+    for t in &raw.triangles {
+        let [a, b, c] = t.map(|v| glam::Vec3::from_array(raw.positions[v as usize]));
+        let n = (b - a).cross(c - a).normalize_or_zero();
+        for v in [n, a, b, c] {
+            stl.extend(v.to_array().iter().flat_map(|c| c.to_le_bytes()));
+        }
+        stl.extend([0, 0]);
+    }
+    let mut obj = String::new();
+    for p in &raw.positions {
+        writeln!(obj, "v {} {} {}", p[0], p[1], p[2]).unwrap();
+    }
+    for t in &raw.triangles {
+        writeln!(obj, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1).unwrap();
+    }
+    let bytes = |name: &str, b: &[u8]| {
+        let path = files.dir.join(name);
+        std::fs::write(&path, b).unwrap();
+        path
+    };
+    [
+        bytes("m.ply", &ply),
+        bytes("m.stl", &stl),
+        files.write("m.obj", &obj),
+    ]
+}
+
+/// The same mesh from each format (issue 26): a bare model's load (read, normals, index) of
+/// binary PLY against binary STL, and the frame's vertex work (the draw module's vertex
+/// shader invocations in cluster order, with vertex normals: the same counts from every
+/// format) printed per format.
+fn formats(c: &mut Criterion) {
+    let raw = load_raw(
+        &Geometry::Sphere {
+            stacks: 200,
+            slices: 300,
+        },
+        &MaterialOverride::default(),
+    )
+    .unwrap();
+    let files = Files::new();
+    let [ply, stl, obj] = mesh_files(&raw, &files);
+    let vertex = Some(NormalOptions {
+        source: NormalSource::Vertex,
+        crease_angle_deg: 180.0,
+    });
+    for path in [&obj, &ply, &stl] {
+        let (clustered, _) = cluster_mesh(finish_mesh(load(path), vertex).unwrap());
+        println!(
+            "{}: {} vertices, {} draw-module vertex shader invocations in cluster order",
+            path.file_name().unwrap().to_string_lossy(),
+            clustered.positions.len(),
+            draw_module_invocations(&clustered.indices)
+        );
+    }
+    let mut g = c.benchmark_group("bare_model_load_120k_triangles");
+    g.sample_size(10);
+    for (name, path) in [("ply_binary", &ply), ("stl_binary", &stl)] {
+        g.bench_function(name, |b| {
+            b.iter(|| black_box(finish_mesh(load(path), file_normals()).unwrap()))
+        });
+    }
+    g.finish();
+}
+
 fn png_encode(c: &mut Criterion) {
     let (width, height) = (1920u32, 1080u32);
     // A shaded disc on a flat background, like a rendered frame.
@@ -210,7 +294,7 @@ fn png_encode(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(cpu, obj_load, normals, cache_order, png_encode);
+criterion_group!(cpu, obj_load, normals, cache_order, formats, png_encode);
 
 fn main() {
     let file = std::env::var_os("GOURAUD_BENCH_OBJ");

@@ -144,8 +144,16 @@ fn choose(raw: &mut RawMesh, options: NormalOptions) -> CornerNormals {
     }
     let raw = &*raw;
     let crease = options.crease_angle_deg;
+    // A file without any normal gets its generated ones: the vertex normals, through their
+    // fast path where it applies (`file_corners` would give the same, bit for bit, at the
+    // cost of an f64 normal per corner and a face normal per triangle: a bare PLY, OBJ or
+    // glTF without normals loaded 2.4 times slower than the same mesh's STL).
+    let no_file_normals = raw.corner_normals.is_none() && raw.position_normals.is_none();
     match options.source {
         NormalSource::Vertex if crease >= 180.0 => return shared::vertex_normals(raw),
+        NormalSource::File if crease >= 180.0 && no_file_normals => {
+            return shared::vertex_normals(raw);
+        }
         NormalSource::Face => {
             if let Some(normals) = shared::face_normals_if_proper(raw) {
                 return CornerNormals::Triangles { normals };
@@ -256,7 +264,7 @@ fn face_corners(raw: &RawMesh, faces: &[Option<DVec3>]) -> Vec<DVec3> {
 }
 
 /// The mesh's own normals, normalized; generated ones where a corner has none usable.
-fn file_corners(raw: &RawMesh, faces: &[Option<DVec3>], crease: f64) -> Vec<DVec3> {
+pub(super) fn file_corners(raw: &RawMesh, faces: &[Option<DVec3>], crease: f64) -> Vec<DVec3> {
     let given: Vec<Option<DVec3>> = match &raw.corner_normals {
         Some(normals) => normals
             .iter()

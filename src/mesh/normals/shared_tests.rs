@@ -67,6 +67,27 @@ fn shared_vertex_normals_are_the_smoothers() {
 }
 
 #[test]
+fn a_file_without_normals_gets_the_general_paths_generated_ones() {
+    use crate::mesh::NormalOptions;
+    use crate::scene::NormalSource;
+    for mut raw in meshes() {
+        raw.corner_normals = None;
+        raw.position_normals = None;
+        let faces = face_normals(&raw);
+        let general: Vec<[u32; 3]> = crate::mesh::normals::file_corners(&raw, &faces, 180.0)
+            .iter()
+            .map(|n| n.as_vec3().to_array().map(f32::to_bits))
+            .collect();
+        let options = NormalOptions {
+            source: NormalSource::File,
+            crease_angle_deg: 180.0,
+        };
+        let chosen = crate::mesh::normals::corner_normals(&mut raw.clone(), options);
+        assert_eq!(bits(&chosen.into_per_corner(&raw)), general);
+    }
+}
+
+#[test]
 fn face_normals_are_the_general_paths_where_every_face_is_proper() {
     for raw in meshes() {
         let faces = face_normals(&raw);
