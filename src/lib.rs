@@ -42,6 +42,7 @@ pub mod compare;
 mod error;
 pub mod figure;
 pub(crate) mod input;
+pub mod lang;
 pub mod lighting;
 pub mod mesh;
 pub mod output;

@@ -31,11 +31,13 @@ impl Pane {
         }
     }
 
-    /// Its label in the strip (English; `--lang` gives the lecture's terms).
-    pub fn label(self) -> &'static str {
+    /// The message (`lang`) its label in the strip is.
+    pub fn label_id(self) -> &'static str {
         match self {
-            Pane::Diff => "diff (x16)",
-            other => other.name(),
+            Pane::Shading(ShadingMode::Flat) => "mode-flat",
+            Pane::Shading(ShadingMode::Smooth) => "mode-smooth",
+            Pane::Shading(ShadingMode::Fragment) => "mode-fragment",
+            Pane::Diff => "mode-diff",
         }
     }
 

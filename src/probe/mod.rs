@@ -15,12 +15,13 @@ use std::sync::Arc;
 use glam::{DMat3, DVec3, DVec4};
 
 use crate::Error;
+use crate::lang::Texts;
 use crate::mesh::VertexLayout;
 use crate::reference::model::{LightTerms, Lighting, safe_normalize};
 use crate::reference::{Fragment, RasterOptions, visible_fragments};
 use crate::render::vertex_colors::vertex_material;
 use crate::render::{PreparedScene, RgbImage, render_prepared};
-use crate::scene::Material;
+use crate::scene::{Material, NormalSource};
 use crate::vk::Gpu;
 
 /// A pixel given to the probe that it cannot explain.
@@ -190,6 +191,8 @@ pub struct PixelProbe {
     /// (x, y), PNG coordinates, row 0 at the top.
     pub pixel: (u32, u32),
     pub mode: DrawnMode,
+    /// Where the normals come from: per face, per vertex, the file's.
+    pub normals: NormalSource,
     /// None: no surface covers the pixel centre; the background colour shows.
     pub surface: Option<SurfaceProbe>,
     pub background: DVec3,
@@ -216,9 +219,14 @@ impl PixelProbe {
         json::pixel(self)
     }
 
-    /// Lines for a reader, in the lecture's terms.
+    /// Lines for a reader, in the lecture's terms, in English.
     pub fn to_text(&self) -> String {
-        text::pixel(self)
+        text::pixel(self, &Texts::default())
+    }
+
+    /// Lines for a reader in the language of `texts` (`--lang`).
+    pub fn to_text_in(&self, texts: &Texts) -> String {
+        text::pixel(self, texts)
     }
 }
 
@@ -246,6 +254,7 @@ pub fn probe_pixels(
         .map(|(&(x, y), fragment)| PixelProbe {
             pixel: (x, y),
             mode: DrawnMode::of(prepared),
+            normals: prepared.normals,
             surface: fragment.map(|f| surface(prepared, &lighting, &f)),
             background: prepared.background,
             rgb8: image.get_pixel(x, y).0,

@@ -1,138 +1,194 @@
 //! A probed pixel for a reader: the lecture's quantities, vertex by vertex and light by
-//! light, then the three shading modes' colours and the PNG's byte.
+//! light, then the three shading modes' colours and the PNG's byte, in the language of the
+//! `Texts` given (`lang`), numbers as `lang::number` writes them.
 
 use std::fmt::Write as _;
 
 use glam::DVec3;
 
-use super::{LightAtVertex, PixelProbe, VertexProbe};
+use super::{DrawnMode, LightAtVertex, PixelProbe, VertexProbe};
+use crate::lang::{Texts, number};
+use crate::scene::NormalSource;
 
 fn v3(v: DVec3) -> String {
-    format!("({:.6}, {:.6}, {:.6})", v.x, v.y, v.z)
+    format!("({}, {}, {})", number(v.x), number(v.y), number(v.z))
 }
 
-pub(super) fn pixel(p: &PixelProbe) -> String {
+/// The message id of a shading mode's name.
+pub(crate) fn mode_id(mode: DrawnMode) -> &'static str {
+    match mode {
+        DrawnMode::Flat => "mode-flat",
+        DrawnMode::Smooth => "mode-smooth",
+        DrawnMode::Fragment => "mode-fragment",
+    }
+}
+
+fn normals_id(normals: NormalSource) -> &'static str {
+    match normals {
+        NormalSource::Face => "normals-face",
+        NormalSource::Vertex => "normals-vertex",
+        NormalSource::File => "normals-file",
+    }
+}
+
+pub(super) fn pixel(p: &PixelProbe, t: &Texts) -> String {
     let mut out = String::new();
     let (x, y) = p.pixel;
+    let png = t.get(
+        "probe-png",
+        &[
+            ("mode", p.mode.name().to_string()),
+            ("shading", t.get(mode_id(p.mode), &[])),
+            ("rgb", format!("{:?}", p.rgb8)),
+        ],
+    );
     let Some(s) = &p.surface else {
-        writeln!(
-            out,
-            "pixel {x},{y}: background {} (no surface covers the pixel centre)\n  \
-             PNG ({} mode): rgb8 = {:?}",
-            v3(p.background),
-            p.mode.name(),
-            p.rgb8
-        )
-        .unwrap();
+        let line = t.get(
+            "probe-background",
+            &[
+                ("x", x.to_string()),
+                ("y", y.to_string()),
+                ("colour", v3(p.background)),
+            ],
+        );
+        writeln!(out, "{line}\n  {png}").unwrap();
         return out;
     };
-    writeln!(
-        out,
-        "pixel {x},{y}: object {}, triangle {} ({} face), depth {:.6}",
-        s.object,
-        s.triangle,
-        if s.front_facing { "front" } else { "back" },
-        s.depth
-    )
-    .unwrap();
+    let face = if s.front_facing {
+        "face-front"
+    } else {
+        "face-back"
+    };
+    let hit = t.get(
+        "probe-hit",
+        &[
+            ("x", x.to_string()),
+            ("y", y.to_string()),
+            ("object", s.object.to_string()),
+            ("triangle", s.triangle.to_string()),
+            ("face", t.get(face, &[])),
+            ("depth", number(s.depth)),
+            ("normals", t.get(normals_id(p.normals), &[])),
+        ],
+    );
+    writeln!(out, "{hit}").unwrap();
     let m = &s.material;
-    writeln!(
-        out,
-        "  material: ka {} kd {} ks {} n {}{}",
-        v3(m.ka),
-        v3(m.kd),
-        v3(m.ks),
-        m.shininess,
-        if m.ke != DVec3::ZERO {
-            format!(" ke {}", v3(m.ke))
-        } else {
-            String::new()
-        }
-    )
-    .unwrap();
-    writeln!(out, "  Ia*ka + ke = {}", v3(s.constant)).unwrap();
+    let mut material = t.get(
+        "probe-material",
+        &[
+            ("ka", v3(m.ka)),
+            ("kd", v3(m.kd)),
+            ("ks", v3(m.ks)),
+            ("n", m.shininess.to_string()),
+        ],
+    );
+    if m.ke != DVec3::ZERO {
+        material += &t.get("probe-emission", &[("ke", v3(m.ke))]);
+    }
+    writeln!(out, "  {material}").unwrap();
+    let constant = t.get("probe-constant", &[("colour", v3(s.constant))]);
+    writeln!(out, "  {constant}").unwrap();
     for (k, v) in s.vertices.iter().enumerate() {
-        vertex(&mut out, k, v);
+        vertex(&mut out, k, v, t);
     }
     let w = s.barycentric;
+    let weights = format!("{} {} {}", number(w[0]), number(w[1]), number(w[2]));
+    let line = |id: &str, colour: DVec3| t.get(id, &[("colour", v3(colour))]);
     writeln!(
         out,
-        "  barycentric (perspective-correct): {:.6} {:.6} {:.6}",
-        w[0], w[1], w[2]
+        "  {}",
+        t.get("probe-barycentric", &[("weights", weights)])
     )
     .unwrap();
-    writeln!(out, "  flat     (vertex 2's colour):   {}", v3(s.flat)).unwrap();
-    writeln!(out, "  smooth   (weighted colours):   {}", v3(s.smooth)).unwrap();
-    writeln!(
-        out,
-        "  fragment (model at P = {}, N = {}): {}",
-        v3(s.fragment_position),
-        s.fragment_normal.map_or("none".to_string(), v3),
-        v3(s.fragment)
-    )
-    .unwrap();
+    writeln!(out, "  {}", line("probe-flat", s.flat)).unwrap();
+    writeln!(out, "  {}", line("probe-smooth", s.smooth)).unwrap();
+    let fragment = t.get(
+        "probe-fragment",
+        &[
+            ("p", v3(s.fragment_position)),
+            (
+                "n",
+                s.fragment_normal
+                    .map_or_else(|| t.get("probe-none", &[]), v3),
+            ),
+            ("colour", v3(s.fragment)),
+        ],
+    );
+    writeln!(out, "  {fragment}").unwrap();
     if !s.fragment_lights.is_empty() {
-        writeln!(out, "    at the fragment: V = {}", v3(s.fragment_view)).unwrap();
-        lights(&mut out, &s.fragment_lights, "    ");
+        let at = t.get("probe-at-fragment", &[("v", v3(s.fragment_view))]);
+        writeln!(out, "    {at}").unwrap();
+        lights(&mut out, &s.fragment_lights, "    ", t);
     }
-    writeln!(out, "  PNG ({} mode): rgb8 = {:?}", p.mode.name(), p.rgb8).unwrap();
+    writeln!(out, "  {png}").unwrap();
     out
 }
 
-fn vertex(out: &mut String, k: usize, v: &VertexProbe) {
+fn vertex(out: &mut String, k: usize, v: &VertexProbe, t: &Texts) {
+    let id = if k == 2 {
+        "probe-vertex-last"
+    } else {
+        "probe-vertex"
+    };
+    let line = t.get(
+        id,
+        &[
+            ("k", k.to_string()),
+            ("index", v.index.to_string()),
+            ("p", v3(v.position)),
+            ("n", v.normal.map_or_else(|| t.get("probe-unlit", &[]), v3)),
+            ("v", v3(v.view)),
+        ],
+    );
+    writeln!(out, "  {line}").unwrap();
+    if let Some(c) = v.vertex_color {
+        let line = t.get(
+            "probe-vertex-colour",
+            &[
+                ("colour", v3(c)),
+                ("kd", v3(v.material.kd)),
+                ("ka", v3(v.material.ka)),
+                ("constant", v3(v.constant)),
+            ],
+        );
+        writeln!(out, "    {line}").unwrap();
+    }
+    lights(out, &v.lights, "    ", t);
     writeln!(
         out,
-        "  vertex {k}{} (mesh vertex {}): P = {}, N = {}, V = {}",
-        if k == 2 { ", the last" } else { "" },
-        v.index,
-        v3(v.position),
-        v.normal.map_or("none (unlit)".to_string(), v3),
-        v3(v.view)
+        "    {}",
+        t.get("probe-colour", &[("colour", v3(v.color))])
     )
     .unwrap();
-    if let Some(c) = v.vertex_color {
-        writeln!(
-            out,
-            "    vertex colour {}: kd = {}, ka = {}, Ia*ka + ke = {}",
-            v3(c),
-            v3(v.material.kd),
-            v3(v.material.ka),
-            v3(v.constant)
-        )
-        .unwrap();
-    }
-    lights(out, &v.lights, "    ");
-    writeln!(out, "    colour = {}", v3(v.color)).unwrap();
 }
 
 /// Each light's L, R, cosines with their angles, and terms, `indent` deep.
-fn lights(out: &mut String, lights: &[LightAtVertex], indent: &str) {
+fn lights(out: &mut String, lights: &[LightAtVertex], indent: &str, t: &Texts) {
     for l in lights {
-        let t = &l.terms;
-        writeln!(
-            out,
-            "{indent}light {}: L = {}, R = {}, N.L = {:.6} (Φ = {:.3}°), R.V = {:.6} \
-             (α = {:.3}°){}",
-            l.light,
-            v3(t.l),
-            v3(t.r),
-            t.n_dot_l,
-            l.phi_deg(),
-            t.r_dot_v,
-            l.alpha_deg(),
-            if t.strength != 1.0 {
-                format!(", strength {:.6}", t.strength)
-            } else {
-                String::new()
-            }
-        )
-        .unwrap();
-        writeln!(
-            out,
-            "{indent}  diffuse If*kd*max(N.L,0) = {}, specular If*ks*max(R.V,0)^n = {}",
-            v3(t.diffuse),
-            v3(t.specular)
-        )
-        .unwrap();
+        let terms = &l.terms;
+        let mut line = t.get(
+            "probe-light",
+            &[
+                ("light", l.light.to_string()),
+                ("l", v3(terms.l)),
+                ("r", v3(terms.r)),
+                ("ndl", number(terms.n_dot_l)),
+                ("phi", format!("{:.3}", l.phi_deg())),
+                ("rdv", number(terms.r_dot_v)),
+                ("alpha", format!("{:.3}", l.alpha_deg())),
+            ],
+        );
+        if terms.strength != 1.0 {
+            line += &t.get("probe-strength", &[("strength", number(terms.strength))]);
+        }
+        writeln!(out, "{indent}{line}").unwrap();
+        let line = t.get(
+            "probe-terms",
+            &[
+                ("diffuse", v3(terms.diffuse)),
+                ("specular", v3(terms.specular)),
+            ],
+        );
+        writeln!(out, "{indent}  {line}").unwrap();
     }
 }

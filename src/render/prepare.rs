@@ -90,6 +90,8 @@ pub struct PreparedScene {
     /// PNG (`render --transparent`, `Renderer::read_rgba8`); surfaces write alpha 1.
     pub transparent: bool,
     pub cull_back: bool,
+    /// Where the normals come from (`shading.normals`): per face, per vertex, the file's.
+    pub normals: NormalSource,
     /// The scene's name for messages.
     pub name: String,
     /// What the loaders noticed (a missing MTL, textures not read), for the user: the
@@ -424,6 +426,7 @@ pub fn prepare_meshes(scene: &Scene, mut raws: Vec<RawMesh>) -> Result<PreparedS
         background: scene.output.background,
         transparent: false,
         cull_back: scene.shading.cull == Cull::Back,
+        normals: scene.shading.normals,
         name,
         notes,
     };

@@ -4,6 +4,7 @@
 use anyhow::Context as _;
 use gouraud::figure::split::{self, Pane};
 use gouraud::figure::{self, VectorsDrawn, vectors::At};
+use gouraud::lang::{Lang, Texts};
 use gouraud::probe;
 use gouraud::render::Renderer;
 use gouraud::render::{PreparedScene, RgbImage};
@@ -38,6 +39,15 @@ pub struct FigureArgs {
     /// With --split: a strip above the panes naming each (never over them).
     #[arg(long, requires = "split")]
     pub labels: bool,
+    /// The labels' language: en, ca (the lecture's) or es; by default the locale's (LC_ALL,
+    /// LC_MESSAGES, LANG), English where it is none of these.
+    #[arg(long, value_name = "en|ca|es", value_parser = Lang::parse)]
+    pub lang: Option<Lang>,
+}
+
+/// `--lang`, or the language the locale's environment names.
+pub fn lang_or_locale(lang: Option<Lang>) -> Lang {
+    lang.unwrap_or_else(|| Lang::from_locale_env(|name| std::env::var(name).ok()))
 }
 
 /// The vectors figure asked for: where.
@@ -66,7 +76,7 @@ pub fn parse_split(text: &str) -> Result<Panes, String> {
 pub fn render_split(
     scene: &Scene,
     panes: &[Pane],
-    labels: bool,
+    labels: Option<&Texts>,
     renderer: impl Fn(&PreparedScene) -> Result<Renderer, VkError>,
 ) -> Result<RgbImage, Failure> {
     let mut pictures = Vec::new();
@@ -93,8 +103,9 @@ pub fn render_split(
             ),
         });
     }
-    let names: Vec<String> = panes.iter().map(|p| p.label().to_string()).collect();
-    Ok(split::side_by_side(&pictures, labels.then_some(&names[..])))
+    let names: Option<Vec<String>> =
+        labels.map(|t| panes.iter().map(|p| t.get(p.label_id(), &[])).collect());
+    Ok(split::side_by_side(&pictures, names.as_deref()))
 }
 
 /// `--at fragment|0|1|2`.

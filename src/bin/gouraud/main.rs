@@ -548,7 +548,10 @@ fn run(cli: Cli, settings: &Settings) -> Result<(), Failure> {
             let gpu = Gpu::new(&gpu_options(&device, settings))?;
             let samples = picture.samples(&gpu)?;
             if let Some(figure::Panes(panes)) = &figure.split {
-                let image = figure::render_split(&scene, panes, figure.labels, |p| {
+                let labels = figure
+                    .labels
+                    .then(|| gouraud::lang::Texts::new(figure::lang_or_locale(figure.lang)));
+                let image = figure::render_split(&scene, panes, labels.as_ref(), |p| {
                     Renderer::with_samples(&gpu, p, ColorFormat::Unorm8, overlays, samples)
                 })?;
                 let log = gpu.validation_log().clone();

@@ -29,6 +29,10 @@ pub struct ProbeArgs {
     /// One JSON object per pixel, one per line, instead of text.
     #[arg(long)]
     json: bool,
+    /// The language of the text: en, ca (the lecture's) or es; by default the locale's
+    /// (LC_ALL, LC_MESSAGES, LANG), English where it is none of these. JSON stays English.
+    #[arg(long, value_name = "en|ca|es", value_parser = gouraud::lang::Lang::parse)]
+    lang: Option<gouraud::lang::Lang>,
     /// The camera and background flags of `render`, so that the probe sees its picture.
     #[command(flatten)]
     camera: crate::view_flags::CameraArgs,
@@ -65,13 +69,14 @@ pub fn run(args: ProbeArgs, settings: &gouraud::Settings) -> Result<(), Failure>
     render::check_log(&log)?;
     let probes = probe::probe_pixels(&prepared, &image, &pixels)
         .map_err(|e| bad_input(format!("--pixel: {e}")))?;
+    let texts = gouraud::lang::Texts::new(crate::figure::lang_or_locale(args.lang));
     let mut out = String::new();
     for p in &probes {
         if args.json {
             out.push_str(&p.to_json().to_string());
             out.push('\n');
         } else {
-            out.push_str(&p.to_text());
+            out.push_str(&p.to_text_in(&texts));
         }
     }
     print!("{out}");
