@@ -314,6 +314,29 @@ fn close_of(shape: &[u8], open: usize) -> usize {
 fn item_end(shape: &[u8], from: usize) -> usize {
     let mut k = from;
     let mut depth = 0i32;
+    // An item (fn, struct, impl, use, let, ...) is not ended by a comma at its depth: its
+    // generic arguments hold commas between angle brackets, which are not counted.
+    let mut start = from;
+    loop {
+        while start < shape.len() && shape[start].is_ascii_whitespace() {
+            start += 1;
+        }
+        if shape[start..].starts_with(b"#[") {
+            start = close_of(shape, start + 1);
+        } else {
+            break;
+        }
+    }
+    let rest = String::from_utf8_lossy(&shape[start..(start + 80).min(shape.len())]);
+    let first = rest
+        .split(|c: char| !c.is_alphanumeric() && c != '_')
+        .find(|w| !w.is_empty() && *w != "pub" && *w != "crate")
+        .unwrap_or("");
+    let commas_end = ![
+        "fn", "struct", "enum", "impl", "trait", "mod", "use", "const", "static", "type", "let",
+        "unsafe", "extern", "async",
+    ]
+    .contains(&first);
     while k < shape.len() {
         match shape[k] {
             b'#' if depth == 0 && shape.get(k + 1) == Some(&b'[') => {
@@ -328,7 +351,8 @@ fn item_end(shape: &[u8], from: usize) -> usize {
                 }
                 depth -= 1;
             }
-            b';' | b',' if depth == 0 => return k + 1,
+            b';' if depth == 0 => return k + 1,
+            b',' if depth == 0 && commas_end => return k + 1,
             _ => {}
         }
         k += 1;
@@ -540,6 +564,13 @@ fn the_scan_finds_what_is_not_gated_and_passes_what_is() {
             "#[cfg(target_os = \"linux\")]\nconst A: &str = \"/proc/x\";\nconst B: &str = \"/proc/y\";\n"
         ),
         [3]
+    );
+    // A signature's generic arguments do not end the item.
+    assert!(
+        lines(
+            "#[cfg(unix)]\nfn f(m: &M) -> Result<T, String> {\n    use std::os::unix::fs::FileTypeExt as _;\n}\n"
+        )
+        .is_empty()
     );
     // Gated: passes; comments are not code.
     assert!(lines("// reads /proc/self/status\n/* madvise */\nfn f() {}\n").is_empty());
