@@ -128,8 +128,21 @@ pub fn require_regular(path: &Path) -> Result<(), String> {
     ))
 }
 
+/// Whether a file that is not regular takes a stream written into it (a character device or
+/// a FIFO), for the writer (`output`).
 #[cfg(unix)]
-fn special_kind(metadata: &std::fs::Metadata) -> &'static str {
+pub(crate) fn takes_a_stream(metadata: &std::fs::Metadata) -> bool {
+    use std::os::unix::fs::FileTypeExt as _;
+    metadata.file_type().is_char_device() || metadata.file_type().is_fifo()
+}
+
+#[cfg(not(unix))]
+pub(crate) fn takes_a_stream(_: &std::fs::Metadata) -> bool {
+    false
+}
+
+#[cfg(unix)]
+pub(crate) fn special_kind(metadata: &std::fs::Metadata) -> &'static str {
     use std::os::unix::fs::FileTypeExt as _;
     let kind = metadata.file_type();
     if kind.is_char_device() {
@@ -144,7 +157,7 @@ fn special_kind(metadata: &std::fs::Metadata) -> &'static str {
 }
 
 #[cfg(not(unix))]
-fn special_kind(_: &std::fs::Metadata) -> &'static str {
+pub(crate) fn special_kind(_: &std::fs::Metadata) -> &'static str {
     "a device"
 }
 

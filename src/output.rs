@@ -159,23 +159,17 @@ fn resolve(path: &Path) -> Result<Target, String> {
     Err("too many levels of symbolic links".to_string())
 }
 
-/// A file that is neither regular nor a folder: devices that take a stream are written into.
-#[cfg(unix)]
+/// A file that is neither regular nor a folder: devices that take a stream (a character
+/// device, a FIFO) are written into; a block device or a socket is refused.
 fn special(metadata: &std::fs::Metadata, at: PathBuf) -> Result<Target, String> {
-    use std::os::unix::fs::FileTypeExt as _;
-    let kind = metadata.file_type();
-    if kind.is_char_device() || kind.is_fifo() {
+    if crate::input::takes_a_stream(metadata) {
         Ok(Target::Into(at))
-    } else if kind.is_block_device() {
-        Err("is a block device: gouraud writes into files, character devices and FIFOs".into())
     } else {
-        Err("is a socket: gouraud writes into files, character devices and FIFOs".into())
+        Err(format!(
+            "is {}: gouraud writes into files, character devices and FIFOs",
+            crate::input::special_kind(metadata)
+        ))
     }
-}
-
-#[cfg(not(unix))]
-fn special(_: &std::fs::Metadata, _: PathBuf) -> Result<Target, String> {
-    Err("is not a file, a folder or a link".to_string())
 }
 
 /// A file written and synced, not yet in place.
