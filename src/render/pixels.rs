@@ -14,7 +14,7 @@ pub enum TexelOrder {
 
 /// Tightly packed 4-byte texels to RGB8 (alpha dropped), into `out`, which holds 3 bytes per
 /// texel. With SSSE3, four texels per byte shuffle: about 3 times faster than a copy per
-/// texel, which matters at small sizes, where the conversion was an eighth of a frame.
+/// texel, which matters at small sizes, where the conversion is a large part of a frame.
 pub fn texels_to_rgb_into(texels: &[u8], order: TexelOrder, out: &mut [u8]) {
     assert_eq!(out.len(), texels.len() / 4 * 3, "3 bytes per texel");
     let mut done = 0;

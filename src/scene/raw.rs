@@ -227,7 +227,8 @@ fn scalar<'de, T: Deserialize<'de>>(
 impl<'de, T: LeafType> Visitor<'de> for TypedVisitor<T> {
     type Value = Typed<T>;
 
-    /// `toml::Value`'s words, so that an integer TOML cannot hold is refused in them as before.
+    /// `toml::Value`'s words, so that an integer TOML cannot hold is refused in the toml
+    /// crate's own message.
     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
         f.write_str("any valid TOML value")
     }
@@ -259,7 +260,7 @@ impl<'de, T: LeafType> Visitor<'de> for TypedVisitor<T> {
         if T::ARRAY {
             T::deserialize(SeqAccessDeserializer::new(seq)).map(|t| Typed(Some(t)))
         } else {
-            // Read to the end all the same: a number TOML cannot hold inside fails as before.
+            // Read to the end all the same: a number TOML cannot hold inside still fails.
             Value::deserialize(SeqAccessDeserializer::new(seq)).map(|_| Typed(None))
         }
     }

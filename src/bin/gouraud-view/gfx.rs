@@ -377,8 +377,8 @@ impl Gfx {
     }
 }
 
-/// A pane's part of the frame: the whole frame for a single view (exactly as before split
-/// views existed), its columns in a split; drawn left of column `visible_to` only.
+/// A pane's part of the frame: the whole frame for a single view (the headless picture
+/// exactly), its columns in a split; drawn left of column `visible_to` only.
 fn pane_job<'a>(
     scene: &'a SceneGpu,
     prepared: &'a PreparedScene,

@@ -36,7 +36,8 @@ struct CapNode {
 
 impl CapTree {
     /// Positions shared by at most this many faces are summed one by one (every ordinary
-    /// mesh: even a UV sphere's poles of 64 slices), as before the tree existed.
+    /// mesh: even a UV sphere's poles of 64 slices): the tree pays only where many faces
+    /// meet.
     pub(super) const MIN_FACES: usize = 64;
     const LEAF: usize = 8;
     /// In dot-product units; the bounds' rounding is below 1e-14.
