@@ -107,7 +107,7 @@ fn check_blocks(prepared: &render::PreparedScene) {
     let variant = &prepared.plan.variant;
     let mut blocks = vec![(
         "frame block".to_string(),
-        gouraud::lighting::blocks::frame_block(
+        gouraud::lighting::std140::frame_block(
             variant,
             &prepared.projection,
             &prepared.lights,
@@ -116,7 +116,7 @@ fn check_blocks(prepared: &render::PreparedScene) {
     )];
     for o in &prepared.objects {
         for g in &o.mesh.groups {
-            let block = gouraud::lighting::blocks::object_block(
+            let block = gouraud::lighting::std140::object_block(
                 variant,
                 &o.model_view,
                 o.normal_matrix.as_ref(),

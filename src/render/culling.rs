@@ -294,7 +294,7 @@ fn facing_margin(distance: f64, thickness: f64, condition: f64, snap_ratio: f64)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lighting::transform::{gl_to_vulkan_clip, look_at, ortho, perspective};
+    use crate::lighting::camera::{gl_to_vulkan_clip, look_at, ortho, perspective};
     use crate::mesh::{NormalOptions, finish_mesh, load_raw};
     use crate::scene::{Geometry, MaterialOverride, NormalSource};
 

@@ -13,7 +13,7 @@ use super::packing::{self, BlockLimits, BlockTarget, ObjectData, Piece, run_piec
 use super::pipelines::{SCENE_BINDINGS, scene_pipeline};
 use super::prepare::PreparedScene;
 use super::upload::Uploads;
-use crate::lighting::blocks;
+use crate::lighting::std140;
 use crate::vk::{
     Buffer, DescriptorSet, Gpu, Pipeline, PipelineLayout, Recorder, RenderPass, VkError,
 };
@@ -117,7 +117,7 @@ impl SceneGpu {
             .limits
             .min_uniform_buffer_offset_alignment
             .max(16) as usize;
-        let object_block_size = blocks::object_block_size(&plan.variant);
+        let object_block_size = std140::object_block_size(&plan.variant);
         let object_stride = object_block_size.div_ceil(align) * align;
         let mut objects = Vec::with_capacity(scene.objects.len());
         for object in &scene.objects {
@@ -165,7 +165,7 @@ impl SceneGpu {
             scene.cull_back,
             flat_method == Some(FlatMethod::ProvokingVertexExt),
         )?;
-        let frame_block_size = blocks::frame_block(
+        let frame_block_size = std140::frame_block(
             &plan.variant,
             &scene.projection,
             &scene.lights,
@@ -257,7 +257,7 @@ impl SceneGpu {
                 "uniform blocks of another scene".to_string(),
             ));
         }
-        let frame = blocks::frame_block(
+        let frame = std140::frame_block(
             &scene.plan.variant,
             &scene.projection,
             &scene.lights,
@@ -327,7 +327,7 @@ fn object_blocks(scene: &PreparedScene, stride: usize) -> Vec<u8> {
     let mut data = Vec::new();
     for object in &scene.objects {
         for group in &object.mesh.groups {
-            let mut block = blocks::object_block(
+            let mut block = std140::object_block(
                 &scene.plan.variant,
                 &object.model_view,
                 object.normal_matrix.as_ref(),

@@ -6,7 +6,7 @@ use glam::{DMat3, DMat4, DVec3, DVec4, Vec3};
 
 use super::vertex_colors;
 use crate::Error;
-use crate::lighting::transform;
+use crate::lighting::camera;
 use crate::lighting::{ColorUse, EyeLight, EyeLightKind, FrameOptions, Plan, make_plan};
 use crate::mesh::{self, FileNormals, LoadNote, Mesh, MeshError, RawMesh, VertexLayout};
 use crate::scene::{
@@ -115,9 +115,9 @@ impl PreparedScene {
     /// object's view * model and normal matrix (in f64), and the eye-space lights. The
     /// meshes stay as they are, so a viewer or a turntable moves the camera at no upload cost.
     pub fn set_camera(&mut self, camera: &Camera, width: u32, height: u32) -> Result<(), Error> {
-        let view = transform::view_matrix(camera);
+        let view = camera::view_matrix(camera);
         let aspect = width as f64 / height as f64;
-        let projection = transform::vulkan_projection(camera, aspect);
+        let projection = camera::vulkan_projection(camera, aspect);
         if !finite_f32(&projection) {
             return Err(self.unsupported(
                 "camera: the projection matrix overflows float32 (near, far or fovy too extreme)"
@@ -142,7 +142,7 @@ impl PreparedScene {
                 )));
             }
             let normal_matrix = if lit {
-                Some(transform::normal_matrix(&model_view).ok_or_else(|| {
+                Some(camera::normal_matrix(&model_view).ok_or_else(|| {
                     self.unsupported(format!(
                         "object[{}]: its transform is singular (a zero scale), so its surface \
                          has no normal to light; make every scale component non-zero, or use \
@@ -380,7 +380,7 @@ pub fn prepare_meshes(scene: &Scene, mut raws: Vec<RawMesh>) -> Result<PreparedS
         if !colors.any() {
             raw.vertex_colors = None;
         }
-        let model = transform::model_matrix(object);
+        let model = camera::model_matrix(object);
         // Over the vertices drawn: an OBJ may define positions no face uses.
         let extent = raw.triangles.iter().flatten().fold(DVec3::ZERO, |e, &v| {
             e.max(Vec3::from_array(raw.positions[v as usize]).as_dvec3().abs())

@@ -9,8 +9,8 @@
 mod app;
 mod bench;
 mod camera;
+mod events;
 mod gfx;
-mod input;
 mod keys;
 mod meshes;
 mod panel;

@@ -12,14 +12,14 @@ pub enum Source {
     Builtin,
     SceneFile(PathBuf),
     /// A bare model (OBJ, PLY, STL, glTF), shown in a default scene framed around it.
-    Obj(PathBuf),
+    Model(PathBuf),
 }
 
 impl Source {
     pub fn from_arg(arg: Option<PathBuf>) -> Source {
         match arg {
             None => Source::Builtin,
-            Some(p) if gouraud::mesh::ModelFormat::is_model_path(&p) => Source::Obj(p),
+            Some(p) if gouraud::mesh::ModelFormat::is_model_path(&p) => Source::Model(p),
             Some(p) => Source::SceneFile(p),
         }
     }
@@ -31,7 +31,7 @@ impl Source {
         let scene = match self {
             Source::Builtin => Scene::builtin_default(),
             Source::SceneFile(path) => Scene::from_file(path)?,
-            Source::Obj(path) => return scene_around_obj(path),
+            Source::Model(path) => return scene_around_model(path),
         };
         print_notes(&meshes.raws(&scene)?);
         Ok((scene, meshes))
@@ -48,7 +48,7 @@ fn print_notes(raws: &[gouraud::mesh::RawMesh]) {
 
 /// The model's default scene (`gouraud::scene::model_scene`, the one `gouraud render MODEL`
 /// draws), framed by the positions its faces use. The mesh is loaded once, into the cache.
-pub fn scene_around_obj(path: &Path) -> Result<(Scene, MeshCache), gouraud::Error> {
+pub fn scene_around_model(path: &Path) -> Result<(Scene, MeshCache), gouraud::Error> {
     // Provisional framing: only the object's geometry is read to load the mesh.
     let scene = gouraud::scene::model_scene(path, DVec3::ZERO, DVec3::ONE);
     let mut meshes = MeshCache::default();
@@ -79,7 +79,7 @@ impl Watch {
     pub fn new(source: &Source, scene: Option<&Scene>) -> Watch {
         let mut paths = match source {
             Source::Builtin => vec![],
-            Source::SceneFile(p) | Source::Obj(p) => vec![p.clone()],
+            Source::SceneFile(p) | Source::Model(p) => vec![p.clone()],
         };
         if let Some(scene) = scene {
             for object in &scene.objects {

@@ -2,7 +2,7 @@
 //! change (mode, normals, terms, materials, lights), and the orbit camera.
 
 use glam::{DVec3, DVec4};
-use gouraud::lighting::transform;
+use gouraud::lighting::camera;
 use gouraud::render::PreparedScene;
 use gouraud::scene::{LightSpace, Material, MaterialOverride, NormalSource, Scene, ShadingMode};
 
@@ -185,7 +185,7 @@ impl View {
 
     /// Puts light `index` in `space`, keeping it where it is now.
     pub fn set_light_space(&mut self, index: usize, space: LightSpace) {
-        let view = transform::view_matrix(&self.camera.camera());
+        let view = camera::view_matrix(&self.camera.camera());
         let Some(light) = self.scene.lights.get_mut(index) else {
             return;
         };
