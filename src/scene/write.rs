@@ -7,192 +7,244 @@
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
-use toml::{Table, Value};
+use serde::Serialize;
 
 use super::{
-    Cull, Geometry, LightKind, LightSpace, NormalSource, Projection, Scene, ShadingMode,
-    SpecularModel,
+    Cull, Geometry, Light, LightKind, LightSpace, NormalSource, Object, Projection, Scene,
+    ShadingMode, SpecularModel,
 };
-
-fn vec3(v: DVec3) -> Value {
-    Value::Array(vec![
-        Value::Float(v.x),
-        Value::Float(v.y),
-        Value::Float(v.z),
-    ])
-}
-
-fn text(s: &str) -> Value {
-    Value::String(s.to_string())
-}
-
-fn table(entries: Vec<(&str, Value)>) -> Table {
-    entries
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), v))
-        .collect()
-}
 
 /// The scene as a scene file, its first line a comment naming `program` and the scene's
 /// source.
 pub fn scene_to_toml(scene: &Scene, program: &str) -> Result<String, String> {
-    let mut doc = Table::new();
-    doc.insert("ambient".into(), vec3(scene.ambient));
-    if scene.strict {
-        doc.insert("strict".into(), Value::Boolean(true));
-    }
-    if scene.allow_outside {
-        doc.insert("allow_outside".into(), Value::Boolean(true));
-    }
-    let o = &scene.output;
-    doc.insert(
-        "output".into(),
-        Value::Table(table(vec![
-            ("width", Value::Integer(o.width.into())),
-            ("height", Value::Integer(o.height.into())),
-            ("background", vec3(o.background)),
-        ])),
-    );
-    let c = &scene.camera;
-    let mut camera = table(vec![
-        ("eye", vec3(c.eye)),
-        ("target", vec3(c.target)),
-        ("up", vec3(c.up)),
-        ("near", Value::Float(c.near)),
-        ("far", Value::Float(c.far)),
-    ]);
-    match c.projection {
-        Projection::Perspective { fovy_deg } => {
-            camera.insert("projection".into(), text("perspective"));
-            camera.insert("fovy".into(), Value::Float(fovy_deg));
-        }
-        Projection::Orthographic { height } => {
-            camera.insert("projection".into(), text("orthographic"));
-            camera.insert("ortho_height".into(), Value::Float(height));
-        }
-    }
-    doc.insert("camera".into(), Value::Table(camera));
-    let s = &scene.shading;
-    doc.insert(
-        "shading".into(),
-        Value::Table(table(vec![
-            ("mode", text(mode_name(s.mode))),
-            (
-                "normals",
-                text(match s.normals {
-                    NormalSource::Face => "face",
-                    NormalSource::Vertex => "vertex",
-                    NormalSource::File => "file",
-                }),
-            ),
-            ("crease_angle", Value::Float(s.crease_angle_deg)),
-            (
-                "cull",
-                text(match s.cull {
-                    Cull::Back => "back",
-                    Cull::None => "none",
-                }),
-            ),
-            (
-                "terms",
-                Value::Array(s.terms.names().into_iter().map(text).collect()),
-            ),
-            (
-                "specular",
-                text(match s.specular {
-                    SpecularModel::Phong => "phong",
-                    SpecularModel::Blinn => "blinn",
-                }),
-            ),
-            ("two_sided", Value::Boolean(s.two_sided)),
-        ])),
-    );
-    if !scene.lights.is_empty() {
-        let lights = scene.lights.iter().map(|l| {
-            let mut t = table(vec![
-                (
-                    "space",
-                    text(match l.space {
-                        LightSpace::World => "world",
-                        LightSpace::Camera => "camera",
-                    }),
-                ),
-                ("color", vec3(l.color)),
-            ]);
-            // A directional light has neither a position nor a distance to attenuate by.
-            if l.kind != LightKind::Directional {
-                t.insert("position".into(), vec3(l.position));
-                t.insert("attenuation".into(), vec3(l.attenuation));
-            }
-            match l.kind {
-                LightKind::Point => {
-                    t.insert("type".into(), text("point"));
-                }
-                LightKind::Directional => {
-                    t.insert("type".into(), text("directional"));
-                    t.insert("direction".into(), vec3(l.direction));
-                }
-                LightKind::Spot {
-                    cutoff_deg,
-                    exponent,
-                } => {
-                    t.insert("type".into(), text("spot"));
-                    t.insert("direction".into(), vec3(l.direction));
-                    t.insert("cutoff".into(), Value::Float(cutoff_deg));
-                    t.insert("exponent".into(), Value::Float(exponent));
-                }
-            }
-            Value::Table(t)
-        });
-        doc.insert("light".into(), Value::Array(lights.collect()));
-    }
-    let mut objects = Vec::new();
-    for object in &scene.objects {
-        let mut t = Table::new();
-        match &object.geometry {
-            Geometry::Mesh(path) => {
-                let path = absolute(path)?;
-                let path = path
-                    .to_str()
-                    .ok_or_else(|| format!("{}: the path is not UTF-8", path.display()))?;
-                t.insert("mesh".into(), text(path));
-            }
-            Geometry::Sphere { stacks, slices } => {
-                t.insert("shape".into(), text("sphere"));
-                t.insert("stacks".into(), Value::Integer((*stacks).into()));
-                t.insert("slices".into(), Value::Integer((*slices).into()));
-            }
-            Geometry::Cube => {
-                t.insert("shape".into(), text("cube"));
-            }
-            Geometry::Plane => {
-                t.insert("shape".into(), text("plane"));
-            }
-        }
-        t.insert("translate".into(), vec3(object.translate));
-        t.insert("rotate".into(), vec3(object.rotate_deg));
-        t.insert("scale".into(), vec3(object.scale));
-        let m = &object.material;
-        let mut material = Table::new();
-        for (key, value) in [("ka", m.ka), ("kd", m.kd), ("ks", m.ks), ("ke", m.ke)] {
-            if let Some(v) = value {
-                material.insert(key.into(), vec3(v));
-            }
-        }
-        if let Some(n) = m.shininess {
-            material.insert("shininess".into(), Value::Float(n));
-        }
-        if !material.is_empty() {
-            t.insert("material".into(), Value::Table(material));
-        }
-        objects.push(Value::Table(t));
-    }
-    doc.insert("object".into(), Value::Array(objects));
-    let body = toml::to_string(&doc).map_err(|e| e.to_string())?;
+    let file = File {
+        ambient: scene.ambient.to_array(),
+        strict: scene.strict.then_some(true),
+        allow_outside: scene.allow_outside.then_some(true),
+        output: FileOutput {
+            width: scene.output.width,
+            height: scene.output.height,
+            background: scene.output.background.to_array(),
+        },
+        camera: camera(scene),
+        shading: shading(scene),
+        light: scene.lights.iter().map(light).collect(),
+        object: scene.objects.iter().map(object).collect::<Result<_, _>>()?,
+    };
+    let body = toml::to_string(&file).map_err(|e| e.to_string())?;
     Ok(format!(
         "# Written by {program} from {} (docs/scene-format.md).\n{body}",
         scene.display_name()
     ))
+}
+
+// The scene format's tables, as written: every value the scene holds, optional keys only
+// where they are set.
+
+#[derive(Serialize)]
+struct File {
+    ambient: [f64; 3],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    strict: Option<bool>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    allow_outside: Option<bool>,
+    output: FileOutput,
+    camera: FileCamera,
+    shading: FileShading,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    light: Vec<FileLight>,
+    object: Vec<FileObject>,
+}
+
+#[derive(Serialize)]
+struct FileOutput {
+    width: u32,
+    height: u32,
+    background: [f64; 3],
+}
+
+#[derive(Serialize)]
+struct FileCamera {
+    eye: [f64; 3],
+    target: [f64; 3],
+    up: [f64; 3],
+    near: f64,
+    far: f64,
+    projection: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fovy: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ortho_height: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct FileShading {
+    mode: &'static str,
+    normals: &'static str,
+    crease_angle: f64,
+    cull: &'static str,
+    terms: Vec<&'static str>,
+    specular: &'static str,
+    two_sided: bool,
+}
+
+#[derive(Serialize)]
+struct FileLight {
+    space: &'static str,
+    color: [f64; 3],
+    #[serde(rename = "type")]
+    kind: &'static str,
+    /// A directional light has neither a position nor a distance to attenuate by.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    position: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    attenuation: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    direction: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    cutoff: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    exponent: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct FileObject {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mesh: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    shape: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    stacks: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    slices: Option<u32>,
+    translate: [f64; 3],
+    rotate: [f64; 3],
+    scale: [f64; 3],
+    #[serde(skip_serializing_if = "FileMaterial::is_empty")]
+    material: FileMaterial,
+}
+
+#[derive(Serialize)]
+struct FileMaterial {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ka: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    kd: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ks: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ke: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    shininess: Option<f64>,
+}
+
+impl FileMaterial {
+    fn is_empty(&self) -> bool {
+        [self.ka, self.kd, self.ks, self.ke]
+            .iter()
+            .all(Option::is_none)
+            && self.shininess.is_none()
+    }
+}
+
+fn camera(scene: &Scene) -> FileCamera {
+    let c = &scene.camera;
+    let (projection, fovy, ortho_height) = match c.projection {
+        Projection::Perspective { fovy_deg } => ("perspective", Some(fovy_deg), None),
+        Projection::Orthographic { height } => ("orthographic", None, Some(height)),
+    };
+    FileCamera {
+        eye: c.eye.to_array(),
+        target: c.target.to_array(),
+        up: c.up.to_array(),
+        near: c.near,
+        far: c.far,
+        projection,
+        fovy,
+        ortho_height,
+    }
+}
+
+fn shading(scene: &Scene) -> FileShading {
+    let s = &scene.shading;
+    FileShading {
+        mode: mode_name(s.mode),
+        normals: match s.normals {
+            NormalSource::Face => "face",
+            NormalSource::Vertex => "vertex",
+            NormalSource::File => "file",
+        },
+        crease_angle: s.crease_angle_deg,
+        cull: match s.cull {
+            Cull::Back => "back",
+            Cull::None => "none",
+        },
+        terms: s.terms.names(),
+        specular: match s.specular {
+            SpecularModel::Phong => "phong",
+            SpecularModel::Blinn => "blinn",
+        },
+        two_sided: s.two_sided,
+    }
+}
+
+fn light(l: &Light) -> FileLight {
+    let placed = (l.kind != LightKind::Directional).then_some(());
+    let aimed = (l.kind != LightKind::Point).then_some(l.direction.to_array());
+    let (kind, cutoff, exponent) = match l.kind {
+        LightKind::Point => ("point", None, None),
+        LightKind::Directional => ("directional", None, None),
+        LightKind::Spot {
+            cutoff_deg,
+            exponent,
+        } => ("spot", Some(cutoff_deg), Some(exponent)),
+    };
+    FileLight {
+        space: match l.space {
+            LightSpace::World => "world",
+            LightSpace::Camera => "camera",
+        },
+        color: l.color.to_array(),
+        kind,
+        position: placed.map(|()| l.position.to_array()),
+        attenuation: placed.map(|()| l.attenuation.to_array()),
+        direction: aimed,
+        cutoff,
+        exponent,
+    }
+}
+
+fn object(o: &Object) -> Result<FileObject, String> {
+    let (mesh, shape, stacks, slices) = match &o.geometry {
+        Geometry::Mesh(path) => {
+            let path = absolute(path)?;
+            let text = path
+                .to_str()
+                .ok_or_else(|| format!("{}: the path is not UTF-8", path.display()))?;
+            (Some(text.to_string()), None, None, None)
+        }
+        Geometry::Sphere { stacks, slices } => (None, Some("sphere"), Some(*stacks), Some(*slices)),
+        Geometry::Cube => (None, Some("cube"), None, None),
+        Geometry::Plane => (None, Some("plane"), None, None),
+    };
+    let m = &o.material;
+    let v = |v: Option<DVec3>| v.map(|d| d.to_array());
+    Ok(FileObject {
+        mesh,
+        shape,
+        stacks,
+        slices,
+        translate: o.translate.to_array(),
+        rotate: o.rotate_deg.to_array(),
+        scale: o.scale.to_array(),
+        material: FileMaterial {
+            ka: v(m.ka),
+            kd: v(m.kd),
+            ks: v(m.ks),
+            ke: v(m.ke),
+            shininess: m.shininess,
+        },
+    })
 }
 
 /// The scene format's name of a shading mode.
