@@ -90,7 +90,7 @@ fn needed(scene: &CheckScene, prepared: &PreparedScene) -> Vec<(Role, &'static s
         (Role::Vertex, "every picture"),
         (Role::Proj, "every picture"),
     ];
-    if crate::lighting::transform::view_matrix(&scene.scene.camera) != DMat4::IDENTITY {
+    if crate::lighting::camera::view_matrix(&scene.scene.camera) != DMat4::IDENTITY {
         out.push((
             Role::View,
             "the camera is not at the origin looking down -z",

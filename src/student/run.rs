@@ -10,7 +10,7 @@ use super::gpu::StudentRenderer;
 use super::scenes::{CheckScene, TermPass, passes, with_terms};
 use super::uniforms::DrawValues;
 use super::{StudentError, StudentShader};
-use crate::lighting::transform;
+use crate::lighting::camera;
 use crate::render::{self, PreparedScene, RgbImage};
 use crate::scene::{LightSpace, Terms};
 use crate::vk::Gpu;
@@ -91,7 +91,7 @@ fn draw_values(
     as_is: &PreparedScene,
     meshes: &PreparedScene,
 ) -> Vec<DrawValues> {
-    let view = transform::view_matrix(&scene.scene.camera);
+    let view = camera::view_matrix(&scene.scene.camera);
     let to_world = view.inverse();
     let lights: Vec<_> = as_is
         .plan
