@@ -407,3 +407,44 @@ fn a_scene_beyond_32_bit_indices_is_bad_input_naming_the_object_and_the_limit() 
     // Refused from the shapes' sizes, before generating 1.4 billion triangles.
     assert!(started.elapsed().as_secs() < 30, "{:?}", started.elapsed());
 }
+
+/// `gouraud ... | head -1`: the reader closes the pipe after the first line; gouraud must end
+/// as Unix tools do (SIGPIPE, or an ordinary exit), never by a panic (exit status 101).
+#[cfg(unix)]
+#[test]
+fn a_closed_stdout_pipe_is_no_panic() {
+    use std::io::Read;
+    use std::os::unix::process::ExitStatusExt;
+    let dir = tempfile::tempdir().unwrap();
+    // Sixty-four probed pixels print well over the pipe's 64 KiB buffer, so gouraud is still
+    // writing when the reader goes.
+    let mut args = vec!["probe".to_string()];
+    for i in 0..64 {
+        args.push("--pixel".into());
+        args.push(format!("{},{}", 150 + i * 3, 150 + (i % 8) * 25));
+    }
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_gouraud"))
+        .args(&args)
+        .current_dir(dir.path())
+        .env("GOURAUD_VALIDATION", "1")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = child.stdout.take().unwrap();
+    let mut first = [0u8; 1];
+    stdout.read_exact(&mut first).unwrap();
+    drop(stdout);
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        !stderr.contains("panicked"),
+        "gouraud panicked on a closed pipe: {stderr}"
+    );
+    assert_ne!(output.status.code(), Some(101), "{stderr}");
+    assert!(
+        output.status.success() || output.status.signal() == Some(libc::SIGPIPE),
+        "{:?}: {stderr}",
+        output.status
+    );
+}

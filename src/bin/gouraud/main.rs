@@ -257,7 +257,23 @@ fn bad_input(message: String) -> Failure {
     }
 }
 
+/// A reader that closes its end early (`gouraud probe ... | head`) ends the process as it ends
+/// other Unix tools, by SIGPIPE, instead of making the next `println!` panic (Rust ignores
+/// SIGPIPE by default).
+#[cfg(unix)]
+fn end_quietly_on_a_closed_pipe() {
+    // SAFETY: called first in main, before any other thread exists; SIG_DFL is a valid handler.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+/// Elsewhere a closed pipe is an ordinary write error.
+#[cfg(not(unix))]
+fn end_quietly_on_a_closed_pipe() {}
+
 fn main() -> ExitCode {
+    end_quietly_on_a_closed_pipe();
     let cli = Cli::parse();
     let settings = gouraud::Settings::from_vars(|name| std::env::var_os(name));
     match settings.map_err(Failure::from).and_then(|settings| {
