@@ -117,6 +117,19 @@ pub struct GpuOptions {
     pub vulkan_library: Option<std::path::PathBuf>,
 }
 
+impl GpuOptions {
+    /// The instance these options ask for, with `extensions` besides the ones gouraud enables
+    /// itself (a window's surface extensions).
+    pub fn instance(&self, extensions: &[&'static CStr]) -> Result<Instance, VkError> {
+        Instance::new(
+            self.validate,
+            extensions,
+            self.validation_listener.clone(),
+            self.vulkan_library.as_deref(),
+        )
+    }
+}
+
 /// The device, its graphics queue and the allocator. Drop order: allocator, device, surface
 /// (if any), instance. Its handles are the backend's: other modules reach the device only
 /// through the owners in `vk`, which destroy what they make.
@@ -308,12 +321,7 @@ fn choose(
 
 impl Gpu {
     pub fn new(options: &GpuOptions) -> Result<Arc<Gpu>, VkError> {
-        let instance = Instance::new(
-            options.validate,
-            &[],
-            options.validation_listener.clone(),
-            options.vulkan_library.as_deref(),
-        )?;
+        let instance = options.instance(&[])?;
         Gpu::create(instance, None, options, &[])
     }
 
@@ -333,12 +341,7 @@ impl Gpu {
             // SAFETY: ash-window returns pointers to its static, NUL-terminated names.
             .map(|&p| unsafe { CStr::from_ptr(p) })
             .collect();
-        let instance = Instance::new(
-            options.validate,
-            &extensions,
-            options.validation_listener.clone(),
-            options.vulkan_library.as_deref(),
-        )?;
+        let instance = options.instance(&extensions)?;
         // SAFETY: the handles are the caller's live window, which outlives the Gpu (and so
         // the surface it owns); the instance has the extensions ash-window asked for.
         let surface = unsafe {

@@ -115,15 +115,13 @@ impl Image {
         usage: vk::ImageUsageFlags,
         aspect: vk::ImageAspectFlags,
     ) -> Result<Image, VkError> {
-        Image::with_tiling(
+        Image::new_multisampled(
             gpu,
             name,
             extent,
             format,
             usage,
             aspect,
-            vk::ImageTiling::OPTIMAL,
-            MemoryLocation::GpuOnly,
             vk::SampleCountFlags::TYPE_1,
         )
     }

@@ -1,14 +1,9 @@
 //! `gouraud info`: the devices the loader sees, their drivers, and what gouraud uses of them.
 
-use gouraud::vk::{GpuOptions, Instance, VkError, enumerate_devices};
+use gouraud::vk::{GpuOptions, VkError, enumerate_devices};
 
 pub fn print(options: &GpuOptions) -> Result<(), VkError> {
-    let instance = Instance::new(
-        options.validate,
-        &[],
-        options.validation_listener.clone(),
-        options.vulkan_library.as_deref(),
-    )?;
+    let instance = options.instance(&[])?;
     let devices = enumerate_devices(&instance)?;
     if devices.is_empty() {
         println!(
