@@ -1,5 +1,6 @@
 //! The panel, saving and the benchmark under Xvfb (tests/xvfb has the harness): the panel
-//! covers only its side of the window and `u` hides it; the keys work with it shown; `s`
+//! sits beside the view (the window opens at the scene's size plus the panel) and `u` hides
+//! it; the keys work with it shown; `s`
 //! writes the edited scene, which the scene parser reads and `gouraud render` draws as the
 //! viewer showed it; `--bench` prints the median frame time. (The panel's widgets themselves
 //! are clicked in the viewer's unit tests, src/bin/gouraud-view/panel.rs.)
@@ -43,20 +44,55 @@ fn columns(image: &RgbImage, x: u32, w: u32) -> RgbImage {
     image::imageops::crop_imm(image, x, 0, w, image.height()).to_image()
 }
 
-/// The first column that differs from the reference: the panel's left edge.
-fn panel_left_edge(shot: &RgbImage, reference: &RgbImage) -> u32 {
-    let (w, h) = shot.dimensions();
-    (0..w)
-        .find(|&x| (0..h).any(|y| shot.get_pixel(x, y) != reference.get_pixel(x, y)))
-        .unwrap_or(w)
-}
+/// The panel's width in pixels at one pixel per point (docs/viewer.md).
+const PANEL: u32 = 320;
 
 #[test]
-fn the_panel_covers_its_side_only_and_u_hides_it_while_the_keys_still_work() {
+fn the_first_launch_with_the_panel_shows_the_whole_scene_beside_it() {
     let Some(x) = Xvfb::start() else { return };
     let dir = write_scene(SCENE, &[]);
     let path = dir.dir.path();
-    // With the panel: the key 3 (specular off) still acts.
+    // No --size: the window opens at the scene's 320x240 plus the panel.
+    let shown = path.join("shown.png");
+    let mut cmd = x.viewer();
+    cmd.arg(&dir.scene)
+        .args(["--panel", "--frames", "2", "--screenshot"])
+        .arg(&shown);
+    let out = run_to_end(cmd);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let shot = load(&shown);
+    assert_eq!(
+        shot.dimensions(),
+        (320 + PANEL, 240),
+        "the scene's size plus the panel"
+    );
+    let expected = reference(&dir.scene, 320, 240, &[], &path.join("ref.png"));
+    // The view is gouraud render's picture at the scene's size, byte for byte.
+    assert_eq!(
+        columns(&shot, 0, 320),
+        expected,
+        "the view beside the panel"
+    );
+    let panel = columns(&shot, 320, PANEL);
+    let distinct: std::collections::HashSet<[u8; 3]> = panel.pixels().map(|p| p.0).collect();
+    assert!(
+        distinct.len() > 20,
+        "the panel shows text and widgets ({} colours)",
+        distinct.len()
+    );
+}
+
+#[test]
+fn the_panel_takes_its_columns_only_and_u_gives_them_back_while_the_keys_still_work() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = write_scene(SCENE, &[]);
+    let path = dir.dir.path();
+    // With the panel, in a 640x360 window: the view is the 320 columns left of it, and the
+    // key 3 (specular off) still acts.
     let shown = path.join("shown.png");
     let mut cmd = x.viewer();
     cmd.arg(&dir.scene)
@@ -67,27 +103,14 @@ fn the_panel_covers_its_side_only_and_u_hides_it_while_the_keys_still_work() {
         .arg(&shown);
     run_to_end(cmd);
     let shot = load(&shown);
-    let expected = reference(
-        &dir.scene,
-        640,
-        360,
-        &["--terms", "ambient,diffuse"],
-        &path.join("ref.png"),
+    let unlit = ["--terms", "ambient,diffuse"];
+    let expected = reference(&dir.scene, 640 - PANEL, 360, &unlit, &path.join("ref.png"));
+    assert_eq!(
+        columns(&shot, 0, 640 - PANEL),
+        expected,
+        "the view left of the panel"
     );
-    let edge = panel_left_edge(&shot, &expected);
-    assert!(
-        (320..620).contains(&edge),
-        "the panel takes the right side, from column {edge}"
-    );
-    // Left of it, the scene exactly as gouraud render draws it (edge is where that stops).
-    let panel = columns(&shot, edge, 640 - edge);
-    let distinct: std::collections::HashSet<[u8; 3]> = panel.pixels().map(|p| p.0).collect();
-    assert!(
-        distinct.len() > 20,
-        "the panel shows text and widgets ({} colours)",
-        distinct.len()
-    );
-    // u hides it: the whole window is the scene again.
+    // u hides it: the whole window is the view again.
     let hidden = path.join("hidden.png");
     let mut cmd = x.viewer();
     cmd.arg(&dir.scene)
@@ -97,7 +120,8 @@ fn the_panel_covers_its_side_only_and_u_hides_it_while_the_keys_still_work() {
         .arg("--screenshot")
         .arg(&hidden);
     run_to_end(cmd);
-    assert_eq!(load(&hidden), expected, "u: no panel");
+    let whole = reference(&dir.scene, 640, 360, &unlit, &path.join("whole.png"));
+    assert_eq!(load(&hidden), whole, "u: no panel");
 }
 
 #[test]
@@ -107,12 +131,12 @@ fn s_saves_the_edited_scene_which_gouraud_render_draws_as_the_viewer_did() {
     let path = dir.dir.path();
     let shot = path.join("edited.png");
     // f: flat; 3: specular off; m: the matte preset; c: the light into camera space (kept
-    // in place); an orbit of 30 degrees; then s saves, with the panel shown (it is not part
-    // of the scene).
+    // in place); an orbit of 30 degrees; then s saves, with the panel shown beside the
+    // 300x200 view (it is not part of the scene, nor of its size).
     let mut cmd = x.viewer();
     cmd.arg(&dir.scene)
-        .args(["--panel", "--size", "300x200", "--orbit", "30"])
-        .args(["--frames", "6", "--keys", "f3mcsu", "--screenshot"])
+        .args(["--panel", "--size", "620x200", "--orbit", "30"])
+        .args(["--frames", "6", "--keys", "f3mcs", "--screenshot"])
         .arg(&shot)
         .current_dir(path);
     let out = run_to_end(cmd);
@@ -157,7 +181,7 @@ fn s_saves_the_edited_scene_which_gouraud_render_draws_as_the_viewer_did() {
         &path.join("r.png"),
     );
     assert_matches(
-        &load(&shot),
+        &columns(&load(&shot), 0, 300),
         &expected,
         background(&expected),
         "the saved scene",
@@ -173,7 +197,7 @@ fn bench_prints_the_median_frame_time() {
     let mut cmd = x.viewer();
     cmd.arg(&dir.scene)
         .args(["--split", "flat,smooth,fragment", "--panel", "--bench"])
-        .args(["--frames", "6", "--size", "300x200"]);
+        .args(["--frames", "6", "--size", "620x200"]);
     let out = run_to_end(cmd);
     let stderr = String::from_utf8_lossy(&out.stderr);
     let line = stderr

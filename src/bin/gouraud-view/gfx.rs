@@ -299,14 +299,12 @@ impl Gfx {
     }
 
     /// Draws and presents one frame of `panes`, whose cameras the caller has set for
-    /// `extent()`, with `ui` recorded last. `covered_from`: the columns from there on are
-    /// covered by the UI (the panel, opaque), so the panes draw nothing there. With
-    /// `capture`, the presented image is copied out and returned (the frame is waited on).
+    /// `extent()`, with `ui` recorded last. The panes may end left of the frame's right
+    /// edge (the panel is there). With `capture`, the presented image is copied out and returned (the frame is waited on).
     pub fn draw(
         &mut self,
         panes: &Panes,
         ui: Option<&UiFrame>,
-        covered_from: Option<u32>,
         capture: bool,
     ) -> anyhow::Result<Drawn> {
         let Some(extent) = self.extent()? else {
@@ -314,7 +312,7 @@ impl Gfx {
         };
         let covered: u32 = panes.panes.iter().map(|p| p.rect.width).sum();
         let height = panes.panes.first().map_or(0, |p| p.rect.height);
-        if (covered, height) != (extent.width, extent.height) {
+        if covered > extent.width || height != extent.height {
             return Err(VkError::Internal(format!(
                 "the panes are laid out for {covered}x{height}, the swapchain is {}x{}",
                 extent.width, extent.height
@@ -326,12 +324,10 @@ impl Gfx {
         }
         let split = panes.is_split();
         let mut jobs = Vec::with_capacity(panes.panes.len());
-        let visible_to = covered_from.unwrap_or(extent.width).max(1);
+        let whole = covered == extent.width && !split;
         for (pane, gpu_pane) in panes.panes.iter().zip(&self.panes) {
-            if let PaneGpu::Scene(scene, overlays) = gpu_pane
-                && (pane.rect.x < visible_to || jobs.is_empty())
-            {
-                let mut job = pane_job(scene, &pane.scenes[0], pane.rect, split, visible_to);
+            if let PaneGpu::Scene(scene, overlays) = gpu_pane {
+                let mut job = pane_job(scene, &pane.scenes[0], pane.rect, whole);
                 job.overlays = overlays.as_ref();
                 jobs.push(job);
             }
@@ -377,14 +373,13 @@ impl Gfx {
     }
 }
 
-/// A pane's part of the frame: the whole frame for a single view (the headless picture
-/// exactly), its columns in a split; drawn left of column `visible_to` only.
+/// A pane's part of the frame: the `whole` frame (a single view without the panel: the
+/// headless picture exactly), else its columns, and nothing drawn outside them.
 fn pane_job<'a>(
     scene: &'a SceneGpu,
     prepared: &'a PreparedScene,
     rect: PaneRect,
-    split: bool,
-    visible_to: u32,
+    whole: bool,
 ) -> PaneJob<'a> {
     let columns = |x: u32, width: u32| Rect2D {
         offset: Offset2D { x: x as i32, y: 0 },
@@ -393,14 +388,13 @@ fn pane_job<'a>(
             height: rect.height,
         },
     };
-    let end = rect.x + rect.width;
+    let area = (!whole).then_some(columns(rect.x, rect.width));
     PaneJob {
         scene,
         prepared,
         runs: scene.whole_draws(),
-        viewport: split.then_some(columns(rect.x, rect.width)),
-        scissor: (visible_to < end)
-            .then(|| columns(rect.x, visible_to.saturating_sub(rect.x).max(1))),
+        viewport: area,
+        scissor: area,
         overlays: None,
     }
 }

@@ -16,8 +16,17 @@ use crate::meshes::MeshCache;
 use crate::panes::PaneMode;
 use crate::view::View;
 
-/// The largest exponent the slider reaches (the scene format allows up to 1e15; type one in).
-pub const MAX_SLIDER_SHININESS: f64 = 10_000.0;
+/// The exponents the slider spans, logarithmically, so that the lecture's (1 to 200) get most
+/// of its length; a larger one (the scene format allows up to 1e15) or 0 can be typed in.
+pub const SLIDER_SHININESS: std::ops::RangeInclusive<f64> = 1.0..=1000.0;
+
+/// The panel's width in points: it sits right of the view, never over it (`panel_pixels`).
+pub const PANEL_WIDTH: f32 = 320.0;
+
+/// The columns the panel takes at `pixels_per_point`: the view is the window less these.
+pub fn panel_pixels(pixels_per_point: f64) -> u32 {
+    (f64::from(PANEL_WIDTH) * pixels_per_point).ceil() as u32
+}
 
 /// What the panel shows besides the scene.
 pub struct PanelInfo<'a> {
@@ -26,7 +35,7 @@ pub struct PanelInfo<'a> {
     pub frame_ms: Option<f64>,
     pub meshes: &'a MeshCache,
     /// The last probe, as text (None: nothing probed yet).
-    pub probe: Option<String>,
+    pub probe: Option<ProbeText>,
     pub overlays: OverlaySet,
     /// What the overlays draw, or why not.
     pub overlay_notes: Vec<String>,
@@ -48,9 +57,21 @@ impl PanelInfo<'_> {
         });
         lines.push(format!("{:?}", self.overlays));
         lines.extend(self.overlay_notes.iter().cloned());
-        lines.extend(self.probe.clone());
+        if let Some(p) = &self.probe {
+            lines.push(p.summary.clone());
+            lines.push(p.detail.clone());
+        }
         lines
     }
+}
+
+/// A probe as the panel shows it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProbeText {
+    /// Flat, smooth, fragment and the PNG's rgb8 (or the background), a few lines.
+    pub summary: String,
+    /// `gouraud probe`'s whole text.
+    pub detail: String,
 }
 
 /// Buttons pressed (the same as their keys).
@@ -59,17 +80,15 @@ pub struct PanelActions {
     pub save: bool,
     pub reset_view: bool,
     pub toggle_split: bool,
-    /// Where the panel begins, in points from the window's left.
-    pub left_edge: Option<f32>,
     /// The overlays after a checkbox changed them.
     pub overlays: Option<OverlaySet>,
 }
 
 pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
     let mut actions = PanelActions::default();
-    let shown = egui::Panel::right("gouraud-panel")
+    egui::Panel::right("gouraud-panel")
         .resizable(false)
-        .default_size(290.0)
+        .exact_size(PANEL_WIDTH)
         .show(root, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 ui.heading(view.scene.display_name());
@@ -78,24 +97,32 @@ pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
                     actions.toggle_split |= ui.button("split (v)").clicked();
                     actions.reset_view |= ui.button("reset view (r)").clicked();
                 });
-                drawn(ui, info);
+                // The probe first, its summary in view at any height; the per-vertex
+                // detail folds open.
                 if let Some(probe) = &info.probe {
-                    egui::CollapsingHeader::new("probe (a click in the view)")
-                        .default_open(true)
-                        .show(ui, |ui| {
-                            egui::ScrollArea::horizontal().show(ui, |ui| {
-                                ui.label(RichText::new(probe).monospace().size(10.0));
-                            });
-                        });
+                    probed(ui, probe);
                 }
+                drawn(ui, info);
                 actions.overlays = overlays(ui, info);
                 shading(ui, view, info.variants.len() > 1);
                 lights(ui, view);
                 objects(ui, view, info.meshes);
             });
         });
-    actions.left_edge = Some(shown.response.rect.left());
     actions
+}
+
+/// The last probe: its summary (the three shadings' colours and the PNG's value), then the
+/// full explanation, folded.
+fn probed(ui: &mut Ui, probe: &ProbeText) {
+    ui.label(RichText::new(&probe.summary).monospace().strong());
+    egui::CollapsingHeader::new("probe: vertices and lights")
+        .default_open(false)
+        .show(ui, |ui| {
+            egui::ScrollArea::horizontal().show(ui, |ui| {
+                ui.label(RichText::new(&probe.detail).monospace().size(10.0));
+            });
+        });
 }
 
 fn drawn(ui: &mut Ui, info: &PanelInfo) {
@@ -208,7 +235,7 @@ fn lights(ui: &mut Ui, view: &mut View) {
                     LightKind::Directional => "directional",
                     LightKind::Spot { .. } => "spot",
                 };
-                ui.label(RichText::new(format!("light {} ({kind})", i + 1)).strong());
+                ui.label(RichText::new(format!("light {i} ({kind})")).strong());
                 rgb(ui, "colour", &mut light.color);
                 if light.kind != LightKind::Directional {
                     xyz(ui, "position", &mut light.position);
@@ -240,7 +267,7 @@ fn objects(ui: &mut Ui, view: &mut View, meshes: &MeshCache) {
                     Geometry::Plane => "plane".into(),
                 };
                 let base = meshes.base_materials(&object.geometry);
-                ui.label(RichText::new(format!("object {} ({what})", i + 1)).strong());
+                ui.label(RichText::new(format!("object {i} ({what})")).strong());
                 if let Some(base) = base
                     && base.len() > 1
                 {
@@ -273,14 +300,15 @@ fn objects(ui: &mut Ui, view: &mut View, meshes: &MeshCache) {
                 let mut n = shown.shininess;
                 if ui
                     .add(
-                        Slider::new(&mut n, 0.0..=MAX_SLIDER_SHININESS)
+                        Slider::new(&mut n, SLIDER_SHININESS)
                             .logarithmic(true)
-                            .clamping(SliderClamping::Edits)
+                            .clamping(SliderClamping::Never)
                             .text("n"),
                     )
                     .changed()
                 {
-                    m.shininess = Some(n);
+                    // Typed in: anything the scene format takes.
+                    m.shininess = Some(n.clamp(0.0, MAX_LIGHTING_VALUE));
                 }
                 if let Geometry::Sphere { stacks, slices } = &mut object.geometry {
                     ui.add(
@@ -464,17 +492,28 @@ mod tests {
     }
 
     #[test]
-    fn the_exponent_slider_is_logarithmic() {
+    fn the_exponent_slider_spans_1_to_1000_logarithmically_and_takes_more_typed() {
         let mut meshes = MeshCache::default();
         meshes.raws(&Scene::builtin_default()).unwrap();
         let mut harness = harness(&meshes);
         harness.run();
-        // Halfway along a linear 0..10,000 slider is 5,000; along a logarithmic one far less.
+        // A click halfway along: on a logarithmic 1..1000 slider, sqrt(1000) = 31.6 (a
+        // linear one would give 500), so the lecture's exponents (1 to 200) take about
+        // three quarters of its length (log 200 / log 1000 = 0.77).
         harness
             .get_by_role_and_label(egui::accesskit::Role::Slider, "n")
             .click();
         harness.run();
         let n = harness.state().scene.objects[0].material.shininess.unwrap();
-        assert!(n > 0.0 && n < 1000.0, "n = {n}");
+        assert!((25.0..40.0).contains(&n), "n = {n}");
+        // Past the slider's end, typed in: kept.
+        let shown = harness
+            .get_all_by_role(egui::accesskit::Role::SpinButton)
+            .map(|node| node.value().unwrap_or_default())
+            .find(|v| v.parse::<f64>().is_ok_and(|x| (x - n).abs() < 0.5))
+            .expect("the slider's number field");
+        retype(&mut harness, &shown, "5000");
+        let n = harness.state().scene.objects[0].material.shininess.unwrap();
+        assert_eq!(n, 5000.0);
     }
 }

@@ -235,8 +235,8 @@ impl View {
         let light = match self.scene.lights.get(self.selected_light) {
             None => "no light".to_string(),
             Some(l) => format!(
-                "light {}/{} in {} space",
-                self.selected_light + 1,
+                "light {} of {} in {} space",
+                self.selected_light,
                 self.scene.lights.len(),
                 match l.space {
                     LightSpace::World => "world",

@@ -24,6 +24,7 @@ use crate::bench::FrameTimes;
 use crate::gfx::{Drawn, Gfx};
 use crate::keys::{self, Action};
 use crate::meshes::MeshCache;
+use crate::panel;
 
 use crate::panes::{PaneMode, Panes, default_split};
 use crate::source::{Source, Watch};
@@ -63,8 +64,6 @@ pub struct App {
     overlays: OverlaySet,
     /// The last pixel probed (a click, `--probe`): its pane and what the probe found.
     probed: Option<(usize, PixelProbe)>,
-    /// The panel's left edge in pixels, as last laid out (the scene is not drawn under it).
-    panel_left: Option<u32>,
     // Dropped (explicitly, in `finish`) before the window.
     pub gfx: Option<Gfx>,
     pub ui: Option<Ui>,
@@ -139,7 +138,6 @@ impl App {
             panel_shown,
             overlays,
             probed: None,
-            panel_left: None,
             gfx: None,
             ui: None,
             window: None,
@@ -226,11 +224,31 @@ impl App {
         self.view.camera.camera_with_yaw(extra)
     }
 
+    /// The columns of a `width`-pixel window the view (its panes) takes: all but the
+    /// panel's, at least one.
+    pub fn view_width(&self, width: u32) -> u32 {
+        if self.panel_shown {
+            let ppp = self.window.as_ref().map_or(1.0, Window::scale_factor);
+            width.saturating_sub(panel::panel_pixels(ppp)).max(1)
+        } else {
+            width
+        }
+    }
+
     pub fn start(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
-        let (w, h) = self
-            .args
-            .size
-            .unwrap_or((self.view.scene.output.width, self.view.scene.output.height));
+        // The view at the scene's size, the panel beside it.
+        let ppp = event_loop
+            .primary_monitor()
+            .map_or(1.0, |m| m.scale_factor());
+        let panel = if self.panel_shown {
+            panel::panel_pixels(ppp)
+        } else {
+            0
+        };
+        let (w, h) = self.args.size.unwrap_or((
+            self.view.scene.output.width + panel,
+            self.view.scene.output.height,
+        ));
         let mut attributes = Window::default_attributes()
             .with_title(self.view.title(None))
             .with_inner_size(PhysicalSize::new(w, h));
@@ -286,11 +304,11 @@ impl App {
             && self.probed.is_none()
         {
             // As a click there, once the panes are laid out for this frame.
-            if self.set_camera(extent.width, extent.height) {
+            if self.set_camera(self.view_width(extent.width), extent.height) {
                 self.probe_at(f64::from(x), f64::from(y))?;
             }
         }
-        if !self.set_camera(extent.width, extent.height) {
+        if !self.set_camera(self.view_width(extent.width), extent.height) {
             return Ok(());
         }
         let with_ui = self.ui_active();
@@ -312,8 +330,7 @@ impl App {
         let ui = with_ui
             .then(|| self.ui.as_ref().and_then(|u| u.last_frame()))
             .flatten();
-        let covered_from = self.panel_left.filter(|_| with_ui && self.panel_shown);
-        match gfx.draw(&self.panes, ui, covered_from, self.capture_to.is_some())? {
+        match gfx.draw(&self.panes, ui, self.capture_to.is_some())? {
             Drawn::Skipped => self.redraw = true,
             Drawn::Presented(image) => {
                 self.presented += 1;

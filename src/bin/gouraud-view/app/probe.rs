@@ -1,7 +1,32 @@
 //! A probed pixel (a click, `--probe`): `gouraud::probe`'s explanation of it, and where its
 //! triangle is in the window now.
 
+use gouraud::lang::number;
+use gouraud::probe::PixelProbe;
+
 use super::App;
+use crate::panel::ProbeText;
+
+/// What the panel shows of `probe`: a summary (the colour each shading gives the pixel and the
+/// PNG's value), then `gouraud probe`'s text.
+pub fn probe_text(probe: &PixelProbe) -> ProbeText {
+    let triple = |c: glam::DVec3| format!("({}, {}, {})", number(c.x), number(c.y), number(c.z));
+    let [r, g, b] = probe.rgb8;
+    let mut summary = match &probe.surface {
+        Some(s) => format!(
+            "flat     {}\nsmooth   {}\nfragment {}\n",
+            triple(s.flat),
+            triple(s.smooth),
+            triple(s.fragment)
+        ),
+        None => format!("background {}\n", triple(probe.background)),
+    };
+    summary.push_str(&format!("rgb8     ({r}, {g}, {b}), {}", probe.mode.name()));
+    ProbeText {
+        summary,
+        detail: probe.to_text(),
+    }
+}
 
 impl App {
     /// Probes the window's pixel (x, y): the pane under it, the pixel within the pane, as
@@ -31,7 +56,7 @@ impl App {
             .expect("one pixel probed");
         eprintln!(
             "gouraud-view: probe of pane {} ({}) at ({}, {}):\n{}",
-            index + 1,
+            index,
             pane.mode.name(),
             pixel.0,
             pixel.1,

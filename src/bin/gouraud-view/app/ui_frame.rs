@@ -25,7 +25,10 @@ impl App {
             triangles: self.panes.frame_triangles(),
             frame_ms: self.panel_ms,
             meshes: &self.meshes,
-            probe: self.probed.as_ref().map(|(_, p)| p.to_text()),
+            probe: self
+                .probed
+                .as_ref()
+                .map(|(_, p)| super::probe::probe_text(p)),
             overlays: self.overlays,
             overlay_notes: gfx_notes,
         };
@@ -62,11 +65,6 @@ impl App {
                 actions = panel::show(root, view, &info);
             }
         });
-        // The columns the (opaque) panel covers entirely: from the first pixel boundary at
-        // or right of its left edge.
-        self.panel_left = actions
-            .left_edge
-            .map(|x| (x * window.scale_factor() as f32).ceil().max(0.0) as u32);
         if ui.wants_repaint {
             self.redraw = true;
         }
