@@ -67,7 +67,7 @@ impl App {
             }
     }
 
-    fn window_event_inner(
+    pub(crate) fn window_event_inner(
         &mut self,
         event_loop: &ActiveEventLoop,
         event: WindowEvent,

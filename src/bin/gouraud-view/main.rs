@@ -89,6 +89,11 @@ pub struct Args {
     /// there does): its numbers go to the panel and standard error, its triangle is marked.
     #[arg(long, value_name = "X,Y", value_parser = parse_position, requires = "frames")]
     pub probe: Option<(i32, i32)>,
+    /// With --frames: a left click at window pixel X,Y as the mouse makes one (the panel, if
+    /// shown, sees it first): the pointer moves there before frame F and clicks after it, so
+    /// frame F+1 shows what it did (F: 1 if not given). May be given more than once.
+    #[arg(long, value_name = "X,Y[@F]", value_parser = parse_click, requires = "frames")]
+    pub click: Vec<ScriptedClick>,
     /// Show the panel from the start (the default without --frames; u toggles it).
     #[arg(long, conflicts_with = "no_panel")]
     pub panel: bool,
@@ -133,6 +138,31 @@ fn parse_position(s: &str) -> Result<(i32, i32), String> {
             .map_err(|_| format!("'{s}': X and Y must be whole numbers"))
     };
     Ok((coord(x)?, coord(y)?))
+}
+
+/// `--click X,Y[@F]`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScriptedClick {
+    pub x: i32,
+    pub y: i32,
+    /// The frame (from 1) before which the pointer moves there; the click follows it.
+    pub frame: u64,
+}
+
+fn parse_click(s: &str) -> Result<ScriptedClick, String> {
+    let (at, frame) = match s.split_once('@') {
+        Some((at, f)) => (
+            at,
+            f.trim()
+                .parse::<u64>()
+                .ok()
+                .filter(|f| *f >= 1)
+                .ok_or_else(|| format!("'{s}': the frame after @ must be a whole number >= 1"))?,
+        ),
+        None => (s, 1),
+    };
+    let (x, y) = parse_position(at)?;
+    Ok(ScriptedClick { x, y, frame })
 }
 
 /// The panes of `--split`.

@@ -115,7 +115,7 @@ pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
 /// The last probe: its summary (the three shadings' colours and the PNG's value), then the
 /// full explanation, folded.
 fn probed(ui: &mut Ui, probe: &ProbeText) {
-    ui.label(RichText::new(&probe.summary).monospace().strong());
+    ui.label(RichText::new(&probe.summary).monospace().size(11.0));
     egui::CollapsingHeader::new("probe: vertices and lights")
         .default_open(false)
         .show(ui, |ui| {
@@ -157,16 +157,29 @@ fn overlays(ui: &mut Ui, info: &PanelInfo) -> Option<OverlaySet> {
 }
 
 /// Marks the probed triangle (its edges, its vertices, the last one, flat shading's, filled)
-/// and the probed pixel, over the scene: `marks` in window pixels, as `App::probe_marks`.
-pub fn paint_probe(ctx: &egui::Context, marks: &[[f32; 2]], pixels_per_point: f32) {
-    let painter = ctx.layer_painter(egui::LayerId::new(
-        egui::Order::Foreground,
-        egui::Id::new("probe"),
-    ));
+/// and the probed point, over the scene, within its pane: `marks` in window pixels, as
+/// `App::probe_marks`.
+pub fn paint_probe(
+    ctx: &egui::Context,
+    pane: crate::panes::PaneRect,
+    marks: &[[f32; 2]; 4],
+    pixels_per_point: f32,
+) {
+    let clip = egui::Rect::from_min_size(
+        egui::pos2(pane.x as f32, 0.0) / pixels_per_point,
+        egui::vec2(pane.width as f32, pane.height as f32) / pixels_per_point,
+    );
+    let painter = ctx
+        .layer_painter(egui::LayerId::new(
+            egui::Order::Foreground,
+            egui::Id::new("probe"),
+        ))
+        .with_clip_rect(clip);
     let at = |m: &[f32; 2]| egui::pos2(m[0] / pixels_per_point, m[1] / pixels_per_point);
     let yellow = egui::Color32::from_rgb(255, 220, 0);
     let stroke = egui::Stroke::new(2.0, yellow);
-    if let [a, b, c, pixel] = marks {
+    {
+        let [a, b, c, pixel] = marks;
         painter.line_segment([at(a), at(b)], stroke);
         painter.line_segment([at(b), at(c)], stroke);
         painter.line_segment([at(c), at(a)], stroke);
@@ -303,6 +316,7 @@ fn objects(ui: &mut Ui, view: &mut View, meshes: &MeshCache) {
                         Slider::new(&mut n, SLIDER_SHININESS)
                             .logarithmic(true)
                             .clamping(SliderClamping::Never)
+                            .custom_formatter(readable)
                             .text("n"),
                     )
                     .changed()
@@ -337,6 +351,17 @@ const OPENGL_DEFAULT: Material = Material {
     ke: DVec3::ZERO,
 };
 
+/// A number in a field as egui writes it, but where that would show a tiny (or huge) value
+/// as 0 (or hide its size), as gouraud's text does: 1.7e-27 (`gouraud::lang::number`).
+fn readable(x: f64, decimals: std::ops::RangeInclusive<usize>) -> String {
+    let headless = gouraud::lang::number(x);
+    if headless.contains('e') {
+        headless
+    } else {
+        egui::emath::format_with_decimals_in_range(x, decimals)
+    }
+}
+
 /// Three colour components, each 0 ..= 1e15 (the scene format's range); true when changed.
 fn rgb(ui: &mut Ui, label: &str, v: &mut DVec3) -> bool {
     let mut changed = false;
@@ -350,6 +375,7 @@ fn rgb(ui: &mut Ui, label: &str, v: &mut DVec3) -> bool {
                         .range(0.0..=MAX_LIGHTING_VALUE)
                         .clamp_existing_to_range(false)
                         .max_decimals(4)
+                        .custom_formatter(readable)
                         .prefix(name),
                 )
                 .changed();
@@ -371,6 +397,7 @@ fn xyz(ui: &mut Ui, label: &str, v: &mut DVec3) -> bool {
                         .range(-1e6..=1e6)
                         .clamp_existing_to_range(false)
                         .max_decimals(4)
+                        .custom_formatter(readable)
                         .prefix(name),
                 )
                 .changed();
@@ -489,6 +516,35 @@ mod tests {
         );
         // Keys not edited stay as the scene gave them (the builtin sphere's override).
         assert_eq!(object.material.kd, Some(DVec3::new(0.5, 0.5, 0.0)));
+    }
+
+    #[test]
+    fn tiny_values_show_in_scientific_notation() {
+        let mut meshes = MeshCache::default();
+        meshes.raws(&Scene::builtin_default()).unwrap();
+        let mut scene = Scene::builtin_default();
+        scene.ambient = DVec3::new(1.7e-27, 0.25, 0.0);
+        let mut harness = Harness::builder()
+            .with_size((420.0, 1000.0))
+            .build_ui_state(
+                |ui, view: &mut View| {
+                    let info = PanelInfo {
+                        variants: vec![],
+                        triangles: 0,
+                        frame_ms: None,
+                        meshes: &meshes,
+                        probe: None,
+                        overlays: OverlaySet::default(),
+                        overlay_notes: vec![],
+                    };
+                    show(ui, view, &info);
+                },
+                View::new(scene),
+            );
+        harness.run();
+        // Ia's red, not "0.000"; its green as egui writes it.
+        assert!(harness.query_by_value("r 1.7e-27").is_some());
+        assert!(harness.query_by_value("g 0.250").is_some());
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! what a key does. Window events are read in `input.rs`; the UI's frame is `ui_frame.rs`,
 //! a probe `probe.rs`.
 
+mod clicks;
 mod probe;
 mod ui_frame;
 
@@ -11,7 +12,6 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
-use gouraud::probe::PixelProbe;
 use gouraud::render::{self, OverlaySet, RgbImage};
 use gouraud::scene::{Camera, Scene};
 use gouraud::vk::{GpuOptions, ValidationLog};
@@ -62,8 +62,8 @@ pub struct App {
     split_on: bool,
     pub panel_shown: bool,
     overlays: OverlaySet,
-    /// The last pixel probed (a click, `--probe`): its pane and what the probe found.
-    probed: Option<(usize, PixelProbe)>,
+    /// The last pixel probed (a click, `--probe`).
+    probed: Option<probe::Probed>,
     // Dropped (explicitly, in `finish`) before the window.
     pub gfx: Option<Gfx>,
     pub ui: Option<Ui>,
@@ -97,17 +97,21 @@ pub struct App {
     pub stdin_closed: bool,
     /// How many of --keys have been pressed.
     keys_pressed: usize,
+    /// How many of --click (in frame order) have moved the pointer, and clicked.
+    clicks_moved: usize,
+    clicks_done: usize,
 }
 
 impl App {
     pub fn new(
-        args: Args,
+        mut args: Args,
         options: GpuOptions,
         source: Source,
         scene: Scene,
         mut meshes: MeshCache,
         proxy: EventLoopProxy<UserEvent>,
     ) -> Result<App, Failure> {
+        args.click.sort_by_key(|c| c.frame);
         let split_modes = args.split.clone().map_or_else(default_split, |s| s.0);
         let split_on = args.split.is_some();
         let panel_shown = if args.panel {
@@ -161,6 +165,8 @@ impl App {
             holding: false,
             stdin_closed: false,
             keys_pressed: 0,
+            clicks_moved: 0,
+            clicks_done: 0,
         })
     }
 
@@ -285,6 +291,7 @@ impl App {
             // Minimised: nothing to draw until the window has an area again.
             return Ok(());
         };
+        self.scripted_moves(event_loop)?;
         // Scripted keys: key k just before frame k (counted in presented frames, so a
         // skipped frame does not press it twice).
         while let Some(key) = self
@@ -337,6 +344,7 @@ impl App {
                 if let (Some(image), Some(path)) = (image, self.capture_to.take()) {
                     self.save_image(&image, &path)?;
                 }
+                self.scripted_clicks(event_loop)?;
                 self.after_scripted_frame(event_loop);
             }
         }
@@ -370,6 +378,7 @@ impl App {
             if self.args.bench {
                 self.print_bench();
             }
+            self.print_probe_marks();
             if self.args.hold && !self.stdin_closed {
                 self.holding = true;
             } else {

@@ -1,11 +1,14 @@
 //! A probed pixel (a click, `--probe`): `gouraud::probe`'s explanation of it, and where its
-//! triangle is in the window now.
+//! surface point and triangle are in the window now.
 
 use gouraud::lang::number;
 use gouraud::probe::PixelProbe;
 
+use glam::DVec3;
+
 use super::App;
 use crate::panel::ProbeText;
+use crate::panes::PaneRect;
 
 /// What the panel shows of `probe`: a summary (the colour each shading gives the pixel and the
 /// PNG's value), then `gouraud probe`'s text.
@@ -28,10 +31,38 @@ pub fn probe_text(probe: &PixelProbe) -> ProbeText {
     }
 }
 
+/// The probed surface point and its triangle in the object's model space, fixed at the click,
+/// so that the mark follows the surface as the view moves, resizes or splits.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Anchor {
+    pub object: usize,
+    /// The triangle's vertices in its own order (the last is flat shading's).
+    pub corners: [DVec3; 3],
+    /// The surface point at the probed pixel's centre: the perspective-correct weights of the
+    /// corners (model to eye is affine, so they hold in model space too).
+    pub point: DVec3,
+}
+
+/// The last probe: what it found, and its surface point (None on the background).
+pub struct Probed {
+    pub probe: PixelProbe,
+    pub anchor: Option<Anchor>,
+}
+
+/// Where the marks go in one pane, in window pixels: the corners, then the point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PaneMarks {
+    pub pane: usize,
+    pub rect: PaneRect,
+    /// None: the point is outside the pane or behind the eye now (nothing is drawn).
+    pub marks: Option<[[f32; 2]; 4]>,
+}
+
 impl App {
     /// Probes the window's pixel (x, y): the pane under it, the pixel within the pane, as
     /// `gouraud probe` explains it (for a difference pane, its smooth scene). The numbers go
-    /// to the panel and to standard error; the triangle and its vertices are marked.
+    /// to the panel and to standard error; the triangle and the point are marked. Outside
+    /// every pane (on the panel) nothing is probed.
     pub fn probe_at(&mut self, x: f64, y: f64) -> anyhow::Result<()> {
         let Some(gfx) = self.gfx.as_ref() else {
             return Ok(());
@@ -50,7 +81,8 @@ impl App {
             return Ok(());
         };
         let pixel = (x - pane.rect.x, y);
-        let probe = gouraud::probe::render_and_probe(gfx.gpu(), &pane.scenes[0], &[pixel])?
+        let prepared = &pane.scenes[0];
+        let probe = gouraud::probe::render_and_probe(gfx.gpu(), prepared, &[pixel])?
             .into_iter()
             .next()
             .expect("one pixel probed");
@@ -62,37 +94,86 @@ impl App {
             pixel.1,
             probe.to_text()
         );
-        self.probed = Some((index, probe));
+        let anchor = probe.surface.as_ref().and_then(|surface| {
+            let object = prepared.objects.get(surface.object)?;
+            let mut corners = [DVec3::ZERO; 3];
+            for (corner, vertex) in corners.iter_mut().zip(&surface.vertices) {
+                let p = object.mesh.positions.get(vertex.index as usize)?;
+                *corner = DVec3::new(p[0].into(), p[1].into(), p[2].into());
+            }
+            let w = surface.barycentric;
+            Some(Anchor {
+                object: surface.object,
+                corners,
+                point: corners[0] * w[0] + corners[1] * w[1] + corners[2] * w[2],
+            })
+        });
+        self.probed = Some(Probed { probe, anchor });
         self.redraw = true;
         Ok(())
     }
 
-    /// Where the probed triangle's vertices and pixel are now, in window pixels (the view
-    /// may have moved since the click): the vertices in the triangle's order (the last is
-    /// flat shading's), then the pixel's centre.
-    pub(super) fn probe_marks(&self) -> Option<Vec<[f32; 2]>> {
-        let (index, probe) = self.probed.as_ref()?;
-        let pane = self.panes.panes.get(*index)?;
-        let surface = probe.surface.as_ref()?;
-        let prepared = pane.scenes.first()?;
-        let object = prepared.objects.get(surface.object)?;
-        let rect = pane.rect;
-        let mut marks = Vec::with_capacity(4);
-        for vertex in &surface.vertices {
-            let p = object.mesh.positions.get(vertex.index as usize)?;
-            let model = glam::DVec4::new(p[0].into(), p[1].into(), p[2].into(), 1.0);
-            let clip = prepared.projection * (object.model_view * model);
-            if clip.w <= 0.0 {
-                return None;
+    /// Where the probed triangle and point are now in every pane that shows its object (the
+    /// view may have turned, the window resized, the split changed since the click).
+    pub(super) fn probe_marks(&self) -> Vec<PaneMarks> {
+        let Some(anchor) = self.probed.as_ref().and_then(|p| p.anchor.as_ref()) else {
+            return Vec::new();
+        };
+        self.panes
+            .panes
+            .iter()
+            .enumerate()
+            .filter_map(|(i, pane)| {
+                let prepared = pane.scenes.first()?;
+                let object = prepared.objects.get(anchor.object)?;
+                let rect = pane.rect;
+                let to_window = |p: DVec3| {
+                    let clip = prepared.projection * (object.model_view * p.extend(1.0));
+                    if clip.w <= 0.0 {
+                        return None;
+                    }
+                    let ndc = clip.truncate() / clip.w;
+                    Some([
+                        f64::from(rect.x) + (ndc.x + 1.0) / 2.0 * f64::from(rect.width),
+                        (ndc.y + 1.0) / 2.0 * f64::from(rect.height),
+                    ])
+                };
+                let inside = |p: [f64; 2]| {
+                    (f64::from(rect.x)..f64::from(rect.x + rect.width)).contains(&p[0])
+                        && (0.0..f64::from(rect.height)).contains(&p[1])
+                };
+                let marks = (|| {
+                    let point = to_window(anchor.point).filter(|p| inside(*p))?;
+                    let [a, b, c] = anchor.corners.map(to_window);
+                    let f = |p: [f64; 2]| [p[0] as f32, p[1] as f32];
+                    Some([f(a?), f(b?), f(c?), f(point)])
+                })();
+                Some(PaneMarks {
+                    pane: i,
+                    rect,
+                    marks,
+                })
+            })
+            .collect()
+    }
+
+    /// At the end of a scripted run: where each pane's probe mark is, in the pane's own
+    /// pixels (what `gouraud probe --pixel` of that pane takes), for scripts and tests.
+    pub(super) fn print_probe_marks(&self) {
+        for m in self.probe_marks() {
+            let mode = self.panes.panes[m.pane].mode.name();
+            match m.marks {
+                Some([.., [x, y]]) => eprintln!(
+                    "gouraud-view: probe mark in pane {} ({mode}) at ({:.2}, {:.2})",
+                    m.pane,
+                    f64::from(x) - f64::from(m.rect.x),
+                    y
+                ),
+                None => eprintln!(
+                    "gouraud-view: probe mark in pane {} ({mode}): out of view",
+                    m.pane
+                ),
             }
-            let ndc = clip.truncate() / clip.w;
-            marks.push([
-                (f64::from(rect.x) + (ndc.x + 1.0) / 2.0 * f64::from(rect.width)) as f32,
-                ((ndc.y + 1.0) / 2.0 * f64::from(rect.height)) as f32,
-            ]);
         }
-        let (px, py) = probe.pixel;
-        marks.push([(rect.x + px) as f32 + 0.5, py as f32 + 0.5]);
-        Some(marks)
     }
 }

@@ -28,7 +28,7 @@ impl App {
             probe: self
                 .probed
                 .as_ref()
-                .map(|(_, p)| super::probe::probe_text(p)),
+                .map(|p| super::probe::probe_text(&p.probe)),
             overlays: self.overlays,
             overlay_notes: gfx_notes,
         };
@@ -58,8 +58,10 @@ impl App {
                 );
                 painter.add(egui::Shape::mesh(gouraud::vk::exact_image_mesh(*id, area)));
             }
-            if let Some(marks) = &marks {
-                crate::panel::paint_probe(root.ctx(), marks, ppp);
+            for pane in &marks {
+                if let Some(marks) = &pane.marks {
+                    crate::panel::paint_probe(root.ctx(), pane.rect, marks, ppp);
+                }
             }
             if shown {
                 actions = panel::show(root, view, &info);
