@@ -76,6 +76,13 @@ fn bench_json_has_every_field_with_sane_values() {
         rss > 1e6 && rss < 8e9 && rss.fract() == 0.0,
         "peak_rss_bytes = {rss}"
     );
+    if cfg!(target_os = "linux") {
+        let faults = number("page_faults_per_frame");
+        assert!(
+            faults >= 0.0 && faults.is_finite(),
+            "page_faults_per_frame = {faults}"
+        );
+    }
     assert_eq!(
         json.get("floor_variant")
             .and_then(serde_json::Value::as_str),

@@ -28,6 +28,34 @@ pub fn largest_mappings(count: usize) -> Option<Vec<(u64, String)>> {
     system::largest_mappings(count)
 }
 
+/// Minor page faults of the whole process so far (every thread): each is a page the kernel
+/// mapped in on first touch, so a steady frame that counts thousands is freeing its memory
+/// to the system and faulting it back.
+pub fn minor_faults() -> Option<u64> {
+    system::minor_faults()
+}
+
+/// How much free memory at the top of glibc's heaps stays mapped instead of being handed back
+/// to the system at each `free` (`M_TRIM_THRESHOLD`): more than one frame's driver memory.
+pub const HEAP_TRIM_THRESHOLD: usize = 256 << 20;
+
+/// Fixes the C allocator's trim threshold for the process's life (glibc; nothing elsewhere),
+/// so that a frame's cost does not depend on what the process freed before it. Left alone,
+/// glibc moves its mmap and trim thresholds after each large block freed, and after some
+/// loads (an OBJ's per-corner normals, measured in docs/performance.md) it hands the heap
+/// top back to the system at the end of every frame and faults lavapipe's per-frame memory
+/// back in at the next, 8,000 pages a 1080p frame. Memory freed mid-run is still returned
+/// where gouraud asks for it (`malloc_trim` after the meshes are staged). Call it first in
+/// `main`, before any large allocation.
+pub fn fix_allocator_thresholds() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets a parameter of glibc's allocator; it is called before any
+    // other thread exists, and a refused value (it returns 0) leaves the default in place.
+    unsafe {
+        libc::mallopt(libc::M_TRIM_THRESHOLD, HEAP_TRIM_THRESHOLD as libc::c_int);
+    }
+}
+
 /// Prints the C allocator's arenas to stderr (glibc's malloc_stats); nothing where the C
 /// library is not glibc.
 pub fn print_allocator_stats() {
@@ -62,6 +90,10 @@ mod elsewhere {
     pub(super) fn largest_mappings(_count: usize) -> Option<Vec<(u64, String)>> {
         None
     }
+
+    pub(super) fn minor_faults() -> Option<u64> {
+        None
+    }
 }
 
 /// The value of `field` in a /proc/<pid>/status text ("VmRSS:\t 40960 kB"), in KiB.
@@ -85,6 +117,18 @@ fn stat_cpu_seconds(stat: &str, ticks_per_second: f64) -> Option<f64> {
     // utime and stime are fields 14 and 15 of the line: 12 and 13 after the name.
     let ticks = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
     Some(ticks / ticks_per_second)
+}
+
+/// minflt, from a /proc/<pid>/stat line.
+#[cfg_attr(not(target_os = "linux"), allow(dead_code))]
+fn stat_minor_faults(stat: &str) -> Option<u64> {
+    // minflt is field 10 of the line: 7 after the name.
+    stat.rsplit_once(')')?
+        .1
+        .split_whitespace()
+        .nth(7)?
+        .parse()
+        .ok()
 }
 
 /// The mappings of a /proc/<pid>/smaps text with their resident KiB, largest first.
@@ -122,6 +166,10 @@ mod linux {
         super::stat_cpu_seconds(&std::fs::read_to_string("/proc/self/stat").ok()?, 100.0)
     }
 
+    pub(super) fn minor_faults() -> Option<u64> {
+        super::stat_minor_faults(&std::fs::read_to_string("/proc/self/stat").ok()?)
+    }
+
     pub(super) fn largest_mappings(count: usize) -> Option<Vec<(u64, String)>> {
         let smaps = std::fs::read_to_string("/proc/self/smaps").ok()?;
         Some(super::smaps_largest(&smaps, count))
@@ -154,6 +202,8 @@ mod tests {
         let stat = "4242 (a (b) c) R 1 2 3 4 5 6 7 8 9 10 250 50 0 0 20 0";
         assert_eq!(stat_cpu_seconds(stat, 100.0), Some(3.0));
         assert_eq!(stat_cpu_seconds("4242 (x) R 1", 100.0), None);
+        assert_eq!(stat_minor_faults(stat), Some(7));
+        assert_eq!(stat_minor_faults("4242 (x) R 1 2"), None);
         let smaps = "00400000-00500000 r-xp 00000000 08:01 1 /bin/a\nRss:  8 kB\n\
                      7f00-7f10 rw-p 00000000 00:00 0\nRss:  64 kB\nSize: 3 kB\n";
         let rows = smaps_largest(smaps, 1);
@@ -169,6 +219,15 @@ mod tests {
             assert!(resident >= 1024, "{resident} KiB resident");
             assert!(peak >= resident, "peak {peak} < resident {resident} KiB");
             assert!(cpu_seconds().unwrap() >= 0.0);
+            // Touching fresh pages counts: the count only grows.
+            let before = minor_faults().unwrap();
+            let touched = std::hint::black_box(vec![1u8; 64 << 20]);
+            let after = minor_faults().unwrap();
+            assert!(
+                after >= before + 1000,
+                "{before} -> {after} for 16,384 fresh pages"
+            );
+            drop(touched);
             assert!(!largest_mappings(4).unwrap().is_empty());
         } else {
             assert_eq!((resident, peak), (None, None));

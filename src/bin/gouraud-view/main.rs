@@ -192,6 +192,7 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
 }
 
 fn main() -> ExitCode {
+    gouraud::platform::memory::fix_allocator_thresholds();
     // The key map is part of --help too.
     let matches = Args::command().after_help(keys::help()).get_matches();
     let args = match Args::from_arg_matches(&matches) {

@@ -15,6 +15,10 @@
 //! - peak_rss_bytes: the peak resident set (Linux: VmHWM of /proc/self/status) after the first
 //!   frame and `PEAK_FRAMES` more, before the floor scene is loaded (which would count a second
 //!   copy of the meshes); null off Linux, where the text says "not measured on this OS".
+//! - page_faults_per_frame: the process's minor page faults over the steady frames (lit and
+//!   floor together) per frame: near 0 when the driver's per-frame memory stays mapped, in
+//!   the thousands when the allocator hands it back and faults it in again every frame
+//!   (`platform::memory::fix_allocator_thresholds`); null off Linux.
 
 use std::path::Path;
 use std::time::Instant;
@@ -43,6 +47,7 @@ pub struct Report {
     pub floor_min_s: Option<f64>,
     pub encode_s: f64,
     pub peak_rss_bytes: Option<u64>,
+    pub page_faults_per_frame: Option<f64>,
     pub triangles: usize,
     pub drawn_triangles: usize,
     pub vertices: usize,
@@ -147,6 +152,7 @@ pub fn run(
     };
 
     let (mut lit_times, mut gpu_times, mut floor_times) = (vec![], vec![], vec![]);
+    let faults_before = gouraud::platform::memory::minor_faults();
     for _ in 0..frames {
         let t = Instant::now();
         lit.submit(0, &prepared)?;
@@ -162,6 +168,10 @@ pub fn run(
             floor_times.push(t.elapsed().as_secs_f64());
         }
     }
+    let steady_frames = (lit_times.len() + floor_times.len()) as f64;
+    let page_faults_per_frame = faults_before
+        .zip(gouraud::platform::memory::minor_faults())
+        .map(|(before, after)| after.saturating_sub(before) as f64 / steady_frames);
     let drawn_triangles = lit.drawn_triangles(0);
 
     let mut encode_times = Vec::new();
@@ -195,6 +205,7 @@ pub fn run(
             .then(|| floor_times.iter().copied().fold(f64::INFINITY, f64::min)),
         encode_s: median(&encode_times),
         peak_rss_bytes,
+        page_faults_per_frame,
         triangles,
         drawn_triangles,
         vertices,
@@ -297,6 +308,13 @@ impl Report {
                 self.peak_rss_bytes.map(|b| b / 1024),
                 1,
             ),
+        );
+        line(
+            "page faults",
+            match self.page_faults_per_frame {
+                Some(f) => format!("{f:.0} per steady frame"),
+                None => gouraud::platform::memory::NOT_MEASURED.to_string(),
+            },
         );
         out
     }
