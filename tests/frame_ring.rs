@@ -4,7 +4,9 @@
 //!   fails) keeps everything its commands use until its fence, and is never read;
 //! - a failure before the submission (an acquire that fails) submits nothing and leaves the
 //!   ring usable;
-//! - a scene retired while frames that use it are in flight is freed only after them.
+//! - a scene retired while frames that use it are in flight is freed only after them;
+//! - a scene, its render passes or a bare buffer dropped by their owner right after the frame
+//!   that uses them was recorded and submitted are kept by that frame until its fence.
 
 mod common;
 
@@ -18,8 +20,8 @@ use gouraud::render::{
 };
 use gouraud::scene::Scene;
 use gouraud::vk::{
-    ColorFormat, ColorUse, Framebuffer, Gpu, OffscreenTarget, Recorder, RenderPass, Semaphore,
-    VkError,
+    Buffer, ColorFormat, ColorUse, CommandContext, Framebuffer, Gpu, OffscreenTarget, Recorder,
+    RenderPass, Semaphore, VkError, types,
 };
 
 fn scene(eye: &str) -> Scene {
@@ -210,6 +212,78 @@ fn a_failure_before_the_submission_submits_nothing_and_the_ring_goes_on() {
     assert_eq!(log.messages(), Vec::<String>::new());
 }
 
+/// The colour of a finished frame, as RGB.
+fn read(ring: &mut FrameRing<FaultySink>, slot: usize) -> render::RgbImage {
+    let target = ring.finish(slot).unwrap();
+    let texels = target.texels().unwrap();
+    let extent = target.extent();
+    let mut image = render::RgbImage::new(extent.width, extent.height);
+    for (y, row) in image.rows_mut().enumerate() {
+        for (px, texel) in row.zip(texels.row(y).chunks_exact(4)) {
+            px.0 = [texel[0], texel[1], texel[2]];
+        }
+    }
+    image
+}
+
+#[test]
+fn a_scene_and_its_passes_dropped_right_after_their_frame_is_submitted_outlive_it() {
+    let gpu = Gpu::new(&validating()).unwrap();
+    let log = gpu.validation_log().clone();
+    let scene_a = scene("[0.0, 0.5, 3.0]");
+    let expected = render_scene(&scene_a, &validating());
+    let prepared = render::prepare(&scene_a).unwrap();
+    let (mut ring, scene, passes) = ring(&gpu, &prepared, 2);
+    let slot = ring
+        .submit(job(&scene, &prepared, &passes))
+        .unwrap()
+        .unwrap();
+    assert!(ring.is_pending(slot), "the frame is in flight");
+    // Its pipelines, vertex and index buffers, descriptor sets and render passes lose their
+    // owners while the device may still run the frame (the validation layer reports any
+    // object destroyed while a submission uses it).
+    drop(scene);
+    drop(passes);
+    assert!(
+        read(&mut ring, slot) == expected,
+        "the frame drew the whole scene"
+    );
+    drop((ring, gpu));
+    assert_eq!(log.messages(), Vec::<String>::new());
+}
+
+#[test]
+fn buffers_dropped_right_after_a_recorded_copy_is_submitted_outlive_it() {
+    let gpu = Gpu::new(&validating()).unwrap();
+    let log = gpu.validation_log().clone();
+    // Large enough that the copy is still running when the buffers lose their owners.
+    let size = 256 << 20;
+    let buffer = |name, usage| {
+        Buffer::new(
+            &gpu,
+            name,
+            size,
+            usage,
+            gpu_allocator::MemoryLocation::GpuOnly,
+        )
+        .unwrap()
+    };
+    let src = buffer("source", types::BufferUsageFlags::TRANSFER_SRC);
+    let dst = buffer("destination", types::BufferUsageFlags::TRANSFER_DST);
+    let mut commands = CommandContext::new(&gpu).unwrap();
+    {
+        let mut rec = commands.begin().unwrap();
+        rec.copy_buffer(&src, &dst, size);
+    }
+    commands.submit(&[], &[]).unwrap();
+    drop(src);
+    drop(dst);
+    assert!(commands.is_pending());
+    commands.wait().unwrap();
+    drop((commands, gpu));
+    assert_eq!(log.messages(), Vec::<String>::new());
+}
+
 #[test]
 fn a_scene_retired_while_its_frames_are_in_flight_outlives_them() {
     let gpu = Gpu::new(&validating()).unwrap();
@@ -234,18 +308,6 @@ fn a_scene_retired_while_its_frames_are_in_flight_outlives_them() {
         .unwrap()
         .unwrap();
     assert_ne!(slot_a, slot_b);
-    let read = |ring: &mut FrameRing<FaultySink>, slot| {
-        let target = ring.finish(slot).unwrap();
-        let texels = target.texels().unwrap();
-        let extent = target.extent();
-        let mut image = render::RgbImage::new(extent.width, extent.height);
-        for (y, row) in image.rows_mut().enumerate() {
-            for (px, texel) in row.zip(texels.row(y).chunks_exact(4)) {
-                px.0 = [texel[0], texel[1], texel[2]];
-            }
-        }
-        image
-    };
     assert!(read(&mut ring, slot_a) == want_a, "scene A's frame");
     assert!(read(&mut ring, slot_b) == want_b, "scene B's frame");
     // Slot A again: its fence waited, what was retired into it is freed; B is drawn on.

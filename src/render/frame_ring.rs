@@ -20,9 +20,10 @@
 //! 6. hand the frame to the sink (`after_submit`: present).
 //!
 //! Lifetimes are kept by ownership, not by comments: whatever a submitted frame's commands
-//! use is either owned by its slot (freed only after its fence, even when step 6 fails) or
-//! retired into the ring (`retire`), which keeps it until the fence of the last frame
-//! submitted before it was retired.
+//! use is kept by its slot's command context until its fence (`vk::Recorder` takes a
+//! reference to every object it records, even when step 6 fails), so the caller may drop a
+//! scene or passes right after `submit`; `retire` keeps a resource until the fence of the last
+//! frame submitted before it was retired.
 
 use std::any::Any;
 use std::sync::Arc;

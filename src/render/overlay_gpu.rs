@@ -45,8 +45,8 @@ struct Part {
 }
 
 /// The overlays of one scene on the device. Made for the `SceneGpu` it is given (recording
-/// it with another is refused by the frame ring); the caller keeps it, like the scene, until
-/// the frames that use it have finished (retire it through the ring when replacing it).
+/// it with another is refused by the frame ring). Frames that draw it keep what they use
+/// until their fence, so it may be dropped at any time.
 // Field order is drop order: the pipelines (in `parts`) before their layout.
 pub struct OverlayGpu {
     parts: Vec<Part>,

@@ -1,11 +1,14 @@
 //! Command pool, command buffer and fence (`CommandContext`: record, submit, wait), and the
 //! commands the renderers record (`Recorder`), each taking the owners of what it uses so that
-//! no raw handle leaves the backend.
+//! no raw handle leaves the backend. Every command keeps what it names alive until the
+//! submission's fence has signalled (module `in_use`), so any owner may drop an object right
+//! after recording or submitting a command that uses it.
 
 use std::sync::Arc;
 
 use ash::vk;
 
+use super::in_use::InUse;
 use super::memory::Buffer;
 use super::pipeline::{DescriptorSet, Pipeline, PipelineLayout};
 use super::render_pass::{DEPTH_CLEAR, Framebuffer, RenderPass};
@@ -21,6 +24,9 @@ pub struct CommandContext {
     fence: vk::Fence,
     /// A submission is in flight and has not been waited on.
     pending: bool,
+    /// What the commands recorded since the last wait use, kept until their fence (dropped
+    /// after `Drop` has waited).
+    in_use: Vec<InUse>,
     gpu: Arc<Gpu>,
 }
 
@@ -38,6 +44,7 @@ impl CommandContext {
             cmd: vk::CommandBuffer::null(),
             fence: vk::Fence::null(),
             pending: false,
+            in_use: Vec::new(),
             gpu: gpu.clone(),
         };
         let alloc_info = vk::CommandBufferAllocateInfo::default()
@@ -76,6 +83,7 @@ impl CommandContext {
         Ok(Recorder {
             gpu: &self.gpu,
             cmd: self.cmd,
+            in_use: &mut self.in_use,
         })
     }
 
@@ -86,6 +94,8 @@ impl CommandContext {
         wait: &[(&Semaphore, vk::PipelineStageFlags)],
         signal: &[&Semaphore],
     ) -> Result<(), VkError> {
+        self.in_use.extend(wait.iter().map(|w| w.0.in_use()));
+        self.in_use.extend(signal.iter().map(|s| s.in_use()));
         let wait_semaphores: Vec<vk::Semaphore> = wait.iter().map(|w| w.0.raw()).collect();
         let wait_stages: Vec<vk::PipelineStageFlags> = wait.iter().map(|w| w.1).collect();
         let signal_semaphores: Vec<vk::Semaphore> = signal.iter().map(|s| s.raw()).collect();
@@ -111,12 +121,14 @@ impl CommandContext {
         Ok(())
     }
 
-    /// Blocks until the last submission has finished on the device. Its fence signal makes
-    /// every device write of that submission, and of every earlier submission to the queue,
-    /// available; host reads after this see them (the memory is HOST_COHERENT and readbacks
-    /// end with a HOST_READ barrier).
+    /// Blocks until the last submission has finished on the device, then lets go of what
+    /// its commands used. Its fence signal makes every device write of that submission, and
+    /// of every earlier submission to the queue, available; host reads after this see them
+    /// (the memory is HOST_COHERENT and readbacks end with a HOST_READ barrier).
     pub fn wait(&mut self) -> Result<(), VkError> {
         if !self.pending {
+            // Nothing in flight: a recording never submitted (or refused) used nothing.
+            self.in_use.clear();
             return Ok(());
         }
         // SAFETY: the fence belongs to this device and was submitted.
@@ -131,6 +143,7 @@ impl CommandContext {
                 .map_err(|r| VkError::call("vkResetFences", r))?;
         }
         self.pending = false;
+        self.in_use.clear();
         Ok(())
     }
 
@@ -159,14 +172,19 @@ impl Drop for CommandContext {
 }
 
 /// A command buffer in the recording state. Every command takes the owners of the objects it
-/// uses; the caller keeps them alive until the submission's fence has signalled (the frame
-/// ring, `render::FrameRing`, does).
+/// uses and keeps each alive (a reference count) until the submission's fence has signalled.
 pub struct Recorder<'a> {
     pub(super) gpu: &'a Gpu,
     pub(super) cmd: vk::CommandBuffer,
+    in_use: &'a mut Vec<InUse>,
 }
 
 impl Recorder<'_> {
+    /// Keeps `object` until the fence of the submission this recording becomes.
+    pub(super) fn uses(&mut self, object: InUse) {
+        self.in_use.push(object);
+    }
+
     /// Begins `pass` on `framebuffer` (made for a compatible pass): colour cleared to
     /// `background` (where the pass clears), depth to the far plane (`DEPTH_CLEAR`), the
     /// viewport and scissor on the whole framebuffer (they are dynamic state of every
@@ -177,6 +195,8 @@ impl Recorder<'_> {
         framebuffer: &Framebuffer,
         background: [f32; 4],
     ) {
+        self.uses(pass.in_use());
+        self.uses(framebuffer.in_use());
         let extent = framebuffer.extent();
         let clear = [
             vk::ClearValue {
@@ -250,7 +270,8 @@ impl Recorder<'_> {
     }
 
     pub fn bind_pipeline(&mut self, pipeline: &Pipeline) {
-        // SAFETY: recording; the pipeline is live and owned by the caller past the fence.
+        self.uses(pipeline.in_use());
+        // SAFETY: recording; the pipeline is live and kept past the fence.
         unsafe {
             self.gpu.device.cmd_bind_pipeline(
                 self.cmd,
@@ -262,9 +283,10 @@ impl Recorder<'_> {
 
     /// Binds `buffers` to the bindings from 0 on, each from its start.
     pub fn bind_vertex_buffers(&mut self, buffers: &[&Buffer]) {
+        self.in_use.extend(buffers.iter().map(|b| b.in_use()));
         let raw: Vec<vk::Buffer> = buffers.iter().map(|b| b.raw()).collect();
         let offsets = vec![0u64; raw.len()];
-        // SAFETY: recording; the buffers are live and owned by the caller past the fence.
+        // SAFETY: recording; the buffers are live and kept past the fence.
         unsafe {
             self.gpu
                 .device
@@ -274,7 +296,8 @@ impl Recorder<'_> {
 
     /// Binds a buffer of 32-bit indices from its start.
     pub fn bind_index_buffer(&mut self, buffer: &Buffer) {
-        // SAFETY: recording; the buffer is live and owned by the caller past the fence.
+        self.uses(buffer.in_use());
+        // SAFETY: recording; the buffer is live and kept past the fence.
         unsafe {
             self.gpu
                 .device
@@ -289,8 +312,10 @@ impl Recorder<'_> {
         set: &DescriptorSet,
         dynamic_offsets: &[u32],
     ) {
+        self.uses(layout.in_use());
+        self.uses(set.in_use());
         // SAFETY: recording; the set was allocated for a layout compatible with `layout`, and
-        // both outlive the submission (owned by the caller past the fence).
+        // both (with the buffers the set names) are kept past the fence.
         unsafe {
             self.gpu.device.cmd_bind_descriptor_sets(
                 self.cmd,
@@ -360,6 +385,7 @@ impl Recorder<'_> {
             return;
         };
         debug_assert!(bytes.len() as u32 <= range.size && bytes.len().is_multiple_of(4));
+        self.uses(layout.in_use());
         // SAFETY: recording; the layout is live and its range covers [0, bytes.len()) for
         // `range.stages` (checked above in debug builds, by construction in the callers).
         unsafe {
@@ -374,13 +400,15 @@ impl Recorder<'_> {
         if size == 0 {
             return;
         }
+        self.uses(src.in_use());
+        self.uses(dst.in_use());
         let region = vk::BufferCopy {
             src_offset: 0,
             dst_offset: 0,
             size,
         };
         // SAFETY: recording outside a render pass; both buffers hold `size` bytes (checked
-        // by the caller's construction) and outlive the submission.
+        // by the caller's construction) and are kept past the fence.
         unsafe {
             self.gpu
                 .device
@@ -410,7 +438,8 @@ impl Recorder<'_> {
 
     /// Resets every query of `queries` (outside a render pass, before the writes).
     pub fn reset_timestamps(&mut self, queries: &TimestampQueries) {
-        // SAFETY: recording outside a render pass; the pool outlives the submission.
+        self.uses(queries.in_use());
+        // SAFETY: recording outside a render pass; the pool is kept past the fence.
         unsafe {
             self.gpu
                 .device
@@ -426,6 +455,7 @@ impl Recorder<'_> {
         index: u32,
     ) {
         debug_assert!(index < queries.count());
+        self.uses(queries.in_use());
         // SAFETY: recording; the query was reset earlier in the same command buffer.
         unsafe {
             self.gpu

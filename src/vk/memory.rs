@@ -1,18 +1,36 @@
 //! Buffers and images with their memory (gpu-allocator picks the memory type for any layout:
 //! lavapipe's single type that is everything, or a discrete GPU's separate device-local and
-//! host-visible heaps). Each value owns its handle and allocation and frees both on Drop.
+//! host-visible heaps). Each value shares its handle and allocation with the command buffers that
+//! use it (module `in_use`); the last of them to go frees both.
 
+use std::ptr::NonNull;
 use std::sync::Arc;
 
 use ash::vk;
 use gpu_allocator::MemoryLocation;
 use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 
+use super::in_use::InUse;
 use super::{Gpu, VkError};
 
 pub struct Buffer {
-    raw: vk::Buffer,
+    memory: Arc<BufferMemory>,
     size: vk::DeviceSize,
+    /// Where the host sees the memory, if it is host-visible (kept here so that `mapped_mut`
+    /// needs no exclusive access to `memory`, which frames in flight share).
+    mapped: Option<NonNull<u8>>,
+}
+
+// SAFETY: `mapped` points into `memory`'s allocation, which the buffer keeps alive; it is
+// dereferenced only through `&self` (shared bytes) and `&mut self` (exclusive bytes), as a
+// `Box<[u8]>` would be.
+unsafe impl Send for Buffer {}
+// SAFETY: as above.
+unsafe impl Sync for Buffer {}
+
+/// The buffer's handle and memory, shared with the command buffers that use it.
+struct BufferMemory {
+    raw: vk::Buffer,
     allocation: Option<Allocation>,
     gpu: Arc<Gpu>,
 }
@@ -42,9 +60,8 @@ impl Buffer {
         // SAFETY: valid create info on a live device.
         let raw = unsafe { gpu.device.create_buffer(&info, None) }
             .map_err(|r| VkError::call("vkCreateBuffer", r))?;
-        let mut buffer = Buffer {
+        let mut memory = BufferMemory {
             raw,
-            size,
             allocation: None,
             gpu: gpu.clone(),
         };
@@ -57,12 +74,22 @@ impl Buffer {
                 .bind_buffer_memory(raw, allocation.memory(), allocation.offset())
         }
         .map_err(|r| VkError::call("vkBindBufferMemory", r))?;
-        buffer.allocation = Some(allocation);
-        Ok(buffer)
+        let mapped = allocation.mapped_ptr().map(|p| p.cast::<u8>());
+        memory.allocation = Some(allocation);
+        Ok(Buffer {
+            memory: Arc::new(memory),
+            size,
+            mapped,
+        })
     }
 
     pub(super) fn raw(&self) -> vk::Buffer {
-        self.raw
+        self.memory.raw
+    }
+
+    /// Keeps the buffer alive for a command buffer that uses it.
+    pub(super) fn in_use(&self) -> InUse {
+        self.memory.clone()
     }
 
     /// Its size in bytes.
@@ -74,21 +101,27 @@ impl Buffer {
     /// CpuToGpu and GpuToCpu; on unified-memory devices for GpuOnly too). gpu-allocator only
     /// maps HOST_COHERENT memory for those locations, so no flush or invalidate is needed.
     pub fn mapped(&self) -> Option<&[u8]> {
-        let a = self.allocation.as_ref()?;
-        a.mapped_slice().map(|s| &s[..self.size as usize])
+        // SAFETY: `mapped` maps the allocation's first `size` bytes (gpu-allocator maps whole
+        // blocks persistently), alive as long as `memory`; no `&mut` to them exists while
+        // `self` is borrowed.
+        self.mapped
+            .map(|p| unsafe { std::slice::from_raw_parts(p.as_ptr(), self.size as usize) })
     }
 
+    /// As `mapped`, to write. Writes race with any submitted frame still reading the buffer:
+    /// write only what no frame in flight uses (the frame ring writes a slot's uniform copy
+    /// after its fence).
     pub fn mapped_mut(&mut self) -> Option<&mut [u8]> {
-        let size = self.size as usize;
-        let a = self.allocation.as_mut()?;
-        a.mapped_slice_mut().map(|s| &mut s[..size])
+        // SAFETY: as `mapped`; `&mut self` makes this the only slice of them.
+        self.mapped
+            .map(|p| unsafe { std::slice::from_raw_parts_mut(p.as_ptr(), self.size as usize) })
     }
 }
 
-impl Drop for Buffer {
+impl Drop for BufferMemory {
     fn drop(&mut self) {
-        // SAFETY: the owner guarantees the GPU no longer uses the buffer (frames are waited
-        // on before their resources go).
+        // SAFETY: the last owner or command buffer is done with the buffer (module
+        // `in_use`).
         unsafe { self.gpu.device.destroy_buffer(self.raw, None) };
         if let Some(a) = self.allocation.take() {
             let _ = self.gpu.allocator().free(a);
@@ -98,10 +131,16 @@ impl Drop for Buffer {
 
 /// A 2D, single-mip image with one view.
 pub struct Image {
-    raw: vk::Image,
-    view: vk::ImageView,
+    memory: Arc<ImageMemory>,
     format: vk::Format,
     extent: vk::Extent2D,
+}
+
+/// The image's handles and memory, shared with the command buffers and framebuffers that use
+/// it.
+struct ImageMemory {
+    raw: vk::Image,
+    view: vk::ImageView,
     allocation: Option<Allocation>,
     gpu: Arc<Gpu>,
 }
@@ -172,11 +211,16 @@ impl Image {
     }
 
     pub(super) fn raw(&self) -> vk::Image {
-        self.raw
+        self.memory.raw
     }
 
     pub(super) fn view(&self) -> vk::ImageView {
-        self.view
+        self.memory.view
+    }
+
+    /// Keeps the image alive for a command buffer or framebuffer that uses it.
+    pub(super) fn in_use(&self) -> InUse {
+        self.memory.clone()
     }
 
     pub fn format(&self) -> vk::Format {
@@ -189,7 +233,7 @@ impl Image {
 
     /// The memory of a host-visible image (None otherwise), from its start.
     pub fn mapped(&self) -> Option<&[u8]> {
-        self.allocation.as_ref()?.mapped_slice()
+        self.memory.allocation.as_ref()?.mapped_slice()
     }
 
     /// Where the colour texels of a LINEAR image lie in its memory.
@@ -200,7 +244,12 @@ impl Image {
             array_layer: 0,
         };
         // SAFETY: a query on a live image.
-        unsafe { self.gpu.device.get_image_subresource_layout(self.raw, sub) }
+        unsafe {
+            self.memory
+                .gpu
+                .device
+                .get_image_subresource_layout(self.memory.raw, sub)
+        }
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -233,11 +282,9 @@ impl Image {
         // SAFETY: valid create info on a live device.
         let raw = unsafe { gpu.device.create_image(&info, None) }
             .map_err(|r| VkError::call("vkCreateImage", r))?;
-        let mut image = Image {
+        let mut image = ImageMemory {
             raw,
             view: vk::ImageView::null(),
-            format,
-            extent,
             allocation: None,
             gpu: gpu.clone(),
         };
@@ -267,13 +314,18 @@ impl Image {
         // SAFETY: the image is live and bound to memory.
         image.view = unsafe { gpu.device.create_image_view(&view_info, None) }
             .map_err(|r| VkError::call("vkCreateImageView", r))?;
-        Ok(image)
+        Ok(Image {
+            memory: Arc::new(image),
+            format,
+            extent,
+        })
     }
 }
 
-impl Drop for Image {
+impl Drop for ImageMemory {
     fn drop(&mut self) {
-        // SAFETY: the owner guarantees the GPU is done with the image; the view goes first.
+        // SAFETY: the last owner, framebuffer or command buffer is done with the image
+        // (module `in_use`); the view goes first.
         unsafe {
             if self.view != vk::ImageView::null() {
                 self.gpu.device.destroy_image_view(self.view, None);

@@ -6,6 +6,7 @@
 mod commands;
 mod device;
 mod error;
+mod in_use;
 mod instance;
 mod memory;
 mod pipeline;

@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::in_use::{Handle, InUse};
 use super::memory::Buffer;
 use super::portability::{VertexInput, check_pipeline};
 use super::render_pass::{DEPTH_COMPARE, RenderPass};
@@ -32,11 +33,15 @@ pub struct PushConstants {
 /// Descriptor set 0 of uniform buffers, and the pipeline layout made of it (with a push-
 /// constant range where asked for).
 pub struct PipelineLayout {
-    raw: vk::PipelineLayout,
-    set_layout: vk::DescriptorSetLayout,
+    handles: Arc<LayoutHandles>,
     bindings: Vec<UniformBinding>,
     push: Option<PushConstants>,
-    gpu: Arc<Gpu>,
+}
+
+// Field order is drop order: the pipeline layout before the set layout it is made of.
+struct LayoutHandles {
+    raw: Handle<vk::PipelineLayout>,
+    set_layout: Handle<vk::DescriptorSetLayout>,
 }
 
 fn descriptor_type(b: &UniformBinding) -> vk::DescriptorType {
@@ -89,18 +94,12 @@ impl PipelineLayout {
             })
             .collect();
         let set_info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&vk_bindings);
-        // SAFETY: valid create infos on a live device; each handle is owned by `layout` as
-        // soon as it exists, so an error below still destroys what was made.
+        // SAFETY: valid create infos on a live device; each handle is owned as soon as it
+        // exists, so an error below still destroys what was made.
         let set_layout = unsafe { gpu.device.create_descriptor_set_layout(&set_info, None) }
             .map_err(|r| VkError::call("vkCreateDescriptorSetLayout", r))?;
-        let mut layout = PipelineLayout {
-            raw: vk::PipelineLayout::null(),
-            set_layout,
-            bindings: bindings.to_vec(),
-            push,
-            gpu: gpu.clone(),
-        };
-        let set_layouts = [set_layout];
+        let set_layout = Handle::new(gpu, set_layout);
+        let set_layouts = [set_layout.raw];
         let ranges: Vec<vk::PushConstantRange> = push
             .iter()
             .map(|p| vk::PushConstantRange {
@@ -113,13 +112,25 @@ impl PipelineLayout {
             .set_layouts(&set_layouts)
             .push_constant_ranges(&ranges);
         // SAFETY: as above; the set layout is live.
-        layout.raw = unsafe { gpu.device.create_pipeline_layout(&info, None) }
+        let raw = unsafe { gpu.device.create_pipeline_layout(&info, None) }
             .map_err(|r| VkError::call("vkCreatePipelineLayout", r))?;
-        Ok(layout)
+        Ok(PipelineLayout {
+            handles: Arc::new(LayoutHandles {
+                raw: Handle::new(gpu, raw),
+                set_layout,
+            }),
+            bindings: bindings.to_vec(),
+            push,
+        })
     }
 
     pub(super) fn raw(&self) -> vk::PipelineLayout {
-        self.raw
+        self.handles.raw.raw
+    }
+
+    /// Keeps the layout alive for a command buffer that uses it.
+    pub(super) fn in_use(&self) -> InUse {
+        self.handles.clone()
     }
 
     /// The push-constant range, if the layout has one.
@@ -128,28 +139,19 @@ impl PipelineLayout {
     }
 }
 
-impl Drop for PipelineLayout {
-    fn drop(&mut self) {
-        // SAFETY: pipelines and descriptor sets using these layouts hold an `Arc` of this
-        // layout or are dropped first by their owner; no submission using them is in flight.
-        unsafe {
-            if self.raw != vk::PipelineLayout::null() {
-                self.gpu.device.destroy_pipeline_layout(self.raw, None);
-            }
-            self.gpu
-                .device
-                .destroy_descriptor_set_layout(self.set_layout, None);
-        }
-    }
+/// One descriptor set of a layout, with its own pool. Holds the layout alive (a set must not
+/// outlive the layout it was allocated with while it is bound) and the buffers it names (a
+/// frame that binds the set reads them).
+pub struct DescriptorSet {
+    handles: Arc<SetHandles>,
 }
 
-/// One descriptor set of a layout, with its own pool. Holds the layout alive: a set must not
-/// outlive the layout it was allocated with while it is bound.
-pub struct DescriptorSet {
-    pool: vk::DescriptorPool,
+/// Field order is drop order: the pool (and the set with it) before what the set names.
+struct SetHandles {
+    _pool: Handle<vk::DescriptorPool>,
     raw: vk::DescriptorSet,
     _layout: Arc<PipelineLayout>,
-    gpu: Arc<Gpu>,
+    _buffers: Vec<InUse>,
 }
 
 impl DescriptorSet {
@@ -178,21 +180,16 @@ impl DescriptorSet {
         let pool_info = vk::DescriptorPoolCreateInfo::default()
             .max_sets(1)
             .pool_sizes(&sizes);
-        // SAFETY: valid create infos; the pool is owned by `set` as soon as it exists.
+        // SAFETY: valid create infos; the pool is owned by `pool` as soon as it exists.
         let pool = unsafe { gpu.device.create_descriptor_pool(&pool_info, None) }
             .map_err(|r| VkError::call("vkCreateDescriptorPool", r))?;
-        let mut set = DescriptorSet {
-            pool,
-            raw: vk::DescriptorSet::null(),
-            _layout: layout.clone(),
-            gpu: gpu.clone(),
-        };
-        let set_layouts = [layout.set_layout];
+        let pool = Handle::new(gpu, pool);
+        let set_layouts = [layout.handles.set_layout.raw];
         let alloc = vk::DescriptorSetAllocateInfo::default()
-            .descriptor_pool(pool)
+            .descriptor_pool(pool.raw)
             .set_layouts(&set_layouts);
         // SAFETY: the pool has room for exactly this set; it is freed with the pool.
-        set.raw = unsafe { gpu.device.allocate_descriptor_sets(&alloc) }
+        let raw = unsafe { gpu.device.allocate_descriptor_sets(&alloc) }
             .map_err(|r| VkError::call("vkAllocateDescriptorSets", r))?[0];
         let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers
             .iter()
@@ -210,28 +207,31 @@ impl DescriptorSet {
             .zip(&infos)
             .map(|(b, info)| {
                 vk::WriteDescriptorSet::default()
-                    .dst_set(set.raw)
+                    .dst_set(raw)
                     .dst_binding(b.binding)
                     .descriptor_type(descriptor_type(b))
                     .buffer_info(info)
             })
             .collect();
-        // SAFETY: the set is new (not in use); the buffers are live; the caller keeps them
-        // alive as long as the set (a `UniformSet` owns both).
+        // SAFETY: the set is new (not in use); the buffers are live and kept with the set.
         unsafe { gpu.device.update_descriptor_sets(&writes, &[]) };
-        Ok(set)
+        Ok(DescriptorSet {
+            handles: Arc::new(SetHandles {
+                _pool: pool,
+                raw,
+                _layout: layout.clone(),
+                _buffers: buffers.iter().map(|(b, _)| b.in_use()).collect(),
+            }),
+        })
     }
 
     pub(super) fn raw(&self) -> vk::DescriptorSet {
-        self.raw
+        self.handles.raw
     }
-}
 
-impl Drop for DescriptorSet {
-    fn drop(&mut self) {
-        // SAFETY: no submission using the set is in flight (its owner is retired through the
-        // frame ring or waited for); the set goes with its pool.
-        unsafe { self.gpu.device.destroy_descriptor_pool(self.pool, None) };
+    /// Keeps the set, its layout and its buffers alive for a command buffer that binds it.
+    pub(super) fn in_use(&self) -> InUse {
+        self.handles.clone()
     }
 }
 
@@ -277,8 +277,7 @@ pub struct PipelineDesc<'a> {
 }
 
 pub struct Pipeline {
-    raw: vk::Pipeline,
-    gpu: Arc<Gpu>,
+    handle: Arc<Handle<vk::Pipeline>>,
 }
 
 struct ShaderModule<'a> {
@@ -432,7 +431,7 @@ impl Pipeline {
             .depth_stencil_state(&depth)
             .color_blend_state(&blend)
             .dynamic_state(&dynamic)
-            .layout(layout.raw)
+            .layout(layout.raw())
             .render_pass(render_pass.raw())
             .subpass(0);
         // SAFETY: every state struct outlives the call; the modules are destroyed after it.
@@ -442,20 +441,16 @@ impl Pipeline {
         }
         .map_err(|(_, r)| VkError::call("vkCreateGraphicsPipelines", r))?[0];
         Ok(Pipeline {
-            raw,
-            gpu: gpu.clone(),
+            handle: Arc::new(Handle::new(gpu, raw)),
         })
     }
 
     pub(super) fn raw(&self) -> vk::Pipeline {
-        self.raw
+        self.handle.raw
     }
-}
 
-impl Drop for Pipeline {
-    fn drop(&mut self) {
-        // SAFETY: no submission using it is in flight (its owner is retired through the
-        // frame ring or waited for).
-        unsafe { self.gpu.device.destroy_pipeline(self.raw, None) };
+    /// Keeps the pipeline alive for a command buffer that binds it.
+    pub(super) fn in_use(&self) -> InUse {
+        self.handle.clone()
     }
 }

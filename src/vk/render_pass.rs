@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::in_use::{Handle, InUse};
 use super::{Gpu, VkError};
 
 /// The depth convention, shared by every render loop that uses these pipelines: reverse-Z.
@@ -48,9 +49,8 @@ pub enum PassPart {
 }
 
 pub struct RenderPass {
-    raw: vk::RenderPass,
+    handle: Arc<Handle<vk::RenderPass>>,
     samples: vk::SampleCountFlags,
-    gpu: Arc<Gpu>,
 }
 
 impl RenderPass {
@@ -257,16 +257,20 @@ impl RenderPass {
         let raw = unsafe { gpu.device.create_render_pass(&info, None) }
             .map_err(|r| VkError::call("vkCreateRenderPass", r))?;
         Ok(RenderPass {
-            raw,
+            handle: Arc::new(Handle::new(gpu, raw)),
             samples,
-            gpu: gpu.clone(),
         })
     }
 }
 
 impl RenderPass {
     pub(super) fn raw(&self) -> vk::RenderPass {
-        self.raw
+        self.handle.raw
+    }
+
+    /// Keeps the pass alive for a command buffer that begins it.
+    pub(super) fn in_use(&self) -> InUse {
+        self.handle.clone()
     }
 
     /// Samples per pixel of its colour and depth attachments (and of every pipeline made
@@ -276,30 +280,30 @@ impl RenderPass {
     }
 }
 
-impl Drop for RenderPass {
-    fn drop(&mut self) {
-        // SAFETY: framebuffers and pipelines made with it are owned by values dropped first.
-        unsafe { self.gpu.device.destroy_render_pass(self.raw, None) };
-    }
+/// A framebuffer, with what keeps its attachments alive while a frame draws into it.
+pub struct Framebuffer {
+    handles: Arc<FramebufferHandles>,
+    extent: vk::Extent2D,
 }
 
-pub struct Framebuffer {
-    raw: vk::Framebuffer,
-    extent: vk::Extent2D,
-    gpu: Arc<Gpu>,
+/// Field order is drop order: the framebuffer before its attachments.
+struct FramebufferHandles {
+    raw: Handle<vk::Framebuffer>,
+    _attachments: Vec<InUse>,
 }
 
 impl Framebuffer {
     /// A framebuffer of `views` (colour, depth) for `render_pass` and every pass compatible
-    /// with it; the images behind the views outlive it (their owners hold it).
+    /// with it, keeping `attachments` (the images behind the views) as long as it lives.
     pub(super) fn new(
         gpu: &Arc<Gpu>,
         render_pass: &RenderPass,
         views: &[vk::ImageView],
+        attachments: Vec<InUse>,
         extent: vk::Extent2D,
     ) -> Result<Framebuffer, VkError> {
         let info = vk::FramebufferCreateInfo::default()
-            .render_pass(render_pass.raw)
+            .render_pass(render_pass.raw())
             .attachments(views)
             .width(extent.width)
             .height(extent.height)
@@ -309,26 +313,27 @@ impl Framebuffer {
         let raw = unsafe { gpu.device.create_framebuffer(&info, None) }
             .map_err(|r| VkError::call("vkCreateFramebuffer", r))?;
         Ok(Framebuffer {
-            raw,
+            handles: Arc::new(FramebufferHandles {
+                raw: Handle::new(gpu, raw),
+                _attachments: attachments,
+            }),
             extent,
-            gpu: gpu.clone(),
         })
     }
 }
 
 impl Framebuffer {
     pub(super) fn raw(&self) -> vk::Framebuffer {
-        self.raw
+        self.handles.raw.raw
+    }
+
+    /// Keeps the framebuffer and its attachments alive for a command buffer that draws into
+    /// it.
+    pub(super) fn in_use(&self) -> InUse {
+        self.handles.clone()
     }
 
     pub fn extent(&self) -> vk::Extent2D {
         self.extent
-    }
-}
-
-impl Drop for Framebuffer {
-    fn drop(&mut self) {
-        // SAFETY: no command buffer using it is in flight (owners wait first).
-        unsafe { self.gpu.device.destroy_framebuffer(self.raw, None) };
     }
 }

@@ -21,6 +21,7 @@ use std::sync::Arc;
 use ash::{khr, vk};
 
 use super::commands::Recorder;
+use super::in_use::{Handle, InUse};
 use super::instance::Instance;
 use super::memory::{Buffer, Image, subresource_range};
 use super::render_pass::{Framebuffer, RenderPass};
@@ -87,8 +88,7 @@ impl Drop for Surface {
 
 /// A binary semaphore.
 pub struct Semaphore {
-    raw: vk::Semaphore,
-    gpu: Arc<Gpu>,
+    handle: Arc<Handle<vk::Semaphore>>,
 }
 
 impl Semaphore {
@@ -100,23 +100,21 @@ impl Semaphore {
         }
         .map_err(|r| VkError::call("vkCreateSemaphore", r))?;
         Ok(Semaphore {
-            raw,
-            gpu: gpu.clone(),
+            handle: Arc::new(Handle::new(gpu, raw)),
         })
     }
 }
 
 impl Semaphore {
     pub(super) fn raw(&self) -> vk::Semaphore {
-        self.raw
+        self.handle.raw
     }
-}
 
-impl Drop for Semaphore {
-    fn drop(&mut self) {
-        // SAFETY: owners wait for the device to be idle before dropping semaphores a
-        // submission or a presentation may still wait on.
-        unsafe { self.gpu.device.destroy_semaphore(self.raw, None) };
+    /// Keeps the semaphore alive for a submission that waits on or signals it. A
+    /// presentation that waits on it is not tracked: the swapchain's owner waits for the
+    /// device to be idle before dropping the semaphores it presents with.
+    pub(super) fn in_use(&self) -> InUse {
+        self.handle.clone()
     }
 }
 
@@ -326,6 +324,9 @@ impl Swapchain {
                 gpu,
                 render_pass,
                 &[view, swapchain.depth.view()],
+                // The swapchain's own views and images outlive its frames: its owner waits
+                // for the device to be idle before dropping or recreating it.
+                vec![swapchain.depth.in_use()],
                 extent,
             )?);
             swapchain.render_finished.push(Semaphore::new(gpu)?);
@@ -341,7 +342,7 @@ impl Swapchain {
         // the fence of the submission that last waited on it.
         match unsafe {
             self.loader
-                .acquire_next_image(self.raw, u64::MAX, signal.raw, vk::Fence::null())
+                .acquire_next_image(self.raw, u64::MAX, signal.raw(), vk::Fence::null())
         } {
             Ok((index, suboptimal)) => Ok(Acquired::Image { index, suboptimal }),
             Err(vk::Result::ERROR_OUT_OF_DATE_KHR) => Ok(Acquired::OutOfDate),
@@ -353,7 +354,7 @@ impl Swapchain {
     /// signalled. Returns true when the swapchain should be recreated (out of date or
     /// suboptimal).
     pub fn present(&self, index: u32) -> Result<bool, VkError> {
-        let wait = [self.render_finished(index).raw];
+        let wait = [self.render_finished(index).raw()];
         let swapchains = [self.raw];
         let indices = [index];
         let info = vk::PresentInfoKHR::default()
@@ -495,6 +496,7 @@ impl Swapchain {
                     layer_count: 1,
                 };
                 let extent = target.extent();
+                rec.uses(target.color_in_use());
                 (
                     target.color_image(),
                     vk::ImageCopy {

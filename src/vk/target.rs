@@ -8,6 +8,7 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use super::commands::Recorder;
+use super::in_use::InUse;
 use super::memory::{Buffer, Image};
 use super::render_pass::{ColorUse, Framebuffer, RenderPass};
 use super::{Gpu, VkError};
@@ -106,14 +107,12 @@ enum Reader {
     Linear(vk::SubresourceLayout),
 }
 
-// Field order is drop order: the framebuffer before the images its views belong to.
+/// The framebuffer keeps its images (the depth and, with multisampling, the samples the
+/// colour is resolved from) as long as it or a frame drawing into it lives.
 pub struct OffscreenTarget {
     framebuffer: Framebuffer,
     /// The frame's colour, single-sampled: what is read (with multisampling, the resolve).
     color: Image,
-    /// With multisampling, the samples the colour is resolved from.
-    _samples: Option<Image>,
-    _depth: Image,
     reader: Reader,
     format: ColorFormat,
     extent: vk::Extent2D,
@@ -247,16 +246,16 @@ impl OffscreenTarget {
                 Reader::Linear(layout)
             }
         };
-        let views = match &multisampled {
-            None => vec![color.view(), depth.view()],
-            Some(samples) => vec![samples.view(), depth.view(), color.view()],
+        let images = match &multisampled {
+            None => vec![&color, &depth],
+            Some(samples) => vec![samples, &depth, &color],
         };
-        let framebuffer = Framebuffer::new(gpu, render_pass, &views, extent)?;
+        let views: Vec<vk::ImageView> = images.iter().map(|i| i.view()).collect();
+        let attachments = images.iter().map(|i| i.in_use()).collect();
+        let framebuffer = Framebuffer::new(gpu, render_pass, &views, attachments, extent)?;
         Ok(OffscreenTarget {
             framebuffer,
             color,
-            _samples: multisampled,
-            _depth: depth,
             reader,
             format,
             extent,
@@ -269,6 +268,11 @@ impl OffscreenTarget {
 
     pub(super) fn color_image(&self) -> vk::Image {
         self.color.raw()
+    }
+
+    /// Keeps the colour image alive for a command buffer that copies from it.
+    pub(super) fn color_in_use(&self) -> InUse {
+        self.color.in_use()
     }
 
     pub fn format(&self) -> ColorFormat {
@@ -286,6 +290,7 @@ impl OffscreenTarget {
     /// reads).
     pub fn record_readback(&self, rec: &mut Recorder) {
         if let Reader::Buffer(buffer) = &self.reader {
+            rec.uses(self.color.in_use());
             record_copy_to_host(rec, self.color.raw(), self.extent, buffer);
         }
     }
@@ -366,8 +371,9 @@ pub(super) fn record_copy_to_host(
         .buffer(buffer.raw())
         .offset(0)
         .size(vk::WHOLE_SIZE);
+    rec.uses(buffer.in_use());
     // SAFETY: recording outside a render pass; the caller guarantees the image's layout and
-    // that the buffer holds the whole image; both outlive the submission.
+    // that the buffer holds the whole image, and keeps the image (`Recorder::uses`).
     unsafe {
         let device = &rec.gpu.device;
         device.cmd_copy_image_to_buffer(

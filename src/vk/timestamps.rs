@@ -5,11 +5,12 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::in_use::{Handle, InUse};
 use super::{Gpu, VkError};
 
 /// `count` timestamp queries, reset and written by each timed submission.
 pub struct TimestampQueries {
-    pool: vk::QueryPool,
+    pool: Arc<Handle<vk::QueryPool>>,
     count: u32,
     /// Nanoseconds per tick (VkPhysicalDeviceLimits::timestampPeriod).
     period_ns: f64,
@@ -41,7 +42,7 @@ impl TimestampQueries {
         let pool = unsafe { gpu.device.create_query_pool(&info, None) }
             .map_err(|r| VkError::call("vkCreateQueryPool", r))?;
         Ok(Some(TimestampQueries {
-            pool,
+            pool: Arc::new(Handle::new(gpu, pool)),
             count,
             period_ns: f64::from(gpu.info().limits.timestamp_period),
             valid_bits,
@@ -50,7 +51,12 @@ impl TimestampQueries {
     }
 
     pub(super) fn raw(&self) -> vk::QueryPool {
-        self.pool
+        self.pool.raw
+    }
+
+    /// Keeps the query pool alive for a command buffer that writes it.
+    pub(super) fn in_use(&self) -> InUse {
+        self.pool.clone()
     }
 
     pub fn count(&self) -> u32 {
@@ -65,7 +71,7 @@ impl TimestampQueries {
         // return only available results.
         unsafe {
             self.gpu.device.get_query_pool_results(
-                self.pool,
+                self.pool.raw,
                 0,
                 &mut ticks,
                 vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
@@ -79,12 +85,5 @@ impl TimestampQueries {
         };
         let (a, b) = (ticks[from as usize] & mask, ticks[to as usize] & mask);
         Ok((b.wrapping_sub(a) & mask) as f64 * self.period_ns * 1e-9)
-    }
-}
-
-impl Drop for TimestampQueries {
-    fn drop(&mut self) {
-        // SAFETY: no submission using the pool is in flight (owners wait first).
-        unsafe { self.gpu.device.destroy_query_pool(self.pool, None) };
     }
 }

@@ -371,6 +371,8 @@ impl Recorder<'_> {
     /// by fragment shaders: UNDEFINED → TRANSFER_DST (its old contents go), copy,
     /// TRANSFER_DST → SHADER_READ_ONLY, visible to fragment-shader reads after it.
     fn upload_sampled_image(&mut self, src: &Buffer, image: &Image) {
+        self.uses(src.in_use());
+        self.uses(image.in_use());
         let range = super::memory::subresource_range(vk::ImageAspectFlags::COLOR);
         let to_transfer = vk::ImageMemoryBarrier::default()
             .old_layout(vk::ImageLayout::UNDEFINED)
@@ -400,7 +402,7 @@ impl Recorder<'_> {
                 depth: 1,
             });
         // SAFETY: recording outside a render pass; the buffer holds the whole image's texels
-        // (the caller sized it) and both outlive the submission (waited on by the caller).
+        // (the caller sized it) and both are kept past the fence.
         unsafe {
             let device = &self.gpu.device;
             device.cmd_pipeline_barrier(
