@@ -20,14 +20,130 @@
 //!   the thousands when the allocator hands it back and faults it in again every frame
 //!   (`platform::memory::fix_allocator_thresholds`); null off Linux.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+use anyhow::Context as _;
 
 use gouraud::Settings;
 use gouraud::render::{self, BatchOptions, BatchRenderer, PassSplit, PreparedScene};
 use gouraud::scene::Terms;
 use gouraud::trace::median;
 use gouraud::vk::{Gpu, GpuOptions};
+
+use crate::{DeviceArgs, Failure, bad_input, gpu_options, sweep};
+
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// The scene file (TOML) or a model file; the built-in scene when absent.
+    scene: Option<PathBuf>,
+    /// Load warnings are errors.
+    #[arg(long)]
+    strict: bool,
+    /// The files a model names (glTF buffers, OBJ mtllib) may be outside its folder (as
+    /// `allow_outside = true` in the scene file); by default only its folder and below.
+    #[arg(long)]
+    allow_outside: bool,
+    /// Steady frames to measure (after the first).
+    #[arg(long, default_value_t = 20)]
+    frames: usize,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+    /// Leave out the pass-through floor (a second load and upload of the scene).
+    #[arg(long)]
+    no_floor: bool,
+    /// How each cost grows with the triangles: the sphere shape at several sizes (see
+    /// --sizes) x vertex, file and face normals x smooth and flat, each benchmarked in a
+    /// process of its own; prints the table with log-log slopes.
+    #[arg(long, conflicts_with = "scene")]
+    sweep: bool,
+    /// With --sweep: the sphere sizes, STACKSxSLICES,... (default
+    /// 64x128,256x512,1024x2048,2048x4096: 16k to 16.8M triangles).
+    #[arg(long, requires = "sweep", value_parser = sweep::parse_sizes)]
+    sizes: Option<sweep::Sizes>,
+    /// With --sweep: the image size (default 1920x1080).
+    #[arg(long, requires = "sweep", value_name = "WxH", value_parser = parse_image_size)]
+    size: Option<(u32, u32)>,
+    /// With --sweep: write scaling.md, scaling.json and scaling.png into DIR.
+    #[arg(long, requires = "sweep", value_name = "DIR")]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
+pub fn run(args: BenchArgs, settings: &Settings) -> Result<(), Failure> {
+    if args.frames == 0 {
+        return Err(bad_input("--frames 0: must be at least 1".to_string()));
+    }
+    if args.sweep {
+        return run_sweep(
+            args.sizes,
+            args.size,
+            args.frames,
+            args.out.as_deref(),
+            args.json,
+        );
+    }
+    let options = BenchOptions {
+        frames: args.frames,
+        strict: args.strict,
+        allow_outside: args.allow_outside,
+        floor: !args.no_floor,
+        settings,
+    };
+    let gpu = gpu_options(&args.device, settings);
+    let report = measure(args.scene.as_deref(), options, &gpu)?;
+    if args.json {
+        println!("{}", report.json());
+    } else {
+        print!("{}", report.text());
+    }
+    Ok(())
+}
+
+/// `--size WxH`, each side 1..=16384.
+fn parse_image_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("--size '{s}': expected WIDTHxHEIGHT, each 1..=16384, e.g. 1920x1080");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let side = |v: &str| match v.trim().parse::<u32>() {
+        Ok(n) if (1..=16384).contains(&n) => Ok(n),
+        _ => Err(bad()),
+    };
+    Ok((side(w)?, side(h)?))
+}
+
+/// `gouraud bench --sweep`: the scaling table, printed (or its JSON), and written to `out`.
+fn run_sweep(
+    sizes: Option<sweep::Sizes>,
+    size: Option<(u32, u32)>,
+    frames: usize,
+    out: Option<&std::path::Path>,
+    json: bool,
+) -> Result<(), Failure> {
+    let sizes = sizes.map_or_else(|| sweep::DEFAULT_SIZES.to_vec(), |s| s.0);
+    let work = tempfile::tempdir().context("cannot make a folder for the sweep's scenes")?;
+    let result = sweep::run(
+        &sizes,
+        size.unwrap_or((1920, 1080)),
+        frames.min(5),
+        work.path(),
+    )?;
+    if json {
+        println!(
+            "{}",
+            serde_json::to_string(&result).context("the sweep as JSON")?
+        );
+    } else {
+        print!("{}", sweep::markdown(&result));
+    }
+    if let Some(dir) = out {
+        for path in sweep::write(&result, dir)? {
+            eprintln!("gouraud: wrote {}", path.display());
+        }
+    }
+    Ok(())
+}
 
 #[derive(serde::Serialize)]
 pub struct Report {
@@ -92,7 +208,7 @@ pub struct BenchOptions<'a> {
     pub settings: &'a Settings,
 }
 
-pub fn run(
+pub fn measure(
     scene_path: Option<&Path>,
     bench: BenchOptions,
     options: &GpuOptions,
