@@ -11,12 +11,14 @@
 //! - `gpu`: the student's pipeline and draws on the device;
 //! - `scenes`: the built-in scenes and each scene's term passes (ambient, + diffuse, + specular);
 //! - `run`: both sides' pictures of every pass;
+//! - `live`: one scene redrawn frame after frame as its camera and lights move (the viewer);
 //! - `verdict`: the student's pictures against the lecture's, term by term.
 
 mod compile;
 mod declarations;
 mod gpu;
 pub mod interface;
+mod live;
 mod needs;
 mod rewrite;
 mod run;
@@ -27,6 +29,7 @@ pub mod verdict;
 pub use compile::{BlockLayout, CompiledStage};
 pub use gpu::StudentRenderer;
 pub use interface::{Interface, Role};
+pub use live::LiveScene;
 pub use needs::check_scene;
 pub use run::{Frame, LecturePicture, frame_count, lecture_pictures, student_pictures};
 pub use scenes::{BUILTIN_SCENES, CheckScene, TermPass};

@@ -12,7 +12,7 @@ use super::uniforms::DrawValues;
 use super::{StudentError, StudentShader};
 use crate::lighting::camera;
 use crate::render::{self, PreparedScene, RgbImage};
-use crate::scene::{LightSpace, Terms};
+use crate::scene::{LightSpace, Scene, Terms};
 use crate::vk::Gpu;
 
 /// One pass of the lecture's side: its terms, the scene prepared for them, its picture.
@@ -69,7 +69,7 @@ pub fn student_pictures(
         let meshes = all.as_ref().unwrap_or(&as_is);
         let compiled = shader.compile(as_is.plan.variant.flat)?;
         let mut renderer = StudentRenderer::new(gpu, &compiled, shader.interface(), meshes)?;
-        let values = draw_values(scene, &as_is, meshes);
+        let values = draw_values(&scene.scene, &as_is, meshes);
         for pass in passes(&scene.scene) {
             let pass_values: Vec<DrawValues> = values
                 .iter()
@@ -85,20 +85,21 @@ pub fn student_pictures(
 }
 
 /// The course's values of every draw of `meshes` (per object, per material group): the
-/// lights that `as_is` (the scene as it is) lights with, in world space.
-fn draw_values(
-    scene: &CheckScene,
+/// lights that `as_is` (`scene` as it is) lights with, in world space; the camera is
+/// `scene`'s and the projection `meshes`'.
+pub(super) fn draw_values(
+    scene: &Scene,
     as_is: &PreparedScene,
     meshes: &PreparedScene,
 ) -> Vec<DrawValues> {
-    let view = camera::view_matrix(&scene.scene.camera);
+    let view = camera::view_matrix(&scene.camera);
     let to_world = view.inverse();
     let lights: Vec<_> = as_is
         .plan
         .lights
         .iter()
         .map(|&i| {
-            let l = &scene.scene.lights[i];
+            let l = &scene.lights[i];
             let position = match l.space {
                 LightSpace::World => l.position,
                 LightSpace::Camera => (to_world * DVec4::from((l.position, 1.0))).truncate(),
@@ -113,7 +114,7 @@ fn draw_values(
                 model: object.model,
                 view,
                 proj: meshes.projection,
-                ambient: scene.scene.ambient,
+                ambient: scene.ambient,
                 lights: lights.clone(),
                 material: group.material,
             });

@@ -52,6 +52,15 @@ enum PaneGpu {
     Scene(SceneGpu, Option<OverlayGpu>),
     /// The offscreen renderers of a difference pane, made for one size and preparation.
     Diff(Option<Box<DiffRenderers>>),
+    /// A picture made elsewhere (the student's), or its difference from the lecture's: the
+    /// lecture's offscreen renderer for that, made for one size and preparation.
+    Picture(Option<Box<LectureRenderer>>),
+}
+
+struct LectureRenderer {
+    lecture: Renderer,
+    size: (u32, u32),
+    generation: u64,
 }
 
 struct DiffRenderers {
@@ -148,6 +157,7 @@ impl Gfx {
                     Ok(PaneGpu::Scene(scene, over))
                 }
                 PaneMode::Diff => Ok(PaneGpu::Diff(None)),
+                PaneMode::Student | PaneMode::StudentDiff => Ok(PaneGpu::Picture(None)),
             })
             .collect()
     }
@@ -220,7 +230,7 @@ impl Gfx {
                     self.ring.retire(scene);
                 }
                 // Renderers wait for their own (offscreen) frames when dropped.
-                PaneGpu::Diff(_) => {}
+                PaneGpu::Diff(_) | PaneGpu::Picture(_) => {}
             }
         }
         self.ring
@@ -255,10 +265,12 @@ impl Gfx {
 
     /// Renders each difference pane of `panes` (cameras set) offscreen, subtracts, and hands
     /// the result to the UI renderer: per difference pane, its rectangle and the texture the
-    /// UI shows it with.
+    /// UI shows it with. With `student` (the student's picture at its pane's size), the same
+    /// for the student's pane and its difference from the lecture's, rendered at that size.
     pub fn difference_images(
         &mut self,
         panes: &Panes,
+        student: Option<&RgbImage>,
     ) -> anyhow::Result<Vec<(PaneRect, egui::TextureId)>> {
         let mut shown = Vec::new();
         let mut slot = 0;
@@ -293,9 +305,67 @@ impl Gfx {
             shown.push((pane.rect, id));
             slot += 1;
         }
+        if let Some(picture) = student {
+            slot = self.student_images(panes, picture, slot, &mut shown)?;
+        }
         let keep: Vec<u32> = (0..slot).collect();
         self.ui.retain_exact_images(&keep);
         Ok(shown)
+    }
+
+    /// The student's picture into its pane, and |lecture − student| × DIFF_SCALE into the
+    /// difference pane (the lecture's picture rendered offscreen from the student pane's
+    /// scene, so at the student picture's size and camera), from UI slot `slot` on; the next
+    /// free slot.
+    fn student_images(
+        &mut self,
+        panes: &Panes,
+        picture: &RgbImage,
+        mut slot: u32,
+        shown: &mut Vec<(PaneRect, egui::TextureId)>,
+    ) -> anyhow::Result<u32> {
+        let size = (picture.width(), picture.height());
+        let lecture_scene = panes
+            .panes
+            .iter()
+            .find(|p| p.mode == PaneMode::Student)
+            .and_then(|p| p.scenes.first())
+            .filter(|s| (s.width, s.height) == size);
+        for (pane, gpu_pane) in panes.panes.iter().zip(&mut self.panes) {
+            let PaneGpu::Picture(renderer) = gpu_pane else {
+                continue;
+            };
+            let pixels = match pane.mode {
+                PaneMode::Student => picture.as_raw().clone(),
+                _ => {
+                    let Some(scene) = lecture_scene else {
+                        continue;
+                    };
+                    if !renderer
+                        .as_ref()
+                        .is_some_and(|r| r.size == size && r.generation == panes.generation)
+                    {
+                        *renderer = None;
+                        *renderer = Some(Box::new(LectureRenderer {
+                            lecture: Renderer::new(&self.gpu, scene, ColorFormat::Unorm8)?,
+                            size,
+                            generation: panes.generation,
+                        }));
+                    }
+                    let r = renderer.as_mut().expect("made above");
+                    r.lecture.render_frame(scene)?;
+                    diff_pixels(r.lecture.read_rgb8()?.as_raw(), picture.as_raw())
+                }
+            };
+            let id = self.ui.set_exact_image(slot, size.0, size.1, &pixels)?;
+            let rect = PaneRect {
+                width: size.0.min(pane.rect.width),
+                ..pane.rect
+            };
+            shown.push((rect, id));
+            slot += 1;
+        }
+        Ok(slot)
     }
 
     /// Draws and presents one frame of `panes`, whose cameras the caller has set for

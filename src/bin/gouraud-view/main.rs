@@ -17,6 +17,7 @@ mod panel;
 mod panes;
 mod save;
 mod source;
+mod student;
 mod ui;
 mod view;
 
@@ -79,8 +80,24 @@ pub struct Args {
     /// Split the window into two or three panes side by side, each the same scene, camera
     /// and lights in one of flat, smooth, fragment, or diff (|smooth − fragment| × 16 per
     /// channel), e.g. flat,smooth,fragment. The v key switches between this and one view.
-    #[arg(long, value_name = "MODES", value_parser = split_arg)]
+    #[arg(long, value_name = "MODES", value_parser = split_arg, conflicts_with = "shader")]
     pub split: Option<SplitModes>,
+    /// A student's GLSL 330 vertex shader (the course's interface, docs/shaders.md): three
+    /// panes, the lecture's, the student's and |lecture − student| × 16, reloaded when the
+    /// file changes; what is wrong with it shows in the panel. The v key switches between
+    /// this and one view.
+    #[arg(long, value_name = "STUDENT.vert")]
+    pub shader: Option<PathBuf>,
+    /// The student's fragment shader (default: FragColor = vec4(fcolor, 1.0)).
+    #[arg(long, value_name = "STUDENT.frag", requires = "shader")]
+    pub frag: Option<PathBuf>,
+    /// Seconds a frame of the student's shader may take before its process is stopped (the
+    /// pane then says so until the file changes).
+    #[arg(long, value_name = "S", default_value_t = 10.0, requires = "shader")]
+    pub shader_timeout: f64,
+    /// The process that draws the student's pane (not for direct use).
+    #[arg(long, hide = true)]
+    pub student_worker: bool,
     /// Overlays from the start: a comma-separated list of wireframe, normals, vertices,
     /// provoking, lights (the keys 4 to 8 toggle them).
     #[arg(long, value_name = "LIST", value_parser = overlay_arg)]
@@ -209,6 +226,19 @@ fn main() -> ExitCode {
 }
 
 fn run(mut args: Args) -> Result<(), Failure> {
+    if args.student_worker {
+        let settings = gouraud::Settings::from_vars(|name| std::env::var_os(name))?;
+        return student::worker(&settings);
+    }
+    if !(args.shader_timeout > 0.0 && args.shader_timeout.is_finite()) {
+        return Err(Failure {
+            error: anyhow::anyhow!(
+                "--shader-timeout {}: must be a number of seconds above 0",
+                args.shader_timeout
+            ),
+            bad_input: true,
+        });
+    }
     if args.screenshot.is_some() && args.frames.is_none() {
         args.frames = Some(1);
     }

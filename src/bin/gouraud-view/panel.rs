@@ -39,6 +39,8 @@ pub struct PanelInfo<'a> {
     pub overlays: OverlaySet,
     /// What the overlays draw, or why not.
     pub overlay_notes: Vec<String>,
+    /// `--shader`: what the student's pane says (its picture, or why there is none).
+    pub student: Option<Vec<String>>,
 }
 
 impl PanelInfo<'_> {
@@ -61,6 +63,7 @@ impl PanelInfo<'_> {
             lines.push(p.summary.clone());
             lines.push(p.detail.clone());
         }
+        lines.extend(self.student.iter().flatten().cloned());
         lines
     }
 }
@@ -97,6 +100,10 @@ pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
                     actions.toggle_split |= ui.button("split (v)").clicked();
                     actions.reset_view |= ui.button("reset view (r)").clicked();
                 });
+                // What is wrong with the student's shader first: it is why they look.
+                if let Some(lines) = &info.student {
+                    crate::student::panel_section(ui, lines);
+                }
                 // The probe first, its summary in view at any height; the per-vertex
                 // detail folds open.
                 if let Some(probe) = &info.probe {

@@ -19,6 +19,11 @@ pub enum PaneMode {
     Shading(ShadingMode),
     /// |smooth − fragment| × DIFF_SCALE.
     Diff,
+    /// The student's shader (`--shader`), drawn by its worker (`student.rs`); its scene is
+    /// the lecture's, for a probe and for the difference.
+    Student,
+    /// |lecture − student| × DIFF_SCALE.
+    StudentDiff,
 }
 
 impl PaneMode {
@@ -26,7 +31,14 @@ impl PaneMode {
         match self {
             PaneMode::Shading(m) => crate::save::mode_name(m),
             PaneMode::Diff => "diff",
+            PaneMode::Student => "student",
+            PaneMode::StudentDiff => "student diff",
         }
+    }
+
+    /// Whether the pane is drawn in the frame (the others are pictures the UI shows).
+    pub fn is_drawn(self) -> bool {
+        matches!(self, PaneMode::Shading(_))
     }
 }
 
@@ -66,6 +78,16 @@ pub fn default_split() -> Vec<PaneMode> {
         PaneMode::Shading(ShadingMode::Flat),
         PaneMode::Shading(ShadingMode::Smooth),
         PaneMode::Shading(ShadingMode::Fragment),
+    ]
+}
+
+/// The panes of `--shader`: the lecture's in the scene's mode, the student's, and their
+/// difference.
+pub fn student_split(mode: ShadingMode) -> Vec<PaneMode> {
+    vec![
+        PaneMode::Shading(mode),
+        PaneMode::Student,
+        PaneMode::StudentDiff,
     ]
 }
 
@@ -128,6 +150,7 @@ impl Panes {
             let shadings = match mode {
                 PaneMode::Shading(m) => vec![m],
                 PaneMode::Diff => vec![ShadingMode::Smooth, ShadingMode::Fragment],
+                PaneMode::Student | PaneMode::StudentDiff => vec![scene.shading.mode],
             };
             let mut scenes = Vec::with_capacity(shadings.len());
             for &shading in &shadings {
@@ -247,7 +270,7 @@ impl Panes {
     pub fn largest_pane_triangles(&self) -> usize {
         self.panes
             .iter()
-            .filter(|p| p.mode != PaneMode::Diff)
+            .filter(|p| p.mode.is_drawn())
             .flat_map(|p| &p.scenes)
             .map(PreparedScene::triangle_count)
             .max()
@@ -257,7 +280,7 @@ impl Panes {
     pub fn frame_triangles(&self) -> usize {
         self.panes
             .iter()
-            .filter(|p| p.mode != PaneMode::Diff)
+            .filter(|p| p.mode.is_drawn())
             .flat_map(|p| &p.scenes)
             .map(PreparedScene::triangle_count)
             .sum()

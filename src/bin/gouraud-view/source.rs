@@ -95,6 +95,13 @@ impl Watch {
         }
     }
 
+    /// Watches `paths` (the student's shader files).
+    pub fn files(paths: Vec<PathBuf>) -> Watch {
+        Watch {
+            files: paths.into_iter().map(|p| (p.clone(), stamp(&p))).collect(),
+        }
+    }
+
     /// Whether any file changed (or appeared, or went) since the last call; records the new
     /// states.
     pub fn changed(&mut self) -> bool {

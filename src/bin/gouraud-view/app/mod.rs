@@ -26,8 +26,9 @@ use crate::keys::{self, Action};
 use crate::meshes::MeshCache;
 use crate::panel;
 
-use crate::panes::{PaneMode, Panes, default_split};
+use crate::panes::{PaneMode, Panes, default_split, student_split};
 use crate::source::{Source, Watch};
+use crate::student::StudentPane;
 use crate::ui::Ui;
 use crate::view::View;
 use crate::{Args, Failure};
@@ -60,6 +61,9 @@ pub struct App {
     /// What the split view shows (`--split`, or flat, smooth, fragment).
     split_modes: Vec<PaneMode>,
     split_on: bool,
+    /// `--shader`: the student's pane (the split view is then the lecture's, the student's
+    /// and their difference).
+    pub student: Option<StudentPane>,
     pub panel_shown: bool,
     overlays: OverlaySet,
     /// The last pixel probed (a click, `--probe`).
@@ -113,7 +117,16 @@ impl App {
     ) -> Result<App, Failure> {
         args.click.sort_by_key(|c| c.frame);
         let split_modes = args.split.clone().map_or_else(default_split, |s| s.0);
-        let split_on = args.split.is_some();
+        let split_on = args.split.is_some() || args.shader.is_some();
+        let student = args.shader.clone().map(|vertex| {
+            StudentPane::new(
+                vertex,
+                args.frag.clone(),
+                Duration::from_secs_f64(args.shader_timeout),
+                options.validate,
+                args.device.clone(),
+            )
+        });
         let panel_shown = if args.panel {
             true
         } else if args.no_panel {
@@ -121,11 +134,7 @@ impl App {
         } else {
             args.frames.is_none()
         };
-        let modes = if split_on {
-            split_modes.clone()
-        } else {
-            vec![PaneMode::Shading(scene.shading.mode)]
-        };
+        let modes = modes_for(split_on, &split_modes, student.is_some(), &scene);
         let panes = Panes::prepare(&scene, &modes, &mut meshes, 0)?;
         let watch = Watch::new(&source, Some(&scene));
         let overlays = args.overlay.unwrap_or_default();
@@ -139,6 +148,7 @@ impl App {
             panes,
             split_modes,
             split_on,
+            student,
             panel_shown,
             overlays,
             probed: None,
@@ -181,9 +191,11 @@ impl App {
         drop(self.gfx.take());
         drop(self.ui.take());
         drop(self.window.take());
+        let student = self.student.take().map(StudentPane::finish);
         if let Some(failure) = self.failure.take() {
             return Err(failure);
         }
+        student.transpose()?;
         looped.context("the window's event loop failed")?;
         if let Some(log) = log {
             render::check_log(&log)?;
@@ -217,7 +229,7 @@ impl App {
     pub fn ui_active(&self) -> bool {
         self.panel_shown
             || self.probed.is_some()
-            || self.panes.panes.iter().any(|p| p.mode == PaneMode::Diff)
+            || self.panes.panes.iter().any(|p| !p.mode.is_drawn())
     }
 
     /// The camera for the next frame: the orbit camera, plus the scripted orbit.
@@ -442,11 +454,12 @@ impl App {
 
     /// The panes the window shows now.
     fn pane_modes(&self) -> Vec<PaneMode> {
-        if self.split_on {
-            self.split_modes.clone()
-        } else {
-            vec![PaneMode::Shading(self.view.scene.shading.mode)]
-        }
+        modes_for(
+            self.split_on,
+            &self.split_modes,
+            self.student.is_some(),
+            &self.view.scene,
+        )
     }
 
     /// Prepares the working scene again (a new plan, from the cached meshes) and uploads it.
@@ -471,15 +484,21 @@ impl App {
     }
 
     pub fn poll_reload(&mut self) -> anyhow::Result<()> {
+        if let Some(student) = self.student.as_mut()
+            && student.poll()
+        {
+            self.redraw = true;
+        }
         if !self.watch.changed() {
             return Ok(());
         }
         let loaded = self.source.load().and_then(|(scene, mut meshes)| {
-            let modes = if self.split_on {
-                self.split_modes.clone()
-            } else {
-                vec![PaneMode::Shading(scene.shading.mode)]
-            };
+            let modes = modes_for(
+                self.split_on,
+                &self.split_modes,
+                self.student.is_some(),
+                &scene,
+            );
             let panes = Panes::prepare(&scene, &modes, &mut meshes, self.panes.generation + 1)?;
             Ok((scene, meshes, panes))
         });
@@ -575,6 +594,21 @@ impl App {
             Ok(()) => eprintln!("gouraud-view: saved the scene to {}", path.display()),
             Err(e) => eprintln!("gouraud-view: cannot save the scene: {e:#}"),
         }
+    }
+}
+
+/// The panes for `scene`: the split's (with a student's shader: the lecture's in the
+/// scene's mode, the student's, their difference), or one view in the scene's mode.
+fn modes_for(
+    split_on: bool,
+    split_modes: &[PaneMode],
+    student: bool,
+    scene: &Scene,
+) -> Vec<PaneMode> {
+    match (split_on, student) {
+        (true, true) => student_split(scene.shading.mode),
+        (true, false) => split_modes.to_vec(),
+        (false, _) => vec![PaneMode::Shading(scene.shading.mode)],
     }
 }
 

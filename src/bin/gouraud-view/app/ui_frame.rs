@@ -13,8 +13,28 @@ impl App {
     /// or, where nothing it shows changed, keeps its last frame. False when an edit changed
     /// the scene or the panes (the frame is drawn again); true: draw `Ui::last_frame`.
     pub(super) fn run_ui(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<bool> {
+        let student_scene = self.student.is_some().then(|| {
+            let mut scene = self.view.scene.clone();
+            scene.camera = self.frame_camera();
+            scene
+        });
+        let student_rect = self
+            .panes
+            .panes
+            .iter()
+            .find(|p| p.mode == crate::panes::PaneMode::Student)
+            .map(|p| p.rect);
+        let picture = match (self.student.as_mut(), student_scene, student_rect) {
+            (Some(student), Some(scene), Some(r)) => student.picture(&scene, r.width, r.height),
+            _ => None,
+        };
         let gfx = self.gfx.as_mut().expect("started");
-        let differences = gfx.difference_images(&self.panes)?;
+        let differences = gfx.difference_images(&self.panes, picture)?;
+        let labels = self
+            .student
+            .as_ref()
+            .filter(|_| self.panes.is_split())
+            .map(|s| crate::student::PaneLabels::new(&self.panes, s));
         let gfx_notes = gfx.overlay_notes();
         let marks = self.probe_marks();
         let (Some(ui), Some(window)) = (self.ui.as_mut(), self.window.as_ref()) else {
@@ -31,11 +51,17 @@ impl App {
                 .map(|p| super::probe::probe_text(&p.probe)),
             overlays: self.overlays,
             overlay_notes: gfx_notes,
+            student: self.student.as_ref().map(|s| s.status_lines()),
         };
         let key = UiKey {
             scene: self.view.scene.clone(),
             panel_shown: self.panel_shown,
-            text: [info.text(), vec![format!("{marks:?}")]].concat(),
+            text: [
+                info.text(),
+                vec![format!("{marks:?}")],
+                labels.as_ref().map(|l| l.text()).unwrap_or_default(),
+            ]
+            .concat(),
             images: differences
                 .iter()
                 .map(|(r, id)| (r.x, r.width, r.height, *id))
@@ -57,6 +83,9 @@ impl App {
                     egui::vec2(rect.width as f32 / ppp, rect.height as f32 / ppp),
                 );
                 painter.add(egui::Shape::mesh(gouraud::vk::exact_image_mesh(*id, area)));
+            }
+            if let Some(labels) = &labels {
+                labels.paint(root.ctx(), ppp);
             }
             for pane in &marks {
                 if let Some(marks) = &pane.marks {
