@@ -165,7 +165,12 @@ impl StudentPane {
                     vertex.name
                 )]
             })?
-            .map_err(|e| e.to_string().lines().map(str::to_string).collect::<Vec<_>>())?;
+            .map_err(|e| {
+                e.to_string()
+                    .lines()
+                    .map(str::to_string)
+                    .collect::<Vec<_>>()
+            })?;
             for note in &shader.interface().notes {
                 eprintln!("gouraud-view: note: {note}");
             }
@@ -327,7 +332,8 @@ impl StudentPane {
 }
 
 fn read_shader(path: &Path) -> Result<ShaderSource, Vec<String>> {
-    let bytes = std::fs::read(path).map_err(|e| vec![format!("{}: cannot read: {e}", path.display())])?;
+    let bytes =
+        std::fs::read(path).map_err(|e| vec![format!("{}: cannot read: {e}", path.display())])?;
     let text = String::from_utf8(bytes)
         .map_err(|_| vec![format!("{}: is not UTF-8 text", path.display())])?;
     Ok(ShaderSource {
@@ -430,7 +436,10 @@ fn read_replies(stdout: std::process::ChildStdout, send: mpsc::Sender<Reply>) {
         if out.read_line(&mut line).map_or(true, |n| n == 0) {
             return;
         }
-        let (word, rest) = line.trim_end().split_once(' ').unwrap_or((line.trim_end(), ""));
+        let (word, rest) = line
+            .trim_end()
+            .split_once(' ')
+            .unwrap_or((line.trim_end(), ""));
         let reply = match word {
             "ready" => Reply::Ready,
             "picture" => {
@@ -497,7 +506,11 @@ pub fn worker(settings: &gouraud::Settings) -> Result<(), Failure> {
                 out.write_all(image.as_raw())?;
             }
             Err(e) => {
-                let word = if e.is_bad_input() { "refused" } else { "failed" };
+                let word = if e.is_bad_input() {
+                    "refused"
+                } else {
+                    "failed"
+                };
                 writeln!(out, "{word} {}", serde_json::to_string(&e.to_string())?)?;
             }
         }
@@ -560,10 +573,7 @@ impl PaneLabels {
                     if !student.has_picture() {
                         no_difference = Some(pane.rect);
                     }
-                    format!(
-                    "|lecture − yours| × {}",
-                        crate::panes::DIFF_SCALE
-                    )
+                    format!("|lecture − yours| × {}", crate::panes::DIFF_SCALE)
                 }
                 PaneMode::Diff => "diff".to_string(),
             };
@@ -610,7 +620,11 @@ impl PaneLabels {
                 egui::Color32::WHITE,
                 (area.width() - 12.0).max(10.0),
             );
-            painter.galley(area.min + egui::vec2(6.0, 24.0), galley, egui::Color32::WHITE);
+            painter.galley(
+                area.min + egui::vec2(6.0, 24.0),
+                galley,
+                egui::Color32::WHITE,
+            );
         }
         for (rect, label) in &self.labels {
             let at = area(*rect).min + egui::vec2(6.0, 4.0);

@@ -1,0 +1,439 @@
+//! `gouraud-view --shader STUDENT.vert` under Xvfb (tests/xvfb has the harness), the
+//! validation layer on in the viewer and in its worker: a correct lab shader draws the
+//! lecture's picture within `gouraud check`'s tolerance, with the same (orbited) camera, and
+//! the difference pane is |lecture − yours| × 16 of the two panes, worked out here; a wrong
+//! one differs where its mistake says; a syntax error or a refusal is a grey pane and the
+//! student's FILE:LINE:COL message (standard error is the panel's text for a script); a
+//! rewrite of the file while the viewer runs is picked up both ways; an endless loop is
+//! stopped at --shader-timeout with the viewer going on.
+
+mod common;
+mod xvfb;
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+use image::RgbImage;
+use xvfb::*;
+
+/// The lab's vertex shader as the course writes it (tests/check.rs has the same one).
+const CORRECT: &str = r#"#version 330 core
+
+in vec3 vertex;
+in vec3 normal;
+
+in vec3 matamb;
+in vec3 matdiff;
+in vec3 matspec;
+in float matshin;
+
+uniform mat4 proj;
+uniform mat4 view;
+uniform mat4 TG;
+
+uniform vec3 llumAmbient;
+uniform vec3 posFocus;  // world space
+uniform vec3 colorFocus;
+
+out vec3 fcolor;
+
+vec3 Ambient() {
+    return llumAmbient * matamb;
+}
+
+vec3 Difus(vec3 NormSCO, vec3 L, vec3 colFocus) {
+    vec3 colRes = vec3(0);
+    if (dot(L, NormSCO) > 0)
+        colRes = colFocus * matdiff * dot(L, NormSCO);
+    return colRes;
+}
+
+vec3 Especular(vec3 NormSCO, vec3 L, vec4 vertSCO, vec3 colFocus) {
+    vec3 colRes = vec3(0);
+    if ((dot(NormSCO, L) < 0) || (matshin == 0))
+        return colRes;
+    vec3 R = reflect(-L, NormSCO);
+    vec3 V = normalize(-vertSCO.xyz);
+    if (dot(R, V) < 0)
+        return colRes;
+    float shine = pow(max(0.0, dot(R, V)), matshin);
+    return matspec * colFocus * shine;
+}
+
+void main() {
+    vec4 vertSCO = view * TG * vec4(vertex, 1.0);
+    mat3 NormalMatrix = inverse(transpose(mat3(view * TG)));
+    vec3 NormSCO = normalize(NormalMatrix * normal);
+    vec4 posFocusSCO = view * vec4(posFocus, 1.0);
+    vec3 L = normalize(posFocusSCO.xyz - vertSCO.xyz);
+    fcolor = Ambient() + Difus(NormSCO, L, colorFocus) + Especular(NormSCO, L, vertSCO, colorFocus);
+    gl_Position = proj * vertSCO;
+}
+"#;
+
+fn mistake(from: &str, to: &str) -> String {
+    assert_eq!(CORRECT.matches(from).count(), 1, "{from}");
+    CORRECT.replace(from, to)
+}
+
+/// A sphere lit from the upper right (its left side in shadow: where N·L < 0), a cube
+/// beside it, the light in world space so that the orbit moves the highlight.
+const SCENE: &str = r#"
+ambient = [0.2, 0.2, 0.2]
+[output]
+width = 320
+height = 240
+background = [0.05, 0.1, 0.15]
+[camera]
+eye = [0.0, 0.8, 5.0]
+target = [0.3, 0.0, 0.0]
+up = [0.0, 1.0, 0.0]
+fovy = 40.0
+near = 0.5
+far = 50.0
+[shading]
+normals = "vertex"
+[[light]]
+position = [3.0, 2.0, 1.0]
+space = "world"
+color = [1.0, 1.0, 1.0]
+[[object]]
+shape = "sphere"
+stacks = 12
+slices = 16
+material = { ka = [0.3, 0.1, 0.1], kd = [0.7, 0.2, 0.2], ks = [0.8, 0.8, 0.8], shininess = 40.0 }
+[[object]]
+shape = "cube"
+translate = [1.6, 0.0, -0.5]
+rotate = [15.0, 30.0, 0.0]
+scale = [0.5, 0.5, 0.5]
+material = { ka = [0.1, 0.1, 0.3], kd = [0.2, 0.3, 0.8], ks = [0.5, 0.5, 0.5], shininess = 20.0 }
+"#;
+
+/// The window: three panes of 200 x 300.
+const W: u32 = 600;
+const H: u32 = 300;
+const PANE: u32 = W / 3;
+/// The rows the panes' labels may cover.
+const LABELS: u32 = 24;
+/// What a pane without the student's picture shows (student.rs NO_PICTURE_GREY).
+const GREY: u8 = 96;
+
+/// Pane `i` of the window, below the labels.
+fn pane(image: &RgbImage, i: u32) -> RgbImage {
+    image::imageops::crop_imm(image, i * PANE, LABELS, PANE, H - LABELS).to_image()
+}
+
+/// Pixels more than one level apart in some channel, and the largest difference.
+fn beyond_one_level(a: &RgbImage, b: &RgbImage) -> (usize, u8) {
+    assert_eq!(a.dimensions(), b.dimensions());
+    let mut beyond = 0;
+    let mut max = 0;
+    for (p, q) in a.pixels().zip(b.pixels()) {
+        let d = channel_diff(p, q);
+        max = max.max(d);
+        if d > 1 {
+            beyond += 1;
+        }
+    }
+    (beyond, max)
+}
+
+/// `gouraud check`'s tolerance (docs/shaders.md): every pixel within one level except at
+/// most 0.25% of them.
+fn within_check_tolerance(a: &RgbImage, b: &RgbImage) -> bool {
+    let (beyond, _) = beyond_one_level(a, b);
+    beyond as f64 <= 0.0025 * f64::from(a.width() * a.height())
+}
+
+/// Whether every pixel of `image` is the no-picture grey.
+fn is_grey(image: &RgbImage) -> bool {
+    image
+        .pixels()
+        .all(|p| p.0.iter().all(|&c| c.abs_diff(GREY) <= 1))
+}
+
+struct Setup {
+    dir: common::SceneDir,
+    shader: std::path::PathBuf,
+}
+
+fn setup(shader: &str) -> Setup {
+    let dir = common::write_scene(SCENE, &[("student.vert", shader)]);
+    let shader = dir.dir.path().join("student.vert");
+    Setup { dir, shader }
+}
+
+/// The viewer with `--shader` for `frames` frames, its screenshot and standard error.
+fn shot(x: &Xvfb, s: &Setup, extra: &[&str]) -> (RgbImage, String) {
+    let out_png = s.dir.dir.path().join("shot.png");
+    let mut cmd = x.viewer();
+    cmd.arg(&s.dir.scene)
+        .arg("--shader")
+        .arg(&s.shader)
+        .args(["--size", &format!("{W}x{H}"), "--position", "0,0"])
+        .arg("--screenshot")
+        .arg(&out_png)
+        .args(extra);
+    let out = run_to_end(cmd);
+    let image = load(&out_png);
+    assert_eq!(image.dimensions(), (W, H));
+    (image, String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+#[test]
+fn a_correct_shader_draws_the_lecture_s_picture_and_a_black_difference() {
+    let Some(x) = Xvfb::start() else { return };
+    let s = setup(CORRECT);
+    // Orbited: the student's pane must follow the one camera.
+    let (image, stderr) = shot(&x, &s, &["--frames", "3", "--orbit", "40"]);
+    assert!(
+        stderr.contains("loaded the student's shader") && !stderr.contains("no picture"),
+        "{stderr}"
+    );
+    let (lecture, yours, diff) = (pane(&image, 0), pane(&image, 1), pane(&image, 2));
+    let bg = background(&lecture);
+    assert!(
+        coverage(&lecture, bg) > 5000,
+        "the lecture's pane shows the scene"
+    );
+    assert!(
+        coverage(&yours, bg) > 5000,
+        "the student's pane shows the scene"
+    );
+    let (beyond, max) = beyond_one_level(&lecture, &yours);
+    assert!(
+        within_check_tolerance(&lecture, &yours),
+        "the student's pane is the lecture's within the check's tolerance: {beyond} pixels \
+         beyond one level, up to {max}"
+    );
+    // The difference pane: |lecture − yours| × 16 of the two panes, clamped.
+    let mut off = 0;
+    for ((l, y), d) in lecture.pixels().zip(yours.pixels()).zip(diff.pixels()) {
+        for c in 0..3 {
+            let expected = (u16::from(l[c].abs_diff(y[c])) * 16).min(255) as u8;
+            if d[c].abs_diff(expected) > 1 {
+                off += 1;
+            }
+        }
+    }
+    assert!(
+        off <= 12,
+        "{off} channels of the difference pane are not |a − b| × 16"
+    );
+    let lit = diff
+        .pixels()
+        .filter(|p| p.0.iter().any(|&c| c > 16))
+        .count();
+    assert!(
+        lit as f64 <= 0.0025 * f64::from(PANE * (H - LABELS)),
+        "the difference pane is black but for rounding: {lit} pixels above one level"
+    );
+}
+
+#[test]
+fn a_shader_without_max_0_n_dot_l_darkens_the_side_in_shadow_only() {
+    let Some(x) = Xvfb::start() else { return };
+    let wrong = mistake("if (dot(L, NormSCO) > 0)\n        colRes", "colRes");
+    let s = setup(&wrong);
+    let (image, _) = shot(&x, &s, &["--frames", "2"]);
+    let (lecture, yours, diff) = (pane(&image, 0), pane(&image, 1), pane(&image, 2));
+    let bg = background(&lecture);
+    let mut differing = 0;
+    for (l, y) in lecture.pixels().zip(yours.pixels()) {
+        if channel_diff(l, y) > 1 {
+            differing += 1;
+            // A negative diffuse term only takes light away.
+            assert!(
+                (0..3).all(|c| y[c] <= l[c].saturating_add(1)),
+                "yours {y:?} is brighter than the lecture's {l:?}"
+            );
+        }
+    }
+    assert!(
+        differing > 1000,
+        "the shadowed side differs: {differing} pixels"
+    );
+    // The lit side, where N·L > 0, is the lecture's: most of the scene still matches.
+    let matching = coverage(&lecture, bg) - differing;
+    assert!(matching > 1000, "the lit side matches: {matching} pixels");
+    let bright = diff
+        .pixels()
+        .filter(|p| p.0.iter().any(|&c| c >= 64))
+        .count();
+    assert!(
+        bright > 1000,
+        "the difference pane shows it: {bright} pixels"
+    );
+}
+
+/// 1-based line and column of `needle`'s first occurrence.
+fn line_col(text: &str, needle: &str) -> (usize, usize) {
+    let at = text.find(needle).expect("needle");
+    let before = &text[..at];
+    let line = before.matches('\n').count() + 1;
+    let col = at - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    (line, col)
+}
+
+#[test]
+fn a_syntax_error_and_a_refusal_are_a_grey_pane_and_the_message() {
+    let Some(x) = Xvfb::start() else { return };
+    let typo = CORRECT.replace("vec3 L = normalize(", "vec3 L = normalise(");
+    let (line, col) = line_col(&typo, "normalise(");
+    let s = setup(&typo);
+    let (image, stderr) = shot(&x, &s, &["--frames", "2"]);
+    let at = format!("student.vert:{line}:{col}:");
+    assert!(
+        stderr.contains(&at) && stderr.contains("normalise"),
+        "the message names {at}: {stderr}"
+    );
+    let lecture = pane(&image, 0);
+    assert!(
+        coverage(&lecture, background(&lecture)) > 5000,
+        "the lecture's pane keeps drawing"
+    );
+    // Below the message's lines, the student's pane and the difference are grey.
+    let bottom =
+        |i: u32| image::imageops::crop_imm(&image, i * PANE, H - 100, PANE, 100).to_image();
+    assert!(
+        is_grey(&bottom(1)),
+        "the student's pane shows it has no picture"
+    );
+    assert!(is_grey(&bottom(2)), "so does the difference pane");
+
+    // A shader without the specular names, for a scene whose materials have ks: refused by
+    // name, as `gouraud check` refuses it.
+    let no_specular = CORRECT
+        .replace("in vec3 matspec;\n", "")
+        .replace("in float matshin;\n", "")
+        .replace(
+            " + Especular(NormSCO, L, vertSCO, colorFocus)",
+            "",
+        )
+        .replace(
+            "vec3 Especular(vec3 NormSCO, vec3 L, vec4 vertSCO, vec3 colFocus) {",
+            "vec3 Unused(vec3 NormSCO, vec3 L, vec4 vertSCO, vec3 colFocus, vec3 matspec, float matshin) {",
+        );
+    std::fs::write(&s.shader, no_specular).unwrap();
+    let (image, stderr) = shot(&x, &s, &["--frames", "2"]);
+    assert!(
+        stderr.contains("it needs `matspec`") && stderr.contains("student.vert"),
+        "the refusal names what is missing: {stderr}"
+    );
+    // The message's lines cover much of the student's pane here; the difference is grey.
+    assert!(is_grey(&pane(&image, 2)), "no difference is shown");
+    let yours = pane(&image, 1);
+    let grey = yours
+        .pixels()
+        .filter(|p| p.0.iter().all(|&c| c.abs_diff(GREY) <= 1))
+        .count();
+    assert!(
+        grey as f64 > 0.6 * f64::from(PANE * (H - LABELS)),
+        "{grey} grey pixels"
+    );
+}
+
+#[test]
+fn a_rewritten_file_is_reloaded_broken_then_fixed() {
+    let Some(x) = Xvfb::start() else { return };
+    let s = setup(CORRECT);
+    let first = s.dir.dir.path().join("first.png");
+    let mut cmd = x.viewer();
+    cmd.arg(&s.dir.scene)
+        .arg("--shader")
+        .arg(&s.shader)
+        .args(["--size", &format!("{W}x{H}"), "--position", "0,0"])
+        .args(["--frames", "2", "--hold", "--screenshot"])
+        .arg(&first);
+    let mut viewer = Running::spawn(cmd);
+    viewer.wait_for("the first frame", |_| first.exists());
+    let first_img = load(&first);
+    assert!(within_check_tolerance(
+        &pane(&first_img, 0),
+        &pane(&first_img, 1)
+    ));
+
+    let broken = CORRECT.replace(
+        "gl_Position = proj * vertSCO;",
+        "gl_Position = proj * vertSCO",
+    );
+    std::fs::write(&s.shader, &broken).unwrap();
+    viewer.wait_for("the error", |v| {
+        v.has_line("reloaded") || v.has_line("the student's pane has no picture")
+    });
+    viewer.wait_for("the error's place", |v| {
+        v.stderr().lines().any(|l| {
+            l.contains("student.vert:")
+                && l.split(':')
+                    .nth(2)
+                    .is_some_and(|n| n.parse::<u32>().is_ok())
+        })
+    });
+    window_until(&x, s.dir.dir.path(), "the grey pane", |w| {
+        is_grey(&image::imageops::crop_imm(w, PANE, H - 100, PANE, 100).to_image())
+    });
+
+    std::fs::write(&s.shader, CORRECT).unwrap();
+    viewer.wait_for("the reload", |v| {
+        v.has_line("reloaded the student's shader")
+    });
+    window_until(&x, s.dir.dir.path(), "the student's picture again", |w| {
+        within_check_tolerance(&pane(w, 0), &pane(w, 1)) && !is_grey(&pane(w, 1))
+    });
+    viewer.finish();
+}
+
+/// X screenshots of the window until `ok` holds of one (presentation is asynchronous).
+fn window_until(x: &Xvfb, dir: &Path, what: &str, ok: impl Fn(&RgbImage) -> bool) {
+    let deadline = Instant::now() + Duration::from_secs(30);
+    loop {
+        let area = window_area(&x.screenshot(dir), W, H);
+        if ok(&area) {
+            return;
+        }
+        if Instant::now() > deadline {
+            area.save(dir.join("last-window.png")).unwrap();
+            panic!(
+                "the window never showed {what} (last: {})",
+                dir.join("last-window.png").display()
+            );
+        }
+        std::thread::sleep(Duration::from_millis(250));
+    }
+}
+
+#[test]
+fn an_endless_loop_is_stopped_at_the_timeout_and_the_viewer_goes_on() {
+    let Some(x) = Xvfb::start() else { return };
+    // lavapipe bounds a loop's iterations, so the endless loop is one that takes too long
+    // (tests/check.rs): the bound's worth at each of a fine sphere's 130,000 vertices.
+    let looping = mistake(
+        "    gl_Position = proj * vertSCO;\n",
+        "    gl_Position = proj * vertSCO;\n    float x = 0.0;\n    while (true) { while (true) \
+         { x += sin(x); if (x < -1.0) break; } if (x < -1.0) break; }\n    fcolor += vec3(x * \
+         1e-30);\n",
+    );
+    let fine = SCENE
+        .replace("stacks = 12", "stacks = 256")
+        .replace("slices = 16", "slices = 512");
+    let dir = common::write_scene(&fine, &[("student.vert", &looping)]);
+    let s = Setup {
+        shader: dir.dir.path().join("student.vert"),
+        dir,
+    };
+    let started = Instant::now();
+    let (image, stderr) = shot(&x, &s, &["--frames", "3", "--shader-timeout", "1"]);
+    let took = started.elapsed();
+    assert!(
+        stderr.contains("did not finish a frame in 1 s"),
+        "the pane says why: {stderr}"
+    );
+    // Stopped once, not waited for at every frame.
+    assert_eq!(stderr.matches("did not finish").count(), 1, "{stderr}");
+    assert!(took < Duration::from_secs(60), "took {took:?}");
+    let lecture = pane(&image, 0);
+    assert!(coverage(&lecture, background(&lecture)) > 5000);
+    let bottom = image::imageops::crop_imm(&image, PANE, H - 100, PANE, 100).to_image();
+    assert!(is_grey(&bottom), "the student's pane has no picture");
+}
