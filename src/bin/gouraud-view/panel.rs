@@ -438,6 +438,7 @@ mod tests {
                         probe: None,
                         overlays: OverlaySet::default(),
                         overlay_notes: vec![],
+                        student: None,
                     };
                     show(ui, view, &info);
                 },

@@ -240,9 +240,7 @@ impl StudentPane {
         }
         self.last_request = Some(text.clone());
         self.picture = None;
-        let Some(job) = self.job.clone() else {
-            return None;
-        };
+        let job = self.job.clone()?;
         if self.stopped {
             return None;
         }
