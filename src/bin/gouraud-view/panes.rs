@@ -42,6 +42,9 @@ impl PaneMode {
     }
 }
 
+/// What the panel calls the student's shader among the variants.
+const STUDENT_VARIANT: &str = "the student's shader";
+
 const SPLIT_NAMES: &str = "flat, smooth, fragment, diff";
 
 /// The split a user asked for: two or three of the modes, each at most once, comma-separated.
@@ -287,14 +290,19 @@ impl Panes {
     }
 
     /// The variant (shader module) each pane draws with, by pane.
+    /// (The student's panes: the student's shader, and the lecture's variant minus it.)
     pub fn variants(&self) -> Vec<(PaneMode, Vec<String>)> {
         self.panes
             .iter()
             .map(|p| {
-                (
-                    p.mode,
-                    p.scenes.iter().map(|s| s.plan.variant_name()).collect(),
-                )
+                let mut names: Vec<String> =
+                    p.scenes.iter().map(|s| s.plan.variant_name()).collect();
+                match p.mode {
+                    PaneMode::Student => names = vec![STUDENT_VARIANT.to_string()],
+                    PaneMode::StudentDiff => names.push(STUDENT_VARIANT.to_string()),
+                    _ => {}
+                }
+                (p.mode, names)
             })
             .collect()
     }
