@@ -544,6 +544,7 @@ mod tests {
                         probe: None,
                         overlays: OverlaySet::default(),
                         overlay_notes: vec![],
+                        student: None,
                     };
                     show(ui, view, &info);
                 },
