@@ -318,6 +318,37 @@ fn heat_maps_are_written_one_per_scene() {
     assert!(map.pixels().any(|p| p.0 != [0, 0, 0]));
 }
 
+/// Two scene files of one name in different folders get a verdict and a heat map each: the
+/// second is `NAME-2`.
+#[test]
+fn scenes_of_one_file_name_keep_a_heat_map_each() {
+    let shader = mistake("reflect(-L, NormSCO)", "reflect(L, NormSCO)");
+    let dir = tempfile::tempdir().unwrap();
+    let smooth = std::fs::read_to_string(example("smooth.toml")).unwrap();
+    for folder in ["a", "b"] {
+        std::fs::create_dir(dir.path().join(folder)).unwrap();
+        std::fs::write(dir.path().join(folder).join("scene.toml"), &smooth).unwrap();
+    }
+    let path = |p: &str| dir.path().join(p).display().to_string();
+    let (a, b, heat) = (path("a/scene.toml"), path("b/scene.toml"), path("heat"));
+    let run = check(&shader, &[&a, &b, "--heat", &heat, "--json"]);
+    assert_eq!(run.code, Some(1), "{}", run.stderr);
+    let mut names: Vec<String> = std::fs::read_dir(&heat)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["scene-2.png", "scene.png"]);
+    let json: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let scenes: Vec<&str> = json["scenes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["scene"].as_str().unwrap())
+        .collect();
+    assert_eq!(scenes, ["scene", "scene-2"]);
+}
+
 /// The 1-based line and column of the first `needle` in `text`.
 fn line_col(text: &str, needle: &str) -> (usize, usize) {
     let at = text.find(needle).unwrap();

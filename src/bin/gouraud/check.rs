@@ -86,13 +86,39 @@ fn student_failure(e: StudentError) -> Failure {
 }
 
 fn load_scenes(refs: &[SceneRef]) -> Result<Vec<CheckScene>, Failure> {
-    refs.iter()
+    let mut scenes = refs
+        .iter()
         .map(|r| match r {
             SceneRef::Builtin(name) => scenes::builtin_named(name)
                 .ok_or_else(|| bad_input(format!("no built-in check scene `{name}`"))),
             SceneRef::File(path) => scenes::from_file(path).map_err(Failure::from),
         })
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut names: Vec<String> = scenes.iter().map(|s| s.name.clone()).collect();
+    unique_names(&mut names);
+    for (scene, name) in scenes.iter_mut().zip(names) {
+        scene.name = name;
+    }
+    Ok(scenes)
+}
+
+/// Scenes are named by their file's stem, so two files of one name in different folders
+/// (`a/x.toml`, `b/x.toml`) would share a verdict name and a heat map: the second and later
+/// become `x-2`, `x-3` ... in the order given (a name already taken is skipped).
+fn unique_names(names: &mut [String]) {
+    let mut taken: std::collections::HashSet<String> = std::collections::HashSet::new();
+    let firsts: std::collections::HashSet<String> = names.iter().cloned().collect();
+    for name in names.iter_mut() {
+        if taken.insert(name.clone()) {
+            continue;
+        }
+        let unique = (2..)
+            .map(|k| format!("{name}-{k}"))
+            .find(|n| !taken.contains(n) && !firsts.contains(n))
+            .expect("an unused suffix");
+        taken.insert(unique.clone());
+        *name = unique;
+    }
 }
 
 pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
@@ -534,4 +560,20 @@ pub fn worker(settings: &Settings) -> Result<(), Failure> {
     drop(gpu);
     render::check_log(&log)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::unique_names;
+
+    #[test]
+    fn scenes_of_one_name_get_numbered_suffixes() {
+        let mut names: Vec<String> = ["x", "y", "x", "x-2", "x"].map(String::from).to_vec();
+        unique_names(&mut names);
+        // "x-2" is a file's own name, so the second "x" skips it.
+        assert_eq!(names, ["x", "y", "x-3", "x-2", "x-4"]);
+        let mut plain: Vec<String> = ["a", "b"].map(String::from).to_vec();
+        unique_names(&mut plain);
+        assert_eq!(plain, ["a", "b"]);
+    }
 }
