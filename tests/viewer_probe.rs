@@ -189,3 +189,52 @@ fn the_probe_mark_stays_on_its_point_across_orbit_resize_and_split_and_a_panel_c
         assert!(yellow > 10, "{keys}: {yellow} yellow pixels");
     }
 }
+
+#[test]
+fn in_catalan_the_key_help_and_the_probe_use_the_lectures_terms() {
+    // --help needs no display.
+    let out = Command::new(VIEWER)
+        .args(["--lang", "ca", "--help"])
+        .output()
+        .unwrap();
+    let help = String::from_utf8_lossy(&out.stdout);
+    for term in [
+        "llum ambient",
+        "reflexió difosa",
+        "especular",
+        "focus",
+        "sombreig: de Gouraud -> pla",
+        "per cara",
+        "per vèrtex",
+    ] {
+        assert!(help.contains(term), "{term}:\n{help}");
+    }
+    let Some(x) = Xvfb::start() else { return };
+    let dir = write_scene(&scene(EYE, 320, 240), &[]);
+    // h prints the key map in the window's language; the probe is gouraud probe's in Catalan.
+    let mut cmd = x.viewer();
+    cmd.arg(&dir.scene)
+        .args(["--lang", "ca", "--frames", "2", "--keys", "h"])
+        .args(["--probe", "110,120"]);
+    let out = run_to_end(cmd);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stdout.contains("gouraud-view: ratolí i tecles")
+            && stdout.contains("reflexió difosa (Lambert) sí/no"),
+        "{stdout}"
+    );
+    let cli = Command::new(RENDER)
+        .arg("probe")
+        .arg(&dir.scene)
+        .args(["--pixel", "110,120", "--lang", "ca"])
+        .env("GOURAUD_VALIDATION", "1")
+        .output()
+        .unwrap();
+    let cli = String::from_utf8_lossy(&cli.stdout);
+    assert!(
+        cli.contains("llum ambient") && cli.contains("focus 0"),
+        "{cli}"
+    );
+    assert!(stderr.contains(cli.trim_end()), "{stderr}\n---\n{cli}");
+}

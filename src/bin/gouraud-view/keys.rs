@@ -1,6 +1,7 @@
 //! The key map: one table, used both to act on a key and to print the help.
 
 use glam::DVec3;
+use gouraud::lang::Texts;
 use gouraud::render::Overlay;
 use winit::keyboard::{Key, NamedKey};
 
@@ -29,93 +30,66 @@ pub enum Action {
     Quit,
 }
 
-/// What `gouraud-view` does with the mouse, for the help text.
+/// What `gouraud-view` does with the mouse, for the help text: (input, message id).
 pub const MOUSE: &[(&str, &str)] = &[
-    ("left drag", "orbit about the target (turn the object)"),
-    ("right / middle / shift+left drag", "pan"),
-    ("wheel", "zoom (distance, or view height in orthographic)"),
+    ("left drag", "view-mouse-orbit"),
+    ("right / middle / shift+left drag", "view-mouse-pan"),
+    ("wheel", "view-mouse-zoom"),
+    ("left click (no drag)", "view-mouse-click"),
 ];
 
-/// (keys as printed, description, action).
+/// (keys as printed, the description's message id in src/lang/*.ftl, action).
 pub const KEYS: &[(&str, &str, Action)] = &[
-    (
-        "f",
-        "shading: smooth (Gouraud) -> flat -> per-fragment",
-        Action::ToggleMode,
-    ),
-    ("n", "normals: face -> vertex -> file", Action::CycleNormals),
-    ("1", "ambient term on/off", Action::ToggleTerm(0)),
-    ("2", "diffuse (Lambert) term on/off", Action::ToggleTerm(1)),
-    ("3", "specular (Phong) term on/off", Action::ToggleTerm(2)),
-    (
-        "m",
-        "material: scene's -> matte -> red plastic -> yellow metal -> grey metal",
-        Action::CyclePreset,
-    ),
-    (
-        "c",
-        "light in camera / world space (stays where it is until the camera moves)",
-        Action::ToggleLightSpace,
-    ),
-    ("tab", "select the next light", Action::NextLight),
+    ("f", "view-key-mode", Action::ToggleMode),
+    ("n", "view-key-normals", Action::CycleNormals),
+    ("1", "view-key-ambient", Action::ToggleTerm(0)),
+    ("2", "view-key-diffuse", Action::ToggleTerm(1)),
+    ("3", "view-key-specular", Action::ToggleTerm(2)),
+    ("m", "view-key-material", Action::CyclePreset),
+    ("c", "view-key-space", Action::ToggleLightSpace),
+    ("tab", "view-key-next-light", Action::NextLight),
     (
         "arrows",
-        "move the light left/right/up/down in the view",
+        "view-key-move-light",
         Action::MoveLight(DVec3::ZERO),
     ),
     (
         "page up/down",
-        "move the light towards / away from the viewer",
+        "view-key-light-depth",
         Action::MoveLight(DVec3::ZERO),
     ),
-    (
-        "r",
-        "reset the view to the scene's camera",
-        Action::ResetView,
-    ),
-    (
-        "p",
-        "save a screenshot (gouraud-view-NNN.png, current folder)",
-        Action::Screenshot,
-    ),
-    (
-        "s",
-        "save the edited scene (gouraud-view-NNN.toml, current folder)",
-        Action::SaveScene,
-    ),
-    ("u", "show / hide the panel", Action::TogglePanel),
+    ("r", "view-key-reset", Action::ResetView),
+    ("p", "view-key-screenshot", Action::Screenshot),
+    ("s", "view-key-save", Action::SaveScene),
+    ("u", "view-key-panel", Action::TogglePanel),
     (
         "4",
-        "overlay: wireframe (triangle edges) on/off",
+        "view-key-wireframe",
         Action::ToggleOverlay(Overlay::Wireframe),
     ),
     (
         "5",
-        "overlay: normals (vertex normals; face normals from the centres) on/off",
+        "view-key-overlay-normals",
         Action::ToggleOverlay(Overlay::Normals),
     ),
     (
         "6",
-        "overlay: vertices (each vertex in its lit colour) on/off",
+        "view-key-vertices",
         Action::ToggleOverlay(Overlay::Vertices),
     ),
     (
         "7",
-        "overlay: provoking (flat: the vertex whose colour a triangle takes) on/off",
+        "view-key-provoking",
         Action::ToggleOverlay(Overlay::Provoking),
     ),
     (
         "8",
-        "overlay: lights (each light's position, in its colour) on/off",
+        "view-key-lights",
         Action::ToggleOverlay(Overlay::Lights),
     ),
-    (
-        "v",
-        "split view (--split, or flat,smooth,fragment) / one view",
-        Action::ToggleSplit,
-    ),
-    ("h or ?", "print this key map", Action::Help),
-    ("q or esc", "quit", Action::Quit),
+    ("v", "view-key-split", Action::ToggleSplit),
+    ("h or ?", "view-key-help", Action::Help),
+    ("q or esc", "view-key-quit", Action::Quit),
 ];
 
 pub fn action_for(key: &Key) -> Option<Action> {
@@ -151,13 +125,14 @@ pub fn script_action(key: char) -> Option<Action> {
     action_for(&Key::Character(key.to_string().as_str().into()))
 }
 
-pub fn help() -> String {
-    let mut out = String::from("gouraud-view: mouse and keys\n");
-    for (input, what) in MOUSE {
-        out.push_str(&format!("  {input:<34} {what}\n"));
+/// The key map in the language of `texts` (`--lang`; the keys themselves as typed).
+pub fn help(texts: &Texts) -> String {
+    let mut out = texts.get("view-keys-title", &[]) + "\n";
+    for (input, id) in MOUSE {
+        out.push_str(&format!("  {input:<34} {}\n", texts.get(id, &[])));
     }
-    for (keys, what, _) in KEYS {
-        out.push_str(&format!("  {keys:<34} {what}\n"));
+    for (keys, id, _) in KEYS {
+        out.push_str(&format!("  {keys:<34} {}\n", texts.get(id, &[])));
     }
     out
 }
@@ -181,5 +156,32 @@ mod tests {
         }
         assert_eq!(action_for(&Key::Character("?".into())), Some(Action::Help));
         assert_eq!(action_for(&Key::Character("x".into())), None);
+    }
+
+    #[test]
+    fn the_help_is_in_every_language_with_the_lectures_terms_in_catalan() {
+        use gouraud::lang::Lang;
+        for lang in Lang::ALL {
+            let texts = Texts::new(lang);
+            for (_, id) in MOUSE {
+                assert!(texts.has(id), "{lang}: {id}");
+            }
+            for (_, id, _) in KEYS {
+                assert!(texts.has(id), "{lang}: {id}");
+            }
+        }
+        let ca = help(&Texts::new(Lang::Ca));
+        for term in [
+            "llum ambient",
+            "reflexió difosa",
+            "especular",
+            "focus",
+            "pla",
+            "de Gouraud",
+            "per cara",
+            "per vèrtex",
+        ] {
+            assert!(ca.contains(term), "{term}:\n{ca}");
+        }
     }
 }

@@ -26,6 +26,7 @@ use std::process::ExitCode;
 
 use anyhow::Context as _;
 use clap::{CommandFactory, FromArgMatches, Parser};
+use gouraud::lang::{Lang, Texts};
 use gouraud::render::OverlaySet;
 use winit::event_loop::EventLoop;
 
@@ -122,6 +123,11 @@ pub struct Args {
     /// measurements.
     #[arg(long, requires = "frames")]
     pub bench: bool,
+    /// The language of the panel, the key help and the probe's text: en, ca (the lecture's:
+    /// llum ambient, reflexió difosa, especular, focus, sombreig pla / de Gouraud) or es.
+    /// Default: from LC_ALL, LC_MESSAGES or LANG; English otherwise.
+    #[arg(long, value_name = "en|ca|es", value_parser = Lang::parse)]
+    pub lang: Option<Lang>,
     /// Enable the Khronos validation layer with synchronization validation; any message
     /// makes the exit status 1.
     #[arg(long, env = "GOURAUD_VALIDATION", value_parser = gouraud::settings::validation_switch)]
@@ -208,10 +214,26 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
     }
 }
 
+/// `--lang` or the locale's: what `Args::lang` will be, found before clap parses (the key
+/// map in `--help` is written in it).
+fn lang_of(args: &[std::ffi::OsString]) -> Lang {
+    let given = args.iter().enumerate().find_map(|(i, a)| {
+        let a = a.to_str()?;
+        match a.strip_prefix("--lang") {
+            Some("") => args.get(i + 1)?.to_str().and_then(|v| Lang::parse(v).ok()),
+            Some(rest) => Lang::parse(rest.strip_prefix('=')?).ok(),
+            None => None,
+        }
+    });
+    given.unwrap_or_else(|| Lang::from_locale_env(|name| std::env::var(name).ok()))
+}
+
 fn main() -> ExitCode {
     gouraud::platform::memory::fix_allocator_thresholds();
-    // The key map is part of --help too.
-    let matches = Args::command().after_help(keys::help()).get_matches();
+    // The key map is part of --help too, in the language asked for.
+    let argv: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    let help = keys::help(&Texts::new(lang_of(&argv)));
+    let matches = Args::command().after_help(help).get_matches_from(argv);
     let args = match Args::from_arg_matches(&matches) {
         Ok(a) => a,
         Err(e) => e.exit(),

@@ -10,6 +10,7 @@ use gouraud::scene::{
     Geometry, LightKind, LightSpace, MAX_LIGHTING_VALUE, Material, NormalSource, ShadingMode,
 };
 
+use gouraud::lang::Texts;
 use gouraud::render::{Overlay, OverlaySet};
 
 use crate::meshes::MeshCache;
@@ -41,6 +42,8 @@ pub struct PanelInfo<'a> {
     pub overlay_notes: Vec<String>,
     /// `--shader`: what the student's pane says (its picture, or why there is none).
     pub student: Option<Vec<String>>,
+    /// The panel's language (`--lang`).
+    pub texts: &'a Texts,
 }
 
 impl PanelInfo<'_> {
@@ -52,10 +55,11 @@ impl PanelInfo<'_> {
             .iter()
             .map(|(mode, variants)| format!("{}: {}", mode.name(), variants.join(" − ")))
             .collect();
-        lines.push(format!("{} triangles per frame", self.triangles));
+        let t = self.texts;
+        lines.push(t.get("view-triangles", &[("count", self.triangles.to_string())]));
         lines.push(match self.frame_ms {
-            Some(ms) => format!("{ms:.1} ms per frame"),
-            None => "frame time: not measured yet".to_string(),
+            Some(ms) => t.get("view-frame-ms", &[("ms", format!("{ms:.1}"))]),
+            None => t.get("view-frame-unmeasured", &[]),
         });
         lines.push(format!("{:?}", self.overlays));
         lines.extend(self.overlay_notes.iter().cloned());
@@ -89,6 +93,7 @@ pub struct PanelActions {
 
 pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
     let mut actions = PanelActions::default();
+    let t = info.texts;
     egui::Panel::right("gouraud-panel")
         .resizable(false)
         .exact_size(PANEL_WIDTH)
@@ -96,9 +101,9 @@ pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 ui.heading(view.scene.display_name());
                 ui.horizontal(|ui| {
-                    actions.save |= ui.button("save scene (s)").clicked();
-                    actions.toggle_split |= ui.button("split (v)").clicked();
-                    actions.reset_view |= ui.button("reset view (r)").clicked();
+                    actions.save |= ui.button(tr(t, "view-save")).clicked();
+                    actions.toggle_split |= ui.button(tr(t, "view-split")).clicked();
+                    actions.reset_view |= ui.button(tr(t, "view-reset")).clicked();
                 });
                 // What is wrong with the student's shader first: it is why they look.
                 if let Some(lines) = &info.student {
@@ -107,13 +112,13 @@ pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
                 // The probe first, its summary in view at any height; the per-vertex
                 // detail folds open.
                 if let Some(probe) = &info.probe {
-                    probed(ui, probe);
+                    probed(ui, probe, t);
                 }
                 drawn(ui, info);
                 actions.overlays = overlays(ui, info);
-                shading(ui, view, info.variants.len() > 1);
-                lights(ui, view);
-                objects(ui, view, info.meshes);
+                shading(ui, view, info.variants.len() > 1, t);
+                lights(ui, view, t);
+                objects(ui, view, info.meshes, t);
             });
         });
     actions
@@ -121,9 +126,9 @@ pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
 
 /// The last probe: its summary (the three shadings' colours and the PNG's value), then the
 /// full explanation, folded.
-fn probed(ui: &mut Ui, probe: &ProbeText) {
+fn probed(ui: &mut Ui, probe: &ProbeText, t: &Texts) {
     ui.label(RichText::new(&probe.summary).monospace().size(11.0));
-    egui::CollapsingHeader::new("probe: vertices and lights")
+    egui::CollapsingHeader::new(tr(t, "view-probe-detail"))
         .default_open(false)
         .show(ui, |ui| {
             egui::ScrollArea::horizontal().show(ui, |ui| {
@@ -132,8 +137,13 @@ fn probed(ui: &mut Ui, probe: &ProbeText) {
         });
 }
 
+/// Message `id` of `texts`, without arguments.
+fn tr(texts: &Texts, id: &str) -> String {
+    texts.get(id, &[])
+}
+
 fn drawn(ui: &mut Ui, info: &PanelInfo) {
-    egui::CollapsingHeader::new("drawn")
+    egui::CollapsingHeader::new(tr(info.texts, "view-drawn"))
         .default_open(true)
         .show(ui, |ui| {
             for line in info.text().into_iter().take(info.variants.len() + 2) {
@@ -145,7 +155,7 @@ fn drawn(ui: &mut Ui, info: &PanelInfo) {
 /// A checkbox per overlay (keys 4 to 8), and what they draw; the new set where one changed.
 fn overlays(ui: &mut Ui, info: &PanelInfo) -> Option<OverlaySet> {
     let mut set = info.overlays;
-    egui::CollapsingHeader::new("overlays")
+    egui::CollapsingHeader::new(tr(info.texts, "view-overlays"))
         .default_open(true)
         .show(ui, |ui| {
             ui.horizontal_wrapped(|ui| {
@@ -200,71 +210,76 @@ pub fn paint_probe(
     }
 }
 
-fn shading(ui: &mut Ui, view: &mut View, split: bool) {
-    egui::CollapsingHeader::new("shading")
+fn shading(ui: &mut Ui, view: &mut View, split: bool, t: &Texts) {
+    egui::CollapsingHeader::new(tr(t, "view-shading"))
         .default_open(true)
         .show(ui, |ui| {
             let s = &mut view.scene.shading;
             ui.horizontal(|ui| {
-                ui.label("mode");
-                for (mode, name) in [
-                    (ShadingMode::Flat, "flat"),
-                    (ShadingMode::Smooth, "smooth"),
-                    (ShadingMode::Fragment, "fragment"),
+                ui.label(tr(t, "view-mode"));
+                for (mode, id) in [
+                    (ShadingMode::Flat, "view-flat"),
+                    (ShadingMode::Smooth, "view-smooth"),
+                    (ShadingMode::Fragment, "view-fragment"),
                 ] {
-                    ui.radio_value(&mut s.mode, mode, name);
+                    ui.radio_value(&mut s.mode, mode, tr(t, id));
                 }
             });
             if split {
-                ui.label(RichText::new("(the split's panes keep their own modes)").weak());
+                ui.label(RichText::new(tr(t, "view-split-note")).weak());
             }
             ui.horizontal(|ui| {
-                ui.label("normals");
-                for (source, name) in [
-                    (NormalSource::Face, "face"),
-                    (NormalSource::Vertex, "vertex"),
-                    (NormalSource::File, "file"),
+                ui.label(tr(t, "view-normals"));
+                for (source, id) in [
+                    (NormalSource::Face, "view-normals-face"),
+                    (NormalSource::Vertex, "view-normals-vertex"),
+                    (NormalSource::File, "view-normals-file"),
                 ] {
-                    ui.radio_value(&mut s.normals, source, name);
+                    ui.radio_value(&mut s.normals, source, tr(t, id));
                 }
             });
             ui.add(
                 Slider::new(&mut s.crease_angle_deg, 0.0..=180.0)
-                    .text("crease angle °")
+                    .text(tr(t, "view-crease"))
                     .clamping(SliderClamping::Edits)
                     .fixed_decimals(1),
             );
             ui.horizontal(|ui| {
-                ui.label("terms");
-                ui.checkbox(&mut s.terms.ambient, "ambient");
-                ui.checkbox(&mut s.terms.diffuse, "diffuse");
-                ui.checkbox(&mut s.terms.specular, "specular");
+                ui.label(tr(t, "view-terms"));
+                ui.checkbox(&mut s.terms.ambient, tr(t, "view-ambient"));
+                ui.checkbox(&mut s.terms.diffuse, tr(t, "view-diffuse"));
+                ui.checkbox(&mut s.terms.specular, tr(t, "view-specular"));
             });
             rgb(ui, "Ia", &mut view.scene.ambient);
         });
 }
 
-fn lights(ui: &mut Ui, view: &mut View) {
-    egui::CollapsingHeader::new(format!("lights ({})", view.scene.lights.len()))
+fn lights(ui: &mut Ui, view: &mut View, t: &Texts) {
+    let count = view.scene.lights.len().to_string();
+    egui::CollapsingHeader::new(t.get("view-lights", &[("count", count)]))
         .default_open(true)
         .show(ui, |ui| {
             for i in 0..view.scene.lights.len() {
                 let light = &mut view.scene.lights[i];
-                let kind = match light.kind {
-                    LightKind::Point => "point",
-                    LightKind::Directional => "directional",
-                    LightKind::Spot { .. } => "spot",
-                };
-                ui.label(RichText::new(format!("light {i} ({kind})")).strong());
-                rgb(ui, "colour", &mut light.color);
+                let kind = tr(
+                    t,
+                    match light.kind {
+                        LightKind::Point => "view-kind-point",
+                        LightKind::Directional => "view-kind-directional",
+                        LightKind::Spot { .. } => "view-kind-spot",
+                    },
+                );
+                let name = t.get("view-light", &[("i", i.to_string()), ("kind", kind)]);
+                ui.label(RichText::new(name).strong());
+                rgb(ui, &tr(t, "view-colour"), &mut light.color);
                 if light.kind != LightKind::Directional {
-                    xyz(ui, "position", &mut light.position);
+                    xyz(ui, &tr(t, "view-position"), &mut light.position);
                 }
                 let mut space = light.space;
                 ui.horizontal(|ui| {
-                    ui.label("space");
-                    ui.radio_value(&mut space, LightSpace::World, "world");
-                    ui.radio_value(&mut space, LightSpace::Camera, "camera");
+                    ui.label(tr(t, "view-space"));
+                    ui.radio_value(&mut space, LightSpace::World, tr(t, "view-world"));
+                    ui.radio_value(&mut space, LightSpace::Camera, tr(t, "view-camera"));
                 });
                 if space != view.scene.lights[i].space {
                     view.set_light_space(i, space);
@@ -273,8 +288,8 @@ fn lights(ui: &mut Ui, view: &mut View) {
         });
 }
 
-fn objects(ui: &mut Ui, view: &mut View, meshes: &MeshCache) {
-    egui::CollapsingHeader::new("materials")
+fn objects(ui: &mut Ui, view: &mut View, meshes: &MeshCache, t: &Texts) {
+    egui::CollapsingHeader::new(tr(t, "view-materials"))
         .default_open(true)
         .show(ui, |ui| {
             for (i, object) in view.scene.objects.iter_mut().enumerate() {
@@ -287,15 +302,15 @@ fn objects(ui: &mut Ui, view: &mut View, meshes: &MeshCache) {
                     Geometry::Plane => "plane".into(),
                 };
                 let base = meshes.base_materials(&object.geometry);
-                ui.label(RichText::new(format!("object {i} ({what})")).strong());
+                let name = t.get("view-object", &[("i", i.to_string()), ("what", what)]);
+                ui.label(RichText::new(name).strong());
                 if let Some(base) = base
                     && base.len() > 1
                 {
                     ui.label(
-                        RichText::new(format!(
-                            "sets all {} of the mesh's materials (the scene format's override)",
-                            base.len()
-                        ))
+                        RichText::new(
+                            t.get("view-mesh-materials", &[("count", base.len().to_string())]),
+                        )
                         .weak(),
                     );
                 }
@@ -336,13 +351,13 @@ fn objects(ui: &mut Ui, view: &mut View, meshes: &MeshCache) {
                         Slider::new(stacks, 2..=1024)
                             .logarithmic(true)
                             .clamping(SliderClamping::Edits)
-                            .text("stacks"),
+                            .text(tr(t, "view-stacks")),
                     );
                     ui.add(
                         Slider::new(slices, 3..=2048)
                             .logarithmic(true)
                             .clamping(SliderClamping::Edits)
-                            .text("slices"),
+                            .text(tr(t, "view-slices")),
                     );
                 }
             }
@@ -426,6 +441,17 @@ mod tests {
     /// The built-in scene's sphere (ka = kd = (0.5, 0.5, 0), ks = (0.7, 0.7, 0), n = 40),
     /// one light (0, 2, 0) in camera space, smooth, all terms.
     fn harness(meshes: &MeshCache) -> Harness<'_, View> {
+        // Leaked: a test's harness lives as long as the test.
+        let english: &'static Texts = Box::leak(Box::new(Texts::default()));
+        harness_with(meshes, english, Scene::builtin_default())
+    }
+
+    /// The panel of `scene` in the language of `texts`.
+    fn harness_with<'a>(
+        meshes: &'a MeshCache,
+        texts: &'a Texts,
+        scene: Scene,
+    ) -> Harness<'a, View> {
         Harness::builder()
             .with_size((420.0, 1000.0))
             .build_ui_state(
@@ -439,10 +465,11 @@ mod tests {
                         overlays: OverlaySet::default(),
                         overlay_notes: vec![],
                         student: None,
+                        texts,
                     };
                     show(ui, view, &info);
                 },
-                View::new(Scene::builtin_default()),
+                View::new(scene),
             )
     }
 
@@ -532,28 +559,38 @@ mod tests {
         meshes.raws(&Scene::builtin_default()).unwrap();
         let mut scene = Scene::builtin_default();
         scene.ambient = DVec3::new(1.7e-27, 0.25, 0.0);
-        let mut harness = Harness::builder()
-            .with_size((420.0, 1000.0))
-            .build_ui_state(
-                |ui, view: &mut View| {
-                    let info = PanelInfo {
-                        variants: vec![],
-                        triangles: 0,
-                        frame_ms: None,
-                        meshes: &meshes,
-                        probe: None,
-                        overlays: OverlaySet::default(),
-                        overlay_notes: vec![],
-                        student: None,
-                    };
-                    show(ui, view, &info);
-                },
-                View::new(scene),
-            );
+        let texts = Texts::default();
+        let mut harness = harness_with(&meshes, &texts, scene);
         harness.run();
         // Ia's red, not "0.000"; its green as egui writes it.
         assert!(harness.query_by_value("r 1.7e-27").is_some());
         assert!(harness.query_by_value("g 0.250").is_some());
+    }
+
+    #[test]
+    fn in_catalan_the_panel_speaks_the_lectures_terms() {
+        let mut meshes = MeshCache::default();
+        meshes.raws(&Scene::builtin_default()).unwrap();
+        let texts = Texts::new(gouraud::lang::Lang::Ca);
+        let mut harness = harness_with(&meshes, &texts, Scene::builtin_default());
+        harness.run();
+        for label in [
+            "llum ambient",
+            "reflexió difosa",
+            "especular",
+            "pla",
+            "de Gouraud",
+            "per cara",
+            "per vèrtex",
+            "focus 0 (puntual)",
+            "objecte 0 (sphere)",
+        ] {
+            assert!(harness.query_by_label(label).is_some(), "{label}");
+        }
+        // And they act as the English ones do.
+        harness.get_by_label("reflexió difosa").click();
+        harness.run();
+        assert!(!harness.state().scene.shading.terms.diffuse);
     }
 
     #[test]

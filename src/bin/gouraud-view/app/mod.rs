@@ -12,6 +12,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
+use gouraud::lang::{Lang, Texts};
 use gouraud::render::{self, OverlaySet, RgbImage};
 use gouraud::scene::{Camera, Scene};
 use gouraud::vk::{GpuOptions, ValidationLog};
@@ -66,6 +67,8 @@ pub struct App {
     pub student: Option<StudentPane>,
     pub panel_shown: bool,
     overlays: OverlaySet,
+    /// What the panel, the key help and the probe write, in `--lang`'s language.
+    pub texts: Texts,
     /// The last pixel probed (a click, `--probe`).
     probed: Option<probe::Probed>,
     // Dropped (explicitly, in `finish`) before the window.
@@ -116,6 +119,10 @@ impl App {
         proxy: EventLoopProxy<UserEvent>,
     ) -> Result<App, Failure> {
         args.click.sort_by_key(|c| c.frame);
+        let lang = args
+            .lang
+            .unwrap_or_else(|| Lang::from_locale_env(|name| std::env::var(name).ok()));
+        let texts = Texts::new(lang);
         let split_modes = args.split.clone().map_or_else(default_split, |s| s.0);
         let split_on = args.split.is_some() || args.shader.is_some();
         let student = args.shader.clone().map(|vertex| {
@@ -151,6 +158,7 @@ impl App {
             student,
             panel_shown,
             overlays,
+            texts,
             probed: None,
             gfx: None,
             ui: None,
@@ -524,7 +532,7 @@ impl App {
         let before = self.view.clone();
         match action {
             Action::Quit => event_loop.exit(),
-            Action::Help => print!("{}", keys::help()),
+            Action::Help => print!("{}", keys::help(&self.texts)),
             Action::ResetView => self.view.camera.reset(),
             Action::Screenshot => self.capture_to = Some(next_free_path("png")),
             Action::SaveScene => self.save_scene(),

@@ -1,8 +1,8 @@
 //! A probed pixel (a click, `--probe`): `gouraud::probe`'s explanation of it, and where its
 //! surface point and triangle are in the window now.
 
-use gouraud::lang::number;
-use gouraud::probe::PixelProbe;
+use gouraud::lang::{Texts, number};
+use gouraud::probe::{DrawnMode, PixelProbe};
 
 use glam::DVec3;
 
@@ -12,22 +12,38 @@ use crate::panes::PaneRect;
 
 /// What the panel shows of `probe`: a summary (the colour each shading gives the pixel and the
 /// PNG's value), then `gouraud probe`'s text.
-pub fn probe_text(probe: &PixelProbe) -> ProbeText {
+pub fn probe_text(probe: &PixelProbe, texts: &Texts) -> ProbeText {
     let triple = |c: glam::DVec3| format!("({}, {}, {})", number(c.x), number(c.y), number(c.z));
     let [r, g, b] = probe.rgb8;
-    let mut summary = match &probe.surface {
-        Some(s) => format!(
-            "flat     {}\nsmooth   {}\nfragment {}\n",
-            triple(s.flat),
-            triple(s.smooth),
-            triple(s.fragment)
-        ),
-        None => format!("background {}\n", triple(probe.background)),
+    let t = |id: &str| texts.get(id, &[]);
+    let rows = match &probe.surface {
+        Some(s) => vec![
+            (t("view-flat"), triple(s.flat)),
+            (t("view-smooth"), triple(s.smooth)),
+            (t("view-fragment"), triple(s.fragment)),
+        ],
+        None => vec![(t("view-background"), triple(probe.background))],
     };
-    summary.push_str(&format!("rgb8     ({r}, {g}, {b}), {}", probe.mode.name()));
+    let mode = t(match probe.mode {
+        DrawnMode::Flat => "view-flat",
+        DrawnMode::Smooth => "view-smooth",
+        DrawnMode::Fragment => "view-fragment",
+    });
+    let rgb8 = ("rgb8".to_string(), format!("({r}, {g}, {b}), {mode}"));
+    let width = rows
+        .iter()
+        .map(|(l, _)| l.chars().count())
+        .max()
+        .unwrap_or(0);
+    let summary = rows
+        .into_iter()
+        .chain([rgb8])
+        .map(|(label, value)| format!("{label:<width$} {value}"))
+        .collect::<Vec<_>>()
+        .join("\n");
     ProbeText {
         summary,
-        detail: probe.to_text(),
+        detail: probe.to_text_in(texts),
     }
 }
 
@@ -92,7 +108,7 @@ impl App {
             pane.mode.name(),
             pixel.0,
             pixel.1,
-            probe.to_text()
+            probe.to_text_in(&self.texts)
         );
         let anchor = probe.surface.as_ref().and_then(|surface| {
             let object = prepared.objects.get(surface.object)?;

@@ -48,7 +48,8 @@ impl App {
             probe: self
                 .probed
                 .as_ref()
-                .map(|p| super::probe::probe_text(&p.probe)),
+                .map(|p| super::probe::probe_text(&p.probe, &self.texts)),
+            texts: &self.texts,
             overlays: self.overlays,
             overlay_notes: gfx_notes,
             student: self.student.as_ref().map(|s| s.status_lines()),
