@@ -437,3 +437,80 @@ fn an_endless_loop_is_stopped_at_the_timeout_and_the_viewer_goes_on() {
     let bottom = image::imageops::crop_imm(&image, PANE, H - 100, PANE, 100).to_image();
     assert!(is_grey(&bottom), "the student's pane has no picture");
 }
+
+/// The processes whose parent is `pid` (from /proc), and whether each is still alive (not
+/// gone, not a zombie).
+#[cfg(target_os = "linux")]
+fn children(pid: u32) -> Vec<u32> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir("/proc").unwrap().flatten() {
+        let Ok(stat) = std::fs::read_to_string(entry.path().join("stat")) else {
+            continue;
+        };
+        // pid (comm) state ppid ...: comm may hold spaces, so read after its ')'.
+        let Some(after) = stat.rfind(')').map(|i| &stat[i + 2..]) else {
+            continue;
+        };
+        let mut fields = after.split(' ');
+        let (state, ppid) = (fields.next(), fields.next());
+        if ppid == Some(&pid.to_string()) && state != Some("Z") {
+            out.push(entry.file_name().to_string_lossy().parse().unwrap());
+        }
+    }
+    out
+}
+
+#[cfg(target_os = "linux")]
+fn alive(pid: u32) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat"))
+        .is_ok_and(|s| s.rfind(')').is_some_and(|i| !s[i + 2..].starts_with('Z')))
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_viewer_killed_mid_frame_takes_its_worker_with_it() {
+    let Some(x) = Xvfb::start() else { return };
+    // The slow frame of the timeout test, with a timeout that does not end it: the worker is
+    // drawing when the viewer is killed, so it reads no closed input for a while.
+    let looping = mistake(
+        "    gl_Position = proj * vertSCO;\n",
+        "    gl_Position = proj * vertSCO;\n    float x = 0.0;\n    while (true) { while (true) \
+         { x += sin(x); if (x < -1.0) break; } if (x < -1.0) break; }\n    fcolor += vec3(x * \
+         1e-30);\n",
+    );
+    let fine = SCENE
+        .replace("stacks = 12", "stacks = 256")
+        .replace("slices = 16", "slices = 512");
+    let dir = common::write_scene(&fine, &[("student.vert", &looping)]);
+    let mut cmd = x.viewer();
+    cmd.arg(&dir.scene)
+        .arg("--shader")
+        .arg(dir.dir.path().join("student.vert"))
+        .args(["--size", &format!("{W}x{H}"), "--frames", "2"])
+        .args(["--shader-timeout", "300"]);
+    let mut viewer = Running::spawn(cmd);
+    viewer.wait_for("the shader's load", |v| {
+        v.has_line("loaded the student's shader")
+    });
+    let pid = viewer.pid();
+    let deadline = Instant::now() + PATIENCE;
+    let worker = loop {
+        if let Some(&w) = children(pid).first() {
+            break w;
+        }
+        assert!(Instant::now() < deadline, "no worker process");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    // Its device made and the frame asked for (the worker is drawing).
+    std::thread::sleep(Duration::from_secs(3));
+    assert!(alive(worker));
+    viewer.kill();
+    let killed = Instant::now();
+    while alive(worker) {
+        assert!(
+            killed.elapsed() < Duration::from_secs(2),
+            "the worker outlived its viewer"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}

@@ -156,6 +156,16 @@ impl Running {
         self.stderr.lock().unwrap().clone()
     }
 
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// Kills it (SIGKILL: no teardown runs) and reaps it.
+    pub fn kill(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+
     /// Whether a whole line of stderr (one that has ended) contains `needle`.
     pub fn has_line(&self, needle: &str) -> bool {
         let text = self.stderr();

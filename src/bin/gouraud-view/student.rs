@@ -469,6 +469,7 @@ fn read_replies(stdout: std::process::ChildStdout, send: mpsc::Sender<Reply>) {
 /// `picture W H` and the picture's bytes, or `refused "why"` / `failed "why"`; ends when its
 /// input does, after the validation check (exit 1 on any message).
 pub fn worker(settings: &gouraud::Settings) -> Result<(), Failure> {
+    die_with_the_viewer();
     let mut input = std::io::stdin().lock();
     let mut line = String::new();
     input.read_line(&mut line)?;
@@ -519,6 +520,17 @@ pub fn worker(settings: &gouraud::Settings) -> Result<(), Failure> {
     drop(gpu);
     gouraud::render::check_log(&log)?;
     Ok(())
+}
+
+/// A viewer ended by a signal has no teardown to stop its worker, and a worker busy with an
+/// endless frame reads no closed input: on Linux the kernel kills it with the viewer
+/// (PR_SET_PDEATHSIG). Elsewhere it ends once its frame does and it reads its closed input.
+fn die_with_the_viewer() {
+    #[cfg(target_os = "linux")]
+    // SAFETY: PR_SET_PDEATHSIG only records a signal number for this process.
+    unsafe {
+        libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
+    }
 }
 
 /// One frame: the scene parsed back, prepared anew where it is not the last one but for the
