@@ -182,12 +182,21 @@ fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Result<DeviceI
                 .iter()
                 .any(|e| e.extension_name_as_c_str().ok() == Some(name))
         };
+        // Each structure is chained only where the device has it: Properties2 and
+        // Maintenance3 are Vulkan 1.1, the driver's name 1.2 or VK_KHR_driver_properties.
+        // A device without them keeps the defaults (no driver name; the largest heap).
         let mut driver = vk::PhysicalDeviceDriverProperties::default();
-        let mut maint3 = vk::PhysicalDeviceMaintenance3Properties::default();
-        let mut props2 = vk::PhysicalDeviceProperties2::default()
-            .push_next(&mut driver)
-            .push_next(&mut maint3);
-        raw.get_physical_device_properties2(physical, &mut props2);
+        let mut maint3 = vk::PhysicalDeviceMaintenance3Properties {
+            max_memory_allocation_size: u64::MAX,
+            ..Default::default()
+        };
+        if props.api_version >= vk::API_VERSION_1_1 {
+            let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut maint3);
+            if props.api_version >= vk::API_VERSION_1_2 || has_ext(vk::KHR_DRIVER_PROPERTIES_NAME) {
+                props2 = props2.push_next(&mut driver);
+            }
+            raw.get_physical_device_properties2(physical, &mut props2);
+        }
         let heaps = raw.get_physical_device_memory_properties(physical);
         let largest_heap = heaps.memory_heaps[..heaps.memory_heap_count as usize]
             .iter()
