@@ -97,3 +97,9 @@ view-key-lights = superposició: focus (la posició de cada focus, del seu color
 view-key-split = vista dividida (--split, o flat,smooth,fragment) / una vista
 view-key-help = mostra aquest mapa de tecles
 view-key-quit = surt
+# gouraud-view --shader: les subfinestres de l'estudiant.
+view-student = el teu shader
+view-student-drawing = { $file }: dibuixant
+view-pane-lecture = lliçó ({ $mode })
+view-pane-yours = el teu ({ $file })
+view-pane-difference = |lliçó − el teu| × { $scale }

@@ -97,3 +97,9 @@ view-key-lights = overlay: lights (each light's position, in its colour) on/off
 view-key-split = split view (--split, or flat,smooth,fragment) / one view
 view-key-help = print this key map
 view-key-quit = quit
+# gouraud-view --shader: the student's panes.
+view-student = student's shader
+view-student-drawing = { $file }: drawing
+view-pane-lecture = lecture ({ $mode })
+view-pane-yours = yours ({ $file })
+view-pane-difference = |lecture − yours| × { $scale }

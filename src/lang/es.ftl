@@ -98,3 +98,9 @@ view-key-lights = superposición: focos (la posición de cada foco, de su color)
 view-key-split = vista dividida (--split, o flat,smooth,fragment) / una vista
 view-key-help = muestra este mapa de teclas
 view-key-quit = sale
+# gouraud-view --shader: los paneles del estudiante.
+view-student = tu shader
+view-student-drawing = { $file }: dibujando
+view-pane-lecture = lección ({ $mode })
+view-pane-yours = el tuyo ({ $file })
+view-pane-difference = |lección − el tuyo| × { $scale }

@@ -107,7 +107,7 @@ pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
                 });
                 // What is wrong with the student's shader first: it is why they look.
                 if let Some(lines) = &info.student {
-                    crate::student::panel_section(ui, lines);
+                    crate::student::panel_section(ui, lines, info.texts);
                 }
                 // The probe first, its summary in view at any height; the per-vertex
                 // detail folds open.

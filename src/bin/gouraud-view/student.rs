@@ -17,6 +17,7 @@ use std::process::{Child, ChildStdin, Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
+use gouraud::lang::Texts;
 use gouraud::render::RgbImage;
 use gouraud::scene::Scene;
 use gouraud::student::{LiveScene, ShaderSource, StudentError, StudentShader};
@@ -121,9 +122,9 @@ impl StudentPane {
     }
 
     /// What the panel says: the reasons there is no picture, or that there is one.
-    pub fn status_lines(&self) -> Vec<String> {
+    pub fn status_lines(&self, texts: &Texts) -> Vec<String> {
         if self.status.is_empty() {
-            let mut line = format!("{}: drawing", self.name());
+            let mut line = texts.get("view-student-drawing", &[("file", self.name())]);
             if let Some(f) = &self.fragment_path {
                 line.push_str(&format!(" (with {})", f.display()));
             }
@@ -565,25 +566,31 @@ pub struct PaneLabels {
 pub const NO_PICTURE_GREY: u8 = 96;
 
 impl PaneLabels {
-    pub fn new(panes: &crate::panes::Panes, student: &StudentPane) -> PaneLabels {
+    pub fn new(panes: &crate::panes::Panes, student: &StudentPane, texts: &Texts) -> PaneLabels {
         use crate::panes::PaneMode;
         let mut labels = Vec::new();
         let mut no_picture = None;
         let mut no_difference = None;
         for pane in &panes.panes {
             let label = match pane.mode {
-                PaneMode::Shading(m) => format!("lecture ({})", crate::save::mode_name(m)),
+                PaneMode::Shading(m) => texts.get(
+                    "view-pane-lecture",
+                    &[("mode", crate::save::mode_name(m).to_string())],
+                ),
                 PaneMode::Student => {
                     if !student.has_picture() {
-                        no_picture = Some((pane.rect, student.status_lines()));
+                        no_picture = Some((pane.rect, student.status_lines(texts)));
                     }
-                    format!("yours ({})", student.name())
+                    texts.get("view-pane-yours", &[("file", student.name())])
                 }
                 PaneMode::StudentDiff => {
                     if !student.has_picture() {
                         no_difference = Some(pane.rect);
                     }
-                    format!("|lecture − yours| × {}", crate::panes::DIFF_SCALE)
+                    texts.get(
+                        "view-pane-difference",
+                        &[("scale", crate::panes::DIFF_SCALE.to_string())],
+                    )
                 }
                 PaneMode::Diff => "diff".to_string(),
             };
@@ -652,8 +659,8 @@ impl PaneLabels {
 
 /// The panel's section on the student's shader: what it says, monospace (the messages are
 /// `FILE:LINE:COL: ...`).
-pub fn panel_section(ui: &mut egui::Ui, lines: &[String]) {
-    egui::CollapsingHeader::new("student's shader")
+pub fn panel_section(ui: &mut egui::Ui, lines: &[String], texts: &Texts) {
+    egui::CollapsingHeader::new(texts.get("view-student", &[]))
         .default_open(true)
         .show(ui, |ui| {
             egui::ScrollArea::horizontal().show(ui, |ui| {

@@ -34,7 +34,7 @@ impl App {
             .student
             .as_ref()
             .filter(|_| self.panes.is_split())
-            .map(|s| crate::student::PaneLabels::new(&self.panes, s));
+            .map(|s| crate::student::PaneLabels::new(&self.panes, s, &self.texts));
         let gfx_notes = gfx.overlay_notes();
         let marks = self.probe_marks();
         let (Some(ui), Some(window)) = (self.ui.as_mut(), self.window.as_ref()) else {
@@ -52,7 +52,7 @@ impl App {
             texts: &self.texts,
             overlays: self.overlays,
             overlay_notes: gfx_notes,
-            student: self.student.as_ref().map(|s| s.status_lines()),
+            student: self.student.as_ref().map(|s| s.status_lines(&self.texts)),
         };
         let key = UiKey {
             scene: self.view.scene.clone(),
