@@ -228,6 +228,68 @@ fn pane_targets(
     Ok(())
 }
 
+/// A composed frame being recorded (`FrameJob::composite`): the panes' own targets (one per
+/// pane, made by `pane_targets`), their clear colours, and the frame's image.
+struct Composed<'a> {
+    composite: Composite<'a>,
+    targets: &'a [OffscreenTarget],
+    backgrounds: &'a [[f32; 4]],
+    frame: PassTarget<'a>,
+}
+
+impl Composed<'_> {
+    /// Records each pane at the origin of its target, the sink's copies of the targets into
+    /// the frame's image, then the sink's closing pass with `last_pass` in it. Returns the
+    /// triangles drawn and the render passes.
+    fn record<S: FrameSink>(
+        &self,
+        sink: &S,
+        slot: &S::Slot,
+        image: u32,
+        rec: &mut Recorder,
+        panes: Vec<PaneDraw>,
+        mut last_pass: Option<&mut dyn FnMut(&mut Recorder)>,
+    ) -> Result<(usize, usize), VkError> {
+        let (mut triangles, mut count) = (0, 0);
+        let mut regions = Vec::with_capacity(panes.len());
+        for ((pane, pane_target), bg) in panes.into_iter().zip(self.targets).zip(self.backgrounds) {
+            // At the target's origin: the viewport is the whole target, the scissor moved by
+            // the pane's offset.
+            let offset = pane.viewport.map_or(Offset2D::default(), |v| v.offset);
+            let alone = PaneDraw {
+                viewport: None,
+                scissor: pane.scissor.map(|s| Rect2D {
+                    offset: Offset2D {
+                        x: s.offset.x - offset.x,
+                        y: s.offset.y - offset.y,
+                    },
+                    extent: s.extent,
+                }),
+                ..pane
+            };
+            let at = PassTarget {
+                whole: self.composite.render_pass,
+                framebuffer: pane_target.framebuffer(),
+                background: *bg,
+            };
+            let (t, n) = self.composite.passes.record(rec, at, &[alone], None);
+            triangles += t;
+            count += n;
+            regions.push((pane_target, offset));
+        }
+        sink.record_composite(slot, image, rec, &regions)?;
+        let closing = sink
+            .closing_pass()
+            .ok_or_else(|| VkError::Internal("this frame sink has no closing pass".to_string()))?;
+        rec.begin_render_pass(closing, self.frame.framebuffer, self.frame.background);
+        if let Some(record) = last_pass.as_mut() {
+            record(rec);
+        }
+        rec.end_render_pass();
+        Ok((triangles, count + 1))
+    }
+}
+
 /// Timestamps written per frame: before the first render pass and after the last.
 const TIMESTAMP_BEGIN: u32 = 0;
 const TIMESTAMP_END: u32 = 1;
@@ -388,7 +450,7 @@ impl<S: FrameSink> FrameRing<S> {
                 background,
             };
             let passes = job.passes;
-            let mut last_pass = job.last_pass;
+            let last_pass = job.last_pass;
             let composite = job.composite;
             let backgrounds: Vec<[f32; 4]> = job
                 .panes
@@ -414,46 +476,20 @@ impl<S: FrameSink> FrameRing<S> {
                         passes.record(&mut rec, target, &panes, last_pass);
                 }
                 Some(c) => {
-                    let (mut triangles, mut count) = (0, 0);
-                    let mut regions = Vec::with_capacity(panes.len());
-                    for ((pane, pane_target), bg) in
-                        panes.into_iter().zip(&slot.pane_targets).zip(&backgrounds)
-                    {
-                        // At the target's origin: the viewport is the whole target, the
-                        // scissor moved by the pane's offset.
-                        let offset = pane.viewport.map_or(Offset2D::default(), |v| v.offset);
-                        let alone = PaneDraw {
-                            viewport: None,
-                            scissor: pane.scissor.map(|s| Rect2D {
-                                offset: Offset2D {
-                                    x: s.offset.x - offset.x,
-                                    y: s.offset.y - offset.y,
-                                },
-                                extent: s.extent,
-                            }),
-                            ..pane
-                        };
-                        let at = PassTarget {
-                            whole: c.render_pass,
-                            framebuffer: pane_target.framebuffer(),
-                            background: *bg,
-                        };
-                        let (t, n) = c.passes.record(&mut rec, at, &[alone], None);
-                        triangles += t;
-                        count += n;
-                        regions.push((pane_target, offset));
-                    }
-                    self.sink
-                        .record_composite(&slot.state, image, &mut rec, &regions)?;
-                    let closing = self.sink.closing_pass().ok_or_else(|| {
-                        VkError::Internal("this frame sink has no closing pass".to_string())
-                    })?;
-                    rec.begin_render_pass(closing, target.framebuffer, background);
-                    if let Some(record) = last_pass.as_mut() {
-                        record(&mut rec);
-                    }
-                    rec.end_render_pass();
-                    (slot.drawn_triangles, slot.render_passes) = (triangles, count + 1);
+                    let composed = Composed {
+                        composite: c,
+                        targets: &slot.pane_targets,
+                        backgrounds: &backgrounds,
+                        frame: target,
+                    };
+                    (slot.drawn_triangles, slot.render_passes) = composed.record(
+                        &self.sink,
+                        &slot.state,
+                        image,
+                        &mut rec,
+                        panes,
+                        last_pass,
+                    )?;
                 }
             }
             if let Some(t) = &slot.timestamps {

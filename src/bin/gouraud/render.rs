@@ -128,17 +128,7 @@ pub fn run(args: RenderArgs, settings: &Settings) -> Result<(), Failure> {
     let started = Instant::now();
     let to_stdout = args.output.as_os_str() == "-";
     if to_stdout {
-        for (given, flag) in [
-            (args.turntable.is_some(), "--turntable"),
-            (args.decompose, "--decompose"),
-            (args.explain, "--explain"),
-        ] {
-            if given {
-                return Err(bad_input(format!(
-                    "-o - and {flag}: standard output takes one PNG and nothing else"
-                )));
-            }
-        }
+        refuse_with_stdout(&args)?;
     }
     let (overlays, vectors) = match &args.overlay {
         Some(list) => gouraud::figure::parse_overlay_list(list)
@@ -213,75 +203,46 @@ pub fn run(args: RenderArgs, settings: &Settings) -> Result<(), Failure> {
     prepared.transparent = args.picture.transparent;
     let gpu = Gpu::new(&gpu_options(&args.device, settings))?;
     let samples = args.picture.samples(&gpu)?;
-    if let Some(figure::Panes(panes)) = &figure.split {
-        let labels = figure
-            .labels
-            .then(|| gouraud::lang::Texts::new(figure::lang_or_locale(figure.lang)));
-        let image = figure::render_split(&scene, panes, labels.as_ref(), |p| {
-            Renderer::with_samples(&gpu, p, ColorFormat::Unorm8, overlays, samples)
-        })?;
-        let log = gpu.validation_log().clone();
-        drop(gpu);
-        render::check_log(&log)?;
-        if to_stdout {
-            write_png_to_stdout(&image, None)?;
-        } else {
-            gouraud::output::write_png(&image, &args.output)?;
-        }
-        eprintln!(
-            "gouraud: {} -> {} ({} panes of {}x{}, {}x{})",
-            scene.display_name(),
-            args.output.display(),
-            panes.len(),
-            prepared.width,
-            prepared.height,
-            image.width(),
-            image.height()
-        );
-        return Ok(());
-    }
-    let one = OnePicture {
+    let picture = Picture {
+        args: &args,
         scene: &scene,
         prepared: &prepared,
         overlays,
         samples,
-        vectors: vectors.as_ref(),
+        to_stdout,
     };
-    let (images, rgba) = one.draw(&gpu, &args)?;
-    // Dropped before the check, so that leaks reported at device and instance destruction
-    // count too.
+    match &figure.split {
+        Some(figure::Panes(panes)) => picture.write_split(gpu, panes),
+        None => {
+            let (images, rgba) = picture.draw(&gpu, vectors.as_ref())?;
+            finish(gpu)?;
+            picture.write(&images, rgba.as_ref(), saved_scene.as_ref(), started)
+        }
+    }
+}
+
+/// Drops the device, then fails on any validation message: dropped before the check, so that
+/// leaks reported at device and instance destruction count too.
+fn finish(gpu: std::sync::Arc<Gpu>) -> Result<(), Failure> {
     let log = gpu.validation_log().clone();
     drop(gpu);
     render::check_log(&log)?;
-    let rendering = || format!("rendering {}", scene.display_name());
-    if to_stdout {
-        write_png_to_stdout(&images[0].1, rgba.as_ref()).with_context(rendering)?;
-    } else if let Some(rgba) = &rgba {
-        gouraud::output::write_png_rgba(rgba, &args.output).with_context(rendering)?;
-    } else {
-        // All or nothing: with --decompose a disk that fills leaves none of the set.
-        gouraud::output::write_pngs(&images).with_context(rendering)?;
+    Ok(())
+}
+
+/// `-o -` takes one PNG: refuses the flags that write more.
+fn refuse_with_stdout(args: &RenderArgs) -> Result<(), Failure> {
+    for (given, flag) in [
+        (args.turntable.is_some(), "--turntable"),
+        (args.decompose, "--decompose"),
+        (args.explain, "--explain"),
+    ] {
+        if given {
+            return Err(bad_input(format!(
+                "-o - and {flag}: standard output takes one PNG and nothing else"
+            )));
+        }
     }
-    if let Some((path, text)) = &saved_scene {
-        gouraud::output::write_atomic(path, text.as_bytes())?;
-        eprintln!("gouraud: wrote {}", path.display());
-    }
-    for (path, _) in &images[1..] {
-        eprintln!("gouraud: wrote {}", path.display());
-    }
-    eprintln!(
-        "gouraud: {} -> {} ({}x{}, {} triangles, {:.0} ms)",
-        scene.display_name(),
-        if to_stdout {
-            "standard output".into()
-        } else {
-            args.output.display().to_string()
-        },
-        prepared.width,
-        prepared.height,
-        prepared.triangle_count(),
-        started.elapsed().as_secs_f64() * 1e3
-    );
     Ok(())
 }
 
@@ -344,16 +305,49 @@ fn apply_overrides(scene: &mut Scene, args: &RenderArgs) -> Result<(), Failure> 
     Ok(())
 }
 
-/// One picture of a prepared scene, with what is drawn over it.
-struct OnePicture<'a> {
+/// The pictures of one prepared scene and where they go.
+struct Picture<'a> {
+    args: &'a RenderArgs,
     scene: &'a Scene,
     prepared: &'a PreparedScene,
     overlays: OverlaySet,
     samples: u32,
-    vectors: Option<&'a figure::VectorsArgs>,
+    to_stdout: bool,
 }
 
-impl OnePicture<'_> {
+impl Picture<'_> {
+    /// `--split`: the panes side by side in one PNG.
+    fn write_split(
+        &self,
+        gpu: std::sync::Arc<Gpu>,
+        panes: &[gouraud::figure::split::Pane],
+    ) -> Result<(), Failure> {
+        let figure = &self.args.figure;
+        let labels = figure
+            .labels
+            .then(|| gouraud::lang::Texts::new(figure::lang_or_locale(figure.lang)));
+        let image = figure::render_split(self.scene, panes, labels.as_ref(), |p| {
+            Renderer::with_samples(&gpu, p, ColorFormat::Unorm8, self.overlays, self.samples)
+        })?;
+        finish(gpu)?;
+        if self.to_stdout {
+            write_png_to_stdout(&image, None)?;
+        } else {
+            gouraud::output::write_png(&image, &self.args.output)?;
+        }
+        eprintln!(
+            "gouraud: {} -> {} ({} panes of {}x{}, {}x{})",
+            self.scene.display_name(),
+            self.args.output.display(),
+            panes.len(),
+            self.prepared.width,
+            self.prepared.height,
+            image.width(),
+            image.height()
+        );
+        Ok(())
+    }
+
     /// The picture (with --decompose, each term apart after it, named by its path) and its
     /// RGBA where it is transparent. Every image is made before any is written: a failure
     /// writes nothing.
@@ -361,9 +355,9 @@ impl OnePicture<'_> {
     fn draw(
         &self,
         gpu: &std::sync::Arc<Gpu>,
-        args: &RenderArgs,
+        vectors: Option<&figure::VectorsArgs>,
     ) -> Result<(Vec<(PathBuf, render::RgbImage)>, Option<image::RgbaImage>), Failure> {
-        let (scene, prepared) = (self.scene, self.prepared);
+        let (scene, prepared, args) = (self.scene, self.prepared, self.args);
         let drawing = || {
             format!(
                 "drawing {} ({}x{}, {} triangles)",
@@ -391,7 +385,7 @@ impl OnePicture<'_> {
             Some(_) => render::RgbImage::new(0, 0),
             None => renderer.read_rgb8()?,
         };
-        if let Some(v) = self.vectors {
+        if let Some(v) = vectors {
             v.draw(prepared, &mut image)?;
         }
         if args.explain {
@@ -410,6 +404,46 @@ impl OnePicture<'_> {
             }
         }
         Ok((images, rgba))
+    }
+
+    /// Writes what `draw` made (and the scene file, with --save-scene) and says so.
+    fn write(
+        &self,
+        images: &[(PathBuf, render::RgbImage)],
+        rgba: Option<&image::RgbaImage>,
+        saved_scene: Option<&(&PathBuf, String)>,
+        started: Instant,
+    ) -> Result<(), Failure> {
+        let rendering = || format!("rendering {}", self.scene.display_name());
+        if self.to_stdout {
+            write_png_to_stdout(&images[0].1, rgba).with_context(rendering)?;
+        } else if let Some(rgba) = rgba {
+            gouraud::output::write_png_rgba(rgba, &self.args.output).with_context(rendering)?;
+        } else {
+            // All or nothing: with --decompose a disk that fills leaves none of the set.
+            gouraud::output::write_pngs(images).with_context(rendering)?;
+        }
+        if let Some((path, text)) = saved_scene {
+            gouraud::output::write_atomic(path, text.as_bytes())?;
+            eprintln!("gouraud: wrote {}", path.display());
+        }
+        for (path, _) in &images[1..] {
+            eprintln!("gouraud: wrote {}", path.display());
+        }
+        eprintln!(
+            "gouraud: {} -> {} ({}x{}, {} triangles, {:.0} ms)",
+            self.scene.display_name(),
+            if self.to_stdout {
+                "standard output".into()
+            } else {
+                self.args.output.display().to_string()
+            },
+            self.prepared.width,
+            self.prepared.height,
+            self.prepared.triangle_count(),
+            started.elapsed().as_secs_f64() * 1e3
+        );
+        Ok(())
     }
 }
 
