@@ -2,7 +2,7 @@
 //! the uniform blocks the vertex shader reads. The lighting itself runs in `shaders/lit.vert`.
 
 pub mod camera;
-pub mod plan;
+pub(crate) mod plan;
 pub mod std140;
 
 pub use plan::{ColorUse, Plan, TooManyLights, make_plan};

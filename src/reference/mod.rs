@@ -12,13 +12,13 @@
 //! A mesh has no exact surface: its reference is `raster` of the full-resolution mesh shaded
 //! per fragment, and `lod` makes the coarser levels the report measures against it.
 
-pub mod exact;
+pub(crate) mod exact;
 pub mod flip;
 pub mod grid;
 pub mod lod;
-pub mod metrics;
+pub(crate) mod metrics;
 pub mod model;
-pub mod raster;
+pub(crate) mod raster;
 
 use glam::DVec3;
 

@@ -1,6 +1,6 @@
 //! From a scene to pixels: prepare on the CPU, upload, draw, read back.
 
-pub mod batch;
+pub(crate) mod batch;
 mod culling;
 pub mod decompose;
 mod frame_ring;
@@ -13,7 +13,7 @@ mod overlay_plan;
 mod packing;
 mod passes;
 mod pipelines;
-pub mod pixels;
+pub(crate) mod pixels;
 mod prepare;
 mod present;
 mod renderer;

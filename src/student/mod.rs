@@ -17,7 +17,7 @@
 mod compile;
 mod declarations;
 mod gpu;
-pub mod interface;
+pub(crate) mod interface;
 mod live;
 mod needs;
 mod rewrite;

@@ -10,7 +10,7 @@ mod in_use;
 mod instance;
 mod memory;
 mod pipeline;
-pub mod portability;
+pub(crate) mod portability;
 mod render_pass;
 mod swapchain;
 mod target;
