@@ -38,6 +38,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+pub mod appearance;
 pub mod compare;
 mod error;
 pub mod figure;

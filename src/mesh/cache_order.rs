@@ -440,9 +440,9 @@ pub fn draw_module_invocations(indices: &[u32]) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::appearance::{Material, NormalSource};
     use crate::mesh::test_support::{digest, options};
     use crate::mesh::{RawMesh, finish_mesh, shapes};
-    use crate::scene::{Material, NormalSource};
 
     fn finished(raw: RawMesh, source: NormalSource) -> Mesh {
         finish_mesh(raw, options(source, 180.0)).unwrap()

@@ -199,9 +199,9 @@ mod tests {
     use glam::DVec3;
 
     use super::*;
+    use crate::appearance::Material;
     use crate::mesh::shapes;
     use crate::mesh::test_support::*;
-    use crate::scene::Material;
 
     #[test]
     fn triangles_are_grouped_by_material_in_order() {
@@ -309,8 +309,8 @@ mod tests {
 #[cfg(test)]
 mod position_normal_tests {
     use super::*;
+    use crate::appearance::{Material, NormalSource};
     use crate::mesh::shapes;
-    use crate::scene::{Material, NormalSource};
 
     fn per_corner(mut raw: RawMesh) -> RawMesh {
         assert!(raw.position_normals.is_some(), "per position");

@@ -19,7 +19,8 @@ mod weld;
 
 use std::path::PathBuf;
 
-use crate::scene::{Geometry, Material, MaterialOverride, NormalSource};
+use crate::appearance::{Material, MaterialOverride, NormalSource};
+use crate::scene::Geometry;
 
 pub use crate::input::References;
 pub use finish::{fill_missing_colors, finish_mesh, finish_mesh_laid_out};

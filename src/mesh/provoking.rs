@@ -135,8 +135,8 @@ impl Builder<'_> {
 mod tests {
     use super::super::test_support::*;
     use super::*;
+    use crate::appearance::NormalSource;
     use crate::mesh::{VertexLayout, finish_mesh, finish_mesh_laid_out, shapes};
-    use crate::scene::NormalSource;
 
     /// Every corner as the per-corner layout has it: position bits, and the last corner's
     /// normal, equal in the provoking layout.

@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use super::pages::huge_pages;
 use super::{MeshError, RawMesh};
-use crate::scene::Material;
+use crate::appearance::Material;
 
 /// Radius 1, centred; `stacks` bands from +y to -y, `slices` around y. One vertex per pole and
 /// `slices` per inner ring (no seam duplicate: nothing here needs texture coordinates).

@@ -22,8 +22,8 @@ use rustc_hash::FxHashMap;
 
 use super::weld::bits;
 use super::{MeshError, RawMesh};
+use crate::appearance::Material;
 use crate::input::{MAX_MODEL_BYTES, read_file_limited};
-use crate::scene::Material;
 
 const HEADER: usize = 84;
 const TRIANGLE: usize = 50;

@@ -5,7 +5,7 @@ use glam::{DVec3, Vec3};
 
 use super::weld::bits;
 use super::{Mesh, NormalOptions, RawMesh};
-use crate::scene::{Material, NormalSource};
+use crate::appearance::{Material, NormalSource};
 
 pub(crate) fn options(source: NormalSource, crease_angle_deg: f64) -> Option<NormalOptions> {
     Some(NormalOptions {

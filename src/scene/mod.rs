@@ -21,16 +21,13 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 use serde::Deserialize;
 
+pub use crate::appearance::{
+    Light, LightKind, LightSpace, MAX_LIGHTING_VALUE, Material, MaterialOverride, NormalSource,
+};
 pub use error::SceneError;
 pub use model::{DEFAULT_MARGIN, Fit, Framing, UpAxis, frame, model_scene};
 pub use parse::parse_scene_str;
 pub use write::{mode_name, scene_to_toml};
-
-/// The largest colour component (I_a, I_f, ka, kd, ks, background) and Phong exponent a scene
-/// or MTL may give. The shader works in float32 (max ~3.4e38): with every factor at most 1e15,
-/// I_f*kd summed over 500 lights and I_a*ka stay finite, where a light of 1e93 would become
-/// infinity there and turn `inf * max(N.L, 0) = inf * 0` into a NaN colour.
-pub const MAX_LIGHTING_VALUE: f64 = 1e15;
 
 /// Which terms of the lecture's model are evaluated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -79,17 +76,6 @@ pub enum ShadingMode {
     /// eye-space position and normal interpolated perspective-correctly and the normal
     /// renormalised. Without a lit term it is the same picture as `Smooth`.
     Fragment,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum NormalSource {
-    /// Every corner of a triangle gets the triangle's own normal.
-    Face,
-    /// Generated: angle-weighted average of the incident face normals, welded by position.
-    Vertex,
-    /// The mesh's own normals (OBJ `vn`, or a shape's exact normals); `Vertex` where absent.
-    File,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
@@ -147,62 +133,6 @@ pub struct Output {
     pub background: DVec3,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum LightSpace {
-    /// The position is in world coordinates.
-    World,
-    /// The position is in eye space: the light moves with the camera.
-    Camera,
-}
-
-/// The kinds of light of OpenGL's fixed-function model. The lecture's is `Point`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum LightKind {
-    /// At `position`, shining every way.
-    Point,
-    /// Infinitely far, shining along `direction` (L = -direction everywhere).
-    Directional,
-    /// At `position`, shining along `direction` within `cutoff_deg` of it, with intensity
-    /// cos(angle to the axis)^exponent.
-    Spot { cutoff_deg: f64, exponent: f64 },
-}
-
-#[derive(Clone, Debug, PartialEq)]
-pub struct Light {
-    pub kind: LightKind,
-    /// Point and spot lights (unused by directional ones).
-    pub position: DVec3,
-    /// Directional and spot lights: the way the light travels, unit length (unused by point
-    /// lights).
-    pub direction: DVec3,
-    pub space: LightSpace,
-    /// I_f, linear RGB, each >= 0.
-    pub color: DVec3,
-    /// Constant, linear and quadratic attenuation: I_f / (kc + kl d + kq d^2). (1, 0, 0) is
-    /// the lecture's (none).
-    pub attenuation: DVec3,
-}
-
-impl Light {
-    /// A plain point light: what the lecture's model has.
-    pub fn point(position: DVec3, space: LightSpace, color: DVec3) -> Light {
-        Light {
-            kind: LightKind::Point,
-            position,
-            direction: DVec3::NEG_Z,
-            space,
-            color,
-            attenuation: DVec3::X,
-        }
-    }
-
-    /// Whether it uses anything beyond the lecture's point light.
-    pub fn is_extended(&self) -> bool {
-        self.kind != LightKind::Point || self.attenuation != DVec3::X
-    }
-}
-
 #[derive(Clone, Debug, PartialEq)]
 pub enum Geometry {
     /// An OBJ file (absolute or relative to the working directory; already resolved against the
@@ -214,54 +144,6 @@ pub enum Geometry {
     Cube,
     /// 2 x 2 in the xz plane at y = 0, facing +y.
     Plane,
-}
-
-/// The lecture's material constants.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Material {
-    pub ka: DVec3,
-    pub kd: DVec3,
-    pub ks: DVec3,
-    /// The Phong exponent n, >= 0 (n = 0 means cos^0 = 1).
-    pub shininess: f64,
-    /// Emission (MTL Ke): added to the colour whatever the lights and terms. Zero by default.
-    pub ke: DVec3,
-}
-
-impl Default for Material {
-    /// OpenGL's fixed-function defaults.
-    fn default() -> Self {
-        Material {
-            ka: DVec3::splat(0.2),
-            kd: DVec3::splat(0.8),
-            ks: DVec3::ZERO,
-            shininess: 0.0,
-            ke: DVec3::ZERO,
-        }
-    }
-}
-
-/// A scene object's `material` table: each key given replaces that constant in every material
-/// of the mesh (the MTL's, or the defaults); keys not given keep them.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct MaterialOverride {
-    pub ka: Option<DVec3>,
-    pub kd: Option<DVec3>,
-    pub ks: Option<DVec3>,
-    pub shininess: Option<f64>,
-    pub ke: Option<DVec3>,
-}
-
-impl MaterialOverride {
-    pub fn apply(&self, base: Material) -> Material {
-        Material {
-            ka: self.ka.unwrap_or(base.ka),
-            kd: self.kd.unwrap_or(base.kd),
-            ks: self.ks.unwrap_or(base.ks),
-            shininess: self.shininess.unwrap_or(base.shininess),
-            ke: self.ke.unwrap_or(base.ke),
-        }
-    }
 }
 
 #[derive(Clone, Debug, PartialEq)]

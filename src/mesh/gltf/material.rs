@@ -15,7 +15,7 @@
 
 use glam::DVec3;
 
-use crate::scene::{MAX_LIGHTING_VALUE, Material};
+use crate::appearance::{MAX_LIGHTING_VALUE, Material};
 
 /// The constants of a glTF material; an error names what is out of range.
 pub(super) fn lecture_material(m: &gltf::Material) -> Result<Material, String> {

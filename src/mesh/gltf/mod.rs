@@ -26,8 +26,8 @@ use gltf::{Document, Semantic};
 
 use self::accessor::Buffers;
 use super::{LoadNote, MeshError, RawMesh};
+use crate::appearance::Material;
 use crate::input::{MAX_MODEL_BYTES, References, read_file_limited, resolve_reference};
-use crate::scene::Material;
 
 /// The most triangles (and vertices) the instances of a glTF scene may add up to: about what a
 /// file at the size cap holds without instancing.

@@ -19,7 +19,7 @@ use super::pages::MIN_PER_PIECE;
 use super::provoking::is_faceted;
 use super::weld::bits;
 use super::{NormalOptions, RawMesh};
-use crate::scene::NormalSource;
+use crate::appearance::NormalSource;
 
 /// The normal of last resort, where no face gives a direction (every face degenerate).
 const FALLBACK_NORMAL: DVec3 = DVec3::Z;

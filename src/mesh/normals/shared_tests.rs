@@ -68,8 +68,8 @@ fn shared_vertex_normals_are_the_smoothers() {
 
 #[test]
 fn a_file_without_normals_gets_the_general_paths_generated_ones() {
+    use crate::appearance::NormalSource;
     use crate::mesh::NormalOptions;
-    use crate::scene::NormalSource;
     for mut raw in meshes() {
         raw.corner_normals = None;
         raw.position_normals = None;

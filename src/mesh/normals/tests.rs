@@ -8,9 +8,9 @@ use glam::DVec3;
 use super::CREASE_TOLERANCE;
 use super::face_normals;
 use super::smooth::corner_angles;
+use crate::appearance::NormalSource;
 use crate::mesh::test_support::*;
 use crate::mesh::{finish_mesh, shapes};
-use crate::scene::NormalSource;
 
 #[test]
 fn cube_corner_is_the_diagonal_with_crease_180() {

@@ -9,9 +9,9 @@ use std::path::Path;
 use super::invalid;
 use super::mtl::Libraries;
 use super::statements::{Event, Piece};
+use crate::appearance::Material;
 use crate::input::References;
 use crate::mesh::{LoadNote, MeshError, RawMesh};
-use crate::scene::Material;
 
 /// The mesh of the pieces, in order, with their indices absolute (`super::join` made them so):
 /// the material libraries read, the materials and smoothing groups given to the faces.

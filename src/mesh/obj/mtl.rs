@@ -9,9 +9,9 @@ use std::str::SplitWhitespace;
 use glam::DVec3;
 
 use super::invalid;
+use crate::appearance::{MAX_LIGHTING_VALUE, Material};
 use crate::input::{MAX_MTL_BYTES, References, read_file_limited, resolve_reference};
 use crate::mesh::{LoadNote, MeshError};
-use crate::scene::{MAX_LIGHTING_VALUE, Material};
 
 /// The materials of an OBJ's libraries, in the order they were read.
 #[derive(Default)]

@@ -210,7 +210,7 @@ fn vertex_color(words: &[&[u8]; 3]) -> Result<[f32; 3], String> {
     }
 }
 
-const MAX_COLOR: f32 = crate::scene::MAX_LIGHTING_VALUE as f32;
+const MAX_COLOR: f32 = crate::appearance::MAX_LIGHTING_VALUE as f32;
 
 /// A word that is a number, whole.
 fn number(word: &[u8]) -> Option<f32> {

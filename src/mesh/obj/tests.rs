@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use glam::DVec3;
 
 use super::*;
-use crate::scene::Material;
+use crate::appearance::Material;
 
 /// A scratch folder, removed when dropped.
 pub(super) struct TempDir(pub(super) PathBuf);

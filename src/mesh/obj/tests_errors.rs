@@ -4,7 +4,7 @@ use std::fs;
 
 use super::tests::{SQUARE, TempDir, invalid_at, load};
 use super::*;
-use crate::scene::Material;
+use crate::appearance::Material;
 
 #[test]
 fn bad_index_names_the_line() {

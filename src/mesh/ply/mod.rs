@@ -24,8 +24,8 @@ use std::path::Path;
 
 use self::header::{Element, Encoding, Header, Kind, Scalar, parse_header};
 use super::{MeshError, RawMesh};
+use crate::appearance::Material;
 use crate::input::{MAX_MODEL_BYTES, read_file_limited};
-use crate::scene::Material;
 
 pub(super) fn load_ply(path: &Path) -> Result<RawMesh, MeshError> {
     let bytes = read_file_limited(path, MAX_MODEL_BYTES, "a PLY file").map_err(|message| {
@@ -284,7 +284,7 @@ impl Read {
                         _ => row[k] as f32,
                     };
                 }
-                let max = crate::scene::MAX_LIGHTING_VALUE as f32;
+                let max = crate::appearance::MAX_LIGHTING_VALUE as f32;
                 if !rgb.iter().all(|c| (0.0..=max).contains(c)) {
                     return Err(fail(format!("colour {rgb:?} must be in 0..={max:e}")));
                 }
