@@ -24,7 +24,8 @@ use gouraud::vk::{
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
 use winit::window::Window;
 
-use crate::panes::{PaneMode, PaneRect, Panes, diff_pixels};
+use crate::panes::{PaneMode, PaneRect, Panes};
+use gouraud::figure::split::difference;
 
 /// Frames recorded ahead of the presentation engine: the CPU records frame n+1 while the
 /// device draws frame n.
@@ -300,7 +301,7 @@ impl Gfx {
             let a = r.smooth.read_rgb8()?;
             r.fragment.render_frame(fragment)?;
             let b = r.fragment.read_rgb8()?;
-            let pixels = diff_pixels(a.as_raw(), b.as_raw());
+            let pixels = difference(&a, &b).into_raw();
             let id = self.ui.set_exact_image(slot, size.0, size.1, &pixels)?;
             shown.push((pane.rect, id));
             slot += 1;
@@ -354,7 +355,7 @@ impl Gfx {
                     }
                     let r = renderer.as_mut().expect("made above");
                     r.lecture.render_frame(scene)?;
-                    diff_pixels(r.lecture.read_rgb8()?.as_raw(), picture.as_raw())
+                    difference(&r.lecture.read_rgb8()?, picture).into_raw()
                 }
             };
             let id = self.ui.set_exact_image(slot, size.0, size.1, &pixels)?;

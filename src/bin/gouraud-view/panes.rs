@@ -4,15 +4,16 @@
 //! each pane's prepared scene (CPU side; `gfx` puts them on the device).
 
 use glam::DVec3;
+use gouraud::figure::split;
 use gouraud::lighting::make_plan;
 use gouraud::render::{self, PreparedScene};
 use gouraud::scene::{Camera, MaterialOverride, Scene, ShadingMode};
 
 use crate::meshes::MeshCache;
 
-/// The difference pane shows |smooth − fragment| of the two 8-bit pictures, times this, per
-/// channel, clamped to 255: a difference of one level shows as 16, eight levels as 128.
-pub const DIFF_SCALE: u16 = 16;
+/// The difference panes show |a − b| of the two 8-bit pictures times this (the headless
+/// `render --split`'s, one difference for both: `gouraud::figure::split::difference`).
+pub use gouraud::figure::split::DIFF_SCALE;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PaneMode {
@@ -45,34 +46,23 @@ impl PaneMode {
 /// What the panel calls the student's shader among the variants.
 const STUDENT_VARIANT: &str = "the student's shader";
 
-const SPLIT_NAMES: &str = "flat, smooth, fragment, diff";
-
-/// The split a user asked for: two or three of the modes, each at most once, comma-separated.
+/// The split a user asked for: the headless `render --split`'s list (the same names and
+/// rules: `gouraud::figure::split::parse_split`), of two or three panes here.
 pub fn parse_split(s: &str) -> Result<Vec<PaneMode>, String> {
-    let usage = || {
-        format!(
-            "'{s}': expected two or three of {SPLIT_NAMES}, separated by commas, each at most \
-             once (e.g. flat,smooth,fragment)"
-        )
-    };
-    let mut modes = Vec::new();
-    for name in s.split(',') {
-        let mode = match name.trim() {
-            "flat" => PaneMode::Shading(ShadingMode::Flat),
-            "smooth" => PaneMode::Shading(ShadingMode::Smooth),
-            "fragment" => PaneMode::Shading(ShadingMode::Fragment),
-            "diff" => PaneMode::Diff,
-            _ => return Err(usage()),
-        };
-        if modes.contains(&mode) {
-            return Err(usage());
-        }
-        modes.push(mode);
+    let panes = split::parse_split(s)?;
+    if !(2..=3).contains(&panes.len()) {
+        return Err(format!(
+            "'{s}': the viewer splits into two or three of flat, smooth, fragment, diff (e.g. \
+             flat,smooth,fragment)"
+        ));
     }
-    if !(2..=3).contains(&modes.len()) {
-        return Err(usage());
-    }
-    Ok(modes)
+    Ok(panes
+        .into_iter()
+        .map(|pane| match pane {
+            split::Pane::Shading(m) => PaneMode::Shading(m),
+            split::Pane::Diff => PaneMode::Diff,
+        })
+        .collect())
 }
 
 /// The split `v` turns on when `--split` gave none.
@@ -317,16 +307,6 @@ fn keys_kept(old: &MaterialOverride, new: &MaterialOverride) -> bool {
         && (new.ke.is_some() || old.ke.is_none())
 }
 
-/// |a − b| × DIFF_SCALE per channel, clamped: the difference pane from the smooth and the
-/// per-fragment 8-bit pictures (same size).
-pub fn diff_pixels(smooth: &[u8], fragment: &[u8]) -> Vec<u8> {
-    smooth
-        .iter()
-        .zip(fragment)
-        .map(|(&a, &b)| (u16::from(a.abs_diff(b)) * DIFF_SCALE).min(255) as u8)
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -415,13 +395,5 @@ mod tests {
         normals.shading.crease_angle_deg = 30.0;
         assert!(!panes.take_constants(&new, &normals, &meshes));
         assert_as_prepared(&panes, &new);
-    }
-
-    #[test]
-    fn diff_scales_one_level_to_sixteen() {
-        assert_eq!(
-            diff_pixels(&[0, 10, 200, 255], &[0, 11, 190, 0]),
-            vec![0, 16, 160, 255]
-        );
     }
 }
