@@ -208,7 +208,7 @@ fn bench_prints_the_median_frame_time() {
         line.contains("5 frames timed")
             && line.contains("median")
             && line.contains("panel shown")
-            && line.contains("100x200 flat"),
+            && line.contains("100x180 flat"),
         "{line}"
     );
 }

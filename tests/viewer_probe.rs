@@ -119,10 +119,10 @@ fn the_probe_mark_stays_on_its_point_across_orbit_resize_and_split_and_a_panel_c
     let Some(x) = Xvfb::start() else { return };
     let dir = write_scene(&scene(EYE, 320, 240), &[]);
     let path = dir.dir.path();
-    // Two panes (smooth, fragment) of 160x240 left of the 320-pixel panel. Frame 1 (turned by
-    // 3 of the 30 degrees) is probed at pane 0's pixel (60, 120); the window grows to 720x300
-    // after frame 5 (panes of 200x300); with v before frame 7 the view becomes one pane of
-    // 400x300 (second run only); after frame 8 a click on the panel, right of its heading.
+    // Two panes (smooth, fragment) of 160x220 below their 20-row labels strip, left of the
+    // 320-pixel panel. Frame 1 (turned by 3 of the 30 degrees) is probed at window pixel
+    // (60, 120), pane 0's (60, 100); the window grows to 720x300 after frame 5 (panes of
+    // 200x280); with v before frame 7 the view becomes one pane of 400x300 (second run only); after frame 8 a click on the panel, right of its heading.
     for (keys, panes) in [("rrrrrr", 2), ("rrrrrrv", 1)] {
         let shot = path.join(format!("{keys}.png"));
         let mut cmd = x.viewer();
@@ -140,7 +140,7 @@ fn the_probe_mark_stays_on_its_point_across_orbit_resize_and_split_and_a_panel_c
             1,
             "one probe, none from the click on the panel:\n{stderr}"
         );
-        let probed = world_point_at(path, turned(3.0), (160, 240), (60, 120))
+        let probed = world_point_at(path, turned(3.0), (160, 220), (60, 100))
             .expect("the click hits the sphere");
         assert!(
             ((probed - CENTRE).length() - 1.0).abs() < 0.05,
@@ -149,11 +149,13 @@ fn the_probe_mark_stays_on_its_point_across_orbit_resize_and_split_and_a_panel_c
         let marks = marks(&stderr);
         assert_eq!(marks.len(), panes, "{stderr}");
         let width = 400 / panes as u32;
+        // A split's panes start below the strip.
+        let (top, height) = if panes > 1 { (20, 280) } else { (0, 300) };
         for &(pane, mx, my) in &marks {
             let pixel = (mx.floor() as u32, my.floor() as u32);
             // The mark moved with the view: not where the click was.
-            assert!((mx - 60.5).hypot(my - 120.5) > 10.0, "({mx}, {my})");
-            let found = world_point_at(path, turned(30.0), (width, 300), pixel)
+            assert!((mx - 60.5).hypot(my - 100.5) > 10.0, "({mx}, {my})");
+            let found = world_point_at(path, turned(30.0), (width, height), pixel)
                 .unwrap_or_else(|| panic!("pane {pane}: the mark ({mx}, {my}) is on the sphere"));
             // Within half a pixel's rounding on the surface (a pixel is ~0.01 there).
             assert!(
@@ -168,13 +170,13 @@ fn the_probe_mark_stays_on_its_point_across_orbit_resize_and_split_and_a_panel_c
         let plain = reference(
             &path.join(format!("probe-{}-{}.toml", mx as u32, my as u32)),
             width,
-            300,
+            height,
             &[],
             &path.join(format!("plain-{keys}.png")),
         );
         let mut yellow = 0;
         for (x0, y0, p) in plain.enumerate_pixels() {
-            let shown = img.get_pixel(x0, y0);
+            let shown = img.get_pixel(x0, y0 + top);
             if shown != p {
                 let d = (f64::from(x0) - mx).hypot(f64::from(y0) - my);
                 assert!(

@@ -1,5 +1,6 @@
-//! The split view under Xvfb (tests/xvfb has the harness): each pane is the headless
-//! `gouraud render` of its mode at the pane's size, byte for byte (each pane is drawn at the
+//! The split view under Xvfb (tests/xvfb has the harness): a strip above the panes names
+//! each as the headless `render --split --labels` does (in `--lang`'s language); each pane is
+//! the headless `gouraud render` of its mode at the pane's size, byte for byte (each pane is drawn at the
 //! origin of a target of its own and copied into place), with the one camera (orbited)
 //! and the edits (keys) applied to every pane; the difference pane is |smooth − fragment| × 16
 //! of those renders, worked out here; `v` switches split and single view; a bad `--split`
@@ -55,9 +56,17 @@ fn scene(eye: [f64; 3]) -> String {
     )
 }
 
-/// Columns `x .. x + w` of `image`.
+/// The labels' strip above a split's panes, in rows (20 points at one pixel per point).
+const STRIP: u32 = 20;
+
+/// Columns `x .. x + w` of `image` below the strip: a pane.
 fn columns(image: &RgbImage, x: u32, w: u32) -> RgbImage {
-    image::imageops::crop_imm(image, x, 0, w, image.height()).to_image()
+    image::imageops::crop_imm(image, x, STRIP, w, image.height() - STRIP).to_image()
+}
+
+/// Columns `x .. x + w` of the strip.
+fn strip(image: &RgbImage, x: u32, w: u32) -> RgbImage {
+    image::imageops::crop_imm(image, x, 0, w, STRIP).to_image()
 }
 
 /// Pixels that differ, and the largest difference in a channel.
@@ -119,7 +128,7 @@ fn three_panes_equal_the_headless_renders_of_each_mode_side_by_side() {
     let turned = [0.3 + ox * c + oz * s, eye[1], -ox * s + oz * c];
     let turned_scene = path.join("turned.toml");
     std::fs::write(&turned_scene, scene(turned)).unwrap();
-    let mut expected = RgbImage::new(w, h);
+    let mut expected = RgbImage::new(w, h - STRIP);
     let panes = pane_columns(w, 3);
     assert_eq!(
         panes.iter().map(|p| p.1).collect::<Vec<_>>(),
@@ -129,7 +138,7 @@ fn three_panes_equal_the_headless_renders_of_each_mode_side_by_side() {
         let pane = reference(
             &turned_scene,
             pw,
-            h,
+            h - STRIP,
             &["--mode", mode, "--terms", "ambient,diffuse"],
             &path.join(format!("{mode}.png")),
         );
@@ -144,7 +153,13 @@ fn three_panes_equal_the_headless_renders_of_each_mode_side_by_side() {
     // The modes do differ (the test would not notice a pane drawn in the wrong mode
     // otherwise).
     let flat = load(&path.join("flat.png"));
-    let smooth = reference(&turned_scene, 213, h, &[], &path.join("smooth213.png"));
+    let smooth = reference(
+        &turned_scene,
+        213,
+        h - STRIP,
+        &[],
+        &path.join("smooth213.png"),
+    );
     assert!(differences(&flat, &smooth).0 > 1000);
 
     // The window shows what the screenshot holds (presentation is asynchronous: look until
@@ -162,8 +177,52 @@ fn three_panes_equal_the_headless_renders_of_each_mode_side_by_side() {
         );
         std::thread::sleep(std::time::Duration::from_millis(250));
     }
-    assert_same(&screenshot, &expected, "the panes side by side");
+    assert_same(
+        &columns(&screenshot, 0, w),
+        &expected,
+        "the panes side by side",
+    );
     viewer.finish();
+    // Above each pane its label: the headless figure's strip colour, and its label's white.
+    let labels: Vec<RgbImage> = pane_columns(w, 3)
+        .into_iter()
+        .map(|(x0, pw)| strip(&screenshot, x0, pw))
+        .collect();
+    for label in &labels {
+        let colours: std::collections::HashSet<[u8; 3]> = label.pixels().map(|p| p.0).collect();
+        assert!(colours.contains(&gouraud::figure::split::STRIP));
+        assert!(
+            colours.contains(&gouraud::figure::split::LABEL),
+            "white text"
+        );
+    }
+    assert_ne!(labels[0], labels[1], "each pane its own label");
+    // The same panes in Catalan: other labels ("sombreig pla" ...), the same panes.
+    let ca_shot = path.join("ca.png");
+    let mut cmd = x.viewer();
+    cmd.arg(&dir.scene)
+        .args([
+            "--split",
+            "flat,smooth,fragment",
+            "--size",
+            "641x240",
+            "--lang",
+            "ca",
+        ])
+        .args([
+            "--frames",
+            "4",
+            "--orbit",
+            "40",
+            "--keys",
+            "3",
+            "--screenshot",
+        ])
+        .arg(&ca_shot);
+    run_to_end(cmd);
+    let ca = load(&ca_shot);
+    assert_same(&columns(&ca, 0, w), &expected, "the panes, in Catalan");
+    assert_ne!(strip(&ca, 0, 213), labels[0], "the labels in Catalan");
 }
 
 #[test]
@@ -189,19 +248,19 @@ fn the_difference_pane_is_sixteen_times_smooth_minus_fragment() {
     let smooth = reference(
         &dir.scene,
         200,
-        240,
+        240 - STRIP,
         &["--mode", "smooth"],
         &path.join("s.png"),
     );
     let fragment = reference(
         &dir.scene,
         200,
-        240,
+        240 - STRIP,
         &["--mode", "fragment"],
         &path.join("f.png"),
     );
     assert_same(&columns(&screenshot, 0, 200), &smooth, "the smooth pane");
-    let mut diff = RgbImage::new(200, 240);
+    let mut diff = RgbImage::new(200, 240 - STRIP);
     let mut differing = 0;
     for (d, (a, b)) in diff
         .pixels_mut()
@@ -254,7 +313,7 @@ fn v_switches_between_the_split_and_one_view() {
         let pane = reference(
             &dir.scene,
             pw,
-            200,
+            200 - STRIP,
             &["--mode", mode],
             &path.join(format!("v-{mode}.png")),
         );

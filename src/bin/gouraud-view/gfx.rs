@@ -382,7 +382,7 @@ impl Gfx {
             return Ok(Drawn::Skipped);
         };
         let covered: u32 = panes.panes.iter().map(|p| p.rect.width).sum();
-        let height = panes.panes.first().map_or(0, |p| p.rect.height);
+        let height = panes.panes.first().map_or(0, |p| p.rect.y + p.rect.height);
         if covered > extent.width || height != extent.height {
             return Err(VkError::Internal(format!(
                 "the panes are laid out for {covered}x{height}, the swapchain is {}x{}",
@@ -453,7 +453,10 @@ fn pane_job<'a>(
     whole: bool,
 ) -> PaneJob<'a> {
     let columns = |x: u32, width: u32| Rect2D {
-        offset: Offset2D { x: x as i32, y: 0 },
+        offset: Offset2D {
+            x: x as i32,
+            y: rect.y as i32,
+        },
         extent: Extent2D {
             width,
             height: rect.height,

@@ -173,6 +173,37 @@ fn overlays(ui: &mut Ui, info: &PanelInfo) -> Option<OverlaySet> {
     (set != info.overlays).then_some(set)
 }
 
+/// A split's labels strip: above each pane (`strip`: its rect and label), the headless
+/// figure's colours, the label centred (cut to the pane's width); `with_text` false: the
+/// strip alone (a student's panes carry their own labels).
+pub fn paint_strip(
+    ctx: &egui::Context,
+    strip: &[(crate::panes::PaneRect, String)],
+    with_text: bool,
+    pixels_per_point: f32,
+) {
+    use gouraud::figure::split::{LABEL, STRIP};
+    let painter = ctx.layer_painter(egui::LayerId::background());
+    let [r, g, b] = STRIP;
+    let [lr, lg, lb] = LABEL;
+    for (pane, label) in strip {
+        let area = egui::Rect::from_min_size(
+            egui::pos2(pane.x as f32, 0.0) / pixels_per_point,
+            egui::vec2(pane.width as f32, pane.y as f32) / pixels_per_point,
+        );
+        painter.rect_filled(area, 0.0, egui::Color32::from_rgb(r, g, b));
+        if with_text && !label.is_empty() {
+            painter.with_clip_rect(area).text(
+                area.center(),
+                egui::Align2::CENTER_CENTER,
+                label,
+                egui::FontId::proportional(13.0),
+                egui::Color32::from_rgb(lr, lg, lb),
+            );
+        }
+    }
+}
+
 /// Marks the probed triangle (its edges, its vertices, the last one, flat shading's, filled)
 /// and the probed point, over the scene, within its pane: `marks` in window pixels, as
 /// `App::probe_marks`.
@@ -183,7 +214,7 @@ pub fn paint_probe(
     pixels_per_point: f32,
 ) {
     let clip = egui::Rect::from_min_size(
-        egui::pos2(pane.x as f32, 0.0) / pixels_per_point,
+        egui::pos2(pane.x as f32, pane.y as f32) / pixels_per_point,
         egui::vec2(pane.width as f32, pane.height as f32) / pixels_per_point,
     );
     let painter = ctx

@@ -84,19 +84,40 @@ pub fn student_split(mode: ShadingMode) -> Vec<PaneMode> {
     ]
 }
 
-/// Where a pane lies in the frame: columns `x .. x + width`, every row.
+/// Where a pane lies in the frame: columns `x .. x + width`, rows `y .. y + height` (a split's
+/// panes start below the labels' strip).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PaneRect {
     pub x: u32,
+    pub y: u32,
     pub width: u32,
     pub height: u32,
 }
 
-/// `count` panes side by side in a `width` x `height` frame: pane i spans the columns from
-/// floor(i·W/n) to floor((i+1)·W/n), so widths differ by at most one (1280 in three: 426,
-/// 427, 427) and every column belongs to exactly one pane. A pane is at least one column wide
-/// (a window narrower than its panes shows the first ones).
-pub fn layout(width: u32, height: u32, count: usize) -> Vec<PaneRect> {
+/// The height of a split's labels strip, above the panes, in points.
+pub const STRIP_POINTS: f32 = 20.0;
+
+/// The strip's rows at `pixels_per_point`.
+pub fn strip_pixels(pixels_per_point: f64) -> u32 {
+    (f64::from(STRIP_POINTS) * pixels_per_point).ceil() as u32
+}
+
+/// The message (src/lang/*.ftl) naming a pane in its strip: the headless `render --split
+/// --labels`'s (a student's panes are named by `student.rs`).
+pub fn label_id(mode: PaneMode) -> Option<&'static str> {
+    match mode {
+        PaneMode::Shading(m) => Some(split::Pane::Shading(m).label_id()),
+        PaneMode::Diff => Some(split::Pane::Diff.label_id()),
+        _ => None,
+    }
+}
+
+/// `count` panes side by side in a `width` x `height` frame, from row `top` down: pane i spans
+/// the columns from floor(i·W/n) to floor((i+1)·W/n), so widths differ by at most one (1280
+/// in three: 426, 427, 427) and every column belongs to exactly one pane. A pane is at least
+/// one column wide and one row high (a window narrower than its panes shows the first ones).
+pub fn layout(width: u32, height: u32, count: usize, top: u32) -> Vec<PaneRect> {
+    let top = top.min(height.saturating_sub(1));
     let n = count.max(1) as u64;
     let w = u64::from(width);
     (0..n)
@@ -105,8 +126,9 @@ pub fn layout(width: u32, height: u32, count: usize) -> Vec<PaneRect> {
             let x1 = ((i + 1) * w / n) as u32;
             PaneRect {
                 x: x0.min(width.saturating_sub(1)),
+                y: top,
                 width: (x1 - x0).max(1),
-                height,
+                height: (height - top).max(1),
             }
         })
         .collect()
@@ -138,7 +160,7 @@ impl Panes {
         generation: u64,
     ) -> Result<Panes, gouraud::Error> {
         let mut panes = Vec::with_capacity(modes.len());
-        let rects = layout(scene.output.width, scene.output.height, modes.len());
+        let rects = layout(scene.output.width, scene.output.height, modes.len(), 0);
         for (&mode, rect) in modes.iter().zip(rects) {
             let shadings = match mode {
                 PaneMode::Shading(m) => vec![m],
@@ -168,15 +190,17 @@ impl Panes {
         self.panes.len() > 1
     }
 
-    /// Lays the panes out in a `width` x `height` frame and sets every pane's camera for its
-    /// own size (the same camera, each pane's aspect).
+    /// Lays the panes out in a `width` x `height` frame from row `top` (below a split's
+    /// strip) and sets every pane's camera for its own size (the same camera, each pane's
+    /// aspect).
     pub fn set_camera(
         &mut self,
         camera: &Camera,
         width: u32,
         height: u32,
+        top: u32,
     ) -> Result<(), gouraud::Error> {
-        let rects = layout(width, height, self.panes.len());
+        let rects = layout(width, height, self.panes.len(), top);
         for (pane, rect) in self.panes.iter_mut().zip(rects) {
             pane.rect = rect;
             for prepared in &mut pane.scenes {
@@ -320,7 +344,7 @@ mod tests {
             (640, 2, vec![320, 320]),
             (7, 3, vec![2, 2, 3]),
         ] {
-            let rects = layout(w, 10, n);
+            let rects = layout(w, 10, n, 0);
             assert_eq!(rects.iter().map(|r| r.width).collect::<Vec<_>>(), widths);
             let mut x = 0;
             for r in &rects {

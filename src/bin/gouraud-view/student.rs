@@ -616,7 +616,10 @@ impl PaneLabels {
         let painter = ctx.layer_painter(egui::LayerId::background());
         let area = |rect: crate::panes::PaneRect| {
             egui::Rect::from_min_size(
-                egui::pos2(rect.x as f32 / pixels_per_point, 0.0),
+                egui::pos2(
+                    rect.x as f32 / pixels_per_point,
+                    rect.y as f32 / pixels_per_point,
+                ),
                 egui::vec2(
                     rect.width as f32 / pixels_per_point,
                     rect.height as f32 / pixels_per_point,
@@ -644,7 +647,8 @@ impl PaneLabels {
             );
         }
         for (rect, label) in &self.labels {
-            let at = area(*rect).min + egui::vec2(6.0, 4.0);
+            // In the strip above the pane.
+            let at = egui::pos2(area(*rect).min.x, 0.0) + egui::vec2(6.0, 3.0);
             let galley = painter.layout_no_wrap(
                 label.clone(),
                 egui::FontId::proportional(12.0),

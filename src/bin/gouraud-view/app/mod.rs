@@ -237,6 +237,7 @@ impl App {
     pub fn ui_active(&self) -> bool {
         self.panel_shown
             || self.probed.is_some()
+            || self.panes.is_split()
             || self.panes.panes.iter().any(|p| !p.mode.is_drawn())
     }
 
@@ -375,7 +376,14 @@ impl App {
     /// cannot hold the view (an extreme zoom): it is reset and drawn on the next round.
     fn set_camera(&mut self, width: u32, height: u32) -> bool {
         let camera = self.frame_camera();
-        if let Err(e) = self.panes.set_camera(&camera, width, height) {
+        // A split's panes start below their labels' strip.
+        let top = if self.panes.is_split() {
+            let ppp = self.window.as_ref().map_or(1.0, Window::scale_factor);
+            crate::panes::strip_pixels(ppp)
+        } else {
+            0
+        };
+        if let Err(e) = self.panes.set_camera(&camera, width, height, top) {
             eprintln!("gouraud-view: {e}; the view is reset");
             self.view.camera.reset();
             self.redraw = true;
@@ -592,7 +600,11 @@ impl App {
     fn save_scene(&self) {
         let mut scene = self.view.scene.clone();
         scene.camera = self.frame_camera();
-        let height = self.panes.panes.first().map_or(0, |p| p.rect.height);
+        let height = self
+            .panes
+            .panes
+            .first()
+            .map_or(0, |p| p.rect.y + p.rect.height);
         let width: u32 = self.panes.panes.iter().map(|p| p.rect.width).sum();
         if width > 0 && height > 0 {
             (scene.output.width, scene.output.height) = (width, height);

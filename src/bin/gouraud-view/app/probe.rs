@@ -89,14 +89,13 @@ impl App {
         ) else {
             return Ok(());
         };
-        let Some((index, pane)) =
-            self.panes.panes.iter().enumerate().find(|(_, p)| {
-                (p.rect.x..p.rect.x + p.rect.width).contains(&x) && y < p.rect.height
-            })
-        else {
+        let Some((index, pane)) = self.panes.panes.iter().enumerate().find(|(_, p)| {
+            (p.rect.x..p.rect.x + p.rect.width).contains(&x)
+                && (p.rect.y..p.rect.y + p.rect.height).contains(&y)
+        }) else {
             return Ok(());
         };
-        let pixel = (x - pane.rect.x, y);
+        let pixel = (x - pane.rect.x, y - pane.rect.y);
         let prepared = &pane.scenes[0];
         let probe = gouraud::probe::render_and_probe(gfx.gpu(), prepared, &[pixel])?
             .into_iter()
@@ -151,12 +150,12 @@ impl App {
                     let ndc = clip.truncate() / clip.w;
                     Some([
                         f64::from(rect.x) + (ndc.x + 1.0) / 2.0 * f64::from(rect.width),
-                        (ndc.y + 1.0) / 2.0 * f64::from(rect.height),
+                        f64::from(rect.y) + (ndc.y + 1.0) / 2.0 * f64::from(rect.height),
                     ])
                 };
                 let inside = |p: [f64; 2]| {
                     (f64::from(rect.x)..f64::from(rect.x + rect.width)).contains(&p[0])
-                        && (0.0..f64::from(rect.height)).contains(&p[1])
+                        && (f64::from(rect.y)..f64::from(rect.y + rect.height)).contains(&p[1])
                 };
                 let marks = (|| {
                     let point = to_window(anchor.point).filter(|p| inside(*p))?;
@@ -183,7 +182,7 @@ impl App {
                     "gouraud-view: probe mark in pane {} ({mode}) at ({:.2}, {:.2})",
                     m.pane,
                     f64::from(x) - f64::from(m.rect.x),
-                    y
+                    f64::from(y) - f64::from(m.rect.y)
                 ),
                 None => eprintln!(
                     "gouraud-view: probe mark in pane {} ({mode}): out of view",

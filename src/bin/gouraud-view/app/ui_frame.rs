@@ -37,6 +37,20 @@ impl App {
             .map(|s| crate::student::PaneLabels::new(&self.panes, s, &self.texts));
         let gfx_notes = gfx.overlay_notes();
         let marks = self.probe_marks();
+        // A split's strip: each pane's columns and label, as the headless figure names it.
+        let strip: Vec<(crate::panes::PaneRect, String)> = if self.panes.is_split() {
+            self.panes
+                .panes
+                .iter()
+                .map(|p| {
+                    let label = crate::panes::label_id(p.mode)
+                        .map_or_else(String::new, |id| self.texts.get(id, &[]));
+                    (p.rect, label)
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         let (Some(ui), Some(window)) = (self.ui.as_mut(), self.window.as_ref()) else {
             return Ok(false);
         };
@@ -59,7 +73,7 @@ impl App {
             panel_shown: self.panel_shown,
             text: [
                 info.text(),
-                vec![format!("{marks:?}")],
+                vec![format!("{marks:?}"), format!("{strip:?}")],
                 labels.as_ref().map(|l| l.text()).unwrap_or_default(),
             ]
             .concat(),
@@ -80,11 +94,13 @@ impl App {
             let painter = root.ctx().layer_painter(egui::LayerId::background());
             for (rect, id) in &differences {
                 let area = egui::Rect::from_min_size(
-                    egui::pos2(rect.x as f32 / ppp, 0.0),
+                    egui::pos2(rect.x as f32 / ppp, rect.y as f32 / ppp),
                     egui::vec2(rect.width as f32 / ppp, rect.height as f32 / ppp),
                 );
                 painter.add(egui::Shape::mesh(gouraud::vk::exact_image_mesh(*id, area)));
             }
+            // A student's panes are named by their own labels.
+            crate::panel::paint_strip(root.ctx(), &strip, labels.is_none(), ppp);
             if let Some(labels) = &labels {
                 labels.paint(root.ctx(), ppp);
             }
