@@ -256,8 +256,9 @@ fn a_scene_and_its_passes_dropped_right_after_their_frame_is_submitted_outlive_i
 fn buffers_dropped_right_after_a_recorded_copy_is_submitted_outlive_it() {
     let gpu = Gpu::new(&validating()).unwrap();
     let log = gpu.validation_log().clone();
-    // Large enough that the copy is still running when the buffers lose their owners.
-    let size = 256 << 20;
+    // The validation layer counts the copy in use until a fence wait sees it finished,
+    // however small, so a small copy shows an early free as well as a long one.
+    let size = 1 << 20;
     let buffer = |name, usage| {
         Buffer::new(
             &gpu,

@@ -563,8 +563,9 @@ impl Swapchain {
 impl Drop for Swapchain {
     fn drop(&mut self) {
         // SAFETY: the owner waited for the device to be idle (no frame, no presentation wait
-        // uses these); framebuffers go before the views they name, the views before the
-        // swapchain that owns their images.
+        // uses these). The views go before the swapchain that owns their images. A
+        // framebuffer a frame slot still names (held until that slot's next wait) is
+        // destroyed after its views: Vulkan only forbids using it then, and nothing will.
         self.framebuffers.clear();
         // SAFETY: as above; the views were made from this swapchain's images by this device.
         unsafe {
