@@ -318,6 +318,30 @@ fn heat_maps_are_written_one_per_scene() {
     assert!(map.pixels().any(|p| p.0 != [0, 0, 0]));
 }
 
+/// A shader path that is not a shader file is refused by name, before anything is drawn: a
+/// device (read to the 1 MiB cap, not to the end of memory), a folder, a file that is not
+/// UTF-8 text.
+#[test]
+fn a_shader_that_is_a_device_a_folder_or_not_text_is_refused_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("binary.vert"), [0xff, 0xfe, 0x00, 0x80]).unwrap();
+    let cases = [
+        (
+            "/dev/zero",
+            "holds more than 1048576 bytes (1 MiB), gouraud's limit for a shader",
+        ),
+        (".", "is a directory"),
+        ("binary.vert", "binary.vert: is not UTF-8 text"),
+    ];
+    for (path, says) in cases {
+        let out = gouraud(&["check", path], dir.path());
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{path}: {stderr}");
+        assert!(stderr.contains(says), "{path}: {stderr}");
+        assert!(stderr.contains(path), "{path}: {stderr}");
+    }
+}
+
 /// Two scene files of one name in different folders get a verdict and a heat map each: the
 /// second is `NAME-2`.
 #[test]

@@ -48,7 +48,22 @@ pub struct ShaderSource {
     pub text: String,
 }
 
+/// The largest shader file read: a lab shader is a few KiB, and a file past this is a
+/// mistake (a model or a device given for the shader), refused before it fills memory.
+pub const MAX_SHADER_BYTES: u64 = 1 << 20;
+
 impl ShaderSource {
+    /// Reads a shader file (a pipe too, `<(...)`), named in messages as the path was given:
+    /// more than `MAX_SHADER_BYTES`, a folder, or text that is not UTF-8 is refused by name.
+    pub fn read(path: &std::path::Path) -> Result<ShaderSource, StudentError> {
+        let name = path.display().to_string();
+        let refused = |why: String| StudentError::Shader(vec![format!("{name}: {why}")]);
+        let bytes = crate::input::read_limited(path, MAX_SHADER_BYTES, "a shader")
+            .map_err(|e| refused(format!("cannot read: {e}")))?;
+        let text = String::from_utf8(bytes).map_err(|_| refused("is not UTF-8 text".into()))?;
+        Ok(ShaderSource { name, text })
+    }
+
     /// `NAME:LINE:COL` of byte `offset` (lines and columns from 1, columns in characters).
     pub fn at(&self, offset: usize) -> String {
         let offset = offset.min(self.text.len());

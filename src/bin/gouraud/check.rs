@@ -68,14 +68,7 @@ enum SceneRef {
 }
 
 fn read_shader(path: &Path) -> Result<ShaderSource, Failure> {
-    let bytes = std::fs::read(path)
-        .map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))?;
-    let text = String::from_utf8(bytes)
-        .map_err(|_| bad_input(format!("{}: is not UTF-8 text", path.display())))?;
-    Ok(ShaderSource {
-        name: path.display().to_string(),
-        text,
-    })
+    ShaderSource::read(path).map_err(student_failure)
 }
 
 fn student_failure(e: StudentError) -> Failure {
