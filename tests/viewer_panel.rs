@@ -285,7 +285,9 @@ fn a_probe_in_the_viewer_says_what_gouraud_probe_says_and_marks_the_triangle() {
         stderr.contains(cli_text.trim_end()),
         "the viewer's probe is gouraud probe's:\n{stderr}\n---\n{cli_text}"
     );
-    // The mark: yellow pixels (the triangle's edges and vertices), only near the pixel.
+    // The mark: yellow pixels (the triangle's edges and vertices), only near the pixel (the
+    // triangle within 60 pixels; the lecture's vectors, 53 pixels long here, and their
+    // labels within 150; tests/viewer_probe.rs checks them).
     let img = load(&shot);
     let plain = reference(&dir.scene, 320, 240, &[], &path.join("plain.png"));
     let mut changed = 0;
@@ -294,7 +296,7 @@ fn a_probe_in_the_viewer_says_what_gouraud_probe_says_and_marks_the_triangle() {
             changed += 1;
             let (dx, dy) = (x0 as i32 - px, y0 as i32 - py);
             assert!(
-                dx.abs() < 60 && dy.abs() < 60,
+                dx.abs() < 150 && dy.abs() < 150,
                 "a mark far from the probed pixel at ({x0}, {y0})"
             );
         }

@@ -164,7 +164,9 @@ fn the_probe_mark_stays_on_its_point_across_orbit_resize_and_split_and_a_panel_c
                  {probed}"
             );
         }
-        // The marks are drawn there: yellow near the mark and nothing far from it.
+        // The marks are drawn there: yellow near the mark and nothing far from it (the
+        // triangle within 60 pixels, the vectors 0.22 of the pane's smaller side, 44 to 66
+        // pixels, and their labels beyond: 150).
         let img = load(&shot);
         let (mx, my) = (marks[0].1, marks[0].2);
         let plain = reference(
@@ -180,7 +182,7 @@ fn the_probe_mark_stays_on_its_point_across_orbit_resize_and_split_and_a_panel_c
             if shown != p {
                 let d = (f64::from(x0) - mx).hypot(f64::from(y0) - my);
                 assert!(
-                    d < 60.0,
+                    d < 150.0,
                     "{keys}: a mark far from the point at ({x0}, {y0})"
                 );
                 if shown[0] > 200 && shown[1] > 180 && shown[2] < 80 {
@@ -239,4 +241,76 @@ fn in_catalan_the_key_help_and_the_probe_use_the_lectures_terms() {
         "{cli}"
     );
     assert!(stderr.contains(cli.trim_end()), "{stderr}\n---\n{cli}");
+}
+
+/// The centroid of the pixels of `image` within 40 levels of `colour` per channel and within
+/// `radius` pixels of `centre`, and their count.
+fn centroid(
+    image: &image::RgbImage,
+    colour: [u8; 3],
+    centre: (f64, f64),
+    radius: f64,
+) -> (usize, f64, f64) {
+    let (mut n, mut sx, mut sy) = (0, 0.0, 0.0);
+    for (x, y, p) in image.enumerate_pixels() {
+        let (fx, fy) = (f64::from(x) + 0.5, f64::from(y) + 0.5);
+        if (fx - centre.0).hypot(fy - centre.1) < radius
+            && (0..3).all(|c| p[c].abs_diff(colour[c]) <= 40)
+        {
+            n += 1;
+            sx += fx;
+            sy += fy;
+        }
+    }
+    (n, sx / n.max(1) as f64, sy / n.max(1) as f64)
+}
+
+#[test]
+fn the_viewer_draws_the_lectures_vectors_at_the_probe_as_the_headless_figure_does() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = write_scene(&scene(EYE, 320, 240), &[]);
+    let path = dir.dir.path();
+    let shot = path.join("vectors.png");
+    let mut cmd = x.viewer();
+    cmd.arg(&dir.scene)
+        .args(["--frames", "3", "--probe", "110,120", "--screenshot"])
+        .arg(&shot);
+    let out = run_to_end(cmd);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    // The labels: the names and the angles gouraud probe gives at the fragment, to 0.1°.
+    let json = Command::new(RENDER)
+        .arg("probe")
+        .arg(&dir.scene)
+        .args(["--pixel", "110,120", "--json"])
+        .output()
+        .unwrap();
+    let json: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    let json = json.as_array().map_or(&json, |a| &a[0]);
+    let light = &json["fragment_lights"][0];
+    let phi = light["phi_deg"].as_f64().unwrap();
+    let alpha = light["alpha_deg"].as_f64().unwrap();
+    let expected = format!("vectors in pane 0: N, V, L Φ={phi:.1}°, R α={alpha:.1}°");
+    assert!(stderr.contains(&expected), "{expected}\n{stderr}");
+    // The arrows: R (orange) where the headless figure draws it (within a pixel, its labels
+    // left out by looking only within the arrows' reach of the point).
+    let headless = path.join("headless.png");
+    let rendered = Command::new(RENDER)
+        .arg("render")
+        .arg(&dir.scene)
+        .args(["--overlay", "vectors", "--pixel", "110,120", "-o"])
+        .arg(&headless)
+        .env("GOURAUD_VALIDATION", "1")
+        .output()
+        .unwrap();
+    assert!(rendered.status.success());
+    let orange = gouraud::figure::vectors::style::R;
+    let centre = (110.5, 120.5);
+    // An arrow spans 0.22 of 240 pixels: 53.
+    let (n, vx, vy) = centroid(&load(&shot), orange, centre, 48.0);
+    let (m, hx, hy) = centroid(&load(&headless), orange, centre, 48.0);
+    assert!(n > 30 && m > 30, "{n} and {m} orange pixels");
+    assert!(
+        (vx - hx).hypot(vy - hy) < 2.0,
+        "R in the viewer at ({vx:.1}, {vy:.1}), headless at ({hx:.1}, {hy:.1})"
+    );
 }

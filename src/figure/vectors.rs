@@ -151,7 +151,7 @@ pub fn project(projection: &DMat4, width: u32, height: u32, p: DVec3) -> Option<
 
 /// The length of the arrows in eye units at `point`: `ARROW_FRACTION` of the image's smaller
 /// side in pixels, at the point's depth.
-fn arrow_length(projection: &DMat4, width: u32, height: u32, point: DVec3) -> f64 {
+pub fn arrow_length(projection: &DMat4, width: u32, height: u32, point: DVec3) -> f64 {
     // Perspective: w = -z (the third column's w is -1); orthographic: w = 1.
     let w = if projection.z_axis.w != 0.0 {
         point.z.abs()

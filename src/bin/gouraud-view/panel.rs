@@ -204,6 +204,101 @@ pub fn paint_strip(
     }
 }
 
+/// The lecture's vectors at the probed point (`App::probe_marks`' arrows), as the headless
+/// `--overlay vectors` draws them: each in its colour with a black outline, an arrowhead at
+/// the tip, its label (name, Φ or α) beyond it; a vector seen end-on as a ring with a dot
+/// (towards the eye) or a cross (away). Clipped to the pane.
+pub fn paint_arrows(
+    ctx: &egui::Context,
+    pane: crate::panes::PaneRect,
+    arrows: &[crate::app::ArrowMark],
+    pixels_per_point: f32,
+) {
+    let clip = egui::Rect::from_min_size(
+        egui::pos2(pane.x as f32, pane.y as f32) / pixels_per_point,
+        egui::vec2(pane.width as f32, pane.height as f32) / pixels_per_point,
+    );
+    let painter = ctx
+        .layer_painter(egui::LayerId::new(
+            egui::Order::Foreground,
+            egui::Id::new("vectors"),
+        ))
+        .with_clip_rect(clip);
+    let at = |m: [f32; 2]| egui::pos2(m[0], m[1]) / pixels_per_point;
+    let black = egui::Color32::BLACK;
+    for outline in [true, false] {
+        for a in arrows {
+            let [r, g, b] = a.color;
+            let colour = if outline {
+                black
+            } else {
+                egui::Color32::from_rgb(r, g, b)
+            };
+            let width = if outline { 4.0 } else { 2.0 };
+            let from = at(a.from);
+            match a.to {
+                Some(to) => {
+                    let to = at(to);
+                    let d = (to - from).normalized();
+                    let side = egui::vec2(-d.y, d.x);
+                    let base = to - d * 9.0;
+                    painter.line_segment([from, base], egui::Stroke::new(width, colour));
+                    let head = vec![to, base + side * 4.5, base - side * 4.5];
+                    let stroke = egui::Stroke::new(if outline { 1.5 } else { 0.0 }, black);
+                    painter.add(egui::Shape::convex_polygon(head, colour, stroke));
+                }
+                None => {
+                    painter.circle_stroke(from, 6.0, egui::Stroke::new(width, colour));
+                    if a.towards_eye {
+                        painter.circle_filled(from, if outline { 2.5 } else { 1.5 }, colour);
+                    } else {
+                        let s = egui::Stroke::new(width * 0.75, colour);
+                        for (dx, dy) in [(4.0, 4.0), (4.0, -4.0)] {
+                            let d = egui::vec2(dx, dy);
+                            painter.line_segment([from - d, from + d], s);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    for a in arrows {
+        let [r, g, b] = a.color;
+        let (pos, align) = match a.to {
+            Some(to) => {
+                let (from, to) = (at(a.from), at(to));
+                let d = (to - from).normalized();
+                let align = egui::Align2([
+                    if d.x >= 0.0 {
+                        egui::Align::Min
+                    } else {
+                        egui::Align::Max
+                    },
+                    if d.y >= 0.0 {
+                        egui::Align::Min
+                    } else {
+                        egui::Align::Max
+                    },
+                ]);
+                (to + d * 4.0, align)
+            }
+            None => (
+                at(a.from) + egui::vec2(9.0, -9.0),
+                egui::Align2::LEFT_BOTTOM,
+            ),
+        };
+        let font = egui::FontId::monospace(11.0);
+        painter.text(
+            pos + egui::vec2(1.0, 1.0),
+            align,
+            &a.label,
+            font.clone(),
+            black,
+        );
+        painter.text(pos, align, &a.label, font, egui::Color32::from_rgb(r, g, b));
+    }
+}
+
 /// Marks the probed triangle (its edges, its vertices, the last one, flat shading's, filled)
 /// and the probed point, over the scene, within its pane: `marks` in window pixels, as
 /// `App::probe_marks`.

@@ -5,6 +5,8 @@
 
 mod clicks;
 mod probe;
+
+pub use probe::ArrowMark;
 mod ui_frame;
 
 use std::path::{Path, PathBuf};

@@ -4,7 +4,8 @@
 use gouraud::lang::{Texts, number};
 use gouraud::probe::{DrawnMode, PixelProbe};
 
-use glam::DVec3;
+use glam::{DMat4, DVec3};
+use gouraud::figure::vectors::{self, At, END_ON, Vector};
 
 use super::App;
 use crate::panel::ProbeText;
@@ -57,6 +58,21 @@ pub struct Anchor {
     /// The surface point at the probed pixel's centre: the perspective-correct weights of the
     /// corners (model to eye is affine, so they hold in model space too).
     pub point: DVec3,
+    /// The lecture's vectors at the point as the click found them (`figure::vectors`: N, V,
+    /// and per light L, R, H with Blinn), their directions taken into model space so that
+    /// they turn with the surface.
+    pub vectors: Vec<(Vector, DVec3)>,
+}
+
+/// One of the lecture's vectors where it is drawn now, in window pixels.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArrowMark {
+    pub label: String,
+    pub color: [u8; 3],
+    pub from: [f32; 2],
+    /// None: seen end-on (within `END_ON` pixels of the ray), towards the eye or away.
+    pub to: Option<[f32; 2]>,
+    pub towards_eye: bool,
 }
 
 /// The last probe: what it found, and its surface point (None on the background).
@@ -72,6 +88,8 @@ pub struct PaneMarks {
     pub rect: PaneRect,
     /// None: the point is outside the pane or behind the eye now (nothing is drawn).
     pub marks: Option<[[f32; 2]; 4]>,
+    /// The vectors at the point (none while it is out of view).
+    pub arrows: Vec<ArrowMark>,
 }
 
 impl App {
@@ -117,10 +135,22 @@ impl App {
                 *corner = DVec3::new(p[0].into(), p[1].into(), p[2].into());
             }
             let w = surface.barycentric;
+            let to_model = object.model_view.inverse();
+            let vectors = vectors::vectors(surface, At::Fragment, prepared.options.blinn)
+                .map(|(_, list)| {
+                    list.into_iter()
+                        .map(|v| {
+                            let d = to_model.transform_vector3(v.direction);
+                            (v, d)
+                        })
+                        .collect()
+                })
+                .unwrap_or_default();
             Some(Anchor {
                 object: surface.object,
                 corners,
                 point: corners[0] * w[0] + corners[1] * w[1] + corners[2] * w[2],
+                vectors,
             })
         });
         self.probed = Some(Probed { probe, anchor });
@@ -163,10 +193,16 @@ impl App {
                     let f = |p: [f64; 2]| [p[0] as f32, p[1] as f32];
                     Some([f(a?), f(b?), f(c?), f(point)])
                 })();
+                let arrows = if marks.is_some() {
+                    arrows(anchor, &prepared.projection, &object.model_view, rect)
+                } else {
+                    Vec::new()
+                };
                 Some(PaneMarks {
                     pane: i,
                     rect,
                     marks,
+                    arrows,
                 })
             })
             .collect()
@@ -178,12 +214,20 @@ impl App {
         for m in self.probe_marks() {
             let mode = self.panes.panes[m.pane].mode.name();
             match m.marks {
-                Some([.., [x, y]]) => eprintln!(
-                    "gouraud-view: probe mark in pane {} ({mode}) at ({:.2}, {:.2})",
-                    m.pane,
-                    f64::from(x) - f64::from(m.rect.x),
-                    f64::from(y) - f64::from(m.rect.y)
-                ),
+                Some([.., [x, y]]) => {
+                    eprintln!(
+                        "gouraud-view: probe mark in pane {} ({mode}) at ({:.2}, {:.2})",
+                        m.pane,
+                        f64::from(x) - f64::from(m.rect.x),
+                        f64::from(y) - f64::from(m.rect.y)
+                    );
+                    let labels: Vec<&str> = m.arrows.iter().map(|a| a.label.as_str()).collect();
+                    eprintln!(
+                        "gouraud-view: vectors in pane {}: {}",
+                        m.pane,
+                        labels.join(", ")
+                    );
+                }
                 None => eprintln!(
                     "gouraud-view: probe mark in pane {} ({mode}): out of view",
                     m.pane
@@ -191,4 +235,44 @@ impl App {
             }
         }
     }
+}
+
+/// The anchor's vectors in `rect` now: from the point, along each direction (model space,
+/// through `model_view`), as long as the headless figure draws them at this pane's size
+/// (`figure::vectors::arrow_length`), projected by the pane's own projection.
+fn arrows(
+    anchor: &Anchor,
+    projection: &DMat4,
+    model_view: &DMat4,
+    rect: PaneRect,
+) -> Vec<ArrowMark> {
+    let point = model_view.transform_point3(anchor.point);
+    let (w, h) = (rect.width, rect.height);
+    let offset = glam::DVec2::new(f64::from(rect.x), f64::from(rect.y));
+    let Some(origin) = vectors::project(projection, w, h, point) else {
+        return Vec::new();
+    };
+    let length = vectors::arrow_length(projection, w, h, point);
+    let towards_eye = if projection.z_axis.w != 0.0 {
+        (-point).normalize_or_zero()
+    } else {
+        DVec3::Z
+    };
+    let f = |p: glam::DVec2| [(p.x + offset.x) as f32, (p.y + offset.y) as f32];
+    anchor
+        .vectors
+        .iter()
+        .map(|(v, model)| {
+            let direction = model_view.transform_vector3(*model).normalize_or_zero();
+            let tip = vectors::project(projection, w, h, point + direction * length)
+                .filter(|tip| (*tip - origin).length() >= END_ON);
+            ArrowMark {
+                label: v.label.clone(),
+                color: v.color,
+                from: f(origin),
+                to: tip.map(f),
+                towards_eye: direction.dot(towards_eye) >= 0.0,
+            }
+        })
+        .collect()
 }

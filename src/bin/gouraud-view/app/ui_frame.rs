@@ -107,6 +107,7 @@ impl App {
             for pane in &marks {
                 if let Some(marks) = &pane.marks {
                     crate::panel::paint_probe(root.ctx(), pane.rect, marks, ppp);
+                    crate::panel::paint_arrows(root.ctx(), pane.rect, &pane.arrows, ppp);
                 }
             }
             if shown {
