@@ -150,7 +150,11 @@ impl StudentPane {
 
     /// Reads and compiles the files (a new worker is started for the next frame).
     fn load(&mut self, again: bool) {
-        self.worker = None;
+        // The old worker is idle (frames are waited for): ended, not killed, so that its
+        // validation check counts.
+        if let Some(worker) = self.worker.take() {
+            self.note_ending(worker.end());
+        }
         self.stopped = false;
         self.last_request = None;
         self.picture = None;
@@ -197,6 +201,21 @@ impl StudentPane {
                 self.set_status(lines);
             }
         }
+    }
+
+    /// A worker's end: anything but success (its validation check, its teardown) is a
+    /// failure of the machine.
+    fn note_ending(&mut self, status: Option<std::process::ExitStatus>) {
+        let why = match status {
+            Some(s) if s.success() => return,
+            Some(s) => s.to_string(),
+            None => format!(
+                "it did not end within {} s and was killed",
+                ENDING.as_secs()
+            ),
+        };
+        self.machine_failure
+            .get_or_insert(format!("the student's worker process failed ({why})"));
     }
 
     fn read(&self) -> Result<(ShaderSource, Option<ShaderSource>), Vec<String>> {
@@ -261,6 +280,9 @@ impl StudentPane {
                 self.set_status(message.lines().map(str::to_string).collect());
             }
             Ok(Reply::Failed(message)) | Err(message) => {
+                // No new worker at every frame for a machine that fails: the next save
+                // tries again.
+                self.stopped = true;
                 self.machine_failure.get_or_insert(message.clone());
                 self.set_status(message.lines().map(str::to_string).collect());
             }
@@ -300,10 +322,10 @@ impl StudentPane {
                 Ok(Reply::Refused(self.status.join("\n")))
             }
             Err(mpsc::RecvTimeoutError::Disconnected) => {
-                let code = self.worker.take().and_then(|w| w.end());
+                let status = self.worker.take().and_then(Worker::end);
                 Err(format!(
                     "the student's worker process stopped ({})",
-                    code.unwrap_or_else(|| "killed".to_string())
+                    status.map_or_else(|| "killed".to_string(), |s| s.to_string())
                 ))
             }
         }
@@ -312,15 +334,10 @@ impl StudentPane {
     /// Ends the worker (waiting for its device's teardown and its validation check); an
     /// error where it failed or a failure of the machine was seen on the way.
     pub fn finish(mut self) -> Result<(), Failure> {
-        let ended = self.worker.take().map(Worker::end);
-        let failure = match (self.machine_failure.take(), ended) {
-            (Some(m), _) => Some(m),
-            (None, Some(Some(status))) if status != "exit status: 0" => {
-                Some(format!("the student's worker process failed ({status})"))
-            }
-            _ => None,
-        };
-        match failure {
+        if let Some(worker) = self.worker.take() {
+            self.note_ending(worker.end());
+        }
+        match self.machine_failure.take() {
             None => Ok(()),
             Some(message) => Err(Failure {
                 error: anyhow::anyhow!("the student's pane: {message}"),
@@ -382,7 +399,9 @@ impl Worker {
             )),
             Err(mpsc::RecvTimeoutError::Disconnected) => Err(format!(
                 "the student's worker process could not start ({})",
-                worker.end().unwrap_or_else(|| "killed".to_string())
+                worker
+                    .end()
+                    .map_or_else(|| "killed".to_string(), |s| s.to_string())
             )),
         }
     }
@@ -398,13 +417,13 @@ impl Worker {
     }
 
     /// Closes its input (its sign to end), waits for it within `ENDING` (killed after), and
-    /// says how it ended.
-    fn end(mut self) -> Option<String> {
+    /// says how it ended (None: killed).
+    fn end(mut self) -> Option<std::process::ExitStatus> {
         drop(self.stdin.take());
         let until = Instant::now() + ENDING;
         while Instant::now() < until {
             match self.child.try_wait() {
-                Ok(Some(status)) => return Some(status.to_string()),
+                Ok(Some(status)) => return Some(status),
                 Ok(None) => std::thread::sleep(Duration::from_millis(10)),
                 Err(_) => break,
             }
