@@ -660,7 +660,7 @@ impl PaneLabels {
                 (area.width() - 12.0).max(10.0),
             );
             painter.galley(
-                area.min + egui::vec2(6.0, 24.0),
+                area.min + egui::vec2(6.0, 6.0),
                 galley,
                 egui::Color32::WHITE,
             );
