@@ -514,3 +514,34 @@ fn a_viewer_killed_mid_frame_takes_its_worker_with_it() {
         std::thread::sleep(Duration::from_millis(20));
     }
 }
+
+#[test]
+fn a_shader_file_not_there_yet_is_said_then_drawn_once_it_is_written() {
+    let Some(x) = Xvfb::start() else { return };
+    let dir = common::write_scene(SCENE, &[]);
+    let shader = dir.dir.path().join("later.vert");
+    let first = dir.dir.path().join("first.png");
+    let mut cmd = x.viewer();
+    cmd.arg(&dir.scene)
+        .arg("--shader")
+        .arg(&shader)
+        .args(["--size", &format!("{W}x{H}"), "--position", "0,0"])
+        .args(["--frames", "2", "--hold", "--screenshot"])
+        .arg(&first);
+    let mut viewer = Running::spawn(cmd);
+    viewer.wait_for("the first frame", |_| first.exists());
+    assert!(
+        viewer.has_line("later.vert: cannot read"),
+        "{}",
+        viewer.stderr()
+    );
+    assert!(is_grey(&pane(&load(&first), 2)));
+    std::fs::write(&shader, CORRECT).unwrap();
+    viewer.wait_for("the reload", |v| {
+        v.has_line("reloaded the student's shader")
+    });
+    window_until(&x, dir.dir.path(), "the student's picture", |w| {
+        within_check_tolerance(&pane(w, 0), &pane(w, 1)) && !is_grey(&pane(w, 1))
+    });
+    viewer.finish();
+}

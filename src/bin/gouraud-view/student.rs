@@ -347,15 +347,10 @@ impl StudentPane {
     }
 }
 
+/// The library's reader (`gouraud check`'s): a folder, more than 1 MiB or text that is
+/// not UTF-8 is refused by name.
 fn read_shader(path: &Path) -> Result<ShaderSource, Vec<String>> {
-    let bytes =
-        std::fs::read(path).map_err(|e| vec![format!("{}: cannot read: {e}", path.display())])?;
-    let text = String::from_utf8(bytes)
-        .map_err(|_| vec![format!("{}: is not UTF-8 text", path.display())])?;
-    Ok(ShaderSource {
-        name: path.display().to_string(),
-        text,
-    })
+    ShaderSource::read(path).map_err(|e| e.to_string().lines().map(str::to_string).collect())
 }
 
 /// The worker process, its input, and its answers as they arrive.
