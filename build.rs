@@ -324,13 +324,20 @@ fn main() {
     .unwrap();
     writeln!(
         table,
-        "pub const MAX_BAKED_LIGHTS: u32 = {MAX_BAKED_LIGHTS};"
+        "/// Largest light count baked into an unrolled loop; more use the many-lights variant.\n\
+         pub const MAX_BAKED_LIGHTS: u32 = {MAX_BAKED_LIGHTS};"
     )
     .unwrap();
-    writeln!(table, "pub const MAX_LIGHTS: u32 = {MAX_LIGHTS};").unwrap();
     writeln!(
         table,
-        "pub const MAX_LIGHTS_EXTENDED: u32 = {MAX_LIGHTS_EXTENDED};"
+        "/// Lights the many-lights variant holds (its frame block within 16 KiB).\n\
+         pub const MAX_LIGHTS: u32 = {MAX_LIGHTS};"
+    )
+    .unwrap();
+    writeln!(
+        table,
+        "/// Lights the extended variant holds (64 bytes each, within 16 KiB).\n\
+         pub const MAX_LIGHTS_EXTENDED: u32 = {MAX_LIGHTS_EXTENDED};"
     )
     .unwrap();
     let mut vertex_rows = String::new();
@@ -367,7 +374,8 @@ fn main() {
     }
     writeln!(
         table,
-        "pub static VERTEX_MODULES: &[(VertexVariant, &[u8])] = &[\n{vertex_rows}];"
+        "/// The per-vertex variants' vertex modules (SPIR-V bytes), one per variant baked.\n\
+         pub static VERTEX_MODULES: &[(VertexVariant, &[u8])] = &[\n{vertex_rows}];"
     )
     .unwrap();
     writeln!(

@@ -19,6 +19,7 @@ pub enum Metric {
 }
 
 impl Metric {
+    /// Its name on the command line and in JSON.
     pub fn name(self) -> &'static str {
         match self {
             Metric::Flip => "flip",
@@ -34,25 +35,37 @@ pub enum Check {
     /// The metric's value (FLIP: its mean) is at most this.
     Mean(f64),
     /// FLIP only: the weighted `percentile` (in [0, 1]) of the FLIP map is at most `threshold`.
-    Percentile { percentile: f64, threshold: f64 },
+    Percentile {
+        /// Which weighted percentile, in [0, 1] (0.99: all but the worst 1% of the weight).
+        percentile: f64,
+        /// The most FLIP may be there.
+        threshold: f64,
+    },
 }
 
 /// A check and what was measured for it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CheckResult {
+    /// The condition.
     pub check: Check,
+    /// What was measured for it (the metric's value, or FLIP's percentile).
     pub value: f64,
+    /// `value` is within the check's bound.
     pub passed: bool,
 }
 
 /// The comparison of one pair.
 #[derive(Clone, Debug)]
 pub struct Outcome {
+    /// What `value` measures.
     pub metric: Metric,
+    /// The pictures' width (both have it).
     pub width: u32,
+    /// The pictures' height.
     pub height: u32,
     /// The metric's value: FLIP mean, RMSE (full scale) or max error (levels).
     pub value: f64,
+    /// Each check asked for, in order, with its value.
     pub checks: Vec<CheckResult>,
     /// Every check passed.
     pub passed: bool,
@@ -65,20 +78,33 @@ pub struct Outcome {
     pub heat_map: RgbImage,
 }
 
+/// Why a pair could not be compared (all bad input: exit status 2).
 #[derive(Debug, thiserror::Error)]
 pub enum CompareError {
+    /// A file that is not a readable PNG (or other image the `image` crate decodes).
     #[error("{}: cannot read the picture: {message}", path.display())]
-    Unreadable { path: PathBuf, message: String },
+    Unreadable {
+        /// The file.
+        path: PathBuf,
+        /// The decoder's reason.
+        message: String,
+    },
+    /// The two pictures have different sizes, so no pixel pairs with another.
     #[error(
         "the pictures differ in size: {} is {}x{}, {} is {}x{}",
         a.display(), a_size.0, a_size.1, b.display(), b_size.0, b_size.1
     )]
     SizeMismatch {
+        /// The reference.
         a: PathBuf,
+        /// Its width and height.
         a_size: (u32, u32),
+        /// The test picture.
         b: PathBuf,
+        /// Its width and height.
         b_size: (u32, u32),
     },
+    /// A check that does not apply to the metric (a percentile of RMSE) or is out of range.
     #[error("{0}")]
     BadCheck(String),
 }

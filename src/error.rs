@@ -4,26 +4,47 @@ use crate::mesh::MeshError;
 use crate::scene::SceneError;
 use crate::vk::VkError;
 
+/// Any failure of loading, preparing, drawing or writing a scene; `is_bad_input` decides the
+/// exit status.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
+    /// The scene file: unreadable, not TOML, or a value out of range (with its line).
     #[error(transparent)]
     Scene(#[from] SceneError),
+    /// A model file or a built-in shape (with the file and line or byte).
     #[error(transparent)]
     Mesh(#[from] MeshError),
     /// Valid input that this renderer cannot draw correctly, refused rather than drawn wrong.
     #[error("{scene}: cannot draw: {message}")]
-    Unsupported { scene: String, message: String },
+    Unsupported {
+        /// The scene's name (its file).
+        scene: String,
+        /// What cannot be drawn, and why.
+        message: String,
+    },
+    /// The device or the driver.
     #[error(transparent)]
     Vulkan(#[from] VkError),
+    /// Writing a PNG or scene file; what was there before is left as it was.
     #[error("{path}: cannot write: {message}")]
-    Output { path: String, message: String },
+    Output {
+        /// The file.
+        path: String,
+        /// The system's reason.
+        message: String,
+    },
     /// A `GOURAUD_*` setting holds a value gouraud cannot use (`Settings::from_vars`).
     #[error("{name}={value}: {message}")]
     Setting {
+        /// The variable.
         name: &'static str,
+        /// Its value as given.
         value: String,
+        /// What gouraud accepts there.
         message: String,
     },
+    /// The validation layer (with `validate`) reported these messages: the picture is not
+    /// trusted.
     #[error("the validation layer reported {} message(s):\n{}", .0.len(), .0.join("\n"))]
     Validation(Vec<String>),
 }

@@ -13,13 +13,17 @@ use unic_langid::LanguageIdentifier;
 /// A language gouraud writes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Lang {
+    /// English.
     #[default]
     En,
+    /// Catalan, in the lecture's terms.
     Ca,
+    /// Spanish.
     Es,
 }
 
 impl Lang {
+    /// Every language, in the order `--lang` lists them.
     pub const ALL: [Lang; 3] = [Lang::En, Lang::Ca, Lang::Es];
 
     /// "en", "ca", "es".
@@ -84,6 +88,7 @@ impl fmt::Debug for Texts {
 }
 
 impl Texts {
+    /// The messages of `lang` (src/lang/*.ftl, built in).
     pub fn new(lang: Lang) -> Texts {
         let id: LanguageIdentifier = lang.code().parse().expect("a valid language code");
         let mut bundle = FluentBundle::new(vec![id]);

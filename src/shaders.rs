@@ -15,10 +15,15 @@ pub enum LightLoop {
 /// and whether the model runs per vertex or per fragment.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct VertexVariant {
+    /// Evaluates I_a * ka (with ke).
     pub ambient: bool,
+    /// Evaluates the Lambert term.
     pub diffuse: bool,
+    /// Evaluates the specular term.
     pub specular: bool,
+    /// How many lights the loop runs over (baked counts, or the frame block's).
     pub lights: LightLoop,
+    /// Writes a flat `v_color` (the provoking vertex's) instead of a smooth one.
     pub flat: bool,
     /// The run-time options beyond the lecture: directional and spot lights, attenuation,
     /// Blinn, two-sided lighting. Only where there are lights.
@@ -105,17 +110,27 @@ pub fn overlay_light_module(lights: LightLoop, extended: bool) -> Option<Vec<u32
 /// The overlay modules with one variant each.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OverlayModule {
-    /// The wireframe and the provoking marks, for unlit scenes (no normal matrix: no culling)
-    /// and for lit ones.
+    /// The wireframe (every edge once, as a line list), for unlit scenes: no normal matrix,
+    /// so every edge is drawn.
     LinesVertex,
+    /// The wireframe for lit scenes: where the scene culls back faces, only the edges of
+    /// faces towards the eye.
     LitLinesVertex,
+    /// The normals: a segment from a point of the surface along its unit normal.
     NormalsVertex,
+    /// The provoking marks (a dot inside each triangle, near its last corner), for unlit
+    /// scenes.
     MarksVertex,
+    /// The provoking marks for lit scenes: where the scene culls back faces, only on faces
+    /// towards the eye.
     LitMarksVertex,
+    /// The lines' fragment stage (wireframe, normals): one colour from the push constants.
     LineFragment,
+    /// The dots' fragment stage: a round point inside an outline ring.
     DiscFragment,
 }
 
+/// The SPIR-V words of `module`.
 pub fn overlay_module(module: OverlayModule) -> Vec<u32> {
     words(match module {
         OverlayModule::LinesVertex => OVERLAY_LINES_VERTEX,

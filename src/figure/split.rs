@@ -15,6 +15,7 @@ pub const DIFF_SCALE: u16 = 16;
 /// What one pane shows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Pane {
+    /// The picture drawn in this shading mode.
     Shading(ShadingMode),
     /// |smooth − fragment| × DIFF_SCALE.
     Diff,
@@ -88,6 +89,7 @@ pub fn difference(smooth: &RgbImage, fragment: &RgbImage) -> RgbImage {
 
 /// The labels' strip: its background and text colours.
 pub const STRIP: [u8; 3] = [32, 32, 32];
+/// The labels' text colour.
 pub const LABEL: [u8; 3] = [255, 255, 255];
 
 /// The strip's height for panes `height` pixels high: the text and 4 pixels above and below.

@@ -68,6 +68,7 @@ pub struct Vector {
     pub name: String,
     /// The label drawn: the name, and Φ or α.
     pub label: String,
+    /// The arrow's and its label's colour (8-bit RGB).
     pub color: [u8; 3],
     /// Unit, eye space.
     pub direction: DVec3,

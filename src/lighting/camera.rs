@@ -92,6 +92,7 @@ pub fn vulkan_projection(camera: &Camera, aspect: f64) -> DMat4 {
     }
 }
 
+/// V: gluLookAt(eye, target, up), world to eye space.
 pub fn view_matrix(camera: &Camera) -> DMat4 {
     look_at(camera.eye, camera.target, camera.up)
 }

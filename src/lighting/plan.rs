@@ -9,6 +9,9 @@ use crate::mesh::NormalOptions;
 use crate::scene::{Cull, Material, Scene, ShadingMode, SpecularModel, Terms};
 use crate::shaders::{LightLoop, MAX_BAKED_LIGHTS, MAX_LIGHTS, MAX_LIGHTS_EXTENDED, VertexVariant};
 
+/// What a scene needs of the renderer, decided once before anything is uploaded: the terms
+/// that can change a pixel, the lights the shader loops over, the normals the meshes carry
+/// and the shader variant.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
     /// The terms the scene asked for.
@@ -40,7 +43,9 @@ pub struct Plan {
      (its light block must fit the 16 KiB every Vulkan device guarantees)"
 )]
 pub struct TooManyLights {
+    /// The lights that contribute.
     pub count: usize,
+    /// The most one shader variant holds.
     pub max: u32,
 }
 
@@ -49,11 +54,14 @@ pub struct TooManyLights {
 /// makes the current colour both).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ColorUse {
+    /// The colours stand for kd.
     pub kd: bool,
+    /// The colours stand for ka.
     pub ka: bool,
 }
 
 impl ColorUse {
+    /// Whether they stand for anything (else they are not uploaded).
     pub fn any(self) -> bool {
         self.kd || self.ka
     }

@@ -37,11 +37,15 @@ impl Std140 {
 /// What kind of light the extended shader evaluates (the `position.w` code).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum EyeLightKind {
+    /// A point light at `EyeLight::position`.
     Point,
     /// `EyeLight::direction` points the way the light travels.
     Directional,
+    /// A cone about `EyeLight::direction`.
     Spot {
+        /// The cosine of the half-angle: outside the cone the light gives nothing.
         cos_cutoff: f64,
+        /// The falloff cos(angle to the axis)^exponent inside it.
         exponent: f64,
     },
 }
@@ -49,18 +53,24 @@ pub enum EyeLightKind {
 /// A light in eye space as the shader sees it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EyeLight {
+    /// Point, directional or spot.
     pub kind: EyeLightKind,
+    /// Eye space (point and spot lights).
     pub position: DVec3,
     /// Unit, eye space: the way the light travels (directional and spot lights).
     pub direction: DVec3,
+    /// I_f, linear RGB.
     pub color: DVec3,
+    /// Constant, linear and quadratic attenuation coefficients.
     pub attenuation: DVec3,
 }
 
 /// Options of the extended variant that apply to the whole frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FrameOptions {
+    /// The specular term by Blinn's half vector instead of Phong's reflection vector.
     pub blinn: bool,
+    /// Back faces lit with the opposite normal.
     pub two_sided: bool,
 }
 

@@ -47,9 +47,11 @@ pub struct NormalCone {
 pub struct Cluster {
     /// Into the mesh's index buffer; a multiple of 3, inside one material group.
     pub first_index: u32,
+    /// Its indices, a multiple of 3.
     pub index_count: u32,
     /// A sphere holding every vertex of the cluster.
     pub center: DVec3,
+    /// The sphere's radius, object space.
     pub radius: f64,
     /// The largest signed distance of `center` in front of a triangle's plane:
     /// max over triangles of dot(n, center - p) with n its unit normal and p a corner. At

@@ -63,12 +63,14 @@ pub struct RawMesh {
 /// (glTF textures).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct LoadNote {
+    /// A warning (an error under strict), not a note.
     pub warning: bool,
     /// Starts with the file's name (and line, where there is one).
     pub message: String,
 }
 
 impl LoadNote {
+    /// A warning: the model is drawn otherwise than its file intends.
     pub fn warning(message: String) -> LoadNote {
         LoadNote {
             warning: true,
@@ -76,6 +78,7 @@ impl LoadNote {
         }
     }
 
+    /// A note: something left out by design.
     pub fn note(message: String) -> LoadNote {
         LoadNote {
             warning: false,
@@ -88,8 +91,11 @@ impl LoadNote {
 /// file with another extension, or none, is read as OBJ (as it always was).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ModelFormat {
+    /// Wavefront OBJ, with its MTL (`.obj`, and any other extension).
     Obj,
+    /// PLY, ASCII or binary (`.ply`).
     Ply,
+    /// STL, ASCII or binary (`.stl`).
     Stl,
     /// `.gltf` (JSON, buffers external or embedded) and `.glb` (binary).
     Gltf,
@@ -107,6 +113,7 @@ impl ModelFormat {
         }
     }
 
+    /// The format `path`'s extension names.
     pub fn of(path: &std::path::Path) -> ModelFormat {
         let ext = path
             .extension()
@@ -163,8 +170,11 @@ impl RawMesh {
 /// A run of the index buffer drawn with one material.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MaterialGroup {
+    /// Its first index in `Mesh::indices`.
     pub first_index: u32,
+    /// Its indices: three per triangle.
     pub index_count: u32,
+    /// The constants its triangles are lit with.
     pub material: Material,
 }
 
@@ -173,17 +183,21 @@ pub struct MaterialGroup {
 /// is the vertex whose colour `flat` shading shows.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
+    /// Object-space positions, finite.
     pub positions: Vec<[f32; 3]>,
     /// Unit-length, finite normals, one per position; None when they were not asked for.
     pub normals: Option<Vec<[f32; 3]>>,
     /// The vertex colours, one per position, when the raw mesh had them (`render::prepare`
     /// keeps them only where they stand for kd or ka): finite, in 0..=1e15.
     pub colors: Option<Vec<[f32; 3]>>,
+    /// Three per triangle, each < the number of positions.
     pub indices: Vec<u32>,
+    /// The runs of `indices` by material, in order, covering them all.
     pub groups: Vec<MaterialGroup>,
 }
 
 impl Mesh {
+    /// The triangles it holds.
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }
@@ -206,6 +220,7 @@ pub enum VertexLayout {
 /// What normals the mesh must carry.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NormalOptions {
+    /// Face, vertex or the file's normals.
     pub source: NormalSource,
     /// Degrees in [0, 180]: with generated normals, two faces at a welded position share a
     /// normal only if their normals differ by at most this angle.
@@ -215,29 +230,57 @@ pub struct NormalOptions {
 /// Bad or unreadable mesh input. Always names the file, and the line where one is known.
 #[derive(Debug, thiserror::Error)]
 pub enum MeshError {
+    /// The file's content is wrong (a bad number, an index out of range, a size beyond its
+    /// cap).
     #[error("{}{}: {message}", file.display(), line.map(|l| format!(":{l}")).unwrap_or_default())]
     Invalid {
+        /// The model file (or the MTL, or glTF buffer, that is wrong).
         file: PathBuf,
+        /// The 1-based line of a text format, where known.
         line: Option<usize>,
+        /// What is wrong.
         message: String,
     },
+    /// The file cannot be read.
     #[error("{}: cannot read: {message}", file.display())]
-    Io { file: PathBuf, message: String },
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// The system's reason.
+        message: String,
+    },
+    /// A built-in shape that cannot be made as asked (a sphere too finely cut).
     #[error("{what}: {message}")]
-    Shape { what: String, message: String },
+    Shape {
+        /// The shape, as the scene names it.
+        what: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A file a scene names, with the scene file and key: `s.toml: object[0].mesh = "x.obj"`.
     #[error("{what}: {message}")]
-    Reference { what: String, message: String },
+    Reference {
+        /// The scene file and key.
+        what: String,
+        /// What is wrong with the file it names (missing, outside its folder).
+        message: String,
+    },
     /// Memory the machine would not give: a failure of the machine (exit 1), not bad input.
     #[error("{what}: cannot allocate {bytes} bytes of memory ({reason})")]
     Memory {
+        /// What the memory was for.
         what: String,
+        /// How much was asked for.
         bytes: u64,
+        /// The allocator's reason.
         reason: String,
     },
     /// A load warning (`LoadNote`) under `strict = true` or `--strict`.
     #[error("{message} (an error with strict = true or --strict)")]
-    Strict { message: String },
+    Strict {
+        /// The warning's message.
+        message: String,
+    },
 }
 
 /// Whether a raw mesh keeps the normals its file (or shape) gives.

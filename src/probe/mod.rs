@@ -27,19 +27,25 @@ use crate::vk::Gpu;
 /// A pixel given to the probe that it cannot explain.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum PixelError {
+    /// Not two whole numbers separated by a comma.
     #[error(
         "'{0}' is not a pixel: expected X,Y (two whole numbers, PNG coordinates, row 0 at the top)"
     )]
     Malformed(String),
+    /// Outside the picture.
     #[error(
         "pixel {x},{y} is outside the {width}x{height} image (x in 0..={}, y in 0..={})",
         width - 1,
         height - 1
     )]
     Outside {
+        /// The column asked for.
         x: u32,
+        /// The row asked for.
         y: u32,
+        /// The picture's width.
         width: u32,
+        /// The picture's height.
         height: u32,
     },
 }
@@ -71,6 +77,7 @@ pub fn check_pixel((x, y): (u32, u32), width: u32, height: u32) -> Result<(), Pi
 pub struct LightAtVertex {
     /// The light's index in the scene's `[[light]]` list.
     pub light: usize,
+    /// L, R, N·L, R·V and the light's diffuse and specular colours there.
     pub terms: LightTerms,
 }
 
@@ -128,9 +135,11 @@ pub struct SurfaceProbe {
     pub object: usize,
     /// The triangle's index in the object's mesh (as prepared: grouped by material).
     pub triangle: usize,
+    /// The triangle's front (counter-clockwise on screen) faces the eye.
     pub front_facing: bool,
     /// Reverse-Z depth (1 at the near plane, 0 at the far plane).
     pub depth: f64,
+    /// The material its group is lit with (before any vertex colours).
     pub material: Material,
     /// The constant part of every colour of the material: Ia·ka + ke (zero where the
     /// ambient term is not evaluated and nothing emits).
@@ -159,12 +168,16 @@ pub struct SurfaceProbe {
 /// How the scene is drawn, and so which of the three colours its PNG holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DrawnMode {
+    /// One colour per triangle, its last vertex's.
     Flat,
+    /// Gouraud: the vertex colours interpolated.
     Smooth,
+    /// The model evaluated per fragment.
     Fragment,
 }
 
 impl DrawnMode {
+    /// How `prepared` is drawn (its shader variant).
     pub fn of(prepared: &PreparedScene) -> DrawnMode {
         let v = prepared.plan.variant;
         if v.per_fragment {
@@ -176,6 +189,7 @@ impl DrawnMode {
         }
     }
 
+    /// Its name as `shading.mode` spells it.
     pub fn name(self) -> &'static str {
         match self {
             DrawnMode::Flat => "flat",
@@ -190,11 +204,13 @@ impl DrawnMode {
 pub struct PixelProbe {
     /// (x, y), PNG coordinates, row 0 at the top.
     pub pixel: (u32, u32),
+    /// Which colour of the surface the PNG holds.
     pub mode: DrawnMode,
     /// Where the normals come from: per face, per vertex, the file's.
     pub normals: NormalSource,
     /// None: no surface covers the pixel centre; the background colour shows.
     pub surface: Option<SurfaceProbe>,
+    /// The scene's background (what the PNG holds where no surface is).
     pub background: DVec3,
     /// The 8-bit value of the rendered PNG at the pixel.
     pub rgb8: [u8; 3],

@@ -22,9 +22,11 @@ pub enum Surface {
 /// One analytic object as the ray caster sees it.
 #[derive(Clone, Debug)]
 pub struct AnalyticObject {
+    /// The exact shape (a sphere or a plane), in object space.
     pub surface: Surface,
     /// Object to eye space (view * model, f64).
     pub model_view: DMat4,
+    /// The constants it is lit with.
     pub material: Material,
 }
 

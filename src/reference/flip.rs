@@ -12,8 +12,11 @@ pub const PIXELS_PER_DEGREE: f32 = nv_flip::DEFAULT_PIXELS_PER_DEGREE;
 /// The per-pixel FLIP error of a test picture against a reference, each in [0, 1].
 #[derive(Clone, Debug, PartialEq)]
 pub struct FlipMap {
+    /// Pixels across.
     pub width: u32,
+    /// Pixels down.
     pub height: u32,
+    /// Row by row from the top: FLIP at each pixel.
     pub values: Vec<f32>,
 }
 

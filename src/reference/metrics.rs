@@ -8,7 +8,9 @@ use crate::render::RgbImage;
 /// In JSON an infinite PSNR (identical pictures) is `null`, as JSON has no infinity.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ErrorStats {
+    /// Root mean square error.
     pub rmse: f64,
+    /// The largest error of any channel.
     pub max_err: f64,
     /// 20 log10(1 / rmse) in dB; infinite for identical pictures.
     #[serde(with = "infinite_as_null")]

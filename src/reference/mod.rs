@@ -32,6 +32,8 @@ use crate::render::RgbImage;
 /// The reference cannot be made for this scene.
 #[derive(Debug, thiserror::Error)]
 pub enum ReferenceError {
+    /// The ray caster cannot intersect an object exactly: it is a mesh or a cube (only
+    /// spheres and planes are analytic), or its transform is singular.
     #[error("no exact reference: {0}")]
     NotAnalytic(String),
 }
@@ -39,8 +41,11 @@ pub enum ReferenceError {
 /// A reference picture: unclamped linear colours (the background where nothing is drawn).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Reference {
+    /// Pixels across.
     pub width: u32,
+    /// Pixels down.
     pub height: u32,
+    /// Row by row from the top: the linear colour at each pixel centre, unclamped.
     pub color: Vec<DVec3>,
     /// A surface was drawn at the pixel.
     pub covered: Vec<bool>,
@@ -49,6 +54,7 @@ pub struct Reference {
 }
 
 impl Reference {
+    /// A `width` x `height` picture of `background`, nothing covered.
     pub fn new(width: u32, height: u32, background: DVec3) -> Reference {
         let n = width as usize * height as usize;
         Reference {
@@ -60,6 +66,7 @@ impl Reference {
         }
     }
 
+    /// Sets pixel (`x`, `y`) (row 0 at the top) to a surface's colour and specular part.
     pub fn set(&mut self, x: usize, y: usize, color: DVec3, specular: f64) {
         let i = y * self.width as usize + x;
         self.color[i] = color;

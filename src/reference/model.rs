@@ -12,16 +12,22 @@ use crate::scene::Material;
 /// What is lit and how: the evaluated terms, the lights in eye space, the frame options.
 #[derive(Clone, Debug)]
 pub struct Lighting {
+    /// The Lambert term is evaluated.
     pub diffuse: bool,
+    /// The specular term is evaluated.
     pub specular: bool,
+    /// The lights the shader loops over, in eye space.
     pub lights: Vec<EyeLight>,
+    /// Blinn and two-sided lighting.
     pub options: FrameOptions,
 }
 
 /// A colour and, apart, how much of it the specular term gave (to find the highlight).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Shade {
+    /// The whole colour, unclamped.
     pub color: DVec3,
+    /// The specular term's part of it.
     pub specular: DVec3,
 }
 
@@ -73,6 +79,7 @@ pub struct LightTerms {
     /// R = 2N(N·L) − L, the reflection of L about N (Phong); with Blinn's model, the half
     /// vector H = normalize(L + V) instead.
     pub r: DVec3,
+    /// N·L, not clamped (negative where the light is behind the surface).
     pub n_dot_l: f64,
     /// R·V (Phong) or N·H (Blinn), not clamped: the specular term takes max(·, 0), clamped
     /// to 1, and only where N·L > `GRAZING`.

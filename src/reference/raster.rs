@@ -218,6 +218,7 @@ pub struct Fragment {
     /// Triangle `t` of the object's mesh: `mesh.indices[3t..3t + 3]`, whose last vertex is
     /// the one flat shading takes.
     pub triangle: usize,
+    /// The triangle's front (counter-clockwise on screen) faces the eye.
     pub front_facing: bool,
     /// Depth (reverse-Z: 1 at the near plane, 0 at the far plane).
     pub depth: f64,

@@ -53,6 +53,8 @@ impl Default for BatchOptions {
 
 // Field order is drop order: the ring (each slot waiting for its frame) before the scene and
 // passes the frames used.
+/// Many frames of one scene with several in flight (module docs): the turntable's and
+/// `gouraud bench`'s renderer.
 pub struct BatchRenderer {
     ring: FrameRing<OffscreenSink>,
     scene: SceneGpu,
@@ -158,10 +160,12 @@ impl BatchRenderer {
         self.scene.sizes()
     }
 
+    /// How many frames can be in flight.
     pub fn slot_count(&self) -> usize {
         self.ring.slot_count()
     }
 
+    /// Whether `slot`'s frame is submitted and not yet waited for.
     pub fn is_pending(&self, slot: usize) -> bool {
         self.ring.is_pending(slot)
     }
@@ -182,6 +186,7 @@ impl BatchRenderer {
         self.ring.stats(slot)
     }
 
+    /// The device it draws on.
     pub fn gpu(&self) -> &Arc<Gpu> {
         self.ring.gpu()
     }

@@ -11,6 +11,7 @@ use crate::scene::{Scene, Terms};
 pub struct Part {
     /// `ambient`, `emission`, `light0.diffuse`, `light0.specular`, ...
     pub name: String,
+    /// The scene with only that term (and that light) left.
     pub scene: Scene,
 }
 

@@ -50,6 +50,7 @@ pub trait FrameSink {
     /// How the colour leaves the frame's last render pass.
     fn color_use(&self) -> ColorUse;
 
+    /// The per-slot state of a new slot (its target, or its semaphores).
     fn new_slot(&mut self, gpu: &Arc<Gpu>) -> Result<Self::Slot, VkError>;
 
     /// Called once the slot's previous frame has finished: where this frame draws (an image
@@ -57,6 +58,7 @@ pub trait FrameSink {
     /// (a swapchain out of date, a minimised window).
     fn acquire(&mut self, slot: &mut Self::Slot) -> Result<Option<u32>, VkError>;
 
+    /// The framebuffer of `image` (from `acquire`) in `slot`.
     fn framebuffer<'a>(&'a self, slot: &'a Self::Slot, image: u32) -> &'a Framebuffer;
 
     /// Records what follows the render passes (a copy for the host).
@@ -100,7 +102,9 @@ pub trait FrameSink {
 /// and the frame's render passes (made for the panes' triangles together). The first pane's
 /// background clears the frame.
 pub struct FrameJob<'a> {
+    /// The scenes drawn, side by side; at least one.
     pub panes: Vec<PaneJob<'a>>,
+    /// The frame's render passes (one, or the parts of a cut frame).
     pub passes: &'a FramePasses,
     /// Recorded in the frame's last render pass after every pane (the viewer's UI), with
     /// the viewport and scissor its own to set.
@@ -119,8 +123,11 @@ pub struct FrameJob<'a> {
 /// the frame's image and the frame ends with the sink's closing pass (`last_pass` in it).
 #[derive(Clone, Copy)]
 pub struct Composite<'a> {
+    /// The passes each pane is drawn with into its own target.
     pub passes: &'a FramePasses,
+    /// The render pass of a pane's target.
     pub render_pass: &'a RenderPass,
+    /// The pane targets' colour format.
     pub format: ColorFormat,
 }
 
@@ -128,13 +135,19 @@ pub struct Composite<'a> {
 /// take, its runs of indices per draw, where it is drawn (None: the whole frame), and the
 /// overlays drawn over it (made for `scene`; None: none).
 pub struct PaneJob<'a> {
+    /// The scene's buffers and pipeline.
     pub scene: &'a SceneGpu,
+    /// The prepared scene, whose camera and lights fill the uniform blocks.
     pub prepared: &'a PreparedScene,
+    /// Per draw, the runs of indices drawn (first index, count): all of them, or those
+    /// culling keeps.
     pub runs: Vec<Vec<(u32, u32)>>,
+    /// Where in the frame the pane is drawn (None: the whole frame).
     pub viewport: Option<Rect2D>,
     /// Where in the viewport anything is drawn, where less than all of it (the rest is
     /// covered by something opaque drawn later, the viewer's panel).
     pub scissor: Option<Rect2D>,
+    /// The overlays drawn over the scene (None: none).
     pub overlays: Option<&'a OverlayGpu>,
 }
 
@@ -321,6 +334,7 @@ pub struct FrameStats {
 
 // Field order is drop order: every slot (each waiting for its fence) before the sink, whose
 // render pass and images the slots' frames used.
+/// The one frame loop (module docs): `slot_count` frames in flight into `S`.
 pub struct FrameRing<S: FrameSink> {
     slots: Vec<FrameSlot<S::Slot>>,
     /// The slot the next frame uses.
@@ -367,6 +381,7 @@ impl<S: FrameSink> FrameRing<S> {
         })
     }
 
+    /// How many frames can be in flight.
     pub fn slot_count(&self) -> usize {
         self.slots.len()
     }
@@ -376,6 +391,7 @@ impl<S: FrameSink> FrameRing<S> {
         self.next
     }
 
+    /// The sink frames go to.
     pub fn sink(&self) -> &S {
         &self.sink
     }
@@ -386,6 +402,7 @@ impl<S: FrameSink> FrameRing<S> {
         &mut self.sink
     }
 
+    /// The device it draws on.
     pub fn gpu(&self) -> &Arc<Gpu> {
         &self.gpu
     }
@@ -541,6 +558,7 @@ impl<S: FrameSink> FrameRing<S> {
         Ok(())
     }
 
+    /// Whether `slot`'s frame is submitted and not yet waited for.
     pub fn is_pending(&self, slot: usize) -> bool {
         self.slots[slot].commands.is_pending()
     }

@@ -22,6 +22,7 @@ use crate::vk::{
 /// one block of buffers, or (a cut object) in several, in order.
 #[derive(Clone, Debug)]
 pub struct Draw {
+    /// Indices drawn: three per triangle (with a cut object, over every piece).
     pub index_count: u32,
     /// Dynamic offset of the draw's object block.
     pub object_offset: u32,
@@ -52,12 +53,17 @@ pub enum FlatMethod {
 pub struct SceneSizes {
     /// Sets of vertex and index buffers (more than one only past the allocation limit).
     pub blocks: usize,
+    /// Vertex positions (12 bytes each).
     pub positions: u64,
+    /// Vertex normals, only where the plan lights the scene.
     pub normals: Option<u64>,
     /// Vertex colours, only where the plan uses them.
     pub colors: Option<u64>,
+    /// The index buffer (4 bytes per index).
     pub indices: u64,
+    /// One frame block (projection, lights).
     pub frame_block: u64,
+    /// The object blocks, one per draw.
     pub object_blocks: u64,
 }
 
@@ -80,6 +86,8 @@ impl UniformSet {
 }
 
 // Field order is drop order: the pipeline before its layout, buffers after.
+/// A prepared scene on the device: its vertex and index buffers, pipeline, draws and
+/// uniform layout; frames take one `UniformSet` each.
 pub struct SceneGpu {
     pipeline: Pipeline,
     layout: Arc<PipelineLayout>,

@@ -80,10 +80,12 @@ impl OffscreenSink {
         })
     }
 
+    /// How the frames are read back (copy or in place).
     pub fn read_path(&self) -> ReadPath {
         self.read
     }
 
+    /// The targets' colour format.
     pub fn format(&self) -> ColorFormat {
         self.format
     }

@@ -29,6 +29,7 @@ impl Overlay {
         Overlay::Lights,
     ];
 
+    /// Its name in `--overlay` lists.
     pub fn name(self) -> &'static str {
         match self {
             Overlay::Wireframe => "wireframe",
@@ -39,6 +40,7 @@ impl Overlay {
         }
     }
 
+    /// The overlay `name` names (as `name` spells it).
     pub fn from_name(name: &str) -> Option<Overlay> {
         Overlay::ALL.into_iter().find(|o| o.name() == name)
     }
@@ -66,8 +68,10 @@ pub struct OverlaySet {
 /// An overlay list that names something else.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum OverlayListError {
+    /// A name that is no overlay.
     #[error("unknown overlay '{0}' (allowed: {allowed})", allowed = allowed_names())]
     Unknown(String),
+    /// A list with no name in it.
     #[error("no overlay named (allowed: a comma-separated list of {allowed})", allowed = allowed_names())]
     Empty,
 }
@@ -78,6 +82,7 @@ pub fn allowed_names() -> String {
 }
 
 impl OverlaySet {
+    /// No overlay.
     pub const NONE: OverlaySet = OverlaySet { bits: 0 };
 
     /// A comma-separated list of overlay names ("wireframe,normals"); spaces around names
@@ -95,6 +100,7 @@ impl OverlaySet {
         Ok(set)
     }
 
+    /// The set of `overlays`.
     pub fn of(overlays: &[Overlay]) -> OverlaySet {
         let mut set = OverlaySet::NONE;
         for &o in overlays {
@@ -103,14 +109,17 @@ impl OverlaySet {
         set
     }
 
+    /// Whether `overlay` is in the set.
     pub fn contains(self, overlay: Overlay) -> bool {
         self.bits & overlay.bit() != 0
     }
 
+    /// Adds `overlay`.
     pub fn insert(&mut self, overlay: Overlay) {
         self.bits |= overlay.bit();
     }
 
+    /// Takes `overlay` out.
     pub fn remove(&mut self, overlay: Overlay) {
         self.bits &= !overlay.bit();
     }
@@ -120,6 +129,7 @@ impl OverlaySet {
         self.bits ^= overlay.bit();
     }
 
+    /// No overlay in it.
     pub fn is_empty(self) -> bool {
         self.bits == 0
     }
@@ -157,10 +167,15 @@ pub mod style {
     /// Diameters of the dots, in pixels (1 on a device without largePoints), and of their
     /// fill inside the ring.
     pub const VERTEX_DOT: f32 = 9.0;
+    /// The vertex dot's fill.
     pub const VERTEX_FILL: f32 = 6.0;
+    /// A provoking mark's diameter.
     pub const PROVOKING_DOT: f32 = 7.0;
+    /// A provoking mark's fill.
     pub const PROVOKING_FILL: f32 = 4.0;
+    /// A light marker's diameter.
     pub const LIGHT_DOT: f32 = 13.0;
+    /// A light marker's fill.
     pub const LIGHT_FILL: f32 = 9.0;
     /// A provoking mark lies this fraction of the way from the triangle's last vertex to its
     /// centre: inside the triangle whose colour it explains, next to the vertex that gives it.
@@ -171,6 +186,7 @@ pub mod style {
     /// Lines and dots are moved this many pixels' worth towards the eye (dots: plus their
     /// radius), so that they pass the depth test on the surface they lie on.
     pub const LINE_BIAS: f32 = 1.5;
+    /// As `LINE_BIAS`, for dots (plus their radius).
     pub const DOT_BIAS: f32 = 1.5;
 }
 

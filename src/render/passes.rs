@@ -191,12 +191,17 @@ fn record_overlays(rec: &mut Recorder, framebuffer: &Framebuffer, panes: &[PaneD
 /// gives them, or fewer after culling), the uniform copy it reads, where in the framebuffer
 /// (None: all of it), and its overlays (made for its scene), if any.
 pub struct PaneDraw<'a> {
+    /// The scene's buffers and pipeline.
     pub scene: &'a SceneGpu,
+    /// The frame slot's copy of its uniform blocks.
     pub uniforms: &'a UniformSet,
+    /// Per draw, the runs of indices drawn (first index, count).
     pub runs: Vec<Vec<(u32, u32)>>,
+    /// Where in the framebuffer (None: all of it).
     pub viewport: Option<Rect2D>,
     /// Where in the viewport anything is drawn (None: all of it).
     pub scissor: Option<Rect2D>,
+    /// The overlays drawn over it.
     pub overlays: Option<&'a OverlayGpu>,
 }
 
@@ -204,8 +209,11 @@ pub struct PaneDraw<'a> {
 /// it), the framebuffer, and the colour the first pass clears to.
 #[derive(Clone, Copy)]
 pub struct PassTarget<'a> {
+    /// The render pass of a whole frame.
     pub whole: &'a RenderPass,
+    /// What the frame draws into.
     pub framebuffer: &'a Framebuffer,
+    /// The clear colour (RGBA, linear).
     pub background: [f32; 4],
 }
 

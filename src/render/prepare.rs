@@ -48,7 +48,9 @@ fn shape_triangles(geometry: &Geometry) -> u64 {
 /// direction matters at that range, and f32 (max ~3.4e38) could not hold the position.
 const FAR_LIGHT: f64 = 1e30;
 
+/// An object of the scene ready for the device: its mesh with its matrices.
 pub struct PreparedObject {
+    /// Its triangles, normals and colours as uploaded.
     pub mesh: Mesh,
     /// M = T Rz Ry Rx S.
     pub model: DMat4,
@@ -69,8 +71,12 @@ pub struct PreparedObject {
     pub index: usize,
 }
 
+/// A scene ready to draw: meshes loaded and finished, matrices and eye-space lights in
+/// f64, the plan made; no device needed (`render::prepare`).
 pub struct PreparedScene {
+    /// What is drawn and with which shader variant.
     pub plan: Plan,
+    /// The objects, in the scene's order.
     pub objects: Vec<PreparedObject>,
     /// The lights of the plan, as the scene gives them (world or camera space).
     pub scene_lights: Vec<Light>,
@@ -83,12 +89,16 @@ pub struct PreparedScene {
     pub ambient: DVec3,
     /// Blinn and two-sided, for the extended variant.
     pub options: FrameOptions,
+    /// The picture's width in pixels.
     pub width: u32,
+    /// The picture's height in pixels.
     pub height: u32,
+    /// Linear RGB of the empty pixels.
     pub background: DVec3,
     /// The frame is cleared to alpha 0 (and colour 0) instead of the background, for an RGBA
     /// PNG (`render --transparent`, `Renderer::read_rgba8`); surfaces write alpha 1.
     pub transparent: bool,
+    /// Back faces are culled.
     pub cull_back: bool,
     /// Where the normals come from (`shading.normals`): per face, per vertex, the file's.
     pub normals: NormalSource,
@@ -100,6 +110,7 @@ pub struct PreparedScene {
 }
 
 impl PreparedScene {
+    /// Triangles over every object.
     pub fn triangle_count(&self) -> usize {
         self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
     }
@@ -221,6 +232,7 @@ fn transform_fits_f32(model_view: &DMat4, projection: &DMat4, extent: DVec3) -> 
     eye.max_element() < limit && clip.max_element() < limit
 }
 
+/// Loads every mesh of `scene` and prepares it (`prepare_meshes` with meshes read here).
 pub fn prepare(scene: &Scene) -> Result<PreparedScene, Error> {
     check_shape_sizes(scene)?;
     // Only `normals = "file"` reads the file's normals: the others never hold them.

@@ -16,6 +16,7 @@ use ash::vk;
 
 // Field order is drop order: the ring (waiting for its frame) before the overlays, scene and
 // passes its frame used.
+/// One picture at a time of one prepared scene, offscreen: the headless renderer.
 pub struct Renderer {
     ring: FrameRing<OffscreenSink>,
     /// Only when some overlay was asked for.
@@ -26,6 +27,7 @@ pub struct Renderer {
 }
 
 impl Renderer {
+    /// A renderer of `prepared` into an 8-bit or float target, with no overlays and one sample.
     pub fn new(
         gpu: &Arc<Gpu>,
         prepared: &PreparedScene,
@@ -138,6 +140,7 @@ impl Renderer {
         self.ring.stats(0).render_passes
     }
 
+    /// The device it draws on.
     pub fn gpu(&self) -> &Arc<Gpu> {
         self.ring.gpu()
     }

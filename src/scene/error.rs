@@ -9,36 +9,57 @@ use serde::Deserialize;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
+/// What is wrong with a scene file, naming the file, the line and the key (all bad input).
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
+    /// The file cannot be read (missing, a folder, too large, not UTF-8).
     #[error("{}: cannot read: {message}", file.display())]
-    Io { file: PathBuf, message: String },
+    Io {
+        /// The scene file.
+        file: PathBuf,
+        /// The system's reason.
+        message: String,
+    },
     /// The text is not TOML; `message` is the toml crate's.
     #[error("{}: {message}", location(.file, .line, .column))]
     Syntax {
+        /// The scene file.
         file: PathBuf,
+        /// The 1-based line of the key or value, where known.
         line: Option<usize>,
+        /// The 1-based column, where known.
         column: Option<usize>,
+        /// The toml crate's message.
         message: String,
     },
     /// A key the format does not have. `key` is its full path (`camera.fov`), `name` the key
     /// itself and `table` the path of the table holding it (empty for the top level).
     #[error("{}: unknown key '{name}' {}", location(.file, .line, &None), table_phrase(.table))]
     UnknownKey {
+        /// The scene file.
         file: PathBuf,
+        /// The 1-based line of the key or value, where known.
         line: Option<usize>,
+        /// The key's full path.
         key: String,
+        /// The key's own name.
         name: String,
+        /// The path of the table holding it.
         table: String,
     },
     /// A value of the wrong type or out of range, or a missing or contradictory key. `value` is
     /// the offending value as written, where there is one.
     #[error("{}: {}{message}", location(.file, .line, &None), key_prefix(.key, .value))]
     Invalid {
+        /// The scene file.
         file: PathBuf,
+        /// The 1-based line of the key or value, where known.
         line: Option<usize>,
+        /// The key's full path, where the error is about one.
         key: Option<String>,
+        /// The value as written.
         value: Option<String>,
+        /// What is wrong, and what the key accepts.
         message: String,
     },
 }

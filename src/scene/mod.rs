@@ -32,12 +32,16 @@ pub use write::{mode_name, scene_to_toml};
 /// Which terms of the lecture's model are evaluated.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Terms {
+    /// I_a * ka (and the emission ke, which goes with it).
     pub ambient: bool,
+    /// Lambert's I_f * kd * cos(phi), per light.
     pub diffuse: bool,
+    /// Phong's (or Blinn's) I_f * ks * cos^n(alpha), per light.
     pub specular: bool,
 }
 
 impl Terms {
+    /// The whole model (a scene file's default).
     pub const ALL: Terms = Terms {
         ambient: true,
         diffuse: true,
@@ -65,6 +69,7 @@ impl Terms {
     }
 }
 
+/// Where the colour is computed and how it fills a triangle (`shading.mode`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ShadingMode {
@@ -80,8 +85,11 @@ pub enum ShadingMode {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
 #[serde(rename_all = "lowercase")]
+/// Which triangles are not drawn (`shading.cull`).
 pub enum Cull {
+    /// Those facing away from the eye (counter-clockwise is the front, as in OpenGL).
     Back,
+    /// None: both sides are drawn.
     None,
 }
 
@@ -95,77 +103,118 @@ pub enum SpecularModel {
     Blinn,
 }
 
+/// The scene file's `[shading]` table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Shading {
+    /// Flat, smooth (Gouraud) or per fragment.
     pub mode: ShadingMode,
+    /// Face, vertex or the file's normals.
     pub normals: NormalSource,
     /// Degrees, in [0, 180]. 180 shares every normal at a welded position.
     pub crease_angle_deg: f64,
+    /// Back faces culled or not.
     pub cull: Cull,
+    /// The terms of the model evaluated (the rest are left out of the shader).
     pub terms: Terms,
+    /// Phong's reflection vector or Blinn's half vector.
     pub specular: SpecularModel,
     /// Light the back of a surface with the opposite normal (seen only with cull = "none").
     pub two_sided: bool,
 }
 
+/// How the camera maps eye space to the image (gluPerspective or glOrtho).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Projection {
-    /// Vertical field of view in degrees, in (0, 180).
-    Perspective { fovy_deg: f64 },
-    /// Height of the view volume; its width is height * aspect.
-    Orthographic { height: f64 },
+    /// gluPerspective.
+    Perspective {
+        /// Vertical field of view in degrees, in (0, 180).
+        fovy_deg: f64,
+    },
+    /// glOrtho, centred on the view axis.
+    Orthographic {
+        /// Height of the view volume; its width is height * aspect.
+        height: f64,
+    },
 }
 
+/// The scene file's `[camera]`: gluLookAt's eye, target and up, and the projection.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Camera {
+    /// Where the eye is, in world coordinates.
     pub eye: DVec3,
+    /// The point it looks at (never the eye).
     pub target: DVec3,
+    /// Which way is up in the picture (not along the view direction).
     pub up: DVec3,
+    /// Perspective or orthographic.
     pub projection: Projection,
+    /// Distance to the near clipping plane, > 0.
     pub near: f64,
+    /// Distance to the far clipping plane, > near.
     pub far: f64,
 }
 
+/// The scene file's `[output]`: the picture's size and what shows where nothing is drawn.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Output {
+    /// Pixels across, 1..=16384.
     pub width: u32,
+    /// Pixels down, 1..=16384.
     pub height: u32,
+    /// Linear RGB of the empty pixels.
     pub background: DVec3,
 }
 
+/// What an object is made of: a model file or a built-in shape.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Geometry {
-    /// An OBJ file (absolute or relative to the working directory; already resolved against the
-    /// scene file's folder).
+    /// A model file, read by its extension (OBJ, PLY, STL, glTF, GLB); absolute or relative
+    /// to the working directory, already resolved against the scene file's folder.
     Mesh(PathBuf),
-    /// Radius 1, centred; `stacks` >= 2 bands from +y to -y, `slices` >= 3 around y.
-    Sphere { stacks: u32, slices: u32 },
+    /// Radius 1, centred, with exact normals.
+    Sphere {
+        /// Bands from +y to -y, >= 2.
+        stacks: u32,
+        /// Segments around y, >= 3.
+        slices: u32,
+    },
     /// Edge 2, centred, faces parallel to the coordinate planes.
     Cube,
     /// 2 x 2 in the xz plane at y = 0, facing +y.
     Plane,
 }
 
+/// One `[[object]]`: its geometry placed in the world, M = T Rz Ry Rx S.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Object {
+    /// What is drawn.
     pub geometry: Geometry,
+    /// T: where its origin goes.
     pub translate: DVec3,
     /// Degrees about x, then y, then z.
     pub rotate_deg: DVec3,
+    /// S: the factor along each axis.
     pub scale: DVec3,
+    /// The constants that replace its materials' own.
     pub material: MaterialOverride,
 }
 
+/// A scene, every value checked: what a scene file says (or the built-in Exercise 1).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
     /// The file the scene came from (None for the built-in default scene); errors name it.
     pub source: Option<PathBuf>,
     /// I_a.
     pub ambient: DVec3,
+    /// The picture's size and background.
     pub output: Output,
+    /// Where it is seen from.
     pub camera: Camera,
+    /// How it is lit and shaded.
     pub shading: Shading,
+    /// The lights, in the file's order (the shader's).
     pub lights: Vec<Light>,
+    /// The objects, in the file's order.
     pub objects: Vec<Object>,
     /// Load warnings (a missing MTL, a material no MTL defines) are errors (the top-level
     /// key `strict = true`, or `--strict`).

@@ -28,11 +28,17 @@ const FOVY_DEG: f64 = 45.0;
 /// and so on, always with the third axis pointing right.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum UpAxis {
+    /// +x up.
     X,
+    /// +y up (OpenGL's).
     Y,
+    /// +z up (Blender's).
     Z,
+    /// -x up.
     NegX,
+    /// -y up.
     NegY,
+    /// -z up.
     NegZ,
 }
 
@@ -67,12 +73,14 @@ pub enum Fit {
 /// makes, bit for bit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Framing {
+    /// Which of the model's axes points up in the picture.
     pub up: UpAxis,
     /// Degrees about the up axis from the front, positive towards the right.
     pub azimuth_deg: f64,
     /// Degrees above the plane normal to the up axis, in (-90, 90); None: the default,
     /// atan(1/4) (about 14°: "a little above").
     pub elevation_deg: Option<f64>,
+    /// By its bounding sphere or its bounding box.
     pub fit: Fit,
     /// The fraction of the view's height (and width, with `Fit::Box`) left free on each
     /// side, in [0, 0.5).

@@ -11,7 +11,9 @@ use super::{ShaderSource, StudentError};
 
 /// A compiled stage.
 pub struct CompiledStage {
+    /// Its SPIR-V words.
     pub spirv: Vec<u32>,
+    /// naga's module, to reflect the uniform block's layout from.
     pub module: Module,
 }
 
@@ -227,7 +229,9 @@ pub struct BlockMember {
 /// The uniform block's size and members as naga laid them out.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct BlockLayout {
+    /// The block's size in bytes.
     pub size: u32,
+    /// Its members at their offsets.
     pub members: Vec<BlockMember>,
 }
 

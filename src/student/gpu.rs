@@ -50,6 +50,8 @@ enum Input {
 }
 
 // Field order is drop order: the command context (which waits for its frame) first.
+/// Draws a scene with a student's compiled shader on gouraud's render path (prepared
+/// meshes, triangle order, provoking vertex, render pass, target), offscreen.
 pub struct StudentRenderer {
     commands: CommandContext,
     pipeline: Pipeline,
@@ -363,6 +365,7 @@ impl StudentRenderer {
         Ok(RgbImage::from_raw(extent.width, extent.height, pixels).expect("3 bytes per pixel"))
     }
 
+    /// The device it draws on.
     pub fn gpu(&self) -> &Arc<Gpu> {
         &self.gpu
     }

@@ -15,12 +15,17 @@ pub enum Role {
     /// ka, kd, ks, n: attributes (one value per object, as the course's VAOs repeat it per
     /// vertex) or uniforms.
     MatAmb,
+    /// kd.
     MatDiff,
+    /// ks.
     MatSpec,
+    /// n, the Phong exponent.
     MatShin,
     /// The model matrix M.
     Model,
+    /// The view matrix V (`View` or `VM`).
     View,
+    /// The projection matrix P (`Proj` or `PM`).
     Proj,
     /// I_a.
     Ambient,
@@ -183,8 +188,11 @@ pub struct Varying {
 /// The interface a shader pair declares.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Interface {
+    /// The `in`s of the vertex shader gouraud feeds.
     pub attributes: Vec<Attribute>,
+    /// The loose uniforms of both stages, in the order declared.
     pub uniforms: Vec<UniformMember>,
+    /// What the vertex shader passes to the fragment shader.
     pub varyings: Vec<Varying>,
     /// Lights the shader can receive: 1 for `uniform vec3 posFocus`, N for `posFocus[N]`,
     /// 0 when it declares no light.
@@ -200,6 +208,7 @@ impl Interface {
             || self.uniforms.iter().any(|u| u.role == Some(role))
     }
 
+    /// The attribute playing `role`, if one does.
     pub fn attribute(&self, role: Role) -> Option<&Attribute> {
         self.attributes.iter().find(|a| a.role == role)
     }

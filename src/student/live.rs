@@ -16,6 +16,8 @@ use crate::scene::{Scene, Terms};
 use crate::vk::Gpu;
 
 // Field order is drop order: the renderer (which waits for its frame) first.
+/// One scene drawn with the student's shader frame after frame as the viewer's camera and
+/// lights move.
 pub struct LiveScene {
     renderer: StudentRenderer,
     /// The scene as it was prepared (its camera and light positions those of the last frame).

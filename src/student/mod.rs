@@ -44,7 +44,9 @@ use rewrite::Stage;
 /// A shader file's text and the name its messages give it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ShaderSource {
+    /// What messages call it (the file's name as given).
     pub name: String,
+    /// The GLSL 330 text, as the student wrote it.
     pub text: String,
 }
 
@@ -79,6 +81,7 @@ impl ShaderSource {
     }
 }
 
+/// Why a student's shader cannot be checked or drawn.
 #[derive(Debug, thiserror::Error)]
 pub enum StudentError {
     /// The shader is refused as written: each message starts `FILE:LINE:COL:` or `FILE:`.
@@ -86,9 +89,16 @@ pub enum StudentError {
     Shader(Vec<String>),
     /// A scene the shader cannot receive, or a check cannot be made of.
     #[error("{scene}: {message}")]
-    Scene { scene: String, message: String },
+    Scene {
+        /// The scene's name.
+        scene: String,
+        /// What stops it.
+        message: String,
+    },
+    /// Preparing or drawing the lecture's side failed.
     #[error(transparent)]
     Render(#[from] crate::Error),
+    /// The device failed.
     #[error(transparent)]
     Vulkan(#[from] VkError),
 }
@@ -117,12 +127,15 @@ pub struct StudentShader {
 /// Both stages of a shader compiled for one interpolation of `fcolor`, with what the
 /// pipeline needs to know of them.
 pub struct CompiledShader {
+    /// The vertex stage's SPIR-V.
     pub vertex: Vec<u32>,
+    /// The fragment stage's SPIR-V (the course's default where none was given).
     pub fragment: Vec<u32>,
     /// The uniform block as naga lays it out (None: no stage reads a uniform).
     pub block: Option<BlockLayout>,
     /// The attribute locations the vertex shader reads.
     pub inputs: Vec<u32>,
+    /// Compiled with `fcolor` flat (for a flat scene).
     pub flat: bool,
 }
 
@@ -159,10 +172,12 @@ impl StudentShader {
         Ok(shader)
     }
 
+    /// What the pair declares, as read.
     pub fn interface(&self) -> &Interface {
         &self.interface
     }
 
+    /// The vertex shader's file name, as messages give it.
     pub fn vertex_name(&self) -> &str {
         &self.vertex.name
     }

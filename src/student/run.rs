@@ -17,8 +17,11 @@ use crate::vk::Gpu;
 
 /// One pass of the lecture's side: its terms, the scene prepared for them, its picture.
 pub struct LecturePicture {
+    /// Which pass.
     pub pass: TermPass,
+    /// The scene prepared with only the pass's terms.
     pub prepared: PreparedScene,
+    /// What gouraud's own shader draws of it.
     pub image: RgbImage,
 }
 

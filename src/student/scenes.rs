@@ -9,7 +9,9 @@ use crate::scene::{Scene, Terms, parse_scene_str};
 /// A scene of a check and the name its verdict gives it.
 #[derive(Clone, Debug)]
 pub struct CheckScene {
+    /// The name the verdict gives it (the file's stem, or the built-in scene's).
     pub name: String,
+    /// The scene.
     pub scene: Scene,
 }
 
@@ -94,6 +96,7 @@ pub fn from_file(path: &Path) -> Result<CheckScene, crate::scene::SceneError> {
 pub struct TermPass {
     /// "ambient", "diffuse" or "specular": the term this pass adds to the one before.
     pub term: &'static str,
+    /// The terms drawn: this one and those before it.
     pub terms: Terms,
 }
 

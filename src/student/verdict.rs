@@ -26,11 +26,13 @@ pub fn tolerance_text() -> String {
 /// One pass compared.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PassResult {
+    /// The term the pass adds.
     pub term: &'static str,
     /// The largest channel difference, 0..=255.
     pub max_diff: u8,
     /// The share of pixels beyond `TOLERANCE_LEVELS`.
     pub beyond: f64,
+    /// Few enough pixels beyond the tolerance (`TOLERANCE_SHARE`).
     pub within: bool,
 }
 
@@ -62,13 +64,16 @@ fn beyond_share(a: &RgbImage, b: &RgbImage) -> f64 {
 /// What a term's pass says.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TermStatus {
+    /// Within the tolerance.
     Ok,
+    /// Beyond it.
     Differs,
     /// The scene leaves the term out (shading.terms): nothing of it to check.
     Unused,
 }
 
 impl TermStatus {
+    /// Its name in the text and JSON.
     pub fn name(self) -> &'static str {
         match self {
             TermStatus::Ok => "ok",
@@ -81,11 +86,15 @@ impl TermStatus {
 /// The pixel that differs most (the first in reading order among equals).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Worst {
+    /// (x, y), row 0 at the top.
     pub pixel: (u32, u32),
+    /// The student's picture there.
     pub yours: [u8; 3],
+    /// The lecture's picture there.
     pub lecture: [u8; 3],
 }
 
+/// The pixel where `yours` differs most from `lecture`.
 pub fn worst_pixel(lecture: &RgbImage, yours: &RgbImage) -> Worst {
     let mut best = (0u8, (0u32, 0u32));
     for (x, y, p) in yours.enumerate_pixels() {
@@ -106,16 +115,21 @@ pub fn worst_pixel(lecture: &RgbImage, yours: &RgbImage) -> Worst {
 /// A scene's verdict.
 #[derive(Clone, Debug)]
 pub struct SceneVerdict {
+    /// The scene's name.
     pub scene: String,
+    /// No pass differs.
     pub pass: bool,
     /// Of the full picture (the last pass).
     pub max_diff: u8,
+    /// FLIP's mean over the full picture.
     pub flip_mean: f64,
     /// ambient, diffuse, specular.
     pub terms: [(&'static str, TermStatus); 3],
     /// The first term whose pass differs.
     pub first_difference: Option<&'static str>,
+    /// The pixel that differs most in the full picture.
     pub worst: Worst,
+    /// Every pass, in order: ambient, + diffuse, + specular.
     pub passes: Vec<PassResult>,
 }
 

@@ -31,6 +31,7 @@ pub struct CommandContext {
 }
 
 impl CommandContext {
+    /// A command pool with one primary command buffer and an unsignalled fence.
     pub fn new(gpu: &Arc<Gpu>) -> Result<CommandContext, VkError> {
         let pool_info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(gpu.queue_family)
@@ -147,6 +148,7 @@ impl CommandContext {
         Ok(())
     }
 
+    /// A submission is in flight and `wait` has not been called since.
     pub fn is_pending(&self) -> bool {
         self.pending
     }
@@ -269,6 +271,7 @@ impl Recorder<'_> {
         unsafe { self.gpu.device.cmd_end_render_pass(self.cmd) };
     }
 
+    /// Binds a graphics pipeline for the draws that follow.
     pub fn bind_pipeline(&mut self, pipeline: &Pipeline) {
         self.uses(pipeline.in_use());
         // SAFETY: recording; the pipeline is live and kept past the fence.

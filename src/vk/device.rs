@@ -16,18 +16,27 @@ use super::swapchain::Surface;
 /// What gouraud knows and reports about a physical device.
 #[derive(Clone, Debug)]
 pub struct DeviceInfo {
+    /// VkPhysicalDeviceProperties::deviceName.
     pub name: String,
+    /// Discrete, integrated, virtual, CPU (lavapipe) or other.
     pub kind: vk::PhysicalDeviceType,
+    /// The Vulkan version the device supports (VK_MAKE_API_VERSION).
     pub api_version: u32,
+    /// The driver's own version number, encoded as its vendor chooses.
     pub driver_version: u32,
+    /// VkPhysicalDeviceDriverProperties::driverName where the device reports it, else empty.
     pub driver_name: String,
+    /// VkPhysicalDeviceDriverProperties::driverInfo (Mesa's version, for one), else empty.
     pub driver_info: String,
     /// VK_EXT_provoking_vertex with provokingVertexLast: OpenGL's flat convention in hardware.
     pub provoking_vertex_last: bool,
     /// The largePoints feature: points wider than one pixel (the overlays' dots and marks).
     pub large_points: bool,
+    /// The device's limits (image size, push constants, sample counts, timestamp period).
     pub limits: vk::PhysicalDeviceLimits,
+    /// The depth attachment format used (D32_SFLOAT where the device has it).
     pub depth_format: vk::Format,
+    /// The first queue family with graphics; None: the device cannot draw.
     pub graphics_queue_family: Option<u32>,
     /// maxMemoryAllocationSize (Vulkan 1.1), never more than the largest heap.
     pub max_allocation_size: vk::DeviceSize,
@@ -39,6 +48,7 @@ pub struct DeviceInfo {
 }
 
 impl DeviceInfo {
+    /// `kind` in words, for `gouraud info` and reports.
     pub fn kind_name(&self) -> &'static str {
         match self.kind {
             vk::PhysicalDeviceType::DISCRETE_GPU => "discrete GPU",
@@ -49,6 +59,7 @@ impl DeviceInfo {
         }
     }
 
+    /// `api_version` as MAJOR.MINOR.PATCH.
     pub fn api_version_string(&self) -> String {
         let v = self.api_version;
         format!(
@@ -329,6 +340,8 @@ fn choose(
 }
 
 impl Gpu {
+    /// The device `options` choose (by name, or the best: discrete before integrated before
+    /// CPU), with the validation layer where asked for; headless (no window surface).
     pub fn new(options: &GpuOptions) -> Result<Arc<Gpu>, VkError> {
         let instance = options.instance(&[])?;
         Gpu::create(instance, None, options, &[])
@@ -491,6 +504,7 @@ impl Gpu {
         Arc::clone(&self.allocator)
     }
 
+    /// Where the validation layer's messages are collected (empty without validation).
     pub fn validation_log(&self) -> &Arc<ValidationLog> {
         self.instance.validation_log()
     }
@@ -500,6 +514,7 @@ impl Gpu {
         self.instance.validation_log().messages()
     }
 
+    /// Blocks until the device has finished everything submitted (vkDeviceWaitIdle).
     pub fn wait_idle(&self) {
         // SAFETY: the device is live; the result only matters on device loss, which the next
         // submission reports.

@@ -5,16 +5,26 @@
 
 use ash::vk;
 
+/// A failure of the Vulkan backend; `is_bad_input` tells the user's part from the machine's.
 #[derive(Debug, thiserror::Error)]
 pub enum VkError {
     /// No loader library could be loaded; the message says how to install one on this system
     /// (`platform::vulkan`).
     #[error("no Vulkan loader found ({0}); {hint}", hint = crate::platform::vulkan::INSTALL_LOADER)]
     NoLoader(String),
+    /// The loader found no device that can draw (no graphics queue, too old an API); the
+    /// message names what each device lacked.
     #[error("no usable Vulkan device: {0}; {hint}", hint = crate::platform::vulkan::INSTALL_DRIVER)]
     NoDevice(String),
+    /// `--device` names no device.
     #[error("no Vulkan device matches '{wanted}'; available: {available}")]
-    DeviceNotFound { wanted: String, available: String },
+    DeviceNotFound {
+        /// The name or number asked for.
+        wanted: String,
+        /// The devices there are, as `gouraud info` lists them.
+        available: String,
+    },
+    /// Validation was asked for and the Khronos layer is not installed.
     #[error(
         "validation requested but VK_LAYER_KHRONOS_validation is not installed; {hint}",
         hint = crate::platform::vulkan::INSTALL_VALIDATION
@@ -23,45 +33,81 @@ pub enum VkError {
     /// Any other failing call, with its result code.
     #[error("{what} failed: {result}")]
     Call {
+        /// The Vulkan function that failed.
         what: &'static str,
+        /// Its result code.
         result: vk::Result,
     },
+    /// VK_ERROR_DEVICE_LOST: nothing more can be drawn with this device.
     #[error("the Vulkan device was lost during {what}")]
-    DeviceLost { what: &'static str },
+    DeviceLost {
+        /// The call that reported it.
+        what: &'static str,
+    },
+    /// VK_ERROR_OUT_OF_HOST_MEMORY.
     #[error("{what} ran out of host memory")]
-    OutOfHostMemory { what: &'static str },
+    OutOfHostMemory {
+        /// The call that reported it.
+        what: &'static str,
+    },
+    /// VK_ERROR_OUT_OF_DEVICE_MEMORY: a smaller image or fewer triangles may fit.
     #[error("{what} ran out of device memory")]
-    OutOfDeviceMemory { what: &'static str },
+    OutOfDeviceMemory {
+        /// The call that reported it.
+        what: &'static str,
+    },
     /// The memory allocator could not place `what` (`bytes` bytes).
     #[error("memory allocation failed: {what} ({bytes} bytes): {source}")]
     Allocation {
+        /// The buffer or image (its debug name).
         what: String,
+        /// Its size.
         bytes: u64,
+        /// gpu-allocator's reason.
         #[source]
         source: gpu_allocator::AllocationError,
     },
+    /// A buffer or image larger than one allocation may be: the scene is too big for the
+    /// device, which is bad input.
     #[error(
         "{what} needs {bytes} bytes in one allocation, beyond the limit of {limit} bytes (the \
          device's maxMemoryAllocationSize, or GOURAUD_MAX_ALLOCATION where lower): draw fewer \
          triangles or a smaller image"
     )]
     TooLarge {
+        /// The buffer or image (its debug name).
         what: String,
+        /// The size it needs.
         bytes: u64,
+        /// The largest allocation allowed.
         limit: u64,
     },
+    /// An output size the device cannot draw (bad input).
     #[error(
         "image size {width}x{height} is not drawable: each side must be 1..={max} \
          (the device's maxImageDimension2D)"
     )]
-    ImageSize { width: u32, height: u32, max: u32 },
+    ImageSize {
+        /// The width asked for.
+        width: u32,
+        /// The height asked for.
+        height: u32,
+        /// The device's maxImageDimension2D.
+        max: u32,
+    },
     /// A Vulkan portability implementation (MoltenVK) lacks a feature or limit that gouraud
     /// needs (`vk::portability`): named as in the specification, with what needed it.
     #[error(
         "the Vulkan device '{device}' implements the portability subset without {missing}; \
          gouraud cannot draw with it"
     )]
-    PortabilitySubset { device: String, missing: String },
+    PortabilitySubset {
+        /// The device's name.
+        device: String,
+        /// The feature or limit, with what needed it.
+        missing: String,
+    },
+    /// A broken invariant of gouraud itself (never the user's input): a bug to report.
     #[error("internal error: {0}")]
     Internal(String),
 }

@@ -19,6 +19,7 @@ pub struct ValidationListener(Option<Arc<ListenerFn>>);
 type ListenerFn = dyn Fn(&str) + Send + Sync;
 
 impl ValidationListener {
+    /// Calls `f` with each message.
     pub fn new(f: impl Fn(&str) + Send + Sync + 'static) -> ValidationListener {
         ValidationListener(Some(Arc::new(f)))
     }
@@ -49,6 +50,7 @@ pub struct ValidationLog {
 }
 
 impl ValidationLog {
+    /// The WARNING and ERROR messages so far, in the order reported.
     pub fn messages(&self) -> Vec<String> {
         self.messages.lock().map(|m| m.clone()).unwrap_or_default()
     }
@@ -189,6 +191,7 @@ impl Instance {
         })
     }
 
+    /// Whether the validation layer and its messenger are on.
     pub fn validation_enabled(&self) -> bool {
         self.messenger.is_some()
     }
@@ -200,6 +203,7 @@ impl Instance {
         &self.enabled_extensions
     }
 
+    /// Where the validation layer's messages are collected.
     pub fn validation_log(&self) -> &Arc<ValidationLog> {
         &self.log
     }

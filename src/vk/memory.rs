@@ -13,6 +13,7 @@ use gpu_allocator::vulkan::{Allocation, AllocationCreateDesc, AllocationScheme};
 use super::in_use::InUse;
 use super::{Gpu, VkError};
 
+/// A buffer with its memory, mapped where the memory is host-visible.
 pub struct Buffer {
     memory: Arc<BufferMemory>,
     size: vk::DeviceSize,
@@ -146,6 +147,7 @@ struct ImageMemory {
 }
 
 impl Image {
+    /// A device-local, single-sampled, OPTIMAL image with one view of `aspect`.
     pub fn new(
         gpu: &Arc<Gpu>,
         name: &str,
@@ -223,10 +225,12 @@ impl Image {
         self.memory.clone()
     }
 
+    /// Its texel format.
     pub fn format(&self) -> vk::Format {
         self.format
     }
 
+    /// Its size in pixels.
     pub fn extent(&self) -> vk::Extent2D {
         self.extent
     }

@@ -15,10 +15,12 @@ use super::{Gpu, VkError};
 /// One uniform-buffer binding of descriptor set 0.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct UniformBinding {
+    /// The binding number in the shaders (`layout(binding = N)`).
     pub binding: u32,
     /// A dynamic uniform buffer: its offset is given when the set is bound (one region per
     /// draw).
     pub dynamic: bool,
+    /// The shader stages that read it.
     pub stages: vk::ShaderStageFlags,
 }
 
@@ -26,7 +28,9 @@ pub struct UniformBinding {
 /// `stages` (a multiple of 4, at most the device's maxPushConstantsSize; 128 is guaranteed).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct PushConstants {
+    /// Bytes, from offset 0.
     pub size: u32,
+    /// The shader stages that read them.
     pub stages: vk::ShaderStageFlags,
 }
 
@@ -53,6 +57,7 @@ fn descriptor_type(b: &UniformBinding) -> vk::DescriptorType {
 }
 
 impl PipelineLayout {
+    /// Set 0 of `bindings` (in order) and the pipeline layout of it alone.
     pub fn new(gpu: &Arc<Gpu>, bindings: &[UniformBinding]) -> Result<PipelineLayout, VkError> {
         Self::make(gpu, bindings, None)
     }
@@ -238,15 +243,20 @@ impl DescriptorSet {
 /// One attribute of a vertex buffer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct VertexAttribute {
+    /// The shader input's `layout(location = N)`.
     pub location: u32,
+    /// Its format (R32G32B32_SFLOAT for a vec3).
     pub format: vk::Format,
+    /// Bytes from the start of the vertex.
     pub offset: u32,
 }
 
 /// One vertex buffer binding (binding = its index in `PipelineDesc::vertex_buffers`).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct VertexBufferLayout {
+    /// Bytes from one vertex (or instance) to the next.
     pub stride: u32,
+    /// The attributes read from each vertex.
     pub attributes: Vec<VertexAttribute>,
     /// Read once per instance rather than per vertex (VK_VERTEX_INPUT_RATE_INSTANCE).
     pub per_instance: bool,
@@ -266,16 +276,23 @@ pub enum DepthMode {
 /// Everything a graphics pipeline is made of.
 #[derive(Clone, Debug)]
 pub struct PipelineDesc<'a> {
+    /// SPIR-V words of the vertex stage (entry point `main`).
     pub vertex_shader: &'a [u32],
+    /// SPIR-V words of the fragment stage (entry point `main`).
     pub fragment_shader: &'a [u32],
+    /// One per binding, in binding order.
     pub vertex_buffers: Vec<VertexBufferLayout>,
+    /// Triangle, line or point lists.
     pub topology: vk::PrimitiveTopology,
+    /// Cull back faces (counter-clockwise is the front).
     pub cull_back: bool,
     /// VK_EXT_provoking_vertex LAST_VERTEX (only on a device created with it).
     pub provoking_last: bool,
+    /// Depth test and write.
     pub depth: DepthMode,
 }
 
+/// A graphics pipeline (`PipelineDesc`), kept alive by the frames that bind it.
 pub struct Pipeline {
     handle: Arc<Handle<vk::Pipeline>>,
 }

@@ -48,6 +48,7 @@ pub enum PassPart {
     Closing,
 }
 
+/// A render pass of one subpass (colour, reverse-Z depth, and a resolve when multisampled).
 pub struct RenderPass {
     handle: Arc<Handle<vk::RenderPass>>,
     samples: vk::SampleCountFlags,
@@ -333,6 +334,7 @@ impl Framebuffer {
         self.handles.clone()
     }
 
+    /// Its size in pixels.
     pub fn extent(&self) -> vk::Extent2D {
         self.extent
     }

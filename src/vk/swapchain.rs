@@ -92,6 +92,7 @@ pub struct Semaphore {
 }
 
 impl Semaphore {
+    /// A new, unsignalled semaphore.
     pub fn new(gpu: &Arc<Gpu>) -> Result<Semaphore, VkError> {
         // SAFETY: valid create info on a live device.
         let raw = unsafe {
@@ -123,7 +124,12 @@ impl Semaphore {
 pub enum Acquired {
     /// Image `index` is ours once the semaphore given to `acquire` is signalled. `suboptimal`:
     /// it can still be drawn and presented, but the swapchain should be recreated after.
-    Image { index: u32, suboptimal: bool },
+    Image {
+        /// Which of the swapchain's images.
+        index: u32,
+        /// The swapchain no longer matches the surface exactly.
+        suboptimal: bool,
+    },
     /// The swapchain no longer matches the surface (a resize): nothing was acquired and the
     /// semaphore is not signalled; recreate and try again.
     OutOfDate,
@@ -131,6 +137,8 @@ pub enum Acquired {
 
 // Field order is drop order: framebuffers before the views and the depth image they use.
 // `Drop` destroys the views, then the swapchain (which owns its images).
+/// The window's swapchain: its images with their views, framebuffers and one depth image,
+/// and a semaphore per image that its presentation waits on.
 pub struct Swapchain {
     framebuffers: Vec<Framebuffer>,
     depth: Image,
@@ -139,7 +147,9 @@ pub struct Swapchain {
     render_finished: Vec<Semaphore>,
     raw: vk::SwapchainKHR,
     loader: khr::swapchain::Device,
+    /// The images' format (B8G8R8A8_UNORM, `choose_format`).
     pub format: vk::Format,
+    /// The images' size (the window's, in pixels).
     pub extent: vk::Extent2D,
     /// The images allow TRANSFER_SRC, so `record_copy` may be used.
     pub copyable: bool,
@@ -374,6 +384,7 @@ impl Swapchain {
         &self.render_finished[index as usize]
     }
 
+    /// The framebuffer of image `index` (made for the render pass the swapchain was made with).
     pub fn framebuffer(&self, index: u32) -> &Framebuffer {
         &self.framebuffers[index as usize]
     }

@@ -26,6 +26,7 @@ pub enum ColorFormat {
 }
 
 impl ColorFormat {
+    /// The Vulkan format.
     pub fn vk(self) -> vk::Format {
         match self {
             ColorFormat::Unorm8 => vk::Format::R8G8B8A8_UNORM,
@@ -42,6 +43,7 @@ impl ColorFormat {
             _ => None,
         }
     }
+    /// Bytes per texel.
     pub fn bytes_per_pixel(self) -> u64 {
         match self {
             ColorFormat::Unorm8 | ColorFormat::Bgra8 => 4,
@@ -85,10 +87,12 @@ pub struct Texels<'a> {
 }
 
 impl<'a> Texels<'a> {
+    /// Row `y` (0 at the top), tightly packed: width * bytes per texel.
     pub fn row(&self, y: usize) -> &'a [u8] {
         &self.data[y * self.row_pitch..y * self.row_pitch + self.row_bytes]
     }
 
+    /// Rows in the image.
     pub fn height(&self) -> usize {
         self.height
     }
@@ -262,6 +266,7 @@ impl OffscreenTarget {
         })
     }
 
+    /// What the frame draws into (colour, depth and any resolve).
     pub fn framebuffer(&self) -> &Framebuffer {
         &self.framebuffer
     }
@@ -275,10 +280,12 @@ impl OffscreenTarget {
         self.color.in_use()
     }
 
+    /// The colour format.
     pub fn format(&self) -> ColorFormat {
         self.format
     }
 
+    /// Its size in pixels.
     pub fn extent(&self) -> vk::Extent2D {
         self.extent
     }

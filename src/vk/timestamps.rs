@@ -59,6 +59,7 @@ impl TimestampQueries {
         self.pool.clone()
     }
 
+    /// How many queries the pool holds.
     pub fn count(&self) -> u32 {
         self.count
     }
