@@ -256,9 +256,11 @@ fn a_scene_and_its_passes_dropped_right_after_their_frame_is_submitted_outlive_i
 fn buffers_dropped_right_after_a_recorded_copy_is_submitted_outlive_it() {
     let gpu = Gpu::new(&validating()).unwrap();
     let log = gpu.validation_log().clone();
-    // The validation layer counts the copy in use until a fence wait sees it finished,
-    // however small, so a small copy shows an early free as well as a long one.
-    let size = 1 << 20;
+    // Long enough to be still running when the buffers lose their owners. Measured with the
+    // recorder's references taken out: with a 1 MiB copy nothing was reported in 4 of 6 runs
+    // (the copy had finished before the drop); with 256 MiB the early free crashed lavapipe's
+    // copy in 6 of 6.
+    let size = 256 << 20;
     let buffer = |name, usage| {
         Buffer::new(
             &gpu,
