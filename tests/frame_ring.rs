@@ -199,15 +199,10 @@ fn a_failure_before_the_submission_submits_nothing_and_the_ring_goes_on() {
         .submit(job(&scene, &prepared, &passes))
         .unwrap()
         .unwrap();
-    let target = ring.finish(slot).unwrap();
-    let texels = target.texels().unwrap();
-    let mut image = render::RgbImage::new(prepared.width, prepared.height);
-    for (y, row) in image.rows_mut().enumerate() {
-        for (px, texel) in row.zip(texels.row(y).chunks_exact(4)) {
-            px.0 = [texel[0], texel[1], texel[2]];
-        }
-    }
-    assert!(image == expected, "the frame after the failure differs");
+    assert!(
+        read(&mut ring, slot) == expected,
+        "the frame after the failure differs"
+    );
     drop((ring, scene, passes, gpu));
     assert_eq!(log.messages(), Vec::<String>::new());
 }
