@@ -12,8 +12,9 @@ pub enum VkError {
     /// (`platform::vulkan`).
     #[error("no Vulkan loader found ({0}); {hint}", hint = crate::platform::vulkan::INSTALL_LOADER)]
     NoLoader(String),
-    /// The loader found no device that can draw (no graphics queue, too old an API); the
-    /// message names what each device lacked.
+    /// No device that can draw here: no driver, no device with Vulkan 1.1, a graphics queue
+    /// and a depth format (the message lists the devices there are), or none that can present
+    /// to the window.
     #[error("no usable Vulkan device: {0}; {hint}", hint = crate::platform::vulkan::INSTALL_DRIVER)]
     NoDevice(String),
     /// `--device` names no device.
