@@ -545,3 +545,37 @@ fn a_shader_file_not_there_yet_is_said_then_drawn_once_it_is_written() {
     });
     viewer.finish();
 }
+
+#[test]
+fn a_fragment_shader_of_the_students_own_is_used_with_frag() {
+    let Some(x) = Xvfb::start() else { return };
+    let s = setup(CORRECT);
+    // The colour's channels swapped: the student's pane is the lecture's, blue for red.
+    let frag = s.dir.dir.path().join("student.frag");
+    std::fs::write(
+        &frag,
+        "#version 330 core\nin vec3 fcolor;\nout vec4 FragColor;\nvoid main() {\n    \
+         FragColor = vec4(fcolor.bgr, 1.0);\n}\n",
+    )
+    .unwrap();
+    let (image, stderr) = shot(&x, &s, &["--frames", "2", "--frag", frag.to_str().unwrap()]);
+    assert!(!stderr.contains("no picture"), "{stderr}");
+    let lecture = pane(&image, 0);
+    let bg = image::Rgb(background(&lecture));
+    // The background is the render pass's clear, no fragment shader's.
+    let mut swapped = pane(&image, 1);
+    for p in swapped.pixels_mut() {
+        if channel_diff(p, &bg) > 1 {
+            p.0 = [p[2], p[1], p[0]];
+        }
+    }
+    assert!(
+        within_check_tolerance(&lecture, &swapped),
+        "yours, its channels swapped back, is the lecture's: {:?}",
+        beyond_one_level(&lecture, &swapped)
+    );
+    assert!(
+        !within_check_tolerance(&lecture, &pane(&image, 1)),
+        "the swap shows"
+    );
+}
