@@ -128,6 +128,7 @@ fn end_quietly_on_a_closed_pipe() {
 fn end_quietly_on_a_closed_pipe() {}
 
 fn main() -> ExitCode {
+    gouraud::platform::memory::fix_allocator_thresholds();
     end_quietly_on_a_closed_pipe();
     let cli = Cli::parse();
     let settings = gouraud::Settings::from_vars(|name| std::env::var_os(name));
