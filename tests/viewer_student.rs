@@ -579,3 +579,27 @@ fn a_fragment_shader_of_the_students_own_is_used_with_frag() {
         "the swap shows"
     );
 }
+
+#[test]
+fn a_shader_timeout_too_long_for_a_duration_is_bad_input_naming_the_option() {
+    let Some(x) = Xvfb::start() else { return };
+    let s = setup(CORRECT);
+    for timeout in ["1e20", "inf", "nan", "0", "-1", "1e-300"] {
+        let out = x
+            .viewer()
+            .arg(&s.dir.scene)
+            .arg("--shader")
+            .arg(&s.shader)
+            .args(["--frames", "1", &format!("--shader-timeout={timeout}")])
+            .stdin(std::process::Stdio::null())
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{timeout}: {stderr}");
+        assert!(
+            stderr.contains("--shader-timeout") && stderr.contains("must be a number of seconds"),
+            "{timeout}: {stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{timeout}: {stderr}");
+    }
+}

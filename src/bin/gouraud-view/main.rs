@@ -23,6 +23,7 @@ mod view;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Duration;
 
 use anyhow::Context as _;
 use clap::{CommandFactory, FromArgMatches, Parser};
@@ -252,10 +253,11 @@ fn run(mut args: Args) -> Result<(), Failure> {
         let settings = gouraud::Settings::from_vars(|name| std::env::var_os(name))?;
         return student::worker(&settings);
     }
-    if !(args.shader_timeout > 0.0 && args.shader_timeout.is_finite()) {
+    // Refused here, not where the pane makes its Duration (which panics past ~1.8e19 s).
+    if Duration::try_from_secs_f64(args.shader_timeout).map_or(true, |d| d.is_zero()) {
         return Err(Failure {
             error: anyhow::anyhow!(
-                "--shader-timeout {}: must be a number of seconds above 0",
+                "--shader-timeout {}: must be a number of seconds above 0 and below 1e19",
                 args.shader_timeout
             ),
             bad_input: true,
