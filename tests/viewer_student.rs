@@ -603,3 +603,68 @@ fn a_shader_timeout_too_long_for_a_duration_is_bad_input_naming_the_option() {
         assert!(!stderr.contains("panicked"), "{timeout}: {stderr}");
     }
 }
+
+/// A box OBJ of half-sizes `(hx, hy, hz)` about the origin.
+fn box_obj(hx: f64, hy: f64, hz: f64) -> String {
+    let mut obj = String::new();
+    for (px, py, pz) in [
+        (-1.0, -1.0, -1.0),
+        (1.0, -1.0, -1.0),
+        (1.0, 1.0, -1.0),
+        (-1.0, 1.0, -1.0),
+        (-1.0, -1.0, 1.0),
+        (1.0, -1.0, 1.0),
+        (1.0, 1.0, 1.0),
+        (-1.0, 1.0, 1.0),
+    ] {
+        obj.push_str(&format!("v {} {} {}\n", hx * px, hy * py, hz * pz));
+    }
+    obj.push_str("f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 4 8 7 3\nf 1 5 8 4\nf 2 3 7 6\n");
+    obj
+}
+
+#[test]
+fn a_rewritten_mesh_file_reaches_the_student_s_pane_too() {
+    let Some(x) = Xvfb::start() else { return };
+    let scene = SCENE.replace(
+        "shape = \"sphere\"\nstacks = 12\nslices = 16",
+        "mesh = \"m.obj\"",
+    );
+    assert_ne!(scene, SCENE);
+    let dir = common::write_scene(
+        &scene,
+        &[
+            ("student.vert", CORRECT),
+            ("m.obj", &box_obj(0.4, 0.4, 0.4)),
+        ],
+    );
+    let s = Setup {
+        shader: dir.dir.path().join("student.vert"),
+        dir,
+    };
+    let first = s.dir.dir.path().join("first.png");
+    let mut cmd = x.viewer();
+    cmd.arg(&s.dir.scene)
+        .arg("--shader")
+        .arg(&s.shader)
+        .args(["--size", &format!("{W}x{H}"), "--position", "0,0"])
+        .args(["--frames", "2", "--hold", "--screenshot"])
+        .arg(&first);
+    let mut viewer = Running::spawn(cmd);
+    viewer.wait_for("the first frame", |_| first.exists());
+    let first_img = load(&first);
+    assert!(within_check_tolerance(
+        &pane(&first_img, 0),
+        &pane(&first_img, 1)
+    ));
+
+    // A box twice as wide and tall under the same scene text.
+    std::fs::write(s.dir.dir.path().join("m.obj"), box_obj(0.9, 0.9, 0.4)).unwrap();
+    viewer.wait_for("the reload", |v| v.has_line("gouraud-view: reloaded"));
+    window_until(&x, s.dir.dir.path(), "the new box in both panes", |w| {
+        let lecture = pane(w, 0);
+        beyond_one_level(&lecture, &pane(&first_img, 0)).0 > 2000
+            && within_check_tolerance(&lecture, &pane(w, 1))
+    });
+    viewer.finish();
+}

@@ -47,6 +47,9 @@ struct Job {
 struct Request {
     scene: String,
     source: PathBuf,
+    /// The viewer's reload count: a mesh file rewritten under the same scene text is a new
+    /// scene to prepare, not the last one.
+    loaded: u64,
 }
 
 /// A worker's answer to a line.
@@ -75,8 +78,11 @@ pub struct StudentPane {
     worker: Option<Worker>,
     /// A frame took too long: no new worker until the files change.
     stopped: bool,
-    /// The last frame asked for, and its picture (None: no picture; `status` says why).
-    last_request: Option<String>,
+    /// How many times the viewer reloaded its scene (its files, meshes included).
+    loaded: u64,
+    /// The last frame asked for (the scene's text and `loaded`), and its picture (None: no
+    /// picture; `status` says why).
+    last_request: Option<(String, u64)>,
     picture: Option<RgbImage>,
     /// What the panel and the pane say: empty while the picture is the shader's.
     status: Vec<String>,
@@ -107,6 +113,7 @@ impl StudentPane {
             job: None,
             worker: None,
             stopped: false,
+            loaded: 0,
             last_request: None,
             picture: None,
             status: Vec::new(),
@@ -137,6 +144,12 @@ impl StudentPane {
     /// Whether the pane has no picture (its status says why).
     pub fn has_picture(&self) -> bool {
         self.picture.is_some()
+    }
+
+    /// The viewer reloaded its scene: the next frame is prepared anew (a mesh file may have
+    /// changed under the same scene text).
+    pub fn scene_reloaded(&mut self) {
+        self.loaded += 1;
     }
 
     /// Reads and compiles the files again when one changed on disk; true when it did.
@@ -255,10 +268,12 @@ impl StudentPane {
                 return None;
             }
         };
-        if self.last_request.as_deref() == Some(text.as_str()) {
+        let key = (text, self.loaded);
+        if self.last_request.as_ref() == Some(&key) {
             return self.picture.as_ref();
         }
-        self.last_request = Some(text.clone());
+        self.last_request = Some(key.clone());
+        let (text, loaded) = key;
         self.picture = None;
         let job = self.job.clone()?;
         if self.stopped {
@@ -270,6 +285,7 @@ impl StudentPane {
                 .source
                 .clone()
                 .unwrap_or_else(|| PathBuf::from("built-in scene")),
+            loaded,
         };
         match self.ask(&job, &request) {
             Ok(Reply::Picture(image)) => {
@@ -506,7 +522,7 @@ pub fn worker(settings: &gouraud::Settings) -> Result<(), Failure> {
     };
     writeln!(out, "ready")?;
     out.flush()?;
-    let mut live: Option<LiveScene> = None;
+    let mut live: Option<(u64, LiveScene)> = None;
     loop {
         line.clear();
         if input.read_line(&mut line)? == 0 {
@@ -549,20 +565,23 @@ fn die_with_the_viewer() {
 }
 
 /// One frame: the scene parsed back, prepared anew where it is not the last one but for the
-/// camera and lights, drawn.
+/// camera and lights (or the viewer reloaded its files since), drawn.
 fn draw(
     gpu: &std::sync::Arc<Gpu>,
     shader: &StudentShader,
-    live: &mut Option<LiveScene>,
+    live: &mut Option<(u64, LiveScene)>,
     request: &Request,
 ) -> Result<RgbImage, StudentError> {
     let scene = gouraud::scene::parse_scene_str(&request.scene, &request.source)
         .map_err(|e| StudentError::Render(e.into()))?;
-    if !live.as_ref().is_some_and(|l| l.takes(&scene)) {
+    if !live
+        .as_ref()
+        .is_some_and(|(loaded, l)| *loaded == request.loaded && l.takes(&scene))
+    {
         *live = None;
-        *live = Some(LiveScene::new(gpu, shader, &scene)?);
+        *live = Some((request.loaded, LiveScene::new(gpu, shader, &scene)?));
     }
-    live.as_mut().expect("made above").render(&scene)
+    live.as_mut().expect("made above").1.render(&scene)
 }
 
 /// What the UI paints over the panes of `--shader`: each pane's label, and where the student

@@ -530,6 +530,9 @@ impl App {
                 self.meshes = meshes;
                 self.view.replace(scene);
                 self.watch = Watch::new(&self.source, Some(&self.view.loaded));
+                if let Some(student) = self.student.as_mut() {
+                    student.scene_reloaded();
+                }
                 eprintln!("gouraud-view: reloaded {}", self.view.loaded.display_name());
                 self.redraw = true;
                 self.update_title();
