@@ -658,6 +658,15 @@ fn a_rewritten_mesh_file_reaches_the_student_s_pane_too() {
         &pane(&first_img, 1)
     ));
 
+    // The worker's standard output is its standard error: a stray line printed in it (a
+    // driver's, a layer's) is not read as an answer.
+    #[cfg(target_os = "linux")]
+    {
+        let worker = *children(viewer.pid()).first().expect("a worker process");
+        let fd = |n: u32| std::fs::read_link(format!("/proc/{worker}/fd/{n}")).unwrap();
+        assert_eq!(fd(1), fd(2));
+    }
+
     // A box twice as wide and tall under the same scene text.
     std::fs::write(s.dir.dir.path().join("m.obj"), box_obj(0.9, 0.9, 0.4)).unwrap();
     viewer.wait_for("the reload", |v| v.has_line("gouraud-view: reloaded"));

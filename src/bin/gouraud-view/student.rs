@@ -14,7 +14,8 @@ use std::io::{BufRead as _, BufReader, Read as _, Write as _};
 use std::panic::AssertUnwindSafe;
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::mpsc;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, mpsc};
 use std::time::{Duration, Instant};
 
 use gouraud::lang::Texts;
@@ -287,7 +288,7 @@ impl StudentPane {
                 .unwrap_or_else(|| PathBuf::from("built-in scene")),
             loaded,
         };
-        match self.ask(&job, &request) {
+        match self.ask(&job, &request, (width, height)) {
             Ok(Reply::Picture(image)) => {
                 self.set_status(Vec::new());
                 self.picture = Some(image);
@@ -312,12 +313,13 @@ impl StudentPane {
     /// Asks the worker (started first where there is none) for one frame, within the
     /// timeout; a worker past it is stopped, and none is started again until the files
     /// change.
-    fn ask(&mut self, job: &Job, request: &Request) -> Result<Reply, String> {
+    fn ask(&mut self, job: &Job, request: &Request, size: (u32, u32)) -> Result<Reply, String> {
         if self.worker.is_none() {
             self.worker = Some(Worker::spawn(job)?);
         }
         let worker = self.worker.as_mut().expect("started above");
         let line = serde_json::to_string(request).map_err(|e| e.to_string())?;
+        worker.asked.store(packed(size.0, size.1), Ordering::SeqCst);
         if worker.send(&line).is_err() {
             self.worker = None;
             return Err("the student's worker process stopped".to_string());
@@ -374,6 +376,7 @@ struct Worker {
     child: Child,
     stdin: Option<ChildStdin>,
     replies: mpsc::Receiver<Reply>,
+    asked: AskedSize,
 }
 
 impl Worker {
@@ -390,11 +393,14 @@ impl Worker {
             .map_err(|e| format!("cannot start the student's worker process: {e}"))?;
         let stdout = child.stdout.take().expect("piped");
         let (send, replies) = mpsc::channel();
-        std::thread::spawn(move || read_replies(stdout, send));
+        let asked = AskedSize::default();
+        let reader_asked = asked.clone();
+        std::thread::spawn(move || read_replies(stdout, reader_asked, send));
         let mut worker = Worker {
             stdin: child.stdin.take(),
             child,
             replies,
+            asked,
         };
         let line = serde_json::to_string(job).map_err(|e| e.to_string())?;
         worker
@@ -455,41 +461,63 @@ impl Drop for Worker {
     }
 }
 
-/// The worker's answers, from its standard output: a line each, a picture's bytes after its
-/// line.
-fn read_replies(stdout: std::process::ChildStdout, send: mpsc::Sender<Reply>) {
+/// The picture size the worker was last asked for (`width << 32 | height`), shared with the
+/// thread that reads its answers.
+type AskedSize = Arc<AtomicU64>;
+
+fn packed(width: u32, height: u32) -> u64 {
+    (u64::from(width) << 32) | u64::from(height)
+}
+
+/// The worker's answers, from its protocol pipe: a line each, a picture's bytes after its
+/// line. Anything else (a picture of another size than asked, a payload that is not its
+/// JSON, a line of no reply) is a protocol error, the last answer read: after it the
+/// stream cannot be trusted to be in step.
+fn read_replies(stdout: impl std::io::Read, asked: AskedSize, send: mpsc::Sender<Reply>) {
     let mut out = BufReader::new(stdout);
     let mut line = String::new();
+    let protocol = |what: String| {
+        Reply::Failed(format!(
+            "the student's worker process broke the protocol: {what}"
+        ))
+    };
     loop {
         line.clear();
         if out.read_line(&mut line).map_or(true, |n| n == 0) {
             return;
         }
-        let (word, rest) = line
-            .trim_end()
-            .split_once(' ')
-            .unwrap_or((line.trim_end(), ""));
+        let said = line.trim_end();
+        let (word, rest) = said.split_once(' ').unwrap_or((said, ""));
+        let payload = || serde_json::from_str::<String>(rest).ok();
         let reply = match word {
-            "ready" => Reply::Ready,
+            "ready" if rest.is_empty() => Reply::Ready,
             "picture" => {
-                let mut dims = rest.split(' ').filter_map(|w| w.parse::<u32>().ok());
-                let (Some(w), Some(h)) = (dims.next(), dims.next()) else {
-                    return;
-                };
-                let mut pixels = vec![0u8; 3 * w as usize * h as usize];
-                if out.read_exact(&mut pixels).is_err() {
-                    return;
-                }
-                match RgbImage::from_raw(w, h, pixels) {
-                    Some(image) => Reply::Picture(image),
-                    None => return,
+                let dims: Vec<u32> = rest.split(' ').filter_map(|w| w.parse().ok()).collect();
+                let asked = asked.load(Ordering::SeqCst);
+                match dims[..] {
+                    [w, h] if packed(w, h) == asked => {
+                        let mut pixels = vec![0u8; 3 * w as usize * h as usize];
+                        if out.read_exact(&mut pixels).is_err() {
+                            return;
+                        }
+                        match RgbImage::from_raw(w, h, pixels) {
+                            Some(image) => Reply::Picture(image),
+                            None => return,
+                        }
+                    }
+                    _ => protocol(format!(
+                        "a picture '{said}' where {} x {} was asked",
+                        asked >> 32,
+                        asked & u64::from(u32::MAX)
+                    )),
                 }
             }
-            "refused" => Reply::Refused(serde_json::from_str(rest).unwrap_or_default()),
-            "failed" => Reply::Failed(serde_json::from_str(rest).unwrap_or_default()),
-            _ => Reply::Failed(format!("the worker process said: {}", line.trim_end())),
+            "refused" => payload().map_or_else(|| protocol(format!("'{said}'")), Reply::Refused),
+            "failed" => payload().map_or_else(|| protocol(format!("'{said}'")), Reply::Failed),
+            _ => protocol(format!("'{said}'")),
         };
-        if send.send(reply).is_err() {
+        let last = matches!(&reply, Reply::Failed(m) if m.contains("broke the protocol"));
+        if send.send(reply).is_err() || last {
             return;
         }
     }
@@ -501,6 +529,7 @@ fn read_replies(stdout: std::process::ChildStdout, send: mpsc::Sender<Reply>) {
 /// input does, after the validation check (exit 1 on any message).
 pub fn worker(settings: &gouraud::Settings) -> Result<(), Failure> {
     die_with_the_viewer();
+    let mut out = protocol_output()?;
     let mut input = std::io::stdin().lock();
     let mut line = String::new();
     input.read_line(&mut line)?;
@@ -512,7 +541,6 @@ pub fn worker(settings: &gouraud::Settings) -> Result<(), Failure> {
         },
         job.fragment.map(|(name, text)| ShaderSource { name, text }),
     )?;
-    let mut out = std::io::stdout().lock();
     let gpu = match Gpu::new(&settings.gpu_options(job.validate, job.device)) {
         Ok(gpu) => gpu,
         Err(e) => {
@@ -551,6 +579,32 @@ pub fn worker(settings: &gouraud::Settings) -> Result<(), Failure> {
     drop(gpu);
     gouraud::render::check_log(&log)?;
     Ok(())
+}
+
+/// The worker's answers go to what was its standard output; on Unix that output is then
+/// pointed at standard error, so that a line printed by anything else in the process (a
+/// driver, a layer, a library) is a line of the log, not one the viewer reads as an answer.
+fn protocol_output() -> std::io::Result<std::io::BufWriter<Box<dyn std::io::Write>>> {
+    std::io::stdout().flush()?;
+    #[cfg(unix)]
+    {
+        use std::os::fd::{FromRawFd as _, OwnedFd};
+        // SAFETY: dup and dup2 take and make only descriptors; the duplicate is owned here
+        // alone.
+        // SAFETY: dup makes a descriptor owned here alone; dup2 only repoints descriptor 1.
+        let protocol = match unsafe { libc::dup(libc::STDOUT_FILENO) } {
+            fd if fd < 0 => return Err(std::io::Error::last_os_error()),
+            fd => unsafe { OwnedFd::from_raw_fd(fd) },
+        };
+        if unsafe { libc::dup2(libc::STDERR_FILENO, libc::STDOUT_FILENO) } < 0 {
+            return Err(std::io::Error::last_os_error());
+        }
+        Ok(std::io::BufWriter::new(Box::new(std::fs::File::from(
+            protocol,
+        ))))
+    }
+    #[cfg(not(unix))]
+    Ok(std::io::BufWriter::new(Box::new(std::io::stdout())))
 }
 
 /// A viewer ended by a signal has no teardown to stop its worker, and a worker busy with an
@@ -704,4 +758,71 @@ pub fn panel_section(ui: &mut egui::Ui, lines: &[String], texts: &Texts) {
                 ui.label(egui::RichText::new(lines.join("\n")).monospace().size(10.0));
             });
         });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn replies(stream: &[u8], asked: (u32, u32)) -> Vec<Reply> {
+        let (send, receive) = mpsc::channel();
+        let size = AskedSize::new(AtomicU64::new(packed(asked.0, asked.1)));
+        read_replies(stream, size, send);
+        receive.try_iter().collect()
+    }
+
+    fn failure(reply: &Reply) -> &str {
+        match reply {
+            Reply::Failed(m) => m,
+            _ => panic!("not a failure"),
+        }
+    }
+
+    #[test]
+    fn a_picture_of_the_size_asked_is_read_with_its_bytes() {
+        let mut stream = b"picture 2 1\n".to_vec();
+        stream.extend([1, 2, 3, 4, 5, 6]);
+        stream.extend(b"refused \"why\"\n");
+        let got = replies(&stream, (2, 1));
+        assert_eq!(got.len(), 2);
+        let Reply::Picture(image) = &got[0] else {
+            panic!("not a picture")
+        };
+        assert_eq!(image.as_raw(), &[1, 2, 3, 4, 5, 6]);
+        assert!(matches!(&got[1], Reply::Refused(m) if m == "why"));
+    }
+
+    #[test]
+    fn a_picture_of_another_size_is_a_protocol_error_before_any_allocation() {
+        // 4e9 x 4e9 would be an allocation of 4.8e19 bytes.
+        for header in [
+            "picture 4000000000 4000000000\n",
+            "picture 3 1\n",
+            "picture 2\n",
+        ] {
+            let got = replies(header.as_bytes(), (2, 1));
+            assert_eq!(got.len(), 1, "{header}");
+            let message = failure(&got[0]);
+            assert!(message.contains("broke the protocol"), "{message}");
+            assert!(message.contains("2 x 1 was asked"), "{message}");
+        }
+    }
+
+    #[test]
+    fn an_unparsable_payload_or_a_stray_line_is_a_protocol_error_and_the_last_answer() {
+        for stream in [
+            "refused not json\nready\n",
+            "failed\nready\n",
+            "hello\nready\n",
+        ] {
+            let got = replies(stream.as_bytes(), (2, 1));
+            assert_eq!(got.len(), 1, "{stream}");
+            let message = failure(&got[0]);
+            assert!(message.contains("broke the protocol"), "{message}");
+            assert!(
+                message.contains(stream.lines().next().unwrap()),
+                "{message}"
+            );
+        }
+    }
 }
