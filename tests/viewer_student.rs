@@ -426,7 +426,7 @@ fn an_endless_loop_is_stopped_at_the_timeout_and_the_viewer_goes_on() {
     let (image, stderr) = shot(&x, &s, &["--frames", "3", "--shader-timeout", "1"]);
     let took = started.elapsed();
     assert!(
-        stderr.contains("did not finish a frame in 1 s"),
+        stderr.contains("did not finish drawing a frame in 1 s"),
         "the pane says why: {stderr}"
     );
     // Stopped once, not waited for at every frame.
@@ -676,4 +676,28 @@ fn a_rewritten_mesh_file_reaches_the_student_s_pane_too() {
             && within_check_tolerance(&lecture, &pane(w, 1))
     });
     viewer.finish();
+}
+
+#[test]
+fn a_slow_preparation_is_not_counted_against_the_shader_timeout() {
+    let Some(x) = Xvfb::start() else { return };
+    // A box in an OBJ with a million vertices no face uses: reading the file takes the
+    // worker far longer than the timeout, drawing the box far less.
+    let mut obj = box_obj(0.5, 0.5, 0.5);
+    obj.push_str(&"v 0 0 0\n".repeat(1_000_000));
+    let scene = SCENE.replace(
+        "shape = \"sphere\"\nstacks = 12\nslices = 16",
+        "mesh = \"m.obj\"",
+    );
+    let dir = common::write_scene(&scene, &[("student.vert", CORRECT), ("m.obj", &obj)]);
+    let s = Setup {
+        shader: dir.dir.path().join("student.vert"),
+        dir,
+    };
+    let (image, stderr) = shot(&x, &s, &["--frames", "2", "--shader-timeout", "0.5"]);
+    assert!(!stderr.contains("did not finish"), "{stderr}");
+    assert!(
+        within_check_tolerance(&pane(&image, 0), &pane(&image, 1)),
+        "{stderr}"
+    );
 }

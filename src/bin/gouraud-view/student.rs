@@ -30,6 +30,10 @@ use crate::source::Watch;
 /// How long the worker may take to start (its device): far above the usual second, bounded
 /// so that a worker that never starts cannot hold the viewer.
 const STARTUP: Duration = Duration::from_secs(60);
+/// How long the worker may take to prepare a frame's scene (parse, meshes, upload, the
+/// pipeline's compile) before its draw: not the shader's running time, so not
+/// `--shader-timeout`'s; far above a big mesh's seconds under validation.
+const PREPARATION: Duration = Duration::from_secs(120);
 /// How long the worker may take to end once told to (its device's teardown).
 const ENDING: Duration = Duration::from_secs(20);
 
@@ -57,6 +61,8 @@ struct Request {
 enum Reply {
     /// Its device is made (the answer to the job).
     Ready,
+    /// The frame's scene is prepared: its draw begins (the first answer to a frame).
+    Prepared,
     Picture(RgbImage),
     /// Bad input: the scene is one the shader cannot receive (by name), or the shader is
     /// refused for it.
@@ -303,7 +309,7 @@ impl StudentPane {
                 self.machine_failure.get_or_insert(message.clone());
                 self.set_status(message.lines().map(str::to_string).collect());
             }
-            Ok(Reply::Ready) => {
+            Ok(Reply::Ready | Reply::Prepared) => {
                 self.set_status(vec!["the worker process answered out of turn".to_string()]);
             }
         }
@@ -324,18 +330,34 @@ impl StudentPane {
             self.worker = None;
             return Err("the student's worker process stopped".to_string());
         }
-        match worker.replies.recv_timeout(self.timeout) {
+        // The preparation first, within its own limit; then the draw, within the timeout.
+        let (reply, drawing) = match worker.replies.recv_timeout(PREPARATION) {
+            Ok(Reply::Prepared) => (worker.replies.recv_timeout(self.timeout), true),
+            other => (other, false),
+        };
+        match reply {
             Ok(reply) => Ok(reply),
             Err(mpsc::RecvTimeoutError::Timeout) => {
                 self.worker = None;
                 self.stopped = true;
-                // Not a failure of the machine: the student's shader is the one at fault.
-                let reason = format!(
-                    "{}: the shader did not finish a frame in {} s (an endless loop?); its \
-                     process was stopped; save the file again to retry",
-                    self.name(),
-                    self.timeout.as_secs_f64()
-                );
+                // Not a failure of the machine: the student's shader is the one at fault
+                // (its draw, or its pipeline's compile).
+                let reason = if drawing {
+                    format!(
+                        "{}: the shader did not finish drawing a frame in {} s (an endless \
+                         loop?); its process was stopped; save the file again to retry",
+                        self.name(),
+                        self.timeout.as_secs_f64()
+                    )
+                } else {
+                    format!(
+                        "{}: the scene was not prepared for the shader in {} s (its meshes, \
+                         upload and pipeline, before any draw); its process was stopped; save \
+                         the file again to retry",
+                        self.name(),
+                        PREPARATION.as_secs()
+                    )
+                };
                 self.set_status(vec![reason]);
                 Ok(Reply::Refused(self.status.join("\n")))
             }
@@ -409,7 +431,9 @@ impl Worker {
         match worker.replies.recv_timeout(STARTUP) {
             Ok(Reply::Ready) => Ok(worker),
             Ok(Reply::Refused(m) | Reply::Failed(m)) => Err(m),
-            Ok(Reply::Picture(_)) => Err("the worker process answered out of turn".to_string()),
+            Ok(Reply::Picture(_) | Reply::Prepared) => {
+                Err("the worker process answered out of turn".to_string())
+            }
             Err(mpsc::RecvTimeoutError::Timeout) => Err(format!(
                 "the student's worker process did not start in {} s",
                 STARTUP.as_secs()
@@ -491,6 +515,7 @@ fn read_replies(stdout: impl std::io::Read, asked: AskedSize, send: mpsc::Sender
         let payload = || serde_json::from_str::<String>(rest).ok();
         let reply = match word {
             "ready" if rest.is_empty() => Reply::Ready,
+            "prepared" if rest.is_empty() => Reply::Prepared,
             "picture" => {
                 let dims: Vec<u32> = rest.split(' ').filter_map(|w| w.parse().ok()).collect();
                 let asked = asked.load(Ordering::SeqCst);
@@ -525,7 +550,8 @@ fn read_replies(stdout: impl std::io::Read, asked: AskedSize, send: mpsc::Sender
 
 /// `gouraud-view --student-worker`: reads a job (one JSON line), makes its device, says
 /// `ready`, then draws each frame asked for (one JSON line each) and answers
-/// `picture W H` and the picture's bytes, or `refused "why"` / `failed "why"`; ends when its
+/// `prepared` once the frame's scene is, then `picture W H` and the picture's bytes, or
+/// `refused "why"` / `failed "why"` (at either step); ends when its
 /// input does, after the validation check (exit 1 on any message).
 pub fn worker(settings: &gouraud::Settings) -> Result<(), Failure> {
     die_with_the_viewer();
@@ -557,7 +583,15 @@ pub fn worker(settings: &gouraud::Settings) -> Result<(), Failure> {
             break;
         }
         let request: Request = serde_json::from_str(&line)?;
-        let drawn = draw(&gpu, &shader, &mut live, &request);
+        let drawn = match prepare(&gpu, &shader, &mut live, &request) {
+            Ok(scene) => {
+                // The viewer times the draw alone, from here.
+                writeln!(out, "prepared")?;
+                out.flush()?;
+                live.as_mut().expect("prepared").1.render(&scene)
+            }
+            Err(e) => Err(e),
+        };
         match drawn {
             Ok(image) => {
                 writeln!(out, "picture {} {}", image.width(), image.height())?;
@@ -618,14 +652,14 @@ fn die_with_the_viewer() {
     }
 }
 
-/// One frame: the scene parsed back, prepared anew where it is not the last one but for the
-/// camera and lights (or the viewer reloaded its files since), drawn.
-fn draw(
+/// One frame's scene, parsed back, and `live` prepared for it: anew where it is not the last
+/// one but for the camera and lights (or the viewer reloaded its files since).
+fn prepare(
     gpu: &std::sync::Arc<Gpu>,
     shader: &StudentShader,
     live: &mut Option<(u64, LiveScene)>,
     request: &Request,
-) -> Result<RgbImage, StudentError> {
+) -> Result<Scene, StudentError> {
     let scene = gouraud::scene::parse_scene_str(&request.scene, &request.source)
         .map_err(|e| StudentError::Render(e.into()))?;
     if !live
@@ -635,7 +669,7 @@ fn draw(
         *live = None;
         *live = Some((request.loaded, LiveScene::new(gpu, shader, &scene)?));
     }
-    live.as_mut().expect("made above").1.render(&scene)
+    Ok(scene)
 }
 
 /// What the UI paints over the panes of `--shader`: each pane's label, and where the student
