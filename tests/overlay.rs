@@ -697,6 +697,7 @@ fn overlays_on_one_pane_of_a_split_frame_leave_the_other_pane_alone() {
         passes: &passes,
         last_pass: None,
         composite: None,
+        layer: None,
     };
     assert!(ring.submit(wrong).is_err());
     let job = FrameJob {
@@ -721,6 +722,7 @@ fn overlays_on_one_pane_of_a_split_frame_leave_the_other_pane_alone() {
         passes: &passes,
         last_pass: None,
         composite: None,
+        layer: None,
     };
     let slot = ring.submit(job).unwrap().unwrap();
     let frame = read(ring.finish(slot).unwrap());

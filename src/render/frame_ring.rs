@@ -28,7 +28,7 @@
 use std::any::Any;
 use std::sync::Arc;
 
-use ash::vk::{Offset2D, PipelineStageFlags, Rect2D};
+use ash::vk::{Extent2D, Offset2D, PipelineStageFlags, Rect2D};
 
 use super::gpu_scene::{SceneGpu, UniformSet};
 use super::overlay_gpu::OverlayGpu;
@@ -77,14 +77,14 @@ pub trait FrameSink {
     fn after_submit(&mut self, slot: &mut Self::Slot, image: u32) -> Result<(), VkError>;
 
     /// For a composed frame (`FrameJob::composite`): records the copies of `panes` (drawn
-    /// offscreen, each to its offset) into the frame's image, leaving it for
-    /// `closing_pass`. Sinks that cannot compose refuse.
+    /// offscreen: each target's region to its offset) into the frame's image, leaving it
+    /// for `closing_pass`. Sinks that cannot compose refuse.
     fn record_composite(
         &self,
         _slot: &Self::Slot,
         _image: u32,
         _rec: &mut Recorder,
-        _panes: &[(&OffscreenTarget, Offset2D)],
+        _panes: &[(&OffscreenTarget, Rect2D, Offset2D)],
     ) -> Result<(), VkError> {
         Err(VkError::Internal(
             "this frame sink does not compose panes".to_string(),
@@ -112,6 +112,34 @@ pub struct FrameJob<'a> {
     /// Draw each pane at the origin of a target of its own, then copy it to its viewport's
     /// offset (None: every pane straight into the frame's image).
     pub composite: Option<Composite<'a>>,
+    /// With `composite`: a part of the frame drawn into a target of its own only when it
+    /// changes, and copied into the frame's image with the panes (the viewer's panel).
+    pub layer: Option<Layer<'a>>,
+}
+
+/// A part of a composed frame that seldom changes (the viewer's panel), kept drawn in a
+/// target of the frame's size per frame slot and copied into each frame. Each slot draws it
+/// again when `generation` differs from the one it last drew (or the frame's size changed):
+/// the slot's target is used only by the slot's own frames, so the fence wait that begins
+/// each of them covers every earlier use of it, and the closing-pass dependency of
+/// `ColorUse::Readback` (colour writes before transfer reads) orders the drawing before the
+/// copies of this frame and of every later one.
+pub struct Layer<'a> {
+    /// Changes whenever what `record` draws changes.
+    pub generation: u64,
+    /// The frame's size (the target's).
+    pub extent: Extent2D,
+    /// The region copied into the frame's image, at the same place: everything `record`
+    /// draws lies inside it, and nothing of the frame drawn before the closing pass does.
+    pub rect: Rect2D,
+    /// Records the layer in `Composite::render_pass`, over the frame's background.
+    pub record: &'a mut dyn FnMut(&mut Recorder),
+}
+
+/// A slot's copy of the frame's layer, and the generation it holds (None: none yet).
+struct LayerTarget {
+    target: OffscreenTarget,
+    generation: Option<u64>,
 }
 
 /// How a composed frame draws its panes (a split view whose panes must be exactly the
@@ -171,6 +199,7 @@ impl<'a> FrameJob<'a> {
             passes,
             last_pass: None,
             composite: None,
+            layer: None,
         }
     }
 
@@ -241,6 +270,34 @@ fn pane_targets(
     Ok(())
 }
 
+/// Makes `target` a target of `extent` in `c`'s format for a slot's layer (kept where it
+/// already is; the slot's previous frame has finished).
+fn layer_target(
+    gpu: &Arc<Gpu>,
+    target: &mut Option<LayerTarget>,
+    extent: Extent2D,
+    c: &Composite,
+) -> Result<(), VkError> {
+    if target
+        .as_ref()
+        .is_some_and(|t| t.target.extent() == extent && t.target.format() == c.format)
+    {
+        return Ok(());
+    }
+    *target = Some(LayerTarget {
+        target: OffscreenTarget::new(
+            gpu,
+            c.render_pass,
+            extent.width,
+            extent.height,
+            c.format,
+            ReadPath::Transfer,
+        )?,
+        generation: None,
+    });
+    Ok(())
+}
+
 /// A composed frame being recorded (`FrameJob::composite`): the panes' own targets (one per
 /// pane, made by `pane_targets`), their clear colours, and the frame's image.
 struct Composed<'a> {
@@ -251,9 +308,11 @@ struct Composed<'a> {
 }
 
 impl Composed<'_> {
-    /// Records each pane at the origin of its target, the sink's copies of the targets into
-    /// the frame's image, then the sink's closing pass with `last_pass` in it. Returns the
-    /// triangles drawn and the render passes.
+    /// Records each pane at the origin of its target, the layer into its target where that
+    /// holds another generation, the sink's copies of the targets into the frame's image,
+    /// then the sink's closing pass with `last_pass` in it. Returns the triangles drawn and
+    /// the render passes.
+    #[allow(clippy::too_many_arguments)]
     fn record<S: FrameSink>(
         &self,
         sink: &S,
@@ -262,6 +321,7 @@ impl Composed<'_> {
         rec: &mut Recorder,
         panes: Vec<PaneDraw>,
         mut last_pass: Option<&mut dyn FnMut(&mut Recorder)>,
+        layer: Option<(Layer, &mut LayerTarget)>,
     ) -> Result<(usize, usize), VkError> {
         let (mut triangles, mut count) = (0, 0);
         let mut regions = Vec::with_capacity(panes.len());
@@ -288,7 +348,25 @@ impl Composed<'_> {
             let (t, n) = self.composite.passes.record(rec, at, &[alone], None);
             triangles += t;
             count += n;
-            regions.push((pane_target, offset));
+            let whole = Rect2D {
+                offset: Offset2D::default(),
+                extent: pane_target.extent(),
+            };
+            regions.push((pane_target, whole, offset));
+        }
+        if let Some((layer, kept)) = layer {
+            if kept.generation != Some(layer.generation) {
+                rec.begin_render_pass(
+                    self.composite.render_pass,
+                    kept.target.framebuffer(),
+                    self.frame.background,
+                );
+                (layer.record)(rec);
+                rec.end_render_pass();
+                kept.generation = Some(layer.generation);
+                count += 1;
+            }
+            regions.push((&kept.target, layer.rect, layer.rect.offset));
         }
         sink.record_composite(slot, image, rec, &regions)?;
         let closing = sink
@@ -316,6 +394,8 @@ struct FrameSlot<T> {
     uniforms: Vec<UniformSet>,
     /// One target per pane of its last composed frame (`FrameJob::composite`).
     pane_targets: Vec<OffscreenTarget>,
+    /// The layer of its last composed frame that had one (`FrameJob::layer`).
+    layer: Option<LayerTarget>,
     timestamps: Option<TimestampQueries>,
     state: T,
     frame: Frame,
@@ -361,6 +441,7 @@ impl<S: FrameSink> FrameRing<S> {
                 retired: Vec::new(),
                 uniforms: Vec::new(),
                 pane_targets: Vec::new(),
+                layer: None,
                 timestamps: if timestamps {
                     TimestampQueries::new(gpu, 2)?
                 } else {
@@ -454,6 +535,13 @@ impl<S: FrameSink> FrameRing<S> {
         let background = background_of(first.prepared);
         if let Some(c) = &job.composite {
             pane_targets(&self.gpu, &mut slot.pane_targets, &job.panes, c)?;
+            if let Some(layer) = &job.layer {
+                layer_target(&self.gpu, &mut slot.layer, layer.extent, c)?;
+            }
+        } else if job.layer.is_some() {
+            return Err(VkError::Internal(
+                "a frame layer without a composed frame".to_string(),
+            ));
         }
         {
             let mut rec = slot.commands.begin()?;
@@ -469,6 +557,7 @@ impl<S: FrameSink> FrameRing<S> {
             let passes = job.passes;
             let last_pass = job.last_pass;
             let composite = job.composite;
+            let layer = job.layer;
             let backgrounds: Vec<[f32; 4]> = job
                 .panes
                 .iter()
@@ -506,6 +595,7 @@ impl<S: FrameSink> FrameRing<S> {
                         &mut rec,
                         panes,
                         last_pass,
+                        layer.zip(slot.layer.as_mut()),
                     )?;
                 }
             }

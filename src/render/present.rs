@@ -8,7 +8,7 @@
 
 use std::sync::Arc;
 
-use ash::vk::{BufferUsageFlags, Extent2D, Format, Offset2D, PipelineStageFlags};
+use ash::vk::{BufferUsageFlags, Extent2D, Format, Offset2D, PipelineStageFlags, Rect2D};
 use gpu_allocator::MemoryLocation;
 
 use super::RgbImage;
@@ -230,7 +230,7 @@ impl FrameSink for SwapchainSink {
         _slot: &PresentSlot,
         image: u32,
         rec: &mut Recorder,
-        panes: &[(&OffscreenTarget, Offset2D)],
+        panes: &[(&OffscreenTarget, Rect2D, Offset2D)],
     ) -> Result<(), VkError> {
         self.swapchain
             .as_ref()

@@ -453,7 +453,8 @@ impl Swapchain {
 impl Swapchain {
     /// Records, outside any render pass, the composition of image `index` from offscreen
     /// `panes` (each in TRANSFER_SRC_OPTIMAL, its colour writes made visible to transfers by
-    /// its render pass's outgoing dependency), each copied whole to its offset; then leaves
+    /// its render pass's outgoing dependency), each one's region (the whole of a pane's
+    /// target, the panel's part of a layer) copied to its offset; then leaves
     /// the image in COLOR_ATTACHMENT_OPTIMAL and the depth image in
     /// DEPTH_STENCIL_ATTACHMENT_OPTIMAL for a `PassPart::Closing` pass that loads both (the
     /// viewer's UI). Synchronisation: the submission waits for the image's acquire at
@@ -464,7 +465,7 @@ impl Swapchain {
         &self,
         rec: &mut Recorder,
         index: u32,
-        panes: &[(&OffscreenTarget, vk::Offset2D)],
+        panes: &[(&OffscreenTarget, vk::Rect2D, vk::Offset2D)],
     ) -> Result<(), VkError> {
         if !self.composable {
             return Err(VkError::Internal(
@@ -499,20 +500,24 @@ impl Swapchain {
         );
         let regions: Vec<(vk::Image, vk::ImageCopy)> = panes
             .iter()
-            .map(|(target, offset)| {
+            .map(|(target, from, offset)| {
                 let layers = vk::ImageSubresourceLayers {
                     aspect_mask: vk::ImageAspectFlags::COLOR,
                     mip_level: 0,
                     base_array_layer: 0,
                     layer_count: 1,
                 };
-                let extent = target.extent();
+                let extent = from.extent;
                 rec.uses(target.color_in_use());
                 (
                     target.color_image(),
                     vk::ImageCopy {
                         src_subresource: layers,
-                        src_offset: vk::Offset3D::default(),
+                        src_offset: vk::Offset3D {
+                            x: from.offset.x,
+                            y: from.offset.y,
+                            z: 0,
+                        },
                         dst_subresource: layers,
                         dst_offset: vk::Offset3D {
                             x: offset.x,
@@ -530,8 +535,9 @@ impl Swapchain {
             .collect();
         // SAFETY: recording outside a render pass; the image was acquired for this frame and
         // the submission waits for it at TRANSFER; each pane's image is in
-        // TRANSFER_SRC_OPTIMAL and lies, at its offset, inside this image (the caller lays
-        // the panes out within the extent); every image outlives the submission.
+        // TRANSFER_SRC_OPTIMAL; each region lies inside its target and, at its offset, inside
+        // this image (the caller lays them out within the extent); every image outlives the
+        // submission.
         unsafe {
             let device = &rec.gpu.device;
             // From the acquire semaphore's wait stages (the image) and the depth tests (the

@@ -7,6 +7,9 @@
 //! Synchronisation. egui-ash-renderer keeps one vertex and index buffer per frame in flight and
 //! rewrites the next one at each draw: with as many as the frame ring has slots, the buffer
 //! rewritten was last read two UI frames ago, which the ring's fence wait for this slot covers.
+//! So each of its renderers draws at most once per frame: one for the frame's last render pass
+//! (`record`), one for the frame's layer (`record_layer`, the panel drawn again only when it
+//! changes, `render::Layer`); the draw before last of either was two or more frames ago.
 //! Its texture uploads are submissions of their own (waited on with `vkQueueWaitIdle`) that
 //! create or destroy images a frame in flight may sample, so every texture change first waits
 //! for the device to be idle; a change to part of a texture is applied to a copy kept here and
@@ -34,6 +37,8 @@ use super::{Gpu, VkError};
 // before the pool and the Gpu.
 pub struct UiRenderer {
     renderer: Renderer<GpuAllocator>,
+    /// The same for the frame's layer (the same textures, none of the exact images).
+    layer_renderer: Renderer<GpuAllocator>,
     images: HashMap<u32, ExactImage>,
     /// egui's own textures as last uploaded, to apply partial changes to.
     texture_copies: HashMap<TextureId, ColorImage>,
@@ -80,21 +85,26 @@ impl UiRenderer {
         render_pass: &RenderPass,
         frames_in_flight: usize,
     ) -> Result<UiRenderer, VkError> {
-        let renderer = Renderer::with_gpu_allocator(
-            gpu.shared_allocator(),
-            gpu.device.clone(),
-            RenderMode::RenderPass(render_pass.raw()),
-            Options {
-                in_flight_frames: frames_in_flight.max(1),
-                enable_depth_test: false,
-                enable_depth_write: false,
-                // No per-pixel gamma: see `prepare_primitives`.
-                srgb_framebuffer: true,
-            },
-        )
-        .map_err(|e| renderer_error("creating the UI renderer", e))?;
+        let new_renderer = || {
+            Renderer::with_gpu_allocator(
+                gpu.shared_allocator(),
+                gpu.device.clone(),
+                RenderMode::RenderPass(render_pass.raw()),
+                Options {
+                    in_flight_frames: frames_in_flight.max(1),
+                    enable_depth_test: false,
+                    enable_depth_write: false,
+                    // No per-pixel gamma: see `prepare_primitives`.
+                    srgb_framebuffer: true,
+                },
+            )
+            .map_err(|e| renderer_error("creating the UI renderer", e))
+        };
+        let renderer = new_renderer()?;
+        let layer_renderer = new_renderer()?;
         let mut ui = UiRenderer {
             renderer,
+            layer_renderer,
             images: HashMap::new(),
             texture_copies: HashMap::new(),
             upload_pool: vk::CommandPool::null(),
@@ -154,16 +164,20 @@ impl UiRenderer {
             for d in deltas {
                 let whole = self.apply_to_copy(*id, d)?;
                 let full = ImageDelta::full(ImageData::Color(Arc::new(whole)), d.options);
-                self.renderer
-                    .set_texture(self.gpu.queue, self.upload_pool, *id, &full)
-                    .map_err(|e| renderer_error("uploading a UI texture", e))?;
+                for renderer in [&mut self.renderer, &mut self.layer_renderer] {
+                    renderer
+                        .set_texture(self.gpu.queue, self.upload_pool, *id, &full)
+                        .map_err(|e| renderer_error("uploading a UI texture", e))?;
+                }
             }
         }
         for id in &delta.free {
             self.texture_copies.remove(id);
-            self.renderer
-                .free_texture(*id)
-                .map_err(|e| renderer_error("freeing a UI texture", e))?;
+            for renderer in [&mut self.renderer, &mut self.layer_renderer] {
+                renderer
+                    .free_texture(*id)
+                    .map_err(|e| renderer_error("freeing a UI texture", e))?;
+            }
         }
         Ok(())
     }
@@ -344,7 +358,24 @@ impl UiRenderer {
         }
     }
 
-    /// The failure of the last `record`, if any.
+    /// The same as `record` for the frame's layer, drawn with the other renderer (module
+    /// docs); `primitives` use none of the exact images.
+    pub fn record_layer(
+        &mut self,
+        rec: &mut Recorder,
+        extent: vk::Extent2D,
+        pixels_per_point: f32,
+        primitives: &[ClippedPrimitive],
+    ) {
+        if let Err(e) = self
+            .layer_renderer
+            .cmd_draw(rec.cmd, extent, pixels_per_point, primitives)
+        {
+            self.error = Some(renderer_error("recording the UI's layer", e));
+        }
+    }
+
+    /// The failure of the last `record` or `record_layer`, if any.
     pub fn take_error(&mut self) -> Option<VkError> {
         self.error.take()
     }

@@ -14,7 +14,7 @@ use std::sync::Arc;
 use anyhow::Context as _;
 use ash::vk::{Extent2D, Offset2D, Rect2D};
 use gouraud::render::{
-    Composite, FrameJob, FramePasses, FrameRing, FrameSink, OverlayGpu, OverlaySet, PaneJob,
+    Composite, FrameJob, FramePasses, FrameRing, FrameSink, Layer, OverlayGpu, OverlaySet, PaneJob,
     PassSplit, PreparedScene, Renderer, RgbImage, SceneGpu, SwapchainSink,
 };
 use gouraud::vk::{
@@ -43,6 +43,8 @@ pub enum Drawn {
 /// The UI of one frame, tessellated (its texture changes go first, to
 /// `Gfx::update_ui_textures`).
 pub struct UiFrame {
+    /// Different for each UI frame run (the panel's layer is drawn again when it changes).
+    pub generation: u64,
     pub primitives: Vec<egui::ClippedPrimitive>,
     pub pixels_per_point: f32,
 }
@@ -85,7 +87,17 @@ pub struct Gfx {
     /// the headless picture (`render::Composite`).
     pane_passes: FramePasses,
     pane_pass: RenderPass,
+    /// The last UI frame drawn, cut for the panel's layer (`ui_layer`).
+    ui_split: Option<UiSplit>,
     gpu: Arc<Gpu>,
+}
+
+/// A UI frame's primitives cut for a layer over `rect` (None: not cut, all drawn last).
+struct UiSplit {
+    generation: u64,
+    rect: Rect2D,
+    extent: Extent2D,
+    parts: Option<(Vec<egui::ClippedPrimitive>, Vec<egui::ClippedPrimitive>)>,
 }
 
 impl Gfx {
@@ -132,6 +144,7 @@ impl Gfx {
             passes,
             pane_passes,
             pane_pass,
+            ui_split: None,
             gpu,
         };
         gfx.panes = gfx.upload(panes, overlays)?;
@@ -403,12 +416,6 @@ impl Gfx {
                 jobs.push(job);
             }
         }
-        let ui_renderer = &mut self.ui;
-        let mut record_ui = |rec: &mut Recorder| {
-            if let Some(ui) = ui {
-                ui_renderer.record(rec, extent, ui.pixels_per_point, &ui.primitives);
-            }
-        };
         // A split view is composed of panes drawn offscreen where the window allows copies
         // into its images (else drawn in place, each within a level of the headless one).
         let composite = match (split, ColorFormat::of_8bit(self.ring.sink().format())) {
@@ -416,6 +423,65 @@ impl Gfx {
                 passes: &self.pane_passes,
                 render_pass: &self.pane_pass,
                 format,
+            }),
+            _ => None,
+        };
+        // In a composed frame, the panel beside the panes is a layer drawn only when the UI
+        // frame changes (rasterising it is most of the UI's cost on a CPU device).
+        let panel = Rect2D {
+            offset: Offset2D {
+                x: covered as i32,
+                y: 0,
+            },
+            extent: Extent2D {
+                width: extent.width - covered,
+                height: extent.height,
+            },
+        };
+        let parts = match ui {
+            Some(ui) if composite.is_some() && covered < extent.width => {
+                if !self.ui_split.as_ref().is_some_and(|s| {
+                    s.generation == ui.generation && s.rect == panel && s.extent == extent
+                }) {
+                    self.ui_split = Some(UiSplit {
+                        generation: ui.generation,
+                        rect: panel,
+                        extent,
+                        parts: crate::ui_layer::split(
+                            &ui.primitives,
+                            ui.pixels_per_point,
+                            [extent.width, extent.height],
+                            panel,
+                        ),
+                    });
+                }
+                self.ui_split.as_ref().and_then(|s| s.parts.as_ref())
+            }
+            _ => None,
+        };
+        // Both closures record with the UI renderer, one after the other.
+        let ui_renderer = std::cell::RefCell::new(&mut self.ui);
+        let mut record_ui = |rec: &mut Recorder| {
+            if let Some(ui) = ui {
+                let primitives = parts.map_or(&ui.primitives[..], |(_, rest)| &rest[..]);
+                ui_renderer
+                    .borrow_mut()
+                    .record(rec, extent, ui.pixels_per_point, primitives);
+            }
+        };
+        let mut record_layer = |rec: &mut Recorder| {
+            if let (Some(ui), Some((layer, _))) = (ui, parts) {
+                ui_renderer
+                    .borrow_mut()
+                    .record_layer(rec, extent, ui.pixels_per_point, layer);
+            }
+        };
+        let layer = match (ui, parts) {
+            (Some(ui), Some(_)) => Some(Layer {
+                generation: ui.generation,
+                extent,
+                rect: panel,
+                record: &mut record_layer,
             }),
             _ => None,
         };
@@ -428,6 +494,7 @@ impl Gfx {
             } else {
                 None
             },
+            layer,
         });
         if let Some(e) = self.ui.take_error() {
             return Err(e.into());

@@ -19,6 +19,7 @@ mod save;
 mod source;
 mod student;
 mod ui;
+mod ui_layer;
 mod view;
 
 use std::path::PathBuf;

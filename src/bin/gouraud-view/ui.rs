@@ -14,6 +14,8 @@ pub struct Ui {
     /// The last UI frame and what it showed: drawn again as it is while nothing it shows
     /// changed, no input came and egui asked for no new run (a turntable, a benchmark).
     last: Option<(UiKey, UiFrame)>,
+    /// UI frames run so far (each one's `UiFrame::generation`).
+    runs: u64,
 }
 
 /// Everything a UI frame shows besides egui's own state (compared, not hashed).
@@ -43,6 +45,7 @@ impl Ui {
             state,
             wants_repaint: true,
             last: None,
+            runs: 0,
         }
     }
 
@@ -96,7 +99,9 @@ impl Ui {
             .is_some_and(|v| v.repaint_delay.is_zero());
         let mut primitives = self.ctx.tessellate(output.shapes, output.pixels_per_point);
         gouraud::vk::UiRenderer::prepare_primitives(&mut primitives);
+        self.runs += 1;
         let frame = UiFrame {
+            generation: self.runs,
             primitives,
             pixels_per_point: output.pixels_per_point,
         };
