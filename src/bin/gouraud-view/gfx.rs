@@ -95,6 +95,9 @@ pub struct Gfx {
 /// A UI frame's primitives cut for a layer over `rect` (None: not cut, all drawn last).
 struct UiSplit {
     generation: u64,
+    /// The UI frame whose layer this one's equals (the layer kept drawn is still right when
+    /// egui ran again for a change elsewhere: the camera of a turntable, a probe's marks).
+    layer_generation: u64,
     rect: Rect2D,
     extent: Extent2D,
     parts: Option<(Vec<egui::ClippedPrimitive>, Vec<egui::ClippedPrimitive>)>,
@@ -274,6 +277,10 @@ impl Gfx {
     /// Applies a UI frame's texture changes (before the frame that draws it; see
     /// `vk::UiRenderer::update_textures`).
     pub fn update_ui_textures(&mut self, delta: egui::TexturesDelta) -> Result<(), VkError> {
+        // A layer drawn with the old textures is not reused, even where its meshes are alike.
+        if !delta.is_empty() {
+            self.ui_split = None;
+        }
         self.ui.update_textures(delta)
     }
 
@@ -438,26 +445,42 @@ impl Gfx {
                 height: extent.height,
             },
         };
-        let parts = match ui {
+        let (parts, layer_generation) = match ui {
             Some(ui) if composite.is_some() && covered < extent.width => {
                 if !self.ui_split.as_ref().is_some_and(|s| {
                     s.generation == ui.generation && s.rect == panel && s.extent == extent
                 }) {
+                    let parts = crate::ui_layer::split(
+                        &ui.primitives,
+                        ui.pixels_per_point,
+                        [extent.width, extent.height],
+                        panel,
+                    );
+                    let layer_generation = match (&self.ui_split, &parts) {
+                        (Some(old), Some((layer, _)))
+                            if old.rect == panel
+                                && old.extent == extent
+                                && old
+                                    .parts
+                                    .as_ref()
+                                    .is_some_and(|(l, _)| crate::ui_layer::same(l, layer)) =>
+                        {
+                            old.layer_generation
+                        }
+                        _ => ui.generation,
+                    };
                     self.ui_split = Some(UiSplit {
                         generation: ui.generation,
+                        layer_generation,
                         rect: panel,
                         extent,
-                        parts: crate::ui_layer::split(
-                            &ui.primitives,
-                            ui.pixels_per_point,
-                            [extent.width, extent.height],
-                            panel,
-                        ),
+                        parts,
                     });
                 }
-                self.ui_split.as_ref().and_then(|s| s.parts.as_ref())
+                let split = self.ui_split.as_ref().expect("made above");
+                (split.parts.as_ref(), split.layer_generation)
             }
-            _ => None,
+            _ => (None, 0),
         };
         // Both closures record with the UI renderer, one after the other.
         let ui_renderer = std::cell::RefCell::new(&mut self.ui);
@@ -477,8 +500,8 @@ impl Gfx {
             }
         };
         let layer = match (ui, parts) {
-            (Some(ui), Some(_)) => Some(Layer {
-                generation: ui.generation,
+            (Some(_), Some(_)) => Some(Layer {
+                generation: layer_generation,
                 extent,
                 rect: panel,
                 record: &mut record_layer,

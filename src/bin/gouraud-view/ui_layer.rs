@@ -1,10 +1,14 @@
-//! A UI frame cut in two for drawing: the primitives of the panel beside the view, drawn into
-//! the frame's layer only when the UI frame changes (`render::Layer`), and the rest (the
-//! strip's labels, the probe's marks, the difference panes' pictures), drawn in every frame's
-//! last render pass over the scene. The cut changes no pixel: a primitive goes to the layer
-//! only if every pixel it can touch lies in the panel's rectangle, and only if nothing drawn
-//! before it that stays can touch that rectangle (else there is no layer). The layer is copied
-//! in before the last pass, so what stays and is drawn after it lands over the same pixels.
+//! A UI frame cut in two for drawing: what it draws over the panel's columns (the panel,
+//! and the edges of what reaches into them), drawn into the frame's layer only when the UI
+//! frame changes (`render::Layer`) and copied over those columns; and what it draws left of
+//! them (the strip's labels, the probe's marks, the difference panes' pictures), drawn in
+//! every frame's last render pass over the panes. The cut changes no pixel: the layer draws
+//! every primitive that can touch the panel's columns, in order, as the last pass would;
+//! the last pass draws every primitive that can touch the rest, with its scissor stopped at
+//! the panel's edge (checked to be exactly the renderer's scissor there), so nothing it draws
+//! lands on the copy. What the panel's columns held before is the frame's background in the
+//! layer and undefined in a composed frame's image (nothing is copied there): the panel's
+//! opaque fill covers it either way.
 
 use ash::vk::Rect2D;
 use egui::epaint::{ClippedPrimitive, Primitive};
@@ -16,20 +20,13 @@ fn touched(p: &ClippedPrimitive, pixels_per_point: f32, screen: [f32; 2]) -> Opt
     let Primitive::Mesh(mesh) = &p.primitive else {
         return None;
     };
-    let c = p.clip_rect;
-    let clip_x = c.min.x * pixels_per_point;
-    let clip_y = c.min.y * pixels_per_point;
-    let clip_w = c.max.x * pixels_per_point - clip_x;
-    let clip_h = c.max.y * pixels_per_point - clip_y;
-    let sx = i64::from((clip_x as i32).max(0));
-    let sy = i64::from((clip_y as i32).max(0));
-    let scissor = [
-        sx,
-        sy,
-        sx + i64::from(clip_w.min(screen[0]) as u32),
-        sy + i64::from(clip_h.min(screen[1]) as u32),
+    let scissor = scissor(p.clip_rect, pixels_per_point, screen);
+    let mut bounds = [
+        f32::INFINITY,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NEG_INFINITY,
     ];
-    let mut bounds = [f32::INFINITY, f32::INFINITY, f32::NEG_INFINITY, f32::NEG_INFINITY];
     for v in &mesh.vertices {
         bounds[0] = bounds[0].min(v.pos.x);
         bounds[1] = bounds[1].min(v.pos.y);
@@ -48,47 +45,85 @@ fn touched(p: &ClippedPrimitive, pixels_per_point: f32, screen: [f32; 2]) -> Opt
     (area[0] < area[2] && area[1] < area[3]).then_some(area)
 }
 
-/// `primitives` as (the layer's, the rest), both in their order, for a layer over `rect` of a
-/// `screen`; None where no primitive can go to the layer without changing a pixel.
+/// The scissor egui-ash-renderer sets for clip rectangle `c` at `pixels_per_point` on a
+/// `screen` of that many pixels, as [x0, y0, x1, y1].
+fn scissor(c: egui::Rect, pixels_per_point: f32, screen: [f32; 2]) -> [i64; 4] {
+    let clip_x = c.min.x * pixels_per_point;
+    let clip_y = c.min.y * pixels_per_point;
+    let clip_w = c.max.x * pixels_per_point - clip_x;
+    let clip_h = c.max.y * pixels_per_point - clip_y;
+    let x = i64::from((clip_x as i32).max(0));
+    let y = i64::from((clip_y as i32).max(0));
+    [
+        x,
+        y,
+        x + i64::from(clip_w.min(screen[0]) as u32),
+        y + i64::from(clip_h.min(screen[1]) as u32),
+    ]
+}
+
+/// `primitives` as (the layer's, the rest's), each in their order, for a layer over `rect`,
+/// the columns from `rect`'s left edge to the right edge of a `screen` of that many pixels;
+/// None where that cut cannot be made without changing a pixel (then the last pass draws
+/// them all).
 pub fn split(
     primitives: &[ClippedPrimitive],
     pixels_per_point: f32,
     screen: [u32; 2],
     rect: Rect2D,
 ) -> Option<(Vec<ClippedPrimitive>, Vec<ClippedPrimitive>)> {
-    let r = [
-        i64::from(rect.offset.x),
-        i64::from(rect.offset.y),
-        i64::from(rect.offset.x) + i64::from(rect.extent.width),
-        i64::from(rect.offset.y) + i64::from(rect.extent.height),
-    ];
+    let edge = i64::from(rect.offset.x);
+    let right_columns = rect.offset.y == 0
+        && rect.extent.height == screen[1]
+        && i64::from(rect.extent.width) + edge == i64::from(screen[0]);
+    if !right_columns || edge <= 0 || pixels_per_point <= 0.0 {
+        return None;
+    }
     let screen = [screen[0] as f32, screen[1] as f32];
     let (mut layer, mut rest) = (Vec::new(), Vec::new());
-    // A primitive that stays and can touch the rectangle: none of the layer's may follow.
-    let mut over_rect = false;
     for p in primitives {
-        let area = touched(p, pixels_per_point, screen);
-        let exact_image = match &p.primitive {
-            Primitive::Mesh(m) => matches!(m.texture_id, egui::TextureId::User(_)),
-            Primitive::Callback(_) => true,
+        let Primitive::Mesh(mesh) = &p.primitive else {
+            return None;
         };
-        let inside =
-            area.is_some_and(|a| a[0] >= r[0] && a[1] >= r[1] && a[2] <= r[2] && a[3] <= r[3]);
-        if inside && !exact_image {
-            if over_rect {
+        let Some(area) = touched(p, pixels_per_point, screen) else {
+            // Draws nothing.
+            continue;
+        };
+        let (left, over) = (area[0] < edge, area[2] > edge);
+        if over {
+            // The exact images are the last pass's renderer's only.
+            if matches!(mesh.texture_id, egui::TextureId::User(_)) {
                 return None;
             }
             layer.push(p.clone());
-        } else {
-            over_rect |= match area {
-                Some(a) => a[0] < r[2] && r[0] < a[2] && a[1] < r[3] && r[1] < a[3],
-                // A callback's pixels are unknown; an empty mesh draws none.
-                None => matches!(p.primitive, Primitive::Callback(_)),
-            };
+        }
+        if left && over {
+            let mut stopped = p.clone();
+            stopped.clip_rect.max.x = edge as f32 / pixels_per_point;
+            let (was, now) = (
+                scissor(p.clip_rect, pixels_per_point, screen),
+                scissor(stopped.clip_rect, pixels_per_point, screen),
+            );
+            if [now[0], now[1], now[3]] != [was[0], was[1], was[3]] || now[2] != edge {
+                return None;
+            }
+            rest.push(stopped);
+        } else if left {
             rest.push(p.clone());
         }
     }
     (!layer.is_empty()).then_some((layer, rest))
+}
+
+/// Whether two cuts' layers draw the same (the same meshes, clip rectangles and textures, in
+/// the same order; callbacks never compare equal).
+pub fn same(a: &[ClippedPrimitive], b: &[ClippedPrimitive]) -> bool {
+    a.len() == b.len()
+        && a.iter().zip(b).all(|(x, y)| {
+            x.clip_rect == y.clip_rect
+                && matches!((&x.primitive, &y.primitive),
+                    (Primitive::Mesh(m), Primitive::Mesh(n)) if m == n)
+        })
 }
 
 #[cfg(test)]
@@ -129,8 +164,15 @@ mod tests {
         Rect::from_min_max(Pos2::ZERO, pos2(100.0, 10.0))
     }
 
+    fn x0(p: &ClippedPrimitive) -> f32 {
+        match &p.primitive {
+            Primitive::Mesh(m) => m.vertices[0].pos.x,
+            Primitive::Callback(_) => f32::NAN,
+        }
+    }
+
     #[test]
-    fn the_panels_primitives_go_to_the_layer_in_order() {
+    fn the_panels_primitives_go_to_the_layer_and_the_rest_to_the_last_pass_in_order() {
         let panel_clip = Rect::from_min_max(pos2(60.0, 0.0), pos2(100.0, 10.0));
         let prims = vec![
             quad(0.0, 50.0, everywhere(), FONT), // a label left of the panel (pixels 0..51)
@@ -139,48 +181,50 @@ mod tests {
             quad(10.0, 20.0, everywhere(), FONT), // a mark after it
         ];
         let (layer, rest) = split(&prims, 1.0, SCREEN, panel()).expect("a layer");
-        assert_eq!(layer.len(), 2);
-        assert_eq!(layer[0].clip_rect, prims[1].clip_rect);
-        assert_eq!(rest.len(), 2);
-        // Order kept within each part.
-        let x = |p: &ClippedPrimitive| match &p.primitive {
-            Primitive::Mesh(m) => m.vertices[0].pos.x,
-            Primitive::Callback(_) => f32::NAN,
-        };
         assert_eq!(
-            [x(&layer[0]), x(&layer[1]), x(&rest[0]), x(&rest[1])],
+            layer.iter().chain(&rest).map(x0).collect::<Vec<_>>(),
             [60.0, 70.0, 0.0, 10.0]
         );
+        assert_eq!(rest[0].clip_rect, everywhere());
     }
 
     #[test]
-    fn something_drawn_before_over_the_panel_means_no_layer() {
+    fn what_reaches_over_the_edge_is_drawn_in_both_the_last_pass_stopped_at_the_edge() {
         let panel_clip = Rect::from_min_max(pos2(60.0, 0.0), pos2(100.0, 10.0));
         // Its vertices end at 59.5: widened by a pixel, it may touch column 60.
         let prims = vec![
             quad(0.0, 59.5, everywhere(), FONT),
             quad(60.0, 100.0, panel_clip, FONT),
         ];
-        assert!(split(&prims, 1.0, SCREEN, panel()).is_none());
-        // Its scissor keeps it left of the panel.
+        let (layer, rest) = split(&prims, 1.0, SCREEN, panel()).expect("a layer");
+        assert_eq!(layer.iter().map(x0).collect::<Vec<_>>(), [0.0, 60.0]);
+        assert_eq!(layer[0].clip_rect, everywhere());
+        assert_eq!(rest.len(), 1);
+        assert_eq!(rest[0].clip_rect.max.x, 60.0);
+        // Its scissor keeps it left of the panel: the last pass's only.
         let left = Rect::from_min_max(Pos2::ZERO, pos2(58.0, 10.0));
         let prims = vec![
             quad(0.0, 80.0, left, FONT),
             quad(60.0, 100.0, panel_clip, FONT),
         ];
-        assert!(split(&prims, 1.0, SCREEN, panel()).is_some());
+        let (layer, rest) = split(&prims, 1.0, SCREEN, panel()).expect("a layer");
+        assert_eq!((layer.len(), rest.len()), (1, 1));
+        assert_eq!(rest[0].clip_rect, left);
     }
 
     #[test]
-    fn what_can_reach_outside_the_panel_or_shows_an_exact_image_stays() {
-        let wide = Rect::from_min_max(pos2(50.0, 0.0), pos2(100.0, 10.0));
+    fn an_exact_image_over_the_panel_or_a_layer_not_at_the_right_means_no_cut() {
         let panel_clip = Rect::from_min_max(pos2(60.0, 0.0), pos2(100.0, 10.0));
-        let prims = vec![
-            quad(55.0, 100.0, wide, FONT),
-            quad(60.0, 100.0, panel_clip, TextureId::User(0)),
-        ];
+        let prims = vec![quad(60.0, 100.0, panel_clip, TextureId::User(0))];
         assert!(split(&prims, 1.0, SCREEN, panel()).is_none());
-        // At 2 pixels a point the panel's 20 points are 40 pixels.
+        let prims = vec![quad(60.0, 100.0, panel_clip, FONT)];
+        let mut narrow = panel();
+        narrow.extent.width = 30;
+        assert!(split(&prims, 1.0, SCREEN, narrow).is_none());
+    }
+
+    #[test]
+    fn at_two_pixels_a_point_the_panels_twenty_points_are_its_forty_pixels() {
         let half = Rect::from_min_max(pos2(30.0, 0.0), pos2(50.0, 5.0));
         let mut small = quad(30.0, 50.0, half, FONT);
         if let Primitive::Mesh(m) = &mut small.primitive {
