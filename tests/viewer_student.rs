@@ -501,8 +501,23 @@ fn a_viewer_killed_mid_frame_takes_its_worker_with_it() {
         assert!(Instant::now() < deadline, "no worker process");
         std::thread::sleep(Duration::from_millis(50));
     };
-    // Its device made and the frame asked for (the worker is drawing).
-    std::thread::sleep(Duration::from_secs(3));
+    // Killed by its pid should the test fail (an orphan would draw on for minutes).
+    struct KillOnDrop(u32);
+    impl Drop for KillOnDrop {
+        fn drop(&mut self) {
+            if alive(self.0) {
+                let _ = std::process::Command::new("kill")
+                    .args(["-9", &self.0.to_string()])
+                    .status();
+            }
+        }
+    }
+    let _guard = KillOnDrop(worker);
+    // Its scene prepared: the worker is drawing (the slow frame takes far longer).
+    viewer.wait_for("the worker's preparation", |v| {
+        v.has_line("the student's worker prepared the scene")
+    });
+    std::thread::sleep(Duration::from_millis(500));
     assert!(alive(worker));
     viewer.kill();
     let killed = Instant::now();

@@ -644,11 +644,17 @@ fn protocol_output() -> std::io::Result<std::io::BufWriter<Box<dyn std::io::Writ
 /// A viewer ended by a signal has no teardown to stop its worker, and a worker busy with an
 /// endless frame reads no closed input: on Linux the kernel kills it with the viewer
 /// (PR_SET_PDEATHSIG). Elsewhere it ends once its frame does and it reads its closed input.
+/// The signal comes when the *thread* that spawned the worker ends: the viewer spawns it from
+/// its event loop's (main) thread, which lives as long as the viewer.
 fn die_with_the_viewer() {
     #[cfg(target_os = "linux")]
     // SAFETY: PR_SET_PDEATHSIG only records a signal number for this process.
-    unsafe {
-        libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL);
+    if unsafe { libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL) } != 0 {
+        // Not fatal: the worker still ends once its frame does and its input is closed.
+        eprintln!(
+            "gouraud-view: the student's worker cannot be tied to the viewer's life: {}",
+            std::io::Error::last_os_error()
+        );
     }
 }
 
@@ -668,6 +674,7 @@ fn prepare(
     {
         *live = None;
         *live = Some((request.loaded, LiveScene::new(gpu, shader, &scene)?));
+        eprintln!("gouraud-view: the student's worker prepared the scene");
     }
     Ok(scene)
 }
