@@ -3,6 +3,8 @@
 //! formula to compare pixels with.
 #![allow(dead_code)]
 
+pub mod lab;
+
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
