@@ -20,7 +20,7 @@ pub enum PaneMode {
     Shading(ShadingMode),
     /// |smooth − fragment| × DIFF_SCALE.
     Diff,
-    /// The student's shader (`--shader`), drawn by its worker (`student.rs`); its scene is
+    /// The student's shader (`--shader`), drawn by its worker (`student/`); its scene is
     /// the lecture's, for a probe and for the difference.
     Student,
     /// |lecture − student| × DIFF_SCALE.
@@ -103,7 +103,7 @@ pub fn strip_pixels(pixels_per_point: f64) -> u32 {
 }
 
 /// The message (src/lang/*.ftl) naming a pane in its strip: the headless `render --split
-/// --labels`'s (a student's panes are named by `student.rs`).
+/// --labels`'s (a student's panes are named by `student/labels.rs`).
 pub fn label_id(mode: PaneMode) -> Option<&'static str> {
     match mode {
         PaneMode::Shading(m) => Some(split::Pane::Shading(m).label_id()),
