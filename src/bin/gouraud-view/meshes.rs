@@ -50,6 +50,13 @@ impl MeshCache {
         Ok(raws)
     }
 
+    /// A mesh read from its file elsewhere (a bare model, loaded once to be framed), as
+    /// `raws` would have read it.
+    pub fn insert_read(&mut self, geometry: Geometry, raw: RawMesh) {
+        self.files_read += 1;
+        self.entries.push((geometry, raw));
+    }
+
     /// The materials of the object's mesh as the file (or shape) gives them, before the
     /// object's override: what the panel shows for a key the override leaves alone.
     pub fn base_materials(&self, geometry: &Geometry) -> Option<&[gouraud::scene::Material]> {

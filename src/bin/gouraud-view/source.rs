@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
 use crate::meshes::MeshCache;
-use glam::DVec3;
+use gouraud::mesh::References;
 use gouraud::scene::{Geometry, Scene};
 
 pub enum Source {
@@ -46,21 +46,15 @@ fn print_notes(raws: &[gouraud::mesh::RawMesh]) {
     }
 }
 
-/// The model's default scene (`gouraud::scene::model_scene`, the one `gouraud render MODEL`
-/// draws), framed by the positions its faces use. The mesh is loaded once, into the cache.
+/// The model's default scene, the one `gouraud render MODEL` draws (`render::model_scene`:
+/// framed by the positions its faces use, its files confined to its folder); the mesh is
+/// loaded once, into the cache.
 pub fn scene_around_model(path: &Path) -> Result<(Scene, MeshCache), gouraud::Error> {
-    // Provisional framing: only the object's geometry is read to load the mesh.
-    let scene = gouraud::scene::model_scene(path, DVec3::ZERO, DVec3::ONE);
+    let (scene, raw) = gouraud::render::model_scene(path, References::Confined)?;
+    print_notes(std::slice::from_ref(&raw));
     let mut meshes = MeshCache::default();
-    let raws = meshes.raws(&scene)?;
-    print_notes(&raws);
-    let Some((lo, hi)) = raws.first().and_then(|r| r.drawn_bounds()) else {
-        return Err(gouraud::Error::Unsupported {
-            scene: path.display().to_string(),
-            message: "the model has no triangle to show".to_string(),
-        });
-    };
-    Ok((gouraud::scene::model_scene(path, lo, hi), meshes))
+    meshes.insert_read(scene.objects[0].geometry.clone(), raw);
+    Ok((scene, meshes))
 }
 
 /// The files a scene is made of, and the state (modification time, length) each had when
