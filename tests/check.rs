@@ -9,7 +9,7 @@ mod common;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use common::lab::{CORRECT, mistake};
+use common::lab::{CORRECT, endless_loop, mistake};
 use common::*;
 
 fn example(name: &str) -> String {
@@ -465,12 +465,7 @@ fn an_endless_loop_exits_1_within_the_timeout() {
     // lavapipe bounds the iterations of a shader's loops (three nested `while (true)` finish
     // at once there), so its endless loop is one that takes too long: the bound's worth of
     // iterations at each of a fine sphere's 130,000 vertices.
-    let shader = mistake(
-        "    gl_Position = proj * vertSCO;\n",
-        "    gl_Position = proj * vertSCO;\n    float x = 0.0;\n    while (true) { while (true) \
-         { x += sin(x); if (x < -1.0) break; } if (x < -1.0) break; }\n    fcolor += vec3(x * \
-         1e-30);\n",
-    );
+    let shader = endless_loop();
     let smooth = std::fs::read_to_string(example("smooth.toml")).unwrap();
     let fine = smooth
         .replace("stacks = 16", "stacks = 256")

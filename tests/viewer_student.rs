@@ -13,7 +13,7 @@ mod xvfb;
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use common::lab::{CORRECT, mistake};
+use common::lab::{CORRECT, endless_loop, mistake};
 use image::RgbImage;
 use xvfb::*;
 
@@ -349,12 +349,7 @@ fn an_endless_loop_is_stopped_at_the_timeout_and_the_viewer_goes_on() {
     let Some(x) = Xvfb::start() else { return };
     // lavapipe bounds a loop's iterations, so the endless loop is one that takes too long
     // (tests/check.rs): the bound's worth at each of a fine sphere's 130,000 vertices.
-    let looping = mistake(
-        "    gl_Position = proj * vertSCO;\n",
-        "    gl_Position = proj * vertSCO;\n    float x = 0.0;\n    while (true) { while (true) \
-         { x += sin(x); if (x < -1.0) break; } if (x < -1.0) break; }\n    fcolor += vec3(x * \
-         1e-30);\n",
-    );
+    let looping = endless_loop();
     let fine = SCENE
         .replace("stacks = 12", "stacks = 256")
         .replace("slices = 16", "slices = 512");
@@ -413,12 +408,7 @@ fn a_viewer_killed_mid_frame_takes_its_worker_with_it() {
     let Some(x) = Xvfb::start() else { return };
     // The slow frame of the timeout test, with a timeout that does not end it: the worker is
     // drawing when the viewer is killed, so it reads no closed input for a while.
-    let looping = mistake(
-        "    gl_Position = proj * vertSCO;\n",
-        "    gl_Position = proj * vertSCO;\n    float x = 0.0;\n    while (true) { while (true) \
-         { x += sin(x); if (x < -1.0) break; } if (x < -1.0) break; }\n    fcolor += vec3(x * \
-         1e-30);\n",
-    );
+    let looping = endless_loop();
     let fine = SCENE
         .replace("stacks = 12", "stacks = 256")
         .replace("slices = 16", "slices = 512");

@@ -64,3 +64,15 @@ pub fn mistake(from: &str, to: &str) -> String {
     assert_eq!(CORRECT.matches(from).count(), 1, "{from}");
     CORRECT.replace(from, to)
 }
+
+/// CORRECT with a loop that never ends in practice: lavapipe bounds the iterations of a
+/// shader's loops (nested `while (true)` finish at once there), so it is one that takes too
+/// long, the bound's worth of iterations at every vertex (over a fine sphere, seconds).
+pub fn endless_loop() -> String {
+    mistake(
+        "    gl_Position = proj * vertSCO;\n",
+        "    gl_Position = proj * vertSCO;\n    float x = 0.0;\n    while (true) { while (true) \
+         { x += sin(x); if (x < -1.0) break; } if (x < -1.0) break; }\n    fcolor += vec3(x * \
+         1e-30);\n",
+    )
+}
