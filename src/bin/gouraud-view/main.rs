@@ -7,15 +7,13 @@
 //! message with `--validate`), 2 bad input (the scene, a mesh, an option).
 
 mod app;
-mod bench;
 mod camera;
-mod events;
 mod gfx;
 mod keys;
 mod meshes;
+mod paint;
 mod panel;
 mod panes;
-mod save;
 mod source;
 mod student;
 mod ui;

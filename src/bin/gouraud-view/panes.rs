@@ -30,7 +30,7 @@ pub enum PaneMode {
 impl PaneMode {
     pub fn name(self) -> &'static str {
         match self {
-            PaneMode::Shading(m) => crate::save::mode_name(m),
+            PaneMode::Shading(m) => gouraud::scene::mode_name(m),
             PaneMode::Diff => "diff",
             PaneMode::Student => "student",
             PaneMode::StudentDiff => "student diff",

@@ -1,15 +1,18 @@
 //! A probed pixel (a click, `--probe`): `gouraud::probe`'s explanation of it, and where its
 //! surface point and triangle are in the window now.
 
+use std::sync::Arc;
+
 use gouraud::lang::{Texts, number};
-use gouraud::probe::{DrawnMode, PixelProbe};
+use gouraud::probe::{DrawnMode, PixelProbe, SurfaceProbe};
+use gouraud::render::PreparedScene;
+use gouraud::vk::Gpu;
 
 use glam::{DMat4, DVec3};
 use gouraud::figure::vectors::{self, At, END_ON, Vector};
 
-use super::App;
 use crate::panel::ProbeText;
-use crate::panes::PaneRect;
+use crate::panes::{PaneRect, Panes};
 
 /// What the panel shows of `probe`: a summary (the colour each shading gives the pixel and the
 /// PNG's value), then `gouraud probe`'s text.
@@ -92,30 +95,33 @@ pub struct PaneMarks {
     pub arrows: Vec<ArrowMark>,
 }
 
-impl App {
+impl Probed {
     /// Probes the window's pixel (x, y): the pane under it, the pixel within the pane, as
     /// `gouraud probe` explains it (for a difference pane, its smooth scene). The numbers go
     /// to the panel and to standard error; the triangle and the point are marked. Outside
-    /// every pane (on the panel) nothing is probed.
-    pub fn probe_at(&mut self, x: f64, y: f64) -> anyhow::Result<()> {
-        let Some(gfx) = self.gfx.as_ref() else {
-            return Ok(());
-        };
+    /// every pane (on the panel) nothing is probed (None).
+    pub fn new(
+        gpu: &Arc<Gpu>,
+        panes: &Panes,
+        texts: &Texts,
+        x: f64,
+        y: f64,
+    ) -> anyhow::Result<Option<Probed>> {
         let (Ok(x), Ok(y)) = (
             u32::try_from(x.floor() as i64),
             u32::try_from(y.floor() as i64),
         ) else {
-            return Ok(());
+            return Ok(None);
         };
-        let Some((index, pane)) = self.panes.panes.iter().enumerate().find(|(_, p)| {
+        let Some((index, pane)) = panes.panes.iter().enumerate().find(|(_, p)| {
             (p.rect.x..p.rect.x + p.rect.width).contains(&x)
                 && (p.rect.y..p.rect.y + p.rect.height).contains(&y)
         }) else {
-            return Ok(());
+            return Ok(None);
         };
         let pixel = (x - pane.rect.x, y - pane.rect.y);
         let prepared = &pane.scenes[0];
-        let probe = gouraud::probe::render_and_probe(gfx.gpu(), prepared, &[pixel])?
+        let probe = gouraud::probe::render_and_probe(gpu, prepared, &[pixel])?
             .into_iter()
             .next()
             .expect("one pixel probed");
@@ -125,46 +131,22 @@ impl App {
             pane.mode.name(),
             pixel.0,
             pixel.1,
-            probe.to_text_in(&self.texts)
+            probe.to_text_in(texts)
         );
-        let anchor = probe.surface.as_ref().and_then(|surface| {
-            let object = prepared.objects.get(surface.object)?;
-            let mut corners = [DVec3::ZERO; 3];
-            for (corner, vertex) in corners.iter_mut().zip(&surface.vertices) {
-                let p = object.mesh.positions.get(vertex.index as usize)?;
-                *corner = DVec3::new(p[0].into(), p[1].into(), p[2].into());
-            }
-            let w = surface.barycentric;
-            let to_model = object.model_view.inverse();
-            let vectors = vectors::vectors(surface, At::Fragment, prepared.options.blinn)
-                .map(|(_, list)| {
-                    list.into_iter()
-                        .map(|v| {
-                            let d = to_model.transform_vector3(v.direction);
-                            (v, d)
-                        })
-                        .collect()
-                })
-                .unwrap_or_default();
-            Some(Anchor {
-                object: surface.object,
-                corners,
-                point: corners[0] * w[0] + corners[1] * w[1] + corners[2] * w[2],
-                vectors,
-            })
-        });
-        self.probed = Some(Probed { probe, anchor });
-        self.redraw = true;
-        Ok(())
+        let anchor = probe
+            .surface
+            .as_ref()
+            .and_then(|surface| Anchor::new(surface, prepared));
+        Ok(Some(Probed { probe, anchor }))
     }
 
     /// Where the probed triangle and point are now in every pane that shows its object (the
     /// view may have turned, the window resized, the split changed since the click).
-    pub(super) fn probe_marks(&self) -> Vec<PaneMarks> {
-        let Some(anchor) = self.probed.as_ref().and_then(|p| p.anchor.as_ref()) else {
+    pub fn marks(&self, panes: &Panes) -> Vec<PaneMarks> {
+        let Some(anchor) = &self.anchor else {
             return Vec::new();
         };
-        self.panes
+        panes
             .panes
             .iter()
             .enumerate()
@@ -210,9 +192,9 @@ impl App {
 
     /// At the end of a scripted run: where each pane's probe mark is, in the pane's own
     /// pixels (what `gouraud probe --pixel` of that pane takes), for scripts and tests.
-    pub(super) fn print_probe_marks(&self) {
-        for m in self.probe_marks() {
-            let mode = self.panes.panes[m.pane].mode.name();
+    pub fn print_marks(&self, panes: &Panes) {
+        for m in self.marks(panes) {
+            let mode = panes.panes[m.pane].mode.name();
             match m.marks {
                 Some([.., [x, y]]) => {
                     eprintln!(
@@ -234,6 +216,37 @@ impl App {
                 ),
             }
         }
+    }
+}
+
+impl Anchor {
+    /// The probed `surface` point of `prepared` in its object's model space (None where its
+    /// object or a corner is not there).
+    fn new(surface: &SurfaceProbe, prepared: &PreparedScene) -> Option<Anchor> {
+        let object = prepared.objects.get(surface.object)?;
+        let mut corners = [DVec3::ZERO; 3];
+        for (corner, vertex) in corners.iter_mut().zip(&surface.vertices) {
+            let p = object.mesh.positions.get(vertex.index as usize)?;
+            *corner = DVec3::new(p[0].into(), p[1].into(), p[2].into());
+        }
+        let w = surface.barycentric;
+        let to_model = object.model_view.inverse();
+        let vectors = vectors::vectors(surface, At::Fragment, prepared.options.blinn)
+            .map(|(_, list)| {
+                list.into_iter()
+                    .map(|v| {
+                        let d = to_model.transform_vector3(v.direction);
+                        (v, d)
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        Some(Anchor {
+            object: surface.object,
+            corners,
+            point: corners[0] * w[0] + corners[1] * w[1] + corners[2] * w[2],
+            vectors,
+        })
     }
 }
 

@@ -1,134 +1,156 @@
-//! The UI's part of a frame: the difference panes' pictures, the panel and its edits, the
-//! probe's marks; or the last UI frame again where nothing it shows changed.
+//! The UI's part of a frame: the difference panes' pictures, what is painted over the panes,
+//! the panel and its edits; or the last UI frame again where nothing it shows changed.
 
 use winit::event_loop::ActiveEventLoop;
 
 use super::App;
+use super::probe::{PaneMarks, probe_text};
+use super::screen::gfx;
 use crate::keys::Action;
+use crate::paint::{paint_arrows, paint_probe, paint_strip, pane_area};
 use crate::panel::{self, PanelActions, PanelInfo};
+use crate::panes::{PaneRect, Panes, label_id};
+use crate::student::{PaneLabels, StudentPane};
 use crate::ui::UiKey;
+use crate::view::View;
+use gouraud::lang::Texts;
+
+/// What the UI paints over the panes.
+struct OverPanes {
+    /// The difference panes' pictures (and the student's), texel for texel.
+    pictures: Vec<(PaneRect, egui::TextureId)>,
+    /// A split's strip: each pane's columns and label, as the headless figure names it.
+    strip: Vec<(PaneRect, String)>,
+    /// A student's panes are named by their own labels.
+    labels: Option<PaneLabels>,
+    marks: Vec<PaneMarks>,
+}
+
+impl OverPanes {
+    fn new(
+        pictures: Vec<(PaneRect, egui::TextureId)>,
+        panes: &Panes,
+        student: Option<&StudentPane>,
+        marks: Vec<PaneMarks>,
+        texts: &Texts,
+    ) -> OverPanes {
+        let split = panes.is_split();
+        let labels = student
+            .filter(|_| split)
+            .map(|s| PaneLabels::new(panes, s, texts));
+        let label = |mode| label_id(mode).map_or_else(String::new, |id| texts.get(id, &[]));
+        let strip = if split {
+            panes
+                .panes
+                .iter()
+                .map(|p| (p.rect, label(p.mode)))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        OverPanes {
+            pictures,
+            strip,
+            labels,
+            marks,
+        }
+    }
+
+    /// What it shows, for the UI's reuse check.
+    fn text(&self) -> Vec<String> {
+        let shown = vec![format!("{:?}", self.marks), format!("{:?}", self.strip)];
+        let labels = self.labels.as_ref().map(PaneLabels::text);
+        [shown, labels.unwrap_or_default()].concat()
+    }
+
+    fn paint(&self, ctx: &egui::Context) {
+        let ppp = ctx.pixels_per_point();
+        let painter = ctx.layer_painter(egui::LayerId::background());
+        for (rect, id) in &self.pictures {
+            let mesh = gouraud::vk::exact_image_mesh(*id, pane_area(*rect, ppp));
+            painter.add(egui::Shape::mesh(mesh));
+        }
+        paint_strip(ctx, &self.strip, self.labels.is_none(), ppp);
+        if let Some(labels) = &self.labels {
+            labels.paint(ctx, ppp);
+        }
+        for pane in &self.marks {
+            if let Some(marks) = &pane.marks {
+                paint_probe(ctx, pane.rect, marks, ppp);
+                paint_arrows(ctx, pane.rect, &pane.arrows, ppp);
+            }
+        }
+    }
+}
 
 impl App {
     /// Runs the UI: the difference panes' pictures, then the panel, whose edits are applied;
     /// or, where nothing it shows changed, keeps its last frame. False when an edit changed
     /// the scene or the panes (the frame is drawn again); true: draw `Ui::last_frame`.
     pub(super) fn run_ui(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<bool> {
-        let student_scene = self.student.is_some().then(|| {
-            let mut scene = self.view.scene.clone();
-            scene.camera = self.frame_camera();
-            scene
-        });
-        let student_rect = self
-            .panes
-            .panes
-            .iter()
-            .find(|p| p.mode == crate::panes::PaneMode::Student)
-            .map(|p| p.rect);
-        let picture = match (self.student.as_mut(), student_scene, student_rect) {
-            (Some(student), Some(scene), Some(r)) => student.picture(&scene, r.width, r.height),
-            _ => None,
-        };
-        let gfx = self.gfx.as_mut().expect("started");
-        let differences = gfx.difference_images(&self.panes, picture)?;
-        let labels = self
-            .student
-            .as_ref()
-            .filter(|_| self.panes.is_split())
-            .map(|s| crate::student::PaneLabels::new(&self.panes, s, &self.texts));
-        let gfx_notes = gfx.overlay_notes();
-        let marks = self.probe_marks();
-        // A split's strip: each pane's columns and label, as the headless figure names it.
-        let strip: Vec<(crate::panes::PaneRect, String)> = if self.panes.is_split() {
-            self.panes
-                .panes
-                .iter()
-                .map(|p| {
-                    let label = crate::panes::label_id(p.mode)
-                        .map_or_else(String::new, |id| self.texts.get(id, &[]));
-                    (p.rect, label)
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
-        let (Some(ui), Some(window)) = (self.ui.as_mut(), self.window.as_ref()) else {
+        let camera = self.frame_camera();
+        let Some(screen) = self.screen.as_mut() else {
             return Ok(false);
         };
+        let (stage, texts) = (&mut self.stage, &self.texts);
+        let pictures = stage.pictures(&mut screen.gfx, camera)?;
+        let marks = self
+            .probed
+            .as_ref()
+            .map_or_else(Vec::new, |p| p.marks(&stage.panes));
+        let student = stage.student.as_ref();
+        let over = OverPanes::new(pictures, &stage.panes, student, marks, texts);
         let info = PanelInfo {
-            variants: self.panes.variants(),
-            triangles: self.panes.frame_triangles(),
-            frame_ms: self.panel_ms,
-            meshes: &self.meshes,
-            probe: self
-                .probed
-                .as_ref()
-                .map(|p| super::probe::probe_text(&p.probe, &self.texts)),
-            texts: &self.texts,
-            overlays: self.overlays,
-            overlay_notes: gfx_notes,
-            student: self.student.as_ref().map(|s| s.status_lines(&self.texts)),
+            variants: stage.panes.variants(),
+            triangles: stage.panes.frame_triangles(),
+            frame_ms: self.timing.panel_ms,
+            meshes: &stage.meshes,
+            probe: self.probed.as_ref().map(|p| probe_text(&p.probe, texts)),
+            texts,
+            overlays: stage.overlays,
+            overlay_notes: screen.gfx.overlay_notes(),
+            student: student.map(|s| s.status_lines(texts)),
         };
         let key = UiKey {
-            scene: self.view.scene.clone(),
+            scene: stage.view.scene.clone(),
             panel_shown: self.panel_shown,
-            text: [
-                info.text(),
-                vec![format!("{marks:?}"), format!("{strip:?}")],
-                labels.as_ref().map(|l| l.text()).unwrap_or_default(),
-            ]
-            .concat(),
-            images: differences
+            text: [info.text(), over.text()].concat(),
+            images: over
+                .pictures
                 .iter()
                 .map(|(r, id)| (r.x, r.width, r.height, *id))
                 .collect(),
         };
-        if ui.reusable(&key).is_some() {
+        if screen.ui.reusable(&key).is_some() {
             return Ok(true);
         }
-        let before = self.view.clone();
+        let before = stage.view.clone();
         let shown = self.panel_shown;
-        let view = &mut self.view;
+        let view = &mut stage.view;
         let mut actions = PanelActions::default();
-        let textures = ui.run(window, key, |root| {
-            let ppp = root.ctx().pixels_per_point();
-            let painter = root.ctx().layer_painter(egui::LayerId::background());
-            for (rect, id) in &differences {
-                let area = egui::Rect::from_min_size(
-                    egui::pos2(rect.x as f32 / ppp, rect.y as f32 / ppp),
-                    egui::vec2(rect.width as f32 / ppp, rect.height as f32 / ppp),
-                );
-                painter.add(egui::Shape::mesh(gouraud::vk::exact_image_mesh(*id, area)));
-            }
-            // A student's panes are named by their own labels.
-            crate::panel::paint_strip(root.ctx(), &strip, labels.is_none(), ppp);
-            if let Some(labels) = &labels {
-                labels.paint(root.ctx(), ppp);
-            }
-            for pane in &marks {
-                if let Some(marks) = &pane.marks {
-                    crate::panel::paint_probe(root.ctx(), pane.rect, marks, ppp);
-                    crate::panel::paint_arrows(root.ctx(), pane.rect, &pane.arrows, ppp);
-                }
-            }
+        let textures = screen.ui.run(&screen.window, key, |root| {
+            over.paint(root.ctx());
             if shown {
                 actions = panel::show(root, view, &info);
             }
         });
-        if ui.wants_repaint {
+        if screen.ui.wants_repaint {
             self.redraw = true;
         }
-        let gfx = self.gfx.as_mut().expect("started");
-        gfx.update_ui_textures(textures)?;
-        let edited = self.view.scene != before.scene;
+        screen.gfx.update_ui_textures(textures)?;
+        self.take_panel(event_loop, before, actions)
+    }
+
+    /// The panel's edits of the working scene (`before`: the view before them) and its
+    /// buttons. False when the cameras (eye-space lights) or the panes themselves are new.
+    fn take_panel(
+        &mut self,
+        event_loop: &ActiveEventLoop,
+        before: View,
+        actions: PanelActions,
+    ) -> anyhow::Result<bool> {
+        let edited = self.stage.take_edit(before, gfx(&mut self.screen))?;
         if edited {
-            if self.view.differs_in_light_places_only(&before.scene) {
-                self.panes.sync_lights(&self.view.scene);
-            } else if !self
-                .panes
-                .take_constants(&before.scene, &self.view.scene, &self.meshes)
-            {
-                self.rebuild(before)?;
-            }
             self.redraw = true;
             self.update_title();
         }
@@ -142,10 +164,8 @@ impl App {
             self.key(event_loop, Action::ToggleSplit)?;
         }
         if let Some(overlays) = actions.overlays {
-            self.overlays = overlays;
-            self.apply_overlays()?;
+            self.stage.set_overlays(overlays, gfx(&mut self.screen))?;
         }
-        // After an edit, the cameras (eye-space lights) or the panes themselves are new.
         Ok(!(edited || actions.reset_view || actions.toggle_split))
     }
 }

@@ -28,7 +28,7 @@ impl PaneLabels {
             let label = match pane.mode {
                 PaneMode::Shading(m) => texts.get(
                     "view-pane-lecture",
-                    &[("mode", crate::save::mode_name(m).to_string())],
+                    &[("mode", gouraud::scene::mode_name(m).to_string())],
                 ),
                 PaneMode::Student => {
                     if !student.has_picture() {
@@ -67,18 +67,7 @@ impl PaneLabels {
 
     pub fn paint(&self, ctx: &egui::Context, pixels_per_point: f32) {
         let painter = ctx.layer_painter(egui::LayerId::background());
-        let area = |rect: crate::panes::PaneRect| {
-            egui::Rect::from_min_size(
-                egui::pos2(
-                    rect.x as f32 / pixels_per_point,
-                    rect.y as f32 / pixels_per_point,
-                ),
-                egui::vec2(
-                    rect.width as f32 / pixels_per_point,
-                    rect.height as f32 / pixels_per_point,
-                ),
-            )
-        };
+        let area = |rect| crate::paint::pane_area(rect, pixels_per_point);
         let grey = egui::Color32::from_gray(NO_PICTURE_GREY);
         if let Some(rect) = self.no_difference {
             painter.rect_filled(area(rect), 0.0, grey);

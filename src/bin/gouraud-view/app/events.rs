@@ -2,15 +2,14 @@
 //! and the UI (when it runs) sees every event first and keeps those that are its own (a drag
 //! on the panel, typing into one of its fields).
 
-use std::time::Instant;
-
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalPosition;
 use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow};
+use winit::keyboard::ModifiersState;
 use winit::window::WindowId;
 
-use crate::app::{App, Drag, RELOAD_POLL, UserEvent};
+use super::{App, UserEvent};
 use crate::keys;
 
 /// Degrees of orbit per pixel of mouse drag.
@@ -18,23 +17,79 @@ const DEG_PER_PIXEL: f64 = 0.4;
 /// A press and release this close (pixels) is a click, not a drag.
 const CLICK_SLOP: f64 = 3.0;
 
+#[derive(Clone, Copy, PartialEq)]
+pub enum Drag {
+    Orbit,
+    Pan,
+}
+
+/// The mouse: where it is, what its buttons drag, and the modifiers held.
+#[derive(Default)]
+pub struct Mouse {
+    cursor: Option<PhysicalPosition<f64>>,
+    drag: Option<Drag>,
+    /// Where the left button went down (a release near it is a click: a probe).
+    pressed_at: Option<PhysicalPosition<f64>>,
+    modifiers: ModifiersState,
+}
+
+impl Mouse {
+    /// The pointer moved to `position`: what it drags, and by how many pixels.
+    fn moved(&mut self, position: PhysicalPosition<f64>) -> Option<(Drag, f64, f64)> {
+        let last = self.cursor.replace(position)?;
+        Some((self.drag?, position.x - last.x, position.y - last.y))
+    }
+
+    /// A button went down or up: where it clicked, when a left click that does not move (a
+    /// press and release within a few pixels) ends here.
+    fn button(
+        &mut self,
+        state: ElementState,
+        button: MouseButton,
+    ) -> Option<PhysicalPosition<f64>> {
+        let shift = self.modifiers.shift_key();
+        let clicked = match (state, button, self.cursor) {
+            (ElementState::Pressed, MouseButton::Left, at) => {
+                self.pressed_at = at;
+                None
+            }
+            (ElementState::Released, MouseButton::Left, Some(now)) => self
+                .pressed_at
+                .take()
+                .filter(|at| {
+                    (now.x - at.x).abs() <= CLICK_SLOP && (now.y - at.y).abs() <= CLICK_SLOP
+                })
+                .filter(|_| !shift)
+                .map(|_| now),
+            _ => None,
+        };
+        self.drag = match (state, button) {
+            (ElementState::Released, _) => None,
+            (ElementState::Pressed, MouseButton::Left) if !shift => Some(Drag::Orbit),
+            (ElementState::Pressed, MouseButton::Left | MouseButton::Right)
+            | (ElementState::Pressed, MouseButton::Middle) => Some(Drag::Pan),
+            (ElementState::Pressed, _) => self.drag,
+        };
+        clicked
+    }
+}
+
 impl App {
     fn mouse_moved(&mut self, position: PhysicalPosition<f64>) {
-        let last = self.cursor.replace(position);
-        let (Some(drag), Some(last)) = (self.drag, last) else {
+        let Some((drag, dx, dy)) = self.mouse.moved(position) else {
             return;
         };
-        let (dx, dy) = (position.x - last.x, position.y - last.y);
+        let camera = &mut self.stage.view.camera;
         match drag {
             // The object follows the mouse: dragging right turns it right (the eye goes
             // left), dragging down tips its top towards the viewer (the eye goes up).
-            Drag::Orbit => self
-                .view
-                .camera
-                .orbit(-dx * DEG_PER_PIXEL, dy * DEG_PER_PIXEL),
+            Drag::Orbit => camera.orbit(-dx * DEG_PER_PIXEL, dy * DEG_PER_PIXEL),
             Drag::Pan => {
-                let height = self.window.as_ref().map_or(1, |w| w.inner_size().height);
-                self.view.camera.pan_pixels(dx, dy, height);
+                let height = self
+                    .screen
+                    .as_ref()
+                    .map_or(1, |s| s.window.inner_size().height);
+                camera.pan_pixels(dx, dy, height);
             }
         }
         self.redraw = true;
@@ -47,10 +102,11 @@ impl App {
         if !self.ui_active() || matches!(event, WindowEvent::RedrawRequested) {
             return false;
         }
-        let (Some(ui), Some(window)) = (self.ui.as_mut(), self.window.as_ref()) else {
+        let Some(screen) = self.screen.as_mut() else {
             return false;
         };
-        let taken = ui.on_event(window, event);
+        let ui = &mut screen.ui;
+        let taken = ui.on_event(&screen.window, event);
         if ui.wants_repaint {
             self.redraw = true;
         }
@@ -67,7 +123,7 @@ impl App {
             }
     }
 
-    pub(crate) fn window_event_inner(
+    pub(super) fn window_event_inner(
         &mut self,
         event_loop: &ActiveEventLoop,
         event: WindowEvent,
@@ -78,53 +134,32 @@ impl App {
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) => {
-                if let Some(gfx) = self.gfx.as_mut() {
-                    gfx.resized(size.width, size.height);
+                if let Some(screen) = self.screen.as_mut() {
+                    screen.gfx.resized(size.width, size.height);
                 }
                 self.redraw = true;
             }
             WindowEvent::RedrawRequested => self.frame(event_loop)?,
-            WindowEvent::ModifiersChanged(m) => self.modifiers = m.state(),
+            WindowEvent::ModifiersChanged(m) => self.mouse.modifiers = m.state(),
             WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
                 if let Some(action) = keys::action_for(&event.logical_key) {
                     self.key(event_loop, action)?;
                 }
             }
             WindowEvent::MouseInput { state, button, .. } => {
-                // A left click that does not move (a press and release within a few pixels)
-                // probes the pixel under it.
-                match (state, button, self.cursor) {
-                    (ElementState::Pressed, MouseButton::Left, at) => self.pressed_at = at,
-                    (ElementState::Released, MouseButton::Left, Some(now)) => {
-                        if let Some(at) = self.pressed_at.take()
-                            && (now.x - at.x).abs() <= CLICK_SLOP
-                            && (now.y - at.y).abs() <= CLICK_SLOP
-                            && !self.modifiers.shift_key()
-                        {
-                            self.probe_at(now.x, now.y)?;
-                        }
-                    }
-                    _ => {}
+                if let Some(at) = self.mouse.button(state, button) {
+                    self.probe_at(at.x, at.y)?;
                 }
-                self.drag = match (state, button) {
-                    (ElementState::Released, _) => None,
-                    (ElementState::Pressed, MouseButton::Left) if !self.modifiers.shift_key() => {
-                        Some(Drag::Orbit)
-                    }
-                    (ElementState::Pressed, MouseButton::Left | MouseButton::Right)
-                    | (ElementState::Pressed, MouseButton::Middle) => Some(Drag::Pan),
-                    (ElementState::Pressed, _) => self.drag,
-                };
             }
             WindowEvent::CursorMoved { position, .. } => self.mouse_moved(position),
-            WindowEvent::CursorLeft { .. } => self.cursor = None,
+            WindowEvent::CursorLeft { .. } => self.mouse.cursor = None,
             WindowEvent::MouseWheel { delta, .. } => {
                 let notches = match delta {
                     MouseScrollDelta::LineDelta(_, y) => y as f64,
                     MouseScrollDelta::PixelDelta(p) => p.y / 40.0,
                 };
                 // Wheel up (away from the user) comes closer.
-                self.view.camera.zoom_by(0.9f64.powf(notches));
+                self.stage.view.camera.zoom_by(0.9f64.powf(notches));
                 self.redraw = true;
             }
             _ => {}
@@ -135,7 +170,7 @@ impl App {
 
 impl ApplicationHandler<UserEvent> for App {
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
-        if self.window.is_some() {
+        if self.screen.is_some() {
             return;
         }
         if let Err(e) = self.start(event_loop) {
@@ -152,8 +187,7 @@ impl ApplicationHandler<UserEvent> for App {
     fn user_event(&mut self, event_loop: &ActiveEventLoop, event: UserEvent) {
         match event {
             UserEvent::StdinClosed => {
-                self.stdin_closed = true;
-                if self.holding {
+                if self.script.stdin_closed() {
                     event_loop.exit();
                 }
             }
@@ -161,33 +195,29 @@ impl ApplicationHandler<UserEvent> for App {
     }
 
     fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
-        let now = Instant::now();
-        if now >= self.next_poll {
-            self.next_poll = now + RELOAD_POLL;
-            if let Err(e) = self.poll_reload() {
-                self.fail(event_loop, e.into());
-                return;
-            }
+        if self.stage.poll_due()
+            && let Err(e) = self.poll_reload()
+        {
+            self.fail(event_loop, e.into());
+            return;
         }
-        let Some(window) = &self.window else {
+        let Some(screen) = &mut self.screen else {
             return;
         };
-        if self.continuous() || std::mem::take(&mut self.redraw) {
-            window.request_redraw();
+        if self.script.continuous() || std::mem::take(&mut self.redraw) {
+            screen.window.request_redraw();
             event_loop.set_control_flow(ControlFlow::Poll);
             return;
         }
         // Idle: the last frame's time is from its start to its fence.
-        if let Some(start) = self.unmeasured_frame.take() {
-            if let Some(gfx) = self.gfx.as_mut()
-                && let Err(e) = gfx.wait_frames()
-            {
+        if let Some(start) = self.timing.unmeasured.take() {
+            if let Err(e) = screen.gfx.wait_frames() {
                 self.fail(event_loop, e.into());
                 return;
             }
             self.record_frame_time(start.elapsed());
             self.update_title();
         }
-        event_loop.set_control_flow(ControlFlow::WaitUntil(self.next_poll));
+        event_loop.set_control_flow(ControlFlow::WaitUntil(self.stage.next_poll));
     }
 }
