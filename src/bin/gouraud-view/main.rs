@@ -214,6 +214,14 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
     }
 }
 
+/// Bad input: `message`, exit status 2.
+fn bad_input(message: String) -> Failure {
+    Failure {
+        error: anyhow::anyhow!(message),
+        bad_input: true,
+    }
+}
+
 /// `--lang` or the locale's: what `Args::lang` will be, found before clap parses (the key
 /// map in `--help` is written in it).
 fn lang_of(args: &[std::ffi::OsString]) -> Lang {
@@ -254,33 +262,24 @@ fn run(mut args: Args) -> Result<(), Failure> {
     }
     // Refused here, not where the pane makes its Duration (which panics past ~1.8e19 s).
     if Duration::try_from_secs_f64(args.shader_timeout).map_or(true, |d| d.is_zero()) {
-        return Err(Failure {
-            error: anyhow::anyhow!(
-                "--shader-timeout {}: must be a number of seconds above 0 and below 1e19",
-                args.shader_timeout
-            ),
-            bad_input: true,
-        });
+        return Err(bad_input(format!(
+            "--shader-timeout {}: must be a number of seconds above 0 and below 1e19",
+            args.shader_timeout
+        )));
     }
     if args.screenshot.is_some() && args.frames.is_none() {
         args.frames = Some(1);
     }
     if args.hold && args.frames.is_none() {
-        return Err(Failure {
-            error: anyhow::anyhow!("--hold needs --frames (or --screenshot)"),
-            bad_input: true,
-        });
+        return Err(bad_input("--hold needs --frames (or --screenshot)".into()));
     }
     if let Some(keys) = &args.keys
         && let Some(bad) = keys.chars().find(|c| keys::script_action(*c).is_none())
     {
-        return Err(Failure {
-            error: anyhow::anyhow!(
-                "--keys: '{bad}' is not a key of the key map (gouraud-view --help, or h in the \
-                 window)"
-            ),
-            bad_input: true,
-        });
+        return Err(bad_input(format!(
+            "--keys: '{bad}' is not a key of the key map (gouraud-view --help, or h in the \
+             window)"
+        )));
     }
     let settings = gouraud::Settings::from_vars(|name| std::env::var_os(name))?;
     gouraud::trace::trace_stages(settings.trace_stages);

@@ -7,7 +7,7 @@
 use egui::{DragValue, RichText, Slider, SliderClamping, Ui};
 use glam::DVec3;
 use gouraud::scene::{
-    Geometry, LightKind, LightSpace, MAX_LIGHTING_VALUE, Material, NormalSource, ShadingMode,
+    Geometry, LightKind, LightSpace, MAX_LIGHTING_VALUE, NormalSource, ShadingMode,
 };
 
 use gouraud::lang::Texts;
@@ -137,6 +137,22 @@ fn probed(ui: &mut Ui, probe: &ProbeText, t: &Texts) {
         });
 }
 
+/// A row of radio buttons after `label`, one per (value, message id).
+fn radios<T: PartialEq, const N: usize>(
+    ui: &mut Ui,
+    label: String,
+    value: &mut T,
+    choices: [(T, &str); N],
+    t: &Texts,
+) {
+    ui.horizontal(|ui| {
+        ui.label(label);
+        for (choice, id) in choices {
+            ui.radio_value(value, choice, tr(t, id));
+        }
+    });
+}
+
 /// Message `id` of `texts`, without arguments.
 fn tr(texts: &Texts, id: &str) -> String {
     texts.get(id, &[])
@@ -178,29 +194,21 @@ fn shading(ui: &mut Ui, view: &mut View, split: bool, t: &Texts) {
         .default_open(true)
         .show(ui, |ui| {
             let s = &mut view.scene.shading;
-            ui.horizontal(|ui| {
-                ui.label(tr(t, "view-mode"));
-                for (mode, id) in [
-                    (ShadingMode::Flat, "view-flat"),
-                    (ShadingMode::Smooth, "view-smooth"),
-                    (ShadingMode::Fragment, "view-fragment"),
-                ] {
-                    ui.radio_value(&mut s.mode, mode, tr(t, id));
-                }
-            });
+            let modes = [
+                (ShadingMode::Flat, "view-flat"),
+                (ShadingMode::Smooth, "view-smooth"),
+                (ShadingMode::Fragment, "view-fragment"),
+            ];
+            radios(ui, tr(t, "view-mode"), &mut s.mode, modes, t);
             if split {
                 ui.label(RichText::new(tr(t, "view-split-note")).weak());
             }
-            ui.horizontal(|ui| {
-                ui.label(tr(t, "view-normals"));
-                for (source, id) in [
-                    (NormalSource::Face, "view-normals-face"),
-                    (NormalSource::Vertex, "view-normals-vertex"),
-                    (NormalSource::File, "view-normals-file"),
-                ] {
-                    ui.radio_value(&mut s.normals, source, tr(t, id));
-                }
-            });
+            let sources = [
+                (NormalSource::Face, "view-normals-face"),
+                (NormalSource::Vertex, "view-normals-vertex"),
+                (NormalSource::File, "view-normals-file"),
+            ];
+            radios(ui, tr(t, "view-normals"), &mut s.normals, sources, t);
             ui.add(
                 Slider::new(&mut s.crease_angle_deg, 0.0..=180.0)
                     .text(tr(t, "view-crease"))
@@ -239,11 +247,11 @@ fn lights(ui: &mut Ui, view: &mut View, t: &Texts) {
                     xyz(ui, &tr(t, "view-position"), &mut light.position);
                 }
                 let mut space = light.space;
-                ui.horizontal(|ui| {
-                    ui.label(tr(t, "view-space"));
-                    ui.radio_value(&mut space, LightSpace::World, tr(t, "view-world"));
-                    ui.radio_value(&mut space, LightSpace::Camera, tr(t, "view-camera"));
-                });
+                let spaces = [
+                    (LightSpace::World, "view-world"),
+                    (LightSpace::Camera, "view-camera"),
+                ];
+                radios(ui, tr(t, "view-space"), &mut space, spaces, t);
                 if space != view.scene.lights[i].space {
                     view.set_light_space(i, space);
                 }
@@ -278,10 +286,10 @@ fn objects(ui: &mut Ui, view: &mut View, meshes: &MeshCache, t: &Texts) {
                     );
                 }
                 // A key the override leaves alone shows the mesh's (first) material.
-                let shown = object.material.apply(
-                    base.and_then(|b| b.first().copied())
-                        .unwrap_or(OPENGL_DEFAULT),
-                );
+                // (OpenGL's default material where a shape has none.)
+                let shown = object
+                    .material
+                    .apply(base.and_then(|b| b.first().copied()).unwrap_or_default());
                 let m = &mut object.material;
                 let colours = [
                     ("ka", &mut m.ka, shown.ka),
@@ -324,15 +332,6 @@ fn objects(ui: &mut Ui, view: &mut View, meshes: &MeshCache, t: &Texts) {
             }
         });
 }
-
-/// OpenGL's default material, what a shape has without an override (docs/scene-format.md).
-const OPENGL_DEFAULT: Material = Material {
-    ka: DVec3::new(0.2, 0.2, 0.2),
-    kd: DVec3::new(0.8, 0.8, 0.8),
-    ks: DVec3::ZERO,
-    shininess: 0.0,
-    ke: DVec3::ZERO,
-};
 
 /// A number in a field as egui writes it, but where that would show a tiny (or huge) value
 /// as 0 (or hide its size), as gouraud's text does: 1.7e-27 (`gouraud::lang::number`).

@@ -88,14 +88,15 @@ impl App {
         if let Some((x, y)) = args.position {
             attributes = attributes.with_position(PhysicalPosition::new(x, y));
         }
+        let panel_shown = args.panel || (!args.no_panel && args.frames.is_none());
         Ok(App {
             stage: Stage::new(&args, options.validate, source, scene, meshes)?,
-            script: Script::new(&args),
+            script: Script::new(args),
             timing: Timing::new(),
             mouse: Mouse::default(),
             screen: None,
             probed: None,
-            panel_shown: args.panel || (!args.no_panel && args.frames.is_none()),
+            panel_shown,
             texts: Texts::new(lang),
             attributes,
             options,
@@ -193,7 +194,7 @@ impl App {
             overlays,
             &self.options,
         )?);
-        if self.script.hold {
+        if self.script.args().hold {
             let proxy = self.proxy.clone();
             std::thread::spawn(move || {
                 let _ = std::io::copy(&mut std::io::stdin(), &mut std::io::sink());
@@ -304,7 +305,7 @@ impl App {
         if !self.script.done() {
             return;
         }
-        if self.script.bench {
+        if self.script.args().bench {
             let panes = &self.stage.panes;
             self.timing.print_bench(panes, self.panel_shown);
         }

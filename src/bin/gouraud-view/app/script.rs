@@ -12,26 +12,17 @@ use std::time::Instant;
 
 use winit::dpi::{PhysicalPosition, PhysicalSize};
 
-use crate::{Args, ScriptedClick};
+use crate::Args;
 
 pub struct Script {
-    /// `--frames` (None: an interactive run).
-    frames: Option<u64>,
-    keys: Vec<char>,
-    /// `--click`, in frame order.
-    clicks: Vec<ScriptedClick>,
-    probe: Option<(i32, i32)>,
-    screenshot: Option<PathBuf>,
-    resize: Option<(u32, u32)>,
-    orbit: Option<f64>,
-    pub hold: bool,
-    pub bench: bool,
+    /// The command line (`--frames` None: an interactive run), its clicks in frame order.
+    args: Args,
     started: Instant,
     /// Frames presented so far.
     pub presented: u64,
-    /// How many of `keys` have been pressed.
+    /// How many of `--keys` have been pressed.
     keys_pressed: usize,
-    /// How many of `clicks` have moved the pointer, and clicked.
+    /// How many of the clicks have moved the pointer, and clicked.
     clicks_moved: usize,
     clicks_done: usize,
     /// --hold: the scripted frames are done and the window stays.
@@ -40,19 +31,10 @@ pub struct Script {
 }
 
 impl Script {
-    pub fn new(args: &Args) -> Script {
-        let mut clicks = args.click.clone();
-        clicks.sort_by_key(|c| c.frame);
+    pub fn new(mut args: Args) -> Script {
+        args.click.sort_by_key(|c| c.frame);
         Script {
-            frames: args.frames,
-            keys: args.keys.iter().flat_map(|k| k.chars()).collect(),
-            clicks,
-            probe: args.probe,
-            screenshot: args.screenshot.clone(),
-            resize: args.resize,
-            orbit: args.orbit,
-            hold: args.hold,
-            bench: args.bench,
+            args,
             started: Instant::now(),
             presented: 0,
             keys_pressed: 0,
@@ -63,8 +45,12 @@ impl Script {
         }
     }
 
+    pub fn args(&self) -> &Args {
+        &self.args
+    }
+
     pub fn is_scripted(&self) -> bool {
-        self.frames.is_some()
+        self.args.frames.is_some()
     }
 
     /// Whether frames follow each other without waiting for input.
@@ -72,20 +58,20 @@ impl Script {
         if self.holding {
             return false;
         }
-        match self.frames {
+        match self.args.frames {
             Some(n) => self.presented < n,
-            None => self.orbit.is_some(),
+            None => self.args.orbit.is_some(),
         }
     }
 
     /// Whether the next frame presented is the script's last.
     fn last_is_next(&self) -> bool {
-        self.frames == Some(self.presented + 1)
+        self.args.frames == Some(self.presented + 1)
     }
 
     /// The degrees the scripted orbit adds to the camera's yaw in the next frame.
     pub fn orbit_yaw(&self) -> f64 {
-        match (self.orbit, self.frames) {
+        match (self.args.orbit, self.args.frames) {
             (None, _) => 0.0,
             (Some(deg), Some(n)) => deg * ((self.presented + 1).min(n) as f64) / n as f64,
             (Some(deg_per_s), None) => deg_per_s * self.started.elapsed().as_secs_f64(),
@@ -94,7 +80,7 @@ impl Script {
 
     /// The next key of `--keys` to press before the next frame: key k just before frame k.
     pub fn next_key(&mut self) -> Option<char> {
-        let key = *self.keys.get(self.keys_pressed)?;
+        let key = self.args.keys.as_ref()?.chars().nth(self.keys_pressed)?;
         if self.keys_pressed as u64 > self.presented {
             return None;
         }
@@ -106,7 +92,8 @@ impl Script {
     pub fn next_move(&mut self) -> Option<PhysicalPosition<f64>> {
         let next = self.presented + 1;
         let click = self
-            .clicks
+            .args
+            .click
             .get(self.clicks_moved)
             .filter(|c| c.frame <= next)?;
         self.clicks_moved += 1;
@@ -120,38 +107,38 @@ impl Script {
     /// (each one once).
     pub fn next_click(&mut self) -> bool {
         let due = self.clicks_done < self.clicks_moved
-            && self.clicks[self.clicks_done].frame <= self.presented;
+            && self.args.click[self.clicks_done].frame <= self.presented;
         self.clicks_done += usize::from(due);
         due
     }
 
     /// `--probe`'s pixel, before the last frame.
     pub fn probe(&self) -> Option<(f64, f64)> {
-        let (x, y) = self.probe.filter(|_| self.last_is_next())?;
+        let (x, y) = self.args.probe.filter(|_| self.last_is_next())?;
         Some((f64::from(x), f64::from(y)))
     }
 
     /// `--screenshot`'s file, for the last frame.
     pub fn screenshot(&self) -> Option<PathBuf> {
-        self.screenshot.clone().filter(|_| self.last_is_next())
+        self.args.screenshot.clone().filter(|_| self.last_is_next())
     }
 
     /// `--resize`'s size, once half the frames are presented.
     pub fn resize_now(&self) -> Option<PhysicalSize<u32>> {
-        let n = self.frames?;
-        let (w, h) = self.resize.filter(|_| self.presented == n / 2)?;
+        let n = self.args.frames?;
+        let (w, h) = self.args.resize.filter(|_| self.presented == n / 2)?;
         Some(PhysicalSize::new(w, h))
     }
 
     /// Whether every scripted frame is presented.
     pub fn done(&self) -> bool {
-        self.frames.is_some_and(|n| self.presented >= n)
+        self.args.frames.is_some_and(|n| self.presented >= n)
     }
 
     /// The script is done: true when the viewer ends now, false when `--hold` keeps the
     /// window until standard input is closed.
     pub fn end(&mut self) -> bool {
-        self.holding = self.hold && !self.stdin_closed;
+        self.holding = self.args.hold && !self.stdin_closed;
         !self.holding
     }
 
