@@ -1,10 +1,11 @@
 //! Window events: the mouse turns, pans and zooms the view, keys act through the key map,
 //! and the UI (when it runs) sees every event first and keeps those that are its own (a drag
-//! on the panel, typing into one of its fields).
+//! on the panel, typing into one of its fields). A scripted click (`--click`) is made of the
+//! events a mouse sends, so that it takes the path a real click takes.
 
 use winit::application::ApplicationHandler;
 use winit::dpi::PhysicalPosition;
-use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event::{DeviceId, ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, ControlFlow};
 use winit::keyboard::ModifiersState;
 use winit::window::WindowId;
@@ -95,6 +96,36 @@ impl App {
         self.redraw = true;
     }
 
+    /// Before a frame: the pointer moves to each scripted click of that frame.
+    pub(super) fn scripted_moves(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
+        while let Some(position) = self.script.next_move() {
+            let device_id = DeviceId::dummy();
+            let moved = WindowEvent::CursorMoved {
+                device_id,
+                position,
+            };
+            self.window_event_inner(event_loop, moved)?;
+        }
+        Ok(())
+    }
+
+    /// After a frame is presented: the scripted clicks whose pointer moved before it.
+    pub(super) fn scripted_clicks(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
+        while self.script.next_click() {
+            for state in [ElementState::Pressed, ElementState::Released] {
+                let device_id = DeviceId::dummy();
+                let button = MouseButton::Left;
+                let click = WindowEvent::MouseInput {
+                    device_id,
+                    state,
+                    button,
+                };
+                self.window_event_inner(event_loop, click)?;
+            }
+        }
+        Ok(())
+    }
+
     /// Whether the UI takes `event` (it sees every event while it runs).
     fn ui_takes(&mut self, event: &WindowEvent) -> bool {
         // A redraw is the viewer's own request: egui-winit would take it for a reason to run
@@ -123,7 +154,7 @@ impl App {
             }
     }
 
-    pub(super) fn window_event_inner(
+    fn window_event_inner(
         &mut self,
         event_loop: &ActiveEventLoop,
         event: WindowEvent,
@@ -215,7 +246,7 @@ impl ApplicationHandler<UserEvent> for App {
                 self.fail(event_loop, e.into());
                 return;
             }
-            self.record_frame_time(start.elapsed());
+            self.timing.record(start.elapsed());
             self.update_title();
         }
         event_loop.set_control_flow(ControlFlow::WaitUntil(self.stage.next_poll));

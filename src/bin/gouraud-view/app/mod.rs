@@ -14,17 +14,15 @@ mod ui_frame;
 
 pub use probe::ArrowMark;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::Context as _;
 use gouraud::lang::{Lang, Texts};
-use gouraud::render::{self, RgbImage};
+use gouraud::render;
 use gouraud::scene::{Camera, Scene};
 use gouraud::vk::GpuOptions;
-use winit::dpi::{PhysicalPosition, PhysicalSize};
-use winit::event::{DeviceId, ElementState, MouseButton, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, EventLoopProxy};
-use winit::window::{Window, WindowAttributes};
+use winit::window::WindowAttributes;
 
 use crate::gfx::Drawn;
 use crate::keys::{self, Action};
@@ -35,7 +33,7 @@ use crate::student::StudentPane;
 use crate::{Args, Failure};
 use events::Mouse;
 use probe::Probed;
-use screen::{Screen, gfx};
+use screen::{Screen, gfx, save_image};
 use script::Script;
 use stage::Stage;
 use timing::Timing;
@@ -81,14 +79,8 @@ impl App {
         let lang = args
             .lang
             .unwrap_or_else(|| Lang::from_locale_env(|name| std::env::var(name).ok()));
-        let mut attributes = Window::default_attributes();
-        if let Some((w, h)) = args.size {
-            attributes = attributes.with_inner_size(PhysicalSize::new(w, h));
-        }
-        if let Some((x, y)) = args.position {
-            attributes = attributes.with_position(PhysicalPosition::new(x, y));
-        }
         let panel_shown = args.panel || (!args.no_panel && args.frames.is_none());
+        let attributes = screen::attributes(&args);
         Ok(App {
             stage: Stage::new(&args, options.validate, source, scene, meshes)?,
             script: Script::new(args),
@@ -168,42 +160,16 @@ impl App {
     }
 
     fn start(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
-        let scene = &self.stage.view.scene;
-        let mut attributes = self
-            .attributes
-            .clone()
-            .with_title(self.stage.view.title(None));
-        if attributes.inner_size.is_none() {
-            // The view at the scene's size, the panel beside it.
-            let ppp = event_loop
-                .primary_monitor()
-                .map_or(1.0, |m| m.scale_factor());
-            let panel = if self.panel_shown {
-                panel::panel_pixels(ppp)
-            } else {
-                0
-            };
-            let size = PhysicalSize::new(scene.output.width + panel, scene.output.height);
-            attributes = attributes.with_inner_size(size);
-        }
-        let (panes, overlays) = (&self.stage.panes, self.stage.overlays);
-        self.screen = Some(Screen::open(
+        let attributes = self.attributes.clone();
+        let screen = Screen::open(
             event_loop,
             attributes,
-            panes,
-            overlays,
+            self.panel_shown,
+            &self.stage,
             &self.options,
-        )?);
-        if self.script.args().hold {
-            let proxy = self.proxy.clone();
-            std::thread::spawn(move || {
-                let _ = std::io::copy(&mut std::io::stdin(), &mut std::io::sink());
-                let _ = proxy.send_event(UserEvent::StdinClosed);
-            });
-        }
-        if !self.script.is_scripted() {
-            eprintln!("gouraud-view: press h (or ?) in the window for the key map");
-        }
+        )?;
+        self.screen = Some(screen);
+        self.script.started(&self.proxy);
         Ok(())
     }
 
@@ -216,15 +182,7 @@ impl App {
             // Minimised: nothing to draw until the window has an area again.
             return Ok(());
         };
-        // Scripted clicks: the pointer moves to each click of this frame.
-        while let Some(position) = self.script.next_move() {
-            let device_id = DeviceId::dummy();
-            let moved = WindowEvent::CursorMoved {
-                device_id,
-                position,
-            };
-            self.window_event_inner(event_loop, moved)?;
-        }
+        self.scripted_moves(event_loop)?;
         while let Some(key) = self.script.next_key() {
             if let Some(action) = keys::script_action(key) {
                 self.key(event_loop, action)?;
@@ -270,23 +228,6 @@ impl App {
         Ok(())
     }
 
-    /// After a frame is presented: the scripted clicks whose pointer moved before it.
-    fn scripted_clicks(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
-        while self.script.next_click() {
-            for state in [ElementState::Pressed, ElementState::Released] {
-                let device_id = DeviceId::dummy();
-                let button = MouseButton::Left;
-                let click = WindowEvent::MouseInput {
-                    device_id,
-                    state,
-                    button,
-                };
-                self.window_event_inner(event_loop, click)?;
-            }
-        }
-        Ok(())
-    }
-
     /// Sets every pane's camera for a `width` x `height` frame (`Stage::set_camera`); false
     /// when it was reset instead, to be drawn on the next round.
     fn set_camera(&mut self, width: u32, height: u32) -> bool {
@@ -314,12 +255,6 @@ impl App {
         }
         if self.script.end() {
             event_loop.exit();
-        }
-    }
-
-    fn record_frame_time(&mut self, time: std::time::Duration) {
-        if self.timing.record(time) {
-            self.update_title();
         }
     }
 
@@ -368,17 +303,6 @@ impl App {
         self.update_title();
         Ok(())
     }
-}
-
-fn save_image(image: &RgbImage, path: &Path) -> anyhow::Result<()> {
-    gouraud::output::write_png(image, path)?;
-    eprintln!(
-        "gouraud-view: screenshot {} ({}x{})",
-        path.display(),
-        image.width(),
-        image.height()
-    );
-    Ok(())
 }
 
 /// The first `gouraud-view-NNN.EXT` in the current folder that does not exist yet.

@@ -1,14 +1,19 @@
 //! The window and what draws into it: its device, the panes on it and the frames (`Gfx`), and
 //! egui (`Ui`).
 
+use std::path::Path;
+
 use anyhow::Context as _;
-use gouraud::render::OverlaySet;
+use gouraud::render::RgbImage;
 use gouraud::vk::GpuOptions;
+use winit::dpi::{PhysicalPosition, PhysicalSize};
 use winit::event_loop::ActiveEventLoop;
 use winit::window::{Window, WindowAttributes};
 
+use super::stage::Stage;
+use crate::Args;
 use crate::gfx::Gfx;
-use crate::panes::Panes;
+use crate::panel::panel_pixels;
 use crate::ui::Ui;
 
 // Field order is drop order: the Vulkan objects (waiting for the device) and with them the
@@ -20,18 +25,30 @@ pub struct Screen {
 }
 
 impl Screen {
-    /// Opens the window and makes its device, with `panes` and `overlays` uploaded.
+    /// Opens the window (titled, and sized, unless `attributes` give a size, for the view at
+    /// the scene's size, the panel beside it where it is `shown`) and makes its device, with
+    /// the stage's panes and overlays uploaded.
     pub fn open(
         event_loop: &ActiveEventLoop,
         attributes: WindowAttributes,
-        panes: &Panes,
-        overlays: OverlaySet,
+        shown: bool,
+        stage: &Stage,
         options: &GpuOptions,
     ) -> anyhow::Result<Screen> {
+        let mut attributes = attributes.with_title(stage.view.title(None));
+        if attributes.inner_size.is_none() {
+            let ppp = event_loop
+                .primary_monitor()
+                .map_or(1.0, |m| m.scale_factor());
+            let panel = if shown { panel_pixels(ppp) } else { 0 };
+            let output = &stage.view.scene.output;
+            let size = PhysicalSize::new(output.width + panel, output.height);
+            attributes = attributes.with_inner_size(size);
+        }
         let window = event_loop
             .create_window(attributes)
             .context("cannot create the window")?;
-        let gfx = Gfx::new(&window, panes, overlays, options)?;
+        let gfx = Gfx::new(&window, &stage.panes, stage.overlays, options)?;
         Ok(Screen {
             gfx,
             ui: Ui::new(&window),
@@ -40,7 +57,31 @@ impl Screen {
     }
 }
 
+/// The window `--position` and `--size` ask for.
+pub fn attributes(args: &Args) -> WindowAttributes {
+    let mut attributes = Window::default_attributes();
+    if let Some((w, h)) = args.size {
+        attributes = attributes.with_inner_size(PhysicalSize::new(w, h));
+    }
+    if let Some((x, y)) = args.position {
+        attributes = attributes.with_position(PhysicalPosition::new(x, y));
+    }
+    attributes
+}
+
 /// The device of the window, once there is one.
 pub fn gfx(screen: &mut Option<Screen>) -> Option<&mut Gfx> {
     screen.as_mut().map(|s| &mut s.gfx)
+}
+
+/// Writes a presented frame to `path` (`--screenshot`, the p key).
+pub fn save_image(image: &RgbImage, path: &Path) -> anyhow::Result<()> {
+    gouraud::output::write_png(image, path)?;
+    eprintln!(
+        "gouraud-view: screenshot {} ({}x{})",
+        path.display(),
+        image.width(),
+        image.height()
+    );
+    Ok(())
 }

@@ -11,6 +11,9 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use winit::dpi::{PhysicalPosition, PhysicalSize};
+use winit::event_loop::EventLoopProxy;
+
+use super::UserEvent;
 
 use crate::Args;
 
@@ -49,8 +52,19 @@ impl Script {
         &self.args
     }
 
-    pub fn is_scripted(&self) -> bool {
-        self.args.frames.is_some()
+    /// The window is open: with `--hold`, a thread tells the event loop when standard input
+    /// is closed; without `--frames`, the user is told of the key map.
+    pub fn started(&self, proxy: &EventLoopProxy<UserEvent>) {
+        if self.args.hold {
+            let proxy = proxy.clone();
+            std::thread::spawn(move || {
+                let _ = std::io::copy(&mut std::io::stdin(), &mut std::io::sink());
+                let _ = proxy.send_event(UserEvent::StdinClosed);
+            });
+        }
+        if self.args.frames.is_none() {
+            eprintln!("gouraud-view: press h (or ?) in the window for the key map");
+        }
     }
 
     /// Whether frames follow each other without waiting for input.
