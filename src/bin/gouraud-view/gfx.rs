@@ -103,6 +103,45 @@ struct UiSplit {
     parts: Option<(Vec<egui::ClippedPrimitive>, Vec<egui::ClippedPrimitive>)>,
 }
 
+impl UiSplit {
+    /// `last`, where it is the cut of `ui` over `rect` in a frame of `extent`; else `ui` cut
+    /// anew, its layer's generation kept where the layer draws what the last one drew.
+    fn of<'a>(
+        last: &'a mut Option<UiSplit>,
+        ui: &UiFrame,
+        rect: Rect2D,
+        extent: Extent2D,
+    ) -> &'a UiSplit {
+        let current =
+            |s: &UiSplit| s.generation == ui.generation && s.rect == rect && s.extent == extent;
+        if !last.as_ref().is_some_and(current) {
+            let screen = [extent.width, extent.height];
+            let parts = crate::ui_layer::split(&ui.primitives, ui.pixels_per_point, screen, rect);
+            let layer_generation = match (&*last, &parts) {
+                (Some(old), Some((layer, _)))
+                    if old.rect == rect
+                        && old.extent == extent
+                        && old
+                            .parts
+                            .as_ref()
+                            .is_some_and(|(l, _)| crate::ui_layer::same(l, layer)) =>
+                {
+                    old.layer_generation
+                }
+                _ => ui.generation,
+            };
+            *last = Some(UiSplit {
+                generation: ui.generation,
+                layer_generation,
+                rect,
+                extent,
+                parts,
+            });
+        }
+        last.as_ref().expect("made above")
+    }
+}
+
 impl Gfx {
     /// Makes the device for `window` (a queue that can present to it), the swapchain sink,
     /// the frame ring and the UI renderer, and uploads `panes`. The window outlives the Gfx
@@ -401,15 +440,7 @@ impl Gfx {
         let Some(extent) = self.extent()? else {
             return Ok(Drawn::Skipped);
         };
-        let covered: u32 = panes.panes.iter().map(|p| p.rect.width).sum();
-        let height = panes.panes.first().map_or(0, |p| p.rect.y + p.rect.height);
-        if covered > extent.width || height != extent.height {
-            return Err(VkError::Internal(format!(
-                "the panes are laid out for {covered}x{height}, the swapchain is {}x{}",
-                extent.width, extent.height
-            ))
-            .into());
-        }
+        let covered = covered_columns(panes, extent)?;
         if capture {
             self.ring.sink_mut().capture_next_frame();
         }
@@ -447,37 +478,7 @@ impl Gfx {
         };
         let (parts, layer_generation) = match ui {
             Some(ui) if composite.is_some() && covered < extent.width => {
-                if !self.ui_split.as_ref().is_some_and(|s| {
-                    s.generation == ui.generation && s.rect == panel && s.extent == extent
-                }) {
-                    let parts = crate::ui_layer::split(
-                        &ui.primitives,
-                        ui.pixels_per_point,
-                        [extent.width, extent.height],
-                        panel,
-                    );
-                    let layer_generation = match (&self.ui_split, &parts) {
-                        (Some(old), Some((layer, _)))
-                            if old.rect == panel
-                                && old.extent == extent
-                                && old
-                                    .parts
-                                    .as_ref()
-                                    .is_some_and(|(l, _)| crate::ui_layer::same(l, layer)) =>
-                        {
-                            old.layer_generation
-                        }
-                        _ => ui.generation,
-                    };
-                    self.ui_split = Some(UiSplit {
-                        generation: ui.generation,
-                        layer_generation,
-                        rect: panel,
-                        extent,
-                        parts,
-                    });
-                }
-                let split = self.ui_split.as_ref().expect("made above");
+                let split = UiSplit::of(&mut self.ui_split, ui, panel, extent);
                 (split.parts.as_ref(), split.layer_generation)
             }
             _ => (None, 0),
@@ -532,6 +533,20 @@ impl Gfx {
         let image = self.ring.finish(slot)?.take_capture(format)?;
         Ok(Drawn::Presented(image))
     }
+}
+
+/// The columns `panes` cover from the left of a frame of `extent`: an error unless they fit
+/// in its width and fill its height.
+fn covered_columns(panes: &Panes, extent: Extent2D) -> Result<u32, VkError> {
+    let covered: u32 = panes.panes.iter().map(|p| p.rect.width).sum();
+    let height = panes.panes.first().map_or(0, |p| p.rect.y + p.rect.height);
+    if covered > extent.width || height != extent.height {
+        return Err(VkError::Internal(format!(
+            "the panes are laid out for {covered}x{height}, the swapchain is {}x{}",
+            extent.width, extent.height
+        )));
+    }
+    Ok(covered)
 }
 
 /// A pane's part of the frame: the `whole` frame (a single view without the panel: the

@@ -107,19 +107,15 @@ pub fn paint_arrows(
             Some(to) => {
                 let (from, to) = (at(a.from), at(to));
                 let d = (to - from).normalized();
-                let align = egui::Align2([
-                    if d.x >= 0.0 {
+                // The label beyond the tip, on the side it points to.
+                let side = |v: f32| {
+                    if v >= 0.0 {
                         egui::Align::Min
                     } else {
                         egui::Align::Max
-                    },
-                    if d.y >= 0.0 {
-                        egui::Align::Min
-                    } else {
-                        egui::Align::Max
-                    },
-                ]);
-                (to + d * 4.0, align)
+                    }
+                };
+                (to + d * 4.0, egui::Align2([side(d.x), side(d.y)]))
             }
             None => (
                 at(a.from) + egui::vec2(9.0, -9.0),

@@ -7,7 +7,7 @@ use winit::window::Window;
 use crate::gfx::UiFrame;
 
 pub struct Ui {
-    ctx: egui::Context,
+    pub ctx: egui::Context,
     state: egui_winit::State,
     /// egui asked to be run again (an animation, a hover that changes a widget).
     pub wants_repaint: bool,
@@ -55,16 +55,6 @@ impl Ui {
         let response = self.state.on_window_event(window, event);
         self.wants_repaint |= response.repaint;
         response.consumed
-    }
-
-    /// Whether egui has the keyboard (a number being typed into the panel).
-    pub fn wants_keyboard(&self) -> bool {
-        self.ctx.egui_wants_keyboard_input()
-    }
-
-    /// Whether the pointer is over something of egui's (the panel).
-    pub fn pointer_over_ui(&self) -> bool {
-        self.ctx.is_pointer_over_egui()
     }
 
     /// The last UI frame, if it can be drawn again for `key`: the same things shown, no

@@ -144,12 +144,13 @@ impl App {
         // Only the panel's own input is kept from the view; without the panel, nothing is.
         self.panel_shown
             && match event {
-                WindowEvent::KeyboardInput { .. } => ui.wants_keyboard(),
+                // A number being typed into the panel.
+                WindowEvent::KeyboardInput { .. } => ui.ctx.egui_wants_keyboard_input(),
                 WindowEvent::MouseInput {
                     state: ElementState::Pressed,
                     ..
                 }
-                | WindowEvent::MouseWheel { .. } => taken || ui.pointer_over_ui(),
+                | WindowEvent::MouseWheel { .. } => taken || ui.ctx.is_pointer_over_egui(),
                 _ => false,
             }
     }

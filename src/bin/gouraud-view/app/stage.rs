@@ -95,7 +95,6 @@ impl Stage {
     /// What a key does to the scene, its panes or its overlays (the viewer's own keys do
     /// nothing here).
     pub fn act(&mut self, action: Action, gfx: Option<&mut Gfx>) -> anyhow::Result<()> {
-        let before = self.view.clone();
         let view = &mut self.view;
         match action {
             Action::ResetView => view.camera.reset(),
@@ -115,26 +114,23 @@ impl Stage {
                 overlays.toggle(overlay);
                 return self.set_overlays(overlays, gfx);
             }
-            // The rest take a new plan.
-            Action::ToggleMode => view.toggle_mode(),
-            Action::CycleNormals => view.cycle_normals(),
-            Action::ToggleTerm(t) => view.toggle_term(t),
-            Action::CyclePreset => view.cycle_preset(),
+            _ => return self.replan(action, gfx),
+        }
+        Ok(())
+    }
+
+    /// What a key that takes a new plan does: the mode, normals, terms, materials, the split.
+    fn replan(&mut self, action: Action, gfx: Option<&mut Gfx>) -> anyhow::Result<()> {
+        let before = self.view.clone();
+        match action {
+            Action::ToggleMode => self.view.toggle_mode(),
+            Action::CycleNormals => self.view.cycle_normals(),
+            Action::ToggleTerm(t) => self.view.toggle_term(t),
+            Action::CyclePreset => self.view.cycle_preset(),
             Action::ToggleSplit => self.split_on = !self.split_on,
             _ => return Ok(()),
         }
-        let replan = matches!(
-            action,
-            Action::ToggleMode
-                | Action::CycleNormals
-                | Action::ToggleTerm(_)
-                | Action::CyclePreset
-                | Action::ToggleSplit
-        );
-        if replan {
-            self.rebuild(before, gfx)?;
-        }
-        Ok(())
+        self.rebuild(before, gfx)
     }
 
     /// Puts `overlays` over the scene's panes.

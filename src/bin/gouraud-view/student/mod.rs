@@ -163,17 +163,12 @@ impl StudentPane {
                 StudentShader::new(vertex.clone(), fragment.clone())
             }))
             .map_err(|_| {
-                vec![format!(
+                format!(
                     "{}: the shader compiler (naga) failed on this file; please report it",
                     vertex.name
-                )]
+                )
             })?
-            .map_err(|e| {
-                e.to_string()
-                    .lines()
-                    .map(str::to_string)
-                    .collect::<Vec<_>>()
-            })?;
+            .map_err(|e| e.to_string())?;
             for note in &shader.interface().notes {
                 eprintln!("gouraud-view: note: {note}");
             }
@@ -187,16 +182,16 @@ impl StudentPane {
         match compiled {
             Ok(job) => {
                 self.job = Some(job);
-                self.set_status(Vec::new());
+                self.set_status("");
                 eprintln!(
                     "gouraud-view: {} the student's shader {}",
                     if again { "reloaded" } else { "loaded" },
                     self.name()
                 );
             }
-            Err(lines) => {
+            Err(message) => {
                 self.job = None;
-                self.set_status(lines);
+                self.set_status(&message);
             }
         }
     }
@@ -216,15 +211,19 @@ impl StudentPane {
             .get_or_insert(format!("the student's worker process failed ({why})"));
     }
 
-    fn read(&self) -> Result<(ShaderSource, Option<ShaderSource>), Vec<String>> {
-        let vertex = read_shader(&self.vertex_path)?;
-        let fragment = self.fragment_path.as_deref().map(read_shader).transpose()?;
+    /// The library's reader (`gouraud check`'s): a folder, more than 1 MiB or text that is
+    /// not UTF-8 is refused by name.
+    fn read(&self) -> Result<(ShaderSource, Option<ShaderSource>), String> {
+        let read = |path: &Path| ShaderSource::read(path).map_err(|e| e.to_string());
+        let vertex = read(&self.vertex_path)?;
+        let fragment = self.fragment_path.as_deref().map(read).transpose()?;
         Ok((vertex, fragment))
     }
 
-    /// Sets what the pane says, and writes it to standard error when it changed (a script's
-    /// view of the panel).
-    fn set_status(&mut self, lines: Vec<String>) {
+    /// Sets what the pane says (`text`'s lines; none: the picture is the shader's), and
+    /// writes it to standard error when it changed (a script's view of the panel).
+    fn set_status(&mut self, text: &str) {
+        let lines: Vec<String> = text.lines().map(str::to_string).collect();
         if lines == self.status {
             return;
         }
@@ -249,7 +248,7 @@ impl StudentPane {
             Ok(t) => t,
             Err(e) => {
                 self.picture = None;
-                self.set_status(vec![format!("the scene cannot be handed over: {e}")]);
+                self.set_status(&format!("the scene cannot be handed over: {e}"));
                 return None;
             }
         };
@@ -274,21 +273,19 @@ impl StudentPane {
         };
         match self.ask(&job, &request, (width, height)) {
             Ok(Reply::Picture(image)) => {
-                self.set_status(Vec::new());
+                self.set_status("");
                 self.picture = Some(image);
             }
-            Ok(Reply::Refused(message)) => {
-                self.set_status(message.lines().map(str::to_string).collect());
-            }
+            Ok(Reply::Refused(message)) => self.set_status(&message),
             Ok(Reply::Failed(message)) | Err(message) => {
                 // No new worker at every frame for a machine that fails: the next save
                 // tries again.
                 self.stopped = true;
-                self.machine_failure.get_or_insert(message.clone());
-                self.set_status(message.lines().map(str::to_string).collect());
+                self.set_status(&message);
+                self.machine_failure.get_or_insert(message);
             }
             Ok(Reply::Ready | Reply::Prepared) => {
-                self.set_status(vec!["the worker process answered out of turn".to_string()]);
+                self.set_status("the worker process answered out of turn");
             }
         }
         self.picture.as_ref()
@@ -336,7 +333,7 @@ impl StudentPane {
                         PREPARATION.as_secs()
                     )
                 };
-                self.set_status(vec![reason]);
+                self.set_status(&reason);
                 Ok(Reply::Refused(self.status.join("\n")))
             }
             Err(mpsc::RecvTimeoutError::Disconnected) => {
@@ -363,10 +360,4 @@ impl StudentPane {
             }),
         }
     }
-}
-
-/// The library's reader (`gouraud check`'s): a folder, more than 1 MiB or text that is
-/// not UTF-8 is refused by name.
-fn read_shader(path: &Path) -> Result<ShaderSource, Vec<String>> {
-    ShaderSource::read(path).map_err(|e| e.to_string().lines().map(str::to_string).collect())
 }
