@@ -107,14 +107,9 @@ pub fn action_for(key: &Key) -> Option<Action> {
         },
         Key::Character(c) => {
             let c = c.to_lowercase();
-            match c.as_str() {
-                "?" => Some(Action::Help),
-                "q" => Some(Action::Quit),
-                _ => KEYS
-                    .iter()
-                    .find(|(keys, _, _)| keys.split(" or ").next() == Some(c.as_str()))
-                    .map(|(_, _, action)| *action),
-            }
+            KEYS.iter()
+                .find(|(keys, _, _)| keys.split(" or ").any(|k| k == c))
+                .map(|(_, _, action)| *action)
         }
         _ => None,
     }

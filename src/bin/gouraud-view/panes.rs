@@ -282,25 +282,24 @@ impl Panes {
         true
     }
 
-    /// Triangles drawn per frame (the difference pane's are drawn offscreen).
-    /// The most triangles one pane draws (a split view's panes are drawn one by one).
-    pub fn largest_pane_triangles(&self) -> usize {
+    /// The triangles of each scene drawn in the frame (the difference panes' are drawn
+    /// offscreen).
+    fn drawn_triangles(&self) -> impl Iterator<Item = usize> + '_ {
         self.panes
             .iter()
             .filter(|p| p.mode.is_drawn())
             .flat_map(|p| &p.scenes)
             .map(PreparedScene::triangle_count)
-            .max()
-            .unwrap_or(0)
     }
 
+    /// The most triangles one pane draws (a split view's panes are drawn one by one).
+    pub fn largest_pane_triangles(&self) -> usize {
+        self.drawn_triangles().max().unwrap_or(0)
+    }
+
+    /// Triangles drawn per frame.
     pub fn frame_triangles(&self) -> usize {
-        self.panes
-            .iter()
-            .filter(|p| p.mode.is_drawn())
-            .flat_map(|p| &p.scenes)
-            .map(PreparedScene::triangle_count)
-            .sum()
+        self.drawn_triangles().sum()
     }
 
     /// The variant (shader module) each pane draws with, by pane.

@@ -9,54 +9,47 @@ use gouraud::scene::{LightSpace, Material, MaterialOverride, NormalSource, Scene
 use crate::camera::OrbitCamera;
 
 /// The lecture's materials (ka, kd, ks, n), to flip between while watching the highlight.
-pub const PRESETS: [(&str, Material); 4] = [
-    // Chalk: diffuse only, no highlight.
-    (
-        "matte",
-        Material {
-            ka: DVec3::new(0.2, 0.2, 0.2),
-            kd: DVec3::new(0.8, 0.8, 0.8),
-            ks: DVec3::ZERO,
-            shininess: 0.0,
-            ke: DVec3::ZERO,
-        },
-    ),
-    // Exercise 48, polished red plastic: red ka and kd, a white highlight (plastic reflects
-    // the light's own colour), a high exponent for a small, sharp highlight.
-    (
-        "red plastic",
-        Material {
-            ka: DVec3::new(0.3, 0.0, 0.0),
-            kd: DVec3::new(0.8, 0.0, 0.0),
-            ks: DVec3::new(0.8, 0.8, 0.8),
-            shininess: 80.0,
-            ke: DVec3::ZERO,
-        },
-    ),
-    // Exercise 1, yellow metal: a metal's highlight takes its own colour, so ks is yellow
-    // (no blue anywhere).
-    (
-        "yellow metal",
-        Material {
-            ka: DVec3::new(0.5, 0.5, 0.0),
-            kd: DVec3::new(0.5, 0.5, 0.0),
-            ks: DVec3::new(0.7, 0.7, 0.0),
-            shininess: 40.0,
-            ke: DVec3::ZERO,
-        },
-    ),
-    // Exercise 6, grey metal: grey everywhere, a strong grey highlight.
-    (
-        "grey metal",
-        Material {
-            ka: DVec3::new(0.25, 0.25, 0.25),
-            kd: DVec3::new(0.4, 0.4, 0.4),
-            ks: DVec3::new(0.8, 0.8, 0.8),
-            shininess: 60.0,
-            ke: DVec3::ZERO,
-        },
-    ),
-];
+pub fn presets() -> [(&'static str, Material); 4] {
+    [
+        // Chalk: diffuse only, no highlight (OpenGL's default material).
+        ("matte", Material::default()),
+        // Exercise 48, polished red plastic: red ka and kd, a white highlight (plastic reflects
+        // the light's own colour), a high exponent for a small, sharp highlight.
+        (
+            "red plastic",
+            Material {
+                ka: DVec3::new(0.3, 0.0, 0.0),
+                kd: DVec3::new(0.8, 0.0, 0.0),
+                ks: DVec3::new(0.8, 0.8, 0.8),
+                shininess: 80.0,
+                ke: DVec3::ZERO,
+            },
+        ),
+        // Exercise 1, yellow metal: a metal's highlight takes its own colour, so ks is yellow
+        // (no blue anywhere).
+        (
+            "yellow metal",
+            Material {
+                ka: DVec3::new(0.5, 0.5, 0.0),
+                kd: DVec3::new(0.5, 0.5, 0.0),
+                ks: DVec3::new(0.7, 0.7, 0.0),
+                shininess: 40.0,
+                ke: DVec3::ZERO,
+            },
+        ),
+        // Exercise 6, grey metal: grey everywhere, a strong grey highlight.
+        (
+            "grey metal",
+            Material {
+                ka: DVec3::new(0.25, 0.25, 0.25),
+                kd: DVec3::new(0.4, 0.4, 0.4),
+                ks: DVec3::new(0.8, 0.8, 0.8),
+                shininess: 60.0,
+                ke: DVec3::ZERO,
+            },
+        ),
+    ]
+}
 
 #[derive(Clone)]
 pub struct View {
@@ -65,7 +58,7 @@ pub struct View {
     /// `loaded` with the keys' changes.
     pub scene: Scene,
     pub camera: OrbitCamera,
-    /// Index into PRESETS; None: the scene's own materials.
+    /// Index into `presets()`; None: the scene's own materials.
     pub preset: Option<usize>,
     /// The light the light keys act on (index into `scene.lights`).
     pub selected_light: usize,
@@ -127,14 +120,14 @@ impl View {
     pub fn cycle_preset(&mut self) {
         self.preset = match self.preset {
             None => Some(0),
-            Some(i) if i + 1 < PRESETS.len() => Some(i + 1),
+            Some(i) if i + 1 < presets().len() => Some(i + 1),
             Some(_) => None,
         };
         for (object, original) in self.scene.objects.iter_mut().zip(&self.loaded.objects) {
             object.material = match self.preset {
                 None => original.material,
                 Some(i) => {
-                    let m = PRESETS[i].1;
+                    let m = presets()[i].1;
                     MaterialOverride {
                         ka: Some(m.ka),
                         kd: Some(m.kd),
@@ -231,7 +224,7 @@ impl View {
         } else {
             terms.join("+")
         };
-        let material = self.preset.map_or("scene materials", |i| PRESETS[i].0);
+        let material = self.preset.map_or("scene materials", |i| presets()[i].0);
         let light = match self.scene.lights.get(self.selected_light) {
             None => "no light".to_string(),
             Some(l) => format!(
@@ -293,7 +286,7 @@ mod tests {
     fn presets_cycle_back_to_the_scene_materials() {
         let mut view = View::new(Scene::builtin_default());
         let own = view.scene.objects[0].material;
-        for (i, (_, preset)) in PRESETS.iter().enumerate() {
+        for (i, (_, preset)) in presets().iter().enumerate() {
             view.cycle_preset();
             assert_eq!(view.preset, Some(i));
             assert_eq!(view.scene.objects[0].material.kd, Some(preset.kd));

@@ -62,9 +62,8 @@ impl Timing {
             return None;
         }
         let ms: Vec<f64> = self.times.iter().map(|t| t.as_secs_f64() * 1e3).collect();
-        let (fastest, slowest) = ms.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &t| {
-            (lo.min(t), hi.max(t))
-        });
+        let fastest = ms.iter().copied().fold(f64::INFINITY, f64::min);
+        let slowest = ms.iter().copied().fold(0.0, f64::max);
         Some((gouraud::trace::median(&ms), fastest, slowest))
     }
 
