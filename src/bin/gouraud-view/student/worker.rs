@@ -85,8 +85,6 @@ fn protocol_output() -> std::io::Result<std::io::BufWriter<Box<dyn std::io::Writ
     #[cfg(unix)]
     {
         use std::os::fd::{FromRawFd as _, OwnedFd};
-        // SAFETY: dup and dup2 take and make only descriptors; the duplicate is owned here
-        // alone.
         // SAFETY: dup makes a descriptor owned here alone; dup2 only repoints descriptor 1.
         let protocol = match unsafe { libc::dup(libc::STDOUT_FILENO) } {
             fd if fd < 0 => return Err(std::io::Error::last_os_error()),
