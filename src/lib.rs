@@ -56,6 +56,7 @@ pub mod render;
 pub mod scene;
 pub mod settings;
 pub mod shaders;
+pub mod source;
 pub mod student;
 pub mod trace;
 pub mod vk;

@@ -215,10 +215,10 @@ pub fn measure(
 ) -> anyhow::Result<Report> {
     let frames = bench.frames.max(1);
     let t = Instant::now();
-    let mut loaded = crate::source::Loaded::read(scene_path, bench.allow_outside)?;
+    let mut loaded = crate::source::load(scene_path, bench.allow_outside)?;
     loaded.scene.strict |= bench.strict;
     let scene = loaded.scene.clone();
-    let mut prepared = loaded.prepare()?;
+    let mut prepared = crate::source::prepare(&mut loaded)?;
     let load_s = t.elapsed().as_secs_f64();
     trace_memory(bench.settings, "loaded");
     let triangles = prepared.triangle_count();

@@ -47,9 +47,10 @@ pub fn run(args: ProbeArgs, settings: &gouraud::Settings) -> Result<(), Failure>
         .iter()
         .map(|p| probe::parse_pixel(p).map_err(|e| bad_input(format!("--pixel: {e}"))))
         .collect::<Result<_, _>>()?;
-    let mut loaded = crate::source::Loaded::read(args.scene.as_deref(), args.allow_outside)?;
+    let mut loaded = crate::source::load(args.scene.as_deref(), args.allow_outside)?;
     loaded.scene.strict |= args.strict;
-    args.camera.apply(&mut loaded.scene, loaded.bounds)?;
+    let bounds = loaded.bounds();
+    args.camera.apply(&mut loaded.scene, bounds)?;
     let scene = loaded.scene.clone();
     let (width, height) = (scene.output.width, scene.output.height);
     for &p in &pixels {
@@ -60,7 +61,7 @@ pub fn run(args: ProbeArgs, settings: &gouraud::Settings) -> Result<(), Failure>
             ))
         })?;
     }
-    let prepared = loaded.prepare()?;
+    let prepared = crate::source::prepare(&mut loaded)?;
     let gpu = Gpu::new(&gpu_options(&args.device, settings))?;
     let image = render::render_prepared(&gpu, &prepared)
         .with_context(|| format!("drawing {}", scene.display_name()))?;

@@ -143,12 +143,13 @@ pub fn run(args: RenderArgs, settings: &Settings) -> Result<(), Failure> {
         ));
     }
     let turntable = turntable_plan(&args)?;
-    let mut loaded = source::Loaded::open(
+    let (source, mut loaded) = source::open(
         args.scene.as_deref(),
         args.format.as_deref(),
         args.allow_outside,
     )?;
-    if loaded.from_stdin {
+    let from_stdin = matches!(source, gouraud::source::Source::Stdin(_));
+    if from_stdin {
         for (given, flag) in [
             (turntable.is_some(), "--turntable"),
             (args.decompose, "--decompose"),
@@ -162,7 +163,7 @@ pub fn run(args: RenderArgs, settings: &Settings) -> Result<(), Failure> {
             }
         }
     }
-    let bounds = loaded.bounds;
+    let bounds = loaded.bounds();
     apply_overrides(&mut loaded.scene, &args)?;
     // After the size: a box fit depends on the aspect.
     args.camera.apply(&mut loaded.scene, bounds)?;
@@ -192,14 +193,14 @@ pub fn run(args: RenderArgs, settings: &Settings) -> Result<(), Failure> {
         })
         .map_err(Failure::from);
     }
-    if figure.split.is_some() && (args.picture.transparent || loaded.from_stdin) {
+    if figure.split.is_some() && (args.picture.transparent || from_stdin) {
         return Err(bad_input(
             "--split: not with --transparent, nor with a model from standard input (each pane \
              reads it)"
                 .into(),
         ));
     }
-    let mut prepared = loaded.prepare()?;
+    let mut prepared = source::prepare(&mut loaded)?;
     prepared.transparent = args.picture.transparent;
     let gpu = Gpu::new(&gpu_options(&args.device, settings))?;
     let samples = args.picture.samples(&gpu)?;

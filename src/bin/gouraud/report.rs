@@ -255,7 +255,7 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
         Some(s) => Some(super::shard::resolve(s, args.shard_count).map_err(bad_input)?),
         None => None,
     };
-    let mut scene = crate::source::Loaded::read(args.scene.as_deref(), args.allow_outside)?.scene;
+    let mut scene = crate::source::load(args.scene.as_deref(), args.allow_outside)?.scene;
     scene.strict |= args.strict;
     let side = if args.quick { 128 } else { 256 };
     let options = Options {
