@@ -129,7 +129,10 @@ mod tests {
         scene.objects[0].geometry = Geometry::Mesh("a.obj".into());
         scene.objects.push(scene.objects[0].clone());
         assert_eq!(source.files(Some(&scene)), [file, PathBuf::from("a.obj")]);
-        assert_eq!(Source::Builtin.files(Some(&scene)), [PathBuf::from("a.obj")]);
+        assert_eq!(
+            Source::Builtin.files(Some(&scene)),
+            [PathBuf::from("a.obj")]
+        );
         assert!(Source::Stdin(ModelFormat::Ply).files(None).is_empty());
     }
 }

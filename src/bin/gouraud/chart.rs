@@ -3,7 +3,33 @@
 //! system's, `gouraud::platform::fonts`, so that no system font library is linked) and the
 //! whole decades around the values.
 
+use std::path::Path;
+
+use plotters::prelude::{BitMapBackend, DrawingArea, IntoDrawingArea, WHITE};
 use plotters::style::FontStyle;
+
+/// A plot's whole picture, to split into charts.
+pub type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+/// Draws a plot of `size` pixels on white with `draw` and writes it to `path` as a PNG.
+pub fn write_plot(
+    path: &Path,
+    (w, h): (u32, u32),
+    draw: impl FnOnce(&Area) -> Result<(), Box<dyn std::error::Error>>,
+) -> anyhow::Result<()> {
+    let mut buffer = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
+        root.fill(&WHITE)
+            .map_err(Into::into)
+            .and_then(|()| draw(&root))
+            .and_then(|()| Ok(root.present()?))
+            .map_err(|e| anyhow::anyhow!("{}: cannot draw the plot: {e}", path.display()))?;
+    }
+    let image = gouraud::render::RgbImage::from_raw(w, h, buffer).expect("3 bytes per pixel");
+    gouraud::output::write_png(&image, path)?;
+    Ok(())
+}
 
 /// Registers a TrueType font as plotters' "sans-serif" (once per process): the first of
 /// `gouraud::platform::fonts::candidates` that reads and parses. False when none does, and

@@ -230,16 +230,14 @@ pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
     if differ.is_empty() {
         Ok(())
     } else {
-        Err(Failure {
-            error: anyhow::anyhow!(
-                "{}: {} of {} scenes differ from the lecture: {}",
-                args.shader.display(),
-                differ.len(),
-                verdicts.len(),
-                differ.join(", ")
-            ),
-            bad_input: false,
-        })
+        Err(anyhow::anyhow!(
+            "{}: {} of {} scenes differ from the lecture: {}",
+            args.shader.display(),
+            differ.len(),
+            verdicts.len(),
+            differ.join(", ")
+        )
+        .into())
     }
 }
 
@@ -463,14 +461,12 @@ impl Worker {
 
     fn timed_out(&mut self, timeout: Duration) -> Failure {
         self.stop();
-        Failure {
-            error: anyhow::anyhow!(
-                "the shader did not finish in {} s (a frame of the student's shader: an endless \
-                 loop?); its process was stopped",
-                timeout.as_secs_f64()
-            ),
-            bad_input: false,
-        }
+        anyhow::anyhow!(
+            "the shader did not finish in {} s (a frame of the student's shader: an endless \
+             loop?); its process was stopped",
+            timeout.as_secs_f64()
+        )
+        .into()
     }
 
     /// The worker's own error (it exits 2 on bad input), or `what`. A worker that has closed

@@ -194,9 +194,6 @@ pub fn run(args: CompareArgs) -> Result<(), Failure> {
             .filter(|c| !c.passed)
             .map(|c| describe(c, metric))
             .collect();
-        Err(Failure {
-            error: anyhow::anyhow!("{names}: not within the threshold: {}", failed.join("; ")),
-            bad_input: false,
-        })
+        Err(anyhow::anyhow!("{names}: not within the threshold: {}", failed.join("; ")).into())
     }
 }

@@ -26,8 +26,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context as _;
-use gouraud::reference::ErrorStats;
-use gouraud::render::{self, RgbImage};
+use gouraud::reference::{ErrorStats, RasterOptions};
+use gouraud::render::{self, PreparedScene, RgbImage};
 use gouraud::scene::{Geometry, Scene, ShadingMode};
 use gouraud::vk::{Gpu, TimestampQueries};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -205,39 +205,127 @@ pub struct Bench<'a> {
     pub device: String,
 }
 
-/// The sweep of one scene: its planned runs in order, and how to make each.
-enum Sweep {
-    Shapes(Box<shapes::Shapes>),
-    Ladder(Box<ladder::Ladder>),
+impl Bench<'_> {
+    /// The setup of a report on `scene` against a reference of `reference` kind.
+    fn setup(
+        &self,
+        scene: &Scene,
+        options: &Options,
+        reference: ReferenceKind,
+        peak: Option<(u32, u32)>,
+        notes: Vec<String>,
+    ) -> Setup {
+        Setup {
+            scene: scene.display_name(),
+            device: self.device.clone(),
+            width: options.width,
+            height: options.height,
+            frames: options.frames,
+            timestamps: self.timestamps,
+            quick: options.quick,
+            reference,
+            peak,
+            subpixel_bits: self.subpixel_bits,
+            notes,
+        }
+    }
+
+    /// The f64 pipeline's rasterisation rules: the device's sub-pixel grid.
+    fn raster(&self) -> RasterOptions {
+        RasterOptions {
+            subpixel_bits: Some(self.subpixel_bits),
+        }
+    }
 }
 
-impl Sweep {
-    fn new(scene: &Scene, options: &Options) -> Result<Sweep, Failure> {
-        let meshes = scene
+/// The sweep of one scene (spheres and planes, or a ladder of its meshes): its levels, its
+/// reference, and how to make each run.
+trait Sweep {
+    fn levels(&self) -> usize;
+    /// Makes the reference; the setup and the picture to write.
+    fn prepare_reference(
+        &mut self,
+        scene: &Scene,
+        bench: &Bench,
+        options: &Options,
+    ) -> (Setup, RgbImage);
+    fn run(&mut self, spec: RunSpec, bench: &Bench) -> Result<(Run, RunImages), Failure>;
+}
+
+fn sweep_of(scene: &Scene, options: &Options) -> Result<Box<dyn Sweep>, Failure> {
+    let meshes = scene
+        .objects
+        .iter()
+        .any(|o| matches!(o.geometry, Geometry::Mesh(_) | Geometry::Cube));
+    Ok(if meshes {
+        Box::new(ladder::Ladder::new(scene)?)
+    } else {
+        Box::new(shapes::Shapes::new(scene, options)?)
+    })
+}
+
+/// What a run's picture is measured against.
+struct Against<'a> {
+    /// The reference picture, and its highlight's peak (the exact picture's).
+    reference: &'a RgbImage,
+    peak: Option<(u32, u32)>,
+    /// The f64 pipeline's picture of the run's own triangles.
+    f64_image: &'a RgbImage,
+    /// The pixels the reference covers, and those the run's geometry covers.
+    coverage: [&'a [bool]; 2],
+}
+
+/// The record and pictures of run `spec`: `image`, timed as `times`, measured against
+/// `against` (a mesh's shading and geometry split is the ladder's to add).
+fn measured(
+    spec: RunSpec,
+    bench: &Bench,
+    prepared: &PreparedScene,
+    tessellation: String,
+    image: RgbImage,
+    times: timing::Times,
+    against: Against,
+) -> (Run, RunImages) {
+    let Against {
+        reference,
+        peak,
+        f64_image,
+        coverage: [a, b],
+    } = against;
+    let both: Vec<bool> = a.iter().zip(b).map(|(a, b)| *a && *b).collect();
+    let flip = gouraud::reference::flip(reference, &image);
+    let (heat_map, flip_map, image_path) = picture_paths(spec);
+    let run = Run {
+        mode: MODES[spec.mode].1.to_string(),
+        level: spec.level,
+        tessellation,
+        triangles: prepared.triangle_count(),
+        vertices: prepared
             .objects
             .iter()
-            .any(|o| matches!(o.geometry, Geometry::Mesh(_) | Geometry::Cube));
-        if meshes {
-            Ok(Sweep::Ladder(Box::new(ladder::Ladder::new(scene)?)))
-        } else {
-            Ok(Sweep::Shapes(Box::new(shapes::Shapes::new(
-                scene, options,
-            )?)))
-        }
-    }
-
-    fn levels(&self) -> usize {
-        match self {
-            Sweep::Shapes(s) => s.levels(),
-            Sweep::Ladder(l) => l.levels(),
-        }
-    }
-
-    fn plan(&self) -> Vec<RunSpec> {
-        (0..self.levels())
-            .flat_map(|level| (0..MODES.len()).map(move |mode| RunSpec { level, mode }))
-            .collect()
-    }
+            .map(|o| o.mesh.positions.len())
+            .sum(),
+        time_s: times.best(),
+        gpu_time_s: times.gpu,
+        wall_time_s: times.wall,
+        device: bench.device.clone(),
+        total: gouraud::reference::compare(&image, reference, peak),
+        flip_mean: flip.mean(),
+        interior: gouraud::reference::compare_where(&image, reference, peak, Some(&both)),
+        discretisation: gouraud::reference::compare(f64_image, reference, peak),
+        float32: gouraud::reference::compare(&image, f64_image, None),
+        shading: None,
+        geometry: None,
+        heat_map,
+        flip_map,
+        image: image_path,
+    };
+    let images = RunImages {
+        heat_map: gouraud::reference::heat_map(&image, reference),
+        flip_map: flip.heat_map(),
+        image,
+    };
+    (run, images)
 }
 
 pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure> {
@@ -283,8 +371,10 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
     };
 
     // Bad input is found before the device starts or anything is written.
-    let mut sweep = Sweep::new(&scene, &options)?;
-    let plan = sweep.plan();
+    let mut sweep = sweep_of(&scene, &options)?;
+    let plan: Vec<RunSpec> = (0..sweep.levels())
+        .flat_map(|level| (0..MODES.len()).map(move |mode| RunSpec { level, mode }))
+        .collect();
     if let Some(shard) = shard {
         super::shard::check_fits(shard, plan.len(), "runs").map_err(bad_input)?;
     }
@@ -307,15 +397,8 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
 
     std::fs::create_dir_all(out.join("heat"))
         .and_then(|()| std::fs::create_dir_all(out.join("render")))
-        .with_context(|| format!("{}: cannot create the folder", out.display()))
-        .map_err(|e| Failure {
-            error: e,
-            bad_input: false,
-        })?;
-    let (setup, reference_picture) = match &mut sweep {
-        Sweep::Shapes(s) => s.prepare_reference(&scene, &bench, &options),
-        Sweep::Ladder(l) => l.prepare_reference(&scene, &bench, &options),
-    };
+        .with_context(|| format!("{}: cannot create the folder", out.display()))?;
+    let (setup, reference_picture) = sweep.prepare_reference(&scene, &bench, &options);
     gouraud::output::write_png(
         &reference_picture,
         &out.join(reference_name(setup.reference)),
@@ -330,10 +413,7 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
     let mut runs = Vec::with_capacity(mine.len());
     for &(k, spec) in &mine {
         progress.set_message(format!("{}, level {}", MODES[spec.mode].1, spec.level));
-        let (run, images) = match &mut sweep {
-            Sweep::Shapes(s) => s.run(spec, &bench)?,
-            Sweep::Ladder(l) => l.run(spec, &bench)?,
-        };
+        let (run, images) = sweep.run(spec, &bench)?;
         // Written as the sweep goes, so that memory holds a few images, not all of them.
         for (path, image) in [
             (&run.heat_map, &images.heat_map),
@@ -389,12 +469,4 @@ fn write_report(setup: &Setup, runs: &[Run], out: &Path) -> Result<(), Failure> 
     let plot_note = plot::error_vs_time(setup, runs, &out.join("error_vs_time.png"))?;
     json::write_report(setup, runs, &out.join("report.json"))?;
     write::markdown(setup, runs, plot_note.as_deref(), &out.join("report.md"))
-}
-
-/// Writes `bytes` to `path` atomically (a machine failure when it cannot).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
-    gouraud::output::write_atomic(path, bytes).map_err(|e| Failure {
-        error: e.into(),
-        bad_input: false,
-    })
 }

@@ -339,11 +339,7 @@ fn plot(sweep: &Sweep, path: &Path) -> anyhow::Result<()> {
             gouraud::platform::fonts::searched()
         );
     }
-    let (w, h) = (1500u32, 420u32);
-    let mut buffer = vec![255u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
-        root.fill(&WHITE)?;
+    crate::chart::write_plot(path, (1500, 420), |root| {
         let panels = root.split_evenly((1, 4));
         let columns: [Column; 4] = [
             ("load + setup (s)", |r| Some(r.load_s + r.setup_s)),
@@ -405,11 +401,8 @@ fn plot(sweep: &Sweep, path: &Path) -> anyhow::Result<()> {
                     .draw()?;
             }
         }
-        root.present()?;
-    }
-    let image = gouraud::render::RgbImage::from_raw(w, h, buffer).expect("3 bytes per pixel");
-    gouraud::output::write_png(&image, path)?;
-    Ok(())
+        Ok(())
+    })
 }
 
 /// The date and time now, UTC, as `YYYY-MM-DD HH:MM UTC` (from the system clock).

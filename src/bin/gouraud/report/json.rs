@@ -7,7 +7,7 @@ use std::path::Path;
 use gouraud::scene::{Geometry, Scene};
 use sha2::Digest as _;
 
-use super::{ReferenceKind, Run, Setup, write_atomic};
+use super::{ReferenceKind, Run, Setup};
 use crate::Failure;
 
 /// report.json.
@@ -47,7 +47,7 @@ pub fn write_report(setup: &Setup, runs: &[Run], path: &Path) -> Result<(), Fail
     };
     let mut text = serde_json::to_string_pretty(&report).expect("numbers and strings serialise");
     text.push('\n');
-    write_atomic(path, text.as_bytes())
+    Ok(gouraud::output::write_atomic(path, text.as_bytes())?)
 }
 
 /// A file and the SHA-256 of its bytes (hex, as `sha256sum` prints it).
@@ -88,15 +88,13 @@ impl SceneIdentity {
         })
     }
 
-    /// Whether two shards read the same files (the paths may differ between machines).
-    pub fn same_content(&self, other: &SceneIdentity) -> bool {
-        let hashes = |s: &SceneIdentity| -> Vec<String> {
-            std::iter::once(&s.scene)
-                .chain(&s.meshes)
-                .map(|f| f.sha256.clone())
-                .collect()
-        };
-        hashes(self) == hashes(other)
+    /// The hashes of its files: two shards with the same read the same files (the paths
+    /// may differ between machines).
+    pub fn hashes(&self) -> Vec<String> {
+        std::iter::once(&self.scene)
+            .chain(&self.meshes)
+            .map(|f| f.sha256.clone())
+            .collect()
     }
 }
 

@@ -7,12 +7,12 @@
 //! removed). Spheres and planes beside a mesh keep the scene's own tessellation.
 
 use gouraud::mesh::{self, Mesh, RawMesh};
-use gouraud::reference::{self, RasterOptions, Reference, lod};
+use gouraud::reference::{self, Reference, lod};
 use gouraud::render::{self, PreparedScene, RgbImage};
 use gouraud::scene::{Geometry, Scene};
 
 use super::{
-    Bench, MODES, Options, ReferenceKind, Run, RunImages, RunSpec, Setup, picture_paths,
+    Against, Bench, MODES, Options, ReferenceKind, Run, RunImages, RunSpec, Setup, Sweep, measured,
     timing::render_timed,
 };
 use crate::Failure;
@@ -86,38 +86,6 @@ impl Ladder {
         })
     }
 
-    pub fn levels(&self) -> usize {
-        self.levels.len()
-    }
-
-    /// Shades the full scene per fragment in f64; the setup and the picture to write.
-    pub fn prepare_reference(
-        &mut self,
-        scene: &Scene,
-        bench: &Bench,
-        options: &Options,
-    ) -> (Setup, RgbImage) {
-        // The fragment scene holds the full meshes until a level is set.
-        let reference = reference::render_f64(&self.prepared[FRAGMENT], raster(bench));
-        let rgb = reference.to_rgb8();
-        self.reference = Some(reference);
-        self.reference_rgb = Some(rgb.clone());
-        let setup = Setup {
-            scene: scene.display_name(),
-            device: bench.device.clone(),
-            width: options.width,
-            height: options.height,
-            frames: options.frames,
-            timestamps: bench.timestamps,
-            quick: options.quick,
-            reference: ReferenceKind::FullMeshPerFragment,
-            peak: None,
-            subpixel_bits: bench.subpixel_bits,
-            notes: self.notes.clone(),
-        };
-        (setup, rgb)
-    }
-
     /// Puts level `level`'s meshes into the scene of mode `mode`.
     fn hold(&mut self, mode: usize, level: usize) -> Result<(), Failure> {
         if self.holds[mode] == level {
@@ -140,8 +108,31 @@ impl Ladder {
         self.holds[mode] = level;
         Ok(())
     }
+}
 
-    pub fn run(&mut self, spec: RunSpec, bench: &Bench) -> Result<(Run, RunImages), Failure> {
+impl Sweep for Ladder {
+    fn levels(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// Shades the full scene per fragment in f64.
+    fn prepare_reference(
+        &mut self,
+        scene: &Scene,
+        bench: &Bench,
+        options: &Options,
+    ) -> (Setup, RgbImage) {
+        // The fragment scene holds the full meshes until a level is set.
+        let reference = reference::render_f64(&self.prepared[FRAGMENT], bench.raster());
+        let rgb = reference.to_rgb8();
+        self.reference = Some(reference);
+        self.reference_rgb = Some(rgb.clone());
+        let kind = ReferenceKind::FullMeshPerFragment;
+        let setup = bench.setup(scene, options, kind, None, self.notes.clone());
+        (setup, rgb)
+    }
+
+    fn run(&mut self, spec: RunSpec, bench: &Bench) -> Result<(Run, RunImages), Failure> {
         let reference = self.reference.as_ref().expect("prepare_reference first");
         let reference_rgb = self.reference_rgb.clone().expect("prepare_reference first");
         let full_level = self.levels[spec.level].raws.iter().all(Option::is_none);
@@ -150,7 +141,7 @@ impl Ladder {
                 reference.clone()
             } else {
                 self.hold(FRAGMENT, spec.level)?;
-                reference::render_f64(&self.prepared[FRAGMENT], raster(bench))
+                reference::render_f64(&self.prepared[FRAGMENT], bench.raster())
             };
             let rgb = picture.to_rgb8();
             self.level_fragment = Some((spec.level, picture, rgb));
@@ -163,53 +154,19 @@ impl Ladder {
         let same_mode = if spec.mode == FRAGMENT {
             level_rgb.clone()
         } else {
-            reference::render_f64(prepared, raster(bench)).to_rgb8()
+            reference::render_f64(prepared, bench.raster()).to_rgb8()
         };
-        let both: Vec<bool> = reference
-            .covered
-            .iter()
-            .zip(&level_fragment.covered)
-            .map(|(a, b)| *a && *b)
-            .collect();
-        let flip = reference::flip(&reference_rgb, &image);
-        let (heat_map, flip_map, image_path) = picture_paths(spec);
-        let run = Run {
-            mode: MODES[spec.mode].1.to_string(),
-            level: spec.level,
-            tessellation: self.levels[spec.level].label.clone(),
-            triangles: prepared.triangle_count(),
-            vertices: prepared
-                .objects
-                .iter()
-                .map(|o| o.mesh.positions.len())
-                .sum(),
-            time_s: times.best(),
-            gpu_time_s: times.gpu,
-            wall_time_s: times.wall,
-            device: bench.device.clone(),
-            total: reference::compare(&image, &reference_rgb, None),
-            flip_mean: flip.mean(),
-            interior: reference::compare_where(&image, &reference_rgb, None, Some(&both)),
-            discretisation: reference::compare(&same_mode, &reference_rgb, None),
-            float32: reference::compare(&image, &same_mode, None),
-            shading: Some(reference::compare(&image, level_rgb, None)),
-            geometry: Some(reference::compare(level_rgb, &reference_rgb, None)),
-            heat_map,
-            flip_map,
-            image: image_path,
+        let against = Against {
+            reference: &reference_rgb,
+            peak: None,
+            f64_image: &same_mode,
+            coverage: [&reference.covered, &level_fragment.covered],
         };
-        let images = RunImages {
-            heat_map: reference::heat_map(&image, &reference_rgb),
-            flip_map: flip.heat_map(),
-            image,
-        };
+        let label = self.levels[spec.level].label.clone();
+        let (mut run, images) = measured(spec, bench, prepared, label, image, times, against);
+        run.shading = Some(reference::compare(&images.image, level_rgb, None));
+        run.geometry = Some(reference::compare(level_rgb, &reference_rgb, None));
         Ok((run, images))
-    }
-}
-
-fn raster(bench: &Bench) -> RasterOptions {
-    RasterOptions {
-        subpixel_bits: Some(bench.subpixel_bits),
     }
 }
 

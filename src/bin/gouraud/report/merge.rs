@@ -13,7 +13,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use super::json::{FileHash, SceneIdentity, sha256};
-use super::{Run, Setup, reference_name, write_atomic, write_report};
+use super::{Run, Setup, reference_name, write_report};
 use crate::{Failure, bad_input};
 
 const FORMAT: &str = "gouraud report shard 1";
@@ -47,10 +47,9 @@ fn shard_name(index: usize, count: usize) -> String {
 
 /// A picture the shard wrote, relative to `dir`, with its hash.
 fn picture(dir: &Path, relative: &str) -> Result<FileHash, Failure> {
-    let bytes = std::fs::read(dir.join(relative)).map_err(|e| Failure {
-        error: anyhow::anyhow!("{}: cannot read back: {e}", dir.join(relative).display()),
-        bad_input: false,
-    })?;
+    let path = dir.join(relative);
+    let bytes = std::fs::read(&path)
+        .map_err(|e| anyhow::anyhow!("{}: cannot read back: {e}", path.display()))?;
     Ok(FileHash {
         path: relative.to_string(),
         sha256: sha256(&bytes),
@@ -92,7 +91,7 @@ pub fn write_shard(
     };
     let path = dir.join(shard_name(index, count));
     let text = serde_json::to_string_pretty(&shard).expect("numbers and strings serialise");
-    write_atomic(&path, text.as_bytes())?;
+    gouraud::output::write_atomic(&path, text.as_bytes())?;
     Ok(path)
 }
 
@@ -169,152 +168,42 @@ pub fn merge(dir: &Path, out: &Path, allow_devices: bool) -> Result<(), Failure>
             "{shown}: no shard files (shard-I-of-N.json) to merge"
         )));
     }
-    let first = &shards[0].1;
-    let refuse = |what: String| Err(bad_input(format!("{shown}: cannot merge: {what}")));
-    if odd_ones(&shards, |s| s.count).is_some() {
-        let mut splits: BTreeMap<usize, Vec<&str>> = BTreeMap::new();
-        for (name, s) in &shards {
-            splits.entry(s.count).or_default().push(name);
-        }
-        let list: Vec<String> = splits
-            .iter()
-            .map(|(n, names)| format!("of {n}: {}", names.join(", ")))
-            .collect();
-        return refuse(format!(
-            "the folder holds shards of different splits ({})",
-            list.join("; ")
-        ));
-    }
-    let present: Vec<usize> = shards.iter().map(|(_, s)| s.index).collect();
-    let missing: Vec<String> = (0..first.count)
-        .filter(|i| !present.contains(i))
-        .map(|i| shard_name(i, first.count))
-        .collect();
-    if !missing.is_empty() {
-        return refuse(format!("missing {}", missing.join(", ")));
-    }
-    let ours = env!("CARGO_PKG_VERSION");
-    if let Some(odd) = odd_ones(&shards, |s| s.gouraud_version.clone()) {
-        return refuse(format!(
-            "{odd} were made by another gouraud version than {} ({})",
-            shards[0].0, first.gouraud_version
-        ));
-    }
-    if first.gouraud_version != ours {
-        return refuse(format!(
-            "the shards were made by gouraud {}, this is gouraud {ours}",
-            first.gouraud_version
-        ));
-    }
-    if let Some(odd) = odd_ones(&shards, |s| {
-        std::iter::once(&s.identity.scene)
-            .chain(&s.identity.meshes)
-            .map(|f| f.sha256.clone())
-            .collect::<Vec<_>>()
-    }) {
-        return refuse(format!(
-            "{odd} come from another scene than {} ({}, SHA-256 {})",
-            shards[0].0, first.identity.scene.path, first.identity.scene.sha256
-        ));
-    }
-    debug_assert!(
-        shards
-            .iter()
-            .all(|(_, s)| s.identity.same_content(&first.identity))
-    );
-    if let Some(odd) = odd_ones(&shards, |s| Setup {
-        device: String::new(),
-        scene: String::new(),
-        ..s.setup.clone()
-    }) {
-        return refuse(format!(
-            "{odd} were made with other report options (size, frames, --quick), another time \
-             source or another sub-pixel precision than {}",
-            shards[0].0
-        ));
-    }
-    if let Some(odd) = odd_ones(&shards, |s| s.reference.clone()) {
-        return refuse(format!(
-            "{odd} made another reference picture than {}",
-            shards[0].0
-        ));
-    }
-    let mut devices: Vec<String> = Vec::new();
-    for (_, s) in &shards {
-        if !devices.contains(&s.setup.device) {
-            devices.push(s.setup.device.clone());
-        }
-    }
-    if devices.len() > 1 && !allow_devices {
-        let list: Vec<String> = shards
-            .iter()
-            .map(|(n, s)| format!("{n}: {}", s.setup.device))
-            .collect();
-        return refuse(format!(
-            "the shards were timed on different devices ({}); their times are not comparable \
-             (--allow-devices merges them, each time labelled with its device)",
-            list.join("; ")
-        ));
-    }
-    // Every run of the sweep, once, from the shard it belongs to.
-    let mut runs: BTreeMap<usize, (&str, &ShardRun)> = BTreeMap::new();
-    for (name, s) in &shards {
-        for r in &s.runs {
-            if r.position >= s.planned_runs || r.position % s.count != s.index {
-                return refuse(format!(
-                    "{name} holds run {} of {}, which is not its share",
-                    r.position, s.planned_runs
-                ));
-            }
-            if let Some((other, _)) = runs.insert(r.position, (name, r)) {
-                return refuse(format!("run {} is in both {other} and {name}", r.position));
-            }
-        }
-    }
-    if let Some(odd) = odd_ones(&shards, |s| s.planned_runs) {
-        return refuse(format!("{odd} plan another sweep than {}", shards[0].0));
-    }
-    if runs.len() != first.planned_runs {
-        let absent: Vec<String> = (0..first.planned_runs)
-            .filter(|p| !runs.contains_key(p))
-            .map(|p| p.to_string())
-            .collect();
-        return refuse(format!("runs {} are in no shard", absent.join(", ")));
-    }
+    let refuse = |what: String| bad_input(format!("{shown}: cannot merge: {what}"));
+    let devices = check_alike(&shards, allow_devices).map_err(refuse)?;
+    let runs = gather_runs(&shards).map_err(refuse)?;
     // The pictures are the ones the shards wrote.
+    let first = &shards[0].1;
     let mut pictures: Vec<&FileHash> = vec![&first.reference];
-    for (_, r) in runs.values() {
+    for r in runs.values() {
         pictures.extend(&r.pictures);
     }
     for p in &pictures {
         let path = dir.join(&p.path);
         let same = std::fs::read(&path).is_ok_and(|bytes| sha256(&bytes) == p.sha256);
         if !same {
-            return refuse(format!(
+            return Err(refuse(format!(
                 "{}: missing, or not the picture its shard wrote (SHA-256 {})",
                 path.display(),
                 p.sha256
-            ));
+            )));
         }
     }
 
     let mut setup = first.setup.clone();
     setup.device = devices.join("; ");
-    let runs: Vec<Run> = runs.into_values().map(|(_, r)| r.run.clone()).collect();
+    let runs: Vec<Run> = runs.into_values().map(|r| r.run.clone()).collect();
     if !same_folder(dir, out) {
         for p in &pictures {
             let to = out.join(&p.path);
             if let Some(parent) = to.parent() {
-                std::fs::create_dir_all(parent).map_err(|e| Failure {
-                    error: anyhow::anyhow!("{}: cannot create the folder: {e}", parent.display()),
-                    bad_input: false,
+                std::fs::create_dir_all(parent).map_err(|e| {
+                    anyhow::anyhow!("{}: cannot create the folder: {e}", parent.display())
                 })?;
             }
-            let bytes = std::fs::read(dir.join(&p.path)).map_err(|e| Failure {
-                error: anyhow::anyhow!("{}: cannot read: {e}", dir.join(&p.path).display()),
-                bad_input: false,
-            })?;
-            write_atomic(&to, &bytes)?;
+            let from = dir.join(&p.path);
+            let bytes = std::fs::read(&from)
+                .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", from.display()))?;
+            gouraud::output::write_atomic(&to, &bytes)?;
         }
     }
     write_report(&setup, &runs, out)?;
@@ -326,6 +215,116 @@ pub fn merge(dir: &Path, out: &Path, allow_devices: bool) -> Result<(), Failure>
         out.display()
     );
     Ok(())
+}
+
+/// Checks that the shards are one split of one sweep, made alike (version, scene, options,
+/// reference, device unless `allow_devices`); the devices that timed them, in order.
+fn check_alike(shards: &[(String, ShardFile)], allow_devices: bool) -> Result<Vec<String>, String> {
+    let (first_name, first) = (&shards[0].0, &shards[0].1);
+    if odd_ones(shards, |s| s.count).is_some() {
+        let mut splits: BTreeMap<usize, Vec<&str>> = BTreeMap::new();
+        for (name, s) in shards {
+            splits.entry(s.count).or_default().push(name);
+        }
+        let list: Vec<String> = splits
+            .iter()
+            .map(|(n, names)| format!("of {n}: {}", names.join(", ")))
+            .collect();
+        return Err(format!(
+            "the folder holds shards of different splits ({})",
+            list.join("; ")
+        ));
+    }
+    let present: Vec<usize> = shards.iter().map(|(_, s)| s.index).collect();
+    let missing: Vec<String> = (0..first.count)
+        .filter(|i| !present.contains(i))
+        .map(|i| shard_name(i, first.count))
+        .collect();
+    if !missing.is_empty() {
+        return Err(format!("missing {}", missing.join(", ")));
+    }
+    let ours = env!("CARGO_PKG_VERSION");
+    if let Some(odd) = odd_ones(shards, |s| s.gouraud_version.clone()) {
+        return Err(format!(
+            "{odd} were made by another gouraud version than {first_name} ({})",
+            first.gouraud_version
+        ));
+    }
+    if first.gouraud_version != ours {
+        return Err(format!(
+            "the shards were made by gouraud {}, this is gouraud {ours}",
+            first.gouraud_version
+        ));
+    }
+    if let Some(odd) = odd_ones(shards, |s| s.identity.hashes()) {
+        return Err(format!(
+            "{odd} come from another scene than {first_name} ({}, SHA-256 {})",
+            first.identity.scene.path, first.identity.scene.sha256
+        ));
+    }
+    if let Some(odd) = odd_ones(shards, |s| Setup {
+        device: String::new(),
+        scene: String::new(),
+        ..s.setup.clone()
+    }) {
+        return Err(format!(
+            "{odd} were made with other report options (size, frames, --quick), another time \
+             source or another sub-pixel precision than {first_name}"
+        ));
+    }
+    if let Some(odd) = odd_ones(shards, |s| s.reference.clone()) {
+        return Err(format!(
+            "{odd} made another reference picture than {first_name}"
+        ));
+    }
+    let mut devices: Vec<String> = Vec::new();
+    for (_, s) in shards {
+        if !devices.contains(&s.setup.device) {
+            devices.push(s.setup.device.clone());
+        }
+    }
+    if devices.len() > 1 && !allow_devices {
+        let list: Vec<String> = shards
+            .iter()
+            .map(|(n, s)| format!("{n}: {}", s.setup.device))
+            .collect();
+        return Err(format!(
+            "the shards were timed on different devices ({}); their times are not comparable \
+             (--allow-devices merges them, each time labelled with its device)",
+            list.join("; ")
+        ));
+    }
+    Ok(devices)
+}
+
+/// Every run of the sweep, once, from the shard it belongs to, by its place in the sweep.
+fn gather_runs(shards: &[(String, ShardFile)]) -> Result<BTreeMap<usize, &ShardRun>, String> {
+    let mut runs: BTreeMap<usize, (&str, &ShardRun)> = BTreeMap::new();
+    for (name, s) in shards {
+        for r in &s.runs {
+            if r.position >= s.planned_runs || r.position % s.count != s.index {
+                return Err(format!(
+                    "{name} holds run {} of {}, which is not its share",
+                    r.position, s.planned_runs
+                ));
+            }
+            if let Some((other, _)) = runs.insert(r.position, (name, r)) {
+                return Err(format!("run {} is in both {other} and {name}", r.position));
+            }
+        }
+    }
+    let (first_name, planned) = (&shards[0].0, shards[0].1.planned_runs);
+    if let Some(odd) = odd_ones(shards, |s| s.planned_runs) {
+        return Err(format!("{odd} plan another sweep than {first_name}"));
+    }
+    if runs.len() != planned {
+        let absent: Vec<String> = (0..planned)
+            .filter(|p| !runs.contains_key(p))
+            .map(|p| p.to_string())
+            .collect();
+        return Err(format!("runs {} are in no shard", absent.join(", ")));
+    }
+    Ok(runs.into_iter().map(|(k, (_, r))| (k, r)).collect())
 }
 
 fn same_folder(a: &Path, b: &Path) -> bool {

@@ -17,11 +17,9 @@ const COLORS: [RGBColor; 3] = [
     RGBColor(26, 152, 80),
 ];
 
-type Panel<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
-
 /// One log-log chart of `metric` against time on `area`.
 fn panel(
-    area: &Panel,
+    area: &crate::chart::Area,
     runs: &[Run],
     metric: fn(&Run) -> f64,
     caption: &str,
@@ -114,14 +112,10 @@ fn panel(
 /// had to leave the text out.
 pub fn error_vs_time(setup: &Setup, runs: &[Run], path: &Path) -> Result<Option<String>, Failure> {
     let with_text = crate::chart::register_font();
-    let (w, h) = (1800u32, 600u32);
     let mesh = setup.reference == ReferenceKind::FullMeshPerFragment;
     // Ladder levels are few and short ("1/16"); a sphere sweep's labels would crowd.
     let labels = mesh;
-    let mut buffer = vec![255u8; (w * h * 3) as usize];
-    let draw = |buffer: &mut [u8]| -> Result<(), Box<dyn std::error::Error>> {
-        let root = BitMapBackend::with_buffer(buffer, (w, h)).into_drawing_area();
-        root.fill(&WHITE)?;
+    crate::chart::write_plot(path, (1800, 600), |root| {
         let panels = root.split_evenly((1, 3));
         let (reference, whole) = if mesh {
             (
@@ -134,54 +128,28 @@ pub fn error_vs_time(setup: &Setup, runs: &[Run], path: &Path) -> Result<Option<
                 "whole picture (silhouette included)",
             )
         };
-        panel(
-            &panels[0],
-            runs,
-            |r| r.total.rmse,
-            whole,
-            reference,
-            with_text,
-            labels,
-        )?;
-        if mesh {
-            panel(
-                &panels[1],
-                runs,
+        let middle: (fn(&Run) -> f64, &str) = if mesh {
+            (
                 |r| r.shading.map_or(r.total.rmse, |s| s.rmse),
                 "shading alone (against its own level per fragment)",
-                "RMSE of the shading",
-                with_text,
-                labels,
-            )?;
+            )
         } else {
-            panel(
-                &panels[1],
-                runs,
-                |r| r.interior.rmse,
-                "interior (pixels both pictures cover)",
-                "RMSE of the shading",
-                with_text,
-                labels,
-            )?;
+            (|r| r.interior.rmse, "interior (pixels both pictures cover)")
+        };
+        let charts: [(fn(&Run) -> f64, &str, &str); 3] = [
+            (|r| r.total.rmse, whole, reference),
+            (middle.0, middle.1, "RMSE of the shading"),
+            (
+                |r| r.flip_mean,
+                "perceptual: FLIP mean",
+                "mean FLIP against the reference",
+            ),
+        ];
+        for (area, (metric, caption, y_desc)) in panels.iter().zip(charts) {
+            panel(area, runs, metric, caption, y_desc, with_text, labels)?;
         }
-        panel(
-            &panels[2],
-            runs,
-            |r| r.flip_mean,
-            "perceptual: FLIP mean",
-            "mean FLIP against the reference",
-            with_text,
-            labels,
-        )?;
-        root.present()?;
         Ok(())
-    };
-    draw(&mut buffer).map_err(|e| Failure {
-        error: anyhow::anyhow!("{}: cannot draw the plot: {e}", path.display()),
-        bad_input: false,
     })?;
-    let image = gouraud::render::RgbImage::from_raw(w, h, buffer).expect("3 bytes per pixel");
-    gouraud::output::write_png(&image, path)?;
     Ok((!with_text).then(|| {
         format!(
             "no font was found ({}), so the plot has no text: left RMSE of the whole picture, middle \

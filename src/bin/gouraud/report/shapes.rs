@@ -3,12 +3,12 @@
 //! depends on neither the tessellation nor the mode: cast once).
 
 use gouraud::mesh;
-use gouraud::reference::{self, RasterOptions};
+use gouraud::reference;
 use gouraud::render::{self, PreparedScene, RgbImage};
 use gouraud::scene::{Geometry, Scene};
 
 use super::{
-    Bench, MODES, Options, ReferenceKind, Run, RunImages, RunSpec, Setup, picture_paths,
+    Against, Bench, MODES, Options, ReferenceKind, Run, RunImages, RunSpec, Setup, Sweep, measured,
     timing::render_timed,
 };
 use crate::{Failure, bad_input};
@@ -87,13 +87,15 @@ impl Shapes {
             exact: None,
         })
     }
+}
 
-    pub fn levels(&self) -> usize {
+impl Sweep for Shapes {
+    fn levels(&self) -> usize {
         self.levels
     }
 
-    /// Casts the exact picture; the setup and the picture to write.
-    pub fn prepare_reference(
+    /// Casts the exact picture.
+    fn prepare_reference(
         &mut self,
         scene: &Scene,
         bench: &Bench,
@@ -102,19 +104,7 @@ impl Shapes {
         let exact = reference::render_exact(&self.base, &self.objects);
         let peak = exact.highlight_peak();
         let rgb = exact.to_rgb8();
-        let setup = Setup {
-            scene: scene.display_name(),
-            device: bench.device.clone(),
-            width: options.width,
-            height: options.height,
-            frames: options.frames,
-            timestamps: bench.timestamps,
-            quick: options.quick,
-            reference: ReferenceKind::Exact,
-            peak,
-            subpixel_bits: bench.subpixel_bits,
-            notes: Vec::new(),
-        };
+        let setup = bench.setup(scene, options, ReferenceKind::Exact, peak, Vec::new());
         self.exact = Some(Exact {
             covered: exact.covered,
             rgb: rgb.clone(),
@@ -123,61 +113,23 @@ impl Shapes {
         (setup, rgb)
     }
 
-    pub fn run(&mut self, spec: RunSpec, bench: &Bench) -> Result<(Run, RunImages), Failure> {
+    fn run(&mut self, spec: RunSpec, bench: &Bench) -> Result<(Run, RunImages), Failure> {
         let exact = self.exact.as_ref().expect("prepare_reference first");
         let s_level = spec.level.min(self.sphere_levels - 1);
         let p_level = spec.level.min(self.plane_levels - 1);
         let (mut scene, tessellation) = tessellate(&self.scene, s_level, p_level);
-        let (mode, name) = MODES[spec.mode];
-        scene.shading.mode = mode;
+        scene.shading.mode = MODES[spec.mode].0;
         let prepared = prepare_tessellated(&scene, p_level)?;
         let (image, times) = render_timed(bench, &prepared)?;
-        let f64_reference = reference::render_f64(
-            &prepared,
-            RasterOptions {
-                subpixel_bits: Some(bench.subpixel_bits),
-            },
-        );
-        let both: Vec<bool> = f64_reference
-            .covered
-            .iter()
-            .zip(&exact.covered)
-            .map(|(a, b)| *a && *b)
-            .collect();
-        let f64_image = f64_reference.to_rgb8();
-        let flip = reference::flip(&exact.rgb, &image);
-        let (heat_map, flip_map, image_path) = picture_paths(spec);
-        let run = Run {
-            mode: name.to_string(),
-            level: spec.level,
-            tessellation,
-            triangles: prepared.triangle_count(),
-            vertices: prepared
-                .objects
-                .iter()
-                .map(|o| o.mesh.positions.len())
-                .sum(),
-            time_s: times.best(),
-            gpu_time_s: times.gpu,
-            wall_time_s: times.wall,
-            device: bench.device.clone(),
-            total: reference::compare(&image, &exact.rgb, exact.peak),
-            flip_mean: flip.mean(),
-            interior: reference::compare_where(&image, &exact.rgb, exact.peak, Some(&both)),
-            discretisation: reference::compare(&f64_image, &exact.rgb, exact.peak),
-            float32: reference::compare(&image, &f64_image, None),
-            shading: None,
-            geometry: None,
-            heat_map,
-            flip_map,
-            image: image_path,
+        let f64_reference = reference::render_f64(&prepared, bench.raster());
+        let against = Against {
+            reference: &exact.rgb,
+            peak: exact.peak,
+            f64_image: &f64_reference.to_rgb8(),
+            coverage: [&f64_reference.covered, &exact.covered],
         };
-        let images = RunImages {
-            heat_map: reference::heat_map(&image, &exact.rgb),
-            flip_map: flip.heat_map(),
-            image,
-        };
-        Ok((run, images))
+        let measured = measured(spec, bench, &prepared, tessellation, image, times, against);
+        Ok(measured)
     }
 }
 

@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::{MODES, ReferenceKind, Run, Setup, write_atomic};
+use super::{MODES, ReferenceKind, Run, Setup};
 use crate::Failure;
 
 fn levels(x: f64) -> String {
@@ -306,5 +306,5 @@ pub fn markdown(
         }
     };
     let _ = writeln!(out, "{closing}");
-    write_atomic(path, out.as_bytes())
+    Ok(gouraud::output::write_atomic(path, out.as_bytes())?)
 }
