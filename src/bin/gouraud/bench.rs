@@ -26,7 +26,7 @@ use std::time::Instant;
 use anyhow::Context as _;
 
 use gouraud::Settings;
-use gouraud::render::{self, BatchOptions, BatchRenderer, PassSplit, PreparedScene};
+use gouraud::render::{self, BatchOptions, BatchRenderer, PreparedScene};
 use gouraud::scene::Terms;
 use gouraud::trace::median;
 use gouraud::vk::{Gpu, GpuOptions};
@@ -145,7 +145,7 @@ fn run_sweep(
     Ok(())
 }
 
-#[derive(serde::Serialize)]
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct Report {
     pub scene: String,
     pub device: String,
@@ -181,17 +181,11 @@ fn batch(
     prepared: &mut PreparedScene,
     settings: &Settings,
 ) -> anyhow::Result<BatchRenderer> {
-    Ok(BatchRenderer::new(
-        gpu,
-        prepared,
-        BatchOptions {
-            frames_in_flight: 1,
-            cull_clusters: !settings.no_cull,
-            timestamps: true,
-            host_read: !settings.no_host_read,
-            pass_split: PassSplit::Auto,
-        },
-    )?)
+    let options = BatchOptions {
+        timestamps: true,
+        ..crate::batch_options(settings, 1)
+    };
+    Ok(BatchRenderer::new(gpu, prepared, options)?)
 }
 
 /// What `gouraud bench` measures besides the scene's own frames.
@@ -225,7 +219,6 @@ pub fn measure(
 
     let t = Instant::now();
     let gpu = Gpu::new(options)?;
-    let log = gpu.validation_log().clone();
     trace_memory(bench.settings, "device");
     let device = gpu.info().name.clone();
     let mut lit = batch(&gpu, &mut prepared, bench.settings)?;
@@ -302,8 +295,7 @@ pub fn measure(
         .take()
         .map(|(_, floor_prepared, _)| floor_prepared.plan.variant_name());
     drop(lit);
-    drop(gpu);
-    render::check_log(&log)?;
+    crate::finish(gpu)?;
     Ok(Report {
         scene: scene.display_name(),
         device,

@@ -205,9 +205,7 @@ pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
         probes.push(probe);
     }
     drop(lecture);
-    let log = gpu.validation_log().clone();
-    drop(gpu);
-    render::check_log(&log)?;
+    crate::finish(gpu)?;
 
     if let Some(dir) = &args.heat {
         std::fs::create_dir_all(dir)
@@ -545,10 +543,7 @@ pub fn worker(settings: &Settings) -> Result<(), Failure> {
         }
     })
     .map_err(student_failure)?;
-    let log = gpu.validation_log().clone();
-    drop(gpu);
-    render::check_log(&log)?;
-    Ok(())
+    Ok(crate::finish(gpu)?)
 }
 
 #[cfg(test)]

@@ -145,24 +145,21 @@ pub fn run(args: CompareArgs) -> Result<(), Failure> {
             checks: outcome
                 .checks
                 .iter()
-                .map(|c| match c.check {
-                    Check::Mean(t) => JsonCheck {
-                        kind: "mean",
-                        percentile: None,
-                        threshold: t,
-                        value: c.value,
-                        passed: c.passed,
-                    },
-                    Check::Percentile {
+                .map(|c| {
+                    let (kind, percentile, threshold) = match c.check {
+                        Check::Mean(t) => ("mean", None, t),
+                        Check::Percentile {
+                            percentile,
+                            threshold,
+                        } => ("percentile", Some(percentile), threshold),
+                    };
+                    JsonCheck {
+                        kind,
                         percentile,
                         threshold,
-                    } => JsonCheck {
-                        kind: "percentile",
-                        percentile: Some(percentile),
-                        threshold,
                         value: c.value,
                         passed: c.passed,
-                    },
+                    }
                 })
                 .collect(),
             passed: outcome.passed,

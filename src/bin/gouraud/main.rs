@@ -25,6 +25,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use gouraud::Settings;
+use gouraud::render::BatchOptions;
 use gouraud::vk::GpuOptions;
 
 #[derive(Parser)]
@@ -141,6 +142,25 @@ fn main() -> ExitCode {
             eprintln!("gouraud: error: {:#}", f.error);
             ExitCode::from(if f.bad_input { 2 } else { 1 })
         }
+    }
+}
+
+/// Drops the device, then fails on any validation message: dropped before the check, so that
+/// leaks reported at device and instance destruction count too.
+fn finish(gpu: std::sync::Arc<gouraud::Gpu>) -> Result<(), gouraud::Error> {
+    let log = gpu.validation_log().clone();
+    drop(gpu);
+    gouraud::render::check_log(&log)
+}
+
+/// The batch renderer's options as the settings choose them (`GOURAUD_NO_CULL`,
+/// `GOURAUD_NO_HOST_READ`), with `frames_in_flight`.
+fn batch_options(settings: &Settings, frames_in_flight: usize) -> BatchOptions {
+    BatchOptions {
+        frames_in_flight,
+        cull_clusters: !settings.no_cull,
+        host_read: !settings.no_host_read,
+        ..BatchOptions::default()
     }
 }
 

@@ -65,9 +65,7 @@ pub fn run(args: ProbeArgs, settings: &gouraud::Settings) -> Result<(), Failure>
     let gpu = Gpu::new(&gpu_options(&args.device, settings))?;
     let image = render::render_prepared(&gpu, &prepared)
         .with_context(|| format!("drawing {}", scene.display_name()))?;
-    let log = gpu.validation_log().clone();
-    drop(gpu);
-    render::check_log(&log)?;
+    crate::finish(gpu)?;
     let probes = probe::probe_pixels(&prepared, &image, &pixels)
         .map_err(|e| bad_input(format!("--pixel: {e}")))?;
     let texts = gouraud::lang::Texts::new(crate::figure::lang_or_locale(args.lang));

@@ -11,7 +11,9 @@ use gouraud::render::{self, OverlaySet, PreparedScene, Renderer};
 use gouraud::scene::{NormalSource, Scene, ShadingMode, Terms};
 use gouraud::vk::{ColorFormat, Gpu};
 
-use crate::{DeviceArgs, Failure, bad_input, figure, gpu_options, shard, source, turntable};
+use crate::{
+    DeviceArgs, Failure, bad_input, figure, finish, gpu_options, shard, source, turntable,
+};
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
@@ -220,15 +222,6 @@ pub fn run(args: RenderArgs, settings: &Settings) -> Result<(), Failure> {
             picture.write(&images, rgba.as_ref(), saved_scene.as_ref(), started)
         }
     }
-}
-
-/// Drops the device, then fails on any validation message: dropped before the check, so that
-/// leaks reported at device and instance destruction count too.
-fn finish(gpu: std::sync::Arc<Gpu>) -> Result<(), Failure> {
-    let log = gpu.validation_log().clone();
-    drop(gpu);
-    render::check_log(&log)?;
-    Ok(())
 }
 
 /// `-o -` takes one PNG: refuses the flags that write more.

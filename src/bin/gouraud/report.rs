@@ -27,7 +27,7 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use gouraud::reference::{ErrorStats, RasterOptions};
-use gouraud::render::{self, PreparedScene, RgbImage};
+use gouraud::render::{PreparedScene, RgbImage};
 use gouraud::scene::{Geometry, Scene, ShadingMode};
 use gouraud::vk::{Gpu, TimestampQueries};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -379,7 +379,6 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
         super::shard::check_fits(shard, plan.len(), "runs").map_err(bad_input)?;
     }
     let gpu = Gpu::new(&gpu_options(&args.device, settings))?;
-    let log = gpu.validation_log().clone();
     let bench = Bench {
         gpu: &gpu,
         timestamps: TimestampQueries::new(&gpu, 2)?.is_some(),
@@ -427,8 +426,7 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
     }
     progress.finish_and_clear();
     drop(sweep);
-    drop(gpu);
-    render::check_log(&log)?;
+    crate::finish(gpu)?;
 
     if let (Some((index, count)), Some(identity)) = (shard, identity) {
         let path = merge::write_shard(&out, index, count, &identity, &setup, plan.len(), &runs)?;

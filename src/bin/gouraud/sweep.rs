@@ -11,6 +11,7 @@ use anyhow::{Context as _, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
 
+use crate::bench::Report;
 use crate::chart::{decade_range, register_font};
 
 /// The default sizes: (stacks, slices), 2 * slices * (stacks - 1) triangles.
@@ -108,7 +109,7 @@ material = {{ ka = [0.2, 0.2, 0.2], kd = [0.7, 0.5, 0.3], ks = [0.6, 0.6, 0.6], 
 }
 
 /// Runs `gouraud bench SCENE --json --frames N --no-floor` in a child process.
-fn bench_child(scene: &Path, frames: usize) -> anyhow::Result<serde_json::Value> {
+fn bench_child(scene: &Path, frames: usize) -> anyhow::Result<Report> {
     let exe = std::env::current_exe().context("cannot find the gouraud executable")?;
     let out = Command::new(exe)
         .args(["bench", "--json", "--no-floor", "--frames"])
@@ -126,12 +127,6 @@ fn bench_child(scene: &Path, frames: usize) -> anyhow::Result<serde_json::Value>
     let text = String::from_utf8_lossy(&out.stdout);
     let line = text.lines().last().unwrap_or_default();
     serde_json::from_str(line).with_context(|| format!("gouraud bench printed '{line}'"))
-}
-
-fn number(j: &serde_json::Value, key: &str) -> anyhow::Result<f64> {
-    j.get(key)
-        .and_then(|v| v.as_f64())
-        .with_context(|| format!("gouraud bench --json has no number '{key}'"))
 }
 
 /// Runs the sweep: every size × normals × mode, at `image` pixels, `frames` steady frames each.
@@ -164,18 +159,18 @@ pub fn run(
                 progress.set_message(format!("{stacks}x{slices} {normals} {mode}"));
                 let path = work.join(format!("sphere-{stacks}x{slices}-{normals}-{mode}.toml"));
                 std::fs::write(&path, scene_text(stacks, slices, normals, mode, image))?;
-                let j = bench_child(&path, frames)?;
+                let bench = bench_child(&path, frames)?;
                 rows.push(Row {
-                    triangles: number(&j, "triangles")? as u64,
+                    triangles: bench.triangles as u64,
                     normals: normals.to_string(),
                     mode: mode.to_string(),
-                    load_s: number(&j, "load_s")?,
-                    setup_s: number(&j, "setup_s")?,
-                    first_frame_s: number(&j, "first_frame_s")?,
-                    frame_median_s: number(&j, "frame_median_s")?,
-                    peak_rss_bytes: j.get("peak_rss_bytes").and_then(|v| v.as_u64()),
-                    vertices: number(&j, "vertices")? as u64,
-                    uploaded_bytes: number(&j, "uploaded_bytes")? as u64,
+                    load_s: bench.load_s,
+                    setup_s: bench.setup_s,
+                    first_frame_s: bench.first_frame_s,
+                    frame_median_s: bench.frame_median_s,
+                    peak_rss_bytes: bench.peak_rss_bytes,
+                    vertices: bench.vertices as u64,
+                    uploaded_bytes: bench.uploaded_bytes,
                     width: image.0,
                     height: image.1,
                 });
@@ -185,13 +180,9 @@ pub fn run(
     }
     progress.finish_and_clear();
     Ok(Sweep {
-        device: base
-            .get("device")
-            .and_then(|v| v.as_str())
-            .unwrap_or_default()
-            .to_string(),
+        device: base.device,
         date: utc_now(),
-        baseline_peak_bytes: base.get("peak_rss_bytes").and_then(|v| v.as_u64()),
+        baseline_peak_bytes: base.peak_rss_bytes,
         rows,
     })
 }

@@ -15,7 +15,7 @@ use std::time::Instant;
 
 use glam::DVec3;
 use gouraud::Settings;
-use gouraud::render::{self, BatchOptions, BatchRenderer, PassSplit, RgbImage};
+use gouraud::render::{self, BatchOptions, BatchRenderer, RgbImage};
 use gouraud::scene::{Camera, Scene};
 use gouraud::vk::{Gpu, GpuOptions};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -193,7 +193,6 @@ pub fn run(args: TurntableArgs) -> anyhow::Result<()> {
     let triangles = prepared.triangle_count();
     let (width, height) = (prepared.width, prepared.height);
     let gpu = Gpu::new(&args.gpu)?;
-    let log = gpu.validation_log().clone();
 
     let progress = ProgressBar::new(frames.len() as u64);
     progress.set_style(
@@ -206,9 +205,9 @@ pub fn run(args: TurntableArgs) -> anyhow::Result<()> {
         pipelined(&gpu, scene, &mut prepared, &frames, &args, &progress)
     };
     progress.finish_and_clear();
-    drop(gpu);
+    let checked = crate::finish(gpu);
     let frames_s = result?;
-    render::check_log(&log)?;
+    checked?;
     let seconds = started.elapsed().as_secs_f64();
     eprintln!(
         "gouraud: {} -> {} ({} of {} turntable frames{}, {}x{}, {} triangles, {:.2} s, {:.2} \
@@ -251,9 +250,8 @@ fn serial(
         BatchOptions {
             frames_in_flight: 1,
             cull_clusters: false,
-            timestamps: false,
             host_read: false,
-            pass_split: PassSplit::Auto,
+            ..BatchOptions::default()
         },
     )?;
     let (width, height) = (prepared.width, prepared.height);
@@ -279,17 +277,9 @@ fn pipelined(
     args: &TurntableArgs,
     progress: &ProgressBar,
 ) -> anyhow::Result<f64> {
-    let mut batch = BatchRenderer::new(
-        gpu,
-        prepared,
-        BatchOptions {
-            frames_in_flight: args.settings.frames_in_flight.unwrap_or(FRAMES_IN_FLIGHT),
-            cull_clusters: !args.settings.no_cull,
-            timestamps: false,
-            host_read: !args.settings.no_host_read,
-            pass_split: PassSplit::Auto,
-        },
-    )?;
+    let frames_in_flight = args.settings.frames_in_flight.unwrap_or(FRAMES_IN_FLIGHT);
+    let options = crate::batch_options(args.settings, frames_in_flight);
+    let mut batch = BatchRenderer::new(gpu, prepared, options)?;
     let (width, height) = (prepared.width, prepared.height);
     let slots = batch.slot_count();
     // At most this many pictures exist at once (one per slot, two per encoder of rayon's

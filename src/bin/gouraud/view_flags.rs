@@ -17,7 +17,7 @@ pub struct CameraArgs {
     #[arg(long, value_name = "x|y|z|-x|-y|-z", value_parser = parse_up, allow_hyphen_values = true)]
     up: Option<UpAxis>,
     /// A bare model: degrees about the up axis from the front, positive towards the right.
-    #[arg(long, value_name = "DEG", value_parser = parse_azimuth, allow_hyphen_values = true)]
+    #[arg(long, value_name = "DEG", value_parser = number, allow_hyphen_values = true)]
     azimuth: Option<f64>,
     /// A bare model: degrees above the horizontal, between -90 and 90 (default atan(1/4),
     /// about 14: a little above).
@@ -149,10 +149,6 @@ fn number(s: &str) -> Result<f64, String> {
         Ok(v) if v.is_finite() => Ok(v),
         _ => Err("expected a finite number".to_string()),
     }
-}
-
-fn parse_azimuth(s: &str) -> Result<f64, String> {
-    number(s)
 }
 
 fn parse_elevation(s: &str) -> Result<f64, String> {

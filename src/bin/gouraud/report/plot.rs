@@ -11,6 +11,11 @@ use plotters::prelude::*;
 use super::{MODES, ReferenceKind, Run, Setup};
 use crate::Failure;
 
+/// A chart's measure of a run.
+type Metric = fn(&Run) -> f64;
+/// A chart: its measure, its caption and its y axis' description.
+type Chart<'a> = (Metric, &'a str, &'a str);
+
 const COLORS: [RGBColor; 3] = [
     RGBColor(214, 96, 39),
     RGBColor(44, 123, 182),
@@ -21,7 +26,7 @@ const COLORS: [RGBColor; 3] = [
 fn panel(
     area: &crate::chart::Area,
     runs: &[Run],
-    metric: fn(&Run) -> f64,
+    metric: Metric,
     caption: &str,
     y_desc: &str,
     with_text: bool,
@@ -128,7 +133,7 @@ pub fn error_vs_time(setup: &Setup, runs: &[Run], path: &Path) -> Result<Option<
                 "whole picture (silhouette included)",
             )
         };
-        let middle: (fn(&Run) -> f64, &str) = if mesh {
+        let middle: (Metric, &str) = if mesh {
             (
                 |r| r.shading.map_or(r.total.rmse, |s| s.rmse),
                 "shading alone (against its own level per fragment)",
@@ -136,7 +141,7 @@ pub fn error_vs_time(setup: &Setup, runs: &[Run], path: &Path) -> Result<Option<
         } else {
             (|r| r.interior.rmse, "interior (pixels both pictures cover)")
         };
-        let charts: [(fn(&Run) -> f64, &str, &str); 3] = [
+        let charts: [Chart; 3] = [
             (|r| r.total.rmse, whole, reference),
             (middle.0, middle.1, "RMSE of the shading"),
             (
