@@ -243,22 +243,9 @@ pub fn measure(
     let peak_rss_bytes = peak_rss();
     trace_memory(bench.settings, "steady frames");
 
-    let mut floor = if bench.floor {
-        let mut floor_scene = scene.clone();
-        floor_scene.shading.terms = Terms {
-            ambient: false,
-            diffuse: false,
-            specular: false,
-        };
-        let mut floor_prepared = render::prepare(&floor_scene)?;
-        let mut renderer = batch(&gpu, &mut floor_prepared, bench.settings)?;
-        // The floor's own first frame compiles its shaders; not measured.
-        renderer.submit(0, &floor_prepared)?;
-        let image = renderer.finish(0)?;
-        Some((renderer, floor_prepared, image))
-    } else {
-        None
-    };
+    let mut floor = (bench.floor)
+        .then(|| floor_renderer(&gpu, &scene, bench.settings))
+        .transpose()?;
 
     let (mut lit_times, mut gpu_times, mut floor_times) = (vec![], vec![], vec![]);
     let faults_before = gouraud::platform::memory::minor_faults();
@@ -283,17 +270,9 @@ pub fn measure(
         .map(|(before, after)| after.saturating_sub(before) as f64 / steady_frames);
     let drawn_triangles = lit.drawn_triangles(0);
 
-    let mut encode_times = Vec::new();
-    for _ in 0..3 {
-        let t = Instant::now();
-        let mut png = Vec::with_capacity(image.as_raw().len() / 4);
-        gouraud::output::encode_png(&image, &mut png)?;
-        encode_times.push(t.elapsed().as_secs_f64());
-    }
+    let encode_s = encode_seconds(&image)?;
 
-    let floor_variant = floor
-        .take()
-        .map(|(_, floor_prepared, _)| floor_prepared.plan.variant_name());
+    let floor_variant = floor.map(|(_, floor_prepared, _)| floor_prepared.plan.variant_name());
     drop(lit);
     crate::finish(gpu)?;
     Ok(Report {
@@ -311,7 +290,7 @@ pub fn measure(
         floor_median_s: (!floor_times.is_empty()).then(|| median(&floor_times)),
         floor_min_s: (!floor_times.is_empty())
             .then(|| floor_times.iter().copied().fold(f64::INFINITY, f64::min)),
-        encode_s: median(&encode_times),
+        encode_s,
         peak_rss_bytes,
         page_faults_per_frame,
         triangles,
@@ -321,6 +300,38 @@ pub fn measure(
         width: prepared.width,
         height: prepared.height,
     })
+}
+
+/// The pass-through floor of `scene` (`shading.terms = []`: positions only), set up and
+/// drawn once (its own first frame compiles its shaders; not measured).
+fn floor_renderer(
+    gpu: &std::sync::Arc<Gpu>,
+    scene: &gouraud::Scene,
+    settings: &Settings,
+) -> anyhow::Result<(BatchRenderer, PreparedScene, render::RgbImage)> {
+    let mut floor_scene = scene.clone();
+    floor_scene.shading.terms = Terms {
+        ambient: false,
+        diffuse: false,
+        specular: false,
+    };
+    let mut prepared = render::prepare(&floor_scene)?;
+    let mut renderer = batch(gpu, &mut prepared, settings)?;
+    renderer.submit(0, &prepared)?;
+    let image = renderer.finish(0)?;
+    Ok((renderer, prepared, image))
+}
+
+/// PNG encoding of `image` in memory: the median of 3.
+fn encode_seconds(image: &render::RgbImage) -> anyhow::Result<f64> {
+    let mut times = Vec::new();
+    for _ in 0..3 {
+        let t = Instant::now();
+        let mut png = Vec::with_capacity(image.as_raw().len() / 4);
+        gouraud::output::encode_png(image, &mut png)?;
+        times.push(t.elapsed().as_secs_f64());
+    }
+    Ok(median(&times))
 }
 
 /// With GOURAUD_TRACE_MEMORY=1, prints the resident set now and at its peak so far; with 2,

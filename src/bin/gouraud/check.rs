@@ -136,29 +136,7 @@ pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
         args.scenes.iter().cloned().map(SceneRef::File).collect()
     };
     let scenes = load_scenes(&refs)?;
-    // Every scene the shader cannot receive is named before anything is drawn, scenes
-    // refused for the same reasons together.
-    let mut refused: Vec<(Vec<String>, String)> = Vec::new();
-    for scene in &scenes {
-        let prepared = render::prepare(&scene.scene)?;
-        match student::check_scene(&shader, scene, &prepared) {
-            Ok(()) => {}
-            Err(StudentError::Scene { scene, message }) => {
-                match refused.iter_mut().find(|(_, m)| *m == message) {
-                    Some((names, _)) => names.push(scene),
-                    None => refused.push((vec![scene], message)),
-                }
-            }
-            Err(e) => return Err(student_failure(e)),
-        }
-    }
-    if !refused.is_empty() {
-        let lines: Vec<String> = refused
-            .iter()
-            .map(|(names, message)| format!("{}: {message}", names.join(", ")))
-            .collect();
-        return Err(bad_input(lines.join("\n")));
-    }
+    check_receivable(&shader, &scenes)?;
 
     let dir = tempfile::tempdir().context("cannot make a folder for the student's pictures")?;
     let options = gpu_options(&args.device, settings);
@@ -179,31 +157,7 @@ pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
     }
     let frames = student::frame_count(&scenes);
     let yours = worker.collect(frames, Duration::from_secs_f64(args.timeout), &job.dir)?;
-
-    let mut verdicts = Vec::new();
-    let mut probes = Vec::new();
-    let mut heat_maps = Vec::new();
-    let mut k = 0;
-    for (scene, pictures) in scenes.iter().zip(&lecture) {
-        let pairs: Vec<(&'static str, &RgbImage, &RgbImage)> = pictures
-            .iter()
-            .map(|p| {
-                k += 1;
-                (p.pass.term, &p.image, &yours[k - 1])
-            })
-            .collect();
-        let verdict = student::scene_verdict(&scene.name, &pairs);
-        let last = pictures.last().expect("a scene has a pass");
-        let probe = probe::probe_pixels(&last.prepared, &last.image, &[verdict.worst.pixel])
-            .ok()
-            .and_then(|mut p| p.pop());
-        if args.heat.is_some() {
-            let (_, l, y) = pairs.last().expect("a scene has a pass");
-            heat_maps.push((scene.name.clone(), gouraud::reference::heat_map(l, y)));
-        }
-        verdicts.push(verdict);
-        probes.push(probe);
-    }
+    let (verdicts, probes, heat_maps) = judge(&scenes, &lecture, &yours, args.heat.is_some());
     drop(lecture);
     crate::finish(gpu)?;
 
@@ -237,6 +191,76 @@ pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
         )
         .into())
     }
+}
+
+/// Every scene the shader cannot receive, named before anything is drawn, scenes refused for
+/// the same reasons together.
+fn check_receivable(shader: &StudentShader, scenes: &[CheckScene]) -> Result<(), Failure> {
+    let mut refused: Vec<(Vec<String>, String)> = Vec::new();
+    for scene in scenes {
+        let prepared = render::prepare(&scene.scene)?;
+        match student::check_scene(shader, scene, &prepared) {
+            Ok(()) => {}
+            Err(StudentError::Scene { scene, message }) => {
+                match refused.iter_mut().find(|(_, m)| *m == message) {
+                    Some((names, _)) => names.push(scene),
+                    None => refused.push((vec![scene], message)),
+                }
+            }
+            Err(e) => return Err(student_failure(e)),
+        }
+    }
+    if refused.is_empty() {
+        return Ok(());
+    }
+    let lines: Vec<String> = refused
+        .iter()
+        .map(|(names, message)| format!("{}: {message}", names.join(", ")))
+        .collect();
+    Err(bad_input(lines.join("\n")))
+}
+
+/// Each scene's verdict (the student's pictures `yours`, in frame order, against the
+/// lecture's), the lecture's probe of its worst pixel, and with `heat`, its heat map.
+#[allow(clippy::type_complexity)]
+fn judge(
+    scenes: &[CheckScene],
+    lecture: &[Vec<student::LecturePicture>],
+    yours: &[RgbImage],
+    heat: bool,
+) -> (
+    Vec<SceneVerdict>,
+    Vec<Option<probe::PixelProbe>>,
+    Vec<(String, RgbImage)>,
+) {
+    let mut verdicts = Vec::new();
+    let mut probes = Vec::new();
+    let mut heat_maps = Vec::new();
+    let mut yours = yours.iter();
+    for (scene, pictures) in scenes.iter().zip(lecture) {
+        let pairs: Vec<(&'static str, &RgbImage, &RgbImage)> = pictures
+            .iter()
+            .map(|p| {
+                (
+                    p.pass.term,
+                    &p.image,
+                    yours.next().expect("a picture a frame"),
+                )
+            })
+            .collect();
+        let verdict = student::scene_verdict(&scene.name, &pairs);
+        let last = pictures.last().expect("a scene has a pass");
+        let probe = probe::probe_pixels(&last.prepared, &last.image, &[verdict.worst.pixel])
+            .ok()
+            .and_then(|mut p| p.pop());
+        if heat {
+            let (_, l, y) = pairs.last().expect("a scene has a pass");
+            heat_maps.push((scene.name.clone(), gouraud::reference::heat_map(l, y)));
+        }
+        verdicts.push(verdict);
+        probes.push(probe);
+    }
+    (verdicts, probes, heat_maps)
 }
 
 fn terms_json(v: &SceneVerdict) -> serde_json::Value {

@@ -5,32 +5,37 @@ use gouraud::render::{FlatMethod, PreparedScene, Renderer};
 use gouraud::scene::{NormalSource, Scene};
 
 pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
+    let mut out = Vec::new();
+    shading(&mut out, scene, prepared, renderer);
+    resources(&mut out, prepared, renderer);
+    print!(
+        "{}",
+        out.iter().map(|l| format!("{l}\n")).collect::<String>()
+    );
+}
+
+/// What the scene is lit and shaded with: the terms, the lights, the pipeline, the normals.
+fn shading(out: &mut Vec<String>, scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
     let plan = &prepared.plan;
     let gpu = renderer.gpu();
     let gpu_scene = renderer.scene();
-    let sizes = gpu_scene.sizes();
-    let mut out = String::new();
-    let mut line = |s: String| {
-        out.push_str(&s);
-        out.push('\n');
-    };
-    line(format!("scene: {}", scene.display_name()));
-    line(format!(
+    out.push(format!("scene: {}", scene.display_name()));
+    out.push(format!(
         "device: {} ({})",
         gpu.info().name,
         gpu.info().kind_name()
     ));
-    line(format!(
+    out.push(format!(
         "terms requested: [{}]; evaluated: [{}]",
         plan.requested.names().join(", "),
         plan.used.names().join(", ")
     ));
-    line(format!(
+    out.push(format!(
         "lights: {} of {} in the light loop",
         plan.lights.len(),
         scene.lights.len()
     ));
-    line(if plan.variant.per_fragment {
+    out.push(if plan.variant.per_fragment {
         format!(
             "pipeline: 1 (eye.vert vertex shader, {} fragment shader: per-fragment lighting)",
             plan.variant_name()
@@ -42,7 +47,7 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
             if plan.variant.flat { "flat" } else { "smooth" }
         )
     });
-    line(format!(
+    out.push(format!(
         "beyond the lecture: {}",
         if plan.extended.is_empty() {
             "nothing (the lecture's model only)".to_string()
@@ -51,10 +56,10 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
         }
     ));
     if plan.emission {
-        line("emission: added with the per-material constant".to_string());
+        out.push("emission: added with the per-material constant".to_string());
     }
     if let Some(method) = gpu_scene.flat_method() {
-        line(format!(
+        out.push(format!(
             "flat shading: {}",
             match method {
                 FlatMethod::ProvokingVertexExt =>
@@ -65,7 +70,7 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
         ));
     }
     match plan.normals {
-        Some(n) => line(format!(
+        Some(n) => out.push(format!(
             "normals: {:?}, crease angle {} degrees{}",
             n.source,
             n.crease_angle_deg,
@@ -76,7 +81,7 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
                  dropped before anything else is done with its mesh)"
             }
         )),
-        None => line("normals: none".to_string()),
+        None => out.push("normals: none".to_string()),
     }
     if plan.vertex_colors {
         let stand_for = |o: &gouraud::render::PreparedObject| match (o.colors.kd, o.colors.ka) {
@@ -86,21 +91,29 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
             (false, false) => "nothing",
         };
         for o in prepared.objects.iter().filter(|o| o.mesh.colors.is_some()) {
-            line(format!(
+            out.push(format!(
                 "vertex colours: object[{}]'s stand for {}",
                 o.index,
                 stand_for(o)
             ));
         }
     }
-    line(format!(
+}
+
+/// What the scene takes on the device: geometry, buffers, target, overlays; what was left out.
+fn resources(out: &mut Vec<String>, prepared: &PreparedScene, renderer: &Renderer) {
+    let plan = &prepared.plan;
+    let gpu = renderer.gpu();
+    let gpu_scene = renderer.scene();
+    let sizes = gpu_scene.sizes();
+    out.push(format!(
         "geometry: {} objects, {} draws, {} triangles",
         prepared.objects.len(),
         gpu_scene.draws().len(),
         prepared.triangle_count()
     ));
-    line(vertices_line(prepared));
-    line(format!(
+    out.push(vertices_line(prepared));
+    out.push(format!(
         "buffers: positions {} B, normals {}, indices {} B, frame block {} B, object blocks {} B",
         sizes.positions,
         sizes
@@ -112,36 +125,35 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
         sizes.object_blocks
     ));
     if let Some(b) = sizes.colors {
-        line(format!("buffers: vertex colours {b} B"));
+        out.push(format!("buffers: vertex colours {b} B"));
     }
-    line(format!(
+    out.push(format!(
         "target: {}x{} R8G8B8A8_UNORM + {:?} depth",
         prepared.width,
         prepared.height,
         gpu.info().depth_format
     ));
     match renderer.overlays() {
-        None => line("overlays: none (no overlay pipeline or buffer made)".to_string()),
+        None => out.push("overlays: none (no overlay pipeline or buffer made)".to_string()),
         Some(overlays) => {
-            line(format!(
+            out.push(format!(
                 "overlays: {} ({} pipelines, drawn after the scene, no depth written)",
                 overlays.requested(),
                 overlays.drawn().iter().count()
             ));
             for note in overlays.notes() {
-                line(format!("  - {note}"));
+                out.push(format!("  - {note}"));
             }
         }
     }
     if plan.left_out.is_empty() {
-        line("left out: nothing".to_string());
+        out.push("left out: nothing".to_string());
     } else {
-        line("left out:".to_string());
+        out.push("left out:".to_string());
         for s in &plan.left_out {
-            line(format!("  - {s}"));
+            out.push(format!("  - {s}"));
         }
     }
-    print!("{out}");
 }
 
 /// How many vertices the scene uploads, and why that many: with normals, one per distinct

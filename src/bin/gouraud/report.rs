@@ -345,23 +345,7 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
     };
     let mut scene = crate::source::load(args.scene.as_deref(), args.allow_outside)?.scene;
     scene.strict |= args.strict;
-    let side = if args.quick { 128 } else { 256 };
-    let options = Options {
-        width: args.width.unwrap_or(side),
-        height: args.height.unwrap_or(side),
-        frames: args.frames.unwrap_or(if args.quick { 5 } else { 15 }),
-        quick: args.quick,
-    };
-    for (flag, v) in [("--width", options.width), ("--height", options.height)] {
-        if !(1..=16384).contains(&v) {
-            return Err(bad_input(format!("{flag} {v}: must be in 1..=16384")));
-        }
-    }
-    if options.frames == 0 {
-        return Err(bad_input(
-            "--frames 0: at least one frame is timed".to_string(),
-        ));
-    }
+    let options = Options::of(&args)?;
     scene.output.width = options.width;
     scene.output.height = options.height;
     // Identity for a shard: read before the sweep, so that a scene edited meanwhile is caught.
@@ -404,27 +388,7 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
     )?;
     drop(reference_picture);
 
-    let progress = ProgressBar::new(mine.len() as u64);
-    progress.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} {elapsed_precise} {msg}")
-            .expect("a valid template"),
-    );
-    let mut runs = Vec::with_capacity(mine.len());
-    for &(k, spec) in &mine {
-        progress.set_message(format!("{}, level {}", MODES[spec.mode].1, spec.level));
-        let (run, images) = sweep.run(spec, &bench)?;
-        // Written as the sweep goes, so that memory holds a few images, not all of them.
-        for (path, image) in [
-            (&run.heat_map, &images.heat_map),
-            (&run.flip_map, &images.flip_map),
-            (&run.image, &images.image),
-        ] {
-            gouraud::output::write_png(image, &out.join(path))?;
-        }
-        runs.push((k, run));
-        progress.inc(1);
-    }
-    progress.finish_and_clear();
+    let runs = make_runs(sweep.as_mut(), &mine, &bench, &out)?;
     drop(sweep);
     crate::finish(gpu)?;
 
@@ -452,6 +416,61 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
         started.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+impl Options {
+    /// The options of `args`, checked: the size and frames default by --quick.
+    fn of(args: &ReportArgs) -> Result<Options, Failure> {
+        let side = if args.quick { 128 } else { 256 };
+        let options = Options {
+            width: args.width.unwrap_or(side),
+            height: args.height.unwrap_or(side),
+            frames: args.frames.unwrap_or(if args.quick { 5 } else { 15 }),
+            quick: args.quick,
+        };
+        for (flag, v) in [("--width", options.width), ("--height", options.height)] {
+            if !(1..=16384).contains(&v) {
+                return Err(bad_input(format!("{flag} {v}: must be in 1..=16384")));
+            }
+        }
+        if options.frames == 0 {
+            return Err(bad_input(
+                "--frames 0: at least one frame is timed".to_string(),
+            ));
+        }
+        Ok(options)
+    }
+}
+
+/// Makes the runs `mine` (each with its place in the sweep), their pictures written into
+/// `out` as the sweep goes, so that memory holds a few images, not all of them.
+fn make_runs(
+    sweep: &mut dyn Sweep,
+    mine: &[(usize, RunSpec)],
+    bench: &Bench,
+    out: &Path,
+) -> Result<Vec<(usize, Run)>, Failure> {
+    let progress = ProgressBar::new(mine.len() as u64);
+    progress.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} {elapsed_precise} {msg}")
+            .expect("a valid template"),
+    );
+    let mut runs = Vec::with_capacity(mine.len());
+    for &(k, spec) in mine {
+        progress.set_message(format!("{}, level {}", MODES[spec.mode].1, spec.level));
+        let (run, images) = sweep.run(spec, bench)?;
+        for (path, image) in [
+            (&run.heat_map, &images.heat_map),
+            (&run.flip_map, &images.flip_map),
+            (&run.image, &images.image),
+        ] {
+            gouraud::output::write_png(image, &out.join(path))?;
+        }
+        runs.push((k, run));
+        progress.inc(1);
+    }
+    progress.finish_and_clear();
+    Ok(runs)
 }
 
 /// The reference picture's file name.

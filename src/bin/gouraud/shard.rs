@@ -70,70 +70,8 @@ pub fn resolve_with(
                 .map_err(|_| format!("--shard auto: {name}='{text}' is not a whole number")),
         }
     };
-    let required = |name: &str| -> Result<usize, String> {
-        number(name)?.ok_or_else(|| {
-            format!(
-                "--shard auto: SLURM_ARRAY_TASK_ID is set but {name} is not (give --shard-count \
-                 N to use the array index as the shard index)"
-            )
-        })
-    };
     if let Some(id) = number("SLURM_ARRAY_TASK_ID")? {
-        if let Some(step) = number("SLURM_ARRAY_TASK_STEP")?
-            && step != 1
-        {
-            return Err(format!(
-                "--shard auto: the Slurm array has a step of {step} (SLURM_ARRAY_TASK_STEP), so \
-                 its tasks would leave shards unrendered; submit a plain range such as \
-                 --array=0-{}",
-                match shard_count {
-                    Some(n) => n,
-                    None => number("SLURM_ARRAY_TASK_COUNT")?.unwrap_or(1).max(1),
-                } - 1
-            ));
-        }
-        let max = number("SLURM_ARRAY_TASK_MAX")?;
-        return match shard_count {
-            Some(n) => {
-                let top = max.unwrap_or(id).max(id);
-                if top >= n {
-                    return Err(format!(
-                        "--shard auto --shard-count {n}: array index {top} (SLURM_ARRAY_TASK_{}) \
-                         is not a shard of {n}; with --shard-count the array index is the shard \
-                         index, 0 to {}: submit --array=0-{} or a subset of it",
-                        if top == id { "ID" } else { "MAX" },
-                        n - 1,
-                        n - 1
-                    ));
-                }
-                Ok((id, n))
-            }
-            None => {
-                let min = required("SLURM_ARRAY_TASK_MIN")?;
-                let count = required("SLURM_ARRAY_TASK_COUNT")?;
-                if count == 0 {
-                    return Err("--shard auto: SLURM_ARRAY_TASK_COUNT=0".to_string());
-                }
-                if let Some(max) = max
-                    && max.checked_sub(min).map(|span| span + 1) != Some(count)
-                {
-                    return Err(format!(
-                        "--shard auto: the Slurm array is not a plain range (indices {min} to \
-                         {max} but {count} tasks), so its tasks would leave shards unrendered; \
-                         submit --array={min}-{}, or give --shard-count N to use each array \
-                         index as the shard index (re-running chosen shards)",
-                        min + count - 1
-                    ));
-                }
-                if id < min || id - min >= count {
-                    return Err(format!(
-                        "--shard auto: SLURM_ARRAY_TASK_ID={id} is not within the array \
-                         (SLURM_ARRAY_TASK_MIN={min}, SLURM_ARRAY_TASK_COUNT={count})"
-                    ));
-                }
-                Ok((id - min, count))
-            }
-        };
+        return slurm(id, shard_count, &number);
     }
     if let Some(index) = number("JOB_COMPLETION_INDEX")? {
         let Some(n) = shard_count else {
@@ -155,6 +93,77 @@ pub fn resolve_with(
     Err(format!(
         "--shard auto: neither {LOOKED_FOR} is set; run it as an array task or give --shard I/N"
     ))
+}
+
+/// `--shard auto` in task `id` of a Slurm job array; `number` reads a variable.
+fn slurm(
+    id: usize,
+    shard_count: Option<usize>,
+    number: &dyn Fn(&str) -> Result<Option<usize>, String>,
+) -> Result<Shard, String> {
+    let required = |name: &str| -> Result<usize, String> {
+        number(name)?.ok_or_else(|| {
+            format!(
+                "--shard auto: SLURM_ARRAY_TASK_ID is set but {name} is not (give --shard-count \
+                 N to use the array index as the shard index)"
+            )
+        })
+    };
+    if let Some(step) = number("SLURM_ARRAY_TASK_STEP")?
+        && step != 1
+    {
+        return Err(format!(
+            "--shard auto: the Slurm array has a step of {step} (SLURM_ARRAY_TASK_STEP), so \
+             its tasks would leave shards unrendered; submit a plain range such as \
+             --array=0-{}",
+            match shard_count {
+                Some(n) => n,
+                None => number("SLURM_ARRAY_TASK_COUNT")?.unwrap_or(1).max(1),
+            } - 1
+        ));
+    }
+    let max = number("SLURM_ARRAY_TASK_MAX")?;
+    match shard_count {
+        Some(n) => {
+            let top = max.unwrap_or(id).max(id);
+            if top >= n {
+                return Err(format!(
+                    "--shard auto --shard-count {n}: array index {top} (SLURM_ARRAY_TASK_{}) \
+                     is not a shard of {n}; with --shard-count the array index is the shard \
+                     index, 0 to {}: submit --array=0-{} or a subset of it",
+                    if top == id { "ID" } else { "MAX" },
+                    n - 1,
+                    n - 1
+                ));
+            }
+            Ok((id, n))
+        }
+        None => {
+            let min = required("SLURM_ARRAY_TASK_MIN")?;
+            let count = required("SLURM_ARRAY_TASK_COUNT")?;
+            if count == 0 {
+                return Err("--shard auto: SLURM_ARRAY_TASK_COUNT=0".to_string());
+            }
+            if let Some(max) = max
+                && max.checked_sub(min).map(|span| span + 1) != Some(count)
+            {
+                return Err(format!(
+                    "--shard auto: the Slurm array is not a plain range (indices {min} to \
+                     {max} but {count} tasks), so its tasks would leave shards unrendered; \
+                     submit --array={min}-{}, or give --shard-count N to use each array \
+                     index as the shard index (re-running chosen shards)",
+                    min + count - 1
+                ));
+            }
+            if id < min || id - min >= count {
+                return Err(format!(
+                    "--shard auto: SLURM_ARRAY_TASK_ID={id} is not within the array \
+                     (SLURM_ARRAY_TASK_MIN={min}, SLURM_ARRAY_TASK_COUNT={count})"
+                ));
+            }
+            Ok((id - min, count))
+        }
+    }
 }
 
 /// Refuses a shard count larger than the items shared out (`what`: "frames", "runs"), since
