@@ -74,7 +74,7 @@ pub struct BenchArgs {
 
 pub fn run(args: BenchArgs, settings: &Settings) -> Result<(), Failure> {
     if args.frames == 0 {
-        return Err(bad_input("--frames 0: must be at least 1".to_string()));
+        return Err(bad_input("--frames 0: must be at least 1"));
     }
     if args.sweep {
         return run_sweep(

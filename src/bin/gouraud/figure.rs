@@ -122,10 +122,10 @@ impl VectorsArgs {
         match (wanted, pixel) {
             (false, None) => Ok(None),
             (false, Some(_)) => Err(bad_input(
-                "--pixel: only with --overlay vectors (the point the vectors are drawn at)".into(),
+                "--pixel: only with --overlay vectors (the point the vectors are drawn at)",
             )),
             (true, None) => Err(bad_input(
-                "--overlay vectors: needs --pixel X,Y (the point to draw the vectors at)".into(),
+                "--overlay vectors: needs --pixel X,Y (the point to draw the vectors at)",
             )),
             (true, Some(pixel)) => Ok(Some(VectorsArgs { pixel, at })),
         }

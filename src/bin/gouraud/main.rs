@@ -106,9 +106,9 @@ impl<E: Into<anyhow::Error>> From<E> for Failure {
     }
 }
 
-fn bad_input(message: String) -> Failure {
+fn bad_input(message: impl std::fmt::Display) -> Failure {
     Failure {
-        error: anyhow::anyhow!(message),
+        error: anyhow::anyhow!("{message}"),
         bad_input: true,
     }
 }

@@ -141,7 +141,7 @@ pub fn run(args: RenderArgs, settings: &Settings) -> Result<(), Failure> {
     let vectors = figure::VectorsArgs::check(vectors, figure.pixel, figure.at)?;
     if vectors.is_some() && args.picture.transparent {
         return Err(bad_input(
-            "--overlay vectors and --transparent: the figure is drawn on an opaque picture".into(),
+            "--overlay vectors and --transparent: the figure is drawn on an opaque picture",
         ));
     }
     let turntable = turntable_plan(&args)?;
@@ -198,8 +198,7 @@ pub fn run(args: RenderArgs, settings: &Settings) -> Result<(), Failure> {
     if figure.split.is_some() && (args.picture.transparent || from_stdin) {
         return Err(bad_input(
             "--split: not with --transparent, nor with a model from standard input (each pane \
-             reads it)"
-                .into(),
+             reads it)",
         ));
     }
     let mut prepared = source::prepare(&mut loaded)?;
@@ -243,7 +242,7 @@ fn refuse_with_stdout(args: &RenderArgs) -> Result<(), Failure> {
 /// A turntable's pattern and shard, checked before anything is read or written.
 fn turntable_plan(args: &RenderArgs) -> Result<Option<TurntablePlan>, Failure> {
     match args.turntable {
-        Some(0) => Err(bad_input("--turntable 0: needs at least 1 frame".into())),
+        Some(0) => Err(bad_input("--turntable 0: needs at least 1 frame")),
         Some(n) => {
             let text = args.output.to_string_lossy().into_owned();
             let pattern = turntable::Pattern::parse(&text).map_err(bad_input)?;

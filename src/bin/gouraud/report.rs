@@ -434,9 +434,7 @@ impl Options {
             }
         }
         if options.frames == 0 {
-            return Err(bad_input(
-                "--frames 0: at least one frame is timed".to_string(),
-            ));
+            return Err(bad_input("--frames 0: at least one frame is timed"));
         }
         Ok(options)
     }

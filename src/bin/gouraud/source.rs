@@ -27,8 +27,7 @@ pub fn open(
         (true, None) => {
             return Err(bad_input(
                 "-: a model read from standard input needs --format obj|ply|stl|glb (it has \
-                 no file name to tell it by)"
-                    .to_string(),
+                 no file name to tell it by)",
             ));
         }
         (true, Some(name)) => Source::Stdin(ModelFormat::from_name(name).ok_or_else(|| {
@@ -39,8 +38,7 @@ pub fn open(
         (false, Some(_)) => {
             return Err(bad_input(
                 "--format: only for a model read from standard input ('-'); a file's \
-                 extension says its format"
-                    .to_string(),
+                 extension says its format",
             ));
         }
         (false, None) => Source::from_path(path.map(Path::to_path_buf)),

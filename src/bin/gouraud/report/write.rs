@@ -22,16 +22,11 @@ fn pct(x: f64) -> String {
     format!("{:.2}", x * 100.0)
 }
 
-/// An error target: its name, the measure, the bound.
-type Target = (&'static str, fn(&Run) -> f64, f64);
+/// A measure of a run that an error target bounds.
+type Metric = fn(&Run) -> f64;
 
 /// The cheapest run of `mode` (by time) whose `metric` is at most `target`.
-fn cheapest<'a>(
-    runs: &'a [Run],
-    mode: &str,
-    metric: fn(&Run) -> f64,
-    target: f64,
-) -> Option<&'a Run> {
+fn cheapest<'a>(runs: &'a [Run], mode: &str, metric: Metric, target: f64) -> Option<&'a Run> {
     runs.iter()
         .filter(|r| r.mode == mode && metric(r) <= target)
         .min_by(|a, b| a.time_s.total_cmp(&b.time_s))
@@ -212,46 +207,28 @@ fn better_buy(out: &mut String, setup: &Setup, runs: &[Run]) {
     );
     let _ = writeln!(out, "| target | flat | smooth | fragment | best |");
     let _ = writeln!(out, "|---|---|---|---|---|");
-    let mut targets: Vec<Target> = vec![
-        ("RMSE <= 0.02", |r| r.total.rmse, 0.02),
-        ("RMSE <= 0.01", |r| r.total.rmse, 0.01),
-        ("RMSE <= 0.005", |r| r.total.rmse, 0.005),
-        ("RMSE <= 0.002", |r| r.total.rmse, 0.002),
-        ("RMSE <= 0.001", |r| r.total.rmse, 0.001),
-        ("interior RMSE <= 0.005", |r| r.interior.rmse, 0.005),
-        ("interior RMSE <= 0.001", |r| r.interior.rmse, 0.001),
-        ("FLIP <= 0.1", |r| r.flip_mean, 0.1),
-        ("FLIP <= 0.05", |r| r.flip_mean, 0.05),
-        ("FLIP <= 0.02", |r| r.flip_mean, 0.02),
-        ("FLIP <= 0.01", |r| r.flip_mean, 0.01),
+    let mut measures: Vec<(&str, Metric, &[f64])> = vec![
+        ("RMSE", |r| r.total.rmse, &[0.02, 0.01, 0.005, 0.002, 0.001]),
+        ("interior RMSE", |r| r.interior.rmse, &[0.005, 0.001]),
+        ("FLIP", |r| r.flip_mean, &[0.1, 0.05, 0.02, 0.01]),
     ];
     if setup.reference == ReferenceKind::FullMeshPerFragment {
-        targets.extend::<[Target; 2]>([
-            (
-                "shading RMSE <= 0.005",
-                |r| r.shading.map_or(f64::INFINITY, |s| s.rmse),
-                0.005,
-            ),
-            (
-                "shading RMSE <= 0.001",
-                |r| r.shading.map_or(f64::INFINITY, |s| s.rmse),
-                0.001,
-            ),
-        ]);
+        let shading: Metric = |r| r.shading.map_or(f64::INFINITY, |s| s.rmse);
+        measures.push(("shading RMSE", shading, &[0.005, 0.001]));
     }
+    let mut targets: Vec<(String, Metric, f64)> = measures
+        .into_iter()
+        .flat_map(|(name, metric, bounds)| {
+            bounds
+                .iter()
+                .map(move |&b| (format!("{name} <= {b}"), metric, b))
+        })
+        .collect();
     if setup.peak.is_some() {
-        targets.extend::<[Target; 2]>([
-            (
-                "peak <= 8 levels",
-                |r| r.total.peak_err.unwrap_or(f64::INFINITY),
-                8.0 / 255.0,
-            ),
-            (
-                "peak <= 1 level",
-                |r| r.total.peak_err.unwrap_or(f64::INFINITY),
-                1.0 / 255.0,
-            ),
-        ]);
+        let peak: Metric = |r| r.total.peak_err.unwrap_or(f64::INFINITY);
+        for (name, levels) in [("peak <= 8 levels", 8.0), ("peak <= 1 level", 1.0)] {
+            targets.push((name.to_string(), peak, levels / 255.0));
+        }
     }
     for (name, metric, target) in targets {
         let cells: Vec<Option<&Run>> = MODES
