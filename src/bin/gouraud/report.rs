@@ -242,15 +242,13 @@ impl Bench<'_> {
 /// reference, and how to make each run.
 trait Sweep {
     fn levels(&self) -> usize;
-    /// Makes the reference; the setup and the picture to write.
-    fn prepare_reference(
-        &mut self,
-        scene: &Scene,
-        bench: &Bench,
-        options: &Options,
-    ) -> (Setup, RgbImage);
+    /// Makes the reference: the picture to write, its kind, its highlight's peak (the exact
+    /// picture's) and what the sweep left out.
+    fn reference(&mut self, bench: &Bench) -> MadeReference;
     fn run(&mut self, spec: RunSpec, bench: &Bench) -> Result<(Run, RunImages), Failure>;
 }
+
+type MadeReference = (RgbImage, ReferenceKind, Option<(u32, u32)>, Vec<String>);
 
 fn sweep_of(scene: &Scene, options: &Options) -> Result<Box<dyn Sweep>, Failure> {
     let meshes = scene
@@ -381,7 +379,8 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
     std::fs::create_dir_all(out.join("heat"))
         .and_then(|()| std::fs::create_dir_all(out.join("render")))
         .with_context(|| format!("{}: cannot create the folder", out.display()))?;
-    let (setup, reference_picture) = sweep.prepare_reference(&scene, &bench, &options);
+    let (reference_picture, kind, peak, notes) = sweep.reference(&bench);
+    let setup = bench.setup(&scene, &options, kind, peak, notes);
     gouraud::output::write_png(
         &reference_picture,
         &out.join(reference_name(setup.reference)),

@@ -12,7 +12,7 @@ use gouraud::render::{self, PreparedScene, RgbImage};
 use gouraud::scene::{Geometry, Scene};
 
 use super::{
-    Against, Bench, MODES, Options, ReferenceKind, Run, RunImages, RunSpec, Setup, Sweep, measured,
+    Against, Bench, MODES, MadeReference, ReferenceKind, Run, RunImages, RunSpec, Sweep, measured,
     timing::render_timed,
 };
 use crate::Failure;
@@ -116,20 +116,14 @@ impl Sweep for Ladder {
     }
 
     /// Shades the full scene per fragment in f64.
-    fn prepare_reference(
-        &mut self,
-        scene: &Scene,
-        bench: &Bench,
-        options: &Options,
-    ) -> (Setup, RgbImage) {
+    fn reference(&mut self, bench: &Bench) -> MadeReference {
         // The fragment scene holds the full meshes until a level is set.
         let reference = reference::render_f64(&self.prepared[FRAGMENT], bench.raster());
         let rgb = reference.to_rgb8();
         self.reference = Some(reference);
         self.reference_rgb = Some(rgb.clone());
         let kind = ReferenceKind::FullMeshPerFragment;
-        let setup = bench.setup(scene, options, kind, None, self.notes.clone());
-        (setup, rgb)
+        (rgb, kind, None, self.notes.clone())
     }
 
     fn run(&mut self, spec: RunSpec, bench: &Bench) -> Result<(Run, RunImages), Failure> {

@@ -8,8 +8,8 @@ use gouraud::render::{self, PreparedScene, RgbImage};
 use gouraud::scene::{Geometry, Scene};
 
 use super::{
-    Against, Bench, MODES, Options, ReferenceKind, Run, RunImages, RunSpec, Setup, Sweep, measured,
-    timing::render_timed,
+    Against, Bench, MODES, MadeReference, Options, ReferenceKind, Run, RunImages, RunSpec, Sweep,
+    measured, timing::render_timed,
 };
 use crate::{Failure, bad_input};
 
@@ -95,22 +95,16 @@ impl Sweep for Shapes {
     }
 
     /// Casts the exact picture.
-    fn prepare_reference(
-        &mut self,
-        scene: &Scene,
-        bench: &Bench,
-        options: &Options,
-    ) -> (Setup, RgbImage) {
+    fn reference(&mut self, _: &Bench) -> MadeReference {
         let exact = reference::render_exact(&self.base, &self.objects);
         let peak = exact.highlight_peak();
         let rgb = exact.to_rgb8();
-        let setup = bench.setup(scene, options, ReferenceKind::Exact, peak, Vec::new());
         self.exact = Some(Exact {
             covered: exact.covered,
             rgb: rgb.clone(),
             peak,
         });
-        (setup, rgb)
+        (rgb, ReferenceKind::Exact, peak, Vec::new())
     }
 
     fn run(&mut self, spec: RunSpec, bench: &Bench) -> Result<(Run, RunImages), Failure> {
