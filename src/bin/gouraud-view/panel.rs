@@ -107,7 +107,7 @@ pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
                 });
                 // What is wrong with the student's shader first: it is why they look.
                 if let Some(lines) = &info.student {
-                    crate::student::panel_section(ui, lines, info.texts);
+                    folded_text(ui, tr(t, "view-student"), &lines.join("\n"), true);
                 }
                 // The probe first, its summary in view at any height; the per-vertex
                 // detail folds open.
@@ -128,11 +128,17 @@ pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
 /// full explanation, folded.
 fn probed(ui: &mut Ui, probe: &ProbeText, t: &Texts) {
     ui.label(RichText::new(&probe.summary).monospace().size(11.0));
-    egui::CollapsingHeader::new(tr(t, "view-probe-detail"))
-        .default_open(false)
+    folded_text(ui, tr(t, "view-probe-detail"), &probe.detail, false);
+}
+
+/// `text` in monospace (a probe's, the shader compiler's `FILE:LINE:COL: ...`), scrolled
+/// sideways, under a header that folds it (`open` at first).
+fn folded_text(ui: &mut Ui, header: String, text: &str, open: bool) {
+    egui::CollapsingHeader::new(header)
+        .default_open(open)
         .show(ui, |ui| {
             egui::ScrollArea::horizontal().show(ui, |ui| {
-                ui.label(RichText::new(&probe.detail).monospace().size(10.0));
+                ui.label(RichText::new(text).monospace().size(10.0));
             });
         });
 }

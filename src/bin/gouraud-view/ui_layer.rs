@@ -21,26 +21,15 @@ fn touched(p: &ClippedPrimitive, pixels_per_point: f32, screen: [f32; 2]) -> Opt
         return None;
     };
     let scissor = scissor(p.clip_rect, pixels_per_point, screen);
-    let mut bounds = [
-        f32::INFINITY,
-        f32::INFINITY,
-        f32::NEG_INFINITY,
-        f32::NEG_INFINITY,
-    ];
-    for v in &mesh.vertices {
-        bounds[0] = bounds[0].min(v.pos.x);
-        bounds[1] = bounds[1].min(v.pos.y);
-        bounds[2] = bounds[2].max(v.pos.x);
-        bounds[3] = bounds[3].max(v.pos.y);
-    }
-    if mesh.indices.is_empty() || !bounds.iter().all(|b| b.is_finite()) {
+    let bounds = mesh.calc_bounds();
+    if mesh.indices.is_empty() || !bounds.is_finite() {
         return None;
     }
     let area = [
-        scissor[0].max((bounds[0] * pixels_per_point).floor() as i64 - 1),
-        scissor[1].max((bounds[1] * pixels_per_point).floor() as i64 - 1),
-        scissor[2].min((bounds[2] * pixels_per_point).ceil() as i64 + 1),
-        scissor[3].min((bounds[3] * pixels_per_point).ceil() as i64 + 1),
+        scissor[0].max((bounds.min.x * pixels_per_point).floor() as i64 - 1),
+        scissor[1].max((bounds.min.y * pixels_per_point).floor() as i64 - 1),
+        scissor[2].min((bounds.max.x * pixels_per_point).ceil() as i64 + 1),
+        scissor[3].min((bounds.max.y * pixels_per_point).ceil() as i64 + 1),
     ];
     (area[0] < area[2] && area[1] < area[3]).then_some(area)
 }

@@ -1,4 +1,4 @@
-//! What the UI paints over the panes of `--shader` and the panel's section on the shader.
+//! What the UI paints over the panes of `--shader`.
 
 use gouraud::lang::Texts;
 
@@ -101,16 +101,4 @@ impl PaneLabels {
             painter.galley(at, galley, egui::Color32::WHITE);
         }
     }
-}
-
-/// The panel's section on the student's shader: what it says, monospace (the messages are
-/// `FILE:LINE:COL: ...`).
-pub fn panel_section(ui: &mut egui::Ui, lines: &[String], texts: &Texts) {
-    egui::CollapsingHeader::new(texts.get("view-student", &[]))
-        .default_open(true)
-        .show(ui, |ui| {
-            egui::ScrollArea::horizontal().show(ui, |ui| {
-                ui.label(egui::RichText::new(lines.join("\n")).monospace().size(10.0));
-            });
-        });
 }

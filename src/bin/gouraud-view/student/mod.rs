@@ -20,7 +20,7 @@ mod process;
 mod protocol;
 mod worker;
 
-pub use labels::{PaneLabels, panel_section};
+pub use labels::PaneLabels;
 pub use worker::worker;
 
 use std::panic::AssertUnwindSafe;
