@@ -101,7 +101,7 @@ pub struct Args {
     pub student_worker: bool,
     /// Overlays from the start: a comma-separated list of wireframe, normals, vertices,
     /// provoking, lights (the keys 4 to 8 toggle them).
-    #[arg(long, value_name = "LIST", value_parser = overlay_arg)]
+    #[arg(long, value_name = "LIST", value_parser = OverlaySet::parse)]
     pub overlay: Option<OverlaySet>,
     /// With --frames: before the last frame, probe pixel X,Y of the window (as a click
     /// there does): its numbers go to the panel and standard error, its triangle is marked.
@@ -194,10 +194,6 @@ pub struct SplitModes(pub Vec<PaneMode>);
 
 fn split_arg(s: &str) -> Result<SplitModes, String> {
     parse_split(s).map(SplitModes)
-}
-
-fn overlay_arg(s: &str) -> Result<OverlaySet, String> {
-    OverlaySet::parse(s).map_err(|e| e.to_string())
 }
 
 /// An error with the exit status it calls for.
