@@ -159,184 +159,181 @@ fn radios<T: PartialEq, const N: usize>(
     });
 }
 
+/// A section of the panel under `header`, open at first, that folds.
+fn section(ui: &mut Ui, header: String, add: impl FnOnce(&mut Ui)) {
+    egui::CollapsingHeader::new(header)
+        .default_open(true)
+        .show(ui, add);
+}
+
 /// Message `id` of `texts`, without arguments.
 fn tr(texts: &Texts, id: &str) -> String {
     texts.get(id, &[])
 }
 
 fn drawn(ui: &mut Ui, info: &PanelInfo) {
-    egui::CollapsingHeader::new(tr(info.texts, "view-drawn"))
-        .default_open(true)
-        .show(ui, |ui| {
-            for line in info.text().into_iter().take(info.variants.len() + 2) {
-                ui.label(line);
-            }
-        });
+    section(ui, tr(info.texts, "view-drawn"), |ui| {
+        for line in info.text().into_iter().take(info.variants.len() + 2) {
+            ui.label(line);
+        }
+    });
 }
 
 /// A checkbox per overlay (keys 4 to 8), and what they draw; the new set where one changed.
 fn overlays(ui: &mut Ui, info: &PanelInfo) -> Option<OverlaySet> {
     let mut set = info.overlays;
-    egui::CollapsingHeader::new(tr(info.texts, "view-overlays"))
-        .default_open(true)
-        .show(ui, |ui| {
-            ui.horizontal_wrapped(|ui| {
-                for overlay in Overlay::ALL {
-                    let mut on = set.contains(overlay);
-                    if ui.checkbox(&mut on, overlay.name()).changed() {
-                        set.toggle(overlay);
-                    }
+    section(ui, tr(info.texts, "view-overlays"), |ui| {
+        ui.horizontal_wrapped(|ui| {
+            for overlay in Overlay::ALL {
+                let mut on = set.contains(overlay);
+                if ui.checkbox(&mut on, overlay.name()).changed() {
+                    set.toggle(overlay);
                 }
-            });
-            for note in &info.overlay_notes {
-                ui.label(RichText::new(note).weak());
             }
         });
+        for note in &info.overlay_notes {
+            ui.label(RichText::new(note).weak());
+        }
+    });
     (set != info.overlays).then_some(set)
 }
 
 fn shading(ui: &mut Ui, view: &mut View, split: bool, t: &Texts) {
-    egui::CollapsingHeader::new(tr(t, "view-shading"))
-        .default_open(true)
-        .show(ui, |ui| {
-            let s = &mut view.scene.shading;
-            let modes = [
-                (ShadingMode::Flat, "view-flat"),
-                (ShadingMode::Smooth, "view-smooth"),
-                (ShadingMode::Fragment, "view-fragment"),
-            ];
-            radios(ui, tr(t, "view-mode"), &mut s.mode, modes, t);
-            if split {
-                ui.label(RichText::new(tr(t, "view-split-note")).weak());
-            }
-            let sources = [
-                (NormalSource::Face, "view-normals-face"),
-                (NormalSource::Vertex, "view-normals-vertex"),
-                (NormalSource::File, "view-normals-file"),
-            ];
-            radios(ui, tr(t, "view-normals"), &mut s.normals, sources, t);
-            ui.add(
-                Slider::new(&mut s.crease_angle_deg, 0.0..=180.0)
-                    .text(tr(t, "view-crease"))
-                    .clamping(SliderClamping::Edits)
-                    .fixed_decimals(1),
-            );
-            ui.horizontal(|ui| {
-                ui.label(tr(t, "view-terms"));
-                ui.checkbox(&mut s.terms.ambient, tr(t, "view-ambient"));
-                ui.checkbox(&mut s.terms.diffuse, tr(t, "view-diffuse"));
-                ui.checkbox(&mut s.terms.specular, tr(t, "view-specular"));
-            });
-            rgb(ui, "Ia", &mut view.scene.ambient);
+    section(ui, tr(t, "view-shading"), |ui| {
+        let s = &mut view.scene.shading;
+        let modes = [
+            (ShadingMode::Flat, "view-flat"),
+            (ShadingMode::Smooth, "view-smooth"),
+            (ShadingMode::Fragment, "view-fragment"),
+        ];
+        radios(ui, tr(t, "view-mode"), &mut s.mode, modes, t);
+        if split {
+            ui.label(RichText::new(tr(t, "view-split-note")).weak());
+        }
+        let sources = [
+            (NormalSource::Face, "view-normals-face"),
+            (NormalSource::Vertex, "view-normals-vertex"),
+            (NormalSource::File, "view-normals-file"),
+        ];
+        radios(ui, tr(t, "view-normals"), &mut s.normals, sources, t);
+        ui.add(
+            Slider::new(&mut s.crease_angle_deg, 0.0..=180.0)
+                .text(tr(t, "view-crease"))
+                .clamping(SliderClamping::Edits)
+                .fixed_decimals(1),
+        );
+        ui.horizontal(|ui| {
+            ui.label(tr(t, "view-terms"));
+            ui.checkbox(&mut s.terms.ambient, tr(t, "view-ambient"));
+            ui.checkbox(&mut s.terms.diffuse, tr(t, "view-diffuse"));
+            ui.checkbox(&mut s.terms.specular, tr(t, "view-specular"));
         });
+        rgb(ui, "Ia", &mut view.scene.ambient);
+    });
 }
 
 fn lights(ui: &mut Ui, view: &mut View, t: &Texts) {
     let count = view.scene.lights.len().to_string();
-    egui::CollapsingHeader::new(t.get("view-lights", &[("count", count)]))
-        .default_open(true)
-        .show(ui, |ui| {
-            for i in 0..view.scene.lights.len() {
-                let light = &mut view.scene.lights[i];
-                let kind = tr(
-                    t,
-                    match light.kind {
-                        LightKind::Point => "view-kind-point",
-                        LightKind::Directional => "view-kind-directional",
-                        LightKind::Spot { .. } => "view-kind-spot",
-                    },
-                );
-                let name = t.get("view-light", &[("i", i.to_string()), ("kind", kind)]);
-                ui.label(RichText::new(name).strong());
-                rgb(ui, &tr(t, "view-colour"), &mut light.color);
-                if light.kind != LightKind::Directional {
-                    xyz(ui, &tr(t, "view-position"), &mut light.position);
-                }
-                let mut space = light.space;
-                let spaces = [
-                    (LightSpace::World, "view-world"),
-                    (LightSpace::Camera, "view-camera"),
-                ];
-                radios(ui, tr(t, "view-space"), &mut space, spaces, t);
-                if space != view.scene.lights[i].space {
-                    view.set_light_space(i, space);
-                }
+    section(ui, t.get("view-lights", &[("count", count)]), |ui| {
+        for i in 0..view.scene.lights.len() {
+            let light = &mut view.scene.lights[i];
+            let kind = tr(
+                t,
+                match light.kind {
+                    LightKind::Point => "view-kind-point",
+                    LightKind::Directional => "view-kind-directional",
+                    LightKind::Spot { .. } => "view-kind-spot",
+                },
+            );
+            let name = t.get("view-light", &[("i", i.to_string()), ("kind", kind)]);
+            ui.label(RichText::new(name).strong());
+            rgb(ui, &tr(t, "view-colour"), &mut light.color);
+            if light.kind != LightKind::Directional {
+                xyz(ui, &tr(t, "view-position"), &mut light.position);
             }
-        });
+            let mut space = light.space;
+            let spaces = [
+                (LightSpace::World, "view-world"),
+                (LightSpace::Camera, "view-camera"),
+            ];
+            radios(ui, tr(t, "view-space"), &mut space, spaces, t);
+            if space != view.scene.lights[i].space {
+                view.set_light_space(i, space);
+            }
+        }
+    });
 }
 
 fn objects(ui: &mut Ui, view: &mut View, meshes: &MeshCache, t: &Texts) {
-    egui::CollapsingHeader::new(tr(t, "view-materials"))
-        .default_open(true)
-        .show(ui, |ui| {
-            for (i, object) in view.scene.objects.iter_mut().enumerate() {
-                let what = match &object.geometry {
-                    Geometry::Mesh(path) => path
-                        .file_name()
-                        .map_or("mesh".to_string(), |n| n.to_string_lossy().into_owned()),
-                    Geometry::Sphere { .. } => "sphere".into(),
-                    Geometry::Cube => "cube".into(),
-                    Geometry::Plane => "plane".into(),
-                };
-                let base = meshes.base_materials(&object.geometry);
-                let name = t.get("view-object", &[("i", i.to_string()), ("what", what)]);
-                ui.label(RichText::new(name).strong());
-                if let Some(base) = base
-                    && base.len() > 1
-                {
-                    ui.label(
-                        RichText::new(
-                            t.get("view-mesh-materials", &[("count", base.len().to_string())]),
-                        )
-                        .weak(),
-                    );
-                }
-                // A key the override leaves alone shows the mesh's (first) material.
-                // (OpenGL's default material where a shape has none.)
-                let shown = object
-                    .material
-                    .apply(base.and_then(|b| b.first().copied()).unwrap_or_default());
-                let m = &mut object.material;
-                let colours = [
-                    ("ka", &mut m.ka, shown.ka),
-                    ("kd", &mut m.kd, shown.kd),
-                    ("ks", &mut m.ks, shown.ks),
-                ];
-                for (name, key, mut value) in colours {
-                    if rgb(ui, name, &mut value) {
-                        *key = Some(value);
-                    }
-                }
-                let mut n = shown.shininess;
-                if ui
-                    .add(
-                        Slider::new(&mut n, SLIDER_SHININESS)
-                            .logarithmic(true)
-                            .clamping(SliderClamping::Never)
-                            .custom_formatter(readable)
-                            .text("n"),
+    section(ui, tr(t, "view-materials"), |ui| {
+        for (i, object) in view.scene.objects.iter_mut().enumerate() {
+            let what = match &object.geometry {
+                Geometry::Mesh(path) => path
+                    .file_name()
+                    .map_or("mesh".to_string(), |n| n.to_string_lossy().into_owned()),
+                Geometry::Sphere { .. } => "sphere".into(),
+                Geometry::Cube => "cube".into(),
+                Geometry::Plane => "plane".into(),
+            };
+            let base = meshes.base_materials(&object.geometry);
+            let name = t.get("view-object", &[("i", i.to_string()), ("what", what)]);
+            ui.label(RichText::new(name).strong());
+            if let Some(base) = base
+                && base.len() > 1
+            {
+                ui.label(
+                    RichText::new(
+                        t.get("view-mesh-materials", &[("count", base.len().to_string())]),
                     )
-                    .changed()
-                {
-                    // Typed in: anything the scene format takes.
-                    m.shininess = Some(n.clamp(0.0, MAX_LIGHTING_VALUE));
-                }
-                if let Geometry::Sphere { stacks, slices } = &mut object.geometry {
-                    ui.add(
-                        Slider::new(stacks, 2..=1024)
-                            .logarithmic(true)
-                            .clamping(SliderClamping::Edits)
-                            .text(tr(t, "view-stacks")),
-                    );
-                    ui.add(
-                        Slider::new(slices, 3..=2048)
-                            .logarithmic(true)
-                            .clamping(SliderClamping::Edits)
-                            .text(tr(t, "view-slices")),
-                    );
+                    .weak(),
+                );
+            }
+            // A key the override leaves alone shows the mesh's (first) material.
+            // (OpenGL's default material where a shape has none.)
+            let shown = object
+                .material
+                .apply(base.and_then(|b| b.first().copied()).unwrap_or_default());
+            let m = &mut object.material;
+            let colours = [
+                ("ka", &mut m.ka, shown.ka),
+                ("kd", &mut m.kd, shown.kd),
+                ("ks", &mut m.ks, shown.ks),
+            ];
+            for (name, key, mut value) in colours {
+                if rgb(ui, name, &mut value) {
+                    *key = Some(value);
                 }
             }
-        });
+            let mut n = shown.shininess;
+            if ui
+                .add(
+                    Slider::new(&mut n, SLIDER_SHININESS)
+                        .logarithmic(true)
+                        .clamping(SliderClamping::Never)
+                        .custom_formatter(readable)
+                        .text("n"),
+                )
+                .changed()
+            {
+                // Typed in: anything the scene format takes.
+                m.shininess = Some(n.clamp(0.0, MAX_LIGHTING_VALUE));
+            }
+            if let Geometry::Sphere { stacks, slices } = &mut object.geometry {
+                ui.add(
+                    Slider::new(stacks, 2..=1024)
+                        .logarithmic(true)
+                        .clamping(SliderClamping::Edits)
+                        .text(tr(t, "view-stacks")),
+                );
+                ui.add(
+                    Slider::new(slices, 3..=2048)
+                        .logarithmic(true)
+                        .clamping(SliderClamping::Edits)
+                        .text(tr(t, "view-slices")),
+                );
+            }
+        }
+    });
 }
 
 /// A number in a field as egui writes it, but where that would show a tiny (or huge) value

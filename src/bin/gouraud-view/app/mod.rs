@@ -44,6 +44,7 @@ pub enum UserEvent {
     StdinClosed,
 }
 
+/// The viewer: each job's state, and what the window shows and does between them.
 pub struct App {
     stage: Stage,
     script: Script,
@@ -120,7 +121,8 @@ impl App {
         Ok(())
     }
 
-    pub fn fail(&mut self, event_loop: &ActiveEventLoop, failure: Failure) {
+    /// Ends the event loop with `failure` (the first one seen is the one reported).
+    fn fail(&mut self, event_loop: &ActiveEventLoop, failure: Failure) {
         if self.failure.is_none() {
             self.failure = Some(failure);
         }
