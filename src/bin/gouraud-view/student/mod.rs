@@ -126,7 +126,7 @@ impl StudentPane {
         }
     }
 
-    /// Whether the pane has no picture (its status says why).
+    /// Whether the pane has a picture (without one, its status says why).
     pub fn has_picture(&self) -> bool {
         self.picture.is_some()
     }
