@@ -29,7 +29,7 @@ use gouraud::Settings;
 use gouraud::render::{self, BatchOptions, BatchRenderer, PreparedScene};
 use gouraud::scene::Terms;
 use gouraud::trace::median;
-use gouraud::vk::{Gpu, GpuOptions};
+use gouraud::vk::Gpu;
 
 use crate::{DeviceArgs, Failure, bad_input, gpu_options, sweep};
 
@@ -85,15 +85,7 @@ pub fn run(args: BenchArgs, settings: &Settings) -> Result<(), Failure> {
             args.json,
         );
     }
-    let options = BenchOptions {
-        frames: args.frames,
-        strict: args.strict,
-        allow_outside: args.allow_outside,
-        floor: !args.no_floor,
-        settings,
-    };
-    let gpu = gpu_options(&args.device, settings);
-    let report = measure(args.scene.as_deref(), options, &gpu)?;
+    let report = measure(&args, settings)?;
     if args.json {
         println!("{}", report.json());
     } else {
@@ -118,7 +110,7 @@ fn run_sweep(
     sizes: Option<sweep::Sizes>,
     size: Option<(u32, u32)>,
     frames: usize,
-    out: Option<&std::path::Path>,
+    out: Option<&Path>,
     json: bool,
 ) -> Result<(), Failure> {
     let sizes = sizes.map_or_else(|| sweep::DEFAULT_SIZES.to_vec(), |s| s.0);
@@ -188,42 +180,25 @@ fn batch(
     Ok(BatchRenderer::new(gpu, prepared, options)?)
 }
 
-/// What `gouraud bench` measures besides the scene's own frames.
-#[derive(Clone, Debug)]
-pub struct BenchOptions<'a> {
-    /// Steady frames (at least 1).
-    pub frames: usize,
-    /// Load warnings are errors.
-    pub strict: bool,
-    /// `--allow-outside`.
-    pub allow_outside: bool,
-    /// Also the pass-through floor (a second load and upload of the scene).
-    pub floor: bool,
-    pub settings: &'a Settings,
-}
-
-pub fn measure(
-    scene_path: Option<&Path>,
-    bench: BenchOptions,
-    options: &GpuOptions,
-) -> anyhow::Result<Report> {
-    let frames = bench.frames.max(1);
+/// Measures the scene `args` name (`args.frames` at least 1).
+fn measure(args: &BenchArgs, settings: &Settings) -> anyhow::Result<Report> {
+    let frames = args.frames;
     let t = Instant::now();
-    let mut loaded = crate::source::load(scene_path, bench.allow_outside)?;
-    loaded.scene.strict |= bench.strict;
+    let mut loaded = crate::source::load(args.scene.as_deref(), args.allow_outside)?;
+    loaded.scene.strict |= args.strict;
     let scene = loaded.scene.clone();
     let mut prepared = crate::source::prepare(&mut loaded)?;
     let load_s = t.elapsed().as_secs_f64();
-    trace_memory(bench.settings, "loaded");
+    trace_memory(settings, "loaded");
     let triangles = prepared.triangle_count();
 
     let t = Instant::now();
-    let gpu = Gpu::new(options)?;
-    trace_memory(bench.settings, "device");
+    let gpu = Gpu::new(&gpu_options(&args.device, settings))?;
+    trace_memory(settings, "device");
     let device = gpu.info().name.clone();
-    let mut lit = batch(&gpu, &mut prepared, bench.settings)?;
+    let mut lit = batch(&gpu, &mut prepared, settings)?;
     let setup_s = t.elapsed().as_secs_f64();
-    trace_memory(bench.settings, "uploaded");
+    trace_memory(settings, "uploaded");
 
     let vertices = lit.uploaded_vertices();
     let sizes = lit.scene_sizes();
@@ -234,17 +209,17 @@ pub fn measure(
     lit.submit(0, &prepared)?;
     let mut image = lit.finish(0)?;
     let first_frame_s = t.elapsed().as_secs_f64();
-    trace_memory(bench.settings, "first frame");
+    trace_memory(settings, "first frame");
     // The peak of steady frames too, which may hold more driver memory than the first.
     for _ in 0..PEAK_FRAMES {
         lit.submit(0, &prepared)?;
         lit.finish_into(0, &mut image)?;
     }
     let peak_rss_bytes = peak_rss();
-    trace_memory(bench.settings, "steady frames");
+    trace_memory(settings, "steady frames");
 
-    let mut floor = (bench.floor)
-        .then(|| floor_renderer(&gpu, &scene, bench.settings))
+    let mut floor = (!args.no_floor)
+        .then(|| floor_renderer(&gpu, &scene, settings))
         .transpose()?;
 
     let (mut lit_times, mut gpu_times, mut floor_times) = (vec![], vec![], vec![]);

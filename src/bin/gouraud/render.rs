@@ -123,9 +123,6 @@ enum NormalsArg {
     File,
 }
 
-/// A turntable's frame count, file-name pattern (parsed and as given) and shard.
-type TurntablePlan = (usize, turntable::Pattern, String, (usize, usize));
-
 pub fn run(args: RenderArgs, settings: &Settings) -> Result<(), Failure> {
     let started = Instant::now();
     let to_stdout = args.output.as_os_str() == "-";
@@ -179,21 +176,12 @@ pub fn run(args: RenderArgs, settings: &Settings) -> Result<(), Failure> {
         )),
         None => None,
     };
-    if let Some((frames, pattern, text, shard)) = turntable {
+    if let Some(plan) = turntable {
         if let Some((path, text)) = &saved_scene {
             gouraud::output::write_atomic(path, text.as_bytes())?;
         }
-        return turntable::run(turntable::TurntableArgs {
-            scene: &scene,
-            frames,
-            shard,
-            pattern: &pattern,
-            pattern_text: &text,
-            serial: args.serial,
-            gpu: gpu_options(&args.device, settings),
-            settings,
-        })
-        .map_err(Failure::from);
+        let options = gpu_options(&args.device, settings);
+        return Ok(turntable::run(&plan, &scene, &options, settings)?);
     }
     if figure.split.is_some() && (args.picture.transparent || from_stdin) {
         return Err(bad_input(
@@ -240,19 +228,25 @@ fn refuse_with_stdout(args: &RenderArgs) -> Result<(), Failure> {
 }
 
 /// A turntable's pattern and shard, checked before anything is read or written.
-fn turntable_plan(args: &RenderArgs) -> Result<Option<TurntablePlan>, Failure> {
+fn turntable_plan(args: &RenderArgs) -> Result<Option<turntable::Plan>, Failure> {
     match args.turntable {
         Some(0) => Err(bad_input("--turntable 0: needs at least 1 frame")),
         Some(n) => {
-            let text = args.output.to_string_lossy().into_owned();
-            let pattern = turntable::Pattern::parse(&text).map_err(bad_input)?;
+            let pattern_text = args.output.to_string_lossy().into_owned();
+            let pattern = turntable::Pattern::parse(&pattern_text).map_err(bad_input)?;
             let shard = match &args.shard {
                 Some(s) => shard::resolve(s, args.shard_count)
                     .and_then(|s| shard::check_fits(s, n as usize, "frames"))
                     .map_err(bad_input)?,
                 None => (0, 1),
             };
-            Ok(Some((n as usize, pattern, text, shard)))
+            Ok(Some(turntable::Plan {
+                frames: n as usize,
+                pattern,
+                pattern_text,
+                shard,
+                serial: args.serial,
+            }))
         }
         None => Ok(None),
     }

@@ -168,41 +168,52 @@ pub fn orbit(camera: &Camera, i: usize, n: usize) -> Camera {
     }
 }
 
-pub struct TurntableArgs<'a> {
-    pub scene: &'a Scene,
+/// The turntable asked for: its frame count, file-name pattern (parsed and as given) and
+/// shard.
+pub struct Plan {
     pub frames: usize,
+    pub pattern: Pattern,
+    pub pattern_text: String,
     pub shard: (usize, usize),
-    pub pattern: &'a Pattern,
-    pub pattern_text: &'a str,
     /// A plain loop: one frame at a time, encoded on this thread, all triangles drawn (the
     /// baseline the batch path is measured against).
     pub serial: bool,
-    pub gpu: GpuOptions,
-    pub settings: &'a Settings,
 }
 
 /// Frames in flight on the device, unless the settings say (for measurements).
 const FRAMES_IN_FLIGHT: usize = 3;
 
-pub fn run(args: TurntableArgs) -> anyhow::Result<()> {
+pub fn run(
+    plan: &Plan,
+    scene: &Scene,
+    options: &GpuOptions,
+    settings: &Settings,
+) -> anyhow::Result<()> {
     let started = Instant::now();
-    let scene = args.scene;
-    let frames: Vec<usize> = (args.shard.0..args.frames).step_by(args.shard.1).collect();
+    let frames: Vec<usize> = (plan.shard.0..plan.frames).step_by(plan.shard.1).collect();
     let mut prepared = render::prepare(scene)?;
     crate::source::print_notes(&prepared);
     let triangles = prepared.triangle_count();
     let (width, height) = (prepared.width, prepared.height);
-    let gpu = Gpu::new(&args.gpu)?;
+    let gpu = Gpu::new(options)?;
 
     let progress = ProgressBar::new(frames.len() as u64);
     progress.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {per_sec}, eta {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let result = if args.serial {
-        serial(&gpu, scene, &mut prepared, &frames, &args, &progress)
+    let result = if plan.serial {
+        serial(&gpu, scene, &mut prepared, &frames, plan, &progress)
     } else {
-        pipelined(&gpu, scene, &mut prepared, &frames, &args, &progress)
+        pipelined(
+            &gpu,
+            scene,
+            &mut prepared,
+            &frames,
+            plan,
+            settings,
+            &progress,
+        )
     };
     progress.finish_and_clear();
     let checked = crate::finish(gpu);
@@ -213,11 +224,11 @@ pub fn run(args: TurntableArgs) -> anyhow::Result<()> {
         "gouraud: {} -> {} ({} of {} turntable frames{}, {}x{}, {} triangles, {:.2} s, {:.2} \
          frames/s; after setup {:.2} s, {:.2} frames/s{})",
         scene.display_name(),
-        args.pattern_text,
+        plan.pattern_text,
         frames.len(),
-        args.frames,
-        if args.shard.1 > 1 {
-            format!(", shard {}/{}", args.shard.0, args.shard.1)
+        plan.frames,
+        if plan.shard.1 > 1 {
+            format!(", shard {}/{}", plan.shard.0, plan.shard.1)
         } else {
             String::new()
         },
@@ -228,7 +239,7 @@ pub fn run(args: TurntableArgs) -> anyhow::Result<()> {
         frames.len() as f64 / seconds,
         frames_s,
         frames.len() as f64 / frames_s,
-        if args.serial { ", serial" } else { "" }
+        if plan.serial { ", serial" } else { "" }
     );
     Ok(())
 }
@@ -241,7 +252,7 @@ fn serial(
     scene: &Scene,
     prepared: &mut render::PreparedScene,
     frames: &[usize],
-    args: &TurntableArgs,
+    plan: &Plan,
     progress: &ProgressBar,
 ) -> anyhow::Result<f64> {
     let mut batch = BatchRenderer::new(
@@ -258,10 +269,10 @@ fn serial(
     let started = Instant::now();
     let mut image = RgbImage::new(0, 0);
     for &i in frames {
-        prepared.set_camera(&orbit(&scene.camera, i, args.frames), width, height)?;
+        prepared.set_camera(&orbit(&scene.camera, i, plan.frames), width, height)?;
         batch.submit(0, prepared)?;
         batch.finish_into(0, &mut image)?;
-        write_frame(&image, &args.pattern.path(i))?;
+        write_frame(&image, &plan.pattern.path(i))?;
         progress.inc(1);
     }
     Ok(started.elapsed().as_secs_f64())
@@ -274,11 +285,12 @@ fn pipelined(
     scene: &Scene,
     prepared: &mut render::PreparedScene,
     frames: &[usize],
-    args: &TurntableArgs,
+    plan: &Plan,
+    settings: &Settings,
     progress: &ProgressBar,
 ) -> anyhow::Result<f64> {
-    let frames_in_flight = args.settings.frames_in_flight.unwrap_or(FRAMES_IN_FLIGHT);
-    let options = crate::batch_options(args.settings, frames_in_flight);
+    let frames_in_flight = settings.frames_in_flight.unwrap_or(FRAMES_IN_FLIGHT);
+    let options = crate::batch_options(settings, frames_in_flight);
     let mut batch = BatchRenderer::new(gpu, prepared, options)?;
     let (width, height) = (prepared.width, prepared.height);
     let slots = batch.slot_count();
@@ -311,7 +323,7 @@ fn pipelined(
                 RgbImage::from_raw(0, 0, buffer).expect("an empty image takes any buffer");
             batch.finish_into(slot, &mut image)?;
             let (recycle, failed, first_error) = (recycle.clone(), &failed, &first_error);
-            let path = args.pattern.path(frame);
+            let path = plan.pattern.path(frame);
             encoders.spawn(move |_| {
                 if !failed.load(Ordering::Relaxed) {
                     match write_frame(&image, &path) {
@@ -336,7 +348,7 @@ fn pipelined(
             if let Some(frame) = in_slot[slot].take() {
                 hand_over(&mut batch, slot, frame)?;
             }
-            prepared.set_camera(&orbit(&scene.camera, i, args.frames), width, height)?;
+            prepared.set_camera(&orbit(&scene.camera, i, plan.frames), width, height)?;
             batch.submit(slot, prepared)?;
             in_slot[slot] = Some(i);
         }

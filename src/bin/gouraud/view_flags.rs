@@ -151,35 +151,29 @@ fn number(s: &str) -> Result<f64, String> {
     }
 }
 
-fn parse_elevation(s: &str) -> Result<f64, String> {
+/// A finite number that `ok` accepts; `range` says which otherwise.
+fn number_where(s: &str, ok: impl Fn(f64) -> bool, range: &str) -> Result<f64, String> {
     let v = number(s)?;
-    if v.abs() < 90.0 {
-        Ok(v)
-    } else {
-        Err(
-            "must lie strictly between -90 and 90 (straight above or below, the picture \
-             has no up direction)"
-                .to_string(),
-        )
-    }
+    if ok(v) { Ok(v) } else { Err(range.to_string()) }
+}
+
+fn parse_elevation(s: &str) -> Result<f64, String> {
+    let range = "must lie strictly between -90 and 90 (straight above or below, the picture \
+                 has no up direction)";
+    number_where(s, |v| v.abs() < 90.0, range)
 }
 
 fn parse_zoom(s: &str) -> Result<f64, String> {
-    let v = number(s)?;
-    if v > 0.0 && v <= 1e6 {
-        Ok(v)
-    } else {
-        Err("must be above 0 (and at most 1e6)".to_string())
-    }
+    number_where(
+        s,
+        |v| v > 0.0 && v <= 1e6,
+        "must be above 0 (and at most 1e6)",
+    )
 }
 
 fn parse_margin(s: &str) -> Result<f64, String> {
-    let v = number(s)?;
-    if (0.0..0.5).contains(&v) {
-        Ok(v)
-    } else {
-        Err("must be in [0, 0.5): the fraction of the view left free on each side".to_string())
-    }
+    let range = "must be in [0, 0.5): the fraction of the view left free on each side";
+    number_where(s, |v| (0.0..0.5).contains(&v), range)
 }
 
 fn parse_msaa(s: &str) -> Result<u32, String> {

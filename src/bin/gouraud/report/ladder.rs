@@ -183,20 +183,8 @@ fn build_levels(raws: &[Option<(String, RawMesh)>]) -> (Vec<Level>, Vec<String>)
     let mut kept: Vec<(Level, usize)> = Vec::new();
     for &(denominator, label) in lod::LADDER.iter().rev() {
         let denominator = denominator as usize;
-        if denominator == 1 {
-            let level = vec![None; raws.len()];
-            let n = count(&level);
-            kept.push((
-                Level {
-                    label: label.to_string(),
-                    raws: level,
-                },
-                n,
-            ));
-            continue;
-        }
         let meshes: Vec<&(String, RawMesh)> = raws.iter().flatten().collect();
-        if meshes.iter().all(|(_, r)| r.triangles.len() < denominator) {
+        if denominator > 1 && meshes.iter().all(|(_, r)| r.triangles.len() < denominator) {
             let (name, largest) = meshes
                 .iter()
                 .map(|(n, r)| (n, r.triangles.len()))
@@ -208,11 +196,15 @@ fn build_levels(raws: &[Option<(String, RawMesh)>]) -> (Vec<Level>, Vec<String>)
             ));
             continue;
         }
+        // The full level (1/1) is each object as prepared.
         let level: Vec<Option<RawMesh>> = raws
             .iter()
             .map(|r| {
-                r.as_ref()
-                    .map(|(_, raw)| lod::simplify(raw, (raw.triangles.len() / denominator).max(1)))
+                let (_, raw) = r.as_ref().filter(|_| denominator > 1)?;
+                Some(lod::simplify(
+                    raw,
+                    (raw.triangles.len() / denominator).max(1),
+                ))
             })
             .collect();
         let n = count(&level);

@@ -53,21 +53,18 @@ impl Shapes {
         let has = |f: fn(&Geometry) -> bool| scene.objects.iter().any(|o| f(&o.geometry));
         let spheres = has(|g| matches!(g, Geometry::Sphere { .. }));
         let planes = has(|g| *g == Geometry::Plane);
-        let cap = |n: usize| {
-            if options.quick {
-                n.min(QUICK_LEVELS)
-            } else {
-                n
-            }
+        let cap = if options.quick {
+            QUICK_LEVELS
+        } else {
+            usize::MAX
         };
-        let sphere_levels = cap(SPHERE_LEVELS.len());
-        let plane_levels = cap(PLANE_LEVELS.len());
-        let levels = match (spheres, planes) {
-            (true, true) => sphere_levels.max(plane_levels),
-            (true, false) => sphere_levels,
-            (false, true) => plane_levels,
-            (false, false) => 0,
-        };
+        let sphere_levels = SPHERE_LEVELS.len().min(cap);
+        let plane_levels = PLANE_LEVELS.len().min(cap);
+        let levels = [(spheres, sphere_levels), (planes, plane_levels)]
+            .into_iter()
+            .filter_map(|(has, levels)| has.then_some(levels))
+            .max()
+            .unwrap_or(0);
         let base = render::prepare(scene)?;
         let objects = reference::analytic_objects(scene, &base)
             .map_err(|e| bad_input(format!("{}: {e}", scene.display_name())))?;

@@ -107,14 +107,8 @@ fn header(out: &mut String, setup: &Setup, runs: &[Run], plot_note: Option<&str>
          {} bits) against the reference; `f32` the renderer against the f64 pipeline\n",
         setup.subpixel_bits
     );
-    match plot_note {
-        None => {
-            let _ = writeln!(out, "![error against time](error_vs_time.png)\n");
-        }
-        Some(note) => {
-            let _ = writeln!(out, "![error against time](error_vs_time.png) ({note})\n");
-        }
-    }
+    let note = plot_note.map(|n| format!(" ({n})")).unwrap_or_default();
+    let _ = writeln!(out, "![error against time](error_vs_time.png){note}\n");
 }
 
 fn mode_tables(out: &mut String, setup: &Setup, runs: &[Run]) {
