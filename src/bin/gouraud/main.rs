@@ -113,6 +113,15 @@ fn bad_input(message: impl std::fmt::Display) -> Failure {
     }
 }
 
+/// `--width` or `--height`: 1 to 16384 pixels.
+fn check_side(flag: &str, v: u32) -> Result<u32, Failure> {
+    if (1..=16384).contains(&v) {
+        Ok(v)
+    } else {
+        Err(bad_input(format!("{flag} {v}: must be in 1..=16384")))
+    }
+}
+
 /// A reader that closes its end early (`gouraud probe ... | head`) ends the process as it ends
 /// other Unix tools, by SIGPIPE, instead of making the next `println!` panic (Rust ignores
 /// SIGPIPE by default).

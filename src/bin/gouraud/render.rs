@@ -168,14 +168,12 @@ pub fn run(args: RenderArgs, settings: &Settings) -> Result<(), Failure> {
     args.camera.apply(&mut loaded.scene, bounds)?;
 
     let scene = loaded.scene.clone();
-    let saved_scene = match &args.save_scene {
-        Some(path) => Some((
-            path,
-            gouraud::scene::scene_to_toml(&scene, "gouraud render")
-                .map_err(|e| bad_input(format!("--save-scene {}: {e}", path.display())))?,
-        )),
-        None => None,
-    };
+    let saved_scene = args.save_scene.as_ref().map(|path| {
+        let text = gouraud::scene::scene_to_toml(&scene, "gouraud render")
+            .map_err(|e| bad_input(format!("--save-scene {}: {e}", path.display())))?;
+        Ok::<_, Failure>((path, text))
+    });
+    let saved_scene = saved_scene.transpose()?;
     if let Some(plan) = turntable {
         if let Some((path, text)) = &saved_scene {
             gouraud::output::write_atomic(path, text.as_bytes())?;
@@ -255,18 +253,11 @@ fn turntable_plan(args: &RenderArgs) -> Result<Option<turntable::Plan>, Failure>
 /// The scene file's values that flags override: size, shading mode, normals, terms.
 fn apply_overrides(scene: &mut Scene, args: &RenderArgs) -> Result<(), Failure> {
     scene.strict |= args.strict;
-    for (flag, value) in [("--width", args.width), ("--height", args.height)] {
-        if let Some(v) = value
-            && !(1..=16384).contains(&v)
-        {
-            return Err(bad_input(format!("{flag} {v}: must be in 1..=16384")));
-        }
-    }
     if let Some(w) = args.width {
-        scene.output.width = w;
+        scene.output.width = crate::check_side("--width", w)?;
     }
     if let Some(h) = args.height {
-        scene.output.height = h;
+        scene.output.height = crate::check_side("--height", h)?;
     }
     if let Some(m) = args.mode {
         scene.shading.mode = match m {

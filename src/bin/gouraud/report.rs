@@ -422,16 +422,11 @@ impl Options {
     fn of(args: &ReportArgs) -> Result<Options, Failure> {
         let side = if args.quick { 128 } else { 256 };
         let options = Options {
-            width: args.width.unwrap_or(side),
-            height: args.height.unwrap_or(side),
+            width: crate::check_side("--width", args.width.unwrap_or(side))?,
+            height: crate::check_side("--height", args.height.unwrap_or(side))?,
             frames: args.frames.unwrap_or(if args.quick { 5 } else { 15 }),
             quick: args.quick,
         };
-        for (flag, v) in [("--width", options.width), ("--height", options.height)] {
-            if !(1..=16384).contains(&v) {
-                return Err(bad_input(format!("{flag} {v}: must be in 1..=16384")));
-            }
-        }
         if options.frames == 0 {
             return Err(bad_input("--frames 0: at least one frame is timed"));
         }
