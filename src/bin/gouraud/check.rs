@@ -417,17 +417,14 @@ impl Worker {
         let mut out = Vec::with_capacity(frames);
         // Starting (a device, the pipelines' compilation) has a generous bound of its own.
         let startup = Duration::from_secs(120).max(timeout);
-        let mut started: Option<(usize, Instant)> = None;
+        // When the frame being drawn started.
+        let mut started: Option<Instant> = None;
         let mut last = Instant::now();
         while out.len() < frames {
-            let deadline = match started {
-                Some((_, at)) => at + timeout,
-                None => last + startup,
-            };
+            let deadline = started.map_or(last + startup, |at| at + timeout);
             let wait = deadline.saturating_duration_since(Instant::now());
-            let message = match self.lines.recv_timeout(wait) {
-                Ok((at, line)) if started.is_some_and(|(_, s)| at > s + timeout) => {
-                    let _ = line;
+            let (at, line) = match self.lines.recv_timeout(wait) {
+                Ok((at, _)) if started.is_some_and(|s| at > s + timeout) => {
                     return Err(self.timed_out(timeout));
                 }
                 Ok(m) => m,
@@ -442,14 +439,13 @@ impl Worker {
                     return Err(self.failed("the worker stopped"));
                 }
             };
-            let (at, line) = message;
             last = at;
             let mut words = line.split_whitespace();
             match (
                 words.next(),
                 words.next().and_then(|w| w.parse::<usize>().ok()),
             ) {
-                (Some("frame"), Some(k)) => started = Some((k, at)),
+                (Some("frame"), Some(_)) => started = Some(at),
                 (Some("done"), Some(k)) => {
                     let mut dims = words.filter_map(|w| w.parse::<u32>().ok());
                     let (Some(w), Some(h)) = (dims.next(), dims.next()) else {
@@ -541,14 +537,7 @@ pub fn worker(settings: &Settings) -> Result<(), Failure> {
     let fragment = job.fragment.map(|(name, text)| ShaderSource { name, text });
     let shader = StudentShader::new(vertex, fragment).map_err(student_failure)?;
     let scenes = load_scenes(&job.scenes)?;
-    let options = gpu_options(
-        &DeviceArgs {
-            validate: job.validate,
-            device: job.device,
-        },
-        settings,
-    );
-    let gpu = Gpu::new(&options)?;
+    let gpu = Gpu::new(&settings.gpu_options(job.validate, job.device))?;
     let mut stdout = std::io::stdout().lock();
     let mut say = |line: String| -> Result<(), StudentError> {
         writeln!(stdout, "{line}")
