@@ -202,19 +202,16 @@ pub fn run(
         ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {per_sec}, eta {eta}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let result = if plan.serial {
-        serial(&gpu, scene, &mut prepared, &frames, plan, &progress)
-    } else {
-        pipelined(
-            &gpu,
-            scene,
-            &mut prepared,
-            &frames,
-            plan,
-            settings,
-            &progress,
-        )
-    };
+    let draw = if plan.serial { serial } else { pipelined };
+    let result = draw(
+        &gpu,
+        scene,
+        &mut prepared,
+        &frames,
+        plan,
+        settings,
+        &progress,
+    );
     progress.finish_and_clear();
     let checked = crate::finish(gpu);
     let frames_s = result?;
@@ -245,14 +242,15 @@ pub fn run(
 }
 
 /// The plain loop: the batch renderer with one frame in flight, nothing culled, read back
-/// through a copy, and each frame encoded and written on this thread before the next starts.
-/// Returns the seconds from the first frame to the last file.
+/// through a copy, and each frame encoded and written on this thread before the next starts,
+/// whatever the settings say. Returns the seconds from the first frame to the last file.
 fn serial(
     gpu: &Arc<Gpu>,
     scene: &Scene,
     prepared: &mut render::PreparedScene,
     frames: &[usize],
     plan: &Plan,
+    _: &Settings,
     progress: &ProgressBar,
 ) -> anyhow::Result<f64> {
     let mut batch = BatchRenderer::new(
