@@ -55,47 +55,38 @@ fn tokens(text: &str) -> Vec<Token> {
             continue;
         }
         let start = i;
-        if c == b'#' && line_start {
+        let kind = if c == b'#' && line_start {
             while i < bytes.len() && bytes[i] != b'\n' {
                 if bytes[i] == b'\\' && bytes.get(i + 1) == Some(&b'\n') {
                     i += 1;
                 }
                 i += 1;
             }
-            out.push(Token {
-                kind: Kind::Directive(text[start..i].to_string()),
-                span: start..i,
-            });
-            continue;
-        }
-        line_start = false;
-        if c.is_ascii_alphabetic() || c == b'_' {
+            Kind::Directive(text[start..i].to_string())
+        } else if c.is_ascii_alphabetic() || c == b'_' {
             while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
                 i += 1;
             }
-            out.push(Token {
-                kind: Kind::Ident(text[start..i].to_string()),
-                span: start..i,
-            });
+            Kind::Ident(text[start..i].to_string())
         } else if c.is_ascii_digit()
             || (c == b'.' && bytes.get(i + 1).is_some_and(u8::is_ascii_digit))
         {
             while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'.') {
                 i += 1;
             }
-            out.push(Token {
-                kind: Kind::Number(text[start..i].to_string()),
-                span: start..i,
-            });
+            Kind::Number(text[start..i].to_string())
         } else {
             // One character (any UTF-8 sequence whole, so that spans stay on boundaries).
             let ch = text[i..].chars().next().expect("not at the end");
             i += ch.len_utf8();
-            out.push(Token {
-                kind: Kind::Punct(ch),
-                span: start..i,
-            });
-        }
+            Kind::Punct(ch)
+        };
+        // A directive runs to the line's end, where the next line starts.
+        line_start = false;
+        out.push(Token {
+            kind,
+            span: start..i,
+        });
     }
     out
 }
@@ -244,16 +235,57 @@ fn ident(t: &Token) -> Option<&str> {
     }
 }
 
+fn error(t: &Token, message: String) -> ScanError {
+    ScanError {
+        at: t.span.start,
+        message,
+    }
+}
+
+fn kind_at(statement: &[Token], j: usize) -> Option<&Kind> {
+    statement.get(j).map(|t| &t.kind)
+}
+
 /// The declaration a statement (`;` included) makes, if it is a file-scope `in`, `out` or
 /// `uniform`.
 fn declaration_of(statement: &[Token]) -> Result<Option<Declaration>, ScanError> {
+    let Some((storage, qualifiers, mut j)) = storage_of(statement)? else {
+        return Ok(None);
+    };
+    let type_name = type_of(statement, j, storage)?;
+    j += 1;
+    let mut names = Vec::new();
+    while j < statement.len() {
+        let (declared, next) = declared_at(statement, j, &type_name)?;
+        let name_at = declared.span.start;
+        names.push(declared);
+        j = next;
+        match kind_at(statement, j) {
+            Some(Kind::Punct(',')) => j += 1,
+            Some(Kind::Punct(';')) => break,
+            _ => {
+                return Err(ScanError {
+                    at: statement.get(j).map_or(name_at, |t| t.span.start),
+                    message: "`,` or `;` after a declared name".to_string(),
+                });
+            }
+        }
+    }
+    Ok(Some(Declaration {
+        storage,
+        qualifiers,
+        type_name,
+        names,
+        span: statement[0].span.start..statement[statement.len() - 1].span.end,
+    }))
+}
+
+/// The storage and the other qualifiers a statement starts with (`layout(...)` skipped), and
+/// the index of the token after them; None where it declares no `in`, `out` or `uniform`.
+fn storage_of(statement: &[Token]) -> Result<Option<(Storage, Vec<String>, usize)>, ScanError> {
     let mut j = 0;
     let mut storage = None;
     let mut qualifiers = Vec::new();
-    let error = |t: &Token, message: String| ScanError {
-        at: t.span.start,
-        message,
-    };
     loop {
         let Some(t) = statement.get(j) else {
             return Ok(None);
@@ -262,7 +294,7 @@ fn declaration_of(statement: &[Token]) -> Result<Option<Declaration>, ScanError>
             Some("layout") => {
                 // Skip `layout ( ... )`: locations and bindings are assigned by name.
                 j += 1;
-                if statement.get(j).map(|t| &t.kind) != Some(&Kind::Punct('(')) {
+                if kind_at(statement, j) != Some(&Kind::Punct('(')) {
                     return Ok(None);
                 }
                 let mut depth = 0;
@@ -309,9 +341,11 @@ fn declaration_of(statement: &[Token]) -> Result<Option<Declaration>, ScanError>
             _ => break,
         }
     }
-    let Some(storage) = storage else {
-        return Ok(None);
-    };
+    Ok(storage.map(|storage| (storage, qualifiers, j)))
+}
+
+/// The type at `j`, which must be a plain type (not a struct, a block or an array type).
+fn type_of(statement: &[Token], j: usize, storage: Storage) -> Result<String, ScanError> {
     let type_token = &statement[j];
     let Some(type_name) = ident(type_token) else {
         return Err(error(
@@ -328,11 +362,8 @@ fn declaration_of(statement: &[Token]) -> Result<Option<Declaration>, ScanError>
             ),
         ));
     }
-    if statement
-        .get(j + 1)
-        .is_some_and(|t| t.kind == Kind::Punct('{'))
-    {
-        return Err(error(
+    match kind_at(statement, j + 1) {
+        Some(Kind::Punct('{')) => Err(error(
             type_token,
             format!(
                 "the {} block `{type_name}` is not supported here: declare each {} on its own, \
@@ -340,85 +371,68 @@ fn declaration_of(statement: &[Token]) -> Result<Option<Declaration>, ScanError>
                 storage.keyword(),
                 storage.keyword()
             ),
-        ));
-    }
-    if statement
-        .get(j + 1)
-        .is_some_and(|t| t.kind == Kind::Punct('['))
-    {
-        return Err(error(
+        )),
+        Some(Kind::Punct('[')) => Err(error(
             &statement[j + 1],
             "an array size belongs after the name here (`vec3 posFocus[2];`)".to_string(),
-        ));
+        )),
+        _ => Ok(type_name.to_string()),
     }
-    let type_name = type_name.to_string();
+}
+
+/// The name declared at `j`, with its array size and initializer (skipped), and the index of
+/// the token after it.
+fn declared_at(
+    statement: &[Token],
+    mut j: usize,
+    type_name: &str,
+) -> Result<(Declared, usize), ScanError> {
+    let t = &statement[j];
+    let Some(name) = ident(t) else {
+        return Err(error(t, format!("a name after `{type_name}`")));
+    };
+    let mut declared = Declared {
+        name: name.to_string(),
+        array: None,
+        span: t.span.clone(),
+        initialized: false,
+    };
     j += 1;
-    let mut names = Vec::new();
-    while j < statement.len() {
-        let t = &statement[j];
-        let Some(name) = ident(t) else {
-            return Err(error(t, format!("a name after `{type_name}`")));
-        };
-        let mut declared = Declared {
-            name: name.to_string(),
-            array: None,
-            span: t.span.clone(),
-            initialized: false,
-        };
-        j += 1;
-        if statement.get(j).map(|t| &t.kind) == Some(&Kind::Punct('[')) {
-            let size = statement.get(j + 1);
-            let close = statement.get(j + 2);
-            match (size.map(|t| &t.kind), close.map(|t| &t.kind)) {
-                (Some(Kind::Number(n)), Some(Kind::Punct(']'))) => {
-                    let n: u32 = n.trim_end_matches(['u', 'U']).parse().map_err(|_| {
-                        error(
-                            &statement[j + 1],
-                            format!("array size `{n}`: a whole number"),
-                        )
-                    })?;
-                    declared.array = Some(n);
-                    j += 3;
-                }
-                _ => {
-                    return Err(error(
-                        &statement[j],
-                        format!("`{name}[...]`: the array size must be a number here"),
-                    ));
-                }
+    if kind_at(statement, j) == Some(&Kind::Punct('[')) {
+        match (kind_at(statement, j + 1), kind_at(statement, j + 2)) {
+            (Some(Kind::Number(n)), Some(Kind::Punct(']'))) => {
+                let n: u32 = n.trim_end_matches(['u', 'U']).parse().map_err(|_| {
+                    error(
+                        &statement[j + 1],
+                        format!("array size `{n}`: a whole number"),
+                    )
+                })?;
+                declared.array = Some(n);
+                j += 3;
             }
-        }
-        if statement.get(j).map(|t| &t.kind) == Some(&Kind::Punct('=')) {
-            declared.initialized = true;
-            // Skip the initializer up to the next `,` or `;` at depth 0.
-            let mut depth = 0;
-            while let Some(t) = statement.get(j) {
-                match t.kind {
-                    Kind::Punct('(') | Kind::Punct('[') | Kind::Punct('{') => depth += 1,
-                    Kind::Punct(')') | Kind::Punct(']') | Kind::Punct('}') => depth -= 1,
-                    Kind::Punct(',') | Kind::Punct(';') if depth == 0 => break,
-                    _ => {}
-                }
-                j += 1;
-            }
-        }
-        names.push(declared);
-        match statement.get(j).map(|t| &t.kind) {
-            Some(Kind::Punct(',')) => j += 1,
-            Some(Kind::Punct(';')) => break,
             _ => {
-                let t = statement.get(j).unwrap_or(t);
-                return Err(error(t, "`,` or `;` after a declared name".to_string()));
+                return Err(error(
+                    &statement[j],
+                    format!("`{name}[...]`: the array size must be a number here"),
+                ));
             }
         }
     }
-    Ok(Some(Declaration {
-        storage,
-        qualifiers,
-        type_name,
-        names,
-        span: statement[0].span.start..statement[statement.len() - 1].span.end,
-    }))
+    if kind_at(statement, j) == Some(&Kind::Punct('=')) {
+        declared.initialized = true;
+        // Skip the initializer up to the next `,` or `;` at depth 0.
+        let mut depth = 0;
+        while let Some(t) = statement.get(j) {
+            match t.kind {
+                Kind::Punct('(') | Kind::Punct('[') | Kind::Punct('{') => depth += 1,
+                Kind::Punct(')') | Kind::Punct(']') | Kind::Punct('}') => depth -= 1,
+                Kind::Punct(',') | Kind::Punct(';') if depth == 0 => break,
+                _ => {}
+            }
+            j += 1;
+        }
+    }
+    Ok((declared, j))
 }
 
 #[cfg(test)]

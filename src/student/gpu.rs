@@ -91,6 +91,126 @@ fn host_buffer(
     Ok(buffer)
 }
 
+/// The inputs the vertex shader reads, each from its buffer (in binding order), and their
+/// layouts.
+fn vertex_inputs(
+    shader: &CompiledShader,
+    interface: &Interface,
+    prepared: &PreparedScene,
+) -> Result<(Vec<Input>, Vec<VertexBufferLayout>), StudentError> {
+    let reads = |role: Role| {
+        interface
+            .attribute(role)
+            .filter(|a| shader.inputs.contains(&a.location))
+            .map(|a| a.location)
+    };
+    let mut inputs = Vec::new();
+    let mut layouts = Vec::new();
+    let vec3 = |location| VertexBufferLayout {
+        stride: 12,
+        attributes: vec![VertexAttribute {
+            location,
+            format: Format::R32G32B32_SFLOAT,
+            offset: 0,
+        }],
+        per_instance: false,
+    };
+    if let Some(location) = reads(Role::Vertex) {
+        inputs.push(Input::Positions);
+        layouts.push(vec3(location));
+    }
+    if let Some(location) = reads(Role::Normal) {
+        if prepared.objects.iter().any(|o| o.mesh.normals.is_none()) {
+            return Err(StudentError::Scene {
+                scene: prepared.name.clone(),
+                message: "no light reaches any material, so its meshes have no normals \
+                          for the shader's `normal`: give the scene a light to check"
+                    .to_string(),
+            });
+        }
+        inputs.push(Input::Normals);
+        layouts.push(vec3(location));
+    }
+    let material: Vec<VertexAttribute> =
+        [Role::MatAmb, Role::MatDiff, Role::MatSpec, Role::MatShin]
+            .into_iter()
+            .filter_map(|role| {
+                let location = reads(role)?;
+                Some(VertexAttribute {
+                    location,
+                    format: if role == Role::MatShin {
+                        Format::R32_SFLOAT
+                    } else {
+                        Format::R32G32B32_SFLOAT
+                    },
+                    offset: uniforms::material_offset(role)?,
+                })
+            })
+            .collect();
+    if !material.is_empty() {
+        inputs.push(Input::Material);
+        layouts.push(VertexBufferLayout {
+            stride: (4 * MATERIAL_FLOATS) as u32,
+            attributes: material,
+            per_instance: true,
+        });
+    }
+    Ok((inputs, layouts))
+}
+
+/// Each object's buffers (its triangles turned as gouraud's renderer turns them) and its
+/// draws, one per material group.
+fn upload_objects(
+    gpu: &Arc<Gpu>,
+    prepared: &PreparedScene,
+    rotate: bool,
+    upload_normals: bool,
+) -> Result<(Vec<ObjectBuffers>, Vec<StudentDraw>), VkError> {
+    let mut objects = Vec::with_capacity(prepared.objects.len());
+    let mut draws = Vec::new();
+    for (i, object) in prepared.objects.iter().enumerate() {
+        let mesh = &object.mesh;
+        let turn = triangle_turn(object.mirrored, rotate);
+        let indices: Vec<u32> = mesh
+            .indices
+            .chunks_exact(3)
+            .flat_map(|t| turn([t[0], t[1], t[2]]))
+            .collect();
+        let vertex = BufferUsageFlags::VERTEX_BUFFER;
+        objects.push(ObjectBuffers {
+            positions: host_buffer(
+                gpu,
+                "student positions",
+                bytemuck::cast_slice(&mesh.positions),
+                vertex,
+            )?,
+            normals: match (&mesh.normals, upload_normals) {
+                (Some(n), true) => Some(host_buffer(
+                    gpu,
+                    "student normals",
+                    bytemuck::cast_slice(n),
+                    vertex,
+                )?),
+                _ => None,
+            },
+            indices: host_buffer(
+                gpu,
+                "student indices",
+                bytemuck::cast_slice(&indices),
+                BufferUsageFlags::INDEX_BUFFER,
+            )?,
+        });
+        for g in &mesh.groups {
+            draws.push(StudentDraw {
+                object: i,
+                first_index: g.first_index,
+                index_count: g.index_count,
+            });
+        }
+    }
+    Ok((objects, draws))
+}
+
 impl StudentRenderer {
     /// The pipeline of `shader` (compiled for the scene's interpolation) and the meshes of
     /// `prepared` (the scene with every term, so that its meshes carry normals wherever a
@@ -116,107 +236,9 @@ impl StudentRenderer {
         let provoking_last = shader.flat && gpu.provoking_vertex_enabled();
         let rotate = shader.flat && !provoking_last;
 
-        // The inputs the vertex shader reads, each from its buffer.
-        let reads = |role: Role| {
-            interface
-                .attribute(role)
-                .filter(|a| shader.inputs.contains(&a.location))
-                .map(|a| a.location)
-        };
-        let mut inputs = Vec::new();
-        let mut layouts = Vec::new();
-        let vec3 = |location| VertexBufferLayout {
-            stride: 12,
-            attributes: vec![VertexAttribute {
-                location,
-                format: Format::R32G32B32_SFLOAT,
-                offset: 0,
-            }],
-            per_instance: false,
-        };
-        if let Some(location) = reads(Role::Vertex) {
-            inputs.push(Input::Positions);
-            layouts.push(vec3(location));
-        }
-        if let Some(location) = reads(Role::Normal) {
-            if prepared.objects.iter().any(|o| o.mesh.normals.is_none()) {
-                return Err(StudentError::Scene {
-                    scene: prepared.name.clone(),
-                    message: "no light reaches any material, so its meshes have no normals \
-                              for the shader's `normal`: give the scene a light to check"
-                        .to_string(),
-                });
-            }
-            inputs.push(Input::Normals);
-            layouts.push(vec3(location));
-        }
-        let material: Vec<VertexAttribute> =
-            [Role::MatAmb, Role::MatDiff, Role::MatSpec, Role::MatShin]
-                .into_iter()
-                .filter_map(|role| {
-                    let location = reads(role)?;
-                    Some(VertexAttribute {
-                        location,
-                        format: if role == Role::MatShin {
-                            Format::R32_SFLOAT
-                        } else {
-                            Format::R32G32B32_SFLOAT
-                        },
-                        offset: uniforms::material_offset(role)?,
-                    })
-                })
-                .collect();
-        if !material.is_empty() {
-            inputs.push(Input::Material);
-            layouts.push(VertexBufferLayout {
-                stride: (4 * MATERIAL_FLOATS) as u32,
-                attributes: material,
-                per_instance: true,
-            });
-        }
-
-        let mut objects = Vec::with_capacity(prepared.objects.len());
-        let mut draws = Vec::new();
-        for (i, object) in prepared.objects.iter().enumerate() {
-            let mesh = &object.mesh;
-            let turn = triangle_turn(object.mirrored, rotate);
-            let indices: Vec<u32> = mesh
-                .indices
-                .chunks_exact(3)
-                .flat_map(|t| turn([t[0], t[1], t[2]]))
-                .collect();
-            let vertex = BufferUsageFlags::VERTEX_BUFFER;
-            objects.push(ObjectBuffers {
-                positions: host_buffer(
-                    gpu,
-                    "student positions",
-                    bytemuck::cast_slice(&mesh.positions),
-                    vertex,
-                )?,
-                normals: match (&mesh.normals, inputs.contains(&Input::Normals)) {
-                    (Some(n), true) => Some(host_buffer(
-                        gpu,
-                        "student normals",
-                        bytemuck::cast_slice(n),
-                        vertex,
-                    )?),
-                    _ => None,
-                },
-                indices: host_buffer(
-                    gpu,
-                    "student indices",
-                    bytemuck::cast_slice(&indices),
-                    BufferUsageFlags::INDEX_BUFFER,
-                )?,
-            });
-            for g in &mesh.groups {
-                draws.push(StudentDraw {
-                    object: i,
-                    first_index: g.first_index,
-                    index_count: g.index_count,
-                });
-            }
-        }
+        let (inputs, layouts) = vertex_inputs(shader, interface, prepared)?;
+        let (objects, draws) =
+            upload_objects(gpu, prepared, rotate, inputs.contains(&Input::Normals))?;
 
         let block = shader.block.clone().unwrap_or_default();
         let align = gpu

@@ -232,35 +232,61 @@ pub fn read(
     vertex: (&ShaderSource, &Scan),
     fragment: Option<(&ShaderSource, &Scan)>,
 ) -> Result<Interface, StudentError> {
-    let mut errors = Vec::new();
-    let mut notes = Vec::new();
-    let mut attributes: Vec<Attribute> = Vec::new();
-    let mut uniforms: Vec<UniformMember> = Vec::new();
-    let mut varyings: Vec<Varying> = Vec::new();
+    let mut r = Reader::default();
     let (vsrc, vscan) = vertex;
-    let mut next_location = 0;
-    let mut next_varying = 0;
+    for d in &vscan.declarations {
+        match d.storage {
+            Storage::Uniform => r.uniform(vsrc, d),
+            Storage::In => r.attribute(vsrc, d),
+            Storage::Out => r.varying(d),
+        }
+    }
+    r.check_vertex_outputs(vsrc);
+    if let Some((fsrc, fscan)) = fragment {
+        r.fragment(fsrc, fscan);
+    }
+    let lights = r.lights(vsrc);
+    if !r.errors.is_empty() {
+        return Err(StudentError::Shader(r.errors));
+    }
+    Ok(Interface {
+        attributes: r.attributes,
+        uniforms: r.uniforms,
+        varyings: r.varyings,
+        lights,
+        notes: r.notes,
+    })
+}
 
-    fn uniform(
-        src: &ShaderSource,
-        d: &Declaration,
-        uniforms: &mut Vec<UniformMember>,
-        notes: &mut Vec<String>,
-        errors: &mut Vec<String>,
-    ) {
+/// The interface as far as it is read, with what is wrong so far (every mistake is reported,
+/// not only the first).
+#[derive(Default)]
+struct Reader {
+    errors: Vec<String>,
+    notes: Vec<String>,
+    attributes: Vec<Attribute>,
+    uniforms: Vec<UniformMember>,
+    varyings: Vec<Varying>,
+    next_varying: u32,
+}
+
+impl Reader {
+    /// A loose uniform of either stage: one of the course's (of its type), or another that
+    /// stays 0; the stages must agree on a name both declare.
+    fn uniform(&mut self, src: &ShaderSource, d: &Declaration) {
         for n in &d.names {
             let at = src.at(n.span.start);
             let role = role_of(&n.name);
             if let Some(info) = role {
                 if !info.uniform {
-                    errors.push(format!(
+                    self.errors.push(format!(
                         "{at}: `{}` is {}: declare it `in {} {};`",
                         n.name, info.meaning, info.type_name, n.name
                     ));
                     continue;
                 }
                 if d.type_name != info.type_name {
-                    errors.push(format!(
+                    self.errors.push(format!(
                         "{at}: `{}` ({}) is a {} in the course's interface, not a {}",
                         n.name, info.meaning, info.type_name, d.type_name
                     ));
@@ -268,31 +294,32 @@ pub fn read(
                 }
                 let arrays = matches!(info.role, Role::LightPosition | Role::LightColor);
                 if n.array.is_some() && !arrays {
-                    errors.push(format!("{at}: `{}` cannot be an array", n.name));
+                    self.errors
+                        .push(format!("{at}: `{}` cannot be an array", n.name));
                     continue;
                 }
             } else {
-                notes.push(format!(
+                self.notes.push(format!(
                     "{at}: uniform `{}` is not part of the course's interface: it stays 0",
                     n.name
                 ));
             }
             if n.initialized {
-                notes.push(format!(
+                self.notes.push(format!(
                     "{at}: uniform `{}`: its initializer is dropped (the check sets every \
                      uniform; Vulkan uniform blocks take none)",
                     n.name
                 ));
             }
-            match uniforms.iter().find(|u| u.name == n.name) {
+            match self.uniforms.iter().find(|u| u.name == n.name) {
                 Some(u) if u.type_name != d.type_name || u.array != n.array => {
-                    errors.push(format!(
+                    self.errors.push(format!(
                         "{at}: uniform `{}` is declared with another type before",
                         n.name
                     ))
                 }
                 Some(_) => {}
-                None => uniforms.push(UniformMember {
+                None => self.uniforms.push(UniformMember {
                     name: n.name.clone(),
                     type_name: d.type_name.clone(),
                     array: n.array,
@@ -302,97 +329,101 @@ pub fn read(
         }
     }
 
-    for d in &vscan.declarations {
-        match d.storage {
-            Storage::Uniform => uniform(vsrc, d, &mut uniforms, &mut notes, &mut errors),
-            Storage::In => {
-                for n in &d.names {
-                    let at = vsrc.at(n.span.start);
-                    let Some(info) = role_of(&n.name).filter(|r| r.attribute) else {
-                        let known: Vec<&str> = ROLES
-                            .iter()
-                            .filter(|r| r.attribute)
-                            .flat_map(|r| r.names.iter().copied())
-                            .collect();
-                        errors.push(format!(
-                            "{at}: `in {} {}` is not an attribute of the course's interface \
-                             ({})",
-                            d.type_name,
-                            n.name,
-                            known.join(", ")
-                        ));
-                        continue;
-                    };
-                    if d.type_name != info.type_name || n.array.is_some() {
-                        errors.push(format!(
-                            "{at}: `{}` ({}) is a {} in the course's interface, not a {}",
-                            n.name, info.meaning, info.type_name, d.type_name
-                        ));
-                        continue;
-                    }
-                    if attributes.iter().any(|a| a.role == info.role) {
-                        errors.push(format!("{at}: `{}` is declared twice", n.name));
-                        continue;
-                    }
-                    attributes.push(Attribute {
-                        role: info.role,
-                        name: n.name.clone(),
-                        location: next_location,
-                    });
-                    next_location += 1;
-                }
+    /// A vertex shader `in`: an attribute of the course's interface, of its type, once; its
+    /// location is its place among them.
+    fn attribute(&mut self, src: &ShaderSource, d: &Declaration) {
+        for n in &d.names {
+            let at = src.at(n.span.start);
+            let Some(info) = role_of(&n.name).filter(|r| r.attribute) else {
+                let known: Vec<&str> = ROLES
+                    .iter()
+                    .filter(|r| r.attribute)
+                    .flat_map(|r| r.names.iter().copied())
+                    .collect();
+                self.errors.push(format!(
+                    "{at}: `in {} {}` is not an attribute of the course's interface ({})",
+                    d.type_name,
+                    n.name,
+                    known.join(", ")
+                ));
+                continue;
+            };
+            if d.type_name != info.type_name || n.array.is_some() {
+                self.errors.push(format!(
+                    "{at}: `{}` ({}) is a {} in the course's interface, not a {}",
+                    n.name, info.meaning, info.type_name, d.type_name
+                ));
+                continue;
             }
-            Storage::Out => {
-                for n in &d.names {
-                    varyings.push(Varying {
-                        name: n.name.clone(),
-                        type_name: d.type_name.clone(),
-                        array: n.array,
-                        qualifiers: d.qualifiers.clone(),
-                        location: next_varying,
-                    });
-                    next_varying += locations_of(&d.type_name, n.array);
-                }
+            if self.attributes.iter().any(|a| a.role == info.role) {
+                self.errors
+                    .push(format!("{at}: `{}` is declared twice", n.name));
+                continue;
             }
-        }
-    }
-    match varyings.iter().find(|v| v.name == COLOR_OUTPUT) {
-        None => errors.push(format!(
-            "{}: declares no `out vec3 {COLOR_OUTPUT}`: the course's vertex shader sends the \
-             vertex's colour to the fragment shader in `{COLOR_OUTPUT}`",
-            vsrc.name
-        )),
-        Some(v) if v.type_name != "vec3" || v.array.is_some() => errors.push(format!(
-            "{}: `out {} {COLOR_OUTPUT}` must be a vec3 (the vertex's colour)",
-            vsrc.name, v.type_name
-        )),
-        Some(_) => {}
-    }
-    // Material attributes and uniforms are one role each: not both.
-    for a in &attributes {
-        if uniforms.iter().any(|u| u.role == Some(a.role)) {
-            errors.push(format!(
-                "{}: `{}` is declared both `in` and `uniform`",
-                vsrc.name, a.name
-            ));
+            self.attributes.push(Attribute {
+                role: info.role,
+                name: n.name.clone(),
+                location: self.attributes.len() as u32,
+            });
         }
     }
 
-    if let Some((fsrc, fscan)) = fragment {
+    /// A vertex shader `out`, at the next free location.
+    fn varying(&mut self, d: &Declaration) {
+        for n in &d.names {
+            self.varyings.push(Varying {
+                name: n.name.clone(),
+                type_name: d.type_name.clone(),
+                array: n.array,
+                qualifiers: d.qualifiers.clone(),
+                location: self.next_varying,
+            });
+            self.next_varying += locations_of(&d.type_name, n.array);
+        }
+    }
+
+    /// The vertex shader writes `fcolor` as a vec3, and declares no material value both as
+    /// an attribute and a uniform (they are one role each).
+    fn check_vertex_outputs(&mut self, vsrc: &ShaderSource) {
+        match self.varyings.iter().find(|v| v.name == COLOR_OUTPUT) {
+            None => self.errors.push(format!(
+                "{}: declares no `out vec3 {COLOR_OUTPUT}`: the course's vertex shader sends the \
+                 vertex's colour to the fragment shader in `{COLOR_OUTPUT}`",
+                vsrc.name
+            )),
+            Some(v) if v.type_name != "vec3" || v.array.is_some() => self.errors.push(format!(
+                "{}: `out {} {COLOR_OUTPUT}` must be a vec3 (the vertex's colour)",
+                vsrc.name, v.type_name
+            )),
+            Some(_) => {}
+        }
+        for a in &self.attributes {
+            if self.uniforms.iter().any(|u| u.role == Some(a.role)) {
+                self.errors.push(format!(
+                    "{}: `{}` is declared both `in` and `uniform`",
+                    vsrc.name, a.name
+                ));
+            }
+        }
+    }
+
+    /// The fragment shader's declarations: its uniforms, `in`s matching the vertex shader's
+    /// `out`s, and exactly one colour output.
+    fn fragment(&mut self, fsrc: &ShaderSource, fscan: &Scan) {
         let mut outputs = 0;
         for d in &fscan.declarations {
             match d.storage {
-                Storage::Uniform => uniform(fsrc, d, &mut uniforms, &mut notes, &mut errors),
+                Storage::Uniform => self.uniform(fsrc, d),
                 Storage::In => {
                     for n in &d.names {
                         let at = fsrc.at(n.span.start);
-                        match varyings.iter().find(|v| v.name == n.name) {
+                        match self.varyings.iter().find(|v| v.name == n.name) {
                             Some(v) if v.type_name == d.type_name && v.array == n.array => {}
-                            Some(v) => errors.push(format!(
+                            Some(v) => self.errors.push(format!(
                                 "{at}: `in {} {}` does not match the vertex shader's `out {} {}`",
                                 d.type_name, n.name, v.type_name, v.name
                             )),
-                            None => errors.push(format!(
+                            None => self.errors.push(format!(
                                 "{at}: `in {} {}`: the vertex shader has no `out` of that name",
                                 d.type_name, n.name
                             )),
@@ -403,7 +434,7 @@ pub fn read(
                     for n in &d.names {
                         outputs += 1;
                         if outputs > 1 {
-                            errors.push(format!(
+                            self.errors.push(format!(
                                 "{}: `out {} {}`: the fragment shader writes one colour",
                                 fsrc.at(n.span.start),
                                 d.type_name,
@@ -415,38 +446,32 @@ pub fn read(
             }
         }
         if outputs == 0 {
-            errors.push(format!(
+            self.errors.push(format!(
                 "{}: declares no `out vec4` colour (FragColor)",
                 fsrc.name
             ));
         }
     }
 
-    let array_of = |role: Role| {
-        uniforms
-            .iter()
-            .find(|u| u.role == Some(role))
-            .map(|u| u.array.unwrap_or(1))
-    };
-    let lights = match (array_of(Role::LightPosition), array_of(Role::LightColor)) {
-        (Some(a), Some(b)) if a != b => {
-            errors.push(format!(
-                "{}: posFocus holds {a} lights and colorFocus {b}: give both the same size",
-                vsrc.name
-            ));
-            0
+    /// How many lights the uniforms receive: the size of `posFocus` and `colorFocus`, which
+    /// must agree.
+    fn lights(&mut self, vsrc: &ShaderSource) -> u32 {
+        let array_of = |role: Role| {
+            self.uniforms
+                .iter()
+                .find(|u| u.role == Some(role))
+                .map(|u| u.array.unwrap_or(1))
+        };
+        match (array_of(Role::LightPosition), array_of(Role::LightColor)) {
+            (Some(a), Some(b)) if a != b => {
+                self.errors.push(format!(
+                    "{}: posFocus holds {a} lights and colorFocus {b}: give both the same size",
+                    vsrc.name
+                ));
+                0
+            }
+            (Some(a), _) | (None, Some(a)) => a,
+            (None, None) => 0,
         }
-        (Some(a), _) | (None, Some(a)) => a,
-        (None, None) => 0,
-    };
-    if !errors.is_empty() {
-        return Err(StudentError::Shader(errors));
     }
-    Ok(Interface {
-        attributes,
-        uniforms,
-        varyings,
-        lights,
-        notes,
-    })
 }
