@@ -71,17 +71,14 @@ fn nonzero(v: DVec3) -> bool {
     v.x != 0.0 || v.y != 0.0 || v.z != 0.0
 }
 
-/// Decides the plan from the scene and the materials of all its meshes (after overrides; where
-/// vertex colours stand for kd or ka, a material whose kd or ka is nonzero in a channel where
-/// some colour is), and what the objects' vertex colours stand for, over all objects.
-pub fn make_plan(
+/// The terms that can change a pixel and the lights that add to one (indices into
+/// `scene.lights`, in order), with a line in `left_out` for each term or light left out.
+fn used_terms(
     scene: &Scene,
     materials: &[Material],
-    colors: ColorUse,
-) -> Result<Plan, TooManyLights> {
+    left_out: &mut Vec<String>,
+) -> (Terms, Vec<usize>) {
     let requested = scene.shading.terms;
-    let mut left_out = Vec::new();
-
     let ambient = requested.ambient && {
         let any_ka = materials.iter().any(|m| nonzero(m.ka * scene.ambient));
         if !any_ka {
@@ -125,14 +122,14 @@ pub fn make_plan(
             });
         }
     }
-    if !requested.ambient {
-        left_out.push("term ambient: not in shading.terms".to_string());
-    }
-    if !requested.diffuse {
-        left_out.push("term diffuse: not in shading.terms".to_string());
-    }
-    if !requested.specular {
-        left_out.push("term specular: not in shading.terms".to_string());
+    for (asked, name) in [
+        (requested.ambient, "ambient"),
+        (requested.diffuse, "diffuse"),
+        (requested.specular, "specular"),
+    ] {
+        if !asked {
+            left_out.push(format!("term {name}: not in shading.terms"));
+        }
     }
 
     let mut lights: Vec<usize> = diffuse_lights;
@@ -144,8 +141,25 @@ pub fn make_plan(
             left_out.push(format!("light[{i}]: adds nothing to any evaluated term"));
         }
     }
-    let lit = diffuse || specular;
-    let emission = materials.iter().any(|m| nonzero(m.ke));
+    (
+        Terms {
+            ambient,
+            diffuse,
+            specular,
+        },
+        lights,
+    )
+}
+
+/// The run-time options beyond the lecture that the lights and shading use, by name (a
+/// line in `left_out` for one that has no effect).
+fn extended_options(
+    scene: &Scene,
+    lights: &[usize],
+    terms: Terms,
+    left_out: &mut Vec<String>,
+) -> Vec<&'static str> {
+    let lit = terms.diffuse || terms.specular;
     let mut extended = Vec::new();
     if lit {
         let used =
@@ -159,7 +173,7 @@ pub fn make_plan(
         if used(|l| l.attenuation != DVec3::X) {
             extended.push("attenuation");
         }
-        if specular && scene.shading.specular == SpecularModel::Blinn {
+        if terms.specular && scene.shading.specular == SpecularModel::Blinn {
             extended.push("Blinn half vector");
         }
         if scene.shading.two_sided {
@@ -175,6 +189,28 @@ pub fn make_plan(
     } else if scene.shading.two_sided || scene.shading.specular == SpecularModel::Blinn {
         left_out.push("specular model and two-sided lighting: no lit term".to_string());
     }
+    extended
+}
+
+/// Decides the plan from the scene and the materials of all its meshes (after overrides; where
+/// vertex colours stand for kd or ka, a material whose kd or ka is nonzero in a channel where
+/// some colour is), and what the objects' vertex colours stand for, over all objects.
+pub fn make_plan(
+    scene: &Scene,
+    materials: &[Material],
+    colors: ColorUse,
+) -> Result<Plan, TooManyLights> {
+    let mut left_out = Vec::new();
+    let requested = scene.shading.terms;
+    let (used, lights) = used_terms(scene, materials, &mut left_out);
+    let Terms {
+        ambient,
+        diffuse,
+        specular,
+    } = used;
+    let lit = diffuse || specular;
+    let emission = materials.iter().any(|m| nonzero(m.ke));
+    let extended = extended_options(scene, &lights, used, &mut left_out);
     let max = if extended.is_empty() {
         MAX_LIGHTS
     } else {
@@ -224,11 +260,7 @@ pub fn make_plan(
     };
     Ok(Plan {
         requested,
-        used: Terms {
-            ambient,
-            diffuse,
-            specular,
-        },
+        used,
         emission,
         extended: extended.clone(),
         lights,
