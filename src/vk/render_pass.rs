@@ -48,6 +48,32 @@ pub enum PassPart {
     Closing,
 }
 
+impl ColorUse {
+    /// The layout the colour image ends in, and the stage and access of its next use.
+    fn next_use(self) -> (vk::ImageLayout, vk::PipelineStageFlags, vk::AccessFlags) {
+        match self {
+            ColorUse::Readback => (
+                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::AccessFlags::TRANSFER_READ,
+            ),
+            // Presentation itself waits on a semaphore, which needs no stage here; the
+            // transfer stage is named so that a screenshot's barrier (PRESENT_SRC ->
+            // TRANSFER_SRC, src stage TRANSFER) chains after the writes and the transition.
+            ColorUse::Present => (
+                vk::ImageLayout::PRESENT_SRC_KHR,
+                vk::PipelineStageFlags::TRANSFER,
+                vk::AccessFlags::TRANSFER_READ,
+            ),
+            ColorUse::HostRead => (
+                vk::ImageLayout::GENERAL,
+                vk::PipelineStageFlags::HOST,
+                vk::AccessFlags::HOST_READ,
+            ),
+        }
+    }
+}
+
 /// A render pass of one subpass (colour, reverse-Z depth, and a resolve when multisampled).
 pub struct RenderPass {
     handle: Arc<Handle<vk::RenderPass>>,
@@ -100,102 +126,8 @@ impl RenderPass {
         samples: vk::SampleCountFlags,
     ) -> Result<RenderPass, VkError> {
         let multisampled = samples != vk::SampleCountFlags::TYPE_1;
-        let (use_layout, after_stage, after_access) = match color_use {
-            ColorUse::Readback => (
-                vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::AccessFlags::TRANSFER_READ,
-            ),
-            // Presentation itself waits on a semaphore, which needs no stage here; the
-            // transfer stage is named so that a screenshot's barrier (PRESENT_SRC ->
-            // TRANSFER_SRC, src stage TRANSFER) chains after the writes and the transition.
-            ColorUse::Present => (
-                vk::ImageLayout::PRESENT_SRC_KHR,
-                vk::PipelineStageFlags::TRANSFER,
-                vk::AccessFlags::TRANSFER_READ,
-            ),
-            ColorUse::HostRead => (
-                vk::ImageLayout::GENERAL,
-                vk::PipelineStageFlags::HOST,
-                vk::AccessFlags::HOST_READ,
-            ),
-        };
-        let opens = matches!(part, PassPart::Whole | PassPart::Opening);
-        let closes = matches!(part, PassPart::Whole | PassPart::Closing);
-        let (load, initial_color, initial_depth) = if opens {
-            (
-                vk::AttachmentLoadOp::CLEAR,
-                vk::ImageLayout::UNDEFINED,
-                vk::ImageLayout::UNDEFINED,
-            )
-        } else {
-            (
-                vk::AttachmentLoadOp::LOAD,
-                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-                vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
-            )
-        };
-        let (final_color, depth_store) = if closes {
-            (use_layout, vk::AttachmentStoreOp::DONT_CARE)
-        } else {
-            (
-                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-                vk::AttachmentStoreOp::STORE,
-            )
-        };
-        // Multisampled, the colour attachment is the samples, which stay in the attachment
-        // layout and are not needed after the last part; its resolve takes the final layout.
-        let (sample_store, sample_final) = if multisampled {
-            (
-                if closes {
-                    vk::AttachmentStoreOp::DONT_CARE
-                } else {
-                    vk::AttachmentStoreOp::STORE
-                },
-                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-            )
-        } else {
-            (vk::AttachmentStoreOp::STORE, final_color)
-        };
-        let mut attachments = vec![
-            vk::AttachmentDescription::default()
-                .format(color_format)
-                .samples(samples)
-                .load_op(load)
-                .store_op(sample_store)
-                .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-                .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-                .initial_layout(initial_color)
-                .final_layout(sample_final),
-            vk::AttachmentDescription::default()
-                .format(depth_format)
-                .samples(samples)
-                .load_op(load)
-                .store_op(depth_store)
-                .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-                .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-                .initial_layout(initial_depth)
-                .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL),
-        ];
-        if multisampled {
-            // Written whole by the resolve: its earlier contents are not needed.
-            let initial_resolve = if opens {
-                vk::ImageLayout::UNDEFINED
-            } else {
-                vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL
-            };
-            attachments.push(
-                vk::AttachmentDescription::default()
-                    .format(color_format)
-                    .samples(vk::SampleCountFlags::TYPE_1)
-                    .load_op(vk::AttachmentLoadOp::DONT_CARE)
-                    .store_op(vk::AttachmentStoreOp::STORE)
-                    .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-                    .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-                    .initial_layout(initial_resolve)
-                    .final_layout(final_color),
-            );
-        }
+        let (use_layout, after_stage, after_access) = color_use.next_use();
+        let attachments = attachments(color_format, depth_format, samples, part, use_layout);
         let color_ref = [vk::AttachmentReference {
             attachment: 0,
             layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
@@ -216,40 +148,7 @@ impl RenderPass {
             subpass = subpass.resolve_attachments(&resolve_ref);
         }
         let subpasses = [subpass];
-        let attachment_writes = vk::AccessFlags::COLOR_ATTACHMENT_WRITE
-            | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE;
-        let attachment_stages = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
-            | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
-            | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS;
-        let attachment_access = attachment_writes
-            | vk::AccessFlags::COLOR_ATTACHMENT_READ
-            | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_READ;
-        // One set of dependencies serves every part: render passes are compatible (one
-        // pipeline, one framebuffer) only if their dependencies are identical.
-        //
-        // Before: the previous use of the colour image (a copy out, the presentation engine's
-        // read, signalled by the acquire semaphore at COLOR_ATTACHMENT_OUTPUT, or the host's
-        // read) must finish before this pass's layout transition and clear write it (WAR);
-        // the previous frame's or part's colour and depth writes are complete and visible
-        // before this pass clears, or loads, tests and blends over them (WAW, RAW).
-        let before = vk::SubpassDependency::default()
-            .src_subpass(vk::SUBPASS_EXTERNAL)
-            .dst_subpass(0)
-            .src_stage_mask(after_stage | attachment_stages)
-            .src_access_mask(attachment_writes)
-            .dst_stage_mask(attachment_stages)
-            .dst_access_mask(attachment_access);
-        // After: colour writes (and the transition to the final layout) complete before the
-        // copy reads the image, before presentation, before the host reads it, or before the
-        // next part loads colour and depth.
-        let after = vk::SubpassDependency::default()
-            .src_subpass(0)
-            .dst_subpass(vk::SUBPASS_EXTERNAL)
-            .src_stage_mask(attachment_stages)
-            .src_access_mask(attachment_writes)
-            .dst_stage_mask(after_stage | attachment_stages)
-            .dst_access_mask(after_access | attachment_access);
-        let dependencies = [before, after];
+        let dependencies = dependencies(after_stage, after_access);
         let info = vk::RenderPassCreateInfo::default()
             .attachments(&attachments)
             .subpasses(&subpasses)
@@ -262,6 +161,137 @@ impl RenderPass {
             samples,
         })
     }
+}
+
+/// The colour and depth attachments of a part (and the resolve where multisampled): cleared
+/// by the part that opens, kept for the next part by one that does not close.
+fn attachments(
+    color_format: vk::Format,
+    depth_format: vk::Format,
+    samples: vk::SampleCountFlags,
+    part: PassPart,
+    use_layout: vk::ImageLayout,
+) -> Vec<vk::AttachmentDescription> {
+    let multisampled = samples != vk::SampleCountFlags::TYPE_1;
+    let opens = matches!(part, PassPart::Whole | PassPart::Opening);
+    let closes = matches!(part, PassPart::Whole | PassPart::Closing);
+    let (load, initial_color, initial_depth) = if opens {
+        (
+            vk::AttachmentLoadOp::CLEAR,
+            vk::ImageLayout::UNDEFINED,
+            vk::ImageLayout::UNDEFINED,
+        )
+    } else {
+        (
+            vk::AttachmentLoadOp::LOAD,
+            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+        )
+    };
+    let (final_color, depth_store) = if closes {
+        (use_layout, vk::AttachmentStoreOp::DONT_CARE)
+    } else {
+        (
+            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+            vk::AttachmentStoreOp::STORE,
+        )
+    };
+    // Multisampled, the colour attachment is the samples, which stay in the attachment
+    // layout and are not needed after the last part; its resolve takes the final layout.
+    let (sample_store, sample_final) = if multisampled {
+        (
+            if closes {
+                vk::AttachmentStoreOp::DONT_CARE
+            } else {
+                vk::AttachmentStoreOp::STORE
+            },
+            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        )
+    } else {
+        (vk::AttachmentStoreOp::STORE, final_color)
+    };
+    let mut attachments = vec![
+        vk::AttachmentDescription::default()
+            .format(color_format)
+            .samples(samples)
+            .load_op(load)
+            .store_op(sample_store)
+            .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+            .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .initial_layout(initial_color)
+            .final_layout(sample_final),
+        vk::AttachmentDescription::default()
+            .format(depth_format)
+            .samples(samples)
+            .load_op(load)
+            .store_op(depth_store)
+            .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+            .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+            .initial_layout(initial_depth)
+            .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL),
+    ];
+    if multisampled {
+        // Written whole by the resolve: its earlier contents are not needed.
+        let initial_resolve = if opens {
+            vk::ImageLayout::UNDEFINED
+        } else {
+            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL
+        };
+        attachments.push(
+            vk::AttachmentDescription::default()
+                .format(color_format)
+                .samples(vk::SampleCountFlags::TYPE_1)
+                .load_op(vk::AttachmentLoadOp::DONT_CARE)
+                .store_op(vk::AttachmentStoreOp::STORE)
+                .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+                .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+                .initial_layout(initial_resolve)
+                .final_layout(final_color),
+        );
+    }
+    attachments
+}
+
+/// The pass's two dependencies, on the colour image's previous use and on its next
+/// (`after_stage`, `after_access`).
+fn dependencies(
+    after_stage: vk::PipelineStageFlags,
+    after_access: vk::AccessFlags,
+) -> [vk::SubpassDependency; 2] {
+    let attachment_writes =
+        vk::AccessFlags::COLOR_ATTACHMENT_WRITE | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE;
+    let attachment_stages = vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
+        | vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
+        | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS;
+    let attachment_access = attachment_writes
+        | vk::AccessFlags::COLOR_ATTACHMENT_READ
+        | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_READ;
+    // One set of dependencies serves every part: render passes are compatible (one
+    // pipeline, one framebuffer) only if their dependencies are identical.
+    //
+    // Before: the previous use of the colour image (a copy out, the presentation engine's
+    // read, signalled by the acquire semaphore at COLOR_ATTACHMENT_OUTPUT, or the host's
+    // read) must finish before this pass's layout transition and clear write it (WAR);
+    // the previous frame's or part's colour and depth writes are complete and visible
+    // before this pass clears, or loads, tests and blends over them (WAW, RAW).
+    let before = vk::SubpassDependency::default()
+        .src_subpass(vk::SUBPASS_EXTERNAL)
+        .dst_subpass(0)
+        .src_stage_mask(after_stage | attachment_stages)
+        .src_access_mask(attachment_writes)
+        .dst_stage_mask(attachment_stages)
+        .dst_access_mask(attachment_access);
+    // After: colour writes (and the transition to the final layout) complete before the
+    // copy reads the image, before presentation, before the host reads it, or before the
+    // next part loads colour and depth.
+    let after = vk::SubpassDependency::default()
+        .src_subpass(0)
+        .dst_subpass(vk::SUBPASS_EXTERNAL)
+        .src_stage_mask(attachment_stages)
+        .src_access_mask(attachment_writes)
+        .dst_stage_mask(after_stage | attachment_stages)
+        .dst_access_mask(after_access | attachment_access);
+    [before, after]
 }
 
 impl RenderPass {
