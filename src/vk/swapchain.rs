@@ -202,84 +202,22 @@ impl Swapchain {
         old: Option<&Swapchain>,
     ) -> Result<Option<Swapchain>, VkError> {
         let surface = window_surface(gpu)?;
-        // SAFETY: queries on the Gpu's physical device and its surface, just before creation
-        // so that the extent matches the window as it is now.
-        let caps = unsafe {
-            surface
-                .loader
-                .get_physical_device_surface_capabilities(gpu.physical, surface.raw)
-        }
-        .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfaceCapabilitiesKHR", r))?;
-        // FIFO is the one mode every device has; it is not throttled on Xvfb.
-        // SAFETY: as above.
-        let modes = unsafe {
-            surface
-                .loader
-                .get_physical_device_surface_present_modes(gpu.physical, surface.raw)
-        }
-        .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfacePresentModesKHR", r))?;
-        let present_mode = if modes.contains(&vk::PresentModeKHR::FIFO) {
-            vk::PresentModeKHR::FIFO
-        } else {
-            *modes.first().ok_or_else(|| {
-                VkError::NoDevice("the window surface has no present mode".to_string())
-            })?
-        };
-        let extent = if caps.current_extent.width == u32::MAX {
-            vk::Extent2D {
-                width: wanted
-                    .width
-                    .clamp(caps.min_image_extent.width, caps.max_image_extent.width),
-                height: wanted
-                    .height
-                    .clamp(caps.min_image_extent.height, caps.max_image_extent.height),
-            }
-        } else {
-            caps.current_extent
-        };
-        if extent.width == 0 || extent.height == 0 {
+        let Some(choice) = SurfaceChoice::for_surface(gpu, surface, wanted)? else {
             return Ok(None);
-        }
-        let mut image_count = caps.min_image_count + 1;
-        if caps.max_image_count > 0 {
-            image_count = image_count.min(caps.max_image_count);
-        }
-        let copyable = caps
-            .supported_usage_flags
-            .contains(vk::ImageUsageFlags::TRANSFER_SRC);
-        let mut usage = vk::ImageUsageFlags::COLOR_ATTACHMENT;
-        if copyable {
-            usage |= vk::ImageUsageFlags::TRANSFER_SRC;
-        }
-        // Panes drawn offscreen are copied in (a split view), where the surface allows it.
-        let composable = caps
-            .supported_usage_flags
-            .contains(vk::ImageUsageFlags::TRANSFER_DST);
-        if composable {
-            usage |= vk::ImageUsageFlags::TRANSFER_DST;
-        }
-        let composite_alpha = [
-            vk::CompositeAlphaFlagsKHR::OPAQUE,
-            vk::CompositeAlphaFlagsKHR::INHERIT,
-            vk::CompositeAlphaFlagsKHR::PRE_MULTIPLIED,
-            vk::CompositeAlphaFlagsKHR::POST_MULTIPLIED,
-        ]
-        .into_iter()
-        .find(|a| caps.supported_composite_alpha.contains(*a))
-        .unwrap_or(vk::CompositeAlphaFlagsKHR::OPAQUE);
-
+        };
+        let extent = choice.extent;
         let info = vk::SwapchainCreateInfoKHR::default()
             .surface(surface.raw)
-            .min_image_count(image_count)
+            .min_image_count(choice.image_count)
             .image_format(format)
             .image_color_space(vk::ColorSpaceKHR::SRGB_NONLINEAR)
             .image_extent(extent)
             .image_array_layers(1)
-            .image_usage(usage)
+            .image_usage(choice.usage)
             .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
-            .pre_transform(caps.current_transform)
-            .composite_alpha(composite_alpha)
-            .present_mode(present_mode)
+            .pre_transform(choice.transform)
+            .composite_alpha(choice.composite_alpha)
+            .present_mode(choice.present_mode)
             .clipped(true)
             .old_swapchain(old.map_or(vk::SwapchainKHR::null(), |o| o.raw));
         let loader = khr::swapchain::Device::new(&gpu.instance.raw, &gpu.device);
@@ -313,36 +251,44 @@ impl Swapchain {
             loader,
             format,
             extent,
-            copyable,
-            composable,
+            copyable: choice.usage.contains(vk::ImageUsageFlags::TRANSFER_SRC),
+            composable: choice.usage.contains(vk::ImageUsageFlags::TRANSFER_DST),
             gpu: gpu.clone(),
         };
+        swapchain.add_images(render_pass)?;
+        Ok(Some(swapchain))
+    }
+
+    /// A view, a framebuffer (with the depth image) and a render-finished semaphore per
+    /// swapchain image.
+    fn add_images(&mut self, render_pass: &RenderPass) -> Result<(), VkError> {
+        let gpu = &self.gpu;
         // SAFETY: a live swapchain.
-        let images = unsafe { swapchain.loader.get_swapchain_images(raw) }
+        let images = unsafe { self.loader.get_swapchain_images(self.raw) }
             .map_err(|r| VkError::call("vkGetSwapchainImagesKHR", r))?;
         for &image in &images {
             let view_info = vk::ImageViewCreateInfo::default()
                 .image(image)
                 .view_type(vk::ImageViewType::TYPE_2D)
-                .format(format)
+                .format(self.format)
                 .subresource_range(subresource_range(vk::ImageAspectFlags::COLOR));
             // SAFETY: the image belongs to the live swapchain.
             let view = unsafe { gpu.device.create_image_view(&view_info, None) }
                 .map_err(|r| VkError::call("vkCreateImageView", r))?;
-            swapchain.views.push(view);
-            swapchain.framebuffers.push(Framebuffer::new(
+            self.views.push(view);
+            self.framebuffers.push(Framebuffer::new(
                 gpu,
                 render_pass,
-                &[view, swapchain.depth.view()],
+                &[view, self.depth.view()],
                 // The swapchain's own views and images outlive its frames: its owner waits
                 // for the device to be idle before dropping or recreating it.
-                vec![swapchain.depth.in_use()],
-                extent,
+                vec![self.depth.in_use()],
+                self.extent,
             )?);
-            swapchain.render_finished.push(Semaphore::new(gpu)?);
+            self.render_finished.push(Semaphore::new(gpu)?);
         }
-        swapchain.images = images;
-        Ok(Some(swapchain))
+        self.images = images;
+        Ok(())
     }
 
     /// Asks for the next image; `signal` is signalled when it may be drawn into. Never blocks
@@ -610,6 +556,91 @@ fn color_barrier(
         .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
         .image(image)
         .subresource_range(subresource_range(vk::ImageAspectFlags::COLOR))
+}
+
+/// What a swapchain is made of for the surface as it is now.
+struct SurfaceChoice {
+    extent: vk::Extent2D,
+    image_count: u32,
+    usage: vk::ImageUsageFlags,
+    present_mode: vk::PresentModeKHR,
+    composite_alpha: vk::CompositeAlphaFlagsKHR,
+    transform: vk::SurfaceTransformFlagsKHR,
+}
+
+impl SurfaceChoice {
+    /// The extent (the surface's, or `wanted` where the surface leaves it to the swapchain),
+    /// image count, usage, present mode and alpha; None where the surface has no area.
+    fn for_surface(
+        gpu: &Gpu,
+        surface: &Surface,
+        wanted: vk::Extent2D,
+    ) -> Result<Option<SurfaceChoice>, VkError> {
+        // SAFETY: queries on the Gpu's physical device and its surface, just before creation
+        // so that the extent matches the window as it is now.
+        let caps = unsafe {
+            surface
+                .loader
+                .get_physical_device_surface_capabilities(gpu.physical, surface.raw)
+        }
+        .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfaceCapabilitiesKHR", r))?;
+        // FIFO is the one mode every device has; it is not throttled on Xvfb.
+        // SAFETY: as above.
+        let modes = unsafe {
+            surface
+                .loader
+                .get_physical_device_surface_present_modes(gpu.physical, surface.raw)
+        }
+        .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfacePresentModesKHR", r))?;
+        let present_mode = if modes.contains(&vk::PresentModeKHR::FIFO) {
+            vk::PresentModeKHR::FIFO
+        } else {
+            *modes.first().ok_or_else(|| {
+                VkError::NoDevice("the window surface has no present mode".to_string())
+            })?
+        };
+        let extent = if caps.current_extent.width == u32::MAX {
+            vk::Extent2D {
+                width: wanted
+                    .width
+                    .clamp(caps.min_image_extent.width, caps.max_image_extent.width),
+                height: wanted
+                    .height
+                    .clamp(caps.min_image_extent.height, caps.max_image_extent.height),
+            }
+        } else {
+            caps.current_extent
+        };
+        if extent.width == 0 || extent.height == 0 {
+            return Ok(None);
+        }
+        let mut image_count = caps.min_image_count + 1;
+        if caps.max_image_count > 0 {
+            image_count = image_count.min(caps.max_image_count);
+        }
+        // Copied out (a screenshot), and panes drawn offscreen copied in (a split view), where
+        // the surface allows it.
+        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT
+            | (caps.supported_usage_flags
+                & (vk::ImageUsageFlags::TRANSFER_SRC | vk::ImageUsageFlags::TRANSFER_DST));
+        let composite_alpha = [
+            vk::CompositeAlphaFlagsKHR::OPAQUE,
+            vk::CompositeAlphaFlagsKHR::INHERIT,
+            vk::CompositeAlphaFlagsKHR::PRE_MULTIPLIED,
+            vk::CompositeAlphaFlagsKHR::POST_MULTIPLIED,
+        ]
+        .into_iter()
+        .find(|a| caps.supported_composite_alpha.contains(*a))
+        .unwrap_or(vk::CompositeAlphaFlagsKHR::OPAQUE);
+        Ok(Some(SurfaceChoice {
+            extent,
+            image_count,
+            usage,
+            present_mode,
+            composite_alpha,
+            transform: caps.current_transform,
+        }))
+    }
 }
 
 fn window_surface(gpu: &Gpu) -> Result<&Surface, VkError> {
