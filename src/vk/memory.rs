@@ -271,11 +271,7 @@ impl Image {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)
-            .extent(vk::Extent3D {
-                width: extent.width,
-                height: extent.height,
-                depth: 1,
-            })
+            .extent(extent_3d(extent))
             .mip_levels(1)
             .array_layers(1)
             .samples(samples)
@@ -340,6 +336,42 @@ impl Drop for ImageMemory {
             let _ = self.gpu.allocator().free(a);
         }
     }
+}
+
+/// The one colour layer of a single-mip image, as copies name it.
+pub(super) const COLOR_LAYERS: vk::ImageSubresourceLayers = vk::ImageSubresourceLayers {
+    aspect_mask: vk::ImageAspectFlags::COLOR,
+    mip_level: 0,
+    base_array_layer: 0,
+    layer_count: 1,
+};
+
+/// A 2D extent as the 3D extent of images and copies (depth 1).
+pub(super) fn extent_3d(extent: vk::Extent2D) -> vk::Extent3D {
+    vk::Extent3D {
+        width: extent.width,
+        height: extent.height,
+        depth: 1,
+    }
+}
+
+/// A layout transition of the whole of `image` (its `aspect`), with the accesses it orders.
+pub(super) fn image_barrier(
+    image: vk::Image,
+    aspect: vk::ImageAspectFlags,
+    (from, to): (vk::ImageLayout, vk::ImageLayout),
+    src: vk::AccessFlags,
+    dst: vk::AccessFlags,
+) -> vk::ImageMemoryBarrier<'static> {
+    vk::ImageMemoryBarrier::default()
+        .src_access_mask(src)
+        .dst_access_mask(dst)
+        .old_layout(from)
+        .new_layout(to)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(image)
+        .subresource_range(subresource_range(aspect))
 }
 
 pub(super) fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {

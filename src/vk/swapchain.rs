@@ -23,7 +23,7 @@ use ash::{khr, vk};
 use super::commands::Recorder;
 use super::in_use::{Handle, InUse};
 use super::instance::Instance;
-use super::memory::{Buffer, Image, subresource_range};
+use super::memory::{Buffer, COLOR_LAYERS, Image, extent_3d, image_barrier, subresource_range};
 use super::render_pass::{Framebuffer, RenderPass};
 use super::target::{OffscreenTarget, record_copy_to_host};
 use super::{Gpu, VkError};
@@ -351,8 +351,9 @@ impl Swapchain {
     pub fn record_copy(&self, rec: &mut Recorder, index: u32, buffer: &Buffer) {
         let image = self.images[index as usize];
         let barrier = |from, to| {
-            color_barrier(
+            image_barrier(
                 image,
+                vk::ImageAspectFlags::COLOR,
                 (from, to),
                 vk::AccessFlags::empty(),
                 vk::AccessFlags::empty(),
@@ -419,7 +420,9 @@ impl Swapchain {
             ));
         }
         let image = self.images[index as usize];
-        let color = |from, to, src, dst| color_barrier(image, (from, to), src, dst);
+        let color = |from, to, src, dst| {
+            image_barrier(image, vk::ImageAspectFlags::COLOR, (from, to), src, dst)
+        };
         let to_transfer = color(
             vk::ImageLayout::UNDEFINED,
             vk::ImageLayout::TRANSFER_DST_OPTIMAL,
@@ -429,15 +432,16 @@ impl Swapchain {
         let depth_writes = vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_WRITE;
         let depth_stages = vk::PipelineStageFlags::EARLY_FRAGMENT_TESTS
             | vk::PipelineStageFlags::LATE_FRAGMENT_TESTS;
-        let depth = vk::ImageMemoryBarrier::default()
-            .src_access_mask(depth_writes)
-            .dst_access_mask(depth_writes | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_READ)
-            .old_layout(vk::ImageLayout::UNDEFINED)
-            .new_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .image(self.depth.raw())
-            .subresource_range(subresource_range(vk::ImageAspectFlags::DEPTH));
+        let depth = image_barrier(
+            self.depth.raw(),
+            vk::ImageAspectFlags::DEPTH,
+            (
+                vk::ImageLayout::UNDEFINED,
+                vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
+            ),
+            depth_writes,
+            depth_writes | vk::AccessFlags::DEPTH_STENCIL_ATTACHMENT_READ,
+        );
         let to_attachment = color(
             vk::ImageLayout::TRANSFER_DST_OPTIMAL,
             vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
@@ -446,37 +450,21 @@ impl Swapchain {
         );
         let regions: Vec<(vk::Image, vk::ImageCopy)> = panes
             .iter()
-            .map(|(target, from, offset)| {
-                let layers = vk::ImageSubresourceLayers {
-                    aspect_mask: vk::ImageAspectFlags::COLOR,
-                    mip_level: 0,
-                    base_array_layer: 0,
-                    layer_count: 1,
-                };
-                let extent = from.extent;
+            .map(|(target, from, to)| {
                 rec.uses(target.color_in_use());
-                (
-                    target.color_image(),
-                    vk::ImageCopy {
-                        src_subresource: layers,
-                        src_offset: vk::Offset3D {
-                            x: from.offset.x,
-                            y: from.offset.y,
-                            z: 0,
-                        },
-                        dst_subresource: layers,
-                        dst_offset: vk::Offset3D {
-                            x: offset.x,
-                            y: offset.y,
-                            z: 0,
-                        },
-                        extent: vk::Extent3D {
-                            width: extent.width,
-                            height: extent.height,
-                            depth: 1,
-                        },
-                    },
-                )
+                let offset = |o: vk::Offset2D| vk::Offset3D {
+                    x: o.x,
+                    y: o.y,
+                    z: 0,
+                };
+                let region = vk::ImageCopy {
+                    src_subresource: COLOR_LAYERS,
+                    src_offset: offset(from.offset),
+                    dst_subresource: COLOR_LAYERS,
+                    dst_offset: offset(*to),
+                    extent: extent_3d(from.extent),
+                };
+                (target.color_image(), region)
             })
             .collect();
         // SAFETY: recording outside a render pass; the image was acquired for this frame and
@@ -538,24 +526,6 @@ impl Drop for Swapchain {
             self.loader.destroy_swapchain(self.raw, None);
         }
     }
-}
-
-/// A layout transition of a swapchain image's colour, with the accesses it orders.
-fn color_barrier(
-    image: vk::Image,
-    (from, to): (vk::ImageLayout, vk::ImageLayout),
-    src: vk::AccessFlags,
-    dst: vk::AccessFlags,
-) -> vk::ImageMemoryBarrier<'static> {
-    vk::ImageMemoryBarrier::default()
-        .src_access_mask(src)
-        .dst_access_mask(dst)
-        .old_layout(from)
-        .new_layout(to)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .image(image)
-        .subresource_range(subresource_range(vk::ImageAspectFlags::COLOR))
 }
 
 /// What a swapchain is made of for the surface as it is now.

@@ -9,7 +9,7 @@ use gpu_allocator::MemoryLocation;
 
 use super::commands::Recorder;
 use super::in_use::InUse;
-use super::memory::{Buffer, Image};
+use super::memory::{Buffer, COLOR_LAYERS, Image, extent_3d};
 use super::render_pass::{ColorUse, Framebuffer, RenderPass};
 use super::{Gpu, VkError};
 
@@ -357,18 +357,9 @@ pub(super) fn record_copy_to_host(
         buffer_offset: 0,
         buffer_row_length: 0,
         buffer_image_height: 0,
-        image_subresource: vk::ImageSubresourceLayers {
-            aspect_mask: vk::ImageAspectFlags::COLOR,
-            mip_level: 0,
-            base_array_layer: 0,
-            layer_count: 1,
-        },
+        image_subresource: COLOR_LAYERS,
         image_offset: vk::Offset3D::default(),
-        image_extent: vk::Extent3D {
-            width: extent.width,
-            height: extent.height,
-            depth: 1,
-        },
+        image_extent: extent_3d(extent),
     };
     let to_host = vk::BufferMemoryBarrier::default()
         .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)

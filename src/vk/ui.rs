@@ -28,7 +28,7 @@ use egui_ash_renderer::{Options, RenderMode, Renderer, RendererError, vulkan};
 use gpu_allocator::MemoryLocation;
 
 use super::commands::{CommandContext, Recorder};
-use super::memory::{Buffer, Image};
+use super::memory::{Buffer, COLOR_LAYERS, Image, extent_3d, image_barrier};
 use super::render_pass::RenderPass;
 use super::{Gpu, VkError};
 
@@ -404,16 +404,16 @@ impl Recorder<'_> {
     fn upload_sampled_image(&mut self, src: &Buffer, image: &Image) {
         self.uses(src.in_use());
         self.uses(image.in_use());
-        let range = super::memory::subresource_range(vk::ImageAspectFlags::COLOR);
-        let to_transfer = vk::ImageMemoryBarrier::default()
-            .old_layout(vk::ImageLayout::UNDEFINED)
-            .new_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
-            .src_access_mask(vk::AccessFlags::empty())
-            .dst_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .image(image.raw())
-            .subresource_range(range);
+        let to_transfer = image_barrier(
+            image.raw(),
+            vk::ImageAspectFlags::COLOR,
+            (
+                vk::ImageLayout::UNDEFINED,
+                vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+            ),
+            vk::AccessFlags::empty(),
+            vk::AccessFlags::TRANSFER_WRITE,
+        );
         let to_shader = to_transfer
             .old_layout(vk::ImageLayout::TRANSFER_DST_OPTIMAL)
             .new_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)
@@ -421,17 +421,8 @@ impl Recorder<'_> {
             .dst_access_mask(vk::AccessFlags::SHADER_READ);
         let extent = image.extent();
         let region = vk::BufferImageCopy::default()
-            .image_subresource(vk::ImageSubresourceLayers {
-                aspect_mask: vk::ImageAspectFlags::COLOR,
-                mip_level: 0,
-                base_array_layer: 0,
-                layer_count: 1,
-            })
-            .image_extent(vk::Extent3D {
-                width: extent.width,
-                height: extent.height,
-                depth: 1,
-            });
+            .image_subresource(COLOR_LAYERS)
+            .image_extent(extent_3d(extent));
         // SAFETY: recording outside a render pass; the buffer holds the whole image's texels
         // (the caller sized it) and both are kept past the fence.
         unsafe {
