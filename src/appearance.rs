@@ -4,7 +4,7 @@
 //! types, and neither has to import the other for them.
 
 use glam::DVec3;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// The largest colour component (I_a, I_f, ka, kd, ks, background) and Phong exponent a scene
 /// or MTL may give. The shader works in float32 (max ~3.4e38): with every factor at most 1e15,
@@ -13,7 +13,7 @@ use serde::Deserialize;
 pub const MAX_LIGHTING_VALUE: f64 = 1e15;
 
 /// Where a mesh's vertex normals come from (`shading.normals`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum NormalSource {
     /// Every corner of a triangle gets the triangle's own normal.
@@ -25,7 +25,7 @@ pub enum NormalSource {
 }
 
 /// The space a light's position and direction are given in (`space`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LightSpace {
     /// The position is in world coordinates.

@@ -19,7 +19,7 @@ mod write;
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 pub use crate::appearance::{
     Light, LightKind, LightSpace, MAX_LIGHTING_VALUE, Material, MaterialOverride, NormalSource,
@@ -70,7 +70,7 @@ impl Terms {
 }
 
 /// Where the colour is computed and how it fills a triangle (`shading.mode`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ShadingMode {
     /// One colour per triangle: the colour lit at its LAST vertex (OpenGL's provoking vertex).
@@ -83,7 +83,7 @@ pub enum ShadingMode {
     Fragment,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 /// Which triangles are not drawn (`shading.cull`).
 pub enum Cull {
@@ -94,7 +94,7 @@ pub enum Cull {
 }
 
 /// How the specular term measures the angle to the highlight.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Deserialize, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SpecularModel {
     /// The lecture's: cos(alpha) = R.V with R = 2N(N.L) - L.

@@ -79,18 +79,18 @@ struct FileCamera {
 
 #[derive(Serialize)]
 struct FileShading {
-    mode: &'static str,
-    normals: &'static str,
+    mode: ShadingMode,
+    normals: NormalSource,
     crease_angle: f64,
-    cull: &'static str,
+    cull: Cull,
     terms: Vec<&'static str>,
-    specular: &'static str,
+    specular: SpecularModel,
     two_sided: bool,
 }
 
 #[derive(Serialize)]
 struct FileLight {
-    space: &'static str,
+    space: LightSpace,
     color: [f64; 3],
     #[serde(rename = "type")]
     kind: &'static str,
@@ -168,22 +168,12 @@ fn camera(scene: &Scene) -> FileCamera {
 fn shading(scene: &Scene) -> FileShading {
     let s = &scene.shading;
     FileShading {
-        mode: mode_name(s.mode),
-        normals: match s.normals {
-            NormalSource::Face => "face",
-            NormalSource::Vertex => "vertex",
-            NormalSource::File => "file",
-        },
+        mode: s.mode,
+        normals: s.normals,
         crease_angle: s.crease_angle_deg,
-        cull: match s.cull {
-            Cull::Back => "back",
-            Cull::None => "none",
-        },
+        cull: s.cull,
         terms: s.terms.names(),
-        specular: match s.specular {
-            SpecularModel::Phong => "phong",
-            SpecularModel::Blinn => "blinn",
-        },
+        specular: s.specular,
         two_sided: s.two_sided,
     }
 }
@@ -200,10 +190,7 @@ fn light(l: &Light) -> FileLight {
         } => ("spot", Some(cutoff_deg), Some(exponent)),
     };
     FileLight {
-        space: match l.space {
-            LightSpace::World => "world",
-            LightSpace::Camera => "camera",
-        },
+        space: l.space,
         color: l.color.to_array(),
         kind,
         position: placed.map(|()| l.position.to_array()),
