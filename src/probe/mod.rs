@@ -20,7 +20,7 @@ use crate::mesh::VertexLayout;
 use crate::reference::model::{LightTerms, Lighting, safe_normalize};
 use crate::reference::{Fragment, RasterOptions, visible_fragments};
 use crate::render::vertex_colors::vertex_material;
-use crate::render::{PreparedScene, RgbImage, render_prepared};
+use crate::render::{PreparedObject, PreparedScene, RgbImage, render_prepared};
 use crate::scene::{Material, NormalSource};
 use crate::vk::Gpu;
 
@@ -298,7 +298,6 @@ pub fn render_and_probe(
 fn surface(prepared: &PreparedScene, lighting: &Lighting, f: &Fragment) -> SurfaceProbe {
     let object = &prepared.objects[f.object];
     let mesh = &object.mesh;
-    let variant = prepared.plan.variant;
     let first = 3 * f.triangle as u32;
     let material = mesh
         .groups
@@ -306,104 +305,46 @@ fn surface(prepared: &PreparedScene, lighting: &Lighting, f: &Fragment) -> Surfa
         .find(|g| (g.first_index..g.first_index + g.index_count).contains(&first))
         .map(|g| g.material)
         .unwrap_or_default();
-    // The vertex colours, where they stand for kd or ka.
-    let colors = mesh.colors.as_ref().filter(|_| object.colors.any());
-    let material_at = |color: Option<DVec3>| {
-        let m = vertex_material(&material, object.colors, color);
-        let constant = if variant.ambient {
-            prepared.ambient * m.ka + m.ke
-        } else {
-            DVec3::ZERO
-        };
-        (m, constant)
+    let hit = Hit {
+        prepared,
+        lighting,
+        object,
+        triangle: f.triangle,
+        material,
+        // The vertex colours, where they stand for kd or ka.
+        colors: mesh.colors.as_ref().filter(|_| object.colors.any()),
+        // A back face of a two-sided scene is lit with the opposite normal (lit.vert,
+        // lit.frag).
+        flip: !f.front_facing && prepared.options.two_sided,
+        lit: prepared.plan.variant.lit(),
     };
-    let (_, constant) = material_at(None);
-    // A back face of a two-sided scene is lit with the opposite normal (lit.vert, lit.frag).
-    let flip = !f.front_facing && prepared.options.two_sided;
-    let normal_matrix = object.normal_matrix.unwrap_or(DMat3::IDENTITY);
-    let lit = variant.lit();
-    // In the provoking layout, only the last corner's vertex carries the triangle's normal,
-    // which every corner had (mesh::provoking).
-    let last = mesh.indices[f.triangle * 3 + 2] as usize;
-    let corner = |k: usize| {
-        let index = mesh.indices[f.triangle * 3 + k];
-        let i = index as usize;
-        let p = DVec3::from(mesh.positions[i].map(f64::from));
-        let position = (object.model_view * DVec4::from((p, 1.0))).truncate();
-        let normal_of = match object.layout {
-            VertexLayout::PerCorner => i,
-            VertexLayout::Provoking => last,
-        };
-        let n = match (&mesh.normals, lit) {
-            (Some(normals), true) => Some(safe_normalize(
-                normal_matrix * DVec3::from(normals[normal_of].map(f64::from)),
-                DVec3::Z,
-            )),
-            _ => None,
-        };
-        let surface_n = n.unwrap_or(DVec3::Z);
-        let view = safe_normalize(-position, surface_n);
-        let used_n = if flip { -surface_n } else { surface_n };
-        let vertex_color = colors.map(|c| DVec3::from(c[i].map(f64::from)));
-        let (material, constant) = material_at(vertex_color);
-        let lights: Vec<LightAtVertex> = if lit {
-            lighting
-                .lights
-                .iter()
-                .zip(&prepared.plan.lights)
-                .map(|(light, &scene_index)| LightAtVertex {
-                    light: scene_index,
-                    terms: lighting.light_terms(light, position, used_n, view, &material),
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
-        let color = constant + lighting.shade(position, used_n, view, &material).color;
-        VertexProbe {
-            index,
-            position,
-            normal: n.map(|_| used_n),
-            view,
-            vertex_color,
-            material,
-            constant,
-            color,
-            lights,
-        }
-    };
-    let vertices = [corner(0), corner(1), corner(2)];
+    let (_, constant) = hit.material_at(None);
+    let vertices = [hit.vertex(0), hit.vertex(1), hit.vertex(2)];
     let w = f.barycentric;
     let mix = |g: &dyn Fn(&VertexProbe) -> DVec3| {
         g(&vertices[0]) * w[0] + g(&vertices[1]) * w[1] + g(&vertices[2]) * w[2]
     };
     let smooth = mix(&|v| v.color);
     let fragment_position = mix(&|v| v.position);
-    let (fragment, fragment_normal, fragment_view, fragment_lights) = if lit {
+    let (fragment, fragment_normal, fragment_view, fragment_lights) = if hit.lit {
         // eye.vert sends the unit normals of the surface (never flipped); lit.frag
         // renormalises their interpolation and flips it on a two-sided back face.
         let unflipped = |v: &VertexProbe| {
             let n = v.normal.unwrap_or(DVec3::Z);
-            if flip { -n } else { n }
+            if hit.flip { -n } else { n }
         };
         let n = safe_normalize(mix(&unflipped), DVec3::Z);
         let view = safe_normalize(-fragment_position, n);
-        let used = if flip { -n } else { n };
-        let color = colors.map(|_| mix(&|v| v.vertex_color.unwrap_or_default()));
-        let (material, constant) = material_at(color);
+        let used = if hit.flip { -n } else { n };
+        let color = hit
+            .colors
+            .map(|_| mix(&|v| v.vertex_color.unwrap_or_default()));
+        let (material, constant) = hit.material_at(color);
         let c = constant
             + lighting
                 .shade(fragment_position, used, view, &material)
                 .color;
-        let lights = lighting
-            .lights
-            .iter()
-            .zip(&prepared.plan.lights)
-            .map(|(light, &scene_index)| LightAtVertex {
-                light: scene_index,
-                terms: lighting.light_terms(light, fragment_position, used, view, &material),
-            })
-            .collect();
+        let lights = hit.lights(fragment_position, used, view, &material);
         (c, Some(used), view, lights)
     } else {
         let view = safe_normalize(-fragment_position, DVec3::Z);
@@ -425,6 +366,99 @@ fn surface(prepared: &PreparedScene, lighting: &Lighting, f: &Fragment) -> Surfa
         fragment_normal,
         fragment_view,
         fragment_lights,
+    }
+}
+
+/// The triangle a pixel shows, with what lighting its corners needs.
+struct Hit<'a> {
+    prepared: &'a PreparedScene,
+    lighting: &'a Lighting,
+    object: &'a PreparedObject,
+    triangle: usize,
+    /// The material of the triangle's group.
+    material: Material,
+    colors: Option<&'a Vec<[f32; 3]>>,
+    flip: bool,
+    lit: bool,
+}
+
+impl Hit<'_> {
+    /// The material at a vertex of colour `color`, and its constant part (Ia·ka + ke where
+    /// the ambient term is evaluated).
+    fn material_at(&self, color: Option<DVec3>) -> (Material, DVec3) {
+        let m = vertex_material(&self.material, self.object.colors, color);
+        let constant = if self.prepared.plan.variant.ambient {
+            self.prepared.ambient * m.ka + m.ke
+        } else {
+            DVec3::ZERO
+        };
+        (m, constant)
+    }
+
+    /// What each light of the loop does at `position`.
+    fn lights(
+        &self,
+        position: DVec3,
+        normal: DVec3,
+        view: DVec3,
+        material: &Material,
+    ) -> Vec<LightAtVertex> {
+        self.lighting
+            .lights
+            .iter()
+            .zip(&self.prepared.plan.lights)
+            .map(|(light, &scene_index)| LightAtVertex {
+                light: scene_index,
+                terms: self
+                    .lighting
+                    .light_terms(light, position, normal, view, material),
+            })
+            .collect()
+    }
+
+    /// Corner `k` of the triangle, lit as the vertex shader lights it.
+    fn vertex(&self, k: usize) -> VertexProbe {
+        let (object, mesh) = (self.object, &self.object.mesh);
+        let index = mesh.indices[self.triangle * 3 + k];
+        let i = index as usize;
+        let p = DVec3::from(mesh.positions[i].map(f64::from));
+        let position = (object.model_view * DVec4::from((p, 1.0))).truncate();
+        // In the provoking layout, only the last corner's vertex carries the triangle's
+        // normal, which every corner had (mesh::provoking).
+        let normal_of = match object.layout {
+            VertexLayout::PerCorner => i,
+            VertexLayout::Provoking => mesh.indices[self.triangle * 3 + 2] as usize,
+        };
+        let normal_matrix = object.normal_matrix.unwrap_or(DMat3::IDENTITY);
+        let n = match (&mesh.normals, self.lit) {
+            (Some(normals), true) => Some(safe_normalize(
+                normal_matrix * DVec3::from(normals[normal_of].map(f64::from)),
+                DVec3::Z,
+            )),
+            _ => None,
+        };
+        let surface_n = n.unwrap_or(DVec3::Z);
+        let view = safe_normalize(-position, surface_n);
+        let used_n = if self.flip { -surface_n } else { surface_n };
+        let vertex_color = self.colors.map(|c| DVec3::from(c[i].map(f64::from)));
+        let (material, constant) = self.material_at(vertex_color);
+        let lights = if self.lit {
+            self.lights(position, used_n, view, &material)
+        } else {
+            Vec::new()
+        };
+        let color = constant + self.lighting.shade(position, used_n, view, &material).color;
+        VertexProbe {
+            index,
+            position,
+            normal: n.map(|_| used_n),
+            view,
+            vertex_color,
+            material,
+            constant,
+            color,
+            lights,
+        }
     }
 }
 
