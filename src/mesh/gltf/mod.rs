@@ -20,7 +20,7 @@ mod tests;
 use std::path::Path;
 
 use base64::Engine as _;
-use glam::{DMat3, DMat4, Vec3};
+use glam::{DMat3, DMat4, DVec3, Vec3};
 use gltf::mesh::Mode;
 use gltf::{Document, Semantic};
 
@@ -369,6 +369,31 @@ fn instances(document: &Document) -> Result<Vec<(gltf::Node<'_>, DMat4)>, String
     Ok(out)
 }
 
+/// The triangles of `corners` drawn as `mode`, in the spec's orders: strip i is
+/// (i, i+1+i%2, i+2-i%2), fan i is (i+1, i+2, 0).
+fn triangles(mode: Mode, corners: &[u32]) -> Vec<[u32; 3]> {
+    let n = corners.len();
+    match mode {
+        Mode::Triangles => corners
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]])
+            .collect(),
+        Mode::TriangleStrip => (0..n.saturating_sub(2))
+            .map(|i| {
+                let (b, c) = if i % 2 == 0 {
+                    (i + 1, i + 2)
+                } else {
+                    (i + 2, i + 1)
+                };
+                [corners[i], corners[b], corners[c]]
+            })
+            .collect(),
+        _ => (1..n.saturating_sub(1))
+            .map(|i| [corners[i], corners[i + 1], corners[0]])
+            .collect(),
+    }
+}
+
 /// The mesh being put together from the primitives.
 #[derive(Default)]
 struct Builder {
@@ -459,14 +484,11 @@ impl Builder {
         if let Some(&bad) = corners.iter().find(|&&i| i as usize >= count) {
             return Err(format!("index {bad} out of range ({count} vertices)"));
         }
+        let triangles = triangles(mode, &corners);
         // Instances multiply a mesh: a small file could name millions of them. What a 1 GiB file
         // could hold plainly is the cap, checked before anything is added.
-        let new_triangles = match mode {
-            Mode::Triangles => corners.len() / 3,
-            _ => corners.len().saturating_sub(2),
-        };
         if self.positions.len() + count > MAX_VERTICES
-            || self.triangles.len() + new_triangles > MAX_TRIANGLES
+            || self.triangles.len() + triangles.len() > MAX_TRIANGLES
         {
             return Err(format!(
                 "the scene's instances hold more than {MAX_TRIANGLES} triangles or \
@@ -474,7 +496,27 @@ impl Builder {
             ));
         }
         let base = self.positions.len() as u32;
+        self.add_vertices(transform, positions, normals, colors, kd)?;
         let mirrored = DMat3::from_mat4(*transform).determinant() < 0.0;
+        self.triangles.extend(triangles.into_iter().map(|t| {
+            let [a, b, c] = t.map(|i| base + i);
+            if mirrored { [b, a, c] } else { [a, b, c] }
+        }));
+        self.triangle_materials
+            .resize(self.triangles.len(), material);
+        Ok(())
+    }
+
+    /// The primitive's vertices in world space (NaN where it gives no normal or colour, for
+    /// `finish` to tell), its colours multiplied by the material's `kd`.
+    fn add_vertices(
+        &mut self,
+        transform: &DMat4,
+        positions: Vec<[f32; 3]>,
+        normals: Option<Vec<[f32; 3]>>,
+        colors: Option<Vec<[f32; 3]>>,
+        kd: DVec3,
+    ) -> Result<(), String> {
         let normal_matrix = DMat3::from_mat4(*transform).inverse().transpose();
         for p in positions {
             let world = transform.transform_point3(Vec3::from_array(p).as_dvec3());
@@ -508,47 +550,6 @@ impl Builder {
             }
             None => self.colors.resize(self.positions.len(), [f32::NAN; 3]),
         }
-        let before = self.triangles.len();
-        let corner = |i: u32| base + i;
-        match mode {
-            Mode::Triangles => {
-                for t in corners.chunks_exact(3) {
-                    self.triangles
-                        .push([corner(t[0]), corner(t[1]), corner(t[2])]);
-                }
-            }
-            // The spec's orders: strip i is (i, i+1+i%2, i+2-i%2), fan i is (i+1, i+2, 0).
-            Mode::TriangleStrip => {
-                for i in 0..corners.len().saturating_sub(2) {
-                    let (b, c) = if i % 2 == 0 {
-                        (i + 1, i + 2)
-                    } else {
-                        (i + 2, i + 1)
-                    };
-                    self.triangles.push([
-                        corner(corners[i]),
-                        corner(corners[b]),
-                        corner(corners[c]),
-                    ]);
-                }
-            }
-            _ => {
-                for i in 1..corners.len().saturating_sub(1) {
-                    self.triangles.push([
-                        corner(corners[i]),
-                        corner(corners[i + 1]),
-                        corner(corners[0]),
-                    ]);
-                }
-            }
-        }
-        if mirrored {
-            for t in &mut self.triangles[before..] {
-                t.swap(0, 1);
-            }
-        }
-        self.triangle_materials
-            .resize(self.triangles.len(), material);
         Ok(())
     }
 
