@@ -403,6 +403,97 @@ struct FrameSlot<T> {
     render_passes: usize,
 }
 
+impl<T> FrameSlot<T> {
+    /// Writes the uniform copies of `panes` (one per pane), each made anew when its scene is
+    /// not the one it was made for; the slot's previous frame has finished.
+    fn write_uniforms(&mut self, panes: &[PaneJob]) -> Result<(), VkError> {
+        self.uniforms.truncate(panes.len());
+        for (i, pane) in panes.iter().enumerate() {
+            if self.uniforms.get(i).is_some_and(|u| pane.scene.owns(u)) {
+                continue;
+            }
+            let set = pane.scene.new_uniform_set()?;
+            match self.uniforms.get_mut(i) {
+                Some(old) => *old = set,
+                None => self.uniforms.push(set),
+            }
+        }
+        for (pane, set) in panes.iter().zip(&mut self.uniforms) {
+            pane.scene.write_uniforms(set, pane.prepared)?;
+        }
+        Ok(())
+    }
+}
+
+/// Records `job` into `slot`'s command buffer, drawn into `image` of `sink` (composed from
+/// the slot's pane targets where the job is composed), between the frame's timestamps.
+fn record_frame<S: FrameSink>(
+    sink: &S,
+    slot: &mut FrameSlot<S::Slot>,
+    image: u32,
+    job: FrameJob,
+    background: [f32; 4],
+) -> Result<(), VkError> {
+    let mut rec = slot.commands.begin()?;
+    if let Some(t) = &slot.timestamps {
+        rec.reset_timestamps(t);
+        rec.write_timestamp(t, PipelineStageFlags::TOP_OF_PIPE, TIMESTAMP_BEGIN);
+    }
+    let target = PassTarget {
+        whole: sink.render_pass(),
+        framebuffer: sink.framebuffer(&slot.state, image),
+        background,
+    };
+    let FrameJob {
+        panes,
+        passes,
+        last_pass,
+        composite,
+        layer,
+    } = job;
+    let backgrounds: Vec<[f32; 4]> = panes.iter().map(|p| background_of(p.prepared)).collect();
+    let panes: Vec<PaneDraw> = panes
+        .into_iter()
+        .zip(&slot.uniforms)
+        .map(|(pane, uniforms)| PaneDraw {
+            scene: pane.scene,
+            uniforms,
+            runs: pane.runs,
+            viewport: pane.viewport,
+            scissor: pane.scissor,
+            overlays: pane.overlays,
+        })
+        .collect();
+    match composite {
+        None => {
+            (slot.drawn_triangles, slot.render_passes) =
+                passes.record(&mut rec, target, &panes, last_pass);
+        }
+        Some(c) => {
+            let composed = Composed {
+                composite: c,
+                targets: &slot.pane_targets,
+                backgrounds: &backgrounds,
+                frame: target,
+            };
+            (slot.drawn_triangles, slot.render_passes) = composed.record(
+                sink,
+                &slot.state,
+                image,
+                &mut rec,
+                panes,
+                last_pass,
+                layer.zip(slot.layer.as_mut()),
+            )?;
+        }
+    }
+    if let Some(t) = &slot.timestamps {
+        rec.write_timestamp(t, PipelineStageFlags::BOTTOM_OF_PIPE, TIMESTAMP_END);
+    }
+    sink.record_after_passes(&slot.state, image, &mut rec);
+    Ok(())
+}
+
 /// What the ring tells of a slot's last frame.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct FrameStats {
@@ -510,20 +601,7 @@ impl<S: FrameSink> FrameRing<S> {
         slot.frame = Frame::None;
         // 2. Its uniform copies, one per pane, each made anew when its scene is not the one
         //    it was made for.
-        slot.uniforms.truncate(job.panes.len());
-        for (i, pane) in job.panes.iter().enumerate() {
-            if slot.uniforms.get(i).is_some_and(|u| pane.scene.owns(u)) {
-                continue;
-            }
-            let set = pane.scene.new_uniform_set()?;
-            match slot.uniforms.get_mut(i) {
-                Some(old) => *old = set,
-                None => slot.uniforms.push(set),
-            }
-        }
-        for (pane, set) in job.panes.iter().zip(&mut slot.uniforms) {
-            pane.scene.write_uniforms(set, pane.prepared)?;
-        }
+        slot.write_uniforms(&job.panes)?;
         // 3. Where to draw.
         let Some(image) = self.sink.acquire(&mut slot.state)? else {
             return Ok(None);
@@ -543,67 +621,7 @@ impl<S: FrameSink> FrameRing<S> {
                 "a frame layer without a composed frame".to_string(),
             ));
         }
-        {
-            let mut rec = slot.commands.begin()?;
-            if let Some(t) = &slot.timestamps {
-                rec.reset_timestamps(t);
-                rec.write_timestamp(t, PipelineStageFlags::TOP_OF_PIPE, TIMESTAMP_BEGIN);
-            }
-            let target = PassTarget {
-                whole: self.sink.render_pass(),
-                framebuffer: self.sink.framebuffer(&slot.state, image),
-                background,
-            };
-            let passes = job.passes;
-            let last_pass = job.last_pass;
-            let composite = job.composite;
-            let layer = job.layer;
-            let backgrounds: Vec<[f32; 4]> = job
-                .panes
-                .iter()
-                .map(|p| background_of(p.prepared))
-                .collect();
-            let panes: Vec<PaneDraw> = job
-                .panes
-                .into_iter()
-                .zip(&slot.uniforms)
-                .map(|(pane, uniforms)| PaneDraw {
-                    scene: pane.scene,
-                    uniforms,
-                    runs: pane.runs,
-                    viewport: pane.viewport,
-                    scissor: pane.scissor,
-                    overlays: pane.overlays,
-                })
-                .collect();
-            match composite {
-                None => {
-                    (slot.drawn_triangles, slot.render_passes) =
-                        passes.record(&mut rec, target, &panes, last_pass);
-                }
-                Some(c) => {
-                    let composed = Composed {
-                        composite: c,
-                        targets: &slot.pane_targets,
-                        backgrounds: &backgrounds,
-                        frame: target,
-                    };
-                    (slot.drawn_triangles, slot.render_passes) = composed.record(
-                        &self.sink,
-                        &slot.state,
-                        image,
-                        &mut rec,
-                        panes,
-                        last_pass,
-                        layer.zip(slot.layer.as_mut()),
-                    )?;
-                }
-            }
-            if let Some(t) = &slot.timestamps {
-                rec.write_timestamp(t, PipelineStageFlags::BOTTOM_OF_PIPE, TIMESTAMP_END);
-            }
-            self.sink.record_after_passes(&slot.state, image, &mut rec);
-        }
+        record_frame(&self.sink, slot, image, job, background)?;
         // 5. Submit.
         let (wait, signal) = self.sink.semaphores(&slot.state, image);
         slot.commands.submit(&wait, &signal)?;

@@ -320,6 +320,71 @@ impl Drop for ShaderModule<'_> {
     }
 }
 
+/// Refuses, naming what is missing, a topology or vertex layout that a device of the
+/// portability subset (VK_KHR_portability_subset) cannot draw.
+fn check_inputs(gpu: &Gpu, desc: &PipelineDesc) -> Result<(), VkError> {
+    let input_attributes: Vec<Vec<(u32, vk::Format)>> = desc
+        .vertex_buffers
+        .iter()
+        .map(|b| b.attributes.iter().map(|a| (a.offset, a.format)).collect())
+        .collect();
+    let inputs: Vec<VertexInput> = desc
+        .vertex_buffers
+        .iter()
+        .zip(&input_attributes)
+        .map(|(b, attributes)| VertexInput {
+            stride: b.stride,
+            attributes,
+        })
+        .collect();
+    check_pipeline(
+        gpu.info().portability_subset.as_ref(),
+        desc.topology,
+        &inputs,
+    )
+    .map_err(|missing| VkError::PortabilitySubset {
+        device: gpu.info().name.clone(),
+        missing,
+    })
+}
+
+/// The bindings (one per buffer, in order) and attributes of `buffers`.
+fn vertex_descriptions(
+    buffers: &[VertexBufferLayout],
+) -> (
+    Vec<vk::VertexInputBindingDescription>,
+    Vec<vk::VertexInputAttributeDescription>,
+) {
+    let bindings: Vec<vk::VertexInputBindingDescription> = buffers
+        .iter()
+        .enumerate()
+        .map(|(i, b)| vk::VertexInputBindingDescription {
+            binding: i as u32,
+            stride: b.stride,
+            input_rate: if b.per_instance {
+                vk::VertexInputRate::INSTANCE
+            } else {
+                vk::VertexInputRate::VERTEX
+            },
+        })
+        .collect();
+    let attributes: Vec<vk::VertexInputAttributeDescription> = buffers
+        .iter()
+        .enumerate()
+        .flat_map(|(i, b)| {
+            b.attributes
+                .iter()
+                .map(move |a| vk::VertexInputAttributeDescription {
+                    location: a.location,
+                    binding: i as u32,
+                    format: a.format,
+                    offset: a.offset,
+                })
+        })
+        .collect();
+    (bindings, attributes)
+}
+
 impl Pipeline {
     /// A pipeline for subpass 0 of `render_pass` (and every pass compatible with it), with
     /// the viewport and scissor as dynamic state.
@@ -335,29 +400,7 @@ impl Pipeline {
                     .to_string(),
             ));
         }
-        let input_attributes: Vec<Vec<(u32, vk::Format)>> = desc
-            .vertex_buffers
-            .iter()
-            .map(|b| b.attributes.iter().map(|a| (a.offset, a.format)).collect())
-            .collect();
-        let inputs: Vec<VertexInput> = desc
-            .vertex_buffers
-            .iter()
-            .zip(&input_attributes)
-            .map(|(b, attributes)| VertexInput {
-                stride: b.stride,
-                attributes,
-            })
-            .collect();
-        check_pipeline(
-            gpu.info().portability_subset.as_ref(),
-            desc.topology,
-            &inputs,
-        )
-        .map_err(|missing| VkError::PortabilitySubset {
-            device: gpu.info().name.clone(),
-            missing,
-        })?;
+        check_inputs(gpu, desc)?;
         let vertex = ShaderModule::new(gpu, desc.vertex_shader)?;
         let fragment = ShaderModule::new(gpu, desc.fragment_shader)?;
         let stages = [
@@ -370,35 +413,7 @@ impl Pipeline {
                 .module(fragment.raw)
                 .name(c"main"),
         ];
-        let bindings: Vec<vk::VertexInputBindingDescription> = desc
-            .vertex_buffers
-            .iter()
-            .enumerate()
-            .map(|(i, b)| vk::VertexInputBindingDescription {
-                binding: i as u32,
-                stride: b.stride,
-                input_rate: if b.per_instance {
-                    vk::VertexInputRate::INSTANCE
-                } else {
-                    vk::VertexInputRate::VERTEX
-                },
-            })
-            .collect();
-        let attributes: Vec<vk::VertexInputAttributeDescription> = desc
-            .vertex_buffers
-            .iter()
-            .enumerate()
-            .flat_map(|(i, b)| {
-                b.attributes
-                    .iter()
-                    .map(move |a| vk::VertexInputAttributeDescription {
-                        location: a.location,
-                        binding: i as u32,
-                        format: a.format,
-                        offset: a.offset,
-                    })
-            })
-            .collect();
+        let (bindings, attributes) = vertex_descriptions(&desc.vertex_buffers);
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)
             .vertex_attribute_descriptions(&attributes);

@@ -145,75 +145,8 @@ pub(super) fn parse_header(bytes: &[u8]) -> Result<Header, HeaderError> {
         let text = String::from_utf8_lossy(&bytes[at..end]);
         at = end + 1;
         let words: Vec<&str> = text.split_ascii_whitespace().collect();
-        let fail = |message: String| Err((Some(line), message));
-        match words.as_slice() {
-            [] | ["comment", ..] | ["obj_info", ..] => {}
-            ["ply"] if line == 1 => {}
-            ["format", name, _version] => {
-                encoding = Some(match *name {
-                    "ascii" => Encoding::Ascii,
-                    "binary_little_endian" => Encoding::BinaryLittleEndian,
-                    "binary_big_endian" => Encoding::BinaryBigEndian,
-                    other => {
-                        return fail(format!(
-                            "format '{other}': expected ascii, binary_little_endian or \
-                             binary_big_endian"
-                        ));
-                    }
-                });
-            }
-            ["element", name, count] => {
-                let Ok(count) = count.parse::<usize>() else {
-                    return fail(format!(
-                        "element {name}: the count '{count}' is not a number of elements"
-                    ));
-                };
-                elements.push(Element {
-                    name: name.to_string(),
-                    count,
-                    properties: Vec::new(),
-                    line,
-                });
-            }
-            ["property", "list", count, item, name] => {
-                let (Some(count), Some(item)) = (Scalar::parse(count), Scalar::parse(item)) else {
-                    return fail(format!(
-                        "property list {count} {item} {name}: unknown type (char, uchar, short, \
-                         ushort, int, uint, float, double or their sized names)"
-                    ));
-                };
-                if !count.is_integer() {
-                    return fail(format!(
-                        "property list {name}: the count type must be an integer type"
-                    ));
-                }
-                let Some(element) = elements.last_mut() else {
-                    return fail(format!("property {name} comes before any element"));
-                };
-                element.properties.push(Property {
-                    name: name.to_string(),
-                    kind: Kind::List { count, item },
-                });
-            }
-            ["property", kind, name] => {
-                let Some(kind) = Scalar::parse(kind) else {
-                    return fail(format!(
-                        "property {kind} {name}: unknown type (char, uchar, short, ushort, int, \
-                         uint, float, double or their sized names)"
-                    ));
-                };
-                let Some(element) = elements.last_mut() else {
-                    return fail(format!("property {name} comes before any element"));
-                };
-                element.properties.push(Property {
-                    name: name.to_string(),
-                    kind: Kind::Scalar(kind),
-                });
-            }
-            ["end_header"] => break,
-            [keyword, ..] => {
-                return fail(format!("'{keyword}' is not a PLY header line"));
-            }
+        if header_line(&words, line, &mut encoding, &mut elements).map_err(|m| (Some(line), m))? {
+            break;
         }
     }
     let Some(encoding) = encoding else {
@@ -227,6 +160,81 @@ pub(super) fn parse_header(bytes: &[u8]) -> Result<Header, HeaderError> {
     };
     check_counts(&header, bytes.len())?;
     Ok(header)
+}
+
+/// Reads one header line's words (`line` is its number) into the encoding or the elements;
+/// true at `end_header`.
+fn header_line(
+    words: &[&str],
+    line: usize,
+    encoding: &mut Option<Encoding>,
+    elements: &mut Vec<Element>,
+) -> Result<bool, String> {
+    let (name, kind) = match words {
+        [] | ["comment", ..] | ["obj_info", ..] => return Ok(false),
+        ["ply"] if line == 1 => return Ok(false),
+        ["format", name, _version] => {
+            *encoding = Some(match *name {
+                "ascii" => Encoding::Ascii,
+                "binary_little_endian" => Encoding::BinaryLittleEndian,
+                "binary_big_endian" => Encoding::BinaryBigEndian,
+                other => {
+                    return Err(format!(
+                        "format '{other}': expected ascii, binary_little_endian or \
+                         binary_big_endian"
+                    ));
+                }
+            });
+            return Ok(false);
+        }
+        ["element", name, count] => {
+            let Ok(count) = count.parse::<usize>() else {
+                return Err(format!(
+                    "element {name}: the count '{count}' is not a number of elements"
+                ));
+            };
+            elements.push(Element {
+                name: name.to_string(),
+                count,
+                properties: Vec::new(),
+                line,
+            });
+            return Ok(false);
+        }
+        ["property", "list", count, item, name] => {
+            let (Some(count), Some(item)) = (Scalar::parse(count), Scalar::parse(item)) else {
+                return Err(format!(
+                    "property list {count} {item} {name}: unknown type (char, uchar, short, \
+                     ushort, int, uint, float, double or their sized names)"
+                ));
+            };
+            if !count.is_integer() {
+                return Err(format!(
+                    "property list {name}: the count type must be an integer type"
+                ));
+            }
+            (name, Kind::List { count, item })
+        }
+        ["property", kind, name] => {
+            let Some(kind) = Scalar::parse(kind) else {
+                return Err(format!(
+                    "property {kind} {name}: unknown type (char, uchar, short, ushort, int, \
+                     uint, float, double or their sized names)"
+                ));
+            };
+            (name, Kind::Scalar(kind))
+        }
+        ["end_header"] => return Ok(true),
+        [keyword, ..] => return Err(format!("'{keyword}' is not a PLY header line")),
+    };
+    let Some(element) = elements.last_mut() else {
+        return Err(format!("property {name} comes before any element"));
+    };
+    element.properties.push(Property {
+        name: name.to_string(),
+        kind,
+    });
+    Ok(false)
 }
 
 /// Every element's count must fit the bytes after the header, so that a count is never
