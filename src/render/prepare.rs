@@ -277,7 +277,7 @@ pub fn name_the_key(scene: &Scene, index: usize, geometry: &Geometry, e: MeshErr
     }
 }
 
-/// A bare model file's default scene (`scene::model_scene`), framed around what the file
+/// A bare model file's default scene (`scene::scene_around`), framed around what the file
 /// draws, and its mesh as loaded (for `prepare_meshes`, so the file is read once). The files
 /// the model names are confined to its folder unless `references` says otherwise.
 pub fn model_scene(
@@ -290,11 +290,7 @@ pub fn model_scene(
         FileNormals::Keep,
         references,
     )?;
-    let (lo, hi) = raw.drawn_bounds().ok_or_else(|| Error::Unsupported {
-        scene: path.display().to_string(),
-        message: "the model has no triangle to show".to_string(),
-    })?;
-    let mut scene = crate::scene::model_scene(path, lo, hi);
+    let mut scene = framed_scene(path, &raw)?;
     scene.allow_outside = references == mesh::References::Anywhere;
     Ok((scene, raw))
 }
@@ -308,11 +304,16 @@ pub fn model_scene_from(
     name: &std::path::Path,
 ) -> Result<(Scene, RawMesh), Error> {
     let raw = mesh::load_raw_from(reader, format, name)?;
+    Ok((framed_scene(name, &raw)?, raw))
+}
+
+/// The default scene of the model `raw` read from `path`, framed around what it draws.
+fn framed_scene(path: &std::path::Path, raw: &RawMesh) -> Result<Scene, Error> {
     let (lo, hi) = raw.drawn_bounds().ok_or_else(|| Error::Unsupported {
-        scene: name.display().to_string(),
+        scene: path.display().to_string(),
         message: "the model has no triangle to show".to_string(),
     })?;
-    Ok((crate::scene::model_scene(name, lo, hi), raw))
+    Ok(crate::scene::scene_around(path, lo, hi))
 }
 
 /// Shapes know their size before they are made: a scene too large to address is refused

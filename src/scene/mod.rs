@@ -25,7 +25,7 @@ pub use crate::appearance::{
     Light, LightKind, LightSpace, MAX_LIGHTING_VALUE, Material, MaterialOverride, NormalSource,
 };
 pub use error::SceneError;
-pub use model::{DEFAULT_MARGIN, Fit, Framing, UpAxis, frame, model_scene};
+pub use model::{DEFAULT_MARGIN, Fit, Framing, UpAxis, frame, scene_around};
 pub use parse::parse_scene_str;
 pub use write::{mode_name, scene_to_toml};
 

@@ -69,7 +69,7 @@ pub enum Fit {
     Box,
 }
 
-/// The camera of a bare model's scene. `Framing::default()` is the scene `model_scene`
+/// The camera of a bare model's scene. `Framing::default()` is the scene `scene_around`
 /// makes, bit for bit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Framing {
@@ -164,7 +164,7 @@ impl Framing {
 
 /// The default scene of the model at `path` whose drawn positions lie in the box `lo..hi`
 /// (finite, `lo <= hi`); its one object's model matrix is the identity.
-pub fn model_scene(path: &Path, lo: DVec3, hi: DVec3) -> Scene {
+pub fn scene_around(path: &Path, lo: DVec3, hi: DVec3) -> Scene {
     let mut scene = Scene {
         source: Some(path.to_path_buf()),
         ambient: DVec3::splat(0.2),
@@ -207,7 +207,7 @@ pub fn model_scene(path: &Path, lo: DVec3, hi: DVec3) -> Scene {
     scene
 }
 
-/// Points the camera of a bare model's `scene` (as `model_scene` made it, its output size
+/// Points the camera of a bare model's `scene` (as `scene_around` made it, its output size
 /// as it will be drawn) at the box `lo..hi` as `framing` says, and puts its light above and
 /// to the right of the camera at the camera's distance (camera space: it moves with the
 /// camera and scales with the model).
@@ -239,7 +239,7 @@ mod tests {
     #[test]
     fn the_default_framing_is_the_bounding_sphere_one_bit_for_bit() {
         let (lo, hi) = (DVec3::new(-1.0, -2.0, 0.5), DVec3::new(3.0, 1.0, 2.0));
-        let scene = model_scene(Path::new("m.obj"), lo, hi);
+        let scene = scene_around(Path::new("m.obj"), lo, hi);
         let radius = (hi - lo).length() / 2.0;
         let distance = radius / (0.9 * (45f64.to_radians() / 2.0).sin());
         let eye = (lo + hi) / 2.0 + DVec3::new(0.0, 0.25, 1.0).normalize() * distance;
@@ -261,7 +261,7 @@ mod tests {
         // d - h, spans +-h, so h / (d - h) = fill * tan(fovy / 2).
         let h = 2.0;
         let (lo, hi) = (DVec3::splat(-h), DVec3::splat(h));
-        let mut scene = model_scene(Path::new("m.obj"), lo, hi);
+        let mut scene = scene_around(Path::new("m.obj"), lo, hi);
         let framing = Framing {
             fit: Fit::Box,
             elevation_deg: Some(0.0),
