@@ -328,6 +328,85 @@ pub fn check_shape_sizes(scene: &Scene) -> Result<(), Error> {
     Ok(())
 }
 
+/// The plan of `scene` drawn with `raws` (one per object), and what each object's vertex
+/// colours stand for.
+fn plan_meshes(
+    scene: &Scene,
+    raws: &mut [RawMesh],
+    name: &str,
+) -> Result<(Plan, Vec<ColorUse>), Error> {
+    let uses: Vec<ColorUse> = scene
+        .objects
+        .iter()
+        .zip(raws.iter_mut())
+        .map(|(o, r)| vertex_colors::object_colors(o, r))
+        .collect();
+    let materials: Vec<_> = raws
+        .iter()
+        .zip(&uses)
+        .flat_map(|(r, &u)| vertex_colors::plan_materials(r, u))
+        .collect();
+    let any_use = uses.iter().fold(ColorUse::default(), |a, u| ColorUse {
+        kd: a.kd || u.kd,
+        ka: a.ka || u.ka,
+    });
+    let plan = make_plan(scene, &materials, any_use).map_err(|e| Error::Unsupported {
+        scene: name.to_string(),
+        message: e.to_string(),
+    })?;
+    Ok((plan, uses))
+}
+
+/// The objects of `scene` as `plan` draws them, from their meshes `raws` (finished: normals
+/// as planned, laid out for the shading mode), each checked to be addressable.
+fn prepare_objects(
+    scene: &Scene,
+    raws: Vec<RawMesh>,
+    uses: Vec<ColorUse>,
+    plan: &Plan,
+    name: &str,
+) -> Result<Vec<PreparedObject>, Error> {
+    // Flat shading reads a triangle's last vertex only: about one vertex per triangle
+    // (`mesh::provoking`), the same picture as one per distinct position and normal.
+    let layout = if plan.variant.flat {
+        VertexLayout::Provoking
+    } else {
+        VertexLayout::PerCorner
+    };
+    let mut objects = Vec::with_capacity(raws.len());
+    let mut indices = 0u64;
+    for (index, ((object, mut raw), use_)) in scene.objects.iter().zip(raws).zip(uses).enumerate() {
+        let colors = if plan.vertex_colors {
+            use_
+        } else {
+            ColorUse::default()
+        };
+        if !colors.any() {
+            raw.vertex_colors = None;
+        }
+        let model = camera::model_matrix(object);
+        // Over the vertices drawn: an OBJ may define positions no face uses.
+        let extent = raw.triangles.iter().flatten().fold(DVec3::ZERO, |e, &v| {
+            e.max(Vec3::from_array(raw.positions[v as usize]).as_dvec3().abs())
+        });
+        let (mesh, layout) = mesh::finish_mesh_laid_out(raw, plan.normals, layout)?;
+        indices += mesh.indices.len() as u64;
+        check_addressable(name, index, indices)?;
+        objects.push(PreparedObject {
+            extent,
+            mesh,
+            model,
+            model_view: DMat4::IDENTITY,
+            normal_matrix: None,
+            mirrored: DMat3::from_mat4(model).determinant() < 0.0,
+            colors,
+            layout,
+            index,
+        });
+    }
+    Ok(objects)
+}
+
 /// `prepare` from meshes already loaded, one per object in order, each with its object's
 /// material override applied (as `mesh::load_raw` gives them): a viewer re-plans an edited
 /// scene without reading its files again.
@@ -355,64 +434,8 @@ pub fn prepare_meshes(scene: &Scene, mut raws: Vec<RawMesh>) -> Result<PreparedS
         }
         .into());
     }
-    let uses: Vec<ColorUse> = scene
-        .objects
-        .iter()
-        .zip(&mut raws)
-        .map(|(o, r)| vertex_colors::object_colors(o, r))
-        .collect();
-    let materials: Vec<_> = raws
-        .iter()
-        .zip(&uses)
-        .flat_map(|(r, &u)| vertex_colors::plan_materials(r, u))
-        .collect();
-    let any_use = uses.iter().fold(ColorUse::default(), |a, u| ColorUse {
-        kd: a.kd || u.kd,
-        ka: a.ka || u.ka,
-    });
-    let plan = make_plan(scene, &materials, any_use).map_err(|e| Error::Unsupported {
-        scene: name.clone(),
-        message: e.to_string(),
-    })?;
-
-    // Flat shading reads a triangle's last vertex only: about one vertex per triangle
-    // (`mesh::provoking`), the same picture as one per distinct position and normal.
-    let layout = if plan.variant.flat {
-        VertexLayout::Provoking
-    } else {
-        VertexLayout::PerCorner
-    };
-    let mut objects = Vec::with_capacity(raws.len());
-    let mut indices = 0u64;
-    for (index, ((object, mut raw), use_)) in scene.objects.iter().zip(raws).zip(uses).enumerate() {
-        let colors = if plan.vertex_colors {
-            use_
-        } else {
-            ColorUse::default()
-        };
-        if !colors.any() {
-            raw.vertex_colors = None;
-        }
-        let model = camera::model_matrix(object);
-        // Over the vertices drawn: an OBJ may define positions no face uses.
-        let extent = raw.triangles.iter().flatten().fold(DVec3::ZERO, |e, &v| {
-            e.max(Vec3::from_array(raw.positions[v as usize]).as_dvec3().abs())
-        });
-        let (mesh, layout) = mesh::finish_mesh_laid_out(raw, plan.normals, layout)?;
-        indices += mesh.indices.len() as u64;
-        check_addressable(&name, index, indices)?;
-        objects.push(PreparedObject {
-            extent,
-            mesh,
-            model,
-            model_view: DMat4::IDENTITY,
-            normal_matrix: None,
-            mirrored: DMat3::from_mat4(model).determinant() < 0.0,
-            colors,
-            layout,
-            index,
-        });
-    }
+    let (plan, uses) = plan_meshes(scene, &mut raws, &name)?;
+    let objects = prepare_objects(scene, raws, uses, &plan, &name)?;
     let scene_lights = plan
         .lights
         .iter()
