@@ -114,6 +114,17 @@ struct ObjectDraws {
     first_draw: usize,
 }
 
+/// What the vertex dots draw from (`Builder::dot_buffers`).
+struct Dots {
+    indices: Vec<u32>,
+    indexed: Vec<IndexedDraw>,
+    cones: Vec<f32>,
+    culled_objects: usize,
+    positions: Vec<[f32; 3]>,
+    normals: Vec<[f32; 3]>,
+    colors: Vec<[f32; 3]>,
+}
+
 impl<'a> Builder<'a> {
     pub(super) fn new(
         gpu: &'a Arc<Gpu>,
@@ -300,7 +311,9 @@ impl<'a> Builder<'a> {
         Ok(())
     }
 
-    fn vertices(&mut self) -> Result<(), VkError> {
+    /// The dots' own copies of every object's positions, normals, cones and colours (as
+    /// the scene uses them), and their indices, one indexed draw per material group.
+    fn dot_buffers(&self) -> Result<Dots, VkError> {
         let variant = self.prepared.plan.variant;
         let mut indices: Vec<u32> = Vec::new();
         let mut indexed = Vec::new();
@@ -329,21 +342,18 @@ impl<'a> Builder<'a> {
                     None => colors.resize(positions.len(), [0.0; 3]),
                 }
             }
+            let cull = culling && geometry::keeps_angles(&object.model);
             if lit {
                 let Some(n) = &object.mesh.normals else {
                     return Err(VkError::Internal("a lit mesh without normals".to_string()));
                 };
                 normals.extend_from_slice(n);
-            }
-            let cull = culling && geometry::keeps_angles(&object.model);
-            if lit {
-                let never = vec![geometry::NEVER_CULLED; object.mesh.positions.len()];
-                match (&object.mesh.normals, cull) {
-                    (Some(normals), true) => {
-                        cones.extend(geometry::vertex_cones(&object.mesh, normals));
-                        culled_objects += 1;
-                    }
-                    _ => cones.extend(never),
+                if cull {
+                    cones.extend(geometry::vertex_cones(&object.mesh, n));
+                    culled_objects += 1;
+                } else {
+                    let len = cones.len() + object.mesh.positions.len();
+                    cones.resize(len, geometry::NEVER_CULLED);
                 }
             }
             for group in &object.mesh.groups {
@@ -360,6 +370,29 @@ impl<'a> Builder<'a> {
                 indices.extend(vertices);
             }
         }
+        Ok(Dots {
+            indices,
+            indexed,
+            cones,
+            culled_objects,
+            positions,
+            normals,
+            colors,
+        })
+    }
+
+    fn vertices(&mut self) -> Result<(), VkError> {
+        let variant = self.prepared.plan.variant;
+        let lit = variant.lit();
+        let Dots {
+            indices,
+            mut indexed,
+            cones,
+            culled_objects,
+            positions,
+            normals,
+            colors,
+        } = self.dot_buffers()?;
         indexed.retain(|d| d.index_count > 0);
         if indexed.is_empty() {
             self.skip(Overlay::Vertices, "no vertex");
