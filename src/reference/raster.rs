@@ -361,18 +361,15 @@ struct Raster {
 }
 
 impl Raster {
-    /// Calls `fragment(x, y, front_facing, depth, attributes)` for every covered pixel centre.
-    fn triangle(
-        &self,
-        tri: &[ClipVertex; 3],
-        mut fragment: impl FnMut(u32, u32, bool, f64, ClipVertex),
-    ) {
+    /// The triangle's corners in framebuffer coordinates (x, y in pixels, y down) with their
+    /// depth; None where a corner is behind the eye or not finite.
+    fn to_screen(&self, tri: &[ClipVertex; 3]) -> Option<[[f64; 3]; 3]> {
         let (w, h) = (self.width as f64, self.height as f64);
         let mut screen = [[0.0f64; 3]; 3];
         for (s, v) in screen.iter_mut().zip(tri) {
             let c = v.clip;
             if c.w.is_nan() || c.w <= 0.0 {
-                return;
+                return None;
             }
             let mut x = (c.x / c.w + 1.0) * 0.5 * w;
             let mut y = (c.y / c.w + 1.0) * 0.5 * h;
@@ -382,9 +379,44 @@ impl Raster {
             }
             *s = [x, y, c.z / c.w];
         }
-        if screen.iter().flatten().any(|v| !v.is_finite()) {
-            return;
+        screen
+            .iter()
+            .flatten()
+            .all(|v| v.is_finite())
+            .then_some(screen)
+    }
+
+    /// The first and last pixel columns and rows whose centres the box of `p` may cover,
+    /// inside the image and the window (empty where x0 > x1 or y0 > y1).
+    fn pixel_bounds(&self, p: &[[f64; 3]; 3]) -> [i64; 4] {
+        let (w, h) = (self.width as f64, self.height as f64);
+        let min_x = p.iter().map(|q| q[0]).fold(f64::INFINITY, f64::min);
+        let max_x = p.iter().map(|q| q[0]).fold(f64::NEG_INFINITY, f64::max);
+        let min_y = p.iter().map(|q| q[1]).fold(f64::INFINITY, f64::min);
+        let max_y = p.iter().map(|q| q[1]).fold(f64::NEG_INFINITY, f64::max);
+        // Pixel x covers centre x + 0.5.
+        let mut x0 = (min_x - 0.5).ceil().max(0.0) as i64;
+        let mut x1 = ((max_x - 0.5).floor()).min(w - 1.0) as i64;
+        let mut y0 = (min_y - 0.5).ceil().max(0.0) as i64;
+        let mut y1 = ((max_y - 0.5).floor()).min(h - 1.0) as i64;
+        if let Some([wx0, wy0, wx1, wy1]) = self.window {
+            x0 = x0.max(wx0 as i64);
+            y0 = y0.max(wy0 as i64);
+            x1 = x1.min(wx1 as i64);
+            y1 = y1.min(wy1 as i64);
         }
+        [x0, y0, x1, y1]
+    }
+
+    /// Calls `fragment(x, y, front_facing, depth, attributes)` for every covered pixel centre.
+    fn triangle(
+        &self,
+        tri: &[ClipVertex; 3],
+        mut fragment: impl FnMut(u32, u32, bool, f64, ClipVertex),
+    ) {
+        let Some(screen) = self.to_screen(tri) else {
+            return;
+        };
         // Twice the signed area in framebuffer coordinates (y down). Negative: counter-
         // clockwise as seen in the image, Vulkan's front face with COUNTER_CLOCKWISE.
         let area = |p: &[[f64; 3]; 3]| {
@@ -415,21 +447,7 @@ impl Raster {
             (dy == 0.0 && dx > 0.0) || dy < 0.0
         };
         let tl = [top_left(0), top_left(1), top_left(2)];
-        let min_x = p.iter().map(|q| q[0]).fold(f64::INFINITY, f64::min);
-        let max_x = p.iter().map(|q| q[0]).fold(f64::NEG_INFINITY, f64::max);
-        let min_y = p.iter().map(|q| q[1]).fold(f64::INFINITY, f64::min);
-        let max_y = p.iter().map(|q| q[1]).fold(f64::NEG_INFINITY, f64::max);
-        // Pixel x covers centre x + 0.5.
-        let mut x0 = (min_x - 0.5).ceil().max(0.0) as i64;
-        let mut x1 = ((max_x - 0.5).floor()).min(w - 1.0) as i64;
-        let mut y0 = (min_y - 0.5).ceil().max(0.0) as i64;
-        let mut y1 = ((max_y - 0.5).floor()).min(h - 1.0) as i64;
-        if let Some([wx0, wy0, wx1, wy1]) = self.window {
-            x0 = x0.max(wx0 as i64);
-            y0 = y0.max(wy0 as i64);
-            x1 = x1.min(wx1 as i64);
-            y1 = y1.min(wy1 as i64);
-        }
+        let [x0, y0, x1, y1] = self.pixel_bounds(&p);
         let inv_w = v.map(|q| 1.0 / q.clip.w);
         for py in y0..=y1 {
             let cy = py as f64 + 0.5;
