@@ -215,14 +215,6 @@ fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Result<DeviceI
             .max()
             .unwrap_or(0);
         let max_allocation_size = maint3.max_memory_allocation_size.min(largest_heap);
-        let driver_name = driver
-            .driver_name_as_c_str()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let driver_info = driver
-            .driver_info_as_c_str()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
 
         let provoking_vertex_last = has_ext(PROVOKING_VERTEX_EXT) && {
             let mut pv = vk::PhysicalDeviceProvokingVertexFeaturesEXT::default();
@@ -233,58 +225,72 @@ fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Result<DeviceI
 
         let large_points = raw.get_physical_device_features(physical).large_points == vk::TRUE;
 
-        let portability_subset = has_ext(PORTABILITY_SUBSET).then(|| {
-            let mut features = vk::PhysicalDevicePortabilitySubsetFeaturesKHR::default();
-            let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut features);
-            raw.get_physical_device_features2(physical, &mut f2);
-            let mut properties = vk::PhysicalDevicePortabilitySubsetPropertiesKHR::default();
-            let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut properties);
-            raw.get_physical_device_properties2(physical, &mut p2);
-            PortabilitySubset::new(&features, &properties)
-        });
-
         let graphics_queue_family = raw
             .get_physical_device_queue_family_properties(physical)
             .iter()
             .position(|q| q.queue_flags.contains(vk::QueueFlags::GRAPHICS))
             .map(|i| i as u32);
 
-        let depth_format = [
-            vk::Format::D32_SFLOAT,
-            vk::Format::X8_D24_UNORM_PACK32,
-            vk::Format::D16_UNORM,
-        ]
-        .into_iter()
-        .find(|f| {
-            raw.get_physical_device_format_properties(physical, *f)
-                .optimal_tiling_features
-                .contains(vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT)
-        })
-        .unwrap_or(vk::Format::UNDEFINED);
-
         Ok(DeviceInfo {
-            name: props
-                .device_name_as_c_str()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default(),
+            name: text(props.device_name_as_c_str()),
             kind: props.device_type,
             api_version: props.api_version,
             driver_version: props.driver_version,
-            driver_name,
-            driver_info,
+            driver_name: text(driver.driver_name_as_c_str()),
+            driver_info: text(driver.driver_info_as_c_str()),
             provoking_vertex_last,
             large_points,
             limits: props.limits,
-            depth_format,
+            depth_format: depth_format(raw, physical),
             graphics_queue_family,
             max_allocation_size,
             extensions: extensions
                 .iter()
                 .filter_map(|e| e.extension_name_as_c_str().ok().map(CStr::to_owned))
                 .collect(),
-            portability_subset,
+            portability_subset: has_ext(PORTABILITY_SUBSET)
+                .then(|| portability_subset(raw, physical)),
         })
     }
+}
+
+/// A name the driver wrote, as text (empty where it is not NUL-terminated).
+fn text(name: Result<&CStr, std::ffi::FromBytesUntilNulError>) -> String {
+    name.map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// The first depth format of the device's that a depth attachment may use (UNDEFINED: none,
+/// which makes the device unusable).
+fn depth_format(raw: &ash::Instance, physical: vk::PhysicalDevice) -> vk::Format {
+    [
+        vk::Format::D32_SFLOAT,
+        vk::Format::X8_D24_UNORM_PACK32,
+        vk::Format::D16_UNORM,
+    ]
+    .into_iter()
+    .find(|&f| {
+        // SAFETY: a query on a live instance and one of its physical devices.
+        unsafe { raw.get_physical_device_format_properties(physical, f) }
+            .optimal_tiling_features
+            .contains(vk::FormatFeatureFlags::DEPTH_STENCIL_ATTACHMENT)
+    })
+    .unwrap_or(vk::Format::UNDEFINED)
+}
+
+/// What a device of the portability subset (it has VK_KHR_portability_subset) leaves out.
+fn portability_subset(raw: &ash::Instance, physical: vk::PhysicalDevice) -> PortabilitySubset {
+    let mut features = vk::PhysicalDevicePortabilitySubsetFeaturesKHR::default();
+    let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut features);
+    let mut properties = vk::PhysicalDevicePortabilitySubsetPropertiesKHR::default();
+    let mut p2 = vk::PhysicalDeviceProperties2::default().push_next(&mut properties);
+    // SAFETY: queries on a live instance and one of its physical devices, which has the
+    // extension.
+    unsafe {
+        raw.get_physical_device_features2(physical, &mut f2);
+        raw.get_physical_device_properties2(physical, &mut p2);
+    }
+    PortabilitySubset::new(&features, &properties)
 }
 
 /// The device to use: the one named by `wanted` (a name substring or an index), or the
