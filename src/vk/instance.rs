@@ -65,6 +65,38 @@ impl ValidationLog {
     }
 }
 
+/// Refuses validation where the Khronos layer is not installed.
+fn check_validation_layer(entry: &ash::Entry) -> Result<(), VkError> {
+    // SAFETY: a plain enumeration call on a loaded entry.
+    let available = unsafe { entry.enumerate_instance_layer_properties() }
+        .map_err(|r| VkError::call("vkEnumerateInstanceLayerProperties", r))?;
+    if available
+        .iter()
+        .any(|l| l.layer_name_as_c_str().ok() == Some(VALIDATION_LAYER))
+    {
+        Ok(())
+    } else {
+        Err(VkError::NoValidationLayer)
+    }
+}
+
+/// The messenger of WARNING and ERROR messages of every type, into `log` (`debug_callback`'s
+/// user data).
+fn messenger_info(log: &Arc<ValidationLog>) -> vk::DebugUtilsMessengerCreateInfoEXT<'static> {
+    vk::DebugUtilsMessengerCreateInfoEXT::default()
+        .message_severity(
+            vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
+                | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR,
+        )
+        .message_type(
+            vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
+                | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
+                | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
+        )
+        .pfn_user_callback(Some(debug_callback))
+        .user_data(Arc::as_ptr(log) as *mut c_void)
+}
+
 /// Owns the loader, the instance and (with validation) the debug messenger. Dropped last of
 /// all Vulkan objects: every other owner keeps it alive through `Gpu`.
 pub struct Instance {
@@ -96,15 +128,7 @@ impl Instance {
         let mut layers: Vec<*const std::ffi::c_char> = Vec::new();
         let mut required: Vec<&CStr> = extensions.to_vec();
         if validate {
-            // SAFETY: plain enumeration calls on a loaded entry.
-            let available = unsafe { entry.enumerate_instance_layer_properties() }
-                .map_err(|r| VkError::call("vkEnumerateInstanceLayerProperties", r))?;
-            let has_layer = available
-                .iter()
-                .any(|l| l.layer_name_as_c_str().ok() == Some(VALIDATION_LAYER));
-            if !has_layer {
-                return Err(VkError::NoValidationLayer);
-            }
+            check_validation_layer(&entry)?;
             layers.push(VALIDATION_LAYER.as_ptr());
             required.push(ext::debug_utils::NAME);
         }
@@ -133,22 +157,9 @@ impl Instance {
             messages: Mutex::default(),
             listener,
         });
-        let severity = vk::DebugUtilsMessageSeverityFlagsEXT::WARNING
-            | vk::DebugUtilsMessageSeverityFlagsEXT::ERROR;
-        let types = vk::DebugUtilsMessageTypeFlagsEXT::GENERAL
-            | vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION
-            | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE;
-        let user_data = Arc::as_ptr(&log) as *mut c_void;
-        let messenger_info = || {
-            vk::DebugUtilsMessengerCreateInfoEXT::default()
-                .message_severity(severity)
-                .message_type(types)
-                .pfn_user_callback(Some(debug_callback))
-                .user_data(user_data)
-        };
         // One copy chained into the instance create info, so that instance creation and
         // destruction are checked too; a fresh one (pNext must be null) for the messenger.
-        let mut chained_messenger_info = messenger_info();
+        let mut chained_messenger_info = messenger_info(&log);
         let enabled_features = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
         let mut features =
             vk::ValidationFeaturesEXT::default().enabled_validation_features(&enabled_features);
@@ -171,7 +182,7 @@ impl Instance {
             let loader = ext::debug_utils::Instance::new(&entry, &raw);
             // SAFETY: the callback's user data (the log) is kept alive by `self.log`, which
             // outlives the messenger (destroyed first in Drop).
-            match unsafe { loader.create_debug_utils_messenger(&messenger_info(), None) } {
+            match unsafe { loader.create_debug_utils_messenger(&messenger_info(&log), None) } {
                 Ok(m) => Some((loader, m)),
                 Err(r) => {
                     // SAFETY: nothing else was created from this instance yet.
