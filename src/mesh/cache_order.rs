@@ -195,7 +195,7 @@ impl Builder {
     /// Counted into `starts[v + 1]`, which then becomes the start of v's list and, as each
     /// corner is placed, its cursor: once filled it is the start of v + 1's, so no second
     /// array of cursors is made. `incident` is backed by huge pages where the system gives
-    /// them: first touching its pages was a third of the adjacency's time.
+    /// them: first touching 4 KiB pages costs a third of the adjacency's time.
     fn adjacency(&mut self, tris: &[u32]) {
         self.adjacency_on(tris, pieces(tris.len() / 3));
     }

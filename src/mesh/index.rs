@@ -126,7 +126,7 @@ fn index_per_position(
 /// uses all `vertices`: each corner's vertex at most one past the largest before it (the
 /// first's 0), the largest `vertices - 1`. On every core: each chunk's largest, then each
 /// chunk checked from the largest of those before it (a pass that writes nothing, where
-/// numbering them was a pass on one core).
+/// numbering them is a pass on one core).
 fn numbered_in_first_use_order(corners: &[u32], vertices: usize) -> bool {
     numbered_in_first_use_order_on(corners, vertices, pieces(corners.len()))
 }

@@ -139,6 +139,18 @@ impl ModelFormat {
 }
 
 impl RawMesh {
+    /// A mesh of one default material (a scene's `material` override is applied later, in
+    /// `build_mesh`), without normals or colours.
+    pub(crate) fn single_material(positions: Vec<[f32; 3]>, triangles: Vec<[u32; 3]>) -> RawMesh {
+        RawMesh {
+            triangle_materials: vec![0; triangles.len()],
+            positions,
+            triangles,
+            materials: vec![Material::default()],
+            ..RawMesh::default()
+        }
+    }
+
     /// The file's normals per corner where they were per position: for code that reads them
     /// per corner only.
     pub fn expand_position_normals(&mut self) {

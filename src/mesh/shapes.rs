@@ -8,7 +8,6 @@ use rayon::prelude::*;
 
 use super::pages::huge_pages;
 use super::{MeshError, RawMesh};
-use crate::appearance::Material;
 
 /// Radius 1, centred; `stacks` bands from +y to -y, `slices` around y. One vertex per pole and
 /// `slices` per inner ring (no seam duplicate: nothing here needs texture coordinates).
@@ -86,7 +85,7 @@ fn make_sphere(stacks: u32, slices: u32, with_normals: bool) -> RawMesh {
     });
     RawMesh {
         position_normals: normals,
-        ..single_material(positions, triangles)
+        ..RawMesh::single_material(positions, triangles)
     }
 }
 
@@ -197,30 +196,15 @@ impl Quads {
     fn into_raw(self) -> RawMesh {
         RawMesh {
             corner_normals: Some(self.corner_normals),
-            ..single_material(self.positions, self.triangles)
+            ..RawMesh::single_material(self.positions, self.triangles)
         }
-    }
-}
-
-/// One default material (the scene's `material` override is applied later, in
-/// `build_mesh`), no normals.
-fn single_material(positions: Vec<[f32; 3]>, triangles: Vec<[u32; 3]>) -> RawMesh {
-    RawMesh {
-        triangle_materials: vec![0; triangles.len()],
-        positions,
-        triangles,
-        corner_normals: None,
-        position_normals: None,
-        materials: vec![Material::default()],
-        smoothing_groups: None,
-        vertex_colors: None,
-        notes: Vec::new(),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::appearance::Material;
     use crate::mesh::test_support::digest;
 
     fn pos(raw: &RawMesh, v: u32) -> DVec3 {

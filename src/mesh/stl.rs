@@ -22,7 +22,6 @@ use rustc_hash::FxHashMap;
 
 use super::weld::bits;
 use super::{MeshError, RawMesh};
-use crate::appearance::Material;
 use crate::input::{MAX_MODEL_BYTES, read_file_limited};
 
 const HEADER: usize = 84;
@@ -77,18 +76,10 @@ pub(super) fn parse_stl(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshError>
     if mesh.triangles.is_empty() {
         return Err(invalid(path, None, "has no facets".to_string()));
     }
-    let triangles = mesh.triangles.len();
     let any_normal = mesh.corner_normals.iter().any(|n| !n[0].is_nan());
     Ok(RawMesh {
-        positions: mesh.positions,
-        triangles: mesh.triangles,
         corner_normals: any_normal.then_some(mesh.corner_normals),
-        position_normals: None,
-        triangle_materials: vec![0; triangles],
-        materials: vec![Material::default()],
-        smoothing_groups: None,
-        vertex_colors: None,
-        notes: Vec::new(),
+        ..RawMesh::single_material(mesh.positions, mesh.triangles)
     })
 }
 

@@ -90,12 +90,10 @@ pub fn simplify(raw: &RawMesh, target: usize) -> RawMesh {
         positions: raw.positions.clone(),
         triangles,
         corner_normals,
-        position_normals: None,
         triangle_materials,
         materials: raw.materials.clone(),
-        smoothing_groups: None,
         vertex_colors: raw.vertex_colors.clone(),
-        notes: Vec::new(),
+        ..RawMesh::default()
     })
 }
 

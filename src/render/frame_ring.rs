@@ -159,6 +159,25 @@ pub struct Composite<'a> {
     pub format: ColorFormat,
 }
 
+impl Composite<'_> {
+    /// A pane's or the layer's own target, of `extent`.
+    fn target(&self, gpu: &Arc<Gpu>, extent: Extent2D) -> Result<OffscreenTarget, VkError> {
+        OffscreenTarget::new(
+            gpu,
+            self.render_pass,
+            extent.width,
+            extent.height,
+            self.format,
+            ReadPath::Transfer,
+        )
+    }
+
+    /// Whether `target` is one of `extent` in this format (and so kept).
+    fn fits(&self, target: &OffscreenTarget, extent: Extent2D) -> bool {
+        target.extent() == extent && target.format() == self.format
+    }
+}
+
 /// One scene in a frame: on the device, the prepared scene whose camera its uniform blocks
 /// take, its runs of indices per draw, where it is drawn (None: the whole frame), and the
 /// overlays drawn over it (made for `scene`; None: none).
@@ -247,21 +266,10 @@ fn pane_targets(
                 "pane {i} of a composed frame has no viewport"
             )));
         };
-        let extent = viewport.extent;
-        if targets
-            .get(i)
-            .is_some_and(|t| t.extent() == extent && t.format() == c.format)
-        {
+        if targets.get(i).is_some_and(|t| c.fits(t, viewport.extent)) {
             continue;
         }
-        let target = OffscreenTarget::new(
-            gpu,
-            c.render_pass,
-            extent.width,
-            extent.height,
-            c.format,
-            ReadPath::Transfer,
-        )?;
+        let target = c.target(gpu, viewport.extent)?;
         match targets.get_mut(i) {
             Some(old) => *old = target,
             None => targets.push(target),
@@ -278,21 +286,11 @@ fn layer_target(
     extent: Extent2D,
     c: &Composite,
 ) -> Result<(), VkError> {
-    if target
-        .as_ref()
-        .is_some_and(|t| t.target.extent() == extent && t.target.format() == c.format)
-    {
+    if target.as_ref().is_some_and(|t| c.fits(&t.target, extent)) {
         return Ok(());
     }
     *target = Some(LayerTarget {
-        target: OffscreenTarget::new(
-            gpu,
-            c.render_pass,
-            extent.width,
-            extent.height,
-            c.format,
-            ReadPath::Transfer,
-        )?,
+        target: c.target(gpu, extent)?,
         generation: None,
     });
     Ok(())

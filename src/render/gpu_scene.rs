@@ -120,13 +120,8 @@ impl SceneGpu {
         let lit = plan.variant.lit();
         let colors = plan.variant.colors;
         let rotate = flat_method == Some(FlatMethod::RotatedIndices);
-        let align = gpu
-            .info()
-            .limits
-            .min_uniform_buffer_offset_alignment
-            .max(16) as usize;
         let object_block_size = std140::object_block_size(&plan.variant);
-        let object_stride = object_block_size.div_ceil(align) * align;
+        let object_stride = gpu.uniform_stride(object_block_size);
         let mut objects = Vec::with_capacity(scene.objects.len());
         for object in &scene.objects {
             let mesh = &object.mesh;

@@ -12,7 +12,7 @@ mod overlay_gpu;
 mod overlay_plan;
 mod packing;
 mod passes;
-mod pipelines;
+pub(crate) mod pipelines;
 pub(crate) mod pixels;
 mod prepare;
 mod present;

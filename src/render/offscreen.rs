@@ -138,15 +138,20 @@ impl FrameSink for OffscreenSink {
     }
 }
 
-/// An 8-bit target's frame as RGB into `image` (its buffer reused: no allocation, no page
-/// faults, which at small sizes cost as much as the conversion).
-pub(super) fn read_rgb_into(target: &OffscreenTarget, image: &mut RgbImage) -> Result<(), VkError> {
+/// The texels of an 8-bit target's frame.
+fn unorm8_texels(target: &OffscreenTarget) -> Result<Texels<'_>, VkError> {
     if target.format() != ColorFormat::Unorm8 {
         return Err(VkError::Internal(
             "an 8-bit read of a float target".to_string(),
         ));
     }
-    let texels = target.texels()?;
+    target.texels()
+}
+
+/// An 8-bit target's frame as RGB into `image` (its buffer reused: no allocation, no page
+/// faults, which at small sizes cost as much as the conversion).
+pub(super) fn read_rgb_into(target: &OffscreenTarget, image: &mut RgbImage) -> Result<(), VkError> {
+    let texels = unorm8_texels(target)?;
     let extent = target.extent();
     let row = 3 * extent.width as usize;
     let mut pixels = std::mem::replace(image, RgbImage::new(0, 0)).into_raw();
@@ -160,12 +165,7 @@ pub(super) fn read_rgb_into(target: &OffscreenTarget, image: &mut RgbImage) -> R
 /// of its samples cover (multisampling) resolves to premultiplied colour over the
 /// transparent clear, (coverage x colour, coverage): its colour is divided by its alpha.
 pub(super) fn read_rgba8(target: &OffscreenTarget) -> Result<image::RgbaImage, VkError> {
-    if target.format() != ColorFormat::Unorm8 {
-        return Err(VkError::Internal(
-            "an 8-bit read of a float target".to_string(),
-        ));
-    }
-    let texels = target.texels()?;
+    let texels = unorm8_texels(target)?;
     let extent = target.extent();
     let mut pixels = Vec::with_capacity(4 * extent.width as usize * extent.height as usize);
     for y in 0..texels.height() {

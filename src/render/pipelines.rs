@@ -4,12 +4,12 @@
 
 use std::sync::Arc;
 
-use ash::vk::{Format, PrimitiveTopology, ShaderStageFlags};
+use ash::vk::{Format, PrimitiveTopology};
 
 use crate::shaders::{self, LightLoop, OverlayModule, VertexVariant};
 use crate::vk::{
     DepthMode, Gpu, Pipeline, PipelineDesc, PipelineLayout, PushConstants, RenderPass,
-    UniformBinding, VertexAttribute, VertexBufferLayout, VkError,
+    UniformBinding, VERTEX_AND_FRAGMENT, VertexAttribute, VertexBufferLayout, VkError,
 };
 
 /// Binding 0: the frame block (projection, lights); binding 1: the object block, one region
@@ -19,16 +19,12 @@ pub(super) const SCENE_BINDINGS: [UniformBinding; 2] = [
     UniformBinding {
         binding: 0,
         dynamic: false,
-        stages: ShaderStageFlags::from_raw(
-            ShaderStageFlags::VERTEX.as_raw() | ShaderStageFlags::FRAGMENT.as_raw(),
-        ),
+        stages: VERTEX_AND_FRAGMENT,
     },
     UniformBinding {
         binding: 1,
         dynamic: true,
-        stages: ShaderStageFlags::from_raw(
-            ShaderStageFlags::VERTEX.as_raw() | ShaderStageFlags::FRAGMENT.as_raw(),
-        ),
+        stages: VERTEX_AND_FRAGMENT,
     },
 ];
 
@@ -46,7 +42,7 @@ fn vertex_layout(lit: bool, colors: bool) -> Vec<VertexBufferLayout> {
 }
 
 /// A buffer of tightly packed [f32; 3] read at `location`.
-fn vec3(location: u32) -> VertexBufferLayout {
+pub(crate) fn vec3(location: u32) -> VertexBufferLayout {
     VertexBufferLayout {
         stride: std::mem::size_of::<[f32; 3]>() as u32,
         attributes: vec![VertexAttribute {
@@ -118,9 +114,7 @@ fn packed(formats: &[Format]) -> VertexBufferLayout {
 /// The push constants of every overlay stage (`shaders/overlay.glsl`): three vec4.
 pub(super) const OVERLAY_PUSH: PushConstants = PushConstants {
     size: 48,
-    stages: ShaderStageFlags::from_raw(
-        ShaderStageFlags::VERTEX.as_raw() | ShaderStageFlags::FRAGMENT.as_raw(),
-    ),
+    stages: VERTEX_AND_FRAGMENT,
 };
 
 /// The pipeline of one overlay.

@@ -18,6 +18,17 @@ struct Pending {
     staging: Option<Buffer>,
 }
 
+impl Pending {
+    /// Where its data is written: the buffer's own mapped memory, or its staging buffer's.
+    fn bytes(&mut self) -> Result<&mut [u8], VkError> {
+        self.staging
+            .as_mut()
+            .unwrap_or(&mut self.buffer)
+            .mapped_mut()
+            .ok_or_else(|| VkError::Internal("upload memory is not host-visible".into()))
+    }
+}
+
 /// The buffers of one upload.
 #[derive(Default)]
 pub(super) struct Uploads {
@@ -64,15 +75,7 @@ impl Uploads {
         usage: BufferUsageFlags,
     ) -> Result<(), VkError> {
         self.reserve(gpu, name, data.len() as u64, usage)?;
-        let p = self.pending.last_mut().expect("just reserved");
-        let target = match &mut p.staging {
-            Some(s) => s,
-            None => &mut p.buffer,
-        };
-        target
-            .mapped_mut()
-            .ok_or_else(|| VkError::Internal("upload memory is not host-visible".into()))?
-            [..data.len()]
+        self.pending.last_mut().expect("just reserved").bytes()?[..data.len()]
             .copy_from_slice(data);
         Ok(())
     }
@@ -80,18 +83,7 @@ impl Uploads {
     /// The bytes of every reserved buffer, in the order reserved: the buffer's own mapped
     /// memory, or its staging buffer's.
     pub(super) fn bytes_mut(&mut self) -> Result<Vec<&mut [u8]>, VkError> {
-        self.pending
-            .iter_mut()
-            .map(|p| {
-                let target = match &mut p.staging {
-                    Some(s) => s,
-                    None => &mut p.buffer,
-                };
-                target
-                    .mapped_mut()
-                    .ok_or_else(|| VkError::Internal("upload memory is not host-visible".into()))
-            })
-            .collect()
+        self.pending.iter_mut().map(Pending::bytes).collect()
     }
 
     /// Makes every staged copy, makes the copies visible to vertex input (attribute and index

@@ -13,18 +13,19 @@
 
 use std::sync::Arc;
 
-use ash::vk::{BufferUsageFlags, Format, PrimitiveTopology, ShaderStageFlags};
+use ash::vk::{BufferUsageFlags, Format, PrimitiveTopology};
 use gpu_allocator::MemoryLocation;
 
 use super::interface::{Interface, Role};
 use super::uniforms::{self, DrawValues, MATERIAL_FLOATS};
 use super::{CompiledShader, StudentError};
+use crate::render::pipelines::vec3;
 use crate::render::pixels::{TexelOrder, texels_to_rgb_into};
 use crate::render::{PreparedScene, RgbImage, triangle_turn};
 use crate::vk::{
     Buffer, ColorFormat, CommandContext, DepthMode, DescriptorSet, Gpu, OffscreenTarget, Pipeline,
-    PipelineDesc, PipelineLayout, ReadPath, RenderPass, UniformBinding, VertexAttribute,
-    VertexBufferLayout, VkError,
+    PipelineDesc, PipelineLayout, ReadPath, RenderPass, UniformBinding, VERTEX_AND_FRAGMENT,
+    VertexAttribute, VertexBufferLayout, VkError,
 };
 
 /// One object's buffers.
@@ -106,15 +107,6 @@ fn vertex_inputs(
     };
     let mut inputs = Vec::new();
     let mut layouts = Vec::new();
-    let vec3 = |location| VertexBufferLayout {
-        stride: 12,
-        attributes: vec![VertexAttribute {
-            location,
-            format: Format::R32G32B32_SFLOAT,
-            offset: 0,
-        }],
-        per_instance: false,
-    };
     if let Some(location) = reads(Role::Vertex) {
         inputs.push(Input::Positions);
         layouts.push(vec3(location));
@@ -241,13 +233,8 @@ impl StudentRenderer {
             upload_objects(gpu, prepared, rotate, inputs.contains(&Input::Normals))?;
 
         let block = shader.block.clone().unwrap_or_default();
-        let align = gpu
-            .info()
-            .limits
-            .min_uniform_buffer_offset_alignment
-            .max(16) as usize;
         let block_size = (block.size as usize).max(16);
-        let stride = block_size.div_ceil(align) * align;
+        let stride = gpu.uniform_stride(block_size);
         let uniforms = host_buffer(
             gpu,
             "student uniforms",
@@ -260,15 +247,12 @@ impl StudentRenderer {
             &vec![0u8; 4 * MATERIAL_FLOATS * draws.len().max(1)],
             BufferUsageFlags::VERTEX_BUFFER,
         )?;
-        let stages = ShaderStageFlags::from_raw(
-            ShaderStageFlags::VERTEX.as_raw() | ShaderStageFlags::FRAGMENT.as_raw(),
-        );
         let layout = Arc::new(PipelineLayout::new(
             gpu,
             &[UniformBinding {
                 binding: 0,
                 dynamic: true,
-                stages,
+                stages: VERTEX_AND_FRAGMENT,
             }],
         )?);
         let descriptors = DescriptorSet::new(gpu, &layout, &[(&uniforms, block_size as u64)])?;

@@ -385,6 +385,17 @@ pub(super) fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubres
 }
 
 impl Gpu {
+    /// The distance between the regions of a dynamic uniform buffer for blocks of `size`
+    /// bytes: `size` rounded up to minUniformBufferOffsetAlignment (at least std140's 16).
+    pub fn uniform_stride(&self, size: usize) -> usize {
+        let align = self
+            .info()
+            .limits
+            .min_uniform_buffer_offset_alignment
+            .max(16) as usize;
+        size.div_ceil(align) * align
+    }
+
     /// The largest single allocation (maxMemoryAllocationSize, never more than the largest
     /// heap).
     pub fn max_allocation_size(&self) -> vk::DeviceSize {

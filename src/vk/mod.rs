@@ -24,7 +24,7 @@ pub use instance::{Instance, ValidationListener, ValidationLog};
 pub use memory::{Buffer, Image};
 pub use pipeline::{
     DepthMode, DescriptorSet, Pipeline, PipelineDesc, PipelineLayout, PushConstants,
-    UniformBinding, VertexAttribute, VertexBufferLayout,
+    UniformBinding, VERTEX_AND_FRAGMENT, VertexAttribute, VertexBufferLayout,
 };
 pub use render_pass::{ColorUse, DEPTH_CLEAR, DEPTH_COMPARE, Framebuffer, PassPart, RenderPass};
 pub use swapchain::{Acquired, Semaphore, Surface, Swapchain};

@@ -12,6 +12,11 @@ use super::portability::{VertexInput, check_pipeline};
 use super::render_pass::{DEPTH_COMPARE, RenderPass};
 use super::{Gpu, VkError};
 
+/// The vertex and fragment stages, the stages gouraud's uniforms and push constants reach.
+pub const VERTEX_AND_FRAGMENT: vk::ShaderStageFlags = vk::ShaderStageFlags::from_raw(
+    vk::ShaderStageFlags::VERTEX.as_raw() | vk::ShaderStageFlags::FRAGMENT.as_raw(),
+);
+
 /// One uniform-buffer binding of descriptor set 0.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct UniformBinding {

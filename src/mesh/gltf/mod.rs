@@ -569,13 +569,12 @@ impl Builder {
         Ok(RawMesh {
             positions: self.positions,
             triangles: self.triangles,
-            corner_normals: None,
             position_normals: self.any_normal.then_some(self.normals),
             triangle_materials: self.triangle_materials,
             materials: self.materials,
-            smoothing_groups: None,
             vertex_colors: self.any_color.then_some(self.colors),
             notes,
+            ..RawMesh::default()
         })
     }
 }

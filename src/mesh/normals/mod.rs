@@ -240,8 +240,8 @@ fn angle_arguments_at(p: [DVec3; 3]) -> [(f64, f64); 3] {
     [at(0), at(1), at(2)]
 }
 
-/// Written out rather than `tri.map`, which was left a call, its result passed through
-/// memory (a fifth of the face arithmetic's time).
+/// Written out rather than `tri.map`, which the compiler leaves a call whose result goes
+/// through memory (a fifth of the face arithmetic's time).
 #[inline]
 fn corners(raw: &RawMesh, tri: [u32; 3]) -> [DVec3; 3] {
     let p = |v: u32| Vec3::from_array(raw.positions[v as usize]).as_dvec3();

@@ -24,7 +24,6 @@ use std::path::Path;
 
 use self::header::{Element, Encoding, Header, Kind, Scalar, parse_header};
 use super::{MeshError, RawMesh};
-use crate::appearance::Material;
 use crate::input::{MAX_MODEL_BYTES, read_file_limited};
 
 pub(super) fn load_ply(path: &Path) -> Result<RawMesh, MeshError> {
@@ -98,7 +97,6 @@ pub(super) fn parse_ply(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshError>
     if mesh.triangles.is_empty() {
         return Err(error(path, At::File, "has no faces".to_string()));
     }
-    let triangles = mesh.triangles.len();
     // One normal per vertex, each corner its vertex's (a zero or non-finite one: none,
     // generated).
     let position_normals = roles.normals.map(|_| {
@@ -110,15 +108,9 @@ pub(super) fn parse_ply(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshError>
         normals
     });
     Ok(RawMesh {
-        positions: mesh.positions,
-        triangles: mesh.triangles,
-        corner_normals: None,
         position_normals,
-        triangle_materials: vec![0; triangles],
-        materials: vec![Material::default()],
-        smoothing_groups: None,
         vertex_colors: roles.colors.is_some().then_some(mesh.colors),
-        notes: Vec::new(),
+        ..RawMesh::single_material(mesh.positions, mesh.triangles)
     })
 }
 
