@@ -19,7 +19,7 @@ use crate::lang::Texts;
 use crate::mesh::VertexLayout;
 use crate::reference::model::{LightTerms, Lighting, safe_normalize};
 use crate::reference::{Fragment, RasterOptions, visible_fragments};
-use crate::render::vertex_colors::vertex_material;
+use crate::render::vertex_colors::lit_material;
 use crate::render::{PreparedObject, PreparedScene, RgbImage, render_prepared};
 use crate::scene::{Material, NormalSource};
 use crate::vk::Gpu;
@@ -386,13 +386,7 @@ impl Hit<'_> {
     /// The material at a vertex of colour `color`, and its constant part (Ia·ka + ke where
     /// the ambient term is evaluated).
     fn material_at(&self, color: Option<DVec3>) -> (Material, DVec3) {
-        let m = vertex_material(&self.material, self.object.colors, color);
-        let constant = if self.prepared.plan.variant.ambient {
-            self.prepared.ambient * m.ka + m.ke
-        } else {
-            DVec3::ZERO
-        };
-        (m, constant)
+        lit_material(self.prepared, &self.material, self.object.colors, color)
     }
 
     /// What each light of the loop does at `position`.

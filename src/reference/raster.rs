@@ -14,7 +14,7 @@ use super::Reference;
 use super::model::{Lighting, safe_normalize};
 use crate::lighting::ColorUse;
 use crate::render::PreparedScene;
-use crate::render::vertex_colors::vertex_material;
+use crate::render::vertex_colors::lit_material;
 use crate::scene::Material;
 
 /// How the reference rasterises.
@@ -70,13 +70,7 @@ impl VertexShader<'_> {
     /// The material at a vertex of colour `color` (or a fragment of interpolated colour),
     /// and its constant colour: Ia*ka (where the ambient term is evaluated) plus ke.
     fn material_at(&self, color: Option<DVec3>) -> (Material, DVec3) {
-        let m = vertex_material(&self.material, self.colors, color);
-        let constant = if self.prepared.plan.variant.ambient {
-            self.prepared.ambient * m.ka + m.ke
-        } else {
-            DVec3::ZERO
-        };
-        (m, constant)
+        lit_material(self.prepared, &self.material, self.colors, color)
     }
 
     fn run(

@@ -7,6 +7,7 @@ use glam::DVec3;
 
 use crate::lighting::ColorUse;
 use crate::mesh::RawMesh;
+use crate::render::PreparedScene;
 use crate::scene::{Material, Object};
 
 /// What `object`'s colours stand for. A mesh whose colours stand for nothing loses them; a
@@ -50,6 +51,24 @@ pub(super) fn plan_materials(raw: &RawMesh, use_: ColorUse) -> Vec<Material> {
             ..m
         })
         .collect()
+}
+
+/// The material a vertex of colour `color` is lit with in a draw of `material` of `prepared`
+/// (as `vertex_material`), and its constant colour: Ia·ka (where the ambient term is
+/// evaluated) plus ke.
+pub fn lit_material(
+    prepared: &PreparedScene,
+    material: &Material,
+    use_: ColorUse,
+    color: Option<DVec3>,
+) -> (Material, DVec3) {
+    let m = vertex_material(material, use_, color);
+    let constant = if prepared.plan.variant.ambient {
+        prepared.ambient * m.ka + m.ke
+    } else {
+        DVec3::ZERO
+    };
+    (m, constant)
 }
 
 /// The material a vertex of colour `color` is lit with, in a draw of `material`.

@@ -210,26 +210,21 @@ fn attachments(
     } else {
         (vk::AttachmentStoreOp::STORE, final_color)
     };
-    let mut attachments = vec![
-        vk::AttachmentDescription::default()
-            .format(color_format)
-            .samples(samples)
-            .load_op(load)
-            .store_op(sample_store)
-            .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-            .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-            .initial_layout(initial_color)
-            .final_layout(sample_final),
-        vk::AttachmentDescription::default()
-            .format(depth_format)
-            .samples(samples)
-            .load_op(load)
-            .store_op(depth_store)
-            .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-            .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
-            .initial_layout(initial_depth)
-            .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL),
-    ];
+    let color = vk::AttachmentDescription::default()
+        .format(color_format)
+        .samples(samples)
+        .load_op(load)
+        .store_op(sample_store)
+        .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
+        .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .initial_layout(initial_color)
+        .final_layout(sample_final);
+    let depth = color
+        .format(depth_format)
+        .store_op(depth_store)
+        .initial_layout(initial_depth)
+        .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL);
+    let mut attachments = vec![color, depth];
     if multisampled {
         // Written whole by the resolve: its earlier contents are not needed.
         let initial_resolve = if opens {
@@ -238,13 +233,10 @@ fn attachments(
             vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL
         };
         attachments.push(
-            vk::AttachmentDescription::default()
-                .format(color_format)
+            color
                 .samples(vk::SampleCountFlags::TYPE_1)
                 .load_op(vk::AttachmentLoadOp::DONT_CARE)
                 .store_op(vk::AttachmentStoreOp::STORE)
-                .stencil_load_op(vk::AttachmentLoadOp::DONT_CARE)
-                .stencil_store_op(vk::AttachmentStoreOp::DONT_CARE)
                 .initial_layout(initial_resolve)
                 .final_layout(final_color),
         );
