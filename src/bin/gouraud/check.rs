@@ -263,25 +263,22 @@ fn judge(
     (verdicts, probes, heat_maps)
 }
 
-fn terms_json(v: &SceneVerdict) -> serde_json::Value {
-    let mut m = serde_json::Map::new();
-    for (term, status) in v.terms {
-        m.insert(term.to_string(), status.name().into());
-    }
-    m.into()
-}
-
 fn json(verdicts: &[SceneVerdict], probes: &[Option<probe::PixelProbe>]) -> String {
     let scenes: Vec<serde_json::Value> = verdicts
         .iter()
         .zip(probes)
         .map(|(v, p)| {
+            let terms: serde_json::Map<_, _> = v
+                .terms
+                .iter()
+                .map(|(t, s)| (t.to_string(), s.name().into()))
+                .collect();
             serde_json::json!({
                 "scene": v.scene,
                 "pass": v.pass,
                 "max_diff": v.max_diff,
                 "flip_mean": v.flip_mean,
-                "terms": terms_json(v),
+                "terms": terms,
                 "first_difference": v.first_difference,
                 "worst": {
                     "pixel": [v.worst.pixel.0, v.worst.pixel.1],
