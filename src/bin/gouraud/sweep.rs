@@ -9,6 +9,7 @@ use std::process::Command;
 
 use anyhow::{Context as _, bail};
 use indicatif::{ProgressBar, ProgressStyle};
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::bench::Report;
@@ -20,11 +21,14 @@ pub const DEFAULT_SIZES: [(u32, u32); 4] = [(64, 128), (256, 512), (1024, 2048),
 const NORMALS: [&str; 3] = ["vertex", "file", "face"];
 const MODES: [&str; 2] = ["smooth", "flat"];
 
-/// What the sweep keeps of one `gouraud bench --json`.
+/// What the sweep keeps of one `gouraud bench --json` (read from it by name), with the
+/// normals and mode its scene was made with.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Row {
     pub triangles: u64,
+    #[serde(default)]
     pub normals: String,
+    #[serde(default)]
     pub mode: String,
     pub load_s: f64,
     pub setup_s: f64,
@@ -109,7 +113,7 @@ material = {{ ka = [0.2, 0.2, 0.2], kd = [0.7, 0.5, 0.3], ks = [0.6, 0.6, 0.6], 
 }
 
 /// Runs `gouraud bench SCENE --json --frames N --no-floor` in a child process.
-fn bench_child(scene: &Path, frames: usize) -> anyhow::Result<Report> {
+fn bench_child<T: DeserializeOwned>(scene: &Path, frames: usize) -> anyhow::Result<T> {
     let exe = std::env::current_exe().context("cannot find the gouraud executable")?;
     let out = Command::new(exe)
         .args(["bench", "--json", "--no-floor", "--frames"])
@@ -150,7 +154,7 @@ pub fn run(
             "shape = \"cube\"",
         ),
     )?;
-    let base = bench_child(&baseline, 1)?;
+    let base: Report = bench_child(&baseline, 1)?;
     progress.inc(1);
     let mut rows = Vec::new();
     for &(stacks, slices) in sizes {
@@ -159,20 +163,10 @@ pub fn run(
                 progress.set_message(format!("{stacks}x{slices} {normals} {mode}"));
                 let path = work.join(format!("sphere-{stacks}x{slices}-{normals}-{mode}.toml"));
                 std::fs::write(&path, scene_text(stacks, slices, normals, mode, image))?;
-                let bench = bench_child(&path, frames)?;
                 rows.push(Row {
-                    triangles: bench.triangles as u64,
                     normals: normals.to_string(),
                     mode: mode.to_string(),
-                    load_s: bench.load_s,
-                    setup_s: bench.setup_s,
-                    first_frame_s: bench.first_frame_s,
-                    frame_median_s: bench.frame_median_s,
-                    peak_rss_bytes: bench.peak_rss_bytes,
-                    vertices: bench.vertices as u64,
-                    uploaded_bytes: bench.uploaded_bytes,
-                    width: image.0,
-                    height: image.1,
+                    ..bench_child(&path, frames)?
                 });
                 progress.inc(1);
             }
