@@ -15,7 +15,7 @@ use crate::mesh::pages::return_freed_memory;
 use std::sync::Arc;
 
 use super::RgbImage;
-use super::culling::{CullTarget, DrawClusters, cluster_scene, visible_runs};
+use super::culling::SceneClusters;
 use super::frame_ring::{FrameJob, FrameRing, FrameSink, FrameStats};
 use super::gpu_scene::{SceneGpu, SceneSizes};
 use super::offscreen::{OffscreenSink, read_rgb_into};
@@ -63,9 +63,8 @@ pub struct BatchRenderer {
     /// Vertices and triangles uploaded (border copies and padding included).
     vertices: usize,
     triangles: usize,
-    /// Per draw of the scene, its clusters; empty when not culling.
-    draw_clusters: Vec<DrawClusters>,
-    cull: CullTarget,
+    /// The scene's clusters, when culling.
+    clusters: Option<SceneClusters>,
 }
 
 impl BatchRenderer {
@@ -80,16 +79,14 @@ impl BatchRenderer {
         options: BatchOptions,
     ) -> Result<BatchRenderer, VkError> {
         let start = std::time::Instant::now();
-        let draw_clusters = if options.cull_clusters {
-            let draws = cluster_scene(prepared);
+        let clusters = options.cull_clusters.then(|| {
+            let clusters = SceneClusters::order(prepared, gpu);
             crate::trace::trace_stage("cluster order (every object)", start);
             // The meshes in file order are gone: hand their memory back before the upload
             // adds the device's copy (the peak of a large scene's setup).
             return_freed_memory();
-            draws
-        } else {
-            Vec::new()
-        };
+            clusters
+        });
         let sink = OffscreenSink::new(
             gpu,
             prepared.width,
@@ -101,7 +98,10 @@ impl BatchRenderer {
         let start = std::time::Instant::now();
         let scene = SceneGpu::new(gpu, prepared, ring.sink().render_pass())?;
         crate::trace::trace_stage("upload and pipeline", start);
-        if options.cull_clusters && draw_clusters.len() != scene.draws().len() {
+        if clusters
+            .as_ref()
+            .is_some_and(|c| c.draw_count() != scene.draws().len())
+        {
             return Err(VkError::Internal(
                 "clusters do not match the scene's draws".to_string(),
             ));
@@ -128,20 +128,13 @@ impl BatchRenderer {
             ColorFormat::Unorm8.vk(),
             ring.sink().color_use(),
         )?;
-        let cull = CullTarget {
-            width: prepared.width,
-            height: prepared.height,
-            subpixel_bits: gpu.info().limits.sub_pixel_precision_bits,
-            cull_back: prepared.cull_back,
-        };
         Ok(BatchRenderer {
             ring,
             scene,
             passes,
             vertices,
             triangles,
-            draw_clusters,
-            cull,
+            clusters,
         })
     }
 
@@ -202,10 +195,9 @@ impl BatchRenderer {
                 self.ring.next_slot()
             )));
         }
-        let runs = if self.draw_clusters.is_empty() {
-            self.scene.whole_draws()
-        } else {
-            visible_runs(&self.draw_clusters, prepared, self.cull)
+        let runs = match &self.clusters {
+            Some(clusters) => clusters.visible_runs(prepared),
+            None => self.scene.whole_draws(),
         };
         self.ring
             .submit(FrameJob::single(&self.scene, prepared, &self.passes, runs))?;

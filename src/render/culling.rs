@@ -3,15 +3,55 @@
 //! see `facing_margin`) or wholly outside the view volume. Both tests are conservative: a
 //! skipped cluster would have produced no fragment, so the image is the one the whole mesh
 //! gives, bit for bit.
+//!
+//! `SceneClusters` is what a renderer keeps of it: the batch renderer (turntables, `gouraud
+//! bench`) and the viewer's panes cull with it each frame.
 
 use glam::{DMat3, DMat4, DVec3, DVec4};
 
 use super::prepare::PreparedScene;
 use crate::mesh::cache_order::{Cluster, cluster_mesh};
+use crate::vk::Gpu;
+
+/// The clusters of a scene uploaded in cluster order, and what culling them needs of the
+/// device: per frame, `visible_runs` gives the runs of each draw worth drawing.
+pub struct SceneClusters {
+    draws: Vec<DrawClusters>,
+    /// The device's subPixelPrecisionBits (the culling margin, `facing_margin`).
+    subpixel_bits: u32,
+}
+
+impl SceneClusters {
+    /// Reorders every mesh of `prepared` into clusters (`cluster_scene`) for frames on `gpu`.
+    pub fn order(prepared: &mut PreparedScene, gpu: &Gpu) -> SceneClusters {
+        SceneClusters {
+            draws: cluster_scene(prepared),
+            subpixel_bits: gpu.info().limits.sub_pixel_precision_bits,
+        }
+    }
+
+    /// How many draws (object, material group) the clusters are for: the scene's.
+    pub fn draw_count(&self) -> usize {
+        self.draws.len()
+    }
+
+    /// Per draw, the runs (first index relative to the draw, index count) of clusters that
+    /// may be visible with `prepared`'s current camera at its size: `prepared` is the scene
+    /// the clusters were ordered from, in any mesh order (only its matrices are read).
+    pub fn visible_runs(&self, prepared: &PreparedScene) -> Vec<Vec<(u32, u32)>> {
+        let target = CullTarget {
+            width: prepared.width,
+            height: prepared.height,
+            subpixel_bits: self.subpixel_bits,
+            cull_back: prepared.cull_back,
+        };
+        visible_runs(&self.draws, prepared, target)
+    }
+}
 
 /// The clusters of one draw (a material group of one object), relative to the draw's first
 /// index.
-pub(super) struct DrawClusters {
+struct DrawClusters {
     /// Index of the object in the prepared scene.
     pub object: usize,
     pub clusters: Vec<Cluster>,
@@ -20,7 +60,7 @@ pub(super) struct DrawClusters {
 /// Reorders every mesh of `prepared` into clusters (the same triangles, in another order,
 /// with border vertices duplicated) and returns, per draw (object, then material group), its
 /// clusters.
-pub(super) fn cluster_scene(prepared: &mut PreparedScene) -> Vec<DrawClusters> {
+fn cluster_scene(prepared: &mut PreparedScene) -> Vec<DrawClusters> {
     let mut draws = Vec::new();
     for (index, object) in prepared.objects.iter_mut().enumerate() {
         let (mesh, clusters) = cluster_mesh(std::mem::take(&mut object.mesh));
@@ -45,7 +85,7 @@ pub(super) fn cluster_scene(prepared: &mut PreparedScene) -> Vec<DrawClusters> {
 
 /// What the frame's culling needs to know of the target and the device.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct CullTarget {
+struct CullTarget {
     pub width: u32,
     pub height: u32,
     /// The device's subPixelPrecisionBits: how finely it snaps vertices before deciding
@@ -56,7 +96,7 @@ pub(super) struct CullTarget {
 
 /// Per draw, the runs (first index relative to the draw, index count) of clusters that may
 /// be visible with `prepared`'s current camera.
-pub(super) fn visible_runs(
+fn visible_runs(
     draws: &[DrawClusters],
     prepared: &PreparedScene,
     target: CullTarget,

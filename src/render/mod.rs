@@ -23,6 +23,7 @@ pub mod vertex_colors;
 use std::sync::Arc;
 
 pub use batch::{BatchOptions, BatchRenderer};
+pub use culling::SceneClusters;
 pub use frame_ring::{Composite, FrameJob, FrameRing, FrameSink, FrameStats, Layer, PaneJob};
 pub(crate) use gpu_scene::turn as triangle_turn;
 pub use gpu_scene::{Draw, FlatMethod, SceneGpu, SceneSizes, UniformSet};

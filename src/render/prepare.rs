@@ -49,6 +49,7 @@ fn shape_triangles(geometry: &Geometry) -> u64 {
 const FAR_LIGHT: f64 = 1e30;
 
 /// An object of the scene ready for the device: its mesh with its matrices.
+#[derive(Clone)]
 pub struct PreparedObject {
     /// Its triangles, normals and colours as uploaded.
     pub mesh: Mesh,
@@ -73,6 +74,7 @@ pub struct PreparedObject {
 
 /// A scene ready to draw: meshes loaded and finished, matrices and eye-space lights in
 /// f64, the plan made; no device needed (`render::prepare`).
+#[derive(Clone)]
 pub struct PreparedScene {
     /// What is drawn and with which shader variant.
     pub plan: Plan,

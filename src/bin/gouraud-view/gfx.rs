@@ -15,7 +15,7 @@ use anyhow::Context as _;
 use ash::vk::{Extent2D, Offset2D, Rect2D};
 use gouraud::render::{
     Composite, FrameJob, FramePasses, FrameRing, FrameSink, Layer, OverlayGpu, OverlaySet, PaneJob,
-    PassSplit, PreparedScene, Renderer, RgbImage, SceneGpu, SwapchainSink,
+    PassSplit, PreparedScene, Renderer, RgbImage, SceneClusters, SceneGpu, SwapchainSink,
 };
 use gouraud::vk::{
     ColorFormat, ColorUse, Gpu, GpuOptions, Recorder, RenderPass, UiRenderer, ValidationLog,
@@ -51,8 +51,10 @@ pub struct UiFrame {
 
 /// A pane on the device.
 enum PaneGpu {
-    /// The scene, and the overlays over it (made for it) where any are on.
+    /// The scene, and the overlays over it (made for it) where any are on; or, without
+    /// overlays, the scene in cluster order and its clusters, culled each frame.
     Scene(SceneGpu, Option<OverlayGpu>),
+    Culled(SceneGpu, SceneClusters),
     /// The offscreen renderers of a difference pane, made for one size and preparation.
     Diff(Option<Box<DiffRenderers>>),
     /// A picture made elsewhere (the student's), or its difference from the lecture's: the
@@ -89,6 +91,8 @@ pub struct Gfx {
     pane_pass: RenderPass,
     /// The last UI frame drawn, cut for the panel's layer (`ui_layer`).
     ui_split: Option<UiSplit>,
+    /// Triangles the last frame submitted (after culling).
+    drawn_triangles: usize,
     gpu: Arc<Gpu>,
 }
 
@@ -187,6 +191,7 @@ impl Gfx {
             pane_passes,
             pane_pass,
             ui_split: None,
+            drawn_triangles: 0,
             gpu,
         };
         gfx.panes = gfx.upload(panes, overlays)?;
@@ -201,12 +206,26 @@ impl Gfx {
         &self.gpu
     }
 
+    /// Triangles the last frame submitted to the driver, after culling (padding included).
+    pub fn drawn_triangles(&self) -> usize {
+        self.drawn_triangles
+    }
+
     fn upload(&self, panes: &Panes, overlays: OverlaySet) -> Result<Vec<PaneGpu>, VkError> {
         panes
             .panes
             .iter()
             .map(|p| match p.mode {
+                PaneMode::Shading(_) if overlays.is_empty() => {
+                    // A copy in cluster order: the pane's own scene keeps the prepared order,
+                    // the one the probe reports (and `gouraud probe` finds).
+                    let mut ordered = p.scenes[0].clone();
+                    let clusters = SceneClusters::order(&mut ordered, &self.gpu);
+                    let scene = SceneGpu::new(&self.gpu, &ordered, self.ring.sink().render_pass())?;
+                    Ok(PaneGpu::Culled(scene, clusters))
+                }
                 PaneMode::Shading(_) => {
+                    // The overlays index the scene's buffers as the prepared meshes do.
                     let scene =
                         SceneGpu::new(&self.gpu, &p.scenes[0], self.ring.sink().render_pass())?;
                     let over = self.overlays_for(&p.scenes[0], &scene, overlays)?;
@@ -238,20 +257,11 @@ impl Gfx {
         .map(Some)
     }
 
-    /// Replaces the overlays of every scene pane (the old ones are retired into the ring).
+    /// Replaces the overlays of every scene pane: the panes are uploaded again (`rebuild`),
+    /// since a scene with overlays is on the device in the prepared order and one without in
+    /// cluster order.
     pub fn set_overlays(&mut self, panes: &Panes, overlays: OverlaySet) -> Result<(), VkError> {
-        for (pane, gpu_pane) in panes.panes.iter().zip(0..self.panes.len()) {
-            let PaneGpu::Scene(scene, _) = &self.panes[gpu_pane] else {
-                continue;
-            };
-            let new = self.overlays_for(&pane.scenes[0], scene, overlays)?;
-            if let PaneGpu::Scene(_, old) = &mut self.panes[gpu_pane]
-                && let Some(old) = std::mem::replace(old, new)
-            {
-                self.ring.retire(old);
-            }
-        }
-        Ok(())
+        self.rebuild(panes, overlays)
     }
 
     /// What each pane's overlays draw, or why not (one line per overlay asked for).
@@ -285,6 +295,7 @@ impl Gfx {
                     }
                     self.ring.retire(scene);
                 }
+                PaneGpu::Culled(scene, _) => self.ring.retire(scene),
                 // Renderers wait for their own (offscreen) frames when dropped.
                 PaneGpu::Diff(_) | PaneGpu::Picture(_) => {}
             }
@@ -448,10 +459,18 @@ impl Gfx {
         let mut jobs = Vec::with_capacity(panes.panes.len());
         let whole = covered == extent.width && !split;
         for (pane, gpu_pane) in panes.panes.iter().zip(&self.panes) {
-            if let PaneGpu::Scene(scene, overlays) = gpu_pane {
-                let mut job = pane_job(scene, &pane.scenes[0], pane.rect, whole);
-                job.overlays = overlays.as_ref();
-                jobs.push(job);
+            let prepared = &pane.scenes[0];
+            match gpu_pane {
+                PaneGpu::Scene(scene, overlays) => {
+                    let mut job = pane_job(scene, prepared, scene.whole_draws(), pane.rect, whole);
+                    job.overlays = overlays.as_ref();
+                    jobs.push(job);
+                }
+                PaneGpu::Culled(scene, clusters) => {
+                    let runs = clusters.visible_runs(prepared);
+                    jobs.push(pane_job(scene, prepared, runs, pane.rect, whole));
+                }
+                PaneGpu::Diff(_) | PaneGpu::Picture(_) => {}
             }
         }
         // A split view is composed of panes drawn offscreen where the window allows copies
@@ -526,6 +545,7 @@ impl Gfx {
         let Some(slot) = submitted? else {
             return Ok(Drawn::Skipped);
         };
+        self.drawn_triangles = self.ring.stats(slot).drawn_triangles;
         if !capture {
             return Ok(Drawn::Presented(None));
         }
@@ -554,6 +574,7 @@ fn covered_columns(panes: &Panes, extent: Extent2D) -> Result<u32, VkError> {
 fn pane_job<'a>(
     scene: &'a SceneGpu,
     prepared: &'a PreparedScene,
+    runs: Vec<Vec<(u32, u32)>>,
     rect: PaneRect,
     whole: bool,
 ) -> PaneJob<'a> {
@@ -571,7 +592,7 @@ fn pane_job<'a>(
     PaneJob {
         scene,
         prepared,
-        runs: scene.whole_draws(),
+        runs,
         viewport: area,
         scissor: area,
         overlays: None,

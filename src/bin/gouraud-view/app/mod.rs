@@ -249,8 +249,9 @@ impl App {
             return;
         }
         if self.script.args().bench {
+            let drawn = self.screen.as_ref().map_or(0, |s| s.gfx.drawn_triangles());
             let panes = &self.stage.panes;
-            self.timing.print_bench(panes, self.panel_shown);
+            self.timing.print_bench(panes, drawn, self.panel_shown);
         }
         if let Some(probed) = &self.probed {
             probed.print_marks(&self.stage.panes);
