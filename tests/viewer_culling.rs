@@ -59,7 +59,7 @@ fn scene(eye: [f64; 3]) -> String {
 /// The labels' strip above a split's panes, in rows (20 points at one pixel per point).
 const STRIP: u32 = 20;
 
-/// "T triangles/frame, D drawn after culling" of the viewer's --bench line.
+/// "T triangles/frame (D drawn in the last frame after culling, ...)" of the --bench line.
 fn bench_triangles(stderr: &str) -> (u64, u64) {
     let line = stderr
         .lines()
@@ -68,69 +68,105 @@ fn bench_triangles(stderr: &str) -> (u64, u64) {
     let number_before = |marker: &str| -> u64 {
         let head = &line[..line.find(marker).expect(marker)];
         let word = head.split_whitespace().last().expect("a number");
+        let word = word.trim_start_matches('(');
         word.parse()
             .unwrap_or_else(|_| panic!("{word:?} in {line}"))
     };
     (
         number_before(" triangles/frame"),
-        number_before(" drawn after culling"),
+        number_before(" drawn in the last frame"),
     )
 }
 
-#[test]
-fn culled_panes_equal_the_headless_renders_of_every_triangle() {
-    let Some(x) = Xvfb::start() else { return };
-    let eye = [0.0, 0.8, 3.0];
+/// Runs the viewer on the scene seen from `eye` turned by 50 degrees (`args`: the layout),
+/// and checks that the view's columns `x0 + k * pane` (k = 0 .. modes) below row `top`
+/// equal the headless render of each mode at the pane's size. Returns the --bench line's
+/// triangles: all of them and those drawn.
+fn run(
+    x: &Xvfb,
+    eye: [f64; 3],
+    args: &[&str],
+    modes: &[&str],
+    pane: (u32, u32),
+    top: u32,
+) -> (u64, u64) {
     let dir = write_scene(&scene(eye), &[]);
     let path = dir.dir.path();
-    let shot = path.join("split.png");
-    let (w, h) = (600, 220);
+    let shot = path.join("shot.png");
     let mut cmd = x.viewer();
     cmd.arg(&dir.scene)
-        .args(["--split", "flat,smooth,fragment", "--size", "600x220"])
+        .args(args)
         .args(["--frames", "3", "--orbit", "50", "--bench"])
         .args(["--position", "0,0", "--screenshot"])
         .arg(&shot);
     let out = run_to_end(cmd);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    let (all, drawn) = bench_triangles(&stderr);
-    // Three panes of two spheres; about half of each sphere faces away.
-    assert_eq!(all, 3 * 2 * 29_700, "{stderr}");
-    assert!(
-        drawn > 0 && drawn < all * 4 / 5,
-        "{drawn} of {all} drawn:\n{stderr}"
-    );
+    let triangles = bench_triangles(&stderr);
+    assert_eq!(triangles.0, modes.len() as u64 * 2 * 29_700, "{stderr}");
     let screenshot = load(&shot);
-    assert_eq!(screenshot.dimensions(), (w, h));
 
     // The last frame is turned by the whole orbit: +50 degrees about +y through the target.
     let (s, c) = 50f64.to_radians().sin_cos();
-    let turned = [eye[2] * s, eye[1], eye[2] * c];
+    let turned = [eye[0] * c + eye[2] * s, eye[1], -eye[0] * s + eye[2] * c];
     let turned_scene = path.join("turned.toml");
     std::fs::write(&turned_scene, scene(turned)).unwrap();
-    for (i, mode) in ["flat", "smooth", "fragment"].into_iter().enumerate() {
-        let (x0, pw) = (i as u32 * w / 3, w / 3);
-        let pane = reference(
+    let (pw, ph) = pane;
+    for (i, mode) in modes.iter().enumerate() {
+        let expected = reference(
             &turned_scene,
             pw,
-            h - STRIP,
+            ph,
             &["--mode", mode],
             &path.join(format!("{mode}.png")),
         );
         assert!(
-            coverage(&pane, background(&pane)) > (pw * h) as usize / 10,
+            coverage(&expected, background(&expected)) > (pw * ph) as usize / 10,
             "{mode}: in view"
         );
         let shown: RgbImage =
-            image::imageops::crop_imm(&screenshot, x0, STRIP, pw, h - STRIP).to_image();
+            image::imageops::crop_imm(&screenshot, i as u32 * pw, top, pw, ph).to_image();
         let differing = shown
             .pixels()
-            .zip(pane.pixels())
+            .zip(expected.pixels())
             .filter(|(a, b)| a != b)
             .count();
         assert_eq!(
             differing, 0,
-            "{mode}: pixels differing from the headless render"
+            "{mode} from {eye:?}: pixels unlike the headless render"
         );
     }
+    triangles
+}
+
+#[test]
+fn culled_panes_equal_the_headless_renders_of_every_triangle() {
+    let Some(x) = Xvfb::start() else { return };
+    let split = ["--split", "flat,smooth,fragment", "--size", "600x220"];
+    let modes = ["flat", "smooth", "fragment"];
+    // Both spheres in every pane: about half of each faces away.
+    let (all, far) = run(&x, [0.0, 0.8, 3.0], &split, &modes, (200, 200), STRIP);
+    assert!(far > 0 && far < all * 4 / 5, "{far} of {all} drawn");
+    // Closer, the spheres cross the panes' sides: clusters outside a pane's view volume are
+    // left out besides.
+    let (_, near) = run(&x, [0.0, 0.2, 1.3], &split, &modes, (200, 200), STRIP);
+    assert!(near < far * 4 / 5, "{near} drawn close up, {far} further");
+    // A single view beside the panel: the view's columns alone.
+    let single = ["--panel", "--size", "620x200"];
+    let (all, drawn) = run(&x, [0.0, 0.8, 3.0], &single, &["smooth"], (300, 200), 0);
+    assert!(
+        drawn < all * 4 / 5,
+        "{drawn} of {all} drawn beside the panel"
+    );
+    // The wireframe on (the panes uploaded in file order, every triangle drawn) and off
+    // again (back in cluster order, culled).
+    let keys = [
+        "--keys",
+        "44",
+        "--size",
+        "600x220",
+        "--split",
+        "flat,smooth,fragment",
+    ];
+    let (_, again) = run(&x, [0.0, 0.8, 3.0], &keys, &modes, (200, 200), STRIP);
+    assert_eq!(again, far, "culled as before the wireframe");
 }

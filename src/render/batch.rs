@@ -98,13 +98,8 @@ impl BatchRenderer {
         let start = std::time::Instant::now();
         let scene = SceneGpu::new(gpu, prepared, ring.sink().render_pass())?;
         crate::trace::trace_stage("upload and pipeline", start);
-        if clusters
-            .as_ref()
-            .is_some_and(|c| c.draw_count() != scene.draws().len())
-        {
-            return Err(VkError::Internal(
-                "clusters do not match the scene's draws".to_string(),
-            ));
+        if let Some(clusters) = &clusters {
+            clusters.check(&scene)?;
         }
         // The device has its copy now: free the host's vertex and index data (the groups stay,
         // for the uniform blocks). Counted first, for reports.

@@ -9,9 +9,10 @@
 
 use glam::{DMat3, DMat4, DVec3, DVec4};
 
+use super::gpu_scene::SceneGpu;
 use super::prepare::PreparedScene;
 use crate::mesh::cache_order::{Cluster, cluster_mesh};
-use crate::vk::Gpu;
+use crate::vk::{Gpu, VkError};
 
 /// The clusters of a scene uploaded in cluster order, and what culling them needs of the
 /// device: per frame, `visible_runs` gives the runs of each draw worth drawing.
@@ -30,9 +31,17 @@ impl SceneClusters {
         }
     }
 
-    /// How many draws (object, material group) the clusters are for: the scene's.
-    pub fn draw_count(&self) -> usize {
-        self.draws.len()
+    /// Refuses a `scene` on the device whose draws are not the ones these clusters were
+    /// made for (a frame would silently leave draws out).
+    pub fn check(&self, scene: &SceneGpu) -> Result<(), VkError> {
+        if self.draws.len() == scene.draws().len() {
+            return Ok(());
+        }
+        Err(VkError::Internal(format!(
+            "{} draws clustered, {} on the device",
+            self.draws.len(),
+            scene.draws().len()
+        )))
     }
 
     /// Per draw, the runs (first index relative to the draw, index count) of clusters that

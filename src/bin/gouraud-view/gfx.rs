@@ -51,9 +51,10 @@ pub struct UiFrame {
 
 /// A pane on the device.
 enum PaneGpu {
-    /// The scene, and the overlays over it (made for it) where any are on; or, without
-    /// overlays, the scene in cluster order and its clusters, culled each frame.
+    /// The scene in the prepared order, every triangle drawn, with the overlays over it
+    /// (made for it) where any are on.
     Scene(SceneGpu, Option<OverlayGpu>),
+    /// The scene in cluster order and its clusters, culled each frame (`culls`).
     Culled(SceneGpu, SceneClusters),
     /// The offscreen renderers of a difference pane, made for one size and preparation.
     Diff(Option<Box<DiffRenderers>>),
@@ -216,25 +217,33 @@ impl Gfx {
             .panes
             .iter()
             .map(|p| match p.mode {
-                PaneMode::Shading(_) if overlays.is_empty() => {
-                    // A copy in cluster order: the pane's own scene keeps the prepared order,
-                    // the one the probe reports (and `gouraud probe` finds).
-                    let mut ordered = p.scenes[0].clone();
-                    let clusters = SceneClusters::order(&mut ordered, &self.gpu);
-                    let scene = SceneGpu::new(&self.gpu, &ordered, self.ring.sink().render_pass())?;
-                    Ok(PaneGpu::Culled(scene, clusters))
-                }
-                PaneMode::Shading(_) => {
-                    // The overlays index the scene's buffers as the prepared meshes do.
-                    let scene =
-                        SceneGpu::new(&self.gpu, &p.scenes[0], self.ring.sink().render_pass())?;
-                    let over = self.overlays_for(&p.scenes[0], &scene, overlays)?;
-                    Ok(PaneGpu::Scene(scene, over))
-                }
+                PaneMode::Shading(_) => self.scene_pane(&p.scenes[0], overlays),
                 PaneMode::Diff => Ok(PaneGpu::Diff(None)),
                 PaneMode::Student | PaneMode::StudentDiff => Ok(PaneGpu::Picture(None)),
             })
             .collect()
+    }
+
+    /// A scene pane on the device: culled (`culls`), or in the prepared order with its
+    /// overlays.
+    fn scene_pane(
+        &self,
+        prepared: &PreparedScene,
+        overlays: OverlaySet,
+    ) -> Result<PaneGpu, VkError> {
+        let pass = self.ring.sink().render_pass();
+        if culls(prepared, overlays) {
+            // A copy in cluster order: the pane's own scene keeps the prepared order, the one
+            // the probe reports (and `gouraud probe` finds).
+            let mut ordered = prepared.clone();
+            let clusters = SceneClusters::order(&mut ordered, &self.gpu);
+            let scene = SceneGpu::new(&self.gpu, &ordered, pass)?;
+            clusters.check(&scene)?;
+            return Ok(PaneGpu::Culled(scene, clusters));
+        }
+        let scene = SceneGpu::new(&self.gpu, prepared, pass)?;
+        let over = self.overlays_for(prepared, &scene, overlays)?;
+        Ok(PaneGpu::Scene(scene, over))
     }
 
     /// `overlays` made for a pane's scene (None when none is on: nothing is built).
@@ -257,11 +266,49 @@ impl Gfx {
         .map(Some)
     }
 
-    /// Replaces the overlays of every scene pane: the panes are uploaded again (`rebuild`),
-    /// since a scene with overlays is on the device in the prepared order and one without in
-    /// cluster order.
+    /// Replaces the overlays of every scene pane (the old ones are retired into the ring).
+    /// A pane that turns from culled to overlaid or back is uploaded again in the other
+    /// order (`culls`); the others keep their scene.
     pub fn set_overlays(&mut self, panes: &Panes, overlays: OverlaySet) -> Result<(), VkError> {
-        self.rebuild(panes, overlays)
+        for (pane, index) in panes.panes.iter().zip(0..self.panes.len()) {
+            let prepared = &pane.scenes[0];
+            let culled = culls(prepared, overlays);
+            match &self.panes[index] {
+                PaneGpu::Culled(..) if culled => {}
+                PaneGpu::Scene(scene, _) if !culled => {
+                    let new = self.overlays_for(prepared, scene, overlays)?;
+                    if let PaneGpu::Scene(_, old) = &mut self.panes[index]
+                        && let Some(old) = std::mem::replace(old, new)
+                    {
+                        self.ring.retire(old);
+                    }
+                }
+                PaneGpu::Scene(..) | PaneGpu::Culled(..) => {
+                    let new = self.scene_pane(prepared, overlays)?;
+                    let old = std::mem::replace(&mut self.panes[index], new);
+                    self.retire_pane(old);
+                }
+                PaneGpu::Diff(_) | PaneGpu::Picture(_) => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// Hands a pane's device objects to the ring, which frees them once the frames in flight
+    /// that use them have finished.
+    fn retire_pane(&mut self, pane: PaneGpu) {
+        match pane {
+            PaneGpu::Scene(scene, over) => {
+                // The overlays first: they read the scene's buffers.
+                if let Some(over) = over {
+                    self.ring.retire(over);
+                }
+                self.ring.retire(scene);
+            }
+            PaneGpu::Culled(scene, _) => self.ring.retire(scene),
+            // Renderers wait for their own (offscreen) frames when dropped.
+            PaneGpu::Diff(_) | PaneGpu::Picture(_) => {}
+        }
     }
 
     /// What each pane's overlays draw, or why not (one line per overlay asked for).
@@ -287,18 +334,7 @@ impl Gfx {
         let passes = frame_passes(&self.ring, panes)?;
         let pane_passes = pane_frame_passes(&self.ring, panes)?;
         for old in std::mem::replace(&mut self.panes, new) {
-            match old {
-                PaneGpu::Scene(scene, over) => {
-                    // The overlays first: they read the scene's buffers.
-                    if let Some(over) = over {
-                        self.ring.retire(over);
-                    }
-                    self.ring.retire(scene);
-                }
-                PaneGpu::Culled(scene, _) => self.ring.retire(scene),
-                // Renderers wait for their own (offscreen) frames when dropped.
-                PaneGpu::Diff(_) | PaneGpu::Picture(_) => {}
-            }
+            self.retire_pane(old);
         }
         self.ring
             .retire(std::mem::replace(&mut self.passes, passes));
@@ -456,23 +492,7 @@ impl Gfx {
             self.ring.sink_mut().capture_next_frame();
         }
         let split = panes.is_split();
-        let mut jobs = Vec::with_capacity(panes.panes.len());
-        let whole = covered == extent.width && !split;
-        for (pane, gpu_pane) in panes.panes.iter().zip(&self.panes) {
-            let prepared = &pane.scenes[0];
-            match gpu_pane {
-                PaneGpu::Scene(scene, overlays) => {
-                    let mut job = pane_job(scene, prepared, scene.whole_draws(), pane.rect, whole);
-                    job.overlays = overlays.as_ref();
-                    jobs.push(job);
-                }
-                PaneGpu::Culled(scene, clusters) => {
-                    let runs = clusters.visible_runs(prepared);
-                    jobs.push(pane_job(scene, prepared, runs, pane.rect, whole));
-                }
-                PaneGpu::Diff(_) | PaneGpu::Picture(_) => {}
-            }
-        }
+        let jobs = pane_jobs(panes, &self.panes, covered == extent.width && !split);
         // A split view is composed of panes drawn offscreen where the window allows copies
         // into its images (else drawn in place, each within a level of the headless one).
         let composite = match (split, ColorFormat::of_8bit(self.ring.sink().format())) {
@@ -567,6 +587,36 @@ fn covered_columns(panes: &Panes, extent: Extent2D) -> Result<u32, VkError> {
         )));
     }
     Ok(covered)
+}
+
+/// Whether a scene pane is drawn culled: uploaded in cluster order (a copy) and only the
+/// clusters that can reach a pixel drawn each frame (`render::SceneClusters`). Not with
+/// overlays (they index the scene's buffers as the prepared meshes do), nor where back faces
+/// are drawn (`cull = "none"`: culling would save little there, and the file order decides
+/// which of two coincident faces shows, as it does headless).
+fn culls(prepared: &PreparedScene, overlays: OverlaySet) -> bool {
+    overlays.is_empty() && prepared.cull_back
+}
+
+/// The scene panes' parts of the frame (`whole`: see `pane_job`).
+fn pane_jobs<'a>(panes: &'a Panes, gpu_panes: &'a [PaneGpu], whole: bool) -> Vec<PaneJob<'a>> {
+    let mut jobs = Vec::with_capacity(panes.panes.len());
+    for (pane, gpu_pane) in panes.panes.iter().zip(gpu_panes) {
+        let prepared = &pane.scenes[0];
+        match gpu_pane {
+            PaneGpu::Scene(scene, overlays) => {
+                let mut job = pane_job(scene, prepared, scene.whole_draws(), pane.rect, whole);
+                job.overlays = overlays.as_ref();
+                jobs.push(job);
+            }
+            PaneGpu::Culled(scene, clusters) => {
+                let runs = clusters.visible_runs(prepared);
+                jobs.push(pane_job(scene, prepared, runs, pane.rect, whole));
+            }
+            PaneGpu::Diff(_) | PaneGpu::Picture(_) => {}
+        }
+    }
+    jobs
 }
 
 /// A pane's part of the frame: the `whole` frame (a single view without the panel: the

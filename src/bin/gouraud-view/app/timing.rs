@@ -68,7 +68,7 @@ impl Timing {
     }
 
     /// `--bench`'s line: the frame times, and what each frame drew (`drawn`: the triangles
-    /// the last frame submitted after culling).
+    /// the last frame submitted after culling, the clusters' padding included).
     pub fn print_bench(&self, panes: &Panes, drawn: usize, panel_shown: bool) {
         let size = panes
             .panes
@@ -79,8 +79,8 @@ impl Timing {
         match self.summary() {
             Some((median, min, max)) => eprintln!(
                 "gouraud-view: bench: {} frames timed, median {median:.2} ms/frame ({:.1} \
-                 frames/s), min {min:.2}, max {max:.2}; {} triangles/frame, {drawn} drawn \
-                 after culling; panes: {size}; panel {}",
+                 frames/s), min {min:.2}, max {max:.2}; {} triangles/frame ({drawn} drawn in \
+                 the last frame after culling, padding included); panes: {size}; panel {}",
                 self.times.len(),
                 1e3 / median,
                 panes.frame_triangles(),
