@@ -145,35 +145,18 @@ pub fn overlay_module(module: OverlayModule) -> Vec<u32> {
 
 /// Every embedded module with a name, for validation by spirv-val in the tests.
 pub fn all_modules() -> Vec<(String, Vec<u32>)> {
-    let mut out: Vec<(String, Vec<u32>)> = VERTEX_MODULES
-        .iter()
-        .map(|(v, b)| (format!("{v:?}"), words(b)))
-        .collect();
-    out.extend(
-        LIT_FRAGMENT_MODULES
+    fn named<K: std::fmt::Debug>(prefix: &str, table: &[(K, &[u8])]) -> Vec<(String, Vec<u32>)> {
+        table
             .iter()
-            .map(|(v, b)| (format!("{v:?}"), words(b))),
-    );
-    out.extend(
-        EYE_VERTEX_MODULES
-            .iter()
-            .map(|(colors, b)| (format!("eye.vert colors={colors}"), words(b))),
-    );
-    out.extend(
-        FRAGMENT_MODULES
-            .iter()
-            .map(|(k, b)| (format!("fragment (flat, extended)={k:?}"), words(b))),
-    );
-    out.extend(
-        OVERLAY_DOT_MODULES
-            .iter()
-            .map(|(v, b)| (format!("overlay_dots {v:?}"), words(b))),
-    );
-    out.extend(
-        OVERLAY_LIGHT_MODULES
-            .iter()
-            .map(|(k, b)| (format!("overlay_lights {k:?}"), words(b))),
-    );
+            .map(|(k, b)| (format!("{prefix}{k:?}"), words(b)))
+            .collect()
+    }
+    let mut out = named("", VERTEX_MODULES);
+    out.extend(named("", LIT_FRAGMENT_MODULES));
+    out.extend(named("eye.vert colors=", EYE_VERTEX_MODULES));
+    out.extend(named("fragment (flat, extended)=", FRAGMENT_MODULES));
+    out.extend(named("overlay_dots ", OVERLAY_DOT_MODULES));
+    out.extend(named("overlay_lights ", OVERLAY_LIGHT_MODULES));
     for (name, bytes) in [
         ("overlay_lines.vert", OVERLAY_LINES_VERTEX),
         ("overlay_lines.vert LIT", OVERLAY_LINES_LIT_VERTEX),

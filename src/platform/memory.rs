@@ -10,29 +10,30 @@ pub const NOT_MEASURED: &str = "not measured on this OS";
 
 /// The resident set now, in KiB.
 pub fn resident_kib() -> Option<u64> {
-    system::status_field_kib("VmRSS:")
+    status_kib(&proc_self("status")?, "VmRSS:")
 }
 
 /// The peak of the resident set so far, in KiB.
 pub fn peak_resident_kib() -> Option<u64> {
-    system::status_field_kib("VmHWM:")
+    status_kib(&proc_self("status")?, "VmHWM:")
 }
 
 /// User + system CPU time of the whole process so far (every thread), in seconds.
 pub fn cpu_seconds() -> Option<f64> {
-    system::cpu_seconds()
+    // The kernel reports in USER_HZ, 100 on every Linux architecture gouraud runs on.
+    stat_cpu_seconds(&proc_self("stat")?, 100.0)
 }
 
 /// The `count` mappings with the most resident memory: (KiB, the mapping's line).
 pub fn largest_mappings(count: usize) -> Option<Vec<(u64, String)>> {
-    system::largest_mappings(count)
+    Some(smaps_largest(&proc_self("smaps")?, count))
 }
 
 /// Minor page faults of the whole process so far (every thread): each is a page the kernel
 /// mapped in on first touch, so a steady frame that counts thousands is freeing its memory
 /// to the system and faulting it back.
 pub fn minor_faults() -> Option<u64> {
-    system::minor_faults()
+    stat_minor_faults(&proc_self("stat")?)
 }
 
 /// How much free memory at the top of glibc's heaps stays mapped instead of being handed back
@@ -60,7 +61,10 @@ pub fn fix_allocator_thresholds() {
 /// library is not glibc.
 pub fn print_allocator_stats() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    linux::print_malloc_stats();
+    // SAFETY: glibc's malloc_stats only reads the allocator's state and prints it to stderr.
+    unsafe {
+        libc::malloc_stats();
+    }
 }
 
 /// `kib` in MiB with `decimals` places, or `NOT_MEASURED`.
@@ -71,33 +75,16 @@ pub fn mib_or_not_measured(kib: Option<u64>, decimals: usize) -> String {
     }
 }
 
-#[cfg(not(target_os = "linux"))]
-use elsewhere as system;
-#[cfg(target_os = "linux")]
-use linux as system;
-
-/// No /proc: nothing is measured.
-#[cfg(not(target_os = "linux"))]
-mod elsewhere {
-    pub(super) fn status_field_kib(_field: &str) -> Option<u64> {
-        None
-    }
-
-    pub(super) fn cpu_seconds() -> Option<f64> {
-        None
-    }
-
-    pub(super) fn largest_mappings(_count: usize) -> Option<Vec<(u64, String)>> {
-        None
-    }
-
-    pub(super) fn minor_faults() -> Option<u64> {
+/// The text of /proc/self/`file`; None where the system has no /proc.
+fn proc_self(file: &str) -> Option<String> {
+    if cfg!(target_os = "linux") {
+        std::fs::read_to_string(format!("/proc/self/{file}")).ok()
+    } else {
         None
     }
 }
 
 /// The value of `field` in a /proc/<pid>/status text ("VmRSS:\t 40960 kB"), in KiB.
-#[cfg_attr(not(target_os = "linux"), allow(dead_code))]
 fn status_kib(status: &str, field: &str) -> Option<u64> {
     let line = status.lines().find(|l| l.starts_with(field))?;
     line[field.len()..]
@@ -109,7 +96,6 @@ fn status_kib(status: &str, field: &str) -> Option<u64> {
 }
 
 /// utime + stime in seconds, from a /proc/<pid>/stat line at `ticks_per_second`.
-#[cfg_attr(not(target_os = "linux"), allow(dead_code))]
 fn stat_cpu_seconds(stat: &str, ticks_per_second: f64) -> Option<f64> {
     // Fields after the command name (which is in parentheses and may hold spaces).
     let rest = stat.rsplit_once(')')?.1;
@@ -120,7 +106,6 @@ fn stat_cpu_seconds(stat: &str, ticks_per_second: f64) -> Option<f64> {
 }
 
 /// minflt, from a /proc/<pid>/stat line.
-#[cfg_attr(not(target_os = "linux"), allow(dead_code))]
 fn stat_minor_faults(stat: &str) -> Option<u64> {
     // minflt is field 10 of the line: 7 after the name.
     stat.rsplit_once(')')?
@@ -132,7 +117,6 @@ fn stat_minor_faults(stat: &str) -> Option<u64> {
 }
 
 /// The mappings of a /proc/<pid>/smaps text with their resident KiB, largest first.
-#[cfg_attr(not(target_os = "linux"), allow(dead_code))]
 fn smaps_largest(smaps: &str, count: usize) -> Vec<(u64, String)> {
     let mut mapping = "";
     let mut rows = Vec::new();
@@ -153,34 +137,6 @@ fn smaps_largest(smaps: &str, count: usize) -> Vec<(u64, String)> {
     rows.sort_by_key(|r| std::cmp::Reverse(r.0));
     rows.truncate(count);
     rows
-}
-
-#[cfg(target_os = "linux")]
-mod linux {
-    pub(super) fn status_field_kib(field: &str) -> Option<u64> {
-        super::status_kib(&std::fs::read_to_string("/proc/self/status").ok()?, field)
-    }
-
-    pub(super) fn cpu_seconds() -> Option<f64> {
-        // The kernel reports in USER_HZ, 100 on every Linux architecture gouraud runs on.
-        super::stat_cpu_seconds(&std::fs::read_to_string("/proc/self/stat").ok()?, 100.0)
-    }
-
-    pub(super) fn minor_faults() -> Option<u64> {
-        super::stat_minor_faults(&std::fs::read_to_string("/proc/self/stat").ok()?)
-    }
-
-    pub(super) fn largest_mappings(count: usize) -> Option<Vec<(u64, String)>> {
-        let smaps = std::fs::read_to_string("/proc/self/smaps").ok()?;
-        Some(super::smaps_largest(&smaps, count))
-    }
-
-    #[cfg(target_env = "gnu")]
-    pub(super) fn print_malloc_stats() {
-        // SAFETY: glibc's malloc_stats only reads the allocator's state and prints it to
-        // stderr.
-        unsafe { libc::malloc_stats() };
-    }
 }
 
 #[cfg(test)]

@@ -266,8 +266,8 @@ impl SceneGpu {
             &scene.lights,
             scene.options,
         );
-        write_host(&mut set.frame, &frame)?;
-        write_host(&mut set.objects, &object_blocks(scene, self.object_stride))
+        set.frame.write(&frame)?;
+        set.objects.write(&object_blocks(scene, self.object_stride))
     }
 
     /// Per draw, one run of all its indices (none for an empty draw), as `record_runs` takes:
@@ -465,17 +465,4 @@ fn host_buffer(gpu: &Arc<Gpu>, name: &str, size: usize) -> Result<Buffer, VkErro
         BufferUsageFlags::UNIFORM_BUFFER,
         MemoryLocation::CpuToGpu,
     )
-}
-
-fn write_host(buffer: &mut Buffer, data: &[u8]) -> Result<(), VkError> {
-    let mapped = buffer
-        .mapped_mut()
-        .ok_or_else(|| VkError::Internal("uniform buffer is not host-visible".to_string()))?;
-    if data.len() > mapped.len() {
-        return Err(VkError::Internal(
-            "uniform data larger than its buffer".to_string(),
-        ));
-    }
-    mapped[..data.len()].copy_from_slice(data);
-    Ok(())
 }

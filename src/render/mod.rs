@@ -5,7 +5,7 @@ mod culling;
 pub mod decompose;
 mod frame_ring;
 mod gpu_scene;
-mod offscreen;
+pub(crate) mod offscreen;
 pub mod overlay;
 mod overlay_geometry;
 mod overlay_gpu;

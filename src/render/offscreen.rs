@@ -150,7 +150,7 @@ fn unorm8_texels(target: &OffscreenTarget) -> Result<Texels<'_>, VkError> {
 
 /// An 8-bit target's frame as RGB into `image` (its buffer reused: no allocation, no page
 /// faults, which at small sizes cost as much as the conversion).
-pub(super) fn read_rgb_into(target: &OffscreenTarget, image: &mut RgbImage) -> Result<(), VkError> {
+pub(crate) fn read_rgb_into(target: &OffscreenTarget, image: &mut RgbImage) -> Result<(), VkError> {
     let texels = unorm8_texels(target)?;
     let extent = target.extent();
     let row = 3 * extent.width as usize;

@@ -14,13 +14,12 @@
 use std::sync::Arc;
 
 use ash::vk::{BufferUsageFlags, Format, PrimitiveTopology};
-use gpu_allocator::MemoryLocation;
 
 use super::interface::{Interface, Role};
 use super::uniforms::{self, DrawValues, MATERIAL_FLOATS};
 use super::{CompiledShader, StudentError};
+use crate::render::offscreen::read_rgb_into;
 use crate::render::pipelines::vec3;
-use crate::render::pixels::{TexelOrder, texels_to_rgb_into};
 use crate::render::{PreparedScene, RgbImage, triangle_turn};
 use crate::vk::{
     Buffer, ColorFormat, CommandContext, DepthMode, DescriptorSet, Gpu, OffscreenTarget, Pipeline,
@@ -70,26 +69,6 @@ pub struct StudentRenderer {
     stride: usize,
     background: [f32; 4],
     gpu: Arc<Gpu>,
-}
-
-fn host_buffer(
-    gpu: &Arc<Gpu>,
-    name: &str,
-    bytes: &[u8],
-    usage: BufferUsageFlags,
-) -> Result<Buffer, VkError> {
-    let mut buffer = Buffer::new(
-        gpu,
-        name,
-        bytes.len().max(4) as u64,
-        usage,
-        MemoryLocation::CpuToGpu,
-    )?;
-    buffer
-        .mapped_mut()
-        .ok_or_else(|| VkError::Internal(format!("{name} is not host-visible")))?[..bytes.len()]
-        .copy_from_slice(bytes);
-    Ok(buffer)
 }
 
 /// The inputs the vertex shader reads, each from its buffer (in binding order), and their
@@ -170,14 +149,14 @@ fn upload_objects(
             .collect();
         let vertex = BufferUsageFlags::VERTEX_BUFFER;
         objects.push(ObjectBuffers {
-            positions: host_buffer(
+            positions: Buffer::with_data(
                 gpu,
                 "student positions",
                 bytemuck::cast_slice(&mesh.positions),
                 vertex,
             )?,
             normals: match (&mesh.normals, upload_normals) {
-                (Some(n), true) => Some(host_buffer(
+                (Some(n), true) => Some(Buffer::with_data(
                     gpu,
                     "student normals",
                     bytemuck::cast_slice(n),
@@ -185,7 +164,7 @@ fn upload_objects(
                 )?),
                 _ => None,
             },
-            indices: host_buffer(
+            indices: Buffer::with_data(
                 gpu,
                 "student indices",
                 bytemuck::cast_slice(&indices),
@@ -235,13 +214,13 @@ impl StudentRenderer {
         let block = shader.block.clone().unwrap_or_default();
         let block_size = (block.size as usize).max(16);
         let stride = gpu.uniform_stride(block_size);
-        let uniforms = host_buffer(
+        let uniforms = Buffer::with_data(
             gpu,
             "student uniforms",
             &vec![0u8; stride * draws.len().max(1)],
             BufferUsageFlags::UNIFORM_BUFFER,
         )?;
-        let instances = host_buffer(
+        let instances = Buffer::with_data(
             gpu,
             "student materials",
             &vec![0u8; 4 * MATERIAL_FLOATS * draws.len().max(1)],
@@ -312,8 +291,8 @@ impl StudentRenderer {
                 &v.material,
             )));
         }
-        write(&mut self.uniforms, &block_bytes)?;
-        write(&mut self.instances, &material_bytes)?;
+        self.uniforms.write(&block_bytes)?;
+        self.instances.write(&material_bytes)?;
         {
             let mut rec = self.commands.begin()?;
             rec.begin_render_pass(
@@ -356,32 +335,13 @@ impl StudentRenderer {
         }
         self.commands.submit(&[], &[])?;
         self.commands.wait()?;
-        let texels = self.target.texels()?;
-        let extent = self.target.extent();
-        let row = 3 * extent.width as usize;
-        let mut pixels = vec![0u8; row * extent.height as usize];
-        match texels.packed() {
-            Some(all) => texels_to_rgb_into(all, TexelOrder::Rgba, &mut pixels),
-            None => {
-                for (y, dst) in pixels.chunks_exact_mut(row).enumerate() {
-                    texels_to_rgb_into(texels.row(y), TexelOrder::Rgba, dst);
-                }
-            }
-        }
-        Ok(RgbImage::from_raw(extent.width, extent.height, pixels).expect("3 bytes per pixel"))
+        let mut image = RgbImage::new(0, 0);
+        read_rgb_into(&self.target, &mut image)?;
+        Ok(image)
     }
 
     /// The device it draws on.
     pub fn gpu(&self) -> &Arc<Gpu> {
         &self.gpu
     }
-}
-
-fn write(buffer: &mut Buffer, bytes: &[u8]) -> Result<(), VkError> {
-    buffer
-        .mapped_mut()
-        .ok_or_else(|| VkError::Internal("a student buffer is not host-visible".to_string()))?
-        [..bytes.len()]
-        .copy_from_slice(bytes);
-    Ok(())
 }

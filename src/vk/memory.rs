@@ -17,6 +17,8 @@ use super::{Gpu, VkError};
 pub struct Buffer {
     memory: Arc<BufferMemory>,
     size: vk::DeviceSize,
+    /// Its debug name, for messages.
+    name: String,
     /// Where the host sees the memory, if it is host-visible (kept here so that `mapped_mut`
     /// needs no exclusive access to `memory`, which frames in flight share).
     mapped: Option<NonNull<u8>>,
@@ -80,8 +82,23 @@ impl Buffer {
         Ok(Buffer {
             memory: Arc::new(memory),
             size,
+            name: name.to_string(),
             mapped,
         })
+    }
+
+    /// A host-visible buffer of `usage` holding `bytes` (at least 4 bytes long, so that the
+    /// buffer of an empty mesh may still be bound).
+    pub fn with_data(
+        gpu: &Arc<Gpu>,
+        name: &str,
+        bytes: &[u8],
+        usage: vk::BufferUsageFlags,
+    ) -> Result<Buffer, VkError> {
+        let size = bytes.len().max(4) as u64;
+        let mut buffer = Buffer::new(gpu, name, size, usage, MemoryLocation::CpuToGpu)?;
+        buffer.write(bytes)?;
+        Ok(buffer)
     }
 
     pub(super) fn raw(&self) -> vk::Buffer {
@@ -117,6 +134,23 @@ impl Buffer {
         self.mapped
             .map(|p| unsafe { std::slice::from_raw_parts_mut(p.as_ptr(), self.size as usize) })
     }
+
+    /// Writes `bytes` at the buffer's start, as `mapped_mut` (host-visible memory only).
+    pub fn write(&mut self, bytes: &[u8]) -> Result<(), VkError> {
+        let name = self.name.clone();
+        match self.mapped_mut() {
+            Some(m) if bytes.len() <= m.len() => {
+                m[..bytes.len()].copy_from_slice(bytes);
+                Ok(())
+            }
+            Some(m) => Err(VkError::Internal(format!(
+                "{name}: {} bytes do not fit its {}",
+                bytes.len(),
+                m.len()
+            ))),
+            None => Err(VkError::Internal(format!("{name} is not host-visible"))),
+        }
+    }
 }
 
 impl Drop for BufferMemory {
@@ -147,28 +181,9 @@ struct ImageMemory {
 }
 
 impl Image {
-    /// A device-local, single-sampled, OPTIMAL image with one view of `aspect`.
+    /// A device-local, OPTIMAL image of `samples` samples per pixel (above one, a
+    /// multisampled attachment) with one view of `aspect`.
     pub fn new(
-        gpu: &Arc<Gpu>,
-        name: &str,
-        extent: vk::Extent2D,
-        format: vk::Format,
-        usage: vk::ImageUsageFlags,
-        aspect: vk::ImageAspectFlags,
-    ) -> Result<Image, VkError> {
-        Image::new_multisampled(
-            gpu,
-            name,
-            extent,
-            format,
-            usage,
-            aspect,
-            vk::SampleCountFlags::TYPE_1,
-        )
-    }
-
-    /// A device-local image of `samples` samples per pixel (a multisampled attachment).
-    pub fn new_multisampled(
         gpu: &Arc<Gpu>,
         name: &str,
         extent: vk::Extent2D,

@@ -232,6 +232,7 @@ impl Swapchain {
             gpu.info().depth_format,
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             vk::ImageAspectFlags::DEPTH,
+            vk::SampleCountFlags::TYPE_1,
         ) {
             Ok(d) => d,
             Err(e) => {

@@ -187,6 +187,7 @@ impl OffscreenTarget {
                 format.vk(),
                 vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
                 vk::ImageAspectFlags::COLOR,
+                vk::SampleCountFlags::TYPE_1,
             )?,
             ReadPath::HostRead => {
                 if format != ColorFormat::Unorm8 || !Self::host_read_supported(gpu) {
@@ -204,7 +205,7 @@ impl OffscreenTarget {
             }
         };
         let samples = render_pass.samples();
-        let depth = Image::new_multisampled(
+        let depth = Image::new(
             gpu,
             "depth target",
             extent,
@@ -216,7 +217,7 @@ impl OffscreenTarget {
         let multisampled = if samples == vk::SampleCountFlags::TYPE_1 {
             None
         } else {
-            Some(Image::new_multisampled(
+            Some(Image::new(
                 gpu,
                 "colour samples",
                 extent,

@@ -25,7 +25,6 @@ use egui::epaint::{ClippedPrimitive, ImageDelta};
 use egui::{Color32, ColorImage, ImageData, TextureId, TexturesDelta};
 use egui_ash_renderer::allocator::GpuAllocator;
 use egui_ash_renderer::{Options, RenderMode, Renderer, RendererError, vulkan};
-use gpu_allocator::MemoryLocation;
 
 use super::commands::{CommandContext, Recorder};
 use super::memory::{Buffer, COLOR_LAYERS, Image, extent_3d, image_barrier};
@@ -241,6 +240,7 @@ impl UiRenderer {
                 vk::Format::R32G32B32A32_SFLOAT,
                 vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
                 vk::ImageAspectFlags::COLOR,
+                vk::SampleCountFlags::TYPE_1,
             )?;
             let set = vulkan::create_vulkan_descriptor_set(
                 &self.gpu.device,
@@ -261,17 +261,12 @@ impl UiRenderer {
             texels.push(1.0);
         }
         let bytes: &[u8] = bytemuck::cast_slice(&texels);
-        let mut staging = Buffer::new(
+        let staging = Buffer::with_data(
             &self.gpu,
             "UI exact image staging",
-            bytes.len() as u64,
+            bytes,
             vk::BufferUsageFlags::TRANSFER_SRC,
-            MemoryLocation::CpuToGpu,
         )?;
-        staging
-            .mapped_mut()
-            .ok_or_else(|| VkError::Internal("staging buffer is not host-visible".into()))?
-            .copy_from_slice(bytes);
         let target = &self.images[&slot];
         let mut commands = CommandContext::new(&self.gpu)?;
         {
