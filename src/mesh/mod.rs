@@ -17,7 +17,7 @@ mod stl;
 mod test_support;
 mod weld;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::appearance::{Material, MaterialOverride, NormalSource};
 use crate::scene::Geometry;
@@ -295,6 +295,16 @@ pub enum MeshError {
     },
 }
 
+impl MeshError {
+    /// `MeshError::Io` for the file `path`, from the reader's message.
+    pub(crate) fn io(path: &Path) -> impl Fn(String) -> MeshError + '_ {
+        |message| MeshError::Io {
+            file: path.to_path_buf(),
+            message,
+        }
+    }
+}
+
 /// Whether a raw mesh keeps the normals its file (or shape) gives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FileNormals {
@@ -366,10 +376,7 @@ pub fn load_raw_from(
     let mut bytes = Vec::new();
     LimitedReader::from_reader(reader, MAX_MODEL_BYTES, what)
         .read_into(&mut bytes, usize::MAX)
-        .map_err(|message| MeshError::Io {
-            file: name.to_path_buf(),
-            message,
-        })?;
+        .map_err(MeshError::io(name))?;
     match format {
         ModelFormat::Ply => ply::parse_ply(name, &bytes),
         ModelFormat::Stl => stl::parse_stl(name, &bytes),

@@ -28,12 +28,8 @@ const HEADER: usize = 84;
 const TRIANGLE: usize = 50;
 
 pub(super) fn load_stl(path: &Path) -> Result<RawMesh, MeshError> {
-    let bytes = read_file_limited(path, MAX_MODEL_BYTES, "an STL file").map_err(|message| {
-        MeshError::Io {
-            file: path.to_path_buf(),
-            message,
-        }
-    })?;
+    let bytes =
+        read_file_limited(path, MAX_MODEL_BYTES, "an STL file").map_err(MeshError::io(path))?;
     parse_stl(path, &bytes)
 }
 

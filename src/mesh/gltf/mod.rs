@@ -35,12 +35,8 @@ const MAX_TRIANGLES: usize = 100_000_000;
 const MAX_VERTICES: usize = 100_000_000;
 
 pub(super) fn load_gltf(path: &Path, references: References) -> Result<RawMesh, MeshError> {
-    let bytes = read_file_limited(path, MAX_MODEL_BYTES, "a glTF file").map_err(|message| {
-        MeshError::Io {
-            file: path.to_path_buf(),
-            message,
-        }
-    })?;
+    let bytes =
+        read_file_limited(path, MAX_MODEL_BYTES, "a glTF file").map_err(MeshError::io(path))?;
     parse_gltf(path, &bytes, &|uri| read_buffer_file(path, uri, references))
 }
 

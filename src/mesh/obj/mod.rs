@@ -67,13 +67,8 @@ fn load_with(path: &Path, cuts: Cuts) -> Result<RawMesh, MeshError> {
 }
 
 fn load_cut(path: &Path, cuts: Cuts, references: References) -> Result<RawMesh, MeshError> {
-    let reader =
-        LimitedReader::open_file(path, MAX_OBJ_BYTES, "an OBJ file").map_err(|message| {
-            MeshError::Io {
-                file: path.to_path_buf(),
-                message,
-            }
-        })?;
+    let reader = LimitedReader::open_file(path, MAX_OBJ_BYTES, "an OBJ file")
+        .map_err(MeshError::io(path))?;
     read_from(reader, path, cuts, references)
 }
 
@@ -94,10 +89,7 @@ fn read_from(
     cuts: Cuts,
     references: References,
 ) -> Result<RawMesh, MeshError> {
-    let io = |message| MeshError::Io {
-        file: path.to_path_buf(),
-        message,
-    };
+    let io = MeshError::io(path);
     let start = std::time::Instant::now();
     let pieces = read_pieces(&mut reader, cuts).map_err(|e| match e {
         ReadError::Io(message) => io(message),

@@ -27,12 +27,8 @@ use super::{MeshError, RawMesh};
 use crate::input::{MAX_MODEL_BYTES, read_file_limited};
 
 pub(super) fn load_ply(path: &Path) -> Result<RawMesh, MeshError> {
-    let bytes = read_file_limited(path, MAX_MODEL_BYTES, "a PLY file").map_err(|message| {
-        MeshError::Io {
-            file: path.to_path_buf(),
-            message,
-        }
-    })?;
+    let bytes =
+        read_file_limited(path, MAX_MODEL_BYTES, "a PLY file").map_err(MeshError::io(path))?;
     parse_ply(path, &bytes)
 }
 
