@@ -453,19 +453,7 @@ impl Swapchain {
             .iter()
             .map(|(target, from, to)| {
                 rec.uses(target.color_in_use());
-                let offset = |o: vk::Offset2D| vk::Offset3D {
-                    x: o.x,
-                    y: o.y,
-                    z: 0,
-                };
-                let region = vk::ImageCopy {
-                    src_subresource: COLOR_LAYERS,
-                    src_offset: offset(from.offset),
-                    dst_subresource: COLOR_LAYERS,
-                    dst_offset: offset(*to),
-                    extent: extent_3d(from.extent),
-                };
-                (target.color_image(), region)
+                (target.color_image(), pane_copy(*from, *to))
             })
             .collect();
         // SAFETY: recording outside a render pass; the image was acquired for this frame and
@@ -526,6 +514,22 @@ impl Drop for Swapchain {
             }
             self.loader.destroy_swapchain(self.raw, None);
         }
+    }
+}
+
+/// The copy of `from` (a rectangle of a pane's target) to `to` in a swapchain image.
+fn pane_copy(from: vk::Rect2D, to: vk::Offset2D) -> vk::ImageCopy {
+    let offset = |o: vk::Offset2D| vk::Offset3D {
+        x: o.x,
+        y: o.y,
+        z: 0,
+    };
+    vk::ImageCopy {
+        src_subresource: COLOR_LAYERS,
+        src_offset: offset(from.offset),
+        dst_subresource: COLOR_LAYERS,
+        dst_offset: offset(to),
+        extent: extent_3d(from.extent),
     }
 }
 

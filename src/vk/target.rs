@@ -122,6 +122,44 @@ pub struct OffscreenTarget {
     extent: vk::Extent2D,
 }
 
+impl Reader {
+    /// How a target whose colour image is `color` is read back through `read`: a buffer to
+    /// copy into, or the image's own mapped memory (checked to hold every row).
+    fn new(
+        gpu: &Arc<Gpu>,
+        read: ReadPath,
+        color: &Image,
+        format: ColorFormat,
+        extent: vk::Extent2D,
+    ) -> Result<Reader, VkError> {
+        let (width, height) = (extent.width, extent.height);
+        Ok(match read {
+            ReadPath::Transfer => Reader::None,
+            ReadPath::Copy => Reader::Buffer(Buffer::new(
+                gpu,
+                "readback",
+                width as u64 * height as u64 * format.bytes_per_pixel(),
+                vk::BufferUsageFlags::TRANSFER_DST,
+                MemoryLocation::GpuToCpu,
+            )?),
+            ReadPath::HostRead => {
+                let layout = color.subresource_layout();
+                let row = width as u64 * format.bytes_per_pixel();
+                if color.mapped().is_none()
+                    || layout.row_pitch < row
+                    || (layout.offset + layout.row_pitch * (height as u64 - 1) + row)
+                        > color.mapped().map_or(0, |m| m.len() as u64)
+                {
+                    return Err(VkError::Internal(
+                        "the host-read colour image is not mapped as expected".to_string(),
+                    ));
+                }
+                Reader::Linear(layout)
+            }
+        })
+    }
+}
+
 impl OffscreenTarget {
     /// Whether the device can render R8G8B8A8_UNORM into a LINEAR image and has memory that
     /// is device-local and host-visible at once (so rendering into it is no slower than into
@@ -227,30 +265,7 @@ impl OffscreenTarget {
                 samples,
             )?)
         };
-        let reader = match read {
-            ReadPath::Transfer => Reader::None,
-            ReadPath::Copy => Reader::Buffer(Buffer::new(
-                gpu,
-                "readback",
-                width as u64 * height as u64 * format.bytes_per_pixel(),
-                vk::BufferUsageFlags::TRANSFER_DST,
-                MemoryLocation::GpuToCpu,
-            )?),
-            ReadPath::HostRead => {
-                let layout = color.subresource_layout();
-                let row = width as u64 * format.bytes_per_pixel();
-                if color.mapped().is_none()
-                    || layout.row_pitch < row
-                    || (layout.offset + layout.row_pitch * (height as u64 - 1) + row)
-                        > color.mapped().map_or(0, |m| m.len() as u64)
-                {
-                    return Err(VkError::Internal(
-                        "the host-read colour image is not mapped as expected".to_string(),
-                    ));
-                }
-                Reader::Linear(layout)
-            }
-        };
+        let reader = Reader::new(gpu, read, &color, format, extent)?;
         let images = match &multisampled {
             None => vec![&color, &depth],
             Some(samples) => vec![samples, &depth, &color],
