@@ -222,22 +222,14 @@ impl Recorder<'_> {
             .framebuffer(framebuffer.raw())
             .render_area(area)
             .clear_values(&clear);
-        let viewport = vk::Viewport {
-            x: 0.0,
-            y: 0.0,
-            width: extent.width as f32,
-            height: extent.height as f32,
-            min_depth: 0.0,
-            max_depth: 1.0,
-        };
         // SAFETY: recording, outside any render pass (passes are begun and ended in pairs by
         // the one recorder); the framebuffer was made for a compatible pass.
         unsafe {
-            let device = &self.gpu.device;
-            device.cmd_begin_render_pass(self.cmd, &begin, vk::SubpassContents::INLINE);
-            device.cmd_set_viewport(self.cmd, 0, &[viewport]);
-            device.cmd_set_scissor(self.cmd, 0, &[area]);
-        }
+            self.gpu
+                .device
+                .cmd_begin_render_pass(self.cmd, &begin, vk::SubpassContents::INLINE)
+        };
+        self.set_viewport(area);
     }
 
     /// Draws what follows into `area` of the framebuffer only: the viewport and the scissor
@@ -416,6 +408,33 @@ impl Recorder<'_> {
             self.gpu
                 .device
                 .cmd_copy_buffer(self.cmd, src.raw(), dst.raw(), &[region])
+        };
+    }
+
+    /// Records a pipeline barrier from the `src` to the `dst` stages holding `images`'
+    /// layout transitions.
+    ///
+    /// # Safety
+    ///
+    /// Outside a render pass; every image the barriers name is live until the submission's
+    /// fence has signalled.
+    pub(super) unsafe fn image_barriers(
+        &mut self,
+        src: vk::PipelineStageFlags,
+        dst: vk::PipelineStageFlags,
+        images: &[vk::ImageMemoryBarrier],
+    ) {
+        // SAFETY: the caller's contract.
+        unsafe {
+            self.gpu.device.cmd_pipeline_barrier(
+                self.cmd,
+                src,
+                dst,
+                vk::DependencyFlags::empty(),
+                &[],
+                &[],
+                images,
+            )
         };
     }
 

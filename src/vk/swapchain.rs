@@ -372,29 +372,21 @@ impl Swapchain {
         // SAFETY: recording outside a render pass into a command buffer in the recording
         // state; the image is the one the pass just drew, in PRESENT_SRC_KHR.
         unsafe {
-            rec.gpu.device.cmd_pipeline_barrier(
-                rec.cmd,
+            rec.image_barriers(
                 vk::PipelineStageFlags::TRANSFER,
                 vk::PipelineStageFlags::TRANSFER,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
                 &[to_transfer],
-            );
-        }
+            )
+        };
         record_copy_to_host(rec, image, self.extent, buffer);
         // SAFETY: as above; the copy's read happens-before this transition (TRANSFER stage).
         unsafe {
-            rec.gpu.device.cmd_pipeline_barrier(
-                rec.cmd,
+            rec.image_barriers(
                 vk::PipelineStageFlags::TRANSFER,
                 vk::PipelineStageFlags::BOTTOM_OF_PIPE,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
                 &[to_present],
-            );
-        }
+            )
+        };
     }
 }
 
@@ -462,22 +454,17 @@ impl Swapchain {
         // this image (the caller lays them out within the extent); every image outlives the
         // submission.
         unsafe {
-            let device = &rec.gpu.device;
             // From the acquire semaphore's wait stages (the image) and the depth tests (the
             // depth image's earlier frames).
-            device.cmd_pipeline_barrier(
-                rec.cmd,
+            rec.image_barriers(
                 vk::PipelineStageFlags::TRANSFER
                     | vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT
                     | depth_stages,
                 vk::PipelineStageFlags::TRANSFER | depth_stages,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
                 &[to_transfer, depth],
             );
             for (source, region) in &regions {
-                device.cmd_copy_image(
+                rec.gpu.device.cmd_copy_image(
                     rec.cmd,
                     *source,
                     vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
@@ -486,13 +473,9 @@ impl Swapchain {
                     &[*region],
                 );
             }
-            device.cmd_pipeline_barrier(
-                rec.cmd,
+            rec.image_barriers(
                 vk::PipelineStageFlags::TRANSFER,
                 vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
                 &[to_attachment],
             );
         }

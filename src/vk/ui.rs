@@ -421,30 +421,21 @@ impl Recorder<'_> {
         // SAFETY: recording outside a render pass; the buffer holds the whole image's texels
         // (the caller sized it) and both are kept past the fence.
         unsafe {
-            let device = &self.gpu.device;
-            device.cmd_pipeline_barrier(
-                self.cmd,
+            self.image_barriers(
                 vk::PipelineStageFlags::FRAGMENT_SHADER,
                 vk::PipelineStageFlags::TRANSFER,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
                 &[to_transfer],
             );
-            device.cmd_copy_buffer_to_image(
+            self.gpu.device.cmd_copy_buffer_to_image(
                 self.cmd,
                 src.raw(),
                 image.raw(),
                 vk::ImageLayout::TRANSFER_DST_OPTIMAL,
                 &[region],
             );
-            device.cmd_pipeline_barrier(
-                self.cmd,
+            self.image_barriers(
                 vk::PipelineStageFlags::TRANSFER,
                 vk::PipelineStageFlags::FRAGMENT_SHADER,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
                 &[to_shader],
             );
         }
