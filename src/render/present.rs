@@ -8,7 +8,9 @@
 
 use std::sync::Arc;
 
-use ash::vk::{BufferUsageFlags, Extent2D, Format, Offset2D, PipelineStageFlags, Rect2D};
+use ash::vk::{
+    BufferUsageFlags, Extent2D, Format, Offset2D, PipelineStageFlags, Rect2D, SampleCountFlags,
+};
 use gpu_allocator::MemoryLocation;
 
 use super::RgbImage;
@@ -50,8 +52,14 @@ impl SwapchainSink {
         let format = Swapchain::choose_format(gpu)?;
         let depth = gpu.info().depth_format;
         let render_pass = RenderPass::new(gpu, format, depth, ColorUse::Present)?;
-        let closing_pass =
-            RenderPass::new_part(gpu, format, depth, ColorUse::Present, PassPart::Closing)?;
+        let closing_pass = RenderPass::new_multisampled(
+            gpu,
+            format,
+            depth,
+            ColorUse::Present,
+            PassPart::Closing,
+            SampleCountFlags::TYPE_1,
+        )?;
         Ok(SwapchainSink {
             swapchain: None,
             render_pass,

@@ -88,30 +88,21 @@ impl RenderPass {
         depth_format: vk::Format,
         color_use: ColorUse,
     ) -> Result<RenderPass, VkError> {
-        Self::new_part(gpu, color_format, depth_format, color_use, PassPart::Whole)
-    }
-
-    /// One part of a frame (see `PassPart`). Every part is compatible with every other for the
-    /// same formats (they differ only in load/store operations, layouts and dependencies), so
-    /// one pipeline and one framebuffer serve all of them.
-    pub fn new_part(
-        gpu: &Arc<Gpu>,
-        color_format: vk::Format,
-        depth_format: vk::Format,
-        color_use: ColorUse,
-        part: PassPart,
-    ) -> Result<RenderPass, VkError> {
         Self::new_multisampled(
             gpu,
             color_format,
             depth_format,
             color_use,
-            part,
+            PassPart::Whole,
             vk::SampleCountFlags::TYPE_1,
         )
     }
 
-    /// One part of a frame with `samples` samples per pixel. Above one, the colour and depth
+    /// One part of a frame (see `PassPart`). Every part is compatible with every other for the
+    /// same formats and samples (they differ only in load/store operations, layouts and
+    /// dependencies), so one pipeline and one framebuffer serve all of them.
+    ///
+    /// With `samples` samples per pixel above one, the colour and depth
     /// attachments are multisampled and a third, single-sampled attachment receives the
     /// colour resolved (the mean of each pixel's samples) at the end of every part: the
     /// resolve is what goes to `color_use`, the multisampled colour is kept between parts
