@@ -75,13 +75,16 @@ pub fn mib_or_not_measured(kib: Option<u64>, decimals: usize) -> String {
     }
 }
 
-/// The text of /proc/self/`file`; None where the system has no /proc.
+/// The text of /proc/self/`file`.
+#[cfg(target_os = "linux")]
 fn proc_self(file: &str) -> Option<String> {
-    if cfg!(target_os = "linux") {
-        std::fs::read_to_string(format!("/proc/self/{file}")).ok()
-    } else {
-        None
-    }
+    std::fs::read_to_string(format!("/proc/self/{file}")).ok()
+}
+
+/// No /proc: nothing is measured.
+#[cfg(not(target_os = "linux"))]
+fn proc_self(_file: &str) -> Option<String> {
+    None
 }
 
 /// The value of `field` in a /proc/<pid>/status text ("VmRSS:\t 40960 kB"), in KiB.
