@@ -10,10 +10,12 @@
 # Needs Xvfb and awk; runs its own X server.
 #
 #   sh benches/viewer.sh [ROUNDS] [FRAMES]      (release build: cargo build --release)
+#   GOURAUD_VIEW_BEFORE=OLD-BINARY sh benches/viewer.sh ...   (each scene with both binaries in turn)
 set -eu
 rounds=${1:-5}
 frames=${2:-60}
 viewer=${GOURAUD_VIEW:-target/release/gouraud-view}
+before=${GOURAUD_VIEW_BEFORE:-}
 dir=$(mktemp -d)
 trap 'kill "$xvfb" 2>/dev/null; rm -rf "$dir"' EXIT
 scene() { # NAME OBJECT-LINES
@@ -71,9 +73,13 @@ export DISPLAY=":$(cat "$dir/display")"
 echo "date: $(date -u '+%Y-%m-%d %H:%M UTC'); $(uptime)"
 for round in $(seq "$rounds"); do
     for name in sphere mesh; do
-        line=$("$viewer" "$dir/$name.toml" --split flat,smooth,fragment --panel \
-            --frames "$frames" --bench 2>&1 | grep 'bench:')
-        echo "round $round $name: ${line#gouraud-view: bench: }"
+        for binary in $before "$viewer"; do
+            line=$("$binary" "$dir/$name.toml" --split flat,smooth,fragment --panel \
+                --frames "$frames" --bench 2>&1 | grep 'bench:')
+            label=$name
+            [ -z "$before" ] || label="$name $binary"
+            echo "round $round $label: ${line#gouraud-view: bench: }"
+        done
     done
 done
 echo "after: $(uptime)"
