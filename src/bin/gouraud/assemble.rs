@@ -79,14 +79,14 @@ pub struct FrameKind {
 }
 
 pub fn run(args: AssembleArgs) -> Result<(), Failure> {
-    let format = match args
+    let (format, format_name) = match args
         .output
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .as_deref()
     {
-        Some("png") | Some("apng") => Format::Apng,
-        Some("gif") => Format::Gif,
+        Some("png") | Some("apng") => (Format::Apng, "animated PNG"),
+        Some("gif") => (Format::Gif, "GIF"),
         _ => {
             return Err(bad_input(format!(
                 "-o {}: the animation's name must end in .png (animated PNG) or .gif",
@@ -142,10 +142,7 @@ pub fn run(args: AssembleArgs) -> Result<(), Failure> {
         frames[0].0,
         frames[frames.len() - 1].0,
         args.output.display(),
-        match format {
-            Format::Apng => "animated PNG",
-            Format::Gif => "GIF",
-        },
+        format_name,
         fps,
         bytes as f64 / 1024.0
     );

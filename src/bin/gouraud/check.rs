@@ -165,8 +165,7 @@ pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
         std::fs::create_dir_all(dir)
             .map_err(|e| anyhow::anyhow!("{}: cannot make the folder: {e}", dir.display()))?;
         for (name, map) in &heat_maps {
-            let path = dir.join(format!("{name}.png"));
-            gouraud::output::write_png(map, &path)?;
+            gouraud::output::write_png(map, &dir.join(format!("{name}.png")))?;
         }
     }
     if args.json {
