@@ -14,6 +14,9 @@ use super::prepare::PreparedScene;
 use crate::vk::{ColorFormat, Gpu, OffscreenTarget, VkError};
 use ash::vk;
 
+/// One sample per pixel: no multisampling.
+const ONE_SAMPLE: vk::SampleCountFlags = vk::SampleCountFlags::TYPE_1;
+
 // Field order is drop order: the ring (waiting for its frame) before the overlays, scene and
 // passes its frame used.
 /// One picture at a time of one prepared scene, offscreen: the headless renderer.
@@ -33,7 +36,7 @@ impl Renderer {
         prepared: &PreparedScene,
         format: ColorFormat,
     ) -> Result<Renderer, VkError> {
-        Self::make(gpu, prepared, format, false, OverlaySet::NONE)
+        Self::make(gpu, prepared, format, false, OverlaySet::NONE, ONE_SAMPLE)
     }
 
     /// As `new`, with `overlays` drawn over the scene (`render --overlay`); with none, the
@@ -44,7 +47,7 @@ impl Renderer {
         format: ColorFormat,
         overlays: OverlaySet,
     ) -> Result<Renderer, VkError> {
-        Self::make(gpu, prepared, format, false, overlays)
+        Self::make(gpu, prepared, format, false, overlays, ONE_SAMPLE)
     }
 
     /// As `with_overlays`, with `samples` samples per pixel (1: no multisampling, the same
@@ -63,7 +66,7 @@ impl Renderer {
                 OffscreenTarget::sample_counts(gpu)
             )));
         }
-        Self::make_sampled(gpu, prepared, format, false, overlays, flags)
+        Self::make(gpu, prepared, format, false, overlays, flags)
     }
 
     /// As `new`, with timestamps around each frame's render passes (`gpu_time_s`).
@@ -72,7 +75,7 @@ impl Renderer {
         prepared: &PreparedScene,
         format: ColorFormat,
     ) -> Result<Renderer, VkError> {
-        Self::make(gpu, prepared, format, true, OverlaySet::NONE)
+        Self::make(gpu, prepared, format, true, OverlaySet::NONE, ONE_SAMPLE)
     }
 
     fn make(
@@ -81,26 +84,9 @@ impl Renderer {
         format: ColorFormat,
         timestamps: bool,
         overlays: OverlaySet,
-    ) -> Result<Renderer, VkError> {
-        Self::make_sampled(
-            gpu,
-            prepared,
-            format,
-            timestamps,
-            overlays,
-            vk::SampleCountFlags::TYPE_1,
-        )
-    }
-
-    fn make_sampled(
-        gpu: &Arc<Gpu>,
-        prepared: &PreparedScene,
-        format: ColorFormat,
-        timestamps: bool,
-        overlays: OverlaySet,
         samples: vk::SampleCountFlags,
     ) -> Result<Renderer, VkError> {
-        let sink = if samples == vk::SampleCountFlags::TYPE_1 {
+        let sink = if samples == ONE_SAMPLE {
             OffscreenSink::new(gpu, prepared.width, prepared.height, format, false)?
         } else {
             OffscreenSink::new_multisampled(gpu, prepared.width, prepared.height, format, samples)?
