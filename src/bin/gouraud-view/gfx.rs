@@ -57,23 +57,58 @@ enum PaneGpu {
     /// The scene in cluster order and its clusters, culled each frame (`culls`).
     Culled(SceneGpu, SceneClusters),
     /// The offscreen renderers of a difference pane, made for one size and preparation.
-    Diff(Option<Box<DiffRenderers>>),
+    Diff(Option<Box<PaneRenderers>>),
     /// A picture made elsewhere (the student's), or its difference from the lecture's: the
     /// lecture's offscreen renderer for that, made for one size and preparation.
-    Picture(Option<Box<LectureRenderer>>),
+    Picture(Option<Box<PaneRenderers>>),
 }
 
-struct LectureRenderer {
-    lecture: Renderer,
+/// A pane's offscreen renderers, one per scene it renders (a difference pane's smooth and
+/// fragment, a student difference pane's lecture), made for one size and preparation.
+struct PaneRenderers {
+    renderers: Vec<Renderer>,
     size: (u32, u32),
     generation: u64,
 }
 
-struct DiffRenderers {
-    smooth: Renderer,
-    fragment: Renderer,
-    size: (u32, u32),
-    generation: u64,
+impl PaneRenderers {
+    /// The renderers in `slot`, made again for `scenes` where they were made for another
+    /// size or preparation.
+    fn current<'a>(
+        slot: &'a mut Option<Box<PaneRenderers>>,
+        gpu: &Arc<Gpu>,
+        scenes: &[&PreparedScene],
+        generation: u64,
+    ) -> Result<&'a mut PaneRenderers, VkError> {
+        let size = scenes.first().map_or((0, 0), |s| (s.width, s.height));
+        let current = slot
+            .as_ref()
+            .is_some_and(|r| r.size == size && r.generation == generation);
+        if !current {
+            // Nothing in flight uses the old ones (each waits for its own frame).
+            *slot = None;
+            let renderers = scenes
+                .iter()
+                .map(|scene| Renderer::new(gpu, scene, ColorFormat::Unorm8))
+                .collect::<Result<_, _>>()?;
+            return Ok(slot.insert(Box::new(PaneRenderers {
+                renderers,
+                size,
+                generation,
+            })));
+        }
+        Ok(slot.as_mut().expect("current"))
+    }
+
+    /// Each scene rendered by its renderer (`scenes` in the order `current` was given them).
+    fn render(&mut self, scenes: &[&PreparedScene]) -> Result<Vec<RgbImage>, VkError> {
+        let mut pictures = Vec::with_capacity(scenes.len());
+        for (renderer, scene) in self.renderers.iter_mut().zip(scenes) {
+            renderer.render_frame(scene)?;
+            pictures.push(renderer.read_rgb8()?);
+        }
+        Ok(pictures)
+    }
 }
 
 // Field order is drop order: the ring (each slot waiting for its frame, then the swapchain)
@@ -388,27 +423,13 @@ impl Gfx {
             let [smooth, fragment] = &pane.scenes[..] else {
                 anyhow::bail!("a difference pane without its two scenes");
             };
-            let size = (smooth.width, smooth.height);
-            if !renderers
-                .as_ref()
-                .is_some_and(|r| r.size == size && r.generation == panes.generation)
-            {
-                // Nothing in flight uses the old ones (each waits for its own frame).
-                *renderers = None;
-                *renderers = Some(Box::new(DiffRenderers {
-                    smooth: Renderer::new(&self.gpu, smooth, ColorFormat::Unorm8)?,
-                    fragment: Renderer::new(&self.gpu, fragment, ColorFormat::Unorm8)?,
-                    size,
-                    generation: panes.generation,
-                }));
-            }
-            let r = renderers.as_mut().expect("made above");
-            r.smooth.render_frame(smooth)?;
-            let a = r.smooth.read_rgb8()?;
-            r.fragment.render_frame(fragment)?;
-            let b = r.fragment.read_rgb8()?;
-            let pixels = difference(&a, &b).into_raw();
-            let id = self.ui.set_exact_image(slot, size.0, size.1, &pixels)?;
+            let scenes = [smooth, fragment];
+            let pictures = PaneRenderers::current(renderers, &self.gpu, &scenes, panes.generation)?
+                .render(&scenes)?;
+            let pixels = difference(&pictures[0], &pictures[1]).into_raw();
+            let id = self
+                .ui
+                .set_exact_image(slot, smooth.width, smooth.height, &pixels)?;
             shown.push((pane.rect, id));
             slot += 1;
         }
@@ -448,20 +469,11 @@ impl Gfx {
                     let Some(scene) = lecture_scene else {
                         continue;
                     };
-                    if !renderer
-                        .as_ref()
-                        .is_some_and(|r| r.size == size && r.generation == panes.generation)
-                    {
-                        *renderer = None;
-                        *renderer = Some(Box::new(LectureRenderer {
-                            lecture: Renderer::new(&self.gpu, scene, ColorFormat::Unorm8)?,
-                            size,
-                            generation: panes.generation,
-                        }));
-                    }
-                    let r = renderer.as_mut().expect("made above");
-                    r.lecture.render_frame(scene)?;
-                    difference(&r.lecture.read_rgb8()?, picture).into_raw()
+                    let scenes = [scene];
+                    let lecture =
+                        PaneRenderers::current(renderer, &self.gpu, &scenes, panes.generation)?
+                            .render(&scenes)?;
+                    difference(&lecture[0], picture).into_raw()
                 }
             };
             let id = self.ui.set_exact_image(slot, size.0, size.1, &pixels)?;

@@ -8,6 +8,8 @@
 
 mod app;
 mod camera;
+#[path = "../common/failure.rs"]
+mod failure;
 mod gfx;
 mod keys;
 mod meshes;
@@ -20,6 +22,7 @@ mod ui;
 mod ui_layer;
 mod view;
 
+use failure::{Failure, bad_input};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
@@ -196,28 +199,6 @@ fn split_arg(s: &str) -> Result<SplitModes, String> {
     parse_split(s).map(SplitModes)
 }
 
-/// An error with the exit status it calls for.
-pub struct Failure {
-    pub error: anyhow::Error,
-    pub bad_input: bool,
-}
-
-impl<E: Into<anyhow::Error>> From<E> for Failure {
-    fn from(e: E) -> Self {
-        let error = e.into();
-        let bad_input = gouraud::is_bad_input_chain(error.chain());
-        Failure { error, bad_input }
-    }
-}
-
-/// Bad input: `message`, exit status 2.
-fn bad_input(message: String) -> Failure {
-    Failure {
-        error: anyhow::anyhow!(message),
-        bad_input: true,
-    }
-}
-
 /// `--lang` or the locale's: what `Args::lang` will be, found before clap parses (the key
 /// map in `--help` is written in it).
 fn lang_of(args: &[std::ffi::OsString]) -> Lang {
@@ -244,10 +225,7 @@ fn main() -> ExitCode {
     };
     match run(args) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(f) => {
-            eprintln!("gouraud-view: error: {:#}", f.error);
-            ExitCode::from(if f.bad_input { 2 } else { 1 })
-        }
+        Err(f) => f.report("gouraud-view"),
     }
 }
 
@@ -267,7 +245,7 @@ fn run(mut args: Args) -> Result<(), Failure> {
         args.frames = Some(1);
     }
     if args.hold && args.frames.is_none() {
-        return Err(bad_input("--hold needs --frames (or --screenshot)".into()));
+        return Err(bad_input("--hold needs --frames (or --screenshot)"));
     }
     if let Some(keys) = &args.keys
         && let Some(bad) = keys.chars().find(|c| keys::script_action(*c).is_none())

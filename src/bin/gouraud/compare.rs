@@ -121,8 +121,8 @@ pub fn run(args: CompareArgs) -> Result<(), Failure> {
     for p in &args.percentile {
         checks.push(parse_percentile(p)?);
     }
-    let outcome: Outcome = compare::compare_files(&args.reference, &args.test, metric, &checks)
-        .map_err(|e| bad_input(e.to_string()))?;
+    let outcome: Outcome =
+        compare::compare_files(&args.reference, &args.test, metric, &checks).map_err(bad_input)?;
     if let Some(heat) = &args.heat {
         gouraud::output::write_png(&outcome.heat_map, heat)?;
     }

@@ -9,6 +9,8 @@ mod chart;
 mod check;
 mod compare;
 mod explain;
+#[path = "../common/failure.rs"]
+mod failure;
 mod figure;
 mod formats;
 mod info;
@@ -21,6 +23,7 @@ mod sweep;
 mod turntable;
 mod view_flags;
 
+use failure::{Failure, bad_input};
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -92,27 +95,6 @@ enum Command {
     },
 }
 
-/// An error with the exit status it calls for.
-struct Failure {
-    error: anyhow::Error,
-    bad_input: bool,
-}
-
-impl<E: Into<anyhow::Error>> From<E> for Failure {
-    fn from(e: E) -> Self {
-        let error = e.into();
-        let bad_input = gouraud::is_bad_input_chain(error.chain());
-        Failure { error, bad_input }
-    }
-}
-
-fn bad_input(message: impl std::fmt::Display) -> Failure {
-    Failure {
-        error: anyhow::anyhow!("{message}"),
-        bad_input: true,
-    }
-}
-
 /// `--width` or `--height`: 1 to 16384 pixels.
 fn check_side(flag: &str, v: u32) -> Result<u32, Failure> {
     if (1..=16384).contains(&v) {
@@ -147,10 +129,7 @@ fn main() -> ExitCode {
         run(cli, &settings)
     }) {
         Ok(()) => ExitCode::SUCCESS,
-        Err(f) => {
-            eprintln!("gouraud: error: {:#}", f.error);
-            ExitCode::from(if f.bad_input { 2 } else { 1 })
-        }
+        Err(f) => f.report("gouraud"),
     }
 }
 
