@@ -120,9 +120,9 @@ pub struct Gfx {
     panes: Vec<PaneGpu>,
     /// A frame in one render pass, or cut into parts on a CPU device (`PassSplit::Auto`).
     passes: FramePasses,
-    /// A split view's panes: each drawn at the origin of a target of its own (the render
-    /// pass and passes for those targets), then copied into place, so that each is exactly
-    /// the headless picture (`render::Composite`).
+    /// A split view's panes, or a single view beside the panel: each drawn at the origin of
+    /// a target of its own (the render pass and passes for those targets), then copied into
+    /// place, so that each is exactly the headless picture (`render::Composite`).
     pane_passes: FramePasses,
     pane_pass: RenderPass,
     /// The last UI frame drawn, cut for the panel's layer (`ui_layer`).
@@ -504,10 +504,13 @@ impl Gfx {
             self.ring.sink_mut().capture_next_frame();
         }
         let split = panes.is_split();
-        let jobs = pane_jobs(panes, &self.panes, covered == extent.width && !split);
-        // A split view is composed of panes drawn offscreen where the window allows copies
-        // into its images (else drawn in place, each within a level of the headless one).
-        let composite = match (split, ColorFormat::of_8bit(self.ring.sink().format())) {
+        let beside_panel = covered < extent.width;
+        let jobs = pane_jobs(panes, &self.panes, !beside_panel && !split);
+        // A split view, or a view beside the panel, is composed of panes drawn offscreen where
+        // the window allows copies into its images (else drawn in place, each within a level
+        // of the headless one): the panel is then a layer, drawn again only when it changes.
+        let composed = split || beside_panel;
+        let composite = match (composed, ColorFormat::of_8bit(self.ring.sink().format())) {
             (true, Some(format)) if self.ring.sink().composable() => Some(Composite {
                 passes: &self.pane_passes,
                 render_pass: &self.pane_pass,
@@ -528,7 +531,7 @@ impl Gfx {
             },
         };
         let (parts, layer_generation) = match ui {
-            Some(ui) if composite.is_some() && covered < extent.width => {
+            Some(ui) if composite.is_some() && beside_panel => {
                 let split = UiSplit::of(&mut self.ui_split, ui, panel, extent);
                 (split.parts.as_ref(), split.layer_generation)
             }
@@ -661,7 +664,7 @@ fn pane_job<'a>(
     }
 }
 
-/// The render passes for a split view's panes, each in a target of its own (the swapchain's
+/// The render passes for a composed frame's panes, each in a target of its own (the swapchain's
 /// format, copied out).
 fn pane_frame_passes(
     ring: &FrameRing<SwapchainSink>,
