@@ -15,23 +15,10 @@ use xvfb::*;
 /// one mirrored (det < 0: its triangles wind the other way), and a light in world space.
 const SCENE: &str = r#"
 ambient = [0.2, 0.2, 0.2]
-[output]
-width = 300
-height = 200
-background = [0.05, 0.1, 0.15]
-[camera]
-eye = EYE
-target = [0.0, 0.0, 0.0]
-up = [0.0, 1.0, 0.0]
-fovy = 45.0
-near = 0.5
-far = 50.0
-[shading]
-normals = "vertex"
-[[light]]
-position = [2.0, 3.0, 4.0]
-space = "world"
-color = [1.0, 1.0, 1.0]
+output = { width = 300, height = 200, background = [0.05, 0.1, 0.15] }
+camera = { eye = EYE, target = [0.0, 0.0, 0.0], up = [0.0, 1.0, 0.0], fovy = 45.0, near = 0.5, far = 50.0 }
+shading = { normals = "vertex" }
+light = [{ position = [2.0, 3.0, 4.0], space = "world", color = [1.0, 1.0, 1.0] }]
 [[object]]
 shape = "sphere"
 stacks = 100
@@ -50,14 +37,8 @@ material = { ka = [0.1, 0.1, 0.3], kd = [0.2, 0.3, 0.8], ks = [0.5, 0.5, 0.5], s
 "#;
 
 fn scene(eye: [f64; 3]) -> String {
-    SCENE.replace(
-        "EYE",
-        &format!("[{:?}, {:?}, {:?}]", eye[0], eye[1], eye[2]),
-    )
+    with_eye(SCENE, eye)
 }
-
-/// The labels' strip above a split's panes, in rows (20 points at one pixel per point).
-const STRIP: u32 = 20;
 
 /// "T triangles/frame (D drawn in the last frame after culling, ...)" of the --bench line.
 fn bench_triangles(stderr: &str) -> (u64, u64) {

@@ -50,14 +50,8 @@ material = { ka = [0.1, 0.1, 0.3], kd = [0.2, 0.3, 0.8], ks = [0.5, 0.5, 0.5], s
 "#;
 
 fn scene(eye: [f64; 3]) -> String {
-    SCENE.replace(
-        "EYE",
-        &format!("[{:?}, {:?}, {:?}]", eye[0], eye[1], eye[2]),
-    )
+    with_eye(SCENE, eye)
 }
-
-/// The labels' strip above a split's panes, in rows (20 points at one pixel per point).
-const STRIP: u32 = 20;
 
 /// Columns `x .. x + w` of `image` below the strip: a pane.
 fn columns(image: &RgbImage, x: u32, w: u32) -> RgbImage {

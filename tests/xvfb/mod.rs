@@ -16,6 +16,16 @@ pub const VIEWER: &str = env!("CARGO_BIN_EXE_gouraud-view");
 pub const RENDER: &str = env!("CARGO_BIN_EXE_gouraud");
 /// Long enough for a debug build with validation on a busy 2-core machine.
 pub const PATIENCE: Duration = Duration::from_secs(120);
+/// The labels' strip above a split's panes, in rows (20 points at one pixel per point).
+pub const STRIP: u32 = 20;
+
+/// `scene` with its `EYE` placeholder replaced by `eye`, written as a TOML array.
+pub fn with_eye(scene: &str, eye: [f64; 3]) -> String {
+    scene.replace(
+        "EYE",
+        &format!("[{:?}, {:?}, {:?}]", eye[0], eye[1], eye[2]),
+    )
+}
 
 /// An Xvfb server on a display it chose itself (`-displayfd`: the server picks a free
 /// number and writes it once it accepts connections, so there is nothing to guess or poll).
