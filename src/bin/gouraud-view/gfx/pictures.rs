@@ -1,0 +1,145 @@
+//! The pictures a pane shows that are not drawn in the frame: a difference pane's smooth and
+//! per-fragment renders, and the student's picture with its difference from the lecture's,
+//! each rendered offscreen at the pane's size (`render::Renderer`, the pixels `gouraud render`
+//! gives), subtracted on the CPU and handed to the UI renderer as textures.
+
+use std::sync::Arc;
+
+use gouraud::figure::split::difference;
+use gouraud::render::{PreparedScene, Renderer, RgbImage};
+use gouraud::vk::{ColorFormat, Gpu, VkError};
+
+use super::{Gfx, PaneGpu};
+use crate::panes::{PaneMode, PaneRect, Panes};
+
+/// A pane's offscreen renderers, one per scene it renders (a difference pane's smooth and
+/// fragment, a student difference pane's lecture), made for one size and preparation.
+pub(super) struct PaneRenderers {
+    renderers: Vec<Renderer>,
+    size: (u32, u32),
+    generation: u64,
+}
+
+impl PaneRenderers {
+    /// The renderers in `slot`, made again for `scenes` where they were made for another
+    /// size or preparation.
+    fn current<'a>(
+        slot: &'a mut Option<Box<PaneRenderers>>,
+        gpu: &Arc<Gpu>,
+        scenes: &[&PreparedScene],
+        generation: u64,
+    ) -> Result<&'a mut PaneRenderers, VkError> {
+        let size = scenes.first().map_or((0, 0), |s| (s.width, s.height));
+        let current = slot
+            .as_ref()
+            .is_some_and(|r| r.size == size && r.generation == generation);
+        if !current {
+            // Nothing in flight uses the old ones (each waits for its own frame).
+            *slot = None;
+            let renderers = scenes
+                .iter()
+                .map(|scene| Renderer::new(gpu, scene, ColorFormat::Unorm8))
+                .collect::<Result<_, _>>()?;
+            return Ok(slot.insert(Box::new(PaneRenderers {
+                renderers,
+                size,
+                generation,
+            })));
+        }
+        Ok(slot.as_mut().expect("current"))
+    }
+
+    /// Each scene rendered by its renderer (`scenes` in the order `current` was given them).
+    fn render(&mut self, scenes: &[&PreparedScene]) -> Result<Vec<RgbImage>, VkError> {
+        let mut pictures = Vec::with_capacity(scenes.len());
+        for (renderer, scene) in self.renderers.iter_mut().zip(scenes) {
+            renderer.render_frame(scene)?;
+            pictures.push(renderer.read_rgb8()?);
+        }
+        Ok(pictures)
+    }
+}
+
+impl Gfx {
+    /// Renders each difference pane of `panes` (cameras set) offscreen, subtracts, and hands
+    /// the result to the UI renderer: per difference pane, its rectangle and the texture the
+    /// UI shows it with. With `student` (the student's picture at its pane's size), the same
+    /// for the student's pane and its difference from the lecture's, rendered at that size.
+    pub fn difference_images(
+        &mut self,
+        panes: &Panes,
+        student: Option<&RgbImage>,
+    ) -> anyhow::Result<Vec<(PaneRect, egui::TextureId)>> {
+        let mut shown = Vec::new();
+        let mut slot = 0;
+        for (pane, gpu_pane) in panes.panes.iter().zip(&mut self.panes) {
+            let PaneGpu::Diff(renderers) = gpu_pane else {
+                continue;
+            };
+            let [smooth, fragment] = &pane.scenes[..] else {
+                anyhow::bail!("a difference pane without its two scenes");
+            };
+            let scenes = [smooth, fragment];
+            let pictures = PaneRenderers::current(renderers, &self.gpu, &scenes, panes.generation)?
+                .render(&scenes)?;
+            let pixels = difference(&pictures[0], &pictures[1]).into_raw();
+            let id = self
+                .ui
+                .set_exact_image(slot, smooth.width, smooth.height, &pixels)?;
+            shown.push((pane.rect, id));
+            slot += 1;
+        }
+        if let Some(picture) = student {
+            slot = self.student_images(panes, picture, slot, &mut shown)?;
+        }
+        let keep: Vec<u32> = (0..slot).collect();
+        self.ui.retain_exact_images(&keep);
+        Ok(shown)
+    }
+
+    /// The student's picture into its pane, and |lecture − student| × DIFF_SCALE into the
+    /// difference pane (the lecture's picture rendered offscreen from the student pane's
+    /// scene, so at the student picture's size and camera), from UI slot `slot` on; the next
+    /// free slot.
+    fn student_images(
+        &mut self,
+        panes: &Panes,
+        picture: &RgbImage,
+        mut slot: u32,
+        shown: &mut Vec<(PaneRect, egui::TextureId)>,
+    ) -> anyhow::Result<u32> {
+        let size = (picture.width(), picture.height());
+        let lecture_scene = panes
+            .panes
+            .iter()
+            .find(|p| p.mode == PaneMode::Student)
+            .and_then(|p| p.scenes.first())
+            .filter(|s| (s.width, s.height) == size);
+        for (pane, gpu_pane) in panes.panes.iter().zip(&mut self.panes) {
+            let PaneGpu::Picture(renderer) = gpu_pane else {
+                continue;
+            };
+            let pixels = match pane.mode {
+                PaneMode::Student => picture.as_raw().clone(),
+                _ => {
+                    let Some(scene) = lecture_scene else {
+                        continue;
+                    };
+                    let scenes = [scene];
+                    let lecture =
+                        PaneRenderers::current(renderer, &self.gpu, &scenes, panes.generation)?
+                            .render(&scenes)?;
+                    difference(&lecture[0], picture).into_raw()
+                }
+            };
+            let id = self.ui.set_exact_image(slot, size.0, size.1, &pixels)?;
+            let rect = PaneRect {
+                width: size.0.min(pane.rect.width),
+                ..pane.rect
+            };
+            shown.push((rect, id));
+            slot += 1;
+        }
+        Ok(slot)
+    }
+}
