@@ -1,6 +1,7 @@
 //! From a scene to pixels: prepare on the CPU, upload, draw, read back.
 
 pub(crate) mod batch;
+mod composite;
 mod culling;
 pub mod decompose;
 mod frame_ring;
@@ -23,8 +24,9 @@ pub mod vertex_colors;
 use std::sync::Arc;
 
 pub use batch::{BatchOptions, BatchRenderer};
+pub use composite::{Composite, Layer};
 pub use culling::SceneClusters;
-pub use frame_ring::{Composite, FrameJob, FrameRing, FrameSink, FrameStats, Layer, PaneJob};
+pub use frame_ring::{FrameJob, FrameRing, FrameSink, FrameStats, PaneJob};
 pub(crate) use gpu_scene::turn as triangle_turn;
 pub use gpu_scene::{Draw, FlatMethod, SceneGpu, SceneSizes, UniformSet};
 pub use offscreen::OffscreenSink;
