@@ -107,7 +107,10 @@ impl App {
         mut self,
         looped: Result<(), winit::error::EventLoopError>,
     ) -> Result<(), Failure> {
-        let log = self.screen.as_ref().map(|s| s.gfx.validation_log());
+        let log = self
+            .screen
+            .as_ref()
+            .map(|s| s.gfx.gpu.validation_log().clone());
         drop(self.screen.take());
         let student = self.stage.student.take().map(StudentPane::finish);
         if let Some(failure) = self.failure.take() {
@@ -249,7 +252,7 @@ impl App {
             return;
         }
         if self.script.args().bench {
-            let drawn = self.screen.as_ref().map_or(0, |s| s.gfx.drawn_triangles());
+            let drawn = self.screen.as_ref().map_or(0, |s| s.gfx.drawn_triangles);
             let panes = &self.stage.panes;
             self.timing.print_bench(panes, drawn, self.panel_shown);
         }
@@ -273,7 +276,7 @@ impl App {
         let Some(screen) = &self.screen else {
             return Ok(());
         };
-        let gpu = screen.gfx.gpu();
+        let gpu = &screen.gfx.gpu;
         if let Some(probed) = Probed::new(gpu, &self.stage.panes, &self.texts, x, y)? {
             self.probed = Some(probed);
             self.redraw = true;

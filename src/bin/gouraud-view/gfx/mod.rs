@@ -18,13 +18,13 @@ use gouraud::render::{
     PassSplit, PreparedScene, RgbImage, SceneClusters, SceneGpu, SwapchainSink,
 };
 use gouraud::vk::{
-    ColorFormat, ColorUse, Gpu, GpuOptions, Recorder, RenderPass, UiRenderer, ValidationLog,
-    VkError,
+    ColorFormat, ColorUse, Gpu, GpuOptions, Recorder, RenderPass, UiRenderer, VkError,
 };
 use raw_window_handle::{HasDisplayHandle, HasWindowHandle};
+use winit::dpi::PhysicalSize;
 use winit::window::Window;
 
-use crate::panes::{PaneMode, PaneRect, Panes};
+use crate::panes::{PaneMode, Panes};
 use pictures::PaneRenderers;
 
 mod pictures;
@@ -58,11 +58,10 @@ enum PaneGpu {
     Scene(SceneGpu, Option<OverlayGpu>),
     /// The scene in cluster order and its clusters, culled each frame (`culls`).
     Culled(SceneGpu, SceneClusters),
-    /// The offscreen renderers of a difference pane, made for one size and preparation.
-    Diff(Option<Box<PaneRenderers>>),
-    /// A picture made elsewhere (the student's), or its difference from the lecture's: the
-    /// lecture's offscreen renderer for that, made for one size and preparation.
-    Picture(Option<Box<PaneRenderers>>),
+    /// A pane the UI shows as a picture (`pictures`), with the offscreen renderers it needs,
+    /// made for one size and preparation: a difference pane's smooth and fragment, the
+    /// lecture's for the student's difference (the student's own picture is made elsewhere).
+    Offscreen(Option<Box<PaneRenderers>>),
 }
 
 // Field order is drop order: the ring (each slot waiting for its frame, then the swapchain)
@@ -81,9 +80,9 @@ pub struct Gfx {
     pane_pass: RenderPass,
     /// The last UI frame drawn, cut for the panel's layer (`ui_layer`).
     ui_split: Option<UiSplit>,
-    /// Triangles the last frame submitted (after culling).
-    drawn_triangles: usize,
-    gpu: Arc<Gpu>,
+    /// Triangles the last frame submitted to the driver, after culling (padding included).
+    pub drawn_triangles: usize,
+    pub gpu: Arc<Gpu>,
 }
 
 /// A UI frame's primitives cut for a layer over `rect` (None: not cut, all drawn last).
@@ -155,24 +154,17 @@ impl Gfx {
             .context("the window has no window handle")?
             .as_raw();
         let gpu = Gpu::for_window(display, handle, options)?;
-        let size = window.inner_size();
-        let sink = SwapchainSink::new(
-            &gpu,
-            Extent2D {
-                width: size.width,
-                height: size.height,
-            },
-        )?;
+        let PhysicalSize { width, height } = window.inner_size();
+        let sink = SwapchainSink::new(&gpu, Extent2D { width, height })?;
         let ring = FrameRing::new(&gpu, sink, FRAMES_IN_FLIGHT, false)?;
         let ui = UiRenderer::new(&gpu, ring.sink().render_pass(), FRAMES_IN_FLIGHT)?;
-        let passes = frame_passes(&ring, panes)?;
+        let (passes, pane_passes) = frame_passes(&ring, panes)?;
         let pane_pass = RenderPass::new(
             &gpu,
             ring.sink().format(),
             gpu.info().depth_format,
             ColorUse::Readback,
         )?;
-        let pane_passes = pane_frame_passes(&ring, panes)?;
         let mut gfx = Gfx {
             ring,
             ui,
@@ -188,27 +180,13 @@ impl Gfx {
         Ok(gfx)
     }
 
-    pub fn validation_log(&self) -> Arc<ValidationLog> {
-        self.gpu.validation_log().clone()
-    }
-
-    pub fn gpu(&self) -> &Arc<Gpu> {
-        &self.gpu
-    }
-
-    /// Triangles the last frame submitted to the driver, after culling (padding included).
-    pub fn drawn_triangles(&self) -> usize {
-        self.drawn_triangles
-    }
-
     fn upload(&self, panes: &Panes, overlays: OverlaySet) -> Result<Vec<PaneGpu>, VkError> {
         panes
             .panes
             .iter()
             .map(|p| match p.mode {
                 PaneMode::Shading(_) => self.scene_pane(&p.scenes[0], overlays),
-                PaneMode::Diff => Ok(PaneGpu::Diff(None)),
-                PaneMode::Student | PaneMode::StudentDiff => Ok(PaneGpu::Picture(None)),
+                _ => Ok(PaneGpu::Offscreen(None)),
             })
             .collect()
     }
@@ -245,14 +223,8 @@ impl Gfx {
         if overlays.is_empty() {
             return Ok(None);
         }
-        OverlayGpu::new(
-            &self.gpu,
-            prepared,
-            scene,
-            self.ring.sink().render_pass(),
-            overlays,
-        )
-        .map(Some)
+        let pass = self.ring.sink().render_pass();
+        OverlayGpu::new(&self.gpu, prepared, scene, pass, overlays).map(Some)
     }
 
     /// Replaces the overlays of every scene pane (the old ones are retired into the ring).
@@ -277,7 +249,7 @@ impl Gfx {
                     let old = std::mem::replace(&mut self.panes[index], new);
                     self.retire_pane(old);
                 }
-                PaneGpu::Diff(_) | PaneGpu::Picture(_) => {}
+                PaneGpu::Offscreen(_) => {}
             }
         }
         Ok(())
@@ -296,7 +268,7 @@ impl Gfx {
             }
             PaneGpu::Culled(scene, _) => self.ring.retire(scene),
             // Renderers wait for their own (offscreen) frames when dropped.
-            PaneGpu::Diff(_) | PaneGpu::Picture(_) => {}
+            PaneGpu::Offscreen(_) => {}
         }
     }
 
@@ -320,8 +292,7 @@ impl Gfx {
     /// ring, which frees them once the frames in flight that use them have finished.
     pub fn rebuild(&mut self, panes: &Panes, overlays: OverlaySet) -> Result<(), VkError> {
         let new = self.upload(panes, overlays)?;
-        let passes = frame_passes(&self.ring, panes)?;
-        let pane_passes = pane_frame_passes(&self.ring, panes)?;
+        let (passes, pane_passes) = frame_passes(&self.ring, panes)?;
         for old in std::mem::replace(&mut self.panes, new) {
             self.retire_pane(old);
         }
@@ -392,58 +363,44 @@ impl Gfx {
         };
         // In a composed frame, the panel beside the panes is a layer drawn only when the UI
         // frame changes (rasterising it is most of the UI's cost on a CPU device).
-        let panel = Rect2D {
-            offset: Offset2D {
-                x: covered as i32,
-                y: 0,
-            },
-            extent: Extent2D {
-                width: extent.width - covered,
-                height: extent.height,
-            },
-        };
-        let (parts, layer_generation) = match ui {
+        let panel = rect2d(covered, 0, extent.width - covered, extent.height);
+        // The UI frame, and its cut for the panel's layer with the layer's generation.
+        let cut = match ui {
             Some(ui) if composite.is_some() && beside_panel => {
                 let split = UiSplit::of(&mut self.ui_split, ui, panel, extent);
-                (split.parts.as_ref(), split.layer_generation)
+                let generation = split.layer_generation;
+                split.parts.as_ref().map(|parts| (ui, parts, generation))
             }
-            _ => (None, 0),
+            _ => None,
         };
         // Both closures record with the UI renderer, one after the other.
         let ui_renderer = std::cell::RefCell::new(&mut self.ui);
         let mut record_ui = |rec: &mut Recorder| {
             if let Some(ui) = ui {
-                let primitives = parts.map_or(&ui.primitives[..], |(_, rest)| &rest[..]);
+                let primitives = cut.map_or(&ui.primitives[..], |(_, (_, rest), _)| &rest[..]);
                 ui_renderer
                     .borrow_mut()
                     .record(rec, extent, ui.pixels_per_point, primitives);
             }
         };
         let mut record_layer = |rec: &mut Recorder| {
-            if let (Some(ui), Some((layer, _))) = (ui, parts) {
+            if let Some((ui, (layer, _), _)) = cut {
                 ui_renderer
                     .borrow_mut()
                     .record_layer(rec, extent, ui.pixels_per_point, layer);
             }
         };
-        let layer = match (ui, parts) {
-            (Some(_), Some(_)) => Some(Layer {
-                generation: layer_generation,
-                extent,
-                rect: panel,
-                record: &mut record_layer,
-            }),
-            _ => None,
-        };
+        let layer = cut.map(|(_, _, generation)| Layer {
+            generation,
+            extent,
+            rect: panel,
+            record: &mut record_layer,
+        });
         let submitted = self.ring.submit(FrameJob {
             panes: jobs,
             passes: &self.passes,
             composite,
-            last_pass: if ui.is_some() {
-                Some(&mut record_ui)
-            } else {
-                None
-            },
+            last_pass: ui.map(|_| &mut record_ui as &mut dyn FnMut(&mut Recorder)),
             layer,
         });
         if let Some(e) = self.ui.take_error() {
@@ -485,79 +442,53 @@ fn culls(prepared: &PreparedScene, overlays: OverlaySet) -> bool {
     overlays.is_empty() && prepared.cull_back
 }
 
-/// The scene panes' parts of the frame (`whole`: see `pane_job`).
+/// The scene panes' parts of the frame: each over the `whole` frame (a single view without
+/// the panel: the headless picture exactly), else over its columns, and nothing drawn outside
+/// them.
 fn pane_jobs<'a>(panes: &'a Panes, gpu_panes: &'a [PaneGpu], whole: bool) -> Vec<PaneJob<'a>> {
     let mut jobs = Vec::with_capacity(panes.panes.len());
     for (pane, gpu_pane) in panes.panes.iter().zip(gpu_panes) {
         let prepared = &pane.scenes[0];
-        match gpu_pane {
-            PaneGpu::Scene(scene, overlays) => {
-                let mut job = pane_job(scene, prepared, scene.whole_draws(), pane.rect, whole);
-                job.overlays = overlays.as_ref();
-                jobs.push(job);
-            }
-            PaneGpu::Culled(scene, clusters) => {
-                let runs = clusters.visible_runs(prepared);
-                jobs.push(pane_job(scene, prepared, runs, pane.rect, whole));
-            }
-            PaneGpu::Diff(_) | PaneGpu::Picture(_) => {}
-        }
+        let (scene, runs, overlays) = match gpu_pane {
+            PaneGpu::Scene(scene, overlays) => (scene, scene.whole_draws(), overlays.as_ref()),
+            PaneGpu::Culled(scene, clusters) => (scene, clusters.visible_runs(prepared), None),
+            PaneGpu::Offscreen(_) => continue,
+        };
+        let r = pane.rect;
+        let area = (!whole).then_some(rect2d(r.x, r.y, r.width, r.height));
+        jobs.push(PaneJob {
+            scene,
+            prepared,
+            runs,
+            viewport: area,
+            scissor: area,
+            overlays,
+        });
     }
     jobs
 }
 
-/// A pane's part of the frame: the `whole` frame (a single view without the panel: the
-/// headless picture exactly), else its columns, and nothing drawn outside them.
-fn pane_job<'a>(
-    scene: &'a SceneGpu,
-    prepared: &'a PreparedScene,
-    runs: Vec<Vec<(u32, u32)>>,
-    rect: PaneRect,
-    whole: bool,
-) -> PaneJob<'a> {
-    let columns = |x: u32, width: u32| Rect2D {
-        offset: Offset2D {
-            x: x as i32,
-            y: rect.y as i32,
-        },
-        extent: Extent2D {
-            width,
-            height: rect.height,
-        },
-    };
-    let area = (!whole).then_some(columns(rect.x, rect.width));
-    PaneJob {
-        scene,
-        prepared,
-        runs,
-        viewport: area,
-        scissor: area,
-        overlays: None,
+/// Columns `x .. x + width` and rows `y .. y + height` of a frame.
+fn rect2d(x: u32, y: u32, width: u32, height: u32) -> Rect2D {
+    let (x, y) = (x as i32, y as i32);
+    Rect2D {
+        offset: Offset2D { x, y },
+        extent: Extent2D { width, height },
     }
 }
 
-/// The render passes for a composed frame's panes, each in a target of its own (the swapchain's
-/// format, copied out).
-fn pane_frame_passes(
+/// The render passes for frames of `panes`: in the ring's swapchain images, and for a
+/// composed frame's panes, each in a target of its own (the swapchain's format, copied out).
+fn frame_passes(
     ring: &FrameRing<SwapchainSink>,
     panes: &Panes,
-) -> Result<FramePasses, VkError> {
-    FramePasses::new(
-        ring.gpu(),
-        PassSplit::Auto,
-        panes.largest_pane_triangles(),
-        ring.sink().format(),
-        ColorUse::Readback,
-    )
-}
-
-/// The render passes for frames of `panes` in the ring's swapchain images.
-fn frame_passes(ring: &FrameRing<SwapchainSink>, panes: &Panes) -> Result<FramePasses, VkError> {
-    FramePasses::new(
-        ring.gpu(),
-        PassSplit::Auto,
-        panes.frame_triangles(),
-        ring.sink().format(),
-        ring.sink().color_use(),
-    )
+) -> Result<(FramePasses, FramePasses), VkError> {
+    let sink = ring.sink();
+    let passes = |triangles, usage| {
+        FramePasses::new(ring.gpu(), PassSplit::Auto, triangles, sink.format(), usage)
+    };
+    Ok((
+        passes(panes.frame_triangles(), sink.color_use())?,
+        passes(panes.largest_pane_triangles(), ColorUse::Readback)?,
+    ))
 }

@@ -21,14 +21,14 @@ pub(super) struct PaneRenderers {
 }
 
 impl PaneRenderers {
-    /// The renderers in `slot`, made again for `scenes` where they were made for another
-    /// size or preparation.
-    fn current<'a>(
-        slot: &'a mut Option<Box<PaneRenderers>>,
+    /// Each of `scenes` rendered by its renderer in `slot`: those made again for `scenes`
+    /// where they were made for another size or preparation.
+    fn render(
+        slot: &mut Option<Box<PaneRenderers>>,
         gpu: &Arc<Gpu>,
         scenes: &[&PreparedScene],
         generation: u64,
-    ) -> Result<&'a mut PaneRenderers, VkError> {
+    ) -> Result<Vec<RgbImage>, VkError> {
         let size = scenes.first().map_or((0, 0), |s| (s.width, s.height));
         let current = slot
             .as_ref()
@@ -40,19 +40,15 @@ impl PaneRenderers {
                 .iter()
                 .map(|scene| Renderer::new(gpu, scene, ColorFormat::Unorm8))
                 .collect::<Result<_, _>>()?;
-            return Ok(slot.insert(Box::new(PaneRenderers {
+            *slot = Some(Box::new(PaneRenderers {
                 renderers,
                 size,
                 generation,
-            })));
+            }));
         }
-        Ok(slot.as_mut().expect("current"))
-    }
-
-    /// Each scene rendered by its renderer (`scenes` in the order `current` was given them).
-    fn render(&mut self, scenes: &[&PreparedScene]) -> Result<Vec<RgbImage>, VkError> {
+        let renderers = &mut slot.as_mut().expect("made above").renderers;
         let mut pictures = Vec::with_capacity(scenes.len());
-        for (renderer, scene) in self.renderers.iter_mut().zip(scenes) {
+        for (renderer, scene) in renderers.iter_mut().zip(scenes) {
             renderer.render_frame(scene)?;
             pictures.push(renderer.read_rgb8()?);
         }
@@ -73,15 +69,14 @@ impl Gfx {
         let mut shown = Vec::new();
         let mut slot = 0;
         for (pane, gpu_pane) in panes.panes.iter().zip(&mut self.panes) {
-            let PaneGpu::Diff(renderers) = gpu_pane else {
+            let (PaneMode::Diff, PaneGpu::Offscreen(renderers)) = (pane.mode, gpu_pane) else {
                 continue;
             };
             let [smooth, fragment] = &pane.scenes[..] else {
                 anyhow::bail!("a difference pane without its two scenes");
             };
             let scenes = [smooth, fragment];
-            let pictures = PaneRenderers::current(renderers, &self.gpu, &scenes, panes.generation)?
-                .render(&scenes)?;
+            let pictures = PaneRenderers::render(renderers, &self.gpu, &scenes, panes.generation)?;
             let pixels = difference(&pictures[0], &pictures[1]).into_raw();
             let id = self
                 .ui
@@ -116,19 +111,19 @@ impl Gfx {
             .and_then(|p| p.scenes.first())
             .filter(|s| (s.width, s.height) == size);
         for (pane, gpu_pane) in panes.panes.iter().zip(&mut self.panes) {
-            let PaneGpu::Picture(renderer) = gpu_pane else {
+            let PaneGpu::Offscreen(renderer) = gpu_pane else {
                 continue;
             };
             let pixels = match pane.mode {
                 PaneMode::Student => picture.as_raw().clone(),
-                _ => {
+                PaneMode::Shading(_) | PaneMode::Diff => continue,
+                PaneMode::StudentDiff => {
                     let Some(scene) = lecture_scene else {
                         continue;
                     };
                     let scenes = [scene];
                     let lecture =
-                        PaneRenderers::current(renderer, &self.gpu, &scenes, panes.generation)?
-                            .render(&scenes)?;
+                        PaneRenderers::render(renderer, &self.gpu, &scenes, panes.generation)?;
                     difference(&lecture[0], picture).into_raw()
                 }
             };
