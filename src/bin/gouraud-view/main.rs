@@ -36,7 +36,7 @@ use winit::event_loop::EventLoop;
 use crate::app::{App, UserEvent};
 use crate::panes::{PaneMode, parse_split};
 
-use crate::source::Source;
+use gouraud::source::Source;
 
 #[derive(Parser)]
 #[command(
@@ -258,9 +258,9 @@ fn run(mut args: Args) -> Result<(), Failure> {
     let settings = gouraud::Settings::from_vars(|name| std::env::var_os(name))?;
     gouraud::trace::trace_stages(settings.trace_stages);
     let options = settings.gpu_options(args.validate, args.device.clone());
-    let source = Source::from_arg(args.scene.clone());
+    let source = Source::from_path(args.scene.clone());
     // A bad scene or mesh is reported before any window opens.
-    let (scene, meshes) = source.load()?;
+    let (scene, meshes) = source::load(&source)?;
     let event_loop = EventLoop::<UserEvent>::with_user_event()
         .build()
         .context(gouraud::platform::display::NO_DISPLAY)?;

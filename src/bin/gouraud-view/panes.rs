@@ -145,6 +145,7 @@ pub struct PreparedPane {
 }
 
 /// Every pane of the window, prepared from one working scene.
+#[derive(Default)]
 pub struct Panes {
     pub panes: Vec<PreparedPane>,
     /// Counts preparations, so that the device side knows when its copies are stale.

@@ -6,29 +6,21 @@ use std::time::SystemTime;
 
 use crate::meshes::MeshCache;
 use gouraud::scene::Scene;
+use gouraud::source::Source;
 
-/// Where the scene comes from (`gouraud::source::Source`), loaded the viewer's way.
-pub struct Source(gouraud::source::Source);
-
-impl Source {
-    pub fn from_arg(arg: Option<PathBuf>) -> Source {
-        Source(gouraud::source::Source::from_path(arg))
-    }
-
-    /// The scene, with its meshes read (or generated) into a new cache: everything an edit
-    /// re-plans from. A bare model's mesh, read once to frame it, goes into the cache.
-    pub fn load(&self) -> Result<(Scene, MeshCache), gouraud::Error> {
-        let loaded = self.0.load(false)?;
-        let mut meshes = MeshCache::default();
-        match loaded.model {
-            Some(raw) => {
-                print_notes(std::slice::from_ref(&raw));
-                meshes.insert_read(loaded.scene.objects[0].geometry.clone(), raw);
-            }
-            None => print_notes(&meshes.raws(&loaded.scene)?),
+/// The scene of `source`, with its meshes read (or generated) into a new cache: everything an
+/// edit re-plans from. A bare model's mesh, read once to frame it, goes into the cache.
+pub fn load(source: &Source) -> Result<(Scene, MeshCache), gouraud::Error> {
+    let loaded = source.load(false)?;
+    let mut meshes = MeshCache::default();
+    match loaded.model {
+        Some(raw) => {
+            print_notes(std::slice::from_ref(&raw));
+            meshes.insert_read(loaded.scene.objects[0].geometry.clone(), raw);
         }
-        Ok((loaded.scene, meshes))
+        None => print_notes(&meshes.raws(&loaded.scene)?),
     }
+    Ok((loaded.scene, meshes))
 }
 
 /// The loaders' warnings and notes (a missing MTL, textures not read), once per load.
@@ -52,8 +44,8 @@ fn stamp(path: &Path) -> Option<(SystemTime, u64)> {
 
 impl Watch {
     /// Watches the scene file itself (or the bare model) and every mesh file the scene names.
-    pub fn new(source: &Source, scene: Option<&Scene>) -> Watch {
-        Watch::files(source.0.files(scene))
+    pub fn new(source: &Source, scene: &Scene) -> Watch {
+        Watch::files(source.files(Some(scene)))
     }
 
     /// Watches `paths` (the student's shader files).

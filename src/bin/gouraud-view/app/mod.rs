@@ -22,16 +22,15 @@ use gouraud::render;
 use gouraud::scene::{Camera, Scene};
 use gouraud::vk::GpuOptions;
 use winit::event_loop::{ActiveEventLoop, EventLoopProxy};
-use winit::window::WindowAttributes;
 
 use crate::gfx::Drawn;
 use crate::keys::{self, Action};
 use crate::meshes::MeshCache;
 use crate::panel;
-use crate::source::Source;
 use crate::student::StudentPane;
 use crate::{Args, Failure};
 use events::Mouse;
+use gouraud::source::Source;
 use probe::Probed;
 use screen::{Screen, gfx, save_image};
 use script::Script;
@@ -57,8 +56,6 @@ pub struct App {
     panel_shown: bool,
     /// What the panel, the key help and the probe write, in `--lang`'s language.
     texts: Texts,
-    /// The window to open: `--position`, and `--size` (else the scene's, the panel beside).
-    attributes: WindowAttributes,
     options: GpuOptions,
     failure: Option<Failure>,
     proxy: EventLoopProxy<UserEvent>,
@@ -81,7 +78,6 @@ impl App {
             .lang
             .unwrap_or_else(|| Lang::from_locale_env(|name| std::env::var(name).ok()));
         let panel_shown = args.panel || (!args.no_panel && args.frames.is_none());
-        let attributes = screen::attributes(&args);
         Ok(App {
             stage: Stage::new(&args, options.validate, source, scene, meshes)?,
             script: Script::new(args),
@@ -91,7 +87,6 @@ impl App {
             probed: None,
             panel_shown,
             texts: Texts::new(lang),
-            attributes,
             options,
             failure: None,
             proxy,
@@ -165,10 +160,9 @@ impl App {
     }
 
     fn start(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
-        let attributes = self.attributes.clone();
         let screen = Screen::open(
             event_loop,
-            attributes,
+            self.script.args(),
             self.panel_shown,
             &self.stage,
             &self.options,

@@ -8,7 +8,7 @@ use gouraud::render::RgbImage;
 use gouraud::vk::GpuOptions;
 use winit::dpi::{PhysicalPosition, PhysicalSize};
 use winit::event_loop::ActiveEventLoop;
-use winit::window::{Window, WindowAttributes};
+use winit::window::Window;
 
 use super::stage::Stage;
 use crate::Args;
@@ -25,25 +25,29 @@ pub struct Screen {
 }
 
 impl Screen {
-    /// Opens the window (titled, and sized, unless `attributes` give a size, for the view at
+    /// Opens the window (titled, at `--position`, and `--size` or else sized for the view at
     /// the scene's size, the panel beside it where it is `shown`) and makes its device, with
     /// the stage's panes and overlays uploaded.
     pub fn open(
         event_loop: &ActiveEventLoop,
-        attributes: WindowAttributes,
+        args: &Args,
         shown: bool,
         stage: &Stage,
         options: &GpuOptions,
     ) -> anyhow::Result<Screen> {
-        let mut attributes = attributes.with_title(stage.view.title(None));
-        if attributes.inner_size.is_none() {
+        let (width, height) = args.size.unwrap_or_else(|| {
             let ppp = event_loop
                 .primary_monitor()
                 .map_or(1.0, |m| m.scale_factor());
             let panel = if shown { panel_pixels(ppp) } else { 0 };
             let output = &stage.view.scene.output;
-            let size = PhysicalSize::new(output.width + panel, output.height);
-            attributes = attributes.with_inner_size(size);
+            (output.width + panel, output.height)
+        });
+        let mut attributes = Window::default_attributes()
+            .with_title(stage.view.title(None))
+            .with_inner_size(PhysicalSize::new(width, height));
+        if let Some((x, y)) = args.position {
+            attributes = attributes.with_position(PhysicalPosition::new(x, y));
         }
         let window = event_loop
             .create_window(attributes)
@@ -55,18 +59,6 @@ impl Screen {
             window,
         })
     }
-}
-
-/// The window `--position` and `--size` ask for.
-pub fn attributes(args: &Args) -> WindowAttributes {
-    let mut attributes = Window::default_attributes();
-    if let Some((w, h)) = args.size {
-        attributes = attributes.with_inner_size(PhysicalSize::new(w, h));
-    }
-    if let Some((x, y)) = args.position {
-        attributes = attributes.with_position(PhysicalPosition::new(x, y));
-    }
-    attributes
 }
 
 /// The device of the window, once there is one.

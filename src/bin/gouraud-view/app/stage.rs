@@ -12,10 +12,11 @@ use crate::gfx::Gfx;
 use crate::keys::Action;
 use crate::meshes::MeshCache;
 use crate::panes::{PaneMode, PaneRect, Panes, default_split, strip_pixels, student_split};
-use crate::source::{Source, Watch};
+use crate::source::{self, Watch};
 use crate::student::StudentPane;
 use crate::view::View;
 use crate::{Args, Failure};
+use gouraud::source::Source;
 
 /// How often the scene's files are checked for changes.
 const RELOAD_POLL: Duration = Duration::from_millis(500);
@@ -43,33 +44,24 @@ impl Stage {
         validate: bool,
         source: Source,
         scene: Scene,
-        mut meshes: MeshCache,
+        meshes: MeshCache,
     ) -> Result<Stage, Failure> {
-        let split_modes = args.split.clone().map_or_else(default_split, |s| s.0);
-        let split_on = args.split.is_some() || args.shader.is_some();
-        let student = args.shader.clone().map(|vertex| {
-            StudentPane::new(
-                vertex,
-                args.frag.clone(),
-                Duration::from_secs_f64(args.shader_timeout),
-                validate,
-                args.device.clone(),
-            )
-        });
-        let modes = modes_for(split_on, &split_modes, student.is_some(), &scene);
-        let panes = Panes::prepare(&scene, &modes, &mut meshes, 0)?;
-        Ok(Stage {
-            watch: Watch::new(&source, Some(&scene)),
+        let mut stage = Stage {
+            watch: Watch::new(&source, &scene),
             source,
             view: View::new(scene),
             meshes,
-            panes,
-            split_modes,
-            split_on,
-            student,
+            // Prepared below, for the modes the rest of the stage decides.
+            panes: Panes::default(),
+            split_modes: args.split.clone().map_or_else(default_split, |s| s.0),
+            split_on: args.split.is_some() || args.shader.is_some(),
+            student: StudentPane::new(args, validate),
             overlays: args.overlay.unwrap_or_default(),
             next_poll: Instant::now() + RELOAD_POLL,
-        })
+        };
+        let modes = stage.modes(&stage.view.scene);
+        stage.panes = Panes::prepare(&stage.view.scene, &modes, &mut stage.meshes, 0)?;
+        Ok(stage)
     }
 
     /// Whether the files are due to be checked now (then the next check is set).
@@ -82,14 +74,14 @@ impl Stage {
         due
     }
 
-    /// The panes `scene` is shown in now.
+    /// The panes `scene` is shown in now: the split's (with a student's shader: the lecture's
+    /// in the scene's mode, the student's, their difference), or one view in the scene's mode.
     fn modes(&self, scene: &Scene) -> Vec<PaneMode> {
-        modes_for(
-            self.split_on,
-            &self.split_modes,
-            self.student.is_some(),
-            scene,
-        )
+        match (self.split_on, self.student.is_some()) {
+            (true, true) => student_split(scene.shading.mode),
+            (true, false) => self.split_modes.clone(),
+            (false, _) => vec![PaneMode::Shading(scene.shading.mode)],
+        }
     }
 
     /// What a key does to the scene, its panes or its overlays (the viewer's own keys do
@@ -195,7 +187,7 @@ impl Stage {
             return Ok(false);
         }
         let generation = self.panes.generation + 1;
-        let loaded = self.source.load().and_then(|(scene, mut meshes)| {
+        let loaded = source::load(&self.source).and_then(|(scene, mut meshes)| {
             let panes = Panes::prepare(&scene, &self.modes(&scene), &mut meshes, generation)?;
             Ok((scene, meshes, panes))
         });
@@ -209,7 +201,7 @@ impl Stage {
         self.show(panes, gfx)?;
         self.meshes = meshes;
         self.view.replace(scene);
-        self.watch = Watch::new(&self.source, Some(&self.view.loaded));
+        self.watch = Watch::new(&self.source, &self.view.loaded);
         if let Some(student) = self.student.as_mut() {
             student.scene_reloaded();
         }
@@ -273,20 +265,5 @@ impl Stage {
             Ok(()) => eprintln!("gouraud-view: saved the scene to {}", path.display()),
             Err(e) => eprintln!("gouraud-view: cannot save the scene: {e:#}"),
         }
-    }
-}
-
-/// The panes for `scene`: the split's (with a student's shader: the lecture's in the
-/// scene's mode, the student's, their difference), or one view in the scene's mode.
-fn modes_for(
-    split_on: bool,
-    split_modes: &[PaneMode],
-    student: bool,
-    scene: &Scene,
-) -> Vec<PaneMode> {
-    match (split_on, student) {
-        (true, true) => student_split(scene.shading.mode),
-        (true, false) => split_modes.to_vec(),
-        (false, _) => vec![PaneMode::Shading(scene.shading.mode)],
     }
 }

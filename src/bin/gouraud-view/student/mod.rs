@@ -34,8 +34,8 @@ use gouraud::render::RgbImage;
 use gouraud::scene::Scene;
 use gouraud::student::{ShaderSource, StudentShader};
 
-use crate::Failure;
 use crate::source::Watch;
+use crate::{Args, Failure};
 use process::Worker;
 use protocol::{Job, Reply, Request, packed};
 
@@ -76,13 +76,11 @@ pub struct StudentPane {
 }
 
 impl StudentPane {
-    pub fn new(
-        vertex_path: PathBuf,
-        fragment_path: Option<PathBuf>,
-        timeout: Duration,
-        validate: bool,
-        device: Option<String>,
-    ) -> StudentPane {
+    /// The pane of `--shader` (None without it) and `--frag`, drawn within
+    /// `--shader-timeout`, on `--device`.
+    pub fn new(args: &Args, validate: bool) -> Option<StudentPane> {
+        let vertex_path = args.shader.clone()?;
+        let fragment_path = args.frag.clone();
         let watch = Watch::files(
             std::iter::once(vertex_path.clone())
                 .chain(fragment_path.clone())
@@ -92,9 +90,9 @@ impl StudentPane {
             vertex_path,
             fragment_path,
             watch,
-            timeout,
+            timeout: Duration::from_secs_f64(args.shader_timeout),
             validate,
-            device,
+            device: args.device.clone(),
             job: None,
             worker: None,
             stopped: false,
@@ -105,7 +103,7 @@ impl StudentPane {
             machine_failure: None,
         };
         pane.load(false);
-        pane
+        Some(pane)
     }
 
     /// The shader's vertex file, as messages name it.
