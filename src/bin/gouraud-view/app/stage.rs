@@ -239,7 +239,7 @@ impl Stage {
             (Some(student), Some(r)) => {
                 let mut scene = self.view.scene.clone();
                 scene.camera = camera;
-                student.picture(&scene, r.width, r.height)
+                student.picture(scene, r.width, r.height)
             }
             _ => None,
         };

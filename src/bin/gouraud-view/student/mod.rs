@@ -177,20 +177,14 @@ impl StudentPane {
                 device: self.device.clone(),
             })
         });
-        match compiled {
-            Ok(job) => {
-                self.job = Some(job);
-                self.set_status("");
-                eprintln!(
-                    "gouraud-view: {} the student's shader {}",
-                    if again { "reloaded" } else { "loaded" },
-                    self.name()
-                );
-            }
-            Err(message) => {
-                self.job = None;
-                self.set_status(&message);
-            }
+        self.set_status(compiled.as_ref().err().map_or("", String::as_str));
+        self.job = compiled.ok();
+        if self.job.is_some() {
+            eprintln!(
+                "gouraud-view: {} the student's shader {}",
+                if again { "reloaded" } else { "loaded" },
+                self.name()
+            );
         }
     }
 
@@ -239,8 +233,7 @@ impl StudentPane {
     /// The student's picture of `scene` (its camera and lights as this frame's) at `width` x
     /// `height`, drawn by the worker; None when there is none (the status says why). The
     /// same frame asked again is the same picture, not drawn again.
-    pub fn picture(&mut self, scene: &Scene, width: u32, height: u32) -> Option<&RgbImage> {
-        let mut scene = scene.clone();
+    pub fn picture(&mut self, mut scene: Scene, width: u32, height: u32) -> Option<&RgbImage> {
         (scene.output.width, scene.output.height) = (width, height);
         let text = match gouraud::scene::scene_to_toml(&scene, "gouraud-view") {
             Ok(t) => t,
@@ -331,8 +324,7 @@ impl StudentPane {
                         PREPARATION.as_secs()
                     )
                 };
-                self.set_status(&reason);
-                Ok(Reply::Refused(self.status.join("\n")))
+                Ok(Reply::Refused(reason))
             }
             Err(mpsc::RecvTimeoutError::Disconnected) => {
                 let status = self.worker.take().and_then(Worker::end);
@@ -352,10 +344,8 @@ impl StudentPane {
         }
         match self.machine_failure.take() {
             None => Ok(()),
-            Some(message) => Err(Failure {
-                error: anyhow::anyhow!("the student's pane: {message}"),
-                bad_input: false,
-            }),
+            // A failure of the machine: not bad input (exit status 1).
+            Some(message) => Err(anyhow::anyhow!("the student's pane: {message}").into()),
         }
     }
 }

@@ -2,17 +2,16 @@
 //! waited for within the limits, and ended (or killed) with its device.
 
 use std::io::Write as _;
-use std::process::{Child, ChildStdin, Command, Stdio};
+use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use super::protocol::{AskedSize, Job, Reply, read_replies};
 use super::{ENDING, STARTUP};
 
-/// The worker process, its input, and its answers as they arrive.
+/// The worker process (its input kept piped), and its answers as they arrive.
 pub(super) struct Worker {
     pub(super) child: Child,
-    pub(super) stdin: Option<ChildStdin>,
     pub(super) replies: mpsc::Receiver<Reply>,
     pub(super) asked: AskedSize,
 }
@@ -35,7 +34,6 @@ impl Worker {
         let reader_asked = asked.clone();
         std::thread::spawn(move || read_replies(stdout, reader_asked, send));
         let mut worker = Worker {
-            stdin: child.stdin.take(),
             child,
             replies,
             asked,
@@ -65,18 +63,18 @@ impl Worker {
 
     pub(super) fn send(&mut self, line: &str) -> std::io::Result<()> {
         let stdin = self
+            .child
             .stdin
             .as_mut()
             .ok_or_else(|| std::io::Error::other("closed"))?;
-        stdin.write_all(line.as_bytes())?;
-        stdin.write_all(b"\n")?;
+        writeln!(stdin, "{line}")?;
         stdin.flush()
     }
 
-    /// Closes its input (its sign to end), waits for it within `ENDING` (killed after), and
-    /// says how it ended (None: killed).
+    /// Closes its input (its sign to end), waits for it within `ENDING` (killed after, as it
+    /// is dropped), and says how it ended (None: killed).
     pub(super) fn end(mut self) -> Option<std::process::ExitStatus> {
-        drop(self.stdin.take());
+        drop(self.child.stdin.take());
         let until = Instant::now() + ENDING;
         while Instant::now() < until {
             match self.child.try_wait() {
@@ -85,15 +83,14 @@ impl Worker {
                 Err(_) => break,
             }
         }
-        let _ = self.child.kill();
-        let _ = self.child.wait();
         None
     }
 }
 
 impl Drop for Worker {
     fn drop(&mut self) {
-        // A worker not ended by `end` (a timeout, a reload) is stopped: it may be drawing.
+        // A worker not ended by `end` (a timeout, a reload), or past its wait, is stopped: it
+        // may be drawing.
         if self.child.try_wait().ok().flatten().is_none() {
             let _ = self.child.kill();
             let _ = self.child.wait();

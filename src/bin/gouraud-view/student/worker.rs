@@ -22,13 +22,8 @@ pub fn worker(settings: &gouraud::Settings) -> Result<(), Failure> {
     let mut line = String::new();
     input.read_line(&mut line)?;
     let job: Job = serde_json::from_str(&line)?;
-    let shader = StudentShader::new(
-        ShaderSource {
-            name: job.vertex.0,
-            text: job.vertex.1,
-        },
-        job.fragment.map(|(name, text)| ShaderSource { name, text }),
-    )?;
+    let source = |(name, text)| ShaderSource { name, text };
+    let shader = StudentShader::new(source(job.vertex), job.fragment.map(source))?;
     let gpu = match Gpu::new(&settings.gpu_options(job.validate, job.device)) {
         Ok(gpu) => gpu,
         Err(e) => {
@@ -39,12 +34,8 @@ pub fn worker(settings: &gouraud::Settings) -> Result<(), Failure> {
     writeln!(out, "ready")?;
     out.flush()?;
     let mut live: Option<(u64, LiveScene)> = None;
-    loop {
-        line.clear();
-        if input.read_line(&mut line)? == 0 {
-            break;
-        }
-        let request: Request = serde_json::from_str(&line)?;
+    for line in input.lines() {
+        let request: Request = serde_json::from_str(&line?)?;
         let drawn = match prepare(&gpu, &shader, &mut live, &request) {
             Ok(scene) => {
                 // The viewer times the draw alone, from here.
