@@ -5,6 +5,8 @@ use gouraud::lang::Texts;
 use gouraud::render::Overlay;
 use winit::keyboard::{Key, NamedKey};
 
+use Action::*;
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Action {
     ToggleMode,
@@ -40,56 +42,36 @@ pub const MOUSE: &[(&str, &str)] = &[
 
 /// (keys as printed, the description's message id in src/lang/*.ftl, action).
 pub const KEYS: &[(&str, &str, Action)] = &[
-    ("f", "view-key-mode", Action::ToggleMode),
-    ("n", "view-key-normals", Action::CycleNormals),
-    ("1", "view-key-ambient", Action::ToggleTerm(0)),
-    ("2", "view-key-diffuse", Action::ToggleTerm(1)),
-    ("3", "view-key-specular", Action::ToggleTerm(2)),
-    ("m", "view-key-material", Action::CyclePreset),
-    ("c", "view-key-space", Action::ToggleLightSpace),
-    ("tab", "view-key-next-light", Action::NextLight),
-    (
-        "arrows",
-        "view-key-move-light",
-        Action::MoveLight(DVec3::ZERO),
-    ),
+    ("f", "view-key-mode", ToggleMode),
+    ("n", "view-key-normals", CycleNormals),
+    ("1", "view-key-ambient", ToggleTerm(0)),
+    ("2", "view-key-diffuse", ToggleTerm(1)),
+    ("3", "view-key-specular", ToggleTerm(2)),
+    ("m", "view-key-material", CyclePreset),
+    ("c", "view-key-space", ToggleLightSpace),
+    ("tab", "view-key-next-light", NextLight),
+    ("arrows", "view-key-move-light", MoveLight(DVec3::ZERO)),
     (
         "page up/down",
         "view-key-light-depth",
-        Action::MoveLight(DVec3::ZERO),
+        MoveLight(DVec3::ZERO),
     ),
-    ("r", "view-key-reset", Action::ResetView),
-    ("p", "view-key-screenshot", Action::Screenshot),
-    ("s", "view-key-save", Action::SaveScene),
-    ("u", "view-key-panel", Action::TogglePanel),
-    (
-        "4",
-        "view-key-wireframe",
-        Action::ToggleOverlay(Overlay::Wireframe),
-    ),
+    ("r", "view-key-reset", ResetView),
+    ("p", "view-key-screenshot", Screenshot),
+    ("s", "view-key-save", SaveScene),
+    ("u", "view-key-panel", TogglePanel),
+    ("4", "view-key-wireframe", ToggleOverlay(Overlay::Wireframe)),
     (
         "5",
         "view-key-overlay-normals",
-        Action::ToggleOverlay(Overlay::Normals),
+        ToggleOverlay(Overlay::Normals),
     ),
-    (
-        "6",
-        "view-key-vertices",
-        Action::ToggleOverlay(Overlay::Vertices),
-    ),
-    (
-        "7",
-        "view-key-provoking",
-        Action::ToggleOverlay(Overlay::Provoking),
-    ),
-    (
-        "8",
-        "view-key-lights",
-        Action::ToggleOverlay(Overlay::Lights),
-    ),
-    ("v", "view-key-split", Action::ToggleSplit),
-    ("h or ?", "view-key-help", Action::Help),
-    ("q or esc", "view-key-quit", Action::Quit),
+    ("6", "view-key-vertices", ToggleOverlay(Overlay::Vertices)),
+    ("7", "view-key-provoking", ToggleOverlay(Overlay::Provoking)),
+    ("8", "view-key-lights", ToggleOverlay(Overlay::Lights)),
+    ("v", "view-key-split", ToggleSplit),
+    ("h or ?", "view-key-help", Help),
+    ("q or esc", "view-key-quit", Quit),
 ];
 
 pub fn action_for(key: &Key) -> Option<Action> {
@@ -123,11 +105,9 @@ pub fn script_action(key: char) -> Option<Action> {
 /// The key map in the language of `texts` (`--lang`; the keys themselves as typed).
 pub fn help(texts: &Texts) -> String {
     let mut out = texts.get("view-keys-title", &[]) + "\n";
-    for (input, id) in MOUSE {
+    let keys = KEYS.iter().map(|&(keys, id, _)| (keys, id));
+    for (input, id) in MOUSE.iter().copied().chain(keys) {
         out.push_str(&format!("  {input:<34} {}\n", texts.get(id, &[])));
-    }
-    for (keys, id, _) in KEYS {
-        out.push_str(&format!("  {keys:<34} {}\n", texts.get(id, &[])));
     }
     out
 }

@@ -109,10 +109,11 @@ pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
                 if let Some(lines) = &info.student {
                     folded_text(ui, tr(t, "view-student"), &lines.join("\n"), true);
                 }
-                // The probe first, its summary in view at any height; the per-vertex
-                // detail folds open.
+                // The probe first, its summary (the three shadings' colours and the PNG's
+                // value) in view at any height; the per-vertex detail folds open.
                 if let Some(probe) = &info.probe {
-                    probed(ui, probe, t);
+                    ui.label(RichText::new(&probe.summary).monospace().size(11.0));
+                    folded_text(ui, tr(t, "view-probe-detail"), &probe.detail, false);
                 }
                 drawn(ui, info);
                 actions.overlays = overlays(ui, info);
@@ -122,13 +123,6 @@ pub fn show(root: &mut Ui, view: &mut View, info: &PanelInfo) -> PanelActions {
             });
         });
     actions
-}
-
-/// The last probe: its summary (the three shadings' colours and the PNG's value), then the
-/// full explanation, folded.
-fn probed(ui: &mut Ui, probe: &ProbeText, t: &Texts) {
-    ui.label(RichText::new(&probe.summary).monospace().size(11.0));
-    folded_text(ui, tr(t, "view-probe-detail"), &probe.detail, false);
 }
 
 /// `text` in monospace (a probe's, the shader compiler's `FILE:LINE:COL: ...`), scrolled
@@ -281,12 +275,8 @@ fn objects(ui: &mut Ui, view: &mut View, meshes: &MeshCache, t: &Texts) {
             if let Some(base) = base
                 && base.len() > 1
             {
-                ui.label(
-                    RichText::new(
-                        t.get("view-mesh-materials", &[("count", base.len().to_string())]),
-                    )
-                    .weak(),
-                );
+                let count = t.get("view-mesh-materials", &[("count", base.len().to_string())]);
+                ui.label(RichText::new(count).weak());
             }
             // A key the override leaves alone shows the mesh's (first) material.
             // (OpenGL's default material where a shape has none.)
@@ -349,35 +339,31 @@ fn readable(x: f64, decimals: std::ops::RangeInclusive<usize>) -> String {
 
 /// Three colour components, each 0 ..= 1e15 (the scene format's range); true when changed.
 fn rgb(ui: &mut Ui, label: &str, v: &mut DVec3) -> bool {
-    three(
-        ui,
-        label,
-        v,
-        ["r ", "g ", "b "],
-        0.005,
-        0.0..=MAX_LIGHTING_VALUE,
-    )
+    three(ui, label, v, "rgb", 0.005, 0.0..=MAX_LIGHTING_VALUE)
 }
 
 /// A position, any finite values.
 fn xyz(ui: &mut Ui, label: &str, v: &mut DVec3) -> bool {
-    three(ui, label, v, ["x ", "y ", "z "], 0.02, -1e6..=1e6)
+    three(ui, label, v, "xyz", 0.02, -1e6..=1e6)
 }
 
-/// Three number fields after `label`, `names` before them, dragged at `speed` within `range`
-/// (a value typed beyond it is kept); true when one changed.
+/// Three number fields after `label`, each after its letter of `names`, dragged at `speed`
+/// within `range` (a value typed beyond it is kept); true when one changed.
 fn three(
     ui: &mut Ui,
     label: &str,
     v: &mut DVec3,
-    names: [&str; 3],
+    names: &str,
     speed: f64,
     range: std::ops::RangeInclusive<f64>,
 ) -> bool {
     let mut changed = false;
     ui.horizontal(|ui| {
         ui.label(format!("{label:<8}"));
-        for (c, name) in [&mut v.x, &mut v.y, &mut v.z].into_iter().zip(names) {
+        for (c, name) in [&mut v.x, &mut v.y, &mut v.z]
+            .into_iter()
+            .zip(names.chars())
+        {
             changed |= ui
                 .add(
                     DragValue::new(c)
@@ -386,7 +372,7 @@ fn three(
                         .clamp_existing_to_range(false)
                         .max_decimals(4)
                         .custom_formatter(readable)
-                        .prefix(name),
+                        .prefix(format!("{name} ")),
                 )
                 .changed();
         }

@@ -1,17 +1,19 @@
 //! What the UI paints over the panes of `--shader`.
 
+use egui::{Color32, FontId, vec2};
 use gouraud::lang::Texts;
 
 use super::StudentPane;
+use crate::panes::{DIFF_SCALE, PaneMode, PaneRect, Panes};
 
 /// What the UI paints over the panes of `--shader`: each pane's label, and where the student
 /// has no picture, grey over their pane (with the reason) and over the difference (which
 /// would otherwise be black, as for no difference).
 pub struct PaneLabels {
-    labels: Vec<(crate::panes::PaneRect, String)>,
+    labels: Vec<(PaneRect, String)>,
     /// The student's pane, when it has no picture, and why.
-    no_picture: Option<(crate::panes::PaneRect, Vec<String>)>,
-    no_difference: Option<crate::panes::PaneRect>,
+    no_picture: Option<(PaneRect, Vec<String>)>,
+    no_difference: Option<PaneRect>,
 }
 
 /// The grey a student's pane without a picture shows (no scene's background is exactly it
@@ -19,17 +21,15 @@ pub struct PaneLabels {
 pub const NO_PICTURE_GREY: u8 = 96;
 
 impl PaneLabels {
-    pub fn new(panes: &crate::panes::Panes, student: &StudentPane, texts: &Texts) -> PaneLabels {
-        use crate::panes::PaneMode;
+    pub fn new(panes: &Panes, student: &StudentPane, texts: &Texts) -> PaneLabels {
         let mut labels = Vec::new();
         let mut no_picture = None;
         let mut no_difference = None;
         for pane in &panes.panes {
             let label = match pane.mode {
-                PaneMode::Shading(m) => texts.get(
-                    "view-pane-lecture",
-                    &[("mode", gouraud::scene::mode_name(m).to_string())],
-                ),
+                PaneMode::Shading(_) => {
+                    texts.get("view-pane-lecture", &[("mode", pane.mode.name().into())])
+                }
                 PaneMode::Student => {
                     if !student.has_picture() {
                         no_picture = Some((pane.rect, student.status_lines(texts)));
@@ -40,10 +40,7 @@ impl PaneLabels {
                     if !student.has_picture() {
                         no_difference = Some(pane.rect);
                     }
-                    texts.get(
-                        "view-pane-difference",
-                        &[("scale", crate::panes::DIFF_SCALE.to_string())],
-                    )
+                    texts.get("view-pane-difference", &[("scale", DIFF_SCALE.to_string())])
                 }
                 PaneMode::Diff => "diff".to_string(),
             };
@@ -58,17 +55,15 @@ impl PaneLabels {
 
     /// What it shows, for the UI's reuse check.
     pub fn text(&self) -> Vec<String> {
-        let mut lines: Vec<String> = self.labels.iter().map(|(_, l)| l.clone()).collect();
-        if let Some((_, why)) = &self.no_picture {
-            lines.extend(why.iter().cloned());
-        }
-        lines
+        let why = self.no_picture.iter().flat_map(|(_, why)| why);
+        let labels = self.labels.iter().map(|(_, label)| label);
+        labels.chain(why).cloned().collect()
     }
 
     pub fn paint(&self, ctx: &egui::Context, pixels_per_point: f32) {
         let painter = ctx.layer_painter(egui::LayerId::background());
         let area = |rect| crate::paint::pane_area(rect, pixels_per_point);
-        let grey = egui::Color32::from_gray(NO_PICTURE_GREY);
+        let grey = Color32::from_gray(NO_PICTURE_GREY);
         if let Some(rect) = self.no_difference {
             painter.rect_filled(area(rect), 0.0, grey);
         }
@@ -76,29 +71,18 @@ impl PaneLabels {
             let area = area(*rect);
             painter.rect_filled(area, 0.0, grey);
             let text = why.join("\n");
-            let galley = painter.layout(
-                text,
-                egui::FontId::monospace(11.0),
-                egui::Color32::WHITE,
-                (area.width() - 12.0).max(10.0),
-            );
-            painter.galley(
-                area.min + egui::vec2(6.0, 6.0),
-                galley,
-                egui::Color32::WHITE,
-            );
+            let wrap = (area.width() - 12.0).max(10.0);
+            let galley = painter.layout(text, FontId::monospace(11.0), Color32::WHITE, wrap);
+            painter.galley(area.min + vec2(6.0, 6.0), galley, Color32::WHITE);
         }
         for (rect, label) in &self.labels {
             // In the strip above the pane.
-            let at = egui::pos2(area(*rect).min.x, 0.0) + egui::vec2(6.0, 3.0);
-            let galley = painter.layout_no_wrap(
-                label.clone(),
-                egui::FontId::proportional(12.0),
-                egui::Color32::WHITE,
-            );
+            let at = egui::pos2(area(*rect).min.x, 0.0) + vec2(6.0, 3.0);
+            let font = FontId::proportional(12.0);
+            let galley = painter.layout_no_wrap(label.clone(), font, Color32::WHITE);
             let back = egui::Rect::from_min_size(at, galley.size()).expand(2.0);
-            painter.rect_filled(back, 2.0, egui::Color32::from_black_alpha(160));
-            painter.galley(at, galley, egui::Color32::WHITE);
+            painter.rect_filled(back, 2.0, Color32::from_black_alpha(160));
+            painter.galley(at, galley, Color32::WHITE);
         }
     }
 }
