@@ -219,10 +219,7 @@ fn main() -> ExitCode {
     let argv: Vec<std::ffi::OsString> = std::env::args_os().collect();
     let help = keys::help(&Texts::new(lang_of(&argv)));
     let matches = Args::command().after_help(help).get_matches_from(argv);
-    let args = match Args::from_arg_matches(&matches) {
-        Ok(a) => a,
-        Err(e) => e.exit(),
-    };
+    let args = Args::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     match run(args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => f.report("gouraud-view"),

@@ -172,10 +172,8 @@ impl Panes {
             for &shading in &shadings {
                 let mut pane_scene = scene.clone();
                 pane_scene.shading.mode = shading;
-                scenes.push(render::prepare_meshes(
-                    &pane_scene,
-                    meshes.raws(&pane_scene)?,
-                )?);
+                let raws = meshes.raws(&pane_scene)?;
+                scenes.push(render::prepare_meshes(&pane_scene, raws)?);
             }
             panes.push(PreparedPane {
                 mode,
@@ -211,10 +209,14 @@ impl Panes {
         Ok(())
     }
 
-    /// Copies the working scene's lights (positions, spaces) into every pane.
+    /// Copies the working scene's lights (positions, spaces) into every pane, which holds
+    /// those its plan uses: positions and spaces only change the camera-dependent state
+    /// (`set_camera`), not the plan.
     pub fn sync_lights(&mut self, scene: &Scene) {
         for prepared in self.panes.iter_mut().flat_map(|p| &mut p.scenes) {
-            crate::view::copy_lights(scene, prepared);
+            for (slot, &i) in prepared.scene_lights.iter_mut().zip(&prepared.plan.lights) {
+                *slot = scene.lights[i].clone();
+            }
         }
     }
 
@@ -226,11 +228,6 @@ impl Panes {
     pub fn take_constants(&mut self, old: &Scene, new: &Scene, meshes: &MeshCache) -> bool {
         let mut same_otherwise = new.clone();
         same_otherwise.ambient = old.ambient;
-        if same_otherwise.lights.len() != old.lights.len()
-            || same_otherwise.objects.len() != old.objects.len()
-        {
-            return false;
-        }
         for (l, o) in same_otherwise.lights.iter_mut().zip(&old.lights) {
             l.color = o.color;
         }
@@ -240,6 +237,7 @@ impl Panes {
             }
             object.material = o.material;
         }
+        // (A light or object added or removed differs here too.)
         if same_otherwise != *old {
             return false;
         }

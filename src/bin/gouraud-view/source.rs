@@ -61,10 +61,8 @@ impl Watch {
         let mut changed = false;
         for (path, last) in &mut self.files {
             let now = stamp(path);
-            if now != *last {
-                *last = now;
-                changed = true;
-            }
+            changed |= now != *last;
+            *last = now;
         }
         changed
     }

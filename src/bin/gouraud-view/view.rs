@@ -3,7 +3,6 @@
 
 use glam::{DVec3, DVec4};
 use gouraud::lighting::camera;
-use gouraud::render::PreparedScene;
 use gouraud::scene::{LightSpace, Material, MaterialOverride, NormalSource, Scene, ShadingMode};
 
 use crate::camera::OrbitCamera;
@@ -17,38 +16,31 @@ pub fn presets() -> [(&'static str, Material); 4] {
         // the light's own colour), a high exponent for a small, sharp highlight.
         (
             "red plastic",
-            Material {
-                ka: DVec3::new(0.3, 0.0, 0.0),
-                kd: DVec3::new(0.8, 0.0, 0.0),
-                ks: DVec3::new(0.8, 0.8, 0.8),
-                shininess: 80.0,
-                ke: DVec3::ZERO,
-            },
+            preset([0.3, 0.0, 0.0], [0.8, 0.0, 0.0], [0.8, 0.8, 0.8], 80.0),
         ),
         // Exercise 1, yellow metal: a metal's highlight takes its own colour, so ks is yellow
         // (no blue anywhere).
         (
             "yellow metal",
-            Material {
-                ka: DVec3::new(0.5, 0.5, 0.0),
-                kd: DVec3::new(0.5, 0.5, 0.0),
-                ks: DVec3::new(0.7, 0.7, 0.0),
-                shininess: 40.0,
-                ke: DVec3::ZERO,
-            },
+            preset([0.5, 0.5, 0.0], [0.5, 0.5, 0.0], [0.7, 0.7, 0.0], 40.0),
         ),
         // Exercise 6, grey metal: grey everywhere, a strong grey highlight.
         (
             "grey metal",
-            Material {
-                ka: DVec3::new(0.25, 0.25, 0.25),
-                kd: DVec3::new(0.4, 0.4, 0.4),
-                ks: DVec3::new(0.8, 0.8, 0.8),
-                shininess: 60.0,
-                ke: DVec3::ZERO,
-            },
+            preset([0.25, 0.25, 0.25], [0.4, 0.4, 0.4], [0.8, 0.8, 0.8], 60.0),
         ),
     ]
+}
+
+/// A preset's ka, kd, ks and n (no emission).
+fn preset(ka: [f64; 3], kd: [f64; 3], ks: [f64; 3], shininess: f64) -> Material {
+    Material {
+        ka: DVec3::from_array(ka),
+        kd: DVec3::from_array(kd),
+        ks: DVec3::from_array(ks),
+        shininess,
+        ke: DVec3::ZERO,
+    }
 }
 
 #[derive(Clone)]
@@ -120,8 +112,7 @@ impl View {
     pub fn cycle_preset(&mut self) {
         self.preset = match self.preset {
             None => Some(0),
-            Some(i) if i + 1 < presets().len() => Some(i + 1),
-            Some(_) => None,
+            Some(i) => Some(i + 1).filter(|&next| next < presets().len()),
         };
         for (object, original) in self.scene.objects.iter_mut().zip(&self.loaded.objects) {
             object.material = match self.preset {
@@ -195,13 +186,11 @@ impl View {
     /// positions and spaces), which needs no new plan.
     pub fn differs_in_light_places_only(&self, other: &Scene) -> bool {
         let mut moved = other.clone();
-        if moved.lights.len() != self.scene.lights.len() {
-            return false;
-        }
         for (m, l) in moved.lights.iter_mut().zip(&self.scene.lights) {
             m.position = l.position;
             m.space = l.space;
         }
+        // (A light added or removed differs here too.)
         moved == self.scene
     }
 
@@ -242,14 +231,6 @@ impl View {
             "gouraud-view: {} | {mode}, {normals}, {terms} | {material} | {light}{time}",
             self.scene.display_name()
         )
-    }
-}
-
-/// Copies `scene`'s lights into `prepared`, which holds those its plan uses: positions and
-/// spaces only change the camera-dependent state (`set_camera`), not the plan.
-pub fn copy_lights(scene: &Scene, prepared: &mut PreparedScene) {
-    for (slot, &i) in prepared.scene_lights.iter_mut().zip(&prepared.plan.lights) {
-        *slot = scene.lights[i].clone();
     }
 }
 

@@ -99,9 +99,8 @@ impl App {
     /// Before a frame: the pointer moves to each scripted click of that frame.
     pub(super) fn scripted_moves(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
         while let Some(position) = self.script.next_move() {
-            let device_id = DeviceId::dummy();
             let moved = WindowEvent::CursorMoved {
-                device_id,
+                device_id: DeviceId::dummy(),
                 position,
             };
             self.window_event_inner(event_loop, moved)?;
@@ -113,12 +112,10 @@ impl App {
     pub(super) fn scripted_clicks(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
         while self.script.next_click() {
             for state in [ElementState::Pressed, ElementState::Released] {
-                let device_id = DeviceId::dummy();
-                let button = MouseButton::Left;
                 let click = WindowEvent::MouseInput {
-                    device_id,
+                    device_id: DeviceId::dummy(),
                     state,
-                    button,
+                    button: MouseButton::Left,
                 };
                 self.window_event_inner(event_loop, click)?;
             }
@@ -138,9 +135,7 @@ impl App {
         };
         let ui = &mut screen.ui;
         let taken = ui.on_event(&screen.window, event);
-        if ui.wants_repaint {
-            self.redraw = true;
-        }
+        self.redraw |= ui.wants_repaint;
         // Only the panel's own input is kept from the view; without the panel, nothing is.
         self.panel_shown
             && match event {
@@ -217,12 +212,9 @@ impl ApplicationHandler<UserEvent> for App {
     }
 
     fn user_event(&mut self, event_loop: &ActiveEventLoop, event: UserEvent) {
-        match event {
-            UserEvent::StdinClosed => {
-                if self.script.stdin_closed() {
-                    event_loop.exit();
-                }
-            }
+        let UserEvent::StdinClosed = event;
+        if self.script.stdin_closed() {
+            event_loop.exit();
         }
     }
 

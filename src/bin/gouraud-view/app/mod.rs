@@ -121,9 +121,7 @@ impl App {
 
     /// Ends the event loop with `failure` (the first one seen is the one reported).
     fn fail(&mut self, event_loop: &ActiveEventLoop, failure: Failure) {
-        if self.failure.is_none() {
-            self.failure = Some(failure);
-        }
+        self.failure.get_or_insert(failure);
         event_loop.exit();
     }
 
@@ -280,9 +278,7 @@ impl App {
 
     /// The student's pane and the scene's files: read again where they changed.
     fn poll_reload(&mut self) -> anyhow::Result<()> {
-        if self.stage.student.as_mut().is_some_and(StudentPane::poll) {
-            self.redraw = true;
-        }
+        self.redraw |= self.stage.student.as_mut().is_some_and(StudentPane::poll);
         if self.stage.reload(gfx(&mut self.screen))? {
             self.redraw = true;
             self.update_title();

@@ -62,9 +62,9 @@ pub struct Anchor {
     /// corners (model to eye is affine, so they hold in model space too).
     pub point: DVec3,
     /// The lecture's vectors at the point as the click found them (`figure::vectors`: N, V,
-    /// and per light L, R, H with Blinn), their directions taken into model space so that
-    /// they turn with the surface.
-    pub vectors: Vec<(Vector, DVec3)>,
+    /// and per light L, R, H with Blinn), each with its direction taken into model space so
+    /// that it turns with the surface.
+    pub vectors: Vec<(DVec3, Vector)>,
 }
 
 /// One of the lecture's vectors where it is drawn now, in window pixels.
@@ -119,20 +119,14 @@ impl Probed {
         }) else {
             return Ok(None);
         };
-        let pixel = (x - pane.rect.x, y - pane.rect.y);
+        let (px, py) = (x - pane.rect.x, y - pane.rect.y);
         let prepared = &pane.scenes[0];
-        let probe = gouraud::probe::render_and_probe(gpu, prepared, &[pixel])?
+        let probe = gouraud::probe::render_and_probe(gpu, prepared, &[(px, py)])?
             .into_iter()
             .next()
             .expect("one pixel probed");
-        eprintln!(
-            "gouraud-view: probe of pane {} ({}) at ({}, {}):\n{}",
-            index,
-            pane.mode.name(),
-            pixel.0,
-            pixel.1,
-            probe.to_text_in(texts)
-        );
+        let (mode, text) = (pane.mode.name(), probe.to_text_in(texts));
+        eprintln!("gouraud-view: probe of pane {index} ({mode}) at ({px}, {py}):\n{text}");
         let anchor = probe
             .surface
             .as_ref()
@@ -175,11 +169,9 @@ impl Probed {
                     let f = |p: [f64; 2]| [p[0] as f32, p[1] as f32];
                     Some([f(a?), f(b?), f(c?), f(point)])
                 })();
-                let arrows = if marks.is_some() {
+                let arrows = marks.map_or_else(Vec::new, |_| {
                     arrows(anchor, &prepared.projection, &object.model_view, rect)
-                } else {
-                    Vec::new()
-                };
+                });
                 Some(PaneMarks {
                     pane: i,
                     rect,
@@ -194,26 +186,20 @@ impl Probed {
     /// pixels (what `gouraud probe --pixel` of that pane takes), for scripts and tests.
     pub fn print_marks(&self, panes: &Panes) {
         for m in self.marks(panes) {
-            let mode = panes.panes[m.pane].mode.name();
+            let pane = m.pane;
+            let mode = panes.panes[pane].mode.name();
             match m.marks {
                 Some([.., [x, y]]) => {
                     eprintln!(
-                        "gouraud-view: probe mark in pane {} ({mode}) at ({:.2}, {:.2})",
-                        m.pane,
+                        "gouraud-view: probe mark in pane {pane} ({mode}) at ({:.2}, {:.2})",
                         f64::from(x) - f64::from(m.rect.x),
                         f64::from(y) - f64::from(m.rect.y)
                     );
                     let labels: Vec<&str> = m.arrows.iter().map(|a| a.label.as_str()).collect();
-                    eprintln!(
-                        "gouraud-view: vectors in pane {}: {}",
-                        m.pane,
-                        labels.join(", ")
-                    );
+                    let labels = labels.join(", ");
+                    eprintln!("gouraud-view: vectors in pane {pane}: {labels}");
                 }
-                None => eprintln!(
-                    "gouraud-view: probe mark in pane {} ({mode}): out of view",
-                    m.pane
-                ),
+                None => eprintln!("gouraud-view: probe mark in pane {pane} ({mode}): out of view"),
             }
         }
     }
@@ -233,12 +219,8 @@ impl Anchor {
         let to_model = object.model_view.inverse();
         let vectors = vectors::vectors(surface, At::Fragment, prepared.options.blinn)
             .map(|(_, list)| {
-                list.into_iter()
-                    .map(|v| {
-                        let d = to_model.transform_vector3(v.direction);
-                        (v, d)
-                    })
-                    .collect()
+                let in_model = |v: Vector| (to_model.transform_vector3(v.direction), v);
+                list.into_iter().map(in_model).collect()
             })
             .unwrap_or_default();
         Some(Anchor {
@@ -275,7 +257,7 @@ fn arrows(
     anchor
         .vectors
         .iter()
-        .map(|(v, model)| {
+        .map(|(model, v)| {
             let direction = model_view.transform_vector3(*model).normalize_or_zero();
             let tip = vectors::project(projection, w, h, point + direction * length)
                 .filter(|tip| (*tip - origin).length() >= END_ON);

@@ -111,10 +111,7 @@ impl Script {
             .get(self.clicks_moved)
             .filter(|c| c.frame <= next)?;
         self.clicks_moved += 1;
-        Some(PhysicalPosition::new(
-            f64::from(click.x),
-            f64::from(click.y),
-        ))
+        Some(PhysicalPosition::new(click.x, click.y).cast())
     }
 
     /// After a frame is presented: whether a click whose pointer moved before it is due now

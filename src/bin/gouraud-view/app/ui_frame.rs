@@ -39,15 +39,12 @@ impl OverPanes {
             .filter(|_| split)
             .map(|s| PaneLabels::new(panes, s, texts));
         let label = |mode| label_id(mode).map_or_else(String::new, |id| texts.get(id, &[]));
-        let strip = if split {
-            panes
-                .panes
-                .iter()
-                .map(|p| (p.rect, label(p.mode)))
-                .collect()
-        } else {
-            Vec::new()
-        };
+        let strip = panes
+            .panes
+            .iter()
+            .filter(|_| split)
+            .map(|p| (p.rect, label(p.mode)))
+            .collect();
         OverPanes {
             pictures,
             strip,
@@ -134,9 +131,7 @@ impl App {
                 actions = panel::show(root, view, &info);
             }
         });
-        if screen.ui.wants_repaint {
-            self.redraw = true;
-        }
+        self.redraw |= screen.ui.wants_repaint;
         screen.gfx.update_ui_textures(textures)?;
         self.take_panel(event_loop, before, actions)
     }
