@@ -60,81 +60,61 @@ impl Gfx {
     /// Renders each difference pane of `panes` (cameras set) offscreen, subtracts, and hands
     /// the result to the UI renderer: per difference pane, its rectangle and the texture the
     /// UI shows it with. With `student` (the student's picture at its pane's size), the same
-    /// for the student's pane and its difference from the lecture's, rendered at that size.
+    /// for the student's pane and for |lecture − student| × DIFF_SCALE in the difference pane
+    /// (the lecture's picture rendered offscreen from the student pane's scene, so at the
+    /// student picture's size and camera).
     pub fn difference_images(
         &mut self,
         panes: &Panes,
         student: Option<&RgbImage>,
     ) -> anyhow::Result<Vec<(PaneRect, egui::TextureId)>> {
+        let lecture_scene = student.and_then(|picture| {
+            let size = (picture.width(), picture.height());
+            let pane = panes.panes.iter().find(|p| p.mode == PaneMode::Student)?;
+            pane.scenes.first().filter(|s| (s.width, s.height) == size)
+        });
         let mut shown = Vec::new();
-        let mut slot = 0;
         for (pane, gpu_pane) in panes.panes.iter().zip(&mut self.panes) {
-            let (PaneMode::Diff, PaneGpu::Offscreen(renderers)) = (pane.mode, gpu_pane) else {
+            let PaneGpu::Offscreen(renderers) = gpu_pane else {
                 continue;
             };
-            let [smooth, fragment] = &pane.scenes[..] else {
-                anyhow::bail!("a difference pane without its two scenes");
-            };
-            let scenes = [smooth, fragment];
-            let pictures = PaneRenderers::render(renderers, &self.gpu, &scenes, panes.generation)?;
-            let pixels = difference(&pictures[0], &pictures[1]).into_raw();
-            let id = self
-                .ui
-                .set_exact_image(slot, smooth.width, smooth.height, &pixels)?;
-            shown.push((pane.rect, id));
-            slot += 1;
-        }
-        if let Some(picture) = student {
-            slot = self.student_images(panes, picture, slot, &mut shown)?;
-        }
-        let keep: Vec<u32> = (0..slot).collect();
-        self.ui.retain_exact_images(&keep);
-        Ok(shown)
-    }
-
-    /// The student's picture into its pane, and |lecture − student| × DIFF_SCALE into the
-    /// difference pane (the lecture's picture rendered offscreen from the student pane's
-    /// scene, so at the student picture's size and camera), from UI slot `slot` on; the next
-    /// free slot.
-    fn student_images(
-        &mut self,
-        panes: &Panes,
-        picture: &RgbImage,
-        mut slot: u32,
-        shown: &mut Vec<(PaneRect, egui::TextureId)>,
-    ) -> anyhow::Result<u32> {
-        let size = (picture.width(), picture.height());
-        let lecture_scene = panes
-            .panes
-            .iter()
-            .find(|p| p.mode == PaneMode::Student)
-            .and_then(|p| p.scenes.first())
-            .filter(|s| (s.width, s.height) == size);
-        for (pane, gpu_pane) in panes.panes.iter().zip(&mut self.panes) {
-            let PaneGpu::Offscreen(renderer) = gpu_pane else {
-                continue;
-            };
-            let pixels = match pane.mode {
-                PaneMode::Student => picture.as_raw().clone(),
-                PaneMode::Shading(_) | PaneMode::Diff => continue,
-                PaneMode::StudentDiff => {
+            let (width, height, pixels) = match (pane.mode, student) {
+                (PaneMode::Diff, _) => {
+                    let [smooth, fragment] = &pane.scenes[..] else {
+                        anyhow::bail!("a difference pane without its two scenes");
+                    };
+                    let scenes = [smooth, fragment];
+                    let pictures =
+                        PaneRenderers::render(renderers, &self.gpu, &scenes, panes.generation)?;
+                    let pixels = difference(&pictures[0], &pictures[1]).into_raw();
+                    (smooth.width, smooth.height, pixels)
+                }
+                (PaneMode::Student, Some(picture)) => {
+                    (picture.width(), picture.height(), picture.as_raw().clone())
+                }
+                (PaneMode::StudentDiff, Some(picture)) => {
                     let Some(scene) = lecture_scene else {
                         continue;
                     };
-                    let scenes = [scene];
                     let lecture =
-                        PaneRenderers::render(renderer, &self.gpu, &scenes, panes.generation)?;
-                    difference(&lecture[0], picture).into_raw()
+                        PaneRenderers::render(renderers, &self.gpu, &[scene], panes.generation)?;
+                    let pixels = difference(&lecture[0], picture).into_raw();
+                    (picture.width(), picture.height(), pixels)
                 }
+                _ => continue,
             };
-            let id = self.ui.set_exact_image(slot, size.0, size.1, &pixels)?;
+            let slot = shown.len() as u32;
+            let id = self.ui.set_exact_image(slot, width, height, &pixels)?;
+            // (A difference pane's pictures are its own size: its scenes' cameras are set
+            // for it.)
             let rect = PaneRect {
-                width: size.0.min(pane.rect.width),
+                width: width.min(pane.rect.width),
                 ..pane.rect
             };
             shown.push((rect, id));
-            slot += 1;
         }
-        Ok(slot)
+        let keep: Vec<u32> = (0..shown.len() as u32).collect();
+        self.ui.retain_exact_images(&keep);
+        Ok(shown)
     }
 }
