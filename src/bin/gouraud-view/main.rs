@@ -176,17 +176,14 @@ pub struct ScriptedClick {
 }
 
 fn parse_click(s: &str) -> Result<ScriptedClick, String> {
-    let (at, frame) = match s.split_once('@') {
-        Some((at, f)) => (
-            at,
-            f.trim()
-                .parse::<u64>()
-                .ok()
-                .filter(|f| *f >= 1)
-                .ok_or_else(|| format!("'{s}': the frame after @ must be a whole number >= 1"))?,
-        ),
-        None => (s, 1),
-    };
+    // Without @F: frame 1.
+    let (at, frame) = s.split_once('@').unwrap_or((s, "1"));
+    let frame = frame
+        .trim()
+        .parse::<u64>()
+        .ok()
+        .filter(|f| *f >= 1)
+        .ok_or_else(|| format!("'{s}': the frame after @ must be a whole number >= 1"))?;
     let (x, y) = parse_position(at)?;
     Ok(ScriptedClick { x, y, frame })
 }

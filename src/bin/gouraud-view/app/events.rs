@@ -10,6 +10,7 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow};
 use winit::keyboard::ModifiersState;
 use winit::window::WindowId;
 
+use super::screen::Screen;
 use super::{App, UserEvent};
 use crate::keys;
 
@@ -200,8 +201,13 @@ impl ApplicationHandler<UserEvent> for App {
         if self.screen.is_some() {
             return;
         }
-        if let Err(e) = self.start(event_loop) {
-            self.fail(event_loop, e.into());
+        let (args, shown) = (self.script.args(), self.panel_shown);
+        match Screen::open(event_loop, args, shown, &self.stage, &self.options) {
+            Ok(screen) => {
+                self.screen = Some(screen);
+                self.script.started(&self.proxy);
+            }
+            Err(e) => self.fail(event_loop, e.into()),
         }
     }
 

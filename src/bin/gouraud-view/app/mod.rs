@@ -157,19 +157,6 @@ impl App {
         }
     }
 
-    fn start(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
-        let screen = Screen::open(
-            event_loop,
-            self.script.args(),
-            self.panel_shown,
-            &self.stage,
-            &self.options,
-        )?;
-        self.screen = Some(screen);
-        self.script.started(&self.proxy);
-        Ok(())
-    }
-
     /// Draws one frame if there is anything to draw on.
     fn frame(&mut self, event_loop: &ActiveEventLoop) -> anyhow::Result<()> {
         let Some(screen) = self.screen.as_mut() else {
