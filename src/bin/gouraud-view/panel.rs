@@ -231,14 +231,12 @@ fn lights(ui: &mut Ui, view: &mut View, t: &Texts) {
     section(ui, t.get("view-lights", &[("count", count)]), |ui| {
         for i in 0..view.scene.lights.len() {
             let light = &mut view.scene.lights[i];
-            let kind = tr(
-                t,
-                match light.kind {
-                    LightKind::Point => "view-kind-point",
-                    LightKind::Directional => "view-kind-directional",
-                    LightKind::Spot { .. } => "view-kind-spot",
-                },
-            );
+            let kind = match light.kind {
+                LightKind::Point => "view-kind-point",
+                LightKind::Directional => "view-kind-directional",
+                LightKind::Spot { .. } => "view-kind-spot",
+            };
+            let kind = tr(t, kind);
             let name = t.get("view-light", &[("i", i.to_string()), ("kind", kind)]);
             ui.label(RichText::new(name).strong());
             rgb(ui, &tr(t, "view-colour"), &mut light.color);
