@@ -55,11 +55,10 @@ pub fn text() -> String {
          standard input; rules in docs/scene-format.md):\n",
     );
     for r in READERS {
-        let extensions: Vec<String> = r.extensions.iter().map(|e| format!(".{e}")).collect();
         out.push_str(&format!(
             "\n{}\n  extensions: {}\n  reads:   {}\n  ignores: {}\n",
             r.name,
-            extensions.join(" "),
+            crate::joined(r.extensions.iter().map(|e| format!(".{e}")), " "),
             r.reads,
             r.ignores
         ));

@@ -104,6 +104,19 @@ fn check_side(flag: &str, v: u32) -> Result<u32, Failure> {
     }
 }
 
+/// The texts of `items` joined by `separator`.
+fn joined<T: std::fmt::Display>(items: impl IntoIterator<Item = T>, separator: &str) -> String {
+    let texts: Vec<String> = items.into_iter().map(|item| item.to_string()).collect();
+    texts.join(separator)
+}
+
+/// A progress bar of `len` steps, drawn by indicatif's `template`.
+fn progress_bar(len: usize, template: &str) -> indicatif::ProgressBar {
+    let style = indicatif::ProgressStyle::with_template(template)
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
+    indicatif::ProgressBar::new(len as u64).with_style(style)
+}
+
 /// A reader that closes its end early (`gouraud probe ... | head`) ends the process as it ends
 /// other Unix tools, by SIGPIPE, instead of making the next `println!` panic (Rust ignores
 /// SIGPIPE by default).

@@ -18,7 +18,7 @@ use gouraud::Settings;
 use gouraud::render::{self, BatchOptions, BatchRenderer, RgbImage};
 use gouraud::scene::{Camera, Scene};
 use gouraud::vk::{Gpu, GpuOptions};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 
 /// An output pattern with one printf-style frame number: `%d` or `%0Nd` (`%%` is a literal
 /// percent sign).
@@ -35,20 +35,13 @@ impl Pattern {
         let mut width = None;
         let mut chars = text.chars().peekable();
         while let Some(c) = chars.next() {
-            if c != '%' {
+            // A character of the name, or `%%`: a literal percent sign.
+            if c != '%' || chars.next_if_eq(&'%').is_some() {
                 parts.last_mut().expect("never empty").push(c);
                 continue;
             }
-            if chars.peek() == Some(&'%') {
-                chars.next();
-                parts.last_mut().expect("never empty").push('%');
-                continue;
-            }
-            let mut digits = String::new();
-            while let Some(d) = chars.peek().copied().filter(char::is_ascii_digit) {
-                digits.push(d);
-                chars.next();
-            }
+            let digits: String =
+                std::iter::from_fn(|| chars.next_if(char::is_ascii_digit)).collect();
             if chars.next() != Some('d') {
                 return Err(format!(
                     "output pattern '{text}': '%' must be followed by d, 0Nd or % \
@@ -197,11 +190,8 @@ pub fn run(
     let (width, height) = (prepared.width, prepared.height);
     let gpu = Gpu::new(options)?;
 
-    let progress = ProgressBar::new(frames.len() as u64);
-    progress.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} frames, {per_sec}, eta {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let template = "{bar:40} {pos}/{len} frames, {per_sec}, eta {eta}";
+    let progress = crate::progress_bar(frames.len(), template);
     let draw = if plan.serial { serial } else { pipelined };
     let result = draw(
         &gpu,
