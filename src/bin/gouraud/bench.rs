@@ -20,12 +20,13 @@
 //!   the thousands when the allocator hands it back and faults it in again every frame
 //!   (`platform::memory::fix_allocator_thresholds`); null off Linux.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
 
 use gouraud::Settings;
+use gouraud::platform::memory;
 use gouraud::render::{self, BatchOptions, BatchRenderer, PreparedScene};
 use gouraud::scene::Terms;
 use gouraud::trace::median;
@@ -77,17 +78,15 @@ pub fn run(args: BenchArgs, settings: &Settings) -> Result<(), Failure> {
         return Err(bad_input("--frames 0: must be at least 1"));
     }
     if args.sweep {
-        return run_sweep(
-            args.sizes,
-            args.size,
-            args.frames,
-            args.out.as_deref(),
-            args.json,
-        );
+        return run_sweep(&args);
     }
     let report = measure(&args, settings)?;
     if args.json {
-        println!("{}", report.json());
+        // One flat JSON object, the fields in declaration order; absent or non-finite numbers
+        // are null.
+        let json = serde_json::to_string(&report)
+            .expect("a flat struct of numbers and strings serialises");
+        println!("{json}");
     } else {
         print!("{}", report.text());
     }
@@ -96,40 +95,29 @@ pub fn run(args: BenchArgs, settings: &Settings) -> Result<(), Failure> {
 
 /// `--size WxH`, each side 1..=16384.
 fn parse_image_size(s: &str) -> Result<(u32, u32), String> {
-    let bad = || format!("--size '{s}': expected WIDTHxHEIGHT, each 1..=16384, e.g. 1920x1080");
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let side = |v: &str| match v.trim().parse::<u32>() {
-        Ok(n) if (1..=16384).contains(&n) => Ok(n),
-        _ => Err(bad()),
-    };
-    Ok((side(w)?, side(h)?))
+    let side = 1..=16384;
+    let size = sweep::parse_by(s).filter(|(w, h)| side.contains(w) && side.contains(h));
+    size.ok_or_else(|| {
+        format!("--size '{s}': expected WIDTHxHEIGHT, each 1..=16384, e.g. 1920x1080")
+    })
 }
 
-/// `gouraud bench --sweep`: the scaling table, printed (or its JSON), and written to `out`.
-fn run_sweep(
-    sizes: Option<sweep::Sizes>,
-    size: Option<(u32, u32)>,
-    frames: usize,
-    out: Option<&Path>,
-    json: bool,
-) -> Result<(), Failure> {
-    let sizes = sizes.map_or_else(|| sweep::DEFAULT_SIZES.to_vec(), |s| s.0);
+/// `gouraud bench --sweep`: the scaling table, printed (or its JSON), and written to `--out`.
+fn run_sweep(args: &BenchArgs) -> Result<(), Failure> {
+    let sizes = args
+        .sizes
+        .as_ref()
+        .map_or(&sweep::DEFAULT_SIZES[..], |s| s.0.as_slice());
     let work = tempfile::tempdir().context("cannot make a folder for the sweep's scenes")?;
-    let result = sweep::run(
-        &sizes,
-        size.unwrap_or((1920, 1080)),
-        frames.min(5),
-        work.path(),
-    )?;
-    if json {
-        println!(
-            "{}",
-            serde_json::to_string(&result).context("the sweep as JSON")?
-        );
+    let image = args.size.unwrap_or((1920, 1080));
+    let result = sweep::run(sizes, image, args.frames.min(5), work.path())?;
+    if args.json {
+        let json = serde_json::to_string(&result).context("the sweep as JSON")?;
+        println!("{json}");
     } else {
         print!("{}", sweep::markdown(&result));
     }
-    if let Some(dir) = out {
+    if let Some(dir) = &args.out {
         for path in sweep::write(&result, dir)? {
             eprintln!("gouraud: wrote {}", path.display());
         }
@@ -215,7 +203,8 @@ fn measure(args: &BenchArgs, settings: &Settings) -> anyhow::Result<Report> {
         lit.submit(0, &prepared)?;
         lit.finish_into(0, &mut image)?;
     }
-    let peak_rss_bytes = peak_rss();
+    // The process's peak resident set, in bytes; None where it is not measured (off Linux).
+    let peak_rss_bytes = memory::peak_resident_kib().map(|kib| kib * 1024);
     trace_memory(settings, "steady frames");
 
     let mut floor = (!args.no_floor)
@@ -223,7 +212,7 @@ fn measure(args: &BenchArgs, settings: &Settings) -> anyhow::Result<Report> {
         .transpose()?;
 
     let (mut lit_times, mut gpu_times, mut floor_times) = (vec![], vec![], vec![]);
-    let faults_before = gouraud::platform::memory::minor_faults();
+    let faults_before = memory::minor_faults();
     for _ in 0..frames {
         let t = Instant::now();
         lit.submit(0, &prepared)?;
@@ -241,7 +230,7 @@ fn measure(args: &BenchArgs, settings: &Settings) -> anyhow::Result<Report> {
     }
     let steady_frames = (lit_times.len() + floor_times.len()) as f64;
     let page_faults_per_frame = faults_before
-        .zip(gouraud::platform::memory::minor_faults())
+        .zip(memory::minor_faults())
         .map(|(before, after)| after.saturating_sub(before) as f64 / steady_frames);
     let drawn_triangles = lit.drawn_triangles(0);
 
@@ -316,7 +305,6 @@ fn trace_memory(settings: &Settings, stage: &str) {
     if level == 0 {
         return;
     }
-    use gouraud::platform::memory;
     eprintln!(
         "memory after {stage}: {} resident, {} peak",
         memory::mib_or_not_measured(memory::resident_kib(), 1),
@@ -330,24 +318,11 @@ fn trace_memory(settings: &Settings, stage: &str) {
     }
 }
 
-/// The process's peak resident set, in bytes; None where it is not measured (off Linux).
-fn peak_rss() -> Option<u64> {
-    gouraud::platform::memory::peak_resident_kib().map(|kib| kib * 1024)
-}
-
 impl Report {
-    /// One flat JSON object, the fields in declaration order; absent or non-finite numbers
-    /// are null.
-    pub fn json(&self) -> String {
-        serde_json::to_string(self).expect("a flat struct of numbers and strings serialises")
-    }
-
     pub fn text(&self) -> String {
         let ms = |s: f64| format!("{:10.3} ms", s * 1e3);
         let mut out = String::new();
-        let mut line = |k: &str, v: String| {
-            out.push_str(&format!("{k:<16}{v}\n"));
-        };
+        let mut line = |k: &str, v: String| out.push_str(&format!("{k:<16}{v}\n"));
         line("scene", self.scene.clone());
         line("device", self.device.clone());
         line(
@@ -396,18 +371,13 @@ impl Report {
             );
         }
         line("png encode", ms(self.encode_s));
-        line(
-            "peak memory",
-            gouraud::platform::memory::mib_or_not_measured(
-                self.peak_rss_bytes.map(|b| b / 1024),
-                1,
-            ),
-        );
+        let peak_kib = self.peak_rss_bytes.map(|b| b / 1024);
+        line("peak memory", memory::mib_or_not_measured(peak_kib, 1));
         line(
             "page faults",
             match self.page_faults_per_frame {
                 Some(f) => format!("{f:.0} per steady frame"),
-                None => gouraud::platform::memory::NOT_MEASURED.to_string(),
+                None => memory::NOT_MEASURED.to_string(),
             },
         );
         out

@@ -8,7 +8,6 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use anyhow::{Context as _, bail};
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -54,23 +53,23 @@ pub struct Sweep {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sizes(pub Vec<(u32, u32)>);
 
+/// `AxB` (or `AXB`): two whole numbers.
+pub fn parse_by(text: &str) -> Option<(u32, u32)> {
+    let (a, b) = text.split_once(['x', 'X'])?;
+    Some((a.trim().parse().ok()?, b.trim().parse().ok()?))
+}
+
 /// Parses `--sizes 16x32,64x128` (stacks x slices).
 pub fn parse_sizes(text: &str) -> Result<Sizes, String> {
     text.split(',')
         .map(|item| {
-            let bad = || {
+            let size = parse_by(item).filter(|&(stacks, slices)| stacks >= 2 && slices >= 3);
+            size.ok_or_else(|| {
                 format!(
                     "--sizes '{item}': expected STACKSxSLICES with 2 <= stacks and 3 <= \
                      slices, e.g. --sizes 64x128,256x512"
                 )
-            };
-            let (a, b) = item.trim().split_once(['x', 'X']).ok_or_else(bad)?;
-            let stacks: u32 = a.trim().parse().map_err(|_| bad())?;
-            let slices: u32 = b.trim().parse().map_err(|_| bad())?;
-            if stacks < 2 || slices < 3 {
-                return Err(bad());
-            }
-            Ok((stacks, slices))
+            })
         })
         .collect::<Result<_, _>>()
         .map(Sizes)
@@ -141,11 +140,7 @@ pub fn run(
     work: &Path,
 ) -> anyhow::Result<Sweep> {
     let total = sizes.len() * NORMALS.len() * MODES.len() + 1;
-    let progress = ProgressBar::new(total as u64);
-    progress.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} benches, eta {eta} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let progress = crate::progress_bar(total, "{bar:40} {pos}/{len} benches, eta {eta} {msg}");
     let baseline = work.join("baseline.toml");
     std::fs::write(
         &baseline,
@@ -223,11 +218,8 @@ pub fn budget_bytes(row: &Row, baseline: u64) -> u64 {
 pub fn markdown(sweep: &Sweep) -> String {
     let mib = |b: u64| {
         let m = b as f64 / (1024.0 * 1024.0);
-        if m >= 10.0 {
-            format!("{m:.0} MiB")
-        } else {
-            format!("{m:.2} MiB")
-        }
+        let decimals = if m >= 10.0 { 0 } else { 2 };
+        format!("{m:.decimals$} MiB")
     };
     let ms = |s: f64| {
         if s >= 1.0 {
