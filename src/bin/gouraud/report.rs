@@ -30,7 +30,6 @@ use gouraud::reference::{ErrorStats, RasterOptions};
 use gouraud::render::{PreparedScene, RgbImage};
 use gouraud::scene::{Geometry, Scene, ShadingMode};
 use gouraud::vk::{Gpu, TimestampQueries};
-use indicatif::{ProgressBar, ProgressStyle};
 
 use super::{DeviceArgs, Failure, bad_input, gpu_options};
 
@@ -206,30 +205,6 @@ pub struct Bench<'a> {
 }
 
 impl Bench<'_> {
-    /// The setup of a report on `scene` against a reference of `reference` kind.
-    fn setup(
-        &self,
-        scene: &Scene,
-        options: &Options,
-        reference: ReferenceKind,
-        peak: Option<(u32, u32)>,
-        notes: Vec<String>,
-    ) -> Setup {
-        Setup {
-            scene: scene.display_name(),
-            device: self.device.clone(),
-            width: options.width,
-            height: options.height,
-            frames: options.frames,
-            timestamps: self.timestamps,
-            quick: options.quick,
-            reference,
-            peak,
-            subpixel_bits: self.subpixel_bits,
-            notes,
-        }
-    }
-
     /// The f64 pipeline's rasterisation rules: the device's sub-pixel grid.
     fn raster(&self) -> RasterOptions {
         RasterOptions {
@@ -347,10 +322,7 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
     scene.output.width = options.width;
     scene.output.height = options.height;
     // Identity for a shard: read before the sweep, so that a scene edited meanwhile is caught.
-    let identity = match shard {
-        Some(_) => Some(json::SceneIdentity::of(&scene)?),
-        None => None,
-    };
+    let identity = shard.map(|_| json::SceneIdentity::of(&scene)).transpose()?;
 
     // Bad input is found before the device starts or anything is written.
     let mut sweep = sweep_of(&scene, &options)?;
@@ -379,8 +351,20 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
     std::fs::create_dir_all(out.join("heat"))
         .and_then(|()| std::fs::create_dir_all(out.join("render")))
         .with_context(|| format!("{}: cannot create the folder", out.display()))?;
-    let (reference_picture, kind, peak, notes) = sweep.reference(&bench);
-    let setup = bench.setup(&scene, &options, kind, peak, notes);
+    let (reference_picture, reference, peak, notes) = sweep.reference(&bench);
+    let setup = Setup {
+        scene: scene.display_name(),
+        device: bench.device.clone(),
+        width: options.width,
+        height: options.height,
+        frames: options.frames,
+        timestamps: bench.timestamps,
+        quick: options.quick,
+        reference,
+        peak,
+        subpixel_bits: bench.subpixel_bits,
+        notes,
+    };
     gouraud::output::write_png(
         &reference_picture,
         &out.join(reference_name(setup.reference)),
@@ -442,11 +426,7 @@ fn make_runs(
     bench: &Bench,
     out: &Path,
 ) -> Result<Vec<(usize, Run)>, Failure> {
-    let progress = ProgressBar::new(mine.len() as u64);
-    progress.set_style(
-        ProgressStyle::with_template("{bar:30} {pos}/{len} {elapsed_precise} {msg}")
-            .expect("a valid template"),
-    );
+    let progress = crate::progress_bar(mine.len(), "{bar:30} {pos}/{len} {elapsed_precise} {msg}");
     let mut runs = Vec::with_capacity(mine.len());
     for &(k, spec) in mine {
         progress.set_message(format!("{}, level {}", MODES[spec.mode].1, spec.level));

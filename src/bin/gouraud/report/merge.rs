@@ -226,13 +226,12 @@ fn check_alike(shards: &[(String, ShardFile)], allow_devices: bool) -> Result<Ve
         for (name, s) in shards {
             splits.entry(s.count).or_default().push(name);
         }
-        let list: Vec<String> = splits
+        let list = splits
             .iter()
-            .map(|(n, names)| format!("of {n}: {}", names.join(", ")))
-            .collect();
+            .map(|(n, names)| format!("of {n}: {}", names.join(", ")));
+        let list = crate::joined(list, "; ");
         return Err(format!(
-            "the folder holds shards of different splits ({})",
-            list.join("; ")
+            "the folder holds shards of different splits ({list})"
         ));
     }
     let present: Vec<usize> = shards.iter().map(|(_, s)| s.index).collect();
@@ -284,14 +283,13 @@ fn check_alike(shards: &[(String, ShardFile)], allow_devices: bool) -> Result<Ve
         }
     }
     if devices.len() > 1 && !allow_devices {
-        let list: Vec<String> = shards
+        let list = shards
             .iter()
-            .map(|(n, s)| format!("{n}: {}", s.setup.device))
-            .collect();
+            .map(|(n, s)| format!("{n}: {}", s.setup.device));
         return Err(format!(
             "the shards were timed on different devices ({}); their times are not comparable \
              (--allow-devices merges them, each time labelled with its device)",
-            list.join("; ")
+            crate::joined(list, "; ")
         ));
     }
     Ok(devices)
@@ -318,11 +316,8 @@ fn gather_runs(shards: &[(String, ShardFile)]) -> Result<BTreeMap<usize, &ShardR
         return Err(format!("{odd} plan another sweep than {first_name}"));
     }
     if runs.len() != planned {
-        let absent: Vec<String> = (0..planned)
-            .filter(|p| !runs.contains_key(p))
-            .map(|p| p.to_string())
-            .collect();
-        return Err(format!("runs {} are in no shard", absent.join(", ")));
+        let absent = crate::joined((0..planned).filter(|p| !runs.contains_key(p)), ", ");
+        return Err(format!("runs {absent} are in no shard"));
     }
     Ok(runs.into_iter().map(|(k, (_, r))| (k, r)).collect())
 }

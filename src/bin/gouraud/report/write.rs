@@ -116,16 +116,11 @@ fn mode_tables(out: &mut String, setup: &Setup, runs: &[Run]) {
     let mesh = setup.reference == ReferenceKind::FullMeshPerFragment;
     for (_, mode) in MODES {
         let _ = writeln!(out, "## {mode}\n");
-        let (first, middle) = if mesh {
-            (
-                "level",
-                "interior RMSE | shading RMSE | shading max | geometry RMSE",
-            )
+        let first = if mesh { "level" } else { "tessellation" };
+        let middle = if mesh {
+            "interior RMSE | shading RMSE | shading max | geometry RMSE"
         } else {
-            (
-                "tessellation",
-                "peak | interior RMSE | interior max | discr. RMSE",
-            )
+            "peak | interior RMSE | interior max | discr. RMSE"
         };
         let device = if devices { " device |" } else { "" };
         let _ = writeln!(
