@@ -67,10 +67,6 @@ enum SceneRef {
     File(PathBuf),
 }
 
-fn read_shader(path: &Path) -> Result<ShaderSource, Failure> {
-    ShaderSource::read(path).map_err(student_failure)
-}
-
 fn student_failure(e: StudentError) -> Failure {
     Failure {
         bad_input: e.is_bad_input(),
@@ -121,8 +117,9 @@ pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
             args.timeout
         )));
     }
-    let vertex = read_shader(&args.shader)?;
-    let fragment = args.frag.as_deref().map(read_shader).transpose()?;
+    let vertex = ShaderSource::read(&args.shader).map_err(student_failure)?;
+    let fragment = args.frag.as_deref().map(ShaderSource::read);
+    let fragment = fragment.transpose().map_err(student_failure)?;
     let shader = StudentShader::new(vertex.clone(), fragment.clone()).map_err(student_failure)?;
     for note in &shader.interface().notes {
         eprintln!("gouraud: note: {note}");
@@ -157,7 +154,7 @@ pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
     }
     let frames = student::frame_count(&scenes);
     let yours = worker.collect(frames, Duration::from_secs_f64(args.timeout), &job.dir)?;
-    let (verdicts, probes, heat_maps) = judge(&scenes, &lecture, &yours, args.heat.is_some());
+    let (judged, heat_maps) = judge(&scenes, &lecture, &yours, args.heat.is_some());
     drop(lecture);
     crate::finish(gpu)?;
 
@@ -169,14 +166,14 @@ pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
         }
     }
     if args.json {
-        println!("{}", json(&verdicts, &probes));
+        println!("{}", json(&judged));
     } else {
-        print!("{}", text(&args.shader, &verdicts, &probes));
+        print!("{}", text(&args.shader, &judged));
     }
-    let differ: Vec<&str> = verdicts
+    let differ: Vec<&str> = judged
         .iter()
-        .filter(|v| !v.pass)
-        .map(|v| v.scene.as_str())
+        .filter(|(v, _)| !v.pass)
+        .map(|(v, _)| v.scene.as_str())
         .collect();
     if differ.is_empty() {
         Ok(())
@@ -185,7 +182,7 @@ pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
             "{}: {} of {} scenes differ from the lecture: {}",
             args.shader.display(),
             differ.len(),
-            verdicts.len(),
+            judged.len(),
             differ.join(", ")
         )
         .into())
@@ -212,28 +209,24 @@ fn check_receivable(shader: &StudentShader, scenes: &[CheckScene]) -> Result<(),
     if refused.is_empty() {
         return Ok(());
     }
-    let lines: Vec<String> = refused
+    let lines = refused
         .iter()
-        .map(|(names, message)| format!("{}: {message}", names.join(", ")))
-        .collect();
-    Err(bad_input(lines.join("\n")))
+        .map(|(names, message)| format!("{}: {message}", names.join(", ")));
+    Err(bad_input(crate::joined(lines, "\n")))
 }
 
+/// A scene's verdict and the lecture's probe of its worst pixel.
+type Judged = (SceneVerdict, Option<probe::PixelProbe>);
+
 /// Each scene's verdict (the student's pictures `yours`, in frame order, against the
-/// lecture's), the lecture's probe of its worst pixel, and with `heat`, its heat map.
-#[allow(clippy::type_complexity)]
+/// lecture's) with the lecture's probe of its worst pixel, and with `heat`, its heat map.
 fn judge(
     scenes: &[CheckScene],
     lecture: &[Vec<student::LecturePicture>],
     yours: &[RgbImage],
     heat: bool,
-) -> (
-    Vec<SceneVerdict>,
-    Vec<Option<probe::PixelProbe>>,
-    Vec<(String, RgbImage)>,
-) {
-    let mut verdicts = Vec::new();
-    let mut probes = Vec::new();
+) -> (Vec<Judged>, Vec<(String, RgbImage)>) {
+    let mut judged = Vec::new();
     let mut heat_maps = Vec::new();
     let mut yours = yours.iter();
     for (scene, pictures) in scenes.iter().zip(lecture) {
@@ -256,16 +249,14 @@ fn judge(
             let (_, l, y) = pairs.last().expect("a scene has a pass");
             heat_maps.push((scene.name.clone(), gouraud::reference::heat_map(l, y)));
         }
-        verdicts.push(verdict);
-        probes.push(probe);
+        judged.push((verdict, probe));
     }
-    (verdicts, probes, heat_maps)
+    (judged, heat_maps)
 }
 
-fn json(verdicts: &[SceneVerdict], probes: &[Option<probe::PixelProbe>]) -> String {
-    let scenes: Vec<serde_json::Value> = verdicts
+fn json(judged: &[Judged]) -> String {
+    let scenes: Vec<serde_json::Value> = judged
         .iter()
-        .zip(probes)
         .map(|(v, p)| {
             let terms: serde_json::Map<_, _> = v
                 .terms
@@ -289,7 +280,7 @@ fn json(verdicts: &[SceneVerdict], probes: &[Option<probe::PixelProbe>]) -> Stri
         })
         .collect();
     serde_json::json!({
-        "pass": verdicts.iter().all(|v| v.pass),
+        "pass": judged.iter().all(|(v, _)| v.pass),
         "tolerance": {
             "levels": student::TOLERANCE_LEVELS,
             "share": student::TOLERANCE_SHARE,
@@ -299,25 +290,21 @@ fn json(verdicts: &[SceneVerdict], probes: &[Option<probe::PixelProbe>]) -> Stri
     .to_string()
 }
 
-fn text(shader: &Path, verdicts: &[SceneVerdict], probes: &[Option<probe::PixelProbe>]) -> String {
+fn text(shader: &Path, judged: &[Judged]) -> String {
     let mut out = format!(
         "{} against the lecture\ntolerance: {}\n",
         shader.display(),
         student::tolerance_text()
     );
-    for (v, p) in verdicts.iter().zip(probes) {
-        let terms: Vec<String> = v
-            .terms
-            .iter()
-            .map(|(t, s)| format!("{t} {}", s.name()))
-            .collect();
+    for (v, p) in judged {
+        let terms = v.terms.iter().map(|(t, s)| format!("{t} {}", s.name()));
         out.push_str(&format!(
             "\n{}: {} (max diff {}, FLIP mean {:.4}; {})\n",
             v.scene,
             if v.pass { "pass" } else { "DIFFERS" },
             v.max_diff,
             v.flip_mean,
-            terms.join(", ")
+            crate::joined(terms, ", ")
         ));
         if let Some(term) = v.first_difference {
             let pass = v.passes.iter().find(|p| p.term == term).expect("its pass");
@@ -342,8 +329,8 @@ fn text(shader: &Path, verdicts: &[SceneVerdict], probes: &[Option<probe::PixelP
             }
         }
     }
-    let passed = verdicts.iter().filter(|v| v.pass).count();
-    out.push_str(&format!("\n{passed} of {} scenes pass\n", verdicts.len()));
+    let passed = judged.iter().filter(|(v, _)| v.pass).count();
+    out.push_str(&format!("\n{passed} of {} scenes pass\n", judged.len()));
     out
 }
 
@@ -382,8 +369,7 @@ impl Worker {
         let stdout = child.stdout.take().expect("piped");
         let (send, lines) = mpsc::channel();
         std::thread::spawn(move || {
-            for line in BufReader::new(stdout).lines() {
-                let Ok(line) = line else { break };
+            for line in BufReader::new(stdout).lines().map_while(Result::ok) {
                 if send.send((Instant::now(), line)).is_err() {
                     break;
                 }
@@ -493,13 +479,8 @@ impl Worker {
         let stderr = self.stop();
         // Its error and everything after it (a validation report spans lines).
         let message = stderr
-            .find("gouraud: error: ")
-            .map(|at| {
-                stderr[at + "gouraud: error: ".len()..]
-                    .trim_end()
-                    .to_string()
-            })
-            .unwrap_or_default();
+            .split_once("gouraud: error: ")
+            .map_or("", |(_, message)| message.trim_end());
         Failure {
             error: if message.is_empty() {
                 anyhow::anyhow!("drawing the student's pictures: {what}\n{stderr}")
@@ -534,20 +515,18 @@ pub fn worker(settings: &Settings) -> Result<(), Failure> {
     let shader = StudentShader::new(vertex, fragment).map_err(student_failure)?;
     let scenes = load_scenes(&job.scenes)?;
     let gpu = Gpu::new(&settings.gpu_options(job.validate, job.device))?;
+    let internal = |message| StudentError::Vulkan(gouraud::vk::VkError::Internal(message));
     let mut stdout = std::io::stdout().lock();
     let mut say = |line: String| -> Result<(), StudentError> {
         writeln!(stdout, "{line}")
             .and_then(|_| stdout.flush())
-            .map_err(|e| StudentError::Vulkan(gouraud::vk::VkError::Internal(e.to_string())))
+            .map_err(|e| internal(e.to_string()))
     };
     student::student_pictures(&gpu, &shader, &scenes, |frame| match frame {
         Frame::Started(k) => say(format!("frame {k}")),
         Frame::Finished(k, image) => {
-            std::fs::write(job.dir.join(format!("{k}.rgb")), image.as_raw()).map_err(|e| {
-                StudentError::Vulkan(gouraud::vk::VkError::Internal(format!(
-                    "cannot write a picture: {e}"
-                )))
-            })?;
+            std::fs::write(job.dir.join(format!("{k}.rgb")), image.as_raw())
+                .map_err(|e| internal(format!("cannot write a picture: {e}")))?;
             say(format!("done {k} {} {}", image.width(), image.height()))
         }
     })
