@@ -18,7 +18,7 @@ use crate::{Failure, bad_input};
 pub struct FigureArgs {
     /// With --overlay vectors: the pixel whose surface point the vectors are drawn at, X,Y in
     /// PNG coordinates (row 0 at the top).
-    #[arg(long, value_name = "X,Y", requires = "overlay", value_parser = parse_pixel)]
+    #[arg(long, value_name = "X,Y", requires = "overlay", value_parser = probe::parse_pixel)]
     pub pixel: Option<(u32, u32)>,
     /// With --overlay vectors: draw them at the fragment (the pixel's surface point, the
     /// interpolated normal) or at vertex 0, 1 or 2 of its triangle.
@@ -54,11 +54,6 @@ pub fn lang_or_locale(lang: Option<Lang>) -> Lang {
 pub struct VectorsArgs {
     pixel: (u32, u32),
     at: At,
-}
-
-/// `--pixel X,Y`.
-pub fn parse_pixel(text: &str) -> Result<(u32, u32), String> {
-    probe::parse_pixel(text).map_err(|e| e.to_string())
 }
 
 /// The panes of `--split LIST` (one value: clap would take a bare Vec for many).

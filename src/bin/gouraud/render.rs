@@ -126,8 +126,16 @@ enum NormalsArg {
 pub fn run(args: RenderArgs, settings: &Settings) -> Result<(), Failure> {
     let started = Instant::now();
     let to_stdout = args.output.as_os_str() == "-";
-    if to_stdout {
-        refuse_with_stdout(&args)?;
+    // `-o -` takes one PNG: the flags that write more are refused.
+    let more = [
+        (args.turntable.is_some(), "--turntable"),
+        (args.decompose, "--decompose"),
+        (args.explain, "--explain"),
+    ];
+    if let Some((_, flag)) = more.iter().find(|(given, _)| to_stdout && *given) {
+        return Err(bad_input(format!(
+            "-o - and {flag}: standard output takes one PNG and nothing else"
+        )));
     }
     let (overlays, vectors) = match &args.overlay {
         Some(list) => gouraud::figure::parse_overlay_list(list)
@@ -148,19 +156,16 @@ pub fn run(args: RenderArgs, settings: &Settings) -> Result<(), Failure> {
         args.allow_outside,
     )?;
     let from_stdin = matches!(source, gouraud::source::Source::Stdin(_));
-    if from_stdin {
-        for (given, flag) in [
-            (turntable.is_some(), "--turntable"),
-            (args.decompose, "--decompose"),
-            (args.save_scene.is_some(), "--save-scene"),
-        ] {
-            if given {
-                return Err(bad_input(format!(
-                    "{flag}: needs the model in a file (it reads it again, or names it); it \
-                     came from standard input"
-                )));
-            }
-        }
+    let rereads = [
+        (turntable.is_some(), "--turntable"),
+        (args.decompose, "--decompose"),
+        (args.save_scene.is_some(), "--save-scene"),
+    ];
+    if let Some((_, flag)) = rereads.iter().find(|(given, _)| from_stdin && *given) {
+        return Err(bad_input(format!(
+            "{flag}: needs the model in a file (it reads it again, or names it); it came \
+             from standard input"
+        )));
     }
     let bounds = loaded.bounds();
     apply_overrides(&mut loaded.scene, &args)?;
@@ -207,22 +212,6 @@ pub fn run(args: RenderArgs, settings: &Settings) -> Result<(), Failure> {
             picture.write(&images, rgba.as_ref(), saved_scene.as_ref(), started)
         }
     }
-}
-
-/// `-o -` takes one PNG: refuses the flags that write more.
-fn refuse_with_stdout(args: &RenderArgs) -> Result<(), Failure> {
-    for (given, flag) in [
-        (args.turntable.is_some(), "--turntable"),
-        (args.decompose, "--decompose"),
-        (args.explain, "--explain"),
-    ] {
-        if given {
-            return Err(bad_input(format!(
-                "-o - and {flag}: standard output takes one PNG and nothing else"
-            )));
-        }
-    }
-    Ok(())
 }
 
 /// A turntable's pattern and shard, checked before anything is read or written.
@@ -354,11 +343,8 @@ impl Picture<'_> {
         )
         .with_context(drawing)?;
         renderer.render_frame(prepared).with_context(drawing)?;
-        let rgba = if args.picture.transparent {
-            Some(renderer.read_rgba8()?)
-        } else {
-            None
-        };
+        let rgba = args.picture.transparent.then(|| renderer.read_rgba8());
+        let rgba = rgba.transpose()?;
         let mut image = match rgba {
             Some(_) => render::RgbImage::new(0, 0),
             None => renderer.read_rgb8()?,

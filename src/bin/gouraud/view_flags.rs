@@ -38,7 +38,7 @@ pub struct CameraArgs {
     /// The background colour: R,G,B each in 0..1 (as the scene file's [output] background),
     /// or #rrggbb.
     #[arg(long, value_name = "R,G,B|#rrggbb", value_parser = parse_background)]
-    background: Option<Background>,
+    background: Option<DVec3>,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -46,9 +46,6 @@ pub enum FitArg {
     Sphere,
     Box,
 }
-
-#[derive(Clone, Copy, Debug)]
-pub struct Background(pub DVec3);
 
 impl CameraArgs {
     /// The framing asked for, None where no camera flag was given (the scene's camera stays
@@ -83,7 +80,7 @@ impl CameraArgs {
     /// bare model's, whose drawn positions lie in `bounds`; a camera flag on a scene file is
     /// refused (its [camera] says where the camera is).
     pub fn apply(&self, scene: &mut Scene, bounds: Option<(DVec3, DVec3)>) -> Result<(), Failure> {
-        if let Some(Background(colour)) = self.background {
+        if let Some(colour) = self.background {
             scene.output.background = colour;
         }
         let Some((framing, flag)) = self.framing() else {
@@ -121,12 +118,11 @@ impl PictureArgs {
         if supported.contains(&samples) {
             Ok(samples)
         } else {
-            let list: Vec<String> = supported.iter().map(u32::to_string).collect();
             Err(bad_input(format!(
                 "--msaa {samples}: the device {} supports {} samples per pixel (its \
                  framebuffer colour and depth sample counts)",
                 gpu.info().name,
-                list.join(", ")
+                crate::joined(supported, ", ")
             )))
         }
     }
@@ -164,11 +160,8 @@ fn parse_elevation(s: &str) -> Result<f64, String> {
 }
 
 fn parse_zoom(s: &str) -> Result<f64, String> {
-    number_where(
-        s,
-        |v| v > 0.0 && v <= 1e6,
-        "must be above 0 (and at most 1e6)",
-    )
+    let range = "must be above 0 (and at most 1e6)";
+    number_where(s, |v| v > 0.0 && v <= 1e6, range)
 }
 
 fn parse_margin(s: &str) -> Result<f64, String> {
@@ -178,16 +171,13 @@ fn parse_margin(s: &str) -> Result<f64, String> {
 
 fn parse_msaa(s: &str) -> Result<u32, String> {
     match s.trim() {
-        "1" => Ok(1),
-        "2" => Ok(2),
-        "4" => Ok(4),
-        "8" => Ok(8),
+        n @ ("1" | "2" | "4" | "8") => Ok(n.parse().expect("a digit")),
         _ => Err("expected 1, 2, 4 or 8 samples per pixel".to_string()),
     }
 }
 
 /// `R,G,B` (each 0..1) or `#rrggbb`.
-fn parse_background(s: &str) -> Result<Background, String> {
+fn parse_background(s: &str) -> Result<DVec3, String> {
     let s = s.trim();
     if let Some(hex) = s.strip_prefix('#') {
         let byte = |i: usize| {
@@ -196,23 +186,16 @@ fn parse_background(s: &str) -> Result<Background, String> {
                 .map(|b| f64::from(b) / 255.0)
         };
         return match (hex.len(), byte(0), byte(2), byte(4)) {
-            (6, Some(r), Some(g), Some(b)) => Ok(Background(DVec3::new(r, g, b))),
+            (6, Some(r), Some(g), Some(b)) => Ok(DVec3::new(r, g, b)),
             _ => Err("expected #rrggbb, six hexadecimal digits".to_string()),
         };
     }
-    let parts: Vec<&str> = s.split(',').collect();
-    let bad = || "expected R,G,B, each in 0..1 (or #rrggbb for bytes)".to_string();
-    if parts.len() != 3 {
-        return Err(bad());
+    let channel = |p: &str| p.trim().parse().ok().filter(|v| (0.0..=1.0).contains(v));
+    let rgb: Option<Vec<f64>> = s.split(',').map(channel).collect();
+    match rgb.as_deref() {
+        Some(&[r, g, b]) => Ok(DVec3::new(r, g, b)),
+        _ => Err("expected R,G,B, each in 0..1 (or #rrggbb for bytes)".to_string()),
     }
-    let mut rgb = [0.0; 3];
-    for (c, p) in rgb.iter_mut().zip(&parts) {
-        *c = match p.trim().parse::<f64>() {
-            Ok(v) if (0.0..=1.0).contains(&v) => v,
-            _ => return Err(bad()),
-        };
-    }
-    Ok(Background(DVec3::from_array(rgb)))
 }
 
 #[cfg(test)]
@@ -222,11 +205,11 @@ mod tests {
     #[test]
     fn backgrounds_read_as_people_write_them() {
         assert_eq!(
-            parse_background("#ff8000").unwrap().0,
+            parse_background("#ff8000").unwrap(),
             DVec3::new(1.0, 128.0 / 255.0, 0.0)
         );
         assert_eq!(
-            parse_background("0.5, 0, 1").unwrap().0,
+            parse_background("0.5, 0, 1").unwrap(),
             DVec3::new(0.5, 0.0, 1.0)
         );
         for bad in ["255,128,0", "#ff80", "#gg0000", "1,2", "0,0,0,0", "nan,0,0"] {
