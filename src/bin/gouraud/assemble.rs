@@ -325,10 +325,7 @@ fn write_apng(
     let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
     let mut pixels = Vec::new();
     for (_, path) in frames {
-        if let Err(e) = decode_frame(path, kind, &mut pixels) {
-            *bad_frame = Some(e.clone());
-            return Err(e);
-        }
+        decode_frame(path, kind, &mut pixels).inspect_err(|e| *bad_frame = Some(e.clone()))?;
         writer
             .write_image_data(&pixels)
             .map_err(|e| e.to_string())?;

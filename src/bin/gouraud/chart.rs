@@ -37,16 +37,15 @@ pub fn write_plot(
 pub fn register_font() -> bool {
     static REGISTERED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
     *REGISTERED.get_or_init(|| {
-        for path in gouraud::platform::fonts::candidates() {
-            if let Ok(bytes) = std::fs::read(&path) {
-                // plotters keeps the font for the life of the process.
-                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                if plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok() {
-                    return true;
-                }
-            }
-        }
-        false
+        gouraud::platform::fonts::candidates()
+            .into_iter()
+            .any(|path| {
+                std::fs::read(&path).is_ok_and(|bytes| {
+                    // plotters keeps the font for the life of the process.
+                    let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+                    plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok()
+                })
+            })
     })
 }
 

@@ -164,10 +164,8 @@ pub fn run(args: CompareArgs) -> Result<(), Failure> {
                 .collect(),
             passed: outcome.passed,
         };
-        println!(
-            "{}",
-            serde_json::to_string(&json).expect("numbers and strings serialise")
-        );
+        let text = serde_json::to_string(&json).expect("numbers and strings serialise");
+        println!("{text}");
     } else {
         println!(
             "{names} ({}x{}): FLIP mean {:.6}, RMSE {:.6}, max {} levels",
@@ -185,12 +183,8 @@ pub fn run(args: CompareArgs) -> Result<(), Failure> {
     if outcome.passed {
         Ok(())
     } else {
-        let failed: Vec<String> = outcome
-            .checks
-            .iter()
-            .filter(|c| !c.passed)
-            .map(|c| describe(c, metric))
-            .collect();
-        Err(anyhow::anyhow!("{names}: not within the threshold: {}", failed.join("; ")).into())
+        let failed = outcome.checks.iter().filter(|c| !c.passed);
+        let failed = crate::joined(failed.map(|c| describe(c, metric)), "; ");
+        Err(anyhow::anyhow!("{names}: not within the threshold: {failed}").into())
     }
 }

@@ -8,23 +8,16 @@ pub fn print(scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
     let mut out = Vec::new();
     shading(&mut out, scene, prepared, renderer);
     resources(&mut out, prepared, renderer);
-    print!(
-        "{}",
-        out.iter().map(|l| format!("{l}\n")).collect::<String>()
-    );
+    println!("{}", out.join("\n"));
 }
 
 /// What the scene is lit and shaded with: the terms, the lights, the pipeline, the normals.
 fn shading(out: &mut Vec<String>, scene: &Scene, prepared: &PreparedScene, renderer: &Renderer) {
     let plan = &prepared.plan;
-    let gpu = renderer.gpu();
+    let info = renderer.gpu().info();
     let gpu_scene = renderer.scene();
     out.push(format!("scene: {}", scene.display_name()));
-    out.push(format!(
-        "device: {} ({})",
-        gpu.info().name,
-        gpu.info().kind_name()
-    ));
+    out.push(format!("device: {} ({})", info.name, info.kind_name()));
     out.push(format!(
         "terms requested: [{}]; evaluated: [{}]",
         plan.requested.names().join(", "),
@@ -84,17 +77,16 @@ fn shading(out: &mut Vec<String>, scene: &Scene, prepared: &PreparedScene, rende
         None => out.push("normals: none".to_string()),
     }
     if plan.vertex_colors {
-        let stand_for = |o: &gouraud::render::PreparedObject| match (o.colors.kd, o.colors.ka) {
-            (true, true) => "kd and ka",
-            (true, false) => "kd",
-            (false, true) => "ka",
-            (false, false) => "nothing",
-        };
         for o in prepared.objects.iter().filter(|o| o.mesh.colors.is_some()) {
+            let stand_for = match (o.colors.kd, o.colors.ka) {
+                (true, true) => "kd and ka",
+                (true, false) => "kd",
+                (false, true) => "ka",
+                (false, false) => "nothing",
+            };
             out.push(format!(
-                "vertex colours: object[{}]'s stand for {}",
-                o.index,
-                stand_for(o)
+                "vertex colours: object[{}]'s stand for {stand_for}",
+                o.index
             ));
         }
     }

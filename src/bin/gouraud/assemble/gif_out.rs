@@ -37,19 +37,7 @@ pub fn centiseconds(delay: Delay) -> Result<u16, String> {
     Ok(centis.min(u16::MAX as f64) as u16)
 }
 
-/// Refuses frames with alpha: a GIF has no partial transparency.
-fn check_opaque(kind: FrameKind) -> Result<(), String> {
-    match kind.color {
-        png::ColorType::Rgb | png::ColorType::Grayscale => Ok(()),
-        _ => Err(
-            "a GIF takes opaque frames (grey or RGB); these have alpha: write an animated PNG \
-             (-o NAME.png) instead"
-                .to_string(),
-        ),
-    }
-}
-
-/// The frame's pixels as RGB, from 8-bit grey or RGB (`check_opaque` refused the rest).
+/// The frame's pixels as RGB, from 8-bit grey or RGB (`palette` refused the rest).
 fn rgb_pixels(kind: FrameKind, pixels: &[u8]) -> Vec<[u8; 3]> {
     if kind.color == png::ColorType::Grayscale {
         pixels.iter().map(|&g| [g, g, g]).collect()
@@ -67,7 +55,14 @@ pub fn palette(frames: &[(usize, PathBuf)], kind: FrameKind) -> Result<NeuQuant,
             kind.width, kind.height
         ));
     }
-    check_opaque(kind)?;
+    // A GIF has no partial transparency.
+    if !matches!(kind.color, png::ColorType::Rgb | png::ColorType::Grayscale) {
+        return Err(
+            "a GIF takes opaque frames (grey or RGB); these have alpha: write an \
+                    animated PNG (-o NAME.png) instead"
+                .to_string(),
+        );
+    }
     let total = kind.width as usize * kind.height as usize * frames.len();
     let stride = total.div_ceil(TRAINING_PIXELS) | 1;
     let mut training: Vec<u8> = Vec::with_capacity(4 * total.min(TRAINING_PIXELS + 1));
@@ -105,10 +100,7 @@ pub fn write(
     let mut pixels = Vec::new();
     let mut indices = Vec::new();
     for (_, path) in frames {
-        if let Err(e) = decode_frame(path, kind, &mut pixels) {
-            *bad_frame = Some(e.clone());
-            return Err(e);
-        }
+        decode_frame(path, kind, &mut pixels).inspect_err(|e| *bad_frame = Some(e.clone()))?;
         let rgb = rgb_pixels(kind, &pixels);
         indices.clear();
         // Runs of one colour (the background) are common: look each run up once.
