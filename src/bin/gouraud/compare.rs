@@ -131,6 +131,7 @@ pub fn run(args: CompareArgs) -> Result<(), Failure> {
         args.test.display(),
         args.reference.display()
     );
+    let max_levels = (outcome.stats.max_err * 255.0).round();
     if args.json {
         let json = JsonOutcome {
             reference: args.reference.display().to_string(),
@@ -141,7 +142,7 @@ pub fn run(args: CompareArgs) -> Result<(), Failure> {
             value: outcome.value,
             flip_mean: outcome.flip_mean,
             rmse: outcome.stats.rmse,
-            max_levels: (outcome.stats.max_err * 255.0).round(),
+            max_levels,
             checks: outcome
                 .checks
                 .iter()
@@ -169,11 +170,7 @@ pub fn run(args: CompareArgs) -> Result<(), Failure> {
     } else {
         println!(
             "{names} ({}x{}): FLIP mean {:.6}, RMSE {:.6}, max {} levels",
-            outcome.width,
-            outcome.height,
-            outcome.flip_mean,
-            outcome.stats.rmse,
-            (outcome.stats.max_err * 255.0).round()
+            outcome.width, outcome.height, outcome.flip_mean, outcome.stats.rmse, max_levels
         );
         for c in &outcome.checks {
             let verdict = if c.passed { "pass" } else { "FAIL" };

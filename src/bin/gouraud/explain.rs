@@ -110,8 +110,7 @@ fn resources(out: &mut Vec<String>, prepared: &PreparedScene, renderer: &Rendere
         sizes.positions,
         sizes
             .normals
-            .map(|b| format!("{b} B"))
-            .unwrap_or_else(|| "not allocated".to_string()),
+            .map_or("not allocated".to_string(), |b| format!("{b} B")),
         sizes.indices,
         sizes.frame_block,
         sizes.object_blocks

@@ -365,10 +365,8 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
         subpixel_bits: bench.subpixel_bits,
         notes,
     };
-    gouraud::output::write_png(
-        &reference_picture,
-        &out.join(reference_name(setup.reference)),
-    )?;
+    let reference_path = out.join(reference_name(setup.reference));
+    gouraud::output::write_png(&reference_picture, &reference_path)?;
     drop(reference_picture);
 
     let runs = make_runs(sweep.as_mut(), &mine, &bench, &out)?;

@@ -170,7 +170,12 @@ pub fn run(
     progress.finish_and_clear();
     Ok(Sweep {
         device: base.device,
-        date: utc_now(),
+        // Now, from the system clock.
+        date: utc_date(
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map_or(0, |d| d.as_secs()),
+        ),
         baseline_peak_bytes: base.peak_rss_bytes,
         rows,
     })
@@ -380,15 +385,6 @@ fn plot(sweep: &Sweep, path: &Path) -> anyhow::Result<()> {
         }
         Ok(())
     })
-}
-
-/// The date and time now, UTC, as `YYYY-MM-DD HH:MM UTC` (from the system clock).
-fn utc_now() -> String {
-    utc_date(
-        std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_secs()),
-    )
 }
 
 /// Seconds since the Unix epoch as `YYYY-MM-DD HH:MM UTC`.

@@ -146,20 +146,14 @@ fn mode_tables(out: &mut String, setup: &Setup, runs: &[Run]) {
             } else {
                 format!(
                     "{} | {:.5} | {} | {:.5}",
-                    r.total
-                        .peak_err
-                        .map(levels)
-                        .unwrap_or_else(|| "-".to_string()),
+                    r.total.peak_err.map_or("-".to_string(), levels),
                     r.interior.rmse,
                     levels(r.interior.max_err),
                     r.discretisation.rmse
                 )
             };
-            let device = if devices {
-                format!(" {} |", r.device)
-            } else {
-                String::new()
-            };
+            let device = devices.then(|| format!(" {} |", r.device));
+            let device = device.unwrap_or_default();
             let _ = writeln!(
                 out,
                 "| {} | {} | {:.3} |{device} {:.5} | {:.4} | {} | {} | {} | {} | {middle} | {:.6} | {} | [levels]({}) [FLIP]({}) |",
@@ -228,8 +222,7 @@ fn better_buy(out: &mut String, setup: &Setup, runs: &[Run]) {
             .iter()
             .flatten()
             .min_by(|a, b| a.time_s.total_cmp(&b.time_s))
-            .map(|r| r.mode.as_str())
-            .unwrap_or("-");
+            .map_or("-", |r| r.mode.as_str());
         let cell = |r: &Option<&Run>| match r {
             Some(r) => format!("{:.3} ({})", r.time_s * 1e3, r.tessellation),
             None => "-".to_string(),
