@@ -175,12 +175,12 @@ pub fn find_frames(
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
+    let shown = folder.display();
     let entries = std::fs::read_dir(&folder)
-        .map_err(|e| format!("frames '{text}': cannot read {}: {e}", folder.display()))?;
+        .map_err(|e| format!("frames '{text}': cannot read {shown}: {e}"))?;
     let mut found: Vec<(usize, PathBuf)> = Vec::new();
     for entry in entries {
-        let entry =
-            entry.map_err(|e| format!("frames '{text}': reading {}: {e}", folder.display()))?;
+        let entry = entry.map_err(|e| format!("frames '{text}': reading {shown}: {e}"))?;
         let Ok(name) = entry.file_name().into_string() else {
             continue;
         };
@@ -191,10 +191,7 @@ pub fn find_frames(
     }
     found.sort();
     if found.is_empty() {
-        return Err(format!(
-            "frames '{text}': no file in {} matches it",
-            folder.display()
-        ));
+        return Err(format!("frames '{text}': no file in {shown} matches it"));
     }
     let (low, high) = match expected {
         Some(n) => (0, n - 1),
@@ -282,8 +279,7 @@ pub fn check_frames(frames: &[(usize, PathBuf)]) -> Result<FrameKind, String> {
             Some(_) => {}
         }
     }
-    let (kind, _) = kind.ok_or("no frames")?;
-    Ok(kind)
+    Ok(kind.ok_or("no frames")?.0)
 }
 
 /// Decodes `path`'s pixels into `buf` (sized here), checking it is still of `kind`.

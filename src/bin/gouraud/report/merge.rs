@@ -107,29 +107,23 @@ fn read_shards(dir: &Path) -> Result<Vec<(String, ShardFile)>, Failure> {
             continue;
         };
         let path = entry.path();
+        let shown = path.display();
         let text = std::fs::read_to_string(&path)
-            .map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))?;
-        let shard: ShardFile = serde_json::from_str(&text).map_err(|e| {
-            bad_input(format!(
-                "{}: not a gouraud report shard: {e}",
-                path.display()
-            ))
-        })?;
+            .map_err(|e| bad_input(format!("{shown}: cannot read: {e}")))?;
+        let shard: ShardFile = serde_json::from_str(&text)
+            .map_err(|e| bad_input(format!("{shown}: not a gouraud report shard: {e}")))?;
         if shard.format != FORMAT {
             return Err(bad_input(format!(
-                "{}: format '{}', this gouraud reads '{FORMAT}'",
-                path.display(),
+                "{shown}: format '{}', this gouraud reads '{FORMAT}'",
                 shard.format
             )));
         }
         if (shard.index, shard.count) != (index, count) {
             let owner = shard_name(shard.index, shard.count);
             return Err(bad_input(format!(
-                "{}: holds shard {}/{} (duplicated from {owner}?), not {index}/{count} as its \
-                 name says",
-                path.display(),
-                shard.index,
-                shard.count
+                "{shown}: holds shard {}/{} (duplicated from {owner}?), not {index}/{count} as \
+                 its name says",
+                shard.index, shard.count
             )));
         }
         shards.push((name, shard));
