@@ -186,14 +186,6 @@ fn picture_paths(spec: RunSpec) -> (String, String, String) {
     )
 }
 
-/// The options that the report was asked for.
-pub struct Options {
-    pub width: u32,
-    pub height: u32,
-    pub frames: u32,
-    pub quick: bool,
-}
-
 /// What every run is rendered and timed with.
 pub struct Bench<'a> {
     pub gpu: &'a std::sync::Arc<Gpu>,
@@ -225,7 +217,7 @@ trait Sweep {
 
 type MadeReference = (RgbImage, ReferenceKind, Option<(u32, u32)>, Vec<String>);
 
-fn sweep_of(scene: &Scene, options: &Options) -> Result<Box<dyn Sweep>, Failure> {
+fn sweep_of(scene: &Scene, quick: bool) -> Result<Box<dyn Sweep>, Failure> {
     let meshes = scene
         .objects
         .iter()
@@ -233,7 +225,7 @@ fn sweep_of(scene: &Scene, options: &Options) -> Result<Box<dyn Sweep>, Failure>
     Ok(if meshes {
         Box::new(ladder::Ladder::new(scene)?)
     } else {
-        Box::new(shapes::Shapes::new(scene, options)?)
+        Box::new(shapes::Shapes::new(scene, quick)?)
     })
 }
 
@@ -318,14 +310,21 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
     };
     let mut scene = crate::source::load(args.scene.as_deref(), args.allow_outside)?.scene;
     scene.strict |= args.strict;
-    let options = Options::of(&args)?;
-    scene.output.width = options.width;
-    scene.output.height = options.height;
+    // The size and frames default by --quick.
+    let side = if args.quick { 128 } else { 256 };
+    let width = crate::check_side("--width", args.width.unwrap_or(side))?;
+    let height = crate::check_side("--height", args.height.unwrap_or(side))?;
+    let frames = args.frames.unwrap_or(if args.quick { 5 } else { 15 });
+    if frames == 0 {
+        return Err(bad_input("--frames 0: at least one frame is timed"));
+    }
+    scene.output.width = width;
+    scene.output.height = height;
     // Identity for a shard: read before the sweep, so that a scene edited meanwhile is caught.
     let identity = shard.map(|_| json::SceneIdentity::of(&scene)).transpose()?;
 
     // Bad input is found before the device starts or anything is written.
-    let mut sweep = sweep_of(&scene, &options)?;
+    let mut sweep = sweep_of(&scene, args.quick)?;
     let plan: Vec<RunSpec> = (0..sweep.levels())
         .flat_map(|level| (0..MODES.len()).map(move |mode| RunSpec { level, mode }))
         .collect();
@@ -336,7 +335,7 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
     let bench = Bench {
         gpu: &gpu,
         timestamps: TimestampQueries::new(&gpu, 2)?.is_some(),
-        frames: options.frames,
+        frames,
         subpixel_bits: gpu.info().limits.sub_pixel_precision_bits,
         device: format!("{} ({})", gpu.info().name, gpu.info().driver_info),
     };
@@ -355,11 +354,11 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
     let setup = Setup {
         scene: scene.display_name(),
         device: bench.device.clone(),
-        width: options.width,
-        height: options.height,
-        frames: options.frames,
+        width,
+        height,
+        frames,
         timestamps: bench.timestamps,
-        quick: options.quick,
+        quick: args.quick,
         reference,
         peak,
         subpixel_bits: bench.subpixel_bits,
@@ -397,23 +396,6 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
         started.elapsed().as_secs_f64()
     );
     Ok(())
-}
-
-impl Options {
-    /// The options of `args`, checked: the size and frames default by --quick.
-    fn of(args: &ReportArgs) -> Result<Options, Failure> {
-        let side = if args.quick { 128 } else { 256 };
-        let options = Options {
-            width: crate::check_side("--width", args.width.unwrap_or(side))?,
-            height: crate::check_side("--height", args.height.unwrap_or(side))?,
-            frames: args.frames.unwrap_or(if args.quick { 5 } else { 15 }),
-            quick: args.quick,
-        };
-        if options.frames == 0 {
-            return Err(bad_input("--frames 0: at least one frame is timed"));
-        }
-        Ok(options)
-    }
 }
 
 /// Makes the runs `mine` (each with its place in the sweep), their pictures written into

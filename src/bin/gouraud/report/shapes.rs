@@ -8,8 +8,8 @@ use gouraud::render::{self, PreparedScene, RgbImage};
 use gouraud::scene::{Geometry, Scene};
 
 use super::{
-    Against, Bench, MODES, MadeReference, Options, ReferenceKind, Run, RunImages, RunSpec, Sweep,
-    measured, timing::render_timed,
+    Against, Bench, MODES, MadeReference, ReferenceKind, Run, RunImages, RunSpec, Sweep, measured,
+    timing::render_timed,
 };
 use crate::{Failure, bad_input};
 
@@ -49,15 +49,11 @@ pub struct Shapes {
 impl Shapes {
     /// Refuses (bad input) a scene without a sphere or a plane, or one the ray caster cannot
     /// cast (a singular transform).
-    pub fn new(scene: &Scene, options: &Options) -> Result<Shapes, Failure> {
+    pub fn new(scene: &Scene, quick: bool) -> Result<Shapes, Failure> {
         let has = |f: fn(&Geometry) -> bool| scene.objects.iter().any(|o| f(&o.geometry));
         let spheres = has(|g| matches!(g, Geometry::Sphere { .. }));
         let planes = has(|g| *g == Geometry::Plane);
-        let cap = if options.quick {
-            QUICK_LEVELS
-        } else {
-            usize::MAX
-        };
+        let cap = if quick { QUICK_LEVELS } else { usize::MAX };
         let sphere_levels = SPHERE_LEVELS.len().min(cap);
         let plane_levels = PLANE_LEVELS.len().min(cap);
         let levels = [(spheres, sphere_levels), (planes, plane_levels)]
