@@ -176,16 +176,6 @@ pub struct RunImages {
     pub image: RgbImage,
 }
 
-/// The file names of a run's pictures.
-fn picture_paths(spec: RunSpec) -> (String, String, String) {
-    let stem = format!("{}_{}", MODES[spec.mode].1, spec.level);
-    (
-        format!("heat/{stem}.png"),
-        format!("heat/flip_{stem}.png"),
-        format!("render/{stem}.png"),
-    )
-}
-
 /// What every run is rendered and timed with.
 pub struct Bench<'a> {
     pub gpu: &'a std::sync::Arc<Gpu>,
@@ -259,7 +249,8 @@ fn measured(
     } = against;
     let both: Vec<bool> = a.iter().zip(b).map(|(a, b)| *a && *b).collect();
     let flip = gouraud::reference::flip(reference, &image);
-    let (heat_map, flip_map, image_path) = picture_paths(spec);
+    // The file names of the run's pictures.
+    let stem = format!("{}_{}", MODES[spec.mode].1, spec.level);
     let run = Run {
         mode: MODES[spec.mode].1.to_string(),
         level: spec.level,
@@ -281,9 +272,9 @@ fn measured(
         float32: gouraud::reference::compare(&image, f64_image, None),
         shading: None,
         geometry: None,
-        heat_map,
-        flip_map,
-        image: image_path,
+        heat_map: format!("heat/{stem}.png"),
+        flip_map: format!("heat/flip_{stem}.png"),
+        image: format!("render/{stem}.png"),
     };
     let images = RunImages {
         heat_map: gouraud::reference::heat_map(&image, reference),
