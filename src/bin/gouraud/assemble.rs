@@ -232,13 +232,17 @@ fn open_frame(path: &Path) -> Result<png::Reader<BufReader<File>>, String> {
         .map_err(|e| format!("{}: not a readable PNG: {e}", path.display()))
 }
 
-fn color_name(color: png::ColorType) -> &'static str {
-    match color {
-        png::ColorType::Grayscale => "grey",
-        png::ColorType::GrayscaleAlpha => "grey with alpha",
-        png::ColorType::Rgb => "RGB",
-        png::ColorType::Rgba => "RGBA",
-        png::ColorType::Indexed => "indexed",
+/// `640x480 RGB`.
+impl std::fmt::Display for FrameKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        let color = match self.color {
+            png::ColorType::Grayscale => "grey",
+            png::ColorType::GrayscaleAlpha => "grey with alpha",
+            png::ColorType::Rgb => "RGB",
+            png::ColorType::Rgba => "RGBA",
+            png::ColorType::Indexed => "indexed",
+        };
+        write!(f, "{}x{} {color}", self.width, self.height)
     }
 }
 
@@ -265,15 +269,9 @@ pub fn check_frames(frames: &[(usize, PathBuf)]) -> Result<FrameKind, String> {
             None => kind = Some((this, path)),
             Some((first, first_path)) if first != this => {
                 return Err(format!(
-                    "frames differ: {} is {}x{} {}, {} is {}x{} {}",
+                    "frames differ: {} is {first}, {} is {this}",
                     first_path.display(),
-                    first.width,
-                    first.height,
-                    color_name(first.color),
-                    path.display(),
-                    width,
-                    height,
-                    color_name(color)
+                    path.display()
                 ));
             }
             Some(_) => {}

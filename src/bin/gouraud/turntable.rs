@@ -60,12 +60,11 @@ impl Pattern {
                     "output pattern '{text}': use %0{digits}d (zero padding), not %{digits}d"
                 ));
             }
-            let n: usize = if digits.is_empty() {
-                0
-            } else {
-                digits
+            let n: usize = match digits.as_str() {
+                "" => 0,
+                d => d
                     .parse()
-                    .map_err(|_| format!("output pattern '{text}': bad width '{digits}'"))?
+                    .map_err(|_| format!("output pattern '{text}': bad width '{d}'"))?,
             };
             if n > 32 {
                 return Err(format!(
@@ -81,8 +80,7 @@ impl Pattern {
                  %0Nd, e.g. -o 'frames/%04d.png'"
             ));
         };
-        let suffix = parts.pop().expect("two parts");
-        let prefix = parts.pop().expect("two parts");
+        let [prefix, suffix]: [String; 2] = parts.try_into().expect("two parts");
         if prefix.is_empty() && suffix.is_empty() {
             return Err(format!("output pattern '{text}' names no file"));
         }
@@ -106,13 +104,8 @@ impl Pattern {
     }
 
     pub fn path(&self, frame: usize) -> PathBuf {
-        PathBuf::from(format!(
-            "{}{:0width$}{}",
-            self.prefix,
-            frame,
-            self.suffix,
-            width = self.width
-        ))
+        let (prefix, width, suffix) = (&self.prefix, self.width, &self.suffix);
+        PathBuf::from(format!("{prefix}{frame:0width$}{suffix}"))
     }
 }
 
