@@ -42,23 +42,21 @@ enum MetricArg {
 }
 
 fn parse_percentile(text: &str) -> Result<Check, Failure> {
-    let bad = || {
-        bad_input(format!(
+    let number = |s: &str| s.trim().parse::<f64>().ok();
+    match text.split_once(':').map(|(p, t)| (number(p), number(t))) {
+        // A NaN threshold is not >= 0.
+        Some((Some(percentile), Some(threshold)))
+            if (0.0..=1.0).contains(&percentile) && threshold >= 0.0 =>
+        {
+            Ok(Check::Percentile {
+                percentile,
+                threshold,
+            })
+        }
+        _ => Err(bad_input(format!(
             "--percentile '{text}': expected P:T with P in [0, 1] and T >= 0, e.g. 0.99:0.35"
-        ))
-    };
-    let (p, t) = text.split_once(':').ok_or_else(bad)?;
-    let (percentile, threshold): (f64, f64) = (
-        p.trim().parse().map_err(|_| bad())?,
-        t.trim().parse().map_err(|_| bad())?,
-    );
-    if !(0.0..=1.0).contains(&percentile) || threshold.is_nan() || threshold < 0.0 {
-        return Err(bad());
+        ))),
     }
-    Ok(Check::Percentile {
-        percentile,
-        threshold,
-    })
 }
 
 #[derive(serde::Serialize)]

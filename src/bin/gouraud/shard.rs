@@ -26,16 +26,13 @@ const LOOKED_FOR: &str = "SLURM_ARRAY_TASK_ID (a Slurm job array task) nor \
 
 /// `I/N` with 0 <= I < N.
 pub fn parse_shard(text: &str) -> Result<Shard, String> {
-    let bad = || format!("--shard '{text}': expected I/N with 0 <= I < N, e.g. --shard 0/4");
-    let (i, n) = text.split_once('/').ok_or_else(bad)?;
-    let (i, n): (usize, usize) = (
-        i.trim().parse().map_err(|_| bad())?,
-        n.trim().parse().map_err(|_| bad())?,
-    );
-    if n == 0 || i >= n {
-        return Err(bad());
+    let number = |s: &str| s.trim().parse::<usize>().ok();
+    match text.split_once('/').map(|(i, n)| (number(i), number(n))) {
+        Some((Some(i), Some(n))) if i < n => Ok((i, n)),
+        _ => Err(format!(
+            "--shard '{text}': expected I/N with 0 <= I < N, e.g. --shard 0/4"
+        )),
     }
-    Ok((i, n))
 }
 
 /// `--shard SPEC [--shard-count N]` from the process environment: SPEC is `I/N` or `auto`.
