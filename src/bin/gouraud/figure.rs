@@ -8,7 +8,7 @@ use gouraud::lang::{Lang, Texts};
 use gouraud::probe;
 use gouraud::render::Renderer;
 use gouraud::render::{PreparedScene, RgbImage};
-use gouraud::scene::Scene;
+use gouraud::scene::{Scene, ShadingMode};
 use gouraud::vk::VkError;
 
 use crate::{Failure, bad_input};
@@ -75,7 +75,7 @@ pub fn render_split(
     renderer: impl Fn(&PreparedScene) -> Result<Renderer, VkError>,
 ) -> Result<RgbImage, Failure> {
     let mut pictures = Vec::new();
-    let mut drawn: Vec<(gouraud::scene::ShadingMode, RgbImage)> = Vec::new();
+    let mut drawn: Vec<(ShadingMode, RgbImage)> = Vec::new();
     for pane in panes {
         for &mode in pane.modes() {
             if drawn.iter().any(|(m, _)| *m == mode) {
@@ -92,10 +92,9 @@ pub fn render_split(
         let picture = |mode| &drawn.iter().find(|(m, _)| *m == mode).expect("drawn").1;
         pictures.push(match pane {
             Pane::Shading(mode) => picture(*mode).clone(),
-            Pane::Diff => split::difference(
-                picture(gouraud::scene::ShadingMode::Smooth),
-                picture(gouraud::scene::ShadingMode::Fragment),
-            ),
+            Pane::Diff => {
+                split::difference(picture(ShadingMode::Smooth), picture(ShadingMode::Fragment))
+            }
         });
     }
     let names: Option<Vec<String>> =

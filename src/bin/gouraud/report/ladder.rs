@@ -201,10 +201,8 @@ fn build_levels(raws: &[Option<(String, RawMesh)>]) -> (Vec<Level>, Vec<String>)
             .iter()
             .map(|r| {
                 let (_, raw) = r.as_ref().filter(|_| denominator > 1)?;
-                Some(lod::simplify(
-                    raw,
-                    (raw.triangles.len() / denominator).max(1),
-                ))
+                let target = (raw.triangles.len() / denominator).max(1);
+                Some(lod::simplify(raw, target))
             })
             .collect();
         let n = count(&level);
