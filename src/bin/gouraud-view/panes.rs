@@ -94,6 +94,14 @@ pub struct PaneRect {
     pub height: u32,
 }
 
+impl PaneRect {
+    /// Whether the window position (x, y), in pixels, is in the pane.
+    pub fn contains(self, x: f64, y: f64) -> bool {
+        (f64::from(self.x)..f64::from(self.x + self.width)).contains(&x)
+            && (f64::from(self.y)..f64::from(self.y + self.height)).contains(&y)
+    }
+}
+
 /// The height of a split's labels strip, above the panes, in points.
 pub const STRIP_POINTS: f32 = 20.0;
 

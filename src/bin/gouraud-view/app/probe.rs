@@ -107,19 +107,16 @@ impl Probed {
         x: f64,
         y: f64,
     ) -> anyhow::Result<Option<Probed>> {
-        let (Ok(x), Ok(y)) = (
-            u32::try_from(x.floor() as i64),
-            u32::try_from(y.floor() as i64),
-        ) else {
+        let under = panes
+            .panes
+            .iter()
+            .enumerate()
+            .find(|(_, p)| p.rect.contains(x, y));
+        let Some((index, pane)) = under else {
             return Ok(None);
         };
-        let Some((index, pane)) = panes.panes.iter().enumerate().find(|(_, p)| {
-            (p.rect.x..p.rect.x + p.rect.width).contains(&x)
-                && (p.rect.y..p.rect.y + p.rect.height).contains(&y)
-        }) else {
-            return Ok(None);
-        };
-        let (px, py) = (x - pane.rect.x, y - pane.rect.y);
+        let r = pane.rect;
+        let (px, py) = (x.floor() as u32 - r.x, y.floor() as u32 - r.y);
         let prepared = &pane.scenes[0];
         let probe = gouraud::probe::render_and_probe(gpu, prepared, &[(px, py)])?
             .into_iter()
@@ -159,12 +156,8 @@ impl Probed {
                         f64::from(rect.y) + (ndc.y + 1.0) / 2.0 * f64::from(rect.height),
                     ])
                 };
-                let inside = |p: [f64; 2]| {
-                    (f64::from(rect.x)..f64::from(rect.x + rect.width)).contains(&p[0])
-                        && (f64::from(rect.y)..f64::from(rect.y + rect.height)).contains(&p[1])
-                };
                 let marks = (|| {
-                    let point = to_window(anchor.point).filter(|p| inside(*p))?;
+                    let point = to_window(anchor.point).filter(|p| rect.contains(p[0], p[1]))?;
                     let [a, b, c] = anchor.corners.map(to_window);
                     let f = |p: [f64; 2]| [p[0] as f32, p[1] as f32];
                     Some([f(a?), f(b?), f(c?), f(point)])
