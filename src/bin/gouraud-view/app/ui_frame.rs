@@ -9,11 +9,10 @@ use super::screen::gfx;
 use crate::keys::Action;
 use crate::paint::{paint_arrows, paint_probe, paint_strip, pane_area};
 use crate::panel::{self, PanelActions, PanelInfo};
-use crate::panes::{PaneRect, Panes, label_id};
-use crate::student::{PaneLabels, StudentPane};
+use crate::panes::{PaneRect, label_id};
+use crate::student::PaneLabels;
 use crate::ui::UiKey;
 use crate::view::View;
-use gouraud::lang::Texts;
 
 /// What the UI paints over the panes.
 struct OverPanes {
@@ -27,32 +26,6 @@ struct OverPanes {
 }
 
 impl OverPanes {
-    fn new(
-        pictures: Vec<(PaneRect, egui::TextureId)>,
-        panes: &Panes,
-        student: Option<&StudentPane>,
-        marks: Vec<PaneMarks>,
-        texts: &Texts,
-    ) -> OverPanes {
-        let split = panes.is_split();
-        let labels = student
-            .filter(|_| split)
-            .map(|s| PaneLabels::new(panes, s, texts));
-        let label = |mode| label_id(mode).map_or_else(String::new, |id| texts.get(id, &[]));
-        let strip = panes
-            .panes
-            .iter()
-            .filter(|_| split)
-            .map(|p| (p.rect, label(p.mode)))
-            .collect();
-        OverPanes {
-            pictures,
-            strip,
-            labels,
-            marks,
-        }
-    }
-
     /// What it shows, for the UI's reuse check.
     fn text(&self) -> Vec<String> {
         let shown = vec![format!("{:?}", self.marks), format!("{:?}", self.strip)];
@@ -96,7 +69,19 @@ impl App {
             .as_ref()
             .map_or_else(Vec::new, |p| p.marks(&stage.panes));
         let student = stage.student.as_ref();
-        let over = OverPanes::new(pictures, &stage.panes, student, marks, texts);
+        // A split's strip, where the headless figure names each pane; a student's panes are
+        // named by their own labels.
+        let split = stage.panes.is_split();
+        let label = |mode| label_id(mode).map_or_else(String::new, |id| texts.get(id, &[]));
+        let strip = stage.panes.panes.iter().filter(|_| split);
+        let over = OverPanes {
+            pictures,
+            strip: strip.map(|p| (p.rect, label(p.mode))).collect(),
+            labels: student
+                .filter(|_| split)
+                .map(|s| PaneLabels::new(&stage.panes, s, texts)),
+            marks,
+        };
         let info = PanelInfo {
             variants: stage.panes.variants(),
             triangles: stage.panes.frame_triangles(),
