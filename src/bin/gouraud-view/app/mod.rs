@@ -79,7 +79,7 @@ impl App {
             .unwrap_or_else(|| Lang::from_locale_env(|name| std::env::var(name).ok()));
         let panel_shown = args.panel || (!args.no_panel && args.frames.is_none());
         Ok(App {
-            stage: Stage::new(&args, options.validate, source, scene, meshes)?,
+            stage: Stage::new(&args, source, scene, meshes)?,
             script: Script::new(args),
             timing: Timing::new(),
             mouse: Mouse::default(),

@@ -41,7 +41,6 @@ pub struct Stage {
 impl Stage {
     pub fn new(
         args: &Args,
-        validate: bool,
         source: Source,
         scene: Scene,
         meshes: MeshCache,
@@ -55,7 +54,7 @@ impl Stage {
             panes: Panes::default(),
             split_modes: args.split.clone().map_or_else(default_split, |s| s.0),
             split_on: args.split.is_some() || args.shader.is_some(),
-            student: StudentPane::new(args, validate),
+            student: StudentPane::new(args),
             overlays: args.overlay.unwrap_or_default(),
             next_poll: Instant::now() + RELOAD_POLL,
         };

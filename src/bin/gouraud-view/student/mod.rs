@@ -77,8 +77,8 @@ pub struct StudentPane {
 
 impl StudentPane {
     /// The pane of `--shader` (None without it) and `--frag`, drawn within
-    /// `--shader-timeout`, on `--device`.
-    pub fn new(args: &Args, validate: bool) -> Option<StudentPane> {
+    /// `--shader-timeout`, on `--device`, validated with `--validate`.
+    pub fn new(args: &Args) -> Option<StudentPane> {
         let vertex_path = args.shader.clone()?;
         let fragment_path = args.frag.clone();
         let watch = Watch::files(
@@ -91,7 +91,7 @@ impl StudentPane {
             fragment_path,
             watch,
             timeout: Duration::from_secs_f64(args.shader_timeout),
-            validate,
+            validate: args.validate,
             device: args.device.clone(),
             job: None,
             worker: None,
@@ -308,23 +308,18 @@ impl StudentPane {
                 self.stopped = true;
                 // Not a failure of the machine: the student's shader is the one at fault
                 // (its draw, or its pipeline's compile).
-                let reason = if drawing {
-                    format!(
-                        "{}: the shader did not finish drawing a frame in {} s (an endless \
-                         loop?); its process was stopped; save the file again to retry",
-                        self.name(),
-                        self.timeout.as_secs_f64()
-                    )
+                let late = if drawing {
+                    let s = self.timeout.as_secs_f64();
+                    format!("the shader did not finish drawing a frame in {s} s (an endless loop?)")
                 } else {
+                    let s = PREPARATION.as_secs();
                     format!(
-                        "{}: the scene was not prepared for the shader in {} s (its meshes, \
-                         upload and pipeline, before any draw); its process was stopped; save \
-                         the file again to retry",
-                        self.name(),
-                        PREPARATION.as_secs()
+                        "the scene was not prepared for the shader in {s} s (its meshes, upload \
+                         and pipeline, before any draw)"
                     )
                 };
-                Ok(Reply::Refused(reason))
+                let retry = "its process was stopped; save the file again to retry";
+                Ok(Reply::Refused(format!("{}: {late}; {retry}", self.name())))
             }
             Err(mpsc::RecvTimeoutError::Disconnected) => {
                 let status = self.worker.take().and_then(Worker::end);
