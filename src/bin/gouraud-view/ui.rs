@@ -24,7 +24,7 @@ pub struct UiKey {
     pub scene: gouraud::scene::Scene,
     pub panel_shown: bool,
     pub text: Vec<String>,
-    pub images: Vec<(u32, u32, u32, egui::TextureId)>,
+    pub images: Vec<(crate::panes::PaneRect, egui::TextureId)>,
 }
 
 impl Ui {

@@ -97,11 +97,7 @@ impl App {
             scene: stage.view.scene.clone(),
             panel_shown: self.panel_shown,
             text: [info.text(), over.text()].concat(),
-            images: over
-                .pictures
-                .iter()
-                .map(|(r, id)| (r.x, r.width, r.height, *id))
-                .collect(),
+            images: over.pictures.clone(),
         };
         if screen.ui.reusable(&key).is_some() {
             return Ok(true);
