@@ -21,13 +21,9 @@ use crate::view::View;
 /// of its length; a larger one (the scene format allows up to 1e15) or 0 can be typed in.
 pub const SLIDER_SHININESS: std::ops::RangeInclusive<f64> = 1.0..=1000.0;
 
-/// The panel's width in points: it sits right of the view, never over it (`panel_pixels`).
+/// The panel's width in points: it sits right of the view, never over it (the view is the
+/// window less the panel's `panes::pixels`).
 pub const PANEL_WIDTH: f32 = 320.0;
-
-/// The columns the panel takes at `pixels_per_point`: the view is the window less these.
-pub fn panel_pixels(pixels_per_point: f64) -> u32 {
-    (f64::from(PANEL_WIDTH) * pixels_per_point).ceil() as u32
-}
 
 /// What the panel shows besides the scene.
 pub struct PanelInfo<'a> {

@@ -74,16 +74,6 @@ pub fn default_split() -> Vec<PaneMode> {
     ]
 }
 
-/// The panes of `--shader`: the lecture's in the scene's mode, the student's, and their
-/// difference.
-pub fn student_split(mode: ShadingMode) -> Vec<PaneMode> {
-    vec![
-        PaneMode::Shading(mode),
-        PaneMode::Student,
-        PaneMode::StudentDiff,
-    ]
-}
-
 /// Where a pane lies in the frame: columns `x .. x + width`, rows `y .. y + height` (a split's
 /// panes start below the labels' strip).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -105,9 +95,10 @@ impl PaneRect {
 /// The height of a split's labels strip, above the panes, in points.
 pub const STRIP_POINTS: f32 = 20.0;
 
-/// The strip's rows at `pixels_per_point`.
-pub fn strip_pixels(pixels_per_point: f64) -> u32 {
-    (f64::from(STRIP_POINTS) * pixels_per_point).ceil() as u32
+/// The whole pixels that `points` (the strip's height, the panel's width) take at
+/// `pixels_per_point`.
+pub fn pixels(points: f32, pixels_per_point: f64) -> u32 {
+    (f64::from(points) * pixels_per_point).ceil() as u32
 }
 
 /// The message (src/lang/*.ftl) naming a pane in its strip: the headless `render --split

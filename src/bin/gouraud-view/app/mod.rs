@@ -150,7 +150,7 @@ impl App {
     /// panel's, at least one.
     fn view_width(&self, width: u32) -> u32 {
         if self.panel_shown {
-            let panel = panel::panel_pixels(self.pixels_per_point());
+            let panel = crate::panes::pixels(panel::PANEL_WIDTH, self.pixels_per_point());
             width.saturating_sub(panel).max(1)
         } else {
             width

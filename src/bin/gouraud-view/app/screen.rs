@@ -13,7 +13,8 @@ use winit::window::Window;
 use super::stage::Stage;
 use crate::Args;
 use crate::gfx::Gfx;
-use crate::panel::panel_pixels;
+use crate::panel::PANEL_WIDTH;
+use crate::panes::pixels;
 use crate::ui::Ui;
 
 // Field order is drop order: the Vulkan objects (waiting for the device) and with them the
@@ -39,7 +40,7 @@ impl Screen {
             let ppp = event_loop
                 .primary_monitor()
                 .map_or(1.0, |m| m.scale_factor());
-            let panel = if shown { panel_pixels(ppp) } else { 0 };
+            let panel = if shown { pixels(PANEL_WIDTH, ppp) } else { 0 };
             let output = &stage.view.scene.output;
             (output.width + panel, output.height)
         });

@@ -11,7 +11,7 @@ use gouraud::scene::{Camera, Scene};
 use crate::gfx::Gfx;
 use crate::keys::Action;
 use crate::meshes::MeshCache;
-use crate::panes::{PaneMode, PaneRect, Panes, default_split, strip_pixels, student_split};
+use crate::panes::{PaneMode, PaneRect, Panes, STRIP_POINTS, default_split, pixels};
 use crate::source::{self, Watch};
 use crate::student::StudentPane;
 use crate::view::View;
@@ -77,7 +77,10 @@ impl Stage {
     /// in the scene's mode, the student's, their difference), or one view in the scene's mode.
     fn modes(&self, scene: &Scene) -> Vec<PaneMode> {
         match (self.split_on, self.student.is_some()) {
-            (true, true) => student_split(scene.shading.mode),
+            (true, true) => {
+                let lecture = PaneMode::Shading(scene.shading.mode);
+                vec![lecture, PaneMode::Student, PaneMode::StudentDiff]
+            }
             (true, false) => self.split_modes.clone(),
             (false, _) => vec![PaneMode::Shading(scene.shading.mode)],
         }
@@ -213,7 +216,7 @@ impl Stage {
     /// view (an extreme zoom): it is reset instead.
     pub fn set_camera(&mut self, camera: &Camera, width: u32, height: u32, ppp: f64) -> bool {
         let top = if self.panes.is_split() {
-            strip_pixels(ppp)
+            pixels(STRIP_POINTS, ppp)
         } else {
             0
         };
