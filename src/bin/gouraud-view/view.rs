@@ -3,15 +3,19 @@
 
 use glam::{DVec3, DVec4};
 use gouraud::lighting::camera;
-use gouraud::scene::{LightSpace, Material, MaterialOverride, NormalSource, Scene, ShadingMode};
+use gouraud::scene::{LightSpace, MaterialOverride, NormalSource, Scene, ShadingMode};
 
 use crate::camera::OrbitCamera;
 
-/// The lecture's materials (ka, kd, ks, n), to flip between while watching the highlight.
-pub fn presets() -> [(&'static str, Material); 4] {
+/// The lecture's materials (ka, kd, ks, n), to flip between while watching the highlight:
+/// each given whole, over every material of every object.
+pub fn presets() -> [(&'static str, MaterialOverride); 4] {
     [
         // Chalk: diffuse only, no highlight (OpenGL's default material).
-        ("matte", Material::default()),
+        (
+            "matte",
+            preset([0.2, 0.2, 0.2], [0.8, 0.8, 0.8], [0.0, 0.0, 0.0], 0.0),
+        ),
         // Exercise 48, polished red plastic: red ka and kd, a white highlight (plastic reflects
         // the light's own colour), a high exponent for a small, sharp highlight.
         (
@@ -33,13 +37,13 @@ pub fn presets() -> [(&'static str, Material); 4] {
 }
 
 /// A preset's ka, kd, ks and n (no emission).
-fn preset(ka: [f64; 3], kd: [f64; 3], ks: [f64; 3], shininess: f64) -> Material {
-    Material {
-        ka: DVec3::from_array(ka),
-        kd: DVec3::from_array(kd),
-        ks: DVec3::from_array(ks),
-        shininess,
-        ke: DVec3::ZERO,
+fn preset(ka: [f64; 3], kd: [f64; 3], ks: [f64; 3], shininess: f64) -> MaterialOverride {
+    MaterialOverride {
+        ka: Some(DVec3::from_array(ka)),
+        kd: Some(DVec3::from_array(kd)),
+        ks: Some(DVec3::from_array(ks)),
+        shininess: Some(shininess),
+        ke: Some(DVec3::ZERO),
     }
 }
 
@@ -70,13 +74,10 @@ impl View {
     /// A reloaded file replaces the scene and drops the keys' changes (the file is what the
     /// user is editing); the view is kept unless the file's camera changed.
     pub fn replace(&mut self, scene: Scene) {
-        if scene.camera != self.loaded.camera {
-            self.camera = OrbitCamera::new(scene.camera.clone());
+        let old = std::mem::replace(self, View::new(scene));
+        if old.loaded.camera == self.loaded.camera {
+            self.camera = old.camera;
         }
-        self.loaded = scene.clone();
-        self.scene = scene;
-        self.preset = None;
-        self.selected_light = 0;
     }
 
     pub fn toggle_mode(&mut self) {
@@ -115,19 +116,7 @@ impl View {
             Some(i) => Some(i + 1).filter(|&next| next < presets().len()),
         };
         for (object, original) in self.scene.objects.iter_mut().zip(&self.loaded.objects) {
-            object.material = match self.preset {
-                None => original.material,
-                Some(i) => {
-                    let m = presets()[i].1;
-                    MaterialOverride {
-                        ka: Some(m.ka),
-                        kd: Some(m.kd),
-                        ks: Some(m.ks),
-                        shininess: Some(m.shininess),
-                        ke: Some(m.ke),
-                    }
-                }
-            };
+            object.material = self.preset.map_or(original.material, |i| presets()[i].1);
         }
     }
 
@@ -270,7 +259,7 @@ mod tests {
         for (i, (_, preset)) in presets().iter().enumerate() {
             view.cycle_preset();
             assert_eq!(view.preset, Some(i));
-            assert_eq!(view.scene.objects[0].material.kd, Some(preset.kd));
+            assert_eq!(view.scene.objects[0].material.kd, preset.kd);
         }
         view.cycle_preset();
         assert_eq!(view.preset, None);
