@@ -346,13 +346,12 @@ impl Gfx {
         if capture {
             self.ring.sink_mut().capture_next_frame();
         }
-        let split = panes.is_split();
         let beside_panel = covered < extent.width;
-        let jobs = pane_jobs(panes, &self.panes, !beside_panel && !split);
         // A split view, or a view beside the panel, is composed of panes drawn offscreen where
         // the window allows copies into its images (else drawn in place, each within a level
         // of the headless one): the panel is then a layer, drawn again only when it changes.
-        let composed = split || beside_panel;
+        let composed = panes.is_split() || beside_panel;
+        let jobs = pane_jobs(panes, &self.panes, !composed);
         let composite = match (composed, ColorFormat::of_8bit(self.ring.sink().format())) {
             (true, Some(format)) if self.ring.sink().composable() => Some(Composite {
                 passes: &self.pane_passes,
