@@ -148,9 +148,7 @@ impl StudentPane {
     fn load(&mut self, again: bool) {
         // The old worker is idle (frames are waited for): ended, not killed, so that its
         // validation check counts.
-        if let Some(worker) = self.worker.take() {
-            self.note_ending(worker.end());
-        }
+        self.end_worker();
         self.stopped = false;
         self.last_request = None;
         self.picture = None;
@@ -188,10 +186,13 @@ impl StudentPane {
         }
     }
 
-    /// A worker's end: anything but success (its validation check, its teardown) is a
-    /// failure of the machine.
-    fn note_ending(&mut self, status: Option<std::process::ExitStatus>) {
-        let why = match status {
+    /// Ends the worker, if there is one: anything but success (its validation check, its
+    /// teardown) is a failure of the machine.
+    fn end_worker(&mut self) {
+        let Some(worker) = self.worker.take() else {
+            return;
+        };
+        let why = match worker.end() {
             Some(s) if s.success() => return,
             Some(s) => s.to_string(),
             None => format!(
@@ -334,9 +335,7 @@ impl StudentPane {
     /// Ends the worker (waiting for its device's teardown and its validation check); an
     /// error where it failed or a failure of the machine was seen on the way.
     pub fn finish(mut self) -> Result<(), Failure> {
-        if let Some(worker) = self.worker.take() {
-            self.note_ending(worker.end());
-        }
+        self.end_worker();
         match self.machine_failure.take() {
             None => Ok(()),
             // A failure of the machine: not bad input (exit status 1).
