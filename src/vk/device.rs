@@ -313,15 +313,13 @@ fn choose(
         ));
     }
     if let Some(wanted) = wanted {
-        let by_index = wanted.parse::<usize>().ok().filter(|i| *i < devices.len());
         let lower = wanted.to_lowercase();
-        let found = match by_index {
-            Some(i) => Some(i),
-            None => devices
+        let found = wanted.parse::<usize>().ok().filter(|i| *i < devices.len());
+        let Some(i) = found.or_else(|| {
+            devices
                 .iter()
-                .position(|(_, d)| d.name.to_lowercase().contains(&lower)),
-        };
-        let Some(i) = found else {
+                .position(|(_, d)| d.name.to_lowercase().contains(&lower))
+        }) else {
             return Err(VkError::DeviceNotFound {
                 wanted: wanted.to_string(),
                 available: names(),
@@ -427,10 +425,9 @@ impl Gpu {
         }
         // A subset device gets every subset feature it has enabled, so that what
         // `vk::portability::check_pipeline` lets through is what the device was created with.
-        let mut subset_features = vk::PhysicalDevicePortabilitySubsetFeaturesKHR::default();
-        if let Some(subset) = &info.portability_subset {
-            subset.enable_into(&mut subset_features);
-            create_info = create_info.push_next(&mut subset_features);
+        let mut subset_features = info.portability_subset.map(|s| s.features);
+        if let Some(features) = &mut subset_features {
+            create_info = create_info.push_next(features);
         }
         // SAFETY: pointers in create_info outlive the call; the physical device is live.
         let device = unsafe { instance.raw.create_device(physical, &create_info, None) }

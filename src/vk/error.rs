@@ -125,6 +125,11 @@ impl VkError {
         }
     }
 
+    /// A broken invariant (`Internal`) described by `message`.
+    pub(crate) fn internal(message: &str) -> VkError {
+        VkError::Internal(message.to_string())
+    }
+
     /// Errors caused by what the user asked for (a size, a device name), not by the machine.
     pub fn is_bad_input(&self) -> bool {
         matches!(

@@ -8,7 +8,7 @@ use ash::vk;
 
 use super::in_use::{Handle, InUse};
 use super::memory::Buffer;
-use super::portability::{VertexInput, check_pipeline};
+use super::portability::check_pipeline;
 use super::render_pass::{DEPTH_COMPARE, RenderPass};
 use super::{Gpu, VkError};
 
@@ -328,66 +328,15 @@ impl Drop for ShaderModule<'_> {
 /// Refuses, naming what is missing, a topology or vertex layout that a device of the
 /// portability subset (VK_KHR_portability_subset) cannot draw.
 fn check_inputs(gpu: &Gpu, desc: &PipelineDesc) -> Result<(), VkError> {
-    let input_attributes: Vec<Vec<(u32, vk::Format)>> = desc
-        .vertex_buffers
-        .iter()
-        .map(|b| b.attributes.iter().map(|a| (a.offset, a.format)).collect())
-        .collect();
-    let inputs: Vec<VertexInput> = desc
-        .vertex_buffers
-        .iter()
-        .zip(&input_attributes)
-        .map(|(b, attributes)| VertexInput {
-            stride: b.stride,
-            attributes,
-        })
-        .collect();
     check_pipeline(
         gpu.info().portability_subset.as_ref(),
         desc.topology,
-        &inputs,
+        &desc.vertex_buffers,
     )
     .map_err(|missing| VkError::PortabilitySubset {
         device: gpu.info().name.clone(),
         missing,
     })
-}
-
-/// The bindings (one per buffer, in order) and attributes of `buffers`.
-fn vertex_descriptions(
-    buffers: &[VertexBufferLayout],
-) -> (
-    Vec<vk::VertexInputBindingDescription>,
-    Vec<vk::VertexInputAttributeDescription>,
-) {
-    let bindings: Vec<vk::VertexInputBindingDescription> = buffers
-        .iter()
-        .enumerate()
-        .map(|(i, b)| vk::VertexInputBindingDescription {
-            binding: i as u32,
-            stride: b.stride,
-            input_rate: if b.per_instance {
-                vk::VertexInputRate::INSTANCE
-            } else {
-                vk::VertexInputRate::VERTEX
-            },
-        })
-        .collect();
-    let attributes: Vec<vk::VertexInputAttributeDescription> = buffers
-        .iter()
-        .enumerate()
-        .flat_map(|(i, b)| {
-            b.attributes
-                .iter()
-                .map(move |a| vk::VertexInputAttributeDescription {
-                    location: a.location,
-                    binding: i as u32,
-                    format: a.format,
-                    offset: a.offset,
-                })
-        })
-        .collect();
-    (bindings, attributes)
 }
 
 impl Pipeline {
@@ -400,9 +349,8 @@ impl Pipeline {
         desc: &PipelineDesc,
     ) -> Result<Pipeline, VkError> {
         if desc.provoking_last && !gpu.provoking_vertex_enabled() {
-            return Err(VkError::Internal(
-                "LAST_VERTEX provoking mode on a device without VK_EXT_provoking_vertex"
-                    .to_string(),
+            return Err(VkError::internal(
+                "LAST_VERTEX provoking mode on a device without VK_EXT_provoking_vertex",
             ));
         }
         check_inputs(gpu, desc)?;
@@ -418,7 +366,36 @@ impl Pipeline {
                 .module(fragment.raw)
                 .name(c"main"),
         ];
-        let (bindings, attributes) = vertex_descriptions(&desc.vertex_buffers);
+        // One binding per buffer, in order.
+        let bindings: Vec<vk::VertexInputBindingDescription> = desc
+            .vertex_buffers
+            .iter()
+            .enumerate()
+            .map(|(i, b)| vk::VertexInputBindingDescription {
+                binding: i as u32,
+                stride: b.stride,
+                input_rate: if b.per_instance {
+                    vk::VertexInputRate::INSTANCE
+                } else {
+                    vk::VertexInputRate::VERTEX
+                },
+            })
+            .collect();
+        let attributes: Vec<vk::VertexInputAttributeDescription> = desc
+            .vertex_buffers
+            .iter()
+            .enumerate()
+            .flat_map(|(i, b)| {
+                b.attributes
+                    .iter()
+                    .map(move |a| vk::VertexInputAttributeDescription {
+                        location: a.location,
+                        binding: i as u32,
+                        format: a.format,
+                        offset: a.offset,
+                    })
+            })
+            .collect();
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)
             .vertex_attribute_descriptions(&attributes);

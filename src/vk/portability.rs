@@ -18,6 +18,8 @@ use std::ffi::CStr;
 
 use ash::{ext, khr, vk};
 
+use super::pipeline::{VertexAttribute, VertexBufferLayout};
+
 /// `VK_KHR_portability_enumeration`: the loader shows portability drivers (MoltenVK) only to
 /// an instance that enables it.
 pub const PORTABILITY_ENUMERATION: &CStr = khr::portability_enumeration::NAME;
@@ -33,17 +35,10 @@ pub fn choose_instance_extensions<'a>(
     offered: &[&CStr],
     required: &[&'a CStr],
 ) -> (Vec<&'a CStr>, vk::InstanceCreateFlags) {
-    let mut names: Vec<&'a CStr> = Vec::with_capacity(required.len() + 1);
-    for name in required {
-        if !names.contains(name) {
-            names.push(name);
-        }
-    }
+    let portability = offered.contains(&PORTABILITY_ENUMERATION);
+    let names = once_each(required, [portability.then_some(PORTABILITY_ENUMERATION)]);
     let mut flags = vk::InstanceCreateFlags::empty();
-    if offered.contains(&PORTABILITY_ENUMERATION) {
-        if !names.contains(&PORTABILITY_ENUMERATION) {
-            names.push(PORTABILITY_ENUMERATION);
-        }
+    if portability {
         flags |= vk::InstanceCreateFlags::ENUMERATE_PORTABILITY_KHR;
     }
     (names, flags)
@@ -57,18 +52,26 @@ pub fn choose_device_extensions<'a>(
     required: &[&'a CStr],
     provoking_vertex: bool,
 ) -> Vec<&'a CStr> {
-    let mut names: Vec<&'a CStr> = Vec::with_capacity(required.len() + 2);
-    let mut add = |name: &'a CStr| {
+    let offers = |name: &'static CStr| offered.contains(&name).then_some(name);
+    once_each(
+        required,
+        [
+            offers(PROVOKING_VERTEX).filter(|_| provoking_vertex),
+            offers(PORTABILITY_SUBSET),
+        ],
+    )
+}
+
+/// `required`, then each of `extra` that is there, each name once, in that order.
+fn once_each<'a, const N: usize>(
+    required: &[&'a CStr],
+    extra: [Option<&'a CStr>; N],
+) -> Vec<&'a CStr> {
+    let mut names: Vec<&'a CStr> = Vec::with_capacity(required.len() + N);
+    for name in required.iter().copied().chain(extra.into_iter().flatten()) {
         if !names.contains(&name) {
             names.push(name);
         }
-    };
-    required.iter().for_each(|n| add(n));
-    if provoking_vertex && offered.contains(&PROVOKING_VERTEX) {
-        add(PROVOKING_VERTEX);
-    }
-    if offered.contains(&PORTABILITY_SUBSET) {
-        add(PORTABILITY_SUBSET);
     }
     names
 }
@@ -86,29 +89,13 @@ pub struct PortabilitySubset {
 impl PortabilitySubset {
     /// From the device's answers (features2 and properties2 chains).
     pub fn new(
-        features: &vk::PhysicalDevicePortabilitySubsetFeaturesKHR,
+        features: &vk::PhysicalDevicePortabilitySubsetFeaturesKHR<'static>,
         properties: &vk::PhysicalDevicePortabilitySubsetPropertiesKHR,
     ) -> PortabilitySubset {
-        let f = features;
         PortabilitySubset {
             features: vk::PhysicalDevicePortabilitySubsetFeaturesKHR {
-                constant_alpha_color_blend_factors: f.constant_alpha_color_blend_factors,
-                events: f.events,
-                image_view_format_reinterpretation: f.image_view_format_reinterpretation,
-                image_view_format_swizzle: f.image_view_format_swizzle,
-                image_view2_d_on3_d_image: f.image_view2_d_on3_d_image,
-                multisample_array_image: f.multisample_array_image,
-                mutable_comparison_samplers: f.mutable_comparison_samplers,
-                point_polygons: f.point_polygons,
-                sampler_mip_lod_bias: f.sampler_mip_lod_bias,
-                separate_stencil_mask_ref: f.separate_stencil_mask_ref,
-                shader_sample_rate_interpolation_functions: f
-                    .shader_sample_rate_interpolation_functions,
-                tessellation_isolines: f.tessellation_isolines,
-                tessellation_point_mode: f.tessellation_point_mode,
-                triangle_fans: f.triangle_fans,
-                vertex_attribute_access_beyond_stride: f.vertex_attribute_access_beyond_stride,
-                ..Default::default()
+                p_next: std::ptr::null_mut(),
+                ..*features
             },
             min_vertex_input_binding_stride_alignment: properties
                 .min_vertex_input_binding_stride_alignment,
@@ -157,25 +144,9 @@ impl PortabilitySubset {
     pub fn missing(&self) -> Vec<&'static str> {
         self.named()
             .into_iter()
-            .filter(|(_, supported)| !supported)
-            .map(|(name, _)| name)
+            .filter_map(|(name, supported)| (!supported).then_some(name))
             .collect()
     }
-
-    /// Writes the features into the device's create-info chain: every one the device has is
-    /// enabled, so that what `check_pipeline` lets through is enabled.
-    pub(super) fn enable_into(&self, chained: &mut vk::PhysicalDevicePortabilitySubsetFeaturesKHR) {
-        let next = chained.p_next;
-        *chained = self.features;
-        chained.p_next = next;
-    }
-}
-
-/// One vertex buffer binding as a pipeline reads it: its stride, and each attribute's offset
-/// and format.
-pub struct VertexInput<'a> {
-    pub stride: u32,
-    pub attributes: &'a [(u32, vk::Format)],
 }
 
 /// Whether a subset device can run a pipeline of `topology` reading `buffers`; the error names
@@ -184,7 +155,7 @@ pub struct VertexInput<'a> {
 pub fn check_pipeline(
     subset: Option<&PortabilitySubset>,
     topology: vk::PrimitiveTopology,
-    buffers: &[VertexInput],
+    buffers: &[VertexBufferLayout],
 ) -> Result<(), String> {
     let Some(subset) = subset else {
         return Ok(());
@@ -202,7 +173,7 @@ pub fn check_pipeline(
                 buffer.stride
             ));
         }
-        for &(offset, format) in buffer.attributes {
+        for &VertexAttribute { offset, format, .. } in &buffer.attributes {
             let Some(size) = format_bytes(format) else {
                 return Err(format!("a known size of vertex format {format:?}"));
             };
@@ -340,6 +311,22 @@ mod tests {
 
     const VEC3: [(u32, vk::Format); 1] = [(0, vk::Format::R32G32B32_SFLOAT)];
 
+    /// A vertex buffer of `stride` bytes with attributes (offset, format) at locations 0, 1, ...
+    fn input(stride: u32, attributes: &[(u32, vk::Format)]) -> VertexBufferLayout {
+        VertexBufferLayout {
+            stride,
+            attributes: (0..)
+                .zip(attributes)
+                .map(|(location, &(offset, format))| VertexAttribute {
+                    location,
+                    format,
+                    offset,
+                })
+                .collect(),
+            per_instance: false,
+        }
+    }
+
     #[test]
     fn what_gouraud_draws_runs_on_moltenvk_and_a_fan_or_an_odd_stride_is_named() {
         let subset = moltenvk();
@@ -355,23 +342,14 @@ mod tests {
         );
         // The scene's buffers: positions, normals, colours, each a packed vec3; the overlays'
         // packed vec3 + vec4; the panel's 20-byte vertex.
-        let scene = [
-            VertexInput {
-                stride: 12,
-                attributes: &VEC3,
-            },
-            VertexInput {
-                stride: 12,
-                attributes: &VEC3,
-            },
-        ];
-        let overlay = [VertexInput {
-            stride: 28,
-            attributes: &[
+        let scene = [input(12, &VEC3), input(12, &VEC3)];
+        let overlay = [input(
+            28,
+            &[
                 (0, vk::Format::R32G32B32_SFLOAT),
                 (12, vk::Format::R32G32B32A32_SFLOAT),
             ],
-        }];
+        )];
         for topology in [
             vk::PrimitiveTopology::TRIANGLE_LIST,
             vk::PrimitiveTopology::LINE_LIST,
@@ -383,10 +361,7 @@ mod tests {
         let fan =
             check_pipeline(Some(&subset), vk::PrimitiveTopology::TRIANGLE_FAN, &scene).unwrap_err();
         assert!(fan.starts_with("triangleFans"), "{fan}");
-        let odd = [VertexInput {
-            stride: 6,
-            attributes: &[(0, vk::Format::R32_SFLOAT)],
-        }];
+        let odd = [input(6, &[(0, vk::Format::R32_SFLOAT)])];
         let err =
             check_pipeline(Some(&subset), vk::PrimitiveTopology::TRIANGLE_LIST, &odd).unwrap_err();
         assert!(
@@ -403,10 +378,7 @@ mod tests {
     #[test]
     fn reading_beyond_the_stride_needs_its_feature() {
         let mut subset = moltenvk();
-        let beyond = [VertexInput {
-            stride: 8,
-            attributes: &[(4, vk::Format::R32G32_SFLOAT)],
-        }];
+        let beyond = [input(8, &[(4, vk::Format::R32G32_SFLOAT)])];
         let topology = vk::PrimitiveTopology::TRIANGLE_LIST;
         assert_eq!(check_pipeline(Some(&subset), topology, &beyond), Ok(()));
         subset.features.vertex_attribute_access_beyond_stride = vk::FALSE;
