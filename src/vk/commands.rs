@@ -127,25 +127,32 @@ impl CommandContext {
     /// of every earlier submission to the queue, available; host reads after this see them
     /// (the memory is HOST_COHERENT and readbacks end with a HOST_READ barrier).
     pub fn wait(&mut self) -> Result<(), VkError> {
-        if !self.pending {
-            // Nothing in flight: a recording never submitted (or refused) used nothing.
-            self.in_use.clear();
-            return Ok(());
+        if self.pending {
+            // SAFETY: the fence belongs to this device and was submitted.
+            unsafe {
+                self.gpu
+                    .device
+                    .wait_for_fences(&[self.fence], true, u64::MAX)
+                    .map_err(|r| VkError::call("vkWaitForFences", r))?;
+                self.gpu
+                    .device
+                    .reset_fences(&[self.fence])
+                    .map_err(|r| VkError::call("vkResetFences", r))?;
+            }
+            self.pending = false;
         }
-        // SAFETY: the fence belongs to this device and was submitted.
-        unsafe {
-            self.gpu
-                .device
-                .wait_for_fences(&[self.fence], true, u64::MAX)
-                .map_err(|r| VkError::call("vkWaitForFences", r))?;
-            self.gpu
-                .device
-                .reset_fences(&[self.fence])
-                .map_err(|r| VkError::call("vkResetFences", r))?;
-        }
-        self.pending = false;
+        // Done, or nothing in flight: a recording never submitted (or refused) used nothing.
         self.in_use.clear();
         Ok(())
+    }
+
+    /// Records `record` into a command buffer of its own, submits it and waits for it (an
+    /// upload).
+    pub fn run_once(gpu: &Arc<Gpu>, record: impl FnOnce(&mut Recorder)) -> Result<(), VkError> {
+        let mut commands = CommandContext::new(gpu)?;
+        record(&mut commands.begin()?);
+        commands.submit(&[], &[])?;
+        commands.wait()
     }
 
     /// A submission is in flight and `wait` has not been called since.
@@ -163,11 +170,10 @@ impl Drop for CommandContext {
                 self.gpu.wait_idle();
             }
         }
-        // SAFETY: nothing is in flight any more; the buffer is freed with its pool.
+        // SAFETY: nothing is in flight any more; the buffer is freed with its pool. The
+        // fence is null where its creation failed, which vkDestroyFence accepts.
         unsafe {
-            if self.fence != vk::Fence::null() {
-                self.gpu.device.destroy_fence(self.fence, None);
-            }
+            self.gpu.device.destroy_fence(self.fence, None);
             self.gpu.device.destroy_command_pool(self.pool, None);
         }
     }
@@ -325,18 +331,7 @@ impl Recorder<'_> {
 
     /// One instance of `index_count` indices from `first_index`, `vertex_offset` added to each.
     pub fn draw_indexed(&mut self, index_count: u32, first_index: u32, vertex_offset: i32) {
-        // SAFETY: recording inside a render pass with a pipeline and the buffers it reads
-        // bound; the ranges lie in the bound buffers (the caller built them together).
-        unsafe {
-            self.gpu.device.cmd_draw_indexed(
-                self.cmd,
-                index_count,
-                1,
-                first_index,
-                vertex_offset,
-                0,
-            )
-        };
+        self.draw_indexed_instance(index_count, first_index, vertex_offset, 0);
     }
 
     /// As `draw_indexed`, as instance number `instance` (what a per-instance vertex buffer
@@ -348,7 +343,9 @@ impl Recorder<'_> {
         vertex_offset: i32,
         instance: u32,
     ) {
-        // SAFETY: as `draw_indexed`; a per-instance buffer bound holds entry `instance`.
+        // SAFETY: recording inside a render pass with a pipeline and the buffers it reads
+        // bound; the ranges lie in the bound buffers (the caller built them together), and a
+        // per-instance buffer bound holds entry `instance`.
         unsafe {
             self.gpu.device.cmd_draw_indexed(
                 self.cmd,

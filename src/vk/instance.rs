@@ -70,14 +70,11 @@ fn check_validation_layer(entry: &ash::Entry) -> Result<(), VkError> {
     // SAFETY: a plain enumeration call on a loaded entry.
     let available = unsafe { entry.enumerate_instance_layer_properties() }
         .map_err(|r| VkError::call("vkEnumerateInstanceLayerProperties", r))?;
-    if available
+    available
         .iter()
         .any(|l| l.layer_name_as_c_str().ok() == Some(VALIDATION_LAYER))
-    {
-        Ok(())
-    } else {
-        Err(VkError::NoValidationLayer)
-    }
+        .then_some(())
+        .ok_or(VkError::NoValidationLayer)
 }
 
 /// The messenger of WARNING and ERROR messages of every type, into `log` (`debug_callback`'s

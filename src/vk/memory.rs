@@ -340,11 +340,10 @@ impl Image {
 impl Drop for ImageMemory {
     fn drop(&mut self) {
         // SAFETY: the last owner, framebuffer or command buffer is done with the image
-        // (module `in_use`); the view goes first.
+        // (module `in_use`); the view goes first (null where its creation failed, which
+        // vkDestroyImageView accepts).
         unsafe {
-            if self.view != vk::ImageView::null() {
-                self.gpu.device.destroy_image_view(self.view, None);
-            }
+            self.gpu.device.destroy_image_view(self.view, None);
             self.gpu.device.destroy_image(self.raw, None);
         }
         if let Some(a) = self.allocation.take() {

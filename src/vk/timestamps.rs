@@ -30,8 +30,7 @@ impl TimestampQueries {
         };
         let valid_bits = families
             .get(gpu.queue_family as usize)
-            .map(|f| f.timestamp_valid_bits)
-            .unwrap_or(0);
+            .map_or(0, |f| f.timestamp_valid_bits);
         if valid_bits == 0 || count == 0 {
             return Ok(None);
         }
@@ -79,11 +78,8 @@ impl TimestampQueries {
             )
         }
         .map_err(|r| VkError::call("vkGetQueryPoolResults", r))?;
-        let mask = if self.valid_bits >= 64 {
-            u64::MAX
-        } else {
-            (1u64 << self.valid_bits) - 1
-        };
+        // The low `valid_bits` bits (1 to 64: `new` makes no queries without any).
+        let mask = u64::MAX >> (64 - self.valid_bits.min(64));
         let (a, b) = (ticks[from as usize] & mask, ticks[to as usize] & mask);
         Ok((b.wrapping_sub(a) & mask) as f64 * self.period_ns * 1e-9)
     }

@@ -99,11 +99,9 @@ impl UiRenderer {
             )
             .map_err(|e| renderer_error("creating the UI renderer", e))
         };
-        let renderer = new_renderer()?;
-        let layer_renderer = new_renderer()?;
         let mut ui = UiRenderer {
-            renderer,
-            layer_renderer,
+            renderer: new_renderer()?,
+            layer_renderer: new_renderer()?,
             images: HashMap::new(),
             texture_copies: HashMap::new(),
             upload_pool: vk::CommandPool::null(),
@@ -268,13 +266,9 @@ impl UiRenderer {
             vk::BufferUsageFlags::TRANSFER_SRC,
         )?;
         let target = &self.images[&slot];
-        let mut commands = CommandContext::new(&self.gpu)?;
-        {
-            let mut rec = commands.begin()?;
-            rec.upload_sampled_image(&staging, &target.image);
-        }
-        commands.submit(&[], &[])?;
-        commands.wait()?;
+        CommandContext::run_once(&self.gpu, |rec| {
+            rec.upload_sampled_image(&staging, &target.image)
+        })?;
         Ok(target.id)
     }
 
