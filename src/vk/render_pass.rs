@@ -152,6 +152,21 @@ impl RenderPass {
             samples,
         })
     }
+
+    pub(super) fn raw(&self) -> vk::RenderPass {
+        self.handle.raw
+    }
+
+    /// Keeps the pass alive for a command buffer that begins it.
+    pub(super) fn in_use(&self) -> InUse {
+        self.handle.clone()
+    }
+
+    /// Samples per pixel of its colour and depth attachments (and of every pipeline made
+    /// for it).
+    pub fn samples(&self) -> vk::SampleCountFlags {
+        self.samples
+    }
 }
 
 /// The colour and depth attachments of a part (and the resolve where multisampled): cleared
@@ -277,23 +292,6 @@ fn dependencies(
     [before, after]
 }
 
-impl RenderPass {
-    pub(super) fn raw(&self) -> vk::RenderPass {
-        self.handle.raw
-    }
-
-    /// Keeps the pass alive for a command buffer that begins it.
-    pub(super) fn in_use(&self) -> InUse {
-        self.handle.clone()
-    }
-
-    /// Samples per pixel of its colour and depth attachments (and of every pipeline made
-    /// for it).
-    pub fn samples(&self) -> vk::SampleCountFlags {
-        self.samples
-    }
-}
-
 /// A framebuffer, with what keeps its attachments alive while a frame draws into it.
 pub struct Framebuffer {
     handles: Arc<FramebufferHandles>,
@@ -334,9 +332,7 @@ impl Framebuffer {
             extent,
         })
     }
-}
 
-impl Framebuffer {
     pub(super) fn raw(&self) -> vk::Framebuffer {
         self.handles.raw.raw
     }

@@ -104,9 +104,7 @@ impl Semaphore {
             handle: Arc::new(Handle::new(gpu, raw)),
         })
     }
-}
 
-impl Semaphore {
     pub(super) fn raw(&self) -> vk::Semaphore {
         self.handle.raw
     }
@@ -201,31 +199,18 @@ impl Swapchain {
         wanted: vk::Extent2D,
         old: Option<&Swapchain>,
     ) -> Result<Option<Swapchain>, VkError> {
-        let surface = window_surface(gpu)?;
-        let Some(choice) = SurfaceChoice::for_surface(gpu, surface, wanted)? else {
+        let Some(info) = surface_info(gpu, window_surface(gpu)?, wanted)? else {
             return Ok(None);
         };
-        let extent = choice.extent;
-        let info = vk::SwapchainCreateInfoKHR::default()
-            .surface(surface.raw)
-            .min_image_count(choice.image_count)
+        let info = info
             .image_format(format)
             .image_color_space(vk::ColorSpaceKHR::SRGB_NONLINEAR)
-            .image_extent(extent)
             .image_array_layers(1)
-            .image_usage(choice.usage)
             .image_sharing_mode(vk::SharingMode::EXCLUSIVE)
-            .pre_transform(choice.transform)
-            .composite_alpha(choice.composite_alpha)
-            .present_mode(choice.present_mode)
             .clipped(true)
             .old_swapchain(old.map_or(vk::SwapchainKHR::null(), |o| o.raw));
-        let loader = khr::swapchain::Device::new(&gpu.instance.raw, &gpu.device);
-        // SAFETY: the surface was checked to be presentable from the Gpu's queue family
-        // (Gpu::for_window); the old swapchain, if any, is idle.
-        let raw = unsafe { loader.create_swapchain(&info, None) }
-            .map_err(|r| VkError::call("vkCreateSwapchainKHR", r))?;
-        let depth = match Image::new(
+        let extent = info.image_extent;
+        let depth = Image::new(
             gpu,
             "swapchain depth",
             extent,
@@ -233,14 +218,12 @@ impl Swapchain {
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
             vk::ImageAspectFlags::DEPTH,
             vk::SampleCountFlags::TYPE_1,
-        ) {
-            Ok(d) => d,
-            Err(e) => {
-                // SAFETY: nothing uses the swapchain yet.
-                unsafe { loader.destroy_swapchain(raw, None) };
-                return Err(e);
-            }
-        };
+        )?;
+        let loader = khr::swapchain::Device::new(&gpu.instance.raw, &gpu.device);
+        // SAFETY: the surface was checked to be presentable from the Gpu's queue family
+        // (Gpu::for_window); the old swapchain, if any, is idle.
+        let raw = unsafe { loader.create_swapchain(&info, None) }
+            .map_err(|r| VkError::call("vkCreateSwapchainKHR", r))?;
         // From here on `swapchain` owns every handle, so an error destroys what was made.
         let mut swapchain = Swapchain {
             framebuffers: Vec::new(),
@@ -252,8 +235,8 @@ impl Swapchain {
             loader,
             format,
             extent,
-            copyable: choice.usage.contains(vk::ImageUsageFlags::TRANSFER_SRC),
-            composable: choice.usage.contains(vk::ImageUsageFlags::TRANSFER_DST),
+            copyable: info.image_usage.contains(vk::ImageUsageFlags::TRANSFER_SRC),
+            composable: info.image_usage.contains(vk::ImageUsageFlags::TRANSFER_DST),
             gpu: gpu.clone(),
         };
         swapchain.add_images(render_pass)?;
@@ -388,9 +371,7 @@ impl Swapchain {
             )
         };
     }
-}
 
-impl Swapchain {
     /// Records, outside any render pass, the composition of image `index` from offscreen
     /// `panes` (each in TRANSFER_SRC_OPTIMAL, its colour writes made visible to transfers by
     /// its render pass's outgoing dependency), each one's region (the whole of a pane's
@@ -408,8 +389,8 @@ impl Swapchain {
         panes: &[(&OffscreenTarget, vk::Rect2D, vk::Offset2D)],
     ) -> Result<(), VkError> {
         if !self.composable {
-            return Err(VkError::Internal(
-                "the window surface does not allow copies into its images".to_string(),
+            return Err(VkError::internal(
+                "the window surface does not allow copies into its images",
             ));
         }
         let image = self.images[index as usize];
@@ -444,8 +425,8 @@ impl Swapchain {
         let regions: Vec<(vk::Image, vk::ImageCopy)> = panes
             .iter()
             .map(|(target, from, to)| {
-                rec.uses(target.color_in_use());
-                (target.color_image(), pane_copy(*from, *to))
+                rec.uses(target.color.in_use());
+                (target.color.raw(), pane_copy(*from, *to))
             })
             .collect();
         // SAFETY: recording outside a render pass; the image was acquired for this frame and
@@ -516,93 +497,84 @@ fn pane_copy(from: vk::Rect2D, to: vk::Offset2D) -> vk::ImageCopy {
     }
 }
 
-/// What a swapchain is made of for the surface as it is now.
-struct SurfaceChoice {
-    extent: vk::Extent2D,
-    image_count: u32,
-    usage: vk::ImageUsageFlags,
-    present_mode: vk::PresentModeKHR,
-    composite_alpha: vk::CompositeAlphaFlagsKHR,
-    transform: vk::SurfaceTransformFlagsKHR,
-}
-
-impl SurfaceChoice {
-    /// The extent (the surface's, or `wanted` where the surface leaves it to the swapchain),
-    /// image count, usage, present mode and alpha; None where the surface has no area.
-    fn for_surface(
-        gpu: &Gpu,
-        surface: &Surface,
-        wanted: vk::Extent2D,
-    ) -> Result<Option<SurfaceChoice>, VkError> {
-        // SAFETY: queries on the Gpu's physical device and its surface, just before creation
-        // so that the extent matches the window as it is now.
-        let caps = unsafe {
-            surface
-                .loader
-                .get_physical_device_surface_capabilities(gpu.physical, surface.raw)
-        }
-        .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfaceCapabilitiesKHR", r))?;
-        // FIFO is the one mode every device has; it is not throttled on Xvfb.
-        // SAFETY: as above.
-        let modes = unsafe {
-            surface
-                .loader
-                .get_physical_device_surface_present_modes(gpu.physical, surface.raw)
-        }
-        .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfacePresentModesKHR", r))?;
-        let present_mode = if modes.contains(&vk::PresentModeKHR::FIFO) {
-            vk::PresentModeKHR::FIFO
-        } else {
-            *modes.first().ok_or_else(|| {
-                VkError::NoDevice("the window surface has no present mode".to_string())
-            })?
-        };
-        let extent = if caps.current_extent.width == u32::MAX {
-            vk::Extent2D {
-                width: wanted
-                    .width
-                    .clamp(caps.min_image_extent.width, caps.max_image_extent.width),
-                height: wanted
-                    .height
-                    .clamp(caps.min_image_extent.height, caps.max_image_extent.height),
-            }
-        } else {
-            caps.current_extent
-        };
-        if extent.width == 0 || extent.height == 0 {
-            return Ok(None);
-        }
-        let mut image_count = caps.min_image_count + 1;
-        if caps.max_image_count > 0 {
-            image_count = image_count.min(caps.max_image_count);
-        }
-        // Copied out (a screenshot), and panes drawn offscreen copied in (a split view), where
-        // the surface allows it.
-        let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT
-            | (caps.supported_usage_flags
-                & (vk::ImageUsageFlags::TRANSFER_SRC | vk::ImageUsageFlags::TRANSFER_DST));
-        let composite_alpha = [
-            vk::CompositeAlphaFlagsKHR::OPAQUE,
-            vk::CompositeAlphaFlagsKHR::INHERIT,
-            vk::CompositeAlphaFlagsKHR::PRE_MULTIPLIED,
-            vk::CompositeAlphaFlagsKHR::POST_MULTIPLIED,
-        ]
-        .into_iter()
-        .find(|a| caps.supported_composite_alpha.contains(*a))
-        .unwrap_or(vk::CompositeAlphaFlagsKHR::OPAQUE);
-        Ok(Some(SurfaceChoice {
-            extent,
-            image_count,
-            usage,
-            present_mode,
-            composite_alpha,
-            transform: caps.current_transform,
-        }))
+/// What a swapchain is made of for the surface as it is now: the surface, the extent (the
+/// surface's, or `wanted` where the surface leaves it to the swapchain), image count, usage,
+/// transform, alpha and present mode; None where the surface has no area.
+fn surface_info(
+    gpu: &Gpu,
+    surface: &Surface,
+    wanted: vk::Extent2D,
+) -> Result<Option<vk::SwapchainCreateInfoKHR<'static>>, VkError> {
+    // SAFETY: queries on the Gpu's physical device and its surface, just before creation
+    // so that the extent matches the window as it is now.
+    let caps = unsafe {
+        surface
+            .loader
+            .get_physical_device_surface_capabilities(gpu.physical, surface.raw)
     }
+    .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfaceCapabilitiesKHR", r))?;
+    // FIFO is the one mode every device has; it is not throttled on Xvfb.
+    // SAFETY: as above.
+    let modes = unsafe {
+        surface
+            .loader
+            .get_physical_device_surface_present_modes(gpu.physical, surface.raw)
+    }
+    .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfacePresentModesKHR", r))?;
+    let present_mode = if modes.contains(&vk::PresentModeKHR::FIFO) {
+        vk::PresentModeKHR::FIFO
+    } else {
+        *modes.first().ok_or_else(|| {
+            VkError::NoDevice("the window surface has no present mode".to_string())
+        })?
+    };
+    let extent = if caps.current_extent.width == u32::MAX {
+        vk::Extent2D {
+            width: wanted
+                .width
+                .clamp(caps.min_image_extent.width, caps.max_image_extent.width),
+            height: wanted
+                .height
+                .clamp(caps.min_image_extent.height, caps.max_image_extent.height),
+        }
+    } else {
+        caps.current_extent
+    };
+    if extent.width == 0 || extent.height == 0 {
+        return Ok(None);
+    }
+    let mut image_count = caps.min_image_count + 1;
+    if caps.max_image_count > 0 {
+        image_count = image_count.min(caps.max_image_count);
+    }
+    // Copied out (a screenshot), and panes drawn offscreen copied in (a split view), where
+    // the surface allows it.
+    let usage = vk::ImageUsageFlags::COLOR_ATTACHMENT
+        | (caps.supported_usage_flags
+            & (vk::ImageUsageFlags::TRANSFER_SRC | vk::ImageUsageFlags::TRANSFER_DST));
+    let composite_alpha = [
+        vk::CompositeAlphaFlagsKHR::OPAQUE,
+        vk::CompositeAlphaFlagsKHR::INHERIT,
+        vk::CompositeAlphaFlagsKHR::PRE_MULTIPLIED,
+        vk::CompositeAlphaFlagsKHR::POST_MULTIPLIED,
+    ]
+    .into_iter()
+    .find(|a| caps.supported_composite_alpha.contains(*a))
+    .unwrap_or(vk::CompositeAlphaFlagsKHR::OPAQUE);
+    Ok(Some(
+        vk::SwapchainCreateInfoKHR::default()
+            .surface(surface.raw)
+            .min_image_count(image_count)
+            .image_extent(extent)
+            .image_usage(usage)
+            .pre_transform(caps.current_transform)
+            .composite_alpha(composite_alpha)
+            .present_mode(present_mode),
+    ))
 }
 
 fn window_surface(gpu: &Gpu) -> Result<&Surface, VkError> {
-    gpu.surface.as_ref().ok_or_else(|| {
-        VkError::Internal("a swapchain needs a Gpu made with Gpu::for_window".to_string())
-    })
+    gpu.surface
+        .as_ref()
+        .ok_or_else(|| VkError::internal("a swapchain needs a Gpu made with Gpu::for_window"))
 }

@@ -8,7 +8,6 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use super::commands::Recorder;
-use super::in_use::InUse;
 use super::memory::{Buffer, COLOR_LAYERS, Image, extent_3d};
 use super::render_pass::{ColorUse, Framebuffer, RenderPass};
 use super::{Gpu, VkError};
@@ -115,8 +114,9 @@ enum Reader {
 /// colour is resolved from) as long as it or a frame drawing into it lives.
 pub struct OffscreenTarget {
     framebuffer: Framebuffer,
-    /// The frame's colour, single-sampled: what is read (with multisampling, the resolve).
-    color: Image,
+    /// The frame's colour, single-sampled: what is read (with multisampling, the resolve) or
+    /// copied on the device.
+    pub(super) color: Image,
     reader: Reader,
     format: ColorFormat,
     extent: vk::Extent2D,
@@ -145,13 +145,13 @@ impl Reader {
             ReadPath::HostRead => {
                 let layout = color.subresource_layout();
                 let row = width as u64 * format.bytes_per_pixel();
-                if color.mapped().is_none()
-                    || layout.row_pitch < row
-                    || (layout.offset + layout.row_pitch * (height as u64 - 1) + row)
-                        > color.mapped().map_or(0, |m| m.len() as u64)
+                // Unmapped, it holds no byte.
+                let mapped = color.mapped().map_or(0, |m| m.len() as u64);
+                if layout.row_pitch < row
+                    || layout.offset + layout.row_pitch * (height as u64 - 1) + row > mapped
                 {
-                    return Err(VkError::Internal(
-                        "the host-read colour image is not mapped as expected".to_string(),
+                    return Err(VkError::internal(
+                        "the host-read colour image is not mapped as expected",
                     ));
                 }
                 Reader::Linear(layout)
@@ -229,8 +229,8 @@ impl OffscreenTarget {
             )?,
             ReadPath::HostRead => {
                 if format != ColorFormat::Unorm8 || !Self::host_read_supported(gpu) {
-                    return Err(VkError::Internal(
-                        "a host-read target on a device or format without it".to_string(),
+                    return Err(VkError::internal(
+                        "a host-read target on a device or format without it",
                     ));
                 }
                 Image::new_host_linear(
@@ -287,15 +287,6 @@ impl OffscreenTarget {
         &self.framebuffer
     }
 
-    pub(super) fn color_image(&self) -> vk::Image {
-        self.color.raw()
-    }
-
-    /// Keeps the colour image alive for a command buffer that copies from it.
-    pub(super) fn color_in_use(&self) -> InUse {
-        self.color.in_use()
-    }
-
     /// The colour format.
     pub fn format(&self) -> ColorFormat {
         self.format
@@ -323,21 +314,22 @@ impl OffscreenTarget {
         let row_bytes = self.extent.width as usize * self.format.bytes_per_pixel() as usize;
         let height = self.extent.height as usize;
         match &self.reader {
-            Reader::None => Err(VkError::Internal(
-                "a target copied on the device has nothing for the host".to_string(),
+            Reader::None => Err(VkError::internal(
+                "a target copied on the device has nothing for the host",
             )),
             Reader::Buffer(buffer) => Ok(Texels {
-                data: buffer.mapped().ok_or_else(|| {
-                    VkError::Internal("readback buffer is not host-visible".to_string())
-                })?,
+                data: buffer
+                    .mapped()
+                    .ok_or_else(|| VkError::internal("readback buffer is not host-visible"))?,
                 row_pitch: row_bytes,
                 row_bytes,
                 height,
             }),
             Reader::Linear(layout) => {
-                let memory = self.color.mapped().ok_or_else(|| {
-                    VkError::Internal("host-read image is not mapped".to_string())
-                })?;
+                let memory = self
+                    .color
+                    .mapped()
+                    .ok_or_else(|| VkError::internal("host-read image is not mapped"))?;
                 Ok(Texels {
                     data: &memory[layout.offset as usize..],
                     row_pitch: layout.row_pitch as usize,
