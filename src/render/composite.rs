@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use ash::vk::{Extent2D, Offset2D, Rect2D};
 
-use super::frame_ring::{FrameSink, PaneJob};
+use super::frame_ring::{FrameSink, PaneJob, background_of};
 use super::passes::{FramePasses, PaneDraw, PassTarget};
 use crate::vk::{ColorFormat, Gpu, OffscreenTarget, ReadPath, Recorder, RenderPass, VkError};
 
@@ -119,11 +119,10 @@ pub(super) fn layer_target(
 }
 
 /// A composed frame being recorded (`FrameJob::composite`): the panes' own targets (one per
-/// pane, made by `pane_targets`), their clear colours, and the frame's image.
+/// pane, made by `pane_targets`) and the frame's image.
 pub(super) struct Composed<'a> {
     pub(super) composite: Composite<'a>,
     pub(super) targets: &'a [OffscreenTarget],
-    pub(super) backgrounds: &'a [[f32; 4]],
     pub(super) frame: PassTarget<'a>,
 }
 
@@ -145,26 +144,27 @@ impl Composed<'_> {
     ) -> Result<(usize, usize), VkError> {
         let (mut triangles, mut count) = (0, 0);
         let mut regions = Vec::with_capacity(panes.len());
-        for ((pane, pane_target), bg) in panes.into_iter().zip(self.targets).zip(self.backgrounds) {
+        for (PaneDraw { job, uniforms }, pane_target) in panes.into_iter().zip(self.targets) {
             // At the target's origin: the viewport is the whole target, the scissor moved by
             // the pane's offset.
-            let offset = pane.viewport.map_or(Offset2D::default(), |v| v.offset);
-            let alone = PaneDraw {
+            let offset = job.viewport.map_or(Offset2D::default(), |v| v.offset);
+            let at = PassTarget {
+                whole: self.composite.render_pass,
+                framebuffer: pane_target.framebuffer(),
+                background: background_of(job.prepared),
+            };
+            let job = PaneJob {
                 viewport: None,
-                scissor: pane.scissor.map(|s| Rect2D {
+                scissor: job.scissor.map(|s| Rect2D {
                     offset: Offset2D {
                         x: s.offset.x - offset.x,
                         y: s.offset.y - offset.y,
                     },
                     extent: s.extent,
                 }),
-                ..pane
+                ..job
             };
-            let at = PassTarget {
-                whole: self.composite.render_pass,
-                framebuffer: pane_target.framebuffer(),
-                background: *bg,
-            };
+            let alone = PaneDraw { job, uniforms };
             let (t, n) = self.composite.passes.record(rec, at, &[alone], None);
             triangles += t;
             count += n;
@@ -191,7 +191,7 @@ impl Composed<'_> {
         sink.record_composite(slot, image, rec, &regions)?;
         let closing = sink
             .closing_pass()
-            .ok_or_else(|| VkError::Internal("this frame sink has no closing pass".to_string()))?;
+            .ok_or_else(|| VkError::internal("this frame sink has no closing pass"))?;
         rec.begin_render_pass(closing, self.frame.framebuffer, self.frame.background);
         if let Some(record) = last_pass.as_mut() {
             record(rec);

@@ -65,17 +65,22 @@ pub trait FrameSink {
     /// Records what follows the render passes (a copy for the host).
     fn record_after_passes(&self, slot: &Self::Slot, image: u32, rec: &mut Recorder);
 
-    /// The semaphores the submission waits on (each at its stage) and signals.
+    /// The semaphores the submission waits on (each at its stage) and signals (none by
+    /// default).
     #[allow(clippy::type_complexity)]
     fn semaphores<'a>(
         &'a self,
-        slot: &'a Self::Slot,
-        image: u32,
-    ) -> (Vec<(&'a Semaphore, PipelineStageFlags)>, Vec<&'a Semaphore>);
+        _slot: &'a Self::Slot,
+        _image: u32,
+    ) -> (Vec<(&'a Semaphore, PipelineStageFlags)>, Vec<&'a Semaphore>) {
+        (Vec::new(), Vec::new())
+    }
 
-    /// Called after the submission (presentation). An error here leaves the frame's
-    /// resources with its slot until its fence has signalled.
-    fn after_submit(&mut self, slot: &mut Self::Slot, image: u32) -> Result<(), VkError>;
+    /// Called after the submission (presentation; nothing by default). An error here leaves
+    /// the frame's resources with its slot until its fence has signalled.
+    fn after_submit(&mut self, _slot: &mut Self::Slot, _image: u32) -> Result<(), VkError> {
+        Ok(())
+    }
 
     /// For a composed frame (`FrameJob::composite`): records the copies of `panes` (drawn
     /// offscreen: each target's region to its offset) into the frame's image, leaving it
@@ -87,9 +92,7 @@ pub trait FrameSink {
         _rec: &mut Recorder,
         _panes: &[(&OffscreenTarget, Rect2D, Offset2D)],
     ) -> Result<(), VkError> {
-        Err(VkError::Internal(
-            "this frame sink does not compose panes".to_string(),
-        ))
+        Err(VkError::internal("this frame sink does not compose panes"))
     }
 
     /// The pass that finishes a composed frame: it loads the copied panes and hands the
@@ -183,7 +186,7 @@ enum Frame {
 }
 
 /// A prepared scene's background as the clear colour of its frame.
-fn background_of(prepared: &PreparedScene) -> [f32; 4] {
+pub(super) fn background_of(prepared: &PreparedScene) -> [f32; 4] {
     if prepared.transparent {
         return [0.0; 4];
     }
@@ -209,8 +212,7 @@ struct FrameSlot<T> {
     timestamps: Option<TimestampQueries>,
     state: T,
     frame: Frame,
-    drawn_triangles: usize,
-    render_passes: usize,
+    stats: FrameStats,
 }
 
 impl<T> FrameSlot<T> {
@@ -261,32 +263,20 @@ fn record_frame<S: FrameSink>(
         composite,
         layer,
     } = job;
-    let backgrounds: Vec<[f32; 4]> = panes.iter().map(|p| background_of(p.prepared)).collect();
     let panes: Vec<PaneDraw> = panes
         .into_iter()
         .zip(&slot.uniforms)
-        .map(|(pane, uniforms)| PaneDraw {
-            scene: pane.scene,
-            uniforms,
-            runs: pane.runs,
-            viewport: pane.viewport,
-            scissor: pane.scissor,
-            overlays: pane.overlays,
-        })
+        .map(|(job, uniforms)| PaneDraw { job, uniforms })
         .collect();
-    match composite {
-        None => {
-            (slot.drawn_triangles, slot.render_passes) =
-                passes.record(&mut rec, target, &panes, last_pass);
-        }
+    let (drawn_triangles, render_passes) = match composite {
+        None => passes.record(&mut rec, target, &panes, last_pass),
         Some(c) => {
             let composed = Composed {
                 composite: c,
                 targets: &slot.pane_targets,
-                backgrounds: &backgrounds,
                 frame: target,
             };
-            (slot.drawn_triangles, slot.render_passes) = composed.record(
+            composed.record(
                 sink,
                 &slot.state,
                 image,
@@ -294,9 +284,13 @@ fn record_frame<S: FrameSink>(
                 panes,
                 last_pass,
                 layer.zip(slot.layer.as_mut()),
-            )?;
+            )?
         }
-    }
+    };
+    slot.stats = FrameStats {
+        drawn_triangles,
+        render_passes,
+    };
     if let Some(t) = &slot.timestamps {
         rec.write_timestamp(t, PipelineStageFlags::BOTTOM_OF_PIPE, TIMESTAMP_END);
     }
@@ -350,8 +344,7 @@ impl<S: FrameSink> FrameRing<S> {
                 },
                 state: sink.new_slot(gpu)?,
                 frame: Frame::None,
-                drawn_triangles: 0,
-                render_passes: 0,
+                stats: FrameStats::default(),
             });
         }
         Ok(FrameRing {
@@ -418,7 +411,7 @@ impl<S: FrameSink> FrameRing<S> {
         };
         // 4. Record.
         let Some(first) = job.panes.first() else {
-            return Err(VkError::Internal("a frame without a pane".to_string()));
+            return Err(VkError::internal("a frame without a pane"));
         };
         let background = background_of(first.prepared);
         if let Some(c) = &job.composite {
@@ -427,9 +420,7 @@ impl<S: FrameSink> FrameRing<S> {
                 layer_target(&self.gpu, &mut slot.layer, layer.extent, c)?;
             }
         } else if job.layer.is_some() {
-            return Err(VkError::Internal(
-                "a frame layer without a composed frame".to_string(),
-            ));
+            return Err(VkError::internal("a frame layer without a composed frame"));
         }
         record_frame(&self.sink, slot, image, job, background)?;
         // 5. Submit.
@@ -495,10 +486,7 @@ impl<S: FrameSink> FrameRing<S> {
 
     /// What `slot`'s last frame drew.
     pub fn stats(&self, slot: usize) -> FrameStats {
-        FrameStats {
-            drawn_triangles: self.slots[slot].drawn_triangles,
-            render_passes: self.slots[slot].render_passes,
-        }
+        self.slots[slot].stats
     }
 
     /// Device time of the slot's last frame's render passes, from its timestamps (None

@@ -4,14 +4,14 @@
 
 use std::sync::Arc;
 
-use ash::vk::PipelineStageFlags;
+use ash::vk::SampleCountFlags;
 
 use super::RgbImage;
 use super::frame_ring::FrameSink;
 use super::pixels::{TexelOrder, texels_to_rgb_into};
 use crate::vk::{
-    ColorFormat, ColorUse, Framebuffer, Gpu, OffscreenTarget, ReadPath, Recorder, RenderPass,
-    Semaphore, Texels, VkError,
+    ColorFormat, ColorUse, Framebuffer, Gpu, OffscreenTarget, PassPart, ReadPath, Recorder,
+    RenderPass, Texels, VkError,
 };
 
 /// Offscreen targets of one size and format, read through one path.
@@ -41,36 +41,36 @@ impl OffscreenSink {
         } else {
             ReadPath::Copy
         };
-        Ok(OffscreenSink {
-            render_pass: RenderPass::new(
-                gpu,
-                format.vk(),
-                gpu.info().depth_format,
-                read.color_use(),
-            )?,
-            width,
-            height,
-            format,
-            read,
-        })
+        Self::with_read(gpu, width, height, format, read, SampleCountFlags::TYPE_1)
     }
 
-    /// As `new` through a copy, with `samples` samples per pixel (resolved before the copy).
+    /// As `new` through a copy, with `samples` samples per pixel (resolved before the copy;
+    /// one: `new` without `host_read`).
     pub fn new_multisampled(
         gpu: &Arc<Gpu>,
         width: u32,
         height: u32,
         format: ColorFormat,
-        samples: ash::vk::SampleCountFlags,
+        samples: SampleCountFlags,
     ) -> Result<OffscreenSink, VkError> {
-        let read = ReadPath::Copy;
+        Self::with_read(gpu, width, height, format, ReadPath::Copy, samples)
+    }
+
+    fn with_read(
+        gpu: &Arc<Gpu>,
+        width: u32,
+        height: u32,
+        format: ColorFormat,
+        read: ReadPath,
+        samples: SampleCountFlags,
+    ) -> Result<OffscreenSink, VkError> {
         Ok(OffscreenSink {
             render_pass: RenderPass::new_multisampled(
                 gpu,
                 format.vk(),
                 gpu.info().depth_format,
                 read.color_use(),
-                crate::vk::PassPart::Whole,
+                PassPart::Whole,
                 samples,
             )?,
             width,
@@ -124,26 +124,12 @@ impl FrameSink for OffscreenSink {
     fn record_after_passes(&self, slot: &OffscreenTarget, _image: u32, rec: &mut Recorder) {
         slot.record_readback(rec);
     }
-
-    fn semaphores<'a>(
-        &'a self,
-        _slot: &'a OffscreenTarget,
-        _image: u32,
-    ) -> (Vec<(&'a Semaphore, PipelineStageFlags)>, Vec<&'a Semaphore>) {
-        (Vec::new(), Vec::new())
-    }
-
-    fn after_submit(&mut self, _slot: &mut OffscreenTarget, _image: u32) -> Result<(), VkError> {
-        Ok(())
-    }
 }
 
 /// The texels of an 8-bit target's frame.
 fn unorm8_texels(target: &OffscreenTarget) -> Result<Texels<'_>, VkError> {
     if target.format() != ColorFormat::Unorm8 {
-        return Err(VkError::Internal(
-            "an 8-bit read of a float target".to_string(),
-        ));
+        return Err(VkError::internal("an 8-bit read of a float target"));
     }
     target.texels()
 }
@@ -156,7 +142,14 @@ pub(crate) fn read_rgb_into(target: &OffscreenTarget, image: &mut RgbImage) -> R
     let row = 3 * extent.width as usize;
     let mut pixels = std::mem::replace(image, RgbImage::new(0, 0)).into_raw();
     pixels.resize(row * extent.height as usize, 0);
-    convert_rows(&texels, &mut pixels, row);
+    match texels.packed() {
+        Some(all) => texels_to_rgb_into(all, TexelOrder::Rgba, &mut pixels),
+        None => {
+            for (y, dst) in pixels.chunks_exact_mut(row).enumerate() {
+                texels_to_rgb_into(texels.row(y), TexelOrder::Rgba, dst);
+            }
+        }
+    }
     *image = RgbImage::from_raw(extent.width, extent.height, pixels).expect("3 bytes per pixel");
     Ok(())
 }
@@ -175,23 +168,10 @@ pub(super) fn read_rgba8(target: &OffscreenTarget) -> Result<image::RgbaImage, V
     Ok(image::RgbaImage::from_raw(extent.width, extent.height, pixels).expect("4 bytes per pixel"))
 }
 
-fn convert_rows(texels: &Texels, out: &mut [u8], row: usize) {
-    match texels.packed() {
-        Some(all) => texels_to_rgb_into(all, TexelOrder::Rgba, out),
-        None => {
-            for (y, dst) in out.chunks_exact_mut(row).enumerate() {
-                texels_to_rgb_into(texels.row(y), TexelOrder::Rgba, dst);
-            }
-        }
-    }
-}
-
 /// A float target's frame: unclamped RGBA per pixel, row 0 at the top.
 pub(super) fn read_rgba_f32(target: &OffscreenTarget) -> Result<Vec<[f32; 4]>, VkError> {
     if target.format() != ColorFormat::Float32 {
-        return Err(VkError::Internal(
-            "a float read of an 8-bit target".to_string(),
-        ));
+        return Err(VkError::internal("a float read of an 8-bit target"));
     }
     let texels = target.texels()?;
     let mut out = Vec::with_capacity(target.extent().width as usize * texels.height());

@@ -6,8 +6,8 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::gpu_scene::{SceneGpu, UniformSet};
-use super::overlay_gpu::OverlayGpu;
+use super::frame_ring::PaneJob;
+use super::gpu_scene::UniformSet;
 use crate::mesh::cache_order::{CLUSTER_TRIANGLES, SEGMENT_INDICES};
 use crate::vk::{ColorUse, Framebuffer, Gpu, PassPart, Recorder, RenderPass, VkError};
 use ash::vk::Rect2D;
@@ -81,8 +81,7 @@ impl FramePasses {
             PassSplit::Never => None,
             PassSplit::Triangles(n) => Some(n),
             PassSplit::Auto => match gpu.pass_triangles() {
-                Some(0) => None,
-                Some(n) => Some(n),
+                Some(n) => (n > 0).then_some(n),
                 None => {
                     (gpu.info().kind == vk::PhysicalDeviceType::CPU).then_some(CPU_PASS_TRIANGLES)
                 }
@@ -131,7 +130,7 @@ impl FramePasses {
         let mut first_draw = Vec::with_capacity(panes.len());
         for pane in panes {
             first_draw.push(all.len());
-            all.extend(pane.runs.iter().cloned());
+            all.extend(pane.job.runs.iter().cloned());
         }
         let passes = match &self.parts {
             Some(parts) => split_runs(&all, parts.pass_indices, SEGMENT_INDICES as u32),
@@ -147,18 +146,18 @@ impl FramePasses {
                 _ => whole,
             };
             rec.begin_render_pass(render_pass, framebuffer, background);
-            for (pane, &first) in panes.iter().zip(&first_draw) {
-                let runs = &pass[first..first + pane.runs.len()];
+            for (PaneDraw { job, uniforms }, &first) in panes.iter().zip(&first_draw) {
+                let runs = &pass[first..first + job.runs.len()];
                 if runs.iter().all(|r| r.is_empty()) {
                     continue;
                 }
-                if let Some(area) = pane.viewport {
+                if let Some(area) = job.viewport {
                     rec.set_viewport(area);
                 }
-                if let Some(area) = pane.scissor {
+                if let Some(area) = job.scissor {
                     rec.set_scissor(area);
                 }
-                triangles += pane.scene.record_runs(rec, pane.uniforms, runs);
+                triangles += job.scene.record_runs(rec, uniforms, runs);
             }
             if i + 1 == count {
                 record_overlays(rec, framebuffer, panes);
@@ -174,35 +173,27 @@ impl FramePasses {
 
 /// Each pane's overlays, in its viewport (the whole framebuffer where it has none).
 fn record_overlays(rec: &mut Recorder, framebuffer: &Framebuffer, panes: &[PaneDraw]) {
-    for pane in panes {
-        let Some(overlays) = pane.overlays else {
+    for PaneDraw { job, uniforms } in panes {
+        let Some(overlays) = job.overlays else {
             continue;
         };
-        let area = pane.viewport.unwrap_or(Rect2D {
+        let area = job.viewport.unwrap_or(Rect2D {
             offset: vk::Offset2D::default(),
             extent: framebuffer.extent(),
         });
         rec.set_viewport(area);
-        overlays.record(rec, pane.scene, pane.uniforms, area.extent);
+        overlays.record(rec, job.scene, uniforms, area.extent);
     }
 }
 
-/// One scene drawn in a frame: its runs of indices per draw (as `SceneGpu::whole_draws`
-/// gives them, or fewer after culling), the uniform copy it reads, where in the framebuffer
-/// (None: all of it), and its overlays (made for its scene), if any.
+/// One scene drawn in a frame: its pane of the frame (its runs of indices per draw as
+/// `SceneGpu::whole_draws` gives them, or fewer after culling; where in the framebuffer, None:
+/// all of it; its overlays, made for its scene, if any) and the uniform copy it reads.
 pub struct PaneDraw<'a> {
-    /// The scene's buffers and pipeline.
-    pub scene: &'a SceneGpu,
+    /// The scene, its runs, where it is drawn and its overlays.
+    pub job: PaneJob<'a>,
     /// The frame slot's copy of its uniform blocks.
     pub uniforms: &'a UniformSet,
-    /// Per draw, the runs of indices drawn (first index, count).
-    pub runs: Vec<Vec<(u32, u32)>>,
-    /// Where in the framebuffer (None: all of it).
-    pub viewport: Option<Rect2D>,
-    /// Where in the viewport anything is drawn (None: all of it).
-    pub scissor: Option<Rect2D>,
-    /// The overlays drawn over it.
-    pub overlays: Option<&'a OverlayGpu>,
 }
 
 /// Where a frame is drawn: the render pass of a whole frame (the parts are compatible with

@@ -124,6 +124,13 @@ impl SwapchainSink {
         self.stale = false;
         Ok(())
     }
+
+    /// The swapchain of the image `acquire` gave.
+    fn acquired(&self) -> &Swapchain {
+        self.swapchain
+            .as_ref()
+            .expect("acquire gave an image of it")
+    }
 }
 
 impl PresentSlot {
@@ -134,7 +141,7 @@ impl PresentSlot {
         };
         let texels = buffer
             .mapped()
-            .ok_or_else(|| VkError::Internal("screenshot buffer is not host-visible".into()))?;
+            .ok_or_else(|| VkError::internal("screenshot buffer is not host-visible"))?;
         let order = if format == Format::B8G8R8A8_UNORM {
             TexelOrder::Bgra
         } else {
@@ -179,12 +186,11 @@ impl FrameSink for SwapchainSink {
                 "this window surface does not allow copying its images (screenshots)".to_string(),
             ));
         }
-        let (index, suboptimal) = match swapchain.acquire(&slot.image_available)? {
-            Acquired::Image { index, suboptimal } => (index, suboptimal),
-            Acquired::OutOfDate => {
-                self.stale = true;
-                return Ok(None);
-            }
+        let Acquired::Image { index, suboptimal } = swapchain.acquire(&slot.image_available)?
+        else {
+            // Out of date.
+            self.stale = true;
+            return Ok(None);
         };
         self.stale |= suboptimal;
         if std::mem::take(&mut self.capture_next) {
@@ -201,10 +207,7 @@ impl FrameSink for SwapchainSink {
     }
 
     fn framebuffer<'a>(&'a self, _slot: &'a PresentSlot, image: u32) -> &'a Framebuffer {
-        self.swapchain
-            .as_ref()
-            .expect("acquire gave an image of it")
-            .framebuffer(image)
+        self.acquired().framebuffer(image)
     }
 
     fn record_after_passes(&self, slot: &PresentSlot, image: u32, rec: &mut Recorder) {
@@ -218,10 +221,6 @@ impl FrameSink for SwapchainSink {
         slot: &'a PresentSlot,
         image: u32,
     ) -> (Vec<(&'a Semaphore, PipelineStageFlags)>, Vec<&'a Semaphore>) {
-        let swapchain = self
-            .swapchain
-            .as_ref()
-            .expect("acquire gave an image of it");
         (
             // The render pass writes the image at COLOR_ATTACHMENT_OUTPUT; a composed
             // frame's copies write it at TRANSFER first.
@@ -229,7 +228,7 @@ impl FrameSink for SwapchainSink {
                 &slot.image_available,
                 PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT | PipelineStageFlags::TRANSFER,
             )],
-            vec![swapchain.render_finished(image)],
+            vec![self.acquired().render_finished(image)],
         )
     }
 
@@ -240,10 +239,7 @@ impl FrameSink for SwapchainSink {
         rec: &mut Recorder,
         panes: &[(&OffscreenTarget, Rect2D, Offset2D)],
     ) -> Result<(), VkError> {
-        self.swapchain
-            .as_ref()
-            .expect("acquire gave an image of it")
-            .record_copy_in(rec, image, panes)
+        self.acquired().record_copy_in(rec, image, panes)
     }
 
     fn closing_pass(&self) -> Option<&RenderPass> {
@@ -251,12 +247,7 @@ impl FrameSink for SwapchainSink {
     }
 
     fn after_submit(&mut self, _slot: &mut PresentSlot, image: u32) -> Result<(), VkError> {
-        let swapchain = self
-            .swapchain
-            .as_ref()
-            .expect("acquire gave an image of it");
-        let recreate = swapchain.present(image)?;
-        self.stale |= recreate;
+        self.stale |= self.acquired().present(image)?;
         Ok(())
     }
 }

@@ -86,11 +86,8 @@ impl Renderer {
         overlays: OverlaySet,
         samples: vk::SampleCountFlags,
     ) -> Result<Renderer, VkError> {
-        let sink = if samples == ONE_SAMPLE {
-            OffscreenSink::new(gpu, prepared.width, prepared.height, format, false)?
-        } else {
-            OffscreenSink::new_multisampled(gpu, prepared.width, prepared.height, format, samples)?
-        };
+        let sink =
+            OffscreenSink::new_multisampled(gpu, prepared.width, prepared.height, format, samples)?;
         let ring = FrameRing::new(gpu, sink, 1, timestamps)?;
         let scene = SceneGpu::new(gpu, prepared, ring.sink().render_pass())?;
         let overlays = if overlays.is_empty() {
