@@ -102,11 +102,9 @@ impl OverlaySet {
 
     /// The set of `overlays`.
     pub fn of(overlays: &[Overlay]) -> OverlaySet {
-        let mut set = OverlaySet::NONE;
-        for &o in overlays {
-            set.insert(o);
+        OverlaySet {
+            bits: overlays.iter().fold(0, |bits, o| bits | o.bit()),
         }
-        set
     }
 
     /// Whether `overlay` is in the set.

@@ -26,13 +26,7 @@ impl Edge {
     /// As the line list holds it: two vertices, each its end and the two face normals
     /// (`EDGE_VERTEX_FLOATS` floats each).
     pub(super) fn vertices(&self) -> [[f32; EDGE_VERTEX_FLOATS]; 2] {
-        let vertex = |end: [f32; 3]| {
-            let mut v = [0.0; EDGE_VERTEX_FLOATS];
-            v[0..3].copy_from_slice(&end);
-            v[3..6].copy_from_slice(&self.f1);
-            v[6..9].copy_from_slice(&self.f2);
-            v
-        };
+        let vertex = |end: [f32; 3]| bytemuck::cast([end, self.f1, self.f2]);
         [vertex(self.a), vertex(self.b)]
     }
 }

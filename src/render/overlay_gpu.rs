@@ -18,24 +18,18 @@ use ash::vk::Extent2D;
 
 use super::gpu_scene::{SceneGpu, UniformSet};
 use super::overlay::{Overlay, OverlaySet};
-use super::overlay_plan::{Builder, IndexedDraw, RangeDraw, SourceKind};
+use super::overlay_plan::{Builder, IndexedDraw, RangeDraw};
 use super::pipelines::{OVERLAY_PUSH, SCENE_BINDINGS, overlay_pipeline};
 use super::prepare::PreparedScene;
 use crate::vk::{Buffer, Gpu, Pipeline, PipelineLayout, Recorder, RenderPass, VkError};
-
-/// Where an overlay's vertex data comes from.
-enum Source {
-    /// Buffers of its own, bound from binding 0 on.
-    Own(Vec<Buffer>),
-    /// No vertex buffer (the lights, read from the frame block).
-    Nothing,
-}
 
 /// One overlay's pipeline and what it draws. Field order is drop order: the pipeline first.
 struct Part {
     overlay: Overlay,
     pipeline: Pipeline,
-    source: Source,
+    /// Vertex buffers of its own, bound from binding 0 on (none: the lights, read from the
+    /// frame block).
+    buffers: Vec<Buffer>,
     indices: Option<Buffer>,
     indexed: Vec<IndexedDraw>,
     ranges: Vec<RangeDraw>,
@@ -76,33 +70,25 @@ impl OverlayGpu {
         }
         let (notes, uploads, wanted) = builder.finish();
         let mut made = uploads.finish(gpu)?.into_iter();
-        let layout = if wanted.is_empty() {
-            None
-        } else {
-            Some(Arc::new(PipelineLayout::with_push_constants(
-                gpu,
-                &SCENE_BINDINGS,
-                OVERLAY_PUSH,
-            )?))
-        };
+        let layout = (!wanted.is_empty())
+            .then(|| PipelineLayout::with_push_constants(gpu, &SCENE_BINDINGS, OVERLAY_PUSH))
+            .transpose()?
+            .map(Arc::new);
         let mut parts = Vec::with_capacity(wanted.len());
         for w in wanted {
             let layout = layout.as_ref().expect("made when something is wanted");
-            let mut take = |n: usize| (0..n).map(|_| made.next()).collect::<Option<Vec<_>>>();
-            let missing = || VkError::Internal("an overlay buffer was not made".to_string());
-            let own = take(w.own_buffers).ok_or_else(missing)?;
-            let indices = if w.index_buffer {
-                Some(take(1).ok_or_else(missing)?.remove(0))
-            } else {
-                None
+            let mut next = || {
+                made.next()
+                    .ok_or_else(|| VkError::internal("an overlay buffer was not made"))
             };
+            let buffers = (0..w.own_buffers)
+                .map(|_| next())
+                .collect::<Result<_, _>>()?;
+            let indices = w.index_buffer.then(&mut next).transpose()?;
             parts.push(Part {
                 overlay: w.overlay,
                 pipeline: overlay_pipeline(gpu, layout, render_pass, w.pipeline)?,
-                source: match w.source {
-                    SourceKind::Own => Source::Own(own),
-                    SourceKind::Nothing => Source::Nothing,
-                },
+                buffers,
                 indices,
                 indexed: w.indexed,
                 ranges: w.ranges,
@@ -161,12 +147,8 @@ impl OverlayGpu {
             rec.bind_pipeline(&part.pipeline);
             let mut push = part.push;
             push[11] = height;
-            match &part.source {
-                Source::Own(buffers) => {
-                    let buffers: Vec<&Buffer> = buffers.iter().collect();
-                    rec.bind_vertex_buffers(&buffers);
-                }
-                Source::Nothing => {}
+            if !part.buffers.is_empty() {
+                rec.bind_vertex_buffers(&part.buffers.iter().collect::<Vec<_>>());
             }
             if let Some(indices) = &part.indices {
                 rec.bind_index_buffer(indices);

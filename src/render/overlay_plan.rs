@@ -39,14 +39,6 @@ pub(super) struct RangeDraw {
     pub(super) cull: f32,
 }
 
-/// Where an overlay's vertex data will come from (`overlay_gpu::Source`): buffers of its
-/// own, or none.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) enum SourceKind {
-    Own,
-    Nothing,
-}
-
 /// The largest point the device draws: 1 pixel without largePoints.
 fn largest_dot(gpu: &Gpu) -> f32 {
     if gpu.large_points_enabled() {
@@ -60,8 +52,8 @@ fn largest_dot(gpu: &Gpu) -> f32 {
 pub(super) struct Wanted {
     pub(super) overlay: Overlay,
     pub(super) pipeline: OverlayPipeline,
-    pub(super) source: SourceKind,
-    /// Buffers of its own to take from the upload, in binding order, then its index buffer.
+    /// Vertex buffers of its own to take from the upload, in binding order (none: the
+    /// lights), then its index buffer.
     pub(super) own_buffers: usize,
     pub(super) index_buffer: bool,
     pub(super) indexed: Vec<IndexedDraw>,
@@ -75,7 +67,6 @@ impl Wanted {
         Wanted {
             overlay,
             pipeline,
-            source: SourceKind::Own,
             own_buffers: 0,
             index_buffer: false,
             indexed: Vec::new(),
@@ -112,17 +103,6 @@ pub(super) struct Builder<'a> {
 struct ObjectDraws {
     index: usize,
     first_draw: usize,
-}
-
-/// What the vertex dots draw from (`Builder::dot_buffers`).
-struct Dots {
-    indices: Vec<u32>,
-    indexed: Vec<IndexedDraw>,
-    cones: Vec<f32>,
-    culled_objects: usize,
-    positions: Vec<[f32; 3]>,
-    normals: Vec<[f32; 3]>,
-    colors: Vec<[f32; 3]>,
 }
 
 impl<'a> Builder<'a> {
@@ -169,7 +149,7 @@ impl<'a> Builder<'a> {
     }
 
     fn upload(&mut self, name: &str, data: &[u8], usage: BufferUsageFlags) -> Result<(), VkError> {
-        self.uploads.buffer(self.gpu, name, data, usage).map(|_| ())
+        self.uploads.buffer(self.gpu, name, data, usage)
     }
 
     fn skip(&mut self, overlay: Overlay, why: &str) {
@@ -311,9 +291,10 @@ impl<'a> Builder<'a> {
         Ok(())
     }
 
-    /// The dots' own copies of every object's positions, normals, cones and colours (as
-    /// the scene uses them), and their indices, one indexed draw per material group.
-    fn dot_buffers(&self) -> Result<Dots, VkError> {
+    /// The dots draw from their own copies of every object's positions, normals, cones and
+    /// colours (as the scene uses them), and their indices, one indexed draw per material
+    /// group.
+    fn vertices(&mut self) -> Result<(), VkError> {
         let variant = self.prepared.plan.variant;
         let mut indices: Vec<u32> = Vec::new();
         let mut indexed = Vec::new();
@@ -334,7 +315,7 @@ impl<'a> Builder<'a> {
         let mut colors: Vec<[f32; 3]> = Vec::new();
         for object in &self.prepared.objects {
             let vertex_offset = i32::try_from(positions.len())
-                .map_err(|_| VkError::Internal("too many vertices for the dots".to_string()))?;
+                .map_err(|_| VkError::internal("too many vertices for the dots"))?;
             positions.extend_from_slice(&object.mesh.positions);
             if variant.colors {
                 match &object.mesh.colors {
@@ -345,7 +326,7 @@ impl<'a> Builder<'a> {
             let cull = culling && geometry::keeps_angles(&object.model);
             if lit {
                 let Some(n) = &object.mesh.normals else {
-                    return Err(VkError::Internal("a lit mesh without normals".to_string()));
+                    return Err(VkError::internal("a lit mesh without normals"));
                 };
                 normals.extend_from_slice(n);
                 if cull {
@@ -370,29 +351,6 @@ impl<'a> Builder<'a> {
                 indices.extend(vertices);
             }
         }
-        Ok(Dots {
-            indices,
-            indexed,
-            cones,
-            culled_objects,
-            positions,
-            normals,
-            colors,
-        })
-    }
-
-    fn vertices(&mut self) -> Result<(), VkError> {
-        let variant = self.prepared.plan.variant;
-        let lit = variant.lit();
-        let Dots {
-            indices,
-            mut indexed,
-            cones,
-            culled_objects,
-            positions,
-            normals,
-            colors,
-        } = self.dot_buffers()?;
         indexed.retain(|d| d.index_count > 0);
         if indexed.is_empty() {
             self.skip(Overlay::Vertices, "no vertex");
@@ -557,13 +515,11 @@ impl<'a> Builder<'a> {
             ),
         );
         w.lights = count as u32;
-        w.source = SourceKind::Nothing;
         self.wanted.push(w);
     }
 }
 
 fn count_u32(n: usize) -> Result<u32, VkError> {
-    u32::try_from(n).map_err(|_| {
-        VkError::Internal("an overlay larger than 32-bit indices can address".to_string())
-    })
+    u32::try_from(n)
+        .map_err(|_| VkError::internal("an overlay larger than 32-bit indices can address"))
 }
