@@ -16,7 +16,7 @@ use std::sync::Arc;
 
 use super::RgbImage;
 use super::culling::SceneClusters;
-use super::frame_ring::{FrameJob, FrameRing, FrameSink, FrameStats};
+use super::frame_ring::{FrameJob, FrameRing, FrameSink};
 use super::gpu_scene::{SceneGpu, SceneSizes};
 use super::offscreen::{OffscreenSink, read_rgb_into};
 use super::passes::{FramePasses, PassSplit};
@@ -60,9 +60,8 @@ pub struct BatchRenderer {
     scene: SceneGpu,
     /// The render passes of a frame (one, or parts: `PassSplit`).
     passes: FramePasses,
-    /// Vertices and triangles uploaded (border copies and padding included).
+    /// Vertices uploaded (border copies included).
     vertices: usize,
-    triangles: usize,
     /// The scene's clusters, when culling.
     clusters: Option<SceneClusters>,
 }
@@ -128,7 +127,6 @@ impl BatchRenderer {
             scene,
             passes,
             vertices,
-            triangles,
             clusters,
         })
     }
@@ -136,11 +134,6 @@ impl BatchRenderer {
     /// Vertices uploaded (with cluster order, the border vertices' copies included).
     pub fn uploaded_vertices(&self) -> usize {
         self.vertices
-    }
-
-    /// Triangles uploaded (with cluster order, the padding included).
-    pub fn uploaded_triangles(&self) -> usize {
-        self.triangles
     }
 
     /// What the scene holds on the device.
@@ -167,11 +160,6 @@ impl BatchRenderer {
     /// The render passes the slot's last frame was cut into (see `PassSplit`).
     pub fn render_passes(&self, slot: usize) -> usize {
         self.ring.stats(slot).render_passes
-    }
-
-    /// What the slot's last frame drew.
-    pub fn stats(&self, slot: usize) -> FrameStats {
-        self.ring.stats(slot)
     }
 
     /// The device it draws on.

@@ -48,13 +48,37 @@ impl SceneClusters {
     /// may be visible with `prepared`'s current camera at its size: `prepared` is the scene
     /// the clusters were ordered from, in any mesh order (only its matrices are read).
     pub fn visible_runs(&self, prepared: &PreparedScene) -> Vec<Vec<(u32, u32)>> {
-        let target = CullTarget {
-            width: prepared.width,
-            height: prepared.height,
-            subpixel_bits: self.subpixel_bits,
-            cull_back: prepared.cull_back,
-        };
-        visible_runs(&self.draws, prepared, target)
+        let views: Vec<ObjectView> = prepared
+            .objects
+            .iter()
+            .map(|o| {
+                ObjectView::new(
+                    &o.model_view,
+                    &prepared.projection,
+                    (prepared.width, prepared.height),
+                    self.subpixel_bits,
+                )
+            })
+            .collect();
+        self.draws
+            .iter()
+            .map(|d| {
+                let view = &views[d.object];
+                let mut runs: Vec<(u32, u32)> = Vec::new();
+                for c in &d.clusters {
+                    if !view.may_draw(c, prepared.cull_back) {
+                        continue;
+                    }
+                    match runs.last_mut() {
+                        Some((first, count)) if *first + *count == c.first_index => {
+                            *count += c.index_count
+                        }
+                        _ => runs.push((c.first_index, c.index_count)),
+                    }
+                }
+                runs
+            })
+            .collect()
     }
 }
 
@@ -90,57 +114,6 @@ fn cluster_scene(prepared: &mut PreparedScene) -> Vec<DrawClusters> {
         }
     }
     draws
-}
-
-/// What the frame's culling needs to know of the target and the device.
-#[derive(Clone, Copy, Debug)]
-struct CullTarget {
-    pub width: u32,
-    pub height: u32,
-    /// The device's subPixelPrecisionBits: how finely it snaps vertices before deciding
-    /// facing, for the culling margin.
-    pub subpixel_bits: u32,
-    pub cull_back: bool,
-}
-
-/// Per draw, the runs (first index relative to the draw, index count) of clusters that may
-/// be visible with `prepared`'s current camera.
-fn visible_runs(
-    draws: &[DrawClusters],
-    prepared: &PreparedScene,
-    target: CullTarget,
-) -> Vec<Vec<(u32, u32)>> {
-    let views: Vec<ObjectView> = prepared
-        .objects
-        .iter()
-        .map(|o| {
-            ObjectView::new(
-                &o.model_view,
-                &prepared.projection,
-                (target.width, target.height),
-                target.subpixel_bits,
-            )
-        })
-        .collect();
-    draws
-        .iter()
-        .map(|d| {
-            let view = &views[d.object];
-            let mut runs: Vec<(u32, u32)> = Vec::new();
-            for c in &d.clusters {
-                if !view.may_draw(c, target.cull_back) {
-                    continue;
-                }
-                match runs.last_mut() {
-                    Some((first, count)) if *first + *count == c.first_index => {
-                        *count += c.index_count
-                    }
-                    _ => runs.push((c.first_index, c.index_count)),
-                }
-            }
-            runs
-        })
-        .collect()
 }
 
 /// What one object's clusters are tested against in one frame, in object space.

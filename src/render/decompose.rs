@@ -40,24 +40,15 @@ pub fn parts(scene: &Scene) -> Vec<Part> {
         .to_string(),
         scene: constant,
     });
+    let only = |diffuse, specular| Terms {
+        ambient: false,
+        diffuse,
+        specular,
+    };
     for (i, light) in scene.lights.iter().enumerate() {
         for (on, name, terms) in [
-            (
-                requested.diffuse,
-                "diffuse",
-                Terms {
-                    diffuse: true,
-                    ..NONE
-                },
-            ),
-            (
-                requested.specular,
-                "specular",
-                Terms {
-                    specular: true,
-                    ..NONE
-                },
-            ),
+            (requested.diffuse, "diffuse", only(true, false)),
+            (requested.specular, "specular", only(false, true)),
         ] {
             if !on {
                 continue;
@@ -82,11 +73,9 @@ pub fn parts(scene: &Scene) -> Vec<Part> {
 pub fn part_path(output: &std::path::Path, part: &str) -> std::path::PathBuf {
     let stem = output
         .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "gouraud".to_string());
+        .map_or("gouraud".into(), |s| s.to_string_lossy());
     let ext = output
         .extension()
-        .map(|e| e.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "png".to_string());
+        .map_or("png".into(), |e| e.to_string_lossy());
     output.with_file_name(format!("{stem}.{part}.{ext}"))
 }

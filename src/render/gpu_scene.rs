@@ -110,12 +110,14 @@ impl SceneGpu {
         render_pass: &RenderPass,
     ) -> Result<SceneGpu, VkError> {
         let plan = &scene.plan;
-        let flat = plan.variant.flat;
-        let flat_method = flat.then_some(if gpu.provoking_vertex_enabled() {
-            FlatMethod::ProvokingVertexExt
-        } else {
-            FlatMethod::RotatedIndices
-        });
+        let flat_method = plan
+            .variant
+            .flat
+            .then_some(if gpu.provoking_vertex_enabled() {
+                FlatMethod::ProvokingVertexExt
+            } else {
+                FlatMethod::RotatedIndices
+            });
 
         let lit = plan.variant.lit();
         let colors = plan.variant.colors;
@@ -128,11 +130,7 @@ impl SceneGpu {
             let normals = match (lit, &mesh.normals) {
                 (false, _) => None,
                 (true, Some(n)) => Some(&n[..]),
-                (true, None) => {
-                    return Err(VkError::Internal(
-                        "a lit scene's mesh has no normals".to_string(),
-                    ));
-                }
+                (true, None) => return Err(VkError::internal("a lit scene's mesh has no normals")),
             };
             objects.push(ObjectData {
                 positions: &mesh.positions,
@@ -149,12 +147,12 @@ impl SceneGpu {
         }
         let (blocks, layout) = upload_blocks(gpu, &objects, lit, colors)?;
         let mut draws = Vec::new();
-        for (object, object_draws) in scene.objects.iter().zip(layout) {
+        for (object, object_draws) in scene.objects.iter().zip(layout.draws) {
             for (group, pieces) in object.mesh.groups.iter().zip(object_draws) {
                 draws.push(Draw {
                     index_count: group.index_count,
                     object_offset: (draws.len() * object_stride) as u32,
-                    pieces: pieces.pieces,
+                    pieces,
                 });
             }
         }
@@ -256,9 +254,7 @@ impl SceneGpu {
         scene: &PreparedScene,
     ) -> Result<(), VkError> {
         if !self.owns(set) {
-            return Err(VkError::Internal(
-                "uniform blocks of another scene".to_string(),
-            ));
+            return Err(VkError::internal("uniform blocks of another scene"));
         }
         let frame = std140::frame_block(
             &scene.plan.variant,
@@ -362,13 +358,14 @@ pub(crate) fn turn(mirrored: bool, rotate: bool) -> fn([u32; 3]) -> [u32; 3] {
 }
 
 /// The scene's vertex and index buffers, packed into blocks within the largest allocation
-/// (`render::packing`), each buffer made at its final size and written in place.
+/// (`render::packing`), each buffer made at its final size and written in place; and where
+/// each draw's indices went.
 fn upload_blocks(
     gpu: &Arc<Gpu>,
     objects: &[ObjectData],
     lit: bool,
     colors: bool,
-) -> Result<(Vec<GpuBlock>, Vec<Vec<packing::DrawPieces>>), VkError> {
+) -> Result<(Vec<GpuBlock>, packing::Layout), VkError> {
     let vec3 = std::mem::size_of::<[f32; 3]>() as u64;
     let limit = gpu.max_allocation_size();
     let limits = BlockLimits::new(limit, vec3).ok_or_else(|| VkError::TooLarge {
@@ -402,31 +399,20 @@ fn upload_blocks(
         let mut bytes = uploads.bytes_mut()?.into_iter();
         let mut targets = Vec::with_capacity(layout.blocks.len());
         for b in &layout.blocks {
-            let positions = cast(bytes.next(), b.vertices)?;
-            let normals = if lit {
-                Some(cast(bytes.next(), b.vertices)?)
-            } else {
-                None
-            };
-            let vertex_colors = if colors {
-                Some(cast(bytes.next(), b.vertices)?)
-            } else {
-                None
-            };
-            let indices = cast(bytes.next(), b.indices)?;
+            let mut vertices = || cast(bytes.next(), b.vertices);
             targets.push(BlockTarget {
-                positions,
-                normals,
-                colors: vertex_colors,
-                indices,
+                positions: vertices()?,
+                normals: lit.then(&mut vertices).transpose()?,
+                colors: colors.then(&mut vertices).transpose()?,
+                indices: cast(bytes.next(), b.indices)?,
             });
         }
         let start = std::time::Instant::now();
         let filled = packing::fill(objects, limits, &mut targets);
         crate::trace::trace_stage("upload: fill", start);
         if filled != layout {
-            return Err(VkError::Internal(
-                "the blocks were filled otherwise than planned".to_string(),
+            return Err(VkError::internal(
+                "the blocks were filled otherwise than planned",
             ));
         }
     }
@@ -434,23 +420,19 @@ fn upload_blocks(
     let mut gpu_blocks = Vec::with_capacity(layout.blocks.len());
     for _ in &layout.blocks {
         let mut next = || made.next().expect("one buffer per reservation");
-        let positions = next();
-        let normals = lit.then(&mut next);
-        let vertex_colors = colors.then(&mut next);
-        let indices = next();
         gpu_blocks.push(GpuBlock {
-            positions,
-            normals,
-            colors: vertex_colors,
-            indices,
+            positions: next(),
+            normals: lit.then(&mut next),
+            colors: colors.then(&mut next),
+            indices: next(),
         });
     }
-    Ok((gpu_blocks, layout.draws))
+    Ok((gpu_blocks, layout))
 }
 
 /// `count` values of `T` at the start of a buffer's mapped bytes.
 fn cast<T: bytemuck::Pod>(bytes: Option<&mut [u8]>, count: usize) -> Result<&mut [T], VkError> {
-    let bytes = bytes.ok_or_else(|| VkError::Internal("an upload buffer is missing".into()))?;
+    let bytes = bytes.ok_or_else(|| VkError::internal("an upload buffer is missing"))?;
     let len = count * std::mem::size_of::<T>();
     bytemuck::try_cast_slice_mut(&mut bytes[..len])
         .map_err(|e| VkError::Internal(format!("upload memory cannot hold the data: {e}")))

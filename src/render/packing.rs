@@ -17,14 +17,8 @@ use rayon::prelude::*;
 
 use crate::mesh::pages::MIN_PER_PIECE;
 
-/// Where one draw's indices (a material group of an object) lie: pieces in order, each in
-/// one block.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct DrawPieces {
-    pub pieces: Vec<Piece>,
-}
-
-/// A run of one draw's indices held by one block.
+/// A run of one draw's indices (a material group of an object) held by one block: a draw's
+/// pieces, in order, hold all of its indices.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Piece {
     /// The run's first index, relative to the draw, and its length.
@@ -85,7 +79,7 @@ pub struct BlockSize {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Layout {
     pub blocks: Vec<BlockSize>,
-    pub draws: Vec<Vec<DrawPieces>>,
+    pub draws: Vec<Vec<Vec<Piece>>>,
 }
 
 /// The memory of one block, to fill: one [f32; 3] per vertex (normals only when lit, colours
@@ -222,7 +216,7 @@ fn place_whole(
     object: &ObjectData,
     blocks: &mut [BlockSize],
     sink: &mut impl Sink,
-) -> Vec<DrawPieces> {
+) -> Vec<Vec<Piece>> {
     let b = blocks.len() - 1;
     let block = &mut blocks[b];
     let vertex_offset = block.vertices;
@@ -238,18 +232,16 @@ fn place_whole(
             let tris = &object.indices[range.start..range.start + corners];
             sink.triangles(b, first_index, tris, object.turn);
             block.indices += corners;
-            DrawPieces {
-                pieces: if range.is_empty() {
-                    Vec::new()
-                } else {
-                    vec![Piece {
-                        start: 0,
-                        count: range.len() as u32,
-                        block: b,
-                        first_index: first_index as u32,
-                        vertex_offset: vertex_offset as i32,
-                    }]
-                },
+            if range.is_empty() {
+                Vec::new()
+            } else {
+                vec![Piece {
+                    start: 0,
+                    count: range.len() as u32,
+                    block: b,
+                    first_index: first_index as u32,
+                    vertex_offset: vertex_offset as i32,
+                }]
             }
         })
         .collect()
@@ -262,7 +254,7 @@ fn place_cut(
     limits: BlockLimits,
     blocks: &mut Vec<BlockSize>,
     sink: &mut impl Sink,
-) -> Vec<DrawPieces> {
+) -> Vec<Vec<Piece>> {
     // A vertex's number in the current block, valid where stamped with that block.
     let mut local = vec![0u32; object.positions.len()];
     let mut stamp = vec![usize::MAX; object.positions.len()];
@@ -310,7 +302,7 @@ fn place_cut(
                 }),
             }
         }
-        layout.push(DrawPieces { pieces });
+        layout.push(pieces);
     }
     layout
 }

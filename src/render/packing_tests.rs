@@ -58,8 +58,8 @@ fn resolved(data: &[Data], layout: &Layout) -> Vec<Vec<[f32; 3]>> {
         .iter()
         .flatten()
         .map(|d| {
-            let count: u32 = d.pieces.iter().map(|p| p.count).sum();
-            run_pieces(&d.pieces, 0, count)
+            let count: u32 = d.iter().map(|p| p.count).sum();
+            run_pieces(d, 0, count)
                 .flat_map(|(b, first, n, offset)| {
                     data[b].2[first as usize..(first + n) as usize]
                         .iter()
@@ -100,8 +100,8 @@ fn objects_that_fit_are_packed_whole_and_in_order() {
     assert_eq!(layout.blocks.len(), 1);
     assert_eq!(layout.blocks[0].vertices, 6 + 4);
     // The second object's draw starts after the first's vertices.
-    assert_eq!(layout.draws[1][0].pieces[0].vertex_offset, 6);
-    assert_eq!(layout.draws[0][1].pieces[0].first_index, 6);
+    assert_eq!(layout.draws[1][0][0].vertex_offset, 6);
+    assert_eq!(layout.draws[0][1][0].first_index, 6);
     let turn = |i: &[u32]| -> Vec<u32> {
         i.chunks(3)
             .flat_map(|t| rotated([t[0], t[1], t[2]]))
@@ -145,7 +145,7 @@ fn an_object_larger_than_a_block_is_cut_between_triangles_keeping_every_triangle
     let (data, layout) = pack(&objects, limits, true);
     assert!(layout.blocks.len() > 10, "{} blocks", layout.blocks.len());
     assert_eq!(
-        layout.draws[1][0].pieces[0].block, 1,
+        layout.draws[1][0][0].block, 1,
         "the cut object starts a block"
     );
     for (p, n, i) in &data {

@@ -25,7 +25,7 @@ impl Pending {
             .as_mut()
             .unwrap_or(&mut self.buffer)
             .mapped_mut()
-            .ok_or_else(|| VkError::Internal("upload memory is not host-visible".into()))
+            .ok_or_else(|| VkError::internal("upload memory is not host-visible"))
     }
 }
 
@@ -91,18 +91,14 @@ impl Uploads {
     /// only after. Returns the buffers in the order they were reserved.
     pub(super) fn finish(self, gpu: &Arc<Gpu>) -> Result<Vec<Buffer>, VkError> {
         if self.pending.iter().any(|p| p.staging.is_some()) {
-            let mut commands = CommandContext::new(gpu)?;
-            {
-                let mut rec = commands.begin()?;
+            CommandContext::run_once(gpu, |rec| {
                 for p in &self.pending {
                     if let Some(s) = &p.staging {
                         rec.copy_buffer(s, &p.buffer, s.size());
                     }
                 }
                 rec.transfers_to_vertex_input();
-            }
-            commands.submit(&[], &[])?;
-            commands.wait()?;
+            })?;
         }
         Ok(self.pending.into_iter().map(|p| p.buffer).collect())
     }
