@@ -194,7 +194,8 @@ fn attachments(
             vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
         )
     };
-    let (final_color, depth_store) = if closes {
+    // Depth (and, multisampled, the colour's samples) is kept only for a next part.
+    let (final_color, kept_store) = if closes {
         (use_layout, vk::AttachmentStoreOp::DONT_CARE)
     } else {
         (
@@ -205,14 +206,7 @@ fn attachments(
     // Multisampled, the colour attachment is the samples, which stay in the attachment
     // layout and are not needed after the last part; its resolve takes the final layout.
     let (sample_store, sample_final) = if multisampled {
-        (
-            if closes {
-                vk::AttachmentStoreOp::DONT_CARE
-            } else {
-                vk::AttachmentStoreOp::STORE
-            },
-            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-        )
+        (kept_store, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
     } else {
         (vk::AttachmentStoreOp::STORE, final_color)
     };
@@ -227,23 +221,18 @@ fn attachments(
         .final_layout(sample_final);
     let depth = color
         .format(depth_format)
-        .store_op(depth_store)
+        .store_op(kept_store)
         .initial_layout(initial_depth)
         .final_layout(vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL);
     let mut attachments = vec![color, depth];
     if multisampled {
-        // Written whole by the resolve: its earlier contents are not needed.
-        let initial_resolve = if opens {
-            vk::ImageLayout::UNDEFINED
-        } else {
-            vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL
-        };
+        // Written whole by the resolve: its earlier contents are not needed. It starts in
+        // the colour's initial layout.
         attachments.push(
             color
                 .samples(vk::SampleCountFlags::TYPE_1)
                 .load_op(vk::AttachmentLoadOp::DONT_CARE)
                 .store_op(vk::AttachmentStoreOp::STORE)
-                .initial_layout(initial_resolve)
                 .final_layout(final_color),
         );
     }
