@@ -167,7 +167,6 @@ impl Drop for BufferMemory {
 /// A 2D, single-mip image with one view.
 pub struct Image {
     memory: Arc<ImageMemory>,
-    format: vk::Format,
     extent: vk::Extent2D,
 }
 
@@ -238,11 +237,6 @@ impl Image {
     /// Keeps the image alive for a command buffer or framebuffer that uses it.
     pub(super) fn in_use(&self) -> InUse {
         self.memory.clone()
-    }
-
-    /// Its texel format.
-    pub fn format(&self) -> vk::Format {
-        self.format
     }
 
     /// Its size in pixels.
@@ -331,7 +325,6 @@ impl Image {
             .map_err(|r| VkError::call("vkCreateImageView", r))?;
         Ok(Image {
             memory: Arc::new(image),
-            format,
             extent,
         })
     }
