@@ -11,7 +11,7 @@ use super::gpu_scene::SceneGpu;
 use super::overlay::{Overlay, style};
 use super::overlay_geometry as geometry;
 use super::pipelines::OverlayPipeline;
-use super::prepare::PreparedScene;
+use super::prepare::{PreparedObject, PreparedScene};
 use super::upload::Uploads;
 use crate::scene::NormalSource;
 use crate::vk::{Gpu, VkError};
@@ -98,13 +98,6 @@ pub(super) struct Builder<'a> {
     wanted: Vec<Wanted>,
 }
 
-/// An object with something to draw: its index and its first draw in the scene (whose
-/// object block and vertex offset every draw of the object shares).
-struct ObjectDraws {
-    index: usize,
-    first_draw: usize,
-}
-
 impl<'a> Builder<'a> {
     pub(super) fn new(
         gpu: &'a Arc<Gpu>,
@@ -131,17 +124,15 @@ impl<'a> Builder<'a> {
         size.min(self.largest_dot)
     }
 
-    /// Objects with at least one draw, and the scene draw each starts at.
-    fn objects(&self) -> Vec<ObjectDraws> {
+    /// Objects with at least one draw, each with the offset of its first draw's object block
+    /// (whose model-view every draw of the object shares).
+    fn objects(&self) -> Vec<(&'a PreparedObject, u32)> {
         let mut out = Vec::new();
         let mut draw = 0;
-        for (index, object) in self.prepared.objects.iter().enumerate() {
+        for object in &self.prepared.objects {
             let groups = object.mesh.groups.len();
             if groups > 0 {
-                out.push(ObjectDraws {
-                    index,
-                    first_draw: draw,
-                });
+                out.push((object, self.scene.draws()[draw].object_offset));
             }
             draw += groups;
         }
@@ -186,13 +177,12 @@ impl<'a> Builder<'a> {
         // slower).
         let mut vertices: Vec<[f32; geometry::EDGE_VERTEX_FLOATS]> = Vec::new();
         let mut ranges = Vec::new();
-        for o in self.objects() {
-            let edges = geometry::edges(&self.prepared.objects[o.index].mesh);
-            let draw = &self.scene.draws()[o.first_draw];
+        for (object, object_offset) in self.objects() {
+            let edges = geometry::edges(&object.mesh);
             ranges.push(RangeDraw {
                 first: count_u32(vertices.len())?,
                 count: count_u32(2 * edges.len())?,
-                object_offset: draw.object_offset,
+                object_offset,
                 length: 0.0,
                 cull: self.cull(),
             });
@@ -238,12 +228,10 @@ impl<'a> Builder<'a> {
         // base or the tip by the vertex's parity): a line list, which lavapipe draws far
         // faster than instances.
         let mut segments: Vec<[f32; 6]> = Vec::new();
-        for o in self.objects() {
-            let object = &self.prepared.objects[o.index];
+        for (object, object_offset) in self.objects() {
             let Some(normals) = &object.mesh.normals else {
                 continue;
             };
-            let draw = &self.scene.draws()[o.first_draw];
             let length = geometry::normal_length(object, &geometry::edges(&object.mesh)) as f32;
             let (bases, directions) = if face {
                 geometry::face_centres(&object.mesh, normals)
@@ -258,7 +246,7 @@ impl<'a> Builder<'a> {
             ranges.push(RangeDraw {
                 first,
                 count: count_u32(segments.len())? - first,
-                object_offset: draw.object_offset,
+                object_offset,
                 length,
                 cull: 0.0,
             });
@@ -423,16 +411,13 @@ impl<'a> Builder<'a> {
         }
         let mut corners: Vec<[[f32; 3]; 3]> = Vec::new();
         let mut ranges = Vec::new();
-        for o in self.objects() {
-            let draw = &self.scene.draws()[o.first_draw];
+        for (object, object_offset) in self.objects() {
             let first = count_u32(corners.len())?;
-            corners.extend(geometry::triangle_corners(
-                &self.prepared.objects[o.index].mesh,
-            ));
+            corners.extend(geometry::triangle_corners(&object.mesh));
             ranges.push(RangeDraw {
                 first,
                 count: count_u32(corners.len())? - first,
-                object_offset: draw.object_offset,
+                object_offset,
                 length: 0.0,
                 cull: self.cull(),
             });
