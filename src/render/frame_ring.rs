@@ -164,14 +164,6 @@ impl<'a> FrameJob<'a> {
             layer: None,
         }
     }
-
-    /// The same frame with `overlays` over its first pane.
-    pub fn with_overlays(mut self, overlays: Option<&'a OverlayGpu>) -> FrameJob<'a> {
-        if let Some(pane) = self.panes.first_mut() {
-            pane.overlays = overlays;
-        }
-        self
-    }
 }
 
 /// The state of a slot's last frame.

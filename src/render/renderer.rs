@@ -144,15 +144,10 @@ impl Renderer {
     /// visible to the readback copy, a buffer barrier makes the copy visible to the host,
     /// and the fence orders the host's read after all of it.
     pub fn render_frame(&mut self, prepared: &PreparedScene) -> Result<(), VkError> {
-        self.ring.submit(
-            FrameJob::single(
-                &self.scene,
-                prepared,
-                &self.passes,
-                self.scene.whole_draws(),
-            )
-            .with_overlays(self.overlays.as_ref()),
-        )?;
+        let runs = self.scene.whole_draws();
+        let mut job = FrameJob::single(&self.scene, prepared, &self.passes, runs);
+        job.panes[0].overlays = self.overlays.as_ref();
+        self.ring.submit(job)?;
         self.ring.wait(0)
     }
 
