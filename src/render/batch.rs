@@ -146,11 +146,6 @@ impl BatchRenderer {
         self.ring.slot_count()
     }
 
-    /// Whether `slot`'s frame is submitted and not yet waited for.
-    pub fn is_pending(&self, slot: usize) -> bool {
-        self.ring.is_pending(slot)
-    }
-
     /// The triangles the slot's last frame submitted to the driver (index count / 3, the
     /// clusters' padding included).
     pub fn drawn_triangles(&self, slot: usize) -> usize {
@@ -160,11 +155,6 @@ impl BatchRenderer {
     /// The render passes the slot's last frame was cut into (see `PassSplit`).
     pub fn render_passes(&self, slot: usize) -> usize {
         self.ring.stats(slot).render_passes
-    }
-
-    /// The device it draws on.
-    pub fn gpu(&self) -> &Arc<Gpu> {
-        self.ring.gpu()
     }
 
     /// Starts a frame of `prepared` (its current camera) in the ring's next slot, which must
@@ -187,11 +177,6 @@ impl BatchRenderer {
         Ok(())
     }
 
-    /// Waits for the slot's frame to finish on the device.
-    pub fn wait(&mut self, slot: usize) -> Result<(), VkError> {
-        self.ring.wait(slot)
-    }
-
     /// Waits for the slot's frame and returns it as 8-bit RGB, row 0 at the top (a copy: the
     /// slot may start its next frame at once).
     pub fn finish(&mut self, slot: usize) -> Result<RgbImage, VkError> {
@@ -212,7 +197,7 @@ impl BatchRenderer {
     }
 
     /// Device time of the slot's last frame's render passes, from its timestamps (None
-    /// without them). Call after `wait` or `finish`.
+    /// without them). Call after `finish`.
     pub fn gpu_time_s(&self, slot: usize) -> Result<Option<f64>, VkError> {
         self.ring.gpu_time_s(slot)
     }
