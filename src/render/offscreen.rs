@@ -84,11 +84,6 @@ impl OffscreenSink {
     pub fn read_path(&self) -> ReadPath {
         self.read
     }
-
-    /// The targets' colour format.
-    pub fn format(&self) -> ColorFormat {
-        self.format
-    }
 }
 
 impl FrameSink for OffscreenSink {
