@@ -154,8 +154,6 @@ pub struct Gpu {
     info: DeviceInfo,
     /// The device was created with VK_EXT_provoking_vertex (LAST_VERTEX available).
     provoking_vertex_enabled: bool,
-    /// The device was created with largePoints (points of any size in `pointSizeRange`).
-    large_points_enabled: bool,
     force_staging: bool,
     pass_triangles: Option<usize>,
     /// The window surface of a viewer's Gpu (`Gpu::for_window`); dropped before the instance.
@@ -414,8 +412,7 @@ impl Gpu {
             vk::PhysicalDeviceProvokingVertexFeaturesEXT::default().provoking_vertex_last(true);
         // largePoints where the device has it: the overlays' dots are points several pixels
         // wide (without it they are one pixel). It changes nothing else that is drawn.
-        let large_points_enabled = info.large_points;
-        let features = vk::PhysicalDeviceFeatures::default().large_points(large_points_enabled);
+        let features = vk::PhysicalDeviceFeatures::default().large_points(info.large_points);
         let mut create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_infos)
             .enabled_extension_names(&device_exts)
@@ -463,7 +460,6 @@ impl Gpu {
             physical,
             info,
             provoking_vertex_enabled: use_provoking,
-            large_points_enabled,
             force_staging: options.force_staging,
             pass_triangles: options.pass_triangles,
             surface,
@@ -484,7 +480,8 @@ impl Gpu {
     /// The device was created with largePoints: a point may be wider than one pixel, up to
     /// `limits.point_size_range[1]`.
     pub fn large_points_enabled(&self) -> bool {
-        self.large_points_enabled
+        // Enabled wherever the device has it (`Gpu::create`).
+        self.info.large_points
     }
 
     /// Device-local buffers are filled through staging copies even where host-visible.
