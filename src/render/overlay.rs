@@ -45,11 +45,9 @@ impl Overlay {
         Overlay::ALL.into_iter().find(|o| o.name() == name)
     }
 
+    /// Its bit in an `OverlaySet`: its place in `ALL`, which is the order it is declared in.
     fn bit(self) -> u8 {
-        1 << Overlay::ALL
-            .iter()
-            .position(|&o| o == self)
-            .expect("in ALL")
+        1 << self as u8
     }
 }
 
@@ -201,6 +199,13 @@ mod tests {
         assert_eq!(OverlaySet::parse(&set.to_string()), Ok(set));
         let all = OverlaySet::parse(&allowed_names().replace(' ', "")).unwrap();
         assert_eq!(all.iter().count(), 5);
+        // `bit` takes the declaration order to be the order of `ALL`.
+        assert!(
+            Overlay::ALL
+                .iter()
+                .enumerate()
+                .all(|(i, &o)| o as usize == i)
+        );
     }
 
     #[test]

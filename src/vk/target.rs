@@ -119,7 +119,6 @@ pub struct OffscreenTarget {
     pub(super) color: Image,
     reader: Reader,
     format: ColorFormat,
-    extent: vk::Extent2D,
 }
 
 impl Reader {
@@ -278,7 +277,6 @@ impl OffscreenTarget {
             color,
             reader,
             format,
-            extent,
         })
     }
 
@@ -294,7 +292,7 @@ impl OffscreenTarget {
 
     /// Its size in pixels.
     pub fn extent(&self) -> vk::Extent2D {
-        self.extent
+        self.color.extent()
     }
 
     /// Records, after the frame's last render pass: on the copy path, copy the colour image
@@ -305,14 +303,15 @@ impl OffscreenTarget {
     pub fn record_readback(&self, rec: &mut Recorder) {
         if let Reader::Buffer(buffer) = &self.reader {
             rec.uses(self.color.in_use());
-            record_copy_to_host(rec, self.color.raw(), self.extent, buffer);
+            record_copy_to_host(rec, self.color.raw(), self.color.extent(), buffer);
         }
     }
 
     /// The last frame's texels. Call only after the frame's fence has been waited on.
     pub fn texels(&self) -> Result<Texels<'_>, VkError> {
-        let row_bytes = self.extent.width as usize * self.format.bytes_per_pixel() as usize;
-        let height = self.extent.height as usize;
+        let extent = self.color.extent();
+        let row_bytes = extent.width as usize * self.format.bytes_per_pixel() as usize;
+        let height = extent.height as usize;
         match &self.reader {
             Reader::None => Err(VkError::internal(
                 "a target copied on the device has nothing for the host",
