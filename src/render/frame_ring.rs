@@ -229,14 +229,14 @@ impl<T> FrameSlot<T> {
     }
 }
 
-/// Records `job` into `slot`'s command buffer, drawn into `image` of `sink` (composed from
-/// the slot's pane targets where the job is composed), between the frame's timestamps.
+/// Records `job` (one pane at least, the first's background the clear colour) into `slot`'s
+/// command buffer, drawn into `image` of `sink` (composed from the slot's pane targets where
+/// the job is composed), between the frame's timestamps.
 fn record_frame<S: FrameSink>(
     sink: &S,
     slot: &mut FrameSlot<S::Slot>,
     image: u32,
     job: FrameJob,
-    background: [f32; 4],
 ) -> Result<(), VkError> {
     let mut rec = slot.commands.begin()?;
     if let Some(t) = &slot.timestamps {
@@ -246,7 +246,7 @@ fn record_frame<S: FrameSink>(
     let target = PassTarget {
         whole: sink.render_pass(),
         framebuffer: sink.framebuffer(&slot.state, image),
-        background,
+        background: background_of(job.panes[0].prepared),
     };
     let FrameJob {
         panes,
@@ -402,10 +402,9 @@ impl<S: FrameSink> FrameRing<S> {
             return Ok(None);
         };
         // 4. Record.
-        let Some(first) = job.panes.first() else {
+        if job.panes.is_empty() {
             return Err(VkError::internal("a frame without a pane"));
-        };
-        let background = background_of(first.prepared);
+        }
         if let Some(c) = &job.composite {
             pane_targets(&self.gpu, &mut slot.pane_targets, &job.panes, c)?;
             if let Some(layer) = &job.layer {
@@ -414,7 +413,7 @@ impl<S: FrameSink> FrameRing<S> {
         } else if job.layer.is_some() {
             return Err(VkError::internal("a frame layer without a composed frame"));
         }
-        record_frame(&self.sink, slot, image, job, background)?;
+        record_frame(&self.sink, slot, image, job)?;
         // 5. Submit.
         let (wait, signal) = self.sink.semaphores(&slot.state, image);
         slot.commands.submit(&wait, &signal)?;

@@ -36,11 +36,9 @@ impl ColorFormat {
 
     /// The 8-bit format of `format` (a swapchain's), if it is one of these.
     pub fn of_8bit(format: vk::Format) -> Option<ColorFormat> {
-        match format {
-            vk::Format::R8G8B8A8_UNORM => Some(ColorFormat::Unorm8),
-            vk::Format::B8G8R8A8_UNORM => Some(ColorFormat::Bgra8),
-            _ => None,
-        }
+        [ColorFormat::Unorm8, ColorFormat::Bgra8]
+            .into_iter()
+            .find(|f| f.vk() == format)
     }
     /// Bytes per texel.
     pub fn bytes_per_pixel(self) -> u64 {
