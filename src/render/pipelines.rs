@@ -87,12 +87,12 @@ pub(super) fn scene_pipeline(
 
 /// One buffer of tightly packed float attributes at locations 0, 1, ... in this order.
 fn packed(formats: &[Format]) -> VertexBufferLayout {
-    let floats = |f: &Format| {
-        if *f == Format::R32G32B32A32_SFLOAT {
-            4
-        } else {
-            3
-        }
+    let floats = |f: &Format| match *f {
+        Format::R32_SFLOAT => 1,
+        Format::R32G32_SFLOAT => 2,
+        Format::R32G32B32_SFLOAT => 3,
+        Format::R32G32B32A32_SFLOAT => 4,
+        other => unreachable!("packed takes 32-bit float formats, not {other:?}"),
     };
     let mut offset = 0;
     let mut attributes = Vec::new();
@@ -209,4 +209,24 @@ pub(super) fn overlay_pipeline(
             depth,
         },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each attribute takes as many bytes as its floats: the vertex dots' cone buffer is one
+    /// `f32` a vertex (`overlay_plan` uploads a `Vec<f32>`), so its stride is 4, not 12.
+    #[test]
+    fn packed_attributes_take_their_own_size() {
+        assert_eq!(packed(&[Format::R32_SFLOAT]).stride, 4);
+        assert_eq!(packed(&[Format::R32G32B32_SFLOAT; 2]).stride, 24);
+        let mixed = packed(&[
+            Format::R32G32B32A32_SFLOAT,
+            Format::R32_SFLOAT,
+            Format::R32G32_SFLOAT,
+        ]);
+        let offsets: Vec<u32> = mixed.attributes.iter().map(|a| a.offset).collect();
+        assert_eq!((offsets, mixed.stride), (vec![0, 16, 20], 28));
+    }
 }
