@@ -37,24 +37,53 @@ pub(super) struct Field<'a, T> {
     value: Option<&'a T>,
 }
 
-impl<'a, T> Field<'a, T> {
-    /// The key `name` of the table at `table` ("" for the top level), if it was given.
-    pub fn new(
-        source: &'a Source<'a>,
-        table: &str,
-        name: &str,
-        leaf: &'a Option<Leaf<T>>,
-    ) -> Option<Field<'a, T>> {
+/// The keys of one table (`table`: "" for the top level), each as a `Field` where given.
+#[derive(Clone, Copy)]
+pub(super) struct Keys<'a> {
+    pub source: &'a Source<'a>,
+    pub table: &'a str,
+}
+
+impl<'a> Keys<'a> {
+    pub fn new(source: &'a Source<'a>, table: &'a str) -> Keys<'a> {
+        Keys { source, table }
+    }
+
+    /// The key `name`, if it was given.
+    pub fn get<T>(self, name: &str, leaf: &'a Option<Leaf<T>>) -> Option<Field<'a, T>> {
         leaf.as_ref().map(|leaf| Field {
             place: Place {
-                source,
-                key: join(table, name),
+                source: self.source,
+                key: join(self.table, name),
                 span: leaf.span.clone(),
             },
             value: leaf.value.as_ref(),
         })
     }
 
+    /// The key `name` checked, if it was given.
+    pub fn check<T, U>(
+        self,
+        name: &str,
+        leaf: &'a Option<Leaf<T>>,
+        check: impl FnOnce(&Field<'a, T>) -> Result<U, SceneError>,
+    ) -> Result<Option<U>, SceneError> {
+        self.get(name, leaf).as_ref().map(check).transpose()
+    }
+
+    /// The key `name` checked if given, else `default`.
+    pub fn or<T, U>(
+        self,
+        name: &str,
+        leaf: &'a Option<Leaf<T>>,
+        check: impl FnOnce(&Field<'a, T>) -> Result<U, SceneError>,
+        default: U,
+    ) -> Result<U, SceneError> {
+        Ok(self.check(name, leaf, check)?.unwrap_or(default))
+    }
+}
+
+impl<'a, T> Field<'a, T> {
     pub fn fail(&self, message: impl Into<String>) -> SceneError {
         self.place.fail(message)
     }
@@ -101,6 +130,14 @@ impl Field<'_, f64> {
     pub fn number_where(&self, ok: fn(f64) -> bool, rule: &str) -> Result<f64, SceneError> {
         let x = self.number()?;
         if ok(x) { Ok(x) } else { Err(self.fail(rule)) }
+    }
+
+    pub fn positive(&self) -> Result<f64, SceneError> {
+        self.number_where(|x| x > 0.0, "must be > 0")
+    }
+
+    pub fn non_negative(&self) -> Result<f64, SceneError> {
+        self.number_where(|x| x >= 0.0, "must be >= 0")
     }
 }
 
@@ -191,11 +228,7 @@ impl Field<'_, TermList> {
     /// Distinct names of terms; an empty list is allowed (the image is black).
     pub fn terms(&self) -> Result<Terms, SceneError> {
         let expected = "expected an array of \"ambient\", \"diffuse\", \"specular\"";
-        let mut terms = Terms {
-            ambient: false,
-            diffuse: false,
-            specular: false,
-        };
+        let mut terms = Terms::NONE;
         for item in self.typed(expected)? {
             let slot = match &item.value {
                 Some(Name::Known(Term::Ambient)) => &mut terms.ambient,

@@ -48,6 +48,13 @@ impl Terms {
         specular: true,
     };
 
+    /// No term (a black picture).
+    pub const NONE: Terms = Terms {
+        ambient: false,
+        diffuse: false,
+        specular: false,
+    };
+
     /// Whether any term depends on the lights (and so on normals).
     pub fn uses_lights(self) -> bool {
         self.diffuse || self.specular

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 use toml::Spanned;
 
-use super::check::{Field, Place, at, direction, join, or, too_bright};
+use super::check::{Field, Keys, Place, at, direction, join, or, too_bright};
 use super::error::{SceneError, Source};
 use super::raw::{
     Leaf, LightType, Numbers, ProjectionKind, RawCamera, RawDoc, RawLight, RawMaterial, RawObject,
@@ -38,106 +38,94 @@ const MAX_SPHERE_QUADS: u64 = 1 << 26;
 const PARALLEL: f64 = 1e-6;
 
 fn scene(src: &Source, raw: &RawDoc) -> Result<Scene, SceneError> {
-    let shading = raw.shading.as_ref().map(|t| &t.0);
+    let shading = &raw.shading.0;
     Ok(Scene {
         source: Some(src.file().to_path_buf()),
-        ambient: ambient(src, &raw.ambient, shading)?,
-        output: output(src, raw.output.as_ref().map(|t| &t.0))?,
-        camera: camera(src, raw.camera.as_ref().map(|t| &t.0))?,
+        ambient: top_level(
+            src,
+            "ambient",
+            [&raw.ambient, &shading.ambient],
+            Field::color,
+            DVec3::splat(0.2),
+        )?,
+        output: output(src, &raw.output.0)?,
+        camera: camera(src, &raw.camera.0)?,
         shading: shading_of(src, shading)?,
-        lights: lights(src, raw.light.as_deref().unwrap_or_default())?,
-        objects: objects(src, raw.object.as_deref().unwrap_or_default())?,
-        strict: flag(src, "strict", &raw.strict, shading.map(|s| &s.strict))?,
-        allow_outside: flag(
+        lights: lights(src, &raw.light)?,
+        objects: objects(src, &raw.object)?,
+        strict: top_level(
+            src,
+            "strict",
+            [&raw.strict, &shading.strict],
+            Field::boolean,
+            false,
+        )?,
+        allow_outside: top_level(
             src,
             "allow_outside",
-            &raw.allow_outside,
-            shading.map(|s| &s.allow_outside),
+            [&raw.allow_outside, &shading.allow_outside],
+            Field::boolean,
+            false,
         )?,
     })
 }
 
-fn ambient(
-    src: &Source,
-    top: &Option<Leaf<Numbers>>,
-    shading: Option<&RawShading>,
-) -> Result<DVec3, SceneError> {
-    let top = Field::new(src, "", "ambient", top);
-    let in_shading = shading.and_then(|s| Field::new(src, "shading", "ambient", &s.ambient));
-    match (top, in_shading) {
-        (Some(_), Some(s)) => Err(s.fail("ambient is also given at the top level; give it once")),
-        (Some(f), None) | (None, Some(f)) => f.color(),
-        (None, None) => Ok(DVec3::splat(0.2)),
-    }
-}
-
-/// `strict` and `allow_outside`: a top-level key, or in `[shading]` (where TOML puts it when
-/// written after that header), as `ambient`.
-fn flag(
-    src: &Source,
-    name: &'static str,
-    top: &Option<Leaf<bool>>,
-    in_shading: Option<&Option<Leaf<bool>>>,
-) -> Result<bool, SceneError> {
-    let top = Field::new(src, "", name, top);
-    let in_shading = in_shading.and_then(|s| Field::new(src, "shading", name, s));
+/// `ambient`, `strict` and `allow_outside`: a top-level key, or in `[shading]` (where TOML
+/// puts it when written after that header), but not both.
+fn top_level<'a, T, U>(
+    src: &'a Source,
+    name: &str,
+    [top, in_shading]: [&'a Option<Leaf<T>>; 2],
+    check: impl FnOnce(&Field<'a, T>) -> Result<U, SceneError>,
+    default: U,
+) -> Result<U, SceneError> {
+    let top = Keys::new(src, "").get(name, top);
+    let in_shading = Keys::new(src, "shading").get(name, in_shading);
     match (top, in_shading) {
         (Some(_), Some(s)) => Err(s.fail(format!(
             "{name} is also given at the top level; give it once"
         ))),
-        (Some(f), None) | (None, Some(f)) => f.boolean(),
-        (None, None) => Ok(false),
+        (f, None) | (None, f) => or(&f, check, default),
     }
 }
 
-fn output(src: &Source, raw: Option<&RawOutput>) -> Result<Output, SceneError> {
-    let default = RawOutput::default();
-    let raw = raw.unwrap_or(&default);
-    let f = |name, raw| Field::new(src, "output", name, raw);
+fn output(src: &Source, raw: &RawOutput) -> Result<Output, SceneError> {
+    let t = Keys::new(src, "output");
     let size = |f: &Field<i64>| f.integer_in(1..=MAX_SIZE);
     Ok(Output {
-        width: or(&f("width", &raw.width), size, 512)?,
-        height: or(&f("height", &raw.height), size, 512)?,
-        background: or(
-            &Field::new(src, "output", "background", &raw.background),
-            Field::color,
-            DVec3::ZERO,
-        )?,
+        width: t.or("width", &raw.width, size, 512)?,
+        height: t.or("height", &raw.height, size, 512)?,
+        background: t.or("background", &raw.background, Field::color, DVec3::ZERO)?,
     })
 }
 
-fn camera(src: &Source, raw: Option<&RawCamera>) -> Result<Camera, SceneError> {
-    let default = RawCamera::default();
-    let raw = raw.unwrap_or(&default);
-    let vector = |name, raw| Field::new(src, "camera", name, raw);
-    let number = |name, raw| Field::new(src, "camera", name, raw);
+fn camera(src: &Source, raw: &RawCamera) -> Result<Camera, SceneError> {
+    let t = Keys::new(src, "camera");
     let (eye_f, target_f, up_f) = (
-        vector("eye", &raw.eye),
-        vector("target", &raw.target),
-        vector("up", &raw.up),
+        t.get("eye", &raw.eye),
+        t.get("target", &raw.target),
+        t.get("up", &raw.up),
     );
     let eye = or(&eye_f, Field::vec3, DVec3::new(0.0, 0.0, 3.0))?;
     let target = or(&target_f, Field::vec3, DVec3::ZERO)?;
     let up = or(&up_f, Field::vec3, DVec3::Y)?;
     check_view(src, eye, target, up, [at(&target_f), at(&eye_f), at(&up_f)])?;
 
-    let fovy = or(
-        &number("fovy", &raw.fovy),
+    let fovy = t.or(
+        "fovy",
+        &raw.fovy,
         |f| f.number_where(|x| x > 0.0 && x < 180.0, "must be in (0, 180)"),
         60.0,
     )?;
-    let height = or(
-        &number("ortho_height", &raw.ortho_height),
-        |f| f.number_where(|x| x > 0.0, "must be > 0"),
-        2.0,
-    )?;
-    let projection = or(
-        &Field::new(src, "camera", "projection", &raw.projection),
+    let height = t.or("ortho_height", &raw.ortho_height, Field::positive, 2.0)?;
+    let projection = t.or(
+        "projection",
+        &raw.projection,
         Field::choice,
         ProjectionKind::Perspective,
     )?;
-    let (near_f, far_f) = (number("near", &raw.near), number("far", &raw.far));
-    let near = or(&near_f, |f| f.number_where(|x| x > 0.0, "must be > 0"), 0.1)?;
+    let (near_f, far_f) = (t.get("near", &raw.near), t.get("far", &raw.far));
+    let near = or(&near_f, Field::positive, 0.1)?;
     let far = or(&far_f, Field::number, 100.0)?;
     if far <= near {
         let message = format!("must be greater than camera.near ({near})");
@@ -207,45 +195,26 @@ fn blame(
     }
 }
 
-fn shading_of(src: &Source, raw: Option<&RawShading>) -> Result<Shading, SceneError> {
-    let default = RawShading::default();
-    let raw = raw.unwrap_or(&default);
+fn shading_of(src: &Source, raw: &RawShading) -> Result<Shading, SceneError> {
+    let t = Keys::new(src, "shading");
     Ok(Shading {
-        mode: or(
-            &Field::new(src, "shading", "mode", &raw.mode),
-            Field::choice,
-            ShadingMode::Smooth,
-        )?,
-        normals: or(
-            &Field::new(src, "shading", "normals", &raw.normals),
-            Field::choice,
-            NormalSource::Vertex,
-        )?,
-        crease_angle_deg: or(
-            &Field::new(src, "shading", "crease_angle", &raw.crease_angle),
+        mode: t.or("mode", &raw.mode, Field::choice, ShadingMode::Smooth)?,
+        normals: t.or("normals", &raw.normals, Field::choice, NormalSource::Vertex)?,
+        crease_angle_deg: t.or(
+            "crease_angle",
+            &raw.crease_angle,
             |f| f.number_where(|x| (0.0..=180.0).contains(&x), "must be in [0, 180]"),
             180.0,
         )?,
-        cull: or(
-            &Field::new(src, "shading", "cull", &raw.cull),
-            Field::choice,
-            Cull::Back,
-        )?,
-        terms: or(
-            &Field::new(src, "shading", "terms", &raw.terms),
-            Field::terms,
-            Terms::ALL,
-        )?,
-        specular: or(
-            &Field::new(src, "shading", "specular", &raw.specular),
+        cull: t.or("cull", &raw.cull, Field::choice, Cull::Back)?,
+        terms: t.or("terms", &raw.terms, Field::terms, Terms::ALL)?,
+        specular: t.or(
+            "specular",
+            &raw.specular,
             Field::choice,
             SpecularModel::Phong,
         )?,
-        two_sided: or(
-            &Field::new(src, "shading", "two_sided", &raw.two_sided),
-            Field::boolean,
-            false,
-        )?,
+        two_sided: t.or("two_sided", &raw.two_sided, Field::boolean, false)?,
     })
 }
 
@@ -256,101 +225,87 @@ fn lights(src: &Source, raw: &[Spanned<Table<RawLight>>]) -> Result<Vec<Light>, 
         .collect()
 }
 
-/// A key that only some kinds of light (or shape) have: an error naming the key elsewhere.
-fn only<T>(field: &Option<Field<T>>, kinds: &str) -> Result<(), SceneError> {
-    match field {
-        Some(f) => Err(f.fail(format!("only applies to {kinds}"))),
+/// Keys that only some kinds of light (or shape) have: an error naming the first given.
+fn only(places: &[Option<&Place>], kinds: &str) -> Result<(), SceneError> {
+    match places.iter().flatten().next() {
+        Some(p) => Err(p.fail(format!("only applies to {kinds}"))),
         None => Ok(()),
     }
 }
 
+const SPOT: &str = "type = \"spot\" lights";
+
 fn light(src: &Source, table: &str, raw: &Spanned<Table<RawLight>>) -> Result<Light, SceneError> {
     let light = &raw.get_ref().0;
-    let required = |name: &str| {
-        let key = Some(join(table, name));
-        src.invalid(Some(src.line(&raw.span())), key, None, "is required")
-    };
-    let kind = or(
-        &Field::new(src, table, "type", &light.kind),
-        Field::choice,
-        LightType::Point,
-    )?;
-    let position_f = Field::new(src, table, "position", &light.position);
-    let direction_f = Field::new(src, table, "direction", &light.direction);
-    let cutoff_f = Field::new(src, table, "cutoff", &light.cutoff);
-    let exponent_f = Field::new(src, table, "exponent", &light.exponent);
-    let attenuation_f = Field::new(src, table, "attenuation", &light.attenuation);
-    let mut position = DVec3::ZERO;
-    let mut direction = DVec3::NEG_Z;
-    let kind = match kind {
-        LightType::Point | LightType::Spot => {
-            position = position_f
-                .as_ref()
-                .ok_or_else(|| required("position"))?
-                .vec3()?;
-            if let LightType::Point = kind {
-                only(&direction_f, "type = \"directional\" or \"spot\" lights")?;
-                only(&cutoff_f, "type = \"spot\" lights")?;
-                only(&exponent_f, "type = \"spot\" lights")?;
-                LightKind::Point
-            } else {
-                direction = direction_f
-                    .as_ref()
-                    .ok_or_else(|| required("direction"))?
-                    .direction()?;
-                let cutoff_deg = or(
-                    &cutoff_f,
-                    |f| {
-                        f.number_where(
-                            |x| (0.0..=90.0).contains(&x) || x == 180.0,
-                            "must be in [0, 90], or 180 (no cone)",
-                        )
-                    },
-                    45.0,
-                )?;
-                let exponent = or(
-                    &exponent_f,
-                    |f| f.number_where(|x| x >= 0.0, "must be >= 0"),
-                    0.0,
-                )?;
-                LightKind::Spot {
-                    cutoff_deg,
-                    exponent,
-                }
+    let t = Keys::new(src, table);
+    let kind = t.or("type", &light.kind, Field::choice, LightType::Point)?;
+    let position_f = t.get("position", &light.position);
+    let direction_f = t.get("direction", &light.direction);
+    let cutoff_f = t.get("cutoff", &light.cutoff);
+    let exponent_f = t.get("exponent", &light.exponent);
+    let attenuation_f = t.get("attenuation", &light.attenuation);
+    // A key the type needs: where it is missing, an error on the light's line.
+    let required = |field: &Option<Field<Numbers>>,
+                    name,
+                    read: fn(&Field<Numbers>) -> Result<DVec3, SceneError>| {
+        match field {
+            Some(f) => read(f),
+            None => {
+                let (line, key) = (Some(src.line(&raw.span())), Some(join(table, name)));
+                Err(src.invalid(line, key, None, "is required"))
             }
+        }
+    };
+    let (kind, position, direction) = match kind {
+        LightType::Point => {
+            let position = required(&position_f, "position", |f| f.vec3())?;
+            only(
+                &[at(&direction_f)],
+                "type = \"directional\" or \"spot\" lights",
+            )?;
+            only(&[at(&cutoff_f), at(&exponent_f)], SPOT)?;
+            (LightKind::Point, position, DVec3::NEG_Z)
+        }
+        LightType::Spot => {
+            let position = required(&position_f, "position", |f| f.vec3())?;
+            let direction = required(&direction_f, "direction", |f| f.direction())?;
+            let cutoff_deg = or(
+                &cutoff_f,
+                |f| {
+                    f.number_where(
+                        |x| (0.0..=90.0).contains(&x) || x == 180.0,
+                        "must be in [0, 90], or 180 (no cone)",
+                    )
+                },
+                45.0,
+            )?;
+            let exponent = or(&exponent_f, Field::non_negative, 0.0)?;
+            let kind = LightKind::Spot {
+                cutoff_deg,
+                exponent,
+            };
+            (kind, position, direction)
         }
         LightType::Directional => {
             only(
-                &position_f,
+                &[at(&position_f)],
                 "point and spot lights (a directional light has a direction)",
             )?;
-            only(&cutoff_f, "type = \"spot\" lights")?;
-            only(&exponent_f, "type = \"spot\" lights")?;
+            only(&[at(&cutoff_f), at(&exponent_f)], SPOT)?;
             only(
-                &attenuation_f,
+                &[at(&attenuation_f)],
                 "point and spot lights (a directional light is infinitely far)",
             )?;
-            direction = direction_f
-                .as_ref()
-                .ok_or_else(|| required("direction"))?
-                .direction()?;
-            LightKind::Directional
+            let direction = required(&direction_f, "direction", |f| f.direction())?;
+            (LightKind::Directional, DVec3::ZERO, direction)
         }
     };
     Ok(Light {
         kind,
         position,
         direction,
-        space: or(
-            &Field::new(src, table, "space", &light.space),
-            Field::choice,
-            LightSpace::World,
-        )?,
-        color: or(
-            &Field::new(src, table, "color", &light.color),
-            Field::color,
-            DVec3::ONE,
-        )?,
+        space: t.or("space", &light.space, Field::choice, LightSpace::World)?,
+        color: t.or("color", &light.color, Field::color, DVec3::ONE)?,
         attenuation: or(&attenuation_f, Field::attenuation, DVec3::X)?,
     })
 }
@@ -371,16 +326,12 @@ fn object(
     raw: &Spanned<Table<RawObject>>,
 ) -> Result<Object, SceneError> {
     let object = &raw.get_ref().0;
-    let vector = |name, raw| Field::new(src, table, name, raw);
+    let t = Keys::new(src, table);
     Ok(Object {
-        geometry: geometry(src, table, &raw.span(), object)?,
-        translate: or(
-            &vector("translate", &object.translate),
-            Field::vec3,
-            DVec3::ZERO,
-        )?,
-        rotate_deg: or(&vector("rotate", &object.rotate), Field::vec3, DVec3::ZERO)?,
-        scale: or(&vector("scale", &object.scale), Field::vec3, DVec3::ONE)?,
+        geometry: geometry(t, &raw.span(), object)?,
+        translate: t.or("translate", &object.translate, Field::vec3, DVec3::ZERO)?,
+        rotate_deg: t.or("rotate", &object.rotate, Field::vec3, DVec3::ZERO)?,
+        scale: t.or("scale", &object.scale, Field::vec3, DVec3::ONE)?,
         material: match &object.material {
             Some(Table(m)) => material(src, &join(table, "material"), m)?,
             None => MaterialOverride::default(),
@@ -388,49 +339,32 @@ fn object(
     })
 }
 
-fn geometry(
-    src: &Source,
-    table: &str,
-    span: &Range<usize>,
-    raw: &RawObject,
-) -> Result<Geometry, SceneError> {
-    let bands = [
-        Field::new(src, table, "stacks", &raw.stacks),
-        Field::new(src, table, "slices", &raw.slices),
-    ];
-    let shape = match (
-        Field::new(src, table, "mesh", &raw.mesh),
-        Field::new(src, table, "shape", &raw.shape),
-    ) {
+fn geometry(t: Keys, span: &Range<usize>, raw: &RawObject) -> Result<Geometry, SceneError> {
+    let src = t.source;
+    let bands = [t.get("stacks", &raw.stacks), t.get("slices", &raw.slices)];
+    let spheres_only = || only(&[at(&bands[0]), at(&bands[1])], "shape = \"sphere\"");
+    let shape = match (t.get("mesh", &raw.mesh), t.get("shape", &raw.shape)) {
         (Some(_), Some(s)) => return Err(s.fail("give either mesh or shape, not both")),
         (None, None) => {
-            let key = Some(table.to_string());
+            let key = Some(t.table.to_string());
             let line = Some(src.line(span));
             return Err(src.invalid(line, key, None, "needs a mesh or a shape"));
         }
         (Some(mesh), None) => {
-            only_for_spheres(&bands)?;
+            spheres_only()?;
             return Ok(Geometry::Mesh(mesh_path(src, &mesh)?));
         }
         (None, Some(s)) => s.choice()?,
     };
     match shape {
-        Shape::Sphere => sphere(src, table, span, &bands),
-        Shape::Cube => only_for_spheres(&bands).map(|()| Geometry::Cube),
-        Shape::Plane => only_for_spheres(&bands).map(|()| Geometry::Plane),
-    }
-}
-
-fn only_for_spheres(bands: &[Option<Field<i64>>; 2]) -> Result<(), SceneError> {
-    match bands.iter().flatten().next() {
-        Some(f) => Err(f.fail("only applies to shape = \"sphere\"")),
-        None => Ok(()),
+        Shape::Sphere => sphere(t, span, &bands),
+        Shape::Cube => spheres_only().map(|()| Geometry::Cube),
+        Shape::Plane => spheres_only().map(|()| Geometry::Plane),
     }
 }
 
 fn sphere(
-    src: &Source,
-    table: &str,
+    t: Keys,
     span: &Range<usize>,
     [stacks_f, slices_f]: &[Option<Field<i64>>; 2],
 ) -> Result<Geometry, SceneError> {
@@ -440,8 +374,10 @@ fn sphere(
     if quads > MAX_SPHERE_QUADS {
         let message =
             format!("stacks * slices = {quads} is over the limit of 2^26 = {MAX_SPHERE_QUADS}");
-        let line = Some(src.line(span));
-        return Err(src.invalid(line, Some(table.to_string()), None, message));
+        let line = Some(t.source.line(span));
+        return Err(t
+            .source
+            .invalid(line, Some(t.table.to_string()), None, message));
     }
     Ok(Geometry::Sphere { stacks, slices })
 }
@@ -459,27 +395,19 @@ fn mesh_path(src: &Source, mesh: &Field<String>) -> Result<PathBuf, SceneError> 
 }
 
 fn material(src: &Source, table: &str, raw: &RawMaterial) -> Result<MaterialOverride, SceneError> {
-    let color = |name, raw| {
-        Field::new(src, table, name, raw)
-            .as_ref()
-            .map(Field::color)
-            .transpose()
-    };
+    let t = Keys::new(src, table);
     Ok(MaterialOverride {
-        ka: color("ka", &raw.ka)?,
-        kd: color("kd", &raw.kd)?,
-        ks: color("ks", &raw.ks)?,
-        shininess: Field::new(src, table, "shininess", &raw.shininess)
-            .as_ref()
-            .map(|f| {
-                let n = f.number_where(|x| x >= 0.0, "must be >= 0")?;
-                if n > MAX_LIGHTING_VALUE {
-                    Err(f.fail(too_bright()))
-                } else {
-                    Ok(n)
-                }
-            })
-            .transpose()?,
-        ke: color("ke", &raw.ke)?,
+        ka: t.check("ka", &raw.ka, Field::color)?,
+        kd: t.check("kd", &raw.kd, Field::color)?,
+        ks: t.check("ks", &raw.ks, Field::color)?,
+        shininess: t.check("shininess", &raw.shininess, |f| {
+            let n = f.non_negative()?;
+            if n > MAX_LIGHTING_VALUE {
+                Err(f.fail(too_bright()))
+            } else {
+                Ok(n)
+            }
+        })?,
+        ke: t.check("ke", &raw.ke, Field::color)?,
     })
 }

@@ -23,17 +23,17 @@ pub(super) type Numbers = Vec<Leaf<f64>>;
 /// The terms of the lighting model, by name.
 pub(super) type TermList = Vec<Leaf<Name<Term>>>;
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
 pub(super) struct RawDoc {
     pub ambient: Option<Leaf<Numbers>>,
     pub strict: Option<Leaf<bool>>,
     pub allow_outside: Option<Leaf<bool>>,
-    pub output: Option<Table<RawOutput>>,
-    pub camera: Option<Table<RawCamera>>,
-    pub shading: Option<Table<RawShading>>,
-    pub light: Option<Vec<Spanned<Table<RawLight>>>>,
-    pub object: Option<Vec<Spanned<Table<RawObject>>>>,
+    pub output: Table<RawOutput>,
+    pub camera: Table<RawCamera>,
+    pub shading: Table<RawShading>,
+    pub light: Vec<Spanned<Table<RawLight>>>,
+    pub object: Vec<Spanned<Table<RawObject>>>,
 }
 
 #[derive(Deserialize, Default)]
@@ -146,6 +146,7 @@ pub(super) enum Term {
 
 /// A struct read only from a TOML table: serde's derive would also fill it from an array, by
 /// position (`material = [[1, 1, 1], ...]`).
+#[derive(Default)]
 pub(super) struct Table<T>(pub T);
 
 impl<'de, T: Deserialize<'de>> Deserialize<'de> for Table<T> {

@@ -10,8 +10,8 @@ use glam::DVec3;
 use serde::Serialize;
 
 use super::{
-    Cull, Geometry, Light, LightKind, LightSpace, NormalSource, Object, Projection, Scene,
-    ShadingMode, SpecularModel,
+    Cull, Geometry, Light, LightKind, LightSpace, MaterialOverride, NormalSource, Object,
+    Projection, Scene, ShadingMode, SpecularModel,
 };
 
 /// The scene as a scene file, its first line a comment naming `program` and the scene's
@@ -39,14 +39,12 @@ pub fn scene_to_toml(scene: &Scene, program: &str) -> Result<String, String> {
 }
 
 // The scene format's tables, as written: every value the scene holds, optional keys only
-// where they are set.
+// where they are set (the toml crate leaves out a key whose value is None).
 
 #[derive(Serialize)]
 struct File {
     ambient: [f64; 3],
-    #[serde(skip_serializing_if = "Option::is_none")]
     strict: Option<bool>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     allow_outside: Option<bool>,
     output: FileOutput,
     camera: FileCamera,
@@ -71,9 +69,7 @@ struct FileCamera {
     near: f64,
     far: f64,
     projection: &'static str,
-    #[serde(skip_serializing_if = "Option::is_none")]
     fovy: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     ortho_height: Option<f64>,
 }
 
@@ -95,56 +91,33 @@ struct FileLight {
     #[serde(rename = "type")]
     kind: &'static str,
     /// A directional light has neither a position nor a distance to attenuate by.
-    #[serde(skip_serializing_if = "Option::is_none")]
     position: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     attenuation: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     direction: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     cutoff: Option<f64>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     exponent: Option<f64>,
 }
 
 #[derive(Serialize)]
 struct FileObject {
-    #[serde(skip_serializing_if = "Option::is_none")]
     mesh: Option<String>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     shape: Option<&'static str>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     stacks: Option<u32>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     slices: Option<u32>,
     translate: [f64; 3],
     rotate: [f64; 3],
     scale: [f64; 3],
-    #[serde(skip_serializing_if = "FileMaterial::is_empty")]
-    material: FileMaterial,
+    /// None where the object overrides no constant.
+    material: Option<FileMaterial>,
 }
 
 #[derive(Serialize)]
 struct FileMaterial {
-    #[serde(skip_serializing_if = "Option::is_none")]
     ka: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     kd: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     ks: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     ke: Option<[f64; 3]>,
-    #[serde(skip_serializing_if = "Option::is_none")]
     shininess: Option<f64>,
-}
-
-impl FileMaterial {
-    fn is_empty(&self) -> bool {
-        [self.ka, self.kd, self.ks, self.ke]
-            .iter()
-            .all(Option::is_none)
-            && self.shininess.is_none()
-    }
 }
 
 fn camera(scene: &Scene) -> FileCamera {
@@ -224,13 +197,13 @@ fn object(o: &Object) -> Result<FileObject, String> {
         translate: o.translate.to_array(),
         rotate: o.rotate_deg.to_array(),
         scale: o.scale.to_array(),
-        material: FileMaterial {
+        material: (*m != MaterialOverride::default()).then(|| FileMaterial {
             ka: v(m.ka),
             kd: v(m.kd),
             ks: v(m.ks),
             ke: v(m.ke),
             shininess: m.shininess,
-        },
+        }),
     })
 }
 

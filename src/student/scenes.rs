@@ -108,11 +108,7 @@ pub const TERMS: [&str; 3] = ["ambient", "diffuse", "specular"];
 /// scene as it is.
 pub fn passes(scene: &Scene) -> Vec<TermPass> {
     let asked = scene.shading.terms;
-    let mut terms = Terms {
-        ambient: false,
-        diffuse: false,
-        specular: false,
-    };
+    let mut terms = Terms::NONE;
     let mut out = Vec::new();
     for term in TERMS {
         let (on, slot) = match term {
