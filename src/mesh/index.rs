@@ -70,7 +70,8 @@ fn index_per_position(
     };
     // With the triangles in their raw order (one material), the index buffer is written over
     // them.
-    let mut flat = in_raw_order.then(|| flatten(std::mem::take(&mut raw.triangles)));
+    // The triangles' corners as one index list, in the same allocation.
+    let mut flat = in_raw_order.then(|| bytemuck::cast_vec(std::mem::take(&mut raw.triangles)));
     if let Some(indices) = flat.take_if(|indices| {
         identity(welded, normals.len()) && numbered_in_first_use_order(indices, raw.positions.len())
     }) {
@@ -166,11 +167,6 @@ fn indexed(positions: Vec<[f32; 3]>, normals: Vec<[f32; 3]>, indices: Vec<u32>) 
         indices,
         groups: Vec::new(),
     }
-}
-
-/// The triangles' corners as one index list, in the same allocation.
-fn flatten(triangles: Vec<[u32; 3]>) -> Vec<u32> {
-    bytemuck::cast_vec(triangles)
 }
 
 /// The colour of each output vertex: the colour of a raw vertex it came from (they share it).

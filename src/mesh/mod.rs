@@ -296,6 +296,19 @@ pub enum MeshError {
 }
 
 impl MeshError {
+    /// `MeshError::Invalid` in the file `path`, at `line` where known.
+    pub(crate) fn invalid(
+        path: &Path,
+        line: Option<usize>,
+        message: impl Into<String>,
+    ) -> MeshError {
+        MeshError::Invalid {
+            file: path.to_path_buf(),
+            line,
+            message: message.into(),
+        }
+    }
+
     /// `MeshError::Io` for the file `path`, from the reader's message.
     pub(crate) fn io(path: &Path) -> impl Fn(String) -> MeshError + '_ {
         |message| MeshError::Io {

@@ -20,6 +20,7 @@ use std::path::Path;
 
 use rustc_hash::FxHashMap;
 
+use super::normals::usable;
 use super::weld::bits;
 use super::{MeshError, RawMesh};
 use crate::input::{MAX_MODEL_BYTES, read_file_limited};
@@ -33,26 +34,12 @@ pub(super) fn load_stl(path: &Path) -> Result<RawMesh, MeshError> {
     parse_stl(path, &bytes)
 }
 
-fn invalid(path: &Path, line: Option<usize>, message: String) -> MeshError {
-    MeshError::Invalid {
-        file: path.to_path_buf(),
-        line,
-        message,
-    }
-}
-
 /// The mesh of an STL file held in `bytes`, named `path` in messages.
 pub(super) fn parse_stl(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshError> {
-    let count = (bytes.len() >= HEADER)
-        .then(|| u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize);
-    let exact_binary = count.is_some_and(|n| {
-        n.checked_mul(TRIANGLE).and_then(|b| b.checked_add(HEADER)) == Some(bytes.len())
-    });
-    let fits_binary = count.is_some_and(|n| {
-        n.checked_mul(TRIANGLE)
-            .and_then(|b| b.checked_add(HEADER))
-            .is_some_and(|b| b <= bytes.len())
-    });
+    let binary_size =
+        binary_count(bytes).and_then(|n| n.checked_mul(TRIANGLE)?.checked_add(HEADER));
+    let exact_binary = binary_size == Some(bytes.len());
+    let fits_binary = binary_size.is_some_and(|b| b <= bytes.len());
     let mut mesh = Welder::default();
     if !exact_binary && starts_with_solid(bytes) {
         if let Err(ascii) = read_ascii(path, bytes, &mut mesh) {
@@ -70,13 +57,19 @@ pub(super) fn parse_stl(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshError>
         read_binary(path, bytes, &mut mesh)?;
     }
     if mesh.triangles.is_empty() {
-        return Err(invalid(path, None, "has no facets".to_string()));
+        return Err(MeshError::invalid(path, None, "has no facets"));
     }
     let any_normal = mesh.corner_normals.iter().any(|n| !n[0].is_nan());
     Ok(RawMesh {
         corner_normals: any_normal.then_some(mesh.corner_normals),
         ..RawMesh::single_material(mesh.positions, mesh.triangles)
     })
+}
+
+/// The triangle count of a binary STL's header.
+fn binary_count(bytes: &[u8]) -> Option<usize> {
+    let b = bytes.get(80..HEADER)?;
+    Some(u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
 }
 
 fn starts_with_solid(bytes: &[u8]) -> bool {
@@ -121,17 +114,18 @@ impl Welder {
     fn add(&mut self, normal: [f32; 3], corners: [[f32; 3]; 3]) {
         let t = corners.map(|p| self.vertex(p));
         self.triangles.push(t);
-        let usable = normal.iter().all(|c| c.is_finite()) && normal != [0.0; 3];
-        let n = if usable { normal } else { [f32::NAN; 3] };
+        let n = if usable(&normal) {
+            normal
+        } else {
+            [f32::NAN; 3]
+        };
         self.corner_normals.extend([n; 3]);
     }
 }
 
 fn read_binary(path: &Path, bytes: &[u8], mesh: &mut Welder) -> Result<(), MeshError> {
-    let Some(count) = (bytes.len() >= HEADER)
-        .then(|| u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize)
-    else {
-        return Err(invalid(
+    let Some(count) = binary_count(bytes) else {
+        return Err(MeshError::invalid(
             path,
             None,
             format!(
@@ -143,7 +137,7 @@ fn read_binary(path: &Path, bytes: &[u8], mesh: &mut Welder) -> Result<(), MeshE
     };
     let whole = (bytes.len() - HEADER) / TRIANGLE;
     if whole < count {
-        return Err(invalid(
+        return Err(MeshError::invalid(
             path,
             None,
             format!(
@@ -166,7 +160,7 @@ fn read_binary(path: &Path, bytes: &[u8], mesh: &mut Welder) -> Result<(), MeshE
         let v = |i: usize| [float(b, i), float(b, i + 1), float(b, i + 2)];
         let corners = [v(3), v(6), v(9)];
         if !corners.iter().flatten().all(|c| c.is_finite()) {
-            return Err(invalid(
+            return Err(MeshError::invalid(
                 path,
                 None,
                 format!(
@@ -232,7 +226,7 @@ fn read_ascii(path: &Path, bytes: &[u8], mesh: &mut Welder) -> Result<(), MeshEr
         line: 1,
         word_line: 1,
     };
-    let err = |w: &Words, message: String| invalid(path, Some(w.word_line), message);
+    let err = |w: &Words, message: String| MeshError::invalid(path, Some(w.word_line), message);
     let fail = |w: &Words, message: String| Err(err(w, message));
     let shown = |word: Option<&[u8]>| match word {
         Some(word) => format!("'{}'", String::from_utf8_lossy(word)),

@@ -9,24 +9,6 @@ use gltf::accessor::{DataType, Dimensions};
 /// The bytes of each buffer, by index.
 pub(super) type Buffers = Vec<Vec<u8>>;
 
-fn component_size(t: DataType) -> usize {
-    match t {
-        DataType::I8 | DataType::U8 => 1,
-        DataType::I16 | DataType::U16 => 2,
-        DataType::U32 | DataType::F32 => 4,
-    }
-}
-
-fn dimension(d: Dimensions) -> Option<usize> {
-    match d {
-        Dimensions::Scalar => Some(1),
-        Dimensions::Vec2 => Some(2),
-        Dimensions::Vec3 => Some(3),
-        Dimensions::Vec4 => Some(4),
-        _ => None,
-    }
-}
-
 /// The elements of an accessor, checked to lie within its view and buffer.
 struct Elements<'b> {
     bytes: &'b [u8],
@@ -53,10 +35,14 @@ fn elements<'b>(accessor: &Accessor, buffers: &'b Buffers) -> Result<Elements<'b
     let Some(view) = accessor.view() else {
         return Err(format!("{name} has no buffer view"));
     };
-    let components = dimension(accessor.dimensions())
-        .ok_or_else(|| format!("{name} is a matrix, not a vertex attribute or index list"))?;
+    let dims = accessor.dimensions();
+    if matches!(dims, Dimensions::Mat2 | Dimensions::Mat3 | Dimensions::Mat4) {
+        return Err(format!(
+            "{name} is a matrix, not a vertex attribute or index list"
+        ));
+    }
     let kind = accessor.data_type();
-    let size = components * component_size(kind);
+    let size = dims.multiplicity() * kind.size();
     let stride = view.stride().unwrap_or(size);
     if stride < size {
         return Err(format!(
@@ -145,7 +131,7 @@ pub(super) fn vec3(
     }
     let elements = elements(accessor, buffers)?;
     let (kind, normalized) = (elements.kind, accessor.normalized());
-    let step = component_size(kind);
+    let step = kind.size();
     Ok(elements
         .iter()
         .map(|e| [0, 1, 2].map(|k| component(&e[k * step..], kind, normalized)))

@@ -40,14 +40,6 @@ pub(super) fn load_gltf(path: &Path, references: References) -> Result<RawMesh, 
     parse_gltf(path, &bytes, &|uri| read_buffer_file(path, uri, references))
 }
 
-fn invalid(path: &Path, message: String) -> MeshError {
-    MeshError::Invalid {
-        file: path.to_path_buf(),
-        line: None,
-        message,
-    }
-}
-
 /// An external buffer: a path relative to the glTF file's folder (or absolute),
 /// percent-decoded, in that folder or below unless `references` says anywhere; a regular file.
 fn read_buffer_file(gltf: &Path, uri: &str, references: References) -> Result<Vec<u8>, String> {
@@ -154,7 +146,7 @@ pub(super) fn parse_gltf(
     bytes: &[u8],
     external: &dyn Fn(&str) -> Result<Vec<u8>, String>,
 ) -> Result<RawMesh, MeshError> {
-    let fail = |m: String| invalid(path, m);
+    let fail = |m: String| MeshError::invalid(path, None, m);
     let bytes = if bytes.starts_with(b"glTF") {
         check_glb(bytes).map_err(fail)?
     } else {
@@ -559,7 +551,11 @@ impl Builder {
             )));
         }
         if self.triangles.is_empty() {
-            return Err(invalid(path, "has no triangles in its scene".to_string()));
+            return Err(MeshError::invalid(
+                path,
+                None,
+                "has no triangles in its scene",
+            ));
         }
         // One normal per vertex (NaN where a primitive gives none), each corner its vertex's.
         Ok(RawMesh {

@@ -184,7 +184,7 @@ fn all_file_normals(raw: &mut RawMesh) -> Option<Vec<[f32; 3]>> {
 }
 
 /// What `try_normalize` takes: finite, not zero.
-fn usable(n: &[f32; 3]) -> bool {
+pub(super) fn usable(n: &[f32; 3]) -> bool {
     n.iter().all(|c| c.is_finite()) && n.iter().any(|&c| c != 0.0)
 }
 

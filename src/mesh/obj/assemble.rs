@@ -6,11 +6,11 @@
 
 use std::path::Path;
 
-use super::invalid;
 use super::mtl::Libraries;
 use super::statements::{Event, Piece};
 use crate::appearance::Material;
 use crate::input::References;
+use crate::mesh::normals::usable;
 use crate::mesh::{LoadNote, MeshError, RawMesh};
 
 /// The mesh of the pieces, in order, with their indices absolute (`super::join` made them so):
@@ -73,7 +73,7 @@ pub(super) fn assemble(
     }
     faces.finish();
     if raw.triangles.is_empty() {
-        return Err(invalid(obj, None, "has no faces"));
+        return Err(MeshError::invalid(obj, None, "has no faces"));
     }
     if raw.triangle_materials.contains(&(default_material as u32)) {
         raw.materials.push(Material::default());
@@ -130,19 +130,11 @@ impl<'a> Faces<'a> {
         } else {
             Vec::new()
         };
+        // A face of n corners is n - 2 triangles; the last face of a piece ends at its corners'
+        // end.
         let triangles: usize = pieces
             .iter()
-            .map(|p| {
-                let mut start = 0;
-                p.face_ends
-                    .iter()
-                    .map(|&end| {
-                        let n = (end - start) as usize;
-                        start = end;
-                        n - 2
-                    })
-                    .sum::<usize>()
-            })
+            .map(|p| p.face_ends.last().map_or(0, |&end| end as usize) - 2 * p.face_ends.len())
             .sum();
         raw.triangles.reserve_exact(triangles);
         raw.triangle_materials.reserve_exact(triangles);
@@ -254,7 +246,7 @@ impl<'a> Faces<'a> {
         let file = &self.normals;
         // The file's normal `n` (`NONE`, zero or not finite: none, NaN).
         let normal = |n: &u32| match file.get(*n as usize) {
-            Some(&n) if n.iter().all(|c| c.is_finite()) && n != [0.0; 3] => n,
+            Some(n) if usable(n) => *n,
             _ => [f32::NAN; 3],
         };
         let normals: Vec<[f32; 3]> = match &self.vertex_normals {

@@ -168,10 +168,8 @@ impl<'a> Cursor<'a> {
     pub(super) fn end_statement(&mut self) {
         while self.word().is_some() {}
         if self.text.get(self.at) == Some(&b'#') {
-            match self.text[self.at..].iter().position(|&b| b == b'\n') {
-                Some(i) => self.at += i,
-                None => self.at = self.text.len(),
-            }
+            let rest = self.text[self.at..].iter().position(|&b| b == b'\n');
+            self.at = rest.map_or(self.text.len(), |i| self.at + i);
         }
         if self.at < self.text.len() {
             // At the line break.

@@ -93,21 +93,15 @@ fn read_from(
     let start = std::time::Instant::now();
     let pieces = read_pieces(&mut reader, cuts).map_err(|e| match e {
         ReadError::Io(message) => io(message),
-        ReadError::Invalid { line, message } => invalid(path, Some(line as usize), message),
+        ReadError::Invalid { line, message } => {
+            MeshError::invalid(path, Some(line as usize), message)
+        }
     })?;
     crate::trace::trace_stage("obj: read", start);
     let start = std::time::Instant::now();
     let raw = assemble::assemble(path, pieces, references);
     crate::trace::trace_stage("obj: assemble", start);
     raw
-}
-
-pub(super) fn invalid(file: &Path, line: Option<usize>, message: impl Into<String>) -> MeshError {
-    MeshError::Invalid {
-        file: file.to_path_buf(),
-        line,
-        message: message.into(),
-    }
 }
 
 enum ReadError {

@@ -8,7 +8,6 @@ use std::str::SplitWhitespace;
 
 use glam::DVec3;
 
-use super::invalid;
 use crate::appearance::{MAX_LIGHTING_VALUE, Material};
 use crate::input::{MAX_MTL_BYTES, References, read_file_limited, resolve_reference};
 use crate::mesh::{LoadNote, MeshError};
@@ -54,12 +53,11 @@ impl Libraries {
         }
         let text = read_mtl(&mtl, obj, line)?;
         let (materials, by_name) = tobj::load_mtl_buf(&mut text.as_bytes())
-            .map_err(|e| invalid(&mtl, None, format!("cannot parse: {e}")))?;
+            .map_err(|e| MeshError::invalid(&mtl, None, format!("cannot parse: {e}")))?;
         let first = self.materials.len();
         self.materials.extend(materials.iter().map(material));
-        for (name, i) in by_name {
-            self.by_name.insert(name, first + i);
-        }
+        let named = by_name.into_iter().map(|(name, i)| (name, first + i));
+        self.by_name.extend(named);
         Ok(None)
     }
 
@@ -87,7 +85,7 @@ fn read_mtl(mtl: &Path, obj: &Path, line: u32) -> Result<String, MeshError> {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
     let text = String::from_utf8_lossy(bytes).into_owned();
     check_mtl(&text).map_err(|(line, message)| {
-        invalid(
+        MeshError::invalid(
             mtl,
             Some(line),
             format!("{message} (a material library of {})", obj.display()),

@@ -90,30 +90,18 @@ pub(super) fn read_piece(text: &[u8], before: Option<[i64; 3]>) -> Piece {
                 .map_err(|e| format!("vn needs {e}")),
             b"f" => face(&mut p, &mut c, before, false),
             b"l" => face(&mut p, &mut c, before, true),
-            b"o" | b"g" => {
-                p.events.push((p.face_ends.len() as u32, Event::NewModel));
-                Ok(())
-            }
+            b"o" | b"g" => event(&mut p, Event::NewModel),
             b"usemtl" => match c.name() {
                 name if name.is_empty() => Err("usemtl needs a material name".to_string()),
-                name => {
-                    p.events
-                        .push((p.face_ends.len() as u32, Event::Material { name, line }));
-                    Ok(())
-                }
+                name => event(&mut p, Event::Material { name, line }),
             },
             b"mtllib" => match c.name() {
                 name if name.is_empty() => Err("mtllib needs a file name".to_string()),
-                name => {
-                    p.events
-                        .push((p.face_ends.len() as u32, Event::Library { name, line }));
-                    Ok(())
-                }
+                name => event(&mut p, Event::Library { name, line }),
             },
-            b"s" => smoothing_group(&mut c).map(|group| {
-                p.events
-                    .push((p.face_ends.len() as u32, Event::Smoothing(group)))
-            }),
+            b"s" => {
+                smoothing_group(&mut c).and_then(|group| event(&mut p, Event::Smoothing(group)))
+            }
             _ => Ok(()),
         };
         if let Err(message) = result {
@@ -124,6 +112,12 @@ pub(super) fn read_piece(text: &[u8], before: Option<[i64; 3]>) -> Piece {
     }
     p.newlines = c.newlines();
     p
+}
+
+/// `event` after the faces read so far.
+fn event(p: &mut Piece, event: Event) -> Result<(), String> {
+    p.events.push((p.face_ends.len() as u32, event));
+    Ok(())
 }
 
 /// Whether every index of `p` names an element defined before it, given the counts (v, vt,

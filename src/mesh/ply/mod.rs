@@ -23,6 +23,7 @@ mod tests;
 use std::path::Path;
 
 use self::header::{Element, Encoding, Header, Kind, Scalar, parse_header};
+use super::normals::usable;
 use super::{MeshError, RawMesh};
 use crate::input::{MAX_MODEL_BYTES, read_file_limited};
 
@@ -45,11 +46,7 @@ fn error(path: &Path, at: At, message: String) -> MeshError {
         At::Byte(b) => (None, format!("at byte {b}: {message}")),
         At::File => (None, message),
     };
-    MeshError::Invalid {
-        file: path.to_path_buf(),
-        line,
-        message,
-    }
+    MeshError::invalid(path, line, message)
 }
 
 /// The mesh of a PLY file held in `bytes`, named `path` in messages.
@@ -96,7 +93,6 @@ pub(super) fn parse_ply(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshError>
     // One normal per vertex, each corner its vertex's (a zero or non-finite one: none,
     // generated).
     let position_normals = roles.normals.map(|_| {
-        let usable = |n: &[f32; 3]| n.iter().all(|c| c.is_finite()) && *n != [0.0; 3];
         let mut normals = mesh.normals;
         for n in normals.iter_mut().filter(|n| !usable(n)) {
             *n = [f32::NAN; 3];
