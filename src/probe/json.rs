@@ -14,69 +14,41 @@ fn v3(v: DVec3) -> Value {
 
 pub(super) fn pixel(p: &PixelProbe) -> Value {
     let (x, y) = p.pixel;
-    let mut out = json!({
+    let s = p.surface.as_ref();
+    // Where nothing is drawn, the three shadings' colour is the background's.
+    let shaded = |colour: fn(&SurfaceProbe) -> DVec3| v3(s.map_or(p.background, colour));
+    json!({
         "pixel": [x, y],
         "mode": p.mode.name(),
-        "background": p.surface.is_none(),
-        "object": null,
-        "triangle": null,
-        "front_facing": null,
-        "depth": null,
-        "barycentric": null,
-        "material": null,
-        "constant": null,
-        "vertices": [],
-        "flat": v3(p.background),
-        "smooth": v3(p.background),
-        "fragment": v3(p.background),
-        "fragment_position": null,
-        "fragment_normal": null,
-        "fragment_view": null,
-        "fragment_lights": [],
-        "drawn": v3(p.drawn()),
-        "background_colour": v3(p.background),
-        "rgb8": p.rgb8,
-    });
-    if let Some(s) = &p.surface {
-        surface(&mut out, s);
-    }
-    out
-}
-
-fn surface(out: &mut Value, s: &SurfaceProbe) {
-    let m = &s.material;
-    let fields = [
-        ("object", json!(s.object)),
-        ("triangle", json!(s.triangle)),
-        ("front_facing", json!(s.front_facing)),
-        ("depth", json!(s.depth)),
-        ("barycentric", json!(s.barycentric)),
-        (
-            "material",
+        "background": s.is_none(),
+        "object": s.map(|s| s.object),
+        "triangle": s.map(|s| s.triangle),
+        "front_facing": s.map(|s| s.front_facing),
+        "depth": s.map(|s| s.depth),
+        "barycentric": s.map(|s| s.barycentric),
+        "material": s.map(|s| {
+            let m = &s.material;
             json!({
                 "ka": v3(m.ka),
                 "kd": v3(m.kd),
                 "ks": v3(m.ks),
                 "shininess": m.shininess,
                 "ke": v3(m.ke),
-            }),
-        ),
-        ("constant", v3(s.constant)),
-        ("vertices", s.vertices.iter().map(vertex).collect()),
-        ("flat", v3(s.flat)),
-        ("smooth", v3(s.smooth)),
-        ("fragment", v3(s.fragment)),
-        ("fragment_position", v3(s.fragment_position)),
-        ("fragment_normal", s.fragment_normal.map_or(Value::Null, v3)),
-        ("fragment_view", v3(s.fragment_view)),
-        (
-            "fragment_lights",
-            s.fragment_lights.iter().map(light).collect(),
-        ),
-    ];
-    for (key, value) in fields {
-        out[key] = value;
-    }
+            })
+        }),
+        "constant": s.map(|s| v3(s.constant)),
+        "vertices": s.map_or(Vec::new(), |s| s.vertices.iter().map(vertex).collect()),
+        "flat": shaded(|s| s.flat),
+        "smooth": shaded(|s| s.smooth),
+        "fragment": shaded(|s| s.fragment),
+        "fragment_position": s.map(|s| v3(s.fragment_position)),
+        "fragment_normal": s.and_then(|s| s.fragment_normal).map(v3),
+        "fragment_view": s.map(|s| v3(s.fragment_view)),
+        "fragment_lights": s.map_or(Vec::new(), |s| s.fragment_lights.iter().map(light).collect()),
+        "drawn": v3(p.drawn()),
+        "background_colour": v3(p.background),
+        "rgb8": p.rgb8,
+    })
 }
 
 fn vertex(v: &VertexProbe) -> Value {

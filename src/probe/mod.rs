@@ -258,12 +258,7 @@ pub fn probe_pixels(
         check_pixel(p, image.width(), image.height())?;
     }
     let fragments = visible_fragments(prepared, RasterOptions::default(), pixels);
-    let lighting = Lighting {
-        diffuse: prepared.plan.variant.diffuse,
-        specular: prepared.plan.variant.specular,
-        lights: prepared.lights.clone(),
-        options: prepared.options,
-    };
+    let lighting = Lighting::of(prepared);
     Ok(pixels
         .iter()
         .zip(fragments)

@@ -102,12 +102,7 @@ fn quadratic(a: f64, b: f64, c: f64) -> Option<(f64, f64)> {
 pub fn render_exact(prepared: &PreparedScene, objects: &[AnalyticObject]) -> Reference {
     let (w, h) = (prepared.width as usize, prepared.height as usize);
     let inverse_projection = prepared.projection.inverse();
-    let lighting = Lighting {
-        diffuse: prepared.plan.variant.diffuse,
-        specular: prepared.plan.variant.specular,
-        lights: prepared.lights.clone(),
-        options: prepared.options,
-    };
+    let lighting = Lighting::of(prepared);
     let ambient_on = prepared.plan.variant.ambient;
     let (near, far) = clip_range(&prepared.projection);
     // Per object: the inverse transform (eye to object) and the normal matrix.

@@ -11,12 +11,9 @@ pub fn plane_grid(n: u32, materials: Vec<Material>) -> RawMesh {
     let n = n.max(1) as usize;
     let side = n + 1;
     let coord = |i: usize| (2.0 * i as f64 / n as f64 - 1.0) as f32;
-    let mut positions = Vec::with_capacity(side * side);
-    for iz in 0..side {
-        for ix in 0..side {
-            positions.push([coord(ix), 0.0, coord(iz)]);
-        }
-    }
+    let positions = (0..side)
+        .flat_map(|iz| (0..side).map(move |ix| [coord(ix), 0.0, coord(iz)]))
+        .collect();
     let at = |ix: usize, iz: usize| (iz * side + ix) as u32;
     let mut triangles = Vec::with_capacity(2 * n * n);
     for iz in 0..n {
@@ -39,7 +36,6 @@ pub fn plane_grid(n: u32, materials: Vec<Material>) -> RawMesh {
         positions,
         triangles,
         corner_normals: Some(corner_normals),
-        position_normals: None,
         materials,
         ..RawMesh::default()
     }

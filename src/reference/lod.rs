@@ -75,10 +75,8 @@ pub fn simplify(raw: &RawMesh, target: usize) -> RawMesh {
             options,
             None,
         );
-        for t in kept.chunks_exact(3) {
-            triangles.push([t[0], t[1], t[2]]);
-            triangle_materials.push(material);
-        }
+        triangles.extend(kept.chunks_exact(3).map(|t| [t[0], t[1], t[2]]));
+        triangle_materials.resize(triangles.len(), material);
     }
     let corner_normals = raw
         .corner_normals
@@ -115,10 +113,7 @@ fn vertex_normals(raw: &RawMesh) -> Vec<[f32; 3]> {
         }
     }
     sums.iter()
-        .map(|s| {
-            let n = s.normalize_or_zero();
-            [n.x as f32, n.y as f32, n.z as f32]
-        })
+        .map(|s| s.normalize_or_zero().as_vec3().to_array())
         .collect()
 }
 

@@ -7,6 +7,7 @@
 use glam::DVec3;
 
 use crate::lighting::{EyeLight, EyeLightKind, FrameOptions};
+use crate::render::PreparedScene;
 use crate::scene::Material;
 
 /// What is lit and how: the evaluated terms, the lights in eye space, the frame options.
@@ -93,6 +94,16 @@ pub struct LightTerms {
 }
 
 impl Lighting {
+    /// The terms, eye-space lights and options `prepared` is drawn with.
+    pub fn of(prepared: &PreparedScene) -> Lighting {
+        Lighting {
+            diffuse: prepared.plan.variant.diffuse,
+            specular: prepared.plan.variant.specular,
+            lights: prepared.lights.clone(),
+            options: prepared.options,
+        }
+    }
+
     /// The light-dependent part of the colour at eye-space `p` with unit normal `n`, seen
     /// along `v` (unit, towards the eye).
     pub fn shade(&self, p: DVec3, n: DVec3, v: DVec3, material: &Material) -> Shade {

@@ -123,19 +123,8 @@ pub fn render_f64(prepared: &PreparedScene, options: RasterOptions) -> Reference
     let mut out = Reference::new(w, h, prepared.background);
     let mut depth = vec![0.0f64; w as usize * h as usize];
     let variant = prepared.plan.variant;
-    let lighting = Lighting {
-        diffuse: variant.diffuse,
-        specular: variant.specular,
-        lights: prepared.lights.clone(),
-        options: prepared.options,
-    };
-    let raster = Raster {
-        width: w,
-        height: h,
-        snap: options.subpixel_bits.map(|b| (1u64 << b) as f64),
-        cull_back: prepared.cull_back,
-        window: None,
-    };
+    let lighting = Lighting::of(prepared);
+    let raster = Raster::new(prepared, options, None);
     for object in &prepared.objects {
         let mesh = &object.mesh;
         let mut cache: Vec<Option<ClipVertex>> = vec![None; mesh.positions.len()];
@@ -249,13 +238,7 @@ pub fn visible_fragments(
     let cells = ww * (window[3] - window[1] + 1) as usize;
     let mut depth = vec![0.0f64; cells];
     let mut found: Vec<Option<Fragment>> = vec![None; cells];
-    let raster = Raster {
-        width: w,
-        height: h,
-        snap: options.subpixel_bits.map(|b| (1u64 << b) as f64),
-        cull_back: prepared.cull_back,
-        window: Some(window),
-    };
+    let raster = Raster::new(prepared, options, Some(window));
     for (index, object) in prepared.objects.iter().enumerate() {
         let mesh = &object.mesh;
         let clip = |i: u32, unit: DVec3| {
@@ -355,6 +338,16 @@ struct Raster {
 }
 
 impl Raster {
+    fn new(prepared: &PreparedScene, options: RasterOptions, window: Option<[u32; 4]>) -> Raster {
+        Raster {
+            width: prepared.width,
+            height: prepared.height,
+            snap: options.subpixel_bits.map(|b| (1u64 << b) as f64),
+            cull_back: prepared.cull_back,
+            window,
+        }
+    }
+
     /// The triangle's corners in framebuffer coordinates (x, y in pixels, y down) with their
     /// depth; None where a corner is behind the eye or not finite.
     fn to_screen(&self, tri: &[ClipVertex; 3]) -> Option<[[f64; 3]; 3]> {
