@@ -150,7 +150,7 @@ pub struct ScanError {
     pub message: String,
 }
 
-const OTHER_QUALIFIERS: [&str; 7] = [
+const OTHER_QUALIFIERS: [&str; 8] = [
     "flat",
     "smooth",
     "noperspective",
@@ -158,6 +158,7 @@ const OTHER_QUALIFIERS: [&str; 7] = [
     "invariant",
     "highp",
     "mediump",
+    "lowp",
 ];
 
 /// Finds the file-scope `in`, `out` and `uniform` declarations of `text`.
@@ -313,28 +314,21 @@ fn storage_of(statement: &[Token]) -> Result<Option<(Storage, Vec<String>, usize
                 }
                 j += 1;
             }
-            Some("in") => {
-                storage = Some(Storage::In);
+            Some(word @ ("in" | "out" | "uniform")) => {
+                storage = [Storage::In, Storage::Out, Storage::Uniform]
+                    .into_iter()
+                    .find(|s| s.keyword() == word);
                 j += 1;
             }
-            Some("out") => {
-                storage = Some(Storage::Out);
-                j += 1;
-            }
-            Some("uniform") => {
-                storage = Some(Storage::Uniform);
-                j += 1;
-            }
-            Some("attribute") | Some("varying") | Some("buffer") | Some("inout") => {
+            Some(word @ ("attribute" | "varying" | "buffer" | "inout")) => {
                 return Err(error(
                     t,
                     format!(
-                        "`{}` at file scope is not GLSL 330 core: use `in`, `out` or `uniform`",
-                        ident(t).unwrap_or_default()
+                        "`{word}` at file scope is not GLSL 330 core: use `in`, `out` or `uniform`"
                     ),
                 ));
             }
-            Some(q) if OTHER_QUALIFIERS.contains(&q) || q == "lowp" => {
+            Some(q) if OTHER_QUALIFIERS.contains(&q) => {
                 qualifiers.push(q.to_string());
                 j += 1;
             }

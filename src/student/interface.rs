@@ -154,6 +154,14 @@ fn role_of(name: &str) -> Option<&'static RoleInfo> {
     ROLES.iter().find(|r| r.names.contains(&name))
 }
 
+/// The error for `name`, a role of the course's interface, declared as a `type_name`.
+fn wrong_type(at: &str, name: &str, info: &RoleInfo, type_name: &str) -> String {
+    format!(
+        "{at}: `{name}` ({}) is a {} in the course's interface, not a {type_name}",
+        info.meaning, info.type_name
+    )
+}
+
 /// The output the vertex shader must write, as the course names it.
 pub const COLOR_OUTPUT: &str = "fcolor";
 
@@ -286,10 +294,8 @@ impl Reader {
                     continue;
                 }
                 if d.type_name != info.type_name {
-                    self.errors.push(format!(
-                        "{at}: `{}` ({}) is a {} in the course's interface, not a {}",
-                        n.name, info.meaning, info.type_name, d.type_name
-                    ));
+                    self.errors
+                        .push(wrong_type(&at, &n.name, info, &d.type_name));
                     continue;
                 }
                 let arrays = matches!(info.role, Role::LightPosition | Role::LightColor);
@@ -349,10 +355,8 @@ impl Reader {
                 continue;
             };
             if d.type_name != info.type_name || n.array.is_some() {
-                self.errors.push(format!(
-                    "{at}: `{}` ({}) is a {} in the course's interface, not a {}",
-                    n.name, info.meaning, info.type_name, d.type_name
-                ));
+                self.errors
+                    .push(wrong_type(&at, &n.name, info, &d.type_name));
                 continue;
             }
             if self.attributes.iter().any(|a| a.role == info.role) {

@@ -37,10 +37,8 @@ pub struct Rewritten {
 impl Rewritten {
     /// The original byte offset of byte `offset` of the rewritten text.
     pub fn origin(&self, offset: usize) -> usize {
-        match self.origin.get(offset) {
-            Some(&o) => o as usize,
-            None => self.origin.last().map_or(0, |&o| o as usize),
-        }
+        let o = self.origin.get(offset).or(self.origin.last());
+        o.map_or(0, |&o| o as usize)
     }
 }
 
@@ -76,9 +74,9 @@ pub fn uniform_block(interface: &Interface) -> String {
     let members: String = interface
         .uniforms
         .iter()
-        .map(|u| match u.array {
-            Some(n) => format!(" {} {}[{n}];", u.type_name, u.name),
-            None => format!(" {} {};", u.type_name, u.name),
+        .map(|u| {
+            let array = u.array.map(|n| format!("[{n}]")).unwrap_or_default();
+            format!(" {} {}{array};", u.type_name, u.name)
         })
         .collect();
     format!("layout(std140, set = 0, binding = 0) uniform StudentUniforms {{{members} }};")

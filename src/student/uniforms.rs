@@ -128,19 +128,9 @@ pub fn material_offset(role: Role) -> Option<u32> {
 
 /// One instance's material attributes.
 pub fn material_attributes(m: &Material) -> [f32; MATERIAL_FLOATS] {
-    let (a, d, s) = (vec3(m.ka), vec3(m.kd), vec3(m.ks));
-    [
-        a[0],
-        a[1],
-        a[2],
-        d[0],
-        d[1],
-        d[2],
-        s[0],
-        s[1],
-        s[2],
-        m.shininess as f32,
-    ]
+    let [a, d, s] = [m.ka, m.kd, m.ks].map(vec3);
+    let n = m.shininess as f32;
+    [a[0], a[1], a[2], d[0], d[1], d[2], s[0], s[1], s[2], n]
 }
 
 #[cfg(test)]
