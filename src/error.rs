@@ -53,7 +53,6 @@ impl Error {
     /// Bad input (exit status 2), as opposed to a failure of the machine (exit status 1).
     pub fn is_bad_input(&self) -> bool {
         match self {
-            Error::Scene(SceneError::Io { .. }) => true,
             Error::Mesh(MeshError::Memory { .. }) => false,
             Error::Scene(_)
             | Error::Mesh(_)

@@ -49,14 +49,10 @@ include!(concat!(env!("OUT_DIR"), "/shader_table.rs"));
 pub fn vertex_module(variant: &VertexVariant) -> Option<Vec<u32>> {
     if variant.per_fragment {
         // One module for every per-fragment variant; only lit ones exist.
-        return (variant.lit() && !variant.flat)
-            .then(|| {
-                EYE_VERTEX_MODULES
-                    .iter()
-                    .find(|(colors, _)| *colors == variant.colors)
-                    .map(|(_, bytes)| words(bytes))
-            })
-            .flatten();
+        return EYE_VERTEX_MODULES
+            .iter()
+            .find(|(colors, _)| variant.lit() && !variant.flat && *colors == variant.colors)
+            .map(|(_, bytes)| words(bytes));
     }
     VERTEX_MODULES
         .iter()

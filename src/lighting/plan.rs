@@ -66,11 +66,6 @@ impl ColorUse {
         self.kd || self.ka
     }
 }
-
-fn nonzero(v: DVec3) -> bool {
-    v.x != 0.0 || v.y != 0.0 || v.z != 0.0
-}
-
 /// The terms that can change a pixel and the lights that add to one (indices into
 /// `scene.lights`, in order), with a line in `left_out` for each term or light left out.
 fn used_terms(
@@ -80,7 +75,9 @@ fn used_terms(
 ) -> (Terms, Vec<usize>) {
     let requested = scene.shading.terms;
     let ambient = requested.ambient && {
-        let any_ka = materials.iter().any(|m| nonzero(m.ka * scene.ambient));
+        let any_ka = materials
+            .iter()
+            .any(|m| m.ka * scene.ambient != DVec3::ZERO);
         if !any_ka {
             left_out.push("term ambient: Ia*ka is zero for every material".to_string());
         }
@@ -94,20 +91,14 @@ fn used_terms(
             .lights
             .iter()
             .enumerate()
-            .filter(|(_, l)| materials.iter().any(|m| nonzero(l.color * coef(m))))
+            .filter(|(_, l)| materials.iter().any(|m| l.color * coef(m) != DVec3::ZERO))
             .map(|(i, _)| i)
             .collect()
     };
-    let diffuse_lights = if requested.diffuse {
-        lights_for(|m| m.kd)
-    } else {
-        vec![]
-    };
-    let specular_lights = if requested.specular {
-        lights_for(|m| m.ks)
-    } else {
-        vec![]
-    };
+    let diffuse_lights = requested.diffuse.then(|| lights_for(|m| m.kd));
+    let specular_lights = requested.specular.then(|| lights_for(|m| m.ks));
+    let diffuse_lights = diffuse_lights.unwrap_or_default();
+    let specular_lights = specular_lights.unwrap_or_default();
     let diffuse = !diffuse_lights.is_empty();
     let specular = !specular_lights.is_empty();
     for (on, name, coef) in [
@@ -209,7 +200,7 @@ pub fn make_plan(
         specular,
     } = used;
     let lit = diffuse || specular;
-    let emission = materials.iter().any(|m| nonzero(m.ke));
+    let emission = materials.iter().any(|m| m.ke != DVec3::ZERO);
     let extended = extended_options(scene, &lights, used, &mut left_out);
     let max = if extended.is_empty() {
         MAX_LIGHTS

@@ -15,14 +15,10 @@ struct Std140 {
 
 impl Std140 {
     fn vec4(&mut self, v: [f32; 4]) {
-        for x in v {
-            self.bytes.extend_from_slice(&x.to_le_bytes());
-        }
+        self.bytes.extend_from_slice(bytemuck::bytes_of(&v));
     }
     fn uvec4(&mut self, v: [u32; 4]) {
-        for x in v {
-            self.bytes.extend_from_slice(&x.to_le_bytes());
-        }
+        self.bytes.extend_from_slice(bytemuck::bytes_of(&v));
     }
     fn mat4(&mut self, m: &DMat4) {
         for col in m.to_cols_array_2d() {
