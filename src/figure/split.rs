@@ -25,9 +25,7 @@ impl Pane {
     /// The name `--split` takes.
     pub fn name(self) -> &'static str {
         match self {
-            Pane::Shading(ShadingMode::Flat) => "flat",
-            Pane::Shading(ShadingMode::Smooth) => "smooth",
-            Pane::Shading(ShadingMode::Fragment) => "fragment",
+            Pane::Shading(mode) => crate::scene::mode_name(mode),
             Pane::Diff => "diff",
         }
     }

@@ -34,9 +34,7 @@ impl At {
     pub fn parse(text: &str) -> Option<At> {
         match text.trim() {
             "fragment" => Some(At::Fragment),
-            "0" => Some(At::Vertex(0)),
-            "1" => Some(At::Vertex(1)),
-            "2" => Some(At::Vertex(2)),
+            k @ ("0" | "1" | "2") => k.parse().ok().map(At::Vertex),
             _ => None,
         }
     }

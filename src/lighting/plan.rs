@@ -66,6 +66,7 @@ impl ColorUse {
         self.kd || self.ka
     }
 }
+
 /// The terms that can change a pixel and the lights that add to one (indices into
 /// `scene.lights`, in order), with a line in `left_out` for each term or light left out.
 fn used_terms(
@@ -86,19 +87,18 @@ fn used_terms(
 
     // A light matters for a term if its colour times that term's coefficient is non-zero
     // for some material: a green light on a red-only material adds nothing.
-    let lights_for = |coef: fn(&Material) -> DVec3| -> Vec<usize> {
+    // The lights a term evaluated (`asked`) would add through `coef`.
+    let lights_for = |asked: bool, coef: fn(&Material) -> DVec3| -> Vec<usize> {
         scene
             .lights
             .iter()
             .enumerate()
-            .filter(|(_, l)| materials.iter().any(|m| l.color * coef(m) != DVec3::ZERO))
+            .filter(|(_, l)| asked && materials.iter().any(|m| l.color * coef(m) != DVec3::ZERO))
             .map(|(i, _)| i)
             .collect()
     };
-    let diffuse_lights = requested.diffuse.then(|| lights_for(|m| m.kd));
-    let specular_lights = requested.specular.then(|| lights_for(|m| m.ks));
-    let diffuse_lights = diffuse_lights.unwrap_or_default();
-    let specular_lights = specular_lights.unwrap_or_default();
+    let diffuse_lights = lights_for(requested.diffuse, |m| m.kd);
+    let specular_lights = lights_for(requested.specular, |m| m.ks);
     let diffuse = !diffuse_lights.is_empty();
     let specular = !specular_lights.is_empty();
     for (on, name, coef) in [

@@ -6,21 +6,12 @@ use std::fmt::Write as _;
 
 use glam::DVec3;
 
-use super::{DrawnMode, LightAtVertex, PixelProbe, VertexProbe};
+use super::{LightAtVertex, PixelProbe, VertexProbe};
 use crate::lang::{Texts, number};
 use crate::scene::NormalSource;
 
 fn v3(v: DVec3) -> String {
     format!("({}, {}, {})", number(v.x), number(v.y), number(v.z))
-}
-
-/// The message id of a shading mode's name.
-pub(crate) fn mode_id(mode: DrawnMode) -> &'static str {
-    match mode {
-        DrawnMode::Flat => "mode-flat",
-        DrawnMode::Smooth => "mode-smooth",
-        DrawnMode::Fragment => "mode-fragment",
-    }
 }
 
 fn normals_id(normals: NormalSource) -> &'static str {
@@ -38,7 +29,7 @@ pub(super) fn pixel(p: &PixelProbe, t: &Texts) -> String {
         "probe-png",
         &[
             ("mode", p.mode.name().to_string()),
-            ("shading", t.get(mode_id(p.mode), &[])),
+            ("shading", t.get(&format!("mode-{}", p.mode.name()), &[])),
             ("rgb", format!("{:?}", p.rgb8)),
         ],
     );
@@ -94,12 +85,8 @@ pub(super) fn pixel(p: &PixelProbe, t: &Texts) -> String {
     let w = s.barycentric;
     let weights = format!("{} {} {}", number(w[0]), number(w[1]), number(w[2]));
     let line = |id: &str, colour: DVec3| t.get(id, &[("colour", v3(colour))]);
-    writeln!(
-        out,
-        "  {}",
-        t.get("probe-barycentric", &[("weights", weights)])
-    )
-    .unwrap();
+    let barycentric = t.get("probe-barycentric", &[("weights", weights)]);
+    writeln!(out, "  {barycentric}").unwrap();
     writeln!(out, "  {}", line("probe-flat", s.flat)).unwrap();
     writeln!(out, "  {}", line("probe-smooth", s.smooth)).unwrap();
     let fragment = t.get(
@@ -154,12 +141,8 @@ fn vertex(out: &mut String, k: usize, v: &VertexProbe, t: &Texts) {
         writeln!(out, "    {line}").unwrap();
     }
     lights(out, &v.lights, "    ", t);
-    writeln!(
-        out,
-        "    {}",
-        t.get("probe-colour", &[("colour", v3(v.color))])
-    )
-    .unwrap();
+    let colour = t.get("probe-colour", &[("colour", v3(v.color))]);
+    writeln!(out, "    {colour}").unwrap();
 }
 
 /// Each light's L, R, cosines with their angles, and terms, `indent` deep.

@@ -120,11 +120,9 @@ impl Field<'_, f64> {
     /// A finite float; integers are accepted (`fovy = 60`).
     pub fn number(&self) -> Result<f64, SceneError> {
         let x = *self.typed("expected a number")?;
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            Err(self.fail("must be finite"))
-        }
+        x.is_finite()
+            .then_some(x)
+            .ok_or_else(|| self.fail("must be finite"))
     }
 
     pub fn number_where(&self, ok: fn(f64) -> bool, rule: &str) -> Result<f64, SceneError> {
@@ -162,11 +160,9 @@ impl Field<'_, Numbers> {
             },
             _ => return Err(self.fail(expected)),
         };
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(self.fail("must be finite"))
-        }
+        v.is_finite()
+            .then_some(v)
+            .ok_or_else(|| self.fail("must be finite"))
     }
 
     /// Linear RGB: brighter than 1 is allowed (up to MAX_LIGHTING_VALUE), negative is not.

@@ -50,14 +50,11 @@ pub fn compare_pass(term: &'static str, lecture: &RgbImage, yours: &RgbImage) ->
 }
 
 fn beyond_share(a: &RgbImage, b: &RgbImage) -> f64 {
-    let mut n = 0usize;
-    let mut all = 0usize;
-    for (pa, pb) in a.as_raw().chunks_exact(3).zip(b.as_raw().chunks_exact(3)) {
-        all += 1;
-        if (0..3).any(|c| pa[c].abs_diff(pb[c]) > TOLERANCE_LEVELS) {
-            n += 1;
-        }
-    }
+    let pixels = a.as_raw().chunks_exact(3).zip(b.as_raw().chunks_exact(3));
+    let all = pixels.len();
+    let n = pixels
+        .filter(|(pa, pb)| (0..3).any(|c| pa[c].abs_diff(pb[c]) > TOLERANCE_LEVELS))
+        .count();
     n as f64 / all.max(1) as f64
 }
 
