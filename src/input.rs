@@ -53,11 +53,8 @@ impl LimitedReader {
             ));
         }
         Ok(LimitedReader {
-            file: (Box::new(file) as Box<dyn Read + Send>).take(limit + 1),
-            limit,
-            what: what.to_string(),
             size: metadata.is_file().then_some(metadata.len()),
-            total: 0,
+            ..LimitedReader::from_reader(Box::new(file), limit, what)
         })
     }
 

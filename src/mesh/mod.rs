@@ -115,26 +115,20 @@ impl ModelFormat {
 
     /// The format `path`'s extension names.
     pub fn of(path: &std::path::Path) -> ModelFormat {
-        let ext = path
-            .extension()
+        ModelFormat::named_by(path).unwrap_or(ModelFormat::Obj)
+    }
+
+    /// The format `path`'s extension names, if it names one.
+    fn named_by(path: &std::path::Path) -> Option<ModelFormat> {
+        path.extension()
             .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        match ext.as_deref() {
-            Some("ply") => ModelFormat::Ply,
-            Some("stl") => ModelFormat::Stl,
-            Some("gltf" | "glb") => ModelFormat::Gltf,
-            _ => ModelFormat::Obj,
-        }
+            .and_then(ModelFormat::from_name)
     }
 
     /// Whether the path names a model file (rather than a scene file) by its extension: what
     /// the binaries take as a bare model.
     pub fn is_model_path(path: &std::path::Path) -> bool {
-        path.extension().and_then(|e| e.to_str()).is_some_and(|e| {
-            ["obj", "ply", "stl", "gltf", "glb"]
-                .iter()
-                .any(|m| e.eq_ignore_ascii_case(m))
-        })
+        ModelFormat::named_by(path).is_some()
     }
 }
 

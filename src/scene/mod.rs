@@ -62,17 +62,12 @@ impl Terms {
 
     /// The names of the enabled terms, in the scene file's spelling.
     pub fn names(self) -> Vec<&'static str> {
-        let mut out = Vec::new();
-        if self.ambient {
-            out.push("ambient");
-        }
-        if self.diffuse {
-            out.push("diffuse");
-        }
-        if self.specular {
-            out.push("specular");
-        }
-        out
+        let terms = [
+            (self.ambient, "ambient"),
+            (self.diffuse, "diffuse"),
+            (self.specular, "specular"),
+        ];
+        terms.into_iter().filter(|t| t.0).map(|t| t.1).collect()
     }
 }
 

@@ -15,53 +15,28 @@ pub struct CheckScene {
     pub scene: Scene,
 }
 
+/// A built-in scene: its name, its text (compiled in) and the file it is, relative to the
+/// repository.
+macro_rules! builtin {
+    ($name:literal, $file:literal) => {
+        ($name, include_str!(concat!("../../", $file)), $file)
+    };
+}
+
 /// The built-in scenes: name, text, and the file it is (for messages).
 pub const BUILTIN_SCENES: [(&str, &str, &str); 9] = [
-    (
-        "exercise-1",
-        include_str!("../../examples/exercise-1-yellow-metal.toml"),
-        "examples/exercise-1-yellow-metal.toml",
-    ),
-    (
+    builtin!("exercise-1", "examples/exercise-1-yellow-metal.toml"),
+    builtin!(
         "exercise-48-plastic",
-        include_str!("../../examples/exercise-48-red-plastic.toml"),
-        "examples/exercise-48-red-plastic.toml",
+        "examples/exercise-48-red-plastic.toml"
     ),
-    (
-        "exercise-48-metal",
-        include_str!("../../examples/exercise-48-red-metal.toml"),
-        "examples/exercise-48-red-metal.toml",
-    ),
-    (
-        "exercise-6",
-        include_str!("../../examples/exercise-6-two-cubes.toml"),
-        "examples/exercise-6-two-cubes.toml",
-    ),
-    (
-        "light-behind",
-        include_str!("../../examples/check/light-behind.toml"),
-        "examples/check/light-behind.toml",
-    ),
-    (
-        "close-light",
-        include_str!("../../examples/check/close-light.toml"),
-        "examples/check/close-light.toml",
-    ),
-    (
-        "non-uniform-scale",
-        include_str!("../../examples/check/non-uniform-scale.toml"),
-        "examples/check/non-uniform-scale.toml",
-    ),
-    (
-        "flat",
-        include_str!("../../examples/flat.toml"),
-        "examples/flat.toml",
-    ),
-    (
-        "smooth",
-        include_str!("../../examples/smooth.toml"),
-        "examples/smooth.toml",
-    ),
+    builtin!("exercise-48-metal", "examples/exercise-48-red-metal.toml"),
+    builtin!("exercise-6", "examples/exercise-6-two-cubes.toml"),
+    builtin!("light-behind", "examples/check/light-behind.toml"),
+    builtin!("close-light", "examples/check/close-light.toml"),
+    builtin!("non-uniform-scale", "examples/check/non-uniform-scale.toml"),
+    builtin!("flat", "examples/flat.toml"),
+    builtin!("smooth", "examples/smooth.toml"),
 ];
 
 /// The built-in scenes, parsed (they use shapes only: no file is read).
