@@ -82,11 +82,6 @@ impl Light {
             attenuation: DVec3::X,
         }
     }
-
-    /// Whether it uses anything beyond the lecture's point light.
-    pub fn is_extended(&self) -> bool {
-        self.kind != LightKind::Point || self.attenuation != DVec3::X
-    }
 }
 
 /// The lecture's material constants.

@@ -89,24 +89,13 @@ fn read_from(
     cuts: Cuts,
     references: References,
 ) -> Result<RawMesh, MeshError> {
-    let io = MeshError::io(path);
     let start = std::time::Instant::now();
-    let pieces = read_pieces(&mut reader, cuts).map_err(|e| match e {
-        ReadError::Io(message) => io(message),
-        ReadError::Invalid { line, message } => {
-            MeshError::invalid(path, Some(line as usize), message)
-        }
-    })?;
+    let pieces = read_pieces(&mut reader, path, cuts)?;
     crate::trace::trace_stage("obj: read", start);
     let start = std::time::Instant::now();
     let raw = assemble::assemble(path, pieces, references);
     crate::trace::trace_stage("obj: assemble", start);
     raw
-}
-
-enum ReadError {
-    Io(String),
-    Invalid { line: u32, message: String },
 }
 
 /// What the pieces joined so far define.
@@ -121,7 +110,11 @@ struct Joined {
 }
 
 /// Every piece of the file, read, checked and with absolute indices.
-fn read_pieces(reader: &mut LimitedReader, cuts: Cuts) -> Result<Vec<Piece>, ReadError> {
+fn read_pieces(
+    reader: &mut LimitedReader,
+    path: &Path,
+    cuts: Cuts,
+) -> Result<Vec<Piece>, MeshError> {
     let chunk = cuts.chunk;
     let first = reader.size.map_or(chunk, |s| (s as usize).min(chunk));
     let mut buffer: Vec<u8> = Vec::with_capacity(first + 1);
@@ -131,7 +124,7 @@ fn read_pieces(reader: &mut LimitedReader, cuts: Cuts) -> Result<Vec<Piece>, Rea
     loop {
         let at_end = reader
             .read_into(&mut buffer, chunk)
-            .map_err(ReadError::Io)?
+            .map_err(MeshError::io(path))?
             == 0;
         // A UTF-8 byte-order mark (some Windows editors write one) is not part of the first
         // statement.
@@ -157,7 +150,9 @@ fn read_pieces(reader: &mut LimitedReader, cuts: Cuts) -> Result<Vec<Piece>, Rea
         let texts = split_at_statements(text, n);
         let mut read = read_in_parallel(&texts);
         for (p, text) in read.iter_mut().zip(&texts) {
-            join(p, text, &mut joined)?;
+            join(p, text, &mut joined).map_err(|(line, message)| {
+                MeshError::invalid(path, Some(line as usize), message)
+            })?;
         }
         pieces.extend(read);
         buffer.drain(..cut);
@@ -191,8 +186,9 @@ fn read_in_parallel(texts: &[&[u8]]) -> Vec<Piece> {
 }
 
 /// Checks piece `p` (read from `text`) against what the pieces before it define, and makes its
-/// indices absolute. Err: the file's first error, if it is in this piece.
-fn join(p: &mut Piece, text: &[u8], joined: &mut Joined) -> Result<(), ReadError> {
+/// indices absolute. Err: the file's first error (its line, its message), if it is in this
+/// piece.
+fn join(p: &mut Piece, text: &[u8], joined: &mut Joined) -> Result<(), (u32, String)> {
     if let Some(at) = p.nul {
         // The NUL, unless an error of an earlier line comes first.
         let line = joined.lines + newlines(&text[..at]) + 1;
@@ -200,18 +196,13 @@ fn join(p: &mut Piece, text: &[u8], joined: &mut Joined) -> Result<(), ReadError
         if let Some((earlier, message)) = again.error
             && joined.lines + earlier + 1 < line
         {
-            return Err(ReadError::Invalid {
-                line: joined.lines + earlier + 1,
-                message,
-            });
+            return Err((joined.lines + earlier + 1, message));
         }
-        return Err(ReadError::Invalid {
+        let at = joined.bytes + at as u64;
+        return Err((
             line,
-            message: format!(
-                "a NUL byte (byte {} of the file): an OBJ file is text",
-                joined.bytes + at as u64
-            ),
-        });
+            format!("a NUL byte (byte {at} of the file): an OBJ file is text"),
+        ));
     }
     if p.error.is_some() || !in_range(p, joined.counts) {
         let again = read_piece(text, Some(joined.counts));
@@ -221,10 +212,7 @@ fn join(p: &mut Piece, text: &[u8], joined: &mut Joined) -> Result<(), ReadError
                 "internal error: an index out of range that a second reading did not find".into(),
             )
         });
-        return Err(ReadError::Invalid {
-            line: joined.lines + line + 1,
-            message,
-        });
+        return Err((joined.lines + line + 1, message));
     }
     let before = [joined.counts[0], joined.counts[2]];
     for (corner, which, local) in std::mem::take(&mut p.relative) {
