@@ -49,12 +49,8 @@ pub fn draw(image: &mut RgbImage, x: i64, y: i64, text: &str, color: [u8; 3], sc
     }
     let s = scale as i64;
     // The outline first, then the glyphs over it.
-    for pass in [Some(OUTLINE), None] {
+    for (reach, fill) in [(1, OUTLINE), (0, color)] {
         for &(gx, gy) in &on {
-            let (reach, fill) = match pass {
-                Some(outline) => (1, outline),
-                None => (0, color),
-            };
             for py in gy - reach..gy + s + reach {
                 for px in gx - reach..gx + s + reach {
                     put(image, x + 1 + px, y + 1 + py, fill);
