@@ -7,6 +7,7 @@ use glam::DVec3;
 use serde_json::{Value, json};
 
 use super::{LightAtVertex, PixelProbe, SurfaceProbe, VertexProbe};
+use crate::scene::mode_name;
 
 fn v3(v: DVec3) -> Value {
     json!([v.x, v.y, v.z])
@@ -19,7 +20,7 @@ pub(super) fn pixel(p: &PixelProbe) -> Value {
     let shaded = |colour: fn(&SurfaceProbe) -> DVec3| v3(s.map_or(p.background, colour));
     json!({
         "pixel": [x, y],
-        "mode": p.mode.name(),
+        "mode": mode_name(p.mode),
         "background": s.is_none(),
         "object": s.map(|s| s.object),
         "triangle": s.map(|s| s.triangle),

@@ -165,37 +165,19 @@ pub struct SurfaceProbe {
     pub fragment_lights: Vec<LightAtVertex>,
 }
 
-/// How the scene is drawn, and so which of the three colours its PNG holds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DrawnMode {
-    /// One colour per triangle, its last vertex's.
-    Flat,
-    /// Gouraud: the vertex colours interpolated.
-    Smooth,
-    /// The model evaluated per fragment.
-    Fragment,
-}
+/// How the scene is drawn, and so which of the three colours its PNG holds: its
+/// `shading.mode`, but for "fragment" without a lit term, which is drawn smooth.
+pub use crate::scene::ShadingMode as DrawnMode;
 
-impl DrawnMode {
-    /// How `prepared` is drawn (its shader variant).
-    pub fn of(prepared: &PreparedScene) -> DrawnMode {
-        let v = prepared.plan.variant;
-        if v.per_fragment {
-            DrawnMode::Fragment
-        } else if v.flat {
-            DrawnMode::Flat
-        } else {
-            DrawnMode::Smooth
-        }
-    }
-
-    /// Its name as `shading.mode` spells it.
-    pub fn name(self) -> &'static str {
-        match self {
-            DrawnMode::Flat => "flat",
-            DrawnMode::Smooth => "smooth",
-            DrawnMode::Fragment => "fragment",
-        }
+/// How `prepared` is drawn (its shader variant).
+fn drawn_mode(prepared: &PreparedScene) -> DrawnMode {
+    let v = prepared.plan.variant;
+    if v.per_fragment {
+        DrawnMode::Fragment
+    } else if v.flat {
+        DrawnMode::Flat
+    } else {
+        DrawnMode::Smooth
     }
 }
 
@@ -264,7 +246,7 @@ pub fn probe_pixels(
         .zip(fragments)
         .map(|(&(x, y), fragment)| PixelProbe {
             pixel: (x, y),
-            mode: DrawnMode::of(prepared),
+            mode: drawn_mode(prepared),
             normals: prepared.normals,
             surface: fragment.map(|f| surface(prepared, &lighting, &f)),
             background: prepared.background,

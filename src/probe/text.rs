@@ -8,7 +8,7 @@ use glam::DVec3;
 
 use super::{LightAtVertex, PixelProbe, VertexProbe};
 use crate::lang::{Texts, number};
-use crate::scene::NormalSource;
+use crate::scene::{NormalSource, mode_name};
 
 fn v3(v: DVec3) -> String {
     format!("({}, {}, {})", number(v.x), number(v.y), number(v.z))
@@ -28,8 +28,11 @@ pub(super) fn pixel(p: &PixelProbe, t: &Texts) -> String {
     let png = t.get(
         "probe-png",
         &[
-            ("mode", p.mode.name().to_string()),
-            ("shading", t.get(&format!("mode-{}", p.mode.name()), &[])),
+            ("mode", mode_name(p.mode).to_string()),
+            (
+                "shading",
+                t.get(&format!("mode-{}", mode_name(p.mode)), &[]),
+            ),
             ("rgb", format!("{:?}", p.rgb8)),
         ],
     );
