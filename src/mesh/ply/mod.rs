@@ -389,12 +389,7 @@ impl Values<'_> {
         if self.encoding != Encoding::Ascii {
             return Ok(());
         }
-        while let Some(&b) = self.bytes.get(self.at) {
-            if b == b'\n' || !b.is_ascii_whitespace() {
-                break;
-            }
-            self.at += 1;
-        }
+        self.skip_blanks();
         match self.bytes.get(self.at) {
             None | Some(b'\n') => Ok(()),
             Some(_) => {
@@ -482,17 +477,23 @@ impl Values<'_> {
         })
     }
 
+    /// Passes the spaces and tabs before the line's end.
+    fn skip_blanks(&mut self) {
+        while self
+            .bytes
+            .get(self.at)
+            .is_some_and(|&b| b != b'\n' && b.is_ascii_whitespace())
+        {
+            self.at += 1;
+        }
+    }
+
     /// The next whitespace-separated word, its number read as type `s` (a float type exactly
     /// as `str::parse` of that type reads it; an integer type in its range).
     fn ascii(&mut self, s: Scalar) -> Result<f64, String> {
         let bytes = self.bytes;
         // Within the element's line (`begin_element` passed the line breaks before it).
-        while let Some(&b) = bytes.get(self.at) {
-            if b == b'\n' || !b.is_ascii_whitespace() {
-                break;
-            }
-            self.at += 1;
-        }
+        self.skip_blanks();
         let start = self.at;
         while bytes.get(self.at).is_some_and(|b| !b.is_ascii_whitespace()) {
             self.at += 1;
