@@ -24,6 +24,14 @@ pub(crate) fn trace_stage(stage: &str, start: std::time::Instant) {
     }
 }
 
+/// Does `work` and traces it as `stage` (`trace_stage` from just before it).
+pub(crate) fn timed<T>(stage: &str, work: impl FnOnce() -> T) -> T {
+    let start = std::time::Instant::now();
+    let done = work();
+    trace_stage(stage, start);
+    done
+}
+
 fn stage_line(stage: &str, seconds: f64) -> String {
     let cpu =
         memory::cpu_seconds().map_or(memory::NOT_MEASURED.to_string(), |s| format!("{s:.2} s"));

@@ -80,8 +80,7 @@ const SLIVER: f64 = 1e-4;
 /// before the output is written, on every core (`emit`).
 pub fn cluster_mesh(mut mesh: Mesh) -> (Mesh, Vec<Cluster>) {
     let start = std::time::Instant::now();
-    let grown = grow(&mesh);
-    crate::trace::trace_stage("cluster order: growth", start);
+    let grown = crate::trace::timed("cluster order: growth", || grow(&mesh));
     mesh.indices = Vec::new();
     let out = emit::emit(&mesh, &grown);
     crate::trace::trace_stage("cluster order", start);

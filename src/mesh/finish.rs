@@ -45,17 +45,17 @@ pub fn finish_mesh_laid_out(
     };
     let mut raw = raw;
     let normals = corner_normals(&mut raw, options);
-    let start = std::time::Instant::now();
-    let (mut mesh, layout) = if wanted == VertexLayout::Provoking && normals.is_faceted(&raw) {
-        let mesh = index_provoking(&raw, &order, |c| normals.corner(&raw, c));
-        (mesh, VertexLayout::Provoking)
-    } else {
-        (
-            index_vertices(&mut raw, &order, normals),
-            VertexLayout::PerCorner,
-        )
-    };
-    crate::trace::trace_stage("index", start);
+    let (mut mesh, layout) = crate::trace::timed("index", || {
+        if wanted == VertexLayout::Provoking && normals.is_faceted(&raw) {
+            let mesh = index_provoking(&raw, &order, |c| normals.corner(&raw, c));
+            (mesh, VertexLayout::Provoking)
+        } else {
+            (
+                index_vertices(&mut raw, &order, normals),
+                VertexLayout::PerCorner,
+            )
+        }
+    });
     mesh.groups = groups;
     Ok((mesh, layout))
 }

@@ -20,10 +20,9 @@ pub fn sphere(stacks: u32, slices: u32) -> Result<RawMesh, MeshError> {
 pub fn sphere_with(stacks: u32, slices: u32, corner_normals: bool) -> Result<RawMesh, MeshError> {
     check_sphere(stacks, slices)?;
     check_memory(stacks, slices)?;
-    let start = std::time::Instant::now();
-    let raw = make_sphere(stacks, slices, corner_normals);
-    crate::trace::trace_stage("sphere", start);
-    Ok(raw)
+    Ok(crate::trace::timed("sphere", || {
+        make_sphere(stacks, slices, corner_normals)
+    }))
 }
 
 fn make_sphere(stacks: u32, slices: u32, with_normals: bool) -> RawMesh {

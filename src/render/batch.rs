@@ -77,10 +77,10 @@ impl BatchRenderer {
         prepared: &mut PreparedScene,
         options: BatchOptions,
     ) -> Result<BatchRenderer, VkError> {
-        let start = std::time::Instant::now();
         let clusters = options.cull_clusters.then(|| {
-            let clusters = SceneClusters::order(prepared, gpu);
-            crate::trace::trace_stage("cluster order (every object)", start);
+            let clusters = crate::trace::timed("cluster order (every object)", || {
+                SceneClusters::order(prepared, gpu)
+            });
             // The meshes in file order are gone: hand their memory back before the upload
             // adds the device's copy (the peak of a large scene's setup).
             return_freed_memory();
@@ -94,9 +94,9 @@ impl BatchRenderer {
             options.host_read,
         )?;
         let ring = FrameRing::new(gpu, sink, options.frames_in_flight, options.timestamps)?;
-        let start = std::time::Instant::now();
-        let scene = SceneGpu::new(gpu, prepared, ring.sink().render_pass())?;
-        crate::trace::trace_stage("upload and pipeline", start);
+        let scene = crate::trace::timed("upload and pipeline", || {
+            SceneGpu::new(gpu, prepared, ring.sink().render_pass())
+        })?;
         if let Some(clusters) = &clusters {
             clusters.check(&scene)?;
         }

@@ -407,9 +407,9 @@ fn upload_blocks(
                 indices: cast(bytes.next(), b.indices)?,
             });
         }
-        let start = std::time::Instant::now();
-        let filled = packing::fill(objects, limits, &mut targets);
-        crate::trace::trace_stage("upload: fill", start);
+        let filled = crate::trace::timed("upload: fill", || {
+            packing::fill(objects, limits, &mut targets)
+        });
         if filled != layout {
             return Err(VkError::internal(
                 "the blocks were filled otherwise than planned",

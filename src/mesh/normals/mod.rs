@@ -31,10 +31,7 @@ const CREASE_TOLERANCE: f64 = 1e-9;
 /// file's corner normals out of `raw` when it uses them all (normalised in place: a large
 /// mesh's corner normals are its largest array).
 pub(super) fn corner_normals(raw: &mut RawMesh, options: NormalOptions) -> CornerNormals {
-    let start = std::time::Instant::now();
-    let normals = choose(raw, options);
-    crate::trace::trace_stage("normals", start);
-    normals
+    crate::trace::timed("normals", || choose(raw, options))
 }
 
 /// What `corner_normals` gives: the normal of every corner, and the weld of the positions

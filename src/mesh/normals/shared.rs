@@ -31,12 +31,8 @@ const NONE: [f32; 3] = [f32::NAN; 3];
 /// Where every welded position has a direction and there are no smoothing groups, they are
 /// given per position (`CornerNormals::WeldedPositions`), else per corner with the weld.
 pub(super) fn vertex_normals(raw: &RawMesh) -> CornerNormals {
-    let start = std::time::Instant::now();
-    let welded = Welded::new(raw);
-    crate::trace::trace_stage("normals: weld", start);
-    let start = std::time::Instant::now();
-    let sums = weighted_sums(raw, &welded);
-    crate::trace::trace_stage("normals: sums", start);
+    let welded = crate::trace::timed("normals: weld", || Welded::new(raw));
+    let sums = crate::trace::timed("normals: sums", || weighted_sums(raw, &welded));
     let start = std::time::Instant::now();
     // Per welded position, its direction, rounded as the corner's normal will be.
     let mut directions = huge_vec(sums.len());

@@ -89,13 +89,10 @@ fn read_from(
     cuts: Cuts,
     references: References,
 ) -> Result<RawMesh, MeshError> {
-    let start = std::time::Instant::now();
-    let pieces = read_pieces(&mut reader, path, cuts)?;
-    crate::trace::trace_stage("obj: read", start);
-    let start = std::time::Instant::now();
-    let raw = assemble::assemble(path, pieces, references);
-    crate::trace::trace_stage("obj: assemble", start);
-    raw
+    let pieces = crate::trace::timed("obj: read", || read_pieces(&mut reader, path, cuts))?;
+    crate::trace::timed("obj: assemble", || {
+        assemble::assemble(path, pieces, references)
+    })
 }
 
 /// What the pieces joined so far define.
