@@ -172,6 +172,37 @@ impl<'a> Builder<'a> {
         }
     }
 
+    /// `text` where `cull` is 1, else nothing.
+    fn if_culled(&self, text: &'static str) -> &'static str {
+        if self.cull() != 0.0 { text } else { "" }
+    }
+
+    /// Plans `w` as the non-indexed draws `ranges` from one vertex buffer of its own,
+    /// `vertices` (named `name`), and notes it (`note`, then the buffer's size and ")");
+    /// where no range draws anything, only the note that there is `nothing`.
+    fn ranged<T: bytemuck::Pod>(
+        &mut self,
+        mut w: Wanted,
+        mut ranges: Vec<RangeDraw>,
+        nothing: &str,
+        name: &str,
+        vertices: &[T],
+        note: String,
+    ) -> Result<(), VkError> {
+        ranges.retain(|r| r.count > 0);
+        if ranges.is_empty() {
+            self.skip(w.overlay, nothing);
+            return Ok(());
+        }
+        let bytes = bytemuck::cast_slice(vertices);
+        self.upload(name, bytes, BufferUsageFlags::VERTEX_BUFFER)?;
+        self.notes.push(format!("{note} {} B)", bytes.len()));
+        w.own_buffers = 1;
+        w.ranges = ranges;
+        self.wanted.push(w);
+        Ok(())
+    }
+
     fn wireframe(&mut self) -> Result<(), VkError> {
         // A line list, two vertices per edge (lavapipe draws instances one by one, far
         // slower).
@@ -188,33 +219,18 @@ impl<'a> Builder<'a> {
             });
             vertices.extend(edges.iter().flat_map(|e| e.vertices()));
         }
-        ranges.retain(|r| r.count > 0);
-        if ranges.is_empty() {
-            self.skip(Overlay::Wireframe, "no triangle");
-            return Ok(());
-        }
-        let bytes = bytemuck::cast_slice(&vertices);
-        self.upload("wireframe edges", bytes, BufferUsageFlags::VERTEX_BUFFER)?;
-        self.notes.push(format!(
-            "wireframe: {} edges as lines{} (ends and the normals of the faces beside them {} B)",
-            vertices.len() / 2,
-            if self.cull() != 0.0 {
-                ", those of triangles facing the eye"
-            } else {
-                ""
-            },
-            bytes.len()
-        ));
         let lit = self.prepared.plan.variant.lit();
-        let mut w = Wanted::new(
+        let w = Wanted::new(
             Overlay::Wireframe,
             OverlayPipeline::Wireframe { lit },
             push(style::WIREFRAME, [0.0; 3], 0.0, 0.0, style::LINE_BIAS),
         );
-        w.own_buffers = 1;
-        w.ranges = ranges;
-        self.wanted.push(w);
-        Ok(())
+        let culled = self.if_culled(", those of triangles facing the eye");
+        let note = format!(
+            "wireframe: {} edges as lines{culled} (ends and the normals of the faces beside them",
+            vertices.len() / 2,
+        );
+        self.ranged(w, ranges, "no triangle", "wireframe edges", &vertices, note)
     }
 
     fn normals(&mut self) -> Result<(), VkError> {
@@ -251,32 +267,21 @@ impl<'a> Builder<'a> {
                 cull: 0.0,
             });
         }
-        ranges.retain(|r| r.count > 0);
-        if ranges.is_empty() {
-            self.skip(Overlay::Normals, "no vertex");
-            return Ok(());
-        }
-        let bytes = bytemuck::cast_slice(&segments);
-        self.upload("normal segments", bytes, BufferUsageFlags::VERTEX_BUFFER)?;
-        self.notes.push(format!(
-            "normals: {} {} as segments (bases and normals {} B)",
+        let w = Wanted::new(
+            Overlay::Normals,
+            OverlayPipeline::Normals,
+            push(style::NORMALS, [0.0; 3], 0.0, 0.0, style::LINE_BIAS),
+        );
+        let note = format!(
+            "normals: {} {} as segments (bases and normals",
             segments.len() / 2,
             if face {
                 "face normals from the faces' centres"
             } else {
                 "vertex normals"
             },
-            bytes.len()
-        ));
-        let mut w = Wanted::new(
-            Overlay::Normals,
-            OverlayPipeline::Normals,
-            push(style::NORMALS, [0.0; 3], 0.0, 0.0, style::LINE_BIAS),
         );
-        w.own_buffers = 1;
-        w.ranges = ranges;
-        self.wanted.push(w);
-        Ok(())
+        self.ranged(w, ranges, "no vertex", "normal segments", &segments, note)
     }
 
     /// The dots draw from their own copies of every object's positions, normals, cones and
@@ -422,25 +427,7 @@ impl<'a> Builder<'a> {
                 cull: self.cull(),
             });
         }
-        ranges.retain(|r| r.count > 0);
-        if ranges.is_empty() {
-            self.skip(Overlay::Provoking, "no triangle");
-            return Ok(());
-        }
-        let bytes = bytemuck::cast_slice(&corners);
-        self.upload("provoking marks", bytes, BufferUsageFlags::VERTEX_BUFFER)?;
         let size = self.dot(style::PROVOKING_DOT);
-        self.notes.push(format!(
-            "provoking: {} marks, one inside each triangle next to its last vertex{} (the \
-             triangles' corners {} B)",
-            corners.len(),
-            if self.cull() != 0.0 {
-                ", those facing the eye"
-            } else {
-                ""
-            },
-            bytes.len()
-        ));
         let mut marks = push(
             style::PROVOKING,
             style::DOT_OUTLINE,
@@ -450,15 +437,18 @@ impl<'a> Builder<'a> {
         );
         marks[10] = style::PROVOKING_TOWARDS_CENTRE;
         let lit = self.prepared.plan.variant.lit();
-        let mut w = Wanted::new(
+        let w = Wanted::new(
             Overlay::Provoking,
             OverlayPipeline::Provoking { lit },
             marks,
         );
-        w.own_buffers = 1;
-        w.ranges = ranges;
-        self.wanted.push(w);
-        Ok(())
+        let culled = self.if_culled(", those facing the eye");
+        let note = format!(
+            "provoking: {} marks, one inside each triangle next to its last vertex{culled} (the \
+             triangles' corners",
+            corners.len(),
+        );
+        self.ranged(w, ranges, "no triangle", "provoking marks", &corners, note)
     }
 
     fn lights(&mut self) {
