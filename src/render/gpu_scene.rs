@@ -166,13 +166,7 @@ impl SceneGpu {
             scene.cull_back,
             flat_method == Some(FlatMethod::ProvokingVertexExt),
         )?;
-        let frame_block_size = std140::frame_block(
-            &plan.variant,
-            &scene.projection,
-            &scene.lights,
-            scene.options,
-        )
-        .len();
+        let frame_block_size = frame_block(scene).len();
         Ok(SceneGpu {
             pipeline,
             layout,
@@ -207,18 +201,19 @@ impl SceneGpu {
             colors: sum(|b| b.colors.as_ref().map(Buffer::size)),
             indices: sum(|b| Some(b.indices.size())).unwrap_or(0),
             frame_block: self.frame_block_size as u64,
-            object_blocks: (self.draws.len() * self.object_stride).max(self.object_stride) as u64,
+            object_blocks: self.object_blocks_size() as u64,
         }
+    }
+
+    /// Bytes of the object blocks: one stride per draw (one at least).
+    fn object_blocks_size(&self) -> usize {
+        (self.draws.len() * self.object_stride).max(self.object_stride)
     }
 
     /// A new copy of the uniform blocks (written by `write_uniforms` before each use).
     pub fn new_uniform_set(&self) -> Result<UniformSet, VkError> {
         let frame = host_buffer(&self.gpu, "frame block", self.frame_block_size)?;
-        let objects = host_buffer(
-            &self.gpu,
-            "object blocks",
-            (self.draws.len() * self.object_stride).max(self.object_stride),
-        )?;
+        let objects = host_buffer(&self.gpu, "object blocks", self.object_blocks_size())?;
         let descriptors = DescriptorSet::new(
             &self.gpu,
             &self.layout,
@@ -256,13 +251,7 @@ impl SceneGpu {
         if !self.owns(set) {
             return Err(VkError::internal("uniform blocks of another scene"));
         }
-        let frame = std140::frame_block(
-            &scene.plan.variant,
-            &scene.projection,
-            &scene.lights,
-            scene.options,
-        );
-        set.frame.write(&frame)?;
+        set.frame.write(&frame_block(scene))?;
         set.objects.write(&object_blocks(scene, self.object_stride))
     }
 
@@ -272,11 +261,10 @@ impl SceneGpu {
         self.draws
             .iter()
             .map(|d| {
-                if d.index_count > 0 {
-                    vec![(0, d.index_count)]
-                } else {
-                    vec![]
-                }
+                (d.index_count > 0)
+                    .then_some((0, d.index_count))
+                    .into_iter()
+                    .collect()
             })
             .collect()
     }
@@ -319,6 +307,16 @@ impl SceneGpu {
         }
         triangles
     }
+}
+
+/// The frame block of `scene` as its plan's variant lays it out.
+fn frame_block(scene: &PreparedScene) -> Vec<u8> {
+    std140::frame_block(
+        &scene.plan.variant,
+        &scene.projection,
+        &scene.lights,
+        scene.options,
+    )
 }
 
 /// Every draw's object block, in draw order, each padded to `stride`.
