@@ -48,14 +48,7 @@ impl Buffer {
         usage: vk::BufferUsageFlags,
         location: MemoryLocation,
     ) -> Result<Buffer, VkError> {
-        let limit = gpu.max_allocation_size();
-        if size > limit {
-            return Err(VkError::TooLarge {
-                what: name.to_string(),
-                bytes: size,
-                limit,
-            });
-        }
+        check_size(gpu, name, size)?;
         let info = vk::BufferCreateInfo::default()
             .size(size.max(1))
             .usage(usage)
@@ -299,13 +292,7 @@ impl Image {
         };
         // SAFETY: raw is a live image.
         let requirements = unsafe { gpu.device.get_image_memory_requirements(raw) };
-        if requirements.size > gpu.max_allocation_size() {
-            return Err(VkError::TooLarge {
-                what: name.to_string(),
-                bytes: requirements.size,
-                limit: gpu.max_allocation_size(),
-            });
-        }
+        check_size(gpu, name, requirements.size)?;
         let linear = tiling == vk::ImageTiling::LINEAR;
         let allocation = allocate(gpu, name, requirements, location, linear)?;
         // SAFETY: the allocation satisfies the image's requirements.
@@ -408,6 +395,19 @@ impl Gpu {
     pub fn max_allocation_size(&self) -> vk::DeviceSize {
         self.info().max_allocation_size
     }
+}
+
+/// Refuses `bytes` for `name` beyond the device's largest single allocation.
+fn check_size(gpu: &Gpu, name: &str, bytes: vk::DeviceSize) -> Result<(), VkError> {
+    let limit = gpu.max_allocation_size();
+    if bytes > limit {
+        return Err(VkError::TooLarge {
+            what: name.to_string(),
+            bytes,
+            limit,
+        });
+    }
+    Ok(())
 }
 
 /// Memory for a buffer or image from the allocator, which picks the memory type.
