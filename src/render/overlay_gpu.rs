@@ -18,24 +18,20 @@ use ash::vk::Extent2D;
 
 use super::gpu_scene::{SceneGpu, UniformSet};
 use super::overlay::{Overlay, OverlaySet};
-use super::overlay_plan::{Builder, IndexedDraw, RangeDraw};
+use super::overlay_plan::{Builder, Wanted};
 use super::pipelines::{OVERLAY_PUSH, SCENE_BINDINGS, overlay_pipeline};
 use super::prepare::PreparedScene;
 use crate::vk::{Buffer, Gpu, Pipeline, PipelineLayout, Recorder, RenderPass, VkError};
 
 /// One overlay's pipeline and what it draws. Field order is drop order: the pipeline first.
 struct Part {
-    overlay: Overlay,
     pipeline: Pipeline,
     /// Vertex buffers of its own, bound from binding 0 on (none: the lights, read from the
     /// frame block).
     buffers: Vec<Buffer>,
     indices: Option<Buffer>,
-    indexed: Vec<IndexedDraw>,
-    ranges: Vec<RangeDraw>,
-    /// Lights: one draw of this many points, no vertex buffer and no object block.
-    lights: u32,
-    push: [f32; 12],
+    /// Its draws and push constants, as planned.
+    plan: Wanted,
 }
 
 /// The overlays of one scene on the device. Made for the `SceneGpu` it is given (recording
@@ -86,14 +82,10 @@ impl OverlayGpu {
                 .collect::<Result<_, _>>()?;
             let indices = w.index_buffer.then(&mut next).transpose()?;
             parts.push(Part {
-                overlay: w.overlay,
                 pipeline: overlay_pipeline(gpu, layout, render_pass, w.pipeline)?,
                 buffers,
                 indices,
-                indexed: w.indexed,
-                ranges: w.ranges,
-                lights: w.lights,
-                push: w.push,
+                plan: w,
             });
         }
         Ok(OverlayGpu {
@@ -112,7 +104,7 @@ impl OverlayGpu {
 
     /// The overlays that draw something (a pipeline each).
     pub fn drawn(&self) -> OverlaySet {
-        let overlays: Vec<Overlay> = self.parts.iter().map(|p| p.overlay).collect();
+        let overlays: Vec<Overlay> = self.parts.iter().map(|p| p.plan.overlay).collect();
         OverlaySet::of(&overlays)
     }
 
@@ -145,7 +137,7 @@ impl OverlayGpu {
         let height = viewport.height.max(1) as f32;
         for part in &self.parts {
             rec.bind_pipeline(&part.pipeline);
-            let mut push = part.push;
+            let mut push = part.plan.push;
             push[11] = height;
             if !part.buffers.is_empty() {
                 rec.bind_vertex_buffers(&part.buffers.iter().collect::<Vec<_>>());
@@ -153,21 +145,21 @@ impl OverlayGpu {
             if let Some(indices) = &part.indices {
                 rec.bind_index_buffer(indices);
             }
-            if part.lights > 0 {
+            if part.plan.lights > 0 {
                 rec.push_constants(layout, bytemuck::cast_slice(&push));
                 // Any object block: the light markers read only the frame block.
                 rec.bind_descriptor_set(layout, uniforms.descriptors(), &[0]);
-                rec.draw(part.lights, 0);
+                rec.draw(part.plan.lights, 0);
             }
-            for d in &part.indexed {
+            for d in &part.plan.indexed {
                 push[3] = d.cull;
                 rec.push_constants(layout, bytemuck::cast_slice(&push));
                 rec.bind_descriptor_set(layout, uniforms.descriptors(), &[d.object_offset]);
                 rec.draw_indexed(d.index_count, d.first_index, d.vertex_offset);
             }
-            for d in &part.ranges {
+            for d in &part.plan.ranges {
                 push[3] = d.cull;
-                if part.overlay == Overlay::Normals {
+                if part.plan.overlay == Overlay::Normals {
                     push[10] = d.length;
                 }
                 rec.push_constants(layout, bytemuck::cast_slice(&push));

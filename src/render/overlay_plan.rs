@@ -58,6 +58,7 @@ pub(super) struct Wanted {
     pub(super) index_buffer: bool,
     pub(super) indexed: Vec<IndexedDraw>,
     pub(super) ranges: Vec<RangeDraw>,
+    /// Lights: one draw of this many points, no vertex buffer and no object block.
     pub(super) lights: u32,
     pub(super) push: [f32; 12],
 }
