@@ -90,17 +90,9 @@ impl Renderer {
             OffscreenSink::new_multisampled(gpu, prepared.width, prepared.height, format, samples)?;
         let ring = FrameRing::new(gpu, sink, 1, timestamps)?;
         let scene = SceneGpu::new(gpu, prepared, ring.sink().render_pass())?;
-        let overlays = if overlays.is_empty() {
-            None
-        } else {
-            Some(OverlayGpu::new(
-                gpu,
-                prepared,
-                &scene,
-                ring.sink().render_pass(),
-                overlays,
-            )?)
-        };
+        let overlays = (!overlays.is_empty())
+            .then(|| OverlayGpu::new(gpu, prepared, &scene, ring.sink().render_pass(), overlays))
+            .transpose()?;
         let passes = FramePasses::new_multisampled(
             gpu,
             PassSplit::Auto,
