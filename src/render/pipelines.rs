@@ -146,24 +146,17 @@ pub(super) fn overlay_pipeline(
 ) -> Result<Pipeline, VkError> {
     use OverlayModule::*;
     let missing = || VkError::Internal(format!("no baked overlay shader for {which:?}"));
-    let (vertex, fragment, buffers, topology, depth) = match which {
+    let (vertex, buffers) = match which {
         OverlayPipeline::Wireframe { lit } => (
             shaders::overlay_module(if lit { LitLinesVertex } else { LinesVertex }),
-            LineFragment,
             vec![packed(&[Format::R32G32B32_SFLOAT; 3])],
-            PrimitiveTopology::LINE_LIST,
-            DepthMode::TestOnly,
         ),
         OverlayPipeline::Normals => (
             shaders::overlay_module(NormalsVertex),
-            LineFragment,
             vec![packed(&[Format::R32G32B32_SFLOAT; 2])],
-            PrimitiveTopology::LINE_LIST,
-            DepthMode::TestOnly,
         ),
         OverlayPipeline::Vertices(variant) => (
             shaders::overlay_dot_module(&variant).ok_or_else(missing)?,
-            DiscFragment,
             // Lit: the scene's positions and normals, then each vertex's cone (location 2);
             // with vertex colours, the colours (location 3).
             {
@@ -177,23 +170,27 @@ pub(super) fn overlay_pipeline(
                 }
                 buffers
             },
-            PrimitiveTopology::POINT_LIST,
-            DepthMode::TestOnly,
         ),
         OverlayPipeline::Provoking { lit } => (
             shaders::overlay_module(if lit { LitMarksVertex } else { MarksVertex }),
-            DiscFragment,
             vec![packed(&[Format::R32G32B32_SFLOAT; 3])],
-            PrimitiveTopology::POINT_LIST,
-            DepthMode::TestOnly,
         ),
         OverlayPipeline::Lights(lights, extended) => (
             shaders::overlay_light_module(lights, extended).ok_or_else(missing)?,
-            DiscFragment,
             Vec::new(),
-            PrimitiveTopology::POINT_LIST,
-            DepthMode::Off,
         ),
+    };
+    // The wireframe and the normals are lines; the other overlays draw discs at points, the
+    // lights' markers over everything.
+    let (topology, fragment) = match which {
+        OverlayPipeline::Wireframe { .. } | OverlayPipeline::Normals => {
+            (PrimitiveTopology::LINE_LIST, LineFragment)
+        }
+        _ => (PrimitiveTopology::POINT_LIST, DiscFragment),
+    };
+    let depth = match which {
+        OverlayPipeline::Lights(..) => DepthMode::Off,
+        _ => DepthMode::TestOnly,
     };
     Pipeline::new(
         gpu,
