@@ -169,12 +169,7 @@ impl ObjectView {
         };
         let eye_point = (inverse * DVec4::new(0.0, 0.0, 0.0, 1.0)).truncate();
         // Vulkan clip volume: -w <= x <= w, -w <= y <= w, 0 <= z <= w.
-        let (x, y, z, w) = (
-            projection.row(0),
-            projection.row(1),
-            projection.row(2),
-            projection.row(3),
-        );
+        let [x, y, z, w] = [0, 1, 2, 3].map(|i| projection.row(i));
         let planes = [w + x, w - x, w + y, w - y, z, w - z].map(|p| {
             let len = p.truncate().length();
             if len > 0.0 && len.is_finite() {
