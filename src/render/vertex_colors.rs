@@ -45,11 +45,7 @@ pub(super) fn plan_materials(raw: &RawMesh, use_: ColorUse) -> Vec<Material> {
     let channels = DVec3::from_array(any.map(|a| if a { 1.0 } else { 0.0 }));
     raw.materials
         .iter()
-        .map(|&m| Material {
-            kd: if use_.kd { channels } else { m.kd },
-            ka: if use_.ka { channels } else { m.ka },
-            ..m
-        })
+        .map(|m| vertex_material(m, use_, Some(channels)))
         .collect()
 }
 
