@@ -274,11 +274,7 @@ fn floor_renderer(
     settings: &Settings,
 ) -> anyhow::Result<(BatchRenderer, PreparedScene, render::RgbImage)> {
     let mut floor_scene = scene.clone();
-    floor_scene.shading.terms = Terms {
-        ambient: false,
-        diffuse: false,
-        specular: false,
-    };
+    floor_scene.shading.terms = Terms::NONE;
     let mut prepared = render::prepare(&floor_scene)?;
     let mut renderer = batch(gpu, &mut prepared, settings)?;
     renderer.submit(0, &prepared)?;

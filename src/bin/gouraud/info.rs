@@ -51,11 +51,8 @@ pub fn print(options: &GpuOptions) -> Result<(), VkError> {
                 >> 20,
             d.limits.max_uniform_buffer_range
         );
-        let samples: Vec<String> = gouraud::vk::sample_count_list(&d.limits)
-            .iter()
-            .map(u32::to_string)
-            .collect();
-        println!("  --msaa samples per pixel: {}", samples.join(", "));
+        let samples = crate::joined(gouraud::vk::sample_count_list(&d.limits), ", ");
+        println!("  --msaa samples per pixel: {samples}");
         println!(
             "  usable by gouraud: {}",
             if d.usable() { "yes" } else { "no" }
