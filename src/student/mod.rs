@@ -42,7 +42,7 @@ use crate::vk::VkError;
 use rewrite::Stage;
 
 /// A shader file's text and the name its messages give it.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ShaderSource {
     /// What messages call it (the file's name as given).
     pub name: String,

@@ -51,14 +51,13 @@ pub struct CheckArgs {
 /// What the parent hands the worker (as JSON on its standard input).
 #[derive(serde::Serialize, serde::Deserialize)]
 struct Job {
-    vertex: (String, String),
-    fragment: Option<(String, String)>,
+    vertex: ShaderSource,
+    fragment: Option<ShaderSource>,
     /// Per scene: a built-in scene's name, or a scene file.
     scenes: Vec<SceneRef>,
     /// Where the worker writes frame K as `K.rgb` (width * height * 3 bytes).
     dir: PathBuf,
-    validate: bool,
-    device: Option<String>,
+    device: DeviceArgs,
 }
 
 #[derive(serde::Serialize, serde::Deserialize)]
@@ -136,18 +135,16 @@ pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
     check_receivable(&shader, &scenes)?;
 
     let dir = tempfile::tempdir().context("cannot make a folder for the student's pictures")?;
-    let options = gpu_options(&args.device, settings);
     let job = Job {
-        vertex: (vertex.name, vertex.text),
-        fragment: fragment.map(|f| (f.name, f.text)),
+        vertex,
+        fragment,
         scenes: refs,
         dir: dir.path().to_path_buf(),
-        validate: options.validate,
-        device: args.device.device.clone(),
+        device: args.device,
     };
     // The worker draws the student's pictures while this process draws the lecture's.
     let mut worker = Worker::spawn(&job)?;
-    let gpu = Gpu::new(&options)?;
+    let gpu = Gpu::new(&gpu_options(&job.device, settings))?;
     let mut lecture = Vec::with_capacity(scenes.len());
     for scene in &scenes {
         lecture.push(student::lecture_pictures(&gpu, scene).map_err(student_failure)?);
@@ -507,14 +504,9 @@ pub fn worker(settings: &Settings) -> Result<(), Failure> {
     let mut input = Vec::new();
     std::io::Read::read_to_end(&mut std::io::stdin(), &mut input).context("reading the job")?;
     let job: Job = serde_json::from_slice(&input).context("the job is not what check sends")?;
-    let vertex = ShaderSource {
-        name: job.vertex.0,
-        text: job.vertex.1,
-    };
-    let fragment = job.fragment.map(|(name, text)| ShaderSource { name, text });
-    let shader = StudentShader::new(vertex, fragment).map_err(student_failure)?;
+    let shader = StudentShader::new(job.vertex, job.fragment).map_err(student_failure)?;
     let scenes = load_scenes(&job.scenes)?;
-    let gpu = Gpu::new(&settings.gpu_options(job.validate, job.device))?;
+    let gpu = Gpu::new(&gpu_options(&job.device, settings))?;
     let internal = |message| StudentError::Vulkan(gouraud::vk::VkError::Internal(message));
     let mut stdout = std::io::stdout().lock();
     let mut say = |line: String| -> Result<(), StudentError> {

@@ -42,7 +42,7 @@ struct Cli {
     command: Command,
 }
 
-#[derive(clap::Args, Clone)]
+#[derive(clap::Args, Clone, serde::Serialize, serde::Deserialize)]
 struct DeviceArgs {
     /// Enable the Khronos validation layer with synchronization validation; any message
     /// fails the command.
