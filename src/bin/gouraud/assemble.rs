@@ -64,12 +64,6 @@ impl Delay {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Format {
-    Apng,
-    Gif,
-}
-
 /// The frames' common header.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameKind {
@@ -79,14 +73,14 @@ pub struct FrameKind {
 }
 
 pub fn run(args: AssembleArgs) -> Result<(), Failure> {
-    let (format, format_name) = match args
+    let (gif, format_name) = match args
         .output
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .as_deref()
     {
-        Some("png") | Some("apng") => (Format::Apng, "animated PNG"),
-        Some("gif") => (Format::Gif, "GIF"),
+        Some("png") | Some("apng") => (false, "animated PNG"),
+        Some("gif") => (true, "GIF"),
         _ => {
             return Err(bad_input(format!(
                 "-o {}: the animation's name must end in .png (animated PNG) or .gif",
@@ -110,23 +104,18 @@ pub fn run(args: AssembleArgs) -> Result<(), Failure> {
     // A frame that cannot be decoded is bad input, not a failure to write: the encoders say
     // which through this.
     let mut bad_frame: Option<String> = None;
-    let (written, fps) = match format {
-        Format::Apng => (
-            gouraud::output::write_atomic_with(&args.output, |w| {
-                write_apng(w, &frames, kind, delay, &mut bad_frame)
-            }),
-            1.0 / delay.seconds(),
-        ),
-        Format::Gif => {
-            let centis = gif_out::centiseconds(delay).map_err(bad_input)?;
-            let palette = gif_out::palette(&frames, kind).map_err(bad_input)?;
-            (
-                gouraud::output::write_atomic_with(&args.output, |w| {
-                    gif_out::write(w, &frames, kind, centis, &palette, &mut bad_frame)
-                }),
-                100.0 / centis as f64,
-            )
-        }
+    let (written, fps) = if gif {
+        let centis = gif_out::centiseconds(delay).map_err(bad_input)?;
+        let palette = gif_out::palette(&frames, kind).map_err(bad_input)?;
+        let written = gouraud::output::write_atomic_with(&args.output, |w| {
+            gif_out::write(w, &frames, kind, centis, &palette, &mut bad_frame)
+        });
+        (written, 100.0 / centis as f64)
+    } else {
+        let written = gouraud::output::write_atomic_with(&args.output, |w| {
+            write_apng(w, &frames, kind, delay, &mut bad_frame)
+        });
+        (written, 1.0 / delay.seconds())
     };
     if let Some(message) = bad_frame {
         return Err(bad_input(message));

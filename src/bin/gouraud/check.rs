@@ -490,11 +490,10 @@ impl Worker {
 }
 
 impl Drop for Worker {
+    /// Stops a worker still running (kill is a no-op on one already waited for).
     fn drop(&mut self) {
-        if self.child.try_wait().ok().flatten().is_none() {
-            let _ = self.child.kill();
-            let _ = self.child.wait();
-        }
+        let _ = self.child.kill();
+        let _ = self.child.wait();
     }
 }
 

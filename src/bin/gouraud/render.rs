@@ -174,9 +174,9 @@ pub fn run(args: RenderArgs, settings: &Settings) -> Result<(), Failure> {
 
     let scene = loaded.scene.clone();
     let saved_scene = args.save_scene.as_ref().map(|path| {
-        let text = gouraud::scene::scene_to_toml(&scene, "gouraud render")
-            .map_err(|e| bad_input(format!("--save-scene {}: {e}", path.display())))?;
-        Ok::<_, Failure>((path, text))
+        gouraud::scene::scene_to_toml(&scene, "gouraud render")
+            .map(|text| (path, text))
+            .map_err(|e| bad_input(format!("--save-scene {}: {e}", path.display())))
     });
     let saved_scene = saved_scene.transpose()?;
     if let Some(plan) = turntable {

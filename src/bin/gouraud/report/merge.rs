@@ -145,12 +145,9 @@ fn odd_ones<T: PartialEq>(
     key: impl Fn(&ShardFile) -> T,
 ) -> Option<String> {
     let first = key(&shards[0].1);
-    let odd: Vec<&str> = shards
-        .iter()
-        .filter(|(_, s)| key(s) != first)
-        .map(|(n, _)| n.as_str())
-        .collect();
-    (!odd.is_empty()).then(|| odd.join(", "))
+    let odd = shards.iter().filter(|(_, s)| key(s) != first);
+    let odd = crate::joined(odd.map(|(n, _)| n), ", ");
+    (!odd.is_empty()).then_some(odd)
 }
 
 /// Checks the shards in `dir` and writes the report to `out`.
@@ -229,12 +226,10 @@ fn check_alike(shards: &[(String, ShardFile)], allow_devices: bool) -> Result<Ve
         ));
     }
     let present: Vec<usize> = shards.iter().map(|(_, s)| s.index).collect();
-    let missing: Vec<String> = (0..first.count)
-        .filter(|i| !present.contains(i))
-        .map(|i| shard_name(i, first.count))
-        .collect();
+    let missing = (0..first.count).filter(|i| !present.contains(i));
+    let missing = crate::joined(missing.map(|i| shard_name(i, first.count)), ", ");
     if !missing.is_empty() {
-        return Err(format!("missing {}", missing.join(", ")));
+        return Err(format!("missing {missing}"));
     }
     let ours = env!("CARGO_PKG_VERSION");
     if let Some(odd) = odd_ones(shards, |s| s.gouraud_version.clone()) {
