@@ -214,26 +214,17 @@ fn better_buy(out: &mut String, setup: &Setup, runs: &[Run]) {
         }
     }
     for (name, metric, target) in targets {
-        let cells: Vec<Option<&Run>> = MODES
-            .iter()
-            .map(|(_, m)| cheapest(runs, m, metric, target))
-            .collect();
+        let cells = MODES.map(|(_, m)| cheapest(runs, m, metric, target));
         let best = cells
             .iter()
             .flatten()
             .min_by(|a, b| a.time_s.total_cmp(&b.time_s))
             .map_or("-", |r| r.mode.as_str());
-        let cell = |r: &Option<&Run>| match r {
+        let [flat, smooth, fragment] = cells.map(|r| match r {
             Some(r) => format!("{:.3} ({})", r.time_s * 1e3, r.tessellation),
             None => "-".to_string(),
-        };
-        let _ = writeln!(
-            out,
-            "| {name} | {} | {} | {} | {best} |",
-            cell(&cells[0]),
-            cell(&cells[1]),
-            cell(&cells[2])
-        );
+        });
+        let _ = writeln!(out, "| {name} | {flat} | {smooth} | {fragment} | {best} |");
     }
     let _ = writeln!(out);
 }
