@@ -96,8 +96,7 @@ pub fn run(args: AssembleArgs) -> Result<(), Failure> {
             args.pattern
         )));
     }
-    let frames =
-        find_frames(&pattern, &args.pattern, args.frames.map(|n| n as usize)).map_err(bad_input)?;
+    let frames = find_frames(&pattern, args.frames.map(|n| n as usize)).map_err(bad_input)?;
     let kind = check_frames(&frames).map_err(bad_input)?;
     let delay = Delay::from_args(args.fps, args.delay);
 
@@ -143,9 +142,9 @@ pub fn run(args: AssembleArgs) -> Result<(), Failure> {
 /// file.
 pub fn find_frames(
     pattern: &Pattern,
-    text: &str,
     expected: Option<usize>,
 ) -> Result<Vec<(usize, PathBuf)>, String> {
+    let text = &pattern.text;
     let (first, second) = (pattern.path(0), pattern.path(1));
     if first.parent() != second.parent() {
         return Err(format!(
@@ -329,7 +328,7 @@ mod tests {
     fn frames_of(dir: &Path, text: &str, expected: Option<usize>) -> Result<Vec<usize>, String> {
         let text = format!("{}/{text}", dir.display());
         let pattern = Pattern::parse(&text).unwrap();
-        find_frames(&pattern, &text, expected).map(|f| f.into_iter().map(|(n, _)| n).collect())
+        find_frames(&pattern, expected).map(|f| f.into_iter().map(|(n, _)| n).collect())
     }
 
     #[test]

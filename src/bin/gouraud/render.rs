@@ -219,8 +219,8 @@ fn turntable_plan(args: &RenderArgs) -> Result<Option<turntable::Plan>, Failure>
     match args.turntable {
         Some(0) => Err(bad_input("--turntable 0: needs at least 1 frame")),
         Some(n) => {
-            let pattern_text = args.output.to_string_lossy().into_owned();
-            let pattern = turntable::Pattern::parse(&pattern_text).map_err(bad_input)?;
+            let pattern =
+                turntable::Pattern::parse(&args.output.to_string_lossy()).map_err(bad_input)?;
             let shard = match &args.shard {
                 Some(s) => shard::resolve(s, args.shard_count)
                     .and_then(|s| shard::check_fits(s, n as usize, "frames"))
@@ -230,7 +230,6 @@ fn turntable_plan(args: &RenderArgs) -> Result<Option<turntable::Plan>, Failure>
             Ok(Some(turntable::Plan {
                 frames: n as usize,
                 pattern,
-                pattern_text,
                 shard,
                 serial: args.serial,
             }))

@@ -24,6 +24,8 @@ use indicatif::ProgressBar;
 /// percent sign).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pattern {
+    /// The pattern as given.
+    pub text: String,
     prefix: String,
     width: usize,
     suffix: String,
@@ -85,6 +87,7 @@ impl Pattern {
             return Err(format!("output pattern '{text}' names no file"));
         }
         Ok(Pattern {
+            text: text.to_string(),
             prefix,
             width,
             suffix,
@@ -154,12 +157,10 @@ pub fn orbit(camera: &Camera, i: usize, n: usize) -> Camera {
     }
 }
 
-/// The turntable asked for: its frame count, file-name pattern (parsed and as given) and
-/// shard.
+/// The turntable asked for: its frame count, file-name pattern and shard.
 pub struct Plan {
     pub frames: usize,
     pub pattern: Pattern,
-    pub pattern_text: String,
     pub shard: (usize, usize),
     /// A plain loop: one frame at a time, encoded on this thread, all triangles drawn (the
     /// baseline the batch path is measured against).
@@ -204,7 +205,7 @@ pub fn run(
         "gouraud: {} -> {} ({} of {} turntable frames{}, {}x{}, {} triangles, {:.2} s, {:.2} \
          frames/s; after setup {:.2} s, {:.2} frames/s{})",
         scene.display_name(),
-        plan.pattern_text,
+        plan.pattern.text,
         frames.len(),
         plan.frames,
         if plan.shard.1 > 1 {
