@@ -253,16 +253,13 @@ pub fn check_frames(frames: &[(usize, PathBuf)]) -> Result<FrameKind, String> {
             height,
             color,
         };
-        match kind {
-            None => kind = Some((this, path)),
-            Some((first, first_path)) if first != this => {
-                return Err(format!(
-                    "frames differ: {} is {first}, {} is {this}",
-                    first_path.display(),
-                    path.display()
-                ));
-            }
-            Some(_) => {}
+        let (first, first_path) = *kind.get_or_insert((this, path));
+        if first != this {
+            return Err(format!(
+                "frames differ: {} is {first}, {} is {this}",
+                first_path.display(),
+                path.display()
+            ));
         }
     }
     Ok(kind.ok_or("no frames")?.0)

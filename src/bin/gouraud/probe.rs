@@ -69,15 +69,13 @@ pub fn run(args: ProbeArgs, settings: &gouraud::Settings) -> Result<(), Failure>
     let probes = probe::probe_pixels(&prepared, &image, &pixels)
         .map_err(|e| bad_input(format!("--pixel: {e}")))?;
     let texts = gouraud::lang::Texts::new(crate::figure::lang_or_locale(args.lang));
-    let mut out = String::new();
-    for p in &probes {
-        if args.json {
-            out.push_str(&p.to_json().to_string());
-            out.push('\n');
-        } else {
-            out.push_str(&p.to_text_in(&texts));
-        }
-    }
+    let out: String = probes
+        .iter()
+        .map(|p| match args.json {
+            true => format!("{}\n", p.to_json()),
+            false => p.to_text_in(&texts),
+        })
+        .collect();
     print!("{out}");
     Ok(())
 }

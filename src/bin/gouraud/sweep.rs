@@ -264,12 +264,9 @@ pub fn markdown(sweep: &Sweep) -> String {
         "\nSlopes on a log-log scale (least squares over the sizes from the second on; 1 is \
          linear):\n\n| normals | mode |",
     );
-    for (name, _) in COLUMNS {
-        out.push_str(&format!(" {name} |"));
-    }
-    out.push_str("\n|---|---|");
-    out.push_str(&"---:|".repeat(COLUMNS.len()));
-    out.push('\n');
+    let names = COLUMNS.map(|(name, _)| format!(" {name} |")).concat();
+    let rule = "---:|".repeat(COLUMNS.len());
+    out.push_str(&format!("{names}\n|---|---|{rule}\n"));
     for normals in NORMALS {
         for mode in MODES {
             let series: Vec<&Row> = sweep
@@ -286,10 +283,8 @@ pub fn markdown(sweep: &Sweep) -> String {
                     .iter()
                     .filter_map(|r| value(r).map(|v| (r.triangles as f64, v)))
                     .collect();
-                match log_log_slope(&points) {
-                    Some(s) => out.push_str(&format!(" {s:.2} |")),
-                    None => out.push_str(" - |"),
-                }
+                let slope = log_log_slope(&points).map_or("-".to_string(), |s| format!("{s:.2}"));
+                out.push_str(&format!(" {slope} |"));
             }
             out.push('\n');
         }
