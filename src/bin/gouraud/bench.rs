@@ -334,13 +334,9 @@ impl Report {
                 self.uploaded_bytes as f64 / (1024.0 * 1024.0)
             ),
         );
-        line(
-            "variant",
-            match &self.floor_variant {
-                Some(f) => format!("{} (floor {f})", self.variant),
-                None => self.variant.clone(),
-            },
-        );
+        let floor = self.floor_variant.as_ref().map(|f| format!(" (floor {f})"));
+        let floor = floor.unwrap_or_default();
+        line("variant", format!("{}{floor}", self.variant));
         line("load", ms(self.load_s));
         line("setup", ms(self.setup_s));
         line("first frame", ms(self.first_frame_s));

@@ -372,12 +372,9 @@ impl Worker {
                 }
             }
         });
-        let mut stderr = child.stderr.take().expect("piped");
-        let stderr = std::thread::spawn(move || {
-            let mut text = String::new();
-            let _ = std::io::Read::read_to_string(&mut stderr, &mut text);
-            text
-        });
+        let stderr = child.stderr.take().expect("piped");
+        let stderr =
+            std::thread::spawn(move || std::io::read_to_string(stderr).unwrap_or_default());
         Ok(Worker {
             child,
             lines,
