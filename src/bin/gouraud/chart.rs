@@ -27,8 +27,7 @@ pub fn write_plot(
             .map_err(|e| anyhow::anyhow!("{}: cannot draw the plot: {e}", path.display()))?;
     }
     let image = gouraud::render::RgbImage::from_raw(w, h, buffer).expect("3 bytes per pixel");
-    gouraud::output::write_png(&image, path)?;
-    Ok(())
+    Ok(gouraud::output::write_png(&image, path)?)
 }
 
 /// Registers a TrueType font as plotters' "sans-serif" (once per process): the first of

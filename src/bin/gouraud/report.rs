@@ -261,7 +261,7 @@ fn measured(
             .iter()
             .map(|o| o.mesh.positions.len())
             .sum(),
-        time_s: times.best(),
+        time_s: times.gpu.unwrap_or(times.wall),
         gpu_time_s: times.gpu,
         wall_time_s: times.wall,
         device: bench.device.clone(),

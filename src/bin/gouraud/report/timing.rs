@@ -14,13 +14,6 @@ pub struct Times {
     pub wall: f64,
 }
 
-impl Times {
-    /// What the report plots: GPU time where the device has timestamps, else wall time.
-    pub fn best(&self) -> f64 {
-        self.gpu.unwrap_or(self.wall)
-    }
-}
-
 /// One warm-up frame (lavapipe compiles shaders at the first draw), then `bench.frames` timed
 /// ones (wall clock, and GPU timestamps where the device has them); the picture of the last.
 pub fn render_timed(bench: &Bench, prepared: &PreparedScene) -> Result<(RgbImage, Times), Failure> {
