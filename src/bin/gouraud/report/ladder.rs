@@ -36,8 +36,8 @@ pub struct Ladder {
     full: Vec<Vec<Mesh>>,
     levels: Vec<Level>,
     notes: Vec<String>,
-    reference: Option<Reference>,
-    reference_rgb: Option<RgbImage>,
+    /// The reference and its 8-bit picture.
+    reference: Option<(Reference, RgbImage)>,
     /// The current level's geometry shaded per fragment in f64.
     level_fragment: Option<(usize, Reference, RgbImage)>,
 }
@@ -81,7 +81,6 @@ impl Ladder {
             levels,
             notes,
             reference: None,
-            reference_rgb: None,
             level_fragment: None,
         })
     }
@@ -120,15 +119,13 @@ impl Sweep for Ladder {
         // The fragment scene holds the full meshes until a level is set.
         let reference = reference::render_f64(&self.prepared[FRAGMENT], bench.raster());
         let rgb = reference.to_rgb8();
-        self.reference = Some(reference);
-        self.reference_rgb = Some(rgb.clone());
+        self.reference = Some((reference, rgb.clone()));
         let kind = ReferenceKind::FullMeshPerFragment;
         (rgb, kind, None, self.notes.clone())
     }
 
     fn run(&mut self, spec: RunSpec, bench: &Bench) -> Result<(Run, RunImages), Failure> {
-        let reference = self.reference.as_ref().expect("prepare_reference first");
-        let reference_rgb = self.reference_rgb.clone().expect("prepare_reference first");
+        let (reference, _) = self.reference.as_ref().expect("the reference first");
         let full_level = self.levels[spec.level].raws.iter().all(Option::is_none);
         if self.level_fragment.as_ref().map(|l| l.0) != Some(spec.level) {
             let picture = if full_level {
@@ -141,7 +138,7 @@ impl Sweep for Ladder {
             self.level_fragment = Some((spec.level, picture, rgb));
         }
         self.hold(spec.mode, spec.level)?;
-        let reference = self.reference.as_ref().expect("prepare_reference first");
+        let (reference, reference_rgb) = self.reference.as_ref().expect("the reference first");
         let (_, level_fragment, level_rgb) = self.level_fragment.as_ref().expect("set above");
         let prepared = &self.prepared[spec.mode];
         let (image, times) = render_timed(bench, prepared)?;
@@ -151,7 +148,7 @@ impl Sweep for Ladder {
             reference::render_f64(prepared, bench.raster()).to_rgb8()
         };
         let against = Against {
-            reference: &reference_rgb,
+            reference: reference_rgb,
             peak: None,
             f64_image: &same_mode,
             coverage: [&reference.covered, &level_fragment.covered],
@@ -159,7 +156,7 @@ impl Sweep for Ladder {
         let label = self.levels[spec.level].label.clone();
         let (mut run, images) = measured(spec, bench, prepared, label, image, times, against);
         run.shading = Some(reference::compare(&images.image, level_rgb, None));
-        run.geometry = Some(reference::compare(level_rgb, &reference_rgb, None));
+        run.geometry = Some(reference::compare(level_rgb, reference_rgb, None));
         Ok((run, images))
     }
 }
