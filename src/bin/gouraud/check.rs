@@ -320,9 +320,7 @@ fn text(shader: &Path, judged: &[Judged]) -> String {
             ));
             if let Some(p) = p {
                 out.push_str("  the lecture's numbers there (gouraud probe):\n");
-                for line in p.to_text().lines() {
-                    out.push_str(&format!("    {line}\n"));
-                }
+                out.extend(p.to_text().lines().map(|line| format!("    {line}\n")));
             }
         }
     }

@@ -132,18 +132,14 @@ fn resources(out: &mut Vec<String>, prepared: &PreparedScene, renderer: &Rendere
                 overlays.requested(),
                 overlays.drawn().iter().count()
             ));
-            for note in overlays.notes() {
-                out.push(format!("  - {note}"));
-            }
+            out.extend(overlays.notes().iter().map(|note| format!("  - {note}")));
         }
     }
     if plan.left_out.is_empty() {
         out.push("left out: nothing".to_string());
     } else {
         out.push("left out:".to_string());
-        for s in &plan.left_out {
-            out.push(format!("  - {s}"));
-        }
+        out.extend(plan.left_out.iter().map(|s| format!("  - {s}")));
     }
 }
 
