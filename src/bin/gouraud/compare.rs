@@ -112,10 +112,7 @@ pub fn run(args: CompareArgs) -> Result<(), Failure> {
         MetricArg::Rmse => Metric::Rmse,
         MetricArg::Max => Metric::Max,
     };
-    let mut checks = Vec::new();
-    if let Some(t) = args.threshold {
-        checks.push(Check::Mean(t));
-    }
+    let mut checks: Vec<Check> = args.threshold.map(Check::Mean).into_iter().collect();
     for p in &args.percentile {
         checks.push(parse_percentile(p)?);
     }
