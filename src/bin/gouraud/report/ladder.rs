@@ -125,7 +125,7 @@ impl Sweep for Ladder {
     }
 
     fn run(&mut self, spec: RunSpec, bench: &Bench) -> Result<(Run, RunImages), Failure> {
-        let (reference, _) = self.reference.as_ref().expect("the reference first");
+        let (reference, _) = self.reference.as_ref().expect("prepare_reference first");
         let full_level = self.levels[spec.level].raws.iter().all(Option::is_none);
         if self.level_fragment.as_ref().map(|l| l.0) != Some(spec.level) {
             let picture = if full_level {
@@ -138,7 +138,7 @@ impl Sweep for Ladder {
             self.level_fragment = Some((spec.level, picture, rgb));
         }
         self.hold(spec.mode, spec.level)?;
-        let (reference, reference_rgb) = self.reference.as_ref().expect("the reference first");
+        let (reference, reference_rgb) = self.reference.as_ref().expect("prepare_reference first");
         let (_, level_fragment, level_rgb) = self.level_fragment.as_ref().expect("set above");
         let prepared = &self.prepared[spec.mode];
         let (image, times) = render_timed(bench, prepared)?;
