@@ -31,19 +31,13 @@ fn tokens(text: &str) -> Vec<Token> {
     let mut line_start = true;
     while i < bytes.len() {
         let c = bytes[i];
-        if c == b'\n' {
-            line_start = true;
-            i += 1;
-            continue;
-        }
         if c.is_ascii_whitespace() {
+            line_start |= c == b'\n';
             i += 1;
             continue;
         }
         if c == b'/' && bytes.get(i + 1) == Some(&b'/') {
-            while i < bytes.len() && bytes[i] != b'\n' {
-                i += 1;
-            }
+            i += bytes[i..].iter().take_while(|&&b| b != b'\n').count();
             continue;
         }
         if c == b'/' && bytes.get(i + 1) == Some(&b'*') {
@@ -64,16 +58,18 @@ fn tokens(text: &str) -> Vec<Token> {
             }
             Kind::Directive(text[start..i].to_string())
         } else if c.is_ascii_alphabetic() || c == b'_' {
-            while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
-                i += 1;
-            }
+            i += bytes[i..]
+                .iter()
+                .take_while(|&&b| b.is_ascii_alphanumeric() || b == b'_')
+                .count();
             Kind::Ident(text[start..i].to_string())
         } else if c.is_ascii_digit()
             || (c == b'.' && bytes.get(i + 1).is_some_and(u8::is_ascii_digit))
         {
-            while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'.') {
-                i += 1;
-            }
+            i += bytes[i..]
+                .iter()
+                .take_while(|&&b| b.is_ascii_alphanumeric() || b == b'.')
+                .count();
             Kind::Number(text[start..i].to_string())
         } else {
             // One character (any UTF-8 sequence whole, so that spans stay on boundaries).
@@ -181,20 +177,15 @@ pub fn scan(text: &str) -> Result<Scan, ScanError> {
         let mut end = None;
         while i < tokens.len() {
             match tokens[i].kind {
-                Kind::Punct('(') | Kind::Punct('[') | Kind::Punct('{') => depth += 1,
-                Kind::Punct(')') | Kind::Punct(']') => depth -= 1,
-                Kind::Punct('}') => {
-                    depth -= 1;
-                    if depth == 0 && is_function_body_end(&tokens[start..=i]) {
-                        end = Some((i, false));
-                        break;
-                    }
+                Kind::Punct('}') if depth == 1 && is_function_body_end(&tokens[start..=i]) => {
+                    end = Some((i, false));
+                    break;
                 }
                 Kind::Punct(';') if depth == 0 => {
                     end = Some((i, true));
                     break;
                 }
-                _ => {}
+                ref kind => depth += nesting(kind),
             }
             i += 1;
         }
@@ -214,19 +205,22 @@ pub fn scan(text: &str) -> Result<Scan, ScanError> {
 fn is_function_body_end(statement: &[Token]) -> bool {
     let mut depth = 0;
     for (j, t) in statement.iter().enumerate() {
-        match t.kind {
-            Kind::Punct('{') => {
-                if depth == 0 {
-                    return j > 0 && statement[j - 1].kind == Kind::Punct(')');
-                }
-                depth += 1;
-            }
-            Kind::Punct('(') | Kind::Punct('[') => depth += 1,
-            Kind::Punct(')') | Kind::Punct(']') | Kind::Punct('}') => depth -= 1,
-            _ => {}
+        if depth == 0 && t.kind == Kind::Punct('{') {
+            return j > 0 && statement[j - 1].kind == Kind::Punct(')');
         }
+        depth += nesting(&t.kind);
     }
     false
+}
+
+/// How a token changes the depth of brackets: `(`, `[` and `{` open one, `)`, `]` and `}`
+/// close one.
+fn nesting(kind: &Kind) -> i32 {
+    match kind {
+        Kind::Punct('(' | '[' | '{') => 1,
+        Kind::Punct(')' | ']' | '}') => -1,
+        _ => 0,
+    }
 }
 
 fn ident(t: &Token) -> Option<&str> {
@@ -417,12 +411,10 @@ fn declared_at(
         // Skip the initializer up to the next `,` or `;` at depth 0.
         let mut depth = 0;
         while let Some(t) = statement.get(j) {
-            match t.kind {
-                Kind::Punct('(') | Kind::Punct('[') | Kind::Punct('{') => depth += 1,
-                Kind::Punct(')') | Kind::Punct(']') | Kind::Punct('}') => depth -= 1,
-                Kind::Punct(',') | Kind::Punct(';') if depth == 0 => break,
-                _ => {}
+            if depth == 0 && matches!(t.kind, Kind::Punct(',' | ';')) {
+                break;
             }
+            depth += nesting(&t.kind);
             j += 1;
         }
     }
