@@ -16,7 +16,6 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Duration;
 
-use image::ImageEncoder;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 
 use crate::Error;
@@ -39,22 +38,16 @@ const MAX_LINKS: usize = 40;
 /// default level on 1080p frames; the Paeth filter on every row: on rendered frames 20-30%
 /// faster than adaptive filtering and the files no larger, docs/performance.md).
 pub fn encode_png<W: Write>(image: &RgbImage, writer: W) -> Result<(), image::ImageError> {
-    PngEncoder::new_with_quality(writer, CompressionType::Fast, FilterType::Paeth).write_image(
-        image.as_raw(),
-        image.width(),
-        image.height(),
-        image::ExtendedColorType::Rgb8,
-    )
+    image.write_with_encoder(png_encoder(writer))
 }
 
 /// Encodes an RGBA8 PNG (straight alpha) to `writer`, with `encode_png`'s settings.
 pub fn encode_png_rgba<W: Write>(image: &RgbaImage, writer: W) -> Result<(), image::ImageError> {
-    PngEncoder::new_with_quality(writer, CompressionType::Fast, FilterType::Paeth).write_image(
-        image.as_raw(),
-        image.width(),
-        image.height(),
-        image::ExtendedColorType::Rgba8,
-    )
+    image.write_with_encoder(png_encoder(writer))
+}
+
+fn png_encoder<W: Write>(writer: W) -> PngEncoder<W> {
+    PngEncoder::new_with_quality(writer, CompressionType::Fast, FilterType::Paeth)
 }
 
 /// Writes `image` as an RGBA PNG at `path`, atomically.
