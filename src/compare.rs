@@ -243,28 +243,25 @@ pub fn read_rgb(path: &Path) -> Result<RgbImage, CompareError> {
 fn first_transparent(picture: &image::DynamicImage) -> Option<(u32, u32, String)> {
     use image::DynamicImage as D;
     match picture {
-        D::ImageLumaA8(i) => i
-            .enumerate_pixels()
-            .find(|(_, _, p)| p[1] != u8::MAX)
-            .map(|(x, y, p)| (x, y, format!("{} of 255", p[1]))),
-        D::ImageRgba8(i) => i
-            .enumerate_pixels()
-            .find(|(_, _, p)| p[3] != u8::MAX)
-            .map(|(x, y, p)| (x, y, format!("{} of 255", p[3]))),
-        D::ImageLumaA16(i) => i
-            .enumerate_pixels()
-            .find(|(_, _, p)| p[1] != u16::MAX)
-            .map(|(x, y, p)| (x, y, format!("{} of 65535", p[1]))),
-        D::ImageRgba16(i) => i
-            .enumerate_pixels()
-            .find(|(_, _, p)| p[3] != u16::MAX)
-            .map(|(x, y, p)| (x, y, format!("{} of 65535", p[3]))),
-        D::ImageRgba32F(i) => i
-            .enumerate_pixels()
-            .find(|(_, _, p)| p[3] != 1.0)
-            .map(|(x, y, p)| (x, y, format!("{} of 1", p[3]))),
+        D::ImageLumaA8(i) => first_not_opaque(i),
+        D::ImageRgba8(i) => first_not_opaque(i),
+        D::ImageLumaA16(i) => first_not_opaque(i),
+        D::ImageRgba16(i) => first_not_opaque(i),
+        D::ImageRgba32F(i) => first_not_opaque(i),
         _ => None,
     }
+}
+
+/// `first_transparent` of one pixel type: its alpha below the type's full value (255, 65535,
+/// 1.0).
+fn first_not_opaque<P: image::Pixel<Subpixel: std::fmt::Display>>(
+    picture: &image::ImageBuffer<P, Vec<P::Subpixel>>,
+) -> Option<(u32, u32, String)> {
+    let full = <P::Subpixel as image::Primitive>::DEFAULT_MAX_VALUE;
+    picture
+        .enumerate_pixels()
+        .find(|(_, _, p)| p.alpha() != full)
+        .map(|(x, y, p)| (x, y, format!("{} of {full}", p.alpha())))
 }
 
 /// `compare_images` on two files: `reference` (the golden picture) and `test`.
