@@ -4,8 +4,6 @@
 //! read, and the file may be saved elsewhere). The viewer's `s` and `gouraud render
 //! --save-scene` write it.
 
-use std::path::{Path, PathBuf};
-
 use glam::DVec3;
 use serde::Serialize;
 
@@ -177,7 +175,7 @@ fn light(l: &Light) -> FileLight {
 fn object(o: &Object) -> Result<FileObject, String> {
     let (mesh, shape, stacks, slices) = match &o.geometry {
         Geometry::Mesh(path) => {
-            let path = absolute(path)?;
+            let path = std::path::absolute(path).map_err(|e| format!("{}: {e}", path.display()))?;
             let text = path
                 .to_str()
                 .ok_or_else(|| format!("{}: the path is not UTF-8", path.display()))?;
@@ -216,14 +214,11 @@ pub fn mode_name(mode: ShadingMode) -> &'static str {
     }
 }
 
-fn absolute(path: &Path) -> Result<PathBuf, String> {
-    std::path::absolute(path).map_err(|e| format!("{}: {e}", path.display()))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::scene::parse_scene_str;
+    use std::path::Path;
 
     /// Parses `text` as if it were the file `dir/scene.toml`.
     fn parse(text: &str, dir: &Path) -> Scene {
