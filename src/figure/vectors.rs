@@ -112,23 +112,17 @@ pub fn vectors(surface: &SurfaceProbe, at: At, blinn: bool) -> Option<(DVec3, Ve
             t.l,
         ));
         let alpha = format!(" α={:.1}°", l.alpha_deg());
-        if blinn {
-            // The probe's `r` is H with Blinn's model; R is drawn too, the lecture's vector.
-            let r = 2.0 * normal * t.n_dot_l - t.l;
-            out.push(one(&name("R"), name("R"), style::R, r.normalize_or_zero()));
-            out.push(one(
-                &name("H"),
-                format!("{}{alpha}", name("H")),
-                style::H,
-                t.r,
-            ));
+        // With Blinn's model the probe's `r` is H, and α is H's; R is drawn too, the
+        // lecture's vector.
+        let (r, r_label) = if blinn {
+            (2.0 * normal * t.n_dot_l - t.l, name("R"))
         } else {
-            out.push(one(
-                &name("R"),
-                format!("{}{alpha}", name("R")),
-                style::R,
-                t.r.normalize_or_zero(),
-            ));
+            (t.r, format!("{}{alpha}", name("R")))
+        };
+        out.push(one(&name("R"), r_label, style::R, r.normalize_or_zero()));
+        if blinn {
+            let h_label = format!("{}{alpha}", name("H"));
+            out.push(one(&name("H"), h_label, style::H, t.r));
         }
     }
     Some((point, out))
