@@ -140,10 +140,7 @@ fn in_range(values: &[f32], range: std::ops::RangeInclusive<f32>) -> Result<(), 
 
 fn non_negative(values: &[f32]) -> Result<(), String> {
     let max = MAX_LIGHTING_VALUE as f32;
-    if values
-        .iter()
-        .all(|v| v.is_finite() && (0.0..=max).contains(v))
-    {
+    if values.iter().all(|v| (0.0..=max).contains(v)) {
         Ok(())
     } else {
         Err(format!("values in 0..={max:e}, not {values:?}"))
