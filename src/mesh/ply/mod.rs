@@ -130,16 +130,14 @@ impl Roles {
         };
         let element = &header.elements[v];
         let scalar = |name: &str| -> Result<Option<usize>, (usize, String)> {
-            match element.property(name) {
-                None => Ok(None),
-                Some(i) => match element.properties[i].kind {
-                    Kind::Scalar(_) => Ok(Some(i)),
-                    Kind::List { .. } => Err((
-                        element.line,
-                        format!("vertex property {name} is a list; it must be a number"),
-                    )),
-                },
-            }
+            let scalar = |i: usize| match element.properties[i].kind {
+                Kind::Scalar(_) => Ok(i),
+                Kind::List { .. } => Err((
+                    element.line,
+                    format!("vertex property {name} is a list; it must be a number"),
+                )),
+            };
+            element.property(name).map(scalar).transpose()
         };
         let three = |names: [&str; 3]| -> Result<Option<[usize; 3]>, (usize, String)> {
             let found = [scalar(names[0])?, scalar(names[1])?, scalar(names[2])?];
@@ -174,30 +172,25 @@ impl Roles {
                 }
             }
         }
-        let face = match header.elements.iter().position(|e| e.name == "face") {
-            None => None,
-            Some(f) => {
-                let element = &header.elements[f];
-                let list = element
-                    .property("vertex_indices")
-                    .or_else(|| element.property("vertex_index"));
-                match list.map(|i| (i, element.properties[i].kind)) {
-                    Some((i, Kind::List { item, .. })) if item.is_integer() => Some((f, i)),
-                    Some(_) => {
-                        return Err((
-                            element.line,
-                            "the face's vertex_indices must be a list of integers".to_string(),
-                        ));
-                    }
-                    None => {
-                        return Err((
-                            element.line,
-                            "the face element has no vertex_indices list".to_string(),
-                        ));
-                    }
-                }
+        let face_list = |f: usize| {
+            let element = &header.elements[f];
+            let list = element
+                .property("vertex_indices")
+                .or_else(|| element.property("vertex_index"));
+            match list.map(|i| (i, element.properties[i].kind)) {
+                Some((i, Kind::List { item, .. })) if item.is_integer() => Ok((f, i)),
+                Some(_) => Err((
+                    element.line,
+                    "the face's vertex_indices must be a list of integers".to_string(),
+                )),
+                None => Err((
+                    element.line,
+                    "the face element has no vertex_indices list".to_string(),
+                )),
             }
         };
+        let face = header.elements.iter().position(|e| e.name == "face");
+        let face = face.map(face_list).transpose()?;
         Ok(Roles {
             vertex,
             vertex_count: element.count,
