@@ -195,13 +195,8 @@ impl<'a> Words<'a> {
             self.at += 1;
         }
         let start = self.at;
-        while self
-            .bytes
-            .get(self.at)
-            .is_some_and(|b| !b.is_ascii_whitespace())
-        {
-            self.at += 1;
-        }
+        let rest = &self.bytes[self.at..];
+        self.at += rest.iter().take_while(|b| !b.is_ascii_whitespace()).count();
         if self.at > start {
             self.word_line = self.line;
         }
@@ -210,12 +205,10 @@ impl<'a> Words<'a> {
 
     /// The rest of the current line (a solid's name).
     fn skip_line(&mut self) {
-        while let Some(&b) = self.bytes.get(self.at) {
-            if b == b'\n' {
-                return;
-            }
-            self.at += 1;
-        }
+        self.at += self.bytes[self.at..]
+            .iter()
+            .take_while(|&&b| b != b'\n')
+            .count();
     }
 }
 
