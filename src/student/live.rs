@@ -42,11 +42,9 @@ impl LiveScene {
             scene: scene.clone(),
         };
         check_scene(shader, &named, &as_is)?;
-        let all = if scene.shading.terms == Terms::ALL {
-            None
-        } else {
-            Some(render::prepare(&with_terms(scene, Terms::ALL))?)
-        };
+        let all = (scene.shading.terms != Terms::ALL)
+            .then(|| render::prepare(&with_terms(scene, Terms::ALL)))
+            .transpose()?;
         let compiled = shader.compile(as_is.plan.variant.flat)?;
         let renderer = StudentRenderer::new(
             gpu,

@@ -64,11 +64,9 @@ pub fn student_pictures(
         let as_is = render::prepare(&scene.scene)?;
         // Every term, so that the meshes carry normals wherever a light reaches a material
         // (the scene's own plan leaves them out where its terms need none).
-        let all = if scene.scene.shading.terms == Terms::ALL {
-            None
-        } else {
-            Some(render::prepare(&with_terms(&scene.scene, Terms::ALL))?)
-        };
+        let all = (scene.scene.shading.terms != Terms::ALL)
+            .then(|| render::prepare(&with_terms(&scene.scene, Terms::ALL)))
+            .transpose()?;
         let meshes = all.as_ref().unwrap_or(&as_is);
         let compiled = shader.compile(as_is.plan.variant.flat)?;
         let mut renderer = StudentRenderer::new(gpu, &compiled, shader.interface(), meshes)?;
