@@ -121,9 +121,8 @@ impl Var {
     /// `1` on, `0` (or unset) off.
     fn switch(&self) -> Result<bool, Error> {
         match self.value.as_ref().map(|v| v.to_str()) {
-            None => Ok(false),
+            None | Some(Some("0")) => Ok(false),
             Some(Some("1")) => Ok(true),
-            Some(Some("0")) => Ok(false),
             Some(_) => Err(self.refused("must be 1 (on) or 0 (off)")),
         }
     }
