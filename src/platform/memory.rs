@@ -98,25 +98,23 @@ fn status_kib(status: &str, field: &str) -> Option<u64> {
         .ok()
 }
 
+/// Field `n` (from 0) after the command name of a /proc/<pid>/stat line: the name is in
+/// parentheses and may hold spaces.
+fn stat_field(stat: &str, n: usize) -> Option<&str> {
+    stat.rsplit_once(')')?.1.split_whitespace().nth(n)
+}
+
 /// utime + stime in seconds, from a /proc/<pid>/stat line at `ticks_per_second`.
 fn stat_cpu_seconds(stat: &str, ticks_per_second: f64) -> Option<f64> {
-    // Fields after the command name (which is in parentheses and may hold spaces).
-    let rest = stat.rsplit_once(')')?.1;
-    let fields: Vec<&str> = rest.split_whitespace().collect();
     // utime and stime are fields 14 and 15 of the line: 12 and 13 after the name.
-    let ticks = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
-    Some(ticks / ticks_per_second)
+    let ticks = |n| stat_field(stat, n)?.parse::<f64>().ok();
+    Some((ticks(11)? + ticks(12)?) / ticks_per_second)
 }
 
 /// minflt, from a /proc/<pid>/stat line.
 fn stat_minor_faults(stat: &str) -> Option<u64> {
     // minflt is field 10 of the line: 7 after the name.
-    stat.rsplit_once(')')?
-        .1
-        .split_whitespace()
-        .nth(7)?
-        .parse()
-        .ok()
+    stat_field(stat, 7)?.parse().ok()
 }
 
 /// The mappings of a /proc/<pid>/smaps text with their resident KiB, largest first.
