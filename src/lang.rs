@@ -55,8 +55,7 @@ impl Lang {
     pub fn from_locale_env(var: impl Fn(&str) -> Option<String>) -> Lang {
         ["LC_ALL", "LC_MESSAGES", "LANG"]
             .into_iter()
-            .filter_map(|name| var(name).filter(|v| !v.is_empty()))
-            .next()
+            .find_map(|name| var(name).filter(|v| !v.is_empty()))
             .and_then(|v| Lang::of_locale(&v))
             .unwrap_or_default()
     }
