@@ -54,31 +54,21 @@ pub fn vertex_module(variant: &VertexVariant) -> Option<Vec<u32>> {
             .find(|(colors, _)| variant.lit() && !variant.flat && *colors == variant.colors)
             .map(|(_, bytes)| words(bytes));
     }
-    VERTEX_MODULES
-        .iter()
-        .find(|(v, _)| v == variant)
-        .map(|(_, bytes)| words(bytes))
+    baked(VERTEX_MODULES, variant)
 }
 
 /// The fragment module for a variant: the per-fragment lighting of its terms and lights, or
 /// the colour pass-through (flat or smooth input).
 pub fn fragment_module_for(variant: &VertexVariant) -> Option<Vec<u32>> {
     if variant.per_fragment {
-        return LIT_FRAGMENT_MODULES
-            .iter()
-            .find(|(v, _)| v == variant)
-            .map(|(_, bytes)| words(bytes));
+        return baked(LIT_FRAGMENT_MODULES, variant);
     }
     Some(fragment_module(variant.flat, variant.extended))
 }
 
 /// The fragment module (flat or smooth input; with the back colour when extended).
 pub fn fragment_module(flat: bool, extended: bool) -> Vec<u32> {
-    let (_, bytes) = FRAGMENT_MODULES
-        .iter()
-        .find(|(k, _)| *k == (flat, extended))
-        .expect("build.rs bakes every fragment variant");
-    words(bytes)
+    baked(FRAGMENT_MODULES, &(flat, extended)).expect("build.rs bakes every fragment variant")
 }
 
 /// The overlay `vertices` module for a scene of `variant` (`src/render/overlay_gpu.rs`): the
@@ -89,18 +79,12 @@ pub fn overlay_dot_module(variant: &VertexVariant) -> Option<Vec<u32>> {
         per_fragment: false,
         ..*variant
     };
-    OVERLAY_DOT_MODULES
-        .iter()
-        .find(|(v, _)| *v == key)
-        .map(|(_, bytes)| words(bytes))
+    baked(OVERLAY_DOT_MODULES, &key)
 }
 
 /// The overlay `lights` module for a frame block of this light loop and layout.
 pub fn overlay_light_module(lights: LightLoop, extended: bool) -> Option<Vec<u32>> {
-    OVERLAY_LIGHT_MODULES
-        .iter()
-        .find(|(k, _)| *k == (lights, extended))
-        .map(|(_, bytes)| words(bytes))
+    baked(OVERLAY_LIGHT_MODULES, &(lights, extended))
 }
 
 /// The overlay modules with one variant each.
@@ -165,6 +149,14 @@ pub fn all_modules() -> Vec<(String, Vec<u32>)> {
         out.push((name.to_string(), words(bytes)));
     }
     out
+}
+
+/// The module `table` holds for `key`, if build.rs baked one.
+fn baked<K: PartialEq>(table: &[(K, &[u8])], key: &K) -> Option<Vec<u32>> {
+    table
+        .iter()
+        .find(|(k, _)| k == key)
+        .map(|(_, bytes)| words(bytes))
 }
 
 /// include_bytes! gives no alignment guarantee, so copy into u32 words.
