@@ -28,9 +28,7 @@ pub(super) fn assemble(
     for (_, event) in pieces.iter().flat_map(|p| &p.events) {
         match event {
             Event::Library { name, line } => {
-                if let Some(note) = libraries.read(obj, *line, name, references)? {
-                    notes.push(note);
-                }
+                notes.extend(libraries.read(obj, *line, name, references)?);
             }
             Event::Material { name, line } => {
                 let found = libraries.find(name);
