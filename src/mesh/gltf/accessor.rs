@@ -95,21 +95,17 @@ fn elements<'b>(accessor: &Accessor, buffers: &'b Buffers) -> Result<Elements<'b
 /// One component as f32: floats as they are, integers as their values or, `normalized`, by
 /// glTF's rules (unsigned c / max, signed max(c / max, -1)).
 fn component(bytes: &[u8], kind: DataType, normalized: bool) -> f32 {
+    let two = || [bytes[0], bytes[1]];
     match kind {
         DataType::F32 => f32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]),
         DataType::U8 if normalized => f32::from(bytes[0]) / 255.0,
         DataType::U8 => f32::from(bytes[0]),
         DataType::I8 if normalized => (f32::from(bytes[0] as i8) / 127.0).max(-1.0),
         DataType::I8 => f32::from(bytes[0] as i8),
-        DataType::U16 | DataType::I16 => {
-            let raw = [bytes[0], bytes[1]];
-            match (kind, normalized) {
-                (DataType::U16, true) => f32::from(u16::from_le_bytes(raw)) / 65535.0,
-                (DataType::U16, false) => f32::from(u16::from_le_bytes(raw)),
-                (_, true) => (f32::from(i16::from_le_bytes(raw)) / 32767.0).max(-1.0),
-                _ => f32::from(i16::from_le_bytes(raw)),
-            }
-        }
+        DataType::U16 if normalized => f32::from(u16::from_le_bytes(two())) / 65535.0,
+        DataType::U16 => f32::from(u16::from_le_bytes(two())),
+        DataType::I16 if normalized => (f32::from(i16::from_le_bytes(two())) / 32767.0).max(-1.0),
+        DataType::I16 => f32::from(i16::from_le_bytes(two())),
         DataType::U32 => u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]) as f32,
     }
 }
