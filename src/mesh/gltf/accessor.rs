@@ -64,25 +64,22 @@ fn elements<'b>(accessor: &Accessor, buffers: &'b Buffers) -> Result<Elements<'b
         ));
     };
     let count = accessor.count();
-    if count == 0 {
-        return Ok(Elements {
-            bytes: &[],
-            stride,
-            count,
-            kind,
-        });
-    }
-    let end = (count - 1)
-        .checked_mul(stride)
-        .and_then(|b| b.checked_add(size))
-        .and_then(|b| b.checked_add(accessor.offset()));
-    let Some(bytes) = end.and_then(|end| view_bytes.get(accessor.offset()..end)) else {
-        return Err(format!(
-            "{name}: {count} elements of {size} bytes every {stride} from byte {} do not fit \
-             its buffer view ({} bytes)",
-            accessor.offset(),
-            view_bytes.len()
-        ));
+    let bytes = if count == 0 {
+        &[]
+    } else {
+        let end = (count - 1)
+            .checked_mul(stride)
+            .and_then(|b| b.checked_add(size))
+            .and_then(|b| b.checked_add(accessor.offset()));
+        let Some(bytes) = end.and_then(|end| view_bytes.get(accessor.offset()..end)) else {
+            return Err(format!(
+                "{name}: {count} elements of {size} bytes every {stride} from byte {} do not \
+                 fit its buffer view ({} bytes)",
+                accessor.offset(),
+                view_bytes.len()
+            ));
+        };
+        bytes
     };
     Ok(Elements {
         bytes,
