@@ -128,6 +128,19 @@ pub struct MaterialOverride {
     pub ke: Option<DVec3>,
 }
 
+/// Every constant of the material given: the override that replaces a material whole.
+impl From<Material> for MaterialOverride {
+    fn from(m: Material) -> Self {
+        MaterialOverride {
+            ka: Some(m.ka),
+            kd: Some(m.kd),
+            ks: Some(m.ks),
+            shininess: Some(m.shininess),
+            ke: Some(m.ke),
+        }
+    }
+}
+
 impl MaterialOverride {
     /// `base` with each constant this table gives replaced.
     pub fn apply(&self, base: Material) -> Material {

@@ -3,7 +3,7 @@
 
 use glam::{DVec3, DVec4};
 use gouraud::lighting::camera;
-use gouraud::scene::{LightSpace, MaterialOverride, NormalSource, Scene, ShadingMode};
+use gouraud::scene::{LightSpace, Material, MaterialOverride, NormalSource, Scene, ShadingMode};
 
 use crate::camera::OrbitCamera;
 
@@ -12,10 +12,7 @@ use crate::camera::OrbitCamera;
 pub fn presets() -> [(&'static str, MaterialOverride); 4] {
     [
         // Chalk: diffuse only, no highlight (OpenGL's default material).
-        (
-            "matte",
-            preset([0.2, 0.2, 0.2], [0.8, 0.8, 0.8], [0.0, 0.0, 0.0], 0.0),
-        ),
+        ("matte", Material::default().into()),
         // Exercise 48, polished red plastic: red ka and kd, a white highlight (plastic reflects
         // the light's own colour), a high exponent for a small, sharp highlight.
         (
@@ -38,13 +35,14 @@ pub fn presets() -> [(&'static str, MaterialOverride); 4] {
 
 /// A preset's ka, kd, ks and n (no emission).
 fn preset(ka: [f64; 3], kd: [f64; 3], ks: [f64; 3], shininess: f64) -> MaterialOverride {
-    MaterialOverride {
-        ka: Some(DVec3::from_array(ka)),
-        kd: Some(DVec3::from_array(kd)),
-        ks: Some(DVec3::from_array(ks)),
-        shininess: Some(shininess),
-        ke: Some(DVec3::ZERO),
+    Material {
+        ka: DVec3::from_array(ka),
+        kd: DVec3::from_array(kd),
+        ks: DVec3::from_array(ks),
+        shininess,
+        ke: DVec3::ZERO,
     }
+    .into()
 }
 
 #[derive(Clone)]
