@@ -102,11 +102,7 @@ impl BatchRenderer {
         }
         // The device has its copy now: free the host's vertex and index data (the groups stay,
         // for the uniform blocks). Counted first, for reports.
-        let vertices = prepared
-            .objects
-            .iter()
-            .map(|o| o.mesh.positions.len())
-            .sum();
+        let vertices = prepared.vertex_count();
         let triangles = prepared.triangle_count();
         for object in &mut prepared.objects {
             object.mesh.positions = Vec::new();

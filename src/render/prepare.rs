@@ -117,6 +117,11 @@ impl PreparedScene {
         self.objects.iter().map(|o| o.mesh.triangle_count()).sum()
     }
 
+    /// Vertices over every object (what is uploaded, one per distinct corner).
+    pub fn vertex_count(&self) -> usize {
+        self.objects.iter().map(|o| o.mesh.positions.len()).sum()
+    }
+
     fn unsupported(&self, message: String) -> Error {
         Error::Unsupported {
             scene: self.name.clone(),

@@ -146,11 +146,7 @@ fn resources(out: &mut Vec<String>, prepared: &PreparedScene, renderer: &Rendere
 /// How many vertices the scene uploads, and why that many: with normals, one per distinct
 /// (position, normal) over the corners, or in flat shading about one per triangle.
 fn vertices_line(prepared: &PreparedScene) -> String {
-    let vertices: usize = prepared
-        .objects
-        .iter()
-        .map(|o| o.mesh.positions.len())
-        .sum();
+    let vertices = prepared.vertex_count();
     let triangles = prepared.triangle_count();
     let provoking = prepared
         .objects

@@ -256,11 +256,7 @@ fn measured(
         level: spec.level,
         tessellation,
         triangles: prepared.triangle_count(),
-        vertices: prepared
-            .objects
-            .iter()
-            .map(|o| o.mesh.positions.len())
-            .sum(),
+        vertices: prepared.vertex_count(),
         time_s: times.gpu.unwrap_or(times.wall),
         gpu_time_s: times.gpu,
         wall_time_s: times.wall,
