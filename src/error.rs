@@ -77,6 +77,9 @@ pub fn is_bad_input_chain<'a>(
         if let Some(e) = e.downcast_ref::<VkError>() {
             return e.is_bad_input();
         }
+        if let Some(e) = e.downcast_ref::<crate::student::StudentError>() {
+            return e.is_bad_input();
+        }
         if let Some(e) = e.downcast_ref::<MeshError>() {
             return !matches!(e, MeshError::Memory { .. });
         }

@@ -66,13 +66,6 @@ enum SceneRef {
     File(PathBuf),
 }
 
-fn student_failure(e: StudentError) -> Failure {
-    Failure {
-        bad_input: e.is_bad_input(),
-        error: anyhow::Error::new(e),
-    }
-}
-
 fn load_scenes(refs: &[SceneRef]) -> Result<Vec<CheckScene>, Failure> {
     let mut scenes = refs
         .iter()
@@ -116,10 +109,10 @@ pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
             args.timeout
         )));
     }
-    let vertex = ShaderSource::read(&args.shader).map_err(student_failure)?;
+    let vertex = ShaderSource::read(&args.shader)?;
     let fragment = args.frag.as_deref().map(ShaderSource::read);
-    let fragment = fragment.transpose().map_err(student_failure)?;
-    let shader = StudentShader::new(vertex.clone(), fragment.clone()).map_err(student_failure)?;
+    let fragment = fragment.transpose()?;
+    let shader = StudentShader::new(vertex.clone(), fragment.clone())?;
     for note in &shader.interface().notes {
         eprintln!("gouraud: note: {note}");
     }
@@ -147,7 +140,7 @@ pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
     let gpu = Gpu::new(&gpu_options(&job.device, settings))?;
     let mut lecture = Vec::with_capacity(scenes.len());
     for scene in &scenes {
-        lecture.push(student::lecture_pictures(&gpu, scene).map_err(student_failure)?);
+        lecture.push(student::lecture_pictures(&gpu, scene)?);
     }
     let frames = student::frame_count(&scenes);
     let yours = worker.collect(frames, Duration::from_secs_f64(args.timeout), &job.dir)?;
@@ -200,7 +193,7 @@ fn check_receivable(shader: &StudentShader, scenes: &[CheckScene]) -> Result<(),
                     None => refused.push((vec![scene], message)),
                 }
             }
-            Err(e) => return Err(student_failure(e)),
+            Err(e) => return Err(e.into()),
         }
     }
     if refused.is_empty() {
@@ -227,15 +220,11 @@ fn judge(
     let mut heat_maps = Vec::new();
     let mut yours = yours.iter();
     for (scene, pictures) in scenes.iter().zip(lecture) {
+        // The student's pictures, one a pass, in the lecture's order.
         let pairs: Vec<(&'static str, &RgbImage, &RgbImage)> = pictures
             .iter()
-            .map(|p| {
-                (
-                    p.pass.term,
-                    &p.image,
-                    yours.next().expect("a picture a frame"),
-                )
-            })
+            .zip(yours.by_ref())
+            .map(|(p, y)| (p.pass.term, &p.image, y))
             .collect();
         let verdict = student::scene_verdict(&scene.name, &pairs);
         let last = pictures.last().expect("a scene has a pass");
@@ -498,7 +487,7 @@ pub fn worker(settings: &Settings) -> Result<(), Failure> {
     let mut input = Vec::new();
     std::io::Read::read_to_end(&mut std::io::stdin(), &mut input).context("reading the job")?;
     let job: Job = serde_json::from_slice(&input).context("the job is not what check sends")?;
-    let shader = StudentShader::new(job.vertex, job.fragment).map_err(student_failure)?;
+    let shader = StudentShader::new(job.vertex, job.fragment)?;
     let scenes = load_scenes(&job.scenes)?;
     let gpu = Gpu::new(&gpu_options(&job.device, settings))?;
     let internal = |message| StudentError::Vulkan(gouraud::vk::VkError::Internal(message));
@@ -515,8 +504,7 @@ pub fn worker(settings: &Settings) -> Result<(), Failure> {
                 .map_err(|e| internal(format!("cannot write a picture: {e}")))?;
             say(format!("done {k} {} {}", image.width(), image.height()))
         }
-    })
-    .map_err(student_failure)?;
+    })?;
     Ok(crate::finish(gpu)?)
 }
 
