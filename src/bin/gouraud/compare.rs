@@ -83,25 +83,26 @@ struct JsonOutcome<'a> {
     passed: bool,
 }
 
-/// "FLIP mean 0.012345 <= 0.05" or "max 40 > 39".
-fn describe(c: &CheckResult, metric: Metric) -> String {
-    let relation = if c.passed { "<=" } else { ">" };
-    let (what, limit) = match c.check {
-        Check::Mean(t) => (
-            match metric {
-                Metric::Flip => format!("FLIP mean {:.6}", c.value),
-                Metric::Rmse => format!("RMSE {:.6}", c.value),
-                Metric::Max => format!("max {} levels", c.value),
-            },
-            t,
-        ),
+/// A check's kind (as the JSON names it), its percentile if any and its threshold.
+fn parts(check: Check) -> (&'static str, Option<f64>, f64) {
+    match check {
+        Check::Mean(t) => ("mean", None, t),
         Check::Percentile {
             percentile,
             threshold,
-        } => (
-            format!("FLIP weighted p{} {:.6}", percentile * 100.0, c.value),
-            threshold,
-        ),
+        } => ("percentile", Some(percentile), threshold),
+    }
+}
+
+/// "FLIP mean 0.012345 <= 0.05" or "max 40 > 39".
+fn describe(c: &CheckResult, metric: Metric) -> String {
+    let relation = if c.passed { "<=" } else { ">" };
+    let (_, percentile, limit) = parts(c.check);
+    let what = match (percentile, metric) {
+        (Some(p), _) => format!("FLIP weighted p{} {:.6}", p * 100.0, c.value),
+        (None, Metric::Flip) => format!("FLIP mean {:.6}", c.value),
+        (None, Metric::Rmse) => format!("RMSE {:.6}", c.value),
+        (None, Metric::Max) => format!("max {} levels", c.value),
     };
     format!("{what} {relation} {limit}")
 }
@@ -142,13 +143,7 @@ pub fn run(args: CompareArgs) -> Result<(), Failure> {
                 .checks
                 .iter()
                 .map(|c| {
-                    let (kind, percentile, threshold) = match c.check {
-                        Check::Mean(t) => ("mean", None, t),
-                        Check::Percentile {
-                            percentile,
-                            threshold,
-                        } => ("percentile", Some(percentile), threshold),
-                    };
+                    let (kind, percentile, threshold) = parts(c.check);
                     JsonCheck {
                         kind,
                         percentile,
