@@ -182,17 +182,9 @@ pub struct Bench<'a> {
     /// The device has timestamps (the renderer times each frame's passes with them).
     pub timestamps: bool,
     pub frames: u32,
-    pub subpixel_bits: u32,
-    pub device: String,
-}
-
-impl Bench<'_> {
     /// The f64 pipeline's rasterisation rules: the device's sub-pixel grid.
-    fn raster(&self) -> RasterOptions {
-        RasterOptions {
-            subpixel_bits: Some(self.subpixel_bits),
-        }
-    }
+    pub raster: RasterOptions,
+    pub device: String,
 }
 
 /// The sweep of one scene (spheres and planes, or a ladder of its meshes): its levels, its
@@ -319,11 +311,14 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
         super::shard::check_fits(shard, plan.len(), "runs").map_err(bad_input)?;
     }
     let gpu = Gpu::new(&gpu_options(&args.device, settings))?;
+    let subpixel_bits = gpu.info().limits.sub_pixel_precision_bits;
     let bench = Bench {
         gpu: &gpu,
         timestamps: TimestampQueries::new(&gpu, 2)?.is_some(),
         frames,
-        subpixel_bits: gpu.info().limits.sub_pixel_precision_bits,
+        raster: RasterOptions {
+            subpixel_bits: Some(subpixel_bits),
+        },
         device: format!("{} ({})", gpu.info().name, gpu.info().driver_info),
     };
     let (index, count) = shard.unwrap_or((0, 1));
@@ -331,7 +326,8 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
         .iter()
         .copied()
         .enumerate()
-        .filter(|(k, _)| k % count == index)
+        .skip(index)
+        .step_by(count)
         .collect();
 
     std::fs::create_dir_all(out.join("heat"))
@@ -348,7 +344,7 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
         quick: args.quick,
         reference,
         peak,
-        subpixel_bits: bench.subpixel_bits,
+        subpixel_bits,
         notes,
     };
     let reference_path = out.join(reference_name(setup.reference));

@@ -117,7 +117,7 @@ impl Sweep for Ladder {
     /// Shades the full scene per fragment in f64.
     fn reference(&mut self, bench: &Bench) -> MadeReference {
         // The fragment scene holds the full meshes until a level is set.
-        let reference = reference::render_f64(&self.prepared[FRAGMENT], bench.raster());
+        let reference = reference::render_f64(&self.prepared[FRAGMENT], bench.raster);
         let rgb = reference.to_rgb8();
         self.reference = Some((reference, rgb.clone()));
         let kind = ReferenceKind::FullMeshPerFragment;
@@ -132,7 +132,7 @@ impl Sweep for Ladder {
                 reference.clone()
             } else {
                 self.hold(FRAGMENT, spec.level)?;
-                reference::render_f64(&self.prepared[FRAGMENT], bench.raster())
+                reference::render_f64(&self.prepared[FRAGMENT], bench.raster)
             };
             let rgb = picture.to_rgb8();
             self.level_fragment = Some((spec.level, picture, rgb));
@@ -145,7 +145,7 @@ impl Sweep for Ladder {
         let same_mode = if spec.mode == FRAGMENT {
             level_rgb.clone()
         } else {
-            reference::render_f64(prepared, bench.raster()).to_rgb8()
+            reference::render_f64(prepared, bench.raster).to_rgb8()
         };
         let against = Against {
             reference: reference_rgb,
@@ -164,15 +164,13 @@ impl Sweep for Ladder {
 /// The ladder's levels (coarse to full), and a note for each level left out: one no mesh is large enough for (a mesh of fewer than 64
 /// triangles has no 64th), or one the simplifier could not bring below the next finer level.
 fn build_levels(raws: &[Option<(String, RawMesh)>]) -> (Vec<Level>, Vec<String>) {
+    // Each object's mesh at the level, or else as loaded (none for a shape).
     let count = |level: &[Option<RawMesh>]| -> usize {
         level
             .iter()
             .zip(raws)
-            .map(|(l, r)| match (l, r) {
-                (Some(l), _) => l.triangles.len(),
-                (None, Some((_, r))) => r.triangles.len(),
-                (None, None) => 0,
-            })
+            .map(|(l, r)| l.as_ref().or(r.as_ref().map(|(_, r)| r)))
+            .map(|mesh| mesh.map_or(0, |m| m.triangles.len()))
             .sum()
     };
     let mut notes = Vec::new();

@@ -66,18 +66,16 @@ pub fn write_shard(
     planned_runs: usize,
     runs: &[(usize, Run)],
 ) -> Result<PathBuf, Failure> {
-    let mut shard_runs = Vec::with_capacity(runs.len());
-    for (position, run) in runs {
-        let pictures = [&run.heat_map, &run.flip_map, &run.image]
-            .into_iter()
-            .map(|p| picture(dir, p))
-            .collect::<Result<_, _>>()?;
-        shard_runs.push(ShardRun {
+    let shard_runs = runs.iter().map(|(position, run)| {
+        let pictures = [&run.heat_map, &run.flip_map, &run.image].into_iter();
+        Ok(ShardRun {
             position: *position,
             run: run.clone(),
-            pictures,
-        });
-    }
+            pictures: pictures
+                .map(|p| picture(dir, p))
+                .collect::<Result<_, _>>()?,
+        })
+    });
     let shard = ShardFile {
         format: FORMAT.to_string(),
         gouraud_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -86,7 +84,7 @@ pub fn write_shard(
         identity: identity.clone(),
         setup: setup.clone(),
         planned_runs,
-        runs: shard_runs,
+        runs: shard_runs.collect::<Result<_, Failure>>()?,
         reference: picture(dir, reference_name(setup.reference))?,
     };
     let path = dir.join(shard_name(index, count));

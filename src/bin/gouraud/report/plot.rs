@@ -52,16 +52,14 @@ fn panel(
             .label_style(("sans-serif", 15))
             .draw()?;
     } else {
-        // Decade grid lines only.
-        let mut x = x0;
-        while x <= x1 * 1.0001 {
-            chart.draw_series(LineSeries::new([(x, y0), (x, y1)], BLACK.mix(0.2)))?;
-            x *= 10.0;
-        }
-        let mut y = y0;
-        while y <= y1 * 1.0001 {
-            chart.draw_series(LineSeries::new([(x0, y), (x1, y)], BLACK.mix(0.2)))?;
-            y *= 10.0;
+        // Decade grid lines only: the x axis' first, then the y axis'.
+        let decades = |from: f64, to: f64| {
+            std::iter::successors(Some(from), |v| Some(v * 10.0))
+                .take_while(move |v| *v <= to * 1.0001)
+        };
+        let verticals = decades(x0, x1).map(|x| [(x, y0), (x, y1)]);
+        for line in verticals.chain(decades(y0, y1).map(|y| [(x0, y), (x1, y)])) {
+            chart.draw_series(LineSeries::new(line, BLACK.mix(0.2)))?;
         }
     }
     for ((_, mode), color) in MODES.iter().zip(COLORS) {

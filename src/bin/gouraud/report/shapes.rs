@@ -108,7 +108,7 @@ impl Sweep for Shapes {
         scene.shading.mode = MODES[spec.mode].0;
         let prepared = prepare_tessellated(&scene, p_level)?;
         let (image, times) = render_timed(bench, &prepared)?;
-        let f64_reference = reference::render_f64(&prepared, bench.raster());
+        let f64_reference = reference::render_f64(&prepared, bench.raster);
         let against = Against {
             reference: &exact.rgb,
             peak: exact.peak,
