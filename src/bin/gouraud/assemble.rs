@@ -181,10 +181,7 @@ pub fn find_frames(
     if found.is_empty() {
         return Err(format!("frames '{text}': no file in {shown} matches it"));
     }
-    let (low, high) = match expected {
-        Some(n) => (0, n - 1),
-        None => (found[0].0, found[found.len() - 1].0),
-    };
+    let (low, high) = expected.map_or((found[0].0, found[found.len() - 1].0), |n| (0, n - 1));
     let beyond = found.iter().filter(|(f, _)| *f > high).count();
     found.retain(|(f, _)| *f <= high);
     for (k, want) in (low..=high).enumerate() {

@@ -117,24 +117,16 @@ fn progress_bar(len: usize, template: &str) -> indicatif::ProgressBar {
     indicatif::ProgressBar::new(len as u64).with_style(style)
 }
 
-/// A reader that closes its end early (`gouraud probe ... | head`) ends the process as it ends
-/// other Unix tools, by SIGPIPE, instead of making the next `println!` panic (Rust ignores
-/// SIGPIPE by default).
-#[cfg(unix)]
-fn end_quietly_on_a_closed_pipe() {
-    // SAFETY: called first in main, before any other thread exists; SIG_DFL is a valid handler.
+fn main() -> ExitCode {
+    gouraud::platform::memory::fix_allocator_thresholds();
+    // A reader that closes its end early (`gouraud probe ... | head`) ends the process as it
+    // ends other Unix tools, by SIGPIPE, instead of making the next `println!` panic (Rust
+    // ignores SIGPIPE by default); elsewhere a closed pipe is an ordinary write error.
+    // SAFETY: before any other thread exists; SIG_DFL is a valid handler.
+    #[cfg(unix)]
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-}
-
-/// Elsewhere a closed pipe is an ordinary write error.
-#[cfg(not(unix))]
-fn end_quietly_on_a_closed_pipe() {}
-
-fn main() -> ExitCode {
-    gouraud::platform::memory::fix_allocator_thresholds();
-    end_quietly_on_a_closed_pipe();
     let cli = Cli::parse();
     let settings = gouraud::Settings::from_vars(|name| std::env::var_os(name));
     match settings.map_err(Failure::from).and_then(|settings| {
