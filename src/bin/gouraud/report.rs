@@ -169,12 +169,9 @@ pub struct RunSpec {
     pub mode: usize,
 }
 
-/// The pictures a run leaves, relative to the output folder.
-pub struct RunImages {
-    pub heat_map: RgbImage,
-    pub flip_map: RgbImage,
-    pub image: RgbImage,
-}
+/// The pictures a run leaves (the per-channel heat map, FLIP's map, the picture), each with
+/// its path relative to the output folder (as its `Run` names it).
+pub type RunImages = [(String, RgbImage); 3];
 
 /// What every run is rendered and timed with.
 pub struct Bench<'a> {
@@ -264,11 +261,14 @@ fn measured(
         flip_map: format!("heat/flip_{stem}.png"),
         image: format!("render/{stem}.png"),
     };
-    let images = RunImages {
-        heat_map: gouraud::reference::heat_map(&image, reference),
-        flip_map: flip.heat_map(),
-        image,
-    };
+    let images = [
+        (
+            run.heat_map.clone(),
+            gouraud::reference::heat_map(&image, reference),
+        ),
+        (run.flip_map.clone(), flip.heat_map()),
+        (run.image.clone(), image),
+    ];
     (run, images)
 }
 
@@ -347,8 +347,7 @@ pub fn run(args: ReportArgs, settings: &gouraud::Settings) -> Result<(), Failure
         subpixel_bits,
         notes,
     };
-    let reference_path = out.join(reference_name(setup.reference));
-    gouraud::output::write_png(&reference_picture, &reference_path)?;
+    gouraud::output::write_png(&reference_picture, &out.join(reference_name(reference)))?;
     drop(reference_picture);
 
     let runs = make_runs(sweep.as_mut(), &mine, &bench, &out)?;
@@ -394,11 +393,7 @@ fn make_runs(
     for &(k, spec) in mine {
         progress.set_message(format!("{}, level {}", MODES[spec.mode].1, spec.level));
         let (run, images) = sweep.run(spec, bench)?;
-        for (path, image) in [
-            (&run.heat_map, &images.heat_map),
-            (&run.flip_map, &images.flip_map),
-            (&run.image, &images.image),
-        ] {
+        for (path, image) in &images {
             gouraud::output::write_png(image, &out.join(path))?;
         }
         runs.push((k, run));

@@ -154,8 +154,9 @@ impl Sweep for Ladder {
             coverage: [&reference.covered, &level_fragment.covered],
         };
         let label = self.levels[spec.level].label.clone();
+        let shading = reference::compare(&image, level_rgb, None);
         let (mut run, images) = measured(spec, bench, prepared, label, image, times, against);
-        run.shading = Some(reference::compare(&images.image, level_rgb, None));
+        run.shading = Some(shading);
         run.geometry = Some(reference::compare(level_rgb, reference_rgb, None));
         Ok((run, images))
     }
