@@ -99,9 +99,7 @@ impl Pattern {
         let digits = path
             .strip_prefix(&self.prefix)?
             .strip_suffix(&self.suffix)?;
-        if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
-            return None;
-        }
+        // Written back, the number must give `path` again: `+7` or `7` are not `%04d`'s 0007.
         let frame = digits.parse().ok()?;
         (self.path(frame).to_str() == Some(path)).then_some(frame)
     }
