@@ -75,21 +75,18 @@ fn load_scenes(refs: &[SceneRef]) -> Result<Vec<CheckScene>, Failure> {
             SceneRef::File(path) => scenes::from_file(path).map_err(Failure::from),
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let mut names: Vec<String> = scenes.iter().map(|s| s.name.clone()).collect();
-    unique_names(&mut names);
-    for (scene, name) in scenes.iter_mut().zip(names) {
-        scene.name = name;
-    }
+    unique_names(scenes.iter_mut().map(|s| &mut s.name));
     Ok(scenes)
 }
 
 /// Scenes are named by their file's stem, so two files of one name in different folders
 /// (`a/x.toml`, `b/x.toml`) would share a verdict name and a heat map: the second and later
 /// become `x-2`, `x-3` ... in the order given (a name already taken is skipped).
-fn unique_names(names: &mut [String]) {
+fn unique_names<'a>(names: impl IntoIterator<Item = &'a mut String>) {
+    let names: Vec<&mut String> = names.into_iter().collect();
     let mut taken: std::collections::HashSet<String> = std::collections::HashSet::new();
-    let firsts: std::collections::HashSet<String> = names.iter().cloned().collect();
-    for name in names.iter_mut() {
+    let firsts: std::collections::HashSet<String> = names.iter().map(|n| n.to_string()).collect();
+    for name in names {
         if taken.insert(name.clone()) {
             continue;
         }
