@@ -40,11 +40,12 @@ pub struct Row {
     pub height: u32,
 }
 
-/// The peak of a 16x16 frame of a cube: what the driver holds whatever the scene.
+/// The sweep's rows, with the device and the date it ran on (scaling.json).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Sweep {
     pub device: String,
     pub date: String,
+    /// The peak of a 16x16 frame of a cube: what the driver holds whatever the scene.
     pub baseline_peak_bytes: Option<u64>,
     pub rows: Vec<Row>,
 }

@@ -141,10 +141,8 @@ fn parse_up(s: &str) -> Result<UpAxis, String> {
 }
 
 fn number(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok(v),
-        _ => Err("expected a finite number".to_string()),
-    }
+    let v = s.trim().parse::<f64>().ok().filter(|v| v.is_finite());
+    v.ok_or_else(|| "expected a finite number".to_string())
 }
 
 /// A finite number that `ok` accepts; `range` says which otherwise.

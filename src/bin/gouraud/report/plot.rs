@@ -116,8 +116,6 @@ fn panel(
 pub fn error_vs_time(setup: &Setup, runs: &[Run], path: &Path) -> Result<Option<String>, Failure> {
     let with_text = crate::chart::register_font();
     let mesh = setup.reference == ReferenceKind::FullMeshPerFragment;
-    // Ladder levels are few and short ("1/16"); a sphere sweep's labels would crowd.
-    let labels = mesh;
     crate::chart::write_plot(path, (1800, 600), |root| {
         let panels = root.split_evenly((1, 3));
         let (reference, whole) = if mesh {
@@ -149,7 +147,9 @@ pub fn error_vs_time(setup: &Setup, runs: &[Run], path: &Path) -> Result<Option<
             ),
         ];
         for (area, (metric, caption, y_desc)) in panels.iter().zip(charts) {
-            panel(area, runs, metric, caption, y_desc, with_text, labels)?;
+            // Points labelled for a ladder only: its levels are few and short ("1/16"); a
+            // sphere sweep's labels would crowd.
+            panel(area, runs, metric, caption, y_desc, with_text, mesh)?;
         }
         Ok(())
     })?;
