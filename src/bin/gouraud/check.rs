@@ -107,8 +107,7 @@ pub fn run(args: CheckArgs, settings: &Settings) -> Result<(), Failure> {
         )));
     }
     let vertex = ShaderSource::read(&args.shader)?;
-    let fragment = args.frag.as_deref().map(ShaderSource::read);
-    let fragment = fragment.transpose()?;
+    let fragment = args.frag.as_deref().map(ShaderSource::read).transpose()?;
     let shader = StudentShader::new(vertex.clone(), fragment.clone())?;
     for note in &shader.interface().notes {
         eprintln!("gouraud: note: {note}");
@@ -349,12 +348,10 @@ impl Worker {
         drop(stdin);
         let stdout = child.stdout.take().expect("piped");
         let (send, lines) = mpsc::channel();
+        // Each line stamped as it arrives, until the output ends or the receiver is gone.
         std::thread::spawn(move || {
-            for line in BufReader::new(stdout).lines().map_while(Result::ok) {
-                if send.send((Instant::now(), line)).is_err() {
-                    break;
-                }
-            }
+            let mut lines = BufReader::new(stdout).lines().map_while(Result::ok);
+            let _ = lines.try_for_each(|line| send.send((Instant::now(), line)));
         });
         let stderr = child.stderr.take().expect("piped");
         let stderr =
