@@ -5,8 +5,13 @@
 
 use std::path::Path;
 
-use plotters::prelude::{BitMapBackend, DrawingArea, IntoDrawingArea, WHITE};
+use plotters::prelude::{BitMapBackend, DrawingArea, IntoDrawingArea, RGBColor, WHITE};
 use plotters::style::FontStyle;
+
+/// The colours of the plots' series.
+pub const PLOT_BLUE: RGBColor = RGBColor(44, 123, 182);
+pub const PLOT_ORANGE: RGBColor = RGBColor(214, 96, 39);
+pub const PLOT_GREEN: RGBColor = RGBColor(26, 152, 80);
 
 /// A plot's whole picture, to split into charts.
 pub type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;

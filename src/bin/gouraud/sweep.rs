@@ -12,7 +12,7 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::bench::Report;
-use crate::chart::{decade_range, register_font};
+use crate::chart::{PLOT_BLUE, PLOT_GREEN, PLOT_ORANGE, decade_range, register_font};
 
 /// The default sizes: (stacks, slices), 2 * slices * (stacks - 1) triangles.
 pub const DEFAULT_SIZES: [(u32, u32); 4] = [(64, 128), (256, 512), (1024, 2048), (2048, 4096)];
@@ -296,11 +296,9 @@ pub fn markdown(sweep: &Sweep) -> String {
 /// Writes scaling.md, scaling.json and scaling.png into `dir`.
 pub fn write(sweep: &Sweep, dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
-    let md = dir.join("scaling.md");
+    let [md, json, png] = ["scaling.md", "scaling.json", "scaling.png"].map(|name| dir.join(name));
     gouraud::output::write_atomic(&md, markdown(sweep).as_bytes())?;
-    let json = dir.join("scaling.json");
     gouraud::output::write_atomic(&json, serde_json::to_string_pretty(sweep)?.as_bytes())?;
-    let png = dir.join("scaling.png");
     plot(sweep, &png)?;
     Ok(vec![md, json, png])
 }
@@ -327,11 +325,8 @@ fn plot(sweep: &Sweep, path: &Path) -> anyhow::Result<()> {
             }),
             ("vertices uploaded", |r| Some(r.vertices as f64)),
         ];
-        let colours = [
-            RGBColor(44, 123, 182),
-            RGBColor(214, 96, 39),
-            RGBColor(26, 152, 80),
-        ];
+        // Vertex, file and face normals' (NORMALS' order).
+        let colours = [PLOT_BLUE, PLOT_ORANGE, PLOT_GREEN];
         let x_range = decade_range(sweep.rows.iter().map(|r| r.triangles as f64));
         for (panel, (name, value)) in panels.iter().zip(columns) {
             let y_range = decade_range(sweep.rows.iter().filter_map(value));

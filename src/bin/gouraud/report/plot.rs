@@ -10,17 +10,15 @@ use plotters::prelude::*;
 
 use super::{MODES, ReferenceKind, Run, Setup};
 use crate::Failure;
+use crate::chart::{PLOT_BLUE, PLOT_GREEN, PLOT_ORANGE};
 
 /// A chart's measure of a run.
 type Metric = fn(&Run) -> f64;
 /// A chart: its measure, its caption and its y axis' description.
 type Chart<'a> = (Metric, &'a str, &'a str);
 
-const COLORS: [RGBColor; 3] = [
-    RGBColor(214, 96, 39),
-    RGBColor(44, 123, 182),
-    RGBColor(26, 152, 80),
-];
+/// Flat, smooth and fragment's (MODES' order).
+const COLORS: [RGBColor; 3] = [PLOT_ORANGE, PLOT_BLUE, PLOT_GREEN];
 
 /// One log-log chart of `metric` against time on `area`.
 fn panel(
