@@ -397,17 +397,12 @@ impl Worker {
                 }
             };
             last = at;
-            let mut words = line.split_whitespace();
-            match (
-                words.next(),
-                words.next().and_then(|w| w.parse::<usize>().ok()),
-            ) {
-                (Some("frame"), Some(_)) => started = Some(at),
-                (Some("done"), Some(k)) => {
-                    let mut dims = words.filter_map(|w| w.parse::<u32>().ok());
-                    let (Some(w), Some(h)) = (dims.next(), dims.next()) else {
-                        return Err(self.failed(&format!("a bad report: {line}")));
-                    };
+            // `frame K` or `done K W H`.
+            let words: Vec<&str> = line.split_whitespace().collect();
+            let number = |i: usize| words.get(i).and_then(|w| w.parse::<u32>().ok());
+            match (words.first().copied(), number(1), number(2), number(3)) {
+                (Some("frame"), Some(_), _, _) => started = Some(at),
+                (Some("done"), Some(k), Some(w), Some(h)) => {
                     let bytes = std::fs::read(dir.join(format!("{k}.rgb")))
                         .context("cannot read the worker's picture")?;
                     let image = RgbImage::from_raw(w, h, bytes)
