@@ -151,12 +151,9 @@ pub fn find_frames(
             "frames '{text}': the frame number must be in the file name, not a folder's"
         ));
     }
-    let first_text = first.to_string_lossy().into_owned();
-    let Some(stem) = first
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .and_then(|name| first_text.strip_suffix(&name).map(str::to_string))
-    else {
+    // The path up to the file name, as the pattern writes it.
+    let (first_text, file) = (first.to_string_lossy(), first.file_name());
+    let Some(stem) = file.and_then(|file| first_text.strip_suffix(&*file.to_string_lossy())) else {
         return Err(format!("frames '{text}': names no file"));
     };
     let folder = match first.parent() {

@@ -189,9 +189,6 @@ pub fn log_log_slope(points: &[(f64, f64)]) -> Option<f64> {
         .filter(|(x, y)| *x > 0.0 && *y > 0.0 && x.is_finite() && y.is_finite())
         .map(|(x, y)| (x.ln(), y.ln()))
         .collect();
-    if logs.len() < 2 {
-        return None;
-    }
     let n = logs.len() as f64;
     let (mx, my) = logs
         .iter()
@@ -199,6 +196,7 @@ pub fn log_log_slope(points: &[(f64, f64)]) -> Option<f64> {
     let (sxy, sxx) = logs.iter().fold((0.0, 0.0), |(a, b), (x, y)| {
         (a + (x - mx) * (y - my), b + (x - mx) * (x - mx))
     });
+    // None for fewer than two sizes (one point is its own mean: sxx is 0).
     (sxx > 0.0).then(|| sxy / sxx)
 }
 
@@ -415,6 +413,8 @@ mod tests {
         let square: Vec<(f64, f64)> = [2.0, 4.0, 8.0].iter().map(|&x| (x, x * x)).collect();
         assert!((log_log_slope(&square).unwrap() - 2.0).abs() < 1e-12);
         assert_eq!(log_log_slope(&[(1.0, 1.0)]), None);
+        assert_eq!(log_log_slope(&[(12345.0, 0.37)]), None);
+        assert_eq!(log_log_slope(&[]), None);
     }
 
     #[test]
