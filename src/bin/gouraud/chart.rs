@@ -1,7 +1,7 @@
-//! What the log-log plots (the report's, the sweep's) share: a font for their text (plotters'
-//! ab_glyph backend takes a TrueType file found at run time, GOURAUD_FONT or one of the
-//! system's, `gouraud::platform::fonts`, so that no system font library is linked) and the
-//! whole decades around the values.
+//! What the log-log plots (the report's, the sweep's) share: their series' colours, a font for
+//! their text (plotters' ab_glyph backend takes a TrueType file found at run time,
+//! GOURAUD_FONT or one of the system's, `gouraud::platform::fonts`, so that no system font
+//! library is linked) and the whole decades around the values.
 
 use std::path::Path;
 
