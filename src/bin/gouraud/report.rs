@@ -86,6 +86,9 @@ pub struct ReportArgs {
     device: DeviceArgs,
 }
 
+/// A measure of a run: what a chart plots, what an error target of report.md bounds.
+pub type Metric = fn(&Run) -> f64;
+
 pub const MODES: [(ShadingMode, &str); 3] = [
     (ShadingMode::Flat, "flat"),
     (ShadingMode::Smooth, "smooth"),

@@ -8,12 +8,10 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::{MODES, ReferenceKind, Run, Setup};
+use super::{MODES, Metric, ReferenceKind, Run, Setup};
 use crate::Failure;
 use crate::chart::{PLOT_BLUE, PLOT_GREEN, PLOT_ORANGE};
 
-/// A chart's measure of a run.
-type Metric = fn(&Run) -> f64;
 /// A chart: its measure, its caption and its y axis' description.
 type Chart<'a> = (Metric, &'a str, &'a str);
 

@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::{MODES, ReferenceKind, Run, Setup};
+use super::{MODES, Metric, ReferenceKind, Run, Setup};
 use crate::Failure;
 
 fn levels(x: f64) -> String {
@@ -21,9 +21,6 @@ fn psnr(x: f64) -> String {
 fn pct(x: f64) -> String {
     format!("{:.2}", x * 100.0)
 }
-
-/// A measure of a run that an error target bounds.
-type Metric = fn(&Run) -> f64;
 
 /// The cheapest run of `mode` (by time) whose `metric` is at most `target`.
 fn cheapest<'a>(runs: &'a [Run], mode: &str, metric: Metric, target: f64) -> Option<&'a Run> {
