@@ -205,7 +205,6 @@ impl Recorder<'_> {
     ) {
         self.uses(pass.in_use());
         self.uses(framebuffer.in_use());
-        let extent = framebuffer.extent();
         let clear = [
             vk::ClearValue {
                 color: vk::ClearColorValue {
@@ -219,10 +218,7 @@ impl Recorder<'_> {
                 },
             },
         ];
-        let area = vk::Rect2D {
-            offset: vk::Offset2D::default(),
-            extent,
-        };
+        let area = vk::Rect2D::from(framebuffer.extent());
         let begin = vk::RenderPassBeginInfo::default()
             .render_pass(pass.raw())
             .framebuffer(framebuffer.raw())
@@ -241,14 +237,12 @@ impl Recorder<'_> {
     /// Draws what follows into `area` of the framebuffer only: the viewport and the scissor
     /// (a split view's pane).
     pub fn set_viewport(&mut self, area: vk::Rect2D) {
-        let viewport = vk::Viewport {
-            x: area.offset.x as f32,
-            y: area.offset.y as f32,
-            width: area.extent.width as f32,
-            height: area.extent.height as f32,
-            min_depth: 0.0,
-            max_depth: 1.0,
-        };
+        let viewport = vk::Viewport::default()
+            .x(area.offset.x as f32)
+            .y(area.offset.y as f32)
+            .width(area.extent.width as f32)
+            .height(area.extent.height as f32)
+            .max_depth(1.0);
         // SAFETY: recording; viewport and scissor are dynamic state of every pipeline.
         unsafe {
             let device = &self.gpu.device;
@@ -394,11 +388,7 @@ impl Recorder<'_> {
         }
         self.uses(src.in_use());
         self.uses(dst.in_use());
-        let region = vk::BufferCopy {
-            src_offset: 0,
-            dst_offset: 0,
-            size,
-        };
+        let region = vk::BufferCopy::default().size(size);
         // SAFETY: recording outside a render pass; both buffers hold `size` bytes (checked
         // by the caller's construction) and are kept past the fence.
         unsafe {

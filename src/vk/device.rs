@@ -195,10 +195,8 @@ fn describe(instance: &Instance, physical: vk::PhysicalDevice) -> Result<DeviceI
         // Maintenance3 are Vulkan 1.1, the driver's name 1.2 or VK_KHR_driver_properties.
         // A device without them keeps the defaults (no driver name; the largest heap).
         let mut driver = vk::PhysicalDeviceDriverProperties::default();
-        let mut maint3 = vk::PhysicalDeviceMaintenance3Properties {
-            max_memory_allocation_size: u64::MAX,
-            ..Default::default()
-        };
+        let mut maint3 = vk::PhysicalDeviceMaintenance3Properties::default()
+            .max_memory_allocation_size(u64::MAX);
         if props.api_version >= vk::API_VERSION_1_1 {
             let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut maint3);
             if props.api_version >= vk::API_VERSION_1_2 || has_ext(vk::KHR_DRIVER_PROPERTIES_NAME) {

@@ -173,50 +173,66 @@ struct ImageMemory {
 }
 
 impl Image {
-    /// A device-local, OPTIMAL image of `samples` samples per pixel (above one, a
-    /// multisampled attachment) with one view of `aspect`.
+    /// An image of `samples` samples per pixel (above one, a multisampled attachment) with one
+    /// view, of DEPTH where `usage` makes it a depth attachment and else of COLOR: OPTIMAL and
+    /// device-local, or with `host_read`, LINEAR in host-visible memory, which the host may
+    /// read (in layout GENERAL) through `mapped` and `subresource_layout`.
     pub fn new(
         gpu: &Arc<Gpu>,
         name: &str,
         extent: vk::Extent2D,
         format: vk::Format,
         usage: vk::ImageUsageFlags,
-        aspect: vk::ImageAspectFlags,
         samples: vk::SampleCountFlags,
+        host_read: bool,
     ) -> Result<Image, VkError> {
-        Image::with_tiling(
-            gpu,
-            name,
+        let (tiling, location) = if host_read {
+            (vk::ImageTiling::LINEAR, MemoryLocation::GpuToCpu)
+        } else {
+            (vk::ImageTiling::OPTIMAL, MemoryLocation::GpuOnly)
+        };
+        let aspect = if usage.contains(vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT) {
+            vk::ImageAspectFlags::DEPTH
+        } else {
+            vk::ImageAspectFlags::COLOR
+        };
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(format)
+            .extent(extent.into())
+            .mip_levels(1)
+            .array_layers(1)
+            .samples(samples)
+            .tiling(tiling)
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: valid create info on a live device.
+        let raw = unsafe { gpu.device.create_image(&info, None) }
+            .map_err(|r| VkError::call("vkCreateImage", r))?;
+        let mut image = ImageMemory {
+            raw,
+            view: vk::ImageView::null(),
+            allocation: None,
+            gpu: gpu.clone(),
+        };
+        // SAFETY: raw is a live image.
+        let requirements = unsafe { gpu.device.get_image_memory_requirements(raw) };
+        check_size(gpu, name, requirements.size)?;
+        let allocation = allocate(gpu, name, requirements, location, host_read)?;
+        // SAFETY: the allocation satisfies the image's requirements.
+        unsafe {
+            gpu.device
+                .bind_image_memory(raw, allocation.memory(), allocation.offset())
+        }
+        .map_err(|r| VkError::call("vkBindImageMemory", r))?;
+        image.allocation = Some(allocation);
+        // SAFETY: the image is live and bound to memory.
+        image.view = unsafe { image_view(gpu, raw, format, aspect) }?;
+        Ok(Image {
+            memory: Arc::new(image),
             extent,
-            format,
-            usage,
-            aspect,
-            vk::ImageTiling::OPTIMAL,
-            MemoryLocation::GpuOnly,
-            samples,
-        )
-    }
-
-    /// A LINEAR image in host-visible memory, which the host may read (in layout GENERAL)
-    /// through `mapped` and `subresource_layout`.
-    pub fn new_host_linear(
-        gpu: &Arc<Gpu>,
-        name: &str,
-        extent: vk::Extent2D,
-        format: vk::Format,
-        usage: vk::ImageUsageFlags,
-    ) -> Result<Image, VkError> {
-        Image::with_tiling(
-            gpu,
-            name,
-            extent,
-            format,
-            usage,
-            vk::ImageAspectFlags::COLOR,
-            vk::ImageTiling::LINEAR,
-            MemoryLocation::GpuToCpu,
-            vk::SampleCountFlags::TYPE_1,
-        )
+        })
     }
 
     pub(super) fn raw(&self) -> vk::Image {
@@ -244,11 +260,7 @@ impl Image {
 
     /// Where the colour texels of a LINEAR image lie in its memory.
     pub fn subresource_layout(&self) -> vk::SubresourceLayout {
-        let sub = vk::ImageSubresource {
-            aspect_mask: vk::ImageAspectFlags::COLOR,
-            mip_level: 0,
-            array_layer: 0,
-        };
+        let sub = vk::ImageSubresource::default().aspect_mask(vk::ImageAspectFlags::COLOR);
         // SAFETY: a query on a live image.
         unsafe {
             self.memory
@@ -256,64 +268,6 @@ impl Image {
                 .device
                 .get_image_subresource_layout(self.memory.raw, sub)
         }
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    fn with_tiling(
-        gpu: &Arc<Gpu>,
-        name: &str,
-        extent: vk::Extent2D,
-        format: vk::Format,
-        usage: vk::ImageUsageFlags,
-        aspect: vk::ImageAspectFlags,
-        tiling: vk::ImageTiling,
-        location: MemoryLocation,
-        samples: vk::SampleCountFlags,
-    ) -> Result<Image, VkError> {
-        let info = vk::ImageCreateInfo::default()
-            .image_type(vk::ImageType::TYPE_2D)
-            .format(format)
-            .extent(extent_3d(extent))
-            .mip_levels(1)
-            .array_layers(1)
-            .samples(samples)
-            .tiling(tiling)
-            .usage(usage)
-            .sharing_mode(vk::SharingMode::EXCLUSIVE)
-            .initial_layout(vk::ImageLayout::UNDEFINED);
-        // SAFETY: valid create info on a live device.
-        let raw = unsafe { gpu.device.create_image(&info, None) }
-            .map_err(|r| VkError::call("vkCreateImage", r))?;
-        let mut image = ImageMemory {
-            raw,
-            view: vk::ImageView::null(),
-            allocation: None,
-            gpu: gpu.clone(),
-        };
-        // SAFETY: raw is a live image.
-        let requirements = unsafe { gpu.device.get_image_memory_requirements(raw) };
-        check_size(gpu, name, requirements.size)?;
-        let linear = tiling == vk::ImageTiling::LINEAR;
-        let allocation = allocate(gpu, name, requirements, location, linear)?;
-        // SAFETY: the allocation satisfies the image's requirements.
-        unsafe {
-            gpu.device
-                .bind_image_memory(raw, allocation.memory(), allocation.offset())
-        }
-        .map_err(|r| VkError::call("vkBindImageMemory", r))?;
-        image.allocation = Some(allocation);
-        let view_info = vk::ImageViewCreateInfo::default()
-            .image(raw)
-            .view_type(vk::ImageViewType::TYPE_2D)
-            .format(format)
-            .subresource_range(subresource_range(aspect));
-        // SAFETY: the image is live and bound to memory.
-        image.view = unsafe { gpu.device.create_image_view(&view_info, None) }
-            .map_err(|r| VkError::call("vkCreateImageView", r))?;
-        Ok(Image {
-            memory: Arc::new(image),
-            extent,
-        })
     }
 }
 
@@ -340,15 +294,6 @@ pub(super) const COLOR_LAYERS: vk::ImageSubresourceLayers = vk::ImageSubresource
     layer_count: 1,
 };
 
-/// A 2D extent as the 3D extent of images and copies (depth 1).
-pub(super) fn extent_3d(extent: vk::Extent2D) -> vk::Extent3D {
-    vk::Extent3D {
-        width: extent.width,
-        height: extent.height,
-        depth: 1,
-    }
-}
-
 /// A layout transition of the whole of `image` (its `aspect`), with the accesses it orders.
 pub(super) fn image_barrier(
     image: vk::Image,
@@ -368,14 +313,32 @@ pub(super) fn image_barrier(
         .subresource_range(subresource_range(aspect))
 }
 
-pub(super) fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
-    vk::ImageSubresourceRange {
-        aspect_mask: aspect,
-        base_mip_level: 0,
-        level_count: 1,
-        base_array_layer: 0,
-        layer_count: 1,
-    }
+fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange::default()
+        .aspect_mask(aspect)
+        .level_count(1)
+        .layer_count(1)
+}
+
+/// A 2D view of the whole of `image` (its `aspect`) in `format`.
+///
+/// # Safety
+///
+/// `image` is a live image of `gpu`'s device, bound to memory (or a swapchain's).
+pub(super) unsafe fn image_view(
+    gpu: &Gpu,
+    image: vk::Image,
+    format: vk::Format,
+    aspect: vk::ImageAspectFlags,
+) -> Result<vk::ImageView, VkError> {
+    let info = vk::ImageViewCreateInfo::default()
+        .image(image)
+        .view_type(vk::ImageViewType::TYPE_2D)
+        .format(format)
+        .subresource_range(subresource_range(aspect));
+    // SAFETY: the caller's contract.
+    unsafe { gpu.device.create_image_view(&info, None) }
+        .map_err(|r| VkError::call("vkCreateImageView", r))
 }
 
 impl Gpu {

@@ -204,11 +204,9 @@ impl DescriptorSet {
         let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers
             .iter()
             .map(|(buffer, range)| {
-                [vk::DescriptorBufferInfo {
-                    buffer: buffer.raw(),
-                    offset: 0,
-                    range: *range,
-                }]
+                [vk::DescriptorBufferInfo::default()
+                    .buffer(buffer.raw())
+                    .range(*range)]
             })
             .collect();
         let writes: Vec<vk::WriteDescriptorSet> = layout

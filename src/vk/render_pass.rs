@@ -119,18 +119,10 @@ impl RenderPass {
         let multisampled = samples != vk::SampleCountFlags::TYPE_1;
         let (use_layout, after_stage, after_access) = color_use.next_use();
         let attachments = attachments(color_format, depth_format, samples, part, use_layout);
-        let color_ref = [vk::AttachmentReference {
-            attachment: 0,
-            layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-        }];
-        let depth_ref = vk::AttachmentReference {
-            attachment: 1,
-            layout: vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
-        };
-        let resolve_ref = [vk::AttachmentReference {
-            attachment: 2,
-            layout: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
-        }];
+        let reference = |attachment, layout| vk::AttachmentReference { attachment, layout };
+        let color_ref = [reference(0, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)];
+        let depth_ref = reference(1, vk::ImageLayout::DEPTH_STENCIL_ATTACHMENT_OPTIMAL);
+        let resolve_ref = [reference(2, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)];
         let mut subpass = vk::SubpassDescription::default()
             .pipeline_bind_point(vk::PipelineBindPoint::GRAPHICS)
             .color_attachments(&color_ref)

@@ -23,7 +23,7 @@ use ash::{khr, vk};
 use super::commands::Recorder;
 use super::in_use::{Handle, InUse};
 use super::instance::Instance;
-use super::memory::{Buffer, COLOR_LAYERS, Image, extent_3d, image_barrier, subresource_range};
+use super::memory::{Buffer, COLOR_LAYERS, Image, image_barrier, image_view};
 use super::render_pass::{Framebuffer, RenderPass};
 use super::target::{OffscreenTarget, record_copy_to_host};
 use super::{Gpu, VkError};
@@ -57,18 +57,16 @@ impl Surface {
                 .raw
                 .get_physical_device_queue_family_properties(physical)
         };
-        for (i, family) in families.iter().enumerate() {
-            if !family.queue_flags.contains(vk::QueueFlags::GRAPHICS) {
-                continue;
-            }
+        let graphics = (0..).zip(&families);
+        for (i, _) in graphics.filter(|(_, f)| f.queue_flags.contains(vk::QueueFlags::GRAPHICS)) {
             // SAFETY: as above; `i` is one of the device's queue families.
             let presents = unsafe {
                 self.loader
-                    .get_physical_device_surface_support(physical, i as u32, self.raw)
+                    .get_physical_device_surface_support(physical, i, self.raw)
             }
             .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfaceSupportKHR", r))?;
             if presents {
-                return Ok(i as u32);
+                return Ok(i);
             }
         }
         Err(VkError::NoDevice(format!(
@@ -216,8 +214,8 @@ impl Swapchain {
             extent,
             gpu.info().depth_format,
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-            vk::ImageAspectFlags::DEPTH,
             vk::SampleCountFlags::TYPE_1,
+            false,
         )?;
         let loader = khr::swapchain::Device::new(&gpu.instance.raw, &gpu.device);
         // SAFETY: the surface was checked to be presentable from the Gpu's queue family
@@ -251,14 +249,8 @@ impl Swapchain {
         let images = unsafe { self.loader.get_swapchain_images(self.raw) }
             .map_err(|r| VkError::call("vkGetSwapchainImagesKHR", r))?;
         for &image in &images {
-            let view_info = vk::ImageViewCreateInfo::default()
-                .image(image)
-                .view_type(vk::ImageViewType::TYPE_2D)
-                .format(self.format)
-                .subresource_range(subresource_range(vk::ImageAspectFlags::COLOR));
             // SAFETY: the image belongs to the live swapchain.
-            let view = unsafe { gpu.device.create_image_view(&view_info, None) }
-                .map_err(|r| VkError::call("vkCreateImageView", r))?;
+            let view = unsafe { image_view(gpu, image, self.format, vk::ImageAspectFlags::COLOR) }?;
             self.views.push(view);
             self.framebuffers.push(Framebuffer::new(
                 gpu,
@@ -483,17 +475,13 @@ impl Drop for Swapchain {
 
 /// The copy of `from` (a rectangle of a pane's target) to `to` in a swapchain image.
 fn pane_copy(from: vk::Rect2D, to: vk::Offset2D) -> vk::ImageCopy {
-    let offset = |o: vk::Offset2D| vk::Offset3D {
-        x: o.x,
-        y: o.y,
-        z: 0,
-    };
+    let offset = |o: vk::Offset2D| vk::Offset3D::default().x(o.x).y(o.y);
     vk::ImageCopy {
         src_subresource: COLOR_LAYERS,
         src_offset: offset(from.offset),
         dst_subresource: COLOR_LAYERS,
         dst_offset: offset(to),
-        extent: extent_3d(from.extent),
+        extent: from.extent.into(),
     }
 }
 

@@ -8,7 +8,7 @@ use ash::vk;
 use gpu_allocator::MemoryLocation;
 
 use super::commands::Recorder;
-use super::memory::{Buffer, COLOR_LAYERS, Image, extent_3d};
+use super::memory::{Buffer, COLOR_LAYERS, Image};
 use super::render_pass::{ColorUse, Framebuffer, RenderPass};
 use super::{Gpu, VkError};
 
@@ -127,9 +127,8 @@ impl Reader {
         read: ReadPath,
         color: &Image,
         format: ColorFormat,
-        extent: vk::Extent2D,
     ) -> Result<Reader, VkError> {
-        let (width, height) = (extent.width, extent.height);
+        let vk::Extent2D { width, height } = color.extent();
         Ok(match read {
             ReadPath::Transfer => Reader::None,
             ReadPath::Copy => Reader::Buffer(Buffer::new(
@@ -214,31 +213,28 @@ impl OffscreenTarget {
             return Err(VkError::ImageSize { width, height, max });
         }
         let extent = vk::Extent2D { width, height };
-        let color = match read {
-            ReadPath::Copy | ReadPath::Transfer => Image::new(
-                gpu,
-                "colour target",
-                extent,
-                format.vk(),
-                vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC,
-                vk::ImageAspectFlags::COLOR,
-                vk::SampleCountFlags::TYPE_1,
-            )?,
-            ReadPath::HostRead => {
-                if format != ColorFormat::Unorm8 || !Self::host_read_supported(gpu) {
-                    return Err(VkError::internal(
-                        "a host-read target on a device or format without it",
-                    ));
-                }
-                Image::new_host_linear(
-                    gpu,
-                    "colour target (host-read)",
-                    extent,
-                    format.vk(),
-                    vk::ImageUsageFlags::COLOR_ATTACHMENT,
-                )?
-            }
+        let host_read = read == ReadPath::HostRead;
+        if host_read && (format != ColorFormat::Unorm8 || !Self::host_read_supported(gpu)) {
+            return Err(VkError::internal(
+                "a host-read target on a device or format without it",
+            ));
+        }
+        let (name, copied) = if host_read {
+            ("colour target (host-read)", vk::ImageUsageFlags::empty())
+        } else {
+            ("colour target", vk::ImageUsageFlags::TRANSFER_SRC)
         };
+        let attachment = vk::ImageUsageFlags::COLOR_ATTACHMENT;
+        let one = vk::SampleCountFlags::TYPE_1;
+        let color = Image::new(
+            gpu,
+            name,
+            extent,
+            format.vk(),
+            attachment | copied,
+            one,
+            host_read,
+        )?;
         let samples = render_pass.samples();
         let depth = Image::new(
             gpu,
@@ -246,23 +242,23 @@ impl OffscreenTarget {
             extent,
             gpu.info().depth_format,
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
-            vk::ImageAspectFlags::DEPTH,
             samples,
+            false,
         )?;
-        let multisampled = if samples == vk::SampleCountFlags::TYPE_1 {
-            None
-        } else {
-            Some(Image::new(
-                gpu,
-                "colour samples",
-                extent,
-                format.vk(),
-                vk::ImageUsageFlags::COLOR_ATTACHMENT,
-                vk::ImageAspectFlags::COLOR,
-                samples,
-            )?)
-        };
-        let reader = Reader::new(gpu, read, &color, format, extent)?;
+        let multisampled = (samples != one)
+            .then(|| {
+                Image::new(
+                    gpu,
+                    "colour samples",
+                    extent,
+                    format.vk(),
+                    attachment,
+                    samples,
+                    false,
+                )
+            })
+            .transpose()?;
+        let reader = Reader::new(gpu, read, &color, format)?;
         let images = match &multisampled {
             None => vec![&color, &depth],
             Some(samples) => vec![samples, &depth, &color],
@@ -358,14 +354,9 @@ pub(super) fn record_copy_to_host(
     extent: vk::Extent2D,
     buffer: &Buffer,
 ) {
-    let region = vk::BufferImageCopy {
-        buffer_offset: 0,
-        buffer_row_length: 0,
-        buffer_image_height: 0,
-        image_subresource: COLOR_LAYERS,
-        image_offset: vk::Offset3D::default(),
-        image_extent: extent_3d(extent),
-    };
+    let region = vk::BufferImageCopy::default()
+        .image_subresource(COLOR_LAYERS)
+        .image_extent(extent.into());
     let to_host = vk::BufferMemoryBarrier::default()
         .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
         .dst_access_mask(vk::AccessFlags::HOST_READ)

@@ -8,8 +8,8 @@
 //! rewrites the next one at each draw: with as many as the frame ring has slots, the buffer
 //! rewritten was last read two UI frames ago, which the ring's fence wait for this slot covers.
 //! So each of its renderers draws at most once per frame: one for the frame's last render pass
-//! (`record`), one for the frame's layer (`record_layer`, the panel drawn again only when it
-//! changes, `render::Layer`); the draw before last of either was two or more frames ago.
+//! (`record`), one for the frame's layer (`record` with `layer`, the panel drawn again only
+//! when it changes, `render::Layer`); the draw before last of either was two or more frames ago.
 //! Its texture uploads are submissions of their own (waited on with `vkQueueWaitIdle`) that
 //! create or destroy images a frame in flight may sample, so every texture change first waits
 //! for the device to be idle; a change to part of a texture is applied to a copy kept here and
@@ -27,7 +27,7 @@ use egui_ash_renderer::allocator::GpuAllocator;
 use egui_ash_renderer::{Options, RenderMode, Renderer, RendererError, vulkan};
 
 use super::commands::{CommandContext, Recorder};
-use super::memory::{Buffer, COLOR_LAYERS, Image, extent_3d, image_barrier};
+use super::memory::{Buffer, COLOR_LAYERS, Image, image_barrier};
 use super::render_pass::RenderPass;
 use super::{Gpu, VkError};
 
@@ -237,8 +237,8 @@ impl UiRenderer {
                 extent,
                 vk::Format::R32G32B32A32_SFLOAT,
                 vk::ImageUsageFlags::TRANSFER_DST | vk::ImageUsageFlags::SAMPLED,
-                vk::ImageAspectFlags::COLOR,
                 vk::SampleCountFlags::TYPE_1,
+                false,
             )?;
             let set = vulkan::create_vulkan_descriptor_set(
                 &self.gpu.device,
@@ -253,11 +253,10 @@ impl UiRenderer {
         }
         // The shader writes texel times the (white: 1.0) vertex colour: k/255 is level k.
         let levels: Vec<f32> = (0..=255u32).map(|k| (k as f32) / 255.0).collect();
-        let mut texels = Vec::with_capacity(pixels.len() / 3 * 4);
-        for rgb in pixels.chunks_exact(3) {
-            texels.extend(rgb.iter().map(|&c| levels[c as usize]));
-            texels.push(1.0);
-        }
+        let texels: Vec<f32> = pixels
+            .chunks_exact(3)
+            .flat_map(|rgb| [rgb[0], rgb[1], rgb[2], 255].map(|c| levels[c as usize]))
+            .collect();
         let bytes: &[u8] = bytemuck::cast_slice(&texels);
         let staging = Buffer::with_data(
             &self.gpu,
@@ -329,42 +328,30 @@ impl UiRenderer {
         }
     }
 
-    /// Records egui's `primitives` (after `prepare_primitives`) for a `extent` framebuffer at `pixels_per_point`, inside a
-    /// render pass compatible with the one the renderer was made for. A failure is kept for
-    /// `take_error` (nothing is recorded then).
+    /// Records egui's `primitives` (after `prepare_primitives`) for a `extent` framebuffer at
+    /// `pixels_per_point`, inside a render pass compatible with the one the renderer was made
+    /// for: in the frame's last render pass, or with `layer` in the frame's layer, drawn with
+    /// the other renderer (module docs; its `primitives` use none of the exact images). A
+    /// failure is kept for `take_error` (nothing is recorded then).
     pub fn record(
         &mut self,
         rec: &mut Recorder,
         extent: vk::Extent2D,
         pixels_per_point: f32,
         primitives: &[ClippedPrimitive],
+        layer: bool,
     ) {
-        if let Err(e) = self
-            .renderer
-            .cmd_draw(rec.cmd, extent, pixels_per_point, primitives)
-        {
-            self.error = Some(renderer_error("recording the UI", e));
+        let (renderer, what) = if layer {
+            (&mut self.layer_renderer, "recording the UI's layer")
+        } else {
+            (&mut self.renderer, "recording the UI")
+        };
+        if let Err(e) = renderer.cmd_draw(rec.cmd, extent, pixels_per_point, primitives) {
+            self.error = Some(renderer_error(what, e));
         }
     }
 
-    /// The same as `record` for the frame's layer, drawn with the other renderer (module
-    /// docs); `primitives` use none of the exact images.
-    pub fn record_layer(
-        &mut self,
-        rec: &mut Recorder,
-        extent: vk::Extent2D,
-        pixels_per_point: f32,
-        primitives: &[ClippedPrimitive],
-    ) {
-        if let Err(e) = self
-            .layer_renderer
-            .cmd_draw(rec.cmd, extent, pixels_per_point, primitives)
-        {
-            self.error = Some(renderer_error("recording the UI's layer", e));
-        }
-    }
-
-    /// The failure of the last `record` or `record_layer`, if any.
+    /// The failure of the last `record`, if any.
     pub fn take_error(&mut self) -> Option<VkError> {
         self.error.take()
     }
@@ -411,7 +398,7 @@ impl Recorder<'_> {
         let extent = image.extent();
         let region = vk::BufferImageCopy::default()
             .image_subresource(COLOR_LAYERS)
-            .image_extent(extent_3d(extent));
+            .image_extent(extent.into());
         // SAFETY: recording outside a render pass; the buffer holds the whole image's texels
         // (the caller sized it) and both are kept past the fence.
         unsafe {

@@ -376,17 +376,17 @@ impl Gfx {
         let ui_renderer = std::cell::RefCell::new(&mut self.ui);
         let mut record_ui = |rec: &mut Recorder| {
             if let Some(ui) = ui {
-                let primitives = cut.map_or(&ui.primitives[..], |(_, (_, rest), _)| &rest[..]);
+                let last_pass = cut.map_or(&ui.primitives[..], |(_, (_, rest), _)| &rest[..]);
                 ui_renderer
                     .borrow_mut()
-                    .record(rec, extent, ui.pixels_per_point, primitives);
+                    .record(rec, extent, ui.pixels_per_point, last_pass, false);
             }
         };
         let mut record_layer = |rec: &mut Recorder| {
             if let Some((ui, (layer, _), _)) = cut {
                 ui_renderer
                     .borrow_mut()
-                    .record_layer(rec, extent, ui.pixels_per_point, layer);
+                    .record(rec, extent, ui.pixels_per_point, layer, true);
             }
         };
         let layer = cut.map(|(_, _, generation)| Layer {
