@@ -41,6 +41,16 @@ impl PaneMode {
     pub fn is_drawn(self) -> bool {
         matches!(self, PaneMode::Shading(_))
     }
+
+    /// The shading modes its scenes are prepared in, for a scene in mode `scene`: its own,
+    /// or for the difference the smooth and the per-fragment one.
+    fn shadings(self, scene: ShadingMode) -> Vec<ShadingMode> {
+        match self {
+            PaneMode::Shading(m) => vec![m],
+            PaneMode::Diff => vec![ShadingMode::Smooth, ShadingMode::Fragment],
+            PaneMode::Student | PaneMode::StudentDiff => vec![scene],
+        }
+    }
 }
 
 /// What the panel calls the student's shader among the variants.
@@ -133,14 +143,11 @@ pub fn layout(width: u32, height: u32, count: usize, top: u32) -> Vec<PaneRect> 
         .collect()
 }
 
-/// One pane's prepared scene: its mode's, or for the difference the smooth and the
-/// per-fragment one.
+/// One pane's prepared scenes, one per shading of its mode (`PaneMode::shadings`).
 pub struct PreparedPane {
     pub mode: PaneMode,
     pub rect: PaneRect,
     pub scenes: Vec<PreparedScene>,
-    /// The shading mode each of `scenes` was prepared in.
-    pub shadings: Vec<ShadingMode>,
 }
 
 /// Every pane of the window, prepared from one working scene.
@@ -159,27 +166,17 @@ impl Panes {
         meshes: &mut MeshCache,
         generation: u64,
     ) -> Result<Panes, gouraud::Error> {
-        let mut panes = Vec::with_capacity(modes.len());
         let rects = layout(scene.output.width, scene.output.height, modes.len(), 0);
+        let mut panes = Vec::with_capacity(modes.len());
         for (&mode, rect) in modes.iter().zip(rects) {
-            let shadings = match mode {
-                PaneMode::Shading(m) => vec![m],
-                PaneMode::Diff => vec![ShadingMode::Smooth, ShadingMode::Fragment],
-                PaneMode::Student | PaneMode::StudentDiff => vec![scene.shading.mode],
-            };
-            let mut scenes = Vec::with_capacity(shadings.len());
-            for &shading in &shadings {
+            let mut scenes = Vec::new();
+            for shading in mode.shadings(scene.shading.mode) {
                 let mut pane_scene = scene.clone();
                 pane_scene.shading.mode = shading;
                 let raws = meshes.raws(&pane_scene)?;
                 scenes.push(render::prepare_meshes(&pane_scene, raws)?);
             }
-            panes.push(PreparedPane {
-                mode,
-                rect,
-                scenes,
-                shadings,
-            });
+            panes.push(PreparedPane { mode, rect, scenes });
         }
         Ok(Panes { panes, generation })
     }
@@ -248,7 +245,8 @@ impl Panes {
             materials.extend(base.iter().map(|m| object.material.apply(*m)));
         }
         for pane in &self.panes {
-            for (prepared, &shading) in pane.scenes.iter().zip(&pane.shadings) {
+            let shadings = pane.mode.shadings(new.shading.mode);
+            for (prepared, shading) in pane.scenes.iter().zip(shadings) {
                 let mut scene = new.clone();
                 scene.shading.mode = shading;
                 // Without vertex colours: a scene whose colours count (or are left out) plans

@@ -220,11 +220,10 @@ impl Gfx {
         scene: &SceneGpu,
         overlays: OverlaySet,
     ) -> Result<Option<OverlayGpu>, VkError> {
-        if overlays.is_empty() {
-            return Ok(None);
-        }
         let pass = self.ring.sink().render_pass();
-        OverlayGpu::new(&self.gpu, prepared, scene, pass, overlays).map(Some)
+        (!overlays.is_empty())
+            .then(|| OverlayGpu::new(&self.gpu, prepared, scene, pass, overlays))
+            .transpose()
     }
 
     /// Replaces the overlays of every scene pane (the old ones are retired into the ring).

@@ -90,10 +90,8 @@ impl Worker {
 impl Drop for Worker {
     fn drop(&mut self) {
         // A worker not ended by `end` (a timeout, a reload), or past its wait, is stopped: it
-        // may be drawing.
-        if self.child.try_wait().ok().flatten().is_none() {
-            let _ = self.child.kill();
-            let _ = self.child.wait();
-        }
+        // may be drawing (kill is a no-op on one already waited for).
+        let _ = self.child.kill();
+        let _ = self.child.wait();
     }
 }
