@@ -75,14 +75,11 @@ impl PipelineLayout {
         bindings: &[UniformBinding],
         push: PushConstants,
     ) -> Result<PipelineLayout, VkError> {
-        if push.size == 0
-            || !push.size.is_multiple_of(4)
-            || push.size > gpu.info().limits.max_push_constants_size
-        {
+        let max = gpu.info().limits.max_push_constants_size;
+        if push.size == 0 || !push.size.is_multiple_of(4) || push.size > max {
             return Err(VkError::Internal(format!(
-                "a push-constant range of {} bytes (a multiple of 4, at most {})",
-                push.size,
-                gpu.info().limits.max_push_constants_size
+                "a push-constant range of {} bytes (a multiple of 4, at most {max})",
+                push.size
             )));
         }
         Self::make(gpu, bindings, Some(push))
