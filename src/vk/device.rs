@@ -437,19 +437,16 @@ impl Gpu {
             debug_settings: Default::default(),
             buffer_device_address: false,
             allocation_sizes: Default::default(),
-        });
-        let allocator = match allocator {
-            Ok(a) => a,
-            Err(source) => {
-                // SAFETY: nothing was created from the device yet.
-                unsafe { device.destroy_device(None) };
-                return Err(VkError::Allocation {
-                    what: "the memory allocator".to_string(),
-                    bytes: 0,
-                    source,
-                });
+        })
+        .map_err(|source| {
+            // SAFETY: nothing was created from the device yet.
+            unsafe { device.destroy_device(None) };
+            VkError::Allocation {
+                what: "the memory allocator".to_string(),
+                bytes: 0,
+                source,
             }
-        };
+        })?;
         Ok(Arc::new(Gpu {
             allocator: ManuallyDrop::new(Arc::new(Mutex::new(allocator))),
             device,
