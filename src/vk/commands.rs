@@ -70,14 +70,13 @@ impl CommandContext {
         self.wait()?;
         let info = vk::CommandBufferBeginInfo::default()
             .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+        let device = &self.gpu.device;
         // SAFETY: the buffer is not in use (waited above) and its pool allows resets.
         unsafe {
-            self.gpu
-                .device
+            device
                 .reset_command_buffer(self.cmd, vk::CommandBufferResetFlags::empty())
                 .map_err(|r| VkError::call("vkResetCommandBuffer", r))?;
-            self.gpu
-                .device
+            device
                 .begin_command_buffer(self.cmd, &info)
                 .map_err(|r| VkError::call("vkBeginCommandBuffer", r))?;
         }
@@ -106,15 +105,14 @@ impl CommandContext {
             .wait_semaphores(&wait_semaphores)
             .wait_dst_stage_mask(&wait_stages)
             .signal_semaphores(&signal_semaphores);
+        let device = &self.gpu.device;
         // SAFETY: the command buffer is in the recording state (begun by `begin`, which
         // hands out the only recorder); the fence is unsignalled (reset after each wait).
         unsafe {
-            self.gpu
-                .device
+            device
                 .end_command_buffer(self.cmd)
                 .map_err(|r| VkError::call("vkEndCommandBuffer", r))?;
-            self.gpu
-                .device
+            device
                 .queue_submit(self.gpu.queue, &[submit], self.fence)
                 .map_err(|r| VkError::call("vkQueueSubmit", r))?;
         }
@@ -128,14 +126,13 @@ impl CommandContext {
     /// (the memory is HOST_COHERENT and readbacks end with a HOST_READ barrier).
     pub fn wait(&mut self) -> Result<(), VkError> {
         if self.pending {
+            let device = &self.gpu.device;
             // SAFETY: the fence belongs to this device and was submitted.
             unsafe {
-                self.gpu
-                    .device
+                device
                     .wait_for_fences(&[self.fence], true, u64::MAX)
                     .map_err(|r| VkError::call("vkWaitForFences", r))?;
-                self.gpu
-                    .device
+                device
                     .reset_fences(&[self.fence])
                     .map_err(|r| VkError::call("vkResetFences", r))?;
             }

@@ -161,15 +161,12 @@ impl OffscreenTarget {
     /// is device-local and host-visible at once (so rendering into it is no slower than into
     /// an optimal image).
     pub fn host_read_supported(gpu: &Gpu) -> bool {
+        let (raw, physical) = (&gpu.instance.raw, gpu.physical);
         // SAFETY: queries on a live physical device.
         let (format, memory) = unsafe {
             (
-                gpu.instance
-                    .raw
-                    .get_physical_device_format_properties(gpu.physical, ColorFormat::Unorm8.vk()),
-                gpu.instance
-                    .raw
-                    .get_physical_device_memory_properties(gpu.physical),
+                raw.get_physical_device_format_properties(physical, ColorFormat::Unorm8.vk()),
+                raw.get_physical_device_memory_properties(physical),
             )
         };
         let unified = vk::MemoryPropertyFlags::DEVICE_LOCAL
