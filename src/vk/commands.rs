@@ -81,7 +81,7 @@ impl CommandContext {
                 .map_err(|r| VkError::call("vkBeginCommandBuffer", r))?;
         }
         Ok(Recorder {
-            gpu: &self.gpu,
+            device: &self.gpu.device,
             cmd: self.cmd,
             in_use: &mut self.in_use,
         })
@@ -179,7 +179,7 @@ impl Drop for CommandContext {
 /// A command buffer in the recording state. Every command takes the owners of the objects it
 /// uses and keeps each alive (a reference count) until the submission's fence has signalled.
 pub struct Recorder<'a> {
-    pub(super) gpu: &'a Gpu,
+    pub(super) device: &'a ash::Device,
     pub(super) cmd: vk::CommandBuffer,
     in_use: &'a mut Vec<InUse>,
 }
@@ -224,8 +224,7 @@ impl Recorder<'_> {
         // SAFETY: recording, outside any render pass (passes are begun and ended in pairs by
         // the one recorder); the framebuffer was made for a compatible pass.
         unsafe {
-            self.gpu
-                .device
+            self.device
                 .cmd_begin_render_pass(self.cmd, &begin, vk::SubpassContents::INLINE)
         };
         self.set_viewport(area);
@@ -242,22 +241,21 @@ impl Recorder<'_> {
             .max_depth(1.0);
         // SAFETY: recording; viewport and scissor are dynamic state of every pipeline.
         unsafe {
-            let device = &self.gpu.device;
-            device.cmd_set_viewport(self.cmd, 0, &[viewport]);
-            device.cmd_set_scissor(self.cmd, 0, &[area]);
+            self.device.cmd_set_viewport(self.cmd, 0, &[viewport]);
+            self.device.cmd_set_scissor(self.cmd, 0, &[area]);
         }
     }
 
     /// Draws what follows only inside `area` (the viewport stays).
     pub fn set_scissor(&mut self, area: vk::Rect2D) {
         // SAFETY: recording; the scissor is dynamic state of every pipeline.
-        unsafe { self.gpu.device.cmd_set_scissor(self.cmd, 0, &[area]) };
+        unsafe { self.device.cmd_set_scissor(self.cmd, 0, &[area]) };
     }
 
     /// Ends the render pass begun last.
     pub fn end_render_pass(&mut self) {
         // SAFETY: recording, inside the pass `begin_render_pass` began.
-        unsafe { self.gpu.device.cmd_end_render_pass(self.cmd) };
+        unsafe { self.device.cmd_end_render_pass(self.cmd) };
     }
 
     /// Binds a graphics pipeline for the draws that follow.
@@ -265,11 +263,8 @@ impl Recorder<'_> {
         self.uses(pipeline.in_use());
         // SAFETY: recording; the pipeline is live and kept past the fence.
         unsafe {
-            self.gpu.device.cmd_bind_pipeline(
-                self.cmd,
-                vk::PipelineBindPoint::GRAPHICS,
-                pipeline.raw(),
-            )
+            self.device
+                .cmd_bind_pipeline(self.cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw())
         };
     }
 
@@ -280,8 +275,7 @@ impl Recorder<'_> {
         let offsets = vec![0u64; raw.len()];
         // SAFETY: recording; the buffers are live and kept past the fence.
         unsafe {
-            self.gpu
-                .device
+            self.device
                 .cmd_bind_vertex_buffers(self.cmd, 0, &raw, &offsets)
         };
     }
@@ -291,8 +285,7 @@ impl Recorder<'_> {
         self.uses(buffer.in_use());
         // SAFETY: recording; the buffer is live and kept past the fence.
         unsafe {
-            self.gpu
-                .device
+            self.device
                 .cmd_bind_index_buffer(self.cmd, buffer.raw(), 0, vk::IndexType::UINT32)
         };
     }
@@ -309,7 +302,7 @@ impl Recorder<'_> {
         // SAFETY: recording; the set was allocated for a layout compatible with `layout`, and
         // both (with the buffers the set names) are kept past the fence.
         unsafe {
-            self.gpu.device.cmd_bind_descriptor_sets(
+            self.device.cmd_bind_descriptor_sets(
                 self.cmd,
                 vk::PipelineBindPoint::GRAPHICS,
                 layout.raw(),
@@ -338,7 +331,7 @@ impl Recorder<'_> {
         // bound; the ranges lie in the bound buffers (the caller built them together), and a
         // per-instance buffer bound holds entry `instance`.
         unsafe {
-            self.gpu.device.cmd_draw_indexed(
+            self.device.cmd_draw_indexed(
                 self.cmd,
                 index_count,
                 1,
@@ -353,8 +346,7 @@ impl Recorder<'_> {
     pub fn draw(&mut self, vertex_count: u32, first_vertex: u32) {
         // SAFETY: as `draw_indexed`, without an index buffer.
         unsafe {
-            self.gpu
-                .device
+            self.device
                 .cmd_draw(self.cmd, vertex_count, 1, first_vertex, 0)
         };
     }
@@ -372,8 +364,7 @@ impl Recorder<'_> {
         // SAFETY: recording; the layout is live and its range covers [0, bytes.len()) for
         // `range.stages` (checked above in debug builds, by construction in the callers).
         unsafe {
-            self.gpu
-                .device
+            self.device
                 .cmd_push_constants(self.cmd, layout.raw(), range.stages, 0, bytes)
         };
     }
@@ -389,8 +380,7 @@ impl Recorder<'_> {
         // SAFETY: recording outside a render pass; both buffers hold `size` bytes (checked
         // by the caller's construction) and are kept past the fence.
         unsafe {
-            self.gpu
-                .device
+            self.device
                 .cmd_copy_buffer(self.cmd, src.raw(), dst.raw(), &[region])
         };
     }
@@ -410,7 +400,7 @@ impl Recorder<'_> {
     ) {
         // SAFETY: the caller's contract.
         unsafe {
-            self.gpu.device.cmd_pipeline_barrier(
+            self.device.cmd_pipeline_barrier(
                 self.cmd,
                 src,
                 dst,
@@ -430,7 +420,7 @@ impl Recorder<'_> {
             .dst_access_mask(vk::AccessFlags::VERTEX_ATTRIBUTE_READ | vk::AccessFlags::INDEX_READ);
         // SAFETY: recording outside a render pass.
         unsafe {
-            self.gpu.device.cmd_pipeline_barrier(
+            self.device.cmd_pipeline_barrier(
                 self.cmd,
                 vk::PipelineStageFlags::TRANSFER,
                 vk::PipelineStageFlags::VERTEX_INPUT,
@@ -447,8 +437,7 @@ impl Recorder<'_> {
         self.uses(queries.in_use());
         // SAFETY: recording outside a render pass; the pool is kept past the fence.
         unsafe {
-            self.gpu
-                .device
+            self.device
                 .cmd_reset_query_pool(self.cmd, queries.raw(), 0, queries.count())
         };
     }
@@ -464,8 +453,7 @@ impl Recorder<'_> {
         self.uses(queries.in_use());
         // SAFETY: recording; the query was reset earlier in the same command buffer.
         unsafe {
-            self.gpu
-                .device
+            self.device
                 .cmd_write_timestamp(self.cmd, stage, queries.raw(), index)
         };
     }

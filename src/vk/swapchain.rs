@@ -437,7 +437,7 @@ impl Swapchain {
                 &[to_transfer, depth],
             );
             for (source, region) in &regions {
-                rec.gpu.device.cmd_copy_image(
+                rec.device.cmd_copy_image(
                     rec.cmd,
                     *source,
                     vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
@@ -493,22 +493,15 @@ fn surface_info(
     surface: &Surface,
     wanted: vk::Extent2D,
 ) -> Result<Option<vk::SwapchainCreateInfoKHR<'static>>, VkError> {
+    let (loader, physical) = (&surface.loader, gpu.physical);
     // SAFETY: queries on the Gpu's physical device and its surface, just before creation
     // so that the extent matches the window as it is now.
-    let caps = unsafe {
-        surface
-            .loader
-            .get_physical_device_surface_capabilities(gpu.physical, surface.raw)
-    }
-    .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfaceCapabilitiesKHR", r))?;
+    let caps = unsafe { loader.get_physical_device_surface_capabilities(physical, surface.raw) }
+        .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfaceCapabilitiesKHR", r))?;
     // FIFO is the one mode every device has; it is not throttled on Xvfb.
     // SAFETY: as above.
-    let modes = unsafe {
-        surface
-            .loader
-            .get_physical_device_surface_present_modes(gpu.physical, surface.raw)
-    }
-    .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfacePresentModesKHR", r))?;
+    let modes = unsafe { loader.get_physical_device_surface_present_modes(physical, surface.raw) }
+        .map_err(|r| VkError::call("vkGetPhysicalDeviceSurfacePresentModesKHR", r))?;
     let present_mode = if modes.contains(&vk::PresentModeKHR::FIFO) {
         vk::PresentModeKHR::FIFO
     } else {

@@ -366,7 +366,7 @@ pub(super) fn record_copy_to_host(
     // SAFETY: recording outside a render pass; the caller guarantees the image's layout and
     // that the buffer holds the whole image, and keeps the image (`Recorder::uses`).
     unsafe {
-        let device = &rec.gpu.device;
+        let device = rec.device;
         device.cmd_copy_image_to_buffer(
             rec.cmd,
             image,

@@ -407,7 +407,7 @@ impl Recorder<'_> {
                 vk::PipelineStageFlags::TRANSFER,
                 &[to_transfer],
             );
-            self.gpu.device.cmd_copy_buffer_to_image(
+            self.device.cmd_copy_buffer_to_image(
                 self.cmd,
                 src.raw(),
                 image.raw(),
