@@ -53,8 +53,9 @@ impl Buffer {
             .size(size.max(1))
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        let device = &gpu.device;
         // SAFETY: valid create info on a live device.
-        let raw = unsafe { gpu.device.create_buffer(&info, None) }
+        let raw = unsafe { device.create_buffer(&info, None) }
             .map_err(|r| VkError::call("vkCreateBuffer", r))?;
         let mut memory = BufferMemory {
             raw,
@@ -62,14 +63,11 @@ impl Buffer {
             gpu: gpu.clone(),
         };
         // SAFETY: raw is a live buffer.
-        let requirements = unsafe { gpu.device.get_buffer_memory_requirements(raw) };
+        let requirements = unsafe { device.get_buffer_memory_requirements(raw) };
         let allocation = allocate(gpu, name, requirements, location, true)?;
         // SAFETY: the allocation satisfies the buffer's requirements and is not bound elsewhere.
-        unsafe {
-            gpu.device
-                .bind_buffer_memory(raw, allocation.memory(), allocation.offset())
-        }
-        .map_err(|r| VkError::call("vkBindBufferMemory", r))?;
+        unsafe { device.bind_buffer_memory(raw, allocation.memory(), allocation.offset()) }
+            .map_err(|r| VkError::call("vkBindBufferMemory", r))?;
         let mapped = allocation.mapped_ptr().map(|p| p.cast::<u8>());
         memory.allocation = Some(allocation);
         Ok(Buffer {
@@ -207,8 +205,9 @@ impl Image {
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
+        let device = &gpu.device;
         // SAFETY: valid create info on a live device.
-        let raw = unsafe { gpu.device.create_image(&info, None) }
+        let raw = unsafe { device.create_image(&info, None) }
             .map_err(|r| VkError::call("vkCreateImage", r))?;
         let mut image = ImageMemory {
             raw,
@@ -217,15 +216,12 @@ impl Image {
             gpu: gpu.clone(),
         };
         // SAFETY: raw is a live image.
-        let requirements = unsafe { gpu.device.get_image_memory_requirements(raw) };
+        let requirements = unsafe { device.get_image_memory_requirements(raw) };
         check_size(gpu, name, requirements.size)?;
         let allocation = allocate(gpu, name, requirements, location, host_read)?;
         // SAFETY: the allocation satisfies the image's requirements.
-        unsafe {
-            gpu.device
-                .bind_image_memory(raw, allocation.memory(), allocation.offset())
-        }
-        .map_err(|r| VkError::call("vkBindImageMemory", r))?;
+        unsafe { device.bind_image_memory(raw, allocation.memory(), allocation.offset()) }
+            .map_err(|r| VkError::call("vkBindImageMemory", r))?;
         image.allocation = Some(allocation);
         // SAFETY: the image is live and bound to memory.
         image.view = unsafe { image_view(gpu, raw, format, aspect) }?;
