@@ -300,13 +300,10 @@ unsafe extern "system" fn debug_callback(
     // SAFETY: the layer passes valid callback data for the duration of the call; user_data is
     // the Arc<ValidationLog> pointer given at creation, alive while the messenger exists.
     unsafe {
-        let message = if data.is_null() || (*data).p_message.is_null() {
-            "(no message)".to_string()
-        } else {
-            CStr::from_ptr((*data).p_message)
-                .to_string_lossy()
-                .into_owned()
-        };
+        let message = data
+            .as_ref()
+            .and_then(|d| d.message_as_c_str())
+            .map_or("(no message)".into(), |m| m.to_string_lossy().into_owned());
         let level = if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) {
             "error"
         } else {
