@@ -114,26 +114,23 @@ impl UiRenderer {
         let pool_info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(gpu.queue_family)
             .flags(vk::CommandPoolCreateFlags::TRANSIENT);
+        let sampler_info = vk::SamplerCreateInfo::default()
+            .mag_filter(vk::Filter::NEAREST)
+            .min_filter(vk::Filter::NEAREST)
+            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
+            .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
+            .max_lod(0.0);
+        let device = &gpu.device;
         // SAFETY: valid create infos on a live device; each handle is owned by `ui` as soon as
         // it exists, so an error below still destroys what was made.
         unsafe {
-            ui.upload_pool = gpu
-                .device
+            ui.upload_pool = device
                 .create_command_pool(&pool_info, None)
                 .map_err(|r| VkError::call("vkCreateCommandPool", r))?;
-            ui.nearest = gpu
-                .device
-                .create_sampler(
-                    &vk::SamplerCreateInfo::default()
-                        .mag_filter(vk::Filter::NEAREST)
-                        .min_filter(vk::Filter::NEAREST)
-                        .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
-                        .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-                        .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-                        .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-                        .max_lod(0.0),
-                    None,
-                )
+            ui.nearest = device
+                .create_sampler(&sampler_info, None)
                 .map_err(|r| VkError::call("vkCreateSampler", r))?;
         }
         ui.set_layout = vulkan::create_vulkan_descriptor_set_layout(&gpu.device)
