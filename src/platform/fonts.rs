@@ -20,11 +20,7 @@ pub const FONT_ENV: &str = "GOURAUD_FONT";
 /// Font files to try, best first: `GOURAUD_FONT`, the system's usual fonts where they exist,
 /// then every other font file in its font folders (sans-serif names first, then by path).
 pub fn candidates() -> Vec<PathBuf> {
-    let mut out: Vec<PathBuf> = std::env::var_os(FONT_ENV)
-        .filter(|v| !v.is_empty())
-        .map(PathBuf::from)
-        .into_iter()
-        .collect();
+    let mut out: Vec<PathBuf> = env_path(FONT_ENV).into_iter().collect();
     let folders = folders();
     out.extend(usual_fonts(&folders).into_iter().filter(|p| p.is_file()));
     out.extend(fonts_in(&folders));
@@ -38,11 +34,6 @@ pub fn searched() -> String {
         "{FONT_ENV} unset or unreadable, and no .ttf, .otf or .ttc font in {}",
         folders.join(", ")
     )
-}
-
-/// The system's font folders, system-wide first, then the user's.
-pub fn folders() -> Vec<PathBuf> {
-    system::folders()
 }
 
 /// The usual fonts of the system, best first, as paths within `folders` (or fixed paths).
@@ -99,11 +90,11 @@ fn is_font_file(path: &Path) -> bool {
         .is_some_and(|e| e == "ttf" || e == "otf" || e == "ttc")
 }
 
-/// The user's home folder, where the system keeps per-user fonts.
-#[cfg_attr(not(any(target_os = "linux", target_os = "macos")), allow(dead_code))]
-fn home() -> Option<PathBuf> {
-    std::env::var_os("HOME")
-        .filter(|h| !h.is_empty())
+/// The path an environment variable names (`HOME`, `XDG_DATA_HOME`, ...), where it is set
+/// and not empty.
+fn env_path(name: &str) -> Option<PathBuf> {
+    std::env::var_os(name)
+        .filter(|v| !v.is_empty())
         .map(PathBuf::from)
 }
 
@@ -111,6 +102,8 @@ fn home() -> Option<PathBuf> {
 use linux as system;
 #[cfg(target_os = "macos")]
 use macos as system;
+// `folders()`: the system's font folders, system-wide first, then the user's.
+use system::folders;
 #[cfg(not(any(target_os = "linux", target_os = "macos")))]
 use windows as system;
 
@@ -133,12 +126,11 @@ mod linux {
             PathBuf::from("/usr/share/fonts"),
             PathBuf::from("/usr/local/share/fonts"),
         ];
-        let data_home = std::env::var_os("XDG_DATA_HOME")
-            .filter(|d| !d.is_empty())
-            .map(PathBuf::from)
-            .or_else(|| super::home().map(|h| h.join(".local/share")));
+        let home = super::env_path("HOME");
+        let data_home = super::env_path("XDG_DATA_HOME")
+            .or_else(|| home.as_ref().map(|h| h.join(".local/share")));
         out.extend(data_home.map(|d| d.join("fonts")));
-        out.extend(super::home().map(|h| h.join(".fonts")));
+        out.extend(home.map(|h| h.join(".fonts")));
         out
     }
 }
@@ -159,7 +151,7 @@ mod macos {
             PathBuf::from("/System/Library/Fonts"),
             PathBuf::from("/Library/Fonts"),
         ];
-        out.extend(super::home().map(|h| h.join("Library/Fonts")));
+        out.extend(super::env_path("HOME").map(|h| h.join("Library/Fonts")));
         out
     }
 }
@@ -172,15 +164,9 @@ mod windows {
     pub(super) const USUAL_NAMES: &[&str] = &["arial.ttf", "segoeui.ttf"];
 
     pub(super) fn folders() -> Vec<PathBuf> {
-        let windir = std::env::var_os("WINDIR")
-            .filter(|w| !w.is_empty())
-            .map_or_else(|| PathBuf::from(r"C:\Windows"), PathBuf::from);
+        let windir = super::env_path("WINDIR").unwrap_or_else(|| PathBuf::from(r"C:\Windows"));
         let mut out = vec![windir.join("Fonts")];
-        out.extend(
-            std::env::var_os("LOCALAPPDATA")
-                .filter(|l| !l.is_empty())
-                .map(|l| PathBuf::from(l).join(r"Microsoft\Windows\Fonts")),
-        );
+        out.extend(super::env_path("LOCALAPPDATA").map(|l| l.join(r"Microsoft\Windows\Fonts")));
         out
     }
 }

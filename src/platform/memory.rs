@@ -89,13 +89,12 @@ fn proc_self(_file: &str) -> Option<String> {
 
 /// The value of `field` in a /proc/<pid>/status text ("VmRSS:\t 40960 kB"), in KiB.
 fn status_kib(status: &str, field: &str) -> Option<u64> {
-    let line = status.lines().find(|l| l.starts_with(field))?;
-    line[field.len()..]
-        .trim()
-        .strip_suffix("kB")?
-        .trim()
-        .parse()
-        .ok()
+    kib(status.lines().find_map(|l| l.strip_prefix(field))?)
+}
+
+/// A value in kB as /proc writes it ("\t 40960 kB"), in KiB.
+fn kib(value: &str) -> Option<u64> {
+    value.trim().strip_suffix("kB")?.trim().parse().ok()
 }
 
 /// Field `n` (from 0) after the command name of a /proc/<pid>/stat line: the name is in
@@ -126,13 +125,7 @@ fn smaps_largest(smaps: &str, count: usize) -> Vec<(u64, String)> {
         if first.contains('-') && !first.ends_with(':') {
             mapping = line;
         } else if let Some(rss) = line.strip_prefix("Rss:") {
-            let kib = rss
-                .trim()
-                .trim_end_matches("kB")
-                .trim()
-                .parse()
-                .unwrap_or(0);
-            rows.push((kib, mapping.to_string()));
+            rows.push((kib(rss).unwrap_or(0), mapping.to_string()));
         }
     }
     rows.sort_by_key(|r| std::cmp::Reverse(r.0));
