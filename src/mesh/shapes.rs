@@ -100,18 +100,12 @@ pub fn cube() -> RawMesh {
         (z, x, y),
         (-z, y, x),
     ];
-    let mut quads = Quads::default();
-    for (n, u, v) in faces {
-        quads.push(n, u, v, n);
-    }
-    quads.into_raw()
+    quads(faces.map(|(n, u, v)| (n, u, v, n)))
 }
 
 /// 2 x 2 in the xz plane at y = 0, facing +y (counter-clockwise seen from above).
 pub fn plane() -> RawMesh {
-    let mut quads = Quads::default();
-    quads.push(DVec3::ZERO, DVec3::Z, DVec3::X, DVec3::Y);
-    quads.into_raw()
+    quads([(DVec3::ZERO, DVec3::Z, DVec3::X, DVec3::Y)])
 }
 
 fn check_sphere(stacks: u32, slices: u32) -> Result<(), MeshError> {
@@ -172,31 +166,23 @@ fn check_memory(stacks: u32, slices: u32) -> Result<(), MeshError> {
     })
 }
 
-/// Axis-aligned unit quads: centre +- u +- v, as two triangles sharing the first corner.
-#[derive(Default)]
-struct Quads {
-    positions: Vec<[f32; 3]>,
-    triangles: Vec<[u32; 3]>,
-    corner_normals: Vec<[f32; 3]>,
-}
-
-impl Quads {
-    fn push(&mut self, centre: DVec3, u: DVec3, v: DVec3, normal: DVec3) {
-        let first = self.positions.len() as u32;
+/// Axis-aligned unit quads (centre, u, v, normal): centre +- u +- v, as two triangles sharing
+/// the first corner, every corner with the quad's normal.
+fn quads(quads: impl IntoIterator<Item = (DVec3, DVec3, DVec3, DVec3)>) -> RawMesh {
+    let (mut positions, mut triangles, mut corner_normals) = (Vec::new(), Vec::new(), Vec::new());
+    for (centre, u, v, normal) in quads {
+        let first = positions.len() as u32;
         for corner in [-u - v, u - v, u + v, -u + v] {
-            self.positions.push((centre + corner).as_vec3().to_array());
+            positions.push((centre + corner).as_vec3().to_array());
         }
         for tri in [[0, 1, 2], [0, 2, 3]] {
-            self.triangles.push(tri.map(|k| first + k));
-            self.corner_normals.extend([normal.as_vec3().to_array(); 3]);
+            triangles.push(tri.map(|k| first + k));
+            corner_normals.extend([normal.as_vec3().to_array(); 3]);
         }
     }
-
-    fn into_raw(self) -> RawMesh {
-        RawMesh {
-            corner_normals: Some(self.corner_normals),
-            ..RawMesh::single_material(self.positions, self.triangles)
-        }
+    RawMesh {
+        corner_normals: Some(corner_normals),
+        ..RawMesh::single_material(positions, triangles)
     }
 }
 
