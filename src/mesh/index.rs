@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use rustc_hash::FxHashMap;
 
 use super::normals::CornerNormals;
-use super::pages::{huge_vec, pieces};
+use super::pages::{huge_collect, pieces};
 use super::weld::{bits, weld_positions};
 use super::{Mesh, RawMesh};
 
@@ -108,17 +108,11 @@ fn index_per_position(
         if identity(&first_use, raw.positions.len()) && identity(welded, normals.len()) {
             (std::mem::take(&mut raw.positions), normals)
         } else {
-            let mut positions = huge_vec(first_use.len());
-            first_use
-                .par_iter()
-                .map(|&p| raw.positions[p as usize])
-                .collect_into_vec(&mut positions);
-            let mut first_normals = huge_vec(first_use.len());
-            first_use
-                .par_iter()
-                .map(|&p| normals[welded[p as usize] as usize])
-                .collect_into_vec(&mut first_normals);
-            (positions, first_normals)
+            let uses = first_use.par_iter();
+            (
+                huge_collect(uses.clone().map(|&p| raw.positions[p as usize])),
+                huge_collect(uses.map(|&p| normals[welded[p as usize] as usize])),
+            )
         };
     indexed(positions, normals, indices)
 }

@@ -1,6 +1,8 @@
 //! How the mesh stages use the machine: the work they split over rayon's pool, and huge pages
 //! for the large arrays they write once.
 
+use rayon::iter::IndexedParallelIterator;
+
 /// Below this many items per piece, a piece costs more than it saves (rayon's `with_min_len`
 /// for the per-item loops; the floor of `pieces`).
 pub(crate) const MIN_PER_PIECE: usize = 1 << 15;
@@ -14,11 +16,12 @@ pub(crate) fn pieces(items: usize) -> usize {
         .max(1)
 }
 
-/// An empty vector with room for `len` items, backed by transparent huge pages where the
-/// kernel gives them on request: for arrays filled once by rayon's `collect_into_vec`.
-pub(crate) fn huge_vec<T>(len: usize) -> Vec<T> {
-    let mut out = Vec::with_capacity(len);
+/// The items of `items`, in order, in a vector backed by transparent huge pages where the
+/// kernel gives them on request: for large arrays filled once, on every core.
+pub(crate) fn huge_collect<T: Send>(items: impl IndexedParallelIterator<Item = T>) -> Vec<T> {
+    let mut out = Vec::with_capacity(items.len());
     huge_pages(out.spare_capacity_mut());
+    items.collect_into_vec(&mut out);
     out
 }
 

@@ -6,7 +6,7 @@ use glam::DVec3;
 
 use rayon::prelude::*;
 
-use super::pages::huge_pages;
+use super::pages::{huge_collect, huge_pages};
 use super::{MeshError, RawMesh};
 
 /// Radius 1, centred; `stacks` bands from +y to -y, `slices` around y. One vertex per pole and
@@ -54,34 +54,26 @@ fn make_sphere(stacks: u32, slices: u32, with_normals: bool) -> RawMesh {
 
     // Triangle t: the north cap (t < slices), band r (two per slice), the south cap.
     let bands = rings - 1;
-    let mut triangles = super::pages::huge_vec(2 * slices * rings);
-    (0..2 * slices * rings)
-        .into_par_iter()
-        .map(|t| {
-            if t < slices {
-                return [north, ring(0, t), ring(0, t + 1)];
-            }
-            let u = t - slices;
-            if u < 2 * slices * bands {
-                let (r, j) = (u / (2 * slices), u % (2 * slices) / 2);
-                let (a, c) = (ring(r, j), ring(r + 1, j + 1));
-                return if u % 2 == 0 {
-                    [a, ring(r + 1, j), c]
-                } else {
-                    [a, c, ring(r, j + 1)]
-                };
-            }
-            let j = u - 2 * slices * bands;
-            [ring(rings - 1, j), south as u32, ring(rings - 1, j + 1)]
-        })
-        .collect_into_vec(&mut triangles);
+    let triangles = huge_collect((0..2 * slices * rings).into_par_iter().map(|t| {
+        if t < slices {
+            return [north, ring(0, t), ring(0, t + 1)];
+        }
+        let u = t - slices;
+        if u < 2 * slices * bands {
+            let (r, j) = (u / (2 * slices), u % (2 * slices) / 2);
+            let (a, c) = (ring(r, j), ring(r + 1, j + 1));
+            return if u % 2 == 0 {
+                [a, ring(r + 1, j), c]
+            } else {
+                [a, c, ring(r, j + 1)]
+            };
+        }
+        let j = u - 2 * slices * bands;
+        [ring(rings - 1, j), south as u32, ring(rings - 1, j + 1)]
+    }));
 
     // On the unit sphere the exact normal is the position itself: one per position.
-    let normals = with_normals.then(|| {
-        let mut normals = super::pages::huge_vec(positions.len());
-        positions.par_iter().copied().collect_into_vec(&mut normals);
-        normals
-    });
+    let normals = with_normals.then(|| huge_collect(positions.par_iter().copied()));
     RawMesh {
         position_normals: normals,
         ..RawMesh::single_material(positions, triangles)

@@ -15,23 +15,19 @@ use rustc_hash::{FxHashMap, FxHasher};
 use rayon::prelude::*;
 
 use super::RawMesh;
-use super::pages::{huge_pages, huge_vec, pieces};
+use super::pages::{huge_collect, huge_pages, pieces};
 
 /// Welds positions by value: the welded vertex of each corner, and how many there are. With
 /// smoothing groups, corners weld only within their triangle's group: faces of two groups
 /// never share a vertex normal.
 pub(super) fn weld(raw: &RawMesh) -> (Vec<u32>, usize) {
-    if let Some(groups) = &raw.smoothing_groups {
-        return weld_in_groups(raw, groups);
+    match Welded::new(raw) {
+        Welded::Positions(ids, count) => {
+            let corners = raw.triangles.iter().flatten().map(|&v| ids[v as usize]);
+            (corners.collect(), count)
+        }
+        Welded::Corners(ids, count) => (ids, count),
     }
-    let (position_ids, count) = weld_positions(raw);
-    let corner_vertex = raw
-        .triangles
-        .iter()
-        .flatten()
-        .map(|&v| position_ids[v as usize])
-        .collect();
-    (corner_vertex, count)
 }
 
 /// The welded vertex of each corner, held per position where there are no smoothing groups
@@ -133,11 +129,11 @@ fn weld_bucketed(positions: &[[f32; 3]], threads: usize) -> (Vec<u32>, usize) {
         rest = others;
     }
     // Each position its own first until its bucket finds an earlier one with its key.
-    let mut first: Vec<AtomicU32> = huge_vec(positions.len());
-    (0..positions.len() as u32)
-        .into_par_iter()
-        .map(AtomicU32::new)
-        .collect_into_vec(&mut first);
+    let first: Vec<AtomicU32> = huge_collect(
+        (0..positions.len() as u32)
+            .into_par_iter()
+            .map(AtomicU32::new),
+    );
     // Each thread's buckets: consecutive, about as many keys each.
     let largest = bucket_entries.iter().map(|b| b.len()).max().unwrap_or(0);
     let mut shares: Vec<&[&[Entry]]> = Vec::with_capacity(threads);

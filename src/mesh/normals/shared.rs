@@ -14,7 +14,7 @@ use super::{
     CornerNormals, FALLBACK_NORMAL, angle_arguments_at, corners, face_normal, face_normal_at,
 };
 use crate::mesh::RawMesh;
-use crate::mesh::pages::huge_vec;
+use crate::mesh::pages::huge_collect;
 use crate::mesh::weld::Welded;
 
 /// Triangles whose face normals and angles are computed together (on one thread) before
@@ -35,10 +35,10 @@ pub(super) fn vertex_normals(raw: &RawMesh) -> CornerNormals {
     let sums = crate::trace::timed("normals: sums", || weighted_sums(raw, &welded));
     let start = std::time::Instant::now();
     // Per welded position, its direction, rounded as the corner's normal will be.
-    let mut directions = huge_vec(sums.len());
-    sums.par_iter()
-        .map(|sum| sum.direction().map_or(NONE, |d| d.as_vec3().to_array()))
-        .collect_into_vec(&mut directions);
+    let directions = huge_collect(
+        sums.par_iter()
+            .map(|sum| sum.direction().map_or(NONE, |d| d.as_vec3().to_array())),
+    );
     drop(sums);
     crate::trace::trace_stage("normals: directions", start);
     let groups = raw.smoothing_groups.as_deref();
@@ -52,30 +52,26 @@ pub(super) fn vertex_normals(raw: &RawMesh) -> CornerNormals {
         };
     }
     let start = std::time::Instant::now();
-    let mut out = huge_vec(raw.triangles.len());
-    (0..raw.triangles.len())
-        .into_par_iter()
-        .map(|t| {
-            let face = || face_normal(raw, raw.triangles[t]);
-            if let Some(groups) = groups
-                && groups[t] == 0
-                && let Some(face) = face()
-            {
-                return [face.as_vec3().to_array(); 3];
+    let out = huge_collect((0..raw.triangles.len()).into_par_iter().map(|t| {
+        let face = || face_normal(raw, raw.triangles[t]);
+        if let Some(groups) = groups
+            && groups[t] == 0
+            && let Some(face) = face()
+        {
+            return [face.as_vec3().to_array(); 3];
+        }
+        let mut own = None;
+        std::array::from_fn(|k| {
+            let d = directions[welded.of(raw, 3 * t + k) as usize];
+            if !d[0].is_nan() {
+                return d;
             }
-            let mut own = None;
-            std::array::from_fn(|k| {
-                let d = directions[welded.of(raw, 3 * t + k) as usize];
-                if !d[0].is_nan() {
-                    return d;
-                }
-                own.get_or_insert_with(face)
-                    .unwrap_or(FALLBACK_NORMAL)
-                    .as_vec3()
-                    .to_array()
-            })
+            own.get_or_insert_with(face)
+                .unwrap_or(FALLBACK_NORMAL)
+                .as_vec3()
+                .to_array()
         })
-        .collect_into_vec(&mut out);
+    }));
     crate::trace::trace_stage("normals: corners", start);
     CornerNormals::Corners {
         // Three corners a triangle, in the same allocation.
@@ -182,11 +178,11 @@ fn compute_faces(
 /// corner takes its face's). None when some triangle is degenerate (its normal comes from the
 /// faces around it: the general path).
 pub(super) fn face_normals_if_proper(raw: &RawMesh) -> Option<Vec<[f32; 3]>> {
-    let mut out = huge_vec(raw.triangles.len());
-    raw.triangles
-        .par_iter()
-        .map(|&tri| face_normal(raw, tri).map_or(NONE, |n| n.as_vec3().to_array()))
-        .collect_into_vec(&mut out);
+    let out = huge_collect(
+        raw.triangles
+            .par_iter()
+            .map(|&tri| face_normal(raw, tri).map_or(NONE, |n| n.as_vec3().to_array())),
+    );
     (!out.iter().any(|n| n[0].is_nan())).then_some(out)
 }
 
