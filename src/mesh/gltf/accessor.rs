@@ -9,23 +9,12 @@ use gltf::accessor::{DataType, Dimensions};
 /// The bytes of each buffer, by index.
 pub(super) type Buffers = Vec<Vec<u8>>;
 
-/// The elements of an accessor, checked to lie within its view and buffer.
-struct Elements<'b> {
-    bytes: &'b [u8],
-    stride: usize,
-    count: usize,
-    kind: DataType,
-}
-
-impl<'b> Elements<'b> {
-    /// Element i's bytes (at least its size).
-    fn iter(&self) -> impl Iterator<Item = &'b [u8]> + '_ {
-        (0..self.count).map(|i| &self.bytes[i * self.stride..])
-    }
-}
-
-/// The raw bytes of `accessor`'s elements, after every check.
-fn elements<'b>(accessor: &Accessor, buffers: &'b Buffers) -> Result<Elements<'b>, String> {
+/// The raw bytes of `accessor`'s elements, after every check that they lie within its view
+/// and buffer: each element's bytes (at least its size) in turn.
+fn elements<'b>(
+    accessor: &Accessor,
+    buffers: &'b Buffers,
+) -> Result<impl Iterator<Item = &'b [u8]>, String> {
     let name = format!("accessor {}", accessor.index());
     if accessor.sparse().is_some() {
         return Err(format!(
@@ -81,12 +70,7 @@ fn elements<'b>(accessor: &Accessor, buffers: &'b Buffers) -> Result<Elements<'b
         };
         bytes
     };
-    Ok(Elements {
-        bytes,
-        stride,
-        count,
-        kind,
-    })
+    Ok((0..count).map(move |i| &bytes[i * stride..]))
 }
 
 /// One component as f32: floats as they are, integers as their values or, `normalized`, by
@@ -122,11 +106,9 @@ pub(super) fn vec3(
             if rgba { "Vec3 or Vec4" } else { "Vec3" }
         ));
     }
-    let elements = elements(accessor, buffers)?;
-    let (kind, normalized) = (elements.kind, accessor.normalized());
+    let (kind, normalized) = (accessor.data_type(), accessor.normalized());
     let step = kind.size();
-    Ok(elements
-        .iter()
+    Ok(elements(accessor, buffers)?
         .map(|e| [0, 1, 2].map(|k| component(&e[k * step..], kind, normalized)))
         .collect())
 }
@@ -143,9 +125,7 @@ pub(super) fn indices(accessor: &Accessor, buffers: &Buffers) -> Result<Vec<u32>
             accessor.dimensions()
         ));
     }
-    let elements = elements(accessor, buffers)?;
-    Ok(elements
-        .iter()
+    Ok(elements(accessor, buffers)?
         .map(|e| match kind {
             DataType::U8 => u32::from(e[0]),
             DataType::U16 => u32::from(u16::from_le_bytes([e[0], e[1]])),
