@@ -106,14 +106,14 @@ fn check_glb(bytes: &[u8]) -> Result<&[u8], String> {
     while at < length {
         let chunk = u32_at(at)? as usize;
         let end = at.checked_add(8).and_then(|a| a.checked_add(chunk));
-        if end.is_none_or(|end| end > length) {
+        let Some(end) = end.filter(|&end| end <= length) else {
             return Err(format!(
                 "at byte {at}: truncated: a chunk of {chunk} bytes runs past the GLB's end \
                  ({length} bytes)"
             ));
-        }
-        at = end.unwrap_or(length);
-        at += (4 - at % 4) % 4;
+        };
+        // Chunks start on 4-byte boundaries.
+        at = end.next_multiple_of(4);
     }
     Ok(&bytes[..length])
 }
@@ -158,21 +158,17 @@ pub(super) fn parse_gltf(
     check_version(&root.asset).map_err(fail)?;
     check_before_validation(&root).map_err(fail)?;
     let document = gltf::Document::from_json(root).map_err(|e| fail(describe(e)))?;
-    let gltf = gltf::Gltf {
-        document,
-        blob: unchecked.blob,
-    };
-    let buffers = read_buffers(&gltf.document, gltf.blob.as_deref(), external).map_err(fail)?;
+    let buffers = read_buffers(&document, unchecked.blob.as_deref(), external).map_err(fail)?;
     let mut out = Builder::default();
-    if gltf.document.textures().len() > 0 {
+    if document.textures().len() > 0 {
         out.notes.push(LoadNote::note(format!(
             "{}: its {} textures are not read (gouraud lights with the materials' factors and \
              the vertex colours)",
             path.display(),
-            gltf.document.textures().len()
+            document.textures().len()
         )));
     }
-    let instances = instances(&gltf.document).map_err(fail)?;
+    let instances = instances(&document).map_err(fail)?;
     check_instance_counts(&instances).map_err(fail)?;
     for (node, transform) in instances {
         let Some(mesh) = node.mesh() else { continue };
@@ -362,10 +358,8 @@ fn instances(document: &Document) -> Result<Vec<(gltf::Node<'_>, DMat4)>, String
 fn triangles(mode: Mode, corners: &[u32]) -> Vec<[u32; 3]> {
     let n = corners.len();
     match mode {
-        Mode::Triangles => corners
-            .chunks_exact(3)
-            .map(|t| [t[0], t[1], t[2]])
-            .collect(),
+        // Whole threes; a partial one at the end is left out.
+        Mode::Triangles => bytemuck::cast_slice(&corners[..n - n % 3]).to_vec(),
         Mode::TriangleStrip => (0..n.saturating_sub(2))
             .map(|i| {
                 let (b, c) = if i % 2 == 0 {
@@ -472,17 +466,9 @@ impl Builder {
         if let Some(&bad) = corners.iter().find(|&&i| i as usize >= count) {
             return Err(format!("index {bad} out of range ({count} vertices)"));
         }
+        // Instances multiply a mesh, but `check_instance_counts` capped what they add up to
+        // (from the same accessors' counts) before any was read.
         let triangles = triangles(mode, &corners);
-        // Instances multiply a mesh: a small file could name millions of them. What a 1 GiB file
-        // could hold plainly is the cap, checked before anything is added.
-        if self.positions.len() + count > MAX_VERTICES
-            || self.triangles.len() + triangles.len() > MAX_TRIANGLES
-        {
-            return Err(format!(
-                "the scene's instances hold more than {MAX_TRIANGLES} triangles or \
-                 {MAX_VERTICES} vertices, gouraud's limit for a glTF file"
-            ));
-        }
         let base = self.positions.len() as u32;
         self.add_vertices(transform, positions, normals, colors, kd)?;
         let mirrored = DMat3::from_mat4(*transform).determinant() < 0.0;
