@@ -312,6 +312,15 @@ impl MeshError {
     }
 }
 
+/// Moves `at` past the ASCII whitespace there, adding the line breaks it passes to `line`: how
+/// the PLY and STL text readers reach their next word.
+fn skip_whitespace(bytes: &[u8], at: &mut usize, line: &mut usize) {
+    while let Some(&b) = bytes.get(*at).filter(|b| b.is_ascii_whitespace()) {
+        *line += usize::from(b == b'\n');
+        *at += 1;
+    }
+}
+
 /// Whether a raw mesh keeps the normals its file (or shape) gives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FileNormals {

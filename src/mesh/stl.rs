@@ -20,9 +20,9 @@ use std::path::Path;
 
 use rustc_hash::FxHashMap;
 
-use super::normals::usable;
+use super::normals::file_normal;
 use super::weld::bits;
-use super::{MeshError, RawMesh};
+use super::{MeshError, RawMesh, skip_whitespace};
 use crate::input::{MAX_MODEL_BYTES, read_file_limited};
 
 const HEADER: usize = 84;
@@ -114,12 +114,7 @@ impl Welder {
     fn add(&mut self, normal: [f32; 3], corners: [[f32; 3]; 3]) {
         let t = corners.map(|p| self.vertex(p));
         self.triangles.push(t);
-        let n = if usable(&normal) {
-            normal
-        } else {
-            [f32::NAN; 3]
-        };
-        self.corner_normals.extend([n; 3]);
+        self.corner_normals.extend([file_normal(normal); 3]);
     }
 }
 
@@ -186,14 +181,7 @@ struct Words<'a> {
 
 impl<'a> Words<'a> {
     fn next(&mut self) -> Option<&'a [u8]> {
-        while let Some(&b) = self.bytes.get(self.at) {
-            if b == b'\n' {
-                self.line += 1;
-            } else if !b.is_ascii_whitespace() {
-                break;
-            }
-            self.at += 1;
-        }
+        skip_whitespace(self.bytes, &mut self.at, &mut self.line);
         let start = self.at;
         let rest = &self.bytes[self.at..];
         self.at += rest.iter().take_while(|b| !b.is_ascii_whitespace()).count();

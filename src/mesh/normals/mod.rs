@@ -185,6 +185,11 @@ pub(super) fn usable(n: &[f32; 3]) -> bool {
     n.iter().all(|c| c.is_finite()) && n.iter().any(|&c| c != 0.0)
 }
 
+/// A file's normal where it is usable, else `[NAN; 3]`: none (a generated one takes its place).
+pub(super) fn file_normal(n: [f32; 3]) -> [f32; 3] {
+    Some(n).filter(usable).unwrap_or([f32::NAN; 3])
+}
+
 /// Usable normals normalised in place, as `file_corners` normalises each.
 fn normalized(mut normals: Vec<[f32; 3]>) -> Vec<[f32; 3]> {
     normals

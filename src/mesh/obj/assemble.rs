@@ -10,7 +10,7 @@ use super::mtl::Libraries;
 use super::statements::{Event, Piece};
 use crate::appearance::Material;
 use crate::input::References;
-use crate::mesh::normals::usable;
+use crate::mesh::normals::file_normal;
 use crate::mesh::{LoadNote, MeshError, RawMesh};
 
 /// The mesh of the pieces, in order, with their indices absolute (`super::join` made them so):
@@ -243,9 +243,9 @@ impl<'a> Faces<'a> {
     fn finish(self) {
         let file = &self.normals;
         // The file's normal `n` (`NONE`, zero or not finite: none, NaN).
-        let normal = |n: &u32| match file.get(*n as usize) {
-            Some(n) if usable(n) => *n,
-            _ => [f32::NAN; 3],
+        let normal = |n: &u32| {
+            file.get(*n as usize)
+                .map_or([f32::NAN; 3], |&n| file_normal(n))
         };
         let normals: Vec<[f32; 3]> = match &self.vertex_normals {
             Some(per_vertex) => per_vertex.iter().map(normal).collect(),

@@ -22,20 +22,30 @@ pub(super) enum Scalar {
     F64,
 }
 
+/// Each type with the name the PLY spec gives it and its sized alias.
+const NAMES: [(Scalar, &str, &str); 8] = [
+    (Scalar::I8, "char", "int8"),
+    (Scalar::U8, "uchar", "uint8"),
+    (Scalar::I16, "short", "int16"),
+    (Scalar::U16, "ushort", "uint16"),
+    (Scalar::I32, "int", "int32"),
+    (Scalar::U32, "uint", "uint32"),
+    (Scalar::F32, "float", "float32"),
+    (Scalar::F64, "double", "float64"),
+];
+
 impl Scalar {
-    /// The type names of the PLY spec and their sized aliases (`uint8`, `float32`, ...).
+    /// The type a spec name or a sized alias (`uint8`, `float32`, ...) names.
     fn parse(name: &str) -> Option<Scalar> {
-        Some(match name {
-            "char" | "int8" => Scalar::I8,
-            "uchar" | "uint8" => Scalar::U8,
-            "short" | "int16" => Scalar::I16,
-            "ushort" | "uint16" => Scalar::U16,
-            "int" | "int32" => Scalar::I32,
-            "uint" | "uint32" => Scalar::U32,
-            "float" | "float32" => Scalar::F32,
-            "double" | "float64" => Scalar::F64,
-            _ => return None,
-        })
+        let named = NAMES
+            .iter()
+            .find(|&&(_, spec, sized)| name == spec || name == sized);
+        named.map(|&(s, ..)| s)
+    }
+
+    /// The spec's name of the type.
+    pub(super) fn name(self) -> &'static str {
+        NAMES.iter().find(|n| n.0 == self).map_or("", |n| n.1)
     }
 
     pub(super) fn size(self) -> usize {

@@ -23,8 +23,8 @@ mod tests;
 use std::path::Path;
 
 use self::header::{Element, Encoding, Header, Kind, Scalar, parse_header};
-use super::normals::usable;
-use super::{MeshError, RawMesh};
+use super::normals::file_normal;
+use super::{MeshError, RawMesh, skip_whitespace};
 use crate::input::{MAX_MODEL_BYTES, read_file_limited};
 
 pub(super) fn load_ply(path: &Path) -> Result<RawMesh, MeshError> {
@@ -33,27 +33,11 @@ pub(super) fn load_ply(path: &Path) -> Result<RawMesh, MeshError> {
     parse_ply(path, &bytes)
 }
 
-/// Where an error lies: a line (ASCII) or the byte offset of an element (binary).
-enum At {
-    Line(usize),
-    Byte(usize),
-    File,
-}
-
-fn error(path: &Path, at: At, message: String) -> MeshError {
-    let (line, message) = match at {
-        At::Line(l) => (Some(l), message),
-        At::Byte(b) => (None, format!("at byte {b}: {message}")),
-        At::File => (None, message),
-    };
-    MeshError::invalid(path, line, message)
-}
-
 /// The mesh of a PLY file held in `bytes`, named `path` in messages.
 pub(super) fn parse_ply(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshError> {
-    let header = parse_header(bytes)
-        .map_err(|(line, message)| error(path, line.map_or(At::File, At::Line), message))?;
-    let roles = Roles::of(&header).map_err(|(line, m)| error(path, At::Line(line), m))?;
+    let header =
+        parse_header(bytes).map_err(|(line, message)| MeshError::invalid(path, line, message))?;
+    let roles = Roles::of(&header).map_err(|(line, m)| MeshError::invalid(path, Some(line), m))?;
     let mut values = Values {
         bytes,
         at: header.body,
@@ -61,11 +45,8 @@ pub(super) fn parse_ply(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshError>
         encoding: header.encoding,
     };
     let mut mesh = Read {
-        positions: Vec::new(),
-        normals: Vec::new(),
-        colors: Vec::new(),
-        triangles: Vec::new(),
         vertex_count: roles.vertex_count,
+        ..Read::default()
     };
     for (e, element) in header.elements.iter().enumerate() {
         let result = if Some(e) == roles.vertex {
@@ -75,30 +56,23 @@ pub(super) fn parse_ply(path: &Path, bytes: &[u8]) -> Result<RawMesh, MeshError>
         } else {
             skip(&mut values, element)
         };
+        // Where it lies: its line (ASCII) or the byte offset of the element (binary).
         result.map_err(|(i, start, message)| {
-            let at = match header.encoding {
-                Encoding::Ascii => At::Line(values.line),
-                _ => At::Byte(start),
-            };
-            error(
-                path,
-                at,
-                format!("{} {i} of {}: {message}", element.name, element.count),
-            )
+            let message = format!("{} {i} of {}: {message}", element.name, element.count);
+            match header.encoding {
+                Encoding::Ascii => MeshError::invalid(path, Some(values.line), message),
+                _ => MeshError::invalid(path, None, format!("at byte {start}: {message}")),
+            }
         })?;
     }
     if mesh.triangles.is_empty() {
-        return Err(error(path, At::File, "has no faces".to_string()));
+        return Err(MeshError::invalid(path, None, "has no faces"));
     }
     // One normal per vertex, each corner its vertex's (a zero or non-finite one: none,
     // generated).
-    let position_normals = roles.normals.map(|_| {
-        let mut normals = mesh.normals;
-        for n in normals.iter_mut().filter(|n| !usable(n)) {
-            *n = [f32::NAN; 3];
-        }
-        normals
-    });
+    let position_normals = roles
+        .normals
+        .map(|_| mesh.normals.into_iter().map(file_normal).collect());
     Ok(RawMesh {
         position_normals,
         vertex_colors: roles.colors.is_some().then_some(mesh.colors),
@@ -206,6 +180,7 @@ impl Roles {
 type ElementError = (usize, usize, String);
 
 /// The mesh as it is read.
+#[derive(Default)]
 struct Read {
     positions: Vec<[f32; 3]>,
     /// Per vertex, when the file gives normals.
@@ -234,13 +209,7 @@ impl Read {
             let start = values.begin_element();
             let fail = |m: String| (i, start, m);
             for (slot, p) in row.iter_mut().zip(&element.properties) {
-                *slot = match p.kind {
-                    Kind::Scalar(s) => values.number(s).map_err(fail)?,
-                    Kind::List { count, item } => {
-                        values.skip_list(count, item).map_err(fail)?;
-                        0.0
-                    }
-                };
+                *slot = values.property(p.kind).map_err(fail)?;
             }
             values.end_element(element).map_err(fail)?;
             let position = roles.position.map(|k| row[k] as f32);
@@ -252,15 +221,12 @@ impl Read {
                 self.normals.push(n.map(|k| row[k] as f32));
             }
             if let Some(c) = roles.colors {
-                let mut rgb = [0.0f32; 3];
-                for (out, k) in rgb.iter_mut().zip(c) {
-                    *out = match element.properties[k].kind {
-                        Kind::Scalar(Scalar::U8) => row[k] as f32 / 255.0,
-                        Kind::Scalar(Scalar::U16) => row[k] as f32 / 65535.0,
-                        Kind::Scalar(Scalar::U32) => (row[k] / 4294967295.0) as f32,
-                        _ => row[k] as f32,
-                    };
-                }
+                let rgb = c.map(|k| match element.properties[k].kind {
+                    Kind::Scalar(Scalar::U8) => row[k] as f32 / 255.0,
+                    Kind::Scalar(Scalar::U16) => row[k] as f32 / 65535.0,
+                    Kind::Scalar(Scalar::U32) => (row[k] / 4294967295.0) as f32,
+                    _ => row[k] as f32,
+                });
                 let max = crate::appearance::MAX_LIGHTING_VALUE as f32;
                 if !rgb.iter().all(|c| (0.0..=max).contains(c)) {
                     return Err(fail(format!("colour {rgb:?} must be in 0..={max:e}")));
@@ -284,9 +250,6 @@ impl Read {
             let fail = |m: String| (i, start, m);
             for (k, p) in element.properties.iter().enumerate() {
                 match p.kind {
-                    Kind::Scalar(s) => {
-                        values.number(s).map_err(fail)?;
-                    }
                     Kind::List { count, item } if k == list => {
                         let n = values.count(count).map_err(fail)?;
                         corners.clear();
@@ -301,7 +264,9 @@ impl Read {
                             corners.push(v as u32);
                         }
                     }
-                    Kind::List { count, item } => values.skip_list(count, item).map_err(fail)?,
+                    kind => {
+                        values.property(kind).map_err(fail)?;
+                    }
                 }
             }
             values.end_element(element).map_err(fail)?;
@@ -339,11 +304,7 @@ fn skip(values: &mut Values, element: &Element) -> Result<(), ElementError> {
     for i in 0..element.count {
         let start = values.begin_element();
         for p in &element.properties {
-            match p.kind {
-                Kind::Scalar(s) => values.number(s).map(drop),
-                Kind::List { count, item } => values.skip_list(count, item),
-            }
-            .map_err(|m| (i, start, m))?;
+            values.property(p.kind).map_err(|m| (i, start, m))?;
         }
         values.end_element(element).map_err(|m| (i, start, m))?;
     }
@@ -364,14 +325,7 @@ impl Values<'_> {
     /// lines before it are passed and its values must all be on the line it starts on.
     fn begin_element(&mut self) -> usize {
         if self.encoding == Encoding::Ascii {
-            while let Some(&b) = self.bytes.get(self.at) {
-                if b == b'\n' {
-                    self.line += 1;
-                } else if !b.is_ascii_whitespace() {
-                    break;
-                }
-                self.at += 1;
-            }
+            skip_whitespace(self.bytes, &mut self.at, &mut self.line);
         }
         self.at
     }
@@ -408,6 +362,14 @@ impl Values<'_> {
         }
     }
 
+    /// The next property's value: a number, or 0 for a list, which is read past.
+    fn property(&mut self, kind: Kind) -> Result<f64, String> {
+        match kind {
+            Kind::Scalar(s) => self.number(s),
+            Kind::List { count, item } => self.skip_list(count, item).map(|()| 0.0),
+        }
+    }
+
     /// A list's count: a non-negative integer.
     fn count(&mut self, s: Scalar) -> Result<usize, String> {
         let n = self.number(s)?;
@@ -424,13 +386,8 @@ impl Values<'_> {
                 .checked_mul(item.size())
                 .and_then(|b| b.checked_add(self.at))
                 .filter(|&end| end <= self.bytes.len());
-            return match end {
-                Some(end) => {
-                    self.at = end;
-                    Ok(())
-                }
-                None => Err(self.past_end()),
-            };
+            self.at = end.ok_or_else(|| self.past_end())?;
+            return Ok(());
         }
         for _ in 0..n {
             self.number(item)?;
@@ -499,13 +456,7 @@ impl Values<'_> {
                 "the file ends before the element does".to_string()
             });
         }
-        let bad = || {
-            format!(
-                "'{}' is not a {}",
-                String::from_utf8_lossy(word),
-                type_name(s)
-            )
-        };
+        let bad = || format!("'{}' is not a {}", String::from_utf8_lossy(word), s.name());
         match s {
             Scalar::F32 => fast_float2::parse::<f32, _>(word)
                 .map(f64::from)
@@ -531,18 +482,5 @@ impl Values<'_> {
                 }
             }
         }
-    }
-}
-
-fn type_name(s: Scalar) -> &'static str {
-    match s {
-        Scalar::I8 => "char",
-        Scalar::U8 => "uchar",
-        Scalar::I16 => "short",
-        Scalar::U16 => "ushort",
-        Scalar::I32 => "int",
-        Scalar::U32 => "uint",
-        Scalar::F32 => "float",
-        Scalar::F64 => "double",
     }
 }
