@@ -46,7 +46,7 @@ pub(super) fn assemble(
         }
     }
     let mut raw = RawMesh {
-        materials: libraries.into_materials(),
+        materials: libraries.materials,
         notes,
         ..RawMesh::default()
     };

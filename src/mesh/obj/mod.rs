@@ -145,7 +145,7 @@ fn read_pieces(
             cuts.threads
         };
         let texts = split_at_statements(text, n);
-        let mut read = read_in_parallel(&texts);
+        let mut read: Vec<Piece> = texts.par_iter().map(|t| read_piece(t, None)).collect();
         for (p, text) in read.iter_mut().zip(&texts) {
             join(p, text, &mut joined).map_err(|(line, message)| {
                 MeshError::invalid(path, Some(line as usize), message)
@@ -175,20 +175,14 @@ fn split_at_statements(text: &[u8], n: usize) -> Vec<&[u8]> {
     pieces
 }
 
-fn read_in_parallel(texts: &[&[u8]]) -> Vec<Piece> {
-    texts
-        .par_iter()
-        .map(|text| read_piece(text, None))
-        .collect()
-}
-
 /// Checks piece `p` (read from `text`) against what the pieces before it define, and makes its
 /// indices absolute. Err: the file's first error (its line, its message), if it is in this
 /// piece.
 fn join(p: &mut Piece, text: &[u8], joined: &mut Joined) -> Result<(), (u32, String)> {
     if let Some(at) = p.nul {
         // The NUL, unless an error of an earlier line comes first.
-        let line = joined.lines + newlines(&text[..at]) + 1;
+        let newlines = text[..at].iter().filter(|&&b| b == b'\n').count() as u32;
+        let line = joined.lines + newlines + 1;
         let again = read_piece(text, Some(joined.counts));
         if let Some((earlier, message)) = again.error
             && joined.lines + earlier + 1 < line
@@ -226,8 +220,4 @@ fn join(p: &mut Piece, text: &[u8], joined: &mut Joined) -> Result<(), (u32, Str
     joined.lines += p.newlines;
     joined.bytes += text.len() as u64;
     Ok(())
-}
-
-fn newlines(text: &[u8]) -> u32 {
-    text.iter().filter(|&&b| b == b'\n').count() as u32
 }

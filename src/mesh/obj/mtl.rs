@@ -15,7 +15,7 @@ use crate::mesh::{LoadNote, MeshError};
 /// The materials of an OBJ's libraries, in the order they were read.
 #[derive(Default)]
 pub(super) struct Libraries {
-    materials: Vec<Material>,
+    pub(super) materials: Vec<Material>,
     /// A name defined twice names the later one (as in tobj).
     by_name: HashMap<String, usize>,
 }
@@ -64,10 +64,6 @@ impl Libraries {
     /// The index of the material called `name`, if a library read so far defines it.
     pub(super) fn find(&self, name: &str) -> Option<usize> {
         self.by_name.get(name).copied()
-    }
-
-    pub(super) fn into_materials(self) -> Vec<Material> {
-        self.materials
     }
 }
 

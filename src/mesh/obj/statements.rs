@@ -310,11 +310,9 @@ fn add_corner(
             }
             0
         };
-        // Texture coordinates are checked, not kept.
-        match kind {
-            0 => corner[0] = index,
-            2 => corner[1] = index,
-            _ => {}
+        // Texture coordinates are checked, not kept: v in corner[0], vn in corner[1].
+        if kind != 1 {
+            corner[kind / 2] = index;
         }
     }
     if keep {
