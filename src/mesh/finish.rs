@@ -21,7 +21,7 @@ pub fn finish_mesh(raw: RawMesh, normals: Option<NormalOptions>) -> Result<Mesh,
 /// provoking layout only where every triangle's corners carry one normal (`mesh::provoking`);
 /// otherwise, and without normals, per corner. Returns the layout it used.
 pub fn finish_mesh_laid_out(
-    raw: RawMesh,
+    mut raw: RawMesh,
     normals: Option<NormalOptions>,
     wanted: VertexLayout,
 ) -> Result<(Mesh, VertexLayout), MeshError> {
@@ -43,7 +43,6 @@ pub fn finish_mesh_laid_out(
         };
         return Ok((mesh, VertexLayout::PerCorner));
     };
-    let mut raw = raw;
     let normals = corner_normals(&mut raw, options);
     let (mut mesh, layout) = crate::trace::timed("index", || {
         if wanted == VertexLayout::Provoking && normals.is_faceted(&raw) {
@@ -69,6 +68,17 @@ fn check_raw(raw: &RawMesh) -> Result<(), MeshError> {
         })
     };
     let triangles = raw.triangles.len();
+    let positions = raw.positions.len();
+    // The arrays of one item per triangle (or corner), and per position.
+    let per_triangle = |what: &str, n: Option<usize>, want: usize| match n {
+        Some(n) if n != want => fail(format!("{n} {what} for {triangles} triangles")),
+        _ => Ok(()),
+    };
+    let per_position = |what: &str, n: Option<usize>| match n {
+        Some(n) if n != positions => fail(format!("{n} {what} for {positions} positions")),
+        _ => Ok(()),
+    };
+    let len = |v: &Option<Vec<[f32; 3]>>| v.as_ref().map(Vec::len);
     if triangles.saturating_mul(3) > u32::MAX as usize {
         return fail(format!(
             "{triangles} triangles need more indices than a 32-bit index buffer holds"
@@ -77,12 +87,8 @@ fn check_raw(raw: &RawMesh) -> Result<(), MeshError> {
     if raw.materials.is_empty() {
         return fail("no materials".to_string());
     }
-    if raw.triangle_materials.len() != triangles {
-        return fail(format!(
-            "{} triangle materials for {triangles} triangles",
-            raw.triangle_materials.len()
-        ));
-    }
+    let materials = raw.triangle_materials.len();
+    per_triangle("triangle materials", Some(materials), triangles)?;
     if let Some(m) = raw
         .triangle_materials
         .iter()
@@ -97,49 +103,18 @@ fn check_raw(raw: &RawMesh) -> Result<(), MeshError> {
         .triangles
         .iter()
         .flatten()
-        .find(|&&v| v as usize >= raw.positions.len())
+        .find(|&&v| v as usize >= positions)
     {
-        return fail(format!(
-            "vertex {v} out of range ({} positions)",
-            raw.positions.len()
-        ));
+        return fail(format!("vertex {v} out of range ({positions} positions)"));
     }
-    if let Some(n) = &raw.corner_normals
-        && n.len() != 3 * triangles
-    {
-        return fail(format!(
-            "{} corner normals for {triangles} triangles",
-            n.len()
-        ));
+    per_triangle("corner normals", len(&raw.corner_normals), 3 * triangles)?;
+    if raw.position_normals.is_some() && raw.corner_normals.is_some() {
+        return fail("normals both per corner and per position".to_string());
     }
-    if let Some(n) = &raw.position_normals {
-        if raw.corner_normals.is_some() {
-            return fail("normals both per corner and per position".to_string());
-        }
-        if n.len() != raw.positions.len() {
-            return fail(format!(
-                "{} position normals for {} positions",
-                n.len(),
-                raw.positions.len()
-            ));
-        }
-    }
-    if let Some(s) = &raw.smoothing_groups
-        && s.len() != triangles
-    {
-        return fail(format!(
-            "{} smoothing groups for {triangles} triangles",
-            s.len()
-        ));
-    }
-    match &raw.vertex_colors {
-        Some(c) if c.len() != raw.positions.len() => fail(format!(
-            "{} vertex colours for {} positions",
-            c.len(),
-            raw.positions.len()
-        )),
-        _ => Ok(()),
-    }
+    per_position("position normals", len(&raw.position_normals))?;
+    let groups = raw.smoothing_groups.as_ref().map(Vec::len);
+    per_triangle("smoothing groups", groups, triangles)?;
+    per_position("vertex colours", len(&raw.vertex_colors))
 }
 
 /// Gives every vertex of a mesh with vertex colours a colour: one the file gives none (NaN)
