@@ -40,17 +40,27 @@ pub(super) fn index_provoking(
 ) -> Mesh {
     let colors = raw.vertex_colors.as_deref();
     let (place, places) = places(raw);
-    let mut out = Builder {
-        raw,
+    let mut out = Mesh {
         positions: Vec::with_capacity(order.len()),
-        normals: Vec::with_capacity(order.len()),
+        normals: None,
         colors: colors.map(|_| Vec::with_capacity(order.len())),
+        indices: vec![0u32; 3 * order.len()],
+        groups: Vec::new(),
+    };
+    let mut normals = Vec::with_capacity(order.len());
+    // A new vertex with raw vertex `v`'s position and colour and normal `n`.
+    let mut push = |v: u32, n: [f32; 3]| {
+        out.positions.push(raw.positions[v as usize]);
+        normals.push(n);
+        if let (Some(dst), Some(c)) = (&mut out.colors, colors) {
+            dst.push(c[v as usize]);
+        }
+        out.positions.len() as u32 - 1
     };
     // Per place: the first vertex made there, and the normal and vertex of its last
     // provoking use (neighbouring triangles of one plane share it).
     let mut first = vec![NONE; places];
     let mut last: Vec<([u32; 3], u32)> = vec![([0; 3], NONE); places];
-    let mut indices = vec![0u32; 3 * order.len()];
     for (i, &t) in order.iter().enumerate() {
         let t = t as usize;
         let v = raw.triangles[t][2];
@@ -59,7 +69,7 @@ pub(super) fn index_provoking(
         let id = match last[at] {
             (key, id) if id != NONE && key == bits(n) => id,
             _ => {
-                let id = out.push(v, n);
+                let id = push(v, n);
                 last[at] = (bits(n), id);
                 if first[at] == NONE {
                     first[at] = id;
@@ -67,7 +77,7 @@ pub(super) fn index_provoking(
                 id
             }
         };
-        indices[3 * i + 2] = id;
+        out.indices[3 * i + 2] = id;
     }
     drop(last);
     for (i, &t) in order.iter().enumerate() {
@@ -76,17 +86,14 @@ pub(super) fn index_provoking(
             let v = raw.triangles[t][k];
             let at = place[v as usize] as usize;
             if first[at] == NONE {
-                first[at] = out.push(v, normal_of(3 * t + k));
+                first[at] = push(v, normal_of(3 * t + k));
             }
-            indices[3 * i + k] = first[at];
+            out.indices[3 * i + k] = first[at];
         }
     }
     Mesh {
-        positions: out.positions,
-        normals: Some(out.normals),
-        colors: out.colors,
-        indices,
-        groups: Vec::new(),
+        normals: Some(normals),
+        ..out
     }
 }
 
@@ -108,27 +115,6 @@ fn places(raw: &RawMesh) -> (Vec<u32>, usize) {
         })
         .collect();
     (place, ids.len())
-}
-
-/// The output vertices, made from raw vertices.
-struct Builder<'a> {
-    raw: &'a RawMesh,
-    positions: Vec<[f32; 3]>,
-    normals: Vec<[f32; 3]>,
-    colors: Option<Vec<[f32; 3]>>,
-}
-
-impl Builder<'_> {
-    /// A new vertex with raw vertex `v`'s position and colour and normal `n`.
-    fn push(&mut self, v: u32, n: [f32; 3]) -> u32 {
-        let v = v as usize;
-        self.positions.push(self.raw.positions[v]);
-        self.normals.push(n);
-        if let (Some(out), Some(c)) = (&mut self.colors, &self.raw.vertex_colors) {
-            out.push(c[v]);
-        }
-        self.positions.len() as u32 - 1
-    }
 }
 
 #[cfg(test)]
