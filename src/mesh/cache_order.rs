@@ -285,12 +285,7 @@ impl Builder {
                 .iter()
                 .copied()
                 .find(|&t| !assigned[t as usize])
-                .or_else(|| {
-                    while scan < count && assigned[scan] {
-                        scan += 1;
-                    }
-                    (scan < count).then_some(scan as u32)
-                });
+                .or_else(|| unassigned(&assigned, &mut scan));
             let Some(seed) = seed else { break };
             frontier.clear();
             complete.clear();
@@ -308,22 +303,25 @@ impl Builder {
             while grow.members.corners.len() < CLUSTER_TRIANGLES {
                 let t = match grow.next(self) {
                     Some(t) => t,
-                    None => {
-                        // A pocket with no room to grow: go on elsewhere rather than pad.
-                        while scan < count && grow.assigned[scan] {
-                            scan += 1;
-                        }
-                        if scan >= count || grow.members.vertices.len() + 3 > CLUSTER_VERTICES {
-                            break;
-                        }
-                        scan as u32
-                    }
+                    // A pocket with no room to grow: go on elsewhere rather than pad.
+                    None => match unassigned(grow.assigned, &mut scan) {
+                        Some(t) if grow.members.vertices.len() + 3 <= CLUSTER_VERTICES => t,
+                        _ => break,
+                    },
                 };
                 grow.add(self, t);
             }
             out(&members);
         }
     }
+}
+
+/// The first triangle from `scan` on that no cluster has taken, `scan` moved up to it.
+fn unassigned(assigned: &[bool], scan: &mut usize) -> Option<u32> {
+    while assigned.get(*scan) == Some(&true) {
+        *scan += 1;
+    }
+    (*scan < assigned.len()).then_some(*scan as u32)
 }
 
 /// The state of one cluster while it grows.

@@ -128,13 +128,7 @@ impl<'o> Runs<'o> {
     fn split_at(self, vertices: usize, indices: usize) -> (Runs<'o>, Runs<'o>) {
         let (p0, p1) = self.positions.split_at_mut(vertices);
         let (i0, i1) = self.indices.split_at_mut(indices);
-        let split = |v: Option<&'o mut [[f32; 3]]>| match v {
-            Some(v) => {
-                let (a, b) = v.split_at_mut(vertices);
-                (Some(a), Some(b))
-            }
-            None => (None, None),
-        };
+        let split = |v: Option<&'o mut [[f32; 3]]>| v.map(|v| v.split_at_mut(vertices)).unzip();
         let (n0, n1) = split(self.normals);
         let (c0, c1) = split(self.colors);
         (

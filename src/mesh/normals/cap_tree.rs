@@ -84,15 +84,8 @@ impl CapTree {
             sum,
         });
         if end - start > Self::LEAF {
-            // Split at the median along the widest coordinate.
-            let extent = hi - lo;
-            let k = if extent.x >= extent.y && extent.x >= extent.z {
-                0
-            } else if extent.y >= extent.z {
-                1
-            } else {
-                2
-            };
+            // Split at the median along the widest coordinate (the first of equal ones).
+            let k = (hi - lo).max_position();
             let mid = items.len() / 2;
             items.select_nth_unstable_by(mid, |a, b| a.0[k].total_cmp(&b.0[k]));
             let left = self.build(start, start + mid);

@@ -96,18 +96,8 @@ impl CornerNormals {
     pub(super) fn into_per_corner(self, raw: &RawMesh) -> Vec<[f32; 3]> {
         match self {
             CornerNormals::Corners { normals, .. } => normals,
-            CornerNormals::Triangles { normals } => normals.iter().flat_map(|&n| [n; 3]).collect(),
-            CornerNormals::RawPositions { normals } => raw
-                .triangles
-                .iter()
-                .flatten()
-                .map(|&v| normals[v as usize])
-                .collect(),
-            CornerNormals::WeldedPositions { welded, normals } => raw
-                .triangles
-                .iter()
-                .flatten()
-                .map(|&v| normals[welded[v as usize] as usize])
+            held => (0..3 * raw.triangles.len())
+                .map(|c| held.corner(raw, c))
                 .collect(),
         }
     }
