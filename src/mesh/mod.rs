@@ -134,7 +134,7 @@ impl ModelFormat {
 
 impl RawMesh {
     /// A mesh of one default material (a scene's `material` override is applied later, in
-    /// `build_mesh`), without normals or colours.
+    /// `load_raw_for`), without normals or colours.
     pub(crate) fn single_material(positions: Vec<[f32; 3]>, triangles: Vec<[u32; 3]>) -> RawMesh {
         RawMesh {
             triangle_materials: vec![0; triangles.len()],
@@ -403,14 +403,4 @@ pub fn load_raw_from(
             ))
         }),
     }
-}
-
-/// `load_raw` then `finish_mesh`. `normals` None: positions only (an ambient-only scene never
-/// needs normals, and they are neither computed nor uploaded).
-pub fn build_mesh(
-    geometry: &Geometry,
-    material: &MaterialOverride,
-    normals: Option<NormalOptions>,
-) -> Result<Mesh, MeshError> {
-    finish_mesh(load_raw(geometry, material)?, normals)
 }
