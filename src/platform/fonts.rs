@@ -22,7 +22,12 @@ pub const FONT_ENV: &str = "GOURAUD_FONT";
 pub fn candidates() -> Vec<PathBuf> {
     let mut out: Vec<PathBuf> = env_path(FONT_ENV).into_iter().collect();
     let folders = folders();
-    out.extend(usual_fonts(&folders).into_iter().filter(|p| p.is_file()));
+    // The usual fonts: fixed paths, then each usual name in every folder.
+    let usual = system::USUAL_NAMES
+        .iter()
+        .flat_map(|name| folders.iter().map(move |f| f.join(name)));
+    let usual = system::USUAL_PATHS.iter().map(PathBuf::from).chain(usual);
+    out.extend(usual.filter(|p| p.is_file()));
     out.extend(fonts_in(&folders));
     out
 }
@@ -34,15 +39,6 @@ pub fn searched() -> String {
         "{FONT_ENV} unset or unreadable, and no .ttf, .otf or .ttc font in {}",
         folders.join(", ")
     )
-}
-
-/// The usual fonts of the system, best first, as paths within `folders` (or fixed paths).
-fn usual_fonts(folders: &[PathBuf]) -> Vec<PathBuf> {
-    let mut out: Vec<PathBuf> = system::USUAL_PATHS.iter().map(PathBuf::from).collect();
-    for name in system::USUAL_NAMES {
-        out.extend(folders.iter().map(|f| f.join(name)));
-    }
-    out
 }
 
 /// Every font file under `folders` (at most four levels down), sans-serif names first, then
