@@ -3,6 +3,7 @@
 //! numbers).
 
 use std::collections::HashMap;
+use std::ops::RangeInclusive;
 use std::path::Path;
 use std::str::SplitWhitespace;
 
@@ -90,19 +91,26 @@ fn read_mtl(mtl: &Path, obj: &Path, line: u32) -> Result<String, MeshError> {
     Ok(text)
 }
 
+/// The largest lighting constant (Ka, Kd, Ks, Ke, Ns), as f32.
+const MAX: f32 = MAX_LIGHTING_VALUE as f32;
+
 /// The MTL statements tobj reads, checked the way tobj needs them (and Ka, Kd, Ks, Ke, Ns finite
 /// and >= 0, as the lighting model needs them; `d` and `Tr` in 0..=1 and `Ni` finite and >= 0,
 /// though gouraud does not use them, as a number that is not one is a broken file). Err:
 /// (line, message).
 fn check_mtl(text: &str) -> Result<(), (usize, String)> {
+    let lighting = |v: &[f32]| within(v, 0.0..=MAX, &format!("values in 0..={MAX:e}"));
     for (i, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
         let Some(key) = words.next() else { continue };
         let result = match key {
-            "Ka" | "Kd" | "Ks" | "Ke" => floats::<3>(&mut words).and_then(|v| non_negative(&v)),
-            "Ns" => floats::<1>(&mut words).and_then(|v| non_negative(&v)),
-            "d" | "Tr" => floats::<1>(&mut words).and_then(|v| in_range(&v, 0.0..=1.0)),
-            "Ni" => floats::<1>(&mut words).and_then(|v| in_range(&v, 0.0..=f32::MAX)),
+            "Ka" | "Kd" | "Ks" | "Ke" => floats::<3>(&mut words).and_then(|v| lighting(&v)),
+            "Ns" => floats::<1>(&mut words).and_then(|v| lighting(&v)),
+            "d" | "Tr" => {
+                floats::<1>(&mut words).and_then(|v| within(&v, 0.0..=1.0, "a number in 0..=1"))
+            }
+            "Ni" => floats::<1>(&mut words)
+                .and_then(|v| within(&v, 0.0..=f32::MAX, "a finite number >= 0")),
             "illum" => match words.next().map(str::parse::<u8>) {
                 Some(Ok(_)) => Ok(()),
                 _ => Err("an illumination model number 0 to 255".to_string()),
@@ -120,26 +128,12 @@ fn check_mtl(text: &str) -> Result<(), (usize, String)> {
     Ok(())
 }
 
-fn in_range(values: &[f32], range: std::ops::RangeInclusive<f32>) -> Result<(), String> {
+/// Ok where every value lies in `range`; else what the key `needs`, and what it has.
+fn within(values: &[f32], range: RangeInclusive<f32>, needs: &str) -> Result<(), String> {
     if values.iter().all(|v| range.contains(v)) {
         Ok(())
-    } else if *range.end() == f32::MAX {
-        Err(format!("a finite number >= 0, not {values:?}"))
     } else {
-        Err(format!(
-            "a number in {}..={}, not {values:?}",
-            range.start(),
-            range.end()
-        ))
-    }
-}
-
-fn non_negative(values: &[f32]) -> Result<(), String> {
-    let max = MAX_LIGHTING_VALUE as f32;
-    if values.iter().all(|v| (0.0..=max).contains(v)) {
-        Ok(())
-    } else {
-        Err(format!("values in 0..={max:e}, not {values:?}"))
+        Err(format!("{needs}, not {values:?}"))
     }
 }
 
