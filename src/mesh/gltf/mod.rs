@@ -52,24 +52,16 @@ fn read_buffer_file(gltf: &Path, uri: &str, references: References) -> Result<Ve
 
 /// `%20` and the like as bytes, the result UTF-8.
 fn percent_decode(uri: &str) -> Result<String, String> {
-    let bytes = uri.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            let hex = bytes
-                .get(i + 1..i + 3)
-                .and_then(|h| std::str::from_utf8(h).ok())
-                .and_then(|h| u8::from_str_radix(h, 16).ok())
-                .ok_or_else(|| {
-                    format!("buffer uri {uri:?}: '%' is not followed by two hex digits")
-                })?;
-            out.push(hex);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
+    let mut pieces = uri.split('%');
+    let mut out = pieces.next().unwrap_or_default().as_bytes().to_vec();
+    // Each piece after a '%' starts with the two hex digits of a byte.
+    for piece in pieces {
+        let byte = piece
+            .get(..2)
+            .and_then(|h| u8::from_str_radix(h, 16).ok())
+            .ok_or_else(|| format!("buffer uri {uri:?}: '%' is not followed by two hex digits"))?;
+        out.push(byte);
+        out.extend_from_slice(&piece.as_bytes()[2..]);
     }
     String::from_utf8(out).map_err(|_| format!("buffer uri {uri:?} is not UTF-8 once decoded"))
 }
