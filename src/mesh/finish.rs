@@ -61,12 +61,7 @@ pub fn finish_mesh_laid_out(
 
 /// The raw mesh must be consistent, and its index buffer must fit 32-bit indices.
 fn check_raw(raw: &RawMesh) -> Result<(), MeshError> {
-    let fail = |message: String| {
-        Err(MeshError::Shape {
-            what: "mesh".to_string(),
-            message,
-        })
-    };
+    let fail = |message| Err(MeshError::shape("mesh", message));
     let triangles = raw.triangles.len();
     let positions = raw.positions.len();
     // The arrays of one item per triangle (or corner), and per position.

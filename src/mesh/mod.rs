@@ -303,6 +303,14 @@ impl MeshError {
         }
     }
 
+    /// `MeshError::Shape` of `what` (a shape as the scene names it, or "mesh").
+    pub(crate) fn shape(what: &str, message: String) -> MeshError {
+        MeshError::Shape {
+            what: what.to_string(),
+            message,
+        }
+    }
+
     /// `MeshError::Io` for the file `path`, from the reader's message.
     pub(crate) fn io(path: &Path) -> impl Fn(String) -> MeshError + '_ {
         |message| MeshError::Io {

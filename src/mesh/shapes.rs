@@ -101,12 +101,7 @@ pub fn plane() -> RawMesh {
 }
 
 fn check_sphere(stacks: u32, slices: u32) -> Result<(), MeshError> {
-    let error = |message: String| {
-        Err(MeshError::Shape {
-            what: "sphere".to_string(),
-            message,
-        })
-    };
+    let error = |message| Err(MeshError::shape("sphere", message));
     if stacks < 2 {
         return error(format!("stacks must be at least 2, got {stacks}"));
     }
