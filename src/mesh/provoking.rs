@@ -11,9 +11,7 @@
 //! `generateProvokingIndexBuffer`, without its reordering: that rotates triangles to make each
 //! provoking vertex its own, which would move the flat colour to another corner.
 
-use rustc_hash::FxHashMap;
-
-use super::weld::bits;
+use super::weld::{bits, first_use_numbers};
 use super::{Mesh, RawMesh};
 
 /// No vertex yet.
@@ -101,20 +99,10 @@ pub(super) fn index_provoking(
 /// that a mesh whose faces do not share vertices (STL, OBJ exports with per-face vertices)
 /// shares them here. And how many places there are.
 fn places(raw: &RawMesh) -> (Vec<u32>, usize) {
-    let mut ids: FxHashMap<([u32; 3], [u32; 3]), u32> =
-        FxHashMap::with_capacity_and_hasher(raw.positions.len(), Default::default());
     let colors = raw.vertex_colors.as_deref();
-    let place = raw
-        .positions
-        .iter()
-        .enumerate()
-        .map(|(v, &p)| {
-            let color = colors.map_or([0; 3], |c| bits(c[v]));
-            let next = ids.len() as u32;
-            *ids.entry((bits(p), color)).or_insert(next)
-        })
-        .collect();
-    (place, ids.len())
+    let color = |v: usize| colors.map_or([0; 3], |c| bits(c[v]));
+    let keys = raw.positions.iter().enumerate();
+    first_use_numbers(keys.map(|(v, &p)| (bits(p), color(v))))
 }
 
 #[cfg(test)]

@@ -8,7 +8,7 @@
 //! slower, indexing the benchmark sphere, whose normals equal its positions, 3 to 6 times
 //! slower). The maps' output order does not depend on the hasher.
 
-use std::hash::BuildHasherDefault;
+use std::hash::{BuildHasherDefault, Hash};
 
 use rustc_hash::{FxHashMap, FxHasher};
 
@@ -88,16 +88,23 @@ pub(super) fn weld_positions(raw: &RawMesh) -> (Vec<u32>, usize) {
 }
 
 fn weld_in_order(positions: &[[f32; 3]]) -> (Vec<u32>, usize) {
-    let mut ids: FxHashMap<[u32; 3], u32> =
-        FxHashMap::with_capacity_and_hasher(positions.len(), Default::default());
-    let position_ids: Vec<u32> = positions
-        .iter()
-        .map(|&p| {
+    first_use_numbers(positions.iter().map(|&p| bits(p)))
+}
+
+/// Each key's number, numbered in first-use order (equal keys share one), and how many there
+/// are.
+pub(super) fn first_use_numbers<K: Hash + Eq>(
+    keys: impl ExactSizeIterator<Item = K>,
+) -> (Vec<u32>, usize) {
+    let mut ids: FxHashMap<K, u32> =
+        FxHashMap::with_capacity_and_hasher(keys.len(), Default::default());
+    let numbers = keys
+        .map(|key| {
             let next = ids.len() as u32;
-            *ids.entry(bits(p)).or_insert(next)
+            *ids.entry(key).or_insert(next)
         })
         .collect();
-    (position_ids, ids.len())
+    (numbers, ids.len())
 }
 
 /// Positions per bucket of `weld_bucketed`, about: a bucket's map stays in the core's cache.
