@@ -353,14 +353,7 @@ fn triangles(mode: Mode, corners: &[u32]) -> Vec<[u32; 3]> {
         // Whole threes; a partial one at the end is left out.
         Mode::Triangles => bytemuck::cast_slice(&corners[..n - n % 3]).to_vec(),
         Mode::TriangleStrip => (0..n.saturating_sub(2))
-            .map(|i| {
-                let (b, c) = if i % 2 == 0 {
-                    (i + 1, i + 2)
-                } else {
-                    (i + 2, i + 1)
-                };
-                [corners[i], corners[b], corners[c]]
-            })
+            .map(|i| [corners[i], corners[i + 1 + i % 2], corners[i + 2 - i % 2]])
             .collect(),
         _ => (1..n.saturating_sub(1))
             .map(|i| [corners[i], corners[i + 1], corners[0]])
