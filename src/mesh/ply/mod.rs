@@ -277,10 +277,8 @@ impl Read {
                 )));
             }
             // Fanned from the first corner, as the OBJ reader fans a polygon.
-            for k in 2..corners.len() {
-                self.triangles
-                    .push([corners[0], corners[k - 1], corners[k]]);
-            }
+            let fan = (2..corners.len()).map(|k| [corners[0], corners[k - 1], corners[k]]);
+            self.triangles.extend(fan);
         }
         Ok(())
     }
