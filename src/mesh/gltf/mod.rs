@@ -153,7 +153,7 @@ pub(super) fn parse_gltf(
     let buffers = read_buffers(&document, unchecked.blob.as_deref(), external).map_err(fail)?;
     let mut out = Builder::default();
     if document.textures().len() > 0 {
-        out.notes.push(LoadNote::note(format!(
+        out.raw.notes.push(LoadNote::note(format!(
             "{}: its {} textures are not read (gouraud lights with the materials' factors and \
              the vertex colours)",
             path.display(),
@@ -361,21 +361,18 @@ fn triangles(mode: Mode, corners: &[u32]) -> Vec<[u32; 3]> {
     }
 }
 
-/// The mesh being put together from the primitives.
+/// The mesh being put together from the primitives: its positions, triangles, materials and
+/// notes, and what becomes its normals and colours.
 #[derive(Default)]
 struct Builder {
-    positions: Vec<[f32; 3]>,
-    triangles: Vec<[u32; 3]>,
+    raw: RawMesh,
     /// Per vertex while building (NaN where a primitive has none).
     normals: Vec<[f32; 3]>,
     any_normal: bool,
     colors: Vec<[f32; 3]>,
     any_color: bool,
-    triangle_materials: Vec<u32>,
-    materials: Vec<Material>,
-    /// glTF material index (None: no material) -> index into `materials`.
+    /// glTF material index (None: no material) -> index into `raw.materials`.
     material_ids: Vec<(Option<usize>, u32)>,
-    notes: Vec<LoadNote>,
     /// Primitives left out for their mode, counted for one note.
     skipped_modes: usize,
 }
@@ -390,8 +387,8 @@ impl Builder {
             None => Material::default(),
             Some(_) => material::lecture_material(m)?,
         };
-        let id = self.materials.len() as u32;
-        self.materials.push(material);
+        let id = self.raw.materials.len() as u32;
+        self.raw.materials.push(material);
         self.material_ids.push((m.index(), id));
         Ok(id)
     }
@@ -443,7 +440,7 @@ impl Builder {
             return Err(format!("COLOR_0 {bad:?} is outside 0..1"));
         }
         let material = self.material(&primitive.material())?;
-        let kd = self.materials[material as usize].kd;
+        let kd = self.raw.materials[material as usize].kd;
         let corners: Vec<u32> = match primitive.indices() {
             Some(a) => accessor::indices(&a, buffers)?,
             None => (0..count as u32).collect(),
@@ -454,15 +451,16 @@ impl Builder {
         // Instances multiply a mesh, but `check_instance_counts` capped what they add up to
         // (from the same accessors' counts) before any was read.
         let triangles = triangles(mode, &corners);
-        let base = self.positions.len() as u32;
+        let base = self.raw.positions.len() as u32;
         self.add_vertices(transform, positions, normals, colors, kd)?;
         let mirrored = DMat3::from_mat4(*transform).determinant() < 0.0;
-        self.triangles.extend(triangles.into_iter().map(|t| {
+        self.raw.triangles.extend(triangles.into_iter().map(|t| {
             let [a, b, c] = t.map(|i| base + i);
             if mirrored { [b, a, c] } else { [a, b, c] }
         }));
-        self.triangle_materials
-            .resize(self.triangles.len(), material);
+        self.raw
+            .triangle_materials
+            .resize(self.raw.triangles.len(), material);
         Ok(())
     }
 
@@ -485,7 +483,7 @@ impl Builder {
                     "a position is not finite once its node's transform is applied: {p:?}"
                 ));
             }
-            self.positions.push(p);
+            self.raw.positions.push(p);
         }
         match normals {
             Some(n) => {
@@ -496,7 +494,7 @@ impl Builder {
                         .map_or([f32::NAN; 3], |v| v.as_vec3().to_array())
                 }));
             }
-            None => self.normals.resize(self.positions.len(), [f32::NAN; 3]),
+            None => self.normals.resize(self.raw.positions.len(), [f32::NAN; 3]),
         }
         match colors {
             // COLOR_0 multiplies the base colour; kd is the spec's diffuse part of it.
@@ -507,21 +505,20 @@ impl Builder {
                     c.as_vec3().to_array()
                 }));
             }
-            None => self.colors.resize(self.positions.len(), [f32::NAN; 3]),
+            None => self.colors.resize(self.raw.positions.len(), [f32::NAN; 3]),
         }
         Ok(())
     }
 
-    fn finish(self, path: &Path) -> Result<RawMesh, MeshError> {
-        let mut notes = self.notes;
+    fn finish(mut self, path: &Path) -> Result<RawMesh, MeshError> {
         if self.skipped_modes > 0 {
-            notes.push(LoadNote::note(format!(
+            self.raw.notes.push(LoadNote::note(format!(
                 "{}: {} primitives of points or lines are left out (gouraud draws triangles)",
                 path.display(),
                 self.skipped_modes
             )));
         }
-        if self.triangles.is_empty() {
+        if self.raw.triangles.is_empty() {
             return Err(MeshError::invalid(
                 path,
                 None,
@@ -530,14 +527,9 @@ impl Builder {
         }
         // One normal per vertex (NaN where a primitive gives none), each corner its vertex's.
         Ok(RawMesh {
-            positions: self.positions,
-            triangles: self.triangles,
             position_normals: self.any_normal.then_some(self.normals),
-            triangle_materials: self.triangle_materials,
-            materials: self.materials,
             vertex_colors: self.any_color.then_some(self.colors),
-            notes,
-            ..RawMesh::default()
+            ..self.raw
         })
     }
 }
