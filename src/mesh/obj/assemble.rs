@@ -31,7 +31,8 @@ pub(super) fn assemble(
                 notes.extend(libraries.read(obj, *line, name, references)?);
             }
             Event::Material { name, line } => {
-                let found = libraries.find(name);
+                // The material called `name`, if a library read so far defines it.
+                let found = libraries.by_name.get(name).copied();
                 if found.is_none() && !unknown.contains(&name.as_str()) {
                     unknown.push(name);
                     notes.push(LoadNote::warning(format!(

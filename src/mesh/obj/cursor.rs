@@ -38,8 +38,8 @@ static CLASS: [u8; 256] = {
 pub(super) struct Cursor<'a> {
     text: &'a [u8],
     at: usize,
-    /// Line breaks passed so far.
-    newlines: u32,
+    /// Line breaks passed so far: 0-based, the line the cursor is on.
+    pub(super) newlines: u32,
 }
 
 impl<'a> Cursor<'a> {
@@ -49,11 +49,6 @@ impl<'a> Cursor<'a> {
             at: 0,
             newlines: 0,
         }
-    }
-
-    /// Line breaks passed so far: 0-based, the line the cursor is on.
-    pub(super) fn newlines(&self) -> u32 {
-        self.newlines
     }
 
     /// The next statement's first word (its keyword), past blank lines and comments; None at
@@ -283,7 +278,7 @@ mod tests {
         let mut c = Cursor::new(text.as_bytes());
         let mut out = Vec::new();
         while let Some(key) = c.next_statement() {
-            let line = c.newlines() + 1;
+            let line = c.newlines + 1;
             let mut words = vec![String::from_utf8_lossy(key).into_owned()];
             while let Some(w) = c.word() {
                 words.push(String::from_utf8_lossy(w).into_owned());
@@ -361,7 +356,7 @@ mod tests {
         assert_eq!(c.name(), "a b.mtl");
         c.end_statement();
         assert_eq!(c.next_statement(), None);
-        assert_eq!(c.newlines(), 3);
+        assert_eq!(c.newlines, 3);
     }
 
     #[test]

@@ -18,7 +18,7 @@ use crate::mesh::{LoadNote, MeshError};
 pub(super) struct Libraries {
     pub(super) materials: Vec<Material>,
     /// A name defined twice names the later one (as in tobj).
-    by_name: HashMap<String, usize>,
+    pub(super) by_name: HashMap<String, usize>,
 }
 
 impl Libraries {
@@ -60,11 +60,6 @@ impl Libraries {
         let named = by_name.into_iter().map(|(name, i)| (name, first + i));
         self.by_name.extend(named);
         Ok(None)
-    }
-
-    /// The index of the material called `name`, if a library read so far defines it.
-    pub(super) fn find(&self, name: &str) -> Option<usize> {
-        self.by_name.get(name).copied()
     }
 }
 

@@ -79,7 +79,7 @@ pub(super) fn read_piece(text: &[u8], before: Option<[i64; 3]>) -> Piece {
     };
     let mut c = Cursor::new(text);
     while let Some(keyword) = c.next_statement() {
-        let line = c.newlines();
+        let line = c.newlines;
         let result = match keyword {
             b"v" => vertex(&mut p, &mut c),
             b"vt" => floats::<2>(&mut c)
@@ -110,7 +110,7 @@ pub(super) fn read_piece(text: &[u8], before: Option<[i64; 3]>) -> Piece {
         }
         c.end_statement();
     }
-    p.newlines = c.newlines();
+    p.newlines = c.newlines;
     p
 }
 
