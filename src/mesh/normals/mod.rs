@@ -67,8 +67,12 @@ impl CornerNormals {
         match self {
             CornerNormals::Corners { normals, .. } => is_faceted(normals),
             CornerNormals::Triangles { .. } => true,
-            per_position => (0..raw.triangles.len()).all(|t| {
-                let [a, b, c] = [0, 1, 2].map(|k| bits(per_position.corner(raw, 3 * t + k)));
+            CornerNormals::RawPositions { normals } => raw.triangles.iter().all(|tri| {
+                let [a, b, c] = tri.map(|v| bits(normals[v as usize]));
+                a == c && b == c
+            }),
+            CornerNormals::WeldedPositions { welded, normals } => raw.triangles.iter().all(|tri| {
+                let [a, b, c] = tri.map(|v| bits(normals[welded[v as usize] as usize]));
                 a == c && b == c
             }),
         }
