@@ -86,7 +86,7 @@ pub fn write_pngs(images: &[(PathBuf, RgbImage)]) -> Result<(), Error> {
 /// A character device or FIFO is written into instead. An error names `path`.
 pub fn write_atomic_with(
     path: &Path,
-    fill: impl FnOnce(&mut dyn Write) -> Result<(), String>,
+    mut fill: impl FnMut(&mut dyn Write) -> Result<(), String>,
 ) -> Result<(), Error> {
     let fail = failure(path);
     match resolve(path).map_err(&fail)? {
@@ -99,14 +99,7 @@ pub fn write_atomic_with(
             fill(&mut writer).map_err(&fail)?;
             writer.flush().map_err(|e| fail(e.to_string()))
         }
-        Target::Replace(target) => {
-            let mut fill = Some(fill);
-            let mut once = |w: &mut dyn Write| match fill.take() {
-                Some(f) => f(w),
-                None => Err("internal error: filled twice".to_string()),
-            };
-            stage_replacing(path, &target, &mut once)?.commit()
-        }
+        Target::Replace(target) => stage_replacing(path, &target, &mut fill)?.commit(),
     }
 }
 
@@ -145,24 +138,17 @@ fn resolve(path: &Path) -> Result<Target, String> {
             return Err("is a directory".to_string());
         } else if kind.is_file() {
             return Ok(Target::Replace(at));
+        } else if crate::input::takes_a_stream(&metadata) {
+            // A device that takes a stream (a character device, a FIFO) is written into.
+            return Ok(Target::Into(at));
         } else {
-            return special(&metadata, at);
+            return Err(format!(
+                "is {}: gouraud writes into files, character devices and FIFOs",
+                crate::input::special_kind(&metadata)
+            ));
         }
     }
     Err("too many levels of symbolic links".to_string())
-}
-
-/// A file that is neither regular nor a folder: devices that take a stream (a character
-/// device, a FIFO) are written into; a block device or a socket is refused.
-fn special(metadata: &std::fs::Metadata, at: PathBuf) -> Result<Target, String> {
-    if crate::input::takes_a_stream(metadata) {
-        Ok(Target::Into(at))
-    } else {
-        Err(format!(
-            "is {}: gouraud writes into files, character devices and FIFOs",
-            crate::input::special_kind(metadata)
-        ))
-    }
 }
 
 /// A file written and synced, not yet in place.
