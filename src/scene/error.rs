@@ -204,9 +204,10 @@ impl<'a> Source<'a> {
     }
 }
 
-/// 1-based line and column (in characters) of a byte offset.
-fn position(text: &str, offset: usize) -> (usize, usize) {
-    let before = text.get(..offset).unwrap_or(text);
+/// 1-based line and column (in characters) of a byte offset (past the end: the end; inside a
+/// character: its start). A scene error's and a shader message's `LINE:COL`.
+pub(crate) fn position(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..text.floor_char_boundary(offset)];
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
     let line = before.matches('\n').count() + 1;
     (line, before[line_start..].chars().count() + 1)
@@ -229,14 +230,11 @@ enum Segment<'t> {
 fn path_string(path: &[Segment<'_>]) -> String {
     let mut out = String::new();
     for segment in path {
-        match segment {
-            Segment::Key(k) if out.is_empty() => out.push_str(k),
-            Segment::Key(k) => {
-                out.push('.');
-                out.push_str(k);
-            }
-            Segment::Index(i) => out.push_str(&format!("[{i}]")),
-        }
+        let _ = match segment {
+            Segment::Key(k) if out.is_empty() => write!(out, "{k}"),
+            Segment::Key(k) => write!(out, ".{k}"),
+            Segment::Index(i) => write!(out, "[{i}]"),
+        };
     }
     out
 }
@@ -320,8 +318,10 @@ fn write_value(out: &mut String, v: &DeValue<'_>) {
             Ok(n) => write!(out, "{n}"),
             Err(_) => write!(out, "{i}"),
         },
+        // TOML's `nan`; Rust's own `inf`, `-inf` and shortest round-trip digits.
         DeValue::Float(x) => match x.as_str().parse::<f64>() {
-            Ok(x) => write!(out, "{}", show_float(x)),
+            Ok(x) if x.is_nan() => write!(out, "nan"),
+            Ok(x) => write!(out, "{x:?}"),
             Err(_) => write!(out, "{x}"),
         },
         DeValue::Boolean(b) => write!(out, "{b}"),
@@ -339,14 +339,4 @@ fn write_value(out: &mut String, v: &DeValue<'_>) {
         }
         DeValue::Table(_) => write!(out, "{{...}}"),
     };
-}
-
-fn show_float(x: f64) -> String {
-    if x.is_nan() {
-        "nan".to_string()
-    } else if x.is_infinite() {
-        if x > 0.0 { "inf" } else { "-inf" }.to_string()
-    } else {
-        format!("{x:?}")
-    }
 }

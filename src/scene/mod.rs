@@ -7,7 +7,6 @@
 //! are the file's names, and an error lists them in the order declared here.
 
 mod check;
-mod default;
 mod error;
 mod model;
 mod parse;
@@ -25,6 +24,7 @@ pub use crate::appearance::{
     Light, LightKind, LightSpace, MAX_LIGHTING_VALUE, Material, MaterialOverride, NormalSource,
 };
 pub use error::SceneError;
+pub(crate) use error::position;
 pub use model::{DEFAULT_MARGIN, Fit, Framing, UpAxis, frame, scene_around};
 pub use parse::parse_scene_str;
 pub use write::{mode_name, scene_to_toml};
@@ -236,9 +236,7 @@ impl Scene {
             crate::mesh::References::Confined
         }
     }
-}
 
-impl Scene {
     /// Reads and validates a scene file. Relative mesh paths resolve against its folder.
     pub fn from_file(path: &Path) -> Result<Scene, SceneError> {
         let io = |message: String| SceneError::Io {
@@ -256,9 +254,16 @@ impl Scene {
         parse_scene_str(&text, path)
     }
 
-    /// The built-in scene rendered when no file is given: the lecture's Exercise 1.
+    /// The built-in scene rendered when no file is given: the lecture's Exercise 1, kept as an
+    /// example file so that the scene a user gets with no argument is one they can read, copy
+    /// and edit.
     pub fn builtin_default() -> Scene {
-        default::exercise_1()
+        let text = include_str!("../../examples/exercise-1-yellow-metal.toml");
+        let path = Path::new("examples/exercise-1-yellow-metal.toml");
+        let mut scene = parse_scene_str(text, path)
+            .expect("the built-in scene is valid (checked by a unit test)");
+        scene.source = None;
+        scene
     }
 
     /// A name for messages: the file, or `<built-in scene>`.

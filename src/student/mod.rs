@@ -68,15 +68,7 @@ impl ShaderSource {
 
     /// `NAME:LINE:COL` of byte `offset` (lines and columns from 1, columns in characters).
     pub fn at(&self, offset: usize) -> String {
-        let offset = offset.min(self.text.len());
-        let offset = (0..=offset)
-            .rev()
-            .find(|&o| self.text.is_char_boundary(o))
-            .unwrap_or(0);
-        let before = &self.text[..offset];
-        let line = before.matches('\n').count() + 1;
-        let line_start = before.rfind('\n').map_or(0, |i| i + 1);
-        let col = before[line_start..].chars().count() + 1;
+        let (line, col) = crate::scene::position(&self.text, offset);
         format!("{}:{line}:{col}", self.name)
     }
 }

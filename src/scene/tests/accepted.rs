@@ -245,3 +245,10 @@ fn the_peers_scenes_parse_if_present() {
         }
     }
 }
+
+#[test]
+fn builtin_scene_parses() {
+    let s = Scene::builtin_default();
+    assert_eq!(s.lights.len(), 1);
+    assert_eq!(s.objects.len(), 1);
+}
