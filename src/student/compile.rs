@@ -4,9 +4,9 @@
 //! locations it reads, and the offsets of its uniform block's members (std140, as naga lays
 //! them out and writes them into the SPIR-V).
 
-use naga::{AddressSpace, Binding, Expression, Handle, Module, Statement, TypeInner};
+use naga::{AddressSpace, Binding, Expression, Handle, Module, ShaderStage, Statement, TypeInner};
 
-use super::rewrite::{BLOCK_BINDING, Rewritten, Stage};
+use super::rewrite::{BLOCK_BINDING, Rewritten};
 use super::{ShaderSource, StudentError};
 
 /// A compiled stage.
@@ -33,14 +33,10 @@ fn locate(
 pub fn parse(
     source: &ShaderSource,
     rewritten: &Rewritten,
-    stage: Stage,
+    stage: ShaderStage,
 ) -> Result<Module, StudentError> {
     let text = &rewritten.text;
-    let naga_stage = match stage {
-        Stage::Vertex => naga::ShaderStage::Vertex,
-        Stage::Fragment => naga::ShaderStage::Fragment,
-    };
-    let options = naga::front::glsl::Options::from(naga_stage);
+    let options = naga::front::glsl::Options::from(stage);
     naga::front::glsl::Frontend::default()
         .parse(&options, text)
         .map_err(|errs| {
@@ -72,14 +68,10 @@ pub fn finish(
     )
     .validate(&module)
     .map_err(|e| {
-        let inner = e.as_inner();
         // The innermost cause says most; the chain says where.
-        let mut message = inner.to_string();
-        let mut cause = std::error::Error::source(inner);
-        while let Some(c) = cause {
-            message = format!("{message}: {c}");
-            cause = c.source();
-        }
+        let chain =
+            std::iter::successors(Some(e.as_inner() as &dyn std::error::Error), |c| c.source());
+        let message = chain.map(|c| c.to_string()).collect::<Vec<_>>().join(": ");
         StudentError::Shader(vec![format!(
             "{}: {message}",
             locate(source, rewritten, e.location(text))
@@ -102,7 +94,7 @@ pub fn finish(
 pub fn compile(
     source: &ShaderSource,
     rewritten: &Rewritten,
-    stage: Stage,
+    stage: ShaderStage,
 ) -> Result<CompiledStage, StudentError> {
     let module = parse(source, rewritten, stage)?;
     finish(source, rewritten, module)

@@ -39,7 +39,7 @@ pub use verdict::{
 };
 
 use crate::vk::VkError;
-use rewrite::Stage;
+use naga::ShaderStage;
 
 /// A shader file's text and the name its messages give it.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -177,9 +177,15 @@ impl StudentShader {
     fn compile_fragment(&self, flat: bool) -> Result<CompiledStage, StudentError> {
         match (&self.fragment, &self.fragment_scan) {
             (Some(source), Some(scan)) => {
-                let rewritten =
-                    rewrite::rewrite(source, scan, Stage::Fragment, &self.interface, flat, &[]);
-                compile::compile(source, &rewritten, Stage::Fragment)
+                let rewritten = rewrite::rewrite(
+                    source,
+                    scan,
+                    ShaderStage::Fragment,
+                    &self.interface,
+                    flat,
+                    &[],
+                );
+                compile::compile(source, &rewritten, ShaderStage::Fragment)
             }
             _ => {
                 let location = self
@@ -193,7 +199,7 @@ impl StudentShader {
                     text: rewrite::default_fragment(flat, location),
                 };
                 let rewritten = rewrite::identity(&source);
-                compile::compile(&source, &rewritten, Stage::Fragment)
+                compile::compile(&source, &rewritten, ShaderStage::Fragment)
             }
         }
     }
@@ -206,12 +212,12 @@ impl StudentShader {
         let rewritten = rewrite::rewrite(
             &self.vertex,
             &self.vertex_scan,
-            Stage::Vertex,
+            ShaderStage::Vertex,
             &self.interface,
             flat,
             &consumed,
         );
-        let module = compile::parse(&self.vertex, &rewritten, Stage::Vertex)?;
+        let module = compile::parse(&self.vertex, &rewritten, ShaderStage::Vertex)?;
         // Before naga's validation, which would say only that no position is returned.
         let mut missing = Vec::new();
         for name in [POSITION_OUTPUT, interface::COLOR_OUTPUT] {

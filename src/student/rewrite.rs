@@ -18,13 +18,7 @@
 use super::ShaderSource;
 use super::declarations::{Scan, Storage};
 use super::interface::{COLOR_OUTPUT, Interface};
-
-/// The stage a source is rewritten for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Stage {
-    Vertex,
-    Fragment,
-}
+use naga::ShaderStage;
 
 /// Rewritten text and, per byte of it, the byte of the original it came from (generated
 /// text maps to the start of what it replaced).
@@ -91,7 +85,7 @@ pub const BLOCK_BINDING: u32 = 0;
 pub fn rewrite(
     source: &ShaderSource,
     scan: &Scan,
-    stage: Stage,
+    stage: ShaderStage,
     interface: &Interface,
     flat: bool,
     consumed: &[u32],
@@ -119,7 +113,7 @@ pub fn rewrite(
                     block_placed = true;
                 }
             }
-            (Storage::In, Stage::Vertex) => {
+            (Storage::In, ShaderStage::Vertex) => {
                 for n in &d.names {
                     let location = interface
                         .attributes
@@ -132,7 +126,9 @@ pub fn rewrite(
                     ));
                 }
             }
-            (Storage::Out, Stage::Vertex) | (Storage::In, Stage::Fragment) => {
+            // The vertex shader's outputs and the fragment shader's inputs (`stage` is one of
+            // the two).
+            (Storage::Out, ShaderStage::Vertex) | (Storage::In, _) => {
                 let keyword = d.storage.keyword();
                 for n in &d.names {
                     let location = interface
@@ -153,7 +149,7 @@ pub fn rewrite(
                         d.qualifiers.join(" ")
                     };
                     let array = n.array.map(|a| format!("[{a}]")).unwrap_or_default();
-                    if stage == Stage::Vertex && !consumed.contains(&location) {
+                    if stage == ShaderStage::Vertex && !consumed.contains(&location) {
                         // The fragment shader does not read it: a plain global, so that the
                         // shader's writes still compile and no output goes unconsumed.
                         out.push_str(&format!("{} {}{array}; ", d.type_name, n.name));
@@ -165,7 +161,8 @@ pub fn rewrite(
                     ));
                 }
             }
-            (Storage::Out, Stage::Fragment) => {
+            // The fragment shader's outputs.
+            (Storage::Out, _) => {
                 for n in &d.names {
                     out.push_str(&format!(
                         "layout(location = 0) out {} {}; ",
