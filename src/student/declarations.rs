@@ -41,11 +41,10 @@ fn tokens(text: &str) -> Vec<Token> {
             continue;
         }
         if c == b'/' && bytes.get(i + 1) == Some(&b'*') {
-            i += 2;
-            while i < bytes.len() && !(bytes[i] == b'*' && bytes.get(i + 1) == Some(&b'/')) {
-                i += 1;
-            }
-            i = (i + 2).min(bytes.len());
+            // To the first `*/` after the `/*`, or the end.
+            i = text[i + 2..]
+                .find("*/")
+                .map_or(bytes.len(), |end| i + 2 + end + 2);
             continue;
         }
         let start = i;
@@ -164,8 +163,7 @@ pub fn scan(text: &str) -> Result<Scan, ScanError> {
     let mut i = 0;
     while i < tokens.len() {
         if let Kind::Directive(d) = &tokens[i].kind {
-            let words: Vec<&str> = d[1..].split_whitespace().collect();
-            if words.first() == Some(&"version") {
+            if d[1..].split_whitespace().next() == Some("version") {
                 scan.version = Some(tokens[i].span.clone());
             }
             i += 1;

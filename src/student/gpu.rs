@@ -155,15 +155,9 @@ fn upload_objects(
                 bytemuck::cast_slice(&mesh.positions),
                 vertex,
             )?,
-            normals: match (&mesh.normals, upload_normals) {
-                (Some(n), true) => Some(Buffer::with_data(
-                    gpu,
-                    "student normals",
-                    bytemuck::cast_slice(n),
-                    vertex,
-                )?),
-                _ => None,
-            },
+            normals: (mesh.normals.as_ref().filter(|_| upload_normals))
+                .map(|n| Buffer::with_data(gpu, "student normals", bytemuck::cast_slice(n), vertex))
+                .transpose()?,
             indices: Buffer::with_data(
                 gpu,
                 "student indices",
@@ -249,7 +243,6 @@ impl StudentRenderer {
                 depth: DepthMode::TestWrite,
             },
         )?;
-        let b = prepared.background;
         Ok(StudentRenderer {
             commands: CommandContext::new(gpu)?,
             pipeline,
@@ -265,7 +258,7 @@ impl StudentRenderer {
             interface: interface.clone(),
             block,
             stride,
-            background: [b.x as f32, b.y as f32, b.z as f32, 1.0],
+            background: prepared.background.as_vec3().extend(1.0).to_array(),
             gpu: gpu.clone(),
         })
     }

@@ -194,7 +194,7 @@ pub struct Varying {
 }
 
 /// The interface a shader pair declares.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Interface {
     /// The `in`s of the vertex shader gouraud feeds.
     pub attributes: Vec<Attribute>,
@@ -253,17 +253,11 @@ pub fn read(
     if let Some((fsrc, fscan)) = fragment {
         r.fragment(fsrc, fscan);
     }
-    let lights = r.lights(vsrc);
+    r.found.lights = r.lights(vsrc);
     if !r.errors.is_empty() {
         return Err(StudentError::Shader(r.errors));
     }
-    Ok(Interface {
-        attributes: r.attributes,
-        uniforms: r.uniforms,
-        varyings: r.varyings,
-        lights,
-        notes: r.notes,
-    })
+    Ok(r.found)
 }
 
 /// The interface as far as it is read, with what is wrong so far (every mistake is reported,
@@ -271,10 +265,7 @@ pub fn read(
 #[derive(Default)]
 struct Reader {
     errors: Vec<String>,
-    notes: Vec<String>,
-    attributes: Vec<Attribute>,
-    uniforms: Vec<UniformMember>,
-    varyings: Vec<Varying>,
+    found: Interface,
     next_varying: u32,
 }
 
@@ -305,19 +296,19 @@ impl Reader {
                     continue;
                 }
             } else {
-                self.notes.push(format!(
+                self.found.notes.push(format!(
                     "{at}: uniform `{}` is not part of the course's interface: it stays 0",
                     n.name
                 ));
             }
             if n.initialized {
-                self.notes.push(format!(
+                self.found.notes.push(format!(
                     "{at}: uniform `{}`: its initializer is dropped (the check sets every \
                      uniform; Vulkan uniform blocks take none)",
                     n.name
                 ));
             }
-            match self.uniforms.iter().find(|u| u.name == n.name) {
+            match self.found.uniforms.iter().find(|u| u.name == n.name) {
                 Some(u) if u.type_name != d.type_name || u.array != n.array => {
                     self.errors.push(format!(
                         "{at}: uniform `{}` is declared with another type before",
@@ -325,7 +316,7 @@ impl Reader {
                     ))
                 }
                 Some(_) => {}
-                None => self.uniforms.push(UniformMember {
+                None => self.found.uniforms.push(UniformMember {
                     name: n.name.clone(),
                     type_name: d.type_name.clone(),
                     array: n.array,
@@ -359,15 +350,15 @@ impl Reader {
                     .push(wrong_type(&at, &n.name, info, &d.type_name));
                 continue;
             }
-            if self.attributes.iter().any(|a| a.role == info.role) {
+            if self.found.attributes.iter().any(|a| a.role == info.role) {
                 self.errors
                     .push(format!("{at}: `{}` is declared twice", n.name));
                 continue;
             }
-            self.attributes.push(Attribute {
+            self.found.attributes.push(Attribute {
                 role: info.role,
                 name: n.name.clone(),
-                location: self.attributes.len() as u32,
+                location: self.found.attributes.len() as u32,
             });
         }
     }
@@ -375,7 +366,7 @@ impl Reader {
     /// A vertex shader `out`, at the next free location.
     fn varying(&mut self, d: &Declaration) {
         for n in &d.names {
-            self.varyings.push(Varying {
+            self.found.varyings.push(Varying {
                 name: n.name.clone(),
                 type_name: d.type_name.clone(),
                 array: n.array,
@@ -389,7 +380,7 @@ impl Reader {
     /// The vertex shader writes `fcolor` as a vec3, and declares no material value both as
     /// an attribute and a uniform (they are one role each).
     fn check_vertex_outputs(&mut self, vsrc: &ShaderSource) {
-        match self.varyings.iter().find(|v| v.name == COLOR_OUTPUT) {
+        match self.found.varyings.iter().find(|v| v.name == COLOR_OUTPUT) {
             None => self.errors.push(format!(
                 "{}: declares no `out vec3 {COLOR_OUTPUT}`: the course's vertex shader sends the \
                  vertex's colour to the fragment shader in `{COLOR_OUTPUT}`",
@@ -401,8 +392,8 @@ impl Reader {
             )),
             Some(_) => {}
         }
-        for a in &self.attributes {
-            if self.uniforms.iter().any(|u| u.role == Some(a.role)) {
+        for a in &self.found.attributes {
+            if self.found.uniforms.iter().any(|u| u.role == Some(a.role)) {
                 self.errors.push(format!(
                     "{}: `{}` is declared both `in` and `uniform`",
                     vsrc.name, a.name
@@ -421,7 +412,7 @@ impl Reader {
                 Storage::In => {
                     for n in &d.names {
                         let at = fsrc.at(n.span.start);
-                        match self.varyings.iter().find(|v| v.name == n.name) {
+                        match self.found.varyings.iter().find(|v| v.name == n.name) {
                             Some(v) if v.type_name == d.type_name && v.array == n.array => {}
                             Some(v) => self.errors.push(format!(
                                 "{at}: `in {} {}` does not match the vertex shader's `out {} {}`",
@@ -461,7 +452,8 @@ impl Reader {
     /// must agree.
     fn lights(&mut self, vsrc: &ShaderSource) -> u32 {
         let array_of = |role: Role| {
-            self.uniforms
+            self.found
+                .uniforms
                 .iter()
                 .find(|u| u.role == Some(role))
                 .map(|u| u.array.unwrap_or(1))
