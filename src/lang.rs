@@ -7,7 +7,7 @@
 
 use std::fmt;
 
-use fluent_bundle::{FluentArgs, FluentBundle, FluentResource, FluentValue};
+use fluent_bundle::{FluentArgs, FluentBundle, FluentResource};
 use unic_langid::LanguageIdentifier;
 
 /// A language gouraud writes.
@@ -107,10 +107,7 @@ impl Texts {
         let Some(pattern) = self.bundle.get_message(id).and_then(|m| m.value()) else {
             return id.to_string();
         };
-        let mut fluent_args = FluentArgs::new();
-        for (name, value) in args {
-            fluent_args.set(*name, FluentValue::from(value.clone()));
-        }
+        let fluent_args: FluentArgs = args.iter().map(|(name, value)| (*name, value)).collect();
         let mut errors = Vec::new();
         self.bundle
             .format_pattern(pattern, Some(&fluent_args), &mut errors)

@@ -377,15 +377,14 @@ impl Raster {
     /// inside the image and the window (empty where x0 > x1 or y0 > y1).
     fn pixel_bounds(&self, p: &[[f64; 3]; 3]) -> [i64; 4] {
         let (w, h) = (self.width as f64, self.height as f64);
-        let min_x = p.iter().map(|q| q[0]).fold(f64::INFINITY, f64::min);
-        let max_x = p.iter().map(|q| q[0]).fold(f64::NEG_INFINITY, f64::max);
-        let min_y = p.iter().map(|q| q[1]).fold(f64::INFINITY, f64::min);
-        let max_y = p.iter().map(|q| q[1]).fold(f64::NEG_INFINITY, f64::max);
+        // The smallest and largest x (k = 0) or y (k = 1) of the corners.
+        let min = |k: usize| p.iter().map(|q| q[k]).fold(f64::INFINITY, f64::min);
+        let max = |k: usize| p.iter().map(|q| q[k]).fold(f64::NEG_INFINITY, f64::max);
         // Pixel x covers centre x + 0.5.
-        let mut x0 = (min_x - 0.5).ceil().max(0.0) as i64;
-        let mut x1 = ((max_x - 0.5).floor()).min(w - 1.0) as i64;
-        let mut y0 = (min_y - 0.5).ceil().max(0.0) as i64;
-        let mut y1 = ((max_y - 0.5).floor()).min(h - 1.0) as i64;
+        let mut x0 = (min(0) - 0.5).ceil().max(0.0) as i64;
+        let mut x1 = ((max(0) - 0.5).floor()).min(w - 1.0) as i64;
+        let mut y0 = (min(1) - 0.5).ceil().max(0.0) as i64;
+        let mut y1 = ((max(1) - 0.5).floor()).min(h - 1.0) as i64;
         if let Some([wx0, wy0, wx1, wy1]) = self.window {
             x0 = x0.max(wx0 as i64);
             y0 = y0.max(wy0 as i64);
