@@ -153,11 +153,9 @@ impl Field<'_, i64> {
 impl Field<'_, Numbers> {
     pub fn vec3(&self) -> Result<DVec3, SceneError> {
         let expected = "expected an array of 3 numbers";
-        let v = match self.typed(expected)?.as_slice() {
-            [x, y, z] => match (x.value, y.value, z.value) {
-                (Some(x), Some(y), Some(z)) => DVec3::new(x, y, z),
-                _ => return Err(self.fail(expected)),
-            },
+        let numbers: Option<Vec<f64>> = self.typed(expected)?.iter().map(|n| n.value).collect();
+        let v = match numbers.as_deref() {
+            Some(&[x, y, z]) => DVec3::new(x, y, z),
             _ => return Err(self.fail(expected)),
         };
         v.is_finite()
