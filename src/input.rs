@@ -247,12 +247,9 @@ fn exact(bytes: u64) -> String {
 /// 1073741824 -> "1 GiB", 1536 -> "1.5 KiB".
 fn human(bytes: u64) -> String {
     let units = ["bytes", "KiB", "MiB", "GiB", "TiB"];
-    let mut value = bytes as f64;
-    let mut unit = 0;
-    while value >= 1024.0 && unit + 1 < units.len() {
-        value /= 1024.0;
-        unit += 1;
-    }
+    // The largest unit that is at most `bytes`: each is 2^10 of the one before.
+    let unit = (bytes.checked_ilog2().unwrap_or(0) as usize / 10).min(units.len() - 1);
+    let value = bytes as f64 / (1u64 << (10 * unit)) as f64;
     if unit == 0 {
         format!("{bytes} bytes")
     } else {

@@ -10,7 +10,7 @@
 //! digits: 21 bytes, whatever the target's name is); one left by a killed process is removed
 //! by the next write into that folder once it is `STALE_AFTER` old.
 
-use std::collections::HashSet;
+use std::collections::BTreeSet;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -268,16 +268,12 @@ fn is_temporary_name(name: &str) -> bool {
 /// owned by the user `ours` (the temporary just made) is owned by. Failures are ignored: this
 /// only tidies.
 fn remove_stale_temporaries(folder: &Path, ours: &tempfile::NamedTempFile) {
-    static TIDIED: Mutex<Option<HashSet<PathBuf>>> = Mutex::new(None);
-    {
-        let mut tidied = TIDIED.lock().unwrap_or_else(|e| e.into_inner());
-        if !tidied
-            .get_or_insert_with(HashSet::new)
-            .insert(folder.to_path_buf())
-        {
-            return;
-        }
+    static TIDIED: Mutex<BTreeSet<PathBuf>> = Mutex::new(BTreeSet::new());
+    let mut tidied = TIDIED.lock().unwrap_or_else(|e| e.into_inner());
+    if !tidied.insert(folder.to_path_buf()) {
+        return;
     }
+    drop(tidied);
     let Ok(own) = ours.as_file().metadata() else {
         return;
     };
