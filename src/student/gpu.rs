@@ -13,7 +13,7 @@
 
 use std::sync::Arc;
 
-use ash::vk::{BufferUsageFlags, Format, PrimitiveTopology};
+use ash::vk::{BufferUsageFlags, PrimitiveTopology};
 
 use super::interface::{Interface, Role};
 use super::uniforms::{self, DrawValues, MATERIAL_FLOATS};
@@ -102,22 +102,16 @@ fn vertex_inputs(
         inputs.push(Input::Normals);
         layouts.push(vec3(location));
     }
-    let material: Vec<VertexAttribute> =
-        [Role::MatAmb, Role::MatDiff, Role::MatSpec, Role::MatShin]
-            .into_iter()
-            .filter_map(|role| {
-                let location = reads(role)?;
-                Some(VertexAttribute {
-                    location,
-                    format: if role == Role::MatShin {
-                        Format::R32_SFLOAT
-                    } else {
-                        Format::R32G32B32_SFLOAT
-                    },
-                    offset: uniforms::material_offset(role)?,
-                })
+    let material: Vec<VertexAttribute> = uniforms::MATERIAL_LAYOUT
+        .into_iter()
+        .filter_map(|(role, offset, format)| {
+            Some(VertexAttribute {
+                location: reads(role)?,
+                format,
+                offset,
             })
-            .collect();
+        })
+        .collect();
     if !material.is_empty() {
         inputs.push(Input::Material);
         layouts.push(VertexBufferLayout {

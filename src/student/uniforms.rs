@@ -2,6 +2,7 @@
 //! laid the block out with (std140), and the material as the per-instance attribute values
 //! where the shader declares it `in`.
 
+use ash::vk::Format;
 use glam::{DMat4, DVec3};
 
 use super::compile::{BlockLayout, MemberLayout};
@@ -115,16 +116,14 @@ pub fn pack(block: &BlockLayout, interface: &Interface, values: &DrawValues) -> 
 /// Floats per instance of the material attributes: ka, kd, ks (vec3 each), n.
 pub const MATERIAL_FLOATS: usize = 10;
 
-/// Byte offset of each material role in an instance's attributes.
-pub fn material_offset(role: Role) -> Option<u32> {
-    match role {
-        Role::MatAmb => Some(0),
-        Role::MatDiff => Some(12),
-        Role::MatSpec => Some(24),
-        Role::MatShin => Some(36),
-        _ => None,
-    }
-}
+/// Each material role's byte offset in an instance's attributes (`material_attributes`), and
+/// its vertex format.
+pub const MATERIAL_LAYOUT: [(Role, u32, Format); 4] = [
+    (Role::MatAmb, 0, Format::R32G32B32_SFLOAT),
+    (Role::MatDiff, 12, Format::R32G32B32_SFLOAT),
+    (Role::MatSpec, 24, Format::R32G32B32_SFLOAT),
+    (Role::MatShin, 36, Format::R32_SFLOAT),
+];
 
 /// One instance's material attributes.
 pub fn material_attributes(m: &Material) -> [f32; MATERIAL_FLOATS] {
