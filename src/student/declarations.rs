@@ -333,29 +333,22 @@ fn storage_of(statement: &[Token]) -> Result<Option<(Storage, Vec<String>, usize
 /// The type at `j`, which must be a plain type (not a struct, a block or an array type).
 fn type_of(statement: &[Token], j: usize, storage: Storage) -> Result<String, ScanError> {
     let type_token = &statement[j];
+    let keyword = storage.keyword();
     let Some(type_name) = ident(type_token) else {
-        return Err(error(
-            type_token,
-            format!("a type after `{}`", storage.keyword()),
-        ));
+        return Err(error(type_token, format!("a type after `{keyword}`")));
     };
     if type_name == "struct" {
-        return Err(error(
-            type_token,
-            format!(
-                "a struct declared `{}` is not supported here: declare each value on its own",
-                storage.keyword()
-            ),
-        ));
+        let message = format!(
+            "a struct declared `{keyword}` is not supported here: declare each value on its own"
+        );
+        return Err(error(type_token, message));
     }
     match kind_at(statement, j + 1) {
         Some(Kind::Punct('{')) => Err(error(
             type_token,
             format!(
-                "the {} block `{type_name}` is not supported here: declare each {} on its own, \
-                 as the course does (they are bound by name)",
-                storage.keyword(),
-                storage.keyword()
+                "the {keyword} block `{type_name}` is not supported here: declare each {keyword} \
+                 on its own, as the course does (they are bound by name)"
             ),
         )),
         Some(Kind::Punct('[')) => Err(error(
