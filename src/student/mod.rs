@@ -110,9 +110,9 @@ impl StudentError {
 /// compiled for a flat and a smooth scene) its SPIR-V.
 pub struct StudentShader {
     vertex: ShaderSource,
-    fragment: Option<ShaderSource>,
     vertex_scan: declarations::Scan,
-    fragment_scan: Option<declarations::Scan>,
+    /// The fragment shader and its declarations (None: the course's default).
+    fragment: Option<(ShaderSource, declarations::Scan)>,
     interface: Interface,
 }
 
@@ -148,16 +148,17 @@ impl StudentShader {
                 .map_err(|e| StudentError::Shader(vec![format!("{}: {}", s.at(e.at), e.message)]))
         };
         let vertex_scan = scan_of(&vertex)?;
-        let fragment_scan = fragment.as_ref().map(scan_of).transpose()?;
+        let fragment = fragment
+            .map(|f| scan_of(&f).map(|scan| (f, scan)))
+            .transpose()?;
         let interface = interface::read(
             (&vertex, &vertex_scan),
-            fragment.as_ref().zip(fragment_scan.as_ref()),
+            fragment.as_ref().map(|(f, scan)| (f, scan)),
         )?;
         let shader = StudentShader {
             vertex,
-            fragment,
             vertex_scan,
-            fragment_scan,
+            fragment,
             interface,
         };
         shader.compile(false)?;
@@ -175,19 +176,13 @@ impl StudentShader {
     }
 
     fn compile_fragment(&self, flat: bool) -> Result<CompiledStage, StudentError> {
-        match (&self.fragment, &self.fragment_scan) {
-            (Some(source), Some(scan)) => {
-                let rewritten = rewrite::rewrite(
-                    source,
-                    scan,
-                    ShaderStage::Fragment,
-                    &self.interface,
-                    flat,
-                    &[],
-                );
-                compile::compile(source, &rewritten, ShaderStage::Fragment)
+        let stage = ShaderStage::Fragment;
+        match &self.fragment {
+            Some((source, scan)) => {
+                let rewritten = rewrite::rewrite(source, scan, stage, &self.interface, flat, &[]);
+                compile::compile(source, &rewritten, stage)
             }
-            _ => {
+            None => {
                 let location = self
                     .interface
                     .varyings
@@ -199,7 +194,7 @@ impl StudentShader {
                     text: rewrite::default_fragment(flat, location),
                 };
                 let rewritten = rewrite::identity(&source);
-                compile::compile(&source, &rewritten, ShaderStage::Fragment)
+                compile::compile(&source, &rewritten, stage)
             }
         }
     }
