@@ -178,9 +178,7 @@ fn compact(mut raw: RawMesh) -> RawMesh {
         *v = *slot;
     }
     raw.positions = positions;
-    if raw.vertex_colors.is_some() {
-        raw.vertex_colors = Some(colors);
-    }
+    raw.vertex_colors = raw.vertex_colors.is_some().then_some(colors);
     raw
 }
 
