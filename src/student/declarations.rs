@@ -290,21 +290,17 @@ fn storage_of(statement: &[Token]) -> Result<Option<(Storage, Vec<String>, usize
                 if kind_at(statement, j) != Some(&Kind::Punct('(')) {
                     return Ok(None);
                 }
+                // To just after the `)` that closes the `(` at `j` (or past the end).
                 let mut depth = 0;
-                while let Some(t) = statement.get(j) {
+                let close = statement[j..].iter().position(|t| {
                     match t.kind {
                         Kind::Punct('(') => depth += 1,
-                        Kind::Punct(')') => {
-                            depth -= 1;
-                            if depth == 0 {
-                                break;
-                            }
-                        }
+                        Kind::Punct(')') => depth -= 1,
                         _ => {}
                     }
-                    j += 1;
-                }
-                j += 1;
+                    depth == 0
+                });
+                j += close.unwrap_or(statement.len() - j) + 1;
             }
             Some(word @ ("in" | "out" | "uniform")) => {
                 storage = [Storage::In, Storage::Out, Storage::Uniform]
