@@ -172,24 +172,17 @@ pub fn scan(text: &str) -> Result<Scan, ScanError> {
         // One statement at file scope: to a `;` at depth 0, or a function body's closing `}`.
         let start = i;
         let mut depth = 0i32;
-        let mut end = None;
-        while i < tokens.len() {
-            match tokens[i].kind {
-                Kind::Punct('}') if depth == 1 && is_function_body_end(&tokens[start..=i]) => {
-                    end = Some((i, false));
-                    break;
-                }
-                Kind::Punct(';') if depth == 0 => {
-                    end = Some((i, true));
-                    break;
-                }
-                ref kind => depth += nesting(kind),
+        let Some(last) = (start..tokens.len()).find(|&k| match tokens[k].kind {
+            Kind::Punct('}') if depth == 1 && is_function_body_end(&tokens[start..=k]) => true,
+            Kind::Punct(';') if depth == 0 => true,
+            ref kind => {
+                depth += nesting(kind);
+                false
             }
-            i += 1;
-        }
-        let Some((last, declaration)) = end else {
+        }) else {
             break;
         };
+        let declaration = tokens[last].kind == Kind::Punct(';');
         if declaration && let Some(d) = declaration_of(&tokens[start..=last])? {
             scan.declarations.push(d);
         }
