@@ -103,18 +103,16 @@ pub fn compile(
 /// Whether some function of `module` stores to the global `name` (through any member or
 /// element of it), or passes it to an `out` parameter.
 pub fn writes_global(module: &Module, name: &str) -> bool {
-    let Some(global) = module
+    let global = module
         .global_variables
         .iter()
-        .find(|(_, g)| g.name.as_deref() == Some(name))
-        .map(|(h, _)| h)
-    else {
-        return false;
-    };
-    module
-        .functions
-        .iter()
-        .any(|(_, f)| block_writes(&f.body, f, global))
+        .find(|(_, g)| g.name.as_deref() == Some(name));
+    global.is_some_and(|(global, _)| {
+        module
+            .functions
+            .iter()
+            .any(|(_, f)| block_writes(&f.body, f, global))
+    })
 }
 
 fn roots_at(
