@@ -142,10 +142,10 @@ impl Field<'_, f64> {
 impl Field<'_, i64> {
     pub fn integer_in(&self, range: RangeInclusive<i64>) -> Result<u32, SceneError> {
         let i = *self.typed("expected an integer")?;
-        let (lo, hi) = (range.start(), range.end());
         match u32::try_from(i) {
             Ok(n) if range.contains(&i) => Ok(n),
-            _ => Err(self.fail(format!("must be in {lo}..={hi}"))),
+            // `lo..=hi`, as a RangeInclusive writes itself.
+            _ => Err(self.fail(format!("must be in {range:?}"))),
         }
     }
 }
