@@ -15,12 +15,6 @@ pub struct Part {
     pub scene: Scene,
 }
 
-const NONE: Terms = Terms {
-    ambient: false,
-    diffuse: false,
-    specular: false,
-};
-
 /// The parts of `scene`: only terms it asks for, only lights it has.
 pub fn parts(scene: &Scene) -> Vec<Part> {
     let requested = scene.shading.terms;
@@ -28,7 +22,7 @@ pub fn parts(scene: &Scene) -> Vec<Part> {
     let mut constant = scene.clone();
     constant.shading.terms = Terms {
         ambient: requested.ambient,
-        ..NONE
+        ..Terms::NONE
     };
     constant.lights.clear();
     out.push(Part {
@@ -41,9 +35,9 @@ pub fn parts(scene: &Scene) -> Vec<Part> {
         scene: constant,
     });
     let only = |diffuse, specular| Terms {
-        ambient: false,
         diffuse,
         specular,
+        ..Terms::NONE
     };
     for (i, light) in scene.lights.iter().enumerate() {
         for (on, name, terms) in [
