@@ -18,7 +18,7 @@ use ash::vk::Extent2D;
 
 use super::gpu_scene::{SceneGpu, UniformSet};
 use super::overlay::{Overlay, OverlaySet};
-use super::overlay_plan::{Builder, Wanted};
+use super::overlay_plan::{self, Wanted};
 use super::pipelines::{OVERLAY_PUSH, SCENE_BINDINGS, overlay_pipeline};
 use super::prepare::PreparedScene;
 use crate::vk::{Buffer, Gpu, Pipeline, PipelineLayout, Recorder, RenderPass, VkError};
@@ -60,11 +60,7 @@ impl OverlayGpu {
         render_pass: &RenderPass,
         requested: OverlaySet,
     ) -> Result<OverlayGpu, VkError> {
-        let mut builder = Builder::new(gpu, prepared, scene);
-        for overlay in requested.iter() {
-            builder.plan(overlay)?;
-        }
-        let (notes, uploads, wanted) = builder.finish();
+        let (notes, uploads, wanted) = overlay_plan::plan(gpu, prepared, scene, requested)?;
         let mut made = uploads.finish(gpu)?.into_iter();
         let layout = (!wanted.is_empty())
             .then(|| PipelineLayout::with_push_constants(gpu, &SCENE_BINDINGS, OVERLAY_PUSH))

@@ -1,5 +1,5 @@
 //! What each overlay will draw and make, worked out from the prepared scene and the scene on
-//! the device before anything is made (`Builder`): its pipeline, the buffers of its own (put
+//! the device before anything is made (`plan`): its pipeline, the buffers of its own (put
 //! in one upload), its draws and push constants, and a note for `--explain`; or, where the
 //! scene has nothing for it, only the note saying why.
 
@@ -8,7 +8,7 @@ use std::sync::Arc;
 use ash::vk::BufferUsageFlags;
 
 use super::gpu_scene::SceneGpu;
-use super::overlay::{Overlay, style};
+use super::overlay::{Overlay, OverlaySet, style};
 use super::overlay_geometry as geometry;
 use super::pipelines::OverlayPipeline;
 use super::prepare::{PreparedObject, PreparedScene};
@@ -37,15 +37,6 @@ pub(super) struct RangeDraw {
     pub(super) object_offset: u32,
     pub(super) length: f32,
     pub(super) cull: f32,
-}
-
-/// The largest point the device draws: 1 pixel without largePoints.
-fn largest_dot(gpu: &Gpu) -> f32 {
-    if gpu.large_points_enabled() {
-        gpu.info().limits.point_size_range[1].max(1.0)
-    } else {
-        1.0
-    }
 }
 
 /// What one overlay will be made of, before its buffers exist.
@@ -87,57 +78,56 @@ fn push(color: [f32; 3], outline: [f32; 3], fill: f32, dot: f32, bias: f32) -> [
     ]
 }
 
-/// Plans the overlays one by one (`plan`), then hands over the notes, the upload of their
-/// buffers (in the order `Wanted::own_buffers` and `index_buffer` take them) and the plans.
-pub(super) struct Builder<'a> {
+/// Plans the overlays of `requested` for `prepared` on the device as `scene`, one by one:
+/// the notes, the upload of their buffers (in the order `Wanted::own_buffers` and
+/// `index_buffer` take them) and the plans.
+pub(super) fn plan(
+    gpu: &Arc<Gpu>,
+    prepared: &PreparedScene,
+    scene: &SceneGpu,
+    requested: OverlaySet,
+) -> Result<(Vec<String>, Uploads, Vec<Wanted>), VkError> {
+    let mut b = Builder {
+        gpu,
+        prepared,
+        scene,
+        largest_dot: if gpu.large_points_enabled() {
+            gpu.info().limits.point_size_range[1].max(1.0)
+        } else {
+            1.0
+        },
+        notes: Vec::new(),
+        uploads: Uploads::default(),
+        wanted: Vec::new(),
+    };
+    for overlay in requested.iter() {
+        match overlay {
+            Overlay::Wireframe => b.wireframe(),
+            Overlay::Normals => b.normals(),
+            Overlay::Vertices => b.vertices(),
+            Overlay::Provoking => b.provoking(),
+            Overlay::Lights => b.lights(),
+        }?;
+    }
+    Ok((b.notes, b.uploads, b.wanted))
+}
+
+/// What `plan` works with, and what it has planned so far.
+struct Builder<'a> {
     gpu: &'a Arc<Gpu>,
     prepared: &'a PreparedScene,
     scene: &'a SceneGpu,
+    /// The largest point the device draws: 1 pixel without largePoints.
     largest_dot: f32,
     notes: Vec<String>,
     uploads: Uploads,
     wanted: Vec<Wanted>,
 }
 
-impl<'a> Builder<'a> {
-    pub(super) fn new(
-        gpu: &'a Arc<Gpu>,
-        prepared: &'a PreparedScene,
-        scene: &'a SceneGpu,
-    ) -> Builder<'a> {
-        Builder {
-            gpu,
-            prepared,
-            scene,
-            largest_dot: largest_dot(gpu),
-            notes: Vec::new(),
-            uploads: Uploads::default(),
-            wanted: Vec::new(),
-        }
-    }
-
-    pub(super) fn finish(self) -> (Vec<String>, Uploads, Vec<Wanted>) {
-        (self.notes, self.uploads, self.wanted)
-    }
-
+impl Builder<'_> {
     /// A dot of `size` pixels as the device can draw it.
     fn dot(&self, size: f32) -> f32 {
         size.min(self.largest_dot)
-    }
-
-    /// Objects with at least one draw, each with the offset of its first draw's object block
-    /// (whose model-view every draw of the object shares).
-    fn objects(&self) -> Vec<(&'a PreparedObject, u32)> {
-        let mut out = Vec::new();
-        let mut draw = 0;
-        for object in &self.prepared.objects {
-            let groups = object.mesh.groups.len();
-            if groups > 0 {
-                out.push((object, self.scene.draws()[draw].object_offset));
-            }
-            draw += groups;
-        }
-        out
     }
 
     fn upload(&mut self, name: &str, data: &[u8], usage: BufferUsageFlags) -> Result<(), VkError> {
@@ -150,19 +140,6 @@ impl<'a> Builder<'a> {
         ));
     }
 
-    pub(super) fn plan(&mut self, overlay: Overlay) -> Result<(), VkError> {
-        match overlay {
-            Overlay::Wireframe => self.wireframe(),
-            Overlay::Normals => self.normals(),
-            Overlay::Vertices => self.vertices(),
-            Overlay::Provoking => self.provoking(),
-            Overlay::Lights => {
-                self.lights();
-                Ok(())
-            }
-        }
-    }
-
     /// 1 where the scene culls back faces and is lit (its object blocks hold the normal
     /// matrix the test needs): draw only what belongs to triangles facing the eye; 0 else.
     fn cull(&self) -> f32 {
@@ -173,9 +150,43 @@ impl<'a> Builder<'a> {
         }
     }
 
-    /// `text` where `cull` is 1, else nothing.
-    fn if_culled(&self, text: &'static str) -> &'static str {
-        if self.cull() != 0.0 { text } else { "" }
+    /// Per object with at least one draw, the vertices `each` adds for it (returning the
+    /// range's `length`), one object after another, and a range draw of them with `cull`
+    /// reading the object's first draw's object block (whose model-view every draw of the
+    /// object shares).
+    fn ranges<T>(
+        &self,
+        cull: f32,
+        mut each: impl FnMut(&PreparedObject, &mut Vec<T>) -> f32,
+    ) -> Result<(Vec<T>, Vec<RangeDraw>), VkError> {
+        let mut vertices = Vec::new();
+        let mut ranges = Vec::new();
+        let mut draw = 0;
+        for object in &self.prepared.objects {
+            let first_draw = draw;
+            draw += object.mesh.groups.len();
+            if draw == first_draw {
+                continue;
+            }
+            let first = count_u32(vertices.len())?;
+            let length = each(object, &mut vertices);
+            ranges.push(RangeDraw {
+                first,
+                count: count_u32(vertices.len())? - first,
+                object_offset: self.scene.draws()[first_draw].object_offset,
+                length,
+                cull,
+            });
+        }
+        Ok((vertices, ranges))
+    }
+
+    /// The push constants of dots `dot` pixels across (as the device can draw them), their
+    /// fill `fill` pixels across in `color`, ringed by `style::DOT_OUTLINE`.
+    fn dots(&self, color: [f32; 3], dot: f32, fill: f32) -> [f32; 12] {
+        let size = self.dot(dot);
+        let bias = size / 2.0 + style::DOT_BIAS;
+        push(color, style::DOT_OUTLINE, fill / dot, size, bias)
     }
 
     /// Plans `w` as the non-indexed draws `ranges` from one vertex buffer of its own,
@@ -207,26 +218,18 @@ impl<'a> Builder<'a> {
     fn wireframe(&mut self) -> Result<(), VkError> {
         // A line list, two vertices per edge (lavapipe draws instances one by one, far
         // slower).
-        let mut vertices: Vec<[f32; geometry::EDGE_VERTEX_FLOATS]> = Vec::new();
-        let mut ranges = Vec::new();
-        for (object, object_offset) in self.objects() {
+        let (vertices, ranges) = self.ranges(self.cull(), |object, vertices| {
             let edges = geometry::edges(&object.mesh);
-            ranges.push(RangeDraw {
-                first: count_u32(vertices.len())?,
-                count: count_u32(2 * edges.len())?,
-                object_offset,
-                length: 0.0,
-                cull: self.cull(),
-            });
             vertices.extend(edges.iter().flat_map(|e| e.vertices()));
-        }
+            0.0
+        })?;
         let lit = self.prepared.plan.variant.lit();
         let w = Wanted::new(
             Overlay::Wireframe,
             OverlayPipeline::Wireframe { lit },
             push(style::WIREFRAME, [0.0; 3], 0.0, 0.0, style::LINE_BIAS),
         );
-        let culled = self.if_culled(", those of triangles facing the eye");
+        let culled = when(self.cull() != 0.0, ", those of triangles facing the eye");
         let note = format!(
             "wireframe: {} edges as lines{culled} (ends and the normals of the faces beside them",
             vertices.len() / 2,
@@ -240,14 +243,12 @@ impl<'a> Builder<'a> {
             return Ok(());
         };
         let face = options.source == NormalSource::Face;
-        let mut ranges = Vec::new();
         // Two vertices per segment, each with its base and normal (the shader takes the
         // base or the tip by the vertex's parity): a line list, which lavapipe draws far
-        // faster than instances.
-        let mut segments: Vec<[f32; 6]> = Vec::new();
-        for (object, object_offset) in self.objects() {
+        // faster than instances. An object without normals adds an empty range.
+        let (segments, ranges) = self.ranges(0.0, |object, segments: &mut Vec<[f32; 6]>| {
             let Some(normals) = &object.mesh.normals else {
-                continue;
+                return 0.0;
             };
             let length = geometry::normal_length(object, &geometry::edges(&object.mesh)) as f32;
             let (bases, directions) = if face {
@@ -255,19 +256,12 @@ impl<'a> Builder<'a> {
             } else {
                 (object.mesh.positions.clone(), normals.clone())
             };
-            let first = count_u32(segments.len())?;
             for (p, n) in bases.iter().zip(&directions) {
                 let vertex = [p[0], p[1], p[2], n[0], n[1], n[2]];
                 segments.extend([vertex, vertex]);
             }
-            ranges.push(RangeDraw {
-                first,
-                count: count_u32(segments.len())? - first,
-                object_offset,
-                length,
-                cull: 0.0,
-            });
-        }
+            length
+        })?;
         let w = Wanted::new(
             Overlay::Normals,
             OverlayPipeline::Normals,
@@ -353,7 +347,7 @@ impl<'a> Builder<'a> {
         let mut w = Wanted::new(
             Overlay::Vertices,
             OverlayPipeline::Vertices(variant),
-            [0.0; 12],
+            self.dots([0.0; 3], style::VERTEX_DOT, style::VERTEX_FILL),
         );
         let vertex = BufferUsageFlags::VERTEX_BUFFER;
         self.upload("vertex positions", bytemuck::cast_slice(&positions), vertex)?;
@@ -376,31 +370,16 @@ impl<'a> Builder<'a> {
             "vertices: {} vertices as {size}-pixel dots lit per vertex by the scene's model{} \
              (indices per material {} B{}; positions and normals{} copied, {} B)",
             indices.len(),
-            if culled_objects > 0 {
-                ", those of triangles facing the eye"
-            } else {
-                ""
-            },
+            when(culled_objects > 0, ", those of triangles facing the eye"),
             bytes.len(),
             if lit {
                 format!(", cones {} B", 4 * cones.len())
             } else {
                 String::new()
             },
-            if colors.is_empty() {
-                ""
-            } else {
-                " and colours"
-            },
+            when(!colors.is_empty(), " and colours"),
             12 * (positions.len() + normals.len() + colors.len())
         ));
-        w.push = push(
-            [0.0; 3],
-            style::DOT_OUTLINE,
-            style::VERTEX_FILL / style::VERTEX_DOT,
-            size,
-            size / 2.0 + style::DOT_BIAS,
-        );
         w.index_buffer = true;
         w.indexed = indexed;
         self.wanted.push(w);
@@ -415,26 +394,14 @@ impl<'a> Builder<'a> {
             );
             return Ok(());
         }
-        let mut corners: Vec<[[f32; 3]; 3]> = Vec::new();
-        let mut ranges = Vec::new();
-        for (object, object_offset) in self.objects() {
-            let first = count_u32(corners.len())?;
+        let (corners, ranges) = self.ranges(self.cull(), |object, corners| {
             corners.extend(geometry::triangle_corners(&object.mesh));
-            ranges.push(RangeDraw {
-                first,
-                count: count_u32(corners.len())? - first,
-                object_offset,
-                length: 0.0,
-                cull: self.cull(),
-            });
-        }
-        let size = self.dot(style::PROVOKING_DOT);
-        let mut marks = push(
+            0.0
+        })?;
+        let mut marks = self.dots(
             style::PROVOKING,
-            style::DOT_OUTLINE,
-            style::PROVOKING_FILL / style::PROVOKING_DOT,
-            size,
-            size / 2.0 + style::DOT_BIAS,
+            style::PROVOKING_DOT,
+            style::PROVOKING_FILL,
         );
         marks[10] = style::PROVOKING_TOWARDS_CENTRE;
         let lit = self.prepared.plan.variant.lit();
@@ -443,7 +410,7 @@ impl<'a> Builder<'a> {
             OverlayPipeline::Provoking { lit },
             marks,
         );
-        let culled = self.if_culled(", those facing the eye");
+        let culled = when(self.cull() != 0.0, ", those facing the eye");
         let note = format!(
             "provoking: {} marks, one inside each triangle next to its last vertex{culled} (the \
              triangles' corners",
@@ -452,7 +419,7 @@ impl<'a> Builder<'a> {
         self.ranged(w, ranges, "no triangle", "provoking marks", &corners, note)
     }
 
-    fn lights(&mut self) {
+    fn lights(&mut self) -> Result<(), VkError> {
         let variant = self.prepared.plan.variant;
         let count = self.prepared.lights.len();
         if !variant.lit() || count == 0 {
@@ -460,7 +427,7 @@ impl<'a> Builder<'a> {
                 Overlay::Lights,
                 "no light is in the light loop (no lit term, or no light adds anything)",
             );
-            return;
+            return Ok(());
         }
         let directional = self
             .prepared
@@ -492,7 +459,13 @@ impl<'a> Builder<'a> {
         );
         w.lights = count as u32;
         self.wanted.push(w);
+        Ok(())
     }
+}
+
+/// `text` where `on`, else nothing.
+fn when(on: bool, text: &'static str) -> &'static str {
+    if on { text } else { "" }
 }
 
 fn count_u32(n: usize) -> Result<u32, VkError> {
