@@ -88,13 +88,10 @@ pub(super) fn pane_targets(
                 "pane {i} of a composed frame has no viewport"
             )));
         };
-        if targets.get(i).is_some_and(|t| c.fits(t, viewport.extent)) {
-            continue;
-        }
-        let target = c.target(gpu, viewport.extent)?;
         match targets.get_mut(i) {
-            Some(old) => *old = target,
-            None => targets.push(target),
+            Some(target) if c.fits(target, viewport.extent) => {}
+            Some(target) => *target = c.target(gpu, viewport.extent)?,
+            None => targets.push(c.target(gpu, viewport.extent)?),
         }
     }
     Ok(())

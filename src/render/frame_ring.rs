@@ -213,13 +213,10 @@ impl<T> FrameSlot<T> {
     fn write_uniforms(&mut self, panes: &[PaneJob]) -> Result<(), VkError> {
         self.uniforms.truncate(panes.len());
         for (i, pane) in panes.iter().enumerate() {
-            if self.uniforms.get(i).is_some_and(|u| pane.scene.owns(u)) {
-                continue;
-            }
-            let set = pane.scene.new_uniform_set()?;
             match self.uniforms.get_mut(i) {
-                Some(old) => *old = set,
-                None => self.uniforms.push(set),
+                Some(set) if pane.scene.owns(set) => {}
+                Some(set) => *set = pane.scene.new_uniform_set()?,
+                None => self.uniforms.push(pane.scene.new_uniform_set()?),
             }
         }
         for (pane, set) in panes.iter().zip(&mut self.uniforms) {
@@ -248,20 +245,14 @@ fn record_frame<S: FrameSink>(
         framebuffer: sink.framebuffer(&slot.state, image),
         background: background_of(job.panes[0].prepared),
     };
-    let FrameJob {
-        panes,
-        passes,
-        last_pass,
-        composite,
-        layer,
-    } = job;
-    let panes: Vec<PaneDraw> = panes
+    let panes: Vec<PaneDraw> = job
+        .panes
         .into_iter()
         .zip(&slot.uniforms)
         .map(|(job, uniforms)| PaneDraw { job, uniforms })
         .collect();
-    let (drawn_triangles, render_passes) = match composite {
-        None => passes.record(&mut rec, target, &panes, last_pass),
+    let (drawn_triangles, render_passes) = match job.composite {
+        None => job.passes.record(&mut rec, target, &panes, job.last_pass),
         Some(c) => {
             let composed = Composed {
                 composite: c,
@@ -274,8 +265,8 @@ fn record_frame<S: FrameSink>(
                 image,
                 &mut rec,
                 panes,
-                last_pass,
-                layer.zip(slot.layer.as_mut()),
+                job.last_pass,
+                job.layer.zip(slot.layer.as_mut()),
             )?
         }
     };
@@ -329,11 +320,10 @@ impl<S: FrameSink> FrameRing<S> {
                 uniforms: Vec::new(),
                 pane_targets: Vec::new(),
                 layer: None,
-                timestamps: if timestamps {
-                    TimestampQueries::new(gpu, 2)?
-                } else {
-                    None
-                },
+                timestamps: timestamps
+                    .then(|| TimestampQueries::new(gpu, 2))
+                    .transpose()?
+                    .flatten(),
                 state: sink.new_slot(gpu)?,
                 frame: Frame::None,
                 stats: FrameStats::default(),

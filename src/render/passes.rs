@@ -120,11 +120,6 @@ impl FramePasses {
         panes: &[PaneDraw],
         mut last_pass: Option<&mut dyn FnMut(&mut Recorder)>,
     ) -> (usize, usize) {
-        let PassTarget {
-            whole,
-            framebuffer,
-            background,
-        } = target;
         // Every pane's draws in one list, so that one cut serves them all.
         let mut all: Vec<Vec<(u32, u32)>> = Vec::new();
         let mut first_draw = Vec::with_capacity(panes.len());
@@ -143,9 +138,9 @@ impl FramePasses {
                 Some(parts) if count > 1 && i == 0 => &parts.opening,
                 Some(parts) if count > 1 && i + 1 == count => &parts.closing,
                 Some(parts) if count > 1 => &parts.middle,
-                _ => whole,
+                _ => target.whole,
             };
-            rec.begin_render_pass(render_pass, framebuffer, background);
+            rec.begin_render_pass(render_pass, target.framebuffer, target.background);
             for (PaneDraw { job, uniforms }, &first) in panes.iter().zip(&first_draw) {
                 let runs = &pass[first..first + job.runs.len()];
                 if runs.iter().all(|r| r.is_empty()) {
@@ -160,7 +155,7 @@ impl FramePasses {
                 triangles += job.scene.record_runs(rec, uniforms, runs);
             }
             if i + 1 == count {
-                record_overlays(rec, framebuffer, panes);
+                record_overlays(rec, target.framebuffer, panes);
                 if let Some(record) = last_pass.as_mut() {
                     record(rec);
                 }
