@@ -31,14 +31,10 @@ pub(super) const SCENE_BINDINGS: [UniformBinding; 2] = [
 /// Positions in binding 0, then normals (location 1) and vertex colours (location 2), each a
 /// tightly packed [f32; 3] in a buffer of its own, so that a variant binds only what it reads.
 fn vertex_layout(lit: bool, colors: bool) -> Vec<VertexBufferLayout> {
-    let mut buffers = vec![vec3(0)];
-    if lit {
-        buffers.push(vec3(1));
-    }
-    if colors {
-        buffers.push(vec3(2));
-    }
-    buffers
+    [Some(vec3(0)), lit.then(|| vec3(1)), colors.then(|| vec3(2))]
+        .into_iter()
+        .flatten()
+        .collect()
 }
 
 /// A buffer of tightly packed [f32; 3] read at `location`.
