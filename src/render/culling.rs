@@ -48,6 +48,7 @@ impl SceneClusters {
     /// may be visible with `prepared`'s current camera at its size: `prepared` is the scene
     /// the clusters were ordered from, in any mesh order (only its matrices are read).
     pub fn visible_runs(&self, prepared: &PreparedScene) -> Vec<Vec<(u32, u32)>> {
+        let cull_back = prepared.cull_back;
         let views: Vec<ObjectView> = prepared
             .objects
             .iter()
@@ -65,10 +66,7 @@ impl SceneClusters {
             .map(|d| {
                 let view = &views[d.object];
                 let mut runs: Vec<(u32, u32)> = Vec::new();
-                for c in &d.clusters {
-                    if !view.may_draw(c, prepared.cull_back) {
-                        continue;
-                    }
+                for c in d.clusters.iter().filter(|c| view.may_draw(c, cull_back)) {
                     match runs.last_mut() {
                         Some((first, count)) if *first + *count == c.first_index => {
                             *count += c.index_count
