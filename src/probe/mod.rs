@@ -20,7 +20,7 @@ use crate::mesh::VertexLayout;
 use crate::reference::model::{LightTerms, Lighting, safe_normalize};
 use crate::reference::{Fragment, RasterOptions, visible_fragments};
 use crate::render::vertex_colors::lit_material;
-use crate::render::{PreparedObject, PreparedScene, RgbImage, render_prepared};
+use crate::render::{PreparedObject, PreparedScene, RgbImage, render_prepared, unsupported};
 use crate::scene::{Material, NormalSource};
 use crate::vk::Gpu;
 
@@ -262,10 +262,8 @@ pub fn render_and_probe(
     pixels: &[(u32, u32)],
 ) -> Result<Vec<PixelProbe>, Error> {
     for &p in pixels {
-        check_pixel(p, prepared.width, prepared.height).map_err(|e| Error::Unsupported {
-            scene: prepared.name.clone(),
-            message: e.to_string(),
-        })?;
+        check_pixel(p, prepared.width, prepared.height)
+            .map_err(|e| unsupported(&prepared.name, e.to_string()))?;
     }
     let image = render_prepared(gpu, prepared)?;
     Ok(probe_pixels(prepared, &image, pixels).expect("pixels checked against the image size"))
@@ -413,11 +411,8 @@ impl Hit<'_> {
         let used_n = if self.flip { -surface_n } else { surface_n };
         let vertex_color = self.colors.map(|c| DVec3::from(c[i].map(f64::from)));
         let (material, constant) = self.material_at(vertex_color);
-        let lights = if self.lit {
-            self.lights(position, used_n, view, &material)
-        } else {
-            Vec::new()
-        };
+        // None when unlit: the plan then has no light in its loop.
+        let lights = self.lights(position, used_n, view, &material);
         let color = constant + self.lighting.shade(position, used_n, view, &material).color;
         VertexProbe {
             index,

@@ -33,6 +33,7 @@ pub use offscreen::OffscreenSink;
 pub use overlay::{Overlay, OverlayListError, OverlaySet};
 pub use overlay_gpu::OverlayGpu;
 pub use passes::{CPU_PASS_TRIANGLES, FramePasses, PaneDraw, PassSplit, PassTarget};
+pub(crate) use prepare::unsupported;
 pub use prepare::{
     PreparedObject, PreparedScene, check_shape_sizes, model_scene, model_scene_from, prepare,
     prepare_meshes,

@@ -24,14 +24,19 @@ fn check_addressable(name: &str, index: usize, indices: u64) -> Result<(), Error
     if indices <= MAX_SCENE_INDICES {
         return Ok(());
     }
-    Err(Error::Unsupported {
-        scene: name.to_string(),
-        message: format!(
-            "object[{index}]: the objects up to it hold {indices} indices, beyond gouraud's \
-             limit of {MAX_SCENE_INDICES} for a scene (32-bit indices); draw fewer or smaller \
-             objects"
-        ),
-    })
+    let message = format!(
+        "object[{index}]: the objects up to it hold {indices} indices, beyond gouraud's limit \
+         of {MAX_SCENE_INDICES} for a scene (32-bit indices); draw fewer or smaller objects"
+    );
+    Err(unsupported(name, message))
+}
+
+/// The scene named `scene` cannot be drawn, as `message` says.
+pub(crate) fn unsupported(scene: &str, message: impl Into<String>) -> Error {
+    Error::Unsupported {
+        scene: scene.to_string(),
+        message: message.into(),
+    }
 }
 
 /// The triangles a shape will have (0 for a mesh file, unknown until read).
@@ -122,11 +127,8 @@ impl PreparedScene {
         self.objects.iter().map(|o| o.mesh.positions.len()).sum()
     }
 
-    fn unsupported(&self, message: String) -> Error {
-        Error::Unsupported {
-            scene: self.name.clone(),
-            message,
-        }
+    fn unsupported(&self, message: impl Into<String>) -> Error {
+        unsupported(&self.name, message)
     }
 
     /// Recomputes what depends on the camera and the image size: the projection, every
@@ -138,8 +140,7 @@ impl PreparedScene {
         let projection = camera::vulkan_projection(camera, aspect);
         if !finite_f32(&projection) {
             return Err(self.unsupported(
-                "camera: the projection matrix overflows float32 (near, far or fovy too extreme)"
-                    .to_string(),
+                "camera: the projection matrix overflows float32 (near, far or fovy too extreme)",
             ));
         }
         let lit = self.plan.normals.is_some();
@@ -357,10 +358,8 @@ fn plan_meshes(
         kd: a.kd || u.kd,
         ka: a.ka || u.ka,
     });
-    let plan = make_plan(scene, &materials, any_use).map_err(|e| Error::Unsupported {
-        scene: name.to_string(),
-        message: e.to_string(),
-    })?;
+    let plan =
+        make_plan(scene, &materials, any_use).map_err(|e| unsupported(name, e.to_string()))?;
     Ok((plan, uses))
 }
 
@@ -420,10 +419,8 @@ fn prepare_objects(
 pub fn prepare_meshes(scene: &Scene, mut raws: Vec<RawMesh>) -> Result<PreparedScene, Error> {
     let name = scene.display_name();
     if raws.len() != scene.objects.len() {
-        return Err(Error::Unsupported {
-            scene: name,
-            message: format!("{} meshes for {} objects", raws.len(), scene.objects.len()),
-        });
+        let message = format!("{} meshes for {} objects", raws.len(), scene.objects.len());
+        return Err(unsupported(&name, message));
     }
     if scene.shading.normals != NormalSource::File {
         // Only `normals = "file"` reads them (`prepare` did not load them at all).
