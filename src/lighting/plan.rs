@@ -6,7 +6,7 @@
 use glam::DVec3;
 
 use crate::mesh::NormalOptions;
-use crate::scene::{Cull, Material, Scene, ShadingMode, SpecularModel, Terms};
+use crate::scene::{Cull, Light, LightKind, Material, Scene, ShadingMode, SpecularModel, Terms};
 use crate::shaders::{LightLoop, MAX_BAKED_LIGHTS, MAX_LIGHTS, MAX_LIGHTS_EXTENDED, VertexVariant};
 
 /// What a scene needs of the renderer, decided once before anything is uploaded: the terms
@@ -123,14 +123,10 @@ fn used_terms(
         }
     }
 
-    let mut lights: Vec<usize> = diffuse_lights;
-    lights.extend(specular_lights);
-    lights.sort_unstable();
-    lights.dedup();
-    for i in 0..scene.lights.len() {
-        if !lights.contains(&i) {
-            left_out.push(format!("light[{i}]: adds nothing to any evaluated term"));
-        }
+    let (lights, unused): (Vec<usize>, Vec<usize>) = (0..scene.lights.len())
+        .partition(|i| diffuse_lights.contains(i) || specular_lights.contains(i));
+    for i in unused {
+        left_out.push(format!("light[{i}]: adds nothing to any evaluated term"));
     }
     (
         Terms {
@@ -153,12 +149,11 @@ fn extended_options(
     let lit = terms.diffuse || terms.specular;
     let mut extended = Vec::new();
     if lit {
-        let used =
-            |f: fn(&crate::scene::Light) -> bool| lights.iter().any(|&i| f(&scene.lights[i]));
-        if used(|l| l.kind == crate::scene::LightKind::Directional) {
+        let used = |f: fn(&Light) -> bool| lights.iter().any(|&i| f(&scene.lights[i]));
+        if used(|l| l.kind == LightKind::Directional) {
             extended.push("directional lights");
         }
-        if used(|l| matches!(l.kind, crate::scene::LightKind::Spot { .. })) {
+        if used(|l| matches!(l.kind, LightKind::Spot { .. })) {
             extended.push("spot lights");
         }
         if used(|l| l.attenuation != DVec3::X) {
