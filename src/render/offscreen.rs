@@ -44,19 +44,9 @@ impl OffscreenSink {
         Self::with_read(gpu, width, height, format, read, SampleCountFlags::TYPE_1)
     }
 
-    /// As `new` through a copy, with `samples` samples per pixel (resolved before the copy;
-    /// one: `new` without `host_read`).
-    pub fn new_multisampled(
-        gpu: &Arc<Gpu>,
-        width: u32,
-        height: u32,
-        format: ColorFormat,
-        samples: SampleCountFlags,
-    ) -> Result<OffscreenSink, VkError> {
-        Self::with_read(gpu, width, height, format, ReadPath::Copy, samples)
-    }
-
-    fn with_read(
+    /// As `new`, read through `read`, with `samples` samples per pixel (resolved before a
+    /// copy: more than one only with `ReadPath::Copy`).
+    pub(super) fn with_read(
         gpu: &Arc<Gpu>,
         width: u32,
         height: u32,

@@ -11,7 +11,7 @@ use super::overlay::OverlaySet;
 use super::overlay_gpu::OverlayGpu;
 use super::passes::{FramePasses, PassSplit};
 use super::prepare::PreparedScene;
-use crate::vk::{ColorFormat, Gpu, OffscreenTarget, VkError};
+use crate::vk::{ColorFormat, Gpu, OffscreenTarget, ReadPath, VkError};
 use ash::vk;
 
 /// One sample per pixel: no multisampling.
@@ -86,8 +86,8 @@ impl Renderer {
         overlays: OverlaySet,
         samples: vk::SampleCountFlags,
     ) -> Result<Renderer, VkError> {
-        let sink =
-            OffscreenSink::new_multisampled(gpu, prepared.width, prepared.height, format, samples)?;
+        let (width, height) = (prepared.width, prepared.height);
+        let sink = OffscreenSink::with_read(gpu, width, height, format, ReadPath::Copy, samples)?;
         let ring = FrameRing::new(gpu, sink, 1, timestamps)?;
         let scene = SceneGpu::new(gpu, prepared, ring.sink().render_pass())?;
         let overlays = (!overlays.is_empty())
