@@ -36,13 +36,8 @@ pub(super) fn plan_materials(raw: &RawMesh, use_: ColorUse) -> Vec<Material> {
     let Some(colors) = raw.vertex_colors.as_ref().filter(|_| use_.any()) else {
         return raw.materials.clone();
     };
-    let mut any = [false; 3];
-    for c in colors {
-        for (a, &x) in any.iter_mut().zip(c) {
-            *a |= x != 0.0;
-        }
-    }
-    let channels = DVec3::from_array(any.map(|a| if a { 1.0 } else { 0.0 }));
+    let any = |k: usize| colors.iter().any(|c| c[k] != 0.0);
+    let channels = DVec3::from_array([0, 1, 2].map(|k| if any(k) { 1.0 } else { 0.0 }));
     raw.materials
         .iter()
         .map(|m| vertex_material(m, use_, Some(channels)))
