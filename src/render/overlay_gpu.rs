@@ -147,12 +147,6 @@ impl OverlayGpu {
                 rec.bind_descriptor_set(layout, uniforms.descriptors(), &[0]);
                 rec.draw(part.plan.lights, 0);
             }
-            for d in &part.plan.indexed {
-                push[3] = d.cull;
-                rec.push_constants(layout, bytemuck::cast_slice(&push));
-                rec.bind_descriptor_set(layout, uniforms.descriptors(), &[d.object_offset]);
-                rec.draw_indexed(d.index_count, d.first_index, d.vertex_offset);
-            }
             for d in &part.plan.ranges {
                 push[3] = d.cull;
                 if part.plan.overlay == Overlay::Normals {
@@ -160,7 +154,11 @@ impl OverlayGpu {
                 }
                 rec.push_constants(layout, bytemuck::cast_slice(&push));
                 rec.bind_descriptor_set(layout, uniforms.descriptors(), &[d.object_offset]);
-                rec.draw(d.count, d.first);
+                if part.indices.is_some() {
+                    rec.draw_indexed(d.count, d.first, d.vertex_offset);
+                } else {
+                    rec.draw(d.count, d.first);
+                }
             }
         }
     }

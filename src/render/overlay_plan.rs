@@ -16,24 +16,15 @@ use super::upload::Uploads;
 use crate::scene::NormalSource;
 use crate::vk::{Gpu, VkError};
 
-/// An indexed draw of one object (or material group) reading its object block, and whether
-/// to drop what belongs to no triangle facing the eye (as `RangeDraw::cull`).
-#[derive(Clone, Copy, Debug)]
-pub(super) struct IndexedDraw {
-    pub(super) first_index: u32,
-    pub(super) index_count: u32,
-    pub(super) vertex_offset: i32,
-    pub(super) object_offset: u32,
-    pub(super) cull: f32,
-}
-
-/// A non-indexed draw of one object: its range of vertices (a point or half a line each),
-/// its object block, (normals) its segments' length in eye units, and whether to draw only
-/// what belongs to triangles facing the eye (1) or everything (0).
+/// One draw of an overlay, of one object (or material group): its range of vertices (a
+/// point or half a line each), or of indices with the vertex offset where the overlay has
+/// an index buffer; its object block, (normals) its segments' length in eye units, and
+/// whether to draw only what belongs to triangles facing the eye (1) or everything (0).
 #[derive(Clone, Copy, Debug)]
 pub(super) struct RangeDraw {
     pub(super) first: u32,
     pub(super) count: u32,
+    pub(super) vertex_offset: i32,
     pub(super) object_offset: u32,
     pub(super) length: f32,
     pub(super) cull: f32,
@@ -46,8 +37,8 @@ pub(super) struct Wanted {
     /// Vertex buffers of its own to take from the upload, in binding order (none: the
     /// lights), then its index buffer.
     pub(super) own_buffers: usize,
+    /// An index buffer after them, which its draws index.
     pub(super) index_buffer: bool,
-    pub(super) indexed: Vec<IndexedDraw>,
     pub(super) ranges: Vec<RangeDraw>,
     /// Lights: one draw of this many points, no vertex buffer and no object block.
     pub(super) lights: u32,
@@ -61,7 +52,6 @@ impl Wanted {
             pipeline,
             own_buffers: 0,
             index_buffer: false,
-            indexed: Vec::new(),
             ranges: Vec::new(),
             lights: 0,
             push,
@@ -173,6 +163,7 @@ impl Builder<'_> {
             ranges.push(RangeDraw {
                 first,
                 count: count_u32(vertices.len())? - first,
+                vertex_offset: 0,
                 object_offset: self.scene.draws()[first_draw].object_offset,
                 length,
                 cull,
@@ -329,17 +320,18 @@ impl Builder<'_> {
                 let draw = &self.scene.draws()[draw_index];
                 draw_index += 1;
                 let vertices = geometry::group_vertices(&object.mesh, group);
-                indexed.push(IndexedDraw {
-                    first_index: count_u32(indices.len())?,
-                    index_count: count_u32(vertices.len())?,
+                indexed.push(RangeDraw {
+                    first: count_u32(indices.len())?,
+                    count: count_u32(vertices.len())?,
                     vertex_offset,
                     object_offset: draw.object_offset,
+                    length: 0.0,
                     cull: if cull { 1.0 } else { 0.0 },
                 });
                 indices.extend(vertices);
             }
         }
-        indexed.retain(|d| d.index_count > 0);
+        indexed.retain(|d| d.count > 0);
         if indexed.is_empty() {
             self.skip(Overlay::Vertices, "no vertex");
             return Ok(());
@@ -381,7 +373,7 @@ impl Builder<'_> {
             12 * (positions.len() + normals.len() + colors.len())
         ));
         w.index_buffer = true;
-        w.indexed = indexed;
+        w.ranges = indexed;
         self.wanted.push(w);
         Ok(())
     }
