@@ -415,17 +415,14 @@ fn upload_blocks(
         }
     }
     let mut made = uploads.finish(gpu)?.into_iter();
-    let mut gpu_blocks = Vec::with_capacity(layout.blocks.len());
-    for _ in &layout.blocks {
-        let mut next = || made.next().expect("one buffer per reservation");
-        gpu_blocks.push(GpuBlock {
-            positions: next(),
-            normals: lit.then(&mut next),
-            colors: colors.then(&mut next),
-            indices: next(),
-        });
-    }
-    Ok((gpu_blocks, layout))
+    let mut next = || made.next().expect("one buffer per reservation");
+    let gpu_blocks = layout.blocks.iter().map(|_| GpuBlock {
+        positions: next(),
+        normals: lit.then(&mut next),
+        colors: colors.then(&mut next),
+        indices: next(),
+    });
+    Ok((gpu_blocks.collect(), layout))
 }
 
 /// `count` values of `T` at the start of a buffer's mapped bytes.
