@@ -218,9 +218,8 @@ impl<T> FrameSlot<T> {
                 Some(set) => *set = pane.scene.new_uniform_set()?,
                 None => self.uniforms.push(pane.scene.new_uniform_set()?),
             }
-        }
-        for (pane, set) in panes.iter().zip(&mut self.uniforms) {
-            pane.scene.write_uniforms(set, pane.prepared)?;
+            pane.scene
+                .write_uniforms(&mut self.uniforms[i], pane.prepared)?;
         }
         Ok(())
     }
