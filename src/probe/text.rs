@@ -85,8 +85,7 @@ pub(super) fn pixel(p: &PixelProbe, t: &Texts) -> String {
     for (k, v) in s.vertices.iter().enumerate() {
         vertex(&mut out, k, v, t);
     }
-    let w = s.barycentric;
-    let weights = format!("{} {} {}", number(w[0]), number(w[1]), number(w[2]));
+    let weights = s.barycentric.map(number).join(" ");
     let line = |id: &str, colour: DVec3| t.get(id, &[("colour", v3(colour))]);
     let barycentric = t.get("probe-barycentric", &[("weights", weights)]);
     writeln!(out, "  {barycentric}").unwrap();
