@@ -121,12 +121,7 @@ impl FramePasses {
         mut last_pass: Option<&mut dyn FnMut(&mut Recorder)>,
     ) -> (usize, usize) {
         // Every pane's draws in one list, so that one cut serves them all.
-        let mut all: Vec<Vec<(u32, u32)>> = Vec::new();
-        let mut first_draw = Vec::with_capacity(panes.len());
-        for pane in panes {
-            first_draw.push(all.len());
-            all.extend(pane.job.runs.iter().cloned());
-        }
+        let all: Vec<Vec<(u32, u32)>> = panes.iter().flat_map(|p| p.job.runs.clone()).collect();
         let passes = match &self.parts {
             Some(parts) => split_runs(&all, parts.pass_indices, SEGMENT_INDICES as u32),
             None => vec![all],
@@ -141,8 +136,11 @@ impl FramePasses {
                 _ => target.whole,
             };
             rec.begin_render_pass(render_pass, target.framebuffer, target.background);
-            for (PaneDraw { job, uniforms }, &first) in panes.iter().zip(&first_draw) {
-                let runs = &pass[first..first + job.runs.len()];
+            // Each pane's draws, in the order they were listed.
+            let mut rest = &pass[..];
+            for PaneDraw { job, uniforms } in panes {
+                let (runs, after) = rest.split_at(job.runs.len());
+                rest = after;
                 if runs.iter().all(|r| r.is_empty()) {
                     continue;
                 }
