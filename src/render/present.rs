@@ -103,11 +103,9 @@ impl SwapchainSink {
     }
 
     fn ensure_swapchain(&mut self) -> Result<(), VkError> {
-        if !self.stale && self.swapchain.is_some() {
-            return Ok(());
-        }
-        if self.window_size.width == 0 || self.window_size.height == 0 {
-            // Minimised: keep the old swapchain (if any) unused until a real size arrives.
+        // Minimised: keep the old swapchain (if any) unused until a real size arrives.
+        let minimised = self.window_size.width == 0 || self.window_size.height == 0;
+        if minimised || (!self.stale && self.swapchain.is_some()) {
             return Ok(());
         }
         // The old swapchain's images, framebuffers and semaphores may be in use by frames in
