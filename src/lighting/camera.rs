@@ -1,7 +1,9 @@
 //! The matrices of the spec, in f64 (column-vector convention, p' = M p), as OpenGL's
 //! gluLookAt, gluPerspective and glOrtho build them, and the map from OpenGL's clip space to
 //! Vulkan's. Composed in f64 and rounded to f32 once, so that geometry far from the origin
-//! with the camera beside it keeps its precision.
+//! with the camera beside it keeps its precision. The renderer builds the projection mapped
+//! to Vulkan's clip space directly (`vulkan_projection`); the OpenGL matrices and the map,
+//! which it equals the product of, are built for the tests only.
 
 use glam::{DMat3, DMat4, DVec3, DVec4};
 
@@ -22,6 +24,7 @@ pub fn look_at(eye: DVec3, target: DVec3, up: DVec3) -> DMat4 {
 }
 
 /// gluPerspective(fovy, aspect, near, far): OpenGL clip space, z in [-w, w].
+#[cfg(test)]
 pub fn perspective(fovy_deg: f64, aspect: f64, near: f64, far: f64) -> DMat4 {
     let half = fovy_deg.to_radians() / 2.0;
     let cot = half.cos() / half.sin();
@@ -34,6 +37,7 @@ pub fn perspective(fovy_deg: f64, aspect: f64, near: f64, far: f64) -> DMat4 {
 }
 
 /// glOrtho(left, right, bottom, top, near, far).
+#[cfg(test)]
 pub fn ortho(left: f64, right: f64, bottom: f64, top: f64, near: f64, far: f64) -> DMat4 {
     DMat4::from_cols(
         DVec4::new(2.0 / (right - left), 0.0, 0.0, 0.0),
@@ -53,6 +57,7 @@ pub fn ortho(left: f64, right: f64, bottom: f64, top: f64, near: f64, far: f64) 
 /// depth 1, the far plane at 0 (see `vk::DEPTH_CLEAR` and `vk::DEPTH_COMPARE`, which go with
 /// it). Clipping against Vulkan's 0 <= z <= w is then exactly OpenGL's -w <= z <= w, so near
 /// and far clip as in OpenGL. `vulkan_projection` builds the same product directly.
+#[cfg(test)]
 pub fn gl_to_vulkan_clip() -> DMat4 {
     DMat4::from_cols(
         DVec4::new(1.0, 0.0, 0.0, 0.0),
@@ -98,6 +103,7 @@ pub fn view_matrix(camera: &Camera) -> DMat4 {
 }
 
 /// The OpenGL projection of the camera (aspect = width / height), before the Vulkan map.
+#[cfg(test)]
 pub fn gl_projection(camera: &Camera, aspect: f64) -> DMat4 {
     match camera.projection {
         Projection::Perspective { fovy_deg } => {
