@@ -96,21 +96,11 @@ trait Sink {
     fn vertex(&mut self, block: usize, at: usize, object: &ObjectData, v: usize);
     fn index(&mut self, block: usize, at: usize, value: u32);
 
-    /// Every vertex of `object`, from `at` on: `vertex` for each.
-    fn vertices(&mut self, block: usize, at: usize, object: &ObjectData) {
-        for v in 0..object.positions.len() {
-            self.vertex(block, at + v, object, v);
-        }
-    }
+    /// Every vertex of `object`, from `at` on: as `vertex` for each.
+    fn vertices(&mut self, block: usize, at: usize, object: &ObjectData);
 
-    /// The triangles `indices`, each turned by `turn`, from `at` on: `index` for each.
-    fn triangles(&mut self, block: usize, at: usize, indices: &[u32], turn: Turn) {
-        for (i, tri) in indices.chunks_exact(3).enumerate() {
-            for (k, v) in turn([tri[0], tri[1], tri[2]]).into_iter().enumerate() {
-                self.index(block, at + 3 * i + k, v);
-            }
-        }
-    }
+    /// The triangles `indices`, each turned by `turn`, from `at` on: as `index` for each.
+    fn triangles(&mut self, block: usize, at: usize, indices: &[u32], turn: Turn);
 }
 
 /// How a triangle's corners are reordered for the draw (`ObjectData::turn`).

@@ -203,7 +203,7 @@ fn limits_from_the_allocation_size() {
     );
 }
 
-/// `Write` through the one-item-at-a-time defaults of `Sink`.
+/// `Write` one item at a time: its `vertex` and `index` for each vertex and index.
 struct OneByOne<'t, 'a>(Write<'t, 'a>);
 
 impl Sink for OneByOne<'_, '_> {
@@ -212,6 +212,18 @@ impl Sink for OneByOne<'_, '_> {
     }
     fn index(&mut self, block: usize, at: usize, value: u32) {
         self.0.index(block, at, value);
+    }
+    fn vertices(&mut self, block: usize, at: usize, object: &ObjectData) {
+        for v in 0..object.positions.len() {
+            self.vertex(block, at + v, object, v);
+        }
+    }
+    fn triangles(&mut self, block: usize, at: usize, indices: &[u32], turn: Turn) {
+        for (i, tri) in indices.chunks_exact(3).enumerate() {
+            for (k, v) in turn([tri[0], tri[1], tri[2]]).into_iter().enumerate() {
+                self.index(block, at + 3 * i + k, v);
+            }
+        }
     }
 }
 
