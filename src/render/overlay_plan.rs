@@ -285,7 +285,7 @@ impl Builder<'_> {
         let culling = lit && self.prepared.cull_back;
         let mut cones: Vec<f32> = Vec::new();
         let mut culled_objects = 0;
-        let mut draw_index = 0;
+        let mut draws = self.scene.draws().iter();
         // The dots' own copy of the positions and normals, object after object: the scene's
         // are packed into blocks (`render::packing`) that the dots need not follow.
         let mut positions: Vec<[f32; 3]> = Vec::new();
@@ -316,9 +316,7 @@ impl Builder<'_> {
                     cones.resize(len, geometry::NEVER_CULLED);
                 }
             }
-            for group in &object.mesh.groups {
-                let draw = &self.scene.draws()[draw_index];
-                draw_index += 1;
+            for (group, draw) in object.mesh.groups.iter().zip(&mut draws) {
                 let vertices = geometry::group_vertices(&object.mesh, group);
                 indexed.push(RangeDraw {
                     first: count_u32(indices.len())?,
