@@ -189,12 +189,7 @@ pub fn make_plan(
     let mut left_out = Vec::new();
     let requested = scene.shading.terms;
     let (used, lights) = used_terms(scene, materials, &mut left_out);
-    let Terms {
-        ambient,
-        diffuse,
-        specular,
-    } = used;
-    let lit = diffuse || specular;
+    let lit = used.diffuse || used.specular;
     let emission = materials.iter().any(|m| m.ke != DVec3::ZERO);
     let extended = extended_options(scene, &lights, used, &mut left_out);
     let max = if extended.is_empty() {
@@ -209,7 +204,7 @@ pub fn make_plan(
         });
     }
     // Vertex colours matter where they stand for a coefficient an evaluated term uses.
-    let vertex_colors = (colors.ka && ambient) || (colors.kd && diffuse);
+    let vertex_colors = (colors.ka && used.ambient) || (colors.kd && used.diffuse);
     if colors.any() && !vertex_colors {
         left_out.push(
             "vertex colours: they stand for kd and ka, which no evaluated term uses".to_string(),
@@ -252,9 +247,9 @@ pub fn make_plan(
         lights,
         variant: VertexVariant {
             // The per-material constant: Ia*ka and the emission.
-            ambient: ambient || emission,
-            diffuse,
-            specular,
+            ambient: used.ambient || emission,
+            diffuse: used.diffuse,
+            specular: used.specular,
             lights: light_loop,
             flat: scene.shading.mode == ShadingMode::Flat,
             extended: !extended.is_empty(),
