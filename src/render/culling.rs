@@ -154,11 +154,7 @@ impl ObjectView {
             && det.abs() > 1e-300
             && inverse.to_cols_array().iter().all(|v| v.is_finite());
         let orthographic = projection.row(3) == DVec4::new(0.0, 0.0, 0.0, 1.0);
-        let eye_eye = if orthographic {
-            DVec4::new(0.0, 0.0, 1.0, 0.0)
-        } else {
-            DVec4::new(0.0, 0.0, 0.0, 1.0)
-        };
+        let eye_eye = if orthographic { DVec4::Z } else { DVec4::W };
         let (smallest, largest) = singular_values(&linear);
         let condition = if invertible && smallest > 0.0 {
             largest / smallest
