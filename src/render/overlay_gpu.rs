@@ -141,12 +141,6 @@ impl OverlayGpu {
             if let Some(indices) = &part.indices {
                 rec.bind_index_buffer(indices);
             }
-            if part.plan.lights > 0 {
-                rec.push_constants(layout, bytemuck::cast_slice(&push));
-                // Any object block: the light markers read only the frame block.
-                rec.bind_descriptor_set(layout, uniforms.descriptors(), &[0]);
-                rec.draw(part.plan.lights, 0);
-            }
             for d in &part.plan.ranges {
                 push[3] = d.cull;
                 if part.plan.overlay == Overlay::Normals {

@@ -16,11 +16,12 @@ use super::upload::Uploads;
 use crate::scene::NormalSource;
 use crate::vk::{Gpu, VkError};
 
-/// One draw of an overlay, of one object (or material group): its range of vertices (a
-/// point or half a line each), or of indices with the vertex offset where the overlay has
-/// an index buffer; its object block, (normals) its segments' length in eye units, and
-/// whether to draw only what belongs to triangles facing the eye (1) or everything (0).
-#[derive(Clone, Copy, Debug)]
+/// One draw of an overlay, of one object (or material group; the lights: of every light):
+/// its range of vertices (a point or half a line each), or of indices with the vertex
+/// offset where the overlay has an index buffer; its object block, (normals) its segments'
+/// length in eye units, and whether to draw only what belongs to triangles facing the eye
+/// (1) or everything (0).
+#[derive(Clone, Copy, Debug, Default)]
 pub(super) struct RangeDraw {
     pub(super) first: u32,
     pub(super) count: u32,
@@ -40,8 +41,6 @@ pub(super) struct Wanted {
     /// An index buffer after them, which its draws index.
     pub(super) index_buffer: bool,
     pub(super) ranges: Vec<RangeDraw>,
-    /// Lights: one draw of this many points, no vertex buffer and no object block.
-    pub(super) lights: u32,
     pub(super) push: [f32; 12],
 }
 
@@ -53,7 +52,6 @@ impl Wanted {
             own_buffers: 0,
             index_buffer: false,
             ranges: Vec::new(),
-            lights: 0,
             push,
         }
     }
@@ -447,7 +445,12 @@ impl Builder<'_> {
                 0.0,
             ),
         );
-        w.lights = count as u32;
+        // One draw of a point per light, from no vertex buffer: the markers read only the
+        // frame block (any object block does).
+        w.ranges = vec![RangeDraw {
+            count: count as u32,
+            ..RangeDraw::default()
+        }];
         self.wanted.push(w);
         Ok(())
     }
