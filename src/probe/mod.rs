@@ -411,7 +411,7 @@ impl Hit<'_> {
         let used_n = if self.flip { -surface_n } else { surface_n };
         let vertex_color = self.colors.map(|c| DVec3::from(c[i].map(f64::from)));
         let (material, constant) = self.material_at(vertex_color);
-        // None when unlit: the plan then has no light in its loop.
+        // Empty when unlit: the plan then has no light in its loop.
         let lights = self.lights(position, used_n, view, &material);
         let color = constant + self.lighting.shade(position, used_n, view, &material).color;
         VertexProbe {
