@@ -121,7 +121,10 @@ impl FramePasses {
         mut last_pass: Option<&mut dyn FnMut(&mut Recorder)>,
     ) -> (usize, usize) {
         // Every pane's draws in one list, so that one cut serves them all.
-        let all: Vec<Vec<(u32, u32)>> = panes.iter().flat_map(|p| p.job.runs.clone()).collect();
+        let all: Vec<Vec<(u32, u32)>> = panes
+            .iter()
+            .flat_map(|p| p.job.runs.iter().cloned())
+            .collect();
         let passes = match &self.parts {
             Some(parts) => split_runs(&all, parts.pass_indices, SEGMENT_INDICES as u32),
             None => vec![all],
