@@ -10,7 +10,7 @@ use super::in_use::{Handle, InUse};
 use super::{Gpu, VkError};
 
 /// The depth convention, shared by every render loop that uses these pipelines: reverse-Z.
-/// The projection (`lighting::camera::gl_to_vulkan_clip`) maps the near plane to depth 1
+/// The projection (`lighting::camera::vulkan_projection`) maps the near plane to depth 1
 /// and the far plane to 0, the depth buffer is cleared to `DEPTH_CLEAR` (the far plane) and a
 /// fragment passes if it is `DEPTH_COMPARE` (nearer than) what is stored: OpenGL's LESS
 /// against a far-plane clear, with float depth's precision spread evenly over distance (a
