@@ -98,10 +98,10 @@ fn env_path(name: &str) -> Option<PathBuf> {
 use linux as system;
 #[cfg(target_os = "macos")]
 use macos as system;
-// `folders()`: the system's font folders, system-wide first, then the user's.
-use system::folders;
 #[cfg(not(any(target_os = "linux", target_os = "macos")))]
 use windows as system;
+// `folders()`: the system's font folders, system-wide first, then the user's.
+use system::folders;
 
 #[cfg(target_os = "linux")]
 mod linux {

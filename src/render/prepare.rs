@@ -317,9 +317,11 @@ pub fn model_scene_from(
 
 /// The default scene of the model `raw` read from `path`, framed around what it draws.
 fn framed_scene(path: &std::path::Path, raw: &RawMesh) -> Result<Scene, Error> {
-    let (lo, hi) = raw.drawn_bounds().ok_or_else(|| Error::Unsupported {
-        scene: path.display().to_string(),
-        message: "the model has no triangle to show".to_string(),
+    let (lo, hi) = raw.drawn_bounds().ok_or_else(|| {
+        unsupported(
+            &path.display().to_string(),
+            "the model has no triangle to show",
+        )
     })?;
     Ok(crate::scene::scene_around(path, lo, hi))
 }

@@ -94,7 +94,8 @@ const MAX: f32 = MAX_LIGHTING_VALUE as f32;
 /// though gouraud does not use them, as a number that is not one is a broken file). Err:
 /// (line, message).
 fn check_mtl(text: &str) -> Result<(), (usize, String)> {
-    let lighting = |v: &[f32]| within(v, 0.0..=MAX, &format!("values in 0..={MAX:e}"));
+    let lighting_range = format!("values in 0..={MAX:e}");
+    let lighting = |v: &[f32]| within(v, 0.0..=MAX, &lighting_range);
     for (i, line) in text.lines().enumerate() {
         let mut words = line.split_whitespace();
         let Some(key) = words.next() else { continue };
